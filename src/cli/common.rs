@@ -1,0 +1,91 @@
+//! Helpers shared by the subcommands: loading inputs with the file named in
+//! every error, and writing outputs atomically.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow};
+use corrugation::ModalModel;
+
+/// Output formats a subcommand may offer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// JSON on stdout (or in the output file).
+    Json,
+    /// CSV with a header row.
+    Csv,
+    /// TOML (models only).
+    Toml,
+}
+
+/// Reads a whole text file, naming it in the error.
+pub fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read file", path.display()))
+}
+
+/// Loads and validates a modal model TOML; errors name the file, the key,
+/// the value and the reason.
+pub fn load_model(path: &Path) -> Result<ModalModel> {
+    let text = read_text(path)?;
+    ModalModel::from_toml_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same folder,
+/// flushed and synced, then renamed over the target. A killed run leaves
+/// either the old file or the new one, never half of one.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("{}: cannot create folder", dir.display()))?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| anyhow!("{}: not a file path", path.display()))?
+        .to_string_lossy()
+        .into_owned();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.with_context(|| format!("{}: cannot write file", path.display()))
+}
+
+/// Prints `text` to stdout, or writes it atomically to `out` when given.
+pub fn emit(text: &str, out: Option<&Path>) -> Result<()> {
+    match out {
+        Some(p) => write_atomic(p, text.as_bytes()),
+        None => {
+            let mut stdout = std::io::stdout().lock();
+            match stdout
+                .write_all(text.as_bytes())
+                .and_then(|_| stdout.flush())
+            {
+                Ok(()) => Ok(()),
+                // A closed pipe (`| head`) is not an error.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+                Err(e) => Err(e.into()),
+            }
+        }
+    }
+}
+
+/// Formats a float so that it reads back to the same double (Rust's `{}`
+/// for f64 is the shortest round-tripping form).
+pub fn fmt_f64(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// Serialises to pretty JSON with a trailing newline.
+pub fn to_json<T: serde::Serialize>(value: &T) -> Result<String> {
+    let mut s = serde_json::to_string_pretty(value)?;
+    s.push('\n');
+    Ok(s)
+}

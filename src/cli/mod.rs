@@ -1,0 +1,6 @@
+//! The command-line edge: argument parsing, files, terminals. Each subcommand
+//! lives in its own file with an `Args` struct and a `run` function; the
+//! computation itself is in the library.
+
+pub mod common;
+pub mod response;

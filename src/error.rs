@@ -1,0 +1,84 @@
+//! The library's error type.
+//!
+//! Every variant carries what a user needs to fix the input: the field (as a
+//! path such as `mode[2].modal_mass`), the offending value and the reason.
+//! File names are added at the command-line edge, where files are read.
+
+use thiserror::Error;
+
+/// Errors raised by the library. All of them mean "bad input or a request the
+/// numerics cannot honour"; none is a bug report.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter is outside its admissible range.
+    #[error("{field} = {value}: {reason}")]
+    InvalidParameter {
+        /// Path of the field, e.g. `mode[2].modal_mass`.
+        field: String,
+        /// The value as the user wrote it (or as parsed).
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// The input could not be parsed (TOML, CSV, number).
+    #[error("{what}: {reason}")]
+    Parse {
+        /// What was being parsed (a file section, a line).
+        what: String,
+        /// The parser's message.
+        reason: String,
+    },
+    /// The numerics cannot deliver the requested accuracy; the result is
+    /// refused rather than returned wrong.
+    #[error("refused: {reason}")]
+    Accuracy {
+        /// Why the result cannot be trusted.
+        reason: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidParameter`].
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        reason: impl Into<String>,
+    ) -> Self {
+        Error::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    /// Shorthand for [`Error::Parse`].
+    pub fn parse(what: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Parse {
+            what: what.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Result alias used throughout the library.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that `value` is finite; the common first rule of every validator.
+pub fn require_finite(field: &str, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, value, "must be a finite number"))
+    }
+}
+
+/// Checks that `value` is finite and strictly positive.
+pub fn require_positive(field: &str, value: f64) -> Result<()> {
+    require_finite(field, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, value, "must be > 0"))
+    }
+}

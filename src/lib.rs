@@ -1,0 +1,31 @@
+//! # corrugation
+//!
+//! Predicts how wear-type rail corrugation grows when the speed of each wheel
+//! pass varies, after the feedback model of the paper
+//! "Investigation into the effect of speed variation on the growth of
+//! wear-type rail corrugation" (its figure 1):
+//!
+//! | stage of figure 1 | module |
+//! |---|---|
+//! | I: modal wheel/rail dynamics, eq (1)-(3) | [`modal`] |
+//! | II-III: contact mechanics and wear, eq (4)-(6); Table 1 to the modal model | [`physical`] |
+//! | one pass: transfer function eq (7)-(11) | [`pass`] |
+//!
+//! ## Conventions
+//!
+//! * SI units throughout: metres, seconds, kilograms, newtons, Hz for
+//!   frequencies named `*_hz`, rad/s for angular frequencies `omega`.
+//! * x is the distance along the rail, t = x / V the "mean-speed time"; a
+//!   frequency f at mean speed is a wavelength V / f.
+//! * z is rail height (up). The speed ratio a of a pass is its speed over the
+//!   mean speed V.
+//! * Growth is carried as logarithms (ln|A|), never as |A| - 1.
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod modal;
+pub mod pass;
+
+pub use error::{Error, Result};
+pub use modal::{ModalModel, Mode};
+pub use pass::PassTransfer;

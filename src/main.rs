@@ -1,0 +1,35 @@
+//! The `corrugation` command: a thin layer over the library.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// Wear-type rail corrugation growth under variable pass speeds.
+#[derive(Debug, Parser)]
+#[command(name = "corrugation", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
+    Response(cli::response::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Response(a) => cli::response::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

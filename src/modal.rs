@@ -1,0 +1,278 @@
+//! Stage I of the paper's figure 1: the modal wheel/rail dynamics, eq (1)-(3).
+//!
+//! Each mode `i` obeys, in the wheel's own time tau = x / (a V),
+//!
+//! ```text
+//! y_i'' + 2 zeta_i w_i y_i' + w_i^2 y_i = (k_c / m_i) (p_i - 1) z(x)        eq (1)
+//! y_wheel = sum_i p_i y_i                                                  eq (2)
+//! y_rail  = sum_i y_i                                                      eq (3)
+//! ```
+//!
+//! Modes are normalised to unit rail displacement at the contact, so `p_i`
+//! (the *wheel participation*) is the wheel displacement per unit rail
+//! displacement in mode `i`, and `m_i` is the modal mass of that shape.
+//! All quantities are SI: Hz for [`Mode::frequency_hz`], kg, N/m, m/s.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, require_finite, require_positive};
+
+/// One vibration mode of the wheel/rail system.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mode {
+    /// Natural frequency w_i / 2 pi, Hz.
+    pub frequency_hz: f64,
+    /// Modal damping ratio zeta_i (dimensionless, > 0).
+    pub damping_ratio: f64,
+    /// Modal mass m_i, kg, for the mode scaled to unit rail displacement.
+    pub modal_mass: f64,
+    /// Wheel participation p_i: wheel displacement per unit rail displacement.
+    pub wheel_participation: f64,
+}
+
+impl Mode {
+    /// Natural angular frequency w_i, rad/s.
+    pub fn angular_frequency(&self) -> f64 {
+        std::f64::consts::TAU * self.frequency_hz
+    }
+
+    /// The mode's contact-force gain K_ci = (k_c / m_i)(1 - p_i)^2 of eq (9), 1/s^2.
+    pub fn force_gain(&self, contact_stiffness: f64) -> f64 {
+        let q = 1.0 - self.wheel_participation;
+        contact_stiffness / self.modal_mass * q * q
+    }
+}
+
+/// The complete modal model of the feedback loop: dynamics (eq 1-3), the
+/// linearised contact stiffness and the wear gain of eq (4)-(6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModalModel {
+    /// Optional label.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Mean pass speed V, m/s. Frequencies "at mean speed" are V / wavelength.
+    pub mean_speed: f64,
+    /// Linearised Hertz contact stiffness k_c, N/m.
+    pub contact_stiffness: f64,
+    /// Wear gain K_b per pass of this model (eq 6); alpha = 1 + K_b (eq 5).
+    pub wear_gain: f64,
+    /// How many real passes one pass of this model stands for (the paper's
+    /// accelerated-wear factor F). 1 for a model of real passes.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub wear_acceleration: f64,
+    /// The modes, at least one.
+    #[serde(rename = "mode")]
+    pub modes: Vec<Mode>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
+impl ModalModel {
+    /// Checks every rule of the model; the first violation is returned with
+    /// its field path (`mode[2].modal_mass`, 1-based like the TOML file).
+    ///
+    /// Damping ratios must be > 0. Ratios >= 1 (overdamped modes) are
+    /// accepted: the transfer function, the growth analysis and the
+    /// time-domain simulator handle them exactly; the analytic residue sums
+    /// treat zeta = 1 as a confluent (double) pole.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("mean_speed", self.mean_speed)?;
+        require_positive("contact_stiffness", self.contact_stiffness)?;
+        require_finite("wear_gain", self.wear_gain)?;
+        if self.wear_gain.abs() >= 1.0 {
+            return Err(Error::invalid(
+                "wear_gain",
+                self.wear_gain,
+                "|wear_gain| must be < 1 (the wear per pass must be small against the profile)",
+            ));
+        }
+        require_finite("wear_acceleration", self.wear_acceleration)?;
+        if self.wear_acceleration < 1.0 {
+            return Err(Error::invalid(
+                "wear_acceleration",
+                self.wear_acceleration,
+                "must be >= 1 (real passes per model pass)",
+            ));
+        }
+        if self.modes.is_empty() {
+            return Err(Error::invalid(
+                "mode",
+                "[]",
+                "at least one [[mode]] is required",
+            ));
+        }
+        for (k, m) in self.modes.iter().enumerate() {
+            let f = |name: &str| format!("mode[{}].{name}", k + 1);
+            require_positive(&f("frequency_hz"), m.frequency_hz)?;
+            require_positive(&f("damping_ratio"), m.damping_ratio)?;
+            require_positive(&f("modal_mass"), m.modal_mass)?;
+            require_finite(&f("wheel_participation"), m.wheel_participation)?;
+        }
+        Ok(())
+    }
+
+    /// Parses and validates the TOML form of the model.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        if text.trim().is_empty() {
+            return Err(Error::parse("model", "the file is empty"));
+        }
+        let model: ModalModel =
+            toml::from_str(text).map_err(|e| Error::parse("model TOML", e.to_string()))?;
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// The TOML form, loadable by [`ModalModel::from_toml_str`]; numbers are
+    /// printed so that they read back to the same doubles.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a validated model always serialises")
+    }
+
+    /// sum_i K_ci / w_i^2: the static contact-force change per unit profile
+    /// height is 1 minus this. A free wheel (no primary suspension) feels no
+    /// static force change, so a physical model has this equal to 1, i.e.
+    /// A(0) = 1.
+    pub fn static_force_fraction(&self) -> f64 {
+        self.modes
+            .iter()
+            .map(|m| m.force_gain(self.contact_stiffness) / m.angular_frequency().powi(2))
+            .sum()
+    }
+
+    /// The same model with every damping ratio multiplied by `factor` (fig 12).
+    pub fn with_damping_scale(&self, factor: f64) -> Result<Self> {
+        require_positive("damping_scale", factor)?;
+        let mut m = self.clone();
+        for mode in &mut m.modes {
+            mode.damping_ratio *= factor;
+        }
+        Ok(m)
+    }
+
+    /// The accelerated-wear model: K_b -> F K_b, each pass standing for F
+    /// times as many real passes.
+    pub fn accelerated(&self, factor: f64) -> Result<Self> {
+        require_finite("acceleration", factor)?;
+        if factor < 1.0 {
+            return Err(Error::invalid("acceleration", factor, "must be >= 1"));
+        }
+        let mut m = self.clone();
+        m.wear_gain *= factor;
+        m.wear_acceleration *= factor;
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// Converts a frequency at mean speed (Hz) to a wavelength (m).
+    pub fn wavelength_of(&self, frequency_hz: f64) -> f64 {
+        self.mean_speed / frequency_hz
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) const EXAMPLE: &str = r#"
+name = "example"
+mean_speed = 22.22
+contact_stiffness = 1.254e9
+wear_gain = 1.0e-5
+[[mode]]
+frequency_hz = 297.53
+damping_ratio = 0.0021
+modal_mass = 580763.7
+wheel_participation = 40.733
+[[mode]]
+frequency_hz = 5095.9
+damping_ratio = 0.01
+modal_mass = 50.004
+wheel_participation = -0.003507
+"#;
+
+    fn expect_field(text: &str, field: &str) {
+        match ModalModel::from_toml_str(text) {
+            Err(Error::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("expected an error on {field}, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn example_parses_and_round_trips() {
+        let m = ModalModel::from_toml_str(EXAMPLE).unwrap();
+        assert_eq!(m.modes.len(), 2);
+        let back = ModalModel::from_toml_str(&m.to_toml_string()).unwrap();
+        assert_eq!(m, back);
+        // The example is close to a physical model: static fraction near 1.
+        assert!((m.static_force_fraction() - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn each_rule_is_enforced() {
+        expect_field(
+            &EXAMPLE.replace("modal_mass = 50.004", "modal_mass = -50.0"),
+            "mode[2].modal_mass",
+        );
+        expect_field(
+            &EXAMPLE.replace("mean_speed = 22.22", "mean_speed = 0.0"),
+            "mean_speed",
+        );
+        expect_field(
+            &EXAMPLE.replace("mean_speed = 22.22", "mean_speed = nan"),
+            "mean_speed",
+        );
+        expect_field(
+            &EXAMPLE.replace("contact_stiffness = 1.254e9", "contact_stiffness = -1.0"),
+            "contact_stiffness",
+        );
+        expect_field(
+            &EXAMPLE.replace("wear_gain = 1.0e-5", "wear_gain = 1.5"),
+            "wear_gain",
+        );
+        expect_field(
+            &EXAMPLE.replace("wear_gain = 1.0e-5", "wear_gain = inf"),
+            "wear_gain",
+        );
+        expect_field(
+            &EXAMPLE.replace("damping_ratio = 0.0021", "damping_ratio = 0.0"),
+            "mode[1].damping_ratio",
+        );
+        expect_field(
+            &EXAMPLE.replace("frequency_hz = 5095.9", "frequency_hz = -3"),
+            "mode[2].frequency_hz",
+        );
+        expect_field(
+            &EXAMPLE.replace("wheel_participation = 40.733", "wheel_participation = nan"),
+            "mode[1].wheel_participation",
+        );
+        let no_modes: String =
+            EXAMPLE.lines().take(5).collect::<Vec<_>>().join("\n") + "\nmode = []\n";
+        expect_field(&no_modes, "mode");
+    }
+
+    #[test]
+    fn unknown_keys_empty_and_garbage_are_refused() {
+        let typo = EXAMPLE.replace("damping_ratio = 0.01", "damping_ration = 0.01");
+        let e = ModalModel::from_toml_str(&typo).unwrap_err().to_string();
+        assert!(e.contains("damping_ration"), "{e}");
+        assert!(matches!(
+            ModalModel::from_toml_str("  \n"),
+            Err(Error::Parse { .. })
+        ));
+        assert!(matches!(
+            ModalModel::from_toml_str("this is [not toml"),
+            Err(Error::Parse { .. })
+        ));
+        let missing = EXAMPLE.replace("mean_speed = 22.22", "");
+        let e = ModalModel::from_toml_str(&missing).unwrap_err().to_string();
+        assert!(e.contains("mean_speed"), "{e}");
+    }
+}

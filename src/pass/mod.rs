@@ -1,0 +1,8 @@
+//! One pass of a wheel over the rail: stages I-III of figure 1 for a single
+//! pass at speed ratio `a` (pass speed a V).
+//!
+//! * [`transfer`]: the pass transfer function A(s; a) of eq (7)-(9), its
+//!   frequency response and the n-pass product of eq (10).
+pub mod transfer;
+
+pub use transfer::PassTransfer;
