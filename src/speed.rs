@@ -1,0 +1,574 @@
+//! Pass-speed distributions, eq (30)-(32) and (37): the speed ratio x of a
+//! pass (pass speed / mean speed V) as a random variable.
+//!
+//! Symmetric distributions about 1 can be set by their standard deviation
+//! (to match variances, figs 8-9) or by the width of the central interval
+//! holding 95 % of passes (figs 10-11):
+//!
+//! | distribution | variance | 95 % width |
+//! |---|---|---|
+//! | normal, std s | s^2 | 2 z_0.975 s = 3.920 s |
+//! | uniform on [c1, c2] (eq 30) | (c2 - c1)^2 / 12 | 0.95 (c2 - c1) = 3.291 s |
+//! | symmetric triangle, half-width h (eq 31) | h^2 / 6 | 2 h (1 - sqrt(0.05)) = 3.804 s |
+//!
+//! Sampling is by the inverse CDF from one uniform draw per pass, so a
+//! seeded stream gives the same speeds on any machine and thread count.
+
+use rand::Rng;
+use rand::RngExt;
+use statrs::distribution::{Continuous, ContinuousCDF, Normal};
+
+use crate::error::{Error, Result, require_finite, require_positive};
+
+/// z_0.975, the standard normal quantile bounding the central 95 %.
+pub const Z975: f64 = 1.959_963_984_540_054;
+
+/// The largest normal standard deviation accepted: beyond it a normal speed
+/// ratio is negative with probability > 3e-7 (use a truncated normal).
+pub const MAX_NORMAL_STD: f64 = 0.2;
+
+/// A distribution of pass-speed ratios x (mean speed ratio 1 unless stated).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SpeedDistribution {
+    /// Every pass at the mean speed, x = 1 (the baseline).
+    Constant,
+    /// Normal with mean 1 and standard deviation `std`, eq (32).
+    Normal {
+        /// sigma, standard deviation of the speed ratio.
+        std: f64,
+    },
+    /// Normal N(center, std^2) truncated to [lower, upper].
+    TruncatedNormal {
+        /// mu of the parent normal.
+        center: f64,
+        /// sigma of the parent normal.
+        std: f64,
+        /// Lower bound of the speed ratio.
+        lower: f64,
+        /// Upper bound of the speed ratio.
+        upper: f64,
+    },
+    /// Uniform on [lower, upper], eq (30) with c1 = lower, c2 = upper.
+    Uniform {
+        /// c1.
+        lower: f64,
+        /// c2.
+        upper: f64,
+    },
+    /// Triangular with lower bound a, mode c, upper bound b, eq (31).
+    Triangular {
+        /// a.
+        lower: f64,
+        /// c.
+        mode: f64,
+        /// b.
+        upper: f64,
+    },
+    /// The observed speed ratios themselves, each with equal weight.
+    Empirical {
+        /// Observed speed ratios (> 0), normally scaled to mean 1.
+        ratios: Vec<f64>,
+    },
+}
+
+/// The family of a symmetric distribution about 1 (the CLI's `--dist`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    /// No spread.
+    Constant,
+    /// Normal.
+    Normal,
+    /// Uniform.
+    Uniform,
+    /// Symmetric triangle.
+    Triangular,
+}
+
+/// How the spread of a symmetric distribution is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Spread {
+    /// Standard deviation of the speed ratio (eq 37: sqrt of the variance).
+    Std(f64),
+    /// Width of the central interval holding 95 % of passes.
+    Width95(f64),
+}
+
+impl SpeedDistribution {
+    /// A symmetric distribution about 1 of the given family and spread.
+    /// A zero spread gives [`SpeedDistribution::Constant`].
+    pub fn symmetric(family: Family, spread: Spread) -> Result<Self> {
+        let (name, v) = match spread {
+            Spread::Std(s) => ("std", s),
+            Spread::Width95(w) => ("width95", w),
+        };
+        require_finite(name, v)?;
+        if v < 0.0 {
+            return Err(Error::invalid(name, v, "must be >= 0"));
+        }
+        if v == 0.0 || family == Family::Constant {
+            return Ok(SpeedDistribution::Constant);
+        }
+        let std = match (family, spread) {
+            (_, Spread::Std(s)) => s,
+            (Family::Normal, Spread::Width95(w)) => w / (2.0 * Z975),
+            (Family::Uniform, Spread::Width95(w)) => w / 0.95 / 12f64.sqrt(),
+            (Family::Triangular, Spread::Width95(w)) => {
+                w / (2.0 * (1.0 - 0.05f64.sqrt())) / 6f64.sqrt()
+            }
+            (Family::Constant, _) => unreachable!("handled above"),
+        };
+        let d = match family {
+            Family::Normal => SpeedDistribution::Normal { std },
+            Family::Uniform => {
+                let h = 3f64.sqrt() * std;
+                SpeedDistribution::Uniform {
+                    lower: 1.0 - h,
+                    upper: 1.0 + h,
+                }
+            }
+            Family::Triangular => {
+                let h = 6f64.sqrt() * std;
+                SpeedDistribution::Triangular {
+                    lower: 1.0 - h,
+                    mode: 1.0,
+                    upper: 1.0 + h,
+                }
+            }
+            Family::Constant => unreachable!("handled above"),
+        };
+        d.validate()?;
+        Ok(d)
+    }
+
+    /// Empirical distribution of observed speeds (any unit), scaled by their
+    /// mean so that the mean speed ratio is exactly 1. Returns the
+    /// distribution and the mean speed (in the input's unit).
+    pub fn empirical_from_speeds(speeds: &[f64]) -> Result<(Self, f64)> {
+        if speeds.is_empty() {
+            return Err(Error::invalid("speeds", "[]", "no observed speeds"));
+        }
+        for (k, &v) in speeds.iter().enumerate() {
+            require_positive(&format!("speeds[{}]", k + 1), v)?;
+        }
+        let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+        let ratios = speeds.iter().map(|v| v / mean).collect();
+        Ok((SpeedDistribution::Empirical { ratios }, mean))
+    }
+
+    /// Checks the parameters: bounds ordered, all speed ratios > 0.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            SpeedDistribution::Constant => Ok(()),
+            SpeedDistribution::Normal { std } => {
+                require_positive("std", *std)?;
+                if *std > MAX_NORMAL_STD {
+                    return Err(Error::invalid(
+                        "std",
+                        std,
+                        format!(
+                            "a normal speed ratio with std > {MAX_NORMAL_STD} has non-negligible probability of a speed <= 0; use a truncated normal"
+                        ),
+                    ));
+                }
+                Ok(())
+            }
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => {
+                require_positive("center", *center)?;
+                require_positive("std", *std)?;
+                require_positive("lower", *lower)?;
+                require_finite("upper", *upper)?;
+                if upper <= lower {
+                    return Err(Error::invalid("upper", upper, "must be > lower"));
+                }
+                Ok(())
+            }
+            SpeedDistribution::Uniform { lower, upper } => {
+                require_positive("lower", *lower)?;
+                require_finite("upper", *upper)?;
+                if upper <= lower {
+                    return Err(Error::invalid("upper", upper, "must be > lower"));
+                }
+                Ok(())
+            }
+            SpeedDistribution::Triangular { lower, mode, upper } => {
+                require_positive("lower", *lower)?;
+                require_finite("mode", *mode)?;
+                require_finite("upper", *upper)?;
+                if !(lower <= mode && mode <= upper && lower < upper) {
+                    return Err(Error::invalid(
+                        "mode",
+                        mode,
+                        format!(
+                            "need lower <= mode <= upper and lower < upper (lower {lower}, upper {upper})"
+                        ),
+                    ));
+                }
+                Ok(())
+            }
+            SpeedDistribution::Empirical { ratios } => {
+                if ratios.is_empty() {
+                    return Err(Error::invalid("ratios", "[]", "no observed speeds"));
+                }
+                for (k, &v) in ratios.iter().enumerate() {
+                    require_positive(&format!("ratios[{}]", k + 1), v)?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The support [lo, hi] (infinite for the normal).
+    pub fn support(&self) -> (f64, f64) {
+        match self {
+            SpeedDistribution::Constant => (1.0, 1.0),
+            SpeedDistribution::Normal { .. } => (f64::NEG_INFINITY, f64::INFINITY),
+            SpeedDistribution::TruncatedNormal { lower, upper, .. }
+            | SpeedDistribution::Uniform { lower, upper }
+            | SpeedDistribution::Triangular { lower, upper, .. } => (*lower, *upper),
+            SpeedDistribution::Empirical { ratios } => ratios
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                }),
+        }
+    }
+
+    /// Mean speed ratio E[x].
+    pub fn mean(&self) -> f64 {
+        match self {
+            SpeedDistribution::Constant | SpeedDistribution::Normal { .. } => 1.0,
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => {
+                let (al, be) = ((lower - center) / std, (upper - center) / std);
+                let z = phi_cdf(be) - phi_cdf(al);
+                center + std * (phi_pdf(al) - phi_pdf(be)) / z
+            }
+            SpeedDistribution::Uniform { lower, upper } => 0.5 * (lower + upper),
+            SpeedDistribution::Triangular { lower, mode, upper } => (lower + mode + upper) / 3.0,
+            SpeedDistribution::Empirical { ratios } => {
+                ratios.iter().sum::<f64>() / ratios.len() as f64
+            }
+        }
+    }
+
+    /// Variance of the speed ratio, eq (37).
+    pub fn variance(&self) -> f64 {
+        match self {
+            SpeedDistribution::Constant => 0.0,
+            SpeedDistribution::Normal { std } => std * std,
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => {
+                let (al, be) = ((lower - center) / std, (upper - center) / std);
+                let z = phi_cdf(be) - phi_cdf(al);
+                let (pa, pb) = (phi_pdf(al), phi_pdf(be));
+                let t1 = (al * pa - be * pb) / z;
+                let t2 = (pa - pb) / z;
+                std * std * (1.0 + t1 - t2 * t2)
+            }
+            SpeedDistribution::Uniform { lower, upper } => (upper - lower).powi(2) / 12.0,
+            SpeedDistribution::Triangular {
+                lower: a,
+                mode: c,
+                upper: b,
+            } => (a * a + b * b + c * c - a * b - a * c - b * c) / 18.0,
+            SpeedDistribution::Empirical { ratios } => {
+                let m = self.mean();
+                ratios.iter().map(|x| (x - m).powi(2)).sum::<f64>() / ratios.len() as f64
+            }
+        }
+    }
+
+    /// Standard deviation of the speed ratio.
+    pub fn std(&self) -> f64 {
+        self.variance().sqrt()
+    }
+
+    /// Width of the central interval holding 95 % of passes,
+    /// quantile(0.975) - quantile(0.025).
+    pub fn width95(&self) -> f64 {
+        self.quantile(0.975) - self.quantile(0.025)
+    }
+
+    /// Probability density p(x) (eq 30-32); `None` for the atomic
+    /// distributions (constant, empirical).
+    pub fn pdf(&self, x: f64) -> Option<f64> {
+        Some(match self {
+            SpeedDistribution::Constant | SpeedDistribution::Empirical { .. } => return None,
+            SpeedDistribution::Normal { std } => phi_pdf((x - 1.0) / std) / std,
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => {
+                if x < *lower || x > *upper {
+                    0.0
+                } else {
+                    let z = phi_cdf((upper - center) / std) - phi_cdf((lower - center) / std);
+                    phi_pdf((x - center) / std) / (std * z)
+                }
+            }
+            SpeedDistribution::Uniform { lower, upper } => {
+                if x < *lower || x > *upper {
+                    0.0
+                } else {
+                    1.0 / (upper - lower)
+                }
+            }
+            SpeedDistribution::Triangular {
+                lower: a,
+                mode: c,
+                upper: b,
+            } => {
+                if x < *a || x > *b {
+                    0.0
+                } else if x <= *c {
+                    if c == a {
+                        2.0 / (b - a)
+                    } else {
+                        2.0 * (x - a) / ((b - a) * (c - a))
+                    }
+                } else if b == c {
+                    2.0 / (b - a)
+                } else {
+                    2.0 * (b - x) / ((b - a) * (b - c))
+                }
+            }
+        })
+    }
+
+    /// Cumulative distribution P(X <= x).
+    pub fn cdf(&self, x: f64) -> f64 {
+        match self {
+            SpeedDistribution::Constant => {
+                if x >= 1.0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            SpeedDistribution::Normal { std } => phi_cdf((x - 1.0) / std),
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => {
+                let lo = phi_cdf((lower - center) / std);
+                let z = phi_cdf((upper - center) / std) - lo;
+                ((phi_cdf((x.clamp(*lower, *upper) - center) / std) - lo) / z).clamp(0.0, 1.0)
+            }
+            SpeedDistribution::Uniform { lower, upper } => {
+                ((x - lower) / (upper - lower)).clamp(0.0, 1.0)
+            }
+            SpeedDistribution::Triangular {
+                lower: a,
+                mode: c,
+                upper: b,
+            } => {
+                if x <= *a {
+                    0.0
+                } else if x >= *b {
+                    1.0
+                } else if x <= *c {
+                    (x - a).powi(2) / ((b - a) * (c - a))
+                } else {
+                    1.0 - (b - x).powi(2) / ((b - a) * (b - c))
+                }
+            }
+            SpeedDistribution::Empirical { ratios } => {
+                ratios.iter().filter(|&&r| r <= x).count() as f64 / ratios.len() as f64
+            }
+        }
+    }
+
+    /// Quantile function (inverse CDF) at probability `p` in (0, 1).
+    pub fn quantile(&self, p: f64) -> f64 {
+        let p = p.clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON / 2.0);
+        match self {
+            SpeedDistribution::Constant => 1.0,
+            SpeedDistribution::Normal { std } => 1.0 + std * phi_quantile(p),
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => {
+                let lo = phi_cdf((lower - center) / std);
+                let hi = phi_cdf((upper - center) / std);
+                (center + std * phi_quantile(lo + p * (hi - lo))).clamp(*lower, *upper)
+            }
+            SpeedDistribution::Uniform { lower, upper } => lower + p * (upper - lower),
+            SpeedDistribution::Triangular {
+                lower: a,
+                mode: c,
+                upper: b,
+            } => {
+                let fc = (c - a) / (b - a);
+                if p <= fc {
+                    a + (p * (b - a) * (c - a)).sqrt()
+                } else {
+                    b - ((1.0 - p) * (b - a) * (b - c)).sqrt()
+                }
+            }
+            SpeedDistribution::Empirical { ratios } => {
+                let mut v = ratios.clone();
+                v.sort_by(f64::total_cmp);
+                let k = ((p * v.len() as f64).ceil() as usize).clamp(1, v.len());
+                v[k - 1]
+            }
+        }
+    }
+
+    /// Draws one speed ratio from `rng` by the inverse CDF of one uniform
+    /// in the open interval (0, 1); the empirical distribution draws one of
+    /// the observed ratios with equal probability.
+    pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        let u = open_unit(rng);
+        match self {
+            SpeedDistribution::Empirical { ratios } => {
+                let k = ((u * ratios.len() as f64) as usize).min(ratios.len() - 1);
+                ratios[k]
+            }
+            _ => self.quantile(u),
+        }
+    }
+
+    /// Draws `count` speed ratios in order.
+    pub fn sample_n<R: Rng + ?Sized>(&self, rng: &mut R, count: usize) -> Vec<f64> {
+        (0..count).map(|_| self.sample(rng)).collect()
+    }
+}
+
+/// A uniform draw in the open interval (0, 1) with 53 random bits.
+fn open_unit<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    ((rng.random::<u64>() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+}
+
+fn std_normal() -> Normal {
+    Normal::standard()
+}
+
+/// Standard normal density.
+pub fn phi_pdf(z: f64) -> f64 {
+    std_normal().pdf(z)
+}
+
+/// Standard normal CDF.
+pub fn phi_cdf(z: f64) -> f64 {
+    std_normal().cdf(z)
+}
+
+/// Standard normal quantile.
+pub fn phi_quantile(p: f64) -> f64 {
+    std_normal().inverse_cdf(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn matched_variance_and_width_follow_the_table() {
+        for family in [Family::Normal, Family::Uniform, Family::Triangular] {
+            let d = SpeedDistribution::symmetric(family, Spread::Std(0.05)).unwrap();
+            assert!((d.mean() - 1.0).abs() < 1e-15);
+            assert!((d.std() - 0.05).abs() < 1e-14, "{family:?} {}", d.std());
+            let w = SpeedDistribution::symmetric(family, Spread::Width95(0.1)).unwrap();
+            assert!(
+                (w.width95() - 0.1).abs() < 1e-9,
+                "{family:?} {}",
+                w.width95()
+            );
+        }
+        // Ratios of 95 % width to std from the closed forms.
+        let n = SpeedDistribution::symmetric(Family::Normal, Spread::Std(1e-2)).unwrap();
+        let u = SpeedDistribution::symmetric(Family::Uniform, Spread::Std(1e-2)).unwrap();
+        let t = SpeedDistribution::symmetric(Family::Triangular, Spread::Std(1e-2)).unwrap();
+        assert!((n.width95() / 1e-2 - 3.920).abs() < 1e-3);
+        assert!((u.width95() / 1e-2 - 3.291).abs() < 1e-3);
+        assert!((t.width95() / 1e-2 - 3.804).abs() < 1e-3);
+    }
+
+    #[test]
+    fn pdf_integrates_to_cdf_and_moments() {
+        let ds = [
+            SpeedDistribution::Normal { std: 0.04 },
+            SpeedDistribution::Uniform {
+                lower: 0.9,
+                upper: 1.2,
+            },
+            SpeedDistribution::Triangular {
+                lower: 0.8,
+                mode: 1.1,
+                upper: 1.15,
+            },
+            SpeedDistribution::TruncatedNormal {
+                center: 1.0,
+                std: 0.1,
+                lower: 0.85,
+                upper: 1.3,
+            },
+        ];
+        for d in ds {
+            // Midpoint rule with 200k cells over a wide range: error ~1e-9.
+            let (lo, hi) = (0.5, 1.5);
+            let n = 200_000;
+            let h = (hi - lo) / n as f64;
+            let (mut m0, mut m1, mut m2) = (0.0, 0.0, 0.0);
+            for k in 0..n {
+                let x = lo + (k as f64 + 0.5) * h;
+                let p = d.pdf(x).unwrap() * h;
+                m0 += p;
+                m1 += p * x;
+                m2 += p * x * x;
+            }
+            assert!((m0 - 1.0).abs() < 1e-6, "{d:?} {m0}");
+            assert!((m1 - d.mean()).abs() < 1e-6, "{d:?} {m1}");
+            assert!((m2 - m1 * m1 - d.variance()).abs() < 1e-6, "{d:?}");
+            for p in [0.01, 0.3, 0.5, 0.9, 0.99] {
+                assert!((d.cdf(d.quantile(p)) - p).abs() < 1e-9, "{d:?} {p}");
+            }
+        }
+    }
+
+    #[test]
+    fn sampling_is_seeded_and_matches_moments() {
+        let d = SpeedDistribution::symmetric(Family::Triangular, Spread::Std(0.05)).unwrap();
+        let a = d.sample_n(&mut ChaCha8Rng::seed_from_u64(7), 200_000);
+        let b = d.sample_n(&mut ChaCha8Rng::seed_from_u64(7), 200_000);
+        assert_eq!(a, b);
+        let m = a.iter().sum::<f64>() / a.len() as f64;
+        let v = a.iter().map(|x| (x - m).powi(2)).sum::<f64>() / a.len() as f64;
+        // Standard error of the mean: 0.05 / sqrt(2e5) = 1.1e-4; allow 5 sigma.
+        assert!((m - 1.0).abs() < 6e-4, "{m}");
+        assert!((v.sqrt() - 0.05).abs() < 1e-3, "{}", v.sqrt());
+    }
+
+    #[test]
+    fn bad_parameters_are_refused() {
+        assert!(SpeedDistribution::symmetric(Family::Normal, Spread::Std(-0.1)).is_err());
+        assert!(SpeedDistribution::symmetric(Family::Normal, Spread::Std(f64::NAN)).is_err());
+        assert!(SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.5)).is_err());
+        assert!(SpeedDistribution::symmetric(Family::Uniform, Spread::Std(0.7)).is_err());
+        assert!(SpeedDistribution::empirical_from_speeds(&[80.0, 0.0]).is_err());
+        let (e, mean) = SpeedDistribution::empirical_from_speeds(&[70.0, 80.0, 90.0]).unwrap();
+        assert_eq!(mean, 80.0);
+        assert!((e.mean() - 1.0).abs() < 1e-15);
+    }
+}
