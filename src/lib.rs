@@ -23,7 +23,9 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod figures;
 pub mod modal;
+pub mod paper;
 pub mod pass;
 pub mod speed;
 

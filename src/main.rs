@@ -16,6 +16,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Reproduce every figure of the paper with a report (the main job).
+    Paper(cli::paper::Args),
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
 }
@@ -23,6 +25,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Paper(a) => cli::paper::run(a),
         Command::Response(a) => cli::response::run(a),
     };
     match result {

@@ -3,4 +3,6 @@
 //! computation itself is in the library.
 
 pub mod common;
+pub mod paper;
+pub mod plot;
 pub mod response;

@@ -1,0 +1,100 @@
+//! `corrugation paper`: every figure of the paper reproduced, with a report.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Result, anyhow};
+use clap::Args as ClapArgs;
+use corrugation::paper::{self, PaperRun, PaperSettings};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::common::write_atomic;
+use super::plot::Chart;
+
+/// Arguments of `corrugation paper`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// Output folder for the figures (PNG, SVG, CSV) and the report.
+    #[arg(long, default_value = "out/paper")]
+    pub out: PathBuf,
+    /// Coarser and faster (seconds), for CI: the same files, coarser data.
+    #[arg(long)]
+    pub quick: bool,
+    /// Seed of the random speed sequences.
+    #[arg(long, default_value_t = 2007)]
+    pub seed: u64,
+}
+
+use corrugation::paper::Step;
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<()> {
+    let settings = PaperSettings {
+        quick: args.quick,
+        seed: args.seed,
+    };
+    let steps: Vec<Step> = paper::steps();
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(steps.len() as u64 + 1);
+        b.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
+                .map_err(|e| anyhow!("{e}"))?
+                .progress_chars("=> "),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let started = Instant::now();
+    let mut run = PaperRun::default();
+    for (name, step) in steps {
+        bar.set_message(name);
+        if bar.is_hidden() {
+            eprintln!("[{:6.1} s] {name}", started.elapsed().as_secs_f64());
+        }
+        let t = Instant::now();
+        step(&settings, &mut run).map_err(|e| anyhow!("{name}: {e}"))?;
+        run.settings.push((
+            format!("time: {name}"),
+            format!("{:.2} s", t.elapsed().as_secs_f64()),
+        ));
+        bar.inc(1);
+    }
+    bar.set_message("rendering figures and report");
+    let mut svgs = Vec::new();
+    for fig in &run.figures {
+        let chart = Chart(fig);
+        chart.save(&args.out, &fig.stem)?;
+        svgs.push((fig.stem.clone(), chart.svg()?));
+    }
+    run.settings.push((
+        "time: total".into(),
+        format!("{:.2} s", started.elapsed().as_secs_f64()),
+    ));
+    write_atomic(
+        &args.out.join("report.md"),
+        paper::report::markdown(&run).as_bytes(),
+    )?;
+    write_atomic(
+        &args.out.join("report.html"),
+        paper::report::html(&run, &svgs).as_bytes(),
+    )?;
+    bar.finish_and_clear();
+    let failed: Vec<_> = run.claims.iter().filter(|c| !c.holds).collect();
+    eprintln!(
+        "wrote {} figures and report.md/report.html to {} in {:.1} s; {} of {} claims hold",
+        run.figures.len(),
+        args.out.display(),
+        started.elapsed().as_secs_f64(),
+        run.claims.len() - failed.len(),
+        run.claims.len()
+    );
+    for c in failed {
+        eprintln!(
+            "  claim not reproduced ({}): {} — we find {}",
+            c.figure, c.paper_says, c.we_find
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,72 @@
+//! Reproduction of the paper's figures 2-13 and its quantitative claims.
+//!
+//! Each figure is computed into a [`Figure`] (pure data); each claim of the
+//! paper is checked into a [`Claim`] that puts the paper's statement beside
+//! our number. The command line renders the figures and writes the report
+//! ([`report`]).
+
+pub mod distributions;
+pub mod report;
+
+use crate::figures::Figure;
+
+/// Settings of a reproduction run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperSettings {
+    /// Coarser grids and fewer passes/sequences, for CI (same files).
+    pub quick: bool,
+    /// Seed of every random speed sequence.
+    pub seed: u64,
+}
+
+impl Default for PaperSettings {
+    fn default() -> Self {
+        PaperSettings {
+            quick: false,
+            seed: 2007,
+        }
+    }
+}
+
+/// One of the paper's statements next to what we find.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Claim {
+    /// The figure (stem) or section the claim belongs to.
+    pub figure: String,
+    /// What the paper says.
+    pub paper_says: String,
+    /// What we measure.
+    pub we_find: String,
+    /// Whether our number supports the statement.
+    pub holds: bool,
+}
+
+/// Everything a reproduction run produced.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PaperRun {
+    /// The figures, in order.
+    pub figures: Vec<Figure>,
+    /// The claims, in order.
+    pub claims: Vec<Claim>,
+    /// Model, assumptions and settings, as (name, value) lines for the report.
+    pub settings: Vec<(String, String)>,
+    /// Free-text notes (method choices, where and why we differ).
+    pub notes: Vec<String>,
+}
+
+/// A named stage of the reproduction.
+pub type Step = (
+    &'static str,
+    fn(&PaperSettings, &mut PaperRun) -> crate::Result<()>,
+);
+
+/// The stages of the reproduction, in order.
+pub fn steps() -> Vec<Step> {
+    vec![("figs 8, 10: speed distributions", distributions_step)]
+}
+
+fn distributions_step(_s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
+    run.figures.push(distributions::fig08(0.05)?);
+    run.figures.push(distributions::fig10(0.2)?);
+    Ok(())
+}
