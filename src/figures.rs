@@ -2,8 +2,10 @@
 //! paper's figures are computed into these types by [`crate::paper`]; the
 //! command line renders them (PNG, SVG) and writes their data as CSV.
 
+use serde::{Deserialize, Serialize};
+
 /// How a curve is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum CurveStyle {
     /// Solid line.
     Line,
@@ -16,7 +18,7 @@ pub enum CurveStyle {
 }
 
 /// One data series of a figure.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Curve {
     /// Legend label.
     pub label: String,
@@ -54,7 +56,7 @@ impl Curve {
 
 /// A figure: its file stem (`fig08_...`), title, axis quantities with
 /// units, curves and an optional line of small print.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Figure {
     /// File stem, e.g. `fig08_densities_matched_variance`.
     pub stem: String,

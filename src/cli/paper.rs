@@ -8,6 +8,7 @@ use anyhow::{Result, anyhow};
 use clap::Args as ClapArgs;
 use corrugation::paper::{self, PaperRun, PaperSettings};
 use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
 
 use super::common::write_atomic;
 use super::plot::Chart;
@@ -28,6 +29,20 @@ pub struct Args {
 
 use corrugation::paper::Step;
 
+/// A finished stage, saved for resuming.
+#[derive(Serialize, Deserialize)]
+struct Stage {
+    stamp: String,
+    run: PaperRun,
+}
+
+/// A stage saved by an interrupted run with the same version and settings.
+fn load_stage(path: &std::path::Path, stamp: &str) -> Option<PaperRun> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let stage: Stage = serde_json::from_str(&text).ok()?;
+    (stage.stamp == stamp).then_some(stage.run)
+}
+
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let settings = PaperSettings {
@@ -47,18 +62,41 @@ pub fn run(args: Args) -> Result<()> {
         ProgressBar::hidden()
     };
     let started = Instant::now();
+    // Finished stages are kept in DIR/.partial/ so that an interrupted run
+    // resumes where it stopped; the folder is removed once the run completes.
+    let partial = args.out.join(".partial");
+    let stamp = format!("{} {settings:?}", env!("CARGO_PKG_VERSION"));
     let mut run = PaperRun::default();
-    for (name, step) in steps {
+    for (index, (name, step)) in steps.into_iter().enumerate() {
         bar.set_message(name);
+        let cache = partial.join(format!("step{index:02}.json"));
+        if let Some(done) = load_stage(&cache, &stamp) {
+            if bar.is_hidden() {
+                eprintln!(
+                    "[{:6.1} s] {name} (resumed from {})",
+                    started.elapsed().as_secs_f64(),
+                    cache.display()
+                );
+            }
+            run.extend(done);
+            bar.inc(1);
+            continue;
+        }
         if bar.is_hidden() {
             eprintln!("[{:6.1} s] {name}", started.elapsed().as_secs_f64());
         }
         let t = Instant::now();
+        let before = run.lengths();
         step(&settings, &mut run).map_err(|e| anyhow!("{name}: {e}"))?;
         run.settings.push((
             format!("time: {name}"),
             format!("{:.2} s", t.elapsed().as_secs_f64()),
         ));
+        let stage = Stage {
+            stamp: stamp.clone(),
+            run: run.delta(before),
+        };
+        write_atomic(&cache, serde_json::to_string(&stage)?.as_bytes())?;
         bar.inc(1);
     }
     bar.set_message("rendering figures and report");
@@ -81,6 +119,7 @@ pub fn run(args: Args) -> Result<()> {
         paper::report::html(&run, &svgs).as_bytes(),
     )?;
     bar.finish_and_clear();
+    std::fs::remove_dir_all(&partial).ok();
     let failed: Vec<_> = run.claims.iter().filter(|c| !c.holds).collect();
     eprintln!(
         "wrote {} figures and report.md/report.html to {} in {:.1} s; {} of {} claims hold",

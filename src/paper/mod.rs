@@ -8,6 +8,8 @@
 pub mod distributions;
 pub mod report;
 
+use serde::{Deserialize, Serialize};
+
 use crate::figures::Figure;
 
 /// Settings of a reproduction run.
@@ -29,7 +31,7 @@ impl Default for PaperSettings {
 }
 
 /// One of the paper's statements next to what we find.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Claim {
     /// The figure (stem) or section the claim belongs to.
     pub figure: String,
@@ -41,8 +43,38 @@ pub struct Claim {
     pub holds: bool,
 }
 
+impl PaperRun {
+    /// What was added after a run of lengths `since` (see [`PaperRun::lengths`]).
+    pub fn delta(&self, since: [usize; 4]) -> PaperRun {
+        PaperRun {
+            figures: self.figures[since[0]..].to_vec(),
+            claims: self.claims[since[1]..].to_vec(),
+            settings: self.settings[since[2]..].to_vec(),
+            notes: self.notes[since[3]..].to_vec(),
+        }
+    }
+
+    /// The lengths of the four lists, to take a [`PaperRun::delta`] later.
+    pub fn lengths(&self) -> [usize; 4] {
+        [
+            self.figures.len(),
+            self.claims.len(),
+            self.settings.len(),
+            self.notes.len(),
+        ]
+    }
+
+    /// Appends another run's items.
+    pub fn extend(&mut self, other: PaperRun) {
+        self.figures.extend(other.figures);
+        self.claims.extend(other.claims);
+        self.settings.extend(other.settings);
+        self.notes.extend(other.notes);
+    }
+}
+
 /// Everything a reproduction run produced.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct PaperRun {
     /// The figures, in order.
     pub figures: Vec<Figure>,
