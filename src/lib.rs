@@ -25,6 +25,7 @@
 pub mod error;
 pub mod modal;
 pub mod pass;
+pub mod physical;
 
 pub use error::{Error, Result};
 pub use modal::{ModalModel, Mode};
