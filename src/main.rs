@@ -18,12 +18,16 @@ struct Cli {
 enum Command {
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
+    /// The modal model: from a preset, from physical parameters (Hertz
+    /// contact, lumped modes, wear gain), or a modal-model file validated.
+    Model(cli::model::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Response(a) => cli::response::run(a),
+        Command::Model(a) => cli::model::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -164,11 +164,20 @@ pub fn symmetric_eigen(matrix: &[Vec<f64>]) -> Result<(Vec<f64>, Vec<Vec<f64>>)>
     Ok((values, vectors))
 }
 
-/// Smallest admissible rail share |v_1| of a mode's unit (mass-weighted)
-/// eigenvector. The eigenvector's components carry absolute errors of a few
-/// 1e-16; below 1e-6 the scaling to unit rail displacement would amplify them
-/// past 1e-10 relative and give meaningless, huge m_i and p_i.
-pub const MIN_RAIL_SHARE: f64 = 1e-6;
+/// Largest admissible |p_i|: the rail at the contact must move at least 1e-8
+/// as much as the wheel. A mode whose rail displacement at the contact is
+/// (nearly) zero while the wheel moves (a node of the rail at the contact,
+/// e.g. when sqrt(k_c / m_w) coincides with a mode of the chain below a
+/// held rail) cannot be scaled to unit rail displacement: m_i and p_i grow
+/// without bound and, at rounding level, carry no digits. The eigenvector's
+/// components carry absolute errors of a few 1e-16 of its norm, so at
+/// |p_i| <= 1e8 the rail component keeps about 8 good digits.
+///
+/// Modes in which wheel and rail both hardly move (a mass deep in the chain
+/// vibrating alone) are *not* refused: their p_i follows from the wheel's
+/// equation, p_i = k_c / (k_c - m_w w_i^2), their m_i is large and their
+/// share of the contact force, K_ci / w_i^2, is correspondingly small.
+pub const MAX_WHEEL_PARTICIPATION: f64 = 1e8;
 
 /// Mass matrix diagonal and stiffness matrix of the chain (wheel first).
 pub fn chain_matrices(
@@ -198,8 +207,9 @@ pub fn chain_matrices(
 /// The modes of the wheel/rail chain, ascending in frequency, scaled to unit
 /// rail displacement at the contact. Field paths in errors use
 /// `rail.layer[j]` (1-based). Refuses ([`Error::Accuracy`]) a mode whose
-/// rail displacement at the contact is nearly zero (see [`MIN_RAIL_SHARE`]):
-/// eq (1)-(3) cannot represent it with finite m_i, p_i.
+/// rail displacement at the contact is nearly zero while the wheel moves (see
+/// [`MAX_WHEEL_PARTICIPATION`]): eq (1)-(3) cannot represent it with finite
+/// m_i, p_i.
 pub fn chain_modes(
     wheel_mass: f64,
     contact_stiffness: f64,
@@ -240,26 +250,37 @@ pub fn chain_modes(
                 ),
             });
         }
-        if v[1].abs() < MIN_RAIL_SHARE {
+        let phi_wheel = v[0] * inv_sqrt[0];
+        let phi_rail = v[1] * inv_sqrt[1];
+        if !(phi_rail.abs() * MAX_WHEEL_PARTICIPATION >= phi_wheel.abs()) || phi_rail == 0.0 {
             return Err(Error::Accuracy {
                 reason: format!(
-                    "mode {} ({:.6} Hz) has almost no rail displacement at the contact (share \
-                     {:e} of its shape): its modal mass and wheel participation, scaled to unit \
-                     rail displacement, would be meaningless; change a rail layer's mass or \
-                     stiffness slightly",
+                    "mode {} ({:.6} Hz) has (almost) no rail displacement at the contact while \
+                     the wheel moves (rail / wheel displacement {:e}): its modal mass and wheel \
+                     participation, scaled to unit rail displacement, would be meaningless; \
+                     change a rail layer's mass or stiffness slightly",
                     i + 1,
                     lambda.sqrt() / std::f64::consts::TAU,
-                    v[1].abs()
+                    phi_rail / phi_wheel
                 ),
             });
         }
         // phi = M^-1/2 v, scaled so that phi[1] = 1.
-        let phi_rail = v[1] * inv_sqrt[1];
         let shape: Vec<f64> = (0..n).map(|r| v[r] * inv_sqrt[r] / phi_rail).collect();
         // m_i = phi^T M phi = |v|^2 / phi_rail^2 = 1 / phi_rail^2 (v has unit norm;
         // use the computed norm to stay consistent to rounding).
         let vnorm2: f64 = v.iter().map(|x| x * x).sum();
         let modal_mass = vnorm2 / (phi_rail * phi_rail);
+        if !modal_mass.is_finite() {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "mode {} ({:.6} Hz): its modal mass scaled to unit rail displacement \
+                     overflows (the rail at the contact hardly moves in it)",
+                    i + 1,
+                    lambda.sqrt() / std::f64::consts::TAU
+                ),
+            });
+        }
         let p = shape[0];
         modes.push(LumpedMode {
             angular_frequency: lambda.sqrt(),
@@ -418,5 +439,36 @@ mod tests {
             Err(Error::Accuracy { reason }) => assert!(reason.contains("rail"), "{reason}"),
             other => panic!("expected a refusal, got {other:?}"),
         }
+    }
+
+    /// Just off that node (k_2 = 0.5 (1 + 1e-3)) the rail moves a little in
+    /// that mode, |p| is large but representable, and the modes are accepted
+    /// with the static identity intact (1e-12: the identity is exact algebra,
+    /// the rest is rounding amplified by |p| ~ 1e3).
+    #[test]
+    fn accepts_a_mode_near_the_node() {
+        let layers = [
+            Layer {
+                mass: 1.0,
+                stiffness: 0.5,
+            },
+            Layer {
+                mass: 1.0,
+                stiffness: 0.5 * (1.0 + 1e-3),
+            },
+        ];
+        let modes = chain_modes(1.0, 1.0, &layers).unwrap();
+        let pmax = modes
+            .iter()
+            .map(|m| m.wheel_participation.abs())
+            .fold(0.0, f64::max);
+        assert!(pmax > 100.0, "{pmax}");
+        let s: f64 = modes
+            .iter()
+            .map(|m| {
+                (1.0 - m.wheel_participation).powi(2) / (m.modal_mass * m.angular_frequency.powi(2))
+            })
+            .sum();
+        assert!((s - 1.0).abs() < 1e-12, "{s}");
     }
 }
