@@ -252,7 +252,12 @@ pub fn chain_modes(
         }
         let phi_wheel = v[0] * inv_sqrt[0];
         let phi_rail = v[1] * inv_sqrt[1];
-        if !(phi_rail.abs() * MAX_WHEEL_PARTICIPATION >= phi_wheel.abs()) || phi_rail == 0.0 {
+        let representable = phi_rail != 0.0
+            && phi_rail
+                .abs()
+                .partial_cmp(&(phi_wheel.abs() / MAX_WHEEL_PARTICIPATION))
+                == Some(std::cmp::Ordering::Greater);
+        if !representable {
             return Err(Error::Accuracy {
                 reason: format!(
                     "mode {} ({:.6} Hz) has (almost) no rail displacement at the contact while \
