@@ -28,6 +28,7 @@ pub mod modal;
 pub mod paper;
 pub mod pass;
 pub mod speed;
+pub mod physical;
 
 pub use error::{Error, Result};
 pub use modal::{ModalModel, Mode};

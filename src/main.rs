@@ -20,6 +20,9 @@ enum Command {
     Paper(cli::paper::Args),
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
+    /// The modal model: from a preset, from physical parameters (Hertz
+    /// contact, lumped modes, wear gain), or a modal-model file validated.
+    Model(cli::model::Args),
 }
 
 fn main() -> ExitCode {
@@ -27,6 +30,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Paper(a) => cli::paper::run(a),
         Command::Response(a) => cli::response::run(a),
+        Command::Model(a) => cli::model::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

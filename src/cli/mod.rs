@@ -5,4 +5,5 @@
 pub mod common;
 pub mod paper;
 pub mod plot;
+pub mod model;
 pub mod response;
