@@ -10,6 +10,7 @@
 //! | I: modal wheel/rail dynamics, eq (1)-(3) | [`modal`] |
 //! | II-III: contact mechanics and wear, eq (4)-(6); Table 1 to the modal model | [`physical`] |
 //! | one pass: transfer function eq (7)-(11) | [`pass`] |
+//! | expected growth under speed distributions, eq (12)-(13), (33)-(37) | [`growth`] |
 //!
 //! ## Conventions
 //!
@@ -23,6 +24,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod growth;
 pub mod modal;
 pub mod pass;
 pub mod speed;

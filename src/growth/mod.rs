@@ -1,0 +1,626 @@
+//! The expected growth rate under a distribution of pass speeds,
+//! eq (12)-(13) and (33)-(37), with the paper's transcription errors
+//! corrected (see `model-notes.md`):
+//!
+//! ```text
+//! E[f(x)] = int f(x) p(x) dx                                            eq (12)
+//! ln|Z_n / Z_0 (i w)| ~ n E[ ln|A(i w; x)| ]        (eq 13 with its factor n)
+//! g(w) = exp( E[ ln|A(i w; x)| ] )               per-pass gain at frequency w
+//! ||Z_n / Z_{n-1}||_inf = max_w g(w)                                    eq (33)
+//! G_r = max_w g(w) - 1                                                  eq (34)
+//! |Z_n / Z_0| grows like (1 + G_r)^n                                    eq (35)
+//! ```
+//!
+//! A(i w; x) is the exact multi-mode pass transfer function of eq (8) (the
+//! paper's independent-mode form, eq (11)/(13), is kept as
+//! [`ModeCoupling::Independent`]). w is the angular frequency at mean
+//! speed (rad/s); the wavelength is 2 pi V / w.
+//!
+//! * [`expected_log_gain`]: E[ln|A(i w; x)|] by a pole-aware adaptive
+//!   Gauss-Kronrod quadrature ([`quadrature`]) with a stated error bound.
+//! * [`growth_rate`]: G_r, the peak frequency and wavelength, by a global
+//!   search over w ([`peak`]) and Brent refinement.
+//! * [`grind_interval_factor`]: f = ln(1 + G_r(constant)) / ln(1 + G_r) (fig 13).
+//! * [`accelerated_wear_error`]: the paper's eq (36) and the exact error of
+//!   the accelerated-wear shortcut.
+//! * [`sweep`]: G_r against std, variance or 95 % width (figs 9, 11-13).
+//!
+//! Accuracy: every G_r comes with `error_estimate`, an upper bound on the
+//! quadrature error at the peak (the summed |K15 - G7| of the panels,
+//! which bounds the Gauss rule and so, conservatively, the Kronrod value we
+//! use). The quadrature targets an absolute error of [`GrowthOptions::tolerance`]
+//! times the largest one-pass |ln|A|| near a resonance; with the default
+//! 1e-11 this is at least 1e-8 relative to G_r for speed spreads up to
+//! 100 times the smallest damping ratio. A result that cannot meet its
+//! tolerance is refused with [`Error::Accuracy`].
+
+pub mod peak;
+pub mod quadrature;
+pub mod sweep;
+
+use std::cell::RefCell;
+
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result, require_finite, require_positive};
+use crate::modal::ModalModel;
+use crate::pass::PassTransfer;
+use crate::speed::SpeedDistribution;
+
+pub use sweep::{SpreadMeasure, Sweep, damping_study, sweep, sweep_at};
+
+use peak::SearchGeometry;
+use quadrature::{Estimate, MeshHints, initial_mesh, integrate, neumaier_sum};
+
+/// A normal pdf is integrated over mean -+ this many standard deviations;
+/// the mass left out is 2 Phi(-8.5) = 1.9e-17.
+pub const NORMAL_TAIL_SIGMAS: f64 = 8.5;
+
+/// How the modes enter the one-pass gain ln|A(i w; x)|.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ModeCoupling {
+    /// The exact multi-mode A of eq (8), all modes summed inside A.
+    #[default]
+    Exact,
+    /// The paper's independent-mode approximation, eq (11) and (13):
+    /// [`PassTransfer::log_gain_independent`]. Equal to the exact form for
+    /// one mode and to first order in K_b.
+    Independent,
+}
+
+/// Options of the growth analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GrowthOptions {
+    /// Exact or independent-mode gain.
+    pub coupling: ModeCoupling,
+    /// Target absolute error of E[ln|A|], relative to the largest one-pass
+    /// |ln|A|| of the model near a resonance (a max-norm). Default 1e-11.
+    pub tolerance: f64,
+}
+
+impl Default for GrowthOptions {
+    fn default() -> Self {
+        GrowthOptions {
+            coupling: ModeCoupling::Exact,
+            tolerance: 1e-11,
+        }
+    }
+}
+
+impl GrowthOptions {
+    /// Checks the options.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("tolerance", self.tolerance)?;
+        if self.tolerance > 1e-3 {
+            return Err(Error::invalid(
+                "tolerance",
+                self.tolerance,
+                "must be <= 1e-3 (relative to the resonant one-pass gain)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// E[ln|A(i w; x)|] with its error bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogGainEstimate {
+    /// E[ln|A(i w; x)|] = ln g(w), per pass.
+    pub value: f64,
+    /// Upper bound on the absolute error of `value`.
+    pub error: f64,
+    /// Evaluations of ln|A| spent.
+    pub evaluations: usize,
+}
+
+/// One mode's resonance as seen by the quadrature.
+#[derive(Debug, Clone, Copy)]
+struct Resonance {
+    /// sqrt(|s1 s2|) = w_i, rad/s.
+    omega: f64,
+    /// zeta_i.
+    zeta: f64,
+}
+
+/// The speed average of ln|A(i w; x)| for one transfer function and
+/// distribution, with everything that does not depend on w precomputed.
+struct Averager<'a> {
+    tf: &'a PassTransfer,
+    dist: &'a SpeedDistribution,
+    coupling: ModeCoupling,
+    /// The poles s_p of A(s; 1), 1/s.
+    poles: Vec<Complex64>,
+    resonances: Vec<Resonance>,
+    /// Absolute tolerance of E[ln|A|].
+    abs_tol: f64,
+    /// Integration interval and mesh hints except the singularities.
+    lo: f64,
+    hi: f64,
+    breakpoints: Vec<f64>,
+    max_panel: f64,
+}
+
+impl<'a> Averager<'a> {
+    fn new(
+        tf: &'a PassTransfer,
+        dist: &'a SpeedDistribution,
+        opts: &GrowthOptions,
+    ) -> Result<Self> {
+        opts.validate()?;
+        dist.validate()?;
+        let poles = tf.poles(1.0);
+        let resonances: Vec<Resonance> = poles
+            .chunks(2)
+            .map(|p| {
+                let omega = (p[0] * p[1]).norm().sqrt();
+                let zeta = -(p[0] + p[1]).re / (2.0 * omega);
+                Resonance { omega, zeta }
+            })
+            .collect();
+        // Max-norm scale of the one-pass gain: |w| at each resonance.
+        let scale = resonances
+            .iter()
+            .map(|r| tf.increment_at(r.omega, 1.0).norm())
+            .fold(tf.wear_gain().abs(), f64::max);
+        let abs_tol = opts.tolerance * scale.max(f64::MIN_POSITIVE);
+        let (lo, hi, breakpoints, max_panel) = match dist {
+            SpeedDistribution::Normal { std } => {
+                let t = NORMAL_TAIL_SIGMAS * std;
+                ((1.0 - t).max(0.0), 1.0 + t, vec![1.0], *std)
+            }
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => {
+                let t = NORMAL_TAIL_SIGMAS * std;
+                let (mut lo, mut hi) = (lower.max(center - t), upper.min(center + t));
+                if hi <= lo {
+                    (lo, hi) = (*lower, *upper);
+                }
+                (lo, hi, vec![*center], *std)
+            }
+            SpeedDistribution::Uniform { lower, upper } => {
+                (*lower, *upper, Vec::new(), f64::INFINITY)
+            }
+            SpeedDistribution::Triangular { lower, mode, upper } => {
+                (*lower, *upper, vec![*mode], f64::INFINITY)
+            }
+            SpeedDistribution::Constant | SpeedDistribution::Empirical { .. } => {
+                (1.0, 1.0, Vec::new(), f64::INFINITY)
+            }
+        };
+        Ok(Averager {
+            tf,
+            dist,
+            coupling: opts.coupling,
+            poles,
+            resonances,
+            abs_tol,
+            lo,
+            hi,
+            breakpoints,
+            max_panel,
+        })
+    }
+
+    fn one_pass(&self, omega: f64, x: f64) -> f64 {
+        match self.coupling {
+            ModeCoupling::Exact => self.tf.log_gain(omega, x),
+            ModeCoupling::Independent => self.tf.log_gain_independent(omega, x),
+        }
+    }
+
+    /// E[ln|A(i omega; x)|].
+    fn eval(&self, omega: f64) -> Result<LogGainEstimate> {
+        let est = match self.dist {
+            SpeedDistribution::Constant => {
+                let v = self.one_pass(omega, 1.0);
+                Estimate {
+                    value: v,
+                    error: 2.0 * f64::EPSILON * v.abs(),
+                    evaluations: 1,
+                    converged: true,
+                }
+            }
+            SpeedDistribution::Empirical { ratios } => {
+                let n = ratios.len() as f64;
+                let mut abs_sum = 0.0;
+                let value = neumaier_sum(ratios.iter().map(|&x| {
+                    let v = self.one_pass(omega, x);
+                    abs_sum += v.abs();
+                    v
+                })) / n;
+                Estimate {
+                    value,
+                    error: 4.0 * f64::EPSILON * abs_sum / n,
+                    evaluations: ratios.len(),
+                    converged: true,
+                }
+            }
+            _ => {
+                let singularities: Vec<Complex64> = self
+                    .poles
+                    .iter()
+                    .map(|&p| Complex64::new(0.0, -1.0) * p / omega)
+                    .collect();
+                let hints = MeshHints {
+                    breakpoints: self.breakpoints.clone(),
+                    singularities,
+                    max_panel: self.max_panel,
+                };
+                let mesh = initial_mesh(self.lo, self.hi, &hints);
+                let est = match self.dist {
+                    SpeedDistribution::Normal { std } => {
+                        let c = 1.0 / (std * (std::f64::consts::TAU).sqrt());
+                        let inv = 1.0 / std;
+                        let f = |x: f64| {
+                            let z = (x - 1.0) * inv;
+                            self.one_pass(omega, x) * c * (-0.5 * z * z).exp()
+                        };
+                        integrate(&f, &mesh, self.abs_tol)
+                    }
+                    SpeedDistribution::Uniform { lower, upper } => {
+                        let c = 1.0 / (upper - lower);
+                        let f = |x: f64| self.one_pass(omega, x) * c;
+                        integrate(&f, &mesh, self.abs_tol)
+                    }
+                    d => {
+                        let f = |x: f64| self.one_pass(omega, x) * d.pdf(x).unwrap_or(0.0);
+                        integrate(&f, &mesh, self.abs_tol)
+                    }
+                };
+                if !est.converged {
+                    return Err(Error::Accuracy {
+                        reason: format!(
+                            "speed average at {:.6} Hz: quadrature error bound {:e} exceeds the tolerance {:e} after {} evaluations",
+                            omega / std::f64::consts::TAU,
+                            est.error,
+                            self.abs_tol,
+                            est.evaluations
+                        ),
+                    });
+                }
+                est
+            }
+        };
+        Ok(LogGainEstimate {
+            value: est.value,
+            error: est.error,
+            evaluations: est.evaluations,
+        })
+    }
+
+    /// The search geometry of [`peak`].
+    fn geometry(&self) -> SearchGeometry {
+        let modes = self
+            .resonances
+            .iter()
+            .map(|r| (r.omega.ln(), r.zeta.min(1.0)))
+            .collect();
+        let (mut special, floor, support) = match self.dist {
+            SpeedDistribution::Constant => (vec![0.0], 0.0, (1.0, 1.0)),
+            SpeedDistribution::Normal { std } => (vec![0.0], *std, (self.lo, self.hi)),
+            SpeedDistribution::TruncatedNormal {
+                center,
+                lower,
+                upper,
+                ..
+            } => (
+                vec![lower.ln(), upper.ln(), center.ln()],
+                0.0,
+                (self.lo, self.hi),
+            ),
+            SpeedDistribution::Uniform { lower, upper } => {
+                (vec![lower.ln(), upper.ln()], 0.0, (self.lo, self.hi))
+            }
+            SpeedDistribution::Triangular { lower, mode, upper } => (
+                vec![lower.ln(), mode.ln(), upper.ln()],
+                0.0,
+                (self.lo, self.hi),
+            ),
+            SpeedDistribution::Empirical { ratios } => {
+                let s: Vec<f64> = ratios.iter().map(|x| x.ln()).collect();
+                let (lo, hi) = self.dist.support();
+                (s, 0.0, (lo, hi))
+            }
+        };
+        special.sort_by(f64::total_cmp);
+        special.dedup();
+        let lo = if support.0 > 0.0 {
+            support.0.ln()
+        } else {
+            // The normal's lower tail reaches x = 0: search down to the
+            // lowest speed ratio with any mass, 1e-3.
+            1e-3f64.ln()
+        };
+        SearchGeometry {
+            modes,
+            special_ln_x: special,
+            floor,
+            ln_support: (lo, support.1.max(support.0).ln()),
+        }
+    }
+}
+
+/// E[ln|A(i w; x)|] = ln g(w) over the speed distribution (eq 12-13), exact
+/// in all modes; `omega` is the angular frequency at mean speed, rad/s.
+///
+/// Returns NaN where [`expected_log_gain_with`] would return an error (an
+/// invalid distribution or a quadrature that cannot meet its tolerance);
+/// use that function for the error bound.
+pub fn expected_log_gain(tf: &PassTransfer, dist: &SpeedDistribution, omega: f64) -> f64 {
+    expected_log_gain_with(tf, dist, omega, &GrowthOptions::default())
+        .map(|e| e.value)
+        .unwrap_or(f64::NAN)
+}
+
+/// E[ln|A(i w; x)|] with its error bound and the chosen mode coupling.
+/// Constant speed gives ln|A(i w; 1)|, an empirical distribution the exact
+/// average over its atoms (compensated sum).
+pub fn expected_log_gain_with(
+    tf: &PassTransfer,
+    dist: &SpeedDistribution,
+    omega: f64,
+    opts: &GrowthOptions,
+) -> Result<LogGainEstimate> {
+    require_positive("omega", omega)?;
+    Averager::new(tf, dist, opts)?.eval(omega)
+}
+
+/// The expected growth rate under a speed distribution, eq (33)-(34).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrowthResult {
+    /// G_r = max_w g(w) - 1 per pass of the model as given, eq (34).
+    pub growth_rate: f64,
+    /// ln g at the peak, = ln(1 + G_r) (kept exact: G_r = expm1 of it).
+    pub log_gain_peak: f64,
+    /// Angular frequency of the peak at mean speed, rad/s.
+    pub peak_angular_frequency: f64,
+    /// Frequency of the peak at mean speed, Hz.
+    pub peak_frequency_hz: f64,
+    /// Corrugation wavelength of the peak, V / f, m.
+    pub peak_wavelength_m: f64,
+    /// Upper bound on the absolute error of `growth_rate`.
+    pub error_estimate: f64,
+    /// Real passes per model pass (the model's `wear_acceleration`).
+    pub wear_acceleration: f64,
+    /// G_r per real pass, expm1(ln g / F); equal to `growth_rate` when F = 1.
+    pub growth_rate_per_real_pass: f64,
+    /// Standard deviation of the speed ratio.
+    pub std: f64,
+    /// Variance of the speed ratio, eq (37).
+    pub variance: f64,
+    /// Width of the central interval holding 95 % of passes.
+    pub width95: f64,
+    /// Mode coupling used.
+    pub coupling: ModeCoupling,
+    /// Frequencies on the global search grid.
+    pub search_points: usize,
+    /// Evaluations of ln|A| spent in all.
+    pub evaluations: usize,
+}
+
+/// G_r for a model and a speed distribution (eq 33-34): the global maximum
+/// over frequency of g(w) = exp(E[ln|A(i w; x)|]).
+///
+/// The search ([`peak`]) covers every resonance band with a grid whose step
+/// is a quarter of the narrowest feature the model and the pdf can make
+/// there, then refines the best local maxima by Brent's method to 1e-10 in
+/// ln w. Fails with [`Error::Accuracy`] if the maximum is at the edge of the
+/// searched range or the quadrature cannot meet its tolerance.
+pub fn growth_rate(
+    model: &ModalModel,
+    dist: &SpeedDistribution,
+    opts: &GrowthOptions,
+) -> Result<GrowthResult> {
+    model.validate()?;
+    let tf = PassTransfer::new(model);
+    let avg = Averager::new(&tf, dist, opts)?;
+    let geometry = avg.geometry();
+    let grid = geometry.grid();
+    let values: Vec<LogGainEstimate> = grid
+        .par_iter()
+        .with_min_len(8)
+        .map(|&nu| avg.eval(nu.exp()))
+        .collect::<Result<_>>()?;
+    let mut evaluations: usize = values.iter().map(|v| v.evaluations).sum();
+    let grid_values: Vec<f64> = values.iter().map(|v| v.value).collect();
+    let cands = peak::candidates(&grid_values);
+    let n = grid.len();
+    if cands[0] == 0 || cands[0] + 1 == n {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "the largest growth lies at the edge of the searched band ({:.4e} to {:.4e} Hz): no resonant peak",
+                grid[0].exp() / std::f64::consts::TAU,
+                grid[n - 1].exp() / std::f64::consts::TAU
+            ),
+        });
+    }
+    let mut best = (grid[cands[0]], values[cands[0]]);
+    for &k in &cands {
+        if k == 0 || k + 1 == n {
+            continue;
+        }
+        let failure: RefCell<Option<Error>> = RefCell::new(None);
+        let spent = RefCell::new(0usize);
+        let (nu, _) = peak::brent_min(
+            |nu| match avg.eval(nu.exp()) {
+                Ok(e) => {
+                    *spent.borrow_mut() += e.evaluations;
+                    -e.value
+                }
+                Err(e) => {
+                    failure.borrow_mut().get_or_insert(e);
+                    f64::INFINITY
+                }
+            },
+            grid[k - 1],
+            grid[k + 1],
+            1e-10,
+        );
+        if let Some(e) = failure.into_inner() {
+            return Err(e);
+        }
+        evaluations += spent.into_inner();
+        let at = avg.eval(nu.exp())?;
+        evaluations += at.evaluations;
+        if at.value > best.1.value {
+            best = (nu, at);
+        }
+    }
+    let (nu, at) = best;
+    let omega = nu.exp();
+    let lg = at.value;
+    let f = model.wear_acceleration;
+    let frequency_hz = omega / std::f64::consts::TAU;
+    Ok(GrowthResult {
+        growth_rate: lg.exp_m1(),
+        log_gain_peak: lg,
+        peak_angular_frequency: omega,
+        peak_frequency_hz: frequency_hz,
+        peak_wavelength_m: model.wavelength_of(frequency_hz),
+        error_estimate: at.error * lg.exp(),
+        wear_acceleration: f,
+        growth_rate_per_real_pass: (lg / f).exp_m1(),
+        std: dist.std(),
+        variance: dist.variance(),
+        width95: if matches!(dist, SpeedDistribution::Constant) {
+            0.0
+        } else {
+            dist.width95()
+        },
+        coupling: opts.coupling,
+        search_points: n,
+        evaluations,
+    })
+}
+
+/// The grind-interval factor of fig 13.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrindIntervalFactor {
+    /// f = ln(1 + G_r(constant)) / ln(1 + G_r): how many times longer the
+    /// corrugation takes to reach the same amplitude. `None` where it is
+    /// unbounded or undefined; then `reason` says why.
+    pub factor: Option<f64>,
+    /// Why `factor` is `None`.
+    pub reason: Option<String>,
+}
+
+/// The grind-interval factor f = ln(1 + G_r(0)) / ln(1 + G_r(sigma)) from the
+/// two peak log gains ln(1 + G_r) (passes to reach an amplitude scale as
+/// 1 / ln(1 + G_r)). Where G_r <= 0 nothing grows: `factor` is `None`.
+pub fn grind_interval_factor(baseline_log_gain: f64, log_gain: f64) -> GrindIntervalFactor {
+    if baseline_log_gain <= 0.0 {
+        GrindIntervalFactor {
+            factor: None,
+            reason: Some(format!(
+                "no growth at constant speed (ln(1 + G_r) = {baseline_log_gain:e} <= 0): there is no grind interval to compare against"
+            )),
+        }
+    } else if log_gain <= 0.0 {
+        GrindIntervalFactor {
+            factor: None,
+            reason: Some(format!(
+                "no growth under this speed distribution (ln(1 + G_r) = {log_gain:e} <= 0): the grind interval is unbounded"
+            )),
+        }
+    } else {
+        GrindIntervalFactor {
+            factor: Some(baseline_log_gain / log_gain),
+            reason: None,
+        }
+    }
+}
+
+/// The model for real passes: K_b / F, `wear_acceleration` 1.
+pub fn real_pass_model(model: &ModalModel) -> ModalModel {
+    let mut m = model.clone();
+    m.wear_gain /= model.wear_acceleration;
+    m.wear_acceleration = 1.0;
+    m
+}
+
+/// The accelerated-wear shortcut's error (K_b -> F K_b with n / F passes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AcceleratedWearError {
+    /// F.
+    pub factor: f64,
+    /// n, real passes.
+    pub real_passes: f64,
+    /// G_r per real pass.
+    pub growth_rate_real: f64,
+    /// G_r per accelerated pass (K_b -> F K_b).
+    pub growth_rate_accelerated: f64,
+    /// The paper's eq (36): 100 (n / 2)(F - 1) G_r^2, percent.
+    pub paper_estimate_percent: f64,
+    /// n [ln g(K_b) - ln g(F K_b) / F] at the peak: the real log growth
+    /// minus the accelerated one (positive: the shortcut underestimates).
+    pub exact_log_error: f64,
+    /// 100 expm1(exact_log_error), percent of the accelerated amplitude.
+    pub exact_percent: f64,
+    /// F |K_b| / (4 zeta_min), the sharpness measure that must be << 1.
+    pub sharpness: f64,
+}
+
+/// Largest F |K_b| / (4 zeta_min) accepted by [`accelerated_wear_error`].
+pub const MAX_ACCELERATION_SHARPNESS: f64 = 0.1;
+
+/// The accelerated-wear error for a model of real passes (its
+/// `wear_acceleration` is divided out first, see [`real_pass_model`]),
+/// acceleration `factor` F and `real_passes` n: the paper's eq (36) and the
+/// exact n [ln g(K_b) - ln g(F K_b) / F], each g at its own peak.
+///
+/// Refuses an F with F |K_b| / (4 zeta_min) > [`MAX_ACCELERATION_SHARPNESS`]:
+/// the accelerated gain is then no longer small against the resonance's
+/// sharpness and the shortcut itself is not meaningful.
+pub fn accelerated_wear_error(
+    model: &ModalModel,
+    dist: &SpeedDistribution,
+    factor: f64,
+    real_passes: f64,
+    opts: &GrowthOptions,
+) -> Result<AcceleratedWearError> {
+    require_finite("factor", factor)?;
+    if factor < 1.0 {
+        return Err(Error::invalid("factor", factor, "must be >= 1"));
+    }
+    require_positive("real_passes", real_passes)?;
+    let real = real_pass_model(model);
+    real.validate()?;
+    let zeta_min = real
+        .modes
+        .iter()
+        .map(|m| m.damping_ratio)
+        .fold(f64::INFINITY, f64::min);
+    let sharpness = factor * real.wear_gain.abs() / (4.0 * zeta_min);
+    if sharpness > MAX_ACCELERATION_SHARPNESS {
+        return Err(Error::invalid(
+            "factor",
+            factor,
+            format!(
+                "F |K_b| / (4 zeta_min) = {sharpness:.3} > {MAX_ACCELERATION_SHARPNESS}: the accelerated wear gain is not small against the resonance"
+            ),
+        ));
+    }
+    let fast = real.accelerated(factor)?;
+    let g1 = growth_rate(&real, dist, opts)?;
+    let gf = growth_rate(&fast, dist, opts)?;
+    let exact_log_error = real_passes * (g1.log_gain_peak - gf.log_gain_peak / factor);
+    Ok(AcceleratedWearError {
+        factor,
+        real_passes,
+        growth_rate_real: g1.growth_rate,
+        growth_rate_accelerated: gf.growth_rate,
+        paper_estimate_percent: 100.0
+            * (real_passes / 2.0)
+            * (factor - 1.0)
+            * g1.growth_rate
+            * g1.growth_rate,
+        exact_log_error,
+        exact_percent: 100.0 * exact_log_error.exp_m1(),
+        sharpness,
+    })
+}

@@ -1,0 +1,158 @@
+//! G_r against the spread of pass speeds: the paper's figs 9 (matched
+//! variance), 11 (matched 95 % width), 12 (damping) and 13 (grind-interval
+//! factor).
+//!
+//! Points are computed in parallel (rayon) but each one is an independent
+//! pure function of its spread, collected in order, so the result does not
+//! depend on the number of threads.
+
+use rayon::prelude::*;
+
+use super::{GrowthOptions, GrowthResult, grind_interval_factor, growth_rate};
+use crate::error::{Error, Result, require_finite};
+use crate::modal::ModalModel;
+use crate::speed::{Family, SpeedDistribution, Spread};
+
+/// Which measure of spread the sweep's abscissa is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpreadMeasure {
+    /// Standard deviation of the speed ratio (figs 7, 12, 13).
+    Std,
+    /// Variance of the speed ratio, eq (37) (fig 9).
+    Variance,
+    /// Width holding 95 % of passes (fig 11).
+    Width95,
+}
+
+/// One sweep: plain vectors, one entry per point, in order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// Distribution family.
+    pub family: Family,
+    /// What `spread` measures.
+    pub measure: SpreadMeasure,
+    /// The abscissa values as requested.
+    pub spread: Vec<f64>,
+    /// Standard deviation of each point's distribution.
+    pub std: Vec<f64>,
+    /// Variance of each point's distribution.
+    pub variance: Vec<f64>,
+    /// 95 % width of each point's distribution.
+    pub width95: Vec<f64>,
+    /// G_r per model pass.
+    pub growth_rate: Vec<f64>,
+    /// ln(1 + G_r).
+    pub log_gain_peak: Vec<f64>,
+    /// Upper bound on the error of each G_r.
+    pub error_estimate: Vec<f64>,
+    /// Peak frequency at mean speed, Hz.
+    pub peak_frequency_hz: Vec<f64>,
+    /// Peak wavelength, m.
+    pub peak_wavelength_m: Vec<f64>,
+    /// Grind-interval factor against constant speed (same model and
+    /// damping); `None` where unbounded (G_r <= 0).
+    pub grind_interval_factor: Vec<Option<f64>>,
+    /// The constant-speed baseline.
+    pub baseline: GrowthResult,
+}
+
+/// `points` values of `measure` evenly spaced from 0 to `max_spread`
+/// (both included), then [`sweep_at`].
+pub fn sweep(
+    model: &ModalModel,
+    family: Family,
+    measure: SpreadMeasure,
+    max_spread: f64,
+    points: usize,
+    opts: &GrowthOptions,
+) -> Result<Sweep> {
+    require_finite("max_spread", max_spread)?;
+    if max_spread < 0.0 {
+        return Err(Error::invalid("max_spread", max_spread, "must be >= 0"));
+    }
+    if points == 0 {
+        return Err(Error::invalid("points", 0, "at least one point is needed"));
+    }
+    let values = crate::pass::transfer::linear_grid(0.0, max_spread, points);
+    sweep_at(model, family, measure, &values, opts)
+}
+
+/// G_r at each spread value of `measure` for a symmetric distribution of
+/// `family` about 1 (a zero spread is constant speed).
+pub fn sweep_at(
+    model: &ModalModel,
+    family: Family,
+    measure: SpreadMeasure,
+    values: &[f64],
+    opts: &GrowthOptions,
+) -> Result<Sweep> {
+    model.validate()?;
+    let dists: Vec<SpeedDistribution> = values
+        .iter()
+        .map(|&v| {
+            let spread = match measure {
+                SpreadMeasure::Std => Spread::Std(v),
+                SpreadMeasure::Variance => {
+                    require_finite("variance", v)?;
+                    if v < 0.0 {
+                        return Err(Error::invalid("variance", v, "must be >= 0"));
+                    }
+                    Spread::Std(v.sqrt())
+                }
+                SpreadMeasure::Width95 => Spread::Width95(v),
+            };
+            SpeedDistribution::symmetric(family, spread)
+        })
+        .collect::<Result<_>>()?;
+    let baseline = growth_rate(model, &SpeedDistribution::Constant, opts)?;
+    let results: Vec<GrowthResult> = dists
+        .par_iter()
+        .map(|d| {
+            if matches!(d, SpeedDistribution::Constant) {
+                Ok(baseline.clone())
+            } else {
+                growth_rate(model, d, opts)
+            }
+        })
+        .collect::<Result<_>>()?;
+    let col = |f: fn(&GrowthResult) -> f64| results.iter().map(f).collect::<Vec<f64>>();
+    Ok(Sweep {
+        family,
+        measure,
+        spread: values.to_vec(),
+        std: col(|r| r.std),
+        variance: col(|r| r.variance),
+        width95: col(|r| r.width95),
+        growth_rate: col(|r| r.growth_rate),
+        log_gain_peak: col(|r| r.log_gain_peak),
+        error_estimate: col(|r| r.error_estimate),
+        peak_frequency_hz: col(|r| r.peak_frequency_hz),
+        peak_wavelength_m: col(|r| r.peak_wavelength_m),
+        grind_interval_factor: results
+            .iter()
+            .map(|r| grind_interval_factor(baseline.log_gain_peak, r.log_gain_peak).factor)
+            .collect(),
+        baseline,
+    })
+}
+
+/// The damping study of fig 12-13: one [`sweep`] per damping scale factor
+/// (every mode's damping ratio multiplied by it), each against its own
+/// constant-speed baseline.
+pub fn damping_study(
+    model: &ModalModel,
+    family: Family,
+    measure: SpreadMeasure,
+    damping_scales: &[f64],
+    max_spread: f64,
+    points: usize,
+    opts: &GrowthOptions,
+) -> Result<Vec<Sweep>> {
+    damping_scales
+        .iter()
+        .map(|&k| {
+            let m = model.with_damping_scale(k)?;
+            sweep(&m, family, measure, max_spread, points, opts)
+        })
+        .collect()
+}
