@@ -245,8 +245,7 @@ mod tests {
     fn candidates_include_the_best_few() {
         let v = [0.0, 1.0, 0.0, 3.0, 0.0, 2.9, 0.0, 0.5, 0.0];
         let c = candidates(&v);
-        assert_eq!(c[0], 3);
-        assert_eq!(c[1], 5);
-        assert!(c.contains(&7));
+        // The two within the band of the best, then the third highest.
+        assert_eq!(c, vec![3, 5, 1]);
     }
 }
