@@ -18,12 +18,18 @@ struct Cli {
 enum Command {
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
+    /// Expected growth rate G_r under a speed distribution (eq 12-13, 33-34).
+    Growth(cli::growth::Args),
+    /// G_r and the grind-interval factor against the spread of speeds (figs 9, 11-13).
+    Sweep(cli::growth::SweepArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Response(a) => cli::response::run(a),
+        Command::Growth(a) => cli::growth::run(a),
+        Command::Sweep(a) => cli::growth::run_sweep(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

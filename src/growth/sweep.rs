@@ -115,14 +115,22 @@ pub fn sweep_at(
             }
         })
         .collect::<Result<_>>()?;
+    let exact = |m: SpreadMeasure, computed: Vec<f64>| {
+        if m == measure {
+            values.to_vec()
+        } else {
+            computed
+        }
+    };
     let col = |f: fn(&GrowthResult) -> f64| results.iter().map(f).collect::<Vec<f64>>();
     Ok(Sweep {
         family,
         measure,
         spread: values.to_vec(),
-        std: col(|r| r.std),
-        variance: col(|r| r.variance),
-        width95: col(|r| r.width95),
+        // The requested abscissa exactly; the other measures as computed.
+        std: exact(SpreadMeasure::Std, col(|r| r.std)),
+        variance: exact(SpreadMeasure::Variance, col(|r| r.variance)),
+        width95: exact(SpreadMeasure::Width95, col(|r| r.width95)),
         growth_rate: col(|r| r.growth_rate),
         log_gain_peak: col(|r| r.log_gain_peak),
         error_estimate: col(|r| r.error_estimate),

@@ -1,0 +1,529 @@
+//! `corrugation growth` and `corrugation sweep`: the expected growth rate
+//! G_r under a speed distribution (eq 12-13, 33-34) and its sweep against
+//! the spread of speeds (figs 9, 11-13).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Args as ClapArgs;
+use corrugation::ModalModel;
+use corrugation::growth::{
+    GrowthOptions, GrowthResult, ModeCoupling, SpreadMeasure, grind_interval_factor, growth_rate,
+    sweep,
+};
+use corrugation::speed::{Family, SpeedDistribution, Spread};
+use serde::Serialize;
+
+use super::common::{Format, emit, fmt_f64, load_model, read_text, to_json};
+
+/// Distribution families of `--dist`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DistArg {
+    /// Every pass at the mean speed (the baseline).
+    Constant,
+    /// Normal about the mean speed (eq 32).
+    Normal,
+    /// Uniform, symmetric about the mean speed (eq 30).
+    Uniform,
+    /// Symmetric triangle about the mean speed (eq 31).
+    Triangular,
+    /// The observed speeds of `--speeds-log` themselves.
+    Empirical,
+}
+
+impl DistArg {
+    fn name(self) -> &'static str {
+        match self {
+            DistArg::Constant => "constant",
+            DistArg::Normal => "normal",
+            DistArg::Uniform => "uniform",
+            DistArg::Triangular => "triangular",
+            DistArg::Empirical => "empirical",
+        }
+    }
+
+    fn family(self) -> Option<Family> {
+        match self {
+            DistArg::Constant => Some(Family::Constant),
+            DistArg::Normal => Some(Family::Normal),
+            DistArg::Uniform => Some(Family::Uniform),
+            DistArg::Triangular => Some(Family::Triangular),
+            DistArg::Empirical => None,
+        }
+    }
+}
+
+/// Units of a speeds log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SpeedUnit {
+    /// Kilometres per hour.
+    Kmh,
+    /// Metres per second.
+    Ms,
+}
+
+impl SpeedUnit {
+    fn to_ms(self, v: f64) -> f64 {
+        match self {
+            SpeedUnit::Kmh => v / 3.6,
+            SpeedUnit::Ms => v,
+        }
+    }
+    fn column(self) -> &'static str {
+        match self {
+            SpeedUnit::Kmh => "speed_kmh",
+            SpeedUnit::Ms => "speed_ms",
+        }
+    }
+}
+
+/// Arguments of `corrugation growth`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// Modal model TOML.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Speed distribution (symmetric about the mean speed; `empirical` uses
+    /// `--speeds-log`).
+    #[arg(long, value_enum)]
+    pub dist: DistArg,
+    /// Standard deviation of the speed ratio (pass speed / mean speed),
+    /// e.g. 0.05 for 5 %.
+    #[arg(long, conflicts_with = "width95")]
+    pub std: Option<f64>,
+    /// Width of the central interval holding 95 % of passes, as a speed
+    /// ratio (e.g. 0.2 for +-10 %).
+    #[arg(long)]
+    pub width95: Option<f64>,
+    /// Multiply every mode's damping ratio by this factor (fig 12).
+    #[arg(long, default_value_t = 1.0)]
+    pub damping_scale: f64,
+    /// Use the paper's independent-mode form, eq (11)/(13), instead of the
+    /// exact multi-mode A.
+    #[arg(long)]
+    pub independent_modes: bool,
+    /// Observed pass speeds for `--dist empirical`: a CSV file with a header
+    /// column `speed_kmh` (km/h) or `speed_ms` (m/s), or one number per line
+    /// (blank lines and lines starting with `#` skipped) with `--speed-unit`.
+    /// The log's mean speed replaces the model's `mean_speed`.
+    #[arg(long)]
+    pub speeds_log: Option<PathBuf>,
+    /// Unit of a speeds log of bare numbers (kmh or ms); must agree with the
+    /// header column when the log has one.
+    #[arg(long, value_enum)]
+    pub speed_unit: Option<SpeedUnit>,
+    /// Output format (json or csv).
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    pub format: Format,
+    /// Write to this file (atomically) instead of stdout.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Arguments of `corrugation sweep`.
+#[derive(Debug, ClapArgs)]
+pub struct SweepArgs {
+    /// Modal model TOML.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Distribution family: normal, uniform or triangular.
+    #[arg(long, value_enum)]
+    pub dist: DistArg,
+    /// Sweep the standard deviation of the speed ratio from 0 to this value.
+    #[arg(long, required_unless_present_any = ["variance_max", "width95_max"], conflicts_with_all = ["variance_max", "width95_max"])]
+    pub std_max: Option<f64>,
+    /// Sweep the variance from 0 to this value instead (matched variance, fig 9).
+    #[arg(long, conflicts_with = "width95_max")]
+    pub variance_max: Option<f64>,
+    /// Sweep the 95 % width from 0 to this value instead (fig 11).
+    #[arg(long)]
+    pub width95_max: Option<f64>,
+    /// Number of evenly spaced points, both ends included.
+    #[arg(long, default_value_t = 41)]
+    pub points: usize,
+    /// Multiply every mode's damping ratio by this factor (fig 12).
+    #[arg(long, default_value_t = 1.0)]
+    pub damping_scale: f64,
+    /// Use the paper's independent-mode form, eq (11)/(13).
+    #[arg(long)]
+    pub independent_modes: bool,
+    /// Output format (json or csv).
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    pub format: Format,
+    /// Write to this file (atomically) instead of stdout.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct GrowthOut {
+    dist: &'static str,
+    growth_rate: f64,
+    peak_frequency_hz: f64,
+    peak_wavelength_m: f64,
+    grind_interval_factor: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    grind_interval_factor_reason: Option<String>,
+    log_gain_peak: f64,
+    error_estimate: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    growth_rate_per_real_pass: Option<f64>,
+    wear_acceleration: f64,
+    std: f64,
+    variance: f64,
+    width95: f64,
+    mean_speed: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model_mean_speed: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speeds_count: Option<usize>,
+    damping_scale: f64,
+    independent_modes: bool,
+    baseline_growth_rate: f64,
+    baseline_log_gain_peak: f64,
+    baseline_peak_frequency_hz: f64,
+}
+
+fn options(independent: bool) -> GrowthOptions {
+    GrowthOptions {
+        coupling: if independent {
+            ModeCoupling::Independent
+        } else {
+            ModeCoupling::Exact
+        },
+        ..GrowthOptions::default()
+    }
+}
+
+fn check_damping(k: f64) -> Result<()> {
+    if !(k.is_finite() && k > 0.0) {
+        bail!("--damping-scale = {k}: must be a finite number > 0");
+    }
+    Ok(())
+}
+
+/// Reads observed pass speeds (m/s) from a log; errors name the file, the
+/// line, the value and the reason.
+pub fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
+    let text = read_text(path)?;
+    let first = text
+        .lines()
+        .enumerate()
+        .find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((first_idx, first_line)) = first else {
+        bail!("{}: no speeds in the file", path.display());
+    };
+    let parse = |line_no: usize, field: &str, unit: SpeedUnit| -> Result<f64> {
+        let v: f64 = field.trim().parse().map_err(|_| {
+            anyhow!(
+                "{}: line {line_no}: {:?} is not a number ({})",
+                path.display(),
+                field.trim(),
+                unit.column()
+            )
+        })?;
+        if !(v.is_finite() && v > 0.0) {
+            bail!(
+                "{}: line {line_no}: {} = {v}: a pass speed must be a finite number > 0",
+                path.display(),
+                unit.column()
+            );
+        }
+        Ok(unit.to_ms(v))
+    };
+    let mut speeds = Vec::new();
+    let bare = first_line
+        .trim_start()
+        .starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '.'));
+    if bare {
+        // Bare numbers, one per line.
+        let Some(unit) = unit else {
+            bail!(
+                "{}: line {}: a log of bare numbers needs --speed-unit kmh|ms (or a header column speed_kmh / speed_ms)",
+                path.display(),
+                first_idx + 1
+            );
+        };
+        for (k, line) in text.lines().enumerate() {
+            let t = line.trim();
+            if t.is_empty() || t.starts_with('#') {
+                continue;
+            }
+            speeds.push(parse(k + 1, t, unit)?);
+        }
+    } else {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .flexible(false)
+            .from_reader(text.as_bytes());
+        let headers = reader
+            .headers()
+            .with_context(|| format!("{}: cannot read the CSV header", path.display()))?
+            .clone();
+        let found: Vec<(usize, SpeedUnit)> = headers
+            .iter()
+            .enumerate()
+            .filter_map(|(i, h)| match h {
+                "speed_kmh" => Some((i, SpeedUnit::Kmh)),
+                "speed_ms" => Some((i, SpeedUnit::Ms)),
+                _ => None,
+            })
+            .collect();
+        let (col, col_unit) = match found.as_slice() {
+            [one] => *one,
+            [] => bail!(
+                "{}: line {}: header {:?} has no column speed_kmh or speed_ms",
+                path.display(),
+                first_idx + 1,
+                headers.iter().collect::<Vec<_>>().join(",")
+            ),
+            _ => bail!(
+                "{}: line {}: the header has more than one speed column; keep one of speed_kmh / speed_ms",
+                path.display(),
+                first_idx + 1
+            ),
+        };
+        if let Some(u) = unit
+            && u != col_unit
+        {
+            bail!(
+                "{}: line {}: --speed-unit {:?} contradicts the header column {}",
+                path.display(),
+                first_idx + 1,
+                u,
+                col_unit.column()
+            );
+        }
+        for rec in reader.records() {
+            let rec = rec.map_err(|e| {
+                let line = e.position().map(|p| p.line()).unwrap_or(0);
+                anyhow!("{}: line {line}: {e}", path.display())
+            })?;
+            let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
+            let field = rec.get(col).unwrap_or("");
+            speeds.push(parse(line, field, col_unit)?);
+        }
+    }
+    if speeds.is_empty() {
+        bail!("{}: no speeds in the file", path.display());
+    }
+    Ok(speeds)
+}
+
+/// Runs `corrugation growth`.
+pub fn run(args: Args) -> Result<()> {
+    let base = load_model(&args.model)?;
+    check_damping(args.damping_scale)?;
+    if args.format == Format::Toml {
+        bail!("--format toml: growth output is json or csv");
+    }
+    let mut model = base
+        .with_damping_scale(args.damping_scale)
+        .map_err(|e| anyhow!("--damping-scale: {e}"))?;
+    let mut model_mean_speed = None;
+    let mut speeds_count = None;
+    let dist = match args.dist {
+        DistArg::Empirical => {
+            if args.std.is_some() || args.width95.is_some() {
+                bail!(
+                    "--dist empirical takes its spread from --speeds-log; drop --std / --width95"
+                );
+            }
+            let Some(log) = &args.speeds_log else {
+                bail!("--dist empirical needs --speeds-log FILE");
+            };
+            let speeds = read_speeds_log(log, args.speed_unit)?;
+            let (dist, mean) = SpeedDistribution::empirical_from_speeds(&speeds)
+                .map_err(|e| anyhow!("{}: {e}", log.display()))?;
+            let rel = mean / model.mean_speed - 1.0;
+            if rel.abs() > 0.1 {
+                eprintln!(
+                    "warning: {}: mean observed speed {:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the log's mean",
+                    log.display(),
+                    mean,
+                    100.0 * rel,
+                    model.mean_speed
+                );
+            }
+            model_mean_speed = Some(model.mean_speed);
+            speeds_count = Some(speeds.len());
+            model.mean_speed = mean;
+            dist
+        }
+        d => {
+            if args.speeds_log.is_some() || args.speed_unit.is_some() {
+                bail!("--speeds-log / --speed-unit apply to --dist empirical only");
+            }
+            let family = d.family().expect("not empirical");
+            let spread = match (args.std, args.width95) {
+                (Some(s), None) => Spread::Std(s),
+                (None, Some(w)) => Spread::Width95(w),
+                (None, None) if d == DistArg::Constant => Spread::Std(0.0),
+                (None, None) => bail!("--dist {}: give --std S or --width95 W", d.name()),
+                (Some(_), Some(_)) => bail!("give one of --std and --width95"),
+            };
+            if d == DistArg::Constant && !matches!(spread, Spread::Std(0.0) | Spread::Width95(0.0))
+            {
+                bail!("--dist constant has no spread; drop --std / --width95");
+            }
+            SpeedDistribution::symmetric(family, spread).map_err(|e| anyhow!("--{e}"))?
+        }
+    };
+    let opts = options(args.independent_modes);
+    let result = growth_rate(&model, &dist, &opts)?;
+    let baseline = growth_rate(&model, &SpeedDistribution::Constant, &opts)?;
+    let f = grind_interval_factor(baseline.log_gain_peak, result.log_gain_peak);
+    let out = GrowthOut {
+        dist: args.dist.name(),
+        growth_rate: result.growth_rate,
+        peak_frequency_hz: result.peak_frequency_hz,
+        peak_wavelength_m: result.peak_wavelength_m,
+        grind_interval_factor: f.factor,
+        grind_interval_factor_reason: f.reason,
+        log_gain_peak: result.log_gain_peak,
+        error_estimate: result.error_estimate,
+        growth_rate_per_real_pass: (result.wear_acceleration > 1.0)
+            .then_some(result.growth_rate_per_real_pass),
+        wear_acceleration: result.wear_acceleration,
+        std: result.std,
+        variance: result.variance,
+        width95: result.width95,
+        mean_speed: model.mean_speed,
+        model_mean_speed,
+        speeds_count,
+        damping_scale: args.damping_scale,
+        independent_modes: args.independent_modes,
+        baseline_growth_rate: baseline.growth_rate,
+        baseline_log_gain_peak: baseline.log_gain_peak,
+        baseline_peak_frequency_hz: baseline.peak_frequency_hz,
+    };
+    let text = match args.format {
+        Format::Csv => growth_csv(&out, &result),
+        _ => to_json(&out)?,
+    };
+    emit(&text, args.out.as_deref())
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map(fmt_f64).unwrap_or_default()
+}
+
+fn growth_csv(o: &GrowthOut, r: &GrowthResult) -> String {
+    format!(
+        "dist,std,width95,growth_rate,peak_frequency_hz,peak_wavelength_m,grind_interval_factor,log_gain_peak,error_estimate,baseline_growth_rate\n{},{},{},{},{},{},{},{},{},{}\n",
+        o.dist,
+        fmt_f64(r.std),
+        fmt_f64(r.width95),
+        fmt_f64(r.growth_rate),
+        fmt_f64(r.peak_frequency_hz),
+        fmt_f64(r.peak_wavelength_m),
+        opt(o.grind_interval_factor),
+        fmt_f64(r.log_gain_peak),
+        fmt_f64(r.error_estimate),
+        fmt_f64(o.baseline_growth_rate),
+    )
+}
+
+#[derive(Serialize)]
+struct SweepOut {
+    dist: &'static str,
+    spread_measure: &'static str,
+    damping_scale: f64,
+    independent_modes: bool,
+    std: Vec<f64>,
+    variance: Vec<f64>,
+    width95: Vec<f64>,
+    growth_rate: Vec<f64>,
+    grind_interval_factor: Vec<Option<f64>>,
+    grind_interval_factor_reason: Vec<Option<String>>,
+    peak_frequency_hz: Vec<f64>,
+    peak_wavelength_m: Vec<f64>,
+    log_gain_peak: Vec<f64>,
+    error_estimate: Vec<f64>,
+    baseline_growth_rate: f64,
+    baseline_peak_frequency_hz: f64,
+}
+
+/// Runs `corrugation sweep`.
+pub fn run_sweep(args: SweepArgs) -> Result<()> {
+    let base = load_model(&args.model)?;
+    check_damping(args.damping_scale)?;
+    if args.format == Format::Toml {
+        bail!("--format toml: sweep output is json or csv");
+    }
+    let family = match args.dist {
+        DistArg::Normal => Family::Normal,
+        DistArg::Uniform => Family::Uniform,
+        DistArg::Triangular => Family::Triangular,
+        d => bail!(
+            "--dist {}: a sweep needs a family with a spread (normal, uniform or triangular)",
+            d.name()
+        ),
+    };
+    if args.points == 0 {
+        bail!("--points = 0: at least one point is needed");
+    }
+    let (measure, max, name, flag) = match (args.std_max, args.variance_max, args.width95_max) {
+        (Some(s), None, None) => (SpreadMeasure::Std, s, "std", "--std-max"),
+        (None, Some(v), None) => (SpreadMeasure::Variance, v, "variance", "--variance-max"),
+        (None, None, Some(w)) => (SpreadMeasure::Width95, w, "width95", "--width95-max"),
+        _ => bail!("give exactly one of --std-max, --variance-max, --width95-max"),
+    };
+    if !(max.is_finite() && max >= 0.0) {
+        bail!("{flag} = {max}: must be a finite number >= 0");
+    }
+    let model: ModalModel = base
+        .with_damping_scale(args.damping_scale)
+        .map_err(|e| anyhow!("--damping-scale: {e}"))?;
+    let opts = options(args.independent_modes);
+    let s = sweep(&model, family, measure, max, args.points, &opts)
+        .map_err(|e| anyhow!("{flag} = {max}: {e}"))?;
+    let reasons: Vec<Option<String>> = s
+        .log_gain_peak
+        .iter()
+        .map(|&lg| grind_interval_factor(s.baseline.log_gain_peak, lg).reason)
+        .collect();
+    let text = match args.format {
+        Format::Csv => {
+            let mut t = String::from(
+                "std,variance,width95,growth_rate,grind_interval_factor,peak_frequency_hz,peak_wavelength_m,log_gain_peak,error_estimate\n",
+            );
+            for k in 0..s.std.len() {
+                t.push_str(&format!(
+                    "{},{},{},{},{},{},{},{},{}\n",
+                    fmt_f64(s.std[k]),
+                    fmt_f64(s.variance[k]),
+                    fmt_f64(s.width95[k]),
+                    fmt_f64(s.growth_rate[k]),
+                    opt(s.grind_interval_factor[k]),
+                    fmt_f64(s.peak_frequency_hz[k]),
+                    fmt_f64(s.peak_wavelength_m[k]),
+                    fmt_f64(s.log_gain_peak[k]),
+                    fmt_f64(s.error_estimate[k]),
+                ));
+            }
+            t
+        }
+        _ => to_json(&SweepOut {
+            dist: args.dist.name(),
+            spread_measure: name,
+            damping_scale: args.damping_scale,
+            independent_modes: args.independent_modes,
+            baseline_growth_rate: s.baseline.growth_rate,
+            baseline_peak_frequency_hz: s.baseline.peak_frequency_hz,
+            std: s.std,
+            variance: s.variance,
+            width95: s.width95,
+            growth_rate: s.growth_rate,
+            grind_interval_factor: s.grind_interval_factor,
+            grind_interval_factor_reason: reasons,
+            peak_frequency_hz: s.peak_frequency_hz,
+            peak_wavelength_m: s.peak_wavelength_m,
+            log_gain_peak: s.log_gain_peak,
+            error_estimate: s.error_estimate,
+        })?,
+    };
+    emit(&text, args.out.as_deref())
+}
