@@ -23,6 +23,10 @@ enum Command {
     /// The modal model: from a preset, from physical parameters (Hertz
     /// contact, lumped modes, wear gain), or a modal-model file validated.
     Model(cli::model::Args),
+    /// Expected growth rate G_r under a speed distribution (eq 12-13, 33-34).
+    Growth(cli::growth::Args),
+    /// G_r and the grind-interval factor against the spread of speeds (figs 9, 11-13).
+    Sweep(cli::growth::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +35,8 @@ fn main() -> ExitCode {
         Command::Paper(a) => cli::paper::run(a),
         Command::Response(a) => cli::response::run(a),
         Command::Model(a) => cli::model::run(a),
+        Command::Growth(a) => cli::growth::run(a),
+        Command::Sweep(a) => cli::growth::run_sweep(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

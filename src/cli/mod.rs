@@ -6,4 +6,5 @@ pub mod common;
 pub mod paper;
 pub mod plot;
 pub mod model;
+pub mod growth;
 pub mod response;
