@@ -6,6 +6,7 @@
 //! ([`report`]).
 
 pub mod distributions;
+pub mod growth_figures;
 pub mod report;
 
 use serde::{Deserialize, Serialize};
@@ -94,11 +95,23 @@ pub type Step = (
 
 /// The stages of the reproduction, in order.
 pub fn steps() -> Vec<Step> {
-    vec![("figs 8, 10: speed distributions", distributions_step)]
+    vec![
+        ("figs 8, 10: speed distributions", distributions_step),
+        ("figs 9, 11-13: growth against speed spread", growth_step),
+    ]
 }
 
 fn distributions_step(_s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
     run.figures.push(distributions::fig08(0.05)?);
     run.figures.push(distributions::fig10(0.2)?);
     Ok(())
+}
+
+/// The model of every figure: the `table1` preset for real passes.
+pub fn paper_model() -> crate::ModalModel {
+    crate::physical::table1_model()
+}
+
+fn growth_step(s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
+    growth_figures::stage(&paper_model(), s, run)
 }
