@@ -192,4 +192,44 @@ proptest! {
             .sum();
         prop_assert!((kc_sum - 1.0).abs() < 1e-10, "static sum {kc_sum}");
     }
+
+    /// No panic on any finite positive input, however extreme (1e-300 ..
+    /// 1e300): `derive` returns a model or an error, and a returned model
+    /// passes validation and has a finite static sum.
+    #[test]
+    fn derive_never_panics(
+        vals in prop::collection::vec(log_uniform(1e-300, 1e300), 13),
+        nu in -0.999..0.499f64,
+        q in 1e-12..0.999_999f64,
+        n_layers in 1usize..4,
+    ) {
+        let p = PhysicalParameters {
+            name: None,
+            mean_speed: vals[0],
+            wheel_mass: vals[1],
+            wheel_radius: vals[2],
+            rail_crown_radius: vals[3],
+            wheel_load: vals[4],
+            youngs_modulus: vals[5],
+            poisson_ratio: nu,
+            friction_coefficient: vals[6],
+            rail_density: vals[7],
+            contact_damping_ratio: vals[8],
+            traction_ratio: q,
+            wear_coefficient: vals[9],
+            wear_acceleration: 1.0,
+            rail: RailParameters {
+                damping_ratio: vals[10],
+                mode_damping_ratios: None,
+                layers: (0..n_layers)
+                    .map(|j| RailLayer { mass: vals[11] * (j + 1) as f64, stiffness: vals[12] / (j + 1) as f64 })
+                    .collect(),
+            },
+        };
+        if let Ok(d) = physical::derive(&p) {
+            prop_assert!(d.model.validate().is_ok());
+            let sum = d.model.static_force_fraction();
+            prop_assert!((sum - 1.0).abs() <= physical::STATIC_IDENTITY_TOLERANCE, "{sum}");
+        }
+    }
 }

@@ -120,6 +120,16 @@ impl HertzContact {
             (curv_y, curv_x)
         };
         let ratio = large / small;
+        if !(small.is_finite() && large.is_finite() && small > 0.0 && ratio.is_finite()) {
+            return Err(Error::invalid(
+                "rail_crown_radius",
+                lateral_radius,
+                format!(
+                    "with wheel_radius = {rolling_radius} the surface curvatures are out of \
+                     the range of double precision"
+                ),
+            ));
+        }
         let k_prime = solve_aspect(ratio).ok_or_else(|| {
             Error::invalid(
                 "rail_crown_radius",
@@ -137,6 +147,25 @@ impl HertzContact {
         let short = k_prime * long;
         let peak_pressure = 3.0 * load / (2.0 * PI * long * short);
         let approach = peak_pressure * short * el.k / effective_modulus;
+        let contact_stiffness = 1.5 * load / approach;
+        for (what, v) in [
+            ("semi-axis", long),
+            ("semi-axis", short),
+            ("peak pressure", peak_pressure),
+            ("approach", approach),
+            ("contact stiffness", contact_stiffness),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid(
+                    "wheel_load",
+                    load,
+                    format!(
+                        "the Hertz {what} ({v:e}) is out of the range of double precision for \
+                         this load, geometry and modulus"
+                    ),
+                ));
+            }
+        }
         let (semi_axis_rolling, semi_axis_lateral) = if curv_x <= curv_y {
             (long, short)
         } else {
@@ -148,7 +177,7 @@ impl HertzContact {
             semi_axis_lateral,
             peak_pressure,
             approach,
-            contact_stiffness: 1.5 * load / approach,
+            contact_stiffness,
             eccentricity: el.parameter.sqrt(),
             effective_modulus,
         })

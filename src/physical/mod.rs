@@ -301,6 +301,10 @@ impl PhysicalParameters {
     }
 }
 
+/// Largest admissible |sum_i K_ci / w_i^2 - 1| of a derived model (the
+/// identity holds exactly in exact arithmetic; see [`derive`]).
+pub const STATIC_IDENTITY_TOLERANCE: f64 = 1e-10;
+
 /// The modal model and every intermediate quantity of its derivation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Derivation {
@@ -320,7 +324,9 @@ pub struct Derivation {
 
 /// Derives the modal model from physical parameters: Hertz contact, lumped
 /// modes, wear gain. Errors name the field; a derived model that breaks a
-/// modal-model rule (e.g. |F K_b| >= 1) is refused with that rule.
+/// modal-model rule (e.g. |F K_b| >= 1) is refused with that rule, and one
+/// whose modes miss the static identity sum_i K_ci / w_i^2 = 1 by more than
+/// [`STATIC_IDENTITY_TOLERANCE`] is refused as inaccurate.
 pub fn derive(params: &PhysicalParameters) -> Result<Derivation> {
     params.validate()?;
     let contact = params.contact_at(params.wheel_load)?;
@@ -389,6 +395,21 @@ pub fn derive(params: &PhysicalParameters) -> Result<Derivation> {
         ),
         other => other,
     })?;
+    // A-posteriori accuracy check: the identity sum K_ci / w_i^2 = 1 is exact
+    // algebra (docs/model.md), so its residual measures the eigen-solution's
+    // error where it matters (the static and low-frequency response). Well
+    // conditioned chains give 1e-15; refuse rather than return a model whose
+    // modes are visibly wrong.
+    let residual = model.static_force_fraction() - 1.0;
+    if residual.is_nan() || residual.abs() > STATIC_IDENTITY_TOLERANCE {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "the lumped modes violate sum_i K_ci / w_i^2 = 1 by {residual:e} (tolerance \
+                 {STATIC_IDENTITY_TOLERANCE:e}): the masses and stiffnesses of wheel, contact and \
+                 rail layers are too disparate for double precision"
+            ),
+        });
+    }
     Ok(Derivation {
         model,
         contact,
