@@ -635,6 +635,29 @@ mod tests {
         }
     }
 
+    /// A chain too disparate for double precision (a 1e-6 kg layer on 1e20
+    /// N/m above a 1e6 kg layer on 1e3 N/m: eigenvalues from ~1e-3 to 1e26
+    /// s^-2) is refused as inaccurate, not returned.
+    #[test]
+    fn ill_conditioned_chain_is_refused() {
+        let mut p = PhysicalParameters::table1();
+        p.rail.layers = vec![
+            RailLayer {
+                mass: 1e-6,
+                stiffness: 1e20,
+            },
+            RailLayer {
+                mass: 1e6,
+                stiffness: 1e3,
+            },
+        ];
+        assert!(
+            matches!(derive(&p), Err(Error::Accuracy { .. })),
+            "{:?}",
+            derive(&p)
+        );
+    }
+
     #[test]
     fn unknown_keys_empty_and_garbage_are_refused() {
         let typo = EXAMPLE.replace("wheel_mass", "wheel_mas");
