@@ -147,8 +147,12 @@ proptest! {
         let sum = d.model.static_force_fraction();
         prop_assert!((sum - 1.0).abs() < 1e-10, "sum {sum}");
         // Exactly one contact-damped mode; the wear gain is positive (c < 0).
-        let n_contact = d.model.modes.iter().filter(|m| m.damping_ratio == p.contact_damping_ratio).count();
-        prop_assert!(n_contact >= 1);
+        for (i, m) in d.model.modes.iter().enumerate() {
+            let want = if i == d.contact_mode { p.contact_damping_ratio } else { p.rail.damping_ratio };
+            prop_assert_eq!(m.damping_ratio, want);
+        }
+        let share = |i: usize| d.modes[i].wheel_energy_fraction;
+        prop_assert!((0..d.modes.len()).all(|i| share(i) <= share(d.contact_mode)));
         prop_assert!(d.model.wear_gain > 0.0 && d.wear.creep_coefficient >= 1.0);
         // Frequencies ascending and positive.
         for w in d.model.modes.windows(2) {

@@ -9,7 +9,17 @@ use corrugation::ModalModel;
 use corrugation::physical::{self, Derivation, PhysicalParameters};
 use serde::Serialize;
 
-use super::common::{Format, emit, fmt_f64, load_model, read_text, to_json};
+use super::common::{emit, fmt_f64, load_model, read_text, to_json};
+
+/// Output formats of `corrugation model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelFormat {
+    /// JSON: the model keys plus the derivation's intermediate quantities.
+    Json,
+    /// The modal-model TOML that `--model` options load (derivation as
+    /// comments).
+    Toml,
+}
 
 /// Arguments of `corrugation model`.
 ///
@@ -31,9 +41,9 @@ pub struct Args {
     /// Modal-model TOML to validate and echo.
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
-    /// Output format: json or toml.
-    #[arg(long, value_enum, default_value_t = Format::Json)]
-    pub format: Format,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ModelFormat::Json)]
+    pub format: ModelFormat,
     /// Write to this file (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -187,9 +197,6 @@ fn toml_of(model: &ModalModel, derivation: Option<&Derivation>, source: &str) ->
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
-    if args.format == Format::Csv {
-        bail!("--format csv: model output is json or toml");
-    }
     let (model, derivation, source) = match (&args.preset, &args.physical, &args.model) {
         (Some(name), None, None) => {
             let params = physical::preset(name).ok_or_else(|| {
@@ -229,8 +236,8 @@ pub fn run(args: Args) -> Result<()> {
         _ => bail!("give exactly one of --preset, --physical, --model"),
     };
     let text = match args.format {
-        Format::Toml => toml_of(&model, derivation.as_ref(), &source),
-        _ => json_of(&model, derivation.as_ref())?,
+        ModelFormat::Toml => toml_of(&model, derivation.as_ref(), &source),
+        ModelFormat::Json => json_of(&model, derivation.as_ref())?,
     };
     emit(&text, args.out.as_deref())
 }
