@@ -147,8 +147,12 @@ proptest! {
         let sum = d.model.static_force_fraction();
         prop_assert!((sum - 1.0).abs() < 1e-10, "sum {sum}");
         // Exactly one contact-damped mode; the wear gain is positive (c < 0).
-        let n_contact = d.model.modes.iter().filter(|m| m.damping_ratio == p.contact_damping_ratio).count();
-        prop_assert!(n_contact >= 1);
+        for (i, m) in d.model.modes.iter().enumerate() {
+            let want = if i == d.contact_mode { p.contact_damping_ratio } else { p.rail.damping_ratio };
+            prop_assert_eq!(m.damping_ratio, want);
+        }
+        let share = |i: usize| d.modes[i].wheel_energy_fraction;
+        prop_assert!((0..d.modes.len()).all(|i| share(i) <= share(d.contact_mode)));
         prop_assert!(d.model.wear_gain > 0.0 && d.wear.creep_coefficient >= 1.0);
         // Frequencies ascending and positive.
         for w in d.model.modes.windows(2) {
@@ -191,5 +195,45 @@ proptest! {
             .map(|m| kc * (1.0 - m.wheel_participation).powi(2) / (m.modal_mass * m.angular_frequency.powi(2)))
             .sum();
         prop_assert!((kc_sum - 1.0).abs() < 1e-10, "static sum {kc_sum}");
+    }
+
+    /// No panic on any finite positive input, however extreme (1e-300 ..
+    /// 1e300): `derive` returns a model or an error, and a returned model
+    /// passes validation and has a finite static sum.
+    #[test]
+    fn derive_never_panics(
+        vals in prop::collection::vec(log_uniform(1e-300, 1e300), 13),
+        nu in -0.999..0.499f64,
+        q in 1e-12..0.999_999f64,
+        n_layers in 1usize..4,
+    ) {
+        let p = PhysicalParameters {
+            name: None,
+            mean_speed: vals[0],
+            wheel_mass: vals[1],
+            wheel_radius: vals[2],
+            rail_crown_radius: vals[3],
+            wheel_load: vals[4],
+            youngs_modulus: vals[5],
+            poisson_ratio: nu,
+            friction_coefficient: vals[6],
+            rail_density: vals[7],
+            contact_damping_ratio: vals[8],
+            traction_ratio: q,
+            wear_coefficient: vals[9],
+            wear_acceleration: 1.0,
+            rail: RailParameters {
+                damping_ratio: vals[10],
+                mode_damping_ratios: None,
+                layers: (0..n_layers)
+                    .map(|j| RailLayer { mass: vals[11] * (j + 1) as f64, stiffness: vals[12] / (j + 1) as f64 })
+                    .collect(),
+            },
+        };
+        if let Ok(d) = physical::derive(&p) {
+            prop_assert!(d.model.validate().is_ok());
+            let sum = d.model.static_force_fraction();
+            prop_assert!((sum - 1.0).abs() <= physical::STATIC_IDENTITY_TOLERANCE, "{sum}");
+        }
     }
 }
