@@ -29,8 +29,8 @@ pub mod growth;
 pub mod modal;
 pub mod paper;
 pub mod pass;
-pub mod speed;
 pub mod physical;
+pub mod speed;
 
 pub use error::{Error, Result};
 pub use modal::{ModalModel, Mode};

@@ -3,8 +3,8 @@
 //! computation itself is in the library.
 
 pub mod common;
+pub mod growth;
+pub mod model;
 pub mod paper;
 pub mod plot;
-pub mod model;
-pub mod growth;
 pub mod response;

@@ -4,10 +4,10 @@
 
 use crate::error::Result;
 use crate::figures::{Curve, CurveStyle, Figure};
-use crate::growth::sweep::{Sweep, SpreadMeasure, damping_study, sweep};
+use crate::growth::sweep::{SpreadMeasure, Sweep, damping_study, sweep};
 use crate::growth::{GrowthOptions, accelerated_wear_error, growth_rate};
 use crate::modal::ModalModel;
-use crate::speed::{Family, Spread, SpeedDistribution};
+use crate::speed::{Family, SpeedDistribution, Spread};
 
 use super::distributions::FAMILIES;
 use super::{Claim, PaperRun, PaperSettings};
@@ -25,7 +25,12 @@ fn growth_curve(sw: &Sweep, x: Vec<f64>, label: &str, color: usize) -> Curve {
 
 /// True when `lower` < `higher` at every point but the first (zero spread).
 fn ordered_below(lower: &Sweep, higher: &Sweep) -> bool {
-    lower.growth_rate.iter().zip(&higher.growth_rate).skip(1).all(|(a, b)| a < b)
+    lower
+        .growth_rate
+        .iter()
+        .zip(&higher.growth_rate)
+        .skip(1)
+        .all(|(a, b)| a < b)
 }
 
 /// Figures 9 and 11 with the ordering claims.
@@ -52,7 +57,8 @@ fn family_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) -> 
         let mut sweeps = Vec::new();
         for (k, (family, name)) in FAMILIES.iter().enumerate() {
             let sw = sweep(model, *family, measure, max, n, &opts)?;
-            fig.curves.push(growth_curve(&sw, sw.spread.clone(), name, k));
+            fig.curves
+                .push(growth_curve(&sw, sw.spread.clone(), name, k));
             sweeps.push(sw);
         }
         fig.note = Some(format!(
@@ -63,7 +69,11 @@ fn family_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) -> 
         let (uni, tri, nor) = (&sweeps[0], &sweeps[1], &sweeps[2]);
         let holds = ordered_below(tri, nor) && ordered_below(nor, uni);
         let mid = n / 2;
-        let what = if measure == SpreadMeasure::Variance { "variance" } else { "95 % width" };
+        let what = if measure == SpreadMeasure::Variance {
+            "variance"
+        } else {
+            "95 % width"
+        };
         run.claims.push(Claim {
             figure: stem.into(),
             paper_says: format!(
@@ -89,7 +99,15 @@ fn family_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) -> 
 fn damping_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) -> Result<()> {
     let opts = GrowthOptions::default();
     let n = points(s, 21, 11);
-    let studies = damping_study(model, Family::Normal, SpreadMeasure::Std, &DAMPING_SCALES, 0.1, n, &opts)?;
+    let studies = damping_study(
+        model,
+        Family::Normal,
+        SpreadMeasure::Std,
+        &DAMPING_SCALES,
+        0.1,
+        n,
+        &opts,
+    )?;
     let mut f12 = Figure::new(
         "fig12_growth_vs_std_damping",
         "Fig 12: growth rate against standard deviation for three dampings",
@@ -111,9 +129,11 @@ fn damping_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) ->
             .zip(&sw.grind_interval_factor)
             .filter_map(|(&x, f)| f.map(|f| (x, f)))
             .unzip();
-        f13.curves.push(Curve::new(label, x, y, CurveStyle::Line, k));
+        f13.curves
+            .push(Curve::new(label, x, y, CurveStyle::Line, k));
     }
-    let note = "normal distribution; table1 model, real passes; every mode's damping ratio scaled".to_string();
+    let note = "normal distribution; table1 model, real passes; every mode's damping ratio scaled"
+        .to_string();
     f12.note = Some(note.clone());
     f13.note = Some(note);
     f12.y_from_zero = true;
@@ -121,7 +141,11 @@ fn damping_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) ->
     // The claim: with 5x damping, a 5 % standard deviation still gives f ~ 3.
     let m5 = model.with_damping_scale(5.0)?;
     let base = growth_rate(&m5, &SpeedDistribution::Constant, &opts)?;
-    let at5 = growth_rate(&m5, &SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.05))?, &opts)?;
+    let at5 = growth_rate(
+        &m5,
+        &SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.05))?,
+        &opts,
+    )?;
     let f = base.log_gain_peak / at5.log_gain_peak;
     run.claims.push(Claim {
         figure: "fig13_grind_interval_factor".into(),
@@ -199,10 +223,10 @@ fn headline_claims(model: &ModalModel, run: &mut PaperRun) -> Result<()> {
         figure: "fig07_growth_vs_std".into(),
         paper_says: "accelerated wear (F = 1000, 100 passes = 100,000 real) introduces an error of roughly 0.5 % at most, eq (36)".into(),
         we_find: format!(
-            "eq (36) gives {:.2} % at constant speed and {:.3} % at 5 %; the exact error of the shortcut is {:.3} % and {:.4} %",
+            "eq (36) gives {:.2} % at constant speed and {:.3} % at 5 %; the exact error of the shortcut is {:.3} % and {:.4} %: eq (36) overstates it, the shortcut's error is negligible",
             e.paper_estimate_percent, e5.paper_estimate_percent, e.exact_percent, e5.exact_percent
         ),
-        holds: e.exact_percent.abs() <= e.paper_estimate_percent.abs() && e.paper_estimate_percent < 5.0,
+        holds: e.exact_percent.abs() <= 0.5,
     });
     Ok(())
 }

@@ -96,6 +96,7 @@ pub type Step = (
 /// The stages of the reproduction, in order.
 pub fn steps() -> Vec<Step> {
     vec![
+        ("the table1 model", model_step),
         ("figs 8, 10: speed distributions", distributions_step),
         ("figs 9, 11-13: growth against speed spread", growth_step),
     ]
@@ -114,4 +115,83 @@ pub fn paper_model() -> crate::ModalModel {
 
 fn growth_step(s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
     growth_figures::stage(&paper_model(), s, run)
+}
+
+fn model_step(_s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
+    let params = crate::physical::PhysicalParameters::table1();
+    let d = crate::physical::derive(&params)?;
+    let c = &d.contact;
+    let w = &d.wear;
+    let mut put = |k: &str, v: String| run.settings.push((k.to_string(), v));
+    put(
+        "model",
+        "preset table1: the paper's Table 1 plus the assumptions below (docs/model.md)".into(),
+    );
+    put("mean speed V", format!("{} m/s", params.mean_speed));
+    put(
+        "Hertz contact (elliptic)",
+        format!(
+            "semi-axes a = {:.3} mm (rolling), b = {:.3} mm; peak pressure {:.0} MPa; approach {:.2} um",
+            1e3 * c.semi_axis_rolling,
+            1e3 * c.semi_axis_lateral,
+            1e-6 * c.peak_pressure,
+            1e6 * c.approach
+        ),
+    );
+    put(
+        "contact stiffness k_c = 3 P0 / (2 delta)",
+        format!(
+            "{:.4e} N/m (sqrt(k_c / m_w) / 2 pi = {:.1} Hz)",
+            c.contact_stiffness,
+            (c.contact_stiffness / params.wheel_mass).sqrt() / std::f64::consts::TAU
+        ),
+    );
+    for (k, m) in d.model.modes.iter().enumerate() {
+        put(
+            &format!("mode {}", k + 1),
+            format!(
+                "{:.2} Hz, damping ratio {}, modal mass {:.6e} kg, wheel participation {:.6}",
+                m.frequency_hz, m.damping_ratio, m.modal_mass, m.wheel_participation
+            ),
+        );
+    }
+    let layers: Vec<String> = params
+        .rail
+        .layers
+        .iter()
+        .map(|l| format!("{} kg on {:e} N/m", l.mass, l.stiffness))
+        .collect();
+    put(
+        "assumption: rail",
+        format!(
+            "lumped rail under the contact (not in Table 1): {}; a stiff local rail, so the contact mode stays near the rigid-rail 301 Hz and the rail mode lies far above the band",
+            layers.join(", then ")
+        ),
+    );
+    put(
+        "assumption: traction ratio",
+        format!("q = T / (mu P0) = {} (not in Table 1)", w.traction_ratio),
+    );
+    put(
+        "assumption: wear coefficient",
+        format!(
+            "Table 1's 1e-6 kg/(N m) read as accelerated by F = 1000 (taken as real, 50,000 constant-speed passes grow by e^1160, past a double); real k_w = {:e} kg/(N m)",
+            params.wear_coefficient / params.wear_acceleration.max(1.0)
+        ),
+    );
+    put(
+        "creep law and wear",
+        format!(
+            "Carter creepage xi = {:.4e}; T gamma wear dz0 = {:.4e} m per real pass; C_xi = {:.4}; K_b = C_xi k_c dz0 / P0 = {:.4e} per real pass (> 0: the growth peak lies above the resonance)",
+            w.creepage,
+            w.steady_wear_per_pass,
+            w.creep_coefficient,
+            d.model.wear_gain / d.model.wear_acceleration
+        ),
+    );
+    put(
+        "static force fraction sum K_ci / w_i^2",
+        format!("{:.16} (A(0) = 1)", d.model.static_force_fraction()),
+    );
+    Ok(())
 }
