@@ -1,0 +1,87 @@
+//! End to end: `corrugation paper --quick` writes every figure, its data and
+//! the report, and the data show the paper's trends.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+/// series label -> (x, y) points, from a figure's long-form CSV.
+fn read_series(path: &Path) -> BTreeMap<String, Vec<(f64, f64)>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for line in text.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let x: f64 = cells[1].parse().unwrap();
+        let y: f64 = cells[2].parse().unwrap();
+        out.entry(cells[0].to_string()).or_default().push((x, y));
+    }
+    out
+}
+
+#[test]
+fn quick_paper_run_reproduces_the_trends() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("paper");
+    let status = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args(["paper", "--quick", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for f in ["report.md", "report.html"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let stems: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png"))
+        .map(|n| n.trim_end_matches(".png").to_string())
+        .collect();
+    for fig in ["fig08", "fig09", "fig10", "fig11", "fig12", "fig13"] {
+        let stem = stems
+            .iter()
+            .find(|s| s.starts_with(fig))
+            .unwrap_or_else(|| panic!("{fig} missing"));
+        for ext in ["svg", "csv"] {
+            assert!(out.join(format!("{stem}.{ext}")).is_file(), "{stem}.{ext}");
+        }
+    }
+    let stem = |p: &str| stems.iter().find(|s| s.starts_with(p)).unwrap().clone();
+
+    // Figs 9 and 11: triangular < normal < uniform at every non-zero spread.
+    for fig in ["fig09", "fig11"] {
+        let s = read_series(&out.join(format!("{}.csv", stem(fig))));
+        let (t, n, u) = (&s["triangular"], &s["normal"], &s["uniform"]);
+        for k in 1..t.len() {
+            assert!(t[k].1 < n[k].1 && n[k].1 < u[k].1, "{fig} point {k}");
+        }
+        // Larger spread, lower growth.
+        assert!(
+            n.windows(2).all(|w| w[1].1 < w[0].1),
+            "{fig} not decreasing"
+        );
+    }
+    // Fig 13: the grind-interval factor at 5 % with 5x damping is about 3,
+    // and more damping makes speed variation less effective.
+    let s = read_series(&out.join(format!("{}.csv", stem("fig13"))));
+    let at = |label: &str, x: f64| {
+        let pts = &s[label];
+        pts.iter()
+            .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))
+            .unwrap()
+            .1
+    };
+    let f5 = at("damping x5", 0.05);
+    assert!((2.5..=4.0).contains(&f5), "factor {f5}");
+    assert!(
+        at("damping x1", 0.1) > at("damping x2", 0.1)
+            && at("damping x2", 0.1) > at("damping x5", 0.1)
+    );
+    // Every claim of the report holds.
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        !report.contains("| **no** |"),
+        "a claim does not hold:\n{report}"
+    );
+}
