@@ -10,6 +10,9 @@
 //! | I: modal wheel/rail dynamics, eq (1)-(3) | [`modal`] |
 //! | II-III: contact mechanics and wear, eq (4)-(6); Table 1 to the modal model | [`physical`] |
 //! | one pass: transfer function eq (7)-(11) | [`pass`] |
+//! | the time-domain multi-pass simulation, eq (1) + (4) per pass | [`multipass`] |
+//! | initial profiles and input files of the simulation | [`profile`] |
+//! | amplitude spectra and the growth-rate fit (figs 3-7) | [`spectrum`] |
 //!
 //! ## Conventions
 //!
@@ -24,7 +27,10 @@
 
 pub mod error;
 pub mod modal;
+pub mod multipass;
 pub mod pass;
+pub mod profile;
+pub mod spectrum;
 pub mod speed;
 
 pub use error::{Error, Result};

@@ -3,6 +3,9 @@
 //!
 //! * [`transfer`]: the pass transfer function A(s; a) of eq (7)-(9), its
 //!   frequency response and the n-pass product of eq (10).
+//! * [`time_domain`]: the same pass integrated along the rail (eq 1, eq 4),
+//!   exactly for a piecewise-linear profile.
+pub mod time_domain;
 pub mod transfer;
 
 pub use transfer::PassTransfer;

@@ -1,0 +1,254 @@
+//! Amplitude spectra of profiles (the paper's figs 3-6) and the growth-rate
+//! fit of fig 7.
+//!
+//! A profile z(x_j), j = 0..N-1, on a grid of spacing dx has the DFT
+//! Z_k = sum_j z_j e^{-2 pi i k j / N}. Its *amplitude spectrum* is the
+//! single-sided amplitude 2 |Z_k| / N (|Z_k| / N at k = 0 and at k = N/2): a
+//! sinusoid of amplitude A at a bin frequency shows as A. Bin k is the
+//! wavelength N dx / k and the frequency at mean speed f_k = k V / (N dx).
+
+use std::sync::Arc;
+
+use num_complex::Complex64;
+use realfft::{RealFftPlanner, RealToComplex};
+
+use crate::error::{Error, Result, require_positive};
+
+/// One bin of an amplitude spectrum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpectrumBin {
+    /// Frequency at mean speed f_k = k V / (N dx), Hz.
+    pub frequency_hz: f64,
+    /// Wavelength N dx / k, m.
+    pub wavelength_m: f64,
+    /// Single-sided amplitude, in the profile's unit (m).
+    pub amplitude: f64,
+}
+
+/// A reusable real FFT for profiles of one length.
+pub struct SpectrumAnalyser {
+    fft: Arc<dyn RealToComplex<f64>>,
+    points: usize,
+    dx: f64,
+    mean_speed: f64,
+    input: Vec<f64>,
+    output: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+}
+
+impl std::fmt::Debug for SpectrumAnalyser {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SpectrumAnalyser")
+            .field("points", &self.points)
+            .field("dx", &self.dx)
+            .field("mean_speed", &self.mean_speed)
+            .finish()
+    }
+}
+
+impl SpectrumAnalyser {
+    /// Plans the FFT for `points` samples at spacing `dx` (m), frequencies at
+    /// mean speed `mean_speed` (m/s).
+    pub fn new(points: usize, dx: f64, mean_speed: f64) -> Result<Self> {
+        require_positive("dx", dx)?;
+        require_positive("mean_speed", mean_speed)?;
+        if points < 2 {
+            return Err(Error::invalid("points", points, "need at least 2 samples"));
+        }
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(points);
+        let input = fft.make_input_vec();
+        let output = fft.make_output_vec();
+        let scratch = fft.make_scratch_vec();
+        Ok(SpectrumAnalyser {
+            fft,
+            points,
+            dx,
+            mean_speed,
+            input,
+            output,
+            scratch,
+        })
+    }
+
+    /// Frequency of bin k, Hz.
+    pub fn frequency_of_bin(&self, k: usize) -> f64 {
+        k as f64 * self.mean_speed / (self.points as f64 * self.dx)
+    }
+
+    fn transform(&mut self, profile: &[f64]) -> Result<()> {
+        if profile.len() != self.points {
+            return Err(Error::invalid(
+                "profile",
+                profile.len(),
+                format!("length differs from the planned {}", self.points),
+            ));
+        }
+        self.input.copy_from_slice(profile);
+        self.fft
+            .process_with_scratch(&mut self.input, &mut self.output, &mut self.scratch)
+            .map_err(|e| Error::invalid("profile", "fft", e.to_string()))
+    }
+
+    fn amplitude_of(&self, k: usize) -> f64 {
+        let n = self.points as f64;
+        let edge = k == 0 || (self.points % 2 == 0 && k == self.points / 2);
+        let f = if edge { 1.0 } else { 2.0 };
+        f * self.output[k].norm() / n
+    }
+
+    /// The amplitude spectrum, bins k = 1..=N/2 (the mean, k = 0, left out).
+    pub fn spectrum(&mut self, profile: &[f64]) -> Result<Vec<SpectrumBin>> {
+        self.transform(profile)?;
+        Ok((1..self.output.len())
+            .map(|k| SpectrumBin {
+                frequency_hz: self.frequency_of_bin(k),
+                wavelength_m: self.points as f64 * self.dx / k as f64,
+                amplitude: self.amplitude_of(k),
+            })
+            .collect())
+    }
+
+    /// The largest spectral peak in the band [f_low, f_high] (Hz at mean
+    /// speed): the bin of largest amplitude among the bins in the band.
+    /// `None` if no bin lies in the band.
+    pub fn peak_in_band(
+        &mut self,
+        profile: &[f64],
+        f_low: f64,
+        f_high: f64,
+    ) -> Result<Option<SpectrumBin>> {
+        self.transform(profile)?;
+        let mut best: Option<SpectrumBin> = None;
+        for k in 1..self.output.len() {
+            let f = self.frequency_of_bin(k);
+            if f < f_low || f > f_high {
+                continue;
+            }
+            let a = self.amplitude_of(k);
+            if best.is_none_or(|b| a > b.amplitude) {
+                best = Some(SpectrumBin {
+                    frequency_hz: f,
+                    wavelength_m: self.points as f64 * self.dx / k as f64,
+                    amplitude: a,
+                });
+            }
+        }
+        Ok(best)
+    }
+}
+
+/// The amplitude spectrum of `profile` (m) on a grid of spacing `dx` (m),
+/// frequencies at mean speed `mean_speed` (m/s). See the module docs.
+pub fn amplitude_spectrum(profile: &[f64], dx: f64, mean_speed: f64) -> Result<Vec<SpectrumBin>> {
+    SpectrumAnalyser::new(profile.len(), dx, mean_speed)?.spectrum(profile)
+}
+
+/// The single-sided amplitude 2 |sum_j z_j e^{-i w x_j / V}| / N at one
+/// frequency f (any frequency, not only a bin), with a precomputed table:
+/// 2 N flops per profile, for per-pass growth tracking.
+#[derive(Debug, Clone)]
+pub struct SingleFrequency {
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+}
+
+impl SingleFrequency {
+    /// Table for `points` samples at spacing `dx` (m), frequency `frequency_hz`
+    /// at mean speed `mean_speed` (m/s).
+    pub fn new(points: usize, dx: f64, mean_speed: f64, frequency_hz: f64) -> Result<Self> {
+        require_positive("dx", dx)?;
+        require_positive("mean_speed", mean_speed)?;
+        require_positive("frequency_hz", frequency_hz)?;
+        if points < 2 {
+            return Err(Error::invalid("points", points, "need at least 2 samples"));
+        }
+        let (sin, cos) = (0..points)
+            .map(|j| {
+                // Reduce the phase exactly in turns to keep accuracy for long tracks.
+                let turns = (frequency_hz * dx / mean_speed * j as f64).fract();
+                (std::f64::consts::TAU * turns).sin_cos()
+            })
+            .unzip();
+        Ok(SingleFrequency { cos, sin })
+    }
+
+    /// 2 |sum_j z_j e^{-i w x_j / V}| / N.
+    pub fn amplitude(&self, profile: &[f64]) -> f64 {
+        let (mut re, mut im) = (0.0, 0.0);
+        for ((z, c), s) in profile.iter().zip(&self.cos).zip(&self.sin) {
+            re += z * c;
+            im -= z * s;
+        }
+        2.0 * re.hypot(im) / self.cos.len() as f64
+    }
+
+    /// ln of [`SingleFrequency::amplitude`].
+    pub fn log_amplitude(&self, profile: &[f64]) -> f64 {
+        self.amplitude(profile).ln()
+    }
+}
+
+/// The growth rate as the least-squares slope of ln amplitude `log_amplitude`
+/// against pass number `passes` (fig 7): ln amplitude per pass. Refuses fewer
+/// than two points, non-finite values and a constant pass number.
+pub fn fit_growth_rate(passes: &[f64], log_amplitude: &[f64]) -> Result<f64> {
+    if passes.len() != log_amplitude.len() || passes.len() < 2 {
+        return Err(Error::invalid(
+            "passes",
+            passes.len(),
+            "need at least two (pass, ln amplitude) points of equal count",
+        ));
+    }
+    if let Some(bad) = log_amplitude.iter().find(|v| !v.is_finite()) {
+        return Err(Error::Accuracy {
+            reason: format!("ln amplitude {bad} is not finite (a zero or overflowing spectrum)"),
+        });
+    }
+    let n = passes.len() as f64;
+    let mx = passes.iter().sum::<f64>() / n;
+    let my = log_amplitude.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (x, y) in passes.iter().zip(log_amplitude) {
+        sxy += (x - mx) * (y - my);
+        sxx += (x - mx) * (x - mx);
+    }
+    if sxx == 0.0 {
+        return Err(Error::invalid("passes", mx, "all pass numbers are equal"));
+    }
+    Ok(sxy / sxx)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::TAU;
+
+    #[test]
+    fn sine_at_a_bin_shows_its_amplitude() {
+        let (n, dx, v) = (1000, 1e-3, 20.0);
+        // Bin 37: wavelength n dx / 37.
+        let lam = n as f64 * dx / 37.0;
+        let z: Vec<f64> = (0..n)
+            .map(|j| 3e-6 * (TAU * j as f64 * dx / lam + 0.4).sin())
+            .collect();
+        let s = amplitude_spectrum(&z, dx, v).unwrap();
+        let b = s[36];
+        assert!((b.wavelength_m - lam).abs() < 1e-15);
+        assert!((b.frequency_hz - v / lam).abs() < 1e-9);
+        // FFT rounding ~ 1e-15 relative.
+        assert!((b.amplitude - 3e-6).abs() < 1e-18, "{}", b.amplitude);
+        let mut an = SpectrumAnalyser::new(n, dx, v).unwrap();
+        let p = an.peak_in_band(&z, 100.0, 2000.0).unwrap().unwrap();
+        assert!((p.frequency_hz - v / lam).abs() < 1e-9);
+        let single = SingleFrequency::new(n, dx, v, v / lam).unwrap();
+        assert!((single.amplitude(&z) - 3e-6).abs() < 1e-17);
+    }
+
+    #[test]
+    fn growth_fit_recovers_a_line() {
+        let x: Vec<f64> = (0..10).map(|k| k as f64).collect();
+        let y: Vec<f64> = x.iter().map(|k| 0.25 * k - 3.0).collect();
+        assert!((fit_growth_rate(&x, &y).unwrap() - 0.25).abs() < 1e-14);
+        assert!(fit_growth_rate(&x[..1], &y[..1]).is_err());
+    }
+}
