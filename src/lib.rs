@@ -11,6 +11,9 @@
 //! | II-III: contact mechanics and wear, eq (4)-(6); Table 1 to the modal model | [`physical`] |
 //! | one pass: transfer function eq (7)-(11) | [`pass`] |
 //! | expected growth under speed distributions, eq (12)-(13), (33)-(37) | [`growth`] |
+//! | the time-domain multi-pass simulation, eq (1) + (4) per pass | [`multipass`] |
+//! | initial profiles and input files of the simulation | [`profile`] |
+//! | amplitude spectra and the growth-rate fit (figs 3-7) | [`spectrum`] |
 //!
 //! ## Conventions
 //!
@@ -30,6 +33,9 @@ pub mod modal;
 pub mod paper;
 pub mod pass;
 pub mod physical;
+pub mod multipass;
+pub mod profile;
+pub mod spectrum;
 pub mod speed;
 
 pub use error::{Error, Result};
