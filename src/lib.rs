@@ -10,6 +10,7 @@
 //! | I: modal wheel/rail dynamics, eq (1)-(3) | [`modal`] |
 //! | II-III: contact mechanics and wear, eq (4)-(6); Table 1 to the modal model | [`physical`] |
 //! | one pass: transfer function eq (7)-(11) | [`pass`] |
+//! | analytic n-pass profiles: residues of W(s) Z_0(s), eq (14)-(29) | [`analytic`] |
 //!
 //! ## Conventions
 //!
@@ -22,6 +23,7 @@
 //! * Growth is carried as logarithms (ln|A|), never as |A| - 1.
 #![warn(missing_docs)]
 
+pub mod analytic;
 pub mod error;
 pub mod modal;
 pub mod pass;

@@ -1,0 +1,539 @@
+//! The analytic solution, eq (14)-(29): the profile after n passes as a sum
+//! of exponentials, from the residues of W(s) Z_0(s) e^{st}.
+//!
+//! With t = x / V (mean-speed time), eq (10) gives Z_n(s) = W(s) Z_0(s),
+//! W(s) = prod_k A(s; a_k), and for t > 0
+//!
+//! ```text
+//! z_n(t) = sum over the poles of W(s) Z_0(s) e^{st} of the residues
+//! ```
+//!
+//! (W Z_0 is proper; for an impulse W tends to alpha^n, whose alpha^n A delta(x)
+//! term is reported apart). Poles: s = w_i(-zeta_i +- sqrt(zeta_i^2 - 1)) / a_k
+//! for every mode and pass, and the profile's (0 for a step, +-ib for a
+//! sine, b = 2 pi V / L). Passes at equal speed give poles of order equal to
+//! their count (exact, not split); nearly equal speeds give nearly
+//! coincident poles, grouped ([`poles`]) and summed as one confluent group
+//! by a Laurent expansion ([`residues`]). The derivation is in
+//! `docs/analytic.md`.
+//!
+//! Initial profiles and their Laplace transforms in t:
+//!
+//! | profile | z_0(x) | Z_0(s) |
+//! |---|---|---|
+//! | impulse | A delta(x), A in m^2 | A / V (delta(x) = delta(V t) = delta(t) / V), units m s |
+//! | step | h for x >= 0 | h / s |
+//! | sine | A sin(2 pi x / L) for x >= 0 | A b / (s^2 + b^2), b = 2 pi V / L |
+//! | bump | h for x0 <= x < x0 + l | step(x0) - step(x0 + l), by linearity and time shift |
+//!
+//! Conditioning: the residue terms cancel more as n K_b grows. Every result
+//! carries an error estimate (round-off bounded through magnitude
+//! "shadows" of every series, plus the truncation of the nearly-confluent
+//! expansions). Where double precision cannot give the requested relative
+//! accuracy (default 1e-8 of max |z| over the requested x) the sums are
+//! redone in double-double; where that cannot either, the result is refused
+//! with [`Error::Accuracy`].
+
+mod poles;
+pub mod precision;
+mod residues;
+
+use std::sync::OnceLock;
+
+use rayon::prelude::*;
+
+use crate::error::{Error, Result, require_finite, require_positive};
+use crate::modal::ModalModel;
+use poles::{ModeData, UnitProfile};
+pub use precision::Precision;
+use precision::{DoubleDouble, Real};
+use residues::{Consts, GroupPoly, Problem, build_group};
+
+/// The initial rail profile z_0(x) (before the first pass), zero for x < 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialProfile {
+    /// z_0 = area delta(x); `area` in m^2 (1 is the impulse-response scale).
+    Impulse {
+        /// Area under the impulse, m^2.
+        area: f64,
+    },
+    /// z_0 = height for x >= 0.
+    Step {
+        /// Step height, m.
+        height: f64,
+    },
+    /// z_0 = amplitude sin(2 pi x / wavelength) for x >= 0.
+    Sine {
+        /// Amplitude, m.
+        amplitude: f64,
+        /// Wavelength L, m.
+        wavelength: f64,
+    },
+    /// A rectangular bump: z_0 = height for position <= x < position + length.
+    Bump {
+        /// Bump length l along the rail, m.
+        length: f64,
+        /// Bump height, m.
+        height: f64,
+        /// Start of the bump x0, m.
+        position: f64,
+    },
+}
+
+impl InitialProfile {
+    /// The initial profile z_0(x) itself (the delta of an impulse is left
+    /// out: 0 for every x).
+    pub fn value_at(&self, x: f64) -> f64 {
+        match *self {
+            InitialProfile::Impulse { .. } => 0.0,
+            InitialProfile::Step { height } => {
+                if x >= 0.0 {
+                    height
+                } else {
+                    0.0
+                }
+            }
+            InitialProfile::Sine {
+                amplitude,
+                wavelength,
+            } => {
+                if x >= 0.0 {
+                    amplitude * (std::f64::consts::TAU * x / wavelength).sin()
+                } else {
+                    0.0
+                }
+            }
+            InitialProfile::Bump {
+                length,
+                height,
+                position,
+            } => {
+                if x >= position && x < position + length {
+                    height
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        match *self {
+            InitialProfile::Impulse { area } => require_finite("area", area),
+            InitialProfile::Step { height } => require_finite("height", height),
+            InitialProfile::Sine {
+                amplitude,
+                wavelength,
+            } => {
+                require_finite("amplitude", amplitude)?;
+                require_positive("wavelength", wavelength)
+            }
+            InitialProfile::Bump {
+                length,
+                height,
+                position,
+            } => {
+                require_positive("bump length", length)?;
+                require_finite("height", height)?;
+                require_finite("position", position)
+            }
+        }
+    }
+}
+
+/// Numerical settings of [`AnalyticSolution`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnalyticOptions {
+    /// Accuracy demanded of every result: error estimate <= this times
+    /// max |z| over the requested x (default 1e-8).
+    pub relative_tolerance: f64,
+    /// Poles closer than this times their modulus are grouped and treated as
+    /// one confluent pole (default 1e-6).
+    pub group_tolerance: f64,
+    /// Force one precision (no automatic switch); `None` (default) tries
+    /// double, then double-double.
+    pub precision: Option<Precision>,
+}
+
+impl Default for AnalyticOptions {
+    fn default() -> Self {
+        AnalyticOptions {
+            relative_tolerance: 1e-8,
+            group_tolerance: 1e-6,
+            precision: None,
+        }
+    }
+}
+
+/// A profile after the passes, at the requested positions.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AnalyticProfile {
+    /// Positions along the rail, m.
+    pub x: Vec<f64>,
+    /// z_n(x), m (the smooth part for an impulse).
+    pub z: Vec<f64>,
+    /// Error estimate at each x, m.
+    pub point_error: Vec<f64>,
+    /// The largest of `point_error`, m: an estimated bound on max |z - z_exact|.
+    pub error_estimate: f64,
+    /// For an impulse: the coefficient alpha^n A (m^2) of the delta(x) term
+    /// left out of `z`. `None` for other profiles.
+    pub delta_coefficient: Option<f64>,
+    /// The arithmetic that produced the result.
+    pub precision_used: Precision,
+    /// The number of passes n.
+    pub passes: usize,
+}
+
+/// The analytic solution for one model, one sequence of pass speeds and one
+/// initial profile.
+pub struct AnalyticSolution {
+    problem: Problem,
+    profile: InitialProfile,
+    options: AnalyticOptions,
+    mean_speed: f64,
+    passes: usize,
+    double: OnceLock<Result<Vec<GroupPoly<f64>>>>,
+    double_double: OnceLock<Result<Vec<GroupPoly<DoubleDouble>>>>,
+}
+
+impl std::fmt::Debug for AnalyticSolution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AnalyticSolution")
+            .field("profile", &self.profile)
+            .field("passes", &self.passes)
+            .field("pole_groups", &self.problem.groups.len())
+            .finish()
+    }
+}
+
+impl AnalyticSolution {
+    /// Sets up the solution with default [`AnalyticOptions`].
+    /// `speed_ratios` are the passes' a_k (pass speed / mean speed), in any
+    /// order (W is a product); it may be empty (n = 0: the initial profile).
+    pub fn new(model: &ModalModel, speed_ratios: &[f64], profile: InitialProfile) -> Result<Self> {
+        Self::with_options(model, speed_ratios, profile, AnalyticOptions::default())
+    }
+
+    /// Sets up the solution with explicit options.
+    pub fn with_options(
+        model: &ModalModel,
+        speed_ratios: &[f64],
+        profile: InitialProfile,
+        options: AnalyticOptions,
+    ) -> Result<Self> {
+        model.validate()?;
+        profile.validate()?;
+        if !(options.relative_tolerance > 0.0 && options.relative_tolerance < 1.0) {
+            return Err(Error::invalid(
+                "relative_tolerance",
+                options.relative_tolerance,
+                "must be in (0, 1)",
+            ));
+        }
+        if !(options.group_tolerance >= 0.0 && options.group_tolerance < 0.5) {
+            return Err(Error::invalid(
+                "group_tolerance",
+                options.group_tolerance,
+                "must be in [0, 0.5)",
+            ));
+        }
+        for (k, &a) in speed_ratios.iter().enumerate() {
+            if !(a.is_finite() && a > 0.0) {
+                return Err(Error::invalid(
+                    format!("speed_ratio[{}]", k + 1),
+                    a,
+                    "must be a finite number > 0",
+                ));
+            }
+        }
+        let mut sorted = speed_ratios.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let mut speeds: Vec<(f64, usize)> = Vec::new();
+        for a in sorted {
+            match speeds.last_mut() {
+                Some((u, m)) if *u == a => *m += 1,
+                _ => speeds.push((a, 1)),
+            }
+        }
+        let modes: Vec<ModeData> = model
+            .modes
+            .iter()
+            .map(|m| ModeData {
+                frequency_hz: m.frequency_hz,
+                damping_ratio: m.damping_ratio,
+                modal_mass: m.modal_mass,
+                wheel_participation: m.wheel_participation,
+            })
+            .collect();
+        let unit = match profile {
+            InitialProfile::Impulse { .. } => UnitProfile::Impulse,
+            InitialProfile::Step { .. } | InitialProfile::Bump { .. } => UnitProfile::Step,
+            InitialProfile::Sine { wavelength, .. } => UnitProfile::Sine {
+                period: wavelength / model.mean_speed,
+            },
+        };
+        // With K_b = 0 every pass is the identity (A = 1): no poles.
+        let pass_speeds: &[(f64, usize)] = if model.wear_gain == 0.0 { &[] } else { &speeds };
+        let atoms = poles::atoms(&modes, pass_speeds, unit);
+        let conj = poles::conjugates(&atoms, &modes, 2 * modes.len());
+        let groups = poles::group(&atoms, options.group_tolerance, &conj);
+        Ok(AnalyticSolution {
+            problem: Problem {
+                contact_stiffness: model.contact_stiffness,
+                wear_gain: model.wear_gain,
+                modes,
+                speeds: pass_speeds.to_vec(),
+                unit,
+                atoms,
+                groups,
+            },
+            profile,
+            options,
+            mean_speed: model.mean_speed,
+            passes: speed_ratios.len(),
+            double: OnceLock::new(),
+            double_double: OnceLock::new(),
+        })
+    }
+
+    #[cfg(test)]
+    pub(crate) fn debug_problem(&self) -> &Problem {
+        &self.problem
+    }
+
+    /// The number of passes n.
+    pub fn passes(&self) -> usize {
+        self.passes
+    }
+
+    /// The number of pole groups evaluated (after conjugate symmetry).
+    pub fn pole_groups(&self) -> usize {
+        self.problem.groups.len()
+    }
+
+    /// alpha^n = (1 + K_b)^n, the limit of W(s) as s -> infinity.
+    pub fn alpha_power(&self) -> f64 {
+        (self.passes as f64 * self.problem.wear_gain.ln_1p()).exp()
+    }
+
+    /// z_n at positions `x` (m). Positions before the profile starts
+    /// (x < 0) give 0; x = 0 gives the limit from x > 0.
+    pub fn profile_at(&self, x: &[f64]) -> Result<AnalyticProfile> {
+        for (k, &xi) in x.iter().enumerate() {
+            require_finite(&format!("x[{}]", k + 1), xi)?;
+        }
+        let tol = self.options.relative_tolerance;
+        let try_double = matches!(self.options.precision, None | Some(Precision::Double));
+        let try_dd = matches!(
+            self.options.precision,
+            None | Some(Precision::DoubleDouble)
+        );
+        let mut last = String::new();
+        if try_double {
+            let polys = self
+                .double
+                .get_or_init(|| self.build::<f64>())
+                .as_ref()
+                .map_err(Clone::clone);
+            match polys {
+                Ok(p) => {
+                    let out = self.assemble(p, x, Precision::Double);
+                    if acceptable(&out, tol) || self.options.precision == Some(Precision::Double) {
+                        return finish(out, tol);
+                    }
+                    last = describe(&out);
+                }
+                Err(e) if !try_dd => return Err(e),
+                Err(e) => last = e.to_string(),
+            }
+        }
+        let polys = self
+            .double_double
+            .get_or_init(|| self.build::<DoubleDouble>())
+            .as_ref()
+            .map_err(Clone::clone)?;
+        let out = self.assemble(polys, x, Precision::DoubleDouble);
+        if acceptable(&out, tol) {
+            return Ok(out);
+        }
+        Err(Error::Accuracy {
+            reason: format!(
+                "the residue sum cancels too much for {} relative accuracy: double: {last}; \
+                 double-double: {}",
+                tol,
+                describe(&out)
+            ),
+        })
+    }
+
+    /// z_n at positions `x` in the given precision, with its error
+    /// estimate but *without* the accuracy check: the caller must compare
+    /// `error_estimate` with max |z| itself. For studies of the method.
+    pub fn evaluate_unchecked(&self, x: &[f64], precision: Precision) -> Result<AnalyticProfile> {
+        for (k, &xi) in x.iter().enumerate() {
+            require_finite(&format!("x[{}]", k + 1), xi)?;
+        }
+        match precision {
+            Precision::Double => {
+                let p = self
+                    .double
+                    .get_or_init(|| self.build::<f64>())
+                    .as_ref()
+                    .map_err(Clone::clone)?;
+                Ok(self.assemble(p, x, precision))
+            }
+            Precision::DoubleDouble => {
+                let p = self
+                    .double_double
+                    .get_or_init(|| self.build::<DoubleDouble>())
+                    .as_ref()
+                    .map_err(Clone::clone)?;
+                Ok(self.assemble(p, x, precision))
+            }
+        }
+    }
+
+    /// z_n on the grid x = 0, dx, 2 dx, ... <= length (m).
+    pub fn profile_on_grid(&self, length: f64, dx: f64) -> Result<AnalyticProfile> {
+        require_positive("length", length)?;
+        require_positive("dx", dx)?;
+        let n = (length / dx * (1.0 + 1e-12)).floor() as usize + 1;
+        if n > 50_000_000 {
+            return Err(Error::invalid("dx", dx, "gives more than 5e7 grid points"));
+        }
+        let x: Vec<f64> = (0..n).map(|k| k as f64 * dx).collect();
+        self.profile_at(&x)
+    }
+
+    fn build<T: Real>(&self) -> Result<Vec<GroupPoly<T>>> {
+        let k = Consts::<T>::new(&self.problem);
+        self.problem
+            .groups
+            .par_iter()
+            .map(|g| build_group(&self.problem, &k, g))
+            .collect()
+    }
+
+    /// The unit-profile response (Z_0 = 1, 1/s or b/(s^2+b^2)) at times t,
+    /// with error bounds; 0 for t < 0.
+    fn unit_response<T: Real>(polys: &[GroupPoly<T>], t: &[f64]) -> Vec<(f64, f64)> {
+        t.par_iter()
+            .with_min_len(16)
+            .map(|&t| {
+                if t < 0.0 {
+                    return (0.0, 0.0);
+                }
+                let mut v = T::of(0.0);
+                let mut e = 0.0;
+                let mut mag = 0.0;
+                for g in polys {
+                    let (gv, ge) = g.eval(t);
+                    v = v + gv;
+                    mag += gv.to_f64().abs();
+                    e += ge;
+                }
+                // The sum over groups adds a few round-offs of the terms;
+                // the result is then rounded to a double.
+                let sum_err = T::UNIT_ROUNDOFF * (polys.len() as f64).sqrt() * 2.0 * mag;
+                let v = v.to_f64();
+                (v, e + sum_err + f64::EPSILON / 2.0 * v.abs())
+            })
+            .collect()
+    }
+
+    fn assemble<T: Real>(
+        &self,
+        polys: &[GroupPoly<T>],
+        x: &[f64],
+        precision: Precision,
+    ) -> AnalyticProfile {
+        let v = self.mean_speed;
+        let (z, err): (Vec<f64>, Vec<f64>) = match self.profile {
+            InitialProfile::Bump {
+                length,
+                height,
+                position,
+            } => {
+                let mut t: Vec<f64> = x.iter().map(|&xi| (xi - position) / v).collect();
+                t.extend(x.iter().map(|&xi| (xi - position - length) / v));
+                let r = Self::unit_response(polys, &t);
+                let n = x.len();
+                (0..n)
+                    .map(|i| {
+                        (
+                            height * (r[i].0 - r[n + i].0),
+                            height.abs() * (r[i].1 + r[n + i].1),
+                        )
+                    })
+                    .unzip()
+            }
+            _ => {
+                let scale = match self.profile {
+                    InitialProfile::Impulse { area } => area / v,
+                    InitialProfile::Step { height } => height,
+                    InitialProfile::Sine { amplitude, .. } => amplitude,
+                    InitialProfile::Bump { .. } => unreachable!(),
+                };
+                let t: Vec<f64> = x.iter().map(|&xi| xi / v).collect();
+                Self::unit_response(polys, &t)
+                    .into_iter()
+                    .map(|(a, b)| (scale * a, scale.abs() * b))
+                    .unzip()
+            }
+        };
+        let error_estimate = err.iter().fold(0.0f64, |a, &b| {
+            if b.is_nan() || a.is_nan() {
+                f64::NAN
+            } else {
+                a.max(b)
+            }
+        });
+        AnalyticProfile {
+            x: x.to_vec(),
+            z,
+            point_error: err,
+            error_estimate,
+            delta_coefficient: match self.profile {
+                InitialProfile::Impulse { area } => Some(area * self.alpha_power()),
+                _ => None,
+            },
+            precision_used: precision,
+            passes: self.passes,
+        }
+    }
+}
+
+fn max_abs(z: &[f64]) -> f64 {
+    z.iter().fold(0.0f64, |a, &b| a.max(b.abs()))
+}
+
+fn acceptable(p: &AnalyticProfile, tol: f64) -> bool {
+    let e = p.error_estimate;
+    let zmax = max_abs(&p.z);
+    e.is_finite() && zmax.is_finite() && p.z.iter().all(|v| v.is_finite()) && e <= tol * (zmax - e).max(0.0)
+        || (e == 0.0 && zmax == 0.0)
+}
+
+fn describe(p: &AnalyticProfile) -> String {
+    format!(
+        "error estimate {:.3e} against max |z| {:.3e}",
+        p.error_estimate,
+        max_abs(&p.z)
+    )
+}
+
+/// With a forced precision the result is returned only if it is acceptable.
+fn finish(p: AnalyticProfile, tol: f64) -> Result<AnalyticProfile> {
+    if acceptable(&p, tol) {
+        Ok(p)
+    } else {
+        Err(Error::Accuracy {
+            reason: format!(
+                "{} precision: {} (tolerance {tol})",
+                p.precision_used.name(),
+                describe(&p)
+            ),
+        })
+    }
+}

@@ -1,0 +1,372 @@
+//! The singularities of W(s) Z_0(s) and their grouping into confluent
+//! clusters.
+//!
+//! An *atom* is one distinct pole location: root `k` of the modal
+//! denominators (q_k = w_i(-zeta_i +- sqrt(zeta_i^2 - 1)), two per mode) seen
+//! at one distinct speed ratio u_j, so at s = q_k / u_j, with order equal to
+//! the number of passes at that speed; or a pole of the initial profile
+//! (s = 0 for a step, s = +-ib for a sine), of order 1.
+//!
+//! Atoms closer than `group_tolerance` x |s| (single linkage) form one group;
+//! a group is then grown until its spread is at most an eighth of the
+//! distance from its centre to the nearest atom outside it, so that the
+//! confluent expansion of [`super::residues`] converges fast. All grouping
+//! decisions are made in double precision; the residues themselves are
+//! computed in the working precision.
+
+use num_complex::Complex64;
+
+/// The modal constants of one mode, as given (double precision).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ModeData {
+    pub frequency_hz: f64,
+    pub damping_ratio: f64,
+    /// m_i, kg.
+    pub modal_mass: f64,
+    /// p_i.
+    pub wheel_participation: f64,
+}
+
+/// Which Laplace transform of a unit initial profile (t-domain).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum UnitProfile {
+    /// Z_0 = 1 (a unit impulse in t).
+    Impulse,
+    /// Z_0 = 1 / s (a unit step).
+    Step,
+    /// Z_0 = b / (s^2 + b^2) with b = 2 pi / period, period in t (s).
+    Sine { period: f64 },
+}
+
+/// Where an atom comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum AtomKind {
+    /// Root `root` of the modal denominators at distinct speed `speed`.
+    Pass { speed: usize, root: usize },
+    /// Pole `index` of Z_0 (0: s = 0 or s = +ib; 1: s = -ib).
+    Profile { index: usize },
+}
+
+/// One distinct pole location.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Atom {
+    pub kind: AtomKind,
+    pub order: usize,
+    /// Its position in double precision (for grouping only).
+    pub value: Complex64,
+}
+
+/// A cluster of atoms treated as one confluent pole.
+#[derive(Debug, Clone)]
+pub(crate) struct Group {
+    pub atoms: Vec<usize>,
+    /// Distance (double) from the group's centre to the nearest atom outside
+    /// it; infinite when there is none.
+    pub outer_distance: f64,
+    /// 2 for a group whose mirror image (complex conjugate) is another group
+    /// that is skipped; 1 for a self-conjugate group.
+    pub weight: f64,
+}
+
+/// The roots q_k of the modal denominators at speed ratio 1, two per mode:
+/// index 2i is w_i(-zeta_i - sqrt(zeta_i^2 - 1)), 2i + 1 the `+` root.
+pub(crate) fn roots_f64(modes: &[ModeData]) -> Vec<Complex64> {
+    let mut out = Vec::with_capacity(2 * modes.len());
+    for m in modes {
+        let w = std::f64::consts::TAU * m.frequency_hz;
+        let z = m.damping_ratio;
+        if z < 1.0 {
+            let s = (1.0 - z * z).sqrt();
+            out.push(Complex64::new(-z * w, -s * w));
+            out.push(Complex64::new(-z * w, s * w));
+        } else {
+            let s = (z * z - 1.0).sqrt();
+            out.push(Complex64::new(-(z + s) * w, 0.0));
+            out.push(Complex64::new(-(z - s) * w, 0.0));
+        }
+    }
+    out
+}
+
+/// The conjugate of root k (k itself for a real root).
+pub(crate) fn conjugate_root(modes: &[ModeData], k: usize) -> usize {
+    if modes[k / 2].damping_ratio < 1.0 {
+        k ^ 1
+    } else {
+        k
+    }
+}
+
+/// The profile's poles in double precision.
+pub(crate) fn profile_poles(unit: UnitProfile) -> Vec<Complex64> {
+    match unit {
+        UnitProfile::Impulse => vec![],
+        UnitProfile::Step => vec![Complex64::new(0.0, 0.0)],
+        UnitProfile::Sine { period } => {
+            let b = std::f64::consts::TAU / period;
+            vec![Complex64::new(0.0, b), Complex64::new(0.0, -b)]
+        }
+    }
+}
+
+/// All atoms: every root at every distinct speed, then the profile's poles.
+pub(crate) fn atoms(modes: &[ModeData], speeds: &[(f64, usize)], unit: UnitProfile) -> Vec<Atom> {
+    let roots = roots_f64(modes);
+    let mut out = Vec::with_capacity(speeds.len() * roots.len() + 2);
+    for (j, &(u, mult)) in speeds.iter().enumerate() {
+        for (k, q) in roots.iter().enumerate() {
+            out.push(Atom {
+                kind: AtomKind::Pass { speed: j, root: k },
+                order: mult,
+                value: q / u,
+            });
+        }
+    }
+    for (i, p) in profile_poles(unit).into_iter().enumerate() {
+        out.push(Atom {
+            kind: AtomKind::Profile { index: i },
+            order: 1,
+            value: p,
+        });
+    }
+    out
+}
+
+struct UnionFind(Vec<usize>);
+
+impl UnionFind {
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.0[i] != i {
+            self.0[i] = self.0[self.0[i]];
+            i = self.0[i];
+        }
+        i
+    }
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+            self.0[hi] = lo;
+        }
+    }
+}
+
+/// Atoms sorted by imaginary part, for nearest-neighbour searches.
+struct Sorted {
+    /// (imaginary part, atom index), ascending.
+    by_im: Vec<(f64, usize)>,
+}
+
+impl Sorted {
+    fn new(atoms: &[Atom]) -> Self {
+        let mut by_im: Vec<(f64, usize)> = atoms
+            .iter()
+            .enumerate()
+            .map(|(i, a)| (a.value.im, i))
+            .collect();
+        by_im.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        Sorted { by_im }
+    }
+
+    /// The nearest atom to `c` for which `skip` is false: (distance, index).
+    fn nearest(
+        &self,
+        atoms: &[Atom],
+        c: Complex64,
+        skip: impl Fn(usize) -> bool,
+    ) -> Option<(f64, usize)> {
+        let start = self.by_im.partition_point(|&(im, _)| im < c.im);
+        let mut best: Option<(f64, usize)> = None;
+        let check = |k: usize, best: &mut Option<(f64, usize)>| -> bool {
+            let (im, i) = self.by_im[k];
+            let dim = (im - c.im).abs();
+            if let Some((d, _)) = *best {
+                if dim > d {
+                    return false;
+                }
+            }
+            if !skip(i) {
+                let d = (atoms[i].value - c).norm();
+                if best.is_none_or(|(bd, bi)| d < bd || (d == bd && i < bi)) {
+                    *best = Some((d, i));
+                }
+            }
+            true
+        };
+        for k in start..self.by_im.len() {
+            if !check(k, &mut best) {
+                break;
+            }
+        }
+        for k in (0..start).rev() {
+            if !check(k, &mut best) {
+                break;
+            }
+        }
+        best
+    }
+}
+
+/// The order-weighted mean position of a set of atoms (double).
+fn centre(atoms: &[Atom], members: &[usize]) -> Complex64 {
+    let mut sum = Complex64::new(0.0, 0.0);
+    let mut w = 0.0;
+    for &i in members {
+        sum += atoms[i].value * atoms[i].order as f64;
+        w += atoms[i].order as f64;
+    }
+    sum / w
+}
+
+/// Groups the atoms (see the module doc). `tolerance` is the relative
+/// distance below which two atoms are joined; the group is then grown until
+/// its spread is <= 1/8 of the distance to the nearest outside atom.
+pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group> {
+    let n = atoms.len();
+    let mut uf = UnionFind((0..n).collect());
+    let sorted = Sorted::new(atoms);
+    // Single linkage: |p - q| <= tol max(|p|, |q|); with |q| <= |p| / (1 - tol)
+    // the imaginary parts differ by at most tol |p| / (1 - tol).
+    let tol = tolerance.clamp(0.0, 0.5);
+    for a in 0..n {
+        let (im_a, i) = sorted.by_im[a];
+        let pa = atoms[i].value;
+        let window = tol * pa.norm() / (1.0 - tol);
+        for b in a + 1..n {
+            let (im_b, j) = sorted.by_im[b];
+            if im_b - im_a > window {
+                break;
+            }
+            let pb = atoms[j].value;
+            if (pa - pb).norm() <= tol * pa.norm().max(pb.norm()) {
+                uf.union(i, j);
+            }
+        }
+    }
+    loop {
+        let mut members: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for i in 0..n {
+            let r = uf.find(i);
+            members[r].push(i);
+        }
+        let groups: Vec<Vec<usize>> = members.into_iter().filter(|m| !m.is_empty()).collect();
+        let mut owner = vec![0usize; n];
+        for (g, m) in groups.iter().enumerate() {
+            for &i in m {
+                owner[i] = g;
+            }
+        }
+        let mut merged = false;
+        let mut out = Vec::with_capacity(groups.len());
+        for (g, m) in groups.iter().enumerate() {
+            let c = centre(atoms, m);
+            let spread = m
+                .iter()
+                .map(|&i| (atoms[i].value - c).norm())
+                .fold(0.0, f64::max);
+            let near = sorted.nearest(atoms, c, |i| owner[i] == g);
+            let outer = near.map_or(f64::INFINITY, |(d, _)| d);
+            if let Some((d, i)) = near {
+                if spread > d / 8.0 {
+                    uf.union(m[0], i);
+                    merged = true;
+                }
+            }
+            out.push(Group {
+                atoms: m.clone(),
+                outer_distance: outer,
+                weight: 1.0,
+            });
+        }
+        if merged {
+            continue;
+        }
+        // Conjugate symmetry: keep one of each mirror pair (the one with the
+        // larger mean imaginary part) at weight 2.
+        let mut keep = Vec::with_capacity(out.len());
+        for (g, grp) in out.into_iter().enumerate() {
+            let self_conj = grp.atoms.iter().all(|&i| owner[conj[i]] == g);
+            if self_conj {
+                keep.push(grp);
+            } else {
+                let c = centre(atoms, &grp.atoms);
+                let mirror = owner[conj[grp.atoms[0]]];
+                let cm = centre(atoms, &groups[mirror]);
+                if c.im > cm.im || (c.im == cm.im && g < mirror) {
+                    keep.push(Group { weight: 2.0, ..grp });
+                }
+            }
+        }
+        return keep;
+    }
+}
+
+/// The index of each atom's complex conjugate.
+pub(crate) fn conjugates(atoms: &[Atom], modes: &[ModeData], n_roots: usize) -> Vec<usize> {
+    let n_pass = atoms
+        .iter()
+        .filter(|a| matches!(a.kind, AtomKind::Pass { .. }))
+        .count();
+    atoms
+        .iter()
+        .enumerate()
+        .map(|(i, a)| match a.kind {
+            AtomKind::Pass { speed, root } => speed * n_roots + conjugate_root(modes, root),
+            AtomKind::Profile { index } => {
+                if a.value.im == 0.0 {
+                    i
+                } else {
+                    n_pass + (index ^ 1)
+                }
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn modes() -> Vec<ModeData> {
+        vec![ModeData {
+            frequency_hz: 300.0,
+            damping_ratio: 0.002,
+            modal_mass: 1.0,
+            wheel_participation: 0.0,
+        }]
+    }
+
+    #[test]
+    fn equal_and_nearly_equal_speeds_group_and_distinct_ones_do_not() {
+        let m = modes();
+        let speeds = vec![(1.0, 3), (1.0 + 1e-9, 1), (1.1, 2)];
+        let at = atoms(&m, &speeds, UnitProfile::Step);
+        assert_eq!(at.len(), 7);
+        let conj = conjugates(&at, &m, 2);
+        let g = group(&at, 1e-6, &conj);
+        // upper poles: {1.0, 1+1e-9} and {1.1}; lower mirrors skipped; 0 alone.
+        assert_eq!(g.len(), 3, "{g:?}");
+        let sizes: Vec<usize> = g.iter().map(|x| x.atoms.len()).collect();
+        assert!(sizes.contains(&2));
+        assert_eq!(g.iter().filter(|x| x.weight == 2.0).count(), 2);
+        assert_eq!(g.iter().filter(|x| x.weight == 1.0).count(), 1);
+    }
+
+    #[test]
+    fn spread_is_small_against_outer_distance() {
+        // A chain of atoms each just inside the tolerance of the next.
+        let m = modes();
+        let speeds: Vec<(f64, usize)> = (0..30).map(|k| (1.0 + 0.9e-6 * k as f64, 1)).collect();
+        let at = atoms(&m, &speeds, UnitProfile::Impulse);
+        let conj = conjugates(&at, &m, 2);
+        for g in group(&at, 1e-6, &conj) {
+            let c = centre(&at, &g.atoms);
+            let spread = g
+                .atoms
+                .iter()
+                .map(|&i| (at[i].value - c).norm())
+                .fold(0.0, f64::max);
+            assert!(spread <= g.outer_distance / 8.0);
+        }
+    }
+}

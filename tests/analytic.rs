@@ -1,0 +1,327 @@
+//! Checks of the analytic (residue) solution against closed forms, limits
+//! and identities. The independent numerical inverse Laplace transform is in
+//! `tests/analytic_inverse.rs`.
+
+use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile, Precision};
+use corrugation::{ModalModel, Mode};
+
+fn two_mode(wear_gain: f64) -> ModalModel {
+    ModalModel {
+        name: None,
+        mean_speed: 22.22,
+        contact_stiffness: 1.254e9,
+        wear_gain,
+        wear_acceleration: 1.0,
+        modes: vec![
+            Mode {
+                frequency_hz: 297.53,
+                damping_ratio: 0.0021,
+                modal_mass: 580763.7,
+                wheel_participation: 40.733,
+            },
+            Mode {
+                frequency_hz: 5095.9,
+                damping_ratio: 0.01,
+                modal_mass: 50.004,
+                wheel_participation: -0.003507,
+            },
+        ],
+    }
+}
+
+fn one_mode(wear_gain: f64, zeta: f64) -> ModalModel {
+    let mut m = two_mode(wear_gain);
+    m.modes.truncate(1);
+    m.modes[0].damping_ratio = zeta;
+    m
+}
+
+fn grid(n: usize, len: f64) -> Vec<f64> {
+    (0..n).map(|k| len * (k as f64 + 0.5) / n as f64).collect()
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, &b| a.max(b.abs()))
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// Step response of one pass, one mode, derived by hand:
+/// Z_1 = (h/s)(alpha - K_b K_c / (a^2 s^2 + 2 zeta w a s + w^2)), so
+/// z_1(t) = h [alpha - K_b (K_c/w^2)(1 - e^{-zeta w t/a}(cos(w_d t/a)
+///          + zeta/sqrt(1-zeta^2) sin(w_d t/a)))], w_d = w sqrt(1 - zeta^2).
+#[test]
+fn one_pass_one_mode_step_matches_the_closed_form() {
+    for (kb, zeta, a) in [(1e-4, 0.0021, 1.0), (0.05, 0.3, 0.93), (-0.2, 0.01, 1.2)] {
+        let model = one_mode(kb, zeta);
+        let m = model.modes[0];
+        let w = m.angular_frequency();
+        let kc = m.force_gain(model.contact_stiffness);
+        let h = 1e-7;
+        let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: h }).unwrap();
+        let x = grid(400, 0.5);
+        let p = sol.profile_at(&x).unwrap();
+        let exact: Vec<f64> = x
+            .iter()
+            .map(|&xi| {
+                let t = xi / model.mean_speed;
+                let wd = w * (1.0 - zeta * zeta).sqrt();
+                let e = (-zeta * w * t / a).exp();
+                let osc = (wd * t / a).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t / a).sin();
+                h * (1.0 + kb - kb * kc / (w * w) * (1.0 - e * osc))
+            })
+            .collect();
+        // The closed form in double has ~1e-15 relative error (|w t| <= 4e1);
+        // 1e-12 of max|z| leaves room for both evaluations.
+        let d = max_diff(&p.z, &exact);
+        assert!(d <= 1e-12 * max_abs(&exact), "kb {kb}: {d:e}");
+        assert!(p.error_estimate <= 1e-12 * max_abs(&exact));
+        assert_eq!(p.precision_used, Precision::Double);
+    }
+}
+
+/// A critically damped mode (zeta = 1) is a double pole of one pass:
+/// z_1(t) = h[alpha - K_b (K_c/w^2)(1 - e^{-w t/a}(1 + w t/a))].
+#[test]
+fn critically_damped_mode_is_a_confluent_pole() {
+    let (kb, a) = (0.1, 1.1);
+    let model = one_mode(kb, 1.0);
+    let m = model.modes[0];
+    let w = m.angular_frequency();
+    let kc = m.force_gain(model.contact_stiffness);
+    let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: 1.0 }).unwrap();
+    let x = grid(100, 0.1);
+    let p = sol.profile_at(&x).unwrap();
+    for (xi, zi) in x.iter().zip(&p.z) {
+        let u = w * xi / model.mean_speed / a;
+        let exact = 1.0 + kb - kb * kc / (w * w) * (1.0 - (-u).exp() * (1.0 + u));
+        // 1e-12: a few hundred ulps of the O(1) result.
+        assert!((zi - exact).abs() < 1e-12, "{xi}: {zi} vs {exact}");
+    }
+}
+
+#[test]
+fn no_passes_and_no_wear_return_the_initial_profile() {
+    let x = grid(300, 0.3);
+    let profiles = [
+        InitialProfile::Step { height: 1e-7 },
+        InitialProfile::Sine {
+            amplitude: 1e-9,
+            wavelength: 0.025,
+        },
+        InitialProfile::Bump {
+            length: 1e-3,
+            height: 1e-6,
+            position: 0.1,
+        },
+    ];
+    for prof in profiles {
+        let want: Vec<f64> = x.iter().map(|&xi| prof.value_at(xi)).collect();
+        let scale = max_abs(&want);
+        for (model, speeds) in [
+            (two_mode(1e-3), vec![]),
+            (two_mode(0.0), vec![1.0, 0.95, 1.05, 1.0]),
+        ] {
+            let p = AnalyticSolution::new(&model, &speeds, prof)
+                .unwrap()
+                .profile_at(&x)
+                .unwrap();
+            // The sine's residues at +-ib reproduce sin(bt) to ~1e-15 relative.
+            let d = max_diff(&p.z, &want);
+            assert!(d <= 1e-13 * scale, "{prof:?}: {d:e}");
+        }
+    }
+    // Impulse, no passes: no smooth part, the delta keeps its area.
+    let p = AnalyticSolution::new(&two_mode(1e-3), &[], InitialProfile::Impulse { area: 2.0 })
+        .unwrap()
+        .profile_at(&x)
+        .unwrap();
+    assert!(p.z.iter().all(|&v| v == 0.0));
+    assert_eq!(p.delta_coefficient, Some(2.0));
+}
+
+#[test]
+fn linear_in_the_amplitude() {
+    let model = two_mode(2e-4);
+    let speeds: Vec<f64> = (0..40).map(|k| 0.95 + 0.1 * ((k * 7) % 40) as f64 / 40.0).collect();
+    let x = grid(200, 0.4);
+    let z = |amp: f64| {
+        AnalyticSolution::new(
+            &model,
+            &speeds,
+            InitialProfile::Sine {
+                amplitude: amp,
+                wavelength: 0.074,
+            },
+        )
+        .unwrap()
+        .profile_at(&x)
+        .unwrap()
+    };
+    let a = z(1e-9);
+    let b = z(-3.5e-6);
+    let scale = max_abs(&b.z);
+    for (p, q) in a.z.iter().zip(&b.z) {
+        // Scaling by -3500 is exact up to one rounding of each value.
+        assert!((p * -3500.0 - q).abs() <= 1e-15 * scale + 1e-15 * q.abs());
+    }
+}
+
+/// The paper's remark: the impulse response is the time derivative of the
+/// step response. In x: z_impulse(x; A = 1) = d/dx z_step(x; h = 1).
+/// Derivative by a fourth-order central difference with dx = 2e-5 m:
+/// truncation ~ dx^4 z^(5) / 30 ~ (dx w / V)^4 (|z'|) ~ 1e-9 relative for
+/// the 5 kHz mode; tolerance 1e-7 of max |z'|.
+#[test]
+fn impulse_is_the_derivative_of_the_step() {
+    let model = two_mode(5e-3);
+    let speeds: Vec<f64> = (0..30).map(|k| 0.97 + 0.002 * k as f64).collect();
+    let x = grid(60, 0.3);
+    let imp = AnalyticSolution::new(&model, &speeds, InitialProfile::Impulse { area: 1.0 })
+        .unwrap()
+        .profile_at(&x)
+        .unwrap();
+    let step = AnalyticSolution::new(&model, &speeds, InitialProfile::Step { height: 1.0 }).unwrap();
+    let dx = 2e-5;
+    let mut pts = Vec::new();
+    for &xi in &x {
+        for k in [-2.0, -1.0, 1.0, 2.0] {
+            pts.push(xi + k * dx);
+        }
+    }
+    let s = step.profile_at(&pts).unwrap().z;
+    let deriv: Vec<f64> = (0..x.len())
+        .map(|i| {
+            let f = &s[4 * i..4 * i + 4];
+            (f[0] - 8.0 * f[1] + 8.0 * f[2] - f[3]) / (12.0 * dx)
+        })
+        .collect();
+    let scale = max_abs(&imp.z);
+    let d = max_diff(&imp.z, &deriv);
+    assert!(d <= 1e-7 * scale, "{d:e} vs {scale:e}");
+    let alpha_n = (1.0 + 5e-3f64).powi(30);
+    assert!((imp.delta_coefficient.unwrap() - alpha_n).abs() < 1e-13 * alpha_n);
+}
+
+/// Constant-speed traffic (one pole of order n per root) against the same
+/// traffic with every speed split by 1e-12 relative (n distinct, nearly
+/// coincident poles, grouped): the exact answers differ by about
+/// 1e-12 x (n K_b)(|p| t) ~ 1e-10 relative at most, so 1e-9 of max |z|.
+#[test]
+fn constant_speed_equals_speeds_split_by_tiny_amounts() {
+    let model = two_mode(2e-3);
+    let n = 60;
+    let x = grid(200, 0.4);
+    for prof in [
+        InitialProfile::Step { height: 1e-7 },
+        InitialProfile::Sine {
+            amplitude: 1e-9,
+            wavelength: 0.0747,
+        },
+    ] {
+        let equal = vec![1.0; n];
+        let split: Vec<f64> = (0..n).map(|k| 1.0 + 1e-12 * k as f64).collect();
+        let a = AnalyticSolution::new(&model, &equal, prof).unwrap().profile_at(&x).unwrap();
+        let b = AnalyticSolution::new(&model, &split, prof).unwrap().profile_at(&x).unwrap();
+        let scale = max_abs(&a.z);
+        let d = max_diff(&a.z, &b.z);
+        assert!(d <= 1e-9 * scale, "{prof:?}: {d:e} vs {scale:e}");
+    }
+}
+
+/// The estimated error of the double-precision sums bounds their actual
+/// error, measured against the double-double sums, including cases where
+/// double is not accurate enough and the estimate must say so.
+#[test]
+fn error_estimate_bounds_the_double_precision_error() {
+    let x = grid(100, 0.45);
+    for (kb, n) in [(2e-4, 50), (1e-2, 100), (1e-2, 200), (3e-2, 150)] {
+        let model = two_mode(kb);
+        for speeds in [
+            vec![1.0; n],
+            (0..n).map(|k| 0.9 + 0.2 * ((k * 37) % n) as f64 / n as f64).collect::<Vec<_>>(),
+            (0..n).map(|k| [0.95, 1.0, 1.05][k % 3]).collect::<Vec<_>>(),
+        ] {
+            let sol = AnalyticSolution::new(&model, &speeds, InitialProfile::Step { height: 1.0 })
+                .unwrap();
+            let d = sol.evaluate_unchecked(&x, Precision::Double).unwrap();
+            let q = sol.evaluate_unchecked(&x, Precision::DoubleDouble).unwrap();
+            let scale = max_abs(&q.z);
+            // The double-double sums must themselves be acceptable (1e-8).
+            assert!(q.error_estimate <= 1e-8 * scale, "{:e}", q.error_estimate);
+            for i in 0..x.len() {
+                let actual = (d.z[i] - q.z[i]).abs();
+                assert!(
+                    actual <= d.point_error[i] + q.point_error[i],
+                    "kb {kb} n {n} x {}: actual {actual:e} > estimate {:e}",
+                    x[i],
+                    d.point_error[i]
+                );
+            }
+            eprintln!(
+                "kb {kb} n {n}: double error est {:.2e} actual {:.2e} (max|z| {:.2e}); dd est {:.2e}",
+                d.error_estimate,
+                max_diff(&d.z, &q.z),
+                scale,
+                q.error_estimate
+            );
+        }
+    }
+}
+
+#[test]
+fn automatic_precision_switch_and_refusal() {
+    let x = grid(50, 0.45);
+    // Well conditioned: double suffices.
+    let easy = AnalyticSolution::new(&two_mode(2e-4), &vec![1.0; 50], InitialProfile::Step { height: 1e-7 })
+        .unwrap()
+        .profile_at(&x)
+        .unwrap();
+    assert_eq!(easy.precision_used, Precision::Double);
+    // n K_b = 2 with mixed speeds: the notes' 1e11 cancellation; double-double.
+    let speeds: Vec<f64> = (0..200).map(|k| 0.9 + 0.2 * ((k * 37) % 200) as f64 / 200.0).collect();
+    let hard = AnalyticSolution::new(&two_mode(1e-2), &speeds, InitialProfile::Step { height: 1e-7 })
+        .unwrap()
+        .profile_at(&x)
+        .unwrap();
+    assert_eq!(hard.precision_used, Precision::DoubleDouble, "{:e}", hard.error_estimate);
+    assert!(hard.error_estimate <= 1e-8 * max_abs(&hard.z));
+    // Forcing double on the hard case is refused, not answered wrongly.
+    let forced = AnalyticSolution::with_options(
+        &two_mode(1e-2),
+        &speeds,
+        InitialProfile::Step { height: 1e-7 },
+        AnalyticOptions {
+            precision: Some(Precision::Double),
+            ..AnalyticOptions::default()
+        },
+    )
+    .unwrap()
+    .profile_at(&x);
+    assert!(matches!(forced, Err(corrugation::Error::Accuracy { .. })), "{forced:?}");
+}
+
+#[test]
+fn bad_inputs_are_refused() {
+    let m = two_mode(1e-4);
+    assert!(AnalyticSolution::new(&m, &[1.0, f64::NAN], InitialProfile::Step { height: 1.0 }).is_err());
+    assert!(AnalyticSolution::new(&m, &[0.0], InitialProfile::Step { height: 1.0 }).is_err());
+    assert!(
+        AnalyticSolution::new(
+            &m,
+            &[1.0],
+            InitialProfile::Sine {
+                amplitude: 1.0,
+                wavelength: -1.0
+            }
+        )
+        .is_err()
+    );
+    let s = AnalyticSolution::new(&m, &[1.0], InitialProfile::Step { height: 1.0 }).unwrap();
+    assert!(s.profile_at(&[0.1, f64::INFINITY]).is_err());
+    assert!(s.profile_on_grid(1.0, 0.0).is_err());
+}
