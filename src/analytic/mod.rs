@@ -270,7 +270,8 @@ impl AnalyticSolution {
             InitialProfile::Impulse { .. } => UnitProfile::Impulse,
             InitialProfile::Step { .. } | InitialProfile::Bump { .. } => UnitProfile::Step,
             InitialProfile::Sine { wavelength, .. } => UnitProfile::Sine {
-                period: wavelength / model.mean_speed,
+                wavelength,
+                mean_speed: model.mean_speed,
             },
         };
         // With K_b = 0 every pass is the identity (A = 1): no poles.
@@ -415,29 +416,39 @@ impl AnalyticSolution {
             .collect()
     }
 
-    /// The unit-profile response (Z_0 = 1, 1/s or b/(s^2+b^2)) at times t,
-    /// with error bounds; 0 for t < 0.
-    fn unit_response<T: Real>(polys: &[GroupPoly<T>], t: &[f64]) -> Vec<(f64, f64)> {
-        t.par_iter()
+    /// scale z_unit(t) at t = (x - shift) / V, t and the scaling formed in
+    /// the working precision, with error bounds; 0 for t < 0. z_unit is the
+    /// response to Z_0 = 1, 1/s or b/(s^2+b^2).
+    fn unit_response<T: Real>(
+        polys: &[GroupPoly<T>],
+        x: &[f64],
+        shift: f64,
+        scale: T,
+        speed: f64,
+    ) -> Vec<(f64, f64)> {
+        let v = T::of(speed);
+        let scale_abs = scale.abs().to_f64();
+        x.par_iter()
             .with_min_len(16)
-            .map(|&t| {
-                if t < 0.0 {
+            .map(|&xi| {
+                let t = (T::of(xi) - T::of(shift)) / v;
+                if t < T::of(0.0) {
                     return (0.0, 0.0);
                 }
-                let mut v = T::of(0.0);
+                let mut sum = T::of(0.0);
                 let mut e = 0.0;
                 let mut mag = 0.0;
                 for g in polys {
                     let (gv, ge) = g.eval(t);
-                    v = v + gv;
+                    sum = sum + gv;
                     mag += gv.to_f64().abs();
                     e += ge;
                 }
-                // The sum over groups adds a few round-offs of the terms;
-                // the result is then rounded to a double.
-                let sum_err = T::UNIT_ROUNDOFF * (polys.len() as f64).sqrt() * 2.0 * mag;
-                let v = v.to_f64();
-                (v, e + sum_err + f64::EPSILON / 2.0 * v.abs())
+                // The sum over groups adds a few round-offs of its terms; the
+                // scaled result is then rounded to a double.
+                let sum_err = T::UNIT_ROUNDOFF * ((polys.len() as f64).sqrt() * 2.0 + 2.0) * mag;
+                let z = (sum * scale).to_f64();
+                (z, scale_abs * (e + sum_err) + f64::EPSILON / 2.0 * z.abs())
             })
             .collect()
     }
@@ -455,31 +466,26 @@ impl AnalyticSolution {
                 height,
                 position,
             } => {
-                let mut t: Vec<f64> = x.iter().map(|&xi| (xi - position) / v).collect();
-                t.extend(x.iter().map(|&xi| (xi - position - length) / v));
-                let r = Self::unit_response(polys, &t);
-                let n = x.len();
-                (0..n)
-                    .map(|i| {
-                        (
-                            height * (r[i].0 - r[n + i].0),
-                            height.abs() * (r[i].1 + r[n + i].1),
-                        )
+                let h = T::of(height);
+                let a = Self::unit_response(polys, x, position, h, v);
+                // x0 + l rounded once: the bump's end is that double.
+                let b = Self::unit_response(polys, x, position + length, h, v);
+                a.iter()
+                    .zip(&b)
+                    .map(|(p, q)| {
+                        let z = p.0 - q.0;
+                        (z, p.1 + q.1 + f64::EPSILON / 2.0 * z.abs())
                     })
                     .unzip()
             }
             _ => {
                 let scale = match self.profile {
-                    InitialProfile::Impulse { area } => area / v,
-                    InitialProfile::Step { height } => height,
-                    InitialProfile::Sine { amplitude, .. } => amplitude,
+                    InitialProfile::Impulse { area } => T::of(area) / T::of(v),
+                    InitialProfile::Step { height } => T::of(height),
+                    InitialProfile::Sine { amplitude, .. } => T::of(amplitude),
                     InitialProfile::Bump { .. } => unreachable!(),
                 };
-                let t: Vec<f64> = x.iter().map(|&xi| xi / v).collect();
-                Self::unit_response(polys, &t)
-                    .into_iter()
-                    .map(|(a, b)| (scale * a, scale.abs() * b))
-                    .unzip()
+                Self::unit_response(polys, x, 0.0, scale, v).into_iter().unzip()
             }
         };
         let error_estimate = err.iter().fold(0.0f64, |a, &b| {

@@ -34,8 +34,13 @@ pub(crate) enum UnitProfile {
     Impulse,
     /// Z_0 = 1 / s (a unit step).
     Step,
-    /// Z_0 = b / (s^2 + b^2) with b = 2 pi / period, period in t (s).
-    Sine { period: f64 },
+    /// Z_0 = b / (s^2 + b^2) with b = 2 pi V / L (1/s).
+    Sine {
+        /// Wavelength L, m.
+        wavelength: f64,
+        /// Mean speed V, m/s.
+        mean_speed: f64,
+    },
 }
 
 /// Where an atom comes from.
@@ -102,8 +107,11 @@ pub(crate) fn profile_poles(unit: UnitProfile) -> Vec<Complex64> {
     match unit {
         UnitProfile::Impulse => vec![],
         UnitProfile::Step => vec![Complex64::new(0.0, 0.0)],
-        UnitProfile::Sine { period } => {
-            let b = std::f64::consts::TAU / period;
+        UnitProfile::Sine {
+            wavelength,
+            mean_speed,
+        } => {
+            let b = std::f64::consts::TAU * mean_speed / wavelength;
             vec![Complex64::new(0.0, b), Complex64::new(0.0, -b)]
         }
     }

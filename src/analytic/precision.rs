@@ -138,7 +138,24 @@ macro_rules! dd_op {
 dd_op!(Add, add, +);
 dd_op!(Sub, sub, -);
 dd_op!(Mul, mul, *);
-dd_op!(Div, div, /);
+
+/// Double-double division by long division (three quotient digits), as in
+/// the QD library. `twofloat` 0.8's own TwoFloat / TwoFloat forms
+/// 1 - b.hi / b.hi without a fused multiply-add and is only accurate to
+/// about 1e-17 relative.
+impl Div for DoubleDouble {
+    type Output = DoubleDouble;
+    #[inline]
+    fn div(self, o: DoubleDouble) -> DoubleDouble {
+        let (a, b) = (self.0, o.0);
+        let q1 = a.hi() / b.hi();
+        let r = a - b * q1;
+        let q2 = r.hi() / b.hi();
+        let r = r - b * q2;
+        let q3 = r.hi() / b.hi();
+        DoubleDouble(TwoFloat::new_add(q1, q2) + q3)
+    }
+}
 
 impl Neg for DoubleDouble {
     type Output = DoubleDouble;
@@ -226,7 +243,14 @@ impl Real for DoubleDouble {
         }
     }
     fn sqrt(self) -> Self {
-        DoubleDouble(self.0.sqrt())
+        // One Newton step from the double root: y = y0 + (x - y0^2) / (2 y0).
+        let x = self.0;
+        if x.hi() <= 0.0 {
+            return DoubleDouble::of(if x.hi() == 0.0 { 0.0 } else { f64::NAN });
+        }
+        let y0 = x.hi().sqrt();
+        let r = x - TwoFloat::new_mul(y0, y0);
+        DoubleDouble(TwoFloat::from(y0) + r / (2.0 * y0))
     }
     fn abs(self) -> Self {
         DoubleDouble(self.0.abs())
@@ -403,11 +427,52 @@ mod tests {
         }
     }
 
+    /// Against constants known to 40 digits (the identities above would
+    /// also hold for a consistently perturbed argument reduction).
+    #[test]
+    fn double_double_matches_known_constants() {
+        let tol = 1e-30;
+        let third = DoubleDouble::of(1.0) / DoubleDouble::of(3.0);
+        let back = third * DoubleDouble::of(3.0) - DoubleDouble::of(1.0);
+        assert!(back.abs().to_f64() < 1e-32, "{back:?}");
+        let e = DoubleDouble::of(1.0).exp();
+        let e_ref = DoubleDouble(twofloat::consts::E);
+        assert!(((e - e_ref) / e_ref).abs().to_f64() < tol, "{:e}", (e - e_ref).to_f64());
+        // e^10 = 22026.465794806716516957900645284244366354 = hi + tail.
+        let e10 = DoubleDouble::of(10.0).exp();
+        let e10_ref = DoubleDouble::of(22026.465794806718)
+            + DoubleDouble::of(-1.378013470051737240008646487381443e-12);
+        assert!(((e10 - e10_ref) / e10).abs().to_f64() < tol);
+        // sqrt 2
+        let r2 = DoubleDouble::of(2.0).sqrt();
+        let r2_ref = DoubleDouble(twofloat::consts::SQRT_2);
+        assert!(((r2 - r2_ref) / r2_ref).abs().to_f64() < tol);
+        // sin(pi/6) = 1/2, cos(pi/3) = 1/2, sin(pi/4)^2 = 1/2 with DD pi.
+        let pi = DoubleDouble(twofloat::consts::PI);
+        let (s6, _) = (pi / DoubleDouble::of(6.0)).sin_cos();
+        assert!((s6 - DoubleDouble::of(0.5)).abs().to_f64() < tol);
+        let (_, c3) = (pi / DoubleDouble::of(3.0)).sin_cos();
+        assert!((c3 - DoubleDouble::of(0.5)).abs().to_f64() < tol);
+        let (s4, c4) = (pi / DoubleDouble::of(4.0)).sin_cos();
+        assert!((s4 * s4 - DoubleDouble::of(0.5)).abs().to_f64() < tol);
+        assert!((c4 - s4).abs().to_f64() < tol);
+        // A large argument: sin(1000 pi + pi/6) = 1/2.
+        let (sl, _) = (pi * DoubleDouble::of(1000.0) + pi / DoubleDouble::of(6.0)).sin_cos();
+        assert!((sl - DoubleDouble::of(0.5)).abs().to_f64() < 1e-28);
+        // e^(ln 2) = 2, e^(-10.25 ln 2) = e^(-0.25 ln 2) 2^-10.
+        let ln2 = DoubleDouble(twofloat::consts::LN_2);
+        assert!((ln2.exp() - DoubleDouble::of(2.0)).abs().to_f64() < 2.0 * tol);
+        let v = (ln2 * DoubleDouble::of(-10.25)).exp();
+        let w = (ln2 * DoubleDouble::of(-0.25)).exp().ldexp(-10);
+        assert!(((v - w) / v).abs().to_f64() < tol, "{:e}", ((v - w) / v).to_f64());
+    }
+
     #[test]
     fn ldexp_is_exact_and_handles_large_exponents() {
-        assert_eq!(3.0f64.ldexp(-1100).ldexp(1100), 3.0);
+        assert_eq!(3.0f64.ldexp(-1000).ldexp(1000), 3.0);
+        assert_eq!(3.0f64.ldexp(1100).ldexp(-1100), f64::INFINITY);
         assert_eq!(1.5f64.ldexp(3), 12.0);
         let d = DoubleDouble::of(1.0) / DoubleDouble::of(3.0);
-        assert_eq!(d.ldexp(700).ldexp(-700), d);
+        assert_eq!((d.ldexp(700).ldexp(-700) - d).to_f64(), 0.0);
     }
 }

@@ -75,8 +75,11 @@ impl<T: Real> Consts<T> {
         let (profile_poles, sine_b) = match p.unit {
             UnitProfile::Impulse => (vec![], None),
             UnitProfile::Step => (vec![Cx::zero()], None),
-            UnitProfile::Sine { period } => {
-                let b = T::tau() / T::of(period);
+            UnitProfile::Sine {
+                wavelength,
+                mean_speed,
+            } => {
+                let b = T::tau() * T::of(mean_speed) / T::of(wavelength);
                 let zero = T::of(0.0);
                 (vec![Cx::new(zero, b), Cx::new(zero, -b)], Some(b))
             }
@@ -657,8 +660,8 @@ const RESCALE: f64 = 3.273390607896142e150; // 2^500
 impl<T: Real> GroupPoly<T> {
     /// The group's (weighted) contribution to z(t), t >= 0, and its error
     /// bound: (value, round-off estimate + truncation estimate).
-    pub fn eval(&self, t: f64) -> (T, f64) {
-        let tt = T::of(t);
+    pub fn eval(&self, tt: T) -> (T, f64) {
+        let t = tt.to_f64();
         let rt = self.r * tt;
         let rtf = rt.to_f64();
         let mut s = Cx::<T>::zero();
