@@ -14,6 +14,7 @@
 //! | the time-domain multi-pass simulation, eq (1) + (4) per pass | [`multipass`] |
 //! | initial profiles and input files of the simulation | [`profile`] |
 //! | amplitude spectra and the growth-rate fit (figs 3-7) | [`spectrum`] |
+//! | analytic n-pass profiles: residues of W(s) Z_0(s), eq (14)-(29) | [`analytic`] |
 //!
 //! ## Conventions
 //!
@@ -26,6 +27,7 @@
 //! * Growth is carried as logarithms (ln|A|), never as |A| - 1.
 #![warn(missing_docs)]
 
+pub mod analytic;
 pub mod error;
 pub mod figures;
 pub mod growth;
