@@ -38,7 +38,10 @@ fn quick_paper_run_reproduces_the_trends() {
         .filter(|n| n.ends_with(".png"))
         .map(|n| n.trim_end_matches(".png").to_string())
         .collect();
-    for fig in ["fig08", "fig09", "fig10", "fig11", "fig12", "fig13"] {
+    for fig in [
+        "fig02a", "fig02b", "fig02c", "fig03a", "fig03b", "fig03c", "fig04", "fig05", "fig06",
+        "fig07", "fig08", "fig09", "fig10", "fig11", "fig12", "fig13",
+    ] {
         let stem = stems
             .iter()
             .find(|s| s.starts_with(fig))
@@ -78,6 +81,44 @@ fn quick_paper_run_reproduces_the_trends() {
         at("damping x1", 0.1) > at("damping x2", 0.1)
             && at("damping x2", 0.1) > at("damping x5", 0.1)
     );
+    // Figs 4-6: the larger the spread, the lower the final ~300 Hz peak, and
+    // numerical and analytic peak heights agree (grid error, a few per cent
+    // at the quick grid).
+    for fig in ["fig04", "fig05", "fig06"] {
+        let s = read_series(&out.join(format!("{}.csv", stem(fig))));
+        let last = |l: &str| s[l].last().unwrap().1;
+        let num: Vec<f64> = ["2.5", "5.0", "10.0"]
+            .iter()
+            .map(|p| last(&format!("numerical, std {p} %")))
+            .collect();
+        assert!(num[0] > num[1] && num[1] > num[2], "{fig}: {num:?}");
+        for p in ["2.5", "5.0", "10.0"] {
+            let (n, a) = (
+                last(&format!("numerical, std {p} %")),
+                last(&format!("analytic, std {p} %")),
+            );
+            assert!(
+                (n - a).abs() < 0.05 * a,
+                "{fig} {p}: numerical {n} analytic {a}"
+            );
+        }
+    }
+    // Fig 7: Monte Carlo points lie near the theory line.
+    let s = read_series(&out.join(format!("{}.csv", stem("fig07"))));
+    let theory = &s["theory (exact A, eq 13/33)"];
+    let mc = s
+        .iter()
+        .find(|(k, _)| k.starts_with("Monte Carlo"))
+        .unwrap()
+        .1;
+    for &(x, y) in mc {
+        let t = theory
+            .iter()
+            .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))
+            .unwrap()
+            .1;
+        assert!((y - t).abs() < 0.5 * t, "fig07 at {x}: MC {y} theory {t}");
+    }
     // Every claim of the report holds.
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(

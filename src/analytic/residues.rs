@@ -200,7 +200,11 @@ impl<T: Real> Series<T> {
         let mut c = vec![Cx::zero(); n];
         let mut err = vec![0.0; n];
         let babs: Vec<f64> = other.c.iter().map(|z| z.abs_f64()).collect();
-        let bmix: Vec<f64> = babs.iter().zip(&other.err).map(|(b, e)| e + g * b).collect();
+        let bmix: Vec<f64> = babs
+            .iter()
+            .zip(&other.err)
+            .map(|(b, e)| e + g * b)
+            .collect();
         for i in 0..n {
             let a = self.c[i];
             let aa = a.abs_f64();
@@ -440,7 +444,8 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
             for idx in 0..2 {
                 if !profile_in[idx] {
                     let d = centre - k.profile_poles[idx];
-                    let rel = u_r * (2.0 + (centre.abs_f64() + k.profile_poles[idx].abs_f64()) / d.abs_f64());
+                    let rel = u_r
+                        * (2.0 + (centre.abs_f64() + k.profile_poles[idx].abs_f64()) / d.abs_f64());
                     f.div_linear(d, rr, rel);
                 }
             }
@@ -701,4 +706,3 @@ impl<T: Real> GroupPoly<T> {
         (val, err)
     }
 }
-

@@ -7,6 +7,7 @@
 
 pub mod distributions;
 pub mod growth_figures;
+pub mod profile_figures;
 pub mod report;
 
 use serde::{Deserialize, Serialize};
@@ -99,6 +100,8 @@ pub fn steps() -> Vec<Step> {
         ("the table1 model", model_step),
         ("figs 8, 10: speed distributions", distributions_step),
         ("figs 9, 11-13: growth against speed spread", growth_step),
+        ("figs 2-6: profiles, spectra, peak growth", profiles_step),
+        ("fig 7: theory against Monte Carlo", monte_carlo_step),
     ]
 }
 
@@ -194,4 +197,12 @@ fn model_step(_s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
         format!("{:.16} (A(0) = 1)", d.model.static_force_fraction()),
     );
     Ok(())
+}
+
+fn profiles_step(s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
+    profile_figures::stage_profiles(&paper_model(), s, run)
+}
+
+fn monte_carlo_step(s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
+    profile_figures::stage_monte_carlo(&paper_model(), s, run)
 }

@@ -1,0 +1,506 @@
+//! Figures 2-6 (profiles and spectra after many passes, numerical and
+//! analytic overlaid, and the growth of the ~300 Hz spectral peak for the
+//! sine, step and impulse initial profiles) and figure 7 (growth rate
+//! against standard deviation: theory and Monte Carlo).
+//!
+//! The paper runs 50,000 real passes. The analytic residue sums cannot be
+//! evaluated over 50,000 distinct poles per mode in reasonable time, so both
+//! methods use accelerated wear as the paper does for fig 7: K_b -> F K_b
+//! with F = 1000, 50 passes standing for 50,000 (the shortcut's exact error
+//! is reported beside eq (36)).
+
+use std::ops::ControlFlow;
+
+use rayon::prelude::*;
+
+use crate::analytic::{AnalyticSolution, InitialProfile};
+use crate::error::{Error, Result};
+use crate::figures::{Curve, CurveStyle, Figure};
+use crate::growth::sweep::{SpreadMeasure, sweep_at};
+use crate::growth::{GrowthOptions, growth_rate};
+use crate::modal::ModalModel;
+use crate::multipass::{
+    MonteCarloSpec, SimulationOptions, SimulationState, monte_carlo, sequence_speeds,
+    simulate_observed,
+};
+use crate::profile::{self, Grid};
+use crate::spectrum::SpectrumAnalyser;
+use crate::speed::{Family, SpeedDistribution, Spread};
+
+use super::{Claim, PaperRun, PaperSettings};
+
+/// The paper's wear acceleration factor.
+pub const ACCELERATION: f64 = 1000.0;
+/// Standard deviations of figs 2-6.
+pub const STDS: [f64; 3] = [0.025, 0.05, 0.10];
+/// Where the impulse (Table 1's 1 mm x 1 um bump) starts, m.
+pub const BUMP_POSITION: f64 = 0.05;
+/// The band searched for the ~300 Hz peak (Hz at mean speed).
+pub const PEAK_BAND: (f64, f64) = (250.0, 350.0);
+
+/// Grid and pass counts of a run.
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    length: f64,
+    dx: f64,
+    passes: usize,
+    analytic_every: usize,
+}
+
+fn plan(s: &PaperSettings) -> Plan {
+    if s.quick {
+        Plan {
+            length: 1.5,
+            dx: 2.5e-4,
+            passes: 50,
+            analytic_every: 25,
+        }
+    } else {
+        // Table 1: a 6 m track; 0.2 mm grid (30,000 points).
+        Plan {
+            length: 6.0,
+            dx: 2e-4,
+            passes: 50,
+            analytic_every: 5,
+        }
+    }
+}
+
+/// The three initial profiles of figs 4-6 with Table 1's sizes.
+fn initial_profiles() -> [(&'static str, &'static str, InitialProfile); 3] {
+    [
+        (
+            "fig04",
+            "sine",
+            InitialProfile::Sine {
+                amplitude: 1e-9,
+                wavelength: 0.025,
+            },
+        ),
+        ("fig05", "step", InitialProfile::Step { height: 1e-7 }),
+        // The paper's impulse is Table 1's bump: 1 mm long, 1 um high.
+        // It starts at BUMP_POSITION, not at x = 0: a profile that jumps at
+        // x = 0 makes the DFT (a rectangle rule) count the jump's first sample
+        // whole where the transform counts half of it, which biases spectral
+        // growth measured from a bump of few samples.
+        (
+            "fig06",
+            "impulse (1 mm x 1 um bump)",
+            InitialProfile::Bump {
+                length: 1e-3,
+                height: 1e-6,
+                position: BUMP_POSITION,
+            },
+        ),
+    ]
+}
+
+fn sampled(grid: Grid, p: &InitialProfile) -> Result<Vec<f64>> {
+    match *p {
+        InitialProfile::Sine {
+            amplitude,
+            wavelength,
+        } => profile::sine(grid, amplitude, wavelength),
+        InitialProfile::Step { height } => profile::step(grid, height, 0.0),
+        InitialProfile::Bump {
+            length,
+            height,
+            position,
+        } => profile::bump(grid, height, length, position),
+        InitialProfile::Impulse { .. } => Err(Error::invalid(
+            "profile",
+            "impulse",
+            "sample a bump instead",
+        )),
+    }
+}
+
+/// One case of figs 2-6: a profile, a standard deviation, its speeds, and
+/// what both methods give.
+struct Case {
+    std: f64,
+    /// Peak height in the band after each model pass 1..=n (numerical), m.
+    numeric_peaks: Vec<f64>,
+    /// (model pass, peak height) at the analytic checkpoints, m.
+    analytic_peaks: Vec<(usize, f64)>,
+    /// Final profiles, m.
+    numeric_final: Vec<f64>,
+    analytic_final: Vec<f64>,
+    /// max |numeric - analytic| / max |analytic| of the final profiles.
+    profile_disagreement: f64,
+    /// Worst relative difference of the peak heights at the checkpoints.
+    peak_disagreement: f64,
+    /// Analytic error estimate relative to max |z|.
+    analytic_error: f64,
+}
+
+fn run_case(
+    model: &ModalModel,
+    p: Plan,
+    init: &InitialProfile,
+    std: f64,
+    seed: u64,
+    stream: u64,
+) -> Result<Case> {
+    let grid = Grid::from_length(p.length, p.dx)?;
+    let z0 = sampled(grid, init)?;
+    let dist = SpeedDistribution::symmetric(Family::Normal, Spread::Std(std))?;
+    let speeds = sequence_speeds(&dist, seed, stream, p.passes);
+    let mut analyser = SpectrumAnalyser::new(z0.len(), p.dx, model.mean_speed)?;
+    let mut numeric_peaks = Vec::with_capacity(p.passes);
+    let mut state = SimulationState::initial(&z0);
+    let observe: Vec<usize> = (1..=p.passes).collect();
+    let mut failure = None;
+    simulate_observed(
+        model,
+        p.dx,
+        &mut state,
+        &speeds,
+        &SimulationOptions::default(),
+        &observe,
+        |st| {
+            match analyser.peak_in_band(&st.profile, PEAK_BAND.0, PEAK_BAND.1) {
+                Ok(Some(b)) => numeric_peaks.push(b.amplitude * st.log_scale().exp()),
+                Ok(None) => {
+                    failure = Some(Error::invalid(
+                        "peak band",
+                        "250-350 Hz",
+                        "no spectral bin in the band",
+                    ))
+                }
+                Err(e) => failure = Some(e),
+            }
+            ControlFlow::Continue(())
+        },
+    )?;
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let numeric_final = state.true_profile();
+    let x: Vec<f64> = (0..z0.len()).map(|j| grid.x(j)).collect();
+    let checkpoints: Vec<usize> = (1..=p.passes)
+        .filter(|k| k % p.analytic_every == 0 || *k == p.passes)
+        .collect();
+    let analytic: Vec<(usize, Vec<f64>, f64)> = checkpoints
+        .par_iter()
+        .map(|&k| {
+            let sol = AnalyticSolution::new(model, &speeds[..k], *init)?;
+            let prof = sol.profile_at(&x)?;
+            let zmax = prof.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+            Ok((k, prof.z, prof.error_estimate / zmax))
+        })
+        .collect::<Result<_>>()?;
+    let mut analytic_peaks = Vec::new();
+    let mut peak_disagreement: f64 = 0.0;
+    let mut analytic_error: f64 = 0.0;
+    for (k, z, err) in &analytic {
+        let b = analyser
+            .peak_in_band(z, PEAK_BAND.0, PEAK_BAND.1)?
+            .ok_or_else(|| {
+                Error::invalid("peak band", "250-350 Hz", "no spectral bin in the band")
+            })?;
+        analytic_peaks.push((*k, b.amplitude));
+        peak_disagreement =
+            peak_disagreement.max((numeric_peaks[k - 1] - b.amplitude).abs() / b.amplitude);
+        analytic_error = analytic_error.max(*err);
+    }
+    let analytic_final = analytic.last().map(|a| a.1.clone()).unwrap_or_default();
+    let amax = analytic_final.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+    let dmax = numeric_final
+        .iter()
+        .zip(&analytic_final)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    Ok(Case {
+        std,
+        numeric_peaks,
+        analytic_peaks,
+        numeric_final,
+        analytic_final,
+        profile_disagreement: dmax / amax,
+        peak_disagreement,
+        analytic_error,
+    })
+}
+
+fn pct(std: f64) -> String {
+    format!("{:.1} %", 100.0 * std)
+}
+
+/// Figures 2-6 and their claims.
+pub fn stage_profiles(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) -> Result<()> {
+    let p = plan(s);
+    let acc = model.accelerated(ACCELERATION)?;
+    let grid = Grid::from_length(p.length, p.dx)?;
+    let note = format!(
+        "accelerated wear F = {ACCELERATION} ({} model passes = {} real passes); track {} m, grid {} mm ({} points); normal speeds, seed {}",
+        p.passes,
+        p.passes as f64 * ACCELERATION,
+        p.length,
+        1e3 * p.dx,
+        grid.points,
+        s.seed
+    );
+    let mut agreement = Vec::new();
+    for (pi, (fig, name, init)) in initial_profiles().iter().enumerate() {
+        // The same speed sequence for a given std across profiles (stream = std index).
+        let cases: Vec<Case> = STDS
+            .par_iter()
+            .enumerate()
+            .map(|(k, &std)| run_case(&acc, p, init, std, s.seed, k as u64))
+            .collect::<Result<_>>()?;
+        let real = |k: usize| k as f64 * ACCELERATION;
+        let mut f = Figure::new(
+            format!("{fig}_peak_growth_{}", ["sine", "step", "impulse"][pi]),
+            format!(
+                "Fig {}: peak of the frequency spectrum (250-350 Hz), {name} initial profile",
+                4 + pi
+            ),
+            "real passes",
+            "height of the largest spectral peak near 300 Hz, m",
+        );
+        for (k, c) in cases.iter().enumerate() {
+            let xs: Vec<f64> = (1..=p.passes).map(real).collect();
+            f.curves.push(Curve::new(
+                format!("numerical, std {}", pct(c.std)),
+                xs,
+                c.numeric_peaks.clone(),
+                CurveStyle::Line,
+                k,
+            ));
+            let (ax, ay): (Vec<f64>, Vec<f64>) =
+                c.analytic_peaks.iter().map(|&(k, a)| (real(k), a)).unzip();
+            f.curves.push(Curve::new(
+                format!("analytic, std {}", pct(c.std)),
+                ax,
+                ay,
+                CurveStyle::Points,
+                k,
+            ));
+        }
+        f.note = Some(note.clone());
+        run.figures.push(f);
+        let finals: Vec<f64> = cases
+            .iter()
+            .map(|c| *c.numeric_peaks.last().unwrap_or(&f64::NAN))
+            .collect();
+        let ordered = finals.windows(2).all(|w| w[1] < w[0]);
+        run.claims.push(Claim {
+            figure: run.figures.last().map(|f| f.stem.clone()).unwrap_or_default(),
+            paper_says: format!("for the {name} initial profile, the larger the standard deviation the lower the growth"),
+            we_find: format!(
+                "peak height after {} real passes: {}",
+                real(p.passes),
+                cases.iter().zip(&finals).map(|(c, h)| format!("{:.3e} m at {}", h, pct(c.std))).collect::<Vec<_>>().join(", ")
+            ),
+            holds: ordered,
+        });
+        for c in &cases {
+            agreement.push((
+                *name,
+                c.std,
+                c.profile_disagreement,
+                c.peak_disagreement,
+                c.analytic_error,
+            ));
+        }
+        if pi == 2 {
+            impulse_figures(model, p, &grid, &cases, &note, run)?;
+        }
+    }
+    let worst_profile = agreement.iter().fold(0.0f64, |m, a| m.max(a.2));
+    let worst_peak = agreement.iter().fold(0.0f64, |m, a| m.max(a.3));
+    let worst_err = agreement.iter().fold(0.0f64, |m, a| m.max(a.4));
+    run.claims.push(Claim {
+        figure: "fig02_profiles".into(),
+        paper_says: "analytic and numerical solutions agree closely (figs 2-6)".into(),
+        we_find: format!(
+            "over the 9 cases, final profiles differ by at most {:.2e} of max |z| and the 250-350 Hz peak heights by at most {:.2e} (relative); the analytic error estimate is at most {:.1e} of max |z|: the difference is the numerical grid's (dx = {} mm)",
+            worst_profile,
+            worst_peak,
+            worst_err,
+            1e3 * p.dx
+        ),
+        holds: worst_profile < 0.05 && worst_peak < 0.05,
+    });
+    for (name, std, dp, dk, err) in agreement {
+        run.settings.push((
+            format!("agreement: {name}, std {}", pct(std)),
+            format!(
+                "profile {dp:.2e}, peak {dk:.2e} (relative), analytic error estimate {err:.1e}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Figures 2 and 3 from the impulse cases.
+fn impulse_figures(
+    model: &ModalModel,
+    p: Plan,
+    grid: &Grid,
+    cases: &[Case],
+    note: &str,
+    run: &mut PaperRun,
+) -> Result<()> {
+    let x: Vec<f64> = (0..grid.points).map(|j| grid.x(j)).collect();
+    let mut analyser = SpectrumAnalyser::new(grid.points, p.dx, model.mean_speed)?;
+    for (k, c) in cases.iter().enumerate() {
+        let letter = ["a", "b", "c"][k];
+        let mut f2 = Figure::new(
+            format!(
+                "fig02{letter}_profile_std{}",
+                (1000.0 * c.std).round() as i64
+            ),
+            format!(
+                "Fig 2({letter}): rail profile after {} real passes, impulse, std {}",
+                p.passes as f64 * ACCELERATION,
+                pct(c.std)
+            ),
+            "distance along the rail x, m",
+            "rail profile z, um",
+        );
+        let um = |v: &[f64]| v.iter().map(|z| 1e6 * z).collect::<Vec<f64>>();
+        f2.curves.push(Curve::new(
+            "numerical",
+            x.clone(),
+            um(&c.numeric_final),
+            CurveStyle::Line,
+            0,
+        ));
+        f2.curves.push(Curve::new(
+            "analytic",
+            x.clone(),
+            um(&c.analytic_final),
+            CurveStyle::Dashed,
+            1,
+        ));
+        f2.note = Some(note.to_string());
+        run.figures.push(f2);
+        let mut f3 = Figure::new(
+            format!(
+                "fig03{letter}_spectrum_std{}",
+                (1000.0 * c.std).round() as i64
+            ),
+            format!(
+                "Fig 3({letter}): amplitude spectrum after {} real passes, impulse, std {}",
+                p.passes as f64 * ACCELERATION,
+                pct(c.std)
+            ),
+            "frequency at mean speed, Hz",
+            "amplitude, m",
+        );
+        for (label, z, style, color) in [
+            ("numerical", &c.numeric_final, CurveStyle::Line, 0),
+            ("analytic", &c.analytic_final, CurveStyle::Dashed, 1),
+        ] {
+            let sp: Vec<_> = analyser
+                .spectrum(z)?
+                .into_iter()
+                .filter(|b| b.frequency_hz <= 2000.0)
+                .collect();
+            f3.curves.push(Curve::new(
+                label,
+                sp.iter().map(|b| b.frequency_hz).collect(),
+                sp.iter().map(|b| b.amplitude).collect(),
+                style,
+                color,
+            ));
+        }
+        f3.note = Some(note.to_string());
+        run.figures.push(f3);
+    }
+    Ok(())
+}
+
+/// Figure 7: growth rate against standard deviation, theory (eq 13, 33-34
+/// with the exact A) and the Monte Carlo of accelerated passes.
+pub fn stage_monte_carlo(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) -> Result<()> {
+    let (length, dx, sequences, stds): (f64, f64, usize, Vec<f64>) = if s.quick {
+        (30.0, 1e-3, 4, vec![0.02, 0.05, 0.1])
+    } else {
+        (60.0, 1e-3, 12, (1..=10).map(|k| 0.01 * k as f64).collect())
+    };
+    let passes = 100;
+    let fit_from = 20;
+    let opts = GrowthOptions::default();
+    let acc = model.accelerated(ACCELERATION)?;
+    let grid = Grid::from_length(length, dx)?;
+    // The track is long so that the DFT's resolution V / L is fine against
+    // the width of the growth peak (about std x 300 Hz): a short record
+    // mixes in neighbouring frequencies of lower growth and biases the
+    // fitted slope low (at constant speed, 60 m at 1 mm reproduces
+    // n ln|A| at the peak to 1e-3).
+    let z0 = profile::bump(grid, 1e-6, 1e-3, BUMP_POSITION)?;
+    let theory_x = crate::pass::transfer::linear_grid(0.0, 0.1, if s.quick { 11 } else { 41 });
+    let theory = sweep_at(model, Family::Normal, SpreadMeasure::Std, &theory_x, &opts)?;
+    let mut mc_mean = Vec::new();
+    let mut mc_sd = Vec::new();
+    let mut within = 0;
+    let mut worst = 0.0f64;
+    for (k, &std) in stds.iter().enumerate() {
+        let dist = SpeedDistribution::symmetric(Family::Normal, Spread::Std(std))?;
+        let th = growth_rate(model, &dist, &opts)?;
+        let spec = MonteCarloSpec {
+            passes,
+            sequences,
+            seed: s.seed.wrapping_add(1000 + k as u64),
+            frequency_hz: th.peak_frequency_hz,
+            fit_from_pass: fit_from,
+        };
+        let samples = monte_carlo(&acc, dx, &z0, &dist, &spec)?;
+        let g: Vec<f64> = samples
+            .iter()
+            .map(|x| x.log_growth_per_real_pass.exp_m1())
+            .collect();
+        let n = g.len() as f64;
+        let mean = g.iter().sum::<f64>() / n;
+        let sd = (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        // Criterion: the theory lies within 3 standard errors of the mean.
+        let z = (mean - th.growth_rate).abs() / (sd / n.sqrt());
+        worst = worst.max(z);
+        if z <= 3.0 {
+            within += 1;
+        }
+        mc_mean.push(mean);
+        mc_sd.push(sd);
+    }
+    let mut f = Figure::new(
+        "fig07_growth_vs_std",
+        "Fig 7: growth rate against standard deviation (normal speeds)",
+        "standard deviation of the speed ratio",
+        "growth rate G_r per real pass",
+    );
+    f.curves.push(Curve::new(
+        "theory (exact A, eq 13/33)",
+        theory.std.clone(),
+        theory.growth_rate.clone(),
+        CurveStyle::Line,
+        0,
+    ));
+    let mut mc = Curve::new(
+        format!("Monte Carlo mean +- 1 sd ({sequences} sequences)"),
+        stds.clone(),
+        mc_mean,
+        CurveStyle::ErrorBars,
+        1,
+    );
+    mc.yerr = Some(mc_sd);
+    f.curves.push(mc);
+    f.note = Some(format!(
+        "{passes} accelerated passes (F = {ACCELERATION}, = {} real) per sequence, bump initial profile, track {length} m at {} mm; slope of ln|Z(f_peak)| fitted over passes {fit_from}-{passes}",
+        passes as f64 * ACCELERATION,
+        1e3 * dx
+    ));
+    f.y_from_zero = true;
+    run.figures.push(f);
+    run.claims.push(Claim {
+        figure: "fig07_growth_vs_std".into(),
+        paper_says: "the Monte Carlo growth rate of accelerated simulations follows the theoretical curve".into(),
+        we_find: format!(
+            "theory within 3 standard errors of the Monte Carlo mean at {within} of {} standard deviations (worst {worst:.1} standard errors)",
+            stds.len()
+        ),
+        holds: within == stds.len(),
+    });
+    Ok(())
+}
