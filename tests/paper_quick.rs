@@ -7,13 +7,13 @@ use std::process::Command;
 
 /// series label -> (x, y) points, from a figure's long-form CSV.
 fn read_series(path: &Path) -> BTreeMap<String, Vec<(f64, f64)>> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut rd = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut out: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
-    for line in text.lines().skip(1) {
-        let cells: Vec<&str> = line.split(',').collect();
-        let x: f64 = cells[1].parse().unwrap();
-        let y: f64 = cells[2].parse().unwrap();
-        out.entry(cells[0].to_string()).or_default().push((x, y));
+    for rec in rd.records() {
+        let rec = rec.unwrap();
+        let x: f64 = rec[1].parse().unwrap();
+        let y: f64 = rec[2].parse().unwrap();
+        out.entry(rec[0].to_string()).or_default().push((x, y));
     }
     out
 }
