@@ -126,3 +126,83 @@ fn quick_paper_run_reproduces_the_trends() {
         "a claim does not hold:\n{report}"
     );
 }
+
+#[test]
+fn quick_paper_run_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str| {
+        let out = dir.path().join(name);
+        let status = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+            .args(["paper", "--quick", "--seed", "11", "--out"])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        out
+    };
+    let (a, b) = (run("a"), run("b"));
+    let mut compared = 0;
+    for e in std::fs::read_dir(&a).unwrap() {
+        let name = e.unwrap().file_name();
+        let n = name.to_string_lossy();
+        // The report carries the run's timings; every figure file must match.
+        if n.starts_with("fig") {
+            let (x, y) = (
+                std::fs::read(a.join(&name)).unwrap(),
+                std::fs::read(b.join(&name)).unwrap(),
+            );
+            assert!(x == y, "{n} differs between two runs with the same seed");
+            compared += 1;
+        }
+    }
+    assert!(compared >= 16 * 3, "only {compared} files compared");
+}
+
+#[test]
+fn interrupted_paper_run_resumes_finished_stages() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p");
+    let first = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args(["paper", "--quick", "--out"])
+        .arg(&out)
+        .env("CORRUGATION_PAPER_STOP_AFTER", "3")
+        .output()
+        .unwrap();
+    assert_eq!(first.status.code(), Some(2));
+    assert!(
+        !out.join("report.md").exists(),
+        "no report from an interrupted run"
+    );
+    let second = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args(["paper", "--quick", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(second.status.success());
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(err.matches("(resumed from").count(), 3, "{err}");
+    assert!(out.join("report.md").is_file());
+    assert!(
+        !out.join(".partial").exists(),
+        "the resume cache is removed at the end"
+    );
+    // The resumed run's figures equal a straight run's.
+    let straight = dir.path().join("s");
+    assert!(
+        Command::new(env!("CARGO_BIN_EXE_corrugation"))
+            .args(["paper", "--quick", "--out"])
+            .arg(&straight)
+            .status()
+            .unwrap()
+            .success()
+    );
+    for e in std::fs::read_dir(&straight).unwrap() {
+        let name = e.unwrap().file_name();
+        if name.to_string_lossy().starts_with("fig") {
+            assert!(
+                std::fs::read(out.join(&name)).unwrap()
+                    == std::fs::read(straight.join(&name)).unwrap()
+            );
+        }
+    }
+}

@@ -98,6 +98,17 @@ pub fn run(args: Args) -> Result<()> {
         };
         write_atomic(&cache, serde_json::to_string(&stage)?.as_bytes())?;
         bar.inc(1);
+        // Test hook: stop as if killed after this many stages.
+        if std::env::var("CORRUGATION_PAPER_STOP_AFTER")
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+            == Some(index + 1)
+        {
+            anyhow::bail!(
+                "stopped after stage {} (CORRUGATION_PAPER_STOP_AFTER)",
+                index + 1
+            );
+        }
     }
     bar.set_message("rendering figures and report");
     let mut svgs = Vec::new();
