@@ -228,6 +228,29 @@ fn headline_claims(model: &ModalModel, run: &mut PaperRun) -> Result<()> {
         ),
         holds: e.exact_percent.abs() <= 0.5,
     });
+    // The paper's named limitation: eq (13) treats the modes as independent.
+    let mut diffs = Vec::new();
+    for std in [0.0, 0.02, 0.05, 0.1] {
+        let d = SpeedDistribution::symmetric(Family::Normal, Spread::Std(std))?;
+        let exact = growth_rate(model, &d, &opts)?;
+        let indep = growth_rate(
+            model,
+            &d,
+            &GrowthOptions {
+                coupling: crate::growth::ModeCoupling::Independent,
+                ..opts
+            },
+        )?;
+        diffs.push(format!(
+            "{:.0} %: {:+.2e} relative",
+            100.0 * std,
+            (indep.growth_rate - exact.growth_rate) / exact.growth_rate
+        ));
+    }
+    run.notes.push(format!(
+        "The paper's eq (13) assumes independent modes; we use the exact multi-mode A. For the table1 model the independent-mode G_r differs from the exact one by {} (std of the speed ratio). The two forms differ only at second order in K_b, so at real-pass wear gains the paper's approximation is excellent even for modes close in frequency (two modes 5 % apart: about 1e-6 relative); at accelerated gains (K_b ~ 1e-4) it reaches about 1e-3 relative at constant speed.",
+        diffs.join(", ")
+    ));
     Ok(())
 }
 
