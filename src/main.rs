@@ -18,12 +18,15 @@ struct Cli {
 enum Command {
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
+    /// Analytic profile after the passes: residues of W(s) Z_0(s) (eq 14-29).
+    Analytic(cli::analytic::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Response(a) => cli::response::run(a),
+        Command::Analytic(a) => cli::analytic::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

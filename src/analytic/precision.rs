@@ -317,7 +317,13 @@ impl<T: Real> Cx<T> {
     }
     /// |z| as a double (cheap, for magnitudes and error bounds).
     pub fn abs_f64(self) -> f64 {
-        self.re.to_f64().hypot(self.im.to_f64())
+        let (a, b) = (self.re.to_f64(), self.im.to_f64());
+        let r = (a * a + b * b).sqrt();
+        if r.is_finite() && r > 1e-150 {
+            r
+        } else {
+            a.hypot(b)
+        }
     }
     /// z times a real.
     pub fn scale(self, k: T) -> Self {

@@ -208,9 +208,15 @@ impl<T: Real> Series<T> {
             if aa == 0.0 && ea == 0.0 {
                 continue;
             }
-            for j in 0..n - i {
-                c[i + j] += a * other.c[j];
-                err[i + j] += aa * bmix[j] + ea * babs[j];
+            let m = n - i;
+            for (((cj, ej), bj), (bm, ba)) in c[i..]
+                .iter_mut()
+                .zip(err[i..].iter_mut())
+                .zip(&other.c[..m])
+                .zip(bmix[..m].iter().zip(&babs[..m]))
+            {
+                *cj += a * *bj;
+                *ej += aa * bm + ea * ba;
             }
         }
         Series {
@@ -315,11 +321,13 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
     };
     // Relative error of X(root, speed) in units of the round-off: 3 when
     // the root is the centre's; otherwise the cancellation in u c - q.
+    let centre_abs = centre.abs_f64();
+    let root_abs: Vec<f64> = k.roots.iter().map(|q| q.abs_f64()).collect();
     let x_err = |root: usize, u: T, x: Cx<T>| -> f64 {
         if Some(root) == rep {
             3.0
         } else {
-            (centre.scale(u).abs_f64() + k.roots[root].abs_f64()) / x.abs_f64() + 2.0
+            (centre_abs * u.to_f64() + root_abs[root]) / x.abs_f64() + 2.0
         }
     };
     // Scale radius: a power of two near half the distance to the outside.
@@ -693,7 +701,7 @@ impl<T: Real> GroupPoly<T> {
         }
         let base = Cx::new(self.centre.re * tt, self.centre.im * tt).exp();
         let val = (base * s).ldexp(self.e2 + e).re * T::of(self.weight);
-        let mag = (self.centre.re.to_f64() * t).exp();
+        let mag = base.abs_f64();
         // Coefficient errors, then the t-sum's round-off and the error of
         // e^{ct} (|c| t round-offs), then the truncation of the expansion.
         let round = s_err + T::UNIT_ROUNDOFF * (self.kappa + 4.0 * self.centre_abs * t) * s_abs;

@@ -2,5 +2,6 @@
 //! lives in its own file with an `Args` struct and a `run` function; the
 //! computation itself is in the library.
 
+pub mod analytic;
 pub mod common;
 pub mod response;
