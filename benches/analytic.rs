@@ -40,7 +40,9 @@ fn distinct_speeds(n: usize) -> Vec<f64> {
     let mut s = 12345u64;
     (0..n)
         .map(|_| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             0.95 + 0.1 * ((s >> 11) as f64 / (1u64 << 53) as f64)
         })
         .collect()
@@ -56,7 +58,9 @@ const KB: f64 = 2e-4;
 fn baseline_log_gain_1000_passes_2000_freqs(b: divan::Bencher) {
     let tf = PassTransfer::new(&model(KB));
     let speeds = distinct_speeds(1000);
-    let omegas: Vec<f64> = (1..=2000).map(|k| std::f64::consts::TAU * k as f64).collect();
+    let omegas: Vec<f64> = (1..=2000)
+        .map(|k| std::f64::consts::TAU * k as f64)
+        .collect();
     b.bench(|| {
         omegas
             .iter()

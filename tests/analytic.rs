@@ -1,6 +1,7 @@
 //! Checks of the analytic (residue) solution against closed forms, limits
 //! and identities. The independent numerical inverse Laplace transform is in
 //! `tests/analytic_inverse.rs`.
+#![allow(clippy::needless_range_loop)]
 
 use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile, Precision};
 use corrugation::{ModalModel, Mode};
@@ -71,7 +72,8 @@ fn one_pass_one_mode_step_matches_the_closed_form() {
                 let t = xi / model.mean_speed;
                 let wd = w * (1.0 - zeta * zeta).sqrt();
                 let e = (-zeta * w * t / a).exp();
-                let osc = (wd * t / a).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t / a).sin();
+                let osc =
+                    (wd * t / a).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t / a).sin();
                 h * (1.0 + kb - kb * kc / (w * w) * (1.0 - e * osc))
             })
             .collect();
@@ -147,7 +149,9 @@ fn no_passes_and_no_wear_return_the_initial_profile() {
 #[test]
 fn linear_in_the_amplitude() {
     let model = two_mode(2e-4);
-    let speeds: Vec<f64> = (0..40).map(|k| 0.95 + 0.1 * ((k * 7) % 40) as f64 / 40.0).collect();
+    let speeds: Vec<f64> = (0..40)
+        .map(|k| 0.95 + 0.1 * ((k * 7) % 40) as f64 / 40.0)
+        .collect();
     let x = grid(200, 0.4);
     let z = |amp: f64| {
         AnalyticSolution::new(
@@ -185,7 +189,8 @@ fn impulse_is_the_derivative_of_the_step() {
         .unwrap()
         .profile_at(&x)
         .unwrap();
-    let step = AnalyticSolution::new(&model, &speeds, InitialProfile::Step { height: 1.0 }).unwrap();
+    let step =
+        AnalyticSolution::new(&model, &speeds, InitialProfile::Step { height: 1.0 }).unwrap();
     let dx = 2e-5;
     let mut pts = Vec::new();
     for &xi in &x {
@@ -225,8 +230,14 @@ fn constant_speed_equals_speeds_split_by_tiny_amounts() {
     ] {
         let equal = vec![1.0; n];
         let split: Vec<f64> = (0..n).map(|k| 1.0 + 1e-12 * k as f64).collect();
-        let a = AnalyticSolution::new(&model, &equal, prof).unwrap().profile_at(&x).unwrap();
-        let b = AnalyticSolution::new(&model, &split, prof).unwrap().profile_at(&x).unwrap();
+        let a = AnalyticSolution::new(&model, &equal, prof)
+            .unwrap()
+            .profile_at(&x)
+            .unwrap();
+        let b = AnalyticSolution::new(&model, &split, prof)
+            .unwrap()
+            .profile_at(&x)
+            .unwrap();
         let scale = max_abs(&a.z);
         let d = max_diff(&a.z, &b.z);
         assert!(d <= 1e-9 * scale, "{prof:?}: {d:e} vs {scale:e}");
@@ -243,7 +254,9 @@ fn error_estimate_bounds_the_double_precision_error() {
         let model = two_mode(kb);
         for speeds in [
             vec![1.0; n],
-            (0..n).map(|k| 0.9 + 0.2 * ((k * 37) % n) as f64 / n as f64).collect::<Vec<_>>(),
+            (0..n)
+                .map(|k| 0.9 + 0.2 * ((k * 37) % n) as f64 / n as f64)
+                .collect::<Vec<_>>(),
             (0..n).map(|k| [0.95, 1.0, 1.05][k % 3]).collect::<Vec<_>>(),
         ] {
             let sol = AnalyticSolution::new(&model, &speeds, InitialProfile::Step { height: 1.0 })
@@ -277,18 +290,33 @@ fn error_estimate_bounds_the_double_precision_error() {
 fn automatic_precision_switch_and_refusal() {
     let x = grid(50, 0.45);
     // Well conditioned: double suffices.
-    let easy = AnalyticSolution::new(&two_mode(2e-4), &vec![1.0; 50], InitialProfile::Step { height: 1e-7 })
-        .unwrap()
-        .profile_at(&x)
-        .unwrap();
+    let easy = AnalyticSolution::new(
+        &two_mode(2e-4),
+        &vec![1.0; 50],
+        InitialProfile::Step { height: 1e-7 },
+    )
+    .unwrap()
+    .profile_at(&x)
+    .unwrap();
     assert_eq!(easy.precision_used, Precision::Double);
     // n K_b = 2 with mixed speeds: the notes' 1e11 cancellation; double-double.
-    let speeds: Vec<f64> = (0..200).map(|k| 0.9 + 0.2 * ((k * 37) % 200) as f64 / 200.0).collect();
-    let hard = AnalyticSolution::new(&two_mode(1e-2), &speeds, InitialProfile::Step { height: 1e-7 })
-        .unwrap()
-        .profile_at(&x)
-        .unwrap();
-    assert_eq!(hard.precision_used, Precision::DoubleDouble, "{:e}", hard.error_estimate);
+    let speeds: Vec<f64> = (0..200)
+        .map(|k| 0.9 + 0.2 * ((k * 37) % 200) as f64 / 200.0)
+        .collect();
+    let hard = AnalyticSolution::new(
+        &two_mode(1e-2),
+        &speeds,
+        InitialProfile::Step { height: 1e-7 },
+    )
+    .unwrap()
+    .profile_at(&x)
+    .unwrap();
+    assert_eq!(
+        hard.precision_used,
+        Precision::DoubleDouble,
+        "{:e}",
+        hard.error_estimate
+    );
     assert!(hard.error_estimate <= 1e-8 * max_abs(&hard.z));
     // Forcing double on the hard case is refused, not answered wrongly.
     let forced = AnalyticSolution::with_options(
@@ -302,13 +330,18 @@ fn automatic_precision_switch_and_refusal() {
     )
     .unwrap()
     .profile_at(&x);
-    assert!(matches!(forced, Err(corrugation::Error::Accuracy { .. })), "{forced:?}");
+    assert!(
+        matches!(forced, Err(corrugation::Error::Accuracy { .. })),
+        "{forced:?}"
+    );
 }
 
 #[test]
 fn bad_inputs_are_refused() {
     let m = two_mode(1e-4);
-    assert!(AnalyticSolution::new(&m, &[1.0, f64::NAN], InitialProfile::Step { height: 1.0 }).is_err());
+    assert!(
+        AnalyticSolution::new(&m, &[1.0, f64::NAN], InitialProfile::Step { height: 1.0 }).is_err()
+    );
     assert!(AnalyticSolution::new(&m, &[0.0], InitialProfile::Step { height: 1.0 }).is_err());
     assert!(
         AnalyticSolution::new(

@@ -45,12 +45,24 @@ fn json_has_the_contract_keys_and_matches_the_library() {
         ("bump", vec!["--bump-length", "0.002", "--position", "0.01"]),
     ] {
         let out = bin()
-            .args(["analytic", "--model", &m, "--profile", prof, "--speeds-file", &s])
+            .args([
+                "analytic",
+                "--model",
+                &m,
+                "--profile",
+                prof,
+                "--speeds-file",
+                &s,
+            ])
             .args(["--x", "0.005,0.02,0.3", "--format", "json"])
             .args(&extra)
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         for key in ["x", "z", "error_estimate", "passes", "precision"] {
             assert!(v.get(key).is_some(), "{prof}: no {key}");
@@ -61,7 +73,15 @@ fn json_has_the_contract_keys_and_matches_the_library() {
     }
     // The step values equal the library's (same doubles: printed round-trip).
     let out = bin()
-        .args(["analytic", "--model", &m, "--profile", "step", "--speeds-file", &s])
+        .args([
+            "analytic",
+            "--model",
+            &m,
+            "--profile",
+            "step",
+            "--speeds-file",
+            &s,
+        ])
         .args(["--x", "0.1,0.2"])
         .output()
         .unwrap();
@@ -75,7 +95,12 @@ fn json_has_the_contract_keys_and_matches_the_library() {
     .unwrap()
     .profile_at(&[0.1, 0.2])
     .unwrap();
-    let z: Vec<f64> = v["z"].as_array().unwrap().iter().map(|a| a.as_f64().unwrap()).collect();
+    let z: Vec<f64> = v["z"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_f64().unwrap())
+        .collect();
     assert_eq!(z, lib.z);
 }
 
@@ -84,8 +109,18 @@ fn grid_form_and_csv() {
     let (d, m, s) = setup("1.0\n1.0\n");
     let out_path = d.path().join("out.csv");
     let st = bin()
-        .args(["analytic", "--model", &m, "--profile", "sine", "--speeds-file", &s])
-        .args(["--length", "0.1", "--dx", "0.01", "--format", "csv", "--out"])
+        .args([
+            "analytic",
+            "--model",
+            &m,
+            "--profile",
+            "sine",
+            "--speeds-file",
+            &s,
+        ])
+        .args([
+            "--length", "0.1", "--dx", "0.01", "--format", "csv", "--out",
+        ])
         .arg(&out_path)
         .status()
         .unwrap();
@@ -109,7 +144,15 @@ fn bad_speeds_files_are_refused_with_file_line_and_value() {
     ] {
         let (_d, m, s) = setup(content);
         let out = bin()
-            .args(["analytic", "--model", &m, "--profile", "step", "--speeds-file", &s])
+            .args([
+                "analytic",
+                "--model",
+                &m,
+                "--profile",
+                "step",
+                "--speeds-file",
+                &s,
+            ])
             .args(["--x", "0.1"])
             .output()
             .unwrap();

@@ -52,7 +52,8 @@ fn transform(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, s: C) ->
             let om = D::tau() * d(m.frequency_hz);
             let q = d(1.0) - d(m.wheel_participation);
             let kc = d(model.contact_stiffness) / d(m.modal_mass) * q * q;
-            let den = (s * s).scale(a * a) + s.scale(d(2.0) * d(m.damping_ratio) * om * a)
+            let den = (s * s).scale(a * a)
+                + s.scale(d(2.0) * d(m.damping_ratio) * om * a)
                 + C::real(om * om);
             sum += C::real(kc) / den;
         }
@@ -82,10 +83,15 @@ struct Circle {
     weight: f64,
 }
 
-fn circles(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, points: usize) -> Vec<Circle> {
-    let (amin, amax) = speeds
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &a| (lo.min(a), hi.max(a)));
+fn circles(
+    model: &ModalModel,
+    speeds: &[f64],
+    prof: &InitialProfile,
+    points: usize,
+) -> Vec<Circle> {
+    let (amin, amax) = speeds.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &a| {
+        (lo.min(a), hi.max(a))
+    });
     let mut out = Vec::new();
     if !speeds.is_empty() && model.wear_gain != 0.0 {
         for m in &model.modes {
@@ -113,7 +119,10 @@ fn circles(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, points: us
             weight: 1.0,
         }),
         InitialProfile::Sine { wavelength, .. } => out.push(Circle {
-            centre: num_complex::Complex64::new(0.0, std::f64::consts::TAU * model.mean_speed / wavelength),
+            centre: num_complex::Complex64::new(
+                0.0,
+                std::f64::consts::TAU * model.mean_speed / wavelength,
+            ),
             radius: 300.0,
             points: 128,
             weight: 2.0,
@@ -124,7 +133,13 @@ fn circles(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, points: us
 }
 
 /// z_n(x) by the contour integrals, each trapezoid sum with `points` nodes.
-fn reference(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, x: &[f64], points: usize) -> Vec<f64> {
+fn reference(
+    model: &ModalModel,
+    speeds: &[f64],
+    prof: &InitialProfile,
+    x: &[f64],
+    points: usize,
+) -> Vec<f64> {
     let mut acc = vec![d(0.0); x.len()];
     for circ in circles(model, speeds, prof, points) {
         let n = circ.points;
@@ -151,7 +166,9 @@ fn lcg_speeds(n: usize, lo: f64, hi: f64, seed: u64) -> Vec<f64> {
     let mut s = seed;
     (0..n)
         .map(|_| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             lo + (hi - lo) * ((s >> 11) as f64 / (1u64 << 53) as f64)
         })
         .collect()
@@ -181,8 +198,14 @@ fn check(model: &ModalModel, prof: InitialProfile) {
         let r2 = reference(model, &speeds, &prof, &x, 768);
         let scale = r2.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
         // The reference converged: doubling its nodes changes it by < 1e-13.
-        let conv = r1.iter().zip(&r2).fold(0.0f64, |a, (u, v)| a.max((u - v).abs()));
-        assert!(conv <= 1e-13 * scale, "{name}: reference not converged {conv:e}");
+        let conv = r1
+            .iter()
+            .zip(&r2)
+            .fold(0.0f64, |a, (u, v)| a.max((u - v).abs()));
+        assert!(
+            conv <= 1e-13 * scale,
+            "{name}: reference not converged {conv:e}"
+        );
         let mut worst = 0.0f64;
         for i in 0..x.len() {
             let diff = (p.z[i] - r2[i]).abs();
@@ -197,7 +220,10 @@ fn check(model: &ModalModel, prof: InitialProfile) {
             );
         }
         // The brief asks 1e-6 of max |z|; the method is accurate to 1e-8.
-        assert!(worst <= 1e-8 * scale, "{name} {prof:?}: {worst:e} of {scale:e}");
+        assert!(
+            worst <= 1e-8 * scale,
+            "{name} {prof:?}: {worst:e} of {scale:e}"
+        );
         eprintln!(
             "{name:>12} {:?} K_b {:e}: max diff {:.2e} of max|z| {:.2e} (estimate {:.2e}, {})",
             prof,
@@ -231,4 +257,3 @@ fn impulse_against_contour_integral() {
     check(&two_mode(2e-4), InitialProfile::Impulse { area: 1.0 });
     check(&two_mode(1e-2), InitialProfile::Impulse { area: 1.0 });
 }
-

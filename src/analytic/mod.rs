@@ -298,11 +298,6 @@ impl AnalyticSolution {
         })
     }
 
-    #[cfg(test)]
-    pub(crate) fn debug_problem(&self) -> &Problem {
-        &self.problem
-    }
-
     /// The number of passes n.
     pub fn passes(&self) -> usize {
         self.passes
@@ -326,10 +321,7 @@ impl AnalyticSolution {
         }
         let tol = self.options.relative_tolerance;
         let try_double = matches!(self.options.precision, None | Some(Precision::Double));
-        let try_dd = matches!(
-            self.options.precision,
-            None | Some(Precision::DoubleDouble)
-        );
+        let try_dd = matches!(self.options.precision, None | Some(Precision::DoubleDouble));
         let mut last = String::new();
         if try_double {
             let polys = self
@@ -485,7 +477,9 @@ impl AnalyticSolution {
                     InitialProfile::Sine { amplitude, .. } => T::of(amplitude),
                     InitialProfile::Bump { .. } => unreachable!(),
                 };
-                Self::unit_response(polys, x, 0.0, scale, v).into_iter().unzip()
+                Self::unit_response(polys, x, 0.0, scale, v)
+                    .into_iter()
+                    .unzip()
             }
         };
         let error_estimate = err.iter().fold(0.0f64, |a, &b| {
@@ -517,7 +511,10 @@ fn max_abs(z: &[f64]) -> f64 {
 fn acceptable(p: &AnalyticProfile, tol: f64) -> bool {
     let e = p.error_estimate;
     let zmax = max_abs(&p.z);
-    e.is_finite() && zmax.is_finite() && p.z.iter().all(|v| v.is_finite()) && e <= tol * (zmax - e).max(0.0)
+    e.is_finite()
+        && zmax.is_finite()
+        && p.z.iter().all(|v| v.is_finite())
+        && e <= tol * (zmax - e).max(0.0)
         || (e == 0.0 && zmax == 0.0)
 }
 

@@ -188,10 +188,10 @@ impl Sorted {
         let check = |k: usize, best: &mut Option<(f64, usize)>| -> bool {
             let (im, i) = self.by_im[k];
             let dim = (im - c.im).abs();
-            if let Some((d, _)) = *best {
-                if dim > d {
-                    return false;
-                }
+            if let Some((d, _)) = *best
+                && dim > d
+            {
+                return false;
             }
             if !skip(i) {
                 let d = (atoms[i].value - c).norm();
@@ -274,11 +274,11 @@ pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group
                 .fold(0.0, f64::max);
             let near = sorted.nearest(atoms, c, |i| owner[i] == g);
             let outer = near.map_or(f64::INFINITY, |(d, _)| d);
-            if let Some((d, i)) = near {
-                if spread > d / 8.0 {
-                    uf.union(m[0], i);
-                    merged = true;
-                }
+            if let Some((d, i)) = near
+                && spread > d / 8.0
+            {
+                uf.union(m[0], i);
+                merged = true;
             }
             out.push(Group {
                 atoms: m.clone(),

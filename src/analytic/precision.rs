@@ -388,6 +388,7 @@ impl<T: Real> Mul for Cx<T> {
 impl<T: Real> Div for Cx<T> {
     type Output = Cx<T>;
     #[inline]
+    #[allow(clippy::suspicious_arithmetic_impl)]
     fn div(self, o: Cx<T>) -> Cx<T> {
         self * o.recip()
     }
@@ -443,11 +444,15 @@ mod tests {
         assert!(back.abs().to_f64() < 1e-32, "{back:?}");
         let e = DoubleDouble::of(1.0).exp();
         let e_ref = DoubleDouble(twofloat::consts::E);
-        assert!(((e - e_ref) / e_ref).abs().to_f64() < tol, "{:e}", (e - e_ref).to_f64());
+        assert!(
+            ((e - e_ref) / e_ref).abs().to_f64() < tol,
+            "{:e}",
+            (e - e_ref).to_f64()
+        );
         // e^10 = 22026.465794806716516957900645284244366354 = hi + tail.
         let e10 = DoubleDouble::of(10.0).exp();
-        let e10_ref = DoubleDouble::of(22026.465794806718)
-            + DoubleDouble::of(-1.378013470051737240008646487381443e-12);
+        let e10_ref =
+            DoubleDouble::of(22026.465794806718) + DoubleDouble::of(-1.378_013_470_051_737_2e-12);
         assert!(((e10 - e10_ref) / e10).abs().to_f64() < tol);
         // sqrt 2
         let r2 = DoubleDouble::of(2.0).sqrt();
@@ -470,7 +475,11 @@ mod tests {
         assert!((ln2.exp() - DoubleDouble::of(2.0)).abs().to_f64() < 2.0 * tol);
         let v = (ln2 * DoubleDouble::of(-10.25)).exp();
         let w = (ln2 * DoubleDouble::of(-0.25)).exp().ldexp(-10);
-        assert!(((v - w) / v).abs().to_f64() < tol, "{:e}", ((v - w) / v).to_f64());
+        assert!(
+            ((v - w) / v).abs().to_f64() < tol,
+            "{:e}",
+            ((v - w) / v).to_f64()
+        );
     }
 
     #[test]

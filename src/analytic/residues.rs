@@ -200,7 +200,11 @@ impl<T: Real> Series<T> {
         let mut c = vec![Cx::zero(); n];
         let mut err = vec![0.0; n];
         let babs: Vec<f64> = other.c.iter().map(|z| z.abs_f64()).collect();
-        let bmix: Vec<f64> = babs.iter().zip(&other.err).map(|(b, e)| e + g * b).collect();
+        let bmix: Vec<f64> = babs
+            .iter()
+            .zip(&other.err)
+            .map(|(b, e)| e + g * b)
+            .collect();
         for i in 0..n {
             let a = self.c[i];
             let aa = a.abs_f64();
@@ -293,12 +297,12 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
             let mut num = T::of(0.0);
             let mut den = T::of(0.0);
             for &i in &g.atoms {
-                if let AtomKind::Pass { speed, root } = p.atoms[i].kind {
-                    if root == rho {
-                        let o = T::of(p.atoms[i].order as f64);
-                        num = num + o * k.speeds[speed];
-                        den = den + o;
-                    }
+                if let AtomKind::Pass { speed, root } = p.atoms[i].kind
+                    && root == rho
+                {
+                    let o = T::of(p.atoms[i].order as f64);
+                    num = num + o * k.speeds[speed];
+                    den = den + o;
                 }
             }
             let ubar = num / den;
@@ -445,10 +449,11 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
         }
         UnitProfile::Sine { .. } => {
             f.scale(Cx::real(k.sine_b.expect("sine")), 4.0 * u_r);
-            for idx in 0..2 {
-                if !profile_in[idx] {
+            for (idx, &inside) in profile_in.iter().enumerate() {
+                if !inside {
                     let d = centre - k.profile_poles[idx];
-                    let rel = u_r * (2.0 + (centre.abs_f64() + k.profile_poles[idx].abs_f64()) / d.abs_f64());
+                    let rel = u_r
+                        * (2.0 + (centre.abs_f64() + k.profile_poles[idx].abs_f64()) / d.abs_f64());
                     f.div_linear(d, rr, rel);
                 }
             }
@@ -709,4 +714,3 @@ impl<T: Real> GroupPoly<T> {
         (val, err)
     }
 }
-

@@ -67,7 +67,12 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub x: Option<Vec<f64>>,
     /// Grid form: positions 0, dx, 2 dx, ... up to this length (m).
-    #[arg(long, alias = "length-m", requires = "dx", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        alias = "length-m",
+        requires = "dx",
+        allow_negative_numbers = true
+    )]
     pub length: Option<f64>,
     /// Grid spacing (m), with --length.
     #[arg(long, requires = "length", allow_negative_numbers = true)]
@@ -142,10 +147,10 @@ pub fn run(args: Args) -> Result<()> {
         bail!("--format toml: analytic output is json or csv");
     }
     let amp = args.amplitude;
-    if let Some(a) = amp {
-        if !a.is_finite() {
-            bail!("--amplitude = {a}: must be a finite number");
-        }
+    if let Some(a) = amp
+        && !a.is_finite()
+    {
+        bail!("--amplitude = {a}: must be a finite number");
     }
     let profile = match args.profile {
         ProfileKind::Impulse => InitialProfile::Impulse {
