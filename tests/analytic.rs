@@ -358,3 +358,47 @@ fn bad_inputs_are_refused() {
     assert!(s.profile_at(&[0.1, f64::INFINITY]).is_err());
     assert!(s.profile_on_grid(1.0, 0.0).is_err());
 }
+
+/// The paper's conditions with accelerated wear (50 model passes standing
+/// for 50,000 real ones, K_b = 2e-4), profiles over 5 m: answered, in
+/// double precision, to the 1e-8 accuracy.
+#[test]
+fn paper_conditions_are_answered_in_double() {
+    let model = two_mode(2e-4);
+    let x: Vec<f64> = (1..=500).map(|k| 5.0 * k as f64 / 500.0).collect();
+    let mut s = 99u64;
+    let spread: Vec<f64> = (0..50)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            0.9 + 0.2 * ((s >> 11) as f64 / (1u64 << 53) as f64)
+        })
+        .collect();
+    for speeds in [vec![1.0; 50], spread] {
+        for prof in [
+            InitialProfile::Sine {
+                amplitude: 1e-9,
+                wavelength: 0.0747,
+            },
+            InitialProfile::Sine {
+                amplitude: 1e-9,
+                wavelength: 0.025,
+            },
+            InitialProfile::Step { height: 1e-7 },
+            InitialProfile::Impulse { area: 1.0 },
+            InitialProfile::Bump {
+                length: 1e-3,
+                height: 1e-6,
+                position: 0.5,
+            },
+        ] {
+            let p = AnalyticSolution::new(&model, &speeds, prof)
+                .unwrap()
+                .profile_at(&x)
+                .unwrap();
+            assert_eq!(p.precision_used, Precision::Double, "{prof:?}");
+            assert!(p.error_estimate <= 1e-8 * max_abs(&p.z));
+        }
+    }
+}

@@ -257,3 +257,43 @@ fn impulse_against_contour_integral() {
     check(&two_mode(2e-4), InitialProfile::Impulse { area: 1.0 });
     check(&two_mode(1e-2), InitialProfile::Impulse { area: 1.0 });
 }
+
+mod random {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+        /// Random small pass sequences (speeds drawn from a few values, so
+        /// repeats are common), signs and sizes of K_b, both profiles.
+        #[test]
+        fn random_sequences_match_the_contour_integral(
+            picks in proptest::collection::vec(0usize..5, 1..9),
+            jitter in 0.0f64..0.03,
+            kb in -0.05f64..0.05,
+            sine in any::<bool>(),
+        ) {
+            let values = [0.97, 1.0, 1.0 + jitter, 1.03, 1.0 - jitter * 1e-7];
+            let speeds: Vec<f64> = picks.iter().map(|&i| values[i]).collect();
+            let model = two_mode(kb);
+            let prof = if sine {
+                InitialProfile::Sine { amplitude: 1e-9, wavelength: 0.05 }
+            } else {
+                InitialProfile::Step { height: 1e-7 }
+            };
+            let x: Vec<f64> = (1..=8).map(|k| 0.1 * k as f64 / 8.0).collect();
+            let p = AnalyticSolution::new(&model, &speeds, prof).unwrap().profile_at(&x).unwrap();
+            let r = reference(&model, &speeds, &prof, &x, 384);
+            let r2 = reference(&model, &speeds, &prof, &x, 768);
+            let scale = r2.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+            let conv = r.iter().zip(&r2).fold(0.0f64, |a, (u, v)| a.max((u - v).abs()));
+            prop_assert!(conv <= 1e-13 * scale);
+            for i in 0..x.len() {
+                let diff = (p.z[i] - r2[i]).abs();
+                // 1e-8 of max |z|: the accuracy promised; and within the estimate.
+                prop_assert!(diff <= 1e-8 * scale, "{diff:e} vs {scale:e}");
+                prop_assert!(diff <= p.point_error[i] + 2.0 * conv + 1e-15 * scale);
+            }
+        }
+    }
+}
