@@ -213,9 +213,10 @@ fn impulse_is_the_derivative_of_the_step() {
 }
 
 /// Constant-speed traffic (one pole of order n per root) against the same
-/// traffic with every speed split by 1e-12 relative (n distinct, nearly
-/// coincident poles, grouped): the exact answers differ by about
-/// 1e-12 x (n K_b)(|p| t) ~ 1e-10 relative at most, so 1e-9 of max |z|.
+/// traffic with the speeds split as 1 + k 1e-12 (n distinct, nearly
+/// coincident poles, grouped): the exact answers differ by about the mean
+/// shift (3e-11) x (n K_b)(|p| t) ~ 1.2e-10 of max |z| (mode 1, |p| t = 34),
+/// so 1e-9.
 #[test]
 fn constant_speed_equals_speeds_split_by_tiny_amounts() {
     let model = two_mode(2e-3);
@@ -401,4 +402,59 @@ fn paper_conditions_are_answered_in_double() {
             assert!(p.error_estimate <= 1e-8 * max_abs(&p.z));
         }
     }
+}
+
+/// An overdamped mode (zeta = 2.5: two real poles per pass), one pass:
+/// z_1 = h [alpha - K_b K_c/w^2 (1 - (p2 e^{p1 t} - p1 e^{p2 t}) / (p2 - p1))],
+/// p1,2 = w(-zeta -+ sqrt(zeta^2 - 1)) / a; also x < 0 gives 0 and x = 0
+/// the limit from the right, h alpha.
+#[test]
+fn overdamped_mode_and_the_ends_of_the_profile() {
+    let (kb, zeta, a) = (0.03, 2.5, 0.9);
+    let model = one_mode(kb, zeta);
+    let m = model.modes[0];
+    let w = m.angular_frequency();
+    let kc = m.force_gain(model.contact_stiffness);
+    let sq = (zeta * zeta - 1.0f64).sqrt();
+    let (p1, p2) = (w * (-zeta - sq) / a, w * (-zeta + sq) / a);
+    let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: 1.0 }).unwrap();
+    let mut x = grid(50, 0.05);
+    x.extend([-0.1, 0.0]);
+    let p = sol.profile_at(&x).unwrap();
+    for (xi, zi) in x.iter().zip(&p.z) {
+        let exact = if *xi < 0.0 {
+            0.0
+        } else {
+            let t = xi / model.mean_speed;
+            let tr = (p2 * (p1 * t).exp() - p1 * (p2 * t).exp()) / (p2 - p1);
+            1.0 + kb - kb * kc / (w * w) * (1.0 - tr)
+        };
+        // 1e-12: a few hundred ulps of the O(1) result.
+        assert!((zi - exact).abs() < 1e-12, "{xi}: {zi} vs {exact}");
+    }
+    assert!((p.z[51] - (1.0 + kb)).abs() < 1e-14);
+}
+
+/// Speeds split by 1e-9 relative steps (n distinct, nearly coincident poles,
+/// grouped) against constant traffic at their mean speed (one pole of order
+/// n): they differ in second order only, by about the speed variance
+/// (3e-16) times n K_b (|p| t)^2 <~ 1e-11 of max |z| here; tolerance 1e-10.
+#[test]
+fn constant_speed_equals_speeds_split_by_1e_9() {
+    let model = two_mode(2e-3);
+    let n = 60;
+    let x = grid(200, 0.4);
+    let prof = InitialProfile::Step { height: 1e-7 };
+    let split: Vec<f64> = (0..n).map(|k| 1.0 + 1e-9 * k as f64).collect();
+    let mean = split.iter().sum::<f64>() / n as f64;
+    let a = AnalyticSolution::new(&model, &vec![mean; n], prof)
+        .unwrap()
+        .profile_at(&x)
+        .unwrap();
+    let b = AnalyticSolution::new(&model, &split, prof)
+        .unwrap()
+        .profile_at(&x)
+        .unwrap();
+    let d = max_diff(&a.z, &b.z);
+    assert!(d <= 1e-10 * max_abs(&a.z), "{d:e}");
 }
