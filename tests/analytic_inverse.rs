@@ -4,6 +4,7 @@
 //! rule on circles (exponentially convergent for analytic periodic
 //! integrands), in double-double, with W formed directly from eq (8) in its
 //! polynomial form (no factoring, no residues, no pole grouping).
+#![allow(clippy::needless_range_loop)]
 
 use corrugation::analytic::precision::{Cx, DoubleDouble, Real};
 use corrugation::analytic::{AnalyticSolution, InitialProfile};
