@@ -520,6 +520,22 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
         q_abs[i] = q[i].abs_f64();
     }
     let kappa = 8.0 + 4.0 * (len as f64).sqrt();
+    let mut e2 = f.e2 + r_log2 * (1 - m as i64);
+    // Fold the scale into the coefficients where they stay well inside the
+    // range (exact: a power of two), so evaluation needs no rescaling.
+    let qmax = q_abs
+        .iter()
+        .zip(&q_err)
+        .fold(0.0f64, |a, (x, y)| a.max(x + y));
+    if qmax > 0.0 && (-800..=800).contains(&(e2 + exponent_of(qmax))) && e2.abs() < 1000 {
+        for i in 0..len {
+            q[i] = q[i].ldexp(e2);
+            q_err[i] = q_err[i].ldexp(e2);
+            q_abs[i] = q_abs[i].ldexp(e2);
+            tail[i] = tail[i].ldexp(e2);
+        }
+        e2 = 0;
+    }
     Ok(GroupPoly {
         centre,
         r,
@@ -527,7 +543,7 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
         q_err,
         q_abs,
         tail,
-        e2: f.e2 + r_log2 * (1 - m as i64),
+        e2,
         kappa,
         centre_abs: centre.abs_f64(),
         weight: g.weight,
@@ -675,6 +691,14 @@ impl<T: Real> GroupPoly<T> {
     /// bound: (value, round-off estimate + truncation estimate).
     pub fn eval(&self, tt: T) -> (T, f64) {
         let t = tt.to_f64();
+        if self.q.len() == 1 && self.e2 == 0 {
+            // A simple pole: Res = Q_0 e^{ct}.
+            let base = Cx::new(self.centre.re * tt, self.centre.im * tt).exp();
+            let val = (base * self.q[0]).re * T::of(self.weight);
+            let round = self.q_err[0]
+                + T::UNIT_ROUNDOFF * (self.kappa + 4.0 * self.centre_abs * t) * self.q_abs[0];
+            return (val, (round + self.tail[0]) * base.abs_f64() * self.weight);
+        }
         let rt = self.r * tt;
         let rtf = rt.to_f64();
         let mut s = Cx::<T>::zero();
