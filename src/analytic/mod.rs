@@ -352,7 +352,7 @@ impl AnalyticSolution {
         }
         Err(Error::Accuracy {
             reason: format!(
-                "the residue sum cancels too much for {} relative accuracy: double: {last}; \
+                "the residue sum cancels too much for {:e} relative accuracy: double: {last}; \
                  double-double: {}",
                 tol,
                 describe(&out)
@@ -533,7 +533,7 @@ fn finish(p: AnalyticProfile, tol: f64) -> Result<AnalyticProfile> {
     } else {
         Err(Error::Accuracy {
             reason: format!(
-                "{} precision: {} (tolerance {tol})",
+                "{} precision: {} (tolerance {tol:e})",
                 p.precision_used.name(),
                 describe(&p)
             ),
