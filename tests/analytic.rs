@@ -458,3 +458,79 @@ fn constant_speed_equals_speeds_split_by_1e_9() {
     let d = max_diff(&a.z, &b.z);
     assert!(d <= 1e-10 * max_abs(&a.z), "{d:e}");
 }
+
+/// A nearly critically damped mode (zeta = 1 - 1e-13): its two roots are
+/// 2 sqrt(2e-13) w apart, inside the grouping tolerance, so they form one
+/// group of two different roots of the same pass. The answer differs from
+/// the critically damped closed form by O(1e-13) x K_b; tolerance 1e-11.
+#[test]
+fn nearly_critical_damping_groups_the_two_roots() {
+    let (kb, a) = (0.1, 1.1);
+    let model = one_mode(kb, 1.0 - 1e-13);
+    let m = model.modes[0];
+    let w = m.angular_frequency();
+    let kc = m.force_gain(model.contact_stiffness);
+    let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: 1.0 }).unwrap();
+    let x = grid(60, 0.1);
+    let p = sol.profile_at(&x).unwrap();
+    for (xi, zi) in x.iter().zip(&p.z) {
+        let u = w * xi / model.mean_speed / a;
+        let exact = 1.0 + kb - kb * kc / (w * w) * (1.0 - (-u).exp() * (1.0 + u));
+        assert!((zi - exact).abs() < 1e-11, "{xi}: {zi} vs {exact}");
+    }
+}
+
+/// A sine at the resonance of an almost undamped mode (zeta = 1e-8): the
+/// profile's pole i b lies 1e-8 |b| from the pass poles and is grouped
+/// with them. The grouped sum must equal the ungrouped one (group
+/// tolerance 0: simple poles with residues ~1e8 times larger that cancel),
+/// both in double-double, within their error estimates.
+#[test]
+fn profile_pole_grouped_with_pass_poles() {
+    let model = one_mode(1e-3, 1e-8);
+    let m = model.modes[0];
+    let wd = m.angular_frequency() * (1.0 - 1e-16f64).sqrt();
+    let speeds = [1.0, 1.0];
+    let prof = InitialProfile::Sine {
+        amplitude: 1.0,
+        wavelength: std::f64::consts::TAU * model.mean_speed / wd,
+    };
+    let x = grid(40, 0.5);
+    let run = |tol: f64| {
+        AnalyticSolution::with_options(
+            &model,
+            &speeds,
+            prof,
+            AnalyticOptions {
+                group_tolerance: tol,
+                precision: Some(Precision::DoubleDouble),
+                ..AnalyticOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let grouped = run(1e-6);
+    let ungrouped = run(0.0);
+    assert!(grouped.pole_groups() < ungrouped.pole_groups());
+    let a = grouped.profile_at(&x).unwrap();
+    let b = ungrouped
+        .evaluate_unchecked(&x, Precision::DoubleDouble)
+        .unwrap();
+    for i in 0..x.len() {
+        let d = (a.z[i] - b.z[i]).abs();
+        assert!(d <= a.point_error[i] + b.point_error[i], "{}: {d:e}", x[i]);
+    }
+    assert!(a.error_estimate <= 1e-8 * max_abs(&a.z));
+    // The ungrouped sum is itself usable here, so the comparison is sharp.
+    assert!(
+        b.error_estimate <= 1e-8 * max_abs(&b.z),
+        "{:e}",
+        b.error_estimate
+    );
+    eprintln!(
+        "grouped est {:e}, ungrouped est {:e}, max|z| {:e}",
+        a.error_estimate,
+        b.error_estimate,
+        max_abs(&a.z)
+    );
+}
