@@ -276,7 +276,12 @@ impl AnalyticSolution {
         };
         // With K_b = 0 every pass is the identity (A = 1): no poles.
         let pass_speeds: &[(f64, usize)] = if model.wear_gain == 0.0 { &[] } else { &speeds };
-        let atoms = poles::atoms(&modes, pass_speeds, unit);
+        let kb_force_gain: Vec<f64> = model
+            .modes
+            .iter()
+            .map(|m| model.wear_gain.abs() * m.force_gain(model.contact_stiffness))
+            .collect();
+        let atoms = poles::atoms(&modes, &kb_force_gain, pass_speeds, unit);
         let conj = poles::conjugates(&atoms, &modes, 2 * modes.len());
         let groups = poles::group(&atoms, options.group_tolerance, &conj);
         Ok(AnalyticSolution {

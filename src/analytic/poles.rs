@@ -7,12 +7,18 @@
 //! the number of passes at that speed; or a pole of the initial profile
 //! (s = 0 for a step, s = +-ib for a sine), of order 1.
 //!
-//! Atoms closer than `group_tolerance` x |s| (single linkage) form one group;
-//! a group is then grown until its spread is at most an eighth of the
-//! distance from its centre to the nearest atom outside it, so that the
-//! confluent expansion of [`super::residues`] converges fast. All grouping
-//! decisions are made in double precision; the residues themselves are
-//! computed in the working precision.
+//! Atoms closer than `group_tolerance` x |s| (single linkage) form one group,
+//! and so do atoms within each other's *reach* (the distance at which a
+//! pass's factor |A(s; u)| exceeds 1, about |K_b| K_ci / (2 w_i u)): two poles
+//! that close have residues amplified by |A|^multiplicity that cancel, which
+//! one confluent group avoids. A group formed by the reach rule is kept only
+//! if it is tight (sum of order x distance from the centre <= 1.5 r, so the
+//! expansion cancels by at most ~e^1.5); otherwise its atoms are grouped by
+//! the relative tolerance alone. A group is then grown until its spread is
+//! at most an eighth of the distance from its centre to the nearest atom
+//! outside it, so that the confluent expansion of [`super::residues`]
+//! converges fast. All grouping decisions are made in double precision; the
+//! residues themselves are computed in the working precision.
 
 use num_complex::Complex64;
 
@@ -59,6 +65,12 @@ pub(crate) struct Atom {
     pub order: usize,
     /// Its position in double precision (for grouping only).
     pub value: Complex64,
+    /// The distance within which this pass's factor A(s; u) exceeds 1 in
+    /// modulus (the pole-zero offset of its mode, |K_b| K_ci / (u^2 |p - p'|),
+    /// p' the mode's other pole), 1/s; 0 for a profile pole. Another pass's
+    /// pole that close meets a factor |A| > 1, raised to this atom's
+    /// multiplicity: a cancelling residue pair unless the two are grouped.
+    pub reach: f64,
 }
 
 /// A cluster of atoms treated as one confluent pole.
@@ -118,15 +130,24 @@ pub(crate) fn profile_poles(unit: UnitProfile) -> Vec<Complex64> {
 }
 
 /// All atoms: every root at every distinct speed, then the profile's poles.
-pub(crate) fn atoms(modes: &[ModeData], speeds: &[(f64, usize)], unit: UnitProfile) -> Vec<Atom> {
+/// `kb_force_gain[i]` is |K_b| K_ci (1/s^2).
+pub(crate) fn atoms(
+    modes: &[ModeData],
+    kb_force_gain: &[f64],
+    speeds: &[(f64, usize)],
+    unit: UnitProfile,
+) -> Vec<Atom> {
     let roots = roots_f64(modes);
     let mut out = Vec::with_capacity(speeds.len() * roots.len() + 2);
     for (j, &(u, mult)) in speeds.iter().enumerate() {
         for (k, q) in roots.iter().enumerate() {
+            let other = roots[k ^ 1];
+            let gap = ((q - other) / u).norm().max(1e-3 * (q / u).norm());
             out.push(Atom {
                 kind: AtomKind::Pass { speed: j, root: k },
                 order: mult,
                 value: q / u,
+                reach: kb_force_gain[k / 2] / (u * u * gap),
             });
         }
     }
@@ -135,10 +156,99 @@ pub(crate) fn atoms(modes: &[ModeData], speeds: &[(f64, usize)], unit: UnitProfi
             kind: AtomKind::Profile { index: i },
             order: 1,
             value: p,
+            reach: 0.0,
         });
     }
     out
 }
+
+/// Whether the nearly-confluent expansion of a group of total order m and
+/// scaled spread d converges to double-double accuracy within the term cap.
+fn expansion_feasible(m: usize, d: f64, max_terms: usize) -> bool {
+    if d == 0.0 {
+        return true;
+    }
+    let target = 1e-3 * 7.9e-31;
+    let mut b = 1.0f64;
+    for j in 1..=max_terms {
+        b *= (m + j - 1) as f64 / j as f64 * d;
+        if b <= target {
+            return true;
+        }
+        if !b.is_finite() {
+            return false;
+        }
+    }
+    false
+}
+
+/// Groups the atoms (see the module doc): first joining atoms within each
+/// other's reach as well (no cancelling pairs of huge residues), and, if that
+/// makes a group too wide for the confluent expansion, by the relative
+/// tolerance alone.
+pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group> {
+    let tight = |g: &Group| {
+        let m: usize = g.atoms.iter().map(|&i| atoms[i].order).sum();
+        let c = centre(atoms, &g.atoms);
+        let spread = g
+            .atoms
+            .iter()
+            .map(|&i| (atoms[i].value - c).norm())
+            .fold(0.0, f64::max);
+        let r = if g.outer_distance.is_finite() {
+            g.outer_distance / 2.0
+        } else {
+            c.norm().max(1.0)
+        };
+        // r as the expansion rounds it: down to a power of two.
+        let r = 2f64.powi(r.log2().floor() as i32);
+        let d = spread / r;
+        // The eta-sum cancels by up to about e^{sum ord |delta| / r}.
+        let s1: f64 = g
+            .atoms
+            .iter()
+            .map(|&i| atoms[i].order as f64 * (atoms[i].value - c).norm() / r)
+            .sum();
+        s1 <= 1.5 && expansion_feasible(m, d, WIDE_GROUP_TERMS)
+    };
+    let wide = group_with(atoms, tolerance, 1.0);
+    if wide.iter().all(&tight) {
+        return mirror_filter(atoms, wide, conj);
+    }
+    // Keep the tight wide groups; split the others by the relative
+    // tolerance alone, where that gives a partition.
+    let narrow = group_with(atoms, tolerance, 0.0);
+    let mut covered = vec![false; atoms.len()];
+    let mut chosen: Vec<Group> = Vec::new();
+    for g in wide.into_iter().filter(|g| tight(g)) {
+        for &i in &g.atoms {
+            covered[i] = true;
+        }
+        chosen.push(g);
+    }
+    let mut rest: Vec<Group> = Vec::new();
+    for g in narrow.iter() {
+        let n_cov = g.atoms.iter().filter(|&&i| covered[i]).count();
+        if n_cov == 0 {
+            rest.push(g.clone());
+        } else if n_cov != g.atoms.len() {
+            return mirror_filter(atoms, narrow, conj);
+        }
+    }
+    let all = chosen
+        .iter()
+        .chain(&rest)
+        .map(|g| g.atoms.len())
+        .sum::<usize>();
+    if all != atoms.len() {
+        return mirror_filter(atoms, narrow, conj);
+    }
+    chosen.extend(rest);
+    mirror_filter(atoms, chosen, conj)
+}
+
+/// The term cap for a group formed by the reach rule (a tight group).
+const WIDE_GROUP_TERMS: usize = 100;
 
 struct UnionFind(Vec<usize>);
 
@@ -226,10 +336,11 @@ fn centre(atoms: &[Atom], members: &[usize]) -> Complex64 {
     sum / w
 }
 
-/// Groups the atoms (see the module doc). `tolerance` is the relative
-/// distance below which two atoms are joined; the group is then grown until
-/// its spread is <= 1/8 of the distance to the nearest outside atom.
-pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group> {
+/// Groups the atoms. `tolerance` is the relative distance below which two
+/// atoms are joined, `beta` times the smaller reach the absolute one; the
+/// group is then grown until its spread is <= 1/8 of the distance to the
+/// nearest outside atom.
+fn group_with(atoms: &[Atom], tolerance: f64, beta: f64) -> Vec<Group> {
     let n = atoms.len();
     let mut uf = UnionFind((0..n).collect());
     let sorted = Sorted::new(atoms);
@@ -239,14 +350,16 @@ pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group
     for a in 0..n {
         let (im_a, i) = sorted.by_im[a];
         let pa = atoms[i].value;
-        let window = tol * pa.norm() / (1.0 - tol);
+        let reach_a = beta * atoms[i].reach;
+        let window = (tol * pa.norm() / (1.0 - tol)).max(reach_a);
         for b in a + 1..n {
             let (im_b, j) = sorted.by_im[b];
             if im_b - im_a > window {
                 break;
             }
             let pb = atoms[j].value;
-            if (pa - pb).norm() <= tol * pa.norm().max(pb.norm()) {
+            let d = (pa - pb).norm();
+            if d <= tol * pa.norm().max(pb.norm()) || d <= reach_a.min(beta * atoms[j].reach) {
                 uf.union(i, j);
             }
         }
@@ -289,24 +402,34 @@ pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group
         if merged {
             continue;
         }
-        // Conjugate symmetry: keep one of each mirror pair (the one with the
-        // larger mean imaginary part) at weight 2.
-        let mut keep = Vec::with_capacity(out.len());
-        for (g, grp) in out.into_iter().enumerate() {
-            let self_conj = grp.atoms.iter().all(|&i| owner[conj[i]] == g);
-            if self_conj {
-                keep.push(grp);
-            } else {
-                let c = centre(atoms, &grp.atoms);
-                let mirror = owner[conj[grp.atoms[0]]];
-                let cm = centre(atoms, &groups[mirror]);
-                if c.im > cm.im || (c.im == cm.im && g < mirror) {
-                    keep.push(Group { weight: 2.0, ..grp });
-                }
+        return out;
+    }
+}
+
+/// Conjugate symmetry: keeps one of each mirror pair of groups (the one with
+/// the larger mean imaginary part) at weight 2, self-conjugate groups at 1.
+fn mirror_filter(atoms: &[Atom], groups: Vec<Group>, conj: &[usize]) -> Vec<Group> {
+    let mut owner = vec![usize::MAX; atoms.len()];
+    for (g, grp) in groups.iter().enumerate() {
+        for &i in &grp.atoms {
+            owner[i] = g;
+        }
+    }
+    let centres: Vec<Complex64> = groups.iter().map(|g| centre(atoms, &g.atoms)).collect();
+    let mut keep = Vec::with_capacity(groups.len());
+    for (g, grp) in groups.into_iter().enumerate() {
+        let self_conj = grp.atoms.iter().all(|&i| owner[conj[i]] == g);
+        if self_conj {
+            keep.push(grp);
+        } else {
+            let mirror = owner[conj[grp.atoms[0]]];
+            let (c, cm) = (centres[g], centres[mirror]);
+            if c.im > cm.im || (c.im == cm.im && g < mirror) {
+                keep.push(Group { weight: 2.0, ..grp });
             }
         }
-        return keep;
     }
+    keep
 }
 
 /// The index of each atom's complex conjugate.
@@ -348,7 +471,7 @@ mod tests {
     fn equal_and_nearly_equal_speeds_group_and_distinct_ones_do_not() {
         let m = modes();
         let speeds = vec![(1.0, 3), (1.0 + 1e-9, 1), (1.1, 2)];
-        let at = atoms(&m, &speeds, UnitProfile::Step);
+        let at = atoms(&m, &[1e-6], &speeds, UnitProfile::Step);
         assert_eq!(at.len(), 7);
         let conj = conjugates(&at, &m, 2);
         let g = group(&at, 1e-6, &conj);
@@ -365,7 +488,7 @@ mod tests {
         // A chain of atoms each just inside the tolerance of the next.
         let m = modes();
         let speeds: Vec<(f64, usize)> = (0..30).map(|k| (1.0 + 0.9e-6 * k as f64, 1)).collect();
-        let at = atoms(&m, &speeds, UnitProfile::Impulse);
+        let at = atoms(&m, &[1e-6], &speeds, UnitProfile::Impulse);
         let conj = conjugates(&at, &m, 2);
         for g in group(&at, 1e-6, &conj) {
             let c = centre(&at, &g.atoms);

@@ -277,7 +277,7 @@ pub(crate) struct GroupPoly<T> {
 }
 
 /// The largest number of extra terms of the nearly-confluent expansion.
-const MAX_EXTRA_TERMS: usize = 400;
+pub(crate) const MAX_EXTRA_TERMS: usize = 400;
 
 /// Builds the group's polynomial in t.
 pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Result<GroupPoly<T>> {
