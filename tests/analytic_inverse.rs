@@ -182,7 +182,12 @@ fn sequences() -> Vec<(&'static str, Vec<f64>)> {
     let mut near: Vec<f64> = (0..20).map(|k| 1.0 + 1e-10 * k as f64).collect();
     near.extend(vec![0.99; 10]);
     near.extend(lcg_speeds(5, 0.975, 1.025, 7));
+    // 20 passes at one speed and one 3.4e-4 away: at K_b = 1e-2 their
+    // residues are ~1e23 times the result unless grouped by reach.
+    let mut close = vec![1.0; 20];
+    close.extend([0.99966, 1.0228, 1.0203, 0.98864, 0.98832]);
     vec![
+        ("repeated+close", close),
         ("distinct", lcg_speeds(40, 0.97, 1.03, 42)),
         ("constant", vec![1.0; 50]),
         ("repeated", mix),
