@@ -13,8 +13,8 @@
 //! for every mode and pass, and the profile's (0 for a step, +-ib for a
 //! sine, b = 2 pi V / L). Passes at equal speed give poles of order equal to
 //! their count (exact, not split); nearly equal speeds give nearly
-//! coincident poles, grouped ([`poles`]) and summed as one confluent group
-//! by a Laurent expansion ([`residues`]). The derivation is in
+//! coincident poles, grouped (`poles.rs`) and summed as one confluent group
+//! by a Laurent expansion (`residues.rs`). The derivation is in
 //! `docs/analytic.md`.
 //!
 //! Initial profiles and their Laplace transforms in t:
@@ -27,9 +27,9 @@
 //! | bump | h for x0 <= x < x0 + l | step(x0) - step(x0 + l), by linearity and time shift |
 //!
 //! Conditioning: the residue terms cancel more as n K_b grows. Every result
-//! carries an error estimate (round-off bounded through magnitude
-//! "shadows" of every series, plus the truncation of the nearly-confluent
-//! expansions). Where double precision cannot give the requested relative
+//! carries an error estimate (a running first-order round-off bound carried
+//! with every series coefficient, plus the truncation of the
+//! nearly-confluent expansions). Where double precision cannot give the requested relative
 //! accuracy (default 1e-8 of max |z| over the requested x) the sums are
 //! redone in double-double; where that cannot either, the result is refused
 //! with [`Error::Accuracy`].

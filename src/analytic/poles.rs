@@ -16,7 +16,7 @@
 //! expansion cancels by at most ~e^1.5); otherwise its atoms are grouped by
 //! the relative tolerance alone. A group is then grown until its spread is
 //! at most an eighth of the distance from its centre to the nearest atom
-//! outside it, so that the confluent expansion of [`super::residues`]
+//! outside it, so that the confluent expansion of `residues.rs`
 //! converges fast. All grouping decisions are made in double precision; the
 //! residues themselves are computed in the working precision.
 

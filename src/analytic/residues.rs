@@ -18,8 +18,8 @@
 //! traffic) eta = (1, 0, 0, ...) and this is the derivative formula of a
 //! pole of order m. The Taylor coefficients e_l of F are built by truncated
 //! power-series products of the factors of every pass (O(L) per linear
-//! factor, O(L^2) per product), each series carrying a *shadow* (the same
-//! products of coefficient magnitudes) that bounds its round-off.
+//! factor, O(L^2) per product), each series coefficient carrying a running
+//! first-order bound on its round-off.
 
 use super::poles::{AtomKind, Group, ModeData, UnitProfile};
 use super::precision::{Cx, Real};
