@@ -27,6 +27,8 @@ enum Command {
     Growth(cli::growth::Args),
     /// G_r and the grind-interval factor against the spread of speeds (figs 9, 11-13).
     Sweep(cli::growth::SweepArgs),
+    /// Analytic profile after the passes: residues of W(s) Z_0(s) (eq 14-29).
+    Analytic(cli::analytic::Args),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Command::Model(a) => cli::model::run(a),
         Command::Growth(a) => cli::growth::run(a),
         Command::Sweep(a) => cli::growth::run_sweep(a),
+        Command::Analytic(a) => cli::analytic::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

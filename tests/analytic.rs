@@ -1,6 +1,7 @@
 //! Checks of the analytic (residue) solution against closed forms, limits
 //! and identities. The independent numerical inverse Laplace transform is in
 //! `tests/analytic_inverse.rs`.
+#![allow(clippy::needless_range_loop)]
 
 use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile, Precision};
 use corrugation::{ModalModel, Mode};
@@ -212,9 +213,10 @@ fn impulse_is_the_derivative_of_the_step() {
 }
 
 /// Constant-speed traffic (one pole of order n per root) against the same
-/// traffic with every speed split by 1e-12 relative (n distinct, nearly
-/// coincident poles, grouped): the exact answers differ by about
-/// 1e-12 x (n K_b)(|p| t) ~ 1e-10 relative at most, so 1e-9 of max |z|.
+/// traffic with the speeds split as 1 + k 1e-12 (n distinct, nearly
+/// coincident poles, grouped): the exact answers differ by about the mean
+/// shift (3e-11) x (n K_b)(|p| t) ~ 1.2e-10 of max |z| (mode 1, |p| t = 34),
+/// so 1e-9.
 #[test]
 fn constant_speed_equals_speeds_split_by_tiny_amounts() {
     let model = two_mode(2e-3);
@@ -356,4 +358,179 @@ fn bad_inputs_are_refused() {
     let s = AnalyticSolution::new(&m, &[1.0], InitialProfile::Step { height: 1.0 }).unwrap();
     assert!(s.profile_at(&[0.1, f64::INFINITY]).is_err());
     assert!(s.profile_on_grid(1.0, 0.0).is_err());
+}
+
+/// The paper's conditions with accelerated wear (50 model passes standing
+/// for 50,000 real ones, K_b = 2e-4), profiles over 5 m: answered, in
+/// double precision, to the 1e-8 accuracy.
+#[test]
+fn paper_conditions_are_answered_in_double() {
+    let model = two_mode(2e-4);
+    let x: Vec<f64> = (1..=500).map(|k| 5.0 * k as f64 / 500.0).collect();
+    let mut s = 99u64;
+    let spread: Vec<f64> = (0..50)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            0.9 + 0.2 * ((s >> 11) as f64 / (1u64 << 53) as f64)
+        })
+        .collect();
+    for speeds in [vec![1.0; 50], spread] {
+        for prof in [
+            InitialProfile::Sine {
+                amplitude: 1e-9,
+                wavelength: 0.0747,
+            },
+            InitialProfile::Sine {
+                amplitude: 1e-9,
+                wavelength: 0.025,
+            },
+            InitialProfile::Step { height: 1e-7 },
+            InitialProfile::Impulse { area: 1.0 },
+            InitialProfile::Bump {
+                length: 1e-3,
+                height: 1e-6,
+                position: 0.5,
+            },
+        ] {
+            let p = AnalyticSolution::new(&model, &speeds, prof)
+                .unwrap()
+                .profile_at(&x)
+                .unwrap();
+            assert_eq!(p.precision_used, Precision::Double, "{prof:?}");
+            assert!(p.error_estimate <= 1e-8 * max_abs(&p.z));
+        }
+    }
+}
+
+/// An overdamped mode (zeta = 2.5: two real poles per pass), one pass:
+/// z_1 = h [alpha - K_b K_c/w^2 (1 - (p2 e^{p1 t} - p1 e^{p2 t}) / (p2 - p1))],
+/// p1,2 = w(-zeta -+ sqrt(zeta^2 - 1)) / a; also x < 0 gives 0 and x = 0
+/// the limit from the right, h alpha.
+#[test]
+fn overdamped_mode_and_the_ends_of_the_profile() {
+    let (kb, zeta, a) = (0.03, 2.5, 0.9);
+    let model = one_mode(kb, zeta);
+    let m = model.modes[0];
+    let w = m.angular_frequency();
+    let kc = m.force_gain(model.contact_stiffness);
+    let sq = (zeta * zeta - 1.0f64).sqrt();
+    let (p1, p2) = (w * (-zeta - sq) / a, w * (-zeta + sq) / a);
+    let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: 1.0 }).unwrap();
+    let mut x = grid(50, 0.05);
+    x.extend([-0.1, 0.0]);
+    let p = sol.profile_at(&x).unwrap();
+    for (xi, zi) in x.iter().zip(&p.z) {
+        let exact = if *xi < 0.0 {
+            0.0
+        } else {
+            let t = xi / model.mean_speed;
+            let tr = (p2 * (p1 * t).exp() - p1 * (p2 * t).exp()) / (p2 - p1);
+            1.0 + kb - kb * kc / (w * w) * (1.0 - tr)
+        };
+        // 1e-12: a few hundred ulps of the O(1) result.
+        assert!((zi - exact).abs() < 1e-12, "{xi}: {zi} vs {exact}");
+    }
+    assert!((p.z[51] - (1.0 + kb)).abs() < 1e-14);
+}
+
+/// Speeds split by 1e-9 relative steps (n distinct, nearly coincident poles,
+/// grouped) against constant traffic at their mean speed (one pole of order
+/// n): they differ in second order only, by about the speed variance
+/// (3e-16) times n K_b (|p| t)^2 <~ 1e-11 of max |z| here; tolerance 1e-10.
+#[test]
+fn constant_speed_equals_speeds_split_by_1e_9() {
+    let model = two_mode(2e-3);
+    let n = 60;
+    let x = grid(200, 0.4);
+    let prof = InitialProfile::Step { height: 1e-7 };
+    let split: Vec<f64> = (0..n).map(|k| 1.0 + 1e-9 * k as f64).collect();
+    let mean = split.iter().sum::<f64>() / n as f64;
+    let a = AnalyticSolution::new(&model, &vec![mean; n], prof)
+        .unwrap()
+        .profile_at(&x)
+        .unwrap();
+    let b = AnalyticSolution::new(&model, &split, prof)
+        .unwrap()
+        .profile_at(&x)
+        .unwrap();
+    let d = max_diff(&a.z, &b.z);
+    assert!(d <= 1e-10 * max_abs(&a.z), "{d:e}");
+}
+
+/// A nearly critically damped mode (zeta = 1 - 1e-13): its two roots are
+/// 2 sqrt(2e-13) w apart, inside the grouping tolerance, so they form one
+/// group of two different roots of the same pass. The answer differs from
+/// the critically damped closed form by O(1e-13) x K_b; tolerance 1e-11.
+#[test]
+fn nearly_critical_damping_groups_the_two_roots() {
+    let (kb, a) = (0.1, 1.1);
+    let model = one_mode(kb, 1.0 - 1e-13);
+    let m = model.modes[0];
+    let w = m.angular_frequency();
+    let kc = m.force_gain(model.contact_stiffness);
+    let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: 1.0 }).unwrap();
+    let x = grid(60, 0.1);
+    let p = sol.profile_at(&x).unwrap();
+    for (xi, zi) in x.iter().zip(&p.z) {
+        let u = w * xi / model.mean_speed / a;
+        let exact = 1.0 + kb - kb * kc / (w * w) * (1.0 - (-u).exp() * (1.0 + u));
+        assert!((zi - exact).abs() < 1e-11, "{xi}: {zi} vs {exact}");
+    }
+}
+
+/// A sine at the resonance of an almost undamped mode (zeta = 1e-8): the
+/// profile's pole i b lies 1e-8 |b| from the pass poles and is grouped
+/// with them. The grouped sum must equal the ungrouped one (group
+/// tolerance 0: simple poles with residues ~1e8 times larger that cancel),
+/// both in double-double, within their error estimates.
+#[test]
+fn profile_pole_grouped_with_pass_poles() {
+    let model = one_mode(1e-3, 1e-8);
+    let m = model.modes[0];
+    let wd = m.angular_frequency() * (1.0 - 1e-16f64).sqrt();
+    let speeds = [1.0, 1.0];
+    let prof = InitialProfile::Sine {
+        amplitude: 1.0,
+        wavelength: std::f64::consts::TAU * model.mean_speed / wd,
+    };
+    let x = grid(40, 0.5);
+    let run = |tol: f64| {
+        AnalyticSolution::with_options(
+            &model,
+            &speeds,
+            prof,
+            AnalyticOptions {
+                group_tolerance: tol,
+                precision: Some(Precision::DoubleDouble),
+                ..AnalyticOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let grouped = run(1e-6);
+    let ungrouped = run(0.0);
+    assert!(grouped.pole_groups() < ungrouped.pole_groups());
+    let a = grouped.profile_at(&x).unwrap();
+    let b = ungrouped
+        .evaluate_unchecked(&x, Precision::DoubleDouble)
+        .unwrap();
+    for i in 0..x.len() {
+        let d = (a.z[i] - b.z[i]).abs();
+        assert!(d <= a.point_error[i] + b.point_error[i], "{}: {d:e}", x[i]);
+    }
+    assert!(a.error_estimate <= 1e-8 * max_abs(&a.z));
+    // The ungrouped sum is itself usable here, so the comparison is sharp.
+    assert!(
+        b.error_estimate <= 1e-8 * max_abs(&b.z),
+        "{:e}",
+        b.error_estimate
+    );
+    eprintln!(
+        "grouped est {:e}, ungrouped est {:e}, max|z| {:e}",
+        a.error_estimate,
+        b.error_estimate,
+        max_abs(&a.z)
+    );
 }

@@ -13,8 +13,8 @@
 //! for every mode and pass, and the profile's (0 for a step, +-ib for a
 //! sine, b = 2 pi V / L). Passes at equal speed give poles of order equal to
 //! their count (exact, not split); nearly equal speeds give nearly
-//! coincident poles, grouped ([`poles`]) and summed as one confluent group
-//! by a Laurent expansion ([`residues`]). The derivation is in
+//! coincident poles, grouped (`poles.rs`) and summed as one confluent group
+//! by a Laurent expansion (`residues.rs`). The derivation is in
 //! `docs/analytic.md`.
 //!
 //! Initial profiles and their Laplace transforms in t:
@@ -27,9 +27,9 @@
 //! | bump | h for x0 <= x < x0 + l | step(x0) - step(x0 + l), by linearity and time shift |
 //!
 //! Conditioning: the residue terms cancel more as n K_b grows. Every result
-//! carries an error estimate (round-off bounded through magnitude
-//! "shadows" of every series, plus the truncation of the nearly-confluent
-//! expansions). Where double precision cannot give the requested relative
+//! carries an error estimate (a running first-order round-off bound carried
+//! with every series coefficient, plus the truncation of the
+//! nearly-confluent expansions). Where double precision cannot give the requested relative
 //! accuracy (default 1e-8 of max |z| over the requested x) the sums are
 //! redone in double-double; where that cannot either, the result is refused
 //! with [`Error::Accuracy`].
@@ -276,7 +276,12 @@ impl AnalyticSolution {
         };
         // With K_b = 0 every pass is the identity (A = 1): no poles.
         let pass_speeds: &[(f64, usize)] = if model.wear_gain == 0.0 { &[] } else { &speeds };
-        let atoms = poles::atoms(&modes, pass_speeds, unit);
+        let kb_force_gain: Vec<f64> = model
+            .modes
+            .iter()
+            .map(|m| model.wear_gain.abs() * m.force_gain(model.contact_stiffness))
+            .collect();
+        let atoms = poles::atoms(&modes, &kb_force_gain, pass_speeds, unit);
         let conj = poles::conjugates(&atoms, &modes, 2 * modes.len());
         let groups = poles::group(&atoms, options.group_tolerance, &conj);
         Ok(AnalyticSolution {
@@ -296,11 +301,6 @@ impl AnalyticSolution {
             double: OnceLock::new(),
             double_double: OnceLock::new(),
         })
-    }
-
-    #[cfg(test)]
-    pub(crate) fn debug_problem(&self) -> &Problem {
-        &self.problem
     }
 
     /// The number of passes n.
@@ -357,7 +357,7 @@ impl AnalyticSolution {
         }
         Err(Error::Accuracy {
             reason: format!(
-                "the residue sum cancels too much for {} relative accuracy: double: {last}; \
+                "the residue sum cancels too much for {:e} relative accuracy: double: {last}; \
                  double-double: {}",
                 tol,
                 describe(&out)
@@ -538,7 +538,7 @@ fn finish(p: AnalyticProfile, tol: f64) -> Result<AnalyticProfile> {
     } else {
         Err(Error::Accuracy {
             reason: format!(
-                "{} precision: {} (tolerance {tol})",
+                "{} precision: {} (tolerance {tol:e})",
                 p.precision_used.name(),
                 describe(&p)
             ),

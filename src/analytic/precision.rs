@@ -317,7 +317,13 @@ impl<T: Real> Cx<T> {
     }
     /// |z| as a double (cheap, for magnitudes and error bounds).
     pub fn abs_f64(self) -> f64 {
-        self.re.to_f64().hypot(self.im.to_f64())
+        let (a, b) = (self.re.to_f64(), self.im.to_f64());
+        let r = (a * a + b * b).sqrt();
+        if r.is_finite() && r > 1e-150 {
+            r
+        } else {
+            a.hypot(b)
+        }
     }
     /// z times a real.
     pub fn scale(self, k: T) -> Self {
@@ -382,6 +388,7 @@ impl<T: Real> Mul for Cx<T> {
 impl<T: Real> Div for Cx<T> {
     type Output = Cx<T>;
     #[inline]
+    #[allow(clippy::suspicious_arithmetic_impl)]
     fn div(self, o: Cx<T>) -> Cx<T> {
         self * o.recip()
     }
@@ -444,8 +451,8 @@ mod tests {
         );
         // e^10 = 22026.465794806716516957900645284244366354 = hi + tail.
         let e10 = DoubleDouble::of(10.0).exp();
-        let e10_ref = DoubleDouble::of(22026.465794806718)
-            + DoubleDouble::of(-1.378013470051737240008646487381443e-12);
+        let e10_ref =
+            DoubleDouble::of(22026.465794806718) + DoubleDouble::of(-1.378_013_470_051_737_2e-12);
         assert!(((e10 - e10_ref) / e10).abs().to_f64() < tol);
         // sqrt 2
         let r2 = DoubleDouble::of(2.0).sqrt();

@@ -18,8 +18,8 @@
 //! traffic) eta = (1, 0, 0, ...) and this is the derivative formula of a
 //! pole of order m. The Taylor coefficients e_l of F are built by truncated
 //! power-series products of the factors of every pass (O(L) per linear
-//! factor, O(L^2) per product), each series carrying a *shadow* (the same
-//! products of coefficient magnitudes) that bounds its round-off.
+//! factor, O(L^2) per product), each series coefficient carrying a running
+//! first-order bound on its round-off.
 
 use super::poles::{AtomKind, Group, ModeData, UnitProfile};
 use super::precision::{Cx, Real};
@@ -212,9 +212,15 @@ impl<T: Real> Series<T> {
             if aa == 0.0 && ea == 0.0 {
                 continue;
             }
-            for j in 0..n - i {
-                c[i + j] += a * other.c[j];
-                err[i + j] += aa * bmix[j] + ea * babs[j];
+            let m = n - i;
+            for (((cj, ej), bj), (bm, ba)) in c[i..]
+                .iter_mut()
+                .zip(err[i..].iter_mut())
+                .zip(&other.c[..m])
+                .zip(bmix[..m].iter().zip(&babs[..m]))
+            {
+                *cj += a * *bj;
+                *ej += aa * bm + ea * ba;
             }
         }
         Series {
@@ -271,7 +277,7 @@ pub(crate) struct GroupPoly<T> {
 }
 
 /// The largest number of extra terms of the nearly-confluent expansion.
-const MAX_EXTRA_TERMS: usize = 400;
+pub(crate) const MAX_EXTRA_TERMS: usize = 400;
 
 /// Builds the group's polynomial in t.
 pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Result<GroupPoly<T>> {
@@ -291,12 +297,12 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
             let mut num = T::of(0.0);
             let mut den = T::of(0.0);
             for &i in &g.atoms {
-                if let AtomKind::Pass { speed, root } = p.atoms[i].kind {
-                    if root == rho {
-                        let o = T::of(p.atoms[i].order as f64);
-                        num = num + o * k.speeds[speed];
-                        den = den + o;
-                    }
+                if let AtomKind::Pass { speed, root } = p.atoms[i].kind
+                    && root == rho
+                {
+                    let o = T::of(p.atoms[i].order as f64);
+                    num = num + o * k.speeds[speed];
+                    den = den + o;
                 }
             }
             let ubar = num / den;
@@ -319,11 +325,13 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
     };
     // Relative error of X(root, speed) in units of the round-off: 3 when
     // the root is the centre's; otherwise the cancellation in u c - q.
+    let centre_abs = centre.abs_f64();
+    let root_abs: Vec<f64> = k.roots.iter().map(|q| q.abs_f64()).collect();
     let x_err = |root: usize, u: T, x: Cx<T>| -> f64 {
         if Some(root) == rep {
             3.0
         } else {
-            (centre.scale(u).abs_f64() + k.roots[root].abs_f64()) / x.abs_f64() + 2.0
+            (centre_abs * u.to_f64() + root_abs[root]) / x.abs_f64() + 2.0
         }
     };
     // Scale radius: a power of two near half the distance to the outside.
@@ -441,8 +449,8 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
         }
         UnitProfile::Sine { .. } => {
             f.scale(Cx::real(k.sine_b.expect("sine")), 4.0 * u_r);
-            for idx in 0..2 {
-                if !profile_in[idx] {
+            for (idx, &inside) in profile_in.iter().enumerate() {
+                if !inside {
                     let d = centre - k.profile_poles[idx];
                     let rel = u_r
                         * (2.0 + (centre.abs_f64() + k.profile_poles[idx].abs_f64()) / d.abs_f64());
@@ -512,6 +520,22 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
         q_abs[i] = q[i].abs_f64();
     }
     let kappa = 8.0 + 4.0 * (len as f64).sqrt();
+    let mut e2 = f.e2 + r_log2 * (1 - m as i64);
+    // Fold the scale into the coefficients where they stay well inside the
+    // range (exact: a power of two), so evaluation needs no rescaling.
+    let qmax = q_abs
+        .iter()
+        .zip(&q_err)
+        .fold(0.0f64, |a, (x, y)| a.max(x + y));
+    if qmax > 0.0 && (-800..=800).contains(&(e2 + exponent_of(qmax))) && e2.abs() < 1000 {
+        for i in 0..len {
+            q[i] = q[i].ldexp(e2);
+            q_err[i] = q_err[i].ldexp(e2);
+            q_abs[i] = q_abs[i].ldexp(e2);
+            tail[i] = tail[i].ldexp(e2);
+        }
+        e2 = 0;
+    }
     Ok(GroupPoly {
         centre,
         r,
@@ -519,7 +543,7 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
         q_err,
         q_abs,
         tail,
-        e2: f.e2 + r_log2 * (1 - m as i64),
+        e2,
         kappa,
         centre_abs: centre.abs_f64(),
         weight: g.weight,
@@ -667,6 +691,14 @@ impl<T: Real> GroupPoly<T> {
     /// bound: (value, round-off estimate + truncation estimate).
     pub fn eval(&self, tt: T) -> (T, f64) {
         let t = tt.to_f64();
+        if self.q.len() == 1 && self.e2 == 0 {
+            // A simple pole: Res = Q_0 e^{ct}.
+            let base = Cx::new(self.centre.re * tt, self.centre.im * tt).exp();
+            let val = (base * self.q[0]).re * T::of(self.weight);
+            let round = self.q_err[0]
+                + T::UNIT_ROUNDOFF * (self.kappa + 4.0 * self.centre_abs * t) * self.q_abs[0];
+            return (val, (round + self.tail[0]) * base.abs_f64() * self.weight);
+        }
         let rt = self.r * tt;
         let rtf = rt.to_f64();
         let mut s = Cx::<T>::zero();
@@ -698,7 +730,7 @@ impl<T: Real> GroupPoly<T> {
         }
         let base = Cx::new(self.centre.re * tt, self.centre.im * tt).exp();
         let val = (base * s).ldexp(self.e2 + e).re * T::of(self.weight);
-        let mag = (self.centre.re.to_f64() * t).exp();
+        let mag = base.abs_f64();
         // Coefficient errors, then the t-sum's round-off and the error of
         // e^{ct} (|c| t round-offs), then the truncation of the expansion.
         let round = s_err + T::UNIT_ROUNDOFF * (self.kappa + 4.0 * self.centre_abs * t) * s_abs;

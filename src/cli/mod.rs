@@ -2,6 +2,7 @@
 //! lives in its own file with an `Args` struct and a `run` function; the
 //! computation itself is in the library.
 
+pub mod analytic;
 pub mod common;
 pub mod growth;
 pub mod model;
