@@ -267,6 +267,7 @@ fn impulse_against_contour_integral() {
 mod random {
     use super::*;
     use proptest::prelude::*;
+
     proptest! {
         #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
         /// Random small pass sequences (speeds drawn from a few values, so
