@@ -57,13 +57,16 @@ pub enum Kernel {
 pub struct SimulationOptions {
     /// The pass kernel.
     pub kernel: Kernel,
-    /// Passes per wavefront block (rounded up to a multiple of 8 lanes; 8, 16
-    /// or 32 are compiled).
+    /// Passes per wavefront sub-block, 1..=16 (8 SIMD lanes per chunk; a
+    /// sub-block of 9..=16 passes runs as two chunks).
     pub block_passes: usize,
     /// Skew d of the wavefront, grid points between consecutive passes (1..=6).
     pub skew: usize,
     /// Renormalise when max |profile| leaves [1 / bound, bound].
     pub renormalise_bound: f64,
+    /// Threads for one sequence: 1, or 2 to pipeline wavefront blocks over two
+    /// cores (0: two where the machine has them). Same bits for any value.
+    pub threads: usize,
 }
 
 impl Default for SimulationOptions {
@@ -73,6 +76,7 @@ impl Default for SimulationOptions {
             block_passes: 16,
             skew: 3,
             renormalise_bound: 2f64.powi(256),
+            threads: 0,
         }
     }
 }
@@ -116,6 +120,8 @@ impl SimulationState {
 pub struct Simulator {
     pass: TimeDomainPass,
     options: SimulationOptions,
+    /// Passes between renormalisations that cannot overflow a double.
+    safe_chunk: usize,
 }
 
 impl Simulator {
@@ -139,7 +145,12 @@ impl Simulator {
                 "must be finite and > 1",
             ));
         }
-        Ok(Simulator { pass, options })
+        let safe_chunk = safe_chunk(model, options.renormalise_bound);
+        Ok(Simulator {
+            pass,
+            options,
+            safe_chunk,
+        })
     }
 
     /// The one-pass engine.
@@ -169,8 +180,12 @@ impl Simulator {
         }
         let mut scratch = vec![0.0; state.profile.len()];
         let block = match self.options.kernel {
-            Kernel::Fast => self.options.block_passes,
+            Kernel::Fast => self.safe_chunk,
             Kernel::Reference => 1,
+        };
+        let threads = match self.options.threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
+            t => t,
         };
         for chunk in speed_ratios.chunks(block) {
             let coefs = chunk
@@ -189,10 +204,11 @@ impl Simulator {
                         &self.pass,
                         &coefs,
                         self.options.skew,
-                        &state.profile,
+                        self.options.block_passes,
+                        threads,
+                        &mut state.profile,
                         &mut scratch,
                     );
-                    std::mem::swap(&mut state.profile, &mut scratch);
                 }
             }
             state.passes_done += chunk.len();
@@ -202,10 +218,36 @@ impl Simulator {
     }
 }
 
+/// Passes that may run between renormalisations: the per-pass growth of the
+/// profile is bounded by g = 1 + |K_b| (1 + sum_i K_ci / min_w |D_i(i w)|)
+/// (the largest |A(i w)| over frequency and speed), and the run may use at
+/// most a quarter of the exponent range left above the renormalisation bound
+/// (a factor 4 of margin for transients above the steady gain).
+fn safe_chunk(model: &ModalModel, bound: f64) -> usize {
+    let kc = model.contact_stiffness;
+    let sum: f64 = model
+        .modes
+        .iter()
+        .map(|m| {
+            let z = m.damping_ratio;
+            let w2 = m.angular_frequency().powi(2);
+            let min_d = if z < std::f64::consts::FRAC_1_SQRT_2 {
+                w2 * 2.0 * z * (1.0 - z * z).sqrt()
+            } else {
+                w2
+            };
+            m.force_gain(kc) / min_d
+        })
+        .sum();
+    let ln_g = (model.wear_gain.abs() * (1.0 + sum)).ln_1p();
+    let room = (f64::MAX.ln() - bound.ln()) / 4.0;
+    ((room / ln_g).floor() as usize).clamp(1, 1024)
+}
+
 /// Rescales the profile by a power of two when max |z| leaves [1/bound, bound]
 /// (exact; a zero profile is left alone).
 fn renormalise(state: &mut SimulationState, bound: f64) {
-    let max = state.profile.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+    let max = max_abs(&state.profile);
     if max == 0.0 || !max.is_finite() || (max <= bound && max >= 1.0 / bound) {
         return;
     }
@@ -215,6 +257,23 @@ fn renormalise(state: &mut SimulationState, bound: f64) {
         *z *= factor;
     }
     state.log2_scale += e as i64;
+}
+
+/// max |z| (NaN-free input), in a vectorisable form.
+fn max_abs(z: &[f64]) -> f64 {
+    let mut acc = [0.0f64; W];
+    let mut chunks = z.chunks_exact(W);
+    for ch in &mut chunks {
+        for l in 0..W {
+            let a = ch[l].abs();
+            acc[l] = if a > acc[l] { a } else { acc[l] };
+        }
+    }
+    let tail = chunks
+        .remainder()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    acc.iter().fold(tail, |m, &v| m.max(v))
 }
 
 /// The result of [`simulate`].
@@ -378,62 +437,159 @@ pub fn monte_carlo(
 // ---------------------------------------------------------------------------
 // The wavefront kernel.
 
-/// Runs the passes `coefs` (in order) on `input` into `output`, using the
-/// SIMD wavefront where available and the reference otherwise. Same bits
-/// either way.
+/// Passes per wavefront sub-block (two SIMD chunks of 8 lanes).
+const SUB_BLOCK: usize = 2 * W;
+/// Steps per pipeline segment between progress hand-offs.
+const SEGMENT: usize = 1024;
+
+/// Runs the passes `coefs` (in order) on `profile` (the result is left in
+/// `profile`; `scratch` is a buffer of the same length). Uses the SIMD
+/// wavefront where available, pipelined over two threads when `threads >= 2`,
+/// and the reference otherwise. Same bits in every case.
 fn run_block(
     pass: &TimeDomainPass,
     coefs: &[PassCoefficients],
     skew: usize,
-    input: &[f64],
-    output: &mut [f64],
+    sub_block: usize,
+    threads: usize,
+    profile: &mut Vec<f64>,
+    scratch: &mut Vec<f64>,
 ) {
     let m = pass.mode_count();
-    let n = coefs.len();
-    let fast = n >= 2 && m <= 4 && simd_level() != SimdLevel::None;
-    if !fast {
-        let mut a = input.to_vec();
+    if m > 4 || simd_level() == SimdLevel::None {
         for c in coefs {
-            pass.run_pass_with(c, &a, output);
-            a.copy_from_slice(output);
+            pass.run_pass_with(c, profile, scratch);
+            std::mem::swap(profile, scratch);
         }
         return;
     }
-    match (m, n.div_ceil(W)) {
-        (1, 1) => dispatch::<1, 1>(pass, coefs, skew, input, output),
-        (1, 2) => dispatch::<1, 2>(pass, coefs, skew, input, output),
-        (1, _) => dispatch_chunked::<1>(pass, coefs, skew, input, output),
-        (2, 1) => dispatch::<2, 1>(pass, coefs, skew, input, output),
-        (2, 2) => dispatch::<2, 2>(pass, coefs, skew, input, output),
-        (2, _) => dispatch_chunked::<2>(pass, coefs, skew, input, output),
-        (3, 1) => dispatch::<3, 1>(pass, coefs, skew, input, output),
-        (3, 2) => dispatch::<3, 2>(pass, coefs, skew, input, output),
-        (3, _) => dispatch_chunked::<3>(pass, coefs, skew, input, output),
-        (4, 1) => dispatch::<4, 1>(pass, coefs, skew, input, output),
-        (4, 2) => dispatch::<4, 2>(pass, coefs, skew, input, output),
-        (4, _) => dispatch_chunked::<4>(pass, coefs, skew, input, output),
-        _ => unreachable!("m <= 4 checked above"),
+    let blocks: Vec<&[PassCoefficients]> = coefs.chunks(sub_block.clamp(1, SUB_BLOCK)).collect();
+    let n = profile.len();
+    if threads >= 2 && blocks.len() >= 2 {
+        pipelined(pass, &blocks, skew, profile, scratch);
+    } else {
+        for b in &blocks {
+            let mut wf = make_wavefront(pass, b, skew, n);
+            let t_end = wf.t_end();
+            wf.run(0, t_end, profile, scratch);
+            std::mem::swap(profile, scratch);
+        }
     }
 }
 
-/// Blocks of more than 16 passes: consecutive sub-blocks of 16 (C = 2).
-fn dispatch_chunked<const M: usize>(
+/// A raw buffer pointer handed to the pipeline's threads.
+#[derive(Clone, Copy)]
+struct SharedBuf(*mut f64);
+// SAFETY: the pipeline's progress counters order every access (see `pipelined`).
+unsafe impl Send for SharedBuf {}
+unsafe impl Sync for SharedBuf {}
+
+/// Two threads: even sub-blocks on one, odd on the other. Sub-block k reads
+/// buffer k % 2 and writes buffer (k + 1) % 2 in segments of steps, publishing
+/// how many output points it has written (Release); sub-block k + 1 waits
+/// (Acquire) until the points its next segment reads are published. Sub-block
+/// k writes point j only after sub-block k - 1 has published j, i.e. after
+/// k - 1 has read its input past j, so no point is read and written at once.
+fn pipelined(
+    pass: &TimeDomainPass,
+    blocks: &[&[PassCoefficients]],
+    skew: usize,
+    profile: &mut Vec<f64>,
+    scratch: &mut Vec<f64>,
+) {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let n = profile.len();
+    let bufs = [
+        SharedBuf(profile.as_mut_ptr()),
+        SharedBuf(scratch.as_mut_ptr()),
+    ];
+    let progress: Vec<AtomicUsize> = blocks.iter().map(|_| AtomicUsize::new(0)).collect();
+    let worker = |parity: usize| {
+        let bufs = bufs;
+        for k in (parity..blocks.len()).step_by(2) {
+            let mut wf = make_wavefront(pass, blocks[k], skew, n);
+            let (t_end, lag) = (wf.t_end(), wf.lag());
+            let (src, dst) = (bufs[k % 2], bufs[(k + 1) % 2]);
+            let mut t = 0;
+            while t < t_end {
+                let t1 = (t + SEGMENT).min(t_end);
+                let need = t1.min(n);
+                if k > 0 {
+                    let mut spins = 0u32;
+                    while progress[k - 1].load(Ordering::Acquire) < need {
+                        spins += 1;
+                        if spins < 128 {
+                            std::hint::spin_loop();
+                        } else {
+                            std::thread::yield_now();
+                        }
+                    }
+                }
+                let (i0, i1) = (t.min(n), need);
+                let (o0, o1) = (t.saturating_sub(lag).min(n), t1.saturating_sub(lag).min(n));
+                // SAFETY: [i0, i1) of `src` is published by sub-block k - 1 (or
+                // is the initial profile) and is written by nobody now: the only
+                // writer of `src`, sub-block k + 1, writes below our published
+                // count o0 <= i0. [o0, o1) of `dst` is read by nobody now:
+                // sub-block k - 1, its other user, reads at or above need >= o1.
+                let (input, output) = unsafe {
+                    (
+                        std::slice::from_raw_parts(src.0.add(i0), i1 - i0),
+                        std::slice::from_raw_parts_mut(dst.0.add(o0), o1 - o0),
+                    )
+                };
+                wf.run(t, t1, input, output);
+                progress[k].store(o1, Ordering::Release);
+                t = t1;
+            }
+        }
+    };
+    std::thread::scope(|s| {
+        let h = s.spawn(|| worker(1));
+        worker(0);
+        h.join().expect("pipeline thread panicked");
+    });
+    if blocks.len() % 2 == 1 {
+        std::mem::swap(profile, scratch);
+    }
+}
+
+/// A resumable wavefront over one sub-block.
+trait WavefrontRun: Send {
+    /// Steps in all: N + d (P - 1).
+    fn t_end(&self) -> usize;
+    /// d (P - 1): step t writes output point t - lag.
+    fn lag(&self) -> usize;
+    /// Runs steps [t0, t1): `input` holds the block input at points
+    /// [min(t0, N), min(t1, N)), `output` receives points
+    /// [t0 - lag, t1 - lag) clipped to [0, N).
+    fn run(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]);
+}
+
+fn make_wavefront(
     pass: &TimeDomainPass,
     coefs: &[PassCoefficients],
     skew: usize,
-    input: &[f64],
-    output: &mut [f64],
-) {
-    let mut a = input.to_vec();
-    for sub in coefs.chunks(2 * W) {
-        if sub.len() > W {
-            dispatch::<M, 2>(pass, sub, skew, &a, output);
-        } else if sub.len() >= 2 {
-            dispatch::<M, 1>(pass, sub, skew, &a, output);
-        } else {
-            pass.run_pass_with(&sub[0], &a, output);
-        }
-        a.copy_from_slice(output);
+    n: usize,
+) -> Box<dyn WavefrontRun> {
+    fn mk<const M: usize, const C: usize>(
+        pass: &TimeDomainPass,
+        coefs: &[PassCoefficients],
+        skew: usize,
+        n: usize,
+    ) -> Box<dyn WavefrontRun> {
+        Box::new(Wavefront::<M, C>::new(pass, coefs, skew, n))
+    }
+    match (pass.mode_count(), coefs.len() > W) {
+        (1, false) => mk::<1, 1>(pass, coefs, skew, n),
+        (1, true) => mk::<1, 2>(pass, coefs, skew, n),
+        (2, false) => mk::<2, 1>(pass, coefs, skew, n),
+        (2, true) => mk::<2, 2>(pass, coefs, skew, n),
+        (3, false) => mk::<3, 1>(pass, coefs, skew, n),
+        (3, true) => mk::<3, 2>(pass, coefs, skew, n),
+        (4, false) => mk::<4, 1>(pass, coefs, skew, n),
+        (4, true) => mk::<4, 2>(pass, coefs, skew, n),
+        _ => unreachable!("at most 4 modes and 16 passes per sub-block"),
     }
 }
 
@@ -459,15 +615,32 @@ fn simd_level() -> SimdLevel {
     SimdLevel::None
 }
 
-/// Lane-major coefficients of one block: for chunk c, mode i, entry k
-/// (phi00, phi01, phi10, phi11, bp0, bp1, bc0, bc1), the 8 lanes.
-struct BlockCoefs<const M: usize, const C: usize> {
+/// One ring row: the outputs of all lanes at one step, cache-line aligned so
+/// that every chunk is read back by the same aligned load that stored it.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Row([f64; 2 * W]);
+
+/// The wavefront over a sub-block of `active` (<= 8 C) passes with skew d: at
+/// step t lane p is at grid point j = t - d p, reading lane p - 1's output of
+/// step t - d (the same j) from a ring of rows; lane 0 reads the block input.
+/// Coefficients are lane-major: for chunk c, mode i, entry k (phi00, phi01,
+/// phi10, phi11, bp0, bp1, bc0, bc1), the 8 lanes.
+struct Wavefront<const M: usize, const C: usize> {
     coef: [[[Lanes; 8]; M]; C],
     weights: [f64; M],
+    kb: f64,
+    d: usize,
+    last: usize,
+    n: usize,
+    ring: [Row; RING],
+    state: [[[Lanes; 2]; M]; C],
+    prev: [Lanes; C],
 }
 
-impl<const M: usize, const C: usize> BlockCoefs<M, C> {
-    fn new(pass: &TimeDomainPass, coefs: &[PassCoefficients]) -> Self {
+impl<const M: usize, const C: usize> Wavefront<M, C> {
+    fn new(pass: &TimeDomainPass, coefs: &[PassCoefficients], skew: usize, n: usize) -> Self {
+        debug_assert!(C <= 2 && !coefs.is_empty() && coefs.len() <= C * W);
         let mut coef = [[[[0.0; W]; 8]; M]; C];
         for p in 0..C * W {
             // Padded lanes copy the last pass (finite, stable; never output).
@@ -491,158 +664,136 @@ impl<const M: usize, const C: usize> BlockCoefs<M, C> {
         }
         let mut weights = [0.0; M];
         weights.copy_from_slice(&pass.output_weights());
-        BlockCoefs { coef, weights }
+        Wavefront {
+            coef,
+            weights,
+            kb: pass.wear_gain(),
+            d: skew,
+            last: coefs.len() - 1,
+            n,
+            ring: [Row([0.0; 2 * W]); RING],
+            state: [[[[0.0; W]; 2]; M]; C],
+            prev: [[0.0; W]; C],
+        }
     }
-}
 
-fn dispatch<const M: usize, const C: usize>(
-    pass: &TimeDomainPass,
-    coefs: &[PassCoefficients],
-    skew: usize,
-    input: &[f64],
-    output: &mut [f64],
-) {
-    let bc = BlockCoefs::<M, C>::new(pass, coefs);
-    let kb = pass.wear_gain();
-    let active = coefs.len();
-    match simd_level() {
-        #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => {
-            // SAFETY: the CPU supports avx512f and fma (checked at run time).
-            unsafe { wavefront_avx512::<M, C>(&bc, kb, active, skew, input, output) }
+    /// The loop over steps (see [`WavefrontRun::run`]).
+    #[inline(always)]
+    fn run_steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        let (n, d, lag) = (self.n, self.d, self.d * self.last);
+        let i0 = t0.min(n);
+        let o0 = t0.saturating_sub(lag).min(n);
+        // Until every lane has passed j = 1, lanes at j <= 0 are held at rest.
+        let ramp_end = d * (C * W - 1) + 1;
+        let mut t = t0;
+        while t < t1 {
+            let z0 = if t < n { input[t - i0] } else { 0.0 };
+            if t < ramp_end {
+                self.step::<true>(t, z0);
+            } else {
+                self.step::<false>(t, z0);
+            }
+            if t >= lag {
+                output[t - lag - o0] = self.ring[t & (RING - 1)].0[self.last];
+            }
+            t += 1;
         }
-        #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2 => {
-            // SAFETY: the CPU supports avx2 and fma (checked at run time).
-            unsafe { wavefront_avx2::<M, C>(&bc, kb, active, skew, input, output) }
+    }
+
+    #[inline(always)]
+    fn step<const RAMP: bool>(&mut self, t: usize, z0: f64) {
+        let d = self.d;
+        let rd = (t + RING - d) & (RING - 1);
+        let wr = t & (RING - 1);
+        for c in 0..C {
+            // Lane l reads lane l - 1's output of step t - d; lane 0 of chunk
+            // 0 reads the block input.
+            let mut src = [0.0; W];
+            src.copy_from_slice(&self.ring[rd].0[c * W..c * W + W]);
+            let carry = if c == 0 {
+                z0
+            } else {
+                self.ring[rd].0[c * W - 1]
+            };
+            let mut uc = [0.0; W];
+            uc[0] = carry;
+            uc[1..W].copy_from_slice(&src[..W - 1]);
+            let up = self.prev[c];
+            let mut s = uc;
+            for i in 0..M {
+                let k = &self.coef[c][i];
+                let [y, v] = &mut self.state[c][i];
+                for l in 0..W {
+                    let yn = k[0][l].mul_add(
+                        y[l],
+                        k[1][l].mul_add(v[l], k[4][l].mul_add(up[l], k[6][l] * uc[l])),
+                    );
+                    let vn = k[2][l].mul_add(
+                        y[l],
+                        k[3][l].mul_add(v[l], k[5][l].mul_add(up[l], k[7][l] * uc[l])),
+                    );
+                    let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
+                        (0.0, 0.0)
+                    } else {
+                        (yn, vn)
+                    };
+                    y[l] = yn;
+                    v[l] = vn;
+                    s[l] = self.weights[i].mul_add(yn, s[l]);
+                }
+            }
+            let kb = self.kb;
+            let row = &mut self.ring[wr].0[c * W..c * W + W];
+            for l in 0..W {
+                row[l] = kb.mul_add(s[l], uc[l]);
+            }
+            self.prev[c] = uc;
         }
-        _ => wavefront::<M, C>(&bc, kb, active, skew, input, output),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn wavefront_avx512<const M: usize, const C: usize>(
-    bc: &BlockCoefs<M, C>,
-    kb: f64,
-    active: usize,
-    skew: usize,
+fn run_avx512<const M: usize, const C: usize>(
+    wf: &mut Wavefront<M, C>,
+    t0: usize,
+    t1: usize,
     input: &[f64],
     output: &mut [f64],
 ) {
-    wavefront::<M, C>(bc, kb, active, skew, input, output)
+    wf.run_steps(t0, t1, input, output)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn wavefront_avx2<const M: usize, const C: usize>(
-    bc: &BlockCoefs<M, C>,
-    kb: f64,
-    active: usize,
-    skew: usize,
+fn run_avx2<const M: usize, const C: usize>(
+    wf: &mut Wavefront<M, C>,
+    t0: usize,
+    t1: usize,
     input: &[f64],
     output: &mut [f64],
 ) {
-    wavefront::<M, C>(bc, kb, active, skew, input, output)
+    wf.run_steps(t0, t1, input, output)
 }
 
-/// The wavefront over a block of `active` (<= 8 C) passes with skew d: at step
-/// t lane p is at grid point j = t - d p, reading lane p - 1's output of step
-/// t - d (the same j) from a ring of rows. Row layout: index 7 holds the
-/// block's input for lane 0, indices 8.. the lanes' outputs.
-#[inline(always)]
-fn wavefront<const M: usize, const C: usize>(
-    bc: &BlockCoefs<M, C>,
-    kb: f64,
-    active: usize,
-    skew: usize,
-    input: &[f64],
-    output: &mut [f64],
-) {
-    let n = input.len();
-    let d = skew;
-    debug_assert!(d >= 1 && d <= MAX_SKEW && active >= 1 && active <= C * W);
-    let lanes = C * W;
-    let mut ring = [[0.0f64; 8 + 4 * W]; RING];
-    debug_assert!(lanes <= 4 * W);
-    let mut state = [[[[0.0f64; W]; 2]; M]; C];
-    let mut prev = [[0.0f64; W]; C];
-    for t in 0..d {
-        ring[(t + RING - d) % RING][7] = input.get(t).copied().unwrap_or(0.0);
+impl<const M: usize, const C: usize> WavefrontRun for Wavefront<M, C> {
+    fn t_end(&self) -> usize {
+        self.n + self.d * self.last
     }
-    let last = active - 1;
-    let t_end = n + d * last;
-    // Until every lane has passed j = 1, lanes at j <= 0 are held at rest.
-    let ramp_end = (d * (lanes - 1) + 1).min(t_end);
-    for t in 0..ramp_end {
-        step::<M, C, true>(bc, kb, &mut ring, &mut state, &mut prev, t, d);
-        finish_step(&mut ring, input, output, t, d, last);
-    }
-    for t in ramp_end..t_end {
-        step::<M, C, false>(bc, kb, &mut ring, &mut state, &mut prev, t, d);
-        finish_step(&mut ring, input, output, t, d, last);
-    }
-}
 
-#[inline(always)]
-fn finish_step(
-    ring: &mut [[f64; 8 + 4 * W]; RING],
-    input: &[f64],
-    output: &mut [f64],
-    t: usize,
-    d: usize,
-    last: usize,
-) {
-    let wr = t & (RING - 1);
-    ring[wr][7] = input.get(t + d).copied().unwrap_or(0.0);
-    if t >= d * last {
-        output[t - d * last] = ring[wr][8 + last];
+    fn lag(&self) -> usize {
+        self.d * self.last
     }
-}
 
-#[inline(always)]
-fn step<const M: usize, const C: usize, const RAMP: bool>(
-    bc: &BlockCoefs<M, C>,
-    kb: f64,
-    ring: &mut [[f64; 8 + 4 * W]; RING],
-    state: &mut [[[Lanes; 2]; M]; C],
-    prev: &mut [Lanes; C],
-    t: usize,
-    d: usize,
-) {
-    let rd = (t + RING - d) & (RING - 1);
-    let wr = t & (RING - 1);
-    for c in 0..C {
-        let mut uc = [0.0; W];
-        uc.copy_from_slice(&ring[rd][7 + c * W..7 + c * W + W]);
-        let up = prev[c];
-        let mut s = uc;
-        for i in 0..M {
-            let k = &bc.coef[c][i];
-            let [y, v] = &mut state[c][i];
-            for l in 0..W {
-                let yn = k[0][l].mul_add(
-                    y[l],
-                    k[1][l].mul_add(v[l], k[4][l].mul_add(up[l], k[6][l] * uc[l])),
-                );
-                let vn = k[2][l].mul_add(
-                    y[l],
-                    k[3][l].mul_add(v[l], k[5][l].mul_add(up[l], k[7][l] * uc[l])),
-                );
-                let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
-                    (0.0, 0.0)
-                } else {
-                    (yn, vn)
-                };
-                y[l] = yn;
-                v[l] = vn;
-                s[l] = bc.weights[i].mul_add(yn, s[l]);
-            }
+    fn run(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        match simd_level() {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU supports avx512f and fma (checked at run time).
+            SimdLevel::Avx512 => unsafe { run_avx512(self, t0, t1, input, output) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU supports avx2 and fma (checked at run time).
+            SimdLevel::Avx2 => unsafe { run_avx2(self, t0, t1, input, output) },
+            _ => self.run_steps(t0, t1, input, output),
         }
-        let row = &mut ring[wr][8 + c * W..8 + c * W + W];
-        for l in 0..W {
-            row[l] = kb.mul_add(s[l], uc[l]);
-        }
-        prev[c] = uc;
     }
 }

@@ -54,11 +54,13 @@ fn run(
     kernel: Kernel,
     block: usize,
     skew: usize,
+    threads: usize,
 ) -> Vec<f64> {
     let opts = SimulationOptions {
         kernel,
         block_passes: block,
         skew,
+        threads,
         ..SimulationOptions::default()
     };
     simulate(m, 2e-4, z, speeds, &opts).unwrap().profile
@@ -69,17 +71,19 @@ fn bits(v: &[f64]) -> Vec<u64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(40))]
-    /// Every mode count (1-4 take the SIMD path, 5 the fallback), block size
-    /// (full, partial and multi-chunk blocks), skew and track length (shorter
-    /// than the wavefront's ramp included) gives the reference's bits.
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Every mode count (1-4 take the SIMD path, 5 the fallback), sub-block
+    /// size (one or two SIMD chunks, partly filled), skew, thread count (the
+    /// two-thread pipeline) and track length (shorter than the wavefront's
+    /// ramp, and longer than a pipeline segment) gives the reference's bits.
     #[test]
     fn fast_equals_reference_bitwise(
         modes in 1usize..=5,
-        points in 2usize..400,
+        points in prop_oneof![2usize..400, 1000usize..3000],
         passes in 1usize..45,
-        block in 1usize..40,
+        block in 1usize..=16,
         skew in 1usize..=6,
+        threads in 1usize..=2,
         seed in 0u64..1000,
     ) {
         let m = model(modes, 3e-3);
@@ -87,8 +91,8 @@ proptest! {
         let mut next = || { x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407); (x >> 11) as f64 / (1u64 << 53) as f64 };
         let z: Vec<f64> = (0..points).map(|_| next() - 0.5).collect();
         let speeds: Vec<f64> = (0..passes).map(|_| 0.8 + 0.4 * next()).collect();
-        let r = run(&m, &z, &speeds, Kernel::Reference, 1, 1);
-        let f = run(&m, &z, &speeds, Kernel::Fast, block, skew);
+        let r = run(&m, &z, &speeds, Kernel::Reference, 1, 1, 1);
+        let f = run(&m, &z, &speeds, Kernel::Fast, block, skew, threads);
         prop_assert_eq!(bits(&r), bits(&f));
     }
 }
