@@ -64,6 +64,9 @@ pub struct SimulationOptions {
     pub skew: usize,
     /// Renormalise when max |profile| leaves [1 / bound, bound].
     pub renormalise_bound: f64,
+    /// Passes between renormalisation checks (0: the longest period that
+    /// cannot overflow; a larger value is capped at it).
+    pub renormalise_every: usize,
     /// Threads for one sequence: 1, or 2 to pipeline wavefront blocks over two
     /// cores (0: two where the machine has them). Same bits for any value.
     pub threads: usize,
@@ -76,6 +79,7 @@ impl Default for SimulationOptions {
             block_passes: 16,
             skew: 3,
             renormalise_bound: 2f64.powi(256),
+            renormalise_every: 0,
             threads: 0,
         }
     }
@@ -145,7 +149,10 @@ impl Simulator {
                 "must be finite and > 1",
             ));
         }
-        let safe_chunk = safe_chunk(model, options.renormalise_bound);
+        let mut safe_chunk = safe_chunk(model, options.renormalise_bound);
+        if options.renormalise_every > 0 {
+            safe_chunk = safe_chunk.min(options.renormalise_every);
+        }
         Ok(Simulator {
             pass,
             options,
@@ -179,15 +186,19 @@ impl Simulator {
             return Ok(());
         }
         let mut scratch = vec![0.0; state.profile.len()];
-        let block = match self.options.kernel {
-            Kernel::Fast => self.safe_chunk,
-            Kernel::Reference => 1,
-        };
         let threads = match self.options.threads {
             0 => std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
             t => t,
         };
-        for chunk in speed_ratios.chunks(block) {
+        // Renormalisation happens only after absolute pass numbers that are
+        // multiples of `period`, so the state after any pass is the same
+        // however the passes are split between calls (checkpoints).
+        let period = self.safe_chunk;
+        let mut rest = speed_ratios;
+        while !rest.is_empty() {
+            let to_boundary = period - state.passes_done % period;
+            let (chunk, tail) = rest.split_at(to_boundary.min(rest.len()));
+            rest = tail;
             let coefs = chunk
                 .iter()
                 .map(|&a| self.pass.coefficients(a))
@@ -212,7 +223,9 @@ impl Simulator {
                 }
             }
             state.passes_done += chunk.len();
-            renormalise(state, self.options.renormalise_bound);
+            if state.passes_done % period == 0 {
+                renormalise(state, self.options.renormalise_bound);
+            }
         }
         Ok(())
     }
@@ -409,8 +422,11 @@ pub fn monte_carlo(
     }
     let probe = SingleFrequency::new(initial.len(), dx, model.mean_speed, spec.frequency_hz)?;
     let factor = model.wear_acceleration;
+    // One pass between observations: the wavefront with one active lane
+    // (same bits as the reference, SIMD FMA); sequences run in parallel.
     let options = SimulationOptions {
-        kernel: Kernel::Reference,
+        block_passes: 1,
+        threads: 1,
         ..SimulationOptions::default()
     };
     let observe: Vec<usize> = (spec.fit_from_pass..=spec.passes).collect();
@@ -432,6 +448,109 @@ pub fn monte_carlo(
             })
         })
         .collect()
+}
+
+/// The accelerated-wear shortcut K_b -> F K_b, n -> n / F passes, and its error.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct AccelerationError {
+    /// The factor F.
+    pub factor: f64,
+    /// Real passes n.
+    pub real_passes: f64,
+    /// Frequency at mean speed of the constant-speed growth peak of the real
+    /// model, Hz (where both gains are evaluated).
+    pub peak_frequency_hz: f64,
+    /// ln g(K_b): ln|A(i w*; 1)| per real pass at the peak.
+    pub log_gain_real: f64,
+    /// ln g(F K_b): per accelerated pass at the same frequency.
+    pub log_gain_accelerated: f64,
+    /// The exact error of the shortcut in ln amplitude:
+    /// n [ln g(K_b) - ln g(F K_b) / F] (positive: the shortcut under-predicts).
+    pub exact_error_ln: f64,
+    /// The same as a percentage of amplitude, 100 (e^err - 1).
+    pub exact_error_percent: f64,
+    /// The paper's eq (36) estimate, 100 (n / 2)(F - 1) G_r^2 (%), G_r = g(K_b) - 1.
+    pub eq36_estimate_percent: f64,
+    /// F K_b / (4 zeta_min): must be << 1 for the shortcut (refused above 0.1).
+    pub sharpness_ratio: f64,
+}
+
+/// The frequency (rad/s at mean speed) maximising ln|A(i w; 1)| and that
+/// maximum: a scan around each mode's resonance at a fraction of its
+/// half-power bandwidth, then golden-section refinement.
+pub fn constant_speed_peak(model: &ModalModel) -> (f64, f64) {
+    let tf = crate::pass::PassTransfer::new(model);
+    let f = |w: f64| tf.log_gain(w, 1.0);
+    let mut best = (0.0, f64::NEG_INFINITY);
+    for m in &model.modes {
+        let w0 = m.angular_frequency();
+        let bw = (m.damping_ratio * w0).max(1e-6 * w0);
+        let (lo, hi) = ((w0 - 50.0 * bw).max(1e-3 * w0), w0 + 50.0 * bw);
+        let steps = 4000;
+        for k in 0..=steps {
+            let w = lo + (hi - lo) * k as f64 / steps as f64;
+            let v = f(w);
+            if v > best.1 {
+                best = (w, v);
+            }
+        }
+    }
+    let dw = best.0 * 1e-3;
+    let (mut a, mut b) = (best.0 - dw, best.0 + dw);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..100 {
+        let c = b - g * (b - a);
+        let d = a + g * (b - a);
+        if f(c) > f(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    let w = 0.5 * (a + b);
+    let v = f(w);
+    if v > best.1 { (w, v) } else { best }
+}
+
+/// The error of the accelerated-wear shortcut for `real_passes` passes of the
+/// real model `model` with factor F (see [`AccelerationError`]). Refuses (an
+/// [`Error::Accuracy`]) an F with F K_b / (4 zeta_min) > 0.1: the shortcut
+/// then distorts the resonance it is meant to reproduce.
+pub fn acceleration_error(
+    model: &ModalModel,
+    factor: f64,
+    real_passes: f64,
+) -> Result<AccelerationError> {
+    let accel = model.accelerated(factor)?;
+    let zeta_min = model
+        .modes
+        .iter()
+        .map(|m| m.damping_ratio)
+        .fold(f64::INFINITY, f64::min);
+    let ratio = factor * model.wear_gain.abs() / (4.0 * zeta_min);
+    if ratio > 0.1 {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "acceleration F = {factor}: F K_b / (4 zeta_min) = {ratio:.3} is not << 1 \
+                 (must be <= 0.1); use a smaller F"
+            ),
+        });
+    }
+    let (w, ln_real) = constant_speed_peak(model);
+    let ln_acc = crate::pass::PassTransfer::new(&accel).log_gain(w, 1.0);
+    let err = real_passes * (ln_real - ln_acc / factor);
+    let gr = ln_real.exp_m1();
+    Ok(AccelerationError {
+        factor,
+        real_passes,
+        peak_frequency_hz: w / std::f64::consts::TAU,
+        log_gain_real: ln_real,
+        log_gain_accelerated: ln_acc,
+        exact_error_ln: err,
+        exact_error_percent: 100.0 * err.exp_m1(),
+        eq36_estimate_percent: 100.0 * real_passes / 2.0 * (factor - 1.0) * gr * gr,
+        sharpness_ratio: ratio,
+    })
 }
 
 // ---------------------------------------------------------------------------

@@ -4,3 +4,4 @@
 
 pub mod common;
 pub mod response;
+pub mod simulate;
