@@ -19,14 +19,14 @@ enum Command {
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
     /// Time-domain multi-pass simulation of the profile (eq 1 + eq 4 per pass).
-    Simulate(cli::simulate::Args),
+    Simulate(Box<cli::simulate::Args>),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Response(a) => cli::response::run(a),
-        Command::Simulate(a) => cli::simulate::run(a),
+        Command::Simulate(a) => cli::simulate::run(*a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -22,6 +22,9 @@
 //! one-pass reference ([`crate::pass::time_domain::TimeDomainPass::run_pass`])
 //! in the same order, so both give identical bits (tested).
 
+// Index loops mirror the equations (lanes, modes, matrix entries).
+#![allow(clippy::needless_range_loop)]
+
 use std::ops::ControlFlow;
 
 use rand::SeedableRng;
@@ -223,7 +226,7 @@ impl Simulator {
                 }
             }
             state.passes_done += chunk.len();
-            if state.passes_done % period == 0 {
+            if state.passes_done.is_multiple_of(period) {
                 renormalise(state, self.options.renormalise_bound);
             }
         }
@@ -624,7 +627,6 @@ fn pipelined(
     ];
     let progress: Vec<AtomicUsize> = blocks.iter().map(|_| AtomicUsize::new(0)).collect();
     let worker = |parity: usize| {
-        let bufs = bufs;
         for k in (parity..blocks.len()).step_by(2) {
             let mut wf = make_wavefront(pass, blocks[k], skew, n);
             let (t_end, lag) = (wf.t_end(), wf.lag());

@@ -8,6 +8,9 @@
 //! Parsers take the text and return errors naming the line and the value;
 //! the command line adds the file name.
 
+// Index loops mirror the equations (lanes, modes, matrix entries).
+#![allow(clippy::needless_range_loop)]
+
 use num_complex::Complex64;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -31,7 +34,7 @@ impl Grid {
         require_positive("length", length)?;
         require_positive("dx", dx)?;
         let n = (length / dx).round();
-        if n < 2.0 || n > 1e9 {
+        if !(2.0..=1e9).contains(&n) {
             return Err(Error::invalid(
                 "length",
                 length,

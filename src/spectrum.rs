@@ -91,7 +91,7 @@ impl SpectrumAnalyser {
 
     fn amplitude_of(&self, k: usize) -> f64 {
         let n = self.points as f64;
-        let edge = k == 0 || (self.points % 2 == 0 && k == self.points / 2);
+        let edge = k == 0 || (self.points.is_multiple_of(2) && k == self.points / 2);
         let f = if edge { 1.0 } else { 2.0 };
         f * self.output[k].norm() / n
     }

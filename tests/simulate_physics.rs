@@ -11,7 +11,7 @@ use corrugation::multipass::{
 };
 use corrugation::pass::PassTransfer;
 use corrugation::pass::time_domain::TimeDomainPass;
-use corrugation::speed::{Family, Spread, SpeedDistribution};
+use corrugation::speed::{Family, SpeedDistribution, Spread};
 use num_complex::Complex64;
 use realfft::RealFftPlanner;
 
@@ -131,7 +131,9 @@ fn one_pass_matches_the_closed_form_steady_sine_response() {
     let (a, lambda, amp, dx) = (1.1, 0.074, 1e-6, 1e-5);
     let v = a * model.mean_speed;
     let n = (0.3 * v / dx) as usize;
-    let z: Vec<f64> = (0..n).map(|j| amp * (TAU * j as f64 * dx / lambda).sin()).collect();
+    let z: Vec<f64> = (0..n)
+        .map(|j| amp * (TAU * j as f64 * dx / lambda).sin())
+        .collect();
     let pass = TimeDomainPass::new(&model, dx).unwrap();
     let y = &pass.mode_responses(a, &z).unwrap()[0];
     let mut out = vec![0.0; n];
@@ -157,8 +159,16 @@ fn one_pass_matches_the_closed_form_steady_sine_response() {
     // Grid error of the piecewise-linear sine: (W h)^2 / 12 = 5e-8 relative
     // (W h = 2 pi dx / lambda); tolerance 3x that.
     let grid = (TAU * dx / lambda).powi(2) / 12.0;
-    assert!(err_y < 3.0 * grid * y_amp, "y: {err_y:e} vs {:e}", grid * y_amp);
-    assert!(err_dz < 3.0 * grid * dz_amp + 1e-22, "dz: {err_dz:e} vs {:e}", grid * dz_amp);
+    assert!(
+        err_y < 3.0 * grid * y_amp,
+        "y: {err_y:e} vs {:e}",
+        grid * y_amp
+    );
+    assert!(
+        err_dz < 3.0 * grid * dz_amp + 1e-22,
+        "dz: {err_dz:e} vs {:e}",
+        grid * dz_amp
+    );
     assert!(err_z < 3.0 * grid * dz_amp + 4e-22, "z: {err_z:e}");
 }
 
@@ -180,7 +190,9 @@ fn simulation_is_linear_in_the_initial_profile() {
     let z1 = smooth_bump(n, 2e-4, 0.05, 0.04);
     let z2: Vec<f64> = (0..n).map(|j| 1e-6 * (j as f64 * 0.37).sin()).collect();
     let mix: Vec<f64> = z1.iter().zip(&z2).map(|(a, b)| 3.0 * a - 0.7 * b).collect();
-    let speeds: Vec<f64> = (0..40).map(|k| 1.0 + 0.1 * (k as f64 * 1.3).sin()).collect();
+    let speeds: Vec<f64> = (0..40)
+        .map(|k| 1.0 + 0.1 * (k as f64 * 1.3).sin())
+        .collect();
     let run = |z: &[f64]| {
         let r = simulate(&model, 2e-4, z, &speeds, &SimulationOptions::default()).unwrap();
         let s = r.log_scale.exp();
@@ -190,7 +202,11 @@ fn simulation_is_linear_in_the_initial_profile() {
     let lin: Vec<f64> = r1.iter().zip(&r2).map(|(a, b)| 3.0 * a - 0.7 * b).collect();
     let diff: Vec<f64> = rm.iter().zip(&lin).map(|(a, b)| a - b).collect();
     // Rounding only: ~40 passes x a few ulps, tolerance 1e-13 of the max.
-    assert!(max_abs(&diff) <= 1e-13 * max_abs(&rm), "{:e}", max_abs(&diff) / max_abs(&rm));
+    assert!(
+        max_abs(&diff) <= 1e-13 * max_abs(&rm),
+        "{:e}",
+        max_abs(&diff) / max_abs(&rm)
+    );
 }
 
 #[test]
@@ -200,7 +216,9 @@ fn renormalising_gives_the_same_bits_as_not() {
     // rescaling by its 2^e, a run that never renormalises, bit for bit.
     let model = damped(0.02);
     let z0 = smooth_bump(600, 2e-4, 0.01, 0.02);
-    let speeds: Vec<f64> = (0..300).map(|k| 1.0 + 0.03 * (k as f64 * 0.7).sin()).collect();
+    let speeds: Vec<f64> = (0..300)
+        .map(|k| 1.0 + 0.03 * (k as f64 * 0.7).sin())
+        .collect();
     let plain = simulate(&model, 2e-4, &z0, &speeds, &SimulationOptions::default()).unwrap();
     let opts = SimulationOptions {
         renormalise_bound: 2.0,

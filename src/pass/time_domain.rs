@@ -31,6 +31,9 @@
 //! and for overdamped modes (no division by a vanishing sqrt(zeta^2 - 1)). The
 //! only approximation of the whole simulation is the grid.
 
+// Index loops mirror the equations (lanes, modes, matrix entries).
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{Error, Result, require_positive};
 use crate::modal::ModalModel;
 

@@ -1,0 +1,302 @@
+//! `corrugation simulate` end to end: the contract form, bad input (exit 2
+//! naming file, line and value) and checkpoint/resume giving identical bytes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use corrugation::ModalModel;
+use corrugation::multipass::{SimulationOptions, simulate};
+
+const MODEL: &str = r#"
+mean_speed = 22.22
+contact_stiffness = 1.254e9
+wear_gain = 1.0e-4
+[[mode]]
+frequency_hz = 297.53
+damping_ratio = 0.0021
+modal_mass = 580763.7
+wheel_participation = 40.733
+[[mode]]
+frequency_hz = 5095.9
+damping_ratio = 0.01
+modal_mass = 50.004
+wheel_participation = -0.003507
+"#;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_corrugation"))
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn profile_text(n: usize, dx: f64) -> (String, Vec<f64>) {
+    let z: Vec<f64> = (0..n)
+        .map(|j| if (500..505).contains(&j) { 1e-6 } else { 0.0 })
+        .collect();
+    let mut s = String::from("x,z\n");
+    for (j, v) in z.iter().enumerate() {
+        s.push_str(&format!("{:?},{:?}\n", j as f64 * dx, v));
+    }
+    (s, z)
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().arg("simulate").args(args).output().unwrap()
+}
+
+fn read_profile(p: &Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(p).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,z"));
+    lines
+        .map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap())
+        .collect()
+}
+
+#[test]
+fn contract_form_matches_the_library_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(dir.path(), "m.toml", MODEL);
+    let (ptext, z0) = profile_text(3000, 2e-4);
+    let prof = write(dir.path(), "p.csv", &ptext);
+    let speeds: Vec<f64> = (0..37).map(|k| 1.0 + 0.05 * (k as f64).sin()).collect();
+    let stext: String = speeds.iter().map(|a| format!("{a:?}\n")).collect();
+    let sp = write(dir.path(), "s.txt", &stext);
+    let out = dir.path().join("out.csv");
+    let o = run(&[
+        "--model",
+        model.to_str().unwrap(),
+        "--profile-csv",
+        prof.to_str().unwrap(),
+        "--speeds-file",
+        sp.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got = read_profile(&out);
+    let m = ModalModel::from_toml_str(MODEL).unwrap();
+    let want = simulate(&m, 2e-4, &z0, &speeds, &SimulationOptions::default()).unwrap();
+    assert_eq!(want.log2_scale, 0);
+    let gb: Vec<u64> = got.iter().map(|v| v.to_bits()).collect();
+    let wb: Vec<u64> = want.profile.iter().map(|v| v.to_bits()).collect();
+    assert_eq!(gb, wb);
+}
+
+#[test]
+fn bad_input_exits_2_naming_file_line_and_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(dir.path(), "m.toml", MODEL);
+    let good_p = write(dir.path(), "good.csv", "x,z\n0,0\n0.001,1e-6\n0.002,0\n");
+    let good_s = write(dir.path(), "good.txt", "1.0\n1.1\n");
+    let out = dir.path().join("out.csv");
+    let cases: Vec<(&str, &str, bool, &[&str])> = vec![
+        (
+            "text.csv",
+            "x,z\n0,0\n0.001,abc\n0.002,0\n",
+            true,
+            &["line 3", "abc"],
+        ),
+        (
+            "nan.csv",
+            "x,z\n0,0\n0.001,NaN\n0.002,0\n",
+            true,
+            &["line 3", "NaN"],
+        ),
+        (
+            "nonuni.csv",
+            "x,z\n0,0\n0.001,0\n0.0025,0\n0.003,0\n",
+            true,
+            &["line 4", "0.0025", "uniform"],
+        ),
+        (
+            "decr.csv",
+            "x,z\n0,0\n0.002,0\n0.001,0\n",
+            true,
+            &["line 4", "0.001"],
+        ),
+        ("empty.csv", "", true, &["empty"]),
+        ("nocol.csv", "x,h\n0,0\n0.001,0\n", true, &["\"z\""]),
+        ("zero.txt", "1.0\n0\n", false, &["line 2", "0"]),
+        ("neg.txt", "1.0\n1.0\n-0.5\n", false, &["line 3", "-0.5"]),
+        ("nan.txt", "NaN\n", false, &["line 1", "NaN"]),
+        ("word.txt", "1.0\nfast\n", false, &["line 2", "fast"]),
+        ("empty.txt", "", false, &["empty"]),
+    ];
+    for (name, text, is_profile, needles) in cases {
+        let bad = write(dir.path(), name, text);
+        let (p, s) = if is_profile {
+            (&bad, &good_s)
+        } else {
+            (&good_p, &bad)
+        };
+        let o = run(&[
+            "--model",
+            model.to_str().unwrap(),
+            "--profile-csv",
+            p.to_str().unwrap(),
+            "--speeds-file",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(name), "{name}: file not named: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{name}: {n:?} missing in: {err}");
+        }
+        assert!(!out.exists(), "{name}: an output was written");
+    }
+}
+
+fn outputs(dir: &Path, tag: &str) -> Vec<Vec<u8>> {
+    [
+        "out.csv",
+        "out.peak.csv",
+        "spec.csv",
+        "sum.json",
+        "out.pass30.csv",
+    ]
+    .iter()
+    .map(|f| std::fs::read(dir.join(tag).join(f)).unwrap_or_else(|e| panic!("{tag}/{f}: {e}")))
+    .collect()
+}
+
+fn random_run_args(dir: &Path, tag: &str, model: &Path) -> Vec<String> {
+    let d = dir.join(tag);
+    std::fs::create_dir_all(&d).unwrap();
+    [
+        "--model",
+        model.to_str().unwrap(),
+        "--profile",
+        "bump",
+        "--length",
+        "1.2",
+        "--dist",
+        "normal",
+        "--std",
+        "0.05",
+        "--seed",
+        "9",
+        "--passes",
+        "90",
+        "--snapshots",
+        "30",
+        "--peak-band",
+        "250,350",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([
+        "--out".into(),
+        d.join("out.csv").to_str().unwrap().into(),
+        "--spectrum".into(),
+        d.join("spec.csv").to_str().unwrap().into(),
+        "--summary".into(),
+        d.join("sum.json").to_str().unwrap().into(),
+    ])
+    .collect()
+}
+
+#[test]
+fn resume_after_a_stop_writes_identical_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(dir.path(), "m.toml", MODEL);
+    let plain = random_run_args(dir.path(), "plain", &model);
+    let o = bin().arg("simulate").args(&plain).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ck = dir.path().join("ck.json");
+    let mut resumed = random_run_args(dir.path(), "resumed", &model);
+    resumed.extend(["--checkpoint".into(), ck.to_str().unwrap().into()]);
+    // Stop after 47 passes (past the snapshot at 30), then resume.
+    let mut stopping = resumed.clone();
+    stopping.extend(["--stop-after".into(), "47".into()]);
+    let o = bin().arg("simulate").args(&stopping).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(ck.exists(), "no checkpoint");
+    assert!(!dir.path().join("resumed/out.csv").exists());
+    let o = bin().arg("simulate").args(&resumed).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("resuming"));
+    assert_eq!(outputs(dir.path(), "plain"), outputs(dir.path(), "resumed"));
+    assert!(!ck.exists(), "the finished run leaves its checkpoint");
+    // A checkpoint from other inputs is refused.
+    let mut other = random_run_args(dir.path(), "other", &model);
+    stopping = other.clone();
+    stopping.extend([
+        "--checkpoint".into(),
+        ck.to_str().unwrap().into(),
+        "--stop-after".into(),
+        "5".into(),
+    ]);
+    bin().arg("simulate").args(&stopping).output().unwrap();
+    other.extend(["--checkpoint".into(), ck.to_str().unwrap().into()]);
+    let k = other.iter().position(|s| s == "--seed").unwrap();
+    other[k + 1] = "10".into();
+    let o = bin().arg("simulate").args(&other).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("different run"));
+}
+
+#[test]
+fn kill_9_then_rerun_writes_identical_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(dir.path(), "m.toml", MODEL);
+    let mk = |tag: &str| {
+        let d = dir.path().join(tag);
+        std::fs::create_dir_all(&d).unwrap();
+        let v: Vec<String> = [
+            "--model",
+            model.to_str().unwrap(),
+            "--profile",
+            "bump",
+            "--speed-ratio",
+            "1.0",
+            "--passes",
+            "20000",
+            "--peak-band",
+            "250,350",
+            "--peak-every",
+            "500",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(["--out".into(), d.join("out.csv").to_str().unwrap().into()])
+        .collect();
+        v
+    };
+    let o = bin().arg("simulate").args(mk("plain")).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ck = dir.path().join("ck.json");
+    let mut args = mk("killed");
+    args.extend([
+        "--checkpoint".into(),
+        ck.to_str().unwrap().into(),
+        "--checkpoint-seconds".into(),
+        "0.05".into(),
+    ]);
+    let mut child = bin().arg("simulate").args(&args).spawn().unwrap();
+    let t0 = std::time::Instant::now();
+    while !ck.exists() && t0.elapsed().as_secs() < 60 {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let _ = child.kill(); // SIGKILL on Unix
+    let _ = child.wait();
+    let o = bin().arg("simulate").args(&args).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["out.csv", "out.peak.csv"] {
+        assert_eq!(
+            std::fs::read(dir.path().join("plain").join(f)).unwrap(),
+            std::fs::read(dir.path().join("killed").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
