@@ -34,7 +34,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::modal::ModalModel;
 use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
-use crate::spectrum::{SingleFrequency, fit_growth_rate};
+use crate::spectrum::{SingleFrequency, SpectrumAnalyser, fit_growth_rate};
 use crate::speed::SpeedDistribution;
 
 /// SIMD chunk width in f64 lanes.
@@ -367,6 +367,81 @@ pub fn simulate_observed(
         }
     }
     Ok(true)
+}
+
+/// The largest spectral peak in a band after one pass (figs 4-6).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct BandPeak {
+    /// Pass number (0: the initial profile).
+    pub pass: usize,
+    /// Frequency of the peak's bin at mean speed, Hz.
+    pub frequency_hz: f64,
+    /// Its wavelength, m.
+    pub wavelength_m: f64,
+    /// ln of the true peak amplitude (ln m), scale factor included.
+    pub ln_amplitude: f64,
+}
+
+/// The height of the largest spectral peak in [f_low, f_high] (Hz at mean
+/// speed) of the profile after every `every`-th pass, pass 0 included (the
+/// paper's figs 4-6). One real FFT per observed pass (about 1 ms for 30,000
+/// points), so 50 passes of the paper's track cost well under a second.
+pub fn band_peak_history(
+    model: &ModalModel,
+    dx: f64,
+    initial: &[f64],
+    speed_ratios: &[f64],
+    band: (f64, f64),
+    every: usize,
+) -> Result<Vec<BandPeak>> {
+    if every == 0 {
+        return Err(Error::invalid("every", 0, "must be >= 1"));
+    }
+    let mut analyser = SpectrumAnalyser::new(initial.len(), dx, model.mean_speed)?;
+    let observe: Vec<usize> = (0..=speed_ratios.len()).step_by(every).collect();
+    let mut out = Vec::with_capacity(observe.len());
+    let mut failure = None;
+    let mut state = SimulationState::initial(initial);
+    simulate_observed(
+        model,
+        dx,
+        &mut state,
+        speed_ratios,
+        &SimulationOptions::default(),
+        &observe,
+        |st| {
+            if !st.passes_done.is_multiple_of(every) {
+                return ControlFlow::Continue(());
+            }
+            match analyser.peak_in_band(&st.profile, band.0, band.1) {
+                Ok(Some(p)) => {
+                    out.push(BandPeak {
+                        pass: st.passes_done,
+                        frequency_hz: p.frequency_hz,
+                        wavelength_m: p.wavelength_m,
+                        ln_amplitude: p.amplitude.ln() + st.log_scale(),
+                    });
+                    ControlFlow::Continue(())
+                }
+                Ok(None) => {
+                    failure = Some(Error::invalid(
+                        "band",
+                        format!("{},{}", band.0, band.1),
+                        "no DFT bin of this grid lies in the band",
+                    ));
+                    ControlFlow::Break(())
+                }
+                Err(e) => {
+                    failure = Some(e);
+                    ControlFlow::Break(())
+                }
+            }
+        },
+    )?;
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
 }
 
 /// One fitted growth rate of [`monte_carlo`].

@@ -291,3 +291,41 @@ fn monte_carlo_is_thread_count_independent_and_fits_the_pass_product() {
         );
     }
 }
+
+#[test]
+fn band_peak_history_follows_the_profile_pass_by_pass() {
+    // Bookkeeping: each row equals the band peak of a separate k-pass run,
+    // and a sine at a bin frequency inside the band is found at its own
+    // amplitude on the initial profile (pass 0).
+    let model = damped(2e-3);
+    let (n, dx) = (6000, 2e-4);
+    let length = n as f64 * dx;
+    let lambda = length / 80.0; // bin 80: 296.25 Hz at 22.22 m/s
+    let z0: Vec<f64> = (0..n)
+        .map(|j| 1e-6 * (TAU * j as f64 * dx / lambda).sin())
+        .collect();
+    let speeds = [1.0, 0.95, 1.05, 1.1, 0.9];
+    let rows =
+        corrugation::multipass::band_peak_history(&model, dx, &z0, &speeds, (250.0, 350.0), 2)
+            .unwrap();
+    assert_eq!(
+        rows.iter().map(|r| r.pass).collect::<Vec<_>>(),
+        vec![0, 2, 4]
+    );
+    assert!((rows[0].frequency_hz - 22.22 / lambda).abs() < 1e-9);
+    assert!((rows[0].ln_amplitude - 1e-6f64.ln()).abs() < 1e-12);
+    let mut an = corrugation::spectrum::SpectrumAnalyser::new(n, dx, 22.22).unwrap();
+    for r in &rows {
+        let s = simulate(
+            &model,
+            dx,
+            &z0,
+            &speeds[..r.pass],
+            &SimulationOptions::default(),
+        )
+        .unwrap();
+        let p = an.peak_in_band(&s.profile, 250.0, 350.0).unwrap().unwrap();
+        assert_eq!(p.frequency_hz, r.frequency_hz);
+        assert_eq!(p.amplitude.ln() + s.log_scale, r.ln_amplitude);
+    }
+}
