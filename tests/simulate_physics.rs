@@ -300,7 +300,7 @@ fn band_peak_history_follows_the_profile_pass_by_pass() {
     let model = damped(2e-3);
     let (n, dx) = (6000, 2e-4);
     let length = n as f64 * dx;
-    let lambda = length / 80.0; // bin 80: 296.25 Hz at 22.22 m/s
+    let lambda = length / 16.0; // bin 16: 296.27 Hz at 22.22 m/s
     let z0: Vec<f64> = (0..n)
         .map(|j| 1e-6 * (TAU * j as f64 * dx / lambda).sin())
         .collect();
