@@ -42,7 +42,7 @@ const W: usize = 8;
 type Lanes = [f64; W];
 /// Ring rows kept for the skew (a power of two > the largest skew).
 const RING: usize = 8;
-/// The largest skew d accepted.
+/// The largest skew d accepted (rows t - d and t - d - 1 must survive).
 pub const MAX_SKEW: usize = RING - 2;
 
 /// Which pass kernel runs the simulation.
@@ -60,8 +60,8 @@ pub enum Kernel {
 pub struct SimulationOptions {
     /// The pass kernel.
     pub kernel: Kernel,
-    /// Passes per wavefront sub-block, 1..=16 (8 SIMD lanes per chunk; a
-    /// sub-block of 9..=16 passes runs as two chunks).
+    /// Passes per wavefront sub-block, 1..=32 (in chunks of 8 SIMD lanes:
+    /// 1, 2 or 4 chunks; 16, two chunks, is the default).
     pub block_passes: usize,
     /// Skew d of the wavefront, grid points between consecutive passes (1..=6).
     pub skew: usize,
@@ -634,8 +634,8 @@ pub fn acceleration_error(
 // ---------------------------------------------------------------------------
 // The wavefront kernel.
 
-/// Passes per wavefront sub-block (two SIMD chunks of 8 lanes).
-const SUB_BLOCK: usize = 2 * W;
+/// The largest wavefront sub-block (four SIMD chunks of 8 lanes).
+const SUB_BLOCK: usize = 4 * W;
 /// Steps per pipeline segment between progress hand-offs.
 const SEGMENT: usize = 1024;
 
@@ -776,16 +776,20 @@ fn make_wavefront(
     ) -> Box<dyn WavefrontRun> {
         Box::new(Wavefront::<M, C>::new(pass, coefs, skew, n))
     }
-    match (pass.mode_count(), coefs.len() > W) {
-        (1, false) => mk::<1, 1>(pass, coefs, skew, n),
-        (1, true) => mk::<1, 2>(pass, coefs, skew, n),
-        (2, false) => mk::<2, 1>(pass, coefs, skew, n),
-        (2, true) => mk::<2, 2>(pass, coefs, skew, n),
-        (3, false) => mk::<3, 1>(pass, coefs, skew, n),
-        (3, true) => mk::<3, 2>(pass, coefs, skew, n),
-        (4, false) => mk::<4, 1>(pass, coefs, skew, n),
-        (4, true) => mk::<4, 2>(pass, coefs, skew, n),
-        _ => unreachable!("at most 4 modes and 16 passes per sub-block"),
+    match (pass.mode_count(), coefs.len().div_ceil(W)) {
+        (1, 1) => mk::<1, 1>(pass, coefs, skew, n),
+        (1, 2) => mk::<1, 2>(pass, coefs, skew, n),
+        (1, _) => mk::<1, 4>(pass, coefs, skew, n),
+        (2, 1) => mk::<2, 1>(pass, coefs, skew, n),
+        (2, 2) => mk::<2, 2>(pass, coefs, skew, n),
+        (2, _) => mk::<2, 4>(pass, coefs, skew, n),
+        (3, 1) => mk::<3, 1>(pass, coefs, skew, n),
+        (3, 2) => mk::<3, 2>(pass, coefs, skew, n),
+        (3, _) => mk::<3, 4>(pass, coefs, skew, n),
+        (4, 1) => mk::<4, 1>(pass, coefs, skew, n),
+        (4, 2) => mk::<4, 2>(pass, coefs, skew, n),
+        (4, _) => mk::<4, 4>(pass, coefs, skew, n),
+        _ => unreachable!("at most 4 modes and 32 passes per sub-block"),
     }
 }
 
@@ -815,7 +819,7 @@ fn simd_level() -> SimdLevel {
 /// that every chunk is read back by the same aligned load that stored it.
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
-struct Row([f64; 2 * W]);
+struct Row([f64; 4 * W]);
 
 /// The wavefront over a sub-block of `active` (<= 8 C) passes with skew d: at
 /// step t lane p is at grid point j = t - d p, reading lane p - 1's output of
@@ -831,12 +835,13 @@ struct Wavefront<const M: usize, const C: usize> {
     n: usize,
     ring: [Row; RING],
     state: [[[Lanes; 2]; M]; C],
-    prev: [Lanes; C],
+    /// Lane 0's input at the previous step.
+    z0_prev: f64,
 }
 
 impl<const M: usize, const C: usize> Wavefront<M, C> {
     fn new(pass: &TimeDomainPass, coefs: &[PassCoefficients], skew: usize, n: usize) -> Self {
-        debug_assert!(C <= 2 && !coefs.is_empty() && coefs.len() <= C * W);
+        debug_assert!(C <= 4 && !coefs.is_empty() && coefs.len() <= C * W);
         let mut coef = [[[[0.0; W]; 8]; M]; C];
         for p in 0..C * W {
             // Padded lanes copy the last pass (finite, stable; never output).
@@ -867,83 +872,101 @@ impl<const M: usize, const C: usize> Wavefront<M, C> {
             d: skew,
             last: coefs.len() - 1,
             n,
-            ring: [Row([0.0; 2 * W]); RING],
+            ring: [Row([0.0; 4 * W]); RING],
             state: [[[[0.0; W]; 2]; M]; C],
-            prev: [[0.0; W]; C],
+            z0_prev: 0.0,
         }
     }
 
-    /// The loop over steps (see [`WavefrontRun::run`]).
+    /// The loop over steps (see [`WavefrontRun::run`]). The state and the
+    /// ring live in locals during the loop so that the state stays in
+    /// registers.
     #[inline(always)]
     fn run_steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
-        let (n, d, lag) = (self.n, self.d, self.d * self.last);
+        let (n, d, lag, last) = (self.n, self.d, self.d * self.last, self.last);
         let i0 = t0.min(n);
         let o0 = t0.saturating_sub(lag).min(n);
         // Until every lane has passed j = 1, lanes at j <= 0 are held at rest.
         let ramp_end = d * (C * W - 1) + 1;
+        let mut state = self.state;
+        let mut ring = self.ring;
+        let mut z0_prev = self.z0_prev;
+        let (coef, weights, kb) = (&self.coef, &self.weights, self.kb);
         let mut t = t0;
         while t < t1 {
             let z0 = if t < n { input[t - i0] } else { 0.0 };
             if t < ramp_end {
-                self.step::<true>(t, z0);
+                step::<M, C, true>(coef, weights, kb, &mut ring, &mut state, t, d, z0, z0_prev);
             } else {
-                self.step::<false>(t, z0);
+                step::<M, C, false>(coef, weights, kb, &mut ring, &mut state, t, d, z0, z0_prev);
             }
+            z0_prev = z0;
             if t >= lag {
-                output[t - lag - o0] = self.ring[t & (RING - 1)].0[self.last];
+                output[t - lag - o0] = ring[t & (RING - 1)].0[last];
             }
             t += 1;
         }
+        self.state = state;
+        self.ring = ring;
+        self.z0_prev = z0_prev;
     }
+}
 
-    #[inline(always)]
-    fn step<const RAMP: bool>(&mut self, t: usize, z0: f64) {
-        let d = self.d;
-        let rd = (t + RING - d) & (RING - 1);
-        let wr = t & (RING - 1);
-        for c in 0..C {
-            // Lane l reads lane l - 1's output of step t - d; lane 0 of chunk
-            // 0 reads the block input.
+/// One wavefront step. Lane l's inputs are lane l - 1's outputs of steps
+/// t - d (the current point) and t - d - 1 (the previous one), read from the
+/// ring by aligned loads and shifted by one lane; lane 0 of chunk 0 reads the
+/// block input z0 (and z0_prev).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn step<const M: usize, const C: usize, const RAMP: bool>(
+    coef: &[[[Lanes; 8]; M]; C],
+    weights: &[f64; M],
+    kb: f64,
+    ring: &mut [Row; RING],
+    state: &mut [[[Lanes; 2]; M]; C],
+    t: usize,
+    d: usize,
+    z0: f64,
+    z0_prev: f64,
+) {
+    let rd = (t + RING - d) & (RING - 1);
+    let rp = (t + RING - d - 1) & (RING - 1);
+    let wr = t & (RING - 1);
+    for c in 0..C {
+        let shifted = |row: &Row, lane0: f64| -> Lanes {
             let mut src = [0.0; W];
-            src.copy_from_slice(&self.ring[rd].0[c * W..c * W + W]);
-            let carry = if c == 0 {
-                z0
-            } else {
-                self.ring[rd].0[c * W - 1]
-            };
-            let mut uc = [0.0; W];
-            uc[0] = carry;
-            uc[1..W].copy_from_slice(&src[..W - 1]);
-            let up = self.prev[c];
-            let mut s = uc;
-            for i in 0..M {
-                let k = &self.coef[c][i];
-                let [y, v] = &mut self.state[c][i];
-                for l in 0..W {
-                    let yn = k[0][l].mul_add(
-                        y[l],
-                        k[1][l].mul_add(v[l], k[4][l].mul_add(up[l], k[6][l] * uc[l])),
-                    );
-                    let vn = k[2][l].mul_add(
-                        y[l],
-                        k[3][l].mul_add(v[l], k[5][l].mul_add(up[l], k[7][l] * uc[l])),
-                    );
-                    let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
-                        (0.0, 0.0)
-                    } else {
-                        (yn, vn)
-                    };
-                    y[l] = yn;
-                    v[l] = vn;
-                    s[l] = self.weights[i].mul_add(yn, s[l]);
-                }
-            }
-            let kb = self.kb;
-            let row = &mut self.ring[wr].0[c * W..c * W + W];
+            src.copy_from_slice(&row.0[c * W..c * W + W]);
+            let carry = if c == 0 { lane0 } else { row.0[c * W - 1] };
+            std::array::from_fn(|l| if l == 0 { carry } else { src[l - 1] })
+        };
+        let uc = shifted(&ring[rd], z0);
+        let up = shifted(&ring[rp], z0_prev);
+        let mut s = uc;
+        for i in 0..M {
+            let k = &coef[c][i];
+            let [y, v] = &mut state[c][i];
             for l in 0..W {
-                row[l] = kb.mul_add(s[l], uc[l]);
+                let yn = k[0][l].mul_add(
+                    y[l],
+                    k[1][l].mul_add(v[l], k[4][l].mul_add(up[l], k[6][l] * uc[l])),
+                );
+                let vn = k[2][l].mul_add(
+                    y[l],
+                    k[3][l].mul_add(v[l], k[5][l].mul_add(up[l], k[7][l] * uc[l])),
+                );
+                let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
+                    (0.0, 0.0)
+                } else {
+                    (yn, vn)
+                };
+                y[l] = yn;
+                v[l] = vn;
+                s[l] = weights[i].mul_add(yn, s[l]);
             }
-            self.prev[c] = uc;
+        }
+        let row = &mut ring[wr].0[c * W..c * W + W];
+        for l in 0..W {
+            row[l] = kb.mul_add(s[l], uc[l]);
         }
     }
 }

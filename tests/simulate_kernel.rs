@@ -73,15 +73,15 @@ fn bits(v: &[f64]) -> Vec<u64> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     /// Every mode count (1-4 take the SIMD path, 5 the fallback), sub-block
-    /// size (one or two SIMD chunks, partly filled), skew, thread count (the
+    /// size (one, two or four SIMD chunks, partly filled), skew, thread count (the
     /// two-thread pipeline) and track length (shorter than the wavefront's
     /// ramp, and longer than a pipeline segment) gives the reference's bits.
     #[test]
     fn fast_equals_reference_bitwise(
         modes in 1usize..=5,
         points in prop_oneof![2usize..400, 1000usize..3000],
-        passes in 1usize..45,
-        block in 1usize..=16,
+        passes in 1usize..80,
+        block in 1usize..=32,
         skew in 1usize..=6,
         threads in 1usize..=2,
         seed in 0u64..1000,
