@@ -300,3 +300,139 @@ fn kill_9_then_rerun_writes_identical_bytes() {
         );
     }
 }
+
+#[test]
+fn acceleration_reports_the_exact_error_and_refuses_a_large_factor() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(dir.path(), "m.toml", &MODEL.replace("1.0e-4", "1.0e-7"));
+    let out = dir.path().join("out.csv");
+    let sum = dir.path().join("sum.json");
+    let o = run(&[
+        "--model",
+        model.to_str().unwrap(),
+        "--profile",
+        "bump",
+        "--length",
+        "0.6",
+        "--speed-ratio",
+        "1",
+        "--passes",
+        "50000",
+        "--acceleration",
+        "1000",
+        "--out",
+        out.to_str().unwrap(),
+        "--summary",
+        sum.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("eq (36)"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    assert_eq!(s["model_passes"], 50);
+    let a = &s["acceleration"];
+    let (exact, eq36) = (
+        a["exact_error_percent"].as_f64().unwrap(),
+        a["eq36_estimate_percent"].as_f64().unwrap(),
+    );
+    // The notes: eq (36) overstates the exact error 17-60 times for this model.
+    assert!(
+        exact > 0.0 && eq36 > 10.0 * exact && eq36 < 100.0 * exact,
+        "{exact} {eq36}"
+    );
+    // F K_b / (4 zeta_min) = 1e5 * 1e-7 / 0.0084 = 1.19 > 0.1: refused.
+    let o = run(&[
+        "--model",
+        model.to_str().unwrap(),
+        "--profile",
+        "bump",
+        "--length",
+        "0.6",
+        "--speed-ratio",
+        "1",
+        "--passes",
+        "100000",
+        "--acceleration",
+        "100000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("refused"));
+}
+
+#[test]
+fn roughness_profile_from_a_third_octave_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(dir.path(), "m.toml", MODEL);
+    let spec = write(
+        dir.path(),
+        "r.csv",
+        "wavelength_m,level_db\n0.08,5\n0.063,3\n0.05,0\n",
+    );
+    let out = dir.path().join("out.csv");
+    let o = run(&[
+        "--model",
+        model.to_str().unwrap(),
+        "--profile",
+        "roughness",
+        "--length",
+        "2",
+        "--roughness-spectrum",
+        spec.to_str().unwrap(),
+        "--roughness-seed",
+        "3",
+        "--passes",
+        "0",
+        "--speed-ratio",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    // Zero passes is refused (not a positive multiple of F = 1).
+    assert_eq!(o.status.code(), Some(2));
+    let o = run(&[
+        "--model",
+        model.to_str().unwrap(),
+        "--profile",
+        "roughness",
+        "--length",
+        "2",
+        "--roughness-spectrum",
+        spec.to_str().unwrap(),
+        "--roughness-seed",
+        "3",
+        "--passes",
+        "1",
+        "--speed-ratio",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // rms of the three bands together: sqrt(sum 10^(L/10)) um, and one pass
+    // with K_b = 1e-4 changes it by far less than 1 %.
+    let z = read_profile(&out);
+    let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
+    let want = 1e-6 * (10f64.powf(0.5) + 10f64.powf(0.3) + 1.0).sqrt();
+    assert!((rms / want - 1.0).abs() < 0.01, "{rms} {want}");
+    let bad = write(dir.path(), "bad.csv", "wavelength_m,level_db\n0.08,loud\n");
+    let o = run(&[
+        "--model",
+        model.to_str().unwrap(),
+        "--profile",
+        "roughness",
+        "--roughness-spectrum",
+        bad.to_str().unwrap(),
+        "--passes",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("bad.csv") && e.contains("line 2") && e.contains("loud"),
+        "{e}"
+    );
+}
