@@ -156,8 +156,10 @@ fn one_pass_matches_the_closed_form_steady_sine_response() {
     }
     let y_amp = (h * amp).norm();
     let dz_amp = ((a_pass - 1.0) * amp).norm();
-    // Grid error of the piecewise-linear sine: (W h)^2 / 12 = 5e-8 relative
-    // (W h = 2 pi dx / lambda); tolerance 3x that.
+    // Grid error of the piecewise-linear sine: (W h)^2 / 12 = 6.0e-8 relative
+    // (W h = 2 pi dx / lambda; the first-order hold's sinc^2 factor).
+    // Measured: 6.008e-8 for y (the predicted value to 4 digits), 4.8e-8 for
+    // z_1 - z_0 and z_1. Tolerance 3x.
     let grid = (TAU * dx / lambda).powi(2) / 12.0;
     assert!(
         err_y < 3.0 * grid * y_amp,
@@ -271,9 +273,9 @@ fn monte_carlo_is_thread_count_independent_and_fits_the_pass_product() {
     assert_eq!(one, three);
     // Each fitted slope against the frequency domain: ln|Z_k(w)| - ln|Z_0(w)|
     // = sum_{j<=k} ln|A(i w; a_j)| (the track holds the transients), so the
-    // slope is the least-squares slope of those partial sums. Agreement to
-    // 1e-3 relative (grid error ~(w h)^2/12 ~ 2e-5 on the 300 Hz content,
-    // leakage of the finite track ~e^-18).
+    // slope is the least-squares slope of those partial sums. Measured
+    // 1.5e-5 to 1.9e-5 relative (the grid error (w h)^2/12 ~ 2e-5 of the
+    // 300 Hz content; leakage of the finite track ~e^-18). Tolerance 1e-4.
     let tf = PassTransfer::new(&model);
     let w = TAU * spec.frequency_hz;
     for (s, sample) in one.iter().enumerate() {
@@ -285,7 +287,7 @@ fn monte_carlo_is_thread_count_independent_and_fits_the_pass_product() {
         let x: Vec<f64> = (0..=spec.passes).map(|k| k as f64).collect();
         let want = corrugation::spectrum::fit_growth_rate(&x, &cum).unwrap();
         assert!(
-            (sample.log_growth_per_pass - want).abs() <= 1e-3 * want.abs(),
+            (sample.log_growth_per_pass - want).abs() <= 1e-4 * want.abs(),
             "sequence {s}: {} vs {want}",
             sample.log_growth_per_pass
         );
