@@ -802,7 +802,22 @@ enum SimdLevel {
     Avx512,
 }
 
+/// The SIMD level of this CPU, detected once. The environment variable
+/// `CORRUGATION_SIMD` = `avx2` or `none` lowers it (to test those paths on a
+/// machine with AVX-512); it never raises it.
 fn simd_level() -> SimdLevel {
+    static LEVEL: std::sync::OnceLock<SimdLevel> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        let detected = detect_simd();
+        match std::env::var("CORRUGATION_SIMD").as_deref() {
+            Ok("none") => SimdLevel::None,
+            Ok("avx2") if detected != SimdLevel::None => SimdLevel::Avx2,
+            _ => detected,
+        }
+    })
+}
+
+fn detect_simd() -> SimdLevel {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("fma") {
@@ -813,6 +828,16 @@ fn simd_level() -> SimdLevel {
         }
     }
     SimdLevel::None
+}
+
+/// The SIMD path the fast kernel takes on this machine: "avx512", "avx2" or
+/// "none" (the reference).
+pub fn simd_path() -> &'static str {
+    match simd_level() {
+        SimdLevel::Avx512 => "avx512",
+        SimdLevel::Avx2 => "avx2",
+        SimdLevel::None => "none",
+    }
 }
 
 /// One ring row: the outputs of all lanes at one step, cache-line aligned so
