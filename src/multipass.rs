@@ -18,9 +18,13 @@
 //! in a skewed order: at step t, pass p of the block is at grid point
 //! j = t - d p (d, the skew, a few samples), so the P recursions are
 //! independent at every step and run side by side in SIMD lanes (AVX-512 or
-//! AVX2 + FMA, chosen at run time). It performs exactly the operations of the
-//! one-pass reference ([`crate::pass::time_domain::TimeDomainPass::run_pass`])
-//! in the same order, so both give identical bits (tested).
+//! AVX2 + FMA, chosen at run time; [`simd_path`]). With two threads
+//! ([`SimulationOptions::threads`]) consecutive blocks are pipelined: block
+//! k + 1 follows block k along the track in segments of 1024 steps. It
+//! performs exactly the operations of the one-pass reference
+//! ([`crate::pass::time_domain::TimeDomainPass::run_pass`]) in the same order,
+//! so both give identical bits for any block size, skew and thread count
+//! (tested).
 
 // Index loops mirror the equations (lanes, modes, matrix entries).
 #![allow(clippy::needless_range_loop)]
