@@ -38,8 +38,13 @@ use crate::error::{Error, Result, require_positive};
 use crate::modal::ModalModel;
 
 /// The exact first-order-hold step of one mode at one speed ratio, in the
-/// scaled state (y, y'/w): `y_{j+1} = phi[0][0] y + phi[0][1] v + b_prev[0] z_j
-/// + b_cur[0] z_{j+1}`, and the same with row 1 for v.
+/// scaled state (y, v = y'/w):
+///
+/// ```text
+/// y_{j+1} = phi[0][0] y + phi[0][1] v + b_prev[0] z_j + b_cur[0] z_{j+1}
+/// ```
+///
+/// and the same with row 1 for v.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModeStep {
     /// State transition e^{A theta} (dimensionless).
