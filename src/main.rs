@@ -29,6 +29,8 @@ enum Command {
     Sweep(cli::growth::SweepArgs),
     /// Analytic profile after the passes: residues of W(s) Z_0(s) (eq 14-29).
     Analytic(cli::analytic::Args),
+    /// Time-domain multi-pass simulation of the profile (eq 1 + eq 4 per pass).
+    Simulate(Box<cli::simulate::Args>),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Command::Growth(a) => cli::growth::run(a),
         Command::Sweep(a) => cli::growth::run_sweep(a),
         Command::Analytic(a) => cli::analytic::run(a),
+        Command::Simulate(a) => cli::simulate::run(*a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

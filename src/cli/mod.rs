@@ -9,3 +9,4 @@ pub mod model;
 pub mod paper;
 pub mod plot;
 pub mod response;
+pub mod simulate;
