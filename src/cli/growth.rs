@@ -166,6 +166,8 @@ struct GrowthOut {
     grind_interval_factor_reason: Option<String>,
     log_gain_peak: f64,
     error_estimate: f64,
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    peak_at_search_edge: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     growth_rate_per_real_pass: Option<f64>,
     wear_acceleration: f64,
@@ -384,6 +386,7 @@ pub fn run(args: Args) -> Result<()> {
         grind_interval_factor_reason: f.reason,
         log_gain_peak: result.log_gain_peak,
         error_estimate: result.error_estimate,
+        peak_at_search_edge: result.peak_at_search_edge,
         growth_rate_per_real_pass: (result.wear_acceleration > 1.0)
             .then_some(result.growth_rate_per_real_pass),
         wear_acceleration: result.wear_acceleration,

@@ -401,6 +401,10 @@ pub struct GrowthResult {
     pub search_points: usize,
     /// Evaluations of ln|A| spent in all.
     pub evaluations: usize,
+    /// True only where nothing grows (G_r <= 0) and ln g has no interior
+    /// maximum: G_r is then the supremum, the limit at w -> 0 or infinity,
+    /// and the peak fields give the end of the search band it is nearest.
+    pub peak_at_search_edge: bool,
 }
 
 /// G_r for a model and a speed distribution (eq 33-34): the global maximum
@@ -409,8 +413,10 @@ pub struct GrowthResult {
 /// The search ([`peak`]) covers every resonance band with a grid whose step
 /// is a quarter of the narrowest feature the model and the pdf can make
 /// there, then refines the best local maxima by Brent's method to 1e-10 in
-/// ln w. Fails with [`Error::Accuracy`] if the maximum is at the edge of the
-/// searched range or the quadrature cannot meet its tolerance.
+/// ln w. Fails with [`Error::Accuracy`] if a positive maximum is at the edge
+/// of the searched range or the quadrature cannot meet its tolerance; a
+/// model in which nothing grows anywhere gets its supremum (<= 0) with
+/// [`GrowthResult::peak_at_search_edge`] set.
 pub fn growth_rate(
     model: &ModalModel,
     dist: &SpeedDistribution,
@@ -431,13 +437,36 @@ pub fn growth_rate(
     let cands = peak::candidates(&grid_values);
     let n = grid.len();
     if cands[0] == 0 || cands[0] + 1 == n {
-        return Err(Error::Accuracy {
-            reason: format!(
-                "the largest growth lies at the edge of the searched band ({:.4e} to {:.4e} Hz): no resonant peak",
-                grid[0].exp() / std::f64::consts::TAU,
-                grid[n - 1].exp() / std::f64::consts::TAU
-            ),
-        });
+        let k = cands[0];
+        let mut edge = values[k];
+        if edge.value > 0.0 {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "the largest growth lies at the edge of the searched band ({:.4e} to {:.4e} Hz), not at a resonance",
+                    grid[0].exp() / std::f64::consts::TAU,
+                    grid[n - 1].exp() / std::f64::consts::TAU
+                ),
+            });
+        }
+        // Nothing grows: ln g is monotone beyond the band (module `peak`),
+        // so its supremum is the limit at w -> 0 (ln|A(0)|, the same for
+        // every speed) or at w -> infinity (ln alpha).
+        let limit = if k == 0 {
+            crate::pass::transfer::log_abs_one_plus(tf.increment(Complex64::new(0.0, 0.0), 1.0))
+        } else {
+            tf.alpha().ln()
+        };
+        edge.value = edge.value.max(limit);
+        return Ok(result(
+            model,
+            dist,
+            opts,
+            grid[k],
+            edge,
+            n,
+            evaluations,
+            true,
+        ));
     }
     let mut best = (grid[cands[0]], values[cands[0]]);
     for &k in &cands {
@@ -472,11 +501,25 @@ pub fn growth_rate(
         }
     }
     let (nu, at) = best;
+    Ok(result(model, dist, opts, nu, at, n, evaluations, false))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn result(
+    model: &ModalModel,
+    dist: &SpeedDistribution,
+    opts: &GrowthOptions,
+    nu: f64,
+    at: LogGainEstimate,
+    search_points: usize,
+    evaluations: usize,
+    peak_at_search_edge: bool,
+) -> GrowthResult {
     let omega = nu.exp();
     let lg = at.value;
     let f = model.wear_acceleration;
     let frequency_hz = omega / std::f64::consts::TAU;
-    Ok(GrowthResult {
+    GrowthResult {
         growth_rate: lg.exp_m1(),
         log_gain_peak: lg,
         peak_angular_frequency: omega,
@@ -493,9 +536,10 @@ pub fn growth_rate(
             dist.width95()
         },
         coupling: opts.coupling,
-        search_points: n,
+        search_points,
         evaluations,
-    })
+        peak_at_search_edge,
+    }
 }
 
 /// The grind-interval factor of fig 13.
