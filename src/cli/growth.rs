@@ -89,14 +89,14 @@ pub struct Args {
     pub dist: DistArg,
     /// Standard deviation of the speed ratio (pass speed / mean speed),
     /// e.g. 0.05 for 5 %.
-    #[arg(long, conflicts_with = "width95")]
+    #[arg(long, conflicts_with = "width95", allow_negative_numbers = true)]
     pub std: Option<f64>,
     /// Width of the central interval holding 95 % of passes, as a speed
     /// ratio (e.g. 0.2 for +-10 %).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub width95: Option<f64>,
     /// Multiply every mode's damping ratio by this factor (fig 12).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub damping_scale: f64,
     /// Use the paper's independent-mode form, eq (11)/(13), instead of the
     /// exact multi-mode A.
@@ -130,19 +130,19 @@ pub struct SweepArgs {
     #[arg(long, value_enum)]
     pub dist: DistArg,
     /// Sweep the standard deviation of the speed ratio from 0 to this value.
-    #[arg(long, required_unless_present_any = ["variance_max", "width95_max"], conflicts_with_all = ["variance_max", "width95_max"])]
+    #[arg(long, required_unless_present_any = ["variance_max", "width95_max"], conflicts_with_all = ["variance_max", "width95_max"], allow_negative_numbers = true)]
     pub std_max: Option<f64>,
     /// Sweep the variance from 0 to this value instead (matched variance, fig 9).
-    #[arg(long, conflicts_with = "width95_max")]
+    #[arg(long, conflicts_with = "width95_max", allow_negative_numbers = true)]
     pub variance_max: Option<f64>,
     /// Sweep the 95 % width from 0 to this value instead (fig 11).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub width95_max: Option<f64>,
     /// Number of evenly spaced points, both ends included.
     #[arg(long, default_value_t = 41)]
     pub points: usize,
     /// Multiply every mode's damping ratio by this factor (fig 12).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub damping_scale: f64,
     /// Use the paper's independent-mode form, eq (11)/(13).
     #[arg(long)]

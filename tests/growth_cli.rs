@@ -1,0 +1,357 @@
+//! The `growth` and `sweep` subcommands: the JSON/CSV contract, the speeds
+//! log, and exit code 2 with file, line, value and reason on bad input.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const MODEL: &str = r#"
+name = "example"
+mean_speed = 22.22
+contact_stiffness = 1.254e9
+wear_gain = 2.0e-7
+[[mode]]
+frequency_hz = 297.53
+damping_ratio = 0.0021
+modal_mass = 580763.7
+wheel_participation = 40.733
+[[mode]]
+frequency_hz = 5095.9
+damping_ratio = 0.01
+modal_mass = 50.004
+wheel_participation = -0.003507
+"#;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_corrugation"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn growth_json_has_the_contract_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write(dir.path(), "m.toml", MODEL);
+    let v = json(&run(&[
+        "growth", "--model", &m, "--dist", "normal", "--std", "0.05", "--format", "json",
+    ]));
+    for key in [
+        "growth_rate",
+        "peak_frequency_hz",
+        "peak_wavelength_m",
+        "grind_interval_factor",
+        "log_gain_peak",
+        "error_estimate",
+        "std",
+        "width95",
+        "baseline_growth_rate",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    let gr = v["growth_rate"].as_f64().unwrap();
+    let f = v["grind_interval_factor"].as_f64().unwrap();
+    let base = v["baseline_growth_rate"].as_f64().unwrap();
+    // f = ln(1 + G0) / ln(1 + G).
+    assert!((f - base.ln_1p() / gr.ln_1p()).abs() < 1e-9 * f);
+    assert!(
+        (v["peak_wavelength_m"].as_f64().unwrap() * v["peak_frequency_hz"].as_f64().unwrap()
+            - 22.22)
+            .abs()
+            < 1e-9
+    );
+    // --width95 gives the same normal as the matching --std.
+    let w = json(&run(&[
+        "growth",
+        "--model",
+        &m,
+        "--dist",
+        "normal",
+        "--width95",
+        &format!("{}", 0.05 * 2.0 * 1.959_963_984_540_054),
+    ]));
+    assert!((w["growth_rate"].as_f64().unwrap() / gr - 1.0).abs() < 1e-9);
+    // Constant speed: factor 1.
+    let c = json(&run(&["growth", "--model", &m, "--dist", "constant"]));
+    assert_eq!(c["grind_interval_factor"].as_f64(), Some(1.0));
+    // Damping and independent modes are accepted and change the numbers.
+    let d = json(&run(&[
+        "growth",
+        "--model",
+        &m,
+        "--dist",
+        "normal",
+        "--std",
+        "0.05",
+        "--damping-scale",
+        "5",
+        "--independent-modes",
+    ]));
+    let fd = d["grind_interval_factor"].as_f64().unwrap();
+    assert!((2.5..4.0).contains(&fd), "{fd}");
+}
+
+#[test]
+fn sweep_json_and_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write(dir.path(), "m.toml", MODEL);
+    let v = json(&run(&[
+        "sweep",
+        "--model",
+        &m,
+        "--dist",
+        "uniform",
+        "--std-max",
+        "0.08",
+        "--points",
+        "5",
+        "--format",
+        "json",
+    ]));
+    let std: Vec<f64> = v["std"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(std, vec![0.0, 0.02, 0.04, 0.06, 0.08]);
+    assert_eq!(v["growth_rate"].as_array().unwrap().len(), 5);
+    assert_eq!(v["grind_interval_factor"][0].as_f64(), Some(1.0));
+    let out = run(&[
+        "sweep",
+        "--model",
+        &m,
+        "--dist",
+        "triangular",
+        "--std-max",
+        "0.1",
+        "--points",
+        "3",
+        "--format",
+        "csv",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4);
+    assert!(lines[0].starts_with("std,variance,width95,growth_rate,grind_interval_factor"));
+    // A file output is written atomically and equals stdout.
+    let o = dir.path().join("s.csv");
+    let out2 = run(&[
+        "sweep",
+        "--model",
+        &m,
+        "--dist",
+        "triangular",
+        "--std-max",
+        "0.1",
+        "--points",
+        "3",
+        "--format",
+        "csv",
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(out2.status.success());
+    assert_eq!(std::fs::read_to_string(&o).unwrap(), text);
+}
+
+#[test]
+fn empirical_speeds_log_in_both_forms() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write(dir.path(), "m.toml", MODEL);
+    // 80 km/h = 22.22 m/s; the same speeds as a CSV in km/h and bare m/s.
+    let kmh = [76.0, 80.0, 84.0, 79.0, 81.0];
+    let csv = format!(
+        "train,speed_kmh\n{}",
+        kmh.iter()
+            .enumerate()
+            .map(|(k, v)| format!("t{k},{v}\n"))
+            .collect::<String>()
+    );
+    let bare: String = kmh.iter().map(|v| format!("{}\n", v / 3.6)).collect();
+    let a = json(&run(&[
+        "growth",
+        "--model",
+        &m,
+        "--dist",
+        "empirical",
+        "--speeds-log",
+        &write(dir.path(), "a.csv", &csv),
+    ]));
+    let b = json(&run(&[
+        "growth",
+        "--model",
+        &m,
+        "--dist",
+        "empirical",
+        "--speeds-log",
+        &write(dir.path(), "b.txt", &format!("# m/s\n{bare}")),
+        "--speed-unit",
+        "ms",
+    ]));
+    assert!(
+        (a["growth_rate"].as_f64().unwrap() / b["growth_rate"].as_f64().unwrap() - 1.0).abs()
+            < 1e-9
+    );
+    let mean = kmh.iter().sum::<f64>() / 5.0 / 3.6;
+    assert!((a["mean_speed"].as_f64().unwrap() - mean).abs() < 1e-12);
+    assert_eq!(a["speeds_count"].as_u64(), Some(5));
+    // A log whose mean is far from the model's warns and uses the log's.
+    let out = run(&[
+        "growth",
+        "--model",
+        &m,
+        "--dist",
+        "empirical",
+        "--speeds-log",
+        &write(dir.path(), "c.csv", "speed_kmh\n120\n125\n"),
+    ]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("warning"));
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let out = run(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: {err:?} lacks {n:?}");
+    }
+}
+
+#[test]
+fn bad_input_exits_2_naming_file_line_value_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write(dir.path(), "m.toml", MODEL);
+    let bad = write(dir.path(), "bad.csv", "speed_kmh\n80\n-3\n");
+    fails_with(
+        &[
+            "growth",
+            "--model",
+            &m,
+            "--dist",
+            "empirical",
+            "--speeds-log",
+            &bad,
+        ],
+        &["bad.csv", "line 3", "-3", "> 0"],
+    );
+    let txt = write(dir.path(), "bad.txt", "80\n81\nfast\n");
+    fails_with(
+        &[
+            "growth",
+            "--model",
+            &m,
+            "--dist",
+            "empirical",
+            "--speeds-log",
+            &txt,
+            "--speed-unit",
+            "kmh",
+        ],
+        &["bad.txt", "line 3", "fast", "not a number"],
+    );
+    fails_with(
+        &[
+            "growth",
+            "--model",
+            &m,
+            "--dist",
+            "empirical",
+            "--speeds-log",
+            &txt,
+        ],
+        &["bad.txt", "--speed-unit"],
+    );
+    let nocol = write(dir.path(), "nocol.csv", "velocity\n80\n");
+    fails_with(
+        &[
+            "growth",
+            "--model",
+            &m,
+            "--dist",
+            "empirical",
+            "--speeds-log",
+            &nocol,
+        ],
+        &["nocol.csv", "speed_kmh"],
+    );
+    fails_with(
+        &["growth", "--model", &m, "--dist", "normal", "--std", "-0.1"],
+        &["std", "-0.1", ">= 0"],
+    );
+    fails_with(&["growth", "--model", &m, "--dist", "normal"], &["--std"]);
+    fails_with(
+        &[
+            "growth",
+            "--model",
+            &m,
+            "--dist",
+            "normal",
+            "--std",
+            "0.02",
+            "--damping-scale",
+            "0",
+        ],
+        &["--damping-scale", "0"],
+    );
+    let badmodel = write(dir.path(), "bm.toml", &MODEL.replace("0.0021", "-1.0"));
+    fails_with(
+        &["growth", "--model", &badmodel, "--dist", "constant"],
+        &["bm.toml", "mode[1].damping_ratio", "-1"],
+    );
+    fails_with(
+        &[
+            "sweep",
+            "--model",
+            &m,
+            "--dist",
+            "constant",
+            "--std-max",
+            "0.1",
+        ],
+        &["constant"],
+    );
+    fails_with(
+        &[
+            "sweep",
+            "--model",
+            &m,
+            "--dist",
+            "normal",
+            "--std-max",
+            "0.1",
+            "--points",
+            "0",
+        ],
+        &["--points"],
+    );
+    fails_with(
+        &[
+            "sweep",
+            "--model",
+            &m,
+            "--dist",
+            "normal",
+            "--std-max",
+            "0.5",
+        ],
+        &["std", "0.5"],
+    );
+}
