@@ -51,7 +51,7 @@ use crate::speed::SpeedDistribution;
 pub use sweep::{SpreadMeasure, Sweep, damping_study, sweep, sweep_at};
 
 use peak::SearchGeometry;
-use quadrature::{Estimate, MeshHints, initial_mesh, integrate, neumaier_sum};
+use quadrature::{Estimate, MeshHints, gauss7, initial_mesh, integrate, neumaier_sum};
 
 /// A normal pdf is integrated over mean -+ this many standard deviations;
 /// the mass left out is 2 Phi(-8.5) = 1.9e-17.
@@ -213,8 +213,31 @@ impl<'a> Averager<'a> {
         }
     }
 
-    /// E[ln|A(i omega; x)|].
+    /// E[ln|A(i omega; x)|] to full accuracy with its error bound.
     fn eval(&self, omega: f64) -> Result<LogGainEstimate> {
+        self.eval_with(omega, false)
+    }
+
+    /// The frequency scan's cheaper value: the 7-point Gauss rule on the
+    /// initial mesh, no refinement; `error` is NaN (not estimated).
+    fn scan(&self, omega: f64) -> Result<LogGainEstimate> {
+        self.eval_with(omega, true)
+    }
+
+    fn quad<F: Fn(f64) -> f64>(&self, f: &F, mesh: &[(f64, f64)], scan: bool) -> Estimate {
+        if scan {
+            Estimate {
+                value: gauss7(f, mesh),
+                error: f64::NAN,
+                evaluations: 7 * mesh.len(),
+                converged: true,
+            }
+        } else {
+            integrate(f, mesh, self.abs_tol)
+        }
+    }
+
+    fn eval_with(&self, omega: f64, scan: bool) -> Result<LogGainEstimate> {
         let est = match self.dist {
             SpeedDistribution::Constant => {
                 let v = self.one_pass(omega, 1.0);
@@ -260,16 +283,16 @@ impl<'a> Averager<'a> {
                             let z = (x - 1.0) * inv;
                             self.one_pass(omega, x) * c * (-0.5 * z * z).exp()
                         };
-                        integrate(&f, &mesh, self.abs_tol)
+                        self.quad(&f, &mesh, scan)
                     }
                     SpeedDistribution::Uniform { lower, upper } => {
                         let c = 1.0 / (upper - lower);
                         let f = |x: f64| self.one_pass(omega, x) * c;
-                        integrate(&f, &mesh, self.abs_tol)
+                        self.quad(&f, &mesh, scan)
                     }
                     d => {
                         let f = |x: f64| self.one_pass(omega, x) * d.pdf(x).unwrap_or(0.0);
-                        integrate(&f, &mesh, self.abs_tol)
+                        self.quad(&f, &mesh, scan)
                     }
                 };
                 if !est.converged {
@@ -430,7 +453,7 @@ pub fn growth_rate(
     let values: Vec<LogGainEstimate> = grid
         .par_iter()
         .with_min_len(8)
-        .map(|&nu| avg.eval(nu.exp()))
+        .map(|&nu| avg.scan(nu.exp()))
         .collect::<Result<_>>()?;
     let mut evaluations: usize = values.iter().map(|v| v.evaluations).sum();
     let grid_values: Vec<f64> = values.iter().map(|v| v.value).collect();
@@ -456,7 +479,11 @@ pub fn growth_rate(
         } else {
             tf.alpha().ln()
         };
-        edge.value = edge.value.max(limit);
+        let full = avg.eval(grid[k].exp())?;
+        edge = LogGainEstimate {
+            value: full.value.max(limit),
+            ..full
+        };
         return Ok(result(
             model,
             dist,
@@ -468,15 +495,17 @@ pub fn growth_rate(
             true,
         ));
     }
-    let mut best = (grid[cands[0]], values[cands[0]]);
+    // Refine each candidate on the scan values, then evaluate the refined
+    // points to full accuracy and keep the best.
+    let mut best: Option<(f64, LogGainEstimate, f64)> = None;
     for &k in &cands {
         if k == 0 || k + 1 == n {
             continue;
         }
         let failure: RefCell<Option<Error>> = RefCell::new(None);
         let spent = RefCell::new(0usize);
-        let (nu, _) = peak::brent_min(
-            |nu| match avg.eval(nu.exp()) {
+        let (nu, scan_max) = peak::brent_min(
+            |nu| match avg.scan(nu.exp()) {
                 Ok(e) => {
                     *spent.borrow_mut() += e.evaluations;
                     -e.value
@@ -496,10 +525,16 @@ pub fn growth_rate(
         evaluations += spent.into_inner();
         let at = avg.eval(nu.exp())?;
         evaluations += at.evaluations;
-        if at.value > best.1.value {
-            best = (nu, at);
+        // The scan's error at the point, |G7 - K15|, bounds how far the scan's
+        // maximiser can be below the true maximum: at most twice it.
+        let scan_error = (at.value + scan_max).abs();
+        if best.as_ref().is_none_or(|b| at.value > b.1.value) {
+            best = Some((nu, at, scan_error));
         }
     }
+    let (nu, mut at, scan_error) = best.expect("an interior candidate exists");
+    at.error += 2.0 * scan_error;
+    let best = (nu, at);
     let (nu, at) = best;
     Ok(result(model, dist, opts, nu, at, n, evaluations, false))
 }

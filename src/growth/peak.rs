@@ -13,7 +13,9 @@
 //! a normal pdf (whose only "special point" is its centre) and 0 otherwise.
 //!
 //! The search grid steps by `c max(zeta_i, d_i, sigma_s)` (minimised over
-//! modes), c = [`GRID_FRACTION`] = 1/4, over nu from
+//! modes), c = [`GRID_FRACTION`] = 1/4, for d_i up to [`FAR_DISTANCE`] = 0.2
+//! (22 % in frequency); farther out, where ln g is smooth on the scale d_i
+//! itself, the step grows by half of the extra distance. It covers nu from
 //! min_i ln(w_i / x_hi) - 3 to max_i ln(w_i / x_lo) + 3 (beyond, every D_i is
 //! dominated by w_i^2 or by x^2 w^2 and ln g is monotone towards its limits
 //! ln|1 + K_b (1 - sum K_ci / w_i^2)| at 0 and ln(1 + K_b) at infinity). A
@@ -24,9 +26,21 @@
 //! [`CANDIDATE_BAND`] of the best (relative to the grid's range of values),
 //! and at least the [`MIN_CANDIDATES`] highest, is then refined by Brent's
 //! method on its bracketing grid interval.
+//!
+//! The grid and Brent's method use a cheaper value of ln g (the 7-point
+//! Gauss rule on the quadrature's initial mesh, accurate to ~1e-11 of the
+//! resonant gain); each refined maximum is then evaluated to full accuracy
+//! and the best kept. If the scan value differs from the full one by e at
+//! that point, the scan's maximiser is at most 2 e below the true maximum,
+//! and 2 e is added to the error estimate.
 
 /// Grid step as a fraction of the local feature width.
 pub const GRID_FRACTION: f64 = 0.25;
+/// Beyond this distance (in ln x) from every special point the grid step
+/// grows by [`FAR_FRACTION`] of the extra distance.
+pub const FAR_DISTANCE: f64 = 0.2;
+/// Growth of the grid step with distance beyond [`FAR_DISTANCE`].
+pub const FAR_FRACTION: f64 = 0.5;
 /// Refine every local maximum whose grid value is within this fraction of
 /// (best - lowest grid value) below the best.
 pub const CANDIDATE_BAND: f64 = 0.2;
@@ -71,7 +85,8 @@ impl SearchGeometry {
         for &(ln_w, width) in &self.modes {
             let ln_x0 = ln_w - nu;
             let d = distance_to_sorted(&self.special_ln_x, ln_x0);
-            step = step.min(GRID_FRACTION * width.max(d).max(self.floor));
+            let near = GRID_FRACTION * width.max(d.min(FAR_DISTANCE)).max(self.floor);
+            step = step.min(near + FAR_FRACTION * (d - FAR_DISTANCE).max(0.0));
         }
         step
     }
@@ -234,8 +249,11 @@ mod tests {
         };
         // At the resonance the step is zeta / 4.
         assert!((g.step(1000f64.ln()) - 0.0005).abs() < 1e-15);
-        // A decade away it is a quarter of the distance.
-        assert!((g.step(100f64.ln()) - 0.25 * 10f64.ln()).abs() < 1e-12);
+        // Close by it is a quarter of the distance; a decade away it grows
+        // by half of the distance beyond FAR_DISTANCE.
+        assert!((g.step(1000f64.ln() - 0.1) - 0.025).abs() < 1e-12);
+        let far = 0.25 * 0.2 + 0.5 * (10f64.ln() - 0.2);
+        assert!((g.step(100f64.ln()) - far).abs() < 1e-12);
         let grid = g.grid();
         assert!(grid.len() < 200, "{}", grid.len());
         assert!(grid.windows(2).all(|w| w[1] > w[0]));

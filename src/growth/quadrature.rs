@@ -90,6 +90,23 @@ pub fn gk15<F: Fn(f64) -> f64>(f: &F, a: f64, b: f64) -> (f64, f64) {
     (k * h, ((k - g) * h).abs())
 }
 
+/// The 7-point Gauss rule alone on each panel (the nodes of [`gk15`] at
+/// odd positions), summed in panel order: half the cost of [`integrate`],
+/// with no error estimate. On the initial mesh its error is O(rho^-14) ~ 2e-11
+/// of the integrand scale (module documentation); used to scan frequencies.
+pub fn gauss7<F: Fn(f64) -> f64>(f: &F, panels: &[(f64, f64)]) -> f64 {
+    neumaier_sum(panels.iter().map(|&(a, b)| {
+        let c = 0.5 * (a + b);
+        let h = 0.5 * (b - a);
+        let mut g = WG[3] * f(c);
+        for j in [1, 3, 5] {
+            let dx = h * XGK[j];
+            g += WG[j / 2] * (f(c - dx) + f(c + dx));
+        }
+        g * h
+    }))
+}
+
 /// Description of where an integrand is not smooth, for the initial mesh.
 #[derive(Debug, Clone, Default)]
 pub struct MeshHints {
@@ -320,6 +337,22 @@ mod tests {
         assert!(mesh.iter().all(|&(a, b)| b - a <= 0.15 + 1e-15));
         assert!(mesh.iter().any(|&(_, b)| b == 0.3));
         assert!(mesh.iter().any(|&(_, b)| b == 0.7));
+    }
+
+    #[test]
+    fn gauss7_equals_the_embedded_gauss_rule() {
+        let f = |x: f64| (3.0 * x).sin() + x * x;
+        let panels = [(0.0, 0.5), (0.5, 1.25)];
+        let g: f64 = panels
+            .iter()
+            .map(|&(a, b)| {
+                let (k, e) = gk15(&f, a, b);
+                let _ = e;
+                k
+            })
+            .sum();
+        // Both are accurate to ~1e-12 here; they must agree to that.
+        assert!((gauss7(&f, &panels) - g).abs() < 1e-10);
     }
 
     #[test]
