@@ -57,6 +57,17 @@ use quadrature::{Estimate, MeshHints, gauss7, initial_mesh, integrate, neumaier_
 /// the mass left out is 2 Phi(-8.5) = 1.9e-17.
 pub const NORMAL_TAIL_SIGMAS: f64 = 8.5;
 
+/// Brent's tolerance on the peak location in nu = ln w. ln g is flat to
+/// second order at its maximum, ln g'' ~ ln g / zeta^2, so a location error
+/// of 1e-8 costs ~ (1e-8 / zeta)^2 / 2 ~ 1e-11 of G_r for zeta >= 0.002.
+pub const BRENT_TOLERANCE: f64 = 1e-8;
+
+/// Longest panel under a normal pdf, in standard deviations. On a panel of
+/// half-length 0.75 sigma the Gaussian grows at most e^4.4 inside the
+/// Bernstein ellipse rho = 8, so the 7-point Gauss rule errs by about
+/// 77 (64/15) 8^-14 / 63 ~ 1e-12 of the panel's scale (and K15 far less).
+pub const NORMAL_PANEL_SIGMAS: f64 = 1.5;
+
 /// How the modes enter the one-pass gain ln|A(i w; x)|.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ModeCoupling {
@@ -167,7 +178,12 @@ impl<'a> Averager<'a> {
         let (lo, hi, breakpoints, max_panel) = match dist {
             SpeedDistribution::Normal { std } => {
                 let t = NORMAL_TAIL_SIGMAS * std;
-                ((1.0 - t).max(0.0), 1.0 + t, vec![1.0], *std)
+                (
+                    (1.0 - t).max(0.0),
+                    1.0 + t,
+                    vec![1.0],
+                    NORMAL_PANEL_SIGMAS * std,
+                )
             }
             SpeedDistribution::TruncatedNormal {
                 center,
@@ -180,7 +196,7 @@ impl<'a> Averager<'a> {
                 if hi <= lo {
                     (lo, hi) = (*lower, *upper);
                 }
-                (lo, hi, vec![*center], *std)
+                (lo, hi, vec![*center], NORMAL_PANEL_SIGMAS * std)
             }
             SpeedDistribution::Uniform { lower, upper } => {
                 (*lower, *upper, Vec::new(), f64::INFINITY)
@@ -435,8 +451,8 @@ pub struct GrowthResult {
 ///
 /// The search ([`peak`]) covers every resonance band with a grid whose step
 /// is a quarter of the narrowest feature the model and the pdf can make
-/// there, then refines the best local maxima by Brent's method to 1e-10 in
-/// ln w. Fails with [`Error::Accuracy`] if a positive maximum is at the edge
+/// there, then refines the best local maxima by Brent's method to
+/// [`BRENT_TOLERANCE`] in ln w. Fails with [`Error::Accuracy`] if a positive maximum is at the edge
 /// of the searched range or the quadrature cannot meet its tolerance; a
 /// model in which nothing grows anywhere gets its supremum (<= 0) with
 /// [`GrowthResult::peak_at_search_edge`] set.
@@ -517,7 +533,7 @@ pub fn growth_rate(
             },
             grid[k - 1],
             grid[k + 1],
-            1e-10,
+            BRENT_TOLERANCE,
         );
         if let Some(e) = failure.into_inner() {
             return Err(e);
@@ -533,7 +549,15 @@ pub fn growth_rate(
         }
     }
     let (nu, mut at, scan_error) = best.expect("an interior candidate exists");
-    at.error += 2.0 * scan_error;
+    // Location error: ln g'' is at most ~ |ln g| / zeta_min^2 at the peak,
+    // so stopping Brent BRENT_TOLERANCE from the maximiser costs at most
+    // about |ln g| (BRENT_TOLERANCE / zeta_min)^2.
+    let zeta_min = avg
+        .resonances
+        .iter()
+        .map(|r| r.zeta.min(1.0))
+        .fold(f64::INFINITY, f64::min);
+    at.error += 2.0 * scan_error + at.value.abs() * (BRENT_TOLERANCE / zeta_min).powi(2);
     let best = (nu, at);
     let (nu, at) = best;
     Ok(result(model, dist, opts, nu, at, n, evaluations, false))

@@ -45,7 +45,7 @@ pub const FAR_FRACTION: f64 = 0.5;
 /// (best - lowest grid value) below the best.
 pub const CANDIDATE_BAND: f64 = 0.2;
 /// Refine at least this many of the highest local maxima.
-pub const MIN_CANDIDATES: usize = 3;
+pub const MIN_CANDIDATES: usize = 1;
 /// Extra range, in nu = ln w, searched beyond the resonance bands.
 pub const RANGE_MARGIN: f64 = 3.0;
 
