@@ -175,6 +175,22 @@ fn constant_speed_growth_matches_the_one_mode_closed_form() {
 }
 
 #[test]
+fn a_tiny_spread_is_nearly_constant_speed() {
+    // For sigma << zeta the spread changes G_r by O((sigma / zeta)^2):
+    // (1e-6 / 0.0021)^2 = 2.3e-7. Accept 1e-5.
+    let m = example(2e-7);
+    let c = growth_rate(&m, &SpeedDistribution::Constant, &GrowthOptions::default()).unwrap();
+    for family in [Family::Normal, Family::Uniform, Family::Triangular] {
+        let r = g(&m, family, Spread::Std(1e-6));
+        assert!(r.growth_rate < c.growth_rate);
+        assert!(
+            (r.growth_rate / c.growth_rate - 1.0).abs() < 1e-5,
+            "{family:?}"
+        );
+    }
+}
+
+#[test]
 fn empirical_with_equal_speeds_equals_constant() {
     let m = example(2e-7);
     let (e, mean) = SpeedDistribution::empirical_from_speeds(&[80.0; 7]).unwrap();

@@ -150,6 +150,8 @@ struct Averager<'a> {
     hi: f64,
     breakpoints: Vec<f64>,
     max_panel: f64,
+    /// Bound on the contribution of the pdf's mass outside [lo, hi].
+    tail_error: f64,
 }
 
 impl<'a> Averager<'a> {
@@ -175,14 +177,19 @@ impl<'a> Averager<'a> {
             .map(|r| tf.increment_at(r.omega, 1.0).norm())
             .fold(tf.wear_gain().abs(), f64::max);
         let abs_tol = opts.tolerance * scale.max(f64::MIN_POSITIVE);
-        let (lo, hi, breakpoints, max_panel) = match dist {
+        // Mass of the pdf left outside the integration interval.
+        let normal_tails = 2.0 * crate::speed::phi_cdf(-NORMAL_TAIL_SIGMAS);
+        let (lo, hi, breakpoints, max_panel, tail_mass) = match dist {
             SpeedDistribution::Normal { std } => {
+                // ln|A(i w; x)| is even in x (D_i(-x) = conj D_i(x)), so the
+                // tail below x = 0 is folded onto [0, ...] (see `eval_with`).
                 let t = NORMAL_TAIL_SIGMAS * std;
                 (
                     (1.0 - t).max(0.0),
                     1.0 + t,
                     vec![1.0],
                     NORMAL_PANEL_SIGMAS * std,
+                    normal_tails,
                 )
             }
             SpeedDistribution::TruncatedNormal {
@@ -196,18 +203,28 @@ impl<'a> Averager<'a> {
                 if hi <= lo {
                     (lo, hi) = (*lower, *upper);
                 }
-                (lo, hi, vec![*center], NORMAL_PANEL_SIGMAS * std)
+                let kept = dist.cdf(hi) - dist.cdf(lo);
+                (
+                    lo,
+                    hi,
+                    vec![*center],
+                    NORMAL_PANEL_SIGMAS * std,
+                    (1.0 - kept).max(0.0),
+                )
             }
             SpeedDistribution::Uniform { lower, upper } => {
-                (*lower, *upper, Vec::new(), f64::INFINITY)
+                (*lower, *upper, Vec::new(), f64::INFINITY, 0.0)
             }
             SpeedDistribution::Triangular { lower, mode, upper } => {
-                (*lower, *upper, vec![*mode], f64::INFINITY)
+                (*lower, *upper, vec![*mode], f64::INFINITY, 0.0)
             }
             SpeedDistribution::Constant | SpeedDistribution::Empirical { .. } => {
-                (1.0, 1.0, Vec::new(), f64::INFINITY)
+                (1.0, 1.0, Vec::new(), f64::INFINITY, 0.0)
             }
         };
+        // |ln|A|| is at most about the max-norm scale of |w| (|w| << 1);
+        // bound the lost tail's contribution by mass x 2 scale.
+        let tail_error = tail_mass * 2.0 * scale;
         Ok(Averager {
             tf,
             dist,
@@ -219,6 +236,7 @@ impl<'a> Averager<'a> {
             hi,
             breakpoints,
             max_panel,
+            tail_error,
         })
     }
 
@@ -295,11 +313,22 @@ impl<'a> Averager<'a> {
                     SpeedDistribution::Normal { std } => {
                         let c = 1.0 / (std * (std::f64::consts::TAU).sqrt());
                         let inv = 1.0 / std;
-                        let f = |x: f64| {
-                            let z = (x - 1.0) * inv;
-                            self.one_pass(omega, x) * c * (-0.5 * z * z).exp()
-                        };
-                        self.quad(&f, &mesh, scan)
+                        if self.lo == 0.0 {
+                            // Fold the tail below 0: p(x) + p(-x) on x >= 0.
+                            let f = |x: f64| {
+                                let (z, zm) = ((x - 1.0) * inv, (x + 1.0) * inv);
+                                self.one_pass(omega, x)
+                                    * c
+                                    * ((-0.5 * z * z).exp() + (-0.5 * zm * zm).exp())
+                            };
+                            self.quad(&f, &mesh, scan)
+                        } else {
+                            let f = |x: f64| {
+                                let z = (x - 1.0) * inv;
+                                self.one_pass(omega, x) * c * (-0.5 * z * z).exp()
+                            };
+                            self.quad(&f, &mesh, scan)
+                        }
                     }
                     SpeedDistribution::Uniform { lower, upper } => {
                         let c = 1.0 / (upper - lower);
@@ -327,7 +356,7 @@ impl<'a> Averager<'a> {
         };
         Ok(LogGainEstimate {
             value: est.value,
-            error: est.error,
+            error: est.error + self.tail_error,
             evaluations: est.evaluations,
         })
     }
