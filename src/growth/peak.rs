@@ -263,7 +263,10 @@ mod tests {
     fn candidates_include_the_best_few() {
         let v = [0.0, 1.0, 0.0, 3.0, 0.0, 2.9, 0.0, 0.5, 0.0];
         let c = candidates(&v);
-        // The two within the band of the best, then the third highest.
-        assert_eq!(c, vec![3, 5, 1]);
+        // The two within the band (20 % of the range 3) of the best; the
+        // lower local maxima at 1 and 7 cannot be the global maximum.
+        assert_eq!(c, vec![3, 5]);
+        // A lone maximum is always refined.
+        assert_eq!(candidates(&[0.0, 1.0, 0.5]), vec![1]);
     }
 }
