@@ -361,6 +361,29 @@ impl<'a> Averager<'a> {
         })
     }
 
+    /// A rigorous upper bound on E[ln|A(i omega; x)|] (either coupling):
+    /// ln|1 + w| <= |w| <= |K_b| (1 + sum_i K_ci / |D_i|) / (1 - |K_b|), with
+    /// |D_i| >= max(|w_i^2 - x_c^2 w^2|, 2 zeta_i w_i x_lo w) over the support,
+    /// x_c the support point nearest the resonance w_i / w; plus the bound on
+    /// the pdf's truncated tails.
+    fn upper_bound(&self, omega: f64, force_gains: &[f64]) -> f64 {
+        let (x_lo, x_hi) = match self.dist {
+            SpeedDistribution::Constant | SpeedDistribution::Empirical { .. } => {
+                self.dist.support()
+            }
+            _ => (self.lo, self.hi),
+        };
+        let kb = self.tf.wear_gain().abs();
+        let mut sum = 0.0;
+        for (r, &k) in self.resonances.iter().zip(force_gains) {
+            let xc = (r.omega / omega).clamp(x_lo, x_hi);
+            let detune = (r.omega * r.omega - xc * xc * omega * omega).abs();
+            let damp = 2.0 * r.zeta * r.omega * x_lo * omega;
+            sum += k / detune.max(damp);
+        }
+        kb * (1.0 + sum) / (1.0 - kb) + self.tail_error
+    }
+
     /// The search geometry of [`peak`].
     fn geometry(&self) -> SearchGeometry {
         let modes = self
@@ -411,6 +434,40 @@ impl<'a> Averager<'a> {
             ln_support: (lo, support.1.max(support.0).ln()),
         }
     }
+}
+
+/// Grid points are scanned in chunks of this many, highest bound first.
+const SCAN_CHUNK: usize = 16;
+
+/// Scans the grid in decreasing order of the upper bound, in fixed chunks
+/// (so the result is independent of the thread count), skipping every
+/// point whose bound is below 0.9 of the best value found so far: such a
+/// point can neither be the maximum nor, by the grid-resolution argument of
+/// [`peak`] (a grid value within ~1 % of any peak's top), stand next to a
+/// higher one. Skipped points are `None`.
+fn scan_pruned(
+    avg: &Averager<'_>,
+    grid: &[f64],
+    bounds: &[f64],
+) -> Result<Vec<Option<LogGainEstimate>>> {
+    let mut order: Vec<usize> = (0..grid.len()).collect();
+    order.sort_by(|&a, &b| bounds[b].total_cmp(&bounds[a]).then(a.cmp(&b)));
+    let mut out: Vec<Option<LogGainEstimate>> = vec![None; grid.len()];
+    let mut best = f64::NEG_INFINITY;
+    for chunk in order.chunks(SCAN_CHUNK) {
+        if best > 0.0 && bounds[chunk[0]] < 0.9 * best {
+            break;
+        }
+        let vals: Vec<LogGainEstimate> = chunk
+            .par_iter()
+            .map(|&k| avg.scan(grid[k].exp()))
+            .collect::<Result<_>>()?;
+        for (&k, v) in chunk.iter().zip(vals) {
+            best = best.max(v.value);
+            out[k] = Some(v);
+        }
+    }
+    Ok(out)
 }
 
 /// E[ln|A(i w; x)|] = ln g(w) over the speed distribution (eq 12-13), exact
@@ -495,13 +552,31 @@ pub fn growth_rate(
     let avg = Averager::new(&tf, dist, opts)?;
     let geometry = avg.geometry();
     let grid = geometry.grid();
-    let values: Vec<LogGainEstimate> = grid
-        .par_iter()
-        .with_min_len(8)
-        .map(|&nu| avg.scan(nu.exp()))
-        .collect::<Result<_>>()?;
-    let mut evaluations: usize = values.iter().map(|v| v.evaluations).sum();
-    let grid_values: Vec<f64> = values.iter().map(|v| v.value).collect();
+    let force_gains: Vec<f64> = model
+        .modes
+        .iter()
+        .map(|m| m.force_gain(model.contact_stiffness))
+        .collect();
+    let bounds: Vec<f64> = grid
+        .iter()
+        .map(|&nu| avg.upper_bound(nu.exp(), &force_gains))
+        .collect();
+    let values = scan_pruned(&avg, &grid, &bounds)?;
+    let mut evaluations: usize = values.iter().flatten().map(|v| v.evaluations).sum();
+    let grid_values: Vec<f64> = values
+        .iter()
+        .map(|v| v.map_or(f64::NEG_INFINITY, |e| e.value))
+        .collect();
+    let values: Vec<LogGainEstimate> = values
+        .into_iter()
+        .map(|v| {
+            v.unwrap_or(LogGainEstimate {
+                value: f64::NEG_INFINITY,
+                error: f64::NAN,
+                evaluations: 0,
+            })
+        })
+        .collect();
     let cands = peak::candidates(&grid_values);
     let n = grid.len();
     if cands[0] == 0 || cands[0] + 1 == n {

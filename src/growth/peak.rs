@@ -215,7 +215,12 @@ pub fn candidates(values: &[f64]) -> Vec<usize> {
         .collect();
     local.sort_by(|&p, &q| values[q].total_cmp(&values[p]));
     let best = values[local[0]];
-    let lowest = values.iter().copied().fold(f64::INFINITY, f64::min);
+    // Skipped grid points are -infinity; the band uses the scanned ones.
+    let lowest = values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(f64::INFINITY, f64::min);
     let band = CANDIDATE_BAND * (best - lowest);
     let mut out = Vec::new();
     for (rank, &k) in local.iter().enumerate() {
