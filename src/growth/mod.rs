@@ -361,11 +361,16 @@ impl<'a> Averager<'a> {
         })
     }
 
-    /// A rigorous upper bound on E[ln|A(i omega; x)|] (either coupling):
-    /// ln|1 + w| <= |w| <= |K_b| (1 + sum_i K_ci / |D_i|) / (1 - |K_b|), with
-    /// |D_i| >= max(|w_i^2 - x_c^2 w^2|, 2 zeta_i w_i x_lo w) over the support,
-    /// x_c the support point nearest the resonance w_i / w; plus the bound on
-    /// the pdf's truncated tails.
+    /// A rigorous upper bound on E[ln|A(i omega; x)|] (either coupling).
+    /// With w = K_b (1 - sum_i K_ci / D_i), ln|1 + w| <= Re w + |w|^2 / 2 and
+    /// |Re(1 / D_i)| = |Re D_i| / |D_i|^2 <= min(1 / (2 g_i), 1 / r_i), where
+    /// g_i = 2 zeta_i w_i x_lo w bounds Im D_i from below and r_i = |w_i^2 -
+    /// x_c^2 w^2| bounds |Re D_i| from below over the support (x_c the support
+    /// point nearest the resonance w_i / w). So
+    /// ln|A| <= |K_b| (1 + sum_i K_ci min(1/(2 g_i), 1/r_i)) / (1 - |K_b|)
+    ///        + (|K_b| (1 + sum_i K_ci / max(g_i, r_i)) / (1 - |K_b|))^2 / 2,
+    /// which also bounds the independent-mode form term by term; plus the
+    /// bound on the pdf's truncated tails.
     fn upper_bound(&self, omega: f64, force_gains: &[f64]) -> f64 {
         let (x_lo, x_hi) = match self.dist {
             SpeedDistribution::Constant | SpeedDistribution::Empirical { .. } => {
@@ -374,14 +379,17 @@ impl<'a> Averager<'a> {
             _ => (self.lo, self.hi),
         };
         let kb = self.tf.wear_gain().abs();
-        let mut sum = 0.0;
+        let (mut re_sum, mut abs_sum) = (0.0, 0.0);
         for (r, &k) in self.resonances.iter().zip(force_gains) {
             let xc = (r.omega / omega).clamp(x_lo, x_hi);
             let detune = (r.omega * r.omega - xc * xc * omega * omega).abs();
             let damp = 2.0 * r.zeta * r.omega * x_lo * omega;
-            sum += k / detune.max(damp);
+            re_sum += k * (0.5 / damp).min(1.0 / detune);
+            abs_sum += k / detune.max(damp);
         }
-        kb * (1.0 + sum) / (1.0 - kb) + self.tail_error
+        let first = kb * (1.0 + re_sum) / (1.0 - kb);
+        let w_abs = kb * (1.0 + abs_sum) / (1.0 - kb);
+        first + 0.5 * w_abs * w_abs + self.tail_error
     }
 
     /// The search geometry of [`peak`].
@@ -830,4 +838,67 @@ pub fn accelerated_wear_error(
         exact_percent: 100.0 * exact_log_error.exp_m1(),
         sharpness,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modal::Mode;
+    use crate::speed::{Family, Spread};
+    use proptest::prelude::*;
+
+    fn example(kb: f64, damping: f64) -> ModalModel {
+        ModalModel {
+            name: None,
+            mean_speed: 22.22,
+            contact_stiffness: 1.254e9,
+            wear_gain: kb,
+            wear_acceleration: 1.0,
+            modes: vec![
+                Mode {
+                    frequency_hz: 297.53,
+                    damping_ratio: 0.0021 * damping,
+                    modal_mass: 580763.7,
+                    wheel_participation: 40.733,
+                },
+                Mode {
+                    frequency_hz: 5095.9,
+                    damping_ratio: 0.01 * damping,
+                    modal_mass: 50.004,
+                    wheel_participation: -0.003507,
+                },
+            ],
+        }
+    }
+
+    proptest! {
+        /// The pruning bound is an upper bound of the speed-averaged gain
+        /// (both couplings), everywhere: the scan's pruning relies on it.
+        #[test]
+        fn upper_bound_bounds_the_average(
+            f in 10.0f64..20000.0,
+            kb in prop_oneof![1e-8f64..1e-3, -1e-3f64..-1e-8],
+            damping in 0.2f64..20.0,
+            s in 0.0f64..0.2,
+            family in prop_oneof![Just(Family::Normal), Just(Family::Uniform), Just(Family::Triangular)],
+            independent in proptest::bool::ANY,
+        ) {
+            let model = example(kb, damping);
+            let tf = PassTransfer::new(&model);
+            let std = if family == Family::Normal { s } else { s.min(0.15) };
+            let d = SpeedDistribution::symmetric(family, Spread::Std(std)).unwrap();
+            let opts = GrowthOptions {
+                coupling: if independent { ModeCoupling::Independent } else { ModeCoupling::Exact },
+                ..GrowthOptions::default()
+            };
+            let avg = Averager::new(&tf, &d, &opts).unwrap();
+            let gains: Vec<f64> = model.modes.iter().map(|m| m.force_gain(model.contact_stiffness)).collect();
+            let w = std::f64::consts::TAU * f;
+            let v = avg.eval(w).unwrap();
+            let b = avg.upper_bound(w, &gains);
+            prop_assert!(v.value <= b, "{} > {}", v.value, b);
+            // And the scan value too (it is what the pruning compares).
+            prop_assert!(avg.scan(w).unwrap().value <= b);
+        }
+    }
 }
