@@ -445,13 +445,13 @@ impl<'a> Averager<'a> {
 }
 
 /// Grid points are scanned in chunks of this many, highest bound first.
-const SCAN_CHUNK: usize = 16;
+const SCAN_CHUNK: usize = 8;
 
 /// Scans the grid in decreasing order of the upper bound, in fixed chunks
 /// (so the result is independent of the thread count), skipping every
 /// point whose bound is below 0.9 of the best value found so far: such a
 /// point can neither be the maximum nor, by the grid-resolution argument of
-/// [`peak`] (a grid value within ~1 % of any peak's top), stand next to a
+/// [`peak`] (a grid value within ~2 % of any peak's top), stand next to a
 /// higher one. Skipped points are `None`.
 fn scan_pruned(
     avg: &Averager<'_>,
@@ -544,7 +544,7 @@ pub struct GrowthResult {
 /// over frequency of g(w) = exp(E[ln|A(i w; x)|]).
 ///
 /// The search ([`peak`]) covers every resonance band with a grid whose step
-/// is a quarter of the narrowest feature the model and the pdf can make
+/// is a third of the narrowest feature the model and the pdf can make
 /// there, then refines the best local maxima by Brent's method to
 /// [`BRENT_TOLERANCE`] in ln w. Fails with [`Error::Accuracy`] if a positive maximum is at the edge
 /// of the searched range or the quadrature cannot meet its tolerance; a

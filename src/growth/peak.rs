@@ -13,14 +13,14 @@
 //! a normal pdf (whose only "special point" is its centre) and 0 otherwise.
 //!
 //! The search grid steps by `c max(zeta_i, d_i, sigma_s)` (minimised over
-//! modes), c = [`GRID_FRACTION`] = 1/4, for d_i up to [`FAR_DISTANCE`] = 0.2
+//! modes), c = [`GRID_FRACTION`] = 1/3, for d_i up to [`FAR_DISTANCE`] = 0.2
 //! (22 % in frequency); farther out, where ln g is smooth on the scale d_i
 //! itself, the step grows by half of the extra distance. It covers nu from
 //! min_i ln(w_i / x_hi) - 3 to max_i ln(w_i / x_lo) + 3 (beyond, every D_i is
 //! dominated by w_i^2 or by x^2 w^2 and ln g is monotone towards its limits
 //! ln|1 + K_b (1 - sum K_ci / w_i^2)| at 0 and ln(1 + K_b) at infinity). A
-//! resonant peak of half-width zeta sampled at spacing zeta / 4 has a grid
-//! value within about 1 % of its top, so a peak missed by the grid would
+//! resonant peak of half-width zeta sampled at spacing zeta / 3 has a grid
+//! value within 1.6 % of its top (for the dispersive -d / (d^2 + zeta^2)), so a peak missed by the grid would
 //! have to be both narrower than the narrowest feature the model can make
 //! and higher than every grid value. Every grid local maximum within
 //! [`CANDIDATE_BAND`] of the best (relative to the grid's range of values),
@@ -35,7 +35,7 @@
 //! and 2 e is added to the error estimate.
 
 /// Grid step as a fraction of the local feature width.
-pub const GRID_FRACTION: f64 = 0.25;
+pub const GRID_FRACTION: f64 = 1.0 / 3.0;
 /// Beyond this distance (in ln x) from every special point the grid step
 /// grows by [`FAR_FRACTION`] of the extra distance.
 pub const FAR_DISTANCE: f64 = 0.2;
@@ -252,12 +252,12 @@ mod tests {
             floor: 0.0,
             ln_support: (0.0, 0.0),
         };
-        // At the resonance the step is zeta / 4.
-        assert!((g.step(1000f64.ln()) - 0.0005).abs() < 1e-15);
-        // Close by it is a quarter of the distance; a decade away it grows
+        // At the resonance the step is zeta / 3.
+        assert!((g.step(1000f64.ln()) - 0.002 / 3.0).abs() < 1e-15);
+        // Close by it is a third of the distance; a decade away it grows
         // by half of the distance beyond FAR_DISTANCE.
-        assert!((g.step(1000f64.ln() - 0.1) - 0.025).abs() < 1e-12);
-        let far = 0.25 * 0.2 + 0.5 * (10f64.ln() - 0.2);
+        assert!((g.step(1000f64.ln() - 0.1) - 0.1 / 3.0).abs() < 1e-12);
+        let far = 0.2 / 3.0 + 0.5 * (10f64.ln() - 0.2);
         assert!((g.step(100f64.ln()) - far).abs() < 1e-12);
         let grid = g.grid();
         assert!(grid.len() < 200, "{}", grid.len());
