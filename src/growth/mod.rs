@@ -23,7 +23,7 @@
 //! * [`grind_interval_factor`]: f = ln(1 + G_r(constant)) / ln(1 + G_r) (fig 13).
 //! * [`accelerated_wear_error`]: the paper's eq (36) and the exact error of
 //!   the accelerated-wear shortcut.
-//! * [`sweep`]: G_r against std, variance or 95 % width (figs 9, 11-13).
+//! * [`sweep()`]: G_r against std, variance or 95 % width (figs 9, 11-13).
 //!
 //! Accuracy: every G_r comes with `error_estimate`, an upper bound on the
 //! quadrature error at the peak (the summed |K15 - G7| of the panels,
