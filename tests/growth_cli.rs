@@ -355,3 +355,37 @@ fn bad_input_exits_2_naming_file_line_value_reason() {
         &["std", "0.5"],
     );
 }
+
+#[test]
+fn null_factor_with_reason_and_per_real_pass() {
+    let dir = tempfile::tempdir().unwrap();
+    // K_b < 0 and one overdamped mode with K_c / w^2 = 1/2: nothing grows.
+    let w = std::f64::consts::TAU * 300.0;
+    let dead = format!(
+        "mean_speed = 22.22\ncontact_stiffness = 1.254e9\nwear_gain = -1e-6\n[[mode]]\nfrequency_hz = 300.0\ndamping_ratio = 1.0\nmodal_mass = {}\nwheel_participation = 0.0\n",
+        2.0 * 1.254e9 / (w * w)
+    );
+    let m = write(dir.path(), "dead.toml", &dead);
+    let v = json(&run(&[
+        "growth", "--model", &m, "--dist", "normal", "--std", "0.05",
+    ]));
+    assert!(v["growth_rate"].as_f64().unwrap() < 0.0);
+    assert!(v["grind_interval_factor"].is_null());
+    assert!(v["grind_interval_factor_reason"].as_str().is_some());
+    assert_eq!(v["peak_at_search_edge"].as_bool(), Some(true));
+    // An accelerated model (F = 1000) also reports G_r per real pass.
+    let acc = write(
+        dir.path(),
+        "acc.toml",
+        &MODEL.replace(
+            "wear_gain = 2.0e-7",
+            "wear_gain = 2.0e-4\nwear_acceleration = 1000.0",
+        ),
+    );
+    let v = json(&run(&[
+        "growth", "--model", &acc, "--dist", "normal", "--std", "0.05",
+    ]));
+    let per_model = v["log_gain_peak"].as_f64().unwrap();
+    let per_real = v["growth_rate_per_real_pass"].as_f64().unwrap();
+    assert!((per_real - (per_model / 1000.0).exp_m1()).abs() < 1e-20);
+}
