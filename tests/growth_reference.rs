@@ -12,6 +12,7 @@ use corrugation::pass::PassTransfer;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use std::f64::consts::TAU;
 
+#[path = "growth_common/mod.rs"]
 mod reference;
 use reference::{REF_TOL, Reference, example};
 
