@@ -545,10 +545,12 @@ pub struct GrowthResult {
 ///
 /// The search ([`peak`]) covers every resonance band with a grid whose step
 /// is a third of the narrowest feature the model and the pdf can make
-/// there, then refines the best local maxima by Brent's method to
-/// [`BRENT_TOLERANCE`] in ln w. Fails with [`Error::Accuracy`] if a positive maximum is at the edge
-/// of the searched range or the quadrature cannot meet its tolerance; a
-/// model in which nothing grows anywhere gets its supremum (<= 0) with
+/// there (skipping points where a rigorous upper bound on ln g is below
+/// 0.9 of the best found), then refines the best local maxima by Brent's
+/// method to [`BRENT_TOLERANCE`] in ln w. Fails with [`Error::Accuracy`] if
+/// a positive maximum is at the edge of the searched range or the
+/// quadrature cannot meet its tolerance; a model in which nothing grows
+/// anywhere gets its supremum (<= 0) with
 /// [`GrowthResult::peak_at_search_edge`] set.
 pub fn growth_rate(
     model: &ModalModel,
@@ -670,8 +672,6 @@ pub fn growth_rate(
         .map(|r| r.zeta.min(1.0))
         .fold(f64::INFINITY, f64::min);
     at.error += 2.0 * scan_error + at.value.abs() * (BRENT_TOLERANCE / zeta_min).powi(2);
-    let best = (nu, at);
-    let (nu, at) = best;
     Ok(result(model, dist, opts, nu, at, n, evaluations, false))
 }
 
