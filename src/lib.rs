@@ -11,6 +11,10 @@
 //! | II-III: contact mechanics and wear, eq (4)-(6); Table 1 to the modal model | [`physical`] |
 //! | one pass: transfer function eq (7)-(11) | [`pass`] |
 //! | expected growth under speed distributions, eq (12)-(13), (33)-(37) | [`growth`] |
+//! | the time-domain multi-pass simulation, eq (1) + (4) per pass | [`multipass`] |
+//! | initial profiles and input files of the simulation | [`profile`] |
+//! | amplitude spectra and the growth-rate fit (figs 3-7) | [`spectrum`] |
+//! | analytic n-pass profiles: residues of W(s) Z_0(s), eq (14)-(29) | [`analytic`] |
 //!
 //! ## Conventions
 //!
@@ -23,10 +27,17 @@
 //! * Growth is carried as logarithms (ln|A|), never as |A| - 1.
 #![warn(missing_docs)]
 
+pub mod analytic;
 pub mod error;
+pub mod figures;
 pub mod growth;
 pub mod modal;
+pub mod multipass;
+pub mod paper;
 pub mod pass;
+pub mod physical;
+pub mod profile;
+pub mod spectrum;
 pub mod speed;
 
 pub use error::{Error, Result};

@@ -16,8 +16,13 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Reproduce every figure of the paper with a report (the main job).
+    Paper(cli::paper::Args),
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
+    /// The modal model: from a preset, from physical parameters (Hertz
+    /// contact, lumped modes, wear gain), or a modal-model file validated.
+    Model(cli::model::Args),
     /// Expected growth rate G_r under a speed distribution (eq 12-13, 33-34).
     Growth(cli::growth::Args),
     /// G_r and the grind-interval factor against the spread of speeds (figs 9, 11-13).
@@ -27,7 +32,9 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Paper(a) => cli::paper::run(a),
         Command::Response(a) => cli::response::run(a),
+        Command::Model(a) => cli::model::run(a),
         Command::Growth(a) => cli::growth::run(a),
         Command::Sweep(a) => cli::growth::run_sweep(a),
     };

@@ -4,4 +4,7 @@
 
 pub mod common;
 pub mod growth;
+pub mod model;
+pub mod paper;
+pub mod plot;
 pub mod response;

@@ -1,0 +1,208 @@
+//! End to end: `corrugation paper --quick` writes every figure, its data and
+//! the report, and the data show the paper's trends.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+/// series label -> (x, y) points, from a figure's long-form CSV.
+fn read_series(path: &Path) -> BTreeMap<String, Vec<(f64, f64)>> {
+    let mut rd = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for rec in rd.records() {
+        let rec = rec.unwrap();
+        let x: f64 = rec[1].parse().unwrap();
+        let y: f64 = rec[2].parse().unwrap();
+        out.entry(rec[0].to_string()).or_default().push((x, y));
+    }
+    out
+}
+
+#[test]
+fn quick_paper_run_reproduces_the_trends() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("paper");
+    let status = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args(["paper", "--quick", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for f in ["report.md", "report.html"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let stems: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png"))
+        .map(|n| n.trim_end_matches(".png").to_string())
+        .collect();
+    for fig in [
+        "fig02a", "fig02b", "fig02c", "fig03a", "fig03b", "fig03c", "fig04", "fig05", "fig06",
+        "fig07", "fig08", "fig09", "fig10", "fig11", "fig12", "fig13",
+    ] {
+        let stem = stems
+            .iter()
+            .find(|s| s.starts_with(fig))
+            .unwrap_or_else(|| panic!("{fig} missing"));
+        for ext in ["svg", "csv"] {
+            assert!(out.join(format!("{stem}.{ext}")).is_file(), "{stem}.{ext}");
+        }
+    }
+    let stem = |p: &str| stems.iter().find(|s| s.starts_with(p)).unwrap().clone();
+
+    // Figs 9 and 11: triangular < normal < uniform at every non-zero spread.
+    for fig in ["fig09", "fig11"] {
+        let s = read_series(&out.join(format!("{}.csv", stem(fig))));
+        let (t, n, u) = (&s["triangular"], &s["normal"], &s["uniform"]);
+        for k in 1..t.len() {
+            assert!(t[k].1 < n[k].1 && n[k].1 < u[k].1, "{fig} point {k}");
+        }
+        // Larger spread, lower growth.
+        assert!(
+            n.windows(2).all(|w| w[1].1 < w[0].1),
+            "{fig} not decreasing"
+        );
+    }
+    // Fig 13: the grind-interval factor at 5 % with 5x damping is about 3,
+    // and more damping makes speed variation less effective.
+    let s = read_series(&out.join(format!("{}.csv", stem("fig13"))));
+    let at = |label: &str, x: f64| {
+        let pts = &s[label];
+        pts.iter()
+            .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))
+            .unwrap()
+            .1
+    };
+    let f5 = at("damping x5", 0.05);
+    assert!((2.5..=4.0).contains(&f5), "factor {f5}");
+    assert!(
+        at("damping x1", 0.1) > at("damping x2", 0.1)
+            && at("damping x2", 0.1) > at("damping x5", 0.1)
+    );
+    // Figs 4-6: the larger the spread, the lower the final ~300 Hz peak, and
+    // numerical and analytic peak heights agree (grid error, a few per cent
+    // at the quick grid).
+    for fig in ["fig04", "fig05", "fig06"] {
+        let s = read_series(&out.join(format!("{}.csv", stem(fig))));
+        let last = |l: &str| s[l].last().unwrap().1;
+        let num: Vec<f64> = ["2.5", "5.0", "10.0"]
+            .iter()
+            .map(|p| last(&format!("numerical, std {p} %")))
+            .collect();
+        assert!(num[0] > num[1] && num[1] > num[2], "{fig}: {num:?}");
+        for p in ["2.5", "5.0", "10.0"] {
+            let (n, a) = (
+                last(&format!("numerical, std {p} %")),
+                last(&format!("analytic, std {p} %")),
+            );
+            assert!(
+                (n - a).abs() < 0.05 * a,
+                "{fig} {p}: numerical {n} analytic {a}"
+            );
+        }
+    }
+    // Fig 7: Monte Carlo points lie near the theory line.
+    let s = read_series(&out.join(format!("{}.csv", stem("fig07"))));
+    let theory = &s["theory (exact A, eq 13/33)"];
+    let mc = s
+        .iter()
+        .find(|(k, _)| k.starts_with("Monte Carlo"))
+        .unwrap()
+        .1;
+    for &(x, y) in mc {
+        let t = theory
+            .iter()
+            .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))
+            .unwrap()
+            .1;
+        assert!((y - t).abs() < 0.5 * t, "fig07 at {x}: MC {y} theory {t}");
+    }
+    // Every claim of the report holds.
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        !report.contains("| **no** |"),
+        "a claim does not hold:\n{report}"
+    );
+}
+
+#[test]
+fn quick_paper_run_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str| {
+        let out = dir.path().join(name);
+        let status = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+            .args(["paper", "--quick", "--seed", "11", "--out"])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        out
+    };
+    let (a, b) = (run("a"), run("b"));
+    let mut compared = 0;
+    for e in std::fs::read_dir(&a).unwrap() {
+        let name = e.unwrap().file_name();
+        let n = name.to_string_lossy();
+        // The report carries the run's timings; every figure file must match.
+        if n.starts_with("fig") {
+            let (x, y) = (
+                std::fs::read(a.join(&name)).unwrap(),
+                std::fs::read(b.join(&name)).unwrap(),
+            );
+            assert!(x == y, "{n} differs between two runs with the same seed");
+            compared += 1;
+        }
+    }
+    assert!(compared >= 16 * 3, "only {compared} files compared");
+}
+
+#[test]
+fn interrupted_paper_run_resumes_finished_stages() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p");
+    let first = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args(["paper", "--quick", "--out"])
+        .arg(&out)
+        .env("CORRUGATION_PAPER_STOP_AFTER", "3")
+        .output()
+        .unwrap();
+    assert_eq!(first.status.code(), Some(2));
+    assert!(
+        !out.join("report.md").exists(),
+        "no report from an interrupted run"
+    );
+    let second = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args(["paper", "--quick", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(second.status.success());
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(err.matches("(resumed from").count(), 3, "{err}");
+    assert!(out.join("report.md").is_file());
+    assert!(
+        !out.join(".partial").exists(),
+        "the resume cache is removed at the end"
+    );
+    // The resumed run's figures equal a straight run's.
+    let straight = dir.path().join("s");
+    assert!(
+        Command::new(env!("CARGO_BIN_EXE_corrugation"))
+            .args(["paper", "--quick", "--out"])
+            .arg(&straight)
+            .status()
+            .unwrap()
+            .success()
+    );
+    for e in std::fs::read_dir(&straight).unwrap() {
+        let name = e.unwrap().file_name();
+        if name.to_string_lossy().starts_with("fig") {
+            assert!(
+                std::fs::read(out.join(&name)).unwrap()
+                    == std::fs::read(straight.join(&name)).unwrap()
+            );
+        }
+    }
+}
