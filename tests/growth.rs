@@ -447,3 +447,40 @@ proptest! {
         prop_assert!((b.peak_wavelength_m - v / b.peak_frequency_hz).abs() < 1e-12);
     }
 }
+
+#[test]
+fn paper_trends_on_the_table1_preset() {
+    // The issue asks for the trends on the `table1` preset (the physical
+    // derivation of Table 1, real passes). Same bands as above.
+    let m = corrugation::physical::table1_model();
+    let opts = GrowthOptions::default();
+    let base = growth_rate(&m, &SpeedDistribution::Constant, &opts).unwrap();
+    // The dominant peak is near 300 Hz, about 74 mm at 22.22 m/s.
+    assert!(
+        (280.0..320.0).contains(&base.peak_frequency_hz),
+        "{}",
+        base.peak_frequency_hz
+    );
+    let r = |s: f64| g(&m, Family::Normal, Spread::Std(s)).growth_rate;
+    let (r2, r4, r8) = (r(0.02), r(0.04), r(0.08));
+    assert!((1.6..=2.4).contains(&(r2 / r4)), "{}", r2 / r4);
+    assert!((1.6..=2.4).contains(&(r4 / r8)), "{}", r4 / r8);
+    for spread in [Spread::Std(0.05), Spread::Width95(0.2)] {
+        let n = g(&m, Family::Normal, spread).growth_rate;
+        let u = g(&m, Family::Uniform, spread).growth_rate;
+        let t = g(&m, Family::Triangular, spread).growth_rate;
+        assert!(t < n && n < u, "{spread:?}: {t:e} {n:e} {u:e}");
+    }
+    let m5 = m.with_damping_scale(5.0).unwrap();
+    let b5 = growth_rate(&m5, &SpeedDistribution::Constant, &opts).unwrap();
+    let r5 = g(&m5, Family::Normal, Spread::Std(0.05));
+    let f = b5.log_gain_peak / r5.log_gain_peak;
+    println!(
+        "table1: G_r(0) {:e} at {} Hz; 2/4 {} 4/8 {}; f(5x, 5 %) {f}",
+        base.growth_rate,
+        base.peak_frequency_hz,
+        r2 / r4,
+        r4 / r8
+    );
+    assert!((2.5..=4.0).contains(&f), "{f}");
+}
