@@ -471,6 +471,10 @@ pub struct MonteCarloSpec {
     pub frequency_hz: f64,
     /// First pass number included in the fit (0 includes the initial profile).
     pub fit_from_pass: usize,
+    /// Passes between the observations fitted (1: every pass). Observing
+    /// every 8th or 16th pass lets the wavefront kernel fill its SIMD lanes;
+    /// the last pass is always observed.
+    pub observe_every: usize,
 }
 
 /// The speed ratios of Monte Carlo sequence `index`: `passes` draws of `dist`
@@ -504,14 +508,29 @@ pub fn monte_carlo(
     }
     let probe = SingleFrequency::new(initial.len(), dx, model.mean_speed, spec.frequency_hz)?;
     let factor = model.wear_acceleration;
-    // One pass between observations: the wavefront with one active lane
-    // (same bits as the reference, SIMD FMA); sequences run in parallel.
+    if spec.observe_every == 0 {
+        return Err(Error::invalid("observe_every", 0, "must be >= 1"));
+    }
+    // `observe_every` passes between observations run as one wavefront
+    // block (same bits as the reference); sequences run in parallel.
     let options = SimulationOptions {
-        block_passes: 1,
+        block_passes: spec.observe_every.min(32),
         threads: 1,
         ..SimulationOptions::default()
     };
-    let observe: Vec<usize> = (spec.fit_from_pass..=spec.passes).collect();
+    let mut observe: Vec<usize> = (spec.fit_from_pass..=spec.passes)
+        .step_by(spec.observe_every)
+        .collect();
+    if observe.last() != Some(&spec.passes) {
+        observe.push(spec.passes);
+    }
+    if observe.len() < 2 {
+        return Err(Error::invalid(
+            "observe_every",
+            spec.observe_every,
+            "leaves fewer than two observations to fit a slope",
+        ));
+    }
     (0..spec.sequences as u64)
         .into_par_iter()
         .map(|s| {

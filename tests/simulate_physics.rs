@@ -252,6 +252,7 @@ fn mc_case() -> (ModalModel, f64, Vec<f64>, SpeedDistribution, MonteCarloSpec) {
         seed: 42,
         frequency_hz: w / TAU,
         fit_from_pass: 0,
+        observe_every: 1,
     };
     (model, dx, z0, dist, spec)
 }

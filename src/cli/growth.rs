@@ -89,14 +89,14 @@ pub struct Args {
     pub dist: DistArg,
     /// Standard deviation of the speed ratio (pass speed / mean speed),
     /// e.g. 0.05 for 5 %.
-    #[arg(long, conflicts_with = "width95")]
+    #[arg(long, conflicts_with = "width95", allow_negative_numbers = true)]
     pub std: Option<f64>,
     /// Width of the central interval holding 95 % of passes, as a speed
     /// ratio (e.g. 0.2 for +-10 %).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub width95: Option<f64>,
     /// Multiply every mode's damping ratio by this factor (fig 12).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub damping_scale: f64,
     /// Use the paper's independent-mode form, eq (11)/(13), instead of the
     /// exact multi-mode A.
@@ -130,19 +130,19 @@ pub struct SweepArgs {
     #[arg(long, value_enum)]
     pub dist: DistArg,
     /// Sweep the standard deviation of the speed ratio from 0 to this value.
-    #[arg(long, required_unless_present_any = ["variance_max", "width95_max"], conflicts_with_all = ["variance_max", "width95_max"])]
+    #[arg(long, required_unless_present_any = ["variance_max", "width95_max"], conflicts_with_all = ["variance_max", "width95_max"], allow_negative_numbers = true)]
     pub std_max: Option<f64>,
     /// Sweep the variance from 0 to this value instead (matched variance, fig 9).
-    #[arg(long, conflicts_with = "width95_max")]
+    #[arg(long, conflicts_with = "width95_max", allow_negative_numbers = true)]
     pub variance_max: Option<f64>,
     /// Sweep the 95 % width from 0 to this value instead (fig 11).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub width95_max: Option<f64>,
     /// Number of evenly spaced points, both ends included.
     #[arg(long, default_value_t = 41)]
     pub points: usize,
     /// Multiply every mode's damping ratio by this factor (fig 12).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub damping_scale: f64,
     /// Use the paper's independent-mode form, eq (11)/(13).
     #[arg(long)]
@@ -166,6 +166,8 @@ struct GrowthOut {
     grind_interval_factor_reason: Option<String>,
     log_gain_peak: f64,
     error_estimate: f64,
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    peak_at_search_edge: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     growth_rate_per_real_pass: Option<f64>,
     wear_acceleration: f64,
@@ -384,6 +386,7 @@ pub fn run(args: Args) -> Result<()> {
         grind_interval_factor_reason: f.reason,
         log_gain_peak: result.log_gain_peak,
         error_estimate: result.error_estimate,
+        peak_at_search_edge: result.peak_at_search_edge,
         growth_rate_per_real_pass: (result.wear_acceleration > 1.0)
             .then_some(result.growth_rate_per_real_pass),
         wear_acceleration: result.wear_acceleration,

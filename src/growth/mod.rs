@@ -23,7 +23,7 @@
 //! * [`grind_interval_factor`]: f = ln(1 + G_r(constant)) / ln(1 + G_r) (fig 13).
 //! * [`accelerated_wear_error`]: the paper's eq (36) and the exact error of
 //!   the accelerated-wear shortcut.
-//! * [`sweep`]: G_r against std, variance or 95 % width (figs 9, 11-13).
+//! * [`sweep()`]: G_r against std, variance or 95 % width (figs 9, 11-13).
 //!
 //! Accuracy: every G_r comes with `error_estimate`, an upper bound on the
 //! quadrature error at the peak (the summed |K15 - G7| of the panels,
@@ -51,11 +51,22 @@ use crate::speed::SpeedDistribution;
 pub use sweep::{SpreadMeasure, Sweep, damping_study, sweep, sweep_at};
 
 use peak::SearchGeometry;
-use quadrature::{Estimate, MeshHints, initial_mesh, integrate, neumaier_sum};
+use quadrature::{Estimate, MeshHints, gauss7, initial_mesh, integrate, neumaier_sum};
 
 /// A normal pdf is integrated over mean -+ this many standard deviations;
 /// the mass left out is 2 Phi(-8.5) = 1.9e-17.
 pub const NORMAL_TAIL_SIGMAS: f64 = 8.5;
+
+/// Brent's tolerance on the peak location in nu = ln w. ln g is flat to
+/// second order at its maximum, ln g'' ~ ln g / zeta^2, so a location error
+/// of 1e-8 costs ~ (1e-8 / zeta)^2 / 2 ~ 1e-11 of G_r for zeta >= 0.002.
+pub const BRENT_TOLERANCE: f64 = 1e-8;
+
+/// Longest panel under a normal pdf, in standard deviations. On a panel of
+/// half-length 0.75 sigma the Gaussian grows at most e^4.4 inside the
+/// Bernstein ellipse rho = 8, so the 7-point Gauss rule errs by about
+/// 77 (64/15) 8^-14 / 63 ~ 1e-12 of the panel's scale (and K15 far less).
+pub const NORMAL_PANEL_SIGMAS: f64 = 1.5;
 
 /// How the modes enter the one-pass gain ln|A(i w; x)|.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -139,6 +150,8 @@ struct Averager<'a> {
     hi: f64,
     breakpoints: Vec<f64>,
     max_panel: f64,
+    /// Bound on the contribution of the pdf's mass outside [lo, hi].
+    tail_error: f64,
 }
 
 impl<'a> Averager<'a> {
@@ -164,10 +177,20 @@ impl<'a> Averager<'a> {
             .map(|r| tf.increment_at(r.omega, 1.0).norm())
             .fold(tf.wear_gain().abs(), f64::max);
         let abs_tol = opts.tolerance * scale.max(f64::MIN_POSITIVE);
-        let (lo, hi, breakpoints, max_panel) = match dist {
+        // Mass of the pdf left outside the integration interval.
+        let normal_tails = 2.0 * crate::speed::phi_cdf(-NORMAL_TAIL_SIGMAS);
+        let (lo, hi, breakpoints, max_panel, tail_mass) = match dist {
             SpeedDistribution::Normal { std } => {
+                // ln|A(i w; x)| is even in x (D_i(-x) = conj D_i(x)), so the
+                // tail below x = 0 is folded onto [0, ...] (see `eval_with`).
                 let t = NORMAL_TAIL_SIGMAS * std;
-                ((1.0 - t).max(0.0), 1.0 + t, vec![1.0], *std)
+                (
+                    (1.0 - t).max(0.0),
+                    1.0 + t,
+                    vec![1.0],
+                    NORMAL_PANEL_SIGMAS * std,
+                    normal_tails,
+                )
             }
             SpeedDistribution::TruncatedNormal {
                 center,
@@ -180,18 +203,28 @@ impl<'a> Averager<'a> {
                 if hi <= lo {
                     (lo, hi) = (*lower, *upper);
                 }
-                (lo, hi, vec![*center], *std)
+                let kept = dist.cdf(hi) - dist.cdf(lo);
+                (
+                    lo,
+                    hi,
+                    vec![*center],
+                    NORMAL_PANEL_SIGMAS * std,
+                    (1.0 - kept).max(0.0),
+                )
             }
             SpeedDistribution::Uniform { lower, upper } => {
-                (*lower, *upper, Vec::new(), f64::INFINITY)
+                (*lower, *upper, Vec::new(), f64::INFINITY, 0.0)
             }
             SpeedDistribution::Triangular { lower, mode, upper } => {
-                (*lower, *upper, vec![*mode], f64::INFINITY)
+                (*lower, *upper, vec![*mode], f64::INFINITY, 0.0)
             }
             SpeedDistribution::Constant | SpeedDistribution::Empirical { .. } => {
-                (1.0, 1.0, Vec::new(), f64::INFINITY)
+                (1.0, 1.0, Vec::new(), f64::INFINITY, 0.0)
             }
         };
+        // |ln|A|| is at most about the max-norm scale of |w| (|w| << 1);
+        // bound the lost tail's contribution by mass x 2 scale.
+        let tail_error = tail_mass * 2.0 * scale;
         Ok(Averager {
             tf,
             dist,
@@ -203,6 +236,7 @@ impl<'a> Averager<'a> {
             hi,
             breakpoints,
             max_panel,
+            tail_error,
         })
     }
 
@@ -213,8 +247,31 @@ impl<'a> Averager<'a> {
         }
     }
 
-    /// E[ln|A(i omega; x)|].
+    /// E[ln|A(i omega; x)|] to full accuracy with its error bound.
     fn eval(&self, omega: f64) -> Result<LogGainEstimate> {
+        self.eval_with(omega, false)
+    }
+
+    /// The frequency scan's cheaper value: the 7-point Gauss rule on the
+    /// initial mesh, no refinement; `error` is NaN (not estimated).
+    fn scan(&self, omega: f64) -> Result<LogGainEstimate> {
+        self.eval_with(omega, true)
+    }
+
+    fn quad<F: Fn(f64) -> f64>(&self, f: &F, mesh: &[(f64, f64)], scan: bool) -> Estimate {
+        if scan {
+            Estimate {
+                value: gauss7(f, mesh),
+                error: f64::NAN,
+                evaluations: 7 * mesh.len(),
+                converged: true,
+            }
+        } else {
+            integrate(f, mesh, self.abs_tol)
+        }
+    }
+
+    fn eval_with(&self, omega: f64, scan: bool) -> Result<LogGainEstimate> {
         let est = match self.dist {
             SpeedDistribution::Constant => {
                 let v = self.one_pass(omega, 1.0);
@@ -256,20 +313,31 @@ impl<'a> Averager<'a> {
                     SpeedDistribution::Normal { std } => {
                         let c = 1.0 / (std * (std::f64::consts::TAU).sqrt());
                         let inv = 1.0 / std;
-                        let f = |x: f64| {
-                            let z = (x - 1.0) * inv;
-                            self.one_pass(omega, x) * c * (-0.5 * z * z).exp()
-                        };
-                        integrate(&f, &mesh, self.abs_tol)
+                        if self.lo == 0.0 {
+                            // Fold the tail below 0: p(x) + p(-x) on x >= 0.
+                            let f = |x: f64| {
+                                let (z, zm) = ((x - 1.0) * inv, (x + 1.0) * inv);
+                                self.one_pass(omega, x)
+                                    * c
+                                    * ((-0.5 * z * z).exp() + (-0.5 * zm * zm).exp())
+                            };
+                            self.quad(&f, &mesh, scan)
+                        } else {
+                            let f = |x: f64| {
+                                let z = (x - 1.0) * inv;
+                                self.one_pass(omega, x) * c * (-0.5 * z * z).exp()
+                            };
+                            self.quad(&f, &mesh, scan)
+                        }
                     }
                     SpeedDistribution::Uniform { lower, upper } => {
                         let c = 1.0 / (upper - lower);
                         let f = |x: f64| self.one_pass(omega, x) * c;
-                        integrate(&f, &mesh, self.abs_tol)
+                        self.quad(&f, &mesh, scan)
                     }
                     d => {
                         let f = |x: f64| self.one_pass(omega, x) * d.pdf(x).unwrap_or(0.0);
-                        integrate(&f, &mesh, self.abs_tol)
+                        self.quad(&f, &mesh, scan)
                     }
                 };
                 if !est.converged {
@@ -288,9 +356,40 @@ impl<'a> Averager<'a> {
         };
         Ok(LogGainEstimate {
             value: est.value,
-            error: est.error,
+            error: est.error + self.tail_error,
             evaluations: est.evaluations,
         })
+    }
+
+    /// A rigorous upper bound on E[ln|A(i omega; x)|] (either coupling).
+    /// With w = K_b (1 - sum_i K_ci / D_i), ln|1 + w| <= Re w + |w|^2 / 2 and
+    /// |Re(1 / D_i)| = |Re D_i| / |D_i|^2 <= min(1 / (2 g_i), 1 / r_i), where
+    /// g_i = 2 zeta_i w_i x_lo w bounds Im D_i from below and r_i = |w_i^2 -
+    /// x_c^2 w^2| bounds |Re D_i| from below over the support (x_c the support
+    /// point nearest the resonance w_i / w). So
+    /// ln|A| <= |K_b| (1 + sum_i K_ci min(1/(2 g_i), 1/r_i)) / (1 - |K_b|)
+    ///        + (|K_b| (1 + sum_i K_ci / max(g_i, r_i)) / (1 - |K_b|))^2 / 2,
+    /// which also bounds the independent-mode form term by term; plus the
+    /// bound on the pdf's truncated tails.
+    fn upper_bound(&self, omega: f64, force_gains: &[f64]) -> f64 {
+        let (x_lo, x_hi) = match self.dist {
+            SpeedDistribution::Constant | SpeedDistribution::Empirical { .. } => {
+                self.dist.support()
+            }
+            _ => (self.lo, self.hi),
+        };
+        let kb = self.tf.wear_gain().abs();
+        let (mut re_sum, mut abs_sum) = (0.0, 0.0);
+        for (r, &k) in self.resonances.iter().zip(force_gains) {
+            let xc = (r.omega / omega).clamp(x_lo, x_hi);
+            let detune = (r.omega * r.omega - xc * xc * omega * omega).abs();
+            let damp = 2.0 * r.zeta * r.omega * x_lo * omega;
+            re_sum += k * (0.5 / damp).min(1.0 / detune);
+            abs_sum += k / detune.max(damp);
+        }
+        let first = kb * (1.0 + re_sum) / (1.0 - kb);
+        let w_abs = kb * (1.0 + abs_sum) / (1.0 - kb);
+        first + 0.5 * w_abs * w_abs + self.tail_error
     }
 
     /// The search geometry of [`peak`].
@@ -343,6 +442,40 @@ impl<'a> Averager<'a> {
             ln_support: (lo, support.1.max(support.0).ln()),
         }
     }
+}
+
+/// Grid points are scanned in chunks of this many, highest bound first.
+const SCAN_CHUNK: usize = 8;
+
+/// Scans the grid in decreasing order of the upper bound, in fixed chunks
+/// (so the result is independent of the thread count), skipping every
+/// point whose bound is below 0.9 of the best value found so far: such a
+/// point can neither be the maximum nor, by the grid-resolution argument of
+/// [`peak`] (a grid value within ~2 % of any peak's top), stand next to a
+/// higher one. Skipped points are `None`.
+fn scan_pruned(
+    avg: &Averager<'_>,
+    grid: &[f64],
+    bounds: &[f64],
+) -> Result<Vec<Option<LogGainEstimate>>> {
+    let mut order: Vec<usize> = (0..grid.len()).collect();
+    order.sort_by(|&a, &b| bounds[b].total_cmp(&bounds[a]).then(a.cmp(&b)));
+    let mut out: Vec<Option<LogGainEstimate>> = vec![None; grid.len()];
+    let mut best = f64::NEG_INFINITY;
+    for chunk in order.chunks(SCAN_CHUNK) {
+        if best > 0.0 && bounds[chunk[0]] < 0.9 * best {
+            break;
+        }
+        let vals: Vec<LogGainEstimate> = chunk
+            .par_iter()
+            .map(|&k| avg.scan(grid[k].exp()))
+            .collect::<Result<_>>()?;
+        for (&k, v) in chunk.iter().zip(vals) {
+            best = best.max(v.value);
+            out[k] = Some(v);
+        }
+    }
+    Ok(out)
 }
 
 /// E[ln|A(i w; x)|] = ln g(w) over the speed distribution (eq 12-13), exact
@@ -401,16 +534,24 @@ pub struct GrowthResult {
     pub search_points: usize,
     /// Evaluations of ln|A| spent in all.
     pub evaluations: usize,
+    /// True only where nothing grows (G_r <= 0) and ln g has no interior
+    /// maximum: G_r is then the supremum, the limit at w -> 0 or infinity,
+    /// and the peak fields give the end of the search band it is nearest.
+    pub peak_at_search_edge: bool,
 }
 
 /// G_r for a model and a speed distribution (eq 33-34): the global maximum
 /// over frequency of g(w) = exp(E[ln|A(i w; x)|]).
 ///
 /// The search ([`peak`]) covers every resonance band with a grid whose step
-/// is a quarter of the narrowest feature the model and the pdf can make
-/// there, then refines the best local maxima by Brent's method to 1e-10 in
-/// ln w. Fails with [`Error::Accuracy`] if the maximum is at the edge of the
-/// searched range or the quadrature cannot meet its tolerance.
+/// is a third of the narrowest feature the model and the pdf can make
+/// there (skipping points where a rigorous upper bound on ln g is below
+/// 0.9 of the best found), then refines the best local maxima by Brent's
+/// method to [`BRENT_TOLERANCE`] in ln w. Fails with [`Error::Accuracy`] if
+/// a positive maximum is at the edge of the searched range or the
+/// quadrature cannot meet its tolerance; a model in which nothing grows
+/// anywhere gets its supremum (<= 0) with
+/// [`GrowthResult::peak_at_search_edge`] set.
 pub fn growth_rate(
     model: &ModalModel,
     dist: &SpeedDistribution,
@@ -421,33 +562,80 @@ pub fn growth_rate(
     let avg = Averager::new(&tf, dist, opts)?;
     let geometry = avg.geometry();
     let grid = geometry.grid();
-    let values: Vec<LogGainEstimate> = grid
-        .par_iter()
-        .with_min_len(8)
-        .map(|&nu| avg.eval(nu.exp()))
-        .collect::<Result<_>>()?;
-    let mut evaluations: usize = values.iter().map(|v| v.evaluations).sum();
-    let grid_values: Vec<f64> = values.iter().map(|v| v.value).collect();
+    let force_gains: Vec<f64> = model
+        .modes
+        .iter()
+        .map(|m| m.force_gain(model.contact_stiffness))
+        .collect();
+    let bounds: Vec<f64> = grid
+        .iter()
+        .map(|&nu| avg.upper_bound(nu.exp(), &force_gains))
+        .collect();
+    let values = scan_pruned(&avg, &grid, &bounds)?;
+    let mut evaluations: usize = values.iter().flatten().map(|v| v.evaluations).sum();
+    let grid_values: Vec<f64> = values
+        .iter()
+        .map(|v| v.map_or(f64::NEG_INFINITY, |e| e.value))
+        .collect();
+    let values: Vec<LogGainEstimate> = values
+        .into_iter()
+        .map(|v| {
+            v.unwrap_or(LogGainEstimate {
+                value: f64::NEG_INFINITY,
+                error: f64::NAN,
+                evaluations: 0,
+            })
+        })
+        .collect();
     let cands = peak::candidates(&grid_values);
     let n = grid.len();
     if cands[0] == 0 || cands[0] + 1 == n {
-        return Err(Error::Accuracy {
-            reason: format!(
-                "the largest growth lies at the edge of the searched band ({:.4e} to {:.4e} Hz): no resonant peak",
-                grid[0].exp() / std::f64::consts::TAU,
-                grid[n - 1].exp() / std::f64::consts::TAU
-            ),
-        });
+        let k = cands[0];
+        let mut edge = values[k];
+        if edge.value > 0.0 {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "the largest growth lies at the edge of the searched band ({:.4e} to {:.4e} Hz), not at a resonance",
+                    grid[0].exp() / std::f64::consts::TAU,
+                    grid[n - 1].exp() / std::f64::consts::TAU
+                ),
+            });
+        }
+        // Nothing grows: ln g is monotone beyond the band (module `peak`),
+        // so its supremum is the limit at w -> 0 (ln|A(0)|, the same for
+        // every speed) or at w -> infinity (ln alpha).
+        let limit = if k == 0 {
+            crate::pass::transfer::log_abs_one_plus(tf.increment(Complex64::new(0.0, 0.0), 1.0))
+        } else {
+            tf.alpha().ln()
+        };
+        let full = avg.eval(grid[k].exp())?;
+        edge = LogGainEstimate {
+            value: full.value.max(limit),
+            ..full
+        };
+        return Ok(result(
+            model,
+            dist,
+            opts,
+            grid[k],
+            edge,
+            n,
+            evaluations,
+            true,
+        ));
     }
-    let mut best = (grid[cands[0]], values[cands[0]]);
+    // Refine each candidate on the scan values, then evaluate the refined
+    // points to full accuracy and keep the best.
+    let mut best: Option<(f64, LogGainEstimate, f64)> = None;
     for &k in &cands {
         if k == 0 || k + 1 == n {
             continue;
         }
         let failure: RefCell<Option<Error>> = RefCell::new(None);
         let spent = RefCell::new(0usize);
-        let (nu, _) = peak::brent_min(
-            |nu| match avg.eval(nu.exp()) {
+        let (nu, scan_max) = peak::brent_min(
+            |nu| match avg.scan(nu.exp()) {
                 Ok(e) => {
                     *spent.borrow_mut() += e.evaluations;
                     -e.value
@@ -459,7 +647,7 @@ pub fn growth_rate(
             },
             grid[k - 1],
             grid[k + 1],
-            1e-10,
+            BRENT_TOLERANCE,
         );
         if let Some(e) = failure.into_inner() {
             return Err(e);
@@ -467,16 +655,42 @@ pub fn growth_rate(
         evaluations += spent.into_inner();
         let at = avg.eval(nu.exp())?;
         evaluations += at.evaluations;
-        if at.value > best.1.value {
-            best = (nu, at);
+        // The scan's error at the point, |G7 - K15|, bounds how far the scan's
+        // maximiser can be below the true maximum: at most twice it.
+        let scan_error = (at.value + scan_max).abs();
+        if best.as_ref().is_none_or(|b| at.value > b.1.value) {
+            best = Some((nu, at, scan_error));
         }
     }
-    let (nu, at) = best;
+    let (nu, mut at, scan_error) = best.expect("an interior candidate exists");
+    // Location error: ln g'' is at most ~ |ln g| / zeta_min^2 at the peak,
+    // so stopping Brent BRENT_TOLERANCE from the maximiser costs at most
+    // about |ln g| (BRENT_TOLERANCE / zeta_min)^2.
+    let zeta_min = avg
+        .resonances
+        .iter()
+        .map(|r| r.zeta.min(1.0))
+        .fold(f64::INFINITY, f64::min);
+    at.error += 2.0 * scan_error + at.value.abs() * (BRENT_TOLERANCE / zeta_min).powi(2);
+    Ok(result(model, dist, opts, nu, at, n, evaluations, false))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn result(
+    model: &ModalModel,
+    dist: &SpeedDistribution,
+    opts: &GrowthOptions,
+    nu: f64,
+    at: LogGainEstimate,
+    search_points: usize,
+    evaluations: usize,
+    peak_at_search_edge: bool,
+) -> GrowthResult {
     let omega = nu.exp();
     let lg = at.value;
     let f = model.wear_acceleration;
     let frequency_hz = omega / std::f64::consts::TAU;
-    Ok(GrowthResult {
+    GrowthResult {
         growth_rate: lg.exp_m1(),
         log_gain_peak: lg,
         peak_angular_frequency: omega,
@@ -493,9 +707,10 @@ pub fn growth_rate(
             dist.width95()
         },
         coupling: opts.coupling,
-        search_points: n,
+        search_points,
         evaluations,
-    })
+        peak_at_search_edge,
+    }
 }
 
 /// The grind-interval factor of fig 13.
@@ -623,4 +838,67 @@ pub fn accelerated_wear_error(
         exact_percent: 100.0 * exact_log_error.exp_m1(),
         sharpness,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modal::Mode;
+    use crate::speed::{Family, Spread};
+    use proptest::prelude::*;
+
+    fn example(kb: f64, damping: f64) -> ModalModel {
+        ModalModel {
+            name: None,
+            mean_speed: 22.22,
+            contact_stiffness: 1.254e9,
+            wear_gain: kb,
+            wear_acceleration: 1.0,
+            modes: vec![
+                Mode {
+                    frequency_hz: 297.53,
+                    damping_ratio: 0.0021 * damping,
+                    modal_mass: 580763.7,
+                    wheel_participation: 40.733,
+                },
+                Mode {
+                    frequency_hz: 5095.9,
+                    damping_ratio: 0.01 * damping,
+                    modal_mass: 50.004,
+                    wheel_participation: -0.003507,
+                },
+            ],
+        }
+    }
+
+    proptest! {
+        /// The pruning bound is an upper bound of the speed-averaged gain
+        /// (both couplings), everywhere: the scan's pruning relies on it.
+        #[test]
+        fn upper_bound_bounds_the_average(
+            f in 10.0f64..20000.0,
+            kb in prop_oneof![1e-8f64..1e-3, -1e-3f64..-1e-8],
+            damping in 0.2f64..20.0,
+            s in 0.0f64..0.2,
+            family in prop_oneof![Just(Family::Normal), Just(Family::Uniform), Just(Family::Triangular)],
+            independent in proptest::bool::ANY,
+        ) {
+            let model = example(kb, damping);
+            let tf = PassTransfer::new(&model);
+            let std = if family == Family::Normal { s } else { s.min(0.15) };
+            let d = SpeedDistribution::symmetric(family, Spread::Std(std)).unwrap();
+            let opts = GrowthOptions {
+                coupling: if independent { ModeCoupling::Independent } else { ModeCoupling::Exact },
+                ..GrowthOptions::default()
+            };
+            let avg = Averager::new(&tf, &d, &opts).unwrap();
+            let gains: Vec<f64> = model.modes.iter().map(|m| m.force_gain(model.contact_stiffness)).collect();
+            let w = std::f64::consts::TAU * f;
+            let v = avg.eval(w).unwrap();
+            let b = avg.upper_bound(w, &gains);
+            prop_assert!(v.value <= b, "{} > {}", v.value, b);
+            // And the scan value too (it is what the pruning compares).
+            prop_assert!(avg.scan(w).unwrap().value <= b);
+        }
+    }
 }

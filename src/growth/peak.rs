@@ -13,25 +13,39 @@
 //! a normal pdf (whose only "special point" is its centre) and 0 otherwise.
 //!
 //! The search grid steps by `c max(zeta_i, d_i, sigma_s)` (minimised over
-//! modes), c = [`GRID_FRACTION`] = 1/4, over nu from
+//! modes), c = [`GRID_FRACTION`] = 1/3, for d_i up to [`FAR_DISTANCE`] = 0.2
+//! (22 % in frequency); farther out, where ln g is smooth on the scale d_i
+//! itself, the step grows by half of the extra distance. It covers nu from
 //! min_i ln(w_i / x_hi) - 3 to max_i ln(w_i / x_lo) + 3 (beyond, every D_i is
 //! dominated by w_i^2 or by x^2 w^2 and ln g is monotone towards its limits
 //! ln|1 + K_b (1 - sum K_ci / w_i^2)| at 0 and ln(1 + K_b) at infinity). A
-//! resonant peak of half-width zeta sampled at spacing zeta / 4 has a grid
-//! value within about 1 % of its top, so a peak missed by the grid would
+//! resonant peak of half-width zeta sampled at spacing zeta / 3 has a grid
+//! value within 1.6 % of its top (for the dispersive -d / (d^2 + zeta^2)), so a peak missed by the grid would
 //! have to be both narrower than the narrowest feature the model can make
 //! and higher than every grid value. Every grid local maximum within
 //! [`CANDIDATE_BAND`] of the best (relative to the grid's range of values),
 //! and at least the [`MIN_CANDIDATES`] highest, is then refined by Brent's
 //! method on its bracketing grid interval.
+//!
+//! The grid and Brent's method use a cheaper value of ln g (the 7-point
+//! Gauss rule on the quadrature's initial mesh, accurate to ~1e-11 of the
+//! resonant gain); each refined maximum is then evaluated to full accuracy
+//! and the best kept. If the scan value differs from the full one by e at
+//! that point, the scan's maximiser is at most 2 e below the true maximum,
+//! and 2 e is added to the error estimate.
 
 /// Grid step as a fraction of the local feature width.
-pub const GRID_FRACTION: f64 = 0.25;
+pub const GRID_FRACTION: f64 = 1.0 / 3.0;
+/// Beyond this distance (in ln x) from every special point the grid step
+/// grows by [`FAR_FRACTION`] of the extra distance.
+pub const FAR_DISTANCE: f64 = 0.2;
+/// Growth of the grid step with distance beyond [`FAR_DISTANCE`].
+pub const FAR_FRACTION: f64 = 0.5;
 /// Refine every local maximum whose grid value is within this fraction of
 /// (best - lowest grid value) below the best.
 pub const CANDIDATE_BAND: f64 = 0.2;
 /// Refine at least this many of the highest local maxima.
-pub const MIN_CANDIDATES: usize = 3;
+pub const MIN_CANDIDATES: usize = 1;
 /// Extra range, in nu = ln w, searched beyond the resonance bands.
 pub const RANGE_MARGIN: f64 = 3.0;
 
@@ -71,7 +85,8 @@ impl SearchGeometry {
         for &(ln_w, width) in &self.modes {
             let ln_x0 = ln_w - nu;
             let d = distance_to_sorted(&self.special_ln_x, ln_x0);
-            step = step.min(GRID_FRACTION * width.max(d).max(self.floor));
+            let near = GRID_FRACTION * width.max(d.min(FAR_DISTANCE)).max(self.floor);
+            step = step.min(near + FAR_FRACTION * (d - FAR_DISTANCE).max(0.0));
         }
         step
     }
@@ -200,7 +215,12 @@ pub fn candidates(values: &[f64]) -> Vec<usize> {
         .collect();
     local.sort_by(|&p, &q| values[q].total_cmp(&values[p]));
     let best = values[local[0]];
-    let lowest = values.iter().copied().fold(f64::INFINITY, f64::min);
+    // Skipped grid points are -infinity; the band uses the scanned ones.
+    let lowest = values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(f64::INFINITY, f64::min);
     let band = CANDIDATE_BAND * (best - lowest);
     let mut out = Vec::new();
     for (rank, &k) in local.iter().enumerate() {
@@ -232,10 +252,13 @@ mod tests {
             floor: 0.0,
             ln_support: (0.0, 0.0),
         };
-        // At the resonance the step is zeta / 4.
-        assert!((g.step(1000f64.ln()) - 0.0005).abs() < 1e-15);
-        // A decade away it is a quarter of the distance.
-        assert!((g.step(100f64.ln()) - 0.25 * 10f64.ln()).abs() < 1e-12);
+        // At the resonance the step is zeta / 3.
+        assert!((g.step(1000f64.ln()) - 0.002 / 3.0).abs() < 1e-15);
+        // Close by it is a third of the distance; a decade away it grows
+        // by half of the distance beyond FAR_DISTANCE.
+        assert!((g.step(1000f64.ln() - 0.1) - 0.1 / 3.0).abs() < 1e-12);
+        let far = 0.2 / 3.0 + 0.5 * (10f64.ln() - 0.2);
+        assert!((g.step(100f64.ln()) - far).abs() < 1e-12);
         let grid = g.grid();
         assert!(grid.len() < 200, "{}", grid.len());
         assert!(grid.windows(2).all(|w| w[1] > w[0]));
@@ -245,7 +268,10 @@ mod tests {
     fn candidates_include_the_best_few() {
         let v = [0.0, 1.0, 0.0, 3.0, 0.0, 2.9, 0.0, 0.5, 0.0];
         let c = candidates(&v);
-        // The two within the band of the best, then the third highest.
-        assert_eq!(c, vec![3, 5, 1]);
+        // The two within the band (20 % of the range 3) of the best; the
+        // lower local maxima at 1 and 7 cannot be the global maximum.
+        assert_eq!(c, vec![3, 5]);
+        // A lone maximum is always refined.
+        assert_eq!(candidates(&[0.0, 1.0, 0.5]), vec![1]);
     }
 }

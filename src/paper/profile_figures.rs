@@ -184,8 +184,11 @@ fn run_case(
     let analytic: Vec<(usize, Vec<f64>, f64)> = checkpoints
         .par_iter()
         .map(|&k| {
-            let sol = AnalyticSolution::new(model, &speeds[..k], *init)?;
-            let prof = sol.profile_at(&x)?;
+            let context = |e: Error| Error::Accuracy {
+                reason: format!("analytic solution for {init:?}, std {std}, {k} passes: {e}"),
+            };
+            let sol = AnalyticSolution::new(model, &speeds[..k], *init).map_err(context)?;
+            let prof = sol.profile_at(&x).map_err(context)?;
             let zmax = prof.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
             Ok((k, prof.z, prof.error_estimate / zmax))
         })
@@ -446,6 +449,7 @@ pub fn stage_monte_carlo(model: &ModalModel, s: &PaperSettings, run: &mut PaperR
             seed: s.seed.wrapping_add(1000 + k as u64),
             frequency_hz: th.peak_frequency_hz,
             fit_from_pass: fit_from,
+            observe_every: 8,
         };
         let samples = monte_carlo(&acc, dx, &z0, &dist, &spec)?;
         let g: Vec<f64> = samples
