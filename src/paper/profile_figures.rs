@@ -346,6 +346,7 @@ fn impulse_figures(
     run: &mut PaperRun,
 ) -> Result<()> {
     let x: Vec<f64> = (0..grid.points).map(|j| grid.x(j)).collect();
+    let z0 = sampled(*grid, &initial_profiles()[2].2)?;
     let mut analyser = SpectrumAnalyser::new(grid.points, p.dx, model.mean_speed)?;
     for (k, c) in cases.iter().enumerate() {
         let letter = ["a", "b", "c"][k];
@@ -360,9 +361,16 @@ fn impulse_figures(
                 pct(c.std)
             ),
             "distance along the rail x, m",
-            "rail profile z, um",
+            "worn-in profile z_n - z_0, nm (the 1 um bump itself left out)",
         );
-        let um = |v: &[f64]| v.iter().map(|z| 1e6 * z).collect::<Vec<f64>>();
+        // z_n - z_0: the bump itself (1 um) would hide the worn-in
+        // corrugation (about 1 nm).
+        let um = |v: &[f64]| {
+            v.iter()
+                .zip(&z0)
+                .map(|(z, a)| 1e9 * (z - a))
+                .collect::<Vec<f64>>()
+        };
         f2.curves.push(Curve::new(
             "numerical",
             x.clone(),
