@@ -211,13 +211,13 @@ pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group
             .sum();
         s1 <= 1.5 && expansion_feasible(m, d, WIDE_GROUP_TERMS)
     };
-    let wide = group_with(atoms, tolerance, 1.0);
+    let wide = group_with(atoms, tolerance, true);
     if wide.iter().all(&tight) {
         return mirror_filter(atoms, wide, conj);
     }
     // Keep the tight wide groups; split the others by the relative
     // tolerance alone, where that gives a partition.
-    let narrow = group_with(atoms, tolerance, 0.0);
+    let narrow = group_with(atoms, tolerance, false);
     let mut covered = vec![false; atoms.len()];
     let mut chosen: Vec<Group> = Vec::new();
     for g in wide.into_iter().filter(|g| tight(g)) {
@@ -336,11 +336,39 @@ fn centre(atoms: &[Atom], members: &[usize]) -> Complex64 {
     sum / w
 }
 
+/// ln of the residue amplification above which two pass poles are joined
+/// by the reach rule: e^6.9 ~ 1e3, three digits of cancellation.
+const REACH_AMPLIFICATION_LN: f64 = 6.9;
+
+/// ln of how much two pass poles a distance `d` apart inflate each other's
+/// residues: the residue at b meets |A(p_b; u_a)|^{ord a} ~
+/// (1 + reach_a / d)^{ord a}, and the other way round. 0 if either is a
+/// profile pole (reach 0): those join by the relative tolerance only.
+fn pair_amplification_ln(a: &Atom, b: &Atom, d: f64) -> f64 {
+    if a.reach == 0.0 || b.reach == 0.0 {
+        return 0.0;
+    }
+    a.order as f64 * (a.reach / d).ln_1p() + b.order as f64 * (b.reach / d).ln_1p()
+}
+
+/// The distance within which an atom can take part in a pair amplified
+/// beyond [`REACH_AMPLIFICATION_LN`] on its own account: one of the two
+/// terms of [`pair_amplification_ln`] must exceed half of it, so a pair
+/// joined by the reach rule is closer than the larger of the two radii.
+fn reach_radius(a: &Atom) -> f64 {
+    if a.reach == 0.0 {
+        0.0
+    } else {
+        a.reach / (REACH_AMPLIFICATION_LN / (2.0 * a.order as f64)).exp_m1()
+    }
+}
+
 /// Groups the atoms. `tolerance` is the relative distance below which two
-/// atoms are joined, `beta` times the smaller reach the absolute one; the
-/// group is then grown until its spread is <= 1/8 of the distance to the
-/// nearest outside atom.
-fn group_with(atoms: &[Atom], tolerance: f64, beta: f64) -> Vec<Group> {
+/// atoms are joined; with `by_reach`, two pass poles whose residues would
+/// inflate each other by more than e^[`REACH_AMPLIFICATION_LN`] are joined
+/// too. The group is then grown until its spread is <= 1/8 of the distance
+/// to the nearest outside atom.
+fn group_with(atoms: &[Atom], tolerance: f64, by_reach: bool) -> Vec<Group> {
     let n = atoms.len();
     let mut uf = UnionFind((0..n).collect());
     let sorted = Sorted::new(atoms);
@@ -350,16 +378,37 @@ fn group_with(atoms: &[Atom], tolerance: f64, beta: f64) -> Vec<Group> {
     for a in 0..n {
         let (im_a, i) = sorted.by_im[a];
         let pa = atoms[i].value;
-        let reach_a = beta * atoms[i].reach;
-        let window = (tol * pa.norm() / (1.0 - tol)).max(reach_a);
+        let rho = if by_reach {
+            reach_radius(&atoms[i])
+        } else {
+            0.0
+        };
+        let window = (tol * pa.norm() / (1.0 - tol)).max(rho);
+        let joined = |j: usize| {
+            let pb = atoms[j].value;
+            let d = (pa - pb).norm();
+            d <= tol * pa.norm().max(pb.norm())
+                || (by_reach
+                    && d <= rho.max(reach_radius(&atoms[j]))
+                    && pair_amplification_ln(&atoms[i], &atoms[j], d) > REACH_AMPLIFICATION_LN)
+        };
         for b in a + 1..n {
             let (im_b, j) = sorted.by_im[b];
             if im_b - im_a > window {
                 break;
             }
-            let pb = atoms[j].value;
-            let d = (pa - pb).norm();
-            if d <= tol * pa.norm().max(pb.norm()) || d <= reach_a.min(beta * atoms[j].reach) {
+            if joined(j) {
+                uf.union(i, j);
+            }
+        }
+        // Downwards only within this atom's reach radius: a pair is found
+        // from the atom with the larger radius.
+        for b in (0..a).rev() {
+            let (im_b, j) = sorted.by_im[b];
+            if im_a - im_b > rho {
+                break;
+            }
+            if joined(j) {
                 uf.union(i, j);
             }
         }
