@@ -24,6 +24,7 @@
 
 pub mod error;
 pub mod modal;
+pub mod optimize;
 pub mod pass;
 pub mod speed;
 

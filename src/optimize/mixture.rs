@@ -1,0 +1,353 @@
+//! Discrete speed mixtures: a distribution of speed ratios held as nodes and
+//! probability masses, and the search for the growth peak of its
+//! E[ln|A(i w; x)|] over frequency.
+//!
+//! A continuous distribution p(x) enters as a composite Gauss-Legendre rule:
+//! E[f(x)] = sum_k v_k f(x_k) with v_k = p(x_k) * (quadrature weight). The
+//! panels are narrower than the resonance's width in speed ratio
+//! (zeta_i * x, see [`SpeedMixture::from_distribution`]), so the sharp
+//! feature of ln|A| at x = w_i / w is resolved.
+
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::pass::PassTransfer;
+use crate::speed::SpeedDistribution;
+
+/// 4-point Gauss-Legendre nodes on [-1, 1] (exact for polynomials of degree 7).
+const GL_NODES: [f64; 4] = [
+    -0.861_136_311_594_052_6,
+    -0.339_981_043_584_856_3,
+    0.339_981_043_584_856_3,
+    0.861_136_311_594_052_6,
+];
+/// The matching weights (sum 2).
+const GL_WEIGHTS: [f64; 4] = [
+    0.347_854_845_137_453_9,
+    0.652_145_154_862_546_1,
+    0.652_145_154_862_546_1,
+    0.347_854_845_137_453_9,
+];
+
+/// Half-width, in standard deviations, at which a normal is cut for
+/// quadrature (mass outside: 1.2e-15 at 8 sigma).
+pub const NORMAL_CUT_SIGMAS: f64 = 8.0;
+
+/// A distribution of speed ratios x as nodes x_k with probability masses
+/// v_k >= 0, sum v_k = 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedMixture {
+    /// Speed ratios x_k (pass speed / mean speed), ascending.
+    pub ratios: Vec<f64>,
+    /// Probability masses v_k, summing to 1.
+    pub weights: Vec<f64>,
+}
+
+/// Appends composite Gauss-Legendre nodes on [a, b] with panels no wider than
+/// `panel`, weighting each node by `density(x)`.
+pub(crate) fn push_composite_gl(
+    a: f64,
+    b: f64,
+    panel: f64,
+    density: &dyn Fn(f64) -> f64,
+    nodes: &mut Vec<f64>,
+    weights: &mut Vec<f64>,
+) {
+    if b <= a {
+        return;
+    }
+    let panels = ((b - a) / panel).ceil().max(1.0) as usize;
+    let h = (b - a) / panels as f64;
+    for p in 0..panels {
+        let lo = a + h * p as f64;
+        let mid = lo + 0.5 * h;
+        for (t, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
+            let x = mid + 0.5 * h * t;
+            nodes.push(x);
+            weights.push(density(x) * 0.5 * h * w);
+        }
+    }
+}
+
+impl SpeedMixture {
+    /// A single atom: every pass at speed ratio `x`.
+    pub fn atom(x: f64) -> Self {
+        SpeedMixture {
+            ratios: vec![x],
+            weights: vec![1.0],
+        }
+    }
+
+    /// Builds a mixture from nodes and non-negative masses: drops zero
+    /// masses, sorts by ratio and rescales the masses to sum 1.
+    pub fn from_nodes(ratios: Vec<f64>, weights: Vec<f64>) -> Result<Self> {
+        if ratios.len() != weights.len() {
+            return Err(Error::invalid(
+                "weights",
+                weights.len(),
+                format!("need one weight per ratio ({})", ratios.len()),
+            ));
+        }
+        let mut pairs: Vec<(f64, f64)> = ratios
+            .into_iter()
+            .zip(weights)
+            .filter(|&(_, w)| w > 0.0)
+            .collect();
+        for (k, &(x, w)) in pairs.iter().enumerate() {
+            if !(x.is_finite() && x > 0.0 && w.is_finite()) {
+                return Err(Error::invalid(
+                    format!("ratios[{}]", k + 1),
+                    x,
+                    "speed ratios must be finite and > 0 with finite weights",
+                ));
+            }
+        }
+        if pairs.is_empty() {
+            return Err(Error::invalid("weights", "[]", "no positive mass"));
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let total: f64 = pairs.iter().map(|p| p.1).sum();
+        Ok(SpeedMixture {
+            ratios: pairs.iter().map(|p| p.0).collect(),
+            weights: pairs.iter().map(|p| p.1 / total).collect(),
+        })
+    }
+
+    /// The quadrature form of a speed distribution: atoms stay atoms; a
+    /// density becomes a composite 4-point Gauss-Legendre rule with panels
+    /// no wider than `panel` (in speed ratio), broken at the triangle's mode
+    /// (where the density has a kink); a normal is cut at
+    /// [`NORMAL_CUT_SIGMAS`]. Masses are renormalised to sum 1 (the change is
+    /// the quadrature's own error of the total mass, ~1e-15 here).
+    pub fn from_distribution(dist: &SpeedDistribution, panel: f64) -> Result<Self> {
+        dist.validate()?;
+        if !(panel.is_finite() && panel > 0.0) {
+            return Err(Error::invalid("panel", panel, "must be finite and > 0"));
+        }
+        let mut nodes = Vec::new();
+        let mut weights = Vec::new();
+        let pdf = |x: f64| dist.pdf(x).unwrap_or(0.0);
+        match dist {
+            SpeedDistribution::Constant => return Ok(Self::atom(1.0)),
+            SpeedDistribution::Empirical { ratios } => {
+                return Self::from_nodes(ratios.clone(), vec![1.0; ratios.len()]);
+            }
+            SpeedDistribution::Normal { std } => {
+                let h = NORMAL_CUT_SIGMAS * std;
+                push_composite_gl(1.0 - h, 1.0 + h, panel, &pdf, &mut nodes, &mut weights);
+            }
+            SpeedDistribution::Triangular { lower, mode, upper } => {
+                push_composite_gl(*lower, *mode, panel, &pdf, &mut nodes, &mut weights);
+                push_composite_gl(*mode, *upper, panel, &pdf, &mut nodes, &mut weights);
+            }
+            SpeedDistribution::Uniform { lower, upper }
+            | SpeedDistribution::TruncatedNormal { lower, upper, .. } => {
+                push_composite_gl(*lower, *upper, panel, &pdf, &mut nodes, &mut weights);
+            }
+        }
+        Self::from_nodes(nodes, weights)
+    }
+
+    /// Every ratio multiplied by `factor` (a change of the reference speed).
+    pub fn scaled(&self, factor: f64) -> Self {
+        SpeedMixture {
+            ratios: self.ratios.iter().map(|x| x * factor).collect(),
+            weights: self.weights.clone(),
+        }
+    }
+
+    /// E[f(x)].
+    pub fn expect(&self, f: impl Fn(f64) -> f64) -> f64 {
+        self.ratios
+            .iter()
+            .zip(&self.weights)
+            .map(|(&x, &w)| w * f(x))
+            .sum()
+    }
+
+    /// Mean speed ratio E[x].
+    pub fn mean(&self) -> f64 {
+        self.expect(|x| x)
+    }
+
+    /// E[1/x]: the mean running time over the running time at the reference
+    /// speed (the timetable's constraint).
+    pub fn mean_inverse(&self) -> f64 {
+        self.expect(|x| 1.0 / x)
+    }
+
+    /// Standard deviation of the speed ratio.
+    pub fn std(&self) -> f64 {
+        let m = self.mean();
+        self.expect(|x| (x - m) * (x - m)).max(0.0).sqrt()
+    }
+
+    /// Root-mean-square deviation from 1, sqrt(E[(x - 1)^2]).
+    pub fn rms_deviation_from_one(&self) -> f64 {
+        self.expect(|x| (x - 1.0) * (x - 1.0)).sqrt()
+    }
+
+    /// Smallest and largest ratio carrying mass.
+    pub fn range(&self) -> (f64, f64) {
+        (self.ratios[0], self.ratios[self.ratios.len() - 1])
+    }
+
+    /// E[ln|A(i omega; x)|] under this mixture: the log growth per pass at
+    /// angular frequency `omega` (rad/s, at mean speed), eq (13) with the
+    /// factor n restored (model-notes). Summed in node order.
+    pub fn expected_log_gain(&self, tf: &PassTransfer, omega: f64) -> f64 {
+        self.ratios
+            .iter()
+            .zip(&self.weights)
+            .map(|(&x, &w)| w * tf.log_gain(omega, x))
+            .sum()
+    }
+}
+
+/// A local maximum of a function of angular frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalMax {
+    /// Angular frequency, rad/s.
+    pub omega: f64,
+    /// The function's value there.
+    pub value: f64,
+}
+
+/// `points_per_e`-dense logarithmic grid on [lo, hi] with relative step at
+/// most `relative_step`, merged with `seeds` that fall inside, sorted.
+pub fn log_grid_with_seeds(lo: f64, hi: f64, relative_step: f64, seeds: &[f64]) -> Vec<f64> {
+    let n = ((hi / lo).ln() / relative_step.ln_1p()).ceil().max(1.0) as usize;
+    let r = (hi / lo).ln() / n as f64;
+    let mut g: Vec<f64> = (0..=n).map(|k| lo * (r * k as f64).exp()).collect();
+    g[n] = hi;
+    g.extend(seeds.iter().copied().filter(|&s| s > lo && s < hi));
+    g.sort_by(f64::total_cmp);
+    g.dedup();
+    g
+}
+
+/// Golden-section search for the maximum of `f` on [a, b] (in ln omega),
+/// to a bracket of relative width 1e-10; returns the best point seen.
+fn golden_max(f: &(dyn Fn(f64) -> f64 + Sync), a: f64, b: f64, start: LocalMax) -> LocalMax {
+    let inv_phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (a.ln(), b.ln());
+    let mut best = start;
+    let mut c = hi - inv_phi * (hi - lo);
+    let mut d = lo + inv_phi * (hi - lo);
+    let mut fc = f(c.exp());
+    let mut fd = f(d.exp());
+    while hi - lo > 1e-10 {
+        if fc > fd {
+            hi = d;
+            d = c;
+            fd = fc;
+            c = hi - inv_phi * (hi - lo);
+            fc = f(c.exp());
+        } else {
+            lo = c;
+            c = d;
+            fc = fd;
+            d = lo + inv_phi * (hi - lo);
+            fd = f(d.exp());
+        }
+        for (x, v) in [(c, fc), (d, fd)] {
+            if v > best.value {
+                best = LocalMax {
+                    omega: x.exp(),
+                    value: v,
+                };
+            }
+        }
+    }
+    best
+}
+
+/// The local maxima of `f` over a grid (see [`log_grid_with_seeds`]), each
+/// refined by golden-section search between its grid neighbours. Only maxima
+/// whose grid value reaches `refine_above`, plus the largest `always` of
+/// them, are refined and returned; sorted by value, largest first. Also
+/// returns the number of grid points evaluated.
+pub fn refined_maxima(
+    f: &(dyn Fn(f64) -> f64 + Sync),
+    grid: &[f64],
+    refine_above: f64,
+    always: usize,
+) -> (Vec<LocalMax>, usize) {
+    let values: Vec<f64> = grid.par_iter().map(|&w| f(w)).collect();
+    let n = grid.len();
+    let mut cands: Vec<usize> = (0..n)
+        .filter(|&i| {
+            let left = i == 0 || values[i] >= values[i - 1];
+            let right = i + 1 == n || values[i] >= values[i + 1];
+            left && right
+        })
+        .collect();
+    cands.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
+    let chosen: Vec<usize> = cands
+        .iter()
+        .enumerate()
+        .filter(|&(rank, &i)| rank < always || values[i] >= refine_above)
+        .map(|(_, &i)| i)
+        .collect();
+    let mut out: Vec<LocalMax> = chosen
+        .par_iter()
+        .map(|&i| {
+            let start = LocalMax {
+                omega: grid[i],
+                value: values[i],
+            };
+            let a = grid[i.saturating_sub(1)];
+            let b = grid[(i + 1).min(n - 1)];
+            if b > a {
+                golden_max(f, a, b, start)
+            } else {
+                start
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| b.value.total_cmp(&a.value));
+    (out, n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quadrature_reproduces_moments() {
+        // A 4-point Gauss-Legendre panel integrates cubics exactly, so the
+        // uniform's and triangle's mean and variance are exact to rounding
+        // (tolerance 1e-13); the normal's, cut at 8 sigma, to ~1e-15.
+        let ds = [
+            SpeedDistribution::Uniform {
+                lower: 0.9,
+                upper: 1.1,
+            },
+            SpeedDistribution::Triangular {
+                lower: 0.85,
+                mode: 1.0,
+                upper: 1.15,
+            },
+            SpeedDistribution::Normal { std: 0.03 },
+            SpeedDistribution::TruncatedNormal {
+                center: 1.0,
+                std: 0.05,
+                lower: 0.9,
+                upper: 1.1,
+            },
+        ];
+        for d in ds {
+            let m = SpeedMixture::from_distribution(&d, 1e-3).unwrap();
+            assert!((m.mean() - d.mean()).abs() < 1e-13, "{d:?}");
+            assert!((m.std() - d.std()).abs() < 1e-12, "{d:?}");
+        }
+    }
+
+    #[test]
+    fn golden_section_finds_a_parabola_peak() {
+        let f = |w: f64| -(w - 3.3).powi(2);
+        let grid = log_grid_with_seeds(1.0, 10.0, 0.1, &[]);
+        let (m, _) = refined_maxima(&f, &grid, f64::NEG_INFINITY, 1);
+        assert!((m[0].omega - 3.3).abs() < 1e-6, "{:?}", m[0]);
+    }
+}

@@ -1,0 +1,836 @@
+//! The best speed policy: the distribution of pass-speed ratios, within
+//! operating limits, that least lets corrugation grow.
+//!
+//! The log growth per pass at angular frequency w is
+//! E[ln|A(i w; x)|] (eq 13 with the factor n restored; model-notes), which is
+//! **linear in the distribution of x**. On a grid of speed ratios x_j
+//! (the *atoms*) with probabilities q_j it is sum_j q_j L(w, x_j),
+//! L = ln|A| of eq (8). Minimising the growth peak max_w of it (eq 33-34:
+//! G_r = max_w g(w) - 1, g = exp E[ln|A|]) is the minimax linear program
+//!
+//! ```text
+//! minimise t   subject to   sum_j q_j L(w_m, x_j) <= t     for every w_m (and model)
+//!                           sum_j q_j = 1,  q_j >= 0
+//!                           sum_j q_j x_j = 1              (mean speed ratio 1), or
+//!                           sum_j q_j / x_j = 1            (timetable: fixed running time)
+//!                           sum_j q_j (x_j - 1)^2 <= S^2   (optional spread cap)
+//! ```
+//!
+//! solved with `good_lp` + `microlp` by cutting planes: solve on a coarse
+//! frequency set, verify the optimum on a fine grid (relative step
+//! zeta_min / 8, plus every atom's resonance w_i / x_j, each local maximum
+//! refined by golden-section search), add the frequencies where the verified
+//! value exceeds t, and solve again until the verified peak is within the
+//! tolerance of t. t is a lower bound of the optimum over the atom grid and
+//! the verified peak of the returned policy is what it really achieves, so
+//! the remaining gap is a certificate of near-optimality.
+//!
+//! * `speed_precision` P > 0 smears each atom into N(x_j, P^2) (cut at 6 P):
+//!   a policy a driver or train control can follow. The smeared L is
+//!   computed by composite Gauss-Legendre quadrature on a shared node grid
+//!   whose panels are narrower than both P and the resonance width, and is
+//!   still linear in q; the constraints use the smeared atoms' exact
+//!   (quadrature) moments.
+//! * A robust policy minimises the worst growth over a grid of models: every
+//!   damping ratio scaled by levels across a range, each mode's frequency
+//!   scaled by levels across a range (its modal mass divided by the square
+//!   of the scale, which keeps K_ci / w_i^2 and so the static force of eq 8
+//!   unchanged). Every model is just more rows; models, too, enter by
+//!   cutting planes.
+
+pub mod mixture;
+
+use good_lp::{Expression, ProblemVariables, Solution, SolverModel, Variable, microlp, variable};
+
+use crate::error::{Error, Result, require_finite, require_positive};
+use crate::modal::ModalModel;
+use crate::pass::PassTransfer;
+use crate::speed::SpeedDistribution;
+pub use mixture::{LocalMax, SpeedMixture};
+use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
+
+/// Which average speed the policy must keep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeanConstraint {
+    /// E[x] = 1: the mean pass speed is the model's mean speed.
+    MeanSpeed,
+    /// E[1/x] = 1: the mean running time is that at the model's speed (the
+    /// timetable's form; the model's `mean_speed` is then the speed that
+    /// keeps time, the harmonic mean of the pass speeds).
+    RunningTime,
+}
+
+/// Operating limits of a speed policy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolicyLimits {
+    /// Lowest speed ratio allowed (> 0, < 1).
+    pub min_ratio: f64,
+    /// Highest speed ratio allowed (> 1).
+    pub max_ratio: f64,
+    /// Optional cap S on sqrt(E[(x - 1)^2]) (the standard deviation when
+    /// E[x] = 1).
+    pub max_std: Option<f64>,
+    /// The mean constraint.
+    pub mean: MeanConstraint,
+}
+
+impl PolicyLimits {
+    /// Checks the limits: 0 < min_ratio < 1 < max_ratio, max_std > 0.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("min_ratio", self.min_ratio)?;
+        require_finite("max_ratio", self.max_ratio)?;
+        if self.min_ratio >= 1.0 {
+            return Err(Error::invalid(
+                "min_ratio",
+                self.min_ratio,
+                "must be < 1 (the policy must be able to keep the mean speed ratio 1)",
+            ));
+        }
+        if self.max_ratio <= 1.0 {
+            return Err(Error::invalid(
+                "max_ratio",
+                self.max_ratio,
+                "must be > 1 (the policy must be able to keep the mean speed ratio 1)",
+            ));
+        }
+        if let Some(s) = self.max_std {
+            require_positive("max_std", s)?;
+        }
+        Ok(())
+    }
+}
+
+/// The range of model uncertainty a robust policy must cover.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RobustRange {
+    /// Every damping ratio scaled by a factor in [lo, hi].
+    pub damping_scale: Option<(f64, f64)>,
+    /// Each mode's frequency scaled by a factor in [lo, hi], independently.
+    pub frequency_scale: Option<(f64, f64)>,
+}
+
+/// Numerical settings of [`optimal_policy`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimizeSettings {
+    /// Number of atoms on [min_ratio, max_ratio]; 0 picks a spacing of
+    /// zeta_min / 2 (between 41 and 401 atoms). The ratio 1 is always added.
+    pub atoms: usize,
+    /// Speed-holding precision P (standard deviation in speed ratio) by which
+    /// each atom is smeared; 0 for exact speeds.
+    pub speed_precision: f64,
+    /// Model uncertainty to be robust against.
+    pub robust: RobustRange,
+    /// Frequency band (Hz at mean speed) over which the peak is sought;
+    /// `None` covers every resonance seen at any ratio (see [`default_band`]).
+    pub band_hz: Option<(f64, f64)>,
+    /// Relative tolerance of the cutting-plane loop: stop when the verified
+    /// peak log growth exceeds the LP's t by at most this fraction of t.
+    pub tolerance: f64,
+    /// Most LP solves before the loop gives up (refuses).
+    pub max_iterations: usize,
+}
+
+impl Default for OptimizeSettings {
+    fn default() -> Self {
+        OptimizeSettings {
+            atoms: 0,
+            speed_precision: 0.0,
+            robust: RobustRange::default(),
+            band_hz: None,
+            tolerance: 1e-4,
+            max_iterations: 60,
+        }
+    }
+}
+
+/// The optimum found by [`optimal_policy`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimalPolicy {
+    /// Atom speed ratios with positive probability (the policy's targets).
+    pub speed_ratio: Vec<f64>,
+    /// Their probabilities, summing to 1.
+    pub probability: Vec<f64>,
+    /// The speeds as driven: the atoms smeared by the speed precision (the
+    /// atoms themselves when it is 0). All growth figures refer to this.
+    pub realised: SpeedMixture,
+    /// Verified peak log growth per pass, max_w E[ln|A|] (worst model when
+    /// robust), from the fine grid.
+    pub log_growth: f64,
+    /// G_r = expm1(log_growth), eq (34), verified.
+    pub growth_rate: f64,
+    /// Frequency (Hz at mean speed) of the verified peak.
+    pub peak_frequency_hz: f64,
+    /// Index into [`OptimalPolicy::models`] of the model with the peak.
+    pub peak_model: usize,
+    /// The LP's optimal t (a lower bound of the optimum over the atom grid).
+    pub lp_log_growth: f64,
+    /// LP solves.
+    pub iterations: usize,
+    /// Frequencies evaluated in the final verification, per model.
+    pub verified_grid_points: usize,
+    /// Frequency rows in the final LP.
+    pub lp_rows: usize,
+    /// The models the growth was verified on (the nominal one first).
+    pub models: Vec<ModalModel>,
+    /// The frequency band searched, Hz.
+    pub band_hz: (f64, f64),
+    /// Relative step of the verification grid.
+    pub relative_step: f64,
+    /// Number of atoms in the LP.
+    pub atoms: usize,
+}
+
+/// Verified growth figures of one mixture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verified {
+    /// max_w E[ln|A|] (worst model).
+    pub log_growth: f64,
+    /// Its frequency, Hz at mean speed.
+    pub peak_frequency_hz: f64,
+    /// Index of the worst model.
+    pub peak_model: usize,
+    /// Frequencies evaluated per model.
+    pub grid_points: usize,
+}
+
+/// The default search band for models `models` and speed ratios within
+/// [lo, hi]: from a quarter of the lowest resonance seen at the highest
+/// ratio to four times the highest seen at the lowest, in Hz.
+pub fn default_band(models: &[ModalModel], lo: f64, hi: f64) -> (f64, f64) {
+    let fmin = models
+        .iter()
+        .flat_map(|m| m.modes.iter().map(|x| x.frequency_hz))
+        .fold(f64::INFINITY, f64::min);
+    let fmax = models
+        .iter()
+        .flat_map(|m| m.modes.iter().map(|x| x.frequency_hz))
+        .fold(0.0, f64::max);
+    (0.25 * fmin / hi, 4.0 * fmax / lo)
+}
+
+/// The smallest damping ratio of the models.
+fn min_damping(models: &[ModalModel]) -> f64 {
+    models
+        .iter()
+        .flat_map(|m| m.modes.iter().map(|x| x.damping_ratio))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Verifies max_w E[ln|A(i w; x)|] of `mixture` over `models` on a
+/// logarithmic grid of relative step `relative_step` across `band_hz`,
+/// seeded with every node's resonances w_i / x_k (for up to 400 nodes), each
+/// local maximum refined by golden-section search.
+pub fn verify_mixture(
+    models: &[ModalModel],
+    mixture: &SpeedMixture,
+    band_hz: (f64, f64),
+    relative_step: f64,
+) -> Verified {
+    let mut best = Verified {
+        log_growth: f64::NEG_INFINITY,
+        peak_frequency_hz: f64::NAN,
+        peak_model: 0,
+        grid_points: 0,
+    };
+    for (k, m) in models.iter().enumerate() {
+        let tf = PassTransfer::new(m);
+        let grid = model_grid(m, mixture, band_hz, relative_step);
+        let f = |w: f64| mixture.expected_log_gain(&tf, w);
+        let (max, n) = refined_maxima(&f, &grid, f64::INFINITY, 4);
+        best.grid_points = n;
+        if let Some(top) = max.first()
+            && top.value > best.log_growth
+        {
+            best.log_growth = top.value;
+            best.peak_frequency_hz = top.omega / std::f64::consts::TAU;
+            best.peak_model = k;
+        }
+    }
+    best
+}
+
+fn model_grid(
+    m: &ModalModel,
+    mixture: &SpeedMixture,
+    band_hz: (f64, f64),
+    relative_step: f64,
+) -> Vec<f64> {
+    let tau = std::f64::consts::TAU;
+    let mut seeds = Vec::new();
+    if mixture.ratios.len() <= 400 {
+        for mode in &m.modes {
+            for &x in &mixture.ratios {
+                seeds.push(mode.angular_frequency() / x);
+            }
+        }
+    }
+    log_grid_with_seeds(tau * band_hz.0, tau * band_hz.1, relative_step, &seeds)
+}
+
+/// The set of models a robust policy is verified on: the nominal model
+/// first, then the product of damping levels (5 geometric levels across the
+/// range) and per-mode frequency levels (3 levels, or 2 for more than 3
+/// modes). At most 8 modes with a frequency range.
+pub fn robust_models(model: &ModalModel, robust: &RobustRange) -> Result<Vec<ModalModel>> {
+    let levels = |field: &str, r: Option<(f64, f64)>, n: usize| -> Result<Vec<f64>> {
+        match r {
+            None => Ok(vec![1.0]),
+            Some((lo, hi)) => {
+                require_positive(field, lo)?;
+                require_positive(field, hi)?;
+                if hi < lo {
+                    return Err(Error::invalid(field, format!("{lo},{hi}"), "need LO <= HI"));
+                }
+                if hi == lo {
+                    return Ok(vec![lo]);
+                }
+                Ok((0..n)
+                    .map(|k| lo * (hi / lo).powf(k as f64 / (n - 1) as f64))
+                    .collect())
+            }
+        }
+    };
+    let nm = model.modes.len();
+    let damping = levels("robust_damping", robust.damping_scale, 5)?;
+    let freq = levels(
+        "robust_frequency",
+        robust.frequency_scale,
+        if nm <= 3 { 3 } else { 2 },
+    )?;
+    if freq.len() > 1 && nm > 8 {
+        return Err(Error::invalid(
+            "robust_frequency",
+            nm,
+            "a robust frequency range supports at most 8 modes",
+        ));
+    }
+    let mut out = vec![model.clone()];
+    let combos = freq.len().pow(nm as u32);
+    for &d in &damping {
+        for c in 0..combos {
+            let mut m = model.with_damping_scale(d)?;
+            let mut code = c;
+            for mode in &mut m.modes {
+                let s = freq[code % freq.len()];
+                code /= freq.len();
+                mode.frequency_hz *= s;
+                mode.modal_mass /= s * s;
+            }
+            m.validate()?;
+            if !out.contains(&m) {
+                out.push(m);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The LP's columns: atoms x_j, each a (possibly smeared) mixture on a
+/// shared node grid.
+struct Columns {
+    atoms: Vec<f64>,
+    nodes: Vec<f64>,
+    /// For each atom: first node index and the masses from there.
+    weights: Vec<(usize, Vec<f64>)>,
+}
+
+impl Columns {
+    fn build(lo: f64, hi: f64, count: usize, precision: f64, resolution: f64) -> Result<Self> {
+        let mut atoms = crate::pass::transfer::linear_grid(lo, hi, count);
+        if !atoms.contains(&1.0) {
+            atoms.push(1.0);
+            atoms.sort_by(f64::total_cmp);
+        }
+        if precision == 0.0 {
+            let weights = (0..atoms.len()).map(|j| (j, vec![1.0])).collect();
+            return Ok(Columns {
+                nodes: atoms.clone(),
+                atoms,
+                weights,
+            });
+        }
+        let cut = 6.0 * precision;
+        if lo - cut <= 0.0 {
+            return Err(Error::invalid(
+                "speed_precision",
+                precision,
+                format!("smearing by 6 x precision reaches a speed ratio <= 0 (min_ratio {lo})"),
+            ));
+        }
+        let panel = resolution.min(0.5 * precision);
+        let mut nodes = Vec::new();
+        let mut gl = Vec::new();
+        push_composite_gl(lo - cut, hi + cut, panel, &|_| 1.0, &mut nodes, &mut gl);
+        if nodes.len() > 200_000 {
+            return Err(Error::invalid(
+                "speed_precision",
+                precision,
+                "too fine against the range: more than 200000 quadrature nodes",
+            ));
+        }
+        let mut weights = Vec::with_capacity(atoms.len());
+        for &x in &atoms {
+            let start = nodes.partition_point(|&n| n < x - cut);
+            let end = nodes.partition_point(|&n| n <= x + cut);
+            let mut w: Vec<f64> = (start..end)
+                .map(|k| {
+                    let z = (nodes[k] - x) / precision;
+                    gl[k] * (-0.5 * z * z).exp()
+                })
+                .collect();
+            let total: f64 = w.iter().sum();
+            for v in &mut w {
+                *v /= total;
+            }
+            weights.push((start, w));
+        }
+        Ok(Columns {
+            atoms,
+            nodes,
+            weights,
+        })
+    }
+
+    /// E_j[f] for each column.
+    fn moments(&self, f: impl Fn(f64) -> f64) -> Vec<f64> {
+        self.weights
+            .iter()
+            .map(|(s, w)| {
+                w.iter()
+                    .enumerate()
+                    .map(|(i, v)| v * f(self.nodes[s + i]))
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// Row of the LP: E_j[ln|A(i omega; x)|] for each column.
+    fn row(&self, tf: &PassTransfer, omega: f64) -> Vec<f64> {
+        let l: Vec<f64> = self.nodes.iter().map(|&x| tf.log_gain(omega, x)).collect();
+        self.weights
+            .iter()
+            .map(|(s, w)| w.iter().enumerate().map(|(i, v)| v * l[s + i]).sum())
+            .collect()
+    }
+
+    /// The realised mixture of probabilities `q` over the columns.
+    fn realised(&self, q: &[f64]) -> Result<SpeedMixture> {
+        let mut v = vec![0.0; self.nodes.len()];
+        for (j, (s, w)) in self.weights.iter().enumerate() {
+            if q[j] > 0.0 {
+                for (i, x) in w.iter().enumerate() {
+                    v[s + i] += q[j] * x;
+                }
+            }
+        }
+        SpeedMixture::from_nodes(self.nodes.clone(), v)
+    }
+}
+
+/// Solves the minimax LP on the given rows; returns (t, q) in unscaled units.
+fn solve_lp(
+    rows: &[Vec<f64>],
+    scale: f64,
+    mean_coef: &[f64],
+    spread: Option<(&[f64], f64)>,
+) -> Result<(f64, Vec<f64>)> {
+    let n = mean_coef.len();
+    let mut vars = ProblemVariables::new();
+    let q: Vec<Variable> = (0..n)
+        .map(|_| vars.add(variable().min(0.0).max(1.0)))
+        .collect();
+    let t = vars.add(variable());
+    let mut problem = vars.minimise(t).using(microlp);
+    for r in rows {
+        let mut e = Expression::with_capacity(n + 1);
+        for (j, &c) in r.iter().enumerate() {
+            e.add_mul(c / scale, q[j]);
+        }
+        e.add_mul(-1.0, t);
+        problem.add_constraint(e.leq(0.0));
+    }
+    let mut sum = Expression::with_capacity(n);
+    let mut mean = Expression::with_capacity(n);
+    let dev_scale = mean_coef
+        .iter()
+        .fold(0.0f64, |a, &c| a.max((c - 1.0).abs()));
+    for j in 0..n {
+        sum.add_mul(1.0, q[j]);
+        mean.add_mul((mean_coef[j] - 1.0) / dev_scale, q[j]);
+    }
+    problem.add_constraint(sum.eq(1.0));
+    problem.add_constraint(mean.eq(0.0));
+    if let Some((m2, cap2)) = spread {
+        let mut e = Expression::with_capacity(n);
+        for j in 0..n {
+            e.add_mul(m2[j] / cap2, q[j]);
+        }
+        problem.add_constraint(e.leq(1.0));
+    }
+    let sol = problem.solve().map_err(|e| match e {
+        good_lp::ResolutionError::Infeasible => Error::invalid(
+            "limits",
+            "infeasible",
+            "no speed distribution on the atom grid meets the limits (mean, range and spread cap together)",
+        ),
+        other => Error::Accuracy {
+            reason: format!("the LP solver failed: {other}"),
+        },
+    })?;
+    let mut qv: Vec<f64> = q.iter().map(|&v| sol.value(v).max(0.0)).collect();
+    let total: f64 = qv.iter().sum();
+    for v in &mut qv {
+        *v /= total;
+    }
+    Ok((sol.value(t) * scale, qv))
+}
+
+/// Finds the speed policy with the least verified growth peak within
+/// `limits` (see the module documentation for the LP and the loop).
+///
+/// Errors: invalid limits or settings; `Error::Accuracy` when the loop does
+/// not close the gap between the LP bound and the verified peak within
+/// `settings.max_iterations` solves.
+pub fn optimal_policy(
+    model: &ModalModel,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+) -> Result<OptimalPolicy> {
+    optimal_policy_with_progress(model, limits, settings, &mut |_, _| {})
+}
+
+/// [`optimal_policy`] with a callback `(iteration, relative gap)` after
+/// every LP solve (for a progress display).
+pub fn optimal_policy_with_progress(
+    model: &ModalModel,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<OptimalPolicy> {
+    model.validate()?;
+    limits.validate()?;
+    require_finite("speed_precision", settings.speed_precision)?;
+    if settings.speed_precision < 0.0 {
+        return Err(Error::invalid(
+            "speed_precision",
+            settings.speed_precision,
+            "must be >= 0",
+        ));
+    }
+    require_positive("tolerance", settings.tolerance)?;
+    let models = robust_models(model, &settings.robust)?;
+    let zeta = min_damping(&models);
+    let relative_step = zeta / 8.0;
+    let (lo, hi) = (limits.min_ratio, limits.max_ratio);
+    let atoms = if settings.atoms == 0 {
+        (((hi - lo) / (0.5 * zeta)).ceil() as usize + 1).clamp(41, 401)
+    } else {
+        settings.atoms
+    };
+    if !(3..=5000).contains(&atoms) {
+        return Err(Error::invalid("atoms", atoms, "must be between 3 and 5000"));
+    }
+    let cut = 6.0 * settings.speed_precision;
+    let band_hz = match settings.band_hz {
+        Some((a, b)) => {
+            require_positive("fmin", a)?;
+            require_finite("fmax", b)?;
+            if b <= a {
+                return Err(Error::invalid("fmax", b, "must be > fmin"));
+            }
+            (a, b)
+        }
+        None => default_band(&models, lo - cut, hi + cut),
+    };
+    let cols = Columns::build(lo, hi, atoms, settings.speed_precision, 0.5 * zeta * lo)?;
+    let mean_coef = match limits.mean {
+        MeanConstraint::MeanSpeed => cols.moments(|x| x),
+        MeanConstraint::RunningTime => cols.moments(|x| 1.0 / x),
+    };
+    let m2 = cols.moments(|x| (x - 1.0) * (x - 1.0));
+    let spread = limits.max_std.map(|s| (m2.as_slice(), s * s));
+    let tfs: Vec<PassTransfer> = models.iter().map(PassTransfer::new).collect();
+    let tau = std::f64::consts::TAU;
+
+    // Initial rows: nominal model on a coarse grid (relative step 4 zeta)
+    // plus each mode's resonance seen at every 8th atom.
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut keys: Vec<(usize, f64)> = Vec::new();
+    {
+        let mut seeds = Vec::new();
+        for mode in &model.modes {
+            for x in cols.atoms.iter().step_by(8) {
+                seeds.push(mode.angular_frequency() / x);
+            }
+        }
+        let coarse = log_grid_with_seeds(tau * band_hz.0, tau * band_hz.1, 4.0 * zeta, &seeds);
+        for &w in &coarse {
+            rows.push(cols.row(&tfs[0], w));
+            keys.push((0, w));
+        }
+    }
+    let scale = rows
+        .iter()
+        .flat_map(|r| r.iter())
+        .fold(0.0f64, |a, &v| a.max(v.abs()));
+    if !(scale > 0.0 && scale.is_finite()) {
+        return Err(Error::Accuracy {
+            reason: format!("the growth rows have no finite non-zero scale ({scale})"),
+        });
+    }
+    let mut iterations = 0;
+    loop {
+        iterations += 1;
+        let (t, q) = solve_lp(&rows, scale, &mean_coef, spread)?;
+        let realised = cols.realised(&q)?;
+        // Verify on every model; collect violations.
+        let mut worst = Verified {
+            log_growth: f64::NEG_INFINITY,
+            peak_frequency_hz: f64::NAN,
+            peak_model: 0,
+            grid_points: 0,
+        };
+        let threshold = t + settings.tolerance * t.abs();
+        let mut new_rows = 0;
+        for (k, tf) in tfs.iter().enumerate() {
+            let grid = model_grid(&models[k], &realised, band_hz, relative_step);
+            let f = |w: f64| realised.expected_log_gain(tf, w);
+            let (maxima, n) = refined_maxima(&f, &grid, threshold, 1);
+            worst.grid_points = n;
+            if let Some(top) = maxima.first()
+                && top.value > worst.log_growth
+            {
+                worst.log_growth = top.value;
+                worst.peak_frequency_hz = top.omega / tau;
+                worst.peak_model = k;
+            }
+            for m in maxima.iter().filter(|m| m.value > threshold).take(40) {
+                rows.push(cols.row(tf, m.omega));
+                keys.push((k, m.omega));
+                new_rows += 1;
+            }
+        }
+        let gap = (worst.log_growth - t) / t.abs();
+        progress(iterations, gap);
+        if new_rows == 0 || gap <= settings.tolerance {
+            let (speed_ratio, probability): (Vec<f64>, Vec<f64>) = cols
+                .atoms
+                .iter()
+                .zip(&q)
+                .filter(|&(_, &p)| p > 0.0)
+                .map(|(&x, &p)| (x, p))
+                .unzip();
+            return Ok(OptimalPolicy {
+                speed_ratio,
+                probability,
+                realised,
+                log_growth: worst.log_growth,
+                growth_rate: worst.log_growth.exp_m1(),
+                peak_frequency_hz: worst.peak_frequency_hz,
+                peak_model: worst.peak_model,
+                lp_log_growth: t,
+                iterations,
+                verified_grid_points: worst.grid_points,
+                lp_rows: rows.len(),
+                models,
+                band_hz,
+                relative_step,
+                atoms: cols.atoms.len(),
+            });
+        }
+        if iterations >= settings.max_iterations {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "the cutting-plane loop did not converge in {iterations} LP solves: verified peak {} vs LP bound {t} (relative gap {gap:.3e} > tolerance {})",
+                    worst.log_growth, settings.tolerance
+                ),
+            });
+        }
+    }
+}
+
+/// Grind-interval factor f = ln(1 + G_r(baseline)) / ln(1 + G_r(policy))
+/// from the two peak log growths (model-notes): how many times as many
+/// passes the policy takes to reach the same amplitude. `Err(reason)` where
+/// the policy's growth is <= 0 (nothing grows; the factor is unbounded).
+pub fn grind_interval_factor(
+    baseline_log_growth: f64,
+    policy_log_growth: f64,
+) -> std::result::Result<f64, String> {
+    if policy_log_growth <= 0.0 {
+        Err(format!(
+            "no growth under the policy (peak ln g = {policy_log_growth:e} <= 0): the grind interval is unbounded"
+        ))
+    } else if baseline_log_growth <= 0.0 {
+        Err(format!(
+            "no growth at constant speed (peak ln g = {baseline_log_growth:e} <= 0): the factor is undefined"
+        ))
+    } else {
+        Ok(baseline_log_growth / policy_log_growth)
+    }
+}
+
+/// A conventional distribution within the same limits, for comparison with
+/// the optimum.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// `uniform`, `triangular`, `truncated_normal` or `normal`.
+    pub name: &'static str,
+    /// The distribution before the timetable's rescaling.
+    pub distribution: SpeedDistribution,
+    /// Factor c applied to every ratio (1, or the factor that makes
+    /// E[1/x] = 1 in the timetable form).
+    pub scale: f64,
+    /// Its quadrature form (after scaling).
+    pub mixture: SpeedMixture,
+    /// Whether it meets every limit (the normal's unbounded support does not).
+    pub feasible: bool,
+}
+
+/// The conventional candidates within `limits`: a symmetric uniform, a
+/// symmetric triangle, and a normal truncated at +-2 std, each on
+/// [1 - h, 1 + h] with the largest h that keeps them inside the range and
+/// under the spread cap (after the timetable's rescaling, if any); plus the
+/// untruncated normal of the truncated one's std (infeasible: unbounded
+/// support). `panel` is the quadrature panel width in speed ratio.
+pub fn candidates(limits: &PolicyLimits, panel: f64) -> Result<Vec<Candidate>> {
+    limits.validate()?;
+    let build = |name: &'static str, h: f64| -> Result<(SpeedDistribution, f64, SpeedMixture)> {
+        let d = match name {
+            "uniform" => SpeedDistribution::Uniform {
+                lower: 1.0 - h,
+                upper: 1.0 + h,
+            },
+            "triangular" => SpeedDistribution::Triangular {
+                lower: 1.0 - h,
+                mode: 1.0,
+                upper: 1.0 + h,
+            },
+            _ => SpeedDistribution::TruncatedNormal {
+                center: 1.0,
+                std: 0.5 * h,
+                lower: 1.0 - h,
+                upper: 1.0 + h,
+            },
+        };
+        let m = SpeedMixture::from_distribution(&d, panel)?;
+        let c = match limits.mean {
+            MeanConstraint::MeanSpeed => 1.0,
+            MeanConstraint::RunningTime => m.mean_inverse(),
+        };
+        Ok((d, c, m.scaled(c)))
+    };
+    let fits = |name: &'static str, h: f64| -> Result<bool> {
+        let (_, c, m) = build(name, h)?;
+        let inside =
+            c * (1.0 - h) >= limits.min_ratio - 1e-12 && c * (1.0 + h) <= limits.max_ratio + 1e-12;
+        let spread_ok = limits
+            .max_std
+            .is_none_or(|s| m.rms_deviation_from_one() <= s * (1.0 + 1e-12));
+        Ok(inside && spread_ok)
+    };
+    let h0 = (1.0 - limits.min_ratio).min(limits.max_ratio - 1.0);
+    let mut out = Vec::new();
+    for name in ["uniform", "triangular", "truncated_normal"] {
+        let h = if fits(name, h0)? {
+            h0
+        } else {
+            // Bisection on h: the constraints tighten monotonically with h.
+            let (mut a, mut b) = (0.0, h0);
+            for _ in 0..60 {
+                let mid = 0.5 * (a + b);
+                if mid > 0.0 && fits(name, mid)? {
+                    a = mid;
+                } else {
+                    b = mid;
+                }
+            }
+            a
+        };
+        if h <= 0.0 {
+            continue;
+        }
+        let (distribution, scale, mixture) = build(name, h)?;
+        out.push(Candidate {
+            name,
+            distribution,
+            scale,
+            mixture,
+            feasible: true,
+        });
+        if name == "truncated_normal" {
+            let std = 0.5 * h;
+            let d = SpeedDistribution::Normal { std };
+            if d.validate().is_ok() {
+                let m = SpeedMixture::from_distribution(&d, panel)?;
+                let c = match limits.mean {
+                    MeanConstraint::MeanSpeed => 1.0,
+                    MeanConstraint::RunningTime => m.mean_inverse(),
+                };
+                out.push(Candidate {
+                    name: "normal",
+                    distribution: d,
+                    scale: c,
+                    mixture: m.scaled(c),
+                    feasible: false,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grind_factor_refuses_no_growth() {
+        assert_eq!(grind_interval_factor(2e-5, 1e-5), Ok(2.0));
+        assert!(grind_interval_factor(2e-5, 0.0).is_err());
+        assert!(grind_interval_factor(-1e-6, 1e-6).is_err());
+    }
+
+    #[test]
+    fn limits_are_checked() {
+        let ok = PolicyLimits {
+            min_ratio: 0.9,
+            max_ratio: 1.1,
+            max_std: None,
+            mean: MeanConstraint::MeanSpeed,
+        };
+        assert!(ok.validate().is_ok());
+        assert!(
+            PolicyLimits {
+                min_ratio: 1.0,
+                ..ok
+            }
+            .validate()
+            .is_err()
+        );
+        assert!(
+            PolicyLimits {
+                max_ratio: 0.99,
+                ..ok
+            }
+            .validate()
+            .is_err()
+        );
+        assert!(
+            PolicyLimits {
+                max_std: Some(0.0),
+                ..ok
+            }
+            .validate()
+            .is_err()
+        );
+        assert!(
+            PolicyLimits {
+                min_ratio: f64::NAN,
+                ..ok
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}
