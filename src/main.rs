@@ -18,12 +18,15 @@ struct Cli {
 enum Command {
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
+    /// The speed policy with the least corrugation growth (minimax LP).
+    Optimize(cli::optimize::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Response(a) => cli::response::run(a),
+        Command::Optimize(a) => cli::optimize::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,36 +1,100 @@
+//! Checks of the optimal speed policy (issue 7) against independent
+//! evaluations: brute-force fine grids, feasible candidates, constraints.
+
 use corrugation::ModalModel;
 use corrugation::optimize::*;
+use corrugation::pass::PassTransfer;
+use proptest::prelude::*;
+use std::f64::consts::TAU;
 
 fn model() -> ModalModel {
     ModalModel::from_toml_str(include_str!("../examples/site/model.toml")).unwrap()
 }
 
-#[test]
-fn scratch() {
-    let m = model();
-    let limits = PolicyLimits {
-        min_ratio: 0.9,
-        max_ratio: 1.1,
+fn limits(lo: f64, hi: f64) -> PolicyLimits {
+    PolicyLimits {
+        min_ratio: lo,
+        max_ratio: hi,
         max_std: None,
         mean: MeanConstraint::MeanSpeed,
-    };
-    let t0 = std::time::Instant::now();
-    let p = optimal_policy_with_progress(&m, &limits, &OptimizeSettings::default(), &mut |i, g| {
-        eprintln!("it {i} gap {g:e} {:?}", t0.elapsed())
-    })
-    .unwrap();
-    eprintln!(
-        "{:?} {} {} {} rows {} atoms {} pts {}",
-        t0.elapsed(),
-        p.growth_rate,
-        p.lp_log_growth,
-        p.peak_frequency_hz,
-        p.lp_rows,
-        p.atoms,
-        p.verified_grid_points
+    }
+}
+
+/// Brute force: max over a uniform linear frequency grid of step `df` Hz on
+/// [f0, f1] of sum_k v_k ln|A|, written out independently of the library's
+/// grid and refinement code.
+fn brute_max(m: &ModalModel, mix: &SpeedMixture, f0: f64, f1: f64, df: f64) -> f64 {
+    let tf = PassTransfer::new(m);
+    let n = ((f1 - f0) / df) as usize;
+    (0..=n)
+        .map(|k| {
+            let w = TAU * (f0 + df * k as f64);
+            let mut s = 0.0;
+            for (x, v) in mix.ratios.iter().zip(&mix.weights) {
+                s += v * tf.log_gain(w, *x);
+            }
+            s
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Candidates' growth from the library's verifier.
+fn candidate_growth(p: &OptimalPolicy, l: &PolicyLimits) -> Vec<(&'static str, bool, f64)> {
+    candidates(l, 0.5 * 0.0021 * l.min_ratio)
+        .unwrap()
+        .into_iter()
+        .map(|c| {
+            let v = verify_mixture(&p.models, &c.mixture, p.band_hz, p.relative_step);
+            (c.name, c.feasible, v.log_growth)
+        })
+        .collect()
+}
+
+#[test]
+fn optimum_is_verified_feasible_and_beats_the_candidates() {
+    let m = model();
+    let l = limits(0.9, 1.1);
+    let s = OptimizeSettings::default();
+    let p = optimal_policy(&m, &l, &s).unwrap();
+    // Constraints: probabilities sum to 1 and the mean ratio is 1 to the
+    // LP solver's feasibility tolerance (1e-9 is generous for microlp's
+    // ~1e-12 on O(1) rows); every atom inside the limits.
+    let sum: f64 = p.probability.iter().sum();
+    assert!((sum - 1.0).abs() < 1e-12);
+    assert!(
+        (p.realised.mean() - 1.0).abs() < 1e-9,
+        "{}",
+        p.realised.mean()
     );
-    for (x, q) in p.speed_ratio.iter().zip(&p.probability) {
-        eprintln!("{x:.4} {q:.4}");
+    assert!(p.speed_ratio.iter().all(|&x| (0.9..=1.1).contains(&x)));
+    assert_eq!(p.speed_ratio.len(), p.probability.len());
+    // The loop's certificate: LP bound <= verified peak <= bound (1 + tol).
+    assert!(p.lp_log_growth <= p.log_growth * (1.0 + 1e-9));
+    assert!(p.log_growth <= p.lp_log_growth * (1.0 + s.tolerance) + 1e-18);
+    // Brute-force check of the reported peak on a 0.002 Hz grid over the
+    // whole resonance region (250-400 Hz, which holds w_1 / x for every x in
+    // the limits with margin). The reported value includes golden-section
+    // refinement, so the grid max cannot exceed it beyond rounding (1e-9
+    // relative); the grid's step is 1/300 of the narrowest peak's half-width
+    // (zeta f = 0.6 Hz), so it falls short by at most ~(1/300)^2 relative,
+    // well inside 1e-4.
+    let b = brute_max(&m, &p.realised, 250.0, 400.0, 0.002);
+    assert!(b <= p.log_growth * (1.0 + 1e-9), "{b} > {}", p.log_growth);
+    assert!(b >= p.log_growth * (1.0 - 1e-4), "{b} << {}", p.log_growth);
+    // Outside the resonance region ln|A| is far below the optimum: a
+    // coarser brute-force sweep 20 Hz - 20 kHz confirms no other peak.
+    let wide = brute_max(&m, &p.realised, 20.0, 20000.0, 0.5);
+    assert!(wide <= p.log_growth * (1.0 + 1e-9));
+    // The optimum is no worse than any feasible candidate, within the LP's
+    // tolerance; and the spread clearly helps against constant speed.
+    for (name, feasible, g) in candidate_growth(&p, &l) {
+        if feasible {
+            assert!(
+                p.log_growth <= g * (1.0 + s.tolerance),
+                "{name}: {g} < {}",
+                p.log_growth
+            );
+        }
     }
     let base = verify_mixture(
         &p.models,
@@ -38,9 +102,170 @@ fn scratch() {
         p.band_hz,
         p.relative_step,
     );
-    eprintln!("base {:?}", base);
-    for c in candidates(&limits, 0.5 * 0.0021 * 0.9).unwrap() {
-        let v = verify_mixture(&p.models, &c.mixture, p.band_hz, p.relative_step);
-        eprintln!("{} {:?} {}", c.name, v, v.log_growth / p.log_growth);
+    assert!(base.log_growth > 10.0 * p.log_growth);
+    // Baseline peak near the 297.5 Hz resonance (the contact mode).
+    assert!(
+        (base.peak_frequency_hz - 297.5).abs() < 2.0,
+        "{}",
+        base.peak_frequency_hz
+    );
+}
+
+#[test]
+fn spread_cap_and_timetable_constraints_hold() {
+    let m = model();
+    let s = OptimizeSettings::default();
+    let mut l = limits(0.9, 1.1);
+    l.max_std = Some(0.02);
+    let p = optimal_policy(&m, &l, &s).unwrap();
+    // The cap binds (more spread helps): std equals 0.02 to LP tolerance.
+    assert!(
+        p.realised.std() <= 0.02 * (1.0 + 1e-8),
+        "{}",
+        p.realised.std()
+    );
+    assert!(
+        p.realised.std() >= 0.02 * (1.0 - 1e-3),
+        "{}",
+        p.realised.std()
+    );
+    for (name, feasible, g) in candidate_growth(&p, &l) {
+        if feasible {
+            assert!(
+                p.log_growth <= g * (1.0 + s.tolerance),
+                "{name}: {g} < {}",
+                p.log_growth
+            );
+        }
+    }
+    // The uncapped optimum is at least as good as the capped one.
+    let free = optimal_policy(&m, &limits(0.9, 1.1), &s).unwrap();
+    assert!(free.log_growth <= p.log_growth * (1.0 + s.tolerance));
+
+    let mut t = limits(0.9, 1.1);
+    t.mean = MeanConstraint::RunningTime;
+    let pt = optimal_policy(&m, &t, &s).unwrap();
+    assert!((pt.realised.mean_inverse() - 1.0).abs() < 1e-9);
+    for c in candidates(&t, 1e-3).unwrap() {
+        if c.feasible {
+            // Candidates were rescaled to keep the running time.
+            assert!((c.mixture.mean_inverse() - 1.0).abs() < 1e-12, "{}", c.name);
+            let (a, b) = c.mixture.range();
+            assert!(a >= 0.9 - 1e-12 && b <= 1.1 + 1e-12, "{} {a} {b}", c.name);
+            let v = verify_mixture(&pt.models, &c.mixture, pt.band_hz, pt.relative_step);
+            assert!(
+                pt.log_growth <= v.log_growth * (1.0 + s.tolerance),
+                "{}",
+                c.name
+            );
+        }
+    }
+}
+
+#[test]
+fn an_infeasible_cap_is_refused() {
+    let mut l = limits(0.95, 1.05);
+    // 201 atoms on [0.95, 1.05] with 1 added: a point mass at 1 is always
+    // feasible, so even a tiny cap is feasible; a zero cap is invalid input.
+    l.max_std = Some(0.0);
+    assert!(optimal_policy(&model(), &l, &OptimizeSettings::default()).is_err());
+}
+
+#[test]
+fn smeared_policy_matches_independent_quadrature() {
+    let m = model();
+    let l = limits(0.9, 1.1);
+    let s = OptimizeSettings {
+        speed_precision: 0.01,
+        ..OptimizeSettings::default()
+    };
+    let p = optimal_policy(&m, &l, &s).unwrap();
+    // The realised policy is the atoms smeared by N(x_j, 0.01^2). Rebuild it
+    // independently with a fine midpoint rule (cell 1e-5, 1/200 of the
+    // resonance half-width zeta x ~ 2e-3) and compare E[ln|A|] at the peak
+    // frequency: agreement to 1e-6 relative of the peak is expected from
+    // the two quadratures' errors (both far below that).
+    let tf = PassTransfer::new(&m);
+    let w = TAU * p.peak_frequency_hz;
+    let h = 1e-5;
+    let mut e = 0.0;
+    for (&xj, &qj) in p.speed_ratio.iter().zip(&p.probability) {
+        let (mut acc, mut mass) = (0.0, 0.0);
+        let n = (0.12 / h) as i64;
+        for k in -n..n {
+            let x = xj + (k as f64 + 0.5) * h;
+            let z = (x - xj) / 0.01;
+            let d = (-0.5 * z * z).exp();
+            acc += d * tf.log_gain(w, x);
+            mass += d;
+        }
+        e += qj * acc / mass;
+    }
+    let lib = p.realised.expected_log_gain(&tf, w);
+    assert!((e - lib).abs() <= 1e-6 * p.log_growth, "{e} vs {lib}");
+    assert!((lib - p.log_growth).abs() <= 1e-9 * p.log_growth);
+    // A policy a driver can follow: its spread includes the precision.
+    assert!(p.realised.std() >= 0.01);
+}
+
+#[test]
+fn robust_policy_minimises_the_worst_case() {
+    let m = model();
+    let l = limits(0.92, 1.08);
+    let s = OptimizeSettings {
+        robust: RobustRange {
+            damping_scale: Some((0.5, 2.0)),
+            frequency_scale: None,
+        },
+        ..OptimizeSettings::default()
+    };
+    let r = optimal_policy(&m, &l, &s).unwrap();
+    assert_eq!(
+        r.models.len(),
+        5,
+        "nominal (= scale 1 level) + 4 other levels"
+    );
+    let n = optimal_policy(&m, &l, &OptimizeSettings::default()).unwrap();
+    // The nominal optimum, judged on the same models, is no better in the
+    // worst case; the robust one is no better on the nominal model.
+    let n_worst = verify_mixture(&r.models, &n.realised, r.band_hz, r.relative_step);
+    assert!(r.log_growth <= n_worst.log_growth * (1.0 + s.tolerance));
+    let r_nom = verify_mixture(&r.models[..1], &r.realised, r.band_hz, r.relative_step);
+    assert!(n.log_growth <= r_nom.log_growth * (1.0 + s.tolerance));
+    // Least damping is the worst case.
+    assert!(r.models[r.peak_model].modes[0].damping_ratio < 0.0021);
+}
+
+#[test]
+fn robust_frequency_models_keep_the_static_force() {
+    let m = model();
+    let ms = robust_models(
+        &m,
+        &RobustRange {
+            damping_scale: None,
+            frequency_scale: Some((0.95, 1.05)),
+        },
+    )
+    .unwrap();
+    assert_eq!(ms.len(), 9, "3 levels per mode, 2 modes, nominal included");
+    for x in &ms {
+        assert!((x.static_force_fraction() - m.static_force_fraction()).abs() < 1e-12);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 4, .. ProptestConfig::default() })]
+    /// For random limits the optimum is no worse than any feasible candidate.
+    #[test]
+    fn optimum_never_loses_to_a_candidate(lo in 0.85f64..0.97, hi in 1.03f64..1.15) {
+        let m = model();
+        let l = limits(lo, hi);
+        let s = OptimizeSettings::default();
+        let p = optimal_policy(&m, &l, &s).unwrap();
+        for (name, feasible, g) in candidate_growth(&p, &l) {
+            if feasible {
+                prop_assert!(p.log_growth <= g * (1.0 + s.tolerance), "{}: {} < {}", name, g, p.log_growth);
+            }
+        }
     }
 }

@@ -3,4 +3,5 @@
 //! computation itself is in the library.
 
 pub mod common;
+pub mod optimize;
 pub mod response;

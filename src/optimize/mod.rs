@@ -236,7 +236,16 @@ pub fn verify_mixture(
         let tf = PassTransfer::new(m);
         let grid = model_grid(m, mixture, band_hz, relative_step);
         let f = |w: f64| mixture.expected_log_gain(&tf, w);
-        let (max, n) = refined_maxima(&f, &grid, f64::INFINITY, 4);
+        // Refine every local maximum whose grid value is within 2 % of the
+        // largest: at a relative step of zeta / 8 a sampled resonance peak
+        // falls short of its top by at most ~(1/16)^2 = 0.4 %.
+        let (max, n) = refined_maxima(&f, &grid, f64::INFINITY, 1);
+        let top = max.first().map_or(f64::INFINITY, |m| m.value);
+        let (max, n) = if top.is_finite() {
+            refined_maxima(&f, &grid, top - 0.02 * top.abs(), 1)
+        } else {
+            (max, n)
+        };
         best.grid_points = n;
         if let Some(top) = max.first()
             && top.value > best.log_growth
@@ -269,8 +278,8 @@ fn model_grid(
 
 /// The set of models a robust policy is verified on: the nominal model
 /// first, then the product of damping levels (5 geometric levels across the
-/// range) and per-mode frequency levels (3 levels, or 2 for more than 3
-/// modes). At most 8 modes with a frequency range.
+/// range) and per-mode frequency levels (LO, 1, HI when the range holds 1,
+/// else 3 geometric levels; 2 levels for more than 3 modes). At most 8 modes with a frequency range.
 pub fn robust_models(model: &ModalModel, robust: &RobustRange) -> Result<Vec<ModalModel>> {
     let levels = |field: &str, r: Option<(f64, f64)>, n: usize| -> Result<Vec<f64>> {
         match r {
@@ -283,6 +292,9 @@ pub fn robust_models(model: &ModalModel, robust: &RobustRange) -> Result<Vec<Mod
                 }
                 if hi == lo {
                     return Ok(vec![lo]);
+                }
+                if n == 3 && lo < 1.0 && hi > 1.0 {
+                    return Ok(vec![lo, 1.0, hi]);
                 }
                 Ok((0..n)
                     .map(|k| lo * (hi / lo).powf(k as f64 / (n - 1) as f64))
@@ -595,7 +607,9 @@ pub fn optimal_policy_with_progress(
         for (k, tf) in tfs.iter().enumerate() {
             let grid = model_grid(&models[k], &realised, band_hz, relative_step);
             let f = |w: f64| realised.expected_log_gain(tf, w);
-            let (maxima, n) = refined_maxima(&f, &grid, threshold, 1);
+            // Refine down to 2 % below t: a sampled peak can fall short of
+            // its top by ~0.4 % at this step (see verify_mixture).
+            let (maxima, n) = refined_maxima(&f, &grid, t - 0.02 * t.abs(), 1);
             worst.grid_points = n;
             if let Some(top) = maxima.first()
                 && top.value > worst.log_growth
