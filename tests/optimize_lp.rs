@@ -269,3 +269,31 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn candidate_growth_agrees_with_the_growth_analysis() {
+    // Two independent quadratures of the same distributions: this module's
+    // composite Gauss-Legendre rule + fine grid, and growth::growth_rate's
+    // pole-aware adaptive Gauss-Kronrod + Brent. Both claim better than
+    // 1e-8 relative; 1e-6 leaves room for the peak searches' differences.
+    let m = model();
+    for l in [limits(0.9, 1.1), {
+        let mut t = limits(0.93, 1.12);
+        t.mean = MeanConstraint::RunningTime;
+        t
+    }] {
+        let models = vec![m.clone()];
+        let band = default_band(&models, l.min_ratio, l.max_ratio);
+        for c in candidates(&l, 0.5 * 0.0021 * l.min_ratio).unwrap() {
+            let mine = verify_mixture(&models, &c.mixture, band, 0.0021 / 8.0);
+            let (theirs, hz, _) = worst_growth(&models, &c.as_driven()).unwrap();
+            assert!(
+                (mine.log_growth - theirs).abs() <= 1e-6 * theirs,
+                "{}: {} vs {theirs}",
+                c.name,
+                mine.log_growth
+            );
+            assert!((mine.peak_frequency_hz - hz).abs() < 0.05, "{}", c.name);
+        }
+    }
+}

@@ -12,7 +12,7 @@ use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::optimize::{
     MeanConstraint, OptimalPolicy, OptimizeSettings, PolicyLimits, RobustRange, SpeedMixture,
-    candidates, grind_interval_factor, optimal_policy_with_progress, verify_mixture,
+    candidates, grind_interval_factor, optimal_policy_with_progress, verify_mixture, worst_growth,
 };
 use corrugation::pass::PassTransfer;
 use corrugation::speed::SpeedDistribution;
@@ -106,14 +106,21 @@ pub(crate) fn spinner(message: &str) -> indicatif::ProgressBar {
     bar
 }
 
+/// One comparison: the candidate, its G_r by the growth analysis (peak
+/// ln g, Hz) and by this module's mixture quadrature (cross-check).
+pub(crate) struct Comparison {
+    pub candidate: corrugation::optimize::Candidate,
+    pub log_growth: f64,
+    pub peak_frequency_hz: f64,
+    pub cross_check: corrugation::optimize::Verified,
+}
+
 /// Everything the optimum and its comparisons give, as JSON.
 pub(crate) struct Assessment {
     pub policy: OptimalPolicy,
     pub baseline_log_growth: f64,
-    pub comparisons: Vec<(
-        corrugation::optimize::Candidate,
-        corrugation::optimize::Verified,
-    )>,
+    pub baseline_peak_hz: f64,
+    pub comparisons: Vec<Comparison>,
 }
 
 /// Runs the optimisation and the comparisons (shared with `site`).
@@ -127,13 +134,8 @@ pub(crate) fn assess(
         bar.set_message(format!("LP solve {i}: relative gap {gap:.2e}"));
         bar.tick();
     })?;
-    bar.finish_and_clear();
-    let baseline = verify_mixture(
-        &policy.models,
-        &SpeedMixture::atom(1.0),
-        policy.band_hz,
-        policy.relative_step,
-    );
+    bar.set_message("comparing with the conventional distributions");
+    let baseline = worst_growth(&policy.models, &SpeedDistribution::Constant)?;
     let zeta = policy
         .models
         .iter()
@@ -142,17 +144,25 @@ pub(crate) fn assess(
     let panel = 0.5 * zeta * limits.min_ratio;
     let mut comparisons = Vec::new();
     for c in candidates(limits, panel)? {
-        let v = verify_mixture(
+        let cross_check = verify_mixture(
             &policy.models,
             &c.mixture,
             policy.band_hz,
             policy.relative_step,
         );
-        comparisons.push((c, v));
+        let (log_growth, peak_frequency_hz, _) = worst_growth(&policy.models, &c.as_driven())?;
+        comparisons.push(Comparison {
+            candidate: c,
+            log_growth,
+            peak_frequency_hz,
+            cross_check,
+        });
     }
+    bar.finish_and_clear();
     Ok(Assessment {
         policy,
-        baseline_log_growth: baseline.log_growth,
+        baseline_log_growth: baseline.0,
+        baseline_peak_hz: baseline.1,
         comparisons,
     })
 }
@@ -198,8 +208,9 @@ impl Assessment {
         let comparisons: Vec<Value> = self
             .comparisons
             .iter()
-            .map(|(c, v)| {
-                let (f, note) = factor_json(self.baseline_log_growth, v.log_growth);
+            .map(|cmp| {
+                let c = &cmp.candidate;
+                let (f, note) = factor_json(self.baseline_log_growth, cmp.log_growth);
                 let (lo, hi) = c.mixture.range();
                 json!({
                     "name": c.name,
@@ -210,12 +221,13 @@ impl Assessment {
                     "mean_inverse": c.mixture.mean_inverse(),
                     "std": c.mixture.std(),
                     "support": if c.feasible { json!([lo, hi]) } else { Value::Null },
-                    "growth_rate": v.log_growth.exp_m1(),
-                    "log_growth": v.log_growth,
-                    "peak_frequency_hz": v.peak_frequency_hz,
+                    "growth_rate": cmp.log_growth.exp_m1(),
+                    "log_growth": cmp.log_growth,
+                    "peak_frequency_hz": cmp.peak_frequency_hz,
+                    "cross_check_growth_rate": cmp.cross_check.log_growth.exp_m1(),
                     "grind_interval_factor": f,
                     "grind_interval_factor_note": note,
-                    "optimum_no_worse": p.log_growth <= v.log_growth * (1.0 + settings.tolerance),
+                    "optimum_no_worse": p.log_growth <= cmp.log_growth * (1.0 + settings.tolerance),
                 })
             })
             .collect();
@@ -223,6 +235,7 @@ impl Assessment {
         let (rlo, rhi) = r.range();
         let mut notes = vec![
             "growth_rate is G_r = expm1(max_w E[ln|A(i w; x)|]) of the realised policy, verified on a fine logarithmic grid (relative step zeta_min/8, every atom's resonance added, local maxima refined by golden-section search); lp_growth_rate is the LP's lower bound over the atom grid".to_string(),
+            "baseline and comparison growth rates come from the growth analysis (growth::growth_rate, adaptive quadrature); cross_check_growth_rate is the same distribution through this command's own composite Gauss-Legendre quadrature and fine grid".to_string(),
             "the model has no contact filter: A -> alpha = 1 + K_b at short wavelengths, so wavelengths shorter than the contact patch grow at K_b per pass under any policy".to_string(),
         ];
         if settings.speed_precision > 0.0 {
@@ -248,6 +261,7 @@ impl Assessment {
             "grind_interval_factor": factor,
             "grind_interval_factor_note": factor_note,
             "baseline_growth_rate": self.baseline_log_growth.exp_m1(),
+            "baseline_peak_frequency_hz": self.baseline_peak_hz,
             "comparisons": comparisons,
             "verified_grid_points": p.verified_grid_points,
             "iterations": p.iterations,
@@ -426,10 +440,14 @@ fn policy_plot(a: &Assessment) -> Result<Vec<u8>> {
         (150, 60, 160),
         (120, 120, 120),
     ];
-    for ((c, v), col) in a.comparisons.iter().zip(colors) {
+    for (cmp, col) in a.comparisons.iter().zip(colors) {
         series.push(Series {
-            label: format!("{} (G_r {:.3e})", c.name, v.log_growth.exp_m1()),
-            points: curve(&c.mixture),
+            label: format!(
+                "{} (G_r {:.3e})",
+                cmp.candidate.name,
+                cmp.log_growth.exp_m1()
+            ),
+            points: curve(&cmp.candidate.mixture),
             color: col,
         });
     }

@@ -701,6 +701,62 @@ pub struct Candidate {
     pub feasible: bool,
 }
 
+impl Candidate {
+    /// The distribution as driven, after the timetable's rescaling by
+    /// [`Candidate::scale`] (a normal becomes a normal truncated at
+    /// [`crate::growth::NORMAL_TAIL_SIGMAS`], which leaves out 2e-17).
+    pub fn as_driven(&self) -> SpeedDistribution {
+        let c = self.scale;
+        match &self.distribution {
+            SpeedDistribution::Uniform { lower, upper } => SpeedDistribution::Uniform {
+                lower: c * lower,
+                upper: c * upper,
+            },
+            SpeedDistribution::Triangular { lower, mode, upper } => SpeedDistribution::Triangular {
+                lower: c * lower,
+                mode: c * mode,
+                upper: c * upper,
+            },
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => SpeedDistribution::TruncatedNormal {
+                center: c * center,
+                std: c * std,
+                lower: c * lower,
+                upper: c * upper,
+            },
+            SpeedDistribution::Normal { std } if c != 1.0 => {
+                let h = crate::growth::NORMAL_TAIL_SIGMAS * std;
+                SpeedDistribution::TruncatedNormal {
+                    center: c,
+                    std: c * std,
+                    lower: c * (1.0 - h),
+                    upper: c * (1.0 + h),
+                }
+            }
+            other => other.clone(),
+        }
+    }
+}
+
+/// The worst G_r over `models` of a speed distribution, by the growth
+/// analysis ([`crate::growth::growth_rate`], adaptive quadrature with an
+/// error bound): returns (peak ln g, its frequency in Hz, index of the worst
+/// model).
+pub fn worst_growth(models: &[ModalModel], dist: &SpeedDistribution) -> Result<(f64, f64, usize)> {
+    let mut best = (f64::NEG_INFINITY, f64::NAN, 0);
+    for (k, m) in models.iter().enumerate() {
+        let g = crate::growth::growth_rate(m, dist, &crate::growth::GrowthOptions::default())?;
+        if g.log_gain_peak > best.0 {
+            best = (g.log_gain_peak, g.peak_frequency_hz, k);
+        }
+    }
+    Ok(best)
+}
+
 /// The conventional candidates within `limits`: a symmetric uniform, a
 /// symmetric triangle, and a normal truncated at +-2 std, each on
 /// [1 - h, 1 + h] with the largest h that keeps them inside the range and
