@@ -28,6 +28,7 @@ pub mod growth;
 pub mod modal;
 pub mod optimize;
 pub mod pass;
+pub mod roughness;
 pub mod speed;
 
 pub use error::{Error, Result};
