@@ -29,6 +29,7 @@ pub mod modal;
 pub mod optimize;
 pub mod pass;
 pub mod roughness;
+pub mod site;
 pub mod speed;
 
 pub use error::{Error, Result};

@@ -20,6 +20,8 @@ enum Command {
     Response(cli::response::Args),
     /// The speed policy with the least corrugation growth (minimax LP).
     Optimize(cli::optimize::Args),
+    /// Site assessment from observed speeds and a measured roughness profile.
+    Site(cli::site::Args),
 }
 
 fn main() -> ExitCode {
@@ -27,6 +29,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Response(a) => cli::response::run(a),
         Command::Optimize(a) => cli::optimize::run(a),
+        Command::Site(a) => cli::site::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

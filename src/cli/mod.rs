@@ -5,3 +5,4 @@
 pub mod common;
 pub mod optimize;
 pub mod response;
+pub mod site;

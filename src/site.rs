@@ -1,0 +1,380 @@
+//! Site assessment: growth under the observed pass speeds, the forecast of
+//! the roughness spectrum, and the time until a limit is reached.
+//!
+//! * Observed speeds enter as their empirical distribution: ln|A| averaged
+//!   over the observed speed ratios themselves (model-notes: a kernel
+//!   density would add its bandwidth to the variance and flatter the
+//!   result); their mean is the mean speed V, which sets the wavelength of
+//!   a frequency, lambda = 2 pi V / w.
+//! * Forecast: after n passes every Fourier line of the measured profile has
+//!   its mean-square multiplied by exp(2 n ln g(w)), with
+//!   ln g(w) = E[ln|A(i w; x)|] per real pass (eq 13 with the factor n).
+//!   Because ln g has resonant peaks narrower (relative width ~ zeta) than a
+//!   line's bin 2 pi / L, each line's factor is the power mean over its bin,
+//!   mean_bin exp(2 n ln g) (the line's power taken flat across its bin),
+//!   sampled at a relative step of zeta_min / 8. A band's level after n
+//!   passes is 10 log10 of the sum over its lines; this is the band level
+//!   plus 20 log10(e) n ln g where ln g is constant over the band, and the
+//!   right average where it is not.
+//! * Phases: the forecast grows each line's amplitude and keeps its phase
+//!   (the mean phase drift of A is not applied); peak-to-peak depth is that
+//!   of the band-limited profile so rebuilt.
+//! * The model has no contact filter: A -> alpha = 1 + K_b at short
+//!   wavelengths, so wavelengths shorter than the contact patch grow at
+//!   K_b per pass in this forecast; the real contact attenuates them.
+
+use crate::error::{Error, Result};
+use crate::roughness::{LineSpectrum, Profile, ThirdOctaveBand, level_db, peak_to_peak};
+
+/// Unit of the speeds in a speed log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpeedUnit {
+    /// km/h.
+    Kmh,
+    /// m/s.
+    Ms,
+}
+
+impl SpeedUnit {
+    /// Factor to m/s.
+    pub fn to_ms(self) -> f64 {
+        match self {
+            SpeedUnit::Kmh => 1.0 / 3.6,
+            SpeedUnit::Ms => 1.0,
+        }
+    }
+}
+
+fn header_index(headers: &csv::StringRecord, names: &[&str]) -> Option<(usize, String)> {
+    headers.iter().enumerate().find_map(|(i, h)| {
+        let h = h.trim().to_ascii_lowercase();
+        names.contains(&h.as_str()).then_some((i, h))
+    })
+}
+
+fn parse_num(what: &str, line: u64, col: &str, text: &str) -> Result<f64> {
+    text.trim().parse::<f64>().map_err(|_| {
+        Error::parse(
+            format!("{what} line {line}, column {col}"),
+            format!("{:?} is not a number", text.trim()),
+        )
+    })
+}
+
+/// Parses a speed log: CSV with a header row and a column named `speed`
+/// (unit from `unit`, default km/h), `speed_kmh` or `speed_ms`; other columns
+/// are ignored. Returns the speeds in m/s. Every speed must be finite and > 0.
+pub fn parse_speed_log(text: &str, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let headers = rdr
+        .headers()
+        .map_err(|e| Error::parse("speed log header", e.to_string()))?
+        .clone();
+    let (col, name) = header_index(&headers, &["speed", "speed_kmh", "speed_ms", "speed_m_s"])
+        .ok_or_else(|| {
+            Error::parse(
+                "speed log header",
+                format!(
+                    "no column named speed, speed_kmh or speed_ms (found: {})",
+                    headers.iter().collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })?;
+    let col_unit = match name.as_str() {
+        "speed_kmh" => Some(SpeedUnit::Kmh),
+        "speed_ms" | "speed_m_s" => Some(SpeedUnit::Ms),
+        _ => None,
+    };
+    if let (Some(a), Some(b)) = (col_unit, unit)
+        && a != b
+    {
+        return Err(Error::invalid(
+            "speed_unit",
+            format!("{b:?}"),
+            format!("contradicts the column name {name:?}"),
+        ));
+    }
+    let factor = col_unit.or(unit).unwrap_or(SpeedUnit::Kmh).to_ms();
+    let mut out = Vec::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| Error::parse("speed log", e.to_string()))?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let field = rec.get(col).ok_or_else(|| {
+            Error::parse(
+                format!("speed log line {line}"),
+                "the speed column is missing",
+            )
+        })?;
+        if field.is_empty() {
+            continue;
+        }
+        let v = parse_num("speed log", line, &name, field)?;
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::invalid(
+                format!("speed log line {line}, column {name}"),
+                v,
+                "a pass speed must be finite and > 0",
+            ));
+        }
+        out.push(v * factor);
+    }
+    if out.len() < 2 {
+        return Err(Error::invalid(
+            "speed log",
+            out.len(),
+            "at least 2 observed speeds are needed",
+        ));
+    }
+    Ok(out)
+}
+
+/// Parses a roughness profile: CSV with a header naming the position
+/// (`x` or `x_m` in m, `x_mm` in mm) and the height (`z` or `z_m` in m,
+/// `z_mm` in mm, `z_um` in um).
+pub fn parse_profile(text: &str) -> Result<Profile> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let headers = rdr
+        .headers()
+        .map_err(|e| Error::parse("profile header", e.to_string()))?
+        .clone();
+    let (xc, xn) = header_index(&headers, &["x", "x_m", "x_mm"])
+        .ok_or_else(|| Error::parse("profile header", "no position column (x, x_m or x_mm)"))?;
+    let (zc, zn) = header_index(&headers, &["z", "z_m", "z_mm", "z_um"])
+        .ok_or_else(|| Error::parse("profile header", "no height column (z, z_m, z_mm or z_um)"))?;
+    let xs = if xn == "x_mm" { 1e-3 } else { 1.0 };
+    let zs = match zn.as_str() {
+        "z_mm" => 1e-3,
+        "z_um" => 1e-6,
+        _ => 1.0,
+    };
+    let (mut x, mut z) = (Vec::new(), Vec::new());
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| Error::parse("profile", e.to_string()))?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let get = |c: usize, n: &str| -> Result<f64> {
+            let f = rec.get(c).ok_or_else(|| {
+                Error::parse(
+                    format!("profile line {line}"),
+                    format!("column {n} missing"),
+                )
+            })?;
+            parse_num("profile", line, n, f)
+        };
+        x.push(get(xc, &xn)? * xs);
+        z.push(get(zc, &zn)? * zs);
+    }
+    Profile::from_samples(&x, &z)
+}
+
+/// Parses a limit spectrum: CSV with `wavelength_mm` (or `wavelength_m`)
+/// and `level_db` (dB re 1 um); each wavelength must name a standard
+/// one-third-octave band (within 3 % of its nominal or exact centre).
+pub fn parse_limit_spectrum(text: &str) -> Result<Vec<(ThirdOctaveBand, f64)>> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let headers = rdr
+        .headers()
+        .map_err(|e| Error::parse("limit spectrum header", e.to_string()))?
+        .clone();
+    let (wc, wn) = header_index(&headers, &["wavelength_mm", "wavelength_m"]).ok_or_else(|| {
+        Error::parse(
+            "limit spectrum header",
+            "no column wavelength_mm or wavelength_m",
+        )
+    })?;
+    let (lc, ln) = header_index(&headers, &["level_db"])
+        .ok_or_else(|| Error::parse("limit spectrum header", "no column level_db"))?;
+    let ws = if wn == "wavelength_mm" { 1e-3 } else { 1.0 };
+    let mut out: Vec<(ThirdOctaveBand, f64)> = Vec::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| Error::parse("limit spectrum", e.to_string()))?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let w = parse_num("limit spectrum", line, &wn, rec.get(wc).unwrap_or(""))? * ws;
+        let l = parse_num("limit spectrum", line, &ln, rec.get(lc).unwrap_or(""))?;
+        if !l.is_finite() {
+            return Err(Error::invalid(
+                format!("limit spectrum line {line}, level_db"),
+                l,
+                "must be finite",
+            ));
+        }
+        let band = ThirdOctaveBand::nearest(w).ok_or_else(|| {
+            Error::invalid(
+                format!("limit spectrum line {line}, {wn}"),
+                w / ws,
+                "not the centre of a standard one-third-octave band",
+            )
+        })?;
+        if out.iter().any(|(b, _)| b.index == band.index) {
+            return Err(Error::invalid(
+                format!("limit spectrum line {line}, {wn}"),
+                w / ws,
+                "band given twice",
+            ));
+        }
+        out.push((band, l));
+    }
+    if out.is_empty() {
+        return Err(Error::invalid("limit spectrum", 0, "no bands"));
+    }
+    Ok(out)
+}
+
+/// The growth of each spectral line of a measured profile.
+#[derive(Debug, Clone)]
+pub struct LineGrowth {
+    spectrum: LineSpectrum,
+    /// For lines 1 ..= max_line: samples of ln g per real pass over the
+    /// line's bin (uniform in wavenumber).
+    rates: Vec<Vec<f64>>,
+}
+
+impl LineGrowth {
+    /// Samples `log_gain_per_pass(omega)` (ln g per real pass at angular
+    /// frequency omega at mean speed) over the bin of every line with
+    /// wavelength >= `shortest_m`, at a relative step of at most
+    /// `relative_step`; `mean_speed` (m/s) maps wavenumber to frequency.
+    pub fn new(
+        spectrum: &LineSpectrum,
+        shortest_m: f64,
+        mean_speed: f64,
+        relative_step: f64,
+        log_gain_per_pass: &(dyn Fn(f64) -> f64 + Sync),
+    ) -> Self {
+        use rayon::prelude::*;
+        let l = spectrum.length();
+        let kmax = ((l / shortest_m).floor() as usize).min(spectrum.coefficients.len() - 1);
+        let rates: Vec<Vec<f64>> = (1..=kmax)
+            .into_par_iter()
+            .map(|k| {
+                let rel = 1.0 / k as f64; // bin width / centre wavenumber
+                let m = ((rel / relative_step).ceil() as usize).max(3);
+                let kappa = std::f64::consts::TAU * k as f64 / l;
+                let dk = std::f64::consts::TAU / l;
+                (0..m)
+                    .map(|j| {
+                        let kk = kappa + dk * ((j as f64 + 0.5) / m as f64 - 0.5);
+                        log_gain_per_pass(mean_speed * kk)
+                    })
+                    .collect()
+            })
+            .collect();
+        LineGrowth {
+            spectrum: spectrum.clone(),
+            rates,
+        }
+    }
+
+    /// The spectrum analysed.
+    pub fn spectrum(&self) -> &LineSpectrum {
+        &self.spectrum
+    }
+
+    /// ln of line k's mean-square factor after `passes` passes:
+    /// ln mean_bin exp(2 n ln g), formed without overflow.
+    pub fn log_power_factor(&self, k: usize, passes: f64) -> f64 {
+        let r = &self.rates[k - 1];
+        let top = r
+            .iter()
+            .map(|&v| 2.0 * passes * v)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let s: f64 = r.iter().map(|&v| (2.0 * passes * v - top).exp()).sum();
+        top + (s / r.len() as f64).ln()
+    }
+
+    /// The largest sampled ln g per pass over a band's lines.
+    pub fn peak_rate_in(&self, band: &ThirdOctaveBand) -> f64 {
+        self.spectrum
+            .lines_in(band)
+            .filter(|&k| k <= self.rates.len())
+            .flat_map(|k| self.rates[k - 1].iter().copied())
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Band level (dB re 1 um) after `passes` passes.
+    pub fn band_level(&self, band: &ThirdOctaveBand, passes: f64) -> f64 {
+        let lines: Vec<usize> = self
+            .spectrum
+            .lines_in(band)
+            .filter(|&k| k <= self.rates.len())
+            .collect();
+        // log-sum-exp over the lines of ln(P_k) + ln factor_k.
+        let terms: Vec<f64> = lines
+            .iter()
+            .map(|&k| self.spectrum.line_power(k).ln() + self.log_power_factor(k, passes))
+            .collect();
+        let top = terms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if !top.is_finite() {
+            return f64::NEG_INFINITY;
+        }
+        let ms_ln = top + terms.iter().map(|t| (t - top).exp()).sum::<f64>().ln();
+        level_db(1.0) + ms_ln * 10.0 / std::f64::consts::LN_10
+    }
+
+    /// Peak-to-peak depth (m) of the profile band-limited to wavelengths in
+    /// [`lo_m`, `hi_m`] after `passes` passes.
+    pub fn depth(&self, lo_m: f64, hi_m: f64, passes: f64) -> f64 {
+        let l = self.spectrum.length();
+        let first = ((l / hi_m).ceil() as usize).max(1);
+        let last = ((l / lo_m).floor() as usize).min(self.rates.len());
+        if last < first {
+            return 0.0;
+        }
+        let z = self.spectrum.synthesize(first..last + 1, &|k| {
+            (0.5 * self.log_power_factor(k, passes)).exp()
+        });
+        peak_to_peak(&z)
+    }
+}
+
+/// When a growing quantity first reaches a limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Crossing {
+    /// Already at or beyond the limit now.
+    Already,
+    /// First reached after this many passes (integer, rounded up).
+    After(f64),
+    /// Not reached within the horizon (passes).
+    NotWithin(f64),
+}
+
+/// The first n in [0, horizon] with `metric(n) >= limit`: a scan on a
+/// geometric grid of passes (factor 1.05) and a bisection to one pass in
+/// the first bracket that crosses. A quantity that rises past the limit
+/// and falls back between two grid points (within 5 % of n) is missed;
+/// the growth here is exponential in n, so it does not.
+pub fn first_crossing(metric: &dyn Fn(f64) -> f64, limit: f64, horizon: f64) -> Crossing {
+    if metric(0.0) >= limit {
+        return Crossing::Already;
+    }
+    let horizon = horizon.ceil();
+    let mut prev: f64 = 0.0;
+    let mut n: f64 = 1.0;
+    while prev < horizon {
+        let m = n.min(horizon);
+        if metric(m) >= limit {
+            // Integers a < b with metric(a) < limit <= metric(b).
+            let (mut a, mut b) = (prev, m);
+            while b - a > 1.0 {
+                let mid = (0.5 * (a + b)).floor();
+                if metric(mid) >= limit {
+                    b = mid;
+                } else {
+                    a = mid;
+                }
+            }
+            return Crossing::After(b.ceil());
+        }
+        prev = m;
+        n = (n * 1.05).ceil().max(n + 1.0);
+    }
+    Crossing::NotWithin(horizon)
+}
