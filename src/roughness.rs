@@ -128,7 +128,7 @@ impl Profile {
             }
         }
         let dx = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
-        if !(dx > 0.0) {
+        if dx.is_nan() || dx <= 0.0 {
             return Err(Error::invalid("x", dx, "positions must increase"));
         }
         for k in 1..x.len() {
@@ -206,7 +206,7 @@ impl LineSpectrum {
     pub fn line_power(&self, k: usize) -> f64 {
         let n = self.samples as f64;
         let p = self.coefficients[k].norm_sqr() / (n * n);
-        if k == 0 || (self.samples % 2 == 0 && k == self.samples / 2) {
+        if k == 0 || (self.samples.is_multiple_of(2) && k == self.samples / 2) {
             p
         } else {
             2.0 * p
@@ -271,7 +271,7 @@ impl LineSpectrum {
                 spec[k] = self.coefficients[k] * gain(k);
             }
         }
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             let last = spec.len() - 1;
             spec[last].im = 0.0;
         }
