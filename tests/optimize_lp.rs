@@ -180,7 +180,8 @@ fn smeared_policy_matches_independent_quadrature() {
         ..OptimizeSettings::default()
     };
     let p = optimal_policy(&m, &l, &s).unwrap();
-    // The realised policy is the atoms smeared by N(x_j, 0.01^2). Rebuild it
+    // The realised policy is the atoms smeared by N(x_j, 0.01^2), cut at
+    // 6 std and truncated to [0.9, 1.1]. Rebuild it
     // independently with a fine midpoint rule (cell 1e-5, 1/200 of the
     // resonance half-width zeta x ~ 2e-3) and compare E[ln|A|] at the peak
     // frequency: agreement to 1e-6 relative of the peak is expected from
@@ -191,9 +192,12 @@ fn smeared_policy_matches_independent_quadrature() {
     let mut e = 0.0;
     for (&xj, &qj) in p.speed_ratio.iter().zip(&p.probability) {
         let (mut acc, mut mass) = (0.0, 0.0);
-        let n = (0.12 / h) as i64;
+        let n = (0.06 / h) as i64;
         for k in -n..n {
             let x = xj + (k as f64 + 0.5) * h;
+            if !(0.9..=1.1).contains(&x) {
+                continue; // truncated to the limits
+            }
             let z = (x - xj) / 0.01;
             let d = (-0.5 * z * z).exp();
             acc += d * tf.log_gain(w, x);
@@ -204,8 +208,20 @@ fn smeared_policy_matches_independent_quadrature() {
     let lib = p.realised.expected_log_gain(&tf, w);
     assert!((e - lib).abs() <= 1e-6 * p.log_growth, "{e} vs {lib}");
     assert!((lib - p.log_growth).abs() <= 1e-9 * p.log_growth);
-    // A policy a driver can follow: its spread includes the precision.
-    assert!(p.realised.std() >= 0.01);
+    // It stays inside the limits, keeps the mean, and is no worse than any
+    // feasible candidate (it competes on equal terms).
+    let (a, b) = p.realised.range();
+    assert!(a >= 0.9 && b <= 1.1, "{a} {b}");
+    assert!((p.realised.mean() - 1.0).abs() < 1e-9);
+    for (name, feasible, g) in candidate_growth(&p, &l) {
+        if feasible {
+            assert!(
+                p.log_growth <= g * (1.0 + s.tolerance),
+                "{name}: {g} < {}",
+                p.log_growth
+            );
+        }
+    }
 }
 
 #[test]

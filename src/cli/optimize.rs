@@ -240,7 +240,7 @@ impl Assessment {
         ];
         if settings.speed_precision > 0.0 {
             notes.push(format!(
-                "each atom is smeared by N(x_j, {}^2) (cut at 6 std): the realised speeds reach {} .. {}, beyond the atom range",
+                "each atom is smeared by N(x_j, {}^2), cut at 6 std and truncated to the limits: the realised speeds span {} .. {}",
                 settings.speed_precision, rlo, rhi
             ));
         }

@@ -646,6 +646,7 @@ pub fn run(args: Args) -> Result<()> {
 fn num(v: &Value) -> String {
     match v.as_f64() {
         Some(x) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e5) => format!("{x:.4e}"),
+        Some(x) if x.fract() == 0.0 => format!("{x:.0}"),
         Some(x) => format!("{x:.4}"),
         None => "n/a".into(),
     }
@@ -680,7 +681,7 @@ fn report_md(v: &Value) -> String {
         ));
     }
     s.push_str(&format!(
-        "\nThe optimal policy (speed ratios {} to {}, mean kept) grows {}x slower than the observed speeds.\n\n",
+        "\nThe optimal policy (speed ratios {} to {}, mean kept) has a growth peak {}x lower than the observed speeds. It minimises the peak of g(w) (minimax), which flattens g(w) across a band of wavelengths; the time to a limit depends also on where the measured roughness lies in that band, so it can improve by less than this ratio.\n\n",
         num(&p["policy"]["limits"]["min_ratio"]),
         num(&p["policy"]["limits"]["max_ratio"]),
         num(&p["improvement_over_observed"])

@@ -25,12 +25,16 @@
 //! the verified peak of the returned policy is what it really achieves, so
 //! the remaining gap is a certificate of near-optimality.
 //!
-//! * `speed_precision` P > 0 smears each atom into N(x_j, P^2) (cut at 6 P):
-//!   a policy a driver or train control can follow. The smeared L is
-//!   computed by composite Gauss-Legendre quadrature on a shared node grid
-//!   whose panels are narrower than both P and the resonance width, and is
-//!   still linear in q; the constraints use the smeared atoms' exact
-//!   (quadrature) moments.
+//! * `speed_precision` P > 0 smears each atom into N(x_j, P^2) cut at
+//!   x_j -+ 6 P and truncated to [min_ratio, max_ratio] (a train control
+//!   that never leaves the limits; the speed limit is not exceeded): a
+//!   policy a driver or train control can follow, whose realised speeds
+//!   stay within the limits, so it competes with the candidates on equal
+//!   terms. The smeared L is computed by composite Gauss-Legendre quadrature
+//!   on a shared node grid over [min_ratio, max_ratio] whose panels are
+//!   narrower than both P and the resonance width, and is still linear in
+//!   q; the constraints use the smeared atoms' (quadrature) moments, which
+//!   include the truncation's shift of the mean.
 //! * A robust policy minimises the worst growth over a grid of models: every
 //!   damping ratio scaled by levels across a range, each mode's frequency
 //!   scaled by levels across a range (its modal mass divided by the square
@@ -217,9 +221,11 @@ fn min_damping(models: &[ModalModel]) -> f64 {
 }
 
 /// Verifies max_w E[ln|A(i w; x)|] of `mixture` over `models` on a
-/// logarithmic grid of relative step `relative_step` across `band_hz`,
-/// seeded with every node's resonances w_i / x_k (for up to 400 nodes), each
-/// local maximum refined by golden-section search.
+/// logarithmic grid across `band_hz`: relative step `relative_step` around
+/// every mode's resonance as seen at the mixture's speed ratios (w_i / x
+/// for x in its range, widened by 0.8 .. 1.25), 1 % elsewhere; seeded with
+/// every node's resonances w_i / x_k (for up to 400 nodes); each local
+/// maximum within 2 % of the largest refined by golden-section search.
 pub fn verify_mixture(
     models: &[ModalModel],
     mixture: &SpeedMixture,
@@ -273,7 +279,20 @@ fn model_grid(
             }
         }
     }
-    log_grid_with_seeds(tau * band_hz.0, tau * band_hz.1, relative_step, &seeds)
+    // Fine step only where resonances can be seen: around w_i / x for x in
+    // the mixture's range, with a margin of 0.8 .. 1.25; a 1 % step
+    // elsewhere, where E[ln|A|] varies on the scale of the distance to the
+    // nearest resonance (>= 20 %).
+    let (lo, hi) = (tau * band_hz.0, tau * band_hz.1);
+    let (xlo, xhi) = mixture.range();
+    for mode in &m.modes {
+        let a = (0.8 * mode.angular_frequency() / xhi).max(lo);
+        let b = (1.25 * mode.angular_frequency() / xlo).min(hi);
+        if b > a {
+            seeds.extend(log_grid_with_seeds(a, b, relative_step, &[]));
+        }
+    }
+    log_grid_with_seeds(lo, hi, relative_step.max(0.01), &seeds)
 }
 
 /// The set of models a robust policy is verified on: the nominal model
@@ -362,17 +381,10 @@ impl Columns {
             });
         }
         let cut = 6.0 * precision;
-        if lo - cut <= 0.0 {
-            return Err(Error::invalid(
-                "speed_precision",
-                precision,
-                format!("smearing by 6 x precision reaches a speed ratio <= 0 (min_ratio {lo})"),
-            ));
-        }
         let panel = resolution.min(0.5 * precision);
         let mut nodes = Vec::new();
         let mut gl = Vec::new();
-        push_composite_gl(lo - cut, hi + cut, panel, &|_| 1.0, &mut nodes, &mut gl);
+        push_composite_gl(lo, hi, panel, &|_| 1.0, &mut nodes, &mut gl);
         if nodes.len() > 200_000 {
             return Err(Error::invalid(
                 "speed_precision",
@@ -542,7 +554,6 @@ pub fn optimal_policy_with_progress(
     if !(3..=5000).contains(&atoms) {
         return Err(Error::invalid("atoms", atoms, "must be between 3 and 5000"));
     }
-    let cut = 6.0 * settings.speed_precision;
     let band_hz = match settings.band_hz {
         Some((a, b)) => {
             require_positive("fmin", a)?;
@@ -552,7 +563,7 @@ pub fn optimal_policy_with_progress(
             }
             (a, b)
         }
-        None => default_band(&models, lo - cut, hi + cut),
+        None => default_band(&models, lo, hi),
     };
     let cols = Columns::build(lo, hi, atoms, settings.speed_precision, 0.5 * zeta * lo)?;
     let mean_coef = match limits.mean {
@@ -564,8 +575,9 @@ pub fn optimal_policy_with_progress(
     let tfs: Vec<PassTransfer> = models.iter().map(PassTransfer::new).collect();
     let tau = std::f64::consts::TAU;
 
-    // Initial rows: nominal model on a coarse grid (relative step 4 zeta)
-    // plus each mode's resonance seen at every 8th atom.
+    // Initial rows: nominal model on a coarse grid (relative step 4 zeta
+    // of the mode around each resonance zone w_i / x, 5 % elsewhere) plus
+    // each mode's resonance seen at every 8th atom.
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut keys: Vec<(usize, f64)> = Vec::new();
     {
@@ -575,7 +587,15 @@ pub fn optimal_policy_with_progress(
                 seeds.push(mode.angular_frequency() / x);
             }
         }
-        let coarse = log_grid_with_seeds(tau * band_hz.0, tau * band_hz.1, 4.0 * zeta, &seeds);
+        let (wlo, whi) = (tau * band_hz.0, tau * band_hz.1);
+        for mode in &model.modes {
+            let a = (0.8 * mode.angular_frequency() / hi).max(wlo);
+            let b = (1.25 * mode.angular_frequency() / lo).min(whi);
+            if b > a {
+                seeds.extend(log_grid_with_seeds(a, b, 4.0 * mode.damping_ratio, &[]));
+            }
+        }
+        let coarse = log_grid_with_seeds(wlo, whi, 0.05, &seeds);
         for &w in &coarse {
             rows.push(cols.row(&tfs[0], w));
             keys.push((0, w));

@@ -1,0 +1,298 @@
+//! End-to-end checks of `corrugation site` on the shipped SYNTHETIC example
+//! site (examples/site), against independent evaluations.
+
+use std::path::Path;
+use std::process::Command;
+
+use corrugation::ModalModel;
+use corrugation::optimize::{SpeedMixture, verify_mixture};
+
+const SITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/site/site.toml");
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/site");
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_corrugation"))
+}
+
+/// The example's speeds read with a hand-written parser (m/s).
+fn example_speeds() -> Vec<f64> {
+    std::fs::read_to_string(Path::new(DIR).join("speeds.csv"))
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("pass"))
+        .map(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap() / 3.6)
+        .collect()
+}
+
+#[test]
+fn example_site_end_to_end() {
+    let out = tempfile::tempdir().unwrap();
+    let run = bin()
+        .args(["site", "--site", SITE, "--out-dir"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for f in ["report.md", "site.json", "site.png"] {
+        assert!(out.path().join(f).exists(), "{f}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("site.json")).unwrap())
+            .unwrap();
+    // stdout carries the same JSON.
+    let stdout: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(stdout, v);
+
+    // The observed mean speed is the log's mean (sum of 400 values: 1e-12).
+    let speeds = example_speeds();
+    assert_eq!(speeds.len(), 400);
+    let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+    let o = &v["observed"];
+    assert!((o["mean_speed_ms"].as_f64().unwrap() - mean).abs() < 1e-12 * mean);
+    // G_r under the observed speeds, recomputed here with the optimizer's
+    // own mixture quadrature (an independent code path from growth::
+    // growth_rate that the command uses): both claim ~1e-8; allow 1e-6.
+    let mut model = ModalModel::from_toml_str(
+        &std::fs::read_to_string(Path::new(DIR).join("model.toml")).unwrap(),
+    )
+    .unwrap();
+    model.mean_speed = mean;
+    let ratios: Vec<f64> = speeds.iter().map(|s| s / mean).collect();
+    let mix = SpeedMixture::from_nodes(ratios.clone(), vec![1.0; ratios.len()]).unwrap();
+    let lo = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = ratios.iter().copied().fold(0.0, f64::max);
+    let band = corrugation::optimize::default_band(std::slice::from_ref(&model), lo, hi);
+    let check = verify_mixture(std::slice::from_ref(&model), &mix, band, 0.0021 / 8.0);
+    let g_obs = o["growth_rate"].as_f64().unwrap();
+    assert!(
+        (check.log_growth.exp_m1() - g_obs).abs() < 1e-6 * g_obs,
+        "{check:?} vs {g_obs}"
+    );
+    // Dominant wavelength = V / f_peak, near the 297.5 Hz contact mode seen
+    // through the spread (within 10 %).
+    let lam = o["dominant_wavelength_m"].as_f64().unwrap();
+    let f = o["dominant_frequency_hz"].as_f64().unwrap();
+    assert!((lam - mean / f).abs() < 1e-12);
+    assert!((f / 297.53 - 1.0).abs() < 0.1, "{f}");
+
+    // The optimal policy within the observed range is no worse than the
+    // observed speeds (which are themselves a feasible policy there, up to
+    // the atom grid), and no worse than each feasible candidate.
+    let p = &v["optimal"];
+    let g_opt = p["growth_rate"].as_f64().unwrap();
+    assert!(g_opt <= g_obs, "{g_opt} > {g_obs}");
+    for c in p["policy"]["comparisons"].as_array().unwrap() {
+        if c["feasible"].as_bool().unwrap() {
+            assert!(
+                g_opt <= c["growth_rate"].as_f64().unwrap() * (1.0 + 1e-4),
+                "{c}"
+            );
+        }
+    }
+    let lim = p["policy"]["limits"].clone();
+    assert!((lim["min_ratio"].as_f64().unwrap() - lo).abs() < 1e-15);
+    assert!((lim["max_ratio"].as_f64().unwrap() - hi).abs() < 1e-15);
+
+    // Spectrum: initial band levels from the profile; the 63 mm band holds
+    // the synthetic 70.2 mm, 2 um rms corrugation (6.0 dB) over a background
+    // of about -3 dB: between 6.0 and 8 dB.
+    let bands = v["forecast"]["bands"].as_array().unwrap();
+    let b63 = bands.iter().find(|b| b["nominal_mm"] == 63.0).unwrap();
+    let l63 = b63["initial_db"].as_f64().unwrap();
+    assert!((6.0..8.0).contains(&l63), "{l63}");
+    // Short bands carry the contact-filter warning; long ones do not.
+    let b10 = bands.iter().find(|b| b["nominal_mm"] == 10.0).unwrap();
+    assert_eq!(b10["contact_filter_warning"], true);
+    assert_eq!(b63["contact_filter_warning"], false);
+    assert!(
+        std::fs::read_to_string(out.path().join("report.md"))
+            .unwrap()
+            .contains("no contact filter")
+    );
+    // The levels at time 0 equal the initial levels; levels are finite.
+    let times = v["forecast"]["times_days"].as_array().unwrap();
+    assert_eq!(times[0], 0.0);
+    for (i, b) in bands.iter().enumerate() {
+        let l0 = v["forecast"]["observed_db"][0][i].as_f64().unwrap();
+        assert!((l0 - b["initial_db"].as_f64().unwrap()).abs() < 1e-9);
+    }
+    // Far above every resonance (the 8 mm band, 2.8 kHz) ln g is nearly flat
+    // across the band, so its level rises by ~ 20 log10(e) n ln g(centre):
+    // the band's peak and centre rates bound it.
+    let i8 = bands.iter().position(|b| b["nominal_mm"] == 8.0).unwrap();
+    let last = times.len() - 1;
+    let n = times[last].as_f64().unwrap() * v["passes_per_day"].as_f64().unwrap();
+    let rise = v["forecast"]["observed_db"][last][i8].as_f64().unwrap()
+        - v["forecast"]["observed_db"][0][i8].as_f64().unwrap();
+    let r_peak = bands[i8]["observed_db_per_1000_passes_peak"]
+        .as_f64()
+        .unwrap()
+        * n
+        / 1000.0;
+    assert!(
+        rise <= r_peak + 1e-9 && rise > 0.5 * r_peak,
+        "{rise} vs {r_peak}"
+    );
+
+    // Time to the 0.05 mm depth limit: the optimal policy takes at least as
+    // long, and the depth series brackets the limit at the observed time.
+    let t = &v["time_to_limit"];
+    let d_obs = t["observed"]["days"].as_f64().unwrap();
+    let d_opt = t["optimal"]["days"].as_f64().unwrap();
+    assert!(d_opt >= d_obs, "{d_opt} < {d_obs}");
+    let k = times
+        .iter()
+        .position(|x| x.as_f64().unwrap() == d_obs)
+        .unwrap();
+    let depth = v["forecast"]["observed_peak_to_peak_mm"][k]
+        .as_f64()
+        .unwrap();
+    assert!(depth >= 0.05 && depth < 0.05 * 1.001, "{depth}");
+    let png = std::fs::read(out.path().join("site.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn limit_spectrum_and_flags_override_the_site_file() {
+    let run = bin()
+        .args(["site", "--site", SITE, "--limit-depth-mm", "0.1"])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(v["time_to_limit"]["limit"]["peak_to_peak_mm"], 0.1);
+    // Everything by flags (no site file), with the synthetic limit spectrum.
+    let limit = Path::new(DIR).join("limit.csv");
+    let run = bin()
+        .args(["site", "--model"])
+        .arg(Path::new(DIR).join("model.toml"))
+        .arg("--speeds-log")
+        .arg(Path::new(DIR).join("speeds.csv"))
+        .arg("--roughness")
+        .arg(Path::new(DIR).join("profile.csv"))
+        .args(["--passes-per-day", "1200", "--limit-spectrum"])
+        .arg(&limit)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let t = &v["time_to_limit"];
+    assert_eq!(t["limit"]["kind"], "spectrum");
+    // The first band to exceed its limit under the observed speeds is one
+    // with growth (the 63 mm band holds the initial corrugation).
+    let first = t["first_band"]["observed_nominal_mm"].as_f64().unwrap();
+    assert!([63.0, 80.0].contains(&first), "{first}");
+    assert!(t["optimal"]["days"].as_f64().unwrap() >= t["observed"]["days"].as_f64().unwrap());
+}
+
+fn expect_exit_2(args: &[&str], needle: &str) {
+    let out = bin().args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(needle), "{args:?}: {err}");
+}
+
+#[test]
+fn bad_site_inputs_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str, text: &str| {
+        let f = dir.path().join(name);
+        std::fs::write(&f, text).unwrap();
+        f.display().to_string()
+    };
+    let model = format!("{DIR}/model.toml");
+    let bad_speeds = p("bad.csv", "speed_kmh\n80\n-5\n");
+    expect_exit_2(
+        &[
+            "site",
+            "--model",
+            &model,
+            "--speeds-log",
+            &bad_speeds,
+            "--passes-per-day",
+            "10",
+        ],
+        "bad.csv: speed log line 3",
+    );
+    let no_col = p("nocol.csv", "v\n80\n");
+    expect_exit_2(
+        &[
+            "site",
+            "--model",
+            &model,
+            "--speeds-log",
+            &no_col,
+            "--passes-per-day",
+            "10",
+        ],
+        "no column named speed",
+    );
+    let speeds = format!("{DIR}/speeds.csv");
+    expect_exit_2(
+        &["site", "--model", &model, "--speeds-log", &speeds],
+        "--passes-per-day",
+    );
+    expect_exit_2(
+        &[
+            "site",
+            "--model",
+            &model,
+            "--speeds-log",
+            &speeds,
+            "--passes-per-day",
+            "10",
+            "--limit-depth-mm",
+            "0.1",
+        ],
+        "needs a measured profile",
+    );
+    let bad_site = p("site.toml", "model = \"m.toml\"\nspeeds = \"s.csv\"\n");
+    expect_exit_2(&["site", "--site", &bad_site], "site.toml");
+    let uneven = p("uneven.csv", &{
+        let mut s = String::from("x_m,z_um\n");
+        for j in 0..100 {
+            let x = j as f64 * 1e-3 + if j == 50 { 4e-4 } else { 0.0 };
+            s.push_str(&format!("{x},0.0\n"));
+        }
+        s
+    });
+    expect_exit_2(
+        &[
+            "site",
+            "--model",
+            &model,
+            "--speeds-log",
+            &speeds,
+            "--passes-per-day",
+            "10",
+            "--roughness",
+            &uneven,
+        ],
+        "uniformly spaced",
+    );
+    let same = p("same.csv", "speed_ms\n20\n20\n");
+    expect_exit_2(
+        &[
+            "site",
+            "--model",
+            &model,
+            "--speeds-log",
+            &same,
+            "--passes-per-day",
+            "10",
+        ],
+        "need min < 1 < max",
+    );
+}
