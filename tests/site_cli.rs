@@ -151,7 +151,7 @@ fn example_site_end_to_end() {
     let depth = v["forecast"]["observed_peak_to_peak_mm"][k]
         .as_f64()
         .unwrap();
-    assert!(depth >= 0.05 && depth < 0.05 * 1.001, "{depth}");
+    assert!((0.05..0.05 * 1.001).contains(&depth), "{depth}");
     let png = std::fs::read(out.path().join("site.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }
