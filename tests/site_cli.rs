@@ -169,6 +169,19 @@ fn limit_spectrum_and_flags_override_the_site_file() {
     );
     let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(v["time_to_limit"]["limit"]["peak_to_peak_mm"], 0.1);
+    // A limit spectrum by flag replaces the file's depth limit.
+    let run = bin()
+        .args(["site", "--site", SITE, "--limit-spectrum"])
+        .arg(Path::new(DIR).join("limit.csv"))
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(v["time_to_limit"]["limit"]["kind"], "spectrum");
     // Everything by flags (no site file), with the synthetic limit spectrum.
     let limit = Path::new(DIR).join("limit.csv");
     let run = bin()

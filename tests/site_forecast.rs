@@ -115,3 +115,39 @@ fn limit_spectra_name_standard_bands() {
         .to_string();
     assert!(p.contains("64"), "{p}");
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+
+        /// A whole number of periods of any sinusoid lands in the band that
+        /// contains its wavelength with level 20 log10(a / sqrt 2 / 1 um),
+        /// to 1e-9 dB (no leakage: z_0 = z_end, see `sinusoid`).
+        #[test]
+        fn sinusoid_levels(periods in 20usize..600, amp_um in 0.01f64..100.0) {
+            let prof = sinusoid(4096, 1e-3, periods, amp_um * 1e-6);
+            let spec = LineSpectrum::of(&prof);
+            let lambda = spec.length() / periods as f64;
+            let band = (-30..=3).map(ThirdOctaveBand::new).find(|b| b.contains(lambda)).unwrap();
+            let l = level_db(spec.band_mean_square(&band));
+            let expect = 20.0 * (amp_um / 2f64.sqrt()).log10();
+            prop_assert!((l - expect).abs() < 1e-9, "{} vs {}", l, expect);
+        }
+
+        /// The parsers never panic on arbitrary text; they return a value
+        /// or an error.
+        #[test]
+        fn parsers_do_not_panic(text in "\\PC{0,200}") {
+            let _ = parse_speed_log(&text, None);
+            let _ = parse_profile(&text);
+            let _ = parse_limit_spectrum(&text);
+            let with_header = format!("speed_kmh,x_m,z_um,wavelength_mm,level_db\n{text}");
+            let _ = parse_speed_log(&with_header, None);
+            let _ = parse_profile(&with_header);
+            let _ = parse_limit_spectrum(&with_header);
+        }
+    }
+}

@@ -206,10 +206,14 @@ pub fn run(args: Args) -> Result<()> {
         "--horizon-years",
         args.horizon_years.or(file.horizon_years).unwrap_or(50.0),
     )?;
-    let limit = match (
-        args.limit_depth_mm.or(file.limit_depth_mm),
-        args.limit_spectrum.clone().or(rel(file.limit_spectrum)),
-    ) {
+    // A limit given by flag replaces the site file's limit (of either kind).
+    let (depth_lim, spectrum_lim) =
+        if args.limit_depth_mm.is_some() || args.limit_spectrum.is_some() {
+            (args.limit_depth_mm, args.limit_spectrum.clone())
+        } else {
+            (file.limit_depth_mm, rel(file.limit_spectrum))
+        };
+    let limit = match (depth_lim, spectrum_lim) {
         (Some(_), Some(_)) => {
             bail!("--limit-depth-mm and --limit-spectrum: give one limit, not both")
         }
