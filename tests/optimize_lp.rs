@@ -163,12 +163,28 @@ fn spread_cap_and_timetable_constraints_hold() {
 }
 
 #[test]
-fn an_infeasible_cap_is_refused() {
+fn a_zero_cap_is_refused_and_a_tiny_one_gives_constant_speed() {
     let mut l = limits(0.95, 1.05);
-    // 201 atoms on [0.95, 1.05] with 1 added: a point mass at 1 is always
-    // feasible, so even a tiny cap is feasible; a zero cap is invalid input.
+    // The ratio 1 is always an atom, so a point mass at 1 is feasible under
+    // any cap > 0; a zero cap is invalid input.
     l.max_std = Some(0.0);
     assert!(optimal_policy(&model(), &l, &OptimizeSettings::default()).is_err());
+    // A cap far below the atom spacing (5e-4) forces (nearly) all mass onto
+    // x = 1: the growth is then the constant-speed growth, within 1 %.
+    l.max_std = Some(1e-5);
+    let p = optimal_policy(&model(), &l, &OptimizeSettings::default()).unwrap();
+    let base = verify_mixture(
+        &p.models,
+        &SpeedMixture::atom(1.0),
+        p.band_hz,
+        p.relative_step,
+    );
+    assert!(
+        (p.log_growth / base.log_growth - 1.0).abs() < 0.01,
+        "{} vs {}",
+        p.log_growth,
+        base.log_growth
+    );
 }
 
 #[test]

@@ -579,7 +579,6 @@ pub fn optimal_policy_with_progress(
     // of the mode around each resonance zone w_i / x, 5 % elsewhere) plus
     // each mode's resonance seen at every 8th atom.
     let mut rows: Vec<Vec<f64>> = Vec::new();
-    let mut keys: Vec<(usize, f64)> = Vec::new();
     {
         let mut seeds = Vec::new();
         for mode in &model.modes {
@@ -598,7 +597,6 @@ pub fn optimal_policy_with_progress(
         let coarse = log_grid_with_seeds(wlo, whi, 0.05, &seeds);
         for &w in &coarse {
             rows.push(cols.row(&tfs[0], w));
-            keys.push((0, w));
         }
     }
     let scale = rows
@@ -640,7 +638,6 @@ pub fn optimal_policy_with_progress(
             }
             for m in maxima.iter().filter(|m| m.value > threshold).take(40) {
                 rows.push(cols.row(tf, m.omega));
-                keys.push((k, m.omega));
                 new_rows += 1;
             }
         }
