@@ -11,6 +11,13 @@
 //! | II-III: contact mechanics and wear, eq (4)-(6); Table 1 to the modal model | [`physical`] |
 //! | one pass: transfer function eq (7)-(11) | [`pass`] |
 //! | expected growth under speed distributions, eq (12)-(13), (33)-(37) | [`growth`] |
+//! | the time-domain multi-pass simulation, eq (1) + (4) per pass | [`multipass`] |
+//! | initial profiles and input files of the simulation | [`profile`] |
+//! | amplitude spectra and the growth-rate fit (figs 3-7) | [`spectrum`] |
+//! | analytic n-pass profiles: residues of W(s) Z_0(s), eq (14)-(29) | [`analytic`] |
+//! | beyond the paper: the best speed policy (minimax LP) | [`optimize`] |
+//! | one-third-octave roughness levels (EN 15610 convention) | [`roughness`] |
+//! | site assessment: observed speeds, spectrum forecast, time to a limit | [`site`] |
 //!
 //! ## Conventions
 //!
@@ -23,13 +30,20 @@
 //! * Growth is carried as logarithms (ln|A|), never as |A| - 1.
 #![warn(missing_docs)]
 
+pub mod analytic;
 pub mod error;
+pub mod figures;
 pub mod growth;
 pub mod modal;
+pub mod multipass;
 pub mod optimize;
+pub mod paper;
 pub mod pass;
+pub mod physical;
+pub mod profile;
 pub mod roughness;
 pub mod site;
+pub mod spectrum;
 pub mod speed;
 
 pub use error::{Error, Result};

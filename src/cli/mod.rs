@@ -2,7 +2,13 @@
 //! lives in its own file with an `Args` struct and a `run` function; the
 //! computation itself is in the library.
 
+pub mod analytic;
 pub mod common;
+pub mod growth;
+pub mod model;
 pub mod optimize;
+pub mod paper;
+pub mod plot;
 pub mod response;
+pub mod simulate;
 pub mod site;
