@@ -309,3 +309,54 @@ fn bad_site_inputs_exit_2() {
         "need min < 1 < max",
     );
 }
+
+#[test]
+fn physical_parameters_give_the_table1_model() {
+    // --physical derives the model (physical::derive); its G_r under the
+    // example speeds must equal that of physical::table1_model() recomputed
+    // here through the optimizer's own mixture quadrature (1e-6 relative,
+    // as in example_site_end_to_end).
+    let phys = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/table1-physical.toml");
+    let speeds = format!("{DIR}/speeds.csv");
+    let run = bin()
+        .args([
+            "site",
+            "--physical",
+            phys,
+            "--speeds-log",
+            &speeds,
+            "--passes-per-day",
+            "1200",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let s = example_speeds();
+    let mean = s.iter().sum::<f64>() / s.len() as f64;
+    let mut model = corrugation::physical::table1_model();
+    model.mean_speed = mean;
+    let ratios: Vec<f64> = s.iter().map(|x| x / mean).collect();
+    let mix = SpeedMixture::from_nodes(ratios, vec![1.0; s.len()]).unwrap();
+    let (lo, hi) = mix.range();
+    let zeta = model
+        .modes
+        .iter()
+        .map(|m| m.damping_ratio)
+        .fold(1.0, f64::min);
+    let band = corrugation::optimize::default_band(std::slice::from_ref(&model), lo, hi);
+    let check = verify_mixture(std::slice::from_ref(&model), &mix, band, zeta / 8.0);
+    let g = v["observed"]["growth_rate"].as_f64().unwrap();
+    assert!(
+        (check.log_growth.exp_m1() - g).abs() < 1e-6 * g,
+        "{check:?} vs {g}"
+    );
+    // No profile: no forecast, and the report says why.
+    assert!(v["forecast"].is_null());
+    let notes = v["notes"].to_string();
+    assert!(notes.contains("no roughness profile"), "{notes}");
+}

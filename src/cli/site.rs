@@ -39,8 +39,13 @@ pub struct Args {
     #[arg(long)]
     pub site: Option<PathBuf>,
     /// Modal model TOML.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "physical")]
     pub model: Option<PathBuf>,
+    /// Physical parameters TOML (see examples/table1-physical.toml), derived
+    /// to the modal model (Hertz contact, lumped modes, wear gain); also sets
+    /// the contact length to twice the Hertz semi-axis along the rail.
+    #[arg(long)]
+    pub physical: Option<PathBuf>,
     /// Observed pass speeds: CSV with a header and a column speed,
     /// speed_kmh or speed_ms.
     #[arg(long)]
@@ -97,6 +102,7 @@ pub struct Args {
 #[serde(deny_unknown_fields)]
 struct SiteFile {
     model: Option<PathBuf>,
+    physical: Option<PathBuf>,
     speeds_log: Option<PathBuf>,
     speed_unit: Option<UnitArg>,
     roughness: Option<PathBuf>,
@@ -163,9 +169,29 @@ pub fn run(args: Args) -> Result<()> {
         None => (SiteFile::default(), PathBuf::new()),
     };
     let rel = |p: Option<PathBuf>| p.map(|p| if p.is_absolute() { p } else { base.join(p) });
-    let model_path = args.model.clone().or(rel(file.model)).ok_or_else(|| {
-        anyhow!("--model: a modal model TOML is required (flag or `model` in the site TOML)")
-    })?;
+    // The model: from --model / --physical (a flag replaces the file's).
+    let (model_flag, physical_flag) = if args.model.is_some() || args.physical.is_some() {
+        (args.model.clone(), args.physical.clone())
+    } else {
+        (rel(file.model), rel(file.physical))
+    };
+    let (model_path, model0, hertz_contact_mm) = match (model_flag, physical_flag) {
+        (Some(_), Some(_)) => bail!("model and physical: give one model source, not both"),
+        (Some(p), None) => {
+            let m = load_model(&p)?;
+            (p, m, None)
+        }
+        (None, Some(p)) => {
+            let params = corrugation::physical::PhysicalParameters::from_toml_str(&read_text(&p)?)
+                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            let d = corrugation::physical::derive(&params)
+                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            (p, d.model, Some(2e3 * d.contact.semi_axis_rolling))
+        }
+        (None, None) => bail!(
+            "--model or --physical: a modal model TOML or physical parameters are required (flag or `model` / `physical` in the site TOML)"
+        ),
+    };
     let speeds_path = args
         .speeds_log
         .clone()
@@ -200,6 +226,7 @@ pub fn run(args: Args) -> Result<()> {
         "--contact-length-mm",
         args.contact_length_mm
             .or(file.contact_length_mm)
+            .or(hertz_contact_mm)
             .unwrap_or(12.5),
     )?;
     let horizon_years = positive(
@@ -226,8 +253,7 @@ pub fn run(args: Args) -> Result<()> {
         (None, None) => None,
     };
 
-    // Model and observed speeds.
-    let model0 = load_model(&model_path)?;
+    // Observed speeds.
     let speeds = parse_speed_log(&read_text(&speeds_path)?, unit)
         .map_err(|e| anyhow!("{}: {e}", speeds_path.display()))?;
     let (dist, mean_speed) = SpeedDistribution::empirical_from_speeds(&speeds)
@@ -279,14 +305,14 @@ pub fn run(args: Args) -> Result<()> {
     let base_lg = per_pass(opt.baseline_log_growth);
     let mut notes: Vec<String> = vec![
         format!(
-            "observed speeds: {} passes, mean {:.3} m/s ({:.2} km/h) used as the mean speed V (the model file says {} m/s); growth averages ln|A| over the observed speed ratios themselves (empirical distribution)",
+            "observed speeds: {} passes, mean {:.3} m/s ({:.2} km/h) used as the mean speed V (the model says {} m/s); growth averages ln|A| over the observed speed ratios themselves (empirical distribution)",
             speeds.len(),
             mean_speed,
             mean_speed * 3.6,
             model0.mean_speed
         ),
         format!(
-            "the model has no contact filter: A -> alpha = 1 + K_b at short wavelengths, so wavelengths shorter than the contact patch (~{contact_mm} mm) grow at K_b = {:e} per pass ({:.3e} dB per 1000 passes) in this forecast; the real contact attenuates them, so bands flagged contact_filter_warning are overstated",
+            "the model has no contact filter: A -> alpha = 1 + K_b at short wavelengths, so wavelengths shorter than the contact patch (~{contact_mm:.2} mm) grow at K_b = {:e} per pass ({:.3e} dB per 1000 passes) in this forecast; the real contact attenuates them, so bands flagged contact_filter_warning are overstated",
             model.wear_gain / f_acc,
             db_per_np * 1000.0 * model.wear_gain / f_acc
         ),
