@@ -79,7 +79,8 @@ impl SpeedMixture {
     }
 
     /// Builds a mixture from nodes and non-negative masses: drops zero
-    /// masses, sorts by ratio and rescales the masses to sum 1.
+    /// masses, sorts by ratio, merges equal ratios and rescales the masses
+    /// to sum 1.
     pub fn from_nodes(ratios: Vec<f64>, weights: Vec<f64>) -> Result<Self> {
         if ratios.len() != weights.len() {
             return Err(Error::invalid(
@@ -106,6 +107,16 @@ impl SpeedMixture {
             return Err(Error::invalid("weights", "[]", "no positive mass"));
         }
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Equal ratios (a speed log's repeated readings) become one node
+        // with their summed mass: exact, and far cheaper for long logs.
+        let mut merged: Vec<(f64, f64)> = Vec::with_capacity(pairs.len());
+        for (x, w) in pairs {
+            match merged.last_mut() {
+                Some(last) if last.0 == x => last.1 += w,
+                _ => merged.push((x, w)),
+            }
+        }
+        let pairs = merged;
         let total: f64 = pairs.iter().map(|p| p.1).sum();
         Ok(SpeedMixture {
             ratios: pairs.iter().map(|p| p.0).collect(),
@@ -341,6 +352,13 @@ mod tests {
             assert!((m.mean() - d.mean()).abs() < 1e-13, "{d:?}");
             assert!((m.std() - d.std()).abs() < 1e-12, "{d:?}");
         }
+    }
+
+    #[test]
+    fn equal_ratios_merge() {
+        let m = SpeedMixture::from_nodes(vec![1.1, 0.9, 1.1, 1.0], vec![1.0; 4]).unwrap();
+        assert_eq!(m.ratios, vec![0.9, 1.0, 1.1]);
+        assert_eq!(m.weights, vec![0.25, 0.25, 0.5]);
     }
 
     #[test]
