@@ -164,3 +164,65 @@ fn bad_inputs_exit_2_with_a_clear_message() {
         "json only",
     );
 }
+
+#[test]
+fn timetable_precision_and_robust_flags() {
+    let out = bin()
+        .args([
+            "optimize",
+            "--model",
+            MODEL,
+            "--min-ratio",
+            "0.92",
+            "--max-ratio",
+            "1.08",
+        ])
+        .args([
+            "--timetable",
+            "--speed-precision",
+            "0.01",
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // Timetable: E[1/x] = 1 for the realised (smeared) policy, to the LP's
+    // feasibility tolerance; the smeared speeds stay inside the limits.
+    let r = &v["realised"];
+    assert!((r["mean_inverse"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    assert!(r["min_ratio"].as_f64().unwrap() >= 0.92);
+    assert!(r["max_ratio"].as_f64().unwrap() <= 1.08);
+    assert_eq!(v["limits"]["mean_constraint"], "running_time");
+    assert_eq!(v["speed_precision"], 0.01);
+
+    let out = bin()
+        .args([
+            "optimize",
+            "--model",
+            MODEL,
+            "--min-ratio",
+            "0.92",
+            "--max-ratio",
+            "1.08",
+        ])
+        .args(["--robust-frequency", "0.97,1.03", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["robust"]["models"], 9);
+    // The worst case over the models is at least the nominal model's growth.
+    let worst = v["growth_rate"].as_f64().unwrap();
+    let nominal = v["robust"]["nominal_growth_rate"].as_f64().unwrap();
+    assert!(worst >= nominal * (1.0 - 1e-12));
+}
