@@ -176,7 +176,7 @@ impl SpeedMixture {
             .sum()
     }
 
-    /// Mean speed ratio E[x].
+    /// Mean speed ratio E(x).
     pub fn mean(&self) -> f64 {
         self.expect(|x| x)
     }

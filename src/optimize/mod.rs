@@ -56,7 +56,7 @@ use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
 /// Which average speed the policy must keep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MeanConstraint {
-    /// E[x] = 1: the mean pass speed is the model's mean speed.
+    /// E(x) = 1: the mean pass speed is the model's mean speed.
     MeanSpeed,
     /// E[1/x] = 1: the mean running time is that at the model's speed (the
     /// timetable's form; the model's `mean_speed` is then the speed that
@@ -72,7 +72,7 @@ pub struct PolicyLimits {
     /// Highest speed ratio allowed (> 1).
     pub max_ratio: f64,
     /// Optional cap S on sqrt(E[(x - 1)^2]) (the standard deviation when
-    /// E[x] = 1).
+    /// E(x) = 1).
     pub max_std: Option<f64>,
     /// The mean constraint.
     pub mean: MeanConstraint,
