@@ -15,6 +15,9 @@
 //! | initial profiles and input files of the simulation | [`profile`] |
 //! | amplitude spectra and the growth-rate fit (figs 3-7) | [`spectrum`] |
 //! | analytic n-pass profiles: residues of W(s) Z_0(s), eq (14)-(29) | [`analytic`] |
+//! | beyond the paper: the best speed policy (minimax LP) | [`optimize`] |
+//! | one-third-octave roughness levels (EN 15610 convention) | [`roughness`] |
+//! | site assessment: observed speeds, spectrum forecast, time to a limit | [`site`] |
 //!
 //! ## Conventions
 //!
@@ -33,10 +36,13 @@ pub mod figures;
 pub mod growth;
 pub mod modal;
 pub mod multipass;
+pub mod optimize;
 pub mod paper;
 pub mod pass;
 pub mod physical;
 pub mod profile;
+pub mod roughness;
+pub mod site;
 pub mod spectrum;
 pub mod speed;
 

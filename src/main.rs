@@ -20,6 +20,10 @@ enum Command {
     Paper(cli::paper::Args),
     /// One-pass frequency response ln|A(i w; a)| of a modal model (eq 8).
     Response(cli::response::Args),
+    /// The speed policy with the least corrugation growth (minimax LP).
+    Optimize(cli::optimize::Args),
+    /// Site assessment from observed speeds and a measured roughness profile.
+    Site(cli::site::Args),
     /// The modal model: from a preset, from physical parameters (Hertz
     /// contact, lumped modes, wear gain), or a modal-model file validated.
     Model(cli::model::Args),
@@ -38,6 +42,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Paper(a) => cli::paper::run(a),
         Command::Response(a) => cli::response::run(a),
+        Command::Optimize(a) => cli::optimize::run(a),
+        Command::Site(a) => cli::site::run(a),
         Command::Model(a) => cli::model::run(a),
         Command::Growth(a) => cli::growth::run(a),
         Command::Sweep(a) => cli::growth::run_sweep(a),
