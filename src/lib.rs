@@ -5,16 +5,18 @@
 //! "Investigation into the effect of speed variation on the growth of
 //! wear-type rail corrugation" (its figure 1):
 //!
-//! | stage of figure 1 | module |
+//! | stage of figure 1, or the analysis built on it | module |
 //! |---|---|
 //! | I: modal wheel/rail dynamics, eq (1)-(3) | [`modal`] |
 //! | II-III: contact mechanics and wear, eq (4)-(6); Table 1 to the modal model | [`physical`] |
-//! | one pass: transfer function eq (7)-(11) | [`pass`] |
-//! | expected growth under speed distributions, eq (12)-(13), (33)-(37) | [`growth`] |
-//! | the time-domain multi-pass simulation, eq (1) + (4) per pass | [`multipass`] |
+//! | one pass: transfer function eq (7)-(11), and the exact time-domain pass | [`pass`] |
+//! | IV: the multi-pass feedback, simulated in the time domain, eq (1) + (4) per pass | [`multipass`] |
 //! | initial profiles and input files of the simulation | [`profile`] |
 //! | amplitude spectra and the growth-rate fit (figs 3-7) | [`spectrum`] |
+//! | speed distributions, eq (30)-(32), (37) | [`speed`] |
+//! | expected growth under speed distributions, eq (12)-(13), (33)-(37) | [`growth`] |
 //! | analytic n-pass profiles: residues of W(s) Z_0(s), eq (14)-(29) | [`analytic`] |
+//! | the paper's figures and claims, and the report | [`paper`], [`figures`] |
 //! | beyond the paper: the best speed policy (minimax LP) | [`optimize`] |
 //! | one-third-octave roughness levels (EN 15610 convention) | [`roughness`] |
 //! | site assessment: observed speeds, spectrum forecast, time to a limit | [`site`] |
