@@ -193,8 +193,29 @@ pub struct AnalyticSolution {
     options: AnalyticOptions,
     mean_speed: f64,
     passes: usize,
+    /// The pole grouping of [`poles::group`] and, where it differs, the one
+    /// by the relative tolerance alone, tried where the first is not
+    /// accurate enough (a group joined by the reach rule expands in powers
+    /// of r t and can lose more than the separate residues at large t).
+    groupings: Vec<Grouping>,
+}
+
+/// One partition of the poles into groups, with its residue polynomials in
+/// each precision (built on first use).
+struct Grouping {
+    groups: Vec<poles::Group>,
     double: OnceLock<Result<Vec<GroupPoly<f64>>>>,
     double_double: OnceLock<Result<Vec<GroupPoly<DoubleDouble>>>>,
+}
+
+impl Grouping {
+    fn new(groups: Vec<poles::Group>) -> Self {
+        Grouping {
+            groups,
+            double: OnceLock::new(),
+            double_double: OnceLock::new(),
+        }
+    }
 }
 
 impl std::fmt::Debug for AnalyticSolution {
@@ -202,7 +223,7 @@ impl std::fmt::Debug for AnalyticSolution {
         f.debug_struct("AnalyticSolution")
             .field("profile", &self.profile)
             .field("passes", &self.passes)
-            .field("pole_groups", &self.problem.groups.len())
+            .field("pole_groups", &self.pole_groups())
             .finish()
     }
 }
@@ -284,6 +305,22 @@ impl AnalyticSolution {
         let atoms = poles::atoms(&modes, &kb_force_gain, pass_speeds, unit);
         let conj = poles::conjugates(&atoms, &modes, 2 * modes.len());
         let groups = poles::group(&atoms, options.group_tolerance, &conj);
+        let narrow = poles::group_by_tolerance(&atoms, options.group_tolerance, &conj);
+        // The same partition (in any order of the groups)?
+        let same = |a: &[poles::Group], b: &[poles::Group]| {
+            let key = |v: &[poles::Group]| {
+                let mut k: Vec<Vec<usize>> = v.iter().map(|g| g.atoms.clone()).collect();
+                k.sort();
+                k
+            };
+            a.len() == b.len() && key(a) == key(b)
+        };
+        let mut groupings = vec![];
+        let alternative = !same(&groups, &narrow);
+        groupings.push(Grouping::new(groups));
+        if alternative {
+            groupings.push(Grouping::new(narrow));
+        }
         Ok(AnalyticSolution {
             problem: Problem {
                 contact_stiffness: model.contact_stiffness,
@@ -292,14 +329,12 @@ impl AnalyticSolution {
                 speeds: pass_speeds.to_vec(),
                 unit,
                 atoms,
-                groups,
             },
             profile,
             options,
             mean_speed: model.mean_speed,
             passes: speed_ratios.len(),
-            double: OnceLock::new(),
-            double_double: OnceLock::new(),
+            groupings,
         })
     }
 
@@ -310,7 +345,7 @@ impl AnalyticSolution {
 
     /// The number of pole groups evaluated (after conjugate symmetry).
     pub fn pole_groups(&self) -> usize {
-        self.problem.groups.len()
+        self.groupings[0].groups.len()
     }
 
     /// alpha^n = (1 + K_b)^n, the limit of W(s) as s -> infinity.
@@ -320,6 +355,13 @@ impl AnalyticSolution {
 
     /// z_n at positions `x` (m). Positions before the profile starts
     /// (x < 0) give 0; x = 0 gives the limit from x > 0.
+    ///
+    /// Tries double precision, then double-double, each with the default
+    /// pole grouping and (where it differs) the grouping by the relative
+    /// tolerance alone; in double-double the grouping whose double-precision
+    /// estimate was smaller goes first. The first result whose error
+    /// estimate meets the tolerance is returned, otherwise
+    /// [`Error::Accuracy`] with every estimate.
     pub fn profile_at(&self, x: &[f64]) -> Result<AnalyticProfile> {
         for (k, &xi) in x.iter().enumerate() {
             require_finite(&format!("x[{}]", k + 1), xi)?;
@@ -327,68 +369,81 @@ impl AnalyticSolution {
         let tol = self.options.relative_tolerance;
         let try_double = matches!(self.options.precision, None | Some(Precision::Double));
         let try_dd = matches!(self.options.precision, None | Some(Precision::DoubleDouble));
-        let mut last = String::new();
+        let n_g = self.groupings.len();
+        // Per grouping: the description of each failed try, and the double
+        // estimate relative to max |z| (infinite where none).
+        let mut notes: Vec<Vec<String>> = vec![Vec::new(); n_g];
+        let mut double_ratio = vec![f64::INFINITY; n_g];
         if try_double {
-            let polys = self
-                .double
-                .get_or_init(|| self.build::<f64>())
-                .as_ref()
-                .map_err(Clone::clone);
-            match polys {
-                Ok(p) => {
-                    let out = self.assemble(p, x, Precision::Double);
-                    if acceptable(&out, tol) || self.options.precision == Some(Precision::Double) {
-                        return finish(out, tol);
+            for (g, grouping) in self.groupings.iter().enumerate() {
+                match self.attempt::<f64>(grouping, &grouping.double, x) {
+                    Ok(out) => {
+                        if acceptable(&out, tol) {
+                            return Ok(out);
+                        }
+                        double_ratio[g] = out.error_estimate / max_abs(&out.z);
+                        notes[g].push(format!("double: {}", describe(&out)));
                     }
-                    last = describe(&out);
+                    Err(e) => notes[g].push(format!("double: {e}")),
                 }
-                Err(e) if !try_dd => return Err(e),
-                Err(e) => last = e.to_string(),
             }
         }
-        let polys = self
-            .double_double
-            .get_or_init(|| self.build::<DoubleDouble>())
-            .as_ref()
-            .map_err(Clone::clone)?;
-        let out = self.assemble(polys, x, Precision::DoubleDouble);
-        if acceptable(&out, tol) {
-            return Ok(out);
+        if try_dd {
+            let mut order: Vec<usize> = (0..n_g).collect();
+            order.sort_by(|&a, &b| double_ratio[a].total_cmp(&double_ratio[b]).then(a.cmp(&b)));
+            for g in order {
+                let grouping = &self.groupings[g];
+                match self.attempt::<DoubleDouble>(grouping, &grouping.double_double, x) {
+                    Ok(out) => {
+                        if acceptable(&out, tol) {
+                            return Ok(out);
+                        }
+                        notes[g].push(format!("double-double: {}", describe(&out)));
+                    }
+                    Err(e) => notes[g].push(format!("double-double: {e}")),
+                }
+            }
         }
-        Err(Error::Accuracy {
-            reason: format!(
-                "the residue sum cancels too much for {:e} relative accuracy: double: {last}; \
-                 double-double: {}",
-                tol,
-                describe(&out)
-            ),
-        })
+        let mut reason = format!(
+            "the residue sum cancels too much for {tol:e} relative accuracy: {}",
+            notes[0].join("; ")
+        );
+        if n_g > 1 {
+            reason.push_str(&format!(
+                " (with the poles grouped by the relative tolerance alone: {})",
+                notes[1].join("; ")
+            ));
+        }
+        Err(Error::Accuracy { reason })
     }
 
-    /// z_n at positions `x` in the given precision, with its error
-    /// estimate but *without* the accuracy check: the caller must compare
-    /// `error_estimate` with max |z| itself. For studies of the method.
+    /// Builds (once) the polynomials of one grouping in precision T and
+    /// evaluates them at x, without the accuracy check.
+    fn attempt<T: Real>(
+        &self,
+        grouping: &Grouping,
+        cache: &OnceLock<Result<Vec<GroupPoly<T>>>>,
+        x: &[f64],
+    ) -> Result<AnalyticProfile> {
+        let polys = cache
+            .get_or_init(|| self.build::<T>(&grouping.groups))
+            .as_ref()
+            .map_err(Clone::clone)?;
+        Ok(self.assemble(polys, x, T::PRECISION))
+    }
+
+    /// z_n at positions `x` in the given precision (with the default pole
+    /// grouping), with its error estimate but *without* the accuracy check:
+    /// the caller must compare `error_estimate` with max |z| itself. For
+    /// studies of the method.
     pub fn evaluate_unchecked(&self, x: &[f64], precision: Precision) -> Result<AnalyticProfile> {
         for (k, &xi) in x.iter().enumerate() {
             require_finite(&format!("x[{}]", k + 1), xi)?;
         }
+        let g = &self.groupings[0];
         match precision {
-            Precision::Double => {
-                let p = self
-                    .double
-                    .get_or_init(|| self.build::<f64>())
-                    .as_ref()
-                    .map_err(Clone::clone)?;
-                Ok(self.assemble(p, x, precision))
-            }
-            Precision::DoubleDouble => {
-                let p = self
-                    .double_double
-                    .get_or_init(|| self.build::<DoubleDouble>())
-                    .as_ref()
-                    .map_err(Clone::clone)?;
-                Ok(self.assemble(p, x, precision))
-            }
+            Precision::Double => self.attempt::<f64>(g, &g.double, x),
+            Precision::DoubleDouble => self.attempt::<DoubleDouble>(g, &g.double_double, x),
         }
     }
 
@@ -404,10 +459,9 @@ impl AnalyticSolution {
         self.profile_at(&x)
     }
 
-    fn build<T: Real>(&self) -> Result<Vec<GroupPoly<T>>> {
+    fn build<T: Real>(&self, groups: &[poles::Group]) -> Result<Vec<GroupPoly<T>>> {
         let k = Consts::<T>::new(&self.problem);
-        self.problem
-            .groups
+        groups
             .par_iter()
             .map(|g| build_group(&self.problem, &k, g))
             .collect()
@@ -529,19 +583,4 @@ fn describe(p: &AnalyticProfile) -> String {
         p.error_estimate,
         max_abs(&p.z)
     )
-}
-
-/// With a forced precision the result is returned only if it is acceptable.
-fn finish(p: AnalyticProfile, tol: f64) -> Result<AnalyticProfile> {
-    if acceptable(&p, tol) {
-        Ok(p)
-    } else {
-        Err(Error::Accuracy {
-            reason: format!(
-                "{} precision: {} (tolerance {tol:e})",
-                p.precision_used.name(),
-                describe(&p)
-            ),
-        })
-    }
 }

@@ -247,6 +247,12 @@ pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group
     mirror_filter(atoms, chosen, conj)
 }
 
+/// Groups the atoms by the relative tolerance alone (no reach rule): the
+/// alternative tried where the grouping of [`group`] is not accurate enough.
+pub(crate) fn group_by_tolerance(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group> {
+    mirror_filter(atoms, group_with(atoms, tolerance, false), conj)
+}
+
 /// The term cap for a group formed by the reach rule (a tight group).
 const WIDE_GROUP_TERMS: usize = 100;
 

@@ -35,7 +35,6 @@ pub(crate) struct Problem {
     pub speeds: Vec<(f64, usize)>,
     pub unit: UnitProfile,
     pub atoms: Vec<super::poles::Atom>,
-    pub groups: Vec<Group>,
 }
 
 /// The problem's constants in precision T.
