@@ -7,18 +7,29 @@
 //! the number of passes at that speed; or a pole of the initial profile
 //! (s = 0 for a step, s = +-ib for a sine), of order 1.
 //!
-//! Atoms closer than `group_tolerance` x |s| (single linkage) form one group,
-//! and so do atoms within each other's *reach* (the distance at which a
-//! pass's factor |A(s; u)| exceeds 1, about |K_b| K_ci / (2 w_i u)): two poles
-//! that close have residues amplified by |A|^multiplicity that cancel, which
-//! one confluent group avoids. A group formed by the reach rule is kept only
-//! if it is tight (sum of order x distance from the centre <= 1.5 r, so the
-//! expansion cancels by at most ~e^1.5); otherwise its atoms are grouped by
-//! the relative tolerance alone. A group is then grown until its spread is
-//! at most an eighth of the distance from its centre to the nearest atom
-//! outside it, so that the confluent expansion of `residues.rs`
-//! converges fast. All grouping decisions are made in double precision; the
-//! residues themselves are computed in the working precision.
+//! Atoms closer than `group_tolerance` x |s| (single linkage) form one group.
+//! Two pass poles are also joined where they are within each other's *reach*
+//! so far that their residues would be inflated and cancel: a pass's factor
+//! |A(s; u)| ~ 1 + rho / |s - p| near its pole p (rho = |K_b| K_ci / (u^2
+//! |p - p'|), the *reach*), so the residue at a pole b meets
+//! (1 + rho_a / d)^{ord a} from a pole a at distance d, and the two are
+//! joined where ord_a ln(1 + rho_a / d) + ord_b ln(1 + rho_b / d) > 6.9
+//! (a factor 1e3: 20 passes at one speed and one 3.4e-4 away at K_b = 1e-2
+//! inflate each other by ~1e23). Merely neighbouring simple poles
+//! (d ~ rho) are *not* joined: a group must stay narrow, because its
+//! expansion is a series in powers of r t (r ~ half the distance to the
+//! nearest outside pole) whose round-off grows like e^{r t}, whereas
+//! separate simple residues cost nothing at large t. A group formed by
+//! the reach rule is kept only if it is tight (sum of order x distance from
+//! the centre <= 1.5 r, so the expansion cancels by at most ~e^1.5);
+//! otherwise its atoms are grouped by the relative tolerance alone
+//! ([`group_by_tolerance`] gives that grouping outright; `mod.rs` falls
+//! back to it where the first is not accurate enough). A group is then
+//! grown until its spread is at most an eighth of the distance from its
+//! centre to the nearest atom outside it, so that the confluent expansion
+//! of `residues.rs` converges fast. All grouping decisions are made in
+//! double precision; the residues themselves are computed in the working
+//! precision.
 
 use num_complex::Complex64;
 
@@ -182,10 +193,11 @@ fn expansion_feasible(m: usize, d: f64, max_terms: usize) -> bool {
     false
 }
 
-/// Groups the atoms (see the module doc): first joining atoms within each
-/// other's reach as well (no cancelling pairs of huge residues), and, if that
-/// makes a group too wide for the confluent expansion, by the relative
-/// tolerance alone.
+/// Groups the atoms (see the module doc): first joining pass poles that
+/// inflate each other's residues by more than e^[`REACH_AMPLIFICATION_LN`]
+/// as well (no cancelling pairs of huge residues), and, if that makes a
+/// group too wide for the confluent expansion, by the relative tolerance
+/// alone.
 pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group> {
     let tight = |g: &Group| {
         let m: usize = g.atoms.iter().map(|&i| atoms[i].order).sum();
@@ -554,5 +566,80 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(spread <= g.outer_distance / 8.0);
         }
+    }
+
+    /// A one-mode model like the 298 Hz mode of Table 1, K_b K_c = `kbk`.
+    fn reach_atoms(kbk: f64, speeds: &[(f64, usize)]) -> Vec<Atom> {
+        let m = vec![ModeData {
+            frequency_hz: 297.6,
+            damping_ratio: 0.0021,
+            modal_mass: 1.0,
+            wheel_participation: 0.0,
+        }];
+        atoms(&m, &[kbk], speeds, UnitProfile::Step)
+    }
+
+    fn upper_groups(at: &[Atom]) -> Vec<Vec<usize>> {
+        let m = vec![ModeData {
+            frequency_hz: 297.6,
+            damping_ratio: 0.0021,
+            modal_mass: 1.0,
+            wheel_participation: 0.0,
+        }];
+        let conj = conjugates(at, &m, 2);
+        group(at, 1e-6, &conj)
+            .into_iter()
+            .filter(|g| g.weight == 2.0)
+            .map(|g| g.atoms)
+            .collect()
+    }
+
+    #[test]
+    fn strongly_inflated_pairs_join_and_mere_neighbours_do_not() {
+        // K_b K_c = 677 1/s^2 (Table 1, wear accelerated 1000 times): reach
+        // 677 / (2 w) = 0.18 1/s at u = 1.
+        let kbk = 677.0;
+        let w = std::f64::consts::TAU * 297.6;
+        // Simple poles 0.1 and 0.05 1/s apart (about reach / 2 and reach / 4):
+        // they inflate each other by (1 + 2)(1 + 4) at most, far below 1e3,
+        // so they stay apart.
+        let speeds: Vec<(f64, usize)> = [0.0, 0.1, 0.15]
+            .iter()
+            .map(|&d| (1.0 / (1.0 + d / w), 1))
+            .collect();
+        let at = reach_atoms(kbk, &speeds);
+        assert!(at[0].reach > 0.17 && at[0].reach < 0.19, "{}", at[0].reach);
+        let g = upper_groups(&at);
+        assert_eq!(g.len(), 3, "{g:?}");
+        // 20 passes at one speed and one pass 0.3 1/s away: (1 + 0.6)^20
+        // ~ 1.2e4 > 1e3: one group. The relative distance 1.6e-4 is far
+        // beyond the tolerance 1e-6.
+        let speeds = vec![(1.0 / (1.0 + 0.3 / w), 1), (1.0, 20)];
+        let at = reach_atoms(kbk, &speeds);
+        let g = upper_groups(&at);
+        assert_eq!(g.len(), 1, "{g:?}");
+        assert_eq!(g[0].len(), 2);
+        // The same pair with one pass at each speed: (1.6)(1.6), apart.
+        let speeds = vec![(1.0 / (1.0 + 0.3 / w), 1), (1.0, 1)];
+        let g = upper_groups(&reach_atoms(kbk, &speeds));
+        assert_eq!(g.len(), 2, "{g:?}");
+        // Two simple poles 1e-3 1/s apart: (1 + 180)^2 ~ 3e4 > 1e3, joined.
+        let speeds = vec![(1.0 / (1.0 + 1e-3 / w), 1), (1.0, 1)];
+        let g = upper_groups(&reach_atoms(kbk, &speeds));
+        assert_eq!(g.len(), 1, "{g:?}");
+    }
+
+    #[test]
+    fn a_chain_of_neighbouring_simple_poles_does_not_become_one_group() {
+        // 30 simple poles 0.1 1/s apart (reach 0.18): the regression of
+        // bd17047 joined them by reach and grew the group over all 30.
+        let w = std::f64::consts::TAU * 297.6;
+        let speeds: Vec<(f64, usize)> = (0..30)
+            .map(|k| (1.0 / (1.0 + 0.1 * k as f64 / w), 1))
+            .rev()
+            .collect();
+        let at = reach_atoms(677.0, &speeds);
+        let g = upper_groups(&at);
+        assert_eq!(g.len(), 30, "{g:?}");
     }
 }
