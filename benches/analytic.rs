@@ -114,3 +114,31 @@ fn sine_ten_speeds_100_each_2000_points(b: divan::Bencher) {
         .unwrap()
     });
 }
+
+/// The paper's figs 2-6 case: Table 1 accelerated 1000 times, the first 30
+/// passes of the seed-2007 normal sequence (std 2.5 %), a 25 mm sine, the
+/// 6 m track at 0.2 mm (30,000 points). Refused before the reach-rule fix.
+#[divan::bench]
+fn paper_sine_30_passes_30000_points(b: divan::Bencher) {
+    use corrugation::multipass::sequence_speeds;
+    use corrugation::speed::{Family, SpeedDistribution, Spread};
+    let m = corrugation::physical::table1_model()
+        .accelerated(1000.0)
+        .unwrap();
+    let dist = SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.025)).unwrap();
+    let speeds = sequence_speeds(&dist, 2007, 0, 50);
+    let x: Vec<f64> = (0..30_000).map(|j| j as f64 * 2e-4).collect();
+    b.bench(|| {
+        AnalyticSolution::new(
+            &m,
+            &speeds[..30],
+            InitialProfile::Sine {
+                amplitude: 1e-9,
+                wavelength: 0.025,
+            },
+        )
+        .unwrap()
+        .profile_at(&x)
+        .unwrap()
+    });
+}
