@@ -45,7 +45,13 @@ pub fn markdown(run: &PaperRun) -> String {
         if let Some(n) = &f.note {
             s.push_str(&format!("{n}\n\n"));
         }
-        let claims: Vec<_> = run.claims.iter().filter(|c| c.figure == f.stem).collect();
+        // A claim belongs to every figure of its number (fig03 -> fig03a, b, c).
+        let number = |stem: &str| stem.chars().take(5).collect::<String>();
+        let claims: Vec<_> = run
+            .claims
+            .iter()
+            .filter(|c| number(&c.figure) == number(&f.stem))
+            .collect();
         for c in claims {
             s.push_str(&format!(
                 "* Paper: {} — this run: {}\n",
