@@ -305,3 +305,133 @@ fn dash(pts: &[(f64, f64)], dash_len: f64) -> Vec<Vec<(f64, f64)>> {
     }
     out
 }
+
+// ---------------------------------------------------------------------------
+// Multi-panel PNGs (line and bar panels side by side), used by `optimize` and `site`.
+
+/// One line of a plot.
+pub(crate) struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: (u8, u8, u8),
+}
+
+/// One panel of a plot: lines and/or bars (x, height).
+pub(crate) struct Panel {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+    pub bars: Vec<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
+}
+
+/// Renders panels side by side to PNG bytes with the embedded DejaVu Sans.
+pub(crate) fn render_png(width: u32, height: u32, panels: &[Panel]) -> Result<Vec<u8>> {
+    use plotters::prelude::*;
+    register_font();
+    let mut buf = vec![255u8; (width * height * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        let areas = root.split_evenly((1, panels.len().max(1)));
+        for (area, panel) in areas.iter().zip(panels) {
+            let mut xs: Vec<f64> = panel
+                .series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.0))
+                .chain(panel.bars.iter().map(|b| b.0))
+                .filter(|v| v.is_finite())
+                .collect();
+            let mut ys: Vec<f64> = panel
+                .series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.1))
+                .chain(panel.bars.iter().map(|b| b.1))
+                .chain(std::iter::once(0.0))
+                .filter(|v| v.is_finite())
+                .collect();
+            xs.sort_by(f64::total_cmp);
+            ys.sort_by(f64::total_cmp);
+            let (mut x0, mut x1) = (*xs.first().unwrap_or(&0.0), *xs.last().unwrap_or(&1.0));
+            if x1 <= x0 {
+                x0 -= 0.5;
+                x1 += 0.5;
+            }
+            if !panel.bars.is_empty() {
+                let pad = 0.03 * (x1 - x0);
+                x0 -= pad;
+                x1 += pad;
+            }
+            let (y0, y1) = panel.y_range.unwrap_or_else(|| {
+                let (a, b) = (*ys.first().unwrap_or(&0.0), *ys.last().unwrap_or(&1.0));
+                let pad = 0.05 * (b - a).max(1e-300);
+                (a - pad, b + pad)
+            });
+            let font = |size: u32| ("sans-serif", size).into_font();
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, font(18))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            chart
+                .configure_mesh()
+                .x_desc(panel.x_label.as_str())
+                .y_desc(panel.y_label.as_str())
+                .label_style(font(13))
+                .axis_desc_style(font(14))
+                .draw()
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            let bw = if panel.bars.len() > 1 {
+                0.4 * (panel.bars[1].0 - panel.bars[0].0).abs().max(1e-9)
+            } else {
+                0.002 * (x1 - x0)
+            };
+            let bw = bw.max(0.002 * (x1 - x0));
+            chart
+                .draw_series(panel.bars.iter().map(|&(x, h)| {
+                    Rectangle::new([(x - bw, 0.0), (x + bw, h)], RGBColor(200, 30, 30).filled())
+                }))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            for s in &panel.series {
+                let color = RGBColor(s.color.0, s.color.1, s.color.2);
+                chart
+                    .draw_series(LineSeries::new(
+                        s.points
+                            .iter()
+                            .map(|&(x, y)| (x, y.clamp(y0, y1)))
+                            .filter(|p| p.0.is_finite() && p.1.is_finite()),
+                        color.stroke_width(2),
+                    ))
+                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                    });
+            }
+            if !panel.series.is_empty() {
+                chart
+                    .configure_series_labels()
+                    .label_font(font(12))
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            }
+        }
+        root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    }
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc.write_header()?;
+        w.write_image_data(&buf)?;
+        w.finish()?;
+    }
+    Ok(out)
+}

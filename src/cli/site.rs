@@ -19,7 +19,8 @@ use serde::Deserialize;
 use serde_json::{Value, json};
 
 use super::common::{Format, emit, load_model, read_text, to_json, write_atomic};
-use super::optimize::{Panel, PolicyFlags, Series, assess, render_png, settings_from};
+use super::optimize::{PolicyFlags, assess, settings_from};
+use super::plot::{Panel, Series, render_png};
 
 /// Unit of the speed log (CLI form).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Deserialize)]
@@ -317,6 +318,8 @@ pub fn run(args: Args) -> Result<()> {
             db_per_np * 1000.0 * model.wear_gain / f_acc
         ),
         "the wear gain K_b is taken as independent of speed; only the dynamics see the speed"
+            .to_string(),
+        "the model is linear (small-amplitude growth, the paper's own limitation): forecasts far past the limit, where deep corrugation makes the contact nonlinear or lose contact, are extrapolations of the exponential growth, not predictions"
             .to_string(),
     ];
     if f_acc != 1.0 {
