@@ -238,7 +238,7 @@ impl SpeedDistribution {
         }
     }
 
-    /// Mean speed ratio E[x].
+    /// Mean speed ratio `E[x]`.
     pub fn mean(&self) -> f64 {
         match self {
             SpeedDistribution::Constant | SpeedDistribution::Normal { .. } => 1.0,

@@ -15,8 +15,8 @@
 //! suspension is far softer than k_c and is left out). With the rail profile
 //! z (height, up) the contact compression is x_1 + z - x_0, so
 //! M x'' + K x = k_c z d with d = e_0 - e_1. For a mode phi_i (K phi = w^2 M
-//! phi) scaled to unit rail displacement at the contact (phi_i[1] = 1),
-//! m_i = phi_i^T M phi_i and p_i = phi_i[0], the modal equation is eq (1):
+//! phi) scaled to unit rail displacement at the contact (`phi_i[1] = 1`),
+//! m_i = phi_i^T M phi_i and `p_i = phi_i[0]`, the modal equation is eq (1):
 //! y_i'' + w_i^2 y_i = (k_c / m_i)(p_i - 1) z.
 //!
 //! The static identity sum_i K_ci / w_i^2 = 1 holds by construction: the
@@ -54,7 +54,7 @@ pub struct LumpedMode {
     /// Share of the mode's kinetic energy in the wheel, m_w p_i^2 / m_i
     /// (in [0, 1]); the wheel-dominated "contact" mode has the largest.
     pub wheel_energy_fraction: f64,
-    /// The whole shape phi (wheel first, then the layers), phi[1] = 1.
+    /// The whole shape phi (wheel first, then the layers), `phi[1] = 1`.
     pub shape: Vec<f64>,
 }
 

@@ -9,7 +9,7 @@
 //!   sensitivity and the wear gain K_b of eq (6);
 //! * [`elliptic`]: complete elliptic integrals K, E by the AGM.
 //!
-//! [`PhysicalParameters`] is the TOML form; [`derive`] turns it into a
+//! [`PhysicalParameters`] is the TOML form; [`derive()`] turns it into a
 //! [`Derivation`]: the [`ModalModel`] plus every intermediate quantity.
 //! [`PhysicalParameters::table1`] is the preset `table1` (Table 1 plus stated
 //! assumptions, see docs/model.md) and [`table1_model`] its modal model.
@@ -302,7 +302,7 @@ impl PhysicalParameters {
 }
 
 /// Largest admissible |sum_i K_ci / w_i^2 - 1| of a derived model (the
-/// identity holds exactly in exact arithmetic; see [`derive`]).
+/// identity holds exactly in exact arithmetic; see [`derive()`]).
 pub const STATIC_IDENTITY_TOLERANCE: f64 = 1e-10;
 
 /// The modal model and every intermediate quantity of its derivation.
