@@ -12,6 +12,7 @@
 use std::ops::ControlFlow;
 
 use rayon::prelude::*;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 
 use crate::analytic::{AnalyticSolution, InitialProfile};
 use crate::error::{Error, Result};
@@ -442,77 +443,106 @@ pub fn stage_monte_carlo(model: &ModalModel, s: &PaperSettings, run: &mut PaperR
     // fitted slope low (at constant speed, 60 m at 1 mm reproduces
     // n ln|A| at the peak to 1e-3).
     let z0 = profile::bump(grid, 1e-6, 1e-3, BUMP_POSITION)?;
-    let theory_x = crate::pass::transfer::linear_grid(0.0, 0.1, if s.quick { 11 } else { 41 });
-    let theory = sweep_at(model, Family::Normal, SpreadMeasure::Std, &theory_x, &opts)?;
-    let mut mc_mean = Vec::new();
-    let mut mc_sd = Vec::new();
-    let mut within = 0;
-    let mut worst = 0.0f64;
-    for (k, &std) in stds.iter().enumerate() {
-        let dist = SpeedDistribution::symmetric(Family::Normal, Spread::Std(std))?;
-        let th = growth_rate(model, &dist, &opts)?;
-        let spec = MonteCarloSpec {
-            passes,
-            sequences,
-            seed: s.seed.wrapping_add(1000 + k as u64),
-            frequency_hz: th.peak_frequency_hz,
-            fit_from_pass: fit_from,
-            observe_every: 8,
-        };
-        let samples = monte_carlo(&acc, dx, &z0, &dist, &spec)?;
-        let g: Vec<f64> = samples
-            .iter()
-            .map(|x| x.log_growth_per_real_pass.exp_m1())
-            .collect();
-        let n = g.len() as f64;
-        let mean = g.iter().sum::<f64>() / n;
-        let sd = (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-        // Criterion: the theory lies within 3 standard errors of the mean.
-        let z = (mean - th.growth_rate).abs() / (sd / n.sqrt());
-        worst = worst.max(z);
-        if z <= 3.0 {
-            within += 1;
-        }
-        mc_mean.push(mean);
-        mc_sd.push(sd);
-    }
-    let mut f = Figure::new(
-        "fig07_growth_vs_std",
-        "Fig 7: growth rate against standard deviation (normal speeds)",
-        "standard deviation of the speed ratio",
-        "growth rate G_r per real pass",
-    );
-    f.curves.push(Curve::new(
-        "theory (exact A, eq 13/33)",
-        theory.std.clone(),
-        theory.growth_rate.clone(),
-        CurveStyle::Line,
-        0,
-    ));
-    let mut mc = Curve::new(
-        format!("Monte Carlo mean +- 1 sd ({sequences} sequences)"),
-        stds.clone(),
-        mc_mean,
-        CurveStyle::ErrorBars,
-        1,
-    );
-    mc.yerr = Some(mc_sd);
-    f.curves.push(mc);
-    f.note = Some(format!(
-        "{passes} accelerated passes (F = {ACCELERATION}, = {} real) per sequence, bump initial profile, track {length} m at {} mm; slope of ln|Z(f_peak)| fitted over passes {fit_from}-{passes}",
-        passes as f64 * ACCELERATION,
-        1e3 * dx
-    ));
-    f.y_from_zero = true;
-    run.figures.push(f);
-    run.claims.push(Claim {
-        figure: "fig07_growth_vs_std".into(),
-        paper_says: "the Monte Carlo growth rate of accelerated simulations follows the theoretical curve".into(),
-        we_find: format!(
-            "theory within 3 standard errors of the Monte Carlo mean at {within} of {} standard deviations (worst {worst:.1} standard errors)",
-            stds.len()
+    // The paper shows the normal distribution and says similar plots were
+    // obtained for the triangular and uniform ones: all three are run.
+    for (fi, (family, name, stem, letter)) in [
+        (Family::Normal, "normal", "fig07_growth_vs_std", ""),
+        (
+            Family::Uniform,
+            "uniform",
+            "fig07b_growth_vs_std_uniform",
+            "(b)",
         ),
-        holds: within == stds.len(),
-    });
+        (
+            Family::Triangular,
+            "triangular",
+            "fig07c_growth_vs_std_triangular",
+            "(c)",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let theory_x = crate::pass::transfer::linear_grid(0.0, 0.1, if s.quick { 11 } else { 41 });
+        let theory = sweep_at(model, family, SpreadMeasure::Std, &theory_x, &opts)?;
+        let mut mc_mean = Vec::new();
+        let mut mc_sd = Vec::new();
+        let mut within = 0;
+        let mut worst = 0.0f64;
+        let mut worst_crit = 0.0f64;
+        for (k, &std) in stds.iter().enumerate() {
+            let dist = SpeedDistribution::symmetric(family, Spread::Std(std))?;
+            let th = growth_rate(model, &dist, &opts)?;
+            let spec = MonteCarloSpec {
+                passes,
+                sequences,
+                seed: s.seed.wrapping_add(1000 + 100 * fi as u64 + k as u64),
+                frequency_hz: th.peak_frequency_hz,
+                fit_from_pass: fit_from,
+                observe_every: 8,
+            };
+            let samples = monte_carlo(&acc, dx, &z0, &dist, &spec)?;
+            let g: Vec<f64> = samples
+                .iter()
+                .map(|x| x.log_growth_per_real_pass.exp_m1())
+                .collect();
+            let n = g.len() as f64;
+            let mean = g.iter().sum::<f64>() / n;
+            let sd = (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            // Criterion: a two-sided Student t test at the 0.1 % level
+            // (n - 1 degrees of freedom) of the theory against the sample mean,
+            // so that 30 such checks pass by chance failure with < 3 % odds.
+            let t_crit = StudentsT::new(0.0, 1.0, n - 1.0)
+                .map_err(|e| Error::invalid("sequences", sequences, e.to_string()))?
+                .inverse_cdf(0.9995);
+            let z = (mean - th.growth_rate).abs() / (sd / n.sqrt());
+            worst = worst.max(z);
+            worst_crit = t_crit;
+            if z <= t_crit {
+                within += 1;
+            }
+            mc_mean.push(mean);
+            mc_sd.push(sd);
+        }
+        let mut f = Figure::new(
+            stem,
+            format!("Fig 7{letter}: growth rate against standard deviation ({name} speeds)"),
+            "standard deviation of the speed ratio",
+            "growth rate G_r per real pass",
+        );
+        f.curves.push(Curve::new(
+            "theory (exact A, eq 13/33)",
+            theory.std.clone(),
+            theory.growth_rate.clone(),
+            CurveStyle::Line,
+            0,
+        ));
+        let mut mc = Curve::new(
+            format!("Monte Carlo mean +- 1 sd ({sequences} sequences)"),
+            stds.clone(),
+            mc_mean,
+            CurveStyle::ErrorBars,
+            1,
+        );
+        mc.yerr = Some(mc_sd);
+        f.curves.push(mc);
+        f.note = Some(format!(
+            "{passes} accelerated passes (F = {ACCELERATION}, = {} real) per sequence, bump initial profile, track {length} m at {} mm; slope of ln|Z(f_peak)| fitted over passes {fit_from}-{passes}",
+            passes as f64 * ACCELERATION,
+            1e3 * dx
+        ));
+        f.y_from_zero = true;
+        run.figures.push(f);
+        run.claims.push(Claim {
+            figure: stem.into(),
+            paper_says: format!("the Monte Carlo growth rate of accelerated simulations follows the theoretical curve ({name} speeds{})", if fi == 0 { "" } else { "; the paper: similar plots were obtained for triangular and uniform" }),
+            we_find: format!(
+                "theory within the 99.9 % Student t interval of the Monte Carlo mean ({:.1} standard errors) at {within} of {} standard deviations (worst {worst:.1} standard errors)",
+                worst_crit,
+                stds.len()
+            ),
+            holds: within == stds.len(),
+        });
+    }
     Ok(())
 }
