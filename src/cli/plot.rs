@@ -115,8 +115,8 @@ impl Chart<'_> {
             .x_desc(self.0.x_label.clone())
             .label_style(("sans-serif", 14))
             .axis_desc_style(("sans-serif", 16))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
+            .x_label_formatter(&|v| tick(snap(*v, x1 - x0)))
+            .y_label_formatter(&|v| tick(snap(*v, y1 - y0)))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
@@ -168,8 +168,14 @@ impl Chart<'_> {
                 }
             };
             let legend_style = style;
-            anno.label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], legend_style));
+            let markers = matches!(s.style, CurveStyle::Points | CurveStyle::ErrorBars);
+            anno.label(s.label.clone()).legend(move |(x, y)| {
+                if markers {
+                    Circle::new((x + 9, y), 4, legend_style.filled()).into_dyn()
+                } else {
+                    PathElement::new(vec![(x, y), (x + 18, y)], legend_style).into_dyn()
+                }
+            });
         }
         chart
             .configure_series_labels()
@@ -259,6 +265,12 @@ fn csv_field(s: &str) -> String {
     } else {
         s.to_string()
     }
+}
+
+/// A tick value that is zero up to the rounding of the tick positions
+/// (1e-9 of the axis span) is shown as 0.
+fn snap(v: f64, span: f64) -> f64 {
+    if v.abs() <= 1e-9 * span.abs() { 0.0 } else { v }
 }
 
 /// Tick labels: plain for moderate magnitudes, scientific otherwise.
