@@ -389,3 +389,80 @@ fn null_factor_with_reason_and_per_real_pass() {
     let per_real = v["growth_rate_per_real_pass"].as_f64().unwrap();
     assert!((per_real - (per_model / 1000.0).exp_m1()).abs() < 1e-20);
 }
+
+#[test]
+fn distributions_given_by_bounds_match_their_symmetric_forms() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write(dir.path(), "m.toml", MODEL);
+    let g = |args: &[&str]| {
+        let mut a = vec!["growth", "--model", &m, "--format", "json", "--dist"];
+        a.extend_from_slice(args);
+        json(&run(&a))["growth_rate"].as_f64().unwrap()
+    };
+    // A uniform on [1 - sqrt(3) s, 1 + sqrt(3) s] has standard deviation s;
+    // a triangle on [1 - sqrt(6) s, 1 + sqrt(6) s] with mode 1 too. The two
+    // paths build the same distribution up to the rounding of the bounds,
+    // so G_r agrees to 1e-9 relative.
+    let s: f64 = 0.05;
+    let (hu, ht) = (3f64.sqrt() * s, 6f64.sqrt() * s);
+    let (ul, uu) = (format!("{}", 1.0 - hu), format!("{}", 1.0 + hu));
+    let a = g(&["uniform", "--lower", &ul, "--upper", &uu]);
+    let b = g(&["uniform", "--std", "0.05"]);
+    assert!((a - b).abs() <= 1e-9 * b, "{a} {b}");
+    let (tl, tu) = (format!("{}", 1.0 - ht), format!("{}", 1.0 + ht));
+    let a = g(&["triangular", "--lower", &tl, "--mode", "1", "--upper", &tu]);
+    let b = g(&["triangular", "--std", "0.05"]);
+    assert!((a - b).abs() <= 1e-9 * b, "{a} {b}");
+    // A normal truncated far out (+-8 sigma) is the normal.
+    let a = g(&[
+        "truncated-normal",
+        "--std",
+        "0.02",
+        "--lower",
+        "0.84",
+        "--upper",
+        "1.16",
+    ]);
+    let b = g(&["normal", "--std", "0.02"]);
+    assert!((a - b).abs() <= 1e-6 * b, "{a} {b}");
+    // Truncating a normal to +-1 sigma narrows it: more growth.
+    let c = g(&[
+        "truncated-normal",
+        "--std",
+        "0.05",
+        "--lower",
+        "0.95",
+        "--upper",
+        "1.05",
+    ]);
+    assert!(c > g(&["normal", "--std", "0.05"]));
+}
+
+#[test]
+fn bounds_misuse_is_refused_with_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write(dir.path(), "m.toml", MODEL);
+    for (args, needle) in [
+        (vec!["uniform", "--lower", "1.1", "--upper", "0.9"], "upper"),
+        (
+            vec!["normal", "--lower", "0.9", "--upper", "1.1"],
+            "not normal",
+        ),
+        (
+            vec!["triangular", "--lower", "0.9", "--upper", "1.1"],
+            "--mode",
+        ),
+        (vec!["truncated-normal", "--std", "0.05"], "--lower"),
+        (
+            vec!["uniform", "--lower", "-0.1", "--upper", "1.1"],
+            "lower",
+        ),
+    ] {
+        let mut a = vec!["growth", "--model", &m, "--format", "json", "--dist"];
+        a.extend_from_slice(&args);
+        let out = run(&a);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -25,8 +25,12 @@ pub enum DistArg {
     Normal,
     /// Uniform, symmetric about the mean speed (eq 30).
     Uniform,
-    /// Symmetric triangle about the mean speed (eq 31).
+    /// Symmetric triangle about the mean speed (eq 31); or general with
+    /// `--lower`, `--mode`, `--upper`.
     Triangular,
+    /// Normal of standard deviation `--std` about the mean speed, truncated
+    /// to [`--lower`, `--upper`].
+    TruncatedNormal,
     /// The observed speeds of `--speeds-log` themselves.
     Empirical,
 }
@@ -38,6 +42,7 @@ impl DistArg {
             DistArg::Normal => "normal",
             DistArg::Uniform => "uniform",
             DistArg::Triangular => "triangular",
+            DistArg::TruncatedNormal => "truncated-normal",
             DistArg::Empirical => "empirical",
         }
     }
@@ -48,7 +53,7 @@ impl DistArg {
             DistArg::Normal => Some(Family::Normal),
             DistArg::Uniform => Some(Family::Uniform),
             DistArg::Triangular => Some(Family::Triangular),
-            DistArg::Empirical => None,
+            DistArg::TruncatedNormal | DistArg::Empirical => None,
         }
     }
 }
@@ -95,6 +100,17 @@ pub struct Args {
     /// ratio (e.g. 0.2 for +-10 %).
     #[arg(long, allow_negative_numbers = true)]
     pub width95: Option<f64>,
+    /// Lower bound of the speed ratio: with --upper for a uniform on
+    /// [lower, upper] (eq 30), with --mode and --upper for a general
+    /// triangle (eq 31), with --std and --upper for a truncated normal.
+    #[arg(long, allow_negative_numbers = true)]
+    pub lower: Option<f64>,
+    /// Mode c of a general triangular distribution (eq 31), speed ratio.
+    #[arg(long, allow_negative_numbers = true)]
+    pub mode: Option<f64>,
+    /// Upper bound of the speed ratio (see --lower).
+    #[arg(long, allow_negative_numbers = true)]
+    pub upper: Option<f64>,
     /// Multiply every mode's damping ratio by this factor (fig 12).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub damping_scale: f64,
@@ -158,6 +174,8 @@ pub struct SweepArgs {
 #[derive(Serialize)]
 struct GrowthOut {
     dist: &'static str,
+    /// Mean speed ratio of the distribution (1 unless given by bounds).
+    mean_speed_ratio: f64,
     growth_rate: f64,
     peak_frequency_hz: f64,
     peak_wavelength_m: f64,
@@ -354,11 +372,19 @@ pub fn run(args: Args) -> Result<()> {
             model.mean_speed = mean;
             dist
         }
+        d if args.lower.is_some() || args.upper.is_some() || args.mode.is_some() => {
+            bounded_distribution(d, &args)?
+        }
+        DistArg::TruncatedNormal => {
+            bail!("--dist truncated-normal needs --std, --lower and --upper")
+        }
         d => {
             if args.speeds_log.is_some() || args.speed_unit.is_some() {
                 bail!("--speeds-log / --speed-unit apply to --dist empirical only");
             }
-            let family = d.family().expect("not empirical");
+            let Some(family) = d.family() else {
+                bail!("--dist {}: not a symmetric family", d.name());
+            };
             let spread = match (args.std, args.width95) {
                 (Some(s), None) => Spread::Std(s),
                 (None, Some(w)) => Spread::Width95(w),
@@ -379,6 +405,7 @@ pub fn run(args: Args) -> Result<()> {
     let f = grind_interval_factor(baseline.log_gain_peak, result.log_gain_peak);
     let out = GrowthOut {
         dist: args.dist.name(),
+        mean_speed_ratio: dist.mean(),
         growth_rate: result.growth_rate,
         peak_frequency_hz: result.peak_frequency_hz,
         peak_wavelength_m: result.peak_wavelength_m,
@@ -447,6 +474,55 @@ struct SweepOut {
     error_estimate: Vec<f64>,
     baseline_growth_rate: f64,
     baseline_peak_frequency_hz: f64,
+}
+
+/// A distribution given by its bounds: uniform [lower, upper], general
+/// triangle (lower, mode, upper), or a normal of std `--std` about 1
+/// truncated to [lower, upper]. Its mean need not be 1: it is reported.
+fn bounded_distribution(d: DistArg, args: &Args) -> Result<SpeedDistribution> {
+    let need = |v: Option<f64>, flag: &str| {
+        v.ok_or_else(|| anyhow!("--dist {} with bounds needs {flag}", d.name()))
+    };
+    let dist = match d {
+        DistArg::Uniform => {
+            if args.mode.is_some() || args.std.is_some() || args.width95.is_some() {
+                bail!("--dist uniform with bounds takes only --lower and --upper");
+            }
+            SpeedDistribution::Uniform {
+                lower: need(args.lower, "--lower")?,
+                upper: need(args.upper, "--upper")?,
+            }
+        }
+        DistArg::Triangular => {
+            if args.std.is_some() || args.width95.is_some() {
+                bail!(
+                    "--dist triangular with bounds takes --lower, --mode and --upper, not a spread"
+                );
+            }
+            SpeedDistribution::Triangular {
+                lower: need(args.lower, "--lower")?,
+                mode: need(args.mode, "--mode")?,
+                upper: need(args.upper, "--upper")?,
+            }
+        }
+        DistArg::TruncatedNormal => {
+            if args.mode.is_some() || args.width95.is_some() {
+                bail!("--dist truncated-normal takes --std, --lower and --upper");
+            }
+            SpeedDistribution::TruncatedNormal {
+                center: 1.0,
+                std: need(args.std, "--std")?,
+                lower: need(args.lower, "--lower")?,
+                upper: need(args.upper, "--upper")?,
+            }
+        }
+        _ => bail!(
+            "--lower / --mode / --upper apply to --dist uniform, triangular or truncated-normal, not {}",
+            d.name()
+        ),
+    };
+    dist.validate().map_err(|e| anyhow!("--{e}"))?;
+    Ok(dist)
 }
 
 /// Runs `corrugation sweep`.
