@@ -3,36 +3,16 @@
 //! in the same run: the frequency response ln|W(i w)| of the same passes at
 //! 2,000 frequencies (eq 10, O(n M) per frequency).
 
+use corrugation::ModalModel;
 use corrugation::analytic::{AnalyticSolution, InitialProfile};
 use corrugation::pass::transfer::PassTransfer;
-use corrugation::{ModalModel, Mode};
 
 fn main() {
     divan::main();
 }
 
 fn model(wear_gain: f64) -> ModalModel {
-    ModalModel {
-        name: None,
-        mean_speed: 22.22,
-        contact_stiffness: 1.254e9,
-        wear_gain,
-        wear_acceleration: 1.0,
-        modes: vec![
-            Mode {
-                frequency_hz: 297.53,
-                damping_ratio: 0.0021,
-                modal_mass: 580763.7,
-                wheel_participation: 40.733,
-            },
-            Mode {
-                frequency_hz: 5095.9,
-                damping_ratio: 0.01,
-                modal_mass: 50.004,
-                wheel_participation: -0.003507,
-            },
-        ],
-    }
+    ModalModel::example(wear_gain)
 }
 
 /// Deterministic speeds spread over +-5 % (all distinct).

@@ -171,6 +171,35 @@ impl ModalModel {
         Ok(m)
     }
 
+    /// The two-mode example model of the documentation (the example,
+    /// close to the `table1` preset with k_c rounded to 1.254e9 N/m): the
+    /// wheel on the contact spring at 297.53 Hz (zeta 0.0021) and a rail mode
+    /// at 5095.9 Hz (zeta 0.01), mean speed 22.22 m/s, with the given wear
+    /// gain K_b per pass. For examples, tests and benchmarks.
+    pub fn example(wear_gain: f64) -> ModalModel {
+        ModalModel {
+            name: None,
+            mean_speed: 22.22,
+            contact_stiffness: 1.254e9,
+            wear_gain,
+            wear_acceleration: 1.0,
+            modes: vec![
+                Mode {
+                    frequency_hz: 297.53,
+                    damping_ratio: 0.0021,
+                    modal_mass: 580763.7,
+                    wheel_participation: 40.733,
+                },
+                Mode {
+                    frequency_hz: 5095.9,
+                    damping_ratio: 0.01,
+                    modal_mass: 50.004,
+                    wheel_participation: -0.003507,
+                },
+            ],
+        }
+    }
+
     /// Converts a frequency at mean speed (Hz) to a wavelength (m).
     pub fn wavelength_of(&self, frequency_hz: f64) -> f64 {
         self.mean_speed / frequency_hz

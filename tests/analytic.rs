@@ -3,31 +3,11 @@
 //! `tests/analytic_inverse.rs`.
 #![allow(clippy::needless_range_loop)]
 
+use corrugation::ModalModel;
 use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile, Precision};
-use corrugation::{ModalModel, Mode};
 
 fn two_mode(wear_gain: f64) -> ModalModel {
-    ModalModel {
-        name: None,
-        mean_speed: 22.22,
-        contact_stiffness: 1.254e9,
-        wear_gain,
-        wear_acceleration: 1.0,
-        modes: vec![
-            Mode {
-                frequency_hz: 297.53,
-                damping_ratio: 0.0021,
-                modal_mass: 580763.7,
-                wheel_participation: 40.733,
-            },
-            Mode {
-                frequency_hz: 5095.9,
-                damping_ratio: 0.01,
-                modal_mass: 50.004,
-                wheel_participation: -0.003507,
-            },
-        ],
-    }
+    ModalModel::example(wear_gain)
 }
 
 fn one_mode(wear_gain: f64, zeta: f64) -> ModalModel {

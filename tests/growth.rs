@@ -13,27 +13,7 @@ use proptest::prelude::*;
 use std::f64::consts::TAU;
 
 fn example(kb: f64) -> ModalModel {
-    ModalModel {
-        name: None,
-        mean_speed: 22.22,
-        contact_stiffness: 1.254e9,
-        wear_gain: kb,
-        wear_acceleration: 1.0,
-        modes: vec![
-            Mode {
-                frequency_hz: 297.53,
-                damping_ratio: 0.0021,
-                modal_mass: 580763.7,
-                wheel_participation: 40.733,
-            },
-            Mode {
-                frequency_hz: 5095.9,
-                damping_ratio: 0.01,
-                modal_mass: 50.004,
-                wheel_participation: -0.003507,
-            },
-        ],
-    }
+    ModalModel::example(kb)
 }
 
 /// One physical mode (K_c / w^2 = 1: a free wheel mass on the contact spring).

@@ -5,34 +5,14 @@
 //! dense uniform frequency grid refined by golden-section search.
 #![allow(dead_code)]
 
+use corrugation::ModalModel;
 use corrugation::pass::PassTransfer;
 use corrugation::speed::SpeedDistribution;
-use corrugation::{ModalModel, Mode};
 use std::f64::consts::TAU;
 
 /// The issue-2 example model (Table-1-like) with K_b = 2e-7.
 pub fn example(kb: f64) -> ModalModel {
-    ModalModel {
-        name: None,
-        mean_speed: 22.22,
-        contact_stiffness: 1.254e9,
-        wear_gain: kb,
-        wear_acceleration: 1.0,
-        modes: vec![
-            Mode {
-                frequency_hz: 297.53,
-                damping_ratio: 0.0021,
-                modal_mass: 580763.7,
-                wheel_participation: 40.733,
-            },
-            Mode {
-                frequency_hz: 5095.9,
-                damping_ratio: 0.01,
-                modal_mass: 50.004,
-                wheel_participation: -0.003507,
-            },
-        ],
-    }
+    ModalModel::example(kb)
 }
 
 /// Gauss-Legendre nodes and weights on [-1, 1] by Newton on P_n.
