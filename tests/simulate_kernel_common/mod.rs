@@ -1,0 +1,99 @@
+//! Shared by the fast-kernel tests (one file per forced SIMD level, since the
+//! level is read once per process): the test models and a case runner.
+
+use corrugation::modal::{ModalModel, Mode};
+use corrugation::multipass::{Kernel, SimulationOptions, simulate};
+
+pub fn model(modes: usize, wear_gain: f64) -> ModalModel {
+    let all = [
+        Mode {
+            frequency_hz: 297.53,
+            damping_ratio: 0.0021,
+            modal_mass: 580763.7,
+            wheel_participation: 40.733,
+        },
+        Mode {
+            frequency_hz: 5095.9,
+            damping_ratio: 0.01,
+            modal_mass: 50.004,
+            wheel_participation: -0.003507,
+        },
+        Mode {
+            frequency_hz: 800.0,
+            damping_ratio: 1.7,
+            modal_mass: 3000.0,
+            wheel_participation: 0.5,
+        },
+        Mode {
+            frequency_hz: 120.0,
+            damping_ratio: 0.3,
+            modal_mass: 9000.0,
+            wheel_participation: 2.0,
+        },
+        Mode {
+            frequency_hz: 1500.0,
+            damping_ratio: 0.05,
+            modal_mass: 700.0,
+            wheel_participation: -0.2,
+        },
+    ];
+    ModalModel {
+        name: None,
+        mean_speed: 22.22,
+        contact_stiffness: 1.254e9,
+        wear_gain,
+        wear_acceleration: 1.0,
+        modes: all[..modes].to_vec(),
+    }
+}
+
+pub fn run(
+    m: &ModalModel,
+    z: &[f64],
+    speeds: &[f64],
+    kernel: Kernel,
+    block: usize,
+    skew: usize,
+    threads: usize,
+) -> Vec<f64> {
+    let opts = SimulationOptions {
+        kernel,
+        block_passes: block,
+        skew,
+        threads,
+        ..SimulationOptions::default()
+    };
+    simulate(m, 2e-4, z, speeds, &opts).unwrap().profile
+}
+
+pub fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// The reference's and the fast kernel's bits for one random case: a
+/// profile of `points` values and `passes` speed ratios in [0.8, 1.2] from a
+/// 64-bit LCG seeded by `seed`.
+#[allow(clippy::too_many_arguments)]
+pub fn reference_and_fast_bits(
+    modes: usize,
+    points: usize,
+    passes: usize,
+    block: usize,
+    skew: usize,
+    threads: usize,
+    seed: u64,
+) -> (Vec<u64>, Vec<u64>) {
+    let m = model(modes, 3e-3);
+    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+    let mut next = || {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let z: Vec<f64> = (0..points).map(|_| next() - 0.5).collect();
+    let speeds: Vec<f64> = (0..passes).map(|_| 0.8 + 0.4 * next()).collect();
+    let r = run(&m, &z, &speeds, Kernel::Reference, 1, 1, 1);
+    let f = run(&m, &z, &speeds, Kernel::Fast, block, skew, threads);
+    (bits(&r), bits(&f))
+}
