@@ -17,7 +17,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use corrugation::ModalModel;
-use corrugation::analytic::precision::{Cx, DoubleDouble, Real};
+use corrugation::analytic::precision::Real;
 use corrugation::analytic::{AnalyticSolution, InitialProfile};
 use corrugation::multipass::{SimulationOptions, sequence_speeds, simulate};
 use corrugation::profile::{self, Grid};
@@ -154,45 +154,8 @@ fn paper_sequences_agree_with_the_simulator() {
     assert!(d < 5e-5, "bump: {d:e}");
 }
 
-type D = DoubleDouble;
-type C = Cx<D>;
-
-fn d(x: f64) -> D {
-    D::of(x)
-}
-
-/// W(s) Z_0(s) for a sine or a step, straight from eq (8), in double-double.
-fn transform(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, s: C) -> C {
-    let kb = d(model.wear_gain);
-    let alpha = d(1.0) + kb;
-    let mut w = C::one();
-    for &a in speeds {
-        let a = d(a);
-        let mut sum = C::zero();
-        for m in &model.modes {
-            let om = D::tau() * d(m.frequency_hz);
-            let q = d(1.0) - d(m.wheel_participation);
-            let kc = d(model.contact_stiffness) / d(m.modal_mass) * q * q;
-            let den = (s * s).scale(a * a)
-                + s.scale(d(2.0) * d(m.damping_ratio) * om * a)
-                + C::real(om * om);
-            sum += C::real(kc) / den;
-        }
-        w = w * (C::real(alpha) - sum.scale(kb));
-    }
-    let v = d(model.mean_speed);
-    match *prof {
-        InitialProfile::Step { height } => w.scale(d(height)) / s,
-        InitialProfile::Sine {
-            amplitude,
-            wavelength,
-        } => {
-            let b = D::tau() * v / d(wavelength);
-            w.scale(d(amplitude) * b) / (s * s + C::real(b * b))
-        }
-        _ => unreachable!(),
-    }
-}
+mod analytic_reference;
+use analytic_reference::{C, D, d, transform};
 
 /// z_n(x) as the sum over the poles in the closed upper half plane of
 /// (1 / 2 pi i) times the integral of W Z_0 e^{st} around a circle about
