@@ -248,9 +248,8 @@ impl SpeedDistribution {
                 lower,
                 upper,
             } => {
-                let (al, be) = ((lower - center) / std, (upper - center) / std);
-                let z = phi_cdf(be) - phi_cdf(al);
-                center + std * (phi_pdf(al) - phi_pdf(be)) / z
+                let t = Truncation::new(*center, *std, *lower, *upper);
+                center + std * (phi_pdf(t.alpha) - phi_pdf(t.beta)) / t.mass()
             }
             SpeedDistribution::Uniform { lower, upper } => 0.5 * (lower + upper),
             SpeedDistribution::Triangular { lower, mode, upper } => (lower + mode + upper) / 3.0,
@@ -271,8 +270,8 @@ impl SpeedDistribution {
                 lower,
                 upper,
             } => {
-                let (al, be) = ((lower - center) / std, (upper - center) / std);
-                let z = phi_cdf(be) - phi_cdf(al);
+                let t = Truncation::new(*center, *std, *lower, *upper);
+                let (al, be, z) = (t.alpha, t.beta, t.mass());
                 let (pa, pb) = (phi_pdf(al), phi_pdf(be));
                 let t1 = (al * pa - be * pb) / z;
                 let t2 = (pa - pb) / z;
@@ -317,8 +316,8 @@ impl SpeedDistribution {
                 if x < *lower || x > *upper {
                     0.0
                 } else {
-                    let z = phi_cdf((upper - center) / std) - phi_cdf((lower - center) / std);
-                    phi_pdf((x - center) / std) / (std * z)
+                    let t = Truncation::new(*center, *std, *lower, *upper);
+                    phi_pdf((x - center) / std) / (std * t.mass())
                 }
             }
             SpeedDistribution::Uniform { lower, upper } => {
@@ -367,9 +366,9 @@ impl SpeedDistribution {
                 lower,
                 upper,
             } => {
-                let lo = phi_cdf((lower - center) / std);
-                let z = phi_cdf((upper - center) / std) - lo;
-                ((phi_cdf((x.clamp(*lower, *upper) - center) / std) - lo) / z).clamp(0.0, 1.0)
+                let t = Truncation::new(*center, *std, *lower, *upper);
+                ((phi_cdf((x.clamp(*lower, *upper) - center) / std) - t.cdf_lower) / t.mass())
+                    .clamp(0.0, 1.0)
             }
             SpeedDistribution::Uniform { lower, upper } => {
                 ((x - lower) / (upper - lower)).clamp(0.0, 1.0)
@@ -407,9 +406,8 @@ impl SpeedDistribution {
                 lower,
                 upper,
             } => {
-                let lo = phi_cdf((lower - center) / std);
-                let hi = phi_cdf((upper - center) / std);
-                (center + std * phi_quantile(lo + p * (hi - lo))).clamp(*lower, *upper)
+                let t = Truncation::new(*center, *std, *lower, *upper);
+                (center + std * phi_quantile(t.cdf_lower + p * t.mass())).clamp(*lower, *upper)
             }
             SpeedDistribution::Uniform { lower, upper } => lower + p * (upper - lower),
             SpeedDistribution::Triangular {
@@ -450,6 +448,33 @@ impl SpeedDistribution {
     /// Draws `count` speed ratios in order.
     pub fn sample_n<R: Rng + ?Sized>(&self, rng: &mut R, count: usize) -> Vec<f64> {
         (0..count).map(|_| self.sample(rng)).collect()
+    }
+}
+
+/// The truncation of N(center, std^2) to [lower, upper] in standard units:
+/// alpha = (lower - center) / std, beta = (upper - center) / std, and the
+/// standard normal CDF at both.
+struct Truncation {
+    alpha: f64,
+    beta: f64,
+    cdf_lower: f64,
+    cdf_upper: f64,
+}
+
+impl Truncation {
+    fn new(center: f64, std: f64, lower: f64, upper: f64) -> Self {
+        let (alpha, beta) = ((lower - center) / std, (upper - center) / std);
+        Truncation {
+            alpha,
+            beta,
+            cdf_lower: phi_cdf(alpha),
+            cdf_upper: phi_cdf(beta),
+        }
+    }
+
+    /// The probability mass the parent normal has on [lower, upper].
+    fn mass(&self) -> f64 {
+        self.cdf_upper - self.cdf_lower
     }
 }
 
