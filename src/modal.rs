@@ -204,6 +204,24 @@ impl ModalModel {
     pub fn wavelength_of(&self, frequency_hz: f64) -> f64 {
         self.mean_speed / frequency_hz
     }
+
+    /// The smallest damping ratio zeta_min of the modes (the sharpest
+    /// resonance); infinity for a model without modes.
+    pub fn min_damping_ratio(&self) -> f64 {
+        self.modes
+            .iter()
+            .map(|m| m.damping_ratio)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The smallest damping ratio over several models (see
+    /// [`ModalModel::min_damping_ratio`]).
+    pub fn min_damping_ratio_of(models: &[ModalModel]) -> f64 {
+        models
+            .iter()
+            .map(ModalModel::min_damping_ratio)
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 #[cfg(test)]

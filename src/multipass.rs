@@ -623,11 +623,7 @@ pub fn acceleration_error(
     real_passes: f64,
 ) -> Result<AccelerationError> {
     let accel = model.accelerated(factor)?;
-    let zeta_min = model
-        .modes
-        .iter()
-        .map(|m| m.damping_ratio)
-        .fold(f64::INFINITY, f64::min);
+    let zeta_min = model.min_damping_ratio();
     let ratio = factor * model.wear_gain.abs() / (4.0 * zeta_min);
     if ratio > 0.1 {
         return Err(Error::Accuracy {

@@ -137,11 +137,7 @@ pub(crate) fn assess(
     })?;
     bar.set_message("comparing with the conventional distributions");
     let baseline = worst_growth(&policy.models, &SpeedDistribution::Constant)?;
-    let zeta = policy
-        .models
-        .iter()
-        .flat_map(|m| m.modes.iter().map(|x| x.damping_ratio))
-        .fold(f64::INFINITY, f64::min);
+    let zeta = ModalModel::min_damping_ratio_of(&policy.models);
     let panel = 0.5 * zeta * limits.min_ratio;
     let mut comparisons = Vec::new();
     for c in candidates(limits, panel)? {

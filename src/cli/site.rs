@@ -294,11 +294,7 @@ pub fn run(args: Args) -> Result<()> {
     let p = &opt.policy;
 
     let tf = PassTransfer::new(&model);
-    let zeta = model
-        .modes
-        .iter()
-        .map(|m| m.damping_ratio)
-        .fold(f64::INFINITY, f64::min);
+    let zeta = model.min_damping_ratio();
     let db_per_np = 20.0 / std::f64::consts::LN_10; // 20 log10(e)
     let per_pass = |lg: f64| lg / f_acc;
     let obs_lg = per_pass(observed.log_gain_peak);

@@ -805,11 +805,7 @@ pub fn accelerated_wear_error(
     require_positive("real_passes", real_passes)?;
     let real = real_pass_model(model);
     real.validate()?;
-    let zeta_min = real
-        .modes
-        .iter()
-        .map(|m| m.damping_ratio)
-        .fold(f64::INFINITY, f64::min);
+    let zeta_min = real.min_damping_ratio();
     let sharpness = factor * real.wear_gain.abs() / (4.0 * zeta_min);
     if sharpness > MAX_ACCELERATION_SHARPNESS {
         return Err(Error::invalid(

@@ -212,14 +212,6 @@ pub fn default_band(models: &[ModalModel], lo: f64, hi: f64) -> (f64, f64) {
     (0.25 * fmin / hi, 4.0 * fmax / lo)
 }
 
-/// The smallest damping ratio of the models.
-fn min_damping(models: &[ModalModel]) -> f64 {
-    models
-        .iter()
-        .flat_map(|m| m.modes.iter().map(|x| x.damping_ratio))
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Verifies max_w E[ln|A(i w; x)|] of `mixture` over `models` on a
 /// logarithmic grid across `band_hz`: relative step `relative_step` around
 /// every mode's resonance as seen at the mixture's speed ratios (w_i / x
@@ -543,7 +535,7 @@ pub fn optimal_policy_with_progress(
     }
     require_positive("tolerance", settings.tolerance)?;
     let models = robust_models(model, &settings.robust)?;
-    let zeta = min_damping(&models);
+    let zeta = ModalModel::min_damping_ratio_of(&models);
     let relative_step = zeta / 8.0;
     let (lo, hi) = (limits.min_ratio, limits.max_ratio);
     let atoms = if settings.atoms == 0 {
