@@ -38,6 +38,7 @@ pub mod figures;
 pub mod growth;
 pub mod modal;
 pub mod multipass;
+mod numeric;
 pub mod optimize;
 pub mod paper;
 pub mod pass;

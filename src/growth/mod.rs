@@ -38,13 +38,12 @@ pub mod peak;
 pub mod quadrature;
 pub mod sweep;
 
-use std::cell::RefCell;
-
 use num_complex::Complex64;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::modal::ModalModel;
+use crate::numeric::maximize::{Maximum, maximize};
 use crate::pass::PassTransfer;
 use crate::speed::SpeedDistribution;
 
@@ -392,6 +391,15 @@ impl<'a> Averager<'a> {
         first + 0.5 * w_abs * w_abs + self.tail_error
     }
 
+    /// The narrowest resonance, min_i zeta_i (each capped at 1, as in the
+    /// search geometry): the width in nu = ln w of the sharpest feature.
+    fn narrowest_width(&self) -> f64 {
+        self.resonances
+            .iter()
+            .map(|r| r.zeta.min(1.0))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The search geometry of [`peak`].
     fn geometry(&self) -> SearchGeometry {
         let modes = self
@@ -543,15 +551,33 @@ pub struct GrowthResult {
 /// G_r for a model and a speed distribution (eq 33-34): the global maximum
 /// over frequency of g(w) = exp(E[ln|A(i w; x)|]).
 ///
-/// The search ([`peak`]) covers every resonance band with a grid whose step
-/// is a third of the narrowest feature the model and the pdf can make
-/// there (skipping points where a rigorous upper bound on ln g is below
-/// 0.9 of the best found), then refines the best local maxima by Brent's
-/// method to [`BRENT_TOLERANCE`] in ln w. Fails with [`Error::Accuracy`] if
-/// a positive maximum is at the edge of the searched range or the
-/// quadrature cannot meet its tolerance; a model in which nothing grows
-/// anywhere gets its supremum (<= 0) with
+/// The search covers every resonance band with a grid whose step is a third
+/// of the narrowest feature the model and the pdf can make there (skipping
+/// points where a rigorous upper bound on ln g is below 0.9 of the best
+/// found), then refines the best local maxima by Brent's method to
+/// [`BRENT_TOLERANCE`] in ln w (docs/model.md, "Global peak search"). Fails
+/// with [`Error::Accuracy`] if a positive maximum is at the edge of the
+/// searched range or the quadrature cannot meet its tolerance; a model in
+/// which nothing grows anywhere gets its supremum (<= 0) with
 /// [`GrowthResult::peak_at_search_edge`] set.
+///
+/// # Example
+///
+/// The preset Table 1 model (real passes, K_b = 1.985e-7) at constant
+/// speed: G_r = 2.319e-5 per pass at 298.20 Hz (docs/model.md, "The preset
+/// `table1`").
+///
+/// ```
+/// use corrugation::growth::{GrowthOptions, growth_rate};
+/// use corrugation::speed::SpeedDistribution;
+///
+/// let model = corrugation::physical::table1_model();
+/// let g = growth_rate(&model, &SpeedDistribution::Constant, &GrowthOptions::default())?;
+/// assert!((g.growth_rate / 2.319e-5 - 1.0).abs() < 1e-3, "{}", g.growth_rate);
+/// assert!((g.peak_frequency_hz - 298.2).abs() < 0.05);
+/// assert!(g.error_estimate < 1e-8 * g.growth_rate);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn growth_rate(
     model: &ModalModel,
     dist: &SpeedDistribution,
@@ -560,119 +586,173 @@ pub fn growth_rate(
     model.validate()?;
     let tf = PassTransfer::new(model);
     let avg = Averager::new(&tf, dist, opts)?;
-    let geometry = avg.geometry();
-    let grid = geometry.grid();
-    let force_gains: Vec<f64> = model
-        .modes
-        .iter()
-        .map(|m| m.force_gain(model.contact_stiffness))
-        .collect();
-    let bounds: Vec<f64> = grid
-        .iter()
-        .map(|&nu| avg.upper_bound(nu.exp(), &force_gains))
-        .collect();
-    let values = scan_pruned(&avg, &grid, &bounds)?;
-    let mut evaluations: usize = values.iter().flatten().map(|v| v.evaluations).sum();
-    let grid_values: Vec<f64> = values
-        .iter()
-        .map(|v| v.map_or(f64::NEG_INFINITY, |e| e.value))
-        .collect();
-    let values: Vec<LogGainEstimate> = values
-        .into_iter()
-        .map(|v| {
-            v.unwrap_or(LogGainEstimate {
-                value: f64::NEG_INFINITY,
-                error: f64::NAN,
-                evaluations: 0,
-            })
-        })
-        .collect();
-    let cands = peak::candidates(&grid_values);
-    let n = grid.len();
-    if cands[0] == 0 || cands[0] + 1 == n {
-        let k = cands[0];
-        let mut edge = values[k];
-        if edge.value > 0.0 {
-            return Err(Error::Accuracy {
-                reason: format!(
-                    "the largest growth lies at the edge of the searched band ({:.4e} to {:.4e} Hz), not at a resonance",
-                    grid[0].exp() / std::f64::consts::TAU,
-                    grid[n - 1].exp() / std::f64::consts::TAU
-                ),
-            });
-        }
-        // Nothing grows: ln g is monotone beyond the band (module `peak`),
-        // so its supremum is the limit at w -> 0 (ln|A(0)|, the same for
-        // every speed) or at w -> infinity (ln alpha).
-        let limit = if k == 0 {
-            crate::pass::transfer::log_abs_one_plus(tf.increment(Complex64::new(0.0, 0.0), 1.0))
-        } else {
-            tf.alpha().ln()
-        };
-        let full = avg.eval(grid[k].exp())?;
-        edge = LogGainEstimate {
-            value: full.value.max(limit),
-            ..full
-        };
+    let scan = GridScan::run(&avg, model)?;
+    let n = scan.grid.len();
+    let top = scan.candidates[0];
+    if top == 0 || top + 1 == n {
+        let edge = edge_supremum(&avg, &tf, &scan, top)?;
+        let nu = scan.grid[top];
         return Ok(result(
             model,
             dist,
             opts,
-            grid[k],
+            nu,
             edge,
             n,
-            evaluations,
+            scan.evaluations,
             true,
         ));
     }
-    // Refine each candidate on the scan values, then evaluate the refined
-    // points to full accuracy and keep the best.
+    let (nu, at, evaluations) = refine_peak(&avg, &scan)?;
+    Ok(result(model, dist, opts, nu, at, n, evaluations, false))
+}
+
+/// The global scan of ln g over the search grid of [`peak`]: the cheap
+/// values (Gauss rule on the initial mesh) at the points not pruned by the
+/// upper bound, and the local maxima worth refining.
+struct GridScan {
+    /// The grid in nu = ln w.
+    grid: Vec<f64>,
+    /// Scan value at each grid point (-infinity where pruned).
+    values: Vec<LogGainEstimate>,
+    /// Grid indices of the local maxima to refine, best first.
+    candidates: Vec<usize>,
+    /// Evaluations of ln|A| spent on the scan.
+    evaluations: usize,
+}
+
+impl GridScan {
+    fn run(avg: &Averager<'_>, model: &ModalModel) -> Result<Self> {
+        let grid = avg.geometry().grid();
+        let force_gains: Vec<f64> = model
+            .modes
+            .iter()
+            .map(|m| m.force_gain(model.contact_stiffness))
+            .collect();
+        let bounds: Vec<f64> = grid
+            .iter()
+            .map(|&nu| avg.upper_bound(nu.exp(), &force_gains))
+            .collect();
+        let scanned = scan_pruned(avg, &grid, &bounds)?;
+        let evaluations = scanned.iter().flatten().map(|v| v.evaluations).sum();
+        let values: Vec<LogGainEstimate> = scanned
+            .into_iter()
+            .map(|v| {
+                v.unwrap_or(LogGainEstimate {
+                    value: f64::NEG_INFINITY,
+                    error: f64::NAN,
+                    evaluations: 0,
+                })
+            })
+            .collect();
+        let grid_values: Vec<f64> = values.iter().map(|v| v.value).collect();
+        let candidates = peak::candidates(&grid_values);
+        Ok(GridScan {
+            grid,
+            values,
+            candidates,
+            evaluations,
+        })
+    }
+}
+
+/// The supremum of ln g when the best grid value is at grid end `k`.
+/// Positive growth there is refused (the peak would lie outside the
+/// resonance bands); otherwise nothing grows, ln g is monotone beyond the
+/// band (module `peak`), and its supremum is the limit at w -> 0
+/// (ln|A(0)|, the same for every speed) or at w -> infinity (ln alpha),
+/// or the end's full-accuracy value where that is larger.
+fn edge_supremum(
+    avg: &Averager<'_>,
+    tf: &PassTransfer,
+    scan: &GridScan,
+    k: usize,
+) -> Result<LogGainEstimate> {
+    let grid = &scan.grid;
+    let n = grid.len();
+    if scan.values[k].value > 0.0 {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "the largest growth lies at the edge of the searched band ({:.4e} to {:.4e} Hz), not at a resonance",
+                grid[0].exp() / std::f64::consts::TAU,
+                grid[n - 1].exp() / std::f64::consts::TAU
+            ),
+        });
+    }
+    let limit = if k == 0 {
+        crate::pass::transfer::log_abs_one_plus(tf.increment(Complex64::new(0.0, 0.0), 1.0))
+    } else {
+        tf.alpha().ln()
+    };
+    let full = avg.eval(grid[k].exp())?;
+    Ok(LogGainEstimate {
+        value: full.value.max(limit),
+        ..full
+    })
+}
+
+/// One interior candidate refined: the maximiser of the scan value on the
+/// candidate's bracketing grid interval [grid[k-1], grid[k+1]], by
+/// [`maximize`] to [`BRENT_TOLERANCE`]. Returns the maximum and the
+/// evaluations of ln|A| spent; a failed scan evaluation is returned as the
+/// error.
+fn refine_candidate(avg: &Averager<'_>, lo: f64, hi: f64) -> Result<(Maximum, usize)> {
+    let mut failure: Option<Error> = None;
+    let mut spent = 0usize;
+    let max = maximize(
+        |nu| match avg.scan(nu.exp()) {
+            Ok(e) => {
+                spent += e.evaluations;
+                e.value
+            }
+            Err(e) => {
+                failure.get_or_insert(e);
+                f64::NEG_INFINITY
+            }
+        },
+        lo,
+        hi,
+        BRENT_TOLERANCE,
+    );
+    match failure {
+        Some(e) => Err(e),
+        None => Ok((max, spent)),
+    }
+}
+
+/// Refines every interior candidate of the scan ([`refine_candidate`]),
+/// evaluates each refined point to full accuracy and keeps the best.
+/// Returns (nu = ln w of the peak, ln g there with its error bound, the
+/// evaluations of ln|A| spent in all, the scan's included).
+///
+/// The error bound adds, to the quadrature's: twice the scan's own error
+/// at the point, |G7 - K15| (the scan's maximiser is at most that much
+/// twice below the true maximum), and the location error of Brent's stop:
+/// ln g'' is at most ~ |ln g| / zeta_min^2 at the peak, so stopping
+/// [`BRENT_TOLERANCE`] from the maximiser costs at most about
+/// |ln g| (BRENT_TOLERANCE / zeta_min)^2.
+fn refine_peak(avg: &Averager<'_>, scan: &GridScan) -> Result<(f64, LogGainEstimate, usize)> {
+    let grid = &scan.grid;
+    let n = grid.len();
+    let mut evaluations = scan.evaluations;
     let mut best: Option<(f64, LogGainEstimate, f64)> = None;
-    for &k in &cands {
+    for &k in &scan.candidates {
         if k == 0 || k + 1 == n {
             continue;
         }
-        let failure: RefCell<Option<Error>> = RefCell::new(None);
-        let spent = RefCell::new(0usize);
-        let (nu, scan_max) = peak::brent_min(
-            |nu| match avg.scan(nu.exp()) {
-                Ok(e) => {
-                    *spent.borrow_mut() += e.evaluations;
-                    -e.value
-                }
-                Err(e) => {
-                    failure.borrow_mut().get_or_insert(e);
-                    f64::INFINITY
-                }
-            },
-            grid[k - 1],
-            grid[k + 1],
-            BRENT_TOLERANCE,
-        );
-        if let Some(e) = failure.into_inner() {
-            return Err(e);
-        }
-        evaluations += spent.into_inner();
-        let at = avg.eval(nu.exp())?;
+        let (max, spent) = refine_candidate(avg, grid[k - 1], grid[k + 1])?;
+        evaluations += spent;
+        let at = avg.eval(max.x.exp())?;
         evaluations += at.evaluations;
-        // The scan's error at the point, |G7 - K15|, bounds how far the scan's
-        // maximiser can be below the true maximum: at most twice it.
-        let scan_error = (at.value + scan_max).abs();
+        let scan_error = (at.value - max.value).abs();
         if best.as_ref().is_none_or(|b| at.value > b.1.value) {
-            best = Some((nu, at, scan_error));
+            best = Some((max.x, at, scan_error));
         }
     }
     let (nu, mut at, scan_error) = best.expect("an interior candidate exists");
-    // Location error: ln g'' is at most ~ |ln g| / zeta_min^2 at the peak,
-    // so stopping Brent BRENT_TOLERANCE from the maximiser costs at most
-    // about |ln g| (BRENT_TOLERANCE / zeta_min)^2.
-    let zeta_min = avg
-        .resonances
-        .iter()
-        .map(|r| r.zeta.min(1.0))
-        .fold(f64::INFINITY, f64::min);
+    let zeta_min = avg.narrowest_width();
     at.error += 2.0 * scan_error + at.value.abs() * (BRENT_TOLERANCE / zeta_min).powi(2);
-    Ok(result(model, dist, opts, nu, at, n, evaluations, false))
+    Ok((nu, at, evaluations))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -25,7 +25,7 @@
 //! and higher than every grid value. Every grid local maximum within
 //! [`CANDIDATE_BAND`] of the best (relative to the grid's range of values),
 //! and at least the [`MIN_CANDIDATES`] highest, is then refined by Brent's
-//! method on its bracketing grid interval.
+//! method ([`crate::numeric::maximize`]) on its bracketing grid interval.
 //!
 //! The grid and Brent's method use a cheaper value of ln g (the 7-point
 //! Gauss rule on the quadrature's initial mesh, accurate to ~1e-11 of the
@@ -119,89 +119,6 @@ fn distance_to_sorted(sorted: &[f64], v: f64) -> f64 {
     d
 }
 
-/// Brent's minimisation of `f` on [a, b] to an absolute tolerance `tol` in
-/// the argument (Brent 1973, `localmin`). Returns (argmin, f(argmin)).
-pub fn brent_min<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, tol: f64) -> (f64, f64) {
-    let golden = 0.5 * (3.0 - 5f64.sqrt());
-    let (mut a, mut b) = (a.min(b), a.max(b));
-    let mut x = a + golden * (b - a);
-    let (mut w, mut v) = (x, x);
-    let mut fx = f(x);
-    let (mut fw, mut fv) = (fx, fx);
-    let mut d: f64 = 0.0;
-    let mut e: f64 = 0.0;
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        let tol1 = tol;
-        let tol2 = 2.0 * tol1;
-        if (x - m).abs() <= tol2 - 0.5 * (b - a) {
-            break;
-        }
-        let mut golden_step = true;
-        if e.abs() > tol1 {
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            let etemp = e;
-            e = d;
-            if p.abs() < (0.5 * q * etemp).abs() && p > q * (a - x) && p < q * (b - x) {
-                d = p / q;
-                let u = x + d;
-                if u - a < tol2 || b - u < tol2 {
-                    d = if m >= x { tol1 } else { -tol1 };
-                }
-                golden_step = false;
-            }
-        }
-        if golden_step {
-            e = if x >= m { a - x } else { b - x };
-            d = golden * e;
-        }
-        let u = if d.abs() >= tol1 {
-            x + d
-        } else if d > 0.0 {
-            x + tol1
-        } else {
-            x - tol1
-        };
-        let fu = f(u);
-        if fu <= fx {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            v = w;
-            fv = fw;
-            w = x;
-            fw = fx;
-            x = u;
-            fx = fu;
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                v = w;
-                fv = fw;
-                w = u;
-                fw = fu;
-            } else if fu <= fv || v == x || v == w {
-                v = u;
-                fv = fu;
-            }
-        }
-    }
-    (x, fx)
-}
-
 /// Indices of the grid's local maxima to refine, best first (module
 /// documentation).
 pub fn candidates(values: &[f64]) -> Vec<usize> {
@@ -234,15 +151,6 @@ pub fn candidates(values: &[f64]) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn brent_finds_a_parabola_vertex() {
-        let (x, fx) = brent_min(|x| (x - 0.3).powi(2) + 2.0, 0.0, 1.0, 1e-10);
-        assert!((x - 0.3).abs() < 1e-8, "{x}");
-        assert!((fx - 2.0).abs() < 1e-15);
-        let (x, _) = brent_min(|x: f64| -(x.sin()), 0.0, 3.0, 1e-10);
-        assert!((x - std::f64::consts::FRAC_PI_2).abs() < 1e-8);
-    }
 
     #[test]
     fn grid_is_fine_near_special_points_and_coarse_elsewhere() {

@@ -11,6 +11,7 @@
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::numeric::maximize::maximize;
 use crate::pass::PassTransfer;
 use crate::speed::SpeedDistribution;
 
@@ -237,44 +238,29 @@ pub fn log_grid_with_seeds(lo: f64, hi: f64, relative_step: f64, seeds: &[f64]) 
     g
 }
 
-/// Golden-section search for the maximum of `f` on [a, b] (in ln omega),
-/// to a bracket of relative width 1e-10; returns the best point seen.
-fn golden_max(f: &(dyn Fn(f64) -> f64 + Sync), a: f64, b: f64, start: LocalMax) -> LocalMax {
-    let inv_phi = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (a.ln(), b.ln());
-    let mut best = start;
-    let mut c = hi - inv_phi * (hi - lo);
-    let mut d = lo + inv_phi * (hi - lo);
-    let mut fc = f(c.exp());
-    let mut fd = f(d.exp());
-    while hi - lo > 1e-10 {
-        if fc > fd {
-            hi = d;
-            d = c;
-            fd = fc;
-            c = hi - inv_phi * (hi - lo);
-            fc = f(c.exp());
-        } else {
-            lo = c;
-            c = d;
-            fc = fd;
-            d = lo + inv_phi * (hi - lo);
-            fd = f(d.exp());
+/// Brent's tolerance of [`refined_maxima`] in ln omega: the refined
+/// maximiser is within 2 x 5e-11 = 1e-10 of the local maximum in ln omega,
+/// the final bracket of the golden-section search this replaced.
+const REFINE_TOLERANCE: f64 = 5e-11;
+
+/// The maximum of `f` (a function of omega) on [a, b], searched in
+/// ln omega by [`maximize`]; `start` (a grid point with its value) is kept
+/// where nothing better is found.
+fn refine_max(f: &(dyn Fn(f64) -> f64 + Sync), a: f64, b: f64, start: LocalMax) -> LocalMax {
+    let m = maximize(|ln_w| f(ln_w.exp()), a.ln(), b.ln(), REFINE_TOLERANCE);
+    if m.value > start.value {
+        LocalMax {
+            omega: m.x.exp(),
+            value: m.value,
         }
-        for (x, v) in [(c, fc), (d, fd)] {
-            if v > best.value {
-                best = LocalMax {
-                    omega: x.exp(),
-                    value: v,
-                };
-            }
-        }
+    } else {
+        start
     }
-    best
 }
 
 /// The local maxima of `f` over a grid (see [`log_grid_with_seeds`]), each
-/// refined by golden-section search between its grid neighbours. Only maxima
+/// refined by Brent's method ([`crate::numeric::maximize`]) between its grid
+/// neighbours. Only maxima
 /// whose grid value reaches `refine_above`, plus the largest `always` of
 /// them, are refined and returned; sorted by value, largest first. Also
 /// returns the number of grid points evaluated.
@@ -310,7 +296,7 @@ pub fn refined_maxima(
             let a = grid[i.saturating_sub(1)];
             let b = grid[(i + 1).min(n - 1)];
             if b > a {
-                golden_max(f, a, b, start)
+                refine_max(f, a, b, start)
             } else {
                 start
             }
@@ -362,7 +348,7 @@ mod tests {
     }
 
     #[test]
-    fn golden_section_finds_a_parabola_peak() {
+    fn refinement_finds_a_parabola_peak() {
         let f = |w: f64| -(w - 3.3).powi(2);
         let grid = log_grid_with_seeds(1.0, 10.0, 0.1, &[]);
         let (m, _) = refined_maxima(&f, &grid, f64::NEG_INFINITY, 1);
