@@ -7,7 +7,6 @@
 #![allow(clippy::needless_range_loop)]
 
 use corrugation::ModalModel;
-use corrugation::analytic::precision::Real;
 use corrugation::analytic::{AnalyticSolution, InitialProfile};
 
 mod analytic_reference;

@@ -17,7 +17,6 @@
 #![allow(clippy::needless_range_loop)]
 
 use corrugation::ModalModel;
-use corrugation::analytic::precision::Real;
 use corrugation::analytic::{AnalyticSolution, InitialProfile};
 use corrugation::multipass::{SimulationOptions, sequence_speeds, simulate};
 use corrugation::profile::{self, Grid};

@@ -15,7 +15,7 @@
 //! their count (exact, not split); nearly equal speeds give nearly
 //! coincident poles, grouped (`poles.rs`) and summed as one confluent group
 //! by a Laurent expansion (`residues.rs`). The derivation is in
-//! `docs/analytic.md`.
+//! docs/model.md, "Analytic solutions".
 //!
 //! Initial profiles and their Laplace transforms in t:
 //!
@@ -35,7 +35,7 @@
 //! with [`Error::Accuracy`].
 
 mod poles;
-pub mod precision;
+mod precision;
 mod residues;
 
 use std::sync::OnceLock;

@@ -120,9 +120,11 @@ impl Real for f64 {
     }
 }
 
-/// Double-double: a newtype over [`TwoFloat`] with accurate `exp`, `sin_cos`.
+/// Double-double: a newtype over `twofloat`'s `TwoFloat` (kept private, so
+/// no other crate's type is part of ours) with accurate division, `exp` and
+/// `sin_cos`. Made with [`Real::of`], read with [`Real::to_f64`].
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
-pub struct DoubleDouble(pub TwoFloat);
+pub struct DoubleDouble(TwoFloat);
 
 macro_rules! dd_op {
     ($tr:ident, $f:ident, $op:tt) => {
@@ -299,21 +301,9 @@ impl<T: Real> Cx<T> {
     pub fn one() -> Self {
         Cx::real(T::of(1.0))
     }
-    /// From a double-precision complex.
-    pub fn of(z: num_complex::Complex64) -> Self {
-        Cx::new(T::of(z.re), T::of(z.im))
-    }
     /// To a double-precision complex.
     pub fn to_c64(self) -> num_complex::Complex64 {
         num_complex::Complex64::new(self.re.to_f64(), self.im.to_f64())
-    }
-    /// |z|^2.
-    pub fn norm_sqr(self) -> T {
-        self.re * self.re + self.im * self.im
-    }
-    /// |z|.
-    pub fn abs(self) -> T {
-        self.norm_sqr().sqrt()
     }
     /// |z| as a double (cheap, for magnitudes and error bounds).
     pub fn abs_f64(self) -> f64 {

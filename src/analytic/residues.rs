@@ -1,5 +1,6 @@
 //! The residue sum of W(s) Z_0(s) e^{st}, group by group, in a generic
-//! working precision (see `docs/analytic.md` for the derivation).
+//! working precision (the derivation is docs/model.md, "Analytic solutions",
+//! sections 2.1-2.2 and, for the error bounds, 3).
 //!
 //! Around a group centre c, with h = s - c = r eta (r a power of two),
 //!
@@ -278,92 +279,162 @@ pub(crate) struct GroupPoly<T> {
 /// The largest number of extra terms of the nearly-confluent expansion.
 pub(crate) const MAX_EXTRA_TERMS: usize = 400;
 
-/// Builds the group's polynomial in t.
-pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Result<GroupPoly<T>> {
-    let one = T::of(1.0);
-    // Representative root and mean speed.
-    let rep = g
-        .atoms
-        .iter()
-        .filter_map(|&i| match p.atoms[i].kind {
-            AtomKind::Pass { root, .. } => Some((p.atoms[i].order, root)),
-            _ => None,
-        })
-        .max_by_key(|&(o, _)| o)
-        .map(|(_, root)| root);
-    let (centre, mean_speed) = match rep {
-        Some(rho) => {
-            let mut num = T::of(0.0);
-            let mut den = T::of(0.0);
-            for &i in &g.atoms {
-                if let AtomKind::Pass { speed, root } = p.atoms[i].kind
-                    && root == rho
-                {
-                    let o = T::of(p.atoms[i].order as f64);
-                    num = num + o * k.speeds[speed];
-                    den = den + o;
+/// Where a group sits: its centre c, the order-weighted mean speed u_c of
+/// its dominant root, and from them the difference X = u c - q of every
+/// pass factor (u s - q) at s = c (docs/model.md, "Analytic solutions" 2.1).
+struct Frame<'a, T> {
+    /// The dominant root's index (the root of the group's highest-order
+    /// pass pole); `None` for a group of profile poles only.
+    rep: Option<usize>,
+    /// c, the group's centre, 1/s.
+    centre: Cx<T>,
+    /// u_c: c = q_rep / u_c (1 for a profile group).
+    mean_speed: T,
+    /// |c|.
+    centre_abs: f64,
+    /// The roots q of every mode at speed 1.
+    roots: &'a [Cx<T>],
+    /// |q| of each root.
+    root_abs: Vec<f64>,
+}
+
+impl<'a, T: Real> Frame<'a, T> {
+    /// The centre of group `g`: q_rep / u_c with u_c the order-weighted mean
+    /// of the speeds of the dominant root's poles in the group, or the
+    /// profile's pole for a group without pass poles.
+    fn new(p: &Problem, k: &'a Consts<T>, g: &Group) -> Self {
+        let one = T::of(1.0);
+        let rep = g
+            .atoms
+            .iter()
+            .filter_map(|&i| match p.atoms[i].kind {
+                AtomKind::Pass { root, .. } => Some((p.atoms[i].order, root)),
+                _ => None,
+            })
+            .max_by_key(|&(o, _)| o)
+            .map(|(_, root)| root);
+        let (centre, mean_speed) = match rep {
+            Some(rho) => {
+                let mut num = T::of(0.0);
+                let mut den = T::of(0.0);
+                for &i in &g.atoms {
+                    if let AtomKind::Pass { speed, root } = p.atoms[i].kind
+                        && root == rho
+                    {
+                        let o = T::of(p.atoms[i].order as f64);
+                        num = num + o * k.speeds[speed];
+                        den = den + o;
+                    }
                 }
+                let ubar = num / den;
+                (k.roots[rho].scale(one / ubar), ubar)
             }
-            let ubar = num / den;
-            (k.roots[rho].scale(one / ubar), ubar)
+            None => {
+                let AtomKind::Profile { index } = p.atoms[g.atoms[0]].kind else {
+                    unreachable!("a group without pass atoms holds a profile pole")
+                };
+                (k.profile_poles[index], one)
+            }
+        };
+        Frame {
+            rep,
+            centre,
+            mean_speed,
+            centre_abs: centre.abs_f64(),
+            roots: &k.roots,
+            root_abs: k.roots.iter().map(|q| q.abs_f64()).collect(),
         }
-        None => {
-            let AtomKind::Profile { index } = p.atoms[g.atoms[0]].kind else {
-                unreachable!("a group without pass atoms holds a profile pole")
-            };
-            (k.profile_poles[index], one)
-        }
-    };
-    // X(root, speed) = u c - q_root, accurate when the root is the centre's.
-    let x_of = |root: usize, u: T| -> Cx<T> {
-        if Some(root) == rep {
-            k.roots[root].scale((u - mean_speed) / mean_speed)
+    }
+
+    /// X(root, u) = u c - q_root; for the centre's own root formed as
+    /// q (u - u_c) / u_c, from the exact difference of the speeds, so it
+    /// keeps full relative accuracy when speeds are close.
+    fn x(&self, root: usize, u: T) -> Cx<T> {
+        if Some(root) == self.rep {
+            self.roots[root].scale((u - self.mean_speed) / self.mean_speed)
         } else {
-            centre.scale(u) - k.roots[root]
+            self.centre.scale(u) - self.roots[root]
         }
-    };
-    // Relative error of X(root, speed) in units of the round-off: 3 when
-    // the root is the centre's; otherwise the cancellation in u c - q.
-    let centre_abs = centre.abs_f64();
-    let root_abs: Vec<f64> = k.roots.iter().map(|q| q.abs_f64()).collect();
-    let x_err = |root: usize, u: T, x: Cx<T>| -> f64 {
-        if Some(root) == rep {
+    }
+
+    /// Relative error of X(root, u) = `x` in units of the round-off: 3 for
+    /// the centre's root; otherwise the cancellation in u c - q.
+    fn x_err(&self, root: usize, u: T, x: Cx<T>) -> f64 {
+        if Some(root) == self.rep {
             3.0
         } else {
-            (centre_abs * u.to_f64() + root_abs[root]) / x.abs_f64() + 2.0
+            (self.centre_abs * u.to_f64() + self.root_abs[root]) / x.abs_f64() + 2.0
         }
-    };
-    // Scale radius: a power of two near half the distance to the outside.
+    }
+}
+
+/// The scale radius of a group: r = 2^r_log2, the power of two at or below
+/// r_f = R / 2, R the distance from the centre to the nearest pole outside
+/// the group (|c|, at least 1, for a group alone). Returns (r_f, r_log2).
+fn scale_radius<T: Real>(g: &Group, centre: Cx<T>) -> (f64, i64) {
     let r_f = if g.outer_distance.is_finite() {
         g.outer_distance / 2.0
     } else {
         centre.abs_f64().max(1.0)
     };
-    let r_log2 = r_f.log2().floor() as i64;
-    let r = one.ldexp(r_log2);
-    // In-group deltas (scaled) and orders; which roots of which speed are in.
-    let n_roots = k.roots.len();
-    let mut in_group: Vec<Vec<usize>> = vec![Vec::new(); p.speeds.len()];
-    let mut profile_in = [false, false];
-    let mut deltas: Vec<(Cx<T>, usize)> = Vec::with_capacity(g.atoms.len());
-    for &i in &g.atoms {
-        let a = &p.atoms[i];
-        match a.kind {
-            AtomKind::Pass { speed, root } => {
-                in_group[speed].push(root);
-                let u = k.speeds[speed];
-                let d = -(x_of(root, u).scale(one / u));
-                deltas.push((d.scale(one / r), a.order));
-            }
-            AtomKind::Profile { index } => {
-                profile_in[index] = true;
-                deltas.push(((k.profile_poles[index] - centre).scale(one / r), 1));
+    (r_f, r_f.log2().floor() as i64)
+}
+
+/// The group's own poles: for each distinct speed the roots whose poles are
+/// in the group, which of the profile's poles are, and every pole's
+/// scaled offset delta_p / r = (p - c) / r with its order.
+struct Members<T> {
+    in_group: Vec<Vec<usize>>,
+    profile_in: [bool; 2],
+    deltas: Vec<(Cx<T>, usize)>,
+}
+
+impl<T: Real> Members<T> {
+    fn new(p: &Problem, k: &Consts<T>, frame: &Frame<'_, T>, g: &Group, r: T) -> Self {
+        let one = T::of(1.0);
+        let mut in_group: Vec<Vec<usize>> = vec![Vec::new(); p.speeds.len()];
+        let mut profile_in = [false, false];
+        let mut deltas: Vec<(Cx<T>, usize)> = Vec::with_capacity(g.atoms.len());
+        for &i in &g.atoms {
+            let a = &p.atoms[i];
+            match a.kind {
+                AtomKind::Pass { speed, root } => {
+                    in_group[speed].push(root);
+                    let u = k.speeds[speed];
+                    // p - c = q / u - c = -X / u.
+                    let d = -(frame.x(root, u).scale(one / u));
+                    deltas.push((d.scale(one / r), a.order));
+                }
+                AtomKind::Profile { index } => {
+                    profile_in[index] = true;
+                    deltas.push(((k.profile_poles[index] - frame.centre).scale(one / r), 1));
+                }
             }
         }
+        Members {
+            in_group,
+            profile_in,
+            deltas,
+        }
     }
-    let m: usize = deltas.iter().map(|d| d.1).sum();
-    let dmax = deltas.iter().map(|d| d.0.abs_f64()).fold(0.0, f64::max);
-    // Extra terms J: smallest j with C(m+j-1, j) d^j <= 1e-3 u.
+
+    /// m = sum of the orders: the group's total pole order.
+    fn order(&self) -> usize {
+        self.deltas.iter().map(|d| d.1).sum()
+    }
+
+    /// max_p |delta_p / r|.
+    fn spread(&self) -> f64 {
+        self.deltas.iter().map(|d| d.0.abs_f64()).fold(0.0, f64::max)
+    }
+}
+
+/// J, the extra terms of the nearly-confluent expansion: the smallest j
+/// with C(m + j - 1, j) d^j <= 1e-3 u (d = max |delta_p / r|, u the unit
+/// round-off), the bound on the j-th term of the eta-series
+/// (docs/model.md, "Analytic solutions" 2.2); 0 for an exactly confluent
+/// group. Refused beyond [`MAX_EXTRA_TERMS`].
+fn extra_terms<T: Real>(m: usize, dmax: f64, centre: Cx<T>, r_f: f64) -> Result<usize> {
     let mut extra = 0usize;
     if dmax > 0.0 {
         let target = 1e-3 * T::UNIT_ROUNDOFF;
@@ -386,58 +457,115 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
             }
         }
     }
-    let len = m + extra;
+    Ok(extra)
+}
+
+/// One distinct speed u's factor A(s; u) with the group's own factors
+/// (u s - q) divided out, as a series in eta (s = c + r eta) of length
+/// `len`, raised to the speed's multiplicity `mult`:
+///
+/// ```text
+/// A(s; u) prod_{q in P} (u s - q) / u^|P|
+///   = [alpha prod_P (X_q + u r eta)
+///      - sum_i K_b K_ci prod_{q in P, not mode i} (X_q + u r eta)
+///                     / prod_{q of mode i, not in P} (X_q + u r eta)] / u^|P|
+/// ```
+///
+/// (A of eq (8) as A(s; u) = alpha - K_b sum_i K_ci / D_i(s; u), D_i =
+/// (u s - q_i-)(u s - q_i+); P the roots of speed u in the group.)
+fn pass_factor<T: Real>(
+    k: &Consts<T>,
+    frame: &Frame<'_, T>,
+    pset: &[usize],
+    speed: usize,
+    mult: usize,
+    len: usize,
+    r: T,
+) -> Result<Series<T>> {
+    let one = T::of(1.0);
     let u_r = T::UNIT_ROUNDOFF;
-    // F: every pass's factor, with the group's own poles removed.
+    let n_roots = k.roots.len();
+    let u = k.speeds[speed];
+    let ur = Cx::real(u * r);
+    let xs: Vec<Cx<T>> = (0..n_roots).map(|q| frame.x(q, u)).collect();
+    let xe: Vec<f64> = (0..n_roots)
+        .map(|q| u_r * frame.x_err(q, u, xs[q]))
+        .collect();
+    // alpha prod_{P} (X + u r eta)
+    let mut fac = Series::constant(len, Cx::real(k.alpha));
+    for &q in pset {
+        fac.mul_linear(xs[q], ur, xe[q]);
+    }
+    for i in 0..k.kb_force_gain.len() {
+        let mut term = Series::constant(len, Cx::real(-k.kb_force_gain[i]));
+        term.err[0] *= 4.0;
+        for &q in pset {
+            if q / 2 != i {
+                term.mul_linear(xs[q], ur, xe[q]);
+            }
+        }
+        for q in [2 * i, 2 * i + 1] {
+            if !pset.contains(&q) {
+                term.div_linear(xs[q], ur, xe[q]);
+            }
+        }
+        fac.add(&term);
+    }
+    if !pset.is_empty() {
+        let mut upow = one;
+        for _ in 0..pset.len() {
+            upow = upow * u;
+        }
+        fac.scale(Cx::real(one / upow), u_r * (pset.len() as f64 + 1.0));
+    }
+    fac.normalise()?;
+    if mult == 1 { Ok(fac) } else { fac.pow(mult) }
+}
+
+/// F(s) of the group (docs/model.md, "Analytic solutions" 2.2): W(s) Z_0(s)
+/// times prod_{p in group} (s - p)^{ord p}, analytic near the centre, as
+/// its Taylor series in eta of length `len` (the product of every speed's
+/// [`pass_factor`], then the profile's factor). For a simple, isolated
+/// pole (`len` 1) the scalar product of [`scalar_product`] (docs/model.md,
+/// "Analytic solutions" 2.1).
+fn analytic_factor<T: Real>(
+    p: &Problem,
+    k: &Consts<T>,
+    frame: &Frame<'_, T>,
+    members: &Members<T>,
+    len: usize,
+    r: T,
+) -> Result<Series<T>> {
     let mut f = Series::constant(len, Cx::one());
     f.err[0] = 0.0;
-    let nmodes = k.kb_force_gain.len();
     if len == 1 {
-        let (v, rel, e2) = scalar_product(p, k, &in_group, &x_of, &x_err)?;
+        let (v, rel, e2) = scalar_product(p, k, &members.in_group, frame)?;
         f.c[0] = v;
         f.err[0] = rel * v.abs_f64();
         f.e2 = e2;
     } else {
         for (j, &(_, mult)) in p.speeds.iter().enumerate() {
-            let u = k.speeds[j];
-            let ur = Cx::real(u * r);
-            let pset = &in_group[j];
-            let xs: Vec<Cx<T>> = (0..n_roots).map(|q| x_of(q, u)).collect();
-            let xe: Vec<f64> = (0..n_roots).map(|q| u_r * x_err(q, u, xs[q])).collect();
-            // alpha prod_{P} (X + u r eta)
-            let mut fac = Series::constant(len, Cx::real(k.alpha));
-            for &q in pset {
-                fac.mul_linear(xs[q], ur, xe[q]);
-            }
-            for i in 0..nmodes {
-                let mut term = Series::constant(len, Cx::real(-k.kb_force_gain[i]));
-                term.err[0] *= 4.0;
-                for &q in pset {
-                    if q / 2 != i {
-                        term.mul_linear(xs[q], ur, xe[q]);
-                    }
-                }
-                for q in [2 * i, 2 * i + 1] {
-                    if !pset.contains(&q) {
-                        term.div_linear(xs[q], ur, xe[q]);
-                    }
-                }
-                fac.add(&term);
-            }
-            if !pset.is_empty() {
-                let mut upow = one;
-                for _ in 0..pset.len() {
-                    upow = upow * u;
-                }
-                fac.scale(Cx::real(one / upow), u_r * (pset.len() as f64 + 1.0));
-            }
-            fac.normalise()?;
-            let fm = if mult == 1 { fac } else { fac.pow(mult)? };
+            let fm = pass_factor(k, frame, &members.in_group[j], j, mult, len, r)?;
             f = f.mul(&fm);
             f.normalise()?;
         }
     }
-    // The profile's factor.
+    profile_factor(&mut f, p, k, frame.centre, r, members.profile_in);
+    f.normalise()?;
+    Ok(f)
+}
+
+/// Multiplies `f` by the unit profile's Z_0(s) (1, 1/s or b / (s^2 + b^2))
+/// with its in-group poles divided out.
+fn profile_factor<T: Real>(
+    f: &mut Series<T>,
+    p: &Problem,
+    k: &Consts<T>,
+    centre: Cx<T>,
+    r: T,
+    profile_in: [bool; 2],
+) {
+    let u_r = T::UNIT_ROUNDOFF;
     let rr = Cx::real(r);
     match p.unit {
         UnitProfile::Impulse => {}
@@ -458,10 +586,16 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
             }
         }
     }
-    f.normalise()?;
-    // eta_j: complete symmetric sums of the scaled deltas, via power sums;
-    // |eta_j| is bounded by the same sums of |delta|, and so is its error
-    // (times a few round-offs per operation).
+}
+
+/// eta_0..eta_extra, the complete homogeneous symmetric sums of the scaled
+/// offsets delta_p / r (with multiplicity), from the power sums
+/// S_k = sum_p ord_p (delta_p / r)^k: eta_0 = 1, eta_k = (1/k) sum_{i=1..k}
+/// S_i eta_{k-i} (docs/model.md, "Analytic solutions" 2.2). Also returns
+/// the same sums of |delta_p / r|, which bound |eta_j| and its error (times
+/// a few round-offs per operation).
+fn symmetric_sums<T: Real>(deltas: &[(Cx<T>, usize)], extra: usize) -> (Vec<Cx<T>>, Vec<f64>) {
+    let one = T::of(1.0);
     let mut eta = vec![Cx::<T>::zero(); extra + 1];
     let mut eta_abs = vec![0.0f64; extra + 1];
     eta[0] = Cx::one();
@@ -469,7 +603,7 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
     if extra > 0 {
         let mut ps = vec![Cx::<T>::zero(); extra + 1];
         let mut ps_abs = vec![0.0f64; extra + 1];
-        for &(d, o) in &deltas {
+        for &(d, o) in deltas {
             let mut pw = Cx::one();
             let mut pw_abs = 1.0;
             let da = d.abs_f64();
@@ -491,50 +625,104 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
             eta_abs[kk] = s_abs / kk as f64;
         }
     }
-    // Q_i = sum_j eta_j e_{m-1+j-i}, i = 0..len-1.
-    let mut q = vec![Cx::<T>::zero(); len];
-    let mut q_err = vec![0.0f64; len];
-    let mut q_abs = vec![0.0f64; len];
-    let mut tail = vec![0.0f64; len];
-    // delta_p carries the relative error of X (a few round-offs); eta_j's
-    // relative error grows like j of those.
-    let eta_rel = |j: usize| u_r * (8.0 + 6.0 * j as f64);
-    for i in 0..len {
-        let mut mag = 0.0;
-        for j in 0..=extra {
-            let l = (m - 1 + j) as isize - i as isize;
-            if l < 0 || l as usize >= len {
-                continue;
-            }
-            let l = l as usize;
-            q[i] += eta[j] * f.c[l];
-            let fa = f.c[l].abs_f64();
-            q_err[i] += eta_abs[j] * (f.err[l] + eta_rel(j) * fa);
-            mag += eta_abs[j] * fa;
-            if j == extra && extra > 0 {
-                tail[i] += eta_abs[j] * (fa + f.err[l]);
-            }
-        }
-        q_err[i] += u_r * (2.0 + extra as f64) * mag;
-        q_abs[i] = q[i].abs_f64();
-    }
-    let kappa = 8.0 + 4.0 * (len as f64).sqrt();
-    let mut e2 = f.e2 + r_log2 * (1 - m as i64);
-    // Fold the scale into the coefficients where they stay well inside the
-    // range (exact: a power of two), so evaluation needs no rescaling.
-    let qmax = q_abs
-        .iter()
-        .zip(&q_err)
-        .fold(0.0f64, |a, (x, y)| a.max(x + y));
-    if qmax > 0.0 && (-800..=800).contains(&(e2 + exponent_of(qmax))) && e2.abs() < 1000 {
+    (eta, eta_abs)
+}
+
+/// The coefficients of the group's polynomial in r t,
+/// Q_i = sum_{j=0..J} eta_j e_{m-1+j-i} (i = 0..len-1, e_l the Taylor
+/// coefficients of F), with their error bounds, |Q_i|, and the truncation
+/// term (the last included j-term, J > 0 only).
+struct Coefficients<T> {
+    q: Vec<Cx<T>>,
+    q_err: Vec<f64>,
+    q_abs: Vec<f64>,
+    tail: Vec<f64>,
+}
+
+impl<T: Real> Coefficients<T> {
+    fn new(f: &Series<T>, eta: &[Cx<T>], eta_abs: &[f64], m: usize) -> Self {
+        let u_r = T::UNIT_ROUNDOFF;
+        let len = f.c.len();
+        let extra = eta.len() - 1;
+        let mut q = vec![Cx::<T>::zero(); len];
+        let mut q_err = vec![0.0f64; len];
+        let mut q_abs = vec![0.0f64; len];
+        let mut tail = vec![0.0f64; len];
+        // delta_p carries the relative error of X (a few round-offs); eta_j's
+        // relative error grows like j of those.
+        let eta_rel = |j: usize| u_r * (8.0 + 6.0 * j as f64);
         for i in 0..len {
-            q[i] = q[i].ldexp(e2);
-            q_err[i] = q_err[i].ldexp(e2);
-            q_abs[i] = q_abs[i].ldexp(e2);
-            tail[i] = tail[i].ldexp(e2);
+            let mut mag = 0.0;
+            for j in 0..=extra {
+                let l = (m - 1 + j) as isize - i as isize;
+                if l < 0 || l as usize >= len {
+                    continue;
+                }
+                let l = l as usize;
+                q[i] += eta[j] * f.c[l];
+                let fa = f.c[l].abs_f64();
+                q_err[i] += eta_abs[j] * (f.err[l] + eta_rel(j) * fa);
+                mag += eta_abs[j] * fa;
+                if j == extra && extra > 0 {
+                    tail[i] += eta_abs[j] * (fa + f.err[l]);
+                }
+            }
+            q_err[i] += u_r * (2.0 + extra as f64) * mag;
+            q_abs[i] = q[i].abs_f64();
         }
-        e2 = 0;
+        Coefficients {
+            q,
+            q_err,
+            q_abs,
+            tail,
+        }
     }
+
+    /// Folds the overall scale 2^e2 into the coefficients where they stay
+    /// well inside the range (exact: a power of two), so evaluation needs
+    /// no rescaling. Returns the scale left over (0 when folded).
+    fn fold_scale(&mut self, e2: i64) -> i64 {
+        let qmax = self
+            .q_abs
+            .iter()
+            .zip(&self.q_err)
+            .fold(0.0f64, |a, (x, y)| a.max(x + y));
+        if qmax > 0.0 && (-800..=800).contains(&(e2 + exponent_of(qmax))) && e2.abs() < 1000 {
+            for i in 0..self.q.len() {
+                self.q[i] = self.q[i].ldexp(e2);
+                self.q_err[i] = self.q_err[i].ldexp(e2);
+                self.q_abs[i] = self.q_abs[i].ldexp(e2);
+                self.tail[i] = self.tail[i].ldexp(e2);
+            }
+            0
+        } else {
+            e2
+        }
+    }
+}
+
+/// Builds the group's polynomial in t: the sum of its residues of
+/// W(s) Z_0(s) e^{st} (eq (14)-(29); docs/model.md, "Analytic solutions"
+/// 2.2) as e^{ct} r^{1-m} sum_i (r t)^i / i! Q_i.
+pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Result<GroupPoly<T>> {
+    let frame = Frame::new(p, k, g);
+    let centre = frame.centre;
+    let (r_f, r_log2) = scale_radius(g, centre);
+    let r = T::of(1.0).ldexp(r_log2);
+    let members = Members::new(p, k, &frame, g, r);
+    let m = members.order();
+    let extra = extra_terms(m, members.spread(), centre, r_f)?;
+    let len = m + extra;
+    let f = analytic_factor(p, k, &frame, &members, len, r)?;
+    let (eta, eta_abs) = symmetric_sums(&members.deltas, extra);
+    let mut coefficients = Coefficients::new(&f, &eta, &eta_abs, m);
+    let e2 = coefficients.fold_scale(f.e2 + r_log2 * (1 - m as i64));
+    let Coefficients {
+        q,
+        q_err,
+        q_abs,
+        tail,
+    } = coefficients;
     Ok(GroupPoly {
         centre,
         r,
@@ -543,7 +731,7 @@ pub(crate) fn build_group<T: Real>(p: &Problem, k: &Consts<T>, g: &Group) -> Res
         q_abs,
         tail,
         e2,
-        kappa,
+        kappa: 8.0 + 4.0 * (len as f64).sqrt(),
         centre_abs: centre.abs_f64(),
         weight: g.weight,
     })
@@ -586,8 +774,7 @@ fn scalar_product<T: Real>(
     p: &Problem,
     k: &Consts<T>,
     in_group: &[Vec<usize>],
-    x_of: &impl Fn(usize, T) -> Cx<T>,
-    x_err: &impl Fn(usize, T, Cx<T>) -> f64,
+    frame: &Frame<'_, T>,
 ) -> Result<(Cx<T>, f64, i64)> {
     let u_r = T::UNIT_ROUNDOFF;
     let one = T::of(1.0);
@@ -606,15 +793,15 @@ fn scalar_product<T: Real>(
             fac = Cx::real(k.alpha);
             ferr = u_r * alpha_abs;
             for i in 0..nmodes {
-                let (x0, x1) = (x_of(2 * i, u), x_of(2 * i + 1, u));
+                let (x0, x1) = (frame.x(2 * i, u), frame.x(2 * i + 1, u));
                 let t = (x0 * x1).recip().scale(k.kb_force_gain[i]);
-                let rel = u_r * (x_err(2 * i, u, x0) + x_err(2 * i + 1, u, x1) + 8.0);
+                let rel = u_r * (frame.x_err(2 * i, u, x0) + frame.x_err(2 * i + 1, u, x1) + 8.0);
                 fac = fac - t;
                 ferr += rel * t.abs_f64() + u_r * fac.abs_f64();
             }
         } else {
-            let xs: Vec<Cx<T>> = (0..2 * nmodes).map(|q| x_of(q, u)).collect();
-            let xe: Vec<f64> = (0..2 * nmodes).map(|q| x_err(q, u, xs[q])).collect();
+            let xs: Vec<Cx<T>> = (0..2 * nmodes).map(|q| frame.x(q, u)).collect();
+            let xe: Vec<f64> = (0..2 * nmodes).map(|q| frame.x_err(q, u, xs[q])).collect();
             let mut a = Cx::real(k.alpha);
             let mut arel = u_r;
             for &q in pset {

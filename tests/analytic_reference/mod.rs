@@ -1,18 +1,218 @@
 //! Shared by the analytic tests: W(s) Z_0(s) straight from eq (8) and the
 //! profile transforms, in double-double, as an independent reference.
+//!
+//! The double-double arithmetic is the tests' own (built on `twofloat`'s
+//! sums and products), written apart from the library's
+//! (`analytic::precision`): reciprocal by Newton's iteration, exp with a
+//! finer argument reduction, sin/cos by double-angle steps. So an error in
+//! the library's arithmetic cannot cancel out of the comparison.
+#![allow(dead_code)]
+
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
 use corrugation::ModalModel;
 use corrugation::analytic::InitialProfile;
-use corrugation::analytic::precision::{Cx, DoubleDouble, Real};
+use twofloat::TwoFloat;
 
-/// Double-double.
-pub type D = DoubleDouble;
-/// Complex double-double.
-pub type C = Cx<D>;
+/// Double-double (about 106 significant bits).
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct D(TwoFloat);
 
 /// A double as double-double.
 pub fn d(x: f64) -> D {
     D::of(x)
+}
+
+impl D {
+    /// Exact conversion from a double.
+    pub fn of(x: f64) -> D {
+        D(TwoFloat::from(x))
+    }
+
+    /// 2 pi.
+    pub fn tau() -> D {
+        D(twofloat::consts::TAU)
+    }
+
+    /// Rounding to the nearest double.
+    pub fn to_f64(self) -> f64 {
+        self.0.hi() + self.0.lo()
+    }
+
+    /// 1 / x: two Newton steps y <- y + y (1 - x y) from the double
+    /// reciprocal (each doubles the correct bits: 53 -> 106).
+    pub fn recip(self) -> D {
+        let one = D::of(1.0);
+        let mut y = D::of(1.0 / self.0.hi());
+        for _ in 0..2 {
+            y = y + y * (one - self * y);
+        }
+        y
+    }
+
+    /// x 2^e for a moderate e (exact).
+    fn ldexp(self, e: i32) -> D {
+        D(self.0 * 2f64.powi(e))
+    }
+
+    /// e^x: x = k ln 2 + r, then e^(r / 1024) - 1 by Taylor series, squared
+    /// back ten times in the form s (2 + s) that keeps e^y - 1 accurate.
+    pub fn exp(self) -> D {
+        let ln2 = D(twofloat::consts::LN_2);
+        let k = (self.0.hi() / std::f64::consts::LN_2).round();
+        let r = (self - ln2 * D::of(k)).ldexp(-10);
+        // |r| <= 0.35 / 1024: 11 terms reach 1e-40.
+        let mut term = r;
+        let mut sum = r;
+        for n in 2..=11 {
+            term = term * r / D::of(n as f64);
+            sum = sum + term;
+        }
+        for _ in 0..10 {
+            sum = sum * (D::of(2.0) + sum);
+        }
+        (D::of(1.0) + sum).ldexp(k as i32)
+    }
+
+    /// (sin x, cos x): x = k pi/2 + y, then sin and cos - 1 of y / 16 by
+    /// Taylor series, doubled back four times (sin 2y = 2 s (1 + c1),
+    /// cos 2y - 1 = 2 c1 (c1 + 2) with c1 = cos y - 1).
+    pub fn sin_cos(self) -> (D, D) {
+        let half_pi = D(twofloat::consts::FRAC_PI_2);
+        let k = (self.0.hi() / std::f64::consts::FRAC_PI_2).round();
+        let y = (self - half_pi * D::of(k)).ldexp(-4);
+        let y2 = y * y;
+        // |y| <= 0.05: terms to y^25 / 25! reach 1e-58.
+        let (mut s, mut c1) = (y, -(y2 * D::of(0.5)));
+        let (mut ts, mut tc) = (y, -(y2 * D::of(0.5)));
+        for n in 1..12 {
+            let (a, b) = ((2 * n) as f64, (2 * n + 1) as f64);
+            ts = -(ts * y2 / D::of(a * b));
+            s = s + ts;
+            let (a, b) = ((2 * n + 1) as f64, (2 * n + 2) as f64);
+            tc = -(tc * y2 / D::of(a * b));
+            c1 = c1 + tc;
+        }
+        for _ in 0..4 {
+            let s2 = D::of(2.0) * s * (D::of(1.0) + c1);
+            c1 = D::of(2.0) * c1 * (c1 + D::of(2.0));
+            s = s2;
+        }
+        let c = D::of(1.0) + c1;
+        match (k.rem_euclid(4.0)) as i64 {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        }
+    }
+}
+
+impl Add for D {
+    type Output = D;
+    fn add(self, o: D) -> D {
+        D(self.0 + o.0)
+    }
+}
+impl Sub for D {
+    type Output = D;
+    fn sub(self, o: D) -> D {
+        D(self.0 - o.0)
+    }
+}
+impl Mul for D {
+    type Output = D;
+    fn mul(self, o: D) -> D {
+        D(self.0 * o.0)
+    }
+}
+impl Div for D {
+    type Output = D;
+    #[allow(clippy::suspicious_arithmetic_impl)]
+    fn div(self, o: D) -> D {
+        self * o.recip()
+    }
+}
+impl Neg for D {
+    type Output = D;
+    fn neg(self) -> D {
+        D(-self.0)
+    }
+}
+
+/// Complex double-double.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct C {
+    /// Real part.
+    pub re: D,
+    /// Imaginary part.
+    pub im: D,
+}
+
+impl C {
+    /// re + i im.
+    pub fn new(re: D, im: D) -> C {
+        C { re, im }
+    }
+    /// A real number.
+    pub fn real(re: D) -> C {
+        C::new(re, d(0.0))
+    }
+    /// 0.
+    pub fn zero() -> C {
+        C::real(d(0.0))
+    }
+    /// 1.
+    pub fn one() -> C {
+        C::real(d(1.0))
+    }
+    /// z times a real.
+    pub fn scale(self, k: D) -> C {
+        C::new(self.re * k, self.im * k)
+    }
+    /// e^z.
+    pub fn exp(self) -> C {
+        let m = self.re.exp();
+        let (s, c) = self.im.sin_cos();
+        C::new(m * c, m * s)
+    }
+}
+
+impl Add for C {
+    type Output = C;
+    fn add(self, o: C) -> C {
+        C::new(self.re + o.re, self.im + o.im)
+    }
+}
+impl AddAssign for C {
+    fn add_assign(&mut self, o: C) {
+        *self = *self + o;
+    }
+}
+impl Sub for C {
+    type Output = C;
+    fn sub(self, o: C) -> C {
+        C::new(self.re - o.re, self.im - o.im)
+    }
+}
+impl Mul for C {
+    type Output = C;
+    fn mul(self, o: C) -> C {
+        C::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
+    }
+}
+impl Div for C {
+    type Output = C;
+    #[allow(clippy::suspicious_arithmetic_impl)]
+    fn div(self, o: C) -> C {
+        // z / w = z conj(w) / |w|^2 (the magnitudes here are far from
+        // overflow).
+        let inv = (o.re * o.re + o.im * o.im).recip();
+        (self * C::new(o.re, -o.im)).scale(inv)
+    }
 }
 
 /// W(s) Z_0(s) for a unit profile, straight from eq (8).
@@ -47,4 +247,34 @@ pub fn transform(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, s: C
         }
         InitialProfile::Bump { .. } => unreachable!(),
     }
+}
+
+/// The reference arithmetic itself, against identities and known digits.
+#[test]
+fn reference_arithmetic_is_double_double_accurate() {
+    let tol = 1e-30;
+    for x in [0.1, 1.0, 3.0, -7.5, 40.0, 300.0] {
+        let one = D::of(x).exp() * (-D::of(x)).exp();
+        assert!((one - d(1.0)).to_f64().abs() < tol, "exp {x}");
+    }
+    // e^1 and e^10 against their correctly rounded double-double digits.
+    let e = D::of(1.0).exp() - D(twofloat::consts::E);
+    assert!(e.to_f64().abs() < 2.0 * tol);
+    let e10 = D::of(10.0).exp() - (d(22026.465794806718) + d(-1.378_013_470_051_737_2e-12));
+    assert!(e10.to_f64().abs() < 22026.0 * 2.0 * tol);
+    for x in [0.3, 1.0, 2.5, -4.0, 100.0, 12345.6] {
+        let (s, c) = D::of(x).sin_cos();
+        assert!((s * s + c * c - d(1.0)).to_f64().abs() < tol, "sin_cos {x}");
+        assert!((s.to_f64() - x.sin()).abs() < 1e-15 * (1.0 + x.abs() * 1e-3));
+    }
+    let pi = D(twofloat::consts::PI);
+    let (s6, _) = (pi / d(6.0)).sin_cos();
+    assert!((s6 - d(0.5)).to_f64().abs() < tol);
+    let (_, c3) = (pi / d(3.0)).sin_cos();
+    assert!((c3 - d(0.5)).to_f64().abs() < tol);
+    let third = d(1.0) / d(3.0);
+    assert!((third * d(3.0) - d(1.0)).to_f64().abs() < tol);
+    let z = C::new(d(3.0), d(-4.0));
+    let q = (C::one() / z) * z - C::one();
+    assert!(q.re.to_f64().abs() < tol && q.im.to_f64().abs() < tol);
 }
