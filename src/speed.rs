@@ -28,6 +28,22 @@ pub const Z975: f64 = 1.959_963_984_540_054;
 pub const MAX_NORMAL_STD: f64 = 0.2;
 
 /// A distribution of pass-speed ratios x (mean speed ratio 1 unless stated).
+///
+/// # Example
+///
+/// The uniform on [0.9, 1.1] of eq (30): mean 1, variance
+/// (c2 - c1)^2 / 12 = 3.333e-3 (eq 37), 95 % of passes within a width 0.19.
+///
+/// ```
+/// use corrugation::speed::SpeedDistribution;
+///
+/// let u = SpeedDistribution::Uniform { lower: 0.9, upper: 1.1 };
+/// assert!((u.mean() - 1.0).abs() < 1e-15);
+/// assert!((u.variance() - 0.2f64.powi(2) / 12.0).abs() < 1e-15);
+/// assert!((u.width95() - 0.19).abs() < 1e-12);
+/// assert!((u.pdf(1.05).unwrap() - 5.0).abs() < 1e-12);
+/// assert!((u.cdf(0.95) - 0.25).abs() < 1e-12);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum SpeedDistribution {
     /// Every pass at the mean speed, x = 1 (the baseline).
@@ -96,6 +112,24 @@ pub enum Spread {
 impl SpeedDistribution {
     /// A symmetric distribution about 1 of the given family and spread.
     /// A zero spread gives [`SpeedDistribution::Constant`].
+    ///
+    /// # Example
+    ///
+    /// A uniform of std 5 % is 1 -+ sqrt(3) 0.05; its 95 % width is 95 % of
+    /// its full width.
+    ///
+    /// ```
+    /// use corrugation::speed::{Family, SpeedDistribution, Spread};
+    ///
+    /// let u = SpeedDistribution::symmetric(Family::Uniform, Spread::Std(0.05))?;
+    /// let half = 3f64.sqrt() * 0.05;
+    /// assert_eq!(u, SpeedDistribution::Uniform { lower: 1.0 - half, upper: 1.0 + half });
+    /// assert!((u.std() - 0.05).abs() < 1e-15);
+    /// assert!((u.width95() - 0.95 * 2.0 * half).abs() < 1e-12);
+    /// let c = SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.0))?;
+    /// assert_eq!(c, SpeedDistribution::Constant);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn symmetric(family: Family, spread: Spread) -> Result<Self> {
         let (name, v) = match spread {
             Spread::Std(s) => ("std", s),

@@ -139,7 +139,7 @@ fn against_simulator(prof: InitialProfile, std: f64, n: usize) -> f64 {
 #[test]
 fn paper_sequences_agree_with_the_simulator() {
     // The differences are the simulator's grid error (dx^2 for smooth
-    // profiles, dx for a bump's edges; see docs/analytic.md 4.1: 9.7e-7 for
+    // profiles, dx for a bump's edges; see docs/model.md, "Analytic solutions" 4.1: 9.7e-7 for
     // this sine at 2 m, 1.2e-8 for the step, 5e-5 for the bump at dx 2e-4).
     // Measured here (6 m): sine 5.8e-7 and 9.8e-7, step 5.6e-9, bump
     // 1.0e-5; the bounds are 3 to 5 times those.

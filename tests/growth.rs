@@ -44,7 +44,8 @@ fn g(model: &ModalModel, family: Family, spread: Spread) -> corrugation::growth:
 #[test]
 fn doubling_the_std_roughly_halves_the_growth_rate() {
     // The paper: 2 % -> 4 % (and 4 % -> 8 %) takes about twice the passes.
-    // In the sigma >> zeta regime G_r ~ 1 / sigma (model-notes), so the
+    // In the sigma >> zeta regime G_r ~ 1 / sigma (docs/model.md, "Results on the
+    // Table-1-like example model"), so the
     // ratio tends to 2 from below as sigma / zeta grows; accept 1.6-2.4.
     let m = example(2e-7);
     let r2 = g(&m, Family::Normal, Spread::Std(0.02)).growth_rate;
@@ -99,9 +100,10 @@ fn five_times_damping_and_5_percent_std_gives_grind_factor_about_3() {
 
 #[test]
 fn growth_peak_side_follows_the_sign_of_the_wear_gain() {
-    // K_b > 0 (model-notes' sign: c < 0, creepage falls with load): the peak
+    // K_b > 0 (docs/model.md, "The sign of the wear gain": c < 0, creepage
+    // falls with load): the peak
     // is above the 297.53 Hz resonance; K_b < 0 puts it below. For a 5 %
-    // spread the notes quote roughly 318 Hz and 278 Hz.
+    // spread docs/model.md quotes 317.8 Hz and about 278 Hz.
     let res = 297.53;
     for (kb, above) in [(2e-7, true), (-2e-7, false)] {
         let m = example(kb);
@@ -119,7 +121,8 @@ fn growth_peak_side_follows_the_sign_of_the_wear_gain() {
             "K_b {kb}: {}",
             n.peak_frequency_hz
         );
-        // Both signs grow at nearly the same rate (model-notes): within 15 %.
+        // Both signs grow at nearly the same rate (docs/model.md, "The sign of
+        // the wear gain"): within 15 %.
         let other = g(&example(-kb), Family::Normal, Spread::Std(0.05)).growth_rate;
         assert!((n.growth_rate / other - 1.0).abs() < 0.15);
     }
@@ -276,7 +279,8 @@ fn accelerated_wear_error_exact_and_paper_estimate() {
     assert!((e.paper_estimate_percent - paper).abs() <= 1e-12 * paper);
     // The per-pass peak gains are accurate to ~1e-12 relative (see the
     // reference tests), so the exact error is resolved: it is far below the
-    // paper's estimate here (model-notes: eq (36) overstates it 17-60x).
+    // paper's estimate here (docs/model.md, "What is computed": eq (36)
+    // overstates it 7.5-50x).
     println!(
         "eq36 {:.4} %, exact {:.5} % (ratio {:.1})",
         e.paper_estimate_percent,

@@ -24,7 +24,7 @@ fn peak_frequency(tf: &PassTransfer, lo: f64, hi: f64, step: f64) -> f64 {
     best.1
 }
 
-/// model-notes.md "Sign of the wear gain": K_b > 0 puts the growth peak above
+/// docs/model.md, "The sign of the wear gain": K_b > 0 puts the growth peak above
 /// the resonance, K_b < 0 below it. For one mode near resonance
 /// ln|A| ~ K_b (1 - K_c (w_i^2 - w^2) / |D|^2), whose maximum for K_b > 0 is
 /// at w ~ w_i (1 + zeta) (298.2 Hz here) and for K_b < 0 at w_i (1 - zeta)

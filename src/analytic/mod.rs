@@ -232,6 +232,38 @@ impl AnalyticSolution {
     /// Sets up the solution with default [`AnalyticOptions`].
     /// `speed_ratios` are the passes' a_k (pass speed / mean speed), in any
     /// order (W is a product); it may be empty (n = 0: the initial profile).
+    ///
+    /// # Example
+    ///
+    /// A step of height h after one pass at speed ratio a over one mode,
+    /// against the closed form of docs/model.md, "Analytic solutions" 2.3:
+    /// z_1(t) = h [alpha - K_b (K_c / w^2) (1 - e^{-zeta w t / a}
+    /// (cos(w_d t / a) + zeta / sqrt(1 - zeta^2) sin(w_d t / a)))], t = x / V.
+    ///
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::analytic::{AnalyticSolution, InitialProfile};
+    ///
+    /// let mut model = ModalModel::example(2e-4);
+    /// model.modes.truncate(1);
+    /// let (a, h) = (1.05, 1e-6);
+    /// let x = [0.001, 0.01, 0.05, 0.2];
+    /// let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: h })?;
+    /// let z = sol.profile_at(&x)?.z;
+    ///
+    /// let m = &model.modes[0];
+    /// let (w, zeta, kb) = (m.angular_frequency(), m.damping_ratio, model.wear_gain);
+    /// let kc = m.force_gain(model.contact_stiffness);
+    /// let wd = w * (1.0 - zeta * zeta).sqrt();
+    /// for (xi, zi) in x.iter().zip(&z) {
+    ///     let ta = xi / model.mean_speed / a;
+    ///     let ring = (-zeta * w * ta).exp()
+    ///         * ((wd * ta).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * ta).sin());
+    ///     let closed = h * (1.0 + kb - kb * kc / (w * w) * (1.0 - ring));
+    ///     assert!((zi - closed).abs() < 1e-13 * h, "{zi} vs {closed}");
+    /// }
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn new(model: &ModalModel, speed_ratios: &[f64], profile: InitialProfile) -> Result<Self> {
         Self::with_options(model, speed_ratios, profile, AnalyticOptions::default())
     }
@@ -349,6 +381,25 @@ impl AnalyticSolution {
     }
 
     /// alpha^n = (1 + K_b)^n, the limit of W(s) as s -> infinity.
+    ///
+    /// # Example
+    ///
+    /// An impulse keeps a delta(x) term of weight alpha^n A
+    /// (`delta_coefficient`): after 1000 passes at K_b = 2e-4,
+    /// alpha^n = 1.0002^1000 = 1.22138.
+    ///
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::analytic::{AnalyticSolution, InitialProfile};
+    ///
+    /// let model = ModalModel::example(2e-4);
+    /// let impulse = InitialProfile::Impulse { area: 1e-9 };
+    /// let sol = AnalyticSolution::new(&model, &[1.0; 1000], impulse)?;
+    /// assert!((sol.alpha_power() - 1.22138).abs() < 1e-5);
+    /// let p = sol.profile_at(&[0.1])?;
+    /// assert_eq!(p.delta_coefficient, Some(1e-9 * sol.alpha_power()));
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn alpha_power(&self) -> f64 {
         (self.passes as f64 * self.problem.wear_gain.ln_1p()).exp()
     }

@@ -425,7 +425,10 @@ impl<T: Real> Members<T> {
 
     /// max_p |delta_p / r|.
     fn spread(&self) -> f64 {
-        self.deltas.iter().map(|d| d.0.abs_f64()).fold(0.0, f64::max)
+        self.deltas
+            .iter()
+            .map(|d| d.0.abs_f64())
+            .fold(0.0, f64::max)
     }
 }
 

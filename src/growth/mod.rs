@@ -1,6 +1,6 @@
 //! The expected growth rate under a distribution of pass speeds,
 //! eq (12)-(13) and (33)-(37), with the paper's transcription errors
-//! corrected (see `model-notes.md`):
+//! corrected (docs/model.md, "Growth under speed distributions"):
 //!
 //! ```text
 //! E[f(x)] = int f(x) p(x) dx                                            eq (12)
@@ -17,9 +17,11 @@
 //! speed (rad/s); the wavelength is 2 pi V / w.
 //!
 //! * [`expected_log_gain`]: E[ln|A(i w; x)|] by a pole-aware adaptive
-//!   Gauss-Kronrod quadrature ([`quadrature`]) with a stated error bound.
+//!   Gauss-Kronrod quadrature with a stated error bound (docs/model.md,
+//!   "Quadrature and its error").
 //! * [`growth_rate`]: G_r, the peak frequency and wavelength, by a global
-//!   search over w ([`peak`]) and Brent refinement.
+//!   search over w and Brent refinement (docs/model.md, "Global peak
+//!   search").
 //! * [`grind_interval_factor`]: f = ln(1 + G_r(constant)) / ln(1 + G_r) (fig 13).
 //! * [`accelerated_wear_error`]: the paper's eq (36) and the exact error of
 //!   the accelerated-wear shortcut.
@@ -34,8 +36,8 @@
 //! 100 times the smallest damping ratio. A result that cannot meet its
 //! tolerance is refused with [`Error::Accuracy`].
 
-pub mod peak;
-pub mod quadrature;
+pub(crate) mod peak;
+pub(crate) mod quadrature;
 pub mod sweep;
 
 use num_complex::Complex64;
@@ -492,6 +494,28 @@ fn scan_pruned(
 /// Returns NaN where [`expected_log_gain_with`] would return an error (an
 /// invalid distribution or a quadrature that cannot meet its tolerance);
 /// use that function for the error bound.
+///
+/// # Example
+///
+/// At its peak, 317.8 Hz, a normal spread of 5 % std gives the example
+/// model ln g = ln(1 + G_r) with G_r = 1.495e-6 (docs/model.md, "Results on
+/// the Table-1-like example model"); at constant speed the average is the
+/// one-pass gain itself.
+///
+/// ```
+/// use corrugation::{ModalModel, PassTransfer};
+/// use corrugation::growth::expected_log_gain;
+/// use corrugation::speed::{Family, SpeedDistribution, Spread};
+///
+/// let tf = PassTransfer::new(&ModalModel::example(2e-7));
+/// let normal = SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.05))?;
+/// let omega = std::f64::consts::TAU * 317.8;
+/// let ln_g = expected_log_gain(&tf, &normal, omega);
+/// assert!((ln_g.exp_m1() / 1.495e-6 - 1.0).abs() < 5e-4);
+/// let constant = expected_log_gain(&tf, &SpeedDistribution::Constant, omega);
+/// assert_eq!(constant, tf.log_gain(omega, 1.0));
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn expected_log_gain(tf: &PassTransfer, dist: &SpeedDistribution, omega: f64) -> f64 {
     expected_log_gain_with(tf, dist, omega, &GrowthOptions::default())
         .map(|e| e.value)

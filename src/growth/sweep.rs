@@ -58,6 +58,29 @@ pub struct Sweep {
 
 /// `points` values of `measure` evenly spaced from 0 to `max_spread`
 /// (both included), then [`sweep_at`].
+///
+/// # Example
+///
+/// G_r of the example model (K_b = 2e-7) at constant speed and under a
+/// normal spread of 5 % std: 2.337e-5 and 1.495e-6 at 317.8 Hz, a
+/// grind-interval factor of 15.6 (docs/model.md, "Results on the
+/// Table-1-like example model").
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::growth::{GrowthOptions, SpreadMeasure, sweep};
+/// use corrugation::speed::Family;
+///
+/// let model = ModalModel::example(2e-7);
+/// let opts = GrowthOptions::default();
+/// let s = sweep(&model, Family::Normal, SpreadMeasure::Std, 0.05, 2, &opts)?;
+/// assert_eq!(s.spread, vec![0.0, 0.05]);
+/// assert!((s.growth_rate[0] / 2.337e-5 - 1.0).abs() < 5e-4);
+/// assert!((s.growth_rate[1] / 1.495e-6 - 1.0).abs() < 5e-4);
+/// assert!((s.peak_frequency_hz[1] - 317.8).abs() < 0.05);
+/// assert!((s.grind_interval_factor[1].unwrap() - 15.6).abs() < 0.05);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn sweep(
     model: &ModalModel,
     family: Family,
@@ -79,6 +102,26 @@ pub fn sweep(
 
 /// G_r at each spread value of `measure` for a symmetric distribution of
 /// `family` about 1 (a zero spread is constant speed).
+///
+/// # Example
+///
+/// A uniform spread of variance 4e-4 (std 2 %): G_r = 4.948e-6 at
+/// 308.2 Hz for the example model (docs/model.md, "Results on the
+/// Table-1-like example model").
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::growth::{GrowthOptions, SpreadMeasure, sweep_at};
+/// use corrugation::speed::Family;
+///
+/// let model = ModalModel::example(2e-7);
+/// let opts = GrowthOptions::default();
+/// let s = sweep_at(&model, Family::Uniform, SpreadMeasure::Variance, &[4e-4], &opts)?;
+/// assert!((s.std[0] - 0.02).abs() < 1e-15);
+/// assert!((s.growth_rate[0] / 4.948e-6 - 1.0).abs() < 5e-4);
+/// assert!((s.peak_frequency_hz[0] - 308.2).abs() < 0.05);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn sweep_at(
     model: &ModalModel,
     family: Family,
@@ -147,6 +190,26 @@ pub fn sweep_at(
 /// The damping study of fig 12-13: one [`sweep`] per damping scale factor
 /// (every mode's damping ratio multiplied by it), each against its own
 /// constant-speed baseline.
+///
+/// # Example
+///
+/// Five times the damping: G_r(0) = 4.792e-6 for the example model, and a
+/// normal spread of 5 % std makes the grind interval 3.63 times longer
+/// (the paper: about 3; docs/model.md, "Results on the Table-1-like
+/// example model").
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::growth::{GrowthOptions, SpreadMeasure, damping_study};
+/// use corrugation::speed::Family;
+///
+/// let model = ModalModel::example(2e-7);
+/// let opts = GrowthOptions::default();
+/// let study = damping_study(&model, Family::Normal, SpreadMeasure::Std, &[5.0], 0.05, 2, &opts)?;
+/// assert!((study[0].baseline.growth_rate / 4.792e-6 - 1.0).abs() < 5e-4);
+/// assert!((study[0].grind_interval_factor[1].unwrap() - 3.63).abs() < 0.005);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn damping_study(
     model: &ModalModel,
     family: Family,

@@ -163,14 +163,26 @@ mod tests {
     #[test]
     fn nan_and_minus_infinity_lose_every_comparison() {
         let m = maximize(
-            |x| if x < 0.5 { f64::NAN } else { -(x - 0.7).powi(2) },
+            |x| {
+                if x < 0.5 {
+                    f64::NAN
+                } else {
+                    -(x - 0.7).powi(2)
+                }
+            },
             0.0,
             1.0,
             1e-9,
         );
         assert!((m.x - 0.7).abs() < 1e-8, "{m:?}");
         let m = maximize(
-            |x| if x > 0.5 { f64::NEG_INFINITY } else { -(x - 0.2).powi(2) },
+            |x| {
+                if x > 0.5 {
+                    f64::NEG_INFINITY
+                } else {
+                    -(x - 0.2).powi(2)
+                }
+            },
             0.0,
             1.0,
             1e-9,

@@ -109,6 +109,37 @@ impl PassTransfer {
 
     /// ln|A(i omega; a)| for one pass, exact in all modes (eq 8 on the
     /// imaginary axis), accurate to a few ulps of its own magnitude.
+    ///
+    /// # Example
+    ///
+    /// Eq (8) by hand, A(i w; a) = 1 + K_b (1 - sum_i K_ci / D_i(i w; a))
+    /// with D_i = a^2 s^2 + 2 zeta_i w_i a s + w_i^2, at 298.15 Hz, where
+    /// the example model (K_b = 2e-7) grows fastest at constant speed:
+    /// ln|A| = 2.337e-5 (docs/model.md, "Results on the Table-1-like
+    /// example model").
+    ///
+    /// ```
+    /// use corrugation::{ModalModel, PassTransfer};
+    /// use num_complex::Complex64;
+    ///
+    /// let model = ModalModel::example(2e-7);
+    /// let tf = PassTransfer::new(&model);
+    /// let (omega, a) = (std::f64::consts::TAU * 298.15, 1.0);
+    /// let s = Complex64::new(0.0, omega);
+    /// let sum: Complex64 = model
+    ///     .modes
+    ///     .iter()
+    ///     .map(|m| {
+    ///         let w = m.angular_frequency();
+    ///         let d = a * a * s * s + 2.0 * m.damping_ratio * w * a * s + w * w;
+    ///         m.force_gain(model.contact_stiffness) / d
+    ///     })
+    ///     .sum();
+    /// let by_hand = (1.0 + model.wear_gain * (1.0 - sum)).norm().ln();
+    /// let ln_a = tf.log_gain(omega, a);
+    /// assert!((ln_a - by_hand).abs() < 1e-9 * ln_a);
+    /// assert!((ln_a / 2.337e-5 - 1.0).abs() < 5e-4);
+    /// ```
     pub fn log_gain(&self, omega: f64, speed_ratio: f64) -> f64 {
         log_abs_one_plus(self.increment_at(omega, speed_ratio))
     }

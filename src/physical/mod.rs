@@ -327,6 +327,24 @@ pub struct Derivation {
 /// modal-model rule (e.g. |F K_b| >= 1) is refused with that rule, and one
 /// whose modes miss the static identity sum_i K_ci / w_i^2 = 1 by more than
 /// [`STATIC_IDENTITY_TOLERANCE`] is refused as inaccurate.
+///
+/// # Example
+///
+/// The preset Table 1 (docs/model.md, "The preset `table1`"): Hertz
+/// semi-axis along the rail 6.2354 mm, contact stiffness 1.25432e9 N/m,
+/// wear gain 1.9850e-7 per real pass, contact mode at 297.572 Hz.
+///
+/// ```
+/// use corrugation::physical::{PhysicalParameters, derive};
+///
+/// let d = derive(&PhysicalParameters::table1())?;
+/// assert!((d.contact.semi_axis_rolling * 1e3 - 6.2354).abs() < 5e-5);
+/// assert!((d.model.contact_stiffness / 1.25432e9 - 1.0).abs() < 5e-6);
+/// assert!((d.wear.wear_gain / 1.9850e-7 - 1.0).abs() < 5e-5);
+/// let mode = &d.model.modes[d.contact_mode];
+/// assert!((mode.frequency_hz - 297.572).abs() < 5e-4);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn derive(params: &PhysicalParameters) -> Result<Derivation> {
     params.validate()?;
     let contact = params.contact_at(params.wheel_load)?;
@@ -498,7 +516,8 @@ mod tests {
         // sqrt(k_c / m_w) / 2 pi = 301.3 Hz (the rail's support softens it).
         let rigid = (m.contact_stiffness / 350.0).sqrt() / std::f64::consts::TAU;
         assert!(c.frequency_hz < rigid && c.frequency_hz > 0.98 * rigid);
-        // wear gain about 2e-7 per real pass (model-notes: G_r ~ 1e-5).
+        // wear gain about 2e-7 per real pass (docs/model.md, "The preset
+        // `table1`": G_r ~ 1e-5).
         assert!(
             m.wear_gain > 1.9e-7 && m.wear_gain < 2.1e-7,
             "{}",

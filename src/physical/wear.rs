@@ -16,7 +16,7 @@
 //!   With s = sqrt(1 - q) and f(q) = 1 - s (so q f'(q) / f(q) = (1 + s)/(2 s)):
 //!   d ln xi / d ln P = 1/3 - (1 + s)/(2 s), d ln (2b) / d ln P = 1/3, hence
 //!   c = -(1 + s) / (2 s), between -1 (q -> 0) and -infinity (q -> 1).
-//! * Wear gain (model-notes.md "Sign of the wear gain"): with z the rail height
+//! * Wear gain (docs/model.md, "The sign of the wear gain"): with z the rail height
 //!   and dP the contact-force variation, the depth worn is dz0 (1 + c dP/P0);
 //!   the height therefore changes by -c dz0 dP / P0 beyond the mean wear, and
 //!   with dP = k_c x (bracket of eq 4), K_b = -c k_c dz0 / P0 > 0. The paper's
