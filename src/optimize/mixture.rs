@@ -259,7 +259,7 @@ fn refine_max(f: &(dyn Fn(f64) -> f64 + Sync), a: f64, b: f64, start: LocalMax) 
 }
 
 /// The local maxima of `f` over a grid (see [`log_grid_with_seeds`]), each
-/// refined by Brent's method ([`crate::numeric::maximize`]) between its grid
+/// refined by Brent's method (the crate's one maximiser) between its grid
 /// neighbours. Only maxima
 /// whose grid value reaches `refine_above`, plus the largest `always` of
 /// them, are refined and returned; sorted by value, largest first. Also
