@@ -29,6 +29,21 @@ pub enum Error {
         /// The parser's message.
         reason: String,
     },
+    /// A line of a text input (a CSV table, a list of numbers) is refused.
+    /// `line` counts the file's physical lines from 1 (comments and blank
+    /// lines included); `column` is the CSV field, from 1, where it helps.
+    #[error("{what} line {line}{}: {reason}", column_suffix(.column))]
+    Line {
+        /// The kind of input, e.g. `speed log` (the command line adds the
+        /// file's path in front).
+        what: String,
+        /// Line number, from 1.
+        line: usize,
+        /// CSV field number, from 1, where it helps.
+        column: Option<usize>,
+        /// Why the line is refused (the value as written, and the rule).
+        reason: String,
+    },
     /// The numerics cannot deliver the requested accuracy; the result is
     /// refused rather than returned wrong.
     #[error("refused: {reason}")]
@@ -59,6 +74,35 @@ impl Error {
             reason: reason.into(),
         }
     }
+}
+
+impl Error {
+    /// Shorthand for [`Error::Line`].
+    pub fn at_line(
+        what: impl Into<String>,
+        line: usize,
+        column: Option<usize>,
+        reason: impl Into<String>,
+    ) -> Self {
+        Error::Line {
+            what: what.into(),
+            line,
+            column,
+            reason: reason.into(),
+        }
+    }
+
+    /// The line of the input an [`Error::Line`] names.
+    pub fn line(&self) -> Option<usize> {
+        match self {
+            Error::Line { line, .. } => Some(*line),
+            _ => None,
+        }
+    }
+}
+
+fn column_suffix(column: &Option<usize>) -> String {
+    column.map_or_else(String::new, |c| format!(", column {c}"))
 }
 
 /// Result alias used throughout the library.

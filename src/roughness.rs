@@ -28,6 +28,9 @@ pub const REFERENCE_ROUGHNESS: f64 = 1e-6;
 /// Fewest spectral lines a band must hold to be reported.
 pub const MIN_LINES_PER_BAND: usize = 3;
 
+/// Fewest samples of a roughness profile.
+pub const MIN_PROFILE_SAMPLES: usize = 64;
+
 /// Fewest samples per wavelength at a band's short edge (above Nyquist's 2).
 pub const MIN_SAMPLES_PER_WAVELENGTH: f64 = 4.0;
 
@@ -111,11 +114,11 @@ impl Profile {
         if x.len() != z.len() {
             return Err(Error::invalid("z", z.len(), "need one height per position"));
         }
-        if x.len() < 64 {
+        if x.len() < MIN_PROFILE_SAMPLES {
             return Err(Error::invalid(
                 "x",
                 x.len(),
-                "a roughness profile needs at least 64 samples",
+                format!("a roughness profile needs at least {MIN_PROFILE_SAMPLES} samples"),
             ));
         }
         for (k, (&a, &b)) in x.iter().zip(z).enumerate() {
@@ -133,7 +136,7 @@ impl Profile {
         }
         for k in 1..x.len() {
             let step = x[k] - x[k - 1];
-            if (step - dx).abs() > 1e-3 * dx {
+            if (step - dx).abs() > crate::formats::SPACING_TOLERANCE * dx {
                 return Err(Error::invalid(
                     format!("x[{}]", k + 1),
                     x[k],

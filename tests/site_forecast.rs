@@ -1,5 +1,8 @@
 //! Library checks of the site forecast and the input parsers (issue 7).
 
+use corrugation::formats::{
+    SpeedUnit, parse_limit_spectrum, parse_roughness_profile as parse_profile, parse_speed_log,
+};
 use corrugation::roughness::{LineSpectrum, Profile, ThirdOctaveBand, level_db};
 use corrugation::site::*;
 use std::f64::consts::TAU;

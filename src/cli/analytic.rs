@@ -5,9 +5,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
+use corrugation::Error;
 use corrugation::analytic::{
     AnalyticOptions, AnalyticProfile, AnalyticSolution, InitialProfile, Precision,
 };
+use corrugation::formats::parse_speed_ratios;
 use serde::Serialize;
 
 use super::common::{Format, emit, fmt_f64, load_model, read_text, to_json};
@@ -60,7 +62,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub position: f64,
     /// Text file with one pass speed ratio (pass speed / mean speed) per
-    /// line, in pass order; lines starting with `#` are comments.
+    /// line, in pass order; lines starting with `#` are comments, blank
+    /// lines only at the end (docs/formats.md).
     #[arg(long)]
     pub speeds_file: PathBuf,
     /// Positions x (m), comma separated.
@@ -91,30 +94,13 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-/// Parses a speeds file: one positive finite number per line; `#` comments.
-pub fn parse_speeds(path: &Path, text: &str) -> Result<Vec<f64>> {
-    let mut out = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if l.starts_with('#') {
-            continue;
-        }
-        let at = format!("{}:{}", path.display(), k + 1);
-        if l.is_empty() {
-            bail!("{at}: empty line (one speed ratio per line expected)");
-        }
-        let v: f64 = l
-            .parse()
-            .map_err(|_| anyhow!("{at}: '{l}': not a number (a speed ratio is expected)"))?;
-        if !(v.is_finite() && v > 0.0) {
-            bail!("{at}: {l}: a speed ratio must be a finite number > 0");
-        }
-        out.push(v);
-    }
-    if out.is_empty() {
-        bail!("{}: no speed ratios in the file", path.display());
-    }
-    Ok(out)
+/// Reads a speed-ratio file ([`parse_speed_ratios`]); a refused line is
+/// reported as `path:line: reason`.
+fn read_speed_ratios(path: &Path) -> Result<Vec<f64>> {
+    parse_speed_ratios(&read_text(path)?).map_err(|e| match e {
+        Error::Line { line, reason, .. } => anyhow!("{}:{line}: {reason}", path.display()),
+        e => anyhow!("{}: {e}", path.display()),
+    })
 }
 
 #[derive(Serialize)]
@@ -142,7 +128,7 @@ fn profile_name(p: ProfileKind) -> &'static str {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let model = load_model(&args.model)?;
-    let speeds = parse_speeds(&args.speeds_file, &read_text(&args.speeds_file)?)?;
+    let speeds = read_speed_ratios(&args.speeds_file)?;
     if args.format == Format::Toml {
         bail!("--format toml: analytic output is json or csv");
     }

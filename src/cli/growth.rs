@@ -4,9 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
+use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::{
     GrowthOptions, GrowthResult, ModeCoupling, SpreadMeasure, grind_interval_factor, growth_rate,
     sweep,
@@ -58,28 +59,14 @@ impl DistArg {
     }
 }
 
-/// Units of a speeds log.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum SpeedUnit {
-    /// Kilometres per hour.
-    Kmh,
-    /// Metres per second.
-    Ms,
-}
-
-impl SpeedUnit {
-    fn to_ms(self, v: f64) -> f64 {
-        match self {
-            SpeedUnit::Kmh => v / 3.6,
-            SpeedUnit::Ms => v,
-        }
-    }
-    fn column(self) -> &'static str {
-        match self {
-            SpeedUnit::Kmh => "speed_kmh",
-            SpeedUnit::Ms => "speed_ms",
-        }
-    }
+/// The value parser of `--speed-unit`: the names of
+/// [`SpeedUnit::ALL`] (as `--help` lists them), parsed by the library.
+pub fn speed_unit_parser() -> impl clap::builder::TypedValueParser<Value = SpeedUnit> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        SpeedUnit::ALL.map(|u| PossibleValue::new(u.name()).help(u.description())),
+    )
+    .try_map(|s| s.parse::<SpeedUnit>())
 }
 
 /// Arguments of `corrugation growth`.
@@ -119,14 +106,15 @@ pub struct Args {
     #[arg(long)]
     pub independent_modes: bool,
     /// Observed pass speeds for `--dist empirical`: a CSV file with a header
-    /// column `speed_kmh` (km/h) or `speed_ms` (m/s), or one number per line
-    /// (blank lines and lines starting with `#` skipped) with `--speed-unit`.
+    /// column `speed_kmh` (km/h), `speed_ms` (m/s) or `speed` (in
+    /// `--speed-unit`, default km/h), or one number per line with
+    /// `--speed-unit`; `#` comments and blank lines skipped (docs/formats.md).
     /// The log's mean speed replaces the model's `mean_speed`.
     #[arg(long)]
     pub speeds_log: Option<PathBuf>,
-    /// Unit of a speeds log of bare numbers (kmh or ms); must agree with the
-    /// header column when the log has one.
-    #[arg(long, value_enum)]
+    /// Unit of a speeds log of bare numbers or of a column `speed`; must
+    /// agree with the header column's unit when it names one.
+    #[arg(long, value_parser = speed_unit_parser())]
     pub speed_unit: Option<SpeedUnit>,
     /// Output format (json or csv).
     #[arg(long, value_enum, default_value_t = Format::Json)]
@@ -222,114 +210,10 @@ fn check_damping(k: f64) -> Result<()> {
     Ok(())
 }
 
-/// Reads observed pass speeds (m/s) from a log; errors name the file, the
-/// line, the value and the reason.
-pub fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
-    let text = read_text(path)?;
-    let first = text
-        .lines()
-        .enumerate()
-        .find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let Some((first_idx, first_line)) = first else {
-        bail!("{}: no speeds in the file", path.display());
-    };
-    let parse = |line_no: usize, field: &str, unit: SpeedUnit| -> Result<f64> {
-        let v: f64 = field.trim().parse().map_err(|_| {
-            anyhow!(
-                "{}: line {line_no}: {:?} is not a number ({})",
-                path.display(),
-                field.trim(),
-                unit.column()
-            )
-        })?;
-        if !(v.is_finite() && v > 0.0) {
-            bail!(
-                "{}: line {line_no}: {} = {v}: a pass speed must be a finite number > 0",
-                path.display(),
-                unit.column()
-            );
-        }
-        Ok(unit.to_ms(v))
-    };
-    let mut speeds = Vec::new();
-    let bare = first_line
-        .trim_start()
-        .starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '.'));
-    if bare {
-        // Bare numbers, one per line.
-        let Some(unit) = unit else {
-            bail!(
-                "{}: line {}: a log of bare numbers needs --speed-unit kmh|ms (or a header column speed_kmh / speed_ms)",
-                path.display(),
-                first_idx + 1
-            );
-        };
-        for (k, line) in text.lines().enumerate() {
-            let t = line.trim();
-            if t.is_empty() || t.starts_with('#') {
-                continue;
-            }
-            speeds.push(parse(k + 1, t, unit)?);
-        }
-    } else {
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .trim(csv::Trim::All)
-            .comment(Some(b'#'))
-            .flexible(false)
-            .from_reader(text.as_bytes());
-        let headers = reader
-            .headers()
-            .with_context(|| format!("{}: cannot read the CSV header", path.display()))?
-            .clone();
-        let found: Vec<(usize, SpeedUnit)> = headers
-            .iter()
-            .enumerate()
-            .filter_map(|(i, h)| match h {
-                "speed_kmh" => Some((i, SpeedUnit::Kmh)),
-                "speed_ms" => Some((i, SpeedUnit::Ms)),
-                _ => None,
-            })
-            .collect();
-        let (col, col_unit) = match found.as_slice() {
-            [one] => *one,
-            [] => bail!(
-                "{}: line {}: header {:?} has no column speed_kmh or speed_ms",
-                path.display(),
-                first_idx + 1,
-                headers.iter().collect::<Vec<_>>().join(",")
-            ),
-            _ => bail!(
-                "{}: line {}: the header has more than one speed column; keep one of speed_kmh / speed_ms",
-                path.display(),
-                first_idx + 1
-            ),
-        };
-        if let Some(u) = unit
-            && u != col_unit
-        {
-            bail!(
-                "{}: line {}: --speed-unit {:?} contradicts the header column {}",
-                path.display(),
-                first_idx + 1,
-                u,
-                col_unit.column()
-            );
-        }
-        for rec in reader.records() {
-            let rec = rec.map_err(|e| {
-                let line = e.position().map(|p| p.line()).unwrap_or(0);
-                anyhow!("{}: line {line}: {e}", path.display())
-            })?;
-            let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
-            let field = rec.get(col).unwrap_or("");
-            speeds.push(parse(line, field, col_unit)?);
-        }
-    }
-    if speeds.is_empty() {
-        bail!("{}: no speeds in the file", path.display());
-    }
-    Ok(speeds)
+/// Reads observed pass speeds (m/s) from a log ([`parse_speed_log`]);
+/// errors name the file, the line, the value and the reason.
+fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
+    parse_speed_log(&read_text(path)?, unit).map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
 /// Runs `corrugation growth`.

@@ -16,14 +16,12 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
+use corrugation::formats::{parse_profile, parse_speed_ratios, parse_third_octave_spectrum};
 use corrugation::multipass::{
     AccelerationError, SimulationOptions, SimulationState, Simulator, acceleration_error,
     sequence_speeds, simulate_observed,
 };
-use corrugation::profile::{
-    Grid, bump, parse_profile_csv, parse_speed_ratios, parse_third_octave_csv, roughness, sine,
-    step,
-};
+use corrugation::profile::{Grid, bump, roughness, sine, step};
 use corrugation::spectrum::SpectrumAnalyser;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use serde::Serialize;
@@ -186,7 +184,10 @@ struct PeakRow {
 fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
     if let Some(p) = &args.profile_csv {
         let text = read_text(p)?;
-        return parse_profile_csv(&text).map_err(|e| anyhow!("{}: {e}", p.display()));
+        let profile = parse_profile(&text)
+            .and_then(|p| p.from_origin())
+            .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+        return Ok((profile.spacing, profile.heights));
     }
     let kind = args
         .profile
@@ -201,7 +202,7 @@ fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
                 .roughness_spectrum
                 .as_ref()
                 .ok_or_else(|| anyhow!("--profile roughness needs --roughness-spectrum FILE"))?;
-            let bands = parse_third_octave_csv(&read_text(p)?)
+            let bands = parse_third_octave_spectrum(&read_text(p)?)
                 .map_err(|e| anyhow!("{}: {e}", p.display()))?;
             roughness(grid, &bands, args.roughness_seed)
                 .map_err(|e| anyhow!("{}: {e}", p.display()))?

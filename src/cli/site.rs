@@ -6,14 +6,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
+use corrugation::formats::{
+    SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log,
+};
 use corrugation::growth::{GrowthOptions, growth_rate};
 use corrugation::optimize::SpeedMixture;
 use corrugation::pass::PassTransfer;
 use corrugation::roughness::{LineSpectrum, ThirdOctaveBand, level_db};
-use corrugation::site::{
-    Crossing, LineGrowth, SpeedUnit, first_crossing, parse_limit_spectrum, parse_profile,
-    parse_speed_log,
-};
+use corrugation::site::{Crossing, LineGrowth, first_crossing};
 use corrugation::speed::SpeedDistribution;
 use serde::Deserialize;
 use serde_json::{Value, json};
@@ -21,16 +21,6 @@ use serde_json::{Value, json};
 use super::common::{Format, emit, load_model, read_text, to_json, write_atomic};
 use super::optimize::{PolicyFlags, assess, settings_from};
 use super::plot::{Panel, Series, render_png};
-
-/// Unit of the speed log (CLI form).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum UnitArg {
-    /// km/h.
-    Kmh,
-    /// m/s.
-    Ms,
-}
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
 #[derive(Debug, ClapArgs)]
@@ -52,8 +42,8 @@ pub struct Args {
     #[arg(long)]
     pub speeds_log: Option<PathBuf>,
     /// Unit of a column named `speed` (default km/h).
-    #[arg(long, value_enum)]
-    pub speed_unit: Option<UnitArg>,
+    #[arg(long, value_parser = super::growth::speed_unit_parser())]
+    pub speed_unit: Option<SpeedUnit>,
     /// Measured roughness profile: CSV with x (x, x_m, x_mm) and z (z, z_m,
     /// z_mm, z_um), uniformly spaced.
     #[arg(long)]
@@ -105,7 +95,7 @@ struct SiteFile {
     model: Option<PathBuf>,
     physical: Option<PathBuf>,
     speeds_log: Option<PathBuf>,
-    speed_unit: Option<UnitArg>,
+    speed_unit: Option<SpeedUnit>,
     roughness: Option<PathBuf>,
     passes_per_day: Option<f64>,
     limit_depth_mm: Option<f64>,
@@ -209,10 +199,7 @@ pub fn run(args: Args) -> Result<()> {
             anyhow!("--passes-per-day: the traffic is required (flag or `passes_per_day`)")
         })?,
     )?;
-    let unit = args.speed_unit.or(file.speed_unit).map(|u| match u {
-        UnitArg::Kmh => SpeedUnit::Kmh,
-        UnitArg::Ms => SpeedUnit::Ms,
-    });
+    let unit = args.speed_unit.or(file.speed_unit);
     let depth_band = match (&args.depth_band_mm, file.depth_band_mm) {
         (Some(s), _) => super::optimize::parse_range("--depth-band-mm", s)?,
         (None, Some([a, b])) => {
@@ -329,8 +316,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut plot_panels: Vec<Panel> = Vec::new();
     let horizon = horizon_years * 365.25 * passes_per_day;
     if let Some(rp) = &roughness_path {
-        let profile =
-            parse_profile(&read_text(rp)?).map_err(|e| anyhow!("{}: {e}", rp.display()))?;
+        let profile = parse_roughness_profile(&read_text(rp)?)
+            .map_err(|e| anyhow!("{}: {e}", rp.display()))?;
         let spec = LineSpectrum::of(&profile);
         let bands = spec.resolvable_bands();
         if bands.is_empty() {

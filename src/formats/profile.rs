@@ -1,0 +1,219 @@
+//! Profiles: a CSV table of positions x along the rail and heights z,
+//! uniformly spaced; each read in the unit its header names.
+
+use super::{SPACING_TOLERANCE, Table, number};
+use crate::error::{Error, Result};
+use crate::roughness::{MIN_PROFILE_SAMPLES, Profile};
+
+/// The kind of file, as errors name it.
+const WHAT: &str = "profile";
+
+/// Position columns (lower case) and their factor to metres.
+const X_COLUMNS: [(&str, f64); 3] = [("x", 1.0), ("x_m", 1.0), ("x_mm", 1e-3)];
+
+/// Height columns (lower case) and their factor to metres.
+const Z_COLUMNS: [(&str, f64); 4] = [("z", 1.0), ("z_m", 1.0), ("z_mm", 1e-3), ("z_um", 1e-6)];
+
+/// A profile sampled on a uniform grid x_j = x0 + j spacing, SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledProfile {
+    /// First position x0, m.
+    pub x0: f64,
+    /// Spacing dx = (x_{N-1} - x0) / (N - 1), m.
+    pub spacing: f64,
+    /// Heights z_j, m.
+    pub heights: Vec<f64>,
+}
+
+impl SampledProfile {
+    /// The profile on the simulation's grid x_j = j dx: refuses a first
+    /// position farther than [`SPACING_TOLERANCE`] dx from x = 0 (the
+    /// simulation takes the profile as zero before x = 0, docs/model.md
+    /// "Grid").
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::formats::parse_profile;
+    ///
+    /// let p = parse_profile("x,z\n0,0\n0.001,1e-6\n").unwrap().from_origin().unwrap();
+    /// assert_eq!(p.spacing, 0.001);
+    /// assert!(parse_profile("x,z\n0.5,0\n0.6,0\n").unwrap().from_origin().is_err());
+    /// ```
+    pub fn from_origin(self) -> Result<Self> {
+        if self.x0.abs() > SPACING_TOLERANCE * self.spacing {
+            return Err(Error::invalid(
+                "x",
+                self.x0,
+                format!(
+                    "the first position must be x = 0: the simulation grid is x_j = j dx \
+                     (dx = {} m here); shift the positions",
+                    self.spacing
+                ),
+            ));
+        }
+        Ok(self)
+    }
+
+    /// The profile as a roughness record for the one-third-octave analysis
+    /// ([`crate::roughness`]): at least [`MIN_PROFILE_SAMPLES`] samples.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::formats::parse_profile;
+    ///
+    /// let text: String = std::iter::once("x_mm,z_um\n".to_string())
+    ///     .chain((0..64).map(|j| format!("{j},0.5\n")))
+    ///     .collect();
+    /// let r = parse_profile(&text).unwrap().into_roughness().unwrap();
+    /// assert_eq!((r.spacing, r.heights.len(), r.heights[0]), (1e-3, 64, 5e-7));
+    /// ```
+    pub fn into_roughness(self) -> Result<Profile> {
+        if self.heights.len() < MIN_PROFILE_SAMPLES {
+            return Err(Error::invalid(
+                "x",
+                self.heights.len(),
+                format!("a roughness profile needs at least {MIN_PROFILE_SAMPLES} samples"),
+            ));
+        }
+        Ok(Profile {
+            spacing: self.spacing,
+            heights: self.heights,
+        })
+    }
+}
+
+/// The first column of `table` named in `names`, with its factor to metres;
+/// errors name the column kind and what was found.
+fn column(table: &Table, kind: &str, names: &[(&str, f64)]) -> Result<(usize, f64)> {
+    let list: Vec<&str> = names.iter().map(|(n, _)| *n).collect();
+    let (c, name) = table.column(&list).ok_or_else(|| {
+        Error::at_line(
+            WHAT,
+            table.header_line,
+            None,
+            format!(
+                "no {kind} column: need one of {} (header is {})",
+                list.iter()
+                    .map(|n| format!("{n:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                table.header_list()
+            ),
+        )
+    })?;
+    let factor = names.iter().find(|(n, _)| *n == name).map_or(1.0, |p| p.1);
+    Ok((c, factor))
+}
+
+/// Parses a profile: a CSV table whose header names a position column
+/// (`x` or `x_m` in m, `x_mm` in mm) and a height column (`z` or `z_m` in
+/// m, `z_mm` in mm, `z_um` in um); names without regard to case, the first
+/// match wins, other columns are ignored. At least 2 rows; x increasing and
+/// uniformly spaced: every step within [`SPACING_TOLERANCE`] (0.1 %) of the
+/// mean spacing dx = (x_{N-1} - x0) / (N - 1). `#` comment lines and blank
+/// lines anywhere.
+///
+/// # Example
+///
+/// ```
+/// use corrugation::formats::parse_profile;
+///
+/// let p = parse_profile("# measured\nx_mm,z_um\n0,1\n1,2\n2,3\n").unwrap();
+/// assert_eq!((p.x0, p.spacing), (0.0, 0.001));
+/// assert_eq!(p.heights, vec![1e-6, 2e-6, 3e-6]);
+/// let e = parse_profile("x,z\n0,0\n0.001,abc\n").unwrap_err();
+/// assert_eq!(e.line(), Some(3));
+/// ```
+pub fn parse_profile(text: &str) -> Result<SampledProfile> {
+    let Some(table) = Table::parse(WHAT, text)? else {
+        return Err(Error::parse(
+            WHAT,
+            "the file is empty (need a header such as x,z and at least 2 rows)",
+        ));
+    };
+    let (cx, fx) = column(&table, "position", &X_COLUMNS)?;
+    let (cz, fz) = column(&table, "height", &Z_COLUMNS)?;
+    let (xn, zn) = (&table.header[cx], &table.header[cz]);
+    let n = table.rows.len();
+    if n < 2 {
+        return Err(Error::parse(
+            WHAT,
+            format!("{n} data row(s); need at least 2"),
+        ));
+    }
+    let mut x: Vec<f64> = Vec::with_capacity(n);
+    let mut z = Vec::with_capacity(n);
+    for (k, (line, fields)) in table.rows.iter().enumerate() {
+        let xv = number(WHAT, *line, cx, xn, &fields[cx])? * fx;
+        let zv = number(WHAT, *line, cz, zn, &fields[cz])? * fz;
+        if k > 0 && xv <= x[k - 1] {
+            return Err(Error::at_line(
+                WHAT,
+                *line,
+                Some(cx + 1),
+                format!(
+                    "{xn} = {}: positions must increase (previous {xn} = {})",
+                    fields[cx],
+                    table.rows[k - 1].1[cx]
+                ),
+            ));
+        }
+        x.push(xv);
+        z.push(zv);
+    }
+    let dx = (x[n - 1] - x[0]) / (n - 1) as f64;
+    if !dx.is_finite() {
+        return Err(Error::parse(
+            WHAT,
+            format!(
+                "positions from {} m to {} m: the spacing is not finite",
+                x[0],
+                x[n - 1]
+            ),
+        ));
+    }
+    for k in 1..n {
+        let step = x[k] - x[k - 1];
+        if (step - dx).abs() > SPACING_TOLERANCE * dx {
+            let (line, fields) = &table.rows[k];
+            return Err(Error::at_line(
+                WHAT,
+                *line,
+                Some(cx + 1),
+                format!(
+                    "{xn} = {}: the positions must be uniformly spaced to {} % (mean spacing \
+                     {dx} m, this step {step} m); resample the profile",
+                    fields[cx],
+                    100.0 * SPACING_TOLERANCE
+                ),
+            ));
+        }
+    }
+    Ok(SampledProfile {
+        x0: x[0],
+        spacing: dx,
+        heights: z,
+    })
+}
+
+/// Parses a measured roughness profile for the one-third-octave analysis:
+/// [`parse_profile`], then [`SampledProfile::into_roughness`] (at least
+/// [`MIN_PROFILE_SAMPLES`] samples).
+///
+/// # Example
+///
+/// ```
+/// use corrugation::formats::parse_roughness_profile;
+///
+/// let text: String = std::iter::once("x_m,z_um\n".to_string())
+///     .chain((0..100).map(|j| format!("{},{}\n", j as f64 * 1e-3, j % 2)))
+///     .collect();
+/// let r = parse_roughness_profile(&text).unwrap();
+/// assert_eq!((r.heights.len(), r.heights[1]), (100, 1e-6));
+/// assert!(parse_roughness_profile("x_mm,z_um\n0,1\n1,2\n").is_err());
+/// ```
+pub fn parse_roughness_profile(text: &str) -> Result<Profile> {
+    parse_profile(text)?.into_roughness()
+}
