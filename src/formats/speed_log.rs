@@ -52,7 +52,8 @@ impl SpeedUnit {
         }
     }
 
-    /// A speed `v` in this unit, in m/s (km/h: v / 3.6).
+    /// A speed `v` in this unit, in m/s (km/h: v (1 / 3.6), the factor
+    /// rounded once).
     ///
     /// # Example
     ///
@@ -64,7 +65,7 @@ impl SpeedUnit {
     /// ```
     pub fn to_ms(self, v: f64) -> f64 {
         match self {
-            SpeedUnit::Kmh => v / 3.6,
+            SpeedUnit::Kmh => v * (1.0 / 3.6),
             SpeedUnit::Ms => v,
         }
     }
