@@ -38,10 +38,11 @@ pub struct Args {
     #[arg(long)]
     pub physical: Option<PathBuf>,
     /// Observed pass speeds: CSV with a header and a column speed,
-    /// speed_kmh or speed_ms.
+    /// speed_kmh or speed_ms, or one number per line with --speed-unit
+    /// (docs/formats.md).
     #[arg(long)]
     pub speeds_log: Option<PathBuf>,
-    /// Unit of a column named `speed` (default km/h).
+    /// Unit of a column named `speed` (default km/h) or of bare numbers.
     #[arg(long, value_parser = super::growth::speed_unit_parser())]
     pub speed_unit: Option<SpeedUnit>,
     /// Measured roughness profile: CSV with x (x, x_m, x_mm) and z (z, z_m,
