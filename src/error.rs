@@ -78,6 +78,17 @@ impl Error {
 
 impl Error {
     /// Shorthand for [`Error::Line`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::Error;
+    ///
+    /// let e = Error::at_line("speed log", 3, Some(2), "speed_kmh = -3: must be > 0");
+    /// assert_eq!(e.to_string(), "speed log line 3, column 2: speed_kmh = -3: must be > 0");
+    /// assert_eq!(e.line(), Some(3));
+    /// assert_eq!(Error::parse("profile", "empty").line(), None);
+    /// ```
     pub fn at_line(
         what: impl Into<String>,
         line: usize,

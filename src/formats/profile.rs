@@ -14,7 +14,17 @@ const X_COLUMNS: [(&str, f64); 3] = [("x", 1.0), ("x_m", 1.0), ("x_mm", 1e-3)];
 /// Height columns (lower case) and their factor to metres.
 const Z_COLUMNS: [(&str, f64); 4] = [("z", 1.0), ("z_m", 1.0), ("z_mm", 1e-3), ("z_um", 1e-6)];
 
-/// A profile sampled on a uniform grid x_j = x0 + j spacing, SI units.
+/// A profile sampled on a uniform grid x_j = x0 + j spacing, SI units
+/// (the result of [`parse_profile`]).
+///
+/// # Example
+///
+/// ```
+/// use corrugation::formats::SampledProfile;
+///
+/// let p = SampledProfile { x0: 0.0, spacing: 2e-4, heights: vec![0.0, 1e-6] };
+/// assert_eq!(p.from_origin().unwrap().heights[1], 1e-6);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampledProfile {
     /// First position x0, m.

@@ -15,6 +15,16 @@ const SPEED_COLUMNS: [&str; 4] = ["speed", "speed_kmh", "speed_ms", "speed_m_s"]
 
 /// Unit of the speeds in a speed log. In a site TOML it is written `"kmh"`
 /// or `"ms"`.
+///
+/// # Example
+///
+/// ```
+/// use corrugation::formats::SpeedUnit;
+///
+/// let u: SpeedUnit = "kmh".parse().unwrap();
+/// assert_eq!((u.name(), u.column(), u.to_ms(36.0)), ("kmh", "speed_kmh", 10.0));
+/// assert_eq!(SpeedUnit::ALL.map(|u| u.name()), ["kmh", "ms"]);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SpeedUnit {
