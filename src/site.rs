@@ -2,9 +2,9 @@
 //! the roughness spectrum, and the time until a limit is reached.
 //!
 //! * Observed speeds enter as their empirical distribution: ln|A| averaged
-//!   over the observed speed ratios themselves (model-notes: a kernel
-//!   density would add its bandwidth to the variance and flatter the
-//!   result); their mean is the mean speed V, which sets the wavelength of
+//!   over the observed speed ratios themselves (docs/model.md, "Growth
+//!   under speed distributions": a kernel density would add its bandwidth
+//!   to the variance and flatter the result); their mean is the mean speed V, which sets the wavelength of
 //!   a frequency, lambda = 2 pi V / w.
 //! * Forecast: after n passes every Fourier line of the measured profile has
 //!   its mean-square multiplied by exp(2 n ln g(w)), with
@@ -378,3 +378,16 @@ pub fn first_crossing(metric: &dyn Fn(f64) -> f64, limit: f64, horizon: f64) -> 
     }
     Crossing::NotWithin(horizon)
 }
+
+mod assess;
+mod forecast;
+mod report;
+
+pub use assess::{
+    Limit, SiteInputs, SiteLabels, SitePolicy, SiteProgress, assess, assess_with_progress,
+};
+pub use report::{
+    BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, FirstBand, Forecast,
+    GrowthCurve, LimitBand, LimitReport, ObservedGrowth, OptimalGrowth, ProfileSummary,
+    SiteAssessment, TimeToLimit,
+};

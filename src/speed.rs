@@ -93,6 +93,26 @@ pub enum Spread {
     Width95(f64),
 }
 
+/// Observed speeds as speed ratios about their mean (see
+/// [`SpeedDistribution::empirical_from_speeds`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmpiricalSpeeds {
+    /// Each speed over the mean speed (their mean is 1).
+    pub ratios: Vec<f64>,
+    /// The mean speed, in the unit of the speeds given.
+    pub mean_speed: f64,
+}
+
+impl EmpiricalSpeeds {
+    /// The empirical distribution of the ratios,
+    /// [`SpeedDistribution::Empirical`].
+    pub fn distribution(&self) -> SpeedDistribution {
+        SpeedDistribution::Empirical {
+            ratios: self.ratios.clone(),
+        }
+    }
+}
+
 impl SpeedDistribution {
     /// A symmetric distribution about 1 of the given family and spread.
     /// A zero spread gives [`SpeedDistribution::Constant`].
@@ -141,9 +161,19 @@ impl SpeedDistribution {
     }
 
     /// Empirical distribution of observed speeds (any unit), scaled by their
-    /// mean so that the mean speed ratio is exactly 1. Returns the
-    /// distribution and the mean speed (in the input's unit).
-    pub fn empirical_from_speeds(speeds: &[f64]) -> Result<(Self, f64)> {
+    /// mean so that the mean speed ratio is exactly 1: the ratios and the
+    /// mean speed (in the input's unit). Every speed must be finite and > 0.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::speed::SpeedDistribution;
+    /// let e = SpeedDistribution::empirical_from_speeds(&[70.0, 80.0, 90.0]).unwrap();
+    /// assert_eq!(e.mean_speed, 80.0);
+    /// assert_eq!(e.ratios, vec![0.875, 1.0, 1.125]);
+    /// assert!((e.distribution().mean() - 1.0).abs() < 1e-15);
+    /// ```
+    pub fn empirical_from_speeds(speeds: &[f64]) -> Result<EmpiricalSpeeds> {
         if speeds.is_empty() {
             return Err(Error::invalid("speeds", "[]", "no observed speeds"));
         }
@@ -152,7 +182,10 @@ impl SpeedDistribution {
         }
         let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
         let ratios = speeds.iter().map(|v| v / mean).collect();
-        Ok((SpeedDistribution::Empirical { ratios }, mean))
+        Ok(EmpiricalSpeeds {
+            ratios,
+            mean_speed: mean,
+        })
     }
 
     /// Checks the parameters: bounds ordered, all speed ratios > 0.
@@ -592,8 +625,8 @@ mod tests {
         assert!(SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.5)).is_err());
         assert!(SpeedDistribution::symmetric(Family::Uniform, Spread::Std(0.7)).is_err());
         assert!(SpeedDistribution::empirical_from_speeds(&[80.0, 0.0]).is_err());
-        let (e, mean) = SpeedDistribution::empirical_from_speeds(&[70.0, 80.0, 90.0]).unwrap();
-        assert_eq!(mean, 80.0);
-        assert!((e.mean() - 1.0).abs() < 1e-15);
+        let e = SpeedDistribution::empirical_from_speeds(&[70.0, 80.0, 90.0]).unwrap();
+        assert_eq!(e.mean_speed, 80.0);
+        assert!((e.distribution().mean() - 1.0).abs() < 1e-15);
     }
 }

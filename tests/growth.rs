@@ -173,7 +173,8 @@ fn a_tiny_spread_is_nearly_constant_speed() {
 #[test]
 fn empirical_with_equal_speeds_equals_constant() {
     let m = example(2e-7);
-    let (e, mean) = SpeedDistribution::empirical_from_speeds(&[80.0; 7]).unwrap();
+    let observed = SpeedDistribution::empirical_from_speeds(&[80.0; 7]).unwrap();
+    let (e, mean) = (observed.distribution(), observed.mean_speed);
     assert_eq!(mean, 80.0);
     let re = growth_rate(&m, &e, &GrowthOptions::default()).unwrap();
     let rc = growth_rate(&m, &SpeedDistribution::Constant, &GrowthOptions::default()).unwrap();
@@ -198,7 +199,9 @@ fn empirical_of_many_draws_approaches_the_parent_distribution() {
         .iter()
         .map(|x| 22.22 * x)
         .collect();
-    let (e, _) = SpeedDistribution::empirical_from_speeds(&speeds).unwrap();
+    let e = SpeedDistribution::empirical_from_speeds(&speeds)
+        .unwrap()
+        .distribution();
     let re = growth_rate(&m, &e, &GrowthOptions::default()).unwrap();
     let rn = growth_rate(&m, &d, &GrowthOptions::default()).unwrap();
     assert!(

@@ -318,7 +318,8 @@ fn candidate_growth_agrees_with_the_growth_analysis() {
         let band = default_band(&models, l.min_ratio, l.max_ratio);
         for c in candidates(&l, 0.5 * 0.0021 * l.min_ratio).unwrap() {
             let mine = verify_mixture(&models, &c.mixture, band, 0.0021 / 8.0);
-            let (theirs, hz, _) = worst_growth(&models, &c.as_driven()).unwrap();
+            let w = worst_growth(&models, &c.as_driven()).unwrap();
+            let (theirs, hz) = (w.log_growth, w.peak_frequency_hz);
             assert!(
                 (mine.log_growth - theirs).abs() <= 1e-6 * theirs,
                 "{}: {} vs {theirs}",

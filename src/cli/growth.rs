@@ -355,8 +355,9 @@ pub fn run(args: Args) -> Result<()> {
                 bail!("--dist empirical needs --speeds-log FILE");
             };
             let speeds = read_speeds_log(log, args.speed_unit)?;
-            let (dist, mean) = SpeedDistribution::empirical_from_speeds(&speeds)
+            let observed = SpeedDistribution::empirical_from_speeds(&speeds)
                 .map_err(|e| anyhow!("{}: {e}", log.display()))?;
+            let (dist, mean) = (observed.distribution(), observed.mean_speed);
             let rel = mean / model.mean_speed - 1.0;
             if rel.abs() > 0.1 {
                 eprintln!(

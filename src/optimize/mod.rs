@@ -2,8 +2,9 @@
 //! operating limits, that least lets corrugation grow.
 //!
 //! The log growth per pass at angular frequency w is
-//! E[ln|A(i w; x)|] (eq 13 with the factor n restored; model-notes), which is
-//! **linear in the distribution of x**. On a grid of speed ratios x_j
+//! E[ln|A(i w; x)|] (eq 13 with the factor n restored; docs/model.md,
+//! "Growth under speed distributions"), which is **linear in the
+//! distribution of x**. On a grid of speed ratios x_j
 //! (the *atoms*) with probabilities q_j it is sum_j q_j L(w, x_j),
 //! L = ln|A| of eq (8). Minimising the growth peak max_w of it (eq 33-34:
 //! G_r = max_w g(w) - 1, g = exp E[ln|A|]) is the minimax linear program
@@ -42,7 +43,9 @@
 //!   unchanged). Every model is just more rows; models, too, enter by
 //!   cutting planes.
 
+mod assess;
 pub mod mixture;
+mod report;
 
 use good_lp::{Expression, ProblemVariables, Solution, SolverModel, Variable, microlp, variable};
 
@@ -50,8 +53,14 @@ use crate::error::{Error, Result, require_finite, require_positive};
 use crate::modal::ModalModel;
 use crate::pass::PassTransfer;
 use crate::speed::SpeedDistribution;
+pub use assess::{
+    Assessment, Comparison, PolicyFlags, Progress, assess, assess_with_progress, settings_from,
+};
 pub use mixture::{LocalMax, SpeedMixture};
 use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
+pub use report::{
+    ComparisonReport, DistributionReport, LimitsReport, PolicyReport, RealisedReport, RobustReport,
+};
 
 /// Which average speed the policy must keep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -116,9 +125,10 @@ pub struct RobustRange {
 /// Numerical settings of [`optimal_policy`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OptimizeSettings {
-    /// Number of atoms on [min_ratio, max_ratio]; 0 picks a spacing of
-    /// zeta_min / 2 (between 41 and 401 atoms). The ratio 1 is always added.
-    pub atoms: usize,
+    /// Number of atoms on [min_ratio, max_ratio] (3 to 5000); `None` picks
+    /// a spacing of zeta_min / 2 (between 41 and 401 atoms). The ratio 1 is
+    /// always added.
+    pub atoms: Option<usize>,
     /// Speed-holding precision P (standard deviation in speed ratio) by which
     /// each atom is smeared; 0 for exact speeds.
     pub speed_precision: f64,
@@ -137,7 +147,7 @@ pub struct OptimizeSettings {
 impl Default for OptimizeSettings {
     fn default() -> Self {
         OptimizeSettings {
-            atoms: 0,
+            atoms: None,
             speed_precision: 0.0,
             robust: RobustRange::default(),
             band_hz: None,
@@ -517,6 +527,40 @@ pub fn optimal_policy(
 
 /// [`optimal_policy`] with a callback `(iteration, relative gap)` after
 /// every LP solve (for a progress display).
+///
+/// # Example
+///
+/// The example model between ratios 0.9 and 1.1 (the search band fixed
+/// to keep the example fast): the optimum's verified peak log growth per
+/// pass is within the tolerance of the LP's lower bound, and every solve
+/// was reported.
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::optimize::{
+///     MeanConstraint, OptimizeSettings, PolicyLimits, optimal_policy_with_progress,
+/// };
+/// let model = ModalModel::example(2e-7);
+/// let limits = PolicyLimits {
+///     min_ratio: 0.9,
+///     max_ratio: 1.1,
+///     max_std: None,
+///     mean: MeanConstraint::MeanSpeed,
+/// };
+/// let settings = OptimizeSettings {
+///     atoms: Some(41),
+///     band_hz: Some((200.0, 400.0)),
+///     ..OptimizeSettings::default()
+/// };
+/// let mut solves = 0;
+/// let p = optimal_policy_with_progress(&model, &limits, &settings, &mut |_, _| solves += 1)
+///     .unwrap();
+/// assert_eq!(solves, p.iterations);
+/// assert!(p.log_growth - p.lp_log_growth <= 1e-4 * p.lp_log_growth.abs());
+/// // The mean speed ratio is kept: E(x) = 1.
+/// let mean: f64 = p.speed_ratio.iter().zip(&p.probability).map(|(x, q)| x * q).sum();
+/// assert!((mean - 1.0).abs() < 1e-9);
+/// ```
 pub fn optimal_policy_with_progress(
     model: &ModalModel,
     limits: &PolicyLimits,
@@ -525,141 +569,24 @@ pub fn optimal_policy_with_progress(
 ) -> Result<OptimalPolicy> {
     model.validate()?;
     limits.validate()?;
-    require_finite("speed_precision", settings.speed_precision)?;
-    if settings.speed_precision < 0.0 {
-        return Err(Error::invalid(
-            "speed_precision",
-            settings.speed_precision,
-            "must be >= 0",
-        ));
-    }
-    require_positive("tolerance", settings.tolerance)?;
-    let models = robust_models(model, &settings.robust)?;
-    let zeta = ModalModel::min_damping_ratio_of(&models);
-    let relative_step = zeta / 8.0;
-    let (lo, hi) = (limits.min_ratio, limits.max_ratio);
-    let atoms = if settings.atoms == 0 {
-        (((hi - lo) / (0.5 * zeta)).ceil() as usize + 1).clamp(41, 401)
-    } else {
-        settings.atoms
-    };
-    if !(3..=5000).contains(&atoms) {
-        return Err(Error::invalid("atoms", atoms, "must be between 3 and 5000"));
-    }
-    let band_hz = match settings.band_hz {
-        Some((a, b)) => {
-            require_positive("fmin", a)?;
-            require_finite("fmax", b)?;
-            if b <= a {
-                return Err(Error::invalid("fmax", b, "must be > fmin"));
-            }
-            (a, b)
-        }
-        None => default_band(&models, lo, hi),
-    };
-    let cols = Columns::build(lo, hi, atoms, settings.speed_precision, 0.5 * zeta * lo)?;
-    let mean_coef = match limits.mean {
-        MeanConstraint::MeanSpeed => cols.moments(|x| x),
-        MeanConstraint::RunningTime => cols.moments(|x| 1.0 / x),
-    };
-    let m2 = cols.moments(|x| (x - 1.0) * (x - 1.0));
-    let spread = limits.max_std.map(|s| (m2.as_slice(), s * s));
-    let tfs: Vec<PassTransfer> = models.iter().map(PassTransfer::new).collect();
-    let tau = std::f64::consts::TAU;
-
-    // Initial rows: nominal model on a coarse grid (relative step 4 zeta
-    // of the mode around each resonance zone w_i / x, 5 % elsewhere) plus
-    // each mode's resonance seen at every 8th atom.
-    let mut rows: Vec<Vec<f64>> = Vec::new();
-    {
-        let mut seeds = Vec::new();
-        for mode in &model.modes {
-            for x in cols.atoms.iter().step_by(8) {
-                seeds.push(mode.angular_frequency() / x);
-            }
-        }
-        let (wlo, whi) = (tau * band_hz.0, tau * band_hz.1);
-        for mode in &model.modes {
-            let a = (0.8 * mode.angular_frequency() / hi).max(wlo);
-            let b = (1.25 * mode.angular_frequency() / lo).min(whi);
-            if b > a {
-                seeds.extend(log_grid_with_seeds(a, b, 4.0 * mode.damping_ratio, &[]));
-            }
-        }
-        let coarse = log_grid_with_seeds(wlo, whi, 0.05, &seeds);
-        for &w in &coarse {
-            rows.push(cols.row(&tfs[0], w));
-        }
-    }
-    let scale = rows
-        .iter()
-        .flat_map(|r| r.iter())
-        .fold(0.0f64, |a, &v| a.max(v.abs()));
-    if !(scale > 0.0 && scale.is_finite()) {
-        return Err(Error::Accuracy {
-            reason: format!("the growth rows have no finite non-zero scale ({scale})"),
-        });
-    }
+    check_settings(settings)?;
+    let lp = CuttingPlanes::new(model, limits, settings)?;
+    let mut rows = lp.initial_rows(model);
+    let scale = row_scale(&rows)?;
+    let spread = limits.max_std.map(|s| (lp.second_moment.as_slice(), s * s));
     let mut iterations = 0;
     loop {
         iterations += 1;
-        let (t, q) = solve_lp(&rows, scale, &mean_coef, spread)?;
-        let realised = cols.realised(&q)?;
-        // Verify on every model; collect violations.
-        let mut worst = Verified {
-            log_growth: f64::NEG_INFINITY,
-            peak_frequency_hz: f64::NAN,
-            peak_model: 0,
-            grid_points: 0,
-        };
+        let (t, q) = solve_lp(&rows, scale, &lp.mean_coef, spread)?;
+        let realised = lp.cols.realised(&q)?;
         let threshold = t + settings.tolerance * t.abs();
-        let mut new_rows = 0;
-        for (k, tf) in tfs.iter().enumerate() {
-            let grid = model_grid(&models[k], &realised, band_hz, relative_step);
-            let f = |w: f64| realised.expected_log_gain(tf, w);
-            // Refine down to 2 % below t: a sampled peak can fall short of
-            // its top by ~0.4 % at this step (see verify_mixture).
-            let (maxima, n) = refined_maxima(&f, &grid, t - 0.02 * t.abs(), 1);
-            worst.grid_points = n;
-            if let Some(top) = maxima.first()
-                && top.value > worst.log_growth
-            {
-                worst.log_growth = top.value;
-                worst.peak_frequency_hz = top.omega / tau;
-                worst.peak_model = k;
-            }
-            for m in maxima.iter().filter(|m| m.value > threshold).take(40) {
-                rows.push(cols.row(tf, m.omega));
-                new_rows += 1;
-            }
-        }
+        let (worst, cuts) = lp.verify(&realised, t, threshold);
+        let new_rows = cuts.len();
+        rows.extend(cuts);
         let gap = (worst.log_growth - t) / t.abs();
         progress(iterations, gap);
         if new_rows == 0 || gap <= settings.tolerance {
-            let (speed_ratio, probability): (Vec<f64>, Vec<f64>) = cols
-                .atoms
-                .iter()
-                .zip(&q)
-                .filter(|&(_, &p)| p > 0.0)
-                .map(|(&x, &p)| (x, p))
-                .unzip();
-            return Ok(OptimalPolicy {
-                speed_ratio,
-                probability,
-                realised,
-                log_growth: worst.log_growth,
-                growth_rate: worst.log_growth.exp_m1(),
-                peak_frequency_hz: worst.peak_frequency_hz,
-                peak_model: worst.peak_model,
-                lp_log_growth: t,
-                iterations,
-                verified_grid_points: worst.grid_points,
-                lp_rows: rows.len(),
-                models,
-                band_hz,
-                relative_step,
-                atoms: cols.atoms.len(),
-            });
+            return Ok(lp.policy(&q, realised, worst, t, iterations, rows.len()));
         }
         if iterations >= settings.max_iterations {
             return Err(Error::Accuracy {
@@ -672,24 +599,203 @@ pub fn optimal_policy_with_progress(
     }
 }
 
-/// Grind-interval factor f = ln(1 + G_r(baseline)) / ln(1 + G_r(policy))
-/// from the two peak log growths (model-notes): how many times as many
-/// passes the policy takes to reach the same amplitude. `Err(reason)` where
-/// the policy's growth is <= 0 (nothing grows; the factor is unbounded).
-pub fn grind_interval_factor(
-    baseline_log_growth: f64,
-    policy_log_growth: f64,
-) -> std::result::Result<f64, String> {
-    if policy_log_growth <= 0.0 {
-        Err(format!(
-            "no growth under the policy (peak ln g = {policy_log_growth:e} <= 0): the grind interval is unbounded"
-        ))
-    } else if baseline_log_growth <= 0.0 {
-        Err(format!(
-            "no growth at constant speed (peak ln g = {baseline_log_growth:e} <= 0): the factor is undefined"
-        ))
-    } else {
-        Ok(baseline_log_growth / policy_log_growth)
+/// Checks the numerical settings that need no model: speed precision >= 0,
+/// tolerance > 0.
+fn check_settings(settings: &OptimizeSettings) -> Result<()> {
+    require_finite("speed_precision", settings.speed_precision)?;
+    if settings.speed_precision < 0.0 {
+        return Err(Error::invalid(
+            "speed_precision",
+            settings.speed_precision,
+            "must be >= 0",
+        ));
+    }
+    require_positive("tolerance", settings.tolerance)
+}
+
+/// The number of atoms: `settings.atoms`, or a spacing of zeta_min / 2
+/// across [lo, hi] (41 to 401 atoms); between 3 and 5000.
+fn atom_count(settings: &OptimizeSettings, zeta: f64, lo: f64, hi: f64) -> Result<usize> {
+    let atoms = settings
+        .atoms
+        .unwrap_or_else(|| (((hi - lo) / (0.5 * zeta)).ceil() as usize + 1).clamp(41, 401));
+    if !(3..=5000).contains(&atoms) {
+        return Err(Error::invalid("atoms", atoms, "must be between 3 and 5000"));
+    }
+    Ok(atoms)
+}
+
+/// The search band, Hz: `settings.band_hz` checked, or [`default_band`].
+fn search_band(
+    settings: &OptimizeSettings,
+    models: &[ModalModel],
+    lo: f64,
+    hi: f64,
+) -> Result<(f64, f64)> {
+    match settings.band_hz {
+        Some((a, b)) => {
+            require_positive("fmin", a)?;
+            require_finite("fmax", b)?;
+            if b <= a {
+                return Err(Error::invalid("fmax", b, "must be > fmin"));
+            }
+            Ok((a, b))
+        }
+        None => Ok(default_band(models, lo, hi)),
+    }
+}
+
+/// The largest |entry| of the rows, by which the LP is scaled; refused
+/// when it is not finite and > 0.
+fn row_scale(rows: &[Vec<f64>]) -> Result<f64> {
+    let scale = rows
+        .iter()
+        .flat_map(|r| r.iter())
+        .fold(0.0f64, |a, &v| a.max(v.abs()));
+    if !(scale > 0.0 && scale.is_finite()) {
+        return Err(Error::Accuracy {
+            reason: format!("the growth rows have no finite non-zero scale ({scale})"),
+        });
+    }
+    Ok(scale)
+}
+
+/// The fixed parts of the cutting-plane loop: the models, the LP's columns
+/// and their moments, the band and the verification step.
+struct CuttingPlanes {
+    models: Vec<ModalModel>,
+    tfs: Vec<PassTransfer>,
+    cols: Columns,
+    /// E_j[x] (mean speed) or E_j[1/x] (timetable) of each column.
+    mean_coef: Vec<f64>,
+    /// E_j[(x - 1)^2] of each column.
+    second_moment: Vec<f64>,
+    /// The limits' [min_ratio, max_ratio].
+    range: (f64, f64),
+    band_hz: (f64, f64),
+    relative_step: f64,
+}
+
+impl CuttingPlanes {
+    fn new(model: &ModalModel, limits: &PolicyLimits, settings: &OptimizeSettings) -> Result<Self> {
+        let models = robust_models(model, &settings.robust)?;
+        let zeta = ModalModel::min_damping_ratio_of(&models);
+        let (lo, hi) = (limits.min_ratio, limits.max_ratio);
+        let atoms = atom_count(settings, zeta, lo, hi)?;
+        let band_hz = search_band(settings, &models, lo, hi)?;
+        let cols = Columns::build(lo, hi, atoms, settings.speed_precision, 0.5 * zeta * lo)?;
+        let mean_coef = match limits.mean {
+            MeanConstraint::MeanSpeed => cols.moments(|x| x),
+            MeanConstraint::RunningTime => cols.moments(|x| 1.0 / x),
+        };
+        let second_moment = cols.moments(|x| (x - 1.0) * (x - 1.0));
+        let tfs = models.iter().map(PassTransfer::new).collect();
+        Ok(CuttingPlanes {
+            models,
+            tfs,
+            cols,
+            mean_coef,
+            second_moment,
+            range: (lo, hi),
+            band_hz,
+            relative_step: zeta / 8.0,
+        })
+    }
+
+    /// Initial rows: the nominal model on a coarse grid (relative step
+    /// 4 zeta of the mode around each resonance zone w_i / x, 5 % elsewhere)
+    /// plus each mode's resonance seen at every 8th atom.
+    fn initial_rows(&self, model: &ModalModel) -> Vec<Vec<f64>> {
+        let tau = std::f64::consts::TAU;
+        let (lo, hi) = self.range;
+        let mut seeds = Vec::new();
+        for mode in &model.modes {
+            for x in self.cols.atoms.iter().step_by(8) {
+                seeds.push(mode.angular_frequency() / x);
+            }
+        }
+        let (wlo, whi) = (tau * self.band_hz.0, tau * self.band_hz.1);
+        for mode in &model.modes {
+            let a = (0.8 * mode.angular_frequency() / hi).max(wlo);
+            let b = (1.25 * mode.angular_frequency() / lo).min(whi);
+            if b > a {
+                seeds.extend(log_grid_with_seeds(a, b, 4.0 * mode.damping_ratio, &[]));
+            }
+        }
+        log_grid_with_seeds(wlo, whi, 0.05, &seeds)
+            .iter()
+            .map(|&w| self.cols.row(&self.tfs[0], w))
+            .collect()
+    }
+
+    /// Verifies `realised` on every model against the LP's bound `t`: the
+    /// worst verified peak, and the new rows (cuts) at up to 40 local
+    /// maxima per model above `threshold`.
+    fn verify(&self, realised: &SpeedMixture, t: f64, threshold: f64) -> (Verified, Vec<Vec<f64>>) {
+        let mut worst = Verified {
+            log_growth: f64::NEG_INFINITY,
+            peak_frequency_hz: f64::NAN,
+            peak_model: 0,
+            grid_points: 0,
+        };
+        let mut cuts = Vec::new();
+        for (k, tf) in self.tfs.iter().enumerate() {
+            let grid = model_grid(&self.models[k], realised, self.band_hz, self.relative_step);
+            let f = |w: f64| realised.expected_log_gain(tf, w);
+            // Refine down to 2 % below t: a sampled peak can fall short of
+            // its top by ~0.4 % at this step (see verify_mixture).
+            let (maxima, n) = refined_maxima(&f, &grid, t - 0.02 * t.abs(), 1);
+            worst.grid_points = n;
+            if let Some(top) = maxima.first()
+                && top.value > worst.log_growth
+            {
+                worst.log_growth = top.value;
+                worst.peak_frequency_hz = top.omega / std::f64::consts::TAU;
+                worst.peak_model = k;
+            }
+            for m in maxima.iter().filter(|m| m.value > threshold).take(40) {
+                cuts.push(self.cols.row(tf, m.omega));
+            }
+        }
+        (worst, cuts)
+    }
+
+    /// The policy of probabilities `q` (over the columns), verified as
+    /// `worst`, after `iterations` solves on `lp_rows` rows.
+    fn policy(
+        self,
+        q: &[f64],
+        realised: SpeedMixture,
+        worst: Verified,
+        t: f64,
+        iterations: usize,
+        lp_rows: usize,
+    ) -> OptimalPolicy {
+        let (speed_ratio, probability): (Vec<f64>, Vec<f64>) = self
+            .cols
+            .atoms
+            .iter()
+            .zip(q)
+            .filter(|&(_, &p)| p > 0.0)
+            .map(|(&x, &p)| (x, p))
+            .unzip();
+        OptimalPolicy {
+            speed_ratio,
+            probability,
+            realised,
+            log_growth: worst.log_growth,
+            growth_rate: worst.log_growth.exp_m1(),
+            peak_frequency_hz: worst.peak_frequency_hz,
+            peak_model: worst.peak_model,
+            lp_log_growth: t,
+            iterations,
+            verified_grid_points: worst.grid_points,
+            lp_rows,
+            atoms: self.cols.atoms.len(),
+            models: self.models,
+            band_hz: self.band_hz,
+            relative_step: self.relative_step,
+        }
     }
 }
 
@@ -751,16 +857,54 @@ impl Candidate {
     }
 }
 
+/// The worst growth of a speed distribution over a set of models (see
+/// [`worst_growth`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorstGrowth {
+    /// Peak log growth per pass, max_w E[ln|A|] = ln(1 + G_r) (eq 33-34),
+    /// of the worst model.
+    pub log_growth: f64,
+    /// Frequency of that peak, Hz at mean speed.
+    pub peak_frequency_hz: f64,
+    /// Index of the worst model in the slice given.
+    pub worst_model: usize,
+}
+
 /// The worst G_r over `models` of a speed distribution, by the growth
 /// analysis ([`crate::growth::growth_rate`], adaptive quadrature with an
-/// error bound): returns (peak ln g, its frequency in Hz, index of the worst
-/// model).
-pub fn worst_growth(models: &[ModalModel], dist: &SpeedDistribution) -> Result<(f64, f64, usize)> {
-    let mut best = (f64::NEG_INFINITY, f64::NAN, 0);
+/// error bound).
+///
+/// # Example
+///
+/// At constant speed the worst of the example model and its copy with
+/// twice the damping is the example model itself (index 0), whose growth
+/// peaks at its 297.5 Hz mode:
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::optimize::worst_growth;
+/// use corrugation::speed::SpeedDistribution;
+/// let m = ModalModel::example(2e-7);
+/// let damped = m.with_damping_scale(2.0).unwrap();
+/// let w = worst_growth(&[m, damped], &SpeedDistribution::Constant).unwrap();
+/// assert_eq!(w.worst_model, 0);
+/// assert!((w.peak_frequency_hz / 297.53 - 1.0).abs() < 0.01);
+/// assert!(w.log_growth > 0.0);
+/// ```
+pub fn worst_growth(models: &[ModalModel], dist: &SpeedDistribution) -> Result<WorstGrowth> {
+    let mut best = WorstGrowth {
+        log_growth: f64::NEG_INFINITY,
+        peak_frequency_hz: f64::NAN,
+        worst_model: 0,
+    };
     for (k, m) in models.iter().enumerate() {
         let g = crate::growth::growth_rate(m, dist, &crate::growth::GrowthOptions::default())?;
-        if g.log_gain_peak > best.0 {
-            best = (g.log_gain_peak, g.peak_frequency_hz, k);
+        if g.log_gain_peak > best.log_growth {
+            best = WorstGrowth {
+                log_growth: g.log_gain_peak,
+                peak_frequency_hz: g.peak_frequency_hz,
+                worst_model: k,
+            };
         }
     }
     Ok(best)
@@ -862,13 +1006,6 @@ pub fn candidates(limits: &PolicyLimits, panel: f64) -> Result<Vec<Candidate>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn grind_factor_refuses_no_growth() {
-        assert_eq!(grind_interval_factor(2e-5, 1e-5), Ok(2.0));
-        assert!(grind_interval_factor(2e-5, 0.0).is_err());
-        assert!(grind_interval_factor(-1e-6, 1e-6).is_err());
-    }
 
     #[test]
     fn limits_are_checked() {

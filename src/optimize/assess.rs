@@ -1,0 +1,324 @@
+//! The optimum with its comparisons: what `corrugation optimize` reports
+//! and `corrugation site` reuses. The policy of [`super::optimal_policy`],
+//! the growth at constant speed (the baseline of the grind-interval factor,
+//! fig 13), and each conventional distribution of the same limits
+//! ([`super::candidates`]) by the growth analysis and, as a cross-check, by
+//! this module's mixture quadrature.
+
+use crate::error::{Error, Result};
+use crate::modal::ModalModel;
+use crate::speed::SpeedDistribution;
+
+use super::{
+    Candidate, MeanConstraint, OptimalPolicy, OptimizeSettings, PolicyLimits, RobustRange,
+    Verified, WorstGrowth, candidates, optimal_policy_with_progress, verify_mixture, worst_growth,
+};
+
+/// Where [`assess_with_progress`] is (for a progress display).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Progress {
+    /// LP solve `iteration` of the cutting-plane loop is done; the verified
+    /// peak exceeds the LP's bound by `relative_gap` of it.
+    LpSolve {
+        /// LP solves so far.
+        iteration: usize,
+        /// (verified peak - LP bound) / |LP bound|.
+        relative_gap: f64,
+    },
+    /// The optimum is found; the conventional distributions are evaluated.
+    Comparing,
+}
+
+/// One conventional distribution compared with the optimum.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// The distribution and its quadrature form.
+    pub candidate: Candidate,
+    /// Its worst peak log growth by the growth analysis
+    /// ([`crate::growth::growth_rate`]), as driven.
+    pub growth: WorstGrowth,
+    /// The same by this module's mixture quadrature and fine grid
+    /// ([`verify_mixture`]), a cross-check.
+    pub cross_check: Verified,
+}
+
+/// The optimum, the constant-speed baseline and the comparisons, with the
+/// limits and settings they were found under.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assessment {
+    /// The optimal policy.
+    pub policy: OptimalPolicy,
+    /// The limits of the policy.
+    pub limits: PolicyLimits,
+    /// The numerical settings.
+    pub settings: OptimizeSettings,
+    /// Worst growth at constant speed over the policy's models (the
+    /// baseline of the grind-interval factor).
+    pub baseline: WorstGrowth,
+    /// The conventional distributions within the same limits.
+    pub comparisons: Vec<Comparison>,
+    /// The realised policy verified on the nominal model alone.
+    pub nominal: Verified,
+}
+
+/// [`assess_with_progress`] without a progress display.
+///
+/// # Example
+///
+/// The example model between ratios 0.9 and 1.1 (41 atoms, the search band
+/// fixed around its 297.5 Hz mode to keep the example fast): the optimum
+/// is no worse than any feasible conventional distribution, and spreading
+/// the speeds multiplies the grind interval (fig 13's factor > 1).
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::optimize::{MeanConstraint, OptimizeSettings, PolicyLimits, assess};
+/// let limits = PolicyLimits {
+///     min_ratio: 0.9,
+///     max_ratio: 1.1,
+///     max_std: None,
+///     mean: MeanConstraint::MeanSpeed,
+/// };
+/// let settings = OptimizeSettings {
+///     atoms: Some(41),
+///     band_hz: Some((200.0, 400.0)),
+///     ..OptimizeSettings::default()
+/// };
+/// let a = assess(&ModalModel::example(2e-7), &limits, &settings).unwrap();
+/// for c in a.comparisons.iter().filter(|c| c.candidate.feasible) {
+///     assert!(a.policy.log_growth <= c.growth.log_growth * (1.0 + 1e-4));
+/// }
+/// let r = a.report();
+/// assert!(r.grind_interval_factor.unwrap() > 1.0);
+/// assert_eq!(r.limits.mean_constraint, "mean_speed");
+/// ```
+pub fn assess(
+    model: &ModalModel,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+) -> Result<Assessment> {
+    assess_with_progress(model, limits, settings, &mut |_| {})
+}
+
+/// The optimal policy ([`optimal_policy_with_progress`]), the growth at
+/// constant speed, and each conventional candidate ([`candidates`], on
+/// quadrature panels of zeta_min min_ratio / 2) by the growth analysis and
+/// cross-checked by [`verify_mixture`]; `progress` is told each LP solve
+/// and the start of the comparisons.
+pub fn assess_with_progress(
+    model: &ModalModel,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Assessment> {
+    let policy = optimal_policy_with_progress(model, limits, settings, &mut |i, gap| {
+        progress(Progress::LpSolve {
+            iteration: i,
+            relative_gap: gap,
+        })
+    })?;
+    progress(Progress::Comparing);
+    let baseline = worst_growth(&policy.models, &SpeedDistribution::Constant)?;
+    let zeta = ModalModel::min_damping_ratio_of(&policy.models);
+    let panel = 0.5 * zeta * limits.min_ratio;
+    let mut comparisons = Vec::new();
+    for candidate in candidates(limits, panel)? {
+        let cross_check = verify_mixture(
+            &policy.models,
+            &candidate.mixture,
+            policy.band_hz,
+            policy.relative_step,
+        );
+        let growth = worst_growth(&policy.models, &candidate.as_driven())?;
+        comparisons.push(Comparison {
+            candidate,
+            growth,
+            cross_check,
+        });
+    }
+    let nominal = verify_mixture(
+        &policy.models[..1],
+        &policy.realised,
+        policy.band_hz,
+        policy.relative_step,
+    );
+    Ok(Assessment {
+        policy,
+        limits: *limits,
+        settings: *settings,
+        baseline,
+        comparisons,
+        nominal,
+    })
+}
+
+/// The policy settings as the command line takes them (`corrugation
+/// optimize`, and `corrugation site` with its defaults). [`settings_from`]
+/// checks them; its errors name the command-line flags.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolicyFlags {
+    /// `--min-ratio`: lowest speed ratio, in (0, 1).
+    pub min_ratio: f64,
+    /// `--max-ratio`: highest speed ratio, > 1.
+    pub max_ratio: f64,
+    /// `--max-std`: cap on the spread of the speed ratio, > 0.
+    pub max_std: Option<f64>,
+    /// `--timetable`: keep the mean running time instead of the mean speed.
+    pub timetable: bool,
+    /// `--speed-precision`: std of the speed ratio by which atoms are
+    /// smeared, >= 0.
+    pub speed_precision: f64,
+    /// `--robust-damping LO,HI`: damping scale range, 0 < LO <= HI.
+    pub robust_damping: Option<(f64, f64)>,
+    /// `--robust-frequency LO,HI`: per-mode frequency scale range.
+    pub robust_frequency: Option<(f64, f64)>,
+    /// `--atoms`: atoms in the LP, 3 to 5000; `None` automatic (the flag's
+    /// 0).
+    pub atoms: Option<usize>,
+    /// `--tolerance`: relative tolerance of the LP loop, in (0, 0.1).
+    pub tolerance: f64,
+    /// `--fmin`: lowest frequency of the search band, Hz (with `fmax`).
+    pub fmin: Option<f64>,
+    /// `--fmax`: highest frequency of the search band, Hz (with `fmin`).
+    pub fmax: Option<f64>,
+}
+
+impl PolicyFlags {
+    /// The flags of `corrugation site`'s optimal policy within
+    /// [`min_ratio`, `max_ratio`]: mean speed kept, nominal model only,
+    /// automatic atoms and band, tolerance 1e-4.
+    pub fn within(min_ratio: f64, max_ratio: f64) -> Self {
+        PolicyFlags {
+            min_ratio,
+            max_ratio,
+            max_std: None,
+            timetable: false,
+            speed_precision: 0.0,
+            robust_damping: None,
+            robust_frequency: None,
+            atoms: None,
+            tolerance: 1e-4,
+            fmin: None,
+            fmax: None,
+        }
+    }
+}
+
+fn check_ratios(min_ratio: f64, max_ratio: f64) -> Result<()> {
+    for (flag, v) in [("--min-ratio", min_ratio), ("--max-ratio", max_ratio)] {
+        if !v.is_finite() || v <= 0.0 {
+            return Err(Error::invalid(flag, v, "must be a finite number > 0"));
+        }
+    }
+    if min_ratio >= 1.0 || max_ratio <= 1.0 {
+        return Err(Error::invalid(
+            format!("--min-ratio = {min_ratio}, --max-ratio"),
+            max_ratio,
+            "need min < 1 < max so that the mean ratio 1 can be kept",
+        ));
+    }
+    Ok(())
+}
+
+fn check_range(flag: &str, range: Option<(f64, f64)>) -> Result<()> {
+    match range {
+        Some((lo, hi)) if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) => Err(
+            Error::invalid(flag, format!("{lo},{hi}"), "need 0 < LO <= HI, both finite"),
+        ),
+        _ => Ok(()),
+    }
+}
+
+fn search_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<Option<(f64, f64)>> {
+    match (fmin, fmax) {
+        (None, None) => Ok(None),
+        (Some(a), Some(b)) if a.is_finite() && b.is_finite() && a > 0.0 && b > a => {
+            Ok(Some((a, b)))
+        }
+        (a, b) => Err(Error::invalid(
+            format!("--fmin = {a:?}, --fmax"),
+            format!("{b:?}"),
+            "give both, finite, 0 < fmin < fmax",
+        )),
+    }
+}
+
+/// Checks the flags and builds the limits and settings (60 LP solves at
+/// most). Errors read `--flag = value: reason`, as the command line
+/// reports them.
+///
+/// # Example
+///
+/// ```
+/// use corrugation::optimize::{MeanConstraint, PolicyFlags, settings_from};
+/// let (limits, settings) = settings_from(&PolicyFlags::within(0.9, 1.1)).unwrap();
+/// assert_eq!(limits.mean, MeanConstraint::MeanSpeed);
+/// assert_eq!(settings.atoms, None);
+/// assert_eq!(settings.max_iterations, 60);
+/// let bad = settings_from(&PolicyFlags::within(0.9, 0.95)).unwrap_err();
+/// assert_eq!(
+///     bad.to_string(),
+///     "--min-ratio = 0.9, --max-ratio = 0.95: need min < 1 < max so that the mean ratio 1 can be kept"
+/// );
+/// ```
+pub fn settings_from(flags: &PolicyFlags) -> Result<(PolicyLimits, OptimizeSettings)> {
+    let f = *flags;
+    check_ratios(f.min_ratio, f.max_ratio)?;
+    if let Some(s) = f.max_std
+        && !(s.is_finite() && s > 0.0)
+    {
+        return Err(Error::invalid(
+            "--max-std",
+            s,
+            "must be a finite number > 0",
+        ));
+    }
+    if !(f.speed_precision.is_finite() && f.speed_precision >= 0.0) {
+        return Err(Error::invalid(
+            "--speed-precision",
+            f.speed_precision,
+            "must be a finite number >= 0",
+        ));
+    }
+    if !(f.tolerance.is_finite() && f.tolerance > 0.0 && f.tolerance < 0.1) {
+        return Err(Error::invalid(
+            "--tolerance",
+            f.tolerance,
+            "must be in (0, 0.1)",
+        ));
+    }
+    if let Some(n) = f.atoms
+        && !(3..=5000).contains(&n)
+    {
+        return Err(Error::invalid(
+            "--atoms",
+            n,
+            "must be 0 (automatic) or between 3 and 5000",
+        ));
+    }
+    check_range("--robust-damping", f.robust_damping)?;
+    check_range("--robust-frequency", f.robust_frequency)?;
+    let band_hz = search_band(f.fmin, f.fmax)?;
+    let limits = PolicyLimits {
+        min_ratio: f.min_ratio,
+        max_ratio: f.max_ratio,
+        max_std: f.max_std,
+        mean: if f.timetable {
+            MeanConstraint::RunningTime
+        } else {
+            MeanConstraint::MeanSpeed
+        },
+    };
+    let settings = OptimizeSettings {
+        atoms: f.atoms,
+        speed_precision: f.speed_precision,
+        robust: RobustRange {
+            damping_scale: f.robust_damping,
+            frequency_scale: f.robust_frequency,
+        },
+        band_hz,
+        tolerance: f.tolerance,
+        max_iterations: 60,
+    };
+    Ok((limits, settings))
+}

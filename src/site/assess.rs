@@ -1,0 +1,406 @@
+//! The site assessment from typed inputs: growth under the observed
+//! speeds, at constant speed and under the optimal policy within the
+//! limits, then (with a measured profile) the spectrum forecast and the
+//! time to the limit. See the module documentation of [`crate::site`] and
+//! docs/model.md, "Site assessment".
+
+use crate::error::{Error, Result, require_positive};
+use crate::growth::{GrowthOptions, GrowthResult, grind_interval_factor, growth_rate};
+use crate::modal::ModalModel;
+use crate::optimize::{self, Assessment, PolicyFlags, SpeedMixture, settings_from};
+use crate::pass::PassTransfer;
+use crate::roughness::{Profile, ThirdOctaveBand};
+use crate::speed::SpeedDistribution;
+
+use super::forecast::{Rates, forecast, report_mm};
+use super::report::{
+    ConstantSpeedGrowth, CurveState, ObservedGrowth, OptimalGrowth, SiteAssessment,
+};
+
+/// The limit the forecast is held against.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Limit {
+    /// Peak-to-peak depth (m) of the profile band-limited to the depth band.
+    Depth(f64),
+    /// Band levels (dB re 1 um) on standard one-third-octave bands: reached
+    /// when the first band reaches its level.
+    Spectrum(Vec<(ThirdOctaveBand, f64)>),
+}
+
+/// Names of the inputs, for the report and the errors (file names at the
+/// command line); empty where not known.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SiteLabels {
+    /// The site description, if any.
+    pub site: Option<String>,
+    /// The model.
+    pub model: String,
+    /// The speed log.
+    pub speeds_log: String,
+    /// The roughness profile.
+    pub roughness: String,
+    /// The limit spectrum.
+    pub limit_spectrum: String,
+}
+
+/// Limits of the optimal policy; `None` ratios default to the observed
+/// range.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SitePolicy {
+    /// Lowest speed ratio (default: the lowest observed).
+    pub min_ratio: Option<f64>,
+    /// Highest speed ratio (default: the highest observed).
+    pub max_ratio: Option<f64>,
+    /// Cap on the standard deviation of the speed ratio.
+    pub max_std: Option<f64>,
+    /// Speed-holding precision (std of the speed ratio), >= 0.
+    pub speed_precision: f64,
+}
+
+/// The inputs of a site assessment, parsed and in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteInputs {
+    /// The modal model; its mean speed is replaced by the observed mean.
+    pub model: ModalModel,
+    /// Observed pass speeds, m/s (at least two, each > 0).
+    pub speeds: Vec<f64>,
+    /// The measured roughness profile, if any.
+    pub profile: Option<Profile>,
+    /// The limit, if any (needs a profile).
+    pub limit: Option<Limit>,
+    /// Wheel passes per day over the site.
+    pub passes_per_day: f64,
+    /// Wavelength band [lo, hi] of the peak-to-peak depth, m.
+    pub depth_band_m: (f64, f64),
+    /// Contact patch length, m: bands shorter than twice it carry the
+    /// contact-filter warning.
+    pub contact_length_m: f64,
+    /// Forecast horizon, years of 365.25 days.
+    pub horizon_years: f64,
+    /// Limits of the optimal policy.
+    pub policy: SitePolicy,
+    /// Names of the inputs.
+    pub labels: SiteLabels,
+}
+
+impl SiteInputs {
+    /// Inputs with the command line's defaults: no profile and no limit,
+    /// depth band 10-100 mm, contact length 12.5 mm (twice Table 1's Hertz
+    /// semi-axis), horizon 50 years, policy within the observed range.
+    pub fn new(model: ModalModel, speeds: Vec<f64>, passes_per_day: f64) -> Self {
+        SiteInputs {
+            model,
+            speeds,
+            profile: None,
+            limit: None,
+            passes_per_day,
+            depth_band_m: (10.0 * 1e-3, 100.0 * 1e-3),
+            contact_length_m: 12.5 * 1e-3,
+            horizon_years: 50.0,
+            policy: SitePolicy::default(),
+            labels: SiteLabels::default(),
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        require_positive("passes_per_day", self.passes_per_day)?;
+        require_positive("contact_length_m", self.contact_length_m)?;
+        require_positive("horizon_years", self.horizon_years)?;
+        let (lo, hi) = self.depth_band_m;
+        if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+            return Err(Error::invalid(
+                "depth_band_m",
+                format!("{lo},{hi}"),
+                "need 0 < LO < HI",
+            ));
+        }
+        match &self.limit {
+            Some(Limit::Depth(d)) => require_positive("limit depth (m)", *d)?,
+            Some(Limit::Spectrum(bands)) => {
+                if bands.is_empty() {
+                    return Err(Error::invalid("limit spectrum", 0, "no bands"));
+                }
+                if let Some((b, l)) = bands.iter().find(|(_, l)| !l.is_finite()) {
+                    return Err(Error::invalid(
+                        format!("limit spectrum, {} mm band", b.nominal_mm),
+                        l,
+                        "must be finite",
+                    ));
+                }
+            }
+            None => {}
+        }
+        if self.limit.is_some() && self.profile.is_none() {
+            return Err(Error::invalid(
+                "limit",
+                "given",
+                "a limit needs a measured profile to start from",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Where [`assess_with_progress`] is (for a progress display).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SiteProgress {
+    /// Growth under the observed speeds.
+    ObservedGrowth,
+    /// The optimal policy and its comparisons.
+    Policy(optimize::Progress),
+    /// The spectrum forecast and the time to the limit.
+    Forecast,
+}
+
+/// `context: ` before the field (or what) of an error, so that it reads
+/// `context: field = value: reason`.
+pub(super) fn in_context(e: Error, context: &str) -> Error {
+    if context.is_empty() {
+        return e;
+    }
+    match e {
+        Error::InvalidParameter {
+            field,
+            value,
+            reason,
+        } => Error::InvalidParameter {
+            field: format!("{context}: {field}"),
+            value,
+            reason,
+        },
+        Error::Parse { what, reason } => Error::Parse {
+            what: format!("{context}: {what}"),
+            reason,
+        },
+        Error::Accuracy { reason } => Error::Accuracy {
+            reason: format!("{context}: {reason}"),
+        },
+    }
+}
+
+/// The observed speeds and the growth under them.
+struct Observed {
+    /// The model at the observed mean speed.
+    model: ModalModel,
+    mean_speed: f64,
+    mixture: SpeedMixture,
+    growth: GrowthResult,
+}
+
+fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
+    let labels = &inputs.labels;
+    let empirical = SpeedDistribution::empirical_from_speeds(&inputs.speeds)
+        .map_err(|e| in_context(e, &labels.speeds_log))?;
+    let mut model = inputs.model.clone();
+    model.mean_speed = empirical.mean_speed;
+    model.validate().map_err(|e| in_context(e, &labels.model))?;
+    let dist = empirical.distribution();
+    let growth = growth_rate(&model, &dist, &GrowthOptions::default())
+        .map_err(|e| in_context(e, "growth under the observed speeds"))?;
+    let n = empirical.ratios.len();
+    let mixture = SpeedMixture::from_nodes(empirical.ratios, vec![1.0; n])?;
+    Ok(Observed {
+        model,
+        mean_speed: empirical.mean_speed,
+        mixture,
+        growth,
+    })
+}
+
+fn optimal_policy(
+    inputs: &SiteInputs,
+    obs: &Observed,
+    progress: &mut dyn FnMut(SiteProgress),
+) -> Result<Assessment> {
+    let (lo, hi) = obs.mixture.range();
+    let p = &inputs.policy;
+    let flags = PolicyFlags {
+        max_std: p.max_std,
+        speed_precision: p.speed_precision,
+        ..PolicyFlags::within(p.min_ratio.unwrap_or(lo), p.max_ratio.unwrap_or(hi))
+    };
+    let (limits, settings) = settings_from(&flags).map_err(|e| {
+        in_context(
+            e,
+            "optimal policy limits (from the observed speed range unless given)",
+        )
+    })?;
+    optimize::assess_with_progress(&obs.model, &limits, &settings, &mut |s| {
+        progress(SiteProgress::Policy(s))
+    })
+}
+
+/// The notes that hold for every site.
+fn general_notes(inputs: &SiteInputs, obs: &Observed) -> Vec<String> {
+    let model = &obs.model;
+    let f_acc = model.wear_acceleration;
+    let db_per_np = 20.0 / std::f64::consts::LN_10; // 20 log10(e)
+    let mut notes = vec![
+        format!(
+            "observed speeds: {} passes, mean {:.3} m/s ({:.2} km/h) used as the mean speed V (the model says {} m/s); growth averages ln|A| over the observed speed ratios themselves (empirical distribution)",
+            inputs.speeds.len(),
+            obs.mean_speed,
+            obs.mean_speed * 3.6,
+            inputs.model.mean_speed
+        ),
+        format!(
+            "the model has no contact filter: A -> alpha = 1 + K_b at short wavelengths, so wavelengths shorter than the contact patch (~{:.2} mm) grow at K_b = {:e} per pass ({:.3e} dB per 1000 passes) in this forecast; the real contact attenuates them, so bands flagged contact_filter_warning are overstated",
+            report_mm(inputs.contact_length_m),
+            model.wear_gain / f_acc,
+            db_per_np * 1000.0 * model.wear_gain / f_acc
+        ),
+        "the wear gain K_b is taken as independent of speed; only the dynamics see the speed"
+            .to_string(),
+        "the model is linear (small-amplitude growth, the paper's own limitation): forecasts far past the limit, where deep corrugation makes the contact nonlinear or lose contact, are extrapolations of the exponential growth, not predictions"
+            .to_string(),
+    ];
+    if f_acc != 1.0 {
+        notes.push(format!(
+            "the model is accelerated (wear_acceleration F = {f_acc}): rates are divided by F to give per real pass"
+        ));
+    }
+    notes
+}
+
+/// 1 / ln g where ln g > 0 (passes per neper), else `None`.
+fn passes_per_neper(log_growth_per_pass: f64) -> Option<f64> {
+    (log_growth_per_pass > 0.0).then(|| 1.0 / log_growth_per_pass)
+}
+
+fn observed_report(inputs: &SiteInputs, obs: &Observed, opt: &Assessment) -> ObservedGrowth {
+    let f_acc = obs.model.wear_acceleration;
+    let lg = obs.growth.log_gain_peak / f_acc;
+    let base = opt.baseline.log_growth / f_acc;
+    let (lo, hi) = obs.mixture.range();
+    ObservedGrowth {
+        passes: inputs.speeds.len(),
+        mean_speed_ms: obs.mean_speed,
+        mean_speed_kmh: obs.mean_speed * 3.6,
+        speed_ratio_std: obs.mixture.std(),
+        speed_ratio_range: [lo, hi],
+        growth_rate: obs.growth.growth_rate,
+        growth_rate_per_real_pass: lg.exp_m1(),
+        error_estimate: obs.growth.error_estimate,
+        dominant_frequency_hz: obs.growth.peak_frequency_hz,
+        dominant_wavelength_m: obs.growth.peak_wavelength_m,
+        passes_per_neper: passes_per_neper(lg),
+        days_per_neper: passes_per_neper(lg).map(|n| n / inputs.passes_per_day),
+        grind_interval_factor: grind_interval_factor(base, lg).factor,
+    }
+}
+
+fn optimal_report(obs: &Observed, opt: &Assessment) -> OptimalGrowth {
+    let f_acc = obs.model.wear_acceleration;
+    let p = &opt.policy;
+    let lg = p.log_growth / f_acc;
+    let obs_lg = obs.growth.log_gain_peak / f_acc;
+    OptimalGrowth {
+        growth_rate: p.growth_rate,
+        growth_rate_per_real_pass: lg.exp_m1(),
+        dominant_frequency_hz: p.peak_frequency_hz,
+        dominant_wavelength_m: obs.mean_speed / p.peak_frequency_hz,
+        passes_per_neper: passes_per_neper(lg),
+        improvement_over_observed: (lg > 0.0).then(|| obs_lg / lg),
+        policy: opt.report(),
+    }
+}
+
+/// [`assess_with_progress`] without a progress display.
+///
+/// # Example
+///
+/// The example model under seven observed speeds between 76 and 84 km/h,
+/// 1200 passes a day, no profile: the observed mean is the mean speed, the
+/// optimal policy within the observed range grows no faster than the
+/// observed speeds, and both grow slower than constant speed.
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::site::{SiteInputs, assess};
+/// let kmh = [76.0, 78.0, 79.0, 80.0, 81.0, 82.0, 84.0];
+/// let speeds: Vec<f64> = kmh.iter().map(|v| v / 3.6).collect();
+/// let inputs = SiteInputs::new(ModalModel::example(2e-7), speeds, 1200.0);
+/// let a = assess(&inputs).unwrap();
+/// assert!((a.observed.mean_speed_kmh - 80.0).abs() < 1e-12);
+/// assert!(a.optimal.growth_rate <= a.observed.growth_rate);
+/// assert!(a.observed.growth_rate < a.constant_speed.growth_rate);
+/// assert!(a.observed.grind_interval_factor.unwrap() > 1.0);
+/// assert!(a.forecast.is_none() && a.time_to_limit.is_none());
+/// ```
+pub fn assess(inputs: &SiteInputs) -> Result<SiteAssessment> {
+    assess_with_progress(inputs, &mut |_| {})
+}
+
+/// The site assessment: growth under the observed speeds (their empirical
+/// distribution, eq 13, their mean the mean speed V), at constant speed,
+/// and under the optimal policy within [`SiteInputs::policy`]
+/// ([`crate::optimize::assess`]); with a profile, the spectrum forecast of
+/// [`LineGrowth`](super::LineGrowth) and the time to the limit
+/// ([`first_crossing`](super::first_crossing)). `progress` is told each
+/// stage.
+///
+/// Errors: invalid inputs (a limit without a profile, a profile that
+/// resolves no band or not the depth band, a limit spectrum with no band
+/// the profile resolves), an observed range that does not hold the mean
+/// ratio 1 (equal speeds), and the errors of the growth analysis and the
+/// optimisation.
+pub fn assess_with_progress(
+    inputs: &SiteInputs,
+    progress: &mut dyn FnMut(SiteProgress),
+) -> Result<SiteAssessment> {
+    inputs.validate()?;
+    let plan = inputs
+        .profile
+        .as_ref()
+        .map(|p| super::forecast::Plan::new(inputs, p))
+        .transpose()?;
+    progress(SiteProgress::ObservedGrowth);
+    let obs = observed_growth(inputs)?;
+    let opt = optimal_policy(inputs, &obs, progress)?;
+    progress(SiteProgress::Forecast);
+    let mut notes = general_notes(inputs, &obs);
+    let transfer = PassTransfer::new(&obs.model);
+    let rates = Rates {
+        transfer: &transfer,
+        observed: &obs.mixture,
+        optimal: &opt.policy.realised,
+        wear_acceleration: obs.model.wear_acceleration,
+        zeta_min: obs.model.min_damping_ratio(),
+        mean_speed: obs.mean_speed,
+    };
+    let (forecast, time_to_limit, lines) = match &plan {
+        Some(plan) => {
+            let f = forecast(inputs, plan, &rates, &mut notes);
+            (Some(f.forecast), f.time_to_limit, Some(f.lines))
+        }
+        None => {
+            notes.push("no roughness profile: the spectrum forecast and the time to a limit need one (--roughness)".into());
+            (None, None, None)
+        }
+    };
+    let p = &opt.policy;
+    Ok(SiteAssessment {
+        site: inputs.labels.site.clone(),
+        model: inputs.labels.model.clone(),
+        speeds_log: inputs.labels.speeds_log.clone(),
+        passes_per_day: inputs.passes_per_day,
+        observed: observed_report(inputs, &obs, &opt),
+        constant_speed: ConstantSpeedGrowth {
+            growth_rate: opt.baseline.log_growth.exp_m1(),
+            dominant_frequency_hz: opt.baseline.peak_frequency_hz,
+            dominant_wavelength_m: obs.mean_speed / opt.baseline.peak_frequency_hz,
+        },
+        optimal: optimal_report(&obs, &opt),
+        forecast,
+        time_to_limit,
+        notes,
+        curves: CurveState {
+            transfer,
+            optimal: p.realised.clone(),
+            observed: obs.mixture,
+            model: obs.model,
+            lines,
+            passes_per_day: inputs.passes_per_day,
+        },
+    })
+}

@@ -1,0 +1,363 @@
+//! The spectrum forecast and the time to the limit of a site assessment:
+//! each line of the measured profile grown by [`LineGrowth`] under the
+//! observed speeds and the optimal policy, band levels and the depth over
+//! time, and the first crossing of the limit ([`first_crossing`]).
+
+use crate::error::{Error, Result};
+use crate::optimize::SpeedMixture;
+use crate::pass::PassTransfer;
+use crate::roughness::{LineSpectrum, Profile, ThirdOctaveBand, level_db};
+
+use super::assess::{Limit, SiteInputs, in_context};
+use super::report::{
+    BandForecast, CrossingReport, FirstBand, Forecast, LimitBand, LimitReport, ProfileSummary,
+    TimeToLimit,
+};
+use super::{Crossing, LineGrowth, first_crossing};
+
+const METHOD: &str = "line spectrum of the end-matched profile (no window); each line's mean square grows by the power mean over its bin of exp(2 n ln g) (ln g sampled at relative step zeta/8); bands sum their lines; depth is the peak-to-peak of the band-limited profile rebuilt with grown amplitudes and unchanged phases";
+
+/// 20 log10(e): dB per neper of amplitude.
+const DB_PER_NEPER: f64 = 20.0 / std::f64::consts::LN_10;
+
+/// Metres to millimetres for the report: m * 1e3, with the rounding of a
+/// millimetre input's conversion to metres (an ulp or two) undone where
+/// the value is a decimal of at most 12 significant digits.
+pub(super) fn report_mm(m: f64) -> f64 {
+    let mm = m * 1e3;
+    let short: f64 = format!("{mm:.11e}").parse().unwrap_or(mm);
+    if (short - mm).abs() <= 4.0 * f64::EPSILON * mm.abs() {
+        short
+    } else {
+        mm
+    }
+}
+
+/// What the profile allows, checked before any growth is computed.
+pub(super) struct Plan {
+    spectrum: LineSpectrum,
+    bands: Vec<ThirdOctaveBand>,
+    samples: usize,
+    spacing: f64,
+    /// The shortest wavelength whose lines are grown, m.
+    shortest: f64,
+    /// For a spectrum limit: the bands the profile resolves, with levels.
+    used: Vec<(ThirdOctaveBand, f64)>,
+    /// Nominal mm of the limit bands the profile does not resolve.
+    skipped: Vec<f64>,
+}
+
+impl Plan {
+    /// Checks that the profile resolves a band, the depth band and (for a
+    /// spectrum limit) one of the limit's bands.
+    pub(super) fn new(inputs: &SiteInputs, profile: &Profile) -> Result<Self> {
+        let label = &inputs.labels;
+        let spectrum = LineSpectrum::of(profile);
+        let bands = spectrum.resolvable_bands();
+        if bands.is_empty() {
+            return Err(in_context(
+                Error::invalid(
+                    "profile",
+                    format!("{} samples at {} m", profile.heights.len(), profile.spacing),
+                    "resolves no one-third-octave band",
+                ),
+                &label.roughness,
+            ));
+        }
+        let (dlo, dhi) = inputs.depth_band_m;
+        if dlo < 4.0 * profile.spacing || dhi > spectrum.length() / 3.0 {
+            return Err(Error::invalid(
+                "depth band",
+                format!("{}-{} mm", report_mm(dlo), report_mm(dhi)),
+                format!(
+                    "outside what the profile resolves ({:.1} to {:.1} mm)",
+                    4.0 * profile.spacing * 1e3,
+                    spectrum.length() / 3.0 * 1e3
+                ),
+            ));
+        }
+        let mut used = Vec::new();
+        let mut skipped = Vec::new();
+        if let Some(Limit::Spectrum(lb)) = &inputs.limit {
+            for (b, l) in lb {
+                if bands.iter().any(|x| x.index == b.index) {
+                    used.push((*b, *l));
+                } else {
+                    skipped.push(b.nominal_mm);
+                }
+            }
+            if used.is_empty() {
+                return Err(in_context(
+                    Error::invalid(
+                        "limit spectrum",
+                        format!("{} bands", lb.len()),
+                        "none of its bands is resolved by the profile",
+                    ),
+                    &label.limit_spectrum,
+                ));
+            }
+        }
+        let shortest = bands.last().map_or(dlo, |b| b.lower_m).min(dlo);
+        Ok(Plan {
+            spectrum,
+            bands,
+            samples: profile.heights.len(),
+            spacing: profile.spacing,
+            shortest,
+            used,
+            skipped,
+        })
+    }
+}
+
+/// The growth per real pass under the observed speeds and the optimal
+/// policy: ln g(w) = E[ln|A(i w; x)|] / F (eq 13, F the wear acceleration).
+pub(super) struct Rates<'a> {
+    pub transfer: &'a PassTransfer,
+    pub observed: &'a SpeedMixture,
+    pub optimal: &'a SpeedMixture,
+    pub wear_acceleration: f64,
+    pub zeta_min: f64,
+    pub mean_speed: f64,
+}
+
+impl Rates<'_> {
+    fn observed(&self, w: f64) -> f64 {
+        self.observed.expected_log_gain(self.transfer, w) / self.wear_acceleration
+    }
+
+    fn optimal(&self, w: f64) -> f64 {
+        self.optimal.expected_log_gain(self.transfer, w) / self.wear_acceleration
+    }
+}
+
+/// The forecast, the time to the limit, and the line growth for the plots.
+pub(super) struct Forecasted {
+    pub forecast: Forecast,
+    pub time_to_limit: Option<TimeToLimit>,
+    pub lines: (LineGrowth, LineGrowth, (f64, f64)),
+}
+
+fn crossing_report(c: Crossing, passes_per_day: f64) -> CrossingReport {
+    match c {
+        Crossing::Already => CrossingReport {
+            passes: Some(0.0),
+            days: Some(0.0),
+            note: Some("already at or beyond the limit".into()),
+        },
+        Crossing::After(n) => CrossingReport {
+            passes: Some(n),
+            days: Some(n / passes_per_day),
+            note: None,
+        },
+        Crossing::NotWithin(h) => CrossingReport {
+            passes: None,
+            days: None,
+            note: Some(format!(
+                "not reached within the horizon ({h} passes, {:.1} years)",
+                h / passes_per_day / 365.25
+            )),
+        },
+    }
+}
+
+fn crossing_passes(c: Crossing) -> Option<f64> {
+    match c {
+        Crossing::Already => Some(0.0),
+        Crossing::After(n) => Some(n),
+        Crossing::NotWithin(_) => None,
+    }
+}
+
+/// The first band of `used` to reach its level under `g`, and when.
+fn first_band(
+    g: &LineGrowth,
+    used: &[(ThirdOctaveBand, f64)],
+    horizon: f64,
+) -> (Crossing, Option<f64>) {
+    let mut best: (Crossing, Option<f64>) = (Crossing::NotWithin(horizon.ceil()), None);
+    for (b, l) in used {
+        let c = first_crossing(&|n| g.band_level(b, n), *l, horizon);
+        let better = match (crossing_passes(c), crossing_passes(best.0)) {
+            (Some(a), Some(bb)) => a < bb,
+            (Some(_), None) => true,
+            _ => false,
+        };
+        if better {
+            best = (c, Some(b.nominal_mm));
+        }
+    }
+    best
+}
+
+/// The time to the limit under the observed speeds (`obs`) and the optimal
+/// policy (`opt`); `None` without a limit.
+fn time_to_limit(
+    inputs: &SiteInputs,
+    plan: &Plan,
+    obs: &LineGrowth,
+    opt: &LineGrowth,
+) -> Option<TimeToLimit> {
+    let ppd = inputs.passes_per_day;
+    let horizon = inputs.horizon_years * 365.25 * ppd;
+    let (dlo, dhi) = inputs.depth_band_m;
+    let (oc, pc, limit, first) = match inputs.limit.as_ref()? {
+        Limit::Depth(lim) => (
+            first_crossing(&|n| obs.depth(dlo, dhi, n), *lim, horizon),
+            first_crossing(&|n| opt.depth(dlo, dhi, n), *lim, horizon),
+            LimitReport::Depth {
+                peak_to_peak_mm: report_mm(*lim),
+                band_mm: [report_mm(dlo), report_mm(dhi)],
+            },
+            None,
+        ),
+        Limit::Spectrum(_) => {
+            let (oc, ob) = first_band(obs, &plan.used, horizon);
+            let (pc, pb) = first_band(opt, &plan.used, horizon);
+            let bands = plan
+                .used
+                .iter()
+                .map(|(b, l)| LimitBand {
+                    nominal_mm: b.nominal_mm,
+                    level_db: *l,
+                })
+                .collect();
+            let limit = LimitReport::Spectrum {
+                file: inputs.labels.limit_spectrum.clone(),
+                bands,
+            };
+            let first = FirstBand {
+                observed_nominal_mm: ob,
+                optimal_nominal_mm: pb,
+            };
+            (oc, pc, limit, Some(first))
+        }
+    };
+    Some(TimeToLimit {
+        limit,
+        first_band: first,
+        observed: crossing_report(oc, ppd),
+        optimal: crossing_report(pc, ppd),
+        horizon_years: inputs.horizon_years,
+    })
+}
+
+/// The band rows of the forecast.
+fn band_rows(
+    inputs: &SiteInputs,
+    plan: &Plan,
+    rates: &Rates,
+    obs: &LineGrowth,
+    opt: &LineGrowth,
+) -> Vec<BandForecast> {
+    let v = rates.mean_speed;
+    plan.bands
+        .iter()
+        .map(|b| {
+            let wc = std::f64::consts::TAU * v / b.centre_m;
+            BandForecast {
+                nominal_mm: b.nominal_mm,
+                centre_m: b.centre_m,
+                lower_m: b.lower_m,
+                upper_m: b.upper_m,
+                lines: plan.spectrum.lines_in(b).len(),
+                initial_db: level_db(plan.spectrum.band_mean_square(b)),
+                centre_frequency_hz: v / b.centre_m,
+                observed_db_per_1000_passes_at_centre: DB_PER_NEPER * 1000.0 * rates.observed(wc),
+                observed_db_per_1000_passes_peak: DB_PER_NEPER * 1000.0 * obs.peak_rate_in(b),
+                optimal_db_per_1000_passes_at_centre: DB_PER_NEPER * 1000.0 * rates.optimal(wc),
+                optimal_db_per_1000_passes_peak: DB_PER_NEPER * 1000.0 * opt.peak_rate_in(b),
+                contact_filter_warning: b.centre_m < inputs.contact_length_m * 2.0,
+            }
+        })
+        .collect()
+}
+
+/// The forecast times: now, 1, 2, 5 and 10 years, and the day the
+/// observed speeds reach the limit (if within the horizon and not now).
+fn forecast_days(observed_days: Option<f64>) -> Vec<f64> {
+    let mut days: Vec<f64> = vec![0.0, 365.25, 2.0 * 365.25, 5.0 * 365.25, 10.0 * 365.25];
+    if let Some(d) = observed_days
+        && d > 0.0
+        && !days.contains(&d)
+    {
+        days.push(d);
+        days.sort_by(f64::total_cmp);
+    }
+    days
+}
+
+/// Grows the profile's lines under both rates: the forecast at
+/// [`forecast_days`], the time to the limit, and the notes on skipped limit
+/// bands and on the contact filter.
+pub(super) fn forecast(
+    inputs: &SiteInputs,
+    plan: &Plan,
+    rates: &Rates,
+    notes: &mut Vec<String>,
+) -> Forecasted {
+    let step = rates.zeta_min / 8.0;
+    let v = rates.mean_speed;
+    let obs_rate = |w: f64| rates.observed(w);
+    let opt_rate = |w: f64| rates.optimal(w);
+    let obs = LineGrowth::new(&plan.spectrum, plan.shortest, v, step, &obs_rate);
+    let opt = LineGrowth::new(&plan.spectrum, plan.shortest, v, step, &opt_rate);
+    if !plan.skipped.is_empty() {
+        notes.push(format!(
+            "limit bands not resolved by the profile, ignored: {:?} mm",
+            plan.skipped
+        ));
+    }
+    let ttl = time_to_limit(inputs, plan, &obs, &opt);
+    let ppd = inputs.passes_per_day;
+    let observed_days = ttl
+        .as_ref()
+        .and_then(|t| t.observed.passes)
+        .map(|n| n / ppd);
+    let days = forecast_days(observed_days);
+    let levels = |g: &LineGrowth| -> Vec<Vec<f64>> {
+        days.iter()
+            .map(|d| {
+                plan.bands
+                    .iter()
+                    .map(|b| g.band_level(b, d * ppd))
+                    .collect()
+            })
+            .collect()
+    };
+    let (dlo, dhi) = inputs.depth_band_m;
+    let depths = |g: &LineGrowth| -> Vec<f64> {
+        days.iter()
+            .map(|d| g.depth(dlo, dhi, d * ppd) * 1e3)
+            .collect()
+    };
+    let forecast = Forecast {
+        profile: ProfileSummary {
+            file: inputs.labels.roughness.clone(),
+            samples: plan.samples,
+            spacing_m: plan.spacing,
+            length_m: plan.spectrum.length(),
+            depth_band_mm: [report_mm(dlo), report_mm(dhi)],
+            peak_to_peak_mm_now: obs.depth(dlo, dhi, 0.0) * 1e3,
+        },
+        bands: band_rows(inputs, plan, rates, &obs, &opt),
+        observed_db: levels(&obs),
+        optimal_db: levels(&opt),
+        observed_peak_to_peak_mm: depths(&obs),
+        optimal_peak_to_peak_mm: depths(&opt),
+        times_days: days.clone(),
+        method: METHOD,
+    };
+    let contact = inputs.contact_length_m;
+    if plan.bands.iter().any(|b| b.centre_m < 2.0 * contact) {
+        notes.push(format!(
+            "bands shorter than {} mm are within reach of the contact patch: their forecast growth (K_b per pass) ignores the contact filter the model lacks",
+            2.0 * report_mm(contact)
+        ));
+    }
+    Forecasted {
+        forecast,
+        time_to_limit: ttl,
+        lines: (obs, opt, (dlo, dhi)),
+    }
+}

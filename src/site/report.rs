@@ -1,0 +1,329 @@
+//! The result of a site assessment ([`super::assess`]) as typed,
+//! serialisable structs: `serde_json::to_value` of a [`SiteAssessment`] is
+//! the JSON `corrugation site` prints (keys in alphabetical order). Growth
+//! rates are G_r = expm1(peak ln g) (eq 34) per model pass unless named
+//! `_per_real_pass`; frequencies Hz at the observed mean speed; levels
+//! dB re 1 um; depths mm, as the keys say.
+
+use serde::Serialize;
+
+use crate::modal::ModalModel;
+use crate::optimize::{PolicyReport, SpeedMixture};
+use crate::pass::PassTransfer;
+
+use super::LineGrowth;
+
+/// Growth under the observed speeds (their empirical distribution).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObservedGrowth {
+    /// Observed passes (speeds in the log).
+    pub passes: usize,
+    /// Their mean speed, m/s: the mean speed V of the assessment.
+    pub mean_speed_ms: f64,
+    /// The same in km/h.
+    pub mean_speed_kmh: f64,
+    /// Standard deviation of the speed ratios.
+    pub speed_ratio_std: f64,
+    /// [lowest, highest] observed speed ratio.
+    pub speed_ratio_range: [f64; 2],
+    /// G_r (eq 34) by the growth analysis.
+    pub growth_rate: f64,
+    /// G_r per real pass (the model's wear acceleration F divided out).
+    pub growth_rate_per_real_pass: f64,
+    /// Error bound of the growth analysis on ln(1 + G_r).
+    pub error_estimate: f64,
+    /// Frequency of the growth peak, Hz.
+    pub dominant_frequency_hz: f64,
+    /// Its wavelength, m.
+    pub dominant_wavelength_m: f64,
+    /// Real passes per neper of growth at the peak (1 / ln g); `None`
+    /// where nothing grows.
+    pub passes_per_neper: Option<f64>,
+    /// The same in days of traffic.
+    pub days_per_neper: Option<f64>,
+    /// ln(1 + G_r(constant)) / ln(1 + G_r(observed)) (fig 13); `None`
+    /// where unbounded or undefined.
+    pub grind_interval_factor: Option<f64>,
+}
+
+/// Growth at constant speed (every pass at the mean speed).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConstantSpeedGrowth {
+    /// G_r (eq 34).
+    pub growth_rate: f64,
+    /// Frequency of the growth peak, Hz.
+    pub dominant_frequency_hz: f64,
+    /// Its wavelength, m.
+    pub dominant_wavelength_m: f64,
+}
+
+/// Growth under the optimal policy within the policy limits.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OptimalGrowth {
+    /// Verified G_r of the realised policy (eq 34).
+    pub growth_rate: f64,
+    /// G_r per real pass.
+    pub growth_rate_per_real_pass: f64,
+    /// Frequency of the growth peak, Hz.
+    pub dominant_frequency_hz: f64,
+    /// Its wavelength, m.
+    pub dominant_wavelength_m: f64,
+    /// Real passes per neper of growth at the peak; `None` where nothing
+    /// grows.
+    pub passes_per_neper: Option<f64>,
+    /// ln g(observed) / ln g(optimal) at their peaks; `None` where the
+    /// optimum does not grow.
+    pub improvement_over_observed: Option<f64>,
+    /// The optimisation's full report (as `corrugation optimize` gives it).
+    pub policy: PolicyReport,
+}
+
+/// The measured profile the forecast starts from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProfileSummary {
+    /// Its label (file name).
+    pub file: String,
+    /// Samples.
+    pub samples: usize,
+    /// Sample spacing, m.
+    pub spacing_m: f64,
+    /// Length analysed, m.
+    pub length_m: f64,
+    /// Wavelength band of the peak-to-peak depth, mm.
+    pub depth_band_mm: [f64; 2],
+    /// Peak-to-peak depth of that band now, mm.
+    pub peak_to_peak_mm_now: f64,
+}
+
+/// One one-third-octave band of the forecast.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BandForecast {
+    /// Nominal wavelength, mm.
+    pub nominal_mm: f64,
+    /// Exact centre wavelength, m.
+    pub centre_m: f64,
+    /// Lower edge, m.
+    pub lower_m: f64,
+    /// Upper edge, m.
+    pub upper_m: f64,
+    /// Spectral lines of the profile in the band.
+    pub lines: usize,
+    /// Level now, dB re 1 um.
+    pub initial_db: f64,
+    /// Frequency of the centre at the mean speed, Hz.
+    pub centre_frequency_hz: f64,
+    /// 20 log10(e) 1000 ln g per real pass at the centre, observed speeds.
+    pub observed_db_per_1000_passes_at_centre: f64,
+    /// The largest over the band's lines, observed speeds.
+    pub observed_db_per_1000_passes_peak: f64,
+    /// At the centre, optimal policy.
+    pub optimal_db_per_1000_passes_at_centre: f64,
+    /// The largest over the band's lines, optimal policy.
+    pub optimal_db_per_1000_passes_peak: f64,
+    /// Whether the band is shorter than twice the contact length, where the
+    /// missing contact filter overstates the growth.
+    pub contact_filter_warning: bool,
+}
+
+/// The forecast of the roughness spectrum and depth over time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Forecast {
+    /// The profile.
+    pub profile: ProfileSummary,
+    /// The bands the profile resolves, longest wavelength first.
+    pub bands: Vec<BandForecast>,
+    /// Times of the forecast, days from now.
+    pub times_days: Vec<f64>,
+    /// Band levels (dB re 1 um) under the observed speeds: one row per time,
+    /// one column per band.
+    pub observed_db: Vec<Vec<f64>>,
+    /// The same under the optimal policy.
+    pub optimal_db: Vec<Vec<f64>>,
+    /// Peak-to-peak depth (mm) of the depth band at each time, observed.
+    pub observed_peak_to_peak_mm: Vec<f64>,
+    /// The same under the optimal policy.
+    pub optimal_peak_to_peak_mm: Vec<f64>,
+    /// How the forecast is formed.
+    pub method: &'static str,
+}
+
+/// A one-third-octave band's limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LimitBand {
+    /// Nominal wavelength, mm.
+    pub nominal_mm: f64,
+    /// Limit level, dB re 1 um.
+    pub level_db: f64,
+}
+
+/// The limit as reported (`kind` names the variant).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum LimitReport {
+    /// A peak-to-peak depth of the depth band.
+    Depth {
+        /// The depth, mm.
+        peak_to_peak_mm: f64,
+        /// The band, mm.
+        band_mm: [f64; 2],
+    },
+    /// Band levels.
+    Spectrum {
+        /// Its label (file name).
+        file: String,
+        /// The bands the profile resolves, with their limits.
+        bands: Vec<LimitBand>,
+    },
+}
+
+/// The band that reaches its limit first.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FirstBand {
+    /// Under the observed speeds (nominal mm); `None` if none within the
+    /// horizon.
+    pub observed_nominal_mm: Option<f64>,
+    /// Under the optimal policy.
+    pub optimal_nominal_mm: Option<f64>,
+}
+
+/// When the limit is reached under one set of speeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CrossingReport {
+    /// Passes until the limit (0 if already reached); `None` if not within
+    /// the horizon.
+    pub passes: Option<f64>,
+    /// The same in days of traffic.
+    pub days: Option<f64>,
+    /// Why `passes` is 0 or `None`.
+    pub note: Option<String>,
+}
+
+/// The time to the limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimeToLimit {
+    /// The limit.
+    pub limit: LimitReport,
+    /// For a spectrum limit, the band that reaches its limit first.
+    pub first_band: Option<FirstBand>,
+    /// Under the observed speeds.
+    pub observed: CrossingReport,
+    /// Under the optimal policy.
+    pub optimal: CrossingReport,
+    /// The horizon searched, years of 365.25 days.
+    pub horizon_years: f64,
+}
+
+/// Growth per 1000 real passes, dB, against wavelength (see
+/// [`SiteAssessment::growth_db_per_1000_passes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrowthCurve {
+    /// Under the observed speeds, one value per wavelength asked for.
+    pub observed_db: Vec<f64>,
+    /// Under the optimal policy.
+    pub optimal_db: Vec<f64>,
+}
+
+/// Peak-to-peak depth of the depth band against time (see
+/// [`SiteAssessment::depth_mm`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepthCurve {
+    /// Under the observed speeds, mm, one value per time asked for.
+    pub observed_mm: Vec<f64>,
+    /// Under the optimal policy, mm.
+    pub optimal_mm: Vec<f64>,
+}
+
+/// What the curves of a plot are computed from (not reported).
+#[derive(Debug, Clone)]
+pub(super) struct CurveState {
+    /// The pass transfer of the model at the observed mean speed.
+    pub transfer: PassTransfer,
+    /// The model at the observed mean speed.
+    pub model: ModalModel,
+    /// The observed speed ratios.
+    pub observed: SpeedMixture,
+    /// The optimal policy as driven.
+    pub optimal: SpeedMixture,
+    /// Line growth under the observed speeds and the optimal policy, and the
+    /// depth band (m), when a profile was given.
+    pub lines: Option<(LineGrowth, LineGrowth, (f64, f64))>,
+    /// Wheel passes per day.
+    pub passes_per_day: f64,
+}
+
+/// A site assessment: growth under constant, observed and optimal speeds
+/// (with the conventional distributions in `optimal.policy`), the forecast
+/// of the roughness spectrum, the time to the limit, and the notes.
+#[derive(Debug, Clone, Serialize)]
+pub struct SiteAssessment {
+    /// Label of the site description (its file name), if any.
+    pub site: Option<String>,
+    /// Label of the model.
+    pub model: String,
+    /// Label of the speed log.
+    pub speeds_log: String,
+    /// Wheel passes per day.
+    pub passes_per_day: f64,
+    /// Growth under the observed speeds.
+    pub observed: ObservedGrowth,
+    /// Growth at constant speed.
+    pub constant_speed: ConstantSpeedGrowth,
+    /// Growth under the optimal policy.
+    pub optimal: OptimalGrowth,
+    /// The spectrum forecast; `None` without a profile.
+    pub forecast: Option<Forecast>,
+    /// The time to the limit; `None` without a limit.
+    pub time_to_limit: Option<TimeToLimit>,
+    /// What the numbers rest on and leave out.
+    pub notes: Vec<String>,
+    #[serde(skip)]
+    pub(super) curves: CurveState,
+}
+
+impl SiteAssessment {
+    /// Growth per 1000 real passes in dB, 20 log10(e) 1000 E[ln|A(i w; x)|] / F
+    /// (eq 13 per real pass, F the wear acceleration), at each wavelength
+    /// (m) at the observed mean speed (w = 2 pi V / wavelength), under the
+    /// observed speeds and under the optimal policy.
+    pub fn growth_db_per_1000_passes(&self, wavelengths_m: &[f64]) -> GrowthCurve {
+        let c = &self.curves;
+        let db_per_np = 20.0 / std::f64::consts::LN_10;
+        let f_acc = c.model.wear_acceleration;
+        let curve = |m: &SpeedMixture| -> Vec<f64> {
+            wavelengths_m
+                .iter()
+                .map(|&l| {
+                    let w = std::f64::consts::TAU * c.model.mean_speed / l;
+                    db_per_np * 1000.0 * m.expected_log_gain(&c.transfer, w) / f_acc
+                })
+                .collect()
+        };
+        GrowthCurve {
+            observed_db: curve(&c.observed),
+            optimal_db: curve(&c.optimal),
+        }
+    }
+
+    /// Peak-to-peak depth (mm) of the depth band after each number of days
+    /// of traffic, under the observed speeds and the optimal policy (as in
+    /// [`LineGrowth::depth`]); `None` without a profile.
+    pub fn depth_mm(&self, days: &[f64]) -> Option<DepthCurve> {
+        let c = &self.curves;
+        let (obs, opt, (lo, hi)) = c.lines.as_ref()?;
+        let curve = |g: &LineGrowth| -> Vec<f64> {
+            days.iter()
+                .map(|d| g.depth(*lo, *hi, d * c.passes_per_day) * 1e3)
+                .collect()
+        };
+        Some(DepthCurve {
+            observed_mm: curve(obs),
+            optimal_mm: curve(opt),
+        })
+    }
+
+    /// The assessment as a JSON value (object keys in alphabetical order,
+    /// the form `corrugation site` prints).
+    pub fn to_value(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("a report of numbers and strings serialises")
+    }
+}
