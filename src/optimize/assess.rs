@@ -65,23 +65,25 @@ pub struct Assessment {
 ///
 /// # Example
 ///
-/// The example model between ratios 0.9 and 1.1 (41 atoms, the search band
-/// fixed around its 297.5 Hz mode to keep the example fast): the optimum
-/// is no worse than any feasible conventional distribution, and spreading
-/// the speeds multiplies the grind interval (fig 13's factor > 1).
+/// The example model between ratios 0.95 and 1.05 (41 atoms, the search
+/// band fixed around its 297.5 Hz mode to keep the example fast): against
+/// constant speed (G_r = 2.337e-5, docs/model.md, "Results on the
+/// Table-1-like example model") the optimum (G_r 2.66e-6) lengthens the
+/// grind interval 8.79 times (fig 13's factor), and it is no worse than any
+/// feasible conventional distribution.
 ///
 /// ```
 /// use corrugation::ModalModel;
 /// use corrugation::optimize::{MeanConstraint, OptimizeSettings, PolicyLimits, assess};
 /// let limits = PolicyLimits {
-///     min_ratio: 0.9,
-///     max_ratio: 1.1,
+///     min_ratio: 0.95,
+///     max_ratio: 1.05,
 ///     max_std: None,
 ///     mean: MeanConstraint::MeanSpeed,
 /// };
 /// let settings = OptimizeSettings {
 ///     atoms: Some(41),
-///     band_hz: Some((200.0, 400.0)),
+///     band_hz: Some((250.0, 350.0)),
 ///     ..OptimizeSettings::default()
 /// };
 /// let a = assess(&ModalModel::example(2e-7), &limits, &settings).unwrap();
@@ -89,7 +91,9 @@ pub struct Assessment {
 ///     assert!(a.policy.log_growth <= c.growth.log_growth * (1.0 + 1e-4));
 /// }
 /// let r = a.report();
-/// assert!(r.grind_interval_factor.unwrap() > 1.0);
+/// assert!((r.baseline_growth_rate / 2.337e-5 - 1.0).abs() < 1e-3);
+/// assert!((r.growth_rate / 2.66e-6 - 1.0).abs() < 1e-2);
+/// assert!((r.grind_interval_factor.unwrap() / 8.79 - 1.0).abs() < 1e-2);
 /// assert_eq!(r.limits.mean_constraint, "mean_speed");
 /// ```
 pub fn assess(
@@ -105,6 +109,44 @@ pub fn assess(
 /// quadrature panels of zeta_min min_ratio / 2) by the growth analysis and
 /// cross-checked by [`verify_mixture`]; `progress` is told each LP solve
 /// and the start of the comparisons.
+///
+/// # Example
+///
+/// Between ratios 0.97 and 1.03 (41 atoms, band 250-350 Hz) the optimum
+/// of the example model has G_r 4.11e-6, a grind interval 5.69 times that
+/// of constant speed; the report says so, and so does its JSON.
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::optimize::{
+///     MeanConstraint, OptimizeSettings, PolicyLimits, Progress, assess_with_progress,
+/// };
+/// let limits = PolicyLimits {
+///     min_ratio: 0.97,
+///     max_ratio: 1.03,
+///     max_std: None,
+///     mean: MeanConstraint::MeanSpeed,
+/// };
+/// let settings = OptimizeSettings {
+///     atoms: Some(41),
+///     band_hz: Some((250.0, 350.0)),
+///     ..OptimizeSettings::default()
+/// };
+/// let (mut solves, mut comparing) = (0, false);
+/// let a = assess_with_progress(&ModalModel::example(2e-7), &limits, &settings, &mut |p| {
+///     match p {
+///         Progress::LpSolve { .. } => solves += 1,
+///         Progress::Comparing => comparing = true,
+///     }
+/// })
+/// .unwrap();
+/// assert_eq!(solves, a.policy.iterations);
+/// assert!(comparing);
+/// let r = a.report();
+/// assert!((r.growth_rate / 4.11e-6 - 1.0).abs() < 1e-2);
+/// assert!((r.grind_interval_factor.unwrap() / 5.69 - 1.0).abs() < 1e-2);
+/// assert_eq!(a.to_value()["grind_interval_factor"], r.grind_interval_factor.unwrap());
+/// ```
 pub fn assess_with_progress(
     model: &ModalModel,
     limits: &PolicyLimits,

@@ -531,9 +531,10 @@ pub fn optimal_policy(
 /// # Example
 ///
 /// The example model between ratios 0.9 and 1.1 (the search band fixed
-/// to keep the example fast): the optimum's verified peak log growth per
-/// pass is within the tolerance of the LP's lower bound, and every solve
-/// was reported.
+/// to keep the example fast): the optimum's verified G_r is 1.506e-6
+/// (15.5 times below constant speed's 2.337e-5), its peak log growth is
+/// within the tolerance of the LP's lower bound, the mean ratio is 1, and
+/// every solve was reported.
 ///
 /// ```
 /// use corrugation::ModalModel;
@@ -556,6 +557,7 @@ pub fn optimal_policy(
 /// let p = optimal_policy_with_progress(&model, &limits, &settings, &mut |_, _| solves += 1)
 ///     .unwrap();
 /// assert_eq!(solves, p.iterations);
+/// assert!((p.growth_rate / 1.506e-6 - 1.0).abs() < 1e-2);
 /// assert!(p.log_growth - p.lp_log_growth <= 1e-4 * p.lp_log_growth.abs());
 /// // The mean speed ratio is kept: E(x) = 1.
 /// let mean: f64 = p.speed_ratio.iter().zip(&p.probability).map(|(x, q)| x * q).sum();
@@ -877,8 +879,9 @@ pub struct WorstGrowth {
 /// # Example
 ///
 /// At constant speed the worst of the example model and its copy with
-/// twice the damping is the example model itself (index 0), whose growth
-/// peaks at its 297.5 Hz mode:
+/// twice the damping is the example model itself (index 0): G_r = 2.337e-5
+/// at 298.15 Hz (docs/model.md, "Results on the Table-1-like example
+/// model"; twice the damping gives 1.176e-5).
 ///
 /// ```
 /// use corrugation::ModalModel;
@@ -888,8 +891,8 @@ pub struct WorstGrowth {
 /// let damped = m.with_damping_scale(2.0).unwrap();
 /// let w = worst_growth(&[m, damped], &SpeedDistribution::Constant).unwrap();
 /// assert_eq!(w.worst_model, 0);
-/// assert!((w.peak_frequency_hz / 297.53 - 1.0).abs() < 0.01);
-/// assert!(w.log_growth > 0.0);
+/// assert!((w.peak_frequency_hz - 298.15).abs() < 0.01);
+/// assert!((w.log_growth.exp_m1() / 2.337e-5 - 1.0).abs() < 1e-3);
 /// ```
 pub fn worst_growth(models: &[ModalModel], dist: &SpeedDistribution) -> Result<WorstGrowth> {
     let mut best = WorstGrowth {

@@ -260,7 +260,8 @@ impl Assessment {
     /// The report: the policy, its grind-interval factor against constant
     /// speed ([`grind_interval_factor`], fig 13), the comparisons, limits,
     /// realised moments and robustness. The wavelength of the peak is at the
-    /// nominal model's mean speed.
+    /// nominal model's mean speed. (See the examples of [`super::assess`]
+    /// and [`super::assess_with_progress`].)
     pub fn report(&self) -> PolicyReport {
         let p = &self.policy;
         let f = grind_interval_factor(self.baseline.log_growth, p.log_growth);
@@ -319,7 +320,8 @@ impl Assessment {
     }
 
     /// The report as a JSON value (object keys in alphabetical order, the
-    /// form `corrugation optimize` prints).
+    /// form `corrugation optimize` prints; see the example of
+    /// [`super::assess_with_progress`]).
     pub fn to_value(&self) -> serde_json::Value {
         serde_json::to_value(self.report()).expect("a report of numbers and strings serialises")
     }

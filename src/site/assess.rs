@@ -309,22 +309,26 @@ fn optimal_report(obs: &Observed, opt: &Assessment) -> OptimalGrowth {
 ///
 /// # Example
 ///
-/// The example model under seven observed speeds between 76 and 84 km/h,
-/// 1200 passes a day, no profile: the observed mean is the mean speed, the
-/// optimal policy within the observed range grows no faster than the
-/// observed speeds, and both grow slower than constant speed.
+/// The example model under five observed speeds, 78 to 82 km/h, 1200
+/// passes a day, no profile. At constant speed G_r = 2.337e-5 at 298.15 Hz
+/// (docs/model.md, "Results on the Table-1-like example model"); the
+/// observed spread lowers it to 7.62e-6, a grind interval 3.07 times as
+/// long, and the optimal policy within the observed range to 4.77e-6.
 ///
 /// ```
 /// use corrugation::ModalModel;
 /// use corrugation::site::{SiteInputs, assess};
-/// let kmh = [76.0, 78.0, 79.0, 80.0, 81.0, 82.0, 84.0];
+/// let kmh = [78.0, 79.0, 80.0, 81.0, 82.0];
 /// let speeds: Vec<f64> = kmh.iter().map(|v| v / 3.6).collect();
 /// let inputs = SiteInputs::new(ModalModel::example(2e-7), speeds, 1200.0);
 /// let a = assess(&inputs).unwrap();
 /// assert!((a.observed.mean_speed_kmh - 80.0).abs() < 1e-12);
-/// assert!(a.optimal.growth_rate <= a.observed.growth_rate);
-/// assert!(a.observed.growth_rate < a.constant_speed.growth_rate);
-/// assert!(a.observed.grind_interval_factor.unwrap() > 1.0);
+/// let c = &a.constant_speed;
+/// assert!((c.growth_rate / 2.337e-5 - 1.0).abs() < 1e-3);
+/// assert!((c.dominant_frequency_hz - 298.15).abs() < 0.01);
+/// assert!((a.observed.growth_rate / 7.62e-6 - 1.0).abs() < 1e-3);
+/// assert!((a.observed.grind_interval_factor.unwrap() / 3.067 - 1.0).abs() < 1e-3);
+/// assert!((a.optimal.growth_rate / 4.77e-6 - 1.0).abs() < 1e-2);
 /// assert!(a.forecast.is_none() && a.time_to_limit.is_none());
 /// ```
 pub fn assess(inputs: &SiteInputs) -> Result<SiteAssessment> {
@@ -338,6 +342,52 @@ pub fn assess(inputs: &SiteInputs) -> Result<SiteAssessment> {
 /// [`LineGrowth`](super::LineGrowth) and the time to the limit
 /// ([`first_crossing`](super::first_crossing)). `progress` is told each
 /// stage.
+///
+/// # Example
+///
+/// The speeds of [`assess`]'s example over a synthetic profile: 1 m at
+/// 2 mm spacing holding a 1 um rms sinusoid of 71.4 mm wavelength (14
+/// periods, 311 Hz at 80 km/h, near the observed growth peak of 305.8 Hz),
+/// and a depth limit of 0.01 mm in the 10-100 mm band. Now the 80 mm band
+/// is at 0 dB re 1 um and the depth is 2 sqrt(2) um; the observed speeds
+/// reach the limit after 326128 passes (271.8 days), the optimal policy
+/// (whose growth peak is lower but wider) after 300.2 days. The growth
+/// curve at the observed peak is 20 log10(e) 1000 ln(1 + G_r) dB per 1000
+/// passes.
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::roughness::Profile;
+/// use corrugation::site::{Limit, SiteInputs, SiteProgress, assess_with_progress};
+/// let speeds: Vec<f64> = [78.0, 79.0, 80.0, 81.0, 82.0].iter().map(|v| v / 3.6).collect();
+/// let (n, dx, periods, amp) = (500, 2e-3, 14.0, 2f64.sqrt() * 1e-6);
+/// let x: Vec<f64> = (0..n).map(|j| j as f64 * dx).collect();
+/// let z: Vec<f64> = (0..n)
+///     .map(|j| amp * (std::f64::consts::TAU * periods * (j as f64 + 0.5) / n as f64).cos())
+///     .collect();
+/// let mut inputs = SiteInputs::new(ModalModel::example(2e-7), speeds, 1200.0);
+/// inputs.profile = Some(Profile::from_samples(&x, &z).unwrap());
+/// inputs.limit = Some(Limit::Depth(0.01e-3));
+/// let mut forecasting = false;
+/// let a = assess_with_progress(&inputs, &mut |s| forecasting |= s == SiteProgress::Forecast)
+///     .unwrap();
+/// assert!(forecasting);
+/// let f = a.forecast.as_ref().unwrap();
+/// let b80 = f.bands.iter().find(|b| b.nominal_mm == 80.0).unwrap();
+/// assert!(b80.initial_db.abs() < 1e-9);
+/// assert!((f.profile.peak_to_peak_mm_now / 2.828e-3 - 1.0).abs() < 1e-3);
+/// let t = a.time_to_limit.as_ref().unwrap();
+/// assert_eq!(t.observed.passes, Some(326128.0));
+/// assert!((t.observed.days.unwrap() - 271.77).abs() < 0.01);
+/// assert!((t.optimal.days.unwrap() - 300.18).abs() < 0.01);
+/// // The curves of the plots: the depth now, and the growth at the peak.
+/// assert_eq!(a.depth_mm(&[0.0]).unwrap().observed_mm[0], f.profile.peak_to_peak_mm_now);
+/// let g = a.growth_db_per_1000_passes(&[a.observed.dominant_wavelength_m]);
+/// let at_peak = 20.0 * std::f64::consts::LOG10_E * 1000.0 * a.observed.growth_rate.ln_1p();
+/// assert!((g.observed_db[0] / at_peak - 1.0).abs() < 1e-9);
+/// // The JSON of `corrugation site`.
+/// assert_eq!(a.to_value()["time_to_limit"]["observed"]["passes"], 326128.0);
+/// ```
 ///
 /// Errors: invalid inputs (a limit without a profile, a profile that
 /// resolves no band or not the depth band, a limit spectrum with no band

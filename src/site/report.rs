@@ -284,7 +284,8 @@ impl SiteAssessment {
     /// Growth per 1000 real passes in dB, 20 log10(e) 1000 E[ln|A(i w; x)|] / F
     /// (eq 13 per real pass, F the wear acceleration), at each wavelength
     /// (m) at the observed mean speed (w = 2 pi V / wavelength), under the
-    /// observed speeds and under the optimal policy.
+    /// observed speeds and under the optimal policy (see the example of
+    /// [`super::assess_with_progress`]).
     pub fn growth_db_per_1000_passes(&self, wavelengths_m: &[f64]) -> GrowthCurve {
         let c = &self.curves;
         let db_per_np = 20.0 / std::f64::consts::LN_10;
@@ -306,7 +307,8 @@ impl SiteAssessment {
 
     /// Peak-to-peak depth (mm) of the depth band after each number of days
     /// of traffic, under the observed speeds and the optimal policy (as in
-    /// [`LineGrowth::depth`]); `None` without a profile.
+    /// [`LineGrowth::depth`]); `None` without a profile (see the example of
+    /// [`super::assess_with_progress`]).
     pub fn depth_mm(&self, days: &[f64]) -> Option<DepthCurve> {
         let c = &self.curves;
         let (obs, opt, (lo, hi)) = c.lines.as_ref()?;
@@ -322,7 +324,8 @@ impl SiteAssessment {
     }
 
     /// The assessment as a JSON value (object keys in alphabetical order,
-    /// the form `corrugation site` prints).
+    /// the form `corrugation site` prints; see the example of
+    /// [`super::assess_with_progress`]).
     pub fn to_value(&self) -> serde_json::Value {
         serde_json::to_value(self).expect("a report of numbers and strings serialises")
     }
