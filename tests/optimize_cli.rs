@@ -226,3 +226,32 @@ fn timetable_precision_and_robust_flags() {
     let nominal = v["robust"]["nominal_growth_rate"].as_f64().unwrap();
     assert!(worst >= nominal * (1.0 - 1e-12));
 }
+
+#[test]
+fn the_library_report_is_what_the_command_prints() {
+    // corrugation::optimize::assess with the settings of the flags gives
+    // exactly the JSON `corrugation optimize` prints; `--atoms 0` is the
+    // automatic count (`atoms: None`).
+    let out = bin()
+        .args(["optimize", "--model", MODEL, "--min-ratio", "0.95"])
+        .args(["--max-ratio", "1.05", "--atoms", "0", "--max-std", "0.03"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let model =
+        corrugation::ModalModel::from_toml_str(&std::fs::read_to_string(MODEL).unwrap()).unwrap();
+    let flags = corrugation::optimize::PolicyFlags {
+        max_std: Some(0.03),
+        ..corrugation::optimize::PolicyFlags::within(0.95, 1.05)
+    };
+    let (limits, settings) = corrugation::optimize::settings_from(&flags).unwrap();
+    assert_eq!(settings.atoms, None);
+    let a = corrugation::optimize::assess(&model, &limits, &settings).unwrap();
+    assert_eq!(a.to_value(), printed);
+    assert_eq!(printed["atoms"].as_u64(), Some(a.policy.atoms as u64));
+}

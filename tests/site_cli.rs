@@ -360,3 +360,49 @@ fn physical_parameters_give_the_table1_model() {
     let notes = v["notes"].to_string();
     assert!(notes.contains("no roughness profile"), "{notes}");
 }
+
+#[test]
+fn the_library_assessment_is_what_the_command_prints() {
+    // corrugation::site::assess on the example's files, read here with the
+    // library's parsers, gives exactly (every key, every bit) the JSON that
+    // `corrugation site` prints for the same inputs given by flags.
+    let path = |f: &str| Path::new(DIR).join(f).display().to_string();
+    let run = bin()
+        .args(["site", "--model", &path("model.toml")])
+        .args(["--speeds-log", &path("speeds.csv")])
+        .args(["--roughness", &path("profile.csv")])
+        .args(["--passes-per-day", "1200", "--limit-depth-mm", "0.05"])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let printed: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let read = |f: &str| std::fs::read_to_string(path(f)).unwrap();
+    let model = ModalModel::from_toml_str(&read("model.toml")).unwrap();
+    let speeds = corrugation::site::parse_speed_log(&read("speeds.csv"), None).unwrap();
+    let mut inputs = corrugation::site::SiteInputs::new(model, speeds, 1200.0);
+    inputs.profile = Some(corrugation::site::parse_profile(&read("profile.csv")).unwrap());
+    inputs.limit = Some(corrugation::site::Limit::Depth(0.05 * 1e-3));
+    inputs.labels = corrugation::site::SiteLabels {
+        site: None,
+        model: path("model.toml"),
+        speeds_log: path("speeds.csv"),
+        roughness: path("profile.csv"),
+        limit_spectrum: String::new(),
+    };
+    let a = corrugation::site::assess(&inputs).unwrap();
+    assert_eq!(a.to_value(), printed);
+    // The typed fields are the printed ones.
+    let t = a.time_to_limit.as_ref().unwrap();
+    assert_eq!(
+        printed["time_to_limit"]["observed"]["days"].as_f64(),
+        t.observed.days
+    );
+    assert_eq!(
+        printed["optimal"]["policy"]["iterations"].as_u64(),
+        Some(a.optimal.policy.iterations as u64)
+    );
+}

@@ -151,3 +151,42 @@ mod properties {
         }
     }
 }
+
+#[test]
+fn site_inputs_are_checked_before_any_growth_is_computed() {
+    // A limit needs a profile; a profile must resolve the depth band and a
+    // limit spectrum's bands; equal speeds leave no range around the mean
+    // ratio 1 for the optimal policy. Errors name the labelled file.
+    let model = corrugation::ModalModel::example(2e-7);
+    let speeds = vec![21.0, 22.0, 23.0];
+    let mut inputs = SiteInputs::new(model.clone(), speeds.clone(), 1200.0);
+    inputs.limit = Some(Limit::Depth(1e-4));
+    let e = assess(&inputs).unwrap_err().to_string();
+    assert!(e.contains("needs a measured profile"), "{e}");
+
+    inputs.profile = Some(sinusoid(500, 2e-3, 14, 1e-6));
+    inputs.depth_band_m = (1e-3, 0.1);
+    let e = assess(&inputs).unwrap_err().to_string();
+    assert!(e.starts_with("depth band = 1-100 mm: outside"), "{e}");
+
+    inputs.depth_band_m = (0.01, 0.1);
+    let far = ThirdOctaveBand::nearest(1.0).unwrap();
+    inputs.limit = Some(Limit::Spectrum(vec![(far, 3.0)]));
+    inputs.labels.limit_spectrum = "far.csv".into();
+    let e = assess(&inputs).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "far.csv: limit spectrum = 1 band: none of its bands is resolved by the profile"
+    );
+
+    let mut same = SiteInputs::new(model, vec![22.0, 22.0], 1200.0);
+    same.labels.speeds_log = "same.csv".into();
+    let e = assess(&same).unwrap_err().to_string();
+    assert!(
+        e.starts_with("optimal policy limits (from the observed speed range unless given): --min-ratio = 1, --max-ratio = 1: need min < 1 < max"),
+        "{e}"
+    );
+    let bad = SiteInputs::new(corrugation::ModalModel::example(2e-7), speeds, 0.0);
+    let e = assess(&bad).unwrap_err().to_string();
+    assert_eq!(e, "passes_per_day = 0: must be > 0");
+}

@@ -90,7 +90,7 @@ impl Plan {
                 return Err(in_context(
                     Error::invalid(
                         "limit spectrum",
-                        format!("{} bands", lb.len()),
+                        format!("{} band{}", lb.len(), if lb.len() == 1 { "" } else { "s" }),
                         "none of its bands is resolved by the profile",
                     ),
                     &label.limit_spectrum,
