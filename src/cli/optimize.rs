@@ -1,6 +1,7 @@
 //! `corrugation optimize`: the speed policy with the least growth (minimax
 //! LP, see `corrugation::optimize`), compared with the conventional
 //! distributions of the same limits; optional PNG plot.
+//!
 //! The optimisation and its report are the library's
 //! ([`corrugation::optimize::assess`]); this file reads the flags, drives
 //! the spinner and writes the JSON and the plot.
@@ -106,9 +107,8 @@ pub(crate) fn spinner(message: &str) -> indicatif::ProgressBar {
     bar
 }
 
-/// Runs [`corrugation::optimize::assess_with_progress`] behind a spinner
-/// (shared with `site`).
-pub(crate) fn assess_with_spinner(
+/// Runs [`corrugation::optimize::assess_with_progress`] behind a spinner.
+fn assess_with_spinner(
     model: &ModalModel,
     limits: &PolicyLimits,
     settings: &OptimizeSettings,
