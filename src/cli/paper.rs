@@ -50,20 +50,57 @@ pub fn run(args: Args) -> Result<()> {
         seed: args.seed,
     };
     let steps: Vec<Step> = paper::steps();
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(steps.len() as u64 + 1);
-        b.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
-                .map_err(|e| anyhow!("{e}"))?
-                .progress_chars("=> "),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = progress_bar(steps.len() as u64 + 1)?;
     let started = Instant::now();
-    // Finished stages are kept in DIR/.partial/ so that an interrupted run
-    // resumes where it stopped; the folder is removed once the run completes.
+    let mut run = run_stages(&args, &settings, steps, &bar, started)?;
+    bar.set_message("rendering figures and report");
+    let mut svgs = Vec::new();
+    for fig in &run.figures {
+        svgs.extend(Chart(fig).save(&args.out, &fig.stem)?);
+    }
+    run.settings.push((
+        "time: total".into(),
+        format!("{:.2} s", started.elapsed().as_secs_f64()),
+    ));
+    write_atomic(
+        &args.out.join("report.md"),
+        paper::report::markdown(&run).as_bytes(),
+    )?;
+    write_atomic(
+        &args.out.join("report.html"),
+        paper::report::html(&run, &svgs).as_bytes(),
+    )?;
+    bar.finish_and_clear();
+    std::fs::remove_dir_all(args.out.join(".partial")).ok();
+    summarise(&run, &args, started);
+    Ok(())
+}
+
+/// A progress bar on a terminal, a hidden one otherwise (stages are then
+/// logged line by line).
+fn progress_bar(len: u64) -> Result<ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return Ok(ProgressBar::hidden());
+    }
+    let b = ProgressBar::new(len);
+    b.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
+            .map_err(|e| anyhow!("{e}"))?
+            .progress_chars("=> "),
+    );
+    Ok(b)
+}
+
+/// Runs the stages in order. Finished stages are kept in DIR/.partial/ so
+/// that an interrupted run resumes where it stopped; the caller removes the
+/// folder once the run completes.
+fn run_stages(
+    args: &Args,
+    settings: &PaperSettings,
+    steps: Vec<Step>,
+    bar: &ProgressBar,
+    started: Instant,
+) -> Result<PaperRun> {
     let partial = args.out.join(".partial");
     let stamp = format!("{} {settings:?}", env!("CARGO_PKG_VERSION"));
     let mut run = PaperRun::default();
@@ -87,7 +124,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         let t = Instant::now();
         let before = run.lengths();
-        step(&settings, &mut run).map_err(|e| anyhow!("{name}: {e}"))?;
+        step(settings, &mut run).map_err(|e| anyhow!("{name}: {e}"))?;
         run.settings.push((
             format!("time: {name}"),
             format!("{:.2} s", t.elapsed().as_secs_f64()),
@@ -110,27 +147,12 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
     }
-    bar.set_message("rendering figures and report");
-    let mut svgs = Vec::new();
-    for fig in &run.figures {
-        let chart = Chart(fig);
-        chart.save(&args.out, &fig.stem)?;
-        svgs.push((fig.stem.clone(), chart.svg()?));
-    }
-    run.settings.push((
-        "time: total".into(),
-        format!("{:.2} s", started.elapsed().as_secs_f64()),
-    ));
-    write_atomic(
-        &args.out.join("report.md"),
-        paper::report::markdown(&run).as_bytes(),
-    )?;
-    write_atomic(
-        &args.out.join("report.html"),
-        paper::report::html(&run, &svgs).as_bytes(),
-    )?;
-    bar.finish_and_clear();
-    std::fs::remove_dir_all(&partial).ok();
+    Ok(run)
+}
+
+/// The closing lines on stderr: what was written, and every claim that
+/// does not hold.
+fn summarise(run: &PaperRun, args: &Args, started: Instant) {
     let failed: Vec<_> = run.claims.iter().filter(|c| !c.holds).collect();
     eprintln!(
         "wrote {} figures and report.md/report.html to {} in {:.1} s; {} of {} claims hold",
@@ -146,5 +168,4 @@ pub fn run(args: Args) -> Result<()> {
             c.figure, c.paper_says, c.we_find
         );
     }
-    Ok(())
 }

@@ -4,14 +4,17 @@
 //! The ab_glyph backend cannot rotate text, so the y-axis quantity is written
 //! horizontally above the axis in both formats, the same way.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Once;
 
 use anyhow::{Context, Result, anyhow};
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use corrugation::figures::{CurveStyle, Figure};
+use corrugation::figures::{CurveStyle, DifferenceSeries, Figure, LogAxis, LogTick, Scale};
 
 use super::common::{fmt_f64, write_atomic};
 
@@ -35,50 +38,202 @@ const PALETTE: [RGBColor; 6] = [
 ];
 
 const SIZE: (u32, u32) = (960, 640);
+/// A figure with a difference panel is taller, so that its main panel keeps
+/// about the height of the others'.
+const SIZE_WITH_DIFFERENCE: (u32, u32) = (960, 860);
+/// Share of the plot area (under the title) given to the main panel when a
+/// difference panel is drawn under it.
+const MAIN_SHARE: f64 = 0.66;
+/// Dash pattern of [`CurveStyle::Dashed`], in pixels along the drawn path.
+const DASH_ON_PX: f64 = 10.0;
+const DASH_OFF_PX: f64 = 6.0;
+const Y_LABEL_AREA: u32 = 84;
+const NOTE_COLOR: RGBColor = RGBColor(90, 90, 90);
+const DIFFERENCE_COLOR: RGBColor = RGBColor(40, 40, 40);
+
+/// The y axis as drawn: linear over a range, or log10 over whole decades
+/// (positions are then log10 of the values).
+#[derive(Debug, Clone, Copy)]
+enum YAxis {
+    Linear(f64, f64),
+    Log(LogAxis),
+}
+
+impl YAxis {
+    /// Where a data point with ordinate `v` is drawn; NaN where it is not
+    /// drawn (v <= 0 on a log axis).
+    fn point(&self, v: f64) -> f64 {
+        match self {
+            YAxis::Linear(..) => v,
+            YAxis::Log(a) if v > 0.0 => a.position(v),
+            YAxis::Log(_) => f64::NAN,
+        }
+    }
+
+    /// Where the end `v` of an error bar is drawn: held to the axis.
+    fn bar_end(&self, v: f64) -> f64 {
+        match self {
+            YAxis::Linear(..) => v,
+            YAxis::Log(a) => a.position(v),
+        }
+    }
+
+    /// The axis range in drawing positions.
+    fn range(&self) -> (f64, f64) {
+        match *self {
+            YAxis::Linear(a, b) => (a, b),
+            YAxis::Log(a) => (f64::from(a.lo), f64::from(a.hi)),
+        }
+    }
+}
+
+/// The range (lo, hi) of `values` (finite ones; zero included when
+/// `from_zero`), widened by `frac` of its width on each side. `None` when no
+/// value is finite.
+fn padded_range(
+    values: impl IntoIterator<Item = f64>,
+    from_zero: bool,
+    frac: f64,
+) -> Option<(f64, f64)> {
+    let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.into_iter().filter(|v| v.is_finite()) {
+        a = a.min(v);
+        b = b.max(v);
+    }
+    if !a.is_finite() {
+        return None;
+    }
+    if from_zero {
+        (a, b) = (a.min(0.0), b.max(0.0));
+    }
+    let w = if b > a {
+        b - a
+    } else if a != 0.0 {
+        a.abs() * 0.1
+    } else {
+        // All zero (a difference of identical curves): a unit range about 0.
+        return Some((-1.0, 1.0));
+    };
+    Some((a - frac * w, b + frac * w))
+}
+
+/// The y coordinate of a log axis: positions log10(v) mapped linearly,
+/// with the ticks of [`LogAxis::ticks`] as its key points (labelled ones
+/// bold, the others light).
+struct LogCoord {
+    lo: f64,
+    hi: f64,
+    bold: Vec<f64>,
+    light: Vec<f64>,
+}
+
+impl Ranged for LogCoord {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        let frac = (v - self.lo) / (self.hi - self.lo);
+        limit.0 + (f64::from(limit.1 - limit.0) * frac).round() as i32
+    }
+
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.light.clone()
+        } else {
+            self.bold.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.lo..self.hi
+    }
+}
 
 /// Renders and saves [`Figure`]s.
 pub struct Chart<'a>(pub &'a Figure);
 
 impl Chart<'_> {
-    fn ranges(&self) -> Result<((f64, f64), (f64, f64))> {
-        let mut xr = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut yr = (f64::INFINITY, f64::NEG_INFINITY);
+    fn size(&self) -> (u32, u32) {
+        if self.0.difference.is_some() {
+            SIZE_WITH_DIFFERENCE
+        } else {
+            SIZE
+        }
+    }
+
+    /// The x range of the drawn points and the y axis.
+    fn axes(&self) -> Result<((f64, f64), YAxis)> {
+        let no_data = || anyhow!("chart '{}' has no finite data", self.0.title);
+        let drawn = |y: f64| match self.0.y_scale {
+            Scale::Linear => y.is_finite(),
+            Scale::Log10(_) => y.is_finite() && y > 0.0,
+        };
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
         for s in &self.0.curves {
             for (k, (&x, &y)) in s.x.iter().zip(&s.y).enumerate() {
-                if !(x.is_finite() && y.is_finite()) {
-                    continue;
+                if x.is_finite() && drawn(y) {
+                    let e = s.yerr.as_ref().map_or(0.0, |e| e[k]);
+                    xs.push(x);
+                    ys.extend([y - e, y + e]);
                 }
-                let e = s.yerr.as_ref().map_or(0.0, |e| e[k]);
-                xr = (xr.0.min(x), xr.1.max(x));
-                yr = (yr.0.min(y - e), yr.1.max(y + e));
             }
         }
-        if !xr.0.is_finite() || !yr.0.is_finite() {
-            return Err(anyhow!("chart '{}' has no finite data", self.0.title));
-        }
-        if self.0.y_from_zero {
-            yr = (yr.0.min(0.0), yr.1.max(0.0));
-        }
-        let pad = |(a, b): (f64, f64), frac: f64| {
-            let w = if b > a {
-                b - a
-            } else {
-                a.abs().max(1e-300) * 0.1
-            };
-            (a - frac * w, b + frac * w)
+        let x = padded_range(xs, false, 0.0).ok_or_else(no_data)?;
+        let y = match self.0.y_scale {
+            Scale::Linear => {
+                let (a, b) = padded_range(ys, self.0.y_from_zero, 0.06).ok_or_else(no_data)?;
+                YAxis::Linear(a, b)
+            }
+            Scale::Log10(axis) => YAxis::Log(axis),
         };
-        Ok((pad(xr, 0.0), pad(yr, 0.06)))
+        Ok((x, y))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
     where
         DB::ErrorType: 'static,
     {
-        let err =
-            |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing '{}': {e:?}", self.0.title);
+        let err = drawing_error::<DB>(&self.0.title);
         root.fill(&WHITE).map_err(err)?;
-        let ((x0, x1), (y0, y1)) = self.ranges()?;
-        let (title_area, rest) = root.split_vertically(if self.0.note.is_some() { 62 } else { 40 });
+        let (x, y) = self.axes()?;
+        let rest = self.header(root)?;
+        match self.0.difference_series()? {
+            Some(diff) => {
+                let h = f64::from(rest.dim_in_pixel().1);
+                let (main, lower) = rest.split_vertically((MAIN_SHARE * h).round() as u32);
+                self.main_panel(&main, x, y, false)?;
+                let label = self.0.difference.as_ref().map(|d| d.panel_label());
+                self.difference_panel(&lower, x, &diff, &label.unwrap_or_default())?;
+            }
+            None => self.main_panel(&rest, x, y, true)?,
+        }
+        root.present().map_err(err)?;
+        Ok(())
+    }
+
+    /// Draws the title and the note (wrapped to the width) and returns the
+    /// area under them.
+    fn header<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<DrawingArea<DB, Shift>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = drawing_error::<DB>(&self.0.title);
+        let note_font = ("sans-serif", 15).into_font().color(&NOTE_COLOR);
+        let width = f64::from(root.dim_in_pixel().0) - 28.0;
+        let lines = match &self.0.note {
+            Some(n) => wrap(n, |t| {
+                root.estimate_text_size(t, &note_font)
+                    .map_or(f64::INFINITY, |(w, _)| f64::from(w))
+                    <= width
+            }),
+            None => Vec::new(),
+        };
+        let height = 40 + 22 * lines.len() as u32;
+        let (title_area, rest) = root.split_vertically(height);
         title_area
             .draw(&Text::new(
                 self.0.title.clone(),
@@ -86,80 +241,160 @@ impl Chart<'_> {
                 ("sans-serif", 22).into_font(),
             ))
             .map_err(err)?;
-        if let Some(note) = &self.0.note {
+        for (k, line) in lines.into_iter().enumerate() {
             title_area
                 .draw(&Text::new(
-                    note.clone(),
-                    (14, 38),
-                    ("sans-serif", 15).into_font().color(&RGBColor(90, 90, 90)),
+                    line,
+                    (14, 38 + 20 * k as i32),
+                    note_font.clone(),
                 ))
                 .map_err(err)?;
         }
-        rest.draw(&Text::new(
+        Ok(rest)
+    }
+
+    /// The main panel: the y-axis quantity above it, the mesh, the curves and
+    /// their legend; the x-axis quantity under it when `x_desc`.
+    fn main_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        (x0, x1): (f64, f64),
+        y: YAxis,
+        x_desc: bool,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = drawing_error::<DB>(&self.0.title);
+        area.draw(&Text::new(
             self.0.y_label.clone(),
             (14, 2),
             ("sans-serif", 16).into_font(),
         ))
         .map_err(err)?;
-        let mut chart = ChartBuilder::on(&rest)
+        let mut builder = ChartBuilder::on(area);
+        builder
             .margin_left(14)
             .margin_right(28)
             .margin_top(26)
             .margin_bottom(10)
-            .x_label_area_size(48)
-            .y_label_area_size(84)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.0.x_label.clone())
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .x_label_formatter(&|v| tick(snap(*v, x1 - x0)))
-            .y_label_formatter(&|v| tick(snap(*v, y1 - y0)))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
+            .x_label_area_size(if x_desc { 48 } else { 28 })
+            .y_label_area_size(Y_LABEL_AREA);
+        let x_label = if x_desc {
+            self.0.x_label.clone()
+        } else {
+            String::new()
+        };
+        let xfmt = move |v: &f64| tick(*v, (x0, x1));
+        match y {
+            YAxis::Linear(y0, y1) => {
+                let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_label)
+                    .label_style(("sans-serif", 14))
+                    .axis_desc_style(("sans-serif", 16))
+                    .x_label_formatter(&xfmt)
+                    .y_label_formatter(&|v| tick(*v, (y0, y1)))
+                    .light_line_style(RGBColor(235, 235, 235))
+                    .draw()
+                    .map_err(err)?;
+                self.curves_and_legend(&mut chart, y)
+            }
+            YAxis::Log(axis) => {
+                let ticks = axis.ticks();
+                let (bold, light): (Vec<&LogTick>, Vec<&LogTick>) =
+                    ticks.iter().partition(|t| t.major || t.label.is_some());
+                let yr = LogCoord {
+                    lo: f64::from(axis.lo),
+                    hi: f64::from(axis.hi),
+                    bold: bold.iter().map(|t| t.log10).collect(),
+                    light: light.iter().map(|t| t.log10).collect(),
+                };
+                let mut chart = builder.build_cartesian_2d(x0..x1, yr).map_err(err)?;
+                let yfmt = |v: &f64| {
+                    ticks
+                        .iter()
+                        .find(|t| (t.log10 - v).abs() < 1e-9)
+                        .and_then(|t| t.label.clone())
+                        .unwrap_or_default()
+                };
+                chart
+                    .configure_mesh()
+                    .x_desc(x_label)
+                    .label_style(("sans-serif", 14))
+                    .axis_desc_style(("sans-serif", 16))
+                    .x_label_formatter(&xfmt)
+                    .y_label_formatter(&yfmt)
+                    .light_line_style(RGBColor(235, 235, 235))
+                    .draw()
+                    .map_err(err)?;
+                self.curves_and_legend(&mut chart, y)
+            }
+        }
+    }
+
+    /// Draws every curve of the figure on `chart` (positions from `y`), then
+    /// the legend.
+    fn curves_and_legend<'a, DB, Y>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+        y: YAxis,
+    ) -> Result<()>
+    where
+        DB: DrawingBackend + 'a,
+        DB::ErrorType: 'static,
+        Y: Ranged<ValueType = f64>,
+    {
+        let err = drawing_error::<DB>(&self.0.title);
+        // Pixels per unit of x and of the y position, for the dash pattern.
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        let xr = chart.x_range();
+        let (y0, y1) = y.range();
+        let scale = (
+            f64::from(px.end - px.start) / (xr.end - xr.start),
+            f64::from(py.end - py.start) / (y1 - y0),
+        );
         for s in &self.0.curves {
             let color = PALETTE[s.color % PALETTE.len()];
+            let style = ShapeStyle::from(&color).stroke_width(2);
             let pts: Vec<(f64, f64)> =
                 s.x.iter()
                     .zip(&s.y)
-                    .filter(|(x, y)| x.is_finite() && y.is_finite())
-                    .map(|(&x, &y)| (x, y))
+                    .map(|(&x, &v)| (x, y.point(v)))
                     .collect();
-            let style = ShapeStyle::from(&color).stroke_width(2);
+            let runs = finite_runs(&pts);
             let anno = match s.style {
                 CurveStyle::Line => chart
-                    .draw_series(LineSeries::new(pts, style))
+                    .draw_series(runs.into_iter().map(|r| PathElement::new(r, style)))
                     .map_err(err)?,
                 CurveStyle::Dashed => {
-                    // Every other segment of a finely resampled polyline.
-                    let dashes = dash(&pts, (x1 - x0) / 120.0);
+                    let dashes = runs
+                        .iter()
+                        .flat_map(|r| dash(r, scale, DASH_ON_PX, DASH_OFF_PX));
                     chart
-                        .draw_series(dashes.into_iter().map(|seg| PathElement::new(seg, style)))
+                        .draw_series(dashes.map(|seg| PathElement::new(seg, style)))
                         .map_err(err)?
                 }
                 CurveStyle::Points => chart
                     .draw_series(
-                        pts.iter()
+                        runs.iter()
+                            .flatten()
                             .map(|&p| Circle::new(p, 4, ShapeStyle::from(&color).filled())),
                     )
                     .map_err(err)?,
                 CurveStyle::ErrorBars => {
                     let e = s.yerr.clone().unwrap_or_else(|| vec![0.0; s.y.len()]);
-                    let bars =
-                        s.x.iter()
-                            .zip(&s.y)
-                            .zip(&e)
-                            .filter(|((x, y), e)| x.is_finite() && y.is_finite() && e.is_finite());
+                    let bars = s.x.iter().zip(&s.y).zip(&e).filter(|((x, v), e)| {
+                        x.is_finite() && y.point(**v).is_finite() && e.is_finite()
+                    });
                     chart
-                        .draw_series(bars.map(|((&x, &y), &e)| {
+                        .draw_series(bars.map(|((&x, &v), &e)| {
                             ErrorBar::new_vertical(
                                 x,
-                                y - e,
-                                y,
-                                y + e,
+                                y.bar_end(v - e),
+                                y.point(v),
+                                y.bar_end(v + e),
                                 ShapeStyle::from(&color).filled(),
                                 8,
                             )
@@ -167,15 +402,21 @@ impl Chart<'_> {
                         .map_err(err)?
                 }
             };
-            let legend_style = style;
-            let markers = matches!(s.style, CurveStyle::Points | CurveStyle::ErrorBars);
-            anno.label(s.label.clone()).legend(move |(x, y)| {
-                if markers {
-                    Circle::new((x + 9, y), 4, legend_style.filled()).into_dyn()
-                } else {
-                    PathElement::new(vec![(x, y), (x + 18, y)], legend_style).into_dyn()
-                }
-            });
+            let kind = s.style;
+            // The legend's mark: a marker, a dash pair or a line.
+            anno.label(s.label.clone())
+                .legend(move |(x, y)| match kind {
+                    CurveStyle::Points | CurveStyle::ErrorBars => {
+                        Circle::new((x + 9, y), 4, style.filled()).into_dyn()
+                    }
+                    CurveStyle::Dashed => {
+                        DashedPathElement::new(vec![(x, y), (x + 18, y)].into_iter(), 7, 4, style)
+                            .into_dyn()
+                    }
+                    CurveStyle::Line => {
+                        PathElement::new(vec![(x, y), (x + 18, y)], style).into_dyn()
+                    }
+                });
         }
         chart
             .configure_series_labels()
@@ -185,28 +426,79 @@ impl Chart<'_> {
             .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(err)?;
-        root.present().map_err(err)?;
+        Ok(())
+    }
+
+    /// The difference panel under the main one: `label` above it, the
+    /// difference as a line against the shared x range, a zero line, and the
+    /// x-axis quantity under it.
+    fn difference_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        (x0, x1): (f64, f64),
+        diff: &DifferenceSeries,
+        label: &str,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = drawing_error::<DB>(&self.0.title);
+        let d = diff.drawn();
+        let (y0, y1) = padded_range(d.iter().copied(), true, 0.08)
+            .ok_or_else(|| anyhow!("chart '{}': no finite difference", self.0.title))?;
+        area.draw(&Text::new(
+            label.to_string(),
+            (14, 2),
+            ("sans-serif", 16).into_font(),
+        ))
+        .map_err(err)?;
+        let mut chart = ChartBuilder::on(area)
+            .margin_left(14)
+            .margin_right(28)
+            .margin_top(26)
+            .margin_bottom(10)
+            .x_label_area_size(48)
+            .y_label_area_size(Y_LABEL_AREA)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(self.0.x_label.clone())
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .x_label_formatter(&|v| tick(*v, (x0, x1)))
+            .y_label_formatter(&|v| tick(*v, (y0, y1)))
+            .y_labels(6)
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(x0, 0.0), (x1, 0.0)],
+                RGBColor(150, 150, 150),
+            )))
+            .map_err(err)?;
+        let pts: Vec<(f64, f64)> = diff.x.iter().copied().zip(d.iter().copied()).collect();
+        chart
+            .draw_series(
+                finite_runs(&pts)
+                    .into_iter()
+                    .map(|r| PathElement::new(r, DIFFERENCE_COLOR.stroke_width(1))),
+            )
+            .map_err(err)?;
         Ok(())
     }
 
     /// Renders the chart as PNG bytes.
     pub fn png(&self) -> Result<Vec<u8>> {
         register_font();
-        let (w, h) = SIZE;
+        let (w, h) = self.size();
         let mut rgb = vec![0u8; (w * h * 3) as usize];
         {
             let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
             self.draw(&root)?;
         }
-        let mut out = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut out, w, h);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut writer = enc.write_header().context("PNG header")?;
-            writer.write_image_data(&rgb).context("PNG data")?;
-        }
-        Ok(out)
+        encode_png(&rgb, w, h)
     }
 
     /// Renders the chart as an SVG document.
@@ -214,49 +506,136 @@ impl Chart<'_> {
         register_font();
         let mut s = String::new();
         {
-            let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
+            let root = SVGBackend::with_string(&mut s, self.size()).into_drawing_area();
             self.draw(&root)?;
         }
         Ok(s)
     }
 
-    /// The plotted data in long form: `series,x,y,yerr`.
-    pub fn csv(&self) -> String {
+    /// The plotted data in long form: `series,x,y,yerr`, then, when the
+    /// figure has a [`corrugation::figures::Difference`], its absolute (and
+    /// relative) difference at the row's abscissa on the rows of the two
+    /// curves compared (empty on other rows).
+    pub fn csv(&self) -> Result<String> {
+        let diff = self.0.difference.as_ref();
+        let series = self.0.difference_series()?;
         let mut out = format!(
-            "series,{},{},yerr\n",
+            "series,{},{},yerr",
             csv_field(&self.0.x_label),
             csv_field(&self.0.y_label)
         );
+        if let Some(d) = diff {
+            out.push_str(&format!(",{}", csv_field(&d.label)));
+            if d.relative {
+                out.push_str(&format!(",{}", csv_field(&d.relative_label())));
+            }
+        }
+        out.push('\n');
         for s in &self.0.curves {
+            let compared = diff.is_some_and(|d| s.label == d.of || s.label == d.minus);
             for (k, (&x, &y)) in s.x.iter().zip(&s.y).enumerate() {
                 let e = s.yerr.as_ref().map_or(String::new(), |e| fmt_f64(e[k]));
                 out.push_str(&format!(
-                    "{},{},{},{}\n",
+                    "{},{},{},{}",
                     csv_field(&s.label),
                     fmt_f64(x),
                     fmt_f64(y),
                     e
                 ));
+                if let Some(ds) = &series {
+                    let cell = |v: &[f64]| {
+                        if compared {
+                            fmt_f64(v[k])
+                        } else {
+                            String::new()
+                        }
+                    };
+                    out.push_str(&format!(",{}", cell(&ds.absolute)));
+                    if let Some(r) = &ds.relative {
+                        out.push_str(&format!(",{}", cell(r)));
+                    }
+                }
+                out.push('\n');
             }
         }
-        out
+        Ok(out)
     }
 
-    /// Writes `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir`
-    /// (each atomically) and returns their paths.
-    pub fn save(&self, dir: &Path, stem: &str) -> Result<Vec<PathBuf>> {
-        let files = [
+    /// Writes `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir` (each
+    /// atomically), and `<stem>_log.png` and `<stem>_log.svg` when the
+    /// figure has a log companion ([`Figure::log_view`]); returns each drawn
+    /// figure's (file stem, SVG), the figure's own first.
+    pub fn save(&self, dir: &Path, stem: &str) -> Result<Vec<(String, String)>> {
+        let svg = self.svg()?;
+        let mut files = vec![
             (dir.join(format!("{stem}.png")), self.png()?),
-            (dir.join(format!("{stem}.svg")), self.svg()?.into_bytes()),
-            (dir.join(format!("{stem}.csv")), self.csv().into_bytes()),
+            (dir.join(format!("{stem}.svg")), svg.clone().into_bytes()),
+            (dir.join(format!("{stem}.csv")), self.csv()?.into_bytes()),
         ];
-        let mut paths = Vec::new();
+        let mut svgs = vec![(stem.to_string(), svg)];
+        if let Some(log) = self.0.log_view() {
+            let chart = Chart(&log);
+            let log_stem = format!("{stem}_log");
+            let log_svg = chart.svg()?;
+            files.push((dir.join(format!("{log_stem}.png")), chart.png()?));
+            files.push((
+                dir.join(format!("{log_stem}.svg")),
+                log_svg.clone().into_bytes(),
+            ));
+            svgs.push((log_stem, log_svg));
+        }
         for (p, bytes) in files {
             write_atomic(&p, &bytes)?;
-            paths.push(p);
         }
-        Ok(paths)
+        Ok(svgs)
     }
+}
+
+/// The error mapper of a drawing on backend `DB`, naming the chart.
+fn drawing_error<DB: DrawingBackend>(
+    title: &str,
+) -> impl Fn(DrawingAreaErrorKind<DB::ErrorType>) -> anyhow::Error + Copy + '_
+where
+    DB::ErrorType: 'static,
+{
+    move |e| anyhow!("drawing '{title}': {e:?}")
+}
+
+/// Encodes 8-bit RGB pixels as PNG.
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().context("PNG header")?;
+        writer.write_image_data(rgb).context("PNG data")?;
+        writer.finish().context("PNG end")?;
+    }
+    Ok(out)
+}
+
+/// Greedy word wrap: the longest lines of whole words for which `fits`
+/// holds (a word too long for a line gets a line of its own).
+fn wrap(text: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut cur = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if cur.is_empty() {
+            word.to_string()
+        } else {
+            format!("{cur} {word}")
+        };
+        if cur.is_empty() || fits(&candidate) {
+            cur = candidate;
+        } else {
+            lines.push(std::mem::replace(&mut cur, word.to_string()));
+        }
+    }
+    if !cur.is_empty() {
+        lines.push(cur);
+    }
+    lines
 }
 
 fn csv_field(s: &str) -> String {
@@ -273,12 +652,14 @@ fn snap(v: f64, span: f64) -> f64 {
     if v.abs() <= 1e-9 * span.abs() { 0.0 } else { v }
 }
 
-/// Tick labels: plain for moderate magnitudes, scientific otherwise.
-fn tick(v: f64) -> String {
-    let a = v.abs();
+/// Tick labels of an axis from `lo` to `hi`: plain when the axis's largest
+/// magnitude is moderate (1e-2 to 1e5), scientific otherwise, the same for
+/// every tick of the axis.
+fn tick(v: f64, (lo, hi): (f64, f64)) -> String {
+    let v = snap(v, hi - lo);
     if v == 0.0 {
         "0".into()
-    } else if (1e-3..1e5).contains(&a) {
+    } else if (1e-2..1e5).contains(&lo.abs().max(hi.abs())) {
         let s = format!("{v:.4}");
         let s = s.trim_end_matches('0').trim_end_matches('.');
         s.to_string()
@@ -287,32 +668,57 @@ fn tick(v: f64) -> String {
     }
 }
 
-/// Splits a polyline into dashes of length about `dash_len` in x.
-fn dash(pts: &[(f64, f64)], dash_len: f64) -> Vec<Vec<(f64, f64)>> {
+/// The runs of consecutive finite points of a polyline (a non-finite point
+/// breaks the line; a run of one point is kept, for markers).
+fn finite_runs(pts: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    pts.split(|p| !(p.0.is_finite() && p.1.is_finite()))
+        .filter(|r| !r.is_empty())
+        .map(<[(f64, f64)]>::to_vec)
+        .collect()
+}
+
+/// Splits a polyline into dashes `on` pixels long with gaps of `off`
+/// pixels, measured along the path as drawn (`scale` = pixels per unit of x
+/// and of y). Every vertex inside a dash is kept and the dash ends are
+/// interpolated on the path, so the drawn dashes follow the line exactly
+/// and no stretch of it longer than `off` pixels goes undrawn: a narrow peak
+/// is drawn to within `off` / 2 pixels of its top. (Dashes cut by the
+/// distance in x alone, as before, left out every vertex in a gap: the
+/// single-bin peak of fig 3(b) fell into one, and the analytic line showed
+/// its neighbour, 3.5 % lower.)
+fn dash(pts: &[(f64, f64)], scale: (f64, f64), on: f64, off: f64) -> Vec<Vec<(f64, f64)>> {
     let mut out = Vec::new();
-    if pts.len() < 2 || dash_len <= 0.0 {
+    if pts.len() < 2 || on <= 0.0 || off <= 0.0 {
         return out;
     }
     let mut cur = vec![pts[0]];
-    let mut acc = 0.0;
-    let mut on = true;
+    let mut drawing = true;
+    let mut left = on;
     for w in pts.windows(2) {
         let (p, q) = (w[0], w[1]);
-        acc += (q.0 - p.0).abs();
-        if on {
-            cur.push(q);
+        let len = ((q.0 - p.0) * scale.0).hypot((q.1 - p.1) * scale.1);
+        if len == 0.0 {
+            continue;
         }
-        if acc >= dash_len {
-            acc = 0.0;
-            if on {
+        let mut t = 0.0;
+        while len * (1.0 - t) >= left {
+            t += left / len;
+            let c = (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
+            if drawing {
+                cur.push(c);
                 out.push(std::mem::take(&mut cur));
             } else {
-                cur = vec![q];
+                cur = vec![c];
             }
-            on = !on;
+            drawing = !drawing;
+            left = if drawing { on } else { off };
+        }
+        left -= len * (1.0 - t);
+        if drawing {
+            cur.push(q);
         }
     }
-    if on && cur.len() > 1 {
+    if drawing && cur.len() > 1 {
         out.push(cur);
     }
     out
@@ -340,110 +746,120 @@ pub(crate) struct Panel {
 
 /// Renders panels side by side to PNG bytes with the embedded DejaVu Sans.
 pub(crate) fn render_png(width: u32, height: u32, panels: &[Panel]) -> Result<Vec<u8>> {
-    use plotters::prelude::*;
     register_font();
     let mut buf = vec![255u8; (width * height * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        root.fill(&WHITE).map_err(plot_error)?;
         let areas = root.split_evenly((1, panels.len().max(1)));
         for (area, panel) in areas.iter().zip(panels) {
-            let mut xs: Vec<f64> = panel
-                .series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|p| p.0))
-                .chain(panel.bars.iter().map(|b| b.0))
-                .filter(|v| v.is_finite())
-                .collect();
-            let mut ys: Vec<f64> = panel
-                .series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|p| p.1))
-                .chain(panel.bars.iter().map(|b| b.1))
-                .chain(std::iter::once(0.0))
-                .filter(|v| v.is_finite())
-                .collect();
-            xs.sort_by(f64::total_cmp);
-            ys.sort_by(f64::total_cmp);
-            let (mut x0, mut x1) = (*xs.first().unwrap_or(&0.0), *xs.last().unwrap_or(&1.0));
-            if x1 <= x0 {
-                x0 -= 0.5;
-                x1 += 0.5;
-            }
-            if !panel.bars.is_empty() {
-                let pad = 0.03 * (x1 - x0);
-                x0 -= pad;
-                x1 += pad;
-            }
-            let (y0, y1) = panel.y_range.unwrap_or_else(|| {
-                let (a, b) = (*ys.first().unwrap_or(&0.0), *ys.last().unwrap_or(&1.0));
-                let pad = 0.05 * (b - a).max(1e-300);
-                (a - pad, b + pad)
-            });
-            let font = |size: u32| ("sans-serif", size).into_font();
-            let mut chart = ChartBuilder::on(area)
-                .caption(&panel.title, font(18))
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(70)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            chart
-                .configure_mesh()
-                .x_desc(panel.x_label.as_str())
-                .y_desc(panel.y_label.as_str())
-                .label_style(font(13))
-                .axis_desc_style(font(14))
-                .draw()
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            let bw = if panel.bars.len() > 1 {
-                0.4 * (panel.bars[1].0 - panel.bars[0].0).abs().max(1e-9)
-            } else {
-                0.002 * (x1 - x0)
-            };
-            let bw = bw.max(0.002 * (x1 - x0));
-            chart
-                .draw_series(panel.bars.iter().map(|&(x, h)| {
-                    Rectangle::new([(x - bw, 0.0), (x + bw, h)], RGBColor(200, 30, 30).filled())
-                }))
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            for s in &panel.series {
-                let color = RGBColor(s.color.0, s.color.1, s.color.2);
-                chart
-                    .draw_series(LineSeries::new(
-                        s.points
-                            .iter()
-                            .map(|&(x, y)| (x, y.clamp(y0, y1)))
-                            .filter(|p| p.0.is_finite() && p.1.is_finite()),
-                        color.stroke_width(2),
-                    ))
-                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?
-                    .label(s.label.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                    });
-            }
-            if !panel.series.is_empty() {
-                chart
-                    .configure_series_labels()
-                    .label_font(font(12))
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            }
+            draw_panel(area, panel)?;
         }
-        root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        root.present().map_err(plot_error)?;
     }
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, width, height);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc.write_header()?;
-        w.write_image_data(&buf)?;
-        w.finish()?;
+    encode_png(&buf, width, height)
+}
+
+fn plot_error<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("plot: {e}")
+}
+
+/// The x and y ranges of a panel: its data (and zero in y), x widened by
+/// 3 % each side for bars, y by 5 % unless the panel fixes it.
+fn panel_ranges(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let mut xs: Vec<f64> = panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .chain(panel.bars.iter().map(|b| b.0))
+        .filter(|v| v.is_finite())
+        .collect();
+    let mut ys: Vec<f64> = panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .chain(panel.bars.iter().map(|b| b.1))
+        .chain(std::iter::once(0.0))
+        .filter(|v| v.is_finite())
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    ys.sort_by(f64::total_cmp);
+    let (mut x0, mut x1) = (*xs.first().unwrap_or(&0.0), *xs.last().unwrap_or(&1.0));
+    if x1 <= x0 {
+        x0 -= 0.5;
+        x1 += 0.5;
     }
-    Ok(out)
+    if !panel.bars.is_empty() {
+        let pad = 0.03 * (x1 - x0);
+        x0 -= pad;
+        x1 += pad;
+    }
+    let y = panel.y_range.unwrap_or_else(|| {
+        let (a, b) = (*ys.first().unwrap_or(&0.0), *ys.last().unwrap_or(&1.0));
+        let pad = 0.05 * (b - a).max(1e-300);
+        (a - pad, b + pad)
+    });
+    ((x0, x1), y)
+}
+
+/// One panel of [`render_png`]: caption, mesh, bars, lines (held to the y
+/// range) and their legend.
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let ((x0, x1), (y0, y1)) = panel_ranges(panel);
+    let font = |size: u32| ("sans-serif", size).into_font();
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, font(18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .label_style(font(13))
+        .axis_desc_style(font(14))
+        .draw()
+        .map_err(plot_error)?;
+    let bw = if panel.bars.len() > 1 {
+        0.4 * (panel.bars[1].0 - panel.bars[0].0).abs().max(1e-9)
+    } else {
+        0.002 * (x1 - x0)
+    };
+    let bw = bw.max(0.002 * (x1 - x0));
+    chart
+        .draw_series(panel.bars.iter().map(|&(x, h)| {
+            Rectangle::new([(x - bw, 0.0), (x + bw, h)], RGBColor(200, 30, 30).filled())
+        }))
+        .map_err(plot_error)?;
+    for s in &panel.series {
+        let color = RGBColor(s.color.0, s.color.1, s.color.2);
+        chart
+            .draw_series(LineSeries::new(
+                s.points
+                    .iter()
+                    .map(|&(x, y)| (x, y.clamp(y0, y1)))
+                    .filter(|p| p.0.is_finite() && p.1.is_finite()),
+                color.stroke_width(2),
+            ))
+            .map_err(plot_error)?
+            .label(s.label.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+    }
+    if !panel.series.is_empty() {
+        chart
+            .configure_series_labels()
+            .label_font(font(12))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_error)?;
+    }
+    Ok(())
 }

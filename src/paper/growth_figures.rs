@@ -66,6 +66,7 @@ fn family_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) -> 
             model.wear_gain
         ));
         fig.y_from_zero = true;
+        fig.log_companion = Some("G_r".into());
         let (uni, tri, nor) = (&sweeps[0], &sweeps[1], &sweeps[2]);
         let holds = ordered_below(tri, nor) && ordered_below(nor, uni);
         let mid = n / 2;
@@ -138,6 +139,8 @@ fn damping_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) ->
     f13.note = Some(note);
     f12.y_from_zero = true;
     f13.y_from_zero = true;
+    f12.log_companion = Some("G_r".into());
+    f13.log_companion = Some("f".into());
     // The claim: with 5x damping, a 5 % standard deviation still gives f ~ 3.
     let m5 = model.with_damping_scale(5.0)?;
     let base = growth_rate(&m5, &SpeedDistribution::Constant, &opts)?;

@@ -16,8 +16,8 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 
 use crate::analytic::{AnalyticSolution, InitialProfile};
 use crate::error::{Error, Result};
-use crate::figures::{Curve, CurveStyle, Figure};
-use crate::growth::sweep::{SpreadMeasure, sweep_at};
+use crate::figures::{Curve, CurveStyle, Difference, Figure};
+use crate::growth::sweep::{SpreadMeasure, Sweep, sweep_at};
 use crate::growth::{GrowthOptions, growth_rate};
 use crate::modal::ModalModel;
 use crate::multipass::{
@@ -252,68 +252,110 @@ pub fn stage_profiles(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun)
             .enumerate()
             .map(|(k, &std)| run_case(&acc, p, init, std, s.seed, k as u64))
             .collect::<Result<_>>()?;
-        let real = |k: usize| k as f64 * ACCELERATION;
-        let mut f = Figure::new(
-            format!("{fig}_peak_growth_{}", ["sine", "step", "impulse"][pi]),
-            format!(
-                "Fig {}: peak of the frequency spectrum (250-350 Hz), {name} initial profile",
-                4 + pi
-            ),
-            "real passes",
-            "height of the largest spectral peak near 300 Hz, m",
-        );
-        for (k, c) in cases.iter().enumerate() {
-            let xs: Vec<f64> = (1..=p.passes).map(real).collect();
-            f.curves.push(Curve::new(
-                format!("numerical, std {}", pct(c.std)),
-                xs,
-                c.numeric_peaks.clone(),
-                CurveStyle::Line,
-                k,
-            ));
-            let (ax, ay): (Vec<f64>, Vec<f64>) =
-                c.analytic_peaks.iter().map(|&(k, a)| (real(k), a)).unzip();
-            f.curves.push(Curve::new(
-                format!("analytic, std {}", pct(c.std)),
-                ax,
-                ay,
-                CurveStyle::Points,
-                k,
-            ));
-        }
-        f.note = Some(note.clone());
-        run.figures.push(f);
-        let finals: Vec<f64> = cases
-            .iter()
-            .map(|c| *c.numeric_peaks.last().unwrap_or(&f64::NAN))
-            .collect();
-        let ordered = finals.windows(2).all(|w| w[1] < w[0]);
-        run.claims.push(Claim {
-            figure: run.figures.last().map(|f| f.stem.clone()).unwrap_or_default(),
-            paper_says: format!("for the {name} initial profile, the larger the standard deviation the lower the growth"),
-            we_find: format!(
-                "peak height after {} real passes: {}",
-                real(p.passes),
-                cases.iter().zip(&finals).map(|(c, h)| format!("{:.3e} m at {}", h, pct(c.std))).collect::<Vec<_>>().join(", ")
-            ),
-            holds: ordered,
-        });
+        peak_growth_figure(p, pi, fig, name, &cases, &note, run);
         for c in &cases {
-            agreement.push((
-                *name,
-                c.std,
-                c.profile_disagreement,
-                c.peak_disagreement,
-                c.analytic_error,
-            ));
+            agreement.push(Agreement {
+                profile: name,
+                std: c.std,
+                profile_disagreement: c.profile_disagreement,
+                peak_disagreement: c.peak_disagreement,
+                analytic_error: c.analytic_error,
+            });
         }
         if pi == 2 {
             impulse_figures(model, p, &grid, &cases, &note, run)?;
         }
     }
-    let worst_profile = agreement.iter().fold(0.0f64, |m, a| m.max(a.2));
-    let worst_peak = agreement.iter().fold(0.0f64, |m, a| m.max(a.3));
-    let worst_err = agreement.iter().fold(0.0f64, |m, a| m.max(a.4));
+    agreement_claim(p, &agreement, run);
+    Ok(())
+}
+
+/// Real passes standing for `k` accelerated ones.
+fn real(k: usize) -> f64 {
+    k as f64 * ACCELERATION
+}
+
+/// One of figs 4-6 (the ~300 Hz peak against passes, numerical lines and
+/// analytic points, for the three standard deviations) and its claim.
+fn peak_growth_figure(
+    p: Plan,
+    pi: usize,
+    fig: &str,
+    name: &str,
+    cases: &[Case],
+    note: &str,
+    run: &mut PaperRun,
+) {
+    let mut f = Figure::new(
+        format!("{fig}_peak_growth_{}", ["sine", "step", "impulse"][pi]),
+        format!(
+            "Fig {}: peak of the frequency spectrum (250-350 Hz), {name} initial profile",
+            4 + pi
+        ),
+        "real passes",
+        "height of the largest spectral peak near 300 Hz, m",
+    );
+    for (k, c) in cases.iter().enumerate() {
+        let xs: Vec<f64> = (1..=p.passes).map(real).collect();
+        f.curves.push(Curve::new(
+            format!("numerical, std {}", pct(c.std)),
+            xs,
+            c.numeric_peaks.clone(),
+            CurveStyle::Line,
+            k,
+        ));
+        let (ax, ay): (Vec<f64>, Vec<f64>) =
+            c.analytic_peaks.iter().map(|&(k, a)| (real(k), a)).unzip();
+        f.curves.push(Curve::new(
+            format!("analytic, std {}", pct(c.std)),
+            ax,
+            ay,
+            CurveStyle::Points,
+            k,
+        ));
+    }
+    f.note = Some(note.to_string());
+    let stem = f.stem.clone();
+    run.figures.push(f);
+    let finals: Vec<f64> = cases
+        .iter()
+        .map(|c| *c.numeric_peaks.last().unwrap_or(&f64::NAN))
+        .collect();
+    let ordered = finals.windows(2).all(|w| w[1] < w[0]);
+    run.claims.push(Claim {
+        figure: stem,
+        paper_says: format!(
+            "for the {name} initial profile, the larger the standard deviation the lower the growth"
+        ),
+        we_find: format!(
+            "peak height after {} real passes: {}",
+            real(p.passes),
+            cases
+                .iter()
+                .zip(&finals)
+                .map(|(c, h)| format!("{:.3e} m at {}", h, pct(c.std)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        holds: ordered,
+    });
+}
+
+/// How closely the two methods agree in one case of figs 2-6.
+struct Agreement {
+    profile: &'static str,
+    std: f64,
+    profile_disagreement: f64,
+    peak_disagreement: f64,
+    analytic_error: f64,
+}
+
+/// The claim that the methods agree (figs 2-6), and one settings line per case.
+fn agreement_claim(p: Plan, agreement: &[Agreement], run: &mut PaperRun) {
+    let worst = |f: fn(&Agreement) -> f64| agreement.iter().map(f).fold(0.0f64, f64::max);
+    let worst_profile = worst(|a| a.profile_disagreement);
+    let worst_peak = worst(|a| a.peak_disagreement);
+    let worst_err = worst(|a| a.analytic_error);
     run.claims.push(Claim {
         figure: "fig02_profiles".into(),
         paper_says: "analytic and numerical solutions agree closely (figs 2-6)".into(),
@@ -326,18 +368,19 @@ pub fn stage_profiles(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun)
         ),
         holds: worst_profile < 0.05 && worst_peak < 0.05,
     });
-    for (name, std, dp, dk, err) in agreement {
+    for a in agreement {
         run.settings.push((
-            format!("agreement: {name}, std {}", pct(std)),
+            format!("agreement: {}, std {}", a.profile, pct(a.std)),
             format!(
-                "profile {dp:.2e}, peak {dk:.2e} (relative), analytic error estimate {err:.1e}"
+                "profile {:.2e}, peak {:.2e} (relative), analytic error estimate {:.1e}",
+                a.profile_disagreement, a.peak_disagreement, a.analytic_error
             ),
         ));
     }
-    Ok(())
 }
 
-/// Figures 2 and 3 from the impulse cases.
+/// Figures 2 and 3 from the impulse cases: numerical and analytic overlaid,
+/// their difference in a panel under them (and as CSV columns).
 fn impulse_figures(
     model: &ModalModel,
     p: Plan,
@@ -351,92 +394,166 @@ fn impulse_figures(
     let mut analyser = SpectrumAnalyser::new(grid.points, p.dx, model.mean_speed)?;
     for (k, c) in cases.iter().enumerate() {
         let letter = ["a", "b", "c"][k];
-        let mut f2 = Figure::new(
-            format!(
-                "fig02{letter}_profile_std{}",
-                (1000.0 * c.std).round() as i64
-            ),
-            format!(
-                "Fig 2({letter}): rail profile after {} real passes, impulse, std {}",
-                p.passes as f64 * ACCELERATION,
-                pct(c.std)
-            ),
-            "distance along the rail x, m",
-            "worn-in profile z_n - z_0, nm (the 1 um bump itself left out)",
-        );
-        // z_n - z_0: the bump itself (1 um) would hide the worn-in
-        // corrugation (about 1 nm).
-        let um = |v: &[f64]| {
-            v.iter()
-                .zip(&z0)
-                .map(|(z, a)| 1e9 * (z - a))
-                .collect::<Vec<f64>>()
-        };
-        f2.curves.push(Curve::new(
-            "numerical",
-            x.clone(),
-            um(&c.numeric_final),
-            CurveStyle::Line,
-            0,
-        ));
-        f2.curves.push(Curve::new(
-            "analytic",
-            x.clone(),
-            um(&c.analytic_final),
-            CurveStyle::Dashed,
-            1,
-        ));
+        let mut f2 = profile_figure(p, letter, c, &x, &z0);
         f2.note = Some(note.to_string());
         run.figures.push(f2);
-        let mut f3 = Figure::new(
-            format!(
-                "fig03{letter}_spectrum_std{}",
-                (1000.0 * c.std).round() as i64
-            ),
-            format!(
-                "Fig 3({letter}): amplitude spectrum after {} real passes, impulse, std {}",
-                p.passes as f64 * ACCELERATION,
-                pct(c.std)
-            ),
-            "frequency at mean speed, Hz",
-            "amplitude, m",
-        );
-        for (label, z, style, color) in [
-            ("numerical", &c.numeric_final, CurveStyle::Line, 0),
-            ("analytic", &c.analytic_final, CurveStyle::Dashed, 1),
-        ] {
-            let sp: Vec<_> = analyser
-                .spectrum(z)?
-                .into_iter()
-                .filter(|b| b.frequency_hz <= 2000.0)
-                .collect();
-            f3.curves.push(Curve::new(
-                label,
-                sp.iter().map(|b| b.frequency_hz).collect(),
-                sp.iter().map(|b| b.amplitude).collect(),
-                style,
-                color,
-            ));
-        }
+        let mut f3 = spectrum_figure(p, letter, c, &mut analyser)?;
         f3.note = Some(note.to_string());
         run.figures.push(f3);
     }
     Ok(())
 }
 
+/// The two methods in figs 2-3: numerical solid, analytic dashed over it.
+const METHODS: [(&str, CurveStyle, usize); 2] = [
+    ("numerical", CurveStyle::Line, 0),
+    ("analytic", CurveStyle::Dashed, 1),
+];
+
+/// Fig 2(letter): the worn-in profile z_n - z_0 of case `c`, nm.
+fn profile_figure(p: Plan, letter: &str, c: &Case, x: &[f64], z0: &[f64]) -> Figure {
+    let mut f = Figure::new(
+        format!(
+            "fig02{letter}_profile_std{}",
+            (1000.0 * c.std).round() as i64
+        ),
+        format!(
+            "Fig 2({letter}): rail profile after {} real passes, impulse, std {}",
+            real(p.passes),
+            pct(c.std)
+        ),
+        "distance along the rail x, m",
+        "worn-in profile z_n - z_0, nm (the 1 um bump itself left out)",
+    );
+    // z_n - z_0: the bump itself (1 um) would hide the worn-in
+    // corrugation (about 1 nm).
+    let nm = |v: &[f64]| {
+        v.iter()
+            .zip(z0)
+            .map(|(z, a)| 1e9 * (z - a))
+            .collect::<Vec<f64>>()
+    };
+    for ((label, style, color), z) in METHODS
+        .into_iter()
+        .zip([&c.numeric_final, &c.analytic_final])
+    {
+        f.curves
+            .push(Curve::new(label, x.to_vec(), nm(z), style, color));
+    }
+    f.difference = Some(Difference::new(
+        "analytic",
+        "numerical",
+        "analytic - numerical, nm",
+        false,
+    ));
+    f
+}
+
+/// Fig 3(letter): the amplitude spectra (to 2 kHz) of case `c`'s final
+/// profiles, m; the panel under it draws their relative difference.
+fn spectrum_figure(
+    p: Plan,
+    letter: &str,
+    c: &Case,
+    analyser: &mut SpectrumAnalyser,
+) -> Result<Figure> {
+    let mut f = Figure::new(
+        format!(
+            "fig03{letter}_spectrum_std{}",
+            (1000.0 * c.std).round() as i64
+        ),
+        format!(
+            "Fig 3({letter}): amplitude spectrum after {} real passes, impulse, std {}",
+            real(p.passes),
+            pct(c.std)
+        ),
+        "frequency at mean speed, Hz",
+        "amplitude, m",
+    );
+    for ((label, style, color), z) in METHODS
+        .into_iter()
+        .zip([&c.numeric_final, &c.analytic_final])
+    {
+        let sp: Vec<_> = analyser
+            .spectrum(z)?
+            .into_iter()
+            .filter(|b| b.frequency_hz <= 2000.0)
+            .collect();
+        f.curves.push(Curve::new(
+            label,
+            sp.iter().map(|b| b.frequency_hz).collect(),
+            sp.iter().map(|b| b.amplitude).collect(),
+            style,
+            color,
+        ));
+    }
+    f.difference = Some(Difference::new(
+        "analytic",
+        "numerical",
+        "analytic - numerical, m",
+        true,
+    ));
+    Ok(f)
+}
+
+/// Track, grid, sequences and standard deviations of the fig-7 Monte Carlo.
+#[derive(Debug, Clone)]
+struct McPlan {
+    length: f64,
+    dx: f64,
+    sequences: usize,
+    stds: Vec<f64>,
+    passes: usize,
+    fit_from: usize,
+    theory_points: usize,
+}
+
+fn mc_plan(s: &PaperSettings) -> McPlan {
+    let (length, dx, sequences, stds, theory_points) = if s.quick {
+        (30.0, 1e-3, 4, vec![0.02, 0.05, 0.1], 11)
+    } else {
+        (
+            60.0,
+            1e-3,
+            12,
+            (1..=10).map(|k| 0.01 * k as f64).collect(),
+            41,
+        )
+    };
+    McPlan {
+        length,
+        dx,
+        sequences,
+        stds,
+        passes: 100,
+        fit_from: 20,
+        theory_points,
+    }
+}
+
+/// The three families of fig 7: (family, name, stem, letter of the title).
+const MC_FAMILIES: [(Family, &str, &str, &str); 3] = [
+    (Family::Normal, "normal", "fig07_growth_vs_std", ""),
+    (
+        Family::Uniform,
+        "uniform",
+        "fig07b_growth_vs_std_uniform",
+        "(b)",
+    ),
+    (
+        Family::Triangular,
+        "triangular",
+        "fig07c_growth_vs_std_triangular",
+        "(c)",
+    ),
+];
+
 /// Figure 7: growth rate against standard deviation, theory (eq 13, 33-34
 /// with the exact A) and the Monte Carlo of accelerated passes.
 pub fn stage_monte_carlo(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) -> Result<()> {
-    let (length, dx, sequences, stds): (f64, f64, usize, Vec<f64>) = if s.quick {
-        (30.0, 1e-3, 4, vec![0.02, 0.05, 0.1])
-    } else {
-        (60.0, 1e-3, 12, (1..=10).map(|k| 0.01 * k as f64).collect())
-    };
-    let passes = 100;
-    let fit_from = 20;
-    let opts = GrowthOptions::default();
+    let plan = mc_plan(s);
     let acc = model.accelerated(ACCELERATION)?;
-    let grid = Grid::from_length(length, dx)?;
+    let grid = Grid::from_length(plan.length, plan.dx)?;
     // The track is long so that the DFT's resolution V / L is fine against
     // the width of the growth peak (about std x 300 Hz): a short record
     // mixes in neighbouring frequencies of lower growth and biases the
@@ -445,104 +562,160 @@ pub fn stage_monte_carlo(model: &ModalModel, s: &PaperSettings, run: &mut PaperR
     let z0 = profile::bump(grid, 1e-6, 1e-3, BUMP_POSITION)?;
     // The paper shows the normal distribution and says similar plots were
     // obtained for the triangular and uniform ones: all three are run.
-    for (fi, (family, name, stem, letter)) in [
-        (Family::Normal, "normal", "fig07_growth_vs_std", ""),
-        (
-            Family::Uniform,
-            "uniform",
-            "fig07b_growth_vs_std_uniform",
-            "(b)",
-        ),
-        (
-            Family::Triangular,
-            "triangular",
-            "fig07c_growth_vs_std_triangular",
-            "(c)",
-        ),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let theory_x = crate::pass::transfer::linear_grid(0.0, 0.1, if s.quick { 11 } else { 41 });
-        let theory = sweep_at(model, family, SpreadMeasure::Std, &theory_x, &opts)?;
-        let mut mc_mean = Vec::new();
-        let mut mc_sd = Vec::new();
-        let mut within = 0;
-        let mut worst = 0.0f64;
-        let mut worst_crit = 0.0f64;
-        for (k, &std) in stds.iter().enumerate() {
-            let dist = SpeedDistribution::symmetric(family, Spread::Std(std))?;
-            let th = growth_rate(model, &dist, &opts)?;
-            let spec = MonteCarloSpec {
-                passes,
-                sequences,
-                seed: s.seed.wrapping_add(1000 + 100 * fi as u64 + k as u64),
-                frequency_hz: th.peak_frequency_hz,
-                fit_from_pass: fit_from,
-                observe_every: 8,
-            };
-            let samples = monte_carlo(&acc, dx, &z0, &dist, &spec)?;
-            let g: Vec<f64> = samples
-                .iter()
-                .map(|x| x.log_growth_per_real_pass.exp_m1())
-                .collect();
-            let n = g.len() as f64;
-            let mean = g.iter().sum::<f64>() / n;
-            let sd = (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-            // Criterion: a two-sided Student t test at the 0.1 % level
-            // (n - 1 degrees of freedom) of the theory against the sample mean,
-            // so that 30 such checks pass by chance failure with < 3 % odds.
-            let t_crit = StudentsT::new(0.0, 1.0, n - 1.0)
-                .map_err(|e| Error::invalid("sequences", sequences, e.to_string()))?
-                .inverse_cdf(0.9995);
-            let z = (mean - th.growth_rate).abs() / (sd / n.sqrt());
-            worst = worst.max(z);
-            worst_crit = t_crit;
-            if z <= t_crit {
-                within += 1;
-            }
-            mc_mean.push(mean);
-            mc_sd.push(sd);
-        }
-        let mut f = Figure::new(
-            stem,
-            format!("Fig 7{letter}: growth rate against standard deviation ({name} speeds)"),
-            "standard deviation of the speed ratio",
-            "growth rate G_r per real pass",
-        );
-        f.curves.push(Curve::new(
-            "theory (exact A, eq 13/33)",
-            theory.std.clone(),
-            theory.growth_rate.clone(),
-            CurveStyle::Line,
-            0,
-        ));
-        let mut mc = Curve::new(
-            format!("Monte Carlo mean +- 1 sd ({sequences} sequences)"),
-            stds.clone(),
-            mc_mean,
-            CurveStyle::ErrorBars,
-            1,
-        );
-        mc.yerr = Some(mc_sd);
-        f.curves.push(mc);
-        f.note = Some(format!(
-            "{passes} accelerated passes (F = {ACCELERATION}, = {} real) per sequence, bump initial profile, track {length} m at {} mm; slope of ln|Z(f_peak)| fitted over passes {fit_from}-{passes}",
-            passes as f64 * ACCELERATION,
-            1e3 * dx
-        ));
-        f.y_from_zero = true;
-        run.figures.push(f);
-        run.claims.push(Claim {
-            figure: stem.into(),
-            paper_says: format!("the Monte Carlo growth rate of accelerated simulations follows the theoretical curve ({name} speeds{})", if fi == 0 { "" } else { "; the paper: similar plots were obtained for triangular and uniform" }),
-            we_find: format!(
-                "theory within the 99.9 % Student t interval of the Monte Carlo mean ({:.1} standard errors) at {within} of {} standard deviations (worst {worst:.1} standard errors)",
-                worst_crit,
-                stds.len()
-            ),
-            holds: within == stds.len(),
-        });
+    for (fi, (family, name, stem, letter)) in MC_FAMILIES.into_iter().enumerate() {
+        let seed = s.seed.wrapping_add(1000 + 100 * fi as u64);
+        let points = plan
+            .stds
+            .iter()
+            .enumerate()
+            .map(|(k, &std)| {
+                mc_point(
+                    model,
+                    &acc,
+                    &plan,
+                    &z0,
+                    family,
+                    std,
+                    seed.wrapping_add(k as u64),
+                )
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let theory_x = crate::pass::transfer::linear_grid(0.0, 0.1, plan.theory_points);
+        let theory = sweep_at(
+            model,
+            family,
+            SpreadMeasure::Std,
+            &theory_x,
+            &GrowthOptions::default(),
+        )?;
+        run.figures
+            .push(mc_figure(&plan, stem, name, letter, &theory, &points));
+        run.claims.push(mc_claim(stem, name, fi, &points));
     }
     Ok(())
+}
+
+/// One standard deviation of fig 7: the Monte Carlo sample against theory.
+struct McPoint {
+    /// Mean of the sample of G_r per real pass.
+    mean: f64,
+    /// Its standard deviation.
+    sd: f64,
+    /// |mean - theory| in standard errors of the mean.
+    z: f64,
+    /// The two-sided 99.9 % Student t quantile for the sample size.
+    t_crit: f64,
+}
+
+/// The Monte Carlo of `plan.sequences` sequences at one standard deviation,
+/// fitted at the theory's peak frequency and compared with the theory.
+fn mc_point(
+    model: &ModalModel,
+    acc: &ModalModel,
+    plan: &McPlan,
+    z0: &[f64],
+    family: Family,
+    std: f64,
+    seed: u64,
+) -> Result<McPoint> {
+    let dist = SpeedDistribution::symmetric(family, Spread::Std(std))?;
+    let th = growth_rate(model, &dist, &GrowthOptions::default())?;
+    let spec = MonteCarloSpec {
+        passes: plan.passes,
+        sequences: plan.sequences,
+        seed,
+        frequency_hz: th.peak_frequency_hz,
+        fit_from_pass: plan.fit_from,
+        observe_every: 8,
+    };
+    let samples = monte_carlo(acc, plan.dx, z0, &dist, &spec)?;
+    let g: Vec<f64> = samples
+        .iter()
+        .map(|x| x.log_growth_per_real_pass.exp_m1())
+        .collect();
+    let n = g.len() as f64;
+    let mean = g.iter().sum::<f64>() / n;
+    let sd = (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    // Criterion: a two-sided Student t test at the 0.1 % level
+    // (n - 1 degrees of freedom) of the theory against the sample mean,
+    // so that 30 such checks pass by chance failure with < 3 % odds.
+    let t_crit = StudentsT::new(0.0, 1.0, n - 1.0)
+        .map_err(|e| Error::invalid("sequences", plan.sequences, e.to_string()))?
+        .inverse_cdf(0.9995);
+    Ok(McPoint {
+        mean,
+        sd,
+        z: (mean - th.growth_rate).abs() / (sd / n.sqrt()),
+        t_crit,
+    })
+}
+
+/// Fig 7 (or 7b, 7c): the theory line and the Monte Carlo means with
+/// +- 1 sd bars; also drawn on a log axis of G_r.
+fn mc_figure(
+    plan: &McPlan,
+    stem: &str,
+    name: &str,
+    letter: &str,
+    theory: &Sweep,
+    points: &[McPoint],
+) -> Figure {
+    let mut f = Figure::new(
+        stem,
+        format!("Fig 7{letter}: growth rate against standard deviation ({name} speeds)"),
+        "standard deviation of the speed ratio",
+        "growth rate G_r per real pass",
+    );
+    f.curves.push(Curve::new(
+        "theory (exact A, eq 13/33)",
+        theory.std.clone(),
+        theory.growth_rate.clone(),
+        CurveStyle::Line,
+        0,
+    ));
+    let mut mc = Curve::new(
+        format!("Monte Carlo mean +- 1 sd ({} sequences)", plan.sequences),
+        plan.stds.clone(),
+        points.iter().map(|p| p.mean).collect(),
+        CurveStyle::ErrorBars,
+        1,
+    );
+    mc.yerr = Some(points.iter().map(|p| p.sd).collect());
+    f.curves.push(mc);
+    f.note = Some(format!(
+        "{} accelerated passes (F = {ACCELERATION}, = {} real) per sequence, bump initial profile, track {} m at {} mm; slope of ln|Z(f_peak)| fitted over passes {}-{}",
+        plan.passes,
+        real(plan.passes),
+        plan.length,
+        1e3 * plan.dx,
+        plan.fit_from,
+        plan.passes
+    ));
+    f.y_from_zero = true;
+    f.log_companion = Some("G_r".into());
+    f
+}
+
+/// The claim of fig 7 (family index `fi`): theory within the Student t
+/// interval of the Monte Carlo mean at every standard deviation.
+fn mc_claim(stem: &str, name: &str, fi: usize, points: &[McPoint]) -> Claim {
+    let within = points.iter().filter(|p| p.z <= p.t_crit).count();
+    let worst = points.iter().map(|p| p.z).fold(0.0f64, f64::max);
+    let crit = points.last().map_or(0.0, |p| p.t_crit);
+    Claim {
+        figure: stem.into(),
+        paper_says: format!(
+            "the Monte Carlo growth rate of accelerated simulations follows the theoretical curve ({name} speeds{})",
+            if fi == 0 {
+                ""
+            } else {
+                "; the paper: similar plots were obtained for triangular and uniform"
+            }
+        ),
+        we_find: format!(
+            "theory within the 99.9 % Student t interval of the Monte Carlo mean ({crit:.1} standard errors) at {within} of {} standard deviations (worst {worst:.1} standard errors)",
+            points.len()
+        ),
+        holds: within == points.len(),
+    }
 }

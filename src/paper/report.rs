@@ -2,6 +2,47 @@
 //! self-contained `report.html` (figures inlined as SVG).
 
 use super::PaperRun;
+use crate::figures::Figure;
+
+/// The sentence under the figures' heading: which figures draw a difference
+/// panel and which are also drawn on a log axis (empty when none).
+fn figure_aids(run: &PaperRun) -> String {
+    let list = |pick: fn(&Figure) -> bool| {
+        run.figures
+            .iter()
+            .filter(|f| pick(f))
+            .map(|f| f.stem.chars().take_while(|c| *c != '_').collect::<String>())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let diff = list(|f| f.difference.is_some());
+    let log = list(|f| f.log_companion.is_some());
+    let mut s = String::new();
+    if !diff.is_empty() {
+        s.push_str(&format!(
+            "Where two curves coincide ({diff}), a panel under the figure draws their difference, so that agreement is visible; the difference is also the last column(s) of the figure's CSV. "
+        ));
+    }
+    if !log.is_empty() {
+        s.push_str(&format!(
+            "The growth-rate figures ({log}) are also drawn on a log10 y axis, as `<stem>_log.png` and `.svg`, where their flat tails can be read; points where the quantity is not positive are left out, and each log figure's note counts them."
+        ));
+    }
+    s.trim_end().to_string()
+}
+
+/// What the difference panel of `f` draws, and the CSV columns it adds.
+fn difference_line(f: &Figure) -> Option<String> {
+    let d = f.difference.as_ref()?;
+    let mut cols = format!("`{}`", d.label);
+    if d.relative {
+        cols.push_str(&format!(" and `{}`", d.relative_label()));
+    }
+    Some(format!(
+        "Lower panel: {} (zero where the curves agree); CSV columns {cols}.",
+        d.panel_label()
+    ))
+}
 
 fn md_escape_cell(s: &str) -> String {
     s.replace('|', "\\|").replace('\n', " ")
@@ -40,6 +81,10 @@ pub fn markdown(run: &PaperRun) -> String {
         }
     }
     s.push_str("\n## Figures\n\n");
+    let aids = figure_aids(run);
+    if !aids.is_empty() {
+        s.push_str(&format!("{aids}\n\n"));
+    }
     for f in &run.figures {
         s.push_str(&format!("### {}\n\n", f.title));
         if let Some(n) = &f.note {
@@ -58,10 +103,17 @@ pub fn markdown(run: &PaperRun) -> String {
                 c.paper_says, c.we_find
             ));
         }
-        s.push_str(&format!(
-            "\n![{}]({}.png)\n\nData: [`{}.csv`]({}.csv)\n\n",
-            f.title, f.stem, f.stem, f.stem
-        ));
+        if let Some(line) = difference_line(f) {
+            s.push_str(&format!("* {line}\n"));
+        }
+        s.push_str(&format!("\n![{}]({}.png)\n\n", f.title, f.stem));
+        if let Some((_, note)) = f.log_summary() {
+            s.push_str(&format!(
+                "On a log axis ({note}):\n\n![{}, log axis]({}_log.png)\n\n",
+                f.title, f.stem
+            ));
+        }
+        s.push_str(&format!("Data: [`{}.csv`]({}.csv)\n\n", f.stem, f.stem));
     }
     s
 }
@@ -73,7 +125,8 @@ fn html_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The HTML report, self-contained: `svgs` holds each figure's SVG by stem.
+/// The HTML report, self-contained: `svgs` holds each figure's SVG by stem
+/// (and the log companions' by `<stem>_log`, shown folded under the figure).
 pub fn html(run: &PaperRun, svgs: &[(String, String)]) -> String {
     let mut s = String::new();
     s.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>corrugation: paper reproduction</title>\n");
@@ -107,6 +160,16 @@ pub fn html(run: &PaperRun, svgs: &[(String, String)]) -> String {
         s.push_str("</ul>\n");
     }
     s.push_str("<h2>Figures</h2>\n");
+    let aids = figure_aids(run);
+    if !aids.is_empty() {
+        s.push_str(&format!("<p>{}</p>\n", html_escape(&aids)));
+    }
+    let inline = |stem: &str| {
+        svgs.iter().find(|(s, _)| s == stem).map(|(_, svg)| {
+            // Drop any XML prolog so the SVG can sit inline.
+            svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..])
+        })
+    };
     for f in &run.figures {
         s.push_str(&format!(
             "<figure id=\"{}\"><h3>{}</h3>\n",
@@ -116,10 +179,18 @@ pub fn html(run: &PaperRun, svgs: &[(String, String)]) -> String {
         if let Some(n) = &f.note {
             s.push_str(&format!("<p>{}</p>\n", html_escape(n)));
         }
-        if let Some((_, svg)) = svgs.iter().find(|(stem, _)| *stem == f.stem) {
-            // Drop any XML prolog so the SVG can sit inline.
-            let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+        if let Some(line) = difference_line(f) {
+            s.push_str(&format!("<p>{}</p>\n", html_escape(&line)));
+        }
+        if let Some(body) = inline(&f.stem) {
             s.push_str(body);
+        }
+        let log_stem = format!("{}_log", f.stem);
+        if let (Some((_, note)), Some(body)) = (f.log_summary(), inline(&log_stem)) {
+            s.push_str(&format!(
+                "\n<details><summary>On a log axis ({})</summary>\n{body}\n</details>",
+                html_escape(&note)
+            ));
         }
         s.push_str(&format!(
             "\n<figcaption>Data: <a href=\"{0}.csv\">{0}.csv</a></figcaption></figure>\n",
