@@ -498,3 +498,116 @@ impl DifferenceSeries {
         self.relative.as_deref().unwrap_or(&self.absolute)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_axis_spans_whole_decades_around_the_positive_data() {
+        // On a decade: no extra decade from rounding of log10.
+        assert_eq!(LogAxis::fit([1e-5, 1e-3]), Some(LogAxis { lo: -5, hi: -3 }));
+        assert_eq!(
+            LogAxis::fit([0.999e-5, 1.001e-3]),
+            Some(LogAxis { lo: -6, hi: -2 })
+        );
+        // One value, or values in one decade: one decade.
+        assert_eq!(LogAxis::fit([3.0, 7.0]), Some(LogAxis { lo: 0, hi: 1 }));
+        // Non-positive and non-finite values are ignored.
+        assert_eq!(
+            LogAxis::fit([0.0, -2.0, f64::INFINITY, f64::NAN, 20.0]),
+            Some(LogAxis { lo: 1, hi: 2 })
+        );
+    }
+
+    #[test]
+    fn log_ticks_are_decades_with_unlabelled_intermediates() {
+        let ticks = LogAxis { lo: -7, hi: -4 }.ticks();
+        let majors: Vec<f64> = ticks.iter().filter(|t| t.major).map(|t| t.log10).collect();
+        assert_eq!(majors, [-7.0, -6.0, -5.0, -4.0]);
+        assert!(ticks.iter().all(|t| t.major == t.label.is_some()));
+        // 2..9 x 10^k between the decades, in order, none outside the axis.
+        let minors: Vec<f64> = ticks.iter().filter(|t| !t.major).map(|t| t.log10).collect();
+        assert_eq!(minors.len(), 24);
+        assert!((minors[0] - (-7.0 + 2f64.log10())).abs() < 1e-12);
+        assert!(minors.iter().all(|&v| (-7.0..-4.0).contains(&v)));
+        // A wide axis: no intermediates, at most 8 labelled decades plus the ends.
+        let wide = LogAxis { lo: -20, hi: 0 }.ticks();
+        assert!(wide.iter().all(|t| t.major));
+        let labelled = wide.iter().filter(|t| t.label.is_some()).count();
+        assert!((2..=8).contains(&labelled), "{labelled}");
+        assert_eq!(wide[0].label.as_deref(), Some("1e-20"));
+    }
+
+    #[test]
+    fn log_position_clips_to_the_axis() {
+        let a = LogAxis { lo: -7, hi: -4 };
+        assert_eq!(a.position(0.0), -7.0);
+        assert_eq!(a.position(-1.0), -7.0);
+        assert_eq!(a.position(1e-9), -7.0);
+        assert_eq!(a.position(1e3), -4.0);
+        assert!(a.position(f64::NAN).is_nan());
+        assert!((a.position(5e-6) - 5e-6f64.log10()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn log_view_omits_non_positive_points_and_counts_cut_error_bars() {
+        let mut f = Figure::new("fig07", "Fig 7", "std", "G_r");
+        f.note = Some("settings".into());
+        f.curves.push(Curve::new(
+            "theory",
+            vec![0.0, 0.05, 0.1],
+            vec![2e-5, 1e-6, 0.0],
+            CurveStyle::Line,
+            0,
+        ));
+        let mut mc = Curve::new(
+            "MC",
+            vec![0.05, 0.1],
+            vec![1.2e-6, -1e-7],
+            CurveStyle::ErrorBars,
+            1,
+        );
+        mc.yerr = Some(vec![1.5e-6, 1e-7]);
+        f.curves.push(mc);
+        assert!(f.log_view().is_none(), "no companion unless asked for");
+        f.log_companion = Some("G_r".into());
+        let log = f.log_view().unwrap();
+        // Axis from the positive points and the bars' tops: 1e-6 .. 2.7e-6 .. 2e-5.
+        assert_eq!(log.y_scale, Scale::Log10(LogAxis { lo: -6, hi: -4 }));
+        assert!(log.curves[0].y[2].is_nan() && log.curves[1].y[1].is_nan());
+        assert_eq!(log.curves[0].y[..2], f.curves[0].y[..2]);
+        let note = log.note.unwrap();
+        assert!(note.starts_with("settings. log10 y axis"), "{note}");
+        assert!(
+            note.contains("points with G_r <= 0 omitted: 2 of 5"),
+            "{note}"
+        );
+        assert!(note.contains("1 error bars reach below 1e-6"), "{note}");
+        assert!(log.log_companion.is_none() && log.difference.is_none());
+    }
+
+    #[test]
+    fn difference_needs_both_curves_on_the_same_abscissae() {
+        let mut f = Figure::new("fig", "t", "x", "y");
+        f.curves.push(Curve::new(
+            "a",
+            vec![0.0, 1.0],
+            vec![1.0, 2.0],
+            CurveStyle::Line,
+            0,
+        ));
+        f.curves.push(Curve::new(
+            "b",
+            vec![0.0, 2.0],
+            vec![1.0, 2.0],
+            CurveStyle::Line,
+            1,
+        ));
+        assert_eq!(f.difference_series().unwrap(), None);
+        f.difference = Some(Difference::new("a", "b", "a - b", false));
+        assert!(f.difference_series().is_err());
+        f.difference = Some(Difference::new("a", "c", "a - c", false));
+        assert!(f.difference_series().is_err());
+    }
+}

@@ -37,6 +37,8 @@ fn quick_paper_run_reproduces_the_trends() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".png"))
         .map(|n| n.trim_end_matches(".png").to_string())
+        // The log-axis companions (`<stem>_log`) are checked below.
+        .filter(|n| !n.ends_with("_log"))
         .collect();
     for fig in [
         "fig02a", "fig02b", "fig02c", "fig03a", "fig03b", "fig03c", "fig04", "fig05", "fig06",
@@ -119,12 +121,107 @@ fn quick_paper_run_reproduces_the_trends() {
             .1;
         assert!((y - t).abs() < 0.5 * t, "fig07 at {x}: MC {y} theory {t}");
     }
+    check_difference_columns(&out, &stems);
+    check_log_companions(&out, &stems);
     // Every claim of the report holds.
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         !report.contains("| **no** |"),
         "a claim does not hold:\n{report}"
     );
+}
+
+/// Figs 2-3: the difference columns at the end of each row equal analytic
+/// minus numerical at the row's x (and, for the spectra, relative to the
+/// numerical value), as read back from the CSV.
+fn check_difference_columns(out: &Path, stems: &[String]) {
+    for (fig, label, relative) in [
+        ("fig02a", "analytic - numerical, nm", false),
+        ("fig02b", "analytic - numerical, nm", false),
+        ("fig02c", "analytic - numerical, nm", false),
+        ("fig03a", "analytic - numerical, m", true),
+        ("fig03b", "analytic - numerical, m", true),
+        ("fig03c", "analytic - numerical, m", true),
+    ] {
+        let stem = stems.iter().find(|s| s.starts_with(fig)).unwrap();
+        let path = out.join(format!("{stem}.csv"));
+        let mut rd = csv::Reader::from_path(&path).unwrap();
+        let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+        assert_eq!(header[3], "yerr", "{fig}: the old columns come first");
+        assert_eq!(header[4], label, "{fig}");
+        assert_eq!(
+            header.len(),
+            if relative { 6 } else { 5 },
+            "{fig}: {header:?}"
+        );
+        if relative {
+            assert_eq!(header[5], "(analytic - numerical) / numerical");
+        }
+        // x (as written) -> (numerical, analytic, difference, relative) per series.
+        let mut rows: BTreeMap<String, BTreeMap<String, (f64, f64, Option<f64>)>> = BTreeMap::new();
+        for rec in rd.records() {
+            let rec = rec.unwrap();
+            let num = |k: usize| rec[k].parse::<f64>().unwrap();
+            let rel = relative.then(|| num(5));
+            rows.entry(rec[1].to_string())
+                .or_default()
+                .insert(rec[0].to_string(), (num(2), num(4), rel));
+        }
+        assert!(rows.len() > 100, "{fig}: {} abscissae", rows.len());
+        let mut largest: f64 = 0.0;
+        for (x, by_series) in &rows {
+            let (n, dn, rn) = by_series["numerical"];
+            let (a, da, ra) = by_series["analytic"];
+            assert_eq!(dn, da, "{fig} at {x}: one difference per abscissa");
+            assert_eq!(da, a - n, "{fig} at {x}: {da} != {a} - {n}");
+            if relative {
+                assert_eq!(rn, ra);
+                assert_eq!(ra.unwrap(), (a - n) / n, "{fig} at {x}");
+            }
+            largest = largest.max((a - n).abs());
+        }
+        // The methods agree, but not to the last bit: the column is not blank.
+        assert!(largest > 0.0, "{fig}: the difference is identically zero");
+    }
+}
+
+/// The growth-rate figures (y = G_r or the grind-interval factor) also
+/// come on a log10 axis: `<stem>_log.png` and `.svg`, non-empty; the
+/// report shows them and the difference panels.
+fn check_log_companions(out: &Path, stems: &[String]) {
+    for fig in [
+        "fig07_", "fig07b", "fig07c", "fig09", "fig11", "fig12", "fig13",
+    ] {
+        let stem = stems.iter().find(|s| s.starts_with(fig)).unwrap();
+        let png = std::fs::read(out.join(format!("{stem}_log.png"))).unwrap();
+        assert!(png.len() > 1000 && &png[1..4] == b"PNG", "{stem}_log.png");
+        let svg = std::fs::read_to_string(out.join(format!("{stem}_log.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{stem}_log.svg");
+        assert!(
+            svg.contains("points with") && svg.contains("omitted"),
+            "{stem}_log.svg does not say what is left out"
+        );
+        assert!(!out.join(format!("{stem}_log.csv")).exists());
+    }
+    for fig in [
+        "fig02", "fig03", "fig04", "fig05", "fig06", "fig08", "fig10",
+    ] {
+        let stem = stems.iter().find(|s| s.starts_with(fig)).unwrap();
+        assert!(!out.join(format!("{stem}_log.png")).exists(), "{stem}");
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert_eq!(
+        md.matches("_log.png)").count(),
+        7,
+        "log figures in report.md"
+    );
+    assert_eq!(
+        md.matches("* Lower panel: ").count(),
+        6,
+        "difference panels in report.md"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(html.matches("<details><summary>On a log axis").count(), 7);
 }
 
 #[test]

@@ -863,3 +863,158 @@ where
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The drawn path of `dashes` is the polyline's: every dash point lies
+    /// on it, and the parts left undrawn are at most `off` pixels long.
+    #[test]
+    fn dashes_follow_the_path_and_keep_a_narrow_peak() {
+        // A one-sample spike, as fig 3(b)'s peak: 1 px per unit in x and y.
+        let mut pts: Vec<(f64, f64)> = (0..200).map(|k| (f64::from(k), 0.0)).collect();
+        pts[101].1 = 100.0;
+        for shift in 0..16 {
+            // Every phase of the pattern against the spike.
+            let mut p = pts.clone();
+            p.insert(0, (-f64::from(shift), 0.0));
+            let dashes = dash(&p, (1.0, 1.0), DASH_ON_PX, DASH_OFF_PX);
+            let top = dashes
+                .iter()
+                .flatten()
+                .map(|q| q.1)
+                .fold(f64::NEG_INFINITY, f64::max);
+            // The top of the spike is drawn to within off / 2 pixels (its
+            // flanks are nearly vertical).
+            assert!(
+                top >= 100.0 - DASH_OFF_PX / 2.0 - 0.1,
+                "shift {shift}: top {top}"
+            );
+            for d in &dashes {
+                let len: f64 = d
+                    .windows(2)
+                    .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+                    .sum();
+                assert!(len <= DASH_ON_PX + 1e-9, "dash of {len} px");
+            }
+        }
+    }
+
+    #[test]
+    fn dashes_alternate_on_and_off_along_a_straight_line() {
+        let pts = [(0.0, 0.0), (100.0, 0.0)];
+        let dashes = dash(&pts, (1.0, 1.0), 10.0, 6.0);
+        // 100 px = 6 full periods of 16 px (96 px) and a 4 px start of a dash.
+        assert_eq!(dashes.len(), 7);
+        for (k, d) in dashes.iter().enumerate() {
+            assert!((d[0].0 - 16.0 * k as f64).abs() < 1e-9, "{d:?}");
+        }
+        assert!((dashes[6].last().unwrap().0 - 100.0).abs() < 1e-9);
+        // The pattern is measured in pixels: a y scale of 0 px per unit
+        // makes a vertical line one point long, drawn as nothing.
+        assert!(dash(&[(0.0, 0.0), (0.0, 5.0)], (1.0, 0.0), 10.0, 6.0).is_empty());
+    }
+
+    #[test]
+    fn non_finite_points_break_a_line() {
+        let pts = [
+            (0.0, 1.0),
+            (1.0, f64::NAN),
+            (2.0, 3.0),
+            (3.0, 4.0),
+            (4.0, f64::INFINITY),
+        ];
+        assert_eq!(
+            finite_runs(&pts),
+            vec![vec![(0.0, 1.0)], vec![(2.0, 3.0), (3.0, 4.0)]]
+        );
+    }
+
+    #[test]
+    fn notes_wrap_at_words() {
+        let lines = wrap("aa bb cc ddddddd e", |t| t.len() <= 5);
+        assert_eq!(lines, ["aa bb", "cc", "ddddddd", "e"]);
+        assert!(wrap("", |_| true).is_empty());
+    }
+
+    #[test]
+    fn ticks_of_one_axis_share_a_format() {
+        assert_eq!(tick(8e-4, (0.0, 1.05e-3)), "8.00e-4");
+        assert_eq!(tick(0.0, (-1e-4, 1.05e-3)), "0");
+        assert_eq!(tick(0.25, (0.0, 1.0)), "0.25");
+        assert_eq!(tick(1e-12, (0.0, 1.0)), "0");
+    }
+
+    #[test]
+    fn difference_columns_follow_the_old_ones() {
+        use corrugation::figures::{Curve, Difference};
+        let mut f = Figure::new("fig03", "t", "f, Hz", "amplitude, m");
+        f.curves.push(Curve::new(
+            "numerical",
+            vec![1.0, 2.0],
+            vec![4.0, 8.0],
+            CurveStyle::Line,
+            0,
+        ));
+        f.curves.push(Curve::new(
+            "analytic",
+            vec![1.0, 2.0],
+            vec![5.0, 8.0],
+            CurveStyle::Dashed,
+            1,
+        ));
+        let plain = Chart(&f).csv().unwrap();
+        f.difference = Some(Difference::new(
+            "analytic",
+            "numerical",
+            "analytic - numerical, m",
+            true,
+        ));
+        let csv = Chart(&f).csv().unwrap();
+        assert_eq!(
+            csv,
+            "series,\"f, Hz\",\"amplitude, m\",yerr,\"analytic - numerical, m\",(analytic - numerical) / numerical\n\
+             numerical,1.0,4.0,,1.0,0.25\nnumerical,2.0,8.0,,0.0,0.0\n\
+             analytic,1.0,5.0,,1.0,0.25\nanalytic,2.0,8.0,,0.0,0.0\n"
+        );
+        // Each line is the old line and two new fields.
+        assert_eq!(csv.lines().count(), plain.lines().count());
+        for (new, old) in csv.lines().zip(plain.lines()) {
+            let rest = new
+                .strip_prefix(old)
+                .unwrap_or_else(|| panic!("{new} / {old}"));
+            assert_eq!(
+                rest.matches(',').count(),
+                2 + usize::from(rest.contains('"')),
+                "{rest}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_log_figure_and_a_difference_figure_render() {
+        use corrugation::figures::{Curve, Difference};
+        let mut f = Figure::new("fig", "t", "x", "G_r");
+        f.curves.push(Curve::new(
+            "a",
+            vec![0.0, 1.0, 2.0],
+            vec![1e-5, 1e-6, -1e-7],
+            CurveStyle::Line,
+            0,
+        ));
+        f.curves.push(Curve::new(
+            "b",
+            vec![0.0, 1.0, 2.0],
+            vec![1.1e-5, 1e-6, 1e-7],
+            CurveStyle::Dashed,
+            1,
+        ));
+        f.log_companion = Some("G_r".into());
+        let log = f.log_view().unwrap();
+        assert!(Chart(&log).svg().unwrap().contains("1e-7"));
+        f.difference = Some(Difference::new("b", "a", "b - a", false));
+        let png = Chart(&f).png().unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+    }
+}
