@@ -441,6 +441,15 @@ pub struct Difference {
 
 impl Difference {
     /// `of - minus`, labelled `label`, relative as well when `relative`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::figures::Difference;
+    /// let d = Difference::new("analytic", "numerical", "analytic - numerical, nm", false);
+    /// assert_eq!((d.of.as_str(), d.minus.as_str()), ("analytic", "numerical"));
+    /// assert!(!d.relative);
+    /// ```
     pub fn new(
         of: impl Into<String>,
         minus: impl Into<String>,
@@ -471,6 +480,16 @@ impl Difference {
 
     /// The label of what the panel draws: the relative difference when
     /// asked for, the absolute one otherwise.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::figures::Difference;
+    /// let profile = Difference::new("analytic", "numerical", "analytic - numerical, nm", false);
+    /// assert_eq!(profile.panel_label(), "analytic - numerical, nm");
+    /// let spectrum = Difference::new("analytic", "numerical", "analytic - numerical, m", true);
+    /// assert_eq!(spectrum.panel_label(), "(analytic - numerical) / numerical");
+    /// ```
     pub fn panel_label(&self) -> String {
         if self.relative {
             self.relative_label()
@@ -494,6 +513,14 @@ pub struct DifferenceSeries {
 impl DifferenceSeries {
     /// What the difference panel draws: the relative difference if present,
     /// the absolute one otherwise.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::figures::DifferenceSeries;
+    /// let d = DifferenceSeries { x: vec![1.0], absolute: vec![2e-14], relative: Some(vec![2e-4]) };
+    /// assert_eq!(d.drawn(), [2e-4]);
+    /// ```
     pub fn drawn(&self) -> &[f64] {
         self.relative.as_deref().unwrap_or(&self.absolute)
     }

@@ -131,6 +131,9 @@ fn quick_paper_run_reproduces_the_trends() {
     );
 }
 
+/// A row of a figs 2-3 CSV: y, the difference and the relative difference.
+type Row = (f64, f64, Option<f64>);
+
 /// Figs 2-3: the difference columns at the end of each row equal analytic
 /// minus numerical at the row's x (and, for the spectra, relative to the
 /// numerical value), as read back from the CSV.
@@ -157,8 +160,8 @@ fn check_difference_columns(out: &Path, stems: &[String]) {
         if relative {
             assert_eq!(header[5], "(analytic - numerical) / numerical");
         }
-        // x (as written) -> (numerical, analytic, difference, relative) per series.
-        let mut rows: BTreeMap<String, BTreeMap<String, (f64, f64, Option<f64>)>> = BTreeMap::new();
+        // x (as written) -> series -> (y, difference, relative difference).
+        let mut rows: BTreeMap<String, BTreeMap<String, Row>> = BTreeMap::new();
         for rec in rd.records() {
             let rec = rec.unwrap();
             let num = |k: usize| rec[k].parse::<f64>().unwrap();

@@ -410,8 +410,7 @@ impl Chart<'_> {
                         Circle::new((x + 9, y), 4, style.filled()).into_dyn()
                     }
                     CurveStyle::Dashed => {
-                        DashedPathElement::new(vec![(x, y), (x + 18, y)].into_iter(), 7, 4, style)
-                            .into_dyn()
+                        DashedPathElement::new(vec![(x, y), (x + 18, y)], 7, 4, style).into_dyn()
                     }
                     CurveStyle::Line => {
                         PathElement::new(vec![(x, y), (x + 18, y)], style).into_dyn()

@@ -8,12 +8,14 @@ use crate::figures::Figure;
 /// panel and which are also drawn on a log axis (empty when none).
 fn figure_aids(run: &PaperRun) -> String {
     let list = |pick: fn(&Figure) -> bool| {
-        run.figures
+        let mut stems: Vec<String> = run
+            .figures
             .iter()
             .filter(|f| pick(f))
-            .map(|f| f.stem.chars().take_while(|c| *c != '_').collect::<String>())
-            .collect::<Vec<_>>()
-            .join(", ")
+            .map(|f| f.stem.chars().take_while(|c| *c != '_').collect())
+            .collect();
+        stems.sort();
+        stems.join(", ")
     };
     let diff = list(|f| f.difference.is_some());
     let log = list(|f| f.log_companion.is_some());
