@@ -1,7 +1,12 @@
-//! The fast wavefront kernel against the one-pass reference: identical bits.
+//! The fast wavefront kernel against the one-pass reference: identical bits,
+//! with the instruction set chosen automatically and with AVX-512 asked for
+//! explicitly (`SimulationOptions::simd`); an instruction set the CPU lacks
+//! is refused with a clear message.
 
 mod simulate_kernel_common;
 
+use corrugation::modal::ModalModel;
+use corrugation::multipass::{Simd, SimulationOptions, Simulator};
 use proptest::prelude::*;
 use simulate_kernel_common::reference_and_fast_bits;
 
@@ -21,7 +26,55 @@ proptest! {
         threads in 1usize..=2,
         seed in 0u64..1000,
     ) {
-        let (r, f) = reference_and_fast_bits(modes, points, passes, block, skew, threads, seed);
+        let (r, f) =
+            reference_and_fast_bits(Simd::Auto, modes, points, passes, block, skew, threads, seed);
         prop_assert_eq!(r, f);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    /// The same with AVX-512 asked for explicitly, where the CPU has it.
+    #[test]
+    fn fast_avx512_equals_reference_bitwise(
+        modes in 1usize..=5,
+        points in prop_oneof![2usize..400, 1000usize..3000],
+        passes in 1usize..80,
+        block in 1usize..=32,
+        skew in 1usize..=6,
+        threads in 1usize..=2,
+        seed in 0u64..1000,
+    ) {
+        if Simd::Avx512.is_available() {
+            let (r, f) = reference_and_fast_bits(
+                Simd::Avx512, modes, points, passes, block, skew, threads, seed,
+            );
+            prop_assert_eq!(r, f);
+        }
+    }
+}
+
+/// Auto resolves to the best instruction set; one the CPU lacks is refused
+/// by `Simulator::new` with a message naming it, never run.
+#[test]
+fn an_instruction_set_the_cpu_lacks_is_refused() {
+    let m = ModalModel::example(1e-4);
+    let best = Simd::Auto.resolve().unwrap();
+    assert!(best.is_available() && best != Simd::Auto);
+    if Simd::Avx512.is_available() {
+        assert_eq!(best, Simd::Avx512);
+    }
+    for simd in Simd::ALL {
+        let options = SimulationOptions {
+            simd,
+            ..SimulationOptions::default()
+        };
+        let made = Simulator::new(&m, 2e-4, options);
+        if simd.is_available() {
+            assert!(made.is_ok(), "{simd}");
+        } else {
+            let e = made.unwrap_err().to_string();
+            assert!(e.contains(simd.name()) && e.contains("lacks"), "{e}");
+        }
     }
 }

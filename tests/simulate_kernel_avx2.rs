@@ -1,9 +1,11 @@
-//! The fast kernel forced to the `avx2` path (CORRUGATION_SIMD=avx2) against
-//! the one-pass reference: identical bits. One test per process: the level
-//! is read once.
+//! The fast kernel on the AVX2 instruction set (`Simd::Avx2`) against the
+//! one-pass reference: identical bits, where the CPU has AVX2 + FMA (and a
+//! clear refusal where it does not).
 
 mod simulate_kernel_common;
 
+use corrugation::modal::ModalModel;
+use corrugation::multipass::{Simd, SimulationOptions, simulate};
 use proptest::prelude::*;
 use simulate_kernel_common::reference_and_fast_bits;
 
@@ -23,12 +25,16 @@ proptest! {
         threads in 1usize..=2,
         seed in 0u64..1000,
     ) {
-        // SAFETY: set before any simulation in this process, and this file
-        // has no other test running concurrently.
-        unsafe { std::env::set_var("CORRUGATION_SIMD", "avx2") };
-        let (r, f) = reference_and_fast_bits(modes, points, passes, block, skew, threads, seed);
-        prop_assert_eq!(r, f);
-        // avx2 where the CPU has it (none on a CPU without AVX2 + FMA).
-        prop_assert_ne!(corrugation::multipass::simd_path(), "avx512");
+        if Simd::Avx2.is_available() {
+            let (r, f) =
+                reference_and_fast_bits(Simd::Avx2, modes, points, passes, block, skew, threads, seed);
+            prop_assert_eq!(r, f);
+        } else {
+            let options = SimulationOptions { simd: Simd::Avx2, ..SimulationOptions::default() };
+            let e = simulate(&ModalModel::example(1e-4), 2e-4, &[0.0; 8], &[1.0], &options)
+                .unwrap_err()
+                .to_string();
+            prop_assert!(e.contains("avx2") && e.contains("lacks"), "{}", e);
+        }
     }
 }

@@ -1,9 +1,9 @@
-//! The fast kernel forced to the `none` path (CORRUGATION_SIMD=none) against
-//! the one-pass reference: identical bits. One test per process: the level
-//! is read once.
+//! The fast kernel on the scalar path (`Simd::Scalar`, no SIMD) against the
+//! one-pass reference: identical bits.
 
 mod simulate_kernel_common;
 
+use corrugation::multipass::Simd;
 use proptest::prelude::*;
 use simulate_kernel_common::reference_and_fast_bits;
 
@@ -23,11 +23,9 @@ proptest! {
         threads in 1usize..=2,
         seed in 0u64..1000,
     ) {
-        // SAFETY: set before any simulation in this process, and this file
-        // has no other test running concurrently.
-        unsafe { std::env::set_var("CORRUGATION_SIMD", "none") };
-        let (r, f) = reference_and_fast_bits(modes, points, passes, block, skew, threads, seed);
+        prop_assert!(Simd::Scalar.is_available());
+        let (r, f) =
+            reference_and_fast_bits(Simd::Scalar, modes, points, passes, block, skew, threads, seed);
         prop_assert_eq!(r, f);
-        prop_assert_eq!(corrugation::multipass::simd_path(), "none");
     }
 }

@@ -5,6 +5,7 @@
 
 use std::f64::consts::TAU;
 
+use corrugation::growth::{GrowthOptions, growth_rate};
 use corrugation::modal::{ModalModel, Mode};
 use corrugation::multipass::{
     MonteCarloSpec, SimulationOptions, monte_carlo, sequence_speeds, simulate,
@@ -245,12 +246,17 @@ fn mc_case() -> (ModalModel, f64, Vec<f64>, SpeedDistribution, MonteCarloSpec) {
     // 4.4 m: the zeta = 0.05 response decays by e^-18 along the track.
     let z0 = smooth_bump(22_000, dx, 0.02, 0.002);
     let dist = SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.05)).unwrap();
-    let (w, _) = corrugation::multipass::constant_speed_peak(&model);
+    let peak = growth_rate(
+        &model,
+        &SpeedDistribution::Constant,
+        &GrowthOptions::default(),
+    )
+    .unwrap();
     let spec = MonteCarloSpec {
         passes: 60,
         sequences: 6,
         seed: 42,
-        frequency_hz: w / TAU,
+        frequency_hz: peak.peak_frequency_hz,
         fit_from_pass: 0,
         observe_every: 1,
     };

@@ -4,20 +4,27 @@
 //! corrugation simulate --model M.toml --profile-csv P.csv --speeds-file S.txt --out OUT.csv
 //!     [--checkpoint C] [--snapshots 10,100] [--spectrum SPEC.csv]
 //!     [--peak-band 250,350 [--peak-out PEAK.csv] [--peak-every K]] [--summary S.json]
+//!     [--simd auto|avx512|avx2|scalar]
 //! corrugation simulate --model M.toml --profile bump --length 6 --dx 2e-4
 //!     --dist normal --std 0.05 --seed 1 --passes 50000 --acceleration 1000 --out OUT.csv
 //! ```
+//!
+//! The simulation, its checkpoint ([`corrugation::multipass::Checkpoint`]) and
+//! the accelerated-wear error ([`corrugation::growth::accelerated_wear_error`])
+//! are the library's; this file reads the inputs, chooses the paths and
+//! writes the outputs.
 
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
+use corrugation::growth::{AcceleratedWearError, GrowthOptions, accelerated_wear_error};
 use corrugation::multipass::{
-    AccelerationError, SimulationOptions, SimulationState, Simulator, acceleration_error,
+    BandPeak, Checkpoint, Fingerprint, Simd, SimulationOptions, SimulationState, Simulator,
     sequence_speeds, simulate_observed,
 };
 use corrugation::profile::{
@@ -42,6 +49,34 @@ pub enum ProfileKind {
     /// Random roughness from a one-third-octave spectrum (--roughness-spectrum).
     Roughness,
 }
+
+/// Instruction sets of the fast kernel (same bits with each).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SimdKind {
+    /// The best this CPU has (AVX-512, else AVX2, else scalar).
+    Auto,
+    /// AVX-512F + FMA.
+    Avx512,
+    /// AVX2 + FMA.
+    Avx2,
+    /// No SIMD: one pass after the other.
+    Scalar,
+}
+
+impl From<SimdKind> for Simd {
+    fn from(k: SimdKind) -> Simd {
+        match k {
+            SimdKind::Auto => Simd::Auto,
+            SimdKind::Avx512 => Simd::Avx512,
+            SimdKind::Avx2 => Simd::Avx2,
+            SimdKind::Scalar => Simd::Scalar,
+        }
+    }
+}
+
+/// The environment variable read for the instruction set when `--simd` is
+/// not given (values as `--simd`; `none` means `scalar`).
+pub const SIMD_ENV: &str = "CORRUGATION_SIMD";
 
 /// Random speed distributions (symmetric about 1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -152,9 +187,47 @@ pub struct Args {
     /// Threads for the simulation (0: up to two).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Instruction set of the fast kernel [default: auto, the best this CPU
+    /// has]. Every choice gives the same bits; one the CPU lacks is refused.
+    /// Without --simd the environment variable CORRUGATION_SIMD (same
+    /// values) is read, if set.
+    #[arg(long, value_enum)]
+    pub simd: Option<SimdKind>,
     /// Testing hook: save the checkpoint after this many passes and stop.
     #[arg(long, hide = true)]
     pub stop_after: Option<usize>,
+}
+
+
+/// The summary's `acceleration` object: the library's
+/// [`AcceleratedWearError`] under the summary's key names.
+#[derive(Debug, Clone, Copy, Serialize)]
+struct AccelerationSummary {
+    factor: f64,
+    real_passes: f64,
+    peak_frequency_hz: f64,
+    log_gain_real: f64,
+    log_gain_accelerated: f64,
+    exact_error_ln: f64,
+    exact_error_percent: f64,
+    eq36_estimate_percent: f64,
+    sharpness_ratio: f64,
+}
+
+impl From<&AcceleratedWearError> for AccelerationSummary {
+    fn from(e: &AcceleratedWearError) -> Self {
+        AccelerationSummary {
+            factor: e.factor,
+            real_passes: e.real_passes,
+            peak_frequency_hz: e.peak_frequency_hz,
+            log_gain_real: e.log_gain_real,
+            log_gain_accelerated: e.log_gain_accelerated,
+            exact_error_ln: e.exact_log_error,
+            exact_error_percent: e.exact_percent,
+            eq36_estimate_percent: e.paper_estimate_percent,
+            sharpness_ratio: e.sharpness,
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -166,21 +239,13 @@ struct Summary {
     track_length: f64,
     mean_speed: f64,
     wear_gain_per_model_pass: f64,
-    acceleration: Option<AccelerationError>,
+    acceleration: Option<AccelerationSummary>,
     speed_ratio_mean: f64,
     speed_ratio_std: f64,
     log_scale: f64,
     log_max_abs_profile: f64,
     output_scaled: bool,
-    final_band_peak: Option<PeakRow>,
-}
-
-#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
-struct PeakRow {
-    pass: usize,
-    frequency_hz: f64,
-    wavelength_m: f64,
-    ln_amplitude: f64,
+    final_band_peak: Option<BandPeak>,
 }
 
 fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
@@ -278,241 +343,247 @@ fn sibling(out: &Path, suffix: &str) -> PathBuf {
     out.with_file_name(format!("{stem}{suffix}"))
 }
 
-/// FNV-1a 64 of the inputs that determine the output.
-struct Fingerprint(u64);
-impl Fingerprint {
-    fn new() -> Self {
-        Fingerprint(0xcbf2_9ce4_8422_2325)
-    }
-    fn bytes(&mut self, b: &[u8]) {
-        for &x in b {
-            self.0 ^= x as u64;
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    fn f64s(&mut self, v: &[f64]) {
-        for x in v {
-            self.bytes(&x.to_bits().to_le_bytes());
-        }
-    }
-}
-
-#[derive(Serialize, serde::Deserialize)]
-struct Checkpoint {
-    version: u32,
-    fingerprint: String,
-    passes_done: usize,
-    log2_scale: i64,
-    profile_bits: Vec<u64>,
-    /// (pass, frequency, wavelength, ln amplitude) as f64 bits.
-    peak_rows: Vec<(usize, u64, u64, u64)>,
-}
-
-fn save_checkpoint(
-    path: &Path,
-    fp: &str,
-    state: &SimulationState,
-    peaks: &[PeakRow],
-) -> Result<()> {
-    let c = Checkpoint {
-        version: 1,
-        fingerprint: fp.to_string(),
-        passes_done: state.passes_done,
-        log2_scale: state.log2_scale,
-        profile_bits: state.profile.iter().map(|v| v.to_bits()).collect(),
-        peak_rows: peaks
-            .iter()
-            .map(|r| {
-                (
-                    r.pass,
-                    r.frequency_hz.to_bits(),
-                    r.wavelength_m.to_bits(),
-                    r.ln_amplitude.to_bits(),
-                )
-            })
-            .collect(),
+/// The instruction set: `--simd` if given, else the environment variable
+/// [`SIMD_ENV`] if set, else auto; refused (naming where it came from) if
+/// this CPU lacks it.
+fn simd_choice(flag: Option<SimdKind>) -> Result<Simd> {
+    let (simd, from) = match flag {
+        Some(k) => (Simd::from(k), "--simd".to_string()),
+        None => match std::env::var(SIMD_ENV) {
+            Ok(v) if !v.trim().is_empty() => (
+                v.parse::<Simd>()
+                    .map_err(|_| anyhow!("{SIMD_ENV} = {v:?}: must be auto, avx512, avx2 or scalar"))?,
+                format!("{SIMD_ENV} = {v}"),
+            ),
+            _ => (Simd::Auto, String::new()),
+        },
     };
-    write_atomic(path, serde_json::to_string(&c)?.as_bytes())
+    simd.resolve().map_err(|e| anyhow!("{from}: {e}"))?;
+    Ok(simd)
 }
 
-fn load_checkpoint(
-    path: &Path,
-    fp: &str,
-    points: usize,
-) -> Result<Option<(SimulationState, Vec<PeakRow>)>> {
-    if !path.exists() {
-        return Ok(None);
-    }
-    let text = read_text(path)?;
-    let c: Checkpoint = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a simulate checkpoint", path.display()))?;
-    if c.version != 1 || c.fingerprint != fp || c.profile_bits.len() != points {
-        bail!(
-            "{}: the checkpoint was written by a different run (other inputs); delete it to start afresh",
-            path.display()
-        );
-    }
-    let state = SimulationState {
-        passes_done: c.passes_done,
-        profile: c.profile_bits.into_iter().map(f64::from_bits).collect(),
-        log2_scale: c.log2_scale,
+/// The error of the accelerated-wear shortcut for the real model (its
+/// wear_gain read as the real per-pass K_b), at constant speed, printed on
+/// stderr.
+fn acceleration_error(
+    real_model: &ModalModel,
+    factor: f64,
+    real_passes: f64,
+) -> Result<AccelerationSummary> {
+    let real = ModalModel {
+        wear_acceleration: 1.0,
+        ..real_model.clone()
     };
-    let peaks = c
-        .peak_rows
-        .into_iter()
-        .map(|(p, f, w, l)| PeakRow {
-            pass: p,
-            frequency_hz: f64::from_bits(f),
-            wavelength_m: f64::from_bits(w),
-            ln_amplitude: f64::from_bits(l),
+    let e = accelerated_wear_error(
+        &real,
+        &SpeedDistribution::Constant,
+        factor,
+        real_passes,
+        &GrowthOptions::default(),
+    )?;
+    eprintln!(
+        "accelerated wear F = {factor}: exact error of the shortcut at the growth peak \
+         ({:.2} Hz) = {:.4e} in ln amplitude ({:.4e} %); eq (36) estimate {:.4e} %",
+        e.peak_frequency_hz, e.exact_log_error, e.exact_percent, e.paper_estimate_percent
+    );
+    Ok(AccelerationSummary::from(&e))
+}
+
+/// The checked inputs of a run.
+struct Run {
+    /// The model simulated: the real one accelerated by F.
+    model: ModalModel,
+    /// Grid spacing, m.
+    dx: f64,
+    /// The initial profile, m.
+    initial: Vec<f64>,
+    /// The speed ratio of every model pass.
+    speeds: Vec<f64>,
+    /// The acceleration factor F.
+    factor: f64,
+    /// The band whose peak is tracked (Hz at mean speed).
+    band: Option<(f64, f64)>,
+    /// The accelerated-wear error (F > 1).
+    acceleration: Option<AccelerationSummary>,
+    options: SimulationOptions,
+}
+
+impl Run {
+    /// Reads and checks every input before any pass runs.
+    fn prepare(args: &Args) -> Result<Run> {
+        let real_model = load_model(&args.model)?;
+        let factor = args.acceleration;
+        if !(factor.is_finite() && factor >= 1.0) {
+            bail!("--acceleration = {factor}: must be a finite number >= 1");
+        }
+        let (dx, initial) = initial_profile(args)?;
+        let speeds = speed_ratios(args)?;
+        let (model, acceleration) = if factor > 1.0 {
+            let real_passes = speeds.len() as f64 * factor;
+            (
+                real_model.accelerated(factor)?,
+                Some(acceleration_error(&real_model, factor, real_passes)?),
+            )
+        } else {
+            (real_model, None)
+        };
+        let band = match &args.peak_band {
+            None => None,
+            Some(v) if v.len() == 2 && v[0].is_finite() && v[1] > v[0] => Some((v[0], v[1])),
+            Some(v) => bail!("--peak-band = {v:?}: give two frequencies F1,F2 (Hz) with F1 < F2"),
+        };
+        if args.peak_every == 0 {
+            bail!("--peak-every = 0: must be >= 1");
+        }
+        if !(args.checkpoint_seconds.is_finite() && args.checkpoint_seconds > 0.0) {
+            bail!(
+                "--checkpoint-seconds = {}: must be > 0",
+                args.checkpoint_seconds
+            );
+        }
+        if let Some(k) = args.snapshots.iter().find(|&&k| k > speeds.len()) {
+            bail!(
+                "--snapshots: pass {k} is beyond the {} passes of the run",
+                speeds.len()
+            );
+        }
+        let options = SimulationOptions {
+            threads: args.threads,
+            simd: simd_choice(args.simd)?,
+            ..SimulationOptions::default()
+        };
+        // Validates the model on the grid early.
+        Simulator::new(&model, dx, options.clone())?;
+        Ok(Run {
+            model,
+            dx,
+            initial,
+            speeds,
+            factor,
+            band,
+            acceleration,
+            options,
         })
-        .collect();
-    Ok(Some((state, peaks)))
-}
+    }
 
-/// Runs the subcommand.
-pub fn run(args: Args) -> Result<()> {
-    let real_model = load_model(&args.model)?;
-    if !(args.acceleration.is_finite() && args.acceleration >= 1.0) {
-        bail!(
-            "--acceleration = {}: must be a finite number >= 1",
-            args.acceleration
-        );
-    }
-    let (dx, initial) = initial_profile(&args)?;
-    let speeds = speed_ratios(&args)?;
-    let n_points = initial.len();
-    let factor = args.acceleration;
-    let model: ModalModel = if factor > 1.0 {
-        real_model.accelerated(factor)?
-    } else {
-        real_model.clone()
-    };
-    let real_passes = speeds.len() as f64 * factor;
-    let accel = if factor > 1.0 {
-        let e = acceleration_error(&real_model, factor, real_passes)?;
-        eprintln!(
-            "accelerated wear F = {factor}: exact error of the shortcut at the growth peak \
-             ({:.2} Hz) = {:.4e} in ln amplitude ({:.4e} %); eq (36) estimate {:.4e} %",
-            e.peak_frequency_hz, e.exact_error_ln, e.exact_error_percent, e.eq36_estimate_percent
-        );
-        Some(e)
-    } else {
-        None
-    };
-    let band = match &args.peak_band {
-        None => None,
-        Some(v) if v.len() == 2 && v[0].is_finite() && v[1] > v[0] => Some((v[0], v[1])),
-        Some(v) => bail!("--peak-band = {v:?}: give two frequencies F1,F2 (Hz) with F1 < F2"),
-    };
-    if args.peak_every == 0 {
-        bail!("--peak-every = 0: must be >= 1");
-    }
-    if !(args.checkpoint_seconds.is_finite() && args.checkpoint_seconds > 0.0) {
-        bail!(
-            "--checkpoint-seconds = {}: must be > 0",
-            args.checkpoint_seconds
-        );
-    }
-    let total = speeds.len();
-    for &k in &args.snapshots {
-        if k > total {
-            bail!("--snapshots: pass {k} is beyond the {total} passes of the run");
+    /// The fingerprint of everything that shapes the outputs.
+    fn fingerprint(&self, peak_every: usize) -> Fingerprint {
+        let fp = Fingerprint::of_simulation(&self.model, self.dx, &self.initial, &self.speeds)
+            .with_f64s(&[self.factor]);
+        match self.band {
+            Some((a, b)) => fp.with_f64s(&[a, b, peak_every as f64]),
+            None => fp,
         }
     }
-    let options = SimulationOptions {
-        threads: args.threads,
-        ..SimulationOptions::default()
-    };
-    // Validates the model on the grid early.
-    Simulator::new(&model, dx, options.clone())?;
 
-    let mut fp = Fingerprint::new();
-    fp.bytes(model.to_toml_string().as_bytes());
-    fp.f64s(&[dx, factor]);
-    fp.f64s(&initial);
-    fp.f64s(&speeds);
-    if let Some((a, b)) = band {
-        fp.f64s(&[a, b, args.peak_every as f64]);
+    /// Passes after which the observer runs: snapshots, band peaks, every
+    /// ~2e8 mode-steps from `from` (so that checkpoints come often: well
+    /// under a second of work) and the --stop-after pass.
+    fn observe_after(&self, args: &Args, from: usize) -> Vec<usize> {
+        let total = self.speeds.len();
+        let mut observe: Vec<usize> = args.snapshots.clone();
+        if self.band.is_some() {
+            observe.extend((0..=total).step_by(args.peak_every));
+        }
+        let steps = (self.initial.len().max(1) * self.model.modes.len()) as f64;
+        let per_chunk = (2e8 / steps).max(1.0) as usize;
+        observe.extend((from..=total).step_by(per_chunk.max(1)));
+        if let Some(k) = args.stop_after {
+            observe.push(k.min(total));
+        }
+        observe
     }
-    let fp = format!("{:016x}", fp.0);
+}
 
-    let (mut state, mut peaks) = match &args.checkpoint {
-        Some(c) => load_checkpoint(c, &fp, n_points)?
-            .unwrap_or_else(|| (SimulationState::initial(&initial), Vec::new())),
-        None => (SimulationState::initial(&initial), Vec::new()),
-    };
-    if state.passes_done > 0 {
-        eprintln!(
-            "resuming from the checkpoint after pass {}",
-            state.passes_done
-        );
-    }
+/// What the observer records after the passes it sees: band peaks,
+/// snapshots and checkpoints.
+struct Recorder<'a> {
+    args: &'a Args,
+    dx: f64,
+    band: Option<(f64, f64)>,
+    analyser: SpectrumAnalyser,
+    fingerprint: Fingerprint,
+    peaks: Vec<BandPeak>,
+    /// The pass the run (re)started from.
+    first_pass: usize,
+    last_save: Instant,
+    interval: Duration,
+}
 
-    let mut analyser = SpectrumAnalyser::new(n_points, dx, model.mean_speed)?;
-    let mut observe: Vec<usize> = args.snapshots.clone();
-    if band.is_some() {
-        observe.extend((0..=total).step_by(args.peak_every));
+impl Recorder<'_> {
+    fn record(&mut self, st: &SimulationState) -> Result<()> {
+        let k = st.passes_done;
+        if let Some((lo, hi)) = self.band
+            && k.is_multiple_of(self.args.peak_every)
+            && self.peaks.last().is_none_or(|r| r.pass < k)
+            && (k > self.first_pass || self.peaks.is_empty())
+        {
+            let p = self.analyser.peak_in_band(&st.profile, lo, hi)?.ok_or_else(|| {
+                anyhow!("--peak-band {lo},{hi}: no DFT bin of this grid lies in the band")
+            })?;
+            self.peaks.push(BandPeak {
+                pass: k,
+                frequency_hz: p.frequency_hz,
+                wavelength_m: p.wavelength_m,
+                ln_amplitude: p.amplitude.ln() + st.log_scale(),
+            });
+        }
+        if self.args.snapshots.contains(&k) && (k > self.first_pass || k == 0) {
+            let (text, _) = profile_csv(self.dx, &st.profile, st.log2_scale);
+            let path = sibling(&self.args.out, &format!(".pass{k}.csv"));
+            write_atomic(&path, text.as_bytes())?;
+        }
+        if let Some(c) = &self.args.checkpoint
+            && (self.last_save.elapsed() >= self.interval || self.args.stop_after == Some(k))
+        {
+            let ck = Checkpoint {
+                fingerprint: self.fingerprint,
+                state: st.clone(),
+                band_peaks: self.peaks.clone(),
+            };
+            ck.save(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
+            self.last_save = Instant::now();
+        }
+        Ok(())
     }
-    // Bounded work between observer calls so that checkpoints come often:
-    // about 2e8 mode-steps (well under a second).
-    let per_chunk = (2e8 / (n_points.max(1) * model.modes.len()) as f64).max(1.0) as usize;
-    observe.extend((state.passes_done..=total).step_by(per_chunk.max(1)));
-    if let Some(k) = args.stop_after {
-        observe.push(k.min(total));
-    }
+}
 
+/// Runs the passes from the checkpoint `ck` (or the start) to the end,
+/// recording as it goes; the final state and the recorder.
+fn run_passes<'a>(
+    args: &'a Args,
+    run: &Run,
+    ck: Checkpoint,
+) -> Result<(SimulationState, Recorder<'a>)> {
+    let mut state = ck.state;
+    let observe = run.observe_after(args, state.passes_done);
     let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(total as u64)
+        indicatif::ProgressBar::new(run.speeds.len() as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
     bar.set_position(state.passes_done as u64);
-    let mut last_save = Instant::now();
-    let interval = Duration::from_secs_f64(args.checkpoint_seconds);
+    let mut rec = Recorder {
+        args,
+        dx: run.dx,
+        band: run.band,
+        analyser: SpectrumAnalyser::new(run.initial.len(), run.dx, run.model.mean_speed)?,
+        fingerprint: ck.fingerprint,
+        peaks: ck.band_peaks,
+        first_pass: state.passes_done,
+        last_save: Instant::now(),
+        interval: Duration::from_secs_f64(args.checkpoint_seconds),
+    };
     let mut failure: Option<anyhow::Error> = None;
     let mut stopped = false;
-    let snapshots = args.snapshots.clone();
-    let first_pass = state.passes_done;
-    let finished = simulate_observed(&model, dx, &mut state, &speeds, &options, &observe, |st| {
-        let k = st.passes_done;
-        bar.set_position(k as u64);
-        let step = (|| -> Result<()> {
-            if let Some((lo, hi)) = band
-                && k % args.peak_every == 0
-                && peaks.last().is_none_or(|r| r.pass < k)
-                && (k > first_pass || peaks.is_empty())
-            {
-                let p = analyser.peak_in_band(&st.profile, lo, hi)?.ok_or_else(|| {
-                    anyhow!("--peak-band {lo},{hi}: no DFT bin of this grid lies in the band")
-                })?;
-                peaks.push(PeakRow {
-                    pass: k,
-                    frequency_hz: p.frequency_hz,
-                    wavelength_m: p.wavelength_m,
-                    ln_amplitude: p.amplitude.ln() + st.log_scale(),
-                });
-            }
-            if snapshots.contains(&k) && (k > first_pass || k == 0) {
-                let (text, _) = profile_csv(dx, &st.profile, st.log2_scale);
-                write_atomic(
-                    &sibling(&args.out, &format!(".pass{k}.csv")),
-                    text.as_bytes(),
-                )?;
-            }
-            if let Some(c) = &args.checkpoint
-                && (last_save.elapsed() >= interval || args.stop_after == Some(k))
-            {
-                save_checkpoint(c, &fp, st, &peaks)?;
-                last_save = Instant::now();
-            }
-            Ok(())
-        })();
-        if let Err(e) = step {
+    let (model, dx, speeds) = (&run.model, run.dx, &run.speeds);
+    let finished = simulate_observed(model, dx, &mut state, speeds, &run.options, &observe, |st| {
+        bar.set_position(st.passes_done as u64);
+        if let Err(e) = rec.record(st) {
             failure = Some(e);
             return ControlFlow::Break(());
         }
-        if args.stop_after == Some(k) {
+        if args.stop_after == Some(st.passes_done) {
             stopped = true;
             return ControlFlow::Break(());
         }
@@ -523,18 +594,23 @@ pub fn run(args: Args) -> Result<()> {
         return Err(e);
     }
     if stopped && !finished {
+        let saved = if args.checkpoint.is_some() {
+            " (checkpoint saved)"
+        } else {
+            ""
+        };
         bail!(
-            "stopped after pass {} as asked by --stop-after{}",
-            state.passes_done,
-            if args.checkpoint.is_some() {
-                " (checkpoint saved)"
-            } else {
-                ""
-            }
+            "stopped after pass {} as asked by --stop-after{saved}",
+            state.passes_done
         );
     }
+    Ok((state, rec))
+}
 
-    let (text, scaled) = profile_csv(dx, &state.profile, state.log2_scale);
+/// Writes the final profile (and says so where it had to be written
+/// scaled) and its spectrum; whether the profile was scaled.
+fn write_profile(args: &Args, run: &Run, state: &SimulationState, rec: &mut Recorder) -> Result<bool> {
+    let (text, scaled) = profile_csv(run.dx, &state.profile, state.log2_scale);
     if scaled {
         eprintln!(
             "the final profile does not fit a double: {} holds z_scaled, the true profile is \
@@ -547,7 +623,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(p) = &args.spectrum {
         let mut s = String::from("frequency_hz,wavelength_m,amplitude\n");
         let scale = state.log_scale().exp();
-        for b in analyser.spectrum(&state.profile)? {
+        for b in rec.analyser.spectrum(&state.profile)? {
             s.push_str(&format!(
                 "{},{},{}\n",
                 fmt_f64(b.frequency_hz),
@@ -557,51 +633,80 @@ pub fn run(args: Args) -> Result<()> {
         }
         write_atomic(p, s.as_bytes())?;
     }
-    if band.is_some() {
-        let mut s = String::from("pass,frequency_hz,wavelength_m,ln_amplitude,amplitude\n");
-        for r in &peaks {
-            s.push_str(&format!(
-                "{},{},{},{},{}\n",
-                r.pass,
-                fmt_f64(r.frequency_hz),
-                fmt_f64(r.wavelength_m),
-                fmt_f64(r.ln_amplitude),
-                fmt_f64(r.ln_amplitude.exp())
-            ));
-        }
-        let path = args
-            .peak_out
-            .clone()
-            .unwrap_or_else(|| sibling(&args.out, ".peak.csv"));
-        write_atomic(&path, s.as_bytes())?;
+    Ok(scaled)
+}
+
+/// The band peaks' CSV (--peak-out, default <out stem>.peak.csv).
+fn write_peaks(args: &Args, peaks: &[BandPeak]) -> Result<()> {
+    let mut s = String::from("pass,frequency_hz,wavelength_m,ln_amplitude,amplitude\n");
+    for r in peaks {
+        s.push_str(&format!(
+            "{},{},{},{},{}\n",
+            r.pass,
+            fmt_f64(r.frequency_hz),
+            fmt_f64(r.wavelength_m),
+            fmt_f64(r.ln_amplitude),
+            fmt_f64(r.ln_amplitude.exp())
+        ));
+    }
+    let path = args
+        .peak_out
+        .clone()
+        .unwrap_or_else(|| sibling(&args.out, ".peak.csv"));
+    write_atomic(&path, s.as_bytes())
+}
+
+/// The --summary JSON.
+fn summary(run: &Run, state: &SimulationState, peaks: &[BandPeak], scaled: bool) -> Summary {
+    let (speeds, total) = (&run.speeds, run.speeds.len());
+    let mean = speeds.iter().sum::<f64>() / total.max(1) as f64;
+    let var = speeds.iter().map(|a| (a - mean) * (a - mean)).sum::<f64>() / total.max(1) as f64;
+    let max_abs = state.profile.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let n_points = run.initial.len();
+    Summary {
+        model_passes: total,
+        real_passes: total as f64 * run.factor,
+        points: n_points,
+        dx: run.dx,
+        track_length: n_points as f64 * run.dx,
+        mean_speed: run.model.mean_speed,
+        wear_gain_per_model_pass: run.model.wear_gain,
+        acceleration: run.acceleration,
+        speed_ratio_mean: mean,
+        speed_ratio_std: var.sqrt(),
+        log_scale: state.log_scale(),
+        log_max_abs_profile: max_abs.ln() + state.log_scale(),
+        output_scaled: scaled,
+        final_band_peak: peaks.last().copied().filter(|r| r.pass == total),
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<()> {
+    let run = Run::prepare(&args)?;
+    let fingerprint = run.fingerprint(args.peak_every);
+    let ck = match &args.checkpoint {
+        Some(c) => Checkpoint::resume_or_start(c, fingerprint, &run.initial)
+            .map_err(|e| anyhow!("{}: {e}", c.display()))?,
+        None => Checkpoint::start(fingerprint, &run.initial),
+    };
+    if ck.state.passes_done > 0 {
+        eprintln!(
+            "resuming from the checkpoint after pass {}",
+            ck.state.passes_done
+        );
+    }
+    let (state, mut rec) = run_passes(&args, &run, ck)?;
+    let scaled = write_profile(&args, &run, &state, &mut rec)?;
+    if run.band.is_some() {
+        write_peaks(&args, &rec.peaks)?;
     }
     if let Some(p) = &args.summary {
-        let mean = speeds.iter().sum::<f64>() / total.max(1) as f64;
-        let var = speeds.iter().map(|a| (a - mean) * (a - mean)).sum::<f64>() / total.max(1) as f64;
-        let max_abs = state.profile.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let summary = Summary {
-            model_passes: total,
-            real_passes,
-            points: n_points,
-            dx,
-            track_length: n_points as f64 * dx,
-            mean_speed: model.mean_speed,
-            wear_gain_per_model_pass: model.wear_gain,
-            acceleration: accel,
-            speed_ratio_mean: mean,
-            speed_ratio_std: var.sqrt(),
-            log_scale: state.log_scale(),
-            log_max_abs_profile: max_abs.ln() + state.log_scale(),
-            output_scaled: scaled,
-            final_band_peak: peaks.last().copied().filter(|r| r.pass == total),
-        };
-        write_atomic(p, to_json(&summary)?.as_bytes())?;
+        let s = summary(&run, &state, &rec.peaks, scaled);
+        write_atomic(p, to_json(&s)?.as_bytes())?;
     }
-    if let Some(c) = &args.checkpoint
-        && c.exists()
-    {
-        std::fs::remove_file(c)
-            .with_context(|| format!("{}: cannot remove the finished checkpoint", c.display()))?;
+    if let Some(c) = &args.checkpoint {
+        Checkpoint::remove(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
     }
     Ok(())
 }

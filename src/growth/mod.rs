@@ -769,6 +769,12 @@ pub struct AcceleratedWearError {
     pub growth_rate_real: f64,
     /// G_r per accelerated pass (K_b -> F K_b).
     pub growth_rate_accelerated: f64,
+    /// Frequency at mean speed of the real model's growth peak, Hz.
+    pub peak_frequency_hz: f64,
+    /// ln g(K_b) = ln(1 + G_r) per real pass, at its peak.
+    pub log_gain_real: f64,
+    /// ln g(F K_b) per accelerated pass, at its own peak.
+    pub log_gain_accelerated: f64,
     /// The paper's eq (36): 100 (n / 2)(F - 1) G_r^2, percent.
     pub paper_estimate_percent: f64,
     /// n [ln g(K_b) - ln g(F K_b) / F] at the peak: the real log growth
@@ -788,9 +794,28 @@ pub const MAX_ACCELERATION_SHARPNESS: f64 = 0.1;
 /// acceleration `factor` F and `real_passes` n: the paper's eq (36) and the
 /// exact n [ln g(K_b) - ln g(F K_b) / F], each g at its own peak.
 ///
-/// Refuses an F with F |K_b| / (4 zeta_min) > [`MAX_ACCELERATION_SHARPNESS`]:
-/// the accelerated gain is then no longer small against the resonance's
-/// sharpness and the shortcut itself is not meaningful.
+/// Refuses (an [`Error::Accuracy`]) an F with F |K_b| / (4 zeta_min) >
+/// [`MAX_ACCELERATION_SHARPNESS`]: the accelerated gain is then no longer
+/// small against the resonance's sharpness and the shortcut itself is not
+/// meaningful.
+///
+/// # Example
+/// The example model at K_b = 2e-7 per real pass, accelerated by F = 1000
+/// for 1e5 real passes at constant speed: eq (36) gives 1.3 %, the exact
+/// error is 22 times smaller.
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::growth::{GrowthOptions, accelerated_wear_error};
+/// use corrugation::speed::SpeedDistribution;
+/// let m = ModalModel::example(2e-7);
+/// let d = SpeedDistribution::Constant;
+/// let e = accelerated_wear_error(&m, &d, 1000.0, 1e5, &GrowthOptions::default()).unwrap();
+/// assert!((e.peak_frequency_hz - 298.2).abs() < 0.1);
+/// assert!((e.paper_estimate_percent - 1.37).abs() < 0.01, "{}", e.paper_estimate_percent);
+/// assert!((e.exact_percent - 0.0574).abs() < 1e-3, "{}", e.exact_percent);
+/// // F = 1e5 makes F K_b comparable to the resonance: refused.
+/// assert!(accelerated_wear_error(&m, &d, 1e5, 1e5, &GrowthOptions::default()).is_err());
+/// ```
 pub fn accelerated_wear_error(
     model: &ModalModel,
     dist: &SpeedDistribution,
@@ -808,13 +833,11 @@ pub fn accelerated_wear_error(
     let zeta_min = real.min_damping_ratio();
     let sharpness = factor * real.wear_gain.abs() / (4.0 * zeta_min);
     if sharpness > MAX_ACCELERATION_SHARPNESS {
-        return Err(Error::invalid(
-            "factor",
-            factor,
-            format!(
-                "F |K_b| / (4 zeta_min) = {sharpness:.3} > {MAX_ACCELERATION_SHARPNESS}: the accelerated wear gain is not small against the resonance"
+        return Err(Error::Accuracy {
+            reason: format!(
+                "acceleration F = {factor}: F |K_b| / (4 zeta_min) = {sharpness:.3} > {MAX_ACCELERATION_SHARPNESS}: the accelerated wear gain is not small against the resonance; use a smaller F"
             ),
-        ));
+        });
     }
     let fast = real.accelerated(factor)?;
     let g1 = growth_rate(&real, dist, opts)?;
@@ -825,6 +848,9 @@ pub fn accelerated_wear_error(
         real_passes,
         growth_rate_real: g1.growth_rate,
         growth_rate_accelerated: gf.growth_rate,
+        peak_frequency_hz: g1.peak_frequency_hz,
+        log_gain_real: g1.log_gain_peak,
+        log_gain_accelerated: gf.log_gain_peak,
         paper_estimate_percent: 100.0
             * (real_passes / 2.0)
             * (factor - 1.0)

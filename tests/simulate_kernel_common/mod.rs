@@ -1,8 +1,8 @@
-//! Shared by the fast-kernel tests (one file per forced SIMD level, since the
-//! level is read once per process): the test models and a case runner.
+//! Shared by the fast-kernel tests (one file per instruction set of the fast
+//! kernel, `SimulationOptions::simd`): the test models and a case runner.
 
 use corrugation::modal::{ModalModel, Mode};
-use corrugation::multipass::{Kernel, SimulationOptions, simulate};
+use corrugation::multipass::{Kernel, Simd, SimulationOptions, simulate};
 
 pub fn model(modes: usize, wear_gain: f64) -> ModalModel {
     let all = [
@@ -47,17 +47,20 @@ pub fn model(modes: usize, wear_gain: f64) -> ModalModel {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     m: &ModalModel,
     z: &[f64],
     speeds: &[f64],
     kernel: Kernel,
+    simd: Simd,
     block: usize,
     skew: usize,
     threads: usize,
 ) -> Vec<f64> {
     let opts = SimulationOptions {
         kernel,
+        simd,
         block_passes: block,
         skew,
         threads,
@@ -70,11 +73,12 @@ pub fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
-/// The reference's and the fast kernel's bits for one random case: a
-/// profile of `points` values and `passes` speed ratios in [0.8, 1.2] from a
-/// 64-bit LCG seeded by `seed`.
+/// The reference's and the fast kernel's bits (on the instruction set
+/// `simd`) for one random case: a profile of `points` values and `passes`
+/// speed ratios in [0.8, 1.2] from a 64-bit LCG seeded by `seed`.
 #[allow(clippy::too_many_arguments)]
 pub fn reference_and_fast_bits(
+    simd: Simd,
     modes: usize,
     points: usize,
     passes: usize,
@@ -93,7 +97,7 @@ pub fn reference_and_fast_bits(
     };
     let z: Vec<f64> = (0..points).map(|_| next() - 0.5).collect();
     let speeds: Vec<f64> = (0..passes).map(|_| 0.8 + 0.4 * next()).collect();
-    let r = run(&m, &z, &speeds, Kernel::Reference, 1, 1, 1);
-    let f = run(&m, &z, &speeds, Kernel::Fast, block, skew, threads);
+    let r = run(&m, &z, &speeds, Kernel::Reference, Simd::Scalar, 1, 1, 1);
+    let f = run(&m, &z, &speeds, Kernel::Fast, simd, block, skew, threads);
     (bits(&r), bits(&f))
 }

@@ -1,0 +1,435 @@
+//! The fast pass kernel: the wavefront step over a sub-block of passes, one
+//! compiled copy per instruction set, chosen explicitly ([`Simd`], as rustfft
+//! chooses its AVX or scalar planner).
+//!
+//! Each lane p of a sub-block is one pass. At wavefront step t lane p is at
+//! grid point j = t - d p (d, the skew) and advances each mode i by the exact
+//! first-order-hold step of eq (1) (see [`crate::pass::time_domain`]), in the
+//! scaled state (y, v = y' / w, both m):
+//!
+//! ```text
+//! y_j = phi00 y_{j-1} + phi01 v_{j-1} + bp0 u_{j-1} + bc0 u_j                 eq (1)
+//! v_j = phi10 y_{j-1} + phi11 v_{j-1} + bp1 u_{j-1} + bc1 u_j
+//! z_j = u_j + K_b (u_j + sum_i w_i y_i,j) = K_b s_j + u_j                     eq (4)
+//! ```
+//!
+//! with u the lane's input profile (lane p - 1's output, m), w_i the output
+//! weights (1 - p_i, dimensionless), K_b the wear gain per pass
+//! (dimensionless) and z the lane's output profile (m). The fused
+//! multiply-adds are those of [`crate::pass::time_domain::ModeStep::advance`]
+//! in the same order, so every instruction set gives the reference's bits.
+
+use std::str::FromStr;
+
+use crate::error::{Error, Result};
+use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
+
+/// SIMD chunk width in f64 lanes.
+pub(super) const W: usize = 8;
+type Lanes = [f64; W];
+/// Ring rows kept for the skew (a power of two > the largest skew).
+const RING: usize = 8;
+/// The largest skew d accepted (rows t - d and t - d - 1 must survive).
+pub const MAX_SKEW: usize = RING - 2;
+
+/// The instruction set of the fast kernel ([`super::Kernel::Fast`]). Every
+/// choice gives the same bits; they differ only in speed. Asking for an
+/// instruction set this CPU lacks is refused by [`super::Simulator::new`].
+///
+/// # Example
+/// ```
+/// use corrugation::multipass::Simd;
+/// // `Auto` resolves to the best instruction set of this CPU, never to `Auto`.
+/// let best = Simd::Auto.resolve().unwrap();
+/// assert_ne!(best, Simd::Auto);
+/// assert!(best.is_available());
+/// // The scalar path exists everywhere, and the names parse back.
+/// assert_eq!(Simd::Scalar.resolve().unwrap(), Simd::Scalar);
+/// assert_eq!("avx2".parse::<Simd>().unwrap(), Simd::Avx2);
+/// assert_eq!(Simd::ALL.len(), 4);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Simd {
+    /// The best this CPU offers: AVX-512, else AVX2, else scalar.
+    #[default]
+    Auto,
+    /// AVX-512F + FMA (x86_64 only): 8 passes per instruction.
+    Avx512,
+    /// AVX2 + FMA (x86_64 only): 4 passes per instruction.
+    Avx2,
+    /// No SIMD: the passes run one after the other, as in the reference.
+    Scalar,
+}
+
+impl Simd {
+    /// Every choice, in the order of the command line's `--simd` values.
+    pub const ALL: [Simd; 4] = [Simd::Auto, Simd::Avx512, Simd::Avx2, Simd::Scalar];
+
+    /// The name used on the command line: `auto`, `avx512`, `avx2`, `scalar`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Simd::Auto => "auto",
+            Simd::Avx512 => "avx512",
+            Simd::Avx2 => "avx2",
+            Simd::Scalar => "scalar",
+        }
+    }
+
+    /// Whether this CPU can run the choice (`Auto` and `Scalar` always can).
+    pub fn is_available(self) -> bool {
+        match self {
+            Simd::Auto | Simd::Scalar => true,
+            Simd::Avx512 => has_avx512(),
+            Simd::Avx2 => has_avx2(),
+        }
+    }
+
+    /// The concrete instruction set the choice runs on this CPU: `Auto`
+    /// becomes the best available one; an unavailable one is an
+    /// [`Error::InvalidParameter`] naming what the CPU lacks.
+    pub fn resolve(self) -> Result<Simd> {
+        match self {
+            Simd::Auto if has_avx512() => Ok(Simd::Avx512),
+            Simd::Auto if has_avx2() => Ok(Simd::Avx2),
+            Simd::Auto => Ok(Simd::Scalar),
+            s if s.is_available() => Ok(s),
+            s => Err(Error::invalid(
+                "simd",
+                s.name(),
+                format!(
+                    "this CPU lacks {} (best available: {}); use auto or scalar",
+                    match s {
+                        Simd::Avx512 => "AVX-512F + FMA",
+                        _ => "AVX2 + FMA",
+                    },
+                    Simd::Auto.resolve().map_or("scalar", Simd::name)
+                ),
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for Simd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Simd {
+    type Err = Error;
+
+    /// `auto`, `avx512`, `avx2` or `scalar` (`none` is read as `scalar`),
+    /// any case.
+    fn from_str(s: &str) -> Result<Self> {
+        let t = s.trim().to_ascii_lowercase();
+        Simd::ALL
+            .into_iter()
+            .find(|v| v.name() == t)
+            .or((t == "none").then_some(Simd::Scalar))
+            .ok_or_else(|| Error::invalid("simd", s, "must be auto, avx512, avx2 or scalar"))
+    }
+}
+
+fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// A SIMD instruction set this CPU has been checked to support: the only
+/// way to reach the `unsafe` `#[target_feature]` kernels. Built only by
+/// [`Isa::for_choice`], after the run-time feature check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Isa(IsaKind);
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum IsaKind {
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    Avx512,
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    Avx2,
+}
+
+impl Isa {
+    /// The SIMD instruction set of `choice` (`None`: the scalar path);
+    /// refuses one this CPU lacks.
+    pub(super) fn for_choice(choice: Simd) -> Result<Option<Isa>> {
+        Ok(match choice.resolve()? {
+            Simd::Avx512 => Some(Isa(IsaKind::Avx512)),
+            Simd::Avx2 => Some(Isa(IsaKind::Avx2)),
+            _ => None,
+        })
+    }
+}
+
+/// A resumable wavefront over one sub-block.
+pub(super) trait WavefrontRun: Send {
+    /// Steps in all: N + d (P - 1).
+    fn t_end(&self) -> usize;
+    /// d (P - 1): step t writes output point t - lag.
+    fn lag(&self) -> usize;
+    /// Runs steps [t0, t1): `input` holds the block input at points
+    /// [min(t0, N), min(t1, N)), `output` receives points
+    /// [t0 - lag, t1 - lag) clipped to [0, N).
+    fn run(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]);
+}
+
+/// The wavefront over the passes `coefs` (at most 32) of a model of at most
+/// 4 modes on `n` grid points, run with the instruction set `isa`.
+pub(super) fn make_wavefront(
+    pass: &TimeDomainPass,
+    coefs: &[PassCoefficients],
+    skew: usize,
+    n: usize,
+    isa: Isa,
+) -> Box<dyn WavefrontRun> {
+    fn mk<const M: usize, const C: usize>(
+        pass: &TimeDomainPass,
+        coefs: &[PassCoefficients],
+        skew: usize,
+        n: usize,
+        isa: Isa,
+    ) -> Box<dyn WavefrontRun> {
+        Box::new(Wavefront::<M, C>::new(pass, coefs, skew, n, isa))
+    }
+    match (pass.mode_count(), coefs.len().div_ceil(W)) {
+        (1, 1) => mk::<1, 1>(pass, coefs, skew, n, isa),
+        (1, 2) => mk::<1, 2>(pass, coefs, skew, n, isa),
+        (1, _) => mk::<1, 4>(pass, coefs, skew, n, isa),
+        (2, 1) => mk::<2, 1>(pass, coefs, skew, n, isa),
+        (2, 2) => mk::<2, 2>(pass, coefs, skew, n, isa),
+        (2, _) => mk::<2, 4>(pass, coefs, skew, n, isa),
+        (3, 1) => mk::<3, 1>(pass, coefs, skew, n, isa),
+        (3, 2) => mk::<3, 2>(pass, coefs, skew, n, isa),
+        (3, _) => mk::<3, 4>(pass, coefs, skew, n, isa),
+        (4, 1) => mk::<4, 1>(pass, coefs, skew, n, isa),
+        (4, 2) => mk::<4, 2>(pass, coefs, skew, n, isa),
+        (4, _) => mk::<4, 4>(pass, coefs, skew, n, isa),
+        _ => unreachable!("at most 4 modes and 32 passes per sub-block"),
+    }
+}
+
+/// One ring row: the outputs of all lanes at one step, cache-line aligned so
+/// that every chunk is read back by the same aligned load that stored it.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Row([f64; 4 * W]);
+
+/// The wavefront over a sub-block of `active` (<= 8 C) passes with skew d: at
+/// step t lane p is at grid point j = t - d p, reading lane p - 1's output of
+/// step t - d (the same j) from a ring of rows; lane 0 reads the block input.
+/// Coefficients are lane-major: for chunk c, mode i, entry k (phi00, phi01,
+/// phi10, phi11, bp0, bp1, bc0, bc1), the 8 lanes.
+struct Wavefront<const M: usize, const C: usize> {
+    coef: [[[Lanes; 8]; M]; C],
+    weights: [f64; M],
+    kb: f64,
+    d: usize,
+    last: usize,
+    n: usize,
+    isa: Isa,
+    ring: [Row; RING],
+    state: [[[Lanes; 2]; M]; C],
+    /// Lane 0's input at the previous step.
+    z0_prev: f64,
+}
+
+impl<const M: usize, const C: usize> Wavefront<M, C> {
+    fn new(
+        pass: &TimeDomainPass,
+        coefs: &[PassCoefficients],
+        skew: usize,
+        n: usize,
+        isa: Isa,
+    ) -> Self {
+        debug_assert!(C <= 4 && !coefs.is_empty() && coefs.len() <= C * W);
+        let mut coef = [[[[0.0; W]; 8]; M]; C];
+        for p in 0..C * W {
+            // Padded lanes copy the last pass (finite, stable; never output).
+            let pc = &coefs[p.min(coefs.len() - 1)];
+            let (c, l) = (p / W, p % W);
+            for (i, step) in pc.modes.iter().enumerate() {
+                let vals = [
+                    step.phi[0][0],
+                    step.phi[0][1],
+                    step.phi[1][0],
+                    step.phi[1][1],
+                    step.b_prev[0],
+                    step.b_prev[1],
+                    step.b_cur[0],
+                    step.b_cur[1],
+                ];
+                for (k, v) in vals.into_iter().enumerate() {
+                    coef[c][i][k][l] = v;
+                }
+            }
+        }
+        let mut weights = [0.0; M];
+        weights.copy_from_slice(&pass.output_weights());
+        Wavefront {
+            coef,
+            weights,
+            kb: pass.wear_gain(),
+            d: skew,
+            last: coefs.len() - 1,
+            n,
+            isa,
+            ring: [Row([0.0; 4 * W]); RING],
+            state: [[[[0.0; W]; 2]; M]; C],
+            z0_prev: 0.0,
+        }
+    }
+
+    /// The loop over steps (see [`WavefrontRun::run`]). The state and the
+    /// ring live in locals during the loop so that the state stays in
+    /// registers.
+    #[inline(always)]
+    fn run_steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        let (n, d, lag, last) = (self.n, self.d, self.d * self.last, self.last);
+        let i0 = t0.min(n);
+        let o0 = t0.saturating_sub(lag).min(n);
+        // Until every lane has passed j = 1, lanes at j <= 0 are held at rest.
+        let ramp_end = d * (C * W - 1) + 1;
+        let mut state = self.state;
+        let mut ring = self.ring;
+        let mut z0_prev = self.z0_prev;
+        let (coef, weights, kb) = (&self.coef, &self.weights, self.kb);
+        let mut t = t0;
+        while t < t1 {
+            let z0 = if t < n { input[t - i0] } else { 0.0 };
+            if t < ramp_end {
+                step::<M, C, true>(coef, weights, kb, &mut ring, &mut state, t, d, z0, z0_prev);
+            } else {
+                step::<M, C, false>(coef, weights, kb, &mut ring, &mut state, t, d, z0, z0_prev);
+            }
+            z0_prev = z0;
+            if t >= lag {
+                output[t - lag - o0] = ring[t & (RING - 1)].0[last];
+            }
+            t += 1;
+        }
+        self.state = state;
+        self.ring = ring;
+        self.z0_prev = z0_prev;
+    }
+}
+
+/// One wavefront step (eq (1) for every mode, then eq (4), per lane). Lane
+/// l's inputs are lane l - 1's outputs of steps t - d (the current point)
+/// and t - d - 1 (the previous one), read from the ring by aligned loads and
+/// shifted by one lane; lane 0 of chunk 0 reads the block input z0 (and
+/// z0_prev).
+#[inline(always)]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+fn step<const M: usize, const C: usize, const RAMP: bool>(
+    coef: &[[[Lanes; 8]; M]; C],
+    weights: &[f64; M],
+    kb: f64,
+    ring: &mut [Row; RING],
+    state: &mut [[[Lanes; 2]; M]; C],
+    t: usize,
+    d: usize,
+    z0: f64,
+    z0_prev: f64,
+) {
+    let rd = (t + RING - d) & (RING - 1);
+    let rp = (t + RING - d - 1) & (RING - 1);
+    let wr = t & (RING - 1);
+    for c in 0..C {
+        let shifted = |row: &Row, lane0: f64| -> Lanes {
+            let mut src = [0.0; W];
+            src.copy_from_slice(&row.0[c * W..c * W + W]);
+            let carry = if c == 0 { lane0 } else { row.0[c * W - 1] };
+            std::array::from_fn(|l| if l == 0 { carry } else { src[l - 1] })
+        };
+        let uc = shifted(&ring[rd], z0);
+        let up = shifted(&ring[rp], z0_prev);
+        let mut s = uc;
+        for i in 0..M {
+            let k = &coef[c][i];
+            let [y, v] = &mut state[c][i];
+            for l in 0..W {
+                let yn = k[0][l].mul_add(
+                    y[l],
+                    k[1][l].mul_add(v[l], k[4][l].mul_add(up[l], k[6][l] * uc[l])),
+                );
+                let vn = k[2][l].mul_add(
+                    y[l],
+                    k[3][l].mul_add(v[l], k[5][l].mul_add(up[l], k[7][l] * uc[l])),
+                );
+                let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
+                    (0.0, 0.0)
+                } else {
+                    (yn, vn)
+                };
+                y[l] = yn;
+                v[l] = vn;
+                s[l] = weights[i].mul_add(yn, s[l]);
+            }
+        }
+        let row = &mut ring[wr].0[c * W..c * W + W];
+        for l in 0..W {
+            row[l] = kb.mul_add(s[l], uc[l]);
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn run_avx512<const M: usize, const C: usize>(
+    wf: &mut Wavefront<M, C>,
+    t0: usize,
+    t1: usize,
+    input: &[f64],
+    output: &mut [f64],
+) {
+    wf.run_steps(t0, t1, input, output)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_avx2<const M: usize, const C: usize>(
+    wf: &mut Wavefront<M, C>,
+    t0: usize,
+    t1: usize,
+    input: &[f64],
+    output: &mut [f64],
+) {
+    wf.run_steps(t0, t1, input, output)
+}
+
+impl<const M: usize, const C: usize> WavefrontRun for Wavefront<M, C> {
+    fn t_end(&self) -> usize {
+        self.n + self.d * self.last
+    }
+
+    fn lag(&self) -> usize {
+        self.d * self.last
+    }
+
+    fn run(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        match self.isa.0 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: an `Isa` is built only after the run-time check that
+            // the CPU supports avx512f and fma (`Isa::for_choice`).
+            IsaKind::Avx512 => unsafe { run_avx512(self, t0, t1, input, output) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above, for avx2 and fma.
+            IsaKind::Avx2 => unsafe { run_avx2(self, t0, t1, input, output) },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => unreachable!("no SIMD instruction set is available off x86_64"),
+        }
+    }
+}
