@@ -198,9 +198,9 @@ pub struct Args {
     pub stop_after: Option<usize>,
 }
 
-
 /// The summary's `acceleration` object: the library's
-/// [`AcceleratedWearError`] under the summary's key names.
+/// [`AcceleratedWearError`] under the summary's key names, the accelerated
+/// gain and the exact error taken at the real model's growth peak.
 #[derive(Debug, Clone, Copy, Serialize)]
 struct AccelerationSummary {
     factor: f64,
@@ -221,9 +221,9 @@ impl From<&AcceleratedWearError> for AccelerationSummary {
             real_passes: e.real_passes,
             peak_frequency_hz: e.peak_frequency_hz,
             log_gain_real: e.log_gain_real,
-            log_gain_accelerated: e.log_gain_accelerated,
-            exact_error_ln: e.exact_log_error,
-            exact_error_percent: e.exact_percent,
+            log_gain_accelerated: e.log_gain_accelerated_at_real_peak,
+            exact_error_ln: e.exact_log_error_at_real_peak,
+            exact_error_percent: 100.0 * e.exact_log_error_at_real_peak.exp_m1(),
             eq36_estimate_percent: e.paper_estimate_percent,
             sharpness_ratio: e.sharpness,
         }
@@ -351,8 +351,9 @@ fn simd_choice(flag: Option<SimdKind>) -> Result<Simd> {
         Some(k) => (Simd::from(k), "--simd".to_string()),
         None => match std::env::var(SIMD_ENV) {
             Ok(v) if !v.trim().is_empty() => (
-                v.parse::<Simd>()
-                    .map_err(|_| anyhow!("{SIMD_ENV} = {v:?}: must be auto, avx512, avx2 or scalar"))?,
+                v.parse::<Simd>().map_err(|_| {
+                    anyhow!("{SIMD_ENV} = {v:?}: must be auto, avx512, avx2 or scalar")
+                })?,
                 format!("{SIMD_ENV} = {v}"),
             ),
             _ => (Simd::Auto, String::new()),
@@ -384,7 +385,10 @@ fn acceleration_error(
     eprintln!(
         "accelerated wear F = {factor}: exact error of the shortcut at the growth peak \
          ({:.2} Hz) = {:.4e} in ln amplitude ({:.4e} %); eq (36) estimate {:.4e} %",
-        e.peak_frequency_hz, e.exact_log_error, e.exact_percent, e.paper_estimate_percent
+        e.peak_frequency_hz,
+        e.exact_log_error_at_real_peak,
+        100.0 * e.exact_log_error_at_real_peak.exp_m1(),
+        e.paper_estimate_percent
     );
     Ok(AccelerationSummary::from(&e))
 }
@@ -518,9 +522,12 @@ impl Recorder<'_> {
             && self.peaks.last().is_none_or(|r| r.pass < k)
             && (k > self.first_pass || self.peaks.is_empty())
         {
-            let p = self.analyser.peak_in_band(&st.profile, lo, hi)?.ok_or_else(|| {
-                anyhow!("--peak-band {lo},{hi}: no DFT bin of this grid lies in the band")
-            })?;
+            let p = self
+                .analyser
+                .peak_in_band(&st.profile, lo, hi)?
+                .ok_or_else(|| {
+                    anyhow!("--peak-band {lo},{hi}: no DFT bin of this grid lies in the band")
+                })?;
             self.peaks.push(BandPeak {
                 pass: k,
                 frequency_hz: p.frequency_hz,
@@ -577,18 +584,26 @@ fn run_passes<'a>(
     let mut failure: Option<anyhow::Error> = None;
     let mut stopped = false;
     let (model, dx, speeds) = (&run.model, run.dx, &run.speeds);
-    let finished = simulate_observed(model, dx, &mut state, speeds, &run.options, &observe, |st| {
-        bar.set_position(st.passes_done as u64);
-        if let Err(e) = rec.record(st) {
-            failure = Some(e);
-            return ControlFlow::Break(());
-        }
-        if args.stop_after == Some(st.passes_done) {
-            stopped = true;
-            return ControlFlow::Break(());
-        }
-        ControlFlow::Continue(())
-    })?;
+    let finished = simulate_observed(
+        model,
+        dx,
+        &mut state,
+        speeds,
+        &run.options,
+        &observe,
+        |st| {
+            bar.set_position(st.passes_done as u64);
+            if let Err(e) = rec.record(st) {
+                failure = Some(e);
+                return ControlFlow::Break(());
+            }
+            if args.stop_after == Some(st.passes_done) {
+                stopped = true;
+                return ControlFlow::Break(());
+            }
+            ControlFlow::Continue(())
+        },
+    )?;
     bar.finish_and_clear();
     if let Some(e) = failure {
         return Err(e);
@@ -609,7 +624,12 @@ fn run_passes<'a>(
 
 /// Writes the final profile (and says so where it had to be written
 /// scaled) and its spectrum; whether the profile was scaled.
-fn write_profile(args: &Args, run: &Run, state: &SimulationState, rec: &mut Recorder) -> Result<bool> {
+fn write_profile(
+    args: &Args,
+    run: &Run,
+    state: &SimulationState,
+    rec: &mut Recorder,
+) -> Result<bool> {
     let (text, scaled) = profile_csv(run.dx, &state.profile, state.log2_scale);
     if scaled {
         eprintln!(

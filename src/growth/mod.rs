@@ -775,6 +775,8 @@ pub struct AcceleratedWearError {
     pub log_gain_real: f64,
     /// ln g(F K_b) per accelerated pass, at its own peak.
     pub log_gain_accelerated: f64,
+    /// ln g(F K_b) per accelerated pass at the real model's peak frequency.
+    pub log_gain_accelerated_at_real_peak: f64,
     /// The paper's eq (36): 100 (n / 2)(F - 1) G_r^2, percent.
     pub paper_estimate_percent: f64,
     /// n [ln g(K_b) - ln g(F K_b) / F] at the peak: the real log growth
@@ -782,6 +784,10 @@ pub struct AcceleratedWearError {
     pub exact_log_error: f64,
     /// 100 expm1(exact_log_error), percent of the accelerated amplitude.
     pub exact_percent: f64,
+    /// n [ln g(K_b) - ln g(F K_b) / F] with both gains at the real model's
+    /// peak frequency: the shortcut's error at that fixed frequency (it
+    /// differs from `exact_log_error` by the shift of the peak with F K_b).
+    pub exact_log_error_at_real_peak: f64,
     /// F |K_b| / (4 zeta_min), the sharpness measure that must be << 1.
     pub sharpness: f64,
 }
@@ -792,7 +798,8 @@ pub const MAX_ACCELERATION_SHARPNESS: f64 = 0.1;
 /// The accelerated-wear error for a model of real passes (its
 /// `wear_acceleration` is divided out first, see [`real_pass_model`]),
 /// acceleration `factor` F and `real_passes` n: the paper's eq (36) and the
-/// exact n [ln g(K_b) - ln g(F K_b) / F], each g at its own peak.
+/// exact n [ln g(K_b) - ln g(F K_b) / F], each g at its own peak (and both at
+/// the real model's peak frequency).
 ///
 /// Refuses (an [`Error::Accuracy`]) an F with F |K_b| / (4 zeta_min) >
 /// [`MAX_ACCELERATION_SHARPNESS`]: the accelerated gain is then no longer
@@ -801,8 +808,10 @@ pub const MAX_ACCELERATION_SHARPNESS: f64 = 0.1;
 ///
 /// # Example
 /// The example model at K_b = 2e-7 per real pass, accelerated by F = 1000
-/// for 1e5 real passes at constant speed: eq (36) gives 1.3 %, the exact
-/// error is 22 times smaller.
+/// for 1e5 real passes at constant speed: eq (36) gives 2.7 %, the exact
+/// error of the peak growth is 50 times smaller (0.055 %); at the real
+/// model's peak frequency, where the accelerated peak no longer lies, the
+/// shortcut errs by twice that (1.15e-3 in ln amplitude).
 /// ```
 /// use corrugation::ModalModel;
 /// use corrugation::growth::{GrowthOptions, accelerated_wear_error};
@@ -811,8 +820,9 @@ pub const MAX_ACCELERATION_SHARPNESS: f64 = 0.1;
 /// let d = SpeedDistribution::Constant;
 /// let e = accelerated_wear_error(&m, &d, 1000.0, 1e5, &GrowthOptions::default()).unwrap();
 /// assert!((e.peak_frequency_hz - 298.2).abs() < 0.1);
-/// assert!((e.paper_estimate_percent - 1.37).abs() < 0.01, "{}", e.paper_estimate_percent);
-/// assert!((e.exact_percent - 0.0574).abs() < 1e-3, "{}", e.exact_percent);
+/// assert!((e.paper_estimate_percent - 2.728).abs() < 1e-3, "{}", e.paper_estimate_percent);
+/// assert!((e.exact_percent - 0.05495).abs() < 1e-5, "{}", e.exact_percent);
+/// assert!((e.exact_log_error_at_real_peak - 1.1458e-3).abs() < 1e-6);
 /// // F = 1e5 makes F K_b comparable to the resonance: refused.
 /// assert!(accelerated_wear_error(&m, &d, 1e5, 1e5, &GrowthOptions::default()).is_err());
 /// ```
@@ -843,6 +853,13 @@ pub fn accelerated_wear_error(
     let g1 = growth_rate(&real, dist, opts)?;
     let gf = growth_rate(&fast, dist, opts)?;
     let exact_log_error = real_passes * (g1.log_gain_peak - gf.log_gain_peak / factor);
+    let at_real_peak = expected_log_gain_with(
+        &PassTransfer::new(&fast),
+        dist,
+        g1.peak_angular_frequency,
+        opts,
+    )?
+    .value;
     Ok(AcceleratedWearError {
         factor,
         real_passes,
@@ -851,6 +868,7 @@ pub fn accelerated_wear_error(
         peak_frequency_hz: g1.peak_frequency_hz,
         log_gain_real: g1.log_gain_peak,
         log_gain_accelerated: gf.log_gain_peak,
+        log_gain_accelerated_at_real_peak: at_real_peak,
         paper_estimate_percent: 100.0
             * (real_passes / 2.0)
             * (factor - 1.0)
@@ -858,6 +876,7 @@ pub fn accelerated_wear_error(
             * g1.growth_rate,
         exact_log_error,
         exact_percent: 100.0 * exact_log_error.exp_m1(),
+        exact_log_error_at_real_peak: real_passes * (g1.log_gain_peak - at_real_peak / factor),
         sharpness,
     })
 }

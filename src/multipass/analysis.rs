@@ -36,6 +36,24 @@ pub struct BandPeak {
 /// speed) of the profile after every `every`-th pass, pass 0 included (the
 /// paper's figs 4-6). One real FFT per observed pass (about 1 ms for 30,000
 /// points), so 50 passes of the paper's track cost well under a second.
+///
+/// # Example
+/// A sine at the frequency of DFT bin 5 of a 0.4 m track (277.75 Hz at
+/// 22.22 m/s) is found at its own amplitude on the initial profile:
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::multipass::band_peak_history;
+/// let (n, dx) = (2000, 2e-4);
+/// let lambda = n as f64 * dx / 5.0;
+/// let z0: Vec<f64> = (0..n)
+///     .map(|j| 1e-6 * (std::f64::consts::TAU * j as f64 * dx / lambda).sin())
+///     .collect();
+/// let m = ModalModel::example(1e-4);
+/// let rows = band_peak_history(&m, dx, &z0, &[1.0, 1.0], (250.0, 350.0), 1).unwrap();
+/// assert_eq!(rows.len(), 3); // passes 0, 1, 2
+/// assert!((rows[0].frequency_hz - 277.75).abs() < 1e-9);
+/// assert!((rows[0].ln_amplitude - 1e-6f64.ln()).abs() < 1e-12);
+/// ```
 pub fn band_peak_history(
     model: &ModalModel,
     dx: f64,
@@ -125,6 +143,18 @@ pub struct MonteCarloSpec {
 
 /// The speed ratios of Monte Carlo sequence `index`: `passes` draws of `dist`
 /// from `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(index)`.
+///
+/// # Example
+/// ```
+/// use corrugation::multipass::sequence_speeds;
+/// use corrugation::speed::{Family, SpeedDistribution, Spread};
+/// let d = SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.05)).unwrap();
+/// let a = sequence_speeds(&d, 1, 0, 10_000);
+/// assert_eq!(a, sequence_speeds(&d, 1, 0, 10_000)); // reproducible
+/// assert_ne!(a, sequence_speeds(&d, 1, 1, 10_000)); // another stream
+/// let mean = a.iter().sum::<f64>() / a.len() as f64;
+/// assert!((mean - 1.0).abs() < 0.003); // 6 standard errors
+/// ```
 pub fn sequence_speeds(dist: &SpeedDistribution, seed: u64, index: u64, passes: usize) -> Vec<f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(index);
@@ -137,6 +167,33 @@ pub fn sequence_speeds(dist: &SpeedDistribution, seed: u64, index: u64, passes: 
 /// ln|Z_k(f)| against pass number k at the fixed frequency `spec.frequency_hz`.
 /// Runs sequences in parallel (rayon); the result, in sequence order, is the
 /// same for any number of threads (no floating-point reduction across threads).
+///
+/// # Example
+/// At constant speed every pass multiplies Z(f) by A(i w; 1), so the fitted
+/// slope is ln|A(i w; 1)| of eq (8) (up to the grid's (w h)^2 / 12 and the
+/// transients, 1e-4 here):
+/// ```
+/// use corrugation::{ModalModel, Mode, PassTransfer};
+/// use corrugation::multipass::{MonteCarloSpec, monte_carlo};
+/// use corrugation::speed::SpeedDistribution;
+/// let mut m = ModalModel::example(1e-3);
+/// m.modes.truncate(1);
+/// m.modes[0].damping_ratio = 0.05; // transients die within 0.3 m
+/// let dx = 2e-4;
+/// let z0: Vec<f64> = (0..20_000).map(|j| if j == 1000 { 1e-6 } else { 0.0 }).collect();
+/// let spec = MonteCarloSpec {
+///     passes: 32,
+///     sequences: 2,
+///     seed: 1,
+///     frequency_hz: 300.0,
+///     fit_from_pass: 0,
+///     observe_every: 8,
+/// };
+/// let g = monte_carlo(&m, dx, &z0, &SpeedDistribution::Constant, &spec).unwrap();
+/// let want = PassTransfer::new(&m).log_gain(std::f64::consts::TAU * 300.0, 1.0);
+/// assert!((g[0].log_growth_per_pass / want - 1.0).abs() < 1e-3, "{} {want}", g[0].log_growth_per_pass);
+/// assert_eq!(g[0], g[1]);
+/// ```
 pub fn monte_carlo(
     model: &ModalModel,
     dx: f64,

@@ -32,7 +32,7 @@ const VERSION: u32 = 2;
 /// ```
 /// use corrugation::ModalModel;
 /// use corrugation::multipass::Fingerprint;
-/// let m = ModalModel::example();
+/// let m = ModalModel::example(1e-4);
 /// let a = Fingerprint::of_simulation(&m, 2e-4, &[0.0, 1e-6], &[1.0, 1.05]);
 /// let b = Fingerprint::of_simulation(&m, 2e-4, &[0.0, 1e-6], &[1.0, 1.06]);
 /// assert_ne!(a, b); // another speed of one pass: another run
@@ -136,7 +136,7 @@ pub enum CheckpointError {
 /// use corrugation::ModalModel;
 /// use corrugation::multipass::{Checkpoint, Fingerprint, SimulationOptions, simulate_observed};
 /// use std::ops::ControlFlow;
-/// let m = ModalModel::example();
+/// let m = ModalModel::example(1e-4);
 /// let (z0, speeds) = (vec![0.0, 1e-6, 0.0, 0.0], vec![1.0, 1.02, 0.98]);
 /// let fp = Fingerprint::of_simulation(&m, 2e-4, &z0, &speeds);
 /// let mut ck = Checkpoint::start(fp, &z0);
@@ -221,7 +221,12 @@ impl Checkpoint {
         }
         let fingerprint = u64::from_str_radix(&w.fingerprint, 16)
             .map(Fingerprint)
-            .map_err(|_| format(format!("fingerprint {:?} is not hexadecimal", w.fingerprint)))?;
+            .map_err(|_| {
+                format(format!(
+                    "fingerprint {:?} is not hexadecimal",
+                    w.fingerprint
+                ))
+            })?;
         let band_peaks = w
             .band_peaks
             .into_iter()
@@ -322,9 +327,9 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         _ => PathBuf::from("."),
     };
     std::fs::create_dir_all(&dir)?;
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path")
-    })?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"))?;
     let tmp = dir.join(format!(
         ".{}.{}.tmp",
         name.to_string_lossy(),

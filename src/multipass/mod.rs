@@ -141,6 +141,26 @@ impl SimulationState {
 }
 
 /// Runs passes on a [`SimulationState`] (the engine behind [`simulate`]).
+///
+/// # Example
+/// Passes run in two calls give the bits of one call; a skew beyond
+/// [`MAX_SKEW`] is refused.
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::multipass::{SimulationOptions, SimulationState, Simulator, simulate};
+/// let m = ModalModel::example(1e-4);
+/// let z0: Vec<f64> = (0..500).map(|j| 1e-6 * (0.3 * j as f64).sin()).collect();
+/// let speeds = [1.0, 1.05, 0.95, 1.02];
+/// let sim = Simulator::new(&m, 2e-4, SimulationOptions::default()).unwrap();
+/// let mut st = SimulationState::initial(&z0);
+/// sim.advance(&mut st, &speeds[..1]).unwrap();
+/// sim.advance(&mut st, &speeds[1..]).unwrap();
+/// assert_eq!(st.passes_done, 4);
+/// let once = simulate(&m, 2e-4, &z0, &speeds, &SimulationOptions::default()).unwrap();
+/// assert_eq!(st.profile, once.profile);
+/// let bad = SimulationOptions { skew: 7, ..SimulationOptions::default() };
+/// assert!(Simulator::new(&m, 2e-4, bad).is_err());
+/// ```
 #[derive(Debug, Clone)]
 pub struct Simulator {
     pass: TimeDomainPass,
@@ -270,6 +290,35 @@ pub struct SimulationResult {
 
 /// Simulates `speed_ratios.len()` passes of `model` over the profile `initial`
 /// (z(x_j) at x_j = j dx, m), pass k at speed ratio `speed_ratios[k - 1]`.
+///
+/// # Example
+/// One pass over a flat profile z = c of a strongly damped mode: far from
+/// the start the mode sits at its static deflection and eq (4) gives
+/// z = A(0) c, with A(0) = 1 + K_b (1 - K_c / w^2) from eq (8).
+/// ```
+/// use corrugation::{ModalModel, Mode};
+/// use corrugation::multipass::{SimulationOptions, simulate};
+/// let m = ModalModel {
+///     name: None,
+///     mean_speed: 22.22,
+///     contact_stiffness: 1.254e9,
+///     wear_gain: 1e-4,
+///     wear_acceleration: 1.0,
+///     modes: vec![Mode {
+///         frequency_hz: 800.0,
+///         damping_ratio: 1.7,
+///         modal_mass: 3000.0,
+///         wheel_participation: 0.5,
+///     }],
+/// };
+/// let c = 1e-6;
+/// let r = simulate(&m, 2e-4, &vec![c; 2000], &[1.0], &SimulationOptions::default()).unwrap();
+/// let w = m.modes[0].angular_frequency();
+/// let a0 = 1.0 + m.wear_gain * (1.0 - m.modes[0].force_gain(m.contact_stiffness) / (w * w));
+/// assert!((r.profile[1999] / c - a0).abs() < 1e-12);
+/// assert!((a0 - 1.0000995864).abs() < 1e-10);
+/// assert_eq!((r.passes, r.log2_scale), (1, 0));
+/// ```
 pub fn simulate(
     model: &ModalModel,
     dx: f64,
@@ -295,6 +344,31 @@ pub fn simulate(
 /// and after the last pass. The observer may stop the run early by returning
 /// `ControlFlow::Break` (the "stop after k passes" hook: the state is then a
 /// valid checkpoint). Returns whether the run reached the end.
+///
+/// # Example
+/// Stopped after pass 2 and continued, a run gives the bits of an
+/// uninterrupted one:
+/// ```
+/// use std::ops::ControlFlow;
+/// use corrugation::ModalModel;
+/// use corrugation::multipass::{SimulationOptions, SimulationState, simulate, simulate_observed};
+/// let m = ModalModel::example(1e-4);
+/// let z0: Vec<f64> = (0..400).map(|j| if j == 50 { 1e-6 } else { 0.0 }).collect();
+/// let speeds = [1.0, 0.97, 1.03, 1.01, 0.99];
+/// let opts = SimulationOptions::default();
+/// let mut st = SimulationState::initial(&z0);
+/// let done = simulate_observed(&m, 2e-4, &mut st, &speeds, &opts, &[2], |s| {
+///     if s.passes_done == 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+/// })
+/// .unwrap();
+/// assert!(!done && st.passes_done == 2);
+/// let done = simulate_observed(&m, 2e-4, &mut st, &speeds, &opts, &[], |_| {
+///     ControlFlow::Continue(())
+/// })
+/// .unwrap();
+/// assert!(done && st.passes_done == 5);
+/// assert_eq!(st.profile, simulate(&m, 2e-4, &z0, &speeds, &opts).unwrap().profile);
+/// ```
 pub fn simulate_observed(
     model: &ModalModel,
     dx: f64,
