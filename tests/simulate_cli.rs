@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use corrugation::ModalModel;
-use corrugation::multipass::{SimulationOptions, simulate};
+use corrugation::multipass::{Simd, SimulationOptions, simulate};
 
 const MODEL: &str = r#"
 mean_speed = 22.22
@@ -85,6 +85,60 @@ fn contract_form_matches_the_library_bit_for_bit() {
     let gb: Vec<u64> = got.iter().map(|v| v.to_bits()).collect();
     let wb: Vec<u64> = want.profile.iter().map(|v| v.to_bits()).collect();
     assert_eq!(gb, wb);
+}
+
+#[test]
+fn every_instruction_set_writes_the_same_bytes_and_the_flag_beats_the_environment() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(dir.path(), "m.toml", MODEL);
+    let go = |simd: Option<&str>, env: Option<&str>, tag: &str| {
+        let out = dir.path().join(format!("{tag}.csv"));
+        let mut c = bin();
+        c.args(["simulate", "--model", model.to_str().unwrap()]);
+        c.args(["--profile", "bump", "--length", "0.6", "--passes", "40"]);
+        c.args(["--dist", "normal", "--std", "0.05", "--seed", "3"]);
+        c.arg("--out").arg(&out);
+        if let Some(s) = simd {
+            c.args(["--simd", s]);
+        }
+        match env {
+            Some(e) => c.env("CORRUGATION_SIMD", e),
+            None => c.env_remove("CORRUGATION_SIMD"),
+        };
+        let o = c.output().unwrap();
+        (o, std::fs::read(&out).ok())
+    };
+    let (o, auto) = go(None, None, "auto");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let auto = auto.unwrap();
+    let best = Simd::Auto.resolve().unwrap();
+    for simd in Simd::ALL {
+        let (o, bytes) = go(Some(simd.name()), None, simd.name());
+        if simd.is_available() {
+            assert!(o.status.success(), "{simd}");
+            assert_eq!(bytes.as_ref(), Some(&auto), "{simd}");
+        } else {
+            assert_eq!(o.status.code(), Some(2), "{simd}");
+            let e = String::from_utf8_lossy(&o.stderr);
+            assert!(e.contains("--simd") && e.contains("lacks"), "{e}");
+        }
+        // The environment variable alone chooses the same way.
+        let (o, bytes) = go(None, Some(simd.name()), &format!("env-{simd}"));
+        assert_eq!(o.status.success(), simd.is_available(), "{simd}");
+        if simd.is_available() {
+            assert_eq!(bytes.as_ref(), Some(&auto), "{simd}");
+        } else {
+            assert!(String::from_utf8_lossy(&o.stderr).contains("CORRUGATION_SIMD"));
+        }
+    }
+    // A bad value of the variable is refused, unless --simd overrides it.
+    let (o, _) = go(None, Some("sse9"), "bad");
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("CORRUGATION_SIMD") && e.contains("sse9"), "{e}");
+    let (o, bytes) = go(Some(best.name()), Some("sse9"), "flag");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(bytes, Some(auto));
 }
 
 #[test]

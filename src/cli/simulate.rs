@@ -348,7 +348,7 @@ fn sibling(out: &Path, suffix: &str) -> PathBuf {
 /// this CPU lacks it.
 fn simd_choice(flag: Option<SimdKind>) -> Result<Simd> {
     let (simd, from) = match flag {
-        Some(k) => (Simd::from(k), "--simd".to_string()),
+        Some(k) => (Simd::from(k), format!("--simd {}", Simd::from(k))),
         None => match std::env::var(SIMD_ENV) {
             Ok(v) if !v.trim().is_empty() => (
                 v.parse::<Simd>().map_err(|_| {
@@ -356,11 +356,14 @@ fn simd_choice(flag: Option<SimdKind>) -> Result<Simd> {
                 })?,
                 format!("{SIMD_ENV} = {v}"),
             ),
-            _ => (Simd::Auto, String::new()),
+            _ => (Simd::Auto, "auto".to_string()),
         },
     };
-    simd.resolve().map_err(|e| anyhow!("{from}: {e}"))?;
-    Ok(simd)
+    match simd.resolve() {
+        Ok(_) => Ok(simd),
+        Err(corrugation::Error::InvalidParameter { reason, .. }) => bail!("{from}: {reason}"),
+        Err(e) => bail!("{from}: {e}"),
+    }
 }
 
 /// The error of the accelerated-wear shortcut for the real model (its
