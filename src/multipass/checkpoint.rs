@@ -346,3 +346,74 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     result
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Checkpoint {
+        let fp = Fingerprint::of_simulation(&ModalModel::example(1e-4), 2e-4, &[1e-6, 0.0], &[1.0]);
+        Checkpoint {
+            fingerprint: fp,
+            state: SimulationState {
+                passes_done: 7,
+                profile: vec![1e-6, -0.0, f64::MIN_POSITIVE, 3.5e300],
+                log2_scale: -1077,
+            },
+            band_peaks: vec![BandPeak {
+                pass: 4,
+                frequency_hz: 296.27,
+                wavelength_m: 0.075,
+                ln_amplitude: -13.8,
+            }],
+        }
+    }
+
+    #[test]
+    fn bytes_and_files_round_trip_exactly() {
+        let ck = sample();
+        let back = Checkpoint::from_bytes(&ck.to_bytes()).unwrap();
+        assert_eq!(back, ck);
+        // -0.0 keeps its sign bit.
+        assert_eq!(back.state.profile[1].to_bits(), (-0.0f64).to_bits());
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub").join("ck.json");
+        assert_eq!(Checkpoint::load(&path).unwrap(), None);
+        ck.save(&path).unwrap();
+        assert_eq!(Checkpoint::load(&path).unwrap(), Some(ck.clone()));
+        // No temporary file is left beside it.
+        assert_eq!(
+            std::fs::read_dir(path.parent().unwrap()).unwrap().count(),
+            1
+        );
+        let again = Checkpoint::resume_or_start(&path, ck.fingerprint, &[0.0; 4]).unwrap();
+        assert_eq!(again, ck);
+        Checkpoint::remove(&path).unwrap();
+        Checkpoint::remove(&path).unwrap(); // no file: not an error
+        let fresh = Checkpoint::resume_or_start(&path, ck.fingerprint, &[2.0; 3]).unwrap();
+        assert_eq!(fresh.state, SimulationState::initial(&[2.0; 3]));
+    }
+
+    #[test]
+    fn other_runs_other_versions_and_garbage_are_refused() {
+        let ck = sample();
+        let other = ck.fingerprint.with_f64s(&[1.0]);
+        let e = ck.check(other).unwrap_err();
+        assert!(matches!(e, CheckpointError::OtherRun { .. }));
+        assert!(e.to_string().contains("different run"), "{e}");
+        let old = String::from_utf8(ck.to_bytes())
+            .unwrap()
+            .replace("\"version\":2", "\"version\":1");
+        let e = Checkpoint::from_bytes(old.as_bytes()).unwrap_err();
+        assert!(e.to_string().contains("version 1"), "{e}");
+        let e = Checkpoint::from_bytes(b"{\"version\":2").unwrap_err();
+        assert!(e.to_string().contains("not a simulate checkpoint"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("ck.json");
+        ck.save(&path).unwrap();
+        let e = Checkpoint::resume_or_start(&path, ck.fingerprint, &[0.0; 5]).unwrap_err();
+        assert!(e.to_string().contains("4 points"), "{e}");
+        let e = Checkpoint::resume_or_start(&path, other, &[0.0; 4]).unwrap_err();
+        assert!(e.to_string().contains("different run"), "{e}");
+    }
+}
