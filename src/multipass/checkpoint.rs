@@ -211,14 +211,19 @@ impl Checkpoint {
 
     /// Reads the bytes written by [`Checkpoint::to_bytes`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, CheckpointError> {
+        #[derive(serde::Deserialize)]
+        struct Version {
+            version: u32,
+        }
         let format = |reason: String| CheckpointError::Format { reason };
-        let w: Wire = serde_json::from_slice(bytes).map_err(|e| format(e.to_string()))?;
-        if w.version != VERSION {
+        let v: Version = serde_json::from_slice(bytes).map_err(|e| format(e.to_string()))?;
+        if v.version != VERSION {
             return Err(format(format!(
                 "format version {}, this program reads version {VERSION}; delete it to start afresh",
-                w.version
+                v.version
             )));
         }
+        let w: Wire = serde_json::from_slice(bytes).map_err(|e| format(e.to_string()))?;
         let fingerprint = u64::from_str_radix(&w.fingerprint, 16)
             .map(Fingerprint)
             .map_err(|_| {
@@ -403,7 +408,8 @@ mod tests {
         assert!(e.to_string().contains("different run"), "{e}");
         let old = String::from_utf8(ck.to_bytes())
             .unwrap()
-            .replace("\"version\":2", "\"version\":1");
+            .replace("\"version\":2", "\"version\":1")
+            .replace("band_peaks", "peak_rows");
         let e = Checkpoint::from_bytes(old.as_bytes()).unwrap_err();
         assert!(e.to_string().contains("version 1"), "{e}");
         let e = Checkpoint::from_bytes(b"{\"version\":2").unwrap_err();
