@@ -1,0 +1,407 @@
+//! The time-domain multi-pass simulation (the paper's "numerical straight
+//! track simulation", figs 2-7): the profile leaving pass k is the input of
+//! pass k + 1, each pass at its own speed ratio a_k:
+//!
+//! ```text
+//! y_i'' + 2 zeta_i w_i y_i' + w_i^2 y_i = (k_c / m_i)(p_i - 1) z_{k-1}(x)     eq (1)
+//! z_k(x) = z_{k-1}(x) + K_b [ z_{k-1}(x) + sum_i (1 - p_i) y_i(x) ]             eq (4)
+//! ```
+//!
+//! with the profile z on the grid x_j = j dx (m), the modal deflections y_i
+//! (m) in the wheel's time x / (a_k V), and the wear gain K_b per pass
+//! (dimensionless); see [`crate::pass::time_domain`] for the exact per-pass
+//! discretisation.
+//!
+//! This file is the user API: [`SimulationOptions`], [`SimulationState`],
+//! [`Simulator`], [`simulate`] and [`simulate_observed`]. Beside it:
+//!
+//! * `scale.rs`: the state carries the profile scaled by 2^-e and the
+//!   integer e ([`SimulationState::log2_scale`]), renormalised by exact
+//!   powers of two, so growth past what a double holds (ln 50,000-pass
+//!   growth ~ 745 > 709) is simulated with the same bits.
+//! * `pipeline.rs`: the fast kernel's wavefront across passes: a block of P
+//!   passes runs at once in a skewed order (pass p of the block at grid
+//!   point j = t - d p at step t), P recursions side by side in SIMD lanes;
+//!   with two threads ([`SimulationOptions::threads`]) consecutive blocks
+//!   are pipelined along the track.
+//! * `kernel.rs`: the wavefront step, compiled per instruction set and chosen
+//!   explicitly by [`SimulationOptions::simd`] ([`Simd`]).
+//! * `checkpoint.rs`: [`Checkpoint`], the state with the [`Fingerprint`] of
+//!   its inputs, saved and loaded atomically, so any front end can resume.
+//! * `analysis.rs`: the band-peak history of figs 4-6 and the Monte Carlo of
+//!   fig 7.
+//!
+//! The fast kernel performs exactly the operations of the one-pass reference
+//! ([`crate::pass::time_domain::TimeDomainPass::run_pass`]) in the same
+//! order, so both give identical bits for any block size, skew, thread count
+//! and instruction set (tested).
+
+use std::ops::ControlFlow;
+
+use crate::error::{Error, Result};
+use crate::modal::ModalModel;
+use crate::pass::time_domain::TimeDomainPass;
+
+mod analysis;
+mod checkpoint;
+mod kernel;
+mod pipeline;
+mod scale;
+
+pub use analysis::{
+    BandPeak, GrowthSample, MonteCarloSpec, band_peak_history, monte_carlo, sequence_speeds,
+};
+pub use checkpoint::{Checkpoint, CheckpointError, Fingerprint};
+pub use kernel::{MAX_SKEW, Simd};
+
+use kernel::Isa;
+use pipeline::{Plan, run_block, run_reference};
+
+/// Which pass kernel runs the simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    /// The wavefront across passes, with the SIMD instruction set of
+    /// [`SimulationOptions::simd`] (the reference where that is
+    /// [`Simd::Scalar`] or the model has more than 4 modes). Same bits as
+    /// `Reference`.
+    Fast,
+    /// One pass after the other, one grid point after the other.
+    Reference,
+}
+
+/// Options of a simulation run. None of them changes the result's bits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOptions {
+    /// The pass kernel.
+    pub kernel: Kernel,
+    /// The instruction set of the fast kernel (default [`Simd::Auto`], the
+    /// best this CPU has); one the CPU lacks is refused by [`Simulator::new`].
+    pub simd: Simd,
+    /// Passes per wavefront sub-block, 1..=32 (in chunks of 8 SIMD lanes:
+    /// 1, 2 or 4 chunks; 16, two chunks, is the default).
+    pub block_passes: usize,
+    /// Skew d of the wavefront, grid points between consecutive passes (1..=6).
+    pub skew: usize,
+    /// Renormalise when max |profile| leaves [1 / bound, bound].
+    pub renormalise_bound: f64,
+    /// Passes between renormalisation checks (0: the longest period that
+    /// cannot overflow; a larger value is capped at it).
+    pub renormalise_every: usize,
+    /// Threads for one sequence: 1, or 2 to pipeline wavefront blocks over two
+    /// cores (0: two where the machine has them). Same bits for any value.
+    pub threads: usize,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        SimulationOptions {
+            kernel: Kernel::Fast,
+            simd: Simd::Auto,
+            block_passes: 16,
+            skew: 3,
+            renormalise_bound: 2f64.powi(256),
+            renormalise_every: 0,
+            threads: 0,
+        }
+    }
+}
+
+/// The complete state of a simulation after some passes: everything a
+/// [`Checkpoint`] must hold besides the fingerprint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationState {
+    /// Number of passes done.
+    pub passes_done: usize,
+    /// The profile z(x_j) scaled by 2^-log2_scale, m.
+    pub profile: Vec<f64>,
+    /// e of the scale factor: the true profile is `profile * 2^e`.
+    pub log2_scale: i64,
+}
+
+impl SimulationState {
+    /// The state before the first pass.
+    pub fn initial(profile: &[f64]) -> Self {
+        SimulationState {
+            passes_done: 0,
+            profile: profile.to_vec(),
+            log2_scale: 0,
+        }
+    }
+
+    /// ln of the scale factor, e ln 2.
+    pub fn log_scale(&self) -> f64 {
+        self.log2_scale as f64 * std::f64::consts::LN_2
+    }
+
+    /// The true profile, m (overflows to inf if it no longer fits a double).
+    pub fn true_profile(&self) -> Vec<f64> {
+        let s = self.log_scale().exp();
+        self.profile.iter().map(|z| z * s).collect()
+    }
+}
+
+/// Runs passes on a [`SimulationState`] (the engine behind [`simulate`]).
+///
+/// # Example
+/// Passes run in two calls give the bits of one call; a skew beyond
+/// [`MAX_SKEW`] is refused.
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::multipass::{SimulationOptions, SimulationState, Simulator, simulate};
+/// let m = ModalModel::example(1e-4);
+/// let z0: Vec<f64> = (0..500).map(|j| 1e-6 * (0.3 * j as f64).sin()).collect();
+/// let speeds = [1.0, 1.05, 0.95, 1.02];
+/// let sim = Simulator::new(&m, 2e-4, SimulationOptions::default()).unwrap();
+/// let mut st = SimulationState::initial(&z0);
+/// sim.advance(&mut st, &speeds[..1]).unwrap();
+/// sim.advance(&mut st, &speeds[1..]).unwrap();
+/// assert_eq!(st.passes_done, 4);
+/// let once = simulate(&m, 2e-4, &z0, &speeds, &SimulationOptions::default()).unwrap();
+/// assert_eq!(st.profile, once.profile);
+/// let bad = SimulationOptions { skew: 7, ..SimulationOptions::default() };
+/// assert!(Simulator::new(&m, 2e-4, bad).is_err());
+/// ```
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    pass: TimeDomainPass,
+    options: SimulationOptions,
+    /// How the fast kernel runs (the options resolved on this machine).
+    plan: Plan,
+    /// Passes between renormalisations that cannot overflow a double.
+    safe_chunk: usize,
+}
+
+impl Simulator {
+    /// Prepares `model` on a grid of spacing `dx` (m). Refuses options out
+    /// of range and an instruction set ([`SimulationOptions::simd`]) this
+    /// CPU lacks.
+    pub fn new(model: &ModalModel, dx: f64, options: SimulationOptions) -> Result<Self> {
+        let pass = TimeDomainPass::new(model, dx)?;
+        if options.skew == 0 || options.skew > MAX_SKEW {
+            return Err(Error::invalid(
+                "skew",
+                options.skew,
+                format!("must be 1..={MAX_SKEW}"),
+            ));
+        }
+        if options.block_passes == 0 {
+            return Err(Error::invalid("block_passes", 0, "must be >= 1"));
+        }
+        if !(options.renormalise_bound.is_finite() && options.renormalise_bound > 1.0) {
+            return Err(Error::invalid(
+                "renormalise_bound",
+                options.renormalise_bound,
+                "must be finite and > 1",
+            ));
+        }
+        let mut safe_chunk = scale::safe_chunk(model, options.renormalise_bound);
+        if options.renormalise_every > 0 {
+            safe_chunk = safe_chunk.min(options.renormalise_every);
+        }
+        let plan = Plan {
+            skew: options.skew,
+            sub_block: options.block_passes,
+            threads: match options.threads {
+                0 => std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
+                t => t,
+            },
+            isa: Isa::for_choice(options.simd)?,
+        };
+        Ok(Simulator {
+            pass,
+            options,
+            plan,
+            safe_chunk,
+        })
+    }
+
+    /// The one-pass engine.
+    pub fn pass(&self) -> &TimeDomainPass {
+        &self.pass
+    }
+
+    /// The options.
+    pub fn options(&self) -> &SimulationOptions {
+        &self.options
+    }
+
+    /// Runs the passes of `speed_ratios` (one per pass, in order) on `state`.
+    pub fn advance(&self, state: &mut SimulationState, speed_ratios: &[f64]) -> Result<()> {
+        for (k, &a) in speed_ratios.iter().enumerate() {
+            TimeDomainPass::check_speed_ratio(a).map_err(|_| {
+                Error::invalid(
+                    format!("speed_ratio[{}]", state.passes_done + k + 1),
+                    a,
+                    "must be a finite number > 0",
+                )
+            })?;
+        }
+        if state.profile.is_empty() {
+            state.passes_done += speed_ratios.len();
+            return Ok(());
+        }
+        let mut scratch = vec![0.0; state.profile.len()];
+        // Renormalisation happens only after absolute pass numbers that are
+        // multiples of `period`, so the state after any pass is the same
+        // however the passes are split between calls (checkpoints).
+        let period = self.safe_chunk;
+        let mut rest = speed_ratios;
+        while !rest.is_empty() {
+            let to_boundary = period - state.passes_done % period;
+            let (chunk, tail) = rest.split_at(to_boundary.min(rest.len()));
+            rest = tail;
+            let coefs = chunk
+                .iter()
+                .map(|&a| self.pass.coefficients(a))
+                .collect::<Result<Vec<_>>>()?;
+            match self.options.kernel {
+                Kernel::Reference => {
+                    run_reference(&self.pass, &coefs, &mut state.profile, &mut scratch)
+                }
+                Kernel::Fast => run_block(
+                    &self.pass,
+                    &coefs,
+                    self.plan,
+                    &mut state.profile,
+                    &mut scratch,
+                ),
+            }
+            state.passes_done += chunk.len();
+            if state.passes_done.is_multiple_of(period) {
+                scale::renormalise(state, self.options.renormalise_bound);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The result of [`simulate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationResult {
+    /// Profile after the last pass, scaled by 2^-log2_scale, m.
+    pub profile: Vec<f64>,
+    /// e: the true profile is `profile * 2^e`.
+    pub log2_scale: i64,
+    /// ln of the scale factor (e ln 2).
+    pub log_scale: f64,
+    /// Passes run.
+    pub passes: usize,
+}
+
+/// Simulates `speed_ratios.len()` passes of `model` over the profile `initial`
+/// (z(x_j) at x_j = j dx, m), pass k at speed ratio `speed_ratios[k - 1]`.
+///
+/// # Example
+/// One pass over a flat profile z = c of a strongly damped mode: far from
+/// the start the mode sits at its static deflection and eq (4) gives
+/// z = A(0) c, with A(0) = 1 + K_b (1 - K_c / w^2) from eq (8).
+/// ```
+/// use corrugation::{ModalModel, Mode};
+/// use corrugation::multipass::{SimulationOptions, simulate};
+/// let m = ModalModel {
+///     name: None,
+///     mean_speed: 22.22,
+///     contact_stiffness: 1.254e9,
+///     wear_gain: 1e-4,
+///     wear_acceleration: 1.0,
+///     modes: vec![Mode {
+///         frequency_hz: 800.0,
+///         damping_ratio: 1.7,
+///         modal_mass: 3000.0,
+///         wheel_participation: 0.5,
+///     }],
+/// };
+/// let c = 1e-6;
+/// let r = simulate(&m, 2e-4, &vec![c; 2000], &[1.0], &SimulationOptions::default()).unwrap();
+/// let w = m.modes[0].angular_frequency();
+/// let a0 = 1.0 + m.wear_gain * (1.0 - m.modes[0].force_gain(m.contact_stiffness) / (w * w));
+/// assert!((r.profile[1999] / c - a0).abs() < 1e-12);
+/// assert!((a0 - 1.0000995864).abs() < 1e-10);
+/// assert_eq!((r.passes, r.log2_scale), (1, 0));
+/// ```
+pub fn simulate(
+    model: &ModalModel,
+    dx: f64,
+    initial: &[f64],
+    speed_ratios: &[f64],
+    options: &SimulationOptions,
+) -> Result<SimulationResult> {
+    let mut state = SimulationState::initial(initial);
+    simulate_observed(model, dx, &mut state, speed_ratios, options, &[], |_| {
+        ControlFlow::Continue(())
+    })?;
+    Ok(SimulationResult {
+        log_scale: state.log_scale(),
+        profile: state.profile,
+        log2_scale: state.log2_scale,
+        passes: speed_ratios.len(),
+    })
+}
+
+/// Continues `state` through the passes `speed_ratios[state.passes_done..]`,
+/// calling `observer` with the state after every pass number listed in
+/// `observe_after` (pass numbers counted from 1; 0 means the initial state)
+/// and after the last pass. The observer may stop the run early by returning
+/// `ControlFlow::Break` (the "stop after k passes" hook: the state is then a
+/// valid checkpoint). Returns whether the run reached the end.
+///
+/// # Example
+/// Stopped after pass 2 and continued, a run gives the bits of an
+/// uninterrupted one:
+/// ```
+/// use std::ops::ControlFlow;
+/// use corrugation::ModalModel;
+/// use corrugation::multipass::{SimulationOptions, SimulationState, simulate, simulate_observed};
+/// let m = ModalModel::example(1e-4);
+/// let z0: Vec<f64> = (0..400).map(|j| if j == 50 { 1e-6 } else { 0.0 }).collect();
+/// let speeds = [1.0, 0.97, 1.03, 1.01, 0.99];
+/// let opts = SimulationOptions::default();
+/// let mut st = SimulationState::initial(&z0);
+/// let done = simulate_observed(&m, 2e-4, &mut st, &speeds, &opts, &[2], |s| {
+///     if s.passes_done == 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+/// })
+/// .unwrap();
+/// assert!(!done && st.passes_done == 2);
+/// let done = simulate_observed(&m, 2e-4, &mut st, &speeds, &opts, &[], |_| {
+///     ControlFlow::Continue(())
+/// })
+/// .unwrap();
+/// assert!(done && st.passes_done == 5);
+/// assert_eq!(st.profile, simulate(&m, 2e-4, &z0, &speeds, &opts).unwrap().profile);
+/// ```
+pub fn simulate_observed(
+    model: &ModalModel,
+    dx: f64,
+    state: &mut SimulationState,
+    speed_ratios: &[f64],
+    options: &SimulationOptions,
+    observe_after: &[usize],
+    mut observer: impl FnMut(&SimulationState) -> ControlFlow<()>,
+) -> Result<bool> {
+    let sim = Simulator::new(model, dx, options.clone())?;
+    if state.passes_done > speed_ratios.len() {
+        return Err(Error::invalid(
+            "passes_done",
+            state.passes_done,
+            "the state has run more passes than the sequence holds",
+        ));
+    }
+    let mut stops: Vec<usize> = observe_after
+        .iter()
+        .copied()
+        .filter(|&k| k >= state.passes_done && k <= speed_ratios.len())
+        .collect();
+    stops.push(speed_ratios.len());
+    stops.sort_unstable();
+    stops.dedup();
+    for stop in stops {
+        if stop > state.passes_done {
+            let from = state.passes_done;
+            sim.advance(state, &speed_ratios[from..stop])?;
+        }
+        if observer(state).is_break() {
+            return Ok(state.passes_done == speed_ratios.len());
+        }
+    }
+    Ok(true)
+}
