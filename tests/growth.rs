@@ -80,8 +80,8 @@ fn triangular_reduces_most_and_uniform_least_at_matched_variance_and_width() {
 
 #[test]
 fn five_times_damping_and_5_percent_std_gives_grind_factor_about_3() {
-    // The paper: "approximately three"; the one-mode toy calculation of
-    // literature.md gives 3.63. Accept 2.5-4.
+    // The paper: "approximately three"; a one-mode toy calculation of eq (13)
+    // gives 3.6-3.8 (docs/readings.md). Accept 2.5-4.
     let m = example(2e-7).with_damping_scale(5.0).unwrap();
     let base = growth_rate(&m, &SpeedDistribution::Constant, &GrowthOptions::default()).unwrap();
     let r = g(&m, Family::Normal, Spread::Std(0.05));

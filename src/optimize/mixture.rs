@@ -206,7 +206,7 @@ impl SpeedMixture {
 
     /// E[ln|A(i omega; x)|] under this mixture: the log growth per pass at
     /// angular frequency `omega` (rad/s, at mean speed), eq (13) with the
-    /// factor n restored (model-notes). Summed in node order.
+    /// factor n restored (docs/readings.md, "Transcription errors"). Summed in node order.
     pub fn expected_log_gain(&self, tf: &PassTransfer, omega: f64) -> f64 {
         self.ratios
             .iter()

@@ -193,8 +193,8 @@ mod tests {
         HertzContact::solve(66e3, 0.46, 0.3, effective_modulus(2.1e11, 0.3)).unwrap()
     }
 
-    /// Table 1 numbers as reported (literature.md §1.2, computed there with
-    /// SciPy's ellipk/ellipe and brentq, an independent implementation):
+    /// Table 1 numbers as reported (docs/readings.md, "Reading Table 1": computed
+    /// independently with SciPy's ellipk/ellipe and brentq):
     /// each is checked to half a unit of its last quoted digit.
     #[test]
     fn table1_numbers() {

@@ -388,7 +388,7 @@ mod tests {
         assert!(symmetric_eigen(&[vec![1.0, 2.0]]).is_err());
     }
 
-    /// The two-degree-of-freedom chain in closed form (literature.md §1.3):
+    /// The two-degree-of-freedom chain in closed form (docs/model.md, "Lumped wheel/rail modes"):
     /// w^2 are the roots of m_w m_r w^4 - (m_w (k_c + k_t) + m_r k_c) w^2 +
     /// k_c k_t = 0; p = k_c / (k_c - m_w w^2) (wheel equation);
     /// m = m_w p^2 + m_r. Tolerance 1e-12 relative: the quadratic is solved

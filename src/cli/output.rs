@@ -1,0 +1,451 @@
+//! The outputs of one run: declared before the work starts, checked, locked,
+//! and written together at the end, so that a run either leaves every output
+//! it promised or none of them.
+//!
+//! * [`Outputs::file`] refuses a path that another output or an input of the
+//!   same run already names (the same file by any spelling), a folder, or a
+//!   place that cannot be written, before any work is done.
+//! * Each output (and a checkpoint, [`Lock::acquire`]) is locked for the run:
+//!   a lock file `.NAME.lock` beside it holds the owner's process id, and a
+//!   second run is refused with the file and the other process named. A lock
+//!   left by a process that no longer exists (a killed run) is taken over.
+//! * [`Outputs::commit`] writes every output to a temporary file beside its
+//!   target first, and only when all are written renames them into place.
+//! * [`interrupt`]: Ctrl-C (SIGINT) and SIGTERM set a flag the long commands
+//!   poll; they save what can be resumed and exit with [`INTERRUPTED_EXIT`].
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result, anyhow, bail};
+
+/// The exit status of an interrupted run (128 + SIGINT).
+pub const INTERRUPTED_EXIT: u8 = 130;
+
+/// A run stopped by Ctrl-C or SIGTERM after saving what it could: the
+/// message says what was saved and how to resume. `main` exits with
+/// [`INTERRUPTED_EXIT`] on it.
+#[derive(Debug)]
+pub struct Interrupted(pub String);
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "interrupted: {}", self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+static INTERRUPT: AtomicBool = AtomicBool::new(false);
+
+/// The interrupt flag set by Ctrl-C and SIGTERM (see [`install_interrupt_handler`]).
+pub fn interrupt() -> &'static AtomicBool {
+    &INTERRUPT
+}
+
+/// Whether Ctrl-C or SIGTERM has been received.
+pub fn interrupted() -> bool {
+    INTERRUPT.load(Ordering::Relaxed)
+}
+
+/// Installs the handler: the first signal sets the flag (the run saves its
+/// checkpoint and stops at the next point it polls); a second one ends the
+/// process at once with [`INTERRUPTED_EXIT`].
+pub fn install_interrupt_handler() {
+    // A handler can be installed once per process; a second call (tests
+    // running several commands in one process) keeps the first.
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPT.swap(true, Ordering::SeqCst) {
+            eprintln!("\ninterrupted again: stopping now, without saving");
+            std::process::exit(i32::from(INTERRUPTED_EXIT));
+        }
+        eprintln!("\ninterrupt received: finishing the current step and saving (Ctrl-C again to stop at once)");
+    });
+}
+
+/// The identity of a path for same-file checks: the canonical path where it
+/// exists, else the canonical parent joined with the name, else the path
+/// made absolute.
+fn identity(path: &Path) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    let parent = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    match (parent.canonicalize(), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => std::env::current_dir()
+            .map(|d| d.join(path))
+            .unwrap_or_else(|_| path.to_path_buf()),
+    }
+}
+
+/// The folder an output goes into ("." for a bare file name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Checks that `path` can be written: not a folder, not a read-only file,
+/// and its folder (or the nearest existing folder above it, which the
+/// commit will create folders in) accepts a new file.
+pub fn check_writable(flag: &str, path: &Path) -> Result<()> {
+    if path.file_name().is_none() {
+        bail!("{flag} {}: not a file path", path.display());
+    }
+    if path.is_dir() {
+        bail!("{flag} {}: is a folder, not a file", path.display());
+    }
+    if path.exists() {
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .with_context(|| format!("{flag} {}: cannot be written", path.display()))?;
+    }
+    let mut dir = folder_of(path);
+    while !dir.exists() {
+        dir = match dir.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+    }
+    if !dir.is_dir() {
+        bail!(
+            "{flag} {}: {} is a file, not a folder",
+            path.display(),
+            dir.display()
+        );
+    }
+    let probe = dir.join(format!(".corrugation-probe.{}.tmp", std::process::id()));
+    std::fs::File::create(&probe)
+        .with_context(|| format!("{flag} {}: cannot write in {}", path.display(), dir.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// An exclusive lock on a file for the length of a run: `.NAME.lock` beside
+/// it, holding the process id. Released (removed) when dropped.
+#[derive(Debug)]
+pub struct Lock {
+    path: PathBuf,
+}
+
+impl Lock {
+    /// The lock file of `target`.
+    pub fn path_of(target: &Path) -> PathBuf {
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        folder_of(target).join(format!(".{name}.lock"))
+    }
+
+    /// Takes the lock on `target`, or refuses with the process that holds it.
+    pub fn acquire(target: &Path) -> Result<Lock> {
+        let path = Self::path_of(target);
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    writeln!(f, "{}", std::process::id())
+                        .with_context(|| format!("{}: cannot write lock file", path.display()))?;
+                    return Ok(Lock { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                    let pid = holder.trim().parse::<u32>().ok();
+                    if let Some(pid) = pid.filter(|&p| process_alive(p)) {
+                        bail!(
+                            "{}: in use by another run (process {pid}, lock file {}); wait for it to finish, or delete the lock file if that process is not a corrugation run",
+                            target.display(),
+                            path.display()
+                        );
+                    }
+                    // A stale lock of a process that is gone: take it over.
+                    let _ = std::fs::remove_file(&path);
+                }
+                Err(e) => {
+                    // A folder that does not exist yet holds no lock: the
+                    // commit creates it; nothing can race for it before.
+                    if e.kind() == std::io::ErrorKind::NotFound {
+                        return Ok(Lock {
+                            path: PathBuf::new(),
+                        });
+                    }
+                    return Err(anyhow!(e))
+                        .with_context(|| format!("{}: cannot create lock file", path.display()));
+                }
+            }
+        }
+        bail!("{}: cannot take the lock {}", target.display(), path.display())
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        if !self.path.as_os_str().is_empty() {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+/// Whether a process with this id exists (Linux: /proc; elsewhere every
+/// lock is taken as held).
+fn process_alive(pid: u32) -> bool {
+    if pid == std::process::id() {
+        return false;
+    }
+    if Path::new("/proc/self").exists() {
+        Path::new(&format!("/proc/{pid}")).exists()
+    } else {
+        true
+    }
+}
+
+/// One declared output of a run (see [`Outputs::file`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Slot(usize);
+
+#[derive(Debug)]
+struct Pending {
+    flag: String,
+    path: PathBuf,
+    identity: PathBuf,
+    bytes: Option<Vec<u8>>,
+}
+
+/// The outputs of one run, with its inputs for the same-file checks.
+#[derive(Debug, Default)]
+pub struct Outputs {
+    inputs: Vec<(String, PathBuf, PathBuf)>,
+    files: Vec<Pending>,
+    locks: Vec<Lock>,
+}
+
+impl Outputs {
+    /// No outputs yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Names an input of the run (flag and path), which no output may
+    /// overwrite.
+    pub fn input(&mut self, flag: &str, path: &Path) {
+        self.inputs
+            .push((flag.to_string(), path.to_path_buf(), identity(path)));
+    }
+
+    /// Declares an output: refuses a path already named by another output
+    /// or an input, a folder or an unwritable place, and locks it.
+    pub fn file(&mut self, flag: &str, path: &Path) -> Result<Slot> {
+        let id = identity(path);
+        if let Some(other) = self.files.iter().find(|p| p.identity == id) {
+            bail!(
+                "{flag} {} and {} {}: the same file; give each output its own path",
+                path.display(),
+                other.flag,
+                other.path.display()
+            );
+        }
+        if let Some((iflag, ipath, _)) = self.inputs.iter().find(|(_, _, i)| *i == id) {
+            bail!(
+                "{flag} {}: is the input {iflag} {}; an output may not overwrite an input",
+                path.display(),
+                ipath.display()
+            );
+        }
+        check_writable(flag, path)?;
+        self.locks.push(Lock::acquire(path)?);
+        self.files.push(Pending {
+            flag: flag.to_string(),
+            path: path.to_path_buf(),
+            identity: id,
+            bytes: None,
+        });
+        Ok(Slot(self.files.len() - 1))
+    }
+
+    /// Declares an output that a run may or may not have (a flag not given).
+    pub fn optional(&mut self, flag: &str, path: Option<&Path>) -> Result<Option<Slot>> {
+        path.map(|p| self.file(flag, p)).transpose()
+    }
+
+    /// Sets the content of a declared output (written at [`Outputs::commit`]).
+    pub fn set(&mut self, slot: Slot, bytes: impl Into<Vec<u8>>) {
+        self.files[slot.0].bytes = Some(bytes.into());
+    }
+
+    /// Writes every output whose content was set: all to temporary files
+    /// first (a failure there removes them and leaves no output), then all
+    /// renamed into place.
+    pub fn commit(self) -> Result<()> {
+        let mut written: Vec<(PathBuf, &Pending)> = Vec::new();
+        let mut failure = None;
+        for p in self.files.iter().filter(|p| p.bytes.is_some()) {
+            match write_temporary(p) {
+                Ok(tmp) => written.push((tmp, p)),
+                Err(e) => {
+                    failure = Some(e);
+                    break;
+                }
+            }
+        }
+        if let Some(e) = failure {
+            for (tmp, _) in &written {
+                let _ = std::fs::remove_file(tmp);
+            }
+            return Err(e);
+        }
+        for (tmp, p) in &written {
+            std::fs::rename(tmp, &p.path).with_context(|| {
+                format!("{} {}: cannot write file", p.flag, p.path.display())
+            })?;
+        }
+        drop(self.locks);
+        Ok(())
+    }
+}
+
+/// Writes one output to `.NAME.PID.tmp` beside it, synced.
+fn write_temporary(p: &Pending) -> Result<PathBuf> {
+    let dir = folder_of(&p.path);
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("{} {}: cannot create folder", p.flag, dir.display()))?;
+    let name = p
+        .path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(p.bytes.as_deref().unwrap_or_default())?;
+        f.sync_all()
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(anyhow!(e))
+            .with_context(|| format!("{} {}: cannot write file", p.flag, p.path.display()));
+    }
+    Ok(tmp)
+}
+
+/// Parses a count as users write it: `1000`, `1_000`, `1e6`, `2.5e3`
+/// (a whole number, at least `min`); for clap's `value_parser`.
+pub fn parse_count(text: &str) -> std::result::Result<usize, String> {
+    let t = text.trim().replace('_', "");
+    let bad = || {
+        format!("{text:?} is not a whole number (write 1000, 1_000 or 1e3)")
+    };
+    if let Ok(n) = t.parse::<usize>() {
+        return Ok(n);
+    }
+    let v: f64 = t.parse().map_err(|_| bad())?;
+    if !v.is_finite() || v < 0.0 {
+        return Err(format!("{text:?}: a count must be a whole number >= 0"));
+    }
+    if v.fract() != 0.0 {
+        return Err(format!("{text:?} = {v}: not a whole number"));
+    }
+    if v > 9.007e15 {
+        return Err(format!("{text:?} = {v:e}: too large a count"));
+    }
+    Ok(v as usize)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_in_the_forms_users_write() {
+        assert_eq!(parse_count("1000"), Ok(1000));
+        assert_eq!(parse_count("1_000_000"), Ok(1_000_000));
+        assert_eq!(parse_count("1e6"), Ok(1_000_000));
+        assert_eq!(parse_count("2.5e3"), Ok(2500));
+        assert!(parse_count("1.5").unwrap_err().contains("not a whole number"));
+        assert!(parse_count("-3").is_err());
+        assert!(parse_count("1e300").unwrap_err().contains("too large"));
+        assert!(parse_count("ten").unwrap_err().contains("not a whole number"));
+    }
+
+    #[test]
+    fn two_outputs_on_one_file_are_refused_before_anything_is_written() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("o.csv");
+        let mut o = Outputs::new();
+        o.file("--out", &p).unwrap();
+        let same = d.path().join(".").join("o.csv");
+        let e = o.file("--spectrum", &same).unwrap_err().to_string();
+        assert!(e.contains("the same file"), "{e}");
+        let mut o = Outputs::new();
+        let input = d.path().join("in.csv");
+        std::fs::write(&input, "x").unwrap();
+        o.input("--profile-csv", &input);
+        let e = o.file("--out", &input).unwrap_err().to_string();
+        assert!(e.contains("may not overwrite an input"), "{e}");
+        assert!(!p.exists());
+    }
+
+    #[test]
+    fn outputs_are_written_together_at_the_commit() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (d.path().join("a.txt"), d.path().join("sub/b.txt"));
+        let mut o = Outputs::new();
+        let sa = o.file("--out", &a).unwrap();
+        let sb = o.file("--summary", &b).unwrap();
+        assert!(Lock::path_of(&a).exists());
+        o.set(sa, "A");
+        o.set(sb, "B");
+        assert!(!a.exists() && !b.exists());
+        o.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "A");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "B");
+        assert!(!Lock::path_of(&a).exists(), "the lock is released");
+    }
+
+    #[test]
+    fn a_held_lock_is_refused_and_a_stale_one_taken_over() {
+        let d = tempfile::tempdir().unwrap();
+        let c = d.path().join("c.ckpt");
+        // Process 1 (init) is alive and is not this process.
+        std::fs::write(Lock::path_of(&c), "1\n").unwrap();
+        let e = Lock::acquire(&c).unwrap_err().to_string();
+        assert!(e.contains("process 1"), "{e}");
+        // A process id that does not exist: the lock is stale.
+        std::fs::write(Lock::path_of(&c), "4000000000\n").unwrap();
+        let lock = Lock::acquire(&c).unwrap();
+        let pid: u32 = std::fs::read_to_string(Lock::path_of(&c))
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap();
+        assert_eq!(pid, std::process::id());
+        drop(lock);
+        assert!(!Lock::path_of(&c).exists());
+    }
+
+    #[test]
+    fn unwritable_places_are_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let e = check_writable("--out", d.path()).unwrap_err().to_string();
+        assert!(e.contains("is a folder"), "{e}");
+        let f = d.path().join("file");
+        std::fs::write(&f, "x").unwrap();
+        let e = check_writable("--out", &f.join("o.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("is a file, not a folder"), "{e}");
+        if Path::new("/proc/self").exists() {
+            assert!(check_writable("--out", Path::new("/proc/x/o.csv")).is_err());
+        }
+    }
+}
