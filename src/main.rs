@@ -39,6 +39,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    cli::output::install_interrupt_handler();
     let result = match cli.command {
         Command::Paper(a) => cli::paper::run(a),
         Command::Response(a) => cli::response::run(a),
@@ -52,9 +53,15 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
-        }
+        Err(e) => match e.downcast_ref::<cli::output::Interrupted>() {
+            Some(i) => {
+                eprintln!("{i}");
+                ExitCode::from(cli::output::INTERRUPTED_EXIT)
+            }
+            None => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
     }
 }

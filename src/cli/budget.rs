@@ -2,6 +2,10 @@
 //! starts: a run that cannot fit is refused with the figure it would need,
 //! and one estimated past a day needs `--allow-long`.
 
+// Used by the commands as the hardening of issue 15 lands; until then
+// parts are unused.
+#![allow(dead_code)]
+
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 
@@ -78,7 +82,8 @@ impl BudgetArgs {
                 }
             );
         }
-        if !(seconds.is_finite() && seconds <= LONG_RUN_SECONDS) && !self.allow_long {
+        let within_a_day = seconds.is_finite() && seconds <= LONG_RUN_SECONDS;
+        if !within_a_day && !self.allow_long {
             bail!(
                 "{what} is estimated at {} on this machine (more than 24 h); make it smaller, or give --allow-long to run it anyway",
                 human_time(seconds)
@@ -107,7 +112,10 @@ mod tests {
         };
         assert!(b.check("small", 1e6, 1.0).is_ok());
         let e = b.check("big", 8e12, 1.0).unwrap_err().to_string();
-        assert!(e.contains("8000.000 GB") && e.contains("--max-memory"), "{e}");
+        assert!(
+            e.contains("8000.000 GB") && e.contains("--max-memory"),
+            "{e}"
+        );
         let e = b.check("long", 1e6, 1e6).unwrap_err().to_string();
         assert!(e.contains("11.6 days") && e.contains("--allow-long"), "{e}");
         let long = BudgetArgs {

@@ -3,10 +3,12 @@
 //! computation itself is in the library.
 
 pub mod analytic;
+pub mod budget;
 pub mod common;
 pub mod growth;
 pub mod model;
 pub mod optimize;
+pub mod output;
 pub mod paper;
 pub mod plot;
 pub mod response;

@@ -14,6 +14,10 @@
 //! * [`interrupt`]: Ctrl-C (SIGINT) and SIGTERM set a flag the long commands
 //!   poll; they save what can be resumed and exit with [`INTERRUPTED_EXIT`].
 
+// Used by the commands as the hardening of issue 15 lands; until then
+// parts are unused.
+#![allow(dead_code)]
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -60,7 +64,9 @@ pub fn install_interrupt_handler() {
             eprintln!("\ninterrupted again: stopping now, without saving");
             std::process::exit(i32::from(INTERRUPTED_EXIT));
         }
-        eprintln!("\ninterrupt received: finishing the current step and saving (Ctrl-C again to stop at once)");
+        eprintln!(
+            "\ninterrupt received: finishing the current step and saving (Ctrl-C again to stop at once)"
+        );
     });
 }
 
@@ -122,8 +128,13 @@ pub fn check_writable(flag: &str, path: &Path) -> Result<()> {
         );
     }
     let probe = dir.join(format!(".corrugation-probe.{}.tmp", std::process::id()));
-    std::fs::File::create(&probe)
-        .with_context(|| format!("{flag} {}: cannot write in {}", path.display(), dir.display()))?;
+    std::fs::File::create(&probe).with_context(|| {
+        format!(
+            "{flag} {}: cannot write in {}",
+            path.display(),
+            dir.display()
+        )
+    })?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
 }
@@ -185,7 +196,11 @@ impl Lock {
                 }
             }
         }
-        bail!("{}: cannot take the lock {}", target.display(), path.display())
+        bail!(
+            "{}: cannot take the lock {}",
+            target.display(),
+            path.display()
+        )
     }
 }
 
@@ -305,9 +320,8 @@ impl Outputs {
             return Err(e);
         }
         for (tmp, p) in &written {
-            std::fs::rename(tmp, &p.path).with_context(|| {
-                format!("{} {}: cannot write file", p.flag, p.path.display())
-            })?;
+            std::fs::rename(tmp, &p.path)
+                .with_context(|| format!("{} {}: cannot write file", p.flag, p.path.display()))?;
         }
         drop(self.locks);
         Ok(())
@@ -342,9 +356,7 @@ fn write_temporary(p: &Pending) -> Result<PathBuf> {
 /// (a whole number, at least `min`); for clap's `value_parser`.
 pub fn parse_count(text: &str) -> std::result::Result<usize, String> {
     let t = text.trim().replace('_', "");
-    let bad = || {
-        format!("{text:?} is not a whole number (write 1000, 1_000 or 1e3)")
-    };
+    let bad = || format!("{text:?} is not a whole number (write 1000, 1_000 or 1e3)");
     if let Ok(n) = t.parse::<usize>() {
         return Ok(n);
     }
@@ -371,10 +383,18 @@ mod tests {
         assert_eq!(parse_count("1_000_000"), Ok(1_000_000));
         assert_eq!(parse_count("1e6"), Ok(1_000_000));
         assert_eq!(parse_count("2.5e3"), Ok(2500));
-        assert!(parse_count("1.5").unwrap_err().contains("not a whole number"));
+        assert!(
+            parse_count("1.5")
+                .unwrap_err()
+                .contains("not a whole number")
+        );
         assert!(parse_count("-3").is_err());
         assert!(parse_count("1e300").unwrap_err().contains("too large"));
-        assert!(parse_count("ten").unwrap_err().contains("not a whole number"));
+        assert!(
+            parse_count("ten")
+                .unwrap_err()
+                .contains("not a whole number")
+        );
     }
 
     #[test]
