@@ -70,7 +70,7 @@ fn fast_2000_passes_block_skew_threads(
         SimulationOptions {
             block_passes: block,
             skew,
-            threads,
+            threads: Some(threads),
             ..SimulationOptions::default()
         },
     );

@@ -225,7 +225,7 @@ fn renormalising_gives_the_same_bits_as_not() {
     let plain = simulate(&model, 2e-4, &z0, &speeds, &SimulationOptions::default()).unwrap();
     let opts = SimulationOptions {
         renormalise_bound: 2.0,
-        renormalise_every: 7,
+        renormalise_every: Some(7),
         ..SimulationOptions::default()
     };
     let renorm = simulate(&model, 2e-4, &z0, &speeds, &opts).unwrap();

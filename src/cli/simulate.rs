@@ -456,7 +456,7 @@ impl Run {
             );
         }
         let options = SimulationOptions {
-            threads: args.threads,
+            threads: (args.threads > 0).then_some(args.threads),
             simd: simd_choice(args.simd)?,
             ..SimulationOptions::default()
         };

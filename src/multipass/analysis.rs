@@ -218,7 +218,7 @@ pub fn monte_carlo(
     // block (same bits as the reference); sequences run in parallel.
     let options = SimulationOptions {
         block_passes: spec.observe_every.min(32),
-        threads: 1,
+        threads: Some(1),
         ..SimulationOptions::default()
     };
     let mut observe: Vec<usize> = (spec.fit_from_pass..=spec.passes)

@@ -84,12 +84,12 @@ pub struct SimulationOptions {
     pub skew: usize,
     /// Renormalise when max |profile| leaves [1 / bound, bound].
     pub renormalise_bound: f64,
-    /// Passes between renormalisation checks (0: the longest period that
-    /// cannot overflow; a larger value is capped at it).
-    pub renormalise_every: usize,
+    /// Passes between renormalisation checks (`None`: the longest period
+    /// that cannot overflow; a larger value is capped at it).
+    pub renormalise_every: Option<usize>,
     /// Threads for one sequence: 1, or 2 to pipeline wavefront blocks over two
-    /// cores (0: two where the machine has them). Same bits for any value.
-    pub threads: usize,
+    /// cores (`None`: two where the machine has them). Same bits for any value.
+    pub threads: Option<usize>,
 }
 
 impl Default for SimulationOptions {
@@ -100,8 +100,8 @@ impl Default for SimulationOptions {
             block_passes: 16,
             skew: 3,
             renormalise_bound: 2f64.powi(256),
-            renormalise_every: 0,
-            threads: 0,
+            renormalise_every: None,
+            threads: None,
         }
     }
 }
@@ -195,16 +195,15 @@ impl Simulator {
             ));
         }
         let mut safe_chunk = scale::safe_chunk(model, options.renormalise_bound);
-        if options.renormalise_every > 0 {
-            safe_chunk = safe_chunk.min(options.renormalise_every);
+        if let Some(every) = options.renormalise_every.filter(|&n| n > 0) {
+            safe_chunk = safe_chunk.min(every);
         }
         let plan = Plan {
             skew: options.skew,
             sub_block: options.block_passes,
-            threads: match options.threads {
-                0 => std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
-                t => t,
-            },
+            threads: options.threads.filter(|&t| t > 0).unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, |n| n.get().min(2))
+            }),
             isa: Isa::for_choice(options.simd)?,
         };
         Ok(Simulator {

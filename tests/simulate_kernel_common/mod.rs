@@ -63,7 +63,7 @@ pub fn run(
         simd,
         block_passes: block,
         skew,
-        threads,
+        threads: Some(threads),
         ..SimulationOptions::default()
     };
     simulate(m, 2e-4, z, speeds, &opts).unwrap().profile
