@@ -67,6 +67,49 @@ pub struct ModalModel {
     pub modes: Vec<Mode>,
 }
 
+/// Largest mean speed V, m/s (1080 km/h): beyond any wheel on a rail (the
+/// rail speed record is 160 m/s).
+pub const MAX_MEAN_SPEED: f64 = 300.0;
+
+/// Largest contact stiffness k_c, N/m: 500 times the Hertz stiffness of a
+/// steel wheel on a steel rail under the heaviest axle loads (about 2e9 N/m).
+pub const MAX_CONTACT_STIFFNESS: f64 = 1e12;
+
+/// Largest wear acceleration F: a rail carries of order 1e8 wheel passes
+/// in its life, so one model pass can stand for at most about that many.
+pub const MAX_WEAR_ACCELERATION: f64 = 1e9;
+
+/// Largest mode frequency, Hz: at 1 MHz the wavelength at 300 m/s is
+/// 0.3 mm, shorter than the contact patch filters by far.
+pub const MAX_FREQUENCY_HZ: f64 = 1e6;
+
+/// Largest damping ratio: modes of rail pads and ballast have ratios
+/// below 1; 100 keeps overdamped modes (handled exactly) and refuses typos.
+pub const MAX_DAMPING_RATIO: f64 = 100.0;
+
+/// Largest modal mass, kg. A modal mass scaled to unit rail displacement
+/// grows as the rail's share of the mode shrinks, so the bound only
+/// refuses the absurd (1e30 kg, half the Sun's mass).
+pub const MAX_MODAL_MASS: f64 = 1e30;
+
+/// Largest |wheel participation| (wheel per unit rail displacement); like
+/// [`MAX_MODAL_MASS`], a bound on the absurd only.
+pub const MAX_WHEEL_PARTICIPATION: f64 = 1e15;
+
+/// Checks that `value` is finite, > 0 and at most `max`; `why` says why the
+/// bound holds.
+pub(crate) fn require_in_range(field: &str, value: f64, max: f64, why: &str) -> Result<()> {
+    require_positive(field, value)?;
+    if value > max {
+        return Err(Error::invalid(
+            field,
+            value,
+            format!("must be at most {max}: {why}"),
+        ));
+    }
+    Ok(())
+}
+
 fn one() -> f64 {
     1.0
 }
@@ -79,13 +122,30 @@ impl ModalModel {
     /// Checks every rule of the model; the first violation is returned with
     /// its field path (`mode[2].modal_mass`, 1-based like the TOML file).
     ///
-    /// Damping ratios must be > 0. Ratios >= 1 (overdamped modes) are
-    /// accepted: the transfer function, the growth analysis and the
-    /// time-domain simulator handle them exactly; the analytic residue sums
-    /// treat zeta = 1 as a confluent (double) pole.
+    /// Every value finite; mean speed, contact stiffness, frequencies,
+    /// damping ratios and modal masses > 0; each at most its bound
+    /// ([`MAX_MEAN_SPEED`], [`MAX_CONTACT_STIFFNESS`], [`MAX_FREQUENCY_HZ`],
+    /// [`MAX_DAMPING_RATIO`], [`MAX_MODAL_MASS`],
+    /// [`MAX_WHEEL_PARTICIPATION`]); |wear_gain| < 1; 1 <= wear_acceleration
+    /// <= [`MAX_WEAR_ACCELERATION`]; each mode's force gain K_ci finite.
+    ///
+    /// Damping ratios >= 1 (overdamped modes) are accepted: the transfer
+    /// function, the growth analysis and the time-domain simulator handle
+    /// them exactly; the analytic residue sums treat zeta = 1 as a
+    /// confluent (double) pole.
     pub fn validate(&self) -> Result<()> {
-        require_positive("mean_speed", self.mean_speed)?;
-        require_positive("contact_stiffness", self.contact_stiffness)?;
+        require_in_range(
+            "mean_speed",
+            self.mean_speed,
+            MAX_MEAN_SPEED,
+            "m/s, faster than any wheel on a rail",
+        )?;
+        require_in_range(
+            "contact_stiffness",
+            self.contact_stiffness,
+            MAX_CONTACT_STIFFNESS,
+            "N/m, far stiffer than a steel wheel on a steel rail",
+        )?;
         require_finite("wear_gain", self.wear_gain)?;
         if self.wear_gain.abs() >= 1.0 {
             return Err(Error::invalid(
@@ -95,11 +155,14 @@ impl ModalModel {
             ));
         }
         require_finite("wear_acceleration", self.wear_acceleration)?;
-        if self.wear_acceleration < 1.0 {
+        if !(1.0..=MAX_WEAR_ACCELERATION).contains(&self.wear_acceleration) {
             return Err(Error::invalid(
                 "wear_acceleration",
                 self.wear_acceleration,
-                "must be >= 1 (real passes per model pass)",
+                format!(
+                    "must be in [1, {MAX_WEAR_ACCELERATION}] (real passes per model pass; a rail \
+                     carries of order 1e8 in its life)"
+                ),
             ));
         }
         if self.modes.is_empty() {
@@ -110,11 +173,51 @@ impl ModalModel {
             ));
         }
         for (k, m) in self.modes.iter().enumerate() {
-            let f = |name: &str| format!("mode[{}].{name}", k + 1);
-            require_positive(&f("frequency_hz"), m.frequency_hz)?;
-            require_positive(&f("damping_ratio"), m.damping_ratio)?;
-            require_positive(&f("modal_mass"), m.modal_mass)?;
-            require_finite(&f("wheel_participation"), m.wheel_participation)?;
+            self.validate_mode(k, m)?;
+        }
+        Ok(())
+    }
+
+    /// The rules of mode `k` (from 0).
+    fn validate_mode(&self, k: usize, m: &Mode) -> Result<()> {
+        let f = |name: &str| format!("mode[{}].{name}", k + 1);
+        require_in_range(
+            &f("frequency_hz"),
+            m.frequency_hz,
+            MAX_FREQUENCY_HZ,
+            "Hz, a wavelength far shorter than the contact patch",
+        )?;
+        require_in_range(
+            &f("damping_ratio"),
+            m.damping_ratio,
+            MAX_DAMPING_RATIO,
+            "track modes have ratios below 1",
+        )?;
+        require_in_range(
+            &f("modal_mass"),
+            m.modal_mass,
+            MAX_MODAL_MASS,
+            "kg, not the mass of a wheel and rail mode",
+        )?;
+        require_finite(&f("wheel_participation"), m.wheel_participation)?;
+        if m.wheel_participation.abs() > MAX_WHEEL_PARTICIPATION {
+            return Err(Error::invalid(
+                f("wheel_participation"),
+                m.wheel_participation,
+                format!("|wheel_participation| must be at most {MAX_WHEEL_PARTICIPATION}"),
+            ));
+        }
+        let gain = m.force_gain(self.contact_stiffness);
+        if !gain.is_finite() {
+            return Err(Error::invalid(
+                f("modal_mass"),
+                m.modal_mass,
+                format!(
+                    "the force gain k_c (1 - p)^2 / m = {gain} 1/s^2 is not finite (with \
+                     wheel_participation = {})",
+                    m.wheel_participation
+                ),
+            ));
         }
         Ok(())
     }
@@ -300,6 +403,52 @@ wheel_participation = -0.003507
             &EXAMPLE.replace("wheel_participation = 40.733", "wheel_participation = nan"),
             "mode[1].wheel_participation",
         );
+        // Absurd values, each named by its key path.
+        for (from, to, field) in [
+            ("mean_speed = 22.22", "mean_speed = 1e9", "mean_speed"),
+            (
+                "contact_stiffness = 1.254e9",
+                "contact_stiffness = 1e300",
+                "contact_stiffness",
+            ),
+            (
+                "modal_mass = 50.004",
+                "modal_mass = 1e300",
+                "mode[2].modal_mass",
+            ),
+            (
+                "modal_mass = 50.004",
+                "modal_mass = 1e-300",
+                "mode[2].modal_mass",
+            ),
+            (
+                "damping_ratio = 0.01",
+                "damping_ratio = 1e3",
+                "mode[2].damping_ratio",
+            ),
+            (
+                "frequency_hz = 297.53",
+                "frequency_hz = 3e9",
+                "mode[1].frequency_hz",
+            ),
+            (
+                "wheel_participation = 40.733",
+                "wheel_participation = -1e200",
+                "mode[1].wheel_participation",
+            ),
+            (
+                "wear_gain = 1.0e-5",
+                "wear_gain = 1.0e-5\nwear_acceleration = 1e12",
+                "wear_acceleration",
+            ),
+            ("wear_gain = 1.0e-5", "wear_gain = nan", "wear_gain"),
+        ] {
+            assert!(EXAMPLE.contains(from), "{from}");
+            expect_field(&EXAMPLE.replacen(from, to, 1), field);
+        }
+        // Overdamped modes are accepted.
+        let over = EXAMPLE.replace("damping_ratio = 0.01", "damping_ratio = 1.5");
+        assert!(ModalModel::from_toml_str(&over).is_ok());
         let no_modes: String =
             EXAMPLE.lines().take(5).collect::<Vec<_>>().join("\n") + "\nmode = []\n";
         expect_field(&no_modes, "mode");

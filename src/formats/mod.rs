@@ -37,7 +37,10 @@ mod speed_log;
 mod speed_ratios;
 mod third_octave;
 
-pub use profile::{SampledProfile, parse_profile, parse_roughness_profile};
+pub use profile::{
+    MAX_PROFILE_HEIGHT, MAX_ROUGHNESS_RANGE, MIN_ROUGHNESS_RANGE, SampledProfile, parse_profile,
+    parse_roughness_profile,
+};
 pub use speed_log::{SpeedUnit, parse_speed_log};
 pub use speed_ratios::parse_speed_ratios;
 pub use third_octave::{parse_limit_spectrum, parse_third_octave_spectrum};

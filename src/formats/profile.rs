@@ -117,13 +117,78 @@ fn column(table: &Table, kind: &str, names: &[(&str, f64)]) -> Result<(usize, f6
     Ok((c, factor))
 }
 
+/// Largest |z| of a profile (m): heights must stay within 10 mm of the
+/// zero the simulation takes before x = 0. Corrugation and roughness of a
+/// rail in service are micrometres to a few millimetres; 10 mm is over 100
+/// times the Hertz approach (0.08 mm for Table 1), far beyond the linearised
+/// contact of docs/model.md. Heights in mm under a metres header read as
+/// 1e-3 .. 1 m and are refused (docs/formats.md, "Plausible heights").
+pub const MAX_PROFILE_HEIGHT: f64 = 1e-2;
+
+/// Largest peak-to-peak height (m) of a measured roughness profile after
+/// the end-matching of the one-third-octave analysis (the straight line
+/// through the first and last samples removed): 5 mm. Rail roughness and
+/// corrugation are micrometres to a few millimetres (the deepest
+/// corrugation reported is about 1 to 2 mm peak to peak; rails are ground
+/// long before).
+pub const MAX_ROUGHNESS_RANGE: f64 = 5e-3;
+
+/// Smallest non-zero peak-to-peak height (m) of a measured roughness
+/// profile, after end-matching: 1 nm, below the resolution of any rail
+/// roughness instrument. Metres under a `z_um` header read 1e-6 times too
+/// small and land here.
+pub const MIN_ROUGHNESS_RANGE: f64 = 1e-9;
+
+/// The height column a profile was read from: its name as written, its
+/// column (from 0) and the line of each data row.
+#[derive(Debug, Clone)]
+struct HeightColumn {
+    name: String,
+    column: usize,
+    lines: Vec<usize>,
+}
+
+impl HeightColumn {
+    /// The unit the column is read in, and the likely mistake: the column
+    /// to name if the heights are in the next smaller (`too_large`) or
+    /// larger unit.
+    fn unit_and_hint(&self, too_large: bool) -> (&'static str, &'static str) {
+        let lower = self.name.to_ascii_lowercase();
+        let unit = match lower.as_str() {
+            "z" | "z_m" => "metres",
+            "z_mm" => "millimetres",
+            _ => "micrometres",
+        };
+        let hint = match (too_large, lower.as_str()) {
+            (true, "z" | "z_m") => "if they are millimetres, name the column z_mm",
+            (true, "z_mm") => "if they are micrometres, name the column z_um",
+            (false, "z_um") => "if they are millimetres, name the column z_mm; if metres, z_m",
+            (false, "z_mm") => "if they are metres, name the column z_m",
+            _ => "check the unit of the heights",
+        };
+        (unit, hint)
+    }
+
+    /// The refusal at data row `k`: `finding`, the unit and the advice.
+    fn refuse(&self, k: usize, too_large: bool, finding: &str) -> Error {
+        let (unit, hint) = self.unit_and_hint(too_large);
+        Error::at_line(
+            WHAT,
+            self.lines[k],
+            Some(self.column + 1),
+            format!("column {} is read in {unit}: {finding}; {hint}", self.name),
+        )
+    }
+}
+
 /// Parses a profile: a CSV table whose header names a position column
 /// (`x` or `x_m` in m, `x_mm` in mm) and a height column (`z` or `z_m` in
 /// m, `z_mm` in mm, `z_um` in um); names without regard to case, the first
 /// match wins, other columns are ignored. At least 2 rows; x increasing and
 /// uniformly spaced: every step within [`SPACING_TOLERANCE`] (0.1 %) of the
 /// mean spacing dx = (x_{N-1} - x0) / (N - 1). `#` comment lines and blank
-/// lines anywhere.
+/// lines anywhere. Every |z| at most [`MAX_PROFILE_HEIGHT`] (10 mm): larger
+/// heights are refused as a unit mistake, naming the column to use.
 ///
 /// # Example
 ///
@@ -135,8 +200,32 @@ fn column(table: &Table, kind: &str, names: &[(&str, f64)]) -> Result<(usize, f6
 /// assert_eq!(p.heights, vec![1e-6, 2e-6, 3e-6]);
 /// let e = parse_profile("x,z\n0,0\n0.001,abc\n").unwrap_err();
 /// assert_eq!(e.line(), Some(3));
+/// // Millimetres under a metres header.
+/// let e = parse_profile("x,z\n0,0.05\n0.001,0.85\n").unwrap_err().to_string();
+/// assert!(e.contains("name the column z_mm"), "{e}");
 /// ```
 pub fn parse_profile(text: &str) -> Result<SampledProfile> {
+    let (p, column) = read_profile(text)?;
+    let worst = p
+        .heights
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+    if let Some((k, z)) = worst
+        && z.abs() > MAX_PROFILE_HEIGHT
+    {
+        let finding = format!(
+            "heights up to |z| = {} m are not a rail surface (at most {MAX_PROFILE_HEIGHT} m, \
+             docs/formats.md)",
+            z.abs()
+        );
+        return Err(column.refuse(k, true, &finding));
+    }
+    Ok(p)
+}
+
+/// The profile and the column its heights came from (no plausibility check).
+fn read_profile(text: &str) -> Result<(SampledProfile, HeightColumn)> {
     let Some(table) = Table::parse(WHAT, text)? else {
         return Err(Error::parse(
             WHAT,
@@ -201,16 +290,30 @@ pub fn parse_profile(text: &str) -> Result<SampledProfile> {
             ));
         }
     }
-    Ok(SampledProfile {
-        x0: x[0],
-        spacing: dx,
-        heights: z,
-    })
+    let column = HeightColumn {
+        name: zn.clone(),
+        column: cz,
+        lines: table.rows.iter().map(|(l, _)| *l).collect(),
+    };
+    Ok((
+        SampledProfile {
+            x0: x[0],
+            spacing: dx,
+            heights: z,
+        },
+        column,
+    ))
 }
 
 /// Parses a measured roughness profile for the one-third-octave analysis:
-/// [`parse_profile`], then [`SampledProfile::into_roughness`] (at least
-/// [`MIN_PROFILE_SAMPLES`] samples).
+/// the profile grammar of [`parse_profile`] (any |z|: an offset is not
+/// roughness), at least [`MIN_PROFILE_SAMPLES`] samples
+/// ([`SampledProfile::into_roughness`]), and a plausible roughness: the
+/// peak-to-peak height after end-matching (the line through the first and
+/// last samples removed, as the analysis does) at most
+/// [`MAX_ROUGHNESS_RANGE`] (5 mm) and, unless the profile is flat, at least
+/// [`MIN_ROUGHNESS_RANGE`] (1 nm). A refusal names the row of the largest
+/// height, the unit it was read in and the column to name instead.
 ///
 /// # Example
 ///
@@ -223,7 +326,60 @@ pub fn parse_profile(text: &str) -> Result<SampledProfile> {
 /// let r = parse_roughness_profile(&text).unwrap();
 /// assert_eq!((r.heights.len(), r.heights[1]), (100, 1e-6));
 /// assert!(parse_roughness_profile("x_mm,z_um\n0,1\n1,2\n").is_err());
+/// // The same heights in millimetres under a metres header.
+/// let mm = text.replace("x_m,z_um", "x_m,z");
+/// let e = parse_roughness_profile(&mm).unwrap_err().to_string();
+/// assert!(e.contains("column z is read in metres") && e.contains("z_mm"), "{e}");
 /// ```
 pub fn parse_roughness_profile(text: &str) -> Result<Profile> {
-    parse_profile(text)?.into_roughness()
+    let (p, column) = read_profile(text)?;
+    let r = p.into_roughness()?;
+    check_roughness_range(&r.heights, &column)?;
+    Ok(r)
+}
+
+/// The heights after end-matching: z_j minus the line through the first and
+/// last samples.
+fn end_matched(z: &[f64]) -> impl Iterator<Item = f64> + '_ {
+    let n = z.len();
+    let (first, last) = (z[0], z[n - 1]);
+    let slope = (last - first) / (n - 1).max(1) as f64;
+    z.iter()
+        .enumerate()
+        .map(move |(j, v)| v - (first + slope * j as f64))
+}
+
+/// Refuses a roughness whose end-matched peak-to-peak height is outside
+/// [`MIN_ROUGHNESS_RANGE`, `MAX_ROUGHNESS_RANGE`] (a flat profile passes).
+fn check_roughness_range(z: &[f64], column: &HeightColumn) -> Result<()> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut worst = (0, 0.0f64);
+    for (j, v) in end_matched(z).enumerate() {
+        lo = lo.min(v);
+        hi = hi.max(v);
+        if v.abs() > worst.1.abs() {
+            worst = (j, v);
+        }
+    }
+    let range = hi - lo;
+    let m = |v: f64| format!("{v:.3e} m");
+    if !(range <= MAX_ROUGHNESS_RANGE) {
+        let finding = format!(
+            "heights spanning {} peak to peak ({} on this line, the straight line through the \
+             first and last samples removed) are not a rail roughness (at most \
+             {MAX_ROUGHNESS_RANGE} m, docs/formats.md)",
+            m(range),
+            m(worst.1)
+        );
+        return Err(column.refuse(worst.0, true, &finding));
+    }
+    if range > 0.0 && range < MIN_ROUGHNESS_RANGE {
+        let finding = format!(
+            "heights spanning {} peak to peak are below any roughness measurement (at least \
+             {MIN_ROUGHNESS_RANGE} m, docs/formats.md)",
+            m(range)
+        );
+        return Err(column.refuse(worst.0, false, &finding));
+    }
+    Ok(())
 }

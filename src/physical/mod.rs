@@ -28,7 +28,9 @@ pub mod wear;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_finite, require_positive};
-use crate::modal::{ModalModel, Mode};
+use crate::modal::{
+    MAX_DAMPING_RATIO, MAX_MEAN_SPEED, MAX_WEAR_ACCELERATION, ModalModel, Mode, require_in_range,
+};
 pub use hertz::HertzContact;
 pub use lumped::{Layer, LumpedMode};
 pub use wear::FrictionalWear;
@@ -163,13 +165,10 @@ impl PhysicalParameters {
 
     /// Checks every rule; the first violation is returned with its field path
     /// (`rail.layer[1].mass`, 1-based like the TOML file), value and reason.
+    /// Every value finite; the bounds of [`PhysicalParameters::validate_ranges`]
+    /// (docs/formats.md, "Configuration files").
     pub fn validate(&self) -> Result<()> {
-        require_positive("mean_speed", self.mean_speed)?;
-        require_positive("wheel_mass", self.wheel_mass)?;
-        require_positive("wheel_radius", self.wheel_radius)?;
-        require_positive("rail_crown_radius", self.rail_crown_radius)?;
-        require_positive("wheel_load", self.wheel_load)?;
-        require_positive("youngs_modulus", self.youngs_modulus)?;
+        self.validate_ranges()?;
         require_finite("poisson_ratio", self.poisson_ratio)?;
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
             return Err(Error::invalid(
@@ -178,9 +177,6 @@ impl PhysicalParameters {
                 "must be in (-1, 0.5) for an elastic solid",
             ));
         }
-        require_positive("friction_coefficient", self.friction_coefficient)?;
-        require_positive("rail_density", self.rail_density)?;
-        require_positive("contact_damping_ratio", self.contact_damping_ratio)?;
         require_finite("traction_ratio", self.traction_ratio)?;
         if !(self.traction_ratio > 0.0 && self.traction_ratio < 1.0) {
             return Err(Error::invalid(
@@ -192,14 +188,106 @@ impl PhysicalParameters {
         }
         require_positive("wear_coefficient", self.wear_coefficient)?;
         require_finite("wear_acceleration", self.wear_acceleration)?;
-        if self.wear_acceleration < 1.0 {
+        if !(1.0..=MAX_WEAR_ACCELERATION).contains(&self.wear_acceleration) {
             return Err(Error::invalid(
                 "wear_acceleration",
                 self.wear_acceleration,
-                "must be >= 1 (real passes per model pass)",
+                format!(
+                    "must be in [1, {MAX_WEAR_ACCELERATION}] (real passes per model pass; a rail \
+                     carries of order 1e8 in its life)"
+                ),
             ));
         }
-        require_positive("rail.damping_ratio", self.rail.damping_ratio)?;
+        self.validate_rail()
+    }
+
+    /// The scalar quantities: each finite, > 0 and at most a bound far
+    /// beyond any wheel and rail, so that a typo (a missing exponent sign,
+    /// a unit slip) is refused by name instead of deriving nonsense.
+    ///
+    /// | key | at most |
+    /// |---|---|
+    /// | `mean_speed` | 300 m/s ([`MAX_MEAN_SPEED`]) |
+    /// | `wheel_mass` | 1e5 kg |
+    /// | `wheel_radius` | 10 m |
+    /// | `rail_crown_radius` | 1e3 m (a flat head is a large radius) |
+    /// | `wheel_load` | 1e7 N |
+    /// | `youngs_modulus` | 1e13 Pa |
+    /// | `friction_coefficient` | 10 |
+    /// | `rail_density` | 1e5 kg/m^3 |
+    /// | `contact_damping_ratio` | 100 ([`MAX_DAMPING_RATIO`]) |
+    pub fn validate_ranges(&self) -> Result<()> {
+        let checks: [(&str, f64, f64, &str); 9] = [
+            (
+                "mean_speed",
+                self.mean_speed,
+                MAX_MEAN_SPEED,
+                "m/s, faster than any wheel on a rail",
+            ),
+            (
+                "wheel_mass",
+                self.wheel_mass,
+                1e5,
+                "kg; unsprung wheel masses are 300 to 3000 kg",
+            ),
+            (
+                "wheel_radius",
+                self.wheel_radius,
+                10.0,
+                "m; wheel radii are 0.3 to 0.6 m",
+            ),
+            (
+                "rail_crown_radius",
+                self.rail_crown_radius,
+                1e3,
+                "m; crown radii are 0.2 to 0.6 m",
+            ),
+            (
+                "wheel_load",
+                self.wheel_load,
+                1e7,
+                "N; the heaviest wheel loads are about 2e5 N",
+            ),
+            (
+                "youngs_modulus",
+                self.youngs_modulus,
+                1e13,
+                "Pa; steel is 2.1e11 Pa",
+            ),
+            (
+                "friction_coefficient",
+                self.friction_coefficient,
+                10.0,
+                "dry steel on steel is about 0.6",
+            ),
+            (
+                "rail_density",
+                self.rail_density,
+                1e5,
+                "kg/m^3; steel is 7800 kg/m^3",
+            ),
+            (
+                "contact_damping_ratio",
+                self.contact_damping_ratio,
+                MAX_DAMPING_RATIO,
+                "track modes have ratios below 1",
+            ),
+        ];
+        for (field, value, max, why) in checks {
+            require_in_range(field, value, max, why)?;
+        }
+        Ok(())
+    }
+
+    /// The rail: damping ratios, layers, the per-mode list.
+    fn validate_rail(&self) -> Result<()> {
+        let zeta_why = "track modes have ratios below 1";
+        require_in_range(
+            "rail.damping_ratio",
+            self.rail.damping_ratio,
+            MAX_DAMPING_RATIO,
+            zeta_why,
+        )?;
         if self.rail.layers.is_empty() {
             return Err(Error::invalid(
                 "rail.layer",
@@ -223,7 +311,12 @@ impl PhysicalParameters {
                 ));
             }
             for (j, &z) in list.iter().enumerate() {
-                require_positive(&format!("rail.mode_damping_ratios[{}]", j + 1), z)?;
+                require_in_range(
+                    &format!("rail.mode_damping_ratios[{}]", j + 1),
+                    z,
+                    MAX_DAMPING_RATIO,
+                    zeta_why,
+                )?;
             }
         }
         Ok(())
@@ -632,6 +725,21 @@ mod tests {
             ),
             (
                 |p| p.rail.mode_damping_ratios = Some(vec![0.0]),
+                "rail.mode_damping_ratios[1]",
+            ),
+            (|p| p.mean_speed = 1e9, "mean_speed"),
+            (|p| p.wheel_mass = 1e300, "wheel_mass"),
+            (|p| p.wheel_radius = 460.0, "wheel_radius"),
+            (|p| p.rail_crown_radius = 1e9, "rail_crown_radius"),
+            (|p| p.wheel_load = 66e9, "wheel_load"),
+            (|p| p.youngs_modulus = 2.1e21, "youngs_modulus"),
+            (|p| p.friction_coefficient = 40.0, "friction_coefficient"),
+            (|p| p.rail_density = 7.7e9, "rail_density"),
+            (|p| p.contact_damping_ratio = 1e3, "contact_damping_ratio"),
+            (|p| p.rail.damping_ratio = f64::NAN, "rail.damping_ratio"),
+            (|p| p.wear_acceleration = 1e12, "wear_acceleration"),
+            (
+                |p| p.rail.mode_damping_ratios = Some(vec![1e6]),
                 "rail.mode_damping_ratios[1]",
             ),
         ];
