@@ -127,7 +127,8 @@ impl ModalModel {
     /// ([`MAX_MEAN_SPEED`], [`MAX_CONTACT_STIFFNESS`], [`MAX_FREQUENCY_HZ`],
     /// [`MAX_DAMPING_RATIO`], [`MAX_MODAL_MASS`],
     /// [`MAX_WHEEL_PARTICIPATION`]); |wear_gain| < 1; 1 <= wear_acceleration
-    /// <= [`MAX_WEAR_ACCELERATION`]; each mode's force gain K_ci finite.
+    /// <= [`MAX_WEAR_ACCELERATION`]; each mode's force gain K_ci and static
+    /// share K_ci / w_i^2 finite.
     ///
     /// Damping ratios >= 1 (overdamped modes) are accepted: the transfer
     /// function, the growth analysis and the time-domain simulator handle
@@ -208,6 +209,17 @@ impl ModalModel {
             ));
         }
         let gain = m.force_gain(self.contact_stiffness);
+        let share = gain / m.angular_frequency().powi(2);
+        if gain.is_finite() && !share.is_finite() {
+            return Err(Error::invalid(
+                f("frequency_hz"),
+                m.frequency_hz,
+                format!(
+                    "the mode's static share K_ci / w_i^2 = {share} is not finite (the frequency \
+                     is too small for its force gain {gain} 1/s^2)"
+                ),
+            ));
+        }
         if !gain.is_finite() {
             return Err(Error::invalid(
                 f("modal_mass"),

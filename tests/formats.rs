@@ -2,11 +2,13 @@
 //! accepted form of each grammar, every refusal with its line (and column),
 //! and property tests that no input makes a parser panic.
 
-use corrugation::Error;
 use corrugation::formats::{
-    SpeedUnit, parse_limit_spectrum, parse_profile, parse_roughness_profile, parse_speed_log,
-    parse_speed_ratios, parse_third_octave_spectrum,
+    MAX_PROFILE_HEIGHT, MAX_ROUGHNESS_RANGE, MIN_ROUGHNESS_RANGE, SpeedUnit, parse_limit_spectrum,
+    parse_profile, parse_roughness_profile, parse_speed_log, parse_speed_ratios,
+    parse_third_octave_spectrum,
 };
+use corrugation::physical::PhysicalParameters;
+use corrugation::{Error, ModalModel};
 
 /// The error's line, and its message, which must contain every needle.
 fn refused<T: std::fmt::Debug>(r: corrugation::Result<T>, needles: &[&str]) -> Option<usize> {
@@ -314,6 +316,113 @@ mod profile {
     }
 }
 
+/// Heights implausible in the unit they are read in (docs/formats.md,
+/// "Plausible heights").
+mod plausible_heights {
+    use super::*;
+
+    /// 200 samples at 1 mm of `amp` sin(j / 5) under `header`.
+    fn sine(header: &str, amp: f64) -> String {
+        std::iter::once(format!("{header}\n"))
+            .chain(
+                (0..200)
+                    .map(|j| format!("{},{:?}\n", j as f64 * 1e-3, amp * (j as f64 / 5.0).sin())),
+            )
+            .collect()
+    }
+
+    #[test]
+    fn bounds_are_as_documented() {
+        assert_eq!(MAX_PROFILE_HEIGHT, 1e-2);
+        assert_eq!(MAX_ROUGHNESS_RANGE, 5e-3);
+        assert_eq!(MIN_ROUGHNESS_RANGE, 1e-9);
+    }
+
+    #[test]
+    fn plausible_roughness_in_every_unit_is_accepted() {
+        for (header, amp) in [
+            ("x,z", 2e-5),
+            ("x_m,z_m", 1e-3),
+            ("x,z_mm", 0.02),
+            ("x,z_um", 30.0),
+            ("x,z_um", 1e-2),
+        ] {
+            let r = parse_roughness_profile(&sine(header, amp)).unwrap();
+            assert_eq!(r.heights.len(), 200, "{header}");
+        }
+        // A flat profile, and an offset or a drift are not roughness.
+        assert!(parse_roughness_profile(&sine("x,z_um", 0.0)).is_ok());
+        let offset: String = std::iter::once("x,z\n".to_string())
+            .chain((0..100).map(|j| format!("{},{}\n", j as f64 * 1e-3, 0.5 + j as f64 * 1e-3)))
+            .collect();
+        assert!(parse_roughness_profile(&offset).is_ok());
+        assert!(
+            parse_profile(&offset).is_err(),
+            "|z| 0.5 m is not a rail surface"
+        );
+    }
+
+    #[test]
+    fn unit_mistakes_are_named() {
+        for (header, amp, needles) in [
+            (
+                "x,z",
+                0.4,
+                &[
+                    "column z is read in metres",
+                    "not a rail roughness",
+                    "name the column z_mm",
+                ][..],
+            ),
+            ("x,Z_M", 0.05, &["column Z_M is read in metres", "z_mm"]),
+            (
+                "x,z_mm",
+                30.0,
+                &["column z_mm is read in millimetres", "name the column z_um"],
+            ),
+            ("x_mm,z_mm", 8.0, &["not a rail roughness"]),
+            (
+                "x,z_um",
+                2e-5,
+                &[
+                    "column z_um is read in micrometres",
+                    "below any roughness",
+                    "name the column z_m",
+                ],
+            ),
+            (
+                "x,z_mm",
+                1e-8,
+                &["below any roughness", "name the column z_m"],
+            ),
+        ] {
+            let line = refused(parse_roughness_profile(&sine(header, amp)), needles);
+            assert!(line.is_some_and(|l| l >= 2), "{header}: {line:?}");
+        }
+    }
+
+    #[test]
+    fn simulate_profiles_have_a_looser_bound() {
+        assert!(parse_profile("x,z\n0,0\n0.001,0.009\n").is_ok());
+        assert!(parse_profile("x,z_mm\n0,0\n0.001,-9.9\n").is_ok());
+        assert_eq!(
+            refused(
+                parse_profile("x,z\n0,0.05\n0.001,-0.85\n0.002,0.1\n"),
+                &[
+                    "profile line 3, column 2: column z is read in metres: heights up to |z| = 0.85 m \
+                     are not a rail surface",
+                    "name the column z_mm",
+                ],
+            ),
+            Some(3)
+        );
+        refused(
+            parse_profile("x,z_um\n0,0\n0.001,2e4\n"),
+            &["check the unit"],
+        );
+    }
+}
+
 mod third_octave {
     use super::*;
 
@@ -433,6 +542,49 @@ mod properties {
         proptest::collection::vec(token, 0..60).prop_map(|t| t.concat())
     }
 
+    /// The two TOML parsers and the TOML form of each table1 file.
+    fn toml_parsers(text: &str) {
+        let _ = ModalModel::from_toml_str(text);
+        let _ = PhysicalParameters::from_toml_str(text);
+    }
+
+    /// A TOML file of the modal model or the physical parameters with
+    /// every number replaced by one of `values` (cycled).
+    fn with_numbers(template: &str, values: &[String]) -> String {
+        let mut k = 0;
+        template
+            .lines()
+            .map(|l| match l.split_once(" = ") {
+                Some((key, v)) if v.trim().parse::<f64>().is_ok() && !values.is_empty() => {
+                    k += 1;
+                    format!("{key} = {}", values[(k - 1) % values.len()])
+                }
+                _ => l.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    /// TOML numbers of every kind: any double, huge, tiny, signed, NaN,
+    /// infinities, integers, and a few non-numbers.
+    fn toml_number() -> impl Strategy<Value = String> {
+        prop_oneof![
+            any::<f64>().prop_map(|v| format!("{v:e}")),
+            (-1e6f64..1e6).prop_map(|v| format!("{v:?}")),
+            (-1000i64..1000).prop_map(|v| v.to_string()),
+            Just("nan".to_string()),
+            Just("-inf".to_string()),
+            Just("+inf".to_string()),
+            Just("1e308".to_string()),
+            Just("1e-320".to_string()),
+            Just("0".to_string()),
+            Just("-0.0".to_string()),
+            Just("\"1.0\"".to_string()),
+            Just("[1.0]".to_string()),
+            Just("true".to_string()),
+        ]
+    }
+
     fn all_parsers(text: &str) {
         let _ = parse_speed_ratios(text);
         for unit in [None, Some(SpeedUnit::Kmh), Some(SpeedUnit::Ms)] {
@@ -462,6 +614,42 @@ mod properties {
             for header in ["speed_kmh\n", "t,speed\n", "x,z\n", "x_mm,z_um\n", "wavelength_mm,level_db\n"] {
                 all_parsers(&format!("{header}{text}"));
             }
+        }
+
+        /// Random bytes never make a TOML parser panic.
+        #[test]
+        fn random_bytes_never_panic_toml(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+            toml_parsers(&String::from_utf8_lossy(&bytes));
+        }
+
+        /// Any numbers in the modal-model and physical-parameter files never
+        /// make their parsers panic; a file that is accepted has only
+        /// finite values.
+        #[test]
+        fn random_numbers_never_panic_toml(values in proptest::collection::vec(toml_number(), 1..20)) {
+            let model = corrugation::physical::table1_model().to_toml_string();
+            if let Ok(m) = ModalModel::from_toml_str(&with_numbers(&model, &values)) {
+                prop_assert!(m.mean_speed.is_finite() && m.modes.iter().all(|x| x.modal_mass.is_finite()));
+                prop_assert!(m.static_force_fraction().is_finite());
+            }
+            let physical = PhysicalParameters::table1().to_toml_string();
+            if let Ok(p) = PhysicalParameters::from_toml_str(&with_numbers(&physical, &values)) {
+                prop_assert!(p.wheel_load.is_finite() && p.poisson_ratio.is_finite());
+                let _ = corrugation::physical::derive(&p);
+            }
+        }
+
+        /// Profiles of random heights in every unit never make the profile
+        /// parsers panic (the plausibility checks included).
+        #[test]
+        fn random_heights_never_panic(
+            header in prop_oneof![Just("x,z"), Just("x_mm,z_mm"), Just("x,z_um"), Just("x_m,z_m")],
+            z in proptest::collection::vec(any::<f64>(), 2..100),
+        ) {
+            let text: String = std::iter::once(format!("{header}\n"))
+                .chain(z.iter().enumerate().map(|(j, h)| format!("{j}e-3,{h:e}\n")))
+                .collect();
+            all_parsers(&text);
         }
 
         /// Speed ratios written in round-trip form read back exactly.

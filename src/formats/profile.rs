@@ -162,7 +162,7 @@ impl HeightColumn {
         let hint = match (too_large, lower.as_str()) {
             (true, "z" | "z_m") => "if they are millimetres, name the column z_mm",
             (true, "z_mm") => "if they are micrometres, name the column z_um",
-            (false, "z_um") => "if they are millimetres, name the column z_mm; if metres, z_m",
+            (false, "z_um") => "if they are metres, name the column z_m; if millimetres, z_mm",
             (false, "z_mm") => "if they are metres, name the column z_m",
             _ => "check the unit of the heights",
         };
@@ -215,9 +215,9 @@ pub fn parse_profile(text: &str) -> Result<SampledProfile> {
         && z.abs() > MAX_PROFILE_HEIGHT
     {
         let finding = format!(
-            "heights up to |z| = {} m are not a rail surface (at most {MAX_PROFILE_HEIGHT} m, \
+            "heights up to |z| = {} m are not a rail surface (at most {MAX_PROFILE_HEIGHT:e} m, \
              docs/formats.md)",
-            z.abs()
+            readable(z.abs())
         );
         return Err(column.refuse(k, true, &finding));
     }
@@ -312,7 +312,8 @@ fn read_profile(text: &str) -> Result<(SampledProfile, HeightColumn)> {
 /// peak-to-peak height after end-matching (the line through the first and
 /// last samples removed, as the analysis does) at most
 /// [`MAX_ROUGHNESS_RANGE`] (5 mm) and, unless the profile is flat, at least
-/// [`MIN_ROUGHNESS_RANGE`] (1 nm). A refusal names the row of the largest
+/// [`MIN_ROUGHNESS_RANGE`] (1 nm; a range at the rounding of the numbers counts
+/// as flat). A refusal names the row of the largest
 /// height, the unit it was read in and the column to name instead.
 ///
 /// # Example
@@ -336,6 +337,22 @@ pub fn parse_roughness_profile(text: &str) -> Result<Profile> {
     let r = p.into_roughness()?;
     check_roughness_range(&r.heights, &column)?;
     Ok(r)
+}
+
+/// A number for a message: 4 significant digits, plain between 1e-3 and
+/// 1e4, else in exponent form.
+fn readable(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e4).contains(&v.abs()) {
+        let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{v:.3e}")
+    }
 }
 
 /// The heights after end-matching: z_j minus the line through the first and
@@ -362,21 +379,25 @@ fn check_roughness_range(z: &[f64], column: &HeightColumn) -> Result<()> {
         }
     }
     let range = hi - lo;
-    let m = |v: f64| format!("{v:.3e} m");
+    // A range at the rounding of the numbers (an offset or a drift written
+    // in decimal) is a flat profile.
+    let largest = z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let flat = range <= 1e-10 * largest;
+    let m = |v: f64| format!("{} m", readable(v));
     if !(range <= MAX_ROUGHNESS_RANGE) {
         let finding = format!(
             "heights spanning {} peak to peak ({} on this line, the straight line through the \
              first and last samples removed) are not a rail roughness (at most \
-             {MAX_ROUGHNESS_RANGE} m, docs/formats.md)",
+             {MAX_ROUGHNESS_RANGE:e} m, docs/formats.md)",
             m(range),
             m(worst.1)
         );
         return Err(column.refuse(worst.0, true, &finding));
     }
-    if range > 0.0 && range < MIN_ROUGHNESS_RANGE {
+    if !flat && range > 0.0 && range < MIN_ROUGHNESS_RANGE {
         let finding = format!(
             "heights spanning {} peak to peak are below any roughness measurement (at least \
-             {MIN_ROUGHNESS_RANGE} m, docs/formats.md)",
+             {MIN_ROUGHNESS_RANGE:e} m, docs/formats.md)",
             m(range)
         );
         return Err(column.refuse(worst.0, false, &finding));
