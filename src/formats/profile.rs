@@ -384,7 +384,7 @@ fn check_roughness_range(z: &[f64], column: &HeightColumn) -> Result<()> {
     let largest = z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let flat = range <= 1e-10 * largest;
     let m = |v: f64| format!("{} m", readable(v));
-    if !(range <= MAX_ROUGHNESS_RANGE) {
+    if range > MAX_ROUGHNESS_RANGE {
         let finding = format!(
             "heights spanning {} peak to peak ({} on this line, the straight line through the \
              first and last samples removed) are not a rail roughness (at most \
