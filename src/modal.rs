@@ -87,15 +87,6 @@ pub const MAX_FREQUENCY_HZ: f64 = 1e6;
 /// below 1; 100 keeps overdamped modes (handled exactly) and refuses typos.
 pub const MAX_DAMPING_RATIO: f64 = 100.0;
 
-/// Largest modal mass, kg. A modal mass scaled to unit rail displacement
-/// grows as the rail's share of the mode shrinks, so the bound only
-/// refuses the absurd (1e30 kg, half the Sun's mass).
-pub const MAX_MODAL_MASS: f64 = 1e30;
-
-/// Largest |wheel participation| (wheel per unit rail displacement); like
-/// [`MAX_MODAL_MASS`], a bound on the absurd only.
-pub const MAX_WHEEL_PARTICIPATION: f64 = 1e15;
-
 /// Checks that `value` is finite, > 0 and at most `max`; `why` says why the
 /// bound holds.
 pub(crate) fn require_in_range(field: &str, value: f64, max: f64, why: &str) -> Result<()> {
@@ -125,8 +116,7 @@ impl ModalModel {
     /// Every value finite; mean speed, contact stiffness, frequencies,
     /// damping ratios and modal masses > 0; each at most its bound
     /// ([`MAX_MEAN_SPEED`], [`MAX_CONTACT_STIFFNESS`], [`MAX_FREQUENCY_HZ`],
-    /// [`MAX_DAMPING_RATIO`], [`MAX_MODAL_MASS`],
-    /// [`MAX_WHEEL_PARTICIPATION`]); |wear_gain| < 1; 1 <= wear_acceleration
+    /// [`MAX_DAMPING_RATIO`]); |wear_gain| < 1; 1 <= wear_acceleration
     /// <= [`MAX_WEAR_ACCELERATION`]; each mode's force gain K_ci and static
     /// share K_ci / w_i^2 finite.
     ///
@@ -194,20 +184,12 @@ impl ModalModel {
             MAX_DAMPING_RATIO,
             "track modes have ratios below 1",
         )?;
-        require_in_range(
-            &f("modal_mass"),
-            m.modal_mass,
-            MAX_MODAL_MASS,
-            "kg, not the mass of a wheel and rail mode",
-        )?;
+        // No upper bound on the modal mass and the participation: scaled to
+        // unit rail displacement, both grow without bound as the rail's
+        // share of the mode shrinks (derived chains reach 1e32 kg); the
+        // force gain and the static share must be finite instead.
+        require_positive(&f("modal_mass"), m.modal_mass)?;
         require_finite(&f("wheel_participation"), m.wheel_participation)?;
-        if m.wheel_participation.abs() > MAX_WHEEL_PARTICIPATION {
-            return Err(Error::invalid(
-                f("wheel_participation"),
-                m.wheel_participation,
-                format!("|wheel_participation| must be at most {MAX_WHEEL_PARTICIPATION}"),
-            ));
-        }
         let gain = m.force_gain(self.contact_stiffness);
         let share = gain / m.angular_frequency().powi(2);
         if gain.is_finite() && !share.is_finite() {
@@ -221,9 +203,15 @@ impl ModalModel {
             ));
         }
         if !gain.is_finite() {
+            let q = 1.0 - m.wheel_participation;
+            let (key, value) = if (q * q).is_finite() {
+                ("modal_mass", m.modal_mass)
+            } else {
+                ("wheel_participation", m.wheel_participation)
+            };
             return Err(Error::invalid(
-                f("modal_mass"),
-                m.modal_mass,
+                f(key),
+                value,
                 format!(
                     "the force gain k_c (1 - p)^2 / m = {gain} 1/s^2 is not finite (with \
                      wheel_participation = {})",
@@ -422,11 +410,6 @@ wheel_participation = -0.003507
                 "contact_stiffness = 1.254e9",
                 "contact_stiffness = 1e300",
                 "contact_stiffness",
-            ),
-            (
-                "modal_mass = 50.004",
-                "modal_mass = 1e300",
-                "mode[2].modal_mass",
             ),
             (
                 "modal_mass = 50.004",
