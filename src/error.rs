@@ -51,6 +51,13 @@ pub enum Error {
         /// Why the result cannot be trusted.
         reason: String,
     },
+    /// The caller's cancellation flag was set (e.g. Ctrl-C in a front end);
+    /// the work stopped at a consistent point.
+    #[error("cancelled after {passes_done} passes")]
+    Cancelled {
+        /// Passes done when the work stopped (the state holds exactly these).
+        passes_done: usize,
+    },
 }
 
 impl Error {

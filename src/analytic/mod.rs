@@ -347,6 +347,7 @@ impl AnalyticSolution {
             };
             a.len() == b.len() && key(a) == key(b)
         };
+        refuse_hopeless(&atoms, &[&groups, &narrow], pass_speeds.len())?;
         let mut groupings = vec![];
         let alternative = !same(&groups, &narrow);
         groupings.push(Grouping::new(groups));
@@ -612,6 +613,39 @@ impl AnalyticSolution {
             passes: self.passes,
         }
     }
+}
+
+/// Refuses at once (before any residue is built) a problem every one of
+/// whose pole groupings holds a group that the nearly-confluent expansion
+/// cannot sum in any precision ([`poles::infeasible_group`]): many
+/// distinct but nearly equal speeds (`distinct` of them) chain their poles
+/// into one wide group. Without this check the refusal came after the
+/// whole build, in both precisions (minutes for 10,000 speeds).
+fn refuse_hopeless(
+    atoms: &[poles::Atom],
+    groupings: &[&[poles::Group]],
+    distinct: usize,
+) -> Result<()> {
+    let mut first = None;
+    for g in groupings {
+        match poles::infeasible_group(atoms, g, residues::MAX_EXTRA_TERMS) {
+            Some(found) => first = first.or(Some(found)),
+            None => return Ok(()),
+        }
+    }
+    let Some((m, c, spread)) = first else {
+        return Ok(());
+    };
+    Err(Error::Accuracy {
+        reason: format!(
+            "{distinct} distinct speeds put {m} nearly coincident poles near s = {:.6e}{:+.6e}i \
+             (spread {spread:.3e} 1/s): too many and too far apart for the confluent expansion \
+             in any precision, so the residue sum cannot be formed (refused before the work); \
+             the time-domain simulation or the expected growth rate handle such sequences, \
+             as would fewer distinct speeds (speeds rounded to fewer digits group exactly)",
+            c.re, c.im
+        ),
+    })
 }
 
 fn max_abs(z: &[f64]) -> f64 {

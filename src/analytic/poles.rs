@@ -259,6 +259,42 @@ pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group
     mirror_filter(atoms, chosen, conj)
 }
 
+/// A group of `groups` whose nearly-confluent expansion cannot converge
+/// even in double precision (the most lenient: the fewest terms) within
+/// `max_terms`, judged with a margin of 4 on the scaled spread d (the
+/// grouping's double-precision centre differs a little from the one the
+/// expansion uses): such a group is refused in every precision by
+/// `residues::extra_terms`, so the work can be refused before it starts.
+/// Returns (total order m, centre, spread in 1/s) of the first one.
+pub(crate) fn infeasible_group(
+    atoms: &[Atom],
+    groups: &[Group],
+    max_terms: usize,
+) -> Option<(usize, Complex64, f64)> {
+    let target = 1e-3 * f64::EPSILON / 2.0;
+    groups.iter().filter(|g| g.atoms.len() > 1).find_map(|g| {
+        let m: usize = g.atoms.iter().map(|&i| atoms[i].order).sum();
+        let c = centre(atoms, &g.atoms);
+        let spread = g
+            .atoms
+            .iter()
+            .map(|&i| (atoms[i].value - c).norm())
+            .fold(0.0, f64::max);
+        let r_f = if g.outer_distance.is_finite() {
+            g.outer_distance / 2.0
+        } else {
+            c.norm().max(1.0)
+        };
+        let d = 0.25 * spread / 2f64.powi(r_f.log2().floor() as i32);
+        let mut b = 1.0f64;
+        let feasible = (1..=max_terms).any(|j| {
+            b *= (m + j - 1) as f64 / j as f64 * d;
+            b <= target
+        });
+        (!feasible && d > 0.0).then_some((m, c, spread))
+    })
+}
+
 /// Groups the atoms by the relative tolerance alone (no reach rule): the
 /// alternative tried where the grouping of [`group`] is not accurate enough.
 pub(crate) fn group_by_tolerance(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group> {

@@ -25,7 +25,7 @@ use corrugation::ModalModel;
 use corrugation::formats::{parse_profile, parse_speed_ratios, parse_third_octave_spectrum};
 use corrugation::growth::{AcceleratedWearError, GrowthOptions, accelerated_wear_error};
 use corrugation::multipass::{
-    BandPeak, Checkpoint, Fingerprint, Simd, SimulationOptions, SimulationState, Simulator,
+    BandPeak, CancelFlag, Checkpoint, Fingerprint, Simd, SimulationOptions, SimulationState, Simulator,
     sequence_speeds, simulate_observed,
 };
 use corrugation::profile::{Grid, bump, roughness, sine, step};
@@ -33,7 +33,9 @@ use corrugation::spectrum::SpectrumAnalyser;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use serde::Serialize;
 
-use super::common::{fmt_f64, load_model, read_text, to_json, write_atomic};
+use super::budget::BudgetArgs;
+use super::common::{fmt_f64, load_model, read_text, to_json};
+use super::output::{self, Outputs, Slot, parse_count};
 
 /// Generated initial profiles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -88,102 +90,122 @@ pub enum DistKind {
 }
 
 /// Arguments of `corrugation simulate`.
+///
+/// The initial profile is `--profile-csv FILE` or `--profile KIND` (with
+/// that kind's parameters only); the passes are `--speeds-file FILE` or
+/// `--passes N` with `--speed-ratio A`, `--dist D --std S | --width95 W`, or
+/// neither (every pass at the mean speed). Flags that would be ignored by
+/// the chosen form are refused.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
     /// Modal model TOML (its wear_gain is the real per-pass K_b).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub model: PathBuf,
     /// Measured initial profile: CSV with header x,z (m), x uniform from 0.
-    #[arg(long, conflicts_with = "profile")]
+    #[arg(long, value_name = "FILE", conflicts_with_all = [
+        "profile", "length", "dx", "amplitude", "wavelength", "height", "position",
+        "bump_length", "roughness_spectrum", "roughness_seed",
+    ])]
     pub profile_csv: Option<PathBuf>,
     /// Generated initial profile (on --length / --dx).
     #[arg(long, value_enum)]
     pub profile: Option<ProfileKind>,
-    /// Track length for generated profiles, m (N = length / dx points).
-    #[arg(long, default_value_t = 6.0)]
-    pub length: f64,
-    /// Grid spacing for generated profiles, m.
-    #[arg(long, default_value_t = 2e-4)]
-    pub dx: f64,
-    /// Sine amplitude, m.
-    #[arg(long, default_value_t = 1e-6)]
-    pub amplitude: f64,
-    /// Sine wavelength, m.
-    #[arg(long, default_value_t = 0.074)]
-    pub wavelength: f64,
-    /// Step or bump height, m.
-    #[arg(long, default_value_t = 1e-6)]
-    pub height: f64,
-    /// Step or bump position, m.
-    #[arg(long, default_value_t = 0.1)]
-    pub position: f64,
-    /// Bump length, m.
-    #[arg(long, default_value_t = 1e-3)]
-    pub bump_length: f64,
-    /// One-third-octave roughness spectrum: CSV wavelength_m,level_db (dB re 1 um).
-    #[arg(long)]
+    /// Track length for generated profiles, m (N = length / dx points, 2 to
+    /// 1e9) [default: 6].
+    #[arg(long, value_name = "M")]
+    pub length: Option<f64>,
+    /// Grid spacing for generated profiles, m [default: 0.0002].
+    #[arg(long, value_name = "M")]
+    pub dx: Option<f64>,
+    /// Sine amplitude, m (--profile sine) [default: 1e-6].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub amplitude: Option<f64>,
+    /// Sine wavelength, m (--profile sine) [default: 0.074].
+    #[arg(long, value_name = "M")]
+    pub wavelength: Option<f64>,
+    /// Step or bump height, m (--profile step, bump) [default: 1e-6].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub height: Option<f64>,
+    /// Step or bump position, m (--profile step, bump) [default: 0.1].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub position: Option<f64>,
+    /// Bump length, m (--profile bump) [default: 0.001].
+    #[arg(long, value_name = "M")]
+    pub bump_length: Option<f64>,
+    /// One-third-octave roughness spectrum (--profile roughness): CSV
+    /// wavelength_m,level_db (dB re 1 um).
+    #[arg(long, value_name = "FILE")]
     pub roughness_spectrum: Option<PathBuf>,
-    /// Seed of the random roughness phases.
-    #[arg(long, default_value_t = 0)]
-    pub roughness_seed: u64,
+    /// Seed of the random roughness phases (--profile roughness) [default: 0].
+    #[arg(long, value_name = "N")]
+    pub roughness_seed: Option<u64>,
     /// Speed ratios, one per line, one line per (model) pass.
-    #[arg(long, conflicts_with_all = ["speed_ratio", "dist"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = [
+        "speed_ratio", "dist", "passes", "std", "width95", "seed",
+    ])]
     pub speeds_file: Option<PathBuf>,
     /// A constant speed ratio for every pass (with --passes).
-    #[arg(long, conflicts_with = "dist")]
+    #[arg(long, value_name = "A", conflicts_with_all = ["dist", "std", "width95", "seed"])]
     pub speed_ratio: Option<f64>,
     /// Random speeds (with --std or --width95, --seed, --passes).
     #[arg(long, value_enum)]
     pub dist: Option<DistKind>,
-    /// Standard deviation of the speed ratio.
-    #[arg(long, conflicts_with = "width95")]
+    /// Standard deviation of the speed ratio (with --dist).
+    #[arg(long, value_name = "S", conflicts_with = "width95", requires = "dist")]
     pub std: Option<f64>,
-    /// Width of the central interval holding 95 % of passes.
-    #[arg(long)]
+    /// Width of the central interval holding 95 % of passes (with --dist).
+    #[arg(long, value_name = "W", requires = "dist")]
     pub width95: Option<f64>,
-    /// Seed of the random speeds (ChaCha8, stream 0).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Real passes (with --speed-ratio or --dist); with --acceleration F,
-    /// passes / F model passes are run.
-    #[arg(long)]
-    pub passes: Option<u64>,
-    /// Accelerated-wear factor F: K_b -> F K_b, each model pass standing for F
-    /// real passes. The exact error of the shortcut and eq (36)'s estimate
-    /// are printed on stderr and in the summary.
-    #[arg(long, default_value_t = 1.0)]
+    /// Seed of the random speeds (ChaCha8, stream 0; with --dist) [default: 0].
+    #[arg(long, value_name = "N", requires = "dist")]
+    pub seed: Option<u64>,
+    /// Real passes (with --speed-ratio or --dist, or alone for every pass at
+    /// the mean speed; 50000, 5e4 and 50_000 are accepted); with
+    /// --acceleration F, passes / F model passes are run.
+    #[arg(long, value_name = "N", value_parser = parse_count)]
+    pub passes: Option<usize>,
+    /// Accelerated-wear factor F >= 1: K_b -> F K_b, each model pass standing
+    /// for F real passes. The exact error of the shortcut and eq (36)'s
+    /// estimate are printed on stderr and in the summary.
+    #[arg(long, value_name = "F", default_value_t = 1.0)]
     pub acceleration: f64,
-    /// Profile after the last pass: CSV x,z (m).
-    #[arg(long)]
+    /// Profile after the last pass: CSV x,z (m) (x,z_scaled where the
+    /// profile no longer fits a double, see --summary).
+    #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
     /// Also write the profile after these (model) pass numbers, to
-    /// <out stem>.pass<k>.csv next to --out.
-    #[arg(long, value_delimiter = ',')]
+    /// <out stem>.pass<k>.csv next to --out (comma separated; 0 is the
+    /// initial profile).
+    #[arg(long, value_name = "K,...", value_delimiter = ',', value_parser = parse_count)]
     pub snapshots: Vec<usize>,
     /// Amplitude spectrum of the final profile: CSV frequency_hz,wavelength_m,amplitude.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub spectrum: Option<PathBuf>,
     /// Track the largest spectral peak in this band (Hz at mean speed), e.g. 250,350.
-    #[arg(long, value_delimiter = ',', num_args = 1)]
+    #[arg(long, value_name = "F1,F2", value_delimiter = ',', num_args = 1)]
     pub peak_band: Option<Vec<f64>>,
-    /// CSV of the band's peak against pass number (default <out stem>.peak.csv).
-    #[arg(long)]
+    /// CSV of the band's peak against pass number (with --peak-band)
+    /// [default: <out stem>.peak.csv].
+    #[arg(long, value_name = "FILE", requires = "peak_band")]
     pub peak_out: Option<PathBuf>,
-    /// Record the band's peak every this many passes.
-    #[arg(long, default_value_t = 1)]
-    pub peak_every: usize,
+    /// Record the band's peak every this many passes (with --peak-band)
+    /// [default: 1].
+    #[arg(long, value_name = "K", value_parser = parse_count, requires = "peak_band")]
+    pub peak_every: Option<usize>,
     /// JSON summary of the run.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
-    /// Checkpoint file: saved atomically every --checkpoint-seconds; a rerun of
-    /// the same command resumes from it and writes identical output.
-    #[arg(long)]
+    /// Checkpoint file: saved atomically every --checkpoint-seconds and at
+    /// Ctrl-C; a rerun of the same command resumes from it and writes
+    /// identical output. Locked for the run. Without it, Ctrl-C saves one
+    /// beside --out (<out>.checkpoint) and prints the command to resume.
+    #[arg(long, value_name = "FILE")]
     pub checkpoint: Option<PathBuf>,
-    /// Seconds of work between checkpoints.
-    #[arg(long, default_value_t = 5.0)]
-    pub checkpoint_seconds: f64,
+    /// Seconds of work between checkpoints (with --checkpoint) [default: 5].
+    #[arg(long, value_name = "S", requires = "checkpoint")]
+    pub checkpoint_seconds: Option<f64>,
     /// Threads for the simulation (0: up to two).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = 0, value_parser = parse_count)]
     pub threads: usize,
     /// Instruction set of the fast kernel [default: auto, the best this CPU
     /// has]. Every choice gives the same bits; one the CPU lacks is refused.
@@ -191,9 +213,26 @@ pub struct Args {
     /// values) is read, if set.
     #[arg(long, value_enum)]
     pub simd: Option<SimdKind>,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     /// Testing hook: save the checkpoint after this many passes and stop.
-    #[arg(long, hide = true)]
+    #[arg(long, hide = true, value_parser = parse_count)]
     pub stop_after: Option<usize>,
+}
+
+impl Args {
+    fn length(&self) -> f64 {
+        self.length.unwrap_or(6.0)
+    }
+    fn dx(&self) -> f64 {
+        self.dx.unwrap_or(2e-4)
+    }
+    fn peak_every(&self) -> usize {
+        self.peak_every.unwrap_or(1)
+    }
+    fn checkpoint_seconds(&self) -> f64 {
+        self.checkpoint_seconds.unwrap_or(5.0)
+    }
 }
 
 /// The summary's `acceleration` object: the library's
@@ -246,22 +285,106 @@ struct Summary {
     final_band_peak: Option<BandPeak>,
 }
 
-fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
-    if let Some(p) = &args.profile_csv {
-        let text = read_text(p)?;
-        let profile = parse_profile(&text)
-            .and_then(|p| p.from_origin())
-            .map_err(|e| anyhow!("{}: {e}", p.display()))?;
-        return Ok((profile.spacing, profile.heights));
+/// Refuses a generated-profile parameter that the chosen kind would ignore.
+fn check_profile_flags(args: &Args) -> Result<()> {
+    use ProfileKind::{Bump, Roughness, Sine, Step};
+    let kind = match (args.profile, &args.profile_csv) {
+        (Some(k), _) => k,
+        (None, Some(_)) => return Ok(()),
+        (None, None) => bail!("give an initial profile: --profile-csv FILE or --profile KIND"),
+    };
+    let flags: [(&str, bool, &[ProfileKind]); 7] = [
+        ("--amplitude", args.amplitude.is_some(), &[Sine]),
+        ("--wavelength", args.wavelength.is_some(), &[Sine]),
+        ("--height", args.height.is_some(), &[Step, Bump]),
+        ("--position", args.position.is_some(), &[Step, Bump]),
+        ("--bump-length", args.bump_length.is_some(), &[Bump]),
+        ("--roughness-spectrum", args.roughness_spectrum.is_some(), &[Roughness]),
+        ("--roughness-seed", args.roughness_seed.is_some(), &[Roughness]),
+    ];
+    for (flag, given, kinds) in flags {
+        if given && !kinds.contains(&kind) {
+            let names: Vec<String> = kinds.iter().map(|k| kind_name(*k)).collect();
+            bail!(
+                "{flag} applies to --profile {} only, not to --profile {}",
+                names.join(" or "),
+                kind_name(kind)
+            );
+        }
     }
-    let kind = args
-        .profile
-        .ok_or_else(|| anyhow!("give an initial profile: --profile-csv FILE or --profile KIND"))?;
-    let grid = Grid::from_length(args.length, args.dx)?;
+    Ok(())
+}
+
+fn kind_name(k: ProfileKind) -> String {
+    use clap::ValueEnum;
+    k.to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_string())
+}
+
+/// The library's error of a generated profile with its field named by the
+/// flag that set it (`length` of a bump is `--bump-length`).
+fn flag_error(e: corrugation::Error, flags: &[(&str, &str)]) -> anyhow::Error {
+    match e {
+        corrugation::Error::InvalidParameter {
+            field,
+            value,
+            reason,
+        } => {
+            let flag = flags
+                .iter()
+                .find(|(f, _)| *f == field)
+                .map_or(field.clone(), |(_, flag)| flag.to_string());
+            anyhow!("{flag} = {value}: {reason}")
+        }
+        e => anyhow!("{e}"),
+    }
+}
+
+/// The grid of a generated profile from --length / --dx, refused with the
+/// flags named (2 to 1e9 points).
+fn generated_grid(args: &Args) -> Result<Grid> {
+    let (length, dx) = (args.length(), args.dx());
+    if !(length.is_finite() && length > 0.0) {
+        bail!("--length = {length}: must be a finite number of metres > 0");
+    }
+    if !(dx.is_finite() && dx > 0.0) {
+        bail!("--dx = {dx}: must be a finite number of metres > 0");
+    }
+    let n = (length / dx).round();
+    if !(2.0..=1e9).contains(&n) {
+        bail!("--length {length} / --dx {dx} = {n:e} grid points: need 2 to 1e9");
+    }
+    Grid::from_length(length, dx).map_err(|e| flag_error(e, &[("length", "--length")]))
+}
+
+/// The measured profile of --profile-csv (spacing, heights).
+fn measured_profile(path: &Path) -> Result<(f64, Vec<f64>)> {
+    let text = read_text(path)?;
+    let profile = parse_profile(&text)
+        .and_then(|p| p.from_origin())
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    Ok((profile.spacing, profile.heights))
+}
+
+/// The generated initial profile on `grid`, m.
+fn generated_profile(args: &Args, kind: ProfileKind, grid: Grid) -> Result<Vec<f64>> {
+    let flags = [
+        ("height", "--height"),
+        ("position", "--position"),
+        ("length", "--bump-length"),
+        ("amplitude", "--amplitude"),
+        ("wavelength", "--wavelength"),
+    ];
+    let height = args.height.unwrap_or(1e-6);
+    let position = args.position.unwrap_or(0.1);
     let z = match kind {
-        ProfileKind::Sine => sine(grid, args.amplitude, args.wavelength)?,
-        ProfileKind::Step => step(grid, args.height, args.position)?,
-        ProfileKind::Bump => bump(grid, args.height, args.bump_length, args.position)?,
+        ProfileKind::Sine => sine(
+            grid,
+            args.amplitude.unwrap_or(1e-6),
+            args.wavelength.unwrap_or(0.074),
+        ),
+        ProfileKind::Step => step(grid, height, position),
+        ProfileKind::Bump => bump(grid, height, args.bump_length.unwrap_or(1e-3), position),
         ProfileKind::Roughness => {
             let p = args
                 .roughness_spectrum
@@ -269,15 +392,15 @@ fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
                 .ok_or_else(|| anyhow!("--profile roughness needs --roughness-spectrum FILE"))?;
             let bands = parse_third_octave_spectrum(&read_text(p)?)
                 .map_err(|e| anyhow!("{}: {e}", p.display()))?;
-            roughness(grid, &bands, args.roughness_seed)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?
+            return roughness(grid, &bands, args.roughness_seed.unwrap_or(0))
+                .map_err(|e| anyhow!("{}: {e}", p.display()));
         }
     };
-    Ok((grid.dx, z))
+    z.map_err(|e| flag_error(e, &flags))
 }
 
 /// Model passes from real passes and F.
-fn model_passes(real: u64, factor: f64) -> Result<usize> {
+fn model_passes(real: usize, factor: f64) -> Result<usize> {
     let n = real as f64 / factor;
     let r = n.round();
     if r < 1.0 || (r - n).abs() > 1e-9 * n.max(1.0) {
@@ -286,37 +409,93 @@ fn model_passes(real: u64, factor: f64) -> Result<usize> {
     Ok(r as usize)
 }
 
-fn speed_ratios(args: &Args) -> Result<Vec<f64>> {
-    if let Some(p) = &args.speeds_file {
-        let text = read_text(p)?;
-        return parse_speed_ratios(&text).map_err(|e| anyhow!("{}: {e}", p.display()));
-    }
-    let real = args.passes.ok_or_else(|| {
-        anyhow!("give --speeds-file FILE, or --passes N with --speed-ratio A or --dist")
-    })?;
-    let n = model_passes(real, args.acceleration)?;
-    if let Some(a) = args.speed_ratio {
-        if !(a.is_finite() && a > 0.0) {
+/// The speed ratios of a speeds file, or the number of model passes to
+/// generate (the speeds are generated after the budget check).
+enum Passes {
+    File(Vec<f64>),
+    Generated(usize),
+}
+
+impl Passes {
+    fn of(args: &Args) -> Result<Passes> {
+        if let Some(p) = &args.speeds_file {
+            let text = read_text(p)?;
+            let v = parse_speed_ratios(&text).map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            return Ok(Passes::File(v));
+        }
+        let real = args.passes.ok_or_else(|| {
+            anyhow!("give --speeds-file FILE, or --passes N (with --speed-ratio A or --dist)")
+        })?;
+        if let Some(a) = args.speed_ratio
+            && !(a.is_finite() && a > 0.0)
+        {
             bail!("--speed-ratio = {a}: must be a finite number > 0");
         }
-        return Ok(vec![a; n]);
+        if args.dist.is_some() && args.std.is_none() && args.width95.is_none() {
+            bail!("--dist needs one of --std S or --width95 W");
+        }
+        Ok(Passes::Generated(model_passes(real, args.acceleration)?))
     }
-    let dist = match args.dist {
-        None => return Ok(vec![1.0; n]),
-        Some(d) => d,
-    };
-    let family = match dist {
-        DistKind::Normal => Family::Normal,
-        DistKind::Uniform => Family::Uniform,
-        DistKind::Triangular => Family::Triangular,
-    };
-    let spread = match (args.std, args.width95) {
-        (Some(s), None) => Spread::Std(s),
-        (None, Some(w)) => Spread::Width95(w),
-        _ => bail!("--dist needs exactly one of --std S or --width95 W"),
-    };
-    let d = SpeedDistribution::symmetric(family, spread)?;
-    Ok(sequence_speeds(&d, args.seed, 0, n))
+
+    fn count(&self) -> usize {
+        match self {
+            Passes::File(v) => v.len(),
+            Passes::Generated(n) => *n,
+        }
+    }
+
+    fn speeds(self, args: &Args) -> Result<Vec<f64>> {
+        let n = match self {
+            Passes::File(v) => return Ok(v),
+            Passes::Generated(n) => n,
+        };
+        if let Some(a) = args.speed_ratio {
+            return Ok(vec![a; n]);
+        }
+        let Some(dist) = args.dist else {
+            return Ok(vec![1.0; n]);
+        };
+        let family = match dist {
+            DistKind::Normal => Family::Normal,
+            DistKind::Uniform => Family::Uniform,
+            DistKind::Triangular => Family::Triangular,
+        };
+        let spread = match (args.std, args.width95) {
+            (Some(s), None) => Spread::Std(s),
+            (None, Some(w)) => Spread::Width95(w),
+            _ => bail!("--dist needs exactly one of --std S or --width95 W"),
+        };
+        let d = SpeedDistribution::symmetric(family, spread).map_err(|e| {
+            let flag = if args.std.is_some() { "--std" } else { "--width95" };
+            anyhow!("{flag}: {e}")
+        })?;
+        Ok(sequence_speeds(&d, args.seed.unwrap_or(0), 0, n))
+    }
+}
+
+/// Mode-steps (grid points x passes x modes) per second of the fast kernel
+/// on one core, measured with the release build on this project's 2-core
+/// machine (30,000 points x 20,000 passes x 2 modes in 0.6 s of CPU; about
+/// 4e9 with the two-thread pipeline).
+const MODE_STEPS_PER_SECOND_PER_THREAD: f64 = 2e9;
+
+/// Memory (bytes) and time (s) of a run, estimated from its sizes: per
+/// grid point the initial profile, the state, the scratch buffer and the
+/// checkpoint's copy (8 bytes each), the checkpoint's text (~24), the
+/// spectrum's buffers and text (~64) and ~48 bytes of CSV text for the
+/// final profile and each snapshot held until the commit; per pass the
+/// speed ratio and its coefficients (~16 + 32 per mode); 100 bytes per
+/// band-peak row; 50 MB for the program. Time: points x passes x modes at
+/// [`MODE_STEPS_PER_SECOND_PER_THREAD`] per thread (up to two).
+fn estimate(points: usize, passes: usize, modes: usize, snapshots: usize, peak_rows: usize, threads: usize) -> (f64, f64) {
+    let (n, p, m) = (points as f64, passes as f64, modes.max(1) as f64);
+    let bytes = n * (32.0 + 24.0 + 64.0 + 48.0 * (1.0 + snapshots as f64))
+        + p * (16.0 + 32.0 * m)
+        + 100.0 * peak_rows as f64
+        + 5e7;
+    let threads = if threads == 0 { 2.0 } else { threads.min(2) as f64 };
+    let seconds = n * p * m / (MODE_STEPS_PER_SECOND_PER_THREAD * threads);
+    (bytes, seconds)
 }
 
 fn profile_csv(dx: f64, z: &[f64], log2_scale: i64) -> (String, bool) {
@@ -416,16 +595,66 @@ struct Run {
     options: SimulationOptions,
 }
 
+/// Checks the flags that need no file: the band, the intervals.
+fn check_scalars(args: &Args) -> Result<Option<(f64, f64)>> {
+    let factor = args.acceleration;
+    if !(factor.is_finite() && factor >= 1.0) {
+        bail!("--acceleration = {factor}: must be a finite number >= 1");
+    }
+    if args.peak_every() == 0 {
+        bail!("--peak-every = 0: must be >= 1");
+    }
+    let cs = args.checkpoint_seconds();
+    if !(cs.is_finite() && cs > 0.0) {
+        bail!("--checkpoint-seconds = {cs}: must be > 0");
+    }
+    check_profile_flags(args)?;
+    Ok(match &args.peak_band {
+        None => None,
+        Some(v) if v.len() == 2 && v[0].is_finite() && v[1].is_finite() && v[1] > v[0] => {
+            Some((v[0], v[1]))
+        }
+        Some(v) => bail!("--peak-band = {v:?}: give two frequencies F1,F2 (Hz) with F1 < F2"),
+    })
+}
+
 impl Run {
-    /// Reads and checks every input before any pass runs.
+    /// Reads and checks every input, and the memory and time of the run,
+    /// before anything large is allocated or any pass runs.
     fn prepare(args: &Args) -> Result<Run> {
+        let band = check_scalars(args)?;
         let real_model = load_model(&args.model)?;
         let factor = args.acceleration;
-        if !(factor.is_finite() && factor >= 1.0) {
-            bail!("--acceleration = {factor}: must be a finite number >= 1");
+        let measured = args.profile_csv.as_deref().map(measured_profile).transpose()?;
+        let grid = match &measured {
+            Some((dx, z)) => Grid { dx: *dx, points: z.len() },
+            None => generated_grid(args)?,
+        };
+        let passes = Passes::of(args)?;
+        let n = passes.count();
+        if let Some(k) = args.snapshots.iter().find(|&&k| k > n) {
+            bail!("--snapshots: pass {k} is beyond the {n} passes of the run");
         }
-        let (dx, initial) = initial_profile(args)?;
-        let speeds = speed_ratios(args)?;
+        let peak_rows = if band.is_some() { n / args.peak_every() + 1 } else { 0 };
+        let (bytes, seconds) = estimate(
+            grid.points,
+            n,
+            real_model.modes.len(),
+            args.snapshots.len(),
+            peak_rows,
+            args.threads,
+        );
+        args.budget.check(
+            &format!("the simulation ({} points x {n} passes)", grid.points),
+            bytes,
+            seconds,
+        )?;
+        let (dx, initial) = match (measured, args.profile) {
+            (Some(m), _) => m,
+            (None, Some(kind)) => (grid.dx, generated_profile(args, kind, grid)?),
+            (None, None) => bail!("give an initial profile: --profile-csv FILE or --profile KIND"),
+        };
+        let speeds = passes.speeds(args)?;
         let (model, acceleration) = if factor > 1.0 {
             let real_passes = speeds.len() as f64 * factor;
             (
@@ -435,29 +664,10 @@ impl Run {
         } else {
             (real_model, None)
         };
-        let band = match &args.peak_band {
-            None => None,
-            Some(v) if v.len() == 2 && v[0].is_finite() && v[1] > v[0] => Some((v[0], v[1])),
-            Some(v) => bail!("--peak-band = {v:?}: give two frequencies F1,F2 (Hz) with F1 < F2"),
-        };
-        if args.peak_every == 0 {
-            bail!("--peak-every = 0: must be >= 1");
-        }
-        if !(args.checkpoint_seconds.is_finite() && args.checkpoint_seconds > 0.0) {
-            bail!(
-                "--checkpoint-seconds = {}: must be > 0",
-                args.checkpoint_seconds
-            );
-        }
-        if let Some(k) = args.snapshots.iter().find(|&&k| k > speeds.len()) {
-            bail!(
-                "--snapshots: pass {k} is beyond the {} passes of the run",
-                speeds.len()
-            );
-        }
         let options = SimulationOptions {
             threads: (args.threads > 0).then_some(args.threads),
             simd: simd_choice(args.simd)?,
+            cancel: Some(CancelFlag::from_static(output::interrupt())),
             ..SimulationOptions::default()
         };
         // Validates the model on the grid early.
@@ -491,7 +701,7 @@ impl Run {
         let total = self.speeds.len();
         let mut observe: Vec<usize> = args.snapshots.clone();
         if self.band.is_some() {
-            observe.extend((0..=total).step_by(args.peak_every));
+            observe.extend((0..=total).step_by(args.peak_every()));
         }
         let steps = (self.initial.len().max(1) * self.model.modes.len()) as f64;
         let per_chunk = (2e8 / steps).max(1.0) as usize;
@@ -504,7 +714,7 @@ impl Run {
 }
 
 /// What the observer records after the passes it sees: band peaks,
-/// snapshots and checkpoints.
+/// snapshots (held until the commit) and checkpoints.
 struct Recorder<'a> {
     args: &'a Args,
     dx: f64,
@@ -512,6 +722,8 @@ struct Recorder<'a> {
     analyser: SpectrumAnalyser,
     fingerprint: Fingerprint,
     peaks: Vec<BandPeak>,
+    /// Snapshots taken: (pass, CSV text).
+    snapshots: Vec<(usize, String)>,
     /// The pass the run (re)started from.
     first_pass: usize,
     last_save: Instant,
@@ -522,7 +734,7 @@ impl Recorder<'_> {
     fn record(&mut self, st: &SimulationState) -> Result<()> {
         let k = st.passes_done;
         if let Some((lo, hi)) = self.band
-            && k.is_multiple_of(self.args.peak_every)
+            && k.is_multiple_of(self.args.peak_every())
             && self.peaks.last().is_none_or(|r| r.pass < k)
             && (k > self.first_pass || self.peaks.is_empty())
         {
@@ -539,33 +751,48 @@ impl Recorder<'_> {
                 ln_amplitude: p.amplitude.ln() + st.log_scale(),
             });
         }
-        if self.args.snapshots.contains(&k) && (k > self.first_pass || k == 0) {
+        if self.args.snapshots.contains(&k)
+            && (k > self.first_pass || k == 0)
+            && self.snapshots.last().is_none_or(|s| s.0 < k)
+        {
             let (text, _) = profile_csv(self.dx, &st.profile, st.log2_scale);
-            let path = sibling(&self.args.out, &format!(".pass{k}.csv"));
-            write_atomic(&path, text.as_bytes())?;
+            self.snapshots.push((k, text));
         }
         if let Some(c) = &self.args.checkpoint
             && (self.last_save.elapsed() >= self.interval || self.args.stop_after == Some(k))
         {
-            let ck = Checkpoint {
-                fingerprint: self.fingerprint,
-                state: st.clone(),
-                band_peaks: self.peaks.clone(),
-            };
-            ck.save(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
+            self.checkpoint(st).save(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
             self.last_save = Instant::now();
         }
         Ok(())
     }
+
+    /// The checkpoint of the state `st`.
+    fn checkpoint(&self, st: &SimulationState) -> Checkpoint {
+        Checkpoint {
+            fingerprint: self.fingerprint,
+            state: st.clone(),
+            band_peaks: self.peaks.clone(),
+        }
+    }
+}
+
+/// How the passes ended.
+enum Ending {
+    Finished,
+    /// Stopped by --stop-after.
+    Stopped,
+    /// Stopped by Ctrl-C / SIGTERM.
+    Interrupted,
 }
 
 /// Runs the passes from the checkpoint `ck` (or the start) to the end,
-/// recording as it goes; the final state and the recorder.
+/// recording as it goes; the state reached, the recorder and how it ended.
 fn run_passes<'a>(
     args: &'a Args,
     run: &Run,
     ck: Checkpoint,
-) -> Result<(SimulationState, Recorder<'a>)> {
+) -> Result<(SimulationState, Recorder<'a>, Ending)> {
     let mut state = ck.state;
     let observe = run.observe_after(args, state.passes_done);
     let bar = if std::io::stderr().is_terminal() {
@@ -581,9 +808,10 @@ fn run_passes<'a>(
         analyser: SpectrumAnalyser::new(run.initial.len(), run.dx, run.model.mean_speed)?,
         fingerprint: ck.fingerprint,
         peaks: ck.band_peaks,
+        snapshots: Vec::new(),
         first_pass: state.passes_done,
         last_save: Instant::now(),
-        interval: Duration::from_secs_f64(args.checkpoint_seconds),
+        interval: Duration::from_secs_f64(args.checkpoint_seconds()),
     };
     let mut failure: Option<anyhow::Error> = None;
     let mut stopped = false;
@@ -612,28 +840,22 @@ fn run_passes<'a>(
     if let Some(e) = failure {
         return Err(e);
     }
-    if stopped && !finished {
-        let saved = if args.checkpoint.is_some() {
-            " (checkpoint saved)"
-        } else {
-            ""
-        };
-        bail!(
-            "stopped after pass {} as asked by --stop-after{saved}",
-            state.passes_done
-        );
-    }
-    Ok((state, rec))
+    let ending = match (finished, stopped) {
+        (true, _) => Ending::Finished,
+        (false, true) => Ending::Stopped,
+        (false, false) => Ending::Interrupted,
+    };
+    Ok((state, rec, ending))
 }
 
-/// Writes the final profile (and says so where it had to be written
-/// scaled) and its spectrum; whether the profile was scaled.
-fn write_profile(
+/// The final profile's CSV (and says so where it had to be written
+/// scaled), whether it was scaled, and its spectrum's CSV.
+fn profile_texts(
     args: &Args,
     run: &Run,
     state: &SimulationState,
     rec: &mut Recorder,
-) -> Result<bool> {
+) -> Result<(String, bool, Option<String>)> {
     let (text, scaled) = profile_csv(run.dx, &state.profile, state.log2_scale);
     if scaled {
         eprintln!(
@@ -643,25 +865,27 @@ fn write_profile(
             fmt_f64(state.log_scale())
         );
     }
-    write_atomic(&args.out, text.as_bytes())?;
-    if let Some(p) = &args.spectrum {
-        let mut s = String::from("frequency_hz,wavelength_m,amplitude\n");
-        let scale = state.log_scale().exp();
-        for b in rec.analyser.spectrum(&state.profile)? {
-            s.push_str(&format!(
-                "{},{},{}\n",
-                fmt_f64(b.frequency_hz),
-                fmt_f64(b.wavelength_m),
-                fmt_f64(b.amplitude * scale)
-            ));
+    let spectrum = match &args.spectrum {
+        None => None,
+        Some(_) => {
+            let mut s = String::from("frequency_hz,wavelength_m,amplitude\n");
+            let scale = state.log_scale().exp();
+            for b in rec.analyser.spectrum(&state.profile)? {
+                s.push_str(&format!(
+                    "{},{},{}\n",
+                    fmt_f64(b.frequency_hz),
+                    fmt_f64(b.wavelength_m),
+                    fmt_f64(b.amplitude * scale)
+                ));
+            }
+            Some(s)
         }
-        write_atomic(p, s.as_bytes())?;
-    }
-    Ok(scaled)
+    };
+    Ok((text, scaled, spectrum))
 }
 
 /// The band peaks' CSV (--peak-out, default <out stem>.peak.csv).
-fn write_peaks(args: &Args, peaks: &[BandPeak]) -> Result<()> {
+fn peaks_csv(peaks: &[BandPeak]) -> String {
     let mut s = String::from("pass,frequency_hz,wavelength_m,ln_amplitude,amplitude\n");
     for r in peaks {
         s.push_str(&format!(
@@ -673,11 +897,7 @@ fn write_peaks(args: &Args, peaks: &[BandPeak]) -> Result<()> {
             fmt_f64(r.ln_amplitude.exp())
         ));
     }
-    let path = args
-        .peak_out
-        .clone()
-        .unwrap_or_else(|| sibling(&args.out, ".peak.csv"));
-    write_atomic(&path, s.as_bytes())
+    s
 }
 
 /// The --summary JSON.
@@ -705,10 +925,141 @@ fn summary(run: &Run, state: &SimulationState, peaks: &[BandPeak], scaled: bool)
     }
 }
 
-/// Runs the subcommand.
+/// The outputs of a run, declared (checked writable, same-file pairs
+/// refused, locked) before the work.
+struct Slots {
+    out: Slot,
+    spectrum: Option<Slot>,
+    summary: Option<Slot>,
+    peaks: Option<Slot>,
+    /// (pass, slot) of every snapshot.
+    snapshots: Vec<(usize, Slot)>,
+    /// The checkpoint (--checkpoint, or <out>.checkpoint for Ctrl-C): never
+    /// set, only declared and locked; saved by the run itself.
+    checkpoint: PathBuf,
+}
+
+/// The checkpoint Ctrl-C saves when no --checkpoint is given: <out>.checkpoint.
+fn default_checkpoint(out: &Path) -> PathBuf {
+    let mut name = out.file_name().map_or_else(Default::default, |n| n.to_os_string());
+    name.push(".checkpoint");
+    out.with_file_name(name)
+}
+
+/// Declares the inputs and the outputs except the snapshots (whose number
+/// is checked against the budget first).
+fn declare(args: &Args, outputs: &mut Outputs) -> Result<Slots> {
+    outputs.input("--model", &args.model);
+    let inputs = [
+        ("--profile-csv", &args.profile_csv),
+        ("--speeds-file", &args.speeds_file),
+        ("--roughness-spectrum", &args.roughness_spectrum),
+    ];
+    for (flag, p) in inputs {
+        if let Some(p) = p {
+            outputs.input(flag, p);
+        }
+    }
+    let out = outputs.file("--out", &args.out)?;
+    let spectrum = outputs.optional("--spectrum", args.spectrum.as_deref())?;
+    let summary = outputs.optional("--summary", args.summary.as_deref())?;
+    let peaks = match &args.peak_band {
+        None => None,
+        Some(_) => {
+            let path = args
+                .peak_out
+                .clone()
+                .unwrap_or_else(|| sibling(&args.out, ".peak.csv"));
+            Some(outputs.file("--peak-out", &path)?)
+        }
+    };
+    let checkpoint = match &args.checkpoint {
+        Some(c) => {
+            outputs.file("--checkpoint", c)?;
+            c.clone()
+        }
+        None => {
+            let c = default_checkpoint(&args.out);
+            outputs.file("the Ctrl-C checkpoint (beside --out)", &c)?;
+            if c.exists() {
+                eprintln!(
+                    "note: {} exists (an interrupted run?); this run starts afresh: add \
+                     --checkpoint {} to resume from it",
+                    c.display(),
+                    c.display()
+                );
+            }
+            c
+        }
+    };
+    Ok(Slots {
+        out,
+        spectrum,
+        summary,
+        peaks,
+        snapshots: Vec::new(),
+        checkpoint,
+    })
+}
+
+/// Declares the snapshot files <out stem>.pass<k>.csv.
+fn declare_snapshots(args: &Args, outputs: &mut Outputs, slots: &mut Slots) -> Result<()> {
+    let mut passes = args.snapshots.clone();
+    passes.sort_unstable();
+    passes.dedup();
+    for k in passes {
+        let path = sibling(&args.out, &format!(".pass{k}.csv"));
+        slots
+            .snapshots
+            .push((k, outputs.file(&format!("--snapshots {k}"), &path)?));
+    }
+    Ok(())
+}
+
+/// The command that resumes this run: the same arguments, with
+/// `--checkpoint PATH` added where it was not given.
+fn resume_command(checkpoint: &Path) -> String {
+    let mut words: Vec<String> = std::env::args().collect();
+    if let Some(k) = words.iter().position(|w| w == "--stop-after") {
+        words.drain(k..(k + 2).min(words.len()));
+    }
+    if !words.iter().any(|w| w == "--checkpoint" || w.starts_with("--checkpoint=")) {
+        words.push("--checkpoint".into());
+        words.push(checkpoint.display().to_string());
+    }
+    let quote = |w: &String| {
+        let plain = !w.is_empty()
+            && w
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
+        if plain {
+            w.clone()
+        } else {
+            format!("'{}'", w.replace('\'', "'\\''"))
+        }
+    };
+    words.iter().map(quote).collect::<Vec<_>>().join(" ")
+}
+
+/// Sets the snapshot files taken so far (written at the commit).
+fn set_snapshots(outputs: &mut Outputs, slots: &Slots, rec: &mut Recorder) {
+    for (k, text) in rec.snapshots.drain(..) {
+        if let Some((_, slot)) = slots.snapshots.iter().find(|(p, _)| *p == k) {
+            outputs.set(*slot, text);
+        }
+    }
+}
+
+/// Runs the subcommand: declares the outputs, checks the inputs and the
+/// budget, runs the passes (resuming from the checkpoint), and commits
+/// every output at the end. Ctrl-C saves the checkpoint and the snapshots
+/// taken, prints the command that resumes, and exits 130.
 pub fn run(args: Args) -> Result<()> {
+    let mut outputs = Outputs::new();
+    let mut slots = declare(&args, &mut outputs)?;
     let run = Run::prepare(&args)?;
-    let fingerprint = run.fingerprint(args.peak_every);
+    declare_snapshots(&args, &mut outputs, &mut slots)?;
+    let fingerprint = run.fingerprint(args.peak_every());
     let ck = match &args.checkpoint {
         Some(c) => Checkpoint::resume_or_start(c, fingerprint, &run.initial)
             .map_err(|e| anyhow!("{}: {e}", c.display()))?,
@@ -720,15 +1071,51 @@ pub fn run(args: Args) -> Result<()> {
             ck.state.passes_done
         );
     }
-    let (state, mut rec) = run_passes(&args, &run, ck)?;
-    let scaled = write_profile(&args, &run, &state, &mut rec)?;
-    if run.band.is_some() {
-        write_peaks(&args, &rec.peaks)?;
+    let (state, mut rec, ending) = run_passes(&args, &run, ck)?;
+    set_snapshots(&mut outputs, &slots, &mut rec);
+    match ending {
+        Ending::Finished => {}
+        Ending::Stopped => {
+            outputs.commit()?;
+            let saved = if args.checkpoint.is_some() {
+                " (checkpoint saved)"
+            } else {
+                ""
+            };
+            bail!(
+                "stopped after pass {} as asked by --stop-after{saved}",
+                state.passes_done
+            );
+        }
+        Ending::Interrupted => {
+            let c = &slots.checkpoint;
+            rec.checkpoint(&state)
+                .save(c)
+                .map_err(|e| anyhow!("{}: {e}", c.display()))?;
+            outputs.commit()?;
+            return Err(output::Interrupted(format!(
+                "saved the checkpoint after pass {} of {} to {}; resume with:\n  {}",
+                state.passes_done,
+                run.speeds.len(),
+                c.display(),
+                resume_command(c)
+            ))
+            .into());
+        }
     }
-    if let Some(p) = &args.summary {
+    let (text, scaled, spectrum) = profile_texts(&args, &run, &state, &mut rec)?;
+    outputs.set(slots.out, text);
+    if let (Some(slot), Some(text)) = (slots.spectrum, spectrum) {
+        outputs.set(slot, text);
+    }
+    if let Some(slot) = slots.peaks {
+        outputs.set(slot, peaks_csv(&rec.peaks));
+    }
+    if let Some(slot) = slots.summary {
         let s = summary(&run, &state, &rec.peaks, scaled);
-        write_atomic(p, to_json(&s)?.as_bytes())?;
+        outputs.set(slot, to_json(&s)?);
     }
+    outputs.commit()?;
     if let Some(c) = &args.checkpoint {
         Checkpoint::remove(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
     }

@@ -37,6 +37,8 @@
 //! and instruction set (tested).
 
 use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Result};
 use crate::modal::ModalModel;
@@ -69,6 +71,87 @@ pub enum Kernel {
     Reference,
 }
 
+/// A cancellation flag a simulation polls between wavefront blocks (about
+/// every [`CANCEL_POLL_MODE_STEPS`] mode-steps, a few hundredths of a second
+/// of work): once it is set the run stops at the next block boundary with a
+/// consistent state. The front end owns the flag and its signal handling
+/// (the command line sets one on Ctrl-C; a Python front end its own).
+///
+/// # Example
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::multipass::{CancelFlag, SimulationOptions, SimulationState, simulate_observed};
+/// let m = ModalModel::example(1e-4);
+/// let flag = CancelFlag::new();
+/// flag.cancel();
+/// let opts = SimulationOptions { cancel: Some(flag.clone()), ..SimulationOptions::default() };
+/// let mut st = SimulationState::initial(&vec![1e-6; 300]);
+/// let done = simulate_observed(&m, 2e-4, &mut st, &[1.0; 40], &opts, &[], |_| {
+///     std::ops::ControlFlow::Continue(())
+/// })
+/// .unwrap();
+/// assert!(!done && st.passes_done == 0); // stopped before the first block
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct CancelFlag(Flag);
+
+#[derive(Debug, Clone)]
+enum Flag {
+    Shared(Arc<AtomicBool>),
+    Static(&'static AtomicBool),
+}
+
+impl Default for Flag {
+    fn default() -> Self {
+        Flag::Shared(Arc::new(AtomicBool::new(false)))
+    }
+}
+
+impl CancelFlag {
+    /// A new flag, not set.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A flag shared with the caller.
+    pub fn shared(flag: Arc<AtomicBool>) -> Self {
+        CancelFlag(Flag::Shared(flag))
+    }
+
+    /// A flag in a static (e.g. one set by a signal handler).
+    pub fn from_static(flag: &'static AtomicBool) -> Self {
+        CancelFlag(Flag::Static(flag))
+    }
+
+    fn atomic(&self) -> &AtomicBool {
+        match &self.0 {
+            Flag::Shared(a) => a,
+            Flag::Static(a) => a,
+        }
+    }
+
+    /// Sets the flag: the run stops at its next poll.
+    pub fn cancel(&self) {
+        self.atomic().store(true, Ordering::SeqCst);
+    }
+
+    /// Whether the flag is set.
+    pub fn is_cancelled(&self) -> bool {
+        self.atomic().load(Ordering::Relaxed)
+    }
+}
+
+impl PartialEq for CancelFlag {
+    /// The same flag (not merely the same value).
+    fn eq(&self, other: &Self) -> bool {
+        std::ptr::eq(self.atomic(), other.atomic())
+    }
+}
+
+/// Mode-steps (passes x grid points x modes) between two polls of a
+/// [`CancelFlag`]: about 0.06 s of work at the kernel's ~4e9 mode-steps/s.
+pub const CANCEL_POLL_MODE_STEPS: f64 = 2.5e8;
+
 /// Options of a simulation run. None of them changes the result's bits.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOptions {
@@ -90,6 +173,11 @@ pub struct SimulationOptions {
     /// Threads for one sequence: 1, or 2 to pipeline wavefront blocks over two
     /// cores (`None`: two where the machine has them). Same bits for any value.
     pub threads: Option<usize>,
+    /// Stop at the next wavefront block once this flag is set (`None`: run
+    /// to the end). [`Simulator::advance`] and [`simulate`] then return
+    /// [`Error::Cancelled`], [`simulate_observed`] returns `Ok(false)`; the
+    /// state holds exactly the passes done.
+    pub cancel: Option<CancelFlag>,
 }
 
 impl Default for SimulationOptions {
@@ -102,6 +190,7 @@ impl Default for SimulationOptions {
             renormalise_bound: 2f64.powi(256),
             renormalise_every: None,
             threads: None,
+            cancel: None,
         }
     }
 }
@@ -224,7 +313,23 @@ impl Simulator {
         &self.options
     }
 
+    /// Passes run between two polls of the cancellation flag on a grid of
+    /// `points`: about [`CANCEL_POLL_MODE_STEPS`] mode-steps, whole
+    /// two-thread wavefront blocks (unlimited without a flag).
+    fn poll_passes(&self, points: usize) -> usize {
+        if self.options.cancel.is_none() {
+            return usize::MAX;
+        }
+        let per_pass = (points.max(1) * self.pass.mode_count().max(1)) as f64;
+        let block = 2 * self.options.block_passes.max(1);
+        let blocks = (CANCEL_POLL_MODE_STEPS / per_pass / block as f64).ceil();
+        block * (blocks.max(1.0) as usize)
+    }
+
     /// Runs the passes of `speed_ratios` (one per pass, in order) on `state`.
+    /// With a [`SimulationOptions::cancel`] flag set it stops at the next
+    /// wavefront block with [`Error::Cancelled`], `state` holding exactly
+    /// the passes done (a valid checkpoint).
     pub fn advance(&self, state: &mut SimulationState, speed_ratios: &[f64]) -> Result<()> {
         for (k, &a) in speed_ratios.iter().enumerate() {
             TimeDomainPass::check_speed_ratio(a).map_err(|_| {
@@ -247,8 +352,16 @@ impl Simulator {
         let mut rest = speed_ratios;
         while !rest.is_empty() {
             let to_boundary = period - state.passes_done % period;
-            let (chunk, tail) = rest.split_at(to_boundary.min(rest.len()));
+            let piece = self.poll_passes(state.profile.len());
+            let (chunk, tail) = rest.split_at(to_boundary.min(rest.len()).min(piece));
             rest = tail;
+            if let Some(flag) = &self.options.cancel
+                && flag.is_cancelled()
+            {
+                return Err(Error::Cancelled {
+                    passes_done: state.passes_done,
+                });
+            }
             let coefs = chunk
                 .iter()
                 .map(|&a| self.pass.coefficients(a))
@@ -342,7 +455,9 @@ pub fn simulate(
 /// `observe_after` (pass numbers counted from 1; 0 means the initial state)
 /// and after the last pass. The observer may stop the run early by returning
 /// `ControlFlow::Break` (the "stop after k passes" hook: the state is then a
-/// valid checkpoint). Returns whether the run reached the end.
+/// valid checkpoint), and a set [`SimulationOptions::cancel`] flag stops it
+/// at the next wavefront block (the state again a valid checkpoint). Returns
+/// whether the run reached the end.
 ///
 /// # Example
 /// Stopped after pass 2 and continued, a run gives the bits of an
@@ -396,7 +511,10 @@ pub fn simulate_observed(
     for stop in stops {
         if stop > state.passes_done {
             let from = state.passes_done;
-            sim.advance(state, &speed_ratios[from..stop])?;
+            match sim.advance(state, &speed_ratios[from..stop]) {
+                Err(Error::Cancelled { .. }) => return Ok(false),
+                r => r?,
+            }
         }
         if observer(state).is_break() {
             return Ok(state.passes_done == speed_ratios.len());

@@ -175,6 +175,7 @@ pub(super) fn in_context(e: Error, context: &str) -> Error {
         Error::Accuracy { reason } => Error::Accuracy {
             reason: format!("{context}: {reason}"),
         },
+        e @ Error::Cancelled { .. } => e,
         Error::Line {
             what,
             line,
