@@ -490,3 +490,119 @@ fn roughness_profile_from_a_third_octave_file() {
         "{e}"
     );
 }
+
+fn interrupt_run_args(dir: &Path, tag: &str, model: &Path) -> Vec<String> {
+    let d = dir.join(tag);
+    std::fs::create_dir_all(&d).unwrap();
+    let p = |f: &str| d.join(f).to_str().unwrap().to_string();
+    [
+        "--model",
+        model.to_str().unwrap(),
+        "--profile",
+        "bump",
+        "--length",
+        "1.2",
+        "--dist",
+        "normal",
+        "--std",
+        "0.05",
+        "--seed",
+        "4",
+        "--passes",
+        "6e5",
+        "--snapshots",
+        "50",
+        "--peak-band",
+        "250,350",
+        "--peak-every",
+        "1000",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([
+        "--out".into(),
+        p("out.csv"),
+        "--spectrum".into(),
+        p("spec.csv"),
+        "--summary".into(),
+        p("sum.json"),
+    ])
+    .collect()
+}
+
+/// Waits until `path` exists (or the child ends), at most 60 s.
+fn wait_for_file(child: &mut std::process::Child, path: &Path) {
+    let t0 = std::time::Instant::now();
+    while !path.exists() && t0.elapsed().as_secs() < 60 {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+#[test]
+fn ctrl_c_saves_a_checkpoint_says_how_to_resume_and_the_resumed_run_is_identical() {
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(dir.path(), "m.toml", MODEL);
+    let o = bin()
+        .arg("simulate")
+        .args(interrupt_run_args(dir.path(), "plain", &model))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let args = interrupt_run_args(dir.path(), "cut", &model);
+    let cut = dir.path().join("cut");
+    let mut child = bin()
+        .arg("simulate")
+        .args(&args)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The run holds the lock on its outputs: a second run on the same
+    // checkpoint is refused, naming the file and the process.
+    let ck = cut.join("out.csv.checkpoint");
+    wait_for_file(&mut child, &cut.join(".out.csv.lock"));
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    let mut other = interrupt_run_args(dir.path(), "other", &model);
+    other.extend(["--checkpoint".into(), ck.to_str().unwrap().into()]);
+    let o = bin().arg("simulate").args(&other).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("out.csv.checkpoint") && e.contains(&format!("process {}", child.id())),
+        "{e}"
+    );
+    let sent = std::time::Instant::now();
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let stopped_in = sent.elapsed().as_secs_f64();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{e}");
+    assert!(stopped_in < 3.0, "took {stopped_in} s to stop");
+    assert!(ck.exists(), "no checkpoint: {e}");
+    assert!(e.contains("resume with") && e.contains("--checkpoint"), "{e}");
+    assert!(!cut.join("out.csv").exists(), "an interrupted run wrote --out");
+    assert!(!cut.join(".out.csv.lock").exists(), "the lock is left");
+    // Resume with the printed command's extra flag.
+    let mut resumed = args.clone();
+    resumed.extend(["--checkpoint".into(), ck.to_str().unwrap().into()]);
+    let o = bin().arg("simulate").args(&resumed).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{e}");
+    assert!(e.contains("resuming"), "{e}");
+    let files = ["out.csv", "out.peak.csv", "spec.csv", "sum.json", "out.pass50.csv"];
+    for f in files {
+        assert_eq!(
+            std::fs::read(dir.path().join("plain").join(f)).unwrap(),
+            std::fs::read(cut.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert!(!ck.exists(), "the finished run leaves its checkpoint");
+}
