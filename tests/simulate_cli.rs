@@ -586,8 +586,14 @@ fn ctrl_c_saves_a_checkpoint_says_how_to_resume_and_the_resumed_run_is_identical
     assert_eq!(out.status.code(), Some(130), "{e}");
     assert!(stopped_in < 3.0, "took {stopped_in} s to stop");
     assert!(ck.exists(), "no checkpoint: {e}");
-    assert!(e.contains("resume with") && e.contains("--checkpoint"), "{e}");
-    assert!(!cut.join("out.csv").exists(), "an interrupted run wrote --out");
+    assert!(
+        e.contains("resume with") && e.contains("--checkpoint"),
+        "{e}"
+    );
+    assert!(
+        !cut.join("out.csv").exists(),
+        "an interrupted run wrote --out"
+    );
     assert!(!cut.join(".out.csv.lock").exists(), "the lock is left");
     // Resume with the printed command's extra flag.
     let mut resumed = args.clone();
@@ -596,7 +602,13 @@ fn ctrl_c_saves_a_checkpoint_says_how_to_resume_and_the_resumed_run_is_identical
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{e}");
     assert!(e.contains("resuming"), "{e}");
-    let files = ["out.csv", "out.peak.csv", "spec.csv", "sum.json", "out.pass50.csv"];
+    let files = [
+        "out.csv",
+        "out.peak.csv",
+        "spec.csv",
+        "sum.json",
+        "out.pass50.csv",
+    ];
     for f in files {
         assert_eq!(
             std::fs::read(dir.path().join("plain").join(f)).unwrap(),

@@ -12,7 +12,9 @@ use corrugation::analytic::{
 use corrugation::formats::parse_speed_ratios;
 use serde::Serialize;
 
-use super::common::{Format, emit, fmt_f64, load_model, read_text, to_json};
+use super::budget::BudgetArgs;
+use super::common::{emit, fmt_f64, load_model, read_text, to_json};
+use super::output::Outputs;
 
 /// The initial profiles offered.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -52,15 +54,15 @@ pub struct Args {
     /// Amplitude A: impulse area (m^2), step or bump height (m), sine amplitude (m).
     #[arg(long, allow_negative_numbers = true)]
     pub amplitude: Option<f64>,
-    /// Sine wavelength L, m.
-    #[arg(long, default_value_t = 0.025, allow_negative_numbers = true)]
-    pub wavelength: f64,
-    /// Bump length l, m.
-    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
-    pub bump_length: f64,
-    /// Bump start x0, m.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub position: f64,
+    /// Sine wavelength L, m (--profile sine) [default: 0.025].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub wavelength: Option<f64>,
+    /// Bump length l, m (--profile bump) [default: 0.001].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub bump_length: Option<f64>,
+    /// Bump start x0, m (--profile bump) [default: 0].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub position: Option<f64>,
     /// Text file with one pass speed ratio (pass speed / mean speed) per
     /// line, in pass order; lines starting with `#` are comments, blank
     /// lines only at the end (docs/formats.md).
@@ -86,12 +88,25 @@ pub struct Args {
     /// Arithmetic.
     #[arg(long, value_enum, default_value_t = PrecisionChoice::Auto)]
     pub precision: PrecisionChoice,
-    /// Output format (csv: columns x_m, z_m, error_m; the summary goes to stderr).
-    #[arg(long, value_enum, default_value_t = Format::Json)]
-    pub format: Format,
-    /// Write to this file (atomically) instead of stdout.
-    #[arg(long)]
+    /// Output format: json (keys profile, passes, precision, x, z,
+    /// error_estimate, point_error, delta_coefficient) or csv (columns x_m,
+    /// z_m, error_m; the summary goes to stderr).
+    #[arg(long, value_enum, default_value_t = AnalyticFormat::Json)]
+    pub format: AnalyticFormat,
+    /// Write to this file (atomically, at the end) instead of stdout.
+    #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
+}
+
+/// Output formats of `corrugation analytic`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AnalyticFormat {
+    /// JSON on stdout (or in the --out file).
+    Json,
+    /// CSV x_m,z_m,error_m with a header row.
+    Csv,
 }
 
 /// Reads a speed-ratio file ([`parse_speed_ratios`]); a refused line is
@@ -125,20 +140,50 @@ fn profile_name(p: ProfileKind) -> &'static str {
     }
 }
 
-/// Runs the subcommand.
-pub fn run(args: Args) -> Result<()> {
-    let model = load_model(&args.model)?;
-    let speeds = read_speed_ratios(&args.speeds_file)?;
-    if args.format == Format::Toml {
-        bail!("--format toml: analytic output is json or csv");
+/// Refuses a profile parameter that the chosen profile would ignore.
+fn check_profile_flags(args: &Args) -> Result<()> {
+    let name = profile_name(args.profile);
+    let flags = [
+        ("--wavelength", args.wavelength.is_some(), ProfileKind::Sine),
+        (
+            "--bump-length",
+            args.bump_length.is_some(),
+            ProfileKind::Bump,
+        ),
+        ("--position", args.position.is_some(), ProfileKind::Bump),
+    ];
+    for (flag, given, kind) in flags {
+        if given && args.profile != kind {
+            bail!(
+                "{flag} applies to --profile {} only, not to --profile {name}",
+                profile_name(kind)
+            );
+        }
     }
+    Ok(())
+}
+
+/// The initial profile from the flags.
+fn initial_profile(args: &Args) -> Result<InitialProfile> {
     let amp = args.amplitude;
     if let Some(a) = amp
         && !a.is_finite()
     {
         bail!("--amplitude = {a}: must be a finite number");
     }
-    let profile = match args.profile {
+    let wavelength = args.wavelength.unwrap_or(0.025);
+    if !(wavelength.is_finite() && wavelength > 0.0) {
+        bail!("--wavelength = {wavelength}: must be a finite number of metres > 0");
+    }
+    let length = args.bump_length.unwrap_or(1e-3);
+    if !(length.is_finite() && length > 0.0) {
+        bail!("--bump-length = {length}: must be a finite number of metres > 0");
+    }
+    let position = args.position.unwrap_or(0.0);
+    if !position.is_finite() {
+        bail!("--position = {position}: must be a finite number of metres");
+    }
+    Ok(match args.profile {
         ProfileKind::Impulse => InitialProfile::Impulse {
             area: amp.unwrap_or(1.0),
         },
@@ -147,14 +192,106 @@ pub fn run(args: Args) -> Result<()> {
         },
         ProfileKind::Sine => InitialProfile::Sine {
             amplitude: amp.unwrap_or(1e-9),
-            wavelength: args.wavelength,
+            wavelength,
         },
         ProfileKind::Bump => InitialProfile::Bump {
-            length: args.bump_length,
+            length,
             height: amp.unwrap_or(1e-6),
-            position: args.position,
+            position,
         },
+    })
+}
+
+/// The positions asked for: --x, or the grid 0, dx, ... <= --length.
+fn positions(args: &Args) -> Result<usize> {
+    match (&args.x, args.length, args.dx) {
+        (Some(x), _, _) => Ok(x.len()),
+        (None, Some(len), Some(dx)) => {
+            if !(len.is_finite() && len > 0.0) {
+                bail!("--length = {len}: must be a finite number of metres > 0");
+            }
+            if !(dx.is_finite() && dx > 0.0) {
+                bail!("--dx = {dx}: must be a finite number of metres > 0");
+            }
+            let n = (len / dx).floor() + 1.0;
+            if n > 5e7 {
+                bail!("--length {len} / --dx {dx} = {n:e} positions: more than 5e7");
+            }
+            Ok(n as usize)
+        }
+        _ => bail!("give --x or both --length and --dx"),
+    }
+}
+
+/// Seconds per (2 M n_d) x (n_d M) residue-product step and per output
+/// point and pole, double precision, measured with the release build on
+/// this project's 2-core machine (table1 model, 2 modes: 3,000 distinct
+/// speeds built in 1.9 s; 1,000 speeds at 30,000 points in 2.7 s).
+const BUILD_SECONDS: f64 = 2.6e-8;
+const POINT_POLE_SECONDS: f64 = 2.5e-8;
+/// Seconds per pole pair of the grouping at its worst (poles on one line:
+/// 40,000 poles of 10,000 speeds grouped in 20 s).
+const GROUP_SECONDS: f64 = 1.25e-8;
+/// Double-double against double (docs/model.md, "Analytic solutions" 5).
+const DOUBLE_DOUBLE_FACTOR: f64 = 15.0;
+
+/// Memory (bytes) and time (s) of the residue sums, from the sizes: 2 M
+/// n_d poles (n_d distinct speeds, M modes), each set up with a product
+/// over the n_d speeds; each output point sums every pole. Memory: the
+/// series (~400 bytes per pass and pole order, 2 M n of them, plus the
+/// expansion's terms per pole), the positions and results (~150 bytes per
+/// point with the text) and 50 MB for the program. The time is the worst
+/// case: double, then double-double (with `--precision auto`).
+fn estimate(modes: usize, speeds: &[f64], points: usize, precision: PrecisionChoice) -> (f64, f64) {
+    let mut sorted = speeds.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.dedup();
+    let (m, n_d, n) = (modes as f64, sorted.len() as f64, speeds.len() as f64);
+    let poles = 2.0 * m * n_d + 2.0;
+    let bytes = 400.0 * (2.0 * m * n) + 8e3 * poles + 150.0 * points as f64 + 5e7;
+    let double = BUILD_SECONDS * poles * n_d * m
+        + POINT_POLE_SECONDS * points as f64 * poles
+        + GROUP_SECONDS * poles * poles;
+    let factor = match precision {
+        PrecisionChoice::Double => 1.0,
+        PrecisionChoice::DoubleDouble => DOUBLE_DOUBLE_FACTOR,
+        PrecisionChoice::Auto => 1.0 + DOUBLE_DOUBLE_FACTOR,
     };
+    (bytes, double * factor)
+}
+
+/// The library's refusal with what would work instead.
+fn refusal(e: Error) -> anyhow::Error {
+    match e {
+        Error::Accuracy { .. } => anyhow!(
+            "{e}\n  what works instead: the time-domain simulation (`corrugation simulate \
+             --speeds-file FILE ...`) for the profile, or the expected growth rate \
+             (`corrugation growth`) for the speed distribution"
+        ),
+        e => anyhow!("{e}"),
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<()> {
+    let mut outputs = Outputs::new();
+    outputs.input("--model", &args.model);
+    outputs.input("--speeds-file", &args.speeds_file);
+    let out = outputs.optional("--out", args.out.as_deref())?;
+    check_profile_flags(&args)?;
+    let profile = initial_profile(&args)?;
+    let points = positions(&args)?;
+    let model = load_model(&args.model)?;
+    let speeds = read_speed_ratios(&args.speeds_file)?;
+    let (bytes, seconds) = estimate(model.modes.len(), &speeds, points, args.precision);
+    args.budget.check(
+        &format!(
+            "the analytic solution ({} passes, {points} positions)",
+            speeds.len()
+        ),
+        bytes,
+        seconds,
+    )?;
     let options = AnalyticOptions {
         relative_tolerance: args.tolerance,
         precision: match args.precision {
@@ -164,16 +301,27 @@ pub fn run(args: Args) -> Result<()> {
         },
         ..AnalyticOptions::default()
     };
-    let sol = AnalyticSolution::with_options(&model, &speeds, profile, options)
-        .map_err(|e| anyhow!("{e}"))?;
+    let sol = AnalyticSolution::with_options(&model, &speeds, profile, options).map_err(refusal)?;
     let result: AnalyticProfile = match (&args.x, args.length, args.dx) {
         (Some(x), _, _) => sol.profile_at(x),
         (None, Some(len), Some(dx)) => sol.profile_on_grid(len, dx),
         _ => bail!("give --x or both --length and --dx"),
     }
-    .map_err(|e| anyhow!("{e}"))?;
-    let text = match args.format {
-        Format::Csv => {
+    .map_err(refusal)?;
+    let text = render(&args, &result)?;
+    match out {
+        Some(slot) => {
+            outputs.set(slot, text);
+            outputs.commit()
+        }
+        None => emit(&text, None),
+    }
+}
+
+/// The output text (and, for csv, the summary line on stderr).
+fn render(args: &Args, result: &AnalyticProfile) -> Result<String> {
+    Ok(match args.format {
+        AnalyticFormat::Csv => {
             let mut s = String::from("x_m,z_m,error_m\n");
             for i in 0..result.x.len() {
                 s.push_str(&format!(
@@ -195,7 +343,7 @@ pub fn run(args: Args) -> Result<()> {
             );
             s
         }
-        _ => to_json(&Output {
+        AnalyticFormat::Json => to_json(&Output {
             profile: profile_name(args.profile),
             passes: result.passes,
             precision: result.precision_used.name(),
@@ -205,6 +353,5 @@ pub fn run(args: Args) -> Result<()> {
             point_error: &result.point_error,
             delta_coefficient: result.delta_coefficient,
         })?,
-    };
-    emit(&text, args.out.as_deref())
+    })
 }

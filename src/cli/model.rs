@@ -10,6 +10,7 @@ use corrugation::physical::{self, Derivation, PhysicalParameters};
 use serde::Serialize;
 
 use super::common::{emit, fmt_f64, load_model, read_text, to_json};
+use super::output::Outputs;
 
 /// Output formats of `corrugation model`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -44,7 +45,8 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = ModelFormat::Json)]
     pub format: ModelFormat,
-    /// Write to this file (atomically) instead of stdout.
+    /// Write to this file (atomically, checked writable before the work;
+    /// not one of the input files) instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
 }
@@ -197,6 +199,13 @@ fn toml_of(model: &ModalModel, derivation: Option<&Derivation>, source: &str) ->
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
+    let mut outputs = Outputs::new();
+    for (flag, p) in [("--physical", &args.physical), ("--model", &args.model)] {
+        if let Some(p) = p {
+            outputs.input(flag, p);
+        }
+    }
+    let out = outputs.optional("--out", args.out.as_deref())?;
     let (model, derivation, source) = match (&args.preset, &args.physical, &args.model) {
         (Some(name), None, None) => {
             let params = physical::preset(name).ok_or_else(|| {
@@ -239,5 +248,11 @@ pub fn run(args: Args) -> Result<()> {
         ModelFormat::Toml => toml_of(&model, derivation.as_ref(), &source),
         ModelFormat::Json => json_of(&model, derivation.as_ref())?,
     };
-    emit(&text, args.out.as_deref())
+    match out {
+        Some(slot) => {
+            outputs.set(slot, text);
+            outputs.commit()
+        }
+        None => emit(&text, None),
+    }
 }

@@ -11,13 +11,22 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
 use super::common::write_atomic;
+use super::output::{self, Interrupted, Lock, Outputs};
 use super::plot::Chart;
 
 /// Arguments of `corrugation paper`.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// Output folder for the figures (PNG, SVG, CSV) and the report.
-    #[arg(long, default_value = "out/paper")]
+    /// Output folder for the figures (<stem>.png, .svg, .csv per figure)
+    /// and report.md / report.html; checked writable and locked before the
+    /// work, every file written together at the end. Finished stages are
+    /// kept in <out>/.partial/ so that an interrupted run resumes.
+    #[arg(
+        long,
+        visible_alias = "out-dir",
+        value_name = "DIR",
+        default_value = "out/paper"
+    )]
     pub out: PathBuf,
     /// Coarser and faster (seconds), for CI: the same files, coarser data.
     #[arg(long)]
@@ -45,6 +54,9 @@ fn load_stage(path: &std::path::Path, stamp: &str) -> Option<PaperRun> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
+    // Before the work: the folder accepts files, and no other run uses it.
+    output::check_writable("--out", &args.out.join("report.md"))?;
+    let _lock = Lock::acquire(&args.out)?;
     let settings = PaperSettings {
         quick: args.quick,
         seed: args.seed,
@@ -54,26 +66,56 @@ pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let mut run = run_stages(&args, &settings, steps, &bar, started)?;
     bar.set_message("rendering figures and report");
+    let mut outputs = Outputs::new();
     let mut svgs = Vec::new();
     for fig in &run.figures {
-        svgs.extend(Chart(fig).save(&args.out, &fig.stem)?);
+        svgs.extend(render(&Chart(fig), &args.out, &fig.stem, &mut outputs)?);
     }
     run.settings.push((
         "time: total".into(),
         format!("{:.2} s", started.elapsed().as_secs_f64()),
     ));
-    write_atomic(
-        &args.out.join("report.md"),
-        paper::report::markdown(&run).as_bytes(),
-    )?;
-    write_atomic(
-        &args.out.join("report.html"),
-        paper::report::html(&run, &svgs).as_bytes(),
-    )?;
+    let md = outputs.file("--out", &args.out.join("report.md"))?;
+    outputs.set(md, paper::report::markdown(&run));
+    let html = outputs.file("--out", &args.out.join("report.html"))?;
+    outputs.set(html, paper::report::html(&run, &svgs));
+    outputs.commit()?;
     bar.finish_and_clear();
     std::fs::remove_dir_all(args.out.join(".partial")).ok();
     summarise(&run, &args, started);
     Ok(())
+}
+
+/// The files of one chart, as `Chart::save` writes them (`<stem>.png`,
+/// `.svg`, `.csv`, and the log companion's `<stem>_log.png`, `.svg`),
+/// declared in `outputs` to be written at the commit; returns each drawn
+/// figure's (file stem, SVG), the figure's own first.
+fn render(
+    chart: &Chart,
+    dir: &std::path::Path,
+    stem: &str,
+    outputs: &mut Outputs,
+) -> Result<Vec<(String, String)>> {
+    let svg = chart.svg()?;
+    let mut files = vec![
+        (format!("{stem}.png"), chart.png()?),
+        (format!("{stem}.svg"), svg.clone().into_bytes()),
+        (format!("{stem}.csv"), chart.csv()?.into_bytes()),
+    ];
+    let mut svgs = vec![(stem.to_string(), svg)];
+    if let Some(log) = chart.0.log_view() {
+        let log_chart = Chart(&log);
+        let log_stem = format!("{stem}_log");
+        let log_svg = log_chart.svg()?;
+        files.push((format!("{log_stem}.png"), log_chart.png()?));
+        files.push((format!("{log_stem}.svg"), log_svg.clone().into_bytes()));
+        svgs.push((log_stem, log_svg));
+    }
+    for (name, bytes) in files {
+        let slot = outputs.file("--out", &dir.join(name))?;
+        outputs.set(slot, bytes);
+    }
+    Ok(svgs)
 }
 
 /// A progress bar on a terminal, a hidden one otherwise (stages are then
@@ -104,6 +146,7 @@ fn run_stages(
     let partial = args.out.join(".partial");
     let stamp = format!("{} {settings:?}", env!("CARGO_PKG_VERSION"));
     let mut run = PaperRun::default();
+    let total = steps.len();
     for (index, (name, step)) in steps.into_iter().enumerate() {
         bar.set_message(name);
         let cache = partial.join(format!("step{index:02}.json"));
@@ -135,6 +178,16 @@ fn run_stages(
         };
         write_atomic(&cache, serde_json::to_string(&stage)?.as_bytes())?;
         bar.inc(1);
+        if output::interrupted() {
+            bar.finish_and_clear();
+            return Err(Interrupted(format!(
+                "stopped after stage {} of {total} ({name}); the finished stages are kept in \
+                 {}: run the same command again to resume from there",
+                index + 1,
+                partial.display()
+            ))
+            .into());
+        }
         // Test hook: stop as if killed after this many stages.
         if std::env::var("CORRUGATION_PAPER_STOP_AFTER")
             .ok()

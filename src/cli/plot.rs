@@ -564,6 +564,7 @@ impl Chart<'_> {
     /// atomically), and `<stem>_log.png` and `<stem>_log.svg` when the
     /// figure has a log companion ([`Figure::log_view`]); returns each drawn
     /// figure's (file stem, SVG), the figure's own first.
+    #[allow(dead_code)] // `paper` declares these files in its `Outputs` instead
     pub fn save(&self, dir: &Path, stem: &str) -> Result<Vec<(String, String)>> {
         let svg = self.svg()?;
         let mut files = vec![

@@ -25,8 +25,8 @@ use corrugation::ModalModel;
 use corrugation::formats::{parse_profile, parse_speed_ratios, parse_third_octave_spectrum};
 use corrugation::growth::{AcceleratedWearError, GrowthOptions, accelerated_wear_error};
 use corrugation::multipass::{
-    BandPeak, CancelFlag, Checkpoint, Fingerprint, Simd, SimulationOptions, SimulationState, Simulator,
-    sequence_speeds, simulate_observed,
+    BandPeak, CancelFlag, Checkpoint, Fingerprint, Simd, SimulationOptions, SimulationState,
+    Simulator, sequence_speeds, simulate_observed,
 };
 use corrugation::profile::{Grid, bump, roughness, sine, step};
 use corrugation::spectrum::SpectrumAnalyser;
@@ -299,8 +299,16 @@ fn check_profile_flags(args: &Args) -> Result<()> {
         ("--height", args.height.is_some(), &[Step, Bump]),
         ("--position", args.position.is_some(), &[Step, Bump]),
         ("--bump-length", args.bump_length.is_some(), &[Bump]),
-        ("--roughness-spectrum", args.roughness_spectrum.is_some(), &[Roughness]),
-        ("--roughness-seed", args.roughness_seed.is_some(), &[Roughness]),
+        (
+            "--roughness-spectrum",
+            args.roughness_spectrum.is_some(),
+            &[Roughness],
+        ),
+        (
+            "--roughness-seed",
+            args.roughness_seed.is_some(),
+            &[Roughness],
+        ),
     ];
     for (flag, given, kinds) in flags {
         if given && !kinds.contains(&kind) {
@@ -466,7 +474,11 @@ impl Passes {
             _ => bail!("--dist needs exactly one of --std S or --width95 W"),
         };
         let d = SpeedDistribution::symmetric(family, spread).map_err(|e| {
-            let flag = if args.std.is_some() { "--std" } else { "--width95" };
+            let flag = if args.std.is_some() {
+                "--std"
+            } else {
+                "--width95"
+            };
             anyhow!("{flag}: {e}")
         })?;
         Ok(sequence_speeds(&d, args.seed.unwrap_or(0), 0, n))
@@ -487,13 +499,24 @@ const MODE_STEPS_PER_SECOND_PER_THREAD: f64 = 2e9;
 /// speed ratio and its coefficients (~16 + 32 per mode); 100 bytes per
 /// band-peak row; 50 MB for the program. Time: points x passes x modes at
 /// [`MODE_STEPS_PER_SECOND_PER_THREAD`] per thread (up to two).
-fn estimate(points: usize, passes: usize, modes: usize, snapshots: usize, peak_rows: usize, threads: usize) -> (f64, f64) {
+fn estimate(
+    points: usize,
+    passes: usize,
+    modes: usize,
+    snapshots: usize,
+    peak_rows: usize,
+    threads: usize,
+) -> (f64, f64) {
     let (n, p, m) = (points as f64, passes as f64, modes.max(1) as f64);
     let bytes = n * (32.0 + 24.0 + 64.0 + 48.0 * (1.0 + snapshots as f64))
         + p * (16.0 + 32.0 * m)
         + 100.0 * peak_rows as f64
         + 5e7;
-    let threads = if threads == 0 { 2.0 } else { threads.min(2) as f64 };
+    let threads = if threads == 0 {
+        2.0
+    } else {
+        threads.min(2) as f64
+    };
     let seconds = n * p * m / (MODE_STEPS_PER_SECOND_PER_THREAD * threads);
     (bytes, seconds)
 }
@@ -625,9 +648,16 @@ impl Run {
         let band = check_scalars(args)?;
         let real_model = load_model(&args.model)?;
         let factor = args.acceleration;
-        let measured = args.profile_csv.as_deref().map(measured_profile).transpose()?;
+        let measured = args
+            .profile_csv
+            .as_deref()
+            .map(measured_profile)
+            .transpose()?;
         let grid = match &measured {
-            Some((dx, z)) => Grid { dx: *dx, points: z.len() },
+            Some((dx, z)) => Grid {
+                dx: *dx,
+                points: z.len(),
+            },
             None => generated_grid(args)?,
         };
         let passes = Passes::of(args)?;
@@ -635,7 +665,11 @@ impl Run {
         if let Some(k) = args.snapshots.iter().find(|&&k| k > n) {
             bail!("--snapshots: pass {k} is beyond the {n} passes of the run");
         }
-        let peak_rows = if band.is_some() { n / args.peak_every() + 1 } else { 0 };
+        let peak_rows = if band.is_some() {
+            n / args.peak_every() + 1
+        } else {
+            0
+        };
         let (bytes, seconds) = estimate(
             grid.points,
             n,
@@ -761,7 +795,9 @@ impl Recorder<'_> {
         if let Some(c) = &self.args.checkpoint
             && (self.last_save.elapsed() >= self.interval || self.args.stop_after == Some(k))
         {
-            self.checkpoint(st).save(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
+            self.checkpoint(st)
+                .save(c)
+                .map_err(|e| anyhow!("{}: {e}", c.display()))?;
             self.last_save = Instant::now();
         }
         Ok(())
@@ -941,7 +977,9 @@ struct Slots {
 
 /// The checkpoint Ctrl-C saves when no --checkpoint is given: <out>.checkpoint.
 fn default_checkpoint(out: &Path) -> PathBuf {
-    let mut name = out.file_name().map_or_else(Default::default, |n| n.to_os_string());
+    let mut name = out
+        .file_name()
+        .map_or_else(Default::default, |n| n.to_os_string());
     name.push(".checkpoint");
     out.with_file_name(name)
 }
@@ -1023,14 +1061,16 @@ fn resume_command(checkpoint: &Path) -> String {
     if let Some(k) = words.iter().position(|w| w == "--stop-after") {
         words.drain(k..(k + 2).min(words.len()));
     }
-    if !words.iter().any(|w| w == "--checkpoint" || w.starts_with("--checkpoint=")) {
+    if !words
+        .iter()
+        .any(|w| w == "--checkpoint" || w.starts_with("--checkpoint="))
+    {
         words.push("--checkpoint".into());
         words.push(checkpoint.display().to_string());
     }
     let quote = |w: &String| {
         let plain = !w.is_empty()
-            && w
-                .chars()
+            && w.chars()
                 .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
         if plain {
             w.clone()
