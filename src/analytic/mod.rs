@@ -622,45 +622,6 @@ impl AnalyticSolution {
     }
 }
 
-/// Distinct speeds above which the grouping itself (quadratic in the poles
-/// where many lie on one line) takes seconds: the feasibility is first
-/// judged on an evenly strided subsample of [`SUBSAMPLE_SPEEDS`].
-const DENSE_SPEEDS: usize = 2000;
-const SUBSAMPLE_SPEEDS: usize = 1000;
-
-/// For many distinct speeds, refuses at once what the subsample already
-/// shows hopeless: keeping every k-th sorted distinct speed keeps the
-/// span and the pairwise distances of the poles kept, so a subsample whose
-/// every grouping holds a group the confluent expansion cannot sum means the
-/// full, denser set chains at least as many poles over at least that spread
-/// (seconds for 10,000 speeds, minutes for 100,000 before this check).
-fn refuse_dense(
-    modes: &[ModeData],
-    kb_force_gain: &[f64],
-    speeds: &[(f64, usize)],
-    unit: UnitProfile,
-    tolerance: f64,
-) -> Result<()> {
-    if speeds.len() <= DENSE_SPEEDS {
-        return Ok(());
-    }
-    let stride = speeds.len().div_ceil(SUBSAMPLE_SPEEDS);
-    let sample: Vec<(f64, usize)> = speeds.iter().step_by(stride).copied().collect();
-    let atoms = poles::atoms(modes, kb_force_gain, &sample, unit);
-    let conj = poles::conjugates(&atoms, modes, 2 * modes.len());
-    let wide = poles::group(&atoms, tolerance, &conj);
-    let narrow = poles::group_by_tolerance(&atoms, tolerance, &conj);
-    refuse_hopeless(&atoms, &[&wide, &narrow], speeds.len()).map_err(|e| match e {
-        Error::Accuracy { reason } => Error::Accuracy {
-            reason: format!(
-                "{reason} [judged on every {stride}th of the {} distinct speeds]",
-                speeds.len()
-            ),
-        },
-        e => e,
-    })
-}
-
 /// Refuses at once (before any residue is built) a problem every one of
 /// whose pole groupings holds a group that the nearly-confluent expansion
 /// cannot sum in any precision ([`poles::infeasible_group`]): many
