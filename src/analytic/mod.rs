@@ -334,13 +334,6 @@ impl AnalyticSolution {
             .iter()
             .map(|m| model.wear_gain.abs() * m.force_gain(model.contact_stiffness))
             .collect();
-        refuse_dense(
-            &modes,
-            &kb_force_gain,
-            pass_speeds,
-            unit,
-            options.group_tolerance,
-        )?;
         let atoms = poles::atoms(&modes, &kb_force_gain, pass_speeds, unit);
         let conj = poles::conjugates(&atoms, &modes, 2 * modes.len());
         let groups = poles::group(&atoms, options.group_tolerance, &conj);
