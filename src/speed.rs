@@ -27,6 +27,25 @@ pub const Z975: f64 = 1.959_963_984_540_054;
 /// ratio is negative with probability > 3e-7 (use a truncated normal).
 pub const MAX_NORMAL_STD: f64 = 0.2;
 
+/// The smallest standard deviation of a normal (plain or truncated) speed
+/// ratio: below it the growth quadrature cannot resolve the distribution
+/// against the resonances, and a spread this small is constant speed
+/// (std 0) to within 1e-8 relative in G_r (docs/hardening-freq.md).
+pub const MIN_NORMAL_STD: f64 = 1e-8;
+
+/// The largest standard deviation of a truncated normal against the width
+/// of its bounds: beyond it the truncated normal is the uniform on its
+/// bounds to about 1e-7 and its moments lose their digits.
+pub const MAX_TRUNCATION_STD_RATIO: f64 = 1e3;
+
+/// The least probability of the parent normal on the bounds of a truncated
+/// normal: with less, its moments cannot be evaluated.
+pub const MIN_TRUNCATION_MASS: f64 = 1e-9;
+
+/// Relative tolerance of the mean speed ratio 1 in
+/// [`SpeedDistribution::check_unit_mean`]: |mean - 1| <= 1e-9.
+pub const MEAN_TOLERANCE: f64 = 1e-9;
+
 /// A distribution of pass-speed ratios x (mean speed ratio 1 unless stated).
 ///
 /// # Example
@@ -171,6 +190,7 @@ impl SpeedDistribution {
             }
             (Family::Constant, _) => unreachable!("handled above"),
         };
+        check_symmetric_spread(family, name, v, std)?;
         let d = match family {
             Family::Normal => SpeedDistribution::Normal { std },
             Family::Uniform => {
@@ -228,6 +248,7 @@ impl SpeedDistribution {
             SpeedDistribution::Constant => Ok(()),
             SpeedDistribution::Normal { std } => {
                 require_positive("std", *std)?;
+                require_resolvable_std(*std)?;
                 if *std > MAX_NORMAL_STD {
                     return Err(Error::invalid(
                         "std",
@@ -247,12 +268,13 @@ impl SpeedDistribution {
             } => {
                 require_positive("center", *center)?;
                 require_positive("std", *std)?;
+                require_resolvable_std(*std)?;
                 require_positive("lower", *lower)?;
                 require_finite("upper", *upper)?;
                 if upper <= lower {
                     return Err(Error::invalid("upper", upper, "must be > lower"));
                 }
-                Ok(())
+                check_truncation(*center, *std, *lower, *upper)
             }
             SpeedDistribution::Uniform { lower, upper } => {
                 require_positive("lower", *lower)?;
@@ -287,6 +309,77 @@ impl SpeedDistribution {
                 Ok(())
             }
         }
+    }
+
+    /// Checks that the mean speed ratio is 1 within [`MEAN_TOLERANCE`]
+    /// (relative): speed ratios are pass speed over mean speed, so their
+    /// mean is 1 by definition. The constructors from a spread
+    /// ([`SpeedDistribution::symmetric`]) and from observed speeds
+    /// ([`SpeedDistribution::empirical_from_speeds`]) always give mean 1;
+    /// this is the check for a distribution given by its bounds (the
+    /// command line's `--lower`, `--mode`, `--upper`). The refusal names
+    /// the mean it has and bounds that would give mean 1.
+    ///
+    /// It is not part of [`SpeedDistribution::validate`]: the library drives
+    /// distributions of another mean on purpose (the timetable form of
+    /// `optimize` rescales them so that E[1/x] = 1).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::speed::SpeedDistribution;
+    ///
+    /// let t = SpeedDistribution::Triangular { lower: 0.9, mode: 1.2, upper: 1.3 };
+    /// let e = t.check_unit_mean().unwrap_err().to_string();
+    /// assert!(e.contains("1.1333") && e.contains("shift"), "{e}");
+    /// let ok = SpeedDistribution::Triangular { lower: 0.85, mode: 1.05, upper: 1.1 };
+    /// assert!(ok.check_unit_mean().is_ok());
+    /// ```
+    pub fn check_unit_mean(&self) -> Result<()> {
+        self.validate()?;
+        let mean = match self {
+            SpeedDistribution::TruncatedNormal {
+                center,
+                std,
+                lower,
+                upper,
+            } => truncated_mean(*center, *std, *lower, *upper),
+            other => other.mean(),
+        };
+        if (mean - 1.0).abs() <= MEAN_TOLERANCE {
+            return Ok(());
+        }
+        let (field, fixes) = match self {
+            SpeedDistribution::Uniform { lower, upper } => (
+                "mean speed ratio (lower + upper) / 2",
+                uniform_fixes(*lower, *upper),
+            ),
+            SpeedDistribution::Triangular { lower, mode, upper } => (
+                "mean speed ratio (lower + mode + upper) / 3",
+                triangular_fixes(*lower, *mode, *upper, mean),
+            ),
+            SpeedDistribution::TruncatedNormal { lower, upper, .. } => (
+                "mean speed ratio of the truncated normal",
+                uniform_fixes(*lower, *upper),
+            ),
+            _ => ("mean speed ratio", Vec::new()),
+        };
+        let mut reason = format!(
+            "speed ratios (pass speed / mean speed) have mean 1 by definition (within {MEAN_TOLERANCE:e})"
+        );
+        if let SpeedDistribution::Triangular { lower, upper, .. } = self {
+            let c = 3.0 - lower - upper;
+            if !(*lower..=*upper).contains(&c) {
+                reason.push_str(&format!(
+                    "; no mode between lower {lower} and upper {upper} gives mean 1 (it would be 3 - lower - upper = {})",
+                    short(c)
+                ));
+            }
+        }
+        if !fixes.is_empty() {
+            reason.push_str(&format!("; mean 1 with {}", fixes.join(", or ")));
+        }
+        Err(Error::invalid(field, short(mean), reason))
     }
 
     /// The support [lo, hi] (infinite for the normal).
@@ -516,6 +609,174 @@ impl SpeedDistribution {
     pub fn sample_n<R: Rng + ?Sized>(&self, rng: &mut R, count: usize) -> Vec<f64> {
         (0..count).map(|_| self.sample(rng)).collect()
     }
+}
+
+/// `x` rounded to 12 significant digits, in its shortest form (0.85, not
+/// 0.8500000000000001): close enough to copy into a command (12 digits are
+/// far inside [`MEAN_TOLERANCE`]).
+fn short(x: f64) -> String {
+    let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
+    format!("{rounded:?}")
+}
+
+/// Refuses a symmetric spread whose distribution leaves the admissible
+/// speed ratios, in terms of the spread as given (`name` = `v`; `std` is
+/// its standard deviation): a uniform or a triangle reaching a speed <= 0,
+/// a normal wider than [`MAX_NORMAL_STD`].
+fn check_symmetric_spread(family: Family, name: &str, v: f64, std: f64) -> Result<()> {
+    // Half-width per std: sqrt(3) (uniform), sqrt(6) (triangle); the spread
+    // `name` per std (1 for std, the 95 % width per std otherwise).
+    let per_std = v / std;
+    let (label, limit_std, what) = match family {
+        Family::Uniform => ("uniform", 1.0 / 3f64.sqrt(), "reaches down to"),
+        Family::Triangular => ("triangle", 1.0 / 6f64.sqrt(), "reaches down to"),
+        Family::Normal => ("normal", MAX_NORMAL_STD, ""),
+        Family::Constant => return Ok(()),
+    };
+    let limit = limit_std * per_std;
+    if family == Family::Normal {
+        if std > MAX_NORMAL_STD {
+            return Err(Error::invalid(
+                name,
+                format!("{v:?}"),
+                format!(
+                    "a normal speed ratio of {name} {v:?}{} is at or below standstill with probability {:.1e}; the largest {name} of a normal is {}; for more use a truncated normal or a uniform",
+                    if name == "std" {
+                        String::new()
+                    } else {
+                        format!(" (std {})", short(std))
+                    },
+                    phi_cdf(-1.0 / std),
+                    short(limit)
+                ),
+            ));
+        }
+        return Ok(());
+    }
+    if std >= limit_std {
+        let h = if family == Family::Uniform {
+            3f64.sqrt() * std
+        } else {
+            6f64.sqrt() * std
+        };
+        return Err(Error::invalid(
+            name,
+            format!("{v:?}"),
+            format!(
+                "a {label} of {name} {v:?} about 1 {what} the speed ratio 1 - {} = {}, a speed <= 0; a {label} needs {name} < {}",
+                short(h),
+                short(1.0 - h),
+                short(limit)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a normal standard deviation below [`MIN_NORMAL_STD`].
+fn require_resolvable_std(std: f64) -> Result<()> {
+    if std < MIN_NORMAL_STD {
+        return Err(Error::invalid(
+            "std",
+            format!("{std:?}"),
+            format!(
+                "below {MIN_NORMAL_STD:e} the growth quadrature cannot resolve a normal; a spread this small is constant speed (std 0)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a truncated normal whose moments cannot be evaluated: too little
+/// of the parent normal on the bounds, or a std so large against the bounds
+/// that it is the uniform on them.
+fn check_truncation(center: f64, std: f64, lower: f64, upper: f64) -> Result<()> {
+    let width = upper - lower;
+    if std > MAX_TRUNCATION_STD_RATIO * width {
+        return Err(Error::invalid(
+            "std",
+            format!("{std:?}"),
+            format!(
+                "more than {MAX_TRUNCATION_STD_RATIO} times the width of [lower, upper] = [{lower}, {upper}]: the truncated normal is the uniform on its bounds; use the uniform"
+            ),
+        ));
+    }
+    let mass = Truncation::new(center, std, lower, upper).mass();
+    if !(mass >= MIN_TRUNCATION_MASS) {
+        return Err(Error::invalid(
+            "lower",
+            lower,
+            format!(
+                "a normal of std {std:?} about {center:?} puts {mass:.1e} of its probability on [lower, upper] = [{lower}, {upper}], less than {MIN_TRUNCATION_MASS:e}: bounds that hold the speeds"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The mean of N(center, std^2) truncated to [lower, upper], with the
+/// difference of the two densities formed without cancellation:
+/// phi(alpha) - phi(beta) = phi(alpha) (1 - exp(-(beta - alpha)(beta + alpha) / 2)).
+fn truncated_mean(center: f64, std: f64, lower: f64, upper: f64) -> f64 {
+    let t = Truncation::new(center, std, lower, upper);
+    let (a, b) = (t.alpha, t.beta);
+    // Use the density nearer the centre as the factor for accuracy.
+    let diff = if a.abs() <= b.abs() {
+        -phi_pdf(a) * (-(b - a) * (b + a) / 2.0).exp_m1()
+    } else {
+        phi_pdf(b) * ((b - a) * (b + a) / 2.0).exp_m1()
+    };
+    center + std * diff / t.mass()
+}
+
+/// Bounds [lower, upper] that give mean 1 (midpoint 1), as text: keeping
+/// one bound, or shifting both.
+fn uniform_fixes(lower: f64, upper: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    if lower < 1.0 {
+        out.push(format!("upper = 2 - lower = {}", short(2.0 - lower)));
+    }
+    if upper > 1.0 && upper < 2.0 {
+        out.push(format!("lower = 2 - upper = {}", short(2.0 - upper)));
+    }
+    let half = 0.5 * (upper - lower);
+    if half < 1.0 {
+        out.push(format!(
+            "both shifted to lower = {}, upper = {}",
+            short(1.0 - half),
+            short(1.0 + half)
+        ));
+    }
+    out
+}
+
+/// A mode, or a shift (or a scaling) of all three, that gives a triangle
+/// mean 1, as text.
+fn triangular_fixes(lower: f64, mode: f64, upper: f64, mean: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    let c = 3.0 - lower - upper;
+    if (lower..=upper).contains(&c) {
+        out.push(format!("mode = 3 - lower - upper = {}", short(c)));
+    }
+    let d = 1.0 - mean;
+    if lower + d > 0.0 {
+        out.push(format!(
+            "all three shifted by {}: lower = {}, mode = {}, upper = {}",
+            short(d),
+            short(lower + d),
+            short(mode + d),
+            short(upper + d)
+        ));
+    } else {
+        out.push(format!(
+            "all three divided by the mean {}: lower = {}, mode = {}, upper = {}",
+            short(mean),
+            short(lower / mean),
+            short(mode / mean),
+            short(upper / mean)
+        ));
+    }
+    out
 }
 
 /// The truncation of N(center, std^2) to [lower, upper] in standard units:

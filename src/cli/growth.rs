@@ -15,7 +15,59 @@ use corrugation::growth::{
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use serde::Serialize;
 
-use super::common::{Format, emit, fmt_f64, load_model, read_text, to_json};
+use super::budget::BudgetArgs;
+use super::common::{fmt_f64, load_model, read_text, to_json};
+use super::output::{Outputs, parse_count};
+use super::response::{TableFormat, deliver};
+
+/// The smallest damping ratio of a mode (after `--damping-scale`) that the
+/// growth commands take: below it the peak of ln g is narrower than the
+/// quadrature resolves (at 1e-8 the error estimate exceeds G_r itself).
+pub const MIN_DAMPING_RATIO: f64 = 1e-6;
+
+/// The largest damping ratio of a mode (after `--damping-scale`) that the
+/// growth commands take.
+pub const MAX_DAMPING_RATIO: f64 = 1e6;
+
+/// Time of one sweep point, seconds per mode on one core: G_r of a normal
+/// spread takes 0.16 ms with 2 modes (release build, 2-core development
+/// machine), uniform 0.09 ms; rounded up.
+const SWEEP_SECONDS_PER_POINT_MODE: f64 = 1e-4;
+
+/// Memory of one sweep point, bytes: its distribution (48), its
+/// `GrowthResult` (~130), 12 result columns of 8-24 bytes and their text
+/// (~14 numbers of ~22 characters in JSON), rounded up from the 0.5 KB a
+/// point measured at 20,000 points.
+const SWEEP_BYTES_PER_POINT: f64 = 700.0;
+
+/// Distribution families of `sweep --dist`: those with a spread.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SweepDist {
+    /// Normal about the mean speed (eq 32).
+    Normal,
+    /// Uniform, symmetric about the mean speed (eq 30).
+    Uniform,
+    /// Symmetric triangle about the mean speed (eq 31).
+    Triangular,
+}
+
+impl SweepDist {
+    fn name(self) -> &'static str {
+        match self {
+            SweepDist::Normal => "normal",
+            SweepDist::Uniform => "uniform",
+            SweepDist::Triangular => "triangular",
+        }
+    }
+
+    fn family(self) -> Family {
+        match self {
+            SweepDist::Normal => Family::Normal,
+            SweepDist::Uniform => Family::Uniform,
+            SweepDist::Triangular => Family::Triangular,
+        }
+    }
+}
 
 /// Distribution families of `--dist`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -116,9 +168,9 @@ pub struct Args {
     /// agree with the header column's unit when it names one.
     #[arg(long, value_parser = speed_unit_parser())]
     pub speed_unit: Option<SpeedUnit>,
-    /// Output format (json or csv).
-    #[arg(long, value_enum, default_value_t = Format::Json)]
-    pub format: Format,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = TableFormat::Json)]
+    pub format: TableFormat,
     /// Write to this file (atomically) instead of stdout.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -130,9 +182,9 @@ pub struct SweepArgs {
     /// Modal model TOML.
     #[arg(long)]
     pub model: PathBuf,
-    /// Distribution family: normal, uniform or triangular.
+    /// Distribution family.
     #[arg(long, value_enum)]
-    pub dist: DistArg,
+    pub dist: SweepDist,
     /// Sweep the standard deviation of the speed ratio from 0 to this value.
     #[arg(long, required_unless_present_any = ["variance_max", "width95_max"], conflicts_with_all = ["variance_max", "width95_max"], allow_negative_numbers = true)]
     pub std_max: Option<f64>,
@@ -142,8 +194,9 @@ pub struct SweepArgs {
     /// Sweep the 95 % width from 0 to this value instead (fig 11).
     #[arg(long, allow_negative_numbers = true)]
     pub width95_max: Option<f64>,
-    /// Number of evenly spaced points, both ends included.
-    #[arg(long, default_value_t = 41)]
+    /// Number of evenly spaced points, both ends included (41, 1e3); at
+    /// least 2.
+    #[arg(long, default_value = "41", value_parser = parse_count, allow_negative_numbers = true)]
     pub points: usize,
     /// Multiply every mode's damping ratio by this factor (fig 12).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -151,12 +204,15 @@ pub struct SweepArgs {
     /// Use the paper's independent-mode form, eq (11)/(13).
     #[arg(long)]
     pub independent_modes: bool,
-    /// Output format (json or csv).
-    #[arg(long, value_enum, default_value_t = Format::Json)]
-    pub format: Format,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = TableFormat::Json)]
+    pub format: TableFormat,
     /// Write to this file (atomically) instead of stdout.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Memory and time limits of the run.
+    #[command(flatten)]
+    pub budget: BudgetArgs,
 }
 
 #[derive(Serialize)]
@@ -203,11 +259,40 @@ fn options(independent: bool) -> GrowthOptions {
     }
 }
 
-fn check_damping(k: f64) -> Result<()> {
+/// The model with every damping ratio multiplied by `k` (`--damping-scale`),
+/// refused where a damping ratio leaves
+/// [[`MIN_DAMPING_RATIO`], [`MAX_DAMPING_RATIO`]].
+fn scaled_model(base: &ModalModel, k: f64, path: &Path) -> Result<ModalModel> {
     if !(k.is_finite() && k > 0.0) {
-        bail!("--damping-scale = {k}: must be a finite number > 0");
+        bail!("--damping-scale = {k:?}: must be a finite number > 0");
     }
-    Ok(())
+    let model = base
+        .with_damping_scale(k)
+        .map_err(|e| anyhow!("--damping-scale: {e}"))?;
+    for (i, (m, b)) in model.modes.iter().zip(&base.modes).enumerate() {
+        let z = m.damping_ratio;
+        if (MIN_DAMPING_RATIO..=MAX_DAMPING_RATIO).contains(&z) {
+            continue;
+        }
+        let side = if z < MIN_DAMPING_RATIO {
+            "below"
+        } else {
+            "above"
+        };
+        let given = if k == 1.0 {
+            format!("{}: mode[{}].damping_ratio = {z}", path.display(), i + 1)
+        } else {
+            format!(
+                "--damping-scale = {k:?}: mode[{}].damping_ratio {:?} x {k:?} = {z:e}",
+                i + 1,
+                b.damping_ratio
+            )
+        };
+        bail!(
+            "{given}: {side} the range [{MIN_DAMPING_RATIO:e}, {MAX_DAMPING_RATIO:e}] of damping ratios the growth quadrature is verified on"
+        );
+    }
+    Ok(model)
 }
 
 /// Reads observed pass speeds (m/s) from a log ([`parse_speed_log`]);
@@ -216,76 +301,108 @@ fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
     parse_speed_log(&read_text(path)?, unit).map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
-/// Runs `corrugation growth`.
-pub fn run(args: Args) -> Result<()> {
-    let base = load_model(&args.model)?;
-    check_damping(args.damping_scale)?;
-    if args.format == Format::Toml {
-        bail!("--format toml: growth output is json or csv");
+/// The speed distribution of `growth` and what it changes in the model
+/// (an empirical log replaces the mean speed).
+struct Chosen {
+    dist: SpeedDistribution,
+    model_mean_speed: Option<f64>,
+    speeds_count: Option<usize>,
+}
+
+/// `--dist empirical`: the observed speeds of `--speeds-log`; the log's
+/// mean speed replaces the model's.
+fn empirical(args: &Args, model: &mut ModalModel) -> Result<Chosen> {
+    if args.std.is_some() || args.width95.is_some() {
+        bail!("--dist empirical takes its spread from --speeds-log; drop --std / --width95");
     }
-    let mut model = base
-        .with_damping_scale(args.damping_scale)
-        .map_err(|e| anyhow!("--damping-scale: {e}"))?;
-    let mut model_mean_speed = None;
-    let mut speeds_count = None;
+    if args.lower.is_some() || args.mode.is_some() || args.upper.is_some() {
+        bail!(
+            "--dist empirical takes its speeds from --speeds-log; drop --lower / --mode / --upper"
+        );
+    }
+    let Some(log) = &args.speeds_log else {
+        bail!("--dist empirical needs --speeds-log FILE");
+    };
+    let speeds = read_speeds_log(log, args.speed_unit)?;
+    let observed = SpeedDistribution::empirical_from_speeds(&speeds)
+        .map_err(|e| anyhow!("{}: {e}", log.display()))?;
+    let (dist, mean) = (observed.distribution(), observed.mean_speed);
+    let rel = mean / model.mean_speed - 1.0;
+    if rel.abs() > 0.1 {
+        eprintln!(
+            "warning: {}: mean observed speed {:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the log's mean",
+            log.display(),
+            mean,
+            100.0 * rel,
+            model.mean_speed
+        );
+    }
+    let chosen = Chosen {
+        dist,
+        model_mean_speed: Some(model.mean_speed),
+        speeds_count: Some(speeds.len()),
+    };
+    model.mean_speed = mean;
+    Ok(chosen)
+}
+
+/// A symmetric distribution about 1 from `--std` or `--width95`.
+fn symmetric(d: DistArg, args: &Args) -> Result<SpeedDistribution> {
+    let Some(family) = d.family() else {
+        bail!("--dist {}: not a symmetric family", d.name());
+    };
+    let spread = match (args.std, args.width95) {
+        (Some(s), None) => Spread::Std(s),
+        (None, Some(w)) => Spread::Width95(w),
+        (None, None) if d == DistArg::Constant => Spread::Std(0.0),
+        (None, None) => bail!("--dist {}: give --std S or --width95 W", d.name()),
+        (Some(_), Some(_)) => bail!("give one of --std and --width95"),
+    };
+    if d == DistArg::Constant && !matches!(spread, Spread::Std(0.0) | Spread::Width95(0.0)) {
+        bail!("--dist constant has no spread; drop --std / --width95");
+    }
+    SpeedDistribution::symmetric(family, spread).map_err(|e| anyhow!("--{e}"))
+}
+
+/// The distribution `growth` was asked for.
+fn choose(args: &Args, model: &mut ModalModel) -> Result<Chosen> {
+    if args.dist != DistArg::Empirical && (args.speeds_log.is_some() || args.speed_unit.is_some()) {
+        bail!(
+            "--speeds-log / --speed-unit apply to --dist empirical only, not --dist {}",
+            args.dist.name()
+        );
+    }
     let dist = match args.dist {
-        DistArg::Empirical => {
-            if args.std.is_some() || args.width95.is_some() {
-                bail!(
-                    "--dist empirical takes its spread from --speeds-log; drop --std / --width95"
-                );
-            }
-            let Some(log) = &args.speeds_log else {
-                bail!("--dist empirical needs --speeds-log FILE");
-            };
-            let speeds = read_speeds_log(log, args.speed_unit)?;
-            let observed = SpeedDistribution::empirical_from_speeds(&speeds)
-                .map_err(|e| anyhow!("{}: {e}", log.display()))?;
-            let (dist, mean) = (observed.distribution(), observed.mean_speed);
-            let rel = mean / model.mean_speed - 1.0;
-            if rel.abs() > 0.1 {
-                eprintln!(
-                    "warning: {}: mean observed speed {:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the log's mean",
-                    log.display(),
-                    mean,
-                    100.0 * rel,
-                    model.mean_speed
-                );
-            }
-            model_mean_speed = Some(model.mean_speed);
-            speeds_count = Some(speeds.len());
-            model.mean_speed = mean;
-            dist
-        }
+        DistArg::Empirical => return empirical(args, model),
         d if args.lower.is_some() || args.upper.is_some() || args.mode.is_some() => {
-            bounded_distribution(d, &args)?
+            bounded_distribution(d, args)?
         }
         DistArg::TruncatedNormal => {
             bail!("--dist truncated-normal needs --std, --lower and --upper")
         }
-        d => {
-            if args.speeds_log.is_some() || args.speed_unit.is_some() {
-                bail!("--speeds-log / --speed-unit apply to --dist empirical only");
-            }
-            let Some(family) = d.family() else {
-                bail!("--dist {}: not a symmetric family", d.name());
-            };
-            let spread = match (args.std, args.width95) {
-                (Some(s), None) => Spread::Std(s),
-                (None, Some(w)) => Spread::Width95(w),
-                (None, None) if d == DistArg::Constant => Spread::Std(0.0),
-                (None, None) => bail!("--dist {}: give --std S or --width95 W", d.name()),
-                (Some(_), Some(_)) => bail!("give one of --std and --width95"),
-            };
-            if d == DistArg::Constant && !matches!(spread, Spread::Std(0.0) | Spread::Width95(0.0))
-            {
-                bail!("--dist constant has no spread; drop --std / --width95");
-            }
-            SpeedDistribution::symmetric(family, spread).map_err(|e| anyhow!("--{e}"))?
-        }
+        d => symmetric(d, args)?,
     };
+    Ok(Chosen {
+        dist,
+        model_mean_speed: None,
+        speeds_count: None,
+    })
+}
+
+/// Runs `corrugation growth`.
+pub fn run(args: Args) -> Result<()> {
+    let mut outputs = Outputs::new();
+    outputs.input("--model", &args.model);
+    if let Some(log) = &args.speeds_log {
+        outputs.input("--speeds-log", log);
+    }
+    let slot = outputs.optional("--out", args.out.as_deref())?;
+    let base = load_model(&args.model)?;
+    let mut model = scaled_model(&base, args.damping_scale, &args.model)?;
+    let chosen = choose(&args, &mut model)?;
+    let dist = &chosen.dist;
     let opts = options(args.independent_modes);
-    let result = growth_rate(&model, &dist, &opts)?;
+    let result = growth_rate(&model, dist, &opts)?;
     let baseline = growth_rate(&model, &SpeedDistribution::Constant, &opts)?;
     let f = grind_interval_factor(baseline.log_gain_peak, result.log_gain_peak);
     let out = GrowthOut {
@@ -306,8 +423,8 @@ pub fn run(args: Args) -> Result<()> {
         variance: result.variance,
         width95: result.width95,
         mean_speed: model.mean_speed,
-        model_mean_speed,
-        speeds_count,
+        model_mean_speed: chosen.model_mean_speed,
+        speeds_count: chosen.speeds_count,
         damping_scale: args.damping_scale,
         independent_modes: args.independent_modes,
         baseline_growth_rate: baseline.growth_rate,
@@ -315,10 +432,10 @@ pub fn run(args: Args) -> Result<()> {
         baseline_peak_frequency_hz: baseline.peak_frequency_hz,
     };
     let text = match args.format {
-        Format::Csv => growth_csv(&out, &result),
-        _ => to_json(&out)?,
+        TableFormat::Csv => growth_csv(&out, &result),
+        TableFormat::Json => to_json(&out)?,
     };
-    emit(&text, args.out.as_deref())
+    deliver(outputs, slot, text)
 }
 
 fn opt(x: Option<f64>) -> String {
@@ -363,7 +480,9 @@ struct SweepOut {
 
 /// A distribution given by its bounds: uniform [lower, upper], general
 /// triangle (lower, mode, upper), or a normal of std `--std` about 1
-/// truncated to [lower, upper]. Its mean need not be 1: it is reported.
+/// truncated to [lower, upper]. Its mean must be 1
+/// ([`SpeedDistribution::check_unit_mean`]); the refusal names bounds that
+/// give mean 1.
 fn bounded_distribution(d: DistArg, args: &Args) -> Result<SpeedDistribution> {
     let need = |v: Option<f64>, flag: &str| {
         v.ok_or_else(|| anyhow!("--dist {} with bounds needs {flag}", d.name()))
@@ -407,28 +526,27 @@ fn bounded_distribution(d: DistArg, args: &Args) -> Result<SpeedDistribution> {
         ),
     };
     dist.validate().map_err(|e| anyhow!("--{e}"))?;
+    dist.check_unit_mean()
+        .map_err(|e| anyhow!("--dist {}{}: {e}", d.name(), given_bounds(args)))?;
     Ok(dist)
 }
 
-/// Runs `corrugation sweep`.
-pub fn run_sweep(args: SweepArgs) -> Result<()> {
-    let base = load_model(&args.model)?;
-    check_damping(args.damping_scale)?;
-    if args.format == Format::Toml {
-        bail!("--format toml: sweep output is json or csv");
-    }
-    let family = match args.dist {
-        DistArg::Normal => Family::Normal,
-        DistArg::Uniform => Family::Uniform,
-        DistArg::Triangular => Family::Triangular,
-        d => bail!(
-            "--dist {}: a sweep needs a family with a spread (normal, uniform or triangular)",
-            d.name()
-        ),
-    };
-    if args.points == 0 {
-        bail!("--points = 0: at least one point is needed");
-    }
+/// The bound flags as given, for messages: " --std 0.1 --lower 0.9 ...".
+fn given_bounds(args: &Args) -> String {
+    [
+        ("--std", args.std),
+        ("--lower", args.lower),
+        ("--mode", args.mode),
+        ("--upper", args.upper),
+    ]
+    .iter()
+    .filter_map(|(flag, v)| v.map(|v| format!(" {flag} {v}")))
+    .collect()
+}
+
+/// The abscissa of a sweep: its measure, its maximum, the JSON name and
+/// the flag it came from; refuses what the points cannot show.
+fn sweep_range(args: &SweepArgs) -> Result<(SpreadMeasure, f64, &'static str, &'static str)> {
     let (measure, max, name, flag) = match (args.std_max, args.variance_max, args.width95_max) {
         (Some(s), None, None) => (SpreadMeasure::Std, s, "std", "--std-max"),
         (None, Some(v), None) => (SpreadMeasure::Variance, v, "variance", "--variance-max"),
@@ -438,11 +556,61 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     if !(max.is_finite() && max >= 0.0) {
         bail!("{flag} = {max}: must be a finite number >= 0");
     }
-    let model: ModalModel = base
-        .with_damping_scale(args.damping_scale)
-        .map_err(|e| anyhow!("--damping-scale: {e}"))?;
+    match args.points {
+        0 => bail!("--points = 0: at least one point is needed"),
+        1 => bail!(
+            "--points 1 with {flag} {max}: one point is the spread 0 (constant speed) only and {flag} would be ignored; give --points >= 2 (or `corrugation growth --dist constant` for the baseline)"
+        ),
+        _ => {}
+    }
+    if max == 0.0 {
+        bail!(
+            "{flag} = 0 with --points {}: every point is the spread 0 (constant speed); give {flag} > 0 (or `corrugation growth --dist constant` for the baseline)",
+            args.points
+        );
+    }
+    Ok((measure, max, name, flag))
+}
+
+/// Builds the distributions of the sweep's first point above 0 and of its
+/// last point, so that a spread out of range (too wide for the family, or
+/// a first step too small to resolve) is refused before the work.
+fn check_sweep_ends(args: &SweepArgs, measure: SpreadMeasure, max: f64, flag: &str) -> Result<()> {
+    let step = max / (args.points - 1) as f64;
+    for (which, v) in [("last point", max), ("first point above 0", step)] {
+        let spread = match measure {
+            SpreadMeasure::Std => Spread::Std(v),
+            SpreadMeasure::Variance => Spread::Std(v.sqrt()),
+            SpreadMeasure::Width95 => Spread::Width95(v),
+        };
+        if let Err(e) = SpeedDistribution::symmetric(args.dist.family(), spread) {
+            bail!(
+                "{flag} = {max:?} with --points {}: the {which} ({v:?}) is refused: {e}",
+                args.points
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Runs `corrugation sweep`.
+pub fn run_sweep(args: SweepArgs) -> Result<()> {
+    let (measure, max, name, flag) = sweep_range(&args)?;
+    let mut outputs = Outputs::new();
+    outputs.input("--model", &args.model);
+    let slot = outputs.optional("--out", args.out.as_deref())?;
+    check_sweep_ends(&args, measure, max, flag)?;
+    let base = load_model(&args.model)?;
+    let model = scaled_model(&base, args.damping_scale, &args.model)?;
+    let n = args.points as f64;
+    let threads = rayon::current_num_threads().max(1) as f64;
+    args.budget.check(
+        &format!("the sweep of {} points", args.points),
+        SWEEP_BYTES_PER_POINT * n,
+        n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
+    )?;
     let opts = options(args.independent_modes);
-    let s = sweep(&model, family, measure, max, args.points, &opts)
+    let s = sweep(&model, args.dist.family(), measure, max, args.points, &opts)
         .map_err(|e| anyhow!("{flag} = {max}: {e}"))?;
     let reasons: Vec<Option<String>> = s
         .log_gain_peak
@@ -450,7 +618,7 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         .map(|&lg| grind_interval_factor(s.baseline.log_gain_peak, lg).reason)
         .collect();
     let text = match args.format {
-        Format::Csv => {
+        TableFormat::Csv => {
             let mut t = String::from(
                 "std,variance,width95,growth_rate,grind_interval_factor,peak_frequency_hz,peak_wavelength_m,log_gain_peak,error_estimate\n",
             );
@@ -470,7 +638,7 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
             }
             t
         }
-        _ => to_json(&SweepOut {
+        TableFormat::Json => to_json(&SweepOut {
             dist: args.dist.name(),
             spread_measure: name,
             damping_scale: args.damping_scale,
@@ -489,5 +657,5 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
             error_estimate: s.error_estimate,
         })?,
     };
-    emit(&text, args.out.as_deref())
+    deliver(outputs, slot, text)
 }

@@ -670,7 +670,20 @@ impl GridScan {
             })
             .collect();
         let grid_values: Vec<f64> = values.iter().map(|v| v.value).collect();
+        if let Some(k) = grid_values.iter().position(|v| v.is_nan()) {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "E[ln|A|] at {:.6} Hz is not a number: the speed distribution or the model is outside what the quadrature evaluates",
+                    grid[k].exp() / std::f64::consts::TAU
+                ),
+            });
+        }
         let candidates = peak::candidates(&grid_values);
+        if candidates.is_empty() {
+            return Err(Error::Accuracy {
+                reason: "no point of the frequency search could be evaluated".to_string(),
+            });
+        }
         Ok(GridScan {
             grid,
             values,

@@ -31,6 +31,24 @@ struct ModeTerm {
     force_gain: f64,
 }
 
+impl ModeTerm {
+    /// K_ci / D_i(i omega'; 1) at omega' = `aw` (rad/s) where the direct
+    /// form overflows (|D_i| above about 1e154: frequencies or speed ratios
+    /// far above the modes): every factor is divided by the largest of w_i,
+    /// 2 zeta_i w_i and omega' first. An infinite omega' gives 0 (the limit).
+    fn scaled_term(&self, aw: f64) -> Complex64 {
+        if !aw.is_finite() {
+            return Complex64::new(0.0, 0.0);
+        }
+        let s = self.omega.max(self.two_zeta_omega).max(aw.abs());
+        let (w, a, z) = (self.omega / s, aw / s, self.two_zeta_omega / s);
+        let re = (w - a) * (w + a);
+        let im = z * a;
+        let scale = self.force_gain / s / s / (re * re + im * im);
+        Complex64::new(re * scale, -im * scale)
+    }
+}
+
 /// The pass transfer function A(s; a) of one modal model, ready to evaluate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PassTransfer {
@@ -101,8 +119,13 @@ impl PassTransfer {
         for m in &self.modes {
             let re = (m.omega - aw) * (m.omega + aw);
             let im = m.two_zeta_omega * aw;
-            let scale = m.force_gain / (re * re + im * im);
-            sum += Complex64::new(re * scale, -im * scale);
+            let norm = re * re + im * im;
+            if norm.is_finite() {
+                let scale = m.force_gain / norm;
+                sum += Complex64::new(re * scale, -im * scale);
+            } else {
+                sum += m.scaled_term(aw);
+            }
         }
         self.wear_gain * (Complex64::new(1.0, 0.0) - sum)
     }
@@ -161,9 +184,14 @@ impl PassTransfer {
         for m in &self.modes {
             let re = (m.omega - aw) * (m.omega + aw);
             let im = m.two_zeta_omega * aw;
-            let scale = self.wear_gain * m.force_gain / (alpha * (re * re + im * im));
+            let norm = re * re + im * im;
             // u = K_b K_ci / (alpha D_i); ln|1 - u|
-            let u = Complex64::new(re * scale, -im * scale);
+            let u = if norm.is_finite() {
+                let scale = self.wear_gain * m.force_gain / (alpha * norm);
+                Complex64::new(re * scale, -im * scale)
+            } else {
+                m.scaled_term(aw) * (self.wear_gain / alpha)
+            };
             total += log_abs_one_plus(-u);
         }
         total
@@ -249,6 +277,34 @@ mod tests {
         // exact to ~1e-32 relative, so f64 log1p of its rounded value suffices
         // to 1 ulp, and the rounding of arg adds at most 1 ulp.
         0.5 * f64::from(arg).ln_1p()
+    }
+
+    #[test]
+    fn far_above_the_modes_the_gain_is_finite_and_tends_to_ln_alpha() {
+        let m = two_mode(2e-7);
+        let tf = PassTransfer::new(&m);
+        let limit = tf.wear_gain().ln_1p();
+        for (f, a) in [(1e300, 1.0), (10.0, 1e300), (f64::MAX, 1.0), (1e160, 1.0)] {
+            let w = TAU * f;
+            let g = tf.log_gain(w, a);
+            let gi = tf.log_gain_independent(w, a);
+            assert!(
+                (g - limit).abs() <= 1e-12 * limit,
+                "{f} {a}: {g} vs {limit}"
+            );
+            assert!((gi - limit).abs() <= 1e-12 * limit, "{f} {a}: {gi}");
+        }
+        // Just below the overflow the direct form and the scaled one agree.
+        let m0 = tf.modes[0];
+        let aw = 1e70;
+        let direct = {
+            let re = (m0.omega - aw) * (m0.omega + aw);
+            let im = m0.two_zeta_omega * aw;
+            let scale = m0.force_gain / (re * re + im * im);
+            Complex64::new(re * scale, -im * scale)
+        };
+        let scaled = m0.scaled_term(aw);
+        assert!((scaled - direct).norm() <= 1e-12 * direct.norm());
     }
 
     #[test]
