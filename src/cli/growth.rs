@@ -280,7 +280,7 @@ fn scaled_model(base: &ModalModel, k: f64, path: &Path) -> Result<ModalModel> {
             "above"
         };
         let given = if k == 1.0 {
-            format!("{}: mode[{}].damping_ratio = {z}", path.display(), i + 1)
+            format!("{}: mode[{}].damping_ratio = {z:?}", path.display(), i + 1)
         } else {
             format!(
                 "--damping-scale = {k:?}: mode[{}].damping_ratio {:?} x {k:?} = {z:e}",
@@ -599,7 +599,6 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     let mut outputs = Outputs::new();
     outputs.input("--model", &args.model);
     let slot = outputs.optional("--out", args.out.as_deref())?;
-    check_sweep_ends(&args, measure, max, flag)?;
     let base = load_model(&args.model)?;
     let model = scaled_model(&base, args.damping_scale, &args.model)?;
     let n = args.points as f64;
@@ -609,9 +608,10 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         SWEEP_BYTES_PER_POINT * n,
         n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
     )?;
+    check_sweep_ends(&args, measure, max, flag)?;
     let opts = options(args.independent_modes);
     let s = sweep(&model, args.dist.family(), measure, max, args.points, &opts)
-        .map_err(|e| anyhow!("{flag} = {max}: {e}"))?;
+        .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
     let reasons: Vec<Option<String>> = s
         .log_gain_peak
         .iter()
