@@ -702,7 +702,7 @@ fn check_truncation(center: f64, std: f64, lower: f64, upper: f64) -> Result<()>
         ));
     }
     let mass = Truncation::new(center, std, lower, upper).mass();
-    if !(mass >= MIN_TRUNCATION_MASS) {
+    if mass.is_nan() || mass < MIN_TRUNCATION_MASS {
         return Err(Error::invalid(
             "lower",
             lower,
@@ -911,6 +911,105 @@ mod tests {
         // Standard error of the mean: 0.05 / sqrt(2e5) = 1.1e-4; allow 5 sigma.
         assert!((m - 1.0).abs() < 6e-4, "{m}");
         assert!((v.sqrt() - 0.05).abs() < 1e-3, "{}", v.sqrt());
+    }
+
+    #[test]
+    fn bounds_must_give_mean_one_and_the_refusal_says_how() {
+        let ok = [
+            SpeedDistribution::Uniform {
+                lower: 0.9,
+                upper: 1.1,
+            },
+            SpeedDistribution::Triangular {
+                lower: 0.85,
+                mode: 1.05,
+                upper: 1.1,
+            },
+            SpeedDistribution::TruncatedNormal {
+                center: 1.0,
+                std: 0.05,
+                lower: 0.9,
+                upper: 1.1,
+            },
+            // Bounds far out in the tails: the mean is 1 to double precision.
+            SpeedDistribution::TruncatedNormal {
+                center: 1.0,
+                std: 0.01,
+                lower: 0.5,
+                upper: 1.2,
+            },
+            SpeedDistribution::symmetric(Family::Triangular, Spread::Std(0.1)).unwrap(),
+        ];
+        for d in ok {
+            assert!(d.check_unit_mean().is_ok(), "{d:?}");
+        }
+        let t = SpeedDistribution::Triangular {
+            lower: 0.8,
+            mode: 1.2,
+            upper: 1.3,
+        };
+        let e = t.check_unit_mean().unwrap_err().to_string();
+        assert!(e.contains("mode = 3 - lower - upper = 0.9"), "{e}");
+        let u = SpeedDistribution::Uniform {
+            lower: 0.9,
+            upper: 1.3,
+        };
+        let e = u.check_unit_mean().unwrap_err().to_string();
+        assert!(
+            e.contains("= 1.1:") && e.contains("upper = 2 - lower = 1.1"),
+            "{e}"
+        );
+        // Every fix it names has mean 1.
+        let fixed = SpeedDistribution::Uniform {
+            lower: 0.8,
+            upper: 1.2,
+        };
+        assert!(fixed.check_unit_mean().is_ok());
+        let tn = SpeedDistribution::TruncatedNormal {
+            center: 1.0,
+            std: 0.05,
+            lower: 0.9,
+            upper: 1.2,
+        };
+        let e = tn.check_unit_mean().unwrap_err().to_string();
+        assert!(e.contains("1.00275563515"), "{e}");
+        // The robust mean agrees with the closed form where both are good.
+        assert!((truncated_mean(1.0, 0.05, 0.9, 1.2) - tn.mean()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn spreads_out_of_range_are_refused_in_the_terms_given() {
+        let e = SpeedDistribution::symmetric(Family::Uniform, Spread::Std(0.6))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("std = 0.6: a uniform"), "{e}");
+        assert!(!e.contains("lower"), "{e}");
+        let e = SpeedDistribution::symmetric(Family::Normal, Spread::Width95(1.0))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("width95 = 1.0: a normal"), "{e}");
+        let e = SpeedDistribution::Normal { std: 1e-300 }
+            .validate()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("below 1e-8"), "{e}");
+        let far = SpeedDistribution::TruncatedNormal {
+            center: 1.0,
+            std: 0.01,
+            lower: 1.5,
+            upper: 1.6,
+        };
+        assert!(far.validate().unwrap_err().to_string().contains("1e-9"));
+        let wide = SpeedDistribution::TruncatedNormal {
+            center: 1.0,
+            std: 1e300,
+            lower: 0.5,
+            upper: 1.5,
+        };
+        assert!(wide.validate().unwrap_err().to_string().contains("uniform"));
+        // Just inside the limits is accepted.
+        assert!(SpeedDistribution::symmetric(Family::Uniform, Spread::Std(0.577)).is_ok());
+        assert!(SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.2)).is_ok());
     }
 
     #[test]

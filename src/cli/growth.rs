@@ -142,6 +142,7 @@ pub struct Args {
     /// Lower bound of the speed ratio: with --upper for a uniform on
     /// [lower, upper] (eq 30), with --mode and --upper for a general
     /// triangle (eq 31), with --std and --upper for a truncated normal.
+    /// The bounds must give mean speed ratio 1 (within 1e-9).
     #[arg(long, allow_negative_numbers = true)]
     pub lower: Option<f64>,
     /// Mode c of a general triangular distribution (eq 31), speed ratio.
