@@ -126,6 +126,24 @@ impl std::str::FromStr for SpeedUnit {
 /// assert_eq!(e.line(), Some(3));
 /// ```
 pub fn parse_speed_log(text: &str, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
+    Ok(parse_speed_log_rows(text, unit)?
+        .into_iter()
+        .map(|(_, v)| v)
+        .collect())
+}
+
+/// [`parse_speed_log`] with the line of the file (1-based) that holds each
+/// speed: `(line, speed in m/s)`, in file order. The same rules and errors.
+///
+/// # Example
+///
+/// ```
+/// use corrugation::formats::parse_speed_log_rows;
+///
+/// let v = parse_speed_log_rows("# log\npass,speed_kmh\n1,72\n\n2,90\n", None).unwrap();
+/// assert_eq!(v, vec![(3, 20.0), (5, 25.0)]);
+/// ```
+pub fn parse_speed_log_rows(text: &str, unit: Option<SpeedUnit>) -> Result<Vec<(usize, f64)>> {
     let lines = content_lines(text);
     let Some(&(first_line, first)) = lines.first() else {
         return Err(Error::parse(
@@ -186,7 +204,7 @@ fn speed(
 }
 
 /// The bare-numbers form.
-fn bare_numbers(lines: &[(usize, &str)], unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
+fn bare_numbers(lines: &[(usize, &str)], unit: Option<SpeedUnit>) -> Result<Vec<(usize, f64)>> {
     let Some(unit) = unit else {
         return Err(Error::at_line(
             WHAT,
@@ -198,12 +216,12 @@ fn bare_numbers(lines: &[(usize, &str)], unit: Option<SpeedUnit>) -> Result<Vec<
     };
     lines
         .iter()
-        .map(|&(line, l)| speed(line, None, "speed", l, unit))
+        .map(|&(line, l)| Ok((line, speed(line, None, "speed", l, unit)?)))
         .collect()
 }
 
 /// The CSV form.
-fn table(text: &str, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
+fn table(text: &str, unit: Option<SpeedUnit>) -> Result<Vec<(usize, f64)>> {
     let Some(table) = Table::parse(WHAT, text)? else {
         return Ok(Vec::new());
     };
@@ -242,6 +260,11 @@ fn table(text: &str, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
         .rows
         .iter()
         .filter(|(_, fields)| !fields[col].is_empty())
-        .map(|(line, fields)| speed(*line, Some(col + 1), name, &fields[col], unit))
+        .map(|(line, fields)| {
+            Ok((
+                *line,
+                speed(*line, Some(col + 1), name, &fields[col], unit)?,
+            ))
+        })
         .collect()
 }

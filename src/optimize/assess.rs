@@ -10,8 +10,9 @@ use crate::modal::ModalModel;
 use crate::speed::SpeedDistribution;
 
 use super::{
-    Candidate, MeanConstraint, OptimalPolicy, OptimizeSettings, PolicyLimits, RobustRange,
-    Verified, WorstGrowth, candidates, optimal_policy_with_progress, verify_mixture, worst_growth,
+    Candidate, MAX_ATOMS, MeanConstraint, OptimalPolicy, OptimizeSettings, PolicyLimits,
+    RobustRange, Verified, WorstGrowth, candidates, optimal_policy_with_progress, verify_mixture,
+    worst_growth,
 };
 
 /// Where [`assess_with_progress`] is (for a progress display).
@@ -246,6 +247,23 @@ impl PolicyFlags {
     }
 }
 
+/// Lowest speed ratio a policy may use (pass speed / mean speed): the
+/// model's parameters (contact stiffness, wear gain K_b taken as
+/// independent of speed, modal damping) describe the traffic near its mean
+/// speed, and a pass at a fifth of it is a train coming to a stop, not a
+/// running speed. Below it the search band and the quadrature also grow as
+/// 1 / min_ratio (docs/hardening-sitepol.md, "Plausible speed ratios").
+pub const MIN_PLAUSIBLE_RATIO: f64 = 0.2;
+
+/// Highest speed ratio a policy may use: five times the mean speed (at a
+/// mean of 40 km/h, 200 km/h), the span of mixed traffic on one line; more
+/// is a typing slip or a log in the wrong unit.
+pub const MAX_PLAUSIBLE_RATIO: f64 = 5.0;
+
+/// Highest frequency of a search band, Hz: at 1 MHz the wavelength at
+/// 300 m/s is 0.3 mm, far inside the contact patch, which filters it.
+pub const MAX_BAND_HZ: f64 = 1e6;
+
 fn check_ratios(min_ratio: f64, max_ratio: f64) -> Result<()> {
     for (flag, v) in [("--min-ratio", min_ratio), ("--max-ratio", max_ratio)] {
         if !v.is_finite() || v <= 0.0 {
@@ -257,6 +275,24 @@ fn check_ratios(min_ratio: f64, max_ratio: f64) -> Result<()> {
             format!("--min-ratio = {min_ratio}, --max-ratio"),
             max_ratio,
             "need min < 1 < max so that the mean ratio 1 can be kept",
+        ));
+    }
+    if min_ratio < MIN_PLAUSIBLE_RATIO {
+        return Err(Error::invalid(
+            "--min-ratio",
+            min_ratio,
+            format!(
+                "below {MIN_PLAUSIBLE_RATIO}: a pass at less than a fifth of the mean speed is outside what the model describes (its parameters hold near the mean speed; docs/hardening-sitepol.md); give a ratio in [{MIN_PLAUSIBLE_RATIO}, 1)"
+            ),
+        ));
+    }
+    if max_ratio > MAX_PLAUSIBLE_RATIO {
+        return Err(Error::invalid(
+            "--max-ratio",
+            max_ratio,
+            format!(
+                "above {MAX_PLAUSIBLE_RATIO}: a pass at more than five times the mean speed is outside what the model describes (its parameters hold near the mean speed; docs/hardening-sitepol.md); give a ratio in (1, {MAX_PLAUSIBLE_RATIO}]"
+            ),
         ));
     }
     Ok(())
@@ -272,17 +308,48 @@ fn check_range(flag: &str, range: Option<(f64, f64)>) -> Result<()> {
 }
 
 fn search_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<Option<(f64, f64)>> {
-    match (fmin, fmax) {
-        (None, None) => Ok(None),
-        (Some(a), Some(b)) if a.is_finite() && b.is_finite() && a > 0.0 && b > a => {
-            Ok(Some((a, b)))
+    let (a, b) = match (fmin, fmax) {
+        (None, None) => return Ok(None),
+        (Some(a), Some(b)) => (a, b),
+        (Some(a), None) => {
+            return Err(Error::invalid(
+                "--fmin",
+                a,
+                "given without --fmax: give both ends of the search band (Hz), or neither for the automatic band",
+            ));
         }
-        (a, b) => Err(Error::invalid(
-            format!("--fmin = {a:?}, --fmax"),
-            format!("{b:?}"),
-            "give both, finite, 0 < fmin < fmax",
-        )),
+        (None, Some(b)) => {
+            return Err(Error::invalid(
+                "--fmax",
+                b,
+                "given without --fmin: give both ends of the search band (Hz), or neither for the automatic band",
+            ));
+        }
+    };
+    if !(a.is_finite() && a > 0.0) {
+        return Err(Error::invalid(
+            "--fmin",
+            a,
+            "must be a finite number of Hz > 0",
+        ));
     }
+    if !(b.is_finite() && b > a) {
+        return Err(Error::invalid(
+            format!("--fmin = {a}, --fmax"),
+            b,
+            "need 0 < fmin < fmax (both finite, Hz)",
+        ));
+    }
+    if b > MAX_BAND_HZ {
+        return Err(Error::invalid(
+            "--fmax",
+            b,
+            format!(
+                "above {MAX_BAND_HZ} Hz: shorter than any wavelength the contact patch lets through (0.3 mm at 300 m/s)"
+            ),
+        ));
+    }
+    Ok(Some((a, b)))
 }
 
 /// Checks the flags and builds the limits and settings (60 LP solves at
@@ -330,12 +397,12 @@ pub fn settings_from(flags: &PolicyFlags) -> Result<(PolicyLimits, OptimizeSetti
         ));
     }
     if let Some(n) = f.atoms
-        && !(3..=5000).contains(&n)
+        && !(3..=MAX_ATOMS).contains(&n)
     {
         return Err(Error::invalid(
             "--atoms",
             n,
-            "must be 0 (automatic) or between 3 and 5000",
+            format!("must be 0 (automatic) or between 3 and {MAX_ATOMS}"),
         ));
     }
     check_range("--robust-damping", f.robust_damping)?;

@@ -44,6 +44,7 @@
 //!   cutting planes.
 
 mod assess;
+mod estimate;
 pub mod mixture;
 mod report;
 
@@ -54,8 +55,10 @@ use crate::modal::ModalModel;
 use crate::pass::PassTransfer;
 use crate::speed::SpeedDistribution;
 pub use assess::{
-    Assessment, Comparison, PolicyFlags, Progress, assess, assess_with_progress, settings_from,
+    Assessment, Comparison, MAX_BAND_HZ, MAX_PLAUSIBLE_RATIO, MIN_PLAUSIBLE_RATIO, PolicyFlags,
+    Progress, assess, assess_with_progress, settings_from,
 };
+pub use estimate::{ASSUMED_LP_SOLVES, WorkEstimate, estimate_work};
 pub use mixture::{LocalMax, SpeedMixture};
 use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
 pub use report::{
@@ -358,6 +361,17 @@ pub fn robust_models(model: &ModalModel, robust: &RobustRange) -> Result<Vec<Mod
     Ok(out)
 }
 
+/// The quadrature nodes of the LP's columns on [lo, hi] for a speed
+/// precision P > 0: 4 per panel, panels no wider than min(resolution, P / 2)
+/// (see [`Columns`]); 0 for exact speeds.
+pub(crate) fn column_node_count(lo: f64, hi: f64, precision: f64, resolution: f64) -> f64 {
+    if precision == 0.0 {
+        return 0.0;
+    }
+    let panel = resolution.min(0.5 * precision);
+    4.0 * ((hi - lo) / panel).ceil().max(1.0)
+}
+
 /// The LP's columns: atoms x_j, each a (possibly smeared) mixture on a
 /// shared node grid.
 struct Columns {
@@ -384,16 +398,31 @@ impl Columns {
         }
         let cut = 6.0 * precision;
         let panel = resolution.min(0.5 * precision);
-        let mut nodes = Vec::new();
-        let mut gl = Vec::new();
-        push_composite_gl(lo, hi, panel, &|_| 1.0, &mut nodes, &mut gl);
-        if nodes.len() > 200_000 {
+        // Counted before any allocation: a precision of 1e-9 would ask for
+        // billions of nodes.
+        let count = column_node_count(lo, hi, precision, resolution);
+        if count > MAX_COLUMN_NODES as f64 {
+            let coarsest = column_node_count(lo, hi, f64::INFINITY, resolution);
+            let advice = if coarsest > MAX_COLUMN_NODES as f64 {
+                "give 0 (exact speeds) or a narrower range: the resonance width alone needs more"
+                    .to_string()
+            } else {
+                format!(
+                    "give 0 (exact speeds) or a precision of at least {:.2e}",
+                    8.0 * (hi - lo) / MAX_COLUMN_NODES as f64
+                )
+            };
             return Err(Error::invalid(
                 "speed_precision",
                 precision,
-                "too fine against the range: more than 200000 quadrature nodes",
+                format!(
+                    "too fine against the range [{lo}, {hi}]: {count:.3e} quadrature nodes, more than {MAX_COLUMN_NODES}; {advice}"
+                ),
             ));
         }
+        let mut nodes = Vec::new();
+        let mut gl = Vec::new();
+        push_composite_gl(lo, hi, panel, &|_| 1.0, &mut nodes, &mut gl);
         let mut weights = Vec::with_capacity(atoms.len());
         for &x in &atoms {
             let start = nodes.partition_point(|&n| n < x - cut);
@@ -621,11 +650,22 @@ fn atom_count(settings: &OptimizeSettings, zeta: f64, lo: f64, hi: f64) -> Resul
     let atoms = settings
         .atoms
         .unwrap_or_else(|| (((hi - lo) / (0.5 * zeta)).ceil() as usize + 1).clamp(41, 401));
-    if !(3..=5000).contains(&atoms) {
-        return Err(Error::invalid("atoms", atoms, "must be between 3 and 5000"));
+    if !(3..=MAX_ATOMS).contains(&atoms) {
+        return Err(Error::invalid(
+            "atoms",
+            atoms,
+            format!("must be between 3 and {MAX_ATOMS}"),
+        ));
     }
     Ok(atoms)
 }
+
+/// Most atoms of the LP ([`OptimizeSettings::atoms`]).
+pub const MAX_ATOMS: usize = 5000;
+
+/// Most quadrature nodes of the LP's smeared columns (a speed precision
+/// much finer than the resonance width against a wide range).
+pub const MAX_COLUMN_NODES: usize = 200_000;
 
 /// The search band, Hz: `settings.band_hz` checked, or [`default_band`].
 fn search_band(
