@@ -13,13 +13,56 @@ use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::optimize::{
-    Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, SpeedMixture,
-    assess_with_progress, settings_from,
+    Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, SpeedMixture, WorkEstimate,
+    assess_with_progress, estimate_work, settings_from,
 };
 use corrugation::pass::PassTransfer;
 
-use super::common::{Format, emit, load_model, to_json, write_atomic};
-use super::plot::{Panel, Series, render_png};
+use super::budget::BudgetArgs;
+use super::common::{Format, emit, load_model, to_json};
+use super::output::{Outputs, parse_count};
+use super::plot::{Panel, PlotFormat, Series};
+
+/// `--format` of the commands that write JSON only: `json` is the one
+/// value; another is refused with the reason.
+pub(crate) fn json_only(text: &str) -> std::result::Result<Format, String> {
+    if text.trim().eq_ignore_ascii_case("json") {
+        Ok(Format::Json)
+    } else {
+        Err(format!(
+            "{text:?}: this command writes json only (the one value of --format)"
+        ))
+    }
+}
+
+/// ln|A| evaluations per second and thread (the example model's two
+/// modes, release build, measured on the 2-core development machine
+/// under load: 0.2..5 took 34 s for about 3.9e9 evaluations on 2 threads).
+const EVALUATIONS_PER_SECOND: f64 = 5e7;
+
+/// Seconds per unit of simplex work (rows x atoms x (rows + atoms) per
+/// solve; measured: 2001 atoms, 766 rows, 6 solves in about 40 s).
+const SIMPLEX_SECONDS: f64 = 1.6e-9;
+
+/// The estimated seconds of a run of `evaluations` ln|A| evaluations and
+/// `simplex` simplex work on this machine's threads.
+pub(crate) fn estimated_seconds(evaluations: f64, simplex: f64) -> f64 {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    evaluations / (EVALUATIONS_PER_SECOND * threads) + SIMPLEX_SECONDS * simplex
+}
+
+/// What an optimisation is, for the budget's messages.
+pub(crate) fn describe(e: &WorkEstimate) -> String {
+    format!(
+        "the optimisation ({} atoms, {} model{}, about {} LP rows, {} verification points, {} candidate nodes)",
+        e.atoms,
+        e.models,
+        if e.models == 1 { "" } else { "s" },
+        e.lp_rows,
+        e.grid_points,
+        e.candidate_nodes
+    )
+}
 
 /// Arguments of `corrugation optimize`.
 #[derive(Debug, ClapArgs)]
@@ -27,11 +70,11 @@ pub struct Args {
     /// Modal model TOML.
     #[arg(long)]
     pub model: PathBuf,
-    /// Lowest speed ratio allowed (pass speed / mean speed), < 1.
-    #[arg(long)]
+    /// Lowest speed ratio allowed (pass speed / mean speed), in [0.2, 1).
+    #[arg(long, allow_negative_numbers = true)]
     pub min_ratio: f64,
-    /// Highest speed ratio allowed, > 1.
-    #[arg(long)]
+    /// Highest speed ratio allowed, in (1, 5].
+    #[arg(long, allow_negative_numbers = true)]
     pub max_ratio: f64,
     /// Cap on the standard deviation of the speed ratio (with --timetable:
     /// on the root-mean-square deviation from 1).
@@ -51,9 +94,9 @@ pub struct Args {
     /// Be robust against each mode's frequency scaled by a factor in LO,HI.
     #[arg(long, value_name = "LO,HI")]
     pub robust_frequency: Option<String>,
-    /// Number of atoms (speed ratios) in the LP; 0 = automatic (spacing
-    /// zeta_min / 2).
-    #[arg(long, default_value_t = 0)]
+    /// Number of atoms (speed ratios) in the LP, 3 to 5000 (1000, 1e3);
+    /// 0 = automatic (spacing zeta_min / 2, 41 to 401).
+    #[arg(long, default_value_t = 0, value_parser = parse_count)]
     pub atoms: usize,
     /// Lowest frequency of the search band, Hz (default: a quarter of the
     /// lowest resonance seen at the highest ratio).
@@ -66,15 +109,18 @@ pub struct Args {
     /// Relative tolerance between the LP bound and the verified peak.
     #[arg(long, default_value_t = 1e-4)]
     pub tolerance: f64,
-    /// Output format (json only).
-    #[arg(long, value_enum, default_value_t = Format::Json)]
+    /// Output format: json (the only one).
+    #[arg(long, default_value = "json", value_parser = json_only)]
     pub format: Format,
     /// Write the JSON to this file (atomically) instead of stdout.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Also write a PNG plot of the policy and its growth spectrum.
+    /// Also write a plot of the policy and its growth spectrum: .png or
+    /// .svg (the extension picks the format).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
 }
 
 /// Parses `LO,HI` for the flag `flag`.
@@ -130,13 +176,9 @@ fn assess_with_spinner(
     Ok(a?)
 }
 
-/// Runs the subcommand.
-pub fn run(args: Args) -> Result<()> {
-    if args.format != Format::Json {
-        bail!("--format {:?}: optimize writes json only", args.format);
-    }
-    let model = load_model(&args.model)?;
-    let flags = PolicyFlags {
+/// The policy flags of the command line.
+fn flags(args: &Args) -> Result<PolicyFlags> {
+    Ok(PolicyFlags {
         min_ratio: args.min_ratio,
         max_ratio: args.max_ratio,
         max_std: args.max_std,
@@ -157,21 +199,51 @@ pub fn run(args: Args) -> Result<()> {
         tolerance: args.tolerance,
         fmin: args.fmin,
         fmax: args.fmax,
-    };
-    let (limits, settings) = settings_from(&flags)?;
+    })
+}
+
+/// Runs the subcommand: every input and output checked, and the work
+/// estimated, before the optimisation; the JSON and the plot written
+/// together at the end.
+pub fn run(args: Args) -> Result<()> {
+    let plot_format = args
+        .plot
+        .as_deref()
+        .map(|p| PlotFormat::of("--plot", p))
+        .transpose()?;
+    let model = load_model(&args.model)?;
+    let (limits, settings) = settings_from(&flags(&args)?)?;
+    let mut outputs = Outputs::new();
+    outputs.input("--model", &args.model);
+    let out = outputs.optional("--out", args.out.as_deref())?;
+    let plot = outputs.optional("--plot", args.plot.as_deref())?;
+    let e = estimate_work(&model, &limits, &settings)?;
+    args.budget.check(
+        &describe(&e),
+        e.bytes,
+        estimated_seconds(e.log_gain_evaluations, e.simplex_work),
+    )?;
     let a = assess_with_spinner(&model, &limits, &settings)?;
-    let value = a.to_value();
-    if let Some(png) = &args.plot {
-        let bytes = policy_plot(&a)?;
-        write_atomic(png, &bytes)?;
+    let text = to_json(&a.to_value())?;
+    if let (Some(slot), Some(format)) = (plot, plot_format) {
+        outputs.set(slot, format.render(1400, 560, &policy_panels(&a))?);
     }
-    emit(&to_json(&value)?, args.out.as_deref())
+    match out {
+        Some(slot) => {
+            outputs.set(slot, text);
+            outputs.commit()
+        }
+        None => {
+            outputs.commit()?;
+            emit(&text, None)
+        }
+    }
 }
 
 /// The optimize plot: the policy's probabilities (left) and the log growth
 /// per pass against frequency for the policy, constant speed and the
 /// candidates (right).
-fn policy_plot(a: &Assessment) -> Result<Vec<u8>> {
+fn policy_panels(a: &Assessment) -> Vec<Panel> {
     let p = &a.policy;
     let tf = PassTransfer::new(&p.models[p.peak_model]);
     let fpk = p.peak_frequency_hz;
@@ -214,7 +286,7 @@ fn policy_plot(a: &Assessment) -> Result<Vec<u8>> {
         .zip(&p.probability)
         .map(|(&x, &q)| (x, q))
         .collect();
-    let panels = vec![
+    vec![
         Panel {
             title: format!("optimal policy ({} atoms)", bars.len()),
             x_label: "speed ratio x".into(),
@@ -234,6 +306,5 @@ fn policy_plot(a: &Assessment) -> Result<Vec<u8>> {
             bars: vec![],
             y_range: Some((-ymax, ymax)),
         },
-    ];
-    render_png(1400, 560, &panels)
+    ]
 }

@@ -759,6 +759,62 @@ pub(crate) fn render_png(width: u32, height: u32, panels: &[Panel]) -> Result<Ve
     encode_png(&buf, width, height)
 }
 
+/// Renders panels side by side to an SVG document (the same drawing as
+/// [`render_png`]).
+pub(crate) fn render_svg(width: u32, height: u32, panels: &[Panel]) -> Result<String> {
+    register_font();
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let areas = root.split_evenly((1, panels.len().max(1)));
+        for (area, panel) in areas.iter().zip(panels) {
+            draw_panel(area, panel)?;
+        }
+        root.present().map_err(plot_error)?;
+    }
+    Ok(s)
+}
+
+/// The format of a plot file, picked by its extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum PlotFormat {
+    /// `.png`
+    Png,
+    /// `.svg`
+    Svg,
+}
+
+impl PlotFormat {
+    /// The format named by the extension of `path` (`png` or `svg`, any
+    /// case); refuses another or none, naming the flag.
+    pub(crate) fn of(flag: &str, path: &std::path::Path) -> Result<Self> {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("png") => Ok(PlotFormat::Png),
+            Some("svg") => Ok(PlotFormat::Svg),
+            other => Err(anyhow!(
+                "{flag} {}: {}; the extension picks the format: .png or .svg",
+                path.display(),
+                match other {
+                    Some(e) => format!("unknown plot extension .{e}"),
+                    None => "no extension".to_string(),
+                }
+            )),
+        }
+    }
+
+    /// Renders `panels` in this format.
+    pub(crate) fn render(self, width: u32, height: u32, panels: &[Panel]) -> Result<Vec<u8>> {
+        match self {
+            PlotFormat::Png => render_png(width, height, panels),
+            PlotFormat::Svg => Ok(render_svg(width, height, panels)?.into_bytes()),
+        }
+    }
+}
+
 fn plot_error<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("plot: {e}")
 }

@@ -9,21 +9,23 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::formats::{
-    SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log,
+    SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log_rows,
 };
 use corrugation::optimize::Progress;
 use corrugation::site::{
-    Limit, LimitReport, SiteAssessment, SiteInputs, SiteLabels, SitePolicy, SiteProgress,
-    assess_with_progress,
+    Limit, LimitReport, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteAssessment, SiteInputs,
+    SiteLabels, SitePolicy, SiteProgress, assess_with_progress, estimate_work,
 };
 use serde::Deserialize;
 
-use super::common::{Format, emit, load_model, read_text, to_json, write_atomic};
-use super::optimize::{parse_range, spinner};
+use super::budget::BudgetArgs;
+use super::common::{Format, emit, load_model, read_text, to_json};
+use super::optimize::{describe, estimated_seconds, json_only, parse_range, spinner};
+use super::output::Outputs;
 use super::plot::{Panel, Series, render_png};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
@@ -73,11 +75,14 @@ pub struct Args {
     /// Forecast horizon, years (default 50).
     #[arg(long)]
     pub horizon_years: Option<f64>,
-    /// Optimal policy: lowest speed ratio (default: the observed minimum).
-    #[arg(long)]
+    /// Optimal policy: lowest speed ratio, in [0.2, 1) (default: the 0.5 %
+    /// quantile of the kept speeds over their mean; rows farther than 5
+    /// interquartile ranges from the median are left out).
+    #[arg(long, allow_negative_numbers = true)]
     pub min_ratio: Option<f64>,
-    /// Optimal policy: highest speed ratio (default: the observed maximum).
-    #[arg(long)]
+    /// Optimal policy: highest speed ratio, in (1, 5] (default: the 99.5 %
+    /// quantile of the kept speeds over their mean).
+    #[arg(long, allow_negative_numbers = true)]
     pub max_ratio: Option<f64>,
     /// Optimal policy: cap on the std of the speed ratio.
     #[arg(long)]
@@ -85,12 +90,15 @@ pub struct Args {
     /// Optimal policy: speed-holding precision (std of the speed ratio).
     #[arg(long)]
     pub speed_precision: Option<f64>,
-    /// Folder for report.md, site.json and site.png.
+    /// Folder for report.md, site.json and site.png (stdout then carries a
+    /// short summary instead of the JSON).
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
-    /// Output format on stdout (json only).
-    #[arg(long, value_enum, default_value_t = Format::Json)]
+    /// Output format on stdout: json (the only one).
+    #[arg(long, default_value = "json", value_parser = json_only)]
     pub format: Format,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
 }
 
 /// The site TOML.
@@ -120,6 +128,22 @@ fn positive(name: &str, v: f64) -> Result<f64> {
     } else {
         bail!("{name} = {v}: must be a finite number > 0")
     }
+}
+
+/// `v` checked finite, > 0 and at most `max` (`why` says why).
+fn bounded(name: &str, v: f64, max: f64, why: &str) -> Result<f64> {
+    let v = positive(name, v)?;
+    if v > max {
+        bail!("{name} = {v}: must be at most {max}: {why}");
+    }
+    Ok(v)
+}
+
+/// The speed log's speeds (m/s) and the line of each.
+fn read_speeds(path: &Path, unit: Option<SpeedUnit>) -> Result<(Vec<f64>, Vec<usize>)> {
+    let rows = parse_speed_log_rows(&read_text(path)?, unit)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    Ok(rows.into_iter().map(|(line, v)| (v, line)).unzip())
 }
 
 /// The site TOML (or an empty one) and the folder its paths are relative to.
@@ -214,7 +238,7 @@ fn display(p: &Path) -> String {
 
 /// Reads the site file, the flags and the files into the inputs of the
 /// assessment (a flag overrides the site file).
-fn inputs(args: &Args) -> Result<SiteInputs> {
+fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
     let (file, base) = site_file(args)?;
     let rel = |p: Option<PathBuf>| relative(&base, p);
     let (model_path, model, hertz_contact_m) = if args.model.is_some() || args.physical.is_some() {
@@ -232,11 +256,13 @@ fn inputs(args: &Args) -> Result<SiteInputs> {
             )
         })?;
     let roughness_path = args.roughness.clone().or(rel(file.roughness.clone()));
-    let passes_per_day = positive(
+    let passes_per_day = bounded(
         "--passes-per-day",
         args.passes_per_day.or(file.passes_per_day).ok_or_else(|| {
             anyhow!("--passes-per-day: the traffic is required (flag or `passes_per_day`)")
         })?,
+        MAX_PASSES_PER_DAY,
+        "wheel passes over one rail position a day (trains a day x axles); more than one every 0.1 s is a slip",
     )?;
     let unit = args.speed_unit.or(file.speed_unit);
     let (band_lo, band_hi) = depth_band_mm(args.depth_band_mm.as_deref(), file.depth_band_mm)?;
@@ -246,13 +272,14 @@ fn inputs(args: &Args) -> Result<SiteInputs> {
         (None, Some(m)) => m,
         (None, None) => 12.5 * 1e-3,
     };
-    let horizon_years = positive(
+    let horizon_years = bounded(
         "--horizon-years",
         args.horizon_years.or(file.horizon_years).unwrap_or(50.0),
+        MAX_HORIZON_YEARS,
+        "a rail is ground or renewed within decades; the linear forecast means nothing past that",
     )?;
     let limit = limit(args, &file, &base)?;
-    let speeds = parse_speed_log(&read_text(&speeds_path)?, unit)
-        .map_err(|e| anyhow!("{}: {e}", speeds_path.display()))?;
+    let (speeds, speed_rows) = read_speeds(&speeds_path, unit)?;
     let profile = match &roughness_path {
         Some(rp) => Some(
             parse_roughness_profile(&read_text(rp)?)
@@ -276,9 +303,28 @@ fn inputs(args: &Args) -> Result<SiteInputs> {
             .map(display)
             .unwrap_or_default(),
     };
-    Ok(SiteInputs {
+    let model_flag = if args.physical.is_some() || (args.model.is_none() && file.physical.is_some())
+    {
+        "--physical"
+    } else {
+        "--model"
+    };
+    let mut files = vec![
+        (model_flag, model_path.clone()),
+        ("--speeds-log", speeds_path),
+    ];
+    files.extend(args.site.clone().map(|p| ("--site", p)));
+    files.extend(roughness_path.map(|p| ("--roughness", p)));
+    files.extend(
+        limit
+            .as_ref()
+            .and_then(|(_, p)| p.clone())
+            .map(|p| ("--limit-spectrum", p)),
+    );
+    let inputs = SiteInputs {
         model,
         speeds,
+        speed_rows,
         profile,
         limit: limit.map(|(l, _)| l),
         passes_per_day,
@@ -292,17 +338,14 @@ fn inputs(args: &Args) -> Result<SiteInputs> {
             speed_precision: args.speed_precision.or(file.speed_precision).unwrap_or(0.0),
         },
         labels,
-    })
+    };
+    Ok((inputs, files))
 }
 
-/// Runs the subcommand.
-pub fn run(args: Args) -> Result<()> {
-    if args.format != Format::Json {
-        bail!("--format {:?}: site writes json only", args.format);
-    }
-    let inputs = inputs(&args)?;
+/// Runs [`assess_with_progress`] behind a spinner.
+fn assess_with_spinner(inputs: &SiteInputs) -> Result<SiteAssessment> {
     let bar = spinner("growth under the observed speeds");
-    let assessment = assess_with_progress(&inputs, &mut |stage| {
+    let assessment = assess_with_progress(inputs, &mut |stage| {
         match stage {
             SiteProgress::ObservedGrowth => bar.set_message("growth under the observed speeds"),
             SiteProgress::Policy(Progress::LpSolve {
@@ -319,19 +362,44 @@ pub fn run(args: Args) -> Result<()> {
         bar.tick();
     });
     bar.finish_and_clear();
-    let assessment = assessment?;
-    let text = to_json(&assessment.to_value())?;
-    if let Some(dir) = &args.out_dir {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create folder", dir.display()))?;
-        write_atomic(&dir.join("site.json"), text.as_bytes())?;
-        write_atomic(&dir.join("report.md"), report_md(&assessment).as_bytes())?;
-        write_atomic(
-            &dir.join("site.png"),
-            &render_png(1800, 560, &plot_panels(&assessment))?,
-        )?;
+    Ok(assessment?)
+}
+
+/// Runs the subcommand: the inputs read and checked, the outputs declared
+/// (writable, not an input) and the work estimated before the assessment;
+/// site.json, report.md and site.png written together at the end, with a
+/// short summary on stdout (the JSON there without --out-dir).
+pub fn run(args: Args) -> Result<()> {
+    let (inputs, files) = inputs(&args)?;
+    let mut outputs = Outputs::new();
+    for (flag, path) in &files {
+        outputs.input(flag, path);
     }
-    emit(&text, None)
+    let slots = match &args.out_dir {
+        Some(dir) => Some([
+            outputs.file("--out-dir", &dir.join("site.json"))?,
+            outputs.file("--out-dir", &dir.join("report.md"))?,
+            outputs.file("--out-dir", &dir.join("site.png"))?,
+        ]),
+        None => None,
+    };
+    let e = estimate_work(&inputs)?;
+    args.budget.check(
+        &format!("the site assessment, with {}", describe(&e.policy)),
+        e.bytes,
+        estimated_seconds(e.log_gain_evaluations, e.simplex_work),
+    )?;
+    let assessment = assess_with_spinner(&inputs)?;
+    let text = to_json(&assessment.to_value())?;
+    let Some([json, report, png]) = slots else {
+        return emit(&text, None);
+    };
+    outputs.set(json, text);
+    outputs.set(report, report_md(&assessment));
+    outputs.set(png, render_png(1800, 560, &plot_panels(&assessment))?);
+    outputs.commit()?;
+    let dir = args.out_dir.as_deref().unwrap_or(Path::new("."));
+    emit(&summary(&assessment, dir), None)
 }
 
 const RED: (u8, u8, u8) = (200, 30, 30);
@@ -442,14 +510,41 @@ fn plot_panels(a: &SiteAssessment) -> Vec<Panel> {
     panels
 }
 
-/// A number for the report: `n/a` where missing or not finite (as the JSON
-/// has null), scientific below 1e-3 and from 1e5, else 4 decimals
-/// (none for an integer).
-fn num(v: Option<f64>) -> String {
+/// A whole number with thousands separators for the report (1442593 ->
+/// `1,442,593`, rounded); `n/a` where missing or not finite.
+fn whole(v: Option<f64>) -> String {
+    let Some(x) = v.filter(|x| x.is_finite()) else {
+        return "n/a".into();
+    };
+    if x.abs() >= 1e15 {
+        return format!("{x:.3e}");
+    }
+    let digits = format!("{:.0}", x.abs());
+    let mut out = String::new();
+    for (k, c) in digits.chars().enumerate() {
+        if k > 0 && (digits.len() - k) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    if x.round() < 0.0 {
+        out.insert(0, '-');
+    }
+    out
+}
+
+/// A number to 3 significant digits for the report: scientific below 1e-3
+/// (`1.97e-6`), a whole number with separators from 1000; `n/a` where
+/// missing or not finite (the JSON has the full precision).
+fn sig3(v: Option<f64>) -> String {
     match v.filter(|x| x.is_finite()) {
-        Some(x) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e5) => format!("{x:.4e}"),
-        Some(x) if x.fract() == 0.0 => format!("{x:.0}"),
-        Some(x) => format!("{x:.4}"),
+        Some(0.0) => "0".into(),
+        Some(x) if x.abs() < 1e-3 => format!("{x:.2e}"),
+        Some(x) if x.abs() >= 999.5 => whole(Some(x)),
+        Some(x) => {
+            let decimals = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+            format!("{x:.decimals$}")
+        }
         None => "n/a".into(),
     }
 }
@@ -490,7 +585,7 @@ fn growth_md(a: &SiteAssessment, s: &mut String) {
     ] {
         s.push_str(&format!(
             "| {name} | {} | {:.1} | {:.1} |\n",
-            num(Some(g)),
+            sig3(Some(g)),
             finite_or_nan(lam) * 1e3,
             finite_or_nan(f)
         ));
@@ -498,15 +593,15 @@ fn growth_md(a: &SiteAssessment, s: &mut String) {
     let policy = &p.policy;
     s.push_str(&format!(
         "\nThe optimal policy (speed ratios {} to {}, mean kept) has a growth peak {}x lower than the observed speeds. It minimises the peak of g(w) (minimax), which flattens g(w) across a band of wavelengths; the time to a limit depends also on where the measured roughness lies in that band, so it can improve by less than this ratio.\n\n",
-        num(Some(policy.limits.min_ratio)),
-        num(Some(policy.limits.max_ratio)),
-        num(p.improvement_over_observed)
+        sig3(Some(policy.limits.min_ratio)),
+        sig3(Some(policy.limits.max_ratio)),
+        sig3(p.improvement_over_observed)
     ));
     s.push_str("Conventional distributions within the same limits:\n\n| distribution | G_r | grind-interval factor |\n|---|---|---|\n");
     s.push_str(&format!(
         "| optimum | {} | {} |\n",
-        num(Some(policy.growth_rate)),
-        num(policy.grind_interval_factor)
+        sig3(Some(policy.growth_rate)),
+        sig3(policy.grind_interval_factor)
     ));
     for x in &policy.comparisons {
         s.push_str(&format!(
@@ -517,8 +612,8 @@ fn growth_md(a: &SiteAssessment, s: &mut String) {
             } else {
                 " (outside the limits)"
             },
-            num(Some(x.growth_rate)),
-            num(x.grind_interval_factor)
+            sig3(Some(x.growth_rate)),
+            sig3(x.grind_interval_factor)
         ));
     }
     s.push('\n');
@@ -552,8 +647,8 @@ fn limit_md(a: &SiteAssessment, s: &mut String) {
     for (name, c) in [("observed", &t.observed), ("optimal", &t.optimal)] {
         s.push_str(&format!(
             "| {name} | {} | {} | {} |\n",
-            num(c.passes),
-            num(c.days),
+            whole(c.passes),
+            whole(c.days),
             c.note.as_deref().unwrap_or("")
         ));
     }
@@ -597,19 +692,79 @@ fn forecast_md(a: &SiteAssessment, s: &mut String) {
     s.push('\n');
 }
 
-/// The short markdown report.
+/// The rows left out and where the policy limits come from.
+fn speed_log_md(a: &SiteAssessment, s: &mut String) {
+    let o = &a.observed;
+    let r = &o.outlier_rule;
+    s.push_str(
+        "## Speed log
+
+",
+    );
+    if o.excluded_rows.is_empty() {
+        s.push_str(&format!(
+            "{} rows, none left out: every speed lies within {} interquartile ranges ({:.2} km/h) of the median {:.1} km/h.\n\n",
+            whole(Some(o.log_rows as f64)),
+            r.iqr_multiple,
+            r.iqr_kmh,
+            r.median_kmh
+        ));
+    } else {
+        s.push_str(&format!(
+            "{} rows; {} left out of every result as outliers, farther than {} interquartile ranges ({:.2} km/h) from the median {:.1} km/h (kept: {:.1} to {:.1} km/h):\n\n| row | speed (km/h) | interquartile ranges from the median |\n|---|---|---|\n",
+            whole(Some(o.log_rows as f64)),
+            whole(Some(o.excluded_rows.len() as f64)),
+            r.iqr_multiple,
+            r.iqr_kmh,
+            r.median_kmh,
+            r.kept_range_kmh[0],
+            r.kept_range_kmh[1]
+        ));
+        for e in o.excluded_rows.iter().take(50) {
+            s.push_str(&format!(
+                "| {} | {} | {:.1} |\n",
+                e.row,
+                sig3(Some(e.speed_kmh)),
+                e.iqr_from_median
+            ));
+        }
+        if o.excluded_rows.len() > 50 {
+            s.push_str(&format!(
+                "\n... and {} more rows (all in `site.json`, `observed.excluded_rows`).\n",
+                o.excluded_rows.len() - 50
+            ));
+        }
+        s.push('\n');
+    }
+    let l = &o.limits_from;
+    s.push_str(&format!(
+        "Optimal policy limits: speed ratio {} ({}) to {} ({}), {:.1} to {:.1} km/h; {} kept passes are slower, {} faster.\n\n",
+        sig3(Some(l.min_ratio)),
+        l.min_from,
+        sig3(Some(l.max_ratio)),
+        l.max_from,
+        l.speed_range_kmh[0],
+        l.speed_range_kmh[1],
+        whole(Some(l.passes_below as f64)),
+        whole(Some(l.passes_above as f64))
+    ));
+}
+
+/// The short markdown report: numbers rounded for reading (passes and
+/// days whole, rates to 3 significant digits); `site.json` has them all.
 fn report_md(a: &SiteAssessment) -> String {
     let o = &a.observed;
     let mut s = String::new();
     s.push_str("# Corrugation site assessment\n\n");
     s.push_str(&format!(
-        "Model `{}`, speed log `{}` ({} passes, mean {} km/h), {} passes per day.\n\n",
+        "Model `{}`, speed log `{}` ({} passes kept, mean {:.1} km/h), {} passes per day.\n\n",
         a.model,
         a.speeds_log,
-        o.passes,
-        num(Some(o.mean_speed_kmh)),
-        num(Some(a.passes_per_day))
+        whole(Some(o.passes as f64)),
+        o.mean_speed_kmh,
+        whole(Some(a.passes_per_day))
     ));
+    speed_log_md(a, &mut s);
     growth_md(a, &mut s);
     limit_md(a, &mut s);
     forecast_md(a, &mut s);
@@ -617,6 +772,70 @@ fn report_md(a: &SiteAssessment) -> String {
     for n in &a.notes {
         s.push_str(&format!("* {n}\n"));
     }
-    s.push_str("\nFiles: `site.json` (all numbers), `site.png` (growth per pass, spectrum, depth over time).\n");
+    s.push_str("\nFiles: `site.json` (all numbers, full precision), `site.png` (growth per pass, spectrum, depth over time).\n");
+    s
+}
+
+/// The summary printed on stdout with --out-dir.
+fn summary(a: &SiteAssessment, dir: &Path) -> String {
+    let o = &a.observed;
+    let l = &o.limits_from;
+    let mut s = format!(
+        "site assessment: {} passes kept of {} rows",
+        whole(Some(o.passes as f64)),
+        whole(Some(o.log_rows as f64))
+    );
+    if !o.excluded_rows.is_empty() {
+        let rows: Vec<String> = o
+            .excluded_rows
+            .iter()
+            .take(10)
+            .map(|e| e.row.to_string())
+            .collect();
+        s.push_str(&format!(
+            " ({} left out as outliers: row{} {}{})",
+            o.excluded_rows.len(),
+            if o.excluded_rows.len() == 1 { "" } else { "s" },
+            rows.join(", "),
+            if o.excluded_rows.len() > 10 {
+                ", ..."
+            } else {
+                ""
+            }
+        ));
+    }
+    s.push_str(&format!(
+        ", mean {:.1} km/h, {} passes a day\n",
+        o.mean_speed_kmh,
+        whole(Some(a.passes_per_day))
+    ));
+    s.push_str(&format!(
+        "growth rate G_r per pass: constant speed {}, observed {}, optimal policy {} (speed ratios {} to {})\n",
+        sig3(Some(a.constant_speed.growth_rate)),
+        sig3(Some(o.growth_rate)),
+        sig3(Some(a.optimal.growth_rate)),
+        sig3(Some(l.min_ratio)),
+        sig3(Some(l.max_ratio))
+    ));
+    if let Some(t) = &a.time_to_limit {
+        let when = |c: &corrugation::site::CrossingReport| match (c.days, &c.note) {
+            (Some(d), None) => format!("{} days ({} passes)", whole(Some(d)), whole(c.passes)),
+            (_, Some(n)) => n.clone(),
+            (None, None) => "n/a".into(),
+        };
+        s.push_str(&format!(
+            "time to the limit ({}): observed speeds {}, optimal policy {}\n",
+            limit_sentence(&t.limit),
+            when(&t.observed),
+            when(&t.optimal)
+        ));
+    }
+    let f = |name: &str| dir.join(name).display().to_string();
+    s.push_str(&format!(
+        "written: {}, {}, {}\n",
+        f("site.json"),
+        f("report.md"),
+        f("site.png")
+    ));
     s
 }

@@ -58,6 +58,7 @@ pub use assess::{
     Assessment, Comparison, MAX_BAND_HZ, MAX_PLAUSIBLE_RATIO, MIN_PLAUSIBLE_RATIO, PolicyFlags,
     Progress, assess, assess_with_progress, settings_from,
 };
+pub(crate) use estimate::grid_points;
 pub use estimate::{ASSUMED_LP_SOLVES, WorkEstimate, estimate_work};
 pub use mixture::{LocalMax, SpeedMixture};
 use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};

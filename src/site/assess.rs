@@ -14,8 +14,9 @@ use crate::speed::SpeedDistribution;
 
 use super::forecast::{Rates, forecast, report_mm};
 use super::report::{
-    ConstantSpeedGrowth, CurveState, ObservedGrowth, OptimalGrowth, SiteAssessment,
+    ConstantSpeedGrowth, CurveState, LimitsFrom, ObservedGrowth, OptimalGrowth, SiteAssessment,
 };
+use super::screen::{Screened, screen};
 
 /// The limit the forecast is held against.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +27,13 @@ pub enum Limit {
     /// when the first band reaches its level.
     Spectrum(Vec<(ThirdOctaveBand, f64)>),
 }
+
+/// Most wheel passes a day over one rail position (a wheel every 0.086 s,
+/// all day): a larger figure is a slip, not traffic.
+pub const MAX_PASSES_PER_DAY: f64 = 1e6;
+
+/// Longest forecast horizon, years.
+pub const MAX_HORIZON_YEARS: f64 = 1000.0;
 
 /// Names of the inputs, for the report and the errors (file names at the
 /// command line); empty where not known.
@@ -47,9 +55,11 @@ pub struct SiteLabels {
 /// range.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SitePolicy {
-    /// Lowest speed ratio (default: the lowest observed).
+    /// Lowest speed ratio (default: the 0.5 % quantile of the kept
+    /// speeds over their mean).
     pub min_ratio: Option<f64>,
-    /// Highest speed ratio (default: the highest observed).
+    /// Highest speed ratio (default: the 99.5 % quantile of the kept
+    /// speeds over their mean).
     pub max_ratio: Option<f64>,
     /// Cap on the standard deviation of the speed ratio.
     pub max_std: Option<f64>,
@@ -62,8 +72,14 @@ pub struct SitePolicy {
 pub struct SiteInputs {
     /// The modal model; its mean speed is replaced by the observed mean.
     pub model: ModalModel,
-    /// Observed pass speeds, m/s (at least two, each > 0).
+    /// Observed pass speeds, m/s (at least two, each > 0), in log order.
+    /// Rows far from the bulk are left out of every result (see the
+    /// module documentation of [`crate::site`], "Measured data").
     pub speeds: Vec<f64>,
+    /// The row of each speed (the line of the file, as
+    /// [`crate::formats::parse_speed_log_rows`] gives it), for the report
+    /// of the rows left out; empty: the speeds are rows 1, 2, ...
+    pub speed_rows: Vec<usize>,
     /// The measured roughness profile, if any.
     pub profile: Option<Profile>,
     /// The limit, if any (needs a profile).
@@ -91,6 +107,7 @@ impl SiteInputs {
         SiteInputs {
             model,
             speeds,
+            speed_rows: Vec::new(),
             profile: None,
             limit: None,
             passes_per_day,
@@ -102,10 +119,28 @@ impl SiteInputs {
         }
     }
 
-    fn validate(&self) -> Result<()> {
+    pub(super) fn validate(&self) -> Result<()> {
         require_positive("passes_per_day", self.passes_per_day)?;
         require_positive("contact_length_m", self.contact_length_m)?;
         require_positive("horizon_years", self.horizon_years)?;
+        if self.passes_per_day > MAX_PASSES_PER_DAY {
+            return Err(Error::invalid(
+                "passes_per_day",
+                self.passes_per_day,
+                format!(
+                    "must be at most {MAX_PASSES_PER_DAY:e}: more than a wheel every 0.1 s all day is not traffic over one rail position (count wheel passes: trains a day x axles)"
+                ),
+            ));
+        }
+        if self.horizon_years > MAX_HORIZON_YEARS {
+            return Err(Error::invalid(
+                "horizon_years",
+                self.horizon_years,
+                format!(
+                    "must be at most {MAX_HORIZON_YEARS}: a rail is ground or renewed within decades, and the linear model's forecast means nothing past that"
+                ),
+            ));
+        }
         let (lo, hi) = self.depth_band_m;
         if !(lo > 0.0 && hi > lo && hi.is_finite()) {
             return Err(Error::invalid(
@@ -196,15 +231,57 @@ struct Observed {
     mean_speed: f64,
     mixture: SpeedMixture,
     growth: GrowthResult,
+    /// The screened log.
+    screened: Screened,
+}
+
+/// Checks the speeds (at least 2, each finite and > 0, one row each where
+/// rows are given) and screens them for outliers.
+pub(super) fn screened_speeds(inputs: &SiteInputs) -> Result<Screened> {
+    let label = &inputs.labels.speeds_log;
+    let (v, rows) = (&inputs.speeds, &inputs.speed_rows);
+    if v.len() < 2 {
+        return Err(in_context(
+            Error::invalid("speeds", v.len(), "at least 2 observed speeds are needed"),
+            label,
+        ));
+    }
+    if !rows.is_empty() && rows.len() != v.len() {
+        return Err(Error::invalid(
+            "speed_rows",
+            rows.len(),
+            format!("need one row per speed ({}) or none", v.len()),
+        ));
+    }
+    if let Some(k) = v.iter().position(|x| !(x.is_finite() && *x > 0.0)) {
+        return Err(in_context(
+            Error::invalid(
+                format!("speed of row {}", rows.get(k).copied().unwrap_or(k + 1)),
+                v[k],
+                "a pass speed must be a finite number of m/s > 0",
+            ),
+            label,
+        ));
+    }
+    Ok(screen(v, rows))
 }
 
 fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
     let labels = &inputs.labels;
-    let empirical = SpeedDistribution::empirical_from_speeds(&inputs.speeds)
+    let screened = screened_speeds(inputs)?;
+    let empirical = SpeedDistribution::empirical_from_speeds(&screened.kept)
         .map_err(|e| in_context(e, &labels.speeds_log))?;
     let mut model = inputs.model.clone();
     model.mean_speed = empirical.mean_speed;
-    model.validate().map_err(|e| in_context(e, &labels.model))?;
+    model.validate().map_err(|e| {
+        in_context(
+            e,
+            &format!(
+                "{} with the mean of the kept speeds of {}",
+                labels.model, labels.speeds_log
+            ),
+        )
+    })?;
     let dist = empirical.distribution();
     let growth = growth_rate(&model, &dist, &GrowthOptions::default())
         .map_err(|e| in_context(e, "growth under the observed speeds"))?;
@@ -215,7 +292,18 @@ fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
         mean_speed: empirical.mean_speed,
         mixture,
         growth,
+        screened,
     })
+}
+
+/// The policy's [min_ratio, max_ratio]: given, or the tail quantiles of
+/// the kept speeds over their mean `mean_speed` (m/s).
+pub(super) fn policy_ratios(p: &SitePolicy, screened: &Screened, mean_speed: f64) -> (f64, f64) {
+    let (qlo, qhi) = screened.quantiles;
+    (
+        p.min_ratio.unwrap_or(qlo / mean_speed),
+        p.max_ratio.unwrap_or(qhi / mean_speed),
+    )
 }
 
 fn optimal_policy(
@@ -223,12 +311,12 @@ fn optimal_policy(
     obs: &Observed,
     progress: &mut dyn FnMut(SiteProgress),
 ) -> Result<Assessment> {
-    let (lo, hi) = obs.mixture.range();
     let p = &inputs.policy;
+    let (lo, hi) = policy_ratios(p, &obs.screened, obs.mean_speed);
     let flags = PolicyFlags {
         max_std: p.max_std,
         speed_precision: p.speed_precision,
-        ..PolicyFlags::within(p.min_ratio.unwrap_or(lo), p.max_ratio.unwrap_or(hi))
+        ..PolicyFlags::within(lo, hi)
     };
     let (limits, settings) = settings_from(&flags).map_err(|e| {
         in_context(
@@ -249,7 +337,7 @@ fn general_notes(inputs: &SiteInputs, obs: &Observed) -> Vec<String> {
     let mut notes = vec![
         format!(
             "observed speeds: {} passes, mean {:.3} m/s ({:.2} km/h) used as the mean speed V (the model says {} m/s); growth averages ln|A| over the observed speed ratios themselves (empirical distribution)",
-            inputs.speeds.len(),
+            obs.screened.kept.len(),
             obs.mean_speed,
             obs.mean_speed * 3.6,
             inputs.model.mean_speed
@@ -278,13 +366,40 @@ fn passes_per_neper(log_growth_per_pass: f64) -> Option<f64> {
     (log_growth_per_pass > 0.0).then(|| 1.0 / log_growth_per_pass)
 }
 
+/// Where the policy limits of `opt` come from.
+fn limits_from(inputs: &SiteInputs, obs: &Observed, opt: &Assessment) -> LimitsFrom {
+    let l = &opt.limits;
+    let from = |given: bool, q: &str| {
+        if given {
+            "given".to_string()
+        } else {
+            format!("{q} quantile of the kept speeds")
+        }
+    };
+    let v = obs.mean_speed;
+    let (lo, hi) = (l.min_ratio * v, l.max_ratio * v);
+    LimitsFrom {
+        min_ratio: l.min_ratio,
+        max_ratio: l.max_ratio,
+        min_from: from(inputs.policy.min_ratio.is_some(), "0.5 %"),
+        max_from: from(inputs.policy.max_ratio.is_some(), "99.5 %"),
+        speed_range_kmh: [lo * 3.6, hi * 3.6],
+        passes_below: obs.screened.kept.iter().filter(|&&s| s < lo).count(),
+        passes_above: obs.screened.kept.iter().filter(|&&s| s > hi).count(),
+    }
+}
+
 fn observed_report(inputs: &SiteInputs, obs: &Observed, opt: &Assessment) -> ObservedGrowth {
     let f_acc = obs.model.wear_acceleration;
     let lg = obs.growth.log_gain_peak / f_acc;
     let base = opt.baseline.log_growth / f_acc;
     let (lo, hi) = obs.mixture.range();
     ObservedGrowth {
-        passes: inputs.speeds.len(),
+        passes: obs.screened.kept.len(),
+        log_rows: inputs.speeds.len(),
+        excluded_rows: obs.screened.excluded.clone(),
+        outlier_rule: obs.screened.rule.clone(),
+        limits_from: limits_from(inputs, obs, opt),
         mean_speed_ms: obs.mean_speed,
         mean_speed_kmh: obs.mean_speed * 3.6,
         speed_ratio_std: obs.mixture.std(),
@@ -298,6 +413,50 @@ fn observed_report(inputs: &SiteInputs, obs: &Observed, opt: &Assessment) -> Obs
         days_per_neper: passes_per_neper(lg).map(|n| n / inputs.passes_per_day),
         grind_interval_factor: grind_interval_factor(base, lg).factor,
     }
+}
+
+/// The notes on the rows left out and on the policy limits.
+fn screening_notes(obs: &Observed, limits: &LimitsFrom) -> Vec<String> {
+    let s = &obs.screened;
+    let r = &s.rule;
+    let mut notes = Vec::new();
+    if !s.excluded.is_empty() {
+        let listed: Vec<String> = s
+            .excluded
+            .iter()
+            .take(20)
+            .map(|e| format!("row {} ({:.1} km/h)", e.row, e.speed_kmh))
+            .collect();
+        let more = s.excluded.len().saturating_sub(listed.len());
+        notes.push(format!(
+            "{} of {} rows of the speed log left out of every result as outliers, farther than {} interquartile ranges ({:.2} km/h) from the median {:.2} km/h (kept {:.1} to {:.1} km/h): {}{}",
+            s.excluded.len(),
+            s.excluded.len() + s.kept.len(),
+            r.iqr_multiple,
+            r.iqr_kmh,
+            r.median_kmh,
+            r.kept_range_kmh[0],
+            r.kept_range_kmh[1],
+            listed.join(", "),
+            if more > 0 {
+                format!(" and {more} more (all in observed.excluded_rows)")
+            } else {
+                String::new()
+            }
+        ));
+    }
+    notes.push(format!(
+        "optimal policy limits: speed ratios {:.4} ({}) to {:.4} ({}), {:.1} to {:.1} km/h; {} kept passes are slower and {} faster",
+        limits.min_ratio,
+        limits.min_from,
+        limits.max_ratio,
+        limits.max_from,
+        limits.speed_range_kmh[0],
+        limits.speed_range_kmh[1],
+        limits.passes_below,
+        limits.passes_above
+    ));
+    notes
 }
 
 fn optimal_report(obs: &Observed, opt: &Assessment) -> OptimalGrowth {
@@ -420,6 +579,8 @@ pub fn assess_with_progress(
     let opt = optimal_policy(inputs, &obs, progress)?;
     progress(SiteProgress::Forecast);
     let mut notes = general_notes(inputs, &obs);
+    let observed = observed_report(inputs, &obs, &opt);
+    notes.extend(screening_notes(&obs, &observed.limits_from));
     let transfer = PassTransfer::new(&obs.model);
     let rates = Rates {
         transfer: &transfer,
@@ -445,7 +606,7 @@ pub fn assess_with_progress(
         model: inputs.labels.model.clone(),
         speeds_log: inputs.labels.speeds_log.clone(),
         passes_per_day: inputs.passes_per_day,
-        observed: observed_report(inputs, &obs, &opt),
+        observed,
         constant_speed: ConstantSpeedGrowth {
             growth_rate: opt.baseline.log_growth.exp_m1(),
             dominant_frequency_hz: opt.baseline.peak_frequency_hz,

@@ -6,7 +6,7 @@
 use crate::error::{Error, Result};
 use crate::optimize::SpeedMixture;
 use crate::pass::PassTransfer;
-use crate::roughness::{LineSpectrum, Profile, ThirdOctaveBand, level_db};
+use crate::roughness::{LineSpectrum, MIN_PROFILE_SAMPLES, Profile, ThirdOctaveBand, level_db};
 
 use super::assess::{Limit, SiteInputs, in_context};
 use super::report::{
@@ -47,11 +47,71 @@ pub(super) struct Plan {
     skipped: Vec<f64>,
 }
 
+/// Largest peak-to-peak height (m) of a measured roughness profile after
+/// end-matching (the straight line through the first and last samples
+/// removed, as the analysis does): 5 mm. Rail roughness and corrugation are
+/// micrometres to a few millimetres; a profile beyond is a unit mistake (a
+/// header `x,z` means metres), not a rail "already beyond the limit". The
+/// same bound as the profile reader's check (docs/formats.md).
+pub const MAX_ROUGHNESS_RANGE_M: f64 = 5e-3;
+
+/// Smallest non-zero peak-to-peak height (m) of a measured roughness
+/// profile after end-matching: 1 nm, below any rail roughness instrument.
+pub const MIN_ROUGHNESS_RANGE_M: f64 = 1e-9;
+
+/// Refuses a profile whose end-matched peak-to-peak height is outside
+/// [`MIN_ROUGHNESS_RANGE_M`, `MAX_ROUGHNESS_RANGE_M`] (a flat profile
+/// passes), naming the likely unit mistake.
+fn check_plausible(profile: &Profile, label: &str) -> Result<()> {
+    let z = &profile.heights;
+    let n = z.len();
+    if n < MIN_PROFILE_SAMPLES {
+        return Err(in_context(
+            Error::invalid(
+                "profile",
+                format!("{n} samples"),
+                format!("a roughness profile needs at least {MIN_PROFILE_SAMPLES} samples"),
+            ),
+            label,
+        ));
+    }
+    let slope = (z[n - 1] - z[0]) / (n - 1).max(1) as f64;
+    let (lo, hi) = z
+        .iter()
+        .enumerate()
+        .map(|(j, v)| v - (z[0] + slope * j as f64))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    let range = hi - lo;
+    let reason = if range.is_nan() || range > MAX_ROUGHNESS_RANGE_M {
+        format!(
+            "not a rail roughness (at most {MAX_ROUGHNESS_RANGE_M} m peak to peak): heights are read in metres under a header z or z_m; if they are millimetres name the column z_mm, if micrometres z_um"
+        )
+    } else if range > 0.0 && range < MIN_ROUGHNESS_RANGE_M {
+        format!(
+            "below any roughness measurement (at least {MIN_ROUGHNESS_RANGE_M} m peak to peak): if the heights are metres under a header z_um or z_mm, name the column z"
+        )
+    } else {
+        return Ok(());
+    };
+    Err(in_context(
+        Error::invalid(
+            "profile heights",
+            format!("{range:.3e} m peak to peak"),
+            reason,
+        ),
+        label,
+    ))
+}
+
 impl Plan {
-    /// Checks that the profile resolves a band, the depth band and (for a
-    /// spectrum limit) one of the limit's bands.
+    /// Checks that the profile is a plausible roughness and resolves a
+    /// band, the depth band and (for a spectrum limit) one of the limit's
+    /// bands.
     pub(super) fn new(inputs: &SiteInputs, profile: &Profile) -> Result<Self> {
         let label = &inputs.labels;
+        check_plausible(profile, &label.roughness)?;
         let spectrum = LineSpectrum::of(profile);
         let bands = spectrum.resolvable_bands();
         if bands.is_empty() {

@@ -22,6 +22,22 @@
 //! * The model has no contact filter: A -> alpha = 1 + K_b at short
 //!   wavelengths, so wavelengths shorter than the contact patch grow at
 //!   K_b per pass in this forecast; the real contact attenuates them.
+//!
+//! # Measured data
+//!
+//! A measured log can hold rows that are not passes at running speed (a
+//! speed in the wrong unit, a train that stopped, a glitch). Before any
+//! growth is computed the log is screened:
+//!
+//! * rows farther than [`OUTLIER_IQR_MULTIPLE`] (5) interquartile ranges
+//!   from the median speed are left out of every result and listed by row
+//!   (`observed.excluded_rows`, with the rule in `observed.outlier_rule`);
+//! * unless given, the optimal policy's limits are the 0.5 % and 99.5 %
+//!   quantiles of the kept speeds over their mean ([`LIMIT_TAIL`];
+//!   `observed.limits_from`), not the extreme rows;
+//! * a roughness profile whose heights span more than 5 mm or less than
+//!   1 nm peak to peak (after end-matching) is refused as a unit mistake
+//!   before it is reported "already beyond the limit".
 
 use crate::roughness::{LineSpectrum, ThirdOctaveBand, level_db, peak_to_peak};
 
@@ -177,14 +193,20 @@ pub fn first_crossing(metric: &dyn Fn(f64) -> f64, limit: f64, horizon: f64) -> 
 }
 
 mod assess;
+mod estimate;
 mod forecast;
 mod report;
+mod screen;
 
 pub use assess::{
-    Limit, SiteInputs, SiteLabels, SitePolicy, SiteProgress, assess, assess_with_progress,
+    Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels, SitePolicy, SiteProgress,
+    assess, assess_with_progress,
 };
+pub use estimate::{SiteWorkEstimate, estimate_work};
+pub use forecast::{MAX_ROUGHNESS_RANGE_M, MIN_ROUGHNESS_RANGE_M};
 pub use report::{
     BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, FirstBand, Forecast,
-    GrowthCurve, LimitBand, LimitReport, ObservedGrowth, OptimalGrowth, ProfileSummary,
+    GrowthCurve, LimitBand, LimitReport, LimitsFrom, ObservedGrowth, OptimalGrowth, ProfileSummary,
     SiteAssessment, TimeToLimit,
 };
+pub use screen::{ExcludedRow, LIMIT_TAIL, MIN_IQR_FRACTION, OUTLIER_IQR_MULTIPLE, OutlierRule};

@@ -12,19 +12,49 @@ use crate::optimize::{PolicyReport, SpeedMixture};
 use crate::pass::PassTransfer;
 
 use super::LineGrowth;
+use super::screen::{ExcludedRow, OutlierRule};
+
+/// Where the limits of the optimal policy come from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LimitsFrom {
+    /// The lowest speed ratio of the policy.
+    pub min_ratio: f64,
+    /// The highest.
+    pub max_ratio: f64,
+    /// `"given"` or `"0.5 % quantile of the kept speeds"`.
+    pub min_from: String,
+    /// `"given"` or `"99.5 % quantile of the kept speeds"`.
+    pub max_from: String,
+    /// The limits as speeds, km/h (ratio x observed mean).
+    pub speed_range_kmh: [f64; 2],
+    /// Kept passes slower than the lower limit.
+    pub passes_below: usize,
+    /// Kept passes faster than the upper limit.
+    pub passes_above: usize,
+}
 
 /// Growth under the observed speeds (their empirical distribution).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ObservedGrowth {
-    /// Observed passes (speeds in the log).
+    /// Observed passes kept: the rows of the log less those left out as
+    /// outliers (`excluded_rows`); every result is of these.
     pub passes: usize,
+    /// Rows of the speed log, kept and left out.
+    pub log_rows: usize,
+    /// Rows left out as outliers: farther than 5 interquartile ranges from
+    /// the median speed (see `outlier_rule`), in log order.
+    pub excluded_rows: Vec<ExcludedRow>,
+    /// The outlier rule as applied to this log.
+    pub outlier_rule: OutlierRule,
+    /// The optimal policy's limits and where they come from.
+    pub limits_from: LimitsFrom,
     /// Their mean speed, m/s: the mean speed V of the assessment.
     pub mean_speed_ms: f64,
     /// The same in km/h.
     pub mean_speed_kmh: f64,
     /// Standard deviation of the speed ratios.
     pub speed_ratio_std: f64,
-    /// [lowest, highest] observed speed ratio.
+    /// [lowest, highest] kept speed ratio.
     pub speed_ratio_range: [f64; 2],
     /// G_r (eq 34) by the growth analysis.
     pub growth_rate: f64,
