@@ -255,3 +255,58 @@ fn the_library_report_is_what_the_command_prints() {
     assert_eq!(a.to_value(), printed);
     assert_eq!(printed["atoms"].as_u64(), Some(a.policy.atoms as u64));
 }
+
+#[test]
+fn the_plot_extension_picks_the_format_and_outputs_are_written_together() {
+    // Issue 15: `--plot p.svg` wrote PNG bytes. The extension picks the
+    // format (png or svg); an unknown one is refused before the work and
+    // nothing is written (see also tests/bad_inputs/sitepol.toml).
+    let dir = tempfile::tempdir().unwrap();
+    let (svg, out) = (dir.path().join("p.svg"), dir.path().join("o.json"));
+    let base = [
+        "optimize",
+        "--model",
+        MODEL,
+        "--min-ratio",
+        "0.95",
+        "--max-ratio",
+        "1.05",
+    ];
+    let st = bin()
+        .args(base)
+        .args(["--atoms", "41", "--fmin", "250", "--fmax", "350", "--plot"])
+        .arg(&svg)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg") && text.contains("optimal policy"),
+        "{}",
+        &text[..100]
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["atoms"], 41);
+    assert!(st.stdout.is_empty(), "the JSON went to --out");
+    // An unknown extension: refused at once, and --out is not written.
+    let (jpg, out2) = (dir.path().join("p.jpg"), dir.path().join("o2.json"));
+    let st = bin()
+        .args(base)
+        .arg("--plot")
+        .arg(&jpg)
+        .arg("--out")
+        .arg(&out2)
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(err.contains(".png or .svg"), "{err}");
+    assert!(!jpg.exists() && !out2.exists());
+}

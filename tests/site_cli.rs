@@ -43,8 +43,30 @@ fn example_site_end_to_end() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("site.json")).unwrap())
             .unwrap();
-    // stdout carries the same JSON.
-    let stdout: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    // With --out-dir stdout carries a short summary (issue 15: not the
+    // 41 KB JSON): the files written and the time to the limit in whole
+    // days with thousands separators, as in the JSON.
+    let summary = String::from_utf8_lossy(&run.stdout);
+    assert!(summary.len() < 2000, "{summary}");
+    assert!(
+        summary.contains("site.json") && summary.contains("report.md"),
+        "{summary}"
+    );
+    let days = v["time_to_limit"]["observed"]["days"].as_f64().unwrap();
+    let whole = format!("{:.0}", days);
+    let grouped = format!(
+        "{},{} days",
+        &whole[..whole.len() - 3],
+        &whole[whole.len() - 3..]
+    );
+    assert!(summary.contains(&grouped), "{grouped:?} not in {summary}");
+    // The report rounds for reading: the days whole with separators.
+    let report = std::fs::read_to_string(out.path().join("report.md")).unwrap();
+    assert!(report.contains(&grouped.replace(" days", "")), "{report}");
+    // Without --out-dir, stdout carries the same JSON as site.json.
+    let json_run = bin().args(["site", "--site", SITE]).output().unwrap();
+    assert!(json_run.status.success());
+    let stdout: serde_json::Value = serde_json::from_slice(&json_run.stdout).unwrap();
     assert_eq!(stdout, v);
 
     // The observed mean speed is the log's mean (sum of 400 values: 1e-12).
@@ -93,9 +115,24 @@ fn example_site_end_to_end() {
             );
         }
     }
+    // The policy's limits are the 0.5 % and 99.5 % quantiles of the kept
+    // speeds (issue 15; they were the observed minimum and maximum): in a
+    // log of 400 rows, none an outlier, the 2nd smallest and 2nd largest.
+    assert_eq!(o["excluded_rows"].as_array().unwrap().len(), 0);
+    assert_eq!(o["log_rows"], 400);
+    let mut sorted = ratios.clone();
+    sorted.sort_by(f64::total_cmp);
+    assert!(sorted[0] == lo && sorted[399] == hi);
     let lim = p["policy"]["limits"].clone();
-    assert!((lim["min_ratio"].as_f64().unwrap() - lo).abs() < 1e-15);
-    assert!((lim["max_ratio"].as_f64().unwrap() - hi).abs() < 1e-15);
+    assert!((lim["min_ratio"].as_f64().unwrap() - sorted[1]).abs() < 1e-15);
+    assert!((lim["max_ratio"].as_f64().unwrap() - sorted[398]).abs() < 1e-15);
+    let from = &o["limits_from"];
+    assert_eq!(from["min_from"], "0.5 % quantile of the kept speeds");
+    assert_eq!(from["max_from"], "99.5 % quantile of the kept speeds");
+    assert_eq!(
+        (from["passes_below"].as_u64(), from["passes_above"].as_u64()),
+        (Some(1), Some(1))
+    );
 
     // Spectrum: initial band levels from the profile; the 63 mm band holds
     // the synthetic 70.2 mm, 2 um rms corrugation (6.0 dB) over a background
@@ -402,4 +439,89 @@ fn the_library_assessment_is_what_the_command_prints() {
         printed["optimal"]["policy"]["iterations"].as_u64(),
         Some(a.optimal.policy.iterations as u64)
     );
+}
+
+/// The example log with its rows `rows` (passes, from 1) replaced by
+/// `speeds` (km/h), or removed where the speed is `None`.
+fn edited_log(dir: &Path, name: &str, edits: &[(usize, Option<f64>)]) -> String {
+    let text = std::fs::read_to_string(Path::new(DIR).join("speeds.csv")).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        let pass = line.split(',').next().and_then(|p| p.parse::<usize>().ok());
+        match pass.and_then(|p| edits.iter().find(|e| e.0 == p)) {
+            Some((_, None)) => continue,
+            Some((p, Some(v))) => out.push_str(&format!("{p},00:00,{v}\n")),
+            None => out.push_str(&format!("{line}\n")),
+        }
+    }
+    let f = dir.join(name);
+    std::fs::write(&f, out).unwrap();
+    f.display().to_string()
+}
+
+#[test]
+fn outlier_rows_are_left_out_of_every_result_and_named() {
+    // Issue 15: one bad row (8.1 km/h, 800 km/h) in a log of 400 moved the
+    // forecast and the policy limits (and the 8 km/h row made the policy
+    // run away). Rows farther than 5 interquartile ranges from the median
+    // are now left out: the results equal those of the log without them,
+    // and the rows are named (by line of the file) in the JSON, the report
+    // and the summary.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = edited_log(
+        dir.path(),
+        "bad.csv",
+        &[(57, Some(8.1)), (300, Some(800.0))],
+    );
+    let clean = edited_log(dir.path(), "clean.csv", &[(57, None), (300, None)]);
+    let model = format!("{DIR}/model.toml");
+    let run = |log: &str, out: Option<&Path>| {
+        let mut c = bin();
+        c.args(["site", "--model", &model, "--speeds-log", log])
+            .args(["--passes-per-day", "1200"]);
+        if let Some(o) = out {
+            c.arg("--out-dir").arg(o);
+        }
+        let r = c.output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        r
+    };
+    let out = dir.path().join("report");
+    let summary = String::from_utf8(run(&bad, Some(&out)).stdout).unwrap();
+    assert!(
+        summary.contains("2 left out as outliers: rows 59, 302"),
+        "{summary}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("site.json")).unwrap()).unwrap();
+    let c: serde_json::Value = serde_json::from_slice(&run(&clean, None).stdout).unwrap();
+    let rows: Vec<(u64, f64)> = v["observed"]["excluded_rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (e["row"].as_u64().unwrap(), e["speed_kmh"].as_f64().unwrap()))
+        .collect();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0].0, 59);
+    assert!((rows[0].1 - 8.1).abs() < 1e-9);
+    assert_eq!(rows[1].0, 302);
+    assert_eq!(
+        (
+            v["observed"]["passes"].as_u64(),
+            v["observed"]["log_rows"].as_u64()
+        ),
+        (Some(398), Some(400))
+    );
+    for key in ["observed", "optimal", "constant_speed"] {
+        assert_eq!(v[key]["growth_rate"], c[key]["growth_rate"], "{key}");
+    }
+    assert_eq!(v["optimal"]["policy"], c["optimal"]["policy"]);
+    assert_eq!(v["observed"]["limits_from"], c["observed"]["limits_from"]);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("| 59 | 8.10 |") && report.contains("| 302 | 800 |"),
+        "{report}"
+    );
+    let notes = v["notes"].to_string();
+    assert!(notes.contains("row 59 (8.1 km/h)"), "{notes}");
 }

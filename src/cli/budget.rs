@@ -19,7 +19,7 @@ pub const ANNOUNCE_SECONDS: f64 = 10.0;
 #[derive(Debug, Clone, Copy, Default, ClapArgs)]
 pub struct BudgetArgs {
     /// Memory this run may use, GB (default: the memory available now).
-    #[arg(long, value_name = "GB")]
+    #[arg(long, value_name = "GB", allow_negative_numbers = true)]
     pub max_memory: Option<f64>,
     /// Run even when the estimated time is above 24 hours.
     #[arg(long)]

@@ -29,9 +29,7 @@ pub(crate) fn json_only(text: &str) -> std::result::Result<Format, String> {
     if text.trim().eq_ignore_ascii_case("json") {
         Ok(Format::Json)
     } else {
-        Err(format!(
-            "{text:?}: this command writes json only (the one value of --format)"
-        ))
+        Err("this command writes json only (the one value of --format)".to_string())
     }
 }
 
@@ -78,7 +76,7 @@ pub struct Args {
     pub max_ratio: f64,
     /// Cap on the standard deviation of the speed ratio (with --timetable:
     /// on the root-mean-square deviation from 1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_std: Option<f64>,
     /// Timetable form: keep the mean running time (E[1/x] = 1) instead of
     /// the mean speed (E[x] = 1).
@@ -86,7 +84,7 @@ pub struct Args {
     pub timetable: bool,
     /// Speed-holding precision (std of the speed ratio) by which each atom
     /// of the policy is smeared; 0 for exact speeds.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub speed_precision: f64,
     /// Be robust against every damping ratio scaled by a factor in LO,HI.
     #[arg(long, value_name = "LO,HI")]
@@ -100,14 +98,14 @@ pub struct Args {
     pub atoms: usize,
     /// Lowest frequency of the search band, Hz (default: a quarter of the
     /// lowest resonance seen at the highest ratio).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fmin: Option<f64>,
     /// Highest frequency of the search band, Hz (default: four times the
     /// highest resonance seen at the lowest ratio).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fmax: Option<f64>,
     /// Relative tolerance between the LP bound and the verified peak.
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = 1e-4, allow_negative_numbers = true)]
     pub tolerance: f64,
     /// Output format: json (the only one).
     #[arg(long, default_value = "json", value_parser = json_only)]

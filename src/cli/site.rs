@@ -56,10 +56,10 @@ pub struct Args {
     #[arg(long)]
     pub roughness: Option<PathBuf>,
     /// Wheel passes per day over the site.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub passes_per_day: Option<f64>,
     /// Limit: peak-to-peak depth (mm) of the depth band.
-    #[arg(long, conflicts_with = "limit_spectrum")]
+    #[arg(long, conflicts_with = "limit_spectrum", allow_negative_numbers = true)]
     pub limit_depth_mm: Option<f64>,
     /// Limit: spectrum CSV (wavelength_mm, level_db re 1 um) on standard
     /// one-third-octave bands.
@@ -70,10 +70,10 @@ pub struct Args {
     pub depth_band_mm: Option<String>,
     /// Contact patch length (mm) below which the missing contact filter
     /// matters (default 12.5, twice Table 1's Hertz semi-axis of 6.24 mm).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub contact_length_mm: Option<f64>,
     /// Forecast horizon, years (default 50).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub horizon_years: Option<f64>,
     /// Optimal policy: lowest speed ratio, in [0.2, 1) (default: the 0.5 %
     /// quantile of the kept speeds over their mean; rows farther than 5
@@ -85,10 +85,10 @@ pub struct Args {
     #[arg(long, allow_negative_numbers = true)]
     pub max_ratio: Option<f64>,
     /// Optimal policy: cap on the std of the speed ratio.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_std: Option<f64>,
     /// Optimal policy: speed-holding precision (std of the speed ratio).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub speed_precision: Option<f64>,
     /// Folder for report.md, site.json and site.png (stdout then carries a
     /// short summary instead of the JSON).
@@ -711,7 +711,7 @@ fn speed_log_md(a: &SiteAssessment, s: &mut String) {
         ));
     } else {
         s.push_str(&format!(
-            "{} rows; {} left out of every result as outliers, farther than {} interquartile ranges ({:.2} km/h) from the median {:.1} km/h (kept: {:.1} to {:.1} km/h):\n\n| row | speed (km/h) | interquartile ranges from the median |\n|---|---|---|\n",
+            "{} rows; {} left out of every result as outliers, farther than {} interquartile ranges ({:.2} km/h) from the median {:.1} km/h (kept: {:.1} to {:.1} km/h):\n\n| row (line of the file) | speed (km/h) | interquartile ranges from the median |\n|---|---|---|\n",
             whole(Some(o.log_rows as f64)),
             whole(Some(o.excluded_rows.len() as f64)),
             r.iqr_multiple,
@@ -738,7 +738,7 @@ fn speed_log_md(a: &SiteAssessment, s: &mut String) {
     }
     let l = &o.limits_from;
     s.push_str(&format!(
-        "Optimal policy limits: speed ratio {} ({}) to {} ({}), {:.1} to {:.1} km/h; {} kept passes are slower, {} faster.\n\n",
+        "Optimal policy limits: speed ratio {} ({}) to {} ({}), {:.1} to {:.1} km/h; kept passes slower: {}, faster: {}.\n\n",
         sig3(Some(l.min_ratio)),
         l.min_from,
         sig3(Some(l.max_ratio)),

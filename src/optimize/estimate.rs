@@ -19,8 +19,8 @@ use crate::modal::ModalModel;
 use crate::speed::MAX_NORMAL_STD;
 
 use super::{
-    OptimizeSettings, PolicyLimits, atom_count, check_settings, column_node_count, robust_models,
-    search_band,
+    OptimizeSettings, PolicyLimits, atom_count, check_column_nodes, check_settings,
+    column_node_count, robust_models, search_band,
 };
 
 /// LP solves assumed by [`estimate_work`]: the loop usually closes in 4 to
@@ -178,6 +178,7 @@ pub fn estimate_work(
     let step = zeta / 8.0;
     let precision = settings.speed_precision;
     let resolution = 0.5 * zeta * lo;
+    check_column_nodes(lo, hi, precision, resolution)?;
     let column_nodes = match column_node_count(lo, hi, precision, resolution) {
         0.0 => atoms as f64,
         n => n,

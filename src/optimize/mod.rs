@@ -373,6 +373,32 @@ pub(crate) fn column_node_count(lo: f64, hi: f64, precision: f64, resolution: f6
     4.0 * ((hi - lo) / panel).ceil().max(1.0)
 }
 
+/// Refuses smeared columns on [lo, hi] that need more than
+/// [`MAX_COLUMN_NODES`] quadrature nodes (see [`column_node_count`]).
+pub(crate) fn check_column_nodes(lo: f64, hi: f64, precision: f64, resolution: f64) -> Result<()> {
+    let count = column_node_count(lo, hi, precision, resolution);
+    if count > MAX_COLUMN_NODES as f64 {
+        let coarsest = column_node_count(lo, hi, f64::INFINITY, resolution);
+        let advice = if coarsest > MAX_COLUMN_NODES as f64 {
+            "give 0 (exact speeds) or a narrower range: the resonance width alone needs more"
+                .to_string()
+        } else {
+            format!(
+                "give 0 (exact speeds) or a precision of at least {:.2e}",
+                8.0 * (hi - lo) / MAX_COLUMN_NODES as f64
+            )
+        };
+        return Err(Error::invalid(
+            "speed_precision",
+            precision,
+            format!(
+                "too fine against the range [{lo}, {hi}]: {count:.3e} quadrature nodes, more than {MAX_COLUMN_NODES}; {advice}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The LP's columns: atoms x_j, each a (possibly smeared) mixture on a
 /// shared node grid.
 struct Columns {
@@ -401,26 +427,7 @@ impl Columns {
         let panel = resolution.min(0.5 * precision);
         // Counted before any allocation: a precision of 1e-9 would ask for
         // billions of nodes.
-        let count = column_node_count(lo, hi, precision, resolution);
-        if count > MAX_COLUMN_NODES as f64 {
-            let coarsest = column_node_count(lo, hi, f64::INFINITY, resolution);
-            let advice = if coarsest > MAX_COLUMN_NODES as f64 {
-                "give 0 (exact speeds) or a narrower range: the resonance width alone needs more"
-                    .to_string()
-            } else {
-                format!(
-                    "give 0 (exact speeds) or a precision of at least {:.2e}",
-                    8.0 * (hi - lo) / MAX_COLUMN_NODES as f64
-                )
-            };
-            return Err(Error::invalid(
-                "speed_precision",
-                precision,
-                format!(
-                    "too fine against the range [{lo}, {hi}]: {count:.3e} quadrature nodes, more than {MAX_COLUMN_NODES}; {advice}"
-                ),
-            ));
-        }
+        check_column_nodes(lo, hi, precision, resolution)?;
         let mut nodes = Vec::new();
         let mut gl = Vec::new();
         push_composite_gl(lo, hi, panel, &|_| 1.0, &mut nodes, &mut gl);

@@ -263,8 +263,27 @@ pub(super) fn screened_speeds(inputs: &SiteInputs) -> Result<Screened> {
             label,
         ));
     }
-    Ok(screen(v, rows))
+    let screened = screen(v, rows);
+    let median = screened.rule.median_kmh / 3.6;
+    if median > MAX_MEDIAN_SPEED {
+        return Err(in_context(
+            Error::invalid(
+                "median speed",
+                format!("{:.1} km/h", median * 3.6),
+                format!(
+                    "faster than any train ({MAX_MEDIAN_SPEED} m/s, {:.0} km/h, is above the rail speed record of 574.8 km/h): check the unit (a column `speed` and bare numbers are read in km/h unless the speed unit says ms; speed_kmh, speed_ms name it)",
+                    MAX_MEDIAN_SPEED * 3.6
+                ),
+            ),
+            label,
+        ));
+    }
+    Ok(screened)
 }
+
+/// Fastest plausible median pass speed of a log, m/s (576 km/h): above
+/// the rail speed record, so a log beyond it is in the wrong unit.
+pub const MAX_MEDIAN_SPEED: f64 = 160.0;
 
 fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
     let labels = &inputs.labels;
@@ -446,7 +465,7 @@ fn screening_notes(obs: &Observed, limits: &LimitsFrom) -> Vec<String> {
         ));
     }
     notes.push(format!(
-        "optimal policy limits: speed ratios {:.4} ({}) to {:.4} ({}), {:.1} to {:.1} km/h; {} kept passes are slower and {} faster",
+        "optimal policy limits: speed ratios {:.4} ({}) to {:.4} ({}), {:.1} to {:.1} km/h; kept passes slower: {}, faster: {}",
         limits.min_ratio,
         limits.min_from,
         limits.max_ratio,

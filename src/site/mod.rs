@@ -199,8 +199,8 @@ mod report;
 mod screen;
 
 pub use assess::{
-    Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels, SitePolicy, SiteProgress,
-    assess, assess_with_progress,
+    Limit, MAX_HORIZON_YEARS, MAX_MEDIAN_SPEED, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels,
+    SitePolicy, SiteProgress, assess, assess_with_progress,
 };
 pub use estimate::{SiteWorkEstimate, estimate_work};
 pub use forecast::{MAX_ROUGHNESS_RANGE_M, MIN_ROUGHNESS_RANGE_M};
