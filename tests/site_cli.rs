@@ -219,7 +219,16 @@ fn limit_spectrum_and_flags_override_the_site_file() {
     );
     let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(v["time_to_limit"]["limit"]["kind"], "spectrum");
-    // Everything by flags (no site file), with the synthetic limit spectrum.
+    // Everything by flags (no site file), with the synthetic limit spectrum
+    // and the policy limits given: the observed minimum and maximum ratio
+    // (the default before issue 15, now the 0.5 % and 99.5 % quantiles;
+    // within those narrower limits the minimax policy reaches this
+    // spectrum's 63 mm limit sooner than the observed speeds, 687 against
+    // 720 days: it minimises the growth peak, not the time to a band).
+    let s = example_speeds();
+    let mean = s.iter().sum::<f64>() / s.len() as f64;
+    let lo = s.iter().copied().fold(f64::INFINITY, f64::min) / mean;
+    let hi = s.iter().copied().fold(0.0, f64::max) / mean;
     let limit = Path::new(DIR).join("limit.csv");
     let run = bin()
         .args(["site", "--model"])
@@ -230,6 +239,12 @@ fn limit_spectrum_and_flags_override_the_site_file() {
         .arg(Path::new(DIR).join("profile.csv"))
         .args(["--passes-per-day", "1200", "--limit-spectrum"])
         .arg(&limit)
+        .args([
+            "--min-ratio",
+            &lo.to_string(),
+            "--max-ratio",
+            &hi.to_string(),
+        ])
         .output()
         .unwrap();
     assert!(
@@ -245,6 +260,12 @@ fn limit_spectrum_and_flags_override_the_site_file() {
     let first = t["first_band"]["observed_nominal_mm"].as_f64().unwrap();
     assert!([63.0, 80.0].contains(&first), "{first}");
     assert!(t["optimal"]["days"].as_f64().unwrap() >= t["observed"]["days"].as_f64().unwrap());
+    let from = &v["observed"]["limits_from"];
+    assert_eq!(
+        (from["min_from"].as_str(), from["max_from"].as_str()),
+        (Some("given"), Some("given"))
+    );
+    assert_eq!(from["min_ratio"].as_f64(), Some(lo));
 }
 
 fn expect_exit_2(args: &[&str], needle: &str) {
