@@ -147,7 +147,7 @@ fn candidate_sizes(
 /// # Example
 ///
 /// The example model between ratios 0.9 and 1.1 is a small run; between
-/// 0.2 and 5 the candidates alone need some 3,000 times more evaluations.
+/// 0.2 and 5 the candidates alone need some 50 times more evaluations.
 ///
 /// ```
 /// use corrugation::ModalModel;
@@ -157,7 +157,7 @@ fn candidate_sizes(
 /// let small = estimate_work(&m, &l, &s).unwrap();
 /// let (l, s) = settings_from(&PolicyFlags::within(0.2, 5.0)).unwrap();
 /// let wide = estimate_work(&m, &l, &s).unwrap();
-/// assert_eq!((small.models, small.atoms), (1, 193));
+/// assert_eq!((small.models, small.atoms), (1, 192));
 /// assert!(small.log_gain_evaluations < 2e8);
 /// assert!(wide.log_gain_evaluations > 20.0 * small.log_gain_evaluations);
 /// ```

@@ -161,8 +161,8 @@ mod tests {
         let s = screen(&[21.0, 22.0, 23.0], &[]);
         assert_eq!(s.quantiles, (21.0, 23.0));
         // Far from a log of one value: beyond 5 x 2 % of the median.
-        let s = screen(&[22.0, 22.0, 22.0, 30.0], &[]);
+        let s = screen(&[22.0, 22.0, 22.0, 22.0, 22.0, 22.0, 22.0, 30.0], &[]);
         assert_eq!(s.excluded.len(), 1);
-        assert_eq!(s.excluded[0].row, 4);
+        assert_eq!(s.excluded[0].row, 8);
     }
 }
