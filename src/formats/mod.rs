@@ -38,9 +38,11 @@ mod speed_ratios;
 mod third_octave;
 
 pub use profile::{SampledProfile, parse_profile, parse_roughness_profile};
-pub use speed_log::{SpeedUnit, parse_speed_log, parse_speed_log_rows};
+pub use speed_log::{SpeedUnit, parse_speed_log};
 pub use speed_ratios::parse_speed_ratios;
 pub use third_octave::{parse_limit_spectrum, parse_third_octave_spectrum};
+// The speeds with their lines (issue 15, `site`'s report of outlier rows).
+pub use speed_log::parse_speed_log_rows;
 
 use crate::error::{Error, Result};
 
