@@ -227,6 +227,15 @@ fn limit(args: &Args, file: &SiteFile, base: &Path) -> Result<Option<(Limit, Opt
     }
 }
 
+/// `e` of an input missing from the flags and the site TOML, prefixed with
+/// the site TOML where one was given (the key it lacks is there).
+fn in_site_file(args: &Args, e: anyhow::Error) -> anyhow::Error {
+    match &args.site {
+        Some(p) => anyhow!("{}: {e}", p.display()),
+        None => e,
+    }
+}
+
 /// A path from the site file, relative to its folder.
 fn relative(base: &Path, p: Option<PathBuf>) -> Option<PathBuf> {
     p.map(|p| if p.is_absolute() { p } else { base.join(p) })
@@ -244,22 +253,29 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
     let (model_path, model, hertz_contact_m) = if args.model.is_some() || args.physical.is_some() {
         model_source(args.model.clone(), args.physical.clone())?
     } else {
-        model_source(rel(file.model.clone()), rel(file.physical.clone()))?
+        model_source(rel(file.model.clone()), rel(file.physical.clone()))
+            .map_err(|e| in_site_file(args, e))?
     };
     let speeds_path = args
         .speeds_log
         .clone()
         .or(rel(file.speeds_log.clone()))
         .ok_or_else(|| {
-            anyhow!(
-                "--speeds-log: a speed log CSV is required (flag or `speeds_log` in the site TOML)"
+            in_site_file(
+                args,
+                anyhow!(
+                    "--speeds-log: a speed log CSV is required (flag or `speeds_log` in the site TOML)"
+                ),
             )
         })?;
     let roughness_path = args.roughness.clone().or(rel(file.roughness.clone()));
     let passes_per_day = bounded(
         "--passes-per-day",
         args.passes_per_day.or(file.passes_per_day).ok_or_else(|| {
-            anyhow!("--passes-per-day: the traffic is required (flag or `passes_per_day`)")
+            in_site_file(
+                args,
+                anyhow!("--passes-per-day: the traffic is required (flag or `passes_per_day`)"),
+            )
         })?,
         MAX_PASSES_PER_DAY,
         "wheel passes over one rail position a day (trains a day x axles); more than one every 0.1 s is a slip",
