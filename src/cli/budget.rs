@@ -2,10 +2,6 @@
 //! starts: a run that cannot fit is refused with the figure it would need,
 //! and one estimated past a day needs `--allow-long`.
 
-// Used by the commands as the hardening of issue 15 lands; until then
-// parts are unused.
-#![allow(dead_code)]
-
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 

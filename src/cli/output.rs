@@ -14,10 +14,6 @@
 //! * [`interrupt`]: Ctrl-C (SIGINT) and SIGTERM set a flag the long commands
 //!   poll; they save what can be resumed and exit with [`INTERRUPTED_EXIT`].
 
-// Used by the commands as the hardening of issue 15 lands; until then
-// parts are unused.
-#![allow(dead_code)]
-
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};

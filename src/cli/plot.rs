@@ -4,7 +4,6 @@
 //! The ab_glyph backend cannot rotate text, so the y-axis quantity is written
 //! horizontally above the axis in both formats, the same way.
 
-use std::path::Path;
 use std::sync::Once;
 
 use anyhow::{Context, Result, anyhow};
@@ -16,7 +15,7 @@ use plotters::prelude::*;
 
 use corrugation::figures::{CurveStyle, DifferenceSeries, Figure, LogAxis, LogTick, Scale};
 
-use super::common::{fmt_f64, write_atomic};
+use super::common::fmt_f64;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -558,36 +557,6 @@ impl Chart<'_> {
             }
         }
         Ok(out)
-    }
-
-    /// Writes `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir` (each
-    /// atomically), and `<stem>_log.png` and `<stem>_log.svg` when the
-    /// figure has a log companion ([`Figure::log_view`]); returns each drawn
-    /// figure's (file stem, SVG), the figure's own first.
-    #[allow(dead_code)] // `paper` declares these files in its `Outputs` instead
-    pub fn save(&self, dir: &Path, stem: &str) -> Result<Vec<(String, String)>> {
-        let svg = self.svg()?;
-        let mut files = vec![
-            (dir.join(format!("{stem}.png")), self.png()?),
-            (dir.join(format!("{stem}.svg")), svg.clone().into_bytes()),
-            (dir.join(format!("{stem}.csv")), self.csv()?.into_bytes()),
-        ];
-        let mut svgs = vec![(stem.to_string(), svg)];
-        if let Some(log) = self.0.log_view() {
-            let chart = Chart(&log);
-            let log_stem = format!("{stem}_log");
-            let log_svg = chart.svg()?;
-            files.push((dir.join(format!("{log_stem}.png")), chart.png()?));
-            files.push((
-                dir.join(format!("{log_stem}.svg")),
-                log_svg.clone().into_bytes(),
-            ));
-            svgs.push((log_stem, log_svg));
-        }
-        for (p, bytes) in files {
-            write_atomic(&p, &bytes)?;
-        }
-        Ok(svgs)
     }
 }
 
