@@ -30,7 +30,7 @@ pub const MAX_NORMAL_STD: f64 = 0.2;
 /// The smallest standard deviation of a normal (plain or truncated) speed
 /// ratio: below it the growth quadrature cannot resolve the distribution
 /// against the resonances, and a spread this small is constant speed
-/// (std 0) to within 1e-8 relative in G_r (docs/hardening-freq.md).
+/// (std 0) to within 1e-8 relative in G_r (docs/hardening-growth.md).
 pub const MIN_NORMAL_STD: f64 = 1e-8;
 
 /// The largest standard deviation of a truncated normal against the width

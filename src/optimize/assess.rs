@@ -252,7 +252,7 @@ impl PolicyFlags {
 /// independent of speed, modal damping) describe the traffic near its mean
 /// speed, and a pass at a fifth of it is a train coming to a stop, not a
 /// running speed. Below it the search band and the quadrature also grow as
-/// 1 / min_ratio (docs/hardening-sitepol.md, "Plausible speed ratios").
+/// 1 / min_ratio (docs/hardening-site.md, "Plausible speed ratios").
 pub const MIN_PLAUSIBLE_RATIO: f64 = 0.2;
 
 /// Highest speed ratio a policy may use: five times the mean speed (at a
@@ -282,7 +282,7 @@ fn check_ratios(min_ratio: f64, max_ratio: f64) -> Result<()> {
             "--min-ratio",
             min_ratio,
             format!(
-                "below {MIN_PLAUSIBLE_RATIO}: a pass at less than a fifth of the mean speed is outside what the model describes (its parameters hold near the mean speed; docs/hardening-sitepol.md); give a ratio in [{MIN_PLAUSIBLE_RATIO}, 1)"
+                "below {MIN_PLAUSIBLE_RATIO}: a pass at less than a fifth of the mean speed is outside what the model describes (its parameters hold near the mean speed; docs/hardening-site.md); give a ratio in [{MIN_PLAUSIBLE_RATIO}, 1)"
             ),
         ));
     }
@@ -291,7 +291,7 @@ fn check_ratios(min_ratio: f64, max_ratio: f64) -> Result<()> {
             "--max-ratio",
             max_ratio,
             format!(
-                "above {MAX_PLAUSIBLE_RATIO}: a pass at more than five times the mean speed is outside what the model describes (its parameters hold near the mean speed; docs/hardening-sitepol.md); give a ratio in (1, {MAX_PLAUSIBLE_RATIO}]"
+                "above {MAX_PLAUSIBLE_RATIO}: a pass at more than five times the mean speed is outside what the model describes (its parameters hold near the mean speed; docs/hardening-site.md); give a ratio in (1, {MAX_PLAUSIBLE_RATIO}]"
             ),
         ));
     }

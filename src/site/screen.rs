@@ -2,7 +2,7 @@
 //! far from the bulk of the log (a speed recorded in the wrong unit, a
 //! train that stopped, a detector's glitch) would otherwise move the mean
 //! speed, the growth and, through the observed range, the limits of the
-//! optimal policy. See docs/hardening-sitepol.md, "Measured data that lies".
+//! optimal policy. See docs/hardening-site.md, "Measured data that lies".
 //!
 //! * Outliers: rows farther than [`OUTLIER_IQR_MULTIPLE`] interquartile
 //!   ranges from the median speed are left out of every result and listed
