@@ -7,7 +7,9 @@
 use crate::error::{Error, Result, require_positive};
 use crate::growth::{GrowthOptions, GrowthResult, grind_interval_factor, growth_rate};
 use crate::modal::ModalModel;
-use crate::optimize::{self, Assessment, PolicyFlags, SpeedMixture, settings_from};
+use crate::optimize::{
+    self, Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, SpeedMixture, settings_from,
+};
 use crate::pass::PassTransfer;
 use crate::roughness::{Profile, ThirdOctaveBand};
 use crate::speed::SpeedDistribution;
@@ -326,24 +328,33 @@ pub(super) fn policy_ratios(p: &SitePolicy, screened: &Screened, mean_speed: f64
     )
 }
 
-fn optimal_policy(
-    inputs: &SiteInputs,
-    obs: &Observed,
-    progress: &mut dyn FnMut(SiteProgress),
-) -> Result<Assessment> {
-    let p = &inputs.policy;
-    let (lo, hi) = policy_ratios(p, &obs.screened, obs.mean_speed);
+/// The optimal policy's limits and settings: the ratios of [`policy_ratios`]
+/// with the site's spread cap and speed precision.
+pub(super) fn policy_settings(
+    p: &SitePolicy,
+    screened: &Screened,
+    mean_speed: f64,
+) -> Result<(PolicyLimits, OptimizeSettings)> {
+    let (lo, hi) = policy_ratios(p, screened, mean_speed);
     let flags = PolicyFlags {
         max_std: p.max_std,
         speed_precision: p.speed_precision,
         ..PolicyFlags::within(lo, hi)
     };
-    let (limits, settings) = settings_from(&flags).map_err(|e| {
+    settings_from(&flags).map_err(|e| {
         in_context(
             e,
             "optimal policy limits (from the observed speed range unless given)",
         )
-    })?;
+    })
+}
+
+fn optimal_policy(
+    inputs: &SiteInputs,
+    obs: &Observed,
+    progress: &mut dyn FnMut(SiteProgress),
+) -> Result<Assessment> {
+    let (limits, settings) = policy_settings(&inputs.policy, &obs.screened, obs.mean_speed)?;
     optimize::assess_with_progress(&obs.model, &limits, &settings, &mut |s| {
         progress(SiteProgress::Policy(s))
     })

@@ -5,9 +5,9 @@
 //! the limit.
 
 use crate::error::Result;
-use crate::optimize::{self, PolicyFlags, WorkEstimate, settings_from};
+use crate::optimize::{self, WorkEstimate};
 
-use super::assess::{SiteInputs, in_context, policy_ratios, screened_speeds};
+use super::assess::{SiteInputs, policy_settings, screened_speeds};
 
 /// Evaluations of the time-to-limit search per sample of a line's bin or
 /// per FFT point: about 700 metric evaluations (the geometric scan of
@@ -67,19 +67,7 @@ pub fn estimate_work(inputs: &SiteInputs) -> Result<SiteWorkEstimate> {
     let mut model = inputs.model.clone();
     model.mean_speed = mean;
     model.validate()?;
-    let p = &inputs.policy;
-    let (lo, hi) = policy_ratios(p, &screened, mean);
-    let flags = PolicyFlags {
-        max_std: p.max_std,
-        speed_precision: p.speed_precision,
-        ..PolicyFlags::within(lo, hi)
-    };
-    let (limits, settings) = settings_from(&flags).map_err(|e| {
-        in_context(
-            e,
-            "optimal policy limits (from the observed speed range unless given)",
-        )
-    })?;
+    let (limits, settings) = policy_settings(&inputs.policy, &screened, mean)?;
     let policy = optimize::estimate_work(&model, &limits, &settings)?;
     let mut distinct = screened.kept.clone();
     distinct.sort_by(f64::total_cmp);
