@@ -223,6 +223,33 @@ impl ModalModel {
     }
 
     /// Parses and validates the TOML form of the model.
+    ///
+    /// # Example
+    ///
+    /// The contact mode of the preset `table1` on its own (297.57 Hz): 300 Hz
+    /// at 22.22 m/s is a wavelength of 74.07 mm; an unknown key is refused
+    /// with its name.
+    ///
+    /// ```
+    /// use corrugation::ModalModel;
+    /// let text = r#"
+    /// name = "one mode"
+    /// mean_speed = 22.22
+    /// contact_stiffness = 1.2543e9
+    /// wear_gain = 2e-7
+    ///
+    /// [[mode]]
+    /// frequency_hz = 297.572
+    /// damping_ratio = 0.0021
+    /// modal_mass = 580470.8
+    /// wheel_participation = 40.7228
+    /// "#;
+    /// let m = ModalModel::from_toml_str(text).unwrap();
+    /// assert_eq!(m.modes.len(), 1);
+    /// assert!((m.wavelength_of(300.0) - 0.074067).abs() < 1e-6);
+    /// let err = ModalModel::from_toml_str(&text.replace("wear_gain", "wear_gian")).unwrap_err();
+    /// assert!(err.to_string().contains("wear_gian"), "{err}");
+    /// ```
     pub fn from_toml_str(text: &str) -> Result<Self> {
         if text.trim().is_empty() {
             return Err(Error::parse("model", "the file is empty"));

@@ -52,6 +52,21 @@ impl Grid {
 }
 
 /// A sinusoid z = amplitude sin(2 pi x / wavelength) (eq 14's sinusoidal profile).
+///
+/// # Example
+///
+/// Table 1's 6 m track on a 0.2 mm grid: 30,000 points; a 1 um sine of
+/// 25 mm wavelength is 1 um a quarter wavelength in.
+///
+/// ```
+/// use corrugation::profile::{Grid, sine};
+/// let grid = Grid::from_length(6.0, 2e-4).unwrap();
+/// assert_eq!(grid.points, 30_000);
+/// let z = sine(grid, 1e-6, 0.025).unwrap();
+/// let quarter = (0.025 / 4.0 / 2e-4) as usize; // 31.25 -> the sample at 6.2 mm
+/// assert!((z[quarter] - 1e-6 * (std::f64::consts::TAU * grid.x(quarter) / 0.025).sin()).abs() < 1e-21);
+/// assert!(z.iter().all(|v| v.abs() <= 1e-6));
+/// ```
 pub fn sine(grid: Grid, amplitude: f64, wavelength: f64) -> Result<Vec<f64>> {
     require_finite("amplitude", amplitude)?;
     require_positive("wavelength", wavelength)?;

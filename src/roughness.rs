@@ -88,6 +88,17 @@ impl ThirdOctaveBand {
 }
 
 /// The level in dB re 1 um of a mean-square roughness (m^2).
+///
+/// # Example
+///
+/// An rms roughness of 1 um is 0 dB; 10 um is 20 dB.
+///
+/// ```
+/// use corrugation::roughness::{level_db, mean_square_of_level};
+/// assert_eq!(level_db(1e-12), 0.0);
+/// assert!((level_db(1e-10) - 20.0).abs() < 1e-12);
+/// assert!((mean_square_of_level(20.0) / 1e-10 - 1.0).abs() < 1e-12);
+/// ```
 pub fn level_db(mean_square: f64) -> f64 {
     10.0 * (mean_square / (REFERENCE_ROUGHNESS * REFERENCE_ROUGHNESS)).log10()
 }

@@ -139,6 +139,23 @@ impl SpectrumAnalyser {
 
 /// The amplitude spectrum of `profile` (m) on a grid of spacing `dx` (m),
 /// frequencies at mean speed `mean_speed` (m/s). See the module docs.
+///
+/// # Example
+///
+/// A 1 um sine of 74.5 mm over 5.96 m (80 whole wavelengths) is one line of
+/// amplitude 1 um at 22.22 / 0.0745 = 298.26 Hz.
+///
+/// ```
+/// use corrugation::spectrum::amplitude_spectrum;
+/// let (dx, n) = (2e-4, 29_800);
+/// let z: Vec<f64> = (0..n)
+///     .map(|j| 1e-6 * (std::f64::consts::TAU * j as f64 * dx / 0.0745).sin())
+///     .collect();
+/// let bins = amplitude_spectrum(&z, dx, 22.22).unwrap();
+/// let peak = bins.iter().max_by(|a, b| a.amplitude.total_cmp(&b.amplitude)).unwrap();
+/// assert!((peak.frequency_hz - 22.22 / 0.0745).abs() < 1e-9);
+/// assert!((peak.amplitude - 1e-6).abs() < 1e-15);
+/// ```
 pub fn amplitude_spectrum(profile: &[f64], dx: f64, mean_speed: f64) -> Result<Vec<SpectrumBin>> {
     SpectrumAnalyser::new(profile.len(), dx, mean_speed)?.spectrum(profile)
 }
