@@ -173,13 +173,17 @@ pub(crate) fn atoms(
     out
 }
 
+/// Double-double's unit round-off, the accuracy the wide grouping is for.
+const DOUBLE_DOUBLE_EPSILON: f64 = 7.9e-31;
+
 /// Whether the nearly-confluent expansion of a group of total order m and
-/// scaled spread d converges to double-double accuracy within the term cap.
-fn expansion_feasible(m: usize, d: f64, max_terms: usize) -> bool {
+/// scaled spread d converges within the term cap to 1e-3 of the unit
+/// round-off `epsilon`.
+fn expansion_converges(m: usize, d: f64, max_terms: usize, epsilon: f64) -> bool {
     if d == 0.0 {
         return true;
     }
-    let target = 1e-3 * 7.9e-31;
+    let target = 1e-3 * epsilon;
     let mut b = 1.0f64;
     for j in 1..=max_terms {
         b *= (m + j - 1) as f64 / j as f64 * d;
@@ -193,6 +197,40 @@ fn expansion_feasible(m: usize, d: f64, max_terms: usize) -> bool {
     false
 }
 
+/// What the confluent expansion of a group depends on: its total order m,
+/// its centre c, its spread max |p - c| (1/s) and the expansion radius r
+/// (half the distance to the nearest outside pole, or max(|c|, 1) for a
+/// lone group), rounded down to a power of two as the expansion rounds it.
+struct GroupShape {
+    order: usize,
+    centre: Complex64,
+    spread: f64,
+    radius: f64,
+}
+
+impl GroupShape {
+    fn of(atoms: &[Atom], g: &Group) -> Self {
+        let order = g.atoms.iter().map(|&i| atoms[i].order).sum();
+        let centre = centre(atoms, &g.atoms);
+        let spread = g
+            .atoms
+            .iter()
+            .map(|&i| (atoms[i].value - centre).norm())
+            .fold(0.0, f64::max);
+        let r = if g.outer_distance.is_finite() {
+            g.outer_distance / 2.0
+        } else {
+            centre.norm().max(1.0)
+        };
+        GroupShape {
+            order,
+            centre,
+            spread,
+            radius: 2f64.powi(r.log2().floor() as i32),
+        }
+    }
+}
+
 /// Groups the atoms (see the module doc): first joining pass poles that
 /// inflate each other's residues by more than e^[`REACH_AMPLIFICATION_LN`]
 /// as well (no cancelling pairs of huge residues), and, if that makes a
@@ -200,28 +238,21 @@ fn expansion_feasible(m: usize, d: f64, max_terms: usize) -> bool {
 /// alone.
 pub(crate) fn group(atoms: &[Atom], tolerance: f64, conj: &[usize]) -> Vec<Group> {
     let tight = |g: &Group| {
-        let m: usize = g.atoms.iter().map(|&i| atoms[i].order).sum();
-        let c = centre(atoms, &g.atoms);
-        let spread = g
-            .atoms
-            .iter()
-            .map(|&i| (atoms[i].value - c).norm())
-            .fold(0.0, f64::max);
-        let r = if g.outer_distance.is_finite() {
-            g.outer_distance / 2.0
-        } else {
-            c.norm().max(1.0)
-        };
-        // r as the expansion rounds it: down to a power of two.
-        let r = 2f64.powi(r.log2().floor() as i32);
-        let d = spread / r;
+        let shape = GroupShape::of(atoms, g);
+        let r = shape.radius;
         // The eta-sum cancels by up to about e^{sum ord |delta| / r}.
         let s1: f64 = g
             .atoms
             .iter()
-            .map(|&i| atoms[i].order as f64 * (atoms[i].value - c).norm() / r)
+            .map(|&i| atoms[i].order as f64 * (atoms[i].value - shape.centre).norm() / r)
             .sum();
-        s1 <= 1.5 && expansion_feasible(m, d, WIDE_GROUP_TERMS)
+        s1 <= 1.5
+            && expansion_converges(
+                shape.order,
+                shape.spread / r,
+                WIDE_GROUP_TERMS,
+                DOUBLE_DOUBLE_EPSILON,
+            )
     };
     let wide = group_with(atoms, tolerance, true);
     if wide.iter().all(&tight) {
@@ -271,27 +302,11 @@ pub(crate) fn infeasible_group(
     groups: &[Group],
     max_terms: usize,
 ) -> Option<(usize, Complex64, f64)> {
-    let target = 1e-3 * f64::EPSILON / 2.0;
     groups.iter().filter(|g| g.atoms.len() > 1).find_map(|g| {
-        let m: usize = g.atoms.iter().map(|&i| atoms[i].order).sum();
-        let c = centre(atoms, &g.atoms);
-        let spread = g
-            .atoms
-            .iter()
-            .map(|&i| (atoms[i].value - c).norm())
-            .fold(0.0, f64::max);
-        let r_f = if g.outer_distance.is_finite() {
-            g.outer_distance / 2.0
-        } else {
-            c.norm().max(1.0)
-        };
-        let d = 0.25 * spread / 2f64.powi(r_f.log2().floor() as i32);
-        let mut b = 1.0f64;
-        let feasible = (1..=max_terms).any(|j| {
-            b *= (m + j - 1) as f64 / j as f64 * d;
-            b <= target
-        });
-        (!feasible && d > 0.0).then_some((m, c, spread))
+        let shape = GroupShape::of(atoms, g);
+        let d = 0.25 * shape.spread / shape.radius;
+        let feasible = expansion_converges(shape.order, d, max_terms, f64::EPSILON / 2.0);
+        (!feasible).then_some((shape.order, shape.centre, shape.spread))
     })
 }
 
