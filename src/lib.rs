@@ -20,6 +20,7 @@
 //! | beyond the paper: the best speed policy (minimax LP) | [`optimize`] |
 //! | one-third-octave roughness levels (EN 15610 convention) | [`roughness`] |
 //! | site assessment: observed speeds, spectrum forecast, time to a limit | [`site`] |
+//! | atomic file writes (checkpoints, outputs) | [`files`] |
 //! | input files: speed ratios, speed logs, profiles, one-third-octave spectra (docs/formats.md) | [`formats`] |
 //!
 //! ## User guide
@@ -152,6 +153,7 @@
 pub mod analytic;
 pub mod error;
 pub mod figures;
+pub mod files;
 pub mod formats;
 pub mod growth;
 pub mod modal;

@@ -326,26 +326,8 @@ impl Outputs {
 
 /// Writes one output to `.NAME.PID.tmp` beside it, synced.
 fn write_temporary(p: &Pending) -> Result<PathBuf> {
-    let dir = folder_of(&p.path);
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("{} {}: cannot create folder", p.flag, dir.display()))?;
-    let name = p
-        .path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(p.bytes.as_deref().unwrap_or_default())?;
-        f.sync_all()
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(anyhow!(e))
-            .with_context(|| format!("{} {}: cannot write file", p.flag, p.path.display()));
-    }
-    Ok(tmp)
+    corrugation::files::write_temporary(&p.path, p.bytes.as_deref().unwrap_or_default())
+        .with_context(|| format!("{} {}: cannot write file", p.flag, p.path.display()))
 }
 
 /// Parses a count as users write it: `1000`, `1_000`, `1e6`, `2.5e3`

@@ -17,8 +17,7 @@
 //! its bit pattern; files are written atomically (a temporary file in the
 //! same folder, synced, then renamed over the target).
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::{BandPeak, SimulationState};
 use crate::modal::ModalModel;
@@ -269,7 +268,7 @@ impl Checkpoint {
     /// the same folder (created if missing), synced, then renamed over
     /// `path`, so `path` always holds a complete checkpoint.
     pub fn save(&self, path: &Path) -> Result<(), CheckpointError> {
-        write_atomic(path, &self.to_bytes()).map_err(|error| CheckpointError::Io {
+        crate::files::write_atomic(path, &self.to_bytes()).map_err(|error| CheckpointError::Io {
             action: "write",
             error,
         })
@@ -322,34 +321,6 @@ impl Checkpoint {
             _ => Ok(()),
         }
     }
-}
-
-/// Writes `bytes` to a temporary file beside `path`, syncs it and renames it
-/// over `path`; the temporary file is removed on failure.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&dir)?;
-    let name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"))?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 #[cfg(test)]
