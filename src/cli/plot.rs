@@ -713,18 +713,28 @@ pub(crate) struct Panel {
     pub y_range: Option<(f64, f64)>,
 }
 
+/// Draws panels side by side on `root` (any backend) and presents it.
+fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plot_error)?;
+    let areas = root.split_evenly((1, panels.len().max(1)));
+    for (area, panel) in areas.iter().zip(panels) {
+        draw_panel(area, panel)?;
+    }
+    root.present().map_err(plot_error)
+}
+
 /// Renders panels side by side to PNG bytes with the embedded DejaVu Sans.
 pub(crate) fn render_png(width: u32, height: u32, panels: &[Panel]) -> Result<Vec<u8>> {
     register_font();
     let mut buf = vec![255u8; (width * height * 3) as usize];
     {
-        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let areas = root.split_evenly((1, panels.len().max(1)));
-        for (area, panel) in areas.iter().zip(panels) {
-            draw_panel(area, panel)?;
-        }
-        root.present().map_err(plot_error)?;
+        draw_panels(
+            BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area(),
+            panels,
+        )?;
     }
     encode_png(&buf, width, height)
 }
@@ -735,13 +745,10 @@ pub(crate) fn render_svg(width: u32, height: u32, panels: &[Panel]) -> Result<St
     register_font();
     let mut s = String::new();
     {
-        let root = SVGBackend::with_string(&mut s, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let areas = root.split_evenly((1, panels.len().max(1)));
-        for (area, panel) in areas.iter().zip(panels) {
-            draw_panel(area, panel)?;
-        }
-        root.present().map_err(plot_error)?;
+        draw_panels(
+            SVGBackend::with_string(&mut s, (width, height)).into_drawing_area(),
+            panels,
+        )?;
     }
     Ok(s)
 }
