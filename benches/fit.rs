@@ -6,12 +6,14 @@
 //! same run (the baseline: `Track::receptances`, the exact Floquet
 //! solution).
 //!
-//! The example track's hysteretic loss factors leave a causality floor near
-//! 2e-3 (`tests/fit.rs`): `fit_to_1e-3_refused` is the full search to
-//! `max_order` 40 that ends in the refusal (the worst case), `fit_to_2_5e-3`
-//! the fit that meets its tolerance, and `fit_support_loss_0_1_to_1e-3` the
-//! same track with its pad and ballast loss factors at 0.1, which meets
-//! 1e-3.
+//! The example track's hysteretic loss factors leave the relocated poles
+//! alone a causality floor near 2e-3 (`tests/fit.rs`); the comb of real
+//! poles (`fit::FitOptions::comb_poles`) takes it below 1e-3:
+//! `fit_to_1e_3` is the case (the default options),
+//! `fit_to_1e_3_without_comb_refused` the full search to `max_order` 40
+//! without the comb that ends in the refusal (the old worst case),
+//! `fit_to_2_5e_3` a looser tolerance, and `fit_support_loss_0_1_to_1e_3`
+//! the same track with its pad and ballast loss factors at 0.1.
 
 use corrugation::fit::{FitOptions, RationalFit, vector_fit};
 use corrugation::track::Track;
@@ -47,10 +49,21 @@ fn options(tolerance: f64) -> FitOptions {
 }
 
 #[divan::bench(sample_count = 10)]
-fn fit_to_1e_3_refused(b: divan::Bencher) {
+fn fit_to_1e_3(b: divan::Bencher) {
     let f = grid(400);
     let d = track_d(&Track::example(), &f);
-    b.bench(|| vector_fit(divan::black_box(&f), &d, &options(1e-3)).is_err());
+    b.bench(|| vector_fit(divan::black_box(&f), &d, &options(1e-3)).unwrap());
+}
+
+#[divan::bench(sample_count = 10)]
+fn fit_to_1e_3_without_comb_refused(b: divan::Bencher) {
+    let f = grid(400);
+    let d = track_d(&Track::example(), &f);
+    let without = FitOptions {
+        comb_poles: 0,
+        ..options(1e-3)
+    };
+    b.bench(|| vector_fit(divan::black_box(&f), &d, &without).is_err());
 }
 
 #[divan::bench(sample_count = 10)]

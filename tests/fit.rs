@@ -271,14 +271,15 @@ fn reached(e: &Error) -> f64 {
 
 /// The example track (discrete supports, midspan), 20-3000 Hz, with
 /// D(0) = 1: its constant loss factors (hysteretic damping; the ballast's is
-/// 1.0) make G_r slightly non-causal, which no stable (causal) rational
-/// function follows: the fit's error levels off near 2e-3 of max |1 - D|
-/// (order 20-40), so the issue's 1e-3 is refused with the error reached
-/// (between 1e-3 and 3e-3), and 2.5e-3 is met (order 18 today; at most
-/// 30). The fit holds between the samples: within 1.5 times its error on
-/// 4,000 frequencies. The order and error are printed for the report.
+/// 1.0) make G_r slightly non-causal. Without the comb of real poles
+/// (`comb_poles = 0`: relocated, flipped poles only) the fit levels off
+/// near 2e-3 of max |1 - D| (order 20-40), so the issue's 1e-3 is refused
+/// with the error reached (between 1e-3 and 3e-3). With the comb (the
+/// default) 1e-3 is met at an order of at most 40. The fit holds between
+/// the samples: within 1.5 times its error on 4,000 frequencies, and its
+/// poles are stable. The order and error are printed for the report.
 #[test]
-fn the_example_track_is_fitted_to_its_causal_floor() {
+fn the_example_track_meets_the_issue_tolerance_with_the_comb() {
     let track = Track::example();
     let f_hz = track_grid();
     let d = track_d(&track, &f_hz);
@@ -286,26 +287,23 @@ fn the_example_track_is_fitted_to_its_causal_floor() {
         unit_dc: true,
         ..FitOptions::default()
     };
-    let refused = vector_fit(&f_hz, &d, &options).unwrap_err();
+    let without = FitOptions {
+        comb_poles: 0,
+        ..options
+    };
+    let refused = vector_fit(&f_hz, &d, &without).unwrap_err();
     assert!(matches!(refused, Error::Accuracy { .. }), "{refused}");
     let floor = reached(&refused);
     assert!(floor > 1e-3 && floor < 3e-3, "{refused}");
-    let fit = vector_fit(
-        &f_hz,
-        &d,
-        &FitOptions {
-            tolerance: 2.5e-3,
-            ..options
-        },
-    )
-    .unwrap();
-    println!("example track: {refused}");
+    let fit = vector_fit(&f_hz, &d, &options).unwrap();
+    println!("example track without the comb: {refused}");
     println!(
-        "example track at 2.5e-3: order {}, error {:.3e}",
+        "example track at 1e-3: order {}, error {:.3e}",
         fit.order(),
         fit.error
     );
-    assert!(fit.error <= 2.5e-3 && fit.order() <= 30);
+    assert!(fit.error <= 1e-3 && fit.order() <= 40);
+    assert!(fit.poles().iter().all(|p| p.re < 0.0));
     assert!((fit.dc_value() - 1.0).abs() <= 1e-15);
     let fine = fine_error(&track, &fit);
     assert!(fine < 1.5 * fit.error, "{fine:e} vs {:e}", fit.error);

@@ -50,6 +50,21 @@
 //! 6. Steps 3-5 repeat until the error meets the tolerance, or stops
 //!    improving (by 1 % in 3 iterations), or after
 //!    [`FitOptions::max_iterations`].
+//! 5b. Where the best relocated poles miss the tolerance, they are tried
+//!    again together with a fixed comb of [`FitOptions::comb_poles`] real
+//!    poles spaced logarithmically from f_min / 10 to 10 f_max, the
+//!    residues by Lawson's iteratively reweighted least squares
+//!    ([`FitOptions::lawson_iterations`] passes; each multiplies the weight
+//!    w_k^2 of sample k by its error, which drives the least-squares fit
+//!    towards the minimax one; the best pass is kept). Why: data with a
+//!    constant (hysteretic) loss factor, as the track models have, are
+//!    not exactly causal; the flipped poles of step 4 cannot follow their
+//!    non-causal part, and the stable fit levels off (at about 1.8e-3 of
+//!    max |1 - D| for the example discrete track, order 20-40). The comb's
+//!    real poles, inside and one decade beyond the band, are the relaxation
+//!    mechanisms of a causal constant-Q material (a generalised Maxwell
+//!    model) and take up that part: the example track then meets 1e-3
+//!    (docs/model.md, "The fitted model").
 //!
 //! All least-squares problems use Householder QR with column pivoting on
 //! unit-norm columns; the eigenvalues come from balancing, Hessenberg
@@ -57,9 +72,12 @@
 //!
 //! # The order
 //!
-//! Orders 2, 4, 6, ... (and `max_order` itself where odd) are tried in turn;
-//! each starts from the previous order's poles plus a pair at the sample of
-//! the largest error (-0.01 + i) w_worst. The first fit whose error meets
+//! Orders 2, 4, 6, 8, 10, then 14, 18, 22, ... (and `max_order` itself
+//! where the step would pass it) are tried in turn; each starts from the
+//! previous order's poles plus pairs (-0.01 + i) w_worst at the samples of
+//! the largest error (one pair placed at a time). The comb of step 5b adds
+//! its [`FitOptions::comb_poles`] to the order of the fit it is tried on,
+//! and is tried only where the total stays within `max_order`. The first fit whose error meets
 //! [`FitOptions::tolerance`] is returned; if none does up to
 //! [`FitOptions::max_order`], the fit is refused ([`Error::Accuracy`]) with
 //! the best error reached and its order.
@@ -134,6 +152,13 @@ pub struct FitOptions {
     pub max_iterations: usize,
     /// What the error is divided by; default max |1 - f|.
     pub error_scale: ErrorScale,
+    /// Real poles of the fixed comb (step 5b of the module documentation)
+    /// tried beside the relocated poles where these alone miss the
+    /// tolerance; default 8; 0 turns the step off. They count in the order.
+    pub comb_poles: usize,
+    /// Reweighting passes of the comb's residue solve (Lawson's iteration
+    /// towards the minimax error); default 8.
+    pub lawson_iterations: usize,
 }
 
 impl Default for FitOptions {
@@ -144,6 +169,8 @@ impl Default for FitOptions {
             unit_dc: false,
             max_iterations: 30,
             error_scale: ErrorScale::DistanceFromOne,
+            comb_poles: 8,
+            lawson_iterations: 8,
         }
     }
 }
@@ -215,10 +242,19 @@ pub fn vector_fit(
         if best.is_none_or(|(e, _)| fitted.error < e) {
             best = Some((fitted.error, order));
         }
+        if let Some(combed) = problem.with_comb(&fitted) {
+            if let Some(fit) = problem.accept(&combed)? {
+                return Ok(fit);
+            }
+            if best.is_none_or(|(e, _)| combed.error < e) {
+                best = Some((combed.error, vf::columns(&combed.poles)));
+            }
+        }
         if order >= options.max_order {
             break;
         }
-        let next = (order + 2).min(options.max_order);
+        let step = if order < 10 { 2 } else { 4 };
+        let next = (order + step).min(options.max_order);
         poles = problem.grow(&fitted, next - order);
         order = next;
     }
@@ -309,7 +345,7 @@ struct Fitted {
 impl Problem<'_> {
     /// Residues and error for fixed poles.
     fn residues(&self, poles: Vec<Pole>) -> Fitted {
-        let c = vf::residues(&poles, self.s, self.f, self.options.unit_dc);
+        let c = vf::residues(&poles, self.s, self.f, self.options.unit_dc, None);
         let mut scratch = Vec::new();
         let (mut error, mut worst) = (0.0, 0);
         for (k, (&s, &f)) in self.s.iter().zip(self.f).enumerate() {
@@ -384,17 +420,81 @@ impl Problem<'_> {
         Ok(Some(fit))
     }
 
-    /// The next order's starting poles: these poles plus a pair (or a real
-    /// pole, for one more) at the sample of the largest error.
+    /// The next order's starting poles: these poles plus `more / 2` pairs
+    /// (and a real pole where `more` is odd) at the samples of the largest
+    /// errors, each placed and the residues refitted in turn.
     fn grow(&self, fitted: &Fitted, more: usize) -> Vec<Pole> {
         let mut poles = fitted.poles.clone();
-        let beta = self.s[fitted.worst].im.max(1e-3);
-        if more >= 2 {
-            poles.push(Pole::Pair(Complex64::new(-0.01 * beta, beta)));
-        } else {
-            poles.push(Pole::Real(-beta));
+        let mut worst = fitted.worst;
+        for added in 0..more.div_ceil(2) {
+            let beta = self.s[worst].im.max(1e-3);
+            if 2 * added + 2 <= more {
+                poles.push(Pole::Pair(Complex64::new(-0.01 * beta, beta)));
+            } else {
+                poles.push(Pole::Real(-beta));
+            }
+            if 2 * added + 2 < more {
+                worst = self.residues(poles.clone()).worst;
+            }
         }
         poles
+    }
+
+    /// Step 5b of the module documentation: the relocated poles plus the
+    /// fixed comb of real poles, residues by Lawson-reweighted least
+    /// squares (the weights w_k^2 multiplied by the error at sample k each
+    /// pass), the best pass kept; `None` where the comb is off or would
+    /// exceed `max_order`.
+    fn with_comb(&self, fitted: &Fitted) -> Option<Fitted> {
+        let comb = self.options.comb_poles;
+        let n = vf::columns(&fitted.poles);
+        if comb == 0 || n + comb > self.options.max_order || self.s.len() <= n + comb {
+            return None;
+        }
+        let mut poles = fitted.poles.clone();
+        poles.extend(vf::real_comb(comb, self.s[0].im, 1.0));
+        let mut weights = vec![1.0; self.s.len()];
+        let mut best: Option<Fitted> = None;
+        for _ in 0..=self.options.lawson_iterations {
+            let c = vf::residues(&poles, self.s, self.f, self.options.unit_dc, Some(&weights));
+            let errors = self.errors(&poles, &c);
+            let (worst, error) = errors
+                .iter()
+                .copied()
+                .enumerate()
+                .fold((0, 0.0), |(k, e), (j, x)| if x > e || x.is_nan() { (j, x) } else { (k, e) });
+            if error.is_nan() {
+                break;
+            }
+            let exact = error == 0.0;
+            if best.as_ref().is_none_or(|b| error < b.error) {
+                best = Some(Fitted {
+                    poles: poles.clone(),
+                    coefficients: c,
+                    error,
+                    worst,
+                });
+            }
+            if exact {
+                break;
+            }
+            for (w, e) in weights.iter_mut().zip(&errors) {
+                *w *= (e / error).sqrt();
+            }
+            let rms = (weights.iter().map(|w| w * w).sum::<f64>() / weights.len() as f64).sqrt();
+            weights.iter_mut().for_each(|w| *w = (*w / rms).max(1e-6));
+        }
+        best
+    }
+
+    /// |F_fit(s_k) - f_k| / scale at every sample.
+    fn errors(&self, poles: &[Pole], c: &[f64]) -> Vec<f64> {
+        let mut scratch = Vec::new();
+        self.s
+            .iter()
+            .zip(self.f)
+            .map(|(&s, &f)| (vf::evaluate(poles, c, s, &mut scratch) - f).norm() / self.scale)
+            .collect()
     }
 }
 

@@ -161,7 +161,8 @@ fn stable_part(re: f64, modulus: f64) -> f64 {
 }
 
 /// The residue coefficients for fixed poles (eq (F5)): linear least
-/// squares on the real and imaginary rows. With `unit_dc`, subject to
+/// squares on the real and imaginary rows, sample k's two rows multiplied
+/// by `weights[k]` (none: all 1). With `unit_dc`, subject to
 /// F(0) = sum_n c_n phi_n(0) = 1 (eq (F6)), by eliminating the unknown with
 /// the largest |phi_n(0)|.
 pub(crate) fn residues(
@@ -169,6 +170,7 @@ pub(crate) fn residues(
     s: &[Complex64],
     f: &[Complex64],
     unit_dc: bool,
+    weights: Option<&[f64]>,
 ) -> Vec<f64> {
     let n = columns(poles);
     let k = s.len();
@@ -176,13 +178,14 @@ pub(crate) fn residues(
     let mut a = Matrix::zeros(2 * k, n);
     let mut rhs = vec![0.0; 2 * k];
     for (kk, (&fk, phi)) in f.iter().zip(table.chunks_exact(n)).enumerate() {
+        let wk = weights.map_or(1.0, |w| w[kk]);
         for (j, &p) in phi.iter().enumerate() {
             let col = a.col_mut(j);
-            col[2 * kk] = p.re;
-            col[2 * kk + 1] = p.im;
+            col[2 * kk] = wk * p.re;
+            col[2 * kk + 1] = wk * p.im;
         }
-        rhs[2 * kk] = fk.re;
-        rhs[2 * kk + 1] = fk.im;
+        rhs[2 * kk] = wk * fk.re;
+        rhs[2 * kk + 1] = wk * fk.im;
     }
     if !unit_dc {
         return least_squares(a, rhs);
@@ -264,6 +267,24 @@ pub(crate) fn to_sections(poles: &[Pole], c: &[f64], w0: f64) -> Vec<Section> {
     }
     pairs.extend(reals);
     pairs
+}
+
+/// `count` real poles spaced logarithmically from `lo / 10` to `10 hi`
+/// (normalised frequencies; `lo` raised to 1e-4 hi): the fixed comb of
+/// step 5b of the module documentation, one decade beyond each band edge.
+pub(crate) fn real_comb(count: usize, lo: f64, hi: f64) -> Vec<Pole> {
+    let a = 0.1 * lo.max(1e-4 * hi);
+    let b = 10.0 * hi;
+    (0..count)
+        .map(|j| {
+            let t = if count == 1 {
+                0.5
+            } else {
+                j as f64 / (count - 1) as f64
+            };
+            Pole::Real(-a * (b / a).powf(t))
+        })
+        .collect()
 }
 
 /// Starting poles (Gustavsen & Semlyen 1999): `order / 2` lightly damped
