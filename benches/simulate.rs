@@ -20,6 +20,11 @@ fn paper_model() -> ModalModel {
         wheel_load: None,
         wear_gain: 1e-7,
         wear_acceleration: 1.0,
+        contact_filter: None,
+        contact_semi_axis: None,
+        fit_band_hz: None,
+        fit_error: None,
+        fit_sections: Vec::new(),
         modes: vec![
             Mode {
                 frequency_hz: 297.53,

@@ -16,6 +16,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_finite, require_positive};
+use crate::fit::Section;
+use crate::pass::filter::ContactFilter;
 
 /// One vibration mode of the wheel/rail system.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -68,10 +70,48 @@ pub struct ModalModel {
     /// accelerated-wear factor F). 1 for a model of real passes.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub wear_acceleration: f64,
-    /// The modes, at least one.
-    #[serde(rename = "mode")]
+    /// The contact filter of the model (`contact_filter = "none" |
+    /// "hertz"`); absent means none. See [`ModalModel::filter`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_filter: Option<FilterKind>,
+    /// The Hertz semi-axis along the rail a, m; required with
+    /// `contact_filter = "hertz"`, refused otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_semi_axis: Option<f64>,
+    /// The band of the fit, Hz (temporal frequency of the wheel at speed
+    /// ratio 1): required with sections, refused with modes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fit_band_hz: Option<[f64; 2]>,
+    /// The fit error max |D_fit - D| / max |1 - D| over the band
+    /// (optional, with sections only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fit_error: Option<f64>,
+    /// The modes (the mode form): at least one, or none in the section form.
+    #[serde(rename = "mode", default, skip_serializing_if = "Vec::is_empty")]
     pub modes: Vec<Mode>,
+    /// The fitted sections of D(s) (the section form, [`crate::fit`] eq
+    /// (F1)): D(s) in the wheel's time at speed ratio 1, s in rad/s; empty
+    /// in the mode form.
+    #[serde(rename = "section", default, skip_serializing_if = "Vec::is_empty")]
+    pub fit_sections: Vec<Section>,
 }
+
+/// The contact filter named in a model file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FilterKind {
+    /// No filter (H = 1).
+    None,
+    /// The Hertz line-load filter with `contact_semi_axis`.
+    Hertz,
+}
+
+/// Largest contact semi-axis a, m: contact patches of steel wheels on
+/// rails are about 6 mm long; 1 m refuses unit slips (mm for m).
+pub const MAX_CONTACT_SEMI_AXIS: f64 = 1.0;
+
+/// How far the fitted D(0) may be from 1 (A(0) = 1).
+pub const DC_TOLERANCE: f64 = 1e-9;
 
 /// Largest mean speed V, m/s (1080 km/h): beyond any wheel on a rail (the
 /// rail speed record is 160 m/s).
@@ -96,6 +136,50 @@ pub const MAX_FREQUENCY_HZ: f64 = 1e6;
 /// Largest damping ratio: modes of rail pads and ballast have ratios
 /// below 1; 100 keeps overdamped modes (handled exactly) and refuses typos.
 pub const MAX_DAMPING_RATIO: f64 = 100.0;
+
+/// The rules of section `k` (from 0; named 1-based as `section[k+1].key`):
+/// numerators finite; a1, a0, p > 0 (stable); the natural frequency
+/// sqrt(a0) / 2 pi and p / 2 pi at most [`MAX_FREQUENCY_HZ`]; the damping
+/// ratio a1 / (2 sqrt(a0)) at most [`MAX_DAMPING_RATIO`].
+fn validate_section(k: usize, t: &Section) -> Result<()> {
+    let f = |name: &str| format!("section[{}].{name}", k + 1);
+    let w_max = std::f64::consts::TAU * MAX_FREQUENCY_HZ;
+    match *t {
+        Section::Second { b1, b0, a1, a0 } => {
+            require_finite(&f("b1"), b1)?;
+            require_finite(&f("b0"), b0)?;
+            require_in_range(
+                &f("a0"),
+                a0,
+                w_max * w_max,
+                "1/s^2 (w_n^2: a natural frequency above 1 MHz, a wavelength far shorter than \
+                 the contact patch; > 0 for a stable pair)",
+            )?;
+            require_positive(&f("a1"), a1)?;
+            let zeta = a1 / (2.0 * a0.sqrt());
+            if zeta > MAX_DAMPING_RATIO {
+                return Err(Error::invalid(
+                    f("a1"),
+                    a1,
+                    format!(
+                        "the damping ratio a1 / (2 sqrt(a0)) = {zeta} must be at most \
+                         {MAX_DAMPING_RATIO}"
+                    ),
+                ));
+            }
+            Ok(())
+        }
+        Section::First { r, p } => {
+            require_finite(&f("r"), r)?;
+            require_in_range(
+                &f("p"),
+                p,
+                w_max,
+                "1/s (a real pole above 1 MHz; > 0 for a stable pole)",
+            )
+        }
+    }
+}
 
 /// Checks that `value` is finite, > 0 and at most `max`; `why` says why the
 /// bound holds.
@@ -175,15 +259,102 @@ impl ModalModel {
                 ),
             ));
         }
-        if self.modes.is_empty() {
-            return Err(Error::invalid(
+        self.validate_filter()?;
+        match (self.modes.is_empty(), self.fit_sections.is_empty()) {
+            (true, true) => Err(Error::invalid(
                 "mode",
                 "[]",
-                "at least one [[mode]] is required",
+                "at least one [[mode]] (or, for a fitted model, [[section]]) is required",
+            )),
+            (false, false) => Err(Error::invalid(
+                "section",
+                format!("{} sections", self.fit_sections.len()),
+                "a model has either [[mode]] tables or [[section]] tables (a fitted model), \
+                 not both",
+            )),
+            (false, true) => {
+                for (key, given) in [
+                    ("fit_band_hz", self.fit_band_hz.is_some()),
+                    ("fit_error", self.fit_error.is_some()),
+                ] {
+                    if given {
+                        return Err(Error::invalid(
+                            key,
+                            "(given)",
+                            "belongs to a fitted model ([[section]] tables), not to [[mode]] \
+                             tables",
+                        ));
+                    }
+                }
+                for (k, m) in self.modes.iter().enumerate() {
+                    self.validate_mode(k, m)?;
+                }
+                Ok(())
+            }
+            (true, false) => self.validate_fit(),
+        }
+    }
+
+    /// The rules of the contact filter keys.
+    fn validate_filter(&self) -> Result<()> {
+        match (self.contact_filter, self.contact_semi_axis) {
+            (Some(FilterKind::Hertz), Some(a)) => require_in_range(
+                "contact_semi_axis",
+                a,
+                MAX_CONTACT_SEMI_AXIS,
+                "m, far longer than a wheel/rail contact patch (about 6 mm)",
+            ),
+            (Some(FilterKind::Hertz), None) => Err(Error::invalid(
+                "contact_semi_axis",
+                "(missing)",
+                "is required with contact_filter = \"hertz\" (the Hertz semi-axis along the \
+                 rail, m)",
+            )),
+            (_, Some(a)) => Err(Error::invalid(
+                "contact_semi_axis",
+                a,
+                "is used only with contact_filter = \"hertz\"",
+            )),
+            (_, None) => Ok(()),
+        }
+    }
+
+    /// The rules of the section form: the band, the error, every section
+    /// (finite, stable, bounded; `section[k].key`, 1-based) and D(0) = 1.
+    fn validate_fit(&self) -> Result<()> {
+        let Some([lo, hi]) = self.fit_band_hz else {
+            return Err(Error::invalid(
+                "fit_band_hz",
+                "(missing)",
+                "is required with [[section]] tables: the band the fit holds on, [fmin, fmax] Hz",
+            ));
+        };
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo && hi <= MAX_FREQUENCY_HZ) {
+            return Err(Error::invalid(
+                "fit_band_hz",
+                format!("[{lo}, {hi}]"),
+                format!("must be [fmin, fmax] Hz with 0 <= fmin < fmax <= {MAX_FREQUENCY_HZ}"),
             ));
         }
-        for (k, m) in self.modes.iter().enumerate() {
-            self.validate_mode(k, m)?;
+        if let Some(e) = self.fit_error {
+            require_finite("fit_error", e)?;
+            if e < 0.0 {
+                return Err(Error::invalid("fit_error", e, "must be >= 0"));
+            }
+        }
+        for (k, t) in self.fit_sections.iter().enumerate() {
+            validate_section(k, t)?;
+        }
+        let dc: f64 = self.fit_sections.iter().map(Section::dc).sum();
+        if !((dc - 1.0).abs() <= DC_TOLERANCE) {
+            return Err(Error::invalid(
+                "section",
+                format!("D(0) = {dc}"),
+                format!(
+                    "D(0) = sum b0 / a0 + sum r / p must be 1 within {DC_TOLERANCE:e} (A(0) = 1: \
+                     a free wheel feels no static force change)"
+                ),
+            ));
         }
         Ok(())
     }
@@ -285,20 +456,106 @@ impl ModalModel {
         toml::to_string(self).expect("a validated model always serialises")
     }
 
-    /// sum_i K_ci / w_i^2: the static contact-force change per unit profile
+    /// sum_i K_ci / w_i^2 (D(0) = sum b0 / a0 + sum r / p for a fitted
+    /// model): the static contact-force change per unit profile
     /// height is 1 minus this. A free wheel (no primary suspension) feels no
     /// static force change, so a physical model has this equal to 1, i.e.
     /// A(0) = 1.
     pub fn static_force_fraction(&self) -> f64 {
+        if self.is_fitted() {
+            return self.fit_sections.iter().map(Section::dc).sum();
+        }
         self.modes
             .iter()
             .map(|m| m.force_gain(self.contact_stiffness) / m.angular_frequency().powi(2))
             .sum()
     }
 
+    /// Whether the model is in the section form (a fitted model).
+    pub fn is_fitted(&self) -> bool {
+        !self.fit_sections.is_empty()
+    }
+
+    /// D(s)'s sections in the wheel's time at speed ratio 1 (s in rad/s),
+    /// for both forms: the fitted sections as they are; mode i as
+    /// (0 s + K_ci) / (s^2 + 2 zeta_i w_i s + w_i^2), i.e.
+    /// `Second { b1: 0, b0: K_ci, a1: 2 zeta_i w_i, a0: w_i^2 }` (eq 8-9).
+    /// A(s; a) = 1 + K_b H(k)^2 (1 - D(a s)).
+    ///
+    /// # Example
+    /// The example model's contact mode: a0 = (2 pi 297.53)^2 = 3.4948e6
+    /// 1/s^2, and D(0) = sum b0 / a0 = the static force fraction.
+    /// ```
+    /// use corrugation::{ModalModel, fit::Section};
+    /// let m = ModalModel::example(1e-5);
+    /// let sections = m.sections();
+    /// let Section::Second { b1, a0, .. } = sections[0] else { panic!() };
+    /// assert_eq!(b1, 0.0);
+    /// assert!((a0 / 3.4948e6 - 1.0).abs() < 1e-4);
+    /// let dc: f64 = sections.iter().map(Section::dc).sum();
+    /// assert!((dc - m.static_force_fraction()).abs() < 1e-12);
+    /// ```
+    pub fn sections(&self) -> Vec<Section> {
+        if self.is_fitted() {
+            return self.fit_sections.clone();
+        }
+        self.modes
+            .iter()
+            .map(|m| {
+                let w = m.angular_frequency();
+                Section::Second {
+                    b1: 0.0,
+                    b0: m.force_gain(self.contact_stiffness),
+                    a1: 2.0 * m.damping_ratio * w,
+                    a0: w * w,
+                }
+            })
+            .collect()
+    }
+
+    /// The band (Hz, temporal frequency at speed ratio 1) the fitted
+    /// sections hold on; `None` for the mode form (exact at every frequency).
+    pub fn fit_band_hz(&self) -> Option<[f64; 2]> {
+        if self.is_fitted() {
+            self.fit_band_hz
+        } else {
+            None
+        }
+    }
+
+    /// The contact filter of the model: none unless the file names
+    /// `contact_filter = "hertz"` with `contact_semi_axis`.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::modal::FilterKind;
+    /// let mut m = ModalModel::example(1e-5);
+    /// assert_eq!(m.filter().name(), "none");
+    /// m.contact_filter = Some(FilterKind::Hertz);
+    /// m.contact_semi_axis = Some(6.2e-3);
+    /// m.validate().unwrap();
+    /// // H(k) at 3 j1(u)/u, u = k a: 1 at long wavelengths.
+    /// assert!((m.filter().gain(1e-3) - 1.0).abs() < 1e-12);
+    /// ```
+    pub fn filter(&self) -> ContactFilter {
+        match (self.contact_filter, self.contact_semi_axis) {
+            (Some(FilterKind::Hertz), Some(semi_axis)) => ContactFilter::Hertz { semi_axis },
+            _ => ContactFilter::None,
+        }
+    }
+
     /// The same model with every damping ratio multiplied by `factor` (fig 12).
+    /// Refused for a fitted model (its sections have no modal damping ratios).
     pub fn with_damping_scale(&self, factor: f64) -> Result<Self> {
         require_positive("damping_scale", factor)?;
+        if self.is_fitted() {
+            return Err(Error::invalid(
+                "damping_scale",
+                factor,
+                "a fitted model ([[section]] tables) has no modal damping ratios to scale",
+            ));
+        }
         let mut m = self.clone();
         for mode in &mut m.modes {
             mode.damping_ratio *= factor;
@@ -333,6 +590,11 @@ impl ModalModel {
             wheel_load: None,
             wear_gain,
             wear_acceleration: 1.0,
+            contact_filter: None,
+            contact_semi_axis: None,
+            fit_band_hz: None,
+            fit_error: None,
+            fit_sections: Vec::new(),
             modes: vec![
                 Mode {
                     frequency_hz: 297.53,

@@ -28,6 +28,11 @@ fn one_mode(freq_hz: f64, zeta: f64, kb: f64) -> ModalModel {
         wheel_load: None,
         wear_gain: kb,
         wear_acceleration: 1.0,
+        contact_filter: None,
+        contact_semi_axis: None,
+        fit_band_hz: None,
+        fit_error: None,
+        fit_sections: Vec::new(),
         modes: vec![Mode {
             frequency_hz: freq_hz,
             damping_ratio: zeta,

@@ -26,6 +26,11 @@ fn damped(wear_gain: f64) -> ModalModel {
         wheel_load: None,
         wear_gain,
         wear_acceleration: 1.0,
+        contact_filter: None,
+        contact_semi_axis: None,
+        fit_band_hz: None,
+        fit_error: None,
+        fit_sections: Vec::new(),
         modes: vec![
             Mode {
                 frequency_hz: 297.53,

@@ -6,8 +6,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::require_finite;
 use crate::{Error, Result};
 
-/// One real-valued term of a [`RationalFit`], in s (rad/s).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One real-valued term of a [`RationalFit`], in s (rad/s). Serialised as
+/// a `[[section]]` table with the keys `b1, b0, a1, a0` or `r, p`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawSection", into = "RawSection")]
 pub enum Section {
     /// (b1 s + b0) / (s^2 + a1 s + a0): a complex-conjugate pole pair
     /// (or any stable pair: a1 > 0, a0 > 0). b1 in 1/s, b0 and a0 in
@@ -234,7 +236,7 @@ struct RawFit {
     section: Vec<RawSection>,
 }
 
-#[derive(Serialize, Deserialize, Default)]
+#[derive(Serialize, Deserialize, Default, Clone)]
 #[serde(deny_unknown_fields)]
 struct RawSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -279,6 +281,53 @@ impl RawSection {
     }
 }
 
+impl TryFrom<RawSection> for Section {
+    type Error = String;
+
+    fn try_from(raw: RawSection) -> std::result::Result<Self, String> {
+        match raw {
+            RawSection {
+                b1: Some(b1),
+                b0: Some(b0),
+                a1: Some(a1),
+                a0: Some(a0),
+                r: None,
+                p: None,
+            } => Ok(Section::Second { b1, b0, a1, a0 }),
+            RawSection {
+                b1: None,
+                b0: None,
+                a1: None,
+                a0: None,
+                r: Some(r),
+                p: Some(p),
+            } => Ok(Section::First { r, p }),
+            _ => Err("a [[section]] needs exactly the keys b1, b0, a1, a0 (second order) or \
+                      r, p (first order)"
+                .into()),
+        }
+    }
+}
+
+impl From<Section> for RawSection {
+    fn from(t: Section) -> RawSection {
+        match t {
+            Section::Second { b1, b0, a1, a0 } => RawSection {
+                b1: Some(b1),
+                b0: Some(b0),
+                a1: Some(a1),
+                a0: Some(a0),
+                ..RawSection::default()
+            },
+            Section::First { r, p } => RawSection {
+                r: Some(r),
+                p: Some(p),
+                ..RawSection::default()
+            },
+        }
+    }
+}
+
 impl TryFrom<RawFit> for RationalFit {
     type Error = Error;
 
@@ -301,24 +350,7 @@ impl TryFrom<RawFit> for RationalFit {
 
 impl From<RationalFit> for RawFit {
     fn from(fit: RationalFit) -> RawFit {
-        let section = fit
-            .sections
-            .iter()
-            .map(|t| match *t {
-                Section::Second { b1, b0, a1, a0 } => RawSection {
-                    b1: Some(b1),
-                    b0: Some(b0),
-                    a1: Some(a1),
-                    a0: Some(a0),
-                    ..RawSection::default()
-                },
-                Section::First { r, p } => RawSection {
-                    r: Some(r),
-                    p: Some(p),
-                    ..RawSection::default()
-                },
-            })
-            .collect();
+        let section = fit.sections.iter().map(|&t| RawSection::from(t)).collect();
         RawFit {
             fit_band_hz: fit.band_hz,
             fit_error: fit.error,

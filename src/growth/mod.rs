@@ -1020,6 +1020,11 @@ mod tests {
             wheel_load: None,
             wear_gain: kb,
             wear_acceleration: 1.0,
+            contact_filter: None,
+            contact_semi_axis: None,
+            fit_band_hz: None,
+            fit_error: None,
+            fit_sections: Vec::new(),
             modes: vec![
                 Mode {
                     frequency_hz: 297.53,

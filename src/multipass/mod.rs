@@ -417,6 +417,11 @@ pub struct SimulationResult {
 ///     wheel_load: None,
 ///     wear_gain: 1e-4,
 ///     wear_acceleration: 1.0,
+///     contact_filter: None,
+///     contact_semi_axis: None,
+///     fit_band_hz: None,
+///     fit_error: None,
+///     fit_sections: Vec::new(),
 ///     modes: vec![Mode {
 ///         frequency_hz: 800.0,
 ///         damping_ratio: 1.7,

@@ -486,6 +486,11 @@ mod tests {
                 wheel_load: None,
                 wear_gain: kb,
                 wear_acceleration: 1.0,
+                contact_filter: None,
+                contact_semi_axis: None,
+                fit_band_hz: None,
+                fit_error: None,
+                fit_sections: Vec::new(),
                 modes: modes
                     .iter()
                     .map(|m| Mode {

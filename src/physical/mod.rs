@@ -494,6 +494,11 @@ pub fn derive(params: &PhysicalParameters) -> Result<Derivation> {
         wheel_load: Some(params.wheel_load),
         wear_gain: wear.wear_gain * params.wear_acceleration,
         wear_acceleration: params.wear_acceleration,
+        contact_filter: None,
+        contact_semi_axis: None,
+        fit_band_hz: None,
+        fit_error: None,
+        fit_sections: Vec::new(),
         modes: model_modes,
     };
     model.validate().map_err(|e| match e {

@@ -44,6 +44,11 @@ pub fn model(modes: usize, wear_gain: f64) -> ModalModel {
         wheel_load: None,
         wear_gain,
         wear_acceleration: 1.0,
+        contact_filter: None,
+        contact_semi_axis: None,
+        fit_band_hz: None,
+        fit_error: None,
+        fit_sections: Vec::new(),
         modes: all[..modes].to_vec(),
     }
 }
