@@ -26,6 +26,20 @@ pub fn read_text(path: &Path) -> Result<String> {
 /// Loads and validates a modal model TOML; errors name the file, the key,
 /// the value and the reason.
 pub fn load_model(path: &Path) -> Result<ModalModel> {
+    let model = load_any_model(path)?;
+    if model.is_fitted() {
+        anyhow::bail!(
+            "{}: a fitted model ([[section]] tables) is not supported by this command yet; \
+             give a model with [[mode]] tables",
+            path.display()
+        );
+    }
+    Ok(model)
+}
+
+/// Loads and validates a model TOML of either form (`[[mode]]` or the
+/// fitted `[[section]]` form).
+pub fn load_any_model(path: &Path) -> Result<ModalModel> {
     let text = read_text(path)?;
     ModalModel::from_toml_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))
 }

@@ -18,6 +18,9 @@
 
 use num_complex::Complex64;
 
+use super::filter::ContactFilter;
+use crate::error::{Error, Result};
+use crate::fit::Section;
 use crate::modal::ModalModel;
 
 /// Per-mode constants of eq (8), precomputed.
@@ -50,10 +53,22 @@ impl ModeTerm {
 }
 
 /// The pass transfer function A(s; a) of one modal model, ready to evaluate.
+///
+/// A fitted model (the section form, [`ModalModel::sections`]) is
+/// evaluated from its sections, A(s; a) = 1 + K_b H(k)^2 (1 - D(a s)) with
+/// D(s) = sum of the sections at s; the mode form by eq (8) as before. The
+/// contact filter H(k), k = w / V, applies on the imaginary axis (the
+/// `*_at` methods and [`PassTransfer::log_gain`]) where the model has one;
+/// the complex-s methods ([`PassTransfer::eval`], [`PassTransfer::increment`],
+/// [`PassTransfer::modal_sum`]) leave it out (it is not rational).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PassTransfer {
     wear_gain: f64,
     modes: Vec<ModeTerm>,
+    sections: Vec<Section>,
+    filter: ContactFilter,
+    mean_speed: f64,
+    band_hz: Option<[f64; 2]>,
 }
 
 impl PassTransfer {
@@ -74,7 +89,71 @@ impl PassTransfer {
         PassTransfer {
             wear_gain: model.wear_gain,
             modes,
+            sections: model.fit_sections.clone(),
+            filter: model.filter(),
+            mean_speed: model.mean_speed,
+            band_hz: model.fit_band_hz(),
         }
+    }
+
+    /// The band (Hz, the wheel's temporal frequency) a fitted model holds
+    /// on; `None` for a modal model.
+    pub fn fit_band_hz(&self) -> Option<[f64; 2]> {
+        self.band_hz
+    }
+
+    /// Checks that every evaluation a * f with f in [f_lo, f_hi] (Hz, at
+    /// mean speed) and a speed ratio in [a_lo, a_hi] stays inside the band
+    /// of a fitted model (1e-9 relative slack for rounding); nothing to
+    /// check for a modal model. The error names the band and the range.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::{ModalModel, PassTransfer};
+    /// let mut m = ModalModel::example(1e-5);
+    /// m.fit_sections = m.sections();
+    /// m.modes.clear();
+    /// m.fit_band_hz = Some([20.0, 3000.0]);
+    /// let tf = PassTransfer::new(&m);
+    /// assert!(tf.check_band([100.0, 2000.0], [0.9, 1.1]).is_ok());
+    /// let e = tf.check_band([100.0, 3000.0], [0.9, 1.1]).unwrap_err().to_string();
+    /// assert!(e.contains("[20, 3000] Hz"), "{e}");
+    /// ```
+    pub fn check_band(&self, frequency_hz: [f64; 2], speed_ratio: [f64; 2]) -> Result<()> {
+        let Some([lo, hi]) = self.band_hz else {
+            return Ok(());
+        };
+        let need = [frequency_hz[0] * speed_ratio[0], frequency_hz[1] * speed_ratio[1]];
+        let slack = 1e-9;
+        if need[0] < lo * (1.0 - slack) || need[1] > hi * (1.0 + slack) || need[0].is_nan() {
+            return Err(Error::invalid(
+                "frequency range",
+                format!(
+                    "{} to {} Hz at speed ratios {} to {}",
+                    frequency_hz[0], frequency_hz[1], speed_ratio[0], speed_ratio[1]
+                ),
+                format!(
+                    "the fitted model holds on fit_band_hz = [{lo}, {hi}] Hz only, and this \
+                     evaluates it at {} to {} Hz (speed ratio times frequency)",
+                    need[0], need[1]
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// H(k)^2 at the mean-speed angular frequency `omega` (k = omega / V);
+    /// exactly 1 without a filter.
+    fn filter_squared(&self, omega: f64) -> f64 {
+        match self.filter {
+            ContactFilter::None => 1.0,
+            f => f.gain(omega / self.mean_speed).powi(2),
+        }
+    }
+
+    /// D(s) of the sections at s (rad/s).
+    fn section_sum(&self, s: Complex64) -> Complex64 {
+        self.sections.iter().map(|t| t.eval(s)).sum()
     }
 
     /// K_b, the wear gain per pass.
@@ -90,6 +169,9 @@ impl PassTransfer {
     /// sum_i K_ci / D_i(s; a) for a complex Laplace variable s (1/s).
     pub fn modal_sum(&self, s: Complex64, speed_ratio: f64) -> Complex64 {
         let a = speed_ratio;
+        if !self.sections.is_empty() {
+            return self.section_sum(a * s);
+        }
         self.modes
             .iter()
             .map(|m| {
@@ -114,7 +196,11 @@ impl PassTransfer {
     /// its relative accuracy at resonance. `omega` is the angular frequency
     /// at mean speed, rad/s.
     pub fn increment_at(&self, omega: f64, speed_ratio: f64) -> Complex64 {
-        self.wear_gain * (Complex64::new(1.0, 0.0) - self.modal_sum_at(omega, speed_ratio))
+        let w = self.wear_gain * (Complex64::new(1.0, 0.0) - self.modal_sum_at(omega, speed_ratio));
+        match self.filter {
+            ContactFilter::None => w,
+            _ => w * self.filter_squared(omega),
+        }
     }
 
     /// D(i omega; a) = sum_i K_ci / D_i(i omega; a) on the imaginary axis,
@@ -123,6 +209,9 @@ impl PassTransfer {
     /// variation per unit profile height and k_c: dP = k_c (1 - D) Z.
     pub fn modal_sum_at(&self, omega: f64, speed_ratio: f64) -> Complex64 {
         let aw = speed_ratio * omega;
+        if !self.sections.is_empty() {
+            return self.section_sum(Complex64::new(0.0, aw));
+        }
         let mut sum = Complex64::new(0.0, 0.0);
         for m in &self.modes {
             let re = (m.omega - aw) * (m.omega + aw);
@@ -188,6 +277,22 @@ impl PassTransfer {
     pub fn log_gain_independent(&self, omega: f64, speed_ratio: f64) -> f64 {
         let alpha = self.alpha();
         let aw = speed_ratio * omega;
+        if !self.sections.is_empty() || self.filter != ContactFilter::None {
+            let h2 = self.filter_squared(omega);
+            let kb = self.wear_gain * h2;
+            let s = Complex64::new(0.0, aw);
+            let alpha = 1.0 + kb;
+            let terms: Vec<Complex64> = if self.sections.is_empty() {
+                self.modes.iter().map(|m| m.scaled_term(aw)).collect()
+            } else {
+                self.sections.iter().map(|t| t.eval(s)).collect()
+            };
+            return kb.ln_1p()
+                + terms
+                    .iter()
+                    .map(|d| log_abs_one_plus(-d * (kb / alpha)))
+                    .sum::<f64>();
+        }
         let mut total = self.wear_gain.ln_1p();
         for m in &self.modes {
             let re = (m.omega - aw) * (m.omega + aw);
@@ -206,8 +311,17 @@ impl PassTransfer {
     }
 
     /// The poles of A(s; a) in s (1/s): s = w_i (-zeta_i +- sqrt(zeta_i^2 - 1)) / a,
-    /// two per mode, in mode order (the `-` root first).
+    /// two per mode, in mode order (the `-` root first); for a fitted model
+    /// the sections' poles divided by a, in section order.
     pub fn poles(&self, speed_ratio: f64) -> Vec<Complex64> {
+        if !self.sections.is_empty() {
+            return self
+                .sections
+                .iter()
+                .flat_map(Section::poles)
+                .map(|p| p / speed_ratio)
+                .collect();
+        }
         let mut out = Vec::with_capacity(2 * self.modes.len());
         for m in &self.modes {
             let zeta = m.two_zeta_omega / (2.0 * m.omega);
@@ -374,6 +488,61 @@ mod tests {
                 let d = a * a * p * p + 2.0 * m.damping_ratio * w * a * p + w * w;
                 assert!(d.norm() < 1e-9 * w * w, "{d}");
             }
+        }
+    }
+
+    /// The example model written as its own sections (b1 = 0, b0 = K_ci,
+    /// a1 = 2 zeta w, a0 = w^2) gives the same ln|A| as eq (8) on the
+    /// modes, to 1e-9 of the largest |ln A| over 1-8000 Hz and three speed
+    /// ratios (the section form is evaluated without the resonance-careful
+    /// real part), the same poles, and a band refusal outside its band.
+    #[test]
+    fn the_section_form_of_a_modal_model_gives_the_same_transfer() {
+        let model = two_mode(1e-5);
+        let mut fitted = model.clone();
+        fitted.fit_sections = model.sections();
+        fitted.modes.clear();
+        // (Not validated: the example model's D(0) is 1 + 2.7e-5 only.)
+        fitted.fit_band_hz = Some([1.0, 9000.0]);
+        let (a, b) = (PassTransfer::new(&model), PassTransfer::new(&fitted));
+        let mut max: f64 = 0.0;
+        let mut err: f64 = 0.0;
+        for f in linear_grid(1.0, 8000.0, 4001) {
+            for r in [0.9, 1.0, 1.07] {
+                let x = a.log_gain(TAU * f, r);
+                max = max.max(x.abs());
+                err = err.max((x - b.log_gain(TAU * f, r)).abs());
+                let (ia, ib) = (a.log_gain_independent(TAU * f, r), b.log_gain_independent(TAU * f, r));
+                err = err.max((ia - ib).abs());
+            }
+        }
+        assert!(err <= 1e-9 * max, "{err:e} vs {max:e}");
+        for (p, q) in a.poles(1.1).iter().zip(b.poles(1.1)) {
+            assert!((p - q).norm() <= 1e-9 * p.norm());
+        }
+        assert!(b.check_band([2.0, 8000.0], [0.9, 1.1]).is_ok());
+        assert!(b.check_band([2.0, 8500.0], [0.9, 1.1]).is_err());
+        assert!(b.check_band([1.05, 8000.0], [0.9, 1.1]).is_err());
+        assert!(a.check_band([0.0, 1e9], [0.1, 10.0]).is_ok());
+    }
+
+    /// With a Hertz filter, ln|A| = ln|1 + H(k)^2 w| (w the unfiltered
+    /// increment), H(k) = 3 (sin u - u cos u) / u^3, u = k a, by hand.
+    #[test]
+    fn the_models_filter_multiplies_the_increment_by_h_squared() {
+        let model = two_mode(1e-5);
+        let mut filtered = model.clone();
+        filtered.contact_filter = Some(crate::modal::FilterKind::Hertz);
+        filtered.contact_semi_axis = Some(6e-3);
+        filtered.validate().unwrap();
+        let (a, b) = (PassTransfer::new(&model), PassTransfer::new(&filtered));
+        for f in [50.0, 298.0, 1000.0, 3000.0] {
+            let w = TAU * f;
+            let u = w / model.mean_speed * 6e-3;
+            let h = 3.0 * (u.sin() - u * u.cos()) / (u * u * u);
+            let want = log_abs_one_plus(a.increment_at(w, 1.0) * (h * h));
+            let got = b.log_gain(w, 1.0);
+            assert!((got - want).abs() <= 1e-12 * want.abs(), "{f}: {got} {want}");
         }
     }
 
