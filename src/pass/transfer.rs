@@ -517,8 +517,11 @@ mod tests {
             }
         }
         assert!(err <= 1e-9 * max, "{err:e} vs {max:e}");
-        for (p, q) in a.poles(1.1).iter().zip(b.poles(1.1)) {
-            assert!((p - q).norm() <= 1e-9 * p.norm());
+        let bp = b.poles(1.1);
+        assert_eq!(bp.len(), a.poles(1.1).len());
+        for p in a.poles(1.1) {
+            let near = bp.iter().map(|q| (p - q).norm()).fold(f64::INFINITY, f64::min);
+            assert!(near <= 1e-9 * p.norm(), "{p}");
         }
         assert!(b.check_band([2.0, 8000.0], [0.9, 1.1]).is_ok());
         assert!(b.check_band([2.0, 8500.0], [0.9, 1.1]).is_err());
