@@ -9,8 +9,8 @@ use corrugation::ModalModel;
 use corrugation::physical::{self, Derivation, PhysicalParameters};
 use serde::Serialize;
 
-use super::common::{emit, fmt_f64, load_model, read_text, to_json};
-use super::output::Outputs;
+use super::common::{emit, fmt_f64, load_any_model, read_text, to_json};
+use super::output::{Outputs, Slot};
 
 /// Output formats of `corrugation model`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -49,6 +49,37 @@ pub struct Args {
     /// not one of the input files) instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// With `--physical` and a `[track]`: the lowest frequency of the fit,
+    /// Hz (the wheel's temporal frequency; default 20).
+    #[arg(long, value_name = "HZ")]
+    pub fmin: Option<f64>,
+    /// With `--physical` and a `[track]`: the highest frequency of the fit,
+    /// Hz (default 3000).
+    #[arg(long, value_name = "HZ")]
+    pub fmax: Option<f64>,
+    /// With `--physical` and a `[track]`: the largest order (poles) tried
+    /// (default 40).
+    #[arg(long, value_name = "N")]
+    pub max_order: Option<usize>,
+    /// With `--physical` and a `[track]`: the fit error to meet,
+    /// max |D_fit - D| / max |1 - D| (default 1e-3).
+    #[arg(long, value_name = "T")]
+    pub tolerance: Option<f64>,
+    /// With `--physical` and a `[track]`: samples of D, spaced
+    /// logarithmically over the band (default 400).
+    #[arg(long, value_name = "N")]
+    pub points: Option<usize>,
+}
+
+impl Args {
+    /// Whether any of the fit's flags is given.
+    fn fit_flags(&self) -> bool {
+        self.fmin.is_some()
+            || self.fmax.is_some()
+            || self.max_order.is_some()
+            || self.tolerance.is_some()
+            || self.points.is_some()
+    }
 }
 
 #[derive(Serialize)]
@@ -206,6 +237,16 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let out = outputs.optional("--out", args.out.as_deref())?;
+    let with_track = match &args.physical {
+        Some(p) => corrugation::physical::track::has_track(&read_text(p)?),
+        None => false,
+    };
+    if args.fit_flags() && !with_track {
+        bail!(
+            "--fmin, --fmax, --max-order, --tolerance and --points apply to --physical with a \
+             [track] table only (the fit of a real track)"
+        );
+    }
     let (model, derivation, source) = match (&args.preset, &args.physical, &args.model) {
         (Some(name), None, None) => {
             let params = physical::preset(name).ok_or_else(|| {
@@ -219,6 +260,9 @@ pub fn run(args: Args) -> Result<()> {
         }
         (None, Some(path), None) => {
             let text = read_text(path)?;
+            if corrugation::physical::track::has_track(&text) {
+                return run_fit(&args, path, outputs, out);
+            }
             let params = PhysicalParameters::from_toml_str(&text)
                 .map_err(|e| anyhow!("{}: {e}", path.display()))?;
             let d = physical::derive(&params).map_err(|e| anyhow!("{}: {e}", path.display()))?;
@@ -235,7 +279,7 @@ pub fn run(args: Args) -> Result<()> {
             )
         }
         (None, None, Some(path)) => {
-            let m = load_model(path)?;
+            let m = load_any_model(path)?;
             let file = path
                 .file_name()
                 .map(|f| f.to_string_lossy().into_owned())
@@ -255,4 +299,117 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => emit(&text, None),
     }
+}
+
+/// `model --physical FILE` with a `[track]`: the fitted model of D(s)
+/// (docs/model.md, "The fitted model"), in the section form.
+fn run_fit(
+    args: &Args,
+    path: &std::path::Path,
+    mut outputs: Outputs,
+    out: Option<Slot>,
+) -> Result<()> {
+    use corrugation::fit::{FitOptions, fit_pass_dynamics};
+    use corrugation::modal::FilterKind;
+    use corrugation::pass::ContactFilter;
+    let d = super::track_growth::load(path, None)?;
+    let band = super::track_growth::band(args.fmin, args.fmax)?;
+    let defaults = FitOptions::default();
+    let options = FitOptions {
+        tolerance: args.tolerance.unwrap_or(defaults.tolerance),
+        max_order: args.max_order.unwrap_or(defaults.max_order),
+        ..defaults
+    };
+    let points = args.points.unwrap_or(400);
+    let start = std::time::Instant::now();
+    let fit = fit_pass_dynamics(&d.transfer, [band.fmin_hz, band.fmax_hz], points, &options)
+        .map_err(|e| {
+            anyhow!(
+                "{}: the fit of D(s) over {} to {} Hz: {e}",
+                path.display(),
+                band.fmin_hz,
+                band.fmax_hz
+            )
+        })?;
+    let seconds = start.elapsed().as_secs_f64();
+    let (kind, semi_axis) = match d.transfer.filter() {
+        ContactFilter::None => (FilterKind::None, None),
+        ContactFilter::Hertz { semi_axis } => (FilterKind::Hertz, Some(semi_axis)),
+    };
+    let model = ModalModel {
+        name: d.name.clone(),
+        mean_speed: d.transfer.mean_speed(),
+        contact_stiffness: d.transfer.contact_stiffness(),
+        wheel_load: Some(d.contact.load),
+        wear_gain: d.transfer.wear_gain(),
+        wear_acceleration: d.wear_acceleration,
+        contact_filter: Some(kind),
+        contact_semi_axis: semi_axis,
+        fit_band_hz: Some(fit.band_hz),
+        fit_error: Some(fit.error),
+        modes: Vec::new(),
+        fit_sections: fit.sections.clone(),
+    };
+    model
+        .validate()
+        .map_err(|e| anyhow!("{}: the fitted model: {e}", path.display()))?;
+    let file = path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let text = match args.format {
+        ModelFormat::Toml => format!(
+            "# Fitted model of D(s) = k_c G / (1 + k_c G) (docs/model.md, \"The fitted model\")\n\
+             # from physical parameters {file} (track at {}), by vector fitting with D(0) = 1:\n\
+             # order {}, fit error max |D_fit - D| / max |1 - D| = {} on {} samples over \n\
+             # fit_band_hz. A(s; a) = 1 + K_b H(k)^2 (1 - D(a s)).\n{}",
+            d.contact_position,
+            fit.order(),
+            fmt_f64(fit.error),
+            points,
+            model.to_toml_string()
+        ),
+        ModelFormat::Json => fit_json(&model, fit.order(), seconds)?,
+    };
+    match out {
+        Some(slot) => {
+            outputs.set(slot, text);
+            outputs.commit()
+        }
+        None => emit(&text, None),
+    }
+}
+
+/// The JSON document of a fitted model: the TOML keys, `sections` (each
+/// with b1, b0, a1, a0 or r, p), `order`, `fit_seconds` and
+/// `static_force_fraction` (D(0)).
+fn fit_json(model: &ModalModel, order: usize, seconds: f64) -> Result<String> {
+    use corrugation::fit::Section;
+    let sections: Vec<serde_json::Value> = model
+        .fit_sections
+        .iter()
+        .map(|t| match *t {
+            Section::Second { b1, b0, a1, a0 } => {
+                serde_json::json!({"b1": b1, "b0": b0, "a1": a1, "a0": a0})
+            }
+            Section::First { r, p } => serde_json::json!({"r": r, "p": p}),
+        })
+        .collect();
+    let doc = serde_json::json!({
+        "name": model.name,
+        "mean_speed": model.mean_speed,
+        "contact_stiffness": model.contact_stiffness,
+        "wheel_load": model.wheel_load,
+        "wear_gain": model.wear_gain,
+        "wear_acceleration": model.wear_acceleration,
+        "contact_filter": model.filter().name(),
+        "contact_semi_axis": model.contact_semi_axis,
+        "fit_band_hz": model.fit_band_hz,
+        "fit_error": model.fit_error,
+        "order": order,
+        "fit_seconds": seconds,
+        "sections": sections,
+        "static_force_fraction": model.static_force_fraction(),
+    });
+    to_json(&doc)
 }

@@ -458,11 +458,15 @@ impl Problem<'_> {
         for _ in 0..=self.options.lawson_iterations {
             let c = vf::residues(&poles, self.s, self.f, self.options.unit_dc, Some(&weights));
             let errors = self.errors(&poles, &c);
-            let (worst, error) = errors
-                .iter()
-                .copied()
-                .enumerate()
-                .fold((0, 0.0), |(k, e), (j, x)| if x > e || x.is_nan() { (j, x) } else { (k, e) });
+            let (worst, error) =
+                errors
+                    .iter()
+                    .copied()
+                    .enumerate()
+                    .fold(
+                        (0, 0.0),
+                        |(k, e), (j, x)| if x > e || x.is_nan() { (j, x) } else { (k, e) },
+                    );
             if error.is_nan() {
                 break;
             }
@@ -516,4 +520,92 @@ fn correct_dc(sections: &mut [Section]) {
             Section::First { r, p } => *r += e * *p,
         }
     }
+}
+
+/// The pass transfer's dynamic part D(i 2 pi f) = 1 - 1 / (1 + k_c G(i 2 pi f))
+/// = k_c G / (1 + k_c G) (G = G_w + G_r, the filter left out: it is
+/// spatial) of a transfer on receptances at `points` frequencies spaced
+/// logarithmically over `band_hz` (Hz, 0 < lo < hi, points >= 2): the
+/// samples [`fit_pass_dynamics`] fits. Returns (frequencies, D).
+pub fn pass_dynamics_samples(
+    transfer: &crate::pass::receptance::ReceptanceTransfer,
+    band_hz: [f64; 2],
+    points: usize,
+) -> Result<(Vec<f64>, Vec<Complex64>)> {
+    let [lo, hi] = band_hz;
+    require_positive("fmin", lo)?;
+    if !(hi > lo && hi.is_finite()) {
+        return Err(Error::invalid(
+            "fmax",
+            hi,
+            format!("must be finite and above fmin = {lo} Hz"),
+        ));
+    }
+    if points < 2 {
+        return Err(Error::invalid("points", points, "must be >= 2"));
+    }
+    let f: Vec<f64> = (0..points)
+        .map(|k| {
+            if k + 1 == points {
+                hi
+            } else {
+                lo * (hi / lo).powf(k as f64 / (points - 1) as f64)
+            }
+        })
+        .collect();
+    let d = f
+        .iter()
+        .map(|&fk| 1.0 - transfer.compression(std::f64::consts::TAU * fk))
+        .collect();
+    Ok((f, d))
+}
+
+/// Fits D(s) = k_c G / (1 + k_c G) of a transfer on receptances over
+/// `band_hz` (Hz, the wheel's temporal frequency) from `points`
+/// logarithmically spaced samples ([`pass_dynamics_samples`]) by
+/// [`vector_fit`] with D(0) = 1 (`options.unit_dc` is set): the sections of
+/// a fitted model (docs/model.md, "The fitted model"). Refused
+/// ([`Error::Accuracy`]) where the tolerance is missed at every order up to
+/// `options.max_order`, with the best error and its order.
+///
+/// # Example
+/// A rigid 350 kg wheel on a stiff one-layer chain (50 kg on 5e10 N/m) on
+/// k_c = 1.25e9 N/m: D has two poles, fitted at order 4 at most.
+/// ```
+/// use corrugation::fit::{FitOptions, fit_pass_dynamics};
+/// use corrugation::pass::filter::ContactFilter;
+/// use corrugation::pass::receptance::*;
+/// use corrugation::physical::Layer;
+/// let rail = RailReceptance::Lumped(vec![Layer { mass: 50.0, stiffness: 5e10 }]);
+/// let tf = ReceptanceTransfer::new(1e-7, 1.25e9, 22.0, ContactFilter::None,
+///     WheelReceptance::Rigid { mass: 350.0 }, rail).unwrap();
+/// let fit = fit_pass_dynamics(&tf, [20.0, 3000.0], 200, &FitOptions::default()).unwrap();
+/// assert!(fit.order() <= 4 && fit.error <= 1e-3);
+/// assert!((fit.dc_value() - 1.0).abs() < 1e-15);
+/// ```
+pub fn fit_pass_dynamics(
+    transfer: &crate::pass::receptance::ReceptanceTransfer,
+    band_hz: [f64; 2],
+    points: usize,
+    options: &FitOptions,
+) -> Result<RationalFit> {
+    let (f, d) = pass_dynamics_samples(transfer, band_hz, points)?;
+    if let Some(k) = d
+        .iter()
+        .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+    {
+        return Err(Error::invalid(
+            "fmin/fmax",
+            f[k],
+            "the receptance has no value at this frequency (outside a measured band?)",
+        ));
+    }
+    vector_fit(
+        &f,
+        &d,
+        &FitOptions {
+            unit_dc: true,
+            ..*options
+        },
+    )
 }

@@ -302,9 +302,11 @@ impl TryFrom<RawSection> for Section {
                 r: Some(r),
                 p: Some(p),
             } => Ok(Section::First { r, p }),
-            _ => Err("a [[section]] needs exactly the keys b1, b0, a1, a0 (second order) or \
+            _ => Err(
+                "a [[section]] needs exactly the keys b1, b0, a1, a0 (second order) or \
                       r, p (first order)"
-                .into()),
+                    .into(),
+            ),
         }
     }
 }

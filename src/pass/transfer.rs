@@ -123,7 +123,10 @@ impl PassTransfer {
         let Some([lo, hi]) = self.band_hz else {
             return Ok(());
         };
-        let need = [frequency_hz[0] * speed_ratio[0], frequency_hz[1] * speed_ratio[1]];
+        let need = [
+            frequency_hz[0] * speed_ratio[0],
+            frequency_hz[1] * speed_ratio[1],
+        ];
         let slack = 1e-9;
         if need[0] < lo * (1.0 - slack) || need[1] > hi * (1.0 + slack) || need[0].is_nan() {
             return Err(Error::invalid(
@@ -512,7 +515,10 @@ mod tests {
                 let x = a.log_gain(TAU * f, r);
                 max = max.max(x.abs());
                 err = err.max((x - b.log_gain(TAU * f, r)).abs());
-                let (ia, ib) = (a.log_gain_independent(TAU * f, r), b.log_gain_independent(TAU * f, r));
+                let (ia, ib) = (
+                    a.log_gain_independent(TAU * f, r),
+                    b.log_gain_independent(TAU * f, r),
+                );
                 err = err.max((ia - ib).abs());
             }
         }
@@ -520,7 +526,10 @@ mod tests {
         let bp = b.poles(1.1);
         assert_eq!(bp.len(), a.poles(1.1).len());
         for p in a.poles(1.1) {
-            let near = bp.iter().map(|q| (p - q).norm()).fold(f64::INFINITY, f64::min);
+            let near = bp
+                .iter()
+                .map(|q| (p - q).norm())
+                .fold(f64::INFINITY, f64::min);
             assert!(near <= 1e-9 * p.norm(), "{p}");
         }
         assert!(b.check_band([2.0, 8000.0], [0.9, 1.1]).is_ok());
@@ -545,7 +554,10 @@ mod tests {
             let h = 3.0 * (u.sin() - u * u.cos()) / (u * u * u);
             let want = log_abs_one_plus(a.increment_at(w, 1.0) * (h * h));
             let got = b.log_gain(w, 1.0);
-            assert!((got - want).abs() <= 1e-12 * want.abs(), "{f}: {got} {want}");
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs(),
+                "{f}: {got} {want}"
+            );
         }
     }
 
