@@ -149,6 +149,13 @@ fn model_keys_are_documented() {
             "--format",
             "json",
         ],
+        &[
+            "model",
+            "--physical",
+            &format!("{EXAMPLES}/track-60e1-physical.toml"),
+            "--format",
+            "json",
+        ],
     ] {
         assert_documented("`model` JSON", &json_keys(&run(d, args)), &[]);
     }
