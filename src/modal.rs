@@ -346,7 +346,7 @@ impl ModalModel {
             validate_section(k, t)?;
         }
         let dc: f64 = self.fit_sections.iter().map(Section::dc).sum();
-        if !((dc - 1.0).abs() <= DC_TOLERANCE) {
+        if (dc - 1.0).abs() > DC_TOLERANCE || dc.is_nan() {
             return Err(Error::invalid(
                 "section",
                 format!("D(0) = {dc}"),

@@ -50,7 +50,7 @@
 //! 6. Steps 3-5 repeat until the error meets the tolerance, or stops
 //!    improving (by 1 % in 3 iterations), or after
 //!    [`FitOptions::max_iterations`].
-//! 5b. Where the best relocated poles miss the tolerance, they are tried
+//! 7. Where the best relocated poles miss the tolerance, they are tried
 //!    again together with a fixed comb of [`FitOptions::comb_poles`] real
 //!    poles spaced logarithmically from f_min / 10 to 10 f_max, the
 //!    residues by Lawson's iteratively reweighted least squares
@@ -75,7 +75,7 @@
 //! Orders 2, 4, 6, 8, 10, then 14, 18, 22, ... (and `max_order` itself
 //! where the step would pass it) are tried in turn; each starts from the
 //! previous order's poles plus pairs (-0.01 + i) w_worst at the samples of
-//! the largest error (one pair placed at a time). The comb of step 5b adds
+//! the largest error (one pair placed at a time). The comb of step 7 adds
 //! its [`FitOptions::comb_poles`] to the order of the fit it is tried on,
 //! and is tried only where the total stays within `max_order`. The first fit whose error meets
 //! [`FitOptions::tolerance`] is returned; if none does up to
@@ -152,7 +152,7 @@ pub struct FitOptions {
     pub max_iterations: usize,
     /// What the error is divided by; default max |1 - f|.
     pub error_scale: ErrorScale,
-    /// Real poles of the fixed comb (step 5b of the module documentation)
+    /// Real poles of the fixed comb (step 7 of the module documentation)
     /// tried beside the relocated poles where these alone miss the
     /// tolerance; default 8; 0 turns the step off. They count in the order.
     pub comb_poles: usize,
@@ -440,7 +440,7 @@ impl Problem<'_> {
         poles
     }
 
-    /// Step 5b of the module documentation: the relocated poles plus the
+    /// Step 7 of the module documentation: the relocated poles plus the
     /// fixed comb of real poles, residues by Lawson-reweighted least
     /// squares (the weights w_k^2 multiplied by the error at sample k each
     /// pass), the best pass kept; `None` where the comb is off or would

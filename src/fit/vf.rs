@@ -271,7 +271,7 @@ pub(crate) fn to_sections(poles: &[Pole], c: &[f64], w0: f64) -> Vec<Section> {
 
 /// `count` real poles spaced logarithmically from `lo / 10` to `10 hi`
 /// (normalised frequencies; `lo` raised to 1e-4 hi): the fixed comb of
-/// step 5b of the module documentation, one decade beyond each band edge.
+/// step 7 of the module documentation, one decade beyond each band edge.
 pub(crate) fn real_comb(count: usize, lo: f64, hi: f64) -> Vec<Pole> {
     let a = 0.1 * lo.max(1e-4 * hi);
     let b = 10.0 * hi;
