@@ -535,8 +535,10 @@ impl ModalModel {
     /// m.contact_filter = Some(FilterKind::Hertz);
     /// m.contact_semi_axis = Some(6.2e-3);
     /// m.validate().unwrap();
-    /// // H(k) at 3 j1(u)/u, u = k a: 1 at long wavelengths.
-    /// assert!((m.filter().gain(1e-3) - 1.0).abs() < 1e-12);
+    /// // H(k) = 3 j1(u) / u, u = k a: 1 - u^2 / 10 at long wavelengths, and
+    /// // its first zero at u = 4.4934.
+    /// assert!((m.filter().gain(1.0) - (1.0 - (6.2e-3f64).powi(2) / 10.0)).abs() < 1e-10);
+    /// assert!(m.filter().gain(4.493409457909064 / 6.2e-3).abs() < 1e-12);
     /// ```
     pub fn filter(&self) -> ContactFilter {
         match (self.contact_filter, self.contact_semi_axis) {
