@@ -760,6 +760,71 @@ wheel_participation = -0.003507
         expect_field(&no_modes, "mode");
     }
 
+    const FITTED: &str = r#"
+mean_speed = 22.22
+contact_stiffness = 1.254e9
+wear_gain = 1.0e-5
+fit_band_hz = [20.0, 3000.0]
+fit_error = 5e-4
+[[section]]
+b1 = 10.0
+b0 = 3.0e6
+a1 = 40.0
+a0 = 4.0e6
+[[section]]
+r = 250.0
+p = 1000.0
+"#;
+
+    /// The section form: D(0) = 3e6 / 4e6 + 250 / 1000 = 1; every rule
+    /// named by its key path (1-based), the mode form's keys refused beside
+    /// it.
+    #[test]
+    fn the_section_form_and_its_rules() {
+        let m = ModalModel::from_toml_str(FITTED).unwrap();
+        assert!(m.is_fitted() && m.modes.is_empty());
+        assert_eq!(m.fit_band_hz(), Some([20.0, 3000.0]));
+        assert_eq!(m.sections().len(), 2);
+        assert!((m.static_force_fraction() - 1.0).abs() < 1e-15);
+        assert_eq!(ModalModel::from_toml_str(&m.to_toml_string()).unwrap(), m);
+        for (from, to, field) in [
+            ("a0 = 4.0e6", "a0 = -4.0e6", "section[1].a0"),
+            ("a1 = 40.0", "a1 = 0.0", "section[1].a1"),
+            ("p = 1000.0", "p = nan", "section[2].p"),
+            ("r = 250.0", "r = 260.0", "section"),
+            ("b1 = 10.0", "b1 = inf", "section[1].b1"),
+            ("fit_band_hz = [20.0, 3000.0]", "", "fit_band_hz"),
+            ("[20.0, 3000.0]", "[3000.0, 20.0]", "fit_band_hz"),
+            ("fit_error = 5e-4", "fit_error = -1.0", "fit_error"),
+            ("a1 = 40.0", "a1 = 1e6", "section[1].a1"),
+            (
+                "wear_gain = 1.0e-5",
+                "wear_gain = 1.0e-5\ncontact_filter = \"hertz\"",
+                "contact_semi_axis",
+            ),
+            (
+                "wear_gain = 1.0e-5",
+                "wear_gain = 1.0e-5\ncontact_semi_axis = 0.006",
+                "contact_semi_axis",
+            ),
+        ] {
+            assert!(FITTED.contains(from), "{from}");
+            expect_field(&FITTED.replacen(from, to, 1), field);
+        }
+        let both = format!("{FITTED}{}", &EXAMPLE[EXAMPLE.find("[[mode]]").unwrap()..]);
+        expect_field(&both, "section");
+        let band_with_modes =
+            EXAMPLE.replace("wear_gain = 1.0e-5", "wear_gain = 1.0e-5\nfit_error = 1e-3");
+        expect_field(&band_with_modes, "fit_error");
+        assert!(m.with_damping_scale(2.0).is_err());
+        let hertz = FITTED.replace(
+            "wear_gain = 1.0e-5",
+            "wear_gain = 1.0e-5\ncontact_filter = \"hertz\"\ncontact_semi_axis = 0.006",
+        );
+        let h = ModalModel::from_toml_str(&hertz).unwrap();
+        assert_eq!(h.filter(), ContactFilter::Hertz { semi_axis: 0.006 });
+    }
+
     #[test]
     fn unknown_keys_empty_and_garbage_are_refused() {
         let typo = EXAMPLE.replace("damping_ratio = 0.01", "damping_ration = 0.01");
