@@ -22,7 +22,7 @@
 use std::str::FromStr;
 
 use crate::error::{Error, Result};
-use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
+use crate::pass::time_domain::{ModeStep, PassCoefficients, TimeDomainPass};
 
 /// SIMD chunk width in f64 lanes.
 pub(super) const W: usize = 8;
@@ -186,8 +186,10 @@ pub(super) trait WavefrontRun: Send {
     fn run(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]);
 }
 
-/// The wavefront over the passes `coefs` (at most 32) of a model of at most
-/// 4 modes on `n` grid points, run with the instruction set `isa`.
+/// The wavefront over the passes `coefs` (at most 32) on `n` grid points,
+/// run with the instruction set `isa`: compiled per mode count for at most
+/// 4 modes without velocity weights (modal models), otherwise
+/// [`WavefrontDyn`], looping over any number of modes and sections.
 pub(super) fn make_wavefront(
     pass: &TimeDomainPass,
     coefs: &[PassCoefficients],
@@ -204,7 +206,25 @@ pub(super) fn make_wavefront(
     ) -> Box<dyn WavefrontRun> {
         Box::new(Wavefront::<M, C>::new(pass, coefs, skew, n, isa))
     }
-    match (pass.mode_count(), coefs.len().div_ceil(W)) {
+    fn dy<const C: usize>(
+        pass: &TimeDomainPass,
+        coefs: &[PassCoefficients],
+        skew: usize,
+        n: usize,
+        isa: Isa,
+    ) -> Box<dyn WavefrontRun> {
+        Box::new(WavefrontDyn::<C>::new(pass, coefs, skew, n, isa))
+    }
+    let chunks = coefs.len().div_ceil(W);
+    let modal = pass.velocity_weights().iter().all(|&w| w == 0.0);
+    if !modal || pass.mode_count() > 4 || pass.mode_count() == 0 {
+        return match chunks {
+            1 => dy::<1>(pass, coefs, skew, n, isa),
+            2 => dy::<2>(pass, coefs, skew, n, isa),
+            _ => dy::<4>(pass, coefs, skew, n, isa),
+        };
+    }
+    match (pass.mode_count(), chunks) {
         (1, 1) => mk::<1, 1>(pass, coefs, skew, n, isa),
         (1, 2) => mk::<1, 2>(pass, coefs, skew, n, isa),
         (1, _) => mk::<1, 4>(pass, coefs, skew, n, isa),
@@ -217,7 +237,7 @@ pub(super) fn make_wavefront(
         (4, 1) => mk::<4, 1>(pass, coefs, skew, n, isa),
         (4, 2) => mk::<4, 2>(pass, coefs, skew, n, isa),
         (4, _) => mk::<4, 4>(pass, coefs, skew, n, isa),
-        _ => unreachable!("at most 4 modes and 32 passes per sub-block"),
+        _ => unreachable!("1 to 4 modes and at most 32 passes per sub-block"),
     }
 }
 
@@ -428,6 +448,234 @@ impl<const M: usize, const C: usize> WavefrontRun for Wavefront<M, C> {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above, for avx2 and fma.
             IsaKind::Avx2 => unsafe { run_avx2(self, t0, t1, input, output) },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => unreachable!("no SIMD instruction set is available off x86_64"),
+        }
+    }
+}
+
+/// The wavefront of [`Wavefront`] for any number of modes M (sections
+/// with a numerator, real poles, or more than 4 modal modes): the same
+/// operations in the same order, the mode loop bound at run time. The
+/// coefficients and the state live in memory (chunk-major, then mode:
+/// index c M + i), read and written once per mode-step; with C = 2 and
+/// M = 24 they take 30 KiB, within a core's L1 data cache.
+struct WavefrontDyn<const C: usize> {
+    coef: Vec<[Lanes; 8]>,
+    weights: Vec<f64>,
+    vweights: Vec<f64>,
+    kb: f64,
+    d: usize,
+    last: usize,
+    n: usize,
+    isa: Isa,
+    ring: [Row; RING],
+    state: Vec<[Lanes; 2]>,
+    z0_prev: f64,
+}
+
+impl<const C: usize> WavefrontDyn<C> {
+    fn new(
+        pass: &TimeDomainPass,
+        coefs: &[PassCoefficients],
+        skew: usize,
+        n: usize,
+        isa: Isa,
+    ) -> Self {
+        debug_assert!(C <= 4 && !coefs.is_empty() && coefs.len() <= C * W);
+        let m = pass.mode_count();
+        let mut coef = vec![[[0.0; W]; 8]; C * m];
+        for p in 0..C * W {
+            let pc = &coefs[p.min(coefs.len() - 1)];
+            let (c, l) = (p / W, p % W);
+            for (i, step) in pc.modes.iter().enumerate() {
+                for (k, v) in lane_entries(step).into_iter().enumerate() {
+                    coef[c * m + i][k][l] = v;
+                }
+            }
+        }
+        WavefrontDyn {
+            coef,
+            weights: pass.output_weights(),
+            vweights: pass.velocity_weights(),
+            kb: pass.wear_gain(),
+            d: skew,
+            last: coefs.len() - 1,
+            n,
+            isa,
+            ring: [Row([0.0; 4 * W]); RING],
+            state: vec![[[0.0; W]; 2]; C * m],
+            z0_prev: 0.0,
+        }
+    }
+
+    /// The loop over steps (see [`WavefrontRun::run`]).
+    #[inline(always)]
+    fn run_steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        let (n, d, lag, last) = (self.n, self.d, self.d * self.last, self.last);
+        let i0 = t0.min(n);
+        let o0 = t0.saturating_sub(lag).min(n);
+        let ramp_end = d * (C * W - 1) + 1;
+        let mut ring = self.ring;
+        let mut z0_prev = self.z0_prev;
+        let k = Consts {
+            coef: &self.coef,
+            weights: &self.weights,
+            vweights: &self.vweights,
+            kb: self.kb,
+        };
+        let state = &mut self.state;
+        for t in t0..t1 {
+            let z0 = if t < n { input[t - i0] } else { 0.0 };
+            if t < ramp_end {
+                step_dyn::<C, true>(&k, &mut ring, state, t, d, z0, z0_prev);
+            } else {
+                step_dyn::<C, false>(&k, &mut ring, state, t, d, z0, z0_prev);
+            }
+            z0_prev = z0;
+            if t >= lag {
+                output[t - lag - o0] = ring[t & (RING - 1)].0[last];
+            }
+        }
+        self.ring = ring;
+        self.z0_prev = z0_prev;
+    }
+}
+
+/// The per-pass constants [`step_dyn`] reads.
+struct Consts<'a> {
+    coef: &'a [[Lanes; 8]],
+    weights: &'a [f64],
+    vweights: &'a [f64],
+    kb: f64,
+}
+
+/// The 8 entries of a step in the kernel's lane-major order (phi00, phi01,
+/// phi10, phi11, bp0, bp1, bc0, bc1).
+fn lane_entries(step: &ModeStep) -> [f64; 8] {
+    [
+        step.phi[0][0],
+        step.phi[0][1],
+        step.phi[1][0],
+        step.phi[1][1],
+        step.b_prev[0],
+        step.b_prev[1],
+        step.b_cur[0],
+        step.b_cur[1],
+    ]
+}
+
+/// The lanes of chunk `c` of a ring row shifted by one lane (lane 0 gets
+/// the previous chunk's last lane, or `lane0` for chunk 0).
+#[inline(always)]
+fn shifted_chunk(row: &Row, c: usize, lane0: f64) -> Lanes {
+    let mut src = [0.0; W];
+    src.copy_from_slice(&row.0[c * W..c * W + W]);
+    let carry = if c == 0 { lane0 } else { row.0[c * W - 1] };
+    std::array::from_fn(|l| if l == 0 { carry } else { src[l - 1] })
+}
+
+/// One wavefront step of [`WavefrontDyn`]: [`step`] with the mode loop
+/// bound at run time and the velocity term w'_i v_i added after w_i y_i
+/// where w'_i != 0 (as the reference's bracket).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn step_dyn<const C: usize, const RAMP: bool>(
+    k: &Consts<'_>,
+    ring: &mut [Row; RING],
+    state: &mut [[Lanes; 2]],
+    t: usize,
+    d: usize,
+    z0: f64,
+    z0_prev: f64,
+) {
+    let rd = (t + RING - d) & (RING - 1);
+    let rp = (t + RING - d - 1) & (RING - 1);
+    let wr = t & (RING - 1);
+    let m = k.weights.len();
+    for c in 0..C {
+        let uc = shifted_chunk(&ring[rd], c, z0);
+        let up = shifted_chunk(&ring[rp], c, z0_prev);
+        let mut s = uc;
+        let coef = &k.coef[c * m..c * m + m];
+        let st = &mut state[c * m..c * m + m];
+        for i in 0..m {
+            let q = &coef[i];
+            let [y, v] = &mut st[i];
+            for l in 0..W {
+                let yn = q[0][l].mul_add(
+                    y[l],
+                    q[1][l].mul_add(v[l], q[4][l].mul_add(up[l], q[6][l] * uc[l])),
+                );
+                let vn = q[2][l].mul_add(
+                    y[l],
+                    q[3][l].mul_add(v[l], q[5][l].mul_add(up[l], q[7][l] * uc[l])),
+                );
+                let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
+                    (0.0, 0.0)
+                } else {
+                    (yn, vn)
+                };
+                y[l] = yn;
+                v[l] = vn;
+                s[l] = k.weights[i].mul_add(yn, s[l]);
+            }
+            let wv = k.vweights[i];
+            if wv != 0.0 {
+                for l in 0..W {
+                    s[l] = wv.mul_add(v[l], s[l]);
+                }
+            }
+        }
+        let row = &mut ring[wr].0[c * W..c * W + W];
+        for l in 0..W {
+            row[l] = k.kb.mul_add(s[l], uc[l]);
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn run_dyn_avx512<const C: usize>(
+    wf: &mut WavefrontDyn<C>,
+    t0: usize,
+    t1: usize,
+    input: &[f64],
+    output: &mut [f64],
+) {
+    wf.run_steps(t0, t1, input, output)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_dyn_avx2<const C: usize>(
+    wf: &mut WavefrontDyn<C>,
+    t0: usize,
+    t1: usize,
+    input: &[f64],
+    output: &mut [f64],
+) {
+    wf.run_steps(t0, t1, input, output)
+}
+
+impl<const C: usize> WavefrontRun for WavefrontDyn<C> {
+    fn t_end(&self) -> usize {
+        self.n + self.d * self.last
+    }
+
+    fn lag(&self) -> usize {
+        self.d * self.last
+    }
+
+    fn run(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        match self.isa.0 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: an `Isa` is built only after the run-time check that
+            // the CPU supports avx512f and fma (`Isa::for_choice`).
+            IsaKind::Avx512 => unsafe { run_dyn_avx512(self, t0, t1, input, output) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above, for avx2 and fma.
+            IsaKind::Avx2 => unsafe { run_dyn_avx2(self, t0, t1, input, output) },
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("no SIMD instruction set is available off x86_64"),
         }

@@ -41,7 +41,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Result};
+use crate::fit::Section;
 use crate::modal::ModalModel;
+use crate::pass::filter::ContactFilter;
 use crate::pass::time_domain::TimeDomainPass;
 
 mod analysis;
@@ -64,8 +66,9 @@ use pipeline::{Plan, run_block, run_reference};
 pub enum Kernel {
     /// The wavefront across passes, with the SIMD instruction set of
     /// [`SimulationOptions::simd`] (the reference where that is
-    /// [`Simd::Scalar`] or the model has more than 4 modes). Same bits as
-    /// `Reference`.
+    /// [`Simd::Scalar`] or the pass has a contact filter; up to 4 modal
+    /// modes a kernel compiled per mode count, otherwise one looping over
+    /// any number of modes and sections). Same bits as `Reference`.
     Fast,
     /// One pass after the other, one grid point after the other.
     Reference,
@@ -265,7 +268,57 @@ impl Simulator {
     /// of range and an instruction set ([`SimulationOptions::simd`]) this
     /// CPU lacks.
     pub fn new(model: &ModalModel, dx: f64, options: SimulationOptions) -> Result<Self> {
-        let pass = TimeDomainPass::new(model, dx)?;
+        Self::from_pass(TimeDomainPass::new(model, dx)?, options)
+    }
+
+    /// Prepares the pass of a rational dynamic part D(s) = sum of `sections`
+    /// ([`TimeDomainPass::from_sections`]: wear gain K_b, mean speed V in
+    /// m/s, grid spacing dx in m), optionally through a contact filter.
+    ///
+    /// # Example
+    /// A modal mode as the section K_c / (s^2 + 2 zeta w s + w^2) gives the
+    /// modal simulation to rounding:
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::fit::Section;
+    /// use corrugation::multipass::{SimulationOptions, Simulator, SimulationState, simulate};
+    /// use corrugation::pass::ContactFilter;
+    /// let m = ModalModel::example(1e-4);
+    /// let sections: Vec<Section> = m.modes.iter().map(|md| {
+    ///     let w = md.angular_frequency();
+    ///     Section::Second { b1: 0.0, b0: md.force_gain(m.contact_stiffness),
+    ///                       a1: 2.0 * md.damping_ratio * w, a0: w * w }
+    /// }).collect();
+    /// let z0: Vec<f64> = (0..600).map(|j| 1e-6 * (0.2 * j as f64).sin()).collect();
+    /// let speeds = [1.0, 1.05, 0.95];
+    /// let sim = Simulator::from_sections(&sections, m.wear_gain, m.mean_speed, 2e-4,
+    ///     ContactFilter::None, SimulationOptions::default()).unwrap();
+    /// let mut st = SimulationState::initial(&z0);
+    /// sim.advance(&mut st, &speeds).unwrap();
+    /// let modal = simulate(&m, 2e-4, &z0, &speeds, &SimulationOptions::default()).unwrap();
+    /// for (a, b) in st.profile.iter().zip(&modal.profile) {
+    ///     assert!((a - b).abs() < 1e-12 * 1e-6);
+    /// }
+    /// ```
+    pub fn from_sections(
+        sections: &[Section],
+        wear_gain: f64,
+        mean_speed: f64,
+        dx: f64,
+        filter: ContactFilter,
+        options: SimulationOptions,
+    ) -> Result<Self> {
+        let pass = TimeDomainPass::from_sections(sections, wear_gain, mean_speed, dx)?
+            .with_contact_filter(filter)?;
+        Self::from_pass(pass, options)
+    }
+
+    /// Prepares a simulator of a prepared pass (a modal model's, a section
+    /// model's, with or without contact filter). Refuses options out of range
+    /// and an instruction set this CPU lacks. With a contact filter every
+    /// pass runs on the one-pass reference (the filter's window reaches
+    /// ahead of the wavefront's skew), whatever [`SimulationOptions::kernel`].
+    pub fn from_pass(pass: TimeDomainPass, options: SimulationOptions) -> Result<Self> {
         if options.skew == 0 || options.skew > MAX_SKEW {
             return Err(Error::invalid(
                 "skew",
@@ -283,7 +336,7 @@ impl Simulator {
                 "must be finite and > 1",
             ));
         }
-        let mut safe_chunk = scale::safe_chunk(model, options.renormalise_bound);
+        let mut safe_chunk = scale::safe_chunk(&pass, options.renormalise_bound);
         if let Some(every) = options.renormalise_every.filter(|&n| n > 0) {
             safe_chunk = safe_chunk.min(every);
         }
@@ -366,7 +419,9 @@ impl Simulator {
                 .iter()
                 .map(|&a| self.pass.coefficients(a))
                 .collect::<Result<Vec<_>>>()?;
+            let filtered = self.pass.contact_filter() != ContactFilter::None;
             match self.options.kernel {
+                _ if filtered => run_reference(&self.pass, &coefs, &mut state.profile, &mut scratch),
                 Kernel::Reference => {
                     run_reference(&self.pass, &coefs, &mut state.profile, &mut scratch)
                 }

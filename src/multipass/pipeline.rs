@@ -39,9 +39,8 @@ pub(super) struct Plan {
 /// Runs the passes `coefs` (in order) on `profile` (z at the grid points, m;
 /// the result is left in `profile`; `scratch` is a buffer of the same
 /// length). Uses the SIMD wavefront with `plan.isa`, pipelined over two
-/// threads when `plan.threads >= 2`; without an instruction set, or for more
-/// than 4 modes, the reference one pass after the other. Same bits in every
-/// case.
+/// threads when `plan.threads >= 2`; without an instruction set the
+/// reference one pass after the other. Same bits in every case.
 pub(super) fn run_block(
     pass: &TimeDomainPass,
     coefs: &[PassCoefficients],
@@ -50,7 +49,7 @@ pub(super) fn run_block(
     scratch: &mut Vec<f64>,
 ) {
     let isa = match plan.isa {
-        Some(isa) if pass.mode_count() <= 4 => isa,
+        Some(isa) => isa,
         _ => {
             run_reference(pass, coefs, profile, scratch);
             return;

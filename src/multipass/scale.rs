@@ -12,31 +12,18 @@
 
 use super::SimulationState;
 use super::kernel::W;
-use crate::modal::ModalModel;
+use crate::pass::time_domain::TimeDomainPass;
 
 /// Passes that may run between renormalisations: the per-pass growth of the
 /// profile is bounded by g = 1 + |K_b| (1 + sum_i K_ci / min_w |D_i(i w)|)
 /// (the largest |A(i w)| of eq (8) over frequency and speed; K_ci in s^-2,
-/// D_i in s^-2), and the run may use at most a quarter of the exponent range
+/// D_i in s^-2; for sections, sum_i max |D_i|, see
+/// [`TimeDomainPass::dynamic_gain_bound`]), and the run may use at most a quarter of the exponent range
 /// left above the renormalisation bound (a factor 4 of margin for transients
 /// above the steady gain).
-pub(super) fn safe_chunk(model: &ModalModel, bound: f64) -> usize {
-    let kc = model.contact_stiffness;
-    let sum: f64 = model
-        .modes
-        .iter()
-        .map(|m| {
-            let z = m.damping_ratio;
-            let w2 = m.angular_frequency().powi(2);
-            let min_d = if z < std::f64::consts::FRAC_1_SQRT_2 {
-                w2 * 2.0 * z * (1.0 - z * z).sqrt()
-            } else {
-                w2
-            };
-            m.force_gain(kc) / min_d
-        })
-        .sum();
-    let ln_g = (model.wear_gain.abs() * (1.0 + sum)).ln_1p();
+pub(super) fn safe_chunk(pass: &TimeDomainPass, bound: f64) -> usize {
+    // |H| <= 1: the contact filter does not raise the bound.
+    let ln_g = (pass.wear_gain().abs() * (1.0 + pass.dynamic_gain_bound())).ln_1p();
     let room = (f64::MAX.ln() - bound.ln()) / 4.0;
     ((room / ln_g).floor() as usize).clamp(1, 1024)
 }

@@ -35,7 +35,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::error::{Error, Result, require_positive};
+use crate::fit::Section;
 use crate::modal::ModalModel;
+use crate::pass::filter::ContactFilter;
 
 /// The exact first-order-hold step of one mode at one speed ratio, in the
 /// scaled state (y, v = y'/w):
@@ -169,27 +171,54 @@ pub fn foh_integrals(zeta: f64, theta: f64) -> ([[f64; 2]; 2], [f64; 2], [f64; 2
     (e, j, l)
 }
 
+/// The dynamics of one mode (section) of the time-domain pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Dynamics {
+    /// A pole pair: y'' + 2 zeta w y' + w^2 y = w^2 r z, in the scaled
+    /// state (y, y' / w); w in rad/s.
+    Second { omega: f64, zeta: f64 },
+    /// A real pole at -p (1/s): y' + p y = p r z, the state y alone (the
+    /// second state entry stays zero).
+    First { pole: f64 },
+}
+
 /// Per-mode constants of the time-domain pass.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ModeConst {
-    /// w_i, rad/s.
-    omega: f64,
-    /// zeta_i.
-    zeta: f64,
-    /// r_i = (k_c / m_i)(p_i - 1) / w_i^2, static modal displacement per unit profile.
+    dynamics: Dynamics,
+    /// r: the static deflection per unit profile (modal: (k_c / m_i)(p_i - 1) / w_i^2;
+    /// a section: 1).
     input_gain: f64,
-    /// 1 - p_i, the mode's weight in the contact-force bracket of eq (4).
+    /// The weight of y in the contact-force bracket of eq (4) (modal: 1 - p_i;
+    /// a section: -b0 / a0, or -r / p for a real pole).
     output_weight: f64,
+    /// The weight of v = y' / w in the bracket (a section's numerator: -b1 / w;
+    /// zero for a modal mode, whose bracket then has no v term at all).
+    velocity_weight: f64,
 }
 
-/// One time-domain pass of a modal model on a uniform grid: the exact
-/// first-order-hold discretisation of eq (1) and the profile update of eq (4).
+/// The discrete Hertz convolution of [`TimeDomainPass::with_contact_filter`]:
+/// weights c_m, m = -half..=half, stored from m = -half.
+#[derive(Debug, Clone, PartialEq)]
+struct Convolution {
+    filter: ContactFilter,
+    weights: Vec<f64>,
+}
+
+/// One time-domain pass on a uniform grid: the exact first-order-hold
+/// discretisation of eq (1) (modal modes, or the sections of a rational
+/// D(s)) and the profile update of eq (4), optionally through the contact
+/// filter.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeDomainPass {
     modes: Vec<ModeConst>,
     wear_gain: f64,
     mean_speed: f64,
     dx: f64,
+    /// sum_i max_w |D_i(i w)| (an upper bound), for the renormalisation period.
+    gain_sum: f64,
+    /// The contact filter's convolution (`None`: no filter).
+    convolution: Option<Convolution>,
 }
 
 /// The coefficients of one pass at one speed ratio: one [`ModeStep`] per mode.
@@ -204,32 +233,169 @@ impl TimeDomainPass {
     pub fn new(model: &ModalModel, dx: f64) -> Result<Self> {
         model.validate()?;
         require_positive("dx", dx)?;
+        let kc = model.contact_stiffness;
         let modes = model
             .modes
             .iter()
             .map(|m| {
                 let omega = m.angular_frequency();
                 ModeConst {
-                    omega,
-                    zeta: m.damping_ratio,
-                    input_gain: model.contact_stiffness / m.modal_mass
-                        * (m.wheel_participation - 1.0)
+                    dynamics: Dynamics::Second {
+                        omega,
+                        zeta: m.damping_ratio,
+                    },
+                    input_gain: kc / m.modal_mass * (m.wheel_participation - 1.0)
                         / (omega * omega),
                     output_weight: 1.0 - m.wheel_participation,
+                    velocity_weight: 0.0,
                 }
             })
             .collect();
+        let gain_sum = model
+            .modes
+            .iter()
+            .map(|m| {
+                let w2 = m.angular_frequency().powi(2);
+                m.force_gain(kc) / min_denominator(m.damping_ratio, w2)
+            })
+            .sum();
         Ok(TimeDomainPass {
             modes,
             wear_gain: model.wear_gain,
             mean_speed: model.mean_speed,
             dx,
+            gain_sum,
+            convolution: None,
         })
+    }
+
+    /// Prepares the pass A(s; a) = 1 + K_b (1 - D(a s)) of a rational dynamic
+    /// part D(s) = sum of `sections` (s in rad/s of the wheel's time at speed
+    /// ratio 1), with wear gain K_b = `wear_gain` (dimensionless), mean speed
+    /// V = `mean_speed` (m/s), on a grid of spacing `dx` (m):
+    ///
+    /// ```text
+    /// z_k = z_{k-1} + K_b (z_{k-1} - D z_{k-1})                         eq (4), sections
+    /// (b1 s + b0) / (s^2 + a1 s + a0):  y'' + a1 y' + a0 y = a0 z,
+    ///     D_i z = (b0 / a0) y + (b1 / w) v,  w = sqrt(a0), v = y' / w
+    /// r / (s + p):                       y' + p y = p z,  D_i z = (r / p) y
+    /// ```
+    ///
+    /// Each section is integrated exactly for the piecewise-linear profile
+    /// (first-order hold, see the module docs); a section without numerator
+    /// s-term (b1 = 0) has no v term in the bracket, as a modal mode.
+    /// Refuses a section that is not stable (a1, a0, p > 0), a non-finite
+    /// coefficient, V <= 0 or dx <= 0.
+    ///
+    /// # Example
+    /// One pass over a flat profile c: far from the start each section sits
+    /// at its static value D(0) = b0 / a0 + r / p, so z = c (1 + K_b (1 - D(0))).
+    /// ```
+    /// use corrugation::fit::Section;
+    /// use corrugation::pass::time_domain::TimeDomainPass;
+    /// let sections = [
+    ///     Section::Second { b1: 300.0, b0: 4.0e6, a1: 2000.0, a0: 1.0e7 },
+    ///     Section::First { r: 900.0, p: 1500.0 },
+    /// ];
+    /// let pass = TimeDomainPass::from_sections(&sections, 1e-3, 20.0, 2e-4).unwrap();
+    /// let z = vec![1e-6; 4000];
+    /// let mut out = vec![0.0; 4000];
+    /// pass.run_pass(1.0, &z, &mut out).unwrap();
+    /// let d0: f64 = 4.0e6 / 1.0e7 + 900.0 / 1500.0; // = 1: A(0) = 1
+    /// assert!((d0 - 1.0).abs() < 1e-15);
+    /// assert!((out[3999] / 1e-6 - (1.0 + 1e-3 * (1.0 - d0))).abs() < 1e-13);
+    /// assert!(TimeDomainPass::from_sections(&[Section::First { r: 1.0, p: -1.0 }], 1e-3, 20.0, 2e-4).is_err());
+    /// ```
+    pub fn from_sections(
+        sections: &[Section],
+        wear_gain: f64,
+        mean_speed: f64,
+        dx: f64,
+    ) -> Result<Self> {
+        if !wear_gain.is_finite() {
+            return Err(Error::invalid("wear_gain", wear_gain, "must be finite"));
+        }
+        require_positive("mean_speed", mean_speed)?;
+        require_positive("dx", dx)?;
+        let mut modes = Vec::with_capacity(sections.len());
+        let mut gain_sum = 0.0;
+        for (i, sec) in sections.iter().enumerate() {
+            let (mode, gain) = section_mode(i, sec)?;
+            modes.push(mode);
+            gain_sum += gain;
+        }
+        Ok(TimeDomainPass {
+            modes,
+            wear_gain,
+            mean_speed,
+            dx,
+            gain_sum,
+            convolution: None,
+        })
+    }
+
+    /// The same pass with the contact filter `filter`: the profile the
+    /// dynamics see is the profile convolved along x with the normalised
+    /// Hertz line load, and so is the wear laid (A = 1 + K_b H(k)^2 (1 - D)),
+    /// see [`hertz_weights`] for the discretisation. Refuses a semi-axis that
+    /// is not finite and > 0. `ContactFilter::None` removes a filter.
+    ///
+    /// # Example
+    /// A sine of wavelength 10 a grows by K_b H(k)^2 per pass without dynamics
+    /// (no sections: D = 0), H(k) = 3 (sin u - u cos u) / u^3 at u = k a:
+    /// ```
+    /// use corrugation::pass::ContactFilter;
+    /// use corrugation::pass::filter::hertz_line_filter;
+    /// use corrugation::pass::time_domain::TimeDomainPass;
+    /// let (a, dx, kb) = (6e-3, 2e-4, 1e-3);
+    /// let pass = TimeDomainPass::from_sections(&[], kb, 20.0, dx)
+    ///     .unwrap()
+    ///     .with_contact_filter(ContactFilter::Hertz { semi_axis: a })
+    ///     .unwrap();
+    /// let k = std::f64::consts::TAU / (10.0 * a);
+    /// let z: Vec<f64> = (0..3000).map(|j| (k * j as f64 * dx).cos()).collect();
+    /// let mut out = vec![0.0; 3000];
+    /// pass.run_pass(1.0, &z, &mut out).unwrap();
+    /// let j = 1500; // far from the ends; z(x_j) = cos(k x_j) = 1
+    /// let h = hertz_line_filter(k * a);
+    /// assert!(((out[j] - z[j]) / (kb * z[j]) - h * h).abs() < 1e-4);
+    /// assert!((h * h - 0.8781).abs() < 1e-4);
+    /// ```
+    pub fn with_contact_filter(mut self, filter: ContactFilter) -> Result<Self> {
+        self.convolution = match filter {
+            ContactFilter::None => None,
+            ContactFilter::Hertz { semi_axis } => {
+                require_positive("contact_semi_axis", semi_axis)?;
+                Some(Convolution {
+                    filter,
+                    weights: hertz_weights(semi_axis, self.dx),
+                })
+            }
+        };
+        Ok(self)
+    }
+
+    /// The contact filter of the pass.
+    pub fn contact_filter(&self) -> ContactFilter {
+        self.convolution
+            .as_ref()
+            .map_or(ContactFilter::None, |c| c.filter)
+    }
+
+    /// The discrete convolution weights c_m, m = -M..=M (dimensionless,
+    /// summing to 1) of the contact filter; empty without a filter.
+    pub fn filter_weights(&self) -> &[f64] {
+        self.convolution.as_ref().map_or(&[], |c| &c.weights)
     }
 
     /// Grid spacing dx, m.
     pub fn dx(&self) -> f64 {
         self.dx
+    }
+
+    /// Mean speed V, m/s.
+    pub fn mean_speed(&self) -> f64 {
+        self.mean_speed
     }
 
     /// K_b of the model.
@@ -242,9 +408,22 @@ impl TimeDomainPass {
         self.modes.len()
     }
 
-    /// The weights 1 - p_i of eq (4)'s bracket, in mode order.
+    /// The weights of y in eq (4)'s bracket, in mode order (modal: 1 - p_i).
     pub fn output_weights(&self) -> Vec<f64> {
         self.modes.iter().map(|m| m.output_weight).collect()
+    }
+
+    /// The weights of v = y' / w in eq (4)'s bracket, in mode order (zero for
+    /// modal modes and sections without an s-term in the numerator: no
+    /// term at all is added for those).
+    pub fn velocity_weights(&self) -> Vec<f64> {
+        self.modes.iter().map(|m| m.velocity_weight).collect()
+    }
+
+    /// An upper bound of sum_i max_w |D_i(i w)| (dimensionless), the largest
+    /// one-pass gain being at most 1 + |K_b| (1 + this).
+    pub fn dynamic_gain_bound(&self) -> f64 {
+        self.gain_sum
     }
 
     /// Checks a speed ratio a (> 0, finite).
@@ -261,21 +440,31 @@ impl TimeDomainPass {
     }
 
     /// The exact step coefficients at speed ratio a: the step in the wheel's
-    /// time is h = dx / (a V), theta_i = w_i h.
+    /// time is h = dx / (a V), theta_i = w_i h (a real pole: x_i = p_i h).
     pub fn coefficients(&self, speed_ratio: f64) -> Result<PassCoefficients> {
         Self::check_speed_ratio(speed_ratio)?;
         let h = self.dx / (speed_ratio * self.mean_speed);
         let modes = self
             .modes
             .iter()
-            .map(|m| {
-                let theta = m.omega * h;
-                let (e, j, l) = foh_integrals(m.zeta, theta);
-                let s = m.input_gain / theta;
-                ModeStep {
-                    phi: [[1.0 + e[0][0], e[0][1]], [e[1][0], 1.0 + e[1][1]]],
-                    b_prev: [s * j[0], s * j[1]],
-                    b_cur: [s * l[0], s * l[1]],
+            .map(|m| match m.dynamics {
+                Dynamics::Second { omega, zeta } => {
+                    let theta = omega * h;
+                    let (e, j, l) = foh_integrals(zeta, theta);
+                    let s = m.input_gain / theta;
+                    ModeStep {
+                        phi: [[1.0 + e[0][0], e[0][1]], [e[1][0], 1.0 + e[1][1]]],
+                        b_prev: [s * j[0], s * j[1]],
+                        b_cur: [s * l[0], s * l[1]],
+                    }
+                }
+                Dynamics::First { pole } => {
+                    let (phi, bp, bc) = foh_first_order(pole * h);
+                    ModeStep {
+                        phi: [[phi, 0.0], [0.0, 0.0]],
+                        b_prev: [m.input_gain * bp, 0.0],
+                        b_cur: [m.input_gain * bc, 0.0],
+                    }
                 }
             })
             .collect();
@@ -283,7 +472,8 @@ impl TimeDomainPass {
     }
 
     /// The modal responses y_i(x_j) (m) of one pass at speed ratio a over the
-    /// profile `input` (reference form, one mode at a time).
+    /// profile `input` (reference form, one mode at a time; without the
+    /// contact filter).
     pub fn mode_responses(&self, speed_ratio: f64, input: &[f64]) -> Result<Vec<Vec<f64>>> {
         let c = self.coefficients(speed_ratio)?;
         Ok(c.modes
@@ -308,13 +498,35 @@ impl TimeDomainPass {
         Ok(())
     }
 
-    /// [`TimeDomainPass::run_pass`] with precomputed coefficients.
+    /// [`TimeDomainPass::run_pass`] with precomputed coefficients. With the
+    /// contact filter: u = c * z, s = u - D u (the bracket), z_k = z + K_b c * s.
     pub fn run_pass_with(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
         assert_eq!(input.len(), output.len(), "input and output lengths differ");
+        let Some(conv) = &self.convolution else {
+            return self.unfiltered_pass(c, input, output);
+        };
+        let seen = convolve(&conv.weights, input);
+        let mut bracket = vec![0.0; input.len()];
+        self.bracket(c, &seen, |j, s| bracket[j] = s);
+        let laid = convolve(&conv.weights, &bracket);
+        for j in 0..input.len() {
+            output[j] = self.wear_gain.mul_add(laid[j], input[j]);
+        }
+    }
+
+    fn unfiltered_pass(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
+        let kb = self.wear_gain;
+        self.bracket(c, input, |j, s| output[j] = kb.mul_add(s, input[j]));
+    }
+
+    /// The force bracket s_j = u_j + sum_i (w_i y_i + w'_i v_i) of eq (4)
+    /// over the profile `input` = u, modes in order (at j = 0 the modes are
+    /// at rest), handed to `sink(j, s_j)`.
+    #[inline(always)]
+    fn bracket(&self, c: &PassCoefficients, input: &[f64], mut sink: impl FnMut(usize, f64)) {
         let m = self.modes.len();
         let mut y = vec![0.0; m];
         let mut v = vec![0.0; m];
-        let kb = self.wear_gain;
         for j in 0..input.len() {
             let uc = input[j];
             let mut s = uc;
@@ -326,14 +538,193 @@ impl TimeDomainPass {
                     v[i] = vn;
                 }
             }
-            // The force bracket z + sum (1 - p_i) y_i, modes in order (at
-            // j = 0 the modes are at rest: y = 0).
             for i in 0..m {
-                s = self.modes[i].output_weight.mul_add(y[i], s);
+                let mc = &self.modes[i];
+                s = mc.output_weight.mul_add(y[i], s);
+                if mc.velocity_weight != 0.0 {
+                    s = mc.velocity_weight.mul_add(v[i], s);
+                }
             }
-            output[j] = kb.mul_add(s, uc);
+            sink(j, s);
         }
     }
+}
+
+/// min_w |w0^2 - w^2 + 2 i zeta w0 w| for w0^2 = `w2` (1/s^2).
+fn min_denominator(zeta: f64, w2: f64) -> f64 {
+    if zeta < std::f64::consts::FRAC_1_SQRT_2 {
+        w2 * 2.0 * zeta * (1.0 - zeta * zeta).sqrt()
+    } else {
+        w2
+    }
+}
+
+/// The constants of section `i` and its gain bound max_w |D_i(i w)| <=
+/// |b0| / min |den| + |b1| / a1 (|den| >= a1 w), or |r| / p.
+fn section_mode(i: usize, sec: &Section) -> Result<(ModeConst, f64)> {
+    let field = |name: &str| format!("sections[{i}].{name}");
+    let finite = |name: &str, v: f64| {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(Error::invalid(field(name), v, "must be finite"))
+        }
+    };
+    let positive = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                field(name),
+                v,
+                "must be finite and > 0 (a stable section)",
+            ))
+        }
+    };
+    Ok(match *sec {
+        Section::Second { b1, b0, a1, a0 } => {
+            finite("b1", b1)?;
+            finite("b0", b0)?;
+            positive("a1", a1)?;
+            positive("a0", a0)?;
+            let omega = a0.sqrt();
+            let zeta = a1 / (2.0 * omega);
+            let mode = ModeConst {
+                dynamics: Dynamics::Second { omega, zeta },
+                input_gain: 1.0,
+                output_weight: -b0 / a0,
+                velocity_weight: -b1 / omega,
+            };
+            (mode, b0.abs() / min_denominator(zeta, a0) + b1.abs() / a1)
+        }
+        Section::First { r, p } => {
+            finite("r", r)?;
+            positive("p", p)?;
+            let mode = ModeConst {
+                dynamics: Dynamics::First { pole: p },
+                input_gain: 1.0,
+                output_weight: -r / p,
+                velocity_weight: 0.0,
+            };
+            (mode, r.abs() / p)
+        }
+    })
+}
+
+/// The exact first-order-hold step of a real pole, y' = -p y + p z, over
+/// one step h of the wheel's time, x = p h (dimensionless), z linear over
+/// the step:
+///
+/// ```text
+/// y_{j+1} = e^{-x} y_j + beta_prev z_j + beta_cur z_{j+1}
+/// beta_prev = (1 - e^{-x} (1 + x)) / x = sum_{m>=2} (-1)^m (m - 1) x^(m-1) / m!
+/// beta_cur  = (x - 1 + e^{-x}) / x     = sum_{m>=2} (-1)^m x^(m-1) / m!
+/// ```
+///
+/// Returns (e^{-x}, beta_prev, beta_cur). For x < 1 the series (terms
+/// falling at least 3x, so no more than a rounding or two of loss against
+/// the leading x / 2); for x >= 1 the closed forms with expm1, whose
+/// cancellation is at most a factor 1 / (1 - 2/e) ~ 3.8.
+pub fn foh_first_order(x: f64) -> (f64, f64, f64) {
+    let phi = (-x).exp();
+    if x >= 1.0 {
+        let one_minus = -(-x).exp_m1(); // 1 - e^{-x}
+        return (phi, (one_minus - x * phi) / x, (x - one_minus) / x);
+    }
+    // term_m = (-1)^m x^(m-1) / m!, m = 2, 3, ...
+    let mut term = x / 2.0;
+    let (mut bp, mut bc) = (0.0, 0.0);
+    let mut m = 2.0;
+    while m < 40.0 {
+        bp += (m - 1.0) * term;
+        bc += term;
+        if term.abs() < 1e-18 * x {
+            break;
+        }
+        term *= -x / (m + 1.0);
+        m += 1.0;
+    }
+    (phi, bp, bc)
+}
+
+/// The discrete convolution weights of the Hertz line load
+/// w(x) = (3 / (4 a)) (1 - x^2 / a^2) on |x| <= a, for a profile sampled
+/// at spacing dx: c_m = int w(xi) sinc((xi - m dx) / dx) dxi, the load
+/// integrated against the band-limited (sinc) interpolant of the samples.
+/// Their discrete transform sum_m c_m e^{-i k m dx} is then H(k a) exactly
+/// for |k| < pi / dx, but for the truncation of the window to |m dx| <=
+/// a + T dx, whose error decays as (dx / a)^2 / (2 pi^3 T) (the tail of
+/// c_m, alternating): T = max(8, 2e4 (dx / a)^2) keeps it below 1e-5. The
+/// integrals are composite 5-point Gauss-Legendre on panels of dx / 4
+/// (error far below 1e-12); the weights are then scaled to sum to 1 (H(0) = 1,
+/// a flat profile is not changed).
+pub fn hertz_weights(semi_axis: f64, dx: f64) -> Vec<f64> {
+    const X: [f64; 5] = [
+        -0.906_179_845_938_664,
+        -0.538_469_310_105_683_1,
+        0.0,
+        0.538_469_310_105_683_1,
+        0.906_179_845_938_664,
+    ];
+    const WT: [f64; 5] = [
+        0.236_926_885_056_189_1,
+        0.478_628_670_499_366_5,
+        0.568_888_888_888_888_9,
+        0.478_628_670_499_366_5,
+        0.236_926_885_056_189_1,
+    ];
+    let a = semi_axis;
+    let r = dx / a;
+    let tail = (2e4 * r * r).clamp(8.0, 4096.0).ceil() as usize;
+    let half = (a / dx).ceil() as usize + tail;
+    let panels = ((8.0 * a / dx).ceil() as usize).max(16);
+    let width = 2.0 * a / panels as f64;
+    let sinc = |t: f64| {
+        if t.abs() < 1e-8 {
+            1.0
+        } else {
+            (std::f64::consts::PI * t).sin() / (std::f64::consts::PI * t)
+        }
+    };
+    let mut weights: Vec<f64> = (0..=2 * half)
+        .map(|idx| {
+            let xm = (idx as f64 - half as f64) * dx;
+            let mut sum = 0.0;
+            for p in 0..panels {
+                let mid = -a + (p as f64 + 0.5) * width;
+                for (x, wt) in X.iter().zip(WT) {
+                    let xi = mid + 0.5 * width * x;
+                    let load = 0.75 / a * (1.0 - (xi / a) * (xi / a));
+                    sum += wt * 0.5 * width * load * sinc((xi - xm) / dx);
+                }
+            }
+            sum
+        })
+        .collect();
+    let total: f64 = weights.iter().sum();
+    for w in &mut weights {
+        *w /= total;
+    }
+    weights
+}
+
+/// out_j = sum_m c_m z_{j-m} (m = -M..=M), the profile zero outside the
+/// grid [0, N).
+fn convolve(weights: &[f64], z: &[f64]) -> Vec<f64> {
+    let half = weights.len() / 2;
+    let n = z.len();
+    (0..n)
+        .map(|j| {
+            // z_{j-m} with m = idx - half: index j + half - idx in [0, n).
+            let lo = (j + half + 1).saturating_sub(n);
+            let hi = (j + half).min(weights.len() - 1);
+            let mut s = 0.0;
+            for idx in lo..=hi {
+                s = weights[idx].mul_add(z[j + half - idx], s);
+            }
+            s
+        })
+        .collect()
 }
 
 #[cfg(test)]
