@@ -2,9 +2,27 @@
 //! (3e9 mode-steps). Throughput is reported in mode-steps (items) per second;
 //! the fast kernel and the one-pass reference (fewer passes, same per-step
 //! work) run in the same process.
+//!
+//! Beside it, the same case shape on a fitted model of a real track: the
+//! pass transfer's dynamic part D = k_c G / (1 + k_c G) of the discrete
+//! example track (midspan, rigid 600 kg wheel, k_c = 1.25e9 N/m, 400 samples
+//! over 20-3000 Hz, D(0) = 1) vector-fitted to 2.5e-3 (`fit_track`: about
+//! 18 poles, as rational sections with numerators), K_b = 1e-7 as the
+//! paper's case. A mode-step is one section advanced one grid point for one
+//! pass; the contract is that the fast kernel's cost per mode-step on the
+//! fitted model stays within 1.5x of the two-mode `table1` case's. The
+//! contact filter (a = 6 mm, the one-pass convolution before and after the
+//! dynamics) is measured separately, on the reference beside the unfiltered
+//! reference.
 
+use corrugation::fit::{FitOptions, Section, vector_fit};
 use corrugation::modal::{ModalModel, Mode};
-use corrugation::multipass::{Kernel, SimulationOptions, sequence_speeds, simulate};
+use corrugation::multipass::{
+    Kernel, SimulationOptions, SimulationState, Simulator, sequence_speeds, simulate,
+};
+use corrugation::pass::ContactFilter;
+use corrugation::track::Track;
+use num_complex::Complex64;
 use corrugation::profile::{Grid, bump};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use divan::counter::ItemsCount;
@@ -122,6 +140,87 @@ fn cli_end_to_end_50000_passes(bencher: divan::Bencher) {
         assert!(st.success());
     });
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The fitted sections of the discrete example track's D(s) (see the
+/// module docs).
+fn fit_track() -> Vec<Section> {
+    let f: Vec<f64> = (0..400)
+        .map(|k| 20.0 * 150f64.powf(k as f64 / 399.0))
+        .collect();
+    let track = Track::example();
+    let kc = 1.25e9;
+    let d: Vec<Complex64> = f
+        .iter()
+        .map(|&f| {
+            let w = std::f64::consts::TAU * f;
+            let g = Complex64::new(-1.0 / (600.0 * w * w), 0.0) + track.receptance(0.3, 0.0, f);
+            kc * g / (1.0 + kc * g)
+        })
+        .collect();
+    let options = FitOptions {
+        tolerance: 2.5e-3,
+        unit_dc: true,
+        ..FitOptions::default()
+    };
+    vector_fit(&f, &d, &options).unwrap().sections
+}
+
+fn run_fitted(bencher: divan::Bencher, passes: usize, filter: ContactFilter, options: SimulationOptions) {
+    let (m, z, speeds) = inputs(passes);
+    let sections = fit_track();
+    let sim = Simulator::from_sections(&sections, 1e-7, m.mean_speed, DX, filter, options).unwrap();
+    let steps = (z.len() * passes * sections.len()) as u64;
+    bencher.counter(ItemsCount::new(steps)).bench(|| {
+        let mut st = SimulationState::initial(divan::black_box(&z));
+        sim.advance(&mut st, &speeds).unwrap();
+        st
+    });
+}
+
+/// The paper's two-mode `table1` case on 2,000 passes, default options (the
+/// baseline of the fitted-track cases).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn table1_fast_2000_passes(bencher: divan::Bencher) {
+    run(bencher, 2_000, SimulationOptions::default());
+}
+
+/// The fitted track (about 18 sections) on 2,000 passes, default options.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn fitted_track_fast_2000_passes(bencher: divan::Bencher) {
+    run_fitted(bencher, 2_000, ContactFilter::None, SimulationOptions::default());
+}
+
+/// The fitted track on the paper's 50,000 passes, default options.
+#[divan::bench(sample_count = 1, sample_size = 1)]
+fn fitted_track_fast_50000_passes(bencher: divan::Bencher) {
+    run_fitted(bencher, 50_000, ContactFilter::None, SimulationOptions::default());
+}
+
+fn reference() -> SimulationOptions {
+    SimulationOptions {
+        kernel: Kernel::Reference,
+        ..SimulationOptions::default()
+    }
+}
+
+/// The fitted track on the one-pass reference, 40 passes, no filter.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn fitted_track_reference_40_passes(bencher: divan::Bencher) {
+    run_fitted(bencher, 40, ContactFilter::None, reference());
+}
+
+/// The fitted track with the Hertz contact filter (a = 6 mm: 2 x 79
+/// weights per point per pass), 40 passes (the filter runs on the
+/// reference whatever the kernel).
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn fitted_track_hertz_filter_40_passes(bencher: divan::Bencher) {
+    run_fitted(
+        bencher,
+        40,
+        ContactFilter::Hertz { semi_axis: 6e-3 },
+        SimulationOptions::default(),
+    );
 }
 
 fn main() {

@@ -78,3 +78,27 @@ fn an_instruction_set_the_cpu_lacks_is_refused() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+    /// Rational sections (numerators, real poles, overdamped pairs; 1 to 24
+    /// of them: the kernel looping over modes) give the reference's bits for
+    /// every sub-block size, skew, thread count and track length.
+    #[test]
+    fn fast_sections_equal_reference_bitwise(
+        sections in 1usize..=24,
+        points in prop_oneof![2usize..400, 1000usize..2200],
+        passes in 1usize..40,
+        block in 1usize..=32,
+        skew in 1usize..=6,
+        threads in 1usize..=2,
+        seed in 0u64..1000,
+    ) {
+        if Simd::Auto.is_available() {
+            let (r, f) = simulate_kernel_common::section_reference_and_fast_bits(
+                Simd::Auto, sections, points, passes, block, skew, threads, seed,
+            );
+            prop_assert_eq!(r, f);
+        }
+    }
+}

@@ -834,4 +834,44 @@ mod tests {
         assert!((e[1][0] + phi12).abs() < 1e-14);
         assert!((1.0 + e[1][1] - phi22).abs() < 1e-14);
     }
+
+    /// The real pole's step: the series (x < 1) and the closed forms
+    /// (x >= 1) agree to 2e-15 relative on [0.25, 4] where both are good
+    /// (the closed form loses at most ~2 digits at x = 0.25); the static
+    /// identity beta_prev + beta_cur = 1 - e^{-x} holds to 4 roundings at every
+    /// x; the small-x limits are the series' leading terms x/2 - x^2/3 and
+    /// x/2 - x^2/6 (to x^3); and the step of y' = -p y + p z on the ramp
+    /// z = t from its steady state y = t - 1/p (p = 1) is exact:
+    /// y(t + h) = t + h - 1.
+    #[test]
+    fn first_order_step_series_closed_form_and_identities() {
+        let closed = |x: f64| {
+            let om = -(-x).exp_m1();
+            ((om - x * (-x).exp()) / x, (x - om) / x)
+        };
+        let mut x = 0.25;
+        while x < 4.0 {
+            let (_, bp, bc) = foh_first_order(x);
+            let (rp, rc) = closed(x);
+            if x < 1.0 {
+                assert!((bp - rp).abs() <= 2e-15 * rp.abs() / x.min(1.0), "{x}");
+                assert!((bc - rc).abs() <= 2e-15 * rc.abs() / x.min(1.0), "{x}");
+            }
+            x *= 1.1;
+        }
+        for x in [1e-12, 1e-6, 1e-3, 0.1, 0.5, 0.999, 1.0, 1.5, 7.0, 60.0, 800.0] {
+            let (phi, bp, bc) = foh_first_order(x);
+            let om = -(-x).exp_m1();
+            assert!((bp + bc - om).abs() <= 4.0 * f64::EPSILON * om, "{x}");
+            assert!((phi - (-x).exp()).abs() <= f64::EPSILON * phi);
+            // Ramp from its steady state: y_j = t_j - 1 (p = 1, h = x).
+            let t = 3.0;
+            let y1 = phi * (t - 1.0) + bp * t + bc * (t + x);
+            assert!((y1 - (t + x - 1.0)).abs() <= 1e-14 * (t + x), "{x}");
+        }
+        let x = 1e-5;
+        let (_, bp, bc) = foh_first_order(x);
+        assert!((bp - (x / 2.0 - x * x / 3.0)).abs() <= x.powi(3));
+        assert!((bc - (x / 2.0 - x * x / 6.0)).abs() <= x.powi(3));
+    }
 }

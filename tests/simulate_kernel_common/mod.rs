@@ -102,3 +102,84 @@ pub fn reference_and_fast_bits(
     let f = run(&m, &z, &speeds, Kernel::Fast, simd, block, skew, threads);
     (bits(&r), bits(&f))
 }
+
+/// `count` random stable sections of a rational D(s) from a 64-bit LCG
+/// seeded by `seed`: every third a real pole r / (s + p), the others pole
+/// pairs (b1 s + b0) / (s^2 + a1 s + a0) with a numerator s-term, damping
+/// ratios from 0.002 to 3 (overdamped ones included), 30 Hz to 6 kHz.
+pub fn random_sections(count: usize, seed: u64) -> Vec<corrugation::fit::Section> {
+    use corrugation::fit::Section;
+    let mut x = seed.wrapping_mul(2862933555777941757).wrapping_add(3037000493);
+    let mut next = || {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..count)
+        .map(|i| {
+            let w = std::f64::consts::TAU * 30.0 * 200f64.powf(next());
+            if i % 3 == 2 {
+                Section::First {
+                    r: w * (next() - 0.3),
+                    p: w,
+                }
+            } else {
+                let zeta = 0.002 * 1500f64.powf(next());
+                Section::Second {
+                    b1: w * (next() - 0.5),
+                    b0: w * w * (next() - 0.3),
+                    a1: 2.0 * zeta * w,
+                    a0: w * w,
+                }
+            }
+        })
+        .collect()
+}
+
+/// [`reference_and_fast_bits`] for a pass of `sections` random sections
+/// ([`random_sections`]): the reference's and the fast kernel's bits.
+#[allow(clippy::too_many_arguments)]
+pub fn section_reference_and_fast_bits(
+    simd: Simd,
+    sections: usize,
+    points: usize,
+    passes: usize,
+    block: usize,
+    skew: usize,
+    threads: usize,
+    seed: u64,
+) -> (Vec<u64>, Vec<u64>) {
+    use corrugation::multipass::{SimulationState, Simulator};
+    use corrugation::pass::ContactFilter;
+    let secs = random_sections(sections, seed);
+    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(7);
+    let mut next = || {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let z: Vec<f64> = (0..points).map(|_| next() - 0.5).collect();
+    let speeds: Vec<f64> = (0..passes).map(|_| 0.8 + 0.4 * next()).collect();
+    let go = |kernel, simd, block, skew, threads| {
+        let opts = SimulationOptions {
+            kernel,
+            simd,
+            block_passes: block,
+            skew,
+            threads: Some(threads),
+            ..SimulationOptions::default()
+        };
+        let sim =
+            Simulator::from_sections(&secs, 3e-3, 22.22, 2e-4, ContactFilter::None, opts).unwrap();
+        let mut st = SimulationState::initial(&z);
+        sim.advance(&mut st, &speeds).unwrap();
+        // The true profile (the scale is a power of two: exact).
+        bits(&st.true_profile())
+    };
+    (
+        go(Kernel::Reference, Simd::Scalar, 1, 1, 1),
+        go(Kernel::Fast, simd, block, skew, threads),
+    )
+}
