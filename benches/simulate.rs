@@ -21,11 +21,11 @@ use corrugation::multipass::{
     Kernel, SimulationOptions, SimulationState, Simulator, sequence_speeds, simulate,
 };
 use corrugation::pass::ContactFilter;
-use corrugation::track::Track;
-use num_complex::Complex64;
 use corrugation::profile::{Grid, bump};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
+use corrugation::track::Track;
 use divan::counter::ItemsCount;
+use num_complex::Complex64;
 
 const LENGTH: f64 = 6.0;
 const DX: f64 = 2e-4;
@@ -166,7 +166,12 @@ fn fit_track() -> Vec<Section> {
     vector_fit(&f, &d, &options).unwrap().sections
 }
 
-fn run_fitted(bencher: divan::Bencher, passes: usize, filter: ContactFilter, options: SimulationOptions) {
+fn run_fitted(
+    bencher: divan::Bencher,
+    passes: usize,
+    filter: ContactFilter,
+    options: SimulationOptions,
+) {
     let (m, z, speeds) = inputs(passes);
     let sections = fit_track();
     let sim = Simulator::from_sections(&sections, 1e-7, m.mean_speed, DX, filter, options).unwrap();
@@ -188,13 +193,58 @@ fn table1_fast_2000_passes(bencher: divan::Bencher) {
 /// The fitted track (about 18 sections) on 2,000 passes, default options.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn fitted_track_fast_2000_passes(bencher: divan::Bencher) {
-    run_fitted(bencher, 2_000, ContactFilter::None, SimulationOptions::default());
+    run_fitted(
+        bencher,
+        2_000,
+        ContactFilter::None,
+        SimulationOptions::default(),
+    );
+}
+
+/// 24 pole pairs with numerators (30 Hz to 6 kHz, damping ratios 0.01 to
+/// 0.3) on 2,000 passes, default options: the kernel's cost per mode-step
+/// at the largest section count tested bitwise.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn sections_24_fast_2000_passes(bencher: divan::Bencher) {
+    let (m, z, speeds) = inputs(2_000);
+    let sections: Vec<Section> = (0..24)
+        .map(|i| {
+            let w = std::f64::consts::TAU * 30.0 * 200f64.powf(i as f64 / 23.0);
+            let zeta = 0.01 * 30f64.powf(((i * 7) % 24) as f64 / 23.0);
+            Section::Second {
+                b1: 0.01 * w,
+                b0: w * w / 24.0,
+                a1: 2.0 * zeta * w,
+                a0: w * w,
+            }
+        })
+        .collect();
+    let sim = Simulator::from_sections(
+        &sections,
+        1e-7,
+        m.mean_speed,
+        DX,
+        ContactFilter::None,
+        SimulationOptions::default(),
+    )
+    .unwrap();
+    let steps = (z.len() * speeds.len() * sections.len()) as u64;
+    bencher.counter(ItemsCount::new(steps)).bench(|| {
+        let mut st = SimulationState::initial(divan::black_box(&z));
+        sim.advance(&mut st, &speeds).unwrap();
+        st
+    });
 }
 
 /// The fitted track on the paper's 50,000 passes, default options.
 #[divan::bench(sample_count = 1, sample_size = 1)]
 fn fitted_track_fast_50000_passes(bencher: divan::Bencher) {
-    run_fitted(bencher, 50_000, ContactFilter::None, SimulationOptions::default());
+    run_fitted(
+        bencher,
+        50_000,
+        ContactFilter::None,
+        SimulationOptions::default(),
+    );
 }
 
 fn reference() -> SimulationOptions {
@@ -210,7 +260,7 @@ fn fitted_track_reference_40_passes(bencher: divan::Bencher) {
     run_fitted(bencher, 40, ContactFilter::None, reference());
 }
 
-/// The fitted track with the Hertz contact filter (a = 6 mm: 2 x 79
+/// The fitted track with the Hertz contact filter (a = 6 mm: 2 x 107
 /// weights per point per pass), 40 passes (the filter runs on the
 /// reference whatever the kernel).
 #[divan::bench(sample_count = 3, sample_size = 1)]

@@ -49,7 +49,9 @@ fn modal_sections_give_the_modal_simulation() {
         let z0: Vec<f64> = (0..3000)
             .map(|j| 1e-6 * ((0.07 * j as f64).sin() + if j == 400 { 1.0 } else { 0.0 }))
             .collect();
-        let speeds: Vec<f64> = (0..30).map(|k| 0.9 + 0.2 * ((k * 7) % 11) as f64 / 10.0).collect();
+        let speeds: Vec<f64> = (0..30)
+            .map(|k| 0.9 + 0.2 * ((k * 7) % 11) as f64 / 10.0)
+            .collect();
         let opts = SimulationOptions::default();
         let modal = simulate(&m, 2e-4, &z0, &speeds, &opts).unwrap();
         let sim = Simulator::from_sections(
@@ -74,7 +76,15 @@ fn modal_sections_give_the_modal_simulation() {
 /// The complex gain G of one pass on z = cos(k x): the least-squares fit of
 /// (out - z) / K_b = Re(G) cos(k x) - Im(G) sin(k x) over the points
 /// [from, to).
-fn measured_gain(z: &[f64], out: &[f64], kb: f64, k: f64, dx: f64, from: usize, to: usize) -> Complex64 {
+fn measured_gain(
+    z: &[f64],
+    out: &[f64],
+    kb: f64,
+    k: f64,
+    dx: f64,
+    from: usize,
+    to: usize,
+) -> Complex64 {
     let (mut cc, mut ss, mut cs, mut gc, mut gs) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for j in from..to {
         let (s, c) = (k * j as f64 * dx).sin_cos();
@@ -104,7 +114,12 @@ fn damped_sections(count: usize, seed: u64) -> Vec<Section> {
         .map(|s| match s {
             Section::Second { b1, b0, a1, a0 } => {
                 let w = a0.sqrt();
-                Section::Second { b1, b0, a1: a1.max(0.1 * w), a0 }
+                Section::Second {
+                    b1,
+                    b0,
+                    a1: a1.max(0.1 * w),
+                    a0,
+                }
             }
             first => first,
         })
@@ -217,16 +232,24 @@ fn contact_filter_growth_is_h_squared() {
                 .unwrap();
             bare.run_pass(1.0, &z, &mut out).unwrap();
             let g = measured_gain(&z, &out, kb, k, dx, from, to);
-            assert!((g - h * h).norm() < 1e-3, "a {semi_axis} lambda/a {ratio}: {g} vs {}", h * h);
+            assert!(
+                (g - h * h).norm() < 1e-3,
+                "a {semi_axis} lambda/a {ratio}: {g} vs {}",
+                h * h
+            );
             let pass = TimeDomainPass::from_sections(&secs, kb, v, dx)
                 .unwrap()
                 .with_contact_filter(ContactFilter::Hertz { semi_axis })
                 .unwrap();
             pass.run_pass(1.05, &z, &mut out).unwrap();
             let g = measured_gain(&z, &out, kb, k, dx, from, to);
-            let one_minus_d = Complex64::new(1.0, 0.0) - d_of(&secs, Complex64::new(0.0, 1.05 * k * v));
+            let one_minus_d =
+                Complex64::new(1.0, 0.0) - d_of(&secs, Complex64::new(0.0, 1.05 * k * v));
             let tol = 1e-3 + (k * dx).powi(2) / 8.0 * (1.0 + pass.dynamic_gain_bound());
-            assert!((g - h * h * one_minus_d).norm() < tol, "dynamics, lambda/a {ratio}");
+            assert!(
+                (g - h * h * one_minus_d).norm() < tol,
+                "dynamics, lambda/a {ratio}"
+            );
         }
     }
 }
@@ -259,7 +282,12 @@ fn filter_weights_transform_to_h() {
     }
     // Flat profile, D(0) = 1 (b0 / a0 = 1): unchanged in the interior, once
     // the start transient has decayed (e^{-zeta w t} = e^{-25} at x_5000).
-    let secs = [Section::Second { b1: 50.0, b0: 4e6, a1: 1000.0, a0: 4e6 }];
+    let secs = [Section::Second {
+        b1: 50.0,
+        b0: 4e6,
+        a1: 1000.0,
+        a0: 4e6,
+    }];
     let pass = TimeDomainPass::from_sections(&secs, 1e-3, 20.0, dx)
         .unwrap()
         .with_contact_filter(ContactFilter::Hertz { semi_axis: 6e-3 })
@@ -302,9 +330,17 @@ fn filtered_simulation_same_bits_on_both_kernels() {
     let z0: Vec<f64> = (0..1500).map(|j| (0.05 * j as f64).sin()).collect();
     let speeds = [1.0, 0.95, 1.05, 1.0];
     let run = |kernel| {
-        let opts = SimulationOptions { kernel, ..SimulationOptions::default() };
+        let opts = SimulationOptions {
+            kernel,
+            ..SimulationOptions::default()
+        };
         let sim = Simulator::from_sections(
-            &secs, 1e-3, 22.22, 2e-4, ContactFilter::Hertz { semi_axis: 5e-3 }, opts,
+            &secs,
+            1e-3,
+            22.22,
+            2e-4,
+            ContactFilter::Hertz { semi_axis: 5e-3 },
+            opts,
         )
         .unwrap();
         let mut st = SimulationState::initial(&z0);
@@ -314,7 +350,11 @@ fn filtered_simulation_same_bits_on_both_kernels() {
     assert_eq!(run(Kernel::Fast), run(Kernel::Reference));
     assert!(
         Simulator::from_sections(
-            &secs, 1e-3, 22.22, 2e-4, ContactFilter::Hertz { semi_axis: -1.0 },
+            &secs,
+            1e-3,
+            22.22,
+            2e-4,
+            ContactFilter::Hertz { semi_axis: -1.0 },
             SimulationOptions::default()
         )
         .is_err()

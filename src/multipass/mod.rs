@@ -421,7 +421,9 @@ impl Simulator {
                 .collect::<Result<Vec<_>>>()?;
             let filtered = self.pass.contact_filter() != ContactFilter::None;
             match self.options.kernel {
-                _ if filtered => run_reference(&self.pass, &coefs, &mut state.profile, &mut scratch),
+                _ if filtered => {
+                    run_reference(&self.pass, &coefs, &mut state.profile, &mut scratch)
+                }
                 Kernel::Reference => {
                     run_reference(&self.pass, &coefs, &mut state.profile, &mut scratch)
                 }

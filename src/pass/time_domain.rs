@@ -244,8 +244,7 @@ impl TimeDomainPass {
                         omega,
                         zeta: m.damping_ratio,
                     },
-                    input_gain: kc / m.modal_mass * (m.wheel_participation - 1.0)
-                        / (omega * omega),
+                    input_gain: kc / m.modal_mass * (m.wheel_participation - 1.0) / (omega * omega),
                     output_weight: 1.0 - m.wheel_participation,
                     velocity_weight: 0.0,
                 }
@@ -709,22 +708,33 @@ pub fn hertz_weights(semi_axis: f64, dx: f64) -> Vec<f64> {
 }
 
 /// out_j = sum_m c_m z_{j-m} (m = -M..=M), the profile zero outside the
-/// grid [0, N).
+/// grid [0, N). Accumulated weight by weight (out += c_m z shifted by m,
+/// m from -M up) over contiguous ranges, so that it vectorises; plain
+/// multiplies and adds (not `mul_add`, a library call without the FMA
+/// target feature).
 fn convolve(weights: &[f64], z: &[f64]) -> Vec<f64> {
     let half = weights.len() / 2;
     let n = z.len();
-    (0..n)
-        .map(|j| {
-            // z_{j-m} with m = idx - half: index j + half - idx in [0, n).
-            let lo = (j + half + 1).saturating_sub(n);
-            let hi = (j + half).min(weights.len() - 1);
-            let mut s = 0.0;
-            for idx in lo..=hi {
-                s = weights[idx].mul_add(z[j + half - idx], s);
+    let mut out = vec![0.0; n];
+    for (idx, &c) in weights.iter().enumerate() {
+        // m = idx - half: out[j] += c z[j - m] for 0 <= j, j - m < n.
+        if idx >= half {
+            let m = idx - half;
+            if m < n {
+                for (o, zv) in out[m..].iter_mut().zip(&z[..n - m]) {
+                    *o += c * zv;
+                }
             }
-            s
-        })
-        .collect()
+        } else {
+            let m = half - idx;
+            if m < n {
+                for (o, zv) in out[..n - m].iter_mut().zip(&z[m..]) {
+                    *o += c * zv;
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -859,7 +869,9 @@ mod tests {
             }
             x *= 1.1;
         }
-        for x in [1e-12, 1e-6, 1e-3, 0.1, 0.5, 0.999, 1.0, 1.5, 7.0, 60.0, 800.0] {
+        for x in [
+            1e-12, 1e-6, 1e-3, 0.1, 0.5, 0.999, 1.0, 1.5, 7.0, 60.0, 800.0,
+        ] {
             let (phi, bp, bc) = foh_first_order(x);
             let om = -(-x).exp_m1();
             assert!((bp + bc - om).abs() <= 4.0 * f64::EPSILON * om, "{x}");

@@ -109,7 +109,9 @@ pub fn reference_and_fast_bits(
 /// ratios from 0.002 to 3 (overdamped ones included), 30 Hz to 6 kHz.
 pub fn random_sections(count: usize, seed: u64) -> Vec<corrugation::fit::Section> {
     use corrugation::fit::Section;
-    let mut x = seed.wrapping_mul(2862933555777941757).wrapping_add(3037000493);
+    let mut x = seed
+        .wrapping_mul(2862933555777941757)
+        .wrapping_add(3037000493);
     let mut next = || {
         x = x
             .wrapping_mul(6364136223846793005)
