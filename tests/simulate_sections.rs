@@ -3,6 +3,8 @@
 //! the frequency-domain pass transfer A(i w; a) = 1 + K_b H(k)^2 (1 - D(i a w)),
 //! and the same simulation on a grid 8 times finer.
 
+// Only the models and sections of the shared module are used here.
+#[allow(dead_code)]
 mod simulate_kernel_common;
 
 use corrugation::fit::Section;

@@ -358,7 +358,7 @@ impl TimeDomainPass {
     /// let j = 1500; // far from the ends; z(x_j) = cos(k x_j) = 1
     /// let h = hertz_line_filter(k * a);
     /// assert!(((out[j] - z[j]) / (kb * z[j]) - h * h).abs() < 1e-4);
-    /// assert!((h * h - 0.8781).abs() < 1e-4);
+    /// assert!((h * h - 0.923664).abs() < 1e-6);
     /// ```
     pub fn with_contact_filter(mut self, filter: ContactFilter) -> Result<Self> {
         self.convolution = match filter {
