@@ -624,6 +624,19 @@ fn section_mode(i: usize, sec: &Section) -> Result<(ModeConst, f64)> {
 /// falling at least 3x, so no more than a rounding or two of loss against
 /// the leading x / 2); for x >= 1 the closed forms with expm1, whose
 /// cancellation is at most a factor 1 / (1 - 2/e) ~ 3.8.
+///
+/// # Example
+/// At a tiny x both weights are x / 2 (no cancellation), and at any x they
+/// sum to 1 - e^{-x} (a constant profile is followed exactly):
+/// ```
+/// use corrugation::pass::time_domain::foh_first_order;
+/// let (phi, bp, bc) = foh_first_order(1e-9);
+/// assert!((bp / 5e-10 - 1.0).abs() < 1e-8 && (bc / 5e-10 - 1.0).abs() < 1e-8);
+/// assert_eq!(phi, (-1e-9f64).exp());
+/// let (phi, bp, bc) = foh_first_order(2.0);
+/// assert!((bp + bc - (1.0 - phi)).abs() < 1e-15);
+/// assert!((bp - (1.0 - 3.0 * (-2f64).exp()) / 2.0).abs() < 1e-15); // 0.2969...
+/// ```
 pub fn foh_first_order(x: f64) -> (f64, f64, f64) {
     let phi = (-x).exp();
     if x >= 1.0 {
@@ -657,6 +670,21 @@ pub fn foh_first_order(x: f64) -> (f64, f64, f64) {
 /// integrals are composite 5-point Gauss-Legendre on panels of dx / 4
 /// (error far below 1e-12); the weights are then scaled to sum to 1 (H(0) = 1,
 /// a flat profile is not changed).
+///
+/// # Example
+/// a = 6 mm on a 0.2 mm grid: 2 (30 + 23) + 1 = 107 symmetric weights, whose
+/// transform at k = 2 pi / (10 a) is H(0.2 pi) = 0.961074 (to 1e-5):
+/// ```
+/// use corrugation::pass::time_domain::hertz_weights;
+/// let (a, dx) = (6e-3, 2e-4);
+/// let w = hertz_weights(a, dx);
+/// assert_eq!(w.len(), 107);
+/// assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+/// assert!((w[10] - w[96]).abs() < 1e-15);
+/// let k = std::f64::consts::TAU / (10.0 * a);
+/// let t: f64 = w.iter().enumerate().map(|(i, c)| c * (k * (i as f64 - 53.0) * dx).cos()).sum();
+/// assert!((t - 0.961074).abs() < 1e-5);
+/// ```
 pub fn hertz_weights(semi_axis: f64, dx: f64) -> Vec<f64> {
     const X: [f64; 5] = [
         -0.906_179_845_938_664,
