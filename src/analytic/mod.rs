@@ -34,9 +34,11 @@
 //! redone in double-double; where that cannot either, the result is refused
 //! with [`Error::Accuracy`].
 
+mod dynamics;
 mod poles;
 mod precision;
 mod residues;
+mod sections;
 mod separate;
 
 use std::sync::OnceLock;
@@ -45,10 +47,12 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::modal::ModalModel;
-use poles::{ModeData, UnitProfile};
+use dynamics::{ModeData, RootTable, Term};
+use poles::UnitProfile;
 pub use precision::Precision;
 use precision::{DoubleDouble, Real};
 use residues::{Consts, GroupPoly, Problem, build_group};
+pub use sections::{FILTER_NOT_RATIONAL, SectionModel, require_rational_filter};
 
 /// The initial rail profile z_0(x) (before the first pass), zero for x < 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -277,6 +281,93 @@ impl AnalyticSolution {
         options: AnalyticOptions,
     ) -> Result<Self> {
         model.validate()?;
+        let terms: Vec<Term> = model
+            .modes
+            .iter()
+            .map(|m| {
+                Term::Mode(ModeData {
+                    frequency_hz: m.frequency_hz,
+                    damping_ratio: m.damping_ratio,
+                    modal_mass: m.modal_mass,
+                    wheel_participation: m.wheel_participation,
+                    force_gain: m.force_gain(model.contact_stiffness),
+                })
+            })
+            .collect();
+        let dynamics = Dynamics {
+            terms,
+            wear_gain: model.wear_gain,
+            contact_stiffness: model.contact_stiffness,
+            mean_speed: model.mean_speed,
+        };
+        Self::setup(dynamics, speed_ratios, profile, options)
+    }
+
+    /// Sets up the solution for a pass transfer A(s; a) = 1 + K_b (1 -
+    /// D(a s)) whose dynamic part D is a sum of fitted sections (numerators
+    /// b1 s + b0, complex pairs, overdamped pairs and real poles;
+    /// docs/model.md, "Analytic solutions" 2.4). Refused with
+    /// [`Error::InvalidParameter`] on `contact_filter` where the model's
+    /// contact filter is on (H(k)^2 is not rational: see
+    /// [`require_rational_filter`]).
+    ///
+    /// # Example
+    ///
+    /// One first-order section D(s) = r / (s + p) and a step of height h
+    /// after one pass at speed ratio a: Z_1 = (h / s)(alpha - K_b r / (a s + p)),
+    /// so z_1(t) = h [alpha - K_b (r / p)(1 - e^{-p t / a})], t = x / V.
+    ///
+    /// ```
+    /// use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile, SectionModel};
+    /// use corrugation::fit::Section;
+    /// use corrugation::pass::ContactFilter;
+    ///
+    /// let (r, p) = (900.0, 1000.0); // D(0) = 0.9
+    /// let sections = [Section::First { r, p }];
+    /// let model = SectionModel {
+    ///     sections: &sections,
+    ///     wear_gain: 0.01,
+    ///     mean_speed: 30.0,
+    ///     contact_filter: ContactFilter::None,
+    /// };
+    /// let (a, h) = (1.1, 1e-6);
+    /// let sol = AnalyticSolution::from_sections(
+    ///     &model,
+    ///     &[a],
+    ///     InitialProfile::Step { height: h },
+    ///     AnalyticOptions::default(),
+    /// )?;
+    /// // At x = 0.03 m (t = 1 ms): h [1.01 - 0.01 0.9 (1 - e^{-1/1.1})] = 1.004645e-6.
+    /// let z = sol.profile_at(&[0.03])?.z[0];
+    /// let closed = h * (1.01 - 0.01 * 0.9 * (1.0 - (-1.0f64 / 1.1).exp()));
+    /// assert!((z - closed).abs() < 1e-15 * h);
+    /// assert!((z - 1.004645e-6).abs() < 1e-12);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn from_sections(
+        model: &SectionModel<'_>,
+        speed_ratios: &[f64],
+        profile: InitialProfile,
+        options: AnalyticOptions,
+    ) -> Result<Self> {
+        model.validate()?;
+        let dynamics = Dynamics {
+            terms: model.sections.iter().map(|&s| Term::Section(s)).collect(),
+            wear_gain: model.wear_gain,
+            contact_stiffness: 0.0,
+            mean_speed: model.mean_speed,
+        };
+        Self::setup(dynamics, speed_ratios, profile, options)
+    }
+
+    /// The common set-up of [`AnalyticSolution::with_options`] and
+    /// [`AnalyticSolution::from_sections`]: checks, poles, grouping.
+    fn setup(
+        dynamics: Dynamics,
+        speed_ratios: &[f64],
+        profile: InitialProfile,
+        options: AnalyticOptions,
+    ) -> Result<Self> {
         profile.validate()?;
         if !(options.relative_tolerance > 0.0 && options.relative_tolerance < 1.0) {
             return Err(Error::invalid(
@@ -292,51 +383,26 @@ impl AnalyticSolution {
                 "must be in [0, 0.5)",
             ));
         }
-        for (k, &a) in speed_ratios.iter().enumerate() {
-            if !(a.is_finite() && a > 0.0) {
-                return Err(Error::invalid(
-                    format!("speed_ratio[{}]", k + 1),
-                    a,
-                    "must be a finite number > 0",
-                ));
-            }
-        }
-        let mut sorted = speed_ratios.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        let mut speeds: Vec<(f64, usize)> = Vec::new();
-        for a in sorted {
-            match speeds.last_mut() {
-                Some((u, m)) if *u == a => *m += 1,
-                _ => speeds.push((a, 1)),
-            }
-        }
-        let modes: Vec<ModeData> = model
-            .modes
-            .iter()
-            .map(|m| ModeData {
-                frequency_hz: m.frequency_hz,
-                damping_ratio: m.damping_ratio,
-                modal_mass: m.modal_mass,
-                wheel_participation: m.wheel_participation,
-            })
-            .collect();
+        let speeds = distinct_speeds(speed_ratios)?;
+        let Dynamics {
+            terms,
+            wear_gain,
+            contact_stiffness,
+            mean_speed,
+        } = dynamics;
         let unit = match profile {
             InitialProfile::Impulse { .. } => UnitProfile::Impulse,
             InitialProfile::Step { .. } | InitialProfile::Bump { .. } => UnitProfile::Step,
             InitialProfile::Sine { wavelength, .. } => UnitProfile::Sine {
                 wavelength,
-                mean_speed: model.mean_speed,
+                mean_speed,
             },
         };
         // With K_b = 0 every pass is the identity (A = 1): no poles.
-        let pass_speeds: &[(f64, usize)] = if model.wear_gain == 0.0 { &[] } else { &speeds };
-        let kb_force_gain: Vec<f64> = model
-            .modes
-            .iter()
-            .map(|m| model.wear_gain.abs() * m.force_gain(model.contact_stiffness))
-            .collect();
-        let atoms = poles::atoms(&modes, &kb_force_gain, pass_speeds, unit);
-        let conj = poles::conjugates(&atoms, &modes, 2 * modes.len());
+        let pass_speeds: &[(f64, usize)] = if wear_gain == 0.0 { &[] } else { &speeds };
+        let roots = RootTable::new(&terms, wear_gain);
+        let atoms = poles::atoms(&roots, pass_speeds, unit);
+        let conj = poles::conjugates(&atoms, &roots);
         let groups = poles::group(&atoms, options.group_tolerance, &conj);
         let narrow = poles::group_by_tolerance(&atoms, options.group_tolerance, &conj);
         // The same partition (in any order of the groups)?
@@ -357,16 +423,16 @@ impl AnalyticSolution {
         }
         Ok(AnalyticSolution {
             problem: Problem {
-                contact_stiffness: model.contact_stiffness,
-                wear_gain: model.wear_gain,
-                modes,
+                contact_stiffness,
+                wear_gain,
+                terms,
                 speeds: pass_speeds.to_vec(),
                 unit,
                 atoms,
             },
             profile,
             options,
-            mean_speed: model.mean_speed,
+            mean_speed,
             passes: speed_ratios.len(),
             groupings,
         })
@@ -614,6 +680,39 @@ impl AnalyticSolution {
             passes: self.passes,
         }
     }
+}
+
+/// What [`AnalyticSolution::setup`] needs of a model: the terms of D, K_b,
+/// k_c (for the modal terms) and the mean speed V (m/s).
+struct Dynamics {
+    terms: Vec<Term>,
+    wear_gain: f64,
+    contact_stiffness: f64,
+    mean_speed: f64,
+}
+
+/// The distinct speed ratios, ascending, with their multiplicities; each
+/// ratio must be finite and > 0.
+fn distinct_speeds(speed_ratios: &[f64]) -> Result<Vec<(f64, usize)>> {
+    for (k, &a) in speed_ratios.iter().enumerate() {
+        if !(a.is_finite() && a > 0.0) {
+            return Err(Error::invalid(
+                format!("speed_ratio[{}]", k + 1),
+                a,
+                "must be a finite number > 0",
+            ));
+        }
+    }
+    let mut sorted = speed_ratios.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let mut speeds: Vec<(f64, usize)> = Vec::new();
+    for a in sorted {
+        match speeds.last_mut() {
+            Some((u, m)) if *u == a => *m += 1,
+            _ => speeds.push((a, 1)),
+        }
+    }
+    Ok(speeds)
 }
 
 /// Refuses at once (before any residue is built) a problem every one of

@@ -33,18 +33,8 @@
 
 use num_complex::Complex64;
 
+use super::dynamics::RootTable;
 use super::separate::{Sorted, UnionFind, separate};
-
-/// The modal constants of one mode, as given (double precision).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct ModeData {
-    pub frequency_hz: f64,
-    pub damping_ratio: f64,
-    /// m_i, kg.
-    pub modal_mass: f64,
-    /// p_i.
-    pub wheel_participation: f64,
-}
 
 /// Which Laplace transform of a unit initial profile (t-domain).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,35 +88,6 @@ pub(crate) struct Group {
     pub weight: f64,
 }
 
-/// The roots q_k of the modal denominators at speed ratio 1, two per mode:
-/// index 2i is w_i(-zeta_i - sqrt(zeta_i^2 - 1)), 2i + 1 the `+` root.
-pub(crate) fn roots_f64(modes: &[ModeData]) -> Vec<Complex64> {
-    let mut out = Vec::with_capacity(2 * modes.len());
-    for m in modes {
-        let w = std::f64::consts::TAU * m.frequency_hz;
-        let z = m.damping_ratio;
-        if z < 1.0 {
-            let s = (1.0 - z * z).sqrt();
-            out.push(Complex64::new(-z * w, -s * w));
-            out.push(Complex64::new(-z * w, s * w));
-        } else {
-            let s = (z * z - 1.0).sqrt();
-            out.push(Complex64::new(-(z + s) * w, 0.0));
-            out.push(Complex64::new(-(z - s) * w, 0.0));
-        }
-    }
-    out
-}
-
-/// The conjugate of root k (k itself for a real root).
-pub(crate) fn conjugate_root(modes: &[ModeData], k: usize) -> usize {
-    if modes[k / 2].damping_ratio < 1.0 {
-        k ^ 1
-    } else {
-        k
-    }
-}
-
 /// The profile's poles in double precision.
 pub(crate) fn profile_poles(unit: UnitProfile) -> Vec<Complex64> {
     match unit {
@@ -142,25 +103,17 @@ pub(crate) fn profile_poles(unit: UnitProfile) -> Vec<Complex64> {
     }
 }
 
-/// All atoms: every root at every distinct speed, then the profile's poles.
-/// `kb_force_gain[i]` is |K_b| K_ci (1/s^2).
-pub(crate) fn atoms(
-    modes: &[ModeData],
-    kb_force_gain: &[f64],
-    speeds: &[(f64, usize)],
-    unit: UnitProfile,
-) -> Vec<Atom> {
-    let roots = roots_f64(modes);
+/// All atoms: every root of `roots` at every distinct speed, then the
+/// profile's poles.
+pub(crate) fn atoms(roots: &RootTable, speeds: &[(f64, usize)], unit: UnitProfile) -> Vec<Atom> {
     let mut out = Vec::with_capacity(speeds.len() * roots.len() + 2);
     for (j, &(u, mult)) in speeds.iter().enumerate() {
-        for (k, q) in roots.iter().enumerate() {
-            let other = roots[k ^ 1];
-            let gap = ((q - other) / u).norm().max(1e-3 * (q / u).norm());
+        for (k, q) in roots.value.iter().enumerate() {
             out.push(Atom {
                 kind: AtomKind::Pass { speed: j, root: k },
                 order: mult,
                 value: q / u,
-                reach: kb_force_gain[k / 2] / (u * u * gap),
+                reach: roots.reach(k, u),
             });
         }
     }
@@ -439,7 +392,8 @@ fn mirror_filter(atoms: &[Atom], groups: Vec<Group>, conj: &[usize]) -> Vec<Grou
 }
 
 /// The index of each atom's complex conjugate.
-pub(crate) fn conjugates(atoms: &[Atom], modes: &[ModeData], n_roots: usize) -> Vec<usize> {
+pub(crate) fn conjugates(atoms: &[Atom], roots: &RootTable) -> Vec<usize> {
+    let n_roots = roots.len();
     let n_pass = atoms
         .iter()
         .filter(|a| matches!(a.kind, AtomKind::Pass { .. }))
@@ -448,7 +402,7 @@ pub(crate) fn conjugates(atoms: &[Atom], modes: &[ModeData], n_roots: usize) -> 
         .iter()
         .enumerate()
         .map(|(i, a)| match a.kind {
-            AtomKind::Pass { speed, root } => speed * n_roots + conjugate_root(modes, root),
+            AtomKind::Pass { speed, root } => speed * n_roots + roots.conj[root],
             AtomKind::Profile { index } => {
                 if a.value.im == 0.0 {
                     i
@@ -462,24 +416,33 @@ pub(crate) fn conjugates(atoms: &[Atom], modes: &[ModeData], n_roots: usize) -> 
 
 #[cfg(test)]
 mod tests {
+    use super::super::dynamics::{ModeData, Term};
     use super::*;
 
-    fn modes() -> Vec<ModeData> {
-        vec![ModeData {
-            frequency_hz: 300.0,
-            damping_ratio: 0.002,
+    /// One mode of `frequency_hz` and `damping_ratio` with K_b K_c = `kbk`
+    /// (K_b = 1 for the grouping, K_c = kbk).
+    fn one_mode(frequency_hz: f64, damping_ratio: f64, kbk: f64) -> RootTable {
+        let m = ModeData {
+            frequency_hz,
+            damping_ratio,
             modal_mass: 1.0,
             wheel_participation: 0.0,
-        }]
+            force_gain: kbk,
+        };
+        RootTable::new(&[Term::Mode(m)], 1.0)
+    }
+
+    fn modes() -> RootTable {
+        one_mode(300.0, 0.002, 1e-6)
     }
 
     #[test]
     fn equal_and_nearly_equal_speeds_group_and_distinct_ones_do_not() {
         let m = modes();
         let speeds = vec![(1.0, 3), (1.0 + 1e-9, 1), (1.1, 2)];
-        let at = atoms(&m, &[1e-6], &speeds, UnitProfile::Step);
+        let at = atoms(&m, &speeds, UnitProfile::Step);
         assert_eq!(at.len(), 7);
-        let conj = conjugates(&at, &m, 2);
+        let conj = conjugates(&at, &m);
         let g = group(&at, 1e-6, &conj);
         // upper poles: {1.0, 1+1e-9} and {1.1}; lower mirrors skipped; 0 alone.
         assert_eq!(g.len(), 3, "{g:?}");
@@ -494,8 +457,8 @@ mod tests {
         // A chain of atoms each just inside the tolerance of the next.
         let m = modes();
         let speeds: Vec<(f64, usize)> = (0..30).map(|k| (1.0 + 0.9e-6 * k as f64, 1)).collect();
-        let at = atoms(&m, &[1e-6], &speeds, UnitProfile::Impulse);
-        let conj = conjugates(&at, &m, 2);
+        let at = atoms(&m, &speeds, UnitProfile::Impulse);
+        let conj = conjugates(&at, &m);
         for g in group(&at, 1e-6, &conj) {
             let c = centre(&at, &g.atoms);
             let spread = g
@@ -509,23 +472,12 @@ mod tests {
 
     /// A one-mode model like the 298 Hz mode of Table 1, K_b K_c = `kbk`.
     fn reach_atoms(kbk: f64, speeds: &[(f64, usize)]) -> Vec<Atom> {
-        let m = vec![ModeData {
-            frequency_hz: 297.6,
-            damping_ratio: 0.0021,
-            modal_mass: 1.0,
-            wheel_participation: 0.0,
-        }];
-        atoms(&m, &[kbk], speeds, UnitProfile::Step)
+        atoms(&one_mode(297.6, 0.0021, kbk), speeds, UnitProfile::Step)
     }
 
     fn upper_groups(at: &[Atom]) -> Vec<Vec<usize>> {
-        let m = vec![ModeData {
-            frequency_hz: 297.6,
-            damping_ratio: 0.0021,
-            modal_mass: 1.0,
-            wheel_participation: 0.0,
-        }];
-        let conj = conjugates(at, &m, 2);
+        // The conjugates do not depend on K_b K_c.
+        let conj = conjugates(at, &one_mode(297.6, 0.0021, 1.0));
         group(at, 1e-6, &conj)
             .into_iter()
             .filter(|g| g.weight == 2.0)

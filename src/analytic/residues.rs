@@ -22,16 +22,19 @@
 //! factor, O(L^2) per product), each series coefficient carrying a running
 //! first-order bound on its round-off.
 
-use super::poles::{AtomKind, Group, ModeData, UnitProfile};
+use super::dynamics::{Term, TermConsts};
+use super::poles::{AtomKind, Group, UnitProfile};
 use super::precision::{Cx, Real};
 use crate::error::{Error, Result};
 
 /// The problem in double precision: what every precision starts from.
 #[derive(Debug, Clone)]
 pub(crate) struct Problem {
+    /// k_c, N/m (used by the modal terms only).
     pub contact_stiffness: f64,
     pub wear_gain: f64,
-    pub modes: Vec<ModeData>,
+    /// The terms of D (modes or sections).
+    pub terms: Vec<Term>,
     /// Distinct speed ratios and their multiplicities.
     pub speeds: Vec<(f64, usize)>,
     pub unit: UnitProfile,
@@ -41,10 +44,14 @@ pub(crate) struct Problem {
 /// The problem's constants in precision T.
 pub(crate) struct Consts<T> {
     alpha: T,
-    /// q_k, two per mode (same order as `poles::roots_f64`).
+    /// q_k, every term's roots (numbered as in `dynamics::RootTable`).
     roots: Vec<Cx<T>>,
-    /// K_b K_ci per mode.
-    kb_force_gain: Vec<T>,
+    /// The term of each root.
+    term_of: Vec<usize>,
+    /// The roots of each term.
+    term_roots: Vec<Vec<usize>>,
+    /// K_b N_i(sigma) = g0 + g1 sigma per term (g1 = 0 for a mode).
+    numerator: Vec<(T, T)>,
     speeds: Vec<T>,
     /// The profile's poles and, for a sine, b.
     profile_poles: Vec<Cx<T>>,
@@ -55,23 +62,12 @@ impl<T: Real> Consts<T> {
     pub fn new(p: &Problem) -> Self {
         let one = T::of(1.0);
         let kb = T::of(p.wear_gain);
-        let mut roots = Vec::with_capacity(2 * p.modes.len());
-        let mut kbk = Vec::with_capacity(p.modes.len());
-        for m in &p.modes {
-            let w = T::tau() * T::of(m.frequency_hz);
-            let z = T::of(m.damping_ratio);
-            if m.damping_ratio < 1.0 {
-                let s = (one - z * z).sqrt();
-                roots.push(Cx::new(-(z * w), -(s * w)));
-                roots.push(Cx::new(-(z * w), s * w));
-            } else {
-                let s = (z * z - one).sqrt();
-                roots.push(Cx::real(-((z + s) * w)));
-                roots.push(Cx::real(-((z - s) * w)));
-            }
-            let q = one - T::of(m.wheel_participation);
-            kbk.push(kb * (T::of(p.contact_stiffness) / T::of(m.modal_mass)) * q * q);
-        }
+        let TermConsts {
+            roots,
+            term_of,
+            term_roots,
+            numerator,
+        } = TermConsts::new(&p.terms, p.wear_gain, p.contact_stiffness);
         let (profile_poles, sine_b) = match p.unit {
             UnitProfile::Impulse => (vec![], None),
             UnitProfile::Step => (vec![Cx::zero()], None),
@@ -87,11 +83,47 @@ impl<T: Real> Consts<T> {
         Consts {
             alpha: one + kb,
             roots,
-            kb_force_gain: kbk,
+            term_of,
+            term_roots,
+            numerator,
             speeds: p.speeds.iter().map(|&(u, _)| T::of(u)).collect(),
             profile_poles,
             sine_b,
         }
+    }
+}
+
+impl<T: Real> Consts<T> {
+    /// K_b N_i(u c) = g1 u c + g0 at the centre c (N_i = g0 + g1 sigma),
+    /// and the bound of its absolute error.
+    fn numerator_at(&self, i: usize, centre: Cx<T>, u: T) -> (Cx<T>, f64) {
+        let u_r = T::UNIT_ROUNDOFF;
+        let (g0, g1) = self.numerator[i];
+        let g1uc = centre.scale(u * g1);
+        let n0 = g1uc + Cx::real(g0);
+        // c carries a few round-offs (q / u_c), u c and g1 one each, the sum one.
+        let e0 = u_r * (8.0 * g1uc.abs_f64() + 2.0 * g0.abs().to_f64() + n0.abs_f64());
+        (n0, e0)
+    }
+
+    /// -K_b N_i(u s) as a series in eta of length `len` (s = c + r eta): the
+    /// constant -K_b K_ci (error 4 round-offs) where g1 = 0, as for a mode,
+    /// otherwise -(n0 + n1 eta), n0 = K_b N_i(u c) of
+    /// [`Consts::numerator_at`], n1 = g1 u r (`ur` = u r).
+    fn numerator_series(&self, i: usize, centre: Cx<T>, u: T, ur: Cx<T>, len: usize) -> Series<T> {
+        let (g0, g1) = self.numerator[i];
+        if g1 == T::of(0.0) {
+            let mut term = Series::constant(len, Cx::real(-g0));
+            term.err[0] *= 4.0;
+            return term;
+        }
+        let (n0, e0) = self.numerator_at(i, centre, u);
+        let n1 = Cx::real(g1 * ur.re);
+        let e1 = 4.0 * T::UNIT_ROUNDOFF * n1.abs_f64();
+        let mut term = Series::constant(len, Cx::real(T::of(-1.0)));
+        term.err[0] = 0.0;
+        term.mul_linear_abs(n0, n1, e0, e1);
+        term
     }
 }
 
@@ -126,6 +158,26 @@ impl<T: Real> Series<T> {
             let mag = m0 * self.c[k].abs_f64() + m1 * prev.abs_f64();
             self.c[k] = a0 * self.c[k] + a1 * prev;
             self.err[k] = m0 * self.err[k] + m1 * prev_e + (rel + 4.0 * u) * mag;
+        }
+    }
+
+    /// self *= (a0 + a1 eta), with absolute error bounds `e0`, `e1` of a0
+    /// and a1 (for a factor that may vanish: a numerator near its zero).
+    fn mul_linear_abs(&mut self, a0: Cx<T>, a1: Cx<T>, e0: f64, e1: f64) {
+        let u = T::UNIT_ROUNDOFF;
+        let (m0, m1) = (a0.abs_f64(), a1.abs_f64());
+        for k in (0..self.c.len()).rev() {
+            let (prev, prev_e) = if k > 0 {
+                (self.c[k - 1], self.err[k - 1])
+            } else {
+                (Cx::zero(), 0.0)
+            };
+            let (ck, pk) = (self.c[k].abs_f64(), prev.abs_f64());
+            self.c[k] = a0 * self.c[k] + a1 * prev;
+            self.err[k] = m0 * self.err[k]
+                + m1 * prev_e
+                + (e0 + 4.0 * u * m0) * ck
+                + (e1 + 4.0 * u * m1) * pk;
         }
     }
 
@@ -470,12 +522,13 @@ fn extra_terms<T: Real>(m: usize, dmax: f64, centre: Cx<T>, r_f: f64) -> Result<
 /// ```text
 /// A(s; u) prod_{q in P} (u s - q) / u^|P|
 ///   = [alpha prod_P (X_q + u r eta)
-///      - sum_i K_b K_ci prod_{q in P, not mode i} (X_q + u r eta)
-///                     / prod_{q of mode i, not in P} (X_q + u r eta)] / u^|P|
+///      - sum_i K_b N_i(u s) prod_{q in P, not of term i} (X_q + u r eta)
+///                         / prod_{q of term i, not in P} (X_q + u r eta)] / u^|P|
 /// ```
 ///
-/// (A of eq (8) as A(s; u) = alpha - K_b sum_i K_ci / D_i(s; u), D_i =
-/// (u s - q_i-)(u s - q_i+); P the roots of speed u in the group.)
+/// (A of eq (8) as A(s; u) = alpha - K_b sum_i N_i(u s) / P_i(u s), P_i =
+/// prod_{q of term i} (u s - q), N_i = K_ci for a mode; P the roots of
+/// speed u in the group; docs/model.md, "Analytic solutions" 2.4.)
 fn pass_factor<T: Real>(
     k: &Consts<T>,
     frame: &Frame<'_, T>,
@@ -499,15 +552,14 @@ fn pass_factor<T: Real>(
     for &q in pset {
         fac.mul_linear(xs[q], ur, xe[q]);
     }
-    for i in 0..k.kb_force_gain.len() {
-        let mut term = Series::constant(len, Cx::real(-k.kb_force_gain[i]));
-        term.err[0] *= 4.0;
+    for (i, own) in k.term_roots.iter().enumerate() {
+        let mut term = k.numerator_series(i, frame.centre, u, ur, len);
         for &q in pset {
-            if q / 2 != i {
+            if k.term_of[q] != i {
                 term.mul_linear(xs[q], ur, xe[q]);
             }
         }
-        for q in [2 * i, 2 * i + 1] {
+        for &q in own {
             if !pset.contains(&q) {
                 term.div_linear(xs[q], ur, xe[q]);
             }
@@ -767,6 +819,103 @@ fn renorm<T: Real>(v: &mut Cx<T>, e2: &mut i64) -> Result<()> {
     Ok(())
 }
 
+/// A(c; u) = alpha - sum_i K_b N_i(u c) / prod_{q of term i} X_q at the
+/// centre c, for a speed with no pole in the group, and the bound of its
+/// absolute error (the round-offs of each term, relative, times its
+/// modulus; the numerator's error where it has an s term).
+fn factor_outside<T: Real>(k: &Consts<T>, frame: &Frame<'_, T>, u: T) -> (Cx<T>, f64) {
+    let u_r = T::UNIT_ROUNDOFF;
+    let mut fac = Cx::real(k.alpha);
+    let mut ferr = u_r * k.alpha.abs().to_f64();
+    for (i, own) in k.term_roots.iter().enumerate() {
+        let x0 = frame.x(own[0], u);
+        let mut d = x0;
+        let mut xe = frame.x_err(own[0], u, x0);
+        for &q in &own[1..] {
+            let xq = frame.x(q, u);
+            d = d * xq;
+            xe += frame.x_err(q, u, xq);
+        }
+        let rel = u_r * (xe + 4.0 * own.len() as f64);
+        let (g0, g1) = k.numerator[i];
+        let (t, numerator_err) = if g1 == T::of(0.0) {
+            (d.recip().scale(g0), 0.0)
+        } else {
+            let (n0, e0) = k.numerator_at(i, frame.centre, u);
+            let inv = d.recip();
+            (inv * n0, e0 * inv.abs_f64())
+        };
+        fac = fac - t;
+        ferr += rel * t.abs_f64() + u_r * fac.abs_f64();
+        if numerator_err > 0.0 {
+            ferr += numerator_err;
+        }
+    }
+    (fac, ferr)
+}
+
+/// A(s; u) prod_{q in P} (u s - q) / u^|P| at the centre (the scalar form
+/// of [`pass_factor`]) for a speed whose roots `pset` have poles in the
+/// group, and the bound of its absolute error.
+fn factor_inside<T: Real>(
+    k: &Consts<T>,
+    frame: &Frame<'_, T>,
+    pset: &[usize],
+    u: T,
+) -> (Cx<T>, f64) {
+    let u_r = T::UNIT_ROUNDOFF;
+    let one = T::of(1.0);
+    let n_roots = k.roots.len();
+    let xs: Vec<Cx<T>> = (0..n_roots).map(|q| frame.x(q, u)).collect();
+    let xe: Vec<f64> = (0..n_roots).map(|q| frame.x_err(q, u, xs[q])).collect();
+    let mut a = Cx::real(k.alpha);
+    let mut arel = u_r;
+    for &q in pset {
+        a = a * xs[q];
+        arel += u_r * (4.0 + xe[q]);
+    }
+    let mut fac = a;
+    let mut ferr = arel * a.abs_f64();
+    for (i, own) in k.term_roots.iter().enumerate() {
+        let (g0, g1) = k.numerator[i];
+        // t = K_b N_i(u c) times the other factors; `scale` is the modulus
+        // of those factors, which multiplies the numerator's own error.
+        let (mut t, mut scale, numerator_err) = if g1 == T::of(0.0) {
+            (Cx::real(g0), 1.0, 0.0)
+        } else {
+            let (n0, e0) = k.numerator_at(i, frame.centre, u);
+            (n0, 1.0, e0)
+        };
+        let mut trel = 4.0 * u_r;
+        for &q in pset {
+            if k.term_of[q] != i {
+                t = t * xs[q];
+                scale *= xs[q].abs_f64();
+                trel += u_r * (4.0 + xe[q]);
+            }
+        }
+        for &q in own {
+            if !pset.contains(&q) {
+                t = t / xs[q];
+                scale /= xs[q].abs_f64();
+                trel += u_r * (8.0 + xe[q]);
+            }
+        }
+        fac = fac - t;
+        ferr += trel * t.abs_f64() + u_r * fac.abs_f64();
+        if numerator_err > 0.0 {
+            ferr += numerator_err * scale;
+        }
+    }
+    let mut upow = one;
+    for _ in 0..pset.len() {
+        upow = upow * u;
+    }
+    let fac = fac.scale(one / upow);
+    let ferr = ferr / upow.to_f64().abs() + u_r * (pset.len() as f64 + 2.0) * fac.abs_f64();
+    (fac, ferr)
+}
+
 /// F(c) for a simple, isolated pole (the series of length 1): the product
 /// over all speeds of their factors, each to its multiplicity. Returns
 /// (value, relative error estimate, power-of-two scale). Each factor's
@@ -780,64 +929,18 @@ fn scalar_product<T: Real>(
     frame: &Frame<'_, T>,
 ) -> Result<(Cx<T>, f64, i64)> {
     let u_r = T::UNIT_ROUNDOFF;
-    let one = T::of(1.0);
-    let nmodes = k.kb_force_gain.len();
     let mut v = Cx::<T>::one();
     let mut e2 = 0i64;
     let mut rel_sq = 0.0f64;
-    let alpha_abs = k.alpha.abs().to_f64();
     for (j, &(_, mult)) in p.speeds.iter().enumerate() {
         let u = k.speeds[j];
         let pset = &in_group[j];
-        let mut fac;
-        // Error bound of fac, absolute.
-        let mut ferr;
-        if pset.is_empty() {
-            fac = Cx::real(k.alpha);
-            ferr = u_r * alpha_abs;
-            for i in 0..nmodes {
-                let (x0, x1) = (frame.x(2 * i, u), frame.x(2 * i + 1, u));
-                let t = (x0 * x1).recip().scale(k.kb_force_gain[i]);
-                let rel = u_r * (frame.x_err(2 * i, u, x0) + frame.x_err(2 * i + 1, u, x1) + 8.0);
-                fac = fac - t;
-                ferr += rel * t.abs_f64() + u_r * fac.abs_f64();
-            }
+        // The factor and the bound of its absolute error.
+        let (fac, ferr) = if pset.is_empty() {
+            factor_outside(k, frame, u)
         } else {
-            let xs: Vec<Cx<T>> = (0..2 * nmodes).map(|q| frame.x(q, u)).collect();
-            let xe: Vec<f64> = (0..2 * nmodes).map(|q| frame.x_err(q, u, xs[q])).collect();
-            let mut a = Cx::real(k.alpha);
-            let mut arel = u_r;
-            for &q in pset {
-                a = a * xs[q];
-                arel += u_r * (4.0 + xe[q]);
-            }
-            fac = a;
-            ferr = arel * a.abs_f64();
-            for i in 0..nmodes {
-                let mut t = Cx::real(k.kb_force_gain[i]);
-                let mut trel = 4.0 * u_r;
-                for &q in pset {
-                    if q / 2 != i {
-                        t = t * xs[q];
-                        trel += u_r * (4.0 + xe[q]);
-                    }
-                }
-                for q in [2 * i, 2 * i + 1] {
-                    if !pset.contains(&q) {
-                        t = t / xs[q];
-                        trel += u_r * (8.0 + xe[q]);
-                    }
-                }
-                fac = fac - t;
-                ferr += trel * t.abs_f64() + u_r * fac.abs_f64();
-            }
-            let mut upow = one;
-            for _ in 0..pset.len() {
-                upow = upow * u;
-            }
-            fac = fac.scale(one / upow);
-            ferr = ferr / upow.to_f64().abs() + u_r * (pset.len() as f64 + 2.0) * fac.abs_f64();
-        }
+            factor_inside(k, frame, pset, u)
+        };
         let fa = fac.abs_f64();
         if fa == 0.0 {
             if ferr == 0.0 {
