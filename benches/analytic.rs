@@ -122,3 +122,102 @@ fn paper_sine_30_passes_30000_points(b: divan::Bencher) {
         .unwrap()
     });
 }
+
+/// The example model's modes as fitted sections, K_ci / (s^2 +
+/// 2 zeta w s + w^2): the same work as `step_distinct_speeds_1000_passes_2000_points`
+/// through `AnalyticSolution::from_sections` (the general terms' cost
+/// against the modal one, same run).
+#[divan::bench]
+fn sections_step_distinct_speeds_1000_passes_2000_points(b: divan::Bencher) {
+    use corrugation::analytic::{AnalyticOptions, SectionModel};
+    use corrugation::fit::Section;
+    let m = model(KB);
+    let sections: Vec<Section> = m
+        .modes
+        .iter()
+        .map(|mode| {
+            let w = mode.angular_frequency();
+            Section::Second {
+                b1: 0.0,
+                b0: mode.force_gain(m.contact_stiffness),
+                a1: 2.0 * mode.damping_ratio * w,
+                a0: w * w,
+            }
+        })
+        .collect();
+    let sm = SectionModel {
+        sections: &sections,
+        wear_gain: m.wear_gain,
+        mean_speed: m.mean_speed,
+        contact_filter: corrugation::pass::ContactFilter::None,
+    };
+    let speeds = distinct_speeds(1000);
+    let x = grid();
+    b.bench(|| {
+        AnalyticSolution::from_sections(
+            &sm,
+            &speeds,
+            InitialProfile::Step { height: 1e-7 },
+            AnalyticOptions::default(),
+        )
+        .unwrap()
+        .profile_at(&x)
+        .unwrap()
+    });
+}
+
+/// A fitted-track-like D of 12 terms (8 underdamped sections with
+/// numerators b1 s + b0 between 50 Hz and 2 kHz, 2 overdamped pairs and 2
+/// real poles), 100 distinct speeds (+-5 %), a step, 2,000 points.
+#[divan::bench]
+fn sections_12_terms_step_distinct_speeds_100_passes_2000_points(b: divan::Bencher) {
+    use corrugation::analytic::{AnalyticOptions, SectionModel};
+    use corrugation::fit::Section;
+    let mut sections: Vec<Section> = (0..8)
+        .map(|k| {
+            let w = std::f64::consts::TAU * 50.0 * 1.7f64.powi(k);
+            Section::Second {
+                b1: 0.05 * w,
+                b0: 0.1 * w * w,
+                a1: 2.0 * 0.05 * w,
+                a0: w * w,
+            }
+        })
+        .collect();
+    sections.push(Section::Second {
+        b1: 10.0,
+        b0: 1e5,
+        a1: 1500.0,
+        a0: 3.6e5,
+    });
+    sections.push(Section::Second {
+        b1: -5.0,
+        b0: 2e6,
+        a1: 6000.0,
+        a0: 5e6,
+    });
+    sections.push(Section::First { r: 100.0, p: 800.0 });
+    sections.push(Section::First {
+        r: -40.0,
+        p: 3000.0,
+    });
+    let sm = SectionModel {
+        sections: &sections,
+        wear_gain: KB,
+        mean_speed: 30.0,
+        contact_filter: corrugation::pass::ContactFilter::None,
+    };
+    let speeds = distinct_speeds(100);
+    let x = grid();
+    b.bench(|| {
+        AnalyticSolution::from_sections(
+            &sm,
+            &speeds,
+            InitialProfile::Step { height: 1e-7 },
+            AnalyticOptions::default(),
+        )
+        .unwrap()
+        .profile_at(&x)
+        .unwrap()
+    });
+}

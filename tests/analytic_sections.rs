@@ -364,8 +364,9 @@ fn one_pass_of_a_real_pole_and_a_double_pole_match_their_closed_forms() {
 
 #[test]
 fn mixed_sections_match_the_time_domain_cascade() {
-    // RK4's error is bounded by step halving (asserted below 1e-10 of
-    // max |z|); the analytic result must then agree to 1e-9 of max |z|.
+    // RK4's error is bounded by step halving (asserted below 1e-11 of
+    // max |z|; measured up to 2e-13); the analytic result must agree with
+    // the finer RK4 run to 1e-11 of max |z| (measured: up to 2e-14).
     let sections = mixed_sections();
     for (kb, speeds) in [
         (0.03, vec![1.0, 0.95, 1.08]),
@@ -380,9 +381,9 @@ fn mixed_sections_match_the_time_domain_cascade() {
             },
         ] {
             let (d, rk, zmax) = against_rk4(&m, &speeds, profile, 0.08, 80);
-            assert!(rk <= 1e-10 * zmax, "RK4 step halving {rk:e} of {zmax:e}");
+            assert!(rk <= 1e-11 * zmax, "RK4 step halving {rk:e} of {zmax:e}");
             assert!(
-                d <= 1e-9 * zmax,
+                d <= 1e-11 * zmax,
                 "{profile:?} {speeds:?}: {d:e} of {zmax:e}"
             );
         }
@@ -409,15 +410,16 @@ fn poles_of_two_passes_that_meet_are_summed_as_one_group() {
     // Section::poles gives -900, then -1000.
     assert!((poles[0].re / 0.9 - poles[1].re).abs() < 1e-9 * 1000.0);
     let (d, rk, zmax) = against_rk4(&m, &speeds, InitialProfile::Step { height: 1e-6 }, 0.02, 40);
-    assert!(rk <= 1e-10 * zmax, "RK4 step halving {rk:e}");
-    assert!(d <= 1e-9 * zmax, "{d:e} of {zmax:e}");
+    assert!(rk <= 1e-11 * zmax, "RK4 step halving {rk:e}");
+    assert!(d <= 1e-11 * zmax, "{d:e} of {zmax:e}");
 }
 
 #[test]
 fn sine_steady_state_is_the_product_of_the_pass_transfers() {
     // After t0 = 4 s the slowest transient, e^{-Re(q) t / a} with
     // |Re q| >= 0.2 * 2 pi 60 = 75 1/s, is below e^{-270}: z_n is the
-    // steady state to rounding. Tolerance: 1e-11 of the amplitude.
+    // steady state to rounding. Tolerance: 1e-11 of the amplitude
+    // (measured: up to 2e-12).
     let sections = mixed_sections();
     let speeds: Vec<f64> = (0..12).map(|k| 0.9 + 0.017 * k as f64).collect();
     for (kb, wavelength) in [(0.02, 0.5), (-0.03, 0.125), (0.01, 0.08)] {
@@ -488,9 +490,9 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
     /// Random sections and speeds: the sine's steady state is the product
-    /// of the pass transfers (1e-10 of the amplitude) and the step
-    /// response is the RK4 cascade's (1e-8 of max |z|, RK4's own step
-    /// halving below 1e-10).
+    /// of the pass transfers (1e-10 of the amplitude; measured up to
+    /// 2e-12) and the step response is the RK4 cascade's (1e-11 of max |z|,
+    /// RK4's own step halving below 1e-11; measured up to 2e-14 and 2e-13).
     #[test]
     fn random_sections_match_both_references(
         sections in prop::collection::vec(section(), 1..=4),
@@ -504,7 +506,7 @@ proptest! {
         let (d, amp) = against_frequency_product(&m, &speeds, wavelength, 3.0);
         prop_assert!(d <= 1e-10 * amp, "sine: {:e} of {:e}", d, amp);
         let (d, rk, zmax) = against_rk4(&m, &speeds, InitialProfile::Step { height: 1e-6 }, 0.03, 30);
-        prop_assert!(rk <= 1e-10 * zmax, "RK4 step halving {:e} of {:e}", rk, zmax);
-        prop_assert!(d <= 1e-8 * zmax, "step: {:e} of {:e}", d, zmax);
+        prop_assert!(rk <= 1e-11 * zmax, "RK4 step halving {:e} of {:e}", rk, zmax);
+        prop_assert!(d <= 1e-11 * zmax, "step: {:e} of {:e}", d, zmax);
     }
 }
