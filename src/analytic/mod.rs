@@ -337,11 +337,11 @@ impl AnalyticSolution {
     ///     InitialProfile::Step { height: h },
     ///     AnalyticOptions::default(),
     /// )?;
-    /// // At x = 0.03 m (t = 1 ms): h [1.01 - 0.01 0.9 (1 - e^{-1/1.1})] = 1.004645e-6.
+    /// // At x = 0.03 m (t = 1 ms): h [1.01 - 0.01 0.9 (1 - e^{-1/1.1})] = 1.004626e-6.
     /// let z = sol.profile_at(&[0.03])?.z[0];
     /// let closed = h * (1.01 - 0.01 * 0.9 * (1.0 - (-1.0f64 / 1.1).exp()));
     /// assert!((z - closed).abs() < 1e-15 * h);
-    /// assert!((z - 1.004645e-6).abs() < 1e-12);
+    /// assert!((z - 1.004626e-6).abs() < 1e-12);
     /// # Ok::<(), corrugation::Error>(())
     /// ```
     pub fn from_sections(
