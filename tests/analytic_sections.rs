@@ -496,9 +496,10 @@ proptest! {
 
     /// Random sections and speeds: the sine's steady state is the product
     /// of the pass transfers (1e-10 of the amplitude; measured up to
-    /// 2e-12) and the step response is the RK4 cascade's (1e-11 of max |z| beyond
-    /// the analytic error estimate,
-    /// RK4's own step halving below 1e-11; measured up to 2e-14 and 2e-13).
+    /// 2e-12) and the step response is the RK4 cascade's (1e-11 of max |z|
+    /// beyond the analytic error estimate, RK4's own step halving below
+    /// 1e-11; measured up to 2e-14 and 2e-13). Both beyond the analytic
+    /// result's own error estimate.
     #[test]
     fn random_sections_match_both_references(
         sections in prop::collection::vec(section(), 1..=4),
