@@ -10,11 +10,12 @@ use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::report::{
-    GrowthReport, SweepReport, damping_out_of_range, growth_report, sweep_report,
+    GrowthReport, GrowthRequest, SweepReport, damping_out_of_range, growth_report, sweep_report,
 };
 use corrugation::growth::request::{
-    ChosenDistribution, DistName, DistributionError, DistributionRequest,
+    ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
 };
+use corrugation::growth::track_report::{track_growth_report, track_sweep_report};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 
 use super::budget::BudgetArgs;
@@ -284,7 +285,7 @@ fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
 
 /// The distribution `growth` was asked for (the library's rules,
 /// [`DistributionRequest`]); `--dist empirical` reads `--speeds-log`.
-fn choose(args: &Args, model: &ModalModel) -> Result<ChosenDistribution> {
+fn choose(args: &Args, model_mean_speed: f64) -> Result<ChosenDistribution> {
     let request = DistributionRequest {
         dist: args.dist.dist_name(),
         std: args.std,
@@ -310,15 +311,17 @@ fn choose(args: &Args, model: &ModalModel) -> Result<ChosenDistribution> {
     let chosen = request
         .empirical(&speeds)
         .map_err(|e| anyhow!("{}: {e}", log.display()))?;
-    if let (Some(rel), Some(mean)) = (chosen.mean_speed_warning(model), chosen.observed_mean_speed)
-    {
-        eprintln!(
-            "warning: {}: mean observed speed {:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the log's mean",
-            log.display(),
-            mean,
-            100.0 * rel,
-            model.mean_speed
-        );
+    if let Some(mean) = chosen.observed_mean_speed {
+        let rel = mean / model_mean_speed - 1.0;
+        if rel.abs() > MEAN_SPEED_WARNING {
+            eprintln!(
+                "warning: {}: mean observed speed {:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the log's mean",
+                log.display(),
+                mean,
+                100.0 * rel,
+                model_mean_speed
+            );
+        }
     }
     Ok(chosen)
 }
@@ -361,29 +364,39 @@ fn modal_source(
     }
 }
 
-/// `growth --physical FILE` with a `[track]`.
+/// `growth --physical FILE` with a `[track]`: every distribution of a
+/// modal model; `--dist empirical` replaces the file's mean speed by the
+/// log's mean (as for a modal model).
 fn run_track(args: &Args, path: &Path) -> Result<()> {
     if args.damping_scale != 1.0 || args.independent_modes {
         bail!(
             "--damping-scale and --independent-modes apply to modal models; a track's damping is its loss factors (edit them in the [track] table)"
         );
     }
-    let mut outputs = Outputs::new();
-    outputs.input("--physical", path);
-    let slot = outputs.optional("--out", args.out.as_deref())?;
-    let d = track_growth::load(path, args.source.contact_filter)?;
-    let band = track_growth::band(args.source.fmin, args.source.fmax)?;
-    if args.dist == DistArg::Empirical {
-        bail!(
-            "--dist empirical with --physical and a [track]: not offered yet (the log's mean speed would replace the file's mean_speed); use --model or a symmetric or bounded distribution"
-        );
-    }
-    // `choose` changes the model only for --dist empirical, refused above.
-    let chosen = choose(args, &ModalModel::example(0.0))?;
     if args.format != TableFormat::Json {
         bail!("--format csv with a [track]: only --format json is offered");
     }
-    let doc = track_growth::growth_document(&d, &chosen.dist, args.dist.dist_name().name(), &band)
+    let mut outputs = Outputs::new();
+    outputs.input("--physical", path);
+    if let Some(log) = &args.speeds_log {
+        outputs.input("--speeds-log", log);
+    }
+    let slot = outputs.optional("--out", args.out.as_deref())?;
+    let mut d = track_growth::load(path, args.source.contact_filter)?;
+    let band = track_growth::band(args.source.fmin, args.source.fmax)?;
+    let file_speed = d.transfer.mean_speed();
+    let chosen = choose(args, file_speed)?;
+    let mut request = GrowthRequest::named(args.dist.dist_name().name());
+    if let Some(mean) = chosen.observed_mean_speed {
+        d.transfer = d
+            .transfer
+            .clone()
+            .with_mean_speed(mean)
+            .map_err(|e| anyhow!("--speeds-log: {e}"))?;
+        request.model_mean_speed = Some(file_speed);
+        request.speeds_count = chosen.speeds_count;
+    }
+    let doc = track_growth_report(&d, &chosen.dist, &request, &band)
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     deliver(outputs, slot, to_json(&doc)?)
 }
@@ -411,7 +424,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let slot = outputs.optional("--out", args.out.as_deref())?;
     let mut model = scaled_model(&base, args.damping_scale, &path)?;
-    let chosen = choose(&args, &model)?;
+    let chosen = choose(&args, model.mean_speed)?;
     let request = chosen.apply(
         args.dist.dist_name(),
         &mut model,
@@ -523,8 +536,8 @@ fn run_sweep_track(args: &SweepArgs, path: &Path, measure: SpreadMeasure, max: f
                 .map_err(|e| anyhow!("--{e}"))?,
         );
     }
-    let doc = track_growth::sweep_document(&d, &dists, &band)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let doc =
+        track_sweep_report(&d, &dists, &band).map_err(|e| anyhow!("{}: {e}", path.display()))?;
     deliver(outputs, slot, to_json(&doc)?)
 }
 

@@ -7,11 +7,12 @@
 //! the spinner and writes the JSON and the plot.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
+use corrugation::optimize::track::optimal_track_policy;
 use corrugation::optimize::{
     Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, SpeedMixture, WorkEstimate,
     assess_with_progress, estimate_work, settings_from,
@@ -19,9 +20,10 @@ use corrugation::optimize::{
 use corrugation::pass::PassTransfer;
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, emit, load_model, to_json, with_flags};
+use super::common::{Format, POLICY_FLAGS, emit, load_model, read_text, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::plot::{Panel, PlotFormat, Series};
+use super::track_growth::{self, FilterArg};
 
 /// `--format` of the commands that write JSON only: `json` is the one
 /// value; another is refused with the reason.
@@ -66,8 +68,17 @@ pub(crate) fn describe(e: &WorkEstimate) -> String {
 #[derive(Debug, ClapArgs)]
 pub struct Args {
     /// Modal model TOML.
-    #[arg(long)]
-    pub model: PathBuf,
+    #[arg(long, required_unless_present = "physical")]
+    pub model: Option<PathBuf>,
+    /// Physical parameters TOML with a `[track]` table (see
+    /// examples/track-60e1-physical.toml): the policy on the pass transfer
+    /// on receptances, no modes (band --fmin/--fmax, defaults 20 and 3000
+    /// Hz); a file with `[rail]` layers is derived to its modal model.
+    #[arg(long, conflicts_with = "model")]
+    pub physical: Option<PathBuf>,
+    /// Contact filter with a track: `hertz` (the default) or `none`.
+    #[arg(long, value_enum)]
+    pub contact_filter: Option<FilterArg>,
     /// Lowest speed ratio allowed (pass speed / mean speed), in [0.2, 1).
     #[arg(long, allow_negative_numbers = true)]
     pub min_ratio: f64,
@@ -209,11 +220,51 @@ pub fn run(args: Args) -> Result<()> {
         .as_deref()
         .map(|p| PlotFormat::of("--plot", p))
         .transpose()?;
-    let model = load_model(&args.model)?;
+    if let Some(p) = &args.physical
+        && corrugation::physical::track::has_track(&read_text(p)?)
+    {
+        // The track's band is --fmin/--fmax with defaults, either alone.
+        let mut fl = flags(&args)?;
+        let (fmin, fmax) = (fl.fmin.take(), fl.fmax.take());
+        let (limits, settings) = settings_from(&fl).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+        return run_track(&args, p, &limits, &settings, (fmin, fmax));
+    }
     let (limits, settings) =
         settings_from(&flags(&args)?).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+    let (path, model) = match (&args.model, &args.physical) {
+        (Some(m), None) => {
+            if args.contact_filter.is_some() {
+                bail!(
+                    "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
+                );
+            }
+            (m, load_model(m)?)
+        }
+        (None, Some(p)) => {
+            let text = read_text(p)?;
+            if args.contact_filter.is_some() {
+                bail!(
+                    "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
+                    p.display()
+                );
+            }
+            let params = corrugation::physical::PhysicalParameters::from_toml_str(&text)
+                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            let d = corrugation::physical::derive(&params)
+                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            (p, d.model)
+        }
+        _ => bail!("give exactly one of --model FILE and --physical FILE"),
+    };
     let mut outputs = Outputs::new();
-    outputs.input("--model", &args.model);
+    outputs.input(
+        if args.model.is_some() {
+            "--model"
+        } else {
+            "--physical"
+        },
+        path,
+    );
     let out = outputs.optional("--out", args.out.as_deref())?;
     let plot = outputs.optional("--plot", args.plot.as_deref())?;
     let e = estimate_work(&model, &limits, &settings)?;
@@ -237,6 +288,33 @@ pub fn run(args: Args) -> Result<()> {
             emit(&text, None)
         }
     }
+}
+
+/// `optimize --physical FILE` with a `[track]`: the policy on the pass
+/// transfer on receptances ([`optimal_track_policy`]); JSON only.
+fn run_track(
+    args: &Args,
+    path: &Path,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    (fmin, fmax): (Option<f64>, Option<f64>),
+) -> Result<()> {
+    if args.plot.is_some() {
+        bail!(
+            "--plot with a [track]: not offered (the plot draws a modal model's spectrum); the JSON holds the policy and its growth"
+        );
+    }
+    let mut outputs = Outputs::new();
+    outputs.input("--physical", path);
+    let out = outputs.optional("--out", args.out.as_deref())?;
+    let d = track_growth::load(path, args.contact_filter)?;
+    let band = track_growth::band(fmin, fmax)?;
+    let bar = spinner("optimising the speed policy on the track");
+    let report = optimal_track_policy(&d, limits, settings, &band)
+        .map_err(|e| with_flags(format!("{}: {e}", path.display()), POLICY_FLAGS));
+    bar.finish_and_clear();
+    let text = to_json(&report?)?;
+    super::response::deliver(outputs, out, text)
 }
 
 /// The optimize plot: the policy's probabilities (left) and the log growth

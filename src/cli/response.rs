@@ -2,14 +2,19 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
+use corrugation::ModalModel;
+use corrugation::growth::receptance::Band;
+use corrugation::growth::track_report::TrackModelReport;
 use corrugation::pass::transfer::{PassTransfer, linear_grid};
+use corrugation::physical::track::TrackDerivation;
 use serde::Serialize;
 
 use super::budget::BudgetArgs;
-use super::common::{emit, fmt_f64, load_model, to_json};
+use super::common::{emit, fmt_f64, load_model, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
+use super::track_growth::{self, FilterArg};
 
 /// The output formats of `response`, `growth` and `sweep` (what they take;
 /// the models' TOML is `corrugation model`'s).
@@ -49,8 +54,18 @@ pub fn deliver(mut outputs: Outputs, slot: Option<Slot>, text: String) -> Result
 #[derive(Debug, ClapArgs)]
 pub struct Args {
     /// Modal model TOML (see `corrugation model --help`).
-    #[arg(long)]
-    pub model: PathBuf,
+    #[arg(long, required_unless_present = "physical")]
+    pub model: Option<PathBuf>,
+    /// Physical parameters TOML: with a `[track]` table (see
+    /// examples/track-60e1-physical.toml) ln|A| is computed on the pass
+    /// transfer on receptances, no modes; with `[rail]` layers it is
+    /// derived to its modal model.
+    #[arg(long, conflicts_with = "model")]
+    pub physical: Option<PathBuf>,
+    /// Contact filter with a track: `hertz` (the default with a track) or
+    /// `none`; overrides the file's `contact_filter`.
+    #[arg(long, value_enum)]
+    pub contact_filter: Option<FilterArg>,
     /// Speed ratio a of the pass (pass speed / mean speed), > 0.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub speed_ratio: f64,
@@ -88,6 +103,57 @@ struct Response {
     frequency_hz: Vec<f64>,
     wavelength_m: Vec<f64>,
     log_gain: Vec<f64>,
+    /// With a track: what the response used (no table: direct receptances).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model: Option<TrackModelReport>,
+}
+
+/// Time of `response` on a track, seconds per frequency: one driving-point
+/// receptance of a discrete track by the periodic (Floquet) solution, an
+/// upper bound (the `track` bench computes 2,000 in well under a second).
+const TRACK_SECONDS_PER_POINT: f64 = 1e-3;
+
+/// What `response` evaluates: a modal model, or a track's receptances.
+enum Source {
+    Modal(ModalModel),
+    Track(Box<TrackDerivation>),
+}
+
+/// The model of `--model` or `--physical` (a `[track]`, or `[rail]` layers
+/// derived to their modal model); `--contact-filter` only with a track.
+fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
+    match (&args.model, &args.physical) {
+        (Some(m), None) => {
+            if args.contact_filter.is_some() {
+                bail!(
+                    "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
+                );
+            }
+            Ok(("--model", m.clone(), Source::Modal(load_model(m)?)))
+        }
+        (None, Some(p)) => {
+            let text = read_text(p)?;
+            if corrugation::physical::track::has_track(&text) {
+                if args.independent_modes {
+                    bail!("--independent-modes applies to modal models; a track has no modes");
+                }
+                let d = track_growth::load(p, args.contact_filter)?;
+                return Ok(("--physical", p.clone(), Source::Track(Box::new(d))));
+            }
+            if args.contact_filter.is_some() {
+                bail!(
+                    "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
+                    p.display()
+                );
+            }
+            let params = corrugation::physical::PhysicalParameters::from_toml_str(&text)
+                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            let d = corrugation::physical::derive(&params)
+                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            Ok(("--physical", p.clone(), Source::Modal(d.model)))
+        }
+        _ => bail!("give exactly one of --model FILE and --physical FILE"),
+    }
 }
 
 /// Refuses what `--points` with `--fmin` and `--fmax` cannot mean: one
@@ -133,29 +199,54 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     check_grid(&args)?;
+    let (flag, path, src) = source(&args)?;
     let mut outputs = Outputs::new();
-    outputs.input("--model", &args.model);
+    outputs.input(flag, &path);
     let slot = outputs.optional("--out", args.out.as_deref())?;
-    let model = load_model(&args.model)?;
     let n = args.points as f64;
+    let per_point = match &src {
+        Source::Modal(m) => {
+            RESPONSE_SECONDS_PER_POINT + RESPONSE_SECONDS_PER_MODE * m.modes.len() as f64
+        }
+        Source::Track(_) => RESPONSE_SECONDS_PER_POINT + TRACK_SECONDS_PER_POINT,
+    };
     args.budget.check(
         &format!("the response at {} frequencies", args.points),
         RESPONSE_BYTES_PER_POINT * n,
-        n * (RESPONSE_SECONDS_PER_POINT + RESPONSE_SECONDS_PER_MODE * model.modes.len() as f64),
+        n * per_point,
     )?;
-    let tf = PassTransfer::new(&model);
     let freqs = linear_grid(args.fmin, args.fmax, args.points);
-    let log_gain: Vec<f64> = freqs
-        .iter()
-        .map(|&f| {
-            let w = std::f64::consts::TAU * f;
-            if args.independent_modes {
-                tf.log_gain_independent(w, args.speed_ratio)
-            } else {
-                tf.log_gain(w, args.speed_ratio)
-            }
-        })
-        .collect();
+    let (log_gain, mean_speed, model) = match &src {
+        Source::Modal(model) => {
+            let tf = PassTransfer::new(model);
+            let log_gain: Vec<f64> = freqs
+                .iter()
+                .map(|&f| {
+                    let w = std::f64::consts::TAU * f;
+                    if args.independent_modes {
+                        tf.log_gain_independent(w, args.speed_ratio)
+                    } else {
+                        tf.log_gain(w, args.speed_ratio)
+                    }
+                })
+                .collect();
+            (log_gain, model.mean_speed, None)
+        }
+        Source::Track(d) => {
+            use rayon::prelude::*;
+            let tf = &d.transfer;
+            let log_gain: Vec<f64> = freqs
+                .par_iter()
+                .map(|&f| tf.log_gain(std::f64::consts::TAU * f, args.speed_ratio))
+                .collect();
+            let band = Band {
+                fmin_hz: args.fmin,
+                fmax_hz: args.fmax,
+            };
+            let report = TrackModelReport::of(d, tf, None, &band);
+            (log_gain, tf.mean_speed(), Some(report))
+        }
+    };
     if let Some(k) = log_gain.iter().position(|g| !g.is_finite()) {
         bail!(
             "ln|A| at {} Hz (speed ratio {}) is not a finite number; this is outside what the model evaluates",
@@ -163,7 +254,7 @@ pub fn run(args: Args) -> Result<()> {
             args.speed_ratio
         );
     }
-    let wavelength_m: Vec<f64> = freqs.iter().map(|&f| model.wavelength_of(f)).collect();
+    let wavelength_m: Vec<f64> = freqs.iter().map(|&f| mean_speed / f).collect();
     let text = match args.format {
         TableFormat::Csv => {
             let mut s = String::from("frequency_hz,wavelength_m,log_gain\n");
@@ -184,6 +275,7 @@ pub fn run(args: Args) -> Result<()> {
             frequency_hz: freqs,
             wavelength_m,
             log_gain,
+            model,
         })?,
     };
     deliver(outputs, slot, text)

@@ -20,7 +20,8 @@
 //! Z_lim = min over a of P0 / (k_c |H(w) (1 - D(i a w; 1))|)
 //! ```
 //!
-//! with H the contact filter (none in this model: H = 1). Beyond Z_lim the
+//! with H the contact filter (none in a modal model: H = 1; on a track,
+//! [`linear_limit_on_track`], 1 - D = 1 / (1 + k_c G)). Beyond Z_lim the
 //! linear model's forecast is no longer a prediction.
 
 use serde::Serialize;
@@ -28,7 +29,7 @@ use serde::Serialize;
 use crate::error::{Error, Result, require_positive};
 use crate::modal::ModalModel;
 use crate::numeric::maximize::maximize;
-use crate::pass::PassTransfer;
+use crate::pass::{PassTransfer, ReceptanceTransfer};
 use crate::speed::SpeedDistribution;
 
 /// The probability left out below and above the speeds the linear limit
@@ -251,22 +252,40 @@ fn max_compression_gain(
     lo: f64,
     hi: f64,
 ) -> (f64, f64) {
-    let f = |u: f64| compression_gain(tf, omega, u.exp());
+    let seeds: Vec<f64> = model
+        .modes
+        .iter()
+        .map(|m| (m.angular_frequency() / omega).ln())
+        .collect();
+    max_over_ratios(
+        |a| compression_gain(tf, omega, a),
+        (lo, hi),
+        STEP_PER_ZETA * model.min_damping_ratio(),
+        &seeds,
+    )
+}
+
+/// The maximum of `gain(a)` over a in [lo, hi]: a grid in ln a of step
+/// `step` (coarsened to at most [`MAX_POINTS`]) plus the `seeds` (values of
+/// ln a) inside the range, the best three local maxima refined by Brent's
+/// method to 1e-12 in ln a. Returns (a, value).
+fn max_over_ratios(
+    gain: impl Fn(f64) -> f64,
+    (lo, hi): (f64, f64),
+    step: f64,
+    seeds: &[f64],
+) -> (f64, f64) {
+    let f = |u: f64| gain(u.exp());
     let (ulo, uhi) = (lo.ln(), hi.ln());
     if uhi <= ulo {
-        return (lo, compression_gain(tf, omega, lo));
+        return (lo, gain(lo));
     }
-    let step = (STEP_PER_ZETA * model.min_damping_ratio()).max((uhi - ulo) / MAX_POINTS as f64);
+    let step = step.max((uhi - ulo) / MAX_POINTS as f64);
     let n = ((uhi - ulo) / step).ceil() as usize;
     let mut points: Vec<f64> = (0..=n)
         .map(|k| (ulo + (uhi - ulo) * k as f64 / n as f64).min(uhi))
         .collect();
-    for m in &model.modes {
-        let u = (m.angular_frequency() / omega).ln();
-        if u > ulo && u < uhi {
-            points.push(u);
-        }
-    }
+    points.extend(seeds.iter().copied().filter(|&u| u > ulo && u < uhi));
     points.sort_by(f64::total_cmp);
     let values: Vec<f64> = points.iter().map(|&u| f(u)).collect();
     let mut best = (points[0], values[0]);
@@ -294,6 +313,100 @@ fn max_compression_gain(
         }
     }
     (best.0.exp().clamp(lo, hi), best.1)
+}
+
+/// |H(w / V) (1 - D(i a w))| on a track: the contact filter's gain (once:
+/// the profile seen) times the contact compression per unit profile height
+/// 1 - D = 1 / (1 + k_c (G_w + G_r)(i a w)) ([`ReceptanceTransfer::compression`]),
+/// `omega` at mean speed (rad/s). NaN where a measured receptance has no
+/// value.
+pub fn track_compression_gain(tf: &ReceptanceTransfer, omega: f64, speed_ratio: f64) -> f64 {
+    let h = tf.filter().gain(omega / tf.mean_speed());
+    (h * tf.compression(speed_ratio * omega)).norm()
+}
+
+/// The linear limit on a track (docs/model.md, "The linear limit"):
+/// Z_lim = min_a P0 / (k_c |H(k) (1 - D(i a w))|) with
+/// 1 - D = 1 / (1 + k_c G) the compression of the pass transfer on
+/// receptances and H the contact filter, over the speed ratios a of the
+/// central 99 % of `dist` ([`speed_range`]); P0 = `wheel_load` (N), `omega`
+/// the angular frequency at mean speed (rad/s, normally the growth peak's).
+///
+/// Without modes the maximum over ln a is sought on a grid of the
+/// receptance's resolution (the step `step` in ln f of
+/// [`ReceptanceTransfer::grid_step`]: a ratio a scales the wheel's
+/// frequency, so a step in ln a is the same step in ln f), the best three
+/// local maxima refined by Brent's method.
+///
+/// # Example
+/// A rigid 350 kg wheel on a rigid rail (a stiff one-layer chain), no
+/// filter, at constant speed: 1 - D = w^2 / (w^2 - k_c / m_w), so at twice
+/// the contact resonance |1 - D| = 4/3 and Z_lim = 3 P0 / (4 k_c).
+/// ```
+/// use corrugation::growth::limit::linear_limit_on_track;
+/// use corrugation::pass::filter::ContactFilter;
+/// use corrugation::pass::receptance::{RailReceptance, ReceptanceTransfer, WheelReceptance};
+/// use corrugation::physical::Layer;
+/// use corrugation::speed::SpeedDistribution;
+/// let (kc, m, p0) = (1.25e9, 350.0, 66e3);
+/// let stiff = RailReceptance::Lumped(vec![Layer { mass: 1e-9, stiffness: 1e30 }]);
+/// let tf = ReceptanceTransfer::new(1e-7, kc, 22.0, ContactFilter::None,
+///     WheelReceptance::Rigid { mass: m }, stiff)?;
+/// let w = 2.0 * (kc / m).sqrt();
+/// let lim = linear_limit_on_track(&tf, p0, &SpeedDistribution::Constant, w, 1e-3)?;
+/// assert!((lim.compression_gain / (4.0 / 3.0) - 1.0).abs() < 1e-9);
+/// assert!((lim.amplitude_m.unwrap() / (0.75 * p0 / kc) - 1.0).abs() < 1e-9);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
+pub fn linear_limit_on_track(
+    tf: &ReceptanceTransfer,
+    wheel_load: f64,
+    dist: &SpeedDistribution,
+    omega: f64,
+    step: f64,
+) -> Result<LinearLimit> {
+    linear_limit_on_track_over(tf, wheel_load, speed_range(dist)?, omega, step)
+}
+
+/// [`linear_limit_on_track`] over the speed ratios [lo, hi] given directly
+/// (a speed policy's central 99 %: see [`central_range`]).
+pub fn linear_limit_on_track_over(
+    tf: &ReceptanceTransfer,
+    wheel_load: f64,
+    range: (f64, f64),
+    omega: f64,
+    step: f64,
+) -> Result<LinearLimit> {
+    require_positive("wheel_load", wheel_load)?;
+    require_positive("omega", omega)?;
+    require_positive("step", step)?;
+    require_positive("lower speed ratio", range.0)?;
+    if !(range.1 >= range.0 && range.1.is_finite()) {
+        return Err(Error::invalid(
+            "speed ratio range",
+            format!("[{}, {}]", range.0, range.1),
+            "the upper end must be finite and not below the lower",
+        ));
+    }
+    let (speed_ratio, gain) =
+        max_over_ratios(|a| track_compression_gain(tf, omega, a), range, step, &[]);
+    if !(gain.is_finite() && gain > 0.0) {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "the contact compression per unit amplitude |H (1 - D)| = {gain} at {:.6} Hz is \
+                 not a finite positive number (a measured receptance without a value there?)",
+                omega / std::f64::consts::TAU
+            ),
+        });
+    }
+    Ok(LinearLimit {
+        amplitude_m: Some(wheel_load / (tf.contact_stiffness() * gain)),
+        reason: None,
+        compression_gain: gain,
+        speed_ratio,
+        speed_range: range,
+        angular_frequency: omega,
+    })
 }
 
 #[cfg(test)]
@@ -371,6 +484,43 @@ mod tests {
         );
         let resonance = model.modes[0].angular_frequency() / omega;
         assert!((lim.speed_ratio / resonance - 1.0).abs() < 1e-4);
+    }
+
+    /// On the example track (60E1, discrete, midspan, filter on) under a
+    /// 5 % normal spread, at the growth peak's 281.7 Hz: the search over the
+    /// receptance's grid and Brent's refinement against a brute-force scan
+    /// of 2e5 speed ratios over the same central 99 % agree to 1e-6 (the
+    /// scan's step 1.3e-6 in a against features of relative width
+    /// eta / 2 >= 0.01 gives a sampling error ~(1.3e-4)^2 / 8 = 2e-9), and
+    /// the amplitude is P0 / (k_c gain) with P0 = 66 kN.
+    #[test]
+    fn track_search_matches_a_brute_force_scan_of_speeds() {
+        use crate::growth::receptance::Band;
+        let text = include_str!("../../examples/track-60e1-physical.toml");
+        let d = crate::physical::track::derive_track(text, None, None).unwrap();
+        let mut tf = d.transfer;
+        let dist = SpeedDistribution::Normal { std: 0.05 };
+        let (flo, fhi) = Band::default().wheel_band(&dist);
+        tf.tabulate(flo, fhi, tf.grid_step()).unwrap();
+        for f in [281.706, 1067.0, 60.0] {
+            let omega = std::f64::consts::TAU * f;
+            let lim = linear_limit_on_track(&tf, 66e3, &dist, omega, tf.grid_step()).unwrap();
+            let (lo, hi) = lim.speed_range;
+            assert!((lo - (1.0 - 2.5758 * 0.05)).abs() < 1e-4, "{lo}");
+            let brute = (0..=200_000)
+                .map(|k| track_compression_gain(&tf, omega, lo + (hi - lo) * k as f64 / 2e5))
+                .fold(0.0, f64::max);
+            let rel = lim.compression_gain / brute - 1.0;
+            assert!(
+                rel.abs() < 1e-6,
+                "{f} Hz: {} vs {brute}",
+                lim.compression_gain
+            );
+            let z = lim.amplitude_m.unwrap();
+            assert!((z * tf.contact_stiffness() * lim.compression_gain / 66e3 - 1.0).abs() < 1e-12);
+            let at = track_compression_gain(&tf, omega, lim.speed_ratio);
+            assert!((at / lim.compression_gain - 1.0).abs() < 1e-12);
+        }
     }
 
     #[test]

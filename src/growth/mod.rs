@@ -45,6 +45,7 @@ pub mod receptance;
 pub mod report;
 pub mod request;
 pub mod sweep;
+pub mod track_report;
 
 use num_complex::Complex64;
 use rayon::prelude::*;

@@ -11,7 +11,9 @@
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::growth::receptance::LogGain;
 use crate::numeric::maximize::maximize;
+#[cfg(doc)]
 use crate::pass::PassTransfer;
 use crate::speed::SpeedDistribution;
 
@@ -207,7 +209,9 @@ impl SpeedMixture {
     /// E[ln|A(i omega; x)|] under this mixture: the log growth per pass at
     /// angular frequency `omega` (rad/s, at mean speed), eq (13) with the
     /// factor n restored (docs/readings.md, "Transcription errors"). Summed in node order.
-    pub fn expected_log_gain(&self, tf: &PassTransfer, omega: f64) -> f64 {
+    /// Any [`LogGain`]: the modal [`PassTransfer`] or the pass transfer on
+    /// receptances.
+    pub fn expected_log_gain<T: LogGain>(&self, tf: &T, omega: f64) -> f64 {
         self.ratios
             .iter()
             .zip(&self.weights)

@@ -47,6 +47,7 @@ mod assess;
 mod estimate;
 pub mod mixture;
 mod report;
+pub mod track;
 
 use good_lp::{Expression, ProblemVariables, Solution, SolverModel, Variable, microlp, variable};
 
@@ -468,7 +469,7 @@ impl Columns {
     }
 
     /// Row of the LP: E_j[ln|A(i omega; x)|] for each column.
-    fn row(&self, tf: &PassTransfer, omega: f64) -> Vec<f64> {
+    fn row<T: crate::growth::receptance::LogGain>(&self, tf: &T, omega: f64) -> Vec<f64> {
         let l: Vec<f64> = self.nodes.iter().map(|&x| tf.log_gain(omega, x)).collect();
         self.weights
             .iter()

@@ -264,6 +264,15 @@ impl ReceptanceTransfer {
         &self.rail
     }
 
+    /// The same transfer at another mean speed V (m/s, finite and > 0; an
+    /// observed log's mean): the filter's wavenumber k = w / V moves, the
+    /// receptances (and their table, in the wheel's frequency) do not.
+    pub fn with_mean_speed(mut self, mean_speed: f64) -> Result<Self> {
+        require_positive("mean_speed", mean_speed)?;
+        self.mean_speed = mean_speed;
+        Ok(self)
+    }
+
     /// The same transfer with another contact filter.
     pub fn with_filter(mut self, filter: ContactFilter) -> Self {
         self.filter = filter;
