@@ -83,3 +83,54 @@ fn one_point_naive_adaptive_reference() -> f64 {
     let r = reference::Reference::new();
     r.peak(&tf, &d, 250.0, 420.0, 3401).1.exp_m1()
 }
+
+/// One G_r (5 % normal spread) on a physical model with a track, as
+/// `growth --physical` computes it: the receptance table over the band's
+/// wheel frequencies, then the search and quadrature of
+/// `growth::receptance` (all cores, like the command). `support` is
+/// "continuous" or "discrete" (60E1, the example file's parameters,
+/// midspan, contact filter on). The issue asks for < 20 ms (continuous)
+/// and < 50 ms (discrete); `table1_one_gr_all_cores` is the modal baseline
+/// of the same run.
+fn track_one_gr(support: &str) -> f64 {
+    use corrugation::growth::receptance::{Band, growth_rate_on};
+    use corrugation::growth::track_report::tabulated;
+    let text = include_str!("../examples/track-60e1-physical.toml").replace(
+        "support = \"discrete\"",
+        &format!("support = \"{support}\""),
+    );
+    let d = corrugation::physical::track::derive_track(&text, None, None).unwrap();
+    let dist = SpeedDistribution::Normal {
+        std: black_box(0.05),
+    };
+    let band = Band::default();
+    let (tf, _) = tabulated(&d.transfer, &band, &dist).unwrap();
+    growth_rate_on(&tf, tf.mean_speed(), &dist, &band, tf.grid_step())
+        .unwrap()
+        .growth_rate
+}
+
+/// One G_r on the continuous 60E1 track (see [`track_one_gr`]).
+#[divan::bench(sample_count = 10)]
+fn track_continuous_one_gr_all_cores() -> f64 {
+    track_one_gr("continuous")
+}
+
+/// One G_r on the discrete 60E1 track (see [`track_one_gr`]).
+#[divan::bench(sample_count = 10)]
+fn track_discrete_one_gr_all_cores() -> f64 {
+    track_one_gr("discrete")
+}
+
+/// The modal baseline beside the track: one G_r (5 % normal) of the
+/// `table1` preset, all cores.
+#[divan::bench(sample_count = 20)]
+fn table1_one_gr_all_cores() -> f64 {
+    let m = corrugation::physical::table1_model();
+    let d = SpeedDistribution::Normal {
+        std: black_box(0.05),
+    };
+    growth_rate(&m, &d, &GrowthOptions::default())
+        .unwrap()
+        .growth_rate
+}

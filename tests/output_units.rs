@@ -379,3 +379,71 @@ fn growth_and_sweep_on_a_track_keys_are_documented() {
         }
     }
 }
+
+/// The keys of `found` under `model.` checked against the track growth
+/// section (full paths), the others against `title`.
+fn assert_documented_with_track_model(title: &str, found: &BTreeSet<String>) {
+    let (model, own): (BTreeSet<String>, BTreeSet<String>) =
+        found.iter().cloned().partition(|k| k.starts_with("model."));
+    assert_documented(title, &own, &[]);
+    assert_documented("`growth --physical` with a track JSON", &model, &[]);
+}
+
+#[test]
+fn response_optimize_and_empirical_growth_on_a_track_keys_are_documented() {
+    let dir = setup();
+    let d = dir.path();
+    let physical = format!("{EXAMPLES}/track-60e1-physical.toml");
+    let response = run(
+        d,
+        &[
+            "response",
+            "--physical",
+            &physical,
+            "--fmin",
+            "100",
+            "--fmax",
+            "1500",
+            "--points",
+            "5",
+        ],
+    );
+    let keys = json_keys(&response);
+    assert!(keys.contains("model.track.support"), "{keys:?}");
+    assert_documented_with_track_model("`response` JSON", &keys);
+    let optimize = run(
+        d,
+        &[
+            "optimize",
+            "--physical",
+            &physical,
+            "--min-ratio",
+            "0.9",
+            "--max-ratio",
+            "1.1",
+        ],
+    );
+    let keys = json_keys(&optimize);
+    assert!(keys.contains("comparisons[].policy_advantage"), "{keys:?}");
+    assert_documented_with_track_model("`optimize --physical` with a track JSON", &keys);
+    std::fs::write(
+        d.join("speeds.csv"),
+        "speed_kmh\n76\n80\n82\n78\n84\n79\n81\n",
+    )
+    .unwrap();
+    let growth = run(
+        d,
+        &[
+            "growth",
+            "--physical",
+            &physical,
+            "--dist",
+            "empirical",
+            "--speeds-log",
+            "speeds.csv",
+        ],
+    );
+    let keys = json_keys(&growth);
+    assert!(keys.contains("speeds_count") && keys.contains("model_mean_speed"));
+    assert_documented("`growth --physical` with a track JSON", &keys, &[]);
+}

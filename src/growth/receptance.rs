@@ -352,6 +352,68 @@ mod tests {
         (tf, step)
     }
 
+    /// A measured wheel receptance (`wheel_receptance = "wheel.csv"`) that
+    /// tabulates a rigid wheel's G_w = -1 / (m_w w^2) at 40 frequencies
+    /// from 5 Hz to 10 kHz gives the growth of the rigid wheel itself. The
+    /// measured table is interpolated in ln|G| and arg G linearly in ln f,
+    /// which reproduces a power law (|G_w| ~ f^-2, phase pi) exactly up to
+    /// rounding (the format's own test: 1e-13), so the tolerance is set by
+    /// rounding amplified by the resonances (1 / eta ~ 50): G_r to 1e-9
+    /// relative; the peak frequency to 1e-4 (a maximiser is located only to
+    /// about the square root of its value's precision), with and without the filter
+    /// and at constant speed and a 5 % spread.
+    #[test]
+    fn measured_rigid_wheel_table_gives_the_rigid_wheel_growth() {
+        let text = include_str!("../../examples/track-60e1-physical.toml");
+        let m = 350.0;
+        let mut csv = String::from("frequency_hz,real,imag\n");
+        for j in 0..40 {
+            let f = 5.0 * 2000f64.powf(j as f64 / 39.0);
+            let w = std::f64::consts::TAU * f;
+            csv.push_str(&format!("{f:e},{:e},0\n", -1.0 / (m * w * w)));
+        }
+        let with = text.replace(
+            "wear_acceleration = 1.0",
+            "wear_acceleration = 1.0\nwheel_receptance = \"wheel.csv\"",
+        );
+        assert_ne!(with, text);
+        let files = crate::physical::track::named_files(&with).unwrap();
+        assert_eq!(files.wheel_receptance.as_deref(), Some("wheel.csv"));
+        let rigid = derive_track(text, None, None).unwrap();
+        let measured = derive_track(&with, None, Some(&csv)).unwrap();
+        assert_eq!(measured.wheel, "measured");
+        // The measured wheel's table sets a finer grid step: use the same
+        // step for both, so that only the wheel differs.
+        let step = measured
+            .transfer
+            .grid_step()
+            .min(rigid.transfer.grid_step());
+        for filter in [true, false] {
+            for dist in [
+                SpeedDistribution::Constant,
+                SpeedDistribution::Normal { std: 0.05 },
+            ] {
+                let band = Band::default();
+                let (lo, hi) = band.wheel_band(&dist);
+                let g: Vec<BandGrowth> = [&rigid, &measured]
+                    .iter()
+                    .map(|d| {
+                        let mut tf = d.transfer.clone();
+                        if !filter {
+                            tf = tf.with_filter(ContactFilter::None);
+                        }
+                        tf.tabulate(lo, hi, step).unwrap();
+                        growth_rate_on(&tf, 22.22, &dist, &band, step).unwrap()
+                    })
+                    .collect();
+                let rel = g[1].growth_rate / g[0].growth_rate - 1.0;
+                assert!(rel.abs() < 1e-9, "{filter} {dist:?}: {rel:e}");
+                let df = g[1].peak_frequency_hz / g[0].peak_frequency_hz - 1.0;
+                assert!(df.abs() < 1e-4, "{filter} {dist:?}: {df:e}");
+            }
+        }
+    }
+
     /// Growth on the example track (60E1, discrete, midspan): finite and
     /// positive at constant speed and under a 5 % normal spread, with an
     /// interior peak when the filter is on; the spread lowers it (the

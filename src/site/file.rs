@@ -283,6 +283,11 @@ impl SiteFile {
             path: path.clone(),
             error,
         };
+        if physical && crate::physical::track::has_track(&text) {
+            return Err(at(Error::Refused {
+                message: "physical: the file has a [track] table, and `site` does not take a track yet (its forecast and optimal policy are a modal model's): name physical parameters with [rail] layers or a modal model; `growth`, `sweep`, `optimize` and `response --physical` take the track".to_string(),
+            }));
+        }
         let (model, hertz_contact_m) = if physical {
             let params = crate::physical::PhysicalParameters::from_toml_str(&text).map_err(at)?;
             let d = crate::physical::derive(&params).map_err(at)?;
