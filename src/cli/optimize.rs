@@ -229,8 +229,6 @@ pub fn run(args: Args) -> Result<()> {
         let (limits, settings) = settings_from(&fl).map_err(|e| with_flags(e, POLICY_FLAGS))?;
         return run_track(&args, p, &limits, &settings, (fmin, fmax));
     }
-    let (limits, settings) =
-        settings_from(&flags(&args)?).map_err(|e| with_flags(e, POLICY_FLAGS))?;
     let (path, model) = match (&args.model, &args.physical) {
         (Some(m), None) => {
             if args.contact_filter.is_some() {
@@ -256,6 +254,8 @@ pub fn run(args: Args) -> Result<()> {
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),
     };
+    let (limits, settings) =
+        settings_from(&flags(&args)?).map_err(|e| with_flags(e, POLICY_FLAGS))?;
     let mut outputs = Outputs::new();
     outputs.input(
         if args.model.is_some() {
