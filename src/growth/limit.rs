@@ -320,6 +320,22 @@ fn max_over_ratios(
 /// 1 - D = 1 / (1 + k_c (G_w + G_r)(i a w)) ([`ReceptanceTransfer::compression`]),
 /// `omega` at mean speed (rad/s). NaN where a measured receptance has no
 /// value.
+///
+/// # Example
+/// A rigid 350 kg wheel on a rigid rail, no filter: |1 - D| =
+/// w^2 / |w^2 - k_c / m_w|, 4/3 at twice the contact resonance.
+/// ```
+/// use corrugation::growth::limit::track_compression_gain;
+/// use corrugation::pass::filter::ContactFilter;
+/// use corrugation::pass::receptance::{RailReceptance, ReceptanceTransfer, WheelReceptance};
+/// use corrugation::physical::Layer;
+/// let stiff = RailReceptance::Lumped(vec![Layer { mass: 1e-9, stiffness: 1e30 }]);
+/// let tf = ReceptanceTransfer::new(1e-7, 1.25e9, 22.0, ContactFilter::None,
+///     WheelReceptance::Rigid { mass: 350.0 }, stiff).unwrap();
+/// let w0 = (1.25e9f64 / 350.0).sqrt();
+/// assert!((track_compression_gain(&tf, 2.0 * w0, 1.0) - 4.0 / 3.0).abs() < 1e-12);
+/// assert!((track_compression_gain(&tf, w0, 2.0) - 4.0 / 3.0).abs() < 1e-12);
+/// ```
 pub fn track_compression_gain(tf: &ReceptanceTransfer, omega: f64, speed_ratio: f64) -> f64 {
     let h = tf.filter().gain(omega / tf.mean_speed());
     (h * tf.compression(speed_ratio * omega)).norm()
@@ -370,6 +386,27 @@ pub fn linear_limit_on_track(
 
 /// [`linear_limit_on_track`] over the speed ratios [lo, hi] given directly
 /// (a speed policy's central 99 %: see [`central_range`]).
+///
+/// # Example
+/// A rigid 350 kg wheel on a rigid rail, no filter, speed ratios 1.5 to 3
+/// at the contact resonance w0: |1 - D| = a^2 / (a^2 - 1) falls with a, so
+/// the maximum is at a = 1.5, 1.8, and Z_lim = P0 / (1.8 k_c).
+/// ```
+/// use corrugation::growth::limit::linear_limit_on_track_over;
+/// use corrugation::pass::filter::ContactFilter;
+/// use corrugation::pass::receptance::{RailReceptance, ReceptanceTransfer, WheelReceptance};
+/// use corrugation::physical::Layer;
+/// let (kc, p0) = (1.25e9, 66e3);
+/// let stiff = RailReceptance::Lumped(vec![Layer { mass: 1e-9, stiffness: 1e30 }]);
+/// let tf = ReceptanceTransfer::new(1e-7, kc, 22.0, ContactFilter::None,
+///     WheelReceptance::Rigid { mass: 350.0 }, stiff)?;
+/// let w0 = (kc / 350.0).sqrt();
+/// let lim = linear_limit_on_track_over(&tf, p0, (1.5, 3.0), w0, 1e-3)?;
+/// assert!((lim.speed_ratio - 1.5).abs() < 1e-9);
+/// assert!((lim.compression_gain / 1.8 - 1.0).abs() < 1e-9);
+/// assert!((lim.amplitude_m.unwrap() * 1.8 * kc / p0 - 1.0).abs() < 1e-9);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn linear_limit_on_track_over(
     tf: &ReceptanceTransfer,
     wheel_load: f64,

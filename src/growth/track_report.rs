@@ -107,6 +107,19 @@ pub struct TrackModelReport {
 impl TrackModelReport {
     /// The report of `d` analysed with transfer `tf` (its mean speed and
     /// filter may differ from `d.transfer`'s), table `tab`, band `band`.
+    ///
+    /// # Example
+    /// The example file: a discrete track at midspan, k_c 1.2543e9 N/m.
+    /// ```
+    /// use corrugation::growth::receptance::Band;
+    /// use corrugation::growth::track_report::TrackModelReport;
+    /// use corrugation::physical::track::derive_track;
+    /// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+    /// let r = TrackModelReport::of(&d, &d.transfer, None, &Band::default());
+    /// assert_eq!((r.kind, r.contact_position.as_str(), r.wheel), ("receptance", "midspan", "rigid"));
+    /// assert!((r.contact_stiffness / 1.25432e9 - 1.0).abs() < 5e-6);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn of(
         d: &TrackDerivation,
         tf: &ReceptanceTransfer,
@@ -248,6 +261,22 @@ pub struct TrackSweepReport {
 /// `d`'s transfer tabulated for `band` and the widest distribution
 /// `widest` (the wheel frequencies the analysis needs), at the
 /// receptance's grid step.
+///
+/// # Example
+/// The example track over 20-3000 Hz at constant speed: 1/800 in ln f,
+/// interpolated to better than 1e-4.
+/// ```
+/// use corrugation::growth::receptance::Band;
+/// use corrugation::growth::track_report::tabulated;
+/// use corrugation::physical::track::derive_track;
+/// use corrugation::speed::SpeedDistribution;
+/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let (_, tab) = tabulated(&d.transfer, &Band::default(), &SpeedDistribution::Constant)?;
+/// let tab = tab.unwrap();
+/// assert!((tab.step - 1.0 / 800.0).abs() < 1e-15);
+/// assert!(tab.interpolation_error < 1e-4);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn tabulated(
     transfer: &ReceptanceTransfer,
     band: &Band,

@@ -267,6 +267,20 @@ impl ReceptanceTransfer {
     /// The same transfer at another mean speed V (m/s, finite and > 0; an
     /// observed log's mean): the filter's wavenumber k = w / V moves, the
     /// receptances (and their table, in the wheel's frequency) do not.
+    ///
+    /// # Example
+    /// Without a filter ln|A(i w; a)| depends on a w only, not on V.
+    /// ```
+    /// use corrugation::pass::filter::ContactFilter;
+    /// use corrugation::pass::receptance::*;
+    /// let rail = RailReceptance::Track { track: corrugation::track::Track::example(), position: BayPosition::At(0.3) };
+    /// let tf = ReceptanceTransfer::new(1e-7, 1.25e9, 22.0, ContactFilter::None,
+    ///     WheelReceptance::Rigid { mass: 350.0 }, rail).unwrap();
+    /// let fast = tf.clone().with_mean_speed(30.0).unwrap();
+    /// assert_eq!(fast.mean_speed(), 30.0);
+    /// assert_eq!(fast.log_gain(2000.0, 1.0), tf.log_gain(2000.0, 1.0));
+    /// assert!(tf.with_mean_speed(-1.0).is_err());
+    /// ```
     pub fn with_mean_speed(mut self, mean_speed: f64) -> Result<Self> {
         require_positive("mean_speed", mean_speed)?;
         self.mean_speed = mean_speed;
