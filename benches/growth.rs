@@ -134,3 +134,22 @@ fn table1_one_gr_all_cores() -> f64 {
         .unwrap()
         .growth_rate
 }
+
+/// The receptance table alone of [`track_discrete_one_gr_all_cores`]
+/// (the split of its cost: table against search and quadrature).
+#[divan::bench(sample_count = 10)]
+fn track_discrete_table_only_all_cores() -> usize {
+    use corrugation::growth::receptance::Band;
+    use corrugation::growth::track_report::tabulated;
+    let d = corrugation::physical::track::derive_track(
+        include_str!("../examples/track-60e1-physical.toml"),
+        None,
+        None,
+    )
+    .unwrap();
+    let dist = SpeedDistribution::Normal {
+        std: black_box(0.05),
+    };
+    let (_, tab) = tabulated(&d.transfer, &Band::default(), &dist).unwrap();
+    tab.map_or(0, |t| t.points)
+}
