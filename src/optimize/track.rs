@@ -123,6 +123,47 @@ fn verify(
     refined_maxima(&f, grid, refine_above, 1)
 }
 
+/// The conventional candidates of `limits` on `tf` over `band`, their G_r
+/// by the adaptive growth analysis, beside the policy's peak ln g
+/// `policy_log_growth`.
+fn compare(
+    tf: &ReceptanceTransfer,
+    limits: &PolicyLimits,
+    band: &Band,
+    policy_log_growth: f64,
+) -> Result<Vec<TrackComparison>> {
+    let step = tf.grid_step();
+    candidates(limits, 2.0 * step * limits.min_ratio)?
+        .into_iter()
+        .map(|c| {
+            let g = growth_rate_on(tf, tf.mean_speed(), &c.as_driven(), band, step)?;
+            Ok(TrackComparison {
+                name: c.name,
+                feasible: c.feasible,
+                std: c.mixture.std(),
+                growth_rate: g.growth_rate,
+                peak_frequency_hz: g.peak_frequency_hz,
+                policy_advantage: grind_interval_factor(g.log_gain_peak, policy_log_growth).factor,
+            })
+        })
+        .collect()
+}
+
+/// The limits, the settings and the band checked; robust ranges refused.
+fn check_inputs(limits: &PolicyLimits, settings: &OptimizeSettings, band: &Band) -> Result<()> {
+    limits.validate()?;
+    check_settings(settings)?;
+    band.validate()?;
+    if settings.robust != RobustRange::default() {
+        return Err(Error::invalid(
+            "robust_damping, robust_frequency",
+            "given",
+            "robust ranges scale a modal model's damping ratios and mode frequencies; a track has no modes (vary its loss factors in the [track] table instead)",
+        ));
+    }
+    Ok(())
+}
+
 /// The best speed policy within `limits` on the track model `d` over the
 /// mean-speed band `band` (module documentation), with the conventional
 /// candidates beside it. `settings.band_hz` is ignored (the band is
@@ -152,16 +193,7 @@ pub fn optimal_track_policy(
     settings: &OptimizeSettings,
     band: &Band,
 ) -> Result<TrackPolicyReport> {
-    limits.validate()?;
-    check_settings(settings)?;
-    band.validate()?;
-    if settings.robust != RobustRange::default() {
-        return Err(Error::invalid(
-            "robust_damping, robust_frequency",
-            "given",
-            "robust ranges scale a modal model's damping ratios and mode frequencies; a track has no modes (vary its loss factors in the [track] table instead)",
-        ));
-    }
+    check_inputs(limits, settings, band)?;
     let (lo, hi) = (limits.min_ratio, limits.max_ratio);
     let mut tf = d.transfer.clone();
     let smear = 6.0 * settings.speed_precision;
@@ -219,19 +251,7 @@ pub fn optimal_track_policy(
     };
     let v = tf.mean_speed();
     let baseline = growth_rate_on(&tf, v, &SpeedDistribution::Constant, band, step)?;
-    let mut comparisons = Vec::new();
-    for c in candidates(limits, 2.0 * step * lo)? {
-        let driven = c.as_driven();
-        let g = growth_rate_on(&tf, v, &driven, band, step)?;
-        comparisons.push(TrackComparison {
-            name: c.name,
-            feasible: c.feasible,
-            std: c.mixture.std(),
-            growth_rate: g.growth_rate,
-            peak_frequency_hz: g.peak_frequency_hz,
-            policy_advantage: grind_interval_factor(g.log_gain_peak, top.value).factor,
-        });
-    }
+    let comparisons = compare(&tf, limits, band, top.value)?;
     let (speed_ratio, probability): (Vec<f64>, Vec<f64>) = cols
         .atoms
         .iter()
@@ -241,10 +261,8 @@ pub fn optimal_track_policy(
         .unzip();
     let edge = if top.omega <= grid[0] {
         Some("fmin")
-    } else if top.omega >= grid[grid.len() - 1] {
-        Some("fmax")
     } else {
-        None
+        (top.omega >= grid[grid.len() - 1]).then_some("fmax")
     };
     let f = top.omega / tau;
     let range = central_range(&realised.ratios, &realised.weights);
