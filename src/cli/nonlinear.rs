@@ -5,7 +5,7 @@
 
 use anyhow::{Result, anyhow, bail};
 use corrugation::ModalModel;
-use corrugation::nonlinear::{ContactLaw, EstimatedPass, NonlinearPass, PassOutput};
+use corrugation::nonlinear::{ContactLaw, EstimatedPass, NonlinearPass};
 use corrugation::physical::{self, PhysicalParameters};
 use serde::Serialize;
 
@@ -120,17 +120,35 @@ fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
     Ok((grid.dx, generated_profile(args, kind, grid)?))
 }
 
-/// Runs the passes; the last one with its error estimate.
+/// Runs the passes (all but the last in the wavefront over passes, which
+/// gives the bits of one pass after another); the last one with its error
+/// estimate.
 fn run_passes(pass: &NonlinearPass, speeds: &[f64], initial: Vec<f64>) -> Result<EstimatedPass> {
-    let mut z = initial;
     let (last, rest) = speeds
         .split_last()
         .ok_or_else(|| anyhow!("no passes to run"))?;
-    for &a in rest {
-        let out: PassOutput = pass.run_pass(a, &z, ContactLaw::Hertz)?;
-        z = out.profile;
-    }
+    let z = if rest.is_empty() {
+        initial
+    } else {
+        pass.run_passes(rest, &initial, ContactLaw::Hertz)?.profile
+    };
     Ok(pass.run_pass_with_error(*last, &z, ContactLaw::Hertz)?)
+}
+
+/// Refuses a physical file with a `[track]` table, with the reason.
+fn refuse_track(path: &std::path::Path, text: &str) -> Result<()> {
+    if physical::track::has_track(text) {
+        bail!(
+            "{}: --contact hertz needs lumped [[rail.layer]]s, and this file has a [track] table: \
+             a Hertz pass on a track needs the open-loop receptance G_w + G_r of wheel and rail \
+             as passive sections (the wheel's rigid-body double pole included), which this tool \
+             does not fit; the closed-loop fit of the dynamic term D used for growth on a track \
+             already contains the linear contact spring k_c and is not that object. Use a \
+             physical file with [rail] layers, or --contact linear",
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 /// Runs `simulate --contact hertz`.
@@ -148,6 +166,7 @@ pub fn run(args: &Args) -> Result<()> {
     let summary_slot = outputs.optional("--summary", args.summary.as_deref())?;
     let force_slot = outputs.optional("--force-out", args.force_out.as_deref())?;
     let path = args.physical.as_ref().expect("checked");
+    refuse_track(path, &read_text(path)?)?;
     let params = read_physical(path)?;
     let passes = Passes::of(args)?;
     let (dx, initial) = initial_profile(args)?;

@@ -126,6 +126,24 @@ impl HertzLaw {
 
     /// The remainder n = (P - P0 - k_c b) / k_c (m) and its slope dn/db
     /// (module docs; no cancellation at small b).
+    ///
+    /// # Example
+    ///
+    /// At small compression n = delta0 r^2 / 4 (r = b / delta0); where
+    /// contact is lost P = 0, so n = -P0 / k_c - b = -(2/3) delta0 - b.
+    ///
+    /// ```
+    /// use corrugation::nonlinear::HertzLaw;
+    /// let law = HertzLaw::new(66e3, 78.927e-6)?;
+    /// let (n, dn) = law.remainder(1e-4 * law.approach);
+    /// assert!((n / (law.approach * 1e-8 / 4.0) - 1.0).abs() < 1e-4);
+    /// assert!((dn / 0.5e-4 - 1.0).abs() < 1e-4);
+    /// let b = -1.5 * law.approach;
+    /// let (lost, slope) = law.remainder(b);
+    /// assert!((lost - (-(2.0 / 3.0) * law.approach - b)).abs() < 1e-20);
+    /// assert_eq!(slope, -1.0);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn remainder(&self, b: f64) -> (f64, f64) {
         let (n, dn, _) = self.remainder_with_curvature(b);
         (n, dn)
@@ -178,6 +196,25 @@ impl WearLaw {
     /// The law of a site (`params`): P0, q0 and F dz0 from
     /// [`FrictionalWear`](crate::physical::FrictionalWear) at the nominal
     /// contact.
+    ///
+    /// # Example
+    ///
+    /// Table 1 (q0 = 0.1): at P0 the depth is the steady wear and the
+    /// variation zero; at half the load q = 0.2 and the depth is
+    /// f(0.2) / f(0.1) = 2.0541 times it; no contact, no wear.
+    ///
+    /// ```
+    /// use corrugation::nonlinear::WearLaw;
+    /// use corrugation::physical::{PhysicalParameters, derive};
+    /// let p = PhysicalParameters::table1();
+    /// let w = WearLaw::of(&p, derive(&p)?.wear.steady_wear_per_pass);
+    /// assert_eq!(w.variation(p.wheel_load), 0.0);
+    /// let f = |q: f64| 1.0 - (1.0 - q).sqrt();
+    /// let half = w.depth(0.5 * p.wheel_load) / w.steady_wear;
+    /// assert!((half - f(0.2) / f(0.1)).abs() < 1e-12 && (half - 2.0541).abs() < 1e-4);
+    /// assert_eq!(w.depth(0.0), 0.0);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn of(params: &PhysicalParameters, steady_wear_per_real_pass: f64) -> Self {
         let q0 = params.traction_ratio;
         WearLaw {
@@ -272,6 +309,21 @@ pub struct NonlinearPass {
 impl NonlinearPass {
     /// Derives the model from `params` ([`physical::derive`]) and prepares
     /// the pass on a grid of spacing `dx` (m).
+    ///
+    /// # Example
+    ///
+    /// Table 1: the Hertz law's tangent at P0 is the modal model's contact
+    /// stiffness, 1.25432e9 N/m.
+    ///
+    /// ```
+    /// use corrugation::nonlinear::NonlinearPass;
+    /// use corrugation::physical::PhysicalParameters;
+    /// let pass = NonlinearPass::new(&PhysicalParameters::table1(), 2e-4)?;
+    /// assert!((pass.law().stiffness / 1.25432e9 - 1.0).abs() < 5e-6);
+    /// assert!((pass.law().stiffness / pass.model().contact_stiffness - 1.0).abs() < 1e-12);
+    /// assert_eq!(pass.dx(), 2e-4);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn new(params: &PhysicalParameters, dx: f64) -> Result<Self> {
         let d = physical::derive(params)?;
         let law = HertzLaw::new(params.wheel_load, d.contact.approach)?;
@@ -338,6 +390,24 @@ impl NonlinearPass {
     /// (the profile interpolated linearly, which is the same profile): the
     /// error of the pass on the grid is estimated as [`DOUBLING_FACTOR`]
     /// times the difference at the common points.
+    ///
+    /// # Example
+    ///
+    /// A 1 um sine over 0.6 m: the estimate is a small share of the
+    /// profile change (the hold's error is of second order in w dx / V).
+    ///
+    /// ```
+    /// use corrugation::nonlinear::{ContactLaw, NonlinearPass};
+    /// use corrugation::physical::PhysicalParameters;
+    /// let pass = NonlinearPass::new(&PhysicalParameters::table1(), 2e-4)?;
+    /// let z: Vec<f64> = (0..3000)
+    ///     .map(|j| 1e-6 * (std::f64::consts::TAU * j as f64 * 2e-4 / 0.0745).sin())
+    ///     .collect();
+    /// let e = pass.run_pass_with_error(1.0, &z, ContactLaw::Hertz)?;
+    /// let change = e.pass.profile.iter().zip(&z).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    /// assert!(e.profile_error > 0.0 && e.profile_error < 1e-2 * change, "{} {change}", e.profile_error);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn run_pass_with_error(
         &self,
         speed_ratio: f64,
@@ -410,18 +480,24 @@ impl NonlinearPass {
                     .map(|(&z, &p)| z + self.wear.variation(p)),
             );
         }
+        Ok(self.summarise(profile, force, law))
+    }
+
+    /// The output of a pass from its profile and force.
+    fn summarise(&self, profile: Vec<f64>, force: Vec<f64>, law: ContactLaw) -> PassOutput {
         let lost = force.iter().filter(|&&p| p <= 0.0).count();
         let max = force.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        Ok(PassOutput {
+        let points = force.len() as f64;
+        PassOutput {
             profile,
             force,
             steady_wear: match law {
                 ContactLaw::Linear => 0.0,
                 ContactLaw::Hertz => self.wear.steady_wear,
             },
-            contact_loss_fraction: lost as f64 / input.len() as f64,
+            contact_loss_fraction: lost as f64 / points,
             max_force_ratio: max / self.law.load,
-        })
+        }
     }
 }
 
@@ -591,6 +667,9 @@ impl<'a> Stepper<'a> {
         })
     }
 }
+
+mod wavefront;
+pub use wavefront::LANES;
 
 #[cfg(test)]
 mod tests;

@@ -183,3 +183,74 @@ fn step_doubling_bounds_the_real_error() {
         }
     }
 }
+
+/// Passes one after another with `run_pass` (the reference of the
+/// wavefront).
+fn pass_by_pass(pass: &NonlinearPass, speeds: &[f64], z0: &[f64], law: ContactLaw) -> PassOutput {
+    let mut z = z0.to_vec();
+    let mut last = None;
+    for &a in speeds {
+        let out = pass.run_pass(a, &z, law).unwrap();
+        z = out.profile.clone();
+        last = Some(out);
+    }
+    last.unwrap()
+}
+
+/// The wavefront over passes gives the bits of the passes one after
+/// another: block sizes below, at and past [`LANES`], profiles shorter
+/// than a block, both laws, with and without contact loss (3 um: the
+/// force touches zero), speed ratios different in every lane.
+#[test]
+fn wavefront_is_pass_after_pass_bit_for_bit() {
+    let (_, pass) = table1();
+    for (amp, points) in [(2e-8, 4000), (3e-6, 4000), (1e-7, 3), (1e-7, 1)] {
+        let z0 = sine(amp, points, DX);
+        for count in [1, 5, LANES, 13, 2 * LANES + 1] {
+            let speeds: Vec<f64> = (0..count).map(|k| 0.9 + 0.013 * k as f64).collect();
+            for law in [ContactLaw::Hertz, ContactLaw::Linear] {
+                let fast = pass.run_passes(&speeds, &z0, law).unwrap();
+                let slow = pass_by_pass(&pass, &speeds, &z0, law);
+                assert_eq!(
+                    fast, slow,
+                    "{amp} m, {points} points, {count} passes, {law:?}"
+                );
+            }
+        }
+    }
+    let lossy = pass
+        .run_passes(&[1.0; 3], &sine(3e-6, 4000, DX), ContactLaw::Hertz)
+        .unwrap();
+    assert!(lossy.contact_loss_fraction > 0.0);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(8))]
+    /// The same for random amplitudes, speeds and pass counts.
+    #[test]
+    fn wavefront_matches_for_any_speeds(
+        amp in 1e-9f64..5e-6,
+        count in 1usize..12,
+        spread in 0.0f64..0.2,
+        points in 1usize..600,
+    ) {
+        let (_, pass) = table1();
+        let z0 = sine(amp, points, DX);
+        let speeds: Vec<f64> = (0..count).map(|k| 1.0 - spread * (k as f64 * 0.7).sin()).collect();
+        let fast = pass.run_passes(&speeds, &z0, ContactLaw::Hertz).unwrap();
+        let slow = pass_by_pass(&pass, &speeds, &z0, ContactLaw::Hertz);
+        proptest::prop_assert_eq!(fast, slow);
+    }
+}
+
+/// Bad inputs are refused, not a panic.
+#[test]
+fn wavefront_refuses_empty_inputs() {
+    let (_, pass) = table1();
+    assert!(pass.run_passes(&[], &[0.0; 4], ContactLaw::Hertz).is_err());
+    assert!(pass.run_passes(&[1.0], &[], ContactLaw::Hertz).is_err());
+    assert!(
+        pass.run_passes(&[-1.0], &[0.0; 4], ContactLaw::Hertz)
+            .is_err()
+    );
+}

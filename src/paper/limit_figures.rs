@@ -33,10 +33,12 @@ use crate::figures::{Curve, CurveStyle, Figure, LogAxis, Scale};
 use crate::growth::{GrowthOptions, growth_rate, linear_limit_amplitude};
 use crate::nonlinear::{ContactLaw, NonlinearPass};
 use crate::pass::PassTransfer;
-use crate::physical::PhysicalParameters;
+use crate::physical::lumped::{Layer, chain_modes};
+use crate::physical::{PhysicalParameters, RailLayer};
 use crate::profile::{self, Grid, RoughnessBand};
 use crate::spectrum::SpectrumAnalyser;
 use crate::speed::SpeedDistribution;
+use crate::track::Track;
 
 use super::profile_figures::{ACCELERATION, PEAK_BAND};
 use super::{Claim, PaperRun, PaperSettings};
@@ -65,6 +67,20 @@ impl SinePlan {
     /// length V / (zeta w) = 5.6 m on Table 1) falls to 3e-4, and a
     /// 107-wavelength window (one beat period of the 301 Hz mode against the
     /// 298 Hz forcing); quick: 48 points per wavelength, the same lengths.
+    ///
+    /// # Example
+    ///
+    /// 707 wavelengths of 96 points, 67,872 grid points in all.
+    ///
+    /// ```
+    /// use corrugation::paper::PaperSettings;
+    /// use corrugation::paper::limit_figures::SinePlan;
+    /// let p = SinePlan::of(&PaperSettings::default());
+    /// let points = (p.lead_in_wavelengths + p.window_wavelengths) * p.per_wavelength;
+    /// assert_eq!(points, 67_872);
+    /// let quick = PaperSettings { quick: true, ..PaperSettings::default() };
+    /// assert_eq!(SinePlan::of(&quick).per_wavelength, 48);
+    /// ```
     pub fn of(s: &PaperSettings) -> Self {
         SinePlan {
             per_wavelength: if s.quick { 48 } else { 96 },
@@ -98,6 +114,29 @@ pub struct SinePasses {
 
 impl SinePasses {
     /// The passes of `params` over a sine of `wavelength` (m) on `plan`.
+    ///
+    /// # Example
+    ///
+    /// Table 1 at its growth peak (74.51 mm), a short plan (100
+    /// wavelengths of lead-in, 20 measured, 24 points each): the linear
+    /// pass grows a 1 nm sine by eq (8)'s |A| - 1 = 3.77e-6 per real pass
+    /// (to 2 % on this coarse grid and short lead-in), and the Hertz pass
+    /// by the same to 1e-3 of it (the difference is of first order in the
+    /// amplitude, ~1e-5 at 1 nm).
+    ///
+    /// ```
+    /// use corrugation::nonlinear::ContactLaw;
+    /// use corrugation::paper::limit_figures::{SinePasses, SinePlan};
+    /// use corrugation::physical::PhysicalParameters;
+    /// let plan = SinePlan { per_wavelength: 24, lead_in_wavelengths: 100, window_wavelengths: 20 };
+    /// let passes = SinePasses::new(&PhysicalParameters::table1(), 0.07451, plan)?;
+    /// let lin = passes.growth(1e-9, ContactLaw::Linear)?;
+    /// let hz = passes.growth(1e-9, ContactLaw::Hertz)?;
+    /// assert!((lin.growth / 3.77e-6 - 1.0).abs() < 0.02, "{}", lin.growth);
+    /// assert!((hz.growth / lin.growth - 1.0).abs() < 1e-3);
+    /// assert_eq!(hz.contact_loss_fraction, 0.0);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn new(params: &PhysicalParameters, wavelength: f64, plan: SinePlan) -> Result<Self> {
         let dx = wavelength / plan.per_wavelength as f64;
         let pass = NonlinearPass::new(params, dx)?;
@@ -194,6 +233,25 @@ pub struct AmplitudeSweep {
 
 /// Fig 14a's numbers on `params` with `count` amplitudes over
 /// [`AMPLITUDE_RANGE`].
+///
+/// # Example
+///
+/// Table 1 on a short, coarse plan with the two ends of the range: the
+/// growth peak at 74.51 mm (298.2 Hz), the linear limit amplitude 0.22 um
+/// (P0 / (k_c |1 - D|) at the peak), and the 10 % amplitude of the same
+/// order (between 0.2 and 5 times it).
+///
+/// ```
+/// use corrugation::paper::limit_figures::{SinePlan, amplitude_sweep};
+/// use corrugation::physical::PhysicalParameters;
+/// let plan = SinePlan { per_wavelength: 16, lead_in_wavelengths: 60, window_wavelengths: 20 };
+/// let sw = amplitude_sweep(&PhysicalParameters::table1(), plan, 2)?;
+/// assert!((sw.wavelength_m - 0.07451).abs() < 1e-4, "{}", sw.wavelength_m);
+/// assert!((sw.linear_limit_m / 0.22e-6 - 1.0).abs() < 0.05, "{}", sw.linear_limit_m);
+/// let r = sw.ten_percent_m.unwrap() / sw.linear_limit_m;
+/// assert!((0.2..5.0).contains(&r), "{r}");
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn amplitude_sweep(
     params: &PhysicalParameters,
     plan: SinePlan,
@@ -263,6 +321,112 @@ pub fn amplitude_sweep(
     })
 }
 
+/// A realistic track for the Hertz pass: the rail, pads, sleepers and
+/// ballast of the example track ([`Track::example`]: a 60E1-like rail,
+/// EI = 6.4e6 N m^2 and 60 kg/m, on 0.6 m bays, pads of 3.5e8 N/m and loss
+/// factor 0.25, 140 kg per rail seat, ballast 5e7 N/m and loss factor 1)
+/// lumped under the wheel as two [`RailLayer`]s, with Table 1's wheel,
+/// contact and wear. The lumping is the Winkler beam's: the pads spread
+/// over the bay (s = k_pad / L, N/m^2) carry an infinite Euler beam whose
+/// point stiffness is K = 8 EI beta^3 = s l_e with beta = (s / (4 EI))^(1/4)
+/// and l_e = 2 / beta (0.915 m here); its receptance below the rail-on-pad
+/// resonance w0 = sqrt(s / m') is (1 + (3/4) w^2 / w0^2) / K, which a mass
+/// M on K matches with M = (3/4) m' l_e. So the rail layer is M = 41.2 kg on
+/// K = 5.34e8 N/m, and the sleepers and ballast under the same length l_e
+/// are the second layer: (l_e / L) 140 kg on (l_e / L) 5e7 N/m. The modes
+/// (about 56 Hz, the whole track on the ballast; 160 Hz, the wheel on the
+/// pads; 1.05 kHz, the rail between contact and pads) are where a
+/// ballasted track has them, not Table 1's stiff 5.1 kHz rail.
+///
+/// Damping by modal strain energy: zeta_i = (1/2) sum_s eta_s U_s,i /
+/// sum_s U_s,i over the springs s (contact eta = 0, as the track example
+/// leaves the contact undamped; pads 0.25; ballast 1.0), U_s,i the strain
+/// energy of spring s in mode i's shape; the wheel-dominated mode's zeta
+/// is the contact damping ratio, the others the rail's
+/// `mode_damping_ratios`.
+///
+/// # Example
+///
+/// Rail layer 41.19 kg on 5.340e8 N/m; the contact mode is damped by the
+/// pads and ballast far more than Table 1's 0.0021.
+///
+/// ```
+/// use corrugation::paper::limit_figures::lumped_track;
+/// let p = lumped_track()?;
+/// let rail = p.rail.layers[0];
+/// assert!((rail.mass / 41.19 - 1.0).abs() < 1e-3, "{}", rail.mass);
+/// assert!((rail.stiffness / 5.340e8 - 1.0).abs() < 1e-3, "{}", rail.stiffness);
+/// assert!(p.contact_damping_ratio > 0.01);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
+pub fn lumped_track() -> Result<PhysicalParameters> {
+    let track = Track::example();
+    let (sup, l) = (track.support, track.sleeper_spacing);
+    let s = sup.pad_stiffness / l;
+    let beta = (s / (4.0 * track.rail.bending_stiffness)).powf(0.25);
+    let le = 2.0 / beta;
+    let seats = le / l;
+    let mut p = PhysicalParameters::table1();
+    p.name = Some("lumped 60E1 track".into());
+    let layers = vec![
+        RailLayer {
+            mass: 0.75 * track.rail.mass_per_length * le,
+            stiffness: s * le,
+        },
+        RailLayer {
+            mass: seats * sup.sleeper_mass,
+            stiffness: seats * sup.ballast_stiffness,
+        },
+    ];
+    let k_c = p.contact_at(p.wheel_load)?.contact_stiffness;
+    let chain: Vec<Layer> = layers
+        .iter()
+        .map(|r| Layer {
+            mass: r.mass,
+            stiffness: r.stiffness,
+        })
+        .collect();
+    let modes = chain_modes(p.wheel_mass, k_c, &chain)?;
+    let springs = [k_c, chain[0].stiffness, chain[1].stiffness];
+    let eta = [0.0, sup.pad_loss_factor, sup.ballast_loss_factor];
+    let zeta: Vec<f64> = modes
+        .iter()
+        .map(|m| strain_energy_damping(&m.shape, &springs, &eta))
+        .collect();
+    let contact = (0..modes.len())
+        .max_by(|&a, &b| {
+            modes[a]
+                .wheel_energy_fraction
+                .total_cmp(&modes[b].wheel_energy_fraction)
+        })
+        .unwrap_or(0);
+    p.contact_damping_ratio = zeta[contact];
+    p.rail.mode_damping_ratios = Some(
+        zeta.iter()
+            .enumerate()
+            .filter(|&(i, _)| i != contact)
+            .map(|(_, &z)| z)
+            .collect(),
+    );
+    p.rail.layers = layers;
+    p.validate()?;
+    Ok(p)
+}
+
+/// zeta = (1/2) sum_s eta_s k_s d_s^2 / sum_s k_s d_s^2 for a chain shape
+/// `shape` (wheel first; spring s joins dof s and s + 1, the last one the
+/// ground), d_s the spring's stretch.
+fn strain_energy_damping(shape: &[f64], springs: &[f64], eta: &[f64]) -> f64 {
+    let (mut lossy, mut total) = (0.0, 0.0);
+    for (j, (&k, &e)) in springs.iter().zip(eta).enumerate() {
+        let d = shape[j] - shape.get(j + 1).copied().unwrap_or(0.0);
+        let u = k * d * d;
+        lossy += e * u;
+        total += u;
+    }
+    0.5 * lossy / total
+}
+
 /// Grid and passes of the long run of fig 14b, in whole wavelengths of the
 /// growth peak (so that the peak is a line of the track's and the
 /// window's spectrum: the peak of growth is only about zeta = 0.2 % wide).
@@ -282,6 +446,18 @@ impl LongRunPlan {
     /// 540 wavelengths (40.2 m at 74.5 mm) at 75 points each (0.99 mm),
     /// the last 270 measured, 1,500 passes; quick: 270 wavelengths at 50
     /// points (1.49 mm), the last 135, 1,200 passes.
+    ///
+    /// # Example
+    ///
+    /// 40,500 grid points, 1,500 passes.
+    ///
+    /// ```
+    /// use corrugation::paper::PaperSettings;
+    /// use corrugation::paper::limit_figures::LongRunPlan;
+    /// let p = LongRunPlan::of(&PaperSettings::default());
+    /// assert_eq!(p.length_wavelengths * p.per_wavelength, 40_500);
+    /// assert_eq!(p.passes, 1500);
+    /// ```
     pub fn of(s: &PaperSettings) -> Self {
         if s.quick {
             LongRunPlan {
@@ -304,6 +480,19 @@ impl LongRunPlan {
 /// The initial roughness of fig 14b: one-third-octave bands of centre
 /// 200 mm / 2^(k/3), k = 0..9 (200 mm to 25 mm), each at -40 dB re 1 um
 /// (0.01 um rms; 0.032 um rms in all).
+///
+/// # Example
+///
+/// Ten bands, their rms adding in squares to sqrt(10) 0.01 um = 0.0316 um.
+///
+/// ```
+/// use corrugation::paper::limit_figures::initial_bands;
+/// let bands = initial_bands();
+/// assert_eq!(bands.len(), 10);
+/// let ms: f64 = bands.iter().map(|b| 10f64.powf(b.level_db / 10.0)).sum();
+/// assert!((ms.sqrt() - 0.0316).abs() < 1e-4);
+/// assert!((bands[9].wavelength - 0.025).abs() < 1e-12);
+/// ```
 pub fn initial_bands() -> Vec<RoughnessBand> {
     (0..10)
         .map(|k| RoughnessBand {
@@ -334,6 +523,27 @@ pub struct LongRun {
 /// The long run of `params` (F = [`ACCELERATION`]) with `law` from the
 /// roughness of [`initial_bands`] (seed `seed`) at constant speed, on
 /// `plan` in wavelengths of `wavelength` (m).
+///
+/// # Example
+///
+/// Ten passes of Table 1 (F = 1000) on 60 wavelengths of 74.51 mm at 20
+/// points each: far below the linear limit, the Hertz run follows the
+/// linear one to 1e-4 and its force stays within 1 % of P0.
+///
+/// ```
+/// use corrugation::nonlinear::ContactLaw;
+/// use corrugation::paper::limit_figures::{LongRunPlan, long_run};
+/// use corrugation::physical::PhysicalParameters;
+/// let plan = LongRunPlan { per_wavelength: 20, length_wavelengths: 60, window_wavelengths: 30, passes: 10 };
+/// let p = PhysicalParameters::table1();
+/// let lin = long_run(&p, 0.07451, plan, ContactLaw::Linear, 7)?;
+/// let hz = long_run(&p, 0.07451, plan, ContactLaw::Hertz, 7)?;
+/// assert_eq!(hz.peak_amplitude.len(), 11);
+/// let rel = hz.peak_amplitude[10] / lin.peak_amplitude[10] - 1.0;
+/// assert!(rel.abs() < 1e-4, "{rel}");
+/// assert!(hz.max_force_ratio[10] < 1.01);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn long_run(
     params: &PhysicalParameters,
     wavelength: f64,
@@ -550,6 +760,97 @@ fn sweep_claim(sw: &AmplitudeSweep) -> Claim {
     }
 }
 
+/// Fig 14c: the growth of figs 14a's sine over the closed form's, G /
+/// (|A| - 1), on Table 1 and on the lumped track ([`lumped_track`]).
+fn sites_figure(t1: &AmplitudeSweep, tr: &AmplitudeSweep, count: usize) -> Figure {
+    let mut fig = Figure::new(
+        "fig14c_growth_vs_amplitude_sites",
+        "Fig 14c: growth per pass against amplitude on Table 1 and on a lumped 60E1 track",
+        "log10 of the sine's amplitude a / (1 m)",
+        "growth per pass over the linear closed form, G / (|A| - 1)",
+    );
+    let x: Vec<f64> = t1.amplitudes.iter().map(|a| a.log10()).collect();
+    let sites = [(t1, "table1"), (tr, "lumped 60E1 track")];
+    for (k, (sw, name)) in sites.iter().enumerate() {
+        let ys = |v: &[SineGrowth]| {
+            v.iter()
+                .map(|g| g.growth / sw.closed_form)
+                .collect::<Vec<_>>()
+        };
+        for (j, (law, v)) in [("linear", &sw.linear), ("Hertz", &sw.hertz)]
+            .into_iter()
+            .enumerate()
+        {
+            fig.curves.push(Curve::new(
+                format!("{name}: {law} contact"),
+                x.clone(),
+                ys(v),
+                if j == 0 {
+                    CurveStyle::Dashed
+                } else {
+                    CurveStyle::Line
+                },
+                2 * k + j,
+            ));
+        }
+        fig.curves.push(Curve::new(
+            format!("{name}: linear limit amplitude"),
+            vec![sw.linear_limit_m.log10()],
+            vec![1.0],
+            CurveStyle::Points,
+            2 * k,
+        ));
+        if let Some(a) = sw.ten_percent_m {
+            fig.curves.push(Curve::new(
+                format!("{name}: Hertz 10 % off the linear growth"),
+                vec![a.log10()],
+                vec![1.0 - DIFFERENCE_LIMIT],
+                CurveStyle::Points,
+                2 * k + 1,
+            ));
+        }
+    }
+    fig.note = Some(format!(
+        "real passes, constant speed, a sine at each site's growth peak (table1 {:.2} mm, {:.1} Hz; track {:.2} mm, {:.1} Hz) passed once; {count} amplitudes",
+        1e3 * t1.wavelength_m,
+        t1.frequency_hz,
+        1e3 * tr.wavelength_m,
+        tr.frequency_hz
+    ));
+    fig
+}
+
+fn sites_claim(t1: &AmplitudeSweep, tr: &AmplitudeSweep) -> Claim {
+    let um = |a: Option<f64>| {
+        a.map_or("never in the range".into(), |a| {
+            format!("{:.3} um", 1e6 * a)
+        })
+    };
+    let ratio = |sw: &AmplitudeSweep| sw.ten_percent_m.map(|a| a / sw.linear_limit_m);
+    let fmt = |r: Option<f64>| r.map_or("-".into(), |r| format!("{r:.2} times"));
+    let small = tr.hertz[0].growth / tr.linear[0].growth - 1.0;
+    let within = ratio(tr).is_some_and(|r| (0.2..=5.0).contains(&r));
+    Claim {
+        figure: "fig14c_growth_vs_amplitude_sites".into(),
+        paper_says: "the model is linear, limited to small amplitude corrugation growth".into(),
+        we_find: format!(
+            "on a lumped 60E1 track (the example track's rail, pads, sleepers and ballast under the Winkler length, Table 1's wheel and contact) the growth peak is at {:.2} mm ({:.1} Hz), {:.4e} per real pass (Hertz at 1 nm {:+.1e} relative to the linear); the Hertz and linear growth differ by 10 % at {} ({} its linear limit amplitude {:.3} um), against {} ({} the limit {:.3} um) on Table 1; contact is first lost at {}",
+            1e3 * tr.wavelength_m,
+            tr.frequency_hz,
+            tr.linear[0].growth,
+            small,
+            um(tr.ten_percent_m),
+            fmt(ratio(tr)),
+            1e6 * tr.linear_limit_m,
+            um(t1.ten_percent_m),
+            fmt(ratio(t1)),
+            1e6 * t1.linear_limit_m,
+            um(tr.first_contact_loss_m),
+        ),
+        holds: small.abs() < 1e-3 && within,
+    }
+}
+
 /// What the long run of the Hertz law does past the limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PastTheLimit {
@@ -567,6 +868,35 @@ pub struct PastTheLimit {
 }
 
 /// The rates of the long runs (see [`PastTheLimit`]).
+///
+/// # Example
+///
+/// Runs growing by e^0.01 (linear) and e^0.002 (Hertz, from pass 50) per
+/// pass from 1 nm, against a limit of 1.5 nm: the Hertz run crosses it
+/// after pass 41 (e^0.41 = 1.51), agrees with the linear run exactly up to
+/// pass 20, and its late rate is read back as 0.002.
+///
+/// ```
+/// use corrugation::paper::limit_figures::{LongRun, past_the_limit};
+/// let run = |rate: &dyn Fn(usize) -> f64| {
+///     let a: Vec<f64> = (0..=100).map(|k| 1e-9 * rate(k).exp()).collect();
+///     LongRun {
+///         peak_wavelength: vec![0.07; a.len()],
+///         dominant_wavelength: vec![0.07; a.len()],
+///         rms: a.clone(),
+///         max_force_ratio: vec![1.0; a.len()],
+///         contact_loss_fraction: vec![0.0; a.len()],
+///         peak_amplitude: a,
+///     }
+/// };
+/// let lin = run(&|k| 0.01 * k as f64);
+/// let hz = run(&|k| if k <= 50 { 0.01 * k as f64 } else { 0.5 + 0.002 * (k - 50) as f64 });
+/// let r = past_the_limit(&lin, &hz, 1.5e-9)?;
+/// assert_eq!(r.crossing_pass, Some(41));
+/// assert_eq!(r.early_difference, 0.0);
+/// assert!((r.linear_rate - 0.01).abs() < 1e-12 && (r.late_rate - 0.002).abs() < 1e-12);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn past_the_limit(lin: &LongRun, hz: &LongRun, limit: f64) -> Result<PastTheLimit> {
     let n = hz.peak_amplitude.len() - 1;
     let crossing_pass = hz.peak_amplitude.iter().position(|&a| a > limit);
@@ -647,6 +977,9 @@ pub fn stage(s: &PaperSettings, run: &mut PaperRun) -> Result<()> {
         .push(long_run_claim(&lin, &hz, sw.linear_limit_m, &r));
     run.figures
         .push(long_run_figure(&lin, &hz, sw.linear_limit_m, w, plan)?);
+    let track = amplitude_sweep(&lumped_track()?, SinePlan::of(s), count)?;
+    run.claims.push(sites_claim(&sw, &track));
+    run.figures.push(sites_figure(&sw, &track, count));
     Ok(())
 }
 
