@@ -55,6 +55,41 @@ fn hertz_pass_20_passes(bencher: divan::Bencher) {
     });
 }
 
+/// The Hertz pass, 40 passes in the wavefront over passes
+/// (`NonlinearPass::run_passes`, eight passes side by side; the bits of
+/// 40 single passes).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn hertz_wavefront_40_passes(bencher: divan::Bencher) {
+    let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
+    let z0 = profile();
+    let speeds = vec![1.0; 40];
+    let steps = (z0.len() * speeds.len() * pass.model().modes.len()) as u64;
+    bencher.counter(ItemsCount::new(steps)).bench(|| {
+        pass.run_passes(&speeds, divan::black_box(&z0), ContactLaw::Hertz)
+            .unwrap()
+            .profile
+    });
+}
+
+/// What `simulate --contact hertz --passes 40` runs: 39 passes in the
+/// wavefront, the last with its step-doubling error estimate (counted as
+/// 40 passes' mode-steps).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn hertz_simulate_40_passes_with_error(bencher: divan::Bencher) {
+    let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
+    let z0 = profile();
+    let speeds = vec![1.0; 39];
+    let steps = (z0.len() * 40 * pass.model().modes.len()) as u64;
+    bencher.counter(ItemsCount::new(steps)).bench(|| {
+        let z = pass
+            .run_passes(&speeds, divan::black_box(&z0), ContactLaw::Hertz)
+            .unwrap()
+            .profile;
+        pass.run_pass_with_error(1.0, &z, ContactLaw::Hertz)
+            .unwrap()
+    });
+}
+
 /// The same pass with the linear law (the nonlinear code path without
 /// Newton steps).
 #[divan::bench(sample_count = 5, sample_size = 1)]

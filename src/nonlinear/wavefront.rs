@@ -99,28 +99,35 @@ impl Block<'_> {
     /// Returns b; leaves n in `n_prev`.
     #[inline(always)]
     fn step(&mut self, z: &Lanes, active: &Mask) -> Result<Lanes> {
-        let (c, s) = (&self.c, &mut self.s);
-        let up = s.u_prev;
+        // Each mode's lanes are copied into locals, computed, and stored
+        // back: with no stores between the loads the lanes vectorise.
+        let c = &self.c;
+        let up = self.s.u_prev;
         let mut base = *z;
         for i in 0..c.weights.len() {
             let w = c.weights[i];
-            let (y, v) = (&mut s.y[i], &mut s.v[i]);
+            let (y0, v0) = (self.s.y[i], self.s.v[i]);
+            let (a00, a01, a10, a11) = (c.phi00[i], c.phi01[i], c.phi10[i], c.phi11[i]);
+            let (p0, p1) = (c.bp0[i], c.bp1[i]);
+            let mut y = [0.0; LANES];
+            let mut v = [0.0; LANES];
             for p in 0..LANES {
-                let (y0, v0) = (y[p], v[p]);
-                y[p] = c.phi00[i][p] * y0 + c.phi01[i][p] * v0 + c.bp0[i][p] * up[p];
-                v[p] = c.phi10[i][p] * y0 + c.phi11[i][p] * v0 + c.bp1[i][p] * up[p];
+                y[p] = a00[p] * y0[p] + a01[p] * v0[p] + p0[p] * up[p];
+                v[p] = a10[p] * y0[p] + a11[p] * v0[p] + p1[p] * up[p];
                 base[p] += w * y[p];
             }
+            self.s.y[i] = y;
+            self.s.v[i] = v;
         }
+        let direct = c.direct;
         for p in 0..LANES {
-            base[p] += c.direct[p] * z[p];
+            base[p] += direct[p] * z[p];
         }
         let n = match self.contact {
             ContactLaw::Linear => [0.0; LANES],
             ContactLaw::Hertz => self.solve(&base, active)?,
         };
         let c = &self.c;
-        let s = &mut self.s;
         let mut u = [0.0; LANES];
         for p in 0..LANES {
             u[p] = z[p] + n[p];
@@ -128,13 +135,17 @@ impl Block<'_> {
         let mut b = *z;
         for i in 0..c.weights.len() {
             let w = c.weights[i];
-            let (y, v) = (&mut s.y[i], &mut s.v[i]);
+            let (mut y, mut v) = (self.s.y[i], self.s.v[i]);
+            let (c0, c1) = (c.bc0[i], c.bc1[i]);
             for p in 0..LANES {
-                y[p] += c.bc0[i][p] * u[p];
-                v[p] += c.bc1[i][p] * u[p];
+                y[p] += c0[p] * u[p];
+                v[p] += c1[p] * u[p];
                 b[p] += w * y[p];
             }
+            self.s.y[i] = y;
+            self.s.v[i] = v;
         }
+        let s = &mut self.s;
         s.u_prev = u;
         s.n_prev2 = s.n_prev;
         s.n_prev = n;
@@ -149,12 +160,12 @@ impl Block<'_> {
     fn solve(&self, base: &Lanes, active: &Mask) -> Result<Lanes> {
         let law = &self.pass.law;
         let (d0, inv) = (law.approach, 1.0 / law.approach);
-        let st = &self.s;
-        let sv = &self.c.direct;
+        let (n1, n2) = (self.s.n_prev, self.s.n_prev2);
+        let sv = self.c.direct;
         let mut b = [0.0; LANES];
         let mut done = [false; LANES];
         for p in 0..LANES {
-            b[p] = base[p] + sv[p] * (2.0 * st.n_prev[p] - st.n_prev2[p]);
+            b[p] = base[p] + sv[p] * (2.0 * n1[p] - n2[p]);
             done[p] = !active[p];
         }
         let mut res = [0.0; LANES];
@@ -220,18 +231,21 @@ impl Block<'_> {
     /// z, b and n (the scalar pass's `run_on`), branches as selects.
     #[inline(always)]
     fn outputs(&self, z: &Lanes, b: &Lanes) -> (Lanes, Lanes) {
-        let (law, wear) = (&self.pass.law, &self.pass.wear);
-        let n = &self.s.n_prev;
+        let (law, wear) = (self.pass.law, self.pass.wear);
+        let n = self.s.n_prev;
         let mut force = [0.0; LANES];
         let mut profile = [0.0; LANES];
         let gross = 1.0 / wear.reference;
-        for p in 0..LANES {
-            match self.contact {
-                ContactLaw::Linear => {
+        match self.contact {
+            ContactLaw::Linear => {
+                let kb = self.pass.model.wear_gain;
+                for p in 0..LANES {
                     force[p] = law.load + law.stiffness * b[p];
-                    profile[p] = z[p] + self.pass.model.wear_gain * b[p];
+                    profile[p] = z[p] + kb * b[p];
                 }
-                ContactLaw::Hertz => {
+            }
+            ContactLaw::Hertz => {
+                for p in 0..LANES {
                     let f = (law.load + law.stiffness * (b[p] + n[p])).max(0.0);
                     let f = if b[p] <= -law.approach { 0.0 } else { f };
                     // WearLaw::ratio, as selects.

@@ -1,7 +1,7 @@
 //! Figure 14: where the linear model ends (docs/model.md, "The nonlinear
 //! pass"). Not one of the paper's figures: the paper names its own
 //! limitation ("limited to small amplitude corrugation growth"), and these
-//! figures measure it on Table 1.
+//! figures measure it on Table 1 and on a lumped ballasted track.
 //!
 //! **14a, growth against amplitude.** A sine z = a sin(k x) at the growth
 //! peak's wavelength (k = 2 pi / lambda_peak) is passed once at the mean
@@ -20,6 +20,13 @@
 //! of eq (8) (tested). The amplitude at which the Hertz G differs from the
 //! linear one by 10 % is found by bisection in ln a and put beside the
 //! linear limit Z_lim ([`crate::growth::linear_limit_amplitude`]).
+//!
+//! **14c, on a realistic track.** The sweep of 14a on [`lumped_track`]
+//! (the example 60E1 track's rail, pads, sleepers and ballast lumped
+//! under the wheel) beside Table 1's, each growth over its closed form, and
+//! each site's 10 % amplitude beside its own linear limit. (A track given
+//! by a `[track]` table cannot be run: a Hertz pass needs the open-loop
+//! receptance as passive sections, which this tool does not fit.)
 //!
 //! **14b, a long run.** A random one-third-octave roughness of ~0.03 um
 //! rms, many accelerated passes (F = 1000, as figs 2-7) at constant speed,
@@ -332,11 +339,16 @@ pub fn amplitude_sweep(
 /// and l_e = 2 / beta (0.915 m here); its receptance below the rail-on-pad
 /// resonance w0 = sqrt(s / m') is (1 + (3/4) w^2 / w0^2) / K, which a mass
 /// M on K matches with M = (3/4) m' l_e. So the rail layer is M = 41.2 kg on
-/// K = 5.34e8 N/m, and the sleepers and ballast under the same length l_e
-/// are the second layer: (l_e / L) 140 kg on (l_e / L) 5e7 N/m. The modes
-/// (about 56 Hz, the whole track on the ballast; 160 Hz, the wheel on the
-/// pads; 1.05 kHz, the rail between contact and pads) are where a
-/// ballasted track has them, not Table 1's stiff 5.1 kHz rail.
+/// K = 5.34e8 N/m. At low frequency the sleepers move with the rail over
+/// the longer length l_s = 2 / beta_s of the beam on the pads and ballast
+/// in series (s_s = 1 / (L / k_pad + L / k_ballast), beta_s = (s_s /
+/// (4 EI))^(1/4)): the second layer is (l_s / L) 140 kg of sleepers on the
+/// ballast spring that makes the chain's static stiffness the beam's,
+/// 1 / K_b = 1 / (s_s l_s) - 1 / K (so that 1 / K + 1 / K_b = 1 / (s_s
+/// l_s); tested against the track module's static stiffness). The modes
+/// (the track with the wheel on the ballast near 80 Hz, the wheel on the
+/// pads near 200 Hz, the rail between contact and pads near 1 kHz) are
+/// where a ballasted track has them, not Table 1's stiff 5.1 kHz rail.
 ///
 /// Damping by modal strain energy: zeta_i = (1/2) sum_s eta_s U_s,i /
 /// sum_s U_s,i over the springs s (contact eta = 0, as the track example
@@ -362,20 +374,22 @@ pub fn amplitude_sweep(
 pub fn lumped_track() -> Result<PhysicalParameters> {
     let track = Track::example();
     let (sup, l) = (track.support, track.sleeper_spacing);
+    let ei = track.rail.bending_stiffness;
     let s = sup.pad_stiffness / l;
-    let beta = (s / (4.0 * track.rail.bending_stiffness)).powf(0.25);
-    let le = 2.0 / beta;
-    let seats = le / l;
+    let le = 2.0 / (s / (4.0 * ei)).powf(0.25);
+    let ss = 1.0 / (l / sup.pad_stiffness + l / sup.ballast_stiffness);
+    let ls = 2.0 / (ss / (4.0 * ei)).powf(0.25);
+    let rail_k = s * le;
     let mut p = PhysicalParameters::table1();
     p.name = Some("lumped 60E1 track".into());
     let layers = vec![
         RailLayer {
             mass: 0.75 * track.rail.mass_per_length * le,
-            stiffness: s * le,
+            stiffness: rail_k,
         },
         RailLayer {
-            mass: seats * sup.sleeper_mass,
-            stiffness: seats * sup.ballast_stiffness,
+            mass: ls / l * sup.sleeper_mass,
+            stiffness: 1.0 / (1.0 / (ss * ls) - 1.0 / rail_k),
         },
     ];
     let k_c = p.contact_at(p.wheel_load)?.contact_stiffness;
@@ -986,6 +1000,64 @@ pub fn stage(s: &PaperSettings, run: &mut PaperRun) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Modal strain-energy damping: one spring gives eta / 2; two springs
+    /// with equal strain energy the mean of their eta / 2.
+    #[test]
+    fn strain_energy_damping_weights_the_springs() {
+        assert_eq!(strain_energy_damping(&[2.0], &[5.0], &[0.3]), 0.15);
+        // Shape (1, 0): spring 0 stretched by 1, spring 1 not.
+        assert_eq!(
+            strain_energy_damping(&[1.0, 0.0], &[4.0, 9.0], &[0.2, 1.0]),
+            0.1
+        );
+        // Shape (2, 1): stretches 1 and 1, energies 4 and 4.
+        let z = strain_energy_damping(&[2.0, 1.0], &[4.0, 4.0], &[0.2, 1.0]);
+        assert!((z - 0.3).abs() < 1e-15);
+    }
+
+    /// The lumped track against the track module (a Timoshenko rail on
+    /// discrete supports, an independent model): its static stiffness
+    /// (the layers in series) within 10 % of the track's at midspan and
+    /// above a sleeper; its damping ratios between the pads' and the
+    /// ballast's eta / 2 bounds (0 to 0.5); the rail mode near the track's
+    /// 1 kHz.
+    #[test]
+    fn lumped_track_stands_for_the_example_track() {
+        let p = lumped_track().unwrap();
+        let chain = 1.0 / p.rail.layers.iter().map(|l| 1.0 / l.stiffness).sum::<f64>();
+        let track = Track::example();
+        for x in [0.0, 0.3] {
+            let k = track.static_stiffness(x);
+            eprintln!("x {x}: lumped {chain:.4e}, track {k:.4e}");
+            assert!((chain / k - 1.0).abs() < 0.1, "x = {x}: {chain} {k}");
+        }
+        let d = crate::physical::derive(&p).unwrap();
+        for m in &d.model.modes {
+            eprintln!("{} Hz zeta {}", m.frequency_hz, m.damping_ratio);
+            assert!(m.damping_ratio > 0.0 && m.damping_ratio < 0.5);
+        }
+        let top = d
+            .model
+            .modes
+            .iter()
+            .map(|m| m.frequency_hz)
+            .fold(0.0, f64::max);
+        assert!((700.0..1500.0).contains(&top), "{top}");
+    }
+
+    /// The track's sweep on a coarse grid: the Hertz pass agrees with the
+    /// linear one to 1e-3 at 1 nm and parts by 10 % within a factor 5 of
+    /// the track's own linear limit amplitude.
+    #[test]
+    fn lumped_track_parts_near_its_linear_limit() {
+        let sw = amplitude_sweep(&lumped_track().unwrap(), plan(24), 6).unwrap();
+        let small = sw.hertz[0].growth / sw.linear[0].growth - 1.0;
+        eprintln!("{sw:?}");
+        assert!(small.abs() < 1e-3, "{small}");
+        let r = sw.ten_percent_m.unwrap() / sw.linear_limit_m;
+        assert!((0.2..5.0).contains(&r), "{r}");
+    }
 
     fn plan(per_wavelength: usize) -> SinePlan {
         SinePlan {
