@@ -201,7 +201,7 @@ impl WearLaw {
     ///
     /// Table 1 (q0 = 0.1): at P0 the depth is the steady wear and the
     /// variation zero; at half the load q = 0.2 and the depth is
-    /// f(0.2) / f(0.1) = 2.0541 times it; no contact, no wear.
+    /// f(0.2) / f(0.1) = 2.0573 times it; no contact, no wear.
     ///
     /// ```
     /// use corrugation::nonlinear::WearLaw;
@@ -211,7 +211,7 @@ impl WearLaw {
     /// assert_eq!(w.variation(p.wheel_load), 0.0);
     /// let f = |q: f64| 1.0 - (1.0 - q).sqrt();
     /// let half = w.depth(0.5 * p.wheel_load) / w.steady_wear;
-    /// assert!((half - f(0.2) / f(0.1)).abs() < 1e-12 && (half - 2.0541).abs() < 1e-4);
+    /// assert!((half - f(0.2) / f(0.1)).abs() < 1e-12 && (half - 2.0573).abs() < 1e-4);
     /// assert_eq!(w.depth(0.0), 0.0);
     /// # Ok::<(), corrugation::Error>(())
     /// ```

@@ -366,8 +366,9 @@ impl NonlinearPass {
     ///
     /// Twenty Table 1 passes over a 10 nm sine at 74.5 mm (as in
     /// [`NonlinearPass::run_pass`]'s example): the same profile as twenty
-    /// single passes, bit for bit, and the force of the last pass still
-    /// peaks at 1.0084 P0.
+    /// single passes, bit for bit; over these 0.6 m the force of the last
+    /// pass peaks at 1.0044 P0 (the resonant build-up is shorter than in
+    /// that example's 1.2 m).
     ///
     /// ```
     /// use corrugation::nonlinear::{ContactLaw, NonlinearPass};
@@ -383,7 +384,7 @@ impl NonlinearPass {
     ///     z = pass.run_pass(a, &z, ContactLaw::Hertz)?.profile;
     /// }
     /// assert_eq!(fast.profile, z);
-    /// assert!((fast.max_force_ratio - 1.0084).abs() < 1e-4, "{}", fast.max_force_ratio);
+    /// assert!((fast.max_force_ratio - 1.0044).abs() < 1e-4, "{}", fast.max_force_ratio);
     /// # Ok::<(), corrugation::Error>(())
     /// ```
     pub fn run_passes(&self, speeds: &[f64], input: &[f64], law: ContactLaw) -> Result<PassOutput> {
