@@ -243,10 +243,9 @@ pub struct AmplitudeSweep {
 /// # Example
 ///
 /// Table 1 on a coarse grid (16 points per wavelength) with the two ends
-/// of the range: the
-/// growth peak at 74.51 mm (298.2 Hz), the linear limit amplitude 0.319 um
-/// (P0 / (k_c |1 - D|) at the peak), and the 10 % amplitude of the same
-/// order (between 0.2 and 5 times it).
+/// of the range: the growth peak at 74.51 mm (298.2 Hz), the linear limit
+/// amplitude 0.319 um (P0 / (k_c |1 - D|) at the peak), and the 10 %
+/// amplitude of the same order (between 0.2 and 5 times it).
 ///
 /// ```
 /// use corrugation::paper::limit_figures::{SinePlan, amplitude_sweep};
