@@ -163,3 +163,44 @@ fn simulate_physical_linear_is_the_modal_simulation() {
     ok(&args);
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
 }
+
+/// Eleven passes: the command line runs the first ten in the wavefront
+/// over passes (a block of eight and one of two), and gives the bits of
+/// the library's passes one after another.
+#[test]
+fn simulate_hertz_many_passes_is_pass_after_pass() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.csv");
+    let phys = example();
+    ok(&[
+        "simulate",
+        "--physical",
+        s(&phys),
+        "--contact",
+        "hertz",
+        "--profile",
+        "sine",
+        "--amplitude",
+        "3e-6",
+        "--wavelength",
+        "0.0745",
+        "--length",
+        "0.6",
+        "--passes",
+        "11",
+        "--out",
+        s(&out),
+    ]);
+    let pass = NonlinearPass::new(&PhysicalParameters::table1(), 2e-4).unwrap();
+    let mut z = sine(Grid::from_length(0.6, 2e-4).unwrap(), 3e-6, 0.0745).unwrap();
+    for _ in 0..11 {
+        z = pass.run_pass(1.0, &z, ContactLaw::Hertz).unwrap().profile;
+    }
+    let got: Vec<f64> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(got, z);
+}

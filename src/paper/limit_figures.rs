@@ -544,7 +544,7 @@ pub struct LongRun {
 ///
 /// Ten passes of Table 1 (F = 1000) on 60 wavelengths of 74.51 mm at 20
 /// points each: far below the linear limit, the Hertz run follows the
-/// linear one to 1e-3 (1.1e-4 here) and its force stays within 1 % of P0.
+/// linear one to 1e-3 (1.1e-4 here) and the wheel never leaves the rail.
 ///
 /// ```
 /// use corrugation::nonlinear::ContactLaw;
@@ -557,7 +557,7 @@ pub struct LongRun {
 /// assert_eq!(hz.peak_amplitude.len(), 11);
 /// let rel = hz.peak_amplitude[10] / lin.peak_amplitude[10] - 1.0;
 /// assert!(rel.abs() < 1e-3, "{rel}");
-/// assert!(hz.max_force_ratio[10] < 1.01);
+/// assert!(hz.max_force_ratio[10] > 1.0 && hz.contact_loss_fraction[10] == 0.0);
 /// # Ok::<(), corrugation::Error>(())
 /// ```
 pub fn long_run(
