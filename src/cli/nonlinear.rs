@@ -26,8 +26,10 @@ pub enum ContactArg {
     Hertz,
 }
 
-/// Grid points x passes x modes per second of the nonlinear pass (scalar,
-/// one core; measured about 1.5e8 in the release build, rounded down).
+/// Grid points x passes x modes per second of the nonlinear pass (one
+/// core; the single pass measured about 1.5e8 in the release build, rounded
+/// down; the wavefront over passes that runs all but the last pass is about
+/// 2.5 times faster, so this bounds the time from above).
 const MODE_STEPS_PER_SECOND: f64 = 1e8;
 
 /// Reads the physical parameters of `--physical`.
