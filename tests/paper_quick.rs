@@ -42,7 +42,8 @@ fn quick_paper_run_reproduces_the_trends() {
         .collect();
     for fig in [
         "fig02a", "fig02b", "fig02c", "fig03a", "fig03b", "fig03c", "fig04", "fig05", "fig06",
-        "fig07", "fig08", "fig09", "fig10", "fig11", "fig12", "fig13",
+        "fig07", "fig08", "fig09", "fig10", "fig11", "fig12", "fig13", "fig14a", "fig14b", "fig15",
+        "fig16a", "fig16b", "fig16c", "fig16d", "fig17a", "fig17b", "fig17c",
     ] {
         let stem = stems
             .iter()

@@ -1,5 +1,6 @@
 //! Reproduction of the paper's figures 2-13 and its quantitative claims,
-//! and figure 14 (where the paper's linear model ends).
+//! figure 14 (where the paper's linear model ends) and figures 15-17 (the
+//! paper's study on a real track).
 //!
 //! Each figure is computed into a [`Figure`] (pure data); each claim of the
 //! paper is checked into a [`Claim`] that puts the paper's statement beside
@@ -11,6 +12,8 @@ pub mod growth_figures;
 pub mod limit_figures;
 pub mod profile_figures;
 pub mod report;
+pub mod track_figures;
+pub mod track_plots;
 
 use serde::{Deserialize, Serialize};
 
@@ -105,6 +108,7 @@ pub fn steps() -> Vec<Step> {
         ("figs 2-6: profiles, spectra, peak growth", profiles_step),
         ("fig 7: theory against Monte Carlo", monte_carlo_step),
         ("fig 14: where the linear model ends", limit_figures::stage),
+        ("figs 15-17: the study on a real track", track_plots::stage),
     ]
 }
 
