@@ -124,11 +124,59 @@ fn quick_paper_run_reproduces_the_trends() {
     }
     check_difference_columns(&out, &stems);
     check_log_companions(&out, &stems);
+    check_track_figures(&out);
     // Every claim of the report holds.
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         !report.contains("| **no** |"),
         "a claim does not hold:\n{report}"
+    );
+}
+
+/// Figs 15-17 (the study on a real track) end to end: the discrete
+/// track's G_r at constant speed and at 5 % and the grind-interval factor
+/// in fig 17a-b's CSVs against `growth --physical` on the example file (to
+/// 1e-4 relative: the two tabulate the receptance over different bands),
+/// and fig 16c's constant-speed spectrum never above the searched G_r (to
+/// 1e-4) and within 10 % of it on the quick grid.
+fn check_track_figures(out: &Path) {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/track-60e1-physical.toml"
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args([
+            "growth",
+            "--physical",
+            file,
+            "--dist",
+            "normal",
+            "--std",
+            "0.05",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let num = |k: &str| v[k].as_f64().unwrap();
+    let label = "discrete, midspan, filter on";
+    let a = read_series(&out.join("fig17a_track_growth_vs_std.csv"));
+    let b = read_series(&out.join("fig17b_track_grind_interval_factor.csv"));
+    let at = |s: &[(f64, f64)], x: f64| s.iter().find(|p| (p.0 - x).abs() < 1e-12).unwrap().1;
+    let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+    let g0 = at(&a[label], 0.0);
+    assert!(rel(g0, num("baseline_growth_rate")) < 1e-4, "{g0}");
+    assert!(rel(at(&a[label], 0.05), num("growth_rate")) < 1e-4);
+    assert!(rel(at(&b[label], 0.05), num("grind_interval_factor")) < 1e-4);
+    let c = read_series(&out.join("fig16c_growth_spectrum_discrete.csv"));
+    let top = c["constant speed"]
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::MIN, f64::max);
+    let peak = g0.ln_1p();
+    assert!(
+        top <= peak * (1.0 + 1e-4) && top > 0.9 * peak,
+        "{top} vs {peak}"
     );
 }
 
@@ -194,7 +242,7 @@ fn check_difference_columns(out: &Path, stems: &[String]) {
 /// report shows them and the difference panels.
 fn check_log_companions(out: &Path, stems: &[String]) {
     for fig in [
-        "fig07_", "fig07b", "fig07c", "fig09", "fig11", "fig12", "fig13",
+        "fig07_", "fig07b", "fig07c", "fig09", "fig11", "fig12", "fig13", "fig17b",
     ] {
         let stem = stems.iter().find(|s| s.starts_with(fig)).unwrap();
         let png = std::fs::read(out.join(format!("{stem}_log.png"))).unwrap();
@@ -208,7 +256,8 @@ fn check_log_companions(out: &Path, stems: &[String]) {
         assert!(!out.join(format!("{stem}_log.csv")).exists());
     }
     for fig in [
-        "fig02", "fig03", "fig04", "fig05", "fig06", "fig08", "fig10",
+        "fig02", "fig03", "fig04", "fig05", "fig06", "fig08", "fig10", "fig15", "fig16a", "fig16b",
+        "fig16c", "fig16d", "fig17a", "fig17c",
     ] {
         let stem = stems.iter().find(|s| s.starts_with(fig)).unwrap();
         assert!(!out.join(format!("{stem}_log.png")).exists(), "{stem}");
@@ -216,7 +265,7 @@ fn check_log_companions(out: &Path, stems: &[String]) {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert_eq!(
         md.matches("_log.png)").count(),
-        7,
+        8,
         "log figures in report.md"
     );
     assert_eq!(
@@ -225,7 +274,7 @@ fn check_log_companions(out: &Path, stems: &[String]) {
         "difference panels in report.md"
     );
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert_eq!(html.matches("<details><summary>On a log axis").count(), 7);
+    assert_eq!(html.matches("<details><summary>On a log axis").count(), 8);
 }
 
 #[test]

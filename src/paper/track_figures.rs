@@ -113,14 +113,14 @@ pub fn study_track(support: &str, max_std: f64) -> Result<StudyTrack> {
     let semi_axis = derivation.contact.semi_axis_rolling;
     let widest = SpeedDistribution::Normal { std: max_std };
     let (lo, hi) = band().wheel_band(&widest);
-    let tab = |filter: ContactFilter| -> Result<ReceptanceTransfer> {
-        let mut tf = derivation.transfer.clone().with_filter(filter);
-        let step = tf.grid_step();
-        tf.tabulate(lo, hi, step)?;
-        Ok(tf)
-    };
-    let filtered = tab(ContactFilter::Hertz { semi_axis })?;
-    let unfiltered = tab(ContactFilter::None)?;
+    // The filter is not in the rail's table: tabulate once, for both.
+    let mut filtered = derivation
+        .transfer
+        .clone()
+        .with_filter(ContactFilter::Hertz { semi_axis });
+    let step = filtered.grid_step();
+    filtered.tabulate(lo, hi, step)?;
+    let unfiltered = filtered.clone().with_filter(ContactFilter::None);
     let (support_name, label) = match track.kind {
         SupportKind::Continuous => ("continuous", "continuous".to_string()),
         SupportKind::Discrete => (
@@ -166,13 +166,14 @@ pub struct TrackReceptances {
 /// the one above a sleeper, inside the pinned-pinned band around 1067 Hz.
 /// ```
 /// use corrugation::growth::receptance::Band;
-/// use corrugation::paper::track_figures::{study_track, track_receptances};
-/// let t = study_track("discrete", 0.1)?;
+/// use corrugation::paper::track_figures::track_receptances;
+/// use corrugation::track::{RailSection, Track};
+/// // The example file's track: 60E1 on the example track's seats.
+/// let track = Track { rail: RailSection::named("60E1").unwrap(), ..Track::example() };
 /// let band = Band { fmin_hz: 1000.0, fmax_hz: 1100.0 };
-/// let r = track_receptances(&t.track, &band, 3);
+/// let r = track_receptances(&track, &band, 3);
 /// assert!(r.midspan[0].norm() > 2.0 * r.sleeper[0].norm());
 /// assert!((r.pinned_pinned_hz - 1067.0).abs() < 1.0);
-/// # Ok::<(), corrugation::Error>(())
 /// ```
 pub fn track_receptances(discrete: &Track, band: &Band, points: usize) -> TrackReceptances {
     let f = frequency_grid(band.fmin_hz, band.fmax_hz, points, true);

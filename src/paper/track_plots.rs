@@ -231,7 +231,7 @@ fn spread_claim(st: &TrackStudy) -> Claim {
             100.0 * t1.std[k]
         ),
         we_find: format!(
-            "a spread lengthens it on every track, but far less: {}; the largest factor at {:.0} % of a track with an interior peak is {largest:.2}, {:.0} times less than Table 1's; G_r {} with the spread on every track and filter",
+            "a spread lengthens it on every track, but far less: {}; the largest factor at {:.0} % of a track with an interior peak is {largest:.2}, {:.0} times less than Table 1's; G_r {} with the spread on any track and filter",
             rows.join("; "),
             100.0 * CLAIM_STD,
             table1 / largest,
@@ -295,7 +295,7 @@ fn wavelength_claim(st: &TrackStudy) -> Claim {
             if near(disc.peak_frequency_hz[j]) {
                 ", still near the pinned-pinned frequency"
             } else {
-                ", away from the pinned-pinned frequency: the spread smooths the narrow pinned-pinned peak away and the broad growth near the contact resonance remains"
+                ", away from the pinned-pinned frequency: the spread lowers the narrow pinned-pinned peak below the broad one near the contact resonance, which it barely changes"
             },
             cont.peak_frequency_hz[0],
             mm(cont.peak_frequency_hz[0]),
@@ -318,7 +318,7 @@ fn settings(tracks: &[StudyTrack], run: &mut PaperRun) {
     put(
         "track study (figs 15-17)",
         format!(
-            "examples/track-60e1-physical.toml (embedded): Table 1's wheel ({} wheel), contact and wear on a 60E1 rail on discrete supports, the wheel at {} (the file's contact_position), and the same track on continuous support; k_c = {:.4e} N/m, K_b = {:.4e} per real pass, Hertz semi-axis along the rail a = {:.3} mm; contact filter on (the file's default) and off",
+            "examples/track-60e1-physical.toml (embedded): Table 1's wheel ({}), contact and wear on a 60E1 rail on discrete supports, the wheel at {} (the file's contact_position), and the same track on continuous support; k_c = {:.4e} N/m, K_b = {:.4e} per real pass, Hertz semi-axis along the rail a = {:.3} mm; contact filter on (the file's default) and off",
             d.wheel,
             d.contact_position,
             tf.contact_stiffness(),
