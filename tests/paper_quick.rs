@@ -138,7 +138,9 @@ fn quick_paper_run_reproduces_the_trends() {
 /// in fig 17a-b's CSVs against `growth --physical` on the example file (to
 /// 1e-4 relative: the two tabulate the receptance over different bands),
 /// and fig 16c's constant-speed spectrum never above the searched G_r (to
-/// 1e-4) and within 10 % of it on the quick grid.
+/// 1e-4) and within 30 % of it on the quick grid (100 frequencies, 5 %
+/// apart, against a pinned-pinned peak a few per cent wide; the fine check
+/// is in `tests/paper_track.rs`).
 fn check_track_figures(out: &Path) {
     let file = concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -175,7 +177,7 @@ fn check_track_figures(out: &Path) {
         .fold(f64::MIN, f64::max);
     let peak = g0.ln_1p();
     assert!(
-        top <= peak * (1.0 + 1e-4) && top > 0.9 * peak,
+        top <= peak * (1.0 + 1e-4) && top > 0.7 * peak,
         "{top} vs {peak}"
     );
 }

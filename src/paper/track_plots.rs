@@ -231,7 +231,7 @@ fn spread_claim(st: &TrackStudy) -> Claim {
             100.0 * t1.std[k]
         ),
         we_find: format!(
-            "a spread lengthens it on every track, but far less: {}; the largest factor at {:.0} % of a track with an interior peak is {largest:.2}, {:.0} times less than Table 1's; G_r {} with the spread on any track and filter",
+            "a spread lengthens it on every track with an interior peak, but far less: {}; the largest factor at {:.0} % of a track with an interior peak is {largest:.2}, {:.0} times less than Table 1's; G_r {} with the spread on any track and filter",
             rows.join("; "),
             100.0 * CLAIM_STD,
             table1 / largest,
