@@ -26,11 +26,14 @@ pub enum ContactArg {
     Hertz,
 }
 
-/// Grid points x passes x modes per second of the nonlinear pass (one
-/// core; the single pass measured about 1.5e8 in the release build, rounded
-/// down; the wavefront over passes that runs all but the last pass is about
-/// 2.5 times faster, so this bounds the time from above).
+/// Grid points x passes x modes per second of the single nonlinear pass
+/// (one core; measured about 1.5e8 in the release build, rounded down). It
+/// runs the last pass, three times over with its step-doubling estimate.
 const MODE_STEPS_PER_SECOND: f64 = 1e8;
+
+/// The same for the wavefront over passes that runs all but the last pass
+/// (about 2.5 times the single pass, measured; rounded down).
+const WAVEFRONT_MODE_STEPS_PER_SECOND: f64 = 2e8;
 
 /// Reads the physical parameters of `--physical`.
 fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
@@ -181,7 +184,8 @@ pub fn run(args: &Args) -> Result<()> {
             passes.count()
         ),
         n * (7.0 * 8.0 + 96.0) + 5e7,
-        n * p * pass.model().modes.len() as f64 / MODE_STEPS_PER_SECOND,
+        n * pass.model().modes.len() as f64
+            * (p / WAVEFRONT_MODE_STEPS_PER_SECOND + 3.0 / MODE_STEPS_PER_SECOND),
     )?;
     let speeds = passes.speeds(args)?;
     let last = run_passes(&pass, &speeds, initial.clone())?;
