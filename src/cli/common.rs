@@ -99,6 +99,13 @@ pub const POLICY_FLAGS: &[(&str, &str)] = &[
     ("fmax", "--fmax"),
 ];
 
+/// The command line's flags for the options a fitted model refuses
+/// ([`corrugation::growth::fitted::require_exact`]).
+pub const FITTED_FLAGS: &[(&str, &str)] = &[
+    ("damping_scale", "--damping-scale"),
+    ("independent_modes", "--independent-modes"),
+];
+
 /// `e` with every whole-word field name of `names` replaced by its flag
 /// (`min_ratio = 0.1: ...` -> `--min-ratio = 0.1: ...`).
 pub fn with_flags(e: impl std::fmt::Display, names: &[(&str, &str)]) -> anyhow::Error {

@@ -19,7 +19,7 @@ use corrugation::growth::track_report::{track_growth_report, track_sweep_report}
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 
 use super::budget::BudgetArgs;
-use super::common::{fmt_f64, load_model, read_text, to_json, with_flags};
+use super::common::{FITTED_FLAGS, fmt_f64, load_any_model, read_text, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::response::{TableFormat, deliver};
 use super::track_growth::{self, FilterArg};
@@ -248,9 +248,14 @@ pub struct SweepArgs {
 /// The model with every damping ratio multiplied by `k` (`--damping-scale`),
 /// refused where a damping ratio leaves
 /// [[`MIN_DAMPING_RATIO`], [`MAX_DAMPING_RATIO`]].
-fn scaled_model(base: &ModalModel, k: f64, path: &Path) -> Result<ModalModel> {
+fn scaled_model(base: &ModalModel, k: f64, independent: bool, path: &Path) -> Result<ModalModel> {
     if !(k.is_finite() && k > 0.0) {
         bail!("--damping-scale = {k:?}: must be a finite number > 0");
+    }
+    if base.is_fitted() {
+        corrugation::growth::fitted::require_exact(base, k, independent)
+            .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(e, FITTED_FLAGS)))?;
+        return Ok(base.clone());
     }
     let model = base
         .with_damping_scale(k)
@@ -338,10 +343,10 @@ fn modal_source(
         (Some(m), None) => {
             if track_flags {
                 bail!(
-                    "--contact-filter, --fmin and --fmax apply to --physical FILE with a [track] table, not to --model (a modal model has no contact filter; its search is seeded by its modes)"
+                    "--contact-filter, --fmin and --fmax apply to --physical FILE with a [track] table, not to --model (a modal model has no contact filter; its search is seeded by its modes, a fitted model's by its band)"
                 );
             }
-            Ok((m.clone(), Some(load_model(m)?)))
+            Ok((m.clone(), Some(load_any_model(m)?)))
         }
         (None, Some(p)) => {
             let text = read_text(p)?;
@@ -423,7 +428,7 @@ pub fn run(args: Args) -> Result<()> {
         outputs.input("--speeds-log", log);
     }
     let slot = outputs.optional("--out", args.out.as_deref())?;
-    let mut model = scaled_model(&base, args.damping_scale, &path)?;
+    let mut model = scaled_model(&base, args.damping_scale, args.independent_modes, &path)?;
     let chosen = choose(&args, model.mean_speed)?;
     let request = chosen.apply(
         args.dist.dist_name(),
@@ -562,7 +567,7 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         &path,
     );
     let slot = outputs.optional("--out", args.out.as_deref())?;
-    let model = scaled_model(&base, args.damping_scale, &path)?;
+    let model = scaled_model(&base, args.damping_scale, args.independent_modes, &path)?;
     let n = args.points as f64;
     let threads = rayon::current_num_threads().max(1) as f64;
     args.budget.check(

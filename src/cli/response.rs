@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
+use corrugation::growth::fitted::FittedModelReport;
 use corrugation::growth::receptance::Band;
 use corrugation::growth::track_report::TrackModelReport;
 use corrugation::pass::transfer::{PassTransfer, linear_grid};
@@ -12,7 +13,7 @@ use corrugation::physical::track::TrackDerivation;
 use serde::Serialize;
 
 use super::budget::BudgetArgs;
-use super::common::{emit, fmt_f64, load_model, read_text, to_json};
+use super::common::{FITTED_FLAGS, emit, fmt_f64, load_any_model, read_text, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::track_growth::{self, FilterArg};
 
@@ -103,9 +104,18 @@ struct Response {
     frequency_hz: Vec<f64>,
     wavelength_m: Vec<f64>,
     log_gain: Vec<f64>,
-    /// With a track: what the response used (no table: direct receptances).
+    /// With a track: what the response used (no table: direct receptances);
+    /// with a fitted model: its form and the evaluated band.
     #[serde(skip_serializing_if = "Option::is_none")]
-    model: Option<TrackModelReport>,
+    model: Option<ModelUsed>,
+}
+
+/// The `model` of the response's JSON.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum ModelUsed {
+    Track(Box<TrackModelReport>),
+    Fitted(FittedModelReport),
 }
 
 /// Time of `response` on a track, seconds per frequency: one driving-point
@@ -129,7 +139,15 @@ fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
                     "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
                 );
             }
-            Ok(("--model", m.clone(), Source::Modal(load_model(m)?)))
+            let model = load_any_model(m)?;
+            corrugation::growth::fitted::require_exact(&model, 1.0, args.independent_modes)
+                .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(e, FITTED_FLAGS)))?;
+            // A fitted model holds on its band only: every frequency times
+            // the speed ratio must lie in it.
+            PassTransfer::new(&model)
+                .check_band([args.fmin, args.fmax], [args.speed_ratio; 2])
+                .map_err(|e| anyhow!("{}: {e}", m.display()))?;
+            Ok(("--model", m.clone(), Source::Modal(model)))
         }
         (None, Some(p)) => {
             let text = read_text(p)?;
@@ -230,7 +248,12 @@ pub fn run(args: Args) -> Result<()> {
                     }
                 })
                 .collect();
-            (log_gain, model.mean_speed, None)
+            let band = Band {
+                fmin_hz: args.fmin,
+                fmax_hz: args.fmax,
+            };
+            let fitted = FittedModelReport::of(model, &band).map(ModelUsed::Fitted);
+            (log_gain, model.mean_speed, fitted)
         }
         Source::Track(d) => {
             use rayon::prelude::*;
@@ -244,7 +267,11 @@ pub fn run(args: Args) -> Result<()> {
                 fmax_hz: args.fmax,
             };
             let report = TrackModelReport::of(d, tf, None, &band);
-            (log_gain, tf.mean_speed(), Some(report))
+            (
+                log_gain,
+                tf.mean_speed(),
+                Some(ModelUsed::Track(Box::new(report))),
+            )
         }
     };
     if let Some(k) = log_gain.iter().position(|g| !g.is_finite()) {

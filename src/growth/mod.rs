@@ -38,6 +38,7 @@
 //! 100 times the smallest damping ratio. A result that cannot meet its
 //! tolerance is refused with [`Error::Accuracy`].
 
+pub mod fitted;
 pub mod limit;
 pub(crate) mod peak;
 pub(crate) mod quadrature;
@@ -591,7 +592,10 @@ pub struct GrowthResult {
 /// with [`Error::Accuracy`] if a positive maximum is at the edge of the
 /// searched range or the quadrature cannot meet its tolerance; a model in
 /// which nothing grows anywhere gets its supremum (<= 0) with
-/// [`GrowthResult::peak_at_search_edge`] set.
+/// [`GrowthResult::peak_at_search_edge`] set. A fitted model (the section
+/// form) has no modes to seed this search: it is searched over the part of
+/// its band every speed ratio keeps inside the band, refused where there is
+/// none ([`fitted`]).
 ///
 /// # Example
 ///
@@ -616,6 +620,9 @@ pub fn growth_rate(
     opts: &GrowthOptions,
 ) -> Result<GrowthResult> {
     model.validate()?;
+    if model.is_fitted() {
+        return fitted::growth_rate_fitted(model, dist, opts);
+    }
     let tf = PassTransfer::new(model);
     let avg = Averager::new(&tf, dist, opts)?;
     let scan = GridScan::run(&avg, model)?;

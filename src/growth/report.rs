@@ -10,6 +10,7 @@
 
 use serde::Serialize;
 
+use super::fitted::{FittedModelReport, require_exact, search_band};
 use super::limit::{LinearLimitKeys, SweepLimitKeys, linear_limit_amplitude};
 use super::{
     GrowthOptions, ModeCoupling, SpreadMeasure, Sweep, grind_interval_factor, growth_rate, sweep,
@@ -121,6 +122,10 @@ pub struct GrowthReport {
     pub width95: f64,
     /// Mean speed of the model used, m/s.
     pub mean_speed: f64,
+    /// A fitted model's form and the searched band (absent for the mode
+    /// form).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<FittedModelReport>,
     /// The model's own mean speed, where an observed log replaced it, m/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub model_mean_speed: Option<f64>,
@@ -168,6 +173,8 @@ pub fn growth_report(
     dist: &SpeedDistribution,
     request: &GrowthRequest,
 ) -> Result<GrowthReport> {
+    require_exact(model, request.damping_scale, request.independent_modes)?;
+    let band = search_band(model, dist)?;
     let opts = options_for(request.independent_modes);
     let result = growth_rate(model, dist, &opts)?;
     let baseline = growth_rate(model, &SpeedDistribution::Constant, &opts)?;
@@ -190,6 +197,7 @@ pub fn growth_report(
         variance: result.variance,
         width95: result.width95,
         mean_speed: model.mean_speed,
+        model: band.and_then(|b| FittedModelReport::of(model, &b)),
         model_mean_speed: request.model_mean_speed,
         speeds_count: request.speeds_count,
         damping_scale: request.damping_scale,
@@ -264,6 +272,10 @@ pub struct SweepReport {
     /// Where the linear model ends at each point's peak.
     #[serde(flatten)]
     pub linear_limit: SweepLimitKeys,
+    /// A fitted model's form and the band searched at the widest point
+    /// (absent for the mode form).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<FittedModelReport>,
 }
 
 /// The sweep of `points` spreads of `measure` from 0 to `max_spread` for
@@ -302,8 +314,16 @@ pub fn sweep_report(
             "a sweep needs a family with a spread: normal, uniform or triangular",
         ));
     }
+    require_exact(model, damping_scale, independent_modes)?;
     let opts = options_for(independent_modes);
     let s = sweep(model, family, measure, max_spread, points, &opts)?;
+    let widest = match s.std.last() {
+        Some(&std) if model.is_fitted() => {
+            let d = SpeedDistribution::symmetric(family, Spread::Std(std))?;
+            search_band(model, &d)?.and_then(|b| FittedModelReport::of(model, &b))
+        }
+        _ => None,
+    };
     let reasons = s
         .log_gain_peak
         .iter()
@@ -312,6 +332,7 @@ pub fn sweep_report(
     let linear_limit = sweep_limits(model, family, &s);
     Ok(SweepReport {
         linear_limit,
+        model: widest,
         dist: family_name(family),
         spread_measure: measure_name(measure),
         damping_scale,

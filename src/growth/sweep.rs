@@ -147,6 +147,10 @@ pub fn sweep_at(
             SpeedDistribution::symmetric(family, spread)
         })
         .collect::<Result<_>>()?;
+    // A fitted model: every point's band checked before any work.
+    for d in &dists {
+        super::fitted::search_band(model, d)?;
+    }
     let baseline = growth_rate(model, &SpeedDistribution::Constant, opts)?;
     let results: Vec<GrowthResult> = dists
         .par_iter()
