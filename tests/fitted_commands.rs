@@ -1,0 +1,279 @@
+//! `growth`, `sweep` and `response` on a fitted model (`--model FILE` in
+//! the `[[section]]` form, written by `corrugation model --physical`)
+//! against the same commands on the physical file directly.
+//!
+//! The bound: the fitted model's A differs from the direct one by
+//! A_fit - A = -K_b H(k)^2 (D_fit - D), and |D_fit - D| <= e M on the band
+//! at the fitted samples (e = `fit_error`, M = max |1 - D| over the
+//! samples), about 1.5 e M between them (tests/fitmodel.rs). With
+//! H^2 <= 1 and |A| = 1 + O(K_b),
+//!
+//!     |ln|A_fit| - ln|A|| <= delta = 1.5 K_b M e (1 + 2 K_b),
+//!
+//! at every frequency and speed ratio inside the band; ln g = E[ln|A|] is
+//! an average of such values, and the maximum of a function moved by at
+//! most delta moves by at most delta, so |d ln g_peak| <= delta, and
+//! G_r = expm1(ln g) to delta (1 + G_r). Both sides carry their
+//! quadrature error (at most `error_estimate` each), added to the
+//! tolerance. The peak frequency: near an interior peak ln g = L -
+//! c (ln f - ln f0)^2 / 2, and a perturbation of at most delta moves the
+//! maximiser by at most 2 sqrt(delta / c) in ln f; with c >= L / zeta^2 for
+//! a resonance of damping zeta, |d ln f| <= 2 zeta sqrt(delta / L); we take
+//! zeta <= 0.5 (a wide resonance: the loss factors of the example are 0.02
+//! to 0.25) and check |d ln f| <= sqrt(delta / L) (plus the maximiser's own
+//! location error, 1e-4).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+use corrugation::fit::pass_dynamics_samples;
+use corrugation::physical::track::derive_track;
+use serde_json::Value;
+
+const EXAMPLE: &str = include_str!("../examples/track-60e1-physical.toml");
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_corrugation"))
+}
+
+fn example_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/track-60e1-physical.toml")
+}
+
+/// The example file's fitted model over 20-3000 Hz, with the filter (as
+/// written) and without (its `contact_filter` lines removed), in a
+/// directory kept for the test process.
+struct Fitted {
+    _dir: tempfile::TempDir,
+    with_filter: PathBuf,
+    without_filter: PathBuf,
+    physical_no_filter: PathBuf,
+}
+
+fn fitted() -> &'static Fitted {
+    static F: OnceLock<Fitted> = OnceLock::new();
+    F.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let with_filter = dir.path().join("fit.toml");
+        let out = bin()
+            .args(["model", "--physical"])
+            .arg(example_path())
+            .args([
+                "--fmin", "20", "--fmax", "3000", "--format", "toml", "--out",
+            ])
+            .arg(&with_filter)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(&with_filter).unwrap();
+        assert!(text.contains("contact_filter = \"hertz\""), "{text}");
+        let plain: String = text
+            .lines()
+            .filter(|l| !l.starts_with("contact_filter") && !l.starts_with("contact_semi_axis"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let without_filter = dir.path().join("fit-none.toml");
+        std::fs::write(&without_filter, plain).unwrap();
+        let physical_no_filter = example_path();
+        Fitted {
+            _dir: dir,
+            with_filter,
+            without_filter,
+            physical_no_filter,
+        }
+    })
+}
+
+fn json(args: &[&str], files: &[(&str, &Path)]) -> Value {
+    let mut c = bin();
+    c.args(args);
+    for (flag, p) in files {
+        c.arg(flag).arg(p);
+    }
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// delta of the module documentation for a fitted model file.
+fn delta(model: &Path) -> f64 {
+    let m =
+        corrugation::ModalModel::from_toml_str(&std::fs::read_to_string(model).unwrap()).unwrap();
+    let d = derive_track(EXAMPLE, None, None).unwrap();
+    let (_, samples) = pass_dynamics_samples(&d.transfer, [20.0, 3000.0], 400).unwrap();
+    let big_m = samples.iter().map(|v| (1.0 - v).norm()).fold(0.0, f64::max);
+    let kb = m.wear_gain;
+    1.5 * kb * big_m * m.fit_error.unwrap() * (1.0 + 2.0 * kb)
+}
+
+fn f(v: &Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("{key} in {v}"))
+}
+
+/// ln g and the peak of `fit` against `direct` (module documentation).
+fn check_growth(fit: &Value, direct: &Value, delta: f64, what: &str) {
+    let (a, b) = (f(fit, "log_gain_peak"), f(direct, "log_gain_peak"));
+    let tol = delta + f(fit, "error_estimate") + f(direct, "error_estimate");
+    assert!(
+        (a - b).abs() <= tol,
+        "{what}: ln g {a:e} vs {b:e}, tol {tol:e}"
+    );
+    let (ga, gb) = (f(fit, "growth_rate"), f(direct, "growth_rate"));
+    assert!(
+        (ga - gb).abs() <= tol * (1.0 + gb.abs()),
+        "{what}: G_r {ga:e} vs {gb:e}"
+    );
+    let df = (f(fit, "peak_frequency_hz") / f(direct, "peak_frequency_hz")).ln();
+    let ftol = (delta / b.abs()).sqrt() + 1e-4;
+    assert!(df.abs() <= ftol, "{what}: d ln f {df:e} vs {ftol:e}");
+}
+
+/// `growth` on the fitted example track against `growth --physical`, with
+/// the filter (constant speed and a 5 % normal spread: interior peaks) and
+/// without (constant speed: both search 20-3000 Hz; with the spread the
+/// direct search is given the fitted model's reported search band).
+#[test]
+fn growth_on_the_fitted_track_matches_the_direct_track() {
+    let fx = fitted();
+    for (model, filter) in [(&fx.with_filter, "hertz"), (&fx.without_filter, "none")] {
+        let dl = delta(model);
+        for dist in [
+            ["--dist", "constant", "--std", "0"],
+            ["--dist", "normal", "--std", "0.05"],
+        ] {
+            let dist: &[&str] = if dist[1] == "constant" {
+                &dist[..2]
+            } else {
+                &dist
+            };
+            let mut args = vec!["growth", "--format", "json"];
+            args.extend_from_slice(dist);
+            let fit = json(&args, &[("--model", model)]);
+            let m = &fit["model"];
+            assert_eq!(m["form"], "fitted");
+            assert_eq!(m["contact_filter"], filter);
+            assert!(m["order"].as_u64().unwrap() >= 2, "{m}");
+            assert_eq!(m["fit_band_hz"][1].as_f64(), Some(3000.0));
+            let mut dargs = args.clone();
+            dargs.extend(["--contact-filter", filter]);
+            let (lo, hi) = (
+                m["search_fmin_hz"].as_f64().unwrap().to_string(),
+                m["search_fmax_hz"].as_f64().unwrap().to_string(),
+            );
+            if filter == "none" {
+                dargs.extend(["--fmin", lo.as_str(), "--fmax", hi.as_str()]);
+            }
+            let direct = json(&dargs, &[("--physical", &fx.physical_no_filter)]);
+            if filter == "hertz" {
+                assert!(
+                    !fit["peak_at_search_edge"].as_bool().unwrap_or(false),
+                    "{fit}"
+                );
+                check_growth(&fit, &direct, dl, &format!("{filter} {dist:?}"));
+            } else {
+                // Without the filter the supremum lies at the top of the
+                // band in both: the same edge value, to the same bound.
+                assert_eq!(fit["peak_at_search_edge"], true, "{fit}");
+                assert_eq!(direct["peak_at_edge"], "fmax", "{direct}");
+                let (a, b) = (f(&fit, "log_gain_peak"), f(&direct, "log_gain_peak"));
+                let tol = dl + f(&fit, "error_estimate") + f(&direct, "error_estimate");
+                assert!((a - b).abs() <= tol, "{dist:?}: {a:e} vs {b:e} ({tol:e})");
+            }
+        }
+    }
+}
+
+/// `sweep` on the fitted model (filter on) against `sweep --physical`,
+/// three points of a normal spread to 5 %: each point to the bound.
+#[test]
+fn sweep_on_the_fitted_track_matches_the_direct_track() {
+    let fx = fitted();
+    let dl = delta(&fx.with_filter);
+    let args = [
+        "sweep",
+        "--dist",
+        "normal",
+        "--std-max",
+        "0.05",
+        "--points",
+        "3",
+        "--format",
+        "json",
+    ];
+    let fit = json(&args, &[("--model", &fx.with_filter)]);
+    let direct = json(&args, &[("--physical", &fx.physical_no_filter)]);
+    assert_eq!(fit["model"]["form"], "fitted");
+    for k in 0..3 {
+        let point = |v: &Value| {
+            serde_json::json!({
+                "log_gain_peak": v["log_gain_peak"][k],
+                "growth_rate": v["growth_rate"][k],
+                "error_estimate": v["error_estimate"][k],
+                "peak_frequency_hz": v["peak_frequency_hz"][k],
+            })
+        };
+        check_growth(&point(&fit), &point(&direct), dl, &format!("point {k}"));
+    }
+}
+
+/// `response` on the fitted model against `response --physical`: ln|A| at
+/// 300 frequencies from 25 to 2500 Hz at speed ratio 1.1, each within
+/// delta; the JSON names the form.
+#[test]
+fn response_on_the_fitted_track_matches_the_direct_track() {
+    let fx = fitted();
+    let dl = delta(&fx.with_filter);
+    let args = [
+        "response",
+        "--fmin",
+        "25",
+        "--fmax",
+        "2500",
+        "--points",
+        "300",
+        "--speed-ratio",
+        "1.1",
+        "--format",
+        "json",
+    ];
+    let fit = json(&args, &[("--model", &fx.with_filter)]);
+    let direct = json(&args, &[("--physical", &fx.physical_no_filter)]);
+    assert_eq!(fit["model"]["form"], "fitted");
+    let (a, b) = (
+        fit["log_gain"].as_array().unwrap(),
+        direct["log_gain"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), 300);
+    for (x, y) in a.iter().zip(b) {
+        let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+        assert!((x - y).abs() <= dl, "{x:e} vs {y:e} ({dl:e})");
+    }
+}
+
+/// Options that need modes are refused on a fitted model, naming the flag.
+#[test]
+fn modal_options_are_refused_on_a_fitted_model() {
+    let fx = fitted();
+    for extra in [["--damping-scale", "2"], ["--independent-modes", ""]] {
+        let mut c = bin();
+        c.args([
+            "growth", "--dist", "constant", "--format", "json", "--model",
+        ]);
+        c.arg(&fx.with_filter);
+        c.args(extra.iter().filter(|s| !s.is_empty()));
+        let out = c.output().unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains(extra[0]), "{e}");
+        assert!(out.stdout.is_empty());
+    }
+}
