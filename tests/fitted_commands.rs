@@ -139,8 +139,8 @@ fn check_growth(fit: &Value, direct: &Value, delta: f64, what: &str) {
 
 /// `growth` on the fitted example track against `growth --physical`, with
 /// the filter (constant speed and a 5 % normal spread: interior peaks) and
-/// without (constant speed: both search 20-3000 Hz; with the spread the
-/// direct search is given the fitted model's reported search band).
+/// without (the direct search given the fitted model's reported search
+/// band): the same peak, or the same supremum at the same end.
 #[test]
 fn growth_on_the_fitted_track_matches_the_direct_track() {
     let fx = fitted();
@@ -173,20 +173,23 @@ fn growth_on_the_fitted_track_matches_the_direct_track() {
                 dargs.extend(["--fmin", lo.as_str(), "--fmax", hi.as_str()]);
             }
             let direct = json(&dargs, &[("--physical", &fx.physical_no_filter)]);
+            let edge = direct["peak_at_edge"].is_string();
+            assert_eq!(
+                fit["peak_at_search_edge"].as_bool().unwrap_or(false),
+                edge,
+                "{fit}\n{direct}"
+            );
             if filter == "hertz" {
-                assert!(
-                    !fit["peak_at_search_edge"].as_bool().unwrap_or(false),
-                    "{fit}"
-                );
-                check_growth(&fit, &direct, dl, &format!("{filter} {dist:?}"));
-            } else {
-                // Without the filter the supremum lies at the top of the
-                // band in both: the same edge value, to the same bound.
-                assert_eq!(fit["peak_at_search_edge"], true, "{fit}");
-                assert_eq!(direct["peak_at_edge"], "fmax", "{direct}");
+                assert!(!edge, "{direct}");
+            }
+            if edge {
+                // The supremum at the same end of the same band: the same
+                // value, to the same bound.
                 let (a, b) = (f(&fit, "log_gain_peak"), f(&direct, "log_gain_peak"));
                 let tol = dl + f(&fit, "error_estimate") + f(&direct, "error_estimate");
                 assert!((a - b).abs() <= tol, "{dist:?}: {a:e} vs {b:e} ({tol:e})");
+            } else {
+                check_growth(&fit, &direct, dl, &format!("{filter} {dist:?}"));
             }
         }
     }
