@@ -160,7 +160,7 @@ pub fn require_exact(
 /// let dist = SpeedDistribution::Uniform { lower: 0.9, upper: 1.1 };
 /// let b = search_band(&m, &dist)?.unwrap();
 /// assert!((b.fmin_hz - 20.0 / 0.9).abs() < 1e-12 && (b.fmax_hz - 3000.0 / 1.1).abs() < 1e-9);
-/// let wide = SpeedDistribution::Uniform { lower: 0.05, upper: 1.95 };
+/// let wide = SpeedDistribution::Uniform { lower: 0.01, upper: 1.99 };
 /// let e = search_band(&m, &wide).unwrap_err().to_string();
 /// assert!(e.contains("[20, 3000] Hz"), "{e}");
 /// # Ok::<(), corrugation::Error>(())
@@ -252,12 +252,13 @@ mod tests {
     use super::*;
     use crate::growth::growth_rate;
 
-    /// The example model written as its own sections (exact: the same A,
-    /// to rounding) gives the mode-seeded search's G_r and peak: G_r to
-    /// 1e-6 relative (the two quadratures' tolerances, 1e-8 K_b and
-    /// 1e-11 of the resonant gain, against G_r ~ 100 K_b), the peak to
-    /// 1e-4 relative (a maximiser is located to about the square root of
-    /// its value's precision), at constant speed and under a 5 % spread.
+    /// The Table 1 model written as its own sections (exact: the same A,
+    /// to rounding) gives the mode-seeded search's G_r and peak: G_r within
+    /// the sum of the two searches' error bounds (the band search's holds
+    /// twice the error of its cheap scan at the refined point, which
+    /// dominates where a resonance is narrower than its panels of 0.02 in
+    /// x), the peak to what that bound allows a flat maximum (below), at
+    /// constant speed and under a 5 % spread.
     #[test]
     fn sections_of_a_modal_model_give_its_growth() {
         let model = crate::physical::table1_model();
@@ -273,10 +274,19 @@ mod tests {
             let a = growth_rate(&model, &dist, &opts).unwrap();
             let b = growth_rate(&fitted, &dist, &opts).unwrap();
             assert!(!b.peak_at_search_edge);
-            let rel = b.growth_rate / a.growth_rate - 1.0;
-            assert!(rel.abs() < 1e-6, "{dist:?}: {rel:e}");
-            let df = b.peak_frequency_hz / a.peak_frequency_hz - 1.0;
-            assert!(df.abs() < 1e-4, "{dist:?}: {df:e}");
+            // Each search's own error bound (the band search's includes
+            // twice its scan's error at the refined point).
+            let tol = a.error_estimate + b.error_estimate + 1e-9 * a.growth_rate;
+            let d = b.growth_rate - a.growth_rate;
+            assert!(d.abs() <= tol, "{dist:?}: {d:e} vs {tol:e}");
+            // Near the peak ln g = L - c (ln f - ln f0)^2 / 2 with c >= L / w^2,
+            // w the peak's width in ln f (at most the largest damping ratio,
+            // 0.01, plus the spread): values within tol move the maximiser
+            // by at most 2 w sqrt(tol / L) in ln f (plus 1e-4 for Brent's stop).
+            let w = 0.01 + dist.std();
+            let ftol = 2.0 * w * (tol / a.log_gain_peak).sqrt() + 1e-4;
+            let df = (b.peak_frequency_hz / a.peak_frequency_hz).ln();
+            assert!(df.abs() <= ftol, "{dist:?}: {df:e} vs {ftol:e} ({tol:e})");
         }
         let indep = GrowthOptions {
             coupling: ModeCoupling::Independent,
