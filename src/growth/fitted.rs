@@ -18,7 +18,7 @@
 //!   zeta_min = min over the fitted poles p whose natural frequency |p| / 2 pi
 //!   lies in the band of -Re p / |p| (a real pole counts as zeta = 1): a
 //!   third of the narrowest resonance the fit holds, as the modal search's
-//!   [`super::peak::GRID_FRACTION`] (and, for a normal spread, at least
+//!   grid fraction 1/3 (and, for a normal spread, at least
 //!   sigma / 6, as on a track);
 //! * the best grid point is refined by Brent's method on its bracketing
 //!   interval ([`growth_rate_on`]); where it lies at an end of the range,
