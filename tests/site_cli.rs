@@ -458,7 +458,7 @@ fn the_library_assessment_is_what_the_command_prints() {
     );
     assert_eq!(
         printed["optimal"]["policy"]["iterations"].as_u64(),
-        Some(a.optimal.policy.iterations as u64)
+        Some(a.optimal.policy.iterations() as u64)
     );
 }
 

@@ -256,12 +256,16 @@ pub fn run(args: Args) -> Result<()> {
         ]),
         None => None,
     };
-    let e = estimate_work(&inputs).map_err(|e| with_flags(e, POLICY_FLAGS))?;
-    args.budget.check(
-        &format!("the site assessment, with {}", describe(&e.policy)),
-        e.bytes,
-        estimated_seconds(e.log_gain_evaluations, e.simplex_work),
-    )?;
+    // A track has no modes to size the work by: its assessment is not
+    // estimated (the track's G_r is tens of ms; see docs/formats.md).
+    if !inputs.model.is_track() {
+        let e = estimate_work(&inputs).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+        args.budget.check(
+            &format!("the site assessment, with {}", describe(&e.policy)),
+            e.bytes,
+            estimated_seconds(e.log_gain_evaluations, e.simplex_work),
+        )?;
+    }
     let assessment = assess_with_spinner(&inputs)?;
     let text = to_json(&assessment.to_value())?;
     let Some([json, report, png]) = slots else {
@@ -483,11 +487,11 @@ fn growth_md(a: &SiteAssessment, s: &mut String) {
             finite_or_nan(f)
         ));
     }
-    let policy = &p.policy;
+    let policy = p.policy.summary();
     s.push_str(&format!(
         "\nThe optimal policy (speed ratios {} to {}, mean kept) has a growth peak {}x lower than the observed speeds. It minimises the peak of g(w) (minimax), which flattens g(w) across a band of wavelengths; the time to a limit depends also on where the measured roughness lies in that band, so it can improve by less than this ratio.\n\n",
-        sig3(Some(policy.limits.min_ratio)),
-        sig3(Some(policy.limits.max_ratio)),
+        sig3(Some(policy.ratio_range.0)),
+        sig3(Some(policy.ratio_range.1)),
         sig3(p.improvement_over_observed)
     ));
     s.push_str("Conventional distributions within the same limits:\n\n| distribution | G_r | grind-interval factor |\n|---|---|---|\n");
@@ -496,17 +500,17 @@ fn growth_md(a: &SiteAssessment, s: &mut String) {
         sig3(Some(policy.growth_rate)),
         sig3(policy.grind_interval_factor)
     ));
-    for x in &policy.comparisons {
+    for (name, feasible, growth_rate, factor) in &policy.comparisons {
         s.push_str(&format!(
             "| {}{} | {} | {} |\n",
-            x.name,
-            if x.feasible {
+            name,
+            if *feasible {
                 ""
             } else {
                 " (outside the limits)"
             },
-            sig3(Some(x.growth_rate)),
-            sig3(x.grind_interval_factor)
+            sig3(Some(*growth_rate)),
+            sig3(*factor)
         ));
     }
     s.push('\n');

@@ -5,18 +5,23 @@
 //! docs/model.md, "Site assessment".
 
 use crate::error::{Error, Result, require_positive};
-use crate::growth::{GrowthOptions, GrowthResult, grind_interval_factor, growth_rate};
-use crate::modal::ModalModel;
+use crate::growth::receptance::{Band, growth_rate_on};
+use crate::growth::track_report::{TrackModelReport, tabulated};
+use crate::growth::{GrowthOptions, grind_interval_factor, growth_rate};
+use crate::optimize::track::optimal_track_policy;
 use crate::optimize::{
-    self, Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, SpeedMixture, settings_from,
+    self, OptimizeSettings, PolicyFlags, PolicyLimits, SpeedMixture, settings_from,
 };
 use crate::pass::PassTransfer;
+use crate::physical::track::TrackDerivation;
 use crate::roughness::{Profile, ThirdOctaveBand};
 use crate::speed::SpeedDistribution;
 
 use super::forecast::{Rates, forecast, report_mm};
+use super::dynamics::{SiteDynamics, SiteTransfer};
 use super::report::{
     ConstantSpeedGrowth, CurveState, LimitsFrom, ObservedGrowth, OptimalGrowth, SiteAssessment,
+    SitePolicyReport,
 };
 use super::screen::{Screened, screen};
 
@@ -72,8 +77,9 @@ pub struct SitePolicy {
 /// The inputs of a site assessment, parsed and in SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SiteInputs {
-    /// The modal model; its mean speed is replaced by the observed mean.
-    pub model: ModalModel,
+    /// The model (modal, or a track); its mean speed is replaced by the
+    /// observed mean.
+    pub model: SiteDynamics,
     /// Observed pass speeds, m/s (at least two, each > 0), in log order.
     /// Rows far from the bulk are left out of every result (see the
     /// module documentation of [`crate::site`], "Measured data").
@@ -105,9 +111,9 @@ impl SiteInputs {
     /// Inputs with the command line's defaults: no profile and no limit,
     /// depth band 10-100 mm, contact length 12.5 mm (twice Table 1's Hertz
     /// semi-axis), horizon 50 years, policy within the observed range.
-    pub fn new(model: ModalModel, speeds: Vec<f64>, passes_per_day: f64) -> Self {
+    pub fn new(model: impl Into<SiteDynamics>, speeds: Vec<f64>, passes_per_day: f64) -> Self {
         SiteInputs {
-            model,
+            model: model.into(),
             speeds,
             speed_rows: Vec::new(),
             profile: None,
@@ -230,15 +236,27 @@ pub(super) fn in_context(e: Error, context: &str) -> Error {
     }
 }
 
+/// A growth peak: G_r, ln g, its error bound, frequency and wavelength.
+struct Peak {
+    growth_rate: f64,
+    log_gain_peak: f64,
+    error_estimate: f64,
+    peak_frequency_hz: f64,
+    peak_wavelength_m: f64,
+}
+
 /// The observed speeds and the growth under them.
 struct Observed {
-    /// The model at the observed mean speed.
-    model: ModalModel,
+    /// The model at the observed mean speed (a track's transfer tabulated
+    /// over the band the site needs).
+    model: SiteDynamics,
     mean_speed: f64,
     mixture: SpeedMixture,
-    growth: GrowthResult,
+    growth: Peak,
     /// The screened log.
     screened: Screened,
+    /// On a track: the searched band of mean-speed frequencies.
+    band: Band,
 }
 
 /// Checks the speeds (at least 2, each finite and > 0, one row each where
@@ -291,25 +309,82 @@ pub(super) fn screened_speeds(inputs: &SiteInputs) -> Result<Screened> {
 /// the rail speed record, so a log beyond it is in the wrong unit.
 pub const MAX_MEDIAN_SPEED: f64 = 160.0;
 
+/// The band of mean-speed frequencies searched on a track: the growth
+/// analysis's default (20-3000 Hz), its top raised to the profile's
+/// shortest grown wavelength where that is higher.
+fn track_band(inputs: &SiteInputs, mean_speed: f64) -> Band {
+    let d = Band::default();
+    let top = inputs
+        .profile
+        .as_ref()
+        .map_or(0.0, |p| mean_speed / (2.0 * p.spacing));
+    Band {
+        fmin_hz: d.fmin_hz,
+        fmax_hz: d.fmax_hz.max(top),
+    }
+}
+
+/// The model at the mean speed `v` and the growth under `dist`.
+fn growth_at(
+    inputs: &SiteInputs,
+    v: f64,
+    dist: &SpeedDistribution,
+) -> Result<(SiteDynamics, Peak, Band)> {
+    let labels = &inputs.labels;
+    let context = || {
+        format!(
+            "{} with the mean of the kept speeds of {}",
+            labels.model, labels.speeds_log
+        )
+    };
+    let observed = |e| in_context(e, "growth under the observed speeds");
+    match &inputs.model {
+        SiteDynamics::Modal(m) => {
+            let mut model = m.clone();
+            model.mean_speed = v;
+            model.validate().map_err(|e| in_context(e, &context()))?;
+            let g = growth_rate(&model, dist, &GrowthOptions::default()).map_err(observed)?;
+            let peak = Peak {
+                growth_rate: g.growth_rate,
+                log_gain_peak: g.log_gain_peak,
+                error_estimate: g.error_estimate,
+                peak_frequency_hz: g.peak_frequency_hz,
+                peak_wavelength_m: g.peak_wavelength_m,
+            };
+            Ok((SiteDynamics::Modal(model), peak, Band::default()))
+        }
+        SiteDynamics::Track(d) => {
+            let band = track_band(inputs, v);
+            let tf = d
+                .transfer
+                .clone()
+                .with_mean_speed(v)
+                .map_err(|e| in_context(e, &context()))?;
+            let (tf, _) = tabulated(&tf, &band, dist).map_err(observed)?;
+            let g = growth_rate_on(&tf, v, dist, &band, tf.grid_step()).map_err(observed)?;
+            let peak = Peak {
+                growth_rate: g.growth_rate,
+                log_gain_peak: g.log_gain_peak,
+                error_estimate: g.error_estimate,
+                peak_frequency_hz: g.peak_frequency_hz,
+                peak_wavelength_m: g.peak_wavelength_m,
+            };
+            let at = TrackDerivation {
+                transfer: tf,
+                ..(**d).clone()
+            };
+            Ok((SiteDynamics::from(at), peak, band))
+        }
+    }
+}
+
 fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
     let labels = &inputs.labels;
     let screened = screened_speeds(inputs)?;
     let empirical = SpeedDistribution::empirical_from_speeds(&screened.kept)
         .map_err(|e| in_context(e, &labels.speeds_log))?;
-    let mut model = inputs.model.clone();
-    model.mean_speed = empirical.mean_speed;
-    model.validate().map_err(|e| {
-        in_context(
-            e,
-            &format!(
-                "{} with the mean of the kept speeds of {}",
-                labels.model, labels.speeds_log
-            ),
-        )
-    })?;
     let dist = empirical.distribution();
-    let growth = growth_rate(&model, &dist, &GrowthOptions::default())
-        .map_err(|e| in_context(e, "growth under the observed speeds"))?;
+    let (model, growth, band) = growth_at(inputs, empirical.mean_speed, &dist)?;
     let n = empirical.ratios.len();
     let mixture = SpeedMixture::from_nodes(empirical.ratios, vec![1.0; n])?;
     Ok(Observed {
@@ -318,6 +393,7 @@ fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
         mixture,
         growth,
         screened,
+        band,
     })
 }
 
@@ -352,41 +428,113 @@ pub(super) fn policy_settings(
     })
 }
 
+/// The optimal policy, on a modal model or a track, as the site uses it.
+struct Policy {
+    /// ln g at constant speed (the mean), and its peak frequency, Hz.
+    baseline_log_growth: f64,
+    baseline_peak_hz: f64,
+    /// The verified peak of the realised policy: ln g, G_r, frequency Hz.
+    log_growth: f64,
+    growth_rate: f64,
+    peak_frequency_hz: f64,
+    /// The policy as driven.
+    realised: SpeedMixture,
+    /// Its limits on the speed ratio.
+    min_ratio: f64,
+    max_ratio: f64,
+    report: SitePolicyReport,
+}
+
 fn optimal_policy(
     inputs: &SiteInputs,
     obs: &Observed,
     progress: &mut dyn FnMut(SiteProgress),
-) -> Result<Assessment> {
+) -> Result<Policy> {
     let (limits, settings) = policy_settings(&inputs.policy, &obs.screened, obs.mean_speed)?;
-    optimize::assess_with_progress(&obs.model, &limits, &settings, &mut |s| {
-        progress(SiteProgress::Policy(s))
+    match &obs.model {
+        SiteDynamics::Modal(m) => {
+            let a = optimize::assess_with_progress(m, &limits, &settings, &mut |s| {
+                progress(SiteProgress::Policy(s))
+            })?;
+            Ok(Policy {
+                baseline_log_growth: a.baseline.log_growth,
+                baseline_peak_hz: a.baseline.peak_frequency_hz,
+                log_growth: a.policy.log_growth,
+                growth_rate: a.policy.growth_rate,
+                peak_frequency_hz: a.policy.peak_frequency_hz,
+                realised: a.policy.realised.clone(),
+                min_ratio: a.limits.min_ratio,
+                max_ratio: a.limits.max_ratio,
+                report: SitePolicyReport::Modal(a.report()),
+            })
+        }
+        SiteDynamics::Track(d) => track_policy(d, obs, &limits, &settings),
+    }
+}
+
+/// The policy on a track ([`optimal_track_policy`]), its atoms as the
+/// policy driven; the constant-speed baseline by the adaptive growth
+/// analysis over the same band.
+fn track_policy(
+    d: &TrackDerivation,
+    obs: &Observed,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+) -> Result<Policy> {
+    if settings.speed_precision > 0.0 {
+        return Err(Error::invalid(
+            "speed_precision",
+            settings.speed_precision,
+            "must be 0 on a track: the site forecasts the policy's atoms as driven, and the smeared policy of a track is not reported by the optimisation",
+        ));
+    }
+    let r = optimal_track_policy(d, limits, settings, &obs.band)?;
+    let tf = &d.transfer;
+    let c = growth_rate_on(
+        tf,
+        obs.mean_speed,
+        &SpeedDistribution::Constant,
+        &obs.band,
+        tf.grid_step(),
+    )?;
+    let realised = SpeedMixture::from_nodes(r.speed_ratio.clone(), r.probability.clone())?;
+    Ok(Policy {
+        baseline_log_growth: c.log_gain_peak,
+        baseline_peak_hz: c.peak_frequency_hz,
+        log_growth: r.log_growth,
+        growth_rate: r.growth_rate,
+        peak_frequency_hz: r.peak_frequency_hz,
+        realised,
+        min_ratio: r.min_ratio,
+        max_ratio: r.max_ratio,
+        report: SitePolicyReport::Track(Box::new(r)),
     })
 }
 
 /// The notes that hold for every site.
 fn general_notes(inputs: &SiteInputs, obs: &Observed) -> Vec<String> {
     let model = &obs.model;
-    let f_acc = model.wear_acceleration;
-    let db_per_np = 20.0 / std::f64::consts::LN_10; // 20 log10(e)
+    let f_acc = model.wear_acceleration();
     let mut notes = vec![
         format!(
             "observed speeds: {} passes, mean {:.3} m/s ({:.2} km/h) used as the mean speed V (the model says {} m/s); growth averages ln|A| over the observed speed ratios themselves (empirical distribution)",
             obs.screened.kept.len(),
             obs.mean_speed,
             obs.mean_speed * 3.6,
-            inputs.model.mean_speed
+            inputs.model.mean_speed()
         ),
-        format!(
-            "the model has no contact filter: A -> alpha = 1 + K_b at short wavelengths, so wavelengths shorter than the contact patch (~{:.2} mm) grow at K_b = {:e} per pass ({:.3e} dB per 1000 passes) in this forecast; the real contact attenuates them, so bands flagged contact_filter_warning are overstated",
-            report_mm(inputs.contact_length_m),
-            model.wear_gain / f_acc,
-            db_per_np * 1000.0 * model.wear_gain / f_acc
-        ),
+        filter_note(inputs, model),
         "the wear gain K_b is taken as independent of speed; only the dynamics see the speed"
             .to_string(),
         "the model is linear (small-amplitude growth, the paper's own limitation): forecasts far past the limit, where deep corrugation makes the contact nonlinear or lose contact, are extrapolations of the exponential growth, not predictions"
             .to_string(),
     ];
+    if let SiteDynamics::Track(d) = model {
+        notes.push(format!(
+            "the model is a track (receptances, no modes): A = 1 + K_b H(k)^2 / (1 + k_c (G_w + G_r)) with the rail's receptance at one fixed position along the bay ({}), the coupling of neighbouring wheels through the rail left out; the contact spring is undamped, the damping is the track's loss factors",
+            d.contact_position
+        ));
+    }
     if f_acc != 1.0 {
         notes.push(format!(
             "the model is accelerated (wear_acceleration F = {f_acc}): rates are divided by F to give per real pass"
@@ -395,14 +543,33 @@ fn general_notes(inputs: &SiteInputs, obs: &Observed) -> Vec<String> {
     notes
 }
 
+/// The note on the contact filter: what the model has, and what follows
+/// for short wavelengths.
+fn filter_note(inputs: &SiteInputs, model: &SiteDynamics) -> String {
+    let f_acc = model.wear_acceleration();
+    let db_per_np = 20.0 / std::f64::consts::LN_10; // 20 log10(e)
+    if model.filter().name() == "none" {
+        format!(
+            "the model has no contact filter: A -> alpha = 1 + K_b at short wavelengths, so wavelengths shorter than the contact patch (~{:.2} mm) grow at K_b = {:e} per pass ({:.3e} dB per 1000 passes) in this forecast; the real contact attenuates them, so bands flagged contact_filter_warning are overstated",
+            report_mm(inputs.contact_length_m),
+            model.wear_gain() / f_acc,
+            db_per_np * 1000.0 * model.wear_gain() / f_acc
+        )
+    } else {
+        format!(
+            "the model applies the Hertz contact filter H(k) = 3 j1(k a) / (k a) twice (the profile seen, the wear laid, weighted by the pressure): A -> 1 at wavelengths much shorter than the contact patch (~{:.2} mm), so no band is flagged contact_filter_warning",
+            report_mm(inputs.contact_length_m)
+        )
+    }
+}
+
 /// 1 / ln g where ln g > 0 (passes per neper), else `None`.
 fn passes_per_neper(log_growth_per_pass: f64) -> Option<f64> {
     (log_growth_per_pass > 0.0).then(|| 1.0 / log_growth_per_pass)
 }
 
 /// Where the policy limits of `opt` come from.
-fn limits_from(inputs: &SiteInputs, obs: &Observed, opt: &Assessment) -> LimitsFrom {
-    let l = &opt.limits;
+fn limits_from(inputs: &SiteInputs, obs: &Observed, l: &Policy) -> LimitsFrom {
     let from = |given: bool, q: &str| {
         if given {
             "given".to_string()
@@ -423,10 +590,10 @@ fn limits_from(inputs: &SiteInputs, obs: &Observed, opt: &Assessment) -> LimitsF
     }
 }
 
-fn observed_report(inputs: &SiteInputs, obs: &Observed, opt: &Assessment) -> ObservedGrowth {
-    let f_acc = obs.model.wear_acceleration;
+fn observed_report(inputs: &SiteInputs, obs: &Observed, opt: &Policy) -> ObservedGrowth {
+    let f_acc = obs.model.wear_acceleration();
     let lg = obs.growth.log_gain_peak / f_acc;
-    let base = opt.baseline.log_growth / f_acc;
+    let base = opt.baseline_log_growth / f_acc;
     let (lo, hi) = obs.mixture.range();
     ObservedGrowth {
         passes: obs.screened.kept.len(),
@@ -493,9 +660,8 @@ fn screening_notes(obs: &Observed, limits: &LimitsFrom) -> Vec<String> {
     notes
 }
 
-fn optimal_report(obs: &Observed, opt: &Assessment) -> OptimalGrowth {
-    let f_acc = obs.model.wear_acceleration;
-    let p = &opt.policy;
+fn optimal_report(obs: &Observed, p: Policy) -> OptimalGrowth {
+    let f_acc = obs.model.wear_acceleration();
     let lg = p.log_growth / f_acc;
     let obs_lg = obs.growth.log_gain_peak / f_acc;
     OptimalGrowth {
@@ -505,7 +671,7 @@ fn optimal_report(obs: &Observed, opt: &Assessment) -> OptimalGrowth {
         dominant_wavelength_m: obs.mean_speed / p.peak_frequency_hz,
         passes_per_neper: passes_per_neper(lg),
         improvement_over_observed: (lg > 0.0).then(|| obs_lg / lg),
-        policy: opt.report(),
+        policy: p.report,
     }
 }
 
@@ -615,15 +781,20 @@ pub fn assess_with_progress(
     let mut notes = general_notes(inputs, &obs);
     let observed = observed_report(inputs, &obs, &opt);
     notes.extend(screening_notes(&obs, &observed.limits_from));
-    let transfer = PassTransfer::new(&obs.model);
+    let transfer = match &obs.model {
+        SiteDynamics::Modal(m) => SiteTransfer::Modal(PassTransfer::new(m), Box::new(m.clone())),
+        SiteDynamics::Track(d) => {
+            SiteTransfer::Track(Box::new(d.transfer.clone()), d.contact.load)
+        }
+    };
     let rates = Rates {
-        model: &obs.model,
         transfer: &transfer,
         observed: &obs.mixture,
-        optimal: &opt.policy.realised,
-        wear_acceleration: obs.model.wear_acceleration,
-        zeta_min: obs.model.min_damping_ratio(),
+        optimal: &opt.realised,
+        wear_acceleration: obs.model.wear_acceleration(),
         mean_speed: obs.mean_speed,
+        has_wheel_load: obs.model.wheel_load().is_some(),
+        filtered: obs.model.filter().name() != "none",
     };
     let (forecast, time_to_limit, lines) = match &plan {
         Some(plan) => {
@@ -635,27 +806,35 @@ pub fn assess_with_progress(
             (None, None, None)
         }
     };
-    let p = &opt.policy;
+    let track = match &obs.model {
+        SiteDynamics::Track(d) => Some(TrackModelReport::of(d, &d.transfer, None, &obs.band)),
+        SiteDynamics::Modal(_) => None,
+    };
+    let constant_speed = ConstantSpeedGrowth {
+        growth_rate: opt.baseline_log_growth.exp_m1(),
+        dominant_frequency_hz: opt.baseline_peak_hz,
+        dominant_wavelength_m: obs.mean_speed / opt.baseline_peak_hz,
+    };
+    let realised = opt.realised.clone();
+    let wear_acceleration = obs.model.wear_acceleration();
     Ok(SiteAssessment {
         site: inputs.labels.site.clone(),
         model: inputs.labels.model.clone(),
         speeds_log: inputs.labels.speeds_log.clone(),
         passes_per_day: inputs.passes_per_day,
         observed,
-        constant_speed: ConstantSpeedGrowth {
-            growth_rate: opt.baseline.log_growth.exp_m1(),
-            dominant_frequency_hz: opt.baseline.peak_frequency_hz,
-            dominant_wavelength_m: obs.mean_speed / opt.baseline.peak_frequency_hz,
-        },
-        optimal: optimal_report(&obs, &opt),
+        constant_speed,
+        optimal: optimal_report(&obs, opt),
         forecast,
         time_to_limit,
+        track,
         notes,
         curves: CurveState {
             transfer,
-            optimal: p.realised.clone(),
+            optimal: realised,
             observed: obs.mixture,
-            model: obs.model,
+            mean_speed: obs.mean_speed,
+            wear_acceleration,
             lines,
             passes_per_day: inputs.passes_per_day,
         },

@@ -44,7 +44,8 @@ fn line_samples(samples: usize, zeta: f64) -> f64 {
 
 /// Estimates the work of [`super::assess`] on `inputs` without doing it;
 /// the errors of the inputs (their checks, the speeds, the policy limits)
-/// as the assessment gives them.
+/// as the assessment gives them; refused on a track (no modes to size the
+/// grids by).
 ///
 /// # Example
 ///
@@ -64,7 +65,12 @@ pub fn estimate_work(inputs: &SiteInputs) -> Result<SiteWorkEstimate> {
     inputs.validate()?;
     let screened = screened_speeds(inputs)?;
     let mean = screened.kept.iter().sum::<f64>() / screened.kept.len() as f64;
-    let mut model = inputs.model.clone();
+    let super::SiteDynamics::Modal(m) = &inputs.model else {
+        return Err(crate::Error::Refused {
+            message: "the work estimate is a modal model's (its modes set the grids); a track's assessment is not estimated".to_string(),
+        });
+    };
+    let mut model = m.clone();
     model.mean_speed = mean;
     model.validate()?;
     let (limits, settings) = policy_settings(&inputs.policy, &screened, mean)?;

@@ -18,7 +18,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::{Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels, SitePolicy};
+use super::{
+    Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteDynamics, SiteInputs, SiteLabels, SitePolicy,
+};
 use crate::formats::{
     SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log_rows,
 };
@@ -145,8 +147,8 @@ pub struct SiteModel {
     pub path: PathBuf,
     /// True where it came from physical parameters.
     pub physical: bool,
-    /// The modal model.
-    pub model: ModalModel,
+    /// The model: modal, or a track (a physical file with `[track]`).
+    pub model: SiteDynamics,
     /// From physical parameters: the contact length, m, twice the Hertz
     /// semi-axis along the rail.
     pub hertz_contact_m: Option<f64>,
@@ -284,9 +286,14 @@ impl SiteFile {
             error,
         };
         if physical && crate::physical::track::has_track(&text) {
-            return Err(at(Error::Refused {
-                message: "physical: the file has a [track] table, and `site` does not take a track yet (its forecast and optimal policy are a modal model's): name physical parameters with [rail] layers or a modal model; `growth`, `sweep`, `optimize` and `response --physical` take the track".to_string(),
-            }));
+            let d = load_track(&text, &path, read)?;
+            let hertz = Some(2.0 * d.contact.semi_axis_rolling);
+            return Ok(SiteModel {
+                path,
+                physical,
+                model: SiteDynamics::from(d),
+                hertz_contact_m: hertz,
+            });
         }
         let (model, hertz_contact_m) = if physical {
             let params = crate::physical::PhysicalParameters::from_toml_str(&text).map_err(at)?;
@@ -295,6 +302,7 @@ impl SiteFile {
         } else {
             (ModalModel::from_toml_str(&text).map_err(at)?, None)
         };
+        let model = SiteDynamics::Modal(model);
         Ok(SiteModel {
             path,
             physical,
@@ -448,4 +456,28 @@ impl SiteFile {
             labels,
         })
     }
+}
+
+/// The track of a physical file with a `[track]` table at `path` (text
+/// `text`), the CSVs it names read relative to its folder.
+fn load_track<E>(
+    text: &str,
+    path: &Path,
+    read: &mut impl FnMut(&Path) -> Result<String, E>,
+) -> Result<crate::physical::track::TrackDerivation, SiteError<E>> {
+    use crate::physical::track::{derive_track, named_files};
+    let at = |error| SiteError::File {
+        path: path.to_path_buf(),
+        error,
+    };
+    let files = named_files(text).map_err(at)?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut csv = |p: &Option<String>| -> Result<Option<String>, SiteError<E>> {
+        p.as_ref()
+            .map(|p| read(&dir.join(p)).map_err(SiteError::Read))
+            .transpose()
+    };
+    let track_csv = csv(&files.track_measured)?;
+    let wheel_csv = csv(&files.wheel_receptance)?;
+    derive_track(text, track_csv.as_deref(), wheel_csv.as_deref()).map_err(at)
 }

@@ -4,10 +4,8 @@
 //! time, and the first crossing of the limit ([`first_crossing`]).
 
 use crate::error::{Error, Result};
-use crate::growth::limit::{central_range, linear_limit_over};
-use crate::modal::ModalModel;
+use crate::growth::limit::central_range;
 use crate::optimize::SpeedMixture;
-use crate::pass::PassTransfer;
 use crate::roughness::{LineSpectrum, MIN_PROFILE_SAMPLES, Profile, ThirdOctaveBand, level_db};
 
 use super::assess::{Limit, SiteInputs, in_context};
@@ -15,6 +13,7 @@ use super::report::{
     BandForecast, CrossingReport, FirstBand, Forecast, LimitBand, LimitReport, ProfileSummary,
     TimeToLimit,
 };
+use super::dynamics::SiteTransfer;
 use super::{Crossing, LineGrowth, first_crossing};
 
 const METHOD: &str = "line spectrum of the end-matched profile (no window); each line's mean square grows by the power mean over its bin of exp(2 n ln g) (ln g sampled at relative step zeta/8); bands sum their lines; depth is the peak-to-peak of the band-limited profile rebuilt with grown amplitudes and unchanged phases";
@@ -175,13 +174,15 @@ impl Plan {
 /// The growth per real pass under the observed speeds and the optimal
 /// policy: ln g(w) = E[ln|A(i w; x)|] / F (eq 13, F the wear acceleration).
 pub(super) struct Rates<'a> {
-    pub model: &'a ModalModel,
-    pub transfer: &'a PassTransfer,
+    pub transfer: &'a SiteTransfer,
     pub observed: &'a SpeedMixture,
     pub optimal: &'a SpeedMixture,
     pub wear_acceleration: f64,
-    pub zeta_min: f64,
     pub mean_speed: f64,
+    /// Whether the model has a wheel load P0 (else the linear limits are null).
+    pub has_wheel_load: bool,
+    /// Whether the model applies the contact filter H(k).
+    pub filtered: bool,
 }
 
 impl Rates<'_> {
@@ -308,9 +309,9 @@ fn time_to_limit(
 /// The linear limit at angular frequency `w` (rad/s) under the central
 /// 99 % of `mixture`: (amplitude m, band level dB re 1 um), the level being
 /// that of a sine of that amplitude (rms = amplitude / sqrt 2).
-fn band_limit(model: &ModalModel, mixture: &SpeedMixture, w: f64) -> Option<(f64, f64)> {
+fn band_limit(tf: &SiteTransfer, mixture: &SpeedMixture, w: f64) -> Option<(f64, f64)> {
     let range = central_range(&mixture.ratios, &mixture.weights);
-    let z = linear_limit_over(model, range, w).ok()?.amplitude_m?;
+    let z = tf.linear_limit(range, w).ok()??;
     Some((z, 20.0 * (z / (std::f64::consts::SQRT_2 * 1e-6)).log10()))
 }
 
@@ -339,8 +340,8 @@ fn band_rows(
         .iter()
         .map(|b| {
             let wc = std::f64::consts::TAU * v / b.centre_m;
-            let ol = band_limit(rates.model, rates.observed, wc);
-            let pl = band_limit(rates.model, rates.optimal, wc);
+            let ol = band_limit(rates.transfer, rates.observed, wc);
+            let pl = band_limit(rates.transfer, rates.optimal, wc);
             BandForecast {
                 nominal_mm: b.nominal_mm,
                 centre_m: b.centre_m,
@@ -353,7 +354,8 @@ fn band_rows(
                 observed_db_per_1000_passes_peak: DB_PER_NEPER * 1000.0 * obs.peak_rate_in(b),
                 optimal_db_per_1000_passes_at_centre: DB_PER_NEPER * 1000.0 * rates.optimal(wc),
                 optimal_db_per_1000_passes_peak: DB_PER_NEPER * 1000.0 * opt.peak_rate_in(b),
-                contact_filter_warning: b.centre_m < inputs.contact_length_m * 2.0,
+                contact_filter_warning: !rates.filtered
+                    && b.centre_m < inputs.contact_length_m * 2.0,
                 linear_limit_amplitude_m: ol.map(|l| l.0),
                 linear_limit_db: ol.map(|l| l.1),
                 optimal_linear_limit_amplitude_m: pl.map(|l| l.0),
@@ -388,7 +390,7 @@ pub(super) fn forecast(
     rates: &Rates,
     notes: &mut Vec<String>,
 ) -> Forecasted {
-    let step = rates.zeta_min / 8.0;
+    let step = rates.transfer.relative_step();
     let v = rates.mean_speed;
     let obs_rate = |w: f64| rates.observed(w);
     let opt_rate = |w: f64| rates.optimal(w);
@@ -446,11 +448,9 @@ pub(super) fn forecast(
     let forecast = Forecast {
         observed_beyond_linear_limit: beyond(&observed_db, false),
         optimal_beyond_linear_limit: beyond(&optimal_db, true),
-        linear_limit_reason: rates
-            .model
-            .wheel_load
-            .is_none()
+        linear_limit_reason: (!rates.has_wheel_load)
             .then(|| crate::growth::limit::NO_WHEEL_LOAD.to_string()),
+        contact_filter: rates.filtered.then_some("hertz"),
         profile: ProfileSummary {
             file: inputs.labels.roughness.clone(),
             samples: plan.samples,
@@ -468,7 +468,12 @@ pub(super) fn forecast(
         method: METHOD,
     };
     let contact = inputs.contact_length_m;
-    if plan.bands.iter().any(|b| b.centre_m < 2.0 * contact) {
+    if rates.filtered {
+        notes.push(format!(
+            "the model applies the Hertz contact filter H(k) to the profile seen and the wear laid: the averaging over the contact patch (~{} mm) is in the forecast, so no band is flagged as overstated (contact_filter_warning false throughout)",
+            report_mm(contact)
+        ));
+    } else if plan.bands.iter().any(|b| b.centre_m < 2.0 * contact) {
         notes.push(format!(
             "bands shorter than {} mm are within reach of the contact patch: their forecast growth (K_b per pass) ignores the contact filter the model lacks",
             2.0 * report_mm(contact)

@@ -193,6 +193,7 @@ pub fn first_crossing(metric: &dyn Fn(f64) -> f64, limit: f64, horizon: f64) -> 
 }
 
 mod assess;
+mod dynamics;
 mod estimate;
 mod file;
 mod forecast;
@@ -203,6 +204,7 @@ pub use assess::{
     Limit, MAX_HORIZON_YEARS, MAX_MEDIAN_SPEED, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels,
     SitePolicy, SiteProgress, assess, assess_with_progress,
 };
+pub use dynamics::SiteDynamics;
 pub use estimate::{SiteWorkEstimate, estimate_work};
 pub use file::{
     DEFAULT_CONTACT_LENGTH_MM, DEFAULT_DEPTH_BAND_MM, DEFAULT_HORIZON_YEARS, SiteError, SiteFile,
@@ -212,6 +214,6 @@ pub use forecast::{MAX_ROUGHNESS_RANGE_M, MIN_ROUGHNESS_RANGE_M};
 pub use report::{
     BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, FirstBand, Forecast,
     GrowthCurve, LimitBand, LimitReport, LimitsFrom, ObservedGrowth, OptimalGrowth, ProfileSummary,
-    SiteAssessment, TimeToLimit,
+    SiteAssessment, SitePolicyReport, TimeToLimit,
 };
 pub use screen::{ExcludedRow, LIMIT_TAIL, MIN_IQR_FRACTION, OUTLIER_IQR_MULTIPLE, OutlierRule};

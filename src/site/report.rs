@@ -7,11 +7,12 @@
 
 use serde::Serialize;
 
-use crate::modal::ModalModel;
+use crate::growth::track_report::TrackModelReport;
+use crate::optimize::track::TrackPolicyReport;
 use crate::optimize::{PolicyReport, SpeedMixture};
-use crate::pass::PassTransfer;
 
 use super::LineGrowth;
+use super::dynamics::SiteTransfer;
 use super::screen::{ExcludedRow, OutlierRule};
 
 /// Where the limits of the optimal policy come from.
@@ -104,8 +105,76 @@ pub struct OptimalGrowth {
     /// ln g(observed) / ln g(optimal) at their peaks; `None` where the
     /// optimum does not grow.
     pub improvement_over_observed: Option<f64>,
-    /// The optimisation's full report (as `corrugation optimize` gives it).
-    pub policy: PolicyReport,
+    /// The optimisation's full report (as `corrugation optimize` gives it,
+    /// `optimize --physical` on a track).
+    pub policy: SitePolicyReport,
+}
+
+/// The optimal policy's report: a modal model's or a track's (serialised
+/// as the inner report, untagged).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum SitePolicyReport {
+    /// As `corrugation optimize` on a modal model gives it.
+    Modal(PolicyReport),
+    /// As `corrugation optimize --physical` on a track gives it.
+    Track(Box<TrackPolicyReport>),
+}
+
+/// The optimal policy in the terms the site's report shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolicySummary {
+    /// Lowest and highest speed ratio allowed.
+    pub ratio_range: (f64, f64),
+    /// G_r of the policy, per model pass.
+    pub growth_rate: f64,
+    /// ln(1 + G_r(constant)) / ln(1 + G_r(policy)).
+    pub grind_interval_factor: Option<f64>,
+    /// The conventional distributions of the same limits: name, whether
+    /// within the limits, G_r, grind-interval factor against constant speed.
+    pub comparisons: Vec<(&'static str, bool, f64, Option<f64>)>,
+}
+
+impl SitePolicyReport {
+    /// What the report shows of the policy (either kind).
+    pub fn summary(&self) -> PolicySummary {
+        match self {
+            SitePolicyReport::Modal(p) => PolicySummary {
+                ratio_range: (p.limits.min_ratio, p.limits.max_ratio),
+                growth_rate: p.growth_rate,
+                grind_interval_factor: p.grind_interval_factor,
+                comparisons: p
+                    .comparisons
+                    .iter()
+                    .map(|c| (c.name, c.feasible, c.growth_rate, c.grind_interval_factor))
+                    .collect(),
+            },
+            SitePolicyReport::Track(p) => {
+                let base = p.baseline_growth_rate.ln_1p();
+                PolicySummary {
+                    ratio_range: (p.min_ratio, p.max_ratio),
+                    growth_rate: p.growth_rate,
+                    grind_interval_factor: p.grind_interval_factor,
+                    comparisons: p
+                        .comparisons
+                        .iter()
+                        .map(|c| {
+                            let f = crate::growth::grind_interval_factor(base, c.growth_rate.ln_1p());
+                            (c.name, c.feasible, c.growth_rate, f.factor)
+                        })
+                        .collect(),
+                }
+            }
+        }
+    }
+
+    /// LP solves of the optimisation.
+    pub fn iterations(&self) -> usize {
+        match self {
+            SitePolicyReport::Modal(p) => p.iterations,
+            SitePolicyReport::Track(p) => p.iterations,
+        }
+    }
 }
 
 /// The measured profile the forecast starts from.
@@ -151,7 +220,8 @@ pub struct BandForecast {
     /// The largest over the band's lines, optimal policy.
     pub optimal_db_per_1000_passes_peak: f64,
     /// Whether the band is shorter than twice the contact length, where the
-    /// missing contact filter overstates the growth.
+    /// missing contact filter overstates the growth; always false where
+    /// the model applies the filter (`forecast.contact_filter`).
     pub contact_filter_warning: bool,
     /// The linear limit at the centre under the observed speeds
     /// (`growth::linear_limit_over`, their central 99 %): the amplitude of a
@@ -200,6 +270,11 @@ pub struct Forecast {
     /// Why the linear limits are null (the model has no wheel load).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub linear_limit_reason: Option<String>,
+    /// `"hertz"` where the model applies the contact filter H(k) (then no
+    /// band carries `contact_filter_warning`: the filter models the patch
+    /// averaging the flag warns about); absent where it has none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_filter: Option<&'static str>,
     /// How the forecast is formed.
     pub method: &'static str,
 }
@@ -294,9 +369,11 @@ pub struct DepthCurve {
 #[derive(Debug, Clone)]
 pub(super) struct CurveState {
     /// The pass transfer of the model at the observed mean speed.
-    pub transfer: PassTransfer,
-    /// The model at the observed mean speed.
-    pub model: ModalModel,
+    pub transfer: SiteTransfer,
+    /// The observed mean speed, m/s.
+    pub mean_speed: f64,
+    /// The wear acceleration F.
+    pub wear_acceleration: f64,
     /// The observed speed ratios.
     pub observed: SpeedMixture,
     /// The optimal policy as driven.
@@ -331,6 +408,11 @@ pub struct SiteAssessment {
     pub forecast: Option<Forecast>,
     /// The time to the limit; `None` without a limit.
     pub time_to_limit: Option<TimeToLimit>,
+    /// On a track: what the analysis used (k_c, K_b, the contact semi-axis,
+    /// the filter, the track), as `growth --physical` reports it; absent
+    /// for a modal model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track: Option<TrackModelReport>,
     /// What the numbers rest on and leave out.
     pub notes: Vec<String>,
     #[serde(skip)]
@@ -346,12 +428,12 @@ impl SiteAssessment {
     pub fn growth_db_per_1000_passes(&self, wavelengths_m: &[f64]) -> GrowthCurve {
         let c = &self.curves;
         let db_per_np = 20.0 / std::f64::consts::LN_10;
-        let f_acc = c.model.wear_acceleration;
+        let f_acc = c.wear_acceleration;
         let curve = |m: &SpeedMixture| -> Vec<f64> {
             wavelengths_m
                 .iter()
                 .map(|&l| {
-                    let w = std::f64::consts::TAU * c.model.mean_speed / l;
+                    let w = std::f64::consts::TAU * c.mean_speed / l;
                     db_per_np * 1000.0 * m.expected_log_gain(&c.transfer, w) / f_acc
                 })
                 .collect()

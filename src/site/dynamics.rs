@@ -1,0 +1,147 @@
+//! The dynamics a site is assessed on: a modal model (eq 8 by its modes)
+//! or a physical file with a `[track]` table (the pass transfer on
+//! receptances, A = 1 + K_b H(k)^2 / (1 + k_c (G_w + G_r)), no modes), and
+//! the transfer of either at the observed mean speed behind the one seam
+//! the growth machinery needs, [`LogGain`].
+
+use crate::error::Result;
+use crate::growth::limit::linear_limit_on_track_over;
+use crate::growth::receptance::LogGain;
+use crate::modal::ModalModel;
+use crate::pass::{ContactFilter, PassTransfer, ReceptanceTransfer};
+use crate::physical::track::TrackDerivation;
+
+/// What a site is assessed on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SiteDynamics {
+    /// A modal model (the `[[mode]]` form, a fitted section form, or
+    /// derived from physical parameters with `[rail]` layers).
+    Modal(ModalModel),
+    /// A physical file with a `[track]` table: the pass transfer on
+    /// receptances, its contact filter, wheel load P0 = `contact.load`.
+    Track(Box<TrackDerivation>),
+}
+
+impl From<ModalModel> for SiteDynamics {
+    fn from(m: ModalModel) -> Self {
+        SiteDynamics::Modal(m)
+    }
+}
+
+impl From<TrackDerivation> for SiteDynamics {
+    fn from(d: TrackDerivation) -> Self {
+        SiteDynamics::Track(Box::new(d))
+    }
+}
+
+impl SiteDynamics {
+    /// The contact filter H(k) of the model (`None` for a modal model that
+    /// does not ask for one).
+    ///
+    /// # Example
+    /// The example track has the Hertz filter on by default; the example
+    /// modal model has none.
+    /// ```
+    /// use corrugation::site::SiteDynamics;
+    /// use corrugation::physical::track::derive_track;
+    /// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+    /// assert_eq!(SiteDynamics::from(d).filter().name(), "hertz");
+    /// let m = SiteDynamics::from(corrugation::ModalModel::example(2e-7));
+    /// assert_eq!(m.filter().name(), "none");
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn filter(&self) -> ContactFilter {
+        match self {
+            SiteDynamics::Modal(m) => m.filter(),
+            SiteDynamics::Track(d) => d.transfer.filter(),
+        }
+    }
+
+    /// Real passes per model pass, F.
+    pub fn wear_acceleration(&self) -> f64 {
+        match self {
+            SiteDynamics::Modal(m) => m.wear_acceleration,
+            SiteDynamics::Track(d) => d.wear_acceleration,
+        }
+    }
+
+    /// K_b per model pass.
+    pub fn wear_gain(&self) -> f64 {
+        match self {
+            SiteDynamics::Modal(m) => m.wear_gain,
+            SiteDynamics::Track(d) => d.transfer.wear_gain(),
+        }
+    }
+
+    /// The static wheel load P0 (N), where the model has one.
+    pub fn wheel_load(&self) -> Option<f64> {
+        match self {
+            SiteDynamics::Modal(m) => m.wheel_load,
+            SiteDynamics::Track(d) => Some(d.contact.load),
+        }
+    }
+
+    /// The mean speed the model names, m/s.
+    pub fn mean_speed(&self) -> f64 {
+        match self {
+            SiteDynamics::Modal(m) => m.mean_speed,
+            SiteDynamics::Track(d) => d.transfer.mean_speed(),
+        }
+    }
+
+    /// Whether this is a track (receptances, no modes).
+    pub fn is_track(&self) -> bool {
+        matches!(self, SiteDynamics::Track(_))
+    }
+}
+
+/// The pass transfer of the site's model at the observed mean speed.
+#[derive(Debug, Clone)]
+pub(super) enum SiteTransfer {
+    /// Eq 8 by the modes, with the model (for the linear limit).
+    Modal(PassTransfer, Box<ModalModel>),
+    /// On receptances (tabulated over the band the site needs), with P0.
+    Track(Box<ReceptanceTransfer>, f64),
+}
+
+impl LogGain for SiteTransfer {
+    fn log_gain(&self, omega: f64, speed_ratio: f64) -> f64 {
+        match self {
+            SiteTransfer::Modal(t, _) => t.log_gain(omega, speed_ratio),
+            SiteTransfer::Track(t, _) => t.log_gain(omega, speed_ratio),
+        }
+    }
+    fn wear_gain(&self) -> f64 {
+        match self {
+            SiteTransfer::Modal(t, _) => t.wear_gain(),
+            SiteTransfer::Track(t, _) => t.wear_gain(),
+        }
+    }
+}
+
+impl SiteTransfer {
+    /// The relative step in w at which ln g is sampled over a line's bin:
+    /// zeta_min / 8 for modes (resonances of relative width ~ zeta), the
+    /// receptance's grid step (eta / 16) on a track.
+    pub(super) fn relative_step(&self) -> f64 {
+        match self {
+            SiteTransfer::Modal(_, m) => m.min_damping_ratio() / 8.0,
+            SiteTransfer::Track(t, _) => t.grid_step(),
+        }
+    }
+
+    /// The linear limit amplitude (m) at angular frequency `w` (rad/s, at
+    /// mean speed) over speed ratios `range`: min_a P0 / (k_c |H(k) (1 -
+    /// D(i a w))|), with 1 - D = 1 / (1 + k_c G) on a track; `None` without
+    /// a wheel load or where the limit cannot be formed.
+    pub(super) fn linear_limit(&self, range: (f64, f64), w: f64) -> Result<Option<f64>> {
+        match self {
+            SiteTransfer::Modal(_, m) => {
+                Ok(crate::growth::limit::linear_limit_over(m, range, w)?.amplitude_m)
+            }
+            SiteTransfer::Track(t, p0) => {
+                Ok(linear_limit_on_track_over(t, *p0, range, w, t.grid_step())?.amplitude_m)
+            }
+        }
+    }
+}
