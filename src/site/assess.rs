@@ -17,8 +17,8 @@ use crate::physical::track::TrackDerivation;
 use crate::roughness::{Profile, ThirdOctaveBand};
 use crate::speed::SpeedDistribution;
 
-use super::forecast::{Rates, forecast, report_mm};
 use super::dynamics::{SiteDynamics, SiteTransfer};
+use super::forecast::{Rates, forecast, report_mm};
 use super::report::{
     ConstantSpeedGrowth, CurveState, LimitsFrom, ObservedGrowth, OptimalGrowth, SiteAssessment,
     SitePolicyReport,
@@ -783,9 +783,7 @@ pub fn assess_with_progress(
     notes.extend(screening_notes(&obs, &observed.limits_from));
     let transfer = match &obs.model {
         SiteDynamics::Modal(m) => SiteTransfer::Modal(PassTransfer::new(m), Box::new(m.clone())),
-        SiteDynamics::Track(d) => {
-            SiteTransfer::Track(Box::new(d.transfer.clone()), d.contact.load)
-        }
+        SiteDynamics::Track(d) => SiteTransfer::Track(Box::new(d.transfer.clone()), d.contact.load),
     };
     let rates = Rates {
         transfer: &transfer,

@@ -9,11 +9,11 @@ use crate::optimize::SpeedMixture;
 use crate::roughness::{LineSpectrum, MIN_PROFILE_SAMPLES, Profile, ThirdOctaveBand, level_db};
 
 use super::assess::{Limit, SiteInputs, in_context};
+use super::dynamics::SiteTransfer;
 use super::report::{
     BandForecast, CrossingReport, FirstBand, Forecast, LimitBand, LimitReport, ProfileSummary,
     TimeToLimit,
 };
-use super::dynamics::SiteTransfer;
 use super::{Crossing, LineGrowth, first_crossing};
 
 const METHOD: &str = "line spectrum of the end-matched profile (no window); each line's mean square grows by the power mean over its bin of exp(2 n ln g) (ln g sampled at relative step zeta/8); bands sum their lines; depth is the peak-to-peak of the band-limited profile rebuilt with grown amplitudes and unchanged phases";
@@ -470,7 +470,7 @@ pub(super) fn forecast(
     let contact = inputs.contact_length_m;
     if rates.filtered {
         notes.push(format!(
-            "the model applies the Hertz contact filter H(k) to the profile seen and the wear laid: the averaging over the contact patch (~{} mm) is in the forecast, so no band is flagged as overstated (contact_filter_warning false throughout)",
+            "the model applies the Hertz contact filter H(k) to the profile seen and the wear laid: the averaging over the contact patch (~{:.2} mm) is in the forecast, so no band is flagged as overstated (contact_filter_warning false throughout)",
             report_mm(contact)
         ));
     } else if plan.bands.iter().any(|b| b.centre_m < 2.0 * contact) {

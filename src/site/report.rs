@@ -159,7 +159,8 @@ impl SitePolicyReport {
                         .comparisons
                         .iter()
                         .map(|c| {
-                            let f = crate::growth::grind_interval_factor(base, c.growth_rate.ln_1p());
+                            let f =
+                                crate::growth::grind_interval_factor(base, c.growth_rate.ln_1p());
                             (c.name, c.feasible, c.growth_rate, f.factor)
                         })
                         .collect(),
