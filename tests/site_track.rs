@@ -41,7 +41,9 @@ fn track_at(v: f64, filter: Option<ContactFilter>) -> TrackDerivation {
 
 fn observed_dist(inputs: &SiteInputs) -> (f64, SpeedDistribution, Vec<f64>) {
     let e = SpeedDistribution::empirical_from_speeds(&inputs.speeds).unwrap();
-    let ratios = e.ratios.clone();
+    // Sorted: the central 99 % is read off the cumulative weights.
+    let mut ratios = e.ratios.clone();
+    ratios.sort_by(f64::total_cmp);
     (e.mean_speed, e.distribution(), ratios)
 }
 
