@@ -465,7 +465,7 @@ fn optimal_policy(
                 realised: a.policy.realised.clone(),
                 min_ratio: a.limits.min_ratio,
                 max_ratio: a.limits.max_ratio,
-                report: SitePolicyReport::Modal(a.report()),
+                report: SitePolicyReport::Modal(Box::new(a.report())),
             })
         }
         SiteDynamics::Track(d) => track_policy(d, obs, &limits, &settings),

@@ -116,7 +116,7 @@ pub struct OptimalGrowth {
 #[serde(untagged)]
 pub enum SitePolicyReport {
     /// As `corrugation optimize` on a modal model gives it.
-    Modal(PolicyReport),
+    Modal(Box<PolicyReport>),
     /// As `corrugation optimize --physical` on a track gives it.
     Track(Box<TrackPolicyReport>),
 }
