@@ -35,7 +35,9 @@ pub struct Args {
     #[arg(long, conflicts_with = "physical")]
     pub model: Option<PathBuf>,
     /// Physical parameters TOML (see examples/table1-physical.toml), derived
-    /// to the modal model (Hertz contact, lumped modes, wear gain); also sets
+    /// to the modal model (Hertz contact, lumped modes, wear gain), or with
+    /// a `[track]` table (examples/track-60e1-physical.toml: the pass
+    /// transfer on receptances, contact filter as the file says); also sets
     /// the contact length to twice the Hertz semi-axis along the rail.
     #[arg(long)]
     pub physical: Option<PathBuf>,

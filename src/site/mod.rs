@@ -19,9 +19,19 @@
 //! * Phases: the forecast grows each line's amplitude and keeps its phase
 //!   (the mean phase drift of A is not applied); peak-to-peak depth is that
 //!   of the band-limited profile so rebuilt.
-//! * The model has no contact filter: A -> alpha = 1 + K_b at short
+//! * A modal model without a contact filter: A -> alpha = 1 + K_b at short
 //!   wavelengths, so wavelengths shorter than the contact patch grow at
-//!   K_b per pass in this forecast; the real contact attenuates them.
+//!   K_b per pass in this forecast (the real contact attenuates them), and
+//!   bands shorter than twice the contact length are flagged
+//!   `contact_filter_warning`. Where the model applies the Hertz filter
+//!   H(k) (a track by default, a model that asks for it) the averaging is
+//!   in the forecast and no band is flagged.
+//! * On a track ([`SiteDynamics::Track`], a physical file with `[track]`)
+//!   the same forecast runs on the pass transfer on receptances,
+//!   A = 1 + K_b H(k)^2 / (1 + k_c (G_w + G_r)), through the one seam
+//!   [`crate::growth::receptance::LogGain`]; the policy is
+//!   [`crate::optimize::track::optimal_track_policy`], the per-band linear
+//!   limit P0 / (k_c |H(k) / (1 + k_c G)|) at the band centre.
 //!
 //! # Measured data
 //!
