@@ -18,6 +18,12 @@ Errors: an input the command line refuses raises ``ValueError``, a missing
 file ``FileNotFoundError``; Ctrl-C interrupts a long call
 (``KeyboardInterrupt``). Computations release the GIL, so threads and Dask
 workers run them in parallel. Many sites at once: ``corrugation.distributed``.
+
+A real track: ``PhysicalModel.load(path)`` reads a physical file with a
+``[track]`` table; ``response``, ``growth``, ``sweep`` and ``optimize``
+take it wherever they take a ``Model`` (with the command line's
+``contact_filter``, ``fmin``, ``fmax``), and ``fit_model`` fits it to a
+``Model`` in the section form.
 """
 
 from __future__ import annotations
@@ -28,10 +34,12 @@ from typing import Any, Dict, Optional, Tuple, Union
 import numpy as np
 
 from . import _corrugation
-from ._corrugation import Model, Track
+from ._corrugation import Model, PhysicalModel, Track
 
 __all__ = [
     "Model",
+    "PhysicalModel",
+    "fit_model",
     "response",
     "growth",
     "sweep",
@@ -63,30 +71,101 @@ def _vector(name: str, values: Any) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.float64)
 
 
+_FILTERS = (None, "none", "hertz")
+
+
+def _track_keywords(model: Any, function: str, **given: Any) -> None:
+    """Refuses the track-only keywords (``contact_filter``, ``fmin``,
+    ``fmax``) on a modal model, and checks ``contact_filter``."""
+    filt = given.get("contact_filter")
+    if filt not in _FILTERS:
+        raise ValueError(f"contact_filter = {filt!r}: must be None (the file's), "
+                         "\"none\" or \"hertz\"")
+    if isinstance(model, PhysicalModel):
+        return
+    named = [k for k, v in given.items() if v is not None]
+    if named:
+        raise ValueError(
+            f"{', '.join(named)} apply to a PhysicalModel (a physical file with a [track] "
+            f"table), not to a Model in {function} (a modal model has no contact filter; "
+            "its search is seeded by its modes)")
+
+
+def _modal_keywords(**given: Any) -> None:
+    """Refuses the modal-only keywords on a PhysicalModel."""
+    named = [k for k, (v, default) in given.items() if v != default]
+    if named:
+        raise ValueError(
+            f"{', '.join(named)} apply to modal models; a track's damping is its loss "
+            "factors (edit them in the [track] table)")
+
+
+def fit_model(
+    physical: Union[PhysicalModel, PathLike],
+    fmin: float = 20.0,
+    fmax: float = 3000.0,
+    max_order: int = 40,
+    tolerance: float = 1e-3,
+    points: int = 400,
+    *,
+    contact_filter: Optional[str] = None,
+) -> Model:
+    """The fitted model of a physical model with a track (a
+    ``PhysicalModel``, or the path of its file): D(s) = k_c G / (1 + k_c G),
+    G = G_w + G_r, fitted by vector fitting with D(0) = 1 over
+    [``fmin``, ``fmax``] (Hz, the wheel's temporal frequency) from
+    ``points`` log-spaced samples, at the lowest order up to ``max_order``
+    whose error max |D_fit - D| / max |1 - D| meets ``tolerance``. The
+    contact filter (the file's, or ``contact_filter``) is kept apart from
+    the fit: A(s; a) = 1 + K_b H(k)^2 (1 - D(a s)).
+
+    Returns a ``Model`` in the section form (``is_fitted``,
+    ``fit_band_hz``, ``fit_error``, ``sections``); its ``to_toml()`` is the
+    model of ``corrugation model --physical FILE --format toml``. A fit
+    that misses the tolerance raises ``ValueError`` with the error reached
+    and its order.
+    """
+    if not isinstance(physical, PhysicalModel):
+        physical = PhysicalModel.load(os.fspath(physical))
+    _track_keywords(physical, "fit_model", contact_filter=contact_filter)
+    return _corrugation.fit_model(physical, float(fmin), float(fmax), int(max_order),
+                                  float(tolerance), int(points), contact_filter)
+
+
 def response(
-    model: Model,
+    model: Union[Model, PhysicalModel],
     frequency_hz: Any,
     speed_ratio: float = 1.0,
     *,
     independent_modes: bool = False,
+    contact_filter: Optional[str] = None,
 ) -> Any:
     """ln|A(i w; a)| of one pass at speed ratio ``a`` (eq 8), at the
     frequencies ``frequency_hz`` (Hz at mean speed, w = 2 pi f): exact in
     all modes, or the paper's independent-mode form (eq 11) with
     ``independent_modes``. Speed scaling: A(i w; a) = A(i a w; 1).
 
+    On a ``PhysicalModel`` (a track): A = 1 + K_b H(k)^2 / (1 + k_c (G_w +
+    G_r)(i a w)) on the receptances, with the file's contact filter or
+    ``contact_filter`` ("none", "hertz"). On a fitted ``Model`` the
+    frequencies times ``speed_ratio`` must lie in its ``fit_band_hz``.
+
     A scalar frequency gives a float, an array an array of the same length.
     The command line's ``response`` gives the same numbers on its grid.
     """
-    if np.ndim(frequency_hz) == 0:
-        f = _vector("frequency_hz", [frequency_hz])
-        return float(_corrugation.response(model, f, speed_ratio, independent_modes)[0])
-    f = _vector("frequency_hz", frequency_hz)
-    return _corrugation.response(model, f, speed_ratio, independent_modes)
+    _track_keywords(model, "response", contact_filter=contact_filter)
+    scalar = np.ndim(frequency_hz) == 0
+    f = _vector("frequency_hz", [frequency_hz] if scalar else frequency_hz)
+    if isinstance(model, PhysicalModel):
+        _modal_keywords(independent_modes=(independent_modes, False))
+        out = _corrugation._track_response(model, f, speed_ratio, contact_filter)
+    else:
+        out = _corrugation.response(model, f, speed_ratio, independent_modes)
+    return float(out[0]) if scalar else out
 
 
 def growth(
-    model: Model,
+    model: Union[Model, PhysicalModel],
     dist: str = "normal",
     *,
     std: Optional[float] = None,
@@ -99,6 +178,9 @@ def growth(
     speeds_log: Optional[PathLike] = None,
     speed_unit: Optional[str] = None,
     speeds: Any = None,
+    contact_filter: Optional[str] = None,
+    fmin: Optional[float] = None,
+    fmax: Optional[float] = None,
 ) -> Dict[str, Any]:
     """The expected growth rate under a speed distribution,
     G_r = max_w exp(E[ln|A(i w; x)|]) - 1 (eq 12-13, 33-34), beside the
@@ -112,11 +194,26 @@ def growth(
     observed speeds of ``speeds_log`` (a file, ``speed_unit`` kmh or ms) or
     ``speeds`` (m/s), whose mean replaces the model's mean speed.
 
+    On a ``PhysicalModel`` (a track): G_r on the pass transfer on
+    receptances, searched over [``fmin``, ``fmax``] (mean-speed Hz, default
+    20 and 3000), with the file's contact filter or ``contact_filter``; the
+    document of ``corrugation growth --physical FILE`` (with ``model``,
+    what the analysis used, and ``peak_at_edge``). ``damping_scale`` and
+    ``independent_modes`` apply to modal models only.
+
     Returns the document of ``corrugation growth --format json`` (same keys,
     same numbers).
     """
+    _track_keywords(model, "growth", contact_filter=contact_filter, fmin=fmin, fmax=fmax)
     s = None if speeds is None else _vector("speeds", speeds)
     log = None if speeds_log is None else os.fspath(speeds_log)
+    if isinstance(model, PhysicalModel):
+        _modal_keywords(damping_scale=(damping_scale, 1.0),
+                        independent_modes=(independent_modes, False))
+        return _corrugation._track_growth(
+            model, dist, std, width95, lower, mode, upper, log, speed_unit, s,
+            contact_filter, fmin, fmax,
+        )
     return _corrugation.growth(
         model, dist, std, width95, lower, mode, upper, damping_scale,
         independent_modes, log, speed_unit, s,
@@ -124,11 +221,13 @@ def growth(
 
 
 _SWEEP_SCALARS = ("dist", "spread_measure", "damping_scale", "independent_modes",
-                  "baseline_growth_rate", "baseline_peak_frequency_hz")
+                  "baseline_growth_rate", "baseline_peak_frequency_hz",
+                  "model", "linear_limit_reason")
+_SWEEP_LISTS = ("grind_interval_factor_reason", "peak_at_edge")
 
 
 def sweep(
-    model: Model,
+    model: Union[Model, PhysicalModel],
     dist: str = "uniform",
     *,
     std_max: Optional[float] = None,
@@ -137,20 +236,36 @@ def sweep(
     points: int = 41,
     damping_scale: float = 1.0,
     independent_modes: bool = False,
+    contact_filter: Optional[str] = None,
+    fmin: Optional[float] = None,
+    fmax: Optional[float] = None,
 ) -> Dict[str, Any]:
     """G_r (eq 34) and the grind-interval factor against the spread of
     speeds, at ``points`` evenly spaced spreads from 0 to one of
     ``std_max``, ``variance_max`` (matched variance, fig 9) or
     ``width95_max`` (matched 95 % width, fig 11).
 
+    On a ``PhysicalModel`` (a track): as ``growth`` on it (``contact_filter``,
+    ``fmin``, ``fmax``), the document of ``corrugation sweep --physical
+    FILE``.
+
     Returns the keys of ``corrugation sweep --format json``: the per-point
-    columns as float64 arrays (``grind_interval_factor`` NaN where the
-    command line writes null), ``grind_interval_factor_reason`` a list.
+    columns as float64 arrays (``grind_interval_factor`` and the linear
+    limit's columns NaN where the command line writes null),
+    ``grind_interval_factor_reason`` and ``peak_at_edge`` lists, ``model``
+    a dict.
     """
-    d = _corrugation.sweep(model, dist, std_max, variance_max, width95_max,
-                           points, damping_scale, independent_modes)
+    _track_keywords(model, "sweep", contact_filter=contact_filter, fmin=fmin, fmax=fmax)
+    if isinstance(model, PhysicalModel):
+        _modal_keywords(damping_scale=(damping_scale, 1.0),
+                        independent_modes=(independent_modes, False))
+        d = _corrugation._track_sweep(model, dist, std_max, variance_max, width95_max,
+                                      points, contact_filter, fmin, fmax)
+    else:
+        d = _corrugation.sweep(model, dist, std_max, variance_max, width95_max,
+                               points, damping_scale, independent_modes)
     for key, value in d.items():
-        if key in _SWEEP_SCALARS or key == "grind_interval_factor_reason":
+        if key in _SWEEP_SCALARS or key in _SWEEP_LISTS:
             continue
         d[key] = np.array([np.nan if v is None else v for v in value], dtype=np.float64)
     return d
@@ -213,7 +328,7 @@ def analytic(
 
 
 def optimize(
-    model: Model,
+    model: Union[Model, PhysicalModel],
     min_ratio: float,
     max_ratio: float,
     *,
@@ -226,14 +341,26 @@ def optimize(
     fmin: Optional[float] = None,
     fmax: Optional[float] = None,
     tolerance: float = 1e-4,
+    contact_filter: Optional[str] = None,
 ) -> Dict[str, Any]:
     """The speed policy within [``min_ratio``, ``max_ratio``] with the
     least peak growth: min over distributions p of max_w E_p[ln|A(i w; x)|]
     (a minimax linear program, verified on a fine grid), compared with the
     conventional distributions of the same limits.
 
+    On a ``PhysicalModel`` (a track): the policy on the pass transfer on
+    receptances over [``fmin``, ``fmax``] (mean-speed Hz, default 20 and
+    3000), with the file's contact filter or ``contact_filter``; the
+    document of ``corrugation optimize --physical FILE``.
+
     Returns the document of ``corrugation optimize --format json``.
     """
+    _track_keywords(model, "optimize", contact_filter=contact_filter)
+    if isinstance(model, PhysicalModel):
+        return _corrugation._track_optimize(
+            model, min_ratio, max_ratio, max_std, timetable, speed_precision,
+            robust_damping, robust_frequency, atoms, fmin, fmax, tolerance, contact_filter,
+        )
     return _corrugation.optimize(
         model, min_ratio, max_ratio, max_std, timetable, speed_precision,
         robust_damping, robust_frequency, atoms, fmin, fmax, tolerance,

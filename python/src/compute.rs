@@ -22,6 +22,35 @@ pub fn response(
     speed_ratio: f64,
     independent_modes: bool,
 ) -> PyResult<Vec<f64>> {
+    check_response_inputs(frequency_hz, speed_ratio)?;
+    let tf = PassTransfer::new(&model.inner);
+    if let (Some(lo), Some(hi)) = (
+        frequency_hz.iter().copied().reduce(f64::min),
+        frequency_hz.iter().copied().reduce(f64::max),
+    ) {
+        // a fitted model holds on its band only
+        tf.check_band([lo, hi], [speed_ratio, speed_ratio])
+            .map_err(|e| py_err_in("frequency_hz", e))?;
+    }
+    let out: Vec<f64> = py.detach(|| {
+        frequency_hz
+            .iter()
+            .map(|&f| {
+                let w = std::f64::consts::TAU * f;
+                if independent_modes {
+                    tf.log_gain_independent(w, speed_ratio)
+                } else {
+                    tf.log_gain(w, speed_ratio)
+                }
+            })
+            .collect()
+    });
+    check_finite_response(&out, frequency_hz, speed_ratio)?;
+    Ok(out)
+}
+
+/// Refuses a speed ratio or a frequency `response` cannot take.
+pub fn check_response_inputs(frequency_hz: &[f64], speed_ratio: f64) -> PyResult<()> {
     if !(speed_ratio.is_finite() && speed_ratio > 0.0) {
         return Err(value_error(format!(
             "speed_ratio = {speed_ratio}: must be a finite number > 0"
@@ -36,27 +65,31 @@ pub fn response(
             "frequency_hz[{k}] = {f}: must be a finite number >= 0"
         )));
     }
-    let tf = PassTransfer::new(&model.inner);
-    let out: Vec<f64> = py.detach(|| {
-        frequency_hz
-            .iter()
-            .map(|&f| {
-                let w = std::f64::consts::TAU * f;
-                if independent_modes {
-                    tf.log_gain_independent(w, speed_ratio)
-                } else {
-                    tf.log_gain(w, speed_ratio)
-                }
-            })
-            .collect()
-    });
+    Ok(())
+}
+
+/// Refuses a response with a value that is not finite.
+pub fn check_finite_response(out: &[f64], frequency_hz: &[f64], speed_ratio: f64) -> PyResult<()> {
     if let Some(k) = out.iter().position(|g| !g.is_finite()) {
         return Err(value_error(format!(
             "ln|A| at {} Hz (speed ratio {speed_ratio}) is not a finite number; this is outside what the model evaluates",
             frequency_hz[k]
         )));
     }
-    Ok(out)
+    Ok(())
+}
+
+/// Refuses a fitted model (`[[section]]` tables) in `function`, whose
+/// library function does not take one yet (as the command line's
+/// `--model` refuses it).
+pub fn require_modes(model: &PyModel, function: &str) -> PyResult<()> {
+    if model.inner.is_fitted() {
+        return Err(value_error(format!(
+            "model: a fitted model ([[section]] tables) is not supported by {function} yet; \
+             give a model with [[mode]] tables, or the PhysicalModel it was fitted to"
+        )));
+    }
+    Ok(())
 }
 
 /// v 2^e, exactly where it is representable (as the command line writes a
@@ -86,6 +119,7 @@ pub fn simulate(
     acceleration: f64,
     threads: Option<usize>,
 ) -> PyResult<Vec<f64>> {
+    require_modes(model, "simulate")?;
     if !(acceleration.is_finite() && acceleration >= 1.0) {
         return Err(value_error(format!(
             "acceleration = {acceleration}: must be a finite number >= 1"
@@ -246,6 +280,7 @@ pub fn analytic(
     tolerance: f64,
     precision: &str,
 ) -> PyResult<Analytic> {
+    require_modes(model, "analytic")?;
     let initial = profile.profile()?;
     let precision = match precision
         .trim()
@@ -291,6 +326,7 @@ pub fn optimize(
     model: &PyModel,
     flags: PolicyFlags,
 ) -> PyResult<serde_json::Value> {
+    require_modes(model, "optimize")?;
     let (limits, settings) = settings_from(&flags).map_err(py_err)?;
     let m = model.inner.clone();
     let a = interruptible(py, None, move || assess(&m, &limits, &settings))?.map_err(py_err)?;

@@ -9,6 +9,7 @@ mod compute;
 mod convert;
 mod errors;
 mod model;
+mod physical;
 mod pyser;
 mod rates;
 mod run;
@@ -24,6 +25,7 @@ use pyo3::types::PyDict;
 
 use convert::{array, slice, to_py};
 use model::PyModel;
+use physical::PyPhysical;
 
 /// ln|A(i w; a)| of eq (8) at the frequencies `frequency_hz` (Hz at mean
 /// speed, 1-D float64), for a pass at speed ratio `speed_ratio`.
@@ -315,10 +317,168 @@ fn _bench_simulate_rust(
     r.map_err(errors::py_err)
 }
 
+/// ln|A(i w; a)| on a physical model with a track (`response --physical`).
+#[pyfunction]
+#[pyo3(signature = (model, frequency_hz, speed_ratio = 1.0, contact_filter = None))]
+fn _track_response<'py>(
+    py: Python<'py>,
+    model: &PyPhysical,
+    frequency_hz: PyReadonlyArray1<'py, f64>,
+    speed_ratio: f64,
+    contact_filter: Option<&str>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let f = slice(&frequency_hz, "frequency_hz")?;
+    let v = physical::response(py, model, f, speed_ratio, contact_filter)?;
+    Ok(array(py, v))
+}
+
+/// The document of `growth --physical TRACK.toml --format json`.
+#[pyfunction]
+#[pyo3(signature = (model, dist, std = None, width95 = None, lower = None, mode = None,
+    upper = None, speeds_log = None, speed_unit = None, speeds = None, contact_filter = None,
+    fmin = None, fmax = None))]
+#[allow(clippy::too_many_arguments)]
+fn _track_growth(
+    py: Python<'_>,
+    model: &PyPhysical,
+    dist: String,
+    std: Option<f64>,
+    width95: Option<f64>,
+    lower: Option<f64>,
+    mode: Option<f64>,
+    upper: Option<f64>,
+    speeds_log: Option<PathBuf>,
+    speed_unit: Option<String>,
+    speeds: Option<PyReadonlyArray1<'_, f64>>,
+    contact_filter: Option<&str>,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+) -> PyResult<Py<PyAny>> {
+    let speeds = speeds
+        .as_ref()
+        .map(|a| slice(a, "speeds").map(<[f64]>::to_vec))
+        .transpose()?;
+    let args = rates::DistArgs {
+        dist,
+        std,
+        width95,
+        lower,
+        mode,
+        upper,
+        speeds_log,
+        speed_unit,
+        speeds,
+    };
+    physical::growth_dict(py, model, &args, contact_filter, fmin, fmax)
+}
+
+/// The document of `sweep --physical TRACK.toml --format json`.
+#[pyfunction]
+#[pyo3(signature = (model, dist, std_max = None, variance_max = None, width95_max = None,
+    points = 41, contact_filter = None, fmin = None, fmax = None))]
+#[allow(clippy::too_many_arguments)]
+fn _track_sweep(
+    py: Python<'_>,
+    model: &PyPhysical,
+    dist: &str,
+    std_max: Option<f64>,
+    variance_max: Option<f64>,
+    width95_max: Option<f64>,
+    points: usize,
+    contact_filter: Option<&str>,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+) -> PyResult<Py<PyAny>> {
+    let family = physical::sweep_family(dist)?;
+    physical::sweep_dict(
+        py,
+        model,
+        family,
+        std_max,
+        variance_max,
+        width95_max,
+        points,
+        contact_filter,
+        fmin,
+        fmax,
+    )
+}
+
+/// The document of `optimize --physical TRACK.toml --format json`.
+#[pyfunction]
+#[pyo3(signature = (model, min_ratio, max_ratio, max_std = None, timetable = false,
+    speed_precision = 0.0, robust_damping = None, robust_frequency = None, atoms = None,
+    fmin = None, fmax = None, tolerance = 1e-4, contact_filter = None))]
+#[allow(clippy::too_many_arguments)]
+fn _track_optimize<'py>(
+    py: Python<'py>,
+    model: &PyPhysical,
+    min_ratio: f64,
+    max_ratio: f64,
+    max_std: Option<f64>,
+    timetable: bool,
+    speed_precision: f64,
+    robust_damping: Option<(f64, f64)>,
+    robust_frequency: Option<(f64, f64)>,
+    atoms: Option<usize>,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+    tolerance: f64,
+    contact_filter: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let flags = PolicyFlags {
+        min_ratio,
+        max_ratio,
+        max_std,
+        timetable,
+        speed_precision,
+        robust_damping,
+        robust_frequency,
+        atoms: atoms.filter(|&n| n != 0),
+        tolerance,
+        fmin,
+        fmax,
+    };
+    physical::optimize(py, model, flags, contact_filter)
+}
+
+/// The fitted model of a physical model with a track (`corrugation model
+/// --physical TRACK.toml`).
+#[pyfunction]
+#[pyo3(signature = (model, fmin = 20.0, fmax = 3000.0, max_order = 40, tolerance = 1e-3,
+    points = 400, contact_filter = None))]
+#[allow(clippy::too_many_arguments)]
+fn fit_model(
+    py: Python<'_>,
+    model: &PyPhysical,
+    fmin: f64,
+    fmax: f64,
+    max_order: usize,
+    tolerance: f64,
+    points: usize,
+    contact_filter: Option<&str>,
+) -> PyResult<PyModel> {
+    let args = physical::FitArgs {
+        fmin,
+        fmax,
+        max_order,
+        tolerance,
+        points,
+    };
+    physical::fit_model(py, model, &args, contact_filter)
+}
+
 #[pymodule]
 fn _corrugation(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_class::<track::PyTrack>()?;
+    m.add_class::<PyPhysical>()?;
+    m.add_function(wrap_pyfunction!(physical::_physical_from_texts, m)?)?;
+    m.add_function(wrap_pyfunction!(_track_response, m)?)?;
+    m.add_function(wrap_pyfunction!(_track_growth, m)?)?;
+    m.add_function(wrap_pyfunction!(_track_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(_track_optimize, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_model, m)?)?;
     m.add_function(wrap_pyfunction!(receptance, m)?)?;
     m.add_function(wrap_pyfunction!(track_summary, m)?)?;
     m.add_function(wrap_pyfunction!(track::_track_from_texts, m)?)?;

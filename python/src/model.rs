@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use corrugation::ModalModel;
+use corrugation::fit::Section;
 use corrugation::physical::{self, PhysicalParameters};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -27,6 +28,50 @@ impl PyModel {
     pub fn new(inner: ModalModel) -> Self {
         PyModel { inner }
     }
+}
+
+/// Sections as the JSON of `corrugation model --physical` writes them.
+fn sections_value(sections: &[Section]) -> PyResult<serde_json::Value> {
+    Ok(serde_json::Value::Array(
+        sections
+            .iter()
+            .map(|t| match *t {
+                Section::Second { b1, b0, a1, a0 } => {
+                    serde_json::json!({"b1": b1, "b0": b0, "a1": a1, "a0": a0})
+                }
+                Section::First { r, p } => serde_json::json!({"r": r, "p": p}),
+            })
+            .collect(),
+    ))
+}
+
+/// A fitted model's document: the keys of `corrugation model --physical
+/// TRACK.toml --format json` but the fit's time (`fit_seconds`).
+fn fitted_dict<'py>(py: Python<'py>, m: &ModalModel) -> PyResult<Bound<'py, PyAny>> {
+    let order: usize = m
+        .fit_sections
+        .iter()
+        .map(|t| match t {
+            Section::Second { .. } => 2,
+            Section::First { .. } => 1,
+        })
+        .sum();
+    let doc = serde_json::json!({
+        "name": m.name,
+        "mean_speed": m.mean_speed,
+        "contact_stiffness": m.contact_stiffness,
+        "wheel_load": m.wheel_load,
+        "wear_gain": m.wear_gain,
+        "wear_acceleration": m.wear_acceleration,
+        "contact_filter": m.filter().name(),
+        "contact_semi_axis": m.contact_semi_axis,
+        "fit_band_hz": m.fit_band_hz,
+        "fit_error": m.fit_error,
+        "order": order,
+        "sections": sections_value(&m.fit_sections)?,
+        "static_force_fraction": m.static_force_fraction(),
+    });
+    crate::convert::to_py(py, &doc)
 }
 
 #[pymethods]
@@ -87,8 +132,16 @@ impl PyModel {
     /// `frequency_hz`, `damping_ratio`, `modal_mass` in kg and
     /// `wheel_participation`) and `static_force_fraction`,
     /// sum_i K_ci / w_i^2 (1 for a physical model: A(0) = 1).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    ///
+    /// A fitted model gives the keys of `corrugation model --physical
+    /// TRACK.toml --format json` but `fit_seconds`: `contact_filter`,
+    /// `contact_semi_axis`, `fit_band_hz`, `fit_error`, `order`, `sections`
+    /// (dicts of `b1`, `b0`, `a1`, `a0`, or `r`, `p`), `wheel_load`, ...
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
+        if m.is_fitted() {
+            return fitted_dict(py, m);
+        }
         let d = PyDict::new(py);
         if let Some(n) = &m.name {
             d.set_item("name", n)?;
@@ -99,7 +152,57 @@ impl PyModel {
         d.set_item("wear_acceleration", m.wear_acceleration)?;
         d.set_item("modes", report_to_py(py, &m.modes)?)?;
         d.set_item("static_force_fraction", m.static_force_fraction())?;
-        Ok(d)
+        Ok(d.into_any())
+    }
+
+    /// Whether the model is in the fitted `[[section]]` form
+    /// (`fit_model`).
+    #[getter]
+    fn is_fitted(&self) -> bool {
+        self.inner.is_fitted()
+    }
+
+    /// The band a fitted model holds on, (fmin, fmax) in Hz (the wheel's
+    /// temporal frequency at speed ratio 1); None for the mode form.
+    #[getter]
+    fn fit_band_hz(&self) -> Option<(f64, f64)> {
+        self.inner.fit_band_hz().map(|[lo, hi]| (lo, hi))
+    }
+
+    /// The fit error max |D_fit - D| / max |1 - D| over the band; None for
+    /// the mode form.
+    #[getter]
+    fn fit_error(&self) -> Option<f64> {
+        self.inner.fit_error.filter(|_| self.inner.is_fitted())
+    }
+
+    /// D(s)'s sections (s in rad/s, the wheel's time at speed ratio 1) as
+    /// dicts: `{"b1", "b0", "a1", "a0"}` for (b1 s + b0) / (s^2 + a1 s +
+    /// a0), `{"r", "p"}` for r / (s + p); a mode-form model's modes as
+    /// sections (b1 = 0, b0 = K_ci, a1 = 2 zeta_i w_i, a0 = w_i^2).
+    #[getter]
+    fn sections<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        sections_value(&self.inner.sections()).and_then(|v| crate::convert::to_py(py, &v))
+    }
+
+    /// The contact filter: "hertz" or "none".
+    #[getter]
+    fn contact_filter(&self) -> &'static str {
+        self.inner.filter().name()
+    }
+
+    /// The Hertz semi-axis along the rail a (m) of a model with the
+    /// filter; else None.
+    #[getter]
+    fn contact_semi_axis(&self) -> Option<f64> {
+        self.inner.contact_semi_axis
+    }
+
+    /// The static wheel load P0 (N) the contact was linearised at, if the
+    /// model names it.
+    #[getter]
+    fn wheel_load(&self) -> Option<f64> {
+        self.inner.wheel_load
     }
 
     /// The model accelerated by F (eq 36's shortcut): K_b -> F K_b, one
@@ -170,6 +273,18 @@ impl PyModel {
 
     fn __repr__(&self) -> String {
         let m = &self.inner;
+        if let (true, Some([lo, hi])) = (m.is_fitted(), m.fit_band_hz) {
+            return format!(
+                "Model({}fitted, sections={}, fit_band_hz=({lo}, {hi}), fit_error={:e}, contact_filter={:?})",
+                m.name
+                    .as_deref()
+                    .map(|n| format!("{n:?}, "))
+                    .unwrap_or_default(),
+                m.fit_sections.len(),
+                m.fit_error.unwrap_or(f64::NAN),
+                m.filter().name()
+            );
+        }
         let modes: Vec<String> = m
             .modes
             .iter()

@@ -14,7 +14,7 @@ use corrugation::growth::report::{
     MAX_DAMPING_RATIO, MIN_DAMPING_RATIO, damping_out_of_range, growth_report, sweep_report,
 };
 use corrugation::growth::request::{
-    ChosenDistribution, DistName, DistributionError, DistributionRequest,
+    ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
 };
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use pyo3::exceptions::PyUserWarning;
@@ -108,11 +108,12 @@ impl DistArgs {
 
     /// The distribution (the library's rules,
     /// [`corrugation::growth::request::DistributionRequest`]); an
-    /// empirical one reads `speeds_log` or takes `speeds`.
+    /// empirical one reads `speeds_log` or takes `speeds`, and warns
+    /// where the observed mean is far from the model's `mean_speed` (m/s).
     pub fn choose(
         &self,
         py: Python<'_>,
-        model: &ModalModel,
+        mean_speed: f64,
     ) -> PyResult<(DistName, ChosenDistribution)> {
         let name = self.canonical()?;
         let request = DistributionRequest {
@@ -140,13 +141,12 @@ impl DistArgs {
         let chosen = request
             .empirical(&speeds)
             .map_err(|e| value_error(format!("{source}: {e}")))?;
-        if let (Some(rel), Some(mean)) =
-            (chosen.mean_speed_warning(model), chosen.observed_mean_speed)
-        {
+        let rel = chosen.observed_mean_speed.map(|mean| (mean / mean_speed - 1.0, mean));
+        if let Some((rel, mean)) = rel.filter(|(r, _)| r.abs() > MEAN_SPEED_WARNING) {
             let msg = format!(
                 "{source}: mean observed speed {mean:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the observed mean",
                 100.0 * rel,
-                model.mean_speed
+                mean_speed
             );
             PyErr::warn(
                 py,
@@ -199,8 +199,9 @@ pub fn growth_dict(
     damping_scale: f64,
     independent_modes: bool,
 ) -> PyResult<Py<PyAny>> {
+    crate::compute::require_modes(model, "growth")?;
     let mut m = scaled_model(&model.inner, damping_scale)?;
-    let (name, chosen) = args.choose(py, &m)?;
+    let (name, chosen) = args.choose(py, m.mean_speed)?;
     let request = chosen.apply(name, &mut m, damping_scale, independent_modes);
     let short = name != DistName::Empirical
         && GROWTH_SECONDS_PER_MODE * m.modes.len() as f64 <= SHORT_CALL_SECONDS;
@@ -290,6 +291,7 @@ pub fn sweep_dict(
         }
     };
     let (measure, max, key) = sweep_range(family, std_max, variance_max, width95_max, points)?;
+    crate::compute::require_modes(model, "sweep")?;
     let m = scaled_model(&model.inner, damping_scale)?;
     let report = interruptible(py, None, move || {
         sweep_report(

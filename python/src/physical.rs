@@ -1,0 +1,399 @@
+//! `corrugation.PhysicalModel` and the analyses on it: a physical-parameter
+//! file with a `[track]` table (Table 1's wheel, contact and wear on a real
+//! track; docs/model.md, "Growth on a real track"), analysed on the pass
+//! transfer on receptances, A(i w; a) = 1 + K_b H(k)^2 / (1 + k_c (G_w +
+//! G_r)(i a w)), with no modes: `response`, `growth`, `sweep` and
+//! `optimize` on it are the library functions the command line's
+//! `--physical FILE` calls (`corrugation::growth::track_report`,
+//! `corrugation::optimize::track`), and `fit_model` is `corrugation model
+//! --physical FILE`'s fit (`corrugation::fit::fit_pass_dynamics`), a
+//! `Model` in the fitted `[[section]]` form.
+
+use std::path::{Path, PathBuf};
+
+use corrugation::ModalModel;
+use corrugation::fit::{FitOptions, fit_pass_dynamics};
+use corrugation::growth::receptance::Band;
+use corrugation::growth::report::GrowthRequest;
+use corrugation::growth::request::DistName;
+use corrugation::growth::track_report::{track_growth_report, track_sweep_report};
+use corrugation::modal::FilterKind;
+use corrugation::optimize::{PolicyFlags, settings_from};
+use corrugation::optimize::track::optimal_track_policy;
+use corrugation::pass::ContactFilter;
+use corrugation::physical::track::{TrackDerivation, derive_track, has_track, named_files};
+use corrugation::speed::{Family, SpeedDistribution, Spread};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use crate::convert::report_to_py;
+use crate::errors::{py_err, py_err_in, read_text, value_error};
+use crate::model::PyModel;
+use crate::rates::{DistArgs, sweep_range};
+use crate::run::interruptible;
+
+/// The texts a physical model was read from: the file and the CSVs it
+/// names (the track's measured receptance, the wheel's).
+type Texts = (String, Option<String>, Option<String>);
+
+/// A physical model with a track: the contact and wear chain and the
+/// track's receptance (`corrugation::physical::track::TrackDerivation`).
+/// Immutable; pickles bit for bit (through the texts it was read from).
+#[pyclass(module = "corrugation._corrugation", name = "PhysicalModel", frozen)]
+pub struct PyPhysical {
+    pub derivation: TrackDerivation,
+    texts: Texts,
+}
+
+/// The model of the texts; `at` names the file in errors.
+fn build(texts: Texts, at: &dyn Fn(corrugation::Error) -> PyErr) -> PyResult<PyPhysical> {
+    let derivation = derive_track(&texts.0, texts.1.as_deref(), texts.2.as_deref()).map_err(at)?;
+    Ok(PyPhysical { derivation, texts })
+}
+
+/// The text of a physical file with a `[track]` and the CSVs it names,
+/// relative to `base`; `label` names the file in errors.
+fn read_with_files(text: String, base: &Path, label: &str) -> PyResult<PyPhysical> {
+    let at = |e: corrugation::Error| py_err_in(label, e);
+    if !has_track(&text) {
+        return Err(value_error(format!(
+            "{label}: no [track] table (a physical file with [rail] layers is a modal model: \
+             Model.from_physical(path))"
+        )));
+    }
+    let files = named_files(&text).map_err(at)?;
+    let read = |p: &Option<String>| p.as_ref().map(|p| read_text(&base.join(p))).transpose();
+    let track_csv = read(&files.track_measured)?;
+    let wheel_csv = read(&files.wheel_receptance)?;
+    build((text, track_csv, wheel_csv), &at)
+}
+
+#[pymethods]
+impl PyPhysical {
+    /// The model of a physical-parameter TOML file with a `[track]` table
+    /// (docs/formats.md); the CSVs it names are relative to its folder.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let text = read_text(&path)?;
+        let base = path.parent().unwrap_or(Path::new(""));
+        read_with_files(text, base, &path.display().to_string())
+    }
+
+    /// The model of the text of such a file; the CSVs it names are relative
+    /// to `base_dir` (default: the working folder).
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir = None))]
+    fn from_toml(text: String, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        read_with_files(text, &base_dir.unwrap_or_default(), "physical parameters")
+    }
+
+    /// Optional label.
+    #[getter]
+    fn name(&self) -> Option<String> {
+        self.derivation.name.clone()
+    }
+
+    /// Mean pass speed V, m/s.
+    #[getter]
+    fn mean_speed(&self) -> f64 {
+        self.derivation.transfer.mean_speed()
+    }
+
+    /// Linearised Hertz contact stiffness k_c, N/m.
+    #[getter]
+    fn contact_stiffness(&self) -> f64 {
+        self.derivation.transfer.contact_stiffness()
+    }
+
+    /// Wear gain K_b per model pass.
+    #[getter]
+    fn wear_gain(&self) -> f64 {
+        self.derivation.transfer.wear_gain()
+    }
+
+    /// Real passes per model pass F.
+    #[getter]
+    fn wear_acceleration(&self) -> f64 {
+        self.derivation.wear_acceleration
+    }
+
+    /// The file's contact filter: "hertz" or "none".
+    #[getter]
+    fn contact_filter(&self) -> &'static str {
+        self.derivation.transfer.filter().name()
+    }
+
+    /// The Hertz semi-axis along the rail a, m.
+    #[getter]
+    fn contact_semi_axis(&self) -> f64 {
+        self.derivation.contact.semi_axis_rolling
+    }
+
+    /// "sleeper", "midspan", metres past a sleeper, "average" or
+    /// "measured".
+    #[getter]
+    fn contact_position(&self) -> String {
+        self.derivation.contact_position.clone()
+    }
+
+    /// "continuous", "discrete" or "measured".
+    #[getter]
+    fn support(&self) -> &'static str {
+        self.derivation.track.support_name()
+    }
+
+    /// Keys given but not used (`contact_damping_ratio`).
+    #[getter]
+    fn unused_keys(&self) -> Vec<String> {
+        self.derivation.unused_keys.clone()
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.derivation == other.derivation
+    }
+
+    fn __repr__(&self) -> String {
+        let d = &self.derivation;
+        format!(
+            "PhysicalModel({}support={:?}, contact_position={:?}, contact_filter={:?}, mean_speed={} m/s)",
+            d.name
+                .as_deref()
+                .map(|n| format!("{n:?}, "))
+                .unwrap_or_default(),
+            d.track.support_name(),
+            d.contact_position,
+            d.transfer.filter().name(),
+            d.transfer.mean_speed()
+        )
+    }
+
+    /// Pickles as the texts it was read from.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let t = &slf.get().texts;
+        let rebuild = py
+            .import("corrugation._corrugation")?
+            .getattr("_physical_from_texts")?;
+        let args = (t.0.clone(), t.1.clone(), t.2.clone()).into_pyobject(py)?;
+        PyTuple::new(py, [rebuild, args.into_any()])
+    }
+}
+
+/// Rebuilds a pickled physical model from its texts.
+#[pyfunction]
+pub fn _physical_from_texts(
+    text: String,
+    track_csv: Option<String>,
+    wheel_csv: Option<String>,
+) -> PyResult<PyPhysical> {
+    build((text, track_csv, wheel_csv), &py_err)
+}
+
+/// `d` with the filter of `contact_filter` (None: the file's), as
+/// `--contact-filter` overrides it.
+fn with_filter(d: &TrackDerivation, contact_filter: Option<&str>) -> PyResult<TrackDerivation> {
+    let mut d = d.clone();
+    let filter = match contact_filter {
+        None => return Ok(d),
+        Some("none") => ContactFilter::None,
+        Some("hertz") => ContactFilter::Hertz {
+            semi_axis: d.contact.semi_axis_rolling,
+        },
+        Some(other) => {
+            return Err(value_error(format!(
+                "contact_filter = {other:?}: must be None (the file's), \"none\" or \"hertz\""
+            )));
+        }
+    };
+    d.transfer = d.transfer.clone().with_filter(filter);
+    Ok(d)
+}
+
+/// The searched band of `fmin`, `fmax` (mean-speed Hz; defaults 20, 3000).
+pub fn band(fmin: Option<f64>, fmax: Option<f64>) -> PyResult<Band> {
+    let d = Band::default();
+    let b = Band {
+        fmin_hz: fmin.unwrap_or(d.fmin_hz),
+        fmax_hz: fmax.unwrap_or(d.fmax_hz),
+    };
+    b.validate().map_err(py_err)?;
+    Ok(b)
+}
+
+/// ln|A(i w; a)| on the receptances at each frequency (Hz at mean speed),
+/// as `response --physical` computes it.
+pub fn response(
+    py: Python<'_>,
+    pm: &PyPhysical,
+    frequency_hz: &[f64],
+    speed_ratio: f64,
+    contact_filter: Option<&str>,
+) -> PyResult<Vec<f64>> {
+    crate::compute::check_response_inputs(frequency_hz, speed_ratio)?;
+    let d = with_filter(&pm.derivation, contact_filter)?;
+    let tf = &d.transfer;
+    let out: Vec<f64> = py.detach(|| {
+        frequency_hz
+            .iter()
+            .map(|&f| tf.log_gain(std::f64::consts::TAU * f, speed_ratio))
+            .collect()
+    });
+    crate::compute::check_finite_response(&out, frequency_hz, speed_ratio)?;
+    Ok(out)
+}
+
+/// The growth document of `growth --physical` on the model.
+pub fn growth_dict(
+    py: Python<'_>,
+    pm: &PyPhysical,
+    args: &DistArgs,
+    contact_filter: Option<&str>,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+) -> PyResult<Py<PyAny>> {
+    let mut d = with_filter(&pm.derivation, contact_filter)?;
+    let band = band(fmin, fmax)?;
+    let file_speed = d.transfer.mean_speed();
+    let (name, chosen) = args.choose(py, file_speed)?;
+    let mut request = GrowthRequest::named(name.name());
+    if let Some(mean) = chosen.observed_mean_speed {
+        d.transfer = d
+            .transfer
+            .clone()
+            .with_mean_speed(mean)
+            .map_err(|e| py_err_in("speeds", e))?;
+        request.model_mean_speed = Some(file_speed);
+        request.speeds_count = chosen.speeds_count;
+    }
+    let report = interruptible(py, None, move || {
+        track_growth_report(&d, &chosen.dist, &request, &band)
+    })?
+    .map_err(py_err)?;
+    Ok(report_to_py(py, &report)?.unbind())
+}
+
+/// The sweep document of `sweep --physical` on the model.
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_dict(
+    py: Python<'_>,
+    pm: &PyPhysical,
+    family: Family,
+    std_max: Option<f64>,
+    variance_max: Option<f64>,
+    width95_max: Option<f64>,
+    points: usize,
+    contact_filter: Option<&str>,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+) -> PyResult<Py<PyAny>> {
+    let (measure, max, _) = sweep_range(family, std_max, variance_max, width95_max, points)?;
+    let d = with_filter(&pm.derivation, contact_filter)?;
+    let band = band(fmin, fmax)?;
+    let mut dists = vec![SpeedDistribution::Constant];
+    for k in 1..points {
+        let v = max * k as f64 / (points - 1) as f64;
+        let spread = match measure {
+            corrugation::growth::SpreadMeasure::Std => Spread::Std(v),
+            corrugation::growth::SpreadMeasure::Variance => Spread::Std(v.sqrt()),
+            corrugation::growth::SpreadMeasure::Width95 => Spread::Width95(v),
+        };
+        dists.push(SpeedDistribution::symmetric(family, spread).map_err(py_err)?);
+    }
+    let report = interruptible(py, None, move || track_sweep_report(&d, &dists, &band))?
+        .map_err(py_err)?;
+    Ok(report_to_py(py, &report)?.unbind())
+}
+
+/// The policy document of `optimize --physical` on the model: `flags`'
+/// `fmin`/`fmax` are the searched band (defaults 20, 3000 Hz).
+pub fn optimize<'py>(
+    py: Python<'py>,
+    pm: &PyPhysical,
+    mut flags: PolicyFlags,
+    contact_filter: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (fmin, fmax) = (flags.fmin.take(), flags.fmax.take());
+    let (limits, settings) = settings_from(&flags).map_err(py_err)?;
+    let d = with_filter(&pm.derivation, contact_filter)?;
+    let band = band(fmin, fmax)?;
+    let report = interruptible(py, None, move || {
+        optimal_track_policy(&d, &limits, &settings, &band)
+    })?
+    .map_err(py_err)?;
+    report_to_py(py, &report)
+}
+
+/// The keywords of `fit_model`.
+pub struct FitArgs {
+    pub fmin: f64,
+    pub fmax: f64,
+    pub max_order: usize,
+    pub tolerance: f64,
+    pub points: usize,
+}
+
+/// The fitted model of D(s) = k_c G / (1 + k_c G) on the model, as
+/// `corrugation model --physical FILE` builds it: vector fitting with
+/// D(0) = 1 over [fmin, fmax] (the wheel's frequency, Hz) from `points`
+/// log-spaced samples, the lowest order up to `max_order` that meets
+/// `tolerance`; the model's filter kept apart from the fit.
+pub fn fit_model(
+    py: Python<'_>,
+    pm: &PyPhysical,
+    args: &FitArgs,
+    contact_filter: Option<&str>,
+) -> PyResult<PyModel> {
+    let d = with_filter(&pm.derivation, contact_filter)?;
+    let band = band(Some(args.fmin), Some(args.fmax))?;
+    let options = FitOptions {
+        tolerance: args.tolerance,
+        max_order: args.max_order,
+        ..FitOptions::default()
+    };
+    let points = args.points;
+    let tf = d.transfer.clone();
+    let fit = interruptible(py, None, move || {
+        fit_pass_dynamics(&tf, [band.fmin_hz, band.fmax_hz], points, &options)
+    })?
+    .map_err(|e| {
+        py_err_in(
+            &format!(
+                "fit_model: the fit of D(s) over {} to {} Hz",
+                band.fmin_hz, band.fmax_hz
+            ),
+            e,
+        )
+    })?;
+    let (kind, semi_axis) = match d.transfer.filter() {
+        ContactFilter::None => (FilterKind::None, None),
+        ContactFilter::Hertz { semi_axis } => (FilterKind::Hertz, Some(semi_axis)),
+    };
+    let model = ModalModel {
+        name: d.name.clone(),
+        mean_speed: d.transfer.mean_speed(),
+        contact_stiffness: d.transfer.contact_stiffness(),
+        wheel_load: Some(d.contact.load),
+        wear_gain: d.transfer.wear_gain(),
+        wear_acceleration: d.wear_acceleration,
+        contact_filter: Some(kind),
+        contact_semi_axis: semi_axis,
+        fit_band_hz: Some(fit.band_hz),
+        fit_error: Some(fit.error),
+        modes: Vec::new(),
+        fit_sections: fit.sections,
+    };
+    model
+        .validate()
+        .map_err(|e| py_err_in("fit_model: the fitted model", e))?;
+    Ok(PyModel::new(model))
+}
+
+/// The sweep family of `dist` (normal, uniform, triangular).
+pub fn sweep_family(dist: &str) -> PyResult<Family> {
+    match dist.trim().to_ascii_lowercase().parse::<DistName>().ok().and_then(DistName::family) {
+        Some(f) if f != Family::Constant => Ok(f),
+        _ => Err(value_error(format!(
+            "dist = {dist:?}: must be one of normal, uniform, triangular"
+        ))),
+    }
+}
