@@ -42,8 +42,114 @@ class Model:
     def wear_acceleration(self) -> float: ...
     @property
     def modes(self) -> List[Dict[str, float]]: ...
+    @property
+    def is_fitted(self) -> bool: ...
+    @property
+    def fit_band_hz(self) -> Optional[Tuple[float, float]]: ...
+    @property
+    def fit_error(self) -> Optional[float]: ...
+    @property
+    def sections(self) -> List[Dict[str, float]]: ...
+    @property
+    def contact_filter(self) -> str: ...
+    @property
+    def contact_semi_axis(self) -> Optional[float]: ...
+    @property
+    def wheel_load(self) -> Optional[float]: ...
     def __reduce__(self) -> Tuple[Any, Tuple[str]]: ...
     def __eq__(self, other: object) -> bool: ...
+
+class PhysicalModel:
+    """A physical-parameter file with a [track] table: Table 1's contact and
+    wear chain on a real track's receptance (no modes). Immutable; pickles
+    bit for bit."""
+
+    @staticmethod
+    def load(path: _Path) -> PhysicalModel: ...
+    @staticmethod
+    def from_toml(text: str, base_dir: Optional[_Path] = None) -> PhysicalModel: ...
+    @property
+    def name(self) -> Optional[str]: ...
+    @property
+    def mean_speed(self) -> float: ...
+    @property
+    def contact_stiffness(self) -> float: ...
+    @property
+    def wear_gain(self) -> float: ...
+    @property
+    def wear_acceleration(self) -> float: ...
+    @property
+    def contact_filter(self) -> str: ...
+    @property
+    def contact_semi_axis(self) -> float: ...
+    @property
+    def contact_position(self) -> str: ...
+    @property
+    def support(self) -> str: ...
+    @property
+    def unused_keys(self) -> List[str]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[str, Optional[str], Optional[str]]]: ...
+    def __eq__(self, other: object) -> bool: ...
+
+def _physical_from_texts(
+    text: str, track_csv: Optional[str], wheel_csv: Optional[str]
+) -> PhysicalModel: ...
+def _track_response(
+    model: PhysicalModel,
+    frequency_hz: _F64,
+    speed_ratio: float = 1.0,
+    contact_filter: Optional[str] = None,
+) -> _F64: ...
+def _track_growth(
+    model: PhysicalModel,
+    dist: str,
+    std: Optional[float] = None,
+    width95: Optional[float] = None,
+    lower: Optional[float] = None,
+    mode: Optional[float] = None,
+    upper: Optional[float] = None,
+    speeds_log: Optional[str] = None,
+    speed_unit: Optional[str] = None,
+    speeds: Optional[_F64] = None,
+    contact_filter: Optional[str] = None,
+    fmin: Optional[float] = None,
+    fmax: Optional[float] = None,
+) -> Dict[str, Any]: ...
+def _track_sweep(
+    model: PhysicalModel,
+    dist: str,
+    std_max: Optional[float] = None,
+    variance_max: Optional[float] = None,
+    width95_max: Optional[float] = None,
+    points: int = 41,
+    contact_filter: Optional[str] = None,
+    fmin: Optional[float] = None,
+    fmax: Optional[float] = None,
+) -> Dict[str, Any]: ...
+def _track_optimize(
+    model: PhysicalModel,
+    min_ratio: float,
+    max_ratio: float,
+    max_std: Optional[float] = None,
+    timetable: bool = False,
+    speed_precision: float = 0.0,
+    robust_damping: Optional[Tuple[float, float]] = None,
+    robust_frequency: Optional[Tuple[float, float]] = None,
+    atoms: Optional[int] = None,
+    fmin: Optional[float] = None,
+    fmax: Optional[float] = None,
+    tolerance: float = 1e-4,
+    contact_filter: Optional[str] = None,
+) -> Dict[str, Any]: ...
+def fit_model(
+    model: PhysicalModel,
+    fmin: float = 20.0,
+    fmax: float = 3000.0,
+    max_order: int = 40,
+    tolerance: float = 1e-3,
+    points: int = 400,
+    contact_filter: Optional[str] = None,
+) -> Model: ...
 
 def response(
     model: Model, frequency_hz: _F64, speed_ratio: float = 1.0, independent_modes: bool = False

@@ -39,6 +39,24 @@ def test_docs_python_session():
     assert ns["z"].shape == ns["z0"].shape
 
 
+def test_docs_real_track_session():
+    ns = run_block(session("docs/python.md", "## A real track"))
+    g, s, m = ns["g"], ns["s"], ns["m"]
+    assert g["growth_rate"] == pytest.approx(8.871e-8, rel=1e-3)
+    assert g["grind_interval_factor"] == pytest.approx(1.761, abs=5e-4)
+    assert g["peak_frequency_hz"] == pytest.approx(281.7, abs=0.05)
+    assert g["model"]["contact_stiffness"] == pytest.approx(1.2543e9, rel=1e-4)
+    assert g["peak_at_edge"] is None
+    assert list(s["grind_interval_factor"]) == pytest.approx([1, 1.299, 1.761, 1.894, 2.052],
+                                                             abs=5e-4)
+    assert m.is_fitted and m.fit_band_hz == (20.0, 3000.0)
+    assert m.fit_error == pytest.approx(6.27e-4, abs=5e-6)
+    assert (len(m.sections), m.to_dict()["order"]) == (22, 34)
+    assert ns["p"]["growth_rate"] < g["baseline_growth_rate"]
+    # the fit and the track agree to far better than the growth itself
+    assert abs(ns["lnA_fit"] - ns["lnA"]).max() < 0.05 * abs(ns["lnA"]).max()
+
+
 def test_readme_python_session():
     ns = run_block(session("README.md", "## Python"))
     assert ns["g"]["grind_interval_factor"] == pytest.approx(15.63, abs=0.005)

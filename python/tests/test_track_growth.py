@@ -110,7 +110,8 @@ def direct_log_gain(track, f, a, filt):
     w = 2 * np.pi * f * a
     g = cg.receptance(cg.Track.load(TRACK), f * a, position="midspan") - 1.0 / (350.0 * w**2)
     h2 = hertz(2 * np.pi * f / track.mean_speed * track.contact_semi_axis) ** 2 if filt else 1.0
-    return np.log(np.abs(1.0 + track.wear_gain * h2 / (1.0 + track.contact_stiffness * g)))
+    z = track.wear_gain * h2 / (1.0 + track.contact_stiffness * g)
+    return 0.5 * np.log1p(2.0 * z.real + np.abs(z) ** 2)  # ln|1 + z|, z ~ 1e-7
 
 
 @pytest.mark.parametrize("filt", ["hertz", "none"])
@@ -118,7 +119,7 @@ def test_response_on_a_track_is_a_on_the_receptances(track, filt):
     f = np.geomspace(30.0, 2500.0, 200)
     got = cg.response(track, f, 0.95, contact_filter=filt)
     want = direct_log_gain(track, f, 0.95, filt == "hertz")
-    # ln|A| ~ 1e-7: the two evaluations round differently, at 1e-9 of the peak
+    # the two evaluations round differently: 1e-9 of the peak
     assert np.max(np.abs(got - want)) <= 1e-9 * np.max(np.abs(want))
 
 
@@ -214,7 +215,7 @@ def test_fit_missing_its_tolerance_says_so(track):
     (lambda t: cg.growth(t, "normal"), "std"),
     (lambda t: cg.sweep(t, "normal", std_max=0.1, independent_modes=True),
      "independent_modes apply"),
-    (lambda t: cg.sweep(t, "constant", std_max=0.1), "dist = 'constant'"),
+    (lambda t: cg.sweep(t, "constant", std_max=0.1), 'dist = "constant"'),
     (lambda t: cg.sweep(t, "normal", std_max=0.1, points=1), "points=1"),
     (lambda t: cg.response(t, [100.0], speed_ratio=0.0), "speed_ratio = 0"),
     (lambda t: cg.optimize(t, 0.9, 0.95), "max_ratio"),
