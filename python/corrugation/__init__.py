@@ -96,8 +96,8 @@ def _modal_keywords(**given: Any) -> None:
     named = [k for k, (v, default) in given.items() if v != default]
     if named:
         raise ValueError(
-            f"{', '.join(named)} apply to modal models; a track's damping is its loss "
-            "factors (edit them in the [track] table)")
+            f"{', '.join(named)} apply to modal models; a track has no modes, and its "
+            "damping is its loss factors (edit them in the [track] table)")
 
 
 def fit_model(

@@ -18,8 +18,8 @@ use corrugation::growth::report::GrowthRequest;
 use corrugation::growth::request::DistName;
 use corrugation::growth::track_report::{track_growth_report, track_sweep_report};
 use corrugation::modal::FilterKind;
-use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::optimize::track::optimal_track_policy;
+use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
 use corrugation::physical::track::{TrackDerivation, derive_track, has_track, named_files};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
@@ -299,8 +299,8 @@ pub fn sweep_dict(
         };
         dists.push(SpeedDistribution::symmetric(family, spread).map_err(py_err)?);
     }
-    let report = interruptible(py, None, move || track_sweep_report(&d, &dists, &band))?
-        .map_err(py_err)?;
+    let report =
+        interruptible(py, None, move || track_sweep_report(&d, &dists, &band))?.map_err(py_err)?;
     Ok(report_to_py(py, &report)?.unbind())
 }
 
@@ -390,7 +390,13 @@ pub fn fit_model(
 
 /// The sweep family of `dist` (normal, uniform, triangular).
 pub fn sweep_family(dist: &str) -> PyResult<Family> {
-    match dist.trim().to_ascii_lowercase().parse::<DistName>().ok().and_then(DistName::family) {
+    match dist
+        .trim()
+        .to_ascii_lowercase()
+        .parse::<DistName>()
+        .ok()
+        .and_then(DistName::family)
+    {
         Some(f) if f != Family::Constant => Ok(f),
         _ => Err(value_error(format!(
             "dist = {dist:?}: must be one of normal, uniform, triangular"

@@ -141,7 +141,9 @@ impl DistArgs {
         let chosen = request
             .empirical(&speeds)
             .map_err(|e| value_error(format!("{source}: {e}")))?;
-        let rel = chosen.observed_mean_speed.map(|mean| (mean / mean_speed - 1.0, mean));
+        let rel = chosen
+            .observed_mean_speed
+            .map(|mean| (mean / mean_speed - 1.0, mean));
         if let Some((rel, mean)) = rel.filter(|(r, _)| r.abs() > MEAN_SPEED_WARNING) {
             let msg = format!(
                 "{source}: mean observed speed {mean:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the observed mean",
