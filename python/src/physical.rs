@@ -11,13 +11,11 @@
 
 use std::path::{Path, PathBuf};
 
-use corrugation::ModalModel;
 use corrugation::fit::{FitOptions, fit_pass_dynamics};
 use corrugation::growth::receptance::Band;
 use corrugation::growth::report::GrowthRequest;
 use corrugation::growth::request::DistName;
 use corrugation::growth::track_report::{track_growth_report, track_sweep_report};
-use corrugation::modal::FilterKind;
 use corrugation::optimize::track::optimal_track_policy;
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
@@ -364,26 +362,8 @@ pub fn fit_model(
             e,
         )
     })?;
-    let (kind, semi_axis) = match d.transfer.filter() {
-        ContactFilter::None => (FilterKind::None, None),
-        ContactFilter::Hertz { semi_axis } => (FilterKind::Hertz, Some(semi_axis)),
-    };
-    let model = ModalModel {
-        name: d.name.clone(),
-        mean_speed: d.transfer.mean_speed(),
-        contact_stiffness: d.transfer.contact_stiffness(),
-        wheel_load: Some(d.contact.load),
-        wear_gain: d.transfer.wear_gain(),
-        wear_acceleration: d.wear_acceleration,
-        contact_filter: Some(kind),
-        contact_semi_axis: semi_axis,
-        fit_band_hz: Some(fit.band_hz),
-        fit_error: Some(fit.error),
-        modes: Vec::new(),
-        fit_sections: fit.sections,
-    };
-    model
-        .validate()
+    let model = d
+        .fitted_model(fit)
         .map_err(|e| py_err_in("fit_model: the fitted model", e))?;
     Ok(PyModel::new(model))
 }

@@ -310,8 +310,6 @@ fn run_fit(
     out: Option<Slot>,
 ) -> Result<()> {
     use corrugation::fit::{FitOptions, fit_pass_dynamics};
-    use corrugation::modal::FilterKind;
-    use corrugation::pass::ContactFilter;
     let d = super::track_growth::load(path, None)?;
     let band = super::track_growth::band(args.fmin, args.fmax)?;
     let defaults = FitOptions::default();
@@ -332,26 +330,8 @@ fn run_fit(
             )
         })?;
     let seconds = start.elapsed().as_secs_f64();
-    let (kind, semi_axis) = match d.transfer.filter() {
-        ContactFilter::None => (FilterKind::None, None),
-        ContactFilter::Hertz { semi_axis } => (FilterKind::Hertz, Some(semi_axis)),
-    };
-    let model = ModalModel {
-        name: d.name.clone(),
-        mean_speed: d.transfer.mean_speed(),
-        contact_stiffness: d.transfer.contact_stiffness(),
-        wheel_load: Some(d.contact.load),
-        wear_gain: d.transfer.wear_gain(),
-        wear_acceleration: d.wear_acceleration,
-        contact_filter: Some(kind),
-        contact_semi_axis: semi_axis,
-        fit_band_hz: Some(fit.band_hz),
-        fit_error: Some(fit.error),
-        modes: Vec::new(),
-        fit_sections: fit.sections.clone(),
-    };
-    model
-        .validate()
+    let model = d
+        .fitted_model(fit.clone())
         .map_err(|e| anyhow!("{}: the fitted model: {e}", path.display()))?;
     let file = path
         .file_name()

@@ -80,6 +80,51 @@ pub struct TrackDerivation {
     pub unused_keys: Vec<String>,
 }
 
+impl TrackDerivation {
+    /// The fitted modal model of this pass (the `[[section]]` form of the
+    /// model file, docs/model.md "The fitted model"): the track's mean
+    /// speed, k_c, P0, K_b, F and contact filter with the sections, band
+    /// and error of `fit`, a rational fit of D(s) = k_c G / (1 + k_c G)
+    /// ([`crate::fit::fit_pass_dynamics`]); validated.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::fit::{FitOptions, fit_pass_dynamics};
+    /// use corrugation::physical::track::derive_track;
+    /// let text = include_str!("../../examples/track-60e1-physical.toml");
+    /// let d = derive_track(text, None, None).unwrap();
+    /// let options = FitOptions { tolerance: 2.5e-3, ..FitOptions::default() };
+    /// let fit = fit_pass_dynamics(&d.transfer, [20.0, 3000.0], 400, &options).unwrap();
+    /// let model = d.fitted_model(fit).unwrap();
+    /// assert!(model.is_fitted() && model.fit_error.unwrap() <= 2.5e-3);
+    /// // D(0) = 1: the static force of the pass is the wheel load's.
+    /// assert!((model.static_force_fraction() - 1.0).abs() < 1e-9);
+    /// ```
+    pub fn fitted_model(&self, fit: crate::fit::RationalFit) -> Result<crate::modal::ModalModel> {
+        use crate::modal::FilterKind;
+        let (kind, semi_axis) = match self.transfer.filter() {
+            ContactFilter::None => (FilterKind::None, None),
+            ContactFilter::Hertz { semi_axis } => (FilterKind::Hertz, Some(semi_axis)),
+        };
+        let model = crate::modal::ModalModel {
+            name: self.name.clone(),
+            mean_speed: self.transfer.mean_speed(),
+            contact_stiffness: self.transfer.contact_stiffness(),
+            wheel_load: Some(self.contact.load),
+            wear_gain: self.transfer.wear_gain(),
+            wear_acceleration: self.wear_acceleration,
+            contact_filter: Some(kind),
+            contact_semi_axis: semi_axis,
+            fit_band_hz: Some(fit.band_hz),
+            fit_error: Some(fit.error),
+            modes: Vec::new(),
+            fit_sections: fit.sections,
+        };
+        model.validate()?;
+        Ok(model)
+    }
+}
+
 /// Whether a parsed physical file has a `[track]` table.
 pub fn has_track(text: &str) -> bool {
     text.parse::<toml::Table>()
