@@ -84,22 +84,28 @@ fn one_point_naive_adaptive_reference() -> f64 {
     r.peak(&tf, &d, 250.0, 420.0, 3401).1.exp_m1()
 }
 
+/// A pool of one thread: the track cases are timed on one core (the issue's
+/// figures are per G_r, parallelism not counted).
+fn one_thread() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+}
+
 /// One G_r (5 % normal spread) on a physical model with a track, as
-/// `growth --physical` computes it: the receptance table over the band's
-/// wheel frequencies, then the search and quadrature of
-/// `growth::receptance` (all cores, like the command). `support` is
-/// "continuous" or "discrete" (60E1, the example file's parameters,
-/// midspan, contact filter on). The issue asks for < 20 ms (continuous)
-/// and < 50 ms (discrete); `table1_one_gr_all_cores` is the modal baseline
-/// of the same run.
-fn track_one_gr(support: &str) -> f64 {
+/// `growth --physical` computes it, everything it needs included: the
+/// physical file parsed and derived (k_c, K_b, the track), the receptance
+/// table over the band's wheel frequencies (with its interpolation check),
+/// then the search and quadrature of `growth::receptance`, on ONE thread.
+/// `support` is "continuous" or "discrete" (60E1, the example file's
+/// parameters, midspan, contact filter on). The issue asks for < 20 ms
+/// (continuous) and < 50 ms (discrete); `table1_one_gr_one_thread` is the
+/// modal baseline of the same run.
+fn track_one_gr(text: &str) -> f64 {
     use corrugation::growth::receptance::{Band, growth_rate_on};
     use corrugation::growth::track_report::tabulated;
-    let text = include_str!("../examples/track-60e1-physical.toml").replace(
-        "support = \"discrete\"",
-        &format!("support = \"{support}\""),
-    );
-    let d = corrugation::physical::track::derive_track(&text, None, None).unwrap();
+    let d = corrugation::physical::track::derive_track(text, None, None).unwrap();
     let dist = SpeedDistribution::Normal {
         std: black_box(0.05),
     };
@@ -110,46 +116,68 @@ fn track_one_gr(support: &str) -> f64 {
         .growth_rate
 }
 
+/// The example file with its support replaced.
+fn example_with(support: &str) -> String {
+    include_str!("../examples/track-60e1-physical.toml").replace(
+        "support = \"discrete\"",
+        &format!("support = \"{support}\""),
+    )
+}
+
 /// One G_r on the continuous 60E1 track (see [`track_one_gr`]).
 #[divan::bench(sample_count = 10)]
-fn track_continuous_one_gr_all_cores() -> f64 {
-    track_one_gr("continuous")
+fn track_continuous_one_gr_one_thread(bencher: divan::Bencher) {
+    let text = example_with("continuous");
+    let pool = one_thread();
+    bencher.bench_local(|| pool.install(|| track_one_gr(black_box(&text))));
 }
 
 /// One G_r on the discrete 60E1 track (see [`track_one_gr`]).
 #[divan::bench(sample_count = 10)]
-fn track_discrete_one_gr_all_cores() -> f64 {
-    track_one_gr("discrete")
+fn track_discrete_one_gr_one_thread(bencher: divan::Bencher) {
+    let text = example_with("discrete");
+    let pool = one_thread();
+    bencher.bench_local(|| pool.install(|| track_one_gr(black_box(&text))));
 }
 
 /// The modal baseline beside the track: one G_r (5 % normal) of the
-/// `table1` preset, all cores.
+/// `table1` preset, one thread.
 #[divan::bench(sample_count = 20)]
-fn table1_one_gr_all_cores() -> f64 {
-    let m = corrugation::physical::table1_model();
-    let d = SpeedDistribution::Normal {
-        std: black_box(0.05),
-    };
-    growth_rate(&m, &d, &GrowthOptions::default())
-        .unwrap()
-        .growth_rate
+fn table1_one_gr_one_thread(bencher: divan::Bencher) {
+    let pool = one_thread();
+    bencher.bench_local(|| {
+        pool.install(|| {
+            let m = corrugation::physical::table1_model();
+            let d = SpeedDistribution::Normal {
+                std: black_box(0.05),
+            };
+            growth_rate(&m, &d, &GrowthOptions::default())
+                .unwrap()
+                .growth_rate
+        })
+    });
 }
 
-/// The receptance table alone of [`track_discrete_one_gr_all_cores`]
+/// The receptance table alone of [`track_discrete_one_gr_one_thread`]
 /// (the split of its cost: table against search and quadrature).
 #[divan::bench(sample_count = 10)]
-fn track_discrete_table_only_all_cores() -> usize {
+fn track_discrete_table_only_one_thread(bencher: divan::Bencher) {
     use corrugation::growth::receptance::Band;
     use corrugation::growth::track_report::tabulated;
-    let d = corrugation::physical::track::derive_track(
-        include_str!("../examples/track-60e1-physical.toml"),
-        None,
-        None,
-    )
-    .unwrap();
-    let dist = SpeedDistribution::Normal {
-        std: black_box(0.05),
-    };
-    let (_, tab) = tabulated(&d.transfer, &Band::default(), &dist).unwrap();
-    tab.map_or(0, |t| t.points)
+    let pool = one_thread();
+    bencher.bench_local(|| {
+        pool.install(|| {
+            let d = corrugation::physical::track::derive_track(
+                include_str!("../examples/track-60e1-physical.toml"),
+                None,
+                None,
+            )
+            .unwrap();
+            let dist = SpeedDistribution::Normal {
+                std: black_box(0.05),
+            };
+            let (_, tab) = tabulated(&d.transfer, &Band::default(), &dist).unwrap();
+            tab.map_or(0, |t| t.points)
+        })
+    });
 }

@@ -43,6 +43,21 @@ pub trait LogGain: Sync {
     fn log_gain(&self, omega: f64, speed_ratio: f64) -> f64;
     /// K_b, the wear gain per pass (the scale of the tolerance).
     fn wear_gain(&self) -> f64;
+    /// a -> ln|A(i omega; a)| at one `omega` (rad/s), with what does not
+    /// depend on the speed ratio formed once (the contact filter's
+    /// K_b H(omega / V)^2 on receptances); the same values as
+    /// [`LogGain::log_gain`], bit for bit.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::growth::receptance::LogGain;
+    /// let tf = corrugation::PassTransfer::new(&corrugation::physical::table1_model());
+    /// let at = LogGain::log_gain_at(&tf, 1900.0);
+    /// assert_eq!(at(1.05), LogGain::log_gain(&tf, 1900.0, 1.05));
+    /// ```
+    fn log_gain_at(&self, omega: f64) -> impl Fn(f64) -> f64 + '_ {
+        move |speed_ratio| self.log_gain(omega, speed_ratio)
+    }
 }
 
 impl LogGain for PassTransfer {
@@ -60,6 +75,9 @@ impl LogGain for ReceptanceTransfer {
     }
     fn wear_gain(&self) -> f64 {
         ReceptanceTransfer::wear_gain(self)
+    }
+    fn log_gain_at(&self, omega: f64) -> impl Fn(f64) -> f64 + '_ {
+        ReceptanceTransfer::log_gain_at(self, omega)
     }
 }
 
@@ -142,73 +160,143 @@ pub fn expected_log_gain_on<T: LogGain>(
     omega: f64,
     scan: bool,
 ) -> Result<LogGainEstimate> {
-    let one = |x: f64| tf.log_gain(omega, x);
-    let (value, error, evaluations) = match dist {
-        SpeedDistribution::Constant => {
-            let v = one(1.0);
-            (v, 2.0 * f64::EPSILON * v.abs(), 1)
-        }
-        SpeedDistribution::Empirical { ratios } => {
-            let n = ratios.len() as f64;
-            let v = neumaier_sum(ratios.iter().map(|&x| one(x))) / n;
-            (v, 4.0 * f64::EPSILON * v.abs(), ratios.len())
-        }
-        d => {
-            let (lo, hi) = speed_support(d);
-            let (breakpoints, max_panel) = match d {
-                SpeedDistribution::Normal { std } => {
-                    (vec![1.0], (NORMAL_PANEL_SIGMAS * std).min(MAX_PANEL_X))
+    SpeedRule::new(dist).estimate(tf, dist, omega, scan)
+}
+
+/// The speed-ratio side of [`expected_log_gain_on`], formed once per
+/// distribution and shared by every frequency: the initial mesh, and the
+/// scan's Gauss nodes with the density there (pdf(x), plus pdf(-x) for a
+/// normal, whose tail below 0 is folded onto x > 0).
+enum SpeedRule {
+    /// One speed.
+    Constant,
+    /// The observed ratios.
+    Empirical(Vec<f64>),
+    /// A density on the initial mesh.
+    Density {
+        mesh: Vec<(f64, f64)>,
+        nodes: Vec<f64>,
+        density: Vec<f64>,
+    },
+}
+
+/// The density the quadrature integrates against at x (module
+/// documentation of [`expected_log_gain_on`]).
+fn folded_pdf(d: &SpeedDistribution, x: f64) -> f64 {
+    d.pdf(x).unwrap_or(0.0)
+        + d.pdf(-x).unwrap_or(0.0) * f64::from(matches!(d, SpeedDistribution::Normal { .. }))
+}
+
+impl SpeedRule {
+    fn new(dist: &SpeedDistribution) -> SpeedRule {
+        match dist {
+            SpeedDistribution::Constant => SpeedRule::Constant,
+            SpeedDistribution::Empirical { ratios } => SpeedRule::Empirical(ratios.clone()),
+            d => {
+                let (lo, hi) = speed_support(d);
+                let (breakpoints, max_panel) = match d {
+                    SpeedDistribution::Normal { std } => {
+                        (vec![1.0], (NORMAL_PANEL_SIGMAS * std).min(MAX_PANEL_X))
+                    }
+                    SpeedDistribution::TruncatedNormal { center, std, .. } => {
+                        (vec![*center], (NORMAL_PANEL_SIGMAS * std).min(MAX_PANEL_X))
+                    }
+                    SpeedDistribution::Triangular { mode, .. } => (vec![*mode], MAX_PANEL_X),
+                    _ => (Vec::new(), MAX_PANEL_X),
+                };
+                let hints = MeshHints {
+                    breakpoints,
+                    singularities: Vec::new(),
+                    max_panel,
+                };
+                let mesh = initial_mesh(lo, hi, &hints);
+                // The scan's nodes, in the order the Gauss rule visits them.
+                let nodes = std::cell::RefCell::new(Vec::new());
+                gauss7(
+                    &|x: f64| {
+                        nodes.borrow_mut().push(x);
+                        0.0
+                    },
+                    &mesh,
+                );
+                let nodes = nodes.into_inner();
+                let density = nodes.iter().map(|&x| folded_pdf(d, x)).collect();
+                SpeedRule::Density {
+                    mesh,
+                    nodes,
+                    density,
                 }
-                SpeedDistribution::TruncatedNormal { center, std, .. } => {
-                    (vec![*center], (NORMAL_PANEL_SIGMAS * std).min(MAX_PANEL_X))
-                }
-                SpeedDistribution::Triangular { mode, .. } => (vec![*mode], MAX_PANEL_X),
-                _ => (Vec::new(), MAX_PANEL_X),
-            };
-            let hints = MeshHints {
-                breakpoints,
-                singularities: Vec::new(),
-                max_panel,
-            };
-            let mesh = initial_mesh(lo, hi, &hints);
-            // ln|A| is even in x (G(-f) = conj G(f)): fold a normal's tail below 0.
-            let f = |x: f64| {
-                let p = d.pdf(x).unwrap_or(0.0)
-                    + d.pdf(-x).unwrap_or(0.0)
-                        * f64::from(matches!(d, SpeedDistribution::Normal { .. }));
-                one(x) * p
-            };
-            if scan {
-                (gauss7(&f, &mesh), f64::NAN, 7 * mesh.len())
-            } else {
-                let abs_tol = TOLERANCE * tf.wear_gain().abs().max(f64::MIN_POSITIVE);
-                let est = integrate(&f, &mesh, abs_tol);
-                if !est.converged {
-                    return Err(Error::Accuracy {
-                        reason: format!(
-                            "speed average at {:.6} Hz: quadrature error bound {:e} exceeds the tolerance {abs_tol:e}",
-                            omega / std::f64::consts::TAU,
-                            est.error
-                        ),
-                    });
-                }
-                (est.value, est.error, est.evaluations)
             }
         }
-    };
-    if value.is_nan() {
-        return Err(Error::Accuracy {
-            reason: format!(
-                "E[ln|A|] at {:.6} Hz is not a number: a measured receptance has no value at a frequency the average needs (outside its band)",
-                omega / std::f64::consts::TAU
-            ),
-        });
     }
-    Ok(LogGainEstimate {
-        value,
-        error,
-        evaluations,
-    })
+
+    /// [`expected_log_gain_on`] with this rule (made from `dist`).
+    fn estimate<T: LogGain>(
+        &self,
+        tf: &T,
+        dist: &SpeedDistribution,
+        omega: f64,
+        scan: bool,
+    ) -> Result<LogGainEstimate> {
+        let one = tf.log_gain_at(omega);
+        let (value, error, evaluations) = match self {
+            SpeedRule::Constant => {
+                let v = one(1.0);
+                (v, 2.0 * f64::EPSILON * v.abs(), 1)
+            }
+            SpeedRule::Empirical(ratios) => {
+                let n = ratios.len() as f64;
+                let v = neumaier_sum(ratios.iter().map(|&x| one(x))) / n;
+                (v, 4.0 * f64::EPSILON * v.abs(), ratios.len())
+            }
+            SpeedRule::Density {
+                mesh,
+                nodes,
+                density,
+            } => {
+                if scan {
+                    // The Gauss rule visits the recorded nodes in order: the
+                    // density comes from the table, the same product as
+                    // one(x) * folded_pdf(d, x).
+                    let next = std::cell::Cell::new(0usize);
+                    let f = |x: f64| {
+                        let k = next.get();
+                        next.set(k + 1);
+                        debug_assert_eq!(x, nodes[k]);
+                        one(x) * density[k]
+                    };
+                    (gauss7(&f, mesh), f64::NAN, nodes.len())
+                } else {
+                    let f = |x: f64| one(x) * folded_pdf(dist, x);
+                    let abs_tol = TOLERANCE * tf.wear_gain().abs().max(f64::MIN_POSITIVE);
+                    let est = integrate(&f, mesh, abs_tol);
+                    if !est.converged {
+                        return Err(Error::Accuracy {
+                            reason: format!(
+                                "speed average at {:.6} Hz: quadrature error bound {:e} exceeds the tolerance {abs_tol:e}",
+                                omega / std::f64::consts::TAU,
+                                est.error
+                            ),
+                        });
+                    }
+                    (est.value, est.error, est.evaluations)
+                }
+            }
+        };
+        if value.is_nan() {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "E[ln|A|] at {:.6} Hz is not a number: a measured receptance has no value at a frequency the average needs (outside its band)",
+                    omega / std::f64::consts::TAU
+                ),
+            });
+        }
+        Ok(LogGainEstimate {
+            value,
+            error,
+            evaluations,
+        })
+    }
 }
 
 /// The growth peak over a band ([`growth_rate_on`]).
@@ -283,22 +371,23 @@ pub fn growth_rate_on<T: LogGain>(
             }
         })
         .collect();
+    let rule = SpeedRule::new(dist);
     let scanned: Vec<LogGainEstimate> = grid
         .par_iter()
-        .map(|&nu| expected_log_gain_on(tf, dist, nu.exp(), true))
+        .map(|&nu| rule.estimate(tf, dist, nu.exp(), true))
         .collect::<Result<_>>()?;
     let mut evaluations: usize = scanned.iter().map(|v| v.evaluations).sum();
     let top = (0..n)
         .max_by(|&a, &b| scanned[a].value.total_cmp(&scanned[b].value))
         .expect("a grid");
     let (nu, at, edge) = if top == 0 || top + 1 == n {
-        let at = expected_log_gain_on(tf, dist, grid[top].exp(), false)?;
+        let at = rule.estimate(tf, dist, grid[top].exp(), false)?;
         let edge = if top == 0 { "fmin" } else { "fmax" };
         (grid[top], at, Some(edge))
     } else {
         let mut failure = None;
         let max = maximize(
-            |nu| match expected_log_gain_on(tf, dist, nu.exp(), true) {
+            |nu| match rule.estimate(tf, dist, nu.exp(), true) {
                 Ok(e) => {
                     evaluations += e.evaluations;
                     e.value
@@ -315,7 +404,7 @@ pub fn growth_rate_on<T: LogGain>(
         if let Some(e) = failure {
             return Err(e);
         }
-        let mut at = expected_log_gain_on(tf, dist, max.x.exp(), false)?;
+        let mut at = rule.estimate(tf, dist, max.x.exp(), false)?;
         at.error += 2.0 * (at.value - max.value).abs();
         (max.x, at, None)
     };

@@ -453,6 +453,27 @@ impl ReceptanceTransfer {
     pub fn log_gain(&self, omega: f64, speed_ratio: f64) -> f64 {
         log_abs_one_plus(self.increment_at(omega, speed_ratio))
     }
+
+    /// a -> ln|A(i omega; a)| at one `omega` (rad/s): K_b H(omega / V)^2
+    /// formed once (the filter depends on the wavelength, not on the speed
+    /// ratio), the same values as [`ReceptanceTransfer::log_gain`] bit for
+    /// bit.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::pass::filter::ContactFilter;
+    /// use corrugation::pass::receptance::*;
+    /// let rail = RailReceptance::Track { track: corrugation::track::Track::example(), position: BayPosition::At(0.3) };
+    /// let tf = ReceptanceTransfer::new(1e-7, 1.25e9, 22.0, ContactFilter::Hertz { semi_axis: 0.006 },
+    ///     WheelReceptance::Rigid { mass: 350.0 }, rail).unwrap();
+    /// let at = tf.log_gain_at(6000.0);
+    /// assert_eq!(at(0.97), tf.log_gain(6000.0, 0.97));
+    /// ```
+    pub fn log_gain_at(&self, omega: f64) -> impl Fn(f64) -> f64 + '_ {
+        let h = self.filter.gain(omega / self.mean_speed);
+        let scale = self.wear_gain * h * h;
+        move |speed_ratio| log_abs_one_plus(self.compression(speed_ratio * omega) * scale)
+    }
 }
 
 #[cfg(test)]

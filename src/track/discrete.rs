@@ -98,7 +98,11 @@ struct Waves {
 
 impl Waves {
     fn new(cell: &Cell) -> Waves {
-        let transfer = cell.supported(&cell.field(cell.spacing));
+        Waves::of_transfer(cell.supported(&cell.field(cell.spacing)))
+    }
+
+    /// The waves of the bay transfer T = P exp(A L).
+    fn of_transfer(transfer: M4) -> Waves {
         let multipliers = decaying_multipliers(&transfer);
         let growing_mu = [ONE / multipliers[0], ONE / multipliers[1]];
         let decaying = range2(&annihilator(&transfer, growing_mu));
@@ -128,10 +132,24 @@ pub(super) fn receptance(
     distance: f64,
 ) -> C {
     let cell = Cell::new(beam, seat, spacing, omega);
-    let waves = Waves::new(&cell);
+    // The bay's field matrices share one exponential where they can:
+    // E(L) = E(L - x0) E(x0) (the group property of exp(A x)), one
+    // exponential at midspan (E(L/2) twice) or above a sleeper (E(0) = I).
+    let before = cell.field(load);
+    let after = if 2.0 * load == spacing {
+        before
+    } else {
+        cell.field(spacing - load)
+    };
+    let bay = if load == 0.0 {
+        after
+    } else {
+        mul(&after, &before)
+    };
+    let waves = Waves::of_transfer(cell.supported(&bay));
     let jump = [ZERO, ZERO, ZERO, cell.load];
     // y1 = T y0 + P E(L - x0) j, y1 in the decaying, y0 in the growing subspace.
-    let rhs = mul_v(&cell.supported(&cell.field(spacing - load)), &jump);
+    let rhs = mul_v(&cell.supported(&after), &jump);
     let tg = [
         mul_v(&waves.transfer, &waves.growing[0]),
         mul_v(&waves.transfer, &waves.growing[1]),
@@ -161,8 +179,11 @@ pub(super) fn receptance(
         if offset < load {
             return first_row(&cell.field(offset), &y0);
         }
-        let mut past = mul_v(&cell.field(load), &y0);
+        let mut past = mul_v(&before, &y0);
         past[3] += cell.load;
+        if offset == load {
+            return past[0];
+        }
         return first_row(&cell.field(offset - load), &past);
     };
     first_row(&cell.field(offset), &state)
