@@ -14,8 +14,9 @@
 //! 1 - sum_i K_ci / D_i = 1 / (1 + k_c G): the contact compression per unit
 //! profile height.
 //!
-//! ln|A| is formed as `log_abs_one_plus` of the increment w = A - 1 (no
-//! cancellation: |w| ~ K_b ~ 1e-7).
+//! ln|A| is formed from the increment w = A - 1 as 0.5 ln(1 + 2 Re w +
+//! |w|^2) (no cancellation: |w| ~ K_b ~ 1e-7), ln(1 + z) by its series
+//! where |z| < 1e-4.
 
 use num_complex::Complex64;
 
@@ -58,6 +59,17 @@ fn bay_average(track: &Track, frequency_hz: f64, panels: usize) -> Complex64 {
     }
     // Each panel's rule integrates over length h with weights summing to 2.
     sum * (0.5 * h / half)
+}
+
+/// ln(1 + z): for |z| < 1e-4 the series z - z^2/2 + z^3/3 - z^4/4, whose
+/// truncation error z^5/5 is below 2e-17 |z| (under half an ulp: the
+/// increments here are ~K_b ~ 1e-7), else `ln_1p`.
+fn ln_1p_small(z: f64) -> f64 {
+    if z.abs() < 1e-4 {
+        z * (1.0 + z * (-0.5 + z * (1.0 / 3.0 - 0.25 * z)))
+    } else {
+        z.ln_1p()
+    }
 }
 
 /// Where along a discretely supported bay the wheel stands.
@@ -451,7 +463,7 @@ impl ReceptanceTransfer {
     /// assert!((tf.log_gain(w, 1.0) / by_hand - 1.0).abs() < 1e-12);
     /// ```
     pub fn log_gain(&self, omega: f64, speed_ratio: f64) -> f64 {
-        log_abs_one_plus(self.increment_at(omega, speed_ratio))
+        self.log_gain_at(omega)(speed_ratio)
     }
 
     /// a -> ln|A(i omega; a)| at one `omega` (rad/s): K_b H(omega / V)^2
@@ -472,7 +484,30 @@ impl ReceptanceTransfer {
     pub fn log_gain_at(&self, omega: f64) -> impl Fn(f64) -> f64 + '_ {
         let h = self.filter.gain(omega / self.mean_speed);
         let scale = self.wear_gain * h * h;
-        move |speed_ratio| log_abs_one_plus(self.compression(speed_ratio * omega) * scale)
+        move |speed_ratio| self.scaled_log_gain(speed_ratio * omega, scale)
+    }
+
+    /// ln|1 + s C(i w')| with C the compression at the wheel's angular
+    /// frequency w' ([`ReceptanceTransfer::compression`]) and s = K_b H^2.
+    /// With a rigid wheel C = a / d, a = m_w w'^2 real and
+    /// d = m_w w'^2 (1 + k_c G_r) - k_c, so 2 Re(s C) + |s C|^2 =
+    /// s a (2 Re d + s a) / |d|^2: one real division, no complex one.
+    fn scaled_log_gain(&self, wheel_omega: f64, scale: f64) -> f64 {
+        match &self.wheel {
+            WheelReceptance::Rigid { mass } => {
+                let w = wheel_omega.abs();
+                if w == 0.0 {
+                    return 0.0;
+                }
+                let kc = self.contact_stiffness;
+                let mw2 = mass * w * w;
+                let g_r = self.rail_at(w / std::f64::consts::TAU);
+                let d = Complex64::new(mw2 * (1.0 + kc * g_r.re) - kc, mw2 * (kc * g_r.im));
+                let sa = scale * mw2;
+                0.5 * ln_1p_small(sa * (2.0 * d.re + sa) / d.norm_sqr())
+            }
+            WheelReceptance::Measured(_) => log_abs_one_plus(self.compression(wheel_omega) * scale),
+        }
     }
 }
 
@@ -608,6 +643,42 @@ mod tests {
         for f in [55.0, 317.0, 1009.0, 1080.0, 2999.0] {
             let (d, v) = (direct.log_gain(TAU * f, 1.0), tab.log_gain(TAU * f, 1.0));
             assert!((d - v).abs() < 1e-4 * d.abs().max(1e-8), "{f}: {d} {v}");
+        }
+    }
+
+    /// The series ln(1 + z) agrees with `ln_1p` to 2 ulp over |z| < 1e-4
+    /// and both sides of the switch, and the rigid wheel's one-division
+    /// ln|A| with log|1 + w| of the complex increment to 1e-13 relative.
+    #[test]
+    fn fast_log_gain_agrees_with_the_complex_form() {
+        for k in -400..=400 {
+            let z = 1.2e-4 * k as f64 / 400.0;
+            let (a, b) = (ln_1p_small(z), z.ln_1p());
+            assert!((a - b).abs() <= 4.5e-16 * b.abs(), "{z}: {a} {b}");
+        }
+        let rail = RailReceptance::Track {
+            track: Track::example(),
+            position: BayPosition::At(0.3),
+        };
+        let tf = ReceptanceTransfer::new(
+            1e-7,
+            1.25e9,
+            22.0,
+            ContactFilter::Hertz { semi_axis: 0.006 },
+            WheelReceptance::Rigid { mass: 350.0 },
+            rail,
+        )
+        .unwrap();
+        for f in [0.5, 20.0, 281.7, 1067.0, 1900.0, 2999.0] {
+            for a in [0.6, 1.0, 1.4] {
+                let w = tf.increment_at(TAU * f, a);
+                let complex = 0.5 * (2.0 * w.re + w.norm_sqr()).ln_1p();
+                let fast = tf.log_gain(TAU * f, a);
+                assert!(
+                    (fast - complex).abs() <= 1e-13 * complex.abs(),
+                    "{f} {a}: {fast} {complex}"
+                );
+            }
         }
     }
 

@@ -234,7 +234,7 @@ fn quadratic_roots(b: C, c: C) -> [C; 2] {
 /// The root of mu^2 - s mu + 1 = 0 with |mu| <= 1: 1 / (the larger root).
 fn small_multiplier(s: C) -> C {
     let [a, b] = quadratic_roots(-s, ONE);
-    let big = if a.norm() >= b.norm() { a } else { b };
+    let big = if a.norm_sqr() >= b.norm_sqr() { a } else { b };
     ONE / big
 }
 
@@ -254,19 +254,14 @@ fn annihilator(t: &M4, mu: [C; 2]) -> M4 {
 /// column, then the largest remainder after projecting it out (twice, for
 /// orthogonality to rounding).
 fn range2(m: &M4) -> [V4; 2] {
-    let cols: Vec<V4> = (0..4)
-        .map(|j| [m[0][j], m[1][j], m[2][j], m[3][j]])
-        .collect();
+    let cols: [V4; 4] = std::array::from_fn(|j| [m[0][j], m[1][j], m[2][j], m[3][j]]);
     let first = normalized(
         *cols
             .iter()
             .max_by(|a, b| norm(a).total_cmp(&norm(b)))
             .unwrap_or(&cols[0]),
     );
-    let rest: Vec<V4> = cols
-        .iter()
-        .map(|c| project_out(&project_out(c, &first), &first))
-        .collect();
+    let rest: [V4; 4] = cols.map(|c| project_out(&project_out(&c, &first), &first));
     let second = *rest
         .iter()
         .max_by(|a, b| norm(a).total_cmp(&norm(b)))
@@ -354,6 +349,13 @@ fn norm1(m: &M4) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The 1-norm with |z| replaced by |Re z| + |Im z|.
+fn norm1_l1(m: &M4) -> f64 {
+    (0..4)
+        .map(|j| (0..4).map(|i| m[i][j].l1_norm()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 /// The matrix exponential by scaling and squaring of a Taylor series: the
 /// matrix is halved until its 1-norm is below 1/2, the series summed until
 /// a term falls below 1e-17 of the sum, and the result squared back.
@@ -378,7 +380,9 @@ fn expm(m: &M4) -> M4 {
                 sum[i][j] += term[i][j];
             }
         }
-        if norm1(&term) <= 1e-17 * norm1(&sum) {
+        // The stopping test in the cheaper norm max_j sum_i (|Re| + |Im|),
+        // within a factor sqrt 2 of the 1-norm (no hypot per entry).
+        if norm1_l1(&term) <= 1e-17 * norm1_l1(&sum) {
             break;
         }
     }
@@ -392,7 +396,7 @@ fn expm(m: &M4) -> M4 {
 fn solve4(mut m: M4, mut rhs: V4) -> V4 {
     for k in 0..4 {
         let p = (k..4)
-            .max_by(|&a, &b| m[a][k].norm().total_cmp(&m[b][k].norm()))
+            .max_by(|&a, &b| m[a][k].norm_sqr().total_cmp(&m[b][k].norm_sqr()))
             .unwrap_or(k);
         m.swap(k, p);
         rhs.swap(k, p);
