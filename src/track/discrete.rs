@@ -98,7 +98,11 @@ struct Waves {
 
 impl Waves {
     fn new(cell: &Cell) -> Waves {
-        let transfer = cell.supported(&cell.field(cell.spacing));
+        Waves::of_transfer(cell.supported(&cell.field(cell.spacing)))
+    }
+
+    /// The waves of the bay transfer T = P exp(A L).
+    fn of_transfer(transfer: M4) -> Waves {
         let multipliers = decaying_multipliers(&transfer);
         let growing_mu = [ONE / multipliers[0], ONE / multipliers[1]];
         let decaying = range2(&annihilator(&transfer, growing_mu));
@@ -128,10 +132,24 @@ pub(super) fn receptance(
     distance: f64,
 ) -> C {
     let cell = Cell::new(beam, seat, spacing, omega);
-    let waves = Waves::new(&cell);
+    // The bay's field matrices share one exponential where they can:
+    // E(L) = E(L - x0) E(x0) (the group property of exp(A x)), one
+    // exponential at midspan (E(L/2) twice) or above a sleeper (E(0) = I).
+    let before = cell.field(load);
+    let after = if 2.0 * load == spacing {
+        before
+    } else {
+        cell.field(spacing - load)
+    };
+    let bay = if load == 0.0 {
+        after
+    } else {
+        mul(&after, &before)
+    };
+    let waves = Waves::of_transfer(cell.supported(&bay));
     let jump = [ZERO, ZERO, ZERO, cell.load];
     // y1 = T y0 + P E(L - x0) j, y1 in the decaying, y0 in the growing subspace.
-    let rhs = mul_v(&cell.supported(&cell.field(spacing - load)), &jump);
+    let rhs = mul_v(&cell.supported(&after), &jump);
     let tg = [
         mul_v(&waves.transfer, &waves.growing[0]),
         mul_v(&waves.transfer, &waves.growing[1]),
@@ -161,8 +179,11 @@ pub(super) fn receptance(
         if offset < load {
             return first_row(&cell.field(offset), &y0);
         }
-        let mut past = mul_v(&cell.field(load), &y0);
+        let mut past = mul_v(&before, &y0);
         past[3] += cell.load;
+        if offset == load {
+            return past[0];
+        }
         return first_row(&cell.field(offset - load), &past);
     };
     first_row(&cell.field(offset), &state)
@@ -213,7 +234,7 @@ fn quadratic_roots(b: C, c: C) -> [C; 2] {
 /// The root of mu^2 - s mu + 1 = 0 with |mu| <= 1: 1 / (the larger root).
 fn small_multiplier(s: C) -> C {
     let [a, b] = quadratic_roots(-s, ONE);
-    let big = if a.norm() >= b.norm() { a } else { b };
+    let big = if a.norm_sqr() >= b.norm_sqr() { a } else { b };
     ONE / big
 }
 
@@ -233,19 +254,14 @@ fn annihilator(t: &M4, mu: [C; 2]) -> M4 {
 /// column, then the largest remainder after projecting it out (twice, for
 /// orthogonality to rounding).
 fn range2(m: &M4) -> [V4; 2] {
-    let cols: Vec<V4> = (0..4)
-        .map(|j| [m[0][j], m[1][j], m[2][j], m[3][j]])
-        .collect();
+    let cols: [V4; 4] = std::array::from_fn(|j| [m[0][j], m[1][j], m[2][j], m[3][j]]);
     let first = normalized(
         *cols
             .iter()
             .max_by(|a, b| norm(a).total_cmp(&norm(b)))
             .unwrap_or(&cols[0]),
     );
-    let rest: Vec<V4> = cols
-        .iter()
-        .map(|c| project_out(&project_out(c, &first), &first))
-        .collect();
+    let rest: [V4; 4] = cols.map(|c| project_out(&project_out(&c, &first), &first));
     let second = *rest
         .iter()
         .max_by(|a, b| norm(a).total_cmp(&norm(b)))
@@ -333,6 +349,13 @@ fn norm1(m: &M4) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The 1-norm with |z| replaced by |Re z| + |Im z|.
+fn norm1_l1(m: &M4) -> f64 {
+    (0..4)
+        .map(|j| (0..4).map(|i| m[i][j].l1_norm()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 /// The matrix exponential by scaling and squaring of a Taylor series: the
 /// matrix is halved until its 1-norm is below 1/2, the series summed until
 /// a term falls below 1e-17 of the sum, and the result squared back.
@@ -357,7 +380,9 @@ fn expm(m: &M4) -> M4 {
                 sum[i][j] += term[i][j];
             }
         }
-        if norm1(&term) <= 1e-17 * norm1(&sum) {
+        // The stopping test in the cheaper norm max_j sum_i (|Re| + |Im|),
+        // within a factor sqrt 2 of the 1-norm (no hypot per entry).
+        if norm1_l1(&term) <= 1e-17 * norm1_l1(&sum) {
             break;
         }
     }
@@ -371,7 +396,7 @@ fn expm(m: &M4) -> M4 {
 fn solve4(mut m: M4, mut rhs: V4) -> V4 {
     for k in 0..4 {
         let p = (k..4)
-            .max_by(|&a, &b| m[a][k].norm().total_cmp(&m[b][k].norm()))
+            .max_by(|&a, &b| m[a][k].norm_sqr().total_cmp(&m[b][k].norm_sqr()))
             .unwrap_or(k);
         m.swap(k, p);
         rhs.swap(k, p);
