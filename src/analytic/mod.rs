@@ -223,6 +223,63 @@ impl Grouping {
     }
 }
 
+/// Checks that the analytic solution of `profile` after the passes
+/// `speed_ratios` evaluates a fitted model only inside its `fit_band_hz`
+/// (nothing to check for a mode-form model): the pass at speed ratio a
+/// evaluates D at a times the profile's frequencies V / wavelength. A sine
+/// of wavelength L has the one frequency V / L, so a V / L must lie in the
+/// band for every a (its switch-on at x = 0 is a transient that decays with
+/// the model's poles); an impulse, a step or a bump has content at every
+/// frequency (transforms 1, 1 / s, (1 - e^{-s l / V}) / s), outside any
+/// band, and is refused on a fitted model.
+///
+/// # Example
+/// A 50 mm sine at V = 22.22 m/s is at 444.4 Hz: inside [20, 3000] Hz at
+/// speed ratios 0.9 to 1.1, outside [500, 3000] Hz.
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::analytic::{InitialProfile, check_fit_band};
+/// let mut f = ModalModel::example(1e-3);
+/// f.fit_sections = f.sections();
+/// f.modes.clear();
+/// f.fit_band_hz = Some([20.0, 3000.0]);
+/// let sine = InitialProfile::Sine { amplitude: 1e-6, wavelength: 0.05 };
+/// assert!(check_fit_band(&f, &sine, &[0.9, 1.1]).is_ok());
+/// f.fit_band_hz = Some([500.0, 3000.0]);
+/// let e = check_fit_band(&f, &sine, &[0.9, 1.1]).unwrap_err().to_string();
+/// assert!(e.contains("[500, 3000] Hz"), "{e}");
+/// ```
+pub fn check_fit_band(
+    model: &ModalModel,
+    profile: &InitialProfile,
+    speed_ratios: &[f64],
+) -> Result<()> {
+    let Some([lo, hi]) = model.fit_band_hz() else {
+        return Ok(());
+    };
+    match *profile {
+        InitialProfile::Sine { wavelength, .. } => {
+            crate::multipass::check_fit_band(model, [wavelength, wavelength], speed_ratios)
+        }
+        InitialProfile::Impulse { .. } => Err(broadband("impulse", lo, hi)),
+        InitialProfile::Step { .. } => Err(broadband("step", lo, hi)),
+        InitialProfile::Bump { .. } => Err(broadband("bump", lo, hi)),
+    }
+}
+
+/// The refusal of a profile with content at every frequency on a fitted model.
+fn broadband(kind: &str, lo: f64, hi: f64) -> Error {
+    Error::invalid(
+        "profile",
+        kind,
+        format!(
+            "its spectrum has content at every frequency, and the fitted model holds on \
+             fit_band_hz = [{lo}, {hi}] Hz only; give a sine whose frequencies (speed ratio \
+             times mean speed / wavelength) lie in the band, or a model of modes"
+        ),
+    )
+}
+
 impl std::fmt::Debug for AnalyticSolution {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("AnalyticSolution")
@@ -273,7 +330,37 @@ impl AnalyticSolution {
         Self::with_options(model, speed_ratios, profile, AnalyticOptions::default())
     }
 
-    /// Sets up the solution with explicit options.
+    /// Sets up the solution with explicit options, for a model of either
+    /// form. A fitted model ([`ModalModel::is_fitted`]) is solved through its
+    /// sections ([`AnalyticSolution::from_sections`]) after
+    /// [`check_fit_band`]: only a sine whose pass frequencies a V / L all lie
+    /// inside the model's `fit_band_hz` is accepted. A model whose contact
+    /// filter is on is refused with the reason of [`require_rational_filter`]
+    /// (clear `contact_filter` to solve without it).
+    ///
+    /// # Example
+    /// A fitted model whose sections are the example model's modes gives the
+    /// modal solution to rounding; a step on it is refused (its spectrum
+    /// leaves every band).
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile};
+    /// let m = ModalModel::example(1e-3);
+    /// let mut f = m.clone();
+    /// f.fit_sections = m.sections();
+    /// f.modes.clear();
+    /// f.fit_band_hz = Some([20.0, 3000.0]);
+    /// let sine = InitialProfile::Sine { amplitude: 1e-6, wavelength: 0.05 }; // 444 Hz
+    /// let speeds = [1.0, 1.05, 0.95];
+    /// let x = [0.1, 0.37];
+    /// let opts = AnalyticOptions::default;
+    /// let a = AnalyticSolution::with_options(&m, &speeds, sine, opts())?.profile_at(&x)?.z;
+    /// let b = AnalyticSolution::with_options(&f, &speeds, sine, opts())?.profile_at(&x)?.z;
+    /// assert!(a.iter().zip(&b).all(|(p, q)| (p - q).abs() < 1e-12 * 1e-6));
+    /// let step = InitialProfile::Step { height: 1e-6 };
+    /// assert!(AnalyticSolution::with_options(&f, &speeds, step, opts()).is_err());
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
     pub fn with_options(
         model: &ModalModel,
         speed_ratios: &[f64],
@@ -281,6 +368,18 @@ impl AnalyticSolution {
         options: AnalyticOptions,
     ) -> Result<Self> {
         model.validate()?;
+        require_rational_filter(&model.filter())?;
+        if model.is_fitted() {
+            check_fit_band(model, &profile, speed_ratios)?;
+            let sections = model.sections();
+            let sm = SectionModel {
+                sections: &sections,
+                wear_gain: model.wear_gain,
+                mean_speed: model.mean_speed,
+                contact_filter: model.filter(),
+            };
+            return Self::from_sections(&sm, speed_ratios, profile, options);
+        }
         let terms: Vec<Term> = model
             .modes
             .iter()

@@ -5,15 +5,15 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use corrugation::Error;
 use corrugation::analytic::{
     AnalyticOptions, AnalyticProfile, AnalyticSolution, InitialProfile, Precision,
 };
 use corrugation::formats::parse_speed_ratios;
+use corrugation::{Error, ModalModel};
 use serde::Serialize;
 
 use super::budget::BudgetArgs;
-use super::common::{emit, fmt_f64, load_model, read_text, to_json};
+use super::common::{emit, fmt_f64, load_any_model, read_text, to_json};
 use super::output::Outputs;
 
 /// The initial profiles offered.
@@ -45,9 +45,15 @@ pub enum PrecisionChoice {
 #[derive(Debug, ClapArgs)]
 #[command(group(clap::ArgGroup::new("positions").required(true).args(["x", "length"])))]
 pub struct Args {
-    /// Modal model TOML.
+    /// Model TOML: modes, or a fitted model ([[section]] tables; a sine
+    /// whose frequencies lie in its `fit_band_hz` only).
     #[arg(long)]
     pub model: PathBuf,
+    /// Contact filter: `none` solves without the model's filter (the
+    /// residues need a rational A; a model with `contact_filter = "hertz"`
+    /// is refused otherwise).
+    #[arg(long, value_enum)]
+    pub contact_filter: Option<super::track_growth::FilterArg>,
     /// Initial profile.
     #[arg(long, value_enum)]
     pub profile: ProfileKind,
@@ -129,6 +135,8 @@ struct Output<'a> {
     point_error: &'a [f64],
     #[serde(skip_serializing_if = "Option::is_none")]
     delta_coefficient: Option<f64>,
+    model_form: &'static str,
+    contact_filter: &'static str,
 }
 
 fn profile_name(p: ProfileKind) -> &'static str {
@@ -281,9 +289,12 @@ pub fn run(args: Args) -> Result<()> {
     check_profile_flags(&args)?;
     let profile = initial_profile(&args)?;
     let points = positions(&args)?;
-    let model = load_model(&args.model)?;
+    let model = super::simulate::with_filter(load_any_model(&args.model)?, args.contact_filter)?;
     let speeds = read_speed_ratios(&args.speeds_file)?;
-    let (bytes, seconds) = estimate(model.modes.len(), &speeds, points, args.precision);
+    let named = |e: Error| anyhow!("{}: {e}", args.model.display());
+    corrugation::analytic::require_rational_filter(&model.filter()).map_err(named)?;
+    corrugation::analytic::check_fit_band(&model, &profile, &speeds).map_err(named)?;
+    let (bytes, seconds) = estimate(model.sections().len(), &speeds, points, args.precision);
     args.budget.check(
         &format!(
             "the analytic solution ({} passes, {points} positions)",
@@ -308,7 +319,7 @@ pub fn run(args: Args) -> Result<()> {
         _ => bail!("give --x or both --length and --dx"),
     }
     .map_err(refusal)?;
-    let text = render(&args, &result)?;
+    let text = render(&args, &model, &result)?;
     match out {
         Some(slot) => {
             outputs.set(slot, text);
@@ -319,7 +330,7 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 /// The output text (and, for csv, the summary line on stderr).
-fn render(args: &Args, result: &AnalyticProfile) -> Result<String> {
+fn render(args: &Args, model: &ModalModel, result: &AnalyticProfile) -> Result<String> {
     Ok(match args.format {
         AnalyticFormat::Csv => {
             let mut s = String::from("x_m,z_m,error_m\n");
@@ -352,6 +363,8 @@ fn render(args: &Args, result: &AnalyticProfile) -> Result<String> {
             error_estimate: result.error_estimate,
             point_error: &result.point_error,
             delta_coefficient: result.delta_coefficient,
+            model_form: super::simulate::model_form(model),
+            contact_filter: model.filter().name(),
         })?,
     })
 }

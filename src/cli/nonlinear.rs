@@ -9,7 +9,7 @@ use corrugation::nonlinear::{ContactLaw, EstimatedPass, NonlinearPass};
 use corrugation::physical::{self, PhysicalParameters};
 use serde::Serialize;
 
-use super::common::{fmt_f64, load_model, read_text, to_json};
+use super::common::{fmt_f64, load_any_model, read_text, to_json};
 use super::output::Outputs;
 use super::simulate::{
     Args, Passes, check_profile_flags, generated_grid, generated_profile, measured_profile,
@@ -42,7 +42,7 @@ fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
 /// `--physical` (errors name the file).
 pub(super) fn source_model(args: &Args) -> Result<ModalModel> {
     match (&args.model, &args.physical) {
-        (Some(m), _) => load_model(m),
+        (Some(m), _) => load_any_model(m),
         (None, Some(p)) => Ok(physical::derive(&read_physical(p)?)
             .map_err(|e| anyhow!("{}: {e}", p.display()))?
             .model),

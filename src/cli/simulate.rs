@@ -119,6 +119,11 @@ pub struct Args {
     /// pass.
     #[arg(long, value_name = "FILE")]
     pub force_out: Option<PathBuf>,
+    /// Contact filter: `none` simulates without the model's filter (the
+    /// model's `contact_filter`, applied as a convolution along x, is the
+    /// default); `hertz` needs the model's `contact_semi_axis`.
+    #[arg(long, value_enum)]
+    pub contact_filter: Option<super::track_growth::FilterArg>,
     /// Measured initial profile: CSV with header x,z (m), x uniform from 0.
     #[arg(long, value_name = "FILE", conflicts_with_all = [
         "profile", "length", "dx", "amplitude", "wavelength", "height", "position",
@@ -301,6 +306,59 @@ struct Summary {
     log_max_abs_profile: f64,
     output_scaled: bool,
     final_band_peak: Option<BandPeak>,
+    model_form: &'static str,
+    model_terms: usize,
+    fit_band_hz: Option<[f64; 2]>,
+    contact_filter: &'static str,
+    kernel: String,
+}
+
+/// `model` with its contact filter overridden by `--contact-filter`:
+/// `none` clears it, `hertz` keeps a Hertz filter the model has (a model
+/// without `contact_semi_axis` cannot take one).
+pub(super) fn with_filter(
+    mut model: ModalModel,
+    filter: Option<super::track_growth::FilterArg>,
+) -> Result<ModalModel> {
+    use super::track_growth::FilterArg;
+    match filter {
+        None => {}
+        Some(FilterArg::None) => {
+            model.contact_filter = None;
+            model.contact_semi_axis = None;
+        }
+        Some(FilterArg::Hertz) => {
+            if model.filter() == corrugation::pass::ContactFilter::None {
+                bail!(
+                    "--contact-filter hertz: the model has no Hertz filter (contact_filter = \
+                     \"hertz\" with contact_semi_axis); fit it with the filter on"
+                );
+            }
+        }
+    }
+    Ok(model)
+}
+
+/// "modes" or "sections" (the fitted form).
+pub(super) fn model_form(model: &ModalModel) -> &'static str {
+    if model.is_fitted() {
+        "sections"
+    } else {
+        "modes"
+    }
+}
+
+/// The wavelengths (m) a profile of the run holds, for the band check of a
+/// fitted model ([`corrugation::multipass::check_fit_band`]): the one of a
+/// generated sine, else the grid's [2 dx, length].
+fn profile_wavelengths(args: &Args, dx: f64, points: usize) -> [f64; 2] {
+    match (args.profile, &args.profile_csv) {
+        (Some(ProfileKind::Sine), None) => {
+            let l = args.wavelength.unwrap_or(0.074);
+            [l, l]
+        }
+        _ => [2.0 * dx, points as f64 * dx],
+    }
 }
 
 /// Refuses a generated-profile parameter that the chosen kind would ignore.
@@ -634,6 +692,17 @@ struct Run {
     /// The accelerated-wear error (F > 1).
     acceleration: Option<AccelerationSummary>,
     options: SimulationOptions,
+    /// The kernel's name ([`Simulator::kernel_name`]).
+    kernel: String,
+}
+
+/// The model's file, for messages.
+fn model_source(args: &Args) -> String {
+    match (&args.model, &args.physical) {
+        (Some(m), _) => m.display().to_string(),
+        (None, Some(p)) => p.display().to_string(),
+        (None, None) => String::from("the model"),
+    }
 }
 
 /// Checks the flags that need no file: the band, the intervals.
@@ -664,7 +733,7 @@ impl Run {
     /// before anything large is allocated or any pass runs.
     fn prepare(args: &Args) -> Result<Run> {
         let band = check_scalars(args)?;
-        let real_model = super::nonlinear::source_model(args)?;
+        let real_model = with_filter(super::nonlinear::source_model(args)?, args.contact_filter)?;
         let factor = args.acceleration;
         let measured = args
             .profile_csv
@@ -691,7 +760,7 @@ impl Run {
         let (bytes, seconds) = estimate(
             grid.points,
             n,
-            real_model.modes.len(),
+            real_model.sections().len(),
             args.snapshots.len(),
             peak_rows,
             args.threads,
@@ -707,6 +776,22 @@ impl Run {
             (None, None) => bail!("give an initial profile: --profile-csv FILE or --profile KIND"),
         };
         let speeds = passes.speeds(args)?;
+        corrugation::multipass::check_fit_band(
+            &real_model,
+            profile_wavelengths(args, dx, initial.len()),
+            &speeds,
+        )
+        .map_err(|e| {
+            let hint = match args.profile {
+                Some(ProfileKind::Sine) => "",
+                _ => {
+                    "; a profile with every wavelength from 2 dx to its length needs the grid's \
+                     a_max V / (2 dx) and a_min V / length in the band (a coarser --dx, a \
+                     shorter --length, a sine, or a model fitted over a wider band)"
+                }
+            };
+            anyhow!("{}: {e}{hint}", model_source(args))
+        })?;
         let (model, acceleration) = if factor > 1.0 {
             let real_passes = speeds.len() as f64 * factor;
             (
@@ -723,8 +808,9 @@ impl Run {
             ..SimulationOptions::default()
         };
         // Validates the model on the grid early.
-        Simulator::new(&model, dx, options.clone())?;
+        let kernel = Simulator::new(&model, dx, options.clone())?.kernel_name();
         Ok(Run {
+            kernel,
             model,
             dx,
             initial,
@@ -755,7 +841,7 @@ impl Run {
         if self.band.is_some() {
             observe.extend((0..=total).step_by(args.peak_every()));
         }
-        let steps = (self.initial.len().max(1) * self.model.modes.len()) as f64;
+        let steps = (self.initial.len().max(1) * self.model.sections().len().max(1)) as f64;
         let per_chunk = (2e8 / steps).max(1.0) as usize;
         observe.extend((from..=total).step_by(per_chunk.max(1)));
         if let Some(k) = args.stop_after {
@@ -976,6 +1062,11 @@ fn summary(run: &Run, state: &SimulationState, peaks: &[BandPeak], scaled: bool)
         log_max_abs_profile: max_abs.ln() + state.log_scale(),
         output_scaled: scaled,
         final_band_peak: peaks.last().copied().filter(|r| r.pass == total),
+        model_form: model_form(&run.model),
+        model_terms: run.model.sections().len(),
+        fit_band_hz: run.model.fit_band_hz(),
+        contact_filter: run.model.filter().name(),
+        kernel: run.kernel.clone(),
     }
 }
 
@@ -1114,6 +1205,11 @@ fn set_snapshots(outputs: &mut Outputs, slots: &Slots, rec: &mut Recorder) {
 /// taken, prints the command that resumes, and exits 130.
 pub fn run(args: Args) -> Result<()> {
     if args.contact == super::nonlinear::ContactArg::Hertz || args.force_out.is_some() {
+        if args.contact_filter.is_some() {
+            bail!(
+                "--contact-filter is for --contact linear (the Hertz pass has no contact filter)"
+            );
+        }
         return super::nonlinear::run(&args);
     }
     // Its passes poll Ctrl-C and save the checkpoint.

@@ -163,6 +163,14 @@ enum IsaKind {
 }
 
 impl Isa {
+    /// `avx512` or `avx2`.
+    pub(super) fn name(self) -> &'static str {
+        match self.0 {
+            IsaKind::Avx512 => "avx512",
+            IsaKind::Avx2 => "avx2",
+        }
+    }
+
     /// The SIMD instruction set of `choice` (`None`: the scalar path);
     /// refuses one this CPU lacks.
     pub(super) fn for_choice(choice: Simd) -> Result<Option<Isa>> {

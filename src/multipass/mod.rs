@@ -264,9 +264,12 @@ pub struct Simulator {
 }
 
 impl Simulator {
-    /// Prepares `model` on a grid of spacing `dx` (m). Refuses options out
-    /// of range and an instruction set ([`SimulationOptions::simd`]) this
-    /// CPU lacks.
+    /// Prepares `model` on a grid of spacing `dx` (m): a model of either
+    /// form, through its contact filter ([`TimeDomainPass::new`]; a fitted
+    /// model runs its sections, exactly as [`Simulator::from_sections`]).
+    /// Refuses options out of range and an instruction set
+    /// ([`SimulationOptions::simd`]) this CPU lacks. The band of a fitted
+    /// model is the caller's to check ([`check_fit_band`]).
     pub fn new(model: &ModalModel, dx: f64, options: SimulationOptions) -> Result<Self> {
         Self::from_pass(TimeDomainPass::new(model, dx)?, options)
     }
@@ -366,6 +369,40 @@ impl Simulator {
         &self.options
     }
 
+    /// The name of the pass kernel the runs take (same bits with each):
+    /// `reference` (the one pass after the other: [`Kernel::Reference`], no
+    /// SIMD, or a contact filter), else `wavefront-<isa>-modal<N>` (the
+    /// wavefront compiled for N = 1..=4 modal modes) or `wavefront-<isa>-sections`
+    /// (the one looping over any number of modes and sections), with
+    /// `<isa>` `avx512` or `avx2`.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::multipass::{Kernel, SimulationOptions, Simulator};
+    /// let m = ModalModel::example(1e-4);
+    /// let opts = SimulationOptions { kernel: Kernel::Reference, ..SimulationOptions::default() };
+    /// assert_eq!(Simulator::new(&m, 2e-4, opts).unwrap().kernel_name(), "reference");
+    /// let fast = Simulator::new(&m, 2e-4, SimulationOptions::default()).unwrap();
+    /// let name = fast.kernel_name();
+    /// assert!(name == "reference" || name.ends_with("-modal2"), "{name}");
+    /// ```
+    pub fn kernel_name(&self) -> String {
+        let filtered = self.pass.contact_filter() != ContactFilter::None;
+        match self.plan.isa {
+            Some(isa) if self.options.kernel == Kernel::Fast && !filtered => {
+                let modal = self.pass.velocity_weights().iter().all(|&w| w == 0.0);
+                let m = self.pass.mode_count();
+                if modal && (1..=4).contains(&m) {
+                    format!("wavefront-{}-modal{m}", isa.name())
+                } else {
+                    format!("wavefront-{}-sections", isa.name())
+                }
+            }
+            _ => "reference".to_string(),
+        }
+    }
+
     /// Passes run between two polls of the cancellation flag on a grid of
     /// `points`: about [`CANCEL_POLL_MODE_STEPS`] mode-steps, whole
     /// two-thread wavefront blocks (unlimited without a flag).
@@ -442,6 +479,60 @@ impl Simulator {
         }
         Ok(())
     }
+}
+
+/// Checks that a simulation of `model` evaluates a fitted model only inside
+/// its `fit_band_hz` (nothing to check for a mode-form model). A pass at
+/// speed ratio a sees a wavelength L of the profile at the wheel's frequency
+/// f = a V / L (Hz, V the mean speed), so a profile whose wavelengths span
+/// `wavelength_m` = [L_min, L_max] (m) through the passes `speed_ratios`
+/// needs [a_min V / L_max, a_max V / L_min] inside the band. The front end
+/// names the wavelengths: one L for a sine; for a profile with content at
+/// every wavelength the grid's [2 dx, length] (the grid is its low-pass: it
+/// carries nothing shorter than 2 dx, so the rule is a_max V / (2 dx) <= the
+/// band's top, and length <= a_min V / the band's bottom). The error names
+/// the band, the frequencies and the speed ratios.
+///
+/// # Example
+/// On a grid of 5 mm at V = 22.22 m/s, speed ratios 0.9 to 1.1, the Nyquist
+/// wavelength 10 mm is at 2444 Hz: inside [20, 3000] Hz; a 2 mm grid (6111
+/// Hz) is refused.
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::multipass::check_fit_band;
+/// let mut f = ModalModel::example(1e-3);
+/// f.fit_sections = f.sections();
+/// f.modes.clear();
+/// f.fit_band_hz = Some([20.0, 3000.0]);
+/// let speeds = [0.9, 1.0, 1.1];
+/// assert!(check_fit_band(&f, [2.0 * 5e-3, 0.9], &speeds).is_ok());
+/// let e = check_fit_band(&f, [2.0 * 2e-3, 0.9], &speeds).unwrap_err().to_string();
+/// assert!(e.contains("fit_band_hz = [20, 3000] Hz"), "{e}");
+/// assert!(check_fit_band(&ModalModel::example(1e-3), [4e-3, 9.0], &speeds).is_ok());
+/// ```
+pub fn check_fit_band(
+    model: &ModalModel,
+    wavelength_m: [f64; 2],
+    speed_ratios: &[f64],
+) -> Result<()> {
+    if model.fit_band_hz().is_none() || speed_ratios.is_empty() {
+        return Ok(());
+    }
+    let [short, long] = wavelength_m;
+    if !(short > 0.0 && long >= short && long.is_finite()) {
+        return Err(Error::invalid(
+            "wavelength_m",
+            format!("[{short}, {long}]"),
+            "need 0 < shortest <= longest, finite",
+        ));
+    }
+    let (a_lo, a_hi) = speed_ratios
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &a| {
+            (lo.min(a), hi.max(a))
+        });
+    let v = model.mean_speed;
+    crate::pass::PassTransfer::new(model).check_band([v / long, v / short], [a_lo, a_hi])
 }
 
 /// The result of [`simulate`].

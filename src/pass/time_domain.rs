@@ -229,10 +229,44 @@ pub struct PassCoefficients {
 }
 
 impl TimeDomainPass {
-    /// Prepares a (validated) model on a grid of spacing `dx` (m).
+    /// Prepares a (validated) model of either form on a grid of spacing
+    /// `dx` (m), with the model's contact filter ([`ModalModel::filter`]):
+    /// the mode form as eq (1), (4); a fitted model through its sections
+    /// ([`TimeDomainPass::from_sections`] with [`ModalModel::sections`]).
+    /// A mode-form model without filter gives the bits it always gave.
+    ///
+    /// # Example
+    /// A fitted model whose sections are the example model's modes runs the
+    /// modal pass to rounding (1e-12 of the profile):
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::pass::time_domain::TimeDomainPass;
+    /// let m = ModalModel::example(1e-4);
+    /// let mut f = m.clone();
+    /// f.fit_sections = m.sections();
+    /// f.modes.clear();
+    /// f.fit_band_hz = Some([20.0, 3000.0]);
+    /// let z: Vec<f64> = (0..800).map(|j| 1e-6 * (0.2 * j as f64).sin()).collect();
+    /// let (mut a, mut b) = (vec![0.0; 800], vec![0.0; 800]);
+    /// TimeDomainPass::new(&m, 2e-4).unwrap().run_pass(1.03, &z, &mut a).unwrap();
+    /// let fitted = TimeDomainPass::new(&f, 2e-4).unwrap();
+    /// assert_eq!(fitted.mode_count(), 2);
+    /// fitted.run_pass(1.03, &z, &mut b).unwrap();
+    /// assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12 * 1e-6));
+    /// ```
     pub fn new(model: &ModalModel, dx: f64) -> Result<Self> {
         model.validate()?;
         require_positive("dx", dx)?;
+        let pass = if model.is_fitted() {
+            Self::from_sections(&model.sections(), model.wear_gain, model.mean_speed, dx)?
+        } else {
+            Self::from_modes(model, dx)
+        };
+        pass.with_contact_filter(model.filter())
+    }
+
+    /// The mode form of eq (1), (4) (model validated, dx > 0).
+    fn from_modes(model: &ModalModel, dx: f64) -> Self {
         let kc = model.contact_stiffness;
         let modes = model
             .modes
@@ -258,14 +292,14 @@ impl TimeDomainPass {
                 m.force_gain(kc) / min_denominator(m.damping_ratio, w2)
             })
             .sum();
-        Ok(TimeDomainPass {
+        TimeDomainPass {
             modes,
             wear_gain: model.wear_gain,
             mean_speed: model.mean_speed,
             dx,
             gain_sum,
             convolution: None,
-        })
+        }
     }
 
     /// Prepares the pass A(s; a) = 1 + K_b (1 - D(a s)) of a rational dynamic
