@@ -327,14 +327,13 @@ pub(super) fn with_filter(
             model.contact_filter = None;
             model.contact_semi_axis = None;
         }
-        Some(FilterArg::Hertz) => {
-            if model.filter() == corrugation::pass::ContactFilter::None {
-                bail!(
-                    "--contact-filter hertz: the model has no Hertz filter (contact_filter = \
+        Some(FilterArg::Hertz) if model.filter() == corrugation::pass::ContactFilter::None => {
+            bail!(
+                "--contact-filter hertz: the model has no Hertz filter (contact_filter = \
                      \"hertz\" with contact_semi_axis); fit it with the filter on"
-                );
-            }
+            );
         }
+        Some(FilterArg::Hertz) => {}
     }
     Ok(model)
 }
