@@ -548,10 +548,11 @@ impl ModalModel {
     }
 
     /// The same model with every damping ratio multiplied by `factor` (fig 12).
-    /// Refused for a fitted model (its sections have no modal damping ratios).
+    /// Refused for a fitted model (its sections have no modal damping
+    /// ratios) unless `factor` is 1, the model itself.
     pub fn with_damping_scale(&self, factor: f64) -> Result<Self> {
         require_positive("damping_scale", factor)?;
-        if self.is_fitted() {
+        if self.is_fitted() && factor != 1.0 {
             return Err(Error::invalid(
                 "damping_scale",
                 factor,

@@ -119,7 +119,6 @@ pub fn simulate(
     acceleration: f64,
     threads: Option<usize>,
 ) -> PyResult<Vec<f64>> {
-    require_modes(model, "simulate")?;
     if !(acceleration.is_finite() && acceleration >= 1.0) {
         return Err(value_error(format!(
             "acceleration = {acceleration}: must be a finite number >= 1"
@@ -150,6 +149,14 @@ pub fn simulate(
             "z0[{k}] = {z}: must be a finite number"
         )));
     }
+    // A fitted model is the model only inside its band: every wavelength
+    // the grid carries, [2 dx, N dx], at every speed ratio must stay there.
+    corrugation::multipass::check_fit_band(
+        &model.inner,
+        [2.0 * dx, z0.len() as f64 * dx],
+        speed_ratios,
+    )
+    .map_err(|e| py_err_in("model", e))?;
     let cancel = CancelFlag::new();
     let options = SimulationOptions {
         threads,
@@ -280,7 +287,6 @@ pub fn analytic(
     tolerance: f64,
     precision: &str,
 ) -> PyResult<Analytic> {
-    require_modes(model, "analytic")?;
     let initial = profile.profile()?;
     let precision = match precision
         .trim()

@@ -201,7 +201,6 @@ pub fn growth_dict(
     damping_scale: f64,
     independent_modes: bool,
 ) -> PyResult<Py<PyAny>> {
-    crate::compute::require_modes(model, "growth")?;
     let mut m = scaled_model(&model.inner, damping_scale)?;
     let (name, chosen) = args.choose(py, m.mean_speed)?;
     let request = chosen.apply(name, &mut m, damping_scale, independent_modes);
@@ -293,7 +292,6 @@ pub fn sweep_dict(
         }
     };
     let (measure, max, key) = sweep_range(family, std_max, variance_max, width95_max, points)?;
-    crate::compute::require_modes(model, "sweep")?;
     let m = scaled_model(&model.inner, damping_scale)?;
     let report = interruptible(py, None, move || {
         sweep_report(

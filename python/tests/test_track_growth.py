@@ -187,16 +187,69 @@ def test_fitted_response_refuses_outside_its_band(fitted):
         cg.response(fitted, [100.0, 2900.0], speed_ratio=1.1)
 
 
-@pytest.mark.parametrize("call,fragment", [
-    (lambda m: cg.growth(m, "normal", std=0.05), "not supported by growth yet"),
-    (lambda m: cg.sweep(m, "normal", std_max=0.1, points=3), "not supported by sweep yet"),
-    (lambda m: cg.optimize(m, 0.9, 1.1), "not supported by optimize yet"),
-    (lambda m: cg.simulate(m, np.zeros(10), 1e-3, [1.0]), "not supported by simulate yet"),
-    (lambda m: cg.analytic(m, "step", [1.0], [0.0]), "not supported by analytic yet"),
-])
-def test_fitted_model_is_refused_where_the_library_lacks_it(fitted, call, fragment):
-    with pytest.raises(ValueError, match=fragment):
-        call(fitted)
+@pytest.fixture(scope="module")
+def fitted_toml(fitted, tmp_path_factory):
+    path = tmp_path_factory.mktemp("fit") / "track-fit.toml"
+    path.write_text(fitted.to_toml())
+    return path
+
+
+def test_growth_and_sweep_on_the_fitted_model_are_the_cli_ones(cli, fitted, fitted_toml):
+    doc = cli.json("growth", "--model", fitted_toml, "--dist", "normal", "--std", "0.05",
+                   "--format", "json")
+    same(cg.growth(fitted, "normal", std=0.05), doc)
+    assert doc["model"]["form"] == "fitted"
+    doc = cli.json("sweep", "--model", fitted_toml, "--dist", "normal", "--std-max", "0.05",
+                   "--points", "3", "--format", "json")
+    s = cg.sweep(fitted, "normal", std_max=0.05, points=3)
+    for key, value in doc.items():
+        if isinstance(s[key], np.ndarray):
+            want = [np.nan if v is None else v for v in value]
+            assert [bits(x) for x in s[key]] == [bits(x) for x in want], key
+        else:
+            same(s[key], value)
+    assert set(s) == set(doc)
+
+
+def read_profile_csv(path):
+    lines = path.read_text().splitlines()
+    assert lines[0] == "x,z", lines[0]
+    xz = np.array([[float(v) for v in l.split(",")] for l in lines[1:]])
+    return xz[:, 0], xz[:, 1]
+
+
+def test_simulate_on_the_fitted_model_is_the_cli_simulation(cli, fitted, fitted_toml, tmp_path):
+    # A grid of 5 mm over 0.9 m keeps every wavelength it carries inside the
+    # fit's band at speed ratios 0.95-1.05 (docs/model.md, the band rule).
+    dx, n = 5e-3, 180
+    x = np.arange(n) * dx
+    z0 = 1e-6 * np.sin(2 * np.pi * x / 0.05)
+    prof = tmp_path / "z0.csv"
+    prof.write_text("x,z\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(x, z0)))
+    speeds = [0.95, 1.0, 1.05]
+    sf = tmp_path / "speeds.txt"
+    sf.write_text("".join(f"{s!r}\n" for s in speeds))
+    out = tmp_path / "out.csv"
+    cli.run("simulate", "--model", fitted_toml, "--profile-csv", prof, "--speeds-file", sf,
+            "--out", out)
+    _, z_cli = read_profile_csv(out)
+    got = cg.simulate(fitted, z0, dx, speeds)
+    assert [bits(v) for v in got] == [bits(v) for v in z_cli]
+    assert np.max(np.abs(got - z0)) > 0
+
+
+def test_time_domain_on_the_fitted_model_keeps_to_its_band(fitted):
+    # 0.2 mm carries 2.4 mm waves: 10 kHz at the mean speed, above the band.
+    with pytest.raises(ValueError, match=r"fit_band_hz = \[20, 3000\] Hz"):
+        cg.simulate(fitted, np.zeros(100), 2e-4, [1.0])
+    # The residues need a rational A: the model's Hertz filter is not.
+    with pytest.raises(ValueError, match="not rational"):
+        cg.analytic(fitted, "sine", [1.0], [0.1], wavelength=0.05)
+
+
+def test_optimize_refuses_the_fitted_model_where_the_library_lacks_it(fitted):
+    with pytest.raises(ValueError, match="not supported by optimize yet"):
+        cg.optimize(fitted, 0.9, 1.1)
 
 
 def test_fit_missing_its_tolerance_says_so(track):
