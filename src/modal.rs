@@ -628,6 +628,48 @@ impl ModalModel {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// The resonances of the model, (natural frequency Hz, damping ratio):
+    /// each mode's (f_i, zeta_i) in the mode form; in the fitted form each
+    /// `Second` section (b1 s + b0) / (s^2 + a1 s + a0) as a mode,
+    /// f_n = sqrt(a0) / 2 pi and zeta = a1 / (2 sqrt(a0)), those with f_n
+    /// inside `fit_band_hz` only (a `First` section has no resonance).
+    ///
+    /// # Example
+    /// The example model's first mode is 297.53 Hz at zeta = 0.0021, and
+    /// its own sections, as a fitted model, give the same resonance.
+    /// ```
+    /// use corrugation::ModalModel;
+    /// let m = ModalModel::example(1e-5);
+    /// assert_eq!(m.resonances()[0], (297.53, 0.0021));
+    /// let mut f = m.clone();
+    /// f.fit_sections = m.sections();
+    /// f.modes.clear();
+    /// f.fit_band_hz = Some([20.0, 3000.0]);
+    /// let (fr, z) = f.resonances()[0];
+    /// assert!((fr / 297.53 - 1.0).abs() < 1e-12 && (z / 0.0021 - 1.0).abs() < 1e-12);
+    /// ```
+    pub fn resonances(&self) -> Vec<(f64, f64)> {
+        if !self.is_fitted() {
+            return self
+                .modes
+                .iter()
+                .map(|m| (m.frequency_hz, m.damping_ratio))
+                .collect();
+        }
+        let [lo, hi] = self.fit_band_hz.unwrap_or([0.0, f64::INFINITY]);
+        self.fit_sections
+            .iter()
+            .filter_map(|s| match *s {
+                Section::Second { a1, a0, .. } => {
+                    let w = a0.sqrt();
+                    Some((w / std::f64::consts::TAU, a1 / (2.0 * w)))
+                }
+                Section::First { .. } => None,
+            })
+            .filter(|&(f, _)| f >= lo && f <= hi)
+            .collect()
+    }
+
     /// The smallest damping ratio over several models (see
     /// [`ModalModel::min_damping_ratio`]).
     pub fn min_damping_ratio_of(models: &[ModalModel]) -> f64 {

@@ -20,7 +20,7 @@ use corrugation::optimize::{
 use corrugation::pass::PassTransfer;
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, emit, load_model, read_text, to_json, with_flags};
+use super::common::{Format, POLICY_FLAGS, emit, load_any_model, read_text, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::plot::{Panel, PlotFormat, Series};
 use super::track_growth::{self, FilterArg};
@@ -236,7 +236,7 @@ pub fn run(args: Args) -> Result<()> {
                     "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
                 );
             }
-            (m, load_model(m)?)
+            (m, load_any_model(m)?)
         }
         (None, Some(p)) => {
             let text = read_text(p)?;

@@ -162,7 +162,7 @@ pub fn assess_with_progress(
     })?;
     progress(Progress::Comparing);
     let baseline = worst_growth(&policy.models, &SpeedDistribution::Constant)?;
-    let zeta = ModalModel::min_damping_ratio_of(&policy.models);
+    let zeta = super::min_damping(&policy.models);
     let panel = 0.5 * zeta * limits.min_ratio;
     let mut comparisons = Vec::new();
     for candidate in candidates(limits, panel)? {

@@ -76,11 +76,11 @@ fn fine_points(
     step: Option<f64>,
 ) -> f64 {
     model
-        .modes
-        .iter()
-        .map(|m| {
-            let w = m.angular_frequency();
-            let s = step.unwrap_or(4.0 * m.damping_ratio);
+        .resonances()
+        .into_iter()
+        .map(|(f, zeta)| {
+            let w = std::f64::consts::TAU * f;
+            let s = step.unwrap_or(4.0 * zeta);
             log_points((0.8 * w / xhi).max(lo), (1.25 * w / xlo).min(hi), s)
         })
         .sum()
@@ -112,7 +112,7 @@ fn initial_rows(model: &ModalModel, range: (f64, f64), band_hz: (f64, f64), atom
     let (lo, hi) = angular(band_hz);
     log_points(lo, hi, 0.05)
         + fine_points(model, range, (lo, hi), None)
-        + (model.modes.len() * atoms.div_ceil(8)) as f64
+        + (model.resonances().len() * atoms.div_ceil(8)) as f64
 }
 
 /// The conventional candidates' (nodes, verification grid points) for
@@ -171,7 +171,7 @@ pub fn estimate_work(
     check_settings(settings)?;
     let models = robust_models(model, &settings.robust)?;
     let nm = models.len() as f64;
-    let zeta = ModalModel::min_damping_ratio_of(&models);
+    let zeta = super::min_damping(&models);
     let (lo, hi) = (limits.min_ratio, limits.max_ratio);
     let atoms = atom_count(settings, zeta, lo, hi)?;
     let band = search_band(settings, &models, lo, hi)?;

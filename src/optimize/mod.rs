@@ -214,17 +214,48 @@ pub struct Verified {
 
 /// The default search band for models `models` and speed ratios within
 /// [lo, hi]: from a quarter of the lowest resonance seen at the highest
-/// ratio to four times the highest seen at the lowest, in Hz.
+/// ratio to four times the highest seen at the lowest, in Hz (resonances
+/// of either form, [`ModalModel::resonances`]). On a fitted model the band
+/// is then clipped to [f_lo' / lo, f_hi / hi], f_lo' = max(f_lo, 1e-3 f_hi),
+/// where every evaluation x f stays inside `fit_band_hz` = [f_lo, f_hi]
+/// (the whole of it when the fit has no resonance in its band).
 pub fn default_band(models: &[ModalModel], lo: f64, hi: f64) -> (f64, f64) {
     let fmin = models
         .iter()
-        .flat_map(|m| m.modes.iter().map(|x| x.frequency_hz))
+        .flat_map(|m| m.resonances().into_iter().map(|x| x.0))
         .fold(f64::INFINITY, f64::min);
     let fmax = models
         .iter()
-        .flat_map(|m| m.modes.iter().map(|x| x.frequency_hz))
+        .flat_map(|m| m.resonances().into_iter().map(|x| x.0))
         .fold(0.0, f64::max);
-    (0.25 * fmin / hi, 4.0 * fmax / lo)
+    let (mut a, mut b) = (0.25 * fmin / hi, 4.0 * fmax / lo);
+    for [flo, fhi] in models.iter().filter_map(ModalModel::fit_band_hz) {
+        let (clo, chi) = (flo.max(1e-3 * fhi) / lo, fhi / hi);
+        if a.is_finite() && b > 0.0 {
+            (a, b) = (a.max(clo), b.min(chi));
+        } else {
+            (a, b) = (clo, chi);
+        }
+    }
+    (a, b)
+}
+
+/// The smallest damping ratio of the resonances of `models`
+/// ([`ModalModel::resonances`]); a fitted model's real poles count as
+/// zeta = 1, so a fitted model gives at most 1. For the mode form this is
+/// [`ModalModel::min_damping_ratio_of`].
+pub(crate) fn min_damping(models: &[ModalModel]) -> f64 {
+    models
+        .iter()
+        .map(|m| {
+            let z = m
+                .resonances()
+                .into_iter()
+                .map(|r| r.1)
+                .fold(f64::INFINITY, f64::min);
+            if m.is_fitted() { z.min(1.0) } else { z }
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Verifies max_w E[ln|A(i w; x)|] of `mixture` over `models` on a
@@ -279,10 +310,11 @@ fn model_grid(
 ) -> Vec<f64> {
     let tau = std::f64::consts::TAU;
     let mut seeds = Vec::new();
+    let resonances = m.resonances();
     if mixture.ratios.len() <= 400 {
-        for mode in &m.modes {
+        for &(f, _) in &resonances {
             for &x in &mixture.ratios {
-                seeds.push(mode.angular_frequency() / x);
+                seeds.push(tau * f / x);
             }
         }
     }
@@ -292,9 +324,9 @@ fn model_grid(
     // nearest resonance (>= 20 %).
     let (lo, hi) = (tau * band_hz.0, tau * band_hz.1);
     let (xlo, xhi) = mixture.range();
-    for mode in &m.modes {
-        let a = (0.8 * mode.angular_frequency() / xhi).max(lo);
-        let b = (1.25 * mode.angular_frequency() / xlo).min(hi);
+    for &(f, _) in &resonances {
+        let a = (0.8 * tau * f / xhi).max(lo);
+        let b = (1.25 * tau * f / xlo).min(hi);
         if b > a {
             seeds.extend(log_grid_with_seeds(a, b, relative_step, &[]));
         }
@@ -328,6 +360,22 @@ pub fn robust_models(model: &ModalModel, robust: &RobustRange) -> Result<Vec<Mod
             }
         }
     };
+    if model.is_fitted() {
+        if robust.damping_scale.is_some() || robust.frequency_scale.is_some() {
+            return Err(Error::invalid(
+                if robust.damping_scale.is_some() {
+                    "robust_damping"
+                } else {
+                    "robust_frequency"
+                },
+                "a range",
+                "a fitted model's sections are not modes: robust ranges scale each mode's \
+                 damping ratio and frequency, which a fit does not hold (give the model in the \
+                 [[mode]] form, or drop the robust range)",
+            ));
+        }
+        return Ok(vec![model.clone()]);
+    }
     let nm = model.modes.len();
     let damping = levels("robust_damping", robust.damping_scale, 5)?;
     let freq = levels(
@@ -690,9 +738,28 @@ fn search_band(
             if b <= a {
                 return Err(Error::invalid("fmax", b, "must be > fmin"));
             }
+            for m in models.iter().filter(|m| m.is_fitted()) {
+                PassTransfer::new(m).check_band([a, b], [lo, hi])?;
+            }
             Ok((a, b))
         }
-        None => Ok(default_band(models, lo, hi)),
+        None => {
+            let (a, b) = default_band(models, lo, hi);
+            if let Some([flo, fhi]) = models.iter().find_map(ModalModel::fit_band_hz)
+                && !(b > a)
+            {
+                return Err(Error::invalid(
+                    "speed ratios",
+                    format!("{lo} to {hi}"),
+                    format!(
+                        "the fitted model holds on fit_band_hz = [{flo}, {fhi}] Hz only, too \
+                         narrow for this speed range (no frequency f keeps x f inside it for \
+                         every ratio x)"
+                    ),
+                ));
+            }
+            Ok((a, b))
+        }
     }
 }
 
@@ -730,7 +797,7 @@ struct CuttingPlanes {
 impl CuttingPlanes {
     fn new(model: &ModalModel, limits: &PolicyLimits, settings: &OptimizeSettings) -> Result<Self> {
         let models = robust_models(model, &settings.robust)?;
-        let zeta = ModalModel::min_damping_ratio_of(&models);
+        let zeta = min_damping(&models);
         let (lo, hi) = (limits.min_ratio, limits.max_ratio);
         let atoms = atom_count(settings, zeta, lo, hi)?;
         let band_hz = search_band(settings, &models, lo, hi)?;
@@ -760,17 +827,18 @@ impl CuttingPlanes {
         let tau = std::f64::consts::TAU;
         let (lo, hi) = self.range;
         let mut seeds = Vec::new();
-        for mode in &model.modes {
+        let resonances = model.resonances();
+        for &(f, _) in &resonances {
             for x in self.cols.atoms.iter().step_by(8) {
-                seeds.push(mode.angular_frequency() / x);
+                seeds.push(tau * f / x);
             }
         }
         let (wlo, whi) = (tau * self.band_hz.0, tau * self.band_hz.1);
-        for mode in &model.modes {
-            let a = (0.8 * mode.angular_frequency() / hi).max(wlo);
-            let b = (1.25 * mode.angular_frequency() / lo).min(whi);
+        for &(f, zeta) in &resonances {
+            let a = (0.8 * tau * f / hi).max(wlo);
+            let b = (1.25 * tau * f / lo).min(whi);
             if b > a {
-                seeds.extend(log_grid_with_seeds(a, b, 4.0 * mode.damping_ratio, &[]));
+                seeds.extend(log_grid_with_seeds(a, b, 4.0 * zeta, &[]));
             }
         }
         log_grid_with_seeds(wlo, whi, 0.05, &seeds)

@@ -247,8 +247,16 @@ impl Assessment {
         let mut notes = vec![
             "growth_rate is G_r = expm1(max_w E[ln|A(i w; x)|]) of the realised policy, verified on a fine logarithmic grid (relative step zeta_min/8, every atom's resonance added, local maxima refined by golden-section search); lp_growth_rate is the LP's lower bound over the atom grid".to_string(),
             "baseline and comparison growth rates come from the growth analysis (growth::growth_rate, adaptive quadrature); cross_check_growth_rate is the same distribution through this command's own composite Gauss-Legendre quadrature and fine grid".to_string(),
-            "the model has no contact filter: A -> alpha = 1 + K_b at short wavelengths, so wavelengths shorter than the contact patch grow at K_b per pass under any policy".to_string(),
         ];
+        let nominal = &p.models[0];
+        if matches!(nominal.filter(), crate::pass::ContactFilter::None) {
+            notes.push("the model has no contact filter: A -> alpha = 1 + K_b at short wavelengths, so wavelengths shorter than the contact patch grow at K_b per pass under any policy".to_string());
+        }
+        if let Some([flo, fhi]) = nominal.fit_band_hz() {
+            notes.push(format!(
+                "fitted model: the sections hold on fit_band_hz = [{flo}, {fhi}] Hz only, so band_hz keeps x f inside it for every speed ratio x in [min_ratio, max_ratio]; the resonances seeding the grids are the second-order sections' (natural frequency sqrt(a0) / 2 pi, damping ratio a1 / (2 sqrt(a0)))"
+            ));
+        }
         if self.settings.speed_precision > 0.0 {
             notes.push(format!(
                 "each atom is smeared by N(x_j, {}^2), cut at 6 std and truncated to the limits: the realised speeds span {} .. {}",
