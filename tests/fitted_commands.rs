@@ -280,3 +280,118 @@ fn modal_options_are_refused_on_a_fitted_model() {
         assert!(out.stdout.is_empty());
     }
 }
+
+/// |G_a - G_b| allowed between two optimised policies on models whose ln|A|
+/// differ by at most `dl` on every evaluation: the min-max values differ by
+/// at most dl (in ln g, so dl (1 + G) in G_r), plus each policy's gap
+/// between its verified G_r and its LP bound, plus `tolerance` (the LP's
+/// relative stopping tolerance, 1e-4 by default) of each.
+fn policy_tol(dl: f64, (ga, lpa): (f64, f64), (gb, lpb): (f64, f64)) -> f64 {
+    dl * (1.0 + ga.abs()) + (ga - lpa).abs() + (gb - lpb).abs() + 1e-4 * (ga.abs() + gb.abs())
+}
+
+/// `optimize` on the fitted example track (filter on) against `optimize
+/// --physical` with the same ratio limits: the policy's G_r to the fit-error
+/// bound plus both methods' LP gaps and tolerances; the fitted run's band
+/// keeps every evaluation x f inside fit_band_hz.
+#[test]
+fn optimize_on_the_fitted_track_matches_the_direct_track() {
+    let fx = fitted();
+    let dl = delta(&fx.with_filter);
+    let args = ["optimize", "--min-ratio", "0.9", "--max-ratio", "1.1"];
+    let fit = json(&args, &[("--model", &fx.with_filter)]);
+    let direct = json(&args, &[("--physical", &fx.physical_no_filter)]);
+    let band = &fit["band_hz"];
+    let (blo, bhi) = (band[0].as_f64().unwrap(), band[1].as_f64().unwrap());
+    assert!(
+        blo * 0.9 >= 20.0 * (1.0 - 1e-12) && bhi * 1.1 <= 3000.0 * (1.0 + 1e-12),
+        "{band}"
+    );
+    let ga = f(&fit, "growth_rate");
+    let gb = f(&direct, "growth_rate");
+    let tol = policy_tol(
+        dl,
+        (ga, f(&fit, "lp_growth_rate")),
+        (gb, f(&direct, "lp_log_growth").exp_m1()),
+    );
+    assert!(ga > 0.0 && gb > 0.0);
+    eprintln!("optimize: G_r {ga:e} vs {gb:e}, tol {tol:e} (delta {dl:e})");
+    assert!(
+        (ga - gb).abs() <= tol,
+        "G_r {ga:e} vs {gb:e}, tol {tol:e} (delta {dl:e})"
+    );
+    // The baseline (constant speed) comes from the growth analysis: to the
+    // bound of the module documentation.
+    let (ba, bb) = (
+        f(&fit, "baseline_growth_rate"),
+        f(&direct, "baseline_growth_rate"),
+    );
+    assert!(
+        (ba - bb).abs() <= dl * (1.0 + bb) + 1e-12 * bb,
+        "baseline {ba:e} vs {bb:e}"
+    );
+}
+
+/// `site` with a site file naming the fitted model file against the track
+/// site examples/site/track.toml (the same speeds and profile on the
+/// direct track): the observed G_r to the fit-error bound plus both
+/// quadratures' error estimates, and the optimal policy's G_r to the bound
+/// of [`policy_tol`].
+#[test]
+fn site_with_a_fitted_model_file_matches_the_track_site() {
+    let fx = fitted();
+    let dl = delta(&fx.with_filter);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["speeds.csv", "profile.csv"] {
+        std::fs::copy(root.join("examples/site").join(name), dir.path().join(name)).unwrap();
+    }
+    std::fs::copy(&fx.with_filter, dir.path().join("fit.toml")).unwrap();
+    let track = std::fs::read_to_string(root.join("examples/site/track.toml")).unwrap();
+    let site: String = track
+        .lines()
+        .map(|l| {
+            if l.starts_with("physical =") {
+                "model = \"fit.toml\"\n".to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(dir.path().join("site.toml"), site).unwrap();
+    let run = |site: &Path, out: &Path| -> Value {
+        let o = bin()
+            .arg("site")
+            .arg("--site")
+            .arg(site)
+            .arg("--out-dir")
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_str(&std::fs::read_to_string(out.join("site.json")).unwrap()).unwrap()
+    };
+    let fit = run(&dir.path().join("site.toml"), &dir.path().join("fit-out"));
+    let direct = run(
+        &root.join("examples/site/track.toml"),
+        &dir.path().join("track-out"),
+    );
+    let (a, b) = (&fit["observed"], &direct["observed"]);
+    let (ga, gb) = (f(a, "growth_rate"), f(b, "growth_rate"));
+    let tol = dl * (1.0 + gb) + f(a, "error_estimate") + f(b, "error_estimate");
+    assert!(
+        (ga - gb).abs() <= tol,
+        "observed G_r {ga:e} vs {gb:e}, tol {tol:e}"
+    );
+    let (pa, pb) = (&fit["optimal"]["policy"], &direct["optimal"]["policy"]);
+    let (ga, gb) = (f(pa, "growth_rate"), f(pb, "growth_rate"));
+    let tol = policy_tol(
+        dl,
+        (ga, f(pa, "lp_growth_rate")),
+        (gb, f(pb, "lp_log_growth").exp_m1()),
+    );
+    assert!(
+        (ga - gb).abs() <= tol,
+        "optimal G_r {ga:e} vs {gb:e}, tol {tol:e}"
+    );
+}

@@ -361,14 +361,15 @@ pub fn robust_models(model: &ModalModel, robust: &RobustRange) -> Result<Vec<Mod
         }
     };
     if model.is_fitted() {
-        if robust.damping_scale.is_some() || robust.frequency_scale.is_some() {
+        let given = match (robust.damping_scale, robust.frequency_scale) {
+            (Some(r), _) => Some(("robust_damping", r)),
+            (None, Some(r)) => Some(("robust_frequency", r)),
+            (None, None) => None,
+        };
+        if let Some((field, (lo, hi))) = given {
             return Err(Error::invalid(
-                if robust.damping_scale.is_some() {
-                    "robust_damping"
-                } else {
-                    "robust_frequency"
-                },
-                "a range",
+                field,
+                format!("{lo},{hi}"),
                 "a fitted model's sections are not modes: robust ranges scale each mode's \
                  damping ratio and frequency, which a fit does not hold (give the model in the \
                  [[mode]] form, or drop the robust range)",
