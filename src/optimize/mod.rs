@@ -747,7 +747,7 @@ fn search_band(
         None => {
             let (a, b) = default_band(models, lo, hi);
             if let Some([flo, fhi]) = models.iter().find_map(ModalModel::fit_band_hz)
-                && !(b > a)
+                && b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater)
             {
                 return Err(Error::invalid(
                     "speed ratios",
