@@ -79,19 +79,6 @@ pub fn check_finite_response(out: &[f64], frequency_hz: &[f64], speed_ratio: f64
     Ok(())
 }
 
-/// Refuses a fitted model (`[[section]]` tables) in `function`, whose
-/// library function does not take one yet (as the command line's
-/// `--model` refuses it).
-pub fn require_modes(model: &PyModel, function: &str) -> PyResult<()> {
-    if model.inner.is_fitted() {
-        return Err(value_error(format!(
-            "model: a fitted model ([[section]] tables) is not supported by {function} yet; \
-             give a model with [[mode]] tables, or the PhysicalModel it was fitted to"
-        )));
-    }
-    Ok(())
-}
-
 /// v 2^e, exactly where it is representable (as the command line writes a
 /// profile), else through exp(e ln 2).
 fn unscaled(profile: Vec<f64>, log2_scale: i64) -> Vec<f64> {
@@ -332,7 +319,6 @@ pub fn optimize(
     model: &PyModel,
     flags: PolicyFlags,
 ) -> PyResult<serde_json::Value> {
-    require_modes(model, "optimize")?;
     let (limits, settings) = settings_from(&flags).map_err(py_err)?;
     let m = model.inner.clone();
     let a = interruptible(py, None, move || assess(&m, &limits, &settings))?.map_err(py_err)?;

@@ -247,9 +247,10 @@ def test_time_domain_on_the_fitted_model_keeps_to_its_band(fitted):
         cg.analytic(fitted, "sine", [1.0], [0.1], wavelength=0.05)
 
 
-def test_optimize_refuses_the_fitted_model_where_the_library_lacks_it(fitted):
-    with pytest.raises(ValueError, match="not supported by optimize yet"):
-        cg.optimize(fitted, 0.9, 1.1)
+def test_optimize_on_the_fitted_model_is_the_cli_optimize(cli, fitted, fitted_toml):
+    doc = cli.json("optimize", "--model", fitted_toml, "--min-ratio", "0.9", "--max-ratio",
+                   "1.1", "--format", "json")
+    same(cg.optimize(fitted, 0.9, 1.1), doc)
 
 
 def test_fit_missing_its_tolerance_says_so(track):

@@ -23,20 +23,6 @@ pub fn read_text(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("{}: cannot read file", path.display()))
 }
 
-/// Loads and validates a modal model TOML; errors name the file, the key,
-/// the value and the reason.
-pub fn load_model(path: &Path) -> Result<ModalModel> {
-    let model = load_any_model(path)?;
-    if model.is_fitted() {
-        anyhow::bail!(
-            "{}: a fitted model ([[section]] tables) is not supported by this command yet; \
-             give a model with [[mode]] tables",
-            path.display()
-        );
-    }
-    Ok(model)
-}
-
 /// Loads and validates a model TOML of either form (`[[mode]]` or the
 /// fitted `[[section]]` form).
 pub fn load_any_model(path: &Path) -> Result<ModalModel> {
