@@ -37,6 +37,18 @@ def same(py, doc) -> None:
     assert [bits(x) for x in floats_of(py)] == [bits(x) for x in floats_of(doc)]
 
 
+def same_sweep(s, doc) -> None:
+    """A sweep's document: its arrays against the CLI's lists (null = NaN),
+    every float bit for bit, and the same keys."""
+    for key, value in doc.items():
+        if isinstance(s[key], np.ndarray):
+            want = [np.nan if v is None else v for v in value]
+            assert [bits(x) for x in s[key]] == [bits(x) for x in want], key
+        else:
+            same(s[key], value)
+    assert set(s) == set(doc)
+
+
 @pytest.fixture(scope="module")
 def track() -> cg.PhysicalModel:
     return cg.PhysicalModel.load(PHYSICAL)
@@ -82,13 +94,7 @@ def test_sweep_on_a_track_is_the_cli_sweep(cli, track):
     doc = cli.json("sweep", "--physical", PHYSICAL, "--dist", "normal", "--std-max", "0.1",
                    "--points", "3", "--format", "json")
     s = cg.sweep(track, "normal", std_max=0.1, points=3)
-    for key, value in doc.items():
-        if isinstance(s[key], np.ndarray):
-            want = [np.nan if v is None else v for v in value]
-            assert [bits(x) for x in s[key]] == [bits(x) for x in want], key
-        else:
-            same(s[key], value)
-    assert set(s) == set(doc)
+    same_sweep(s, doc)
 
 
 def test_response_on_a_track_is_the_cli_response(cli, track):
@@ -202,13 +208,7 @@ def test_growth_and_sweep_on_the_fitted_model_are_the_cli_ones(cli, fitted, fitt
     doc = cli.json("sweep", "--model", fitted_toml, "--dist", "normal", "--std-max", "0.05",
                    "--points", "3", "--format", "json")
     s = cg.sweep(fitted, "normal", std_max=0.05, points=3)
-    for key, value in doc.items():
-        if isinstance(s[key], np.ndarray):
-            want = [np.nan if v is None else v for v in value]
-            assert [bits(x) for x in s[key]] == [bits(x) for x in want], key
-        else:
-            same(s[key], value)
-    assert set(s) == set(doc)
+    same_sweep(s, doc)
 
 
 def read_profile_csv(path):
