@@ -345,7 +345,11 @@ impl AnalyticSolution {
     /// ```
     /// use corrugation::ModalModel;
     /// use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile};
-    /// let m = ModalModel::example(1e-3);
+    /// let mut m = ModalModel::example(1e-3);
+    /// // A fitted model has D(0) = 1 (A(0) = 1): scale the example's modal
+    /// // masses so that its static share sum K_ci / w_i^2 is 1.
+    /// let d0 = m.static_force_fraction();
+    /// m.modes.iter_mut().for_each(|mode| mode.modal_mass *= d0);
     /// let mut f = m.clone();
     /// f.fit_sections = m.sections();
     /// f.modes.clear();
