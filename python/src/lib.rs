@@ -172,6 +172,14 @@ fn analytic<'py>(
     if let Some(c) = r.delta_coefficient {
         d.set_item("delta_coefficient", c)?;
     }
+    // The model's form and filter, as `corrugation analytic` reports them.
+    let form = if model.inner.is_fitted() {
+        "sections"
+    } else {
+        "modes"
+    };
+    d.set_item("model_form", form)?;
+    d.set_item("contact_filter", model.inner.filter().name())?;
     Ok(d)
 }
 
