@@ -4,18 +4,19 @@
 //! work) run in the same process.
 //!
 //! Beside it, the same case shape on a fitted model of a real track: the
-//! pass transfer's dynamic part D = k_c G / (1 + k_c G) of the discrete
-//! example track (midspan, rigid 600 kg wheel, k_c = 1.25e9 N/m, 400 samples
-//! over 20-3000 Hz, D(0) = 1) vector-fitted to 2.5e-3 (`fit_track`: about
-//! 18 poles, as rational sections with numerators), K_b = 1e-7 as the
-//! paper's case. A mode-step is one section advanced one grid point for one
-//! pass; the contract is that the fast kernel's cost per mode-step on the
-//! fitted model stays within 1.5x of the two-mode `table1` case's. The
+//! pass transfer's dynamic part D = k_c G / (1 + k_c G) of the example
+//! physical file's discrete track (`examples/track-60e1-physical.toml`)
+//! fitted as `corrugation model --physical` fits it (20-3000 Hz, 400
+//! samples, the default tolerance 1e-3: 22 sections, 8 of them real
+//! poles), K_b = 1e-7 as the paper's case. A mode-step is one section
+//! advanced one grid point for one pass; the issue asks the fast kernel to
+//! keep its cost per mode-step on a fitted model of 10-20 sections beside
+//! the two-mode `table1` case's. The
 //! contact filter (a = 6 mm, the one-pass convolution before and after the
 //! dynamics) is measured separately, on the reference beside the unfiltered
 //! reference.
 
-use corrugation::fit::{FitOptions, Section, vector_fit};
+use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
 use corrugation::modal::{ModalModel, Mode};
 use corrugation::multipass::{
     Kernel, SimulationOptions, SimulationState, Simulator, sequence_speeds, simulate,
@@ -23,9 +24,7 @@ use corrugation::multipass::{
 use corrugation::pass::ContactFilter;
 use corrugation::profile::{Grid, bump};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
-use corrugation::track::Track;
 use divan::counter::ItemsCount;
-use num_complex::Complex64;
 
 const LENGTH: f64 = 6.0;
 const DX: f64 = 2e-4;
@@ -147,28 +146,19 @@ fn cli_end_to_end_50000_passes(bencher: divan::Bencher) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The fitted sections of the discrete example track's D(s) (see the
-/// module docs).
+/// The fitted sections of the example track's D(s), as `corrugation model
+/// --physical examples/track-60e1-physical.toml --fmin 20 --fmax 3000`
+/// fits them (see the module docs).
 fn fit_track() -> Vec<Section> {
-    let f: Vec<f64> = (0..400)
-        .map(|k| 20.0 * 150f64.powf(k as f64 / 399.0))
-        .collect();
-    let track = Track::example();
-    let kc = 1.25e9;
-    let d: Vec<Complex64> = f
-        .iter()
-        .map(|&f| {
-            let w = std::f64::consts::TAU * f;
-            let g = Complex64::new(-1.0 / (600.0 * w * w), 0.0) + track.receptance(0.3, 0.0, f);
-            kc * g / (1.0 + kc * g)
-        })
-        .collect();
-    let options = FitOptions {
-        tolerance: 2.5e-3,
-        unit_dc: true,
-        ..FitOptions::default()
-    };
-    vector_fit(&f, &d, &options).unwrap().sections
+    let d = corrugation::physical::track::derive_track(
+        include_str!("../examples/track-60e1-physical.toml"),
+        None,
+        None,
+    )
+    .unwrap();
+    fit_pass_dynamics(&d.transfer, [20.0, 3000.0], 400, &FitOptions::default())
+        .unwrap()
+        .sections
 }
 
 fn run_fitted(
@@ -195,7 +185,7 @@ fn table1_fast_2000_passes(bencher: divan::Bencher) {
     run(bencher, 2_000, SimulationOptions::default());
 }
 
-/// The fitted track (about 18 sections) on 2,000 passes, default options.
+/// The fitted track (22 sections) on 2,000 passes, default options.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn fitted_track_fast_2000_passes(bencher: divan::Bencher) {
     run_fitted(

@@ -563,8 +563,47 @@ impl Passes {
 /// Mode-steps (grid points x passes x modes) per second of the fast kernel
 /// on one core, measured with the release build on this project's 2-core
 /// machine (30,000 points x 20,000 passes x 2 modes in 0.6 s of CPU; about
-/// 4e9 with the two-thread pipeline).
+/// 4e9 with the two-thread pipeline; a fitted track of 22 sections runs
+/// faster per mode-step).
 const MODE_STEPS_PER_SECOND_PER_THREAD: f64 = 2e9;
+
+/// Mode-steps per second of the one-pass reference (one thread), which
+/// runs a model with the contact filter on and `--simd scalar`: 3.9e8 to
+/// 4.4e8 measured (`cargo bench --bench simulate`, reference cases).
+const REFERENCE_MODE_STEPS_PER_SECOND: f64 = 3e8;
+
+/// Multiply-adds per second of the contact filter's two convolutions per
+/// pass (grid points x weights each): 4.1e9 measured (30,000 points x 107
+/// weights x 2 in 1.57 ms).
+const FILTER_MULTIPLY_ADDS_PER_SECOND: f64 = 3e9;
+
+/// How the passes of a run are computed (for its time estimate).
+#[derive(Debug, Clone, Copy)]
+enum PassCost {
+    /// The fast wavefront kernel.
+    Fast,
+    /// The one-pass reference (`--simd scalar`), optionally through the
+    /// contact filter's convolutions of `filter_weights` weights.
+    Reference { filter_weights: usize },
+}
+
+impl PassCost {
+    /// The cost of passes through `model` on a grid of spacing `dx` (m)
+    /// with the instruction set `simd`, as [`Simulator`] chooses its kernel.
+    fn of(model: &ModalModel, dx: f64, simd: Simd) -> PassCost {
+        let filter_weights = match model.filter() {
+            corrugation::pass::ContactFilter::None => 0,
+            corrugation::pass::ContactFilter::Hertz { semi_axis } => {
+                corrugation::pass::time_domain::hertz_weights(semi_axis, dx).len()
+            }
+        };
+        if filter_weights > 0 || simd.resolve().ok() == Some(Simd::Scalar) {
+            PassCost::Reference { filter_weights }
+        } else {
+            PassCost::Fast
+        }
+    }
+}
 
 /// Memory (bytes) and time (s) of a run, estimated from its sizes: per
 /// grid point the initial profile, the state, the scratch buffer and the
@@ -573,7 +612,10 @@ const MODE_STEPS_PER_SECOND_PER_THREAD: f64 = 2e9;
 /// final profile and each snapshot held until the commit; per pass the
 /// speed ratio and its coefficients (~16 + 32 per mode); 100 bytes per
 /// band-peak row; 50 MB for the program. Time: points x passes x modes at
-/// [`MODE_STEPS_PER_SECOND_PER_THREAD`] per thread (up to two).
+/// [`MODE_STEPS_PER_SECOND_PER_THREAD`] per thread (up to two) on the
+/// fast kernel, at [`REFERENCE_MODE_STEPS_PER_SECOND`] on the reference,
+/// plus the filter's 2 x points x weights multiply-adds per pass at
+/// [`FILTER_MULTIPLY_ADDS_PER_SECOND`].
 fn estimate(
     points: usize,
     passes: usize,
@@ -581,6 +623,7 @@ fn estimate(
     snapshots: usize,
     peak_rows: usize,
     threads: usize,
+    cost: PassCost,
 ) -> (f64, f64) {
     let (n, p, m) = (points as f64, passes as f64, modes.max(1) as f64);
     let bytes = n * (32.0 + 24.0 + 64.0 + 48.0 * (1.0 + snapshots as f64))
@@ -592,7 +635,13 @@ fn estimate(
     } else {
         threads.min(2) as f64
     };
-    let seconds = n * p * m / (MODE_STEPS_PER_SECOND_PER_THREAD * threads);
+    let seconds = match cost {
+        PassCost::Fast => n * p * m / (MODE_STEPS_PER_SECOND_PER_THREAD * threads),
+        PassCost::Reference { filter_weights } => {
+            n * p * m / REFERENCE_MODE_STEPS_PER_SECOND
+                + 2.0 * n * p * filter_weights as f64 / FILTER_MULTIPLY_ADDS_PER_SECOND
+        }
+    };
     (bytes, seconds)
 }
 
@@ -756,6 +805,7 @@ impl Run {
         } else {
             0
         };
+        let simd = simd_choice(args.simd)?;
         let (bytes, seconds) = estimate(
             grid.points,
             n,
@@ -763,6 +813,7 @@ impl Run {
             args.snapshots.len(),
             peak_rows,
             args.threads,
+            PassCost::of(&real_model, grid.dx, simd),
         );
         args.budget.check(
             &format!("the simulation ({} points x {n} passes)", grid.points),
@@ -802,7 +853,7 @@ impl Run {
         };
         let options = SimulationOptions {
             threads: (args.threads > 0).then_some(args.threads),
-            simd: simd_choice(args.simd)?,
+            simd,
             cancel: Some(CancelFlag::from_static(output::interrupt())),
             ..SimulationOptions::default()
         };

@@ -289,17 +289,7 @@ impl<const M: usize, const C: usize> Wavefront<M, C> {
             let pc = &coefs[p.min(coefs.len() - 1)];
             let (c, l) = (p / W, p % W);
             for (i, step) in pc.modes.iter().enumerate() {
-                let vals = [
-                    step.phi[0][0],
-                    step.phi[0][1],
-                    step.phi[1][0],
-                    step.phi[1][1],
-                    step.b_prev[0],
-                    step.b_prev[1],
-                    step.b_cur[0],
-                    step.b_cur[1],
-                ];
-                for (k, v) in vals.into_iter().enumerate() {
+                for (k, v) in lane_entries(step).into_iter().enumerate() {
                     coef[c][i][k][l] = v;
                 }
             }
@@ -376,14 +366,8 @@ fn step<const M: usize, const C: usize, const RAMP: bool>(
     let rp = (t + RING - d - 1) & (RING - 1);
     let wr = t & (RING - 1);
     for c in 0..C {
-        let shifted = |row: &Row, lane0: f64| -> Lanes {
-            let mut src = [0.0; W];
-            src.copy_from_slice(&row.0[c * W..c * W + W]);
-            let carry = if c == 0 { lane0 } else { row.0[c * W - 1] };
-            std::array::from_fn(|l| if l == 0 { carry } else { src[l - 1] })
-        };
-        let uc = shifted(&ring[rd], z0);
-        let up = shifted(&ring[rp], z0_prev);
+        let uc = shifted_chunk(&ring[rd], c, z0);
+        let up = shifted_chunk(&ring[rp], c, z0_prev);
         let mut s = uc;
         for i in 0..M {
             let k = &coef[c][i];
@@ -466,8 +450,15 @@ impl<const M: usize, const C: usize> WavefrontRun for Wavefront<M, C> {
 /// with a numerator, real poles, or more than 4 modal modes): the same
 /// operations in the same order, the mode loop bound at run time. The
 /// coefficients and the state live in memory (chunk-major, then mode:
-/// index c M + i), read and written once per mode-step; with C = 2 and
-/// M = 24 they take 30 KiB, within a core's L1 data cache.
+/// index c M + i); with C = 2 and M = 24 they take 30 KiB, within a core's
+/// L1 data cache. Past the ramp it takes [`group_size`] steps at once,
+/// reading each mode's coefficients and state once per group instead of
+/// once per step: with many modes there is work enough in one group to
+/// hide the longer chain of a mode's G steps, and the loads it saves were
+/// the bottleneck (on a fitted track of 20 sections 1.75x faster than one
+/// step at a time). With 1-4 modes [`Wavefront`] is faster ungrouped (its
+/// state in registers; grouped, the few chains serialise: 1.37x slower on
+/// `table1`), so it steps one point at a time.
 struct WavefrontDyn<const C: usize> {
     coef: Vec<[Lanes; 8]>,
     weights: Vec<f64>,
@@ -517,9 +508,26 @@ impl<const C: usize> WavefrontDyn<C> {
         }
     }
 
-    /// The loop over steps (see [`WavefrontRun::run`]).
+    /// The loop over steps (see [`WavefrontRun::run`]): past the ramp, in
+    /// groups of [`group_size`] steps that share one read of each mode's
+    /// coefficients and state.
     #[inline(always)]
     fn run_steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        match group_size(self.d) {
+            3 => self.run_grouped::<3>(t0, t1, input, output),
+            2 => self.run_grouped::<2>(t0, t1, input, output),
+            _ => self.run_grouped::<1>(t0, t1, input, output),
+        }
+    }
+
+    #[inline(always)]
+    fn run_grouped<const G: usize>(
+        &mut self,
+        t0: usize,
+        t1: usize,
+        input: &[f64],
+        output: &mut [f64],
+    ) {
         let (n, d, lag, last) = (self.n, self.d, self.d * self.last, self.last);
         let i0 = t0.min(n);
         let o0 = t0.saturating_sub(lag).min(n);
@@ -533,21 +541,44 @@ impl<const C: usize> WavefrontDyn<C> {
             kb: self.kb,
         };
         let state = &mut self.state;
-        for t in t0..t1 {
-            let z0 = if t < n { input[t - i0] } else { 0.0 };
-            if t < ramp_end {
-                step_dyn::<C, true>(&k, &mut ring, state, t, d, z0, z0_prev);
+        let z_at = |t: usize| if t < n { input[t - i0] } else { 0.0 };
+        let mut t = t0;
+        while t < t1 {
+            let grouped = t >= ramp_end && t + G <= t1;
+            let g = if grouped { G } else { 1 };
+            if grouped {
+                let z: [f64; G] = std::array::from_fn(|i| z_at(t + i));
+                step_dyn::<C, G, false>(&k, &mut ring, state, t, d, z, z0_prev);
+                z0_prev = z[G - 1];
             } else {
-                step_dyn::<C, false>(&k, &mut ring, state, t, d, z0, z0_prev);
+                let z = [z_at(t)];
+                if t < ramp_end {
+                    step_dyn::<C, 1, true>(&k, &mut ring, state, t, d, z, z0_prev);
+                } else {
+                    step_dyn::<C, 1, false>(&k, &mut ring, state, t, d, z, z0_prev);
+                }
+                z0_prev = z[0];
             }
-            z0_prev = z0;
-            if t >= lag {
-                output[t - lag - o0] = ring[t & (RING - 1)].0[last];
+            for s in t..t + g {
+                if s >= lag {
+                    output[s - lag - o0] = ring[s & (RING - 1)].0[last];
+                }
             }
+            t += g;
         }
         self.ring = ring;
         self.z0_prev = z0_prev;
     }
+}
+
+/// The steps [`WavefrontDyn`] takes together at skew d: step t + g reads
+/// ring rows t + g - d and t + g - d - 1, so a group of G steps may read
+/// only rows written before it (G <= d), and no row it writes may share a
+/// ring slot with one it reads (t + g and t + g' - d - 1 differ mod RING
+/// for g, g' < G: d + G < RING). At most 3: past that the saved loads no
+/// longer pay for the registers.
+fn group_size(d: usize) -> usize {
+    d.min(3).min(RING - 1 - d).max(1)
 }
 
 /// The per-pass constants [`step_dyn`] reads.
@@ -583,61 +614,70 @@ fn shifted_chunk(row: &Row, c: usize, lane0: f64) -> Lanes {
     std::array::from_fn(|l| if l == 0 { carry } else { src[l - 1] })
 }
 
-/// One wavefront step of [`WavefrontDyn`]: [`step`] with the mode loop
-/// bound at run time and the velocity term w'_i v_i added after w_i y_i
-/// where w'_i != 0 (as the reference's bracket).
+/// G consecutive wavefront steps t .. t + G of [`WavefrontDyn`]: [`step`]
+/// with the mode loop bound at run time, the velocity term w'_i v_i added
+/// after w_i y_i where w'_i != 0 (as the reference's bracket), and each
+/// mode's coefficients and state read once for the G steps. Every lane
+/// does the operations of one step after the other in the reference's
+/// order, so the grouping changes no bit. `z` holds the block input at
+/// steps t .. t + G, `z0_prev` at step t - 1.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
-fn step_dyn<const C: usize, const RAMP: bool>(
+fn step_dyn<const C: usize, const G: usize, const RAMP: bool>(
     k: &Consts<'_>,
     ring: &mut [Row; RING],
     state: &mut [[Lanes; 2]],
     t: usize,
     d: usize,
-    z0: f64,
+    z: [f64; G],
     z0_prev: f64,
 ) {
-    let rd = (t + RING - d) & (RING - 1);
-    let rp = (t + RING - d - 1) & (RING - 1);
-    let wr = t & (RING - 1);
+    let row = |s: usize| (s + RING - d) & (RING - 1);
     let m = k.weights.len();
     for c in 0..C {
-        let uc = shifted_chunk(&ring[rd], c, z0);
-        let up = shifted_chunk(&ring[rp], c, z0_prev);
+        let uc: [Lanes; G] = std::array::from_fn(|g| shifted_chunk(&ring[row(t + g)], c, z[g]));
+        let u0 = shifted_chunk(&ring[(t + RING - d - 1) & (RING - 1)], c, z0_prev);
+        let up: [Lanes; G] = std::array::from_fn(|g| if g == 0 { u0 } else { uc[g - 1] });
         let mut s = uc;
         let coef = &k.coef[c * m..c * m + m];
         let st = &mut state[c * m..c * m + m];
         for i in 0..m {
             let q = &coef[i];
-            let [y, v] = &mut st[i];
-            for l in 0..W {
-                let yn = q[0][l].mul_add(
-                    y[l],
-                    q[1][l].mul_add(v[l], q[4][l].mul_add(up[l], q[6][l] * uc[l])),
-                );
-                let vn = q[2][l].mul_add(
-                    y[l],
-                    q[3][l].mul_add(v[l], q[5][l].mul_add(up[l], q[7][l] * uc[l])),
-                );
-                let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
-                    (0.0, 0.0)
-                } else {
-                    (yn, vn)
-                };
-                y[l] = yn;
-                v[l] = vn;
-                s[l] = k.weights[i].mul_add(yn, s[l]);
-            }
-            let wv = k.vweights[i];
-            if wv != 0.0 {
+            let [y0, v0] = st[i];
+            let (mut y, mut v) = (y0, v0);
+            for g in 0..G {
                 for l in 0..W {
-                    s[l] = wv.mul_add(v[l], s[l]);
+                    let yn = q[0][l].mul_add(
+                        y[l],
+                        q[1][l].mul_add(v[l], q[4][l].mul_add(up[g][l], q[6][l] * uc[g][l])),
+                    );
+                    let vn = q[2][l].mul_add(
+                        y[l],
+                        q[3][l].mul_add(v[l], q[5][l].mul_add(up[g][l], q[7][l] * uc[g][l])),
+                    );
+                    let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
+                        (0.0, 0.0)
+                    } else {
+                        (yn, vn)
+                    };
+                    y[l] = yn;
+                    v[l] = vn;
+                    s[g][l] = k.weights[i].mul_add(yn, s[g][l]);
+                }
+                let wv = k.vweights[i];
+                if wv != 0.0 {
+                    for l in 0..W {
+                        s[g][l] = wv.mul_add(v[l], s[g][l]);
+                    }
                 }
             }
+            st[i] = [y, v];
         }
-        let row = &mut ring[wr].0[c * W..c * W + W];
-        for l in 0..W {
-            row[l] = k.kb.mul_add(s[l], uc[l]);
+        for g in 0..G {
+            let out = &mut ring[(t + g) & (RING - 1)].0[c * W..c * W + W];
+            for l in 0..W {
+                out[l] = k.kb.mul_add(s[g][l], uc[g][l]);
+            }
         }
     }
 }

@@ -537,8 +537,31 @@ impl TimeDomainPass {
 
     /// [`TimeDomainPass::run_pass`] with precomputed coefficients. With the
     /// contact filter: u = c * z, s = u - D u (the bracket), z_k = z + K_b c * s.
+    ///
+    /// Compiled twice: for x86_64 with AVX2 and FMA (chosen at run time
+    /// where the CPU has them: `mul_add` is one instruction instead of a
+    /// call to libm's `fma`, and the convolution vectorises) and for the
+    /// baseline. Both round every operation the same way (a fused
+    /// multiply-add is exactly rounded in either), so they give the same
+    /// bits.
     pub fn run_pass_with(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
         assert_eq!(input.len(), output.len(), "input and output lengths differ");
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has avx2 and fma (checked just above).
+            return unsafe { self.run_pass_avx2(c, input, output) };
+        }
+        self.run_pass_body(c, input, output)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn run_pass_avx2(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
+        self.run_pass_body(c, input, output)
+    }
+
+    #[inline(always)]
+    fn run_pass_body(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
         let Some(conv) = &self.convolution else {
             return self.unfiltered_pass(c, input, output);
         };
@@ -551,6 +574,7 @@ impl TimeDomainPass {
         }
     }
 
+    #[inline(always)]
     fn unfiltered_pass(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
         let kb = self.wear_gain;
         self.bracket(c, input, |j, s| output[j] = kb.mul_add(s, input[j]));
@@ -778,6 +802,7 @@ pub fn hertz_weights(semi_axis: f64, dx: f64) -> Vec<f64> {
 /// m from -M up) over contiguous ranges, so that it vectorises; plain
 /// multiplies and adds (not `mul_add`, a library call without the FMA
 /// target feature).
+#[inline(always)]
 fn convolve(weights: &[f64], z: &[f64]) -> Vec<f64> {
     let half = weights.len() / 2;
     let n = z.len();
