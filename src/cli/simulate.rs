@@ -614,8 +614,9 @@ impl PassCost {
 /// band-peak row; 50 MB for the program. Time: points x passes x modes at
 /// [`MODE_STEPS_PER_SECOND_PER_THREAD`] per thread (up to two) on the
 /// fast kernel, at [`REFERENCE_MODE_STEPS_PER_SECOND`] on the reference,
-/// plus the filter's two convolutions per pass ([`convolution_terms`]
-/// multiply-adds each) at [`FILTER_MULTIPLY_ADDS_PER_SECOND`].
+/// plus the filter's two convolutions per pass (each
+/// [`corrugation::pass::convolution::convolution_cost`] multiply-add
+/// equivalents) at [`FILTER_MULTIPLY_ADDS_PER_SECOND`].
 fn estimate(
     points: usize,
     passes: usize,
@@ -639,26 +640,11 @@ fn estimate(
         PassCost::Fast => n * p * m / (MODE_STEPS_PER_SECOND_PER_THREAD * threads),
         PassCost::Reference { filter_weights } => {
             n * p * m / REFERENCE_MODE_STEPS_PER_SECOND
-                + 2.0 * p * convolution_terms(points, filter_weights)
+                + 2.0 * p * corrugation::pass::convolution::convolution_cost(points, filter_weights)
                     / FILTER_MULTIPLY_ADDS_PER_SECOND
         }
     };
     (bytes, seconds)
-}
-
-/// The multiply-adds of one convolution of `weights` (odd, centred)
-/// weights over `points` grid points, the profile zero outside: weight m
-/// (|m| <= h) meets max(0, N - |m|) points, so N (2 h + 1) - h (h + 1) when
-/// h < N and N^2 when the window outreaches the grid.
-fn convolution_terms(points: usize, weights: usize) -> f64 {
-    let (n, h) = (points as f64, (weights / 2) as f64);
-    if weights == 0 {
-        0.0
-    } else if h < n {
-        n * (2.0 * h + 1.0) - h * (h + 1.0)
-    } else {
-        n * n
-    }
 }
 
 pub(super) fn profile_csv(dx: f64, z: &[f64], log2_scale: i64) -> (String, bool) {
@@ -1345,36 +1331,4 @@ pub fn run(args: Args) -> Result<()> {
         Checkpoint::remove(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::convolution_terms;
-
-    /// The closed form against the count of the terms the convolution
-    /// adds (weight m meets the points j with 0 <= j - m < N).
-    #[test]
-    fn convolution_terms_count_the_overlaps() {
-        for n in 0..40usize {
-            for weights in [0usize, 1, 3, 7, 21, 79, 81, 201] {
-                let h = (weights / 2) as isize;
-                let brute: usize = if weights == 0 {
-                    0
-                } else {
-                    (-h..=h)
-                        .map(|m| {
-                            (0..n as isize)
-                                .filter(|j| (0..n as isize).contains(&(j - m)))
-                                .count()
-                        })
-                        .sum()
-                };
-                assert_eq!(
-                    convolution_terms(n, weights),
-                    brute as f64,
-                    "n {n}, weights {weights}"
-                );
-            }
-        }
-    }
 }

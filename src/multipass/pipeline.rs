@@ -78,10 +78,7 @@ pub(super) fn run_reference(
     profile: &mut Vec<f64>,
     scratch: &mut Vec<f64>,
 ) {
-    for c in coefs {
-        pass.run_pass_with(c, profile, scratch);
-        std::mem::swap(profile, scratch);
-    }
+    pass.run_passes(coefs, profile, scratch);
 }
 
 /// A raw buffer pointer handed to the pipeline's threads.

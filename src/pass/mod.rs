@@ -6,8 +6,11 @@
 //! * [`receptance`]: the same A written on wheel and rail receptances, with
 //!   no modes (a real track).
 //! * [`filter`]: the contact filter H(k) of the Hertz patch.
+//! * [`convolution`]: the same filter along x, as a convolution (direct or
+//!   by FFT, whichever costs less).
 //! * [`time_domain`]: the same pass integrated along the rail (eq 1, eq 4),
 //!   exactly for a piecewise-linear profile.
+pub mod convolution;
 pub mod filter;
 pub mod receptance;
 pub mod time_domain;

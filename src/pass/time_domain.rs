@@ -34,6 +34,7 @@
 // Index loops mirror the equations (lanes, modes, matrix entries).
 #![allow(clippy::needless_range_loop)]
 
+use super::convolution::Convolver;
 use crate::error::{Error, Result, require_positive};
 use crate::fit::Section;
 use crate::modal::ModalModel;
@@ -537,6 +538,18 @@ impl TimeDomainPass {
 
     /// [`TimeDomainPass::run_pass`] with precomputed coefficients. With the
     /// contact filter: u = c * z, s = u - D u (the bracket), z_k = z + K_b c * s.
+    pub fn run_pass_with(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
+        assert_eq!(input.len(), output.len(), "input and output lengths differ");
+        let mut profile = input.to_vec();
+        let mut scratch = vec![0.0; input.len()];
+        self.run_passes(std::slice::from_ref(c), &mut profile, &mut scratch);
+        output.copy_from_slice(&profile);
+    }
+
+    /// The passes `coefs` one after the other on `profile` (m; the result
+    /// left in `profile`, `scratch` of its length used between passes),
+    /// each as [`TimeDomainPass::run_pass_with`]; the contact filter's
+    /// convolution ([`super::convolution`]) is planned once for them all.
     ///
     /// Compiled twice: for x86_64 with AVX2 and FMA (chosen at run time
     /// where the CPU has them: `mul_add` is one instruction instead of a
@@ -544,31 +557,57 @@ impl TimeDomainPass {
     /// baseline. Both round every operation the same way (a fused
     /// multiply-add is exactly rounded in either), so they give the same
     /// bits.
-    pub fn run_pass_with(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
-        assert_eq!(input.len(), output.len(), "input and output lengths differ");
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU has avx2 and fma (checked just above).
-            return unsafe { self.run_pass_avx2(c, input, output) };
+    pub fn run_passes(
+        &self,
+        coefs: &[PassCoefficients],
+        profile: &mut Vec<f64>,
+        scratch: &mut Vec<f64>,
+    ) {
+        scratch.resize(profile.len(), 0.0);
+        let mut convolver = self
+            .convolution
+            .as_ref()
+            .map(|conv| Convolver::new(&conv.weights, profile.len()));
+        for c in coefs {
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU has avx2 and fma (checked just above).
+                unsafe { self.run_pass_avx2(c, convolver.as_mut(), profile, scratch) };
+                std::mem::swap(profile, scratch);
+                continue;
+            }
+            self.run_pass_body(c, convolver.as_mut(), profile, scratch);
+            std::mem::swap(profile, scratch);
         }
-        self.run_pass_body(c, input, output)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn run_pass_avx2(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
-        self.run_pass_body(c, input, output)
+    fn run_pass_avx2(
+        &self,
+        c: &PassCoefficients,
+        convolver: Option<&mut Convolver<'_>>,
+        input: &[f64],
+        output: &mut [f64],
+    ) {
+        self.run_pass_body(c, convolver, input, output)
     }
 
     #[inline(always)]
-    fn run_pass_body(&self, c: &PassCoefficients, input: &[f64], output: &mut [f64]) {
-        let Some(conv) = &self.convolution else {
+    fn run_pass_body(
+        &self,
+        c: &PassCoefficients,
+        convolver: Option<&mut Convolver<'_>>,
+        input: &[f64],
+        output: &mut [f64],
+    ) {
+        let Some(convolver) = convolver else {
             return self.unfiltered_pass(c, input, output);
         };
-        let seen = convolve(&conv.weights, input);
+        let seen = convolver.apply(input);
         let mut bracket = vec![0.0; input.len()];
         self.bracket(c, &seen, |j, s| bracket[j] = s);
-        let laid = convolve(&conv.weights, &bracket);
+        let laid = convolver.apply(&bracket);
         for j in 0..input.len() {
             output[j] = self.wear_gain.mul_add(laid[j], input[j]);
         }
@@ -795,37 +834,6 @@ pub fn hertz_weights(semi_axis: f64, dx: f64) -> Vec<f64> {
         *w /= total;
     }
     weights
-}
-
-/// out_j = sum_m c_m z_{j-m} (m = -M..=M), the profile zero outside the
-/// grid [0, N). Accumulated weight by weight (out += c_m z shifted by m,
-/// m from -M up) over contiguous ranges, so that it vectorises; plain
-/// multiplies and adds (not `mul_add`, a library call without the FMA
-/// target feature).
-#[inline(always)]
-fn convolve(weights: &[f64], z: &[f64]) -> Vec<f64> {
-    let half = weights.len() / 2;
-    let n = z.len();
-    let mut out = vec![0.0; n];
-    for (idx, &c) in weights.iter().enumerate() {
-        // m = idx - half: out[j] += c z[j - m] for 0 <= j, j - m < n.
-        if idx >= half {
-            let m = idx - half;
-            if m < n {
-                for (o, zv) in out[m..].iter_mut().zip(&z[..n - m]) {
-                    *o += c * zv;
-                }
-            }
-        } else {
-            let m = half - idx;
-            if m < n {
-                for (o, zv) in out[..n - m].iter_mut().zip(&z[m..]) {
-                    *o += c * zv;
-                }
-            }
-        }
-    }
-    out
 }
 
 #[cfg(test)]
