@@ -79,7 +79,7 @@ pub fn fft_convolution_cost(points: usize, weights: usize) -> f64 {
 }
 
 /// The cost of one convolution (multiply-add equivalents) by the cheaper
-/// algorithm, the one [`Convolver::new`] takes.
+/// algorithm, the one the filtered pass takes.
 pub fn convolution_cost(points: usize, weights: usize) -> f64 {
     convolution_terms(points, weights).min(fft_convolution_cost(points, weights))
 }
