@@ -7,7 +7,7 @@
 //! pass transfer's dynamic part D = k_c G / (1 + k_c G) of the example
 //! physical file's discrete track (`examples/track-60e1-physical.toml`)
 //! fitted as `corrugation model --physical` fits it (20-3000 Hz, 400
-//! samples, the default tolerance 1e-3: 22 sections, 8 of them real
+//! samples, the default tolerance 1e-3: 22 sections, 10 of them real
 //! poles), K_b = 1e-7 as the paper's case. A mode-step is one section
 //! advanced one grid point for one pass; the issue asks the fast kernel to
 //! keep its cost per mode-step on a fitted model of 10-20 sections beside
