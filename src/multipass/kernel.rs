@@ -372,23 +372,9 @@ fn step<const M: usize, const C: usize, const RAMP: bool>(
         for i in 0..M {
             let k = &coef[c][i];
             let [y, v] = &mut state[c][i];
+            advance_lanes::<RAMP>(k, y, v, &up, &uc, t as isize - (d * c * W) as isize, d);
             for l in 0..W {
-                let yn = k[0][l].mul_add(
-                    y[l],
-                    k[1][l].mul_add(v[l], k[4][l].mul_add(up[l], k[6][l] * uc[l])),
-                );
-                let vn = k[2][l].mul_add(
-                    y[l],
-                    k[3][l].mul_add(v[l], k[5][l].mul_add(up[l], k[7][l] * uc[l])),
-                );
-                let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
-                    (0.0, 0.0)
-                } else {
-                    (yn, vn)
-                };
-                y[l] = yn;
-                v[l] = vn;
-                s[l] = weights[i].mul_add(yn, s[l]);
+                s[l] = weights[i].mul_add(y[l], s[l]);
             }
         }
         let row = &mut ring[wr].0[c * W..c * W + W];
@@ -604,6 +590,40 @@ fn lane_entries(step: &ModeStep) -> [f64; 8] {
     ]
 }
 
+/// One mode's step of eq (1) in every lane of a chunk: the fused
+/// multiply-adds of [`ModeStep::advance`] in its order, on the lanes'
+/// inputs `up` (previous point) and `uc` (current point). `j0` is the
+/// grid point of the chunk's lane 0 (lane l is at j0 - d l); with `RAMP`
+/// the lanes at points j < 1 are held at rest.
+#[inline(always)]
+fn advance_lanes<const RAMP: bool>(
+    q: &[Lanes; 8],
+    y: &mut Lanes,
+    v: &mut Lanes,
+    up: &Lanes,
+    uc: &Lanes,
+    j0: isize,
+    d: usize,
+) {
+    for l in 0..W {
+        let yn = q[0][l].mul_add(
+            y[l],
+            q[1][l].mul_add(v[l], q[4][l].mul_add(up[l], q[6][l] * uc[l])),
+        );
+        let vn = q[2][l].mul_add(
+            y[l],
+            q[3][l].mul_add(v[l], q[5][l].mul_add(up[l], q[7][l] * uc[l])),
+        );
+        let (yn, vn) = if RAMP && (j0 - (d * l) as isize) < 1 {
+            (0.0, 0.0)
+        } else {
+            (yn, vn)
+        };
+        y[l] = yn;
+        v[l] = vn;
+    }
+}
+
 /// The lanes of chunk `c` of a ring row shifted by one lane (lane 0 gets
 /// the previous chunk's last lane, or `lane0` for chunk 0).
 #[inline(always)]
@@ -646,23 +666,10 @@ fn step_dyn<const C: usize, const G: usize, const RAMP: bool>(
             let [y0, v0] = st[i];
             let (mut y, mut v) = (y0, v0);
             for g in 0..G {
+                let j0 = (t + g) as isize - (d * c * W) as isize;
+                advance_lanes::<RAMP>(q, &mut y, &mut v, &up[g], &uc[g], j0, d);
                 for l in 0..W {
-                    let yn = q[0][l].mul_add(
-                        y[l],
-                        q[1][l].mul_add(v[l], q[4][l].mul_add(up[g][l], q[6][l] * uc[g][l])),
-                    );
-                    let vn = q[2][l].mul_add(
-                        y[l],
-                        q[3][l].mul_add(v[l], q[5][l].mul_add(up[g][l], q[7][l] * uc[g][l])),
-                    );
-                    let (yn, vn) = if RAMP && (t as isize - (d * (c * W + l)) as isize) < 1 {
-                        (0.0, 0.0)
-                    } else {
-                        (yn, vn)
-                    };
-                    y[l] = yn;
-                    v[l] = vn;
-                    s[g][l] = k.weights[i].mul_add(yn, s[g][l]);
+                    s[g][l] = k.weights[i].mul_add(y[l], s[g][l]);
                 }
                 let wv = k.vweights[i];
                 if wv != 0.0 {
