@@ -384,54 +384,6 @@ fn step<const M: usize, const C: usize, const RAMP: bool>(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-fn run_avx512<const M: usize, const C: usize>(
-    wf: &mut Wavefront<M, C>,
-    t0: usize,
-    t1: usize,
-    input: &[f64],
-    output: &mut [f64],
-) {
-    wf.run_steps(t0, t1, input, output)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn run_avx2<const M: usize, const C: usize>(
-    wf: &mut Wavefront<M, C>,
-    t0: usize,
-    t1: usize,
-    input: &[f64],
-    output: &mut [f64],
-) {
-    wf.run_steps(t0, t1, input, output)
-}
-
-impl<const M: usize, const C: usize> WavefrontRun for Wavefront<M, C> {
-    fn t_end(&self) -> usize {
-        self.n + self.d * self.last
-    }
-
-    fn lag(&self) -> usize {
-        self.d * self.last
-    }
-
-    fn run(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
-        match self.isa.0 {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: an `Isa` is built only after the run-time check that
-            // the CPU supports avx512f and fma (`Isa::for_choice`).
-            IsaKind::Avx512 => unsafe { run_avx512(self, t0, t1, input, output) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as above, for avx2 and fma.
-            IsaKind::Avx2 => unsafe { run_avx2(self, t0, t1, input, output) },
-            #[cfg(not(target_arch = "x86_64"))]
-            _ => unreachable!("no SIMD instruction set is available off x86_64"),
-        }
-    }
-}
-
 /// The wavefront of [`Wavefront`] for any number of modes M (sections
 /// with a numerator, real poles, or more than 4 modal modes): the same
 /// operations in the same order, the mode loop bound at run time. The
@@ -689,50 +641,81 @@ fn step_dyn<const C: usize, const G: usize, const RAMP: bool>(
     }
 }
 
+/// What the two wavefronts ([`Wavefront`], [`WavefrontDyn`]) give the
+/// dispatch: their sizes and instruction set, and their loop over steps.
+trait Steps: Send {
+    /// (N grid points, skew d, index of the last active lane).
+    fn shape(&self) -> (usize, usize, usize);
+    fn isa(&self) -> Isa;
+    /// The loop over steps (see [`WavefrontRun::run`]), inlined into the
+    /// copy compiled for each instruction set.
+    fn steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]);
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn run_dyn_avx512<const C: usize>(
-    wf: &mut WavefrontDyn<C>,
-    t0: usize,
-    t1: usize,
-    input: &[f64],
-    output: &mut [f64],
-) {
-    wf.run_steps(t0, t1, input, output)
+fn run_avx512<S: Steps>(wf: &mut S, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+    wf.steps(t0, t1, input, output)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn run_dyn_avx2<const C: usize>(
-    wf: &mut WavefrontDyn<C>,
-    t0: usize,
-    t1: usize,
-    input: &[f64],
-    output: &mut [f64],
-) {
-    wf.run_steps(t0, t1, input, output)
+fn run_avx2<S: Steps>(wf: &mut S, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+    wf.steps(t0, t1, input, output)
 }
 
-impl<const C: usize> WavefrontRun for WavefrontDyn<C> {
+impl<S: Steps> WavefrontRun for S {
     fn t_end(&self) -> usize {
-        self.n + self.d * self.last
+        let (n, d, last) = self.shape();
+        n + d * last
     }
 
     fn lag(&self) -> usize {
-        self.d * self.last
+        let (_, d, last) = self.shape();
+        d * last
     }
 
     fn run(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
-        match self.isa.0 {
+        match self.isa().0 {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: an `Isa` is built only after the run-time check that
             // the CPU supports avx512f and fma (`Isa::for_choice`).
-            IsaKind::Avx512 => unsafe { run_dyn_avx512(self, t0, t1, input, output) },
+            IsaKind::Avx512 => unsafe { run_avx512(self, t0, t1, input, output) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above, for avx2 and fma.
-            IsaKind::Avx2 => unsafe { run_dyn_avx2(self, t0, t1, input, output) },
+            IsaKind::Avx2 => unsafe { run_avx2(self, t0, t1, input, output) },
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("no SIMD instruction set is available off x86_64"),
         }
+    }
+}
+
+impl<const M: usize, const C: usize> Steps for Wavefront<M, C> {
+    fn shape(&self) -> (usize, usize, usize) {
+        (self.n, self.d, self.last)
+    }
+
+    fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    #[inline(always)]
+    fn steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        self.run_steps(t0, t1, input, output)
+    }
+}
+
+impl<const C: usize> Steps for WavefrontDyn<C> {
+    fn shape(&self) -> (usize, usize, usize) {
+        (self.n, self.d, self.last)
+    }
+
+    fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    #[inline(always)]
+    fn steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        self.run_steps(t0, t1, input, output)
     }
 }
