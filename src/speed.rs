@@ -456,7 +456,7 @@ impl SpeedDistribution {
     }
 
     /// Width of the central interval holding 95 % of passes,
-    /// quantile(0.975) - quantile(0.025).
+    /// quantile(0.975) - quantile(0.025) (exactly 0 at constant speed).
     pub fn width95(&self) -> f64 {
         self.quantile(0.975) - self.quantile(0.025)
     }
@@ -835,6 +835,13 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+
+    /// Constant speed: no spread at all, exactly (the reports print it).
+    #[test]
+    fn constant_speed_has_zero_width_and_std() {
+        assert_eq!(SpeedDistribution::Constant.width95(), 0.0);
+        assert_eq!(SpeedDistribution::Constant.std(), 0.0);
+    }
 
     #[test]
     fn matched_variance_and_width_follow_the_table() {

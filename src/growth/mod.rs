@@ -833,11 +833,7 @@ fn result(
         growth_rate_per_real_pass: (lg / f).exp_m1(),
         std: dist.std(),
         variance: dist.variance(),
-        width95: if matches!(dist, SpeedDistribution::Constant) {
-            0.0
-        } else {
-            dist.width95()
-        },
+        width95: dist.width95(),
         coupling: opts.coupling,
         search_points,
         evaluations,

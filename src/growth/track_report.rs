@@ -371,11 +371,7 @@ pub fn track_growth_report(
         speeds_count: request.speeds_count,
         std: dist.std(),
         variance: dist.variance(),
-        width95: if matches!(dist, SpeedDistribution::Constant) {
-            0.0
-        } else {
-            dist.width95()
-        },
+        width95: dist.width95(),
     })
 }
 
