@@ -195,6 +195,19 @@ pub(crate) fn require_in_range(field: &str, value: f64, max: f64, why: &str) -> 
     Ok(())
 }
 
+/// Checks the wear gain K_b per pass (dimensionless): finite, |K_b| < 1.
+pub(crate) fn require_wear_gain(wear_gain: f64) -> Result<()> {
+    require_finite("wear_gain", wear_gain)?;
+    if wear_gain.abs() >= 1.0 {
+        return Err(Error::invalid(
+            "wear_gain",
+            wear_gain,
+            "|wear_gain| must be < 1 (the wear per pass must be small against the profile)",
+        ));
+    }
+    Ok(())
+}
+
 fn one() -> f64 {
     1.0
 }
@@ -240,14 +253,7 @@ impl ModalModel {
                 "N, far above the heaviest wheel loads (about 2e5 N)",
             )?;
         }
-        require_finite("wear_gain", self.wear_gain)?;
-        if self.wear_gain.abs() >= 1.0 {
-            return Err(Error::invalid(
-                "wear_gain",
-                self.wear_gain,
-                "|wear_gain| must be < 1 (the wear per pass must be small against the profile)",
-            ));
-        }
+        require_wear_gain(self.wear_gain)?;
         require_finite("wear_acceleration", self.wear_acceleration)?;
         if !(1.0..=MAX_WEAR_ACCELERATION).contains(&self.wear_acceleration) {
             return Err(Error::invalid(

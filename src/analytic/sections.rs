@@ -12,7 +12,7 @@ use num_complex::Complex64;
 
 use crate::error::{Error, Result, require_finite};
 use crate::fit::Section;
-use crate::modal::{MAX_MEAN_SPEED, require_in_range};
+use crate::modal::{MAX_MEAN_SPEED, require_in_range, require_wear_gain};
 use crate::pass::ContactFilter;
 
 /// Why the residues refuse a contact filter: the message of
@@ -116,14 +116,7 @@ impl SectionModel<'_> {
             MAX_MEAN_SPEED,
             "m/s, faster than any wheel on a rail",
         )?;
-        require_finite("wear_gain", self.wear_gain)?;
-        if self.wear_gain.abs() >= 1.0 {
-            return Err(Error::invalid(
-                "wear_gain",
-                self.wear_gain,
-                "|wear_gain| must be < 1 (the wear per pass must be small against the profile)",
-            ));
-        }
+        require_wear_gain(self.wear_gain)?;
         if self.sections.is_empty() {
             return Err(Error::invalid(
                 "section",
