@@ -594,7 +594,7 @@ impl PassCost {
         let filter_weights = match model.filter() {
             corrugation::pass::ContactFilter::None => 0,
             corrugation::pass::ContactFilter::Hertz { semi_axis } => {
-                corrugation::pass::time_domain::hertz_weights(semi_axis, dx).len()
+                corrugation::pass::time_domain::hertz_weight_count(semi_axis, dx)
             }
         };
         if filter_weights > 0 || simd.resolve().ok() == Some(Simd::Scalar) {

@@ -568,6 +568,8 @@ impl TimeDomainPass {
             .convolution
             .as_ref()
             .map(|conv| Convolver::new(&conv.weights, profile.len()));
+        // The instruction set is chosen per pass (a cached flag): compiling
+        // the whole loop for AVX2 instead measured 1.3-1.8x slower.
         for c in coefs {
             #[cfg(target_arch = "x86_64")]
             if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
@@ -760,6 +762,22 @@ pub fn foh_first_order(x: f64) -> (f64, f64, f64) {
     (phi, bp, bc)
 }
 
+/// The number of weights [`hertz_weights`] gives for semi-axis a and grid
+/// spacing dx (both m): 2 (ceil(a / dx) + T) + 1 with the window's tail
+/// T = max(8, 2e4 (dx / a)^2) (at most 4096) points past a.
+///
+/// # Example
+/// ```
+/// use corrugation::pass::time_domain::{hertz_weight_count, hertz_weights};
+/// assert_eq!(hertz_weight_count(6e-3, 2e-4), 107);
+/// assert_eq!(hertz_weight_count(6e-3, 5e-3), hertz_weights(6e-3, 5e-3).len());
+/// ```
+pub fn hertz_weight_count(semi_axis: f64, dx: f64) -> usize {
+    let r = dx / semi_axis;
+    let tail = (2e4 * r * r).clamp(8.0, 4096.0).ceil() as usize;
+    2 * ((semi_axis / dx).ceil() as usize + tail) + 1
+}
+
 /// The discrete convolution weights of the Hertz line load
 /// w(x) = (3 / (4 a)) (1 - x^2 / a^2) on |x| <= a, for a profile sampled
 /// at spacing dx: c_m = int w(xi) sinc((xi - m dx) / dx) dxi, the load
@@ -802,9 +820,7 @@ pub fn hertz_weights(semi_axis: f64, dx: f64) -> Vec<f64> {
         0.236_926_885_056_189_1,
     ];
     let a = semi_axis;
-    let r = dx / a;
-    let tail = (2e4 * r * r).clamp(8.0, 4096.0).ceil() as usize;
-    let half = (a / dx).ceil() as usize + tail;
+    let half = hertz_weight_count(a, dx) / 2;
     let panels = ((8.0 * a / dx).ceil() as usize).max(16);
     let width = 2.0 * a / panels as f64;
     let sinc = |t: f64| {
