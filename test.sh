@@ -20,10 +20,12 @@ for a in "$@"; do
     esac
 done
 if [ "$rust" = 1 ]; then
-    cargo test
+    cargo test   # also builds target/debug/corrugation (the test profile), used below
 fi
 if [ "$python" = 1 ]; then
-    cargo build --quiet --bin corrugation   # the program the Python tests compare with
+    # The program the Python tests compare with: the one `cargo test` just
+    # built, or built here in the same (test) profile.
+    [ "$rust" = 1 ] || cargo build --quiet --profile test --bin corrugation
     venv="${CORRUGATION_VENV:-target/python-venv}"
     if [ "$fresh" = 1 ] || [ ! -x "$venv/bin/python" ]; then
         rm -rf "$venv"

@@ -7,7 +7,7 @@
 //! solution).
 //!
 //! The example track's hysteretic loss factors leave the relocated poles
-//! alone a causality floor near 2e-3 (`tests/fit.rs`); the comb of real
+//! alone a causality floor near 2e-3 (`tests/library/fit.rs`); the comb of real
 //! poles (`fit::FitOptions::comb_poles`) takes it below 1e-3:
 //! `fit_to_1e_3` is the case (the default options),
 //! `fit_to_1e_3_without_comb_refused` the full search to `max_order` 40

@@ -1,6 +1,6 @@
 //! A 41-point sweep of G_r against the std of a normal speed spread (fig 7/9
 //! style, 0..10 %), against a naive baseline measured in the same run: the
-//! slow adaptive reference of `tests/growth_common` (adaptive Gauss-Legendre with
+//! slow adaptive reference of `tests/library/growth_common.rs` (adaptive Gauss-Legendre with
 //! no knowledge of the resonances, like a general-purpose `quad`, over a
 //! dense 0.05 Hz frequency grid plus golden-section refinement), which the
 //! reference tests show agrees with the fast path to ~1e-14. The baseline is
@@ -13,7 +13,7 @@ use corrugation::pass::PassTransfer;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use divan::black_box;
 
-#[path = "../tests/growth_common/mod.rs"]
+#[path = "../tests/library/growth_common.rs"]
 mod reference;
 
 fn main() {

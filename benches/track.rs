@@ -3,9 +3,9 @@
 //! second) by the exact periodic (Floquet) solution, against a baseline
 //! measured in the same run: the direct dense solution of 401 supports
 //! around the load for the same 2,000 frequencies (one 401 x 401 complex
-//! solve per frequency, `tests/track_common`).
+//! solve per frequency, `tests/library/track_common.rs`).
 
-#[path = "../tests/track_common/mod.rs"]
+#[path = "../tests/library/track_common.rs"]
 mod track_common;
 
 use corrugation::track::Track;

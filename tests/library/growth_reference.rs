@@ -12,8 +12,7 @@ use corrugation::pass::PassTransfer;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use std::f64::consts::TAU;
 
-#[path = "growth_common/mod.rs"]
-mod reference;
+use crate::growth_common as reference;
 use reference::{REF_TOL, Reference, example};
 
 fn dists() -> Vec<(&'static str, SpeedDistribution)> {

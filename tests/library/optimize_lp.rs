@@ -8,7 +8,7 @@ use proptest::prelude::*;
 use std::f64::consts::TAU;
 
 fn model() -> ModalModel {
-    ModalModel::from_toml_str(include_str!("../examples/site/model.toml")).unwrap()
+    ModalModel::from_toml_str(include_str!("../../examples/site/model.toml")).unwrap()
 }
 
 fn limits(lo: f64, hi: f64) -> PolicyLimits {

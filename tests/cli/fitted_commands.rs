@@ -31,7 +31,7 @@ use corrugation::fit::pass_dynamics_samples;
 use corrugation::physical::track::derive_track;
 use serde_json::Value;
 
-const EXAMPLE: &str = include_str!("../examples/track-60e1-physical.toml");
+const EXAMPLE: &str = include_str!("../../examples/track-60e1-physical.toml");
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_corrugation"))

@@ -5,7 +5,7 @@
 
 // Only the models and sections of the shared module are used here.
 #[allow(dead_code)]
-mod simulate_kernel_common;
+use crate::simulate_kernel_common;
 
 use corrugation::fit::Section;
 use corrugation::modal::ModalModel;

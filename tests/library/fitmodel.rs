@@ -10,7 +10,7 @@ use corrugation::physical::track::derive_track;
 use corrugation::{ModalModel, PassTransfer};
 
 const TAU: f64 = std::f64::consts::TAU;
-const EXAMPLE: &str = include_str!("../examples/track-60e1-physical.toml");
+const EXAMPLE: &str = include_str!("../../examples/track-60e1-physical.toml");
 
 /// The fitted model of the example file, assembled as `model --physical`
 /// does.

@@ -1,11 +1,9 @@
-//! The fast kernel on the AVX2 instruction set (`Simd::Avx2`) against the
-//! one-pass reference: identical bits, where the CPU has AVX2 + FMA (and a
-//! clear refusal where it does not).
+//! The fast kernel on the scalar path (`Simd::Scalar`, no SIMD) against the
+//! one-pass reference: identical bits.
 
-mod simulate_kernel_common;
+use crate::simulate_kernel_common;
 
-use corrugation::modal::ModalModel;
-use corrugation::multipass::{Simd, SimulationOptions, simulate};
+use corrugation::multipass::Simd;
 use proptest::prelude::*;
 use simulate_kernel_common::reference_and_fast_bits;
 
@@ -16,7 +14,7 @@ proptest! {
     /// two-thread pipeline) and track length (shorter than the wavefront's
     /// ramp, and longer than a pipeline segment) gives the reference's bits.
     #[test]
-    fn fast_avx2_equals_reference_bitwise(
+    fn fast_none_equals_reference_bitwise(
         modes in 1usize..=5,
         points in prop_oneof![2usize..400, 1000usize..3000],
         passes in 1usize..80,
@@ -25,17 +23,10 @@ proptest! {
         threads in 1usize..=2,
         seed in 0u64..1000,
     ) {
-        if Simd::Avx2.is_available() {
-            let (r, f) =
-                reference_and_fast_bits(Simd::Avx2, modes, points, passes, block, skew, threads, seed);
-            prop_assert_eq!(r, f);
-        } else {
-            let options = SimulationOptions { simd: Simd::Avx2, ..SimulationOptions::default() };
-            let e = simulate(&ModalModel::example(1e-4), 2e-4, &[0.0; 8], &[1.0], &options)
-                .unwrap_err()
-                .to_string();
-            prop_assert!(e.contains("avx2") && e.contains("lacks"), "{}", e);
-        }
+        prop_assert!(Simd::Scalar.is_available());
+        let (r, f) =
+            reference_and_fast_bits(Simd::Scalar, modes, points, passes, block, skew, threads, seed);
+        prop_assert_eq!(r, f);
     }
 }
 
@@ -45,7 +36,7 @@ proptest! {
     /// of them: the kernel looping over modes) give the reference's bits for
     /// every sub-block size, skew, thread count and track length.
     #[test]
-    fn fast_avx2_sections_equal_reference_bitwise(
+    fn fast_none_sections_equal_reference_bitwise(
         sections in 1usize..=24,
         points in prop_oneof![2usize..400, 1000usize..2200],
         passes in 1usize..40,
@@ -54,9 +45,9 @@ proptest! {
         threads in 1usize..=2,
         seed in 0u64..1000,
     ) {
-        if Simd::Avx2.is_available() {
+        if Simd::Scalar.is_available() {
             let (r, f) = simulate_kernel_common::section_reference_and_fast_bits(
-                Simd::Avx2, sections, points, passes, block, skew, threads, seed,
+                Simd::Scalar, sections, points, passes, block, skew, threads, seed,
             );
             prop_assert_eq!(r, f);
         }

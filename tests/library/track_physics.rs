@@ -4,7 +4,7 @@
 //! `tests/data/` (docs/model.md, "Track models"). Every tolerance is stated
 //! with its reason.
 
-mod track_common;
+use crate::track_common;
 
 use corrugation::track::timoshenko::Beam;
 use corrugation::track::{RailSection, Support, SupportKind, Track};

@@ -3,7 +3,7 @@
 //! explicitly (`SimulationOptions::simd`); an instruction set the CPU lacks
 //! is refused with a clear message.
 
-mod simulate_kernel_common;
+use crate::simulate_kernel_common;
 
 use corrugation::modal::ModalModel;
 use corrugation::multipass::{Simd, SimulationOptions, Simulator};

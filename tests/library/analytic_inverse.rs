@@ -9,7 +9,7 @@
 use corrugation::ModalModel;
 use corrugation::analytic::{AnalyticSolution, InitialProfile};
 
-mod analytic_reference;
+use crate::analytic_reference;
 use analytic_reference::{C, D, d, transform};
 
 fn two_mode(wear_gain: f64) -> ModalModel {

@@ -16,7 +16,7 @@ use corrugation::site::{SiteAssessment, SiteDynamics, SiteFile, SiteInputs, asse
 use corrugation::speed::SpeedDistribution;
 
 const SITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/site/track.toml");
-const TRACK: &str = include_str!("../examples/track-60e1-physical.toml");
+const TRACK: &str = include_str!("../../examples/track-60e1-physical.toml");
 /// 20 log10(e): dB per neper.
 const DB_PER_NP: f64 = 20.0 / std::f64::consts::LN_10;
 

@@ -153,7 +153,7 @@ fn paper_sequences_agree_with_the_simulator() {
     assert!(d < 5e-5, "bump: {d:e}");
 }
 
-mod analytic_reference;
+use crate::analytic_reference;
 use analytic_reference::{C, D, d, transform};
 
 /// z_n(x) as the sum over the poles in the closed upper half plane of
