@@ -553,6 +553,7 @@ fn any_track() -> impl Strategy<Value = Track> {
                 },
                 rail,
                 rail_loss_factor: er,
+                damping: corrugation::track::DampingLaw::Hysteretic,
             },
         )
 }

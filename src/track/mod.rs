@@ -97,6 +97,100 @@ pub enum SupportKind {
     Discrete,
 }
 
+/// The damping law of a track's loss factors (on the pad, the ballast and
+/// E and G of the rail; `docs/model.md`, "Causal damping").
+///
+/// A loss factor eta turns a stiffness k into a complex one, k* = k F(w):
+///
+/// * hysteretic (the default): F = 1 + i eta at every w > 0, the
+///   classical constant loss factor. It is not causal (Kramers-Kronig:
+///   no stable linear system has a constant phase with a constant
+///   modulus), so a stable rational fit of a response built on it levels
+///   off (eq (D1));
+/// * causal: the constant-Q (fractional-derivative) law of Kjartansson
+///   (J. Geophys. Res. 84(B9), 1979),
+///   F = (1 + i eta) (w / w_ref)^beta, beta = 2 atan(eta) / pi (eq (D2)),
+///   which is sqrt(1 + eta^2) (i w / w_ref)^beta: the transform of a
+///   causal fractional derivative of order beta, with the phase atan(eta)
+///   at every frequency and F(w_ref) = 1 + i eta (the hysteretic value) at
+///   the reference frequency f_ref = w_ref / (2 pi). Its static stiffness
+///   is zero (F(0) = 0: the material creeps), so a causal track has no
+///   receptance at 0 Hz.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum DampingLaw {
+    /// F = 1 + i eta (eq (D1)).
+    #[default]
+    Hysteretic,
+    /// F = (1 + i eta) (f / f_ref)^(2 atan(eta) / pi) (eq (D2)).
+    Causal {
+        /// The reference frequency f_ref, Hz (finite, > 0), at which the
+        /// causal law equals the hysteretic one.
+        reference_hz: f64,
+    },
+}
+
+/// The default reference frequency of the causal law, Hz
+/// ([`DampingLaw::Causal`]; `docs/model.md`, "Causal damping").
+pub const DEFAULT_DAMPING_REFERENCE_HZ: f64 = 100.0;
+
+impl DampingLaw {
+    /// The factor F(w) of a stiffness with loss factor `loss_factor` at
+    /// `omega` (rad/s, >= 0): eq (D1) or (D2). The causal factor is 0 at
+    /// 0 Hz (for a loss factor above 0).
+    ///
+    /// # Example
+    /// At f_ref the two laws agree; a decade above it the causal one is
+    /// stiffer by 10^beta with the same phase.
+    /// ```
+    /// use corrugation::track::DampingLaw;
+    /// let w_ref = std::f64::consts::TAU * 100.0;
+    /// let causal = DampingLaw::Causal { reference_hz: 100.0 };
+    /// let h = DampingLaw::Hysteretic.factor(0.25, w_ref);
+    /// assert!((causal.factor(0.25, w_ref) - h).norm() < 1e-15);
+    /// let beta = 2.0 * 0.25f64.atan() / std::f64::consts::PI;
+    /// let up = causal.factor(0.25, 10.0 * w_ref);
+    /// assert!((up.norm() / h.norm() - 10f64.powf(beta)).abs() < 1e-12);
+    /// assert!((up.arg() - 0.25f64.atan()).abs() < 1e-14);
+    /// ```
+    pub fn factor(&self, loss_factor: f64, omega: f64) -> Complex64 {
+        let hysteretic = Complex64::new(1.0, loss_factor);
+        match *self {
+            DampingLaw::Hysteretic => hysteretic,
+            DampingLaw::Causal { reference_hz } => {
+                let beta = std::f64::consts::FRAC_2_PI * loss_factor.atan();
+                let ratio = omega / (std::f64::consts::TAU * reference_hz);
+                hysteretic * ratio.powf(beta)
+            }
+        }
+    }
+
+    /// "hysteretic" or "causal", as the track file's `damping` key.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DampingLaw::Hysteretic => "hysteretic",
+            DampingLaw::Causal { .. } => "causal",
+        }
+    }
+
+    /// The reference frequency of the causal law, Hz; `None` for the
+    /// hysteretic one.
+    pub fn reference_hz(&self) -> Option<f64> {
+        match *self {
+            DampingLaw::Hysteretic => None,
+            DampingLaw::Causal { reference_hz } => Some(reference_hz),
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        match *self {
+            DampingLaw::Hysteretic => Ok(()),
+            DampingLaw::Causal { reference_hz } => {
+                require_positive("damping_reference_hz", reference_hz)
+            }
+        }
+    }
+}
+
 /// A modelled track: a Timoshenko rail on continuous or discrete supports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Track {
@@ -110,6 +204,8 @@ pub struct Track {
     pub rail: RailSection,
     /// Loss factor on E and G of the rail.
     pub rail_loss_factor: f64,
+    /// How the loss factors act (hysteretic, the default, or causal).
+    pub damping: DampingLaw,
 }
 
 impl RailSection {
@@ -185,8 +281,18 @@ impl Support {
     }
 
     fn stiffness_with_losses(&self, omega: f64, pad_loss: f64, ballast_loss: f64) -> Complex64 {
-        let kp = self.pad_stiffness * Complex64::new(1.0, pad_loss);
-        let kb = self.ballast_stiffness * Complex64::new(1.0, ballast_loss);
+        self.stiffness_with_factors(
+            omega,
+            Complex64::new(1.0, pad_loss),
+            Complex64::new(1.0, ballast_loss),
+        )
+    }
+
+    /// Eq (T1) with the pad's and the ballast's factors F(w) given
+    /// (k_p = pad F_p, k_b = ballast F_b).
+    fn stiffness_with_factors(&self, omega: f64, pad: Complex64, ballast: Complex64) -> Complex64 {
+        let kp = self.pad_stiffness * pad;
+        let kb = self.ballast_stiffness * ballast;
         let inertia = self.sleeper_mass * omega * omega;
         kp * (kb - inertia) / (kp + kb - inertia)
     }
@@ -249,6 +355,7 @@ impl Track {
                 rotary_inertia: 0.24,
             },
             rail_loss_factor: 0.02,
+            damping: DampingLaw::Hysteretic,
         }
     }
 
@@ -269,6 +376,7 @@ impl Track {
         require_positive("sleeper_spacing", self.sleeper_spacing)?;
         self.support.validate()?;
         require_loss("rail_loss_factor", self.rail_loss_factor)?;
+        self.damping.validate()?;
         self.rail.validate()
     }
 
@@ -283,7 +391,10 @@ impl Track {
     /// sign and span any number of bays. Loss factors below
     /// [`MIN_LOSS_FACTOR`] are raised to it above 0 Hz. A negative
     /// frequency gives the complex conjugate of the value at |f| (a real
-    /// response in time).
+    /// response in time). With [`DampingLaw::Causal`] and a loss factor
+    /// above 0 the static stiffness is zero (the support or the rail
+    /// creeps): the receptance grows without bound as f -> 0, and is
+    /// infinite (re = +inf, im = 0) at 0 Hz ([`Track::creeps`]).
     ///
     /// # Example
     /// The example track at 1009.39 Hz above a sleeper: the reference value
@@ -299,6 +410,9 @@ impl Track {
             return self
                 .receptance(load_position, distance, -frequency_hz)
                 .conj();
+        }
+        if frequency_hz == 0.0 && self.creeps() {
+            return Complex64::new(f64::INFINITY, 0.0);
         }
         let omega = std::f64::consts::TAU * frequency_hz;
         let (beam, seat) = self.dynamics(omega);
@@ -337,6 +451,15 @@ impl Track {
             .collect()
     }
 
+    /// Whether the track has no static stiffness: the causal damping law
+    /// with a loss factor above 0 (eq (D2) is 0 at 0 Hz).
+    pub fn creeps(&self) -> bool {
+        matches!(self.damping, DampingLaw::Causal { .. })
+            && (self.rail_loss_factor > 0.0
+                || self.support.pad_loss_factor > 0.0
+                || self.support.ballast_loss_factor > 0.0)
+    }
+
     /// The decay rate of rail waves at `frequency_hz`, dB/m (from the complex
     /// wavenumbers; on a discrete track per bay by the Floquet multiplier,
     /// divided by L).
@@ -367,7 +490,8 @@ impl Track {
     }
 
     /// The static stiffness at `load_position` (m past a sleeper; ignored on
-    /// a continuous support), N/m, with every loss factor ignored, computed
+    /// a continuous support), N/m, with every loss factor ignored (so, with
+    /// the causal law, the nominal one of the given stiffnesses), computed
     /// apart from [`Track::receptance`]: the closed-form static wavenumber
     /// integral (continuous, eq (T13)) or a finite-element model of a long
     /// rail on springs (discrete, eq (T14)). With all loss factors zero,
@@ -397,20 +521,22 @@ impl Track {
     }
 
     /// The rail (complex stiffnesses) and the seat's dynamic stiffness at
-    /// `omega`, with the loss factors raised to [`MIN_LOSS_FACTOR`] above 0 Hz.
+    /// `omega`, with the loss factors raised to [`MIN_LOSS_FACTOR`] above
+    /// 0 Hz and applied by the track's [`DampingLaw`].
     fn dynamics(&self, omega: f64) -> (Beam, Complex64) {
-        let floor = |eta: f64| {
-            if omega > 0.0 {
+        let factor = |eta: f64| {
+            let eta = if omega > 0.0 {
                 eta.max(MIN_LOSS_FACTOR)
             } else {
                 eta
-            }
+            };
+            self.damping.factor(eta, omega)
         };
-        let beam = Beam::new(&self.rail, floor(self.rail_loss_factor));
-        let seat = self.support.stiffness_with_losses(
+        let beam = Beam::with_factor(&self.rail, factor(self.rail_loss_factor));
+        let seat = self.support.stiffness_with_factors(
             omega,
-            floor(self.support.pad_loss_factor),
-            floor(self.support.ballast_loss_factor),
+            factor(self.support.pad_loss_factor),
+            factor(self.support.ballast_loss_factor),
         );
         (beam, seat)
     }

@@ -29,7 +29,10 @@ use num_complex::Complex64;
 use serde::Deserialize;
 
 use super::measured::MeasuredReceptance;
-use super::{RAIL_SECTION_NAMES, RailSection, Support, SupportKind, Track};
+use super::{
+    DEFAULT_DAMPING_REFERENCE_HZ, DampingLaw, RAIL_SECTION_NAMES, RailSection, Support,
+    SupportKind, Track,
+};
 use crate::error::{Error, Result};
 use crate::formats::parse_receptance;
 
@@ -191,13 +194,17 @@ pub struct TrackFile {
     pub rail: Option<toml::Value>,
     /// With support = "measured": the CSV's path, relative to the track file.
     pub measured: Option<String>,
+    /// "hysteretic" (the default) or "causal" (docs/model.md, "Causal damping").
+    pub damping: Option<String>,
+    /// With damping = "causal": the reference frequency, Hz (default 100).
+    pub damping_reference_hz: Option<f64>,
 }
 
 /// The modelled support kinds and "measured", as the key takes them.
 const SUPPORTS: [&str; 3] = ["continuous", "discrete", "measured"];
 
 /// The keys of a modelled track that a measured one refuses as unused.
-const MODEL_KEYS: [&str; 9] = [
+const MODEL_KEYS: [&str; 11] = [
     "sleeper_spacing",
     "pad_stiffness",
     "pad_loss_factor",
@@ -207,6 +214,8 @@ const MODEL_KEYS: [&str; 9] = [
     "rail_loss_factor",
     "rail",
     "contact_position",
+    "damping",
+    "damping_reference_hz",
 ];
 
 /// A number that must be finite and > 0; `unit` for the message.
@@ -332,6 +341,8 @@ impl TrackFile {
             self.rail_loss_factor.is_some(),
             self.rail.is_some(),
             self.contact_position.is_some(),
+            self.damping.is_some(),
+            self.damping_reference_hz.is_some(),
         ];
         let unused: Vec<&str> = MODEL_KEYS
             .iter()
@@ -412,12 +423,14 @@ impl TrackFile {
             Some(v) => contact_position(v)?,
         };
         contact_position.check("contact_position", spacing)?;
+        let damping = damping_law(self.damping.as_deref(), self.damping_reference_hz)?;
         let track = Track {
             kind,
             sleeper_spacing: spacing,
             support,
             rail,
             rail_loss_factor,
+            damping,
         };
         // The keys were read with their units above; the library's own
         // rules of a track (`Track::validate`) are the last word.
@@ -426,6 +439,41 @@ impl TrackFile {
             dynamics: RailDynamics::Modelled(track),
             contact_position,
         })
+    }
+}
+
+/// The `damping` and `damping_reference_hz` keys: the hysteretic law (the
+/// default; a reference frequency is refused with it, as unused) or the
+/// causal one with its reference frequency (finite, > 0 Hz; default
+/// [`DEFAULT_DAMPING_REFERENCE_HZ`]).
+fn damping_law(name: Option<&str>, reference_hz: Option<f64>) -> Result<DampingLaw> {
+    match name.unwrap_or("hysteretic") {
+        "hysteretic" => match reference_hz {
+            None => Ok(DampingLaw::Hysteretic),
+            Some(f) => Err(Error::invalid(
+                "damping_reference_hz",
+                f,
+                "only with damping = \"causal\" (the hysteretic law has no reference frequency)",
+            )),
+        },
+        "causal" => {
+            let f = reference_hz.unwrap_or(DEFAULT_DAMPING_REFERENCE_HZ);
+            if !(f.is_finite() && f > 0.0) {
+                return Err(Error::invalid(
+                    "damping_reference_hz",
+                    f,
+                    "must be a finite frequency > 0 Hz (where the causal law equals the \
+                     hysteretic one)",
+                ));
+            }
+            Ok(DampingLaw::Causal { reference_hz: f })
+        }
+        other => Err(Error::invalid(
+            "damping",
+            format!("{other:?}"),
+            "must be \"hysteretic\" (a constant loss factor, the default) or \"causal\" (the \
+             constant-Q law, docs/model.md \"Causal damping\")",
+        )),
     }
 }
 
@@ -632,6 +680,17 @@ impl TrackSpec {
                 "frequency_hz",
                 f,
                 "must be a finite number >= 0",
+            ));
+        }
+        if let RailDynamics::Modelled(t) = &self.dynamics
+            && t.creeps()
+            && frequencies_hz.contains(&0.0)
+        {
+            return Err(Error::invalid(
+                "frequency_hz",
+                0.0,
+                "the causal damping law (damping = \"causal\") has no static stiffness (the \
+                 support creeps): its receptance is unbounded at 0 Hz; give frequencies > 0",
             ));
         }
         let x = self.load_position(position)?;

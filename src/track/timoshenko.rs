@@ -46,7 +46,12 @@ impl Beam {
     /// assert!((beam.bending_stiffness.im / beam.bending_stiffness.re - 0.02).abs() < 1e-15);
     /// ```
     pub fn new(rail: &RailSection, loss_factor: f64) -> Beam {
-        let loss = Complex64::new(1.0, loss_factor);
+        Beam::with_factor(rail, Complex64::new(1.0, loss_factor))
+    }
+
+    /// The rail with E and G multiplied by the complex factor `loss` (a
+    /// damping law's F(w), [`super::DampingLaw::factor`]).
+    pub fn with_factor(rail: &RailSection, loss: Complex64) -> Beam {
         Beam {
             bending_stiffness: rail.bending_stiffness * loss,
             shear_stiffness: rail.shear_stiffness * loss,
