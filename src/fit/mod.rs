@@ -175,6 +175,11 @@ impl Default for FitOptions {
     }
 }
 
+/// The fastest pole a fit places, Hz: just below the bound of a model
+/// file's loader, [`crate::modal::MAX_FREQUENCY_HZ`] (by 1e-6 of it, so
+/// that the rounding of the sections' coefficients stays inside).
+pub const POLE_LIMIT_HZ: f64 = crate::modal::MAX_FREQUENCY_HZ * (1.0 - 1e-6);
+
 /// The largest `max_order` accepted.
 pub const MAX_ORDER: usize = 200;
 
@@ -230,6 +235,7 @@ pub fn vector_fit(
         w0,
         band,
         options,
+        out_of_bounds: std::cell::Cell::new(false),
     };
     let mut order = options.max_order.min(2);
     let mut poles = vf::starting_poles(order, s[0].im, 1.0);
@@ -239,14 +245,17 @@ pub fn vector_fit(
         if let Some(fit) = problem.accept(&fitted)? {
             return Ok(fit);
         }
-        if best.is_none_or(|(e, _)| fitted.error < e) {
+        // The best error among the fits refused for missing the tolerance
+        // (one that met it was refused for its bounds, told apart below).
+        let missed = |e: f64| e > options.tolerance || e.is_nan();
+        if missed(fitted.error) && best.is_none_or(|(e, _)| fitted.error < e) {
             best = Some((fitted.error, order));
         }
         if let Some(combed) = problem.with_comb(&fitted) {
             if let Some(fit) = problem.accept(&combed)? {
                 return Ok(fit);
             }
-            if best.is_none_or(|(e, _)| combed.error < e) {
+            if missed(combed.error) && best.is_none_or(|(e, _)| combed.error < e) {
                 best = Some((combed.error, vf::columns(&combed.poles)));
             }
         }
@@ -259,10 +268,21 @@ pub fn vector_fit(
         order = next;
     }
     let (error, at) = best.unwrap_or((f64::INFINITY, order));
+    let bounds = if problem.out_of_bounds.get() {
+        format!(
+            "; fits that met it had a pole above {} Hz or a damping ratio above {}, which a \
+             model file refuses (a lower fmax keeps the poles lower)",
+            crate::modal::MAX_FREQUENCY_HZ,
+            crate::modal::MAX_DAMPING_RATIO
+        )
+    } else {
+        String::new()
+    };
     Err(Error::Accuracy {
         reason: format!(
             "vector fit: error {error:.3e} (best, at order {at}) misses the tolerance {:e} \
-             at every order up to max_order = {}",
+             at every order up to max_order = {} with every pole within a model file's \
+             bounds{bounds}",
             options.tolerance, options.max_order
         ),
     })
@@ -332,6 +352,9 @@ struct Problem<'a> {
     w0: f64,
     band: [f64; 2],
     options: &'a FitOptions,
+    /// Set where a fit met the tolerance with a section outside the
+    /// bounds of a model file ([`Section::within_model_bounds`]).
+    out_of_bounds: std::cell::Cell<bool>,
 }
 
 /// A fit at one order in normalised form.
@@ -368,7 +391,10 @@ impl Problem<'_> {
         let mut best: Option<Fitted> = None;
         let mut stalled = 0;
         for _ in 0..self.options.max_iterations {
-            poles = vf::relocate(&poles, self.s, self.f)?;
+            poles = vf::relocate(&poles, self.s, self.f)?
+                .into_iter()
+                .map(|p| self.bounded(p))
+                .collect();
             let fitted = self.residues(poles.clone());
             let done = fitted.error <= self.options.tolerance;
             match &best {
@@ -388,6 +414,20 @@ impl Problem<'_> {
             }
         }
         best.ok_or_else(|| Error::invalid("max_iterations", 0, "must be >= 1"))
+    }
+
+    /// A relocated pole held to the loader's bound of a model file,
+    /// |a| <= 2 pi [`POLE_LIMIT_HZ`] (normalised by w0): a
+    /// faster pole is moved onto that radius (a pair keeps its damping
+    /// ratio), as an unstable one is flipped, and the next relocation goes
+    /// on from there.
+    fn bounded(&self, pole: Pole) -> Pole {
+        let cap = std::f64::consts::TAU * POLE_LIMIT_HZ / self.w0;
+        match pole {
+            Pole::Real(a) => Pole::Real(a.max(-cap)),
+            Pole::Pair(a) if a.norm() > cap => Pole::Pair(a * (cap / a.norm())),
+            other => other,
+        }
     }
 
     /// The fit in sections if it meets the tolerance (error recomputed on
@@ -415,6 +455,10 @@ impl Problem<'_> {
             / self.scale;
         fit.error = error;
         if error.is_nan() || error > self.options.tolerance || fit.validate().is_err() {
+            return Ok(None);
+        }
+        if !fit.sections.iter().all(Section::within_model_bounds) {
+            self.out_of_bounds.set(true);
             return Ok(None);
         }
         Ok(Some(fit))
@@ -452,7 +496,9 @@ impl Problem<'_> {
             return None;
         }
         let mut poles = fitted.poles.clone();
-        poles.extend(vf::real_comb(comb, self.s[0].im, 1.0));
+        // The comb's top, 10 f_max, held to the loader's bound on a pole.
+        let top = (POLE_LIMIT_HZ / self.band[1]).min(10.0);
+        poles.extend(vf::real_comb(comb, self.s[0].im, 0.1 * top));
         let mut weights = vec![1.0; self.s.len()];
         let mut best: Option<Fitted> = None;
         for _ in 0..=self.options.lawson_iterations {

@@ -61,6 +61,21 @@ impl Section {
         }
     }
 
+    /// Whether the section keeps within the bounds a model file's loader
+    /// sets on it ([`crate::modal::ModalModel::validate`]): its natural
+    /// frequency sqrt(a0) / 2 pi, or p / 2 pi, at most
+    /// [`crate::modal::MAX_FREQUENCY_HZ`], and a pair's damping ratio
+    /// a1 / (2 sqrt(a0)) at most [`crate::modal::MAX_DAMPING_RATIO`].
+    pub fn within_model_bounds(&self) -> bool {
+        let w_max = std::f64::consts::TAU * crate::modal::MAX_FREQUENCY_HZ;
+        match *self {
+            Section::Second { a1, a0, .. } => {
+                a0 <= w_max * w_max && a1 <= 2.0 * crate::modal::MAX_DAMPING_RATIO * a0.sqrt()
+            }
+            Section::First { p, .. } => p <= w_max,
+        }
+    }
+
     fn validate(&self, index: usize) -> Result<()> {
         let field = |key: &str| format!("section[{index}].{key}");
         match *self {
