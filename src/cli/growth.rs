@@ -144,10 +144,14 @@ pub struct SourceArgs {
     /// or `none`; overrides the file's `contact_filter`.
     #[arg(long, value_enum)]
     pub contact_filter: Option<FilterArg>,
-    /// Lowest mean-speed frequency searched with a track, Hz (default 20).
+    /// Lowest mean-speed frequency searched with a track, Hz (default 20);
+    /// with `growth --model FITTED`, inside the band its fit allows (the
+    /// default: that band's lower end).
     #[arg(long, allow_negative_numbers = true)]
     pub fmin: Option<f64>,
-    /// Highest mean-speed frequency searched with a track, Hz (default 3000).
+    /// Highest mean-speed frequency searched with a track, Hz (default 3000);
+    /// with `growth --model FITTED`, inside the band its fit allows (the
+    /// default: that band's upper end).
     #[arg(long, allow_negative_numbers = true)]
     pub fmax: Option<f64>,
 }
@@ -343,7 +347,7 @@ fn modal_source(
         (Some(m), None) => {
             if track_flags {
                 bail!(
-                    "--contact-filter, --fmin and --fmax apply to --physical FILE with a [track] table, not to --model (a modal model has no contact filter; its search is seeded by its modes, a fitted model's by its band)"
+                    "--contact-filter, --fmin and --fmax apply to --physical FILE with a [track] table, not to --model (a modal model has no contact filter; its search is seeded by its modes, a fitted model's by its band; `growth --model FITTED` takes --fmin and --fmax inside its band)"
                 );
             }
             Ok((m.clone(), Some(load_any_model(m)?)))
@@ -406,11 +410,59 @@ fn run_track(args: &Args, path: &Path) -> Result<()> {
     deliver(outputs, slot, to_json(&doc)?)
 }
 
+/// `growth --model FITTED --fmin/--fmax`: the fitted `model` searched on
+/// the mean-speed band [fmin, fmax] (each defaulting to the end of the
+/// band the fit allows under `dist`, [`search_band`]), which must lie
+/// inside that band: the model with its fit band narrowed to
+/// [fmin x_lo, fmax x_hi] (x_lo, x_hi the speed ratios of the
+/// quadrature), inside the band it was fitted on, so its search band is
+/// [fmin, fmax] exactly. Refused, naming the band that works, outside it.
+fn narrowed_fitted(
+    model: &ModalModel,
+    dist: &SpeedDistribution,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+) -> Result<ModalModel> {
+    use corrugation::growth::fitted::search_band;
+    use corrugation::growth::receptance::speed_support;
+    let allowed = search_band(model, dist)?.ok_or_else(|| anyhow!("not a fitted model"))?;
+    let (lo, hi) = (fmin.unwrap_or(allowed.fmin_hz), fmax.unwrap_or(allowed.fmax_hz));
+    for (flag, v) in [("--fmin", lo), ("--fmax", hi)] {
+        if !(v.is_finite() && v >= allowed.fmin_hz && v <= allowed.fmax_hz) {
+            bail!(
+                "{flag} = {v:?}: a fitted model holds on fit_band_hz = {:?} Hz only; under this \
+                 speed distribution its search band (mean-speed frequencies) is [{}, {}] Hz: \
+                 give --fmin and --fmax inside it",
+                model.fit_band_hz().unwrap_or_default(),
+                allowed.fmin_hz,
+                allowed.fmax_hz
+            );
+        }
+    }
+    if lo >= hi {
+        bail!("--fmin = {lo:?} and --fmax = {hi:?}: --fmin must be below --fmax");
+    }
+    let (x_lo, x_hi) = speed_support(dist);
+    let [f_lo, f_hi] = model.fit_band_hz().unwrap_or_default();
+    let narrowed = ModalModel {
+        fit_band_hz: Some([(lo * x_lo).max(f_lo), (hi * x_hi).min(f_hi)]),
+        ..model.clone()
+    };
+    narrowed.validate()?;
+    Ok(narrowed)
+}
+
 /// Runs `corrugation growth`.
 pub fn run(args: Args) -> Result<()> {
-    let track_flags = args.source.contact_filter.is_some()
-        || args.source.fmin.is_some()
-        || args.source.fmax.is_some();
+    let band_flags = args.source.fmin.is_some() || args.source.fmax.is_some();
+    // A fitted model takes --fmin/--fmax (inside its band); a modal one not.
+    let fitted_band = band_flags
+        && match &args.source.model {
+            Some(m) => load_any_model(m)?.is_fitted(),
+            None => false,
+        };
+    let track_flags =
+        args.source.contact_filter.is_some() || (band_flags && !fitted_band);
     let (path, base) = modal_source(&args.source.model, &args.source.physical, track_flags)?;
     let Some(base) = base else {
         return run_track(&args, &path);
@@ -436,7 +488,19 @@ pub fn run(args: Args) -> Result<()> {
         args.damping_scale,
         args.independent_modes,
     );
-    let out = growth_report(&model, &chosen.dist, &request)?;
+    let out = if fitted_band {
+        let narrowed =
+            narrowed_fitted(&model, &chosen.dist, args.source.fmin, args.source.fmax)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let mut out = growth_report(&narrowed, &chosen.dist, &request)?;
+        // The report names the band the model was fitted on.
+        if let (Some(m), Some(band)) = (out.model.as_mut(), model.fit_band_hz()) {
+            m.fit_band_hz = band;
+        }
+        out
+    } else {
+        growth_report(&model, &chosen.dist, &request)?
+    };
     let text = match args.format {
         TableFormat::Csv => growth_csv(&out),
         TableFormat::Json => to_json(&out)?,
