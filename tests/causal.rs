@@ -68,7 +68,10 @@ fn the_causal_law_is_the_hysteretic_one_at_the_reference_frequency() {
         ..Track::example()
     };
     let h = Track::example();
-    let (a, b) = (h.receptance(0.3, 0.0, 1000.0), c.receptance(0.3, 0.0, 1000.0));
+    let (a, b) = (
+        h.receptance(0.3, 0.0, 1000.0),
+        c.receptance(0.3, 0.0, 1000.0),
+    );
     assert!((a - b).norm() <= 1e-12 * a.norm(), "{a} {b}");
     // No static stiffness: unbounded at 0 Hz.
     assert!(c.creeps() && c.receptance(0.3, 0.0, 0.0).re.is_infinite());
@@ -261,11 +264,18 @@ fn fit_scale(d: &TrackDerivation) -> f64 {
 fn a_fit_to_120_khz_writes_a_model_its_loader_takes() {
     let out = Command::new(BIN)
         .args(["model", "--physical"])
-        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml"))
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/track-60e1-physical.toml"
+        ))
         .args(["--fmax", "120000", "--max-order", "80", "--format", "toml"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let m = ModalModel::from_toml_str(&String::from_utf8(out.stdout).unwrap()).unwrap();
     let fastest = m
         .fit_sections

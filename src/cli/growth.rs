@@ -426,7 +426,10 @@ fn narrowed_fitted(
     use corrugation::growth::fitted::search_band;
     use corrugation::growth::receptance::speed_support;
     let allowed = search_band(model, dist)?.ok_or_else(|| anyhow!("not a fitted model"))?;
-    let (lo, hi) = (fmin.unwrap_or(allowed.fmin_hz), fmax.unwrap_or(allowed.fmax_hz));
+    let (lo, hi) = (
+        fmin.unwrap_or(allowed.fmin_hz),
+        fmax.unwrap_or(allowed.fmax_hz),
+    );
     for (flag, v) in [("--fmin", lo), ("--fmax", hi)] {
         if !(v.is_finite() && v >= allowed.fmin_hz && v <= allowed.fmax_hz) {
             bail!(
@@ -461,8 +464,7 @@ pub fn run(args: Args) -> Result<()> {
             Some(m) => load_any_model(m)?.is_fitted(),
             None => false,
         };
-    let track_flags =
-        args.source.contact_filter.is_some() || (band_flags && !fitted_band);
+    let track_flags = args.source.contact_filter.is_some() || (band_flags && !fitted_band);
     let (path, base) = modal_source(&args.source.model, &args.source.physical, track_flags)?;
     let Some(base) = base else {
         return run_track(&args, &path);
@@ -489,9 +491,8 @@ pub fn run(args: Args) -> Result<()> {
         args.independent_modes,
     );
     let out = if fitted_band {
-        let narrowed =
-            narrowed_fitted(&model, &chosen.dist, args.source.fmin, args.source.fmax)
-                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let narrowed = narrowed_fitted(&model, &chosen.dist, args.source.fmin, args.source.fmax)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
         let mut out = growth_report(&narrowed, &chosen.dist, &request)?;
         // The report names the band the model was fitted on.
         if let (Some(m), Some(band)) = (out.model.as_mut(), model.fit_band_hz()) {
