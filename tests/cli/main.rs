@@ -6,6 +6,7 @@
 
 mod analytic_cli;
 mod bad_inputs;
+mod causal;
 mod fitted_commands;
 mod fitted_time_domain;
 mod growth_cli;

@@ -25,7 +25,7 @@ use corrugation::track::{DampingLaw, SupportKind, Track};
 use num_complex::Complex64;
 
 const BIN: &str = env!("CARGO_BIN_EXE_corrugation");
-const PHYSICAL: &str = include_str!("../examples/track-60e1-physical.toml");
+const PHYSICAL: &str = include_str!("../../examples/track-60e1-physical.toml");
 
 /// The example physical file with `damping = "causal"` in its `[track]`.
 fn causal_text() -> String {
