@@ -377,5 +377,8 @@ fn summary_of(args: &Args, spec: &TrackSpec, freqs: &[f64]) -> Result<TrackSumma
     s.track_resonance_reason = s
         .track_resonance_reason
         .map(|r| with_flags(r, GRID_FLAGS).to_string());
+    s.pinned_pinned_reason = s
+        .pinned_pinned_reason
+        .map(|r| with_flags(r, GRID_FLAGS).to_string());
     Ok(s)
 }

@@ -17,10 +17,22 @@
 //! * **Pinned-pinned resonance** ([`pinned_pinned`]): the bay resonance of a
 //!   discretely supported rail, where the rail bends between two sleepers as
 //!   a beam pinned at both: the receptance at midspan peaks and the one above
-//!   a sleeper dips. On the grid, the lowest-frequency interior local maximum
-//!   of the ratio |G_midspan| / |G_sleeper| that exceeds
-//!   [`PINNED_PINNED_MIN_RATIO`] marks it; the peak is the interior local
-//!   maximum of |G_midspan| nearest to it (in ln f), refined as above.
+//!   a sleeper dips. Physics puts it near the pinned-pinned frequency f_pp of
+//!   the free Timoshenko bay (eq (T15),
+//!   [`super::RailSection::pinned_pinned_frequency_hz`]; the supports sit at
+//!   the mode's nodes and move the peak by 0.2 % at most on 60E1, 54E1 and
+//!   136RE rails, 0.5-0.75 m bays, soft to stiff pads, light to heavy
+//!   damping). On the grid, the interior local maxima of |G_midspan| within
+//!   a factor [`PINNED_PINNED_WINDOW`] of f_pp at which |G_midspan| /
+//!   |G_sleeper| is at least [`PINNED_PINNED_MIN_RATIO`] are the candidates;
+//!   the one nearest f_pp (in ln f) is the peak, refined as above. Other
+//!   peaks of the ratio (the dip of the above-sleeper receptance where the
+//!   sleeper's seat stiffness has its pole, sqrt((k_p + k_b) / m_s) / 2 pi,
+//!   near 270 Hz on the example track) and of |G_midspan| (the rail on its
+//!   pads, near 530 Hz) lie outside the window. None found is said with the
+//!   reason: the band misses the window, or no peak of the midspan
+//!   receptance stands above the above-sleeper one there (heavily damped
+//!   bays, or a grid too coarse to hold the peak).
 //! * **Decay** ([`decay`]): [`Track::decay_db_per_m`] at each frequency.
 
 use num_complex::Complex64;
@@ -39,8 +51,18 @@ pub const REFINE_TOLERANCE: f64 = 1e-7;
 /// The smallest ratio |G_midspan| / |G_sleeper| taken as the sign of the
 /// pinned-pinned resonance: away from it the two receptances lie within
 /// some tens of percent of each other (the example track's: at most 1.6
-/// below 900 Hz), at it the ratio is about 16 on the example track.
+/// below 900 Hz, 1.4 at the rail's resonance on its pads), at it the ratio
+/// is 12-60 on the tracks of the module documentation (the lightly damped
+/// example track: 22 on a 400-point grid from 20 Hz to 3 kHz).
 pub const PINNED_PINNED_MIN_RATIO: f64 = 2.0;
+
+/// How far from the Timoshenko pinned-pinned frequency f_pp (eq (T15)) the
+/// pinned-pinned peak is looked for: from f_pp / 1.15 to 1.15 f_pp. The
+/// supports move the peak by 0.2 % at most (module documentation); the
+/// nearest other peaks lie a factor 1.3 or more away on ballasted tracks
+/// (the rail on its pads near f_pp / 2 on the example track, 0.8 f_pp with
+/// pads of 1e9 N/m; the second bay mode near 3 f_pp).
+pub const PINNED_PINNED_WINDOW: f64 = 1.15;
 
 /// A peak of a receptance's magnitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,9 +191,12 @@ fn local_maxima(v: &[f64]) -> impl Iterator<Item = usize> + '_ {
 
 /// The pinned-pinned resonance (module documentation) from the midspan and
 /// above-sleeper receptances (m/N) of a discretely supported rail,
-/// evaluated on `grid` (Hz, increasing); `None` when the ratio of their
-/// magnitudes stays below [`PINNED_PINNED_MIN_RATIO`] at its interior
-/// maxima (no bay resonance in the band).
+/// evaluated on `grid` (Hz, increasing), looked for within a factor
+/// [`PINNED_PINNED_WINDOW`] of `expected_hz`, the bay's Timoshenko
+/// pinned-pinned frequency f_pp (Hz, eq (T15)). `Err` holds why none is
+/// found, in words: the band misses the window, or no interior local
+/// maximum of |G_midspan| in it has |G_midspan| >= [`PINNED_PINNED_MIN_RATIO`]
+/// |G_sleeper|.
 ///
 /// # Example
 ///
@@ -179,30 +204,58 @@ fn local_maxima(v: &[f64]) -> impl Iterator<Item = usize> + '_ {
 /// use corrugation::track::summary::{frequency_grid, pinned_pinned};
 /// use num_complex::Complex64;
 ///
-/// // A smooth background; at midspan a resonance at 1 kHz added.
+/// // A smooth background; at midspan a resonance at 1 kHz added, and a
+/// // dip of the above-sleeper receptance at 300 Hz (a larger ratio).
 /// let w = |f: f64| std::f64::consts::TAU * f;
-/// let sleeper = |f: f64| Complex64::new(0.0, -1e-6) / w(f);
+/// let sleeper = |f: f64| Complex64::new(0.0, -1e-6) / w(f) * (1.0 - 0.9 / (1.0 + ((f - 300.0) / 5.0).powi(2)));
 /// let (k, m) = (1e8, 1e8 / (2000.0 * std::f64::consts::PI).powi(2));
-/// let midspan = |f: f64| sleeper(f) + Complex64::new(1.0, 0.0) / Complex64::new(k - m * w(f) * w(f), 0.05 * k);
-/// let p = pinned_pinned(&frequency_grid(100.0, 3000.0, 200, true), midspan, sleeper).unwrap();
+/// let midspan = |f: f64| Complex64::new(0.0, -1e-6) / w(f) + Complex64::new(1.0, 0.0) / Complex64::new(k - m * w(f) * w(f), 0.05 * k);
+/// let grid = frequency_grid(100.0, 3000.0, 200, true);
+/// let p = pinned_pinned(&grid, 1050.0, midspan, sleeper).unwrap();
 /// assert!((p.frequency_hz / 1000.0 - 1.0).abs() < 2e-3, "{p:?}");
+/// // A band that ends below the window says so.
+/// let low = frequency_grid(100.0, 800.0, 200, true);
+/// assert!(pinned_pinned(&low, 1050.0, midspan, sleeper).unwrap_err().contains("fmax"));
 /// ```
 pub fn pinned_pinned(
     grid: &[f64],
+    expected_hz: f64,
     midspan: impl Fn(f64) -> Complex64,
     sleeper: impl Fn(f64) -> Complex64,
-) -> Option<Peak> {
+) -> std::result::Result<Peak, String> {
+    let (lo, hi) = (
+        expected_hz / PINNED_PINNED_WINDOW,
+        expected_hz * PINNED_PINNED_WINDOW,
+    );
     let mid: Vec<f64> = grid.iter().map(|&f| midspan(f).norm()).collect();
-    let ratio: Vec<f64> = grid
-        .iter()
-        .zip(&mid)
-        .map(|(&f, m)| m / sleeper(f).norm())
-        .collect();
-    let at = local_maxima(&ratio).find(|&k| ratio[k] >= PINNED_PINNED_MIN_RATIO)?;
-    let lf = |k: usize| grid[k].ln();
-    let k = local_maxima(&mid)
-        .min_by(|&a, &b| (lf(a) - lf(at)).abs().total_cmp(&(lf(b) - lf(at)).abs()))?;
-    Some(refine(grid, k, mid[k], &midspan))
+    let ratio = |k: usize| mid[k] / sleeper(grid[k]).norm();
+    let distance = |k: usize| (grid[k] / expected_hz).ln().abs();
+    let found = local_maxima(&mid)
+        .filter(|&k| (lo..=hi).contains(&grid[k]) && ratio(k) >= PINNED_PINNED_MIN_RATIO)
+        .min_by(|&a, &b| distance(a).total_cmp(&distance(b)));
+    if let Some(k) = found {
+        return Ok(refine(grid, k, mid[k], &midspan));
+    }
+    let window = format!(
+        "{lo:.0} to {hi:.0} Hz (within a factor {PINNED_PINNED_WINDOW} of the bay's Timoshenko \
+         pinned-pinned frequency {expected_hz:.0} Hz, eq (T15))"
+    );
+    let (first, last) = (grid.first().copied(), grid.last().copied());
+    match (first, last) {
+        (Some(f0), Some(f1)) if f0 <= lo && f1 >= hi => {
+            let inside = grid.iter().filter(|f| (lo..=hi).contains(*f)).count();
+            Err(format!(
+                "no bay resonance found: no peak of the midspan receptance from {window} stands \
+                 {PINNED_PINNED_MIN_RATIO} times above the above-sleeper receptance (heavily \
+                 damped bays, or too coarse a grid: {inside} frequencies there)"
+            ))
+        }
+        (Some(f0), Some(f1)) => Err(format!(
+            "the band {f0} to {f1} Hz does not cover {window}: give fmin <= {lo:.0} and fmax >= \
+             {hi:.0}"
+        )),
+        _ => Err("no frequencies".to_string()),
+    }
 }
 
 /// The decay rate of rail waves on `track` at each frequency of `grid`
@@ -229,8 +282,9 @@ pub fn decay(track: &Track, grid: &[f64]) -> Decay {
 pub const SUMMARY_METHOD: &str = "found on the receptance computed at the run's frequencies: the \
     track resonance is the lowest-frequency grid peak of |G| that is the largest up to twice its \
     frequency, refined by Brent's maximiser of ln|G| over ln f between its neighbours; the \
-    pinned-pinned resonance is the peak of the midspan |G| nearest the lowest local maximum of \
-    |G_midspan| / |G_sleeper| above 2, refined the same way";
+    pinned-pinned resonance is the grid peak of the midspan |G| nearest the bay's Timoshenko \
+    pinned-pinned frequency f_pp (eq (T15), `pinned_pinned_formula_hz`) among those within a \
+    factor 1.15 of it where |G_midspan| >= 2 |G_sleeper|, refined the same way";
 
 /// Refuses a frequency grid ([`frequency_grid`]) that cannot mean one:
 /// `fmin` finite and >= 0 (> 0 with `log`), `fmax` finite and > `fmin`
@@ -312,11 +366,49 @@ pub struct TrackSummary {
     pub pinned_pinned_magnitude: Option<f64>,
     /// Why none was found (or none can be).
     pub pinned_pinned_reason: Option<String>,
+    /// The bay's Timoshenko pinned-pinned frequency f_pp (eq (T15),
+    /// [`super::RailSection::pinned_pinned_frequency_hz`]) near which the
+    /// peak is looked for, Hz; discrete modelled tracks only.
+    pub pinned_pinned_formula_hz: Option<f64>,
     /// How the peaks are found ([`SUMMARY_METHOD`]).
     pub method: &'static str,
     /// The decay rates, where asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub decay: Option<Decay>,
+}
+
+/// The pinned-pinned resonance of `spec` on `freqs` ([`pinned_pinned`]),
+/// or why there is none, and the bay's Timoshenko frequency f_pp (Hz)
+/// where the track has bays.
+fn pinned_pinned_of(
+    spec: &TrackSpec,
+    freqs: &[f64],
+) -> (Option<Peak>, Option<String>, Option<f64>) {
+    match &spec.dynamics {
+        RailDynamics::Modelled(t) if t.kind == SupportKind::Discrete => {
+            let on = |p: ContactPosition| {
+                move |f: f64| t.receptance(p.metres(t.sleeper_spacing), 0.0, f)
+            };
+            let expected = t.rail.pinned_pinned_frequency_hz(t.sleeper_spacing);
+            let found = pinned_pinned(
+                freqs,
+                expected,
+                on(ContactPosition::Midspan),
+                on(ContactPosition::Sleeper),
+            );
+            (found.as_ref().ok().copied(), found.err(), Some(expected))
+        }
+        RailDynamics::Modelled(_) => (
+            None,
+            Some("continuous support: no bays, no pinned-pinned resonance".to_string()),
+            None,
+        ),
+        RailDynamics::Measured(_) => (
+            None,
+            Some("a measured receptance: one position only, so the midspan and above-sleeper receptances cannot be compared".to_string()),
+            None,
+        ),
+    }
 }
 
 /// The summary of `spec` loaded at `position` (default: its contact
@@ -362,26 +454,7 @@ pub fn summarise(
         }
     };
     let tr = track_resonance(freqs, at(position));
-    let (pp, pp_reason) = match &spec.dynamics {
-        RailDynamics::Modelled(t) if t.kind == SupportKind::Discrete => {
-            let on = |p: ContactPosition| {
-                move |f: f64| t.receptance(p.metres(t.sleeper_spacing), 0.0, f)
-            };
-            let found = pinned_pinned(freqs, on(ContactPosition::Midspan), on(ContactPosition::Sleeper));
-            let reason = found.is_none().then(|| {
-                "no bay resonance in the band: the midspan and above-sleeper receptances stay within a factor 2 of each other at every local maximum of their ratio".to_string()
-            });
-            (found, reason)
-        }
-        RailDynamics::Modelled(_) => (
-            None,
-            Some("continuous support: no bays, no pinned-pinned resonance".to_string()),
-        ),
-        RailDynamics::Measured(_) => (
-            None,
-            Some("a measured receptance: one position only, so the midspan and above-sleeper receptances cannot be compared".to_string()),
-        ),
-    };
+    let (pp, pp_reason, pp_formula) = pinned_pinned_of(spec, freqs);
     Ok(TrackSummary {
         support: spec.support_name(),
         position_m,
@@ -394,6 +467,7 @@ pub fn summarise(
         pinned_pinned_hz: pp.map(|p| p.frequency_hz),
         pinned_pinned_magnitude: pp.map(|p| p.magnitude),
         pinned_pinned_reason: pp_reason,
+        pinned_pinned_formula_hz: pp_formula,
         method: SUMMARY_METHOD,
         decay: decay_out,
     })
@@ -443,7 +517,8 @@ mod tests {
             move |f: f64| m.at(f).unwrap()
         };
         let grid = frequency_grid(20.0, 3000.0, 400, true);
-        let p = pinned_pinned(&grid, at(&mid), at(&sl)).unwrap();
+        let expected = Track::example().rail.pinned_pinned_frequency_hz(0.6);
+        let p = pinned_pinned(&grid, expected, at(&mid), at(&sl)).unwrap();
         // Against the largest midspan point of the data between 700 Hz and
         // 2 kHz: on the interpolant, the peak is that measured point (to the
         // refinement's tolerance).
@@ -456,7 +531,8 @@ mod tests {
         assert!((1000.0..1250.0).contains(&p.frequency_hz), "{p:?}");
         // A continuous support has no bays: midspan against itself.
         let cont = example("continuous");
-        assert_eq!(pinned_pinned(&grid, at(&cont), at(&cont)), None);
+        let e = pinned_pinned(&grid, expected, at(&cont), at(&cont)).unwrap_err();
+        assert!(e.contains("no bay resonance found"), "{e}");
     }
 
     #[test]
