@@ -13,9 +13,20 @@
 //! absolute pass numbers), so a resumed run writes identical output. A
 //! checkpoint of other inputs is refused ([`CheckpointError::OtherRun`]).
 //!
-//! The bytes are a small JSON object (`version` 2) with every f64 stored as
-//! its bit pattern; files are written atomically (a temporary file in the
-//! same folder, synced, then renamed over the target).
+//! The bytes are a small JSON object (`version` 3) with every f64 stored as
+//! its bit pattern and a `checksum` of its content (FNV-1a 64 over the
+//! fields in order); files are written atomically (a temporary
+//! file in the same folder, synced, then renamed over the target).
+//!
+//! Loading refuses a checkpoint whose checksum does not match its content
+//! ([`CheckpointError::Damaged`]: edited or damaged) and one whose values
+//! no run reaches ([`CheckpointError::Unusable`], [`Checkpoint::check_values`]):
+//! a profile value that is not finite or above 2^640, a
+//! scale exponent beyond what the renormalisations can have made, band
+//! peaks out of order or not finite. Saving refuses the same values, so a
+//! checkpoint is never written that its loader refuses. A checkpoint of
+//! the previous format (`version` 2, written before the checksum) is read
+//! when its values pass the same checks: it has no checksum to verify.
 
 use std::path::Path;
 
@@ -23,7 +34,11 @@ use super::{BandPeak, SimulationState};
 use crate::modal::ModalModel;
 
 /// The format version written by [`Checkpoint::to_bytes`].
-const VERSION: u32 = 2;
+const VERSION: u32 = 3;
+
+/// The previous format version, without a checksum: read, after the value
+/// checks only ([`Checkpoint::check_values`]).
+const UNCHECKED_VERSION: u32 = 2;
 
 /// FNV-1a 64 hash of the inputs that determine a simulation's output.
 ///
@@ -112,6 +127,19 @@ pub enum CheckpointError {
         /// What is wrong with them.
         reason: String,
     },
+    /// The checksum stored in the checkpoint does not match its content:
+    /// the file was edited or damaged.
+    #[error("the checkpoint is damaged or was edited: {reason}; delete it to start afresh")]
+    Damaged {
+        /// What does not match.
+        reason: String,
+    },
+    /// The checkpoint holds values no run reaches ([`Checkpoint::check_values`]).
+    #[error("the checkpoint holds a state no run reaches: {reason}")]
+    Unusable {
+        /// Which value, and the rule.
+        reason: String,
+    },
     /// The checkpoint belongs to a run of other inputs.
     #[error(
         "the checkpoint was written by a different run (other inputs: fingerprint {found}, \
@@ -165,6 +193,10 @@ pub struct Checkpoint {
 struct Wire {
     version: u32,
     fingerprint: String,
+    /// [`content_checksum`] in 16 hexadecimal digits (version 3; absent in
+    /// version 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    checksum: Option<String>,
     passes_done: usize,
     log2_scale: i64,
     profile_bits: Vec<u64>,
@@ -172,7 +204,76 @@ struct Wire {
     band_peaks: Vec<(usize, u64, u64, u64)>,
 }
 
+/// The checksum of a checkpoint's content: FNV-1a 64 (the hash of
+/// [`Fingerprint`]) over, in order and little endian, the version (u32),
+/// the fingerprint's 16 hexadecimal digits (as text), passes_done (u64),
+/// log2_scale (i64), the number of profile values (u64) and each one's
+/// bits (u64), the number of band peaks (u64) and each one's pass (u64),
+/// frequency, wavelength and ln amplitude bits (u64 each).
+fn content_checksum(w: &Wire) -> u64 {
+    let u = |v: u64| v.to_le_bytes();
+    let mut h = Fingerprint(Fingerprint::OFFSET)
+        .with_bytes(&w.version.to_le_bytes())
+        .with_bytes(w.fingerprint.as_bytes())
+        .with_bytes(&u(w.passes_done as u64))
+        .with_bytes(&w.log2_scale.to_le_bytes())
+        .with_bytes(&u(w.profile_bits.len() as u64));
+    for &b in &w.profile_bits {
+        h = h.with_bytes(&u(b));
+    }
+    h = h.with_bytes(&u(w.band_peaks.len() as u64));
+    for &(pass, f, l, a) in &w.band_peaks {
+        h = h
+            .with_bytes(&u(pass as u64))
+            .with_bytes(&u(f))
+            .with_bytes(&u(l))
+            .with_bytes(&u(a));
+    }
+    h.value()
+}
+
+/// Refuses a version-3 checkpoint whose stored checksum is missing or does
+/// not match [`content_checksum`] of its content.
+fn verify_checksum(w: &Wire) -> Result<(), CheckpointError> {
+    let computed = content_checksum(w);
+    let damaged = |reason: String| CheckpointError::Damaged { reason };
+    let Some(text) = &w.checksum else {
+        return Err(damaged(format!(
+            "no checksum (format version {VERSION} stores one; computed {computed:016x})"
+        )));
+    };
+    match u64::from_str_radix(text, 16) {
+        Ok(stored) if stored == computed => Ok(()),
+        Ok(_) => Err(damaged(format!(
+            "checksum {text} does not match its content (computed {computed:016x})"
+        ))),
+        Err(_) => Err(damaged(format!(
+            "checksum {text:?} is not 16 hexadecimal digits"
+        ))),
+    }
+}
+
 impl Checkpoint {
+    /// The largest |z_scaled| (m) a checkpoint may hold: 2^640 (about
+    /// 4.6e192), sqrt(B f64::MAX) to rounding, with B = 2^256 the default
+    /// renormalisation bound ([`super::SimulationOptions::renormalise_bound`]). Between
+    /// renormalisations the simulator lets the scaled profile grow from at
+    /// most B by at most (f64::MAX / B)^(1/4) at its largest one-pass gain,
+    /// keeping a factor 4 in ln of margin for transients, so a run keeps
+    /// |z_scaled| <= 2^448; this limit allows half of that margin, and a
+    /// state above it could overflow before the next renormalisation.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::multipass::{Checkpoint, SimulationOptions};
+    /// let b = SimulationOptions::default().renormalise_bound;
+    /// assert_eq!(Checkpoint::MAX_STATE_MAGNITUDE, 2f64.powi(640));
+    /// assert_eq!(b, 2f64.powi(256));
+    /// let sqrt_b_max = b.sqrt() * f64::MAX.sqrt();
+    /// assert!((Checkpoint::MAX_STATE_MAGNITUDE / sqrt_b_max - 1.0).abs() < 1e-15);
+    /// ```
+    pub const MAX_STATE_MAGNITUDE: f64 = 4.562_440_617_622_195e192;
+
     /// The checkpoint before the first pass of the run `fingerprint` from
     /// the profile `initial` (m).
     pub fn start(fingerprint: Fingerprint, initial: &[f64]) -> Self {
@@ -185,9 +286,10 @@ impl Checkpoint {
 
     /// The checkpoint as bytes (see the module documentation).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let wire = Wire {
+        let mut wire = Wire {
             version: VERSION,
             fingerprint: self.fingerprint.to_string(),
+            checksum: None,
             passes_done: self.state.passes_done,
             log2_scale: self.state.log2_scale,
             profile_bits: self.state.profile.iter().map(|v| v.to_bits()).collect(),
@@ -205,10 +307,14 @@ impl Checkpoint {
                 })
                 .collect(),
         };
+        wire.checksum = Some(format!("{:016x}", content_checksum(&wire)));
         serde_json::to_vec(&wire).expect("a checkpoint always serialises")
     }
 
-    /// Reads the bytes written by [`Checkpoint::to_bytes`].
+    /// Reads the bytes written by [`Checkpoint::to_bytes`] (or by the
+    /// previous format, version 2, without a checksum), refusing a checksum
+    /// that does not match ([`CheckpointError::Damaged`]) and values no run
+    /// reaches ([`Checkpoint::check_values`]).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, CheckpointError> {
         #[derive(serde::Deserialize)]
         struct Version {
@@ -216,13 +322,17 @@ impl Checkpoint {
         }
         let format = |reason: String| CheckpointError::Format { reason };
         let v: Version = serde_json::from_slice(bytes).map_err(|e| format(e.to_string()))?;
-        if v.version != VERSION {
+        if v.version != VERSION && v.version != UNCHECKED_VERSION {
             return Err(format(format!(
-                "format version {}, this program reads version {VERSION}; delete it to start afresh",
+                "format version {}, this program reads version {VERSION} (and \
+                 {UNCHECKED_VERSION}, written before the checksum); delete it to start afresh",
                 v.version
             )));
         }
         let w: Wire = serde_json::from_slice(bytes).map_err(|e| format(e.to_string()))?;
+        if w.version == VERSION {
+            verify_checksum(&w)?;
+        }
         let fingerprint = u64::from_str_radix(&w.fingerprint, 16)
             .map(Fingerprint)
             .map_err(|_| {
@@ -241,7 +351,7 @@ impl Checkpoint {
                 ln_amplitude: f64::from_bits(a),
             })
             .collect();
-        Ok(Checkpoint {
+        let ck = Checkpoint {
             fingerprint,
             state: SimulationState {
                 passes_done: w.passes_done,
@@ -249,7 +359,70 @@ impl Checkpoint {
                 log2_scale: w.log2_scale,
             },
             band_peaks,
-        })
+        };
+        ck.check_values().map_err(|e| match e {
+            CheckpointError::Unusable { reason } => CheckpointError::Unusable {
+                reason: format!("{reason}; delete it to start afresh"),
+            },
+            other => other,
+        })?;
+        Ok(ck)
+    }
+
+    /// Refuses values no run reaches ([`CheckpointError::Unusable`], the
+    /// reason naming the value): a profile value that is not finite or
+    /// whose magnitude exceeds [`Checkpoint::MAX_STATE_MAGNITUDE`]; a scale exponent
+    /// |e| above 1075 per pass done (a renormalisation, at most one per
+    /// pass, shifts e by log2 of the profile's largest magnitude, at most
+    /// 1075 in a double); band peaks whose passes do not increase or exceed
+    /// the passes done, whose frequency or wavelength is not a finite
+    /// number > 0, or whose ln amplitude is NaN or +inf (-inf is an
+    /// amplitude of exactly 0).
+    pub fn check_values(&self) -> Result<(), CheckpointError> {
+        let unusable = |reason: String| Err(CheckpointError::Unusable { reason });
+        let limit = Self::MAX_STATE_MAGNITUDE;
+        let st = &self.state;
+        if let Some((j, z)) = st
+            .profile
+            .iter()
+            .enumerate()
+            .find(|(_, z)| !(z.is_finite() && z.abs() <= limit))
+        {
+            let rule = if z.is_finite() {
+                format!("is above {limit:e}, the largest magnitude a run keeps (2^640)")
+            } else {
+                "is not a finite number".to_string()
+            };
+            return unusable(format!("profile value {} = {z:e} {rule}", j + 1));
+        }
+        if st.log2_scale.unsigned_abs() > 1075 * st.passes_done as u64 {
+            return unusable(format!(
+                "scale exponent log2_scale = {} after {} passes: the renormalisations shift it \
+                 by at most 1075 a pass",
+                st.log2_scale, st.passes_done
+            ));
+        }
+        let mut last: Option<usize> = None;
+        for r in &self.band_peaks {
+            let positive = |v: f64| v.is_finite() && v > 0.0;
+            let why = if r.pass > st.passes_done || last.is_some_and(|p| p >= r.pass) {
+                Some("its pass is out of order or beyond the passes done")
+            } else if !(positive(r.frequency_hz) && positive(r.wavelength_m)) {
+                Some("its frequency and wavelength must be finite numbers > 0")
+            } else if r.ln_amplitude.is_nan() || r.ln_amplitude == f64::INFINITY {
+                Some("its ln amplitude is not a number or +inf")
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return unusable(format!(
+                    "band peak of pass {} ({} Hz, {} m, ln amplitude {}): {why}",
+                    r.pass, r.frequency_hz, r.wavelength_m, r.ln_amplitude
+                ));
+            }
+            last = Some(r.pass);
+        }
+        Ok(())
     }
 
     /// Refuses a checkpoint of a run other than `fingerprint`.
@@ -267,7 +440,10 @@ impl Checkpoint {
     /// Writes the checkpoint to `path` atomically: to a temporary file in
     /// the same folder (created if missing), synced, then renamed over
     /// `path`, so `path` always holds a complete checkpoint.
+    /// Values no run reaches are refused and nothing is written
+    /// ([`Checkpoint::check_values`]).
     pub fn save(&self, path: &Path) -> Result<(), CheckpointError> {
+        self.check_values()?;
         crate::files::write_atomic(path, &self.to_bytes()).map_err(|error| CheckpointError::Io {
             action: "write",
             error,
@@ -333,7 +509,7 @@ mod tests {
             fingerprint: fp,
             state: SimulationState {
                 passes_done: 7,
-                profile: vec![1e-6, -0.0, f64::MIN_POSITIVE, 3.5e300],
+                profile: vec![1e-6, -0.0, f64::MIN_POSITIVE, 3.5e190],
                 log2_scale: -1077,
             },
             band_peaks: vec![BandPeak {
@@ -379,7 +555,7 @@ mod tests {
         assert!(e.to_string().contains("different run"), "{e}");
         let old = String::from_utf8(ck.to_bytes())
             .unwrap()
-            .replace("\"version\":2", "\"version\":1")
+            .replace("\"version\":3", "\"version\":1")
             .replace("band_peaks", "peak_rows");
         let e = Checkpoint::from_bytes(old.as_bytes()).unwrap_err();
         assert!(e.to_string().contains("version 1"), "{e}");
