@@ -778,6 +778,68 @@ fn check_scalars(args: &Args) -> Result<Option<(f64, f64)>> {
     })
 }
 
+/// Where the speed ratios of a run come from, for messages.
+fn speeds_source(args: &Args) -> String {
+    match (&args.speeds_file, args.speed_ratio, args.dist) {
+        (Some(p), _, _) => p.display().to_string(),
+        (None, Some(_), _) => "--speed-ratio".to_string(),
+        (None, None, Some(_)) => "--dist".to_string(),
+        _ => "the passes at the mean speed".to_string(),
+    }
+}
+
+/// Refuses speed ratios whose pass the simulation cannot compute: the
+/// exact step coefficients of the time-domain pass (e^{A theta} and the
+/// first-order-hold weights at the step h = dx / (a V) in the wheel's time)
+/// must be finite at the smallest and the largest ratio of the run (a ratio
+/// of 1e308 makes a V overflow and h = 0). Every other value is checked in
+/// the output ([`check_finite_profile`]).
+fn check_pass_coefficients(args: &Args, sim: &Simulator, speeds: &[f64]) -> Result<()> {
+    let pick = |better: fn(f64, f64) -> bool| {
+        speeds
+            .iter()
+            .enumerate()
+            .fold(None, |best: Option<(usize, f64)>, (k, &a)| match best {
+                Some((_, b)) if !better(a, b) => best,
+                _ => Some((k, a)),
+            })
+    };
+    let extremes = [pick(|a, b| a < b), pick(|a, b| a > b)];
+    for (k, a) in extremes.into_iter().flatten() {
+        let finite = sim.pass().coefficients(a).is_ok_and(|c| {
+            c.modes.iter().all(|m| {
+                m.phi.iter().flatten().chain(&m.b_prev).chain(&m.b_cur).all(|v| v.is_finite())
+            })
+        });
+        if !finite {
+            let h = sim.pass().dx() / (a * sim.pass().mean_speed());
+            bail!(
+                "{}: pass {} at speed ratio {a:e}: the pass cannot be computed (its time step \
+                 dx / (a V) = {h:e} s gives step coefficients that are not finite numbers); \
+                 speed ratios are pass speed / mean speed, near 1",
+                speeds_source(args),
+                k + 1
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a profile (scaled, m) that is not finite after `passes` passes,
+/// naming the first such point: nothing non-finite is written.
+fn check_finite_profile(args: &Args, profile: &[f64], passes: usize) -> Result<()> {
+    if let Some((j, z)) = profile.iter().enumerate().find(|(_, z)| !z.is_finite()) {
+        bail!(
+            "refused: the simulated profile is not a finite number after pass {passes} (point {}: \
+             {z}); nothing is written. The passes' speed ratios ({}) or the model give passes \
+             the simulation cannot compute",
+            j + 1,
+            speeds_source(args)
+        );
+    }
+    Ok(())
+}
+
 impl Run {
     /// Reads and checks every input, and the memory and time of the run,
     /// before anything large is allocated or any pass runs.
@@ -860,7 +922,9 @@ impl Run {
             ..SimulationOptions::default()
         };
         // Validates the model on the grid early.
-        let kernel = Simulator::new(&model, dx, options.clone())?.kernel_name();
+        let simulator = Simulator::new(&model, dx, options.clone())?;
+        check_pass_coefficients(args, &simulator, &speeds)?;
+        let kernel = simulator.kernel_name();
         Ok(Run {
             kernel,
             model,
@@ -923,6 +987,7 @@ struct Recorder<'a> {
 impl Recorder<'_> {
     fn record(&mut self, st: &SimulationState) -> Result<()> {
         let k = st.passes_done;
+        check_finite_profile(self.args, &st.profile, k)?;
         if let Some((lo, hi)) = self.band
             && k.is_multiple_of(self.args.peak_every())
             && self.peaks.last().is_none_or(|r| r.pass < k)
@@ -1314,6 +1379,7 @@ pub fn run(args: Args) -> Result<()> {
             .into());
         }
     }
+    check_finite_profile(&args, &state.profile, state.passes_done)?;
     let (text, scaled, spectrum) = profile_texts(&args, &run, &state, &mut rec)?;
     outputs.set(slots.out, text);
     if let (Some(slot), Some(text)) = (slots.spectrum, spectrum) {
