@@ -808,7 +808,12 @@ fn check_pass_coefficients(args: &Args, sim: &Simulator, speeds: &[f64]) -> Resu
     for (k, a) in extremes.into_iter().flatten() {
         let finite = sim.pass().coefficients(a).is_ok_and(|c| {
             c.modes.iter().all(|m| {
-                m.phi.iter().flatten().chain(&m.b_prev).chain(&m.b_cur).all(|v| v.is_finite())
+                m.phi
+                    .iter()
+                    .flatten()
+                    .chain(&m.b_prev)
+                    .chain(&m.b_cur)
+                    .all(|v| v.is_finite())
             })
         });
         if !finite {

@@ -59,9 +59,11 @@ pub const PINNED_PINNED_MIN_RATIO: f64 = 2.0;
 /// How far from the Timoshenko pinned-pinned frequency f_pp (eq (T15)) the
 /// pinned-pinned peak is looked for: from f_pp / 1.15 to 1.15 f_pp. The
 /// supports move the peak by 0.2 % at most (module documentation); the
-/// nearest other peaks lie a factor 1.3 or more away on ballasted tracks
+/// other peaks mostly lie a factor 1.3 or more away on ballasted tracks
 /// (the rail on its pads near f_pp / 2 on the example track, 0.8 f_pp with
-/// pads of 1e9 N/m; the second bay mode near 3 f_pp).
+/// pads of 1e9 N/m; the second bay mode near 3 f_pp), and one inside the
+/// window (54E1 on 0.65 m bays on pads of 1e9 N/m: 805 Hz, f_pp 891 Hz)
+/// is farther from f_pp than the bay's own peak.
 pub const PINNED_PINNED_WINDOW: f64 = 1.15;
 
 /// A peak of a receptance's magnitude.
@@ -247,7 +249,7 @@ pub fn pinned_pinned(
             Err(format!(
                 "no bay resonance found: no peak of the midspan receptance from {window} stands \
                  {PINNED_PINNED_MIN_RATIO} times above the above-sleeper receptance (heavily \
-                 damped bays, or too coarse a grid: {inside} frequencies there)"
+                 damped bays, or too coarse a grid: {inside} of its frequencies there)"
             ))
         }
         (Some(f0), Some(f1)) => Err(format!(
