@@ -788,13 +788,21 @@ fn speeds_source(args: &Args) -> String {
     }
 }
 
-/// Refuses speed ratios whose pass the simulation cannot compute: the
+/// The simulator of `model` on the grid `dx` (m) with `options` (its
+/// kernel's name), refusing speed ratios whose pass it cannot compute: the
 /// exact step coefficients of the time-domain pass (e^{A theta} and the
 /// first-order-hold weights at the step h = dx / (a V) in the wheel's time)
 /// must be finite at the smallest and the largest ratio of the run (a ratio
 /// of 1e308 makes a V overflow and h = 0). Every other value is checked in
 /// the output ([`check_finite_profile`]).
-fn check_pass_coefficients(args: &Args, sim: &Simulator, speeds: &[f64]) -> Result<()> {
+fn checked_kernel(
+    args: &Args,
+    model: &ModalModel,
+    dx: f64,
+    options: &SimulationOptions,
+    speeds: &[f64],
+) -> Result<String> {
+    let sim = Simulator::new(model, dx, options.clone())?;
     let pick = |better: fn(f64, f64) -> bool| {
         speeds
             .iter()
@@ -827,7 +835,7 @@ fn check_pass_coefficients(args: &Args, sim: &Simulator, speeds: &[f64]) -> Resu
             );
         }
     }
-    Ok(())
+    Ok(sim.kernel_name())
 }
 
 /// Refuses a profile (scaled, m) that is not finite after `passes` passes,
@@ -926,10 +934,8 @@ impl Run {
             cancel: Some(CancelFlag::from_static(output::interrupt())),
             ..SimulationOptions::default()
         };
-        // Validates the model on the grid early.
-        let simulator = Simulator::new(&model, dx, options.clone())?;
-        check_pass_coefficients(args, &simulator, &speeds)?;
-        let kernel = simulator.kernel_name();
+        // Validates the model on the grid, and the passes' speeds, early.
+        let kernel = checked_kernel(args, &model, dx, &options, &speeds)?;
         Ok(Run {
             kernel,
             model,
