@@ -436,7 +436,9 @@ def track_summary(
     ``points`` frequencies from ``fmin`` to ``fmax`` (Hz; log-spaced with
     ``log``, else linear): the track resonance (the low-frequency peak of
     |G|) and, on discrete supports, the pinned-pinned resonance (the peak
-    of |G_midspan| where |G_midspan| / |G_sleeper| > 2), each refined by
+    of |G_midspan| nearest the bay's Timoshenko pinned-pinned frequency
+    ``pinned_pinned_formula_hz``, within a factor 1.15 of it, where
+    |G_midspan| / |G_sleeper| >= 2), each refined by
     Brent's maximiser of ln|G| over ln f; with ``decay`` the decay rate
     of rail waves (dB/m) at each frequency (modelled tracks only).
 
