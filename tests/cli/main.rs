@@ -7,6 +7,7 @@
 mod analytic_cli;
 mod bad_inputs;
 mod causal;
+mod finite;
 mod fitted_commands;
 mod fitted_time_domain;
 mod growth_cli;
