@@ -33,7 +33,10 @@ if [ "$python" = 1 ]; then
     fi
     start=$(date +%s)
     "$venv/bin/python" -m pip install --quiet --upgrade pip
-    "$venv/bin/python" -m pip install --quiet ".[test]"
+    # The extension in the dev profile (its dependencies at opt-level 3, as
+    # cargo test left them: only pyo3 and the crate are compiled here); a
+    # plain `pip install .` builds the release profile (pyproject.toml).
+    MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/python" -m pip install --quiet ".[test]"
     CORRUGATION_BIN="$PWD/target/debug/corrugation" "$venv/bin/python" -m pytest -q python/tests
     echo "test.sh: the Python part took $(( $(date +%s) - start )) s"
 fi
