@@ -505,7 +505,25 @@ impl TimeDomainPass {
                     }
                 }
             })
-            .collect();
+            .collect::<Vec<ModeStep>>();
+        let finite = |m: &ModeStep| {
+            m.phi
+                .iter()
+                .flatten()
+                .chain(&m.b_prev)
+                .chain(&m.b_cur)
+                .all(|v| v.is_finite())
+        };
+        if !(h.is_finite() && h > 0.0 && modes.iter().all(finite)) {
+            return Err(Error::invalid(
+                "speed_ratio",
+                speed_ratio,
+                format!(
+                    "the pass cannot be computed at this speed ratio: the step dx / (a V) = {h:e} s \
+                     or the exact step coefficients are not finite numbers"
+                ),
+            ));
+        }
         Ok(PassCoefficients { modes })
     }
 
@@ -904,6 +922,25 @@ mod tests {
             [f(j[0]), f(j[1])],
             [f(l[0]), f(l[1])],
         )
+    }
+
+    /// A speed ratio so large that the step dx / (a V) underflows (1e308:
+    /// 9e-314 s, the coefficients overflow) is refused by the library, not
+    /// run to NaN; 1e3 (an absurd but computable ratio) gives finite ones.
+    #[test]
+    fn a_ratio_whose_step_coefficients_overflow_is_refused() {
+        let pass = TimeDomainPass::new(&crate::physical::table1_model(), 2e-4).unwrap();
+        let e = pass.coefficients(1e308).unwrap_err().to_string();
+        assert!(
+            e.contains("speed_ratio") && e.contains("cannot be computed"),
+            "{e}"
+        );
+        let mut out = vec![0.0; 4];
+        assert!(
+            pass.run_pass(1e308, &[0.0, 1e-6, 0.0, 0.0], &mut out)
+                .is_err()
+        );
+        assert!(pass.coefficients(1e3).is_ok());
     }
 
     #[test]
