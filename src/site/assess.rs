@@ -18,7 +18,7 @@ use crate::roughness::{Profile, ThirdOctaveBand};
 use crate::speed::SpeedDistribution;
 
 use super::dynamics::{SiteDynamics, SiteTransfer};
-use super::forecast::{Rates, forecast, report_mm};
+use super::forecast::{LinearModel, Rates, forecast, report_mm};
 use super::report::{
     ConstantSpeedGrowth, CurveState, LimitsFrom, ObservedGrowth, OptimalGrowth, SiteAssessment,
     SitePolicyReport,
@@ -794,14 +794,15 @@ pub fn assess_with_progress(
         has_wheel_load: obs.model.wheel_load().is_some(),
         filtered: obs.model.filter().name() != "none",
     };
-    let (forecast, time_to_limit, lines) = match &plan {
+    let unknown = (LinearModel::Unknown, LinearModel::Unknown);
+    let (forecast, time_to_limit, lines, ends) = match &plan {
         Some(plan) => {
             let f = forecast(inputs, plan, &rates, &mut notes);
-            (Some(f.forecast), f.time_to_limit, Some(f.lines))
+            (Some(f.forecast), f.time_to_limit, Some(f.lines), f.ends)
         }
         None => {
             notes.push("no roughness profile: the spectrum forecast and the time to a limit need one (--roughness)".into());
-            (None, None, None)
+            (None, None, None, unknown)
         }
     };
     let track = match &obs.model {
@@ -835,6 +836,8 @@ pub fn assess_with_progress(
             wear_acceleration,
             lines,
             passes_per_day: inputs.passes_per_day,
+            ends,
+            horizon_days: inputs.horizon_years * 365.25,
         },
     })
 }

@@ -200,28 +200,149 @@ pub(super) struct Forecasted {
     pub forecast: Forecast,
     pub time_to_limit: Option<TimeToLimit>,
     pub lines: (LineGrowth, LineGrowth, (f64, f64)),
+    /// Where the linear model ends: observed speeds, optimal policy.
+    pub ends: (LinearModel, LinearModel),
 }
 
-fn crossing_report(c: Crossing, passes_per_day: f64) -> CrossingReport {
+/// The note of a time to the limit outside the linear model.
+const LIMIT_OUTSIDE_NOTE: &str = "the time to the limit is outside the model: the linear forecast passes a band's linear limit (the contact force of the linearised contact touches zero) before it reaches the limit, so no number of days is given (time_to_limit status beyond_linear_limit; the forecast past that point, marked outside, is an extrapolation). The nonlinear contact is not continued here: the Hertz pass (`simulate --contact hertz`, fig 14 of `corrugation paper`) shows that on Table 1's contact the growth saturates near 14 um at the resonant wavelength after it passes the linear limit, so a deeper limit may never be reached by this wear mechanism";
+
+/// Where the linear forecast under one set of speeds ends: the first pass
+/// at which some band's level reaches its linear limit (the level of a
+/// sine at the band's centre whose linearised contact force touches zero,
+/// [`band_limit`]). Past it the contact is nonlinear (or lost) and the
+/// linear growth is an extrapolation, not a prediction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum LinearModel {
+    /// The model has no wheel load P0: the linear limits are unknown.
+    Unknown,
+    /// No band reaches its linear limit within the horizon.
+    HoldsToHorizon,
+    /// The first band (nominal mm) reaches its linear limit after `passes`
+    /// real passes (0: the measured roughness is already beyond it).
+    EndsAfter {
+        /// Real passes.
+        passes: f64,
+        /// Nominal wavelength of the band, mm.
+        band_mm: f64,
+    },
+}
+
+impl LinearModel {
+    /// The earliest of the bands' crossings of their linear limits:
+    /// `passes[i]` for band `i` (`None`: not within the horizon).
+    fn of(known: bool, bands: &[ThirdOctaveBand], passes: &[Option<f64>]) -> Self {
+        if !known {
+            return LinearModel::Unknown;
+        }
+        bands
+            .iter()
+            .zip(passes)
+            .filter_map(|(b, p)| p.map(|n| (n, b.nominal_mm)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map_or(LinearModel::HoldsToHorizon, |(passes, band_mm)| {
+                LinearModel::EndsAfter { passes, band_mm }
+            })
+    }
+
+    /// The pass at which the linear model ends, if within the horizon.
+    pub(super) fn end(self) -> Option<f64> {
+        match self {
+            LinearModel::EndsAfter { passes, .. } => Some(passes),
+            _ => None,
+        }
+    }
+
+    /// Whether the forecast after `n` passes is outside the linear model
+    /// (at or past [`LinearModel::end`]).
+    pub(super) fn outside(self, n: f64) -> bool {
+        self.end().is_some_and(|m| n >= m)
+    }
+}
+
+/// `CrossingReport::status` values.
+const ALREADY: &str = "already";
+const WITHIN: &str = "within_linear_model";
+const BEYOND: &str = "beyond_linear_limit";
+const NOT_WITHIN: &str = "not_within_horizon";
+const UNKNOWN: &str = "linear_limit_unknown";
+
+/// Why the time to the limit is outside the linear model that ends after
+/// `m` passes in the band `band` mm.
+fn outside_note(m: f64, band: f64, passes_per_day: f64) -> String {
+    if m == 0.0 {
+        format!(
+            "outside the linear model: the measured roughness is already at or beyond the linear limit of the {band} mm band (where the linearised contact force touches zero), so the linear forecast of the time to the limit is no prediction"
+        )
+    } else {
+        format!(
+            "outside the linear model: the forecast reaches the linear limit of the {band} mm band after {m} passes ({:.0} days), before the limit; past it the linear forecast of the time to the limit is no prediction",
+            m / passes_per_day
+        )
+    }
+}
+
+/// The crossing `c` as reported, with the end of the linear model `lm`:
+/// a crossing at or after the end (or none within the horizon past it) is
+/// outside the model, and its passes and days are null (docs/formats.md).
+fn crossing_report(c: Crossing, passes_per_day: f64, lm: LinearModel) -> CrossingReport {
+    let (lm_passes, lm_band) = match lm {
+        LinearModel::EndsAfter { passes, band_mm } => (Some(passes), Some(band_mm)),
+        _ => (None, None),
+    };
+    let report = |passes: Option<f64>, status: &'static str, note: Option<String>| {
+        CrossingReport {
+            passes,
+            days: passes.map(|n| n / passes_per_day),
+            note,
+            status,
+            linear_model_passes: lm_passes,
+            linear_model_days: lm_passes.map(|n| n / passes_per_day),
+            linear_limit_band_mm: lm_band,
+        }
+    };
+    let (m, band) = (lm_passes.unwrap_or(f64::INFINITY), lm_band.unwrap_or(0.0));
     match c {
-        Crossing::Already => CrossingReport {
-            passes: Some(0.0),
-            days: Some(0.0),
-            note: Some("already at or beyond the limit".into()),
-        },
-        Crossing::After(n) => CrossingReport {
-            passes: Some(n),
-            days: Some(n / passes_per_day),
-            note: None,
-        },
-        Crossing::NotWithin(h) => CrossingReport {
-            passes: None,
-            days: None,
-            note: Some(format!(
+        Crossing::Already => report(
+            Some(0.0),
+            ALREADY,
+            Some("already at or beyond the limit".into()),
+        ),
+        Crossing::After(n) if m <= n => report(
+            None,
+            BEYOND,
+            Some(outside_note(m, band, passes_per_day)),
+        ),
+        Crossing::After(n) => report(
+            Some(n),
+            if lm == LinearModel::Unknown { UNKNOWN } else { WITHIN },
+            None,
+        ),
+        Crossing::NotWithin(h) if m <= h => report(
+            None,
+            BEYOND,
+            Some(format!(
+                "not reached within the linear model, which ends after {m} passes ({:.0} days) when the {band} mm band reaches its linear limit; past it the forecast is outside the model",
+                m / passes_per_day
+            )),
+        ),
+        Crossing::NotWithin(h) => report(
+            None,
+            NOT_WITHIN,
+            Some(format!(
                 "not reached within the horizon ({h} passes, {:.1} years)",
                 h / passes_per_day / 365.25
             )),
-        },
+        ),
+    }
+}
+
+/// Whether crossing `c` lies outside the linear model `lm` (as
+/// [`crossing_report`] decides).
+fn outside_at(c: Crossing, lm: LinearModel) -> bool {
+    match c {
+        Crossing::Already => false,
+        Crossing::After(n) | Crossing::NotWithin(n) => lm.outside(n),
     }
 }
 
@@ -255,12 +376,13 @@ fn first_band(
 }
 
 /// The time to the limit under the observed speeds (`obs`) and the optimal
-/// policy (`opt`); `None` without a limit.
+/// policy (`opt`), each checked against the end of its linear model
+/// (`ends`: observed, optimal); `None` without a limit.
 fn time_to_limit(
     inputs: &SiteInputs,
     plan: &Plan,
-    obs: &LineGrowth,
-    opt: &LineGrowth,
+    (obs, opt): (&LineGrowth, &LineGrowth),
+    ends: (LinearModel, LinearModel),
 ) -> Option<TimeToLimit> {
     let ppd = inputs.passes_per_day;
     let horizon = inputs.horizon_years * 365.25 * ppd;
@@ -290,9 +412,11 @@ fn time_to_limit(
                 file: inputs.labels.limit_spectrum.clone(),
                 bands,
             };
+            // The first band of a crossing outside the linear model is no
+            // prediction either.
             let first = FirstBand {
-                observed_nominal_mm: ob,
-                optimal_nominal_mm: pb,
+                observed_nominal_mm: ob.filter(|_| !outside_at(oc, ends.0)),
+                optimal_nominal_mm: pb.filter(|_| !outside_at(pc, ends.1)),
             };
             (oc, pc, limit, Some(first))
         }
@@ -300,8 +424,8 @@ fn time_to_limit(
     Some(TimeToLimit {
         limit,
         first_band: first,
-        observed: crossing_report(oc, ppd),
-        optimal: crossing_report(pc, ppd),
+        observed: crossing_report(oc, ppd, ends.0),
+        optimal: crossing_report(pc, ppd, ends.1),
         horizon_years: inputs.horizon_years,
     })
 }
@@ -315,33 +439,42 @@ fn band_limit(tf: &SiteTransfer, mixture: &SpeedMixture, w: f64) -> Option<(f64,
     Some((z, 20.0 * (z / (std::f64::consts::SQRT_2 * 1e-6)).log10()))
 }
 
-/// Days until the level of band `b` under `g` reaches `limit_db`.
-fn limit_days(
+/// Passes until the level of band `b` under `g` reaches `limit_db` (0:
+/// already; `None`: not within the horizon).
+fn limit_passes(
     g: &LineGrowth,
     b: &ThirdOctaveBand,
     limit_db: f64,
     inputs: &SiteInputs,
 ) -> Option<f64> {
-    let ppd = inputs.passes_per_day;
-    let horizon = inputs.horizon_years * 365.25 * ppd;
-    crossing_passes(first_crossing(&|n| g.band_level(b, n), limit_db, horizon)).map(|n| n / ppd)
+    let horizon = inputs.horizon_years * 365.25 * inputs.passes_per_day;
+    crossing_passes(first_crossing(&|n| g.band_level(b, n), limit_db, horizon))
 }
 
-/// The band rows of the forecast.
+/// The band rows of the forecast, and where the linear model ends under
+/// the observed speeds and the optimal policy ([`LinearModel::of`] the
+/// bands' crossings of their linear limits).
 fn band_rows(
     inputs: &SiteInputs,
     plan: &Plan,
     rates: &Rates,
     obs: &LineGrowth,
     opt: &LineGrowth,
-) -> Vec<BandForecast> {
+) -> (Vec<BandForecast>, (LinearModel, LinearModel)) {
     let v = rates.mean_speed;
-    plan.bands
+    let ppd = inputs.passes_per_day;
+    let mut ends: (Vec<Option<f64>>, Vec<Option<f64>>) = (Vec::new(), Vec::new());
+    let rows = plan
+        .bands
         .iter()
         .map(|b| {
             let wc = std::f64::consts::TAU * v / b.centre_m;
             let ol = band_limit(rates.transfer, rates.observed, wc);
             let pl = band_limit(rates.transfer, rates.optimal, wc);
+            let on = ol.and_then(|l| limit_passes(obs, b, l.1, inputs));
+            let pn = pl.and_then(|l| limit_passes(opt, b, l.1, inputs));
+            ends.0.push(on);
+            ends.1.push(pn);
             BandForecast {
                 nominal_mm: b.nominal_mm,
                 centre_m: b.centre_m,
@@ -360,15 +493,23 @@ fn band_rows(
                 linear_limit_db: ol.map(|l| l.1),
                 optimal_linear_limit_amplitude_m: pl.map(|l| l.0),
                 optimal_linear_limit_db: pl.map(|l| l.1),
-                observed_linear_limit_days: ol.and_then(|l| limit_days(obs, b, l.1, inputs)),
-                optimal_linear_limit_days: pl.and_then(|l| limit_days(opt, b, l.1, inputs)),
+                observed_linear_limit_days: on.map(|n| n / ppd),
+                optimal_linear_limit_days: pn.map(|n| n / ppd),
             }
         })
-        .collect()
+        .collect();
+    let known = rates.has_wheel_load;
+    let lms = (
+        LinearModel::of(known, &plan.bands, &ends.0),
+        LinearModel::of(known, &plan.bands, &ends.1),
+    );
+    (rows, lms)
 }
 
 /// The forecast times: now, 1, 2, 5 and 10 years, and the day the
-/// observed speeds reach the limit (if within the horizon and not now).
+/// observed speeds reach the limit (if within the horizon, within the
+/// linear model and not now) or else the day their forecast leaves the
+/// linear model (if within the horizon and not now).
 fn forecast_days(observed_days: Option<f64>) -> Vec<f64> {
     let mut days: Vec<f64> = vec![0.0, 365.25, 2.0 * 365.25, 5.0 * 365.25, 10.0 * 365.25];
     if let Some(d) = observed_days
@@ -402,11 +543,13 @@ pub(super) fn forecast(
             plan.skipped
         ));
     }
-    let ttl = time_to_limit(inputs, plan, &obs, &opt);
+    let (bands, ends) = band_rows(inputs, plan, rates, &obs, &opt);
+    let ttl = time_to_limit(inputs, plan, (&obs, &opt), ends);
     let ppd = inputs.passes_per_day;
     let observed_days = ttl
         .as_ref()
         .and_then(|t| t.observed.passes)
+        .or(ends.0.end())
         .map(|n| n / ppd);
     let days = forecast_days(observed_days);
     let levels = |g: &LineGrowth| -> Vec<Vec<f64>> {
@@ -425,7 +568,9 @@ pub(super) fn forecast(
             .map(|d| g.depth(dlo, dhi, d * ppd) * 1e3)
             .collect()
     };
-    let bands = band_rows(inputs, plan, rates, &obs, &opt);
+    let outside = |lm: LinearModel| -> Vec<bool> {
+        days.iter().map(|d| lm.outside(d * ppd)).collect()
+    };
     let beyond = |levels: &[Vec<f64>], optimal: bool| -> Vec<Vec<bool>> {
         levels
             .iter()
@@ -448,6 +593,8 @@ pub(super) fn forecast(
     let forecast = Forecast {
         observed_beyond_linear_limit: beyond(&observed_db, false),
         optimal_beyond_linear_limit: beyond(&optimal_db, true),
+        observed_depth_outside_linear_model: outside(ends.0),
+        optimal_depth_outside_linear_model: outside(ends.1),
         linear_limit_reason: (!rates.has_wheel_load)
             .then(|| crate::growth::limit::NO_WHEEL_LOAD.to_string()),
         contact_filter: rates.filtered.then_some("hertz"),
@@ -479,9 +626,15 @@ pub(super) fn forecast(
             2.0 * report_mm(contact)
         ));
     }
+    if ttl.as_ref().is_some_and(|t| {
+        t.observed.status == BEYOND || t.optimal.status == BEYOND
+    }) {
+        notes.push(LIMIT_OUTSIDE_NOTE.into());
+    }
     Forecasted {
         forecast,
         time_to_limit: ttl,
         lines: (obs, opt, (dlo, dhi)),
+        ends,
     }
 }

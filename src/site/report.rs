@@ -13,6 +13,7 @@ use crate::optimize::{PolicyReport, SpeedMixture};
 
 use super::LineGrowth;
 use super::dynamics::SiteTransfer;
+use super::forecast::LinearModel;
 use super::screen::{ExcludedRow, OutlierRule};
 
 /// Where the limits of the optimal policy come from.
@@ -268,6 +269,15 @@ pub struct Forecast {
     pub observed_beyond_linear_limit: Vec<Vec<bool>>,
     /// The same under the optimal policy.
     pub optimal_beyond_linear_limit: Vec<Vec<bool>>,
+    /// Per time (as `observed_peak_to_peak_mm`): whether the time is at or
+    /// past the first pass at which a band reached its linear limit under
+    /// the observed speeds (`time_to_limit.observed.linear_model_passes`,
+    /// the same with or without a limit), so that the depth is an
+    /// extrapolation outside the linear model (all false without a wheel
+    /// load).
+    pub observed_depth_outside_linear_model: Vec<bool>,
+    /// The same under the optimal policy.
+    pub optimal_depth_outside_linear_model: Vec<bool>,
     /// Why the linear limits are null (the model has no wheel load).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub linear_limit_reason: Option<String>,
@@ -313,7 +323,8 @@ pub enum LimitReport {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FirstBand {
     /// Under the observed speeds (nominal mm); `None` if none within the
-    /// horizon.
+    /// horizon, or where the crossing is outside the linear model
+    /// (`observed.status` `"beyond_linear_limit"`).
     pub observed_nominal_mm: Option<f64>,
     /// Under the optimal policy.
     pub optimal_nominal_mm: Option<f64>,
@@ -323,12 +334,29 @@ pub struct FirstBand {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CrossingReport {
     /// Passes until the limit (0 if already reached); `None` if not within
-    /// the horizon.
+    /// the horizon, or where the forecast passes a band's linear limit
+    /// first (`status` `"beyond_linear_limit"`: the time is outside the
+    /// model, not a number).
     pub passes: Option<f64>,
     /// The same in days of traffic.
     pub days: Option<f64>,
     /// Why `passes` is 0 or `None`.
     pub note: Option<String>,
+    /// `"within_linear_model"` (the limit is reached before any band's
+    /// linear limit), `"beyond_linear_limit"` (a band reaches its linear
+    /// limit first, or is beyond it now: `passes` and `days` null),
+    /// `"already"` (the measured profile is at the limit),
+    /// `"not_within_horizon"`, or `"linear_limit_unknown"` (the model has
+    /// no wheel load: `passes` is the linear forecast's, unchecked).
+    pub status: &'static str,
+    /// Real passes until the forecast first reaches a band's linear limit,
+    /// where the linear model ends (0: beyond it now); `None` where no band
+    /// reaches it within the horizon or the model has no wheel load.
+    pub linear_model_passes: Option<f64>,
+    /// The same in days of traffic.
+    pub linear_model_days: Option<f64>,
+    /// The band (nominal mm) that reaches its linear limit first.
+    pub linear_limit_band_mm: Option<f64>,
 }
 
 /// The time to the limit.
@@ -384,6 +412,10 @@ pub(super) struct CurveState {
     pub lines: Option<(LineGrowth, LineGrowth, (f64, f64))>,
     /// Wheel passes per day.
     pub passes_per_day: f64,
+    /// Where the linear model ends: observed speeds, optimal policy.
+    pub ends: (LinearModel, LinearModel),
+    /// The horizon searched, days.
+    pub horizon_days: f64,
 }
 
 /// A site assessment: growth under constant, observed and optimal speeds
