@@ -44,25 +44,20 @@ fn example_site_end_to_end() {
         serde_json::from_str(&std::fs::read_to_string(out.path().join("site.json")).unwrap())
             .unwrap();
     // With --out-dir stdout carries a short summary (issue 15: not the
-    // 41 KB JSON): the files written and the time to the limit in whole
-    // days with thousands separators, as in the JSON.
+    // 41 KB JSON): the files written and the time to the limit. The
+    // example's model has Table 1's wheel load, and its profile is already
+    // beyond the linear limit (issue 24): the time to the limit is outside
+    // the model, no number of days (tests/site_limit.rs checks the numbers).
     let summary = String::from_utf8_lossy(&run.stdout);
     assert!(summary.len() < 2000, "{summary}");
     assert!(
         summary.contains("site.json") && summary.contains("report.md"),
         "{summary}"
     );
-    let days = v["time_to_limit"]["observed"]["days"].as_f64().unwrap();
-    let whole = format!("{:.0}", days);
-    let grouped = format!(
-        "{},{} days",
-        &whole[..whole.len() - 3],
-        &whole[whole.len() - 3..]
-    );
-    assert!(summary.contains(&grouped), "{grouped:?} not in {summary}");
-    // The report rounds for reading: the days whole with separators.
+    assert!(v["time_to_limit"]["observed"]["days"].is_null());
+    assert!(summary.contains("outside the linear model"), "{summary}");
     let report = std::fs::read_to_string(out.path().join("report.md")).unwrap();
-    assert!(report.contains(&grouped.replace(" days", "")), "{report}");
+    assert!(report.contains("| observed | outside the model | outside the model |"), "{report}");
     // Without --out-dir, stdout carries the same JSON as site.json.
     let json_run = bin().args(["site", "--site", SITE]).output().unwrap();
     assert!(json_run.status.success());
@@ -175,20 +170,14 @@ fn example_site_end_to_end() {
         "{rise} vs {r_peak}"
     );
 
-    // Time to the 0.05 mm depth limit: the optimal policy takes at least as
-    // long, and the depth series brackets the limit at the observed time.
+    // Time to the 0.05 mm depth limit: outside the model under both (the
+    // 63 and 80 mm bands are beyond their linear limits now); the linear
+    // computation's days are checked in tests/site_limit.rs.
     let t = &v["time_to_limit"];
-    let d_obs = t["observed"]["days"].as_f64().unwrap();
-    let d_opt = t["optimal"]["days"].as_f64().unwrap();
-    assert!(d_opt >= d_obs, "{d_opt} < {d_obs}");
-    let k = times
-        .iter()
-        .position(|x| x.as_f64().unwrap() == d_obs)
-        .unwrap();
-    let depth = v["forecast"]["observed_peak_to_peak_mm"][k]
-        .as_f64()
-        .unwrap();
-    assert!((0.05..0.05 * 1.001).contains(&depth), "{depth}");
+    for speeds in ["observed", "optimal"] {
+        assert_eq!(t[speeds]["status"], "beyond_linear_limit");
+        assert_eq!(t[speeds]["linear_model_passes"], 0.0);
+    }
     let png = std::fs::read(out.path().join("site.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }
@@ -230,9 +219,22 @@ fn limit_spectrum_and_flags_override_the_site_file() {
     let lo = s.iter().copied().fold(f64::INFINITY, f64::min) / mean;
     let hi = s.iter().copied().fold(0.0, f64::max) / mean;
     let limit = Path::new(DIR).join("limit.csv");
+    // The linear forecast's numbers: the example model without its wheel
+    // load (the linear limit unknown, as before issue 24; with it the
+    // profile is beyond the linear limit and no time is given).
+    let tmp = tempfile::tempdir().unwrap();
+    let model = tmp.path().join("model.toml");
+    let text = std::fs::read_to_string(Path::new(DIR).join("model.toml")).unwrap();
+    let without: String = text
+        .lines()
+        .filter(|l| !l.starts_with("wheel_load"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_ne!(without, text);
+    std::fs::write(&model, without).unwrap();
     let run = bin()
         .args(["site", "--model"])
-        .arg(Path::new(DIR).join("model.toml"))
+        .arg(&model)
         .arg("--speeds-log")
         .arg(Path::new(DIR).join("speeds.csv"))
         .arg("--roughness")
@@ -255,6 +257,7 @@ fn limit_spectrum_and_flags_override_the_site_file() {
     let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let t = &v["time_to_limit"];
     assert_eq!(t["limit"]["kind"], "spectrum");
+    assert_eq!(t["observed"]["status"], "linear_limit_unknown");
     // The first band to exceed its limit under the observed speeds is one
     // with growth (the 63 mm band holds the initial corrugation).
     let first = t["first_band"]["observed_nominal_mm"].as_f64().unwrap();

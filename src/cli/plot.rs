@@ -753,6 +753,32 @@ pub(crate) fn render_svg(width: u32, height: u32, panels: &[Panel]) -> Result<St
     Ok(s)
 }
 
+/// Renders panels side by side with a [`Figure`] as the last, rightmost
+/// panel (drawn as [`Chart`] draws it: its log10 axis, dashes and note), to
+/// PNG bytes. Used by `site` (its depth figure).
+pub(crate) fn render_png_with_figure(
+    width: u32,
+    height: u32,
+    panels: &[Panel],
+    figure: &Figure,
+) -> Result<Vec<u8>> {
+    register_font();
+    let mut buf = vec![255u8; (width * height * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let areas = root.split_evenly((1, panels.len() + 1));
+        for (area, panel) in areas.iter().zip(panels) {
+            draw_panel(area, panel)?;
+        }
+        if let Some(last) = areas.last() {
+            Chart(figure).draw(last)?;
+        }
+        root.present().map_err(plot_error)?;
+    }
+    encode_png(&buf, width, height)
+}
+
 /// The format of a plot file, picked by its extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum PlotFormat {

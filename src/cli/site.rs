@@ -22,7 +22,7 @@ use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, emit, read_text, to_json, with_flags};
 use super::optimize::{describe, estimated_seconds, json_only, parse_range, spinner};
 use super::output::Outputs;
-use super::plot::{Panel, Series, render_png};
+use super::plot::{Panel, Series, render_png, render_png_with_figure};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
 #[derive(Debug, ClapArgs)]
@@ -275,7 +275,12 @@ pub fn run(args: Args) -> Result<()> {
     };
     outputs.set(json, text);
     outputs.set(report, report_md(&assessment));
-    outputs.set(png, render_png(1800, 560, &plot_panels(&assessment))?);
+    let panels = plot_panels(&assessment);
+    let plot = match assessment.depth_figure() {
+        Some(fig) => render_png_with_figure(1800, 560, &panels, &fig)?,
+        None => render_png(1800, 560, &panels)?,
+    };
+    outputs.set(png, plot);
     outputs.commit()?;
     let dir = args.out_dir.as_deref().unwrap_or(Path::new("."));
     emit(&summary(&assessment, dir), None)
@@ -285,6 +290,7 @@ const RED: (u8, u8, u8) = (200, 30, 30);
 const BLUE: (u8, u8, u8) = (30, 90, 200);
 const BLACK: (u8, u8, u8) = (0, 0, 0);
 const ORANGE: (u8, u8, u8) = (230, 140, 0);
+const GREEN: (u8, u8, u8) = (40, 150, 40);
 
 /// Growth per 1000 passes against wavelength (20 mm to 200 mm).
 fn growth_panel(a: &SiteAssessment) -> Panel {
@@ -332,8 +338,38 @@ fn limit_series(f: &corrugation::site::Forecast, xs: &[f64]) -> Option<Series> {
     })
 }
 
-/// The panels of site.png: growth per pass, and with a profile the
-/// spectrum now and at the last forecast time, and the depth over time.
+/// A limit spectrum's band levels on the spectrum panel, where it is the
+/// limit.
+fn limit_spectrum_series(
+    a: &SiteAssessment,
+    f: &corrugation::site::Forecast,
+    xs: &[f64],
+) -> Option<Series> {
+    let Some(LimitReport::Spectrum { bands, .. }) = a.time_to_limit.as_ref().map(|t| &t.limit)
+    else {
+        return None;
+    };
+    let points: Vec<(f64, f64)> = xs
+        .iter()
+        .zip(&f.bands)
+        .filter_map(|(&x, b)| {
+            bands
+                .iter()
+                .find(|l| l.nominal_mm == b.nominal_mm)
+                .map(|l| (x, l.level_db))
+        })
+        .collect();
+    (!points.is_empty()).then(|| Series {
+        label: "limit spectrum".into(),
+        points,
+        color: GREEN,
+    })
+}
+
+/// The panels of site.png but the last: growth per pass, and with a profile
+/// the spectrum now and at the last forecast time (with the limit spectrum
+/// and the linear limit); the depth over time is the assessment's
+/// `depth_figure` (log10 axis), drawn beside them.
 fn plot_panels(a: &SiteAssessment) -> Vec<Panel> {
     let mut panels = vec![growth_panel(a)];
     let Some(f) = &a.forecast else {
@@ -366,43 +402,8 @@ fn plot_panels(a: &SiteAssessment) -> Vec<Panel> {
         ]
         .into_iter()
         .chain(limit_series(f, &xs))
+        .chain(limit_spectrum_series(a, f, &xs))
         .collect(),
-        bars: vec![],
-        y_range: None,
-    });
-    let dd: Vec<f64> = (0..=60).map(|k| last_day * 1.5 * k as f64 / 60.0).collect();
-    let Some(depth) = a.depth_mm(&dd) else {
-        return panels;
-    };
-    let curve = |v: &[f64]| dd.iter().copied().zip(v.iter().copied()).collect();
-    let mut series = vec![
-        Series {
-            label: "observed speeds".into(),
-            points: curve(&depth.observed_mm),
-            color: RED,
-        },
-        Series {
-            label: "optimal policy".into(),
-            points: curve(&depth.optimal_mm),
-            color: BLUE,
-        },
-    ];
-    if let Some(LimitReport::Depth {
-        peak_to_peak_mm: d, ..
-    }) = a.time_to_limit.as_ref().map(|t| &t.limit)
-    {
-        series.push(Series {
-            label: format!("limit {d} mm"),
-            points: vec![(0.0, *d), (dd[dd.len() - 1], *d)],
-            color: BLACK,
-        });
-    }
-    let [lo, hi] = f.profile.depth_band_mm;
-    panels.push(Panel {
-        title: format!("peak-to-peak depth, {lo}-{hi} mm band"),
-        x_label: "days".into(),
-        y_label: "depth, mm".into(),
-        series,
         bars: vec![],
         y_range: None,
     });
@@ -540,18 +541,37 @@ fn limit_md(a: &SiteAssessment, s: &mut String) {
     };
     s.push_str("## Time to the limit\n\n");
     s.push_str(&format!(
-        "Limit: {}.\n\n| speeds | passes | days | note |\n|---|---|---|---|\n",
+        "Limit: {}.\n\n| speeds | passes | days | linear model ends (days) | note |\n|---|---|---|---|---|\n",
         limit_sentence(&t.limit)
     ));
     for (name, c) in [("observed", &t.observed), ("optimal", &t.optimal)] {
+        let outside = c.status == "beyond_linear_limit";
+        let cell = |v: Option<f64>| {
+            if outside {
+                "outside the model".to_string()
+            } else {
+                whole(v)
+            }
+        };
+        let end = match (c.linear_model_days, c.linear_limit_band_mm) {
+            (Some(d), Some(b)) => format!("{} ({b} mm band)", whole(Some(d))),
+            _ if c.status == "linear_limit_unknown" => "unknown (no wheel_load)".into(),
+            _ => "not within the horizon".into(),
+        };
         s.push_str(&format!(
-            "| {name} | {} | {} | {} |\n",
-            whole(c.passes),
-            whole(c.days),
+            "| {name} | {} | {} | {end} | {} |\n",
+            cell(c.passes),
+            cell(c.days),
             c.note.as_deref().unwrap_or("")
         ));
     }
     s.push('\n');
+    if [&t.observed, &t.optimal]
+        .iter()
+        .any(|c| c.status == "beyond_linear_limit")
+    {
+        s.push_str("\"outside the model\": the forecast reaches a band's linear limit (its contact force touches zero) before the limit, so the linear model gives no time to the limit; the depth past that point (dashed in `site.png`) is an extrapolation.\n\n");
+    }
 }
 
 /// The band levels over time, if a profile was given.
@@ -606,9 +626,29 @@ fn forecast_md(a: &SiteAssessment, s: &mut String) {
         });
     }
     s.push('\n');
+    depth_md(f, s);
     if known {
         s.push_str("\"linear limit\": the band level (dB re 1 um rms; a sine's amplitude is sqrt 2 times its rms) at which the linearised contact force of a sine at the band's centre touches zero at some speed of the observed central 99 %. Levels marked (outside) are at or beyond it: there the forecast is outside the linear model.\n\n");
     }
+}
+
+/// The peak-to-peak depth of the depth band at the forecast times, marked
+/// where it is outside the linear model.
+fn depth_md(f: &corrugation::site::Forecast, s: &mut String) {
+    let [lo, hi] = f.profile.depth_band_mm;
+    let mark = |outside: bool| if outside { " (outside)" } else { "" };
+    s.push_str(&format!("Peak-to-peak depth of the {lo}-{hi} mm band, mm:"));
+    for (t, d) in f.times_days.iter().enumerate() {
+        s.push_str(&format!(
+            " {d:.0} d: observed {}{}, optimal {}{};",
+            sig3(Some(f.observed_peak_to_peak_mm[t])),
+            mark(f.observed_depth_outside_linear_model[t]),
+            sig3(Some(f.optimal_peak_to_peak_mm[t])),
+            mark(f.optimal_depth_outside_linear_model[t])
+        ));
+    }
+    s.pop();
+    s.push_str(".\n\n");
 }
 
 /// The rows left out and where the policy limits come from.

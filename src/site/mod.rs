@@ -205,6 +205,7 @@ pub fn first_crossing(metric: &dyn Fn(f64) -> f64, limit: f64, horizon: f64) -> 
 mod assess;
 mod dynamics;
 mod estimate;
+mod figure;
 mod file;
 mod forecast;
 mod report;
