@@ -138,12 +138,12 @@ fn sine_site(amplitude: f64, limit: f64, wheel_load: Option<f64>) -> Result<Site
 
 #[test]
 fn a_forecast_below_the_linear_limit_keeps_its_number() {
-    // A 10 nm sine under depth limits from 0.1 um to 3 um peak to peak: the
+    // A 10 nm sine under depth limits from 0.3 um to 30 um peak to peak: the
     // linear computation (no wheel load) gives its crossing; with the wheel
     // load the crossing keeps exactly that number where it comes before the
     // first band's linear limit, and is outside the model (null) where not.
     let (mut within, mut beyond) = (0, 0);
-    for limit_um in [0.1, 0.3, 1.0, 3.0] {
+    for limit_um in [0.3, 3.0, 10.0, 30.0] {
         let plain = sine_site(1e-8, limit_um * 1e-6, None).unwrap();
         let checked = sine_site(1e-8, limit_um * 1e-6, Some(66e3)).unwrap();
         let (p, c) = (
@@ -167,8 +167,9 @@ fn a_forecast_below_the_linear_limit_keeps_its_number() {
             assert_eq!((c.passes, c.days), (None, None));
         }
     }
-    // The linear limit here (the 80 mm band) is a sine of about 0.23 um
-    // amplitude: 0.46 um peak to peak, between the limits.
+    // The linear limit here (of the 80 mm band, at its centre 79.4 mm, off
+    // the resonance of these narrow speeds) is a sine of 4.14 um amplitude:
+    // 8.3 um peak to peak, between the limits.
     assert!(within >= 1 && beyond >= 1, "{within} within, {beyond} beyond");
 }
 
