@@ -57,7 +57,10 @@ fn example_site_end_to_end() {
     assert!(v["time_to_limit"]["observed"]["days"].is_null());
     assert!(summary.contains("outside the linear model"), "{summary}");
     let report = std::fs::read_to_string(out.path().join("report.md")).unwrap();
-    assert!(report.contains("| observed | outside the model | outside the model |"), "{report}");
+    assert!(
+        report.contains("| observed | outside the model | outside the model |"),
+        "{report}"
+    );
     // Without --out-dir, stdout carries the same JSON as site.json.
     let json_run = bin().args(["site", "--site", SITE]).output().unwrap();
     assert!(json_run.status.success());

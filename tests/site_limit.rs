@@ -90,7 +90,12 @@ fn the_readme_example_gives_no_days_past_the_linear_limit() {
         assert_eq!(c["status"], "beyond_linear_limit", "{c}");
         assert!(c["passes"].is_null() && c["days"].is_null(), "{c}");
         assert_eq!(c["linear_model_passes"], 0.0);
-        assert!(c["note"].as_str().unwrap().contains("outside the linear model"));
+        assert!(
+            c["note"]
+                .as_str()
+                .unwrap()
+                .contains("outside the linear model")
+        );
     }
     assert_eq!(v["time_to_limit"]["observed"]["linear_limit_band_mm"], 80.0);
     // Every forecast depth is flagged outside the linear model.
@@ -170,7 +175,10 @@ fn a_forecast_below_the_linear_limit_keeps_its_number() {
     // The linear limit here (of the 80 mm band, at its centre 79.4 mm, off
     // the resonance of these narrow speeds) is a sine of 4.14 um amplitude:
     // 8.3 um peak to peak, between the limits.
-    assert!(within >= 1 && beyond >= 1, "{within} within, {beyond} beyond");
+    assert!(
+        within >= 1 && beyond >= 1,
+        "{within} within, {beyond} beyond"
+    );
 }
 
 #[test]

@@ -63,7 +63,8 @@ impl SiteAssessment {
         }) = self.time_to_limit.as_ref().map(|t| &t.limit)
         {
             let label = format!("limit {d} mm");
-            fig.curves.push(level(label, *d, span, CurveStyle::Line, LIMIT));
+            fig.curves
+                .push(level(label, *d, span, CurveStyle::Line, LIMIT));
         }
         let linear = f
             .bands

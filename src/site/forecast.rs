@@ -290,16 +290,14 @@ fn crossing_report(c: Crossing, passes_per_day: f64, lm: LinearModel) -> Crossin
         LinearModel::EndsAfter { passes, band_mm } => (Some(passes), Some(band_mm)),
         _ => (None, None),
     };
-    let report = |passes: Option<f64>, status: &'static str, note: Option<String>| {
-        CrossingReport {
-            passes,
-            days: passes.map(|n| n / passes_per_day),
-            note,
-            status,
-            linear_model_passes: lm_passes,
-            linear_model_days: lm_passes.map(|n| n / passes_per_day),
-            linear_limit_band_mm: lm_band,
-        }
+    let report = |passes: Option<f64>, status: &'static str, note: Option<String>| CrossingReport {
+        passes,
+        days: passes.map(|n| n / passes_per_day),
+        note,
+        status,
+        linear_model_passes: lm_passes,
+        linear_model_days: lm_passes.map(|n| n / passes_per_day),
+        linear_limit_band_mm: lm_band,
     };
     let (m, band) = (lm_passes.unwrap_or(f64::INFINITY), lm_band.unwrap_or(0.0));
     match c {
@@ -308,14 +306,16 @@ fn crossing_report(c: Crossing, passes_per_day: f64, lm: LinearModel) -> Crossin
             ALREADY,
             Some("already at or beyond the limit".into()),
         ),
-        Crossing::After(n) if m <= n => report(
-            None,
-            BEYOND,
-            Some(outside_note(m, band, passes_per_day)),
-        ),
+        Crossing::After(n) if m <= n => {
+            report(None, BEYOND, Some(outside_note(m, band, passes_per_day)))
+        }
         Crossing::After(n) => report(
             Some(n),
-            if lm == LinearModel::Unknown { UNKNOWN } else { WITHIN },
+            if lm == LinearModel::Unknown {
+                UNKNOWN
+            } else {
+                WITHIN
+            },
             None,
         ),
         Crossing::NotWithin(h) if m <= h => report(
@@ -568,31 +568,12 @@ pub(super) fn forecast(
             .map(|d| g.depth(dlo, dhi, d * ppd) * 1e3)
             .collect()
     };
-    let outside = |lm: LinearModel| -> Vec<bool> {
-        days.iter().map(|d| lm.outside(d * ppd)).collect()
-    };
-    let beyond = |levels: &[Vec<f64>], optimal: bool| -> Vec<Vec<bool>> {
-        levels
-            .iter()
-            .map(|row| {
-                row.iter()
-                    .zip(&bands)
-                    .map(|(&l, b)| {
-                        let lim = if optimal {
-                            b.optimal_linear_limit_db
-                        } else {
-                            b.linear_limit_db
-                        };
-                        lim.is_some_and(|lim| l >= lim)
-                    })
-                    .collect()
-            })
-            .collect()
-    };
+    let outside =
+        |lm: LinearModel| -> Vec<bool> { days.iter().map(|d| lm.outside(d * ppd)).collect() };
     let (observed_db, optimal_db) = (levels(&obs), levels(&opt));
     let forecast = Forecast {
-        observed_beyond_linear_limit: beyond(&observed_db, false),
-        optimal_beyond_linear_limit: beyond(&optimal_db, true),
+        observed_beyond_linear_limit: beyond(&observed_db, &bands, false),
+        optimal_beyond_linear_limit: beyond(&optimal_db, &bands, true),
         observed_depth_outside_linear_model: outside(ends.0),
         optimal_depth_outside_linear_model: outside(ends.1),
         linear_limit_reason: (!rates.has_wheel_load)
@@ -614,6 +595,45 @@ pub(super) fn forecast(
         times_days: days.clone(),
         method: METHOD,
     };
+    forecast_notes(inputs, plan, rates, ttl.as_ref(), notes);
+    Forecasted {
+        forecast,
+        time_to_limit: ttl,
+        lines: (obs, opt, (dlo, dhi)),
+        ends,
+    }
+}
+
+/// Per time and band of `levels`: whether the level is at or beyond the
+/// band's linear limit (the observed speeds', or the optimal policy's).
+fn beyond(levels: &[Vec<f64>], bands: &[BandForecast], optimal: bool) -> Vec<Vec<bool>> {
+    levels
+        .iter()
+        .map(|row| {
+            row.iter()
+                .zip(bands)
+                .map(|(&l, b)| {
+                    let lim = if optimal {
+                        b.optimal_linear_limit_db
+                    } else {
+                        b.linear_limit_db
+                    };
+                    lim.is_some_and(|lim| l >= lim)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The notes of the forecast: the contact filter, and a time to the limit
+/// outside the linear model.
+fn forecast_notes(
+    inputs: &SiteInputs,
+    plan: &Plan,
+    rates: &Rates,
+    ttl: Option<&TimeToLimit>,
+    notes: &mut Vec<String>,
+) {
     let contact = inputs.contact_length_m;
     if rates.filtered {
         notes.push(format!(
@@ -626,15 +646,7 @@ pub(super) fn forecast(
             2.0 * report_mm(contact)
         ));
     }
-    if ttl.as_ref().is_some_and(|t| {
-        t.observed.status == BEYOND || t.optimal.status == BEYOND
-    }) {
+    if ttl.is_some_and(|t| t.observed.status == BEYOND || t.optimal.status == BEYOND) {
         notes.push(LIMIT_OUTSIDE_NOTE.into());
-    }
-    Forecasted {
-        forecast,
-        time_to_limit: ttl,
-        lines: (obs, opt, (dlo, dhi)),
-        ends,
     }
 }
