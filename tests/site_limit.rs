@@ -202,18 +202,25 @@ fn the_track_example_stays_below_its_linear_limit_and_keeps_its_days() {
         assert_eq!(c.days, Some(n / ppd));
     }
     // Its depth figure: solid curves only (no extrapolation), the limit
-    // line, the linear limit line, on a log axis holding both.
+    // line and the linear limit line (its critical band's 2 Z_lim, above
+    // the depth curves) on a log axis holding both.
     let fig = a.depth_figure().unwrap();
     assert!(fig.curves.iter().all(|c| !c.label.contains("outside")));
     let Scale::Log10(axis) = fig.y_scale else {
         panic!("a log axis");
     };
+    let (bottom, top) = (10f64.powi(axis.lo), 10f64.powi(axis.hi));
     let lin = fig
         .curves
         .iter()
         .find(|c| c.label.starts_with("linear limit"))
         .unwrap();
-    assert!(10f64.powi(axis.lo) <= lin.y[0] && lin.y[0] <= 0.05);
+    assert!(
+        bottom <= 0.05 && 0.05 < lin.y[0] && lin.y[0] <= top,
+        "{lin:?}"
+    );
+    let observed = fig.curve("observed speeds").unwrap();
+    assert!(observed.y.iter().all(|&d| d < lin.y[0]));
 }
 
 #[test]
@@ -227,16 +234,24 @@ fn the_depth_figure_shows_the_limit_and_the_linear_limit_on_a_log_axis() {
     let limit = fig.curve("limit 0.05 mm").unwrap();
     assert!(bottom < 0.05 && 0.05 < top);
     assert_eq!(limit.y, vec![0.05, 0.05]);
-    // The linear limit as a depth: twice the least linear-limit amplitude
-    // of the bands of the 10-100 mm depth band (here the 80 mm band's),
-    // in mm, visible on the axis, two decades below the limit.
+    // The linear limit as a depth: twice the linear-limit amplitude of the
+    // band of the 10-100 mm depth band furthest past its linear limit at
+    // the last forecast time (the 80 mm band, 0.227 um), in mm, visible on
+    // the axis, two decades below the limit.
     let f = a.forecast.as_ref().unwrap();
-    let least = f
+    let last = f.observed_db.last().unwrap();
+    let (_, least, band) = f
         .bands
         .iter()
-        .filter(|b| (0.01..=0.1).contains(&b.centre_m))
-        .filter_map(|b| b.linear_limit_amplitude_m)
-        .fold(f64::INFINITY, f64::min);
+        .zip(last)
+        .filter(|(b, _)| (0.01..=0.1).contains(&b.centre_m))
+        .map(|(b, l)| {
+            let excess = l - b.linear_limit_db.unwrap();
+            (excess, b.linear_limit_amplitude_m.unwrap(), b.nominal_mm)
+        })
+        .max_by(|x, y| x.0.total_cmp(&y.0))
+        .unwrap();
+    assert_eq!(band, 80.0);
     let lin = fig
         .curves
         .iter()

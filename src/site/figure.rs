@@ -33,8 +33,10 @@ impl SiteAssessment {
     /// solid within it, dashed past it (labelled an extrapolation, outside
     /// the model). A depth limit is drawn as a line, and so is the linear
     /// limit as a depth: 2 Z_lim, the peak-to-peak of a sine at the linear
-    /// limit amplitude Z_lim, the least over the bands of the depth band
-    /// under the observed speeds. `None` without a profile.
+    /// limit amplitude Z_lim of the critical band of the depth band under
+    /// the observed speeds (the one whose level at the last forecast time is
+    /// highest above, or least below, its linear limit). `None` without a
+    /// profile.
     pub fn depth_figure(&self) -> Option<Figure> {
         let f = self.forecast.as_ref()?;
         let c = &self.curves;
@@ -66,12 +68,7 @@ impl SiteAssessment {
             fig.curves
                 .push(level(label, *d, span, CurveStyle::Line, LIMIT));
         }
-        let linear = f
-            .bands
-            .iter()
-            .filter(|b| b.centre_m >= *lo && b.centre_m <= *hi)
-            .filter_map(|b| b.linear_limit_amplitude_m.map(|z| (2e3 * z, b.nominal_mm)))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let linear = critical_band(f, (*lo, *hi));
         if let Some((d, band)) = linear {
             let label = format!("linear limit 2 Z_lim {d:.2e} mm ({band} mm band)");
             fig.curves
@@ -84,6 +81,24 @@ impl SiteAssessment {
         });
         Some(fig)
     }
+}
+
+/// The critical band of the depth band [`lo`, `hi`] (m): the greatest
+/// observed level at the last forecast time less the band's linear limit
+/// (dB); its 2 Z_lim (mm) and nominal wavelength (mm). `None` without
+/// linear limits.
+fn critical_band(f: &super::Forecast, (lo, hi): (f64, f64)) -> Option<(f64, f64)> {
+    let last = f.observed_db.last()?;
+    f.bands
+        .iter()
+        .zip(last)
+        .filter(|(b, _)| b.centre_m >= lo && b.centre_m <= hi)
+        .filter_map(|(b, l)| {
+            let (z, db) = (b.linear_limit_amplitude_m?, b.linear_limit_db?);
+            Some((l - db, 2e3 * z, b.nominal_mm))
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, d, band)| (d, band))
 }
 
 /// The depth curve of one set of speeds, split at the end of its linear
