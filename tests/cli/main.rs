@@ -22,4 +22,5 @@ mod physical_cli;
 mod receptance_cli;
 mod simulate_cli;
 mod site_cli;
+mod site_limit;
 mod track_commands;
