@@ -66,13 +66,19 @@ pub fn internal(message: &str) -> PyErr {
 }
 
 /// Reads a text file: `FileNotFoundError` naming it if it is missing,
-/// `OSError` if it cannot be read.
+/// `OSError` if it cannot be read (the command line's reader,
+/// `corrugation::files::read_input`: regular files only, with a size cap).
 pub fn read_text(path: &Path) -> Result<String, PyErr> {
-    std::fs::read_to_string(path).map_err(|e| {
-        let msg = format!("{}: cannot read file: {e}", path.display());
-        match e.kind() {
-            std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
-            _ => PyOSError::new_err(msg),
-        }
-    })
+    corrugation::files::read_input(path)
+        .and_then(|b| {
+            String::from_utf8(b)
+                .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()))
+        })
+        .map_err(|e| {
+            let msg = format!("{}: cannot read file: {e}", path.display());
+            match e.kind() {
+                std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
+                _ => PyOSError::new_err(msg),
+            }
+        })
 }

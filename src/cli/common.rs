@@ -18,9 +18,19 @@ pub enum Format {
     Toml,
 }
 
-/// Reads a whole text file, naming it in the error.
+/// Reads a whole text file, naming it in the error: the one reader of every
+/// input of every command ([`corrugation::files::read_input`]: regular
+/// files only, at most [`corrugation::files::MAX_INPUT_BYTES`]).
 pub fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read file", path.display()))
+    let bytes = corrugation::files::read_input(path)
+        .with_context(|| format!("{}: cannot read file", path.display()))?;
+    String::from_utf8(bytes).map_err(|e| {
+        anyhow!(
+            "{}: cannot read file: not UTF-8 text (byte {})",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
 }
 
 /// Loads and validates a model TOML of either form (`[[mode]]` or the

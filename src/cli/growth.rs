@@ -144,10 +144,13 @@ pub struct SourceArgs {
     /// or `none`; overrides the file's `contact_filter`.
     #[arg(long, value_enum)]
     pub contact_filter: Option<FilterArg>,
-    /// Lowest mean-speed frequency searched with a track, Hz (default 20).
+    /// Lowest mean-speed frequency searched with a track, Hz (default 20;
+    /// with a measured receptance, its lowest frequency over the lowest
+    /// speed ratio).
     #[arg(long, allow_negative_numbers = true)]
     pub fmin: Option<f64>,
-    /// Highest mean-speed frequency searched with a track, Hz (default 3000).
+    /// Highest mean-speed frequency searched with a track, Hz (default 3000;
+    /// with a measured receptance, its highest over the highest ratio).
     #[arg(long, allow_negative_numbers = true)]
     pub fmax: Option<f64>,
 }
@@ -388,9 +391,10 @@ fn run_track(args: &Args, path: &Path) -> Result<()> {
     }
     let slot = outputs.optional("--out", args.out.as_deref())?;
     let mut d = track_growth::load(path, args.source.contact_filter)?;
-    let band = track_growth::band(args.source.fmin, args.source.fmax)?;
     let file_speed = d.transfer.mean_speed();
     let chosen = choose(args, file_speed)?;
+    let support = track_growth::support_of(std::slice::from_ref(&chosen.dist));
+    let band = track_growth::band_for(&d, args.source.fmin, args.source.fmax, support)?;
     let mut request = GrowthRequest::named(args.dist.dist_name().name());
     if let Some(mean) = chosen.observed_mean_speed {
         d.transfer = d
@@ -527,7 +531,6 @@ fn run_sweep_track(args: &SweepArgs, path: &Path, measure: SpreadMeasure, max: f
     outputs.input("--physical", path);
     let slot = outputs.optional("--out", args.out.as_deref())?;
     let d = track_growth::load(path, args.source.contact_filter)?;
-    let band = track_growth::band(args.source.fmin, args.source.fmax)?;
     let mut dists = vec![SpeedDistribution::Constant];
     for k in 1..args.points {
         let v = max * k as f64 / (args.points - 1) as f64;
@@ -541,6 +544,8 @@ fn run_sweep_track(args: &SweepArgs, path: &Path, measure: SpreadMeasure, max: f
                 .map_err(|e| anyhow!("--{e}"))?,
         );
     }
+    let support = track_growth::support_of(&dists);
+    let band = track_growth::band_for(&d, args.source.fmin, args.source.fmax, support)?;
     let doc =
         track_sweep_report(&d, &dists, &band).map_err(|e| anyhow!("{}: {e}", path.display()))?;
     deliver(outputs, slot, to_json(&doc)?)

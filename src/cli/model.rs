@@ -50,11 +50,12 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// With `--physical` and a `[track]`: the lowest frequency of the fit,
-    /// Hz (the wheel's temporal frequency; default 20).
+    /// Hz (the wheel's temporal frequency; default 20, or a measured
+    /// receptance's lowest frequency).
     #[arg(long, value_name = "HZ")]
     pub fmin: Option<f64>,
     /// With `--physical` and a `[track]`: the highest frequency of the fit,
-    /// Hz (default 3000).
+    /// Hz (default 3000, or a measured receptance's highest frequency).
     #[arg(long, value_name = "HZ")]
     pub fmax: Option<f64>,
     /// With `--physical` and a `[track]`: the largest order (poles) tried
@@ -66,7 +67,8 @@ pub struct Args {
     #[arg(long, value_name = "T")]
     pub tolerance: Option<f64>,
     /// With `--physical` and a `[track]`: samples of D, spaced
-    /// logarithmically over the band (default 400).
+    /// logarithmically over the band (default 400; with a measured
+    /// receptance spaced evenly in ln f, its own frequencies).
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,
 }
@@ -311,14 +313,13 @@ fn run_fit(
 ) -> Result<()> {
     use corrugation::fit::{FitOptions, fit_pass_dynamics};
     let d = super::track_growth::load(path, None)?;
-    let band = super::track_growth::band(args.fmin, args.fmax)?;
+    let (band, points) = super::track_growth::fit_band(&d, args.fmin, args.fmax, args.points)?;
     let defaults = FitOptions::default();
     let options = FitOptions {
         tolerance: args.tolerance.unwrap_or(defaults.tolerance),
         max_order: args.max_order.unwrap_or(defaults.max_order),
         ..defaults
     };
-    let points = args.points.unwrap_or(400);
     let start = std::time::Instant::now();
     let fit = fit_pass_dynamics(&d.transfer, [band.fmin_hz, band.fmax_hz], points, &options)
         .map_err(|e| {

@@ -73,7 +73,7 @@ pub struct Args {
     /// Physical parameters TOML with a `[track]` table (see
     /// examples/track-60e1-physical.toml): the policy on the pass transfer
     /// on receptances, no modes (band --fmin/--fmax, defaults 20 and 3000
-    /// Hz); a file with `[rail]` layers is derived to its modal model.
+    /// Hz, or a measured receptance's band over the speed ratios); a file with `[rail]` layers is derived to its modal model.
     #[arg(long, conflicts_with = "model")]
     pub physical: Option<PathBuf>,
     /// Contact filter with a track: `hertz` (the default) or `none`.
@@ -308,13 +308,38 @@ fn run_track(
     outputs.input("--physical", path);
     let out = outputs.optional("--out", args.out.as_deref())?;
     let d = track_growth::load(path, args.contact_filter)?;
-    let band = track_growth::band(fmin, fmax)?;
+    let band = track_growth::band_for(&d, fmin, fmax, policy_support(&d, limits, settings)?)?;
     let bar = spinner("optimising the speed policy on the track");
     let report = optimal_track_policy(&d, limits, settings, &band)
         .map_err(|e| with_flags(format!("{}: {e}", path.display()), POLICY_FLAGS));
     bar.finish_and_clear();
     let text = to_json(&report?)?;
     super::response::deliver(outputs, out, text)
+}
+
+/// The speed ratios the policy on a track needs receptances at: the range
+/// widened by the atoms' smearing (6 speed precisions, as the LP's table
+/// in `corrugation::optimize::track`), and the support of every
+/// conventional candidate it is compared with (the normal's reaches
+/// furthest).
+fn policy_support(
+    d: &corrugation::physical::track::TrackDerivation,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+) -> Result<(f64, f64)> {
+    let smear = 6.0 * settings.speed_precision;
+    let lp = (
+        (limits.min_ratio - smear).max(1e-3),
+        limits.max_ratio + smear,
+    );
+    let panel = 2.0 * d.transfer.grid_step() * limits.min_ratio;
+    let dists: Vec<_> = corrugation::optimize::candidates(limits, panel)
+        .map_err(|e| with_flags(e, POLICY_FLAGS))?
+        .iter()
+        .map(|c| c.as_driven())
+        .collect();
+    let (lo, hi) = track_growth::support_of(&dists);
+    Ok((lp.0.min(lo), lp.1.max(hi)))
 }
 
 /// The optimize plot: the policy's probabilities (left) and the log growth

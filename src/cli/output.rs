@@ -70,10 +70,15 @@ pub fn poll_interrupts() {
 /// polls) and a second one ends the process at once; any other run ends at
 /// once on the first, with [`INTERRUPTED_EXIT`] and nothing written. During
 /// the final commit of the outputs the signal is held until it is done.
+/// Signals within [`COALESCE_SECONDS`] of the last one counted are one.
 pub fn install_interrupt_handler() {
+    clock_start();
     // A handler can be installed once per process; a second call (tests
     // running several commands in one process) keeps the first.
     let _ = ctrlc::set_handler(|| {
+        if coalesced() {
+            return;
+        }
         let again = INTERRUPT.swap(true, Ordering::SeqCst);
         if COMMITTING.load(Ordering::SeqCst) {
             eprintln!("\ninterrupt received: finishing writing the outputs first");
@@ -92,6 +97,37 @@ pub fn install_interrupt_handler() {
             "\ninterrupt received: finishing the current step and saving (Ctrl-C again to stop at once)"
         );
     });
+}
+
+/// Signals that arrive within this many seconds of the last one counted are
+/// one interrupt: `timeout -s INT` and a terminal's Ctrl-C signal the
+/// process and its group, so that one keypress can arrive twice within
+/// microseconds.
+pub const COALESCE_SECONDS: f64 = 0.5;
+
+/// The time of the last signal counted, nanoseconds since [`clock_start`]
+/// plus one (0: none yet).
+static LAST_SIGNAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The origin of the handler's monotonic clock.
+fn clock_start() -> std::time::Instant {
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    *START.get_or_init(std::time::Instant::now)
+}
+
+/// Whether a signal arriving now repeats the last one counted (within
+/// [`COALESCE_SECONDS`]): such a signal is ignored. A signal counted is
+/// recorded as the last one.
+fn coalesced() -> bool {
+    let now = u64::try_from(clock_start().elapsed().as_nanos())
+        .unwrap_or(u64::MAX - 1)
+        .saturating_add(1);
+    let last = LAST_SIGNAL.load(Ordering::SeqCst);
+    if last != 0 && now.saturating_sub(last) < (COALESCE_SECONDS * 1e9) as u64 {
+        return true;
+    }
+    LAST_SIGNAL.store(now, Ordering::SeqCst);
+    false
 }
 
 /// The identity of a path for same-file checks: the canonical path where it
@@ -128,9 +164,10 @@ pub fn check_writable(flag: &str, path: &Path) -> Result<()> {
     if path.file_name().is_none() {
         bail!("{flag} {}: not a file path", path.display());
     }
-    if path.is_dir() {
-        bail!("{flag} {}: is a folder, not a file", path.display());
-    }
+    // Only regular files are written: a link is followed to its target,
+    // a device, FIFO, socket or folder refused (opening a FIFO to probe it
+    // would block).
+    let path = &target_of(flag, path)?;
     if path.exists() {
         std::fs::OpenOptions::new()
             .append(true)
@@ -161,6 +198,14 @@ pub fn check_writable(flag: &str, path: &Path) -> Result<()> {
     })?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
+}
+
+/// The file an output `path` of `flag` writes
+/// ([`corrugation::files::output_target`]: a symbolic link followed to its
+/// target; a device, FIFO, socket or folder refused, naming the path and
+/// its kind).
+pub fn target_of(flag: &str, path: &Path) -> Result<PathBuf> {
+    corrugation::files::output_target(path).map_err(|e| anyhow!("{flag} {}: {e}", path.display()))
 }
 
 /// An exclusive lock on a file for the length of a run: `.NAME.lock` beside
@@ -220,7 +265,25 @@ impl Lock {
                     return Ok(Lock { path });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                    // A lock is a small regular file: anything else there
+                    // (a FIFO would block the read) is refused.
+                    if let Ok(m) = std::fs::symlink_metadata(&path)
+                        && !m.file_type().is_file()
+                    {
+                        bail!(
+                            "{}: its lock file {} is {}, not a lock this program wrote; remove it",
+                            target.display(),
+                            path.display(),
+                            if m.file_type().is_symlink() {
+                                "a symbolic link"
+                            } else {
+                                corrugation::files::irregular_kind(&m).unwrap_or("a special file")
+                            }
+                        );
+                    }
+                    let holder = corrugation::files::read_input(&path)
+                        .map(|b| String::from_utf8_lossy(&b).into_owned())
+                        .unwrap_or_default();
                     let pid = holder.trim().parse::<u32>().ok();
                     if let Some(pid) = pid.filter(|&p| process_alive(p)) {
                         bail!(
@@ -320,7 +383,10 @@ impl Outputs {
     /// Declares an output: refuses a path already named by another output
     /// or an input, a folder or an unwritable place, and locks it.
     pub fn file(&mut self, flag: &str, path: &Path) -> Result<Slot> {
-        let id = identity(path);
+        // A symbolic link is written through: the link stays, its target is
+        // replaced (and locked, and checked against the inputs).
+        let target = target_of(flag, path)?;
+        let id = identity(&target);
         if let Some(other) = self.files.iter().find(|p| p.identity == id) {
             bail!(
                 "{flag} {} and {} {}: the same file; give each output its own path",
@@ -336,11 +402,11 @@ impl Outputs {
                 ipath.display()
             );
         }
-        check_writable(flag, path)?;
-        self.locks.push(Lock::acquire(path)?);
+        check_writable(flag, &target)?;
+        self.locks.push(Lock::acquire(&target)?);
         self.files.push(Pending {
             flag: flag.to_string(),
-            path: path.to_path_buf(),
+            path: target,
             identity: id,
             bytes: None,
         });

@@ -47,7 +47,7 @@ struct Stage {
 
 /// A stage saved by an interrupted run with the same version and settings.
 fn load_stage(path: &std::path::Path, stamp: &str) -> Option<PaperRun> {
-    let text = std::fs::read_to_string(path).ok()?;
+    let text = super::common::read_text(path).ok()?;
     let stage: Stage = serde_json::from_str(&text).ok()?;
     (stage.stamp == stamp).then_some(stage.run)
 }

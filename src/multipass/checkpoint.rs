@@ -276,7 +276,7 @@ impl Checkpoint {
 
     /// Reads the checkpoint at `path`; `None` where there is no file.
     pub fn load(path: &Path) -> Result<Option<Self>, CheckpointError> {
-        match std::fs::read(path) {
+        match crate::files::read_input(path) {
             Ok(bytes) => Self::from_bytes(&bytes).map(Some),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
             Err(error) => Err(CheckpointError::Io {

@@ -517,13 +517,25 @@ impl Columns {
             .collect()
     }
 
-    /// Row of the LP: E_j[ln|A(i omega; x)|] for each column.
-    fn row<T: crate::growth::receptance::LogGain>(&self, tf: &T, omega: f64) -> Vec<f64> {
+    /// Row of the LP: E_j[ln|A(i omega; x)|] for each column (omega the
+    /// mean-speed angular frequency, rad/s). Refused where a coefficient is
+    /// not finite (a receptance that overflows or is not defined at a wheel
+    /// frequency omega x), naming the frequency and the speed ratio: the LP
+    /// solver needs finite rows.
+    fn row<T: crate::growth::receptance::LogGain>(&self, tf: &T, omega: f64) -> Result<Vec<f64>> {
         let l: Vec<f64> = self.nodes.iter().map(|&x| tf.log_gain(omega, x)).collect();
-        self.weights
+        if let Some(k) = l.iter().position(|v| !v.is_finite()) {
+            return Err(not_finite_row(omega, self.nodes[k], l[k]));
+        }
+        let row: Vec<f64> = self
+            .weights
             .iter()
             .map(|(s, w)| w.iter().enumerate().map(|(i, v)| v * l[s + i]).sum())
-            .collect()
+            .collect();
+        match row.iter().position(|v| !v.is_finite()) {
+            Some(j) => Err(not_finite_row(omega, self.atoms[j], row[j])),
+            None => Ok(row),
+        }
     }
 
     /// The realised mixture of probabilities `q` over the columns.
@@ -540,13 +552,62 @@ impl Columns {
     }
 }
 
+/// The refusal of an LP row whose coefficient at the mean-speed angular
+/// frequency `omega` (rad/s) and speed ratio `x` is `value`, not finite.
+fn not_finite_row(omega: f64, x: f64, value: f64) -> Error {
+    let f = omega / std::f64::consts::TAU;
+    Error::invalid(
+        "band",
+        format!("{f} Hz"),
+        format!(
+            "ln|A| at the mean-speed frequency {f} Hz and speed ratio {x} (wheel frequency {} Hz) \
+             is {value}, not a finite number: the receptance is not usable there; narrow the band \
+             (--fmin/--fmax) to where it is finite",
+            f * x
+        ),
+    )
+}
+
+/// The first coefficient of the LP that is not finite, as (what, value):
+/// checked before the solver, which requires finite coefficients.
+fn first_non_finite(
+    rows: &[Vec<f64>],
+    scale: f64,
+    mean_coef: &[f64],
+    spread: Option<(&[f64], f64)>,
+) -> Option<(String, f64)> {
+    let bad = |v: &f64| !v.is_finite();
+    for (i, r) in rows.iter().enumerate() {
+        if let Some(v) = r.iter().map(|c| c / scale).find(bad) {
+            return Some((format!("growth row {i}"), v));
+        }
+    }
+    if let Some(&v) = mean_coef.iter().find(|v| bad(v)) {
+        return Some(("the mean constraint".into(), v));
+    }
+    if let Some((m2, cap2)) = spread
+        && let Some(v) = m2.iter().map(|m| m / cap2).find(bad)
+    {
+        return Some(("the spread cap".into(), v));
+    }
+    None
+}
+
 /// Solves the minimax LP on the given rows; returns (t, q) in unscaled units.
+/// Every coefficient is checked finite first ([`first_non_finite`]).
 fn solve_lp(
     rows: &[Vec<f64>],
     scale: f64,
     mean_coef: &[f64],
     spread: Option<(&[f64], f64)>,
 ) -> Result<(f64, Vec<f64>)> {
+    if let Some((what, v)) = first_non_finite(rows, scale, mean_coef, spread) {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "a coefficient of the LP ({what}) is {v}, not finite; the solver is not run"
+            ),
+        });
+    }
     let n = mean_coef.len();
     let mut vars = ProblemVariables::new();
     let q: Vec<Variable> = (0..n)
@@ -660,7 +721,7 @@ pub fn optimal_policy_with_progress(
     limits.validate()?;
     check_settings(settings)?;
     let lp = CuttingPlanes::new(model, limits, settings)?;
-    let mut rows = lp.initial_rows(model);
+    let mut rows = lp.initial_rows(model)?;
     let scale = row_scale(&rows)?;
     let spread = limits.max_std.map(|s| (lp.second_moment.as_slice(), s * s));
     let mut iterations = 0;
@@ -669,7 +730,7 @@ pub fn optimal_policy_with_progress(
         let (t, q) = solve_lp(&rows, scale, &lp.mean_coef, spread)?;
         let realised = lp.cols.realised(&q)?;
         let threshold = t + settings.tolerance * t.abs();
-        let (worst, cuts) = lp.verify(&realised, t, threshold);
+        let (worst, cuts) = lp.verify(&realised, t, threshold)?;
         let new_rows = cuts.len();
         rows.extend(cuts);
         let gap = (worst.log_growth - t) / t.abs();
@@ -824,7 +885,7 @@ impl CuttingPlanes {
     /// Initial rows: the nominal model on a coarse grid (relative step
     /// 4 zeta of the mode around each resonance zone w_i / x, 5 % elsewhere)
     /// plus each mode's resonance seen at every 8th atom.
-    fn initial_rows(&self, model: &ModalModel) -> Vec<Vec<f64>> {
+    fn initial_rows(&self, model: &ModalModel) -> Result<Vec<Vec<f64>>> {
         let tau = std::f64::consts::TAU;
         let (lo, hi) = self.range;
         let mut seeds = Vec::new();
@@ -851,7 +912,12 @@ impl CuttingPlanes {
     /// Verifies `realised` on every model against the LP's bound `t`: the
     /// worst verified peak, and the new rows (cuts) at up to 40 local
     /// maxima per model above `threshold`.
-    fn verify(&self, realised: &SpeedMixture, t: f64, threshold: f64) -> (Verified, Vec<Vec<f64>>) {
+    fn verify(
+        &self,
+        realised: &SpeedMixture,
+        t: f64,
+        threshold: f64,
+    ) -> Result<(Verified, Vec<Vec<f64>>)> {
         let mut worst = Verified {
             log_growth: f64::NEG_INFINITY,
             peak_frequency_hz: f64::NAN,
@@ -874,10 +940,10 @@ impl CuttingPlanes {
                 worst.peak_model = k;
             }
             for m in maxima.iter().filter(|m| m.value > threshold).take(40) {
-                cuts.push(self.cols.row(tf, m.omega));
+                cuts.push(self.cols.row(tf, m.omega)?);
             }
         }
-        (worst, cuts)
+        Ok((worst, cuts))
     }
 
     /// The policy of probabilities `q` (over the columns), verified as

@@ -216,7 +216,7 @@ pub fn optimal_track_policy(
     let mut rows: Vec<Vec<f64>> = log_grid_with_seeds(wlo, whi, 0.05, &[])
         .iter()
         .map(|&w| cols.row(&tf, w))
-        .collect();
+        .collect::<Result<_>>()?;
     let scale = row_scale(&rows)?;
     let spread = limits.max_std.map(|s| (second.as_slice(), s * s));
     let mut iterations = 0;
@@ -234,7 +234,7 @@ pub fn optimal_track_policy(
             .filter(|m| m.value > threshold)
             .take(40)
             .map(|m| cols.row(&tf, m.omega))
-            .collect();
+            .collect::<Result<_>>()?;
         let gap = (top.value - t) / t.abs();
         if cuts.is_empty() || gap <= settings.tolerance {
             break (t, q, realised, top, points);

@@ -276,6 +276,11 @@ impl ReceptanceTransfer {
         &self.rail
     }
 
+    /// The wheel's receptance.
+    pub fn wheel(&self) -> &WheelReceptance {
+        &self.wheel
+    }
+
     /// The same transfer at another mean speed V (m/s, finite and > 0; an
     /// observed log's mean): the filter's wavenumber k = w / V moves, the
     /// receptances (and their table, in the wheel's frequency) do not.
