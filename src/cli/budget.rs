@@ -36,6 +36,56 @@ pub fn available_memory() -> f64 {
         .map_or(4.0 * 1024f64.powi(3), |kb| kb * 1024.0)
 }
 
+/// The room left under the process's address-space limit (`ulimit -v`,
+/// RLIMIT_AS), bytes: the soft limit of /proc/self/limits ("Max address
+/// space") less the address space in use now (`VmSize` of
+/// /proc/self/status); `None` where there is no limit or no /proc.
+pub fn address_space_room() -> Option<f64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let soft = parse_address_space_limit(&limits)?;
+    let used = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("VmSize:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb * 1024.0);
+    Some((soft - used).max(0.0))
+}
+
+/// The soft limit of the "Max address space" line of a /proc/PID/limits
+/// text, bytes; `None` where it is "unlimited" or absent.
+fn parse_address_space_limit(limits: &str) -> Option<f64> {
+    let line = limits
+        .lines()
+        .find(|l| l.starts_with("Max address space"))?;
+    line["Max address space".len()..]
+        .split_whitespace()
+        .next()?
+        .parse::<f64>()
+        .ok()
+}
+
+/// The memory a run may use, bytes, and what sets it: `--max-memory`
+/// (`max_memory`, GB) or the memory available now, whichever is given,
+/// and never above the room under the address-space limit
+/// ([`address_space_room`]), which an allocation past it would abort on.
+pub fn memory_limit(max_memory: Option<f64>) -> (f64, &'static str) {
+    let (limit, source) = match max_memory {
+        Some(m) => (m * 1e9, "--max-memory"),
+        None => (available_memory(), "the memory available now"),
+    };
+    match address_space_room() {
+        Some(room) if room < limit => (
+            room,
+            "the room under this process's address-space limit (ulimit -v)",
+        ),
+        _ => (limit, source),
+    }
+}
+
 /// Formats seconds for a person: s, min, h or days.
 pub fn human_time(seconds: f64) -> String {
     if seconds < 120.0 {
@@ -61,17 +111,16 @@ impl BudgetArgs {
         {
             bail!("--max-memory = {m}: must be a finite number of GB > 0");
         }
-        let (limit, source) = match self.max_memory {
-            Some(m) => (m * gb, "--max-memory"),
-            None => (available_memory(), "the memory available now"),
-        };
+        let (limit, source) = memory_limit(self.max_memory);
         if !(bytes.is_finite() && bytes <= limit) {
             bail!(
                 "{what} would need about {:.3} GB of memory, more than {} ({:.3} GB); make it smaller{}",
                 bytes / gb,
                 source,
                 limit / gb,
-                if self.max_memory.is_some() {
+                if source.contains("ulimit") {
+                    ", or raise the limit (ulimit -v)"
+                } else if self.max_memory.is_some() {
                     ""
                 } else {
                     ", or give --max-memory if more will be free"
@@ -94,6 +143,60 @@ impl BudgetArgs {
         }
         Ok(())
     }
+}
+
+/// Time of one point of `sweep --physical` on a track, seconds: the
+/// adaptive growth analysis on the tabulated receptances; 33 ms a point
+/// measured (normal spread, std up to 0.1, the 60E1 example track; dev
+/// build, 2-core machine under load), rounded up.
+pub const TRACK_SWEEP_SECONDS_PER_POINT: f64 = 0.05;
+
+/// Time of one point of `sweep` on a fitted model, seconds per section:
+/// 54 ms a point measured with 22 sections (normal spread; dev build,
+/// 2-core machine under load), 2.5 ms a section, rounded up.
+pub const FITTED_SWEEP_SECONDS_PER_POINT_SECTION: f64 = 3e-3;
+
+/// Memory of one sweep point, bytes (as `sweep` on a modal model: the
+/// result and its JSON text, ~0.5 KB measured), rounded up.
+pub const SWEEP_POINT_BYTES: f64 = 700.0;
+
+/// Time of the fit of D(s) (`model --physical` on a track), seconds per
+/// sample at `--max-order` 40: 3.5 ms measured (3,200 samples, 11.1 s, the
+/// 60E1 example track; dev build, 2-core machine under load), rounded up;
+/// taken to grow with the cube of the largest order (each order tried is a
+/// least-squares solve of samples x order unknowns) and never below it.
+pub const FIT_SECONDS_PER_SAMPLE: f64 = 5e-3;
+
+/// Memory of the fit, bytes per sample at `--max-order` 40: 2.1 KB
+/// measured (peak resident size, 400 against 3,200 samples), rounded up;
+/// taken to grow with the largest order.
+pub const FIT_BYTES_PER_SAMPLE: f64 = 3000.0;
+
+/// The estimate (bytes, seconds) of a sweep of `points` on a track.
+pub fn track_sweep_estimate(points: usize) -> (f64, f64) {
+    let n = points as f64;
+    (SWEEP_POINT_BYTES * n, TRACK_SWEEP_SECONDS_PER_POINT * n)
+}
+
+/// The estimate (bytes, seconds) of a sweep of `points` on a fitted model
+/// of `sections` sections.
+pub fn fitted_sweep_estimate(points: usize, sections: usize) -> (f64, f64) {
+    let n = points as f64;
+    (
+        SWEEP_POINT_BYTES * n,
+        FITTED_SWEEP_SECONDS_PER_POINT_SECTION * n * sections.max(1) as f64,
+    )
+}
+
+/// The estimate (bytes, seconds) of the fit of D(s) on `samples` samples
+/// up to order `max_order`.
+pub fn fit_estimate(samples: usize, max_order: usize) -> (f64, f64) {
+    let n = samples as f64;
+    let k = (max_order as f64 / 40.0).max(1.0);
+    (
+        FIT_BYTES_PER_SAMPLE * n * k,
+        FIT_SECONDS_PER_SAMPLE * n * k.powi(3),
+    )
 }
 
 #[cfg(test)]
@@ -124,6 +227,20 @@ mod tests {
             allow_long: false,
         };
         assert!(bad.check("x", 1.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn the_address_space_limit_is_read_from_proc_limits() {
+        let limited = "Limit                     Soft Limit           Hard Limit           Units     \n\
+                       Max cpu time              unlimited            unlimited            seconds   \n\
+                       Max address space         8589934592           unlimited            bytes     \n";
+        assert_eq!(parse_address_space_limit(limited), Some(8589934592.0));
+        let free = limited.replace("8589934592          ", "unlimited           ");
+        assert_eq!(parse_address_space_limit(&free), None);
+        if let Some(room) = address_space_room() {
+            assert!(room >= 0.0);
+            assert!(memory_limit(None).0 <= room);
+        }
     }
 
     #[test]

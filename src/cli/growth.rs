@@ -546,6 +546,12 @@ fn run_sweep_track(args: &SweepArgs, path: &Path, measure: SpreadMeasure, max: f
     }
     let support = track_growth::support_of(&dists);
     let band = track_growth::band_for(&d, args.source.fmin, args.source.fmax, support)?;
+    let (bytes, seconds) = super::budget::track_sweep_estimate(args.points);
+    args.budget.check(
+        &format!("the sweep of {} points on the track", args.points),
+        bytes,
+        seconds,
+    )?;
     let doc =
         track_sweep_report(&d, &dists, &band).map_err(|e| anyhow!("{}: {e}", path.display()))?;
     deliver(outputs, slot, to_json(&doc)?)
@@ -575,10 +581,18 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     let model = scaled_model(&base, args.damping_scale, args.independent_modes, &path)?;
     let n = args.points as f64;
     let threads = rayon::current_num_threads().max(1) as f64;
+    let (bytes, seconds) = if model.is_fitted() {
+        super::budget::fitted_sweep_estimate(args.points, model.fit_sections.len())
+    } else {
+        (
+            SWEEP_BYTES_PER_POINT * n,
+            n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
+        )
+    };
     args.budget.check(
         &format!("the sweep of {} points", args.points),
-        SWEEP_BYTES_PER_POINT * n,
-        n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
+        bytes,
+        seconds,
     )?;
     check_sweep_ends(&args, measure, max, flag)?;
     let s = sweep_report(

@@ -71,6 +71,9 @@ pub struct Args {
     /// receptance spaced evenly in ln f, its own frequencies).
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,
+    /// Memory and time limits of the fit (`--physical` with a `[track]`).
+    #[command(flatten)]
+    pub budget: super::budget::BudgetArgs,
 }
 
 impl Args {
@@ -320,6 +323,15 @@ fn run_fit(
         max_order: args.max_order.unwrap_or(defaults.max_order),
         ..defaults
     };
+    let (bytes, seconds) = super::budget::fit_estimate(points, options.max_order);
+    args.budget.check(
+        &format!(
+            "the fit of D(s) on {points} samples up to order {}",
+            options.max_order
+        ),
+        bytes,
+        seconds,
+    )?;
     let start = std::time::Instant::now();
     let fit = fit_pass_dynamics(&d.transfer, [band.fmin_hz, band.fmax_hz], points, &options)
         .map_err(|e| {
