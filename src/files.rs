@@ -118,7 +118,16 @@ pub fn output_target(path: &Path) -> std::io::Result<PathBuf> {
     let mut p = path.to_path_buf();
     for _ in 0..MAX_LINKS {
         let meta = match std::fs::symlink_metadata(&p) {
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(p),
+            // Nothing there (or a file where a folder of the path should
+            // be, which the writer reports in its own words).
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+                ) =>
+            {
+                return Ok(p);
+            }
             other => other?,
         };
         if meta.file_type().is_symlink() {

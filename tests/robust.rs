@@ -104,7 +104,10 @@ fn outputs_refuse_devices_fifos_and_folders_by_kind_without_blocking() {
     // A link to a FIFO is refused naming the FIFO.
     let to_fifo = dir.path().join("to-fifo.json");
     std::os::unix::fs::symlink(&fifo, &to_fifo).unwrap();
-    refused(growth_to(&m, &to_fifo), &["to-fifo.json", "is a link to", "a FIFO"]);
+    refused(
+        growth_to(&m, &to_fifo),
+        &["to-fifo.json", "is a link to", "a FIFO"],
+    );
     // Nothing was written beside them.
     let left: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
@@ -193,7 +196,8 @@ fn inputs_that_are_not_regular_files_are_refused_by_name() {
         (dir.path().to_path_buf(), "a folder"),
     ] {
         let mut c = bin();
-        c.args(["growth", "--dist", "constant", "--model"]).arg(&path);
+        c.args(["growth", "--dist", "constant", "--model"])
+            .arg(&path);
         refused(c, &[&format!("{}: cannot read file", path.display()), kind]);
     }
     // A measured receptance named /dev/zero in a track file (it used to be
@@ -207,14 +211,16 @@ fn inputs_that_are_not_regular_files_are_refused_by_name() {
     )
     .unwrap();
     let mut c = bin();
-    c.args(["growth", "--dist", "constant", "--physical"]).arg(&p);
+    c.args(["growth", "--dist", "constant", "--physical"])
+        .arg(&p);
     refused(c, &["/dev/zero: cannot read file", "a character device"]);
     // A file above the cap: refused on its size, the cap in the message.
     let big = dir.path().join("big.csv");
     let f = std::fs::File::create(&big).unwrap();
     f.set_len(corrugation::files::MAX_INPUT_BYTES + 1).unwrap();
     let mut c = bin();
-    c.args(["growth", "--dist", "constant", "--model"]).arg(&big);
+    c.args(["growth", "--dist", "constant", "--model"])
+        .arg(&big);
     refused(c, &["big.csv: cannot read file", "256 MiB"]);
 }
 
@@ -263,8 +269,14 @@ fn a_measured_track_grows_at_its_own_band_as_the_modelled_track() {
     // The default band: the measured 20-3000 Hz over the speed ratios the
     // normal's average spans, 1 -+ 8.5 std.
     let (lo, hi) = (20.0 / (1.0 - 8.5 * 0.05), 3000.0 / (1.0 + 8.5 * 0.05));
-    assert!((num(&m, &["model", "fmin_hz"]) / lo - 1.0).abs() < 1e-12, "{m}");
-    assert!((num(&m, &["model", "fmax_hz"]) / hi - 1.0).abs() < 1e-12, "{m}");
+    assert!(
+        (num(&m, &["model", "fmin_hz"]) / lo - 1.0).abs() < 1e-12,
+        "{m}"
+    );
+    assert!(
+        (num(&m, &["model", "fmax_hz"]) / hi - 1.0).abs() < 1e-12,
+        "{m}"
+    );
     let mut c = bin();
     c.args(["growth", "--dist", "normal", "--std", "0.05"])
         .args(["--fmin", &lo.to_string(), "--fmax", &hi.to_string()])
@@ -285,10 +297,19 @@ fn a_measured_track_is_optimised_and_fitted_at_its_own_band() {
     let modelled = format!("{EXAMPLES}/track-60e1-physical.toml");
     let limits = ["--min-ratio", "0.8", "--max-ratio", "1.2"];
     let mut c = bin();
-    c.arg("optimize").args(limits).arg("--physical").arg(&measured);
+    c.arg("optimize")
+        .args(limits)
+        .arg("--physical")
+        .arg(&measured);
     let m = json(&run_within(c, 300.0));
-    let (lo, hi) = (num(&m, &["model", "fmin_hz"]), num(&m, &["model", "fmax_hz"]));
-    assert!(lo >= 20.0 / 0.8 && hi <= 3000.0 / 1.2 && lo < hi, "{lo}-{hi}");
+    let (lo, hi) = (
+        num(&m, &["model", "fmin_hz"]),
+        num(&m, &["model", "fmax_hz"]),
+    );
+    assert!(
+        lo >= 20.0 / 0.8 && hi <= 3000.0 / 1.2 && lo < hi,
+        "{lo}-{hi}"
+    );
     let mut c = bin();
     c.arg("optimize")
         .args(limits)
@@ -319,7 +340,10 @@ fn the_lp_refuses_a_band_where_the_receptance_is_not_finite() {
     let mut c = bin();
     c.args(["optimize", "--min-ratio", "0.8", "--max-ratio", "1.2"])
         .args(["--fmax", "1e7"])
-        .args(["--physical", &format!("{EXAMPLES}/track-60e1-physical.toml")]);
+        .args([
+            "--physical",
+            &format!("{EXAMPLES}/track-60e1-physical.toml"),
+        ]);
     refused(c, &["not a finite number", "Hz", "--fmin/--fmax"]);
 }
 
@@ -349,8 +373,15 @@ fn sweeps_on_a_track_and_on_a_fitted_model_have_an_estimate() {
     refused(c, &["10000000 points on the track", "--allow-long"]);
     let fitted = dir.path().join("fit.toml");
     let mut c = bin();
-    c.args(["model", "--format", "toml", "--physical", &modelled, "--out"])
-        .arg(&fitted);
+    c.args([
+        "model",
+        "--format",
+        "toml",
+        "--physical",
+        &modelled,
+        "--out",
+    ])
+    .arg(&fitted);
     assert!(run_within(c, 300.0).status.success());
     let mut c = bin();
     c.args(["sweep", "--dist", "normal", "--std-max", "0.1"])
