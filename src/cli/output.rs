@@ -13,6 +13,9 @@
 //!   target first, and only when all are written renames them into place.
 //! * [`interrupt`]: Ctrl-C (SIGINT) and SIGTERM set a flag the long commands
 //!   poll; they save what can be resumed and exit with [`INTERRUPTED_EXIT`].
+//!   Signals within [`COALESCE_SECONDS`] of the last one counted are one.
+//! * Only regular files are written ([`target_of`]): a symbolic link is
+//!   written through, a device, FIFO, socket or folder refused by kind.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
