@@ -212,3 +212,58 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     })
 }
+
+#[cfg(all(test, unix))]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn links_are_followed_to_a_regular_file_and_loops_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let target = d.path().join("sub").join("t.csv");
+        std::fs::create_dir(d.path().join("sub")).unwrap();
+        let a = d.path().join("a");
+        let b = d.path().join("b");
+        std::os::unix::fs::symlink("sub/t.csv", &a).unwrap();
+        std::os::unix::fs::symlink(&a, &b).unwrap();
+        // Dangling: the target is where the output goes.
+        assert_eq!(output_target(&b).unwrap(), d.path().join("sub/t.csv"));
+        write_atomic(&b, b"x").unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"x");
+        assert!(
+            std::fs::symlink_metadata(&b)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(read_input(&b).unwrap(), b"x");
+        // A loop.
+        let (p, q) = (d.path().join("p"), d.path().join("q"));
+        std::os::unix::fs::symlink(&q, &p).unwrap();
+        std::os::unix::fs::symlink(&p, &q).unwrap();
+        let e = output_target(&p).unwrap_err().to_string();
+        assert!(e.contains("symbolic links in a row"), "{e}");
+        // A link to a folder.
+        let f = d.path().join("f");
+        std::os::unix::fs::symlink(d.path().join("sub"), &f).unwrap();
+        let e = output_target(&f).unwrap_err().to_string();
+        assert!(e.contains("is a link to") && e.contains("a folder"), "{e}");
+    }
+
+    #[test]
+    fn inputs_of_unknown_size_are_read_and_the_cap_is_in_the_message() {
+        // /proc files are regular with a size of 0: read to their end.
+        if Path::new("/proc/self/status").exists() {
+            let b = read_input(Path::new("/proc/self/status")).unwrap();
+            assert!(String::from_utf8_lossy(&b).contains("Name:"));
+        }
+        let d = tempfile::tempdir().unwrap();
+        let big = d.path().join("big");
+        std::fs::File::create(&big)
+            .unwrap()
+            .set_len(MAX_INPUT_BYTES + 1)
+            .unwrap();
+        let e = read_input(&big).unwrap_err().to_string();
+        assert!(e.contains("256 MiB"), "{e}");
+    }
+}

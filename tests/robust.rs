@@ -12,6 +12,7 @@
 //!   model have an estimate.
 //! * Two SIGINTs within milliseconds (`timeout -s INT` signals the process
 //!   and its group) are one interrupt: the checkpoint is saved, exit 130.
+#![cfg(unix)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
