@@ -144,14 +144,16 @@ pub struct SourceArgs {
     /// or `none`; overrides the file's `contact_filter`.
     #[arg(long, value_enum)]
     pub contact_filter: Option<FilterArg>,
-    /// Lowest mean-speed frequency searched with a track, Hz (default 20);
-    /// with `growth --model FITTED`, inside the band its fit allows (the
-    /// default: that band's lower end).
+    /// Lowest mean-speed frequency searched with a track, Hz (default 20;
+    /// with a measured receptance, its lowest frequency over the lowest
+    /// speed ratio); with `growth --model FITTED`, inside the band its fit
+    /// allows (the default: that band's lower end).
     #[arg(long, allow_negative_numbers = true)]
     pub fmin: Option<f64>,
-    /// Highest mean-speed frequency searched with a track, Hz (default 3000);
-    /// with `growth --model FITTED`, inside the band its fit allows (the
-    /// default: that band's upper end).
+    /// Highest mean-speed frequency searched with a track, Hz (default 3000;
+    /// with a measured receptance, its highest over the highest ratio); with
+    /// `growth --model FITTED`, inside the band its fit allows (the default:
+    /// that band's upper end).
     #[arg(long, allow_negative_numbers = true)]
     pub fmax: Option<f64>,
 }
@@ -392,9 +394,10 @@ fn run_track(args: &Args, path: &Path) -> Result<()> {
     }
     let slot = outputs.optional("--out", args.out.as_deref())?;
     let mut d = track_growth::load(path, args.source.contact_filter)?;
-    let band = track_growth::band(args.source.fmin, args.source.fmax)?;
     let file_speed = d.transfer.mean_speed();
     let chosen = choose(args, file_speed)?;
+    let support = track_growth::support_of(std::slice::from_ref(&chosen.dist));
+    let band = track_growth::band_for(&d, args.source.fmin, args.source.fmax, support)?;
     let mut request = GrowthRequest::named(args.dist.dist_name().name());
     if let Some(mean) = chosen.observed_mean_speed {
         d.transfer = d
@@ -592,7 +595,6 @@ fn run_sweep_track(args: &SweepArgs, path: &Path, measure: SpreadMeasure, max: f
     outputs.input("--physical", path);
     let slot = outputs.optional("--out", args.out.as_deref())?;
     let d = track_growth::load(path, args.source.contact_filter)?;
-    let band = track_growth::band(args.source.fmin, args.source.fmax)?;
     let mut dists = vec![SpeedDistribution::Constant];
     for k in 1..args.points {
         let v = max * k as f64 / (args.points - 1) as f64;
@@ -606,6 +608,14 @@ fn run_sweep_track(args: &SweepArgs, path: &Path, measure: SpreadMeasure, max: f
                 .map_err(|e| anyhow!("--{e}"))?,
         );
     }
+    let support = track_growth::support_of(&dists);
+    let band = track_growth::band_for(&d, args.source.fmin, args.source.fmax, support)?;
+    let (bytes, seconds) = super::budget::track_sweep_estimate(args.points);
+    args.budget.check(
+        &format!("the sweep of {} points on the track", args.points),
+        bytes,
+        seconds,
+    )?;
     let doc =
         track_sweep_report(&d, &dists, &band).map_err(|e| anyhow!("{}: {e}", path.display()))?;
     deliver(outputs, slot, to_json(&doc)?)
@@ -635,10 +645,18 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     let model = scaled_model(&base, args.damping_scale, args.independent_modes, &path)?;
     let n = args.points as f64;
     let threads = rayon::current_num_threads().max(1) as f64;
+    let (bytes, seconds) = if model.is_fitted() {
+        super::budget::fitted_sweep_estimate(args.points, model.fit_sections.len())
+    } else {
+        (
+            SWEEP_BYTES_PER_POINT * n,
+            n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
+        )
+    };
     args.budget.check(
         &format!("the sweep of {} points", args.points),
-        SWEEP_BYTES_PER_POINT * n,
-        n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
+        bytes,
+        seconds,
     )?;
     check_sweep_ends(&args, measure, max, flag)?;
     let s = sweep_report(

@@ -50,11 +50,12 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// With `--physical` and a `[track]`: the lowest frequency of the fit,
-    /// Hz (the wheel's temporal frequency; default 20).
+    /// Hz (the wheel's temporal frequency; default 20, or a measured
+    /// receptance's lowest frequency).
     #[arg(long, value_name = "HZ")]
     pub fmin: Option<f64>,
     /// With `--physical` and a `[track]`: the highest frequency of the fit,
-    /// Hz (default 3000).
+    /// Hz (default 3000, or a measured receptance's highest frequency).
     #[arg(long, value_name = "HZ")]
     pub fmax: Option<f64>,
     /// With `--physical` and a `[track]`: the largest order (poles) tried
@@ -66,9 +67,13 @@ pub struct Args {
     #[arg(long, value_name = "T")]
     pub tolerance: Option<f64>,
     /// With `--physical` and a `[track]`: samples of D, spaced
-    /// logarithmically over the band (default 400).
+    /// logarithmically over the band (default 400; with a measured
+    /// receptance spaced evenly in ln f, its own frequencies).
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,
+    /// Memory and time limits of the fit (`--physical` with a `[track]`).
+    #[command(flatten)]
+    pub budget: super::budget::BudgetArgs,
 }
 
 impl Args {
@@ -311,14 +316,22 @@ fn run_fit(
 ) -> Result<()> {
     use corrugation::fit::{FitOptions, fit_pass_dynamics};
     let d = super::track_growth::load(path, None)?;
-    let band = super::track_growth::band(args.fmin, args.fmax)?;
+    let (band, points) = super::track_growth::fit_band(&d, args.fmin, args.fmax, args.points)?;
     let defaults = FitOptions::default();
     let options = FitOptions {
         tolerance: args.tolerance.unwrap_or(defaults.tolerance),
         max_order: args.max_order.unwrap_or(defaults.max_order),
         ..defaults
     };
-    let points = args.points.unwrap_or(400);
+    let (bytes, seconds) = super::budget::fit_estimate(points, options.max_order);
+    args.budget.check(
+        &format!(
+            "the fit of D(s) on {points} samples up to order {}",
+            options.max_order
+        ),
+        bytes,
+        seconds,
+    )?;
     let start = std::time::Instant::now();
     let fit = fit_pass_dynamics(&d.transfer, [band.fmin_hz, band.fmax_hz], points, &options)
         .map_err(|e| {

@@ -20,6 +20,7 @@ mod paper_track;
 mod parsers_cli;
 mod physical_cli;
 mod receptance_cli;
+mod robust;
 mod simulate_cli;
 mod site_cli;
 mod site_limit;
