@@ -20,7 +20,9 @@
 //! Z_lim = min over a of P0 / (k_c |H(w) (1 - D(i a w; 1))|)
 //! ```
 //!
-//! with H the contact filter (none in a modal model: H = 1; on a track,
+//! with H(w / V) the contact filter of the model (H = 1 without one; the
+//! same at every a, since it depends on the wavenumber only) and D the
+//! modes' sum or, for a fitted model, the sum of its sections (on a track,
 //! [`linear_limit_on_track`], 1 - D = 1 / (1 + k_c G)). Beyond Z_lim the
 //! linear model's forecast is no longer a prediction.
 
@@ -41,6 +43,11 @@ pub const LINEAR_LIMIT_TAIL: f64 = 0.005;
 /// so a step of zeta_min / 4 puts at least 8 points across each.
 const STEP_PER_ZETA: f64 = 0.25;
 
+/// The largest grid step of the search in ln a, whatever the damping (a
+/// model without resonances still gets a grid: 1/50, the fitted search's
+/// [`super::fitted::MAX_STEP`]).
+const MAX_STEP: f64 = 0.02;
+
 /// The most grid points of the search (a range of ln a wider than
 /// 2e5 zeta_min / 4 gets a coarser grid; the refinement then starts from the
 /// best of these).
@@ -55,9 +62,9 @@ pub struct LinearLimit {
     pub amplitude_m: Option<f64>,
     /// Why `amplitude_m` is `None`.
     pub reason: Option<String>,
-    /// max_a |1 - D(i a w; 1)|: the dynamic contact compression per unit
-    /// corrugation amplitude (dimensionless), the force fluctuation per unit
-    /// amplitude divided by k_c.
+    /// max_a |H (1 - D(i a w; 1))|: the dynamic contact compression per
+    /// unit corrugation amplitude (dimensionless), the force fluctuation
+    /// per unit amplitude divided by k_c (H the contact filter, 1 without).
     pub compression_gain: f64,
     /// The speed ratio a at which the maximum is reached.
     pub speed_ratio: f64,
@@ -82,9 +89,12 @@ pub fn compression_gain(tf: &PassTransfer, omega: f64, speed_ratio: f64) -> f64 
 /// the speed ratios a of the central 99 % of `dist` (module docs).
 ///
 /// The maximum of |1 - D| over ln a is found on a grid of step
-/// zeta_min / 4 plus the ends and each mode's resonance a = w_i / w inside
-/// the range, and the best three local maxima are refined by Brent's method
-/// to 1e-12 in ln a. A model without `wheel_load` gets
+/// zeta_min / 4 (at most 0.02) plus the ends and each resonance a = w_i / w
+/// inside the range (the modes', or a fitted model's sections':
+/// [`ModalModel::resonances`]), and the best three local maxima are refined
+/// by Brent's method to 1e-12 in ln a; the contact filter's H multiplies
+/// it. A fitted model is evaluated inside its `fit_band_hz` only (refused
+/// where some a w falls outside). A model without `wheel_load` gets
 /// `amplitude_m = None` with the reason.
 ///
 /// # Example
@@ -141,7 +151,13 @@ pub fn linear_limit_over(
         ));
     }
     let tf = PassTransfer::new(model);
+    // A fitted model holds on its band only: every a w must stay inside.
+    let f = omega / std::f64::consts::TAU;
+    tf.check_band([f, f], [lo, hi])?;
     let (speed_ratio, gain) = max_compression_gain(&tf, model, omega, lo, hi);
+    // The contact filter's gain H(w / V), the same at every speed ratio (1
+    // without a filter): the profile the contact sees is H Z.
+    let gain = gain * model.filter().gain(omega / model.mean_speed).abs();
     if !(gain.is_finite() && gain > 0.0) {
         return Err(Error::Accuracy {
             reason: format!(
@@ -245,6 +261,14 @@ impl LinearLimitKeys {
 }
 
 /// The maximum of |1 - D(i a w; 1)| over a in [lo, hi]: (a, value).
+///
+/// The seeds and the grid come from the model's resonances
+/// ([`ModalModel::resonances`]): the modes in the mode form, the `Second`
+/// sections inside `fit_band_hz` in the fitted form (whose `modes` are
+/// empty: a search seeded by the modes alone would see no resonance and
+/// sample only one end of the range). Each resonance w_i puts a seed at
+/// ln a = ln(w_i / w), and the grid step is zeta_min / 4 over them (at most
+/// [`MAX_STEP`]).
 fn max_compression_gain(
     tf: &PassTransfer,
     model: &ModalModel,
@@ -252,15 +276,19 @@ fn max_compression_gain(
     lo: f64,
     hi: f64,
 ) -> (f64, f64) {
-    let seeds: Vec<f64> = model
-        .modes
+    let resonances = model.resonances();
+    let seeds: Vec<f64> = resonances
         .iter()
-        .map(|m| (m.angular_frequency() / omega).ln())
+        .map(|&(f, _)| (std::f64::consts::TAU * f / omega).ln())
         .collect();
+    let zeta_min = resonances
+        .iter()
+        .map(|&(_, z)| z.clamp(1e-9, 1.0))
+        .fold(1.0, f64::min);
     max_over_ratios(
         |a| compression_gain(tf, omega, a),
         (lo, hi),
-        STEP_PER_ZETA * model.min_damping_ratio(),
+        STEP_PER_ZETA * zeta_min,
         &seeds,
     )
 }
@@ -280,8 +308,8 @@ fn max_over_ratios(
     if uhi <= ulo {
         return (lo, gain(lo));
     }
-    let step = step.max((uhi - ulo) / MAX_POINTS as f64);
-    let n = ((uhi - ulo) / step).ceil() as usize;
+    let step = step.min(MAX_STEP).max((uhi - ulo) / MAX_POINTS as f64);
+    let n = (((uhi - ulo) / step).ceil() as usize).max(1);
     let mut points: Vec<f64> = (0..=n)
         .map(|k| (ulo + (uhi - ulo) * k as f64 / n as f64).min(uhi))
         .collect();
@@ -558,6 +586,49 @@ mod tests {
             let at = track_compression_gain(&tf, omega, lim.speed_ratio);
             assert!((at / lim.compression_gain - 1.0).abs() < 1e-12);
         }
+    }
+
+    /// A fitted model (the section form, no modes) gets the same search
+    /// as the mode form: the Table 1 model written as its own sections,
+    /// with a Hertz filter, under a 2 % normal spread (the range 0.948 to
+    /// 1.052 holds the contact resonance at 298.2 Hz / 290 Hz = 1.028, and
+    /// the mean at 1 lies away from it). The maximum of |H (1 - D)| agrees
+    /// with a brute-force scan of 2e5 speed ratios to 1e-6 (the scan's
+    /// resolution, as in `search_finds_the_resonance_inside_the_range`),
+    /// and with the mode form's to 1e-9 (the same D to rounding); a search
+    /// that saw no resonance (the fault this guards: the fitted form has
+    /// no modes, so zeta_min was infinite and only one end was sampled)
+    /// would report a value far below the maximum.
+    #[test]
+    fn a_fitted_model_finds_the_largest_compression() {
+        let mut model = table1_model();
+        model.contact_filter = Some(crate::modal::FilterKind::Hertz);
+        model.contact_semi_axis = Some(6.2e-3);
+        let mut fitted = model.clone();
+        fitted.fit_sections = model.sections();
+        fitted.modes.clear();
+        fitted.fit_band_hz = Some([1.0, 20000.0]);
+        let omega = std::f64::consts::TAU * 290.0;
+        let dist = SpeedDistribution::Normal { std: 0.02 };
+        let modal = linear_limit_amplitude(&model, &dist, omega).unwrap();
+        let lim = linear_limit_amplitude(&fitted, &dist, omega).unwrap();
+        let h = fitted.filter().gain(omega / fitted.mean_speed);
+        assert!(h < 1.0 && h > 0.9, "{h}");
+        let tf = PassTransfer::new(&fitted);
+        let (lo, hi) = lim.speed_range;
+        let brute = (0..=200_000)
+            .map(|k| h * compression_gain(&tf, omega, lo + (hi - lo) * k as f64 / 2e5))
+            .fold(0.0, f64::max);
+        assert!(lim.compression_gain >= brute * (1.0 - 1e-12));
+        assert!(lim.compression_gain / brute - 1.0 < 1e-6, "{lim:?} vs {brute}");
+        assert!((lim.compression_gain / modal.compression_gain - 1.0).abs() < 1e-9);
+        assert!((lim.speed_ratio / modal.speed_ratio - 1.0).abs() < 1e-6);
+        let ends = h * compression_gain(&tf, omega, lo).max(compression_gain(&tf, omega, hi));
+        assert!(lim.compression_gain > 10.0 * ends, "{} vs {ends}", lim.compression_gain);
+        // Outside the fit's band: refused, not extrapolated.
+        fitted.fit_band_hz = Some([1.0, 295.0]);
+        let e = linear_limit_amplitude(&fitted, &dist, omega).unwrap_err();
+        assert!(e.to_string().contains("fit_band_hz"), "{e}");
     }
 
     #[test]
