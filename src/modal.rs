@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::fit::Section;
+use num_complex::Complex64;
 use crate::pass::filter::ContactFilter;
 
 /// One vibration mode of the wheel/rail system.
@@ -362,7 +363,75 @@ impl ModalModel {
                 ),
             ));
         }
-        Ok(())
+        self.validate_passive([lo, hi])
+    }
+
+    /// The passivity of the fitted D over the band (docs/model.md, "The
+    /// fitted model is passive"): with D = k_c G / (1 + k_c G), G = G_w + G_r
+    /// the receptance of wheel and rail, a passive wheel and track absorb
+    /// power at every w > 0, Im G(i w) <= 0, and since
+    /// Im D = -Im(1 / (1 + k_c G)) = k_c Im G / |1 + k_c G|^2 that is
+    ///
+    /// ```text
+    /// Im D(i w) <= 0   for w > 0   (each mode: Im K_ci / D_i(i w) <= 0)
+    /// ```
+    ///
+    /// checked on a grid uniform in ln f over the band (from a thousandth
+    /// of its top where it starts at 0 Hz) of step zeta_min / 4 (at most
+    /// 1/200) plus every resonance inside, to within the fit's own error:
+    /// Im D <= 2 e M + 1e-9 M, with e = `fit_error` (0 where absent) and
+    /// M = max |1 - D| on the grid (the fit error's scale; twice, for the
+    /// error between the fit's samples). A violation names the section of
+    /// the largest positive Im there and the frequency.
+    fn validate_passive(&self, [lo, hi]: [f64; 2]) -> Result<()> {
+        let resonances = self.resonances();
+        let zeta = resonances
+            .iter()
+            .map(|&(_, z)| z.clamp(1e-7, 1.0))
+            .fold(1.0, f64::min);
+        let (ulo, uhi) = (lo.max(1e-3 * hi).ln(), hi.ln());
+        let step = (zeta / 4.0).min(5e-3).max((uhi - ulo) / 200_000.0);
+        let n = ((uhi - ulo) / step).ceil().max(1.0) as usize;
+        let mut freqs: Vec<f64> = (0..=n)
+            .map(|k| (ulo + (uhi - ulo) * k as f64 / n as f64).exp().min(hi))
+            .collect();
+        freqs.extend(resonances.iter().map(|&(f, _)| f).filter(|&f| f > 0.0));
+        let d_at = |f: f64| -> Complex64 {
+            let s = Complex64::new(0.0, std::f64::consts::TAU * f);
+            self.fit_sections.iter().map(|t| t.eval(s)).sum()
+        };
+        let values: Vec<Complex64> = freqs.iter().map(|&f| d_at(f)).collect();
+        let scale = values
+            .iter()
+            .map(|d| (1.0 - d).norm())
+            .fold(0.0, f64::max);
+        let slack = (2.0 * self.fit_error.unwrap_or(0.0) + 1e-9) * scale;
+        let Some(k) = (0..freqs.len()).max_by(|&a, &b| values[a].im.total_cmp(&values[b].im))
+        else {
+            return Ok(());
+        };
+        if values[k].im <= slack {
+            return Ok(());
+        }
+        let f = freqs[k];
+        let s = Complex64::new(0.0, std::f64::consts::TAU * f);
+        let worst = (0..self.fit_sections.len())
+            .max_by(|&a, &b| {
+                let ia = self.fit_sections[a].eval(s).im;
+                ia.total_cmp(&self.fit_sections[b].eval(s).im)
+            })
+            .unwrap_or(0);
+        Err(Error::invalid(
+            format!("section[{}]", worst + 1),
+            format!("Im D = {:e} at {f:.6} Hz", values[k].im),
+            format!(
+                "the sections describe an active contact, not a wheel and a track: a passive one \
+                 has Im D(i w) <= 0 at every frequency of fit_band_hz (D = k_c G / (1 + k_c G) \
+                 with Im G <= 0), here above the fit's own error {slack:e} (2 fit_error \
+                 max |1 - D|); this section has the largest Im there. Were its numbers edited? \
+                 Fit the model again (corrugation model --physical ...)"
+            ),
+        ))
     }
 
     /// The rules of mode `k` (from 0).
@@ -690,6 +759,36 @@ impl ModalModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Passivity of a fitted D (Im D(i w) <= 0 over the band): the Table 1
+    /// model's own sections (exactly passive: each mode's
+    /// Im K_ci / D_i(i w) = -2 zeta_i w_i w K_ci / |D_i|^2 < 0) load; the
+    /// same with the contact resonance's b1 (0 for a mode) set to
+    /// 10 b0 / w_1 (D(0) unchanged, so the D(0) = 1 check passes; near the
+    /// resonance the b1 term's Im, up to b1 / (2 a1), exceeds the mode's
+    /// b0 / (a1 w_1) five times) is refused, naming section[1] and a
+    /// frequency below the 298 Hz resonance (where b1 w (a0 - w^2) > 0).
+    #[test]
+    fn an_active_fitted_model_is_refused_naming_the_section() {
+        let model = crate::physical::table1_model();
+        let mut fitted = model.clone();
+        fitted.fit_sections = model.sections();
+        fitted.modes.clear();
+        fitted.fit_band_hz = Some([20.0, 3000.0]);
+        fitted.validate().unwrap();
+        match &mut fitted.fit_sections[0] {
+            Section::Second { b1, b0, a0, .. } => {
+                assert_eq!(*b1, 0.0);
+                *b1 = 10.0 * *b0 / a0.sqrt();
+            }
+            s => panic!("{s:?}"),
+        }
+        let e = fitted.validate().unwrap_err().to_string();
+        assert!(e.starts_with("section[1] = Im D = "), "{e}");
+        let f: f64 = e.split(" at ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+        assert!((20.0..298.0).contains(&f), "{e}");
+        assert!(e.contains("passive"), "{e}");
+    }
 
     pub(crate) const EXAMPLE: &str = r#"
 name = "example"

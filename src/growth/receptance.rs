@@ -410,6 +410,7 @@ pub fn growth_rate_on<T: LogGain>(
     };
     evaluations += at.evaluations;
     let f = nu.exp() / std::f64::consts::TAU;
+    require_decided(at.value, at.error, f)?;
     Ok(BandGrowth {
         growth_rate: at.value.exp_m1(),
         log_gain_peak: at.value,
@@ -420,6 +421,41 @@ pub fn growth_rate_on<T: LogGain>(
         search_points: n,
         search_step: step,
         evaluations,
+    })
+}
+
+/// What to change where a growth rate is not decided (the message of
+/// [`require_decided`]).
+pub const UNDECIDED_HINT: &str = "The model is resolved too poorly for this: a resonance \
+     narrower than the search's grid and panels (an undamped or very lightly damped model: on a \
+     track, loss factors of 0 leave the resonances of rail, pads or ballast undamped, where the \
+     growth at constant speed is unbounded). Add damping (larger loss factors), or narrow the band \
+     (--fmin, --fmax) away from the resonance";
+
+/// Refuses ([`Error::Accuracy`]) a peak log gain ln g = `value` (Np per
+/// pass) whose error estimate `error` is not below |ln g|: its sign (growth
+/// or decay), and every bound drawn from it (the grind-interval factor, an
+/// unbounded interval), would be decided inside the estimate. `frequency_hz`
+/// names where. A NaN error counts as undecided.
+///
+/// # Example
+/// ```
+/// use corrugation::growth::receptance::require_decided;
+/// assert!(require_decided(1e-7, 1e-12, 280.0).is_ok());
+/// let e = require_decided(-1.7e-8, 4.8e-4, 1167.4).unwrap_err().to_string();
+/// assert!(e.contains("add damping") || e.contains("Add damping"), "{e}");
+/// ```
+pub fn require_decided(value: f64, error: f64, frequency_hz: f64) -> Result<()> {
+    if error < value.abs() {
+        return Ok(());
+    }
+    Err(Error::Accuracy {
+        reason: format!(
+            "the peak growth ln(1 + G_r) = {value:e} per pass at {frequency_hz:.6} Hz lies inside \
+             its own error estimate {error:e} ({:.3e} times the value): its sign is not decided. \
+             {UNDECIDED_HINT}",
+            error / value.abs()
+        ),
     })
 }
 

@@ -14,7 +14,9 @@ use serde::Serialize;
 
 use super::grind_interval_factor;
 use super::limit::{LinearLimitKeys, SweepLimitKeys, linear_limit_on_track};
-use super::receptance::{Band, BandGrowth, growth_rate_on};
+use super::receptance::{
+    Band, BandGrowth, LogGain, expected_log_gain_on, growth_rate_on, require_decided,
+};
 use super::report::GrowthRequest;
 use crate::error::{Error, Result};
 use crate::pass::receptance::{ReceptanceTransfer, Tabulation};
@@ -290,6 +292,58 @@ pub fn tabulated(
     Ok((tf, tab))
 }
 
+/// The error a receptance table's interpolation leaves in ln|A|
+/// (per pass, at one frequency), as a [`LogGain`] to be averaged over the
+/// speeds: with 1 - D = 1 / (1 + k_c G) and ln|A| = ln|1 + K_b H^2 (1 - D)|,
+/// an error dG_r in the rail's receptance moves 1 - D by
+/// -k_c dG_r (1 - D)^2, so ln|A| by at most
+/// K_b H^2 k_c |dG_r| |1 - D|^2, and |dG_r| = eps |G_r| with eps the
+/// table's measured relative error ([`Tabulation::interpolation_error`]).
+struct TableError<'a> {
+    tf: &'a ReceptanceTransfer,
+    eps: f64,
+}
+
+impl LogGain for TableError<'_> {
+    fn log_gain(&self, omega: f64, speed_ratio: f64) -> f64 {
+        let tf = self.tf;
+        let w = speed_ratio * omega;
+        let g_r = tf
+            .rail()
+            .at(w / std::f64::consts::TAU)
+            .map(|g| g.norm())
+            .unwrap_or(f64::NAN);
+        let h = tf.filter().gain(omega / tf.mean_speed());
+        let c = tf.compression(w).norm();
+        tf.wear_gain().abs() * h * h * tf.contact_stiffness() * g_r * c * c * self.eps
+    }
+    fn wear_gain(&self) -> f64 {
+        self.tf.wear_gain()
+    }
+}
+
+/// The peak `g` with the table's share of the error added (its Gauss scan
+/// over the speeds, [`TableError`]; nothing without a table), refused where
+/// the sum is not below |ln g| ([`require_decided`]).
+fn with_table_error(
+    tf: &ReceptanceTransfer,
+    tab: Option<&Tabulation>,
+    dist: &SpeedDistribution,
+    mut g: BandGrowth,
+) -> Result<BandGrowth> {
+    if let Some(t) = tab {
+        let term = TableError {
+            tf,
+            eps: t.interpolation_error,
+        };
+        let omega = std::f64::consts::TAU * g.peak_frequency_hz;
+        let e = expected_log_gain_on(&term, dist, omega, true)?.value;
+        g.error_estimate += if e.is_finite() { e.abs() } else { f64::NAN };
+    }
+    require_decided(g.log_gain_peak, g.error_estimate, g.peak_frequency_hz)?;
+    Ok(g)
+}
+
 /// The linear limit at a growth result's peak (or edge) frequency.
 fn limit_at(
     tf: &ReceptanceTransfer,
@@ -343,8 +397,10 @@ pub fn track_growth_report(
     let (tf, tab) = tabulated(&d.transfer, band, dist)?;
     let step = tf.grid_step();
     let v = tf.mean_speed();
-    let g = growth_rate_on(&tf, v, dist, band, step)?;
-    let c = growth_rate_on(&tf, v, &SpeedDistribution::Constant, band, step)?;
+    let constant = SpeedDistribution::Constant;
+    let g = with_table_error(&tf, tab.as_ref(), dist, growth_rate_on(&tf, v, dist, band, step)?)?;
+    let c = growth_rate_on(&tf, v, &constant, band, step)?;
+    let c = with_table_error(&tf, tab.as_ref(), &constant, c)?;
     let f = grind_interval_factor(c.log_gain_peak, g.log_gain_peak);
     let lim = limit_at(&tf, d.contact.load, dist, &g);
     Ok(TrackGrowthReport {
@@ -412,7 +468,9 @@ pub fn track_sweep_report(
     let v = tf.mean_speed();
     let results: Vec<BandGrowth> = dists
         .iter()
-        .map(|dist| growth_rate_on(&tf, v, dist, band, step))
+        .map(|dist| {
+            with_table_error(&tf, tab.as_ref(), dist, growth_rate_on(&tf, v, dist, band, step)?)
+        })
         .collect::<Result<_>>()?;
     let limits = SweepLimitKeys::collect(
         dists
@@ -450,6 +508,45 @@ mod tests {
     use crate::physical::track::derive_track;
 
     const EXAMPLE: &str = include_str!("../../examples/track-60e1-physical.toml");
+
+    /// An undamped track (every loss factor 0, allowed by the track file):
+    /// its resonances are poles on the frequency axis, where ln|A| is
+    /// unbounded at constant speed and log-singular under a spread. The
+    /// report is refused with the reason (naming damping), not answered
+    /// with a sign or a grind interval decided inside the error estimate
+    /// (before: growth -1.7e-8 with an estimate of 4.8e-4 under a 5 %
+    /// spread, "no growth, the grind interval is unbounded"; 1.8 % per
+    /// pass at constant speed with an estimate of 8e-18). The band is cut
+    /// to 200-300 Hz around the contact resonance (242 Hz) to keep the
+    /// table small; the damped example on the same band is answered, its
+    /// estimate far below its value.
+    #[test]
+    fn an_undamped_track_is_refused_not_decided_inside_the_estimate() {
+        let undamped = EXAMPLE
+            .replace("pad_loss_factor = 0.25", "pad_loss_factor = 0.0")
+            .replace("ballast_loss_factor = 1.0", "ballast_loss_factor = 0.0")
+            .replace("rail_loss_factor = 0.02", "rail_loss_factor = 0.0");
+        assert_eq!(undamped.matches("loss_factor = 0.0").count(), 3);
+        let band = Band {
+            fmin_hz: 200.0,
+            fmax_hz: 300.0,
+        };
+        let d = derive_track(&undamped, None, None).unwrap();
+        for (dist, name) in [
+            (SpeedDistribution::Constant, "constant"),
+            (SpeedDistribution::Normal { std: 0.05 }, "normal"),
+        ] {
+            let e = track_growth_report(&d, &dist, &GrowthRequest::named(name), &band)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("not decided") && e.contains("Add damping"), "{e}");
+        }
+        let d = derive_track(EXAMPLE, None, None).unwrap();
+        let dist = SpeedDistribution::Normal { std: 0.05 };
+        let r = track_growth_report(&d, &dist, &GrowthRequest::named("normal"), &band).unwrap();
+        assert!(r.error_estimate < 1e-3 * r.log_gain_peak, "{r:?}");
+        assert!(r.grind_interval_factor.is_some());
+    }
 
     /// The derived serialisation prints the keys sorted (the fields are in
     /// alphabetical order), the same text as through a `serde_json::Value`
