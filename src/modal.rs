@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::fit::Section;
-use num_complex::Complex64;
 use crate::pass::filter::ContactFilter;
+use num_complex::Complex64;
 
 /// One vibration mode of the wheel/rail system.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -401,10 +401,7 @@ impl ModalModel {
             self.fit_sections.iter().map(|t| t.eval(s)).sum()
         };
         let values: Vec<Complex64> = freqs.iter().map(|&f| d_at(f)).collect();
-        let scale = values
-            .iter()
-            .map(|d| (1.0 - d).norm())
-            .fold(0.0, f64::max);
+        let scale = values.iter().map(|d| (1.0 - d).norm()).fold(0.0, f64::max);
         let slack = (2.0 * self.fit_error.unwrap_or(0.0) + 1e-9) * scale;
         let Some(k) = (0..freqs.len()).max_by(|&a, &b| values[a].im.total_cmp(&values[b].im))
         else {
@@ -785,7 +782,15 @@ mod tests {
         }
         let e = fitted.validate().unwrap_err().to_string();
         assert!(e.starts_with("section[1] = Im D = "), "{e}");
-        let f: f64 = e.split(" at ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+        let f: f64 = e
+            .split(" at ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
         assert!((20.0..298.0).contains(&f), "{e}");
         assert!(e.contains("passive"), "{e}");
     }

@@ -108,7 +108,10 @@ fn physical_and_fitted_agree(text: &str, std: f64) -> (f64, f64, f64) {
     );
     let (za, zb) = (a.amplitude_m.unwrap(), b.amplitude_m.unwrap());
     let rel = (zb / za - 1.0).abs();
-    assert!(rel <= 1.01 * h * dd / a.compression_gain + 1e-9, "{za} vs {zb}");
+    assert!(
+        rel <= 1.01 * h * dd / a.compression_gain + 1e-9,
+        "{za} vs {zb}"
+    );
     (dg.abs() / lg, df.abs(), rel)
 }
 

@@ -620,11 +620,18 @@ mod tests {
             .map(|k| h * compression_gain(&tf, omega, lo + (hi - lo) * k as f64 / 2e5))
             .fold(0.0, f64::max);
         assert!(lim.compression_gain >= brute * (1.0 - 1e-12));
-        assert!(lim.compression_gain / brute - 1.0 < 1e-6, "{lim:?} vs {brute}");
+        assert!(
+            lim.compression_gain / brute - 1.0 < 1e-6,
+            "{lim:?} vs {brute}"
+        );
         assert!((lim.compression_gain / modal.compression_gain - 1.0).abs() < 1e-9);
         assert!((lim.speed_ratio / modal.speed_ratio - 1.0).abs() < 1e-6);
         let ends = h * compression_gain(&tf, omega, lo).max(compression_gain(&tf, omega, hi));
-        assert!(lim.compression_gain > 10.0 * ends, "{} vs {ends}", lim.compression_gain);
+        assert!(
+            lim.compression_gain > 10.0 * ends,
+            "{} vs {ends}",
+            lim.compression_gain
+        );
         // Outside the fit's band: refused, not extrapolated.
         fitted.fit_band_hz = Some([1.0, 295.0]);
         let e = linear_limit_amplitude(&fitted, &dist, omega).unwrap_err();

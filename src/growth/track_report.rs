@@ -398,7 +398,12 @@ pub fn track_growth_report(
     let step = tf.grid_step();
     let v = tf.mean_speed();
     let constant = SpeedDistribution::Constant;
-    let g = with_table_error(&tf, tab.as_ref(), dist, growth_rate_on(&tf, v, dist, band, step)?)?;
+    let g = with_table_error(
+        &tf,
+        tab.as_ref(),
+        dist,
+        growth_rate_on(&tf, v, dist, band, step)?,
+    )?;
     let c = growth_rate_on(&tf, v, &constant, band, step)?;
     let c = with_table_error(&tf, tab.as_ref(), &constant, c)?;
     let f = grind_interval_factor(c.log_gain_peak, g.log_gain_peak);
@@ -469,7 +474,12 @@ pub fn track_sweep_report(
     let results: Vec<BandGrowth> = dists
         .iter()
         .map(|dist| {
-            with_table_error(&tf, tab.as_ref(), dist, growth_rate_on(&tf, v, dist, band, step)?)
+            with_table_error(
+                &tf,
+                tab.as_ref(),
+                dist,
+                growth_rate_on(&tf, v, dist, band, step)?,
+            )
         })
         .collect::<Result<_>>()?;
     let limits = SweepLimitKeys::collect(
@@ -539,7 +549,10 @@ mod tests {
             let e = track_growth_report(&d, &dist, &GrowthRequest::named(name), &band)
                 .unwrap_err()
                 .to_string();
-            assert!(e.contains("not decided") && e.contains("Add damping"), "{e}");
+            assert!(
+                e.contains("not decided") && e.contains("Add damping"),
+                "{e}"
+            );
         }
         let d = derive_track(EXAMPLE, None, None).unwrap();
         let dist = SpeedDistribution::Normal { std: 0.05 };
