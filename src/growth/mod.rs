@@ -878,6 +878,45 @@ pub fn grind_interval_factor(baseline_log_gain: f64, log_gain: f64) -> GrindInte
     }
 }
 
+/// [`grind_interval_factor`] that decides no sign inside an error
+/// estimate: where |ln(1 + G_r)| of the baseline (constant speed) or of
+/// the spread is not larger than its error estimate (`baseline_error`,
+/// `error`: absolute, on ln(1 + G_r)), the factor is `None` and the reason
+/// says the sign is not decided, with both numbers, instead of "no
+/// growth, the interval is unbounded".
+///
+/// # Example
+/// ```
+/// use corrugation::growth::grind_interval_factor_within;
+/// let f = grind_interval_factor_within(2e-7, 1e-15, 1e-7, 1e-15);
+/// assert!((f.factor.unwrap() - 2.0).abs() < 1e-12);
+/// let f = grind_interval_factor_within(1.8e-2, 1e-17, -1.7e-8, 4.8e-4);
+/// assert!(f.factor.is_none() && f.reason.unwrap().contains("not decided"));
+/// ```
+pub fn grind_interval_factor_within(
+    baseline_log_gain: f64,
+    baseline_error: f64,
+    log_gain: f64,
+    error: f64,
+) -> GrindIntervalFactor {
+    for (what, v, e) in [
+        ("at constant speed", baseline_log_gain, baseline_error),
+        ("under this speed distribution", log_gain, error),
+    ] {
+        if !(e < v.abs()) {
+            return GrindIntervalFactor {
+                factor: None,
+                reason: Some(format!(
+                    "the growth {what} is not decided: ln(1 + G_r) = {v:e} lies inside its error \
+                     estimate {e:e}, so neither its sign nor a grind interval can be given (add \
+                     damping)"
+                )),
+            };
+        }
+    }
+    grind_interval_factor(baseline_log_gain, log_gain)
+}
+
 /// The model for real passes: K_b / F, `wear_acceleration` 1.
 pub fn real_pass_model(model: &ModalModel) -> ModalModel {
     let mut m = model.clone();

@@ -178,7 +178,12 @@ pub fn growth_report(
     let opts = options_for(request.independent_modes);
     let result = growth_rate(model, dist, &opts)?;
     let baseline = growth_rate(model, &SpeedDistribution::Constant, &opts)?;
-    let f = grind_interval_factor(baseline.log_gain_peak, result.log_gain_peak);
+    let f = super::grind_interval_factor_within(
+        baseline.log_gain_peak,
+        baseline.error_estimate,
+        result.log_gain_peak,
+        result.error_estimate,
+    );
     Ok(GrowthReport {
         dist: request.dist_name.clone(),
         mean_speed_ratio: dist.mean(),

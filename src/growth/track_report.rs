@@ -12,12 +12,12 @@
 
 use serde::Serialize;
 
-use super::grind_interval_factor;
 use super::limit::{LinearLimitKeys, SweepLimitKeys, linear_limit_on_track};
 use super::receptance::{
     Band, BandGrowth, LogGain, expected_log_gain_on, growth_rate_on, require_decided,
 };
 use super::report::GrowthRequest;
+use super::{grind_interval_factor, grind_interval_factor_within};
 use crate::error::{Error, Result};
 use crate::pass::receptance::{ReceptanceTransfer, Tabulation};
 use crate::physical::track::TrackDerivation;
@@ -406,7 +406,12 @@ pub fn track_growth_report(
     )?;
     let c = growth_rate_on(&tf, v, &constant, band, step)?;
     let c = with_table_error(&tf, tab.as_ref(), &constant, c)?;
-    let f = grind_interval_factor(c.log_gain_peak, g.log_gain_peak);
+    let f = grind_interval_factor_within(
+        c.log_gain_peak,
+        c.error_estimate,
+        g.log_gain_peak,
+        g.error_estimate,
+    );
     let lim = limit_at(&tf, d.contact.load, dist, &g);
     Ok(TrackGrowthReport {
         baseline_growth_rate: c.growth_rate,
