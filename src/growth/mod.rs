@@ -903,7 +903,7 @@ pub fn grind_interval_factor_within(
         ("at constant speed", baseline_log_gain, baseline_error),
         ("under this speed distribution", log_gain, error),
     ] {
-        if !(e < v.abs()) {
+        if e.is_nan() || e >= v.abs() {
             return GrindIntervalFactor {
                 factor: None,
                 reason: Some(format!(
