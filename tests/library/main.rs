@@ -26,5 +26,6 @@ mod simulate_physics;
 mod simulate_sections;
 mod site_forecast;
 mod site_track;
+mod sources_agree;
 mod track_common;
 mod track_physics;
