@@ -171,6 +171,7 @@ pub mod roughness;
 pub mod site;
 pub mod spectrum;
 pub mod speed;
+pub mod toml_kind;
 pub mod track;
 
 pub use error::{Error, Result};

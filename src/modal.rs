@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::fit::Section;
 use crate::pass::filter::ContactFilter;
+use crate::toml_kind::TomlKind;
 
 /// One vibration mode of the wheel/rail system.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -450,8 +451,13 @@ impl ModalModel {
         if text.trim().is_empty() {
             return Err(Error::parse("model", "the file is empty"));
         }
-        let model: ModalModel =
-            toml::from_str(text).map_err(|e| Error::parse("model TOML", e.to_string()))?;
+        let model: ModalModel = toml::from_str(text).map_err(|e| {
+            crate::toml_kind::explain(
+                text,
+                &[TomlKind::Model, TomlKind::FittedModel],
+                Error::parse("model TOML", e.to_string()),
+            )
+        })?;
         model.validate()?;
         Ok(model)
     }

@@ -32,6 +32,7 @@ use crate::error::{Error, Result, require_finite, require_positive};
 use crate::modal::{
     MAX_DAMPING_RATIO, MAX_MEAN_SPEED, MAX_WEAR_ACCELERATION, ModalModel, Mode, require_in_range,
 };
+use crate::toml_kind::TomlKind;
 pub use hertz::HertzContact;
 pub use lumped::{Layer, LumpedMode};
 pub use wear::FrictionalWear;
@@ -328,8 +329,13 @@ impl PhysicalParameters {
         if text.trim().is_empty() {
             return Err(Error::parse("physical parameters", "the file is empty"));
         }
-        let p: PhysicalParameters = toml::from_str(text)
-            .map_err(|e| Error::parse("physical parameters TOML", e.to_string()))?;
+        let p: PhysicalParameters = toml::from_str(text).map_err(|e| {
+            crate::toml_kind::explain(
+                text,
+                &[TomlKind::LumpedPhysical, TomlKind::TrackPhysical],
+                Error::parse("physical parameters TOML", e.to_string()),
+            )
+        })?;
         p.validate()?;
         Ok(p)
     }

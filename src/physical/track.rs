@@ -20,6 +20,7 @@ use crate::error::{Error, Result};
 use crate::formats::parse_receptance;
 use crate::pass::filter::ContactFilter;
 use crate::pass::receptance::{BayPosition, RailReceptance, ReceptanceTransfer, WheelReceptance};
+use crate::toml_kind::TomlKind;
 use crate::track::measured::MeasuredReceptance;
 use crate::track::spec::{RailDynamics, TrackFile, TrackSpec};
 
@@ -147,7 +148,13 @@ fn parse(text: &str) -> Result<TrackPhysicalFile> {
     if text.trim().is_empty() {
         return Err(Error::parse("physical parameters", "the file is empty"));
     }
-    toml::from_str(text).map_err(|e| Error::parse("physical parameters TOML", e.to_string()))
+    toml::from_str(text).map_err(|e| {
+        crate::toml_kind::explain(
+            text,
+            &[TomlKind::TrackPhysical, TomlKind::LumpedPhysical],
+            Error::parse("physical parameters TOML", e.to_string()),
+        )
+    })
 }
 
 /// `contact_position = "average"` taken out of the track table (the track

@@ -211,7 +211,13 @@ impl SiteFile {
     /// assert!(e.to_string().contains("colour"));
     /// ```
     pub fn from_toml_str(text: &str) -> crate::Result<SiteFile> {
-        toml::from_str(text).map_err(|e| Error::refused(e.to_string()))
+        toml::from_str(text).map_err(|e| {
+            crate::toml_kind::explain(
+                text,
+                &[crate::toml_kind::TomlKind::Site],
+                Error::refused(e.to_string()),
+            )
+        })
     }
 
     /// The site with its relative paths joined to `base` (the site TOML's

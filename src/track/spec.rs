@@ -266,7 +266,13 @@ impl TrackFile {
                 "the file is empty or holds only comments (need at least support = \"continuous\", \"discrete\" or \"measured\")",
             ));
         }
-        toml::from_str(text).map_err(|e| Error::parse("track TOML", e.to_string()))
+        toml::from_str(text).map_err(|e| {
+            crate::toml_kind::explain(
+                text,
+                &[crate::toml_kind::TomlKind::Track],
+                Error::parse("track TOML", e.to_string()),
+            )
+        })
     }
 
     /// Reads a track from a parsed TOML table (the `[track]` table of a
@@ -283,7 +289,9 @@ impl TrackFile {
     pub fn from_table(table: toml::Table) -> Result<TrackFile> {
         toml::Value::Table(table)
             .try_into()
-            .map_err(|e: toml::de::Error| Error::parse("track table", e.to_string()))
+            .map_err(|e: toml::de::Error| {
+                crate::toml_kind::suggest(Error::parse("track table", e.to_string()))
+            })
     }
 
     /// The measured-receptance CSV's path as written (relative to the track
@@ -474,7 +482,9 @@ fn rail_section(value: Option<toml::Value>, support: &str) -> Result<RailSection
         toml::Value::Table(t) => {
             let r: RailTable = toml::Value::Table(t)
                 .try_into()
-                .map_err(|e: toml::de::Error| Error::parse("track [rail]", e.to_string()))?;
+                .map_err(|e: toml::de::Error| {
+                    crate::toml_kind::suggest(Error::parse("track [rail]", e.to_string()))
+                })?;
             for (key, v, unit) in [
                 ("rail.bending_stiffness", r.bending_stiffness, "EI, N m^2"),
                 ("rail.mass_per_length", r.mass_per_length, "kg/m"),
