@@ -89,7 +89,7 @@ pub struct Args {
     #[arg(long, requires = "length", allow_negative_numbers = true)]
     pub dx: Option<f64>,
     /// Relative accuracy demanded (of max |z| over the positions).
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
     pub tolerance: f64,
     /// Arithmetic.
     #[arg(long, value_enum, default_value_t = PrecisionChoice::Auto)]

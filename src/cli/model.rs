@@ -10,7 +10,7 @@ use corrugation::physical::{self, Derivation, PhysicalParameters};
 use serde::Serialize;
 
 use super::common::{emit, fmt_f64, load_any_model, read_text, to_json};
-use super::output::{Outputs, Slot};
+use super::output::{Outputs, Slot, parse_count};
 
 /// Output formats of `corrugation model`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -51,23 +51,23 @@ pub struct Args {
     pub out: Option<PathBuf>,
     /// With `--physical` and a `[track]`: the lowest frequency of the fit,
     /// Hz (the wheel's temporal frequency; default 20).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub fmin: Option<f64>,
     /// With `--physical` and a `[track]`: the highest frequency of the fit,
     /// Hz (default 3000).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub fmax: Option<f64>,
     /// With `--physical` and a `[track]`: the largest order (poles) tried
     /// (default 40).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_count)]
     pub max_order: Option<usize>,
     /// With `--physical` and a `[track]`: the fit error to meet,
     /// max |D_fit - D| / max |1 - D| (default 1e-3).
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
     /// With `--physical` and a `[track]`: samples of D, spaced
     /// logarithmically over the band (default 400).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_count)]
     pub points: Option<usize>,
 }
 

@@ -105,7 +105,7 @@ pub struct Args {
     pub robust_frequency: Option<String>,
     /// Number of atoms (speed ratios) in the LP, 3 to 5000 (1000, 1e3);
     /// 0 = automatic (spacing zeta_min / 2, 41 to 401).
-    #[arg(long, default_value_t = 0, value_parser = parse_count)]
+    #[arg(long, default_value_t = 0, value_parser = parse_count, allow_negative_numbers = true)]
     pub atoms: usize,
     /// Lowest frequency of the search band, Hz (default: a quarter of the
     /// lowest resonance seen at the highest ratio).

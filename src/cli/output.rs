@@ -421,6 +421,14 @@ pub fn parse_count(text: &str) -> std::result::Result<usize, String> {
     Ok(v as usize)
 }
 
+/// Parses a random seed by the rules of [`parse_count`] (`7`, `1_000`,
+/// `1e3`; whole and >= 0); for clap's `value_parser`.
+pub fn parse_seed(text: &str) -> std::result::Result<u64, String> {
+    parse_count(text)
+        .map(|n| n as u64)
+        .map_err(|e| e.replace("a count", "a seed"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

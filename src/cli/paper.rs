@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
 use super::common::write_atomic;
-use super::output::{self, Interrupted, Lock, Outputs};
+use super::output::{self, Interrupted, Lock, Outputs, parse_seed};
 use super::plot::Chart;
 
 /// Arguments of `corrugation paper`.
@@ -32,7 +32,7 @@ pub struct Args {
     #[arg(long)]
     pub quick: bool,
     /// Seed of the random speed sequences.
-    #[arg(long, default_value_t = 2007)]
+    #[arg(long, default_value_t = 2007, allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: u64,
 }
 

@@ -35,7 +35,7 @@ use serde::Serialize;
 
 use super::budget::BudgetArgs;
 use super::common::{fmt_f64, read_text, to_json};
-use super::output::{self, Outputs, Slot, parse_count};
+use super::output::{self, Outputs, Slot, parse_count, parse_seed};
 
 /// Generated initial profiles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -135,16 +135,16 @@ pub struct Args {
     pub profile: Option<ProfileKind>,
     /// Track length for generated profiles, m (N = length / dx points, 2 to
     /// 1e9) [default: 6].
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub length: Option<f64>,
     /// Grid spacing for generated profiles, m [default: 0.0002].
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub dx: Option<f64>,
     /// Sine amplitude, m (--profile sine) [default: 1e-6].
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub amplitude: Option<f64>,
     /// Sine wavelength, m (--profile sine) [default: 0.074].
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub wavelength: Option<f64>,
     /// Step or bump height, m (--profile step, bump) [default: 1e-6].
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
@@ -153,14 +153,14 @@ pub struct Args {
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub position: Option<f64>,
     /// Bump length, m (--profile bump) [default: 0.001].
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub bump_length: Option<f64>,
     /// One-third-octave roughness spectrum (--profile roughness): CSV
     /// wavelength_m,level_db (dB re 1 um).
     #[arg(long, value_name = "FILE")]
     pub roughness_spectrum: Option<PathBuf>,
     /// Seed of the random roughness phases (--profile roughness) [default: 0].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_seed)]
     pub roughness_seed: Option<u64>,
     /// Speed ratios, one per line, one line per (model) pass.
     #[arg(long, value_name = "FILE", conflicts_with_all = [
@@ -168,29 +168,45 @@ pub struct Args {
     ])]
     pub speeds_file: Option<PathBuf>,
     /// A constant speed ratio for every pass (with --passes).
-    #[arg(long, value_name = "A", conflicts_with_all = ["dist", "std", "width95", "seed"])]
+    #[arg(long, value_name = "A", conflicts_with_all = ["dist", "std", "width95", "seed"], allow_negative_numbers = true)]
     pub speed_ratio: Option<f64>,
     /// Random speeds (with --std or --width95, --seed, --passes).
     #[arg(long, value_enum)]
     pub dist: Option<DistKind>,
     /// Standard deviation of the speed ratio (with --dist).
-    #[arg(long, value_name = "S", conflicts_with = "width95", requires = "dist")]
+    #[arg(
+        long,
+        value_name = "S",
+        conflicts_with = "width95",
+        requires = "dist",
+        allow_negative_numbers = true
+    )]
     pub std: Option<f64>,
     /// Width of the central interval holding 95 % of passes (with --dist).
-    #[arg(long, value_name = "W", requires = "dist")]
+    #[arg(
+        long,
+        value_name = "W",
+        requires = "dist",
+        allow_negative_numbers = true
+    )]
     pub width95: Option<f64>,
     /// Seed of the random speeds (ChaCha8, stream 0; with --dist) [default: 0].
-    #[arg(long, value_name = "N", requires = "dist")]
+    #[arg(long, value_name = "N", requires = "dist", allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Real passes (with --speed-ratio or --dist, or alone for every pass at
     /// the mean speed; 50000, 5e4 and 50_000 are accepted); with
     /// --acceleration F, passes / F model passes are run.
-    #[arg(long, value_name = "N", value_parser = parse_count)]
+    #[arg(long, value_name = "N", value_parser = parse_count, allow_negative_numbers = true)]
     pub passes: Option<usize>,
     /// Accelerated-wear factor F >= 1: K_b -> F K_b, each model pass standing
     /// for F real passes. The exact error of the shortcut and eq (36)'s
     /// estimate are printed on stderr and in the summary.
-    #[arg(long, value_name = "F", default_value_t = 1.0)]
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     pub acceleration: f64,
     /// Profile after the last pass: CSV x,z (m) (x,z_scaled where the
     /// profile no longer fits a double, see --summary).
@@ -199,13 +215,19 @@ pub struct Args {
     /// Also write the profile after these (model) pass numbers, to
     /// <out stem>.pass<k>.csv next to --out (comma separated; 0 is the
     /// initial profile).
-    #[arg(long, value_name = "K,...", value_delimiter = ',', value_parser = parse_count)]
+    #[arg(long, value_name = "K,...", value_delimiter = ',', value_parser = parse_count, allow_negative_numbers = true)]
     pub snapshots: Vec<usize>,
     /// Amplitude spectrum of the final profile: CSV frequency_hz,wavelength_m,amplitude.
     #[arg(long, value_name = "FILE")]
     pub spectrum: Option<PathBuf>,
     /// Track the largest spectral peak in this band (Hz at mean speed), e.g. 250,350.
-    #[arg(long, value_name = "F1,F2", value_delimiter = ',', num_args = 1)]
+    #[arg(
+        long,
+        value_name = "F1,F2",
+        value_delimiter = ',',
+        num_args = 1,
+        allow_negative_numbers = true
+    )]
     pub peak_band: Option<Vec<f64>>,
     /// CSV of the band's peak against pass number (with --peak-band)
     /// [default: <out stem>.peak.csv].
@@ -213,7 +235,7 @@ pub struct Args {
     pub peak_out: Option<PathBuf>,
     /// Record the band's peak every this many passes (with --peak-band)
     /// [default: 1].
-    #[arg(long, value_name = "K", value_parser = parse_count, requires = "peak_band")]
+    #[arg(long, value_name = "K", value_parser = parse_count, requires = "peak_band", allow_negative_numbers = true)]
     pub peak_every: Option<usize>,
     /// JSON summary of the run.
     #[arg(long, value_name = "FILE")]
@@ -225,10 +247,15 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub checkpoint: Option<PathBuf>,
     /// Seconds of work between checkpoints (with --checkpoint) [default: 5].
-    #[arg(long, value_name = "S", requires = "checkpoint")]
+    #[arg(
+        long,
+        value_name = "S",
+        requires = "checkpoint",
+        allow_negative_numbers = true
+    )]
     pub checkpoint_seconds: Option<f64>,
     /// Threads for the simulation (0: up to two).
-    #[arg(long, value_name = "N", default_value_t = 0, value_parser = parse_count)]
+    #[arg(long, value_name = "N", default_value_t = 0, value_parser = parse_count, allow_negative_numbers = true)]
     pub threads: usize,
     /// Instruction set of the fast kernel [default: auto, the best this CPU
     /// has]. Every choice gives the same bits; one the CPU lacks is refused.
@@ -239,7 +266,7 @@ pub struct Args {
     #[command(flatten)]
     pub budget: BudgetArgs,
     /// Testing hook: save the checkpoint after this many passes and stop.
-    #[arg(long, hide = true, value_parser = parse_count)]
+    #[arg(long, hide = true, value_parser = parse_count, allow_negative_numbers = true)]
     pub stop_after: Option<usize>,
 }
 
