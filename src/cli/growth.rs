@@ -10,7 +10,7 @@ use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::report::{
-    GrowthReport, GrowthRequest, SweepReport, damping_out_of_range, growth_report, sweep_report,
+    GrowthReport, GrowthRequest, SweepReport, growth_report, sweep_report,
 };
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
@@ -260,26 +260,86 @@ fn scaled_model(base: &ModalModel, k: f64, independent: bool, path: &Path) -> Re
     let model = base
         .with_damping_scale(k)
         .map_err(|e| anyhow!("--damping-scale: {e}"))?;
-    if let Some((i, z)) = damping_out_of_range(&model) {
-        let side = if z < MIN_DAMPING_RATIO {
-            "below"
-        } else {
-            "above"
-        };
-        let given = if k == 1.0 {
-            format!("{}: mode[{}].damping_ratio = {z:?}", path.display(), i + 1)
-        } else {
-            format!(
-                "--damping-scale = {k:?}: mode[{}].damping_ratio {:?} x {k:?} = {z:e}",
-                i + 1,
-                base.modes[i].damping_ratio
-            )
-        };
+    check_scaled_damping(base, &model, k, path)?;
+    Ok(model)
+}
+
+/// Refuses a scaled model whose damping ratio leaves the range a model
+/// takes ([`MIN_DAMPING_RATIO`] to the smaller of [`MAX_DAMPING_RATIO`]
+/// and the modal model's own bound), in the user's terms: the file's key
+/// when the scale is 1, else the flag, the mode, the product and the
+/// scales that work (`--damping-scale 1e6 makes mode 1's damping ratio
+/// 2100 (0.0021 x 1e6), above 100 ...: use a scale in [...]`).
+fn check_scaled_damping(base: &ModalModel, model: &ModalModel, k: f64, path: &Path) -> Result<()> {
+    let hi = MAX_DAMPING_RATIO.min(corrugation::modal::MAX_DAMPING_RATIO);
+    let bad = model
+        .modes
+        .iter()
+        .map(|m| m.damping_ratio)
+        .enumerate()
+        .find(|(_, z)| !(MIN_DAMPING_RATIO..=hi).contains(z));
+    let Some((i, z)) = bad else {
+        return Ok(());
+    };
+    let (side, bound, why) = if z < MIN_DAMPING_RATIO {
+        (
+            "below",
+            MIN_DAMPING_RATIO,
+            "the smallest the growth quadrature is verified on",
+        )
+    } else {
+        (
+            "above",
+            hi,
+            "the largest a model takes: track modes have ratios below 1",
+        )
+    };
+    if k == 1.0 {
         bail!(
-            "{given}: {side} the range [{MIN_DAMPING_RATIO:e}, {MAX_DAMPING_RATIO:e}] of damping ratios the growth quadrature is verified on"
+            "{}: mode[{}].damping_ratio = {z:?}: {side} the range [{}, {}] of damping ratios a model takes ({why})",
+            path.display(),
+            i + 1,
+            sig(MIN_DAMPING_RATIO),
+            sig(hi)
         );
     }
-    Ok(model)
+    let zetas = base.modes.iter().map(|m| m.damping_ratio);
+    let lo_k = MIN_DAMPING_RATIO / zetas.clone().fold(f64::INFINITY, f64::min);
+    let hi_k = hi / zetas.fold(0.0, f64::max);
+    bail!(
+        "--damping-scale {} makes mode {}'s damping ratio {} ({} x {}), {side} {} ({why}): use a scale in [{}, {}]",
+        sig(k),
+        i + 1,
+        sig(z),
+        sig(base.modes[i].damping_ratio),
+        sig(k),
+        sig(bound),
+        sig(lo_k),
+        sig(hi_k)
+    )
+}
+
+/// `x` to four significant digits, as a person writes it (`2100`,
+/// `0.0021`, `1e6`, `4.762e4`).
+fn sig(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) {
+        let t = format!("{x:.3e}");
+        let (m, e) = t.split_once('e').unwrap_or((&t, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        return format!("{m}e{e}");
+    }
+    let decimals = if a == 0.0 {
+        0
+    } else {
+        (3 - a.log10().floor() as i32).max(0) as usize
+    };
+    let t = format!("{x:.decimals$}");
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
 }
 
 /// Reads observed pass speeds (m/s) from a log ([`parse_speed_log`]);
@@ -612,4 +672,18 @@ fn sweep_csv(s: &SweepReport) -> String {
         ));
     }
     t
+}
+
+#[cfg(test)]
+mod sig_tests {
+    #[test]
+    fn four_significant_digits_as_written() {
+        assert_eq!(super::sig(2100.0), "2100");
+        assert_eq!(super::sig(0.0021), "0.0021");
+        assert_eq!(super::sig(1e6), "1e6");
+        assert_eq!(super::sig(2.0999999999999998e9), "2.1e9");
+        assert_eq!(super::sig(47619.04), "4.762e4");
+        assert_eq!(super::sig(476.1904), "476.2");
+        assert_eq!(super::sig(0.0), "0");
+    }
 }

@@ -204,6 +204,44 @@ pub fn chain_matrices(
     (mass, k)
 }
 
+/// An error of [`symmetric_eigen`] on the chain's matrix
+/// H = M^(-1/2) K M^(-1/2) (named `matrix[i][j]`, 0-based) told in the
+/// file's keys: degree of freedom 0 is the wheel (`wheel_mass` on the
+/// contact spring k_c), i >= 1 the rail layer `rail.layer[i]`. Other
+/// errors pass unchanged.
+fn in_chain_terms(e: Error, wheel_mass: f64, contact_stiffness: f64, layers: &[Layer]) -> Error {
+    let Error::InvalidParameter {
+        field,
+        value,
+        reason,
+    } = &e
+    else {
+        return e;
+    };
+    let Some(i) = field
+        .strip_prefix("matrix[")
+        .and_then(|t| t.split(']').next())
+        .and_then(|t| t.parse::<usize>().ok())
+    else {
+        return e;
+    };
+    let keys = match i.checked_sub(1).and_then(|j| layers.get(j).map(|l| (j, l))) {
+        None => format!(
+            "wheel_mass = {wheel_mass:e} kg on the contact stiffness k_c = {contact_stiffness:e} N/m"
+        ),
+        Some((j, l)) => format!(
+            "rail.layer[{n}].mass = {:e} kg, rail.layer[{n}].stiffness = {:e} N/m",
+            l.mass,
+            l.stiffness,
+            n = j + 1
+        ),
+    };
+    Error::refused(format!(
+        "the stiffness over mass of the chain at {keys} is {value} ({reason}): these masses and \
+         stiffnesses are outside double precision (check their units: kg and N/m)"
+    ))
+}
+
 /// The modes of the wheel/rail chain, ascending in frequency, scaled to unit
 /// rail displacement at the contact. Field paths in errors use
 /// `rail.layer[j]` (1-based). Refuses ([`Error::Accuracy`]) a mode whose
@@ -238,7 +276,8 @@ pub fn chain_modes(
                 .collect()
         })
         .collect();
-    let (values, vectors) = symmetric_eigen(&h)?;
+    let (values, vectors) = symmetric_eigen(&h)
+        .map_err(|e| in_chain_terms(e, wheel_mass, contact_stiffness, layers))?;
     let mut modes = Vec::with_capacity(n);
     for (i, (lambda, v)) in values.iter().zip(&vectors).enumerate() {
         if lambda.is_nan() || *lambda <= 0.0 {
