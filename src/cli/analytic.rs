@@ -100,6 +100,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = AnalyticFormat::Json)]
     pub format: AnalyticFormat,
     /// Write to this file (atomically, at the end) instead of stdout.
+    /// A missing folder on the path is created.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     #[command(flatten)]

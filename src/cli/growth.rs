@@ -199,10 +199,13 @@ pub struct Args {
     /// agree with the header column's unit when it names one.
     #[arg(long, value_parser = speed_unit_parser())]
     pub speed_unit: Option<SpeedUnit>,
-    /// Output format.
+    /// Output format. With --physical FILE with a [track] table: json only
+    /// (csv is offered for modal and fitted models and lumped physical
+    /// files).
     #[arg(long, value_enum, default_value_t = TableFormat::Json)]
     pub format: TableFormat,
     /// Write to this file (atomically) instead of stdout.
+    /// A missing folder on the path is created.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -234,10 +237,13 @@ pub struct SweepArgs {
     /// Use the paper's independent-mode form, eq (11)/(13).
     #[arg(long)]
     pub independent_modes: bool,
-    /// Output format.
+    /// Output format. With --physical FILE with a [track] table: json only
+    /// (csv is offered for modal and fitted models and lumped physical
+    /// files).
     #[arg(long, value_enum, default_value_t = TableFormat::Json)]
     pub format: TableFormat,
     /// Write to this file (atomically) instead of stdout.
+    /// A missing folder on the path is created.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Memory and time limits of the run.

@@ -47,6 +47,7 @@ pub struct Args {
     pub format: ModelFormat,
     /// Write to this file (atomically, checked writable before the work;
     /// not one of the input files) instead of stdout.
+    /// A missing folder on the path is created.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// With `--physical` and a `[track]`: the lowest frequency of the fit,

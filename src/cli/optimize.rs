@@ -122,10 +122,13 @@ pub struct Args {
     #[arg(long, default_value = "json", value_parser = json_only)]
     pub format: Format,
     /// Write the JSON to this file (atomically) instead of stdout.
+    /// A missing folder on the path is created.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Also write a plot of the policy and its growth spectrum: .png or
-    /// .svg (the extension picks the format).
+    /// .svg (the extension picks the format). Not offered with --physical
+    /// FILE with a [track] table (the plot draws a modal model's spectrum;
+    /// the JSON holds the policy and its growth).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     #[command(flatten)]

@@ -82,6 +82,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = TableFormat::Json)]
     pub format: TableFormat,
     /// Write to this file (atomically) instead of stdout.
+    /// A missing folder on the path is created.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Plot the magnitude (dB re 1 m/N) and phase against frequency on a

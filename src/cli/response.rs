@@ -89,6 +89,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = TableFormat::Json)]
     pub format: TableFormat,
     /// Write to this file (atomically) instead of stdout.
+    /// A missing folder on the path is created.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Memory and time limits of the run.
@@ -146,7 +147,17 @@ fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
             // the speed ratio must lie in it.
             PassTransfer::new(&model)
                 .check_band([args.fmin, args.fmax], [args.speed_ratio; 2])
-                .map_err(|e| anyhow!("{}: {e}", m.display()))?;
+                .map_err(|e| {
+                    let band = [("fmin", "--fmin"), ("fmax", "--fmax")];
+                    anyhow!(
+                        "{}: --fmin {} to --fmax {} Hz at --speed-ratio {}: {}",
+                        m.display(),
+                        args.fmin,
+                        args.fmax,
+                        args.speed_ratio,
+                        with_flags(band_reason(&e), &band)
+                    )
+                })?;
             Ok(("--model", m.clone(), Source::Modal(model)))
         }
         (None, Some(p)) => {
@@ -306,4 +317,13 @@ pub fn run(args: Args) -> Result<()> {
         })?,
     };
     deliver(outputs, slot, text)
+}
+
+/// The reason of a library error (its text after `field = value: `, where
+/// the command line states the flags and values itself).
+fn band_reason(e: &corrugation::Error) -> String {
+    match e {
+        corrugation::Error::InvalidParameter { reason, .. } => reason.clone(),
+        other => other.to_string(),
+    }
 }

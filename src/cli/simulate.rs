@@ -112,7 +112,10 @@ pub struct Args {
     pub physical: Option<PathBuf>,
     /// Contact law: `linear` (the linearised spring and wear of the modal
     /// model, the default) or `hertz` (the Hertz law with contact loss and
-    /// the wear of the instantaneous load; needs --physical).
+    /// the wear of the instantaneous load; needs --physical). The Hertz
+    /// pass runs one pass at a time and does not take --checkpoint,
+    /// --snapshots, --spectrum, --peak-band, --simd, --threads or
+    /// --acceleration (set the physical file's wear_acceleration instead).
     #[arg(long, value_enum, default_value_t = super::nonlinear::ContactArg::Linear)]
     pub contact: super::nonlinear::ContactArg,
     /// With --contact hertz: CSV x,force_n of the contact force of the last
@@ -209,7 +212,7 @@ pub struct Args {
     )]
     pub acceleration: f64,
     /// Profile after the last pass: CSV x,z (m) (x,z_scaled where the
-    /// profile no longer fits a double, see --summary).
+    /// profile no longer fits a double, see --summary). A missing folder on the path is created.
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
     /// Also write the profile after these (model) pass numbers, to
@@ -244,6 +247,7 @@ pub struct Args {
     /// Ctrl-C; a rerun of the same command resumes from it and writes
     /// identical output. Locked for the run. Without it, Ctrl-C saves one
     /// beside --out (<out>.checkpoint) and prints the command to resume.
+    /// Not with --contact hertz.
     #[arg(long, value_name = "FILE")]
     pub checkpoint: Option<PathBuf>,
     /// Seconds of work between checkpoints (with --checkpoint) [default: 5].

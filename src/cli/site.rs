@@ -88,8 +88,8 @@ pub struct Args {
     /// Optimal policy: speed-holding precision (std of the speed ratio).
     #[arg(long, allow_negative_numbers = true)]
     pub speed_precision: Option<f64>,
-    /// Folder for report.md, site.json and site.png (stdout then carries a
-    /// short summary instead of the JSON).
+    /// Folder for report.md, site.json and site.png, created if missing
+    /// (stdout then carries a short summary instead of the JSON).
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
     /// Output format on stdout: json (the only one).

@@ -431,8 +431,9 @@ pub fn linear_limit_on_track_over(
         return Err(Error::Accuracy {
             reason: format!(
                 "the contact compression per unit amplitude |H (1 - D)| = {gain} at {:.6} Hz is \
-                 not a finite positive number (a measured receptance without a value there?)",
-                omega / std::f64::consts::TAU
+                 not a finite positive number: {}",
+                omega / std::f64::consts::TAU,
+                crate::growth::receptance::receptance_gap(tf)
             ),
         });
     }

@@ -21,6 +21,7 @@ use super::quadrature::{MeshHints, gauss7, initial_mesh, integrate, neumaier_sum
 use super::{LogGainEstimate, NORMAL_PANEL_SIGMAS, NORMAL_TAIL_SIGMAS};
 use crate::error::{Error, Result};
 use crate::numeric::maximize::maximize;
+use crate::pass::receptance::RailReceptance;
 use crate::pass::{PassTransfer, ReceptanceTransfer};
 use crate::speed::SpeedDistribution;
 
@@ -58,6 +59,12 @@ pub trait LogGain: Sync {
     fn log_gain_at(&self, omega: f64) -> impl Fn(f64) -> f64 + '_ {
         move |speed_ratio| self.log_gain(omega, speed_ratio)
     }
+    /// Why ln|A| can be not a number at a frequency an average needs, for
+    /// the message: the band of a measured receptance, else the values.
+    fn no_value_cause(&self) -> String {
+        "the pass transfer is not finite at a frequency the average needs (check the model's values)"
+            .into()
+    }
 }
 
 impl LogGain for PassTransfer {
@@ -78,6 +85,30 @@ impl LogGain for ReceptanceTransfer {
     }
     fn log_gain_at(&self, omega: f64) -> impl Fn(f64) -> f64 + '_ {
         ReceptanceTransfer::log_gain_at(self, omega)
+    }
+    fn no_value_cause(&self) -> String {
+        receptance_gap(self)
+    }
+}
+
+/// Why a transfer on receptances has no finite value somewhere: a
+/// measured receptance is refused outside its band (named, in the wheel's
+/// frequency: the speed ratios of the average scale the band's
+/// frequencies), a modelled track or lumped rail has a value everywhere,
+/// so a gap there is in the values.
+pub fn receptance_gap(tf: &ReceptanceTransfer) -> String {
+    match tf.rail() {
+        RailReceptance::Measured(m) => {
+            let (lo, hi) = m.band();
+            format!(
+                "the measured receptance covers {lo} to {hi} Hz only, and a frequency the average \
+                 needs (at a speed ratio of the distribution) is outside it: keep the searched band \
+                 (fmin, fmax) times the speed ratios inside that band"
+            )
+        }
+        _ => "the modelled track's receptance is not finite at a frequency the average needs \
+              (check the track's values)"
+            .into(),
     }
 }
 
@@ -286,8 +317,9 @@ impl SpeedRule {
         if value.is_nan() {
             return Err(Error::Accuracy {
                 reason: format!(
-                    "E[ln|A|] at {:.6} Hz is not a number: a measured receptance has no value at a frequency the average needs (outside its band)",
-                    omega / std::f64::consts::TAU
+                    "E[ln|A|] at {:.6} Hz is not a number: {}",
+                    omega / std::f64::consts::TAU,
+                    tf.no_value_cause()
                 ),
             });
         }

@@ -137,8 +137,12 @@ impl PassTransfer {
                 ),
                 format!(
                     "the fitted model holds on fit_band_hz = [{lo}, {hi}] Hz only, and this \
-                     evaluates it at {} to {} Hz (speed ratio times frequency)",
-                    need[0], need[1]
+                     evaluates it at {} to {} Hz (speed ratio times frequency): at these speed \
+                     ratios the band that works is fmin >= {} and fmax <= {} Hz",
+                    need[0],
+                    need[1],
+                    lo / speed_ratio[0],
+                    hi / speed_ratio[1]
                 ),
             ));
         }
