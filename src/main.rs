@@ -40,7 +40,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = Cli::parse_from(cli::output::join_negative_numbers(std::env::args_os()));
     cli::output::install_interrupt_handler();
     let result = match cli.command {
         Command::Paper(a) => cli::paper::run(a),

@@ -421,6 +421,37 @@ pub fn parse_count(text: &str) -> std::result::Result<usize, String> {
     Ok(v as usize)
 }
 
+/// The command line with every negative number that follows a long flag
+/// joined to it (`--amplitude -1e-7` -> `--amplitude=-1e-7`), so that clap
+/// reads it as the flag's value, whatever its form (clap's own test for a
+/// negative number refuses a negative exponent): the value then meets the
+/// flag's own check. A token that is not a number, or follows `--flag=x`,
+/// `-x` or a bare `--`, is left as it is.
+pub fn join_negative_numbers<I: IntoIterator<Item = std::ffi::OsString>>(
+    args: I,
+) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    let mut done = false;
+    for a in args {
+        let text = a.to_str().map(str::to_string);
+        let prev = out.last().and_then(|p| p.to_str()).map(str::to_string);
+        if let (false, Some(t), Some(p)) = (done, &text, &prev)
+            && t.starts_with('-')
+            && t.replace('_', "").parse::<f64>().is_ok()
+            && p.starts_with("--")
+            && p.len() > 2
+            && !p.contains('=')
+        {
+            let last = out.len() - 1;
+            out[last] = format!("{p}={t}").into();
+            continue;
+        }
+        done |= text.as_deref() == Some("--");
+        out.push(a);
+    }
+    out
+}
+
 /// Parses a random seed by the rules of [`parse_count`] (`7`, `1_000`,
 /// `1e3`; whole and >= 0); for clap's `value_parser`.
 pub fn parse_seed(text: &str) -> std::result::Result<u64, String> {
@@ -432,6 +463,42 @@ pub fn parse_seed(text: &str) -> std::result::Result<u64, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn negative_numbers_join_their_flag() {
+        let v = |a: &[&str]| -> Vec<String> {
+            join_negative_numbers(a.iter().map(std::ffi::OsString::from))
+                .into_iter()
+                .map(|s| s.into_string().unwrap())
+                .collect()
+        };
+        assert_eq!(
+            v(&[
+                "c",
+                "simulate",
+                "--amplitude",
+                "-1e-7",
+                "--dx",
+                "-1",
+                "--x",
+                "-1_000"
+            ]),
+            [
+                "c",
+                "simulate",
+                "--amplitude=-1e-7",
+                "--dx=-1",
+                "--x=-1_000"
+            ]
+        );
+        assert_eq!(
+            v(&["c", "--std", "--format", "json"]),
+            ["c", "--std", "--format", "json"]
+        );
+        assert_eq!(v(&["c", "--a=1", "-2"]), ["c", "--a=1", "-2"]);
+        assert_eq!(v(&["c", "--", "--a", "-2"]), ["c", "--", "--a", "-2"]);
+        assert_eq!(v(&["c", "--a", "-inf"]), ["c", "--a=-inf"]);
+    }
 
     #[test]
     fn counts_in_the_forms_users_write() {
