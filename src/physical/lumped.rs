@@ -393,6 +393,34 @@ mod tests {
     /// A dense symmetric matrix with a repeated eigenvalue: Q diag(1,1,3,7) Q^T
     /// for a Householder Q. Eigenvalues to 1e-14, residuals to 1e-14 ||A||.
     #[test]
+    fn an_overflowing_chain_is_told_in_the_file_keys() {
+        let layers = [
+            Layer {
+                mass: 50.0,
+                stiffness: 1e308,
+            },
+            Layer {
+                mass: 50.0,
+                stiffness: 1e308,
+            },
+        ];
+        let e = chain_modes(350.0, 1.254e9, &layers)
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains("matrix["), "{e}");
+        assert!(
+            e.contains("rail.layer[2].mass = 5e1 kg, rail.layer[2].stiffness = 1e308 N/m is inf"),
+            "{e}"
+        );
+        let tiny = [Layer {
+            mass: 1e-300,
+            stiffness: 5e10,
+        }];
+        let e = chain_modes(350.0, 1.254e9, &tiny).unwrap_err().to_string();
+        assert!(e.contains("rail.layer[1].mass = 1e-300 kg"), "{e}");
+    }
+
+    #[test]
     fn jacobi_dense_with_repeated_eigenvalue() {
         let u = [0.5_f64, -0.5, 0.5, 0.5];
         let d = [3.0, 1.0, 7.0, 1.0];
