@@ -222,9 +222,16 @@ pub fn recognise(table: &toml::Table) -> Option<TomlKind> {
 /// keys that tell it) and what was expected; otherwise `err` with the
 /// nearest known name for an unknown key ([`suggest`]) and, for the two
 /// forms of physical parameters, the key that belongs to the other form.
-/// A text that is not TOML keeps `err` as it is.
+/// A JSON object is told as JSON; another text that is not TOML keeps
+/// `err` as it is.
 pub fn explain(text: &str, expected: &[TomlKind], err: Error) -> Error {
     let Ok(table) = text.parse::<toml::Table>() else {
+        if serde_json::from_str::<serde_json::Value>(text).is_ok_and(|v| v.is_object()) {
+            return Error::refused(
+                "this is JSON, not TOML (a command's JSON report?): write a model file with \
+                 `model ... --format toml`",
+            );
+        }
         return err;
     };
     match recognise(&table) {
@@ -497,6 +504,18 @@ mod tests {
             e.contains("`contact_filter` belongs to a physical file with a [track]"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_json_document_is_told_as_json() {
+        let e = crate::ModalModel::from_toml_str("{\n  \"name\": \"table1\"\n}\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("this is JSON, not TOML"), "{e}");
+        let e = crate::ModalModel::from_toml_str("name = \n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("model TOML"), "{e}");
     }
 
     #[test]
