@@ -243,11 +243,11 @@ pub struct Args {
     /// JSON summary of the run.
     #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
-    /// Checkpoint file: saved atomically every --checkpoint-seconds and at
+    /// Checkpoint file (not with --contact hertz): saved atomically every
+    /// --checkpoint-seconds and at
     /// Ctrl-C; a rerun of the same command resumes from it and writes
     /// identical output. Locked for the run. Without it, Ctrl-C saves one
     /// beside --out (<out>.checkpoint) and prints the command to resume.
-    /// Not with --contact hertz.
     #[arg(long, value_name = "FILE")]
     pub checkpoint: Option<PathBuf>,
     /// Seconds of work between checkpoints (with --checkpoint) [default: 5].
