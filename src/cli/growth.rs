@@ -326,7 +326,7 @@ fn check_scaled_damping(base: &ModalModel, model: &ModalModel, k: f64, path: &Pa
 }
 
 /// `x` to four significant digits, as a person writes it (`2100`,
-/// `0.0021`, `1e6`, `4.762e4`).
+/// `0.0021`, `1e6`, `4.762e-4`; whole numbers below 1e5 in full).
 fn sig(x: f64) -> String {
     let a = x.abs();
     if a != 0.0 && !(1e-3..1e5).contains(&a) {
@@ -688,7 +688,8 @@ mod sig_tests {
         assert_eq!(super::sig(0.0021), "0.0021");
         assert_eq!(super::sig(1e6), "1e6");
         assert_eq!(super::sig(2.0999999999999998e9), "2.1e9");
-        assert_eq!(super::sig(47619.04), "4.762e4");
+        assert_eq!(super::sig(47619.04), "47619");
+        assert_eq!(super::sig(4.7619e-4), "4.762e-4");
         assert_eq!(super::sig(476.1904), "476.2");
         assert_eq!(super::sig(0.0), "0");
     }
