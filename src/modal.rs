@@ -19,6 +19,7 @@ use crate::error::{Error, Result, require_finite, require_positive};
 use crate::fit::Section;
 use crate::pass::filter::ContactFilter;
 use num_complex::Complex64;
+use crate::toml_kind::TomlKind;
 
 /// One vibration mode of the wheel/rail system.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -516,8 +517,13 @@ impl ModalModel {
         if text.trim().is_empty() {
             return Err(Error::parse("model", "the file is empty"));
         }
-        let model: ModalModel =
-            toml::from_str(text).map_err(|e| Error::parse("model TOML", e.to_string()))?;
+        let model: ModalModel = toml::from_str(text).map_err(|e| {
+            crate::toml_kind::explain(
+                text,
+                &[TomlKind::Model, TomlKind::FittedModel],
+                Error::parse("model TOML", e.to_string()),
+            )
+        })?;
         model.validate()?;
         Ok(model)
     }

@@ -105,7 +105,7 @@ pub struct Args {
     pub robust_frequency: Option<String>,
     /// Number of atoms (speed ratios) in the LP, 3 to 5000 (1000, 1e3);
     /// 0 = automatic (spacing zeta_min / 2, 41 to 401).
-    #[arg(long, default_value_t = 0, value_parser = parse_count)]
+    #[arg(long, default_value_t = 0, value_parser = parse_count, allow_negative_numbers = true)]
     pub atoms: usize,
     /// Lowest frequency of the search band, Hz (default: a quarter of the
     /// lowest resonance seen at the highest ratio).
@@ -122,10 +122,13 @@ pub struct Args {
     #[arg(long, default_value = "json", value_parser = json_only)]
     pub format: Format,
     /// Write the JSON to this file (atomically) instead of stdout.
+    /// A missing folder on the path is created.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Also write a plot of the policy and its growth spectrum: .png or
-    /// .svg (the extension picks the format).
+    /// .svg (the extension picks the format). Not offered with --physical
+    /// FILE with a [track] table (the plot draws a modal model's spectrum;
+    /// the JSON holds the policy and its growth).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     #[command(flatten)]

@@ -16,6 +16,7 @@ mod formats;
 mod growth;
 mod growth_common;
 mod growth_reference;
+mod messages;
 mod optimize_lp;
 mod physical;
 mod simulate_kernel;
