@@ -166,6 +166,7 @@ pub mod optimize;
 pub mod paper;
 pub mod pass;
 pub mod physical;
+pub mod plausible;
 pub mod profile;
 pub mod roughness;
 pub mod site;

@@ -15,6 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use realfft::RealFftPlanner;
 
 use crate::error::{Error, Result, require_finite, require_positive};
+use crate::plausible::{PROFILE_LENGTH, Plausibility};
 
 /// A uniform grid x_j = j dx, j = 0..points-1.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,13 +46,43 @@ impl Grid {
         })
     }
 
+    /// [`Grid::from_length`] for a generated profile, its length first
+    /// checked against [`crate::plausible::PROFILE_LENGTH`] (0.01 to 2e3 m)
+    /// by `plausibility`: a length of 1e300 m is refused as absurd before
+    /// the count of points.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::plausible::Plausibility;
+    /// use corrugation::profile::Grid;
+    ///
+    /// let mut p = Plausibility::strict();
+    /// assert_eq!(Grid::generated(6.0, 2e-4, &mut p).unwrap().points, 30_000);
+    /// let e = Grid::generated(1e300, 2e-4, &mut p).unwrap_err().to_string();
+    /// assert!(e.contains("plausible range"), "{e}");
+    /// ```
+    pub fn generated(length: f64, dx: f64, plausibility: &mut Plausibility) -> Result<Self> {
+        require_positive("length", length)?;
+        plausibility.check(&PROFILE_LENGTH, "length", length)?;
+        Self::from_length(length, dx)
+    }
+
+    /// The track's length N dx, m.
+    pub fn length(&self) -> f64 {
+        self.points as f64 * self.dx
+    }
+
     /// x_j, m.
     pub fn x(&self, j: usize) -> f64 {
         j as f64 * self.dx
     }
 }
 
-/// A sinusoid z = amplitude sin(2 pi x / wavelength) (eq 14's sinusoidal profile).
+/// A sinusoid z = amplitude sin(2 pi x / wavelength) (eq 14's sinusoidal
+/// profile). Refused: a wavelength shorter than two grid steps (2 dx, the
+/// shortest the grid holds: a shorter one is aliased to a longer one) and
+/// one longer than the track N dx (it holds less than one wavelength).
 ///
 /// # Example
 ///
@@ -70,6 +101,29 @@ impl Grid {
 pub fn sine(grid: Grid, amplitude: f64, wavelength: f64) -> Result<Vec<f64>> {
     require_finite("amplitude", amplitude)?;
     require_positive("wavelength", wavelength)?;
+    if wavelength < 2.0 * grid.dx {
+        return Err(Error::invalid(
+            "wavelength",
+            wavelength,
+            format!(
+                "shorter than two grid steps, 2 dx = {:e} m (dx = {:e} m): the grid would alias \
+                 it to a longer wavelength (a finer dx or a longer wavelength)",
+                2.0 * grid.dx,
+                grid.dx
+            ),
+        ));
+    }
+    if wavelength > grid.length() {
+        return Err(Error::invalid(
+            "wavelength",
+            wavelength,
+            format!(
+                "longer than the track, {} m: the profile would hold less than one wavelength \
+                 (a longer track or a shorter wavelength)",
+                grid.length()
+            ),
+        ));
+    }
     Ok((0..grid.points)
         .map(|j| amplitude * (std::f64::consts::TAU * grid.x(j) / wavelength).sin())
         .collect())

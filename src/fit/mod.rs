@@ -271,6 +271,16 @@ pub fn vector_fit(
 /// Checks the input; returns the error scale.
 fn validate(frequencies_hz: &[f64], values: &[Complex64], options: &FitOptions) -> Result<f64> {
     require_positive("tolerance", options.tolerance)?;
+    // A tolerance of 10 accepts any fit: refused, whatever the front end
+    // allows (crate::plausible::FIT_TOLERANCE, 1e-12 to 0.1).
+    let range = &crate::plausible::FIT_TOLERANCE;
+    if !range.contains(options.tolerance) {
+        return Err(Error::invalid(
+            "tolerance",
+            options.tolerance,
+            range.reason(options.tolerance),
+        ));
+    }
     if options.max_order == 0 || options.max_order > MAX_ORDER {
         return Err(Error::invalid(
             "max_order",

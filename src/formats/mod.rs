@@ -45,7 +45,7 @@ pub use profile::{
 };
 pub use receptance::{ReceptanceTable, parse_receptance};
 pub use speed_log::{SpeedUnit, parse_speed_log};
-pub use speed_ratios::parse_speed_ratios;
+pub use speed_ratios::{parse_speed_ratios, parse_speed_ratios_with};
 pub use third_octave::{parse_limit_spectrum, parse_third_octave_spectrum};
 // The speeds with their lines (issue 15, `site`'s report of outlier rows).
 pub use speed_log::parse_speed_log_rows;

@@ -10,6 +10,36 @@ use crate::error::{Error, Result};
 /// The kind of file, as errors name it.
 const WHAT: &str = "measured receptance";
 
+/// The largest |G| of a row not refused as absurd, m/N: a track or a
+/// wheel under 1 N moving a kilometre is no receptance (plausible rows are
+/// 1e-14 to 1e-5 m/N, [`crate::plausible::RECEPTANCE`]; this bound lets a
+/// table in nm/N through to that check, which names the slip).
+const ABSURD_RECEPTANCE_HIGH: f64 = 1e3;
+
+/// The smallest non-zero |G| of a row not refused as absurd, m/N.
+const ABSURD_RECEPTANCE_LOW: f64 = 1e-20;
+
+/// Refuses a row whose |G| is not finite (real and imag near the largest
+/// double) or absurd, naming its line; zero is refused later, with its
+/// own reason.
+fn absurd_row(line: usize, g: Complex64) -> Result<()> {
+    let m = g.norm();
+    if m == 0.0 || (m.is_finite() && (ABSURD_RECEPTANCE_LOW..=ABSURD_RECEPTANCE_HIGH).contains(&m)) {
+        return Ok(());
+    }
+    Err(Error::at_line(
+        WHAT,
+        line,
+        None,
+        format!(
+            "|G| = {m:e} m/N (real {:e}, imag {:e}): absurd for a receptance (need \
+             {ABSURD_RECEPTANCE_LOW:e} to {ABSURD_RECEPTANCE_HIGH:e} m/N; rail receptances are \
+             1e-10 to 1e-7 m/N)",
+            g.re, g.im
+        ),
+    ))
+}
+
 /// The columns (lower case), in the order they are documented.
 const COLUMNS: [&str; 3] = ["frequency_hz", "real", "imag"];
 
@@ -106,8 +136,10 @@ pub fn parse_receptance(text: &str) -> Result<ReceptanceTable> {
                 ),
             ));
         }
+        let g = Complex64::new(re, im);
+        absurd_row(*line, g)?;
         out.frequency_hz.push(f);
-        out.receptance.push(Complex64::new(re, im));
+        out.receptance.push(g);
         out.lines.push(*line);
     }
     if out.frequency_hz.len() < 2 {

@@ -3,6 +3,7 @@
 
 use super::physical_lines;
 use crate::error::{Error, Result};
+use crate::plausible::{Plausibility, SPEED_RATIO};
 
 /// The kind of file, as errors name it.
 const WHAT: &str = "speed-ratio file";
@@ -26,6 +27,24 @@ const WHAT: &str = "speed-ratio file";
 /// assert_eq!(e.line(), Some(2));
 /// ```
 pub fn parse_speed_ratios(text: &str) -> Result<Vec<f64>> {
+    parse_speed_ratios_with(text, &mut Plausibility::strict())
+}
+
+/// [`parse_speed_ratios`] with every ratio checked against
+/// [`crate::plausible::SPEED_RATIO`] (0.05 to 5) by `plausibility`: the
+/// first ratio outside is named with its line (a file of speeds in km/h,
+/// 80, is named as such).
+///
+/// # Example
+///
+/// ```
+/// use corrugation::formats::parse_speed_ratios;
+///
+/// let e = parse_speed_ratios("1.0\n80\n").unwrap_err();
+/// assert_eq!(e.line(), Some(2));
+/// assert!(e.to_string().contains("km/h typed as ratios?"), "{e}");
+/// ```
+pub fn parse_speed_ratios_with(text: &str, plausibility: &mut Plausibility) -> Result<Vec<f64>> {
     let lines = physical_lines(text);
     let last = lines
         .iter()
@@ -37,6 +56,7 @@ pub fn parse_speed_ratios(text: &str) -> Result<Vec<f64>> {
         ));
     };
     let mut out = Vec::with_capacity(last + 1);
+    let (mut outside, mut count) = (None, 0usize);
     for &(line, l) in &lines[..=last] {
         if super::is_comment(l) {
             continue;
@@ -65,7 +85,23 @@ pub fn parse_speed_ratios(text: &str) -> Result<Vec<f64>> {
                 format!("speed ratio {l:?}: must be a finite number > 0"),
             ));
         }
+        if !SPEED_RATIO.contains(v) {
+            outside.get_or_insert((line, l, v));
+            count += 1;
+        }
         out.push(v);
+    }
+    if let Some((line, l, v)) = outside {
+        plausibility.refuse(Error::at_line(
+            WHAT,
+            line,
+            None,
+            format!(
+                "speed ratio {l}: {} ({count} of {} ratios outside)",
+                SPEED_RATIO.reason(v),
+                out.len()
+            ),
+        ))?;
     }
     Ok(out)
 }

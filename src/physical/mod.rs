@@ -29,6 +29,7 @@ pub mod wear;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_finite, require_positive};
+use crate::plausible::Plausibility;
 use crate::modal::{
     MAX_DAMPING_RATIO, MAX_MEAN_SPEED, MAX_WEAR_ACCELERATION, ModalModel, Mode, require_in_range,
 };
@@ -169,6 +170,45 @@ impl PhysicalParameters {
     /// Every value finite; the bounds of [`PhysicalParameters::validate_ranges`]
     /// (docs/formats.md, "Configuration files").
     pub fn validate(&self) -> Result<()> {
+        self.validate_with(&mut Plausibility::strict())
+    }
+
+    /// [`PhysicalParameters::validate`], then every quantity against its
+    /// plausible range ([`crate::plausible::RANGES`]): refused by
+    /// `plausibility` if strict, else kept with a warning collected there.
+    pub fn validate_with(&self, plausibility: &mut Plausibility) -> Result<()> {
+        self.validate_hard()?;
+        self.check_plausible(plausibility)
+    }
+
+    /// The plausible ranges of every scalar and of the rail's damping.
+    fn check_plausible(&self, p: &mut Plausibility) -> Result<()> {
+        use crate::plausible as r;
+        let rows = [
+            (&r::MEAN_SPEED, "mean_speed", self.mean_speed),
+            (&r::WHEEL_MASS, "wheel_mass", self.wheel_mass),
+            (&r::WHEEL_RADIUS, "wheel_radius", self.wheel_radius),
+            (&r::RAIL_CROWN_RADIUS, "rail_crown_radius", self.rail_crown_radius),
+            (&r::WHEEL_LOAD, "wheel_load", self.wheel_load),
+            (&r::YOUNGS_MODULUS, "youngs_modulus", self.youngs_modulus),
+            (&r::POISSON_RATIO, "poisson_ratio", self.poisson_ratio),
+            (&r::FRICTION_COEFFICIENT, "friction_coefficient", self.friction_coefficient),
+            (&r::RAIL_DENSITY, "rail_density", self.rail_density),
+            (&r::DAMPING_RATIO, "contact_damping_ratio", self.contact_damping_ratio),
+            (&r::WEAR_COEFFICIENT, "wear_coefficient", self.wear_coefficient),
+            (&r::DAMPING_RATIO, "rail.damping_ratio", self.rail.damping_ratio),
+        ];
+        for (range, field, value) in rows {
+            p.check(range, field, value)?;
+        }
+        for (j, &z) in self.rail.mode_damping_ratios.iter().flatten().enumerate() {
+            p.check(&r::DAMPING_RATIO, &format!("rail.mode_damping_ratios[{}]", j + 1), z)?;
+        }
+        Ok(())
+    }
+
+    /// The hard rules, never relaxed.
+    fn validate_hard(&self) -> Result<()> {
         self.validate_ranges()?;
         require_finite("poisson_ratio", self.poisson_ratio)?;
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
@@ -325,12 +365,18 @@ impl PhysicalParameters {
 
     /// Parses and validates the TOML form.
     pub fn from_toml_str(text: &str) -> Result<Self> {
+        Self::from_toml_str_with(text, &mut Plausibility::strict())
+    }
+
+    /// [`PhysicalParameters::from_toml_str`] with the plausible ranges
+    /// checked by `plausibility` ([`PhysicalParameters::validate_with`]).
+    pub fn from_toml_str_with(text: &str, plausibility: &mut Plausibility) -> Result<Self> {
         if text.trim().is_empty() {
             return Err(Error::parse("physical parameters", "the file is empty"));
         }
         let p: PhysicalParameters = toml::from_str(text)
             .map_err(|e| Error::parse("physical parameters TOML", e.to_string()))?;
-        p.validate()?;
+        p.validate_with(plausibility)?;
         Ok(p)
     }
 
@@ -440,7 +486,13 @@ pub struct Derivation {
 /// # Ok::<(), corrugation::Error>(())
 /// ```
 pub fn derive(params: &PhysicalParameters) -> Result<Derivation> {
-    params.validate()?;
+    derive_with(params, &mut Plausibility::strict())
+}
+
+/// [`derive()`] with the plausible ranges checked by `plausibility`
+/// ([`PhysicalParameters::validate_with`]).
+pub fn derive_with(params: &PhysicalParameters, plausibility: &mut Plausibility) -> Result<Derivation> {
+    params.validate_with(plausibility)?;
     let contact = params.contact_at(params.wheel_load)?;
     let k_c = contact.contact_stiffness;
     let modes = lumped::chain_modes(params.wheel_mass, k_c, &params.layers())?;
@@ -763,7 +815,8 @@ mod tests {
     fn derived_wear_gain_is_checked() {
         let mut p = PhysicalParameters::table1();
         p.wear_coefficient = 1e-2;
-        match derive(&p) {
+        assert!(derive(&p).unwrap_err().to_string().contains("wear_coefficient"));
+        match derive_with(&p, &mut Plausibility::allowing()) {
             Err(Error::InvalidParameter { field, .. }) => assert_eq!(field, "derived wear_gain"),
             other => panic!("{other:?}"),
         }

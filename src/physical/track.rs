@@ -19,6 +19,7 @@ use super::{FrictionalWear, HertzContact, PhysicalParameters};
 use crate::error::{Error, Result};
 use crate::formats::parse_receptance;
 use crate::pass::filter::ContactFilter;
+use crate::plausible::Plausibility;
 use crate::pass::receptance::{BayPosition, RailReceptance, ReceptanceTransfer, WheelReceptance};
 use crate::track::measured::MeasuredReceptance;
 use crate::track::spec::{RailDynamics, TrackFile, TrackSpec};
@@ -185,6 +186,18 @@ pub fn derive_track(
     track_csv: Option<&str>,
     wheel_csv: Option<&str>,
 ) -> Result<TrackDerivation> {
+    derive_track_with(text, track_csv, wheel_csv, &mut Plausibility::strict())
+}
+
+/// [`derive_track`] with the plausible ranges of the wheel, contact, track
+/// and measured receptances checked by `plausibility` (the same rows as
+/// the lumped path, [`PhysicalParameters::validate_with`]).
+pub fn derive_track_with(
+    text: &str,
+    track_csv: Option<&str>,
+    wheel_csv: Option<&str>,
+    plausibility: &mut Plausibility,
+) -> Result<TrackDerivation> {
     let file = parse(text)?;
     let mut unused_keys = Vec::new();
     if file.contact_damping_ratio.is_some() {
@@ -209,7 +222,7 @@ pub fn derive_track(
         wear_acceleration: file.wear_acceleration.unwrap_or(1.0),
         rail: PhysicalParameters::table1().rail,
     };
-    params.validate()?;
+    params.validate_with(plausibility)?;
     let filter_on = match file.contact_filter.as_deref() {
         None | Some("hertz") => true,
         Some("none") => false,
@@ -223,7 +236,7 @@ pub fn derive_track(
     };
     let (table, average) = without_average(file.track);
     let track = TrackFile::from_table(table)?
-        .into_spec(track_csv)
+        .into_spec_with(track_csv, plausibility)
         .map_err(|e| prefixed(e, "track."))?;
     let (rail, contact_position) = match &track.dynamics {
         RailDynamics::Modelled(t) => {
@@ -265,7 +278,8 @@ pub fn derive_track(
         ),
         (Some(_), Some(text)) => {
             let table = parse_receptance(text)?;
-            let m = MeasuredReceptance::from_table(table)?;
+            let m = MeasuredReceptance::from_table_with(table, plausibility)
+                .map_err(|e| prefixed(e, "wheel_receptance "))?;
             (WheelReceptance::Measured(m), "measured")
         }
         (Some(p), None) => {

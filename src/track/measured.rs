@@ -35,6 +35,33 @@ use num_complex::Complex64;
 
 use crate::error::{Error, Result};
 use crate::formats::ReceptanceTable;
+use crate::plausible::{Plausibility, RECEPTANCE};
+
+/// The first row of `table` whose |G| (non-zero) lies outside
+/// [`RECEPTANCE`], refused (or warned of) with its line.
+fn check_rows(table: &ReceptanceTable, p: &mut Plausibility) -> Result<()> {
+    let outside: Vec<usize> = (0..table.receptance.len())
+        .filter(|&k| {
+            let m = table.receptance[k].norm();
+            m != 0.0 && !RECEPTANCE.contains(m)
+        })
+        .collect();
+    let Some(&k) = outside.first() else {
+        return Ok(());
+    };
+    let m = table.receptance[k].norm();
+    p.refuse(Error::at_line(
+        WHAT,
+        table.lines[k],
+        None,
+        format!(
+            "|G| = {m:e} m/N: {} ({} of {} rows outside)",
+            RECEPTANCE.reason(m),
+            outside.len(),
+            table.receptance.len()
+        ),
+    ))
+}
 
 /// The kind of input, as errors name it.
 const WHAT: &str = "measured receptance";
@@ -162,6 +189,32 @@ impl MeasuredReceptance {
     /// assert_eq!(MeasuredReceptance::from_table(t).unwrap_err().line(), Some(3));
     /// ```
     pub fn from_table(table: ReceptanceTable) -> Result<Self> {
+        Self::from_table_with(table, &mut Plausibility::strict())
+    }
+
+    /// [`MeasuredReceptance::from_table`] with every row's |G| checked
+    /// against [`crate::plausible::RECEPTANCE`] (1e-14 to 1e-5 m/N) by
+    /// `plausibility`: the first row outside is named with its line and
+    /// the count of rows outside (a table in nm/N has every row 1e9 times
+    /// too large).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::formats::parse_receptance;
+    /// use corrugation::plausible::Plausibility;
+    /// use corrugation::track::measured::MeasuredReceptance;
+    ///
+    /// let t = parse_receptance("frequency_hz,real,imag\n10,1,-0.1\n20,1,-0.2\n").unwrap();
+    /// let e = MeasuredReceptance::from_table(t.clone()).unwrap_err();
+    /// assert!(e.to_string().contains("nm/N typed for m/N?"), "{e}");
+    /// assert_eq!(e.line(), Some(2));
+    /// let mut allow = Plausibility::allowing();
+    /// assert!(MeasuredReceptance::from_table_with(t, &mut allow).is_ok());
+    /// assert_eq!(allow.warnings().len(), 1);
+    /// ```
+    pub fn from_table_with(table: ReceptanceTable, plausibility: &mut Plausibility) -> Result<Self> {
+        check_rows(&table, plausibility)?;
         if let Some(k) = table.receptance.iter().position(|g| g.norm() == 0.0) {
             return Err(Error::at_line(
                 WHAT,

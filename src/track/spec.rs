@@ -32,6 +32,7 @@ use super::measured::MeasuredReceptance;
 use super::{RAIL_SECTION_NAMES, RailSection, Support, SupportKind, Track};
 use crate::error::{Error, Result};
 use crate::formats::parse_receptance;
+use crate::plausible::Plausibility;
 
 /// The largest sleeper spacing accepted, m: sleepers lie 0.5 to 0.75 m
 /// apart (discrete supports of slab tracks up to about 1 m), so a value
@@ -309,10 +310,21 @@ impl TrackFile {
     /// assert_eq!(spec.receptance(None, 0.0, 100.0).unwrap().im, -1e-9);
     /// ```
     pub fn into_spec(self, measured_csv: Option<&str>) -> Result<TrackSpec> {
+        self.into_spec_with(measured_csv, &mut Plausibility::strict())
+    }
+
+    /// [`TrackFile::into_spec`] with every value checked against its
+    /// plausible range ([`crate::plausible::RANGES`]) by `plausibility`:
+    /// refused if strict, else kept with a warning collected there.
+    pub fn into_spec_with(
+        self,
+        measured_csv: Option<&str>,
+        plausibility: &mut Plausibility,
+    ) -> Result<TrackSpec> {
         let support = self.support.as_str();
         match support {
-            "continuous" | "discrete" => self.modelled(),
-            "measured" => self.measured_spec(measured_csv),
+            "continuous" | "discrete" => self.modelled(plausibility),
+            "measured" => self.measured_spec(measured_csv, plausibility),
             other => Err(Error::invalid(
                 "support",
                 format!("{other:?}"),
@@ -321,7 +333,11 @@ impl TrackFile {
         }
     }
 
-    fn measured_spec(self, measured_csv: Option<&str>) -> Result<TrackSpec> {
+    fn measured_spec(
+        self,
+        measured_csv: Option<&str>,
+        plausibility: &mut Plausibility,
+    ) -> Result<TrackSpec> {
         let present = [
             self.sleeper_spacing.is_some(),
             self.pad_stiffness.is_some(),
@@ -363,12 +379,15 @@ impl TrackFile {
         })?;
         let table = parse_receptance(text)?;
         Ok(TrackSpec {
-            dynamics: RailDynamics::Measured(MeasuredReceptance::from_table(table)?),
+            dynamics: RailDynamics::Measured(MeasuredReceptance::from_table_with(
+                table,
+                plausibility,
+            )?),
             contact_position: ContactPosition::Midspan,
         })
     }
 
-    fn modelled(self) -> Result<TrackSpec> {
+    fn modelled(self, plausibility: &mut Plausibility) -> Result<TrackSpec> {
         let s = self.support.as_str();
         if let Some(p) = &self.measured {
             return Err(Error::invalid(
@@ -407,6 +426,7 @@ impl TrackFile {
         };
         let rail_loss_factor = loss_factor("rail_loss_factor", self.rail_loss_factor, s)?;
         let rail = rail_section(self.rail, s)?;
+        check_plausible(spacing, &support, rail_loss_factor, &rail, plausibility)?;
         let contact_position = match self.contact_position {
             None => ContactPosition::Midspan,
             Some(v) => contact_position(v)?,
@@ -427,6 +447,34 @@ impl TrackFile {
             contact_position,
         })
     }
+}
+
+/// The plausible ranges of a modelled track's keys.
+fn check_plausible(
+    spacing: f64,
+    support: &Support,
+    rail_loss_factor: f64,
+    rail: &RailSection,
+    p: &mut Plausibility,
+) -> Result<()> {
+    use crate::plausible as r;
+    let rows = [
+        (&r::SLEEPER_SPACING, "sleeper_spacing", spacing),
+        (&r::PAD_STIFFNESS, "pad_stiffness", support.pad_stiffness),
+        (&r::LOSS_FACTOR, "pad_loss_factor", support.pad_loss_factor),
+        (&r::SLEEPER_MASS, "sleeper_mass", support.sleeper_mass),
+        (&r::BALLAST_STIFFNESS, "ballast_stiffness", support.ballast_stiffness),
+        (&r::LOSS_FACTOR, "ballast_loss_factor", support.ballast_loss_factor),
+        (&r::LOSS_FACTOR, "rail_loss_factor", rail_loss_factor),
+        (&r::BENDING_STIFFNESS, "rail.bending_stiffness", rail.bending_stiffness),
+        (&r::MASS_PER_LENGTH, "rail.mass_per_length", rail.mass_per_length),
+        (&r::SHEAR_STIFFNESS, "rail.shear_stiffness", rail.shear_stiffness),
+        (&r::ROTARY_INERTIA, "rail.rotary_inertia", rail.rotary_inertia),
+    ];
+    for (range, field, value) in rows {
+        p.check(range, field, value)?;
+    }
+    Ok(())
 }
 
 /// `"a", "b", "c"`.
@@ -539,12 +587,22 @@ impl TrackSpec {
         text: &str,
         read_measured: impl FnOnce(&str) -> Result<String>,
     ) -> Result<TrackSpec> {
+        Self::from_toml_str_with(text, read_measured, &mut Plausibility::strict())
+    }
+
+    /// [`TrackSpec::from_toml_str`] with the plausible ranges checked by
+    /// `plausibility` ([`TrackFile::into_spec_with`]).
+    pub fn from_toml_str_with(
+        text: &str,
+        read_measured: impl FnOnce(&str) -> Result<String>,
+        plausibility: &mut Plausibility,
+    ) -> Result<TrackSpec> {
         let file = TrackFile::from_toml_str(text)?;
         let csv = match (file.support.as_str(), file.measured_path()) {
             ("measured", Some(p)) => Some(read_measured(p)?),
             _ => None,
         };
-        file.into_spec(csv.as_deref())
+        file.into_spec_with(csv.as_deref(), plausibility)
     }
 
     /// "continuous", "discrete" or "measured".
