@@ -141,17 +141,17 @@ pub const WHEEL_MASS: Range = row(
 pub const WHEEL_RADIUS: Range = row(
     "wheel_radius",
     "m",
-    [0.1, 1.5, 0.46],
+    [0.02, 1.5, 0.46],
     slip("mm typed for m? 460 mm = 0.46 m", 1e3),
-    "wheel radii 0.3 to 0.6 m",
+    "wheel radii 0.3 to 0.6 m; twin-disc rigs down to 0.02 m",
 );
 /// Transverse crown radius of the rail head, m.
 pub const RAIL_CROWN_RADIUS: Range = row(
     "rail_crown_radius",
     "m",
-    [0.05, 10.0, 0.3],
+    [0.02, 10.0, 0.3],
     slip("mm typed for m? 300 mm = 0.3 m", 1e3),
-    "crown radii 0.2 to 0.6 m; a worn flat head up to 10 m",
+    "crown radii 0.2 to 0.6 m; twin-disc rigs down to 0.02 m, a worn flat head up to 10 m",
 );
 /// Static wheel load P0, N.
 pub const WHEEL_LOAD: Range = row(
@@ -173,9 +173,9 @@ pub const YOUNGS_MODULUS: Range = row(
 pub const POISSON_RATIO: Range = row(
     "poisson_ratio",
     "1",
-    [0.1, 0.49, 0.3],
+    [-0.5, 0.5, 0.3],
     None,
-    "steel 0.3",
+    "steel 0.3; the elastic bound (-1, 0.5) narrowed to -0.5 (no rail material is strongly auxetic)",
 );
 /// Coefficient of friction mu.
 pub const FRICTION_COEFFICIENT: Range = row(
