@@ -12,6 +12,8 @@ mod cli;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    #[command(flatten)]
+    plausible: cli::common::PlausibleArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -41,6 +43,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    cli::common::set_allow_implausible(cli.plausible);
     cli::output::install_interrupt_handler();
     let result = match cli.command {
         Command::Paper(a) => cli::paper::run(a),

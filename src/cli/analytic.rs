@@ -8,7 +8,7 @@ use clap::Args as ClapArgs;
 use corrugation::analytic::{
     AnalyticOptions, AnalyticProfile, AnalyticSolution, InitialProfile, Precision,
 };
-use corrugation::formats::parse_speed_ratios;
+use corrugation::formats::parse_speed_ratios_with;
 use corrugation::{Error, ModalModel};
 use serde::Serialize;
 
@@ -118,10 +118,13 @@ pub enum AnalyticFormat {
 /// Reads a speed-ratio file ([`parse_speed_ratios`]); a refused line is
 /// reported as `path:line: reason`.
 fn read_speed_ratios(path: &Path) -> Result<Vec<f64>> {
-    parse_speed_ratios(&read_text(path)?).map_err(|e| match e {
+    let mut plausibility = super::common::plausibility();
+    let v = parse_speed_ratios_with(&read_text(path)?, &mut plausibility).map_err(|e| match e {
         Error::Line { line, reason, .. } => anyhow!("{}:{line}: {reason}", path.display()),
         e => anyhow!("{}: {e}", path.display()),
-    })
+    })?;
+    super::common::keep_warnings(path, &plausibility);
+    Ok(v)
 }
 
 #[derive(Serialize)]

@@ -6,6 +6,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result, anyhow};
 use corrugation::ModalModel;
+use corrugation::physical::{Derivation, PhysicalParameters};
+use corrugation::plausible::Plausibility;
 
 /// Output formats a subcommand may offer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -63,11 +65,76 @@ pub fn fmt_f64(x: f64) -> String {
     format!("{x:?}")
 }
 
-/// Serialises to pretty JSON with a trailing newline.
+/// Serialises to pretty JSON with a trailing newline. Where values outside
+/// their plausible range were kept (`--allow-implausible`), an object gets
+/// the key `"warnings"` (a list of strings), additive.
 pub fn to_json<T: serde::Serialize>(value: &T) -> Result<String> {
-    let mut s = serde_json::to_string_pretty(value)?;
+    let warnings = implausible_warnings();
+    let mut s = if warnings.is_empty() {
+        serde_json::to_string_pretty(value)?
+    } else {
+        let mut v = serde_json::to_value(value)?;
+        if let Some(map) = v.as_object_mut() {
+            map.insert("warnings".into(), serde_json::json!(warnings));
+        }
+        serde_json::to_string_pretty(&v)?
+    };
     s.push('\n');
     Ok(s)
+}
+
+/// `--allow-implausible`: one flag, global to every command (a value
+/// outside its plausible range, docs/formats.md "Plausible ranges", is kept
+/// with a warning instead of refused).
+#[derive(Debug, Clone, Copy, Default, clap::Args)]
+pub struct PlausibleArgs {
+    /// Keep a physical value outside its plausible range (docs/formats.md,
+    /// "Plausible ranges": a likely unit slip) with a warning on stderr and
+    /// in the JSON's "warnings", instead of refusing it.
+    #[arg(long, global = true)]
+    pub allow_implausible: bool,
+}
+
+static ALLOW_IMPLAUSIBLE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+static WARNINGS: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+/// Records `--allow-implausible` for the loaders (once, from `main`).
+pub fn set_allow_implausible(args: PlausibleArgs) {
+    ALLOW_IMPLAUSIBLE.store(args.allow_implausible, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// A fresh plausibility check as `--allow-implausible` asks.
+pub fn plausibility() -> Plausibility {
+    Plausibility::new(ALLOW_IMPLAUSIBLE.load(std::sync::atomic::Ordering::Relaxed))
+}
+
+/// Prints the warnings of `p` on stderr, naming `path`, and keeps them for
+/// the JSON output ([`to_json`]).
+pub fn keep_warnings(path: &Path, p: &Plausibility) {
+    let mut all = WARNINGS.lock().unwrap_or_else(|e| e.into_inner());
+    for w in p.warnings() {
+        let w = format!("{}: {w}", path.display());
+        eprintln!("warning: {w}");
+        if !all.contains(&w) {
+            all.push(w);
+        }
+    }
+}
+
+/// The warnings kept so far.
+pub fn implausible_warnings() -> Vec<String> {
+    WARNINGS.lock().unwrap_or_else(|e| e.into_inner()).clone()
+}
+
+/// Reads a physical file with `[rail]` layers and derives its modal model,
+/// its values checked against their plausible ranges (errors and warnings
+/// name the file).
+pub fn derive_physical(path: &Path, text: &str) -> Result<Derivation> {
+    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
+    let mut p = plausibility();
+    let params = PhysicalParameters::from_toml_str_with(text, &mut p).map_err(named)?;
+    keep_warnings(path, &p);
+    corrugation::physical::derive_with(&params, &mut plausibility()).map_err(named)
 }
 
 /// The command line's flags for the fields of

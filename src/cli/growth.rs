@@ -317,6 +317,10 @@ fn choose(args: &Args, model_mean_speed: f64) -> Result<ChosenDistribution> {
         .empirical(&speeds)
         .map_err(|e| anyhow!("{}: {e}", log.display()))?;
     if let Some(mean) = chosen.observed_mean_speed {
+        let mut p = super::common::plausibility();
+        corrugation::plausible::check_observed_mean(&mut p, mean, model_mean_speed)
+            .map_err(|e| anyhow!("{}: {e}", log.display()))?;
+        super::common::keep_warnings(log, &p);
         let rel = mean / model_mean_speed - 1.0;
         if rel.abs() > MEAN_SPEED_WARNING {
             eprintln!(
@@ -359,10 +363,7 @@ fn modal_source(
                     p.display()
                 );
             }
-            let params = corrugation::physical::PhysicalParameters::from_toml_str(&text)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
-            let d = corrugation::physical::derive(&params)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            let d = super::common::derive_physical(p, &text)?;
             Ok((p.clone(), Some(d.model)))
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),

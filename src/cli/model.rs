@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
-use corrugation::physical::{self, Derivation, PhysicalParameters};
+use corrugation::physical::{self, Derivation};
 use serde::Serialize;
 
 use super::common::{emit, fmt_f64, load_any_model, read_text, to_json};
@@ -263,9 +263,7 @@ pub fn run(args: Args) -> Result<()> {
             if corrugation::physical::track::has_track(&text) {
                 return run_fit(&args, path, outputs, out);
             }
-            let params = PhysicalParameters::from_toml_str(&text)
-                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-            let d = physical::derive(&params).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            let d = super::common::derive_physical(path, &text)?;
             // Name the file by its file name only, so that the output does
             // not depend on where the file was found.
             let file = path

@@ -37,8 +37,11 @@ const WAVEFRONT_MODE_STEPS_PER_SECOND: f64 = 2e8;
 
 /// Reads the physical parameters of `--physical`.
 fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
-    PhysicalParameters::from_toml_str(&read_text(path)?)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))
+    let mut p = super::common::plausibility();
+    let params = PhysicalParameters::from_toml_str_with(&read_text(path)?, &mut p)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    super::common::keep_warnings(path, &p);
+    Ok(params)
 }
 
 /// The model of `simulate`: `--model` as given, or derived from
@@ -46,7 +49,10 @@ fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
 pub(super) fn source_model(args: &Args) -> Result<ModalModel> {
     match (&args.model, &args.physical) {
         (Some(m), _) => load_any_model(m),
-        (None, Some(p)) => Ok(physical::derive(&read_physical(p)?)
+        (None, Some(p)) => Ok(physical::derive_with(
+            &read_physical(p)?,
+            &mut super::common::plausibility(),
+        )
             .map_err(|e| anyhow!("{}: {e}", p.display()))?
             .model),
         (None, None) => bail!("give --model FILE or --physical FILE"),

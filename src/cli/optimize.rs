@@ -9,7 +9,7 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::optimize::track::optimal_track_policy;
@@ -246,10 +246,7 @@ pub fn run(args: Args) -> Result<()> {
                     p.display()
                 );
             }
-            let params = corrugation::physical::PhysicalParameters::from_toml_str(&text)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
-            let d = corrugation::physical::derive(&params)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            let d = super::common::derive_physical(p, &text)?;
             (p, d.model)
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),

@@ -166,8 +166,9 @@ fn load_track(path: &Path, outputs: &mut Outputs) -> Result<(TrackSpec, Option<P
         }
         None => None,
     };
+    let mut plausibility = super::common::plausibility();
     let spec = file
-        .into_spec(csv.as_deref())
+        .into_spec_with(csv.as_deref(), &mut plausibility)
         .map_err(|e| match &csv_path {
             Some(p)
                 if matches!(
@@ -179,6 +180,7 @@ fn load_track(path: &Path, outputs: &mut Outputs) -> Result<(TrackSpec, Option<P
             }
             _ => anyhow!("{}: {e}", path.display()),
         })?;
+    super::common::keep_warnings(path, &plausibility);
     Ok((spec, csv_path))
 }
 

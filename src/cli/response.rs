@@ -164,10 +164,7 @@ fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
                     p.display()
                 );
             }
-            let params = corrugation::physical::PhysicalParameters::from_toml_str(&text)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
-            let d = corrugation::physical::derive(&params)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            let d = super::common::derive_physical(p, &text)?;
             Ok(("--physical", p.clone(), Source::Modal(d.model)))
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),

@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
-use corrugation::formats::{parse_profile, parse_speed_ratios, parse_third_octave_spectrum};
+use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
 use corrugation::growth::{AcceleratedWearError, GrowthOptions, accelerated_wear_error};
 use corrugation::multipass::{
     BandPeak, CancelFlag, Checkpoint, Fingerprint, Simd, SimulationOptions, SimulationState,
@@ -433,9 +433,14 @@ pub(super) fn generated_grid(args: &Args) -> Result<Grid> {
     if !(dx.is_finite() && dx > 0.0) {
         bail!("--dx = {dx}: must be a finite number of metres > 0");
     }
+    let mut plausibility = super::common::plausibility();
+    plausibility
+        .check(&corrugation::plausible::PROFILE_LENGTH, "--length", length)
+        .map_err(|e| anyhow!("{e}"))?;
+    super::common::keep_warnings(Path::new("--length"), &plausibility);
     let n = (length / dx).round();
     if !(2.0..=1e9).contains(&n) {
-        bail!("--length {length} / --dx {dx} = {n:e} grid points: need 2 to 1e9");
+        bail!("--length {length:e} / --dx {dx:e} = {n:e} grid points: need 2 to 1e9");
     }
     Grid::from_length(length, dx).map_err(|e| flag_error(e, &[("length", "--length")]))
 }
@@ -503,7 +508,10 @@ impl Passes {
     pub(super) fn of(args: &Args) -> Result<Passes> {
         if let Some(p) = &args.speeds_file {
             let text = read_text(p)?;
-            let v = parse_speed_ratios(&text).map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            let mut plausibility = super::common::plausibility();
+            let v = corrugation::formats::parse_speed_ratios_with(&text, &mut plausibility)
+                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            super::common::keep_warnings(p, &plausibility);
             return Ok(Passes::File(v));
         }
         let real = args.passes.ok_or_else(|| {

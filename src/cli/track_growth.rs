@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Result, anyhow};
 use corrugation::growth::receptance::Band;
 use corrugation::pass::ContactFilter;
-use corrugation::physical::track::{TrackDerivation, derive_track, named_files};
+use corrugation::physical::track::{TrackDerivation, derive_track_with, named_files};
 
 use super::common::read_text;
 
@@ -34,7 +34,10 @@ pub fn load(path: &Path, filter: Option<FilterArg>) -> Result<TrackDerivation> {
     };
     let track_csv = read(&files.track_measured)?;
     let wheel_csv = read(&files.wheel_receptance)?;
-    let mut d = derive_track(&text, track_csv.as_deref(), wheel_csv.as_deref()).map_err(named)?;
+    let mut p = super::common::plausibility();
+    let mut d = derive_track_with(&text, track_csv.as_deref(), wheel_csv.as_deref(), &mut p)
+        .map_err(named)?;
+    super::common::keep_warnings(path, &p);
     if let Some(f) = filter {
         let filter = match f {
             FilterArg::None => ContactFilter::None,
