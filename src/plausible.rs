@@ -125,8 +125,8 @@ const fn slip(hint: &'static str, factor: f64) -> Option<Slip> {
 pub const MEAN_SPEED: Range = row(
     "mean_speed",
     "m/s",
-    [1.0, 100.0, 22.22],
-    slip("km/h typed for m/s? 80 km/h = 22.2 m/s", 3.6),
+    [1.0, 100.0, 30.0],
+    slip("km/h typed for m/s? 108 km/h = 30 m/s", 3.6),
     "trams at 4 km/h to high-speed lines at 360 km/h",
 );
 /// Unsprung wheel mass m_w, kg.
@@ -197,7 +197,7 @@ pub const RAIL_DENSITY: Range = row(
 pub const DAMPING_RATIO: Range = row(
     "damping ratio",
     "1",
-    [1e-6, 1.0, 0.01],
+    [1e-6, 1.0, 0.02],
     slip("percent typed for a fraction? 2 % = 0.02", 100.0),
     "track modes have ratios 1e-3 to 0.5",
 );
@@ -315,15 +315,15 @@ pub const OBSERVED_MEAN_RATIO: Range = row(
 pub const PROFILE_LENGTH: Range = row(
     "profile length",
     "m",
-    [0.01, 2e3, 6.0],
-    slip("mm typed for m? 6000 mm = 6 m", 1e3),
-    "the paper's 6 m; 2 km at 0.2 mm is 1e7 points",
+    [0.01, 1e7, 6.0],
+    None,
+    "the paper's 6 m; the longest line, 9289 km",
 );
 /// The relative tolerance of a rational fit.
 pub const FIT_TOLERANCE: Range = row(
     "fit tolerance",
     "1",
-    [1e-12, 0.1, 1e-3],
+    [1e-12, 0.1, 2.5e-3],
     slip("percent typed for a fraction? 10 % = 0.1", 100.0),
     "below 1e-12 rounding of the data dominates; above 0.1 the fit is no model",
 );
@@ -405,7 +405,7 @@ impl Plausibility {
         if range.contains(value) {
             return Ok(());
         }
-        self.refuse(Error::invalid(field, value, range.reason(value)))
+        self.refuse(Error::invalid(field, shown(value), range.reason(value)))
     }
 
     /// `e` as the refusal (strict) or as a warning (allowing).
@@ -429,6 +429,17 @@ impl Plausibility {
             } => Error::at_line(what, line, column, allow(reason)),
             other => other,
         })
+    }
+}
+
+/// `value` as messages show it: as written for moderate magnitudes, in
+/// exponent form (`1e300`, `1e-9`) for very large and very small ones.
+pub fn shown(value: f64) -> String {
+    let a = value.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e7).contains(&a) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
     }
 }
 

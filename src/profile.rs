@@ -47,7 +47,7 @@ impl Grid {
     }
 
     /// [`Grid::from_length`] for a generated profile, its length first
-    /// checked against [`crate::plausible::PROFILE_LENGTH`] (0.01 to 2e3 m)
+    /// checked against [`crate::plausible::PROFILE_LENGTH`] (0.01 to 1e7 m)
     /// by `plausibility`: a length of 1e300 m is refused as absurd before
     /// the count of points.
     ///

@@ -76,3 +76,23 @@ pub fn read_text(path: &Path) -> Result<String, PyErr> {
         }
     })
 }
+
+/// Each warning of `p` (values kept outside their plausible range with
+/// `allow_implausible=True`) as a Python `UserWarning`.
+pub fn warn_implausible(p: &corrugation::plausible::Plausibility) -> Result<(), PyErr> {
+    if p.warnings().is_empty() {
+        return Ok(());
+    }
+    pyo3::Python::attach(|py| {
+        for w in p.warnings() {
+            let msg = std::ffi::CString::new(keywords(w)).unwrap_or_default();
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+                &msg,
+                2,
+            )?;
+        }
+        Ok(())
+    })
+}

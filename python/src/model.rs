@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use corrugation::ModalModel;
 use corrugation::fit::Section;
 use corrugation::physical::{self, PhysicalParameters};
+use corrugation::plausible::Plausibility;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -112,12 +113,18 @@ impl PyModel {
     /// The model derived from a physical-parameter TOML file (Table 1-style:
     /// Hertz contact, lumped wheel/rail chain, frictional-work wear gain;
     /// see examples/table1-physical.toml).
+    /// `allow_implausible=True` keeps values outside their plausible range
+    /// with a `UserWarning` (docs/formats.md, "Plausible ranges").
     #[staticmethod]
-    fn from_physical(path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path, allow_implausible = false))]
+    fn from_physical(path: PathBuf, allow_implausible: bool) -> PyResult<Self> {
         let text = read_text(&path)?;
         let at = |e| py_err_in(&path.display().to_string(), e);
-        let params = PhysicalParameters::from_toml_str(&text).map_err(at)?;
-        let d = physical::derive(&params).map_err(at)?;
+        let mut p = Plausibility::new(allow_implausible);
+        let params = PhysicalParameters::from_toml_str_with(&text, &mut p).map_err(at)?;
+        crate::errors::warn_implausible(&p)?;
+        let d = physical::derive_with(&params, &mut Plausibility::new(allow_implausible))
+            .map_err(at)?;
         Ok(PyModel::new(d.model))
     }
 

@@ -19,7 +19,8 @@ use corrugation::growth::track_report::{track_growth_report, track_sweep_report}
 use corrugation::optimize::track::optimal_track_policy;
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
-use corrugation::physical::track::{TrackDerivation, derive_track, has_track, named_files};
+use corrugation::physical::track::{TrackDerivation, derive_track_with, has_track, named_files};
+use corrugation::plausible::Plausibility;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -41,17 +42,32 @@ type Texts = (String, Option<String>, Option<String>);
 pub struct PyPhysical {
     pub derivation: TrackDerivation,
     texts: Texts,
+    /// Loaded with `allow_implausible=True` (kept for the pickle).
+    allow: bool,
 }
 
-/// The model of the texts; `at` names the file in errors.
-fn build(texts: Texts, at: &dyn Fn(corrugation::Error) -> PyErr) -> PyResult<PyPhysical> {
-    let derivation = derive_track(&texts.0, texts.1.as_deref(), texts.2.as_deref()).map_err(at)?;
-    Ok(PyPhysical { derivation, texts })
+/// The model of the texts; `at` names the file in errors. With `allow`,
+/// values outside their plausible range are kept, each with a Python
+/// `UserWarning` (docs/formats.md, "Plausible ranges").
+fn build(
+    texts: Texts,
+    at: &dyn Fn(corrugation::Error) -> PyErr,
+    allow: bool,
+) -> PyResult<PyPhysical> {
+    let mut p = Plausibility::new(allow);
+    let derivation =
+        derive_track_with(&texts.0, texts.1.as_deref(), texts.2.as_deref(), &mut p).map_err(at)?;
+    crate::errors::warn_implausible(&p)?;
+    Ok(PyPhysical {
+        derivation,
+        texts,
+        allow,
+    })
 }
 
 /// The text of a physical file with a `[track]` and the CSVs it names,
 /// relative to `base`; `label` names the file in errors.
-fn read_with_files(text: String, base: &Path, label: &str) -> PyResult<PyPhysical> {
+fn read_with_files(text: String, base: &Path, label: &str, allow: bool) -> PyResult<PyPhysical> {
     let at = |e: corrugation::Error| py_err_in(label, e);
     if !has_track(&text) {
         return Err(value_error(format!(
@@ -63,26 +79,38 @@ fn read_with_files(text: String, base: &Path, label: &str) -> PyResult<PyPhysica
     let read = |p: &Option<String>| p.as_ref().map(|p| read_text(&base.join(p))).transpose();
     let track_csv = read(&files.track_measured)?;
     let wheel_csv = read(&files.wheel_receptance)?;
-    build((text, track_csv, wheel_csv), &at)
+    build((text, track_csv, wheel_csv), &at, allow)
 }
 
 #[pymethods]
 impl PyPhysical {
     /// The model of a physical-parameter TOML file with a `[track]` table
     /// (docs/formats.md); the CSVs it names are relative to its folder.
+    /// `allow_implausible=True` keeps values outside their plausible range
+    /// with a `UserWarning` (docs/formats.md, "Plausible ranges").
     #[staticmethod]
-    fn load(path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path, allow_implausible = false))]
+    fn load(path: PathBuf, allow_implausible: bool) -> PyResult<Self> {
         let text = read_text(&path)?;
         let base = path.parent().unwrap_or(Path::new(""));
-        read_with_files(text, base, &path.display().to_string())
+        read_with_files(text, base, &path.display().to_string(), allow_implausible)
     }
 
     /// The model of the text of such a file; the CSVs it names are relative
     /// to `base_dir` (default: the working folder).
     #[staticmethod]
-    #[pyo3(signature = (text, base_dir = None))]
-    fn from_toml(text: String, base_dir: Option<PathBuf>) -> PyResult<Self> {
-        read_with_files(text, &base_dir.unwrap_or_default(), "physical parameters")
+    #[pyo3(signature = (text, base_dir = None, allow_implausible = false))]
+    fn from_toml(
+        text: String,
+        base_dir: Option<PathBuf>,
+        allow_implausible: bool,
+    ) -> PyResult<Self> {
+        read_with_files(
+            text,
+            &base_dir.unwrap_or_default(),
+            "physical parameters",
+            allow_implausible,
+        )
     }
 
     /// Optional label.
@@ -172,19 +200,22 @@ impl PyPhysical {
         let rebuild = py
             .import("corrugation._corrugation")?
             .getattr("_physical_from_texts")?;
-        let args = (t.0.clone(), t.1.clone(), t.2.clone()).into_pyobject(py)?;
+        let allow = slf.get().allow;
+        let args = (t.0.clone(), t.1.clone(), t.2.clone(), allow).into_pyobject(py)?;
         PyTuple::new(py, [rebuild, args.into_any()])
     }
 }
 
 /// Rebuilds a pickled physical model from its texts.
 #[pyfunction]
+#[pyo3(signature = (text, track_csv, wheel_csv, allow_implausible = false))]
 pub fn _physical_from_texts(
     text: String,
     track_csv: Option<String>,
     wheel_csv: Option<String>,
+    allow_implausible: bool,
 ) -> PyResult<PyPhysical> {
-    build((text, track_csv, wheel_csv), &py_err)
+    build((text, track_csv, wheel_csv), &py_err, allow_implausible)
 }
 
 /// `d` with the filter of `contact_filter` (None: the file's), as

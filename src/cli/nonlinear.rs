@@ -53,8 +53,8 @@ pub(super) fn source_model(args: &Args) -> Result<ModalModel> {
             &read_physical(p)?,
             &mut super::common::plausibility(),
         )
-            .map_err(|e| anyhow!("{}: {e}", p.display()))?
-            .model),
+        .map_err(|e| anyhow!("{}: {e}", p.display()))?
+        .model),
         (None, None) => bail!("give --model FILE or --physical FILE"),
     }
 }

@@ -433,14 +433,18 @@ pub(super) fn generated_grid(args: &Args) -> Result<Grid> {
     if !(dx.is_finite() && dx > 0.0) {
         bail!("--dx = {dx}: must be a finite number of metres > 0");
     }
+    let n = (length / dx).round();
+    let points = |n: f64| format!("--length {length} / --dx {dx} = {n:e} grid points: need 2 to 1e9");
+    if n < 2.0 {
+        bail!(points(n));
+    }
     let mut plausibility = super::common::plausibility();
     plausibility
         .check(&corrugation::plausible::PROFILE_LENGTH, "--length", length)
         .map_err(|e| anyhow!("{e}"))?;
     super::common::keep_warnings(Path::new("--length"), &plausibility);
-    let n = (length / dx).round();
     if !(2.0..=1e9).contains(&n) {
-        bail!("--length {length:e} / --dx {dx:e} = {n:e} grid points: need 2 to 1e9");
+        bail!(points(n));
     }
     Grid::from_length(length, dx).map_err(|e| flag_error(e, &[("length", "--length")]))
 }

@@ -24,7 +24,8 @@ const ABSURD_RECEPTANCE_LOW: f64 = 1e-20;
 /// own reason.
 fn absurd_row(line: usize, g: Complex64) -> Result<()> {
     let m = g.norm();
-    if m == 0.0 || (m.is_finite() && (ABSURD_RECEPTANCE_LOW..=ABSURD_RECEPTANCE_HIGH).contains(&m)) {
+    if m == 0.0 || (m.is_finite() && (ABSURD_RECEPTANCE_LOW..=ABSURD_RECEPTANCE_HIGH).contains(&m))
+    {
         return Ok(());
     }
     Err(Error::at_line(

@@ -29,10 +29,10 @@ pub mod wear;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_finite, require_positive};
-use crate::plausible::Plausibility;
 use crate::modal::{
     MAX_DAMPING_RATIO, MAX_MEAN_SPEED, MAX_WEAR_ACCELERATION, ModalModel, Mode, require_in_range,
 };
+use crate::plausible::Plausibility;
 pub use hertz::HertzContact;
 pub use lumped::{Layer, LumpedMode};
 pub use wear::FrictionalWear;
@@ -188,21 +188,45 @@ impl PhysicalParameters {
             (&r::MEAN_SPEED, "mean_speed", self.mean_speed),
             (&r::WHEEL_MASS, "wheel_mass", self.wheel_mass),
             (&r::WHEEL_RADIUS, "wheel_radius", self.wheel_radius),
-            (&r::RAIL_CROWN_RADIUS, "rail_crown_radius", self.rail_crown_radius),
+            (
+                &r::RAIL_CROWN_RADIUS,
+                "rail_crown_radius",
+                self.rail_crown_radius,
+            ),
             (&r::WHEEL_LOAD, "wheel_load", self.wheel_load),
             (&r::YOUNGS_MODULUS, "youngs_modulus", self.youngs_modulus),
             (&r::POISSON_RATIO, "poisson_ratio", self.poisson_ratio),
-            (&r::FRICTION_COEFFICIENT, "friction_coefficient", self.friction_coefficient),
+            (
+                &r::FRICTION_COEFFICIENT,
+                "friction_coefficient",
+                self.friction_coefficient,
+            ),
             (&r::RAIL_DENSITY, "rail_density", self.rail_density),
-            (&r::DAMPING_RATIO, "contact_damping_ratio", self.contact_damping_ratio),
-            (&r::WEAR_COEFFICIENT, "wear_coefficient", self.wear_coefficient),
-            (&r::DAMPING_RATIO, "rail.damping_ratio", self.rail.damping_ratio),
+            (
+                &r::DAMPING_RATIO,
+                "contact_damping_ratio",
+                self.contact_damping_ratio,
+            ),
+            (
+                &r::WEAR_COEFFICIENT,
+                "wear_coefficient",
+                self.wear_coefficient,
+            ),
+            (
+                &r::DAMPING_RATIO,
+                "rail.damping_ratio",
+                self.rail.damping_ratio,
+            ),
         ];
         for (range, field, value) in rows {
             p.check(range, field, value)?;
         }
         for (j, &z) in self.rail.mode_damping_ratios.iter().flatten().enumerate() {
-            p.check(&r::DAMPING_RATIO, &format!("rail.mode_damping_ratios[{}]", j + 1), z)?;
+            p.check(
+                &r::DAMPING_RATIO,
+                &format!("rail.mode_damping_ratios[{}]", j + 1),
+                z,
+            )?;
         }
         Ok(())
     }
@@ -491,7 +515,10 @@ pub fn derive(params: &PhysicalParameters) -> Result<Derivation> {
 
 /// [`derive()`] with the plausible ranges checked by `plausibility`
 /// ([`PhysicalParameters::validate_with`]).
-pub fn derive_with(params: &PhysicalParameters, plausibility: &mut Plausibility) -> Result<Derivation> {
+pub fn derive_with(
+    params: &PhysicalParameters,
+    plausibility: &mut Plausibility,
+) -> Result<Derivation> {
     params.validate_with(plausibility)?;
     let contact = params.contact_at(params.wheel_load)?;
     let k_c = contact.contact_stiffness;
@@ -815,7 +842,12 @@ mod tests {
     fn derived_wear_gain_is_checked() {
         let mut p = PhysicalParameters::table1();
         p.wear_coefficient = 1e-2;
-        assert!(derive(&p).unwrap_err().to_string().contains("wear_coefficient"));
+        assert!(
+            derive(&p)
+                .unwrap_err()
+                .to_string()
+                .contains("wear_coefficient")
+        );
         match derive_with(&p, &mut Plausibility::allowing()) {
             Err(Error::InvalidParameter { field, .. }) => assert_eq!(field, "derived wear_gain"),
             other => panic!("{other:?}"),

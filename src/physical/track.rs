@@ -19,8 +19,8 @@ use super::{FrictionalWear, HertzContact, PhysicalParameters};
 use crate::error::{Error, Result};
 use crate::formats::parse_receptance;
 use crate::pass::filter::ContactFilter;
-use crate::plausible::Plausibility;
 use crate::pass::receptance::{BayPosition, RailReceptance, ReceptanceTransfer, WheelReceptance};
+use crate::plausible::Plausibility;
 use crate::track::measured::MeasuredReceptance;
 use crate::track::spec::{RailDynamics, TrackFile, TrackSpec};
 

@@ -37,20 +37,18 @@ use crate::error::{Error, Result};
 use crate::formats::ReceptanceTable;
 use crate::plausible::{Plausibility, RECEPTANCE};
 
-/// The first row of `table` whose |G| (non-zero) lies outside
-/// [`RECEPTANCE`], refused (or warned of) with its line.
-fn check_rows(table: &ReceptanceTable, p: &mut Plausibility) -> Result<()> {
+/// The refusal of the first row of `table` whose |G| (non-zero) lies
+/// outside [`RECEPTANCE`], with its line; `None` if every row is inside.
+fn rows_outside(table: &ReceptanceTable) -> Option<Error> {
     let outside: Vec<usize> = (0..table.receptance.len())
         .filter(|&k| {
             let m = table.receptance[k].norm();
             m != 0.0 && !RECEPTANCE.contains(m)
         })
         .collect();
-    let Some(&k) = outside.first() else {
-        return Ok(());
-    };
+    let &k = outside.first()?;
     let m = table.receptance[k].norm();
-    p.refuse(Error::at_line(
+    Some(Error::at_line(
         WHAT,
         table.lines[k],
         None,
@@ -213,8 +211,14 @@ impl MeasuredReceptance {
     /// assert!(MeasuredReceptance::from_table_with(t, &mut allow).is_ok());
     /// assert_eq!(allow.warnings().len(), 1);
     /// ```
-    pub fn from_table_with(table: ReceptanceTable, plausibility: &mut Plausibility) -> Result<Self> {
-        check_rows(&table, plausibility)?;
+    pub fn from_table_with(
+        table: ReceptanceTable,
+        plausibility: &mut Plausibility,
+    ) -> Result<Self> {
+        // The magnitudes are judged after the quantity and the convention
+        // (a mobility's or an accelerance's are outside too: those checks
+        // name the mistake better).
+        let outside = rows_outside(&table);
         if let Some(k) = table.receptance.iter().position(|g| g.norm() == 0.0) {
             return Err(Error::at_line(
                 WHAT,
@@ -223,7 +227,11 @@ impl MeasuredReceptance {
                 "real = imag = 0: a receptance of zero is an infinitely stiff track",
             ));
         }
-        Self::new(table.frequency_hz, table.receptance)
+        let m = Self::new(table.frequency_hz, table.receptance)?;
+        match outside {
+            Some(e) => plausibility.refuse(e).map(|()| m),
+            None => Ok(m),
+        }
     }
 
     /// The band (lowest, highest frequency), Hz.

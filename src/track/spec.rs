@@ -463,13 +463,37 @@ fn check_plausible(
         (&r::PAD_STIFFNESS, "pad_stiffness", support.pad_stiffness),
         (&r::LOSS_FACTOR, "pad_loss_factor", support.pad_loss_factor),
         (&r::SLEEPER_MASS, "sleeper_mass", support.sleeper_mass),
-        (&r::BALLAST_STIFFNESS, "ballast_stiffness", support.ballast_stiffness),
-        (&r::LOSS_FACTOR, "ballast_loss_factor", support.ballast_loss_factor),
+        (
+            &r::BALLAST_STIFFNESS,
+            "ballast_stiffness",
+            support.ballast_stiffness,
+        ),
+        (
+            &r::LOSS_FACTOR,
+            "ballast_loss_factor",
+            support.ballast_loss_factor,
+        ),
         (&r::LOSS_FACTOR, "rail_loss_factor", rail_loss_factor),
-        (&r::BENDING_STIFFNESS, "rail.bending_stiffness", rail.bending_stiffness),
-        (&r::MASS_PER_LENGTH, "rail.mass_per_length", rail.mass_per_length),
-        (&r::SHEAR_STIFFNESS, "rail.shear_stiffness", rail.shear_stiffness),
-        (&r::ROTARY_INERTIA, "rail.rotary_inertia", rail.rotary_inertia),
+        (
+            &r::BENDING_STIFFNESS,
+            "rail.bending_stiffness",
+            rail.bending_stiffness,
+        ),
+        (
+            &r::MASS_PER_LENGTH,
+            "rail.mass_per_length",
+            rail.mass_per_length,
+        ),
+        (
+            &r::SHEAR_STIFFNESS,
+            "rail.shear_stiffness",
+            rail.shear_stiffness,
+        ),
+        (
+            &r::ROTARY_INERTIA,
+            "rail.rotary_inertia",
+            rail.rotary_inertia,
+        ),
     ];
     for (range, field, value) in rows {
         p.check(range, field, value)?;
