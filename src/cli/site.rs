@@ -210,11 +210,30 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
     let inputs = site
         .inputs_with(model, args.site.as_deref(), read)
         .map_err(|e| site_error(args, e))?;
+    observed_mean_plausible(&inputs)?;
     files.extend(site.speeds_log.clone().map(|p| ("--speeds-log", p)));
     files.extend(args.site.clone().map(|p| ("--site", p)));
     files.extend(site.roughness.clone().map(|p| ("--roughness", p)));
     files.extend(site.limit_spectrum.clone().map(|p| ("--limit-spectrum", p)));
     Ok((inputs, files))
+}
+
+/// The speed log's mean against the model's mean speed
+/// ([`corrugation::plausible::check_observed_mean`]: m/s under a
+/// `speed_kmh` header is 1/3.6 of it).
+fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
+    let n = inputs.speeds.len().max(1) as f64;
+    let mean = inputs.speeds.iter().sum::<f64>() / n;
+    if mean.is_nan() || mean > corrugation::modal::MAX_MEAN_SPEED {
+        // Faster than any train: the assessment refuses it by that rule.
+        return Ok(());
+    }
+    let log = &inputs.labels.speeds_log;
+    let mut p = super::common::plausibility();
+    corrugation::plausible::check_observed_mean(&mut p, mean, inputs.model.mean_speed())
+        .map_err(|e| anyhow!("{log}: {e}"))?;
+    super::common::keep_warnings(Path::new(log), &p);
+    Ok(())
 }
 
 /// Runs [`assess_with_progress`] behind a spinner.
