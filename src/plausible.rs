@@ -323,9 +323,9 @@ pub const PROFILE_LENGTH: Range = row(
 pub const FIT_TOLERANCE: Range = row(
     "fit tolerance",
     "1",
-    [1e-12, 0.1, 2.5e-3],
+    [1e-12, 0.5, 0.01],
     slip("percent typed for a fraction? 10 % = 0.1", 100.0),
-    "below 1e-12 rounding of the data dominates; above 0.1 the fit is no model",
+    "below 1e-12 rounding of the data dominates; above 0.5 the fit is no model",
 );
 
 /// Every row, in the order docs/formats.md lists them.

@@ -656,7 +656,10 @@ mod properties {
         #[test]
         fn speed_ratios_round_trip(a in proptest::collection::vec(1e-6f64..1e6, 1..50)) {
             let text: String = a.iter().map(|v| format!("{v:?}\n")).collect();
-            prop_assert_eq!(parse_speed_ratios(&text).unwrap(), a);
+            // Beyond the plausible ratios (0.05 to 5) the file is read as
+            // written when implausible values are allowed.
+            let mut allow = corrugation::plausible::Plausibility::allowing();
+            prop_assert_eq!(corrugation::formats::parse_speed_ratios_with(&text, &mut allow).unwrap(), a);
         }
 
         /// A speed log in km/h reads back as v / 3.6 m/s (to one rounding).

@@ -68,9 +68,9 @@ const SHARED_SLIPS: &[(&str, &str, &str)] = &[
     ("rail_density", "7700.0", "7.7"),
     ("wheel_load", "66000.0", "66.0"),
     ("wheel_mass", "350.0", "0.35"),
-    ("wheel_radius", "0.46", "460.0"),
+    ("wheel_radius", "0.46", "4.6"),
     ("rail_crown_radius", "0.3", "300.0"),
-    ("friction_coefficient", "0.4", "40.0"),
+    ("friction_coefficient", "0.4", "4.0"),
     ("mean_speed", "22.22", "150.0"),
     ("wear_coefficient", "1.0e-9", "1.0e-3"),
 ];
@@ -225,9 +225,9 @@ fn measured_receptance_magnitudes() {
     let e = parse_receptance(&lines.join("\n")).unwrap_err();
     assert_eq!(e.line(), Some(k + 1));
     assert!(e.to_string().contains("absurd"), "{e}");
-    lines[k] = format!("{f},1e308,1e308");
+    lines[k] = format!("{f},1.7e308,1.7e308");
     let e = parse_receptance(&lines.join("\n")).unwrap_err();
-    assert!(e.to_string().contains("|G| = inf"), "{e}");
+    assert!(e.to_string().contains("|G| = inf m/N"), "{e}");
 }
 
 /// Speed ratios: km/h typed as ratios is named with its line; the fit's

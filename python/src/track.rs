@@ -10,6 +10,7 @@ use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 use corrugation::Error;
+use corrugation::plausible::Plausibility;
 use corrugation::track::spec::{ContactPosition, TrackFile, TrackSpec};
 use corrugation::track::summary::{check_grid, frequency_grid, summarise};
 use numpy::{Complex64, PyArray1};
@@ -27,11 +28,15 @@ pub struct PyTrack {
     pub spec: TrackSpec,
     /// The track TOML and the measured CSV it names, as read.
     texts: (String, Option<String>),
+    /// Loaded with `allow_implausible=True` (kept for the pickle).
+    allow: bool,
 }
 
 /// The track of the TOML `text` whose measured CSV (if any) is relative
 /// to `base`; `label` names the TOML in errors.
-fn build(text: String, base: &Path, label: Option<&str>) -> PyResult<PyTrack> {
+/// With `allow`, values outside their plausible range are kept, each with
+/// a `UserWarning` (docs/formats.md, "Plausible ranges").
+fn build(text: String, base: &Path, label: Option<&str>, allow: bool) -> PyResult<PyTrack> {
     let at = |e: Error| match label {
         Some(l) => py_err_in(l, e),
         None => py_err(e),
@@ -42,17 +47,20 @@ fn build(text: String, base: &Path, label: Option<&str>) -> PyResult<PyTrack> {
         _ => None,
     };
     let csv = csv_path.as_deref().map(read_text).transpose()?;
+    let mut plausibility = Plausibility::new(allow);
     let spec = file
-        .into_spec(csv.as_deref())
+        .into_spec_with(csv.as_deref(), &mut plausibility)
         .map_err(|e| match &csv_path {
             Some(p) if matches!(e, Error::Line { .. } | Error::Parse { .. }) => {
                 py_err_in(&p.display().to_string(), e)
             }
             _ => at(e),
         })?;
+    crate::errors::warn_implausible(&plausibility)?;
     Ok(PyTrack {
         spec,
         texts: (text, csv),
+        allow,
     })
 }
 
@@ -60,19 +68,31 @@ fn build(text: String, base: &Path, label: Option<&str>) -> PyResult<PyTrack> {
 impl PyTrack {
     /// The track from a track TOML file (docs/formats.md, "Track file");
     /// `measured = "file.csv"` is relative to the file's folder.
+    /// `allow_implausible=True` keeps values outside their plausible range
+    /// with a `UserWarning`.
     #[staticmethod]
-    fn load(path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path, allow_implausible = false))]
+    fn load(path: PathBuf, allow_implausible: bool) -> PyResult<Self> {
         let text = read_text(&path)?;
         let base = path.parent().unwrap_or(Path::new(""));
-        build(text, base, Some(&path.display().to_string()))
+        build(
+            text,
+            base,
+            Some(&path.display().to_string()),
+            allow_implausible,
+        )
     }
 
     /// The track from the text of a track TOML; `measured = "file.csv"` is
     /// relative to `base_dir` (default: the working folder).
     #[staticmethod]
-    #[pyo3(signature = (text, base_dir = None))]
-    fn from_toml(text: String, base_dir: Option<PathBuf>) -> PyResult<Self> {
-        build(text, &base_dir.unwrap_or_default(), None)
+    #[pyo3(signature = (text, base_dir = None, allow_implausible = false))]
+    fn from_toml(
+        text: String,
+        base_dir: Option<PathBuf>,
+        allow_implausible: bool,
+    ) -> PyResult<Self> {
+        build(text, &base_dir.unwrap_or_default(), None, allow_implausible)
     }
 
     /// "continuous", "discrete" or "measured".
@@ -112,6 +132,7 @@ impl PyTrack {
                     [
                         t.texts.0.clone().into_pyobject(py)?.into_any(),
                         t.texts.1.clone().into_pyobject(py)?.into_any(),
+                        PyBool::new(py, t.allow).to_owned().into_any(),
                     ],
                 )?
                 .into_any(),
@@ -122,19 +143,26 @@ impl PyTrack {
 
 /// Rebuilds a pickled track from its texts.
 #[pyfunction]
-pub fn _track_from_texts(text: String, csv: Option<String>) -> PyResult<PyTrack> {
+#[pyo3(signature = (text, csv, allow_implausible = false))]
+pub fn _track_from_texts(
+    text: String,
+    csv: Option<String>,
+    allow_implausible: bool,
+) -> PyResult<PyTrack> {
     let given = RefCell::new(csv);
-    let spec = TrackSpec::from_toml_str(&text, |_| {
+    let read = |_: &str| {
         given
             .borrow_mut()
             .take()
             .ok_or_else(|| Error::refused("measured: the pickled track lacks its CSV"))
-    })
-    .map_err(py_err)?;
+    };
+    let mut p = Plausibility::new(allow_implausible);
+    let spec = TrackSpec::from_toml_str_with(&text, read, &mut p).map_err(py_err)?;
     let csv = given.into_inner();
     Ok(PyTrack {
         spec,
         texts: (text, csv),
+        allow: allow_implausible,
     })
 }
 

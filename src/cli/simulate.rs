@@ -434,7 +434,8 @@ pub(super) fn generated_grid(args: &Args) -> Result<Grid> {
         bail!("--dx = {dx}: must be a finite number of metres > 0");
     }
     let n = (length / dx).round();
-    let points = |n: f64| format!("--length {length} / --dx {dx} = {n:e} grid points: need 2 to 1e9");
+    let points =
+        |n: f64| format!("--length {length} / --dx {dx} = {n:e} grid points: need 2 to 1e9");
     if n < 2.0 {
         bail!(points(n));
     }
