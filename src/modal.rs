@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::fit::Section;
 use crate::pass::filter::ContactFilter;
-use num_complex::Complex64;
 use crate::toml_kind::TomlKind;
+use num_complex::Complex64;
 
 /// One vibration mode of the wheel/rail system.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

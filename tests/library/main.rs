@@ -19,6 +19,7 @@ mod growth_reference;
 mod messages;
 mod optimize_lp;
 mod physical;
+mod plausible;
 mod simulate_kernel;
 mod simulate_kernel_avx2;
 mod simulate_kernel_common;
