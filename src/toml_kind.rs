@@ -57,7 +57,7 @@ const PHYSICAL_COMMON: [&str; 14] = [
     "wear_acceleration",
 ];
 
-const TRACK_KEYS: [&str; 11] = [
+const TRACK_KEYS: [&str; 13] = [
     "support",
     "sleeper_spacing",
     "pad_stiffness",
@@ -69,6 +69,8 @@ const TRACK_KEYS: [&str; 11] = [
     "contact_position",
     "rail",
     "measured",
+    "damping",
+    "damping_reference_hz",
 ];
 
 const SITE_KEYS: [&str; 15] = [
