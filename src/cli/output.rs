@@ -490,8 +490,9 @@ pub fn parse_count(text: &str) -> std::result::Result<usize, String> {
     Ok(v as usize)
 }
 
-/// The command line with every negative number that follows a long flag
-/// joined to it (`--amplitude -1e-7` -> `--amplitude=-1e-7`), so that clap
+/// The command line with every negative number, or comma-separated list of
+/// numbers that starts with one (`--peak-band -1,2`), that follows a long
+/// flag joined to it (`--amplitude -1e-7` -> `--amplitude=-1e-7`), so that clap
 /// reads it as the flag's value, whatever its form (clap's own test for a
 /// negative number refuses a negative exponent): the value then meets the
 /// flag's own check. A token that is not a number, or follows `--flag=x`,
@@ -506,7 +507,8 @@ pub fn join_negative_numbers<I: IntoIterator<Item = std::ffi::OsString>>(
         let prev = out.last().and_then(|p| p.to_str()).map(str::to_string);
         if let (false, Some(t), Some(p)) = (done, &text, &prev)
             && t.starts_with('-')
-            && t.replace('_', "").parse::<f64>().is_ok()
+            && t.split(',')
+                .all(|x| x.replace('_', "").parse::<f64>().is_ok())
             && p.starts_with("--")
             && p.len() > 2
             && !p.contains('=')
@@ -550,14 +552,17 @@ mod tests {
                 "--dx",
                 "-1",
                 "--x",
-                "-1_000"
+                "-1_000",
+                "--peak-band",
+                "-1,2"
             ]),
             [
                 "c",
                 "simulate",
                 "--amplitude=-1e-7",
                 "--dx=-1",
-                "--x=-1_000"
+                "--x=-1_000",
+                "--peak-band=-1,2"
             ]
         );
         assert_eq!(
