@@ -858,17 +858,9 @@ fn checked_kernel(
     };
     let extremes = [pick(|a, b| a < b), pick(|a, b| a > b)];
     for (k, a) in extremes.into_iter().flatten() {
-        let finite = sim.pass().coefficients(a).is_ok_and(|c| {
-            c.modes.iter().all(|m| {
-                m.phi
-                    .iter()
-                    .flatten()
-                    .chain(&m.b_prev)
-                    .chain(&m.b_cur)
-                    .all(|v| v.is_finite())
-            })
-        });
-        if !finite {
+        // The library refuses coefficients that are not finite numbers
+        // (`TimeDomainPass::coefficients`); here the refusal names the file and the pass.
+        if sim.pass().coefficients(a).is_err() {
             let h = sim.pass().dx() / (a * sim.pass().mean_speed());
             bail!(
                 "{}: pass {} at speed ratio {a:e}: the pass cannot be computed (its time step \
