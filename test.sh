@@ -20,7 +20,7 @@ for a in "$@"; do
     esac
 done
 if [ "$rust" = 1 ]; then
-    cargo test   # also builds target/debug/corrugation (the test profile), used below
+    cargo test   # the core and the command line; also builds target/debug/corrugation (the test profile), used below
 fi
 if [ "$python" = 1 ]; then
     # The program the Python tests compare with: the one `cargo test` just

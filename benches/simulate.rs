@@ -17,55 +17,14 @@
 //! reference.
 
 use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
-use corrugation::modal::{ModalModel, Mode};
-use corrugation::multipass::{
-    Kernel, SimulationOptions, SimulationState, Simulator, sequence_speeds, simulate,
-};
+
+use corrugation::multipass::{Kernel, SimulationOptions, SimulationState, Simulator, simulate};
 use corrugation::pass::ContactFilter;
-use corrugation::profile::{Grid, bump};
-use corrugation::speed::{Family, SpeedDistribution, Spread};
 use divan::counter::ItemsCount;
 
-const LENGTH: f64 = 6.0;
-const DX: f64 = 2e-4;
-
-fn paper_model() -> ModalModel {
-    ModalModel {
-        name: None,
-        mean_speed: 22.22,
-        contact_stiffness: 1.254e9,
-        wheel_load: None,
-        wear_gain: 1e-7,
-        wear_acceleration: 1.0,
-        contact_filter: None,
-        contact_semi_axis: None,
-        fit_band_hz: None,
-        fit_error: None,
-        fit_sections: Vec::new(),
-        modes: vec![
-            Mode {
-                frequency_hz: 297.53,
-                damping_ratio: 0.0021,
-                modal_mass: 580763.7,
-                wheel_participation: 40.733,
-            },
-            Mode {
-                frequency_hz: 5095.9,
-                damping_ratio: 0.01,
-                modal_mass: 50.004,
-                wheel_participation: -0.003507,
-            },
-        ],
-    }
-}
-
-fn inputs(passes: usize) -> (ModalModel, Vec<f64>, Vec<f64>) {
-    let grid = Grid::from_length(LENGTH, DX).unwrap();
-    let z = bump(grid, 1e-6, 1e-3, 0.1).unwrap();
-    let dist = SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.05)).unwrap();
-    let speeds = sequence_speeds(&dist, 1, 0, passes);
-    (paper_model(), z, speeds)
-}
+#[path = "paper_case.rs"]
+mod paper_case;
+use paper_case::{DX, inputs};
 
 fn run(bencher: divan::Bencher, passes: usize, options: SimulationOptions) {
     let (m, z, speeds) = inputs(passes);
@@ -110,40 +69,6 @@ fn reference_500_passes(bencher: divan::Bencher) {
             ..SimulationOptions::default()
         },
     );
-}
-
-/// The command line end to end on the paper's case: reading a 30,000-point
-/// profile CSV and a 50,000-line speed file, simulating, writing the CSV.
-#[divan::bench(sample_count = 3, sample_size = 1)]
-fn cli_end_to_end_50000_passes(bencher: divan::Bencher) {
-    let (m, z, speeds) = inputs(50_000);
-    let dir = std::env::temp_dir().join(format!("corrugation-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let model = dir.join("m.toml");
-    std::fs::write(&model, m.to_toml_string()).unwrap();
-    let mut p = String::from("x,z\n");
-    for (j, v) in z.iter().enumerate() {
-        p.push_str(&format!("{:?},{:?}\n", j as f64 * DX, v));
-    }
-    std::fs::write(dir.join("p.csv"), p).unwrap();
-    let s: String = speeds.iter().map(|a| format!("{a:?}\n")).collect();
-    std::fs::write(dir.join("s.txt"), s).unwrap();
-    let steps = (z.len() * speeds.len() * m.modes.len()) as u64;
-    bencher.counter(ItemsCount::new(steps)).bench(|| {
-        let st = std::process::Command::new(env!("CARGO_BIN_EXE_corrugation"))
-            .args(["simulate", "--model"])
-            .arg(&model)
-            .arg("--profile-csv")
-            .arg(dir.join("p.csv"))
-            .arg("--speeds-file")
-            .arg(dir.join("s.txt"))
-            .arg("--out")
-            .arg(dir.join("out.csv"))
-            .status()
-            .unwrap();
-        assert!(st.success());
-    });
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The fitted sections of the example track's D(s), as `corrugation model

@@ -144,7 +144,7 @@ fn quick_paper_run_reproduces_the_trends() {
 fn check_track_figures(out: &Path) {
     let file = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/examples/track-60e1-physical.toml"
+        "/../examples/track-60e1-physical.toml"
     );
     let o = Command::new(env!("CARGO_BIN_EXE_corrugation"))
         .args([

@@ -13,8 +13,8 @@ use std::process::Command;
 
 use serde_json::Value;
 
-const DOC: &str = include_str!("../../docs/formats.md");
-const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+const DOC: &str = include_str!("../../../docs/formats.md");
+const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
 
 /// The keys listed in the first column of the tables of section `### title`.
 fn documented(title: &str) -> BTreeSet<String> {

@@ -50,7 +50,7 @@ fn the_pinned_pinned_peak_of_the_lightly_damped_example_file_is_at_the_formula()
     // led there by the sleeper's dip near 270 Hz.
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/examples/track-60e1-discrete.toml"
+        "/../examples/track-60e1-discrete.toml"
     ))
     .unwrap()
     .replace("pad_loss_factor = 0.25", "pad_loss_factor = 0.02")

@@ -25,7 +25,7 @@ use corrugation::track::{DampingLaw, SupportKind, Track};
 use num_complex::Complex64;
 
 const BIN: &str = env!("CARGO_BIN_EXE_corrugation");
-const PHYSICAL: &str = include_str!("../../examples/track-60e1-physical.toml");
+const PHYSICAL: &str = include_str!("../../../examples/track-60e1-physical.toml");
 
 /// The example physical file with `damping = "causal"` in its `[track]`.
 fn causal_text() -> String {
@@ -266,7 +266,7 @@ fn a_fit_to_120_khz_writes_a_model_its_loader_takes() {
         .args(["model", "--physical"])
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/examples/track-60e1-physical.toml"
+            "/../examples/track-60e1-physical.toml"
         ))
         .args(["--fmax", "120000", "--max-order", "80", "--format", "toml"])
         .output()

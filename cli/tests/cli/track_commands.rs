@@ -11,7 +11,7 @@ use serde_json::Value;
 
 const PHYSICAL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/examples/track-60e1-physical.toml"
+    "/../examples/track-60e1-physical.toml"
 );
 
 fn run(dir: &Path, args: &[&str]) -> Value {

@@ -12,7 +12,7 @@ use serde_json::Value;
 const BIN: &str = env!("CARGO_BIN_EXE_corrugation");
 
 fn example() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/table1-physical.toml")
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("examples/table1-physical.toml")
 }
 
 fn run(args: &[&str]) -> Output {

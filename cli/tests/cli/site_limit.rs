@@ -13,7 +13,7 @@ use corrugation::roughness::Profile;
 use corrugation::site::{Limit, SiteAssessment, SiteDynamics, SiteFile, SiteInputs, assess};
 use corrugation::{ModalModel, Result};
 
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/site");
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/site");
 
 /// The inputs of the example site file `name` in examples/site.
 fn site_inputs(name: &str) -> SiteInputs {

@@ -31,14 +31,14 @@ use corrugation::fit::pass_dynamics_samples;
 use corrugation::physical::track::derive_track;
 use serde_json::Value;
 
-const EXAMPLE: &str = include_str!("../../examples/track-60e1-physical.toml");
+const EXAMPLE: &str = include_str!("../../../examples/track-60e1-physical.toml");
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_corrugation"))
 }
 
 fn example_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/track-60e1-physical.toml")
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("examples/track-60e1-physical.toml")
 }
 
 /// The example file's fitted model over 20-3000 Hz, with the filter (as
@@ -341,7 +341,7 @@ fn optimize_on_the_fitted_track_matches_the_direct_track() {
 fn site_with_a_fitted_model_file_matches_the_track_site() {
     let fx = fitted();
     let dl = delta(&fx.with_filter);
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let dir = tempfile::tempdir().unwrap();
     for name in ["speeds.csv", "profile.csv"] {
         std::fs::copy(root.join("examples/site").join(name), dir.path().join(name)).unwrap();

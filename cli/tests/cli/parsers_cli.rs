@@ -9,7 +9,7 @@ use std::process::Command;
 
 use proptest::prelude::*;
 
-const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
 
 /// Each command with the file under test as `{f}`.
 fn commands(model: &str) -> Vec<Vec<String>> {

@@ -8,9 +8,9 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data");
-const DOC: &str = include_str!("../../docs/formats.md");
+const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data");
+const DOC: &str = include_str!("../../../docs/formats.md");
 
 fn run(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_corrugation"))

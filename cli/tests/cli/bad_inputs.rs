@@ -59,8 +59,8 @@ fn sixty() -> u64 {
     60
 }
 
-const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
-const CASES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/bad_inputs");
+const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
+const CASES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/bad_inputs");
 
 fn expand(s: &str, dir: &Path) -> String {
     s.replace("{dir}", &dir.display().to_string())

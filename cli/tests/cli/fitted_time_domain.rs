@@ -32,7 +32,7 @@ use corrugation::speed::{Family, SpeedDistribution, Spread};
 const BIN: &str = env!("CARGO_BIN_EXE_corrugation");
 const PHYSICAL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/examples/track-60e1-physical.toml"
+    "/../examples/track-60e1-physical.toml"
 );
 
 /// The fitted model of the example discrete track (filter as in the file:

@@ -165,7 +165,7 @@ fn growth_spectrum_is_the_hand_made_average() {
 fn growth_cli(std: &str, filter: &str) -> Value {
     let file = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/examples/track-60e1-physical.toml"
+        "/../examples/track-60e1-physical.toml"
     );
     let out = Command::new(env!("CARGO_BIN_EXE_corrugation"))
         .args([

@@ -7,8 +7,8 @@ use std::process::Command;
 use corrugation::ModalModel;
 use corrugation::optimize::{SpeedMixture, verify_mixture};
 
-const SITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/site/site.toml");
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/site");
+const SITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/site/site.toml");
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/site");
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_corrugation"))
@@ -380,7 +380,10 @@ fn physical_parameters_give_the_table1_model() {
     // example speeds must equal that of physical::table1_model() recomputed
     // here through the optimizer's own mixture quadrature (1e-6 relative,
     // as in example_site_end_to_end).
-    let phys = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/table1-physical.toml");
+    let phys = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/table1-physical.toml"
+    );
     let speeds = format!("{DIR}/speeds.csv");
     let run = bin()
         .args([

@@ -6,7 +6,7 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_corrugation"))
 }
 
-const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/site/model.toml");
+const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/site/model.toml");
 
 #[test]
 fn contract_keys_and_plot() {
