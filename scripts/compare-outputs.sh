@@ -234,16 +234,21 @@ mask() {
         -e 's/("fit_seconds": *)[-+0-9.eE]+/\1<time>/g' "$1"
 }
 
-# first_diff A B: the first differing line of two files, both sides.
+# first_diff A B: the first differing line of two files (timings masked),
+# both sides.
 first_diff() {
-    local n
-    n=$(cmp "$1" "$2" 2>/dev/null | sed -nE 's/.*line ([0-9]+).*/\1/p')
+    local n ma mb
+    ma=$(mktemp) mb=$(mktemp)
+    mask "$1" >"$ma"
+    mask "$2" >"$mb"
+    n=$(cmp "$ma" "$mb" 2>/dev/null | sed -nE 's/.*line ([0-9]+).*/\1/p')
     if [[ -z $n ]]; then
         echo "      (one file is a prefix of the other: $(wc -c <"$1") vs $(wc -c <"$2") bytes)"
-        return
+    else
+        echo "      line $n, base:      $(sed -n "${n}p" "$ma" | cut -c1-160)"
+        echo "      line $n, candidate: $(sed -n "${n}p" "$mb" | cut -c1-160)"
     fi
-    echo "      line $n, base:      $(sed -n "${n}p" "$1" | cut -c1-160)"
-    echo "      line $n, candidate: $(sed -n "${n}p" "$2" | cut -c1-160)"
+    rm -f "$ma" "$mb"
 }
 
 # describe REL: the README line behind a capture, if it is one.
@@ -251,13 +256,14 @@ describe() {
     local n
     if [[ $1 =~ captures/tour-([0-9]+)\. ]]; then
         n=$((10#${BASH_REMATCH[1]}))
-        echo "   [$(sed -n "${n}p" "$OUT/tour-commands.txt" | cut -d' ' -f2- | cut -c1-110)]"
+        echo "   [$(sed -n "${n}p" "$OUT/tour-commands.txt" | cut -d' ' -f2- | tr -s ' ' | cut -c1-110)]"
     fi
 }
 
 compare() {
     local same=0 masked=0 visual_same=0 stderr_same=0 rel a b
-    local diffs=() masked_list=() visual_diff=() stderr_diff=()
+    local diffs=() masked_list=() visual_diff=() stderr_diff=() key
+    local -A kinds=()
     while IFS= read -r rel; do
         a=$OUT/base/$rel b=$OUT/candidate/$rel
         case "$rel" in
@@ -280,6 +286,8 @@ compare() {
             diffs+=("$rel: only in the base$(describe "$rel")")
         elif cmp -s "$a" "$b"; then
             same=$((same + 1))
+            key="${rel%%/*} ${rel##*.}"
+            kinds[$key]=$((${kinds[$key]:-0} + 1))
         elif cmp -s <(mask "$a") <(mask "$b"); then
             masked=$((masked + 1)) && masked_list+=("$rel")
         else
@@ -292,6 +300,8 @@ compare() {
     echo
     echo "compared byte for byte: $((same + masked + ${#diffs[@]})) files (CSV, JSON, Markdown, TOML, text, stdout, exit status)"
     echo "  identical: $same"
+    for key in "${!kinds[@]}"; do echo "$key ${kinds[$key]}"; done | sort |
+        awk '{ printf "    %-9s %-7s %4d\n", $1, $2, $3 }'
     ((masked == 0)) || echo "  identical apart from wall-clock timings (masked): $masked: ${masked_list[*]}"
     echo "  differing: ${#diffs[@]}"
     local d
