@@ -25,8 +25,9 @@
 # and text output, each stdout and exit status. PNG, SVG and HTML (fonts,
 # rasterisation) and each command's stderr (progress, timings) are reported
 # apart and do not count as a difference. Wall-clock timings are the one
-# thing masked: the `| time: ... |` rows of report.md and the `fit_seconds`
-# key of a JSON file; a file that differs only there is reported as such.
+# thing masked: the `time: ...` rows of report.md (and report.html) and the
+# `fit_seconds` key of a JSON file; a file that differs only there is
+# reported as such.
 # Prints a summary; exits 0 when everything compared is identical, 1 on a
 # difference, 2 on a usage or build error.
 #
@@ -228,9 +229,12 @@ run_all() {
     echo "  $label: tour in $(($(now) - started)) s" >&2
 }
 
-# mask FILE: the file with its wall-clock timings replaced by <time>.
+# mask FILE: the file with its wall-clock timings replaced by <time>: the
+# `| time: STAGE | 1.23 s |` rows of report.md, their <td> cells in
+# report.html, and the value of a JSON `fit_seconds` key.
 mask() {
     sed -E -e 's/^(\| time: [^|]*\| ).*( \|)$/\1<time>\2/' \
+        -e 's|(<td>time: [^<]*</td><td>)[^<]*|\1<time>|g' \
         -e 's/("fit_seconds": *)[-+0-9.eE]+/\1<time>/g' "$1"
 }
 
@@ -262,7 +266,7 @@ describe() {
 
 compare() {
     local same=0 masked=0 visual_same=0 stderr_same=0 rel a b
-    local diffs=() masked_list=() visual_diff=() stderr_diff=() key
+    local diffs=() masked_list=() visual_diff=() visual_masked=() stderr_diff=() key
     local -A kinds=()
     while IFS= read -r rel; do
         a=$OUT/base/$rel b=$OUT/candidate/$rel
@@ -270,6 +274,8 @@ compare() {
         *.png | *.svg | *.html)
             if [[ -f $a && -f $b ]] && cmp -s "$a" "$b"; then
                 visual_same=$((visual_same + 1))
+            elif [[ $rel == *.html && -f $a && -f $b ]] && cmp -s <(mask "$a") <(mask "$b"); then
+                visual_masked+=("$rel")
             else visual_diff+=("$rel"); fi
             continue
             ;;
@@ -306,7 +312,7 @@ compare() {
     echo "  differing: ${#diffs[@]}"
     local d
     for d in "${diffs[@]}"; do echo "    $d"; done
-    echo "not counted: PNG/SVG/HTML $visual_same identical, ${#visual_diff[@]} differing${visual_diff[*]:+: ${visual_diff[*]}}"
+    echo "not counted: PNG/SVG/HTML $visual_same identical, ${#visual_masked[@]} identical apart from timings${visual_masked[*]:+ (${visual_masked[*]})}, ${#visual_diff[@]} differing${visual_diff[*]:+: ${visual_diff[*]}}"
     echo "not counted: stderr $stderr_same identical, ${#stderr_diff[@]} differing${stderr_diff[*]:+: ${stderr_diff[*]}}"
     ((${#diffs[@]} == 0))
 }
