@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# compare-outputs.sh: proves that a change leaves every output of the
+# compare-outputs.sh: checks that a change leaves every output of the
 # command line unchanged (issue 21: "the paper's CSVs and the outputs of the
 # README tour are byte-identical before and after").
 #
@@ -34,7 +34,7 @@
 # Options:
 #   --keep DIR   keep the outputs in DIR (created; must be empty or absent):
 #                DIR/base, DIR/candidate, DIR/tour-commands.txt
-#   --quick      `paper --quick` (the coarse CI variant: seconds, not minutes)
+#   --quick      `paper --quick` (the coarse CI variant: 5 s, not 30)
 #   --no-paper   the README tour only
 # Environment:
 #   COMPARE_TARGET_ROOT  where each revision's cargo target folder lives
@@ -43,10 +43,13 @@
 #                        tree. A revision whose binary is there, with its
 #                        full hash in <root>/<rev-short>/compare-stamp, is
 #                        not built again.
+#   COMPARE_SEED_TARGET  a cargo target folder (one with a release build)
+#                        that a new target folder starts as a copy of, so
+#                        that the dependencies are not compiled again.
 set -euo pipefail
 
 usage() {
-    sed -n '5,6p' "$0" | sed 's/^# //' >&2
+    sed -n '6,7p' "$0" | sed 's/^# //' >&2
     exit 2
 }
 die() {
@@ -83,8 +86,8 @@ TARGET_ROOT=$(cd "$TARGET_ROOT" && pwd)
 resolve() { # REV -> full hash
     git rev-parse --verify --quiet "$1^{commit}" || die "$1: not a revision of $REPO"
 }
-BASE=$(resolve "$BASE_ARG")
 [[ $BASE_ARG != --worktree ]] || die "BASE_REV must be a revision"
+BASE=$(resolve "$BASE_ARG")
 CAND=worktree
 [[ $CAND_ARG == --worktree ]] || CAND=$(resolve "$CAND_ARG")
 
@@ -110,12 +113,22 @@ short() { git rev-parse --short=7 "$1"; }
 label_of() { [[ $1 == worktree ]] && echo "the working tree" || echo "$(short "$1")"; }
 now() { date +%s; }
 
+# seed DIR: a new target folder starts as a copy of $COMPARE_SEED_TARGET.
+seed() {
+    if [[ -n ${COMPARE_SEED_TARGET:-} && ! -e $1 ]]; then
+        echo "  seeding $1 from $COMPARE_SEED_TARGET" >&2
+        cp -a "$COMPARE_SEED_TARGET" "$1"
+        rm -f "$1/compare-stamp"
+    fi
+}
+
 # build REV|worktree: sets BIN to the binary's path; builds only when needed.
 build() {
     local rev=$1 dir started
     started=$(now)
     if [[ $rev == worktree ]]; then
         dir=$TARGET_ROOT/worktree
+        seed "$dir"
         CARGO_TARGET_DIR=$dir cargo build --release --bin corrugation --quiet >&2 ||
             die "the build of the working tree failed"
     else
@@ -125,6 +138,7 @@ build() {
             BIN=$dir/release/corrugation
             return
         fi
+        seed "$dir"
         SRC_TMP=$(mktemp -d "${TMPDIR:-/tmp}/compare-src.XXXXXX")
         rmdir "$SRC_TMP"
         git -C "$REPO" worktree add --detach --quiet "$SRC_TMP" "$rev" >&2
@@ -292,7 +306,9 @@ compare() {
             diffs+=("$rel: only in the base$(describe "$rel")")
         elif cmp -s "$a" "$b"; then
             same=$((same + 1))
-            key="${rel%%/*} ${rel##*.}"
+            key=.
+            [[ $rel != */* ]] || key=${rel%%/*}
+            key="$key ${rel##*.}"
             kinds[$key]=$((${kinds[$key]:-0} + 1))
         elif cmp -s <(mask "$a") <(mask "$b"); then
             masked=$((masked + 1)) && masked_list+=("$rel")
