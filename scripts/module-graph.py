@@ -5,8 +5,11 @@ Reads the library's sources (src/lib.rs and the modules it declares,
 following `mod NAME;` to its file), finds every reference of a module to
 another (`use crate::...`, `use super::...`, paths such as `crate::x::y`,
 `super::y` or `child::y` in code, and names brought in by a `use`), and
-resolves each to the module that defines the item, following re-exports
-(`pub use`) to their source. Comments and string literals are ignored.
+resolves each to the module that defines the item. Re-exports (`pub use`)
+are followed to their source where they are a facade: at the crate root,
+and from a module to its own submodules; a path through any other
+re-export depends on the module that re-exports. Comments and string
+literals are ignored.
 
 Nodes are the top-level modules of src/ and their direct submodules
 (`pass::receptance`); deeper modules and inline modules count as the
@@ -303,14 +306,26 @@ class Resolver:
             if depth < 16:
                 target = self.imports.get(here, {}).get(seg)
                 if target is not None and target != here + (seg,):
+                    if not facade(here, target):
+                        break
                     return self.define_site(target + tuple(path[i + 1 :]), depth + 1)
                 for g in self.globs.get(here, []):
                     if seg in self.defined.get(g, ()) or seg in self.imports.get(g, {}):
+                        if not facade(here, g):
+                            break
                         return self.define_site(g + tuple(path[i:]), depth + 1)
             break
         while here and here not in self.modules:
             here = here[:-1]  # an inline module counts as its file
         return here
+
+
+def facade(here, target):
+    """Whether a re-export is followed to its source: from the crate root,
+    or from a module to its own submodules. A path through any other
+    re-export depends on the module that re-exports (its path must exist
+    there), so it ends there."""
+    return here == () or target[: len(here)] == here
 
 
 def node(path):

@@ -152,6 +152,7 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod contact_filter;
 pub mod error;
 pub mod figures;
 pub mod files;
@@ -169,6 +170,7 @@ pub mod physical;
 pub mod plausible;
 pub mod profile;
 pub mod roughness;
+pub mod sections;
 pub mod site;
 pub mod spectrum;
 pub mod speed;

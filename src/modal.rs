@@ -16,8 +16,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_finite, require_positive};
-use crate::fit::Section;
-use crate::pass::filter::ContactFilter;
+use crate::sections::Section;
+use crate::contact_filter::ContactFilter;
 use crate::toml_kind::TomlKind;
 use num_complex::Complex64;
 
@@ -179,6 +179,25 @@ fn validate_section(k: usize, t: &Section) -> Result<()> {
                 w_max,
                 "1/s (a real pole above 1 MHz; > 0 for a stable pole)",
             )
+        }
+    }
+}
+
+/// The model's bounds on a fitted section (the sections themselves are a
+/// leaf, `crate::sections`; the bounds are the model file's).
+impl Section {
+    /// Whether the section keeps within the bounds a model file's loader
+    /// sets on it ([`ModalModel::validate`]): its natural
+    /// frequency sqrt(a0) / 2 pi, or p / 2 pi, at most
+    /// [`MAX_FREQUENCY_HZ`], and a pair's damping ratio
+    /// a1 / (2 sqrt(a0)) at most [`MAX_DAMPING_RATIO`].
+    pub fn within_model_bounds(&self) -> bool {
+        let w_max = std::f64::consts::TAU * MAX_FREQUENCY_HZ;
+        match *self {
+            Section::Second { a1, a0, .. } => {
+                a0 <= w_max * w_max && a1 <= 2.0 * MAX_DAMPING_RATIO * a0.sqrt()
+            }
+            Section::First { p, .. } => p <= w_max,
         }
     }
 }

@@ -18,7 +18,7 @@
 use num_complex::Complex64;
 
 use super::precision::{Cx, Real};
-use crate::fit::Section;
+use crate::sections::Section;
 
 /// The modal constants of one mode, as given (double precision).
 #[derive(Debug, Clone, Copy)]

@@ -11,7 +11,7 @@
 use num_complex::Complex64;
 
 use crate::error::{Error, Result, require_finite};
-use crate::fit::Section;
+use crate::sections::Section;
 use crate::modal::{MAX_MEAN_SPEED, require_in_range, require_wear_gain};
 use crate::pass::ContactFilter;
 

@@ -126,7 +126,8 @@ mod linalg;
 mod rational;
 mod vf;
 
-pub use rational::{RationalFit, Section};
+pub use crate::sections::Section;
+pub use rational::RationalFit;
 use vf::Pole;
 
 /// What the fit error is divided by.

@@ -5,7 +5,7 @@
 use num_complex::Complex64;
 
 use super::linalg::{Matrix, eigenvalues, least_squares};
-use super::rational::Section;
+use crate::sections::Section;
 use crate::{Error, Result};
 
 /// A pole of the normalised fit: real, or a pair a, conj(a) (Im a > 0).

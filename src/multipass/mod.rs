@@ -41,7 +41,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Result};
-use crate::fit::Section;
+use crate::sections::Section;
 use crate::modal::ModalModel;
 use crate::pass::filter::ContactFilter;
 use crate::pass::time_domain::TimeDomainPass;

@@ -11,11 +11,13 @@
 //! * [`time_domain`]: the same pass integrated along the rail (eq 1, eq 4),
 //!   exactly for a piecewise-linear profile.
 pub mod convolution;
-pub mod filter;
 pub mod receptance;
 pub mod time_domain;
 pub mod transfer;
 
-pub use filter::ContactFilter;
+/// The contact filter, a leaf of the library ([`crate::contact_filter`]),
+/// at its old path.
+pub use crate::contact_filter as filter;
+pub use crate::contact_filter::ContactFilter;
 pub use receptance::ReceptanceTransfer;
 pub use transfer::PassTransfer;

@@ -20,7 +20,7 @@
 
 use num_complex::Complex64;
 
-use super::filter::ContactFilter;
+use crate::contact_filter::ContactFilter;
 use super::transfer::log_abs_one_plus;
 use crate::error::{Error, Result, require_positive};
 use crate::physical::Layer;

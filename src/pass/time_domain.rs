@@ -36,9 +36,9 @@
 
 use super::convolution::Convolver;
 use crate::error::{Error, Result, require_positive};
-use crate::fit::Section;
+use crate::sections::Section;
 use crate::modal::ModalModel;
-use crate::pass::filter::ContactFilter;
+use crate::contact_filter::ContactFilter;
 
 /// The exact first-order-hold step of one mode at one speed ratio, in the
 /// scaled state (y, v = y'/w):

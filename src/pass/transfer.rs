@@ -18,9 +18,9 @@
 
 use num_complex::Complex64;
 
-use super::filter::ContactFilter;
+use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result};
-use crate::fit::Section;
+use crate::sections::Section;
 use crate::modal::ModalModel;
 
 /// Per-mode constants of eq (8), precomputed.

@@ -14,6 +14,9 @@
 //! weighted by the pressure (a second factor H): A carries H(k)^2. The
 //! filter is spatial: k = w / V is the profile's wavenumber (rad/m), not the
 //! wheel's frequency, so it does not change with the pass speed.
+//!
+//! A leaf of the library (the modal model names its filter, the pass
+//! applies it); [`crate::pass::filter`] is the same module at its old path.
 
 /// Below this |u| the series is used (the closed form loses digits to
 /// cancellation: sin u - u cos u ~ u^3 / 3).
