@@ -159,6 +159,7 @@ pub mod files;
 pub mod fit;
 pub mod formats;
 pub mod growth;
+pub mod layers;
 pub mod modal;
 pub mod multipass;
 pub mod nonlinear;

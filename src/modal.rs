@@ -15,9 +15,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::sections::Section;
-use crate::contact_filter::ContactFilter;
 use crate::toml_kind::TomlKind;
 use num_complex::Complex64;
 

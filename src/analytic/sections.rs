@@ -11,9 +11,9 @@
 use num_complex::Complex64;
 
 use crate::error::{Error, Result, require_finite};
-use crate::sections::Section;
 use crate::modal::{MAX_MEAN_SPEED, require_in_range, require_wear_gain};
 use crate::pass::ContactFilter;
+use crate::sections::Section;
 
 /// Why the residues refuse a contact filter: the message of
 /// [`require_rational_filter`].

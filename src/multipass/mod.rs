@@ -41,10 +41,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Result};
-use crate::sections::Section;
 use crate::modal::ModalModel;
 use crate::pass::filter::ContactFilter;
 use crate::pass::time_domain::TimeDomainPass;
+use crate::sections::Section;
 
 mod analysis;
 mod checkpoint;

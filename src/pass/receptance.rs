@@ -20,10 +20,10 @@
 
 use num_complex::Complex64;
 
-use crate::contact_filter::ContactFilter;
 use super::transfer::log_abs_one_plus;
+use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result, require_positive};
-use crate::physical::Layer;
+use crate::layers::Layer;
 use crate::track::Track;
 use crate::track::measured::MeasuredReceptance;
 

@@ -35,10 +35,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::convolution::Convolver;
-use crate::error::{Error, Result, require_positive};
-use crate::sections::Section;
-use crate::modal::ModalModel;
 use crate::contact_filter::ContactFilter;
+use crate::error::{Error, Result, require_positive};
+use crate::modal::ModalModel;
+use crate::sections::Section;
 
 /// The exact first-order-hold step of one mode at one speed ratio, in the
 /// scaled state (y, v = y'/w):

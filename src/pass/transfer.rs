@@ -20,8 +20,10 @@ use num_complex::Complex64;
 
 use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result};
-use crate::sections::Section;
 use crate::modal::ModalModel;
+/// A linear grid with exact ends, at its old path (the grids are `numeric`).
+pub use crate::numeric::grid::linear_grid;
+use crate::sections::Section;
 
 /// Per-mode constants of eq (8), precomputed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -351,27 +353,6 @@ pub fn log_abs_one_plus(w: Complex64) -> f64 {
     0.5 * (2.0 * w.re + w.norm_sqr()).ln_1p()
 }
 
-/// `points` values from `start` to `end`, both included, linearly spaced.
-/// `points == 1` gives `[start]`.
-pub fn linear_grid(start: f64, end: f64, points: usize) -> Vec<f64> {
-    match points {
-        0 => Vec::new(),
-        1 => vec![start],
-        _ => {
-            let step = (end - start) / (points - 1) as f64;
-            (0..points)
-                .map(|k| {
-                    if k + 1 == points {
-                        end
-                    } else {
-                        start + step * k as f64
-                    }
-                })
-                .collect()
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -563,15 +544,6 @@ mod tests {
                 "{f}: {got} {want}"
             );
         }
-    }
-
-    #[test]
-    fn linear_grid_includes_both_ends() {
-        let g = linear_grid(10.0, 20.0, 11);
-        assert_eq!(g.len(), 11);
-        assert_eq!(g[0], 10.0);
-        assert_eq!(g[10], 20.0);
-        assert!((g[3] - 13.0).abs() < 1e-12);
     }
 
     proptest! {

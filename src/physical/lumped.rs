@@ -31,15 +31,7 @@
 
 use crate::error::{Error, Result, require_positive};
 
-/// One lumped layer of the rail chain.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Layer {
-    /// Mass of the layer, kg.
-    pub mass: f64,
-    /// Stiffness of the spring beneath it (to the next layer or to the
-    /// ground), N/m.
-    pub stiffness: f64,
-}
+pub use crate::layers::Layer;
 
 /// One undamped mode of the wheel/rail chain, scaled to unit rail
 /// displacement at the contact.

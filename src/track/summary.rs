@@ -40,8 +40,8 @@ use serde::Serialize;
 
 use super::spec::{ContactPosition, RailDynamics, TrackSpec};
 use super::{SupportKind, Track};
+pub use crate::numeric::grid::{check_grid, frequency_grid};
 use crate::numeric::maximize::maximize;
-use crate::pass::transfer::linear_grid;
 use crate::{Error, Result};
 
 /// Relative frequency tolerance of the refinement of a peak (Brent's
@@ -84,34 +84,6 @@ pub struct Decay {
     pub frequency_hz: Vec<f64>,
     /// The decay rate at each, dB/m.
     pub decay_db_per_m: Vec<f64>,
-}
-
-/// `points` frequencies from `fmin` to `fmax` (Hz), both included:
-/// linearly spaced, or, with `log`, log spaced (fmin (fmax / fmin)^(k / (n
-/// - 1)), fmin > 0). The ends are exact.
-///
-/// # Example
-///
-/// ```
-/// use corrugation::track::summary::frequency_grid;
-///
-/// let g = frequency_grid(10.0, 1000.0, 3, true);
-/// assert_eq!((g[0], g[2]), (10.0, 1000.0));
-/// assert!((g[1] - 100.0).abs() < 1e-12);
-/// assert_eq!(frequency_grid(0.0, 10.0, 3, false), vec![0.0, 5.0, 10.0]);
-/// ```
-pub fn frequency_grid(fmin: f64, fmax: f64, points: usize, log: bool) -> Vec<f64> {
-    if !log || points < 2 {
-        return linear_grid(fmin, fmax, points);
-    }
-    let ratio = (fmax / fmin).ln();
-    (0..points)
-        .map(|k| match k {
-            0 => fmin,
-            _ if k + 1 == points => fmax,
-            _ => fmin * (ratio * k as f64 / (points - 1) as f64).exp(),
-        })
-        .collect()
 }
 
 /// Refines a grid peak at index k (0 < k < n - 1) of |g| by Brent's
@@ -287,62 +259,6 @@ pub const SUMMARY_METHOD: &str = "found on the receptance computed at the run's 
     pinned-pinned resonance is the grid peak of the midspan |G| nearest the bay's Timoshenko \
     pinned-pinned frequency f_pp (eq (T15), `pinned_pinned_formula_hz`) among those within a \
     factor 1.15 of it where |G_midspan| >= 2 |G_sleeper|, refined the same way";
-
-/// Refuses a frequency grid ([`frequency_grid`]) that cannot mean one:
-/// `fmin` finite and >= 0 (> 0 with `log`), `fmax` finite and > `fmin`
-/// with `points` >= 2 (or equal to it with one point). Messages name the
-/// arguments (`fmin`, `fmax`, `points`, `log`).
-///
-/// # Example
-///
-/// ```
-/// use corrugation::track::summary::check_grid;
-///
-/// assert!(check_grid(10.0, 1000.0, 400, true).is_ok());
-/// assert_eq!(
-///     check_grid(0.0, 1000.0, 400, true).unwrap_err().to_string(),
-///     "log with fmin = 0: log-spaced frequencies need fmin > 0"
-/// );
-/// ```
-pub fn check_grid(fmin: f64, fmax: f64, points: usize, log: bool) -> Result<()> {
-    if !(fmin.is_finite() && fmin >= 0.0) {
-        return Err(Error::invalid(
-            "fmin",
-            fmin,
-            "must be a finite number >= 0 (Hz)",
-        ));
-    }
-    if !fmax.is_finite() {
-        return Err(Error::invalid("fmax", fmax, "must be a finite number (Hz)"));
-    }
-    if points == 0 {
-        return Err(Error::invalid(
-            "points",
-            0,
-            "at least one frequency is needed",
-        ));
-    }
-    if points == 1 && fmax != fmin {
-        return Err(Error::refused(format!(
-            "points 1 with fmin {fmin} and fmax {fmax}: one point is fmin only; give points >= 2, or fmax equal to fmin"
-        )));
-    }
-    if points > 1 && fmax <= fmin {
-        return Err(Error::invalid(
-            "fmax",
-            fmax,
-            format!(
-                "must be > fmin ({fmin}) with points {points} (or give points 1 and fmax = fmin)"
-            ),
-        ));
-    }
-    if log && fmin <= 0.0 {
-        return Err(Error::refused(format!(
-            "log with fmin = {fmin}: log-spaced frequencies need fmin > 0"
-        )));
-    }
-    Ok(())
-}
 
 /// The characteristic frequencies of a track found on its receptance at
 /// a frequency grid, and the decay rates (the document of `corrugation
@@ -577,15 +493,5 @@ mod tests {
         let grid = frequency_grid(20.0, 1000.0, 400, true);
         let p = track_resonance(&grid, g).unwrap();
         assert!((p.frequency_hz / 100.0 - 1.0).abs() < 1e-6, "{p:?}");
-    }
-
-    #[test]
-    fn grids_hold_their_ends() {
-        let g = frequency_grid(20.0, 3000.0, 7, true);
-        assert_eq!((g[0], g[6], g.len()), (20.0, 3000.0, 7));
-        for w in g.windows(2) {
-            assert!((w[1] / w[0] - (150f64).powf(1.0 / 6.0)).abs() < 1e-12);
-        }
-        assert_eq!(frequency_grid(5.0, 5.0, 1, true), vec![5.0]);
     }
 }
