@@ -34,6 +34,11 @@ pub const MIN_PROFILE_SAMPLES: usize = 64;
 /// Fewest samples per wavelength at a band's short edge (above Nyquist's 2).
 pub const MIN_SAMPLES_PER_WAVELENGTH: f64 = 4.0;
 
+/// Relative tolerance of a uniform spacing: every step of a profile within
+/// this fraction of the mean spacing (also `formats::SPACING_TOLERANCE`,
+/// the profile parser's).
+pub const SPACING_TOLERANCE: f64 = 1e-3;
+
 /// A one-third-octave wavelength band.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThirdOctaveBand {
@@ -147,7 +152,7 @@ impl Profile {
         }
         for k in 1..x.len() {
             let step = x[k] - x[k - 1];
-            if (step - dx).abs() > crate::formats::SPACING_TOLERANCE * dx {
+            if (step - dx).abs() > SPACING_TOLERANCE * dx {
                 return Err(Error::invalid(
                     format!("x[{}]", k + 1),
                     x[k],

@@ -52,9 +52,9 @@ pub use speed_log::parse_speed_log_rows;
 
 use crate::error::{Error, Result};
 
-/// Relative tolerance of a uniform spacing: every step of a profile within
-/// this fraction of the mean spacing.
-pub const SPACING_TOLERANCE: f64 = 1e-3;
+/// The relative tolerance of a uniform spacing, at its old path (the
+/// roughness record the profile parser makes holds it).
+pub use crate::roughness::SPACING_TOLERANCE;
 
 /// The physical lines of `text` (numbered from 1), trimmed; a leading BOM
 /// dropped. A final line end does not start another line.
