@@ -4,7 +4,7 @@
 //! time to the limit. See the module documentation of [`crate::site`] and
 //! docs/model.md, "Site assessment".
 
-use crate::error::{Error, Result, require_positive};
+use crate::error::{Error, Result};
 use crate::growth::receptance::{Band, growth_rate_on};
 use crate::growth::track_report::{TrackModelReport, tabulated};
 use crate::growth::{GrowthOptions, grind_interval_factor, growth_rate};
@@ -14,175 +14,16 @@ use crate::optimize::{
 };
 use crate::pass::PassTransfer;
 use crate::physical::track::TrackDerivation;
-use crate::roughness::{Profile, ThirdOctaveBand};
 use crate::speed::SpeedDistribution;
 
 use super::dynamics::{SiteDynamics, SiteTransfer};
-use super::forecast::{LinearModel, Rates, forecast, report_mm};
+use super::forecast::{Rates, forecast, report_mm};
+use super::inputs::{SiteInputs, SitePolicy, in_context};
 use super::report::{
-    ConstantSpeedGrowth, CurveState, LimitsFrom, ObservedGrowth, OptimalGrowth, SiteAssessment,
-    SitePolicyReport,
+    ConstantSpeedGrowth, CurveState, LimitsFrom, LinearModel, ObservedGrowth, OptimalGrowth,
+    SiteAssessment, SitePolicyReport,
 };
 use super::screen::{Screened, screen};
-
-/// The limit the forecast is held against.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Limit {
-    /// Peak-to-peak depth (m) of the profile band-limited to the depth band.
-    Depth(f64),
-    /// Band levels (dB re 1 um) on standard one-third-octave bands: reached
-    /// when the first band reaches its level.
-    Spectrum(Vec<(ThirdOctaveBand, f64)>),
-}
-
-/// Most wheel passes a day over one rail position (a wheel every 0.086 s,
-/// all day): a larger figure is a slip, not traffic.
-pub const MAX_PASSES_PER_DAY: f64 = 1e6;
-
-/// Longest forecast horizon, years.
-pub const MAX_HORIZON_YEARS: f64 = 1000.0;
-
-/// Names of the inputs, for the report and the errors (file names at the
-/// command line); empty where not known.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct SiteLabels {
-    /// The site description, if any.
-    pub site: Option<String>,
-    /// The model.
-    pub model: String,
-    /// The speed log.
-    pub speeds_log: String,
-    /// The roughness profile.
-    pub roughness: String,
-    /// The limit spectrum.
-    pub limit_spectrum: String,
-}
-
-/// Limits of the optimal policy; `None` ratios default to the observed
-/// range.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct SitePolicy {
-    /// Lowest speed ratio (default: the 0.5 % quantile of the kept
-    /// speeds over their mean).
-    pub min_ratio: Option<f64>,
-    /// Highest speed ratio (default: the 99.5 % quantile of the kept
-    /// speeds over their mean).
-    pub max_ratio: Option<f64>,
-    /// Cap on the standard deviation of the speed ratio.
-    pub max_std: Option<f64>,
-    /// Speed-holding precision (std of the speed ratio), >= 0.
-    pub speed_precision: f64,
-}
-
-/// The inputs of a site assessment, parsed and in SI units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SiteInputs {
-    /// The model (modal, or a track); its mean speed is replaced by the
-    /// observed mean.
-    pub model: SiteDynamics,
-    /// Observed pass speeds, m/s (at least two, each > 0), in log order.
-    /// Rows far from the bulk are left out of every result (see the
-    /// module documentation of [`crate::site`], "Measured data").
-    pub speeds: Vec<f64>,
-    /// The row of each speed (the line of the file, as
-    /// [`crate::formats::parse_speed_log_rows`] gives it), for the report
-    /// of the rows left out; empty: the speeds are rows 1, 2, ...
-    pub speed_rows: Vec<usize>,
-    /// The measured roughness profile, if any.
-    pub profile: Option<Profile>,
-    /// The limit, if any (needs a profile).
-    pub limit: Option<Limit>,
-    /// Wheel passes per day over the site.
-    pub passes_per_day: f64,
-    /// Wavelength band [lo, hi] of the peak-to-peak depth, m.
-    pub depth_band_m: (f64, f64),
-    /// Contact patch length, m: bands shorter than twice it carry the
-    /// contact-filter warning.
-    pub contact_length_m: f64,
-    /// Forecast horizon, years of 365.25 days.
-    pub horizon_years: f64,
-    /// Limits of the optimal policy.
-    pub policy: SitePolicy,
-    /// Names of the inputs.
-    pub labels: SiteLabels,
-}
-
-impl SiteInputs {
-    /// Inputs with the command line's defaults: no profile and no limit,
-    /// depth band 10-100 mm, contact length 12.5 mm (twice Table 1's Hertz
-    /// semi-axis), horizon 50 years, policy within the observed range.
-    pub fn new(model: impl Into<SiteDynamics>, speeds: Vec<f64>, passes_per_day: f64) -> Self {
-        SiteInputs {
-            model: model.into(),
-            speeds,
-            speed_rows: Vec::new(),
-            profile: None,
-            limit: None,
-            passes_per_day,
-            depth_band_m: (10.0 * 1e-3, 100.0 * 1e-3),
-            contact_length_m: 12.5 * 1e-3,
-            horizon_years: 50.0,
-            policy: SitePolicy::default(),
-            labels: SiteLabels::default(),
-        }
-    }
-
-    pub(super) fn validate(&self) -> Result<()> {
-        require_positive("passes_per_day", self.passes_per_day)?;
-        require_positive("contact_length_m", self.contact_length_m)?;
-        require_positive("horizon_years", self.horizon_years)?;
-        if self.passes_per_day > MAX_PASSES_PER_DAY {
-            return Err(Error::invalid(
-                "passes_per_day",
-                self.passes_per_day,
-                format!(
-                    "must be at most {MAX_PASSES_PER_DAY:e}: more than a wheel every 0.1 s all day is not traffic over one rail position (count wheel passes: trains a day x axles)"
-                ),
-            ));
-        }
-        if self.horizon_years > MAX_HORIZON_YEARS {
-            return Err(Error::invalid(
-                "horizon_years",
-                self.horizon_years,
-                format!(
-                    "must be at most {MAX_HORIZON_YEARS}: a rail is ground or renewed within decades, and the linear model's forecast means nothing past that"
-                ),
-            ));
-        }
-        let (lo, hi) = self.depth_band_m;
-        if !(lo > 0.0 && hi > lo && hi.is_finite()) {
-            return Err(Error::invalid(
-                "depth_band_m",
-                format!("{lo},{hi}"),
-                "need 0 < LO < HI",
-            ));
-        }
-        match &self.limit {
-            Some(Limit::Depth(d)) => require_positive("limit depth (m)", *d)?,
-            Some(Limit::Spectrum(bands)) => {
-                if bands.is_empty() {
-                    return Err(Error::invalid("limit spectrum", 0, "no bands"));
-                }
-                if let Some((b, l)) = bands.iter().find(|(_, l)| !l.is_finite()) {
-                    return Err(Error::invalid(
-                        format!("limit spectrum, {} mm band", b.nominal_mm),
-                        l,
-                        "must be finite",
-                    ));
-                }
-            }
-            None => {}
-        }
-        if self.limit.is_some() && self.profile.is_none() {
-            return Err(Error::invalid(
-                "limit",
-                "given",
-                "a limit needs a measured profile to start from",
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// Where [`assess_with_progress`] is (for a progress display).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -193,47 +34,6 @@ pub enum SiteProgress {
     Policy(optimize::Progress),
     /// The spectrum forecast and the time to the limit.
     Forecast,
-}
-
-/// `context: ` before the field (or what) of an error, so that it reads
-/// `context: field = value: reason`.
-pub(super) fn in_context(e: Error, context: &str) -> Error {
-    if context.is_empty() {
-        return e;
-    }
-    match e {
-        Error::InvalidParameter {
-            field,
-            value,
-            reason,
-        } => Error::InvalidParameter {
-            field: format!("{context}: {field}"),
-            value,
-            reason,
-        },
-        Error::Parse { what, reason } => Error::Parse {
-            what: format!("{context}: {what}"),
-            reason,
-        },
-        Error::Accuracy { reason } => Error::Accuracy {
-            reason: format!("{context}: {reason}"),
-        },
-        Error::Refused { message } => Error::Refused {
-            message: format!("{context}: {message}"),
-        },
-        e @ Error::Cancelled { .. } => e,
-        Error::Line {
-            what,
-            line,
-            column,
-            reason,
-        } => Error::Line {
-            what: format!("{context}: {what}"),
-            line,
-            column,
-            reason,
-        },
-    }
 }
 
 /// A growth peak: G_r, ln g, its error bound, frequency and wavelength.

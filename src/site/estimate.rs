@@ -7,7 +7,8 @@
 use crate::error::Result;
 use crate::optimize::{self, WorkEstimate};
 
-use super::assess::{SiteInputs, policy_settings, screened_speeds};
+use super::assess::{policy_settings, screened_speeds};
+use super::inputs::SiteInputs;
 
 /// Evaluations of the time-to-limit search per sample of a line's bin or
 /// per FFT point: about 700 metric evaluations (the geometric scan of

@@ -6,8 +6,7 @@
 use crate::figures::{Curve, CurveStyle, Figure, LogAxis, Scale};
 
 use super::LineGrowth;
-use super::forecast::LinearModel;
-use super::report::{LimitReport, SiteAssessment};
+use super::report::{LimitReport, LinearModel, SiteAssessment};
 
 /// Points of each depth curve over the figure's time span.
 const POINTS: usize = 60;

@@ -8,11 +8,11 @@ use crate::growth::limit::central_range;
 use crate::optimize::SpeedMixture;
 use crate::roughness::{LineSpectrum, MIN_PROFILE_SAMPLES, Profile, ThirdOctaveBand, level_db};
 
-use super::assess::{Limit, SiteInputs, in_context};
 use super::dynamics::SiteTransfer;
+use super::inputs::{Limit, SiteInputs, in_context};
 use super::report::{
-    BandForecast, CrossingReport, FirstBand, Forecast, LimitBand, LimitReport, ProfileSummary,
-    TimeToLimit,
+    BandForecast, CrossingReport, FirstBand, Forecast, LimitBand, LimitReport, LinearModel,
+    ProfileSummary, TimeToLimit,
 };
 use super::{Crossing, LineGrowth, first_crossing};
 
@@ -206,59 +206,6 @@ pub(super) struct Forecasted {
 
 /// The note of a time to the limit outside the linear model.
 const LIMIT_OUTSIDE_NOTE: &str = "the time to the limit is outside the model: the linear forecast passes a band's linear limit (the contact force of the linearised contact touches zero) before it reaches the limit, so no number of days is given (time_to_limit status beyond_linear_limit; the forecast past that point, marked outside, is an extrapolation). The nonlinear contact is not continued here: the Hertz pass (`simulate --contact hertz`, fig 14 of `corrugation paper`) shows that on Table 1's contact the growth saturates near 14 um at the resonant wavelength after it passes the linear limit, so a deeper limit may never be reached by this wear mechanism";
-
-/// Where the linear forecast under one set of speeds ends: the first pass
-/// at which some band's level reaches its linear limit (the level of a
-/// sine at the band's centre whose linearised contact force touches zero,
-/// [`band_limit`]). Past it the contact is nonlinear (or lost) and the
-/// linear growth is an extrapolation, not a prediction.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum LinearModel {
-    /// The model has no wheel load P0: the linear limits are unknown.
-    Unknown,
-    /// No band reaches its linear limit within the horizon.
-    HoldsToHorizon,
-    /// The first band (nominal mm) reaches its linear limit after `passes`
-    /// real passes (0: the measured roughness is already beyond it).
-    EndsAfter {
-        /// Real passes.
-        passes: f64,
-        /// Nominal wavelength of the band, mm.
-        band_mm: f64,
-    },
-}
-
-impl LinearModel {
-    /// The earliest of the bands' crossings of their linear limits:
-    /// `passes[i]` for band `i` (`None`: not within the horizon).
-    fn of(known: bool, bands: &[ThirdOctaveBand], passes: &[Option<f64>]) -> Self {
-        if !known {
-            return LinearModel::Unknown;
-        }
-        bands
-            .iter()
-            .zip(passes)
-            .filter_map(|(b, p)| p.map(|n| (n, b.nominal_mm)))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map_or(LinearModel::HoldsToHorizon, |(passes, band_mm)| {
-                LinearModel::EndsAfter { passes, band_mm }
-            })
-    }
-
-    /// The pass at which the linear model ends, if within the horizon.
-    pub(super) fn end(self) -> Option<f64> {
-        match self {
-            LinearModel::EndsAfter { passes, .. } => Some(passes),
-            _ => None,
-        }
-    }
-
-    /// Whether the forecast after `n` passes is outside the linear model
-    /// (at or past [`LinearModel::end`]).
-    pub(super) fn outside(self, n: f64) -> bool {
-        self.end().is_some_and(|m| n >= m)
-    }
-}
 
 /// `CrossingReport::status` values.
 const ALREADY: &str = "already";

@@ -208,13 +208,11 @@ mod estimate;
 mod figure;
 mod file;
 mod forecast;
+mod inputs;
 mod report;
 mod screen;
 
-pub use assess::{
-    Limit, MAX_HORIZON_YEARS, MAX_MEDIAN_SPEED, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels,
-    SitePolicy, SiteProgress, assess, assess_with_progress,
-};
+pub use assess::{MAX_MEDIAN_SPEED, SiteProgress, assess, assess_with_progress};
 pub use dynamics::SiteDynamics;
 pub use estimate::{SiteWorkEstimate, estimate_work};
 pub use file::{
@@ -222,6 +220,9 @@ pub use file::{
     SiteKey, SiteModel,
 };
 pub use forecast::{MAX_ROUGHNESS_RANGE_M, MIN_ROUGHNESS_RANGE_M};
+pub use inputs::{
+    Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels, SitePolicy,
+};
 pub use report::{
     BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, FirstBand, Forecast,
     GrowthCurve, LimitBand, LimitReport, LimitsFrom, ObservedGrowth, OptimalGrowth, ProfileSummary,

@@ -10,10 +10,10 @@ use serde::Serialize;
 use crate::growth::track_report::TrackModelReport;
 use crate::optimize::track::TrackPolicyReport;
 use crate::optimize::{PolicyReport, SpeedMixture};
+use crate::roughness::ThirdOctaveBand;
 
 use super::LineGrowth;
 use super::dynamics::SiteTransfer;
-use super::forecast::LinearModel;
 use super::screen::{ExcludedRow, OutlierRule};
 
 /// Where the limits of the optimal policy come from.
@@ -500,5 +500,58 @@ impl SiteAssessment {
     /// [`super::assess_with_progress`]).
     pub fn to_value(&self) -> serde_json::Value {
         serde_json::to_value(self).expect("a report of numbers and strings serialises")
+    }
+}
+
+/// Where the linear forecast under one set of speeds ends: the first pass
+/// at which some band's level reaches its linear limit (the level of a
+/// sine at the band's centre whose linearised contact force touches zero,
+/// the forecast's `band_limit`). Past it the contact is nonlinear (or lost) and the
+/// linear growth is an extrapolation, not a prediction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum LinearModel {
+    /// The model has no wheel load P0: the linear limits are unknown.
+    Unknown,
+    /// No band reaches its linear limit within the horizon.
+    HoldsToHorizon,
+    /// The first band (nominal mm) reaches its linear limit after `passes`
+    /// real passes (0: the measured roughness is already beyond it).
+    EndsAfter {
+        /// Real passes.
+        passes: f64,
+        /// Nominal wavelength of the band, mm.
+        band_mm: f64,
+    },
+}
+
+impl LinearModel {
+    /// The earliest of the bands' crossings of their linear limits:
+    /// `passes[i]` for band `i` (`None`: not within the horizon).
+    pub(super) fn of(known: bool, bands: &[ThirdOctaveBand], passes: &[Option<f64>]) -> Self {
+        if !known {
+            return LinearModel::Unknown;
+        }
+        bands
+            .iter()
+            .zip(passes)
+            .filter_map(|(b, p)| p.map(|n| (n, b.nominal_mm)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map_or(LinearModel::HoldsToHorizon, |(passes, band_mm)| {
+                LinearModel::EndsAfter { passes, band_mm }
+            })
+    }
+
+    /// The pass at which the linear model ends, if within the horizon.
+    pub(super) fn end(self) -> Option<f64> {
+        match self {
+            LinearModel::EndsAfter { passes, .. } => Some(passes),
+            _ => None,
+        }
+    }
+
+    /// Whether the forecast after `n` passes is outside the linear model
+    /// (at or past [`LinearModel::end`]).
+    pub(super) fn outside(self, n: f64) -> bool {
+        self.end().is_some_and(|m| n >= m)
     }
 }
