@@ -39,7 +39,6 @@ mod poles;
 mod precision;
 mod residues;
 mod sections;
-mod separate;
 
 use std::sync::OnceLock;
 

@@ -34,7 +34,9 @@
 use num_complex::Complex64;
 
 use super::dynamics::RootTable;
-use super::separate::{Sorted, UnionFind, separate};
+use separate::{Sorted, UnionFind, separate};
+
+mod separate;
 
 /// Which Laplace transform of a unit initial profile (t-domain).
 #[derive(Debug, Clone, Copy, PartialEq)]

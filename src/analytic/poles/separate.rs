@@ -22,7 +22,7 @@
 
 use num_complex::Complex64;
 
-use super::poles::{Atom, Group, centre};
+use super::{Atom, Group, centre};
 
 /// Union-find over atom indices (`union` makes the smaller index the root).
 pub(super) struct UnionFind(pub(super) Vec<usize>);
