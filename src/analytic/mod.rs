@@ -230,7 +230,9 @@ impl Grouping {
 /// band for every a (its switch-on at x = 0 is a transient that decays with
 /// the model's poles); an impulse, a step or a bump has content at every
 /// frequency (transforms 1, 1 / s, (1 - e^{-s l / V}) / s), outside any
-/// band, and is refused on a fitted model.
+/// band, and is refused on a fitted model. The band check itself is the
+/// simulation's, [`crate::pass::transfer::check_fit_band`], on the sine's
+/// one wavelength.
 ///
 /// # Example
 /// A 50 mm sine at V = 22.22 m/s is at 444.4 Hz: inside [20, 3000] Hz at
@@ -258,7 +260,7 @@ pub fn check_fit_band(
     };
     match *profile {
         InitialProfile::Sine { wavelength, .. } => {
-            crate::multipass::check_fit_band(model, [wavelength, wavelength], speed_ratios)
+            crate::pass::transfer::check_fit_band(model, [wavelength, wavelength], speed_ratios)
         }
         InitialProfile::Impulse { .. } => Err(broadband("impulse", lo, hi)),
         InitialProfile::Step { .. } => Err(broadband("step", lo, hi)),

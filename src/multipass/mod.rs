@@ -481,59 +481,11 @@ impl Simulator {
     }
 }
 
-/// Checks that a simulation of `model` evaluates a fitted model only inside
-/// its `fit_band_hz` (nothing to check for a mode-form model). A pass at
-/// speed ratio a sees a wavelength L of the profile at the wheel's frequency
-/// f = a V / L (Hz, V the mean speed), so a profile whose wavelengths span
-/// `wavelength_m` = [L_min, L_max] (m) through the passes `speed_ratios`
-/// needs [a_min V / L_max, a_max V / L_min] inside the band. The front end
-/// names the wavelengths: one L for a sine; for a profile with content at
-/// every wavelength the grid's [2 dx, length] (the grid is its low-pass: it
-/// carries nothing shorter than 2 dx, so the rule is a_max V / (2 dx) <= the
-/// band's top, and length <= a_min V / the band's bottom). The error names
-/// the band, the frequencies and the speed ratios.
-///
-/// # Example
-/// On a grid of 5 mm at V = 22.22 m/s, speed ratios 0.9 to 1.1, the Nyquist
-/// wavelength 10 mm is at 2444 Hz: inside [20, 3000] Hz; a 2 mm grid (6111
-/// Hz) is refused.
-/// ```
-/// use corrugation::ModalModel;
-/// use corrugation::multipass::check_fit_band;
-/// let mut f = ModalModel::example(1e-3);
-/// f.fit_sections = f.sections();
-/// f.modes.clear();
-/// f.fit_band_hz = Some([20.0, 3000.0]);
-/// let speeds = [0.9, 1.0, 1.1];
-/// assert!(check_fit_band(&f, [2.0 * 5e-3, 0.9], &speeds).is_ok());
-/// let e = check_fit_band(&f, [2.0 * 2e-3, 0.9], &speeds).unwrap_err().to_string();
-/// assert!(e.contains("fit_band_hz = [20, 3000] Hz"), "{e}");
-/// assert!(check_fit_band(&ModalModel::example(1e-3), [4e-3, 9.0], &speeds).is_ok());
-/// ```
-pub fn check_fit_band(
-    model: &ModalModel,
-    wavelength_m: [f64; 2],
-    speed_ratios: &[f64],
-) -> Result<()> {
-    if model.fit_band_hz().is_none() || speed_ratios.is_empty() {
-        return Ok(());
-    }
-    let [short, long] = wavelength_m;
-    if !(short > 0.0 && long >= short && long.is_finite()) {
-        return Err(Error::invalid(
-            "wavelength_m",
-            format!("[{short}, {long}]"),
-            "need 0 < shortest <= longest, finite",
-        ));
-    }
-    let (a_lo, a_hi) = speed_ratios
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &a| {
-            (lo.min(a), hi.max(a))
-        });
-    let v = model.mean_speed;
-    crate::pass::PassTransfer::new(model).check_band([v / long, v / short], [a_lo, a_hi])
-}
+/// The fitted band's check of a profile's wavelengths through the passes,
+/// at its old path: the one check, in the pass layer
+/// ([`crate::pass::transfer::check_fit_band`]; `analytic::check_fit_band`
+/// applies it to an analytic profile).
+pub use crate::pass::transfer::check_fit_band;
 
 /// The result of [`simulate`].
 #[derive(Debug, Clone, PartialEq)]
