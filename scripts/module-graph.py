@@ -194,7 +194,9 @@ def scope_at(m, pos):
     return tuple(scope)
 
 
-USE = re.compile(r"(?:(?<=[;{}])|^)\s*(?:pub(?:\s*\([^)]*\))?\s+)?use\s+", re.M)
+USE = re.compile(
+    r"(?:(?<=[;{}\]])|^)\s*(?:#\[[^\]]*\]\s*)*(?:pub(?:\s*\([^)]*\))?\s+)?use\s+", re.M
+)
 TOKEN = re.compile(r"::|" + IDENT + r"|[{},*;]")
 
 
@@ -290,10 +292,12 @@ class Resolver:
             return tuple(base + segs)
         if self.is_module(tuple(scope) + (head,)):
             return tuple(scope) + tuple(path)
-        for s in (tuple(scope), tuple(scope[:1]) if scope else ()):
-            target = self.imports.get(s, {}).get(head)
-            if target is not None and target != tuple(path):
-                return target + tuple(rest)
+        target = self.imports.get(tuple(scope), {}).get(head)
+        if target is not None and target != tuple(path):
+            return target + tuple(rest)
+        for g in self.globs.get(tuple(scope), []):
+            if self.is_module(g + (head,)):
+                return g + tuple(path)
         return None
 
     def define_site(self, path, depth=0):

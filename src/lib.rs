@@ -23,6 +23,7 @@
 //! | rational fits of a frequency response (vector fitting), for the time domain | [`fit`] |
 //! | atomic file writes (checkpoints, outputs) | [`files`] |
 //! | input files: speed ratios, speed logs, profiles, one-third-octave spectra (docs/formats.md) | [`formats`] |
+//! | the data of the dynamics, below everything that computes with them: rational sections, the contact filter, lumped layers | [`sections`], [`contact_filter`], [`layers`] |
 //!
 //! ## User guide
 //!
