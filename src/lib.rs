@@ -23,6 +23,7 @@
 //! | rational fits of a frequency response (vector fitting), for the time domain | [`fit`] |
 //! | atomic file writes (checkpoints, outputs) | [`files`] |
 //! | input files: speed ratios, speed logs, profiles, one-third-octave spectra (docs/formats.md) | [`formats`] |
+//! | the data of the dynamics, below everything that computes with them: rational sections, the contact filter, lumped layers | [`sections`], [`contact_filter`], [`layers`] |
 //!
 //! ## User guide
 //!
@@ -152,12 +153,14 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod contact_filter;
 pub mod error;
 pub mod figures;
 pub mod files;
 pub mod fit;
 pub mod formats;
 pub mod growth;
+pub mod layers;
 pub mod modal;
 pub mod multipass;
 pub mod nonlinear;
@@ -169,6 +172,7 @@ pub mod physical;
 pub mod plausible;
 pub mod profile;
 pub mod roughness;
+pub mod sections;
 pub mod site;
 pub mod spectrum;
 pub mod speed;
