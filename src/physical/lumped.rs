@@ -74,6 +74,38 @@ pub fn symmetric_eigen(matrix: &[Vec<f64>]) -> Result<(Vec<f64>, Vec<Vec<f64>>)>
         return Err(Error::invalid("matrix", n, "must be square and non-empty"));
     }
     let mut a: Vec<Vec<f64>> = matrix.to_vec();
+    check_finite_symmetric(&a)?;
+    let mut v = vec![vec![0.0; n]; n];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    let mut converged = n == 1;
+    for _sweep in 0..100 {
+        let mut rotated = false;
+        for p in 0..n {
+            for q in p + 1..n {
+                rotated |= jacobi_rotation(&mut a, &mut v, p, q);
+            }
+        }
+        if !rotated {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return Err(Error::Accuracy {
+            reason: "the Jacobi eigen-solver did not converge in 100 sweeps".into(),
+        });
+    }
+    Ok(sorted_eigenpairs(&a, &v))
+}
+
+/// Refuses a square matrix with an entry that is not finite, or with
+/// |a_ij - a_ji| > 1e-14 max(|a_ij|, |a_ji|) (not symmetric); the error
+/// names `matrix[i][j]` (0-based).
+#[allow(clippy::needless_range_loop)] // index loops mirror the matrix algebra
+fn check_finite_symmetric(a: &[Vec<f64>]) -> Result<()> {
+    let n = a.len();
     for i in 0..n {
         for j in 0..n {
             if !a[i][j].is_finite() {
@@ -93,66 +125,60 @@ pub fn symmetric_eigen(matrix: &[Vec<f64>]) -> Result<(Vec<f64>, Vec<Vec<f64>>)>
             }
         }
     }
-    let mut v = vec![vec![0.0; n]; n];
-    for (i, row) in v.iter_mut().enumerate() {
-        row[i] = 1.0;
+    Ok(())
+}
+
+/// One Jacobi rotation in the (p, q) plane (p < q) of [`symmetric_eigen`]:
+/// zeroes a_pq and a_qp, updating `a` (A <- J^T A J) and the accumulated
+/// eigenvectors `v` (V <- V J). Returns false, without rotating (a_pq set to
+/// zero), when |a_pq| <= eps sqrt(|a_pp a_qq|) already (Demmel & Veselic).
+fn jacobi_rotation(a: &mut [Vec<f64>], v: &mut [Vec<f64>], p: usize, q: usize) -> bool {
+    let n = a.len();
+    let apq = a[p][q];
+    let bound = f64::EPSILON * (a[p][p] * a[q][q]).abs().sqrt();
+    if apq.abs() <= bound || apq == 0.0 {
+        a[p][q] = 0.0;
+        a[q][p] = 0.0;
+        return false;
     }
-    let mut converged = n == 1;
-    for _sweep in 0..100 {
-        let mut rotated = false;
-        for p in 0..n {
-            for q in p + 1..n {
-                let apq = a[p][q];
-                let bound = f64::EPSILON * (a[p][p] * a[q][q]).abs().sqrt();
-                if apq.abs() <= bound || apq == 0.0 {
-                    a[p][q] = 0.0;
-                    a[q][p] = 0.0;
-                    continue;
-                }
-                rotated = true;
-                // Rutishauser's stable rotation: theta = (a_qq - a_pp) / (2 a_pq),
-                // t = sign(theta) / (|theta| + sqrt(theta^2 + 1)).
-                let theta = (a[q][q] - a[p][p]) / (2.0 * apq);
-                let t = if theta.is_infinite() {
-                    1.0 / (2.0 * theta)
-                } else {
-                    theta.signum() / (theta.abs() + theta.hypot(1.0))
-                };
-                let c = 1.0 / t.hypot(1.0);
-                let s = t * c;
-                let tau = s / (1.0 + c);
-                a[p][p] -= t * apq;
-                a[q][q] += t * apq;
-                a[p][q] = 0.0;
-                a[q][p] = 0.0;
-                for r in 0..n {
-                    if r != p && r != q {
-                        let arp = a[r][p];
-                        let arq = a[r][q];
-                        a[r][p] = arp - s * (arq + tau * arp);
-                        a[p][r] = a[r][p];
-                        a[r][q] = arq + s * (arp - tau * arq);
-                        a[q][r] = a[r][q];
-                    }
-                }
-                for row in v.iter_mut() {
-                    let vp = row[p];
-                    let vq = row[q];
-                    row[p] = vp - s * (vq + tau * vp);
-                    row[q] = vq + s * (vp - tau * vq);
-                }
-            }
-        }
-        if !rotated {
-            converged = true;
-            break;
+    // Rutishauser's stable rotation: theta = (a_qq - a_pp) / (2 a_pq),
+    // t = sign(theta) / (|theta| + sqrt(theta^2 + 1)).
+    let theta = (a[q][q] - a[p][p]) / (2.0 * apq);
+    let t = if theta.is_infinite() {
+        1.0 / (2.0 * theta)
+    } else {
+        theta.signum() / (theta.abs() + theta.hypot(1.0))
+    };
+    let c = 1.0 / t.hypot(1.0);
+    let s = t * c;
+    let tau = s / (1.0 + c);
+    a[p][p] -= t * apq;
+    a[q][q] += t * apq;
+    a[p][q] = 0.0;
+    a[q][p] = 0.0;
+    for r in 0..n {
+        if r != p && r != q {
+            let arp = a[r][p];
+            let arq = a[r][q];
+            a[r][p] = arp - s * (arq + tau * arp);
+            a[p][r] = a[r][p];
+            a[r][q] = arq + s * (arp - tau * arq);
+            a[q][r] = a[r][q];
         }
     }
-    if !converged {
-        return Err(Error::Accuracy {
-            reason: "the Jacobi eigen-solver did not converge in 100 sweeps".into(),
-        });
+    for row in v.iter_mut() {
+        let vp = row[p];
+        let vq = row[q];
+        row[p] = vp - s * (vq + tau * vp);
+        row[q] = vq + s * (vp - tau * vq);
     }
+    true
+}
+
+/// The eigenvalues (the diagonal of the converged `a`), ascending, and
+/// their eigenvectors (the matching columns of `v`).
+fn sorted_eigenpairs(a: &[Vec<f64>], v: &[Vec<f64>]) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let n = a.len();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&i, &j| a[i][i].total_cmp(&a[j][j]));
     let values = order.iter().map(|&i| a[i][i]).collect();
@@ -161,7 +187,7 @@ pub fn symmetric_eigen(matrix: &[Vec<f64>]) -> Result<(Vec<f64>, Vec<Vec<f64>>)>
         .iter()
         .map(|&i| (0..n).map(|r| v[r][i]).collect())
         .collect();
-    Ok((values, vectors))
+    (values, vectors)
 }
 
 /// Largest admissible |p_i|: the rail at the contact must move at least 1e-8
@@ -253,19 +279,7 @@ pub fn chain_modes(
     contact_stiffness: f64,
     layers: &[Layer],
 ) -> Result<Vec<LumpedMode>> {
-    require_positive("wheel_mass", wheel_mass)?;
-    require_positive("contact_stiffness", contact_stiffness)?;
-    if layers.is_empty() {
-        return Err(Error::invalid(
-            "rail.layer",
-            "[]",
-            "at least one rail layer (the rail at the contact) is required",
-        ));
-    }
-    for (j, l) in layers.iter().enumerate() {
-        require_positive(&format!("rail.layer[{}].mass", j + 1), l.mass)?;
-        require_positive(&format!("rail.layer[{}].stiffness", j + 1), l.stiffness)?;
-    }
+    check_chain(wheel_mass, contact_stiffness, layers)?;
     let (mass, k) = chain_matrices(wheel_mass, contact_stiffness, layers);
     let n = mass.len();
     let inv_sqrt: Vec<f64> = mass.iter().map(|m| 1.0 / m.sqrt()).collect();
@@ -280,61 +294,99 @@ pub fn chain_modes(
         .map_err(|e| in_chain_terms(e, wheel_mass, contact_stiffness, layers))?;
     let mut modes = Vec::with_capacity(n);
     for (i, (lambda, v)) in values.iter().zip(&vectors).enumerate() {
-        if lambda.is_nan() || *lambda <= 0.0 {
-            return Err(Error::Accuracy {
-                reason: format!(
-                    "mode {} has a non-positive eigenvalue {lambda:e}: the stiffness matrix is \
-                     too ill-conditioned for these masses and stiffnesses",
-                    i + 1
-                ),
-            });
-        }
-        let phi_wheel = v[0] * inv_sqrt[0];
-        let phi_rail = v[1] * inv_sqrt[1];
-        let representable = phi_rail != 0.0
-            && phi_rail
-                .abs()
-                .partial_cmp(&(phi_wheel.abs() / MAX_WHEEL_PARTICIPATION))
-                == Some(std::cmp::Ordering::Greater);
-        if !representable {
-            return Err(Error::Accuracy {
-                reason: format!(
-                    "mode {} ({:.6} Hz) has (almost) no rail displacement at the contact while \
-                     the wheel moves (rail / wheel displacement {:e}): its modal mass and wheel \
-                     participation, scaled to unit rail displacement, would be meaningless; \
-                     change a rail layer's mass or stiffness slightly",
-                    i + 1,
-                    lambda.sqrt() / std::f64::consts::TAU,
-                    phi_rail / phi_wheel
-                ),
-            });
-        }
-        // phi = M^-1/2 v, scaled so that phi[1] = 1.
-        let shape: Vec<f64> = (0..n).map(|r| v[r] * inv_sqrt[r] / phi_rail).collect();
-        // m_i = phi^T M phi = |v|^2 / phi_rail^2 = 1 / phi_rail^2 (v has unit norm;
-        // use the computed norm to stay consistent to rounding).
-        let vnorm2: f64 = v.iter().map(|x| x * x).sum();
-        let modal_mass = vnorm2 / (phi_rail * phi_rail);
-        if !modal_mass.is_finite() {
-            return Err(Error::Accuracy {
-                reason: format!(
-                    "mode {} ({:.6} Hz): its modal mass scaled to unit rail displacement \
-                     overflows (the rail at the contact hardly moves in it)",
-                    i + 1,
-                    lambda.sqrt() / std::f64::consts::TAU
-                ),
-            });
-        }
-        let p = shape[0];
-        modes.push(LumpedMode {
-            angular_frequency: lambda.sqrt(),
-            modal_mass,
-            wheel_participation: p,
-            wheel_energy_fraction: wheel_mass * p * p / modal_mass,
-            shape,
-        });
+        modes.push(chain_mode(i, *lambda, v, &inv_sqrt, wheel_mass)?);
     }
     Ok(modes)
+}
+
+/// The inputs of [`chain_modes`] checked: m_w (kg) and k_c (N/m) > 0, at
+/// least one layer, each layer's mass (kg) and stiffness (N/m) > 0 (named
+/// `rail.layer[j]`, 1-based).
+fn check_chain(wheel_mass: f64, contact_stiffness: f64, layers: &[Layer]) -> Result<()> {
+    require_positive("wheel_mass", wheel_mass)?;
+    require_positive("contact_stiffness", contact_stiffness)?;
+    if layers.is_empty() {
+        return Err(Error::invalid(
+            "rail.layer",
+            "[]",
+            "at least one rail layer (the rail at the contact) is required",
+        ));
+    }
+    for (j, l) in layers.iter().enumerate() {
+        require_positive(&format!("rail.layer[{}].mass", j + 1), l.mass)?;
+        require_positive(&format!("rail.layer[{}].stiffness", j + 1), l.stiffness)?;
+    }
+    Ok(())
+}
+
+/// Mode `i` (0-based) of the chain from the eigenpair (`lambda` = w_i^2,
+/// rad^2/s^2; `v` of unit norm) of H = M^-1/2 K M^-1/2, `inv_sqrt` the
+/// diagonal of M^-1/2 (kg^-1/2): phi = M^-1/2 v scaled to phi[1] = 1, the
+/// modal mass m_i = |v|^2 / phi_rail^2 (kg, eq 1), p_i = phi[0] (eq 2).
+/// Refuses ([`Error::Accuracy`]) a non-positive eigenvalue, a rail
+/// displacement at the contact below 1 / [`MAX_WHEEL_PARTICIPATION`] of the
+/// wheel's, and a modal mass that overflows.
+fn chain_mode(
+    i: usize,
+    lambda: f64,
+    v: &[f64],
+    inv_sqrt: &[f64],
+    wheel_mass: f64,
+) -> Result<LumpedMode> {
+    let n = v.len();
+    if lambda.is_nan() || lambda <= 0.0 {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "mode {} has a non-positive eigenvalue {lambda:e}: the stiffness matrix is \
+                 too ill-conditioned for these masses and stiffnesses",
+                i + 1
+            ),
+        });
+    }
+    let phi_wheel = v[0] * inv_sqrt[0];
+    let phi_rail = v[1] * inv_sqrt[1];
+    let representable = phi_rail != 0.0
+        && phi_rail
+            .abs()
+            .partial_cmp(&(phi_wheel.abs() / MAX_WHEEL_PARTICIPATION))
+            == Some(std::cmp::Ordering::Greater);
+    if !representable {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "mode {} ({:.6} Hz) has (almost) no rail displacement at the contact while \
+                 the wheel moves (rail / wheel displacement {:e}): its modal mass and wheel \
+                 participation, scaled to unit rail displacement, would be meaningless; \
+                 change a rail layer's mass or stiffness slightly",
+                i + 1,
+                lambda.sqrt() / std::f64::consts::TAU,
+                phi_rail / phi_wheel
+            ),
+        });
+    }
+    // phi = M^-1/2 v, scaled so that phi[1] = 1.
+    let shape: Vec<f64> = (0..n).map(|r| v[r] * inv_sqrt[r] / phi_rail).collect();
+    // m_i = phi^T M phi = |v|^2 / phi_rail^2 = 1 / phi_rail^2 (v has unit norm;
+    // use the computed norm to stay consistent to rounding).
+    let vnorm2: f64 = v.iter().map(|x| x * x).sum();
+    let modal_mass = vnorm2 / (phi_rail * phi_rail);
+    if !modal_mass.is_finite() {
+        return Err(Error::Accuracy {
+            reason: format!(
+                "mode {} ({:.6} Hz): its modal mass scaled to unit rail displacement \
+                 overflows (the rail at the contact hardly moves in it)",
+                i + 1,
+                lambda.sqrt() / std::f64::consts::TAU
+            ),
+        });
+    }
+    let p = shape[0];
+    Ok(LumpedMode {
+        angular_frequency: lambda.sqrt(),
+        modal_mass,
+        wheel_participation: p,
+        wheel_energy_fraction: wheel_mass * p * p / modal_mass,
+        shape,
+    })
 }
 
 #[cfg(test)]

@@ -529,15 +529,7 @@ pub fn derive_with(
     let contact = params.contact_at(params.wheel_load)?;
     let k_c = contact.contact_stiffness;
     let modes = lumped::chain_modes(params.wheel_mass, k_c, &params.layers())?;
-    let contact_mode = modes
-        .iter()
-        .enumerate()
-        .max_by(|a, b| {
-            a.1.wheel_energy_fraction
-                .total_cmp(&b.1.wheel_energy_fraction)
-        })
-        .map(|(i, _)| i)
-        .expect("at least two modes");
+    let contact_mode = contact_mode_index(&modes);
     let wear = FrictionalWear::compute(
         params.wheel_load,
         params.friction_coefficient,
@@ -549,8 +541,51 @@ pub fn derive_with(
         params.wear_coefficient,
         params.rail_density,
     )?;
+    let model = ModalModel {
+        name: params.name.clone(),
+        mean_speed: params.mean_speed,
+        contact_stiffness: k_c,
+        wheel_load: Some(params.wheel_load),
+        wear_gain: wear.wear_gain * params.wear_acceleration,
+        wear_acceleration: params.wear_acceleration,
+        contact_filter: None,
+        contact_semi_axis: None,
+        fit_band_hz: None,
+        fit_error: None,
+        fit_sections: Vec::new(),
+        modes: model_modes(params, &modes, contact_mode),
+    };
+    check_derived(&model)?;
+    Ok(Derivation {
+        model,
+        contact,
+        wear,
+        modes,
+        contact_mode,
+    })
+}
+
+/// The index of the contact mode: the mode with the largest share of its
+/// kinetic energy in the wheel (the wheel on the contact spring).
+fn contact_mode_index(modes: &[LumpedMode]) -> usize {
+    modes
+        .iter()
+        .enumerate()
+        .max_by(|a, b| {
+            a.1.wheel_energy_fraction
+                .total_cmp(&b.1.wheel_energy_fraction)
+        })
+        .map(|(i, _)| i)
+        .expect("at least two modes")
+}
+
+/// The modes of eq (1) from the lumped ones: f_i = w_i / 2 pi (Hz), the
+/// modal mass and wheel participation as derived, and the damping ratio
+/// `contact_damping_ratio` for the contact mode, the rail's (one for all,
+/// or `mode_damping_ratios` in order) for the others.
+fn model_modes(params: &PhysicalParameters, modes: &[LumpedMode], contact_mode: usize) -> Vec<Mode> {
     let mut rail_index = 0;
-    let model_modes = modes
+    modes
         .iter()
         .enumerate()
         .map(|(i, m)| {
@@ -571,21 +606,13 @@ pub fn derive_with(
                 wheel_participation: m.wheel_participation,
             }
         })
-        .collect();
-    let model = ModalModel {
-        name: params.name.clone(),
-        mean_speed: params.mean_speed,
-        contact_stiffness: k_c,
-        wheel_load: Some(params.wheel_load),
-        wear_gain: wear.wear_gain * params.wear_acceleration,
-        wear_acceleration: params.wear_acceleration,
-        contact_filter: None,
-        contact_semi_axis: None,
-        fit_band_hz: None,
-        fit_error: None,
-        fit_sections: Vec::new(),
-        modes: model_modes,
-    };
+        .collect()
+}
+
+/// The derived model's checks: the modal-model rules (a broken one named
+/// `derived <field>`, with the inputs to check), and the static identity
+/// sum_i K_ci / w_i^2 = 1 to [`STATIC_IDENTITY_TOLERANCE`].
+fn check_derived(model: &ModalModel) -> Result<()> {
     model.validate().map_err(|e| match e {
         Error::InvalidParameter {
             field,
@@ -613,13 +640,7 @@ pub fn derive_with(
             ),
         });
     }
-    Ok(Derivation {
-        model,
-        contact,
-        wear,
-        modes,
-        contact_mode,
-    })
+    Ok(())
 }
 
 /// The modal model of the preset `table1` (real passes, F = 1).

@@ -210,93 +210,20 @@ pub fn derive_track_with(
     if file.contact_damping_ratio.is_some() {
         unused_keys.push("contact_damping_ratio".to_string());
     }
-    // The scalar rules of a Table 1-style file, with a placeholder rail
-    // (the rail's rules do not apply: the track replaces it).
-    let params = PhysicalParameters {
-        name: file.name.clone(),
-        mean_speed: file.mean_speed,
-        wheel_mass: file.wheel_mass,
-        wheel_radius: file.wheel_radius,
-        rail_crown_radius: file.rail_crown_radius,
-        wheel_load: file.wheel_load,
-        youngs_modulus: file.youngs_modulus,
-        poisson_ratio: file.poisson_ratio,
-        friction_coefficient: file.friction_coefficient,
-        rail_density: file.rail_density,
-        contact_damping_ratio: file.contact_damping_ratio.unwrap_or(0.01),
-        traction_ratio: file.traction_ratio,
-        wear_coefficient: file.wear_coefficient,
-        wear_acceleration: file.wear_acceleration.unwrap_or(1.0),
-        rail: PhysicalParameters::table1().rail,
-    };
+    let params = scalar_parameters(&file);
     params.validate_with(plausibility)?;
-    let filter_on = match file.contact_filter.as_deref() {
-        None | Some("hertz") => true,
-        Some("none") => false,
-        Some(other) => {
-            return Err(Error::invalid(
-                "contact_filter",
-                format!("{other:?}"),
-                "must be \"none\" or \"hertz\"",
-            ));
-        }
-    };
+    let filter_on = contact_filter_on(file.contact_filter.as_deref())?;
     let (table, average) = without_average(file.track);
     let track = TrackFile::from_table(table)?
         .into_spec_with(track_csv, plausibility)
         .map_err(|e| prefixed(e, "track."))?;
-    let (rail, contact_position) = match &track.dynamics {
-        RailDynamics::Modelled(t) => {
-            let position = if average {
-                BayPosition::Average
-            } else {
-                BayPosition::At(track.contact_position.metres(t.sleeper_spacing))
-            };
-            let name = if average {
-                "average".to_string()
-            } else {
-                track.contact_position.name()
-            };
-            (
-                RailReceptance::Track {
-                    track: *t,
-                    position,
-                },
-                name,
-            )
-        }
-        RailDynamics::Measured(m) => {
-            if average {
-                return Err(Error::invalid(
-                    "track.contact_position",
-                    "\"average\"",
-                    "a measured receptance holds the one point where it was measured",
-                ));
-            }
-            (RailReceptance::Measured(m.clone()), "measured".to_string())
-        }
-    };
-    let (wheel, wheel_name) = match (&file.wheel_receptance, wheel_csv) {
-        (None, _) => (
-            WheelReceptance::Rigid {
-                mass: params.wheel_mass,
-            },
-            "rigid",
-        ),
-        (Some(_), Some(text)) => {
-            let table = parse_receptance(text)?;
-            let m = MeasuredReceptance::from_table_with(table, plausibility)
-                .map_err(|e| prefixed(e, "wheel_receptance "))?;
-            (WheelReceptance::Measured(m), "measured")
-        }
-        (Some(p), None) => {
-            return Err(Error::invalid(
-                "wheel_receptance",
-                format!("{p:?}"),
-                "the text of the measured wheel receptance was not supplied",
-            ));
-        }
-    };
+    let (rail, contact_position) = rail_receptance(&track, average)?;
+    let (wheel, wheel_name) = wheel_receptance(
+        file.wheel_receptance.as_deref(),
+        wheel_csv,
+        params.wheel_mass,
+        plausibility,
+    )?;
     let contact = params.contact_at(params.wheel_load)?;
     let wear = FrictionalWear::compute(
         params.wheel_load,
@@ -336,6 +263,107 @@ pub fn derive_track_with(
         wheel: wheel_name,
         unused_keys,
     })
+}
+
+/// The scalar parameters of a Table 1-style file (SI: m/s, kg, m, N, Pa,
+/// kg/m^3), to be checked by the same rules, with a placeholder rail (the
+/// rail's rules do not apply: the track replaces it); an absent
+/// `contact_damping_ratio` reads 0.01, an absent `wear_acceleration` 1.
+fn scalar_parameters(file: &TrackPhysicalFile) -> PhysicalParameters {
+    PhysicalParameters {
+        name: file.name.clone(),
+        mean_speed: file.mean_speed,
+        wheel_mass: file.wheel_mass,
+        wheel_radius: file.wheel_radius,
+        rail_crown_radius: file.rail_crown_radius,
+        wheel_load: file.wheel_load,
+        youngs_modulus: file.youngs_modulus,
+        poisson_ratio: file.poisson_ratio,
+        friction_coefficient: file.friction_coefficient,
+        rail_density: file.rail_density,
+        contact_damping_ratio: file.contact_damping_ratio.unwrap_or(0.01),
+        traction_ratio: file.traction_ratio,
+        wear_coefficient: file.wear_coefficient,
+        wear_acceleration: file.wear_acceleration.unwrap_or(1.0),
+        rail: PhysicalParameters::table1().rail,
+    }
+}
+
+/// `contact_filter`: whether the Hertz contact filter is on ("hertz", the
+/// default) or off ("none"); any other name is refused.
+fn contact_filter_on(name: Option<&str>) -> Result<bool> {
+    match name {
+        None | Some("hertz") => Ok(true),
+        Some("none") => Ok(false),
+        Some(other) => Err(Error::invalid(
+            "contact_filter",
+            format!("{other:?}"),
+            "must be \"none\" or \"hertz\"",
+        )),
+    }
+}
+
+/// The rail's receptance of the track and the name of the contact position:
+/// a modelled track at its fixed position (metres past a sleeper) or
+/// bay-averaged (`average`); a measured receptance at its own point (where
+/// `average` is refused).
+fn rail_receptance(track: &TrackSpec, average: bool) -> Result<(RailReceptance, String)> {
+    match &track.dynamics {
+        RailDynamics::Modelled(t) => {
+            let position = if average {
+                BayPosition::Average
+            } else {
+                BayPosition::At(track.contact_position.metres(t.sleeper_spacing))
+            };
+            let name = if average {
+                "average".to_string()
+            } else {
+                track.contact_position.name()
+            };
+            Ok((
+                RailReceptance::Track {
+                    track: *t,
+                    position,
+                },
+                name,
+            ))
+        }
+        RailDynamics::Measured(m) => {
+            if average {
+                return Err(Error::invalid(
+                    "track.contact_position",
+                    "\"average\"",
+                    "a measured receptance holds the one point where it was measured",
+                ));
+            }
+            Ok((RailReceptance::Measured(m.clone()), "measured".to_string()))
+        }
+    }
+}
+
+/// The wheel's receptance and its name: a rigid wheel of `mass` (kg) when
+/// the file names no `wheel_receptance` (`path`), else the measured one of
+/// `csv` (the text of the file it names, required then).
+fn wheel_receptance(
+    path: Option<&str>,
+    csv: Option<&str>,
+    mass: f64,
+    plausibility: &mut Plausibility,
+) -> Result<(WheelReceptance, &'static str)> {
+    match (path, csv) {
+        (None, _) => Ok((WheelReceptance::Rigid { mass }, "rigid")),
+        (Some(_), Some(text)) => {
+            let table = parse_receptance(text)?;
+            let m = MeasuredReceptance::from_table_with(table, plausibility)
+                .map_err(|e| prefixed(e, "wheel_receptance "))?;
+            Ok((WheelReceptance::Measured(m), "measured"))
+        }
+        (Some(p), None) => Err(Error::invalid(
+            "wheel_receptance",
+            format!("{p:?}"),
+            "the text of the measured wheel receptance was not supplied",
+        )),
+    }
 }
 
 /// The error with its field prefixed (`track.pad_stiffness`).

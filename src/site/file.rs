@@ -380,22 +380,10 @@ impl SiteFile {
             "wheel passes over one rail position a day (trains a day x axles); more than one every 0.1 s is a slip",
         )
         .map_err(SiteError::Input)?;
-        let [band_lo, band_hi] = match self.depth_band_mm {
-            Some([a, b]) if !(a > 0.0 && b > a && b.is_finite()) => {
-                return Err(SiteError::Input(Error::invalid(
-                    "depth_band_mm",
-                    format!("[{a}, {b}]"),
-                    "need 0 < LO < HI",
-                )));
-            }
-            Some(band) => band,
-            None => DEFAULT_DEPTH_BAND_MM,
-        };
-        let contact_length_m = match (self.contact_length_mm, model.hertz_contact_m) {
-            (Some(mm), _) => positive("contact_length_mm", mm).map_err(SiteError::Input)? * 1e-3,
-            (None, Some(m)) => m,
-            (None, None) => DEFAULT_CONTACT_LENGTH_MM * 1e-3,
-        };
+        let [band_lo, band_hi] = self.checked_depth_band_mm().map_err(SiteError::Input)?;
+        let contact_length_m = self
+            .contact_length_m(model.hertz_contact_m)
+            .map_err(SiteError::Input)?;
         let horizon_years = bounded(
             "horizon_years",
             self.horizon_years.unwrap_or(DEFAULT_HORIZON_YEARS),
@@ -403,22 +391,7 @@ impl SiteFile {
             "a rail is ground or renewed within decades; the linear forecast means nothing past that",
         )
         .map_err(SiteError::Input)?;
-        let limit = match (self.limit_depth_mm, &self.limit_spectrum) {
-            (Some(_), Some(_)) => {
-                return Err(refused(
-                    "limit_depth_mm and limit_spectrum: give one limit, not both",
-                ));
-            }
-            (Some(d), None) => Some(Limit::Depth(
-                positive("limit_depth_mm", d).map_err(SiteError::Input)? * 1e-3,
-            )),
-            (None, Some(p)) => Some(Limit::Spectrum(parse_file(
-                &mut read,
-                p,
-                parse_limit_spectrum,
-            )?)),
-            (None, None) => None,
-        };
+        let limit = self.limit(&mut read)?;
         let unit = self.speed_unit;
         let rows = parse_file(&mut read, &speeds_path, |t| parse_speed_log_rows(t, unit))?;
         let (speeds, speed_rows): (Vec<f64>, Vec<usize>) =
@@ -432,17 +405,7 @@ impl SiteFile {
                 "a limit (limit_depth_mm or limit_spectrum) needs a measured profile (roughness) to start from",
             ));
         }
-        let labels = SiteLabels {
-            site: site.map(display),
-            model: display(&model.path),
-            speeds_log: display(&speeds_path),
-            roughness: self.roughness.as_deref().map(display).unwrap_or_default(),
-            limit_spectrum: self
-                .limit_spectrum
-                .as_deref()
-                .map(display)
-                .unwrap_or_default(),
-        };
+        let labels = self.labels(site, &model.path, &speeds_path);
         Ok(SiteInputs {
             model: model.model,
             speeds,
@@ -461,6 +424,72 @@ impl SiteFile {
             },
             labels,
         })
+    }
+
+    /// `depth_band_mm` [LO, HI] (mm), checked 0 < LO < HI < inf; absent,
+    /// [`DEFAULT_DEPTH_BAND_MM`].
+    fn checked_depth_band_mm(&self) -> crate::Result<[f64; 2]> {
+        match self.depth_band_mm {
+            Some([a, b]) if !(a > 0.0 && b > a && b.is_finite()) => Err(Error::invalid(
+                "depth_band_mm",
+                format!("[{a}, {b}]"),
+                "need 0 < LO < HI",
+            )),
+            Some(band) => Ok(band),
+            None => Ok(DEFAULT_DEPTH_BAND_MM),
+        }
+    }
+
+    /// The contact length (m): `contact_length_mm` (checked > 0) x 1e-3 when
+    /// given, else the model's Hertz contact length 2a (`hertz_m`, m), else
+    /// [`DEFAULT_CONTACT_LENGTH_MM`] x 1e-3.
+    fn contact_length_m(&self, hertz_m: Option<f64>) -> crate::Result<f64> {
+        Ok(match (self.contact_length_mm, hertz_m) {
+            (Some(mm), _) => positive("contact_length_mm", mm)? * 1e-3,
+            (None, Some(m)) => m,
+            (None, None) => DEFAULT_CONTACT_LENGTH_MM * 1e-3,
+        })
+    }
+
+    /// The limit, if any: `limit_depth_mm` (checked > 0, to m) or the
+    /// `limit_spectrum` file read and parsed; both at once refused.
+    fn limit<E>(
+        &self,
+        read: &mut impl FnMut(&Path) -> Result<String, E>,
+    ) -> Result<Option<Limit>, SiteError<E>> {
+        Ok(match (self.limit_depth_mm, &self.limit_spectrum) {
+            (Some(_), Some(_)) => {
+                return Err(refused(
+                    "limit_depth_mm and limit_spectrum: give one limit, not both",
+                ));
+            }
+            (Some(d), None) => Some(Limit::Depth(
+                positive("limit_depth_mm", d).map_err(SiteError::Input)? * 1e-3,
+            )),
+            (None, Some(p)) => Some(Limit::Spectrum(parse_file(
+                read,
+                p,
+                parse_limit_spectrum,
+            )?)),
+            (None, None) => None,
+        })
+    }
+
+    /// The report's labels: the site's, the model's and the speed log's
+    /// paths as given, the profile's and the limit spectrum's (empty when
+    /// absent).
+    fn labels(&self, site: Option<&Path>, model: &Path, speeds_log: &Path) -> SiteLabels {
+        SiteLabels {
+            site: site.map(display),
+            model: display(model),
+            speeds_log: display(speeds_log),
+            roughness: self.roughness.as_deref().map(display).unwrap_or_default(),
+            limit_spectrum: self
+                .limit_spectrum
+                .as_deref()
+                .map(display)
+                .unwrap_or_default(),
+        }
     }
 }
 
