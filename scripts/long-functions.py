@@ -210,6 +210,7 @@ def main():
     long.sort(key=lambda t: (-t[0], t[1], t[2]))
     for lines, rel, first, name in long:
         print(f"{rel}:{first}: {name} ({lines} lines)")
+    sys.stdout.flush()
     if long:
         print(f"{len(long)} function(s) over {args.max} lines", file=sys.stderr)
         return 1

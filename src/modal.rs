@@ -873,7 +873,17 @@ wheel_participation = -0.003507
             &EXAMPLE.replace("wheel_participation = 40.733", "wheel_participation = nan"),
             "mode[1].wheel_participation",
         );
-        // Absurd values, each named by its key path.
+        // Overdamped modes are accepted.
+        let over = EXAMPLE.replace("damping_ratio = 0.01", "damping_ratio = 1.5");
+        assert!(ModalModel::from_toml_str(&over).is_ok());
+        let no_modes: String =
+            EXAMPLE.lines().take(5).collect::<Vec<_>>().join("\n") + "\nmode = []\n";
+        expect_field(&no_modes, "mode");
+    }
+
+    /// Absurd values, each named by its key path.
+    #[test]
+    fn absurd_values_are_named_by_their_key_path() {
         for (from, to, field) in [
             ("mean_speed = 22.22", "mean_speed = 1e9", "mean_speed"),
             (
@@ -911,12 +921,6 @@ wheel_participation = -0.003507
             assert!(EXAMPLE.contains(from), "{from}");
             expect_field(&EXAMPLE.replacen(from, to, 1), field);
         }
-        // Overdamped modes are accepted.
-        let over = EXAMPLE.replace("damping_ratio = 0.01", "damping_ratio = 1.5");
-        assert!(ModalModel::from_toml_str(&over).is_ok());
-        let no_modes: String =
-            EXAMPLE.lines().take(5).collect::<Vec<_>>().join("\n") + "\nmode = []\n";
-        expect_field(&no_modes, "mode");
     }
 
     const FITTED: &str = r#"

@@ -357,50 +357,7 @@ impl Chart<'_> {
         for s in &self.0.curves {
             let color = PALETTE[s.color % PALETTE.len()];
             let style = ShapeStyle::from(&color).stroke_width(2);
-            let pts: Vec<(f64, f64)> =
-                s.x.iter()
-                    .zip(&s.y)
-                    .map(|(&x, &v)| (x, y.point(v)))
-                    .collect();
-            let runs = finite_runs(&pts);
-            let anno = match s.style {
-                CurveStyle::Line => chart
-                    .draw_series(runs.into_iter().map(|r| PathElement::new(r, style)))
-                    .map_err(err)?,
-                CurveStyle::Dashed => {
-                    let dashes = runs
-                        .iter()
-                        .flat_map(|r| dash(r, scale, DASH_ON_PX, DASH_OFF_PX));
-                    chart
-                        .draw_series(dashes.map(|seg| PathElement::new(seg, style)))
-                        .map_err(err)?
-                }
-                CurveStyle::Points => chart
-                    .draw_series(
-                        runs.iter()
-                            .flatten()
-                            .map(|&p| Circle::new(p, 4, ShapeStyle::from(&color).filled())),
-                    )
-                    .map_err(err)?,
-                CurveStyle::ErrorBars => {
-                    let e = s.yerr.clone().unwrap_or_else(|| vec![0.0; s.y.len()]);
-                    let bars = s.x.iter().zip(&s.y).zip(&e).filter(|((x, v), e)| {
-                        x.is_finite() && y.point(**v).is_finite() && e.is_finite()
-                    });
-                    chart
-                        .draw_series(bars.map(|((&x, &v), &e)| {
-                            ErrorBar::new_vertical(
-                                x,
-                                y.bar_end(v - e),
-                                y.point(v),
-                                y.bar_end(v + e),
-                                ShapeStyle::from(&color).filled(),
-                                8,
-                            )
-                        }))
-                        .map_err(err)?
-                }
-            };
+            let anno = self.draw_curve(chart, s, y, scale, color)?;
             let kind = s.style;
             // The legend's mark: a marker, a dash pair or a line.
             anno.label(s.label.clone())
@@ -425,6 +382,71 @@ impl Chart<'_> {
             .draw()
             .map_err(err)?;
         Ok(())
+    }
+
+    /// Draws one curve on `chart` in its style and `color` (positions from
+    /// `y`; `scale` the pixels per unit of x and of the y position, for the
+    /// dash pattern): a line, dashes or markers along each finite run, or
+    /// error bars at the finite points; returns its series for the legend.
+    fn draw_curve<'a, 'b, DB, Y>(
+        &self,
+        chart: &'b mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+        s: &corrugation::figures::Curve,
+        y: YAxis,
+        scale: (f64, f64),
+        color: RGBColor,
+    ) -> Result<&'b mut plotters::chart::SeriesAnno<'a, DB>>
+    where
+        DB: DrawingBackend + 'a,
+        DB::ErrorType: 'static,
+        Y: Ranged<ValueType = f64>,
+    {
+        let err = drawing_error::<DB>(&self.0.title);
+        let style = ShapeStyle::from(&color).stroke_width(2);
+        let pts: Vec<(f64, f64)> =
+            s.x.iter()
+                .zip(&s.y)
+                .map(|(&x, &v)| (x, y.point(v)))
+                .collect();
+        let runs = finite_runs(&pts);
+        Ok(match s.style {
+            CurveStyle::Line => chart
+                .draw_series(runs.into_iter().map(|r| PathElement::new(r, style)))
+                .map_err(err)?,
+            CurveStyle::Dashed => {
+                let dashes = runs
+                    .iter()
+                    .flat_map(|r| dash(r, scale, DASH_ON_PX, DASH_OFF_PX));
+                chart
+                    .draw_series(dashes.map(|seg| PathElement::new(seg, style)))
+                    .map_err(err)?
+            }
+            CurveStyle::Points => chart
+                .draw_series(
+                    runs.iter()
+                        .flatten()
+                        .map(|&p| Circle::new(p, 4, ShapeStyle::from(&color).filled())),
+                )
+                .map_err(err)?,
+            CurveStyle::ErrorBars => {
+                let e = s.yerr.clone().unwrap_or_else(|| vec![0.0; s.y.len()]);
+                let bars = s.x.iter().zip(&s.y).zip(&e).filter(|((x, v), e)| {
+                    x.is_finite() && y.point(**v).is_finite() && e.is_finite()
+                });
+                chart
+                    .draw_series(bars.map(|((&x, &v), &e)| {
+                        ErrorBar::new_vertical(
+                            x,
+                            y.bar_end(v - e),
+                            y.point(v),
+                            y.bar_end(v + e),
+                            ShapeStyle::from(&color).filled(),
+                            8,
+                        )
+                    }))
+                    .map_err(err)?
+            }
+        })
     }
 
     /// The difference panel under the main one: `label` above it, the

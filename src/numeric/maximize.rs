@@ -45,85 +45,133 @@ pub(crate) fn maximize<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, tol: f64)
         if v.is_nan() { f64::INFINITY } else { -v }
     };
     let golden = 0.5 * (3.0 - 5f64.sqrt());
-    let (mut a, mut b) = (a.min(b), a.max(b));
-    let mut x = a + golden * (b - a);
-    let (mut w, mut v) = (x, x);
-    let mut fx = g(x);
-    let (mut fw, mut fv) = (fx, fx);
+    let (a, b) = (a.min(b), a.max(b));
+    let x = a + golden * (b - a);
+    let fx = g(x);
+    let mut s = BrentState {
+        a,
+        b,
+        x,
+        fx,
+        w: x,
+        fw: fx,
+        v: x,
+        fv: fx,
+        d: 0.0,
+        e: 0.0,
+    };
     let mut evaluations = 1;
-    // d: the last step; e: the step before it.
-    let mut d: f64 = 0.0;
-    let mut e: f64 = 0.0;
     let tol2 = 2.0 * tol;
     for _ in 0..MAX_ITERATIONS {
-        let m = 0.5 * (a + b);
-        if (x - m).abs() <= tol2 - 0.5 * (b - a) {
+        let m = 0.5 * (s.a + s.b);
+        if (s.x - m).abs() <= tol2 - 0.5 * (s.b - s.a) {
             break;
         }
-        let mut golden_step = true;
-        if e.abs() > tol {
-            // The parabola through (x, fx), (w, fw), (v, fv): its vertex is
-            // at x + p / q.
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            let e_before = e;
-            e = d;
-            if p.abs() < (0.5 * q * e_before).abs() && p > q * (a - x) && p < q * (b - x) {
-                d = p / q;
-                let u = x + d;
-                // Never evaluate within tol of an end of the bracket.
-                if u - a < tol2 || b - u < tol2 {
-                    d = if m >= x { tol } else { -tol };
-                }
-                golden_step = false;
-            }
-        }
-        if golden_step {
-            e = if x >= m { a - x } else { b - x };
-            d = golden * e;
-        }
-        let u = if d.abs() >= tol {
-            x + d
-        } else if d > 0.0 {
-            x + tol
-        } else {
-            x - tol
-        };
+        let u = s.next_point(m, tol, golden);
         let fu = g(u);
         evaluations += 1;
-        if fu <= fx {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            (v, fv) = (w, fw);
-            (w, fw) = (x, fx);
-            (x, fx) = (u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv) = (w, fw);
-                (w, fw) = (u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
+        s.accept(u, fu);
     }
     Maximum {
-        x,
-        value: -fx,
+        x: s.x,
+        value: -s.fx,
         evaluations,
+    }
+}
+
+/// The state of Brent's minimisation of g = -f in [`maximize`]: the
+/// bracket [a, b]; x the best point, w the second best, v the previous w,
+/// with their values g; d the last step, e the step before it.
+struct BrentState {
+    a: f64,
+    b: f64,
+    x: f64,
+    fx: f64,
+    w: f64,
+    fw: f64,
+    v: f64,
+    fv: f64,
+    d: f64,
+    e: f64,
+}
+
+impl BrentState {
+    /// The next point to evaluate, given the bracket's midpoint `m`: the
+    /// parabolic step when it is acceptable, else the golden-section step
+    /// (fraction `golden` = (3 - sqrt 5) / 2 of the larger part); never
+    /// closer than `tol` to x.
+    fn next_point(&mut self, m: f64, tol: f64, golden: f64) -> f64 {
+        let golden_step = !(self.e.abs() > tol && self.parabolic_step(m, tol));
+        if golden_step {
+            self.e = if self.x >= m {
+                self.a - self.x
+            } else {
+                self.b - self.x
+            };
+            self.d = golden * self.e;
+        }
+        if self.d.abs() >= tol {
+            self.x + self.d
+        } else if self.d > 0.0 {
+            self.x + tol
+        } else {
+            self.x - tol
+        }
+    }
+
+    /// Brent's parabolic step: the vertex x + p / q of the parabola through
+    /// (x, fx), (w, fw), (v, fv), taken as the step d (true) when it lies
+    /// inside the bracket and is less than half the step before last; e
+    /// becomes the last step either way.
+    fn parabolic_step(&mut self, m: f64, tol: f64) -> bool {
+        let (a, b, x) = (self.a, self.b, self.x);
+        let tol2 = 2.0 * tol;
+        let r = (x - self.w) * (self.fx - self.fv);
+        let mut q = (x - self.v) * (self.fx - self.fw);
+        let mut p = (x - self.v) * q - (x - self.w) * r;
+        q = 2.0 * (q - r);
+        if q > 0.0 {
+            p = -p;
+        }
+        q = q.abs();
+        let e_before = self.e;
+        self.e = self.d;
+        if p.abs() < (0.5 * q * e_before).abs() && p > q * (a - x) && p < q * (b - x) {
+            self.d = p / q;
+            let u = x + self.d;
+            // Never evaluate within tol of an end of the bracket.
+            if u - a < tol2 || b - u < tol2 {
+                self.d = if m >= x { tol } else { -tol };
+            }
+            return true;
+        }
+        false
+    }
+
+    /// The bracket and the three best points updated with g(u) = `fu`.
+    fn accept(&mut self, u: f64, fu: f64) {
+        if fu <= self.fx {
+            if u >= self.x {
+                self.a = self.x;
+            } else {
+                self.b = self.x;
+            }
+            (self.v, self.fv) = (self.w, self.fw);
+            (self.w, self.fw) = (self.x, self.fx);
+            (self.x, self.fx) = (u, fu);
+        } else {
+            if u < self.x {
+                self.a = u;
+            } else {
+                self.b = u;
+            }
+            if fu <= self.fw || self.w == self.x {
+                (self.v, self.fv) = (self.w, self.fw);
+                (self.w, self.fw) = (u, fu);
+            } else if fu <= self.fv || self.v == self.x || self.v == self.w {
+                (self.v, self.fv) = (u, fu);
+            }
+        }
     }
 }
 

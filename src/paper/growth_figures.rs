@@ -109,6 +109,18 @@ fn damping_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) ->
         n,
         &opts,
     )?;
+    let (f12, f13) = damping_figure_pair(&studies);
+    damping_claims(model, &studies, &opts, run)?;
+    run.figures.push(f12);
+    run.figures.push(f13);
+    Ok(())
+}
+
+/// Figures 12 (G_r per pass against the standard deviation of the speed
+/// ratio) and 13 (the grind-interval factor f = ln(1 + G_r(0)) /
+/// ln(1 + G_r), where bounded) of the damping study, one curve per scale
+/// of [`DAMPING_SCALES`].
+fn damping_figure_pair(studies: &[Sweep]) -> (Figure, Figure) {
     let mut f12 = Figure::new(
         "fig12_growth_vs_std_damping",
         "Fig 12: growth rate against standard deviation for three dampings",
@@ -141,13 +153,26 @@ fn damping_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) ->
     f13.y_from_zero = true;
     f12.log_companion = Some("G_r".into());
     f13.log_companion = Some("f".into());
+    (f12, f13)
+}
+
+/// The claims of figs 12-13: with 5x damping a 5 % standard deviation
+/// still gives a grind-interval factor f = ln|A|_peak(0) / ln|A|_peak(5 %)
+/// of about 3; G_r falls with the spread for every damping, and f at 10 %
+/// falls as the damping rises.
+fn damping_claims(
+    model: &ModalModel,
+    studies: &[Sweep],
+    opts: &GrowthOptions,
+    run: &mut PaperRun,
+) -> Result<()> {
     // The claim: with 5x damping, a 5 % standard deviation still gives f ~ 3.
     let m5 = model.with_damping_scale(5.0)?;
-    let base = growth_rate(&m5, &SpeedDistribution::Constant, &opts)?;
+    let base = growth_rate(&m5, &SpeedDistribution::Constant, opts)?;
     let at5 = growth_rate(
         &m5,
         &SpeedDistribution::symmetric(Family::Normal, Spread::Std(0.05))?,
-        &opts,
+        opts,
     )?;
     let f = base.log_gain_peak / at5.log_gain_peak;
     run.claims.push(Claim {
@@ -177,8 +202,6 @@ fn damping_figures(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun) ->
             last.len() == 3 && last[0] > last[1] && last[1] > last[2]
         },
     });
-    run.figures.push(f12);
-    run.figures.push(f13);
     Ok(())
 }
 

@@ -148,52 +148,9 @@ fn run_case(
     let dist = SpeedDistribution::symmetric(Family::Normal, Spread::Std(std))?;
     let speeds = sequence_speeds(&dist, seed, stream, p.passes);
     let mut analyser = SpectrumAnalyser::new(z0.len(), p.dx, model.mean_speed)?;
-    let mut numeric_peaks = Vec::with_capacity(p.passes);
-    let mut state = SimulationState::initial(&z0);
-    let observe: Vec<usize> = (1..=p.passes).collect();
-    let mut failure = None;
-    simulate_observed(
-        model,
-        p.dx,
-        &mut state,
-        &speeds,
-        &SimulationOptions::default(),
-        &observe,
-        |st| {
-            match analyser.peak_in_band(&st.profile, PEAK_BAND.0, PEAK_BAND.1) {
-                Ok(Some(b)) => numeric_peaks.push(b.amplitude * st.log_scale().exp()),
-                Ok(None) => {
-                    failure = Some(Error::invalid(
-                        "peak band",
-                        "250-350 Hz",
-                        "no spectral bin in the band",
-                    ))
-                }
-                Err(e) => failure = Some(e),
-            }
-            ControlFlow::Continue(())
-        },
-    )?;
-    if let Some(e) = failure {
-        return Err(e);
-    }
-    let numeric_final = state.true_profile();
+    let (numeric_peaks, numeric_final) = numeric_run(model, p, &z0, &speeds, &mut analyser)?;
     let x: Vec<f64> = (0..z0.len()).map(|j| grid.x(j)).collect();
-    let checkpoints: Vec<usize> = (1..=p.passes)
-        .filter(|k| k % p.analytic_every == 0 || *k == p.passes)
-        .collect();
-    let analytic: Vec<(usize, Vec<f64>, f64)> = checkpoints
-        .par_iter()
-        .map(|&k| {
-            let context = |e: Error| Error::Accuracy {
-                reason: format!("analytic solution for {init:?}, std {std}, {k} passes: {e}"),
-            };
-            let sol = AnalyticSolution::new(model, &speeds[..k], *init).map_err(context)?;
-            let prof = sol.profile_at(&x).map_err(context)?;
-            let zmax = prof.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
-            Ok((k, prof.z, prof.error_estimate / zmax))
-        })
-        .collect::<Result<_>>()?;
+    let analytic = analytic_checkpoints(model, p, init, std, &speeds, &x)?;
     let mut analytic_peaks = Vec::new();
     let mut peak_disagreement: f64 = 0.0;
     let mut analytic_error: f64 = 0.0;
@@ -224,6 +181,77 @@ fn run_case(
         peak_disagreement,
         analytic_error,
     })
+}
+
+/// The numerical side of a case: the passes at `speeds` (ratios) simulated
+/// from `z0` (m), with the height (m) of the spectral peak in
+/// [`PEAK_BAND`] after each pass 1..=n, and the final profile (m).
+fn numeric_run(
+    model: &ModalModel,
+    p: Plan,
+    z0: &[f64],
+    speeds: &[f64],
+    analyser: &mut SpectrumAnalyser,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let mut numeric_peaks = Vec::with_capacity(p.passes);
+    let mut state = SimulationState::initial(z0);
+    let observe: Vec<usize> = (1..=p.passes).collect();
+    let mut failure = None;
+    simulate_observed(
+        model,
+        p.dx,
+        &mut state,
+        speeds,
+        &SimulationOptions::default(),
+        &observe,
+        |st| {
+            match analyser.peak_in_band(&st.profile, PEAK_BAND.0, PEAK_BAND.1) {
+                Ok(Some(b)) => numeric_peaks.push(b.amplitude * st.log_scale().exp()),
+                Ok(None) => {
+                    failure = Some(Error::invalid(
+                        "peak band",
+                        "250-350 Hz",
+                        "no spectral bin in the band",
+                    ))
+                }
+                Err(e) => failure = Some(e),
+            }
+            ControlFlow::Continue(())
+        },
+    )?;
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    Ok((numeric_peaks, state.true_profile()))
+}
+
+/// The analytic side of a case at its checkpoints (every
+/// `analytic_every` passes and the last), in parallel: (pass k, the profile
+/// z(x) after k passes at `speeds`, m; its error estimate relative to
+/// max |z|).
+fn analytic_checkpoints(
+    model: &ModalModel,
+    p: Plan,
+    init: &InitialProfile,
+    std: f64,
+    speeds: &[f64],
+    x: &[f64],
+) -> Result<Vec<(usize, Vec<f64>, f64)>> {
+    let checkpoints: Vec<usize> = (1..=p.passes)
+        .filter(|k| k % p.analytic_every == 0 || *k == p.passes)
+        .collect();
+    checkpoints
+        .par_iter()
+        .map(|&k| {
+            let context = |e: Error| Error::Accuracy {
+                reason: format!("analytic solution for {init:?}, std {std}, {k} passes: {e}"),
+            };
+            let sol = AnalyticSolution::new(model, &speeds[..k], *init).map_err(context)?;
+            let prof = sol.profile_at(x).map_err(context)?;
+            let zmax = prof.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+            Ok((k, prof.z, prof.error_estimate / zmax))
+        })
+        .collect::<Result<_>>()
 }
 
 fn pct(std: f64) -> String {

@@ -531,7 +531,6 @@ mod tests {
     /// (1e-3 relative) from the modes.
     #[test]
     fn lumped_chain_gives_the_same_a_both_ways() {
-        let (mw, kc, kb) = (350.0, 1.25e9, 1e-5);
         for layers in [
             vec![Layer {
                 mass: 50.0,
@@ -562,64 +561,78 @@ mod tests {
                 },
             ],
         ] {
-            let modes = chain_modes(mw, kc, &layers).unwrap();
-            let model = ModalModel {
-                name: None,
-                mean_speed: 22.0,
-                contact_stiffness: kc,
-                wheel_load: None,
-                wear_gain: kb,
-                wear_acceleration: 1.0,
-                contact_filter: None,
-                contact_semi_axis: None,
-                fit_band_hz: None,
-                fit_error: None,
-                fit_sections: Vec::new(),
-                modes: modes
+            assert_same_a_both_ways(&layers);
+        }
+    }
+
+    /// The check of `lumped_chain_gives_the_same_a_both_ways` on one chain
+    /// (wheel 350 kg, k_c = 1.25e9 N/m, K_b = 1e-5, V = 22 m/s): the modal
+    /// A of its undamped modes against the receptance A, over 1 Hz to 8 kHz
+    /// and a = 0.9, 1, 1.1, away (1e-3 relative) from the modes; A(0) = 1.
+    fn assert_same_a_both_ways(layers: &[Layer]) {
+        let (mw, kc, kb) = (350.0, 1.25e9, 1e-5);
+        let modes = chain_modes(mw, kc, layers).unwrap();
+        let modal = PassTransfer::new(&undamped_modal_model(kc, kb, &modes));
+        let rec = ReceptanceTransfer::new(
+            kb,
+            kc,
+            22.0,
+            ContactFilter::None,
+            WheelReceptance::Rigid { mass: mw },
+            RailReceptance::Lumped(layers.to_vec()),
+        )
+        .unwrap();
+        let (mut max_w, mut max_err): (f64, f64) = (0.0, 0.0);
+        for f in linear_grid(1.0, 8000.0, 7993) {
+            for a in [0.9, 1.0, 1.1] {
+                // Within 1e-3 of a mode the comparison measures the
+                // eigen-solver's error in w_i (~1e-16 relative) times the
+                // 1 / detuning of the resonance, not the two forms.
+                if modes
                     .iter()
-                    .map(|m| Mode {
-                        frequency_hz: m.angular_frequency / TAU,
-                        damping_ratio: 0.0,
-                        modal_mass: m.modal_mass,
-                        wheel_participation: m.wheel_participation,
-                    })
-                    .collect(),
-            };
-            let modal = PassTransfer::new(&model);
-            let rec = ReceptanceTransfer::new(
-                kb,
-                kc,
-                22.0,
-                ContactFilter::None,
-                WheelReceptance::Rigid { mass: mw },
-                RailReceptance::Lumped(layers.clone()),
-            )
-            .unwrap();
-            let (mut max_w, mut max_err): (f64, f64) = (0.0, 0.0);
-            for f in linear_grid(1.0, 8000.0, 7993) {
-                for a in [0.9, 1.0, 1.1] {
-                    // Within 1e-3 of a mode the comparison measures the
-                    // eigen-solver's error in w_i (~1e-16 relative) times the
-                    // 1 / detuning of the resonance, not the two forms.
-                    if modes
-                        .iter()
-                        .any(|m| (TAU * a * f / m.angular_frequency - 1.0).abs() < 1e-3)
-                    {
-                        continue;
-                    }
-                    let m = modal.increment_at(TAU * f, a);
-                    let r = rec.increment_at(TAU * f, a);
-                    max_w = max_w.max(m.norm());
-                    max_err = max_err.max((m - r).norm());
+                    .any(|m| (TAU * a * f / m.angular_frequency - 1.0).abs() < 1e-3)
+                {
+                    continue;
                 }
+                let m = modal.increment_at(TAU * f, a);
+                let r = rec.increment_at(TAU * f, a);
+                max_w = max_w.max(m.norm());
+                max_err = max_err.max((m - r).norm());
             }
-            assert!(
-                max_err <= 1e-12 * max_w,
-                "{} layers: {max_err:e} vs max |A-1| {max_w:e}",
-                layers.len()
-            );
-            // A(0) = 1 both ways (the free wheel carries no static force).
-            assert_eq!(rec.increment_at(0.0, 1.0), Complex64::new(0.0, 0.0));
+        }
+        assert!(
+            max_err <= 1e-12 * max_w,
+            "{} layers: {max_err:e} vs max |A-1| {max_w:e}",
+            layers.len()
+        );
+        // A(0) = 1 both ways (the free wheel carries no static force).
+        assert_eq!(rec.increment_at(0.0, 1.0), Complex64::new(0.0, 0.0));
+    }
+
+    /// The modal model (V = 22 m/s, k_c in N/m, K_b) of the chain's lumped
+    /// modes, undamped (zeta_i = 0), f_i = w_i / 2 pi.
+    fn undamped_modal_model(kc: f64, kb: f64, modes: &[crate::physical::LumpedMode]) -> ModalModel {
+        ModalModel {
+            name: None,
+            mean_speed: 22.0,
+            contact_stiffness: kc,
+            wheel_load: None,
+            wear_gain: kb,
+            wear_acceleration: 1.0,
+            contact_filter: None,
+            contact_semi_axis: None,
+            fit_band_hz: None,
+            fit_error: None,
+            fit_sections: Vec::new(),
+            modes: modes
+                .iter()
+                .map(|m| Mode {
+                    frequency_hz: m.angular_frequency / TAU,
+                    damping_ratio: 0.0,
+                    modal_mass: m.modal_mass,
+                    wheel_participation: m.wheel_participation,
+                })
+                .collect(),
         }
     }
 

@@ -90,27 +90,43 @@ pub fn foh_integrals(zeta: f64, theta: f64) -> ([[f64; 2]; 2], [f64; 2], [f64; 2
     }
     let nrm = th * a_norm;
     let a = [[0.0, th], [-th, -2.0 * zeta * th]]; // M = A th
-    let mul = |p: &[[f64; 2]; 2], q: &[[f64; 2]; 2]| -> [[f64; 2]; 2] {
+    let (e, g1, ll, jj) = foh_series(&a, nrm);
+    let gamma1 = [g1[0] * th, g1[1] * th];
+    let l = [ll[0] * th * th, ll[1] * th * th];
+    let j = [jj[0] * th * th, jj[1] * th * th];
+    foh_doubled(e, gamma1, j, l, th, doublings)
+}
+
+/// The 2x2 matrix product p q.
+fn mat_mul(p: &[[f64; 2]; 2], q: &[[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    [
         [
-            [
-                p[0][0] * q[0][0] + p[0][1] * q[1][0],
-                p[0][0] * q[0][1] + p[0][1] * q[1][1],
-            ],
-            [
-                p[1][0] * q[0][0] + p[1][1] * q[1][0],
-                p[1][0] * q[0][1] + p[1][1] * q[1][1],
-            ],
-        ]
-    };
-    let mv = |p: &[[f64; 2]; 2], v: &[f64; 2]| -> [f64; 2] {
+            p[0][0] * q[0][0] + p[0][1] * q[1][0],
+            p[0][0] * q[0][1] + p[0][1] * q[1][1],
+        ],
         [
-            p[0][0] * v[0] + p[0][1] * v[1],
-            p[1][0] * v[0] + p[1][1] * v[1],
-        ]
-    };
-    // E = sum_{k>=1} M^k / k!; w_k = M^k e2.
+            p[1][0] * q[0][0] + p[1][1] * q[1][0],
+            p[1][0] * q[0][1] + p[1][1] * q[1][1],
+        ],
+    ]
+}
+
+/// The 2x2 matrix times a vector, p v.
+fn mat_vec(p: &[[f64; 2]; 2], v: &[f64; 2]) -> [f64; 2] {
+    [
+        p[0][0] * v[0] + p[0][1] * v[1],
+        p[1][0] * v[0] + p[1][1] * v[1],
+    ]
+}
+
+/// The Taylor series of [`foh_integrals`] at the scaled step th, for
+/// M = A th (`a`, dimensionless, ||M||_1 <= `nrm` <= 1/2), w_k = M^k e2:
+/// (E = sum_{k>=1} M^k / k!, Gamma1 / th = sum_k w_k / (k+1)!,
+/// L / th^2 = sum_k w_k / (k+2)!, J / th^2 = sum_k w_k / (k! (k+2))),
+/// summed until the next term is below 1e-17 of the smallest leading one.
+fn foh_series(a: &[[f64; 2]; 2], nrm: f64) -> ([[f64; 2]; 2], [f64; 2], [f64; 2], [f64; 2]) {
     let mut e = [[0.0; 2]; 2];
-    let mut term = a; // M^k / k! for k = 1
+    let mut term = *a; // M^k / k! for k = 1
     let mut g1 = [0.0; 2]; // Gamma1 / th = sum M^k e2 / (k+1)!
     let mut ll = [0.0; 2]; // L / th^2 = sum M^k e2 / (k+2)!
     let mut jj = [0.0; 2]; // J / th^2 = sum M^k e2 / (k! (k+2))
@@ -139,9 +155,9 @@ pub fn foh_integrals(zeta: f64, theta: f64) -> ([[f64; 2]; 2], [f64; 2], [f64; 2
         if k >= 2 && next < 1e-17 * 0.5 * nrm * nrm {
             break;
         }
-        w = mv(&a, &w);
+        w = mat_vec(a, &w);
         if k >= 1 {
-            term = mul(&term, &a);
+            term = mat_mul(&term, a);
             for row in &mut term {
                 for x in row.iter_mut() {
                     *x /= kf + 1.0;
@@ -150,15 +166,26 @@ pub fn foh_integrals(zeta: f64, theta: f64) -> ([[f64; 2]; 2], [f64; 2], [f64; 2
         }
         fact *= kf + 1.0;
     }
-    let mut gamma1 = [g1[0] * th, g1[1] * th];
-    let mut l = [ll[0] * th * th, ll[1] * th * th];
-    let mut j = [jj[0] * th * th, jj[1] * th * th];
+    (e, g1, ll, jj)
+}
+
+/// (E = Phi - I, J, L) of [`foh_integrals`] at the step 2^`doublings` th
+/// from those at th (and Gamma1 = int_0^th e^{A s} e2 ds) by exact
+/// doubling, Phi(2 th) = Phi(th)^2: every update a sum of like-signed parts.
+fn foh_doubled(
+    mut e: [[f64; 2]; 2],
+    mut gamma1: [f64; 2],
+    mut j: [f64; 2],
+    mut l: [f64; 2],
+    mut th: f64,
+    doublings: u32,
+) -> ([[f64; 2]; 2], [f64; 2], [f64; 2]) {
     for _ in 0..doublings {
         // Phi(2 th) = Phi^2; all updates are sums of like-signed parts.
-        let eg = mv(&e, &gamma1);
-        let el = mv(&e, &l);
-        let ej = mv(&e, &j);
-        let ee = mul(&e, &e);
+        let eg = mat_vec(&e, &gamma1);
+        let el = mat_vec(&e, &l);
+        let ej = mat_vec(&e, &j);
+        let ee = mat_mul(&e, &e);
         for r in 0..2 {
             j[r] = 2.0 * j[r] + ej[r] + th * gamma1[r] + th * eg[r];
             l[r] = th * gamma1[r] + 2.0 * l[r] + el[r];

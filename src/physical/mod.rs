@@ -583,7 +583,11 @@ fn contact_mode_index(modes: &[LumpedMode]) -> usize {
 /// modal mass and wheel participation as derived, and the damping ratio
 /// `contact_damping_ratio` for the contact mode, the rail's (one for all,
 /// or `mode_damping_ratios` in order) for the others.
-fn model_modes(params: &PhysicalParameters, modes: &[LumpedMode], contact_mode: usize) -> Vec<Mode> {
+fn model_modes(
+    params: &PhysicalParameters,
+    modes: &[LumpedMode],
+    contact_mode: usize,
+) -> Vec<Mode> {
     let mut rail_index = 0;
     modes
         .iter()

@@ -466,11 +466,7 @@ impl SiteFile {
             (Some(d), None) => Some(Limit::Depth(
                 positive("limit_depth_mm", d).map_err(SiteError::Input)? * 1e-3,
             )),
-            (None, Some(p)) => Some(Limit::Spectrum(parse_file(
-                read,
-                p,
-                parse_limit_spectrum,
-            )?)),
+            (None, Some(p)) => Some(Limit::Spectrum(parse_file(read, p, parse_limit_spectrum)?)),
             (None, None) => None,
         })
     }

@@ -854,9 +854,19 @@ mod tests {
         assert_eq!(a, TrackFile::from_toml_str(DISCRETE).unwrap());
     }
 
+    /// Each edit of `DISCRETE` is refused with a message containing its needle.
+    fn assert_each_names_its_key(cases: &[((&str, &str), &str)]) {
+        for (edit, needle) in cases {
+            let text = DISCRETE.replace(edit.0, edit.1);
+            assert_ne!(text, DISCRETE, "{edit:?}");
+            let e = spec(&text).unwrap_err().to_string();
+            assert!(e.contains(needle), "{edit:?}: {e}");
+        }
+    }
+
     #[test]
-    fn every_rule_names_its_key() {
-        for (edit, needle) in [
+    fn the_support_and_spacing_rules_name_their_keys() {
+        assert_each_names_its_key(&[
             (
                 ("support = \"discrete\"", "support = \"slab\""),
                 "support = \"slab\": must be one of",
@@ -873,6 +883,12 @@ mod tests {
                 ("sleeper_spacing = 0.6\n", ""),
                 "sleeper_spacing = (missing)",
             ),
+        ]);
+    }
+
+    #[test]
+    fn the_pad_sleeper_ballast_and_loss_rules_name_their_keys() {
+        assert_each_names_its_key(&[
             (
                 ("pad_stiffness = 3.5e8", "pad_stiffness = 0"),
                 "pad_stiffness = 0",
@@ -897,6 +913,12 @@ mod tests {
                 ("rail_loss_factor = 0.02", "rail_loss_factor = -inf"),
                 "rail_loss_factor = -inf",
             ),
+        ]);
+    }
+
+    #[test]
+    fn the_contact_position_rules_name_their_key() {
+        assert_each_names_its_key(&[
             (
                 ("contact_position = 0.1", "contact_position = 0.6"),
                 "contact_position = 0.6: must be in the bay",
@@ -913,6 +935,12 @@ mod tests {
                 ("contact_position = 0.1", "contact_position = true"),
                 "contact_position = true",
             ),
+        ]);
+    }
+
+    #[test]
+    fn the_rail_table_and_stray_key_rules_name_their_keys() {
+        assert_each_names_its_key(&[
             (
                 ("bending_stiffness = 6.4e6", "bending_stiffness = -6.4e6"),
                 "rail.bending_stiffness = -6400000",
@@ -942,12 +970,7 @@ mod tests {
                 ),
                 "unknown field `sleepers`",
             ),
-        ] {
-            let text = DISCRETE.replace(edit.0, edit.1);
-            assert_ne!(text, DISCRETE, "{edit:?}");
-            let e = spec(&text).unwrap_err().to_string();
-            assert!(e.contains(needle), "{edit:?}: {e}");
-        }
+        ]);
     }
 
     #[test]
