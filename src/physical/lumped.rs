@@ -67,7 +67,6 @@ pub struct LumpedMode {
 /// *relative* accuracy, the small ones included). Errors if the matrix is not
 /// square, not symmetric, not finite, or if 100 sweeps do not converge
 /// (Jacobi converges quadratically; a handful of sweeps is normal).
-#[allow(clippy::needless_range_loop)] // index loops mirror the matrix algebra
 pub fn symmetric_eigen(matrix: &[Vec<f64>]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     let n = matrix.len();
     if n == 0 || matrix.iter().any(|r| r.len() != n) {
@@ -132,6 +131,7 @@ fn check_finite_symmetric(a: &[Vec<f64>]) -> Result<()> {
 /// zeroes a_pq and a_qp, updating `a` (A <- J^T A J) and the accumulated
 /// eigenvectors `v` (V <- V J). Returns false, without rotating (a_pq set to
 /// zero), when |a_pq| <= eps sqrt(|a_pp a_qq|) already (Demmel & Veselic).
+#[allow(clippy::needless_range_loop)] // index loops mirror the matrix algebra
 fn jacobi_rotation(a: &mut [Vec<f64>], v: &mut [Vec<f64>], p: usize, q: usize) -> bool {
     let n = a.len();
     let apq = a[p][q];
