@@ -187,12 +187,36 @@ impl<'a> Averager<'a> {
             .map(|r| tf.increment_at(r.omega, 1.0).norm())
             .fold(tf.wear_gain().abs(), f64::max);
         let abs_tol = opts.tolerance * scale.max(f64::MIN_POSITIVE);
+        let (lo, hi, breakpoints, max_panel, tail_mass) = Self::interval(dist);
+        // |ln|A|| is at most about the max-norm scale of |w| (|w| << 1);
+        // bound the lost tail's contribution by mass x 2 scale.
+        let tail_error = tail_mass * 2.0 * scale;
+        Ok(Averager {
+            tf,
+            dist,
+            coupling: opts.coupling,
+            poles,
+            resonances,
+            abs_tol,
+            lo,
+            hi,
+            breakpoints,
+            max_panel,
+            tail_error,
+        })
+    }
+
+    /// The integration interval [lo, hi] of the speed ratio x, the mesh
+    /// breakpoints, the largest panel width and the pdf's mass left outside
+    /// [lo, hi] (the normal tails beyond `NORMAL_TAIL_SIGMAS` standard
+    /// deviations; none for bounded supports).
+    fn interval(dist: &SpeedDistribution) -> (f64, f64, Vec<f64>, f64, f64) {
         // Mass of the pdf left outside the integration interval.
         let normal_tails = 2.0 * crate::speed::phi_cdf(-NORMAL_TAIL_SIGMAS);
-        let (lo, hi, breakpoints, max_panel, tail_mass) = match dist {
+        match dist {
             SpeedDistribution::Normal { std } => {
                 // ln|A(i w; x)| is even in x (D_i(-x) = conj D_i(x)), so the
-                // tail below x = 0 is folded onto [0, ...] (see `eval_with`).
+                // tail below x = 0 is folded onto [0, ...] (see `continuous`).
                 let t = NORMAL_TAIL_SIGMAS * std;
                 (
                     (1.0 - t).max(0.0),
@@ -231,23 +255,7 @@ impl<'a> Averager<'a> {
             SpeedDistribution::Constant | SpeedDistribution::Empirical { .. } => {
                 (1.0, 1.0, Vec::new(), f64::INFINITY, 0.0)
             }
-        };
-        // |ln|A|| is at most about the max-norm scale of |w| (|w| << 1);
-        // bound the lost tail's contribution by mass x 2 scale.
-        let tail_error = tail_mass * 2.0 * scale;
-        Ok(Averager {
-            tf,
-            dist,
-            coupling: opts.coupling,
-            poles,
-            resonances,
-            abs_tol,
-            lo,
-            hi,
-            breakpoints,
-            max_panel,
-            tail_error,
-        })
+        }
     }
 
     fn one_pass(&self, omega: f64, x: f64) -> f64 {
@@ -307,68 +315,74 @@ impl<'a> Averager<'a> {
                     converged: true,
                 }
             }
-            _ => {
-                let singularities: Vec<Complex64> = self
-                    .poles
-                    .iter()
-                    .map(|&p| Complex64::new(0.0, -1.0) * p / omega)
-                    .collect();
-                let hints = MeshHints {
-                    breakpoints: self.breakpoints.clone(),
-                    singularities,
-                    max_panel: self.max_panel,
-                };
-                let mesh = initial_mesh(self.lo, self.hi, &hints);
-                let est = match self.dist {
-                    SpeedDistribution::Normal { std } => {
-                        let c = 1.0 / (std * (std::f64::consts::TAU).sqrt());
-                        let inv = 1.0 / std;
-                        if self.lo == 0.0 {
-                            // Fold the tail below 0: p(x) + p(-x) on x >= 0.
-                            let f = |x: f64| {
-                                let (z, zm) = ((x - 1.0) * inv, (x + 1.0) * inv);
-                                self.one_pass(omega, x)
-                                    * c
-                                    * ((-0.5 * z * z).exp() + (-0.5 * zm * zm).exp())
-                            };
-                            self.quad(&f, &mesh, scan)
-                        } else {
-                            let f = |x: f64| {
-                                let z = (x - 1.0) * inv;
-                                self.one_pass(omega, x) * c * (-0.5 * z * z).exp()
-                            };
-                            self.quad(&f, &mesh, scan)
-                        }
-                    }
-                    SpeedDistribution::Uniform { lower, upper } => {
-                        let c = 1.0 / (upper - lower);
-                        let f = |x: f64| self.one_pass(omega, x) * c;
-                        self.quad(&f, &mesh, scan)
-                    }
-                    d => {
-                        let f = |x: f64| self.one_pass(omega, x) * d.pdf(x).unwrap_or(0.0);
-                        self.quad(&f, &mesh, scan)
-                    }
-                };
-                if !est.converged {
-                    return Err(Error::Accuracy {
-                        reason: format!(
-                            "speed average at {:.6} Hz: quadrature error bound {:e} exceeds the tolerance {:e} after {} evaluations",
-                            omega / std::f64::consts::TAU,
-                            est.error,
-                            self.abs_tol,
-                            est.evaluations
-                        ),
-                    });
-                }
-                est
-            }
+            _ => self.continuous(omega, scan)?,
         };
         Ok(LogGainEstimate {
             value: est.value,
             error: est.error + self.tail_error,
             evaluations: est.evaluations,
         })
+    }
+
+    /// E[ln|A(i omega; x)|] = int ln|A(i omega; x)| p(x) dx over [lo, hi] for
+    /// a continuous speed distribution, on a mesh refined at the poles
+    /// x = -i s_p / omega; an `Error::Accuracy` if the adaptive quadrature
+    /// does not reach `abs_tol`.
+    fn continuous(&self, omega: f64, scan: bool) -> Result<Estimate> {
+        let singularities: Vec<Complex64> = self
+            .poles
+            .iter()
+            .map(|&p| Complex64::new(0.0, -1.0) * p / omega)
+            .collect();
+        let hints = MeshHints {
+            breakpoints: self.breakpoints.clone(),
+            singularities,
+            max_panel: self.max_panel,
+        };
+        let mesh = initial_mesh(self.lo, self.hi, &hints);
+        let est = match self.dist {
+            SpeedDistribution::Normal { std } => {
+                let c = 1.0 / (std * (std::f64::consts::TAU).sqrt());
+                let inv = 1.0 / std;
+                if self.lo == 0.0 {
+                    // Fold the tail below 0: p(x) + p(-x) on x >= 0.
+                    let f = |x: f64| {
+                        let (z, zm) = ((x - 1.0) * inv, (x + 1.0) * inv);
+                        self.one_pass(omega, x)
+                            * c
+                            * ((-0.5 * z * z).exp() + (-0.5 * zm * zm).exp())
+                    };
+                    self.quad(&f, &mesh, scan)
+                } else {
+                    let f = |x: f64| {
+                        let z = (x - 1.0) * inv;
+                        self.one_pass(omega, x) * c * (-0.5 * z * z).exp()
+                    };
+                    self.quad(&f, &mesh, scan)
+                }
+            }
+            SpeedDistribution::Uniform { lower, upper } => {
+                let c = 1.0 / (upper - lower);
+                let f = |x: f64| self.one_pass(omega, x) * c;
+                self.quad(&f, &mesh, scan)
+            }
+            d => {
+                let f = |x: f64| self.one_pass(omega, x) * d.pdf(x).unwrap_or(0.0);
+                self.quad(&f, &mesh, scan)
+            }
+        };
+        if !est.converged {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "speed average at {:.6} Hz: quadrature error bound {:e} exceeds the tolerance {:e} after {} evaluations",
+                    omega / std::f64::consts::TAU,
+                    est.error,
+                    self.abs_tol,
+                    est.evaluations
+                ),
+            });
+        }
+        Ok(est)
     }
 
     /// A rigorous upper bound on E[ln|A(i omega; x)|] (either coupling).

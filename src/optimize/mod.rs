@@ -1106,29 +1106,9 @@ pub fn worst_growth(models: &[ModalModel], dist: &SpeedDistribution) -> Result<W
 pub fn candidates(limits: &PolicyLimits, panel: f64) -> Result<Vec<Candidate>> {
     limits.validate()?;
     let build = |name: &'static str, h: f64| -> Result<(SpeedDistribution, f64, SpeedMixture)> {
-        let d = match name {
-            "uniform" => SpeedDistribution::Uniform {
-                lower: 1.0 - h,
-                upper: 1.0 + h,
-            },
-            "triangular" => SpeedDistribution::Triangular {
-                lower: 1.0 - h,
-                mode: 1.0,
-                upper: 1.0 + h,
-            },
-            _ => SpeedDistribution::TruncatedNormal {
-                center: 1.0,
-                std: 0.5 * h,
-                lower: 1.0 - h,
-                upper: 1.0 + h,
-            },
-        };
-        let m = SpeedMixture::from_distribution(&d, panel)?;
-        let c = match limits.mean {
-            MeanConstraint::MeanSpeed => 1.0,
-            MeanConstraint::RunningTime => m.mean_inverse(),
-        };
-        Ok((d, c, m.scaled(c)))
+        let d = candidate_shape(name, h);
+        let (c, m) = mean_scaled_mixture(&d, limits, panel)?;
+        Ok((d, c, m))
     };
     let fits = |name: &'static str, h: f64| -> Result<bool> {
         let (_, c, m) = build(name, h)?;
@@ -1142,21 +1122,7 @@ pub fn candidates(limits: &PolicyLimits, panel: f64) -> Result<Vec<Candidate>> {
     let h0 = (1.0 - limits.min_ratio).min(limits.max_ratio - 1.0);
     let mut out = Vec::new();
     for name in ["uniform", "triangular", "truncated_normal"] {
-        let h = if fits(name, h0)? {
-            h0
-        } else {
-            // Bisection on h: the constraints tighten monotonically with h.
-            let (mut a, mut b) = (0.0, h0);
-            for _ in 0..60 {
-                let mid = 0.5 * (a + b);
-                if mid > 0.0 && fits(name, mid)? {
-                    a = mid;
-                } else {
-                    b = mid;
-                }
-            }
-            a
-        };
+        let h = largest_half_width(|h| fits(name, h), h0)?;
         if h <= 0.0 {
             continue;
         }
@@ -1172,22 +1138,75 @@ pub fn candidates(limits: &PolicyLimits, panel: f64) -> Result<Vec<Candidate>> {
             let std = 0.5 * h;
             let d = SpeedDistribution::Normal { std };
             if d.validate().is_ok() {
-                let m = SpeedMixture::from_distribution(&d, panel)?;
-                let c = match limits.mean {
-                    MeanConstraint::MeanSpeed => 1.0,
-                    MeanConstraint::RunningTime => m.mean_inverse(),
-                };
+                let (c, m) = mean_scaled_mixture(&d, limits, panel)?;
                 out.push(Candidate {
                     name: "normal",
                     distribution: d,
                     scale: c,
-                    mixture: m.scaled(c),
+                    mixture: m,
                     feasible: false,
                 });
             }
         }
     }
     Ok(out)
+}
+
+/// The candidate shape `name` on [1 - h, 1 + h] (speed ratio): uniform,
+/// symmetric triangle, or a normal of std h / 2 truncated at +-2 std.
+fn candidate_shape(name: &str, h: f64) -> SpeedDistribution {
+    match name {
+        "uniform" => SpeedDistribution::Uniform {
+            lower: 1.0 - h,
+            upper: 1.0 + h,
+        },
+        "triangular" => SpeedDistribution::Triangular {
+            lower: 1.0 - h,
+            mode: 1.0,
+            upper: 1.0 + h,
+        },
+        _ => SpeedDistribution::TruncatedNormal {
+            center: 1.0,
+            std: 0.5 * h,
+            lower: 1.0 - h,
+            upper: 1.0 + h,
+        },
+    }
+}
+
+/// The mixture of `d` (panel width `panel` in speed ratio) and the scale c
+/// the mean constraint applies to it: c = 1 at a fixed mean speed,
+/// c = E[1/x] at a fixed running time; returns (c, the mixture scaled by c).
+fn mean_scaled_mixture(
+    d: &SpeedDistribution,
+    limits: &PolicyLimits,
+    panel: f64,
+) -> Result<(f64, SpeedMixture)> {
+    let m = SpeedMixture::from_distribution(d, panel)?;
+    let c = match limits.mean {
+        MeanConstraint::MeanSpeed => 1.0,
+        MeanConstraint::RunningTime => m.mean_inverse(),
+    };
+    Ok((c, m.scaled(c)))
+}
+
+/// The largest half-width h in [0, h0] with `fits(h)`: h0 itself if it
+/// fits, else 60 bisection steps (the constraints tighten monotonically
+/// with h), returning the last fitting end (0 if none).
+fn largest_half_width(fits: impl Fn(f64) -> Result<bool>, h0: f64) -> Result<f64> {
+    if fits(h0)? {
+        return Ok(h0);
+    }
+    let (mut a, mut b) = (0.0, h0);
+    for _ in 0..60 {
+        let mid = 0.5 * (a + b);
+        if mid > 0.0 && fits(mid)? {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    Ok(a)
 }
 
 #[cfg(test)]

@@ -213,57 +213,21 @@ pub fn optimal_track_policy(
     let tau = std::f64::consts::TAU;
     let (wlo, whi) = (tau * band.fmin_hz, tau * band.fmax_hz);
     let grid = log_grid_with_seeds(wlo, whi, step.exp_m1(), &[]);
-    let mut rows: Vec<Vec<f64>> = log_grid_with_seeds(wlo, whi, 0.05, &[])
-        .iter()
-        .map(|&w| cols.row(&tf, w))
-        .collect::<Result<_>>()?;
-    let scale = row_scale(&rows)?;
     let spread = limits.max_std.map(|s| (second.as_slice(), s * s));
-    let mut iterations = 0;
-    let (t, q, realised, top, points) = loop {
-        iterations += 1;
-        let (t, q) = solve_lp(&rows, scale, &mean_coef, spread)?;
-        let realised = cols.realised(&q)?;
-        let (maxima, points) = verify(&tf, &realised, &grid, t - 0.02 * t.abs());
-        let top = *maxima.first().ok_or_else(|| Error::Accuracy {
-            reason: "the verification found no maximum".to_string(),
-        })?;
-        let threshold = t + settings.tolerance * t.abs();
-        let cuts: Vec<Vec<f64>> = maxima
-            .iter()
-            .filter(|m| m.value > threshold)
-            .take(40)
-            .map(|m| cols.row(&tf, m.omega))
-            .collect::<Result<_>>()?;
-        let gap = (top.value - t) / t.abs();
-        if cuts.is_empty() || gap <= settings.tolerance {
-            break (t, q, realised, top, points);
-        }
-        rows.extend(cuts);
-        if iterations >= settings.max_iterations {
-            return Err(Error::Accuracy {
-                reason: format!(
-                    "the cutting-plane loop did not converge in {iterations} LP solves: verified peak {} vs LP bound {t} (relative gap {gap:.3e} > tolerance {})",
-                    top.value, settings.tolerance
-                ),
-            });
-        }
-    };
+    let CuttingPlanes {
+        t,
+        q,
+        realised,
+        top,
+        points,
+        iterations,
+        lp_rows,
+    } = cutting_planes(&tf, &cols, (wlo, whi), &grid, &mean_coef, spread, settings)?;
     let v = tf.mean_speed();
     let baseline = growth_rate_on(&tf, v, &SpeedDistribution::Constant, band, step)?;
     let comparisons = compare(&tf, limits, band, top.value)?;
-    let (speed_ratio, probability): (Vec<f64>, Vec<f64>) = cols
-        .atoms
-        .iter()
-        .zip(&q)
-        .filter(|&(_, &p)| p > 0.0)
-        .map(|(&x, &p)| (x, p))
-        .unzip();
-    let edge = if top.omega <= grid[0] {
-        Some("fmin")
-    } else {
-        (top.omega >= grid[grid.len() - 1]).then_some("fmax")
-    };
+    let (speed_ratio, probability) = support(&cols.atoms, &q);
+    let edge = peak_edge(top.omega, &grid);
     let f = top.omega / tau;
     let range = central_range(&realised.ratios, &realised.weights);
     let limit = linear_limit_on_track_over(&tf, d.contact.load, range, top.omega, step);
@@ -281,7 +245,7 @@ pub fn optimal_track_policy(
         baseline_growth_rate: baseline.growth_rate,
         grind_interval_factor: grind_interval_factor(baseline.log_gain_peak, top.value).factor,
         iterations,
-        lp_rows: rows.len(),
+        lp_rows,
         atoms: cols.atoms.len(),
         verified_grid_points: points,
         relative_step: step.exp_m1(),
@@ -297,6 +261,99 @@ pub fn optimal_track_policy(
         linear_limit: LinearLimitKeys::of(limit),
         model: TrackModelReport::of(d, &tf, tab.as_ref(), band),
     })
+}
+
+/// The outcome of the cutting-plane loop: the LP's bound t (ln g) and its
+/// atom probabilities q, the realised (smeared) policy, its verified top
+/// local maximum and the grid points evaluated, the LP solves and rows.
+struct CuttingPlanes {
+    t: f64,
+    q: Vec<f64>,
+    realised: SpeedMixture,
+    top: super::LocalMax,
+    points: usize,
+    iterations: usize,
+    lp_rows: usize,
+}
+
+/// The minimax LP by cutting planes (module documentation): first rows on
+/// a 5 % grid of [wlo, whi] (rad/s), each LP's policy verified on `grid`,
+/// cuts at up to 40 verified maxima above the bound t (1 + tolerance);
+/// done when none is left or the relative gap (peak - t) / |t| is within
+/// `settings.tolerance`; an `Error::Accuracy` after `max_iterations` solves.
+fn cutting_planes(
+    tf: &ReceptanceTransfer,
+    cols: &Columns,
+    (wlo, whi): (f64, f64),
+    grid: &[f64],
+    mean_coef: &[f64],
+    spread: Option<(&[f64], f64)>,
+    settings: &OptimizeSettings,
+) -> Result<CuttingPlanes> {
+    let mut rows: Vec<Vec<f64>> = log_grid_with_seeds(wlo, whi, 0.05, &[])
+        .iter()
+        .map(|&w| cols.row(tf, w))
+        .collect::<Result<_>>()?;
+    let scale = row_scale(&rows)?;
+    let mut iterations = 0;
+    loop {
+        iterations += 1;
+        let (t, q) = solve_lp(&rows, scale, mean_coef, spread)?;
+        let realised = cols.realised(&q)?;
+        let (maxima, points) = verify(tf, &realised, grid, t - 0.02 * t.abs());
+        let top = *maxima.first().ok_or_else(|| Error::Accuracy {
+            reason: "the verification found no maximum".to_string(),
+        })?;
+        let threshold = t + settings.tolerance * t.abs();
+        let cuts: Vec<Vec<f64>> = maxima
+            .iter()
+            .filter(|m| m.value > threshold)
+            .take(40)
+            .map(|m| cols.row(tf, m.omega))
+            .collect::<Result<_>>()?;
+        let gap = (top.value - t) / t.abs();
+        if cuts.is_empty() || gap <= settings.tolerance {
+            let lp_rows = rows.len();
+            return Ok(CuttingPlanes {
+                t,
+                q,
+                realised,
+                top,
+                points,
+                iterations,
+                lp_rows,
+            });
+        }
+        rows.extend(cuts);
+        if iterations >= settings.max_iterations {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "the cutting-plane loop did not converge in {iterations} LP solves: verified peak {} vs LP bound {t} (relative gap {gap:.3e} > tolerance {})",
+                    top.value, settings.tolerance
+                ),
+            });
+        }
+    }
+}
+
+/// The atoms x_j (speed ratio) with q_j > 0 and their probabilities q_j.
+fn support(atoms: &[f64], q: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    atoms
+        .iter()
+        .zip(q)
+        .filter(|&(_, &p)| p > 0.0)
+        .map(|(&x, &p)| (x, p))
+        .unzip()
+}
+
+/// `fmin` or `fmax` when the peak omega (rad/s) lies at the first or last
+/// point of the verification grid, else none.
+fn peak_edge(omega: f64, grid: &[f64]) -> Option<&'static str> {
+    if omega <= grid[0] {
+        Some("fmin")
+    } else {
+        (omega >= grid[grid.len() - 1]).then_some("fmax")
+    }
 }
 
 #[cfg(test)]
