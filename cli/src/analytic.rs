@@ -42,6 +42,8 @@ pub enum PrecisionChoice {
 }
 
 /// Arguments of `corrugation analytic`.
+// The field docs are the --help text, verbatim (clap): not Markdown.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, ClapArgs)]
 #[command(group(clap::ArgGroup::new("positions").required(true).args(["x", "length"])))]
 pub struct Args {
@@ -116,7 +118,8 @@ pub enum AnalyticFormat {
     Csv,
 }
 
-/// Reads a speed-ratio file ([`parse_speed_ratios`]); a refused line is
+/// Reads a speed-ratio file
+/// ([`corrugation::formats::parse_speed_ratios`]); a refused line is
 /// reported as `path:line: reason`.
 fn read_speed_ratios(path: &Path) -> Result<Vec<f64>> {
     let mut plausibility = super::common::plausibility();

@@ -159,6 +159,8 @@ pub struct SourceArgs {
 }
 
 /// Arguments of `corrugation growth`.
+// The field docs are the --help text, verbatim (clap): not Markdown.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, ClapArgs)]
 pub struct Args {
     #[command(flatten)]
@@ -217,6 +219,8 @@ pub struct Args {
 }
 
 /// Arguments of `corrugation sweep`.
+// The field docs are the --help text, verbatim (clap): not Markdown.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, ClapArgs)]
 pub struct SweepArgs {
     #[command(flatten)]
@@ -482,7 +486,8 @@ fn run_track(args: &Args, path: &Path) -> Result<()> {
 
 /// `growth --model FITTED --fmin/--fmax`: the fitted `model` searched on
 /// the mean-speed band [fmin, fmax] (each defaulting to the end of the
-/// band the fit allows under `dist`, [`search_band`]), which must lie
+/// band the fit allows under `dist`,
+/// [`corrugation::growth::fitted::search_band`]), which must lie
 /// inside that band: the model with its fit band narrowed to
 /// [fmin x_lo, fmax x_hi] (x_lo, x_hi the speed ratios of the
 /// quadrature), inside the band it was fitted on, so its search band is

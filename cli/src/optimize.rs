@@ -65,6 +65,8 @@ pub(crate) fn describe(e: &WorkEstimate) -> String {
 }
 
 /// Arguments of `corrugation optimize`.
+// The field docs are the --help text, verbatim (clap): not Markdown.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, ClapArgs)]
 pub struct Args {
     /// Modal model TOML.

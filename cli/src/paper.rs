@@ -15,6 +15,8 @@ use super::output::{self, Interrupted, Lock, Outputs, parse_seed};
 use super::plot::Chart;
 
 /// Arguments of `corrugation paper`.
+// The field docs are the --help text, verbatim (clap): not Markdown.
+#[allow(rustdoc::invalid_html_tags)]
 #[derive(Debug, ClapArgs)]
 pub struct Args {
     /// Output folder for the figures (<stem>.png, .svg, .csv per figure)

@@ -96,6 +96,8 @@ pub enum DistKind {
 /// `--passes N` with `--speed-ratio A`, `--dist D --std S | --width95 W`, or
 /// neither (every pass at the mean speed). Flags that would be ignored by
 /// the chosen form are refused.
+// The field docs are the --help text, verbatim (clap): not Markdown.
+#[allow(rustdoc::invalid_html_tags)]
 #[derive(Debug, ClapArgs)]
 pub struct Args {
     /// Modal model TOML (its wear_gain is the real per-pass K_b).
@@ -1188,7 +1190,7 @@ fn profile_texts(
     Ok((text, scaled, spectrum))
 }
 
-/// The band peaks' CSV (--peak-out, default <out stem>.peak.csv).
+/// The band peaks' CSV (--peak-out, default `<out stem>.peak.csv`).
 fn peaks_csv(peaks: &[BandPeak]) -> String {
     let mut s = String::from("pass,frequency_hz,wavelength_m,ln_amplitude,amplitude\n");
     for r in peaks {
@@ -1243,12 +1245,12 @@ struct Slots {
     peaks: Option<Slot>,
     /// (pass, slot) of every snapshot.
     snapshots: Vec<(usize, Slot)>,
-    /// The checkpoint (--checkpoint, or <out>.checkpoint for Ctrl-C): never
+    /// The checkpoint (--checkpoint, or `<out>.checkpoint` for Ctrl-C): never
     /// set, only declared and locked; saved by the run itself.
     checkpoint: PathBuf,
 }
 
-/// The checkpoint Ctrl-C saves when no --checkpoint is given: <out>.checkpoint.
+/// The checkpoint Ctrl-C saves when no --checkpoint is given: `<out>.checkpoint`.
 fn default_checkpoint(out: &Path) -> PathBuf {
     let mut name = out
         .file_name()
@@ -1313,7 +1315,7 @@ fn declare(args: &Args, outputs: &mut Outputs) -> Result<Slots> {
     })
 }
 
-/// Declares the snapshot files <out stem>.pass<k>.csv.
+/// Declares the snapshot files `<out stem>.pass<k>.csv`.
 fn declare_snapshots(args: &Args, outputs: &mut Outputs, slots: &mut Slots) -> Result<()> {
     let mut passes = args.snapshots.clone();
     passes.sort_unstable();
