@@ -10,17 +10,20 @@ use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::report::{
-    GrowthReport, GrowthRequest, SweepReport, growth_report, sweep_report,
+    GrowthReport, GrowthRequest, SweepReport, family_name, report_growth, report_sweep,
+    sweep_values,
 };
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
 };
-use corrugation::growth::track_report::{track_growth_report, track_sweep_report};
+use corrugation::growth::source::{ModalPass, PassModel, Source, TrackPass};
+use corrugation::growth::sweep::sweep_distributions;
+use corrugation::physical::track::TrackDerivation;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 
 use super::budget::BudgetArgs;
 use super::common::{FITTED_FLAGS, fmt_f64, load_any_model, read_text, to_json, with_flags};
-use super::output::{Outputs, parse_count};
+use super::output::{Outputs, Slot, parse_count};
 use super::response::{TableFormat, deliver};
 use super::track_growth::{self, FilterArg};
 
@@ -205,9 +208,8 @@ pub struct Args {
     /// agree with the header column's unit when it names one.
     #[arg(long, value_parser = speed_unit_parser())]
     pub speed_unit: Option<SpeedUnit>,
-    /// Output format. With --physical FILE with a [track] table: json only
-    /// (csv is offered for modal and fitted models and lumped physical
-    /// files).
+    /// Output format (every source: modal, fitted, a physical file with
+    /// [rail] layers or a [track]).
     #[arg(long, value_enum, default_value_t = TableFormat::Json)]
     pub format: TableFormat,
     /// Write to this file (atomically) instead of stdout.
@@ -243,9 +245,8 @@ pub struct SweepArgs {
     /// Use the paper's independent-mode form, eq (11)/(13).
     #[arg(long)]
     pub independent_modes: bool,
-    /// Output format. With --physical FILE with a [track] table: json only
-    /// (csv is offered for modal and fitted models and lumped physical
-    /// files).
+    /// Output format (every source: modal, fitted, a physical file with
+    /// [rail] layers or a [track]).
     #[arg(long, value_enum, default_value_t = TableFormat::Json)]
     pub format: TableFormat,
     /// Write to this file (atomically) instead of stdout.
@@ -407,27 +408,30 @@ fn choose(args: &Args, model_mean_speed: f64) -> Result<ChosenDistribution> {
     Ok(chosen)
 }
 
-/// The modal model of `--model`, or of a `--physical` file with `[rail]`
-/// layers; `None` for a file with a `[track]` (and then the path). Refuses
-/// the track-only flags without a track.
-fn modal_source(
-    model: &Option<PathBuf>,
-    physical: &Option<PathBuf>,
-    track_flags: bool,
-) -> Result<(PathBuf, Option<ModalModel>)> {
-    match (model, physical) {
+/// The source of `--model` or `--physical`, parsed once
+/// ([`corrugation::growth::source::Source`]): a modal or fitted model, a
+/// physical file's derived modal model ([rail] layers), or its track
+/// ([track], the filter overridden by `--contact-filter`). Refuses the
+/// track-only flags without a track (`--fmin`/`--fmax` also apply to a
+/// fitted model where `fitted_band` allows them).
+fn load_source(src: &SourceArgs, fitted_band: bool) -> Result<(PathBuf, Source)> {
+    let band_flags = src.fmin.is_some() || src.fmax.is_some();
+    let track_flags = src.contact_filter.is_some() || band_flags;
+    match (&src.model, &src.physical) {
         (Some(m), None) => {
-            if track_flags {
+            let model = load_any_model(m)?;
+            if src.contact_filter.is_some() || (band_flags && !(fitted_band && model.is_fitted())) {
                 bail!(
                     "--contact-filter, --fmin and --fmax apply to --physical FILE with a [track] table, not to --model (a modal model has no contact filter; its search is seeded by its modes, a fitted model's by its band; `growth --model FITTED` takes --fmin and --fmax inside its band)"
                 );
             }
-            Ok((m.clone(), Some(load_any_model(m)?)))
+            Ok((m.clone(), Source::Model(model)))
         }
         (None, Some(p)) => {
             let text = read_text(p)?;
             if corrugation::physical::track::has_track(&text) {
-                return Ok((p.clone(), None));
+                let d = track_growth::load(p, src.contact_filter)?;
+                return Ok((p.clone(), Source::Track(Box::new(d))));
             }
             if track_flags {
                 bail!(
@@ -436,31 +440,78 @@ fn modal_source(
                 );
             }
             let d = super::common::derive_physical(p, &text)?;
-            Ok((p.clone(), Some(d.model)))
+            Ok((p.clone(), Source::Model(d.model)))
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),
     }
 }
 
-/// `growth --physical FILE` with a `[track]`: every distribution of a
-/// modal model; `--dist empirical` replaces the file's mean speed by the
-/// log's mean (as for a modal model).
-fn run_track(args: &Args, path: &Path) -> Result<()> {
-    if args.damping_scale != 1.0 || args.independent_modes {
+/// The outputs of `growth` or `sweep`: the source and a speeds log as
+/// inputs, `--out` the one output.
+fn outputs_of(
+    src: &SourceArgs,
+    path: &Path,
+    log: Option<&Path>,
+    out: Option<&Path>,
+) -> Result<(Outputs, Option<Slot>)> {
+    let mut outputs = Outputs::new();
+    let flag = if src.model.is_some() {
+        "--model"
+    } else {
+        "--physical"
+    };
+    outputs.input(flag, path);
+    if let Some(log) = log {
+        outputs.input("--speeds-log", log);
+    }
+    let slot = outputs.optional("--out", out)?;
+    Ok((outputs, slot))
+}
+
+/// The refusal of the modal options on a track.
+fn refuse_modal_options(damping_scale: f64, independent_modes: bool) -> Result<()> {
+    if damping_scale != 1.0 || independent_modes {
         bail!(
             "--damping-scale and --independent-modes apply to modal models; a track's damping is its loss factors (edit them in the [track] table)"
         );
     }
-    if args.format != TableFormat::Json {
-        bail!("--format csv with a [track]: only --format json is offered");
+    Ok(())
+}
+
+/// `growth` on a modal or fitted model: damping scaled, the mean speed of
+/// an observed log, a fitted model's band narrowed to `--fmin/--fmax`.
+fn modal_growth(args: &Args, path: &Path, base: &ModalModel) -> Result<GrowthReport> {
+    let mut model = scaled_model(base, args.damping_scale, args.independent_modes, path)?;
+    let chosen = choose(args, model.mean_speed)?;
+    let request = chosen.apply(
+        args.dist.dist_name(),
+        &mut model,
+        args.damping_scale,
+        args.independent_modes,
+    );
+    let band_flags = args.source.fmin.is_some() || args.source.fmax.is_some();
+    if !band_flags {
+        return Ok(report_growth(
+            &ModalPass::new(&model, &request)?,
+            &chosen.dist,
+            &request,
+        )?);
     }
-    let mut outputs = Outputs::new();
-    outputs.input("--physical", path);
-    if let Some(log) = &args.speeds_log {
-        outputs.input("--speeds-log", log);
+    let narrowed = narrowed_fitted(&model, &chosen.dist, args.source.fmin, args.source.fmax)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let mut pass = ModalPass::new(&narrowed, &request)?;
+    // The report names the band the model was fitted on.
+    if let Some(band) = model.fit_band_hz() {
+        pass = pass.reporting_fit_band(band);
     }
-    let slot = outputs.optional("--out", args.out.as_deref())?;
-    let mut d = track_growth::load(path, args.source.contact_filter)?;
+    Ok(report_growth(&pass, &chosen.dist, &request)?)
+}
+
+/// `growth` on a track: every distribution of a modal model; `--dist
+/// empirical` replaces the file's mean speed by the log's mean (as for a
+/// modal model).
+fn track_growth(args: &Args, path: &Path, mut d: TrackDerivation) -> Result<GrowthReport> {
+    refuse_modal_options(args.damping_scale, args.independent_modes)?;
     let file_speed = d.transfer.mean_speed();
     let chosen = choose(args, file_speed)?;
     let support = track_growth::support_of(std::slice::from_ref(&chosen.dist));
@@ -475,9 +526,9 @@ fn run_track(args: &Args, path: &Path) -> Result<()> {
         request.model_mean_speed = Some(file_speed);
         request.speeds_count = chosen.speeds_count;
     }
-    let doc = track_growth_report(&d, &chosen.dist, &request, &band)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    deliver(outputs, slot, to_json(&doc)?)
+    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
+    let pass = TrackPass::new(&d, &band, &chosen.dist, &request).map_err(named)?;
+    report_growth(&pass, &chosen.dist, &request).map_err(named)
 }
 
 /// `growth --model FITTED --fmin/--fmax`: the fitted `model` searched on
@@ -525,52 +576,19 @@ fn narrowed_fitted(
     Ok(narrowed)
 }
 
-/// Runs `corrugation growth`.
+/// Runs `corrugation growth`: the source parsed once, its pass analysed by
+/// the one growth document ([`report_growth`]).
 pub fn run(args: Args) -> Result<()> {
-    let band_flags = args.source.fmin.is_some() || args.source.fmax.is_some();
-    // A fitted model takes --fmin/--fmax (inside its band); a modal one not.
-    let fitted_band = band_flags
-        && match &args.source.model {
-            Some(m) => load_any_model(m)?.is_fitted(),
-            None => false,
-        };
-    let track_flags = args.source.contact_filter.is_some() || (band_flags && !fitted_band);
-    let (path, base) = modal_source(&args.source.model, &args.source.physical, track_flags)?;
-    let Some(base) = base else {
-        return run_track(&args, &path);
-    };
-    let mut outputs = Outputs::new();
-    outputs.input(
-        if args.source.model.is_some() {
-            "--model"
-        } else {
-            "--physical"
-        },
+    let (path, source) = load_source(&args.source, true)?;
+    let (outputs, slot) = outputs_of(
+        &args.source,
         &path,
-    );
-    if let Some(log) = &args.speeds_log {
-        outputs.input("--speeds-log", log);
-    }
-    let slot = outputs.optional("--out", args.out.as_deref())?;
-    let mut model = scaled_model(&base, args.damping_scale, args.independent_modes, &path)?;
-    let chosen = choose(&args, model.mean_speed)?;
-    let request = chosen.apply(
-        args.dist.dist_name(),
-        &mut model,
-        args.damping_scale,
-        args.independent_modes,
-    );
-    let out = if fitted_band {
-        let narrowed = narrowed_fitted(&model, &chosen.dist, args.source.fmin, args.source.fmax)
-            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-        let mut out = growth_report(&narrowed, &chosen.dist, &request)?;
-        // The report names the band the model was fitted on.
-        if let (Some(m), Some(band)) = (out.model.as_mut(), model.fit_band_hz()) {
-            m.fit_band_hz = band;
-        }
-        out
-    } else {
-        growth_report(&model, &chosen.dist, &request)?
+        args.speeds_log.as_deref(),
+        args.out.as_deref(),
+    )?;
+    let out = match source {
+        Source::Model(base) => modal_growth(&args, &path, &base)?,
+        Source::Track(d) => track_growth(&args, &path, *d)?,
     };
     let text = match args.format {
         TableFormat::Csv => growth_csv(&out),
@@ -648,94 +666,92 @@ fn check_sweep_ends(args: &SweepArgs, measure: SpreadMeasure, max: f64, flag: &s
     Ok(())
 }
 
-/// `sweep --physical FILE` with a `[track]`.
-fn run_sweep_track(args: &SweepArgs, path: &Path, measure: SpreadMeasure, max: f64) -> Result<()> {
-    if args.damping_scale != 1.0 || args.independent_modes {
-        bail!(
-            "--damping-scale and --independent-modes apply to modal models; a track's damping is its loss factors (edit them in the [track] table)"
-        );
+/// The pass of `sweep` on `source` (damping scaled for a modal model,
+/// the table of a track for the widest point) and the budget's estimate
+/// of its work (bytes, seconds), for `values` of `measure`.
+fn sweep_pass<'a>(
+    args: &SweepArgs,
+    path: &Path,
+    source: &'a Source,
+    scaled: &'a mut Option<ModalModel>,
+    values: &[f64],
+    measure: SpreadMeasure,
+) -> Result<(Box<dyn PassModel + 'a>, (f64, f64))> {
+    let request = GrowthRequest {
+        damping_scale: args.damping_scale,
+        independent_modes: args.independent_modes,
+        ..GrowthRequest::named(family_name(args.dist.family()))
+    };
+    match source {
+        Source::Model(base) => {
+            let model = scaled.insert(scaled_model(
+                base,
+                args.damping_scale,
+                args.independent_modes,
+                path,
+            )?);
+            let estimate = modal_sweep_estimate(model, args.points);
+            Ok((Box::new(ModalPass::new(model, &request)?), estimate))
+        }
+        Source::Track(d) => {
+            refuse_modal_options(args.damping_scale, args.independent_modes)?;
+            let dists = sweep_distributions(args.dist.family(), measure, values)
+                .map_err(|e| anyhow!("--{e}"))?;
+            let support = track_growth::support_of(&dists);
+            let band = track_growth::band_for(d, args.source.fmin, args.source.fmax, support)?;
+            let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
+            let pass = TrackPass::new(d, &band, &widest, &request)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            let estimate = super::budget::track_sweep_estimate(args.points);
+            Ok((Box::new(pass), estimate))
+        }
     }
-    if args.format != TableFormat::Json {
-        bail!("--format csv with a [track]: only --format json is offered");
-    }
-    let mut outputs = Outputs::new();
-    outputs.input("--physical", path);
-    let slot = outputs.optional("--out", args.out.as_deref())?;
-    let d = track_growth::load(path, args.source.contact_filter)?;
-    let mut dists = vec![SpeedDistribution::Constant];
-    for k in 1..args.points {
-        let v = max * k as f64 / (args.points - 1) as f64;
-        let spread = match measure {
-            SpreadMeasure::Std => Spread::Std(v),
-            SpreadMeasure::Variance => Spread::Std(v.sqrt()),
-            SpreadMeasure::Width95 => Spread::Width95(v),
-        };
-        dists.push(
-            SpeedDistribution::symmetric(args.dist.family(), spread)
-                .map_err(|e| anyhow!("--{e}"))?,
-        );
-    }
-    let support = track_growth::support_of(&dists);
-    let band = track_growth::band_for(&d, args.source.fmin, args.source.fmax, support)?;
-    let (bytes, seconds) = super::budget::track_sweep_estimate(args.points);
-    args.budget.check(
-        &format!("the sweep of {} points on the track", args.points),
-        bytes,
-        seconds,
-    )?;
-    let doc =
-        track_sweep_report(&d, &dists, &band).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    deliver(outputs, slot, to_json(&doc)?)
 }
 
-/// Runs `corrugation sweep`.
+/// Memory and time of a sweep of `points` on a modal or fitted `model`.
+fn modal_sweep_estimate(model: &ModalModel, points: usize) -> (f64, f64) {
+    if model.is_fitted() {
+        return super::budget::fitted_sweep_estimate(points, model.fit_sections.len());
+    }
+    let n = points as f64;
+    let threads = rayon::current_num_threads().max(1) as f64;
+    (
+        SWEEP_BYTES_PER_POINT * n,
+        n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
+    )
+}
+
+/// Runs `corrugation sweep`: the source parsed once, its pass analysed by
+/// the one sweep document ([`report_sweep`]).
 pub fn run_sweep(args: SweepArgs) -> Result<()> {
     let (measure, max, flag) = sweep_range(&args)?;
-    let track_flags = args.source.contact_filter.is_some()
-        || args.source.fmin.is_some()
-        || args.source.fmax.is_some();
-    let (path, base) = modal_source(&args.source.model, &args.source.physical, track_flags)?;
-    let Some(base) = base else {
+    let (path, source) = load_source(&args.source, false)?;
+    let (outputs, slot) = outputs_of(&args.source, &path, None, args.out.as_deref())?;
+    let track = matches!(source, Source::Track(_));
+    if track {
         check_sweep_ends(&args, measure, max, flag)?;
-        return run_sweep_track(&args, &path, measure, max);
-    };
-    let mut outputs = Outputs::new();
-    outputs.input(
-        if args.source.model.is_some() {
-            "--model"
-        } else {
-            "--physical"
-        },
-        &path,
-    );
-    let slot = outputs.optional("--out", args.out.as_deref())?;
-    let model = scaled_model(&base, args.damping_scale, args.independent_modes, &path)?;
-    let n = args.points as f64;
-    let threads = rayon::current_num_threads().max(1) as f64;
-    let (bytes, seconds) = if model.is_fitted() {
-        super::budget::fitted_sweep_estimate(args.points, model.fit_sections.len())
+    }
+    let values = sweep_values(args.dist.family(), max, args.points)
+        .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
+    let mut scaled = None;
+    let (pass, (bytes, seconds)) =
+        sweep_pass(&args, &path, &source, &mut scaled, &values, measure)?;
+    let what = if track {
+        format!("the sweep of {} points on the track", args.points)
     } else {
-        (
-            SWEEP_BYTES_PER_POINT * n,
-            n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
-        )
+        format!("the sweep of {} points", args.points)
     };
-    args.budget.check(
-        &format!("the sweep of {} points", args.points),
-        bytes,
-        seconds,
-    )?;
-    check_sweep_ends(&args, measure, max, flag)?;
-    let s = sweep_report(
-        &model,
-        args.dist.family(),
-        measure,
-        max,
-        args.points,
-        args.damping_scale,
-        args.independent_modes,
-    )
-    .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
+    args.budget.check(&what, bytes, seconds)?;
+    if !track {
+        check_sweep_ends(&args, measure, max, flag)?;
+    }
+    let s = report_sweep(pass.as_ref(), args.dist.family(), measure, &values).map_err(|e| {
+        if track {
+            anyhow!("{}: {e}", path.display())
+        } else {
+            anyhow!("{flag} = {max:?}: {e}")
+        }
+    })?;
     let text = match args.format {
         TableFormat::Csv => sweep_csv(&s),
         TableFormat::Json => to_json(&s)?,

@@ -13,15 +13,17 @@ use std::path::{Path, PathBuf};
 
 use corrugation::fit::{FitOptions, fit_pass_dynamics};
 use corrugation::growth::receptance::Band;
-use corrugation::growth::report::GrowthRequest;
+use corrugation::growth::report::{GrowthRequest, family_name, report_sweep, sweep_values};
 use corrugation::growth::request::DistName;
-use corrugation::growth::track_report::{track_growth_report, track_sweep_report};
+use corrugation::growth::source::TrackPass;
+use corrugation::growth::sweep::sweep_distributions;
+use corrugation::growth::track_report::track_growth_report;
 use corrugation::optimize::track::optimal_track_policy;
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
 use corrugation::physical::track::{TrackDerivation, derive_track_with, has_track, named_files};
 use corrugation::plausible::Plausibility;
-use corrugation::speed::{Family, SpeedDistribution, Spread};
+use corrugation::speed::{Family, SpeedDistribution};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -318,18 +320,15 @@ pub fn sweep_dict(
     let (measure, max, _) = sweep_range(family, std_max, variance_max, width95_max, points)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
     let band = band(fmin, fmax)?;
-    let mut dists = vec![SpeedDistribution::Constant];
-    for k in 1..points {
-        let v = max * k as f64 / (points - 1) as f64;
-        let spread = match measure {
-            corrugation::growth::SpreadMeasure::Std => Spread::Std(v),
-            corrugation::growth::SpreadMeasure::Variance => Spread::Std(v.sqrt()),
-            corrugation::growth::SpreadMeasure::Width95 => Spread::Width95(v),
-        };
-        dists.push(SpeedDistribution::symmetric(family, spread).map_err(py_err)?);
-    }
-    let report =
-        interruptible(py, None, move || track_sweep_report(&d, &dists, &band))?.map_err(py_err)?;
+    let values = sweep_values(family, max, points).map_err(py_err)?;
+    let dists = sweep_distributions(family, measure, &values).map_err(py_err)?;
+    let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
+    let report = interruptible(py, None, move || {
+        let request = GrowthRequest::named(family_name(family));
+        let pass = TrackPass::new(&d, &band, &widest, &request)?;
+        report_sweep(&pass, family, measure, &values)
+    })?
+    .map_err(py_err)?;
     Ok(report_to_py(py, &report)?.unbind())
 }
 

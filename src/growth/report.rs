@@ -10,11 +10,10 @@
 
 use serde::Serialize;
 
-use super::fitted::{FittedModelReport, require_exact, search_band};
-use super::limit::{LinearLimitKeys, SweepLimitKeys, linear_limit_amplitude};
-use super::{
-    GrowthOptions, ModeCoupling, SpreadMeasure, Sweep, grind_interval_factor, growth_rate, sweep,
-};
+use super::limit::{LinearLimitKeys, SweepLimitKeys};
+use super::source::{ModalPass, ModelReport, PassModel};
+use super::sweep::sweep_on;
+use super::{GrowthOptions, ModeCoupling, SpreadMeasure, Sweep, grind_interval_factor};
 use crate::error::{Error, Result};
 use crate::modal::ModalModel;
 use crate::speed::{Family, SpeedDistribution, Spread};
@@ -122,10 +121,10 @@ pub struct GrowthReport {
     pub width95: f64,
     /// Mean speed of the model used, m/s.
     pub mean_speed: f64,
-    /// A fitted model's form and the searched band (absent for the mode
-    /// form).
+    /// What the analysis used: a fitted model's form and the searched band,
+    /// or a track's summary (absent for the mode form).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub model: Option<FittedModelReport>,
+    pub model: Option<ModelReport>,
     /// The model's own mean speed, where an observed log replaced it, m/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub model_mean_speed: Option<f64>,
@@ -145,6 +144,17 @@ pub struct GrowthReport {
     /// Where the linear model ends at the peak ([`linear_limit_amplitude`]).
     #[serde(flatten)]
     pub linear_limit: LinearLimitKeys,
+    /// Points of the search grid (a band search: fitted model, track).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub search_points: Option<usize>,
+    /// On a band search (a track), `fmin`/`fmax` where the largest value
+    /// lies at that end of the band, null inside: the alias, for one
+    /// release, of the track document's key before `peak_at_search_edge`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_at_edge: Option<Option<&'static str>>,
+    /// As `peak_at_edge`, at constant speed (alias, for one release).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline_peak_at_edge: Option<Option<&'static str>>,
 }
 
 /// G_r of `model` under `dist` and at constant speed, and the
@@ -173,17 +183,55 @@ pub fn growth_report(
     dist: &SpeedDistribution,
     request: &GrowthRequest,
 ) -> Result<GrowthReport> {
-    require_exact(model, request.damping_scale, request.independent_modes)?;
-    let band = search_band(model, dist)?;
-    let opts = options_for(request.independent_modes);
-    let result = growth_rate(model, dist, &opts)?;
-    let baseline = growth_rate(model, &SpeedDistribution::Constant, &opts)?;
+    report_growth(&ModalPass::new(model, request)?, dist, request)
+}
+
+/// The document of `growth` on any dynamics of a pass ([`PassModel`]: a
+/// modal or fitted model, a track): G_r under `dist` and at constant speed,
+/// the grind-interval factor between them (refused where a sign or bound
+/// would be decided inside the error estimate) and the linear limit at the
+/// peak. `request` names the distribution, echoes the damping options and,
+/// for an observed log, the model's own mean speed and the count.
+///
+/// # Example
+///
+/// The example track (60E1, discrete, midspan, filter on) under a 5 %
+/// normal spread: G_r = 8.871e-8 at 281.7 Hz, 1.76 times the
+/// constant-speed grind interval, and the contact force touches zero above
+/// a few um.
+/// ```
+/// use corrugation::growth::receptance::Band;
+/// use corrugation::growth::report::{GrowthRequest, report_growth};
+/// use corrugation::growth::source::TrackPass;
+/// use corrugation::physical::track::derive_track;
+/// use corrugation::speed::SpeedDistribution;
+/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let dist = SpeedDistribution::Normal { std: 0.05 };
+/// let request = GrowthRequest::named("normal");
+/// let pass = TrackPass::new(&d, &Band::default(), &dist, &request)?;
+/// let r = report_growth(&pass, &dist, &request)?;
+/// assert!((r.growth_rate / 8.8708e-8 - 1.0).abs() < 1e-4);
+/// assert!((r.peak_frequency_hz - 281.71).abs() < 0.01);
+/// assert!((r.grind_interval_factor.unwrap() - 1.7612).abs() < 1e-4);
+/// assert!(r.linear_limit.linear_limit_amplitude_m.unwrap() > 1e-7);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
+pub fn report_growth(
+    pass: &dyn PassModel,
+    dist: &SpeedDistribution,
+    request: &GrowthRequest,
+) -> Result<GrowthReport> {
+    pass.check(dist)?;
+    let result = pass.peak(dist)?;
+    let baseline = pass.constant_peak()?;
     let f = super::grind_interval_factor_within(
         baseline.log_gain_peak,
         baseline.error_estimate,
         result.log_gain_peak,
         result.error_estimate,
     );
+    let (damping_scale, independent_modes) = pass.modal_options();
+    let wear_acceleration = pass.wear_acceleration();
     Ok(GrowthReport {
         dist: request.dist_name.clone(),
         mean_speed_ratio: dist.mean(),
@@ -195,26 +243,25 @@ pub fn growth_report(
         log_gain_peak: result.log_gain_peak,
         error_estimate: result.error_estimate,
         peak_at_search_edge: result.peak_at_search_edge,
-        growth_rate_per_real_pass: (result.wear_acceleration > 1.0)
+        growth_rate_per_real_pass: (wear_acceleration > 1.0)
             .then_some(result.growth_rate_per_real_pass),
-        wear_acceleration: result.wear_acceleration,
-        std: result.std,
-        variance: result.variance,
-        width95: result.width95,
-        mean_speed: model.mean_speed,
-        model: band.and_then(|b| FittedModelReport::of(model, &b)),
+        wear_acceleration,
+        std: dist.std(),
+        variance: dist.variance(),
+        width95: dist.width95(),
+        mean_speed: pass.mean_speed(),
+        model: pass.model_report(dist)?,
         model_mean_speed: request.model_mean_speed,
         speeds_count: request.speeds_count,
-        damping_scale: request.damping_scale,
-        independent_modes: request.independent_modes,
+        damping_scale,
+        independent_modes,
         baseline_growth_rate: baseline.growth_rate,
         baseline_log_gain_peak: baseline.log_gain_peak,
         baseline_peak_frequency_hz: baseline.peak_frequency_hz,
-        linear_limit: LinearLimitKeys::of(linear_limit_amplitude(
-            model,
-            dist,
-            result.peak_angular_frequency,
-        )),
+        linear_limit: LinearLimitKeys::of(pass.linear_limit(dist, result.peak_angular_frequency)),
+        search_points: result.search_points,
+        peak_at_edge: result.band_edge,
+        baseline_peak_at_edge: baseline.band_edge,
     })
 }
 
@@ -277,10 +324,15 @@ pub struct SweepReport {
     /// Where the linear model ends at each point's peak.
     #[serde(flatten)]
     pub linear_limit: SweepLimitKeys,
-    /// A fitted model's form and the band searched at the widest point
-    /// (absent for the mode form).
+    /// What the analysis used: a fitted model's form and the band searched
+    /// at the widest point, or a track's summary (absent for the mode form).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub model: Option<FittedModelReport>,
+    pub model: Option<ModelReport>,
+    /// On a band search (a track), per point, `fmin`/`fmax` where the
+    /// largest value lies at that end of the band, null inside (the track
+    /// document's key, kept).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_at_edge: Option<Vec<Option<&'static str>>>,
 }
 
 /// The sweep of `points` spreads of `measure` from 0 to `max_spread` for
@@ -312,6 +364,21 @@ pub fn sweep_report(
     damping_scale: f64,
     independent_modes: bool,
 ) -> Result<SweepReport> {
+    let values = sweep_values(family, max_spread, points)?;
+    let request = GrowthRequest {
+        damping_scale,
+        independent_modes,
+        ..GrowthRequest::named(family_name(family))
+    };
+    let pass = ModalPass::new(model, &request)?;
+    model.validate()?;
+    report_sweep(&pass, family, measure, &values)
+}
+
+/// The spread values of a sweep from 0 to `max_spread` in `points` equal
+/// steps, refused for a family without a spread, a negative or non-finite
+/// end, or no point.
+pub fn sweep_values(family: Family, max_spread: f64, points: usize) -> Result<Vec<f64>> {
     if family == Family::Constant {
         return Err(Error::invalid(
             "dist",
@@ -319,22 +386,53 @@ pub fn sweep_report(
             "a sweep needs a family with a spread: normal, uniform or triangular",
         ));
     }
-    require_exact(model, damping_scale, independent_modes)?;
-    let opts = options_for(independent_modes);
-    let s = sweep(model, family, measure, max_spread, points, &opts)?;
+    super::sweep::spread_values(max_spread, points)
+}
+
+/// The document of `sweep` on any dynamics of a pass ([`PassModel`]): G_r
+/// at each spread value of `measure` for `family` ([`sweep_on`]), the
+/// grind-interval factor against constant speed, and the linear limit at
+/// each point's peak.
+///
+/// # Example
+///
+/// The example track at constant speed and under a 5 % normal spread: the
+/// factor is 1, then 1.761 (as [`report_growth`]).
+/// ```
+/// use corrugation::growth::SpreadMeasure;
+/// use corrugation::growth::receptance::Band;
+/// use corrugation::growth::report::{GrowthRequest, report_sweep};
+/// use corrugation::growth::source::TrackPass;
+/// use corrugation::physical::track::derive_track;
+/// use corrugation::speed::{Family, SpeedDistribution};
+/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let widest = SpeedDistribution::Normal { std: 0.05 };
+/// let pass = TrackPass::new(&d, &Band::default(), &widest, &GrowthRequest::named("normal"))?;
+/// let s = report_sweep(&pass, Family::Normal, SpreadMeasure::Std, &[0.0, 0.05])?;
+/// assert_eq!(s.grind_interval_factor[0], Some(1.0));
+/// assert!((s.grind_interval_factor[1].unwrap() - 1.7612).abs() < 1e-4);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
+pub fn report_sweep(
+    pass: &dyn PassModel,
+    family: Family,
+    measure: SpreadMeasure,
+    values: &[f64],
+) -> Result<SweepReport> {
+    let s = sweep_on(pass, family, measure, values)?;
     let widest = match s.std.last() {
-        Some(&std) if model.is_fitted() => {
-            let d = SpeedDistribution::symmetric(family, Spread::Std(std))?;
-            search_band(model, &d)?.and_then(|b| FittedModelReport::of(model, &b))
+        Some(&std) => {
+            pass.model_report(&SpeedDistribution::symmetric(family, Spread::Std(std))?)?
         }
-        _ => None,
+        None => None,
     };
     let reasons = s
         .log_gain_peak
         .iter()
         .map(|&lg| grind_interval_factor(s.baseline.log_gain_peak, lg).reason)
         .collect();
-    let linear_limit = sweep_limits(model, family, &s);
+    let linear_limit = sweep_limits(pass, family, &s);
+    let (damping_scale, independent_modes) = pass.modal_options();
     Ok(SweepReport {
         linear_limit,
         model: widest,
@@ -344,6 +442,7 @@ pub fn sweep_report(
         independent_modes,
         baseline_growth_rate: s.baseline.growth_rate,
         baseline_peak_frequency_hz: s.baseline.peak_frequency_hz,
+        peak_at_edge: s.band_edge.iter().copied().collect(),
         std: s.std,
         variance: s.variance,
         width95: s.width95,
@@ -359,7 +458,7 @@ pub fn sweep_report(
 
 /// The linear limit of each sweep point: its distribution (rebuilt from its
 /// standard deviation) at its own peak frequency.
-fn sweep_limits(model: &ModalModel, family: Family, s: &Sweep) -> SweepLimitKeys {
+fn sweep_limits(pass: &dyn PassModel, family: Family, s: &Sweep) -> SweepLimitKeys {
     let points = s
         .std
         .iter()
@@ -367,7 +466,7 @@ fn sweep_limits(model: &ModalModel, family: Family, s: &Sweep) -> SweepLimitKeys
         .map(|(&std, &f)| {
             LinearLimitKeys::of(
                 SpeedDistribution::symmetric(family, Spread::Std(std))
-                    .and_then(|d| linear_limit_amplitude(model, &d, std::f64::consts::TAU * f)),
+                    .and_then(|d| pass.linear_limit(&d, std::f64::consts::TAU * f)),
             )
         })
         .collect();

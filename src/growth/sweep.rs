@@ -8,7 +8,8 @@
 
 use rayon::prelude::*;
 
-use super::{GrowthOptions, GrowthResult, grind_interval_factor, growth_rate};
+use super::source::{ModalPass, PassModel, Peak};
+use super::{GrowthOptions, grind_interval_factor};
 use crate::error::{Error, Result, require_finite};
 use crate::modal::ModalModel;
 use crate::speed::{Family, SpeedDistribution, Spread};
@@ -52,8 +53,12 @@ pub struct Sweep {
     /// Grind-interval factor against constant speed (same model and
     /// damping); `None` where unbounded (G_r <= 0).
     pub grind_interval_factor: Vec<Option<f64>>,
+    /// On a band search, per point, the end of the band where the largest
+    /// value lies (`None` inside); `None` for a modal search
+    /// ([`Peak::band_edge`]).
+    pub band_edge: Vec<Option<Option<&'static str>>>,
     /// The constant-speed baseline.
-    pub baseline: GrowthResult,
+    pub baseline: Peak,
 }
 
 /// `points` values of `measure` evenly spaced from 0 to `max_spread`
@@ -89,6 +94,18 @@ pub fn sweep(
     points: usize,
     opts: &GrowthOptions,
 ) -> Result<Sweep> {
+    sweep_at(
+        model,
+        family,
+        measure,
+        &spread_values(max_spread, points)?,
+        opts,
+    )
+}
+
+/// `points` spread values from 0 to `max_spread` in equal steps, refused
+/// for a negative or non-finite end or no point.
+pub fn spread_values(max_spread: f64, points: usize) -> Result<Vec<f64>> {
     require_finite("max_spread", max_spread)?;
     if max_spread < 0.0 {
         return Err(Error::invalid("max_spread", max_spread, "must be >= 0"));
@@ -96,8 +113,7 @@ pub fn sweep(
     if points == 0 {
         return Err(Error::invalid("points", 0, "at least one point is needed"));
     }
-    let values = crate::pass::transfer::linear_grid(0.0, max_spread, points);
-    sweep_at(model, family, measure, &values, opts)
+    Ok(crate::pass::transfer::linear_grid(0.0, max_spread, points))
 }
 
 /// G_r at each spread value of `measure` for a symmetric distribution of
@@ -130,7 +146,22 @@ pub fn sweep_at(
     opts: &GrowthOptions,
 ) -> Result<Sweep> {
     model.validate()?;
-    let dists: Vec<SpeedDistribution> = values
+    sweep_on(
+        &ModalPass::with_options(model, opts),
+        family,
+        measure,
+        values,
+    )
+}
+
+/// The distributions of a sweep: a symmetric `family` about 1 at each
+/// spread value of `measure` (a zero spread is constant speed).
+pub fn sweep_distributions(
+    family: Family,
+    measure: SpreadMeasure,
+    values: &[f64],
+) -> Result<Vec<SpeedDistribution>> {
+    values
         .iter()
         .map(|&v| {
             let spread = match measure {
@@ -146,19 +177,30 @@ pub fn sweep_at(
             };
             SpeedDistribution::symmetric(family, spread)
         })
-        .collect::<Result<_>>()?;
-    // A fitted model: every point's band checked before any work.
+        .collect()
+}
+
+/// [`sweep_at`] on any dynamics of a pass ([`PassModel`]): the one sweep
+/// of every source. Each distribution is checked before any work; the
+/// points are computed in parallel, in order.
+pub fn sweep_on(
+    pass: &dyn PassModel,
+    family: Family,
+    measure: SpreadMeasure,
+    values: &[f64],
+) -> Result<Sweep> {
+    let dists = sweep_distributions(family, measure, values)?;
     for d in &dists {
-        super::fitted::search_band(model, d)?;
+        pass.check(d)?;
     }
-    let baseline = growth_rate(model, &SpeedDistribution::Constant, opts)?;
-    let results: Vec<GrowthResult> = dists
+    let baseline = pass.constant_peak()?;
+    let results: Vec<Peak> = dists
         .par_iter()
         .map(|d| {
             if matches!(d, SpeedDistribution::Constant) {
                 Ok(baseline.clone())
             } else {
-                growth_rate(model, d, opts)
+                pass.peak(d)
             }
         })
         .collect::<Result<_>>()?;
@@ -169,15 +211,16 @@ pub fn sweep_at(
             computed
         }
     };
-    let col = |f: fn(&GrowthResult) -> f64| results.iter().map(f).collect::<Vec<f64>>();
+    let moment = |f: fn(&SpeedDistribution) -> f64| dists.iter().map(f).collect::<Vec<f64>>();
+    let col = |f: fn(&Peak) -> f64| results.iter().map(f).collect::<Vec<f64>>();
     Ok(Sweep {
         family,
         measure,
         spread: values.to_vec(),
         // The requested abscissa exactly; the other measures as computed.
-        std: exact(SpreadMeasure::Std, col(|r| r.std)),
-        variance: exact(SpreadMeasure::Variance, col(|r| r.variance)),
-        width95: exact(SpreadMeasure::Width95, col(|r| r.width95)),
+        std: exact(SpreadMeasure::Std, moment(SpeedDistribution::std)),
+        variance: exact(SpreadMeasure::Variance, moment(SpeedDistribution::variance)),
+        width95: exact(SpreadMeasure::Width95, moment(SpeedDistribution::width95)),
         growth_rate: col(|r| r.growth_rate),
         log_gain_peak: col(|r| r.log_gain_peak),
         error_estimate: col(|r| r.error_estimate),
@@ -187,6 +230,7 @@ pub fn sweep_at(
             .iter()
             .map(|r| grind_interval_factor(baseline.log_gain_peak, r.log_gain_peak).factor)
             .collect(),
+        band_edge: results.iter().map(|r| r.band_edge).collect(),
         baseline,
     })
 }

@@ -1,24 +1,21 @@
-//! The documents of `growth`, `sweep` and `response` on a physical model
-//! with a `[track]` (docs/formats.md, "`growth --physical` with a track
-//! JSON"), built in the library: G_r on the pass transfer on receptances
-//! ([`super::receptance::growth_rate_on`]), the grind-interval factor, the
-//! linear limit ([`super::limit::linear_limit_on_track`]) and what the
-//! analysis used ([`TrackModelReport`]).
+//! What the analyses on a physical model with a `[track]` add to the
+//! documents of `growth`, `sweep` and `response` (docs/formats.md): what
+//! the analysis used ([`TrackModelReport`], the `model` of the document),
+//! the receptance table of the search ([`tabulated`]) and the share of the
+//! error its interpolation leaves ([`with_table_error`]). The documents
+//! themselves are the ones of every source ([`super::report`], through
+//! [`super::source::TrackPass`]).
 //!
 //! The fields of every struct here are in alphabetical order, so that the
-//! derived serialisation prints the keys sorted, exactly as the command
-//! line's earlier `json!` documents did (serde_json without
-//! `preserve_order` sorts an object's keys; a test checks the order).
+//! derived serialisation prints the keys sorted, as the command line's
+//! earlier `json!` documents did.
 
 use serde::Serialize;
 
-use super::limit::{LinearLimitKeys, SweepLimitKeys, linear_limit_on_track};
-use super::receptance::{
-    Band, BandGrowth, LogGain, expected_log_gain_on, growth_rate_on, require_decided,
-};
-use super::report::GrowthRequest;
-use super::{grind_interval_factor, grind_interval_factor_within};
-use crate::error::{Error, Result};
+use super::receptance::{Band, BandGrowth, LogGain, expected_log_gain_on, require_decided};
+use super::report::{GrowthReport, GrowthRequest, report_growth};
+use super::source::TrackPass;
+use crate::error::Result;
 use crate::pass::receptance::{ReceptanceTransfer, Tabulation};
 use crate::physical::track::TrackDerivation;
 use crate::speed::SpeedDistribution;
@@ -170,96 +167,6 @@ impl TrackModelReport {
     }
 }
 
-/// The document of `growth --physical` with a track (keys sorted).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrackGrowthReport {
-    /// G_r at constant speed.
-    pub baseline_growth_rate: f64,
-    /// ln g at constant speed.
-    pub baseline_log_gain_peak: f64,
-    /// As `peak_at_edge`, at constant speed.
-    pub baseline_peak_at_edge: Option<&'static str>,
-    /// Peak frequency at constant speed, Hz.
-    pub baseline_peak_frequency_hz: f64,
-    /// Distribution family as named by the user.
-    pub dist: String,
-    /// Error bound on ln g.
-    pub error_estimate: f64,
-    /// ln g(constant) / ln g; `None` where unbounded.
-    pub grind_interval_factor: Option<f64>,
-    /// Why the factor is `None`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub grind_interval_factor_reason: Option<String>,
-    /// G_r per model pass.
-    pub growth_rate: f64,
-    /// P0 / (k_c max_a |H (1 - D)|), m.
-    pub linear_limit_amplitude_m: Option<f64>,
-    /// max_a |H (1 - D)|.
-    pub linear_limit_compression_gain: Option<f64>,
-    /// Why the amplitude is null.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub linear_limit_reason: Option<String>,
-    /// The speed ratio of the maximum.
-    pub linear_limit_speed_ratio: Option<f64>,
-    /// ln g at the peak, Np per model pass.
-    pub log_gain_peak: f64,
-    /// What the analysis used.
-    pub model: TrackModelReport,
-    /// The file's mean speed, where an observed log's mean replaced it, m/s.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub model_mean_speed: Option<f64>,
-    /// `fmin`/`fmax` where the largest value lies at that edge.
-    pub peak_at_edge: Option<&'static str>,
-    /// Peak frequency at mean speed, Hz.
-    pub peak_frequency_hz: f64,
-    /// Peak wavelength V / f, m.
-    pub peak_wavelength_m: f64,
-    /// Points of the search grid.
-    pub search_points: usize,
-    /// Observed speeds of an empirical distribution.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub speeds_count: Option<usize>,
-    /// Standard deviation of the speed ratio.
-    pub std: f64,
-    /// Variance of the speed ratio.
-    pub variance: f64,
-    /// Width of the central 95 % (0 at constant speed).
-    pub width95: f64,
-}
-
-/// The document of `sweep --physical` with a track: columns, one entry
-/// per point (the first at constant speed), keys sorted.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrackSweepReport {
-    /// Error bound on each ln g.
-    pub error_estimate: Vec<f64>,
-    /// Grind-interval factor against the first point.
-    pub grind_interval_factor: Vec<Option<f64>>,
-    /// G_r per model pass.
-    pub growth_rate: Vec<f64>,
-    /// Per point, P0 / (k_c max_a |H (1 - D)|), m.
-    pub linear_limit_amplitude_m: Vec<Option<f64>>,
-    /// Per point, max_a |H (1 - D)|.
-    pub linear_limit_compression_gain: Vec<Option<f64>>,
-    /// The first reason of a null amplitude.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub linear_limit_reason: Option<String>,
-    /// Per point, the speed ratio of the maximum.
-    pub linear_limit_speed_ratio: Vec<Option<f64>>,
-    /// ln g at each peak.
-    pub log_gain_peak: Vec<f64>,
-    /// What the analysis used.
-    pub model: TrackModelReport,
-    /// Per point, `fmin`/`fmax` or null.
-    pub peak_at_edge: Vec<Option<&'static str>>,
-    /// Peak frequencies, Hz.
-    pub peak_frequency_hz: Vec<f64>,
-    /// Peak wavelengths, m.
-    pub peak_wavelength_m: Vec<f64>,
-    /// Standard deviation of each point.
-    pub std: Vec<f64>,
-}
-
 /// `d`'s transfer tabulated for `band` and the widest distribution
 /// `widest` (the wheel frequencies the analysis needs), at the
 /// receptance's grid step.
@@ -325,7 +232,7 @@ impl LogGain for TableError<'_> {
 /// The peak `g` with the table's share of the error added (its Gauss scan
 /// over the speeds, [`TableError`]; nothing without a table), refused where
 /// the sum is not below |ln g| ([`require_decided`]).
-fn with_table_error(
+pub(crate) fn with_table_error(
     tf: &ReceptanceTransfer,
     tab: Option<&Tabulation>,
     dist: &SpeedDistribution,
@@ -344,176 +251,16 @@ fn with_table_error(
     Ok(g)
 }
 
-/// The linear limit at a growth result's peak (or edge) frequency.
-fn limit_at(
-    tf: &ReceptanceTransfer,
-    p0: f64,
-    dist: &SpeedDistribution,
-    g: &BandGrowth,
-) -> LinearLimitKeys {
-    let omega = std::f64::consts::TAU * g.peak_frequency_hz;
-    LinearLimitKeys::of(linear_limit_on_track(tf, p0, dist, omega, tf.grid_step()))
-}
-
 /// G_r of the track model `d` under `dist` and at constant speed over
-/// `band`, the grind-interval factor and the linear limit at the peak, as
-/// the document of `growth --physical` (eq 33-34 on the pass transfer on
-/// receptances). `request` names the distribution and, for an observed log,
-/// the file's mean speed (`d`'s transfer is then already at the log's mean)
-/// and the count; its modal options must be the defaults.
-///
-/// # Example
-/// The example track (60E1, discrete, midspan, filter on) under a 5 %
-/// normal spread: G_r = 8.871e-8 at 281.7 Hz, 1.76 times the constant-speed
-/// grind interval, and the contact force touches zero above a few um.
-/// ```
-/// use corrugation::growth::receptance::Band;
-/// use corrugation::growth::report::GrowthRequest;
-/// use corrugation::growth::track_report::track_growth_report;
-/// use corrugation::physical::track::derive_track;
-/// use corrugation::speed::SpeedDistribution;
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
-/// let dist = SpeedDistribution::Normal { std: 0.05 };
-/// let r = track_growth_report(&d, &dist, &GrowthRequest::named("normal"), &Band::default())?;
-/// assert!((r.growth_rate / 8.8708e-8 - 1.0).abs() < 1e-4);
-/// assert!((r.peak_frequency_hz - 281.71).abs() < 0.01);
-/// assert!((r.grind_interval_factor.unwrap() - 1.7612).abs() < 1e-4);
-/// assert!(r.linear_limit_amplitude_m.unwrap() > 1e-7);
-/// # Ok::<(), corrugation::Error>(())
-/// ```
+/// `band`, as the document of `growth --physical` ([`report_growth`] on a
+/// [`TrackPass`] tabulated for `dist`).
 pub fn track_growth_report(
     d: &TrackDerivation,
     dist: &SpeedDistribution,
     request: &GrowthRequest,
     band: &Band,
-) -> Result<TrackGrowthReport> {
-    if request.damping_scale != 1.0 || request.independent_modes {
-        return Err(Error::invalid(
-            "damping_scale, independent_modes",
-            format!("{}, {}", request.damping_scale, request.independent_modes),
-            "apply to modal models; a track's damping is its loss factors",
-        ));
-    }
-    let (tf, tab) = tabulated(&d.transfer, band, dist)?;
-    let step = tf.grid_step();
-    let v = tf.mean_speed();
-    let constant = SpeedDistribution::Constant;
-    let g = with_table_error(
-        &tf,
-        tab.as_ref(),
-        dist,
-        growth_rate_on(&tf, v, dist, band, step)?,
-    )?;
-    let c = growth_rate_on(&tf, v, &constant, band, step)?;
-    let c = with_table_error(&tf, tab.as_ref(), &constant, c)?;
-    let f = grind_interval_factor_within(
-        c.log_gain_peak,
-        c.error_estimate,
-        g.log_gain_peak,
-        g.error_estimate,
-    );
-    let lim = limit_at(&tf, d.contact.load, dist, &g);
-    Ok(TrackGrowthReport {
-        baseline_growth_rate: c.growth_rate,
-        baseline_log_gain_peak: c.log_gain_peak,
-        baseline_peak_at_edge: c.peak_at_edge,
-        baseline_peak_frequency_hz: c.peak_frequency_hz,
-        dist: request.dist_name.clone(),
-        error_estimate: g.error_estimate,
-        grind_interval_factor: f.factor,
-        grind_interval_factor_reason: f.reason,
-        growth_rate: g.growth_rate,
-        linear_limit_amplitude_m: lim.linear_limit_amplitude_m,
-        linear_limit_compression_gain: lim.linear_limit_compression_gain,
-        linear_limit_reason: lim.linear_limit_reason,
-        linear_limit_speed_ratio: lim.linear_limit_speed_ratio,
-        log_gain_peak: g.log_gain_peak,
-        model: TrackModelReport::of(d, &tf, tab.as_ref(), band),
-        model_mean_speed: request.model_mean_speed,
-        peak_at_edge: g.peak_at_edge,
-        peak_frequency_hz: g.peak_frequency_hz,
-        peak_wavelength_m: g.peak_wavelength_m,
-        search_points: g.search_points,
-        speeds_count: request.speeds_count,
-        std: dist.std(),
-        variance: dist.variance(),
-        width95: dist.width95(),
-    })
-}
-
-/// G_r of the track model `d` at each of `dists` (the first the
-/// reference of the grind-interval factor, normally constant speed; the
-/// last the widest, which sets the table), with the linear limit at each
-/// point's peak, as the document of `sweep --physical`.
-///
-/// # Example
-/// The example track at constant speed and under a 5 % normal spread: the
-/// factor is 1, then 1.761 (as [`track_growth_report`]).
-/// ```
-/// use corrugation::growth::receptance::Band;
-/// use corrugation::growth::track_report::track_sweep_report;
-/// use corrugation::physical::track::derive_track;
-/// use corrugation::speed::SpeedDistribution;
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
-/// let dists = [SpeedDistribution::Constant, SpeedDistribution::Normal { std: 0.05 }];
-/// let s = track_sweep_report(&d, &dists, &Band::default())?;
-/// assert_eq!(s.grind_interval_factor[0], Some(1.0));
-/// assert!((s.grind_interval_factor[1].unwrap() - 1.7612).abs() < 1e-4);
-/// # Ok::<(), corrugation::Error>(())
-/// ```
-pub fn track_sweep_report(
-    d: &TrackDerivation,
-    dists: &[SpeedDistribution],
-    band: &Band,
-) -> Result<TrackSweepReport> {
-    let Some(widest) = dists.last() else {
-        return Err(Error::invalid(
-            "points",
-            0,
-            "a sweep needs at least one point",
-        ));
-    };
-    let (tf, tab) = tabulated(&d.transfer, band, widest)?;
-    let step = tf.grid_step();
-    let v = tf.mean_speed();
-    let results: Vec<BandGrowth> = dists
-        .iter()
-        .map(|dist| {
-            with_table_error(
-                &tf,
-                tab.as_ref(),
-                dist,
-                growth_rate_on(&tf, v, dist, band, step)?,
-            )
-        })
-        .collect::<Result<_>>()?;
-    let limits = SweepLimitKeys::collect(
-        dists
-            .iter()
-            .zip(&results)
-            .map(|(dist, g)| limit_at(&tf, d.contact.load, dist, g))
-            .collect(),
-    );
-    let base = results[0].log_gain_peak;
-    let col = |f: fn(&BandGrowth) -> f64| results.iter().map(f).collect::<Vec<_>>();
-    Ok(TrackSweepReport {
-        error_estimate: col(|g| g.error_estimate),
-        grind_interval_factor: results
-            .iter()
-            .map(|g| grind_interval_factor(base, g.log_gain_peak).factor)
-            .collect(),
-        growth_rate: col(|g| g.growth_rate),
-        linear_limit_amplitude_m: limits.linear_limit_amplitude_m,
-        linear_limit_compression_gain: limits.linear_limit_compression_gain,
-        linear_limit_reason: limits.linear_limit_reason,
-        linear_limit_speed_ratio: limits.linear_limit_speed_ratio,
-        log_gain_peak: col(|g| g.log_gain_peak),
-        model: TrackModelReport::of(d, &tf, tab.as_ref(), band),
-        peak_at_edge: results.iter().map(|g| g.peak_at_edge).collect(),
-        peak_frequency_hz: col(|g| g.peak_frequency_hz),
-        peak_wavelength_m: col(|g| g.peak_wavelength_m),
-        std: dists.iter().map(|d| d.std()).collect(),
-    })
+) -> Result<GrowthReport> {
+    report_growth(&TrackPass::new(d, band, dist, request)?, dist, request)
 }
 
 #[cfg(test)]
@@ -566,39 +313,65 @@ mod tests {
         assert!(r.grind_interval_factor.is_some());
     }
 
-    /// The derived serialisation prints the keys sorted (the fields are in
-    /// alphabetical order), the same text as through a `serde_json::Value`
-    /// (whose objects sort their keys), for growth and sweep, filter on and
-    /// off, a measured-free modelled track.
+    /// A track's growth and sweep documents have the keys of a modal
+    /// model's (one schema whatever the source), with the track's
+    /// `peak_at_edge` aliases beside them; the sweep's second point is the
+    /// growth report's distribution, the same numbers. Filter on and off.
     #[test]
-    fn documents_print_their_keys_sorted() {
+    fn track_documents_have_the_modal_keys_and_agree() {
+        use crate::growth::SpreadMeasure;
+        use crate::growth::report::{growth_report, report_sweep, sweep_report};
+        use crate::speed::Family;
+        let modal = crate::physical::table1_model();
+        let dist = SpeedDistribution::Normal { std: 0.05 };
+        let m = serde_json::to_value(
+            growth_report(&modal, &dist, &GrowthRequest::named("normal")).unwrap(),
+        )
+        .unwrap();
+        let ms = serde_json::to_value(
+            sweep_report(
+                &modal,
+                Family::Normal,
+                SpreadMeasure::Std,
+                0.05,
+                2,
+                1.0,
+                false,
+            )
+            .unwrap(),
+        )
+        .unwrap();
         let mut d = derive_track(EXAMPLE, None, None).unwrap();
         for filter in [true, false] {
             if !filter {
                 d.transfer = d.transfer.clone().with_filter(ContactFilter::None);
             }
-            let dist = SpeedDistribution::Uniform {
-                lower: 0.95,
-                upper: 1.05,
-            };
-            let g = track_growth_report(
-                &d,
-                &dist,
-                &GrowthRequest::named("uniform"),
-                &Band::default(),
-            )
-            .unwrap();
-            let direct = serde_json::to_string_pretty(&g).unwrap();
-            let sorted = serde_json::to_string_pretty(&serde_json::to_value(&g).unwrap()).unwrap();
-            assert_eq!(direct, sorted);
-            let s = track_sweep_report(&d, &[SpeedDistribution::Constant, dist], &Band::default())
-                .unwrap();
-            let direct = serde_json::to_string_pretty(&s).unwrap();
-            let sorted = serde_json::to_string_pretty(&serde_json::to_value(&s).unwrap()).unwrap();
-            assert_eq!(direct, sorted);
-            // The sweep's second point is the growth report's distribution.
+            let request = GrowthRequest::named("normal");
+            let g = track_growth_report(&d, &dist, &request, &Band::default()).unwrap();
+            let t = serde_json::to_value(&g).unwrap();
+            for key in m.as_object().unwrap().keys() {
+                assert!(t.get(key).is_some(), "track growth lacks {key}");
+            }
+            for key in [
+                "peak_at_edge",
+                "baseline_peak_at_edge",
+                "search_points",
+                "model",
+            ] {
+                assert!(t.get(key).is_some(), "track growth lacks {key}");
+            }
+            let pass = TrackPass::new(&d, &Band::default(), &dist, &request).unwrap();
+            let s = report_sweep(&pass, Family::Normal, SpreadMeasure::Std, &[0.0, 0.05]).unwrap();
+            let ts = serde_json::to_value(&s).unwrap();
+            for key in ms.as_object().unwrap().keys() {
+                assert!(ts.get(key).is_some(), "track sweep lacks {key}");
+            }
             assert_eq!(s.growth_rate[1], g.growth_rate);
-            assert_eq!(s.linear_limit_amplitude_m[1], g.linear_limit_amplitude_m);
+            assert_eq!(s.growth_rate[0], g.baseline_growth_rate);
+            assert_eq!(
+                s.linear_limit.linear_limit_amplitude_m[1],
+                g.linear_limit.linear_limit_amplitude_m
+            );
         }
     }
 

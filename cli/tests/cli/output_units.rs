@@ -371,6 +371,11 @@ fn growth_and_sweep_on_a_track_keys_are_documented() {
             "2",
         ][..],
     ] {
+        let base = if cmd[0] == "growth" {
+            "`growth` JSON"
+        } else {
+            "`sweep` JSON"
+        };
         for filter in ["hertz", "none"] {
             let args = [
                 cmd,
@@ -378,13 +383,29 @@ fn growth_and_sweep_on_a_track_keys_are_documented() {
                 &["--format", "json"],
             ]
             .concat();
-            assert_documented(
-                "`growth --physical` with a track JSON",
-                &json_keys(&run(d, &args)),
-                &[],
-            );
+            assert_documented_on_a_track(base, &json_keys(&run(d, &args)));
         }
     }
+}
+
+/// The keys of a track's `growth` or `sweep` document (one schema with the
+/// modal one): each documented in the modal section `base` or in the track
+/// section, which adds the track's keys and `model.*`.
+fn assert_documented_on_a_track(base: &str, found: &BTreeSet<String>) {
+    let track = "`growth --physical` with a track JSON";
+    let (mut own, mut rest) = (BTreeSet::new(), BTreeSet::new());
+    for k in found {
+        if documented(base).contains(k.as_str()) {
+            continue;
+        }
+        if k.starts_with("model.") || documented(track).contains(k.as_str()) {
+            own.insert(k.clone());
+        } else {
+            rest.insert(k.clone());
+        }
+    }
+    assert_documented(track, &own, &[]);
+    assert_documented(base, &rest, &[]);
 }
 
 /// The keys of `found` under `model.` checked against the track growth
@@ -452,5 +473,5 @@ fn response_optimize_and_empirical_growth_on_a_track_keys_are_documented() {
     );
     let keys = json_keys(&growth);
     assert!(keys.contains("speeds_count") && keys.contains("model_mean_speed"));
-    assert_documented("`growth --physical` with a track JSON", &keys, &[]);
+    assert_documented_on_a_track("`growth` JSON", &keys);
 }

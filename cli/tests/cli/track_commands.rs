@@ -14,6 +14,13 @@ const PHYSICAL: &str = concat!(
     "/../examples/track-60e1-physical.toml"
 );
 
+/// The paper's Table 1 as a physical file with [rail] layers: its modal
+/// model.
+const TABLE1: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../examples/table1-physical.toml"
+);
+
 fn run(dir: &Path, args: &[&str]) -> Value {
     let o = Command::new(env!("CARGO_BIN_EXE_corrugation"))
         .args(args)
@@ -168,4 +175,97 @@ fn optimize_on_a_track_beats_its_candidates() {
             );
         }
     }
+}
+
+/// One schema whatever the source (issue 21): `growth` and `sweep` on a
+/// track print every key the modal Table 1 model prints, in the same
+/// order, with the track's aliases after them; `--format csv` on a track
+/// gives the JSON's numbers (the CSV writes the shortest round-trip
+/// form, so equal to the bit).
+#[test]
+fn a_track_prints_the_modal_schema_and_its_csv_matches_its_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let modal = run(
+        d,
+        &[
+            "growth",
+            "--physical",
+            TABLE1,
+            "--dist",
+            "normal",
+            "--std",
+            "0.05",
+        ],
+    );
+    let track = growth(d, &["--dist", "normal", "--std", "0.05"]);
+    let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    let (mk, tk) = (keys(&modal), keys(&track));
+    let common: Vec<&String> = tk.iter().filter(|k| mk.contains(k)).collect();
+    assert_eq!(common.len(), mk.len(), "missing: {mk:?} vs {tk:?}");
+    for key in [
+        "peak_at_edge",
+        "baseline_peak_at_edge",
+        "search_points",
+        "model",
+    ] {
+        assert!(tk.contains(&key.to_string()), "{key}");
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args(["growth", "--physical", PHYSICAL, "--dist", "normal"])
+        .args(["--std", "0.05", "--format", "csv"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for key in [
+        "growth_rate",
+        "peak_frequency_hz",
+        "log_gain_peak",
+        "baseline_growth_rate",
+    ] {
+        let k = header.iter().position(|h| *h == key).unwrap();
+        assert_eq!(row[k].parse::<f64>().unwrap(), num(&track, key), "{key}");
+    }
+    let sweep_modal = run(
+        d,
+        &[
+            "sweep",
+            "--physical",
+            TABLE1,
+            "--dist",
+            "normal",
+            "--std-max",
+            "0.05",
+            "--points",
+            "2",
+        ],
+    );
+    let sweep_track = run(
+        d,
+        &[
+            "sweep",
+            "--physical",
+            PHYSICAL,
+            "--dist",
+            "normal",
+            "--std-max",
+            "0.05",
+            "--points",
+            "2",
+        ],
+    );
+    for key in keys(&sweep_modal) {
+        assert!(
+            sweep_track.get(&key).is_some(),
+            "sweep on a track lacks {key}"
+        );
+    }
+    assert_eq!(
+        sweep_track["growth_rate"][1].as_f64(),
+        track["growth_rate"].as_f64()
+    );
 }

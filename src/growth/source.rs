@@ -1,0 +1,359 @@
+//! The one seam between the growth analyses and the dynamics of a pass:
+//! `growth` ([`super::report::report_growth`]), `sweep`
+//! ([`super::report::report_sweep`]) and the linear limit at their peaks
+//! are written once against [`PassModel`], and each kind of dynamics is one
+//! implementation of it:
+//!
+//! * [`ModalPass`]: a modal model (modes, eq 8, whose search is seeded by
+//!   its resonances) or a fitted one (rational sections, searched on the
+//!   band the fit holds), with the options of the modal analysis;
+//! * [`TrackPass`]: the pass transfer on receptances of a physical file with
+//!   a `[track]` (searched on a stated band at the receptance's step), its
+//!   receptance tabulated once for every distribution the analysis needs.
+//!
+//! A source file is parsed once into a [`Source`] (modal, fitted or track:
+//! [`Source::kind`]); no front end inspects the TOML to choose a path. A new
+//! kind of dynamics (a train of coupled wheels, a wheel moving over the
+//! sleepers) is one more implementation of [`PassModel`], and the document
+//! of every analysis keeps one schema whatever the source.
+
+use serde::Serialize;
+
+use super::fitted::{FittedModelReport, require_exact, search_band};
+use super::limit::{LinearLimit, linear_limit_amplitude, linear_limit_on_track};
+use super::receptance::{Band, BandGrowth, growth_rate_on};
+use super::report::{GrowthRequest, options_for};
+use super::track_report::{TrackModelReport, tabulated, with_table_error};
+use super::{GrowthOptions, GrowthResult, growth_rate};
+use crate::error::{Error, Result};
+use crate::modal::ModalModel;
+use crate::pass::ReceptanceTransfer;
+use crate::pass::receptance::Tabulation;
+use crate::physical::track::TrackDerivation;
+use crate::speed::SpeedDistribution;
+
+/// The kind of dynamics a [`Source`] holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SourceKind {
+    /// A modal model in the mode form (eq 1-3).
+    Modal,
+    /// A fitted model: rational sections of D(s) on a band.
+    Fitted,
+    /// The pass transfer on the receptances of a track.
+    Track,
+}
+
+impl SourceKind {
+    /// `modal`, `fitted` or `track`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SourceKind::Modal => "modal",
+            SourceKind::Fitted => "fitted",
+            SourceKind::Track => "track",
+        }
+    }
+}
+
+/// The dynamics of a pass as a file gives them, parsed once: a modal or a
+/// fitted model, or a track (a physical file with a `[track]`).
+#[derive(Debug, Clone)]
+pub enum Source {
+    /// A modal model (the mode form) or a fitted one (sections).
+    Model(ModalModel),
+    /// A track's pass transfer on receptances, with what it was derived from.
+    Track(Box<TrackDerivation>),
+}
+
+impl Source {
+    /// Modal, fitted or track.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::growth::source::{Source, SourceKind};
+    /// let s = Source::Model(corrugation::physical::table1_model());
+    /// assert_eq!(s.kind(), SourceKind::Modal);
+    /// ```
+    pub fn kind(&self) -> SourceKind {
+        match self {
+            Source::Model(m) if m.is_fitted() => SourceKind::Fitted,
+            Source::Model(_) => SourceKind::Modal,
+            Source::Track(_) => SourceKind::Track,
+        }
+    }
+
+    /// The mean speed V of the source, m/s.
+    pub fn mean_speed(&self) -> f64 {
+        match self {
+            Source::Model(m) => m.mean_speed,
+            Source::Track(d) => d.transfer.mean_speed(),
+        }
+    }
+}
+
+/// The peak of ln g(w) = E[ln|A(i w; x)|] under one distribution (eq 33-34),
+/// whichever search found it: the fields every document reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Peak {
+    /// G_r = expm1(ln g) per model pass.
+    pub growth_rate: f64,
+    /// ln g at the peak, Np per model pass.
+    pub log_gain_peak: f64,
+    /// Angular frequency of the peak at mean speed, rad/s.
+    pub peak_angular_frequency: f64,
+    /// Frequency of the peak at mean speed, Hz.
+    pub peak_frequency_hz: f64,
+    /// Wavelength V / f, m.
+    pub peak_wavelength_m: f64,
+    /// The error estimate the search gives (of G_r for a modal search, of
+    /// ln g on a band).
+    pub error_estimate: f64,
+    /// G_r per real pass, expm1(ln g / F).
+    pub growth_rate_per_real_pass: f64,
+    /// True where the largest value lies at an end of the search (no
+    /// interior peak).
+    pub peak_at_search_edge: bool,
+    /// On a band search: `Some("fmin")`/`Some("fmax")` for the end where the
+    /// largest value lies, `None` inside; `None` of a modal search (which
+    /// says only [`Peak::peak_at_search_edge`]).
+    pub band_edge: Option<Option<&'static str>>,
+    /// Points of the search grid, on a band search.
+    pub search_points: Option<usize>,
+}
+
+impl Peak {
+    fn of_modal(g: GrowthResult) -> Self {
+        Peak {
+            growth_rate: g.growth_rate,
+            log_gain_peak: g.log_gain_peak,
+            peak_angular_frequency: g.peak_angular_frequency,
+            peak_frequency_hz: g.peak_frequency_hz,
+            peak_wavelength_m: g.peak_wavelength_m,
+            error_estimate: g.error_estimate,
+            growth_rate_per_real_pass: g.growth_rate_per_real_pass,
+            peak_at_search_edge: g.peak_at_search_edge,
+            band_edge: None,
+            search_points: None,
+        }
+    }
+
+    fn of_band(g: BandGrowth, wear_acceleration: f64) -> Self {
+        Peak {
+            growth_rate: g.growth_rate,
+            log_gain_peak: g.log_gain_peak,
+            peak_angular_frequency: std::f64::consts::TAU * g.peak_frequency_hz,
+            peak_frequency_hz: g.peak_frequency_hz,
+            peak_wavelength_m: g.peak_wavelength_m,
+            error_estimate: g.error_estimate,
+            growth_rate_per_real_pass: (g.log_gain_peak / wear_acceleration).exp_m1(),
+            peak_at_search_edge: g.peak_at_edge.is_some(),
+            band_edge: Some(g.peak_at_edge),
+            search_points: Some(g.search_points),
+        }
+    }
+}
+
+/// What an analysis used, as the `model` of its document: a fitted model's
+/// form and band, or a track's summary (absent for the mode form).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ModelReport {
+    /// A fitted model (keys of [`FittedModelReport`]).
+    Fitted(FittedModelReport),
+    /// A track (keys of [`TrackModelReport`]).
+    Track(Box<TrackModelReport>),
+}
+
+/// What every growth analysis needs of the dynamics of a pass: one
+/// implementation per kind of dynamics (module documentation).
+pub trait PassModel: Sync {
+    /// The mean speed V, m/s.
+    fn mean_speed(&self) -> f64;
+    /// Real passes per model pass, F.
+    fn wear_acceleration(&self) -> f64;
+    /// Refuses, before any work, a distribution this dynamics cannot be
+    /// searched under (a fitted model's band too narrow for its speeds).
+    fn check(&self, dist: &SpeedDistribution) -> Result<()>;
+    /// The peak of ln g under `dist` (eq 33-34), by the search this
+    /// dynamics' features seed.
+    fn peak(&self, dist: &SpeedDistribution) -> Result<Peak>;
+    /// The peak at constant speed (the baseline of the grind-interval
+    /// factor), when `peak` under a distribution is already known for it.
+    fn constant_peak(&self) -> Result<Peak> {
+        self.peak(&SpeedDistribution::Constant)
+    }
+    /// Where the linear model ends under `dist` at angular frequency
+    /// `omega` (rad/s at mean speed): the amplitude at which the contact
+    /// force of the peak's wave touches zero (docs/model.md, "The linear
+    /// limit").
+    fn linear_limit(&self, dist: &SpeedDistribution, omega: f64) -> Result<LinearLimit>;
+    /// The `model` of the document for an analysis whose widest
+    /// distribution is `widest`.
+    fn model_report(&self, widest: &SpeedDistribution) -> Result<Option<ModelReport>>;
+    /// The factor every damping ratio was multiplied by and whether the
+    /// independent-mode form is used (echoed by the documents).
+    fn modal_options(&self) -> (f64, bool) {
+        (1.0, false)
+    }
+}
+
+/// A modal or fitted model with the options of its analysis.
+#[derive(Debug, Clone)]
+pub struct ModalPass<'a> {
+    model: &'a ModalModel,
+    opts: GrowthOptions,
+    damping_scale: f64,
+    reported_fit_band: Option<[f64; 2]>,
+}
+
+impl<'a> ModalPass<'a> {
+    /// `model` (damping already scaled by `request.damping_scale`, echoed)
+    /// analysed with the mode coupling `request` names; a fitted model
+    /// refuses a damping scale and the independent-mode form
+    /// ([`require_exact`]).
+    pub fn new(model: &'a ModalModel, request: &GrowthRequest) -> Result<Self> {
+        require_exact(model, request.damping_scale, request.independent_modes)?;
+        Ok(ModalPass {
+            model,
+            opts: options_for(request.independent_modes),
+            damping_scale: request.damping_scale,
+            reported_fit_band: None,
+        })
+    }
+
+    /// `model` analysed with `opts` as given (no damping scale to echo).
+    pub fn with_options(model: &'a ModalModel, opts: &GrowthOptions) -> Self {
+        ModalPass {
+            model,
+            opts: *opts,
+            damping_scale: 1.0,
+            reported_fit_band: None,
+        }
+    }
+
+    /// The same analysis, its document naming `fit_band_hz` as the band the
+    /// model was fitted on (where `model` is a fitted model whose band was
+    /// narrowed to a requested search band).
+    pub fn reporting_fit_band(mut self, fit_band_hz: [f64; 2]) -> Self {
+        self.reported_fit_band = Some(fit_band_hz);
+        self
+    }
+
+    /// The options of the analysis.
+    pub fn options(&self) -> &GrowthOptions {
+        &self.opts
+    }
+}
+
+impl PassModel for ModalPass<'_> {
+    fn mean_speed(&self) -> f64 {
+        self.model.mean_speed
+    }
+    fn wear_acceleration(&self) -> f64 {
+        self.model.wear_acceleration
+    }
+    fn check(&self, dist: &SpeedDistribution) -> Result<()> {
+        search_band(self.model, dist).map(|_| ())
+    }
+    fn peak(&self, dist: &SpeedDistribution) -> Result<Peak> {
+        growth_rate(self.model, dist, &self.opts).map(Peak::of_modal)
+    }
+    fn linear_limit(&self, dist: &SpeedDistribution, omega: f64) -> Result<LinearLimit> {
+        linear_limit_amplitude(self.model, dist, omega)
+    }
+    fn model_report(&self, widest: &SpeedDistribution) -> Result<Option<ModelReport>> {
+        let Some(band) = search_band(self.model, widest)? else {
+            return Ok(None);
+        };
+        Ok(FittedModelReport::of(self.model, &band).map(|mut r| {
+            if let Some(b) = self.reported_fit_band {
+                r.fit_band_hz = b;
+            }
+            ModelReport::Fitted(r)
+        }))
+    }
+    fn modal_options(&self) -> (f64, bool) {
+        (
+            self.damping_scale,
+            self.opts.coupling == super::ModeCoupling::Independent,
+        )
+    }
+}
+
+/// A track's pass transfer on receptances searched over a band, its rail
+/// receptance tabulated once for the widest distribution of the analysis.
+#[derive(Debug, Clone)]
+pub struct TrackPass<'a> {
+    derivation: &'a TrackDerivation,
+    transfer: ReceptanceTransfer,
+    table: Option<Tabulation>,
+    band: Band,
+}
+
+impl<'a> TrackPass<'a> {
+    /// The track of `d` searched over `band` (mean-speed Hz) under
+    /// distributions no wider than `widest` (which sets the table); the
+    /// modal options of `request` must be the defaults (a track's damping
+    /// is its loss factors).
+    pub fn new(
+        d: &'a TrackDerivation,
+        band: &Band,
+        widest: &SpeedDistribution,
+        request: &GrowthRequest,
+    ) -> Result<Self> {
+        if request.damping_scale != 1.0 || request.independent_modes {
+            return Err(Error::invalid(
+                "damping_scale, independent_modes",
+                format!("{}, {}", request.damping_scale, request.independent_modes),
+                "apply to modal models; a track's damping is its loss factors",
+            ));
+        }
+        let (transfer, table) = tabulated(&d.transfer, band, widest)?;
+        Ok(TrackPass {
+            derivation: d,
+            transfer,
+            table,
+            band: *band,
+        })
+    }
+
+    /// The tabulated transfer the analysis evaluates.
+    pub fn transfer(&self) -> &ReceptanceTransfer {
+        &self.transfer
+    }
+}
+
+impl PassModel for TrackPass<'_> {
+    fn mean_speed(&self) -> f64 {
+        self.transfer.mean_speed()
+    }
+    fn wear_acceleration(&self) -> f64 {
+        self.derivation.wear_acceleration
+    }
+    fn check(&self, dist: &SpeedDistribution) -> Result<()> {
+        dist.validate()
+    }
+    fn peak(&self, dist: &SpeedDistribution) -> Result<Peak> {
+        let tf = &self.transfer;
+        let g = growth_rate_on(tf, tf.mean_speed(), dist, &self.band, tf.grid_step())?;
+        let g = with_table_error(tf, self.table.as_ref(), dist, g)?;
+        Ok(Peak::of_band(g, self.wear_acceleration()))
+    }
+    fn linear_limit(&self, dist: &SpeedDistribution, omega: f64) -> Result<LinearLimit> {
+        let tf = &self.transfer;
+        linear_limit_on_track(
+            tf,
+            self.derivation.contact.load,
+            dist,
+            omega,
+            tf.grid_step(),
+        )
+    }
+    fn model_report(&self, _widest: &SpeedDistribution) -> Result<Option<ModelReport>> {
+        Ok(Some(ModelReport::Track(Box::new(TrackModelReport::of(
+            self.derivation,
+            &self.transfer,
+            self.table.as_ref(),
+            &self.band,
+        )))))
+    }
+}
