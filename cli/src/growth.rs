@@ -16,7 +16,7 @@ use corrugation::growth::report::{
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
 };
-use corrugation::growth::source::{ModalPass, PassModel, Source, TrackPass};
+use corrugation::growth::source::{ModalPass, PassModel, Source, SourceKind, TrackPass};
 use corrugation::growth::sweep::sweep_distributions;
 use corrugation::physical::track::TrackDerivation;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
@@ -428,19 +428,14 @@ fn load_source(src: &SourceArgs, fitted_band: bool) -> Result<(PathBuf, Source)>
             Ok((m.clone(), Source::Model(model)))
         }
         (None, Some(p)) => {
-            let text = read_text(p)?;
-            if corrugation::physical::track::has_track(&text) {
-                let d = track_growth::load(p, src.contact_filter)?;
-                return Ok((p.clone(), Source::Track(Box::new(d))));
-            }
-            if track_flags {
+            let source = track_growth::load_physical(p, src.contact_filter)?;
+            if track_flags && source.kind() != SourceKind::Track {
                 bail!(
                     "{}: --contact-filter, --fmin and --fmax need a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
                     p.display()
                 );
             }
-            let d = super::common::derive_physical(p, &text)?;
-            Ok((p.clone(), Source::Model(d.model)))
+            Ok((p.clone(), source))
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),
     }

@@ -8,9 +8,10 @@ use std::path::Path;
 
 use anyhow::{Result, anyhow, bail};
 use corrugation::growth::receptance::Band;
+use corrugation::growth::source::Source;
 use corrugation::pass::ContactFilter;
 use corrugation::pass::receptance::{RailReceptance, WheelReceptance};
-use corrugation::physical::track::{TrackDerivation, derive_track_with, named_files};
+use corrugation::physical::track::TrackDerivation;
 
 use super::common::read_text;
 
@@ -23,12 +24,14 @@ pub enum FilterArg {
     Hertz,
 }
 
-/// A physical file with a track, its CSVs read relative to its folder,
-/// the filter overridden by `--contact-filter`.
-pub fn load(path: &Path, filter: Option<FilterArg>) -> Result<TrackDerivation> {
+/// A physical file parsed once ([`Source::from_physical`]): its track, the
+/// CSVs it names read relative to its folder and the filter overridden by
+/// `--contact-filter`, or its derived modal model ([rail] layers, where the
+/// filter does not apply). Errors and warnings name the file.
+pub fn load_physical(path: &Path, filter: Option<FilterArg>) -> Result<Source> {
     let text = read_text(path)?;
     let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
-    let files = named_files(&text).map_err(named)?;
+    let files = Source::files_named(&text).map_err(named)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let read = |p: &Option<String>| -> Result<Option<String>> {
         p.as_ref().map(|p| read_text(&dir.join(p))).transpose()
@@ -36,19 +39,32 @@ pub fn load(path: &Path, filter: Option<FilterArg>) -> Result<TrackDerivation> {
     let track_csv = read(&files.track_measured)?;
     let wheel_csv = read(&files.wheel_receptance)?;
     let mut p = super::common::plausibility();
-    let mut d = derive_track_with(&text, track_csv.as_deref(), wheel_csv.as_deref(), &mut p)
+    let source = Source::from_physical(&text, track_csv.as_deref(), wheel_csv.as_deref(), &mut p)
         .map_err(named)?;
     super::common::keep_warnings(path, &p);
-    if let Some(f) = filter {
-        let filter = match f {
-            FilterArg::None => ContactFilter::None,
-            FilterArg::Hertz => ContactFilter::Hertz {
-                semi_axis: d.contact.semi_axis_rolling,
-            },
-        };
-        d.transfer = d.transfer.clone().with_filter(filter);
+    let (Source::Track(mut d), Some(f)) = (source.clone(), filter) else {
+        return Ok(source);
+    };
+    let filter = match f {
+        FilterArg::None => ContactFilter::None,
+        FilterArg::Hertz => ContactFilter::Hertz {
+            semi_axis: d.contact.semi_axis_rolling,
+        },
+    };
+    d.transfer = d.transfer.clone().with_filter(filter);
+    Ok(Source::Track(d))
+}
+
+/// A physical file with a track ([`load_physical`]); a file with `[rail]`
+/// layers is refused.
+pub fn load(path: &Path, filter: Option<FilterArg>) -> Result<TrackDerivation> {
+    match load_physical(path, filter)? {
+        Source::Track(d) => Ok(*d),
+        Source::Model(_) => bail!(
+            "{}: no [track] table (a physical file with [rail] layers is a modal model)",
+            path.display()
+        ),
     }
-    Ok(d)
 }
 
 /// The measured receptances of `d` (rail, wheel): their frequencies, Hz.

@@ -29,7 +29,11 @@ use crate::error::{Error, Result};
 use crate::modal::ModalModel;
 use crate::pass::ReceptanceTransfer;
 use crate::pass::receptance::Tabulation;
-use crate::physical::track::TrackDerivation;
+use crate::physical::track::{
+    NamedFiles, TrackDerivation, derive_track_with, has_track, named_files,
+};
+use crate::physical::{PhysicalParameters, derive_with};
+use crate::plausible::Plausibility;
 use crate::speed::SpeedDistribution;
 
 /// The kind of dynamics a [`Source`] holds.
@@ -79,6 +83,52 @@ impl Source {
             Source::Model(_) => SourceKind::Modal,
             Source::Track(_) => SourceKind::Track,
         }
+    }
+
+    /// The files a physical file names (relative to its folder), for the
+    /// caller to read and pass to [`Source::from_physical`]: a track's
+    /// measured receptance and a measured wheel; none for a file with
+    /// `[rail]` layers.
+    pub fn files_named(text: &str) -> Result<NamedFiles> {
+        if !has_track(text) {
+            return Ok(NamedFiles::default());
+        }
+        named_files(text)
+    }
+
+    /// A physical file parsed once: with a `[track]` table, the pass
+    /// transfer on the track's receptances (the CSVs it names given as
+    /// `track_csv` and `wheel_csv`, see [`Source::files_named`]); with
+    /// `[rail]` layers, its derived modal model (Table 1's chain, eq 4-6).
+    /// Values outside their plausible ranges are refused or kept with a
+    /// warning in `p` (the derived model's own checks are strict where `p`
+    /// is, their warnings not repeated).
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::growth::source::{Source, SourceKind};
+    /// use corrugation::plausible::Plausibility;
+    /// let text = include_str!("../../examples/track-60e1-physical.toml");
+    /// let s = Source::from_physical(text, None, None, &mut Plausibility::strict())?;
+    /// assert_eq!(s.kind(), SourceKind::Track);
+    /// let text = include_str!("../../examples/table1-physical.toml");
+    /// let s = Source::from_physical(text, None, None, &mut Plausibility::strict())?;
+    /// assert_eq!(s.kind(), SourceKind::Modal);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn from_physical(
+        text: &str,
+        track_csv: Option<&str>,
+        wheel_csv: Option<&str>,
+        p: &mut Plausibility,
+    ) -> Result<Source> {
+        if has_track(text) {
+            let d = derive_track_with(text, track_csv, wheel_csv, p)?;
+            return Ok(Source::Track(Box::new(d)));
+        }
+        let params = PhysicalParameters::from_toml_str_with(text, p)?;
+        let d = derive_with(&params, &mut Plausibility::new(p.allows()))?;
+        Ok(Source::Model(d.model))
     }
 
     /// The mean speed V of the source, m/s.
