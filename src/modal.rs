@@ -15,9 +15,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result, require_finite, require_positive};
-use crate::fit::Section;
-use crate::pass::filter::ContactFilter;
+use crate::sections::Section;
 use crate::toml_kind::TomlKind;
 use num_complex::Complex64;
 
@@ -179,6 +179,25 @@ fn validate_section(k: usize, t: &Section) -> Result<()> {
                 w_max,
                 "1/s (a real pole above 1 MHz; > 0 for a stable pole)",
             )
+        }
+    }
+}
+
+/// The model's bounds on a fitted section (the sections themselves are a
+/// leaf, `crate::sections`; the bounds are the model file's).
+impl Section {
+    /// Whether the section keeps within the bounds a model file's loader
+    /// sets on it ([`ModalModel::validate`]): its natural
+    /// frequency sqrt(a0) / 2 pi, or p / 2 pi, at most
+    /// [`MAX_FREQUENCY_HZ`], and a pair's damping ratio
+    /// a1 / (2 sqrt(a0)) at most [`MAX_DAMPING_RATIO`].
+    pub fn within_model_bounds(&self) -> bool {
+        let w_max = std::f64::consts::TAU * MAX_FREQUENCY_HZ;
+        match *self {
+            Section::Second { a1, a0, .. } => {
+                a0 <= w_max * w_max && a1 <= 2.0 * MAX_DAMPING_RATIO * a0.sqrt()
+            }
+            Section::First { p, .. } => p <= w_max,
         }
     }
 }
@@ -873,7 +892,17 @@ wheel_participation = -0.003507
             &EXAMPLE.replace("wheel_participation = 40.733", "wheel_participation = nan"),
             "mode[1].wheel_participation",
         );
-        // Absurd values, each named by its key path.
+        // Overdamped modes are accepted.
+        let over = EXAMPLE.replace("damping_ratio = 0.01", "damping_ratio = 1.5");
+        assert!(ModalModel::from_toml_str(&over).is_ok());
+        let no_modes: String =
+            EXAMPLE.lines().take(5).collect::<Vec<_>>().join("\n") + "\nmode = []\n";
+        expect_field(&no_modes, "mode");
+    }
+
+    /// Absurd values, each named by its key path.
+    #[test]
+    fn absurd_values_are_named_by_their_key_path() {
         for (from, to, field) in [
             ("mean_speed = 22.22", "mean_speed = 1e9", "mean_speed"),
             (
@@ -911,12 +940,6 @@ wheel_participation = -0.003507
             assert!(EXAMPLE.contains(from), "{from}");
             expect_field(&EXAMPLE.replacen(from, to, 1), field);
         }
-        // Overdamped modes are accepted.
-        let over = EXAMPLE.replace("damping_ratio = 0.01", "damping_ratio = 1.5");
-        assert!(ModalModel::from_toml_str(&over).is_ok());
-        let no_modes: String =
-            EXAMPLE.lines().take(5).collect::<Vec<_>>().join("\n") + "\nmode = []\n";
-        expect_field(&no_modes, "mode");
     }
 
     const FITTED: &str = r#"
