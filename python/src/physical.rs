@@ -13,11 +13,11 @@ use std::path::{Path, PathBuf};
 
 use corrugation::fit::{FitOptions, fit_pass_dynamics};
 use corrugation::growth::receptance::Band;
+use corrugation::growth::report::track_growth_report;
 use corrugation::growth::report::{GrowthRequest, family_name, report_sweep, sweep_values};
 use corrugation::growth::request::DistName;
 use corrugation::growth::source::TrackPass;
 use corrugation::growth::sweep::sweep_distributions;
-use corrugation::growth::track_report::track_growth_report;
 use corrugation::optimize::track::optimal_track_policy;
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;

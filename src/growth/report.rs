@@ -11,11 +11,14 @@
 use serde::Serialize;
 
 use super::limit::{LinearLimitKeys, SweepLimitKeys};
-use super::source::{ModalPass, ModelReport, PassModel};
+use super::receptance::Band;
+pub use super::source::{GrowthRequest, options_for};
+use super::source::{ModalPass, ModelReport, PassModel, TrackPass};
 use super::sweep::sweep_on;
-use super::{GrowthOptions, ModeCoupling, SpreadMeasure, Sweep, grind_interval_factor};
+use super::{SpreadMeasure, Sweep, grind_interval_factor};
 use crate::error::{Error, Result};
 use crate::modal::ModalModel;
+use crate::physical::track::TrackDerivation;
 use crate::speed::{Family, SpeedDistribution, Spread};
 
 /// The smallest damping ratio of a mode (after a damping scale) that the
@@ -27,19 +30,6 @@ pub const MIN_DAMPING_RATIO: f64 = 1e-6;
 /// growth commands take.
 pub const MAX_DAMPING_RATIO: f64 = 1e6;
 
-/// The growth options of a front end: defaults, with the paper's
-/// independent-mode form, eq (11)/(13), when `independent_modes`.
-pub fn options_for(independent_modes: bool) -> GrowthOptions {
-    GrowthOptions {
-        coupling: if independent_modes {
-            ModeCoupling::Independent
-        } else {
-            ModeCoupling::Exact
-        },
-        ..GrowthOptions::default()
-    }
-}
-
 /// The first mode of `model` whose damping ratio is outside
 /// [[`MIN_DAMPING_RATIO`], [`MAX_DAMPING_RATIO`]], as (0-based index,
 /// damping ratio); `None` when every mode is inside.
@@ -50,37 +40,6 @@ pub fn damping_out_of_range(model: &ModalModel) -> Option<(usize, f64)> {
         .map(|m| m.damping_ratio)
         .enumerate()
         .find(|(_, z)| !(MIN_DAMPING_RATIO..=MAX_DAMPING_RATIO).contains(z))
-}
-
-/// What a growth report records besides the model and the distribution.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GrowthRequest {
-    /// Name of the distribution family as the user gave it (`normal`,
-    /// `truncated-normal`, `empirical`, ...).
-    pub dist_name: String,
-    /// The factor every damping ratio was multiplied by (echoed).
-    pub damping_scale: f64,
-    /// The paper's independent-mode form, eq (11)/(13), instead of the
-    /// exact multi-mode A of eq (8).
-    pub independent_modes: bool,
-    /// The model's mean speed before an observed log replaced it, m/s.
-    pub model_mean_speed: Option<f64>,
-    /// The number of observed speeds of an empirical distribution.
-    pub speeds_count: Option<usize>,
-}
-
-impl GrowthRequest {
-    /// A request for the distribution named `dist_name`, damping as the
-    /// model has it, exact mode coupling, no observed log.
-    pub fn named(dist_name: &str) -> Self {
-        GrowthRequest {
-            dist_name: dist_name.to_string(),
-            damping_scale: 1.0,
-            independent_modes: false,
-            model_mean_speed: None,
-            speeds_count: None,
-        }
-    }
 }
 
 /// The document of `growth --format json` (keys in docs/formats.md).
@@ -263,6 +222,18 @@ pub fn report_growth(
         peak_at_edge: result.band_edge,
         baseline_peak_at_edge: baseline.band_edge,
     })
+}
+
+/// G_r of the track model `d` under `dist` and at constant speed over
+/// `band`, as the document of `growth --physical` ([`report_growth`] on a
+/// [`TrackPass`] tabulated for `dist`).
+pub fn track_growth_report(
+    d: &TrackDerivation,
+    dist: &SpeedDistribution,
+    request: &GrowthRequest,
+    band: &Band,
+) -> Result<GrowthReport> {
+    report_growth(&TrackPass::new(d, band, dist, request)?, dist, request)
 }
 
 /// The name of a symmetric family as `sweep --dist` takes it.

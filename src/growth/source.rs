@@ -22,9 +22,8 @@ use serde::Serialize;
 use super::fitted::{FittedModelReport, require_exact, search_band};
 use super::limit::{LinearLimit, linear_limit_amplitude, linear_limit_on_track};
 use super::receptance::{Band, BandGrowth, growth_rate_on};
-use super::report::{GrowthRequest, options_for};
 use super::track_report::{TrackModelReport, tabulated, with_table_error};
-use super::{GrowthOptions, GrowthResult, growth_rate};
+use super::{GrowthOptions, GrowthResult, ModeCoupling, growth_rate};
 use crate::error::{Error, Result};
 use crate::modal::ModalModel;
 use crate::pass::ReceptanceTransfer;
@@ -35,6 +34,50 @@ use crate::physical::track::{
 use crate::physical::{PhysicalParameters, derive_with};
 use crate::plausible::Plausibility;
 use crate::speed::SpeedDistribution;
+
+/// The growth options of a front end: defaults, with the paper's
+/// independent-mode form, eq (11)/(13), when `independent_modes`.
+pub fn options_for(independent_modes: bool) -> GrowthOptions {
+    GrowthOptions {
+        coupling: if independent_modes {
+            ModeCoupling::Independent
+        } else {
+            ModeCoupling::Exact
+        },
+        ..GrowthOptions::default()
+    }
+}
+
+/// What a growth report records besides the model and the distribution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrowthRequest {
+    /// Name of the distribution family as the user gave it (`normal`,
+    /// `truncated-normal`, `empirical`, ...).
+    pub dist_name: String,
+    /// The factor every damping ratio was multiplied by (echoed).
+    pub damping_scale: f64,
+    /// The paper's independent-mode form, eq (11)/(13), instead of the
+    /// exact multi-mode A of eq (8).
+    pub independent_modes: bool,
+    /// The model's mean speed before an observed log replaced it, m/s.
+    pub model_mean_speed: Option<f64>,
+    /// The number of observed speeds of an empirical distribution.
+    pub speeds_count: Option<usize>,
+}
+
+impl GrowthRequest {
+    /// A request for the distribution named `dist_name`, damping as the
+    /// model has it, exact mode coupling, no observed log.
+    pub fn named(dist_name: &str) -> Self {
+        GrowthRequest {
+            dist_name: dist_name.to_string(),
+            damping_scale: 1.0,
+            independent_modes: false,
+            model_mean_speed: None,
+            speeds_count: None,
+        }
+    }
+}
 
 /// The kind of dynamics a [`Source`] holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

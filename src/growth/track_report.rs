@@ -13,8 +13,6 @@
 use serde::Serialize;
 
 use super::receptance::{Band, BandGrowth, LogGain, expected_log_gain_on, require_decided};
-use super::report::{GrowthReport, GrowthRequest, report_growth};
-use super::source::TrackPass;
 use crate::error::Result;
 use crate::pass::receptance::{ReceptanceTransfer, Tabulation};
 use crate::physical::track::TrackDerivation;
@@ -251,21 +249,11 @@ pub(crate) fn with_table_error(
     Ok(g)
 }
 
-/// G_r of the track model `d` under `dist` and at constant speed over
-/// `band`, as the document of `growth --physical` ([`report_growth`] on a
-/// [`TrackPass`] tabulated for `dist`).
-pub fn track_growth_report(
-    d: &TrackDerivation,
-    dist: &SpeedDistribution,
-    request: &GrowthRequest,
-    band: &Band,
-) -> Result<GrowthReport> {
-    report_growth(&TrackPass::new(d, band, dist, request)?, dist, request)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::growth::report::track_growth_report;
+    use crate::growth::source::{GrowthRequest, TrackPass};
     use crate::pass::ContactFilter;
     use crate::physical::track::derive_track;
 

@@ -9,7 +9,7 @@ use std::path::Path;
 use corrugation::growth::limit::{central_range, linear_limit_on_track_over};
 use corrugation::growth::receptance::{Band, expected_log_gain_on};
 use corrugation::growth::report::GrowthRequest;
-use corrugation::growth::track_report::track_growth_report;
+use corrugation::growth::report::track_growth_report;
 use corrugation::pass::ContactFilter;
 use corrugation::physical::track::{TrackDerivation, derive_track};
 use corrugation::site::{SiteAssessment, SiteDynamics, SiteFile, SiteInputs, assess};
