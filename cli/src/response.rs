@@ -1,19 +1,17 @@
 //! `corrugation response`: the one-pass frequency response ln|A(i w; a)|.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
-use corrugation::growth::fitted::FittedModelReport;
 use corrugation::growth::receptance::Band;
-use corrugation::growth::track_report::TrackModelReport;
+use corrugation::growth::response::{ResponseReport, response_report};
+use corrugation::growth::source::Source;
 use corrugation::pass::transfer::{PassTransfer, linear_grid};
-use corrugation::physical::track::TrackDerivation;
-use serde::Serialize;
 
 use super::budget::BudgetArgs;
-use super::common::{FITTED_FLAGS, emit, fmt_f64, load_any_model, read_text, to_json, with_flags};
+use super::common::{FITTED_FLAGS, emit, fmt_f64, load_any_model, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::track_growth::{self, FilterArg};
 
@@ -97,41 +95,14 @@ pub struct Args {
     pub budget: BudgetArgs,
 }
 
-#[derive(Serialize)]
-struct Response {
-    speed_ratio: f64,
-    spacing: &'static str,
-    independent_modes: bool,
-    frequency_hz: Vec<f64>,
-    wavelength_m: Vec<f64>,
-    log_gain: Vec<f64>,
-    /// With a track: what the response used (no table: direct receptances);
-    /// with a fitted model: its form and the evaluated band.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    model: Option<ModelUsed>,
-}
-
-/// The `model` of the response's JSON.
-#[derive(Serialize)]
-#[serde(untagged)]
-enum ModelUsed {
-    Track(Box<TrackModelReport>),
-    Fitted(FittedModelReport),
-}
-
 /// Time of `response` on a track, seconds per frequency: one driving-point
 /// receptance of a discrete track by the periodic (Floquet) solution, an
 /// upper bound (the `track` bench computes 2,000 in well under a second).
 const TRACK_SECONDS_PER_POINT: f64 = 1e-3;
 
-/// What `response` evaluates: a modal model, or a track's receptances.
-enum Source {
-    Modal(ModalModel),
-    Track(Box<TrackDerivation>),
-}
-
-/// The model of `--model` or `--physical` (a `[track]`, or `[rail]` layers
-/// derived to their modal model); `--contact-filter` only with a track.
+/// The source of `--model` or `--physical`, parsed once (a `[track]`, or
+/// `[rail]` layers derived to their modal model); `--contact-filter` only
+/// with a track, `--independent-modes` only with modes.
 fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
     match (&args.model, &args.physical) {
         (Some(m), None) => {
@@ -141,45 +112,44 @@ fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
                 );
             }
             let model = load_any_model(m)?;
-            corrugation::growth::fitted::require_exact(&model, 1.0, args.independent_modes)
-                .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(e, FITTED_FLAGS)))?;
-            // A fitted model holds on its band only: every frequency times
-            // the speed ratio must lie in it.
-            PassTransfer::new(&model)
-                .check_band([args.fmin, args.fmax], [args.speed_ratio; 2])
-                .map_err(|e| {
-                    let band = [("fmin", "--fmin"), ("fmax", "--fmax")];
-                    anyhow!(
-                        "{}: --fmin {} to --fmax {} Hz at --speed-ratio {}: {}",
-                        m.display(),
-                        args.fmin,
-                        args.fmax,
-                        args.speed_ratio,
-                        with_flags(band_reason(&e), &band)
-                    )
-                })?;
-            Ok(("--model", m.clone(), Source::Modal(model)))
+            check_fitted(args, m, &model)?;
+            Ok(("--model", m.clone(), Source::Model(model)))
         }
         (None, Some(p)) => {
-            let text = read_text(p)?;
-            if corrugation::physical::track::has_track(&text) {
-                if args.independent_modes {
-                    bail!("--independent-modes applies to modal models; a track has no modes");
+            let source = track_growth::load_physical(p, args.contact_filter)?;
+            match &source {
+                Source::Track(_) if args.independent_modes => {
+                    bail!("--independent-modes applies to modal models; a track has no modes")
                 }
-                let d = track_growth::load(p, args.contact_filter)?;
-                return Ok(("--physical", p.clone(), Source::Track(Box::new(d))));
-            }
-            if args.contact_filter.is_some() {
-                bail!(
+                Source::Model(_) if args.contact_filter.is_some() => bail!(
                     "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
                     p.display()
-                );
+                ),
+                _ => Ok(("--physical", p.clone(), source)),
             }
-            let d = super::common::derive_physical(p, &text)?;
-            Ok(("--physical", p.clone(), Source::Modal(d.model)))
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),
     }
+}
+
+/// A fitted `model` (file `m`) holds on its band only: every frequency
+/// times the speed ratio must lie in it; it has no independent-mode form.
+fn check_fitted(args: &Args, m: &Path, model: &ModalModel) -> Result<()> {
+    corrugation::growth::fitted::require_exact(model, 1.0, args.independent_modes)
+        .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(e, FITTED_FLAGS)))?;
+    PassTransfer::new(model)
+        .check_band([args.fmin, args.fmax], [args.speed_ratio; 2])
+        .map_err(|e| {
+            let band = [("fmin", "--fmin"), ("fmax", "--fmax")];
+            anyhow!(
+                "{}: --fmin {} to --fmax {} Hz at --speed-ratio {}: {}",
+                m.display(),
+                args.fmin,
+                args.fmax,
+                args.speed_ratio,
+                with_flags(band_reason(&e), &band)
+            )
+        })
 }
 
 /// Refuses what `--points` with `--fmin` and `--fmax` cannot mean: one
@@ -206,8 +176,8 @@ fn check_grid(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Runs the subcommand.
-pub fn run(args: Args) -> Result<()> {
+/// Refuses a speed ratio or a band `response` cannot take.
+fn check_ranges(args: &Args) -> Result<()> {
     if !(args.speed_ratio.is_finite() && args.speed_ratio > 0.0) {
         bail!(
             "--speed-ratio = {}: must be a finite number > 0",
@@ -224,94 +194,66 @@ pub fn run(args: Args) -> Result<()> {
             args.fmin
         );
     }
-    check_grid(&args)?;
-    let (flag, path, src) = source(&args)?;
-    let mut outputs = Outputs::new();
-    outputs.input(flag, &path);
-    let slot = outputs.optional("--out", args.out.as_deref())?;
-    let n = args.points as f64;
-    let per_point = match &src {
-        Source::Modal(m) => {
+    check_grid(args)
+}
+
+/// Memory (bytes) and time (seconds) of the response of `src` at
+/// `points` frequencies.
+fn estimate(src: &Source, points: usize) -> (f64, f64) {
+    let n = points as f64;
+    let per_point = match src {
+        Source::Model(m) => {
             RESPONSE_SECONDS_PER_POINT + RESPONSE_SECONDS_PER_MODE * m.modes.len() as f64
         }
         Source::Track(_) => RESPONSE_SECONDS_PER_POINT + TRACK_SECONDS_PER_POINT,
     };
+    (RESPONSE_BYTES_PER_POINT * n, n * per_point)
+}
+
+/// The response's CSV: frequency, wavelength, ln|A| per row.
+fn response_csv(r: &ResponseReport) -> String {
+    let mut s = String::from("frequency_hz,wavelength_m,log_gain\n");
+    for k in 0..r.frequency_hz.len() {
+        s.push_str(&format!(
+            "{},{},{}\n",
+            fmt_f64(r.frequency_hz[k]),
+            fmt_f64(r.wavelength_m[k]),
+            fmt_f64(r.log_gain[k])
+        ));
+    }
+    s
+}
+
+/// Runs the subcommand: the source parsed once, its response the
+/// library's ([`response_report`]).
+pub fn run(args: Args) -> Result<()> {
+    check_ranges(&args)?;
+    let (flag, path, src) = source(&args)?;
+    let mut outputs = Outputs::new();
+    outputs.input(flag, &path);
+    let slot = outputs.optional("--out", args.out.as_deref())?;
+    let (bytes, seconds) = estimate(&src, args.points);
     args.budget.check(
         &format!("the response at {} frequencies", args.points),
-        RESPONSE_BYTES_PER_POINT * n,
-        n * per_point,
+        bytes,
+        seconds,
     )?;
     let freqs = linear_grid(args.fmin, args.fmax, args.points);
-    let (log_gain, mean_speed, model) = match &src {
-        Source::Modal(model) => {
-            let tf = PassTransfer::new(model);
-            let log_gain: Vec<f64> = freqs
-                .iter()
-                .map(|&f| {
-                    let w = std::f64::consts::TAU * f;
-                    if args.independent_modes {
-                        tf.log_gain_independent(w, args.speed_ratio)
-                    } else {
-                        tf.log_gain(w, args.speed_ratio)
-                    }
-                })
-                .collect();
-            let band = Band {
-                fmin_hz: args.fmin,
-                fmax_hz: args.fmax,
-            };
-            let fitted = FittedModelReport::of(model, &band).map(ModelUsed::Fitted);
-            (log_gain, model.mean_speed, fitted)
-        }
-        Source::Track(d) => {
-            use rayon::prelude::*;
-            let tf = &d.transfer;
-            let log_gain: Vec<f64> = freqs
-                .par_iter()
-                .map(|&f| tf.log_gain(std::f64::consts::TAU * f, args.speed_ratio))
-                .collect();
-            let band = Band {
-                fmin_hz: args.fmin,
-                fmax_hz: args.fmax,
-            };
-            let report = TrackModelReport::of(d, tf, None, &band);
-            (
-                log_gain,
-                tf.mean_speed(),
-                Some(ModelUsed::Track(Box::new(report))),
-            )
-        }
+    let band = Band {
+        fmin_hz: args.fmin,
+        fmax_hz: args.fmax,
     };
-    if let Some(k) = log_gain.iter().position(|g| !g.is_finite()) {
-        bail!(
-            "ln|A| at {} Hz (speed ratio {}) is not a finite number; this is outside what the model evaluates",
-            freqs[k],
-            args.speed_ratio
-        );
-    }
-    let wavelength_m: Vec<f64> = freqs.iter().map(|&f| mean_speed / f).collect();
+    let r = response_report(
+        &src,
+        &freqs,
+        &band,
+        args.speed_ratio,
+        args.independent_modes,
+    )
+    .map_err(|e| anyhow!("{e}"))?;
     let text = match args.format {
-        TableFormat::Csv => {
-            let mut s = String::from("frequency_hz,wavelength_m,log_gain\n");
-            for k in 0..freqs.len() {
-                s.push_str(&format!(
-                    "{},{},{}\n",
-                    fmt_f64(freqs[k]),
-                    fmt_f64(wavelength_m[k]),
-                    fmt_f64(log_gain[k])
-                ));
-            }
-            s
-        }
-        TableFormat::Json => to_json(&Response {
-            speed_ratio: args.speed_ratio,
-            spacing: "linear",
-            independent_modes: args.independent_modes,
-            frequency_hz: freqs,
-            wavelength_m,
-            log_gain,
-            model,
-        })?,
+        TableFormat::Csv => response_csv(&r),
+        TableFormat::Json => to_json(&r)?,
     };
     deliver(outputs, slot, text)
 }

@@ -45,6 +45,7 @@ pub(crate) mod quadrature;
 pub mod receptance;
 pub mod report;
 pub mod request;
+pub mod response;
 pub mod source;
 pub mod sweep;
 pub mod track_report;
