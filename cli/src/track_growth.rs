@@ -9,8 +9,8 @@ use std::path::Path;
 use anyhow::{Result, anyhow, bail};
 use corrugation::growth::receptance::Band;
 use corrugation::growth::source::Source;
+use corrugation::growth::track_report;
 use corrugation::pass::ContactFilter;
-use corrugation::pass::receptance::{RailReceptance, WheelReceptance};
 use corrugation::physical::track::TrackDerivation;
 
 use super::common::read_text;
@@ -67,119 +67,39 @@ pub fn load(path: &Path, filter: Option<FilterArg>) -> Result<TrackDerivation> {
     }
 }
 
-/// The measured receptances of `d` (rail, wheel): their frequencies, Hz.
-fn measured_frequencies(d: &TrackDerivation) -> Vec<&[f64]> {
-    let mut out = Vec::new();
-    if let RailReceptance::Measured(m) = d.transfer.rail() {
-        out.push(m.frequencies());
+/// A library error in the command line's terms: a band's field named as
+/// its flag (`--fmin = ...`).
+fn flagged(e: corrugation::Error) -> anyhow::Error {
+    match e {
+        corrugation::Error::InvalidParameter { .. } => anyhow!("--{e}"),
+        other => anyhow!("{other}"),
     }
-    if let WheelReceptance::Measured(m) = d.transfer.wheel() {
-        out.push(m.frequencies());
-    }
-    out
 }
 
-/// The band where every measured receptance of `d` has values (the
-/// intersection of their bands), Hz; `None` where none is measured.
-pub fn measured_band(d: &TrackDerivation) -> Option<(f64, f64)> {
-    let all = measured_frequencies(d);
-    let lo = all.iter().map(|f| f[0]).reduce(f64::max)?;
-    let hi = all.iter().map(|f| f[f.len() - 1]).reduce(f64::min)?;
-    Some((lo, hi))
-}
-
-/// The mean-speed band of `--fmin/--fmax` for an analysis of `d` whose
-/// speed ratios span `support` (lowest, highest): on a track with a
-/// measured receptance the defaults are its band (see [`measured_band`])
-/// divided by the speed ratios, f_min = f_lo / x_lo and f_max = f_hi / x_hi,
-/// so that every wheel frequency x f the analysis needs was measured
-/// (docs/formats.md, "Measured receptance"); elsewhere 20 and 3000 Hz.
+/// The band of `--fmin/--fmax` for an analysis of `d` whose speed ratios
+/// span `support` ([`track_report::search_band`]: a measured receptance's
+/// band by default).
 pub fn band_for(
     d: &TrackDerivation,
     fmin: Option<f64>,
     fmax: Option<f64>,
     support: (f64, f64),
 ) -> Result<Band> {
-    let Some((lo, hi)) = measured_band(d) else {
-        return band(fmin, fmax);
-    };
-    let (xlo, xhi) = support;
-    let b = Band {
-        fmin_hz: fmin.unwrap_or(lo / xlo),
-        fmax_hz: fmax.unwrap_or(hi / xhi),
-    };
-    if b.validate().is_err() && (fmin.is_none() || fmax.is_none()) {
-        bail!(
-            "the measured receptance's band {lo} to {hi} Hz is too narrow for speed ratios {xlo:.4} to \
-             {xhi:.4}: the analysis needs wheel frequencies x f from {lo} Hz to {hi} Hz for every \
-             mean-speed frequency f, which leaves no band (f from {:.4} to {:.4} Hz); measure a wider \
-             band or narrow the speeds",
-            lo / xlo,
-            hi / xhi
-        );
-    }
-    b.validate().map_err(|e| anyhow!("--{e}"))?;
-    Ok(b)
+    track_report::search_band(d, fmin, fmax, support).map_err(flagged)
 }
 
 /// The speed ratios the analyses of `dists` integrate over together.
 pub fn support_of(dists: &[corrugation::speed::SpeedDistribution]) -> (f64, f64) {
-    dists
-        .iter()
-        .map(corrugation::growth::receptance::speed_support)
-        .fold((1.0, 1.0), |(a, b), (lo, hi)| (a.min(lo), b.max(hi)))
+    track_report::support_of(dists)
 }
 
 /// The band and the sample count of the fit of D(s) (`model --physical`
-/// on a track): `--fmin/--fmax/--points` where given; on a track with a
-/// measured receptance the defaults are its band ([`measured_band`]) and,
-/// where one receptance is measured at frequencies spaced evenly in ln f,
-/// its own count of frequencies over that band, so that the samples fall
-/// on the measured frequencies (between them a measured receptance is
-/// interpolated, which no rational function follows closely); elsewhere
-/// 20-3000 Hz and 400 samples.
+/// on a track, [`track_report::fit_band`]).
 pub fn fit_band(
     d: &TrackDerivation,
     fmin: Option<f64>,
     fmax: Option<f64>,
     points: Option<usize>,
 ) -> Result<(Band, usize)> {
-    let default_points = 400;
-    let Some((lo, hi)) = measured_band(d) else {
-        return Ok((band(fmin, fmax)?, points.unwrap_or(default_points)));
-    };
-    let b = Band {
-        fmin_hz: fmin.unwrap_or(lo),
-        fmax_hz: fmax.unwrap_or(hi),
-    };
-    b.validate().map_err(|e| anyhow!("--{e}"))?;
-    let on_nodes = match measured_frequencies(d).as_slice() {
-        [f] if fmin.is_none() && fmax.is_none() && log_uniform(f) => Some(f.len()),
-        _ => None,
-    };
-    Ok((b, points.or(on_nodes).unwrap_or(default_points)))
-}
-
-/// Whether the frequencies `f` are spaced evenly in ln f (to 1e-9 of a
-/// step): the samples of [`fit_band`] then fall on them.
-fn log_uniform(f: &[f64]) -> bool {
-    let n = f.len();
-    if n < 2 {
-        return false;
-    }
-    let step = (f[n - 1] / f[0]).ln() / (n - 1) as f64;
-    f.iter()
-        .enumerate()
-        .all(|(k, &x)| ((x / f[0]).ln() - k as f64 * step).abs() <= 1e-9 * step)
-}
-
-/// The band of `--fmin/--fmax` (defaults 20, 3000 Hz).
-pub fn band(fmin: Option<f64>, fmax: Option<f64>) -> Result<Band> {
-    let d = Band::default();
-    let b = Band {
-        fmin_hz: fmin.unwrap_or(d.fmin_hz),
-        fmax_hz: fmax.unwrap_or(d.fmax_hz),
-    };
-    b.validate().map_err(|e| anyhow!("--{e}"))?;
-    Ok(b)
+    track_report::fit_band(d, fmin, fmax, points).map_err(flagged)
 }

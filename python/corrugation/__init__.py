@@ -196,7 +196,9 @@ def growth(
 
     On a ``PhysicalModel`` (a track): G_r on the pass transfer on
     receptances, searched over [``fmin``, ``fmax``] (mean-speed Hz, default
-    20 and 3000), with the file's contact filter or ``contact_filter``; the
+    20 and 3000; with a measured receptance, its band divided by the speed
+    ratios, as on the command line), with the file's contact filter or
+    ``contact_filter``; the
     document of ``corrugation growth --physical FILE`` (with ``model``,
     what the analysis used, and ``peak_at_edge``). ``damping_scale`` and
     ``independent_modes`` apply to modal models only.

@@ -13,11 +13,14 @@ use std::path::{Path, PathBuf};
 
 use corrugation::fit::{FitOptions, fit_pass_dynamics};
 use corrugation::growth::receptance::Band;
-use corrugation::growth::report::track_growth_report;
-use corrugation::growth::report::{GrowthRequest, family_name, report_sweep, sweep_values};
+
+use corrugation::growth::report::{
+    GrowthRequest, family_name, report_sweep, sweep_values, track_growth_report,
+};
 use corrugation::growth::request::DistName;
 use corrugation::growth::source::TrackPass;
 use corrugation::growth::sweep::sweep_distributions;
+use corrugation::growth::track_report::{search_band, support_of};
 use corrugation::optimize::track::optimal_track_policy;
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
@@ -283,9 +286,10 @@ pub fn growth_dict(
     fmax: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
     let mut d = with_filter(&pm.derivation, contact_filter)?;
-    let band = band(fmin, fmax)?;
     let file_speed = d.transfer.mean_speed();
     let (name, chosen) = args.choose(py, file_speed)?;
+    let support = support_of(std::slice::from_ref(&chosen.dist));
+    let band = search_band(&d, fmin, fmax, support).map_err(py_err)?;
     let mut request = GrowthRequest::named(name.name());
     if let Some(mean) = chosen.observed_mean_speed {
         d.transfer = d
@@ -319,9 +323,9 @@ pub fn sweep_dict(
 ) -> PyResult<Py<PyAny>> {
     let (measure, max, _) = sweep_range(family, std_max, variance_max, width95_max, points)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
-    let band = band(fmin, fmax)?;
     let values = sweep_values(family, max, points).map_err(py_err)?;
     let dists = sweep_distributions(family, measure, &values).map_err(py_err)?;
+    let band = search_band(&d, fmin, fmax, support_of(&dists)).map_err(py_err)?;
     let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
     let report = interruptible(py, None, move || {
         let request = GrowthRequest::named(family_name(family));
