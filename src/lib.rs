@@ -153,6 +153,7 @@
 
 pub mod analytic;
 pub mod error;
+pub mod estimate;
 pub mod figures;
 pub mod files;
 pub mod fit;

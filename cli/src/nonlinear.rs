@@ -5,6 +5,7 @@
 
 use anyhow::{Result, anyhow, bail};
 use corrugation::ModalModel;
+use corrugation::estimate::hertz_simulation;
 use corrugation::nonlinear::{ContactLaw, EstimatedPass, NonlinearPass};
 use corrugation::physical::{self, PhysicalParameters};
 use serde::Serialize;
@@ -25,15 +26,6 @@ pub enum ContactArg {
     /// (needs --physical).
     Hertz,
 }
-
-/// Grid points x passes x modes per second of the single nonlinear pass
-/// (one core; measured about 1.5e8 in the release build, rounded down). It
-/// runs the last pass, three times over with its step-doubling estimate.
-const MODE_STEPS_PER_SECOND: f64 = 1e8;
-
-/// The same for the wavefront over passes that runs all but the last pass
-/// (about 2.5 times the single pass, measured; rounded down).
-const WAVEFRONT_MODE_STEPS_PER_SECOND: f64 = 2e8;
 
 /// Reads the physical parameters of `--physical`.
 fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
@@ -182,16 +174,15 @@ pub fn run(args: &Args) -> Result<()> {
     let passes = Passes::of(args)?;
     let (dx, initial) = initial_profile(args)?;
     let pass = NonlinearPass::new(&params, dx).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    let (n, p) = (initial.len() as f64, passes.count() as f64 + 2.0);
+    let work = hertz_simulation(initial.len(), passes.count(), pass.model().modes.len());
     args.budget.check(
         &format!(
             "the Hertz simulation ({} points x {} passes)",
             initial.len(),
             passes.count()
         ),
-        n * (7.0 * 8.0 + 96.0) + 5e7,
-        n * pass.model().modes.len() as f64
-            * (p / WAVEFRONT_MODE_STEPS_PER_SECOND + 3.0 / MODE_STEPS_PER_SECOND),
+        work.bytes,
+        work.seconds,
     )?;
     let speeds = passes.speeds(args)?;
     let last = run_passes(&pass, &speeds, initial.clone())?;

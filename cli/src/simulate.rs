@@ -17,21 +17,21 @@
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
+use corrugation::estimate::{self, SimulationSize};
 use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
-use corrugation::growth::{AcceleratedWearError, GrowthOptions, accelerated_wear_error};
+use corrugation::growth::AcceleratedWearError;
 use corrugation::multipass::{
-    BandPeak, CancelFlag, Checkpoint, Fingerprint, Simd, SimulationOptions, SimulationState,
-    Simulator, sequence_speeds, simulate_observed,
+    BandPeak, CancelFlag, Checkpoint, Ending, PeakBand, PreparedSimulation, Simd, SimulationError,
+    SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun, SimulationState,
+    SpeedSequence, check_finite, exact_true_profile, model_passes,
 };
 use corrugation::profile::{Grid, bump, roughness, sine, step};
-use corrugation::spectrum::SpectrumAnalyser;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
-use serde::Serialize;
 
 use super::budget::BudgetArgs;
 use super::common::{fmt_f64, read_text, to_json};
@@ -289,61 +289,6 @@ impl Args {
     }
 }
 
-/// The summary's `acceleration` object: the library's
-/// [`AcceleratedWearError`] under the summary's key names, the accelerated
-/// gain and the exact error taken at the real model's growth peak.
-#[derive(Debug, Clone, Copy, Serialize)]
-struct AccelerationSummary {
-    factor: f64,
-    real_passes: f64,
-    peak_frequency_hz: f64,
-    log_gain_real: f64,
-    log_gain_accelerated: f64,
-    exact_error_ln: f64,
-    exact_error_percent: f64,
-    eq36_estimate_percent: f64,
-    sharpness_ratio: f64,
-}
-
-impl From<&AcceleratedWearError> for AccelerationSummary {
-    fn from(e: &AcceleratedWearError) -> Self {
-        AccelerationSummary {
-            factor: e.factor,
-            real_passes: e.real_passes,
-            peak_frequency_hz: e.peak_frequency_hz,
-            log_gain_real: e.log_gain_real,
-            log_gain_accelerated: e.log_gain_accelerated_at_real_peak,
-            exact_error_ln: e.exact_log_error_at_real_peak,
-            exact_error_percent: 100.0 * e.exact_log_error_at_real_peak.exp_m1(),
-            eq36_estimate_percent: e.paper_estimate_percent,
-            sharpness_ratio: e.sharpness,
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct Summary {
-    model_passes: usize,
-    real_passes: f64,
-    points: usize,
-    dx: f64,
-    track_length: f64,
-    mean_speed: f64,
-    wear_gain_per_model_pass: f64,
-    acceleration: Option<AccelerationSummary>,
-    speed_ratio_mean: f64,
-    speed_ratio_std: f64,
-    log_scale: f64,
-    log_max_abs_profile: f64,
-    output_scaled: bool,
-    final_band_peak: Option<BandPeak>,
-    model_form: &'static str,
-    model_terms: usize,
-    fit_band_hz: Option<[f64; 2]>,
-    contact_filter: &'static str,
-    kernel: String,
-}
-
 /// `model` with its contact filter overridden by `--contact-filter`:
 /// `none` clears it, `hertz` keeps a Hertz filter the model has (a model
 /// without `contact_semi_axis` cannot take one).
@@ -523,14 +468,11 @@ pub(super) fn generated_profile(args: &Args, kind: ProfileKind, grid: Grid) -> R
     z.map_err(|e| flag_error(e, &flags))
 }
 
-/// Model passes from real passes and F.
-fn model_passes(real: usize, factor: f64) -> Result<usize> {
-    let n = real as f64 / factor;
-    let r = n.round();
-    if r < 1.0 || (r - n).abs() > 1e-9 * n.max(1.0) {
-        bail!("--passes = {real} is not a positive multiple of --acceleration = {factor}");
-    }
-    Ok(r as usize)
+/// Model passes from real passes and F ([`model_passes`]).
+fn passes_of(real: usize, factor: f64) -> Result<usize> {
+    model_passes(real, factor).map_err(|_| {
+        anyhow!("--passes = {real} is not a positive multiple of --acceleration = {factor}")
+    })
 }
 
 /// The speed ratios of a speeds file, or the number of model passes to
@@ -561,7 +503,7 @@ impl Passes {
         if args.dist.is_some() && args.std.is_none() && args.width95.is_none() {
             bail!("--dist needs one of --std S or --width95 W");
         }
-        Ok(Passes::Generated(model_passes(real, args.acceleration)?))
+        Ok(Passes::Generated(passes_of(real, args.acceleration)?))
     }
 
     pub(super) fn count(&self) -> usize {
@@ -571,16 +513,17 @@ impl Passes {
         }
     }
 
-    pub(super) fn speeds(self, args: &Args) -> Result<Vec<f64>> {
-        let n = match self {
-            Passes::File(v) => return Ok(v),
+    /// The library's sequence of the speed flags.
+    fn sequence(self, args: &Args) -> Result<SpeedSequence> {
+        let passes = match self {
+            Passes::File(v) => return Ok(SpeedSequence::Given(v)),
             Passes::Generated(n) => n,
         };
-        if let Some(a) = args.speed_ratio {
-            return Ok(vec![a; n]);
+        if let Some(ratio) = args.speed_ratio {
+            return Ok(SpeedSequence::Constant { ratio, passes });
         }
         let Some(dist) = args.dist else {
-            return Ok(vec![1.0; n]);
+            return Ok(SpeedSequence::Constant { ratio: 1.0, passes });
         };
         let family = match dist {
             DistKind::Normal => Family::Normal,
@@ -592,7 +535,7 @@ impl Passes {
             (None, Some(w)) => Spread::Width95(w),
             _ => bail!("--dist needs exactly one of --std S or --width95 W"),
         };
-        let d = SpeedDistribution::symmetric(family, spread).map_err(|e| {
+        let distribution = SpeedDistribution::symmetric(family, spread).map_err(|e| {
             let flag = if args.std.is_some() {
                 "--std"
             } else {
@@ -600,113 +543,36 @@ impl Passes {
             };
             anyhow!("{flag}: {e}")
         })?;
-        Ok(sequence_speeds(&d, args.seed.unwrap_or(0), 0, n))
+        Ok(SpeedSequence::Drawn {
+            distribution,
+            seed: args.seed.unwrap_or(0),
+            passes,
+        })
+    }
+
+    pub(super) fn speeds(self, args: &Args) -> Result<Vec<f64>> {
+        Ok(self.sequence(args)?.ratios())
     }
 }
 
-/// Mode-steps (grid points x passes x modes) per second of the fast kernel
-/// on one core, measured with the release build on this project's 2-core
-/// machine (30,000 points x 20,000 passes x 2 modes in 0.6 s of CPU; about
-/// 4e9 with the two-thread pipeline; a fitted track of 22 sections runs
-/// faster per mode-step).
-const MODE_STEPS_PER_SECOND_PER_THREAD: f64 = 2e9;
-
-/// Mode-steps per second of the one-pass reference (one thread), which
-/// runs a model with the contact filter on and `--simd scalar`: 3.9e8 to
-/// 4.4e8 measured (`cargo bench --bench simulate`, reference cases).
-const REFERENCE_MODE_STEPS_PER_SECOND: f64 = 3e8;
-
-/// Multiply-adds per second of the contact filter's two convolutions per
-/// pass (grid points x weights each): 4.1e9 measured (30,000 points x 107
-/// weights x 2 in 1.57 ms).
-const FILTER_MULTIPLY_ADDS_PER_SECOND: f64 = 3e9;
-
-/// How the passes of a run are computed (for its time estimate).
-#[derive(Debug, Clone, Copy)]
-enum PassCost {
-    /// The fast wavefront kernel.
-    Fast,
-    /// The one-pass reference (`--simd scalar`), optionally through the
-    /// contact filter's convolutions of `filter_weights` weights.
-    Reference { filter_weights: usize },
-}
-
-impl PassCost {
-    /// The cost of passes through `model` on a grid of spacing `dx` (m)
-    /// with the instruction set `simd`, as [`Simulator`] chooses its kernel.
-    fn of(model: &ModalModel, dx: f64, simd: Simd) -> PassCost {
-        let filter_weights = match model.filter() {
-            corrugation::pass::ContactFilter::None => 0,
-            corrugation::pass::ContactFilter::Hertz { semi_axis } => {
-                corrugation::pass::time_domain::hertz_weight_count(semi_axis, dx)
-            }
-        };
-        if filter_weights > 0 || simd.resolve().ok() == Some(Simd::Scalar) {
-            PassCost::Reference { filter_weights }
-        } else {
-            PassCost::Fast
-        }
-    }
-}
-
-/// Memory (bytes) and time (s) of a run, estimated from its sizes: per
-/// grid point the initial profile, the state, the scratch buffer and the
-/// checkpoint's copy (8 bytes each), the checkpoint's text (~24), the
-/// spectrum's buffers and text (~64) and ~48 bytes of CSV text for the
-/// final profile and each snapshot held until the commit; per pass the
-/// speed ratio and its coefficients (~16 + 32 per mode); 100 bytes per
-/// band-peak row; 50 MB for the program. Time: points x passes x modes at
-/// [`MODE_STEPS_PER_SECOND_PER_THREAD`] per thread (up to two) on the
-/// fast kernel, at [`REFERENCE_MODE_STEPS_PER_SECOND`] on the reference,
-/// plus the filter's two convolutions per pass (each
-/// [`corrugation::pass::convolution::convolution_cost`] multiply-add
-/// equivalents) at [`FILTER_MULTIPLY_ADDS_PER_SECOND`].
-fn estimate(
-    points: usize,
-    passes: usize,
-    modes: usize,
-    snapshots: usize,
-    peak_rows: usize,
-    threads: usize,
-    cost: PassCost,
-) -> (f64, f64) {
-    let (n, p, m) = (points as f64, passes as f64, modes.max(1) as f64);
-    let bytes = n * (32.0 + 24.0 + 64.0 + 48.0 * (1.0 + snapshots as f64))
-        + p * (16.0 + 32.0 * m)
-        + 100.0 * peak_rows as f64
-        + 5e7;
-    let threads = if threads == 0 {
-        2.0
-    } else {
-        threads.min(2) as f64
-    };
-    let seconds = match cost {
-        PassCost::Fast => n * p * m / (MODE_STEPS_PER_SECOND_PER_THREAD * threads),
-        PassCost::Reference { filter_weights } => {
-            n * p * m / REFERENCE_MODE_STEPS_PER_SECOND
-                + 2.0 * p * corrugation::pass::convolution::convolution_cost(points, filter_weights)
-                    / FILTER_MULTIPLY_ADDS_PER_SECOND
-        }
-    };
-    (bytes, seconds)
-}
-
+/// The CSV x,z of a profile scaled by 2^`log2_scale`: the true profile
+/// where it is exactly representable ([`exact_true_profile`]), else x,z_scaled
+/// (and `true`).
 pub(super) fn profile_csv(dx: f64, z: &[f64], log2_scale: i64) -> (String, bool) {
-    let factor = 2f64.powi(log2_scale.clamp(-2000, 2000) as i32);
-    let exact = log2_scale == 0
-        || (log2_scale.abs() < 1000
-            && z.iter()
-                .all(|v| *v == 0.0 || ((v * factor).is_normal() && (v * factor) / factor == *v)));
+    let exact = exact_true_profile(z, log2_scale);
     let mut s = String::with_capacity(z.len() * 48);
-    s.push_str(if exact { "x,z\n" } else { "x,z_scaled\n" });
-    for (j, v) in z.iter().enumerate() {
-        let val = if exact { v * factor } else { *v };
+    s.push_str(if exact.is_some() {
+        "x,z\n"
+    } else {
+        "x,z_scaled\n"
+    });
+    for (j, v) in exact.as_deref().unwrap_or(z).iter().enumerate() {
         s.push_str(&fmt_f64(j as f64 * dx));
         s.push(',');
-        s.push_str(&fmt_f64(val));
+        s.push_str(&fmt_f64(*v));
         s.push('\n');
     }
-    (s, !exact)
+    (s, exact.is_none())
 }
 
 pub(super) fn sibling(out: &Path, suffix: &str) -> PathBuf {
@@ -739,55 +605,25 @@ fn simd_choice(flag: Option<SimdKind>) -> Result<Simd> {
     }
 }
 
-/// The error of the accelerated-wear shortcut for the real model (its
-/// wear_gain read as the real per-pass K_b), at constant speed, printed on
-/// stderr.
-fn acceleration_error(
-    real_model: &ModalModel,
-    factor: f64,
-    real_passes: f64,
-) -> Result<AccelerationSummary> {
-    let real = ModalModel {
-        wear_acceleration: 1.0,
-        ..real_model.clone()
-    };
-    let e = accelerated_wear_error(
-        &real,
-        &SpeedDistribution::Constant,
-        factor,
-        real_passes,
-        &GrowthOptions::default(),
-    )?;
+/// Prints the error of the accelerated-wear shortcut (the real model's
+/// wear_gain read as the real per-pass K_b, at constant speed) on stderr.
+fn announce_acceleration(e: &AcceleratedWearError) {
     eprintln!(
-        "accelerated wear F = {factor}: exact error of the shortcut at the growth peak \
+        "accelerated wear F = {}: exact error of the shortcut at the growth peak \
          ({:.2} Hz) = {:.4e} in ln amplitude ({:.4e} %); eq (36) estimate {:.4e} %",
+        e.factor,
         e.peak_frequency_hz,
         e.exact_log_error_at_real_peak,
         100.0 * e.exact_log_error_at_real_peak.exp_m1(),
         e.paper_estimate_percent
     );
-    Ok(AccelerationSummary::from(&e))
 }
 
-/// The checked inputs of a run.
+/// The checked run: the library's prepared simulation and the
+/// accelerated-wear error (F > 1).
 struct Run {
-    /// The model simulated: the real one accelerated by F.
-    model: ModalModel,
-    /// Grid spacing, m.
-    dx: f64,
-    /// The initial profile, m.
-    initial: Vec<f64>,
-    /// The speed ratio of every model pass.
-    speeds: Vec<f64>,
-    /// The acceleration factor F.
-    factor: f64,
-    /// The band whose peak is tracked (Hz at mean speed).
-    band: Option<(f64, f64)>,
-    /// The accelerated-wear error (F > 1).
-    acceleration: Option<AccelerationSummary>,
-    options: SimulationOptions,
-    /// The kernel's name ([`Simulator::kernel_name`]).
-    kernel: String,
+    sim: PreparedSimulation,
+    acceleration: Option<AcceleratedWearError>,
 }
 
 /// The model's file, for messages.
@@ -832,119 +668,10 @@ fn speeds_source(args: &Args) -> String {
     }
 }
 
-/// The simulator of `model` on the grid `dx` (m) with `options` (its
-/// kernel's name), refusing speed ratios whose pass it cannot compute: the
-/// exact step coefficients of the time-domain pass (e^{A theta} and the
-/// first-order-hold weights at the step h = dx / (a V) in the wheel's time)
-/// must be finite at the smallest and the largest ratio of the run (a ratio
-/// of 1e308 makes a V overflow and h = 0). Every other value is checked in
-/// the output ([`check_finite_profile`]).
-fn checked_kernel(
-    args: &Args,
-    model: &ModalModel,
-    dx: f64,
-    options: &SimulationOptions,
-    speeds: &[f64],
-) -> Result<String> {
-    let sim = Simulator::new(model, dx, options.clone())?;
-    let pick = |better: fn(f64, f64) -> bool| {
-        speeds
-            .iter()
-            .enumerate()
-            .fold(None, |best: Option<(usize, f64)>, (k, &a)| match best {
-                Some((_, b)) if !better(a, b) => best,
-                _ => Some((k, a)),
-            })
-    };
-    let extremes = [pick(|a, b| a < b), pick(|a, b| a > b)];
-    for (k, a) in extremes.into_iter().flatten() {
-        // The library refuses coefficients that are not finite numbers
-        // (`TimeDomainPass::coefficients`); here the refusal names the file and the pass.
-        if sim.pass().coefficients(a).is_err() {
-            let h = sim.pass().dx() / (a * sim.pass().mean_speed());
-            bail!(
-                "{}: pass {} at speed ratio {a:e}: the pass cannot be computed (its time step \
-                 dx / (a V) = {h:e} s gives step coefficients that are not finite numbers); \
-                 speed ratios are pass speed / mean speed, near 1",
-                speeds_source(args),
-                k + 1
-            );
-        }
-    }
-    Ok(sim.kernel_name())
-}
-
-/// Refuses a profile (scaled, m) that is not finite after `passes` passes,
-/// naming the first such point: nothing non-finite is written.
-fn check_finite_profile(args: &Args, profile: &[f64], passes: usize) -> Result<()> {
-    if let Some((j, z)) = profile.iter().enumerate().find(|(_, z)| !z.is_finite()) {
-        bail!(
-            "refused: the simulated profile is not a finite number after pass {passes} (point {}: \
-             {z}); nothing is written. The passes' speed ratios ({}) or the model give passes \
-             the simulation cannot compute",
-            j + 1,
-            speeds_source(args)
-        );
-    }
-    Ok(())
-}
-
-impl Run {
-    /// Reads and checks every input, and the memory and time of the run,
-    /// before anything large is allocated or any pass runs.
-    fn prepare(args: &Args) -> Result<Run> {
-        let band = check_scalars(args)?;
-        let real_model = with_filter(super::nonlinear::source_model(args)?, args.contact_filter)?;
-        let factor = args.acceleration;
-        let measured = args
-            .profile_csv
-            .as_deref()
-            .map(measured_profile)
-            .transpose()?;
-        let grid = match &measured {
-            Some((dx, z)) => Grid {
-                dx: *dx,
-                points: z.len(),
-            },
-            None => generated_grid(args)?,
-        };
-        let passes = Passes::of(args)?;
-        let n = passes.count();
-        if let Some(k) = args.snapshots.iter().find(|&&k| k > n) {
-            bail!("--snapshots: pass {k} is beyond the {n} passes of the run");
-        }
-        let peak_rows = if band.is_some() {
-            n / args.peak_every() + 1
-        } else {
-            0
-        };
-        let simd = simd_choice(args.simd)?;
-        let (bytes, seconds) = estimate(
-            grid.points,
-            n,
-            real_model.sections().len(),
-            args.snapshots.len(),
-            peak_rows,
-            args.threads,
-            PassCost::of(&real_model, grid.dx, simd),
-        );
-        args.budget.check(
-            &format!("the simulation ({} points x {n} passes)", grid.points),
-            bytes,
-            seconds,
-        )?;
-        let (dx, initial) = match (measured, args.profile) {
-            (Some(m), _) => m,
-            (None, Some(kind)) => (grid.dx, generated_profile(args, kind, grid)?),
-            (None, None) => bail!("give an initial profile: --profile-csv FILE or --profile KIND"),
-        };
-        let speeds = passes.speeds(args)?;
-        corrugation::multipass::check_fit_band(
-            &real_model,
-            profile_wavelengths(args, dx, initial.len()),
-            &speeds,
-        )
-        .map_err(|e| {
+/// The library's refusal of a run with the file or flag named.
+fn refusal(args: &Args, e: SimulationError) -> anyhow::Error {
+    match e {
+        SimulationError::FitBand(e) => {
             let hint = match args.profile {
                 Some(ProfileKind::Sine) => "",
                 _ => {
@@ -954,202 +681,172 @@ impl Run {
                 }
             };
             anyhow!("{}: {e}{hint}", model_source(args))
-        })?;
-        let (model, acceleration) = if factor > 1.0 {
-            let real_passes = speeds.len() as f64 * factor;
-            (
-                real_model.accelerated(factor)?,
-                Some(acceleration_error(&real_model, factor, real_passes)?),
-            )
-        } else {
-            (real_model, None)
-        };
-        let options = SimulationOptions {
-            threads: (args.threads > 0).then_some(args.threads),
-            simd,
-            cancel: Some(CancelFlag::from_static(output::interrupt())),
-            ..SimulationOptions::default()
-        };
-        // Validates the model on the grid, and the passes' speeds, early.
-        let kernel = checked_kernel(args, &model, dx, &options, &speeds)?;
-        Ok(Run {
-            kernel,
-            model,
-            dx,
-            initial,
-            speeds,
-            factor,
-            band,
-            acceleration,
-            options,
-        })
-    }
-
-    /// The fingerprint of everything that shapes the outputs.
-    fn fingerprint(&self, peak_every: usize) -> Fingerprint {
-        let fp = Fingerprint::of_simulation(&self.model, self.dx, &self.initial, &self.speeds)
-            .with_f64s(&[self.factor]);
-        match self.band {
-            Some((a, b)) => fp.with_f64s(&[a, b, peak_every as f64]),
-            None => fp,
         }
-    }
-
-    /// Passes after which the observer runs: snapshots, band peaks, every
-    /// ~2e8 mode-steps from `from` (so that checkpoints come often: well
-    /// under a second of work) and the --stop-after pass.
-    fn observe_after(&self, args: &Args, from: usize) -> Vec<usize> {
-        let total = self.speeds.len();
-        let mut observe: Vec<usize> = args.snapshots.clone();
-        if self.band.is_some() {
-            observe.extend((0..=total).step_by(args.peak_every()));
+        e @ SimulationError::UncomputablePass { .. } => anyhow!("{}: {e}", speeds_source(args)),
+        e @ SimulationError::NonFinite { .. } => anyhow!(
+            "{e}; nothing is written. The passes' speed ratios ({}) or the model give passes \
+             the simulation cannot compute",
+            speeds_source(args)
+        ),
+        SimulationError::NoBinInBand { low_hz, high_hz } => {
+            anyhow!("--peak-band {low_hz},{high_hz}: no DFT bin of this grid lies in the band")
         }
-        let steps = (self.initial.len().max(1) * self.model.sections().len().max(1)) as f64;
-        let per_chunk = (2e8 / steps).max(1.0) as usize;
-        observe.extend((from..=total).step_by(per_chunk.max(1)));
-        if let Some(k) = args.stop_after {
-            observe.push(k.min(total));
-        }
-        observe
+        SimulationError::Invalid(e) => anyhow::Error::from(e),
     }
 }
 
-/// What the observer records after the passes it sees: band peaks,
-/// snapshots (held until the commit) and checkpoints.
+/// The initial grid: the measured profile's, or --length / --dx.
+fn initial_grid(args: &Args, measured: &Option<(f64, Vec<f64>)>) -> Result<Grid> {
+    Ok(match measured {
+        Some((dx, z)) => Grid {
+            dx: *dx,
+            points: z.len(),
+        },
+        None => generated_grid(args)?,
+    })
+}
+
+/// Checks the memory and the time of the run against the budget flags.
+fn check_budget(args: &Args, model: &ModalModel, grid: Grid, passes: usize) -> Result<Simd> {
+    if let Some(k) = args.snapshots.iter().find(|&&k| k > passes) {
+        bail!("--snapshots: pass {k} is beyond the {passes} passes of the run");
+    }
+    let peak_rows = if args.peak_band.is_some() {
+        passes / args.peak_every() + 1
+    } else {
+        0
+    };
+    let simd = simd_choice(args.simd)?;
+    let size = SimulationSize {
+        points: grid.points,
+        passes,
+        snapshots: args.snapshots.len(),
+        peak_rows,
+        threads: args.threads,
+    };
+    let work = estimate::simulation(model, grid.dx, simd, &size);
+    args.budget.check(
+        &format!("the simulation ({} points x {passes} passes)", grid.points),
+        work.bytes,
+        work.seconds,
+    )?;
+    Ok(simd)
+}
+
+impl Run {
+    /// Reads and checks every input, and the memory and time of the run,
+    /// before anything large is allocated or any pass runs.
+    fn prepare(args: &Args) -> Result<Run> {
+        let band = check_scalars(args)?;
+        let model = with_filter(super::nonlinear::source_model(args)?, args.contact_filter)?;
+        let measured = args
+            .profile_csv
+            .as_deref()
+            .map(measured_profile)
+            .transpose()?;
+        let grid = initial_grid(args, &measured)?;
+        let passes = Passes::of(args)?;
+        let simd = check_budget(args, &model, grid, passes.count())?;
+        let (dx, initial) = match (measured, args.profile) {
+            (Some(m), _) => m,
+            (None, Some(kind)) => (grid.dx, generated_profile(args, kind, grid)?),
+            (None, None) => bail!("give an initial profile: --profile-csv FILE or --profile KIND"),
+        };
+        let request = SimulationRequest {
+            wavelength_m: Some(profile_wavelengths(args, dx, initial.len())),
+            speeds: passes.speeds(args)?,
+            acceleration: args.acceleration,
+            peak_band: band.map(|(low_hz, high_hz)| PeakBand {
+                low_hz,
+                high_hz,
+                every: args.peak_every(),
+            }),
+            snapshots: args.snapshots.clone(),
+            checkpoint_every: (args.checkpoint.as_ref())
+                .map(|_| Duration::from_secs_f64(args.checkpoint_seconds())),
+            stop_after: args.stop_after,
+            options: SimulationOptions {
+                threads: (args.threads > 0).then_some(args.threads),
+                simd,
+                cancel: Some(CancelFlag::from_static(output::interrupt())),
+                ..SimulationOptions::default()
+            },
+            ..SimulationRequest::new(model, dx, initial, Vec::new())
+        };
+        let sim = request.prepare().map_err(|e| refusal(args, e))?;
+        let acceleration = sim.acceleration_error()?;
+        if let Some(e) = &acceleration {
+            announce_acceleration(e);
+        }
+        Ok(Run { sim, acceleration })
+    }
+}
+
+/// What the command line does with what a run records: the progress bar,
+/// the snapshots' CSV (held until the commit) and the checkpoints saved.
 struct Recorder<'a> {
     args: &'a Args,
     dx: f64,
-    band: Option<(f64, f64)>,
-    analyser: SpectrumAnalyser,
-    fingerprint: Fingerprint,
-    peaks: Vec<BandPeak>,
+    bar: indicatif::ProgressBar,
     /// Snapshots taken: (pass, CSV text).
     snapshots: Vec<(usize, String)>,
-    /// The pass the run (re)started from.
-    first_pass: usize,
-    last_save: Instant,
-    interval: Duration,
+    /// A checkpoint that could not be saved.
+    failure: Option<anyhow::Error>,
 }
 
-impl Recorder<'_> {
-    fn record(&mut self, st: &SimulationState) -> Result<()> {
-        let k = st.passes_done;
-        check_finite_profile(self.args, &st.profile, k)?;
-        if let Some((lo, hi)) = self.band
-            && k.is_multiple_of(self.args.peak_every())
-            && self.peaks.last().is_none_or(|r| r.pass < k)
-            && (k > self.first_pass || self.peaks.is_empty())
-        {
-            let p = self
-                .analyser
-                .peak_in_band(&st.profile, lo, hi)?
-                .ok_or_else(|| {
-                    anyhow!("--peak-band {lo},{hi}: no DFT bin of this grid lies in the band")
-                })?;
-            self.peaks.push(BandPeak {
-                pass: k,
-                frequency_hz: p.frequency_hz,
-                wavelength_m: p.wavelength_m,
-                ln_amplitude: p.amplitude.ln() + st.log_scale(),
-            });
-        }
-        if self.args.snapshots.contains(&k)
-            && (k > self.first_pass || k == 0)
-            && self.snapshots.last().is_none_or(|s| s.0 < k)
-        {
-            let (text, _) = profile_csv(self.dx, &st.profile, st.log2_scale);
-            self.snapshots.push((k, text));
-        }
-        if let Some(c) = &self.args.checkpoint
-            && (self.last_save.elapsed() >= self.interval || self.args.stop_after == Some(k))
-        {
-            self.checkpoint(st)
-                .save(c)
-                .map_err(|e| anyhow!("{}: {e}", c.display()))?;
-            self.last_save = Instant::now();
-        }
-        Ok(())
+impl SimulationObserver for Recorder<'_> {
+    fn progress(&mut self, passes_done: usize) {
+        self.bar.set_position(passes_done as u64);
     }
 
-    /// The checkpoint of the state `st`.
-    fn checkpoint(&self, st: &SimulationState) -> Checkpoint {
-        Checkpoint {
-            fingerprint: self.fingerprint,
-            state: st.clone(),
-            band_peaks: self.peaks.clone(),
+    fn snapshot(&mut self, st: &SimulationState) -> ControlFlow<()> {
+        let (text, _) = profile_csv(self.dx, &st.profile, st.log2_scale);
+        self.snapshots.push((st.passes_done, text));
+        ControlFlow::Continue(())
+    }
+
+    fn checkpoint(&mut self, ck: &Checkpoint) -> ControlFlow<()> {
+        let Some(c) = &self.args.checkpoint else {
+            return ControlFlow::Continue(());
+        };
+        match ck.save(c) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                self.failure = Some(anyhow!("{}: {e}", c.display()));
+                ControlFlow::Break(())
+            }
         }
     }
-}
-
-/// How the passes ended.
-enum Ending {
-    Finished,
-    /// Stopped by --stop-after.
-    Stopped,
-    /// Stopped by Ctrl-C / SIGTERM.
-    Interrupted,
 }
 
 /// Runs the passes from the checkpoint `ck` (or the start) to the end,
-/// recording as it goes; the state reached, the recorder and how it ended.
+/// recording as it goes; the run and the recorder.
 fn run_passes<'a>(
     args: &'a Args,
     run: &Run,
     ck: Checkpoint,
-) -> Result<(SimulationState, Recorder<'a>, Ending)> {
-    let mut state = ck.state;
-    let observe = run.observe_after(args, state.passes_done);
+) -> Result<(SimulationRun, Recorder<'a>)> {
     let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(run.speeds.len() as u64)
+        indicatif::ProgressBar::new(run.sim.request().speeds.len() as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
-    bar.set_position(state.passes_done as u64);
+    bar.set_position(ck.state.passes_done as u64);
     let mut rec = Recorder {
         args,
-        dx: run.dx,
-        band: run.band,
-        analyser: SpectrumAnalyser::new(run.initial.len(), run.dx, run.model.mean_speed)?,
-        fingerprint: ck.fingerprint,
-        peaks: ck.band_peaks,
+        dx: run.sim.request().dx,
+        bar,
         snapshots: Vec::new(),
-        first_pass: state.passes_done,
-        last_save: Instant::now(),
-        interval: Duration::from_secs_f64(args.checkpoint_seconds()),
+        failure: None,
     };
-    let mut failure: Option<anyhow::Error> = None;
-    let mut stopped = false;
-    let (model, dx, speeds) = (&run.model, run.dx, &run.speeds);
-    let finished = simulate_observed(
-        model,
-        dx,
-        &mut state,
-        speeds,
-        &run.options,
-        &observe,
-        |st| {
-            bar.set_position(st.passes_done as u64);
-            if let Err(e) = rec.record(st) {
-                failure = Some(e);
-                return ControlFlow::Break(());
-            }
-            if args.stop_after == Some(st.passes_done) {
-                stopped = true;
-                return ControlFlow::Break(());
-            }
-            ControlFlow::Continue(())
-        },
-    )?;
-    bar.finish_and_clear();
-    if let Some(e) = failure {
+    let result = run.sim.run(ck, &mut rec);
+    if result.is_ok() {
+        rec.bar.finish_and_clear();
+    }
+    if let Some(e) = rec.failure.take() {
         return Err(e);
     }
-    let ending = match (finished, stopped) {
-        (true, _) => Ending::Finished,
-        (false, true) => Ending::Stopped,
-        (false, false) => Ending::Interrupted,
-    };
-    Ok((state, rec, ending))
+    Ok((result.map_err(|e| refusal(args, e))?, rec))
 }
 
 /// The final profile's CSV (and says so where it had to be written
@@ -1158,9 +855,8 @@ fn profile_texts(
     args: &Args,
     run: &Run,
     state: &SimulationState,
-    rec: &mut Recorder,
 ) -> Result<(String, bool, Option<String>)> {
-    let (text, scaled) = profile_csv(run.dx, &state.profile, state.log2_scale);
+    let (text, scaled) = profile_csv(run.sim.request().dx, &state.profile, state.log2_scale);
     if scaled {
         eprintln!(
             "the final profile does not fit a double: {} holds z_scaled, the true profile is \
@@ -1173,13 +869,12 @@ fn profile_texts(
         None => None,
         Some(_) => {
             let mut s = String::from("frequency_hz,wavelength_m,amplitude\n");
-            let scale = state.log_scale().exp();
-            for b in rec.analyser.spectrum(&state.profile)? {
+            for b in run.sim.spectrum(state)? {
                 s.push_str(&format!(
                     "{},{},{}\n",
                     fmt_f64(b.frequency_hz),
                     fmt_f64(b.wavelength_m),
-                    fmt_f64(b.amplitude * scale)
+                    fmt_f64(b.amplitude)
                 ));
             }
             Some(s)
@@ -1202,36 +897,6 @@ fn peaks_csv(peaks: &[BandPeak]) -> String {
         ));
     }
     s
-}
-
-/// The --summary JSON.
-fn summary(run: &Run, state: &SimulationState, peaks: &[BandPeak], scaled: bool) -> Summary {
-    let (speeds, total) = (&run.speeds, run.speeds.len());
-    let mean = speeds.iter().sum::<f64>() / total.max(1) as f64;
-    let var = speeds.iter().map(|a| (a - mean) * (a - mean)).sum::<f64>() / total.max(1) as f64;
-    let max_abs = state.profile.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let n_points = run.initial.len();
-    Summary {
-        model_passes: total,
-        real_passes: total as f64 * run.factor,
-        points: n_points,
-        dx: run.dx,
-        track_length: n_points as f64 * run.dx,
-        mean_speed: run.model.mean_speed,
-        wear_gain_per_model_pass: run.model.wear_gain,
-        acceleration: run.acceleration,
-        speed_ratio_mean: mean,
-        speed_ratio_std: var.sqrt(),
-        log_scale: state.log_scale(),
-        log_max_abs_profile: max_abs.ln() + state.log_scale(),
-        output_scaled: scaled,
-        final_band_peak: peaks.last().copied().filter(|r| r.pass == total),
-        model_form: model_form(&run.model),
-        model_terms: run.model.sections().len(),
-        fit_band_hz: run.model.fit_band_hz(),
-        contact_filter: run.model.filter().name(),
-        kernel: run.kernel.clone(),
-    }
 }
 
 /// The outputs of a run, declared (checked writable, same-file pairs
@@ -1363,6 +1028,89 @@ fn set_snapshots(outputs: &mut Outputs, slots: &Slots, rec: &mut Recorder) {
     }
 }
 
+/// The checkpoint the run starts from: the one of --checkpoint if it
+/// holds this run, else the start.
+fn first_checkpoint(args: &Args, run: &Run) -> Result<Checkpoint> {
+    let ck = match &args.checkpoint {
+        Some(c) => {
+            Checkpoint::resume_or_start(c, run.sim.fingerprint(), &run.sim.request().initial)
+                .map_err(|e| anyhow!("{}: {e}", c.display()))?
+        }
+        None => run.sim.start(),
+    };
+    if ck.state.passes_done > 0 {
+        eprintln!(
+            "resuming from the checkpoint after pass {}",
+            ck.state.passes_done
+        );
+    }
+    Ok(ck)
+}
+
+/// Commits what a run stopped early holds (the snapshots taken, the
+/// checkpoint) and says why it stopped.
+fn stopped_early(
+    args: &Args,
+    run: &Run,
+    done: &SimulationRun,
+    slots: &Slots,
+    outputs: Outputs,
+) -> Result<()> {
+    let passes_done = done.state.passes_done;
+    match done.ending {
+        Ending::Finished => Ok(()),
+        Ending::Stopped => {
+            outputs.commit()?;
+            let saved = if args.checkpoint.is_some() {
+                " (checkpoint saved)"
+            } else {
+                ""
+            };
+            bail!("stopped after pass {passes_done} as asked by --stop-after{saved}");
+        }
+        Ending::Cancelled => {
+            let c = &slots.checkpoint;
+            run.sim
+                .checkpoint(done)
+                .save(c)
+                .map_err(|e| anyhow!("{}: {e}", c.display()))?;
+            outputs.commit()?;
+            Err(output::Interrupted(format!(
+                "saved the checkpoint after pass {passes_done} of {} to {}; resume with:\n  {}",
+                run.sim.request().speeds.len(),
+                c.display(),
+                resume_command(c)
+            ))
+            .into())
+        }
+        Ending::Aborted => bail!("the run stopped after pass {passes_done}"),
+    }
+}
+
+/// Sets the outputs of a finished run.
+fn set_outputs(
+    args: &Args,
+    run: &Run,
+    done: &SimulationRun,
+    slots: &Slots,
+    outputs: &mut Outputs,
+) -> Result<()> {
+    check_finite(&done.state).map_err(|e| refusal(args, e))?;
+    let (text, scaled, spectrum) = profile_texts(args, run, &done.state)?;
+    outputs.set(slots.out, text);
+    if let (Some(slot), Some(text)) = (slots.spectrum, spectrum) {
+        outputs.set(slot, text);
+    }
+    if let Some(slot) = slots.peaks {
+        outputs.set(slot, peaks_csv(&done.band_peaks));
+    }
+    if let Some(slot) = slots.summary {
+        let s = run.sim.summary(done, run.acceleration.as_ref(), scaled);
+        outputs.set(slot, to_json(&s)?);
+    }
+    Ok(())
+}
+
 /// Runs the subcommand: declares the outputs, checks the inputs and the
 /// budget, runs the passes (resuming from the checkpoint), and commits
 /// every output at the end. Ctrl-C saves the checkpoint and the snapshots
@@ -1382,63 +1130,13 @@ pub fn run(args: Args) -> Result<()> {
     let mut slots = declare(&args, &mut outputs)?;
     let run = Run::prepare(&args)?;
     declare_snapshots(&args, &mut outputs, &mut slots)?;
-    let fingerprint = run.fingerprint(args.peak_every());
-    let ck = match &args.checkpoint {
-        Some(c) => Checkpoint::resume_or_start(c, fingerprint, &run.initial)
-            .map_err(|e| anyhow!("{}: {e}", c.display()))?,
-        None => Checkpoint::start(fingerprint, &run.initial),
-    };
-    if ck.state.passes_done > 0 {
-        eprintln!(
-            "resuming from the checkpoint after pass {}",
-            ck.state.passes_done
-        );
-    }
-    let (state, mut rec, ending) = run_passes(&args, &run, ck)?;
+    let ck = first_checkpoint(&args, &run)?;
+    let (done, mut rec) = run_passes(&args, &run, ck)?;
     set_snapshots(&mut outputs, &slots, &mut rec);
-    match ending {
-        Ending::Finished => {}
-        Ending::Stopped => {
-            outputs.commit()?;
-            let saved = if args.checkpoint.is_some() {
-                " (checkpoint saved)"
-            } else {
-                ""
-            };
-            bail!(
-                "stopped after pass {} as asked by --stop-after{saved}",
-                state.passes_done
-            );
-        }
-        Ending::Interrupted => {
-            let c = &slots.checkpoint;
-            rec.checkpoint(&state)
-                .save(c)
-                .map_err(|e| anyhow!("{}: {e}", c.display()))?;
-            outputs.commit()?;
-            return Err(output::Interrupted(format!(
-                "saved the checkpoint after pass {} of {} to {}; resume with:\n  {}",
-                state.passes_done,
-                run.speeds.len(),
-                c.display(),
-                resume_command(c)
-            ))
-            .into());
-        }
+    if done.ending != Ending::Finished {
+        return stopped_early(&args, &run, &done, &slots, outputs);
     }
-    check_finite_profile(&args, &state.profile, state.passes_done)?;
-    let (text, scaled, spectrum) = profile_texts(&args, &run, &state, &mut rec)?;
-    outputs.set(slots.out, text);
-    if let (Some(slot), Some(text)) = (slots.spectrum, spectrum) {
-        outputs.set(slot, text);
-    }
-    if let Some(slot) = slots.peaks {
-        outputs.set(slot, peaks_csv(&rec.peaks));
-    }
-    if let Some(slot) = slots.summary {
-        let s = summary(&run, &state, &rec.peaks, scaled);
-        outputs.set(slot, to_json(&s)?);
-    }
+    set_outputs(&args, &run, &done, &slots, &mut outputs)?;
     outputs.commit()?;
     if let Some(c) = &args.checkpoint {
         Checkpoint::remove(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;

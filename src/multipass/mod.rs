@@ -28,6 +28,10 @@
 //!   explicitly by [`SimulationOptions::simd`] ([`Simd`]).
 //! * `checkpoint.rs`: [`Checkpoint`], the state with the [`Fingerprint`] of
 //!   its inputs, saved and loaded atomically, so any front end can resume.
+//! * `request.rs`: [`SimulationRequest`] and its executor ([`run`],
+//!   [`PreparedSimulation::run`]): a whole run of `simulate` (acceleration,
+//!   band peaks, snapshots, checkpoint cadence, cancellation) for any front
+//!   end, which observes it through a [`SimulationObserver`].
 //! * `analysis.rs`: the band-peak history of figs 4-6 and the Monte Carlo of
 //!   fig 7.
 //!
@@ -50,6 +54,7 @@ mod analysis;
 mod checkpoint;
 mod kernel;
 mod pipeline;
+mod request;
 mod scale;
 
 pub use analysis::{
@@ -57,6 +62,11 @@ pub use analysis::{
 };
 pub use checkpoint::{Checkpoint, CheckpointError, Fingerprint};
 pub use kernel::{MAX_SKEW, Simd};
+pub use request::{
+    AccelerationSummary, Ending, OBSERVE_MODE_STEPS, PeakBand, PreparedSimulation, SimulationError,
+    SimulationObserver, SimulationRequest, SimulationRun, SimulationSummary, SpeedSequence,
+    check_finite, exact_true_profile, model_passes, run, true_profile,
+};
 
 use kernel::Isa;
 use pipeline::{Plan, run_block, run_reference};
