@@ -214,10 +214,10 @@ pub fn receptance(points: usize, curves: usize, modelled: bool) -> WorkEstimate 
     } else {
         MEASURED_RECEPTANCE_SECONDS_PER_POINT
     };
-    let n = points as f64 * curves as f64;
+    let (n, c) = (points as f64, curves as f64);
     WorkEstimate {
-        bytes: RECEPTANCE_BYTES_PER_POINT * n,
-        seconds: per_point * n,
+        bytes: RECEPTANCE_BYTES_PER_POINT * n * c,
+        seconds: per_point * n * c,
     }
 }
 

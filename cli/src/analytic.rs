@@ -235,41 +235,13 @@ fn positions(args: &Args) -> Result<usize> {
     }
 }
 
-/// Seconds per (2 M n_d) x (n_d M) residue-product step and per output
-/// point and pole, double precision, measured with the release build on
-/// this project's 2-core machine (table1 model, 2 modes: 3,000 distinct
-/// speeds built in 1.9 s; 1,000 speeds at 30,000 points in 2.7 s).
-const BUILD_SECONDS: f64 = 2.6e-8;
-const POINT_POLE_SECONDS: f64 = 2.5e-8;
-/// Seconds per pole pair of the grouping at its worst (poles on one line:
-/// 40,000 poles of 10,000 speeds grouped in 20 s).
-const GROUP_SECONDS: f64 = 1.25e-8;
-/// Double-double against double (docs/model.md, "Analytic solutions" 5).
-const DOUBLE_DOUBLE_FACTOR: f64 = 15.0;
-
-/// Memory (bytes) and time (s) of the residue sums, from the sizes: 2 M
-/// n_d poles (n_d distinct speeds, M modes), each set up with a product
-/// over the n_d speeds; each output point sums every pole. Memory: the
-/// series (~400 bytes per pass and pole order, 2 M n of them, plus the
-/// expansion's terms per pole), the positions and results (~150 bytes per
-/// point with the text) and 50 MB for the program. The time is the worst
-/// case: double, then double-double (with `--precision auto`).
-fn estimate(modes: usize, speeds: &[f64], points: usize, precision: PrecisionChoice) -> (f64, f64) {
-    let mut sorted = speeds.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    sorted.dedup();
-    let (m, n_d, n) = (modes as f64, sorted.len() as f64, speeds.len() as f64);
-    let poles = 2.0 * m * n_d + 2.0;
-    let bytes = 400.0 * (2.0 * m * n) + 8e3 * poles + 150.0 * points as f64 + 5e7;
-    let double = BUILD_SECONDS * poles * n_d * m
-        + POINT_POLE_SECONDS * points as f64 * poles
-        + GROUP_SECONDS * poles * poles;
-    let factor = match precision {
-        PrecisionChoice::Double => 1.0,
-        PrecisionChoice::DoubleDouble => DOUBLE_DOUBLE_FACTOR,
-        PrecisionChoice::Auto => 1.0 + DOUBLE_DOUBLE_FACTOR,
-    };
-    (bytes, double * factor)
+/// The library's arithmetic of a `--precision` choice (`None`: auto).
+fn precision(choice: PrecisionChoice) -> Option<Precision> {
+    match choice {
+        PrecisionChoice::Auto => None,
+        PrecisionChoice::Double => Some(Precision::Double),
+        PrecisionChoice::DoubleDouble => Some(Precision::DoubleDouble),
+    }
 }
 
 /// The library's refusal with what would work instead.
@@ -298,22 +270,23 @@ pub fn run(args: Args) -> Result<()> {
     let named = |e: Error| anyhow!("{}: {e}", args.model.display());
     corrugation::analytic::require_rational_filter(&model.filter()).map_err(named)?;
     corrugation::analytic::check_fit_band(&model, &profile, &speeds).map_err(named)?;
-    let (bytes, seconds) = estimate(model.sections().len(), &speeds, points, args.precision);
+    let work = corrugation::estimate::analytic(
+        model.sections().len(),
+        &speeds,
+        points,
+        precision(args.precision),
+    );
     args.budget.check(
         &format!(
             "the analytic solution ({} passes, {points} positions)",
             speeds.len()
         ),
-        bytes,
-        seconds,
+        work.bytes,
+        work.seconds,
     )?;
     let options = AnalyticOptions {
         relative_tolerance: args.tolerance,
-        precision: match args.precision {
-            PrecisionChoice::Auto => None,
-            PrecisionChoice::Double => Some(Precision::Double),
-            PrecisionChoice::DoubleDouble => Some(Precision::DoubleDouble),
-        },
+        precision: precision(args.precision),
         ..AnalyticOptions::default()
     };
     let sol = AnalyticSolution::with_options(&model, &speeds, profile, options).map_err(refusal)?;

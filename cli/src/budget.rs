@@ -1,6 +1,8 @@
 //! Memory and time of a run, estimated from its sizes before the work
 //! starts: a run that cannot fit is refused with the figure it would need,
-//! and one estimated past a day needs `--allow-long`.
+//! and one estimated past a day needs `--allow-long`. The estimates are
+//! the library's ([`corrugation::estimate`]); this file compares them with
+//! the flags.
 
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
@@ -145,58 +147,25 @@ impl BudgetArgs {
     }
 }
 
-/// Time of one point of `sweep --physical` on a track, seconds: the
-/// adaptive growth analysis on the tabulated receptances; 33 ms a point
-/// measured (normal spread, std up to 0.1, the 60E1 example track; dev
-/// build, 2-core machine under load), rounded up.
-pub const TRACK_SWEEP_SECONDS_PER_POINT: f64 = 0.05;
-
-/// Time of one point of `sweep` on a fitted model, seconds per section:
-/// 54 ms a point measured with 22 sections (normal spread; dev build,
-/// 2-core machine under load), 2.5 ms a section, rounded up.
-pub const FITTED_SWEEP_SECONDS_PER_POINT_SECTION: f64 = 3e-3;
-
-/// Memory of one sweep point, bytes (as `sweep` on a modal model: the
-/// result and its JSON text, ~0.5 KB measured), rounded up.
-pub const SWEEP_POINT_BYTES: f64 = 700.0;
-
-/// Time of the fit of D(s) (`model --physical` on a track), seconds per
-/// sample at `--max-order` 40: 3.5 ms measured (3,200 samples, 11.1 s, the
-/// 60E1 example track; dev build, 2-core machine under load), rounded up;
-/// taken to grow with the cube of the largest order (each order tried is a
-/// least-squares solve of samples x order unknowns) and never below it.
-pub const FIT_SECONDS_PER_SAMPLE: f64 = 5e-3;
-
-/// Memory of the fit, bytes per sample at `--max-order` 40: 2.1 KB
-/// measured (peak resident size, 400 against 3,200 samples), rounded up;
-/// taken to grow with the largest order.
-pub const FIT_BYTES_PER_SAMPLE: f64 = 3000.0;
-
-/// The estimate (bytes, seconds) of a sweep of `points` on a track.
+/// The estimate (bytes, seconds) of a sweep of `points` on a track
+/// ([`corrugation::estimate::track_sweep`]).
 pub fn track_sweep_estimate(points: usize) -> (f64, f64) {
-    let n = points as f64;
-    (SWEEP_POINT_BYTES * n, TRACK_SWEEP_SECONDS_PER_POINT * n)
+    let e = corrugation::estimate::track_sweep(points);
+    (e.bytes, e.seconds)
 }
 
 /// The estimate (bytes, seconds) of a sweep of `points` on a fitted model
-/// of `sections` sections.
+/// of `sections` sections ([`corrugation::estimate::fitted_sweep`]).
 pub fn fitted_sweep_estimate(points: usize, sections: usize) -> (f64, f64) {
-    let n = points as f64;
-    (
-        SWEEP_POINT_BYTES * n,
-        FITTED_SWEEP_SECONDS_PER_POINT_SECTION * n * sections.max(1) as f64,
-    )
+    let e = corrugation::estimate::fitted_sweep(points, sections);
+    (e.bytes, e.seconds)
 }
 
 /// The estimate (bytes, seconds) of the fit of D(s) on `samples` samples
-/// up to order `max_order`.
+/// up to order `max_order` ([`corrugation::estimate::fit`]).
 pub fn fit_estimate(samples: usize, max_order: usize) -> (f64, f64) {
-    let n = samples as f64;
-    let k = (max_order as f64 / 40.0).max(1.0);
-    (
-        FIT_BYTES_PER_SAMPLE * n * k,
-        FIT_SECONDS_PER_SAMPLE * n * k.powi(3),
-    )
+    let e = corrugation::estimate::fit(samples, max_order);
+    (e.bytes, e.seconds)
 }
 
 #[cfg(test)]

@@ -18,21 +18,6 @@ use super::output::{Outputs, parse_count};
 use super::plot::{Panel, PlotFormat, Series, render_log_x};
 use super::response::{TableFormat, deliver};
 
-/// Memory of `receptance`, bytes per frequency and receptance computed: the
-/// three f64 columns (24), the complex value (16) and their text, about 26
-/// characters a number, rounded up (as `response`'s 110).
-const BYTES_PER_POINT: f64 = 120.0;
-
-/// Time of a modelled receptance, seconds per frequency: `cargo bench
-/// --bench track` measured 2,000 frequencies of the discrete example track
-/// in 25.8 ms (1.3e-5 s each, 2 shared cores); twice that, for the output
-/// rows and a slower machine.
-const MODELLED_SECONDS_PER_POINT: f64 = 2.6e-5;
-
-/// Time of a measured receptance, seconds per frequency: a binary search
-/// and one interpolation, and the formatting of a row.
-const MEASURED_SECONDS_PER_POINT: f64 = 2e-6;
-
 /// The plot's size, pixels: magnitude over phase.
 const PLOT_SIZE: (u32, u32) = (1000, 900);
 
@@ -243,15 +228,12 @@ pub fn run(args: Args) -> Result<()> {
     let summary = outputs.optional("--summary", args.summary.as_deref())?;
     let curves =
         1 + args.compare.len() + if summary.is_some() { 2 } else { 0 } + usize::from(args.decay);
-    let n = args.points as f64;
-    let per_point = match spec.dynamics {
-        RailDynamics::Modelled(_) => MODELLED_SECONDS_PER_POINT,
-        RailDynamics::Measured(_) => MEASURED_SECONDS_PER_POINT,
-    };
+    let modelled = matches!(spec.dynamics, RailDynamics::Modelled(_));
+    let work = corrugation::estimate::receptance(args.points, curves, modelled);
     args.budget.check(
         &format!("the receptance at {} frequencies", args.points),
-        BYTES_PER_POINT * n * curves as f64,
-        per_point * n * curves as f64,
+        work.bytes,
+        work.seconds,
     )?;
     let freqs = frequency_grid(args.fmin, args.fmax, args.points, args.log);
     let g = spec.receptances(args.position, args.distance, &freqs)?;

@@ -691,7 +691,7 @@ fn refusal(args: &Args, e: SimulationError) -> anyhow::Error {
         SimulationError::NoBinInBand { low_hz, high_hz } => {
             anyhow!("--peak-band {low_hz},{high_hz}: no DFT bin of this grid lies in the band")
         }
-        SimulationError::Invalid(e) => anyhow::Error::from(e),
+        SimulationError::Invalid(e) | SimulationError::Acceleration(e) => anyhow::Error::from(e),
     }
 }
 

@@ -47,6 +47,7 @@ __all__ = [
     "analytic",
     "optimize",
     "assess_site",
+    "assess_site_report",
     "Track",
     "receptance",
     "track_summary",
@@ -376,6 +377,15 @@ def assess_site(path: PathLike) -> Dict[str, Any]:
     Returns the document of ``corrugation site --site PATH``.
     """
     return _corrugation.assess_site(os.fspath(path))
+
+
+def assess_site_report(path: PathLike) -> Tuple[Dict[str, Any], str]:
+    """The site assessment of :func:`assess_site` and its Markdown report.
+
+    Returns ``(document, markdown)``: the ``site.json`` and ``report.md``
+    of ``corrugation site --site PATH --out-dir DIR``.
+    """
+    return _corrugation.assess_site_report(os.fspath(path))
 
 
 Position = Union[str, float, None]

@@ -3,7 +3,9 @@
 //! line's rules on their keywords.
 
 use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile, Precision};
-use corrugation::multipass::{CancelFlag, SimulationOptions, SimulationState, simulate_observed};
+use corrugation::multipass::{
+    self, CancelFlag, Ending, SimulationError, SimulationOptions, SimulationRequest, true_profile,
+};
 use corrugation::optimize::{PolicyFlags, assess, settings_from};
 use corrugation::pass::PassTransfer;
 use pyo3::prelude::*;
@@ -79,20 +81,6 @@ pub fn check_finite_response(out: &[f64], frequency_hz: &[f64], speed_ratio: f64
     Ok(())
 }
 
-/// v 2^e, exactly where it is representable (as the command line writes a
-/// profile), else through exp(e ln 2).
-fn unscaled(profile: Vec<f64>, log2_scale: i64) -> Vec<f64> {
-    if log2_scale == 0 {
-        return profile;
-    }
-    if log2_scale.abs() < 1000 {
-        let factor = 2f64.powi(log2_scale as i32);
-        return profile.into_iter().map(|v| v * factor).collect();
-    }
-    let s = (log2_scale as f64 * std::f64::consts::LN_2).exp();
-    profile.into_iter().map(|v| v * s).collect()
-}
-
 /// The profile (m) after one pass at each speed ratio of `speed_ratios`
 /// over `z0` (z(x_j) at x_j = j dx), by the time-domain simulation (eq 1
 /// and eq 4 per pass); with `acceleration` F > 1 the model's wear is
@@ -114,14 +102,6 @@ pub fn simulate(
     if threads == Some(0) {
         return Err(value_error("threads = 0: give None (all cores) or >= 1"));
     }
-    let sim_model = if acceleration > 1.0 {
-        model
-            .inner
-            .accelerated(acceleration)
-            .map_err(|e| py_err_in("acceleration", e))?
-    } else {
-        model.inner.clone()
-    };
     if let Some((k, a)) = speed_ratios
         .iter()
         .enumerate()
@@ -137,34 +117,31 @@ pub fn simulate(
         )));
     }
     // A fitted model is the model only inside its band: every wavelength
-    // the grid carries, [2 dx, N dx], at every speed ratio must stay there.
-    corrugation::multipass::check_fit_band(
-        &model.inner,
-        [2.0 * dx, z0.len() as f64 * dx],
-        speed_ratios,
-    )
-    .map_err(|e| py_err_in("model", e))?;
+    // the grid carries, [2 dx, N dx], at every speed ratio must stay there
+    // (the request's check).
     let cancel = CancelFlag::new();
-    let options = SimulationOptions {
-        threads,
-        cancel: Some(cancel.clone()),
-        ..SimulationOptions::default()
+    let request = SimulationRequest {
+        acceleration,
+        options: SimulationOptions {
+            threads,
+            cancel: Some(cancel.clone()),
+            ..SimulationOptions::default()
+        },
+        ..SimulationRequest::new(model.inner.clone(), dx, z0.to_vec(), speed_ratios.to_vec())
     };
-    let mut state = SimulationState::initial(z0);
-    let speeds = speed_ratios.to_vec();
-    let done = interruptible(py, Some(cancel), move || {
-        simulate_observed(&sim_model, dx, &mut state, &speeds, &options, &[], |_| {
-            std::ops::ControlFlow::Continue(())
-        })
-        .map(|done| (done, state))
+    let done = interruptible(py, Some(cancel), move || multipass::run(request, &mut ()))?;
+    let done = done.map_err(|e| match e {
+        SimulationError::FitBand(e) => py_err_in("model", e),
+        SimulationError::Acceleration(e) => py_err_in("acceleration", e),
+        SimulationError::Invalid(e) => py_err(e),
+        e => value_error(e.to_string()),
     })?;
-    let (finished, state) = done.map_err(py_err)?;
-    if !finished {
+    if done.ending != Ending::Finished {
         return Err(py_err(corrugation::Error::Cancelled {
-            passes_done: state.passes_done,
+            passes_done: done.state.passes_done,
         }));
     }
-    Ok(unscaled(state.profile, state.log2_scale))
+    Ok(true_profile(done.state.profile, done.state.log2_scale))
 }
 
 /// The keywords of `analytic`'s initial profile.

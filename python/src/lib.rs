@@ -230,6 +230,14 @@ fn assess_site(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyAny>> {
     to_py(py, &v)
 }
 
+/// The site assessment of a site TOML and its Markdown report: the
+/// site.json and report.md of `corrugation site --site PATH --out-dir`.
+#[pyfunction]
+fn assess_site_report(py: Python<'_>, path: PathBuf) -> PyResult<(Bound<'_, PyAny>, String)> {
+    let (v, md) = site::assess_site_report(py, path)?;
+    Ok((to_py(py, &v)?, md))
+}
+
 /// `n` calls of the growth document of `model` under a normal spread of
 /// `std`, in Rust: the baseline of the per-call overhead benchmark.
 /// Returns the seconds per call.
@@ -497,6 +505,7 @@ fn _corrugation(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analytic, m)?)?;
     m.add_function(wrap_pyfunction!(optimize, m)?)?;
     m.add_function(wrap_pyfunction!(assess_site, m)?)?;
+    m.add_function(wrap_pyfunction!(assess_site_report, m)?)?;
     m.add_function(wrap_pyfunction!(_bench_growth_rust, m)?)?;
     m.add_function(wrap_pyfunction!(_bench_simulate_rust, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

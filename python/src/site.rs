@@ -1,7 +1,8 @@
 //! `assess_site`: a site assessment from the site TOML of `corrugation
 //! site --site FILE` (paths in it relative to its folder): growth under
 //! the observed speeds, constant and optimal speeds, the one-third-octave
-//! forecast and the time to the limit (the document of `site`'s JSON).
+//! forecast and the time to the limit (the document of `site`'s JSON),
+//! and with it the Markdown report (`site`'s report.md).
 //!
 //! The site TOML is read by the library's rules
 //! ([`corrugation::site::SiteFile`], the same as the command line's when
@@ -10,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use corrugation::site::{SiteError, SiteFile, SiteInputs, assess};
+use corrugation::site::{SiteError, SiteFile, SiteInputs, assess, markdown};
 use pyo3::prelude::*;
 
 use crate::errors::{py_err, py_err_in, read_text, value_error};
@@ -41,4 +42,12 @@ pub fn assess_site(py: Python<'_>, path: PathBuf) -> PyResult<serde_json::Value>
     let inputs = inputs(&path)?;
     let a = interruptible(py, None, move || assess(&inputs))?.map_err(py_err)?;
     Ok(a.to_value())
+}
+
+/// The site document of the site TOML at `path` and its Markdown report
+/// (the `site.json` and `report.md` of `corrugation site --out-dir`).
+pub fn assess_site_report(py: Python<'_>, path: PathBuf) -> PyResult<(serde_json::Value, String)> {
+    let inputs = inputs(&path)?;
+    let a = interruptible(py, None, move || assess(&inputs))?.map_err(py_err)?;
+    Ok((a.to_value(), markdown(&a)))
 }

@@ -199,7 +199,7 @@ impl SimulationRequest {
         check_fit_band(&self.model, self.wavelength_m.unwrap_or(grid), &self.speeds)
             .map_err(SimulationError::FitBand)?;
         let model = if f > 1.0 {
-            self.model.accelerated(f)?
+            (self.model.accelerated(f)).map_err(SimulationError::Acceleration)?
         } else {
             self.model.clone()
         };
@@ -254,6 +254,8 @@ pub enum SimulationError {
     Invalid(Error),
     /// The fitted model is asked outside its band ([`check_fit_band`]).
     FitBand(Error),
+    /// The model cannot be accelerated by F ([`ModalModel::accelerated`]).
+    Acceleration(Error),
     /// The pass (from 1) at this speed ratio cannot be computed: its time
     /// step dx / (a V) (s) gives step coefficients that are not finite.
     UncomputablePass {
@@ -292,7 +294,9 @@ impl From<Error> for SimulationError {
 impl std::fmt::Display for SimulationError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SimulationError::Invalid(e) | SimulationError::FitBand(e) => write!(f, "{e}"),
+            SimulationError::Invalid(e)
+            | SimulationError::FitBand(e)
+            | SimulationError::Acceleration(e) => write!(f, "{e}"),
             SimulationError::UncomputablePass {
                 pass,
                 speed_ratio,

@@ -208,6 +208,7 @@ mod estimate;
 mod figure;
 mod file;
 mod forecast;
+pub mod markdown;
 mod report;
 mod screen;
 
@@ -222,6 +223,7 @@ pub use file::{
     SiteKey, SiteModel,
 };
 pub use forecast::{MAX_ROUGHNESS_RANGE_M, MIN_ROUGHNESS_RANGE_M};
+pub use markdown::markdown;
 pub use report::{
     BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, FirstBand, Forecast,
     GrowthCurve, LimitBand, LimitReport, LimitsFrom, ObservedGrowth, OptimalGrowth, ProfileSummary,
