@@ -26,6 +26,7 @@ mod simulate_kernel_common;
 mod simulate_kernel_none;
 mod simulate_physics;
 mod simulate_sections;
+mod simulation_request;
 mod site_forecast;
 mod site_track;
 mod sources_agree;
