@@ -6,9 +6,8 @@
 use anyhow::{Result, anyhow, bail};
 use corrugation::ModalModel;
 use corrugation::estimate::hertz_simulation;
-use corrugation::nonlinear::{ContactLaw, EstimatedPass, NonlinearPass};
+use corrugation::nonlinear::{ContactLaw, HertzSummary, NonlinearPass};
 use corrugation::physical::{self, PhysicalParameters};
-use serde::Serialize;
 
 use super::common::{fmt_f64, load_any_model, read_text, to_json};
 use super::output::Outputs;
@@ -91,26 +90,6 @@ fn check_flags(args: &Args) -> Result<()> {
     check_profile_flags(args)
 }
 
-/// The summary of a Hertz run.
-#[derive(Serialize)]
-struct Summary {
-    contact: &'static str,
-    model_passes: usize,
-    real_passes: f64,
-    points: usize,
-    dx: f64,
-    track_length: f64,
-    mean_speed: f64,
-    wheel_load_n: f64,
-    speed_ratio_mean: f64,
-    contact_loss_fraction: f64,
-    max_force_ratio: f64,
-    steady_wear_per_pass_m: f64,
-    steady_wear_m: f64,
-    error_estimate_m: f64,
-    force_error_estimate_n: f64,
-}
-
 /// The initial profile and its spacing.
 fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
     if let Some(p) = &args.profile_csv {
@@ -121,21 +100,6 @@ fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
         .profile
         .ok_or_else(|| anyhow!("give an initial profile: --profile-csv FILE or --profile KIND"))?;
     Ok((grid.dx, generated_profile(args, kind, grid)?))
-}
-
-/// Runs the passes (all but the last in the wavefront over passes, which
-/// gives the bits of one pass after another); the last one with its error
-/// estimate.
-fn run_passes(pass: &NonlinearPass, speeds: &[f64], initial: Vec<f64>) -> Result<EstimatedPass> {
-    let (last, rest) = speeds
-        .split_last()
-        .ok_or_else(|| anyhow!("no passes to run"))?;
-    let z = if rest.is_empty() {
-        initial
-    } else {
-        pass.run_passes(rest, &initial, ContactLaw::Hertz)?.profile
-    };
-    Ok(pass.run_pass_with_error(*last, &z, ContactLaw::Hertz)?)
 }
 
 /// Refuses a physical file with a `[track]` table, with the reason.
@@ -185,7 +149,7 @@ pub fn run(args: &Args) -> Result<()> {
         work.seconds,
     )?;
     let speeds = passes.speeds(args)?;
-    let last = run_passes(&pass, &speeds, initial.clone())?;
+    let last = pass.run_sequence(&speeds, initial, ContactLaw::Hertz)?;
     outputs.set(out, profile_csv(dx, &last.pass.profile, 0).0);
     if let Some(slot) = force_slot {
         let mut s = String::from("x,force_n\n");
@@ -195,25 +159,7 @@ pub fn run(args: &Args) -> Result<()> {
         outputs.set(slot, s);
     }
     if let Some(slot) = summary_slot {
-        let m = pass.model();
-        let o = &last.pass;
-        let summary = Summary {
-            contact: "hertz",
-            model_passes: speeds.len(),
-            real_passes: speeds.len() as f64 * m.wear_acceleration,
-            points: initial.len(),
-            dx,
-            track_length: initial.len() as f64 * dx,
-            mean_speed: m.mean_speed,
-            wheel_load_n: params.wheel_load,
-            speed_ratio_mean: speeds.iter().sum::<f64>() / speeds.len() as f64,
-            contact_loss_fraction: o.contact_loss_fraction,
-            max_force_ratio: o.max_force_ratio,
-            steady_wear_per_pass_m: o.steady_wear,
-            steady_wear_m: o.steady_wear * speeds.len() as f64,
-            error_estimate_m: last.profile_error,
-            force_error_estimate_n: last.force_error,
-        };
+        let summary = HertzSummary::of(&pass, &last, &speeds, dx, params.wheel_load);
         outputs.set(slot, to_json(&summary)?);
     }
     outputs.commit()

@@ -668,7 +668,9 @@ impl<'a> Stepper<'a> {
     }
 }
 
+mod protocol;
 mod wavefront;
+pub use protocol::HertzSummary;
 pub use wavefront::LANES;
 
 #[cfg(test)]

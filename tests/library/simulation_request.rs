@@ -248,3 +248,35 @@ fn the_simulation_estimate_follows_its_formula() {
     assert!((f80.seconds / f40.seconds - 8.0).abs() < 1e-12);
     assert!((f80.bytes / f40.bytes - 2.0).abs() < 1e-12);
 }
+
+#[test]
+fn the_hertz_sequence_is_one_pass_after_another_with_the_last_estimated() {
+    use corrugation::nonlinear::{ContactLaw, HertzSummary, NonlinearPass};
+    use corrugation::physical::PhysicalParameters;
+    let params = PhysicalParameters::table1();
+    let pass = NonlinearPass::new(&params, DX).unwrap();
+    let z0: Vec<f64> = sine(2000).iter().map(|z| 0.1 * z).collect();
+    let speeds = [1.0, 1.03, 0.98, 1.01];
+    let run = pass
+        .run_sequence(&speeds, z0.clone(), ContactLaw::Hertz)
+        .unwrap();
+    let mut z = z0;
+    let mut last = None;
+    for &a in &speeds {
+        let o = pass.run_pass(a, &z, ContactLaw::Hertz).unwrap();
+        z = o.profile.clone();
+        last = Some(o);
+    }
+    let last = last.unwrap();
+    assert_eq!(run.pass.profile, last.profile);
+    assert_eq!(run.pass.force, last.force);
+    assert!(run.profile_error.is_finite() && run.profile_error >= 0.0);
+    let s = HertzSummary::of(&pass, &run, &speeds, DX, params.wheel_load);
+    assert_eq!((s.model_passes, s.points), (4, 2000));
+    assert!((s.speed_ratio_mean - 1.005).abs() < 1e-15);
+    assert_eq!(s.steady_wear_m, 4.0 * last.steady_wear);
+    assert!(
+        pass.run_sequence(&[], vec![0.0; 10], ContactLaw::Hertz)
+            .is_err()
+    );
+}
