@@ -116,7 +116,7 @@ pub enum AnalyticFormat {
     Csv,
 }
 
-/// Reads a speed-ratio file ([`parse_speed_ratios`]); a refused line is
+/// Reads a speed-ratio file ([`corrugation::formats::parse_speed_ratios`]); a refused line is
 /// reported as `path:line: reason`.
 fn read_speed_ratios(path: &Path) -> Result<Vec<f64>> {
     let mut plausibility = super::common::plausibility();

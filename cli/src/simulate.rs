@@ -883,7 +883,7 @@ fn profile_texts(
     Ok((text, scaled, spectrum))
 }
 
-/// The band peaks' CSV (--peak-out, default <out stem>.peak.csv).
+/// The band peaks' CSV (--peak-out, default `<out stem>.peak.csv`).
 fn peaks_csv(peaks: &[BandPeak]) -> String {
     let mut s = String::from("pass,frequency_hz,wavelength_m,ln_amplitude,amplitude\n");
     for r in peaks {
@@ -908,12 +908,12 @@ struct Slots {
     peaks: Option<Slot>,
     /// (pass, slot) of every snapshot.
     snapshots: Vec<(usize, Slot)>,
-    /// The checkpoint (--checkpoint, or <out>.checkpoint for Ctrl-C): never
+    /// The checkpoint (--checkpoint, or `<out>.checkpoint` for Ctrl-C): never
     /// set, only declared and locked; saved by the run itself.
     checkpoint: PathBuf,
 }
 
-/// The checkpoint Ctrl-C saves when no --checkpoint is given: <out>.checkpoint.
+/// The checkpoint Ctrl-C saves when no --checkpoint is given: `<out>.checkpoint`.
 fn default_checkpoint(out: &Path) -> PathBuf {
     let mut name = out
         .file_name()
@@ -978,7 +978,7 @@ fn declare(args: &Args, outputs: &mut Outputs) -> Result<Slots> {
     })
 }
 
-/// Declares the snapshot files <out stem>.pass<k>.csv.
+/// Declares the snapshot files `<out stem>.pass<k>.csv`.
 fn declare_snapshots(args: &Args, outputs: &mut Outputs, slots: &mut Slots) -> Result<()> {
     let mut passes = args.snapshots.clone();
     passes.sort_unstable();
