@@ -28,6 +28,7 @@ mod simulate_physics;
 mod simulate_sections;
 mod simulation_request;
 mod site_forecast;
+mod site_markdown;
 mod site_track;
 mod sources_agree;
 mod track_common;
