@@ -209,6 +209,7 @@ mod figure;
 mod file;
 mod forecast;
 mod inputs;
+pub mod markdown;
 mod report;
 mod screen;
 
@@ -223,6 +224,7 @@ pub use forecast::{MAX_ROUGHNESS_RANGE_M, MIN_ROUGHNESS_RANGE_M};
 pub use inputs::{
     Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels, SitePolicy,
 };
+pub use markdown::markdown;
 pub use report::{
     BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, FirstBand, Forecast,
     GrowthCurve, LimitBand, LimitReport, LimitsFrom, ObservedGrowth, OptimalGrowth, ProfileSummary,
