@@ -245,6 +245,21 @@ pub fn track_sweep(points: usize) -> WorkEstimate {
     }
 }
 
+/// Time of one point of a sweep on a modal model, seconds per mode on one
+/// core: G_r of a normal spread takes 0.16 ms with 2 modes (release build,
+/// 2-core development machine), uniform 0.09 ms; rounded up.
+pub const MODAL_SWEEP_SECONDS_PER_POINT_MODE: f64 = 1e-4;
+
+/// The work of a sweep of `points` on a modal model of `modes` modes, its
+/// points shared by `threads` threads.
+pub fn modal_sweep(points: usize, modes: usize, threads: usize) -> WorkEstimate {
+    let n = points as f64;
+    WorkEstimate {
+        bytes: SWEEP_POINT_BYTES * n,
+        seconds: n * MODAL_SWEEP_SECONDS_PER_POINT_MODE * modes as f64 / threads.max(1) as f64,
+    }
+}
+
 /// The work of a sweep of `points` on a fitted model of `sections` sections.
 pub fn fitted_sweep(points: usize, sections: usize) -> WorkEstimate {
     let n = points as f64;

@@ -29,17 +29,6 @@ use super::track_growth::{self, FilterArg};
 
 pub use corrugation::growth::report::{MAX_DAMPING_RATIO, MIN_DAMPING_RATIO};
 
-/// Time of one sweep point, seconds per mode on one core: G_r of a normal
-/// spread takes 0.16 ms with 2 modes (release build, 2-core development
-/// machine), uniform 0.09 ms; rounded up.
-const SWEEP_SECONDS_PER_POINT_MODE: f64 = 1e-4;
-
-/// Memory of one sweep point, bytes: its distribution (48), its
-/// `GrowthResult` (~130), 12 result columns of 8-24 bytes and their text
-/// (~14 numbers of ~22 characters in JSON), rounded up from the 0.5 KB a
-/// point measured at 20,000 points.
-const SWEEP_BYTES_PER_POINT: f64 = 700.0;
-
 /// Distribution families of `sweep --dist`: those with a spread.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SweepDist {
@@ -708,12 +697,9 @@ fn modal_sweep_estimate(model: &ModalModel, points: usize) -> (f64, f64) {
     if model.is_fitted() {
         return super::budget::fitted_sweep_estimate(points, model.fit_sections.len());
     }
-    let n = points as f64;
-    let threads = rayon::current_num_threads().max(1) as f64;
-    (
-        SWEEP_BYTES_PER_POINT * n,
-        n * SWEEP_SECONDS_PER_POINT_MODE * model.modes.len() as f64 / threads,
-    )
+    let threads = rayon::current_num_threads();
+    let e = corrugation::estimate::modal_sweep(points, model.modes.len(), threads);
+    (e.bytes, e.seconds)
 }
 
 /// Runs `corrugation sweep`: the source parsed once, its pass analysed by

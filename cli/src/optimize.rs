@@ -35,20 +35,12 @@ pub(crate) fn json_only(text: &str) -> std::result::Result<Format, String> {
     }
 }
 
-/// ln|A| evaluations per second and thread (the example model's two
-/// modes, release build, measured on the 2-core development machine
-/// under load: 0.2..5 took 34 s for about 3.9e9 evaluations on 2 threads).
-const EVALUATIONS_PER_SECOND: f64 = 5e7;
-
-/// Seconds per unit of simplex work (rows x atoms x (rows + atoms) per
-/// solve; measured: 2001 atoms, 766 rows, 6 solves in about 40 s).
-const SIMPLEX_SECONDS: f64 = 1.6e-9;
-
 /// The estimated seconds of a run of `evaluations` ln|A| evaluations and
-/// `simplex` simplex work on this machine's threads.
+/// `simplex` simplex work on this machine's threads
+/// ([`corrugation::estimate::evaluation_seconds`]).
 pub(crate) fn estimated_seconds(evaluations: f64, simplex: f64) -> f64 {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
-    evaluations / (EVALUATIONS_PER_SECOND * threads) + SIMPLEX_SECONDS * simplex
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    corrugation::estimate::evaluation_seconds(evaluations, simplex, threads)
 }
 
 /// What an optimisation is, for the budget's messages.

@@ -25,18 +25,6 @@ pub enum TableFormat {
     Csv,
 }
 
-/// Memory of `response`, bytes per frequency: three f64 columns (24) and
-/// their text, about 26 characters a number (pretty JSON; CSV a little
-/// less), rounded up. Measured: 97 bytes a point at 4e6 points (JSON).
-const RESPONSE_BYTES_PER_POINT: f64 = 110.0;
-
-/// Time of `response`, seconds per frequency and mode (ln|A| in all modes)
-/// plus the formatting of a row; measured with the release build on the
-/// 2-core development machine under load: 0.3 us (JSON) to 1.1 us (CSV) a
-/// point with 2 modes.
-const RESPONSE_SECONDS_PER_POINT: f64 = 1.2e-6;
-const RESPONSE_SECONDS_PER_MODE: f64 = 5e-8;
-
 /// Hands the text of a run to its `--out` (declared in `outputs`, written
 /// atomically with the other outputs) or to stdout.
 pub fn deliver(mut outputs: Outputs, slot: Option<Slot>, text: String) -> Result<()> {
@@ -94,11 +82,6 @@ pub struct Args {
     #[command(flatten)]
     pub budget: BudgetArgs,
 }
-
-/// Time of `response` on a track, seconds per frequency: one driving-point
-/// receptance of a discrete track by the periodic (Floquet) solution, an
-/// upper bound (the `track` bench computes 2,000 in well under a second).
-const TRACK_SECONDS_PER_POINT: f64 = 1e-3;
 
 /// The source of `--model` or `--physical`, parsed once (a `[track]`, or
 /// `[rail]` layers derived to their modal model); `--contact-filter` only
@@ -198,16 +181,14 @@ fn check_ranges(args: &Args) -> Result<()> {
 }
 
 /// Memory (bytes) and time (seconds) of the response of `src` at
-/// `points` frequencies.
+/// `points` frequencies ([`corrugation::estimate::response`]).
 fn estimate(src: &Source, points: usize) -> (f64, f64) {
-    let n = points as f64;
-    let per_point = match src {
-        Source::Model(m) => {
-            RESPONSE_SECONDS_PER_POINT + RESPONSE_SECONDS_PER_MODE * m.modes.len() as f64
-        }
-        Source::Track(_) => RESPONSE_SECONDS_PER_POINT + TRACK_SECONDS_PER_POINT,
+    let modes = match src {
+        Source::Model(m) => Some(m.modes.len()),
+        Source::Track(_) => None,
     };
-    (RESPONSE_BYTES_PER_POINT * n, n * per_point)
+    let e = corrugation::estimate::response(points, modes);
+    (e.bytes, e.seconds)
 }
 
 /// The response's CSV: frequency, wavelength, ln|A| per row.
