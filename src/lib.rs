@@ -155,6 +155,7 @@
 pub mod analytic;
 pub mod contact_filter;
 pub mod error;
+pub mod estimate;
 pub mod figures;
 pub mod files;
 pub mod fit;

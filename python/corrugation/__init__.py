@@ -47,6 +47,7 @@ __all__ = [
     "analytic",
     "optimize",
     "assess_site",
+    "assess_site_report",
     "Track",
     "receptance",
     "track_summary",
@@ -196,7 +197,9 @@ def growth(
 
     On a ``PhysicalModel`` (a track): G_r on the pass transfer on
     receptances, searched over [``fmin``, ``fmax``] (mean-speed Hz, default
-    20 and 3000), with the file's contact filter or ``contact_filter``; the
+    20 and 3000; with a measured receptance, its band divided by the speed
+    ratios, as on the command line), with the file's contact filter or
+    ``contact_filter``; the
     document of ``corrugation growth --physical FILE`` (with ``model``,
     what the analysis used, and ``peak_at_edge``). ``damping_scale`` and
     ``independent_modes`` apply to modal models only.
@@ -376,6 +379,15 @@ def assess_site(path: PathLike) -> Dict[str, Any]:
     Returns the document of ``corrugation site --site PATH``.
     """
     return _corrugation.assess_site(os.fspath(path))
+
+
+def assess_site_report(path: PathLike) -> Tuple[Dict[str, Any], str]:
+    """The site assessment of :func:`assess_site` and its Markdown report.
+
+    Returns ``(document, markdown)``: the ``site.json`` and ``report.md``
+    of ``corrugation site --site PATH --out-dir DIR``.
+    """
+    return _corrugation.assess_site_report(os.fspath(path))
 
 
 Position = Union[str, float, None]
