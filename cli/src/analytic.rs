@@ -42,6 +42,8 @@ pub enum PrecisionChoice {
 }
 
 /// Arguments of `corrugation analytic`.
+// The field docs are the --help text, verbatim (clap): not Markdown.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, ClapArgs)]
 #[command(group(clap::ArgGroup::new("positions").required(true).args(["x", "length"])))]
 pub struct Args {

@@ -403,8 +403,8 @@ fn choose(args: &Args, model_mean_speed: f64) -> Result<ChosenDistribution> {
 
 /// The source of `--model` or `--physical`, parsed once
 /// ([`corrugation::growth::source::Source`]): a modal or fitted model, a
-/// physical file's derived modal model ([rail] layers), or its track
-/// ([track], the filter overridden by `--contact-filter`). Refuses the
+/// physical file's derived modal model (`[rail]` layers), or its track
+/// (`[track]`, the filter overridden by `--contact-filter`). Refuses the
 /// track-only flags without a track (`--fmin`/`--fmax` also apply to a
 /// fitted model where `fitted_band` allows them).
 fn load_source(src: &SourceArgs, fitted_band: bool) -> Result<(PathBuf, Source)> {

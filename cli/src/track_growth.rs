@@ -26,7 +26,7 @@ pub enum FilterArg {
 
 /// A physical file parsed once ([`Source::from_physical`]): its track, the
 /// CSVs it names read relative to its folder and the filter overridden by
-/// `--contact-filter`, or its derived modal model ([rail] layers, where the
+/// `--contact-filter`, or its derived modal model (`[rail]` layers, where the
 /// filter does not apply). Errors and warnings name the file.
 pub fn load_physical(path: &Path, filter: Option<FilterArg>) -> Result<Source> {
     let text = read_text(path)?;
