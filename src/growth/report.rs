@@ -100,7 +100,7 @@ pub struct GrowthReport {
     pub baseline_log_gain_peak: f64,
     /// Peak frequency at constant speed, Hz.
     pub baseline_peak_frequency_hz: f64,
-    /// Where the linear model ends at the peak ([`linear_limit_amplitude`]).
+    /// Where the linear model ends at the peak ([`super::limit::linear_limit_amplitude`]).
     #[serde(flatten)]
     pub linear_limit: LinearLimitKeys,
     /// Points of the search grid (a band search: fitted model, track).
@@ -307,7 +307,7 @@ pub struct SweepReport {
 }
 
 /// The sweep of `points` spreads of `measure` from 0 to `max_spread` for
-/// `family` ([`sweep()`]), as the document of `sweep`. `model` has its
+/// `family` ([`super::sweep()`]), as the document of `sweep`. `model` has its
 /// damping already scaled by `damping_scale` (echoed).
 ///
 /// # Example

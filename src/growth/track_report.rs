@@ -2,7 +2,7 @@
 //! documents of `growth`, `sweep` and `response` (docs/formats.md): what
 //! the analysis used ([`TrackModelReport`], the `model` of the document),
 //! the receptance table of the search ([`tabulated`]) and the share of the
-//! error its interpolation leaves ([`with_table_error`]). The documents
+//! error its interpolation leaves (`with_table_error`). The documents
 //! themselves are the ones of every source ([`super::report`], through
 //! [`super::source::TrackPass`]).
 //!
