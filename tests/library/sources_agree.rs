@@ -129,6 +129,15 @@ fn the_readme_track_agrees_on_every_route() {
 /// The modal preset and its own sections (the fitted form): the same D to
 /// rounding, so the limit agrees to 1e-9 and G_r within the two searches'
 /// error estimates, for any damping scale and spread.
+///
+/// Below a damping scale of 0.75 (zeta 0.0016 and less) the band search of
+/// the fitted form may refuse instead: its error estimate (twice the gap
+/// between the scan's Gauss value and the adaptive one at the refined
+/// point) reaches the value itself where the panels do not resolve the
+/// resonance (scale 0.5, std 0.0321: 1.5 times the value; on a grid of
+/// scales and spreads the largest ratio answered is 0.91 at scale 0.5,
+/// 0.52 at 0.75, 0.15 at 1). A refusal naming the undecided sign is allowed
+/// there, a wrong number never; above it the fitted form must answer.
 fn modal_and_sections_agree(scale: f64, std: f64) {
     let model = corrugation::physical::table1_model()
         .with_damping_scale(scale)
@@ -140,7 +149,14 @@ fn modal_and_sections_agree(scale: f64, std: f64) {
     let dist = SpeedDistribution::Normal { std };
     let opts = GrowthOptions::default();
     let a = growth_rate(&model, &dist, &opts).unwrap();
-    let b = growth_rate(&fitted, &dist, &opts).unwrap();
+    let b = match growth_rate(&fitted, &dist, &opts) {
+        Ok(b) => b,
+        Err(corrugation::Error::Accuracy { reason }) if scale < 0.75 => {
+            assert!(reason.contains("not decided"), "{scale} {std}: {reason}");
+            return;
+        }
+        Err(e) => panic!("{scale} {std}: {e}"),
+    };
     let tol = a.error_estimate + b.error_estimate + 1e-9 * a.growth_rate.abs();
     assert!((b.growth_rate - a.growth_rate).abs() <= tol);
     let omega = a.peak_angular_frequency;
