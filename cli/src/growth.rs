@@ -19,7 +19,7 @@ use corrugation::growth::request::{
 use corrugation::growth::source::{ModalPass, PassModel, Source, SourceKind, TrackPass};
 use corrugation::growth::sweep::sweep_distributions;
 use corrugation::physical::track::TrackDerivation;
-use corrugation::speed::{Family, SpeedDistribution, Spread};
+use corrugation::speed::{Family, SpeedDistribution};
 
 use super::budget::BudgetArgs;
 use super::common::{FITTED_FLAGS, fmt_f64, load_any_model, read_text, to_json, with_flags};
@@ -640,12 +640,7 @@ fn sweep_range(args: &SweepArgs) -> Result<(SpreadMeasure, f64, &'static str)> {
 fn check_sweep_ends(args: &SweepArgs, measure: SpreadMeasure, max: f64, flag: &str) -> Result<()> {
     let step = max / (args.points - 1) as f64;
     for (which, v) in [("last point", max), ("first point above 0", step)] {
-        let spread = match measure {
-            SpreadMeasure::Std => Spread::Std(v),
-            SpreadMeasure::Variance => Spread::Std(v.sqrt()),
-            SpreadMeasure::Width95 => Spread::Width95(v),
-        };
-        if let Err(e) = SpeedDistribution::symmetric(args.dist.family(), spread) {
+        if let Err(e) = sweep_distributions(args.dist.family(), measure, &[v]) {
             bail!(
                 "{flag} = {max:?} with --points {}: the {which} ({v:?}) is refused: {e}",
                 args.points
