@@ -42,8 +42,9 @@ pub fn load_physical(path: &Path, filter: Option<FilterArg>) -> Result<Source> {
     let source = Source::from_physical(&text, track_csv.as_deref(), wheel_csv.as_deref(), &mut p)
         .map_err(named)?;
     super::common::keep_warnings(path, &p);
-    let (Source::Track(mut d), Some(f)) = (source.clone(), filter) else {
-        return Ok(source);
+    let (mut d, f) = match (source, filter) {
+        (Source::Track(d), Some(f)) => (d, f),
+        (source, _) => return Ok(source),
     };
     let filter = match f {
         FilterArg::None => ContactFilter::None,
