@@ -179,6 +179,7 @@ pub mod spectrum;
 pub mod speed;
 pub mod toml_kind;
 pub mod track;
+pub mod train;
 
 pub use error::{Error, Result};
 pub use modal::{ModalModel, Mode};

@@ -328,8 +328,17 @@ pub const FIT_TOLERANCE: Range = row(
     "below 1e-12 rounding of the data dominates; above 0.5 the fit is no model",
 );
 
+/// Distance between consecutive wheels of a train on one rail, m.
+pub const WHEEL_SPACING: Range = row(
+    "wheel spacing",
+    "m",
+    [0.8, 40.0, 2.5],
+    slip("mm typed for m? 2500 mm = 2.5 m", 1e3),
+    "bogie wheelbases 1.8 to 3 m; between the bogies of a car up to about 20 m, of a long coach 30 m",
+);
+
 /// Every row, in the order docs/formats.md lists them.
-pub const RANGES: [Range; 25] = [
+pub const RANGES: [Range; 26] = [
     MEAN_SPEED,
     WHEEL_MASS,
     WHEEL_RADIUS,
@@ -355,6 +364,7 @@ pub const RANGES: [Range; 25] = [
     OBSERVED_MEAN_RATIO,
     PROFILE_LENGTH,
     FIT_TOLERANCE,
+    WHEEL_SPACING,
 ];
 
 /// Strict (refuse values outside their range) or allowing (keep them and

@@ -297,7 +297,7 @@ fn max_compression_gain(
 /// `step` (coarsened to at most [`MAX_POINTS`]) plus the `seeds` (values of
 /// ln a) inside the range, the best three local maxima refined by Brent's
 /// method to 1e-12 in ln a. Returns (a, value).
-fn max_over_ratios(
+pub(crate) fn max_over_ratios(
     gain: impl Fn(f64) -> f64,
     (lo, hi): (f64, f64),
     step: f64,

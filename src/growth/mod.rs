@@ -49,6 +49,7 @@ pub mod response;
 pub mod source;
 pub mod sweep;
 pub mod track_report;
+pub mod train;
 
 use num_complex::Complex64;
 use rayon::prelude::*;

@@ -59,6 +59,16 @@ pub trait LogGain: Sync {
     fn log_gain_at(&self, omega: f64) -> impl Fn(f64) -> f64 + '_ {
         move |speed_ratio| self.log_gain(omega, speed_ratio)
     }
+    /// The largest grid step in ln w of the peak search that a spread of
+    /// speeds does not relax, where ln g has structure fixed by the
+    /// wavelength rather than the wheel frequency (a train's interference
+    /// e^{-i k s}); `omega_max` the top of the band, rad/s. `None` (the
+    /// default): every feature moves with the wheel frequency and is
+    /// smoothed by a spread.
+    fn wavelength_step(&self, omega_max: f64) -> Option<f64> {
+        let _ = omega_max;
+        None
+    }
     /// Why ln|A| can be not a number at a frequency an average needs, for
     /// the message: the band of a measured receptance, else the values.
     fn no_value_cause(&self) -> String {
@@ -393,6 +403,10 @@ pub fn growth_rate_on<T: LogGain>(
         (std::f64::consts::TAU * band.fmin_hz).ln(),
         (std::f64::consts::TAU * band.fmax_hz).ln(),
     );
+    let step = match tf.wavelength_step(hi.exp()) {
+        Some(limit) => step.min(limit),
+        None => step,
+    };
     let n = (((hi - lo) / step).ceil() as usize).max(2) + 1;
     let grid: Vec<f64> = (0..n)
         .map(|k| {

@@ -72,6 +72,10 @@ pub struct GrowthReport {
     pub growth_rate_per_real_pass: Option<f64>,
     /// Real passes per model pass F.
     pub wear_acceleration: f64,
+    /// The wheels N one pass stands for (a train's; 1 for one wheel).
+    pub wheels: usize,
+    /// expm1(ln(1 + G_r) / N): the growth per wheel of the train.
+    pub growth_rate_per_wheel: f64,
     /// Standard deviation of the speed ratio.
     pub std: f64,
     /// Variance of the speed ratio, eq (37).
@@ -205,6 +209,8 @@ pub fn report_growth(
         growth_rate_per_real_pass: (wear_acceleration > 1.0)
             .then_some(result.growth_rate_per_real_pass),
         wear_acceleration,
+        wheels: pass.wheels(),
+        growth_rate_per_wheel: (result.log_gain_peak / pass.wheels() as f64).exp_m1(),
         std: dist.std(),
         variance: dist.variance(),
         width95: dist.width95(),
@@ -268,6 +274,8 @@ pub struct SweepReport {
     pub damping_scale: f64,
     /// Whether the independent-mode form was used.
     pub independent_modes: bool,
+    /// The wheels N one pass stands for (a train's; 1 for one wheel).
+    pub wheels: usize,
     /// Standard deviation of each point.
     pub std: Vec<f64>,
     /// Variance of each point, eq (37).
@@ -276,6 +284,8 @@ pub struct SweepReport {
     pub width95: Vec<f64>,
     /// G_r per model pass.
     pub growth_rate: Vec<f64>,
+    /// expm1(ln(1 + G_r) / N) of each point: the growth per wheel.
+    pub growth_rate_per_wheel: Vec<f64>,
     /// Grind-interval factor against constant speed; `None` where unbounded.
     pub grind_interval_factor: Vec<Option<f64>>,
     /// Why a factor is `None`.
@@ -411,6 +421,12 @@ pub fn report_sweep(
         spread_measure: measure_name(measure),
         damping_scale,
         independent_modes,
+        wheels: pass.wheels(),
+        growth_rate_per_wheel: s
+            .log_gain_peak
+            .iter()
+            .map(|&lg| (lg / pass.wheels() as f64).exp_m1())
+            .collect(),
         baseline_growth_rate: s.baseline.growth_rate,
         baseline_peak_frequency_hz: s.baseline.peak_frequency_hz,
         peak_at_edge: s.band_edge.iter().copied().collect(),

@@ -22,7 +22,7 @@ use serde::Serialize;
 use super::fitted::{FittedModelReport, require_exact, search_band};
 use super::limit::{LinearLimit, linear_limit_amplitude, linear_limit_on_track};
 use super::receptance::{Band, BandGrowth, growth_rate_on};
-use super::track_report::{TrackModelReport, tabulated, with_table_error};
+use super::track_report::{TrackModelReport, TrainModelReport, tabulated, with_table_error};
 use super::{GrowthOptions, GrowthResult, ModeCoupling, growth_rate};
 use crate::error::{Error, Result};
 use crate::modal::ModalModel;
@@ -229,7 +229,7 @@ impl Peak {
         }
     }
 
-    fn of_band(g: BandGrowth, wear_acceleration: f64) -> Self {
+    pub(crate) fn of_band(g: BandGrowth, wear_acceleration: f64) -> Self {
         Peak {
             growth_rate: g.growth_rate,
             log_gain_peak: g.log_gain_peak,
@@ -254,6 +254,8 @@ pub enum ModelReport {
     Fitted(FittedModelReport),
     /// A track (keys of [`TrackModelReport`]).
     Track(Box<TrackModelReport>),
+    /// A train on a track (keys of [`TrainModelReport`]).
+    Train(Box<TrainModelReport>),
 }
 
 /// What every growth analysis needs of the dynamics of a pass: one
@@ -286,6 +288,11 @@ pub trait PassModel: Sync {
     /// independent-mode form is used (echoed by the documents).
     fn modal_options(&self) -> (f64, bool) {
         (1.0, false)
+    }
+    /// The wheels N one pass stands for (a train's; 1 for one wheel): the
+    /// growth per wheel is expm1(ln(1 + G_r) / N).
+    fn wheels(&self) -> usize {
+        1
     }
 }
 

@@ -500,3 +500,39 @@ mod tests {
         assert!(e.contains("independent_modes"), "{e}");
     }
 }
+
+/// What an analysis of a train used (the `model` of its JSON): the track's
+/// keys ([`TrackModelReport`], of the first wheel's contact) and `train`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrainModelReport {
+    /// The track, as for one wheel.
+    #[serde(flatten)]
+    pub track: TrackModelReport,
+    /// The train.
+    pub train: TrainReport,
+}
+
+/// The `model.train` of a train's document: its wheels, front first.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrainReport {
+    /// k_c of each wheel, N/m.
+    pub contact_stiffness: Vec<f64>,
+    /// The Hertz semi-axis along the rail of each wheel, m.
+    pub contact_semi_axis_m: Vec<f64>,
+    /// Label of the train file.
+    pub name: Option<String>,
+    /// s_j, m behind the first wheel.
+    pub offsets_m: Vec<f64>,
+    /// Grid step in ln w of the search (the wheels' interference).
+    pub phase_grid_step: f64,
+    /// Distinct entries of the rail's transfer-receptance matrix.
+    pub rail_entries: usize,
+    /// K_b of each wheel per model pass.
+    pub wear_gain: Vec<f64>,
+    /// P0 of each wheel, N.
+    pub wheel_load_n: Vec<f64>,
+    /// The rigid mass of each wheel, kg (null: measured).
+    pub wheel_mass_kg: Vec<Option<f64>>,
+    /// N, the wheels on the rail.
+    pub wheels: usize,
+}

@@ -8,11 +8,14 @@
 //! * [`filter`]: the contact filter H(k) of the Hertz patch.
 //! * [`convolution`]: the same filter along x, as a convolution (direct or
 //!   by FFT, whichever costs less).
+//! * [`train`]: the pass of a train, its wheels coupled through the rail's
+//!   transfer receptance.
 //! * [`time_domain`]: the same pass integrated along the rail (eq 1, eq 4),
 //!   exactly for a piecewise-linear profile.
 pub mod convolution;
 pub mod receptance;
 pub mod time_domain;
+pub mod train;
 pub mod transfer;
 
 /// The contact filter, a leaf of the library ([`crate::contact_filter`]),

@@ -35,7 +35,7 @@ use crate::track::measured::MeasuredReceptance;
 /// ends are the kink and the axis of symmetry, converges geometrically: 7
 /// points agree with two 7-point panels to 1e-6 relative on the example
 /// track from 20 Hz to 3 kHz (a test).
-const BAY_GAUSS: [(f64, f64); 7] = [
+pub(crate) const BAY_GAUSS: [(f64, f64); 7] = [
     (-0.949_107_912_342_758_5, 0.129_484_966_168_869_7),
     (-0.741_531_185_599_394_4, 0.279_705_391_489_276_7),
     (-0.405_845_151_377_397_2, 0.381_830_050_505_118_9),
@@ -47,7 +47,7 @@ const BAY_GAUSS: [(f64, f64); 7] = [
 
 /// The bay average (1/L) int_0^L G(x, x) dx = (2/L) int_0^{L/2} G(x, x) dx
 /// by the 7-point Gauss rule on `panels` equal panels of the half bay.
-fn bay_average(track: &Track, frequency_hz: f64, panels: usize) -> Complex64 {
+pub(crate) fn bay_average(track: &Track, frequency_hz: f64, panels: usize) -> Complex64 {
     let half = 0.5 * track.sleeper_spacing;
     let h = half / panels as f64;
     let mut sum = Complex64::new(0.0, 0.0);
@@ -64,7 +64,7 @@ fn bay_average(track: &Track, frequency_hz: f64, panels: usize) -> Complex64 {
 /// ln(1 + z): for |z| < 1e-4 the series z - z^2/2 + z^3/3 - z^4/4, whose
 /// truncation error z^5/5 is below 2e-17 |z| (under half an ulp: the
 /// increments here are ~K_b ~ 1e-7), else `ln_1p`.
-fn ln_1p_small(z: f64) -> f64 {
+pub(crate) fn ln_1p_small(z: f64) -> f64 {
     if z.abs() < 1e-4 {
         z * (1.0 + z * (-0.5 + z * (1.0 / 3.0 - 0.25 * z)))
     } else {
@@ -165,23 +165,35 @@ struct Table {
     values: Vec<Complex64>,
 }
 
+/// The cubic through the four nearest of `n` nodes on a uniform grid in
+/// ln f from `ln_f0` at `step`: the first of the four nodes and their
+/// Lagrange weights at `frequency_hz`; `None` outside the grid.
+pub(crate) fn cubic_weights(
+    ln_f0: f64,
+    step: f64,
+    n: usize,
+    frequency_hz: f64,
+) -> Option<(usize, [f64; 4])> {
+    let t = (frequency_hz.ln() - ln_f0) / step;
+    if !(t >= 0.0 && t <= (n - 1) as f64) {
+        return None;
+    }
+    let k = (t.floor() as usize).clamp(1, n - 3);
+    let x = t - k as f64;
+    // Lagrange weights on nodes k-1, k, k+1, k+2 at offset x from k.
+    let w = [
+        -x * (x - 1.0) * (x - 2.0) / 6.0,
+        (x + 1.0) * (x - 1.0) * (x - 2.0) / 2.0,
+        -(x + 1.0) * x * (x - 2.0) / 2.0,
+        (x + 1.0) * x * (x - 1.0) / 6.0,
+    ];
+    Some((k - 1, w))
+}
+
 impl Table {
     fn at(&self, frequency_hz: f64) -> Option<Complex64> {
-        let t = (frequency_hz.ln() - self.ln_f0) / self.step;
-        let n = self.values.len();
-        if !(t >= 0.0 && t <= (n - 1) as f64) {
-            return None;
-        }
-        let k = (t.floor() as usize).clamp(1, n - 3);
-        let x = t - k as f64;
-        // Lagrange weights on nodes k-1, k, k+1, k+2 at offset x from k.
-        let w = [
-            -x * (x - 1.0) * (x - 2.0) / 6.0,
-            (x + 1.0) * (x - 1.0) * (x - 2.0) / 2.0,
-            -(x + 1.0) * x * (x - 2.0) / 2.0,
-            (x + 1.0) * x * (x - 1.0) / 6.0,
-        ];
-        let v = &self.values[k - 1..k + 3];
+        let (k, w) = cubic_weights(self.ln_f0, self.step, self.values.len(), frequency_hz)?;
+        let v = &self.values[k..k + 4];
         Some(v[0] * w[0] + v[1] * w[1] + v[2] * w[2] + v[3] * w[3])
     }
 }

@@ -24,6 +24,7 @@ pub mod elliptic;
 pub mod hertz;
 pub mod lumped;
 pub mod track;
+pub mod train;
 pub mod wear;
 
 use serde::{Deserialize, Serialize};

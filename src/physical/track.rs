@@ -80,6 +80,10 @@ pub struct TrackDerivation {
     pub wheel: &'static str,
     /// Keys given but not used (`contact_damping_ratio`).
     pub unused_keys: Vec<String>,
+    /// The file's wheel, contact and wear keys (SI; its `rail` a
+    /// placeholder: the track replaces it), from which each wheel of a
+    /// train derives its own contact ([`super::train`]).
+    pub parameters: PhysicalParameters,
 }
 
 impl TrackDerivation {
@@ -224,18 +228,7 @@ pub fn derive_track_with(
         params.wheel_mass,
         plausibility,
     )?;
-    let contact = params.contact_at(params.wheel_load)?;
-    let wear = FrictionalWear::compute(
-        params.wheel_load,
-        params.friction_coefficient,
-        params.traction_ratio,
-        params.wheel_radius,
-        contact.semi_axis_rolling,
-        contact.semi_axis_lateral,
-        contact.contact_stiffness,
-        params.wear_coefficient,
-        params.rail_density,
-    )?;
+    let (contact, wear) = contact_and_wear(&params, params.wheel_load)?;
     let filter = if filter_on {
         ContactFilter::Hertz {
             semi_axis: contact.semi_axis_rolling,
@@ -262,7 +255,29 @@ pub fn derive_track_with(
         contact_position,
         wheel: wheel_name,
         unused_keys,
+        parameters: params,
     })
+}
+
+/// The Hertz contact and the wear chain per real pass of a wheel of
+/// `params` at the static load `load` (N): eq (4)-(6).
+pub(crate) fn contact_and_wear(
+    params: &PhysicalParameters,
+    load: f64,
+) -> Result<(HertzContact, FrictionalWear)> {
+    let contact = params.contact_at(load)?;
+    let wear = FrictionalWear::compute(
+        load,
+        params.friction_coefficient,
+        params.traction_ratio,
+        params.wheel_radius,
+        contact.semi_axis_rolling,
+        contact.semi_axis_lateral,
+        contact.contact_stiffness,
+        params.wear_coefficient,
+        params.rail_density,
+    )?;
+    Ok((contact, wear))
 }
 
 /// The scalar parameters of a Table 1-style file (SI: m/s, kg, m, N, Pa,

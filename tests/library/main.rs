@@ -33,3 +33,4 @@ mod site_track;
 mod sources_agree;
 mod track_common;
 mod track_physics;
+mod train;

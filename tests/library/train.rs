@@ -1,0 +1,192 @@
+//! The pass of a train (docs/model.md, "The pass of a train") against its
+//! limits: one wheel is the one-wheel pass on receptances; wheels far apart
+//! add their increments; two wheels match the closed form of the 2 x 2
+//! solve; and the growth of a one-wheel train is the track's.
+
+use corrugation::growth::receptance::Band;
+use corrugation::growth::report::{GrowthRequest, report_growth};
+use corrugation::growth::source::TrackPass;
+use corrugation::growth::train::TrainPass;
+use corrugation::pass::ReceptanceTransfer;
+use corrugation::pass::receptance::RailReceptance;
+use corrugation::physical::track::{TrackDerivation, derive_track};
+use corrugation::physical::train::derive_train;
+use corrugation::plausible::Plausibility;
+use corrugation::speed::SpeedDistribution;
+use corrugation::train::Train;
+use std::f64::consts::TAU;
+
+const EXAMPLE: &str = include_str!("../../examples/track-60e1-physical.toml");
+
+fn track(position: &str, support: &str) -> TrackDerivation {
+    let text = EXAMPLE
+        .replace(
+            "contact_position = \"midspan\"",
+            &format!("contact_position = {position}"),
+        )
+        .replace(
+            "support = \"discrete\"",
+            &format!("support = \"{support}\""),
+        );
+    derive_track(&text, None, None).unwrap()
+}
+
+fn one_wheel(d: &TrackDerivation) -> &ReceptanceTransfer {
+    &d.transfer
+}
+
+/// One wheel: ln|A| of the train equals the one-wheel transfer's to 1e-12
+/// relative (the same quantity by an N x N solve), on every support and
+/// position, with and without a spread of the speed ratio.
+#[test]
+fn one_wheel_is_the_one_wheel_pass() {
+    for (pos, support) in [
+        ("\"midspan\"", "discrete"),
+        ("\"sleeper\"", "discrete"),
+        ("0.17", "discrete"),
+        ("\"average\"", "discrete"),
+        ("\"midspan\"", "continuous"),
+    ] {
+        let d = track(pos, support);
+        let t = derive_train(&d, &Train::single()).unwrap();
+        for f in [35.0, 280.0, 1010.0, 2900.0] {
+            for a in [0.8, 1.0, 1.13] {
+                let w = TAU * f;
+                let one = one_wheel(&d).log_gain(w, a);
+                let train = t.transfer.log_gain(w, a);
+                assert!(
+                    (train / one - 1.0).abs() < 1e-12,
+                    "{pos} {support} {f} Hz a {a}: {train} vs {one}"
+                );
+            }
+        }
+    }
+}
+
+/// Two wheels 400 m apart on a continuous support (decay of at least 0.8
+/// dB/m: the coupling is below 1e-15): A - 1 is twice the one wheel's.
+#[test]
+fn wheels_far_apart_add_their_increments() {
+    let d = track("\"midspan\"", "continuous");
+    // 400 m is outside the plausible spacing of a train's wheels: allowed.
+    let text = "[[wheel]]\noffset = 0.0\n[[wheel]]\noffset = 400.0\n";
+    let far = Train::from_toml_str(text, &mut Plausibility::allowing()).unwrap();
+    assert!(Train::from_toml_str(text, &mut Plausibility::strict()).is_err());
+    let t = derive_train(&d, &far).unwrap();
+    for f in [90.0, 450.0, 1200.0] {
+        let w = TAU * f;
+        let one = d.transfer.increment_at(w, 1.0);
+        let two = t.transfer.increment_at(w, 1.0);
+        assert!(
+            (two - one * 2.0).norm() < 1e-9 * one.norm(),
+            "{f} Hz: {two} vs 2 x {one}"
+        );
+    }
+}
+
+/// Two equal wheels s apart: by Cramer's rule on the 2 x 2 system,
+/// A - 1 = 2 K_b H^2 [(d + G0) - G1 cos(k s)] / (k_c ((d + G0)^2 - G1^2)),
+/// d = 1/k_c + G_w, G0 and G1 the rail's point and transfer receptances.
+#[test]
+fn two_wheels_match_the_closed_form() {
+    let d = track("\"midspan\"", "continuous");
+    let s = 2.5;
+    let t = derive_train(&d, &Train::at_offsets(&[0.0, s]).unwrap()).unwrap();
+    let RailReceptance::Track { track, .. } = d.transfer.rail() else {
+        panic!("a modelled track")
+    };
+    let (kc, kb, v) = (
+        d.transfer.contact_stiffness(),
+        d.transfer.wear_gain(),
+        d.transfer.mean_speed(),
+    );
+    let mass = d.parameters.wheel_mass;
+    for (f, a) in [(120.0, 1.0), (640.0, 0.9), (1500.0, 1.2), (2400.0, 1.0)] {
+        let w = TAU * f;
+        let k = w / v;
+        let fw = a * f;
+        let h = d.transfer.filter().gain(k);
+        let g0 = track.receptance(0.0, 0.0, fw);
+        let g1 = track.receptance(0.0, s, fw);
+        let dd = 1.0 / kc - 1.0 / (mass * (TAU * fw).powi(2)) + g0;
+        let closed = (dd - g1 * (k * s).cos()) * (2.0 * kb * h * h / kc) / (dd * dd - g1 * g1);
+        let train = t.transfer.increment_at(w, a);
+        assert!(
+            (train - closed).norm() < 1e-10 * closed.norm(),
+            "{f} Hz: {train} vs {closed}"
+        );
+    }
+}
+
+/// The growth of a one-wheel train is the track's (the same peak and rate
+/// within their error estimates), and its document has the same keys.
+#[test]
+fn one_wheel_train_grows_as_the_track() {
+    let d = track("\"midspan\"", "discrete");
+    let t = derive_train(&d, &Train::single()).unwrap();
+    let dist = SpeedDistribution::Normal { std: 0.05 };
+    let request = GrowthRequest::named("normal");
+    let band = Band::default();
+    let a = report_growth(
+        &TrackPass::new(&d, &band, &dist, &request).unwrap(),
+        &dist,
+        &request,
+    )
+    .unwrap();
+    let b = report_growth(
+        &TrainPass::new(&d, &t, &band, &dist, &request).unwrap(),
+        &dist,
+        &request,
+    )
+    .unwrap();
+    let tol = 2.0 * (a.error_estimate + b.error_estimate) + 1e-9 * a.log_gain_peak.abs();
+    assert!(
+        (a.log_gain_peak - b.log_gain_peak).abs() < tol,
+        "{a:?}\n{b:?}"
+    );
+    assert!((a.peak_frequency_hz / b.peak_frequency_hz - 1.0).abs() < 1e-3);
+    assert_eq!(b.wheels, 1);
+    assert_eq!(
+        b.growth_rate_per_wheel,
+        b.growth_rate.max(b.growth_rate_per_wheel)
+    );
+    let (ka, kb) = (
+        serde_json::to_value(&a).unwrap(),
+        serde_json::to_value(&b).unwrap(),
+    );
+    let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&ka), keys(&kb));
+}
+
+/// What a bogie gives on the continuous reference track (printed: the
+/// issue's comparison), and the per-wheel rate's identity.
+#[test]
+fn bogie_on_a_continuous_track() {
+    let d = track("\"midspan\"", "continuous");
+    let request = GrowthRequest::named("normal");
+    let band = Band::default();
+    for offsets in [vec![0.0], vec![0.0, 2.5]] {
+        let t = derive_train(&d, &Train::at_offsets(&offsets).unwrap()).unwrap();
+        for dist in [
+            SpeedDistribution::Constant,
+            SpeedDistribution::Normal { std: 0.05 },
+        ] {
+            let pass = TrainPass::new(&d, &t, &band, &dist, &request).unwrap();
+            let r = report_growth(&pass, &dist, &request).unwrap();
+            eprintln!(
+                "{} wheels {:?}: G_r {:.4e} per wheel {:.4e} at {:.1} Hz ({:.1} mm), factor {:?}, err {:.1e}, points {:?}",
+                offsets.len(),
+                dist,
+                r.growth_rate,
+                r.growth_rate_per_wheel,
+                r.peak_frequency_hz,
+                1e3 * r.peak_wavelength_m,
+                r.grind_interval_factor,
+                r.error_estimate,
+                r.search_points
+            );
+            let per = (r.log_gain_peak / offsets.len() as f64).exp_m1();
+            assert_eq!(r.growth_rate_per_wheel, per);
+        }
+    }
+}
