@@ -245,6 +245,17 @@ pub fn track_sweep(points: usize) -> WorkEstimate {
     }
 }
 
+/// The factor by which a train of `wheels` wheels multiplies the time of
+/// an analysis of one wheel on the same track: the search grid is finer by
+/// `grid_ratio` (the receptance's step over the train's,
+/// [`crate::pass::train::TrainTransfer::grid_step`]), and each evaluation
+/// is a dense solve of `wheels` equations, measured at about 1.5 times one
+/// wheel's for 2 wheels; taken as 1 + wheels^3 / 8 (rounded up).
+pub fn train_factor(wheels: usize, grid_ratio: f64) -> f64 {
+    let n = wheels as f64;
+    grid_ratio.max(1.0) * (1.0 + n * n * n / 8.0)
+}
+
 /// Time of one point of a sweep on a modal model, seconds per mode on one
 /// core: G_r of a normal spread takes 0.16 ms with 2 modes (release build,
 /// 2-core development machine), uniform 0.09 ms; rounded up.

@@ -150,7 +150,7 @@ impl Train {
     /// assert_eq!(offsets, [0.0, 2.5, 12.6, 15.1]);
     /// let e = Train::from_toml_str("[[wheel]]\noffset = 0.0\n[[wheel]]\noffset = 2500.0\n",
     ///     &mut Plausibility::strict()).unwrap_err().to_string();
-    /// assert!(e.contains("wheel[2].offset") && e.contains("mm typed for m"), "{e}");
+    /// assert!(e.contains("wheel[2].offset - wheel[1].offset") && e.contains("mm typed for m"), "{e}");
     /// # Ok::<(), corrugation::Error>(())
     /// ```
     pub fn from_toml_str(text: &str, p: &mut Plausibility) -> Result<Train> {
@@ -287,7 +287,10 @@ fn check_wheel(
             };
             return Err(Error::invalid(field("offset"), w.offset, why));
         }
-        Some(q) => p.check(&WHEEL_SPACING, &field("offset"), w.offset - q.offset)?,
+        Some(q) => {
+            let spacing = format!("wheel[{}].offset - wheel[{j}].offset (the spacing)", j + 1);
+            p.check(&WHEEL_SPACING, &spacing, w.offset - q.offset)?
+        }
         None => {}
     }
     for (key, value, range) in [("load", w.load, &WHEEL_LOAD), ("mass", w.mass, &WHEEL_MASS)] {

@@ -154,6 +154,19 @@ pub fn track_sweep_estimate(points: usize) -> (f64, f64) {
     (e.bytes, e.seconds)
 }
 
+/// One wheel's estimate (bytes, seconds) scaled to the train `tf` searched
+/// over `band` ([`corrugation::estimate::train_factor`]).
+pub fn train_estimate(
+    (bytes, seconds): (f64, f64),
+    tf: &corrugation::pass::train::TrainTransfer,
+    band: &corrugation::growth::receptance::Band,
+) -> (f64, f64) {
+    let step = tf.grid_step(std::f64::consts::TAU * band.fmax_hz);
+    let factor =
+        corrugation::estimate::train_factor(tf.wheels().len(), tf.receptance_step() / step);
+    (bytes, seconds * factor)
+}
+
 /// The estimate (bytes, seconds) of a sweep of `points` on a fitted model
 /// of `sections` sections ([`corrugation::estimate::fitted_sweep`]).
 pub fn fitted_sweep_estimate(points: usize, sections: usize) -> (f64, f64) {

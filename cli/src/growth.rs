@@ -18,7 +18,9 @@ use corrugation::growth::request::{
 };
 use corrugation::growth::source::{ModalPass, PassModel, Source, SourceKind, TrackPass};
 use corrugation::growth::sweep::sweep_distributions;
+use corrugation::growth::train::TrainPass;
 use corrugation::physical::track::TrackDerivation;
+use corrugation::physical::train::TrainDerivation;
 use corrugation::speed::{Family, SpeedDistribution};
 
 use super::budget::BudgetArgs;
@@ -148,6 +150,12 @@ pub struct SourceArgs {
     /// that band's upper end).
     #[arg(long, allow_negative_numbers = true)]
     pub fmax: Option<f64>,
+    /// A train (TOML, docs/formats.md "Train file"): its wheels on one rail,
+    /// coupled through the rail's transfer receptance, one speed per train;
+    /// with --physical FILE with a [track] table. G_r is then per train
+    /// pass (also per wheel: `growth_rate_per_wheel`).
+    #[arg(long)]
+    pub train: Option<PathBuf>,
 }
 
 /// Arguments of `corrugation growth`.
@@ -412,6 +420,12 @@ fn load_source(src: &SourceArgs, fitted_band: bool) -> Result<(PathBuf, Source)>
     let track_flags = src.contact_filter.is_some() || band_flags;
     match (&src.model, &src.physical) {
         (Some(m), None) => {
+            if src.train.is_some() {
+                return Err(track_growth::refuse_train_on(&format!(
+                    "--model {}",
+                    m.display()
+                )));
+            }
             let model = load_any_model(m)?;
             if src.contact_filter.is_some() || (band_flags && !(fitted_band && model.is_fitted())) {
                 bail!(
@@ -422,6 +436,12 @@ fn load_source(src: &SourceArgs, fitted_band: bool) -> Result<(PathBuf, Source)>
         }
         (None, Some(p)) => {
             let source = track_growth::load_physical(p, src.contact_filter)?;
+            if src.train.is_some() && source.kind() != SourceKind::Track {
+                return Err(track_growth::refuse_train_on(&format!(
+                    "--physical {} (with [rail] layers)",
+                    p.display()
+                )));
+            }
             if track_flags && source.kind() != SourceKind::Track {
                 bail!(
                     "{}: --contact-filter, --fmin and --fmax need a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
@@ -451,6 +471,9 @@ fn outputs_of(
     outputs.input(flag, path);
     if let Some(log) = log {
         outputs.input("--speeds-log", log);
+    }
+    if let Some(train) = &src.train {
+        outputs.input("--train", train);
     }
     let slot = outputs.optional("--out", out)?;
     Ok((outputs, slot))
@@ -515,6 +538,11 @@ fn track_growth(args: &Args, path: &Path, mut d: TrackDerivation) -> Result<Grow
         request.speeds_count = chosen.speeds_count;
     }
     let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
+    if let Some(tp) = &args.source.train {
+        let t = track_growth::load_train(tp, &d)?;
+        let pass = TrainPass::new(&d, &t, &band, &chosen.dist, &request).map_err(named)?;
+        return report_growth(&pass, &chosen.dist, &request).map_err(named);
+    }
     let pass = TrackPass::new(&d, &band, &chosen.dist, &request).map_err(named)?;
     report_growth(&pass, &chosen.dist, &request).map_err(named)
 }
@@ -658,6 +686,7 @@ fn sweep_pass<'a>(
     path: &Path,
     source: &'a Source,
     scaled: &'a mut Option<ModalModel>,
+    train: &'a mut Option<TrainDerivation>,
     values: &[f64],
     measure: SpreadMeasure,
 ) -> Result<(Box<dyn PassModel + 'a>, (f64, f64))> {
@@ -684,9 +713,15 @@ fn sweep_pass<'a>(
             let support = track_growth::support_of(&dists);
             let band = track_growth::band_for(d, args.source.fmin, args.source.fmax, support)?;
             let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
-            let pass = TrackPass::new(d, &band, &widest, &request)
-                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
             let estimate = super::budget::track_sweep_estimate(args.points);
+            if let Some(tp) = &args.source.train {
+                let t = train.insert(track_growth::load_train(tp, d)?);
+                let pass = TrainPass::new(d, t, &band, &widest, &request).map_err(named)?;
+                let estimate = super::budget::train_estimate(estimate, &t.transfer, &band);
+                return Ok((Box::new(pass), estimate));
+            }
+            let pass = TrackPass::new(d, &band, &widest, &request).map_err(named)?;
             Ok((Box::new(pass), estimate))
         }
     }
@@ -714,9 +749,16 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     }
     let values = sweep_values(args.dist.family(), max, args.points)
         .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
-    let mut scaled = None;
-    let (pass, (bytes, seconds)) =
-        sweep_pass(&args, &path, &source, &mut scaled, &values, measure)?;
+    let (mut scaled, mut train) = (None, None);
+    let (pass, (bytes, seconds)) = sweep_pass(
+        &args,
+        &path,
+        &source,
+        &mut scaled,
+        &mut train,
+        &values,
+        measure,
+    )?;
     let what = if track {
         format!("the sweep of {} points on the track", args.points)
     } else {

@@ -6,7 +6,7 @@ use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::growth::receptance::Band;
-use corrugation::growth::response::{ResponseReport, response_report};
+use corrugation::growth::response::{ResponseReport, response_report, train_response_report};
 use corrugation::growth::source::Source;
 use corrugation::pass::transfer::{PassTransfer, linear_grid};
 
@@ -53,6 +53,11 @@ pub struct Args {
     /// `none`; overrides the file's `contact_filter`.
     #[arg(long, value_enum)]
     pub contact_filter: Option<FilterArg>,
+    /// A train (TOML, docs/formats.md "Train file"): ln|A| of the pass of
+    /// its wheels, coupled through the rail; with --physical FILE with a
+    /// [track] table.
+    #[arg(long)]
+    pub train: Option<PathBuf>,
     /// Speed ratio a of the pass (pass speed / mean speed), > 0.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub speed_ratio: f64,
@@ -89,6 +94,12 @@ pub struct Args {
 fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
     match (&args.model, &args.physical) {
         (Some(m), None) => {
+            if args.train.is_some() {
+                return Err(track_growth::refuse_train_on(&format!(
+                    "--model {}",
+                    m.display()
+                )));
+            }
             if args.contact_filter.is_some() {
                 bail!(
                     "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
@@ -104,6 +115,9 @@ fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
                 Source::Track(_) if args.independent_modes => {
                     bail!("--independent-modes applies to modal models; a track has no modes")
                 }
+                Source::Model(_) if args.train.is_some() => Err(track_growth::refuse_train_on(
+                    &format!("--physical {} (with [rail] layers)", p.display()),
+                )),
                 Source::Model(_) if args.contact_filter.is_some() => bail!(
                     "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
                     p.display()
@@ -212,8 +226,18 @@ pub fn run(args: Args) -> Result<()> {
     let (flag, path, src) = source(&args)?;
     let mut outputs = Outputs::new();
     outputs.input(flag, &path);
+    if let Some(t) = &args.train {
+        outputs.input("--train", t);
+    }
     let slot = outputs.optional("--out", args.out.as_deref())?;
-    let (bytes, seconds) = estimate(&src, args.points);
+    let train = match (&src, &args.train) {
+        (Source::Track(d), Some(t)) => Some(track_growth::load_train(t, d)?),
+        _ => None,
+    };
+    let (bytes, mut seconds) = estimate(&src, args.points);
+    if let Some(t) = &train {
+        seconds *= corrugation::estimate::train_factor(t.transfer.wheels().len(), 1.0);
+    }
     args.budget.check(
         &format!("the response at {} frequencies", args.points),
         bytes,
@@ -224,13 +248,16 @@ pub fn run(args: Args) -> Result<()> {
         fmin_hz: args.fmin,
         fmax_hz: args.fmax,
     };
-    let r = response_report(
-        &src,
-        &freqs,
-        &band,
-        args.speed_ratio,
-        args.independent_modes,
-    )
+    let r = match (&src, &train) {
+        (Source::Track(d), Some(t)) => train_response_report(d, t, &freqs, &band, args.speed_ratio),
+        _ => response_report(
+            &src,
+            &freqs,
+            &band,
+            args.speed_ratio,
+            args.independent_modes,
+        ),
+    }
     .map_err(|e| anyhow!("{e}"))?;
     let text = match args.format {
         TableFormat::Csv => response_csv(&r),

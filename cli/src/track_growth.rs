@@ -104,3 +104,31 @@ pub fn fit_band(
 ) -> Result<(Band, usize)> {
     track_report::fit_band(d, fmin, fmax, points).map_err(flagged)
 }
+
+/// The train of `--train FILE` on the track of `d` (its mean speed and
+/// filter as `d.transfer` has them now): the file parsed with the plausible
+/// ranges (`--allow-implausible` keeps values with a warning), each wheel's
+/// contact derived; errors name the file, the field, the value and the
+/// reason.
+pub fn load_train(
+    path: &Path,
+    d: &TrackDerivation,
+) -> Result<corrugation::physical::train::TrainDerivation> {
+    let text = read_text(path)?;
+    let mut p = super::common::plausibility();
+    let train = corrugation::train::Train::from_toml_str(&text, &mut p)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    super::common::keep_warnings(path, &p);
+    corrugation::physical::train::derive_train(d, &train)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// What `--train` needs: a physical file with a `[track]` (the refusal
+/// names what was given and what would work).
+pub fn refuse_train_on(given: &str) -> anyhow::Error {
+    anyhow!(
+        "--train needs the rail's transfer receptance between the wheels: give --physical FILE \
+         with a [track] table (a continuous or discrete track); {given} has none (its lumped \
+         modes or [rail] layers act at one point: they have no transfer receptance)"
+    )
+}

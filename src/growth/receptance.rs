@@ -407,16 +407,8 @@ pub fn growth_rate_on<T: LogGain>(
         Some(limit) => step.min(limit),
         None => step,
     };
-    let n = (((hi - lo) / step).ceil() as usize).max(2) + 1;
-    let grid: Vec<f64> = (0..n)
-        .map(|k| {
-            if k + 1 == n {
-                hi
-            } else {
-                lo + (hi - lo) * k as f64 / (n - 1) as f64
-            }
-        })
-        .collect();
+    let grid = search_grid(lo, hi, step);
+    let n = grid.len();
     let rule = SpeedRule::new(dist);
     let scanned: Vec<LogGainEstimate> = grid
         .par_iter()
@@ -468,6 +460,21 @@ pub fn growth_rate_on<T: LogGain>(
         search_step: step,
         evaluations,
     })
+}
+
+/// The search grid on [lo, hi] (ln w) at most `step` apart, both ends
+/// included (the last exactly `hi`).
+fn search_grid(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    let n = (((hi - lo) / step).ceil() as usize).max(2) + 1;
+    (0..n)
+        .map(|k| {
+            if k + 1 == n {
+                hi
+            } else {
+                lo + (hi - lo) * k as f64 / (n - 1) as f64
+            }
+        })
+        .collect()
 }
 
 /// What to change where a growth rate is not decided (the message of

@@ -8,9 +8,11 @@ use serde::Serialize;
 use super::fitted::FittedModelReport;
 use super::receptance::Band;
 use super::source::{ModelReport, Source};
-use super::track_report::TrackModelReport;
+use super::track_report::{TrackModelReport, TrainModelReport};
 use crate::error::{Error, Result};
 use crate::pass::PassTransfer;
+use crate::physical::track::TrackDerivation;
+use crate::physical::train::TrainDerivation;
 
 /// The document of `response` (docs/formats.md, "`response` JSON").
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -74,6 +76,11 @@ pub fn log_gains(
             .map(|&f| d.transfer.log_gain(omega(f), speed_ratio))
             .collect(),
     };
+    finite(out, frequency_hz, speed_ratio)
+}
+
+/// `out` (ln|A| at `frequency_hz`), refused where a value is not finite.
+fn finite(out: Vec<f64>, frequency_hz: &[f64], speed_ratio: f64) -> Result<Vec<f64>> {
     if let Some(k) = out.iter().position(|g| !g.is_finite()) {
         return Err(Error::Refused {
             message: format!(
@@ -127,5 +134,41 @@ pub fn response_report(
         wavelength_m: frequency_hz.iter().map(|&f| mean_speed / f).collect(),
         log_gain,
         model,
+    })
+}
+
+/// The document of `response --train`: ln|A_train| of the train `t` on the
+/// track of `d` at `frequency_hz` (mean-speed Hz) and `speed_ratio`, the
+/// receptances evaluated directly, with the track's and the train's
+/// `model`.
+pub fn train_response_report(
+    d: &TrackDerivation,
+    t: &TrainDerivation,
+    frequency_hz: &[f64],
+    band: &Band,
+    speed_ratio: f64,
+) -> Result<ResponseReport> {
+    use rayon::prelude::*;
+    let tf = &t.transfer;
+    let out: Vec<f64> = frequency_hz
+        .par_iter()
+        .map(|&f| tf.log_gain(std::f64::consts::TAU * f, speed_ratio))
+        .collect();
+    let log_gain = finite(out, frequency_hz, speed_ratio)?;
+    let mut track = TrackModelReport::of(d, &d.transfer, None, band);
+    track.mean_speed = tf.mean_speed();
+    let train = super::train::train_report(t, tf, band);
+    let mean_speed = tf.mean_speed();
+    Ok(ResponseReport {
+        speed_ratio,
+        spacing: "linear",
+        independent_modes: false,
+        frequency_hz: frequency_hz.to_vec(),
+        wavelength_m: frequency_hz.iter().map(|&f| mean_speed / f).collect(),
+        log_gain,
+        model: Some(ModelReport::Train(Box::new(TrainModelReport {
+            track,
+            train,
+        }))),
     })
 }

@@ -147,20 +147,7 @@ impl PassModel for TrainPass<'_> {
         track.receptance_table_points = Some(self.table.points);
         track.receptance_interpolation_error = Some(self.table.interpolation_error);
         track.mean_speed = self.transfer.mean_speed();
-        let tf = &self.transfer;
-        let t = self.train;
-        let train = TrainReport {
-            contact_stiffness: tf.wheels().iter().map(|w| w.contact_stiffness).collect(),
-            contact_semi_axis_m: t.contacts.iter().map(|c| c.semi_axis_rolling).collect(),
-            name: t.train.name().map(str::to_string),
-            offsets_m: tf.wheels().iter().map(|w| w.offset).collect(),
-            phase_grid_step: tf.grid_step(std::f64::consts::TAU * self.band.fmax_hz),
-            rail_entries: tf.entries(),
-            wear_gain: tf.wheels().iter().map(|w| w.wear_gain).collect(),
-            wheel_load_n: t.contacts.iter().map(|c| c.load).collect(),
-            wheel_mass_kg: t.masses.clone(),
-            wheels: tf.wheels().len(),
-        };
+        let train = train_report(self.train, &self.transfer, &self.band);
         Ok(Some(ModelReport::Train(Box::new(TrainModelReport {
             track,
             train,
@@ -205,4 +192,21 @@ fn train_linear_limit(pass: &TrainPass, range: (f64, f64), omega: f64) -> Result
         speed_range: range,
         angular_frequency: omega,
     })
+}
+
+/// The `model.train` of a document on the train `t` analysed with the
+/// transfer `tf` over `band`.
+pub fn train_report(t: &TrainDerivation, tf: &TrainTransfer, band: &Band) -> TrainReport {
+    TrainReport {
+        contact_stiffness: tf.wheels().iter().map(|w| w.contact_stiffness).collect(),
+        contact_semi_axis_m: t.contacts.iter().map(|c| c.semi_axis_rolling).collect(),
+        name: t.train.name().map(str::to_string),
+        offsets_m: tf.wheels().iter().map(|w| w.offset).collect(),
+        phase_grid_step: tf.grid_step(std::f64::consts::TAU * band.fmax_hz),
+        rail_entries: tf.entries(),
+        wear_gain: tf.wheels().iter().map(|w| w.wear_gain).collect(),
+        wheel_load_n: t.contacts.iter().map(|c| c.load).collect(),
+        wheel_mass_kg: t.masses.clone(),
+        wheels: tf.wheels().len(),
+    }
 }

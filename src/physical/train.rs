@@ -11,7 +11,7 @@ use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result};
 use crate::pass::receptance::{BayPosition, RailReceptance, WheelReceptance};
 use crate::pass::train::{TrainContact, TrainPosition, TrainTransfer};
-use crate::train::Train;
+use crate::train::{Train, TrainWheel};
 
 /// A train on a track: its transfer and each wheel's contact and wear.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,35 +84,8 @@ pub fn derive_train(d: &TrackDerivation, train: &Train) -> Result<TrainDerivatio
                 ));
             }
         }
-        let load = w.load().unwrap_or(params.wheel_load);
-        let (contact, wear) = contact_and_wear(params, load).map_err(|e| in_wheel(e, j))?;
-        let wheel = match (d.transfer.wheel(), w.mass()) {
-            (WheelReceptance::Rigid { mass }, m) => WheelReceptance::Rigid {
-                mass: m.unwrap_or(*mass),
-            },
-            (WheelReceptance::Measured(_), Some(m)) => {
-                return Err(Error::invalid(
-                    format!("wheel[{}].mass", j + 1),
-                    m,
-                    "applies to a rigid wheel; the physical file's wheel is measured \
-                     (wheel_receptance)",
-                ));
-            }
-            (measured, None) => measured.clone(),
-        };
-        let filter = match d.transfer.filter() {
-            ContactFilter::None => ContactFilter::None,
-            ContactFilter::Hertz { .. } => ContactFilter::Hertz {
-                semi_axis: contact.semi_axis_rolling,
-            },
-        };
-        built.push(TrainContact {
-            offset: w.offset(),
-            wear_gain: wear.wear_gain * d.wear_acceleration,
-            contact_stiffness: contact.contact_stiffness,
-            filter,
-            wheel,
-        });
+        let (c, contact, wear) = wheel_contact(d, w, j)?;
+        built.push(c);
         contacts.push((contact, wear));
     }
     let masses = built
@@ -141,6 +114,46 @@ pub fn derive_train(d: &TrackDerivation, train: &Train) -> Result<TrainDerivatio
         wears,
         masses,
     })
+}
+
+/// Wheel `j` (0-based) of a train on the track of `d`: its contact at its
+/// own load, its wheel (a rigid mass or the file's measured wheel) and its
+/// filter (the Hertz patch of its contact where the filter is on).
+fn wheel_contact(
+    d: &TrackDerivation,
+    w: &TrainWheel,
+    j: usize,
+) -> Result<(TrainContact, HertzContact, FrictionalWear)> {
+    let load = w.load().unwrap_or(d.parameters.wheel_load);
+    let (contact, wear) = contact_and_wear(&d.parameters, load).map_err(|e| in_wheel(e, j))?;
+    let wheel = match (d.transfer.wheel(), w.mass()) {
+        (WheelReceptance::Rigid { mass }, m) => WheelReceptance::Rigid {
+            mass: m.unwrap_or(*mass),
+        },
+        (WheelReceptance::Measured(_), Some(m)) => {
+            return Err(Error::invalid(
+                format!("wheel[{}].mass", j + 1),
+                m,
+                "applies to a rigid wheel; the physical file's wheel is measured \
+                 (wheel_receptance)",
+            ));
+        }
+        (measured, None) => measured.clone(),
+    };
+    let filter = match d.transfer.filter() {
+        ContactFilter::None => ContactFilter::None,
+        ContactFilter::Hertz { .. } => ContactFilter::Hertz {
+            semi_axis: contact.semi_axis_rolling,
+        },
+    };
+    let c = TrainContact {
+        offset: w.offset(),
+        wear_gain: wear.wear_gain * d.wear_acceleration,
+        contact_stiffness: contact.contact_stiffness,
+        filter,
+        wheel,
+    };
+    Ok((c, contact, wear))
 }
 
 /// `e` with its field under the wheel (`wheel[2].wheel_load`).

@@ -25,3 +25,4 @@ mod simulate_cli;
 mod site_cli;
 mod site_limit;
 mod track_commands;
+mod train_cli;

@@ -475,3 +475,39 @@ fn response_optimize_and_empirical_growth_on_a_track_keys_are_documented() {
     assert!(keys.contains("speeds_count") && keys.contains("model_mean_speed"));
     assert_documented_on_a_track("`growth` JSON", &keys);
 }
+
+/// `growth`, `sweep` and `response` with `--train`: every key documented
+/// (the train's under `model.train`).
+#[test]
+fn train_keys_are_documented() {
+    let dir = setup();
+    let d = dir.path();
+    let physical = format!("{EXAMPLES}/track-60e1-physical.toml");
+    let train = format!("{EXAMPLES}/train-bogie.toml");
+    let source = ["--physical", &physical, "--train", &train];
+    let band = ["--fmin", "250", "--fmax", "400"];
+    let growth = [
+        &["growth", "--dist", "normal", "--std", "0.02"][..],
+        &source,
+        &band,
+    ]
+    .concat();
+    assert_documented_on_a_track("`growth` JSON", &json_keys(&run(d, &growth)));
+    let sweep = [
+        &[
+            "sweep",
+            "--dist",
+            "uniform",
+            "--std-max",
+            "0.02",
+            "--points",
+            "2",
+        ][..],
+        &source,
+        &band,
+    ]
+    .concat();
+    assert_documented_on_a_track("`sweep` JSON", &json_keys(&run(d, &sweep)));
+    let response = [&["response", "--points", "5"][..], &source, &band].concat();
+    assert_documented_with_track_model("`response` JSON", &json_keys(&run(d, &response)));
+}
