@@ -107,6 +107,23 @@ pub fn gauss7<F: Fn(f64) -> f64>(f: &F, panels: &[(f64, f64)]) -> f64 {
     }))
 }
 
+/// The nodes and weights of [`gauss7`] on `panels`, in the order it visits
+/// them: sum w_i f(x_i) is its value (up to the order of summation).
+pub fn gauss7_nodes(panels: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(7 * panels.len());
+    for &(a, b) in panels {
+        let c = 0.5 * (a + b);
+        let h = 0.5 * (b - a);
+        out.push((c, WG[3] * h));
+        for j in [1, 3, 5] {
+            let dx = h * XGK[j];
+            out.push((c - dx, WG[j / 2] * h));
+            out.push((c + dx, WG[j / 2] * h));
+        }
+    }
+    out
+}
+
 /// Description of where an integrand is not smooth, for the initial mesh.
 #[derive(Debug, Clone, Default)]
 pub struct MeshHints {

@@ -17,7 +17,7 @@
 
 use serde::Serialize;
 
-use super::quadrature::{MeshHints, gauss7, initial_mesh, integrate, neumaier_sum};
+use super::quadrature::{MeshHints, gauss7, gauss7_nodes, initial_mesh, integrate, neumaier_sum};
 use super::{LogGainEstimate, NORMAL_PANEL_SIGMAS, NORMAL_TAIL_SIGMAS};
 use crate::error::{Error, Result};
 use crate::numeric::maximize::maximize;
@@ -67,6 +67,24 @@ pub trait LogGain: Sync {
     /// smoothed by a spread.
     fn wavelength_step(&self, omega_max: f64) -> Option<f64> {
         let _ = omega_max;
+        None
+    }
+    /// A fast scan of E[ln|A(i w; x)|] at every point of `grid` (ln w,
+    /// rad/s) with the speed rule's `nodes` (speed ratio, weight: the
+    /// scan's Gauss rule times the density, or the observed ratios), for a
+    /// transfer whose structure fixed by the wavelength makes the fine grid
+    /// costly pass by pass: each value with a bound on its distance from the
+    /// generic scan's. `smooth_step` is the grid step in ln w that resolves
+    /// what moves with the wheel frequency under this distribution (the
+    /// receptance's, relaxed to sigma / 6 for a normal spread). `None` (the
+    /// default): the generic scan.
+    fn fast_scan(
+        &self,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Option<Result<Vec<(f64, f64)>>> {
+        let _ = (nodes, grid, smooth_step);
         None
     }
     /// Why ln|A| can be not a number at a frequency an average needs, for
@@ -204,6 +222,13 @@ pub fn expected_log_gain_on<T: LogGain>(
     SpeedRule::new(dist).estimate(tf, dist, omega, scan)
 }
 
+/// The nodes of the scan of [`expected_log_gain_on`] under `dist` (`scan`
+/// true): (speed ratio, weight) with sum w_i f(x_i) the scan of f, as a
+/// [`LogGain::fast_scan`] receives them.
+pub fn scan_nodes(dist: &SpeedDistribution) -> Vec<(f64, f64)> {
+    SpeedRule::new(dist).scan_nodes()
+}
+
 /// The speed-ratio side of [`expected_log_gain_on`], formed once per
 /// distribution and shared by every frequency: the initial mesh, and the
 /// scan's Gauss nodes with the density there (pdf(x), plus pdf(-x) for a
@@ -268,6 +293,20 @@ impl SpeedRule {
                     density,
                 }
             }
+        }
+    }
+
+    /// The scan's nodes: (speed ratio, weight) with sum w_i f(x_i) the
+    /// scan of f.
+    fn scan_nodes(&self) -> Vec<(f64, f64)> {
+        match self {
+            SpeedRule::Constant => vec![(1.0, 1.0)],
+            SpeedRule::Empirical(r) => r.iter().map(|&x| (x, 1.0 / r.len() as f64)).collect(),
+            SpeedRule::Density { mesh, density, .. } => gauss7_nodes(mesh)
+                .into_iter()
+                .zip(density)
+                .map(|((x, w), d)| (x, w * d))
+                .collect(),
         }
     }
 
@@ -392,7 +431,6 @@ pub fn growth_rate_on<T: LogGain>(
     band: &Band,
     step: f64,
 ) -> Result<BandGrowth> {
-    use rayon::prelude::*;
     band.validate()?;
     dist.validate()?;
     let step = match dist {
@@ -403,6 +441,7 @@ pub fn growth_rate_on<T: LogGain>(
         (std::f64::consts::TAU * band.fmin_hz).ln(),
         (std::f64::consts::TAU * band.fmax_hz).ln(),
     );
+    let smooth_step = step;
     let step = match tf.wavelength_step(hi.exp()) {
         Some(limit) => step.min(limit),
         None => step,
@@ -410,15 +449,12 @@ pub fn growth_rate_on<T: LogGain>(
     let grid = search_grid(lo, hi, step);
     let n = grid.len();
     let rule = SpeedRule::new(dist);
-    let scanned: Vec<LogGainEstimate> = grid
-        .par_iter()
-        .map(|&nu| rule.estimate(tf, dist, nu.exp(), true))
-        .collect::<Result<_>>()?;
+    let (scanned, scan_bound) = scan(tf, &rule, dist, &grid, smooth_step)?;
     let mut evaluations: usize = scanned.iter().map(|v| v.evaluations).sum();
     let top = (0..n)
         .max_by(|&a, &b| scanned[a].value.total_cmp(&scanned[b].value))
         .expect("a grid");
-    let (nu, at, edge) = if top == 0 || top + 1 == n {
+    let (nu, mut at, edge) = if top == 0 || top + 1 == n {
         let at = rule.estimate(tf, dist, grid[top].exp(), false)?;
         let edge = if top == 0 { "fmin" } else { "fmax" };
         (grid[top], at, Some(edge))
@@ -447,6 +483,9 @@ pub fn growth_rate_on<T: LogGain>(
         (max.x, at, None)
     };
     evaluations += at.evaluations;
+    // A fast scan may rank the grid points by up to its bound: the peak
+    // refined from its top may lie below the best of the grid by twice it.
+    at.error += 2.0 * scan_bound;
     let f = nu.exp() / std::f64::consts::TAU;
     require_decided(at.value, at.error, f)?;
     Ok(BandGrowth {
@@ -460,6 +499,38 @@ pub fn growth_rate_on<T: LogGain>(
         search_step: step,
         evaluations,
     })
+}
+
+/// The scan of the search grid: the transfer's fast scan where it has one
+/// (with the largest bound of its values against the generic scan), else
+/// the generic scan (bound 0).
+fn scan<T: LogGain>(
+    tf: &T,
+    rule: &SpeedRule,
+    dist: &SpeedDistribution,
+    grid: &[f64],
+    smooth_step: f64,
+) -> Result<(Vec<LogGainEstimate>, f64)> {
+    use rayon::prelude::*;
+    let nodes = rule.scan_nodes();
+    if let Some(fast) = tf.fast_scan(&nodes, grid, smooth_step) {
+        let fast = fast?;
+        let bound = fast.iter().map(|v| v.1).fold(0.0, f64::max);
+        let scanned = fast
+            .into_iter()
+            .map(|(value, _)| LogGainEstimate {
+                value,
+                error: f64::NAN,
+                evaluations: 0,
+            })
+            .collect();
+        return Ok((scanned, bound));
+    }
+    let scanned = grid
+        .par_iter()
+        .map(|&nu| rule.estimate(tf, dist, nu.exp(), true))
+        .collect::<Result<_>>()?;
+    Ok((scanned, 0.0))
 }
 
 /// The search grid on [lo, hi] (ln w) at most `step` apart, both ends

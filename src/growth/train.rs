@@ -28,6 +28,14 @@ impl LogGain for TrainTransfer {
     fn wavelength_step(&self, omega_max: f64) -> Option<f64> {
         Some(self.grid_step(omega_max))
     }
+    fn fast_scan(
+        &self,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Option<Result<Vec<(f64, f64)>>> {
+        Some(TrainTransfer::fast_scan(self, nodes, grid, smooth_step))
+    }
 }
 
 /// The share of the error the rail table leaves in ln|A_train|

@@ -301,14 +301,34 @@ impl TrainTransfer {
         rail: &mut Vec<Complex64>,
         direct: bool,
     ) -> Option<(Vec<Complex64>, Vec<Complex64>)> {
-        let w = (speed_ratio * omega).abs();
+        let mut m = self.matrix(speed_ratio * omega, rail, direct)?;
+        let k = omega / self.mean_speed;
+        let mut p: Vec<Complex64> = self
+            .wheels
+            .iter()
+            .map(|c| Complex64::from_polar(c.filter.gain(k), -k * c.offset))
+            .collect();
+        let matrix = m.clone();
+        solve(&mut m, &mut p, self.wheels.len());
+        Some((p, matrix))
+    }
+
+    /// M = diag(1/k_c,j + G_w,j) + G_r at the wheel's angular frequency
+    /// `wheel_omega` (row-major, n x n), the rail's entries left in `rail`;
+    /// `None` at 0 rad/s.
+    fn matrix(
+        &self,
+        wheel_omega: f64,
+        rail: &mut Vec<Complex64>,
+        direct: bool,
+    ) -> Option<Vec<Complex64>> {
+        let w = wheel_omega.abs();
         if w == 0.0 {
             return None;
         }
         let f = w / std::f64::consts::TAU;
         self.rail_at(f, rail, direct);
         let n = self.wheels.len();
-        let k = omega / self.mean_speed;
         let mut m: Vec<Complex64> = self.index.iter().map(|&e| rail[e]).collect();
         for (j, c) in self.wheels.iter().enumerate() {
             let g_w = match &c.wheel {
@@ -319,14 +339,110 @@ impl TrainTransfer {
             };
             m[j * n + j] += g_w + 1.0 / c.contact_stiffness;
         }
-        let mut p: Vec<Complex64> = self
+        Some(m)
+    }
+
+    /// phi_jl(k) = e^{i k (s_j - s_l)} K_b,j H_j H_l / k_c,j: with
+    /// p = M^{-1} b, the increment is w = sum_jl phi_jl (M^{-1})_jl.
+    fn phases(&self, k: f64) -> Vec<Complex64> {
+        let n = self.wheels.len();
+        // e^{i k s_j} H_j once per wheel: n sines and cosines, not n^2.
+        let turn: Vec<(Complex64, f64)> = self
             .wheels
             .iter()
-            .map(|c| Complex64::from_polar(c.filter.gain(k), -k * c.offset))
+            .map(|c| (Complex64::from_polar(1.0, k * c.offset), c.filter.gain(k)))
             .collect();
-        let matrix = m.clone();
-        solve(&mut m, &mut p, n);
-        Some((p, matrix))
+        let mut out = Vec::with_capacity(n * n);
+        for (cj, (ej, hj)) in self.wheels.iter().zip(&turn) {
+            let scale = cj.wear_gain * hj / cj.contact_stiffness;
+            for (el, hl) in &turn {
+                out.push(ej * el.conj() * (scale * hl));
+            }
+        }
+        out
+    }
+
+    /// E_x[M(x w)^{-1}] (row-major) over the weighted speed ratios `nodes`
+    /// at `omega` (rad/s at mean speed), and E_x[(sum_jl c_j
+    /// |(M^{-1})_jl|)^2] with c_j = |K_b,j| / k_c,j (a bound of E|w|^2: H <= 1).
+    fn mean_inverse(&self, nodes: &[(f64, f64)], omega: f64) -> (Vec<Complex64>, f64) {
+        let n = self.wheels.len();
+        let mut rail = Vec::with_capacity(self.entries.len());
+        let mut mean = vec![Complex64::new(0.0, 0.0); n * n];
+        let mut bound = 0.0;
+        for &(x, weight) in nodes {
+            let Some(m) = self.matrix(x * omega, &mut rail, false) else {
+                continue;
+            };
+            let inv = invert(m, n);
+            let mut s = 0.0;
+            for (e, v) in inv.iter().enumerate() {
+                mean[e] += v * weight;
+                let c = &self.wheels[e / n];
+                s += c.wear_gain.abs() / c.contact_stiffness * v.norm();
+            }
+            bound += weight * s * s;
+        }
+        (mean, bound)
+    }
+
+    /// The fast scan of the growth search ([`crate::growth::receptance::LogGain::fast_scan`]):
+    /// E[ln|A_train|] ~ E[Re w] = Re sum_jl phi_jl(k) E[(M^{-1})_jl(x w)],
+    /// the phases (fixed by the wavelength) outside the speed average. The
+    /// average, smooth in ln w, is taken on a coarse grid (`smooth_step`,
+    /// at least the receptance's step) and
+    /// interpolated by cubics to the fine `grid` (ln w). Each value's bound
+    /// against the scan of ln|A|: |ln|1 + w| - Re w| <= |w|^2 (|w| <= 1/2),
+    /// twice the largest neighbouring E|w|^2 bound, plus the interpolation's
+    /// error (measured at the midpoints of every 8th coarse interval).
+    pub fn fast_scan(
+        &self,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Result<Vec<(f64, f64)>> {
+        use rayon::prelude::*;
+        let (lo, hi) = match (grid.first(), grid.last()) {
+            (Some(&a), Some(&b)) if b >= a => (a, b),
+            _ => return Ok(Vec::new()),
+        };
+        let step = self.receptance_step.max(smooth_step);
+        let nc = ((hi - lo) / step).ceil() as usize + 4;
+        let ln0 = lo - step;
+        let coarse: Vec<(Vec<Complex64>, f64)> = (0..nc)
+            .into_par_iter()
+            .map(|j| self.mean_inverse(nodes, (ln0 + step * j as f64).exp()))
+            .collect();
+        let eps = (1..nc - 2)
+            .step_by(8)
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|&j| {
+                let omega = (ln0 + step * (j as f64 + 0.5)).exp();
+                let (direct, _) = self.mean_inverse(nodes, omega);
+                let (interp, _) = interpolate(&coarse, ln0, step, omega);
+                relative_gap(&interp, &direct)
+            })
+            .reduce(|| 0.0, f64::max);
+        if !eps.is_finite() {
+            return Err(Error::Accuracy {
+                reason: "the train's speed average is not a finite number on the search band"
+                    .into(),
+            });
+        }
+        Ok(grid
+            .par_iter()
+            .map(|&nu| {
+                let omega = nu.exp();
+                let (e, b) = interpolate(&coarse, ln0, step, omega);
+                let phi = self.phases(omega / self.mean_speed);
+                let value: f64 = phi.iter().zip(&e).map(|(p, v)| (p * v).re).sum();
+                let scale = e.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                let spread: f64 = phi.iter().map(|p| p.norm()).sum();
+                let bound = 2.0 * b + eps * scale * spread + 8.0 * f64::EPSILON * value.abs();
+                (value, bound)
+            })
+            .collect())
     }
 
     /// The increment A - 1 of the train's pass (module documentation).
@@ -533,4 +649,80 @@ fn solve(m: &mut [Complex64], b: &mut [Complex64], n: usize) {
         }
         b[col] = s / m[col * n + col];
     }
+}
+
+/// The coarse averages (entries, bound) at `omega` by the cubic through the
+/// four nearest nodes (ln w from `ln0` at `step`); the bound the largest of
+/// the four nodes'.
+fn interpolate(
+    coarse: &[(Vec<Complex64>, f64)],
+    ln0: f64,
+    step: f64,
+    omega: f64,
+) -> (Vec<Complex64>, f64) {
+    let (k, w) = cubic_weights(ln0, step, coarse.len(), omega).unwrap_or_else(|| {
+        let last = coarse.len().saturating_sub(4);
+        (
+            if omega.ln() < ln0 { 0 } else { last },
+            [0.0, 1.0, 0.0, 0.0],
+        )
+    });
+    let v = &coarse[k..k + 4];
+    let e = (0..v[0].0.len())
+        .map(|i| v[0].0[i] * w[0] + v[1].0[i] * w[1] + v[2].0[i] * w[2] + v[3].0[i] * w[3])
+        .collect();
+    let b = v.iter().map(|x| x.1).fold(0.0, f64::max);
+    (e, b)
+}
+
+/// max_i |a_i - b_i| / max_i |b_i|.
+fn relative_gap(a: &[Complex64], b: &[Complex64]) -> f64 {
+    let scale = b.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).norm())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+/// M^{-1} (row-major, n x n) by Gauss-Jordan elimination with partial
+/// pivoting on [M | I].
+fn invert(mut m: Vec<Complex64>, n: usize) -> Vec<Complex64> {
+    let zero = Complex64::new(0.0, 0.0);
+    let mut inv = vec![zero; n * n];
+    for j in 0..n {
+        inv[j * n + j] = Complex64::new(1.0, 0.0);
+    }
+    for col in 0..n {
+        let pivot = (col..n)
+            .max_by(|&a, &c| {
+                m[a * n + col]
+                    .norm_sqr()
+                    .total_cmp(&m[c * n + col].norm_sqr())
+            })
+            .expect("a row");
+        if pivot != col {
+            for k in 0..n {
+                m.swap(col * n + k, pivot * n + k);
+                inv.swap(col * n + k, pivot * n + k);
+            }
+        }
+        let d = 1.0 / m[col * n + col];
+        for k in 0..n {
+            m[col * n + k] *= d;
+            inv[col * n + k] *= d;
+        }
+        for r in 0..n {
+            let factor = m[r * n + col];
+            if r == col || factor == zero {
+                continue;
+            }
+            for k in 0..n {
+                let (a, b) = (m[col * n + k], inv[col * n + k]);
+                m[r * n + k] -= factor * a;
+                inv[r * n + k] -= factor * b;
+            }
+        }
+    }
+    inv
 }

@@ -190,3 +190,64 @@ fn bogie_on_a_continuous_track() {
         }
     }
 }
+
+/// The fast scan of a train (the phases outside the speed average, the
+/// average interpolated from a coarse grid) against the generic scan of
+/// ln|A_train| at the same speed nodes: within its stated bound, which is
+/// below 1e-3 of K_b (the second order, |w|^2, near resonances), under
+/// constant, normal, uniform and empirical
+/// speeds, on both supports.
+#[test]
+fn the_fast_scan_is_within_its_bound_of_the_scan() {
+    use corrugation::growth::receptance::{LogGain, expected_log_gain_on, scan_nodes};
+    for support in ["discrete", "continuous"] {
+        let d = track("\"midspan\"", support);
+        let t = derive_train(&d, &Train::at_offsets(&[0.0, 2.5, 12.6, 15.1]).unwrap()).unwrap();
+        let dists = [
+            SpeedDistribution::Constant,
+            SpeedDistribution::Normal { std: 0.05 },
+            SpeedDistribution::Uniform {
+                lower: 0.93,
+                upper: 1.07,
+            },
+            SpeedDistribution::Empirical {
+                ratios: vec![0.9, 0.97, 1.0, 1.04, 1.09],
+            },
+        ];
+        for dist in dists {
+            let band = Band {
+                fmin_hz: 150.0,
+                fmax_hz: 1600.0,
+            };
+            let request = GrowthRequest::named("x");
+            let pass = TrainPass::new(&d, &t, &band, &dist, &request).unwrap();
+            let tf = pass.transfer();
+            let grid: Vec<f64> = (0..97)
+                .map(|i| (TAU * 150.0).ln() + (1600.0f64 / 150.0).ln() * i as f64 / 96.0)
+                .collect();
+            let nodes = scan_nodes(&dist);
+            let smooth = match dist {
+                SpeedDistribution::Normal { std } => tf.receptance_step().max(std / 6.0),
+                _ => tf.receptance_step(),
+            };
+            let fast = LogGain::fast_scan(tf, &nodes, &grid, smooth)
+                .unwrap()
+                .unwrap();
+            let mut worst: f64 = 0.0;
+            for (nu, (v, b)) in grid.iter().zip(&fast) {
+                let scan = expected_log_gain_on(tf, &dist, nu.exp(), true)
+                    .unwrap()
+                    .value;
+                assert!(
+                    (v - scan).abs() <= *b,
+                    "{support} {dist:?} {}: {v} vs {scan} (bound {b})",
+                    nu.exp() / TAU
+                );
+                let kb = tf.wear_gain();
+                assert!(*b < 1e-3 * kb, "{support} {dist:?}: bound {b} (K_b {kb})");
+                worst = worst.max(b / kb);
+            }
+            eprintln!("fast scan {support} {dist:?}: worst bound / K_b {worst:.1e}");
+        }
+    }
+}
