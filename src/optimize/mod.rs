@@ -46,8 +46,11 @@
 mod assess;
 mod estimate;
 pub mod mixture;
+pub mod pass;
 mod report;
 pub mod track;
+
+use std::borrow::Cow;
 
 use good_lp::{Expression, ProblemVariables, Solution, SolverModel, Variable, microlp, variable};
 
@@ -63,6 +66,11 @@ pub(crate) use estimate::grid_points;
 pub use estimate::{ASSUMED_LP_SOLVES, WorkEstimate, estimate_work};
 pub use mixture::{LocalMax, SpeedMixture};
 use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
+pub use pass::{
+    BandPolicyPass, DistributionGrowth, PolicyOutcome, PolicyPass, Resolution, cutting_planes,
+};
+use crate::growth::limit::LinearLimit;
+use crate::growth::source::ModelReport;
 pub use report::{
     ComparisonReport, DistributionReport, LimitsReport, PolicyReport, RealisedReport, RobustReport,
 };
@@ -717,36 +725,9 @@ pub fn optimal_policy_with_progress(
     settings: &OptimizeSettings,
     progress: &mut dyn FnMut(usize, f64),
 ) -> Result<OptimalPolicy> {
-    model.validate()?;
-    limits.validate()?;
-    check_settings(settings)?;
-    let lp = CuttingPlanes::new(model, limits, settings)?;
-    let mut rows = lp.initial_rows(model)?;
-    let scale = row_scale(&rows)?;
-    let spread = limits.max_std.map(|s| (lp.second_moment.as_slice(), s * s));
-    let mut iterations = 0;
-    loop {
-        iterations += 1;
-        let (t, q) = solve_lp(&rows, scale, &lp.mean_coef, spread)?;
-        let realised = lp.cols.realised(&q)?;
-        let threshold = t + settings.tolerance * t.abs();
-        let (worst, cuts) = lp.verify(&realised, t, threshold)?;
-        let new_rows = cuts.len();
-        rows.extend(cuts);
-        let gap = (worst.log_growth - t) / t.abs();
-        progress(iterations, gap);
-        if new_rows == 0 || gap <= settings.tolerance {
-            return Ok(lp.policy(&q, realised, worst, t, iterations, rows.len()));
-        }
-        if iterations >= settings.max_iterations {
-            return Err(Error::Accuracy {
-                reason: format!(
-                    "the cutting-plane loop did not converge in {iterations} LP solves: verified peak {} vs LP bound {t} (relative gap {gap:.3e} > tolerance {})",
-                    worst.log_growth, settings.tolerance
-                ),
-            });
-        }
-    }
+    let pass = ModalPolicyPass::new(model, limits, settings)?;
+    let outcome = cutting_planes(&pass, limits, settings, progress)?;
+    Ok(pass.into_policy(outcome))
 }
 
 /// Checks the numerical settings that need no model: speed precision >= 0,
@@ -840,58 +821,103 @@ fn row_scale(rows: &[Vec<f64>]) -> Result<f64> {
     Ok(scale)
 }
 
-/// The fixed parts of the cutting-plane loop: the models, the LP's columns
-/// and their moments, the band and the verification step.
-struct CuttingPlanes {
+/// A modal or fitted model prepared for one optimisation: its robust
+/// variants ([`robust_models`], the nominal model first), the search band
+/// ([`OptimizeSettings::band_hz`] checked, or [`default_band`]) and the
+/// smallest damping ratio zeta_min of the variants, which sets the atoms'
+/// spacing (zeta_min / 2), the quadrature panels (zeta_min min_ratio / 2)
+/// and the verification step (zeta_min / 8). The grids are seeded by the
+/// resonances of each variant seen at the speed ratios.
+#[derive(Debug, Clone)]
+pub struct ModalPolicyPass {
     models: Vec<ModalModel>,
     tfs: Vec<PassTransfer>,
-    cols: Columns,
-    /// E_j[x] (mean speed) or E_j[1/x] (timetable) of each column.
-    mean_coef: Vec<f64>,
-    /// E_j[(x - 1)^2] of each column.
-    second_moment: Vec<f64>,
+    zeta: f64,
     /// The limits' [min_ratio, max_ratio].
     range: (f64, f64),
     band_hz: (f64, f64),
-    relative_step: f64,
 }
 
-impl CuttingPlanes {
-    fn new(model: &ModalModel, limits: &PolicyLimits, settings: &OptimizeSettings) -> Result<Self> {
+impl ModalPolicyPass {
+    /// `model` prepared for a policy within `limits` under `settings`
+    /// (the model, the limits and the settings checked; robust ranges
+    /// expanded to their models; the band chosen).
+    pub fn new(
+        model: &ModalModel,
+        limits: &PolicyLimits,
+        settings: &OptimizeSettings,
+    ) -> Result<Self> {
+        model.validate()?;
+        limits.validate()?;
+        check_settings(settings)?;
         let models = robust_models(model, &settings.robust)?;
         let zeta = min_damping(&models);
         let (lo, hi) = (limits.min_ratio, limits.max_ratio);
-        let atoms = atom_count(settings, zeta, lo, hi)?;
         let band_hz = search_band(settings, &models, lo, hi)?;
-        let cols = Columns::build(lo, hi, atoms, settings.speed_precision, 0.5 * zeta * lo)?;
-        let mean_coef = match limits.mean {
-            MeanConstraint::MeanSpeed => cols.moments(|x| x),
-            MeanConstraint::RunningTime => cols.moments(|x| 1.0 / x),
-        };
-        let second_moment = cols.moments(|x| (x - 1.0) * (x - 1.0));
         let tfs = models.iter().map(PassTransfer::new).collect();
-        Ok(CuttingPlanes {
+        Ok(ModalPolicyPass {
             models,
             tfs,
-            cols,
-            mean_coef,
-            second_moment,
+            zeta,
             range: (lo, hi),
             band_hz,
-            relative_step: zeta / 8.0,
         })
     }
 
-    /// Initial rows: the nominal model on a coarse grid (relative step
-    /// 4 zeta of the mode around each resonance zone w_i / x, 5 % elsewhere)
-    /// plus each mode's resonance seen at every 8th atom.
-    fn initial_rows(&self, model: &ModalModel) -> Result<Vec<Vec<f64>>> {
+    /// The models the policy is verified on (the nominal one first).
+    pub fn models(&self) -> &[ModalModel] {
+        &self.models
+    }
+
+    /// The policy of the loop's `outcome` on these models.
+    fn into_policy(self, outcome: PolicyOutcome) -> OptimalPolicy {
+        let (speed_ratio, probability) = outcome.support();
+        let relative_step = self.resolution().relative_step;
+        OptimalPolicy {
+            speed_ratio,
+            probability,
+            realised: outcome.realised,
+            log_growth: outcome.top.value,
+            growth_rate: outcome.top.value.exp_m1(),
+            peak_frequency_hz: outcome.top.omega / std::f64::consts::TAU,
+            peak_model: outcome.peak_model,
+            lp_log_growth: outcome.lp_log_growth,
+            iterations: outcome.iterations,
+            verified_grid_points: outcome.grid_points,
+            lp_rows: outcome.lp_rows,
+            atoms: outcome.atoms.len(),
+            models: self.models,
+            band_hz: self.band_hz,
+            relative_step,
+        }
+    }
+}
+
+impl PolicyPass for ModalPolicyPass {
+    type Gain = PassTransfer;
+    fn gains(&self) -> &[PassTransfer] {
+        &self.tfs
+    }
+    fn resolution(&self) -> Resolution {
+        Resolution {
+            atom_zeta: self.zeta,
+            panel: 0.5 * self.zeta,
+            relative_step: self.zeta / 8.0,
+        }
+    }
+    fn band_hz(&self) -> (f64, f64) {
+        self.band_hz
+    }
+    /// The nominal model on a coarse grid (relative step 4 zeta of the mode
+    /// around each resonance zone w_i / x, 5 % elsewhere) plus each mode's
+    /// resonance seen at every 8th atom.
+    fn initial_frequencies(&self, atoms: &[f64]) -> Vec<f64> {
         let tau = std::f64::consts::TAU;
         let (lo, hi) = self.range;
         let mut seeds = Vec::new();
-        let resonances = model.resonances();
+        let resonances = self.models[0].resonances();
         for &(f, _) in &resonances {
-            for x in self.cols.atoms.iter().step_by(8) {
+            for x in atoms.iter().step_by(8) {
                 seeds.push(tau * f / x);
             }
         }
@@ -904,84 +930,37 @@ impl CuttingPlanes {
             }
         }
         log_grid_with_seeds(wlo, whi, 0.05, &seeds)
-            .iter()
-            .map(|&w| self.cols.row(&self.tfs[0], w))
-            .collect()
     }
-
-    /// Verifies `realised` on every model against the LP's bound `t`: the
-    /// worst verified peak, and the new rows (cuts) at up to 40 local
-    /// maxima per model above `threshold`.
-    fn verify(
-        &self,
-        realised: &SpeedMixture,
-        t: f64,
-        threshold: f64,
-    ) -> Result<(Verified, Vec<Vec<f64>>)> {
-        let mut worst = Verified {
-            log_growth: f64::NEG_INFINITY,
-            peak_frequency_hz: f64::NAN,
-            peak_model: 0,
-            grid_points: 0,
-        };
-        let mut cuts = Vec::new();
-        for (k, tf) in self.tfs.iter().enumerate() {
-            let grid = model_grid(&self.models[k], realised, self.band_hz, self.relative_step);
-            let f = |w: f64| realised.expected_log_gain(tf, w);
-            // Refine down to 2 % below t: a sampled peak can fall short of
-            // its top by ~0.4 % at this step (see verify_mixture).
-            let (maxima, n) = refined_maxima(&f, &grid, t - 0.02 * t.abs(), 1);
-            worst.grid_points = n;
-            if let Some(top) = maxima.first()
-                && top.value > worst.log_growth
-            {
-                worst.log_growth = top.value;
-                worst.peak_frequency_hz = top.omega / std::f64::consts::TAU;
-                worst.peak_model = k;
-            }
-            for m in maxima.iter().filter(|m| m.value > threshold).take(40) {
-                cuts.push(self.cols.row(tf, m.omega)?);
-            }
-        }
-        Ok((worst, cuts))
+    fn verification_grid(&self, k: usize, mixture: &SpeedMixture) -> Cow<'_, [f64]> {
+        let step = self.resolution().relative_step;
+        Cow::Owned(model_grid(&self.models[k], mixture, self.band_hz, step))
     }
+}
 
-    /// The policy of probabilities `q` (over the columns), verified as
-    /// `worst`, after `iterations` solves on `lp_rows` rows.
-    fn policy(
-        self,
-        q: &[f64],
-        realised: SpeedMixture,
-        worst: Verified,
-        t: f64,
-        iterations: usize,
-        lp_rows: usize,
-    ) -> OptimalPolicy {
-        let (speed_ratio, probability): (Vec<f64>, Vec<f64>) = self
-            .cols
-            .atoms
-            .iter()
-            .zip(q)
-            .filter(|&(_, &p)| p > 0.0)
-            .map(|(&x, &p)| (x, p))
-            .unzip();
-        OptimalPolicy {
-            speed_ratio,
-            probability,
-            realised,
-            log_growth: worst.log_growth,
-            growth_rate: worst.log_growth.exp_m1(),
-            peak_frequency_hz: worst.peak_frequency_hz,
-            peak_model: worst.peak_model,
-            lp_log_growth: t,
-            iterations,
-            verified_grid_points: worst.grid_points,
-            lp_rows,
-            atoms: self.cols.atoms.len(),
-            models: self.models,
-            band_hz: self.band_hz,
-            relative_step: self.relative_step,
-        }
+impl BandPolicyPass for ModalPolicyPass {
+    fn mean_speed(&self) -> f64 {
+        self.models[0].mean_speed
+    }
+    fn growth(&self, dist: &SpeedDistribution) -> Result<DistributionGrowth> {
+        let g = crate::growth::growth_rate(
+            &self.models[0],
+            dist,
+            &crate::growth::GrowthOptions::default(),
+        )?;
+        Ok(DistributionGrowth {
+            growth_rate: g.growth_rate,
+            log_gain_peak: g.log_gain_peak,
+            peak_frequency_hz: g.peak_frequency_hz,
+        })
+    }
+    fn linear_limit_over(&self, range: (f64, f64), omega: f64) -> Result<LinearLimit> {
+        crate::growth::limit::linear_limit_over(&self.models[0], range, omega)
+    }
+    fn model_report(&self) -> Option<ModelReport> {
+        let (fmin_hz, fmax_hz) = self.band_hz;
+        let band = crate::growth::receptance::Band { fmin_hz, fmax_hz };
+        crate::growth::fitted::FittedModelReport::of(&self.models[0], &band)
+            .map(ModelReport::Fitted)
     }
 }
 

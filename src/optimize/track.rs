@@ -24,17 +24,23 @@
 
 use serde::Serialize;
 
-use super::mixture::{log_grid_with_seeds, refined_maxima};
+use std::borrow::Cow;
+
+use super::mixture::log_grid_with_seeds;
 use super::{
-    Columns, MeanConstraint, OptimizeSettings, PolicyLimits, RobustRange, SpeedMixture, atom_count,
-    candidates, check_settings, row_scale, solve_lp,
+    BandPolicyPass, DistributionGrowth, MeanConstraint, OptimizeSettings, PolicyLimits, PolicyPass,
+    Resolution, RobustRange, SpeedMixture, candidates, check_settings,
 };
 use crate::error::{Error, Result};
 use crate::growth::grind_interval_factor;
-use crate::growth::limit::{LinearLimitKeys, central_range, linear_limit_on_track_over};
+use crate::growth::limit::{
+    LinearLimit, LinearLimitKeys, central_range, linear_limit_on_track_over,
+};
 use crate::growth::receptance::{Band, growth_rate_on};
+use crate::growth::source::ModelReport;
 use crate::growth::track_report::TrackModelReport;
 use crate::pass::ReceptanceTransfer;
+use crate::pass::receptance::Tabulation;
 use crate::physical::track::TrackDerivation;
 use crate::speed::SpeedDistribution;
 
@@ -108,35 +114,122 @@ pub struct TrackPolicyReport {
     /// The linear limit at the peak over the realised policy's central 99 %.
     #[serde(flatten)]
     pub linear_limit: LinearLimitKeys,
-    /// What the analysis used.
-    pub model: TrackModelReport,
+    /// What the analysis used (a track's summary, [`TrackModelReport`]; a
+    /// fitted model's form and band; absent for the mode form).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelReport>,
 }
 
-/// The verified peak of `mixture` on `grid`: (top, grid points).
-fn verify(
-    tf: &ReceptanceTransfer,
-    mixture: &SpeedMixture,
-    grid: &[f64],
-    refine_above: f64,
-) -> (Vec<super::LocalMax>, usize) {
-    let f = |w: f64| mixture.expected_log_gain(tf, w);
-    refined_maxima(&f, grid, refine_above, 1)
+/// A track's pass transfer on receptances prepared for one optimisation
+/// (module documentation): its rail receptance tabulated over every wheel
+/// frequency x f the policy needs (the band widened by the atoms' smearing,
+/// 6 speed precisions), the receptance's step s
+/// ([`ReceptanceTransfer::grid_step`]) setting the atoms (spacing 4 s), the
+/// panels (2 s min_ratio) and the verification grid (uniform in ln w at
+/// step s over the band).
+#[derive(Debug, Clone)]
+pub struct TrackPolicyPass<'a> {
+    derivation: &'a TrackDerivation,
+    tf: ReceptanceTransfer,
+    table: Option<Tabulation>,
+    band: Band,
+    step: f64,
+    grid: Vec<f64>,
 }
 
-/// The conventional candidates of `limits` on `tf` over `band`, their G_r
-/// by the adaptive growth analysis, beside the policy's peak ln g
-/// `policy_log_growth`.
-fn compare(
-    tf: &ReceptanceTransfer,
+impl<'a> TrackPolicyPass<'a> {
+    /// The track of `d` prepared for a policy within `limits` under
+    /// `settings` over the mean-speed band `band` (the limits, settings and
+    /// band checked; robust ranges refused; `settings.band_hz` ignored).
+    pub fn new(
+        d: &'a TrackDerivation,
+        limits: &PolicyLimits,
+        settings: &OptimizeSettings,
+        band: &Band,
+    ) -> Result<Self> {
+        check_inputs(limits, settings, band)?;
+        let (lo, hi) = (limits.min_ratio, limits.max_ratio);
+        let mut tf = d.transfer.clone();
+        let smear = 6.0 * settings.speed_precision;
+        let step = tf.grid_step();
+        let table = tf.tabulate(
+            band.fmin_hz * (lo - smear).max(1e-3),
+            band.fmax_hz * (hi + smear),
+            step,
+        )?;
+        let tau = std::f64::consts::TAU;
+        let grid = log_grid_with_seeds(tau * band.fmin_hz, tau * band.fmax_hz, step.exp_m1(), &[]);
+        Ok(TrackPolicyPass {
+            derivation: d,
+            tf,
+            table,
+            band: *band,
+            step,
+            grid,
+        })
+    }
+}
+
+impl PolicyPass for TrackPolicyPass<'_> {
+    type Gain = ReceptanceTransfer;
+    fn gains(&self) -> &[ReceptanceTransfer] {
+        std::slice::from_ref(&self.tf)
+    }
+    fn resolution(&self) -> Resolution {
+        Resolution {
+            atom_zeta: 8.0 * self.step,
+            panel: 2.0 * self.step,
+            relative_step: self.step.exp_m1(),
+        }
+    }
+    fn band_hz(&self) -> (f64, f64) {
+        (self.band.fmin_hz, self.band.fmax_hz)
+    }
+    /// A 5 % grid of the band.
+    fn initial_frequencies(&self, _atoms: &[f64]) -> Vec<f64> {
+        let tau = std::f64::consts::TAU;
+        log_grid_with_seeds(tau * self.band.fmin_hz, tau * self.band.fmax_hz, 0.05, &[])
+    }
+    fn verification_grid(&self, _k: usize, _mixture: &SpeedMixture) -> Cow<'_, [f64]> {
+        Cow::Borrowed(&self.grid)
+    }
+}
+
+impl BandPolicyPass for TrackPolicyPass<'_> {
+    fn mean_speed(&self) -> f64 {
+        self.tf.mean_speed()
+    }
+    fn growth(&self, dist: &SpeedDistribution) -> Result<DistributionGrowth> {
+        let tf = &self.tf;
+        let g = growth_rate_on(tf, tf.mean_speed(), dist, &self.band, self.step)?;
+        Ok(DistributionGrowth {
+            growth_rate: g.growth_rate,
+            log_gain_peak: g.log_gain_peak,
+            peak_frequency_hz: g.peak_frequency_hz,
+        })
+    }
+    fn linear_limit_over(&self, range: (f64, f64), omega: f64) -> Result<LinearLimit> {
+        let load = self.derivation.contact.load;
+        linear_limit_on_track_over(&self.tf, load, range, omega, self.step)
+    }
+    fn model_report(&self) -> Option<ModelReport> {
+        let r = TrackModelReport::of(self.derivation, &self.tf, self.table.as_ref(), &self.band);
+        Some(ModelReport::Track(Box::new(r)))
+    }
+}
+
+/// The conventional candidates of `limits` (on the panels of `pass`'s
+/// resolution), their G_r by the adaptive growth analysis, beside the
+/// policy's peak ln g `policy_log_growth`.
+fn compare<P: BandPolicyPass + ?Sized>(
+    pass: &P,
     limits: &PolicyLimits,
-    band: &Band,
     policy_log_growth: f64,
 ) -> Result<Vec<TrackComparison>> {
-    let step = tf.grid_step();
-    candidates(limits, 2.0 * step * limits.min_ratio)?
+    candidates(limits, pass.resolution().panel * limits.min_ratio)?
         .into_iter()
         .map(|c| {
-            let g = growth_rate_on(tf, tf.mean_speed(), &c.as_driven(), band, step)?;
+            let g = pass.growth(&c.as_driven())?;
             Ok(TrackComparison {
                 name: c.name,
                 feasible: c.feasible,
@@ -166,8 +259,9 @@ fn check_inputs(limits: &PolicyLimits, settings: &OptimizeSettings, band: &Band)
 
 /// The best speed policy within `limits` on the track model `d` over the
 /// mean-speed band `band` (module documentation), with the conventional
-/// candidates beside it. `settings.band_hz` is ignored (the band is
-/// `band`); robust ranges are refused.
+/// candidates beside it: [`policy_on_band`] on a [`TrackPolicyPass`].
+/// `settings.band_hz` is ignored (the band is `band`); robust ranges are
+/// refused.
 ///
 /// # Example
 /// The example track (60E1, discrete, midspan, filter on), speeds within
@@ -193,44 +287,32 @@ pub fn optimal_track_policy(
     settings: &OptimizeSettings,
     band: &Band,
 ) -> Result<TrackPolicyReport> {
-    check_inputs(limits, settings, band)?;
-    let (lo, hi) = (limits.min_ratio, limits.max_ratio);
-    let mut tf = d.transfer.clone();
-    let smear = 6.0 * settings.speed_precision;
-    let step = tf.grid_step();
-    let tab = tf.tabulate(
-        band.fmin_hz * (lo - smear).max(1e-3),
-        band.fmax_hz * (hi + smear),
-        step,
-    )?;
-    let atoms = atom_count(settings, 8.0 * step, lo, hi)?;
-    let cols = Columns::build(lo, hi, atoms, settings.speed_precision, 2.0 * step * lo)?;
-    let mean_coef = match limits.mean {
-        MeanConstraint::MeanSpeed => cols.moments(|x| x),
-        MeanConstraint::RunningTime => cols.moments(|x| 1.0 / x),
-    };
-    let second = cols.moments(|x| (x - 1.0) * (x - 1.0));
-    let tau = std::f64::consts::TAU;
-    let (wlo, whi) = (tau * band.fmin_hz, tau * band.fmax_hz);
-    let grid = log_grid_with_seeds(wlo, whi, step.exp_m1(), &[]);
-    let spread = limits.max_std.map(|s| (second.as_slice(), s * s));
-    let CuttingPlanes {
-        t,
-        q,
-        realised,
-        top,
-        points,
-        iterations,
-        lp_rows,
-    } = cutting_planes(&tf, &cols, (wlo, whi), &grid, &mean_coef, spread, settings)?;
-    let v = tf.mean_speed();
-    let baseline = growth_rate_on(&tf, v, &SpeedDistribution::Constant, band, step)?;
-    let comparisons = compare(&tf, limits, band, top.value)?;
-    let (speed_ratio, probability) = support(&cols.atoms, &q);
-    let edge = peak_edge(top.omega, &grid);
-    let f = top.omega / tau;
+    let pass = TrackPolicyPass::new(d, limits, settings, band)?;
+    policy_on_band(&pass, limits, settings, &mut |_, _| {})
+}
+
+/// The band document of the best speed policy within `limits` on `pass`
+/// ([`super::cutting_planes`]), for any dynamics ([`BandPolicyPass`]): the
+/// verified policy, the growth at constant speed and of the conventional
+/// candidates by the adaptive growth analysis, the linear limit at the peak
+/// over the realised policy's central 99 %, and the `model` of `pass`.
+/// `progress` is told `(solve, relative gap)` after every LP solve.
+pub fn policy_on_band<P: BandPolicyPass + ?Sized>(
+    pass: &P,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<TrackPolicyReport> {
+    let o = super::cutting_planes(pass, limits, settings, progress)?;
+    let (top, realised) = (o.top, &o.realised);
+    let v = pass.mean_speed();
+    let baseline = pass.growth(&SpeedDistribution::Constant)?;
+    let comparisons = compare(pass, limits, top.value)?;
+    let (speed_ratio, probability) = o.support();
+    let edge = peak_edge(top.omega, &pass.verification_grid(o.peak_model, realised));
+    let f = top.omega / std::f64::consts::TAU;
     let range = central_range(&realised.ratios, &realised.weights);
-    let limit = linear_limit_on_track_over(&tf, d.contact.load, range, top.omega, step);
+    let limit = pass.linear_limit_over(range, top.omega);
     Ok(TrackPolicyReport {
         speed_ratio,
         probability,
@@ -238,19 +320,19 @@ pub fn optimal_track_policy(
         std: realised.std(),
         growth_rate: top.value.exp_m1(),
         log_growth: top.value,
-        lp_log_growth: t,
+        lp_log_growth: o.lp_log_growth,
         peak_frequency_hz: f,
         peak_wavelength_m: v / f,
         peak_at_edge: edge,
         baseline_growth_rate: baseline.growth_rate,
         grind_interval_factor: grind_interval_factor(baseline.log_gain_peak, top.value).factor,
-        iterations,
-        lp_rows,
-        atoms: cols.atoms.len(),
-        verified_grid_points: points,
-        relative_step: step.exp_m1(),
-        min_ratio: lo,
-        max_ratio: hi,
+        iterations: o.iterations,
+        lp_rows: o.lp_rows,
+        atoms: o.atoms.len(),
+        verified_grid_points: o.grid_points,
+        relative_step: pass.resolution().relative_step,
+        min_ratio: limits.min_ratio,
+        max_ratio: limits.max_ratio,
         max_std: limits.max_std,
         mean_constraint: match limits.mean {
             MeanConstraint::MeanSpeed => "mean_speed",
@@ -259,91 +341,8 @@ pub fn optimal_track_policy(
         speed_precision: settings.speed_precision,
         comparisons,
         linear_limit: LinearLimitKeys::of(limit),
-        model: TrackModelReport::of(d, &tf, tab.as_ref(), band),
+        model: pass.model_report(),
     })
-}
-
-/// The outcome of the cutting-plane loop: the LP's bound t (ln g) and its
-/// atom probabilities q, the realised (smeared) policy, its verified top
-/// local maximum and the grid points evaluated, the LP solves and rows.
-struct CuttingPlanes {
-    t: f64,
-    q: Vec<f64>,
-    realised: SpeedMixture,
-    top: super::LocalMax,
-    points: usize,
-    iterations: usize,
-    lp_rows: usize,
-}
-
-/// The minimax LP by cutting planes (module documentation): first rows on
-/// a 5 % grid of [wlo, whi] (rad/s), each LP's policy verified on `grid`,
-/// cuts at up to 40 verified maxima above the bound t (1 + tolerance);
-/// done when none is left or the relative gap (peak - t) / |t| is within
-/// `settings.tolerance`; an `Error::Accuracy` after `max_iterations` solves.
-fn cutting_planes(
-    tf: &ReceptanceTransfer,
-    cols: &Columns,
-    (wlo, whi): (f64, f64),
-    grid: &[f64],
-    mean_coef: &[f64],
-    spread: Option<(&[f64], f64)>,
-    settings: &OptimizeSettings,
-) -> Result<CuttingPlanes> {
-    let mut rows: Vec<Vec<f64>> = log_grid_with_seeds(wlo, whi, 0.05, &[])
-        .iter()
-        .map(|&w| cols.row(tf, w))
-        .collect::<Result<_>>()?;
-    let scale = row_scale(&rows)?;
-    let mut iterations = 0;
-    loop {
-        iterations += 1;
-        let (t, q) = solve_lp(&rows, scale, mean_coef, spread)?;
-        let realised = cols.realised(&q)?;
-        let (maxima, points) = verify(tf, &realised, grid, t - 0.02 * t.abs());
-        let top = *maxima.first().ok_or_else(|| Error::Accuracy {
-            reason: "the verification found no maximum".to_string(),
-        })?;
-        let threshold = t + settings.tolerance * t.abs();
-        let cuts: Vec<Vec<f64>> = maxima
-            .iter()
-            .filter(|m| m.value > threshold)
-            .take(40)
-            .map(|m| cols.row(tf, m.omega))
-            .collect::<Result<_>>()?;
-        let gap = (top.value - t) / t.abs();
-        if cuts.is_empty() || gap <= settings.tolerance {
-            let lp_rows = rows.len();
-            return Ok(CuttingPlanes {
-                t,
-                q,
-                realised,
-                top,
-                points,
-                iterations,
-                lp_rows,
-            });
-        }
-        rows.extend(cuts);
-        if iterations >= settings.max_iterations {
-            return Err(Error::Accuracy {
-                reason: format!(
-                    "the cutting-plane loop did not converge in {iterations} LP solves: verified peak {} vs LP bound {t} (relative gap {gap:.3e} > tolerance {})",
-                    top.value, settings.tolerance
-                ),
-            });
-        }
-    }
-}
-
-/// The atoms x_j (speed ratio) with q_j > 0 and their probabilities q_j.
-fn support(atoms: &[f64], q: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    atoms
-        .iter()
-        .zip(q)
-        .filter(|&(_, &p)| p > 0.0)
-        .map(|(&x, &p)| (x, p))
-        .unzip()
 }
 
 /// `fmin` or `fmax` when the peak omega (rad/s) lies at the first or last

@@ -1,0 +1,252 @@
+//! The one seam between the speed-policy optimisation and the dynamics of a
+//! pass: the minimax LP and its cutting-plane loop (module documentation of
+//! [`super`]) are written once, against [`PolicyPass`], and each kind of
+//! dynamics is one implementation of it:
+//!
+//! * [`super::ModalPolicyPass`]: a modal or fitted model and its robust
+//!   variants (damping and mode-frequency levels), the grids seeded by its
+//!   resonances (relative step zeta_min / 8);
+//! * [`super::track::TrackPolicyPass`]: a track's pass transfer on
+//!   receptances, tabulated once over every wheel frequency the policy
+//!   needs, on a uniform grid in ln w at the receptance's step.
+//!
+//! A new kind of dynamics (a train of wheels coupled through the rail) gets
+//! the optimisation by implementing [`PolicyPass`]: what it must give is an
+//! object of ln|A(i w; x)| ([`LogGain`]) for each variant the policy must
+//! hold on, the resolution of its features, the search band and the
+//! frequencies that seed the LP's rows and verify its policies. The band
+//! document of the optimum ([`super::track::policy_on_band`]) then needs
+//! only the adaptive growth analysis, the linear limit and the `model` of
+//! the document ([`BandPolicyPass`]).
+
+use std::borrow::Cow;
+
+use super::mixture::refined_maxima;
+use super::{
+    Columns, LocalMax, MeanConstraint, OptimizeSettings, PolicyLimits, SpeedMixture, atom_count,
+    check_settings, row_scale, solve_lp,
+};
+use crate::error::{Error, Result};
+use crate::growth::limit::LinearLimit;
+use crate::growth::receptance::LogGain;
+use crate::growth::source::ModelReport;
+use crate::speed::SpeedDistribution;
+
+/// The scales on which ln|A(i w; x)| of a pass varies, which set the LP's
+/// atoms and quadrature and the verification grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolution {
+    /// The relative width zeta whose half sets the automatic spacing of the
+    /// atoms (zeta / 2 in speed ratio, 41 to 401 atoms): the smallest
+    /// damping ratio of a modal model.
+    pub atom_zeta: f64,
+    /// Width of a quadrature panel of the smeared columns and of the
+    /// conventional candidates, per unit of the lowest speed ratio (the
+    /// panel is `panel` x min_ratio, in speed ratio).
+    pub panel: f64,
+    /// Relative step of the verification grid (in w).
+    pub relative_step: f64,
+}
+
+/// What the speed-policy optimisation needs of the dynamics of a pass,
+/// prepared for one optimisation (its limits and settings): one
+/// implementation per kind of dynamics (module documentation).
+pub trait PolicyPass: Sync {
+    /// The transfer whose ln|A(i w; x)| the LP's rows and the verification
+    /// average over the speed ratios.
+    type Gain: LogGain;
+    /// The variants the policy must hold on: the nominal dynamics first,
+    /// then (robust policies) the others; the growth figures are the worst
+    /// over them.
+    fn gains(&self) -> &[Self::Gain];
+    /// The scales of the features of ln|A| ([`Resolution`]).
+    fn resolution(&self) -> Resolution;
+    /// The band the peak is sought in, Hz at mean speed.
+    fn band_hz(&self) -> (f64, f64);
+    /// The angular frequencies (rad/s at mean speed) of the first LP rows,
+    /// on the nominal variant, for the LP's `atoms` (speed ratios).
+    fn initial_frequencies(&self, atoms: &[f64]) -> Vec<f64>;
+    /// The verification grid (rad/s at mean speed, ascending) of variant
+    /// `k` for the speeds of `mixture`.
+    fn verification_grid(&self, k: usize, mixture: &SpeedMixture) -> Cow<'_, [f64]>;
+}
+
+/// What the band document of an optimum ([`super::track::policy_on_band`])
+/// needs besides the LP: the growth analysis of a distribution, the linear
+/// limit, the mean speed and the `model` of the document.
+pub trait BandPolicyPass: PolicyPass {
+    /// The mean speed V, m/s.
+    fn mean_speed(&self) -> f64;
+    /// The peak of ln g under `dist` on the nominal variant by the adaptive
+    /// growth analysis (eq 33-34) over [`PolicyPass::band_hz`].
+    fn growth(&self, dist: &SpeedDistribution) -> Result<DistributionGrowth>;
+    /// Where the linear model ends for speed ratios over `range` at angular
+    /// frequency `omega` (rad/s at mean speed): docs/model.md, "The linear
+    /// limit".
+    fn linear_limit_over(&self, range: (f64, f64), omega: f64) -> Result<LinearLimit>;
+    /// The `model` of the document: what the analysis used.
+    fn model_report(&self) -> Option<ModelReport>;
+}
+
+/// The peak of ln g(w) = E[ln|A(i w; x)|] of one distribution (eq 33-34)
+/// by the adaptive growth analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DistributionGrowth {
+    /// G_r = expm1(ln g) per model pass.
+    pub growth_rate: f64,
+    /// ln g at the peak, Np per model pass.
+    pub log_gain_peak: f64,
+    /// Frequency of the peak at mean speed, Hz.
+    pub peak_frequency_hz: f64,
+}
+
+/// The optimum of the cutting-plane loop ([`cutting_planes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolicyOutcome {
+    /// Every atom of the LP (speed ratios, ascending; the ratio 1 among
+    /// them).
+    pub atoms: Vec<f64>,
+    /// The LP's probability of each atom.
+    pub probability: Vec<f64>,
+    /// The speeds as driven (the atoms smeared by the speed precision).
+    pub realised: SpeedMixture,
+    /// The LP's bound t, ln g (a lower bound of the optimum over the
+    /// atoms).
+    pub lp_log_growth: f64,
+    /// The verified peak of the realised policy: its angular frequency
+    /// (rad/s at mean speed) and max_w E[ln|A|] (worst variant).
+    pub top: LocalMax,
+    /// Index into [`PolicyPass::gains`] of the variant with the peak.
+    pub peak_model: usize,
+    /// Frequencies evaluated by the last verification (of the last
+    /// variant).
+    pub grid_points: usize,
+    /// LP solves.
+    pub iterations: usize,
+    /// Frequency rows of the final LP.
+    pub lp_rows: usize,
+}
+
+impl PolicyOutcome {
+    /// The atoms x_j (speed ratio) with q_j > 0 and their probabilities.
+    pub fn support(&self) -> (Vec<f64>, Vec<f64>) {
+        self.atoms
+            .iter()
+            .zip(&self.probability)
+            .filter(|&(_, &p)| p > 0.0)
+            .map(|(&x, &p)| (x, p))
+            .unzip()
+    }
+}
+
+/// The policy's realised mixture verified on every variant against the
+/// LP's bound `t`: the worst verified peak (variant, peak, grid points of
+/// the last variant) and the cuts, rows at up to 40 local maxima per
+/// variant above `threshold`.
+type Verification = (Option<(usize, LocalMax)>, usize, Vec<Vec<f64>>);
+
+fn verify<P: PolicyPass + ?Sized>(
+    pass: &P,
+    cols: &Columns,
+    realised: &SpeedMixture,
+    t: f64,
+    threshold: f64,
+) -> Result<Verification> {
+    let mut worst: Option<(usize, LocalMax)> = None;
+    let mut points = 0;
+    let mut cuts = Vec::new();
+    for (k, tf) in pass.gains().iter().enumerate() {
+        let grid = pass.verification_grid(k, realised);
+        let f = |w: f64| realised.expected_log_gain(tf, w);
+        // Refine down to 2 % below t: at a relative step of an eighth of a
+        // feature's width a sampled peak falls short of its top by ~0.4 %.
+        let (maxima, n) = refined_maxima(&f, &grid, t - 0.02 * t.abs(), 1);
+        points = n;
+        if let Some(top) = maxima.first()
+            && worst.is_none_or(|(_, w)| top.value > w.value)
+        {
+            worst = Some((k, *top));
+        }
+        for m in maxima.iter().filter(|m| m.value > threshold).take(40) {
+            cuts.push(cols.row(tf, m.omega)?);
+        }
+    }
+    Ok((worst, points, cuts))
+}
+
+/// The best speed policy within `limits` on `pass` by cutting planes
+/// (module documentation of [`super`]): the first rows at
+/// [`PolicyPass::initial_frequencies`], each LP's policy verified on every
+/// variant ([`PolicyPass::verification_grid`], local maxima within 2 % of
+/// the bound refined), cuts at up to 40 verified maxima per variant above
+/// t (1 + tolerance); done when none is left or the relative gap
+/// (peak - t) / |t| is within `settings.tolerance`. `progress` is told
+/// `(solve, relative gap)` after every solve.
+///
+/// Errors: invalid limits or settings; `Error::Accuracy` where no
+/// verification finds a maximum, or after `settings.max_iterations` solves
+/// without closing the gap.
+pub fn cutting_planes<P: PolicyPass + ?Sized>(
+    pass: &P,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<PolicyOutcome> {
+    limits.validate()?;
+    check_settings(settings)?;
+    let res = pass.resolution();
+    let (lo, hi) = (limits.min_ratio, limits.max_ratio);
+    let atoms = atom_count(settings, res.atom_zeta, lo, hi)?;
+    let cols = Columns::build(lo, hi, atoms, settings.speed_precision, res.panel * lo)?;
+    let mean_coef = match limits.mean {
+        MeanConstraint::MeanSpeed => cols.moments(|x| x),
+        MeanConstraint::RunningTime => cols.moments(|x| 1.0 / x),
+    };
+    let second = cols.moments(|x| (x - 1.0) * (x - 1.0));
+    let nominal = pass.gains().first().ok_or_else(|| Error::Accuracy {
+        reason: "the pass gives no dynamics to optimise on".to_string(),
+    })?;
+    let mut rows: Vec<Vec<f64>> = pass
+        .initial_frequencies(&cols.atoms)
+        .iter()
+        .map(|&w| cols.row(nominal, w))
+        .collect::<Result<_>>()?;
+    let scale = row_scale(&rows)?;
+    let spread = limits.max_std.map(|s| (second.as_slice(), s * s));
+    let mut iterations = 0;
+    loop {
+        iterations += 1;
+        let (t, q) = solve_lp(&rows, scale, &mean_coef, spread)?;
+        let realised = cols.realised(&q)?;
+        let threshold = t + settings.tolerance * t.abs();
+        let (worst, points, cuts) = verify(pass, &cols, &realised, t, threshold)?;
+        let (peak_model, top) = worst.ok_or_else(|| Error::Accuracy {
+            reason: "the verification found no maximum".to_string(),
+        })?;
+        let new_rows = cuts.len();
+        rows.extend(cuts);
+        let gap = (top.value - t) / t.abs();
+        progress(iterations, gap);
+        if new_rows == 0 || gap <= settings.tolerance {
+            return Ok(PolicyOutcome {
+                atoms: cols.atoms,
+                probability: q,
+                realised,
+                lp_log_growth: t,
+                top,
+                peak_model,
+                grid_points: points,
+                iterations,
+                lp_rows: rows.len(),
+            });
+        }
+        if iterations >= settings.max_iterations {
+            return Err(Error::Accuracy {
+                reason: format!(
+                    "the cutting-plane loop did not converge in {iterations} LP solves: verified peak {} vs LP bound {t} (relative gap {gap:.3e} > tolerance {})",
+                    top.value, settings.tolerance
+                ),
+            });
+        }
+    }
+}
