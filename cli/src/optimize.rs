@@ -12,15 +12,17 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
-use corrugation::optimize::track::optimal_track_policy;
+use corrugation::growth::source::{Source, SourceKind};
+use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
 use corrugation::optimize::{
     Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, SpeedMixture, WorkEstimate,
-    assess_with_progress, estimate_work, settings_from,
+    assess_with_progress, band_from, estimate_work, settings_from,
 };
+use corrugation::physical::track::TrackDerivation;
 use corrugation::pass::PassTransfer;
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, emit, load_any_model, read_text, to_json, with_flags};
+use super::common::{Format, POLICY_FLAGS, emit, load_any_model, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::plot::{Panel, PlotFormat, Series};
 use super::track_growth::{self, FilterArg};
@@ -208,66 +210,83 @@ fn flags(args: &Args) -> Result<PolicyFlags> {
     })
 }
 
-/// Runs the subcommand: every input and output checked, and the work
-/// estimated, before the optimisation; the JSON and the plot written
-/// together at the end.
-pub fn run(args: Args) -> Result<()> {
-    let plot_format = args
-        .plot
-        .as_deref()
-        .map(|p| PlotFormat::of("--plot", p))
-        .transpose()?;
-    if let Some(p) = &args.physical
-        && corrugation::physical::track::has_track(&read_text(p)?)
-    {
-        // The track's band is --fmin/--fmax with defaults, either alone.
-        let mut fl = flags(&args)?;
-        let (fmin, fmax) = (fl.fmin.take(), fl.fmax.take());
-        let (limits, settings) = settings_from(&fl).map_err(|e| with_flags(e, POLICY_FLAGS))?;
-        return run_track(&args, p, &limits, &settings, (fmin, fmax));
-    }
-    let (path, model) = match (&args.model, &args.physical) {
+/// The source of the policy: `--model FILE` or `--physical FILE`, parsed
+/// once ([`track_growth::load_physical`]: a track, or the modal model of
+/// `[rail]` layers); `--contact-filter` refused where there is no track.
+fn load_source(args: &Args) -> Result<(&'static str, &Path, Source)> {
+    match (&args.model, &args.physical) {
         (Some(m), None) => {
             if args.contact_filter.is_some() {
                 bail!(
                     "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
                 );
             }
-            (m, load_any_model(m)?)
+            Ok(("--model", m, Source::Model(load_any_model(m)?)))
         }
         (None, Some(p)) => {
-            let text = read_text(p)?;
-            if args.contact_filter.is_some() {
+            let source = track_growth::load_physical(p, args.contact_filter)?;
+            if args.contact_filter.is_some() && source.kind() != SourceKind::Track {
                 bail!(
                     "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
                     p.display()
                 );
             }
-            let d = super::common::derive_physical(p, &text)?;
-            (p, d.model)
+            Ok(("--physical", p, source))
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),
-    };
-    let (limits, settings) =
-        settings_from(&flags(&args)?).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+    }
+}
+
+/// Runs the subcommand: the source parsed once and every input and output
+/// checked before the optimisation, which is the library's one cutting-plane
+/// loop ([`corrugation::optimize::cutting_planes`]) on the source's pass:
+/// the modal document ([`assess_with_progress`], with the work estimated
+/// first) for a modal or fitted model, the band document
+/// ([`corrugation::optimize::track::policy_on_band`]) for a track; the JSON
+/// and the plot written together at the end.
+pub fn run(args: Args) -> Result<()> {
+    let plot_format = args
+        .plot
+        .as_deref()
+        .map(|p| PlotFormat::of("--plot", p))
+        .transpose()?;
+    let (flag, path, source) = load_source(&args)?;
+    // The band is --fmin/--fmax: both or neither on a model (its settings),
+    // either alone on a track (the other end its default).
+    let mut fl = flags(&args)?;
+    let (fmin, fmax) = (fl.fmin.take(), fl.fmax.take());
+    let (limits, mut settings) = settings_from(&fl).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+    match &source {
+        Source::Model(model) => {
+            settings.band_hz = band_from(fmin, fmax).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+            run_modal(&args, (flag, path), model, &limits, &settings, plot_format)
+        }
+        Source::Track(d) => run_track(&args, path, d, &limits, &settings, (fmin, fmax)),
+    }
+}
+
+/// `optimize` on a modal or fitted model: the work estimated and checked
+/// against the budget, then [`assess_with_progress`]; the JSON and the
+/// plot.
+fn run_modal(
+    args: &Args,
+    (flag, path): (&str, &Path),
+    model: &ModalModel,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    plot_format: Option<PlotFormat>,
+) -> Result<()> {
     let mut outputs = Outputs::new();
-    outputs.input(
-        if args.model.is_some() {
-            "--model"
-        } else {
-            "--physical"
-        },
-        path,
-    );
+    outputs.input(flag, path);
     let out = outputs.optional("--out", args.out.as_deref())?;
     let plot = outputs.optional("--plot", args.plot.as_deref())?;
-    let e = estimate_work(&model, &limits, &settings)?;
+    let e = estimate_work(model, limits, settings)?;
     args.budget.check(
         &describe(&e),
         e.bytes,
         estimated_seconds(e.log_gain_evaluations, e.simplex_work),
     )?;
-    let a = assess_with_spinner(&model, &limits, &settings)?;
+    let a = assess_with_spinner(model, limits, settings)?;
     let text = to_json(&a.to_value())?;
     if let (Some(slot), Some(format)) = (plot, plot_format) {
         outputs.set(slot, format.render(1400, 560, &policy_panels(&a))?);
@@ -284,11 +303,14 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-/// `optimize --physical FILE` with a `[track]`: the policy on the pass
-/// transfer on receptances ([`optimal_track_policy`]); JSON only.
+/// `optimize --physical FILE` with a `[track]`: the band document of the
+/// policy on the pass transfer on receptances
+/// ([`corrugation::optimize::track::policy_on_band`] on a
+/// [`TrackPolicyPass`]); JSON only.
 fn run_track(
     args: &Args,
     path: &Path,
+    d: &TrackDerivation,
     limits: &PolicyLimits,
     settings: &OptimizeSettings,
     (fmin, fmax): (Option<f64>, Option<f64>),
@@ -301,10 +323,10 @@ fn run_track(
     let mut outputs = Outputs::new();
     outputs.input("--physical", path);
     let out = outputs.optional("--out", args.out.as_deref())?;
-    let d = track_growth::load(path, args.contact_filter)?;
-    let band = track_growth::band_for(&d, fmin, fmax, policy_support(&d, limits, settings)?)?;
+    let band = track_growth::band_for(d, fmin, fmax, policy_support(d, limits, settings)?)?;
     let bar = spinner("optimising the speed policy on the track");
-    let report = optimal_track_policy(&d, limits, settings, &band)
+    let report = TrackPolicyPass::new(d, limits, settings, &band)
+        .and_then(|pass| policy_on_band(&pass, limits, settings, &mut |_, _| bar.tick()))
         .map_err(|e| with_flags(format!("{}: {e}", path.display()), POLICY_FLAGS));
     bar.finish_and_clear();
     let text = to_json(&report?)?;
@@ -317,7 +339,7 @@ fn run_track(
 /// conventional candidate it is compared with (the normal's reaches
 /// furthest).
 fn policy_support(
-    d: &corrugation::physical::track::TrackDerivation,
+    d: &TrackDerivation,
     limits: &PolicyLimits,
     settings: &OptimizeSettings,
 ) -> Result<(f64, f64)> {

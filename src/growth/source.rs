@@ -450,3 +450,53 @@ impl PassModel for TrackPass<'_> {
         )))))
     }
 }
+
+/// A physical file parsed once ([`Source::from_physical`]) with the nominal
+/// Hertz contact at P0 it derives: what a front end needs of the file
+/// besides the dynamics (a site's contact length, twice the semi-axis
+/// along the rail), whichever kind the file holds.
+#[derive(Debug, Clone)]
+pub struct PhysicalSource {
+    /// The dynamics: a track, or the modal model of `[rail]` layers.
+    pub source: Source,
+    /// The nominal Hertz contact of the file's wheel on its rail.
+    pub contact: crate::physical::HertzContact,
+}
+
+impl PhysicalSource {
+    /// [`Source::from_physical`], the file's Hertz contact kept.
+    ///
+    /// # Example
+    /// Table 1's physical file derives the paper's contact, semi-axis
+    /// along the rail 6.24 mm.
+    /// ```
+    /// use corrugation::growth::source::{PhysicalSource, SourceKind};
+    /// use corrugation::plausible::Plausibility;
+    /// let text = include_str!("../../examples/table1-physical.toml");
+    /// let s = PhysicalSource::parse(text, None, None, &mut Plausibility::strict())?;
+    /// assert_eq!(s.source.kind(), SourceKind::Modal);
+    /// assert!((s.contact.semi_axis_rolling / 6.24e-3 - 1.0).abs() < 1e-2);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn parse(
+        text: &str,
+        track_csv: Option<&str>,
+        wheel_csv: Option<&str>,
+        p: &mut Plausibility,
+    ) -> Result<Self> {
+        if has_track(text) {
+            let d = derive_track_with(text, track_csv, wheel_csv, p)?;
+            let contact = d.contact;
+            return Ok(PhysicalSource {
+                source: Source::Track(Box::new(d)),
+                contact,
+            });
+        }
+        let params = PhysicalParameters::from_toml_str_with(text, p)?;
+        let d = derive_with(&params, &mut Plausibility::new(p.allows()))?;
+        Ok(PhysicalSource {
+            source: Source::Model(d.model),
+            contact: d.contact,
+        })
+    }
+}

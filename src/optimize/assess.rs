@@ -307,6 +307,23 @@ fn check_range(flag: &str, range: Option<(f64, f64)>) -> Result<()> {
     }
 }
 
+/// The search band of `fmin`/`fmax` (Hz) as [`settings_from`] checks it:
+/// both or neither (the automatic band), 0 < fmin < fmax <=
+/// [`MAX_BAND_HZ`]; errors name the fields `fmin` and `fmax`. A front end
+/// that takes the band apart from the other flags (the band of a track may
+/// give one end alone) checks it here for a modal model.
+///
+/// # Example
+/// ```
+/// use corrugation::optimize::band_from;
+/// assert_eq!(band_from(None, None).unwrap(), None);
+/// assert_eq!(band_from(Some(20.0), Some(3000.0)).unwrap(), Some((20.0, 3000.0)));
+/// assert!(band_from(Some(20.0), None).unwrap_err().to_string().starts_with("fmin = 20"));
+/// ```
+pub fn band_from(fmin: Option<f64>, fmax: Option<f64>) -> Result<Option<(f64, f64)>> {
+    search_band(fmin, fmax)
+}
+
 fn search_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<Option<(f64, f64)>> {
     let (a, b) = match (fmin, fmax) {
         (None, None) => return Ok(None),

@@ -60,7 +60,7 @@ use crate::pass::PassTransfer;
 use crate::speed::SpeedDistribution;
 pub use assess::{
     Assessment, Comparison, MAX_BAND_HZ, MAX_PLAUSIBLE_RATIO, MIN_PLAUSIBLE_RATIO, PolicyFlags,
-    Progress, assess, assess_with_progress, settings_from,
+    Progress, assess, assess_with_progress, band_from, settings_from,
 };
 pub(crate) use estimate::grid_points;
 pub use estimate::{ASSUMED_LP_SOLVES, WorkEstimate, estimate_work};

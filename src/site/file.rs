@@ -24,6 +24,8 @@ use super::{
 use crate::formats::{
     SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log_rows,
 };
+use crate::growth::source::{PhysicalSource, Source};
+use crate::plausible::Plausibility;
 use crate::{Error, ModalModel};
 
 /// Default depth band of the peak-to-peak depth, mm.
@@ -291,29 +293,25 @@ impl SiteFile {
             path: path.clone(),
             error,
         };
-        if physical && crate::physical::track::has_track(&text) {
-            let d = load_track(&text, &path, read)?;
-            let hertz = Some(2.0 * d.contact.semi_axis_rolling);
+        if !physical {
+            let model = ModalModel::from_toml_str(&text).map_err(at)?;
             return Ok(SiteModel {
                 path,
                 physical,
-                model: SiteDynamics::from(d),
-                hertz_contact_m: hertz,
+                model: SiteDynamics::Modal(model),
+                hertz_contact_m: None,
             });
         }
-        let (model, hertz_contact_m) = if physical {
-            let params = crate::physical::PhysicalParameters::from_toml_str(&text).map_err(at)?;
-            let d = crate::physical::derive(&params).map_err(at)?;
-            (d.model, Some(2.0 * d.contact.semi_axis_rolling))
-        } else {
-            (ModalModel::from_toml_str(&text).map_err(at)?, None)
+        let parsed = load_physical(&text, &path, read)?;
+        let model = match parsed.source {
+            Source::Track(d) => SiteDynamics::from(*d),
+            Source::Model(m) => SiteDynamics::Modal(m),
         };
-        let model = SiteDynamics::Modal(model);
         Ok(SiteModel {
             path,
             physical,
             model,
-            hertz_contact_m,
+            hertz_contact_m: Some(2.0 * parsed.contact.semi_axis_rolling),
         })
     }
 
@@ -489,19 +487,20 @@ impl SiteFile {
     }
 }
 
-/// The track of a physical file with a `[track]` table at `path` (text
-/// `text`), the CSVs it names read relative to its folder.
-fn load_track<E>(
+/// A physical file parsed once ([`PhysicalSource::parse`], its values
+/// strictly within their plausible ranges): the CSVs a track names
+/// ([`Source::files_named`]) read by `read` relative to the file's folder
+/// `path`'s parent.
+fn load_physical<E>(
     text: &str,
     path: &Path,
     read: &mut impl FnMut(&Path) -> Result<String, E>,
-) -> Result<crate::physical::track::TrackDerivation, SiteError<E>> {
-    use crate::physical::track::{derive_track, named_files};
+) -> Result<PhysicalSource, SiteError<E>> {
     let at = |error| SiteError::File {
         path: path.to_path_buf(),
         error,
     };
-    let files = named_files(text).map_err(at)?;
+    let files = Source::files_named(text).map_err(at)?;
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut csv = |p: &Option<String>| -> Result<Option<String>, SiteError<E>> {
         p.as_ref()
@@ -510,5 +509,6 @@ fn load_track<E>(
     };
     let track_csv = csv(&files.track_measured)?;
     let wheel_csv = csv(&files.wheel_receptance)?;
-    derive_track(text, track_csv.as_deref(), wheel_csv.as_deref()).map_err(at)
+    let mut strict = Plausibility::strict();
+    PhysicalSource::parse(text, track_csv.as_deref(), wheel_csv.as_deref(), &mut strict).map_err(at)
 }
