@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
+use corrugation::growth::source::SourceKind;
 use corrugation::physical::{self, Derivation};
 use serde::Serialize;
 
@@ -244,7 +245,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let out = outputs.optional("--out", args.out.as_deref())?;
     let with_track = match &args.physical {
-        Some(p) => corrugation::physical::track::has_track(&read_text(p)?),
+        Some(p) => SourceKind::of_physical(&read_text(p)?) == SourceKind::Track,
         None => false,
     };
     if args.fit_flags() && !with_track {
@@ -266,7 +267,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         (None, Some(path), None) => {
             let text = read_text(path)?;
-            if corrugation::physical::track::has_track(&text) {
+            if SourceKind::of_physical(&text) == SourceKind::Track {
                 return run_fit(&args, path, outputs, out);
             }
             let d = super::common::derive_physical(path, &text)?;

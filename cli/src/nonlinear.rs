@@ -6,6 +6,7 @@
 use anyhow::{Result, anyhow, bail};
 use corrugation::ModalModel;
 use corrugation::estimate::hertz_simulation;
+use corrugation::growth::source::SourceKind;
 use corrugation::nonlinear::{ContactLaw, HertzSummary, NonlinearPass};
 use corrugation::physical::{self, PhysicalParameters};
 
@@ -104,7 +105,7 @@ fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
 
 /// Refuses a physical file with a `[track]` table, with the reason.
 fn refuse_track(path: &std::path::Path, text: &str) -> Result<()> {
-    if physical::track::has_track(text) {
+    if SourceKind::of_physical(text) == SourceKind::Track {
         bail!(
             "{}: --contact hertz needs lumped [[rail.layer]]s, and this file has a [track] table: \
              a Hertz pass on a track needs the open-loop receptance G_w + G_r of wheel and rail \

@@ -451,20 +451,25 @@ impl PassModel for TrackPass<'_> {
     }
 }
 
-/// A physical file parsed once ([`Source::from_physical`]) with the nominal
-/// Hertz contact at P0 it derives: what a front end needs of the file
-/// besides the dynamics (a site's contact length, twice the semi-axis
-/// along the rail), whichever kind the file holds.
+/// A physical file parsed once, everything it derives kept: a track, or the
+/// whole derivation of the modal model of `[rail]` layers (the lumped modes,
+/// the wear chain). [`PhysicalSource::into_source`] is
+/// [`Source::from_physical`]; a front end that reports more than the
+/// dynamics (`model --physical`'s derivation, a site's contact length)
+/// reads it here.
 #[derive(Debug, Clone)]
-pub struct PhysicalSource {
-    /// The dynamics: a track, or the modal model of `[rail]` layers.
-    pub source: Source,
-    /// The nominal Hertz contact of the file's wheel on its rail.
-    pub contact: crate::physical::HertzContact,
+pub enum PhysicalSource {
+    /// A file with a `[track]` table.
+    Track(Box<TrackDerivation>),
+    /// A file with `[rail]` layers, derived (Table 1's chain, eq 4-6).
+    Layers(Box<crate::physical::Derivation>),
 }
 
 impl PhysicalSource {
-    /// [`Source::from_physical`], the file's Hertz contact kept.
+    /// The file `text` parsed as [`Source::from_physical`] parses it (the
+    /// CSVs a track names given as `track_csv` and `wheel_csv`; values
+    /// outside their plausible ranges refused or kept with a warning in
+    /// `p`).
     ///
     /// # Example
     /// Table 1's physical file derives the paper's contact, semi-axis
@@ -474,8 +479,8 @@ impl PhysicalSource {
     /// use corrugation::plausible::Plausibility;
     /// let text = include_str!("../../examples/table1-physical.toml");
     /// let s = PhysicalSource::parse(text, None, None, &mut Plausibility::strict())?;
-    /// assert_eq!(s.source.kind(), SourceKind::Modal);
-    /// assert!((s.contact.semi_axis_rolling / 6.24e-3 - 1.0).abs() < 1e-2);
+    /// assert_eq!(s.kind(), SourceKind::Modal);
+    /// assert!((s.contact().semi_axis_rolling / 6.24e-3 - 1.0).abs() < 1e-2);
     /// # Ok::<(), corrugation::Error>(())
     /// ```
     pub fn parse(
@@ -486,17 +491,58 @@ impl PhysicalSource {
     ) -> Result<Self> {
         if has_track(text) {
             let d = derive_track_with(text, track_csv, wheel_csv, p)?;
-            let contact = d.contact;
-            return Ok(PhysicalSource {
-                source: Source::Track(Box::new(d)),
-                contact,
-            });
+            return Ok(PhysicalSource::Track(Box::new(d)));
         }
         let params = PhysicalParameters::from_toml_str_with(text, p)?;
         let d = derive_with(&params, &mut Plausibility::new(p.allows()))?;
-        Ok(PhysicalSource {
-            source: Source::Model(d.model),
-            contact: d.contact,
-        })
+        Ok(PhysicalSource::Layers(Box::new(d)))
+    }
+
+    /// Track or modal.
+    pub fn kind(&self) -> SourceKind {
+        match self {
+            PhysicalSource::Track(_) => SourceKind::Track,
+            PhysicalSource::Layers(_) => SourceKind::Modal,
+        }
+    }
+
+    /// The nominal Hertz contact at P0 of the file's wheel on its rail.
+    pub fn contact(&self) -> crate::physical::HertzContact {
+        match self {
+            PhysicalSource::Track(d) => d.contact,
+            PhysicalSource::Layers(d) => d.contact,
+        }
+    }
+
+    /// The dynamics alone: what [`Source::from_physical`] gives.
+    pub fn into_source(self) -> Source {
+        match self {
+            PhysicalSource::Track(d) => Source::Track(d),
+            PhysicalSource::Layers(d) => Source::Model(d.model),
+        }
+    }
+}
+
+impl SourceKind {
+    /// The kind of dynamics a physical file holds, from its tables alone
+    /// (a `[track]` table: a track; `[rail]` layers: a modal model), for a
+    /// front end that refuses a kind before it derives anything (the Hertz
+    /// pass of `simulate` needs the layers themselves). [`Source::kind`] of
+    /// [`Source::from_physical`] on the same text, without the derivation.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::growth::source::SourceKind;
+    /// let track = include_str!("../../examples/track-60e1-physical.toml");
+    /// assert_eq!(SourceKind::of_physical(track), SourceKind::Track);
+    /// let layers = include_str!("../../examples/table1-physical.toml");
+    /// assert_eq!(SourceKind::of_physical(layers), SourceKind::Modal);
+    /// ```
+    pub fn of_physical(text: &str) -> SourceKind {
+        if has_track(text) {
+            SourceKind::Track
+        } else {
+            SourceKind::Modal
+        }
     }
 }

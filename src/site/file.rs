@@ -303,7 +303,8 @@ impl SiteFile {
             });
         }
         let parsed = load_physical(&text, &path, read)?;
-        let model = match parsed.source {
+        let hertz_contact_m = Some(2.0 * parsed.contact().semi_axis_rolling);
+        let model = match parsed.into_source() {
             Source::Track(d) => SiteDynamics::from(*d),
             Source::Model(m) => SiteDynamics::Modal(m),
         };
@@ -311,7 +312,7 @@ impl SiteFile {
             path,
             physical,
             model,
-            hertz_contact_m: Some(2.0 * parsed.contact.semi_axis_rolling),
+            hertz_contact_m,
         })
     }
 
