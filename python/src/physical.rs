@@ -5,7 +5,9 @@
 //! G_r)(i a w)), with no modes: `response`, `growth`, `sweep` and
 //! `optimize` on it are the library functions the command line's
 //! `--physical FILE` calls (`corrugation::growth::track_report`,
-//! `corrugation::optimize::track`), and `fit_model` is `corrugation model
+//! `corrugation::optimize::track`: the one cutting-plane loop on a
+//! `TrackPolicyPass`), the file parsed once into a
+//! `corrugation::growth::source::Source`, and `fit_model` is `corrugation model
 //! --physical FILE`'s fit (`corrugation::fit::fit_pass_dynamics`), a
 //! `Model` in the fitted `[[section]]` form.
 
@@ -18,13 +20,13 @@ use corrugation::growth::report::{
     GrowthRequest, family_name, report_sweep, sweep_values, track_growth_report,
 };
 use corrugation::growth::request::DistName;
-use corrugation::growth::source::TrackPass;
+use corrugation::growth::source::{Source, TrackPass};
 use corrugation::growth::sweep::sweep_distributions;
 use corrugation::growth::track_report::{search_band, support_of};
-use corrugation::optimize::track::optimal_track_policy;
+use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
-use corrugation::physical::track::{TrackDerivation, derive_track_with, has_track, named_files};
+use corrugation::physical::track::TrackDerivation;
 use corrugation::plausible::Plausibility;
 use corrugation::speed::{Family, SpeedDistribution};
 use pyo3::prelude::*;
@@ -51,40 +53,43 @@ pub struct PyPhysical {
     allow: bool,
 }
 
-/// The model of the texts; `at` names the file in errors. With `allow`,
-/// values outside their plausible range are kept, each with a Python
-/// `UserWarning` (docs/formats.md, "Plausible ranges").
+/// The model of the texts, parsed once ([`Source::from_physical`]); `at`
+/// names the file in errors and `label` the file where it has no track.
+/// With `allow`, values outside their plausible range are kept, each with a
+/// Python `UserWarning` (docs/formats.md, "Plausible ranges").
 fn build(
     texts: Texts,
     at: &dyn Fn(corrugation::Error) -> PyErr,
+    label: &str,
     allow: bool,
 ) -> PyResult<PyPhysical> {
     let mut p = Plausibility::new(allow);
-    let derivation =
-        derive_track_with(&texts.0, texts.1.as_deref(), texts.2.as_deref(), &mut p).map_err(at)?;
+    let source = Source::from_physical(&texts.0, texts.1.as_deref(), texts.2.as_deref(), &mut p)
+        .map_err(at)?;
+    let Source::Track(derivation) = source else {
+        return Err(value_error(format!(
+            "{label}: no [track] table (a physical file with [rail] layers is a modal model: \
+             Model.from_physical(path))"
+        )));
+    };
     crate::errors::warn_implausible(&p)?;
     Ok(PyPhysical {
-        derivation,
+        derivation: *derivation,
         texts,
         allow,
     })
 }
 
-/// The text of a physical file with a `[track]` and the CSVs it names,
-/// relative to `base`; `label` names the file in errors.
+/// The text of a physical file with a `[track]` and the CSVs it names
+/// ([`Source::files_named`]), relative to `base`; `label` names the file in
+/// errors.
 fn read_with_files(text: String, base: &Path, label: &str, allow: bool) -> PyResult<PyPhysical> {
     let at = |e: corrugation::Error| py_err_in(label, e);
-    if !has_track(&text) {
-        return Err(value_error(format!(
-            "{label}: no [track] table (a physical file with [rail] layers is a modal model: \
-             Model.from_physical(path))"
-        )));
-    }
-    let files = named_files(&text).map_err(at)?;
+    let files = Source::files_named(&text).map_err(at)?;
     let read = |p: &Option<String>| p.as_ref().map(|p| read_text(&base.join(p))).transpose();
     let track_csv = read(&files.track_measured)?;
     let wheel_csv = read(&files.wheel_receptance)?;
-    build((text, track_csv, wheel_csv), &at, allow)
+    build((text, track_csv, wheel_csv), &at, label, allow)
 }
 
 #[pymethods]
@@ -220,7 +225,8 @@ pub fn _physical_from_texts(
     wheel_csv: Option<String>,
     allow_implausible: bool,
 ) -> PyResult<PyPhysical> {
-    build((text, track_csv, wheel_csv), &py_err, allow_implausible)
+    let label = "the pickled physical model";
+    build((text, track_csv, wheel_csv), &py_err, label, allow_implausible)
 }
 
 /// `d` with the filter of `contact_filter` (None: the file's), as
@@ -349,7 +355,8 @@ pub fn optimize<'py>(
     let d = with_filter(&pm.derivation, contact_filter)?;
     let band = band(fmin, fmax)?;
     let report = interruptible(py, None, move || {
-        optimal_track_policy(&d, &limits, &settings, &band)
+        let pass = TrackPolicyPass::new(&d, &limits, &settings, &band)?;
+        policy_on_band(&pass, &limits, &settings, &mut |_, _| {})
     })?
     .map_err(py_err)?;
     report_to_py(py, &report)
