@@ -18,8 +18,8 @@ use corrugation::optimize::{
     Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, SpeedMixture, WorkEstimate,
     assess_with_progress, band_from, estimate_work, settings_from,
 };
-use corrugation::physical::track::TrackDerivation;
 use corrugation::pass::PassTransfer;
+use corrugation::physical::track::TrackDerivation;
 
 use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, emit, load_any_model, to_json, with_flags};

@@ -226,7 +226,12 @@ pub fn _physical_from_texts(
     allow_implausible: bool,
 ) -> PyResult<PyPhysical> {
     let label = "the pickled physical model";
-    build((text, track_csv, wheel_csv), &py_err, label, allow_implausible)
+    build(
+        (text, track_csv, wheel_csv),
+        &py_err,
+        label,
+        allow_implausible,
+    )
 }
 
 /// `d` with the filter of `contact_filter` (None: the file's), as

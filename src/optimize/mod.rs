@@ -42,6 +42,12 @@
 //!   of the scale, which keeps K_ci / w_i^2 and so the static force of eq 8
 //!   unchanged). Every model is just more rows; models, too, enter by
 //!   cutting planes.
+//!
+//! The loop is written once ([`cutting_planes`]) against the dynamics of a
+//! pass ([`PolicyPass`], module [`pass`]): a modal or fitted model is a
+//! [`ModalPolicyPass`] (the grids above), a track a
+//! [`track::TrackPolicyPass`] (module [`track`]); a new kind of dynamics
+//! implements the trait.
 
 mod assess;
 mod estimate;
@@ -55,6 +61,8 @@ use std::borrow::Cow;
 use good_lp::{Expression, ProblemVariables, Solution, SolverModel, Variable, microlp, variable};
 
 use crate::error::{Error, Result, require_finite, require_positive};
+use crate::growth::limit::LinearLimit;
+use crate::growth::source::ModelReport;
 use crate::modal::ModalModel;
 use crate::pass::PassTransfer;
 use crate::speed::SpeedDistribution;
@@ -69,8 +77,6 @@ use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
 pub use pass::{
     BandPolicyPass, DistributionGrowth, PolicyOutcome, PolicyPass, Resolution, cutting_planes,
 };
-use crate::growth::limit::LinearLimit;
-use crate::growth::source::ModelReport;
 pub use report::{
     ComparisonReport, DistributionReport, LimitsReport, PolicyReport, RealisedReport, RobustReport,
 };

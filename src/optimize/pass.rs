@@ -250,3 +250,134 @@ pub fn cutting_planes<P: PolicyPass + ?Sized>(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modal::ModalModel;
+    use crate::optimize::mixture::log_grid_with_seeds;
+    use crate::optimize::{ModalPolicyPass, min_damping, optimal_policy};
+    use crate::pass::PassTransfer;
+
+    /// A third kind of dynamics, as a new one (a train) would be added: the
+    /// example model's ln|A| with no resonances to seed anything, verified
+    /// on a plain uniform grid in ln w (relative step zeta_min / 16 over
+    /// the whole band).
+    struct Unseeded {
+        tf: PassTransfer,
+        zeta: f64,
+        band_hz: (f64, f64),
+        grid: Vec<f64>,
+    }
+
+    impl PolicyPass for Unseeded {
+        type Gain = PassTransfer;
+        fn gains(&self) -> &[PassTransfer] {
+            std::slice::from_ref(&self.tf)
+        }
+        fn resolution(&self) -> Resolution {
+            Resolution {
+                atom_zeta: self.zeta,
+                panel: 0.5 * self.zeta,
+                relative_step: self.zeta / 16.0,
+            }
+        }
+        fn band_hz(&self) -> (f64, f64) {
+            self.band_hz
+        }
+        fn initial_frequencies(&self, _atoms: &[f64]) -> Vec<f64> {
+            let tau = std::f64::consts::TAU;
+            log_grid_with_seeds(tau * self.band_hz.0, tau * self.band_hz.1, 0.05, &[])
+        }
+        fn verification_grid(&self, _k: usize, _m: &SpeedMixture) -> Cow<'_, [f64]> {
+            Cow::Borrowed(&self.grid)
+        }
+    }
+
+    /// The loop written once gives the same optimum on two implementations
+    /// of the same dynamics whose grids share nothing: the modal one (rows
+    /// and verification seeded by every atom's resonance, relative step
+    /// zeta / 8) and an unseeded uniform grid twice as fine. Their verified
+    /// peaks agree within the loop's tolerance (1e-4) plus what a grid
+    /// misses of a peak (~0.4 % at zeta / 8, before refinement), the LP
+    /// bound is below each verified peak, and the policies keep E x = 1.
+    #[test]
+    fn two_implementations_of_one_pass_give_one_optimum() {
+        let model = ModalModel::example(2e-7);
+        let limits = PolicyLimits {
+            min_ratio: 0.9,
+            max_ratio: 1.1,
+            max_std: None,
+            mean: MeanConstraint::MeanSpeed,
+        };
+        let settings = OptimizeSettings {
+            atoms: Some(41),
+            band_hz: Some((200.0, 400.0)),
+            ..OptimizeSettings::default()
+        };
+        let modal = optimal_policy(&model, &limits, &settings).unwrap();
+        let zeta = min_damping(std::slice::from_ref(&model));
+        let tau = std::f64::consts::TAU;
+        let band_hz = (200.0, 400.0);
+        let pass = Unseeded {
+            tf: PassTransfer::new(&model),
+            zeta,
+            band_hz,
+            grid: log_grid_with_seeds(tau * band_hz.0, tau * band_hz.1, zeta / 16.0, &[]),
+        };
+        let o = cutting_planes(&pass, &limits, &settings, &mut |_, _| {}).unwrap();
+        let rel = (o.top.value / modal.log_growth - 1.0).abs();
+        assert!(rel < 5e-3, "{} vs {}", o.top.value, modal.log_growth);
+        assert!(o.lp_log_growth <= o.top.value * (1.0 + 1e-12));
+        assert!(modal.lp_log_growth <= modal.log_growth * (1.0 + 1e-12));
+        let mean: f64 = o.atoms.iter().zip(&o.probability).map(|(x, q)| x * q).sum();
+        assert!((mean - 1.0).abs() < 1e-9, "{mean}");
+        // The seeded modal pass, through the same trait, is the policy of
+        // optimal_policy bit for bit.
+        let again = ModalPolicyPass::new(&model, &limits, &settings).unwrap();
+        let o = cutting_planes(&again, &limits, &settings, &mut |_, _| {}).unwrap();
+        assert_eq!(o.top.value, modal.log_growth);
+        assert_eq!(o.support().0, modal.speed_ratio);
+    }
+
+    /// A pass with no dynamics is refused, not optimised on nothing.
+    #[test]
+    fn a_pass_without_variants_is_refused() {
+        struct Empty;
+        impl PolicyPass for Empty {
+            type Gain = PassTransfer;
+            fn gains(&self) -> &[PassTransfer] {
+                &[]
+            }
+            fn resolution(&self) -> Resolution {
+                Resolution {
+                    atom_zeta: 0.01,
+                    panel: 0.005,
+                    relative_step: 0.001,
+                }
+            }
+            fn band_hz(&self) -> (f64, f64) {
+                (200.0, 400.0)
+            }
+            fn initial_frequencies(&self, _atoms: &[f64]) -> Vec<f64> {
+                vec![1500.0]
+            }
+            fn verification_grid(&self, _k: usize, _m: &SpeedMixture) -> Cow<'_, [f64]> {
+                Cow::Owned(vec![1500.0])
+            }
+        }
+        let limits = PolicyLimits {
+            min_ratio: 0.9,
+            max_ratio: 1.1,
+            max_std: None,
+            mean: MeanConstraint::MeanSpeed,
+        };
+        let e = cutting_planes(
+            &Empty,
+            &limits,
+            &OptimizeSettings::default(),
+            &mut |_, _| {},
+        );
+        assert!(matches!(e, Err(Error::Accuracy { .. })));
+    }
+}

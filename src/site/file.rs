@@ -511,5 +511,11 @@ fn load_physical<E>(
     let track_csv = csv(&files.track_measured)?;
     let wheel_csv = csv(&files.wheel_receptance)?;
     let mut strict = Plausibility::strict();
-    PhysicalSource::parse(text, track_csv.as_deref(), wheel_csv.as_deref(), &mut strict).map_err(at)
+    PhysicalSource::parse(
+        text,
+        track_csv.as_deref(),
+        wheel_csv.as_deref(),
+        &mut strict,
+    )
+    .map_err(at)
 }
