@@ -21,6 +21,12 @@
 //! Robust ranges scale modes, which a track has not: they are refused.
 //! The comparisons' G_r are computed by the adaptive growth analysis
 //! ([`crate::growth::receptance::growth_rate_on`]) beside the policy's.
+//!
+//! The track is one implementation of the trait the loop is written
+//! against ([`TrackPolicyPass`] of [`super::PolicyPass`]); its document,
+//! [`policy_on_band`], is written against [`super::BandPolicyPass`], so a
+//! new kind of dynamics without modes (a train of wheels coupled through
+//! the rail) gets the same document by implementing the two traits.
 
 use serde::Serialize;
 
