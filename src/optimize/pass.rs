@@ -139,12 +139,15 @@ impl PolicyOutcome {
     }
 }
 
-/// The policy's realised mixture verified on every variant against the
-/// LP's bound `t`: the worst verified peak (variant, peak, grid points of
-/// the last variant) and the cuts, rows at up to 40 local maxima per
-/// variant above `threshold`.
+/// What [`verify`] finds: the worst verified peak (variant and peak, none
+/// where no variant has a local maximum), the grid points of the last
+/// variant, and the cuts.
 type Verification = (Option<(usize, LocalMax)>, usize, Vec<Vec<f64>>);
 
+/// The policy's realised mixture verified on every variant of `pass`
+/// against the LP's bound `t`, each local maximum within 2 % of it refined;
+/// the cuts are rows of `cols` at up to 40 local maxima per variant above
+/// `threshold`.
 fn verify<P: PolicyPass + ?Sized>(
     pass: &P,
     cols: &Columns,
