@@ -14,6 +14,7 @@ use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::growth::source::{Source, SourceKind};
 use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
+use corrugation::optimize::train::TrainPolicyPass;
 use corrugation::optimize::{
     Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, SpeedMixture, WorkEstimate,
     assess_with_progress, band_from, estimate_work, settings_from,
@@ -75,6 +76,11 @@ pub struct Args {
     /// Contact filter with a track: `hertz` (the default) or `none`.
     #[arg(long, value_enum)]
     pub contact_filter: Option<FilterArg>,
+    /// A train (TOML, docs/formats.md "Train file"): the policy of train
+    /// speeds for its wheels coupled through the rail; with --physical FILE
+    /// with a [track] table.
+    #[arg(long)]
+    pub train: Option<PathBuf>,
     /// Lowest speed ratio allowed (pass speed / mean speed), in [0.2, 1).
     #[arg(long, allow_negative_numbers = true)]
     pub min_ratio: f64,
@@ -251,6 +257,12 @@ pub fn run(args: Args) -> Result<()> {
         .map(|p| PlotFormat::of("--plot", p))
         .transpose()?;
     let (flag, path, source) = load_source(&args)?;
+    if args.train.is_some() && !matches!(source, Source::Track(_)) {
+        return Err(track_growth::refuse_train_on(&format!(
+            "{flag} {}",
+            path.display()
+        )));
+    }
     // The band is --fmin/--fmax: both or neither on a model (its settings),
     // either alone on a track (the other end its default).
     let mut fl = flags(&args)?;
@@ -322,12 +334,24 @@ fn run_track(
     }
     let mut outputs = Outputs::new();
     outputs.input("--physical", path);
+    if let Some(t) = &args.train {
+        outputs.input("--train", t);
+    }
     let out = outputs.optional("--out", args.out.as_deref())?;
     let band = track_growth::band_for(d, fmin, fmax, policy_support(d, limits, settings)?)?;
+    let train = match &args.train {
+        Some(t) => Some(track_growth::load_train(t, d)?),
+        None => None,
+    };
     let bar = spinner("optimising the speed policy on the track");
-    let report = TrackPolicyPass::new(d, limits, settings, &band)
-        .and_then(|pass| policy_on_band(&pass, limits, settings, &mut |_, _| bar.tick()))
-        .map_err(|e| with_flags(format!("{}: {e}", path.display()), POLICY_FLAGS));
+    let tick = &mut |_, _| bar.tick();
+    let report = match &train {
+        Some(t) => TrainPolicyPass::new(d, t, limits, settings, &band)
+            .and_then(|pass| policy_on_band(&pass, limits, settings, tick)),
+        None => TrackPolicyPass::new(d, limits, settings, &band)
+            .and_then(|pass| policy_on_band(&pass, limits, settings, tick)),
+    }
+    .map_err(|e| with_flags(format!("{}: {e}", path.display()), POLICY_FLAGS));
     bar.finish_and_clear();
     let text = to_json(&report?)?;
     super::response::deliver(outputs, out, text)

@@ -122,6 +122,12 @@ impl<'a> TrainPass<'a> {
     pub fn transfer(&self) -> &TrainTransfer {
         &self.transfer
     }
+
+    /// The linear limit of the train over the speed ratios `range` at
+    /// `omega` (rad/s at mean speed): the smallest over its wheels.
+    pub fn linear_limit_over(&self, range: (f64, f64), omega: f64) -> Result<LinearLimit> {
+        train_linear_limit(self, range, omega)
+    }
 }
 
 impl PassModel for TrainPass<'_> {

@@ -275,6 +275,20 @@ pub fn refined_maxima(
     always: usize,
 ) -> (Vec<LocalMax>, usize) {
     let values: Vec<f64> = grid.par_iter().map(|&w| f(w)).collect();
+    refined_maxima_of(values, f, grid, refine_above, always)
+}
+
+/// [`refined_maxima`] with the grid's values given (`values[i]` at
+/// `grid[i]`: a fast scan's, ranking the local maxima); each chosen maximum
+/// starts from `f` itself at its grid point, so every value returned is
+/// `f`'s.
+pub fn refined_maxima_of(
+    values: Vec<f64>,
+    f: &(dyn Fn(f64) -> f64 + Sync),
+    grid: &[f64],
+    refine_above: f64,
+    always: usize,
+) -> (Vec<LocalMax>, usize) {
     let n = grid.len();
     let mut cands: Vec<usize> = (0..n)
         .filter(|&i| {
@@ -295,7 +309,7 @@ pub fn refined_maxima(
         .map(|&i| {
             let start = LocalMax {
                 omega: grid[i],
-                value: values[i],
+                value: f(grid[i]),
             };
             let a = grid[i.saturating_sub(1)];
             let b = grid[(i + 1).min(n - 1)];

@@ -21,7 +21,7 @@
 
 use std::borrow::Cow;
 
-use super::mixture::refined_maxima;
+use super::mixture::{refined_maxima, refined_maxima_of};
 use super::{
     Columns, LocalMax, MeanConstraint, OptimizeSettings, PolicyLimits, SpeedMixture, atom_count,
     check_settings, row_scale, solve_lp,
@@ -163,7 +163,11 @@ fn verify<P: PolicyPass + ?Sized>(
         let f = |w: f64| realised.expected_log_gain(tf, w);
         // Refine down to 2 % below t: at a relative step of an eighth of a
         // feature's width a sampled peak falls short of its top by ~0.4 %.
-        let (maxima, n) = refined_maxima(&f, &grid, t - 0.02 * t.abs(), 1);
+        let above = t - 0.02 * t.abs();
+        let (maxima, n) = match fast_values(tf, realised, &grid, pass.resolution()) {
+            Some(values) => refined_maxima_of(values?, &f, &grid, above, 1),
+            None => refined_maxima(&f, &grid, above, 1),
+        };
         points = n;
         if let Some(top) = maxima.first()
             && worst.is_none_or(|(_, w)| top.value > w.value)
@@ -175,6 +179,30 @@ fn verify<P: PolicyPass + ?Sized>(
         }
     }
     Ok((worst, points, cuts))
+}
+
+/// A transfer's fast scan of the realised mixture on the verification
+/// grid (rad/s), where it has one ([`LogGain::fast_scan`]): the values
+/// that rank the local maxima (each refined maximum is then evaluated
+/// exactly), their bound taken into the ranking's margin of 2 %.
+fn fast_values<T: LogGain>(
+    tf: &T,
+    realised: &SpeedMixture,
+    grid: &[f64],
+    res: Resolution,
+) -> Option<Result<Vec<f64>>> {
+    let nodes: Vec<(f64, f64)> = realised
+        .ratios
+        .iter()
+        .copied()
+        .zip(realised.weights.iter().copied())
+        .collect();
+    let ln_grid: Vec<f64> = grid.iter().map(|w| w.ln()).collect();
+    // The step that resolves what moves with the wheel frequency: half a
+    // quadrature panel (the receptance's step on a track or a train).
+    let smooth = 0.5 * res.panel;
+    let fast = tf.fast_scan(&nodes, &ln_grid, smooth)?;
+    Some(fast.map(|v| v.into_iter().map(|(value, _)| value).collect()))
 }
 
 /// The best speed policy within `limits` on `pass` by cutting planes

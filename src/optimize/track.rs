@@ -249,7 +249,11 @@ fn compare<P: BandPolicyPass + ?Sized>(
 }
 
 /// The limits, the settings and the band checked; robust ranges refused.
-fn check_inputs(limits: &PolicyLimits, settings: &OptimizeSettings, band: &Band) -> Result<()> {
+pub(crate) fn check_inputs(
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    band: &Band,
+) -> Result<()> {
     limits.validate()?;
     check_settings(settings)?;
     band.validate()?;

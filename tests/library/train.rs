@@ -251,3 +251,64 @@ fn the_fast_scan_is_within_its_bound_of_the_scan() {
         }
     }
 }
+
+/// The speed policy of a one-wheel train is the track's (the same LP on the
+/// same ln|A|, verified on the train's finer grid: G_r within 1e-3); a
+/// bogie's policy grows no faster than its conventional candidates.
+#[test]
+fn the_policy_of_a_train() {
+    use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
+    use corrugation::optimize::train::TrainPolicyPass;
+    use corrugation::optimize::{MeanConstraint, OptimizeSettings, PolicyLimits};
+    let d = track("\"midspan\"", "discrete");
+    let limits = PolicyLimits {
+        min_ratio: 0.85,
+        max_ratio: 1.15,
+        max_std: None,
+        mean: MeanConstraint::MeanSpeed,
+    };
+    let settings = OptimizeSettings::default();
+    let band = Band {
+        fmin_hz: 150.0,
+        fmax_hz: 1500.0,
+    };
+    let one = derive_train(&d, &Train::single()).unwrap();
+    let a = policy_on_band(
+        &TrackPolicyPass::new(&d, &limits, &settings, &band).unwrap(),
+        &limits,
+        &settings,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let b = policy_on_band(
+        &TrainPolicyPass::new(&d, &one, &limits, &settings, &band).unwrap(),
+        &limits,
+        &settings,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert!(
+        (a.growth_rate / b.growth_rate - 1.0).abs() < 1e-3,
+        "{} vs {}",
+        a.growth_rate,
+        b.growth_rate
+    );
+    let bogie = derive_train(&d, &Train::at_offsets(&[0.0, 2.5]).unwrap()).unwrap();
+    let p = policy_on_band(
+        &TrainPolicyPass::new(&d, &bogie, &limits, &settings, &band).unwrap(),
+        &limits,
+        &settings,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert!(p.growth_rate < p.baseline_growth_rate);
+    for c in p.comparisons.iter().filter(|c| c.feasible) {
+        assert!(
+            p.growth_rate <= c.growth_rate * (1.0 + 1e-3),
+            "{}: {} vs {}",
+            c.name,
+            p.growth_rate,
+            c.growth_rate
+        );
+    }
+}
