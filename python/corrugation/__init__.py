@@ -34,7 +34,7 @@ from typing import Any, Dict, Optional, Tuple, Union
 import numpy as np
 
 from . import _corrugation
-from ._corrugation import Model, PhysicalModel, Track
+from ._corrugation import Model, PhysicalModel, Track, Train
 
 __all__ = [
     "Model",
@@ -49,6 +49,7 @@ __all__ = [
     "assess_site",
     "assess_site_report",
     "Track",
+    "Train",
     "receptance",
     "track_summary",
 ]
@@ -82,8 +83,17 @@ def _track_keywords(model: Any, function: str, **given: Any) -> None:
     if filt not in _FILTERS:
         raise ValueError(f"contact_filter = {filt!r}: must be None (the file's), "
                          "\"none\" or \"hertz\"")
+    train = given.get("train")
+    if train is not None and not isinstance(train, Train):
+        raise TypeError(f"train = {train!r}: must be a corrugation.Train "
+                        "(Train.load(path) or Train.from_toml(text))")
     if isinstance(model, PhysicalModel):
         return
+    if train is not None:
+        raise ValueError(
+            f"train applies to a PhysicalModel with a [track] table, not to a Model in "
+            f"{function}: a train needs the rail's transfer receptance between the wheels, "
+            "and a modal model's modes act at one point")
     named = [k for k, v in given.items() if v is not None]
     if named:
         raise ValueError(
@@ -140,6 +150,7 @@ def response(
     *,
     independent_modes: bool = False,
     contact_filter: Optional[str] = None,
+    train: Optional[Train] = None,
 ) -> Any:
     """ln|A(i w; a)| of one pass at speed ratio ``a`` (eq 8), at the
     frequencies ``frequency_hz`` (Hz at mean speed, w = 2 pi f): exact in
@@ -154,12 +165,12 @@ def response(
     A scalar frequency gives a float, an array an array of the same length.
     The command line's ``response`` gives the same numbers on its grid.
     """
-    _track_keywords(model, "response", contact_filter=contact_filter)
+    _track_keywords(model, "response", contact_filter=contact_filter, train=train)
     scalar = np.ndim(frequency_hz) == 0
     f = _vector("frequency_hz", [frequency_hz] if scalar else frequency_hz)
     if isinstance(model, PhysicalModel):
         _modal_keywords(independent_modes=(independent_modes, False))
-        out = _corrugation._track_response(model, f, speed_ratio, contact_filter)
+        out = _corrugation._track_response(model, f, speed_ratio, contact_filter, train)
     else:
         out = _corrugation.response(model, f, speed_ratio, independent_modes)
     return float(out[0]) if scalar else out
@@ -182,6 +193,7 @@ def growth(
     contact_filter: Optional[str] = None,
     fmin: Optional[float] = None,
     fmax: Optional[float] = None,
+    train: Optional[Train] = None,
 ) -> Dict[str, Any]:
     """The expected growth rate under a speed distribution,
     G_r = max_w exp(E[ln|A(i w; x)|]) - 1 (eq 12-13, 33-34), beside the
@@ -207,7 +219,8 @@ def growth(
     Returns the document of ``corrugation growth --format json`` (same keys,
     same numbers).
     """
-    _track_keywords(model, "growth", contact_filter=contact_filter, fmin=fmin, fmax=fmax)
+    _track_keywords(model, "growth", contact_filter=contact_filter, fmin=fmin, fmax=fmax,
+                    train=train)
     s = None if speeds is None else _vector("speeds", speeds)
     log = None if speeds_log is None else os.fspath(speeds_log)
     if isinstance(model, PhysicalModel):
@@ -215,7 +228,7 @@ def growth(
                         independent_modes=(independent_modes, False))
         return _corrugation._track_growth(
             model, dist, std, width95, lower, mode, upper, log, speed_unit, s,
-            contact_filter, fmin, fmax,
+            contact_filter, fmin, fmax, train,
         )
     return _corrugation.growth(
         model, dist, std, width95, lower, mode, upper, damping_scale,
@@ -223,7 +236,7 @@ def growth(
     )
 
 
-_SWEEP_SCALARS = ("dist", "spread_measure", "damping_scale", "independent_modes",
+_SWEEP_SCALARS = ("dist", "spread_measure", "damping_scale", "independent_modes", "wheels",
                   "baseline_growth_rate", "baseline_peak_frequency_hz",
                   "model", "linear_limit_reason")
 _SWEEP_LISTS = ("grind_interval_factor_reason", "peak_at_edge")
@@ -242,6 +255,7 @@ def sweep(
     contact_filter: Optional[str] = None,
     fmin: Optional[float] = None,
     fmax: Optional[float] = None,
+    train: Optional[Train] = None,
 ) -> Dict[str, Any]:
     """G_r (eq 34) and the grind-interval factor against the spread of
     speeds, at ``points`` evenly spaced spreads from 0 to one of
@@ -258,12 +272,13 @@ def sweep(
     ``grind_interval_factor_reason`` and ``peak_at_edge`` lists, ``model``
     a dict.
     """
-    _track_keywords(model, "sweep", contact_filter=contact_filter, fmin=fmin, fmax=fmax)
+    _track_keywords(model, "sweep", contact_filter=contact_filter, fmin=fmin, fmax=fmax,
+                    train=train)
     if isinstance(model, PhysicalModel):
         _modal_keywords(damping_scale=(damping_scale, 1.0),
                         independent_modes=(independent_modes, False))
         d = _corrugation._track_sweep(model, dist, std_max, variance_max, width95_max,
-                                      points, contact_filter, fmin, fmax)
+                                      points, contact_filter, fmin, fmax, train)
     else:
         d = _corrugation.sweep(model, dist, std_max, variance_max, width95_max,
                                points, damping_scale, independent_modes)
@@ -345,6 +360,7 @@ def optimize(
     fmax: Optional[float] = None,
     tolerance: float = 1e-4,
     contact_filter: Optional[str] = None,
+    train: Optional[Train] = None,
 ) -> Dict[str, Any]:
     """The speed policy within [``min_ratio``, ``max_ratio``] with the
     least peak growth: min over distributions p of max_w E_p[ln|A(i w; x)|]
@@ -358,11 +374,12 @@ def optimize(
 
     Returns the document of ``corrugation optimize --format json``.
     """
-    _track_keywords(model, "optimize", contact_filter=contact_filter)
+    _track_keywords(model, "optimize", contact_filter=contact_filter, train=train)
     if isinstance(model, PhysicalModel):
         return _corrugation._track_optimize(
             model, min_ratio, max_ratio, max_std, timetable, speed_precision,
             robust_damping, robust_frequency, atoms, fmin, fmax, tolerance, contact_filter,
+            train,
         )
     return _corrugation.optimize(
         model, min_ratio, max_ratio, max_std, timetable, speed_precision,

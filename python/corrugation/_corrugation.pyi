@@ -99,6 +99,7 @@ def _track_response(
     frequency_hz: _F64,
     speed_ratio: float = 1.0,
     contact_filter: Optional[str] = None,
+    train: Optional[Train] = None,
 ) -> _F64: ...
 def _track_growth(
     model: PhysicalModel,
@@ -114,6 +115,7 @@ def _track_growth(
     contact_filter: Optional[str] = None,
     fmin: Optional[float] = None,
     fmax: Optional[float] = None,
+    train: Optional[Train] = None,
 ) -> Dict[str, Any]: ...
 def _track_sweep(
     model: PhysicalModel,
@@ -125,6 +127,7 @@ def _track_sweep(
     contact_filter: Optional[str] = None,
     fmin: Optional[float] = None,
     fmax: Optional[float] = None,
+    train: Optional[Train] = None,
 ) -> Dict[str, Any]: ...
 def _track_optimize(
     model: PhysicalModel,
@@ -140,6 +143,7 @@ def _track_optimize(
     fmax: Optional[float] = None,
     tolerance: float = 1e-4,
     contact_filter: Optional[str] = None,
+    train: Optional[Train] = None,
 ) -> Dict[str, Any]: ...
 def fit_model(
     model: PhysicalModel,
@@ -228,6 +232,21 @@ class Track:
     def support(self) -> str: ...
     @property
     def position_m(self) -> Optional[float]: ...
+
+class Train:
+    """A train: the wheels on one rail, front first, at their offsets
+    behind the first (docs/formats.md, "Train file"). Immutable; pickles
+    through its text."""
+
+    @staticmethod
+    def load(path: _Path, allow_implausible: bool = False) -> Train: ...
+    @staticmethod
+    def from_toml(text: str, allow_implausible: bool = False) -> Train: ...
+    @property
+    def offsets(self) -> List[float]: ...
+    @property
+    def name(self) -> Optional[str]: ...
+    def __len__(self) -> int: ...
 
 def receptance(
     track: Track,

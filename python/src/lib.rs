@@ -15,6 +15,7 @@ mod rates;
 mod run;
 mod site;
 mod track;
+mod train;
 
 use std::path::PathBuf;
 
@@ -335,16 +336,18 @@ fn _bench_simulate_rust(
 
 /// ln|A(i w; a)| on a physical model with a track (`response --physical`).
 #[pyfunction]
-#[pyo3(signature = (model, frequency_hz, speed_ratio = 1.0, contact_filter = None))]
+#[pyo3(signature = (model, frequency_hz, speed_ratio = 1.0, contact_filter = None, train = None))]
 fn _track_response<'py>(
     py: Python<'py>,
     model: &PyPhysical,
     frequency_hz: PyReadonlyArray1<'py, f64>,
     speed_ratio: f64,
     contact_filter: Option<&str>,
+    train: Option<PyRef<'py, train::PyTrain>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let f = slice(&frequency_hz, "frequency_hz")?;
-    let v = physical::response(py, model, f, speed_ratio, contact_filter)?;
+    let train = train.map(|t| t.train.clone());
+    let v = physical::response(py, model, f, speed_ratio, contact_filter, train.as_ref())?;
     Ok(array(py, v))
 }
 
@@ -352,7 +355,7 @@ fn _track_response<'py>(
 #[pyfunction]
 #[pyo3(signature = (model, dist, std = None, width95 = None, lower = None, mode = None,
     upper = None, speeds_log = None, speed_unit = None, speeds = None, contact_filter = None,
-    fmin = None, fmax = None))]
+    fmin = None, fmax = None, train = None))]
 #[allow(clippy::too_many_arguments)]
 fn _track_growth(
     py: Python<'_>,
@@ -369,7 +372,9 @@ fn _track_growth(
     contact_filter: Option<&str>,
     fmin: Option<f64>,
     fmax: Option<f64>,
+    train: Option<PyRef<'_, train::PyTrain>>,
 ) -> PyResult<Py<PyAny>> {
+    let train = train.map(|t| t.train.clone());
     let speeds = speeds
         .as_ref()
         .map(|a| slice(a, "speeds").map(<[f64]>::to_vec))
@@ -385,13 +390,13 @@ fn _track_growth(
         speed_unit,
         speeds,
     };
-    physical::growth_dict(py, model, &args, contact_filter, fmin, fmax)
+    physical::growth_dict(py, model, &args, contact_filter, (fmin, fmax), train)
 }
 
 /// The document of `sweep --physical TRACK.toml --format json`.
 #[pyfunction]
 #[pyo3(signature = (model, dist, std_max = None, variance_max = None, width95_max = None,
-    points = 41, contact_filter = None, fmin = None, fmax = None))]
+    points = 41, contact_filter = None, fmin = None, fmax = None, train = None))]
 #[allow(clippy::too_many_arguments)]
 fn _track_sweep(
     py: Python<'_>,
@@ -404,27 +409,24 @@ fn _track_sweep(
     contact_filter: Option<&str>,
     fmin: Option<f64>,
     fmax: Option<f64>,
+    train: Option<PyRef<'_, train::PyTrain>>,
 ) -> PyResult<Py<PyAny>> {
     let family = physical::sweep_family(dist)?;
-    physical::sweep_dict(
-        py,
-        model,
-        family,
+    let spread = physical::SweepSpread {
         std_max,
         variance_max,
         width95_max,
         points,
-        contact_filter,
-        fmin,
-        fmax,
-    )
+    };
+    let train = train.map(|t| t.train.clone());
+    physical::sweep_dict(py, model, family, spread, contact_filter, (fmin, fmax), train)
 }
 
 /// The document of `optimize --physical TRACK.toml --format json`.
 #[pyfunction]
 #[pyo3(signature = (model, min_ratio, max_ratio, max_std = None, timetable = false,
     speed_precision = 0.0, robust_damping = None, robust_frequency = None, atoms = None,
-    fmin = None, fmax = None, tolerance = 1e-4, contact_filter = None))]
+    fmin = None, fmax = None, tolerance = 1e-4, contact_filter = None, train = None))]
 #[allow(clippy::too_many_arguments)]
 fn _track_optimize<'py>(
     py: Python<'py>,
@@ -441,7 +443,9 @@ fn _track_optimize<'py>(
     fmax: Option<f64>,
     tolerance: f64,
     contact_filter: Option<&str>,
+    train: Option<PyRef<'py, train::PyTrain>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let train = train.map(|t| t.train.clone());
     let flags = PolicyFlags {
         min_ratio,
         max_ratio,
@@ -455,7 +459,7 @@ fn _track_optimize<'py>(
         fmin,
         fmax,
     };
-    physical::optimize(py, model, flags, contact_filter)
+    physical::optimize(py, model, flags, contact_filter, train)
 }
 
 /// The fitted model of a physical model with a track (`corrugation model
@@ -489,6 +493,7 @@ fn _corrugation(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_class::<track::PyTrack>()?;
     m.add_class::<PyPhysical>()?;
+    m.add_class::<train::PyTrain>()?;
     m.add_function(wrap_pyfunction!(physical::_physical_from_texts, m)?)?;
     m.add_function(wrap_pyfunction!(_track_response, m)?)?;
     m.add_function(wrap_pyfunction!(_track_growth, m)?)?;

@@ -11,6 +11,11 @@
 //! --physical FILE`'s fit (`corrugation::fit::fit_pass_dynamics`), a
 //! `Model` in the fitted `[[section]]` form.
 
+use corrugation::growth::report::report_growth;
+use corrugation::growth::train::TrainPass;
+use corrugation::optimize::train::TrainPolicyPass;
+use corrugation::physical::train::derive_train;
+use corrugation::train::Train;
 use std::path::{Path, PathBuf};
 
 use corrugation::fit::{FitOptions, fit_pass_dynamics};
@@ -273,15 +278,22 @@ pub fn response(
     frequency_hz: &[f64],
     speed_ratio: f64,
     contact_filter: Option<&str>,
+    train: Option<&Train>,
 ) -> PyResult<Vec<f64>> {
     crate::compute::check_response_inputs(frequency_hz, speed_ratio)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
+    let t = train.map(|t| derive_train(&d, t)).transpose().map_err(|e| py_err_in("train", e))?;
     let tf = &d.transfer;
-    let out: Vec<f64> = py.detach(|| {
-        frequency_hz
+    let w = |f: f64| std::f64::consts::TAU * f;
+    let out: Vec<f64> = py.detach(|| match &t {
+        Some(t) => frequency_hz
             .iter()
-            .map(|&f| tf.log_gain(std::f64::consts::TAU * f, speed_ratio))
-            .collect()
+            .map(|&f| t.transfer.log_gain(w(f), speed_ratio))
+            .collect(),
+        None => frequency_hz
+            .iter()
+            .map(|&f| tf.log_gain(w(f), speed_ratio))
+            .collect(),
     });
     crate::compute::check_finite_response(&out, frequency_hz, speed_ratio)?;
     Ok(out)
@@ -293,8 +305,8 @@ pub fn growth_dict(
     pm: &PyPhysical,
     args: &DistArgs,
     contact_filter: Option<&str>,
-    fmin: Option<f64>,
-    fmax: Option<f64>,
+    (fmin, fmax): (Option<f64>, Option<f64>),
+    train: Option<Train>,
 ) -> PyResult<Py<PyAny>> {
     let mut d = with_filter(&pm.derivation, contact_filter)?;
     let file_speed = d.transfer.mean_speed();
@@ -311,11 +323,24 @@ pub fn growth_dict(
         request.model_mean_speed = Some(file_speed);
         request.speeds_count = chosen.speeds_count;
     }
-    let report = interruptible(py, None, move || {
-        track_growth_report(&d, &chosen.dist, &request, &band)
+    let t = train.map(|t| derive_train(&d, &t)).transpose().map_err(|e| py_err_in("train", e))?;
+    let report = interruptible(py, None, move || match &t {
+        Some(t) => {
+            let pass = TrainPass::new(&d, t, &band, &chosen.dist, &request)?;
+            report_growth(&pass, &chosen.dist, &request)
+        }
+        None => track_growth_report(&d, &chosen.dist, &request, &band),
     })?
     .map_err(py_err)?;
     Ok(report_to_py(py, &report)?.unbind())
+}
+
+/// The spread of `sweep`: one of its three maxima and the points.
+pub struct SweepSpread {
+    pub std_max: Option<f64>,
+    pub variance_max: Option<f64>,
+    pub width95_max: Option<f64>,
+    pub points: usize,
 }
 
 /// The sweep document of `sweep --physical` on the model.
@@ -324,24 +349,36 @@ pub fn sweep_dict(
     py: Python<'_>,
     pm: &PyPhysical,
     family: Family,
-    std_max: Option<f64>,
-    variance_max: Option<f64>,
-    width95_max: Option<f64>,
-    points: usize,
+    spread: SweepSpread,
     contact_filter: Option<&str>,
-    fmin: Option<f64>,
-    fmax: Option<f64>,
+    (fmin, fmax): (Option<f64>, Option<f64>),
+    train: Option<Train>,
 ) -> PyResult<Py<PyAny>> {
+    let SweepSpread {
+        std_max,
+        variance_max,
+        width95_max,
+        points,
+    } = spread;
     let (measure, max, _) = sweep_range(family, std_max, variance_max, width95_max, points)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
+    let t = train.map(|t| derive_train(&d, &t)).transpose().map_err(|e| py_err_in("train", e))?;
     let values = sweep_values(family, max, points).map_err(py_err)?;
     let dists = sweep_distributions(family, measure, &values).map_err(py_err)?;
     let band = search_band(&d, fmin, fmax, support_of(&dists)).map_err(py_err)?;
     let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
     let report = interruptible(py, None, move || {
         let request = GrowthRequest::named(family_name(family));
-        let pass = TrackPass::new(&d, &band, &widest, &request)?;
-        report_sweep(&pass, family, measure, &values)
+        match &t {
+            Some(t) => {
+                let pass = TrainPass::new(&d, t, &band, &widest, &request)?;
+                report_sweep(&pass, family, measure, &values)
+            }
+            None => {
+                let pass = TrackPass::new(&d, &band, &widest, &request)?;
+                report_sweep(&pass, family, measure, &values)
+            }
+        }
     })?
     .map_err(py_err)?;
     Ok(report_to_py(py, &report)?.unbind())
@@ -354,14 +391,22 @@ pub fn optimize<'py>(
     pm: &PyPhysical,
     mut flags: PolicyFlags,
     contact_filter: Option<&str>,
+    train: Option<Train>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (fmin, fmax) = (flags.fmin.take(), flags.fmax.take());
     let (limits, settings) = settings_from(&flags).map_err(py_err)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
     let band = band(fmin, fmax)?;
-    let report = interruptible(py, None, move || {
-        let pass = TrackPolicyPass::new(&d, &limits, &settings, &band)?;
-        policy_on_band(&pass, &limits, &settings, &mut |_, _| {})
+    let t = train.map(|t| derive_train(&d, &t)).transpose().map_err(|e| py_err_in("train", e))?;
+    let report = interruptible(py, None, move || match &t {
+        Some(t) => {
+            let pass = TrainPolicyPass::new(&d, t, &limits, &settings, &band)?;
+            policy_on_band(&pass, &limits, &settings, &mut |_, _| {})
+        }
+        None => {
+            let pass = TrackPolicyPass::new(&d, &limits, &settings, &band)?;
+            policy_on_band(&pass, &limits, &settings, &mut |_, _| {})
+        }
     })?
     .map_err(py_err)?;
     report_to_py(py, &report)
