@@ -419,7 +419,15 @@ fn _track_sweep(
         points,
     };
     let train = train.map(|t| t.train.clone());
-    physical::sweep_dict(py, model, family, spread, contact_filter, (fmin, fmax), train)
+    physical::sweep_dict(
+        py,
+        model,
+        family,
+        spread,
+        contact_filter,
+        (fmin, fmax),
+        train,
+    )
 }
 
 /// The document of `optimize --physical TRACK.toml --format json`.

@@ -282,7 +282,10 @@ pub fn response(
 ) -> PyResult<Vec<f64>> {
     crate::compute::check_response_inputs(frequency_hz, speed_ratio)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
-    let t = train.map(|t| derive_train(&d, t)).transpose().map_err(|e| py_err_in("train", e))?;
+    let t = train
+        .map(|t| derive_train(&d, t))
+        .transpose()
+        .map_err(|e| py_err_in("train", e))?;
     let tf = &d.transfer;
     let w = |f: f64| std::f64::consts::TAU * f;
     let out: Vec<f64> = py.detach(|| match &t {
@@ -323,7 +326,10 @@ pub fn growth_dict(
         request.model_mean_speed = Some(file_speed);
         request.speeds_count = chosen.speeds_count;
     }
-    let t = train.map(|t| derive_train(&d, &t)).transpose().map_err(|e| py_err_in("train", e))?;
+    let t = train
+        .map(|t| derive_train(&d, &t))
+        .transpose()
+        .map_err(|e| py_err_in("train", e))?;
     let report = interruptible(py, None, move || match &t {
         Some(t) => {
             let pass = TrainPass::new(&d, t, &band, &chosen.dist, &request)?;
@@ -362,7 +368,10 @@ pub fn sweep_dict(
     } = spread;
     let (measure, max, _) = sweep_range(family, std_max, variance_max, width95_max, points)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
-    let t = train.map(|t| derive_train(&d, &t)).transpose().map_err(|e| py_err_in("train", e))?;
+    let t = train
+        .map(|t| derive_train(&d, &t))
+        .transpose()
+        .map_err(|e| py_err_in("train", e))?;
     let values = sweep_values(family, max, points).map_err(py_err)?;
     let dists = sweep_distributions(family, measure, &values).map_err(py_err)?;
     let band = search_band(&d, fmin, fmax, support_of(&dists)).map_err(py_err)?;
@@ -397,7 +406,10 @@ pub fn optimize<'py>(
     let (limits, settings) = settings_from(&flags).map_err(py_err)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
     let band = band(fmin, fmax)?;
-    let t = train.map(|t| derive_train(&d, &t)).transpose().map_err(|e| py_err_in("train", e))?;
+    let t = train
+        .map(|t| derive_train(&d, &t))
+        .transpose()
+        .map_err(|e| py_err_in("train", e))?;
     let report = interruptible(py, None, move || match &t {
         Some(t) => {
             let pass = TrainPolicyPass::new(&d, t, &limits, &settings, &band)?;

@@ -14,6 +14,7 @@ pub mod profile_figures;
 pub mod report;
 pub mod track_figures;
 pub mod track_plots;
+pub mod train_figures;
 
 use serde::{Deserialize, Serialize};
 
@@ -109,6 +110,7 @@ pub fn steps() -> Vec<Step> {
         ("fig 7: theory against Monte Carlo", monte_carlo_step),
         ("fig 14: where the linear model ends", limit_figures::stage),
         ("figs 15-17: the study on a real track", track_plots::stage),
+        ("fig 18: trains on a real track", train_figures::stage),
     ]
 }
 
