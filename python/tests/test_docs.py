@@ -57,6 +57,15 @@ def test_docs_real_track_session():
     assert abs(ns["lnA_fit"] - ns["lnA"]).max() < 0.05 * abs(ns["lnA"]).max()
 
 
+def test_docs_trains_session():
+    g = run_block(session("docs/python.md", "### Trains"))["g"]
+    assert g["growth_rate"] == pytest.approx(1.940e-7, rel=1e-3)
+    assert g["growth_rate_per_wheel"] == pytest.approx(9.702e-8, rel=1e-3)
+    assert g["peak_wavelength_m"] == pytest.approx(0.01667, rel=1e-3)
+    assert g["grind_interval_factor"] == pytest.approx(1.628, abs=5e-4)
+    assert g["wheels"] == 2
+
+
 def test_readme_python_session():
     ns = run_block(session("README.md", "## Python"))
     assert ns["g"]["grind_interval_factor"] == pytest.approx(15.63, abs=0.005)
