@@ -37,6 +37,7 @@ if [ "$python" = 1 ]; then
     # cargo test left them: only pyo3 and the crate are compiled here); a
     # plain `pip install .` builds the release profile (pyproject.toml).
     MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/python" -m pip install --quiet ".[test]"
+    echo "test.sh: the virtual environment and the extension took $(( $(date +%s) - start )) s"
     CORRUGATION_BIN="$PWD/target/debug/corrugation" "$venv/bin/python" -m pytest -q python/tests
     echo "test.sh: the Python part took $(( $(date +%s) - start )) s"
 fi
