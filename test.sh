@@ -33,9 +33,10 @@ if [ "$python" = 1 ]; then
     fi
     start=$(date +%s)
     "$venv/bin/python" -m pip install --quiet --upgrade pip
-    # The extension in the dev profile (its dependencies at opt-level 3, as
-    # cargo test left them: only pyo3 and the crate are compiled here); a
-    # plain `pip install .` builds the release profile (pyproject.toml).
+    # The extension in the dev profile, the test profile's twin (Cargo.toml):
+    # the dependencies whose features pyo3 leaves alone are those cargo test
+    # left in target/debug; a plain `pip install .` builds the release
+    # profile (pyproject.toml).
     MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/python" -m pip install --quiet ".[test]"
     echo "test.sh: the virtual environment and the extension took $(( $(date +%s) - start )) s"
     CORRUGATION_BIN="$PWD/target/debug/corrugation" "$venv/bin/python" -m pytest -q python/tests
