@@ -20,7 +20,12 @@ for a in "$@"; do
     esac
 done
 if [ "$rust" = 1 ]; then
-    cargo test   # the core and the command line; also builds target/debug/corrugation (the test profile), used below
+    # The core and the command line (the Python crate has no Rust tests);
+    # also builds target/debug/corrugation (the test profile), used below.
+    # `--workspace` resolves the features over all three crates, as the
+    # extension's build does with its pins (python/Cargo.toml), so that
+    # build reuses the core built here.
+    cargo test --workspace
 fi
 if [ "$python" = 1 ]; then
     # The program the Python tests compare with: the one `cargo test` just
@@ -34,9 +39,9 @@ if [ "$python" = 1 ]; then
     start=$(date +%s)
     "$venv/bin/python" -m pip install --quiet --upgrade pip
     # The extension in the dev profile, the test profile's twin (Cargo.toml):
-    # the dependencies whose features pyo3 leaves alone are those cargo test
-    # left in target/debug; a plain `pip install .` builds the release
-    # profile (pyproject.toml).
+    # only pyo3, numpy and the bindings are compiled here, the core and the
+    # rest are those cargo test left in target/debug; a plain `pip install .`
+    # builds the release profile (pyproject.toml).
     MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/python" -m pip install --quiet ".[test]"
     echo "test.sh: the virtual environment and the extension took $(( $(date +%s) - start )) s"
     CORRUGATION_BIN="$PWD/target/debug/corrugation" "$venv/bin/python" -m pytest -q python/tests
