@@ -93,13 +93,17 @@ fn sweep_of(d: &TrackDerivation, t: &TrainDerivation, label: String) -> Result<T
     })
 }
 
+/// Per train of [`TRAINS`]: its constant-speed spectrum per wheel and its
+/// sweep.
+pub type TrainRows = Vec<(Vec<f64>, TrainSweep)>;
+
 /// The study: per track (continuous, discrete), per train, the sweep and
 /// the constant-speed spectrum per wheel at `frequency_hz`.
 pub struct TrainStudy {
     /// Fig 18a-b's abscissae, Hz.
     pub frequency_hz: Vec<f64>,
     /// Per track: its label and, per train, (spectrum per wheel, sweep).
-    pub tracks: Vec<(String, Vec<(Vec<f64>, TrainSweep)>)>,
+    pub tracks: Vec<(String, TrainRows)>,
 }
 
 /// Computes the study at the spectrum resolution of `s`.
