@@ -312,3 +312,55 @@ fn the_policy_of_a_train() {
         );
     }
 }
+
+/// `contact_position = "average"` with a bogie on discrete supports: the
+/// rail's matrix averaged over the train's position in the bay (the Gauss
+/// rule between the kinks at the sleepers) against a 4000-point periodic
+/// trapezoid rule of each entry (O(h^2) at the kinks: ~1e-7 here), the
+/// 2 x 2 system then solved by Cramer's rule: A - 1 to 1e-5.
+#[test]
+fn the_bay_average_of_a_bogie_matches_a_fine_trapezoid() {
+    use num_complex::Complex64 as C;
+    let d = track("\"average\"", "discrete");
+    let s = 2.5;
+    let t = derive_train(&d, &Train::at_offsets(&[0.0, s]).unwrap()).unwrap();
+    let RailReceptance::Track { track, .. } = d.transfer.rail() else {
+        panic!("a modelled track")
+    };
+    let (kc, kb, v) = (
+        d.transfer.contact_stiffness(),
+        d.transfer.wear_gain(),
+        d.transfer.mean_speed(),
+    );
+    let mass = d.parameters.wheel_mass;
+    let l = track.sleeper_spacing;
+    let n = 4000;
+    for (f, a) in [(300.0, 1.0), (1070.0, 1.0), (1700.0, 0.93)] {
+        let fw = a * f;
+        let avg = |sj: f64, sl: f64| -> C {
+            (0..n)
+                .map(|i| {
+                    let u = l * i as f64 / n as f64;
+                    track.receptance(u - sl, sl - sj, fw)
+                })
+                .sum::<C>()
+                / n as f64
+        };
+        let (g00, g01, g11) = (avg(0.0, 0.0), avg(0.0, s), avg(s, s));
+        let w = TAU * f;
+        let k = w / v;
+        let h = d.transfer.filter().gain(k);
+        let dd = 1.0 / kc - 1.0 / (mass * (TAU * fw).powi(2));
+        let (m00, m11) = (dd + g00, dd + g11);
+        let det = m00 * m11 - g01 * g01;
+        let b = [C::from_polar(h, 0.0), C::from_polar(h, -k * s)];
+        let p0 = (b[0] * m11 - g01 * b[1]) / det;
+        let p1 = (m00 * b[1] - g01 * b[0]) / det;
+        let inc = (p0 + p1 * C::from_polar(1.0, k * s)) * (kb * h / kc);
+        let train = t.transfer.increment_at(w, a);
+        assert!(
+            (train - inc).norm() < 1e-5 * inc.norm(),
+            "{f} Hz: {train} vs {inc}"
+        );
+    }
+}
