@@ -379,6 +379,20 @@ impl PassModel for ModalPass<'_> {
     }
 }
 
+/// Refuses the modal options of `request` (a damping scale, the
+/// independent-mode form) on dynamics without modes: a track's damping is
+/// its loss factors.
+pub fn require_track_options(request: &GrowthRequest) -> Result<()> {
+    if request.damping_scale != 1.0 || request.independent_modes {
+        return Err(Error::invalid(
+            "damping_scale, independent_modes",
+            format!("{}, {}", request.damping_scale, request.independent_modes),
+            "apply to modal models; a track's damping is its loss factors",
+        ));
+    }
+    Ok(())
+}
+
 /// A track's pass transfer on receptances searched over a band, its rail
 /// receptance tabulated once for the widest distribution of the analysis.
 #[derive(Debug, Clone)]
@@ -400,13 +414,7 @@ impl<'a> TrackPass<'a> {
         widest: &SpeedDistribution,
         request: &GrowthRequest,
     ) -> Result<Self> {
-        if request.damping_scale != 1.0 || request.independent_modes {
-            return Err(Error::invalid(
-                "damping_scale, independent_modes",
-                format!("{}, {}", request.damping_scale, request.independent_modes),
-                "apply to modal models; a track's damping is its loss factors",
-            ));
-        }
+        require_track_options(request)?;
         let (transfer, table) = tabulated(&d.transfer, band, widest)?;
         Ok(TrackPass {
             derivation: d,

@@ -10,7 +10,7 @@
 
 use super::limit::{LinearLimit, max_over_ratios, speed_range};
 use super::receptance::{Band, LogGain, expected_log_gain_on, growth_rate_on, require_decided};
-use super::source::{GrowthRequest, ModelReport, PassModel, Peak};
+use super::source::{GrowthRequest, ModelReport, PassModel, Peak, require_track_options};
 use super::track_report::{TrackModelReport, TrainModelReport, TrainReport};
 use crate::error::{Error, Result};
 use crate::pass::train::{TrainTabulation, TrainTransfer};
@@ -97,13 +97,7 @@ impl<'a> TrainPass<'a> {
         widest: &SpeedDistribution,
         request: &GrowthRequest,
     ) -> Result<Self> {
-        if request.damping_scale != 1.0 || request.independent_modes {
-            return Err(Error::invalid(
-                "damping_scale, independent_modes",
-                format!("{}, {}", request.damping_scale, request.independent_modes),
-                "apply to modal models; a track's damping is its loss factors",
-            ));
-        }
+        require_track_options(request)?;
         band.validate()?;
         let mut transfer = t.transfer.clone();
         let (lo, hi) = band.wheel_band(widest);

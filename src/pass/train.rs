@@ -611,17 +611,23 @@ fn pair_average(track: &Track, response: f64, load: f64, frequency_hz: f64) -> C
     sum / l
 }
 
+/// The row at or below `col` (of the n x n row-major `m`) with the largest
+/// |m[row][col]|: the pivot of partial pivoting.
+fn pivot_row(m: &[Complex64], n: usize, col: usize) -> usize {
+    (col..n)
+        .max_by(|&a, &c| {
+            m[a * n + col]
+                .norm_sqr()
+                .total_cmp(&m[c * n + col].norm_sqr())
+        })
+        .expect("a row")
+}
+
 /// Solves M x = b in place (M n x n row-major, destroyed; b becomes x) by
 /// Gaussian elimination with partial pivoting. A singular M gives NaN.
 fn solve(m: &mut [Complex64], b: &mut [Complex64], n: usize) {
     for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&a, &c| {
-                m[a * n + col]
-                    .norm_sqr()
-                    .total_cmp(&m[c * n + col].norm_sqr())
-            })
-            .expect("a row");
+        let pivot = pivot_row(m, n, col);
         if pivot != col {
             for k in 0..n {
                 m.swap(col * n + k, pivot * n + k);
@@ -694,13 +700,7 @@ fn invert(mut m: Vec<Complex64>, n: usize) -> Vec<Complex64> {
         inv[j * n + j] = Complex64::new(1.0, 0.0);
     }
     for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&a, &c| {
-                m[a * n + col]
-                    .norm_sqr()
-                    .total_cmp(&m[c * n + col].norm_sqr())
-            })
-            .expect("a row");
+        let pivot = pivot_row(&m, n, col);
         if pivot != col {
             for k in 0..n {
                 m.swap(col * n + k, pivot * n + k);
