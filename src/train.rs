@@ -14,6 +14,9 @@
 //! offset = 2.5        # strictly increasing
 //! load = 62000.0      # optional: P0 (N), default the physical file's wheel_load
 //! mass = 480.0        # optional: m_w (kg), default the physical file's wheel_mass
+//! [[wheel]]
+//! offset = 15.7
+//! wheel_receptance = "wheel-b.csv"  # optional: this wheel's measured receptance (not with mass)
 //! ```
 //!
 //! or the short form of the usual layouts, every wheel at the physical
@@ -27,11 +30,18 @@
 //! axles_per_bogie = 2   # default 2
 //! bogie_wheelbase = 2.5 # m between the axles of a bogie (axles > 1)
 //! ```
+//!
+//! A wheel's `wheel_receptance` (or, in the short form, one for every
+//! wheel) names a measured-receptance CSV relative to the train file; the
+//! library reads no file: [`Train::files_named`] lists them and
+//! [`Train::with_wheel_receptances`] takes their texts.
 
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
+use crate::formats::parse_receptance;
 use crate::plausible::{Plausibility, WHEEL_LOAD, WHEEL_MASS, WHEEL_SPACING};
+use crate::track::measured::MeasuredReceptance;
 
 /// The most wheels a train may have: the coupled contact problem is a dense
 /// N x N solve at every frequency and speed of an analysis (cost ~N^3);
@@ -40,11 +50,20 @@ use crate::plausible::{Plausibility, WHEEL_LOAD, WHEEL_MASS, WHEEL_SPACING};
 pub const MAX_WHEELS: usize = 64;
 
 /// One wheel of a [`Train`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TrainWheel {
     offset: f64,
     load: Option<f64>,
     mass: Option<f64>,
+    receptance: Option<WheelFile>,
+}
+
+/// A wheel's measured receptance: the file as the train names it and,
+/// once given ([`Train::with_wheel_receptances`]), its table.
+#[derive(Debug, Clone, PartialEq)]
+struct WheelFile {
+    path: String,
+    measured: Option<MeasuredReceptance>,
 }
 
 impl TrainWheel {
@@ -62,6 +81,16 @@ impl TrainWheel {
     pub fn mass(&self) -> Option<f64> {
         self.mass
     }
+    /// The measured-receptance CSV the file names for this wheel
+    /// (`wheel_receptance`, relative to the train file), if any.
+    pub fn receptance_file(&self) -> Option<&str> {
+        self.receptance.as_ref().map(|f| f.path.as_str())
+    }
+    /// This wheel's measured receptance, once its text was given
+    /// ([`Train::with_wheel_receptances`]).
+    pub fn measured_receptance(&self) -> Option<&MeasuredReceptance> {
+        self.receptance.as_ref().and_then(|f| f.measured.as_ref())
+    }
 }
 
 /// The wheels of a train on one rail, front first: offsets start at 0 and
@@ -70,6 +99,26 @@ impl TrainWheel {
 pub struct Train {
     name: Option<String>,
     wheels: Vec<TrainWheel>,
+    layout: Layout,
+}
+
+/// How the file gives the wheels: an entry each, or the short form's
+/// layout (for messages in the file's terms).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Layout {
+    /// `[[wheel]]` entries (or offsets given in code).
+    Wheels,
+    /// The short form: axles per bogie, bogies per car.
+    Short { axles: usize, bogies: usize },
+}
+
+/// `n x key`, or `key` where n is 1.
+fn times(n: usize, key: &str) -> String {
+    if n == 1 {
+        key.to_string()
+    } else {
+        format!("{n} x {key}")
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -78,6 +127,7 @@ struct WheelEntry {
     offset: f64,
     load: Option<f64>,
     mass: Option<f64>,
+    wheel_receptance: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -93,6 +143,15 @@ struct TrainFile {
     bogie_wheelbase: Option<f64>,
     load: Option<f64>,
     mass: Option<f64>,
+    wheel_receptance: Option<String>,
+}
+
+/// The wheel file of a path as written (not yet read).
+fn wheel_file(path: Option<String>) -> Option<WheelFile> {
+    path.map(|path| WheelFile {
+        path,
+        measured: None,
+    })
 }
 
 impl Train {
@@ -104,7 +163,9 @@ impl Train {
                 offset: 0.0,
                 load: None,
                 mass: None,
+                receptance: None,
             }],
+            layout: Layout::Wheels,
         }
     }
 
@@ -126,9 +187,14 @@ impl Train {
                 offset,
                 load: None,
                 mass: None,
+                receptance: None,
             })
             .collect();
-        let t = Train { name: None, wheels };
+        let t = Train {
+            name: None,
+            wheels,
+            layout: Layout::Wheels,
+        };
         t.validate(&mut Plausibility::strict())?;
         Ok(t)
     }
@@ -173,10 +239,10 @@ impl Train {
                 ));
             }
             (Some(entries), false) => {
-                if file.load.is_some() || file.mass.is_some() {
+                if file.load.is_some() || file.mass.is_some() || file.wheel_receptance.is_some() {
                     return Err(Error::refused(
-                        "train: `load` and `mass` at the top apply to the short form; with \
-                         [[wheel]] entries give them per wheel",
+                        "train: `load`, `mass` and `wheel_receptance` at the top apply to the \
+                         short form; with [[wheel]] entries give them per wheel",
                     ));
                 }
                 let wheels = entries
@@ -185,11 +251,13 @@ impl Train {
                         offset: w.offset,
                         load: w.load,
                         mass: w.mass,
+                        receptance: wheel_file(w.wheel_receptance),
                     })
                     .collect();
                 Train {
                     name: file.name,
                     wheels,
+                    layout: Layout::Wheels,
                 }
             }
             (None, true) => short_form(&file)?,
@@ -229,6 +297,141 @@ impl Train {
         self.wheels.iter().map(|w| w.offset).collect()
     }
 
+    /// The file's name of `key` for wheel `j` (0-based): `wheel[3].load`,
+    /// or in the short form the top-level key (`load`), which sets every
+    /// wheel.
+    pub fn field(&self, j: usize, key: &str) -> String {
+        match self.layout {
+            Layout::Wheels => format!("wheel[{}].{key}", j + 1),
+            Layout::Short { .. } => key.to_string(),
+        }
+    }
+
+    /// The file's name of the spacing of wheel `j` (0-based, >= 1) behind
+    /// the wheel before it: `wheel[3].offset - wheel[2].offset (the
+    /// spacing)`, or in the
+    /// short form the keys that set it (`bogie_wheelbase`, `bogie_centres -
+    /// bogie_wheelbase` between the bogies' facing axles, `car_length -
+    /// bogie_centres - bogie_wheelbase` between the cars').
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::plausible::Plausibility;
+    /// use corrugation::train::Train;
+    /// let t = Train::from_toml_str("bogies = 2\nbogie_centres = 12.6\nbogie_wheelbase = 2.5\n",
+    ///     &mut Plausibility::strict())?;
+    /// assert_eq!(t.spacing_field(1), "bogie_wheelbase");
+    /// assert!(t.spacing_field(2).starts_with("bogie_centres - bogie_wheelbase"));
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn spacing_field(&self, j: usize) -> String {
+        let Layout::Short { axles, bogies } = self.layout else {
+            return format!("wheel[{}].offset - wheel[{j}].offset (the spacing)", j + 1);
+        };
+        let mut keys = Vec::new();
+        let per_car = axles * bogies;
+        let what = if j.is_multiple_of(per_car) {
+            keys.push("car_length".to_string());
+            if bogies > 1 {
+                keys.push(times(bogies - 1, "bogie_centres"));
+            }
+            "the gap between the cars' facing axles"
+        } else if j.is_multiple_of(axles) {
+            keys.push("bogie_centres".to_string());
+            "the gap between the bogies' facing axles"
+        } else {
+            return "bogie_wheelbase".to_string();
+        };
+        if axles > 1 {
+            keys.push(times(axles - 1, "bogie_wheelbase"));
+        }
+        format!("{} ({what})", keys.join(" - "))
+    }
+
+    /// The spacing of wheel `j` (0-based, >= 1) behind the one before it,
+    /// m, rounded to 1e-9 m (the short form sums its lengths: 2.8 - 2.5
+    /// is 0.3, not 0.2999999999999998).
+    pub fn spacing(&self, j: usize) -> f64 {
+        let gap = self.wheels[j].offset - self.wheels[j - 1].offset;
+        (gap * 1e9).round() / 1e9
+    }
+
+    /// The refusal of the place of wheel `j` (0-based, >= 1) behind the
+    /// one before it, for the reason `why`, in the file's terms: its
+    /// `wheel[k].offset` and value, or in the short form the keys that set
+    /// the spacing ([`Train::spacing_field`]) and the spacing.
+    pub fn spacing_refusal(&self, j: usize, why: impl Into<String>) -> Error {
+        let w = self.wheels[j].offset;
+        match self.layout {
+            Layout::Wheels => Error::invalid(self.field(j, "offset"), w, why.into()),
+            Layout::Short { .. } => {
+                Error::invalid(self.spacing_field(j), self.spacing(j), why.into())
+            }
+        }
+    }
+
+    /// The measured-receptance files the wheels name (`wheel_receptance`,
+    /// relative to the train file), each once, in the order of the wheels.
+    pub fn files_named(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for f in self.wheels.iter().filter_map(|w| w.receptance.as_ref()) {
+            if !out.contains(&f.path) {
+                out.push(f.path.clone());
+            }
+        }
+        out
+    }
+
+    /// The train with each wheel's measured receptance parsed from the
+    /// text of the file it names (`texts`: (path as named, CSV text), see
+    /// [`Train::files_named`]), in the measured-receptance format
+    /// (docs/formats.md, "Measured receptance") with its checks (`p`:
+    /// refused or kept with a warning). Errors name the wheel
+    /// (`wheel[2].wheel_receptance "b.csv": ...`); a file named and not
+    /// given is refused.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::plausible::Plausibility;
+    /// use corrugation::train::Train;
+    /// let text = "[[wheel]]\noffset = 0.0\n[[wheel]]\noffset = 2.5\nwheel_receptance = \"w.csv\"\n";
+    /// let t = Train::from_toml_str(text, &mut Plausibility::strict())?;
+    /// assert_eq!(t.files_named(), ["w.csv"]);
+    /// // a rigid wheel of 500 kg, -1 / (m w^2), from 10 Hz to 5 kHz
+    /// let mut csv = String::from("frequency_hz,real,imag\n");
+    /// for k in 0..=60 {
+    ///     let f = 10.0 * 500f64.powf(k as f64 / 60.0);
+    ///     let w = std::f64::consts::TAU * f;
+    ///     csv += &format!("{f},{},0\n", -1.0 / (500.0 * w * w));
+    /// }
+    /// let t = t.with_wheel_receptances(&[("w.csv".into(), csv)], &mut Plausibility::strict())?;
+    /// assert!(t.wheels()[1].measured_receptance().is_some());
+    /// assert!(t.wheels()[0].measured_receptance().is_none());
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn with_wheel_receptances(
+        mut self,
+        texts: &[(String, String)],
+        p: &mut Plausibility,
+    ) -> Result<Train> {
+        for (j, w) in self.wheels.iter_mut().enumerate() {
+            let Some(f) = w.receptance.as_mut() else {
+                continue;
+            };
+            let field = format!("wheel[{}].wheel_receptance {:?}", j + 1, f.path);
+            let Some((_, text)) = texts.iter().find(|(path, _)| *path == f.path) else {
+                return Err(Error::refused(format!(
+                    "{field}: the text of the measured wheel receptance was not supplied"
+                )));
+            };
+            let measured = parse_receptance(text)
+                .and_then(|table| MeasuredReceptance::from_table_with(table, p))
+                .map_err(|e| Error::refused(format!("{field}: {e}")))?;
+            f.measured = Some(measured);
+        }
+        Ok(self)
+    }
+
     fn validate(&self, p: &mut Plausibility) -> Result<()> {
         if self.wheels.is_empty() {
             return Err(Error::refused("train: the train has no wheel"));
@@ -243,65 +446,71 @@ impl Train {
                 ),
             ));
         }
-        for (j, w) in self.wheels.iter().enumerate() {
-            check_wheel(j, w, self.wheels.get(j.wrapping_sub(1)), p)?;
+        for j in 0..self.wheels.len() {
+            self.check_wheel(j, p)?;
         }
         Ok(())
     }
 }
 
-/// The checks of wheel `j` (0-based) after `prev`.
-fn check_wheel(
-    j: usize,
-    w: &TrainWheel,
-    prev: Option<&TrainWheel>,
-    p: &mut Plausibility,
-) -> Result<()> {
-    let field = |k: &str| format!("wheel[{}].{k}", j + 1);
-    if !w.offset.is_finite() || w.offset < 0.0 {
-        return Err(Error::invalid(
-            field("offset"),
-            w.offset,
-            "must be finite and >= 0",
-        ));
-    }
-    match prev {
-        None if w.offset != 0.0 => {
+impl Train {
+    /// The checks of wheel `j` (0-based) after the one before it, named in
+    /// the file's terms ([`Train::field`], [`Train::spacing_field`]).
+    fn check_wheel(&self, j: usize, p: &mut Plausibility) -> Result<()> {
+        let w = &self.wheels[j];
+        let field = |k: &str| self.field(j, k);
+        if !w.offset.is_finite() || w.offset < 0.0 {
+            return Err(Error::invalid(
+                field("offset"),
+                w.offset,
+                "must be finite and >= 0",
+            ));
+        }
+        if let Some(q) = j.checked_sub(1).map(|i| &self.wheels[i]) {
+            let gap = self.spacing(j);
+            if gap <= 0.0 {
+                let why = if gap == 0.0 {
+                    format!(
+                        "two wheels at one place (wheel[{j}] is at {} m too)",
+                        q.offset
+                    )
+                } else {
+                    format!(
+                        "offsets must increase strictly, front first (wheel[{j}] is at {} m)",
+                        q.offset
+                    )
+                };
+                return Err(self.spacing_refusal(j, why));
+            }
+            p.check(&WHEEL_SPACING, &self.spacing_field(j), gap)?;
+        } else if w.offset != 0.0 {
             return Err(Error::invalid(
                 field("offset"),
                 w.offset,
                 "the first wheel's offset is 0 (offsets are metres behind the first wheel)",
             ));
         }
-        Some(q) if w.offset <= q.offset => {
-            let why = if w.offset == q.offset {
+        if let (Some(m), Some(f)) = (w.mass, &w.receptance) {
+            return Err(Error::invalid(
+                field("mass"),
+                m,
                 format!(
-                    "two wheels at one place (wheel[{j}] is at {} m too)",
-                    q.offset
-                )
-            } else {
-                format!(
-                    "offsets must increase strictly, front first (wheel[{j}] is at {} m)",
-                    q.offset
-                )
-            };
-            return Err(Error::invalid(field("offset"), w.offset, why));
+                    "applies to a rigid wheel; this wheel is measured (wheel_receptance = {:?}): \
+                     give one of them",
+                    f.path
+                ),
+            ));
         }
-        Some(q) => {
-            let spacing = format!("wheel[{}].offset - wheel[{j}].offset (the spacing)", j + 1);
-            p.check(&WHEEL_SPACING, &spacing, w.offset - q.offset)?
-        }
-        None => {}
-    }
-    for (key, value, range) in [("load", w.load, &WHEEL_LOAD), ("mass", w.mass, &WHEEL_MASS)] {
-        if let Some(v) = value {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::invalid(field(key), v, "must be finite and > 0"));
+        for (key, value, range) in [("load", w.load, &WHEEL_LOAD), ("mass", w.mass, &WHEEL_MASS)] {
+            if let Some(v) = value {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(Error::invalid(field(key), v, "must be finite and > 0"));
+                }
+                p.check(range, &field(key), v)?;
             }
-            p.check(range, &field(key), v)?;
         }
+        Ok(())
     }
-    Ok(())
 }
 
 /// A count of the short form: 1 to `MAX_WHEELS`.
@@ -362,6 +571,7 @@ fn short_form(file: &TrainFile) -> Result<Train> {
                     offset: c as f64 * car + b as f64 * centres + a as f64 * base,
                     load: file.load,
                     mass: file.mass,
+                    receptance: wheel_file(file.wheel_receptance.clone()),
                 });
             }
         }
@@ -369,5 +579,6 @@ fn short_form(file: &TrainFile) -> Result<Train> {
     Ok(Train {
         name: file.name.clone(),
         wheels,
+        layout: Layout::Short { axles, bogies },
     })
 }

@@ -526,7 +526,7 @@ fn track_growth(args: &Args, path: &Path, mut d: TrackDerivation) -> Result<Grow
     let file_speed = d.transfer.mean_speed();
     let chosen = choose(args, file_speed)?;
     let support = track_growth::support_of(std::slice::from_ref(&chosen.dist));
-    let band = track_growth::band_for(&d, args.source.fmin, args.source.fmax, support)?;
+    let (fmin, fmax) = (args.source.fmin, args.source.fmax);
     let mut request = GrowthRequest::named(args.dist.dist_name().name());
     if let Some(mean) = chosen.observed_mean_speed {
         d.transfer = d
@@ -540,9 +540,11 @@ fn track_growth(args: &Args, path: &Path, mut d: TrackDerivation) -> Result<Grow
     let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
     if let Some(tp) = &args.source.train {
         let t = track_growth::load_train(tp, &d)?;
+        let band = track_growth::train_band_for(&t, fmin, fmax, support)?;
         let pass = TrainPass::new(&d, &t, &band, &chosen.dist, &request).map_err(named)?;
         return report_growth(&pass, &chosen.dist, &request).map_err(named);
     }
+    let band = track_growth::band_for(&d, fmin, fmax, support)?;
     let pass = TrackPass::new(&d, &band, &chosen.dist, &request).map_err(named)?;
     report_growth(&pass, &chosen.dist, &request).map_err(named)
 }
@@ -711,16 +713,18 @@ fn sweep_pass<'a>(
             let dists = sweep_distributions(args.dist.family(), measure, values)
                 .map_err(|e| anyhow!("--{e}"))?;
             let support = track_growth::support_of(&dists);
-            let band = track_growth::band_for(d, args.source.fmin, args.source.fmax, support)?;
+            let (fmin, fmax) = (args.source.fmin, args.source.fmax);
             let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
             let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
             let estimate = super::budget::track_sweep_estimate(args.points);
             if let Some(tp) = &args.source.train {
                 let t = train.insert(track_growth::load_train(tp, d)?);
+                let band = track_growth::train_band_for(t, fmin, fmax, support)?;
                 let pass = TrainPass::new(d, t, &band, &widest, &request).map_err(named)?;
                 let estimate = super::budget::train_estimate(estimate, &t.transfer, &band);
                 return Ok((Box::new(pass), estimate));
             }
+            let band = track_growth::band_for(d, fmin, fmax, support)?;
             let pass = TrackPass::new(d, &band, &widest, &request).map_err(named)?;
             Ok((Box::new(pass), estimate))
         }

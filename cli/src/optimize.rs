@@ -338,10 +338,14 @@ fn run_track(
         outputs.input("--train", t);
     }
     let out = outputs.optional("--out", args.out.as_deref())?;
-    let band = track_growth::band_for(d, fmin, fmax, policy_support(d, limits, settings)?)?;
+    let support = policy_support(d, limits, settings)?;
     let train = match &args.train {
         Some(t) => Some(track_growth::load_train(t, d)?),
         None => None,
+    };
+    let band = match &train {
+        Some(t) => track_growth::train_band_for(t, fmin, fmax, support)?,
+        None => track_growth::band_for(d, fmin, fmax, support)?,
     };
     let bar = spinner("optimising the speed policy on the track");
     let tick = &mut |_, _| bar.tick();

@@ -116,11 +116,31 @@ pub fn load_train(
 ) -> Result<corrugation::physical::train::TrainDerivation> {
     let text = read_text(path)?;
     let mut p = super::common::plausibility();
-    let train = corrugation::train::Train::from_toml_str(&text, &mut p)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
+    let train = corrugation::train::Train::from_toml_str(&text, &mut p).map_err(named)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let texts = train
+        .files_named()
+        .into_iter()
+        .map(|f| Ok((f.clone(), read_text(&dir.join(&f))?)))
+        .collect::<Result<Vec<_>>>()?;
+    let train = train
+        .with_wheel_receptances(&texts, &mut p)
+        .map_err(named)?;
     super::common::keep_warnings(path, &p);
-    corrugation::physical::train::derive_train(d, &train)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))
+    corrugation::physical::train::derive_train(d, &train).map_err(named)
+}
+
+/// The band of `--fmin/--fmax` for an analysis of the train `t` whose
+/// speed ratios span `support` ([`track_report::train_search_band`]: the
+/// band its wheels' measured receptances share by default).
+pub fn train_band_for(
+    t: &corrugation::physical::train::TrainDerivation,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+    support: (f64, f64),
+) -> Result<Band> {
+    track_report::train_search_band(t, fmin, fmax, support).map_err(flagged)
 }
 
 /// What `--train` needs: a physical file with a `[track]` (the refusal

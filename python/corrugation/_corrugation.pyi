@@ -235,13 +235,21 @@ class Track:
 
 class Train:
     """A train: the wheels on one rail, front first, at their offsets
-    behind the first (docs/formats.md, "Train file"). Immutable; pickles
-    through its text."""
+    behind the first (docs/formats.md, "Train file"). A wheel's
+    ``wheel_receptance`` CSV is read relative to the file (``load``), to
+    ``base_dir`` (default the working directory) or taken from
+    ``wheel_receptances`` (path as named -> text). Immutable; pickles
+    through its texts."""
 
     @staticmethod
     def load(path: _Path, allow_implausible: bool = False) -> Train: ...
     @staticmethod
-    def from_toml(text: str, allow_implausible: bool = False) -> Train: ...
+    def from_toml(
+        text: str,
+        allow_implausible: bool = False,
+        base_dir: Optional[_Path] = None,
+        wheel_receptances: Optional[Dict[str, str]] = None,
+    ) -> Train: ...
     @property
     def offsets(self) -> List[float]: ...
     @property

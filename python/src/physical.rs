@@ -27,7 +27,7 @@ use corrugation::growth::report::{
 use corrugation::growth::request::DistName;
 use corrugation::growth::source::{Source, TrackPass};
 use corrugation::growth::sweep::sweep_distributions;
-use corrugation::growth::track_report::{search_band, support_of};
+use corrugation::growth::track_report::{search_band, support_of, train_search_band};
 use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
@@ -315,7 +315,6 @@ pub fn growth_dict(
     let file_speed = d.transfer.mean_speed();
     let (name, chosen) = args.choose(py, file_speed)?;
     let support = support_of(std::slice::from_ref(&chosen.dist));
-    let band = search_band(&d, fmin, fmax, support).map_err(py_err)?;
     let mut request = GrowthRequest::named(name.name());
     if let Some(mean) = chosen.observed_mean_speed {
         d.transfer = d
@@ -330,6 +329,11 @@ pub fn growth_dict(
         .map(|t| derive_train(&d, &t))
         .transpose()
         .map_err(|e| py_err_in("train", e))?;
+    let band = match &t {
+        Some(t) => train_search_band(t, fmin, fmax, support),
+        None => search_band(&d, fmin, fmax, support),
+    }
+    .map_err(py_err)?;
     let report = interruptible(py, None, move || match &t {
         Some(t) => {
             let pass = TrainPass::new(&d, t, &band, &chosen.dist, &request)?;
@@ -374,7 +378,11 @@ pub fn sweep_dict(
         .map_err(|e| py_err_in("train", e))?;
     let values = sweep_values(family, max, points).map_err(py_err)?;
     let dists = sweep_distributions(family, measure, &values).map_err(py_err)?;
-    let band = search_band(&d, fmin, fmax, support_of(&dists)).map_err(py_err)?;
+    let band = match &t {
+        Some(t) => train_search_band(t, fmin, fmax, support_of(&dists)),
+        None => search_band(&d, fmin, fmax, support_of(&dists)),
+    }
+    .map_err(py_err)?;
     let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
     let report = interruptible(py, None, move || {
         let request = GrowthRequest::named(family_name(family));

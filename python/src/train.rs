@@ -3,7 +3,8 @@
 //! and `optimize` on a `PhysicalModel` with a track. The library's rules
 //! (`corrugation::train`).
 
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 use corrugation::plausible::Plausibility;
 use corrugation::train::Train;
@@ -19,16 +20,40 @@ pub struct PyTrain {
     pub train: Train,
     text: String,
     allow: bool,
+    /// The wheels' measured-receptance CSVs (path as named, text).
+    csvs: Vec<(String, String)>,
 }
 
-fn build(text: String, label: Option<&str>, allow: bool) -> PyResult<PyTrain> {
+/// The train of `text`, each wheel's `wheel_receptance` CSV read relative
+/// to `dir` (the file's folder; the working directory for a text) or taken
+/// from `csvs` (path as named, text) where given there.
+fn build(
+    text: String,
+    label: Option<&str>,
+    allow: bool,
+    dir: &Path,
+    mut csvs: Vec<(String, String)>,
+) -> PyResult<PyTrain> {
     let mut p = Plausibility::new(allow);
-    let train = Train::from_toml_str(&text, &mut p).map_err(|e| match label {
+    let at = |e| match label {
         Some(l) => py_err_in(l, e),
         None => py_err(e),
-    })?;
+    };
+    let train = Train::from_toml_str(&text, &mut p).map_err(at)?;
+    for f in train.files_named() {
+        if !csvs.iter().any(|(path, _)| *path == f) {
+            let csv = read_text(&dir.join(&f))?;
+            csvs.push((f, csv));
+        }
+    }
+    let train = train.with_wheel_receptances(&csvs, &mut p).map_err(at)?;
     crate::errors::warn_implausible(&p)?;
-    Ok(PyTrain { train, text, allow })
+    Ok(PyTrain {
+        train,
+        text,
+        allow,
+        csvs,
+    })
 }
 
 #[pymethods]
@@ -39,14 +64,26 @@ impl PyTrain {
     #[pyo3(signature = (path, allow_implausible = false))]
     fn load(path: PathBuf, allow_implausible: bool) -> PyResult<Self> {
         let text = read_text(&path)?;
-        build(text, Some(&path.display().to_string()), allow_implausible)
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let label = path.display().to_string();
+        build(text, Some(&label), allow_implausible, dir, Vec::new())
     }
 
-    /// The train of the text of a train TOML.
+    /// The train of the text of a train TOML; a wheel's `wheel_receptance`
+    /// is taken from `wheel_receptances` (a dict: the path as the TOML
+    /// names it -> the CSV's text) or read relative to `base_dir` (default
+    /// the working directory).
     #[staticmethod]
-    #[pyo3(signature = (text, allow_implausible = false))]
-    fn from_toml(text: String, allow_implausible: bool) -> PyResult<Self> {
-        build(text, None, allow_implausible)
+    #[pyo3(signature = (text, allow_implausible = false, base_dir = None, wheel_receptances = None))]
+    fn from_toml(
+        text: String,
+        allow_implausible: bool,
+        base_dir: Option<PathBuf>,
+        wheel_receptances: Option<BTreeMap<String, String>>,
+    ) -> PyResult<Self> {
+        let csvs = wheel_receptances.unwrap_or_default().into_iter().collect();
+        let dir = base_dir.unwrap_or_else(|| PathBuf::from("."));
+        build(text, None, allow_implausible, &dir, csvs)
     }
 
     /// The offsets s_j of the wheels behind the first, m.
@@ -86,6 +123,13 @@ impl PyTrain {
             [
                 t.text.clone().into_pyobject(py)?.into_any(),
                 PyBool::new(py, t.allow).to_owned().into_any(),
+                py.None().into_bound(py),
+                t.csvs
+                    .iter()
+                    .cloned()
+                    .collect::<BTreeMap<String, String>>()
+                    .into_pyobject(py)?
+                    .into_any(),
             ],
         )?;
         PyTuple::new(py, [rebuild, args.into_any()])

@@ -85,3 +85,39 @@ def test_a_train_needs_a_track(table1):
         cg.growth(table1, "normal", std=0.05, train=bogie)
     with pytest.raises(TypeError, match="corrugation.Train"):
         cg.growth(cg.PhysicalModel.load(PHYSICAL), "normal", std=0.05, train=str(BOGIE))
+
+
+def _rigid_wheel_csv(mass: float) -> str:
+    """A rigid wheel's receptance -1 / (m w^2) tabulated at 40 frequencies,
+    5 Hz to 10 kHz."""
+    rows = ["frequency_hz,real,imag"]
+    for j in range(40):
+        f = 5.0 * 2000.0 ** (j / 39.0)
+        w = 2.0 * np.pi * f
+        rows.append(f"{f:e},{-1.0 / (mass * w * w):e},0")
+    return "\n".join(rows) + "\n"
+
+
+def test_a_wheel_with_its_own_measured_receptance(cli, track, tmp_path):
+    """``wheel_receptance`` in the train file: read relative to the file by
+    ``Train.load`` (or given by ``from_toml(..., wheel_receptances=...)``),
+    kept through pickling, and the growth the command line's bit for bit;
+    the table of the 350 kg rigid wheel gives the rigid bogie's G_r to
+    1e-8."""
+    (tmp_path / "w.csv").write_text(_rigid_wheel_csv(350.0))
+    text = "[[wheel]]\noffset = 0.0\n[[wheel]]\noffset = 2.5\nwheel_receptance = \"w.csv\"\n"
+    path = tmp_path / "m.toml"
+    path.write_text(text)
+    loaded = cg.Train.load(path)
+    given = cg.Train.from_toml(text, wheel_receptances={"w.csv": _rigid_wheel_csv(350.0)})
+    assert loaded == given
+    assert pickle.loads(pickle.dumps(loaded)) == loaded
+    band = ["--fmin", "600", "--fmax", "1500"]
+    doc = cli.json("growth", "--physical", PHYSICAL, "--train", path, "--dist", "constant", *band)
+    g = cg.growth(track, "constant", fmin=600.0, fmax=1500.0, train=loaded)
+    same(g, doc)
+    assert g["model"]["train"]["wheel_receptance"] == [None, "w.csv"]
+    rigid = cg.growth(track, "constant", fmin=600.0, fmax=1500.0, train=cg.Train.load(BOGIE))
+    assert abs(g["growth_rate"] / rigid["growth_rate"] - 1.0) < 1e-8
+    with pytest.raises(FileNotFoundError):
+        cg.Train.from_toml(text)

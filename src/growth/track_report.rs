@@ -18,6 +18,7 @@ use super::receptance::{
 use crate::error::{Error, Result};
 use crate::pass::receptance::{RailReceptance, ReceptanceTransfer, Tabulation, WheelReceptance};
 use crate::physical::track::TrackDerivation;
+use crate::physical::train::TrainDerivation;
 use crate::speed::SpeedDistribution;
 use crate::track::spec::RailDynamics;
 
@@ -305,7 +306,47 @@ pub fn search_band(
     fmax: Option<f64>,
     support: (f64, f64),
 ) -> Result<Band> {
-    let Some((lo, hi)) = measured_band(d) else {
+    band_within(measured_band(d), fmin, fmax, support)
+}
+
+/// The band where every measured wheel receptance of the train `t` has
+/// values (the intersection of their bands), Hz; `None` where every wheel
+/// is rigid (a train's rail is always modelled).
+pub fn train_measured_band(t: &TrainDerivation) -> Option<(f64, f64)> {
+    let all: Vec<&[f64]> = t
+        .transfer
+        .wheels()
+        .iter()
+        .filter_map(|c| match &c.wheel {
+            WheelReceptance::Measured(m) => Some(m.frequencies()),
+            WheelReceptance::Rigid { .. } => None,
+        })
+        .collect();
+    let lo = all.iter().map(|f| f[0]).reduce(f64::max)?;
+    let hi = all.iter().map(|f| f[f.len() - 1]).reduce(f64::min)?;
+    Some((lo, hi))
+}
+
+/// [`search_band`] for the train `t`: the defaults and the refusal from
+/// the band its wheels' measured receptances share
+/// ([`train_measured_band`]).
+pub fn train_search_band(
+    t: &TrainDerivation,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+    support: (f64, f64),
+) -> Result<Band> {
+    band_within(train_measured_band(t), fmin, fmax, support)
+}
+
+/// The band of [`search_band`] given the measured band `measured`.
+fn band_within(
+    measured: Option<(f64, f64)>,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+    support: (f64, f64),
+) -> Result<Band> {
+    let Some((lo, hi)) = measured else {
         return band_or_default(fmin, fmax);
     };
     let (xlo, xhi) = support;
@@ -324,6 +365,26 @@ pub fn search_band(
                 hi / xhi
             ),
         });
+    }
+    let (flo, fhi) = (lo / xlo, hi / xhi);
+    let outside = |name: &str, v: f64, side: &str, end: f64| {
+        Error::invalid(
+            name,
+            v,
+            format!(
+                "{side} the measured receptance's band: {lo} to {hi} Hz of wheel frequencies \
+                 covers mean-speed frequencies {flo:.4} to {fhi:.4} Hz under speed ratios \
+                 {xlo:.4} to {xhi:.4} (a measured receptance is not extrapolated); give at {} \
+                 {end:.4} Hz or measure a wider band",
+                if side == "below" { "least" } else { "most" }
+            ),
+        )
+    };
+    if b.fmin_hz < flo * (1.0 - 1e-12) {
+        return Err(outside("fmin", b.fmin_hz, "below", flo));
+    }
+    if b.fmax_hz > fhi * (1.0 + 1e-12) {
+        return Err(outside("fmax", b.fmax_hz, "above", fhi));
     }
     b.validate()?;
     Ok(b)
@@ -533,6 +594,9 @@ pub struct TrainReport {
     pub wheel_load_n: Vec<f64>,
     /// The rigid mass of each wheel, kg (null: measured).
     pub wheel_mass_kg: Vec<Option<f64>>,
+    /// The measured-receptance CSV of each wheel as the train file names
+    /// it (null: the physical file's wheel, rigid or measured).
+    pub wheel_receptance: Vec<Option<String>>,
     /// N, the wheels on the rail.
     pub wheels: usize,
 }

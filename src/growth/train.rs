@@ -215,6 +215,9 @@ pub fn train_report(t: &TrainDerivation, tf: &TrainTransfer, band: &Band) -> Tra
         wear_gain: tf.wheels().iter().map(|w| w.wear_gain).collect(),
         wheel_load_n: t.contacts.iter().map(|c| c.load).collect(),
         wheel_mass_kg: t.masses.clone(),
+        wheel_receptance: (t.train.wheels().iter())
+            .map(|w| w.receptance_file().map(str::to_string))
+            .collect(),
         wheels: tf.wheels().len(),
     }
 }

@@ -339,13 +339,7 @@ impl ReceptanceTransfer {
     /// assert!((tf.grid_step() - 1.0 / 800.0).abs() < 1e-15);
     /// ```
     pub fn grid_step(&self) -> f64 {
-        let spacing = |m: &MeasuredReceptance| {
-            m.frequencies()
-                .windows(2)
-                .filter(|w| w[0] > 0.0)
-                .map(|w| (w[1] / w[0]).ln() / 2.0)
-                .fold(f64::INFINITY, f64::min)
-        };
+        let spacing = measured_step;
         let mut step: f64 = 1.0 / 400.0;
         match &self.rail {
             RailReceptance::Track { track, .. } => {
@@ -526,6 +520,17 @@ impl ReceptanceTransfer {
             WheelReceptance::Measured(_) => log_abs_one_plus(self.compression(wheel_omega) * scale),
         }
     }
+}
+
+/// The ln-f step that resolves a measured receptance: the smallest
+/// ln-spacing of its (positive) frequencies over 2
+/// ([`ReceptanceTransfer::grid_step`]).
+pub fn measured_step(m: &MeasuredReceptance) -> f64 {
+    m.frequencies()
+        .windows(2)
+        .filter(|w| w[0] > 0.0)
+        .map(|w| (w[1] / w[0]).ln() / 2.0)
+        .fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]

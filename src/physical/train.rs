@@ -9,9 +9,9 @@ use super::track::{TrackDerivation, contact_and_wear};
 use super::wear::FrictionalWear;
 use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result};
-use crate::pass::receptance::{BayPosition, RailReceptance, WheelReceptance};
+use crate::pass::receptance::{BayPosition, RailReceptance, WheelReceptance, measured_step};
 use crate::pass::train::{TrainContact, TrainPosition, TrainTransfer};
-use crate::train::{Train, TrainWheel};
+use crate::train::Train;
 
 /// A train on a track: its transfer and each wheel's contact and wear.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,13 +70,12 @@ pub fn derive_train(d: &TrackDerivation, train: &Train) -> Result<TrainDerivatio
     let diameter = 2.0 * params.wheel_radius;
     let mut contacts = Vec::with_capacity(train.len());
     let mut built = Vec::with_capacity(train.len());
-    for (j, w) in train.wheels().iter().enumerate() {
+    for j in 0..train.len() {
         if j > 0 {
-            let gap = w.offset() - train.wheels()[j - 1].offset();
+            let gap = train.spacing(j);
             if gap < diameter {
-                return Err(Error::invalid(
-                    format!("wheel[{}].offset", j + 1),
-                    w.offset(),
+                return Err(train.spacing_refusal(
+                    j,
                     format!(
                         "{gap} m behind the wheel before it: wheels of diameter {diameter} m \
                          (2 x wheel_radius) overlap closer than that"
@@ -84,7 +83,7 @@ pub fn derive_train(d: &TrackDerivation, train: &Train) -> Result<TrainDerivatio
                 ));
             }
         }
-        let (c, contact, wear) = wheel_contact(d, w, j)?;
+        let (c, contact, wear) = wheel_contact(d, train, j)?;
         built.push(c);
         contacts.push((contact, wear));
     }
@@ -99,13 +98,14 @@ pub fn derive_train(d: &TrackDerivation, train: &Train) -> Result<TrainDerivatio
         BayPosition::At(x) => TrainPosition::At(x),
         BayPosition::Average => TrainPosition::Average,
     };
-    let transfer = TrainTransfer::new(
-        d.transfer.mean_speed(),
-        built,
-        track,
-        position,
-        d.transfer.grid_step(),
-    )?;
+    let step = built
+        .iter()
+        .filter_map(|c| match &c.wheel {
+            WheelReceptance::Measured(m) => Some(measured_step(m)),
+            WheelReceptance::Rigid { .. } => None,
+        })
+        .fold(d.transfer.grid_step(), f64::min);
+    let transfer = TrainTransfer::new(d.transfer.mean_speed(), built, track, position, step)?;
     let (contacts, wears) = contacts.into_iter().unzip();
     Ok(TrainDerivation {
         train: train.clone(),
@@ -116,30 +116,21 @@ pub fn derive_train(d: &TrackDerivation, train: &Train) -> Result<TrainDerivatio
     })
 }
 
-/// Wheel `j` (0-based) of a train on the track of `d`: its contact at its
-/// own load, its wheel (a rigid mass or the file's measured wheel) and its
-/// filter (the Hertz patch of its contact where the filter is on).
+/// Wheel `j` (0-based) of `train` on the track of `d`: its contact at its
+/// own load, its wheel (a rigid mass, its own measured receptance, or the
+/// physical file's measured wheel) and its filter (the Hertz patch of its
+/// contact where the filter is on). Fields are named in the train file's
+/// terms ([`Train::field`]).
 fn wheel_contact(
     d: &TrackDerivation,
-    w: &TrainWheel,
+    train: &Train,
     j: usize,
 ) -> Result<(TrainContact, HertzContact, FrictionalWear)> {
+    let w = &train.wheels()[j];
     let load = w.load().unwrap_or(d.parameters.wheel_load);
-    let (contact, wear) = contact_and_wear(&d.parameters, load).map_err(|e| in_wheel(e, j))?;
-    let wheel = match (d.transfer.wheel(), w.mass()) {
-        (WheelReceptance::Rigid { mass }, m) => WheelReceptance::Rigid {
-            mass: m.unwrap_or(*mass),
-        },
-        (WheelReceptance::Measured(_), Some(m)) => {
-            return Err(Error::invalid(
-                format!("wheel[{}].mass", j + 1),
-                m,
-                "applies to a rigid wheel; the physical file's wheel is measured \
-                 (wheel_receptance)",
-            ));
-        }
-        (measured, None) => measured.clone(),
-    };
+    let (contact, wear) =
+        contact_and_wear(&d.parameters, load).map_err(|e| in_wheel(e, train, j))?;
+    let wheel = wheel_of(d, train, j)?;
     let filter = match d.transfer.filter() {
         ContactFilter::None => ContactFilter::None,
         ContactFilter::Hertz { .. } => ContactFilter::Hertz {
@@ -156,14 +147,44 @@ fn wheel_contact(
     Ok((c, contact, wear))
 }
 
-/// `e` with its field under the wheel (`wheel[2].wheel_load`).
-fn in_wheel(e: Error, j: usize) -> Error {
+/// The receptance of wheel `j` of `train`: its own measured one (the train
+/// file's `wheel_receptance`, read), else the physical file's wheel (a
+/// rigid mass, the train's `mass` where given, or a measured wheel).
+fn wheel_of(d: &TrackDerivation, train: &Train, j: usize) -> Result<WheelReceptance> {
+    let w = &train.wheels()[j];
+    if let Some(m) = w.measured_receptance() {
+        return Ok(WheelReceptance::Measured(m.clone()));
+    }
+    if let Some(path) = w.receptance_file() {
+        return Err(Error::refused(format!(
+            "{} {path:?}: the text of the measured wheel receptance was not supplied \
+             (Train::with_wheel_receptances)",
+            train.field(j, "wheel_receptance")
+        )));
+    }
+    match (d.transfer.wheel(), w.mass()) {
+        (WheelReceptance::Rigid { mass }, m) => Ok(WheelReceptance::Rigid {
+            mass: m.unwrap_or(*mass),
+        }),
+        (WheelReceptance::Measured(_), Some(m)) => Err(Error::invalid(
+            train.field(j, "mass"),
+            m,
+            "applies to a rigid wheel; the physical file's wheel is measured \
+             (wheel_receptance)",
+        )),
+        (measured, None) => Ok(measured.clone()),
+    }
+}
+
+/// `e` with its field under the wheel (`wheel[2].wheel_load`; in the short
+/// form the field itself).
+fn in_wheel(e: Error, train: &Train, j: usize) -> Error {
     match e {
         Error::InvalidParameter {
             field,
             value,
             reason,
-        } => Error::invalid(format!("wheel[{}].{field}", j + 1), value, reason),
+        } => Error::invalid(train.field(j, &field), value, reason),
         other => other,
     }
 }

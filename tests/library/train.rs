@@ -364,3 +364,129 @@ fn the_bay_average_of_a_bogie_matches_a_fine_trapezoid() {
         );
     }
 }
+
+/// The receptance CSV of a rigid wheel of `mass` (kg), G_w = -1 / (m w^2),
+/// at 40 frequencies from `lo` to `hi` Hz (log-spaced).
+fn rigid_wheel_csv(mass: f64, lo: f64, hi: f64) -> String {
+    let mut csv = String::from("frequency_hz,real,imag\n");
+    for j in 0..40 {
+        let f = lo * (hi / lo).powf(j as f64 / 39.0);
+        let w = TAU * f;
+        csv.push_str(&format!("{f:e},{:e},0\n", -1.0 / (mass * w * w)));
+    }
+    csv
+}
+
+/// A wheel's own measured receptance (`wheel_receptance` in the train
+/// file) replaces the physical file's wheel for that wheel alone: a bogie
+/// whose second wheel is the measured table of a 500 kg rigid wheel grows
+/// as the bogie whose second wheel has `mass = 500` (the table is
+/// interpolated in ln|G| and arg G linearly in ln f, exact on the power law
+/// f^-2 up to rounding: G_r to 1e-8 relative, at constant speed and a 5 %
+/// spread), and not as the bogie of two 350 kg wheels (differs by more than
+/// 1e-4). The searched band defaults to the measured band over the speed
+/// ratios, and a band the table does not cover is refused, naming it.
+#[test]
+fn a_measured_wheel_per_wheel() {
+    use corrugation::growth::track_report::train_search_band;
+    let d = track("\"midspan\"", "discrete");
+    let strict = || Plausibility::strict();
+    let file = |second: &str| format!("[[wheel]]\noffset = 0.0\n[[wheel]]\noffset = 2.5\n{second}");
+    let rigid = Train::from_toml_str(&file("mass = 500.0\n"), &mut strict()).unwrap();
+    let light = Train::from_toml_str(&file(""), &mut strict()).unwrap();
+    let measured =
+        Train::from_toml_str(&file("wheel_receptance = \"w.csv\"\n"), &mut strict()).unwrap();
+    assert_eq!(measured.files_named(), ["w.csv"]);
+    let e = derive_train(&d, &measured).unwrap_err().to_string();
+    assert!(
+        e.contains("wheel[2].wheel_receptance \"w.csv\"") && e.contains("not supplied"),
+        "{e}"
+    );
+    let csv = rigid_wheel_csv(500.0, 5.0, 10_000.0);
+    let measured = measured
+        .with_wheel_receptances(&[("w.csv".to_string(), csv)], &mut strict())
+        .unwrap();
+    let request = GrowthRequest::named("normal");
+    for dist in [
+        SpeedDistribution::Constant,
+        SpeedDistribution::Normal { std: 0.05 },
+    ] {
+        let support = corrugation::growth::track_report::support_of(std::slice::from_ref(&dist));
+        let g: Vec<f64> = [&rigid, &measured, &light]
+            .iter()
+            .map(|train| {
+                let t = derive_train(&d, train).unwrap();
+                let band = train_search_band(&t, Some(20.0), Some(3000.0), support).unwrap();
+                let pass = TrainPass::new(&d, &t, &band, &dist, &request).unwrap();
+                report_growth(&pass, &dist, &request).unwrap().growth_rate
+            })
+            .collect();
+        let rel = g[1] / g[0] - 1.0;
+        assert!(rel.abs() < 1e-8, "{dist:?}: measured vs rigid {rel:e}");
+        let differs = g[2] / g[0] - 1.0;
+        assert!(differs.abs() > 1e-4, "{dist:?}: 350 vs 500 kg {differs:e}");
+    }
+    // The band: a table over 50-2000 Hz, a 5 % normal spread (support
+    // 1 -/+ 8.5 sigma, wider than 0.8-1.2).
+    let narrow = Train::from_toml_str(&file("wheel_receptance = \"w.csv\"\n"), &mut strict())
+        .unwrap()
+        .with_wheel_receptances(
+            &[("w.csv".to_string(), rigid_wheel_csv(500.0, 50.0, 2000.0))],
+            &mut strict(),
+        )
+        .unwrap();
+    let t = derive_train(&d, &narrow).unwrap();
+    let b = train_search_band(&t, None, None, (0.8, 1.2)).unwrap();
+    assert!((b.fmin_hz - 50.0 / 0.8).abs() < 1e-9 && (b.fmax_hz - 2000.0 / 1.2).abs() < 1e-9);
+    let e = train_search_band(&t, None, None, (0.1, 10.0))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("too narrow"), "{e}");
+}
+
+/// The short form's refusals name its own keys: two bogies whose centres
+/// are closer than the wheelbase put wheels out of order, and a gap below
+/// a wheel's diameter overlaps; both name `bogie_centres -
+/// bogie_wheelbase` with the gap.
+#[test]
+fn the_short_form_names_its_keys() {
+    let strict = || Plausibility::strict();
+    let e = Train::from_toml_str(
+        "bogies = 2\nbogie_centres = 2.0\nbogie_wheelbase = 2.5\n",
+        &mut strict(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with(
+            "bogie_centres - bogie_wheelbase (the gap between the bogies' facing axles) = -0.5"
+        ),
+        "{e}"
+    );
+    let t = Train::from_toml_str(
+        "bogies = 2\nbogie_centres = 3.0\nbogie_wheelbase = 2.5\n",
+        &mut Plausibility::new(true),
+    )
+    .unwrap();
+    let d = track("\"midspan\"", "discrete");
+    let e = derive_train(&d, &t).unwrap_err().to_string();
+    assert!(e.starts_with("bogie_centres - bogie_wheelbase"), "{e}");
+    assert!(e.contains("= 0.5: 0.5 m behind the wheel before it"), "{e}");
+    let e = Train::from_toml_str(
+        "cars = 2\ncar_length = 14.0\nbogies = 2\nbogie_centres = 12.6\nbogie_wheelbase = 2.5\n",
+        &mut strict(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("car_length - bogie_centres - bogie_wheelbase (the gap between the cars' facing axles) = -1.1:"),
+        "{e}"
+    );
+    let e = Train::from_toml_str("bogie_wheelbase = 2500.0\n", &mut strict())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("bogie_wheelbase = 2500") && e.contains("mm typed for m"),
+        "{e}"
+    );
+}

@@ -115,3 +115,61 @@ fn a_bogie_reports_per_train_and_per_wheel() {
     let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
     assert_eq!(row[3].parse::<f64>().unwrap(), f(&g, "growth_rate"));
 }
+
+/// A wheel's own measured receptance (`wheel_receptance` in the train
+/// file, read relative to the train file's folder): the table of a rigid
+/// 350 kg wheel (the physical file's wheel_mass) over 5 Hz - 10 kHz gives
+/// the rigid bogie's growth (G_r to 1e-8 relative: the table is exact on
+/// the power law f^-2 up to rounding), and `model.train.wheel_receptance`
+/// names the file for that wheel alone.
+#[test]
+fn a_wheel_with_its_own_measured_receptance() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("trains");
+    std::fs::create_dir(&sub).unwrap();
+    let mut csv = String::from("frequency_hz,real,imag\n");
+    for j in 0..40 {
+        let fr = 5.0 * 2000f64.powf(j as f64 / 39.0);
+        let w = std::f64::consts::TAU * fr;
+        csv.push_str(&format!("{fr:e},{:e},0\n", -1.0 / (350.0 * w * w)));
+    }
+    std::fs::write(sub.join("w.csv"), csv).unwrap();
+    let measured = sub.join("m.toml");
+    std::fs::write(
+        &measured,
+        "[[wheel]]\noffset = 0.0\n[[wheel]]\noffset = 2.5\nwheel_receptance = \"w.csv\"\n",
+    )
+    .unwrap();
+    let physical = format!("{EXAMPLES}/track-60e1-physical.toml");
+    let args = |train: &str| {
+        json(&[
+            "growth",
+            "--dist",
+            "constant",
+            "--physical",
+            &physical,
+            "--fmin",
+            "20",
+            "--fmax",
+            "3000",
+            "--train",
+            train,
+        ])
+    };
+    let rigid = args(&format!("{EXAMPLES}/train-bogie.toml"));
+    let table = args(measured.to_str().unwrap());
+    let rel = f(&table, "growth_rate") / f(&rigid, "growth_rate") - 1.0;
+    assert!(rel.abs() < 1e-8, "{rel:e}");
+    assert_eq!(
+        table["model"]["train"]["wheel_receptance"],
+        serde_json::json!([null, "w.csv"])
+    );
+    assert_eq!(
+        rigid["model"]["train"]["wheel_receptance"],
+        serde_json::json!([null, null])
+    );
+    assert_eq!(
+        table["model"]["train"]["wheel_mass_kg"],
+        serde_json::json!([350.0, null])
+    );
+}
