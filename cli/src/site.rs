@@ -42,6 +42,12 @@ pub struct Args {
     /// the contact length to twice the Hertz semi-axis along the rail.
     #[arg(long)]
     pub physical: Option<PathBuf>,
+    /// A train (TOML, docs/formats.md "Train file") on the --physical
+    /// FILE's [track]: every growth rate is then per train pass, the speeds
+    /// are the trains', and --passes-per-day counts train passes a day
+    /// (the site TOML's `train`, relative to it; the flag overrides it).
+    #[arg(long)]
+    pub train: Option<PathBuf>,
     /// Observed pass speeds: CSV with a header and a column speed,
     /// speed_kmh or speed_ms, or one number per line with --speed-unit
     /// (docs/formats.md).
@@ -54,7 +60,8 @@ pub struct Args {
     /// z_mm, z_um), uniformly spaced.
     #[arg(long)]
     pub roughness: Option<PathBuf>,
-    /// Wheel passes per day over the site.
+    /// Wheel passes per day over the site (with --train or a site TOML's
+    /// `train`: train passes per day).
     #[arg(long, allow_negative_numbers = true)]
     pub passes_per_day: Option<f64>,
     /// Limit: peak-to-peak depth (mm) of the depth band.
@@ -137,6 +144,7 @@ fn flags_file(args: &Args) -> Result<SiteFile> {
         max_ratio: args.max_ratio,
         max_std: args.max_std,
         speed_precision: args.speed_precision,
+        train: args.train.clone(),
     })
 }
 
@@ -207,11 +215,23 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
     } else {
         "--model"
     };
+    if args.train.is_some() && !model.model.is_track() {
+        let rail = if model.physical {
+            " (with [rail] layers)"
+        } else {
+            ""
+        };
+        return Err(super::track_growth::refuse_train_on(&format!(
+            "{model_flag} {}{rail}",
+            model.path.display()
+        )));
+    }
     let mut files = vec![(model_flag, model.path.clone())];
     let inputs = site
         .inputs_with(model, args.site.as_deref(), read)
         .map_err(|e| site_error(args, e))?;
     observed_mean_plausible(&inputs)?;
+    files.extend(site.train.clone().map(|p| ("--train", p)));
     files.extend(site.speeds_log.clone().map(|p| ("--speeds-log", p)));
     files.extend(args.site.clone().map(|p| ("--site", p)));
     files.extend(site.roughness.clone().map(|p| ("--roughness", p)));

@@ -127,8 +127,7 @@ pub fn load_train(
 /// names what was given and what would work).
 pub fn refuse_train_on(given: &str) -> anyhow::Error {
     anyhow!(
-        "--train needs the rail's transfer receptance between the wheels: give --physical FILE \
-         with a [track] table (a continuous or discrete track); {given} has none (its lumped \
-         modes or [rail] layers act at one point: they have no transfer receptance)"
+        "{}",
+        corrugation::growth::source::refuse_train_on("--train", given)
     )
 }

@@ -393,6 +393,19 @@ pub fn require_track_options(request: &GrowthRequest) -> Result<()> {
     Ok(())
 }
 
+/// The refusal of a train (`what`: the flag or key that names it, `--train`)
+/// on a model without the rail's transfer receptance: `given` names the
+/// model (a modal model, a physical file with `[rail]` layers). One message
+/// for every front end (`growth --train`, `site --train`, a site TOML's
+/// `train`).
+pub fn refuse_train_on(what: &str, given: &str) -> Error {
+    Error::refused(format!(
+        "{what} needs the rail's transfer receptance between the wheels: give --physical FILE \
+         with a [track] table (a continuous or discrete track); {given} has none (its lumped \
+         modes or [rail] layers act at one point: they have no transfer receptance)"
+    ))
+}
+
 /// A track's pass transfer on receptances searched over a band, its rail
 /// receptance tabulated once for the widest distribution of the analysis.
 #[derive(Debug, Clone)]

@@ -14,6 +14,7 @@ use super::source::{GrowthRequest, ModelReport, PassModel, Peak, require_track_o
 use super::track_report::{TrackModelReport, TrainModelReport, TrainReport};
 use crate::error::{Error, Result};
 use crate::pass::train::{TrainTabulation, TrainTransfer};
+use crate::physical::hertz::HertzContact;
 use crate::physical::track::TrackDerivation;
 use crate::physical::train::TrainDerivation;
 use crate::speed::SpeedDistribution;
@@ -167,14 +168,24 @@ impl PassModel for TrainPass<'_> {
 }
 
 /// The linear limit of a train (docs/model.md, "The pass of a train"):
-/// for each wheel Z_j = min_a P0_j / (k_c,j |p_j / k_c,j|) over the speed
-/// ratios `range` at `omega` (rad/s at mean speed); the smallest over the
-/// wheels, with that wheel's gain and speed.
+/// [`train_linear_limit_of`] its transfer and contacts.
 fn train_linear_limit(pass: &TrainPass, range: (f64, f64), omega: f64) -> Result<LinearLimit> {
-    let tf = &pass.transfer;
+    train_linear_limit_of(&pass.transfer, &pass.train.contacts, range, omega)
+}
+
+/// The linear limit of the train of `tf` with each wheel's Hertz contact
+/// `contacts` (front first): for each wheel Z_j = min_a P0_j / (k_c,j
+/// |p_j / k_c,j|) over the speed ratios `range` at `omega` (rad/s at mean
+/// speed); the smallest over the wheels, with that wheel's gain and speed.
+pub fn train_linear_limit_of(
+    tf: &TrainTransfer,
+    contacts: &[HertzContact],
+    range: (f64, f64),
+    omega: f64,
+) -> Result<LinearLimit> {
     let step = tf.receptance_step();
     let mut best: Option<(f64, f64, f64)> = None;
-    for (j, c) in pass.train.contacts.iter().enumerate() {
+    for (j, c) in contacts.iter().enumerate() {
         let (a, gain) = max_over_ratios(|a| tf.compression_gains(omega, a)[j], range, step, &[]);
         if !(gain.is_finite() && gain > 0.0) {
             return Err(Error::Accuracy {
@@ -191,7 +202,13 @@ fn train_linear_limit(pass: &TrainPass, range: (f64, f64), omega: f64) -> Result
             best = Some((z, gain, a));
         }
     }
-    let (z, gain, a) = best.expect("a wheel");
+    let Some((z, gain, a)) = best else {
+        return Err(Error::invalid(
+            "contacts",
+            0,
+            "a train has at least one wheel",
+        ));
+    };
     Ok(LinearLimit {
         amplitude_m: Some(z),
         reason: None,

@@ -6,17 +6,21 @@
 
 use crate::error::{Error, Result};
 use crate::growth::receptance::{Band, growth_rate_on};
+use crate::growth::source::{GrowthRequest, PassModel};
 use crate::growth::track_report::{TrackModelReport, tabulated};
+use crate::growth::train::{TrainPass, train_report};
 use crate::growth::{GrowthOptions, grind_interval_factor, growth_rate};
-use crate::optimize::track::optimal_track_policy;
+use crate::optimize::track::{TrackPolicyReport, optimal_track_policy, policy_on_band};
+use crate::optimize::train::TrainPolicyPass;
 use crate::optimize::{
     self, OptimizeSettings, PolicyFlags, PolicyLimits, SpeedMixture, settings_from,
 };
 use crate::pass::PassTransfer;
 use crate::physical::track::TrackDerivation;
+use crate::physical::train::TrainDerivation;
 use crate::speed::SpeedDistribution;
 
-use super::dynamics::{SiteDynamics, SiteTransfer};
+use super::dynamics::{SiteDynamics, SiteTrain, SiteTransfer};
 use super::forecast::{Rates, forecast, report_mm};
 use super::inputs::{SiteInputs, SitePolicy, in_context};
 use super::report::{
@@ -175,7 +179,56 @@ fn growth_at(
             };
             Ok((SiteDynamics::from(at), peak, band))
         }
+        SiteDynamics::Train(st) => {
+            let band = track_band(inputs, v);
+            let at = train_at(st, v).map_err(|e| in_context(e, &context()))?;
+            let (at, peak) = train_growth(at, dist, &band).map_err(observed)?;
+            Ok((at, peak, band))
+        }
     }
+}
+
+/// The train (and its track) at the mean speed `v`.
+fn train_at(st: &SiteTrain, v: f64) -> Result<SiteTrain> {
+    let track = TrackDerivation {
+        transfer: st.track.transfer.clone().with_mean_speed(v)?,
+        ..st.track.clone()
+    };
+    let train = TrainDerivation {
+        transfer: st.train.transfer.clone().with_mean_speed(v)?,
+        ..st.train.clone()
+    };
+    Ok(SiteTrain {
+        track,
+        train,
+        file: st.file.clone(),
+    })
+}
+
+/// The growth of the train `st` under `dist` over `band` ([`TrainPass`],
+/// as `growth --train` finds it, per train pass), and the train with its
+/// rail tabulated for `dist`.
+fn train_growth(
+    st: SiteTrain,
+    dist: &SpeedDistribution,
+    band: &Band,
+) -> Result<(SiteDynamics, Peak)> {
+    let request = GrowthRequest::named("observed");
+    let pass = TrainPass::new(&st.track, &st.train, band, dist, &request)?;
+    let g = pass.peak(dist)?;
+    let peak = Peak {
+        growth_rate: g.growth_rate,
+        log_gain_peak: g.log_gain_peak,
+        error_estimate: g.error_estimate,
+        peak_frequency_hz: g.peak_frequency_hz,
+        peak_wavelength_m: g.peak_wavelength_m,
+    };
+    let train = TrainDerivation {
+        transfer: pass.transfer().clone(),
+        ..st.train.clone()
+    };
+    let at = SiteTrain { train, ..st };
+    Ok((SiteDynamics::Train(Box::new(at)), peak))
 }
 
 fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
@@ -269,7 +322,66 @@ fn optimal_policy(
             })
         }
         SiteDynamics::Track(d) => track_policy(d, obs, &limits, &settings),
+        SiteDynamics::Train(st) => train_policy(st, obs, &limits, &settings, progress),
     }
+}
+
+/// Refuses a speed precision on dynamics without modes (a track, a train).
+fn refuse_precision(settings: &OptimizeSettings) -> Result<()> {
+    if settings.speed_precision > 0.0 {
+        return Err(Error::invalid(
+            "speed_precision",
+            settings.speed_precision,
+            "must be 0 on a track: the site forecasts the policy's atoms as driven, and the smeared policy of a track is not reported by the optimisation",
+        ));
+    }
+    Ok(())
+}
+
+/// The policy of train speeds ([`TrainPolicyPass`], as `optimize --train`
+/// finds it), its atoms as the policy driven; the constant-speed baseline by
+/// the adaptive growth analysis over the same band.
+fn train_policy(
+    st: &SiteTrain,
+    obs: &Observed,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    progress: &mut dyn FnMut(SiteProgress),
+) -> Result<Policy> {
+    refuse_precision(settings)?;
+    let pass = TrainPolicyPass::new(&st.track, &st.train, limits, settings, &obs.band)?;
+    let r = policy_on_band(&pass, limits, settings, &mut |iteration, relative_gap| {
+        progress(SiteProgress::Policy(optimize::Progress::LpSolve {
+            iteration,
+            relative_gap,
+        }))
+    })?;
+    let tf = &st.train.transfer;
+    let c = growth_rate_on(
+        tf,
+        obs.mean_speed,
+        &SpeedDistribution::Constant,
+        &obs.band,
+        tf.receptance_step(),
+    )?;
+    band_policy(r, c.log_gain_peak, c.peak_frequency_hz)
+}
+
+/// The site's policy of a band policy report `r` with the constant-speed
+/// baseline ln g `base` at `base_hz`.
+fn band_policy(r: TrackPolicyReport, base: f64, base_hz: f64) -> Result<Policy> {
+    let realised = SpeedMixture::from_nodes(r.speed_ratio.clone(), r.probability.clone())?;
+    Ok(Policy {
+        baseline_log_growth: base,
+        baseline_peak_hz: base_hz,
+        log_growth: r.log_growth,
+        growth_rate: r.growth_rate,
+        peak_frequency_hz: r.peak_frequency_hz,
+        realised,
+        min_ratio: r.min_ratio,
+        max_ratio: r.max_ratio,
+        report: SitePolicyReport::Track(Box::new(r)),
+    })
 }
 
 /// The policy on a track ([`optimal_track_policy`]), its atoms as the
@@ -281,13 +393,7 @@ fn track_policy(
     limits: &PolicyLimits,
     settings: &OptimizeSettings,
 ) -> Result<Policy> {
-    if settings.speed_precision > 0.0 {
-        return Err(Error::invalid(
-            "speed_precision",
-            settings.speed_precision,
-            "must be 0 on a track: the site forecasts the policy's atoms as driven, and the smeared policy of a track is not reported by the optimisation",
-        ));
-    }
+    refuse_precision(settings)?;
     let r = optimal_track_policy(d, limits, settings, &obs.band)?;
     let tf = &d.transfer;
     let c = growth_rate_on(
@@ -297,18 +403,7 @@ fn track_policy(
         &obs.band,
         tf.grid_step(),
     )?;
-    let realised = SpeedMixture::from_nodes(r.speed_ratio.clone(), r.probability.clone())?;
-    Ok(Policy {
-        baseline_log_growth: c.log_gain_peak,
-        baseline_peak_hz: c.peak_frequency_hz,
-        log_growth: r.log_growth,
-        growth_rate: r.growth_rate,
-        peak_frequency_hz: r.peak_frequency_hz,
-        realised,
-        min_ratio: r.min_ratio,
-        max_ratio: r.max_ratio,
-        report: SitePolicyReport::Track(Box::new(r)),
-    })
+    band_policy(r, c.log_gain_peak, c.peak_frequency_hz)
 }
 
 /// The notes that hold for every site.
@@ -335,12 +430,32 @@ fn general_notes(inputs: &SiteInputs, obs: &Observed) -> Vec<String> {
             d.contact_position
         ));
     }
+    if let SiteDynamics::Train(st) = model {
+        notes.push(train_note(st));
+    }
     if f_acc != 1.0 {
         notes.push(format!(
             "the model is accelerated (wear_acceleration F = {f_acc}): rates are divided by F to give per real pass"
         ));
     }
     notes
+}
+
+/// The note on a train: what a pass and `passes_per_day` count.
+fn train_note(st: &SiteTrain) -> String {
+    let tf = &st.train.transfer;
+    format!(
+        "the model is a train of {} wheel{} ({}, {:.3} m from the first wheel to the last) on the track, coupled through the rail's transfer receptance at one fixed position of the first wheel ({}): a pass is a train pass (one speed per train), every growth rate is per train pass (growth_rate_per_wheel = expm1(ln(1 + G_r) / N)), passes_per_day counts train passes a day, and the linear limit of a band is the smallest wheel's",
+        tf.wheels().len(),
+        if tf.wheels().len() == 1 { "" } else { "s" },
+        if st.file.is_empty() {
+            st.train.train.name().unwrap_or("train").to_string()
+        } else {
+            st.file.clone()
+        },
+        tf.length(),
+        st.track.contact_position
+    )
 }
 
 /// The note on the contact filter: what the model has, and what follows
@@ -413,7 +528,16 @@ fn observed_report(inputs: &SiteInputs, obs: &Observed, opt: &Policy) -> Observe
         passes_per_neper: passes_per_neper(lg),
         days_per_neper: passes_per_neper(lg).map(|n| n / inputs.passes_per_day),
         grind_interval_factor: grind_interval_factor(base, lg).factor,
+        growth_rate_per_wheel: per_wheel(&obs.model, obs.growth.log_gain_peak),
     }
+}
+
+/// A train's G_r per wheel of ln g per model pass `log_gain`:
+/// expm1(ln g / N); `None` without a train.
+fn per_wheel(model: &SiteDynamics, log_gain: f64) -> Option<f64> {
+    model
+        .is_train()
+        .then(|| (log_gain / model.wheels() as f64).exp_m1())
 }
 
 /// The notes on the rows left out and on the policy limits.
@@ -471,6 +595,7 @@ fn optimal_report(obs: &Observed, p: Policy) -> OptimalGrowth {
         dominant_wavelength_m: obs.mean_speed / p.peak_frequency_hz,
         passes_per_neper: passes_per_neper(lg),
         improvement_over_observed: (lg > 0.0).then(|| obs_lg / lg),
+        growth_rate_per_wheel: per_wheel(&obs.model, p.log_growth),
         policy: p.report,
     }
 }
@@ -584,6 +709,10 @@ pub fn assess_with_progress(
     let transfer = match &obs.model {
         SiteDynamics::Modal(m) => SiteTransfer::Modal(PassTransfer::new(m), Box::new(m.clone())),
         SiteDynamics::Track(d) => SiteTransfer::Track(Box::new(d.transfer.clone()), d.contact.load),
+        SiteDynamics::Train(st) => SiteTransfer::Train(
+            Box::new(st.train.transfer.clone()),
+            st.train.contacts.clone(),
+        ),
     };
     let rates = Rates {
         transfer: &transfer,
@@ -607,12 +736,23 @@ pub fn assess_with_progress(
     };
     let track = match &obs.model {
         SiteDynamics::Track(d) => Some(TrackModelReport::of(d, &d.transfer, None, &obs.band)),
+        SiteDynamics::Train(st) => Some(TrackModelReport::of(
+            &st.track,
+            &st.track.transfer,
+            None,
+            &obs.band,
+        )),
         SiteDynamics::Modal(_) => None,
+    };
+    let train = match &obs.model {
+        SiteDynamics::Train(st) => Some(train_report(&st.train, &st.train.transfer, &obs.band)),
+        _ => None,
     };
     let constant_speed = ConstantSpeedGrowth {
         growth_rate: opt.baseline_log_growth.exp_m1(),
         dominant_frequency_hz: opt.baseline_peak_hz,
         dominant_wavelength_m: obs.mean_speed / opt.baseline_peak_hz,
+        growth_rate_per_wheel: per_wheel(&obs.model, opt.baseline_log_growth),
     };
     let realised = opt.realised.clone();
     let wear_acceleration = obs.model.wear_acceleration();
@@ -627,6 +767,12 @@ pub fn assess_with_progress(
         forecast,
         time_to_limit,
         track,
+        wheels: obs.model.is_train().then(|| obs.model.wheels()),
+        train,
+        train_file: match &obs.model {
+            SiteDynamics::Train(st) => Some(st.file.clone()),
+            _ => None,
+        },
         notes,
         curves: CurveState {
             transfer,

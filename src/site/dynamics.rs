@@ -2,14 +2,31 @@
 //! or a physical file with a `[track]` table (the pass transfer on
 //! receptances, A = 1 + K_b H(k)^2 / (1 + k_c (G_w + G_r)), no modes), and
 //! the transfer of either at the observed mean speed behind the one seam
-//! the growth machinery needs, [`LogGain`].
+//! the growth machinery needs, [`LogGain`]; or a train of wheels on such a
+//! track (`train` / `--train`: the pass of N wheels coupled through the
+//! rail, eq TR1/TR2, per train pass).
 
 use crate::error::Result;
 use crate::growth::limit::linear_limit_on_track_over;
 use crate::growth::receptance::LogGain;
 use crate::modal::ModalModel;
+use crate::pass::train::TrainTransfer;
 use crate::pass::{ContactFilter, PassTransfer, ReceptanceTransfer};
+use crate::physical::hertz::HertzContact;
 use crate::physical::track::TrackDerivation;
+use crate::physical::train::TrainDerivation;
+
+/// A train on the track of a physical file ([`crate::physical::train::derive_train`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteTrain {
+    /// The track (its transfer is one wheel's: the filter, F, the load P0).
+    pub track: TrackDerivation,
+    /// The train on it: each wheel's contact and the pass transfer of the
+    /// train.
+    pub train: TrainDerivation,
+    /// The train file's label (its path as given; empty where not known).
+    pub file: String,
+}
 
 /// What a site is assessed on.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,6 +37,9 @@ pub enum SiteDynamics {
     /// A physical file with a `[track]` table: the pass transfer on
     /// receptances, its contact filter, wheel load P0 = `contact.load`.
     Track(Box<TrackDerivation>),
+    /// A train on a track: the pass of its wheels coupled through the
+    /// rail (docs/model.md, "The pass of a train"); growth per train pass.
+    Train(Box<SiteTrain>),
 }
 
 impl From<ModalModel> for SiteDynamics {
@@ -54,6 +74,7 @@ impl SiteDynamics {
         match self {
             SiteDynamics::Modal(m) => m.filter(),
             SiteDynamics::Track(d) => d.transfer.filter(),
+            SiteDynamics::Train(t) => t.track.transfer.filter(),
         }
     }
 
@@ -62,22 +83,26 @@ impl SiteDynamics {
         match self {
             SiteDynamics::Modal(m) => m.wear_acceleration,
             SiteDynamics::Track(d) => d.wear_acceleration,
+            SiteDynamics::Train(t) => t.track.wear_acceleration,
         }
     }
 
-    /// K_b per model pass.
+    /// K_b per model pass (a train: the largest of its wheels').
     pub fn wear_gain(&self) -> f64 {
         match self {
             SiteDynamics::Modal(m) => m.wear_gain,
             SiteDynamics::Track(d) => d.transfer.wear_gain(),
+            SiteDynamics::Train(t) => t.train.transfer.wear_gain(),
         }
     }
 
-    /// The static wheel load P0 (N), where the model has one.
+    /// The static wheel load P0 (N), where the model has one (a train:
+    /// the smallest of its wheels').
     pub fn wheel_load(&self) -> Option<f64> {
         match self {
             SiteDynamics::Modal(m) => m.wheel_load,
             SiteDynamics::Track(d) => Some(d.contact.load),
+            SiteDynamics::Train(t) => t.train.contacts.iter().map(|c| c.load).reduce(f64::min),
         }
     }
 
@@ -86,12 +111,27 @@ impl SiteDynamics {
         match self {
             SiteDynamics::Modal(m) => m.mean_speed,
             SiteDynamics::Track(d) => d.transfer.mean_speed(),
+            SiteDynamics::Train(t) => t.track.transfer.mean_speed(),
         }
     }
 
-    /// Whether this is a track (receptances, no modes).
+    /// Whether this is on a track (receptances, no modes): one wheel or a
+    /// train.
     pub fn is_track(&self) -> bool {
-        matches!(self, SiteDynamics::Track(_))
+        matches!(self, SiteDynamics::Track(_) | SiteDynamics::Train(_))
+    }
+
+    /// Whether this is a train on a track.
+    pub fn is_train(&self) -> bool {
+        matches!(self, SiteDynamics::Train(_))
+    }
+
+    /// The wheels one pass stands for: a train's N, else 1.
+    pub fn wheels(&self) -> usize {
+        match self {
+            SiteDynamics::Train(t) => t.train.transfer.wheels().len(),
+            _ => 1,
+        }
     }
 }
 
@@ -102,6 +142,9 @@ pub(super) enum SiteTransfer {
     Modal(PassTransfer, Box<ModalModel>),
     /// On receptances (tabulated over the band the site needs), with P0.
     Track(Box<ReceptanceTransfer>, f64),
+    /// A train's pass (tabulated over the band the site needs), with each
+    /// wheel's contact (its load P0,j and k_c,j).
+    Train(Box<TrainTransfer>, Vec<HertzContact>),
 }
 
 impl LogGain for SiteTransfer {
@@ -109,31 +152,45 @@ impl LogGain for SiteTransfer {
         match self {
             SiteTransfer::Modal(t, _) => t.log_gain(omega, speed_ratio),
             SiteTransfer::Track(t, _) => t.log_gain(omega, speed_ratio),
+            SiteTransfer::Train(t, _) => t.log_gain(omega, speed_ratio),
         }
     }
     fn wear_gain(&self) -> f64 {
         match self {
             SiteTransfer::Modal(t, _) => t.wear_gain(),
             SiteTransfer::Track(t, _) => t.wear_gain(),
+            SiteTransfer::Train(t, _) => t.wear_gain(),
+        }
+    }
+    fn wavelength_step(&self, omega_max: f64) -> Option<f64> {
+        match self {
+            SiteTransfer::Train(t, _) => LogGain::wavelength_step(&**t, omega_max),
+            _ => None,
         }
     }
 }
 
 impl SiteTransfer {
-    /// The relative step in w at which ln g is sampled over a line's bin:
-    /// zeta_min / 8 for modes (resonances of relative width ~ zeta), the
-    /// receptance's grid step (eta / 16) on a track.
-    pub(super) fn relative_step(&self) -> f64 {
+    /// The relative step in w at which ln g is sampled over a line's bin
+    /// near `omega` (rad/s at mean speed): zeta_min / 8 for modes
+    /// (resonances of relative width ~ zeta), the receptance's grid step
+    /// (eta / 16) on a track; for a train [`LogGain::wavelength_step`] at
+    /// `omega`, which resolves the wheels' phases e^{-i k s_j} (1/8 rad of
+    /// k (s_N - s_1) per step, about lambda / (50 (s_N - s_1))), never above
+    /// the receptance's step.
+    pub(super) fn relative_step_at(&self, omega: f64) -> f64 {
         match self {
             SiteTransfer::Modal(_, m) => m.min_damping_ratio() / 8.0,
             SiteTransfer::Track(t, _) => t.grid_step(),
+            SiteTransfer::Train(t, _) => t.grid_step(omega),
         }
     }
 
     /// The linear limit amplitude (m) at angular frequency `w` (rad/s, at
     /// mean speed) over speed ratios `range`: min_a P0 / (k_c |H(k) (1 -
     /// D(i a w))|), with 1 - D = 1 / (1 + k_c G) on a track; `None` without
-    /// a wheel load or where the limit cannot be formed.
+    /// a wheel load or where the limit cannot be formed; a train's the
+    /// smallest over its wheels.
     pub(super) fn linear_limit(&self, range: (f64, f64), w: f64) -> Result<Option<f64>> {
         match self {
             SiteTransfer::Modal(_, m) => {
@@ -141,6 +198,9 @@ impl SiteTransfer {
             }
             SiteTransfer::Track(t, p0) => {
                 Ok(linear_limit_on_track_over(t, *p0, range, w, t.grid_step())?.amplitude_m)
+            }
+            SiteTransfer::Train(t, contacts) => {
+                Ok(crate::growth::train::train_linear_limit_of(t, contacts, range, w)?.amplitude_m)
             }
         }
     }

@@ -18,14 +18,17 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use super::dynamics::SiteTrain;
 use super::{
     Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteDynamics, SiteInputs, SiteLabels, SitePolicy,
 };
 use crate::formats::{
     SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log_rows,
 };
-use crate::growth::source::{PhysicalSource, Source};
+use crate::growth::source::{PhysicalSource, Source, refuse_train_on};
+use crate::physical::train::derive_train;
 use crate::plausible::Plausibility;
+use crate::train::Train;
 use crate::{Error, ModalModel};
 
 /// Default depth band of the peak-to-peak depth, mm.
@@ -75,6 +78,10 @@ pub struct SiteFile {
     pub max_std: Option<f64>,
     /// Optimal policy: speed-holding precision (std of the speed ratio).
     pub speed_precision: Option<f64>,
+    /// Train TOML (docs/formats.md, "Train file"): the site's passes are of
+    /// this train on the `physical` file's `[track]`; `passes_per_day` is
+    /// then train passes a day.
+    pub train: Option<PathBuf>,
 }
 
 /// An input the site needs and was not given.
@@ -232,6 +239,7 @@ impl SiteFile {
             speeds_log: rel(self.speeds_log),
             roughness: rel(self.roughness),
             limit_spectrum: rel(self.limit_spectrum),
+            train: rel(self.train),
             ..self
         }
     }
@@ -269,6 +277,7 @@ impl SiteFile {
             max_ratio: self.max_ratio.or(other.max_ratio),
             max_std: self.max_std.or(other.max_std),
             speed_precision: self.speed_precision.or(other.speed_precision),
+            train: self.train.or(other.train),
         }
     }
 
@@ -367,6 +376,10 @@ impl SiteFile {
         site: Option<&Path>,
         mut read: impl FnMut(&Path) -> Result<String, E>,
     ) -> Result<SiteInputs, SiteError<E>> {
+        let model = match &self.train {
+            Some(path) => with_train(model, path, &mut read)?,
+            None => model,
+        };
         let speeds_path = self
             .speeds_log
             .clone()
@@ -486,6 +499,46 @@ impl SiteFile {
                 .unwrap_or_default(),
         }
     }
+}
+
+/// The site's model with the train of the TOML at `path` on it (read by
+/// `read`, its values strictly within their plausible ranges, each wheel's
+/// contact derived, [`derive_train`]): a physical file with a `[track]`
+/// only; a modal model or `[rail]` layers refused as `growth --train`
+/// refuses them ([`refuse_train_on`]).
+fn with_train<E>(
+    model: SiteModel,
+    path: &Path,
+    read: &mut impl FnMut(&Path) -> Result<String, E>,
+) -> Result<SiteModel, SiteError<E>> {
+    let at = |error| SiteError::File {
+        path: path.to_path_buf(),
+        error,
+    };
+    let d = match model.model {
+        SiteDynamics::Track(d) => d,
+        SiteDynamics::Modal(_) => {
+            let given = if model.physical {
+                format!("physical = {} (with [rail] layers)", model.path.display())
+            } else {
+                format!("model = {}", model.path.display())
+            };
+            return Err(SiteError::Input(refuse_train_on("train", &given)));
+        }
+        SiteDynamics::Train(_) => return Err(refused("train: the model already holds a train")),
+    };
+    let text = read(path).map_err(SiteError::Read)?;
+    let mut strict = Plausibility::strict();
+    let train = Train::from_toml_str(&text, &mut strict).map_err(at)?;
+    let train = derive_train(&d, &train).map_err(at)?;
+    Ok(SiteModel {
+        model: SiteDynamics::Train(Box::new(SiteTrain {
+            track: *d,
+            train,
+            file: display(path),
+        })),
+        ..model
+    })
 }
 
 /// A physical file parsed once ([`PhysicalSource::parse`], its values

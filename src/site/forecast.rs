@@ -478,12 +478,12 @@ pub(super) fn forecast(
     rates: &Rates,
     notes: &mut Vec<String>,
 ) -> Forecasted {
-    let step = rates.transfer.relative_step();
+    let step = |w: f64| rates.transfer.relative_step_at(w);
     let v = rates.mean_speed;
     let obs_rate = |w: f64| rates.observed(w);
     let opt_rate = |w: f64| rates.optimal(w);
-    let obs = LineGrowth::new(&plan.spectrum, plan.shortest, v, step, &obs_rate);
-    let opt = LineGrowth::new(&plan.spectrum, plan.shortest, v, step, &opt_rate);
+    let obs = LineGrowth::with_step_at(&plan.spectrum, plan.shortest, v, &step, &obs_rate);
+    let opt = LineGrowth::with_step_at(&plan.spectrum, plan.shortest, v, &step, &opt_rate);
     if !plan.skipped.is_empty() {
         notes.push(format!(
             "limit bands not resolved by the profile, ignored: {:?} mm",

@@ -72,16 +72,35 @@ impl LineGrowth {
         relative_step: f64,
         log_gain_per_pass: &(dyn Fn(f64) -> f64 + Sync),
     ) -> Self {
+        Self::with_step_at(
+            spectrum,
+            shortest_m,
+            mean_speed,
+            &|_| relative_step,
+            log_gain_per_pass,
+        )
+    }
+
+    /// [`LineGrowth::new`] with a relative step that depends on the
+    /// frequency: line k's bin is sampled at `relative_step_at(omega)` at
+    /// the top of its bin (a train's step resolves the wheels' phases,
+    /// finer at higher frequency), at least 3 samples a line.
+    pub fn with_step_at(
+        spectrum: &LineSpectrum,
+        shortest_m: f64,
+        mean_speed: f64,
+        relative_step_at: &(dyn Fn(f64) -> f64 + Sync),
+        log_gain_per_pass: &(dyn Fn(f64) -> f64 + Sync),
+    ) -> Self {
         use rayon::prelude::*;
         let l = spectrum.length();
-        let kmax = ((l / shortest_m).floor() as usize).min(spectrum.coefficients.len() - 1);
+        let kmax = line_count(spectrum, shortest_m);
         let rates: Vec<Vec<f64>> = (1..=kmax)
             .into_par_iter()
             .map(|k| {
-                let rel = 1.0 / k as f64; // bin width / centre wavenumber
-                let m = ((rel / relative_step).ceil() as usize).max(3);
                 let kappa = std::f64::consts::TAU * k as f64 / l;
                 let dk = std::f64::consts::TAU / l;
+                let m = bin_samples(k, relative_step_at(mean_speed * (kappa + 0.5 * dk)));
                 (0..m)
                     .map(|j| {
                         let kk = kappa + dk * ((j as f64 + 0.5) / m as f64 - 0.5);
@@ -158,6 +177,19 @@ impl LineGrowth {
     }
 }
 
+/// The lines 1 ..= N grown of `spectrum`: those of wavelength >=
+/// `shortest_m`.
+pub(crate) fn line_count(spectrum: &LineSpectrum, shortest_m: f64) -> usize {
+    ((spectrum.length() / shortest_m).floor() as usize).min(spectrum.coefficients.len() - 1)
+}
+
+/// Samples over line k's bin (relative width 1 / k) at relative step
+/// `step`: ceil((1 / k) / step), at least 3.
+pub(crate) fn bin_samples(k: usize, step: f64) -> usize {
+    let rel = 1.0 / k as f64; // bin width / centre wavenumber
+    ((rel / step).ceil() as usize).max(3)
+}
+
 /// When a growing quantity first reaches a limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Crossing {
@@ -214,7 +246,7 @@ mod report;
 mod screen;
 
 pub use assess::{MAX_MEDIAN_SPEED, SiteProgress, assess, assess_with_progress};
-pub use dynamics::SiteDynamics;
+pub use dynamics::{SiteDynamics, SiteTrain};
 pub use estimate::{SiteWorkEstimate, estimate_work};
 pub use file::{
     DEFAULT_CONTACT_LENGTH_MM, DEFAULT_DEPTH_BAND_MM, DEFAULT_HORIZON_YEARS, SiteError, SiteFile,

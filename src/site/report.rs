@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use crate::growth::track_report::TrackModelReport;
+use crate::growth::track_report::{TrackModelReport, TrainReport};
 use crate::optimize::track::TrackPolicyReport;
 use crate::optimize::{PolicyReport, SpeedMixture};
 use crate::roughness::ThirdOctaveBand;
@@ -76,6 +76,10 @@ pub struct ObservedGrowth {
     /// ln(1 + G_r(constant)) / ln(1 + G_r(observed)) (fig 13); `None`
     /// where unbounded or undefined.
     pub grind_interval_factor: Option<f64>,
+    /// A train's G_r per wheel, expm1(ln(1 + G_r) / N) (as `growth
+    /// --train`); absent without a train.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub growth_rate_per_wheel: Option<f64>,
 }
 
 /// Growth at constant speed (every pass at the mean speed).
@@ -87,6 +91,9 @@ pub struct ConstantSpeedGrowth {
     pub dominant_frequency_hz: f64,
     /// Its wavelength, m.
     pub dominant_wavelength_m: f64,
+    /// A train's G_r per wheel; absent without a train.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub growth_rate_per_wheel: Option<f64>,
 }
 
 /// Growth under the optimal policy within the policy limits.
@@ -106,6 +113,9 @@ pub struct OptimalGrowth {
     /// ln g(observed) / ln g(optimal) at their peaks; `None` where the
     /// optimum does not grow.
     pub improvement_over_observed: Option<f64>,
+    /// A train's G_r per wheel; absent without a train.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub growth_rate_per_wheel: Option<f64>,
     /// The optimisation's full report (as `corrugation optimize` gives it,
     /// `optimize --physical` on a track).
     pub policy: SitePolicyReport,
@@ -429,7 +439,7 @@ pub struct SiteAssessment {
     pub model: String,
     /// Label of the speed log.
     pub speeds_log: String,
-    /// Wheel passes per day.
+    /// Passes per day (wheel passes; with a train, train passes).
     pub passes_per_day: f64,
     /// Growth under the observed speeds.
     pub observed: ObservedGrowth,
@@ -446,6 +456,18 @@ pub struct SiteAssessment {
     /// for a modal model.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub track: Option<TrackModelReport>,
+    /// With a train: the wheels N one pass stands for (every growth rate
+    /// is per train pass, `passes_per_day` counts train passes); absent
+    /// without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheels: Option<usize>,
+    /// With a train: its wheels as the growth JSON's `model.train` gives
+    /// them; absent without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub train: Option<TrainReport>,
+    /// With a train: the label of its file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub train_file: Option<String>,
     /// What the numbers rest on and leave out.
     pub notes: Vec<String>,
     #[serde(skip)]
