@@ -16,7 +16,7 @@ use corrugation::optimize::Progress;
 use corrugation::site::markdown::{limit_sentence, sig3, whole};
 use corrugation::site::{
     LimitReport, SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, SiteProgress,
-    assess_with_progress, estimate_work, markdown,
+    assess_with_progress, estimate_train_work, estimate_work, markdown,
 };
 
 use super::budget::BudgetArgs;
@@ -312,6 +312,9 @@ pub fn run(args: Args) -> Result<()> {
             ),
         )?;
     }
+    if inputs.model.is_train() {
+        train_budget(&args, &inputs)?;
+    }
     let assessment = assess_with_spinner(&inputs)?;
     let text = to_json(&assessment.to_value())?;
     let Some([json, report, png]) = slots else {
@@ -328,6 +331,33 @@ pub fn run(args: Args) -> Result<()> {
     outputs.commit()?;
     let dir = args.out_dir.as_deref().unwrap_or(Path::new("."));
     emit(&summary(&assessment, dir), None)
+}
+
+/// The longest a site assessment of a train runs without --allow-long,
+/// seconds (a few minutes: the work grows with the train's length, the
+/// profile's lines and the distinct speeds).
+const TRAIN_SITE_SECONDS: f64 = 300.0;
+
+/// The work of the assessment of a train ([`estimate_train_work`]):
+/// refused above [`TRAIN_SITE_SECONDS`] without --allow-long, with the
+/// estimate and what to change; the memory and the announcement as every
+/// sized run.
+fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
+    let e = estimate_train_work(inputs).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let seconds = e.seconds_one_thread / threads as f64;
+    let what = format!(
+        "the site assessment of a train of {} wheels ({} distinct speeds, {} search points, {} samples over the profile's lines)",
+        e.wheels, e.observed_nodes, e.search_points, e.line_samples
+    );
+    if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
+        anyhow::bail!(
+            "{what} is estimated at {} on {threads} threads (more than {}): the wheels' phases need a step of about 1/50 of a wavelength over the train's length, so the work grows with the train's length over the profile's length times the lines; give a shorter roughness profile (or none), round the speed log to fewer distinct speeds, or a shorter train, or --allow-long to run it anyway",
+            super::budget::human_time(seconds),
+            super::budget::human_time(TRAIN_SITE_SECONDS)
+        );
+    }
+    args.budget.check(&what, e.bytes, seconds)
 }
 
 const RED: (u8, u8, u8) = (200, 30, 30);

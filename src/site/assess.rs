@@ -116,7 +116,7 @@ pub const MAX_MEDIAN_SPEED: f64 = 160.0;
 /// The band of mean-speed frequencies searched on a track: the growth
 /// analysis's default (20-3000 Hz), its top raised to the profile's
 /// shortest grown wavelength where that is higher.
-fn track_band(inputs: &SiteInputs, mean_speed: f64) -> Band {
+pub(super) fn track_band(inputs: &SiteInputs, mean_speed: f64) -> Band {
     let d = Band::default();
     let top = inputs
         .profile

@@ -7,7 +7,7 @@
 use crate::error::Result;
 use crate::optimize::{self, WorkEstimate};
 
-use super::assess::{policy_settings, screened_speeds};
+use super::assess::{policy_settings, screened_speeds, track_band};
 use super::inputs::SiteInputs;
 
 /// Evaluations of the time-to-limit search per sample of a line's bin or
@@ -102,5 +102,103 @@ pub fn estimate_work(inputs: &SiteInputs) -> Result<SiteWorkEstimate> {
         log_gain_evaluations: policy.log_gain_evaluations + observed + forecast,
         simplex_work: policy.simplex_work,
         bytes: policy.bytes + 16.0 * (lines + 4.0 * samples) + 16.0 * nodes,
+    })
+}
+
+/// Seconds of one evaluation of ln|A| of a train on one thread, per
+/// (1 + N / 2) for N wheels: measured on the example track (release build,
+/// 2-core machine under a load of about 3.8) at about 1.1 us for the bogie
+/// (2 wheels) and 1.7 us for the four-axle car, so 0.55 us, rounded up
+/// (the forecast of the example profile: 31460 line samples under 200
+/// speeds and atoms took 8 s (bogie) and 171900 took 66 s (car) on one
+/// thread, against 7.5 s and 62 s so estimated).
+pub const TRAIN_EVALUATION_SECONDS: f64 = 0.6e-6;
+
+/// Evaluations per point of the search grid of the growth analyses and
+/// the policy (their speed averages are taken on a coarser grid and
+/// interpolated, the train's fast scan): calibrated on the example site
+/// without a profile, 1.2 s (bogie, 85441 points) and 7.2 s (four-axle
+/// car, 2.4e6 points) on one thread, so 1.7 to 12 a point: 3.
+const TRAIN_SEARCH_EVALUATIONS: f64 = 3.0;
+
+/// Atoms of the optimal policy the forecast averages over, at most (its
+/// automatic atom grid).
+const POLICY_ATOMS: f64 = 51.0;
+
+/// The size of a site assessment of a train (see [`estimate_train_work`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrainWorkEstimate {
+    /// Wheels N of the train.
+    pub wheels: usize,
+    /// Distinct kept speeds (the nodes of the observed distribution).
+    pub observed_nodes: usize,
+    /// Points of the search grid of the growth and the policy (uniform in
+    /// ln w over the band at the train's step at its top).
+    pub search_points: usize,
+    /// Samples of ln g over the bins of the profile's lines at the train's
+    /// step (0 without a profile): 50 (s_N - s_1) / L a line, L the
+    /// profile's length.
+    pub line_samples: usize,
+    /// Evaluations of ln|A_train| in all, about.
+    pub log_gain_evaluations: f64,
+    /// Seconds on one thread, about ([`TRAIN_EVALUATION_SECONDS`]).
+    pub seconds_one_thread: f64,
+    /// Memory of the line samples and the search grid, bytes, about.
+    pub bytes: f64,
+}
+
+/// Estimates the work of [`super::assess`] on a train without doing it
+/// (refused for other models): the line samples times the observed
+/// speeds' nodes and the policy's atoms, and the search grid, where the
+/// wheels' phases e^{-i k s} set the step
+/// ([`crate::pass::train::TrainTransfer::grid_step`]).
+///
+/// # Example
+/// The bogie (2.5 m) on the example track under five speeds about 80 km/h,
+/// no profile: only the search grid counts.
+/// ```
+/// use corrugation::physical::{track::derive_track, train::derive_train};
+/// use corrugation::site::{SiteDynamics, SiteInputs, SiteTrain, estimate_train_work};
+/// use corrugation::train::Train;
+/// let track = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let train = derive_train(&track, &Train::at_offsets(&[0.0, 2.5])?)?;
+/// let model = SiteDynamics::Train(Box::new(SiteTrain { track, train, file: String::new() }));
+/// let speeds: Vec<f64> = [78.0, 79.0, 80.0, 81.0, 82.0].iter().map(|v| v / 3.6).collect();
+/// let e = estimate_train_work(&SiteInputs::new(model, speeds, 100.0))?;
+/// assert_eq!((e.wheels, e.observed_nodes, e.line_samples), (2, 5, 0));
+/// assert!(e.search_points > 1000 && e.seconds_one_thread < 60.0);
+/// # Ok::<(), corrugation::Error>(())
+/// ```
+pub fn estimate_train_work(inputs: &SiteInputs) -> Result<TrainWorkEstimate> {
+    inputs.validate()?;
+    let super::SiteDynamics::Train(st) = &inputs.model else {
+        return Err(crate::Error::refused(
+            "the train work estimate is of a site with a train",
+        ));
+    };
+    let screened = screened_speeds(inputs)?;
+    let mean = screened.kept.iter().sum::<f64>() / screened.kept.len() as f64;
+    let tf = st.train.transfer.clone().with_mean_speed(mean)?;
+    let mut distinct = screened.kept.clone();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup();
+    let nodes = distinct.len() as f64;
+    let band = track_band(inputs, mean);
+    let tau = std::f64::consts::TAU;
+    let search = ((band.fmax_hz / band.fmin_hz).ln() / tf.grid_step(tau * band.fmax_hz)).ceil();
+    let lines = match &inputs.profile {
+        Some(p) => super::forecast::Plan::new(inputs, p)?.line_samples(mean, &|w| tf.grid_step(w)),
+        None => 0.0,
+    };
+    let n = tf.wheels().len();
+    let evaluations = lines * (nodes + POLICY_ATOMS) + search * TRAIN_SEARCH_EVALUATIONS;
+    Ok(TrainWorkEstimate {
+        wheels: n,
+        observed_nodes: distinct.len(),
+        search_points: search as usize,
+        line_samples: lines as usize,
+        log_gain_evaluations: evaluations,
+        seconds_one_thread: evaluations * TRAIN_EVALUATION_SECONDS * (1.0 + n as f64 / 2.0),
+        bytes: 32.0 * (lines + search),
     })
 }

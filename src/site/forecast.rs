@@ -171,6 +171,19 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// Samples of ln g over the bins of the lines the forecast grows, at
+    /// the relative step `step_at(omega)` of [`LineGrowth::with_step_at`]
+    /// (mean speed `v`, m/s).
+    pub(super) fn line_samples(&self, v: f64, step_at: &dyn Fn(f64) -> f64) -> f64 {
+        let l = self.spectrum.length();
+        let dk = std::f64::consts::TAU / l;
+        (1..=super::line_count(&self.spectrum, self.shortest))
+            .map(|k| super::bin_samples(k, step_at(v * dk * (k as f64 + 0.5))) as f64)
+            .sum()
+    }
+}
+
 /// The growth per real pass under the observed speeds and the optimal
 /// policy: ln g(w) = E[ln|A(i w; x)|] / F (eq 13, F the wear acceleration).
 pub(super) struct Rates<'a> {

@@ -247,7 +247,10 @@ mod screen;
 
 pub use assess::{MAX_MEDIAN_SPEED, SiteProgress, assess, assess_with_progress};
 pub use dynamics::{SiteDynamics, SiteTrain};
-pub use estimate::{SiteWorkEstimate, estimate_work};
+pub use estimate::{
+    SiteWorkEstimate, TRAIN_EVALUATION_SECONDS, TrainWorkEstimate, estimate_train_work,
+    estimate_work,
+};
 pub use file::{
     DEFAULT_CONTACT_LENGTH_MM, DEFAULT_DEPTH_BAND_MM, DEFAULT_HORIZON_YEARS, SiteError, SiteFile,
     SiteKey, SiteModel,
