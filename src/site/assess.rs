@@ -7,7 +7,7 @@
 use crate::error::{Error, Result};
 use crate::growth::receptance::{Band, growth_rate_on};
 use crate::growth::source::{GrowthRequest, PassModel};
-use crate::growth::track_report::{TrackModelReport, tabulated};
+use crate::growth::track_report::{TrackModelReport, TrainReport, tabulated};
 use crate::growth::train::{TrainPass, train_report};
 use crate::growth::{GrowthOptions, grind_interval_factor, growth_rate};
 use crate::optimize::track::{TrackPolicyReport, optimal_track_policy, policy_on_band};
@@ -20,12 +20,14 @@ use crate::physical::track::TrackDerivation;
 use crate::physical::train::TrainDerivation;
 use crate::speed::SpeedDistribution;
 
+use super::LineGrowth;
 use super::dynamics::{SiteDynamics, SiteTrain, SiteTransfer};
+use super::en13231::{En13231Band, Lines, Speeds, en13231_bands};
 use super::forecast::{Rates, forecast, report_mm};
 use super::inputs::{SiteInputs, SitePolicy, in_context};
 use super::report::{
-    ConstantSpeedGrowth, CurveState, LimitsFrom, LinearModel, ObservedGrowth, OptimalGrowth,
-    SiteAssessment, SitePolicyReport,
+    ConstantSpeedGrowth, CurveState, Forecast, LimitsFrom, LinearModel, ObservedGrowth,
+    OptimalGrowth, SiteAssessment, SitePolicyReport,
 };
 use super::screen::{Screened, screen};
 
@@ -706,19 +708,13 @@ pub fn assess_with_progress(
     let mut notes = general_notes(inputs, &obs);
     let observed = observed_report(inputs, &obs, &opt);
     notes.extend(screening_notes(&obs, &observed.limits_from));
-    let transfer = match &obs.model {
-        SiteDynamics::Modal(m) => SiteTransfer::Modal(PassTransfer::new(m), Box::new(m.clone())),
-        SiteDynamics::Track(d) => SiteTransfer::Track(Box::new(d.transfer.clone()), d.contact.load),
-        SiteDynamics::Train(st) => SiteTransfer::Train(
-            Box::new(st.train.transfer.clone()),
-            st.train.contacts.clone(),
-        ),
-    };
+    let transfer = site_transfer(&obs.model);
+    let wear_acceleration = obs.model.wear_acceleration();
     let rates = Rates {
         transfer: &transfer,
         observed: &obs.mixture,
         optimal: &opt.realised,
-        wear_acceleration: obs.model.wear_acceleration(),
+        wear_acceleration,
         mean_speed: obs.mean_speed,
         has_wheel_load: obs.model.wheel_load().is_some(),
         filtered: obs.model.filter().name() != "none",
@@ -734,20 +730,8 @@ pub fn assess_with_progress(
             (None, None, None, unknown)
         }
     };
-    let track = match &obs.model {
-        SiteDynamics::Track(d) => Some(TrackModelReport::of(d, &d.transfer, None, &obs.band)),
-        SiteDynamics::Train(st) => Some(TrackModelReport::of(
-            &st.track,
-            &st.track.transfer,
-            None,
-            &obs.band,
-        )),
-        SiteDynamics::Modal(_) => None,
-    };
-    let train = match &obs.model {
-        SiteDynamics::Train(st) => Some(train_report(&st.train, &st.train.transfer, &obs.band)),
-        _ => None,
-    };
+    let en13231_bands = en_bands(inputs, &rates, lines.as_ref(), forecast.as_ref(), ends);
+    let (track, train, train_file) = model_reports(&obs);
     let constant_speed = ConstantSpeedGrowth {
         growth_rate: opt.baseline_log_growth.exp_m1(),
         dominant_frequency_hz: opt.baseline_peak_hz,
@@ -755,7 +739,6 @@ pub fn assess_with_progress(
         growth_rate_per_wheel: per_wheel(&obs.model, opt.baseline_log_growth),
     };
     let realised = opt.realised.clone();
-    let wear_acceleration = obs.model.wear_acceleration();
     Ok(SiteAssessment {
         site: inputs.labels.site.clone(),
         model: inputs.labels.model.clone(),
@@ -769,10 +752,8 @@ pub fn assess_with_progress(
         track,
         wheels: obs.model.is_train().then(|| obs.model.wheels()),
         train,
-        train_file: match &obs.model {
-            SiteDynamics::Train(st) => Some(st.file.clone()),
-            _ => None,
-        },
+        train_file,
+        en13231_bands,
         notes,
         curves: CurveState {
             transfer,
@@ -786,4 +767,78 @@ pub fn assess_with_progress(
             horizon_days: inputs.horizon_years * 365.25,
         },
     })
+}
+
+/// The pass transfer of the site's model at the observed mean speed.
+fn site_transfer(model: &SiteDynamics) -> SiteTransfer {
+    match model {
+        SiteDynamics::Modal(m) => SiteTransfer::Modal(PassTransfer::new(m), Box::new(m.clone())),
+        SiteDynamics::Track(d) => SiteTransfer::Track(Box::new(d.transfer.clone()), d.contact.load),
+        SiteDynamics::Train(st) => SiteTransfer::Train(
+            Box::new(st.train.transfer.clone()),
+            st.train.contacts.clone(),
+        ),
+    }
+}
+
+/// The EN 13231-3 bands ([`super::en13231`]) under the observed speeds and
+/// the optimal policy of `rates`, with the forecast's line growth where
+/// there is a profile.
+fn en_bands(
+    inputs: &SiteInputs,
+    rates: &Rates,
+    lines: Option<&(LineGrowth, LineGrowth, (f64, f64))>,
+    forecast: Option<&Forecast>,
+    ends: (LinearModel, LinearModel),
+) -> Vec<En13231Band> {
+    let speeds = |mixture| Speeds {
+        transfer: rates.transfer,
+        mixture,
+        wear_acceleration: rates.wear_acceleration,
+    };
+    let ppd = inputs.passes_per_day;
+    let lines = lines.zip(forecast).map(|((o, p, _), f)| Lines {
+        observed: o,
+        optimal: p,
+        times_days: &f.times_days,
+        passes_per_day: ppd,
+        horizon_passes: inputs.horizon_years * 365.25 * ppd,
+        ends,
+    });
+    en13231_bands(
+        &speeds(rates.observed),
+        &speeds(rates.optimal),
+        rates.mean_speed,
+        lines.as_ref(),
+        inputs.en13231_limits_m,
+    )
+}
+
+/// The site's `track`, `train` and `train_file` of its model at the
+/// observed mean speed.
+fn model_reports(
+    obs: &Observed,
+) -> (
+    Option<TrackModelReport>,
+    Option<TrainReport>,
+    Option<String>,
+) {
+    match &obs.model {
+        SiteDynamics::Track(d) => (
+            Some(TrackModelReport::of(d, &d.transfer, None, &obs.band)),
+            None,
+            None,
+        ),
+        SiteDynamics::Train(st) => (
+            Some(TrackModelReport::of(
+                &st.track,
+                &st.track.transfer,
+                None,
+                &obs.band,
+            )),
+            Some(train_report(&st.train, &st.train.transfer, &obs.band)),
+            Some(st.file.clone()),
+        ),
+        SiteDynamics::Modal(_) => (None, None, None),
+    }
 }

@@ -137,7 +137,8 @@ pub struct TrainWorkEstimate {
     pub search_points: usize,
     /// Samples of ln g over the bins of the profile's lines at the train's
     /// step (0 without a profile): 50 (s_N - s_1) / L a line, L the
-    /// profile's length.
+    /// profile's length; without a profile, the points of the scans of the
+    /// EN 13231-3 bands.
     pub line_samples: usize,
     /// Evaluations of ln|A_train| in all, about.
     pub log_gain_evaluations: f64,
@@ -190,15 +191,26 @@ pub fn estimate_train_work(inputs: &SiteInputs) -> Result<TrainWorkEstimate> {
         Some(p) => super::forecast::Plan::new(inputs, p)?.line_samples(mean, &|w| tf.grid_step(w)),
         None => 0.0,
     };
+    // Without a profile the EN 13231-3 bands are scanned at the same step.
+    let en: f64 = match &inputs.profile {
+        Some(_) => 0.0,
+        None => super::EN13231_BANDS_MM
+            .iter()
+            .map(|b| {
+                super::en13231::scan_grid(mean, b[0] * 1e-3, b[1] * 1e-3, &|w| tf.grid_step(w))
+                    .len() as f64
+            })
+            .sum(),
+    };
     let n = tf.wheels().len();
-    let evaluations = lines * (nodes + POLICY_ATOMS) + search * TRAIN_SEARCH_EVALUATIONS;
+    let evaluations = (lines + en) * (nodes + POLICY_ATOMS) + search * TRAIN_SEARCH_EVALUATIONS;
     Ok(TrainWorkEstimate {
         wheels: n,
         observed_nodes: distinct.len(),
         search_points: search as usize,
-        line_samples: lines as usize,
+        line_samples: (lines + en) as usize,
         log_gain_evaluations: evaluations,
         seconds_one_thread: evaluations * TRAIN_EVALUATION_SECONDS * (1.0 + n as f64 / 2.0),
-        bytes: 32.0 * (lines + search),
+        bytes: 32.0 * (lines + en + search),
     })
 }

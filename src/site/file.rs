@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::dynamics::SiteTrain;
+use super::inputs::check_en13231_limits;
 use super::{
     Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteDynamics, SiteInputs, SiteLabels, SitePolicy,
 };
@@ -82,6 +83,10 @@ pub struct SiteFile {
     /// this train on the `physical` file's `[track]`; `passes_per_day` is
     /// then train passes a day.
     pub train: Option<PathBuf>,
+    /// Peak-to-peak depth limits (mm) of the EN 13231-3 bands 10-30,
+    /// 30-100, 100-300, 300-1000 mm (each in 0.001-1 mm; needs a profile):
+    /// the report gains the days to each; none defaulted.
+    pub en13231_limits_mm: Option<[f64; 4]>,
 }
 
 /// An input the site needs and was not given.
@@ -278,6 +283,7 @@ impl SiteFile {
             max_std: self.max_std.or(other.max_std),
             speed_precision: self.speed_precision.or(other.speed_precision),
             train: self.train.or(other.train),
+            en13231_limits_mm: self.en13231_limits_mm.or(other.en13231_limits_mm),
         }
     }
 
@@ -417,6 +423,14 @@ impl SiteFile {
                 "a limit (limit_depth_mm or limit_spectrum) needs a measured profile (roughness) to start from",
             ));
         }
+        if let Some(l) = &self.en13231_limits_mm {
+            check_en13231_limits(l, 1.0, "en13231_limits_mm").map_err(SiteError::Input)?;
+            if profile.is_none() {
+                return Err(refused(
+                    "en13231_limits_mm: the EN 13231-3 band limits need a measured profile (roughness) to start from",
+                ));
+            }
+        }
         let labels = self.labels(site, &model.path, &speeds_path);
         Ok(SiteInputs {
             model: model.model,
@@ -435,6 +449,7 @@ impl SiteFile {
                 speed_precision: self.speed_precision.unwrap_or(0.0),
             },
             labels,
+            en13231_limits_m: self.en13231_limits_mm.map(|l| l.map(|x| x * 1e-3)),
         })
     }
 

@@ -245,7 +245,7 @@ fn outside_note(m: f64, band: f64, passes_per_day: f64) -> String {
 /// The crossing `c` as reported, with the end of the linear model `lm`:
 /// a crossing at or after the end (or none within the horizon past it) is
 /// outside the model, and its passes and days are null (docs/formats.md).
-fn crossing_report(c: Crossing, passes_per_day: f64, lm: LinearModel) -> CrossingReport {
+pub(super) fn crossing_report(c: Crossing, passes_per_day: f64, lm: LinearModel) -> CrossingReport {
     let (lm_passes, lm_band) = match lm {
         LinearModel::EndsAfter { passes, band_mm } => (Some(passes), Some(band_mm)),
         _ => (None, None),

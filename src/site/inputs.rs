@@ -88,6 +88,10 @@ pub struct SiteInputs {
     pub policy: SitePolicy,
     /// Names of the inputs.
     pub labels: SiteLabels,
+    /// Peak-to-peak depth limits (m) of the EN 13231-3 bands 10-30,
+    /// 30-100, 100-300, 300-1000 mm, if any (needs a profile; none
+    /// defaulted).
+    pub en13231_limits_m: Option<[f64; 4]>,
 }
 
 impl SiteInputs {
@@ -107,6 +111,7 @@ impl SiteInputs {
             horizon_years: 50.0,
             policy: SitePolicy::default(),
             labels: SiteLabels::default(),
+            en13231_limits_m: None,
         }
     }
 
@@ -156,6 +161,16 @@ impl SiteInputs {
             }
             None => {}
         }
+        if let Some(l) = &self.en13231_limits_m {
+            check_en13231_limits(l, 1e-3, "en13231_limits_m")?;
+            if self.profile.is_none() {
+                return Err(Error::invalid(
+                    "en13231_limits_m",
+                    "given",
+                    "the EN 13231-3 band limits need a measured profile to start from",
+                ));
+            }
+        }
         if self.limit.is_some() && self.profile.is_none() {
             return Err(Error::invalid(
                 "limit",
@@ -165,6 +180,41 @@ impl SiteInputs {
         }
         Ok(())
     }
+}
+
+/// Checks the EN 13231-3 band limits `l` (their unit `mm` millimetres:
+/// 1 for mm, 1e-3 for m), each finite and within
+/// [`super::EN13231_LIMIT_RANGE_MM`]; a value outside names the unit slip
+/// it looks like. `key` names the list (`en13231_limits_mm[2]`).
+pub(super) fn check_en13231_limits(l: &[f64; 4], mm: f64, key: &str) -> Result<()> {
+    let (lo, hi) = super::EN13231_LIMIT_RANGE_MM;
+    for (i, &v) in l.iter().enumerate() {
+        let x = v / mm;
+        let band = super::EN13231_BANDS_MM[i];
+        let field = format!("{key}[{i}] ({}-{} mm band)", band[0], band[1]);
+        if !(x.is_finite() && x > 0.0) {
+            return Err(Error::invalid(field, v, "must be a finite depth > 0"));
+        }
+        let slip = if x > hi {
+            format!(
+                "above {hi} mm, deeper than any corrugation limit: micrometres written as millimetres? ({x} um = {} mm)",
+                x * 1e-3
+            )
+        } else if x < lo {
+            format!(
+                "below {lo} mm (1 um), shallower than any roughness instrument resolves as a limit: metres written as millimetres? ({x} m = {} mm)",
+                x * 1e3
+            )
+        } else {
+            continue;
+        };
+        return Err(Error::invalid(
+            field,
+            v,
+            format!("a plausible band limit is {lo} to {hi} mm peak to peak; {slip}"),
+        ));
+    }
+    Ok(())
 }
 
 /// `context: ` before the field (or what) of an error, so that it reads

@@ -18,7 +18,7 @@
 //! assert_eq!(sig3(Some(f64::NAN)), "n/a");
 //! ```
 
-use super::{Forecast, LimitReport, SiteAssessment};
+use super::{CrossingReport, Forecast, LimitReport, SiteAssessment};
 
 /// A whole number with thousands separators for the report (1442593 ->
 /// `1,442,593`, rounded); `n/a` where missing or not finite.
@@ -261,6 +261,53 @@ fn depth_md(f: &Forecast, s: &mut String) {
     s.push_str(".\n\n");
 }
 
+/// The EN 13231-3 bands: peak growth per pass and its wavelength, and
+/// with a profile the depth now and at the last forecast time, with the
+/// days to each band's limit where limits are given.
+fn en13231_md(a: &SiteAssessment, s: &mut String) {
+    let per = if a.wheels.is_some() {
+        "train passes"
+    } else {
+        "passes"
+    };
+    s.push_str(&format!("## EN 13231-3 wavelength bands\n\n| band (mm) | peak growth, dB per 1000 {per} (observed / optimal) | at wavelength (mm, observed) | depth now (mm) | depth at the last forecast time (observed / optimal, mm) | limit (mm) | days to the limit (observed / optimal) |\n|---|---|---|---|---|---|---|\n"));
+    let db = 20.0 / std::f64::consts::LN_10 * 1000.0;
+    let days = |c: &Option<CrossingReport>| match c {
+        Some(c) => match (c.days, &c.note) {
+            (Some(d), _) => whole(Some(d)),
+            (None, Some(n)) => n.clone(),
+            (None, None) => "n/a".into(),
+        },
+        None => "-".into(),
+    };
+    for b in &a.en13231_bands {
+        let (now, last) = match (&b.observed_peak_to_peak_mm, &b.optimal_peak_to_peak_mm) {
+            (Some(o), Some(p)) => (
+                sig3(o.first().copied()),
+                format!("{} / {}", sig3(o.last().copied()), sig3(p.last().copied())),
+            ),
+            _ => {
+                let why = b.note.clone().unwrap_or_default();
+                (why.clone(), why)
+            }
+        };
+        s.push_str(&format!(
+            "| {}-{} | {} / {} | {} | {} | {} | {} | {} / {} |\n",
+            b.band_mm[0],
+            b.band_mm[1],
+            sig3(Some(db * b.observed_peak_log_gain_per_pass)),
+            sig3(Some(db * b.optimal_peak_log_gain_per_pass)),
+            sig3(Some(b.observed_peak_wavelength_m * 1e3)),
+            now,
+            last,
+            b.limit_mm.map_or("-".into(), |l| sig3(Some(l))),
+            days(&b.observed_limit),
+            days(&b.optimal_limit)
+        ));
+    }
+    s.push_str("\nThe standard's numeric limits are not defaulted: give `en13231_limits_mm` in the site TOML for the days to each band's limit.\n\n");
+}
+
 /// The rows left out and where the policy limits come from.
 fn speed_log_md(a: &SiteAssessment, s: &mut String) {
     let o = &a.observed;
@@ -338,6 +385,7 @@ pub fn markdown(a: &SiteAssessment) -> String {
     growth_md(a, &mut s);
     limit_md(a, &mut s);
     forecast_md(a, &mut s);
+    en13231_md(a, &mut s);
     s.push_str("## Notes\n\n");
     for n in &a.notes {
         s.push_str(&format!("* {n}\n"));

@@ -115,6 +115,32 @@ impl LineGrowth {
         }
     }
 
+    /// The largest sampled ln g per pass at wavelengths in [`lo_m`,
+    /// `hi_m`] and its wavelength (m): over the samples of every line's bin
+    /// whose wavenumber lies in the band; `None` where no sample does.
+    pub fn peak_in_wavelengths(&self, lo_m: f64, hi_m: f64) -> Option<(f64, f64)> {
+        let tau = std::f64::consts::TAU;
+        let dk = tau / self.spectrum.length();
+        let (k_lo, k_hi) = (tau / hi_m, tau / lo_m);
+        let mut best: Option<(f64, f64)> = None;
+        for (i, r) in self.rates.iter().enumerate() {
+            let kappa = dk * (i + 1) as f64;
+            let m = r.len() as f64;
+            for (j, &v) in r.iter().enumerate() {
+                let kk = kappa + dk * ((j as f64 + 0.5) / m - 0.5);
+                if kk >= k_lo && kk <= k_hi && best.is_none_or(|b| v > b.0) {
+                    best = Some((v, tau / kk));
+                }
+            }
+        }
+        best
+    }
+
+    /// The lines grown, 1 ..= N.
+    pub fn lines(&self) -> usize {
+        self.rates.len()
+    }
+
     /// The spectrum analysed.
     pub fn spectrum(&self) -> &LineSpectrum {
         &self.spectrum
@@ -236,6 +262,7 @@ pub fn first_crossing(metric: &dyn Fn(f64) -> f64, limit: f64, horizon: f64) -> 
 
 mod assess;
 mod dynamics;
+mod en13231;
 mod estimate;
 mod figure;
 mod file;
@@ -247,6 +274,7 @@ mod screen;
 
 pub use assess::{MAX_MEDIAN_SPEED, SiteProgress, assess, assess_with_progress};
 pub use dynamics::{SiteDynamics, SiteTrain};
+pub use en13231::{EN13231_BANDS_MM, EN13231_LIMIT_RANGE_MM, En13231Band};
 pub use estimate::{
     SiteWorkEstimate, TRAIN_EVALUATION_SECONDS, TrainWorkEstimate, estimate_train_work,
     estimate_work,

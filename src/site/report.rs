@@ -14,6 +14,7 @@ use crate::roughness::ThirdOctaveBand;
 
 use super::LineGrowth;
 use super::dynamics::SiteTransfer;
+use super::en13231::En13231Band;
 use super::screen::{ExcludedRow, OutlierRule};
 
 /// Where the limits of the optimal policy come from.
@@ -468,6 +469,9 @@ pub struct SiteAssessment {
     /// With a train: the label of its file.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub train_file: Option<String>,
+    /// The wavelength bands of EN 13231-3 (10-30, 30-100, 100-300,
+    /// 300-1000 mm): peak growth per pass, depths, times to their limits.
+    pub en13231_bands: Vec<En13231Band>,
     /// What the numbers rest on and leave out.
     pub notes: Vec<String>,
     #[serde(skip)]
