@@ -24,5 +24,6 @@ mod robust;
 mod simulate_cli;
 mod site_cli;
 mod site_limit;
+mod site_train;
 mod track_commands;
 mod train_cli;
