@@ -447,7 +447,7 @@ fn general_notes(inputs: &SiteInputs, obs: &Observed) -> Vec<String> {
 fn train_note(st: &SiteTrain) -> String {
     let tf = &st.train.transfer;
     format!(
-        "the model is a train of {} wheel{} ({}, {:.3} m from the first wheel to the last) on the track, coupled through the rail's transfer receptance at one fixed position of the first wheel ({}): a pass is a train pass (one speed per train), every growth rate is per train pass (growth_rate_per_wheel = expm1(ln(1 + G_r) / N)), passes_per_day counts train passes a day, and the linear limit of a band is the smallest wheel's",
+        "the model is a train of {} wheel{} ({}, {:.3} m from the first wheel to the last) on the track, coupled through the rail's transfer receptance at one fixed position of the first wheel ({}): a pass is a train pass (one speed per train), every growth rate is per train pass (growth_rate_per_wheel = expm1(ln(1 + G_r) / N)), passes_per_day counts train passes a day, and the linear limit of a band is the smallest wheel's; the forecast samples ln g over each line's bin at the train's wavelength step (1/8 rad of the phase k (s_N - s_1), not zeta/8)",
         tf.wheels().len(),
         if tf.wheels().len() == 1 { "" } else { "s" },
         if st.file.is_empty() {

@@ -381,6 +381,12 @@ pub fn markdown(a: &SiteAssessment) -> String {
         o.mean_speed_kmh,
         whole(Some(a.passes_per_day))
     ));
+    if let (Some(n), Some(file)) = (a.wheels, &a.train_file) {
+        s.push_str(&format!(
+            "Train `{file}` ({n} wheel{}): every pass is a train pass, every growth rate per train pass, and the passes per day count trains.\n\n",
+            if n == 1 { "" } else { "s" }
+        ));
+    }
     speed_log_md(a, &mut s);
     growth_md(a, &mut s);
     limit_md(a, &mut s);
