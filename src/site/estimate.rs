@@ -156,7 +156,8 @@ pub struct TrainWorkEstimate {
 ///
 /// # Example
 /// The bogie (2.5 m) on the example track under five speeds about 80 km/h,
-/// no profile: only the search grid counts.
+/// no profile: the search grid and the scans of the EN 13231-3 bands
+/// (about 50 x 2.5 m x (1/10 mm - 1/1000 mm) = 12,400 points) count.
 /// ```
 /// use corrugation::physical::{track::derive_track, train::derive_train};
 /// use corrugation::site::{SiteDynamics, SiteInputs, SiteTrain, estimate_train_work};
@@ -166,7 +167,8 @@ pub struct TrainWorkEstimate {
 /// let model = SiteDynamics::Train(Box::new(SiteTrain { track, train, file: String::new() }));
 /// let speeds: Vec<f64> = [78.0, 79.0, 80.0, 81.0, 82.0].iter().map(|v| v / 3.6).collect();
 /// let e = estimate_train_work(&SiteInputs::new(model, speeds, 100.0))?;
-/// assert_eq!((e.wheels, e.observed_nodes, e.line_samples), (2, 5, 0));
+/// assert_eq!((e.wheels, e.observed_nodes), (2, 5));
+/// assert!(e.line_samples > 12_000 && e.line_samples < 14_000);
 /// assert!(e.search_points > 1000 && e.seconds_one_thread < 60.0);
 /// # Ok::<(), corrugation::Error>(())
 /// ```
