@@ -270,3 +270,48 @@ fn en13231_limit_days_are_the_depth_limit_of_the_band() {
     assert_eq!(b.optimal_limit.as_ref().unwrap().passes, td.optimal.passes);
     assert!(td.observed.passes.is_some() && t.observed.passes.is_some());
 }
+
+mod properties {
+    use std::path::Path;
+
+    use corrugation::site::{EN13231_LIMIT_RANGE_MM, SiteFile};
+    use proptest::prelude::*;
+
+    /// The site TOML of the example track site with `limits`, read up to
+    /// its inputs (the model and logs from the repository).
+    fn read(limits: [f64; 4]) -> Result<(), String> {
+        let site = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/site/track.toml");
+        let mut f = SiteFile::from_toml_str(&std::fs::read_to_string(site).unwrap())
+            .unwrap()
+            .relative_to(Path::new(site).parent().unwrap());
+        f.en13231_limits_mm = Some(limits);
+        f.inputs(None, |p: &Path| std::fs::read_to_string(p))
+            .map(|i| assert_eq!(i.en13231_limits_m, Some(limits.map(|x| x * 1e-3))))
+            .map_err(|e| e.to_string())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+
+        /// Limits within 0.001-1 mm are taken (to metres); one outside, at
+        /// any index, is refused naming that index and its band.
+        #[test]
+        fn limits_in_range_are_taken_and_others_refused_by_index(
+            ok in proptest::array::uniform4(-3.0f64..0.0),
+            i in 0usize..4,
+            bad in prop_oneof![1.0f64..4.0, -8.0f64..-3.0],
+        ) {
+            let (lo, hi) = EN13231_LIMIT_RANGE_MM;
+            let limits = ok.map(|e| (10f64.powf(e)).clamp(lo, hi));
+            prop_assert!(read(limits).is_ok());
+            let mut wrong = limits;
+            wrong[i] = 10f64.powf(bad);
+            let e = read(wrong).unwrap_err();
+            let band = corrugation::site::EN13231_BANDS_MM[i];
+            let named = format!("en13231_limits_mm[{i}] ({}-{} mm band)", band[0], band[1]);
+            prop_assert!(e.contains(&named), "{}", e);
+            let slip = if wrong[i] > hi { "micrometres" } else { "metres written" };
+            prop_assert!(e.contains(slip), "{}", e);
+        }
+    }
+}
