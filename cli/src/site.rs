@@ -45,7 +45,8 @@ pub struct Args {
     /// A train (TOML, docs/formats.md "Train file") on the --physical
     /// FILE's [track]: every growth rate is then per train pass, the speeds
     /// are the trains', and --passes-per-day counts train passes a day
-    /// (the site TOML's `train`, relative to it; the flag overrides it).
+    /// (the site TOML's `train`, relative to it; the flag overrides it). An
+    /// assessment estimated above 5 minutes is refused without --allow-long.
     #[arg(long)]
     pub train: Option<PathBuf>,
     /// Observed pass speeds: CSV with a header and a column speed,
