@@ -183,6 +183,16 @@ pub fn train_linear_limit_of(
     range: (f64, f64),
     omega: f64,
 ) -> Result<LinearLimit> {
+    if contacts.len() != tf.wheels().len() {
+        return Err(Error::invalid(
+            "contacts",
+            contacts.len(),
+            format!(
+                "need one contact per wheel of the train ({})",
+                tf.wheels().len()
+            ),
+        ));
+    }
     let step = tf.receptance_step();
     let mut best: Option<(f64, f64, f64)> = None;
     for (j, c) in contacts.iter().enumerate() {
