@@ -16,7 +16,7 @@ use corrugation::optimize::Progress;
 use corrugation::site::markdown::{limit_sentence, sig3, whole};
 use corrugation::site::{
     LimitReport, SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, SiteProgress,
-    assess_with_progress, estimate_work, markdown,
+    assess_with_progress, estimate_train_work, estimate_work, markdown,
 };
 
 use super::budget::BudgetArgs;
@@ -42,6 +42,13 @@ pub struct Args {
     /// the contact length to twice the Hertz semi-axis along the rail.
     #[arg(long)]
     pub physical: Option<PathBuf>,
+    /// A train (TOML, docs/formats.md "Train file") on the --physical
+    /// FILE's [track]: every growth rate is then per train pass, the speeds
+    /// are the trains', and --passes-per-day counts train passes a day
+    /// (the site TOML's `train`, relative to it; the flag overrides it). An
+    /// assessment estimated above 5 minutes is refused without --allow-long.
+    #[arg(long)]
+    pub train: Option<PathBuf>,
     /// Observed pass speeds: CSV with a header and a column speed,
     /// speed_kmh or speed_ms, or one number per line with --speed-unit
     /// (docs/formats.md).
@@ -54,7 +61,8 @@ pub struct Args {
     /// z_mm, z_um), uniformly spaced.
     #[arg(long)]
     pub roughness: Option<PathBuf>,
-    /// Wheel passes per day over the site.
+    /// Wheel passes per day over the site (with --train or a site TOML's
+    /// `train`: train passes per day).
     #[arg(long, allow_negative_numbers = true)]
     pub passes_per_day: Option<f64>,
     /// Limit: peak-to-peak depth (mm) of the depth band.
@@ -137,6 +145,8 @@ fn flags_file(args: &Args) -> Result<SiteFile> {
         max_ratio: args.max_ratio,
         max_std: args.max_std,
         speed_precision: args.speed_precision,
+        train: args.train.clone(),
+        en13231_limits_mm: None,
     })
 }
 
@@ -207,11 +217,23 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
     } else {
         "--model"
     };
+    if args.train.is_some() && !model.model.is_track() {
+        let rail = if model.physical {
+            " (with [rail] layers)"
+        } else {
+            ""
+        };
+        return Err(super::track_growth::refuse_train_on(&format!(
+            "{model_flag} {}{rail}",
+            model.path.display()
+        )));
+    }
     let mut files = vec![(model_flag, model.path.clone())];
     let inputs = site
         .inputs_with(model, args.site.as_deref(), read)
         .map_err(|e| site_error(args, e))?;
     observed_mean_plausible(&inputs)?;
+    files.extend(site.train.clone().map(|p| ("--train", p)));
     files.extend(site.speeds_log.clone().map(|p| ("--speeds-log", p)));
     files.extend(args.site.clone().map(|p| ("--site", p)));
     files.extend(site.roughness.clone().map(|p| ("--roughness", p)));
@@ -292,6 +314,9 @@ pub fn run(args: Args) -> Result<()> {
             ),
         )?;
     }
+    if inputs.model.is_train() {
+        train_budget(&args, &inputs)?;
+    }
     let assessment = assess_with_spinner(&inputs)?;
     let text = to_json(&assessment.to_value())?;
     let Some([json, report, png]) = slots else {
@@ -308,6 +333,33 @@ pub fn run(args: Args) -> Result<()> {
     outputs.commit()?;
     let dir = args.out_dir.as_deref().unwrap_or(Path::new("."));
     emit(&summary(&assessment, dir), None)
+}
+
+/// The longest a site assessment of a train runs without --allow-long,
+/// seconds (a few minutes: the work grows with the train's length, the
+/// profile's lines and the distinct speeds).
+const TRAIN_SITE_SECONDS: f64 = 300.0;
+
+/// The work of the assessment of a train ([`estimate_train_work`]):
+/// refused above [`TRAIN_SITE_SECONDS`] without --allow-long, with the
+/// estimate and what to change; the memory and the announcement as every
+/// sized run.
+fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
+    let e = estimate_train_work(inputs).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let seconds = e.seconds_one_thread / threads as f64;
+    let what = format!(
+        "the site assessment of a train of {} wheels ({} distinct speeds, {} search points, {} samples over the profile's lines)",
+        e.wheels, e.observed_nodes, e.search_points, e.line_samples
+    );
+    if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
+        anyhow::bail!(
+            "{what} is estimated at {} on {threads} threads (more than {}): the wheels' phases need a step of about 1/50 of a wavelength over the train's length, so the work grows with the train's length over the profile's length times the lines; give a shorter roughness profile (or none), round the speed log to fewer distinct speeds, or a shorter train, or --allow-long to run it anyway",
+            super::budget::human_time(seconds),
+            super::budget::human_time(TRAIN_SITE_SECONDS)
+        );
+    }
+    args.budget.check(&what, e.bytes, seconds)
 }
 
 const RED: (u8, u8, u8) = (200, 30, 30);

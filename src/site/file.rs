@@ -18,14 +18,18 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use super::dynamics::SiteTrain;
+use super::inputs::check_en13231_limits;
 use super::{
     Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteDynamics, SiteInputs, SiteLabels, SitePolicy,
 };
 use crate::formats::{
     SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log_rows,
 };
-use crate::growth::source::{PhysicalSource, Source};
+use crate::growth::source::{PhysicalSource, Source, refuse_train_on};
+use crate::physical::train::derive_train;
 use crate::plausible::Plausibility;
+use crate::train::Train;
 use crate::{Error, ModalModel};
 
 /// Default depth band of the peak-to-peak depth, mm.
@@ -75,6 +79,14 @@ pub struct SiteFile {
     pub max_std: Option<f64>,
     /// Optimal policy: speed-holding precision (std of the speed ratio).
     pub speed_precision: Option<f64>,
+    /// Train TOML (docs/formats.md, "Train file"): the site's passes are of
+    /// this train on the `physical` file's `[track]`; `passes_per_day` is
+    /// then train passes a day.
+    pub train: Option<PathBuf>,
+    /// Peak-to-peak depth limits (mm) of the EN 13231-3 bands 10-30,
+    /// 30-100, 100-300, 300-1000 mm (each in 0.001-1 mm; needs a profile):
+    /// the report gains the days to each; none defaulted.
+    pub en13231_limits_mm: Option<[f64; 4]>,
 }
 
 /// An input the site needs and was not given.
@@ -232,6 +244,7 @@ impl SiteFile {
             speeds_log: rel(self.speeds_log),
             roughness: rel(self.roughness),
             limit_spectrum: rel(self.limit_spectrum),
+            train: rel(self.train),
             ..self
         }
     }
@@ -269,6 +282,8 @@ impl SiteFile {
             max_ratio: self.max_ratio.or(other.max_ratio),
             max_std: self.max_std.or(other.max_std),
             speed_precision: self.speed_precision.or(other.speed_precision),
+            train: self.train.or(other.train),
+            en13231_limits_mm: self.en13231_limits_mm.or(other.en13231_limits_mm),
         }
     }
 
@@ -367,6 +382,10 @@ impl SiteFile {
         site: Option<&Path>,
         mut read: impl FnMut(&Path) -> Result<String, E>,
     ) -> Result<SiteInputs, SiteError<E>> {
+        let model = match &self.train {
+            Some(path) => with_train(model, path, &mut read)?,
+            None => model,
+        };
         let speeds_path = self
             .speeds_log
             .clone()
@@ -404,6 +423,14 @@ impl SiteFile {
                 "a limit (limit_depth_mm or limit_spectrum) needs a measured profile (roughness) to start from",
             ));
         }
+        if let Some(l) = &self.en13231_limits_mm {
+            check_en13231_limits(l, 1.0, "en13231_limits_mm").map_err(SiteError::Input)?;
+            if profile.is_none() {
+                return Err(refused(
+                    "en13231_limits_mm: the EN 13231-3 band limits need a measured profile (roughness) to start from",
+                ));
+            }
+        }
         let labels = self.labels(site, &model.path, &speeds_path);
         Ok(SiteInputs {
             model: model.model,
@@ -422,6 +449,7 @@ impl SiteFile {
                 speed_precision: self.speed_precision.unwrap_or(0.0),
             },
             labels,
+            en13231_limits_m: self.en13231_limits_mm.map(|l| l.map(|x| x * 1e-3)),
         })
     }
 
@@ -486,6 +514,46 @@ impl SiteFile {
                 .unwrap_or_default(),
         }
     }
+}
+
+/// The site's model with the train of the TOML at `path` on it (read by
+/// `read`, its values strictly within their plausible ranges, each wheel's
+/// contact derived, [`derive_train`]): a physical file with a `[track]`
+/// only; a modal model or `[rail]` layers refused as `growth --train`
+/// refuses them ([`refuse_train_on`]).
+fn with_train<E>(
+    model: SiteModel,
+    path: &Path,
+    read: &mut impl FnMut(&Path) -> Result<String, E>,
+) -> Result<SiteModel, SiteError<E>> {
+    let at = |error| SiteError::File {
+        path: path.to_path_buf(),
+        error,
+    };
+    let d = match model.model {
+        SiteDynamics::Track(d) => d,
+        SiteDynamics::Modal(_) => {
+            let given = if model.physical {
+                format!("physical = {} (with [rail] layers)", model.path.display())
+            } else {
+                format!("model = {}", model.path.display())
+            };
+            return Err(SiteError::Input(refuse_train_on("train", &given)));
+        }
+        SiteDynamics::Train(_) => return Err(refused("train: the model already holds a train")),
+    };
+    let text = read(path).map_err(SiteError::Read)?;
+    let mut strict = Plausibility::strict();
+    let train = Train::from_toml_str(&text, &mut strict).map_err(at)?;
+    let train = derive_train(&d, &train).map_err(at)?;
+    Ok(SiteModel {
+        model: SiteDynamics::Train(Box::new(SiteTrain {
+            track: *d,
+            train,
+            file: display(path),
+        })),
+        ..model
+    })
 }
 
 /// A physical file parsed once ([`PhysicalSource::parse`], its values

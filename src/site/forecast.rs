@@ -171,6 +171,19 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// Samples of ln g over the bins of the lines the forecast grows, at
+    /// the relative step `step_at(omega)` of [`LineGrowth::with_step_at`]
+    /// (mean speed `v`, m/s).
+    pub(super) fn line_samples(&self, v: f64, step_at: &dyn Fn(f64) -> f64) -> f64 {
+        let l = self.spectrum.length();
+        let dk = std::f64::consts::TAU / l;
+        (1..=super::line_count(&self.spectrum, self.shortest))
+            .map(|k| super::bin_samples(k, step_at(v * dk * (k as f64 + 0.5))) as f64)
+            .sum()
+    }
+}
+
 /// The growth per real pass under the observed speeds and the optimal
 /// policy: ln g(w) = E[ln|A(i w; x)|] / F (eq 13, F the wear acceleration).
 pub(super) struct Rates<'a> {
@@ -232,7 +245,7 @@ fn outside_note(m: f64, band: f64, passes_per_day: f64) -> String {
 /// The crossing `c` as reported, with the end of the linear model `lm`:
 /// a crossing at or after the end (or none within the horizon past it) is
 /// outside the model, and its passes and days are null (docs/formats.md).
-fn crossing_report(c: Crossing, passes_per_day: f64, lm: LinearModel) -> CrossingReport {
+pub(super) fn crossing_report(c: Crossing, passes_per_day: f64, lm: LinearModel) -> CrossingReport {
     let (lm_passes, lm_band) = match lm {
         LinearModel::EndsAfter { passes, band_mm } => (Some(passes), Some(band_mm)),
         _ => (None, None),
@@ -478,12 +491,12 @@ pub(super) fn forecast(
     rates: &Rates,
     notes: &mut Vec<String>,
 ) -> Forecasted {
-    let step = rates.transfer.relative_step();
+    let step = |w: f64| rates.transfer.relative_step_at(w);
     let v = rates.mean_speed;
     let obs_rate = |w: f64| rates.observed(w);
     let opt_rate = |w: f64| rates.optimal(w);
-    let obs = LineGrowth::new(&plan.spectrum, plan.shortest, v, step, &obs_rate);
-    let opt = LineGrowth::new(&plan.spectrum, plan.shortest, v, step, &opt_rate);
+    let obs = LineGrowth::with_step_at(&plan.spectrum, plan.shortest, v, &step, &obs_rate);
+    let opt = LineGrowth::with_step_at(&plan.spectrum, plan.shortest, v, &step, &opt_rate);
     if !plan.skipped.is_empty() {
         notes.push(format!(
             "limit bands not resolved by the profile, ignored: {:?} mm",

@@ -72,16 +72,35 @@ impl LineGrowth {
         relative_step: f64,
         log_gain_per_pass: &(dyn Fn(f64) -> f64 + Sync),
     ) -> Self {
+        Self::with_step_at(
+            spectrum,
+            shortest_m,
+            mean_speed,
+            &|_| relative_step,
+            log_gain_per_pass,
+        )
+    }
+
+    /// [`LineGrowth::new`] with a relative step that depends on the
+    /// frequency: line k's bin is sampled at `relative_step_at(omega)` at
+    /// the top of its bin (a train's step resolves the wheels' phases,
+    /// finer at higher frequency), at least 3 samples a line.
+    pub fn with_step_at(
+        spectrum: &LineSpectrum,
+        shortest_m: f64,
+        mean_speed: f64,
+        relative_step_at: &(dyn Fn(f64) -> f64 + Sync),
+        log_gain_per_pass: &(dyn Fn(f64) -> f64 + Sync),
+    ) -> Self {
         use rayon::prelude::*;
         let l = spectrum.length();
-        let kmax = ((l / shortest_m).floor() as usize).min(spectrum.coefficients.len() - 1);
+        let kmax = line_count(spectrum, shortest_m);
         let rates: Vec<Vec<f64>> = (1..=kmax)
             .into_par_iter()
             .map(|k| {
-                let rel = 1.0 / k as f64; // bin width / centre wavenumber
-                let m = ((rel / relative_step).ceil() as usize).max(3);
                 let kappa = std::f64::consts::TAU * k as f64 / l;
                 let dk = std::f64::consts::TAU / l;
+                let m = bin_samples(k, relative_step_at(mean_speed * (kappa + 0.5 * dk)));
                 (0..m)
                     .map(|j| {
                         let kk = kappa + dk * ((j as f64 + 0.5) / m as f64 - 0.5);
@@ -94,6 +113,32 @@ impl LineGrowth {
             spectrum: spectrum.clone(),
             rates,
         }
+    }
+
+    /// The largest sampled ln g per pass at wavelengths in [`lo_m`,
+    /// `hi_m`] and its wavelength (m): over the samples of every line's bin
+    /// whose wavenumber lies in the band; `None` where no sample does.
+    pub fn peak_in_wavelengths(&self, lo_m: f64, hi_m: f64) -> Option<(f64, f64)> {
+        let tau = std::f64::consts::TAU;
+        let dk = tau / self.spectrum.length();
+        let (k_lo, k_hi) = (tau / hi_m, tau / lo_m);
+        let mut best: Option<(f64, f64)> = None;
+        for (i, r) in self.rates.iter().enumerate() {
+            let kappa = dk * (i + 1) as f64;
+            let m = r.len() as f64;
+            for (j, &v) in r.iter().enumerate() {
+                let kk = kappa + dk * ((j as f64 + 0.5) / m - 0.5);
+                if kk >= k_lo && kk <= k_hi && best.is_none_or(|b| v > b.0) {
+                    best = Some((v, tau / kk));
+                }
+            }
+        }
+        best
+    }
+
+    /// The lines grown, 1 ..= N.
+    pub fn lines(&self) -> usize {
+        self.rates.len()
     }
 
     /// The spectrum analysed.
@@ -158,6 +203,19 @@ impl LineGrowth {
     }
 }
 
+/// The lines 1 ..= N grown of `spectrum`: those of wavelength >=
+/// `shortest_m`.
+pub(crate) fn line_count(spectrum: &LineSpectrum, shortest_m: f64) -> usize {
+    ((spectrum.length() / shortest_m).floor() as usize).min(spectrum.coefficients.len() - 1)
+}
+
+/// Samples over line k's bin (relative width 1 / k) at relative step
+/// `step`: ceil((1 / k) / step), at least 3.
+pub(crate) fn bin_samples(k: usize, step: f64) -> usize {
+    let rel = 1.0 / k as f64; // bin width / centre wavenumber
+    ((rel / step).ceil() as usize).max(3)
+}
+
 /// When a growing quantity first reaches a limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Crossing {
@@ -204,6 +262,7 @@ pub fn first_crossing(metric: &dyn Fn(f64) -> f64, limit: f64, horizon: f64) -> 
 
 mod assess;
 mod dynamics;
+mod en13231;
 mod estimate;
 mod figure;
 mod file;
@@ -214,8 +273,12 @@ mod report;
 mod screen;
 
 pub use assess::{MAX_MEDIAN_SPEED, SiteProgress, assess, assess_with_progress};
-pub use dynamics::SiteDynamics;
-pub use estimate::{SiteWorkEstimate, estimate_work};
+pub use dynamics::{SiteDynamics, SiteTrain};
+pub use en13231::{EN13231_BANDS_MM, EN13231_LIMIT_RANGE_MM, En13231Band};
+pub use estimate::{
+    SiteWorkEstimate, TRAIN_EVALUATION_SECONDS, TrainWorkEstimate, estimate_train_work,
+    estimate_work,
+};
 pub use file::{
     DEFAULT_CONTACT_LENGTH_MM, DEFAULT_DEPTH_BAND_MM, DEFAULT_HORIZON_YEARS, SiteError, SiteFile,
     SiteKey, SiteModel,

@@ -7,13 +7,14 @@
 
 use serde::Serialize;
 
-use crate::growth::track_report::TrackModelReport;
+use crate::growth::track_report::{TrackModelReport, TrainReport};
 use crate::optimize::track::TrackPolicyReport;
 use crate::optimize::{PolicyReport, SpeedMixture};
 use crate::roughness::ThirdOctaveBand;
 
 use super::LineGrowth;
 use super::dynamics::SiteTransfer;
+use super::en13231::En13231Band;
 use super::screen::{ExcludedRow, OutlierRule};
 
 /// Where the limits of the optimal policy come from.
@@ -76,6 +77,10 @@ pub struct ObservedGrowth {
     /// ln(1 + G_r(constant)) / ln(1 + G_r(observed)) (fig 13); `None`
     /// where unbounded or undefined.
     pub grind_interval_factor: Option<f64>,
+    /// A train's G_r per wheel, expm1(ln(1 + G_r) / N) (as `growth
+    /// --train`); absent without a train.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub growth_rate_per_wheel: Option<f64>,
 }
 
 /// Growth at constant speed (every pass at the mean speed).
@@ -87,6 +92,9 @@ pub struct ConstantSpeedGrowth {
     pub dominant_frequency_hz: f64,
     /// Its wavelength, m.
     pub dominant_wavelength_m: f64,
+    /// A train's G_r per wheel; absent without a train.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub growth_rate_per_wheel: Option<f64>,
 }
 
 /// Growth under the optimal policy within the policy limits.
@@ -106,6 +114,9 @@ pub struct OptimalGrowth {
     /// ln g(observed) / ln g(optimal) at their peaks; `None` where the
     /// optimum does not grow.
     pub improvement_over_observed: Option<f64>,
+    /// A train's G_r per wheel; absent without a train.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub growth_rate_per_wheel: Option<f64>,
     /// The optimisation's full report (as `corrugation optimize` gives it,
     /// `optimize --physical` on a track).
     pub policy: SitePolicyReport,
@@ -429,7 +440,7 @@ pub struct SiteAssessment {
     pub model: String,
     /// Label of the speed log.
     pub speeds_log: String,
-    /// Wheel passes per day.
+    /// Passes per day (wheel passes; with a train, train passes).
     pub passes_per_day: f64,
     /// Growth under the observed speeds.
     pub observed: ObservedGrowth,
@@ -446,6 +457,21 @@ pub struct SiteAssessment {
     /// for a modal model.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub track: Option<TrackModelReport>,
+    /// With a train: the wheels N one pass stands for (every growth rate
+    /// is per train pass, `passes_per_day` counts train passes); absent
+    /// without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheels: Option<usize>,
+    /// With a train: its wheels as the growth JSON's `model.train` gives
+    /// them; absent without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub train: Option<TrainReport>,
+    /// With a train: the label of its file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub train_file: Option<String>,
+    /// The wavelength bands of EN 13231-3 (10-30, 30-100, 100-300,
+    /// 300-1000 mm): peak growth per pass, depths, times to their limits.
+    pub en13231_bands: Vec<En13231Band>,
     /// What the numbers rest on and leave out.
     pub notes: Vec<String>,
     #[serde(skip)]
