@@ -7,7 +7,9 @@
 use crate::error::{Error, Result};
 use crate::growth::receptance::{Band, growth_rate_on};
 use crate::growth::source::{GrowthRequest, PassModel};
-use crate::growth::track_report::{TrackModelReport, TrainReport, tabulated};
+use crate::growth::track_report::{
+    TrackModelReport, TrainReport, measured_band, support_of, tabulated, train_measured_band,
+};
 use crate::growth::train::{TrainPass, train_report};
 use crate::growth::{GrowthOptions, grind_interval_factor, growth_rate};
 use crate::optimize::track::{TrackPolicyReport, optimal_track_policy, policy_on_band};
@@ -115,6 +117,34 @@ pub(super) fn screened_speeds(inputs: &SiteInputs) -> Result<Screened> {
 /// the rail speed record, so a log beyond it is in the wrong unit.
 pub const MAX_MEDIAN_SPEED: f64 = 160.0;
 
+/// `band` checked against the band `measured` (Hz) where the site's
+/// receptances are measured (a track's, [`measured_band`], or a train's
+/// wheels', [`train_measured_band`]): every wheel frequency x f it needs,
+/// for f in `band` and the speed ratios x of `dist`, must have been
+/// measured (a measured receptance is not extrapolated); refused, naming
+/// both bands, before any work.
+fn within_measured(
+    band: Band,
+    measured: Option<(f64, f64)>,
+    dist: &SpeedDistribution,
+) -> Result<Band> {
+    let Some((lo, hi)) = measured else {
+        return Ok(band);
+    };
+    let (xlo, xhi) = support_of(std::slice::from_ref(dist));
+    let (need_lo, need_hi) = (band.fmin_hz * xlo, band.fmax_hz * xhi);
+    if need_lo < lo * (1.0 - 1e-12) || need_hi > hi * (1.0 + 1e-12) {
+        return Err(Error::refused(format!(
+            "the site needs the wheel's frequencies {need_lo:.4} to {need_hi:.4} Hz (its band \
+             {:.1} to {:.1} Hz of mean-speed frequencies, up to the profile's shortest wavelength, at \
+             the observed speed ratios {xlo:.4} to {xhi:.4}), and the measured receptance holds \
+             {lo} to {hi} Hz only (it is not extrapolated): measure a wider band",
+            band.fmin_hz, band.fmax_hz
+        )));
+    }
+    Ok(band)
+}
+
 /// The band of mean-speed frequencies searched on a track: the growth
 /// analysis's default (20-3000 Hz), its top raised to the profile's
 /// shortest grown wavelength where that is higher.
@@ -160,7 +190,7 @@ fn growth_at(
             Ok((SiteDynamics::Modal(model), peak, Band::default()))
         }
         SiteDynamics::Track(d) => {
-            let band = track_band(inputs, v);
+            let band = within_measured(track_band(inputs, v), measured_band(d), dist)?;
             let tf = d
                 .transfer
                 .clone()
@@ -182,7 +212,8 @@ fn growth_at(
             Ok((SiteDynamics::from(at), peak, band))
         }
         SiteDynamics::Train(st) => {
-            let band = track_band(inputs, v);
+            let band =
+                within_measured(track_band(inputs, v), train_measured_band(&st.train), dist)?;
             let at = train_at(st, v).map_err(|e| in_context(e, &context()))?;
             let (at, peak) = train_growth(at, dist, &band).map_err(observed)?;
             Ok((at, peak, band))

@@ -517,7 +517,8 @@ impl SiteFile {
 }
 
 /// The site's model with the train of the TOML at `path` on it (read by
-/// `read`, its values strictly within their plausible ranges, each wheel's
+/// `read` with its wheels' `wheel_receptance` CSVs, relative to its
+/// folder; its values strictly within their plausible ranges, each wheel's
 /// contact derived, [`derive_train`]): a physical file with a `[track]`
 /// only; a modal model or `[rail]` layers refused as `growth --train`
 /// refuses them ([`refuse_train_on`]).
@@ -545,6 +546,15 @@ fn with_train<E>(
     let text = read(path).map_err(SiteError::Read)?;
     let mut strict = Plausibility::strict();
     let train = Train::from_toml_str(&text, &mut strict).map_err(at)?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut texts = Vec::new();
+    for f in train.files_named() {
+        let csv = read(&dir.join(&f)).map_err(SiteError::Read)?;
+        texts.push((f, csv));
+    }
+    let train = train
+        .with_wheel_receptances(&texts, &mut strict)
+        .map_err(at)?;
     let train = derive_train(&d, &train).map_err(at)?;
     Ok(SiteModel {
         model: SiteDynamics::Train(Box::new(SiteTrain {
