@@ -24,12 +24,12 @@ use crate::speed::SpeedDistribution;
 
 use super::LineGrowth;
 use super::dynamics::{SiteDynamics, SiteTrain, SiteTransfer};
-use super::en13231::{En13231Band, Lines, Speeds, en13231_bands};
+use super::en13231::{Lines, Speeds, en13231_bands};
 use super::forecast::{Rates, forecast, report_mm};
 use super::inputs::{SiteInputs, SitePolicy, in_context};
 use super::report::{
-    ConstantSpeedGrowth, CurveState, Forecast, LimitsFrom, LinearModel, ObservedGrowth,
-    OptimalGrowth, SiteAssessment, SitePolicyReport,
+    ConstantSpeedGrowth, CurveState, En13231Band, Forecast, LimitsFrom, LinearModel,
+    ObservedGrowth, OptimalGrowth, SiteAssessment, SitePolicyReport,
 };
 use super::screen::{Screened, screen};
 

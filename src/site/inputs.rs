@@ -18,6 +18,15 @@ pub enum Limit {
     Spectrum(Vec<(ThirdOctaveBand, f64)>),
 }
 
+/// The bands of EN 13231-3, [lo, hi] mm.
+pub const EN13231_BANDS_MM: [[f64; 2]; 4] =
+    [[10.0, 30.0], [30.0, 100.0], [100.0, 300.0], [300.0, 1000.0]];
+
+/// Plausible depth limits of a band, mm: a corrugation limit is tens of
+/// micrometres to tenths of a millimetre; outside [0.001, 1] a value is a
+/// unit slip (micrometres or metres written as millimetres).
+pub const EN13231_LIMIT_RANGE_MM: (f64, f64) = (0.001, 1.0);
+
 /// Most wheel passes a day over one rail position (a wheel every 0.086 s,
 /// all day): a larger figure is a slip, not traffic.
 pub const MAX_PASSES_PER_DAY: f64 = 1e6;
@@ -184,13 +193,13 @@ impl SiteInputs {
 
 /// Checks the EN 13231-3 band limits `l` (their unit `mm` millimetres:
 /// 1 for mm, 1e-3 for m), each finite and within
-/// [`super::EN13231_LIMIT_RANGE_MM`]; a value outside names the unit slip
+/// [`EN13231_LIMIT_RANGE_MM`]; a value outside names the unit slip
 /// it looks like. `key` names the list (`en13231_limits_mm[2]`).
 pub(super) fn check_en13231_limits(l: &[f64; 4], mm: f64, key: &str) -> Result<()> {
-    let (lo, hi) = super::EN13231_LIMIT_RANGE_MM;
+    let (lo, hi) = EN13231_LIMIT_RANGE_MM;
     for (i, &v) in l.iter().enumerate() {
         let x = v / mm;
-        let band = super::EN13231_BANDS_MM[i];
+        let band = EN13231_BANDS_MM[i];
         let field = format!("{key}[{i}] ({}-{} mm band)", band[0], band[1]);
         if !(x.is_finite() && x > 0.0) {
             return Err(Error::invalid(field, v, "must be a finite depth > 0"));

@@ -274,7 +274,7 @@ mod screen;
 
 pub use assess::{MAX_MEDIAN_SPEED, SiteProgress, assess, assess_with_progress};
 pub use dynamics::{SiteDynamics, SiteTrain};
-pub use en13231::{EN13231_BANDS_MM, EN13231_LIMIT_RANGE_MM, En13231Band};
+
 pub use estimate::{
     SiteWorkEstimate, TRAIN_EVALUATION_SECONDS, TrainWorkEstimate, estimate_train_work,
     estimate_work,
@@ -285,12 +285,13 @@ pub use file::{
 };
 pub use forecast::{MAX_ROUGHNESS_RANGE_M, MIN_ROUGHNESS_RANGE_M};
 pub use inputs::{
-    Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteInputs, SiteLabels, SitePolicy,
+    EN13231_BANDS_MM, EN13231_LIMIT_RANGE_MM, Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY,
+    SiteInputs, SiteLabels, SitePolicy,
 };
 pub use markdown::markdown;
 pub use report::{
-    BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, FirstBand, Forecast,
-    GrowthCurve, LimitBand, LimitReport, LimitsFrom, ObservedGrowth, OptimalGrowth, ProfileSummary,
-    SiteAssessment, SitePolicyReport, TimeToLimit,
+    BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, En13231Band, FirstBand,
+    Forecast, GrowthCurve, LimitBand, LimitReport, LimitsFrom, ObservedGrowth, OptimalGrowth,
+    ProfileSummary, SiteAssessment, SitePolicyReport, TimeToLimit,
 };
 pub use screen::{ExcludedRow, LIMIT_TAIL, MIN_IQR_FRACTION, OUTLIER_IQR_MULTIPLE, OutlierRule};

@@ -14,7 +14,6 @@ use crate::roughness::ThirdOctaveBand;
 
 use super::LineGrowth;
 use super::dynamics::SiteTransfer;
-use super::en13231::En13231Band;
 use super::screen::{ExcludedRow, OutlierRule};
 
 /// Where the limits of the optimal policy come from.
@@ -580,4 +579,47 @@ impl LinearModel {
     pub(super) fn outside(self, n: f64) -> bool {
         self.end().is_some_and(|m| n >= m)
     }
+}
+
+/// One EN 13231-3 band of a site assessment (`en13231_bands[i]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct En13231Band {
+    /// [lo, hi], mm.
+    pub band_mm: [f64; 2],
+    /// Peak ln g per real (train) pass over the band's wavelengths under
+    /// the observed speeds, Np (the largest sampled: of the forecast's line
+    /// samples in the band where a profile resolves it, else of a scan).
+    pub observed_peak_log_gain_per_pass: f64,
+    /// Its wavelength, m.
+    pub observed_peak_wavelength_m: f64,
+    /// The same under the optimal policy.
+    pub optimal_peak_log_gain_per_pass: f64,
+    /// Its wavelength, m.
+    pub optimal_peak_wavelength_m: f64,
+    /// Points of the scan of ln g over the band (at the forecast's
+    /// relative step); `None` where the peaks are the largest of the
+    /// forecast's samples over the lines of a profile that resolves the
+    /// band (the same step).
+    pub scan_points: Option<usize>,
+    /// With a profile: whether it resolves the band (wavelengths from 4
+    /// samples to a third of its length, every line grown); `None` without
+    /// one.
+    pub resolved: Option<bool>,
+    /// Why the depths are null: no profile, or the band not resolved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+    /// Peak-to-peak depth of the profile band-limited to the band, mm, at
+    /// each forecast time (`forecast.times_days`), observed speeds.
+    pub observed_peak_to_peak_mm: Option<Vec<f64>>,
+    /// The same under the optimal policy.
+    pub optimal_peak_to_peak_mm: Option<Vec<f64>>,
+    /// The band's limit (`en13231_limits_mm`), mm; absent without limits.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limit_mm: Option<f64>,
+    /// When the observed speeds reach the limit (as `time_to_limit`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub observed_limit: Option<CrossingReport>,
+    /// When the optimal policy reaches it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimal_limit: Option<CrossingReport>,
 }
