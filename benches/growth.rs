@@ -103,12 +103,20 @@ fn one_thread() -> rayon::ThreadPool {
 /// (continuous) and < 50 ms (discrete); `table1_one_gr_one_thread` is the
 /// modal baseline of the same run.
 fn track_one_gr(text: &str) -> f64 {
+    track_one_gr_with(
+        text,
+        &SpeedDistribution::Normal {
+            std: black_box(0.05),
+        },
+    )
+}
+
+/// [`track_one_gr`] under the speed distribution `dist`.
+fn track_one_gr_with(text: &str, dist: &SpeedDistribution) -> f64 {
     use corrugation::growth::receptance::{Band, growth_rate_on};
     use corrugation::growth::track_report::tabulated;
     let d = corrugation::physical::track::derive_track(text, None, None).unwrap();
-    let dist = SpeedDistribution::Normal {
-        std: black_box(0.05),
-    };
+    let dist = dist.clone();
     let band = Band::default();
     let (tf, _) = tabulated(&d.transfer, &band, &dist).unwrap();
     growth_rate_on(&tf, tf.mean_speed(), &dist, &band, tf.grid_step())
@@ -138,6 +146,70 @@ fn track_discrete_one_gr_one_thread(bencher: divan::Bencher) {
     let text = example_with("discrete");
     let pool = one_thread();
     bencher.bench_local(|| pool.install(|| track_one_gr(black_box(&text))));
+}
+
+/// One G_r on the discrete 60E1 track at constant speed (see
+/// [`track_one_gr`]): the one-wheel baseline of
+/// [`track_discrete_train4_gr_constant_one_thread`].
+#[divan::bench(sample_count = 10)]
+fn track_discrete_one_gr_constant_one_thread(bencher: divan::Bencher) {
+    let text = example_with("discrete");
+    let pool = one_thread();
+    bencher.bench_local(|| {
+        pool.install(|| track_one_gr_with(black_box(&text), &SpeedDistribution::Constant))
+    });
+}
+
+/// One G_r per train pass of the four-axle metro car of
+/// examples/train-metro-car.toml (wheels at 0, 2.5, 12.6 and 15.1 m) on
+/// the discrete 60E1 track of the example file (midspan, contact filter
+/// on), as `growth --physical FILE --train CAR` computes its peak,
+/// everything it needs included: the track and the train derived, the
+/// rail's transfer receptances tabulated over the band's wheel
+/// frequencies (with their interpolation check), then the fine scan,
+/// refinement, quadrature and table-error term of
+/// [`corrugation::growth::train::TrainPass`], on ONE thread. The issue
+/// asks for at most 4 times the one wheel's G_r of the same run
+/// ([`track_discrete_one_gr_one_thread`] for the 5 % normal spread,
+/// [`track_discrete_one_gr_constant_one_thread`] at constant speed).
+fn track_train4_gr(text: &str, dist: &SpeedDistribution) -> f64 {
+    use corrugation::growth::receptance::Band;
+    use corrugation::growth::report::GrowthRequest;
+    use corrugation::growth::source::PassModel;
+    use corrugation::growth::train::TrainPass;
+    let d = corrugation::physical::track::derive_track(text, None, None).unwrap();
+    let mut p = corrugation::plausible::Plausibility::strict();
+    let train = corrugation::train::Train::from_toml_str(
+        include_str!("../examples/train-metro-car.toml"),
+        &mut p,
+    )
+    .unwrap();
+    let t = corrugation::physical::train::derive_train(&d, &train).unwrap();
+    let name = match dist {
+        SpeedDistribution::Constant => "constant",
+        _ => "normal",
+    };
+    let request = GrowthRequest::named(name);
+    let pass = TrainPass::new(&d, &t, &Band::default(), dist, &request).unwrap();
+    pass.peak(dist).unwrap().growth_rate
+}
+
+/// The four-axle car at a 5 % normal spread (see [`track_train4_gr`]).
+#[divan::bench(sample_count = 10)]
+fn track_discrete_train4_gr_one_thread(bencher: divan::Bencher) {
+    let text = example_with("discrete");
+    let pool = one_thread();
+    let dist = SpeedDistribution::Normal { std: 0.05 };
+    bencher.bench_local(|| pool.install(|| track_train4_gr(black_box(&text), &dist)));
+}
+
+/// The four-axle car at constant speed (see [`track_train4_gr`]).
+#[divan::bench(sample_count = 10)]
+fn track_discrete_train4_gr_constant_one_thread(bencher: divan::Bencher) {
+    let text = example_with("discrete");
+    let pool = one_thread();
+    let dist = SpeedDistribution::Constant;
+    bencher.bench_local(|| pool.install(|| track_train4_gr(black_box(&text), &dist)));
 }
 
 /// The modal baseline beside the track: one G_r (5 % normal) of the
