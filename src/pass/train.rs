@@ -87,6 +87,10 @@ pub struct TrainTransfer {
     entries: Vec<Entry>,
     /// index[j * n + l]: the entry of G_r,jl.
     index: Vec<usize>,
+    /// On discrete supports at one position: the wheels' positions
+    /// x_1 - s_j and the (response, load) wheels of each entry, evaluated
+    /// together ([`Track::receptance_pairs`]).
+    stations: Option<(Vec<f64>, Vec<(usize, usize)>)>,
     receptance_step: f64,
     table: Option<EntryTable>,
 }
@@ -123,6 +127,7 @@ impl TrainTransfer {
         require_positive("receptance step", receptance_step)?;
         check_wheels(&wheels)?;
         let (entries, index) = entries_of(&wheels, &track, position);
+        let stations = stations_of(&wheels, &track, position, &index);
         Ok(TrainTransfer {
             mean_speed,
             wheels,
@@ -130,6 +135,7 @@ impl TrainTransfer {
             position,
             entries,
             index,
+            stations,
             receptance_step,
             table: None,
         })
@@ -217,7 +223,22 @@ impl TrainTransfer {
             );
             return;
         }
-        out.extend(self.entries.iter().map(|&e| self.entry_at(e, frequency_hz)));
+        self.entries_at(frequency_hz, out);
+    }
+
+    /// Every entry at `frequency_hz`, evaluated directly (on discrete
+    /// supports at one position all together, [`Track::receptance_pairs`]).
+    fn entries_at(&self, frequency_hz: f64, out: &mut Vec<Complex64>) {
+        match &self.stations {
+            Some((points, pairs)) => {
+                self.track
+                    .receptance_pairs(points, pairs, frequency_hz, out);
+            }
+            None => {
+                out.clear();
+                out.extend(self.entries.iter().map(|&e| self.entry_at(e, frequency_hz)));
+            }
+        }
     }
 
     /// Tabulates every entry on [f_lo, f_hi] (wheel Hz) at `step` in ln f,
@@ -238,10 +259,9 @@ impl TrainTransfer {
         let this = &*self;
         let node = |j: usize| {
             let f = (ln_f0 + step * j as f64).exp();
-            this.entries
-                .iter()
-                .map(|&e| this.entry_at(e, f))
-                .collect::<Vec<_>>()
+            let mut out = Vec::with_capacity(this.entries.len());
+            this.entries_at(f, &mut out);
+            out
         };
         let values: Vec<Vec<Complex64>> = (0..n).into_par_iter().map(node).collect();
         let table = EntryTable {
@@ -257,8 +277,8 @@ impl TrainTransfer {
                 let f = (ln_f0 + step * (j as f64 + 0.5)).exp();
                 let (k, w) = cubic_weights(ln_f0, step, n, f).expect("inside the table");
                 let v = &table.values[k..k + 4];
-                let direct: Vec<Complex64> =
-                    this.entries.iter().map(|&e| this.entry_at(e, f)).collect();
+                let mut direct = Vec::with_capacity(this.entries.len());
+                this.entries_at(f, &mut direct);
                 let scale = direct.iter().map(|g| g.norm()).fold(0.0, f64::max);
                 (0..direct.len())
                     .map(|e| {
@@ -586,6 +606,31 @@ fn entries_of(
         }
     }
     (entries, index)
+}
+
+/// On discrete supports at one position ([`TrainPosition::At`]): the
+/// wheels' positions x_1 - s_j and, for each entry of `index`, the first
+/// (response j, load l) that uses it; `None` otherwise.
+fn stations_of(
+    wheels: &[TrainContact],
+    track: &Track,
+    position: TrainPosition,
+    index: &[usize],
+) -> Option<(Vec<f64>, Vec<(usize, usize)>)> {
+    let (SupportKind::Discrete, TrainPosition::At(x1)) = (track.kind, position) else {
+        return None;
+    };
+    let n = wheels.len();
+    let points = wheels.iter().map(|w| x1 - w.offset).collect();
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for j in 0..n {
+        for l in j..n {
+            if index[j * n + l] == pairs.len() {
+                pairs.push((j, l));
+            }
+        }
+    }
+    Some((points, pairs))
 }
 
 /// (1/L) int_0^L G(u + response, u + load) du: the 7-point Gauss rule on

@@ -189,6 +189,164 @@ pub(super) fn receptance(
     first_row(&cell.field(offset), &state)
 }
 
+/// Positions closer than this (relative to the sleeper spacing) stand at the
+/// same place in their bays for [`receptance_pairs`]: one shift of 1e-12 L
+/// changes a receptance by far less than its rounding in the bay solve.
+const SAME_OFFSET: f64 = 1e-12;
+
+/// Where the points of [`receptance_pairs`] stand: for each point its bay
+/// and the index of its offset in `offsets` (the distinct offsets, those
+/// within [`SAME_OFFSET`] L of an earlier one merged into it; an offset
+/// that close to L is 0 in the next bay).
+struct Stations {
+    bays: Vec<i64>,
+    at: Vec<usize>,
+    offsets: Vec<f64>,
+}
+
+impl Stations {
+    fn new(points: &[f64], spacing: f64) -> Stations {
+        let tol = SAME_OFFSET * spacing;
+        let mut st = Stations {
+            bays: Vec::with_capacity(points.len()),
+            at: Vec::with_capacity(points.len()),
+            offsets: Vec::new(),
+        };
+        for &x in points {
+            let (mut bay, mut offset) = locate(x, spacing);
+            if offset >= spacing - tol {
+                bay += 1;
+                offset = 0.0;
+            }
+            let at = match st.offsets.iter().position(|o| (o - offset).abs() <= tol) {
+                Some(i) => i,
+                None => {
+                    st.offsets.push(offset);
+                    st.offsets.len() - 1
+                }
+            };
+            st.bays.push(bay);
+            st.at.push(at);
+        }
+        st
+    }
+}
+
+/// The receptances (m/N) at points[r] for a unit force at points[l], for
+/// every (r, l) of `pairs` (indices into `points`, absolute positions along
+/// the rail, m), on the rail of [`receptance`] at `omega` (rad/s), written
+/// to `out`: the same solution (eq (T8)-(T12)) with the frequency's work
+/// shared: one bay and its Floquet waves, the field matrices once per
+/// distinct offset in the bay, one 4x4 solve per distinct load offset. Each
+/// value is [`receptance`]'s at (load offset, distance) to rounding, the
+/// offsets merged within [`SAME_OFFSET`] L.
+pub(super) fn receptance_pairs(
+    beam: &Beam,
+    seat: C,
+    spacing: f64,
+    omega: f64,
+    points: &[f64],
+    pairs: &[(usize, usize)],
+    out: &mut Vec<C>,
+) {
+    out.clear();
+    let cell = Cell::new(beam, seat, spacing, omega);
+    let st = Stations::new(points, spacing);
+    let before: Vec<M4> = st.offsets.iter().map(|&o| cell.field(o)).collect();
+    let after: Vec<M4> = st
+        .offsets
+        .iter()
+        .zip(&before)
+        .map(|(&o, b)| {
+            if 2.0 * o == spacing {
+                *b
+            } else {
+                cell.field(spacing - o)
+            }
+        })
+        .collect();
+    let Some(&(_, first_load)) = pairs.first() else {
+        return;
+    };
+    let k0 = st.at[first_load];
+    let bay = if st.offsets[k0] == 0.0 {
+        after[k0]
+    } else {
+        mul(&after[k0], &before[k0])
+    };
+    let waves = Waves::of_transfer(cell.supported(&bay));
+    let mut loads: Vec<Option<([C; 2], [C; 2])>> = vec![None; st.offsets.len()];
+    for &(r, l) in pairs {
+        let kl = st.at[l];
+        let (cd, cg) =
+            *loads[kl].get_or_insert_with(|| load_coefficients(&cell, &waves, &after[kl]));
+        let kr = st.at[r];
+        let n = st.bays[r] - st.bays[l];
+        let value = if n >= 1 {
+            let state = combine(
+                &waves.decaying,
+                &mul2_v(&pow2(&waves.step_right, n - 1), &cd),
+            );
+            first_row(&before[kr], &state)
+        } else if n <= -1 {
+            let state = combine(&waves.growing, &mul2_v(&pow2(&waves.step_left, -n), &cg));
+            first_row(&before[kr], &state)
+        } else {
+            let (load, offset) = (st.offsets[kl], st.offsets[kr]);
+            in_load_bay(&cell, &waves, &cg, &before[kl], load, offset, &before[kr])
+        };
+        out.push(value);
+    }
+}
+
+/// The coefficients (decaying, growing) of the solution of a unit load at
+/// the offset whose field to the bay's end is `after` (eq (T11): y1 =
+/// T y0 + P E(L - x0) j, y1 decaying, y0 growing).
+fn load_coefficients(cell: &Cell, waves: &Waves, after: &M4) -> ([C; 2], [C; 2]) {
+    let jump = [ZERO, ZERO, ZERO, cell.load];
+    let rhs = mul_v(&cell.supported(after), &jump);
+    let tg = [
+        mul_v(&waves.transfer, &waves.growing[0]),
+        mul_v(&waves.transfer, &waves.growing[1]),
+    ];
+    let mut m = [[ZERO; 4]; 4];
+    for i in 0..4 {
+        m[i] = [
+            waves.decaying[0][i],
+            waves.decaying[1][i],
+            -tg[0][i],
+            -tg[1][i],
+        ];
+    }
+    let c = solve4(m, rhs);
+    ([c[0], c[1]], [c[2], c[3]])
+}
+
+/// The displacement at the offset `offset` of the load's own bay (the load
+/// at `load`, `before` its field from the bay's start, `cg` its growing
+/// coefficients; `field_at` the field from the bay's start to `offset`):
+/// the growing solution before the load, past it the load's jump added.
+fn in_load_bay(
+    cell: &Cell,
+    waves: &Waves,
+    cg: &[C; 2],
+    before: &M4,
+    load: f64,
+    offset: f64,
+    field_at: &M4,
+) -> C {
+    let y0 = combine(&waves.growing, cg);
+    if offset < load {
+        return first_row(field_at, &y0);
+    }
+    let mut past = mul_v(before, &y0);
+    past[3] += cell.load;
+    if offset == load {
+        return past[0];
+    }
+    first_row(&cell.field(offset - load), &past)
+}
+
 /// The decay rate of the least-decaying Floquet wave, dB/m:
 /// -20 log10 |mu| / L (eq (T12)).
 pub(super) fn decay_db_per_m(beam: &Beam, seat: C, spacing: f64, omega: f64) -> f64 {

@@ -429,6 +429,51 @@ impl Track {
         }
     }
 
+    /// The receptances (m/N) at `points[r]` for a unit force at `points[l]`
+    /// (absolute positions along the rail, m; on discrete supports measured
+    /// from a sleeper) for every index pair (r, l) of `pairs`, at
+    /// `frequency_hz`, written to `out`: [`Track::receptance`] at
+    /// (points[l], points[r] - points[l]) for each pair, the frequency's
+    /// work shared between the pairs (on discrete supports one bay and its
+    /// Floquet waves, the field matrices once per distinct offset in the
+    /// bay, offsets within 1e-12 L taken as one, one solve per load
+    /// offset), so equal to it to rounding.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::track::Track;
+    /// let t = Track::example();
+    /// let points = [0.3, -2.2, -12.3];
+    /// let pairs = [(0, 0), (0, 1), (1, 2), (2, 0)];
+    /// let mut out = Vec::new();
+    /// t.receptance_pairs(&points, &pairs, 1133.2, &mut out);
+    /// for (&(r, l), g) in pairs.iter().zip(&out) {
+    ///     let direct = t.receptance(points[l], points[r] - points[l], 1133.2);
+    ///     assert!((g - direct).norm() < 1e-12 * direct.norm(), "{g} {direct}");
+    /// }
+    /// ```
+    pub fn receptance_pairs(
+        &self,
+        points: &[f64],
+        pairs: &[(usize, usize)],
+        frequency_hz: f64,
+        out: &mut Vec<Complex64>,
+    ) {
+        let discrete = self.kind == SupportKind::Discrete;
+        if !(discrete && frequency_hz > 0.0 && frequency_hz.is_finite()) {
+            out.clear();
+            out.extend(
+                pairs
+                    .iter()
+                    .map(|&(r, l)| self.receptance(points[l], points[r] - points[l], frequency_hz)),
+            );
+            return;
+        }
+        let omega = std::f64::consts::TAU * frequency_hz;
+        let (beam, seat) = self.dynamics(omega);
+        discrete::receptance_pairs(&beam, seat, self.sleeper_spacing, omega, points, pairs, out);
+    }
+
     /// [`Track::receptance`] at many frequencies (the fast path).
     ///
     /// # Example

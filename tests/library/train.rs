@@ -364,3 +364,46 @@ fn the_bay_average_of_a_bogie_matches_a_fine_trapezoid() {
         );
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    /// The shared evaluation of a train's rail matrix on discrete supports
+    /// ([`corrugation::track::Track::receptance_pairs`]: one bay and its
+    /// waves per frequency, the field matrices per distinct offset, one
+    /// solve per load) gives every pair's receptance as the one-pair
+    /// solution does, to 1e-10 relative (the two roundings, amplified in the
+    /// far transfer receptances): wheels anywhere (over a sleeper,
+    /// in one bay, up to 60 m apart, offsets repeating as a car's do) at
+    /// 5 Hz to 5 kHz.
+    #[test]
+    fn shared_rail_receptances_match_the_single_pair(
+        first in 0.0f64..0.6,
+        gaps in proptest::collection::vec(0.0f64..15.0, 0..5),
+        repeat in 0usize..3,
+        ln_f in (5f64).ln()..(5000f64).ln(),
+    ) {
+        let t = corrugation::track::Track::example();
+        let l = t.sleeper_spacing;
+        let mut points = vec![first, 0.0, first - 2.0 * l];
+        points.truncate(repeat + 1);
+        let mut x = first;
+        for g in gaps {
+            x -= g;
+            points.push(x);
+        }
+        let n = points.len();
+        let pairs: Vec<(usize, usize)> =
+            (0..n).flat_map(|r| (0..n).map(move |c| (r, c))).collect();
+        let f = ln_f.exp();
+        let mut out = Vec::new();
+        t.receptance_pairs(&points, &pairs, f, &mut out);
+        proptest::prop_assert_eq!(out.len(), pairs.len());
+        for (&(r, c), g) in pairs.iter().zip(&out) {
+            let direct = t.receptance(points[c], points[r] - points[c], f);
+            proptest::prop_assert!(
+                (g - direct).norm() <= 1e-10 * direct.norm(),
+                "{r} {c} at {f} Hz: {g} against {direct}"
+            );
+        }
+    }
+}
