@@ -87,6 +87,25 @@ pub trait LogGain: Sync {
         let _ = (nodes, grid, smooth_step);
         None
     }
+    /// The peak of [`LogGain::fast_scan`] alone: the index of its largest
+    /// value on `grid` (the last of equal ones) and the largest of its
+    /// bounds, as the full scan gives them (a transfer may find them
+    /// without forming every point); `None` where there is no fast scan
+    /// (the default forms the full scan), `Ok(None)` for an empty grid.
+    fn fast_scan_top(
+        &self,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Option<Result<Option<(usize, f64)>>> {
+        let fast = self.fast_scan(nodes, grid, smooth_step)?;
+        Some(fast.map(|v| {
+            let bound = v.iter().map(|x| x.1).fold(0.0, f64::max);
+            (0..v.len())
+                .max_by(|&a, &b| v[a].0.total_cmp(&v[b].0))
+                .map(|top| (top, bound))
+        }))
+    }
     /// Why ln|A| can be not a number at a frequency an average needs, for
     /// the message: the band of a measured receptance, else the values.
     fn no_value_cause(&self) -> String {
@@ -449,11 +468,7 @@ pub fn growth_rate_on<T: LogGain>(
     let grid = search_grid(lo, hi, step);
     let n = grid.len();
     let rule = SpeedRule::new(dist);
-    let (scanned, scan_bound) = scan(tf, &rule, dist, &grid, smooth_step)?;
-    let mut evaluations: usize = scanned.iter().map(|v| v.evaluations).sum();
-    let top = (0..n)
-        .max_by(|&a, &b| scanned[a].value.total_cmp(&scanned[b].value))
-        .expect("a grid");
+    let (top, scan_bound, mut evaluations) = scan(tf, &rule, dist, &grid, smooth_step)?;
     let (nu, mut at, edge) = if top == 0 || top + 1 == n {
         let at = rule.estimate(tf, dist, grid[top].exp(), false)?;
         let edge = if top == 0 { "fmin" } else { "fmax" };
@@ -501,36 +516,32 @@ pub fn growth_rate_on<T: LogGain>(
     })
 }
 
-/// The scan of the search grid: the transfer's fast scan where it has one
-/// (with the largest bound of its values against the generic scan), else
-/// the generic scan (bound 0).
+/// The scan of the search grid: the index of its largest value (the last
+/// of equal ones), the largest bound of the values against the generic
+/// scan, and the evaluations of ln|A|: the transfer's fast scan where it
+/// has one ([`LogGain::fast_scan_top`]), else the generic scan (bound 0).
 fn scan<T: LogGain>(
     tf: &T,
     rule: &SpeedRule,
     dist: &SpeedDistribution,
     grid: &[f64],
     smooth_step: f64,
-) -> Result<(Vec<LogGainEstimate>, f64)> {
+) -> Result<(usize, f64, usize)> {
     use rayon::prelude::*;
     let nodes = rule.scan_nodes();
-    if let Some(fast) = tf.fast_scan(&nodes, grid, smooth_step) {
-        let fast = fast?;
-        let bound = fast.iter().map(|v| v.1).fold(0.0, f64::max);
-        let scanned = fast
-            .into_iter()
-            .map(|(value, _)| LogGainEstimate {
-                value,
-                error: f64::NAN,
-                evaluations: 0,
-            })
-            .collect();
-        return Ok((scanned, bound));
+    if let Some(fast) = tf.fast_scan_top(&nodes, grid, smooth_step) {
+        let (top, bound) = fast?.ok_or_else(|| Error::refused("an empty search grid"))?;
+        return Ok((top, bound, 0));
     }
-    let scanned = grid
+    let scanned: Vec<LogGainEstimate> = grid
         .par_iter()
         .map(|&nu| rule.estimate(tf, dist, nu.exp(), true))
         .collect::<Result<_>>()?;
-    Ok((scanned, 0.0))
+    let evaluations = scanned.iter().map(|v| v.evaluations).sum();
+    let top = (0..grid.len())
+        .max_by(|&a, &b| scanned[a].value.total_cmp(&scanned[b].value))
+        .expect("a grid");
+    Ok((top, 0.0, evaluations))
 }
 
 /// The search grid on [lo, hi] (ln w) at most `step` apart, both ends

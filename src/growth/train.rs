@@ -36,6 +36,14 @@ impl LogGain for TrainTransfer {
     ) -> Option<Result<Vec<(f64, f64)>>> {
         Some(TrainTransfer::fast_scan(self, nodes, grid, smooth_step))
     }
+    fn fast_scan_top(
+        &self,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Option<Result<Option<(usize, f64)>>> {
+        Some(TrainTransfer::fast_scan_top(self, nodes, grid, smooth_step))
+    }
 }
 
 /// The share of the error the rail table leaves in ln|A_train|

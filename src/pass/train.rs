@@ -26,6 +26,8 @@
 
 use num_complex::Complex64;
 
+mod scan;
+
 use super::receptance::{BAY_GAUSS, WheelReceptance, bay_average, cubic_weights, ln_1p_small};
 use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result, require_positive};
@@ -90,7 +92,7 @@ pub struct TrainTransfer {
     /// On discrete supports at one position: the wheels' positions
     /// x_1 - s_j and the (response, load) wheels of each entry, evaluated
     /// together ([`Track::receptance_pairs`]).
-    stations: Option<(Vec<f64>, Vec<(usize, usize)>)>,
+    stations: Option<Stations>,
     receptance_step: f64,
     table: Option<EntryTable>,
 }
@@ -362,26 +364,6 @@ impl TrainTransfer {
         Some(m)
     }
 
-    /// phi_jl(k) = e^{i k (s_j - s_l)} K_b,j H_j H_l / k_c,j: with
-    /// p = M^{-1} b, the increment is w = sum_jl phi_jl (M^{-1})_jl.
-    fn phases(&self, k: f64) -> Vec<Complex64> {
-        let n = self.wheels.len();
-        // e^{i k s_j} H_j once per wheel: n sines and cosines, not n^2.
-        let turn: Vec<(Complex64, f64)> = self
-            .wheels
-            .iter()
-            .map(|c| (Complex64::from_polar(1.0, k * c.offset), c.filter.gain(k)))
-            .collect();
-        let mut out = Vec::with_capacity(n * n);
-        for (cj, (ej, hj)) in self.wheels.iter().zip(&turn) {
-            let scale = cj.wear_gain * hj / cj.contact_stiffness;
-            for (el, hl) in &turn {
-                out.push(ej * el.conj() * (scale * hl));
-            }
-        }
-        out
-    }
-
     /// E_x[M(x w)^{-1}] (row-major) over the weighted speed ratios `nodes`
     /// at `omega` (rad/s at mean speed), and E_x[(sum_jl c_j
     /// |(M^{-1})_jl|)^2] with c_j = |K_b,j| / k_c,j (a bound of E|w|^2: H <= 1).
@@ -407,7 +389,9 @@ impl TrainTransfer {
     }
 
     /// The fast scan of the growth search ([`crate::growth::receptance::LogGain::fast_scan`]):
-    /// E[ln|A_train|] ~ E[Re w] = Re sum_jl phi_jl(k) E[(M^{-1})_jl(x w)],
+    /// E[ln|A_train|] ~ E[Re w] = Re sum_jl phi_jl(k) E[(M^{-1})_jl(x w)]
+    /// with phi_jl(k) = e^{i k (s_j - s_l)} K_b,j H_j H_l / k_c,j (p = M^{-1} b,
+    /// w = sum_jl phi_jl (M^{-1})_jl),
     /// the phases (fixed by the wavelength) outside the speed average. The
     /// average, smooth in ln w, is taken on a coarse grid (`smooth_step`,
     /// at least the receptance's step) and
@@ -422,46 +406,16 @@ impl TrainTransfer {
         smooth_step: f64,
     ) -> Result<Vec<(f64, f64)>> {
         use rayon::prelude::*;
-        let (lo, hi) = match (grid.first(), grid.last()) {
-            (Some(&a), Some(&b)) if b >= a => (a, b),
-            _ => return Ok(Vec::new()),
+        let Some(c) = self.coarse(nodes, grid, smooth_step)? else {
+            return Ok(Vec::new());
         };
-        let step = self.receptance_step.max(smooth_step);
-        let nc = ((hi - lo) / step).ceil() as usize + 4;
-        let ln0 = lo - step;
-        let coarse: Vec<(Vec<Complex64>, f64)> = (0..nc)
-            .into_par_iter()
-            .map(|j| self.mean_inverse(nodes, (ln0 + step * j as f64).exp()))
-            .collect();
-        let eps = (1..nc - 2)
-            .step_by(8)
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|&j| {
-                let omega = (ln0 + step * (j as f64 + 0.5)).exp();
-                let (direct, _) = self.mean_inverse(nodes, omega);
-                let (interp, _) = interpolate(&coarse, ln0, step, omega);
-                relative_gap(&interp, &direct)
-            })
-            .reduce(|| 0.0, f64::max);
-        if !eps.is_finite() {
-            return Err(Error::Accuracy {
-                reason: "the train's speed average is not a finite number on the search band"
-                    .into(),
-            });
-        }
+        let n = self.wheels.len();
         Ok(grid
             .par_iter()
-            .map(|&nu| {
-                let omega = nu.exp();
-                let (e, b) = interpolate(&coarse, ln0, step, omega);
-                let phi = self.phases(omega / self.mean_speed);
-                let value: f64 = phi.iter().zip(&e).map(|(p, v)| (p * v).re).sum();
-                let scale = e.iter().map(|v| v.norm()).fold(0.0, f64::max);
-                let spread: f64 = phi.iter().map(|p| p.norm()).sum();
-                let bound = 2.0 * b + eps * scale * spread + 8.0 * f64::EPSILON * value.abs();
-                (value, bound)
-            })
+            .map_init(
+                || scan::Point::new(n),
+                |p, &nu| self.scan_point(&c, nu, p, true),
+            )
             .collect())
     }
 
@@ -608,6 +562,10 @@ fn entries_of(
     (entries, index)
 }
 
+/// The wheels' positions along the rail (m) and the (response, load)
+/// wheels of each entry of the rail's matrix.
+type Stations = (Vec<f64>, Vec<(usize, usize)>);
+
 /// On discrete supports at one position ([`TrainPosition::At`]): the
 /// wheels' positions x_1 - s_j and, for each entry of `index`, the first
 /// (response j, load l) that uses it; `None` otherwise.
@@ -616,7 +574,7 @@ fn stations_of(
     track: &Track,
     position: TrainPosition,
     index: &[usize],
-) -> Option<(Vec<f64>, Vec<(usize, usize)>)> {
+) -> Option<Stations> {
     let (SupportKind::Discrete, TrainPosition::At(x1)) = (track.kind, position) else {
         return None;
     };

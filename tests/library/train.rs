@@ -407,3 +407,60 @@ proptest::proptest! {
         }
     }
 }
+
+/// The peak of the fast scan found without forming every point
+/// ([`corrugation::pass::train::TrainTransfer::fast_scan_top`]: only the
+/// coarse intervals whose bounds can reach the best value, or the largest
+/// error bound, found so far) is the full scan's: the same grid index (the
+/// last of equal values) and bit for bit the same largest bound, for a
+/// bogie and a four-axle car on both supports under constant, normal 5 %
+/// and uniform speeds, on the search's own fine grid over 150-1600 Hz.
+#[test]
+fn the_pruned_scan_finds_the_full_scans_peak() {
+    use corrugation::growth::receptance::{LogGain, scan_nodes};
+    for support in ["discrete", "continuous"] {
+        let d = track("\"midspan\"", support);
+        for offsets in [&[0.0, 2.5][..], &[0.0, 2.5, 12.6, 15.1]] {
+            let t = derive_train(&d, &Train::at_offsets(offsets).unwrap()).unwrap();
+            for dist in [
+                SpeedDistribution::Constant,
+                SpeedDistribution::Normal { std: 0.05 },
+                SpeedDistribution::Uniform {
+                    lower: 0.93,
+                    upper: 1.07,
+                },
+            ] {
+                let band = Band {
+                    fmin_hz: 150.0,
+                    fmax_hz: 1600.0,
+                };
+                let request = GrowthRequest::named("x");
+                let pass = TrainPass::new(&d, &t, &band, &dist, &request).unwrap();
+                let tf = pass.transfer();
+                let (lo, hi) = ((TAU * 150.0).ln(), (TAU * 1600.0).ln());
+                let step = tf.grid_step(TAU * 1600.0);
+                let n = ((hi - lo) / step).ceil() as usize + 1;
+                let grid: Vec<f64> = (0..n)
+                    .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+                    .collect();
+                let nodes = scan_nodes(&dist);
+                let smooth = match dist {
+                    SpeedDistribution::Normal { std } => tf.receptance_step().max(std / 6.0),
+                    _ => tf.receptance_step(),
+                };
+                let full = tf.fast_scan(&nodes, &grid, smooth).unwrap();
+                let top = (0..n)
+                    .max_by(|&a, &b| full[a].0.total_cmp(&full[b].0))
+                    .unwrap();
+                let bound = full.iter().map(|v| v.1).fold(0.0, f64::max);
+                let pruned = LogGain::fast_scan_top(tf, &nodes, &grid, smooth)
+                    .unwrap()
+                    .unwrap()
+                    .unwrap();
+                let what = format!("{support} {offsets:?} {dist:?} ({n} points)");
+                assert_eq!(pruned.0, top, "{what}");
+                assert_eq!(pruned.1.to_bits(), bound.to_bits(), "{what}");
+            }
+        }
+    }
+}

@@ -1,0 +1,357 @@
+//! The fast scan of a train's growth search ([`TrainTransfer::fast_scan`],
+//! docs/model.md "The pass of a train", "The fast scan, pruned"): the speed
+//! average of M^{-1} on a coarse grid in ln w, interpolated by cubics to
+//! the fine grid where only the phases are formed; and its peak alone
+//! ([`TrainTransfer::fast_scan_top`]), which visits only the coarse
+//! intervals whose bound can reach the best value (or the largest error
+//! bound) found so far.
+
+use num_complex::Complex64;
+
+use super::{TrainTransfer, cubic_weights};
+use crate::contact_filter::{ContactFilter, FIRST_ZERO, hertz_line_filter};
+use crate::error::{Error, Result};
+
+/// The largest |w_i(x)| of the four cubic Lagrange weights (nodes -1, 0, 1,
+/// 2) for x in [0, 1], the interval every fine point interpolates on:
+/// x (1 - x) (2 - x) / 6 at x = 1 - 1/sqrt 3 for the outer two, 1 at the
+/// ends for the inner two; raised by 1e-9 for rounding.
+const WEIGHT_BOUND: [f64; 4] = [0.064_150_1, 1.0 + 1e-9, 1.0 + 1e-9, 0.064_150_1];
+
+/// A bound is taken this much above its value (rounding in the sums).
+const MARGIN: f64 = 1.0 + 1e-9;
+
+/// The coarse averages of the scan: E_x[M^{-1}] (row-major) and the E|w|^2
+/// bound at nodes `ln0 + j step` (ln w), and the interpolation's measured
+/// relative error `eps`.
+pub(super) struct Coarse {
+    pub(super) ln0: f64,
+    pub(super) step: f64,
+    pub(super) nodes: Vec<(Vec<Complex64>, f64)>,
+    pub(super) eps: f64,
+}
+
+/// What one fine point needs, allocated once per thread.
+pub(super) struct Point {
+    e: Vec<Complex64>,
+    phi: Vec<Complex64>,
+    turn: Vec<(Complex64, f64)>,
+}
+
+impl Point {
+    pub(super) fn new(n: usize) -> Point {
+        Point {
+            e: vec![Complex64::new(0.0, 0.0); n * n],
+            phi: vec![Complex64::new(0.0, 0.0); n * n],
+            turn: vec![(Complex64::new(1.0, 0.0), 1.0); n],
+        }
+    }
+}
+
+impl TrainTransfer {
+    /// The scanned value Re sum_jl phi_jl(k) E[(M^{-1})_jl] at `nu` (ln w)
+    /// and, with `bound`, its bound against the scan of ln|A| (module
+    /// documentation of [`TrainTransfer::fast_scan`]; 0 without).
+    pub(super) fn scan_point(&self, c: &Coarse, nu: f64, p: &mut Point, bound: bool) -> (f64, f64) {
+        let omega = nu.exp();
+        let b = interpolate_into(&c.nodes, c.ln0, c.step, omega, &mut p.e);
+        self.phases_into(omega / self.mean_speed, &mut p.turn, &mut p.phi);
+        let value: f64 = p.phi.iter().zip(&p.e).map(|(f, v)| (f * v).re).sum();
+        if !bound {
+            return (value, 0.0);
+        }
+        let scale = p.e.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let spread: f64 = p.phi.iter().map(|f| f.norm()).sum();
+        let bound = 2.0 * b + c.eps * scale * spread + 8.0 * f64::EPSILON * value.abs();
+        (value, bound)
+    }
+
+    /// phi_jl(k) = e^{i k (s_j - s_l)} K_b,j H_j H_l / k_c,j (row-major)
+    /// into `out`, with e^{i k s_j} and H_j per wheel in `turn`: n sines and
+    /// cosines, not n^2 (none at s_j = 0: exactly 1 + 0i), the filter once
+    /// where a wheel's equals the previous one's.
+    fn phases_into(&self, k: f64, turn: &mut [(Complex64, f64)], out: &mut [Complex64]) {
+        let mut last: Option<(&ContactFilter, f64)> = None;
+        for (t, c) in turn.iter_mut().zip(&self.wheels) {
+            let e = if c.offset == 0.0 {
+                Complex64::new(1.0, 0.0)
+            } else {
+                Complex64::from_polar(1.0, k * c.offset)
+            };
+            let h = match last {
+                Some((f, h)) if *f == c.filter => h,
+                _ => c.filter.gain(k),
+            };
+            last = Some((&c.filter, h));
+            *t = (e, h);
+        }
+        let mut o = out.iter_mut();
+        for (cj, (ej, hj)) in self.wheels.iter().zip(turn.iter()) {
+            let scale = cj.wear_gain * hj / cj.contact_stiffness;
+            for (el, hl) in turn.iter() {
+                *o.next().expect("n x n") = ej * el.conj() * (scale * hl);
+            }
+        }
+    }
+}
+
+/// The coarse averages at `omega` by the cubic through the four nearest
+/// nodes into `e`, returning the largest of the four nodes' bounds: the
+/// arithmetic of [`super::interpolate`], without its allocation.
+fn interpolate_into(
+    coarse: &[(Vec<Complex64>, f64)],
+    ln0: f64,
+    step: f64,
+    omega: f64,
+    e: &mut [Complex64],
+) -> f64 {
+    let (k, w) = cubic_weights(ln0, step, coarse.len(), omega).unwrap_or_else(|| {
+        let last = coarse.len().saturating_sub(4);
+        (
+            if omega.ln() < ln0 { 0 } else { last },
+            [0.0, 1.0, 0.0, 0.0],
+        )
+    });
+    let v = &coarse[k..k + 4];
+    for (i, out) in e.iter_mut().enumerate() {
+        *out = v[0].0[i] * w[0] + v[1].0[i] * w[1] + v[2].0[i] * w[2] + v[3].0[i] * w[3];
+    }
+    v.iter().map(|x| x.1).fold(0.0, f64::max)
+}
+
+/// The largest |H(k)| of `filter` for k in [k_lo, k_hi] (rad/m, >= 0):
+/// 1 without a filter; the Hertz line filter 3 j1(u) / u decreases from 1
+/// at u = 0 while j2(u) > 0 (to u = 5.76, past its first zero FIRST_ZERO),
+/// and beyond FIRST_ZERO |H| <= 3 sqrt(1 + u^2) / u^3 (|sin u - u cos u| <=
+/// sqrt(1 + u^2)), which decreases with u.
+pub(super) fn filter_bound(filter: &ContactFilter, k_lo: f64, k_hi: f64) -> f64 {
+    match filter {
+        ContactFilter::None => 1.0,
+        ContactFilter::Hertz { semi_axis } => {
+            let (lo, hi) = ((k_lo * semi_axis).abs(), (k_hi * semi_axis).abs());
+            let (lo, hi) = (lo.min(hi), lo.max(hi));
+            let tail = |u: f64| 3.0 * (1.0 + u * u).sqrt() / (u * u * u);
+            let head = if lo < FIRST_ZERO {
+                hertz_line_filter(lo)
+            } else {
+                0.0
+            };
+            let rest = if hi > FIRST_ZERO {
+                tail(lo.max(FIRST_ZERO))
+            } else {
+                0.0
+            };
+            head.max(rest).min(1.0) * MARGIN
+        }
+    }
+}
+
+/// The fine points of one coarse interval (indices `start..end` of the
+/// grid) and upper bounds of their scanned values and error bounds.
+struct Group {
+    start: usize,
+    end: usize,
+    value: f64,
+    bound: f64,
+}
+
+/// |E_jl| at each coarse node, then for each stencil s (nodes s..s+3) the
+/// bound sum_i WEIGHT_BOUND_i |E_jl,s+i| of the interpolated |E_jl|.
+fn stencil_bounds(c: &Coarse) -> Vec<Vec<f64>> {
+    let abs: Vec<Vec<f64>> = c
+        .nodes
+        .iter()
+        .map(|(e, _)| e.iter().map(|v| v.norm()).collect())
+        .collect();
+    (0..c.nodes.len().saturating_sub(3))
+        .map(|s| {
+            (0..abs[s].len())
+                .map(|i| (0..4).map(|q| WEIGHT_BOUND[q] * abs[s + q][i]).sum::<f64>() * MARGIN)
+                .collect()
+        })
+        .collect()
+}
+
+impl TrainTransfer {
+    /// The fine grid split by coarse interval, each with upper bounds of
+    /// its points' values and error bounds: the interpolated |E_jl| at most
+    /// the stencil bound (of its own stencil and both neighbours', against
+    /// rounding in the interval a point falls in), |phi_jl| at most
+    /// |K_b,j| / k_c,j times the filters' largest gains over the interval.
+    fn groups(&self, c: &Coarse, grid: &[f64]) -> Vec<Group> {
+        let n = self.wheels.len();
+        let stencils = stencil_bounds(c);
+        let last = stencils.len().saturating_sub(1);
+        let of = |nu: f64| ((((nu - c.ln0) / c.step).floor().max(1.0) as usize) - 1).min(last);
+        let mut groups = Vec::new();
+        let mut start = 0;
+        while start < grid.len() {
+            let s = of(grid[start]);
+            let mut end = start + 1;
+            while end < grid.len() && of(grid[end]) == s {
+                end += 1;
+            }
+            let (k_lo, k_hi) = (
+                grid[start].exp() / self.mean_speed,
+                grid[end - 1].exp() / self.mean_speed,
+            );
+            let h: Vec<f64> = self
+                .wheels
+                .iter()
+                .map(|w| filter_bound(&w.filter, k_lo, k_hi))
+                .collect();
+            let near = s.saturating_sub(1)..(s + 2).min(last + 1);
+            let (mut value, mut spread, mut scale) = (0.0, 0.0, 0.0f64);
+            for j in 0..n {
+                let cj = (self.wheels[j].wear_gain / self.wheels[j].contact_stiffness).abs();
+                for l in 0..n {
+                    let e = near
+                        .clone()
+                        .map(|q| stencils[q][j * n + l])
+                        .fold(0.0, f64::max);
+                    let phi = cj * h[j] * h[l] * MARGIN;
+                    value += phi * e;
+                    spread += phi;
+                    scale = scale.max(e);
+                }
+            }
+            let b = (near.start..(near.end + 3).min(c.nodes.len()))
+                .map(|q| c.nodes[q].1)
+                .fold(0.0, f64::max);
+            // A NaN bound is never pruned.
+            let value = nan_up(value * MARGIN);
+            let bound =
+                nan_up((2.0 * b + c.eps * scale * spread + 8.0 * f64::EPSILON * value) * MARGIN);
+            groups.push(Group {
+                start,
+                end,
+                value,
+                bound,
+            });
+            start = end;
+        }
+        groups
+    }
+
+    /// The index of the largest scanned value on `grid` (the last of
+    /// equal ones, as `max_by` ranks them) and the largest error bound of
+    /// the scan, exactly as [`TrainTransfer::fast_scan`] gives them, from
+    /// the coarse intervals that can hold them: the intervals in order of
+    /// their value bound until it falls below the best value found, then
+    /// those whose error-bound bound exceeds the largest bound found.
+    /// `None` for an empty grid.
+    pub fn fast_scan_top(
+        &self,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Result<Option<(usize, f64)>> {
+        use rayon::prelude::*;
+        let Some(c) = self.coarse(nodes, grid, smooth_step)? else {
+            return Ok(None);
+        };
+        const BATCH: usize = 8;
+        let mut groups = self.groups(&c, grid);
+        groups.sort_by(|a, b| b.value.total_cmp(&a.value));
+        let n = self.wheels.len();
+        let eval = |g: &Group, bound: bool| {
+            let mut p = Point::new(n);
+            let mut best: Option<(usize, f64)> = None;
+            let mut largest = 0.0f64;
+            for (i, &nu) in grid.iter().enumerate().take(g.end).skip(g.start) {
+                let (v, b) = self.scan_point(&c, nu, &mut p, bound);
+                if best.is_none_or(|(_, bv)| v.total_cmp(&bv).is_ge()) {
+                    best = Some((i, v));
+                }
+                largest = largest.max(b);
+            }
+            (best, largest)
+        };
+        // The values, in order of their groups' bounds, until the bound
+        // falls below the best value found.
+        let mut best: Option<(usize, f64)> = None;
+        let mut next = 0;
+        while next < groups.len() {
+            if best.is_some_and(|(_, v)| groups[next].value < v) {
+                break;
+            }
+            let to = (next + BATCH).min(groups.len());
+            let found: Vec<_> = groups[next..to]
+                .par_iter()
+                .map(|g| eval(g, false).0)
+                .collect();
+            for (i, v) in found.into_iter().flatten() {
+                if best.is_none_or(|(bi, bv)| v.total_cmp(&bv).then(i.cmp(&bi)).is_gt()) {
+                    best = Some((i, v));
+                }
+            }
+            next = to;
+        }
+        // The error bounds, in order of their groups' bounds, until the
+        // bound falls to the largest found.
+        groups.sort_by(|a, b| b.bound.total_cmp(&a.bound));
+        let mut bound = 0.0f64;
+        for chunk in groups.chunks(BATCH) {
+            if chunk[0].bound <= bound {
+                break;
+            }
+            let found: Vec<f64> = chunk.par_iter().map(|g| eval(g, true).1).collect();
+            bound = found.into_iter().fold(bound, f64::max);
+        }
+        Ok(best.map(|(i, _)| (i, bound)))
+    }
+
+    /// The coarse averages of the scan over `grid` (module documentation
+    /// of [`TrainTransfer::fast_scan`]); `None` for an empty grid.
+    pub(super) fn coarse(
+        &self,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Result<Option<Coarse>> {
+        use rayon::prelude::*;
+        let (lo, hi) = match (grid.first(), grid.last()) {
+            (Some(&a), Some(&b)) if b >= a => (a, b),
+            _ => return Ok(None),
+        };
+        let step = self.receptance_step.max(smooth_step);
+        let nc = ((hi - lo) / step).ceil() as usize + 4;
+        let ln0 = lo - step;
+        let coarse: Vec<(Vec<Complex64>, f64)> = (0..nc)
+            .into_par_iter()
+            .map(|j| self.mean_inverse(nodes, (ln0 + step * j as f64).exp()))
+            .collect();
+        let eps = (1..nc - 2)
+            .step_by(8)
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|&j| {
+                let omega = (ln0 + step * (j as f64 + 0.5)).exp();
+                let (direct, _) = self.mean_inverse(nodes, omega);
+                let (interp, _) = super::interpolate(&coarse, ln0, step, omega);
+                super::relative_gap(&interp, &direct)
+            })
+            .reduce(|| 0.0, f64::max);
+        if !eps.is_finite() {
+            return Err(not_finite());
+        }
+        Ok(Some(Coarse {
+            ln0,
+            step,
+            nodes: coarse,
+            eps,
+        }))
+    }
+}
+
+/// x, or +inf for a NaN.
+fn nan_up(x: f64) -> f64 {
+    if x.is_nan() { f64::INFINITY } else { x }
+}
+
+/// The refusal of a scan whose speed average is not finite.
+fn not_finite() -> Error {
+    Error::Accuracy {
+        reason: "the train's speed average is not a finite number on the search band".into(),
+    }
+}
