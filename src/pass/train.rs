@@ -344,14 +344,29 @@ impl TrainTransfer {
         rail: &mut Vec<Complex64>,
         direct: bool,
     ) -> Option<Vec<Complex64>> {
+        let mut m = Vec::with_capacity(self.index.len());
+        self.matrix_into(wheel_omega, rail, &mut m, direct)
+            .then_some(m)
+    }
+
+    /// [`TrainTransfer::matrix`] into `m`; false (and `m` untouched) at
+    /// 0 rad/s.
+    fn matrix_into(
+        &self,
+        wheel_omega: f64,
+        rail: &mut Vec<Complex64>,
+        m: &mut Vec<Complex64>,
+        direct: bool,
+    ) -> bool {
         let w = wheel_omega.abs();
         if w == 0.0 {
-            return None;
+            return false;
         }
         let f = w / std::f64::consts::TAU;
         self.rail_at(f, rail, direct);
         let n = self.wheels.len();
-        let mut m: Vec<Complex64> = self.index.iter().map(|&e| rail[e]).collect();
+        m.clear();
+        m.extend(self.index.iter().map(|&e| rail[e]));
         for (j, c) in self.wheels.iter().enumerate() {
             let g_w = match &c.wheel {
                 WheelReceptance::Rigid { mass } => Complex64::new(-1.0 / (mass * w * w), 0.0),
@@ -361,27 +376,35 @@ impl TrainTransfer {
             };
             m[j * n + j] += g_w + 1.0 / c.contact_stiffness;
         }
-        Some(m)
+        true
     }
 
     /// E_x[M(x w)^{-1}] (row-major) over the weighted speed ratios `nodes`
     /// at `omega` (rad/s at mean speed), and E_x[(sum_jl c_j
     /// |(M^{-1})_jl|)^2] with c_j = |K_b,j| / k_c,j (a bound of E|w|^2: H <= 1).
+    /// (|v| as sqrt(|v|^2): no hypot), the matrices formed and inverted
+    /// in buffers shared by the nodes.
     fn mean_inverse(&self, nodes: &[(f64, f64)], omega: f64) -> (Vec<Complex64>, f64) {
         let n = self.wheels.len();
+        let gain: Vec<f64> = self
+            .wheels
+            .iter()
+            .map(|c| c.wear_gain.abs() / c.contact_stiffness)
+            .collect();
         let mut rail = Vec::with_capacity(self.entries.len());
+        let mut m = Vec::with_capacity(n * n);
+        let mut inv = vec![Complex64::new(0.0, 0.0); n * n];
         let mut mean = vec![Complex64::new(0.0, 0.0); n * n];
         let mut bound = 0.0;
         for &(x, weight) in nodes {
-            let Some(m) = self.matrix(x * omega, &mut rail, false) else {
+            if !self.matrix_into(x * omega, &mut rail, &mut m, false) {
                 continue;
-            };
-            let inv = invert(m, n);
+            }
+            invert_into(&mut m, &mut inv, n);
             let mut s = 0.0;
             for (e, v) in inv.iter().enumerate() {
                 mean[e] += v * weight;
-                let c = &self.wheels[e / n];
-                s += c.wear_gain.abs() / c.contact_stiffness * v.norm();
+                s += gain[e / n] * v.norm_sqr().sqrt();
             }
             bound += weight * s * s;
         }
@@ -694,16 +717,16 @@ fn relative_gap(a: &[Complex64], b: &[Complex64]) -> f64 {
         / scale
 }
 
-/// M^{-1} (row-major, n x n) by Gauss-Jordan elimination with partial
-/// pivoting on [M | I].
-fn invert(mut m: Vec<Complex64>, n: usize) -> Vec<Complex64> {
+/// M^{-1} (row-major, n x n) into `inv` by Gauss-Jordan elimination with
+/// partial pivoting on [M | I] (`m` destroyed).
+fn invert_into(m: &mut [Complex64], inv: &mut [Complex64], n: usize) {
     let zero = Complex64::new(0.0, 0.0);
-    let mut inv = vec![zero; n * n];
+    inv.fill(zero);
     for j in 0..n {
         inv[j * n + j] = Complex64::new(1.0, 0.0);
     }
     for col in 0..n {
-        let pivot = pivot_row(&m, n, col);
+        let pivot = pivot_row(m, n, col);
         if pivot != col {
             for k in 0..n {
                 m.swap(col * n + k, pivot * n + k);
@@ -727,5 +750,4 @@ fn invert(mut m: Vec<Complex64>, n: usize) -> Vec<Complex64> {
             }
         }
     }
-    inv
 }

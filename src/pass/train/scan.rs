@@ -60,8 +60,15 @@ impl TrainTransfer {
         if !bound {
             return (value, 0.0);
         }
-        let scale = p.e.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        let spread: f64 = p.phi.iter().map(|f| f.norm()).sum();
+        // max |e_jl| and sum_jl |phi_jl| = sum_j |K_b,j H_j / k_c,j| sum_l
+        // |H_l| (|e^{i k s}| = 1), without a hypot per entry.
+        let scale = p.e.iter().map(|v| v.norm_sqr()).fold(0.0, f64::max).sqrt();
+        let (mut gains, mut filters) = (0.0, 0.0);
+        for (c, (_, h)) in self.wheels.iter().zip(&p.turn) {
+            gains += (c.wear_gain * h / c.contact_stiffness).abs();
+            filters += h.abs();
+        }
+        let spread = gains * filters;
         let bound = 2.0 * b + c.eps * scale * spread + 8.0 * f64::EPSILON * value.abs();
         (value, bound)
     }
