@@ -162,19 +162,54 @@ struct Group {
     bound: f64,
 }
 
-/// |E_jl| at each coarse node, then for each stencil s (nodes s..s+3) the
-/// bound sum_i WEIGHT_BOUND_i |E_jl,s+i| of the interpolated |E_jl|.
-fn stencil_bounds(c: &Coarse) -> Vec<Vec<f64>> {
-    let abs: Vec<Vec<f64>> = c
-        .nodes
-        .iter()
-        .map(|(e, _)| e.iter().map(|v| v.norm()).collect())
-        .collect();
-    (0..c.nodes.len().saturating_sub(3))
+/// Bounds of the interpolated e_jl over the fine points of one stencil s
+/// (nodes s..s+3; entries row-major): of |e_jl|, |Re e_jl|, |Im e_jl|, of
+/// Re e_jl from above, and of |e_jl - e_lj| (M^{-1} is symmetric up to
+/// rounding). The inner weights lie in [0, 1], the outer in [-0.0642, 0],
+/// so w_q Re E_q <= WEIGHT_BOUND_q max(0, +-Re E_q); each bound is raised
+/// by 1e-9 of the |e_jl| bound for the rounding of the interpolation.
+struct Stencil {
+    abs: Vec<f64>,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    re_up: Vec<f64>,
+    asym: Vec<f64>,
+}
+
+fn stencil_bounds(c: &Coarse, n: usize) -> Vec<Stencil> {
+    let nodes = &c.nodes;
+    (0..nodes.len().saturating_sub(3))
         .map(|s| {
-            (0..abs[s].len())
-                .map(|i| (0..4).map(|q| WEIGHT_BOUND[q] * abs[s + q][i]).sum::<f64>() * MARGIN)
-                .collect()
+            let e = |q: usize, i: usize| nodes[s + q].0[i];
+            let sum =
+                |f: &dyn Fn(usize) -> f64| (0..4).map(|q| WEIGHT_BOUND[q] * f(q)).sum::<f64>();
+            let mut st = Stencil {
+                abs: Vec::with_capacity(n * n),
+                re: Vec::with_capacity(n * n),
+                im: Vec::with_capacity(n * n),
+                re_up: Vec::with_capacity(n * n),
+                asym: Vec::with_capacity(n * n),
+            };
+            for i in 0..n * n {
+                let (j, l) = (i / n, i % n);
+                let abs = sum(&|q| e(q, i).norm()) * MARGIN;
+                let slack = 1e-9 * abs;
+                st.abs.push(abs);
+                st.re.push(sum(&|q| e(q, i).re.abs()) * MARGIN + slack);
+                st.im.push(sum(&|q| e(q, i).im.abs()) * MARGIN + slack);
+                let up = |q: usize| {
+                    let r = e(q, i).re;
+                    if q == 1 || q == 2 {
+                        r.max(0.0)
+                    } else {
+                        (-r).max(0.0)
+                    }
+                };
+                st.re_up.push(sum(&up) * MARGIN + slack);
+                st.asym
+                    .push(sum(&|q| (e(q, i) - e(q, l * n + j)).norm()) * MARGIN + slack);
+            }
+            st
         })
         .collect()
 }
@@ -187,7 +222,7 @@ impl TrainTransfer {
     /// |K_b,j| / k_c,j times the filters' largest gains over the interval.
     fn groups(&self, c: &Coarse, grid: &[f64]) -> Vec<Group> {
         let n = self.wheels.len();
-        let stencils = stencil_bounds(c);
+        let stencils = stencil_bounds(c, n);
         let last = stencils.len().saturating_sub(1);
         let of = |nu: f64| ((((nu - c.ln0) / c.step).floor().max(1.0) as usize) - 1).min(last);
         let mut groups = Vec::new();
@@ -208,27 +243,14 @@ impl TrainTransfer {
                 .map(|w| filter_bound(&w.filter, k_lo, k_hi))
                 .collect();
             let near = s.saturating_sub(1)..(s + 2).min(last + 1);
-            let (mut value, mut spread, mut scale) = (0.0, 0.0, 0.0f64);
-            for j in 0..n {
-                let cj = (self.wheels[j].wear_gain / self.wheels[j].contact_stiffness).abs();
-                for l in 0..n {
-                    let e = near
-                        .clone()
-                        .map(|q| stencils[q][j * n + l])
-                        .fold(0.0, f64::max);
-                    let phi = cj * h[j] * h[l] * MARGIN;
-                    value += phi * e;
-                    spread += phi;
-                    scale = scale.max(e);
-                }
-            }
+            let (triangle, value, spread, scale) = self.group_value(&stencils, near.clone(), &h);
             let b = (near.start..(near.end + 3).min(c.nodes.len()))
                 .map(|q| c.nodes[q].1)
                 .fold(0.0, f64::max);
             // A NaN bound is never pruned.
-            let value = nan_up(value * MARGIN);
+            let value = nan_up(value);
             let bound =
-                nan_up((2.0 * b + c.eps * scale * spread + 8.0 * f64::EPSILON * value) * MARGIN);
+                nan_up((2.0 * b + c.eps * scale * spread + 8.0 * f64::EPSILON * triangle) * MARGIN);
             groups.push(Group {
                 start,
                 end,
@@ -238,6 +260,61 @@ impl TrainTransfer {
             start = end;
         }
         groups
+    }
+
+    /// Bounds over one group (its stencils `near`, the filters' largest
+    /// gains `h`): (sum_jl |phi_jl| |e_jl|, the value's upper bound,
+    /// sum_jl |phi_jl|, max |e_jl|). The value Re sum_jl phi_jl e_jl, with
+    /// phi_jj = a_jj real and, for j < l, phi_jl = a_jl e^{i t},
+    /// phi_lj = a_lj e^{-i t} (a_jl = K_b,j H_j H_l / k_c,j, t = k (s_j -
+    /// s_l)): the diagonal a_jj Re e_jj, the pair
+    /// (a_jl + a_lj) cos t Re e_jl - (a_jl - a_lj) sin t Im e_jl
+    /// + a_lj e^{-i t} (e_lj - e_jl). The value's bound is raised by 1e-12
+    /// of the triangle bound for the rounding of the phases.
+    fn group_value(
+        &self,
+        stencils: &[Stencil],
+        near: std::ops::Range<usize>,
+        h: &[f64],
+    ) -> (f64, f64, f64, f64) {
+        let n = self.wheels.len();
+        let most =
+            |f: &dyn Fn(&Stencil) -> f64| near.clone().map(|q| f(&stencils[q])).fold(0.0, f64::max);
+        let gain: Vec<f64> = self
+            .wheels
+            .iter()
+            .map(|w| w.wear_gain / w.contact_stiffness)
+            .collect();
+        let (mut triangle, mut value, mut spread, mut scale) = (0.0, 0.0, 0.0, 0.0f64);
+        for j in 0..n {
+            for l in 0..n {
+                let i = j * n + l;
+                let phi = gain[j].abs() * h[j] * h[l] * MARGIN;
+                let e = most(&|s| s.abs[i]);
+                triangle += phi * e;
+                spread += phi;
+                scale = scale.max(e);
+                let hh = h[j] * h[l] * MARGIN;
+                if j == l {
+                    value += if gain[j] >= 0.0 {
+                        phi * most(&|s| s.re_up[i])
+                    } else {
+                        phi * most(&|s| s.re[i])
+                    };
+                } else if j < l {
+                    value += (gain[j] + gain[l]).abs() * hh * most(&|s| s.re[i])
+                        + (gain[j] - gain[l]).abs() * hh * most(&|s| s.im[i])
+                        + gain[l].abs() * hh * most(&|s| s.asym[i]);
+                }
+            }
+        }
+        let value = (value + 1e-12 * triangle) * MARGIN;
+        (
+            triangle * MARGIN,
+            value.min(triangle * MARGIN),
+            spread,
+            scale,
+        )
     }
 
     /// The index of the largest scanned value on `grid` (the last of
