@@ -720,6 +720,22 @@ fn relative_gap(a: &[Complex64], b: &[Complex64]) -> f64 {
 /// M^{-1} (row-major, n x n) into `inv` by Gauss-Jordan elimination with
 /// partial pivoting on [M | I] (`m` destroyed).
 fn invert_into(m: &mut [Complex64], inv: &mut [Complex64], n: usize) {
+    // The common sizes with n a constant of the inlined body (unrolled).
+    match n {
+        1 => gauss_jordan(m, inv, 1),
+        2 => gauss_jordan(m, inv, 2),
+        3 => gauss_jordan(m, inv, 3),
+        4 => gauss_jordan(m, inv, 4),
+        _ => gauss_jordan(m, inv, n),
+    }
+}
+
+/// The elimination of [`invert_into`]. Column `col` of `m` is read only
+/// up to its own step (the pivot and the factors), so the row operations
+/// on `m` start right of it: the same inverse, bit for bit, as operating
+/// on whole rows.
+#[inline(always)]
+fn gauss_jordan(m: &mut [Complex64], inv: &mut [Complex64], n: usize) {
     let zero = Complex64::new(0.0, 0.0);
     inv.fill(zero);
     for j in 0..n {
@@ -734,8 +750,10 @@ fn invert_into(m: &mut [Complex64], inv: &mut [Complex64], n: usize) {
             }
         }
         let d = 1.0 / m[col * n + col];
-        for k in 0..n {
+        for k in col + 1..n {
             m[col * n + k] *= d;
+        }
+        for k in 0..n {
             inv[col * n + k] *= d;
         }
         for r in 0..n {
@@ -743,9 +761,12 @@ fn invert_into(m: &mut [Complex64], inv: &mut [Complex64], n: usize) {
             if r == col || factor == zero {
                 continue;
             }
-            for k in 0..n {
-                let (a, b) = (m[col * n + k], inv[col * n + k]);
+            for k in col + 1..n {
+                let a = m[col * n + k];
                 m[r * n + k] -= factor * a;
+            }
+            for k in 0..n {
+                let b = inv[col * n + k];
                 inv[r * n + k] -= factor * b;
             }
         }
