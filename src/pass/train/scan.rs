@@ -1,5 +1,5 @@
 //! The fast scan of a train's growth search ([`TrainTransfer::fast_scan`],
-//! docs/model.md "The pass of a train", "The fast scan, pruned"): the speed
+//! docs/model.md "The fast scan, pruned, and the shared rail matrix"): the speed
 //! average of M^{-1} on a coarse grid in ln w, interpolated by cubics to
 //! the fine grid where only the phases are formed; and its peak alone
 //! ([`TrainTransfer::fast_scan_top`]), which visits only the coarse
