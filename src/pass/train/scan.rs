@@ -217,8 +217,8 @@ fn stencil_bounds(c: &Coarse, n: usize) -> Vec<Stencil> {
 impl TrainTransfer {
     /// The fine grid split by coarse interval, each with upper bounds of
     /// its points' values and error bounds: the interpolated |E_jl| at most
-    /// the stencil bound (of its own stencil and both neighbours', against
-    /// rounding in the interval a point falls in), |phi_jl| at most
+    /// the stencil bound (of its own stencil, and a neighbour's where an end
+    /// point may round into it), |phi_jl| at most
     /// |K_b,j| / k_c,j times the filters' largest gains over the interval.
     fn groups(&self, c: &Coarse, grid: &[f64]) -> Vec<Group> {
         let n = self.wheels.len();
@@ -242,7 +242,16 @@ impl TrainTransfer {
                 .iter()
                 .map(|w| filter_bound(&w.filter, k_lo, k_hi))
                 .collect();
-            let near = s.saturating_sub(1)..(s + 2).min(last + 1);
+            // A point within 1e-9 of an interval's end (in units of the
+            // step) may round into the neighbouring stencil (ln e^nu is nu
+            // to a few ulps, 1e-11 of the step): its neighbour's bound too.
+            let frac = |nu: f64| {
+                let t = (nu - c.ln0) / c.step;
+                t - t.floor()
+            };
+            let below = usize::from(frac(grid[start]) < 1e-9);
+            let above = usize::from(frac(grid[end - 1]) > 1.0 - 1e-9);
+            let near = s.saturating_sub(below)..(s + 1 + above).min(last + 1);
             let (triangle, value, spread, scale) = self.group_value(&stencils, near.clone(), &h);
             let b = (near.start..(near.end + 3).min(c.nodes.len()))
                 .map(|q| c.nodes[q].1)
