@@ -93,6 +93,8 @@ pub struct TrainTransfer {
     /// x_1 - s_j and the (response, load) wheels of each entry, evaluated
     /// together ([`Track::receptance_pairs`]).
     stations: Option<Stations>,
+    /// Whether wheel j has wheel j - 1's receptance and k_c.
+    repeats: Vec<bool>,
     receptance_step: f64,
     table: Option<EntryTable>,
 }
@@ -130,6 +132,13 @@ impl TrainTransfer {
         check_wheels(&wheels)?;
         let (entries, index) = entries_of(&wheels, &track, position);
         let stations = stations_of(&wheels, &track, position, &index);
+        let repeats = (0..wheels.len())
+            .map(|j| {
+                j > 0
+                    && wheels[j].wheel == wheels[j - 1].wheel
+                    && wheels[j].contact_stiffness == wheels[j - 1].contact_stiffness
+            })
+            .collect();
         Ok(TrainTransfer {
             mean_speed,
             wheels,
@@ -138,6 +147,7 @@ impl TrainTransfer {
             entries,
             index,
             stations,
+            repeats,
             receptance_step,
             table: None,
         })
@@ -367,14 +377,26 @@ impl TrainTransfer {
         let n = self.wheels.len();
         m.clear();
         m.extend(self.index.iter().map(|&e| rail[e]));
+        // Equal wheels follow one another: the diagonal term once per run
+        // of them (the same value, bit for bit).
+        let mut last = Complex64::new(0.0, 0.0);
         for (j, c) in self.wheels.iter().enumerate() {
-            let g_w = match &c.wheel {
-                WheelReceptance::Rigid { mass } => Complex64::new(-1.0 / (mass * w * w), 0.0),
-                WheelReceptance::Measured(r) => {
-                    r.at(f).unwrap_or(Complex64::new(f64::NAN, f64::NAN))
+            let d = match self.repeats[j] {
+                true => last,
+                false => {
+                    let g_w = match &c.wheel {
+                        WheelReceptance::Rigid { mass } => {
+                            Complex64::new(-1.0 / (mass * w * w), 0.0)
+                        }
+                        WheelReceptance::Measured(r) => {
+                            r.at(f).unwrap_or(Complex64::new(f64::NAN, f64::NAN))
+                        }
+                    };
+                    g_w + 1.0 / c.contact_stiffness
                 }
             };
-            m[j * n + j] += g_w + 1.0 / c.contact_stiffness;
+            last = d;
+            m[j * n + j] += d;
         }
         true
     }
