@@ -277,8 +277,8 @@ impl TrainTransfer {
     /// phi_jj = a_jj real and, for j < l, phi_jl = a_jl e^{i t},
     /// phi_lj = a_lj e^{-i t} (a_jl = K_b,j H_j H_l / k_c,j, t = k (s_j -
     /// s_l)): the diagonal a_jj Re e_jj, the pair
-    /// (a_jl + a_lj) cos t Re e_jl - (a_jl - a_lj) sin t Im e_jl
-    /// + a_lj e^{-i t} (e_lj - e_jl). The value's bound is raised by 1e-12
+    /// (a_jl + a_lj) cos t Re e_jl - (a_jl - a_lj) sin t Im e_jl plus
+    /// a_lj e^{-i t} (e_lj - e_jl). The value's bound is raised by 1e-12
     /// of the triangle bound for the rounding of the phases.
     fn group_value(
         &self,
