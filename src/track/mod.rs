@@ -433,7 +433,7 @@ impl Track {
     /// (absolute positions along the rail, m; on discrete supports measured
     /// from a sleeper) for every index pair (r, l) of `pairs`, at
     /// `frequency_hz`, written to `out`: [`Track::receptance`] at
-    /// (points[l], points[r] - points[l]) for each pair, the frequency's
+    /// (`points[l]`, `points[r] - points[l]`) for each pair, the frequency's
     /// work shared between the pairs (on discrete supports one bay and its
     /// Floquet waves, the field matrices once per distinct offset in the
     /// bay, offsets within 1e-12 L taken as one, one solve per load
