@@ -34,3 +34,4 @@ mod sources_agree;
 mod track_common;
 mod track_physics;
 mod train;
+mod train_fast;
