@@ -26,6 +26,8 @@
 
 use num_complex::Complex64;
 
+mod scan;
+
 use super::receptance::{BAY_GAUSS, WheelReceptance, bay_average, cubic_weights, ln_1p_small};
 use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result, require_positive};
@@ -87,6 +89,12 @@ pub struct TrainTransfer {
     entries: Vec<Entry>,
     /// index[j * n + l]: the entry of G_r,jl.
     index: Vec<usize>,
+    /// On discrete supports at one position: the wheels' positions
+    /// x_1 - s_j and the (response, load) wheels of each entry, evaluated
+    /// together ([`Track::receptance_pairs`]).
+    stations: Option<Stations>,
+    /// Whether wheel j has wheel j - 1's receptance and k_c.
+    repeats: Vec<bool>,
     receptance_step: f64,
     table: Option<EntryTable>,
 }
@@ -123,6 +131,14 @@ impl TrainTransfer {
         require_positive("receptance step", receptance_step)?;
         check_wheels(&wheels)?;
         let (entries, index) = entries_of(&wheels, &track, position);
+        let stations = stations_of(&wheels, &track, position, &index);
+        let repeats = (0..wheels.len())
+            .map(|j| {
+                j > 0
+                    && wheels[j].wheel == wheels[j - 1].wheel
+                    && wheels[j].contact_stiffness == wheels[j - 1].contact_stiffness
+            })
+            .collect();
         Ok(TrainTransfer {
             mean_speed,
             wheels,
@@ -130,6 +146,8 @@ impl TrainTransfer {
             position,
             entries,
             index,
+            stations,
+            repeats,
             receptance_step,
             table: None,
         })
@@ -217,7 +235,22 @@ impl TrainTransfer {
             );
             return;
         }
-        out.extend(self.entries.iter().map(|&e| self.entry_at(e, frequency_hz)));
+        self.entries_at(frequency_hz, out);
+    }
+
+    /// Every entry at `frequency_hz`, evaluated directly (on discrete
+    /// supports at one position all together, [`Track::receptance_pairs`]).
+    fn entries_at(&self, frequency_hz: f64, out: &mut Vec<Complex64>) {
+        match &self.stations {
+            Some((points, pairs)) => {
+                self.track
+                    .receptance_pairs(points, pairs, frequency_hz, out);
+            }
+            None => {
+                out.clear();
+                out.extend(self.entries.iter().map(|&e| self.entry_at(e, frequency_hz)));
+            }
+        }
     }
 
     /// Tabulates every entry on [f_lo, f_hi] (wheel Hz) at `step` in ln f,
@@ -238,10 +271,9 @@ impl TrainTransfer {
         let this = &*self;
         let node = |j: usize| {
             let f = (ln_f0 + step * j as f64).exp();
-            this.entries
-                .iter()
-                .map(|&e| this.entry_at(e, f))
-                .collect::<Vec<_>>()
+            let mut out = Vec::with_capacity(this.entries.len());
+            this.entries_at(f, &mut out);
+            out
         };
         let values: Vec<Vec<Complex64>> = (0..n).into_par_iter().map(node).collect();
         let table = EntryTable {
@@ -257,8 +289,8 @@ impl TrainTransfer {
                 let f = (ln_f0 + step * (j as f64 + 0.5)).exp();
                 let (k, w) = cubic_weights(ln_f0, step, n, f).expect("inside the table");
                 let v = &table.values[k..k + 4];
-                let direct: Vec<Complex64> =
-                    this.entries.iter().map(|&e| this.entry_at(e, f)).collect();
+                let mut direct = Vec::with_capacity(this.entries.len());
+                this.entries_at(f, &mut direct);
                 let scale = direct.iter().map(|g| g.norm()).fold(0.0, f64::max);
                 (0..direct.len())
                     .map(|e| {
@@ -322,64 +354,79 @@ impl TrainTransfer {
         rail: &mut Vec<Complex64>,
         direct: bool,
     ) -> Option<Vec<Complex64>> {
+        let mut m = Vec::with_capacity(self.index.len());
+        self.matrix_into(wheel_omega, rail, &mut m, direct)
+            .then_some(m)
+    }
+
+    /// [`TrainTransfer::matrix`] into `m`; false (and `m` untouched) at
+    /// 0 rad/s.
+    fn matrix_into(
+        &self,
+        wheel_omega: f64,
+        rail: &mut Vec<Complex64>,
+        m: &mut Vec<Complex64>,
+        direct: bool,
+    ) -> bool {
         let w = wheel_omega.abs();
         if w == 0.0 {
-            return None;
+            return false;
         }
         let f = w / std::f64::consts::TAU;
         self.rail_at(f, rail, direct);
         let n = self.wheels.len();
-        let mut m: Vec<Complex64> = self.index.iter().map(|&e| rail[e]).collect();
+        m.clear();
+        m.extend(self.index.iter().map(|&e| rail[e]));
+        // Equal wheels follow one another: the diagonal term once per run
+        // of them (the same value, bit for bit).
+        let mut last = Complex64::new(0.0, 0.0);
         for (j, c) in self.wheels.iter().enumerate() {
-            let g_w = match &c.wheel {
-                WheelReceptance::Rigid { mass } => Complex64::new(-1.0 / (mass * w * w), 0.0),
-                WheelReceptance::Measured(r) => {
-                    r.at(f).unwrap_or(Complex64::new(f64::NAN, f64::NAN))
+            let d = match self.repeats[j] {
+                true => last,
+                false => {
+                    let g_w = match &c.wheel {
+                        WheelReceptance::Rigid { mass } => {
+                            Complex64::new(-1.0 / (mass * w * w), 0.0)
+                        }
+                        WheelReceptance::Measured(r) => {
+                            r.at(f).unwrap_or(Complex64::new(f64::NAN, f64::NAN))
+                        }
+                    };
+                    g_w + 1.0 / c.contact_stiffness
                 }
             };
-            m[j * n + j] += g_w + 1.0 / c.contact_stiffness;
+            last = d;
+            m[j * n + j] += d;
         }
-        Some(m)
-    }
-
-    /// phi_jl(k) = e^{i k (s_j - s_l)} K_b,j H_j H_l / k_c,j: with
-    /// p = M^{-1} b, the increment is w = sum_jl phi_jl (M^{-1})_jl.
-    fn phases(&self, k: f64) -> Vec<Complex64> {
-        let n = self.wheels.len();
-        // e^{i k s_j} H_j once per wheel: n sines and cosines, not n^2.
-        let turn: Vec<(Complex64, f64)> = self
-            .wheels
-            .iter()
-            .map(|c| (Complex64::from_polar(1.0, k * c.offset), c.filter.gain(k)))
-            .collect();
-        let mut out = Vec::with_capacity(n * n);
-        for (cj, (ej, hj)) in self.wheels.iter().zip(&turn) {
-            let scale = cj.wear_gain * hj / cj.contact_stiffness;
-            for (el, hl) in &turn {
-                out.push(ej * el.conj() * (scale * hl));
-            }
-        }
-        out
+        true
     }
 
     /// E_x[M(x w)^{-1}] (row-major) over the weighted speed ratios `nodes`
     /// at `omega` (rad/s at mean speed), and E_x[(sum_jl c_j
     /// |(M^{-1})_jl|)^2] with c_j = |K_b,j| / k_c,j (a bound of E|w|^2: H <= 1).
+    /// (|v| as sqrt(|v|^2): no hypot), the matrices formed and inverted
+    /// in buffers shared by the nodes.
     fn mean_inverse(&self, nodes: &[(f64, f64)], omega: f64) -> (Vec<Complex64>, f64) {
         let n = self.wheels.len();
+        let gain: Vec<f64> = self
+            .wheels
+            .iter()
+            .map(|c| c.wear_gain.abs() / c.contact_stiffness)
+            .collect();
         let mut rail = Vec::with_capacity(self.entries.len());
+        let mut m = Vec::with_capacity(n * n);
+        let mut inv = vec![Complex64::new(0.0, 0.0); n * n];
         let mut mean = vec![Complex64::new(0.0, 0.0); n * n];
         let mut bound = 0.0;
         for &(x, weight) in nodes {
-            let Some(m) = self.matrix(x * omega, &mut rail, false) else {
+            if !self.matrix_into(x * omega, &mut rail, &mut m, false) {
                 continue;
-            };
-            let inv = invert(m, n);
+            }
+            invert_into(&mut m, &mut inv, n);
             let mut s = 0.0;
             for (e, v) in inv.iter().enumerate() {
                 mean[e] += v * weight;
-                let c = &self.wheels[e / n];
-                s += c.wear_gain.abs() / c.contact_stiffness * v.norm();
+                s += gain[e / n] * v.norm_sqr().sqrt();
             }
             bound += weight * s * s;
         }
@@ -387,7 +434,9 @@ impl TrainTransfer {
     }
 
     /// The fast scan of the growth search ([`crate::growth::receptance::LogGain::fast_scan`]):
-    /// E[ln|A_train|] ~ E[Re w] = Re sum_jl phi_jl(k) E[(M^{-1})_jl(x w)],
+    /// E[ln|A_train|] ~ E[Re w] = Re sum_jl phi_jl(k) E[(M^{-1})_jl(x w)]
+    /// with phi_jl(k) = e^{i k (s_j - s_l)} K_b,j H_j H_l / k_c,j (p = M^{-1} b,
+    /// w = sum_jl phi_jl (M^{-1})_jl),
     /// the phases (fixed by the wavelength) outside the speed average. The
     /// average, smooth in ln w, is taken on a coarse grid (`smooth_step`,
     /// at least the receptance's step) and
@@ -402,46 +451,16 @@ impl TrainTransfer {
         smooth_step: f64,
     ) -> Result<Vec<(f64, f64)>> {
         use rayon::prelude::*;
-        let (lo, hi) = match (grid.first(), grid.last()) {
-            (Some(&a), Some(&b)) if b >= a => (a, b),
-            _ => return Ok(Vec::new()),
+        let Some(c) = self.coarse(nodes, grid, smooth_step)? else {
+            return Ok(Vec::new());
         };
-        let step = self.receptance_step.max(smooth_step);
-        let nc = ((hi - lo) / step).ceil() as usize + 4;
-        let ln0 = lo - step;
-        let coarse: Vec<(Vec<Complex64>, f64)> = (0..nc)
-            .into_par_iter()
-            .map(|j| self.mean_inverse(nodes, (ln0 + step * j as f64).exp()))
-            .collect();
-        let eps = (1..nc - 2)
-            .step_by(8)
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|&j| {
-                let omega = (ln0 + step * (j as f64 + 0.5)).exp();
-                let (direct, _) = self.mean_inverse(nodes, omega);
-                let (interp, _) = interpolate(&coarse, ln0, step, omega);
-                relative_gap(&interp, &direct)
-            })
-            .reduce(|| 0.0, f64::max);
-        if !eps.is_finite() {
-            return Err(Error::Accuracy {
-                reason: "the train's speed average is not a finite number on the search band"
-                    .into(),
-            });
-        }
+        let n = self.wheels.len();
         Ok(grid
             .par_iter()
-            .map(|&nu| {
-                let omega = nu.exp();
-                let (e, b) = interpolate(&coarse, ln0, step, omega);
-                let phi = self.phases(omega / self.mean_speed);
-                let value: f64 = phi.iter().zip(&e).map(|(p, v)| (p * v).re).sum();
-                let scale = e.iter().map(|v| v.norm()).fold(0.0, f64::max);
-                let spread: f64 = phi.iter().map(|p| p.norm()).sum();
-                let bound = 2.0 * b + eps * scale * spread + 8.0 * f64::EPSILON * value.abs();
-                (value, bound)
-            })
+            .map_init(
+                || scan::Point::new(n),
+                |p, &nu| self.scan_point(&c, nu, p, true),
+            )
             .collect())
     }
 
@@ -588,6 +607,35 @@ fn entries_of(
     (entries, index)
 }
 
+/// The wheels' positions along the rail (m) and the (response, load)
+/// wheels of each entry of the rail's matrix.
+type Stations = (Vec<f64>, Vec<(usize, usize)>);
+
+/// On discrete supports at one position ([`TrainPosition::At`]): the
+/// wheels' positions x_1 - s_j and, for each entry of `index`, the first
+/// (response j, load l) that uses it; `None` otherwise.
+fn stations_of(
+    wheels: &[TrainContact],
+    track: &Track,
+    position: TrainPosition,
+    index: &[usize],
+) -> Option<Stations> {
+    let (SupportKind::Discrete, TrainPosition::At(x1)) = (track.kind, position) else {
+        return None;
+    };
+    let n = wheels.len();
+    let points = wheels.iter().map(|w| x1 - w.offset).collect();
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for j in 0..n {
+        for l in j..n {
+            if index[j * n + l] == pairs.len() {
+                pairs.push((j, l));
+            }
+        }
+    }
+    Some((points, pairs))
+}
+
 /// (1/L) int_0^L G(u + response, u + load) du: the 7-point Gauss rule on
 /// each piece of the bay between the shifts u where either point stands
 /// over a sleeper (the kinks of G).
@@ -691,16 +739,32 @@ fn relative_gap(a: &[Complex64], b: &[Complex64]) -> f64 {
         / scale
 }
 
-/// M^{-1} (row-major, n x n) by Gauss-Jordan elimination with partial
-/// pivoting on [M | I].
-fn invert(mut m: Vec<Complex64>, n: usize) -> Vec<Complex64> {
+/// M^{-1} (row-major, n x n) into `inv` by Gauss-Jordan elimination with
+/// partial pivoting on [M | I] (`m` destroyed).
+fn invert_into(m: &mut [Complex64], inv: &mut [Complex64], n: usize) {
+    // The common sizes with n a constant of the inlined body (unrolled).
+    match n {
+        1 => gauss_jordan(m, inv, 1),
+        2 => gauss_jordan(m, inv, 2),
+        3 => gauss_jordan(m, inv, 3),
+        4 => gauss_jordan(m, inv, 4),
+        _ => gauss_jordan(m, inv, n),
+    }
+}
+
+/// The elimination of [`invert_into`]. Column `col` of `m` is read only
+/// up to its own step (the pivot and the factors), so the row operations
+/// on `m` start right of it: the same inverse, bit for bit, as operating
+/// on whole rows.
+#[inline(always)]
+fn gauss_jordan(m: &mut [Complex64], inv: &mut [Complex64], n: usize) {
     let zero = Complex64::new(0.0, 0.0);
-    let mut inv = vec![zero; n * n];
+    inv.fill(zero);
     for j in 0..n {
         inv[j * n + j] = Complex64::new(1.0, 0.0);
     }
     for col in 0..n {
-        let pivot = pivot_row(&m, n, col);
+        let pivot = pivot_row(m, n, col);
         if pivot != col {
             for k in 0..n {
                 m.swap(col * n + k, pivot * n + k);
@@ -708,8 +772,10 @@ fn invert(mut m: Vec<Complex64>, n: usize) -> Vec<Complex64> {
             }
         }
         let d = 1.0 / m[col * n + col];
-        for k in 0..n {
+        for k in col + 1..n {
             m[col * n + k] *= d;
+        }
+        for k in 0..n {
             inv[col * n + k] *= d;
         }
         for r in 0..n {
@@ -717,12 +783,14 @@ fn invert(mut m: Vec<Complex64>, n: usize) -> Vec<Complex64> {
             if r == col || factor == zero {
                 continue;
             }
-            for k in 0..n {
-                let (a, b) = (m[col * n + k], inv[col * n + k]);
+            for k in col + 1..n {
+                let a = m[col * n + k];
                 m[r * n + k] -= factor * a;
+            }
+            for k in 0..n {
+                let b = inv[col * n + k];
                 inv[r * n + k] -= factor * b;
             }
         }
     }
-    inv
 }
