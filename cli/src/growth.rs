@@ -152,7 +152,7 @@ pub struct SourceArgs {
     pub fmax: Option<f64>,
     /// A train (TOML, docs/formats.md "Train file"): its wheels on one rail,
     /// coupled through the rail's transfer receptance, one speed per train;
-    /// with --physical FILE with a [track] table. G_r is then per train
+    /// with --physical FILE with a `[track]` table. G_r is then per train
     /// pass (also per wheel: `growth_rate_per_wheel`).
     #[arg(long)]
     pub train: Option<PathBuf>,

@@ -55,7 +55,7 @@ pub struct Args {
     pub contact_filter: Option<FilterArg>,
     /// A train (TOML, docs/formats.md "Train file"): ln|A| of the pass of
     /// its wheels, coupled through the rail; with --physical FILE with a
-    /// [track] table.
+    /// `[track]` table.
     #[arg(long)]
     pub train: Option<PathBuf>,
     /// Speed ratio a of the pass (pass speed / mean speed), > 0.

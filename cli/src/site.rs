@@ -43,7 +43,7 @@ pub struct Args {
     #[arg(long)]
     pub physical: Option<PathBuf>,
     /// A train (TOML, docs/formats.md "Train file") on the --physical
-    /// FILE's [track]: every growth rate is then per train pass, the speeds
+    /// FILE's `[track]`: every growth rate is then per train pass, the speeds
     /// are the trains', and --passes-per-day counts train passes a day
     /// (the site TOML's `train`, relative to it; the flag overrides it). An
     /// assessment estimated above 5 minutes is refused without --allow-long.
