@@ -73,7 +73,7 @@ const TRACK_KEYS: [&str; 13] = [
     "damping_reference_hz",
 ];
 
-const SITE_KEYS: [&str; 15] = [
+const SITE_KEYS: [&str; 17] = [
     "model",
     "physical",
     "speeds_log",
@@ -89,6 +89,8 @@ const SITE_KEYS: [&str; 15] = [
     "max_ratio",
     "max_std",
     "speed_precision",
+    "train",
+    "en13231_limits_mm",
 ];
 
 /// Every kind, in the order ties are broken.
