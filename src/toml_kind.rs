@@ -7,7 +7,8 @@
 //! The kinds and their top-level keys are those of docs/formats.md: the
 //! modal model (`[[mode]]`), the fitted model (`[[section]]`), physical
 //! parameters in the lumped form (`[rail]` layers) or with a `[track]`
-//! table, the track file (`support = ...`) and the site file.
+//! table, the track file (`support = ...`), the site file and the train
+//! file.
 
 use crate::Error;
 
@@ -27,6 +28,8 @@ pub enum TomlKind {
     Track,
     /// A site file (`site --site`).
     Site,
+    /// A train file (`--train`).
+    Train,
 }
 
 const MODEL_COMMON: [&str; 8] = [
@@ -94,13 +97,28 @@ const SITE_KEYS: [&str; 17] = [
 ];
 
 /// Every kind, in the order ties are broken.
-const ALL: [TomlKind; 6] = [
+const ALL: [TomlKind; 7] = [
     TomlKind::Model,
     TomlKind::FittedModel,
     TomlKind::TrackPhysical,
     TomlKind::LumpedPhysical,
     TomlKind::Track,
     TomlKind::Site,
+    TomlKind::Train,
+];
+
+const TRAIN_KEYS: [&str; 11] = [
+    "name",
+    "wheel",
+    "cars",
+    "car_length",
+    "bogies",
+    "bogie_centres",
+    "axles_per_bogie",
+    "bogie_wheelbase",
+    "load",
+    "mass",
+    "wheel_receptance",
 ];
 
 impl TomlKind {
@@ -115,6 +133,7 @@ impl TomlKind {
             TomlKind::TrackPhysical => "a physical parameters file with a [track] table",
             TomlKind::Track => "a track file",
             TomlKind::Site => "a site file",
+            TomlKind::Train => "a train file",
         }
     }
 
@@ -135,6 +154,10 @@ impl TomlKind {
                  keys of that support, at the top level (examples/track-60e1-discrete.toml)"
             }
             TomlKind::Site => "a site file: model or physical, speeds_log, passes_per_day, ...",
+            TomlKind::Train => {
+                "a train file: [[wheel]] entries with their offsets, or the short form (bogies, \
+                 axles_per_bogie, bogie_wheelbase, ...; examples/train-bogie.toml)"
+            }
         }
     }
 
@@ -153,6 +176,7 @@ impl TomlKind {
             .concat(),
             TomlKind::Track => TRACK_KEYS.to_vec(),
             TomlKind::Site => SITE_KEYS.to_vec(),
+            TomlKind::Train => TRAIN_KEYS.to_vec(),
         }
     }
 
@@ -165,6 +189,7 @@ impl TomlKind {
             TomlKind::TrackPhysical => &["track", "wheel_mass", "youngs_modulus"],
             TomlKind::Track => &["support", "rail", "sleeper_spacing"],
             TomlKind::Site => &["speeds_log", "passes_per_day", "model"],
+            TomlKind::Train => &["wheel", "bogies", "bogie_wheelbase"],
         }
     }
 
@@ -179,6 +204,7 @@ impl TomlKind {
             TomlKind::LumpedPhysical | TomlKind::TrackPhysical => 1,
             TomlKind::Track => 2,
             TomlKind::Site => 3,
+            TomlKind::Train => 4,
         }
     }
 }
@@ -476,6 +502,9 @@ mod tests {
         assert_eq!(listed(track), sorted(TomlKind::Track));
         let site = crate::site::SiteFile::from_toml_str(probe).unwrap_err();
         assert_eq!(listed(site), sorted(TomlKind::Site));
+        let p = &mut crate::plausible::Plausibility::strict();
+        let train = crate::train::Train::from_toml_str(probe, p).unwrap_err();
+        assert_eq!(listed(train), sorted(TomlKind::Train));
         let with_track =
             crate::physical::track::named_files("zz_probe = 1\n[track]\n").unwrap_err();
         assert_eq!(listed(with_track), sorted(TomlKind::TrackPhysical));

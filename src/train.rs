@@ -223,8 +223,13 @@ impl Train {
         if text.trim().is_empty() {
             return Err(Error::parse("train", "the file is empty"));
         }
-        let mut file: TrainFile =
-            toml::from_str(text).map_err(|e| Error::parse("train TOML", e.to_string()))?;
+        let mut file: TrainFile = toml::from_str(text).map_err(|e| {
+            crate::toml_kind::explain(
+                text,
+                &[crate::toml_kind::TomlKind::Train],
+                Error::parse("train TOML", e.to_string()),
+            )
+        })?;
         let short = file.cars.is_some()
             || file.car_length.is_some()
             || file.bogies.is_some()
