@@ -267,7 +267,12 @@ fn measured_frequencies(d: &TrackDerivation) -> Vec<&[f64]> {
 /// The band where every measured receptance of `d` has values (the
 /// intersection of their bands), Hz; `None` where none is measured.
 pub fn measured_band(d: &TrackDerivation) -> Option<(f64, f64)> {
-    let all = measured_frequencies(d);
+    shared_band(&measured_frequencies(d))
+}
+
+/// The band (Hz) every table of frequencies `all` covers (the
+/// intersection of their bands); `None` where there is no table.
+fn shared_band(all: &[&[f64]]) -> Option<(f64, f64)> {
     let lo = all.iter().map(|f| f[0]).reduce(f64::max)?;
     let hi = all.iter().map(|f| f[f.len() - 1]).reduce(f64::min)?;
     Some((lo, hi))
@@ -322,9 +327,7 @@ pub fn train_measured_band(t: &TrainDerivation) -> Option<(f64, f64)> {
             WheelReceptance::Rigid { .. } => None,
         })
         .collect();
-    let lo = all.iter().map(|f| f[0]).reduce(f64::max)?;
-    let hi = all.iter().map(|f| f[f.len() - 1]).reduce(f64::min)?;
-    Some((lo, hi))
+    shared_band(&all)
 }
 
 /// [`search_band`] for the train `t`: the defaults and the refusal from

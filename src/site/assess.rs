@@ -53,6 +53,20 @@ struct Peak {
     peak_wavelength_m: f64,
 }
 
+/// The site's [`Peak`] of a growth result (a modal search's, a band
+/// search's or a pass's), which all carry these five fields.
+macro_rules! peak_of {
+    ($g:expr) => {
+        Peak {
+            growth_rate: $g.growth_rate,
+            log_gain_peak: $g.log_gain_peak,
+            error_estimate: $g.error_estimate,
+            peak_frequency_hz: $g.peak_frequency_hz,
+            peak_wavelength_m: $g.peak_wavelength_m,
+        }
+    };
+}
+
 /// The observed speeds and the growth under them.
 struct Observed {
     /// The model at the observed mean speed (a track's transfer tabulated
@@ -180,13 +194,7 @@ fn growth_at(
             model.mean_speed = v;
             model.validate().map_err(|e| in_context(e, &context()))?;
             let g = growth_rate(&model, dist, &GrowthOptions::default()).map_err(observed)?;
-            let peak = Peak {
-                growth_rate: g.growth_rate,
-                log_gain_peak: g.log_gain_peak,
-                error_estimate: g.error_estimate,
-                peak_frequency_hz: g.peak_frequency_hz,
-                peak_wavelength_m: g.peak_wavelength_m,
-            };
+            let peak = peak_of!(g);
             Ok((SiteDynamics::Modal(model), peak, Band::default()))
         }
         SiteDynamics::Track(d) => {
@@ -198,13 +206,7 @@ fn growth_at(
                 .map_err(|e| in_context(e, &context()))?;
             let (tf, _) = tabulated(&tf, &band, dist).map_err(observed)?;
             let g = growth_rate_on(&tf, v, dist, &band, tf.grid_step()).map_err(observed)?;
-            let peak = Peak {
-                growth_rate: g.growth_rate,
-                log_gain_peak: g.log_gain_peak,
-                error_estimate: g.error_estimate,
-                peak_frequency_hz: g.peak_frequency_hz,
-                peak_wavelength_m: g.peak_wavelength_m,
-            };
+            let peak = peak_of!(g);
             let at = TrackDerivation {
                 transfer: tf,
                 ..(**d).clone()
@@ -249,13 +251,7 @@ fn train_growth(
     let request = GrowthRequest::named("observed");
     let pass = TrainPass::new(&st.track, &st.train, band, dist, &request)?;
     let g = pass.peak(dist)?;
-    let peak = Peak {
-        growth_rate: g.growth_rate,
-        log_gain_peak: g.log_gain_peak,
-        error_estimate: g.error_estimate,
-        peak_frequency_hz: g.peak_frequency_hz,
-        peak_wavelength_m: g.peak_wavelength_m,
-    };
+    let peak = peak_of!(g);
     let train = TrainDerivation {
         transfer: pass.transfer().clone(),
         ..st.train.clone()

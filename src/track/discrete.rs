@@ -147,24 +147,7 @@ pub(super) fn receptance(
         mul(&after, &before)
     };
     let waves = Waves::of_transfer(cell.supported(&bay));
-    let jump = [ZERO, ZERO, ZERO, cell.load];
-    // y1 = T y0 + P E(L - x0) j, y1 in the decaying, y0 in the growing subspace.
-    let rhs = mul_v(&cell.supported(&after), &jump);
-    let tg = [
-        mul_v(&waves.transfer, &waves.growing[0]),
-        mul_v(&waves.transfer, &waves.growing[1]),
-    ];
-    let mut m = [[ZERO; 4]; 4];
-    for i in 0..4 {
-        m[i] = [
-            waves.decaying[0][i],
-            waves.decaying[1][i],
-            -tg[0][i],
-            -tg[1][i],
-        ];
-    }
-    let c = solve4(m, rhs);
-    let (cd, cg) = ([c[0], c[1]], [c[2], c[3]]);
+    let (cd, cg) = load_coefficients(&cell, &waves, &after);
     let x = load + distance;
     let (bay, offset) = locate(x, spacing);
     let state = if bay >= 1 {
