@@ -106,6 +106,20 @@ pub trait LogGain: Sync {
                 .map(|top| (top, bound))
         }))
     }
+    /// [`LogGain::fast_scan_top`] told the distribution `dist` whose scan
+    /// rule `nodes` are: a transfer may average a smooth density its own
+    /// way, its bound then against the scan at `nodes` still. The default
+    /// ignores `dist`.
+    fn fast_scan_top_on(
+        &self,
+        dist: &SpeedDistribution,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Option<Result<Option<(usize, f64)>>> {
+        let _ = dist;
+        self.fast_scan_top(nodes, grid, smooth_step)
+    }
     /// Why ln|A| can be not a number at a frequency an average needs, for
     /// the message: the band of a measured receptance, else the values.
     fn no_value_cause(&self) -> String {
@@ -529,7 +543,7 @@ fn scan<T: LogGain>(
 ) -> Result<(usize, f64, usize)> {
     use rayon::prelude::*;
     let nodes = rule.scan_nodes();
-    if let Some(fast) = tf.fast_scan_top(&nodes, grid, smooth_step) {
+    if let Some(fast) = tf.fast_scan_top_on(dist, &nodes, grid, smooth_step) {
         let (top, bound) = fast?.ok_or_else(|| Error::refused("an empty search grid"))?;
         return Ok((top, bound, 0));
     }

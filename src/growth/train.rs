@@ -9,7 +9,9 @@
 //! ([`LogGain::wavelength_step`]).
 
 use super::limit::{LinearLimit, max_over_ratios, speed_range};
-use super::receptance::{Band, LogGain, expected_log_gain_on, growth_rate_on, require_decided};
+use super::receptance::{
+    Band, LogGain, expected_log_gain_on, growth_rate_on, require_decided, speed_support,
+};
 use super::source::{GrowthRequest, ModelReport, PassModel, Peak, require_track_options};
 use super::track_report::{TrackModelReport, TrainModelReport, TrainReport};
 use crate::error::{Error, Result};
@@ -44,6 +46,23 @@ impl LogGain for TrainTransfer {
         smooth_step: f64,
     ) -> Option<Result<Option<(usize, f64)>>> {
         Some(TrainTransfer::fast_scan_top(self, nodes, grid, smooth_step))
+    }
+    /// Under a normal spread the coarse speed average by the convolution
+    /// on the rail table's grid ([`TrainTransfer::fast_scan_top_spread`]).
+    fn fast_scan_top_on(
+        &self,
+        dist: &SpeedDistribution,
+        nodes: &[(f64, f64)],
+        grid: &[f64],
+        smooth_step: f64,
+    ) -> Option<Result<Option<(usize, f64)>>> {
+        Some(match dist {
+            SpeedDistribution::Normal { std } => {
+                let range = speed_support(dist);
+                self.fast_scan_top_spread(*std, range, nodes, grid, smooth_step)
+            }
+            _ => TrainTransfer::fast_scan_top(self, nodes, grid, smooth_step),
+        })
     }
 }
 

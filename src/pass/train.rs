@@ -27,6 +27,7 @@
 use num_complex::Complex64;
 
 mod scan;
+mod spread;
 
 use super::receptance::{BAY_GAUSS, WheelReceptance, bay_average, cubic_weights, ln_1p_small};
 use crate::contact_filter::ContactFilter;
@@ -374,6 +375,14 @@ impl TrainTransfer {
         }
         let f = w / std::f64::consts::TAU;
         self.rail_at(f, rail, direct);
+        self.fill_matrix(w, f, rail, m);
+        true
+    }
+
+    /// M = diag(1/k_c,j + G_w,j) + G_r into `m` (row-major, n x n) at the
+    /// wheel's angular frequency `w` > 0 (rad/s) and `f` = w / 2 pi (Hz),
+    /// the rail's entries `rail` given.
+    fn fill_matrix(&self, w: f64, f: f64, rail: &[Complex64], m: &mut Vec<Complex64>) {
         let n = self.wheels.len();
         m.clear();
         m.extend(self.index.iter().map(|&e| rail[e]));
@@ -398,7 +407,6 @@ impl TrainTransfer {
             last = d;
             m[j * n + j] += d;
         }
-        true
     }
 
     /// E_x[M(x w)^{-1}] (row-major) over the weighted speed ratios `nodes`
@@ -450,18 +458,23 @@ impl TrainTransfer {
         grid: &[f64],
         smooth_step: f64,
     ) -> Result<Vec<(f64, f64)>> {
-        use rayon::prelude::*;
         let Some(c) = self.coarse(nodes, grid, smooth_step)? else {
             return Ok(Vec::new());
         };
+        Ok(self.values_of(&c, grid))
+    }
+
+    /// Every scanned value on `grid` with its bound from the coarse
+    /// averages `c` ([`TrainTransfer::fast_scan`]).
+    fn values_of(&self, c: &scan::Coarse, grid: &[f64]) -> Vec<(f64, f64)> {
+        use rayon::prelude::*;
         let n = self.wheels.len();
-        Ok(grid
-            .par_iter()
+        grid.par_iter()
             .map_init(
                 || scan::Point::new(n),
-                |p, &nu| self.scan_point(&c, nu, p, true),
+                |p, &nu| self.scan_point(c, nu, p, true),
             )
-            .collect())
+            .collect()
     }
 
     /// The increment A - 1 of the train's pass (module documentation).

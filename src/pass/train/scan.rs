@@ -339,12 +339,18 @@ impl TrainTransfer {
         grid: &[f64],
         smooth_step: f64,
     ) -> Result<Option<(usize, f64)>> {
-        use rayon::prelude::*;
         let Some(c) = self.coarse(nodes, grid, smooth_step)? else {
             return Ok(None);
         };
+        Ok(self.top_of(&c, grid))
+    }
+
+    /// The peak of the scan over `grid` from the coarse averages `c`
+    /// ([`TrainTransfer::fast_scan_top`]); `None` for an empty grid.
+    pub(super) fn top_of(&self, c: &Coarse, grid: &[f64]) -> Option<(usize, f64)> {
+        use rayon::prelude::*;
         const BATCH: usize = 8;
-        let mut groups = self.groups(&c, grid);
+        let mut groups = self.groups(c, grid);
         groups.sort_by(|a, b| b.value.total_cmp(&a.value));
         let n = self.wheels.len();
         let eval = |g: &Group, bound: bool| {
@@ -352,7 +358,7 @@ impl TrainTransfer {
             let mut best: Option<(usize, f64)> = None;
             let mut largest = 0.0f64;
             for (i, &nu) in grid.iter().enumerate().take(g.end).skip(g.start) {
-                let (v, b) = self.scan_point(&c, nu, &mut p, bound);
+                let (v, b) = self.scan_point(c, nu, &mut p, bound);
                 if best.is_none_or(|(_, bv)| v.total_cmp(&bv).is_ge()) {
                     best = Some((i, v));
                 }
@@ -391,7 +397,7 @@ impl TrainTransfer {
             let found: Vec<f64> = chunk.par_iter().map(|g| eval(g, true).1).collect();
             bound = found.into_iter().fold(bound, f64::max);
         }
-        Ok(best.map(|(i, _)| (i, bound)))
+        best.map(|(i, _)| (i, bound))
     }
 
     /// The coarse averages of the scan over `grid` (module documentation
@@ -414,6 +420,22 @@ impl TrainTransfer {
             .into_par_iter()
             .map(|j| self.mean_inverse(nodes, (ln0 + step * j as f64).exp()))
             .collect();
+        self.checked(nodes, ln0, step, coarse).map(Some)
+    }
+
+    /// The coarse averages `coarse` at `ln0 + j step` (ln w) with their
+    /// interpolation's relative error measured against the speed average
+    /// at `nodes` ([`TrainTransfer::mean_inverse`]) at the midpoints of
+    /// every 8th interval; refused where it is not finite.
+    pub(super) fn checked(
+        &self,
+        nodes: &[(f64, f64)],
+        ln0: f64,
+        step: f64,
+        coarse: Vec<(Vec<Complex64>, f64)>,
+    ) -> Result<Coarse> {
+        use rayon::prelude::*;
+        let nc = coarse.len();
         let eps = (1..nc - 2)
             .step_by(8)
             .collect::<Vec<_>>()
@@ -428,12 +450,12 @@ impl TrainTransfer {
         if !eps.is_finite() {
             return Err(not_finite());
         }
-        Ok(Some(Coarse {
+        Ok(Coarse {
             ln0,
             step,
             nodes: coarse,
             eps,
-        }))
+        })
     }
 }
 
