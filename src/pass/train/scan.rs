@@ -18,6 +18,10 @@ use crate::error::{Error, Result};
 /// ends for the inner two; raised by 1e-9 for rounding.
 const WEIGHT_BOUND: [f64; 4] = [0.064_150_1, 1.0 + 1e-9, 1.0 + 1e-9, 0.064_150_1];
 
+/// The largest sum of the two inner cubic Lagrange weights for x in [0, 1]:
+/// (x + 1) (2 - x) / 2, 9/8 at x = 1/2; raised by 1e-9 for rounding.
+const INNER: f64 = 1.125 + 1e-9;
+
 /// A bound is taken this much above its value (rounding in the sums).
 const MARGIN: f64 = 1.0 + 1e-9;
 
@@ -60,8 +64,25 @@ impl TrainTransfer {
         if !bound {
             return (value, 0.0);
         }
-        // max |e_jl| and sum_jl |phi_jl| = sum_j |K_b,j H_j / k_c,j| sum_l
-        // |H_l| (|e^{i k s}| = 1), without a hypot per entry.
+        (value, self.bound_of(c, b, p))
+    }
+
+    /// The bound of [`TrainTransfer::scan_point`] alone at `nu` (ln w),
+    /// without the phases: the same number, bit for bit.
+    pub(super) fn scan_bound(&self, c: &Coarse, nu: f64, p: &mut Point) -> f64 {
+        let omega = nu.exp();
+        let b = interpolate_into(&c.nodes, c.ln0, c.step, omega, &mut p.e);
+        self.filters_into(omega / self.mean_speed, &mut p.turn);
+        self.bound_of(c, b, p)
+    }
+
+    /// The scanned value's bound 2 b + (eps + 8 eps_mach) max |e_jl| sum_jl
+    /// |phi_jl| from the interpolated entries and the filters in `p` (b the
+    /// largest E|w|^2 bound of the stencil; sum_jl |phi_jl| = sum_j |K_b,j
+    /// H_j / k_c,j| sum_l |H_l|, |e^{i k s}| = 1; the rounding of the value,
+    /// 8 eps_mach |value|, bounded by 8 eps_mach max |e| sum |phi|), without
+    /// a hypot per entry.
+    fn bound_of(&self, c: &Coarse, b: f64, p: &Point) -> f64 {
         let scale = p.e.iter().map(|v| v.norm_sqr()).fold(0.0, f64::max).sqrt();
         let (mut gains, mut filters) = (0.0, 0.0);
         for (c, (_, h)) in self.wheels.iter().zip(&p.turn) {
@@ -69,8 +90,21 @@ impl TrainTransfer {
             filters += h.abs();
         }
         let spread = gains * filters;
-        let bound = 2.0 * b + c.eps * scale * spread + 8.0 * f64::EPSILON * value.abs();
-        (value, bound)
+        2.0 * b + (c.eps + 8.0 * f64::EPSILON) * scale * spread
+    }
+
+    /// H_j(k) of every wheel into `turn` (the second of each pair), as
+    /// [`TrainTransfer::phases_into`] forms them.
+    fn filters_into(&self, k: f64, turn: &mut [(Complex64, f64)]) {
+        let mut last: Option<(&ContactFilter, f64)> = None;
+        for (t, c) in turn.iter_mut().zip(&self.wheels) {
+            let h = match last {
+                Some((f, h)) if *f == c.filter => h,
+                _ => c.filter.gain(k),
+            };
+            last = Some((&c.filter, h));
+            t.1 = h;
+        }
     }
 
     /// phi_jl(k) = e^{i k (s_j - s_l)} K_b,j H_j H_l / k_c,j (row-major)
@@ -166,8 +200,11 @@ struct Group {
 /// (nodes s..s+3; entries row-major): of |e_jl|, |Re e_jl|, |Im e_jl|, of
 /// Re e_jl from above, and of |e_jl - e_lj| (M^{-1} is symmetric up to
 /// rounding). The inner weights lie in [0, 1], the outer in [-0.0642, 0],
-/// so w_q Re E_q <= WEIGHT_BOUND_q max(0, +-Re E_q); each bound is raised
-/// by 1e-9 of the |e_jl| bound for the rounding of the interpolation.
+/// so w_q Re E_q <= WEIGHT_BOUND_q max(0, +-Re E_q); the inner two sum to
+/// at most [`INNER`], so their share is also at most INNER times the larger
+/// of their two terms (the smaller of the two bounds is taken); each bound
+/// is raised by 1e-9 of the |e_jl| bound for the rounding of the
+/// interpolation. Moduli as sqrt(|v|^2), no hypot (raised by [`MARGIN`]).
 struct Stencil {
     abs: Vec<f64>,
     re: Vec<f64>,
@@ -181,8 +218,10 @@ fn stencil_bounds(c: &Coarse, n: usize) -> Vec<Stencil> {
     (0..nodes.len().saturating_sub(3))
         .map(|s| {
             let e = |q: usize, i: usize| nodes[s + q].0[i];
-            let sum =
-                |f: &dyn Fn(usize) -> f64| (0..4).map(|q| WEIGHT_BOUND[q] * f(q)).sum::<f64>();
+            let sum = |f: &dyn Fn(usize) -> f64| {
+                let (a, b) = (f(1), f(2));
+                WEIGHT_BOUND[0] * (f(0) + f(3)) + (WEIGHT_BOUND[1] * (a + b)).min(INNER * a.max(b))
+            };
             let mut st = Stencil {
                 abs: Vec::with_capacity(n * n),
                 re: Vec::with_capacity(n * n),
@@ -192,7 +231,7 @@ fn stencil_bounds(c: &Coarse, n: usize) -> Vec<Stencil> {
             };
             for i in 0..n * n {
                 let (j, l) = (i / n, i % n);
-                let abs = sum(&|q| e(q, i).norm()) * MARGIN;
+                let abs = sum(&|q| e(q, i).norm_sqr().sqrt()) * MARGIN;
                 let slack = 1e-9 * abs;
                 st.abs.push(abs);
                 st.re.push(sum(&|q| e(q, i).re.abs()) * MARGIN + slack);
@@ -207,7 +246,7 @@ fn stencil_bounds(c: &Coarse, n: usize) -> Vec<Stencil> {
                 };
                 st.re_up.push(sum(&up) * MARGIN + slack);
                 st.asym
-                    .push(sum(&|q| (e(q, i) - e(q, l * n + j)).norm()) * MARGIN + slack);
+                    .push(sum(&|q| (e(q, i) - e(q, l * n + j)).norm_sqr().sqrt()) * MARGIN + slack);
             }
             st
         })
@@ -252,14 +291,13 @@ impl TrainTransfer {
             let below = usize::from(frac(grid[start]) < 1e-9);
             let above = usize::from(frac(grid[end - 1]) > 1.0 - 1e-9);
             let near = s.saturating_sub(below)..(s + 1 + above).min(last + 1);
-            let (triangle, value, spread, scale) = self.group_value(&stencils, near.clone(), &h);
+            let (_, value, spread, scale) = self.group_value(&stencils, near.clone(), &h);
             let b = (near.start..(near.end + 3).min(c.nodes.len()))
                 .map(|q| c.nodes[q].1)
                 .fold(0.0, f64::max);
             // A NaN bound is never pruned.
             let value = nan_up(value);
-            let bound =
-                nan_up((2.0 * b + c.eps * scale * spread + 8.0 * f64::EPSILON * triangle) * MARGIN);
+            let bound = nan_up((2.0 * b + (c.eps + 8.0 * f64::EPSILON) * scale * spread) * MARGIN);
             groups.push(Group {
                 start,
                 end,
@@ -353,18 +391,23 @@ impl TrainTransfer {
         let mut groups = self.groups(c, grid);
         groups.sort_by(|a, b| b.value.total_cmp(&a.value));
         let n = self.wheels.len();
-        let eval = |g: &Group, bound: bool| {
+        let eval = |g: &Group| {
             let mut p = Point::new(n);
             let mut best: Option<(usize, f64)> = None;
-            let mut largest = 0.0f64;
             for (i, &nu) in grid.iter().enumerate().take(g.end).skip(g.start) {
-                let (v, b) = self.scan_point(c, nu, &mut p, bound);
+                let (v, _) = self.scan_point(c, nu, &mut p, false);
                 if best.is_none_or(|(_, bv)| v.total_cmp(&bv).is_ge()) {
                     best = Some((i, v));
                 }
-                largest = largest.max(b);
             }
-            (best, largest)
+            best
+        };
+        let bound_of = |g: &Group| {
+            let mut p = Point::new(n);
+            grid[g.start..g.end]
+                .iter()
+                .map(|&nu| self.scan_bound(c, nu, &mut p))
+                .fold(0.0f64, f64::max)
         };
         // The values, in order of their groups' bounds, until the bound
         // falls below the best value found.
@@ -375,10 +418,7 @@ impl TrainTransfer {
                 break;
             }
             let to = (next + BATCH).min(groups.len());
-            let found: Vec<_> = groups[next..to]
-                .par_iter()
-                .map(|g| eval(g, false).0)
-                .collect();
+            let found: Vec<_> = groups[next..to].par_iter().map(eval).collect();
             for (i, v) in found.into_iter().flatten() {
                 if best.is_none_or(|(bi, bv)| v.total_cmp(&bv).then(i.cmp(&bi)).is_gt()) {
                     best = Some((i, v));
@@ -394,7 +434,7 @@ impl TrainTransfer {
             if chunk[0].bound <= bound {
                 break;
             }
-            let found: Vec<f64> = chunk.par_iter().map(|g| eval(g, true).1).collect();
+            let found: Vec<f64> = chunk.par_iter().map(|g| bound_of(g)).collect();
             bound = found.into_iter().fold(bound, f64::max);
         }
         best.map(|(i, _)| (i, bound))
