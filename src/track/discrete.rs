@@ -72,6 +72,58 @@ impl Cell {
         expm(&scale(&self.a, x))
     }
 
+    /// exp(A x) for every x of `lengths` (m, >= 0): [`expm`]'s scaling and
+    /// squaring with the Taylor terms of the longest, shared. With B =
+    /// A x_max / 2^s (|B|_1 <= 1/2) and T_k = B^k / k!, exp(A x / 2^s) =
+    /// sum_k (x / x_max)^k T_k, squared s times: one product per term for
+    /// all lengths, not one per length (the longest's is [`expm`]'s own,
+    /// bit for bit; the others equal theirs to rounding).
+    fn fields(&self, lengths: &[f64]) -> Vec<M4> {
+        let x_max = lengths.iter().copied().fold(0.0, f64::max);
+        if lengths.len() < 2 || x_max == 0.0 {
+            return lengths.iter().map(|&x| self.field(x)).collect();
+        }
+        let m = scale(&self.a, x_max);
+        let n = norm1(&m);
+        let squarings = if n > 0.5 {
+            (n / 0.5).log2().ceil() as i32
+        } else {
+            0
+        };
+        let b = scale(&m, 0.5f64.powi(squarings));
+        let ratios: Vec<f64> = lengths.iter().map(|&x| x / x_max).collect();
+        let mut sums = vec![[[ZERO; 4]; 4]; lengths.len()];
+        let mut powers = vec![1.0; lengths.len()];
+        let mut term = [[ZERO; 4]; 4];
+        for i in 0..4 {
+            term[i][i] = ONE;
+            for s in sums.iter_mut() {
+                s[i][i] = ONE;
+            }
+        }
+        let longest = ratios.iter().position(|&r| r == 1.0).expect("x_max");
+        for k in 1..40 {
+            term = scale(&mul(&term, &b), 1.0 / k as f64);
+            for ((s, p), &r) in sums.iter_mut().zip(powers.iter_mut()).zip(&ratios) {
+                *p *= r;
+                for i in 0..4 {
+                    for j in 0..4 {
+                        s[i][j] += term[i][j] * *p;
+                    }
+                }
+            }
+            if norm1_l1(&term) <= 1e-17 * norm1_l1(&sums[longest]) {
+                break;
+            }
+        }
+        for s in sums.iter_mut() {
+            for _ in 0..squarings {
+                *s = mul(s, s);
+            }
+        }
+        sums
+    }
+
     /// P M: the support's jump applied after `m`.
     fn supported(&self, m: &M4) -> M4 {
         let mut out = *m;
@@ -235,18 +287,23 @@ pub(super) fn receptance_pairs(
     out.clear();
     let cell = Cell::new(beam, seat, spacing, omega);
     let st = Stations::new(points, spacing);
-    let before: Vec<M4> = st.offsets.iter().map(|&o| cell.field(o)).collect();
-    let after: Vec<M4> = st
+    // The lengths exp(A x) is needed for: every offset, then L - offset
+    // where it differs from the offset itself.
+    let mut lengths = st.offsets.clone();
+    let mirror: Vec<Option<usize>> = st
         .offsets
         .iter()
-        .zip(&before)
-        .map(|(&o, b)| {
-            if 2.0 * o == spacing {
-                *b
-            } else {
-                cell.field(spacing - o)
-            }
+        .map(|&o| {
+            (2.0 * o != spacing).then(|| {
+                lengths.push(spacing - o);
+                lengths.len() - 1
+            })
         })
+        .collect();
+    let fields = cell.fields(&lengths);
+    let before: Vec<M4> = fields[..st.offsets.len()].to_vec();
+    let after: Vec<M4> = (0..st.offsets.len())
+        .map(|k| mirror[k].map_or(before[k], |i| fields[i]))
         .collect();
     let Some(&(_, first_load)) = pairs.first() else {
         return;
