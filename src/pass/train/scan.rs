@@ -434,7 +434,7 @@ impl TrainTransfer {
             if chunk[0].bound <= bound {
                 break;
             }
-            let found: Vec<f64> = chunk.par_iter().map(|g| bound_of(g)).collect();
+            let found: Vec<f64> = chunk.par_iter().map(&bound_of).collect();
             bound = found.into_iter().fold(bound, f64::max);
         }
         best.map(|(i, _)| (i, bound))
