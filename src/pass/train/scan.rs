@@ -510,3 +510,90 @@ fn not_finite() -> Error {
         reason: "the train's speed average is not a finite number on the search band".into(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::growth::receptance::{Band, scan_nodes, speed_support};
+    use crate::growth::report::GrowthRequest;
+    use crate::growth::train::TrainPass;
+    use crate::physical::{track::derive_track, train::derive_train};
+    use crate::speed::SpeedDistribution;
+    use crate::train::Train;
+    use std::f64::consts::TAU;
+
+    /// Every coarse interval's bounds (of the value and of the error bound,
+    /// [`TrainTransfer::groups`], with the inner weights' 9/8) hold at every
+    /// one of its fine points, as the full scan forms them: the four-axle
+    /// car on the discrete example track over 150-1600 Hz at constant speed
+    /// (Gauss nodes) and under a 5 % normal spread (the convolution), on the
+    /// search's own fine grid. The tightest interval is printed: a bound
+    /// that a point reaches to within 1e-3 would show the bound as tight as
+    /// it can be, one far above every point as loose.
+    #[test]
+    fn interval_bounds_hold_at_every_point() {
+        let d = derive_track(
+            include_str!("../../../examples/track-60e1-physical.toml"),
+            None,
+            None,
+        )
+        .unwrap();
+        let t = derive_train(&d, &Train::at_offsets(&[0.0, 2.5, 12.6, 15.1]).unwrap()).unwrap();
+        let band = Band {
+            fmin_hz: 150.0,
+            fmax_hz: 1600.0,
+        };
+        for dist in [
+            SpeedDistribution::Constant,
+            SpeedDistribution::Normal { std: 0.05 },
+        ] {
+            let request = GrowthRequest::named("x");
+            let pass = TrainPass::new(&d, &t, &band, &dist, &request).unwrap();
+            let tf = pass.transfer();
+            let (lo, hi) = ((TAU * 150.0).ln(), (TAU * 1600.0).ln());
+            let n = ((hi - lo) / tf.grid_step(TAU * 1600.0)).ceil() as usize + 1;
+            let grid: Vec<f64> = (0..n)
+                .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+                .collect();
+            let nodes = scan_nodes(&dist);
+            let c = match dist {
+                SpeedDistribution::Normal { std } => tf
+                    .coarse_spread(
+                        std,
+                        speed_support(&dist),
+                        &nodes,
+                        &grid,
+                        tf.receptance_step().max(std / 6.0),
+                    )
+                    .unwrap(),
+                _ => tf.coarse(&nodes, &grid, tf.receptance_step()).unwrap(),
+            }
+            .unwrap();
+            let values = tf.values_of(&c, &grid);
+            let mut tightest: f64 = f64::INFINITY;
+            for g in tf.groups(&c, &grid) {
+                let top = values[g.start..g.end]
+                    .iter()
+                    .fold((f64::MIN, 0.0f64), |a, v| (a.0.max(v.0), a.1.max(v.1)));
+                assert!(
+                    top.0 <= g.value,
+                    "{dist:?} {}: value {} > {}",
+                    g.start,
+                    top.0,
+                    g.value
+                );
+                assert!(
+                    top.1 <= g.bound,
+                    "{dist:?} {}: bound {} > {}",
+                    g.start,
+                    top.1,
+                    g.bound
+                );
+                if top.0 > 0.0 {
+                    tightest = tightest.min(g.value / top.0 - 1.0);
+                }
+            }
+            eprintln!("{dist:?}: tightest value bound {tightest:.1e} above its best point");
+        }
+    }
+}

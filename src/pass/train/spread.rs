@@ -79,7 +79,7 @@ impl TrainTransfer {
     /// node on the lattice at or below grid[0] - one coarse step, the last
     /// at least two coarse steps above the grid's end; `None` for an empty
     /// grid.
-    fn coarse_spread(
+    pub(super) fn coarse_spread(
         &self,
         std: f64,
         range: (f64, f64),
