@@ -513,7 +513,6 @@ fn not_finite() -> Error {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::growth::receptance::{Band, scan_nodes, speed_support};
     use crate::growth::report::GrowthRequest;
     use crate::growth::train::TrainPass;

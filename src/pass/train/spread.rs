@@ -31,6 +31,10 @@ use super::scan::Coarse;
 use crate::error::Result;
 use crate::speed::SpeedDistribution;
 
+/// The narrowest spread, in steps of the lattice, averaged by the
+/// convolution ([`TrainTransfer::coarse_spread`]).
+const MIN_STEPS_PER_STD: f64 = 3.0;
+
 /// The frequencies F is formed at: ln f_i = `ln_f0` + i `step` (Hz).
 struct Lattice {
     ln_f0: f64,
@@ -74,7 +78,8 @@ impl TrainTransfer {
     }
 
     /// The coarse averages over `grid` by the convolution (module
-    /// documentation): the coarse step the largest multiple of the
+    /// documentation; the Gauss nodes' [`TrainTransfer::coarse`] for a
+    /// spread narrower than [`MIN_STEPS_PER_STD`] steps): the coarse step the largest multiple of the
     /// lattice's step h at most `smooth_step` (and at least h), the first
     /// node on the lattice at or below grid[0] - one coarse step, the last
     /// at least two coarse steps above the grid's end; `None` for an empty
@@ -104,6 +109,12 @@ impl TrainTransfer {
             },
         };
         let h = lattice.step;
+        // The trapezoid rule resolves the density itself where its width is
+        // a few steps (error ~ exp(-2 pi^2 (std / h)^2), 1e-77 at 3 steps);
+        // a narrower spread keeps the Gauss nodes.
+        if std < MIN_STEPS_PER_STD * h {
+            return self.coarse(nodes, grid, smooth_step);
+        }
         let stride =
             ((self.receptance_step.max(smooth_step) / h * (1.0 + 1e-12)).floor() as i64).max(1);
         let step = stride as f64 * h;
