@@ -76,7 +76,7 @@ const TRACK_KEYS: [&str; 13] = [
     "damping_reference_hz",
 ];
 
-const SITE_KEYS: [&str; 17] = [
+const SITE_KEYS: [&str; 18] = [
     "model",
     "physical",
     "speeds_log",
@@ -94,6 +94,7 @@ const SITE_KEYS: [&str; 17] = [
     "speed_precision",
     "train",
     "en13231_limits_mm",
+    "traffic",
 ];
 
 /// Every kind, in the order ties are broken.

@@ -147,6 +147,7 @@ fn flags_file(args: &Args) -> Result<SiteFile> {
         speed_precision: args.speed_precision,
         train: args.train.clone(),
         en13231_limits_mm: None,
+        traffic: None,
     })
 }
 
@@ -245,6 +246,20 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
 /// ([`corrugation::plausible::check_observed_mean`]: m/s under a
 /// `speed_kmh` header is 1/3.6 of it).
 fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
+    if let corrugation::site::SiteDynamics::Traffic(t) = &inputs.model {
+        for ty in &t.types {
+            let one = SiteInputs {
+                speeds: ty.speeds.clone(),
+                labels: corrugation::site::SiteLabels {
+                    speeds_log: ty.speeds_log.clone(),
+                    ..inputs.labels.clone()
+                },
+                ..SiteInputs::new(t.track.clone(), Vec::new(), 1.0)
+            };
+            observed_mean_plausible(&one)?;
+        }
+        return Ok(());
+    }
     let n = inputs.speeds.len().max(1) as f64;
     let mean = inputs.speeds.iter().sum::<f64>() / n;
     if mean.is_nan() || mean > corrugation::modal::MAX_MEAN_SPEED {
@@ -314,7 +329,7 @@ pub fn run(args: Args) -> Result<()> {
             ),
         )?;
     }
-    if inputs.model.is_train() {
+    if inputs.model.is_train() || inputs.model.is_traffic() {
         train_budget(&args, &inputs)?;
     }
     let assessment = assess_with_spinner(&inputs)?;

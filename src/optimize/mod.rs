@@ -55,6 +55,7 @@ pub mod mixture;
 pub mod pass;
 mod report;
 pub mod track;
+pub mod traffic;
 pub mod train;
 
 use std::borrow::Cow;

@@ -13,6 +13,7 @@ use crate::growth::track_report::{
 use crate::growth::train::{TrainPass, train_report};
 use crate::growth::{GrowthOptions, grind_interval_factor, growth_rate};
 use crate::optimize::track::{TrackPolicyReport, optimal_track_policy, policy_on_band};
+use crate::optimize::traffic::TrafficTransfer;
 use crate::optimize::train::TrainPolicyPass;
 use crate::optimize::{
     self, OptimizeSettings, PolicyFlags, PolicyLimits, SpeedMixture, settings_from,
@@ -23,7 +24,7 @@ use crate::physical::train::TrainDerivation;
 use crate::speed::SpeedDistribution;
 
 use super::LineGrowth;
-use super::dynamics::{SiteDynamics, SiteTrain, SiteTransfer};
+use super::dynamics::{SiteDynamics, SiteTraffic, SiteTrain, SiteTransfer};
 use super::en13231::{Lines, Speeds, en13231_bands};
 use super::forecast::{Rates, forecast, report_mm};
 use super::inputs::{SiteInputs, SitePolicy, in_context};
@@ -32,6 +33,10 @@ use super::report::{
     ObservedGrowth, OptimalGrowth, SiteAssessment, SitePolicyReport,
 };
 use super::screen::{Screened, screen};
+use super::traffic::{
+    TrafficGrowth, TrafficReport, TrafficState, as_train, observed_traffic, traffic_policy,
+    traffic_reports,
+};
 
 /// Where [`assess_with_progress`] is (for a progress display).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,13 +84,24 @@ struct Observed {
     screened: Screened,
     /// On a track: the searched band of mean-speed frequencies.
     band: Band,
+    /// Rows of the speed logs read.
+    log_rows: usize,
+    /// A traffic of several types: its types and observed mix pass.
+    traffic: Option<Box<TrafficState>>,
 }
 
 /// Checks the speeds (at least 2, each finite and > 0, one row each where
 /// rows are given) and screens them for outliers.
 pub(super) fn screened_speeds(inputs: &SiteInputs) -> Result<Screened> {
-    let label = &inputs.labels.speeds_log;
-    let (v, rows) = (&inputs.speeds, &inputs.speed_rows);
+    screened_log(
+        &inputs.speeds,
+        &inputs.speed_rows,
+        &inputs.labels.speeds_log,
+    )
+}
+
+/// [`screened_speeds`] of the log `v` with rows `rows` labelled `label`.
+pub(super) fn screened_log(v: &[f64], rows: &[usize], label: &str) -> Result<Screened> {
     if v.len() < 2 {
         return Err(in_context(
             Error::invalid("speeds", v.len(), "at least 2 observed speeds are needed"),
@@ -137,7 +153,7 @@ pub const MAX_MEDIAN_SPEED: f64 = 160.0;
 /// for f in `band` and the speed ratios x of `dist`, must have been
 /// measured (a measured receptance is not extrapolated); refused, naming
 /// both bands, before any work.
-fn within_measured(
+pub(super) fn within_measured(
     band: Band,
     measured: Option<(f64, f64)>,
     dist: &SpeedDistribution,
@@ -220,6 +236,9 @@ fn growth_at(
             let (at, peak) = train_growth(at, dist, &band).map_err(observed)?;
             Ok((at, peak, band))
         }
+        SiteDynamics::Traffic(_) => Err(Error::refused(
+            "a traffic's growth is formed type by type (observed_traffic), not at one mean speed",
+        )),
     }
 }
 
@@ -261,6 +280,32 @@ fn train_growth(
 }
 
 fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
+    if let SiteDynamics::Traffic(t) = &inputs.model {
+        let o = observed_traffic(inputs, t)?;
+        let track = TrackDerivation {
+            transfer: t
+                .track
+                .transfer
+                .clone()
+                .with_mean_speed(o.reference_speed)?,
+            ..t.track.clone()
+        };
+        let model = SiteDynamics::Traffic(Box::new(SiteTraffic {
+            track,
+            types: t.types.clone(),
+        }));
+        let g = &o.peak;
+        return Ok(Observed {
+            model,
+            mean_speed: o.reference_speed,
+            mixture: o.mixture,
+            growth: peak_of!(g),
+            screened: o.screened,
+            band: o.band,
+            log_rows: o.log_rows,
+            traffic: Some(Box::new(o.state)),
+        });
+    }
     let labels = &inputs.labels;
     let screened = screened_speeds(inputs)?;
     let empirical = SpeedDistribution::empirical_from_speeds(&screened.kept)
@@ -276,6 +321,8 @@ fn observed_growth(inputs: &SiteInputs) -> Result<Observed> {
         growth,
         screened,
         band,
+        log_rows: inputs.speeds.len(),
+        traffic: None,
     })
 }
 
@@ -325,6 +372,9 @@ struct Policy {
     min_ratio: f64,
     max_ratio: f64,
     report: SitePolicyReport,
+    /// On a traffic: the mix pass of common speed ratios the policy holds
+    /// on (its rails tabulated over the policy's ratios).
+    common: Option<TrafficTransfer>,
 }
 
 fn optimal_policy(
@@ -348,10 +398,22 @@ fn optimal_policy(
                 min_ratio: a.limits.min_ratio,
                 max_ratio: a.limits.max_ratio,
                 report: SitePolicyReport::Modal(Box::new(a.report())),
+                common: None,
             })
         }
         SiteDynamics::Track(d) => track_policy(d, obs, &limits, &settings),
         SiteDynamics::Train(st) => train_policy(st, obs, &limits, &settings, progress),
+        SiteDynamics::Traffic(_) => {
+            refuse_precision(&settings)?;
+            let state = obs
+                .traffic
+                .as_deref()
+                .ok_or_else(|| Error::refused("a traffic's policy needs its observed types"))?;
+            let (r, c, common) = traffic_policy(state, &obs.band, &limits, &settings, progress)?;
+            let mut p = band_policy(r, c.log_gain_peak, c.peak_frequency_hz)?;
+            p.common = Some(common);
+            Ok(p)
+        }
     }
 }
 
@@ -410,6 +472,7 @@ fn band_policy(r: TrackPolicyReport, base: f64, base_hz: f64) -> Result<Policy> 
         min_ratio: r.min_ratio,
         max_ratio: r.max_ratio,
         report: SitePolicyReport::Track(Box::new(r)),
+        common: None,
     })
 }
 
@@ -462,6 +525,9 @@ fn general_notes(inputs: &SiteInputs, obs: &Observed) -> Vec<String> {
     if let SiteDynamics::Train(st) = model {
         notes.push(train_note(st));
     }
+    if let SiteDynamics::Traffic(t) = model {
+        notes.push(traffic_note(t, obs.mean_speed));
+    }
     if f_acc != 1.0 {
         notes.push(format!(
             "the model is accelerated (wear_acceleration F = {f_acc}): rates are divided by F to give per real pass"
@@ -484,6 +550,21 @@ fn train_note(st: &SiteTrain) -> String {
         },
         tf.length(),
         st.track.contact_position
+    )
+}
+
+/// The note on a traffic: what a pass, the mean speed and `passes_per_day`
+/// are.
+fn traffic_note(t: &SiteTraffic, v_ref: f64) -> String {
+    let names: Vec<String> = (t.types.iter())
+        .map(|x| format!("{} ({} passes a day)", x.name, x.passes_per_day))
+        .collect();
+    format!(
+        "the traffic is {} train types on the track, {}: each type runs at its own mean speed V_i from its own speed log and is averaged over its own speed ratios; a pass is one mix pass (the types weighted by their shares of the passes), every growth rate is per mix pass, passes_per_day counts the N = {} train passes a day of all types (the forecast grows the profile by the per-day growth N ln g_mix), and frequencies are at the reference speed V_ref = {:.3} m/s (the pass-weighted mean of the types' mean speeds); the policy is one distribution of speed ratios common to every type (each at a V_i), and a band's linear limit is the smallest over the types' wheels (see traffic and traffic_growth)",
+        t.types.len(),
+        names.join(", "),
+        t.passes_per_day(),
+        v_ref
     )
 }
 
@@ -541,7 +622,7 @@ fn observed_report(inputs: &SiteInputs, obs: &Observed, opt: &Policy) -> Observe
     let (lo, hi) = obs.mixture.range();
     ObservedGrowth {
         passes: obs.screened.kept.len(),
-        log_rows: inputs.speeds.len(),
+        log_rows: obs.log_rows,
         excluded_rows: obs.screened.excluded.clone(),
         outlier_rule: obs.screened.rule.clone(),
         limits_from: limits_from(inputs, obs, opt),
@@ -723,6 +804,13 @@ pub fn assess_with_progress(
     progress: &mut dyn FnMut(SiteProgress),
 ) -> Result<SiteAssessment> {
     inputs.validate()?;
+    if let Some(one) = as_train(inputs) {
+        let mut a = assess_with_progress(&one, progress)?;
+        if let (SiteDynamics::Traffic(t), Some(entries)) = (&inputs.model, a.traffic.as_mut()) {
+            entries[0].name = t.types[0].name.clone();
+        }
+        return Ok(a);
+    }
     let plan = inputs
         .profile
         .as_ref()
@@ -735,11 +823,12 @@ pub fn assess_with_progress(
     let mut notes = general_notes(inputs, &obs);
     let observed = observed_report(inputs, &obs, &opt);
     notes.extend(screening_notes(&obs, &observed.limits_from));
-    let transfer = site_transfer(&obs.model);
+    let (transfer, observed_transfer, observed_mixture) = site_transfers(&obs, &opt);
     let wear_acceleration = obs.model.wear_acceleration();
     let rates = Rates {
         transfer: &transfer,
-        observed: &obs.mixture,
+        observed_transfer: &observed_transfer,
+        observed: &observed_mixture,
         optimal: &opt.realised,
         wear_acceleration,
         mean_speed: obs.mean_speed,
@@ -766,6 +855,7 @@ pub fn assess_with_progress(
         growth_rate_per_wheel: per_wheel(&obs.model, opt.baseline_log_growth),
     };
     let realised = opt.realised.clone();
+    let (traffic, traffic_growth) = traffic_of(inputs, &obs, &opt);
     Ok(SiteAssessment {
         site: inputs.labels.site.clone(),
         model: inputs.labels.model.clone(),
@@ -780,12 +870,15 @@ pub fn assess_with_progress(
         wheels: obs.model.is_train().then(|| obs.model.wheels()),
         train,
         train_file,
+        traffic,
+        traffic_growth,
         en13231_bands,
         notes,
         curves: CurveState {
             transfer,
+            observed_transfer,
             optimal: realised,
-            observed: obs.mixture,
+            observed: observed_mixture,
             mean_speed: obs.mean_speed,
             wear_acceleration,
             lines,
@@ -794,6 +887,73 @@ pub fn assess_with_progress(
             horizon_days: inputs.horizon_years * 365.25,
         },
     })
+}
+
+/// The pass transfers of the site at the observed mean speed, that of
+/// the optimal policy and that of the observed speeds, and the mixture
+/// the observed one is averaged over: one transfer and the observed
+/// ratios; on a traffic the mix pass of common ratios (as the policy
+/// verified it) and the observed mix pass, whose types carry their own
+/// ratios, at the common ratio 1.
+fn site_transfers(obs: &Observed, opt: &Policy) -> (SiteTransfer, SiteTransfer, SpeedMixture) {
+    if let (Some(state), Some(common)) = (&obs.traffic, &opt.common) {
+        return (
+            SiteTransfer::Traffic(Box::new(common.clone())),
+            SiteTransfer::Traffic(Box::new(state.observed.clone())),
+            SpeedMixture::atom(1.0),
+        );
+    }
+    let t = site_transfer(&obs.model);
+    (t.clone(), t, obs.mixture.clone())
+}
+
+/// The `traffic` and `traffic_growth` of the report: a traffic's types, or
+/// the one entry of a train (`train =`: the site's own figures, share 1);
+/// none without a train.
+fn traffic_of(
+    inputs: &SiteInputs,
+    obs: &Observed,
+    opt: &Policy,
+) -> (Option<Vec<TrafficReport>>, Option<TrafficGrowth>) {
+    let f_acc = obs.model.wear_acceleration();
+    let g = &obs.growth;
+    let omega = std::f64::consts::TAU * g.peak_frequency_hz;
+    if let Some(state) = &obs.traffic {
+        let (e, t) = traffic_reports(state, (g.log_gain_peak, omega), opt.log_growth, f_acc);
+        return (Some(e), Some(t));
+    }
+    let SiteDynamics::Train(st) = &obs.model else {
+        return (None, None);
+    };
+    let n = inputs.passes_per_day;
+    let v = obs.mean_speed;
+    let entry = TrafficReport {
+        name: (st.train.train.name().map(str::to_string)).unwrap_or_else(|| st.file.clone()),
+        train: st.file.clone(),
+        passes_per_day: n,
+        share_of_passes: 1.0,
+        speeds_log: inputs.labels.speeds_log.clone(),
+        passes: obs.screened.kept.len(),
+        excluded_rows: obs.screened.excluded.len(),
+        mean_speed_ms: v,
+        mean_speed_kmh: v * 3.6,
+        wheels: st.train.transfer.wheels().len(),
+        growth_rate: g.growth_rate,
+        error_estimate: g.error_estimate,
+        peak_wavelength_m: g.peak_wavelength_m,
+        peak_frequency_hz: g.peak_frequency_hz,
+        log_growth_per_day_at_peak: n * g.log_gain_peak / f_acc,
+        share_of_peak_growth: 1.0,
+    };
+    let growth = TrafficGrowth {
+        passes_per_day: n,
+        reference_speed_ms: v,
+        log_growth_per_day: n * g.log_gain_peak / f_acc,
+        log_growth_per_mix_pass: g.log_gain_peak / f_acc,
+        peak_wavelength_m: g.peak_wavelength_m,
+        optimal_log_growth_per_day: n * opt.log_growth / f_acc,
+    };
+    (Some(vec![entry]), Some(growth))
 }
 
 /// The pass transfer of the site's model at the observed mean speed.
@@ -805,6 +965,9 @@ fn site_transfer(model: &SiteDynamics) -> SiteTransfer {
             Box::new(st.train.transfer.clone()),
             st.train.contacts.clone(),
         ),
+        SiteDynamics::Traffic(t) => {
+            SiteTransfer::Track(Box::new(t.track.transfer.clone()), t.track.contact.load)
+        }
     }
 }
 
@@ -818,8 +981,8 @@ fn en_bands(
     forecast: Option<&Forecast>,
     ends: (LinearModel, LinearModel),
 ) -> Vec<En13231Band> {
-    let speeds = |mixture| Speeds {
-        transfer: rates.transfer,
+    let speeds = |transfer, mixture| Speeds {
+        transfer,
         mixture,
         wear_acceleration: rates.wear_acceleration,
     };
@@ -833,8 +996,8 @@ fn en_bands(
         ends,
     });
     en13231_bands(
-        &speeds(rates.observed),
-        &speeds(rates.optimal),
+        &speeds(rates.observed_transfer, rates.observed),
+        &speeds(rates.transfer, rates.optimal),
         rates.mean_speed,
         lines.as_ref(),
         inputs.en13231_limits_m,
@@ -865,6 +1028,16 @@ fn model_reports(
             )),
             Some(train_report(&st.train, &st.train.transfer, &obs.band)),
             Some(st.file.clone()),
+        ),
+        SiteDynamics::Traffic(t) => (
+            Some(TrackModelReport::of(
+                &t.track,
+                &t.track.transfer,
+                None,
+                &obs.band,
+            )),
+            None,
+            None,
         ),
         SiteDynamics::Modal(_) => (None, None, None),
     }

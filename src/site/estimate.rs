@@ -174,6 +174,9 @@ pub struct TrainWorkEstimate {
 /// ```
 pub fn estimate_train_work(inputs: &SiteInputs) -> Result<TrainWorkEstimate> {
     inputs.validate()?;
+    if let super::SiteDynamics::Traffic(t) = &inputs.model {
+        return traffic_work(inputs, t);
+    }
     let super::SiteDynamics::Train(st) = &inputs.model else {
         return Err(crate::Error::refused(
             "the train work estimate is of a site with a train",
@@ -215,4 +218,42 @@ pub fn estimate_train_work(inputs: &SiteInputs) -> Result<TrainWorkEstimate> {
         seconds_one_thread: evaluations * TRAIN_EVALUATION_SECONDS * (1.0 + n as f64 / 2.0),
         bytes: 32.0 * (lines + en + search),
     })
+}
+
+/// The work of a traffic (`[[traffic]]`): [`estimate_train_work`] of each
+/// type as the site of its own train (its speeds, its passes a day, the
+/// site's profile), summed (the mix evaluates every type at every sample);
+/// `wheels` is the longest train's.
+fn traffic_work(inputs: &SiteInputs, t: &super::SiteTraffic) -> Result<TrainWorkEstimate> {
+    let mut sum = TrainWorkEstimate {
+        wheels: 0,
+        observed_nodes: 0,
+        search_points: 0,
+        line_samples: 0,
+        log_gain_evaluations: 0.0,
+        seconds_one_thread: 0.0,
+        bytes: 0.0,
+    };
+    for ty in &t.types {
+        let one = SiteInputs {
+            model: super::SiteDynamics::Train(Box::new(super::SiteTrain {
+                track: t.track.clone(),
+                train: ty.train.clone(),
+                file: ty.file.clone(),
+            })),
+            speeds: ty.speeds.clone(),
+            speed_rows: ty.speed_rows.clone(),
+            passes_per_day: ty.passes_per_day,
+            ..inputs.clone()
+        };
+        let e = estimate_train_work(&one)?;
+        sum.wheels = sum.wheels.max(e.wheels);
+        sum.observed_nodes += e.observed_nodes;
+        sum.search_points += e.search_points;
+        sum.line_samples += e.line_samples;
+        sum.log_gain_evaluations += e.log_gain_evaluations;
+        sum.seconds_one_thread += e.seconds_one_thread;
+        sum.bytes += e.bytes;
+    }
+    Ok(sum)
 }

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::dynamics::SiteTrain;
+use super::dynamics::{SiteTraffic, SiteTrain, TrafficType};
 use super::inputs::check_en13231_limits;
 use super::{
     Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteDynamics, SiteInputs, SiteLabels, SitePolicy,
@@ -27,7 +27,8 @@ use crate::formats::{
     SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log_rows,
 };
 use crate::growth::source::{PhysicalSource, Source, refuse_train_on};
-use crate::physical::train::derive_train;
+use crate::physical::track::TrackDerivation;
+use crate::physical::train::{TrainDerivation, derive_train};
 use crate::plausible::Plausibility;
 use crate::train::Train;
 use crate::{Error, ModalModel};
@@ -87,6 +88,31 @@ pub struct SiteFile {
     /// 30-100, 100-300, 300-1000 mm (each in 0.001-1 mm; needs a profile):
     /// the report gains the days to each; none defaulted.
     pub en13231_limits_mm: Option<[f64; 4]>,
+    /// Traffic as train types (`[[traffic]]`, docs/formats.md, "Traffic of
+    /// several train types"): each a train file with its passes a day (or
+    /// its share of `passes_per_day`) and optionally its own speed log; not
+    /// together with `train`.
+    pub traffic: Option<Vec<TrafficEntry>>,
+}
+
+/// One `[[traffic]]` entry of the site TOML: a train type.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrafficEntry {
+    /// Its label (default: the train file's `name`, else its path).
+    pub name: Option<String>,
+    /// Train TOML (docs/formats.md, "Train file"), relative to the site
+    /// file (required).
+    pub train: Option<PathBuf>,
+    /// This type's train passes a day (every entry, or none, gives it).
+    pub passes_per_day: Option<f64>,
+    /// Its share of the site's `passes_per_day` (every entry, or none,
+    /// gives it: > 0, summing to 1).
+    pub share: Option<f64>,
+    /// Its own speed log CSV (default: the site's `speeds_log`).
+    pub speeds_log: Option<PathBuf>,
+    /// Unit of its speed log (default: the site's `speed_unit`).
+    pub speed_unit: Option<SpeedUnit>,
 }
 
 /// An input the site needs and was not given.
@@ -245,6 +271,15 @@ impl SiteFile {
             roughness: rel(self.roughness),
             limit_spectrum: rel(self.limit_spectrum),
             train: rel(self.train),
+            traffic: self.traffic.map(|t| {
+                t.into_iter()
+                    .map(|e| TrafficEntry {
+                        train: rel(e.train),
+                        speeds_log: rel(e.speeds_log),
+                        ..e
+                    })
+                    .collect()
+            }),
             ..self
         }
     }
@@ -284,6 +319,7 @@ impl SiteFile {
             speed_precision: self.speed_precision.or(other.speed_precision),
             train: self.train.or(other.train),
             en13231_limits_mm: self.en13231_limits_mm.or(other.en13231_limits_mm),
+            traffic: self.traffic.or(other.traffic),
         }
     }
 
@@ -382,22 +418,25 @@ impl SiteFile {
         site: Option<&Path>,
         mut read: impl FnMut(&Path) -> Result<String, E>,
     ) -> Result<SiteInputs, SiteError<E>> {
-        let model = match &self.train {
-            Some(path) => with_train(model, path, &mut read)?,
-            None => model,
+        let model = match (&self.train, &self.traffic) {
+            (Some(_), Some(_)) => {
+                return Err(refused(
+                    "train and [[traffic]]: give the train as one [[traffic]] entry or as train =, not both",
+                ));
+            }
+            (Some(path), None) => with_train(model, path, &mut read)?,
+            (None, Some(entries)) => self.with_traffic(model, entries, &mut read)?,
+            (None, None) => model,
         };
-        let speeds_path = self
-            .speeds_log
-            .clone()
-            .ok_or(SiteError::Missing(SiteKey::SpeedsLog))?;
-        let passes_per_day = bounded(
-            "passes_per_day",
-            self.passes_per_day
-                .ok_or(SiteError::Missing(SiteKey::PassesPerDay))?,
-            MAX_PASSES_PER_DAY,
-            "wheel passes over one rail position a day (trains a day x axles); more than one every 0.1 s is a slip",
-        )
-        .map_err(SiteError::Input)?;
+        let (passes_per_day, speeds_path) = match &model.model {
+            SiteDynamics::Traffic(t) => (t.passes_per_day(), self.speeds_log.clone()),
+            _ => (self.checked_passes_per_day()?, self.speeds_log.clone()),
+        };
+        let speeds_path = match speeds_path {
+            Some(p) => Some(p),
+            None if model.model.is_traffic() => None,
+            None => return Err(SiteError::Missing(SiteKey::SpeedsLog)),
+        };
         let [band_lo, band_hi] = self.checked_depth_band_mm().map_err(SiteError::Input)?;
         let contact_length_m = self
             .contact_length_m(model.hertz_contact_m)
@@ -410,10 +449,10 @@ impl SiteFile {
         )
         .map_err(SiteError::Input)?;
         let limit = self.limit(&mut read)?;
-        let unit = self.speed_unit;
-        let rows = parse_file(&mut read, &speeds_path, |t| parse_speed_log_rows(t, unit))?;
-        let (speeds, speed_rows): (Vec<f64>, Vec<usize>) =
-            rows.into_iter().map(|(line, v)| (v, line)).unzip();
+        let (speeds, speed_rows) = match &speeds_path {
+            Some(p) => read_speeds(&mut read, p, self.speed_unit)?,
+            None => (Vec::new(), Vec::new()),
+        };
         let profile = match &self.roughness {
             Some(rp) => Some(parse_file(&mut read, rp, parse_roughness_profile)?),
             None => None,
@@ -431,7 +470,12 @@ impl SiteFile {
                 ));
             }
         }
-        let labels = self.labels(site, &model.path, &speeds_path);
+        let speeds_label = match (&speeds_path, &model.model) {
+            (Some(p), _) => p.clone(),
+            (None, SiteDynamics::Traffic(t)) => PathBuf::from(&t.types[0].speeds_log),
+            (None, _) => PathBuf::new(),
+        };
+        let labels = self.labels(site, &model.path, &speeds_label);
         Ok(SiteInputs {
             model: model.model,
             speeds,
@@ -450,6 +494,143 @@ impl SiteFile {
             },
             labels,
             en13231_limits_m: self.en13231_limits_mm.map(|l| l.map(|x| x * 1e-3)),
+        })
+    }
+
+    /// `passes_per_day` given and within (0, [`MAX_PASSES_PER_DAY`]].
+    fn checked_passes_per_day<E>(&self) -> Result<f64, SiteError<E>> {
+        bounded(
+            "passes_per_day",
+            self.passes_per_day
+                .ok_or(SiteError::Missing(SiteKey::PassesPerDay))?,
+            MAX_PASSES_PER_DAY,
+            "wheel passes over one rail position a day (trains a day x axles); more than one every 0.1 s is a slip",
+        )
+        .map_err(SiteError::Input)
+    }
+
+    /// Each `[[traffic]]` entry's train passes a day n_i: its own
+    /// `passes_per_day` (each in (0, [`MAX_PASSES_PER_DAY`]], the site's
+    /// `passes_per_day` then absent) or its `share` of the site's (each in
+    /// (0, 1], summing to 1 within 1e-9); a mix of the two, both in one
+    /// entry, or neither, refused naming the entry.
+    fn traffic_counts<E>(&self, entries: &[TrafficEntry]) -> Result<Vec<f64>, SiteError<E>> {
+        let input =
+            |field: String, v: f64, why: String| SiteError::Input(Error::invalid(field, v, why));
+        let by_count = entries[0].passes_per_day.is_some();
+        for (i, e) in entries.iter().enumerate() {
+            match (e.passes_per_day, e.share) {
+                (Some(_), Some(s)) => return Err(input(format!("traffic[{i}].share"), s, "give passes_per_day or share, not both".into())),
+                (None, None) => return Err(refused(&format!("traffic[{i}]: give passes_per_day (its train passes a day) or share (its share of the site's passes_per_day)"))),
+                (Some(n), None) if !by_count => return Err(input(format!("traffic[{i}].passes_per_day"), n, "traffic[0] gives a share: every entry gives passes_per_day or every entry gives share, not a mix".into())),
+                (None, Some(s)) if by_count => return Err(input(format!("traffic[{i}].share"), s, "traffic[0] gives passes_per_day: every entry gives passes_per_day or every entry gives share, not a mix".into())),
+                _ => {}
+            }
+        }
+        if by_count {
+            if let Some(n) = self.passes_per_day {
+                return Err(input("passes_per_day".into(), n, "the [[traffic]] entries give their own passes_per_day and the total is their sum: give the counts in one place (or give each entry a share)".into()));
+            }
+            let why = "train passes a day of this type over one rail position; more than one every 0.1 s is a slip";
+            let n = entries
+                .iter()
+                .enumerate()
+                .map(|(i, e)| {
+                    let key = format!("traffic[{i}].passes_per_day");
+                    bounded(
+                        &key,
+                        e.passes_per_day.unwrap_or(0.0),
+                        MAX_PASSES_PER_DAY,
+                        why,
+                    )
+                })
+                .collect::<crate::Result<Vec<f64>>>()
+                .map_err(SiteError::Input)?;
+            let total: f64 = n.iter().sum();
+            if total > MAX_PASSES_PER_DAY {
+                return Err(input(
+                    "traffic[].passes_per_day (the sum)".into(),
+                    total,
+                    format!(
+                        "must be at most {MAX_PASSES_PER_DAY}: more than a train every 0.1 s is a slip"
+                    ),
+                ));
+            }
+            return Ok(n);
+        }
+        let total = self.passes_per_day.ok_or_else(|| refused("traffic[0].share: shares need the site's passes_per_day (its train passes a day in all)"))?;
+        let total = self.checked_passes_per_day().map(|_| total)?;
+        let mut shares = Vec::new();
+        for (i, e) in entries.iter().enumerate() {
+            let s = e.share.unwrap_or(0.0);
+            if !(s.is_finite() && s > 0.0 && s <= 1.0) {
+                return Err(input(
+                    format!("traffic[{i}].share"),
+                    s,
+                    "must be a share of the passes in (0, 1]".into(),
+                ));
+            }
+            shares.push(s);
+        }
+        let sum: f64 = shares.iter().sum();
+        if (sum - 1.0).abs() > 1e-9 {
+            return Err(input(
+                "traffic[].share (the sum)".into(),
+                sum,
+                "the shares of the passes must sum to 1 (within 1e-9)".into(),
+            ));
+        }
+        Ok(shares.iter().map(|s| s * total).collect())
+    }
+
+    /// The site's track with the traffic of `entries` on it: each entry's
+    /// train read as `train =` reads one ([`read_train`]), its passes a day
+    /// ([`SiteFile::traffic_counts`]) and its speed log (its own, else the
+    /// site's; its `speed_unit`, else the site's), all checked before any
+    /// work; a modal model refused as `train =` refuses it.
+    fn with_traffic<E>(
+        &self,
+        model: SiteModel,
+        entries: &[TrafficEntry],
+        read: &mut impl FnMut(&Path) -> Result<String, E>,
+    ) -> Result<SiteModel, SiteError<E>> {
+        if entries.is_empty() {
+            return Err(refused(
+                "traffic: give at least one [[traffic]] entry (a train file and its passes a day)",
+            ));
+        }
+        let track = track_for_train(&model, "traffic[0].train")?;
+        let counts = self.traffic_counts(entries)?;
+        let mut types = Vec::new();
+        for (i, (e, n)) in entries.iter().zip(counts).enumerate() {
+            let path = e.train.as_ref().ok_or_else(|| {
+                refused(&format!(
+                    "traffic[{i}].train: a train file is required (the type's train TOML)"
+                ))
+            })?;
+            let log = e.speeds_log.as_ref().or(self.speeds_log.as_ref()).ok_or_else(|| {
+                refused(&format!("traffic[{i}].speeds_log: a speed log CSV is required (this entry's speeds_log or the site's)"))
+            })?;
+            let train = read_train(&track, path, read)?;
+            let (speeds, speed_rows) = read_speeds(read, log, e.speed_unit.or(self.speed_unit))?;
+            let name = match (&e.name, train.train.name()) {
+                (Some(n), _) => n.clone(),
+                (None, Some(n)) => n.to_string(),
+                (None, None) => display(path),
+            };
+            types.push(TrafficType {
+                name,
+                file: display(path),
+                train,
+                passes_per_day: n,
+                speeds,
+                speed_rows,
+                speeds_log: display(log),
+            });
+        }
+        Ok(SiteModel {
+            model: SiteDynamics::Traffic(Box::new(SiteTraffic { track, types })),
+            ..model
         })
     }
 
@@ -516,32 +697,46 @@ impl SiteFile {
     }
 }
 
-/// The site's model with the train of the TOML at `path` on it (read by
-/// `read` with its wheels' `wheel_receptance` CSVs, relative to its
-/// folder; its values strictly within their plausible ranges, each wheel's
-/// contact derived, [`derive_train`]): a physical file with a `[track]`
-/// only; a modal model or `[rail]` layers refused as `growth --train`
-/// refuses them ([`refuse_train_on`]).
-fn with_train<E>(
-    model: SiteModel,
-    path: &Path,
+/// The speeds (m/s) and rows of the speed log at `path` (its unit `unit`).
+fn read_speeds<E>(
     read: &mut impl FnMut(&Path) -> Result<String, E>,
-) -> Result<SiteModel, SiteError<E>> {
-    let at = |error| SiteError::File {
-        path: path.to_path_buf(),
-        error,
-    };
-    let d = match model.model {
-        SiteDynamics::Track(d) => d,
+    path: &Path,
+    unit: Option<SpeedUnit>,
+) -> Result<(Vec<f64>, Vec<usize>), SiteError<E>> {
+    let rows = parse_file(read, path, |t| parse_speed_log_rows(t, unit))?;
+    Ok(rows.into_iter().map(|(line, v)| (v, line)).unzip())
+}
+
+/// The track of the site's model for a train (`key` names the train's
+/// key): a physical file with a `[track]` only; a modal model or `[rail]`
+/// layers refused as `growth --train` refuses them ([`refuse_train_on`]).
+fn track_for_train<E>(model: &SiteModel, key: &str) -> Result<TrackDerivation, SiteError<E>> {
+    match &model.model {
+        SiteDynamics::Track(d) => Ok((**d).clone()),
         SiteDynamics::Modal(_) => {
             let given = if model.physical {
                 format!("physical = {} (with [rail] layers)", model.path.display())
             } else {
                 format!("model = {}", model.path.display())
             };
-            return Err(SiteError::Input(refuse_train_on("train", &given)));
+            Err(SiteError::Input(refuse_train_on(key, &given)))
         }
-        SiteDynamics::Train(_) => return Err(refused("train: the model already holds a train")),
+        _ => Err(refused(&format!("{key}: the model already holds a train"))),
+    }
+}
+
+/// The train of the TOML at `path` on the track `d` (read by `read` with
+/// its wheels' `wheel_receptance` CSVs, relative to its folder; its values
+/// strictly within their plausible ranges, each wheel's contact derived,
+/// [`derive_train`]).
+fn read_train<E>(
+    d: &TrackDerivation,
+    path: &Path,
+    read: &mut impl FnMut(&Path) -> Result<String, E>,
+) -> Result<TrainDerivation, SiteError<E>> {
+    let at = |error| SiteError::File {
+        path: path.to_path_buf(),
+        error,
     };
     let text = read(path).map_err(SiteError::Read)?;
     let mut strict = Plausibility::strict();
@@ -555,10 +750,22 @@ fn with_train<E>(
     let train = train
         .with_wheel_receptances(&texts, &mut strict)
         .map_err(at)?;
-    let train = derive_train(&d, &train).map_err(at)?;
+    derive_train(d, &train).map_err(at)
+}
+
+/// The site's model with the train of the TOML at `path` on it
+/// ([`read_train`]): a physical file with a `[track]` only
+/// ([`track_for_train`]).
+fn with_train<E>(
+    model: SiteModel,
+    path: &Path,
+    read: &mut impl FnMut(&Path) -> Result<String, E>,
+) -> Result<SiteModel, SiteError<E>> {
+    let track = track_for_train(&model, "train")?;
+    let train = read_train(&track, path, read)?;
     Ok(SiteModel {
         model: SiteDynamics::Train(Box::new(SiteTrain {
-            track: *d,
+            track,
             train,
             file: display(path),
         })),

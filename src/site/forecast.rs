@@ -187,7 +187,11 @@ impl Plan {
 /// The growth per real pass under the observed speeds and the optimal
 /// policy: ln g(w) = E[ln|A(i w; x)|] / F (eq 13, F the wear acceleration).
 pub(super) struct Rates<'a> {
+    /// The transfer the optimal policy is averaged over.
     pub transfer: &'a SiteTransfer,
+    /// The transfer the observed speeds are averaged over (the same but
+    /// on a traffic, whose observed mix pass carries each type's ratios).
+    pub observed_transfer: &'a SiteTransfer,
     pub observed: &'a SpeedMixture,
     pub optimal: &'a SpeedMixture,
     pub wear_acceleration: f64,
@@ -200,7 +204,7 @@ pub(super) struct Rates<'a> {
 
 impl Rates<'_> {
     fn observed(&self, w: f64) -> f64 {
-        self.observed.expected_log_gain(self.transfer, w) / self.wear_acceleration
+        self.observed.expected_log_gain(self.observed_transfer, w) / self.wear_acceleration
     }
 
     fn optimal(&self, w: f64) -> f64 {
@@ -392,11 +396,21 @@ fn time_to_limit(
 
 /// The linear limit at angular frequency `w` (rad/s) under the central
 /// 99 % of `mixture`: (amplitude m, band level dB re 1 um), the level being
-/// that of a sine of that amplitude (rms = amplitude / sqrt 2).
-fn band_limit(tf: &SiteTransfer, mixture: &SpeedMixture, w: f64) -> Option<(f64, f64)> {
+/// that of a sine of that amplitude (rms = amplitude / sqrt 2), and on a
+/// traffic the type that sets it.
+fn band_limit(
+    tf: &SiteTransfer,
+    mixture: &SpeedMixture,
+    w: f64,
+) -> Option<(f64, f64, Option<String>)> {
     let range = central_range(&mixture.ratios, &mixture.weights);
-    let z = tf.linear_limit(range, w).ok()??;
-    Some((z, 20.0 * (z / (std::f64::consts::SQRT_2 * 1e-6)).log10()))
+    let (z, by) = tf.linear_limit_by(range, w).ok()?;
+    let z = z?;
+    Some((
+        z,
+        20.0 * (z / (std::f64::consts::SQRT_2 * 1e-6)).log10(),
+        by,
+    ))
 }
 
 /// Passes until the level of band `b` under `g` reaches `limit_db` (0:
@@ -429,10 +443,10 @@ fn band_rows(
         .iter()
         .map(|b| {
             let wc = std::f64::consts::TAU * v / b.centre_m;
-            let ol = band_limit(rates.transfer, rates.observed, wc);
+            let ol = band_limit(rates.observed_transfer, rates.observed, wc);
             let pl = band_limit(rates.transfer, rates.optimal, wc);
-            let on = ol.and_then(|l| limit_passes(obs, b, l.1, inputs));
-            let pn = pl.and_then(|l| limit_passes(opt, b, l.1, inputs));
+            let on = ol.as_ref().and_then(|l| limit_passes(obs, b, l.1, inputs));
+            let pn = pl.as_ref().and_then(|l| limit_passes(opt, b, l.1, inputs));
             ends.0.push(on);
             ends.1.push(pn);
             BandForecast {
@@ -449,10 +463,12 @@ fn band_rows(
                 optimal_db_per_1000_passes_peak: DB_PER_NEPER * 1000.0 * opt.peak_rate_in(b),
                 contact_filter_warning: !rates.filtered
                     && b.centre_m < inputs.contact_length_m * 2.0,
-                linear_limit_amplitude_m: ol.map(|l| l.0),
-                linear_limit_db: ol.map(|l| l.1),
-                optimal_linear_limit_amplitude_m: pl.map(|l| l.0),
-                optimal_linear_limit_db: pl.map(|l| l.1),
+                linear_limit_amplitude_m: ol.as_ref().map(|l| l.0),
+                linear_limit_db: ol.as_ref().map(|l| l.1),
+                optimal_linear_limit_amplitude_m: pl.as_ref().map(|l| l.0),
+                optimal_linear_limit_db: pl.as_ref().map(|l| l.1),
+                linear_limit_traffic: ol.as_ref().and_then(|l| l.2.clone()),
+                optimal_linear_limit_traffic: pl.as_ref().and_then(|l| l.2.clone()),
                 observed_linear_limit_days: on.map(|n| n / ppd),
                 optimal_linear_limit_days: pn.map(|n| n / ppd),
             }

@@ -271,9 +271,10 @@ mod inputs;
 pub mod markdown;
 mod report;
 mod screen;
+mod traffic;
 
 pub use assess::{MAX_MEDIAN_SPEED, SiteProgress, assess, assess_with_progress};
-pub use dynamics::{SiteDynamics, SiteTrain};
+pub use dynamics::{SiteDynamics, SiteTraffic, SiteTrain, TrafficType};
 
 pub use estimate::{
     SiteWorkEstimate, TRAIN_EVALUATION_SECONDS, TrainWorkEstimate, estimate_train_work,
@@ -281,7 +282,7 @@ pub use estimate::{
 };
 pub use file::{
     DEFAULT_CONTACT_LENGTH_MM, DEFAULT_DEPTH_BAND_MM, DEFAULT_HORIZON_YEARS, SiteError, SiteFile,
-    SiteKey, SiteModel,
+    SiteKey, SiteModel, TrafficEntry,
 };
 pub use forecast::{MAX_ROUGHNESS_RANGE_M, MIN_ROUGHNESS_RANGE_M};
 pub use inputs::{
@@ -295,3 +296,4 @@ pub use report::{
     ProfileSummary, SiteAssessment, SitePolicyReport, TimeToLimit,
 };
 pub use screen::{ExcludedRow, LIMIT_TAIL, MIN_IQR_FRACTION, OUTLIER_IQR_MULTIPLE, OutlierRule};
+pub use traffic::{TrafficGrowth, TrafficReport};

@@ -247,6 +247,13 @@ pub struct BandForecast {
     pub optimal_linear_limit_amplitude_m: Option<f64>,
     /// Its band level, dB re 1 um.
     pub optimal_linear_limit_db: Option<f64>,
+    /// On a traffic: the type whose wheels set the linear limit under the
+    /// observed speeds (the smallest over the types); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub linear_limit_traffic: Option<String>,
+    /// The same under the optimal policy.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimal_linear_limit_traffic: Option<String>,
     /// Days until the band's level under the observed speeds reaches its
     /// linear limit (0: already; `None`: not within the horizon, or no
     /// limit). Beyond it the forecast is outside the linear model.
@@ -407,8 +414,11 @@ pub struct DepthCurve {
 /// What the curves of a plot are computed from (not reported).
 #[derive(Debug, Clone)]
 pub(super) struct CurveState {
-    /// The pass transfer of the model at the observed mean speed.
+    /// The pass transfer of the model at the observed mean speed (the
+    /// optimal policy's).
     pub transfer: SiteTransfer,
+    /// The transfer of the observed speeds (the same but on a traffic).
+    pub observed_transfer: SiteTransfer,
     /// The observed mean speed, m/s.
     pub mean_speed: f64,
     /// The wear acceleration F.
@@ -468,6 +478,15 @@ pub struct SiteAssessment {
     /// With a train: the label of its file.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub train_file: Option<String>,
+    /// With a train or a traffic (`[[traffic]]`): each train type, its
+    /// passes, mean speed and own growth (one entry for a train); absent
+    /// without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub traffic: Option<Vec<super::traffic::TrafficReport>>,
+    /// With a train or a traffic: the growth per day and per mix pass, the
+    /// reference speed; absent without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub traffic_growth: Option<super::traffic::TrafficGrowth>,
     /// The wavelength bands of EN 13231-3 (10-30, 30-100, 100-300,
     /// 300-1000 mm): peak growth per pass, depths, times to their limits.
     pub en13231_bands: Vec<En13231Band>,
@@ -487,18 +506,18 @@ impl SiteAssessment {
         let c = &self.curves;
         let db_per_np = 20.0 / std::f64::consts::LN_10;
         let f_acc = c.wear_acceleration;
-        let curve = |m: &SpeedMixture| -> Vec<f64> {
+        let curve = |m: &SpeedMixture, tf: &SiteTransfer| -> Vec<f64> {
             wavelengths_m
                 .iter()
                 .map(|&l| {
                     let w = std::f64::consts::TAU * c.mean_speed / l;
-                    db_per_np * 1000.0 * m.expected_log_gain(&c.transfer, w) / f_acc
+                    db_per_np * 1000.0 * m.expected_log_gain(tf, w) / f_acc
                 })
                 .collect()
         };
         GrowthCurve {
-            observed_db: curve(&c.observed),
-            optimal_db: curve(&c.optimal),
+            observed_db: curve(&c.observed, &c.observed_transfer),
+            optimal_db: curve(&c.optimal, &c.transfer),
         }
     }
 

@@ -131,6 +131,26 @@ pub(super) fn screen(speeds: &[f64], rows: &[usize]) -> Screened {
     }
 }
 
+/// The screened logs of a traffic's types pooled as the speeds of one
+/// log at the reference speed `v_ref` (m/s): each type's kept speeds over
+/// its own mean `means[i]` times `v_ref`, in type order; the rows left out
+/// of every log; the first log's rule; the tail quantiles of the pooled
+/// speeds (the default limits of a policy of common speed ratios).
+pub(super) fn pooled(logs: &[Screened], means: &[f64], v_ref: f64) -> Screened {
+    let kept: Vec<f64> = logs
+        .iter()
+        .zip(means)
+        .flat_map(|(s, &m)| s.kept.iter().map(move |v| v / m * v_ref))
+        .collect();
+    let quantiles = tail_quantiles(&sorted(&kept), LIMIT_TAIL);
+    Screened {
+        kept,
+        excluded: logs.iter().flat_map(|s| s.excluded.clone()).collect(),
+        rule: logs[0].rule.clone(),
+        quantiles,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
