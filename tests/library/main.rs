@@ -30,6 +30,7 @@ mod simulation_request;
 mod site_forecast;
 mod site_markdown;
 mod site_track;
+mod site_traffic;
 mod site_train;
 mod sources_agree;
 mod track_common;
