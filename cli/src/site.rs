@@ -194,9 +194,19 @@ fn site_error(args: &Args, e: SiteError<anyhow::Error>) -> anyhow::Error {
         SiteError::Missing(k @ SiteKey::PassesPerDay) => {
             missing("--passes-per-day", "`passes_per_day`", k)
         }
+        // A [[traffic]] entry's keys (traffic[i].passes_per_day) are file
+        // keys with no flag: told as the file names them.
+        SiteError::Input(e) if is_traffic_message(&e.to_string()) => {
+            in_site_file(args, anyhow!("{e}"))
+        }
         SiteError::Input(e) => with_flags(e, SITE_FLAGS),
         e @ SiteError::File { .. } => anyhow!("{e}"),
     }
+}
+
+/// Whether a refusal is of the site TOML's `[[traffic]]` entries.
+fn is_traffic_message(m: &str) -> bool {
+    m.contains("traffic[") || m.contains("[[traffic]]")
 }
 
 /// Reads the site file, the flags and the files into the inputs of the

@@ -428,14 +428,14 @@ impl SiteFile {
             (None, Some(entries)) => self.with_traffic(model, entries, &mut read)?,
             (None, None) => model,
         };
-        let (passes_per_day, speeds_path) = match &model.model {
-            SiteDynamics::Traffic(t) => (t.passes_per_day(), self.speeds_log.clone()),
-            _ => (self.checked_passes_per_day()?, self.speeds_log.clone()),
+        let speeds_path = match (&self.speeds_log, model.model.is_traffic()) {
+            (Some(p), _) => Some(p.clone()),
+            (None, true) => None,
+            (None, false) => return Err(SiteError::Missing(SiteKey::SpeedsLog)),
         };
-        let speeds_path = match speeds_path {
-            Some(p) => Some(p),
-            None if model.model.is_traffic() => None,
-            None => return Err(SiteError::Missing(SiteKey::SpeedsLog)),
+        let passes_per_day = match &model.model {
+            SiteDynamics::Traffic(t) => t.passes_per_day(),
+            _ => self.checked_passes_per_day()?,
         };
         let [band_lo, band_hi] = self.checked_depth_band_mm().map_err(SiteError::Input)?;
         let contact_length_m = self
@@ -529,7 +529,7 @@ impl SiteFile {
         }
         if by_count {
             if let Some(n) = self.passes_per_day {
-                return Err(input("passes_per_day".into(), n, "the [[traffic]] entries give their own passes_per_day and the total is their sum: give the counts in one place (or give each entry a share)".into()));
+                return Err(input("passes_per_day".into(), n, "the site's passes_per_day (or --passes-per-day) is given, and the [[traffic]] entries give their own: the total is their sum, so give the counts in one place (or give each entry a share of the site's)".into()));
             }
             let why = "train passes a day of this type over one rail position; more than one every 0.1 s is a slip";
             let n = entries

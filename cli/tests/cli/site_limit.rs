@@ -32,7 +32,7 @@ fn without_wheel_load(inputs: &SiteInputs) -> SiteInputs {
     let mut plain = inputs.clone();
     match &mut plain.model {
         SiteDynamics::Modal(m) => m.wheel_load = None,
-        SiteDynamics::Track(_) | SiteDynamics::Train(_) => panic!("a modal model"),
+        _ => panic!("a modal model"),
     }
     plain
 }
