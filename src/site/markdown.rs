@@ -264,6 +264,49 @@ fn depth_md(f: &Forecast, s: &mut String) {
 /// The EN 13231-3 bands: peak growth per pass and its wavelength, and
 /// with a profile the depth now and at the last forecast time, with the
 /// days to each band's limit where limits are given.
+/// The traffic table of a site with several train types (`[[traffic]]`,
+/// two or more entries; one entry is reported as its train): each type's
+/// passes, mean speed, own peak and share of the per-day peak growth.
+fn traffic_md(a: &SiteAssessment, s: &mut String) {
+    let (Some(types), Some(g)) = (&a.traffic, &a.traffic_growth) else {
+        return;
+    };
+    if types.len() < 2 {
+        return;
+    }
+    let db = 20.0 / std::f64::consts::LN_10;
+    s.push_str(&format!(
+        "## Traffic
+
+{} train types, {} train passes a day: every pass is a mix pass (the types weighted by their shares of the passes), every growth rate per mix pass, frequencies at the reference speed {:.1} km/h. Peak growth {} dB a day at {} mm (optimal policy: {} dB a day).
+
+| type | train | passes a day | mean speed (km/h) | own peak: G_r per train pass | at wavelength (mm) | share of the peak growth a day |
+|---|---|---|---|---|---|---|
+",
+        types.len(),
+        whole(Some(g.passes_per_day)),
+        g.reference_speed_ms * 3.6,
+        sig3(Some(db * g.log_growth_per_day)),
+        sig3(Some(g.peak_wavelength_m * 1e3)),
+        sig3(Some(db * g.optimal_log_growth_per_day)),
+    ));
+    for t in types {
+        s.push_str(&format!(
+            "| {} | `{}` ({} wheel{}) | {} | {:.1} | {} | {} | {:.1} % |\n",
+            t.name,
+            t.train,
+            t.wheels,
+            if t.wheels == 1 { "" } else { "s" },
+            sig3(Some(t.passes_per_day)),
+            t.mean_speed_kmh,
+            sig3(Some(t.growth_rate)),
+            sig3(Some(t.peak_wavelength_m * 1e3)),
+            100.0 * t.share_of_peak_growth
+        ));
+    }
+    s.push('\n');
+}
+
 fn en13231_md(a: &SiteAssessment, s: &mut String) {
     let per = if a.wheels.is_some() {
         "train passes"
@@ -387,6 +430,7 @@ pub fn markdown(a: &SiteAssessment) -> String {
             if n == 1 { "" } else { "s" }
         ));
     }
+    traffic_md(a, &mut s);
     speed_log_md(a, &mut s);
     growth_md(a, &mut s);
     limit_md(a, &mut s);

@@ -24,6 +24,7 @@ mod robust;
 mod simulate_cli;
 mod site_cli;
 mod site_limit;
+mod site_traffic;
 mod site_train;
 mod track_commands;
 mod train_cli;
