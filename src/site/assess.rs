@@ -805,11 +805,7 @@ pub fn assess_with_progress(
 ) -> Result<SiteAssessment> {
     inputs.validate()?;
     if let Some(one) = as_train(inputs) {
-        let mut a = assess_with_progress(&one, progress)?;
-        if let (SiteDynamics::Traffic(t), Some(entries)) = (&inputs.model, a.traffic.as_mut()) {
-            entries[0].name = t.types[0].name.clone();
-        }
-        return Ok(a);
+        return one_type(inputs, &one, progress);
     }
     let plan = inputs
         .profile
@@ -848,12 +844,7 @@ pub fn assess_with_progress(
     };
     let en13231_bands = en_bands(inputs, &rates, lines.as_ref(), forecast.as_ref(), ends);
     let (track, train, train_file) = model_reports(&obs);
-    let constant_speed = ConstantSpeedGrowth {
-        growth_rate: opt.baseline_log_growth.exp_m1(),
-        dominant_frequency_hz: opt.baseline_peak_hz,
-        dominant_wavelength_m: obs.mean_speed / opt.baseline_peak_hz,
-        growth_rate_per_wheel: per_wheel(&obs.model, opt.baseline_log_growth),
-    };
+    let constant_speed = constant_speed_of(&obs, &opt);
     let realised = opt.realised.clone();
     let (traffic, traffic_growth) = traffic_of(inputs, &obs, &opt);
     Ok(SiteAssessment {
@@ -887,6 +878,30 @@ pub fn assess_with_progress(
             horizon_days: inputs.horizon_years * 365.25,
         },
     })
+}
+
+/// A traffic of one type (`inputs`) assessed as its train (`one`, the
+/// inputs of `train =`), its `traffic` entry named as the type.
+fn one_type(
+    inputs: &SiteInputs,
+    one: &SiteInputs,
+    progress: &mut dyn FnMut(SiteProgress),
+) -> Result<SiteAssessment> {
+    let mut a = assess_with_progress(one, progress)?;
+    if let (SiteDynamics::Traffic(t), Some(entries)) = (&inputs.model, a.traffic.as_mut()) {
+        entries[0].name = t.types[0].name.clone();
+    }
+    Ok(a)
+}
+
+/// The growth at constant speed: the policy's baseline.
+fn constant_speed_of(obs: &Observed, opt: &Policy) -> ConstantSpeedGrowth {
+    ConstantSpeedGrowth {
+        growth_rate: opt.baseline_log_growth.exp_m1(),
+        dominant_frequency_hz: opt.baseline_peak_hz,
+        dominant_wavelength_m: obs.mean_speed / opt.baseline_peak_hz,
+        growth_rate_per_wheel: per_wheel(&obs.model, opt.baseline_log_growth),
+    }
 }
 
 /// The pass transfers of the site at the observed mean speed, that of

@@ -418,16 +418,7 @@ impl SiteFile {
         site: Option<&Path>,
         mut read: impl FnMut(&Path) -> Result<String, E>,
     ) -> Result<SiteInputs, SiteError<E>> {
-        let model = match (&self.train, &self.traffic) {
-            (Some(_), Some(_)) => {
-                return Err(refused(
-                    "train and [[traffic]]: give the train as one [[traffic]] entry or as train =, not both",
-                ));
-            }
-            (Some(path), None) => with_train(model, path, &mut read)?,
-            (None, Some(entries)) => self.with_traffic(model, entries, &mut read)?,
-            (None, None) => model,
-        };
+        let model = self.with_trains(model, &mut read)?;
         let speeds_path = match (&self.speeds_log, model.model.is_traffic()) {
             (Some(p), _) => Some(p.clone()),
             (None, true) => None,
@@ -495,6 +486,23 @@ impl SiteFile {
             labels,
             en13231_limits_m: self.en13231_limits_mm.map(|l| l.map(|x| x * 1e-3)),
         })
+    }
+
+    /// The site's model with its train (`train`) or its traffic
+    /// (`[[traffic]]`) on it, if any; both refused.
+    fn with_trains<E>(
+        &self,
+        model: SiteModel,
+        read: &mut impl FnMut(&Path) -> Result<String, E>,
+    ) -> Result<SiteModel, SiteError<E>> {
+        match (&self.train, &self.traffic) {
+            (Some(_), Some(_)) => Err(refused(
+                "train and [[traffic]]: give the train as one [[traffic]] entry or as train =, not both",
+            )),
+            (Some(path), None) => with_train(model, path, read),
+            (None, Some(entries)) => self.with_traffic(model, entries, read),
+            (None, None) => Ok(model),
+        }
     }
 
     /// `passes_per_day` given and within (0, [`MAX_PASSES_PER_DAY`]].
