@@ -94,7 +94,8 @@ fn one_wheel_train_is_the_track_site() {
     assert_eq!(train.wheels, Some(1));
     let (va, vb) = (track.to_value(), train.to_value());
     let mut with_train = keys(&va);
-    with_train.extend(["train", "train_file", "wheels"].map(String::from));
+    with_train
+        .extend(["train", "train_file", "wheels", "traffic", "traffic_growth"].map(String::from));
     with_train.sort();
     assert_eq!(keys(&vb), with_train);
     let mut observed = keys(&va["observed"]);
