@@ -373,9 +373,17 @@ fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
     let e = estimate_train_work(inputs).map_err(|e| with_flags(e, POLICY_FLAGS))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let seconds = e.seconds_one_thread / threads as f64;
+    let of = match &inputs.model {
+        corrugation::site::SiteDynamics::Traffic(t) => format!(
+            "a traffic of {} train types (the longest of {} wheels)",
+            t.types.len(),
+            e.wheels
+        ),
+        _ => format!("a train of {} wheels", e.wheels),
+    };
     let what = format!(
-        "the site assessment of a train of {} wheels ({} distinct speeds, {} search points, {} samples over the profile's lines)",
-        e.wheels, e.observed_nodes, e.search_points, e.line_samples
+        "the site assessment of {of} ({} distinct speeds, {} search points, {} samples over the profile's lines)",
+        e.observed_nodes, e.search_points, e.line_samples
     );
     if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
         anyhow::bail!(
