@@ -14,7 +14,9 @@ use corrugation::optimize::traffic::{TrafficMember, TrafficPolicyPass};
 use corrugation::optimize::{MeanConstraint, OptimizeSettings, PolicyLimits, PolicyPass};
 use corrugation::pass::train::TrainTransfer;
 use corrugation::physical::{track::derive_track, train::derive_train};
-use corrugation::site::{SiteFile, SiteInputs, assess};
+use corrugation::site::{
+    SiteDynamics, SiteFile, SiteInputs, SiteTrain, assess, estimate_train_work,
+};
 use corrugation::speed::SpeedDistribution;
 use corrugation::train::Train;
 use proptest::prelude::*;
@@ -280,4 +282,37 @@ proptest! {
         let scale = terms.iter().fold(0.0f64, |m, t| m.max(t.abs()));
         prop_assert!((got - want).abs() <= 1e-5 * scale, "{got} vs {want}");
     }
+}
+
+/// The work of a traffic is the sum of its types' works, each estimated as
+/// the site of its own train (`train =` with its speeds and passes a day).
+#[test]
+fn traffic_work_is_the_sum_of_the_types() {
+    let mix = inputs(
+        &(entry(&format!("{EX}/train-bogie.toml"), 150.0, None)
+            + &entry("trolley.toml", 50.0, Some("speeds-trolley.csv"))),
+    );
+    let total = estimate_train_work(&mix).unwrap();
+    let SiteDynamics::Traffic(t) = &mix.model else {
+        panic!("a traffic")
+    };
+    let (mut seconds, mut samples, mut nodes) = (0.0, 0, 0);
+    for ty in &t.types {
+        let one = SiteInputs::new(
+            SiteDynamics::Train(Box::new(SiteTrain {
+                track: t.track.clone(),
+                train: ty.train.clone(),
+                file: String::new(),
+            })),
+            ty.speeds.clone(),
+            ty.passes_per_day,
+        );
+        let e = estimate_train_work(&one).unwrap();
+        seconds += e.seconds_one_thread;
+        samples += e.line_samples;
+        nodes += e.observed_nodes;
+    }
+    close(total.seconds_one_thread, seconds, 1e-12, "seconds");
+    assert_eq!((total.line_samples, total.observed_nodes), (samples, nodes));
+    assert_eq!(total.wheels, 2);
 }
