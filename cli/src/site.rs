@@ -245,6 +245,11 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
         .map_err(|e| site_error(args, e))?;
     observed_mean_plausible(&inputs)?;
     files.extend(site.train.clone().map(|p| ("--train", p)));
+    // A [[traffic]] entry's train file and speed log, named by the site file.
+    for e in site.traffic.iter().flatten() {
+        files.extend(e.train.clone().map(|p| ("--site", p)));
+        files.extend(e.speeds_log.clone().map(|p| ("--site", p)));
+    }
     files.extend(site.speeds_log.clone().map(|p| ("--speeds-log", p)));
     files.extend(args.site.clone().map(|p| ("--site", p)));
     files.extend(site.roughness.clone().map(|p| ("--roughness", p)));

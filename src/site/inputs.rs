@@ -74,7 +74,9 @@ pub struct SiteInputs {
     pub model: SiteDynamics,
     /// Observed pass speeds, m/s (at least two, each > 0), in log order.
     /// Rows far from the bulk are left out of every result (see the
-    /// module documentation of [`crate::site`], "Measured data").
+    /// module documentation of [`crate::site`], "Measured data"). With a
+    /// traffic ([`SiteDynamics::Traffic`]) each type carries its own log
+    /// and this is the site's log if one was given (else empty), unused.
     pub speeds: Vec<f64>,
     /// The row of each speed (the line of the file, as
     /// [`crate::formats::parse_speed_log_rows`] gives it), for the report
@@ -84,7 +86,8 @@ pub struct SiteInputs {
     pub profile: Option<Profile>,
     /// The limit, if any (needs a profile).
     pub limit: Option<Limit>,
-    /// Wheel passes per day over the site.
+    /// Wheel passes per day over the site (with a train, train passes;
+    /// with a traffic, N = sum n_i of its types).
     pub passes_per_day: f64,
     /// Wavelength band [lo, hi] of the peak-to-peak depth, m.
     pub depth_band_m: (f64, f64),
