@@ -245,6 +245,9 @@ impl LogGain for TrafficTransfer {
         grid: &[f64],
         smooth_step: f64,
     ) -> Option<Result<Vec<(f64, f64)>>> {
+        if grid.is_empty() {
+            return Some(Ok(Vec::new()));
+        }
         let mut total = vec![(0.0, 0.0); grid.len()];
         for m in &self.members {
             let s = &m.spread;
@@ -260,7 +263,14 @@ impl LogGain for TrafficTransfer {
                 Err(e) => return Some(Err(e)),
             };
             if values.len() != grid.len() {
-                return Some(Ok(Vec::new()));
+                return Some(Err(Error::Accuracy {
+                    reason: format!(
+                        "the fast scan of train type {} gave {} values on a grid of {}",
+                        m.name,
+                        values.len(),
+                        grid.len()
+                    ),
+                }));
             }
             for (t, (v, b)) in total.iter_mut().zip(values) {
                 t.0 += m.weight * v;
