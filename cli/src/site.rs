@@ -147,6 +147,7 @@ fn flags_file(args: &Args) -> Result<SiteFile> {
         speed_precision: args.speed_precision,
         train: args.train.clone(),
         en13231_limits_mm: None,
+        traffic: None,
     })
 }
 
@@ -193,9 +194,19 @@ fn site_error(args: &Args, e: SiteError<anyhow::Error>) -> anyhow::Error {
         SiteError::Missing(k @ SiteKey::PassesPerDay) => {
             missing("--passes-per-day", "`passes_per_day`", k)
         }
+        // A [[traffic]] entry's keys (traffic[i].passes_per_day) are file
+        // keys with no flag: told as the file names them.
+        SiteError::Input(e) if is_traffic_message(&e.to_string()) => {
+            in_site_file(args, anyhow!("{e}"))
+        }
         SiteError::Input(e) => with_flags(e, SITE_FLAGS),
         e @ SiteError::File { .. } => anyhow!("{e}"),
     }
+}
+
+/// Whether a refusal is of the site TOML's `[[traffic]]` entries.
+fn is_traffic_message(m: &str) -> bool {
+    m.contains("traffic[") || m.contains("[[traffic]]")
 }
 
 /// Reads the site file, the flags and the files into the inputs of the
@@ -234,6 +245,11 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
         .map_err(|e| site_error(args, e))?;
     observed_mean_plausible(&inputs)?;
     files.extend(site.train.clone().map(|p| ("--train", p)));
+    // A [[traffic]] entry's train file and speed log, named by the site file.
+    for e in site.traffic.iter().flatten() {
+        files.extend(e.train.clone().map(|p| ("--site", p)));
+        files.extend(e.speeds_log.clone().map(|p| ("--site", p)));
+    }
     files.extend(site.speeds_log.clone().map(|p| ("--speeds-log", p)));
     files.extend(args.site.clone().map(|p| ("--site", p)));
     files.extend(site.roughness.clone().map(|p| ("--roughness", p)));
@@ -245,6 +261,20 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
 /// ([`corrugation::plausible::check_observed_mean`]: m/s under a
 /// `speed_kmh` header is 1/3.6 of it).
 fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
+    if let corrugation::site::SiteDynamics::Traffic(t) = &inputs.model {
+        for ty in &t.types {
+            let one = SiteInputs {
+                speeds: ty.speeds.clone(),
+                labels: corrugation::site::SiteLabels {
+                    speeds_log: ty.speeds_log.clone(),
+                    ..inputs.labels.clone()
+                },
+                ..SiteInputs::new(t.track.clone(), Vec::new(), 1.0)
+            };
+            observed_mean_plausible(&one)?;
+        }
+        return Ok(());
+    }
     let n = inputs.speeds.len().max(1) as f64;
     let mean = inputs.speeds.iter().sum::<f64>() / n;
     if mean.is_nan() || mean > corrugation::modal::MAX_MEAN_SPEED {
@@ -314,7 +344,7 @@ pub fn run(args: Args) -> Result<()> {
             ),
         )?;
     }
-    if inputs.model.is_train() {
+    if inputs.model.is_train() || inputs.model.is_traffic() {
         train_budget(&args, &inputs)?;
     }
     let assessment = assess_with_spinner(&inputs)?;
@@ -348,9 +378,17 @@ fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
     let e = estimate_train_work(inputs).map_err(|e| with_flags(e, POLICY_FLAGS))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let seconds = e.seconds_one_thread / threads as f64;
+    let of = match &inputs.model {
+        corrugation::site::SiteDynamics::Traffic(t) => format!(
+            "a traffic of {} train types (the longest of {} wheels)",
+            t.types.len(),
+            e.wheels
+        ),
+        _ => format!("a train of {} wheels", e.wheels),
+    };
     let what = format!(
-        "the site assessment of a train of {} wheels ({} distinct speeds, {} search points, {} samples over the profile's lines)",
-        e.wheels, e.observed_nodes, e.search_points, e.line_samples
+        "the site assessment of {of} ({} distinct speeds, {} search points, {} samples over the profile's lines)",
+        e.observed_nodes, e.search_points, e.line_samples
     );
     if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
         anyhow::bail!(
