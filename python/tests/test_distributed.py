@@ -99,3 +99,16 @@ def test_network_example_runs_on_20_sites(network):
     assert float(row["optimal_gain"]) == pytest.approx(
         a["optimal"]["improvement_over_observed"], rel=1e-5)
     assert os.path.exists(out / "network.md")
+
+
+def test_growth_map_passes_a_train(client):
+    # The train (a pickled corrugation.Train) goes through to the workers
+    # with the other keywords: the same JSON as the serial and the direct
+    # calls, per train pass of the two-axle bogie.
+    track = cg.PhysicalModel.load(ROOT / "examples/track-60e1-physical.toml")
+    bogie = cg.Train.load(ROOT / "examples/train-bogie.toml")
+    kwargs = dict(dist="normal", std=0.05, fmin=600.0, fmax=1500.0, train=bogie)
+    got = growth_map(client, [track, track], **kwargs)
+    assert got == serial_growth_map([track, track], **kwargs)
+    assert got[0] == got[1] == cg.growth(track, **kwargs)
+    assert got[0]["wheels"] == 2 and failures(got) == []
