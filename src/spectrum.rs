@@ -25,7 +25,9 @@ pub struct SpectrumBin {
     pub amplitude: f64,
 }
 
-/// A reusable real FFT for profiles of one length.
+/// A reusable real FFT for profiles of one length (a clone shares the
+/// plan and has buffers of its own, for another thread).
+#[derive(Clone)]
 pub struct SpectrumAnalyser {
     fft: Arc<dyn RealToComplex<f64>>,
     points: usize,
@@ -118,6 +120,37 @@ impl SpectrumAnalyser {
         f_high: f64,
     ) -> Result<Option<SpectrumBin>> {
         self.transform(profile)?;
+        Ok(self.peak_of_transform(f_low, f_high))
+    }
+
+    /// [`SpectrumAnalyser::peak_in_band`] of one profile for each band
+    /// (f_low, f_high) of `bands`, from one transform: the same bins.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::spectrum::SpectrumAnalyser;
+    /// let z: Vec<f64> = (0..1000).map(|j| (0.3 * j as f64).sin() + 0.1 * (0.05 * j as f64).cos()).collect();
+    /// let mut a = SpectrumAnalyser::new(z.len(), 1e-3, 20.0)?;
+    /// let both = a.peaks_in_bands(&z, &[(0.0, 500.0), (20.0, f64::INFINITY)])?;
+    /// assert_eq!(both[0], a.peak_in_band(&z, 0.0, 500.0)?);
+    /// assert_eq!(both[1], a.peak_in_band(&z, 20.0, f64::INFINITY)?);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn peaks_in_bands(
+        &mut self,
+        profile: &[f64],
+        bands: &[(f64, f64)],
+    ) -> Result<Vec<Option<SpectrumBin>>> {
+        self.transform(profile)?;
+        Ok(bands
+            .iter()
+            .map(|&(lo, hi)| self.peak_of_transform(lo, hi))
+            .collect())
+    }
+
+    /// The peak in [f_low, f_high] of the last transform.
+    fn peak_of_transform(&self, f_low: f64, f_high: f64) -> Option<SpectrumBin> {
         let mut best: Option<SpectrumBin> = None;
         for k in 1..self.output.len() {
             let f = self.frequency_of_bin(k);
@@ -133,7 +166,7 @@ impl SpectrumAnalyser {
                 });
             }
         }
-        Ok(best)
+        best
     }
 }
 

@@ -671,7 +671,7 @@ impl<'a> Stepper<'a> {
 mod protocol;
 mod wavefront;
 pub use protocol::HertzSummary;
-pub use wavefront::LANES;
+pub use wavefront::{LANES, ObservedPass};
 
 #[cfg(test)]
 mod tests;

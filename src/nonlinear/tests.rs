@@ -243,6 +243,65 @@ proptest::proptest! {
     }
 }
 
+/// The observed wavefront gives every pass's tail and summary as the
+/// passes one after another do (bit for bit), in order, for both laws, with
+/// and without contact loss, blocks below, at and past [`LANES`]; its last
+/// output is [`NonlinearPass::run_passes`]'s.
+#[test]
+fn observed_wavefront_is_every_single_pass() {
+    let (_, pass) = table1();
+    for (amp, points, from) in [(2e-8, 3000, 1000), (8e-6, 4000, 0), (1e-7, 5, 4)] {
+        let z0 = sine(amp, points, DX);
+        for count in [1, LANES, 2 * LANES + 3] {
+            let speeds: Vec<f64> = (0..count).map(|k| 0.95 + 0.011 * k as f64).collect();
+            for law in [ContactLaw::Hertz, ContactLaw::Linear] {
+                let mut seen = Vec::new();
+                let last = pass
+                    .run_passes_observed(&speeds, &z0, law, from, |block| {
+                        assert!(block.len() <= LANES);
+                        seen.extend(block);
+                        Ok(())
+                    })
+                    .unwrap();
+                assert_eq!(seen.len(), count);
+                if amp > 1e-6 && law == ContactLaw::Hertz {
+                    assert!(seen.iter().any(|o| o.contact_loss_fraction > 0.0));
+                }
+                let mut z = z0.clone();
+                for (k, (o, &a)) in seen.iter().zip(&speeds).enumerate() {
+                    let single = pass.run_pass(a, &z, law).unwrap();
+                    let what = format!("{amp} m, pass {k} of {count}, {law:?}");
+                    assert_eq!(o.tail, single.profile[from..], "{what}");
+                    assert_eq!(o.max_force_ratio, single.max_force_ratio, "{what}");
+                    assert_eq!(
+                        o.contact_loss_fraction, single.contact_loss_fraction,
+                        "{what}"
+                    );
+                    z = single.profile;
+                }
+                assert_eq!(last, pass.run_passes(&speeds, &z0, law).unwrap());
+                assert_eq!(last.profile, z);
+            }
+        }
+    }
+}
+
+/// The observer's error stops the run; a tail past the grid is refused.
+#[test]
+fn observed_wavefront_stops_and_refuses() {
+    let (_, pass) = table1();
+    let z0 = sine(1e-8, 100, DX);
+    let mut blocks = 0;
+    let e = pass.run_passes_observed(&[1.0; 20], &z0, ContactLaw::Hertz, 50, |_| {
+        blocks += 1;
+        Err(Error::refused("enough"))
+    });
+    assert!(e.unwrap_err().to_string().contains("enough"));
+    assert_eq!(blocks, 1);
+    let e = pass.run_passes_observed(&[1.0], &z0, ContactLaw::Hertz, 100, |_| Ok(()));
+    assert!(e.unwrap_err().to_string().contains("tail_from"));
+}
+
 /// Bad inputs are refused, not a panic.
 #[test]
 fn wavefront_refuses_empty_inputs() {

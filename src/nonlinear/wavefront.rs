@@ -93,6 +93,60 @@ struct Block<'a> {
     used: usize,
 }
 
+/// What a block's run keeps of its lanes beside the last lane's profile
+/// and force: called at every wavefront step `t` with every lane's output
+/// profile and force and the mask of the lanes at a grid point (lane p at
+/// j = t - p).
+trait Sink {
+    fn put(&mut self, t: usize, out: &Lanes, force: &Lanes, on: &Mask);
+}
+
+/// Keeps nothing more ([`NonlinearPass::run_passes`]).
+struct LastOnly;
+
+impl Sink for LastOnly {
+    #[inline(always)]
+    fn put(&mut self, _: usize, _: &Lanes, _: &Lanes, _: &Mask) {}
+}
+
+/// Keeps every lane's profile from grid point `from` on, its largest force
+/// and its count of points with P <= 0 (the reductions of the scalar
+/// pass's summary, in its order: j = 0, 1, ...).
+struct Tails {
+    from: usize,
+    tails: Vec<Vec<f64>>,
+    max: Lanes,
+    lost: [usize; LANES],
+}
+
+impl Tails {
+    fn new(used: usize, from: usize, points: usize) -> Self {
+        Tails {
+            from,
+            tails: vec![vec![0.0; points - from]; used],
+            max: [f64::NEG_INFINITY; LANES],
+            lost: [0; LANES],
+        }
+    }
+}
+
+impl Sink for Tails {
+    #[inline(always)]
+    fn put(&mut self, t: usize, out: &Lanes, force: &Lanes, on: &Mask) {
+        for (p, tail) in self.tails.iter_mut().enumerate() {
+            if !on[p] {
+                continue;
+            }
+            self.max[p] = self.max[p].max(force[p]);
+            self.lost[p] += usize::from(force[p] <= 0.0);
+            let j = t - p;
+            if j >= self.from {
+                tail[j - self.from] = out[p];
+            }
+        }
+    }
+}
+
 impl Block<'_> {
     /// One grid step of every lane (the scalar `Stepper::step`): lanes not
     /// `active` take z = 0 and n = 0 and their Newton iteration is skipped.
@@ -263,9 +317,15 @@ impl Block<'_> {
     }
 
     /// Runs the block's passes over `input`: `output` gets the last lane's
-    /// profile and `force` its contact force.
+    /// profile and `force` its contact force; `sink` sees every lane.
     #[inline(always)]
-    fn run(&mut self, input: &[f64], output: &mut [f64], force: &mut [f64]) -> Result<()> {
+    fn run<S: Sink>(
+        &mut self,
+        input: &[f64],
+        output: &mut [f64],
+        force: &mut [f64],
+        sink: &mut S,
+    ) -> Result<()> {
         let (n, k) = (input.len(), self.used);
         let mut prev = [0.0; LANES];
         let in_use: Mask = std::array::from_fn(|p| p < k);
@@ -279,6 +339,7 @@ impl Block<'_> {
                 }
                 let b = self.step(&z, &in_use)?;
                 let (f, out) = self.outputs(&z, &b);
+                sink.put(t, &out, &f, &in_use);
                 prev = out;
                 output[t + 1 - k] = out[k - 1];
                 force[t + 1 - k] = f[k - 1];
@@ -298,6 +359,7 @@ impl Block<'_> {
                 b[t] = z[t];
             }
             let (f, out) = self.outputs(&z, &b);
+            sink.put(t, &out, &f, &on);
             for p in 0..k {
                 if on[p] {
                     prev[p] = out[p];
@@ -314,46 +376,61 @@ impl Block<'_> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2")]
-fn run_avx512(
+fn run_avx512<S: Sink>(
     block: &mut Block<'_>,
     input: &[f64],
     output: &mut [f64],
     force: &mut [f64],
+    sink: &mut S,
 ) -> Result<()> {
-    block.run(input, output, force)
+    block.run(input, output, force, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_avx2(
+fn run_avx2<S: Sink>(
     block: &mut Block<'_>,
     input: &[f64],
     output: &mut [f64],
     force: &mut [f64],
+    sink: &mut S,
 ) -> Result<()> {
-    block.run(input, output, force)
+    block.run(input, output, force, sink)
 }
 
 /// Runs a block with the widest vectors this CPU has (the same bits on
 /// every one: plain multiplies and adds, no fused ones).
-fn run_block(
+fn run_block<S: Sink>(
     block: &mut Block<'_>,
     input: &[f64],
     output: &mut [f64],
     force: &mut [f64],
+    sink: &mut S,
 ) -> Result<()> {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU was just checked for avx512f (and so avx2).
-            return unsafe { run_avx512(block, input, output, force) };
+            return unsafe { run_avx512(block, input, output, force, sink) };
         }
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU was just checked for avx2.
-            return unsafe { run_avx2(block, input, output, force) };
+            return unsafe { run_avx2(block, input, output, force, sink) };
         }
     }
-    block.run(input, output, force)
+    block.run(input, output, force, sink)
+}
+
+/// One pass of [`NonlinearPass::run_passes_observed`]: the tail of its
+/// profile and its summary (those of [`NonlinearPass::run_pass`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObservedPass {
+    /// The profile after the pass from the requested grid point on, m.
+    pub tail: Vec<f64>,
+    /// Share of the grid points with P = 0 (contact lost).
+    pub contact_loss_fraction: f64,
+    /// max P / P0.
+    pub max_force_ratio: f64,
 }
 
 impl NonlinearPass {
@@ -388,6 +465,86 @@ impl NonlinearPass {
     /// # Ok::<(), corrugation::Error>(())
     /// ```
     pub fn run_passes(&self, speeds: &[f64], input: &[f64], law: ContactLaw) -> Result<PassOutput> {
+        self.run_blocks(speeds, input, law, |_| LastOnly, |_| Ok(()))
+    }
+
+    /// [`NonlinearPass::run_passes`], and every pass observed: after each
+    /// block of [`LANES`] passes `observe` gets the block's passes in order,
+    /// each with its profile from grid point `tail_from` on and its summary,
+    /// the bits of [`NonlinearPass::run_pass`] applied pass after pass
+    /// (tested). Refuses `tail_from` past the last grid point.
+    ///
+    /// # Example
+    ///
+    /// Ten Table 1 passes over a 10 nm sine: the observed passes are the
+    /// single passes, bit for bit.
+    ///
+    /// ```
+    /// use corrugation::nonlinear::{ContactLaw, NonlinearPass};
+    /// use corrugation::physical::PhysicalParameters;
+    /// let pass = NonlinearPass::new(&PhysicalParameters::table1(), 2e-4)?;
+    /// let z0: Vec<f64> = (0..3000)
+    ///     .map(|j| 1e-8 * (std::f64::consts::TAU * j as f64 * 2e-4 / 0.0745).sin())
+    ///     .collect();
+    /// let mut seen = Vec::new();
+    /// pass.run_passes_observed(&[1.0; 10], &z0, ContactLaw::Hertz, 2000, |block| {
+    ///     seen.extend(block);
+    ///     Ok(())
+    /// })?;
+    /// let mut z = z0.clone();
+    /// for o in &seen {
+    ///     let single = pass.run_pass(1.0, &z, ContactLaw::Hertz)?;
+    ///     assert_eq!(o.tail, single.profile[2000..]);
+    ///     assert_eq!(o.max_force_ratio, single.max_force_ratio);
+    ///     z = single.profile;
+    /// }
+    /// assert_eq!(seen.len(), 10);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn run_passes_observed(
+        &self,
+        speeds: &[f64],
+        input: &[f64],
+        law: ContactLaw,
+        tail_from: usize,
+        mut observe: impl FnMut(Vec<ObservedPass>) -> Result<()>,
+    ) -> Result<PassOutput> {
+        if !input.is_empty() && tail_from >= input.len() {
+            return Err(Error::invalid(
+                "tail_from",
+                tail_from,
+                format!("past the last of the {} grid points", input.len()),
+            ));
+        }
+        let (n, load) = (input.len() as f64, self.law.load);
+        self.run_blocks(
+            speeds,
+            input,
+            law,
+            |used| Tails::new(used, tail_from, input.len()),
+            |sink: Tails| {
+                let passes = (sink.tails.into_iter().enumerate())
+                    .map(|(p, tail)| ObservedPass {
+                        tail,
+                        contact_loss_fraction: sink.lost[p] as f64 / n,
+                        max_force_ratio: sink.max[p] / load,
+                    })
+                    .collect();
+                observe(passes)
+            },
+        )
+    }
+
+    /// The blocks of [`LANES`] passes one after another, each with a sink
+    /// from `sink(lanes used)` handed to `done` after its block.
+    fn run_blocks<S: Sink>(
+        &self,
+        speeds: &[f64],
+        input: &[f64],
+        law: ContactLaw,
+        sink: impl Fn(usize) -> S,
+        mut done: impl FnMut(S) -> Result<()>,
+    ) -> Result<PassOutput> {
         if input.is_empty() {
             return Err(Error::invalid(
                 "profile",
@@ -425,7 +582,9 @@ impl NonlinearPass {
                 contact: law,
                 used: chunk.len(),
             };
-            run_block(&mut block, &z, &mut out, &mut force)?;
+            let mut lanes = sink(chunk.len());
+            run_block(&mut block, &z, &mut out, &mut force, &mut lanes)?;
+            done(lanes)?;
             std::mem::swap(&mut z, &mut out);
         }
         Ok(self.summarise(z, force, law))

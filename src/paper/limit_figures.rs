@@ -34,6 +34,7 @@
 //! (250-350 Hz at mean speed, and over the whole band) after each pass.
 
 use num_complex::Complex64;
+use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::figures::{Curve, CurveStyle, Figure, LogAxis, Scale};
@@ -43,7 +44,7 @@ use crate::pass::PassTransfer;
 use crate::physical::lumped::{Layer, chain_modes};
 use crate::physical::{PhysicalParameters, RailLayer};
 use crate::profile::{self, Grid, RoughnessBand};
-use crate::spectrum::SpectrumAnalyser;
+use crate::spectrum::{SpectrumAnalyser, SpectrumBin};
 use crate::speed::SpeedDistribution;
 use crate::track::Track;
 
@@ -283,12 +284,18 @@ pub fn amplitude_sweep(
     let amplitudes: Vec<f64> = (0..count)
         .map(|k| (lo + (hi - lo) * k as f64 / (count - 1) as f64).exp())
         .collect();
-    let mut linear = Vec::with_capacity(count);
-    let mut hertz = Vec::with_capacity(count);
-    for &a in &amplitudes {
-        linear.push(passes.growth(a, ContactLaw::Linear)?);
-        hertz.push(passes.growth(a, ContactLaw::Hertz)?);
-    }
+    // Every amplitude's two passes are independent: in parallel.
+    let (linear, hertz): (Vec<SineGrowth>, Vec<SineGrowth>) = amplitudes
+        .par_iter()
+        .map(|&a| {
+            Ok((
+                passes.growth(a, ContactLaw::Linear)?,
+                passes.growth(a, ContactLaw::Hertz)?,
+            ))
+        })
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .unzip();
     let rel = |h: f64, l: f64| (h / l - 1.0).abs();
     let ten_percent_m =
         match (0..count).find(|&k| rel(hertz[k].growth, linear[k].growth) >= DIFFERENCE_LIMIT) {
@@ -575,7 +582,7 @@ pub fn long_run(
         dx,
         points: plan.length_wavelengths * plan.per_wavelength,
     };
-    let mut z = profile::roughness(grid, &initial_bands(), seed)?;
+    let z = profile::roughness(grid, &initial_bands(), seed)?;
     let window = plan.window_wavelengths * plan.per_wavelength;
     if window >= grid.points {
         return Err(Error::invalid(
@@ -594,34 +601,62 @@ pub fn long_run(
         max_force_ratio: vec![f64::NAN],
         contact_loss_fraction: vec![f64::NAN],
     };
-    let mut record = |z: &[f64], run: &mut LongRun| -> Result<()> {
-        let w = &z[start..];
-        let peak = fft.peak_in_band(w, PEAK_BAND.0, PEAK_BAND.1)?;
-        let all = fft.peak_in_band(w, 20.0, f64::INFINITY)?;
-        let (Some(peak), Some(all)) = (peak, all) else {
-            return Err(Error::invalid(
-                "window_wavelengths",
-                plan.window_wavelengths,
-                "no spectral line of the window in the band",
-            ));
-        };
-        run.peak_amplitude.push(peak.amplitude);
-        run.peak_wavelength.push(peak.wavelength_m);
-        run.dominant_wavelength.push(all.wavelength_m);
-        let mean = w.iter().sum::<f64>() / w.len() as f64;
-        let ms = w.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / w.len() as f64;
-        run.rms.push(ms.sqrt());
+    run.push(window_record(&mut fft, &z[start..], plan)?);
+    // The passes on the wavefront (the bits of one pass after another);
+    // each block's windows measured in parallel.
+    let speeds = vec![1.0; plan.passes];
+    pass.run_passes_observed(&speeds, &z, law, start, |block| {
+        let records = block
+            .par_iter()
+            .map_init(|| fft.clone(), |fft, o| window_record(fft, &o.tail, plan))
+            .collect::<Result<Vec<_>>>()?;
+        for (o, r) in block.iter().zip(records) {
+            run.max_force_ratio.push(o.max_force_ratio);
+            run.contact_loss_fraction.push(o.contact_loss_fraction);
+            run.push(r);
+        }
         Ok(())
-    };
-    record(&z, &mut run)?;
-    for _ in 0..plan.passes {
-        let out = pass.run_pass(1.0, &z, law)?;
-        z = out.profile;
-        run.max_force_ratio.push(out.max_force_ratio);
-        run.contact_loss_fraction.push(out.contact_loss_fraction);
-        record(&z, &mut run)?;
-    }
+    })?;
     Ok(run)
+}
+
+/// What [`long_run`] measures on the window of one profile.
+struct WindowRecord {
+    peak: SpectrumBin,
+    dominant: SpectrumBin,
+    rms: f64,
+}
+
+impl LongRun {
+    fn push(&mut self, r: WindowRecord) {
+        self.peak_amplitude.push(r.peak.amplitude);
+        self.peak_wavelength.push(r.peak.wavelength_m);
+        self.dominant_wavelength.push(r.dominant.wavelength_m);
+        self.rms.push(r.rms);
+    }
+}
+
+/// The largest line of the window `w` (m) in [`PEAK_BAND`] and above
+/// 20 Hz (one transform), and its rms about its mean (m).
+fn window_record(fft: &mut SpectrumAnalyser, w: &[f64], plan: LongRunPlan) -> Result<WindowRecord> {
+    let bands = [PEAK_BAND, (20.0, f64::INFINITY)];
+    let (Some(peak), Some(dominant)) = (match fft.peaks_in_bands(w, &bands)?[..] {
+        [a, b] => (a, b),
+        _ => (None, None),
+    }) else {
+        return Err(Error::invalid(
+            "window_wavelengths",
+            plan.window_wavelengths,
+            "no spectral line of the window in the band",
+        ));
+    };
+    let mean = w.iter().sum::<f64>() / w.len() as f64;
+    let ms = w.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / w.len() as f64;
+    Ok(WindowRecord {
+        peak,
+        dominant,
+        rms: ms.sqrt(),
+    })
 }
 
 /// ln amplitude per pass over passes [from, to] of `amp` (least squares).
@@ -981,19 +1016,30 @@ fn long_run_claim(lin: &LongRun, hz: &LongRun, limit: f64, r: &PastTheLimit) -> 
 pub fn stage(s: &PaperSettings, run: &mut PaperRun) -> Result<()> {
     let params = PhysicalParameters::table1();
     let count = if s.quick { 11 } else { 26 };
-    let sw = amplitude_sweep(&params, SinePlan::of(s), count)?;
+    let plan = LongRunPlan::of(s);
+    // Table 1's sweep and long runs beside the lumped track's sweep, the
+    // two long runs beside each other: independent computations.
+    let (table1, track) = rayon::join(
+        || {
+            let sw = amplitude_sweep(&params, SinePlan::of(s), count)?;
+            let w = sw.wavelength_m;
+            let (lin, hz) = rayon::join(
+                || long_run(&params, w, plan, ContactLaw::Linear, s.seed),
+                || long_run(&params, w, plan, ContactLaw::Hertz, s.seed),
+            );
+            Ok::<_, Error>((sw, lin?, hz?))
+        },
+        || amplitude_sweep(&lumped_track()?, SinePlan::of(s), count),
+    );
+    let ((sw, lin, hz), track) = (table1?, track?);
+    let w = sw.wavelength_m;
     run.claims.push(sweep_claim(&sw));
     run.figures.push(sweep_figure(&sw, count));
-    let plan = LongRunPlan::of(s);
-    let w = sw.wavelength_m;
-    let lin = long_run(&params, w, plan, ContactLaw::Linear, s.seed)?;
-    let hz = long_run(&params, w, plan, ContactLaw::Hertz, s.seed)?;
     let r = past_the_limit(&lin, &hz, sw.linear_limit_m)?;
     run.claims
         .push(long_run_claim(&lin, &hz, sw.linear_limit_m, &r));
     run.figures
         .push(long_run_figure(&lin, &hz, sw.linear_limit_m, w, plan)?);
-    let track = amplitude_sweep(&lumped_track()?, SinePlan::of(s), count)?;
     run.claims.push(sites_claim(&sw, &track));
     run.figures.push(sites_figure(&sw, &track, count));
     Ok(())
