@@ -34,6 +34,7 @@
 //! redone in double-double; where that cannot either, the result is refused
 //! with [`Error::Accuracy`].
 
+mod chunked;
 mod dynamics;
 mod poles;
 mod precision;
@@ -46,6 +47,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::modal::ModalModel;
+pub use chunked::CHUNK;
 use dynamics::{ModeData, RootTable, Term};
 use poles::UnitProfile;
 pub use precision::Precision;
@@ -143,6 +145,15 @@ impl InitialProfile {
             }
         }
     }
+}
+
+/// How the residue sums are evaluated at the requested positions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Sums {
+    /// e^{ct} of every group at every point ([`AnalyticSolution::profile_at`]).
+    Direct,
+    /// e^{ct} of a simple pole by chunks ([`AnalyticSolution::profile_at_uniform`]).
+    Chunked,
 }
 
 /// Numerical settings of [`AnalyticSolution`].
@@ -586,6 +597,44 @@ impl AnalyticSolution {
     /// estimate meets the tolerance is returned, otherwise
     /// [`Error::Accuracy`] with every estimate.
     pub fn profile_at(&self, x: &[f64]) -> Result<AnalyticProfile> {
+        self.profile_with(x, Sums::Direct)
+    }
+
+    /// [`AnalyticSolution::profile_at`] for positions spaced (nearly)
+    /// uniformly, as a grid's are, faster: e^{ct} of each simple pole from
+    /// one exponential per [`CHUNK`] points times a table of e^{c m h}
+    /// (docs/model.md, "The residue sums on a grid"), with the error
+    /// estimate of those products. Not the bits of `profile_at` (another
+    /// order of operations); the same within the two error estimates
+    /// (tested). Points not uniform within their chunk are summed as
+    /// `profile_at` sums them.
+    ///
+    /// # Example
+    ///
+    /// The step response after 20 passes on a 0.2 mm grid: both sums agree
+    /// within their error estimates, both far below 1e-8 of max |z|.
+    ///
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::analytic::{AnalyticSolution, InitialProfile};
+    /// let model = ModalModel::example(2e-4);
+    /// let speeds: Vec<f64> = (0..20).map(|k| 1.0 + 0.01 * (k as f64).sin()).collect();
+    /// let sol = AnalyticSolution::new(&model, &speeds, InitialProfile::Step { height: 1e-6 })?;
+    /// let x: Vec<f64> = (0..5000).map(|j| j as f64 * 2e-4).collect();
+    /// let (a, b) = (sol.profile_at(&x)?, sol.profile_at_uniform(&x)?);
+    /// let zmax = a.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+    /// for j in 0..x.len() {
+    ///     assert!((a.z[j] - b.z[j]).abs() <= a.point_error[j] + b.point_error[j]);
+    /// }
+    /// assert!(b.error_estimate < 1e-8 * zmax);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn profile_at_uniform(&self, x: &[f64]) -> Result<AnalyticProfile> {
+        self.profile_with(x, Sums::Chunked)
+    }
+
+    /// [`AnalyticSolution::profile_at`] with the sums `sums`.
+    fn profile_with(&self, x: &[f64], sums: Sums) -> Result<AnalyticProfile> {
         for (k, &xi) in x.iter().enumerate() {
             require_finite(&format!("x[{}]", k + 1), xi)?;
         }
@@ -599,7 +648,7 @@ impl AnalyticSolution {
         let mut double_ratio = vec![f64::INFINITY; n_g];
         if try_double {
             for (g, grouping) in self.groupings.iter().enumerate() {
-                match self.attempt::<f64>(grouping, &grouping.double, x) {
+                match self.attempt::<f64>(grouping, &grouping.double, x, sums) {
                     Ok(out) => {
                         if acceptable(&out, tol) {
                             return Ok(out);
@@ -616,7 +665,7 @@ impl AnalyticSolution {
             order.sort_by(|&a, &b| double_ratio[a].total_cmp(&double_ratio[b]).then(a.cmp(&b)));
             for g in order {
                 let grouping = &self.groupings[g];
-                match self.attempt::<DoubleDouble>(grouping, &grouping.double_double, x) {
+                match self.attempt::<DoubleDouble>(grouping, &grouping.double_double, x, sums) {
                     Ok(out) => {
                         if acceptable(&out, tol) {
                             return Ok(out);
@@ -647,12 +696,13 @@ impl AnalyticSolution {
         grouping: &Grouping,
         cache: &OnceLock<Result<Vec<GroupPoly<T>>>>,
         x: &[f64],
+        sums: Sums,
     ) -> Result<AnalyticProfile> {
         let polys = cache
             .get_or_init(|| self.build::<T>(&grouping.groups))
             .as_ref()
             .map_err(Clone::clone)?;
-        Ok(self.assemble(polys, x, T::PRECISION))
+        Ok(self.assemble(polys, x, T::PRECISION, sums))
     }
 
     /// z_n at positions `x` in the given precision (with the default pole
@@ -665,8 +715,10 @@ impl AnalyticSolution {
         }
         let g = &self.groupings[0];
         match precision {
-            Precision::Double => self.attempt::<f64>(g, &g.double, x),
-            Precision::DoubleDouble => self.attempt::<DoubleDouble>(g, &g.double_double, x),
+            Precision::Double => self.attempt::<f64>(g, &g.double, x, Sums::Direct),
+            Precision::DoubleDouble => {
+                self.attempt::<DoubleDouble>(g, &g.double_double, x, Sums::Direct)
+            }
         }
     }
 
@@ -701,29 +753,9 @@ impl AnalyticSolution {
         speed: f64,
     ) -> Vec<(f64, f64)> {
         let v = T::of(speed);
-        let scale_abs = scale.abs().to_f64();
         x.par_iter()
             .with_min_len(16)
-            .map(|&xi| {
-                let t = (T::of(xi) - T::of(shift)) / v;
-                if t < T::of(0.0) {
-                    return (0.0, 0.0);
-                }
-                let mut sum = T::of(0.0);
-                let mut e = 0.0;
-                let mut mag = 0.0;
-                for g in polys {
-                    let (gv, ge) = g.eval(t);
-                    sum = sum + gv;
-                    mag += gv.to_f64().abs();
-                    e += ge;
-                }
-                // The sum over groups adds a few round-offs of its terms; the
-                // scaled result is then rounded to a double.
-                let sum_err = T::UNIT_ROUNDOFF * ((polys.len() as f64).sqrt() * 2.0 + 2.0) * mag;
-                let z = (sum * scale).to_f64();
-                (z, scale_abs * (e + sum_err) + f64::EPSILON / 2.0 * z.abs())
-            })
+            .map(|&xi| point_response(polys, xi, shift, scale, v))
             .collect()
     }
 
@@ -732,8 +764,13 @@ impl AnalyticSolution {
         polys: &[GroupPoly<T>],
         x: &[f64],
         precision: Precision,
+        sums: Sums,
     ) -> AnalyticProfile {
         let v = self.mean_speed;
+        let response = |shift: f64, scale: T| match sums {
+            Sums::Direct => Self::unit_response(polys, x, shift, scale, v),
+            Sums::Chunked => chunked::unit_response(polys, x, shift, scale, v),
+        };
         let (z, err): (Vec<f64>, Vec<f64>) = match self.profile {
             InitialProfile::Bump {
                 length,
@@ -741,9 +778,9 @@ impl AnalyticSolution {
                 position,
             } => {
                 let h = T::of(height);
-                let a = Self::unit_response(polys, x, position, h, v);
+                let a = response(position, h);
                 // x0 + l rounded once: the bump's end is that double.
-                let b = Self::unit_response(polys, x, position + length, h, v);
+                let b = response(position + length, h);
                 a.iter()
                     .zip(&b)
                     .map(|(p, q)| {
@@ -759,9 +796,7 @@ impl AnalyticSolution {
                     InitialProfile::Sine { amplitude, .. } => T::of(amplitude),
                     InitialProfile::Bump { .. } => unreachable!(),
                 };
-                Self::unit_response(polys, x, 0.0, scale, v)
-                    .into_iter()
-                    .unzip()
+                response(0.0, scale).into_iter().unzip()
             }
         };
         let error_estimate = err.iter().fold(0.0f64, |a, &b| {
@@ -784,6 +819,44 @@ impl AnalyticSolution {
             passes: self.passes,
         }
     }
+}
+
+/// scale z_unit(t) at one position `xi` (m), t = (xi - shift) / v: the sum
+/// of every group's value at t, with its error bound; 0 for t < 0.
+#[inline]
+fn point_response<T: Real>(
+    polys: &[GroupPoly<T>],
+    xi: f64,
+    shift: f64,
+    scale: T,
+    v: T,
+) -> (f64, f64) {
+    let t = (T::of(xi) - T::of(shift)) / v;
+    if t < T::of(0.0) {
+        return (0.0, 0.0);
+    }
+    let mut sum = T::of(0.0);
+    let mut e = 0.0;
+    let mut mag = 0.0;
+    for g in polys {
+        let (gv, ge) = g.eval(t);
+        sum = sum + gv;
+        mag += gv.to_f64().abs();
+        e += ge;
+    }
+    finish_point(sum, mag, e, polys.len(), scale)
+}
+
+/// The scaled sum of one point and its error bound from the sum over the
+/// groups `sum`, the sum of their moduli `mag` and of their bounds `e`.
+#[inline]
+fn finish_point<T: Real>(sum: T, mag: f64, e: f64, groups: usize, scale: T) -> (f64, f64) {
+    let scale_abs = scale.abs().to_f64();
+    // The sum over groups adds a few round-offs of its terms; the
+    // scaled result is then rounded to a double.
+    let sum_err = T::UNIT_ROUNDOFF * ((groups as f64).sqrt() * 2.0 + 2.0) * mag;
+    let z = (sum * scale).to_f64();
+    (z, scale_abs * (e + sum_err) + f64::EPSILON / 2.0 * z.abs())
 }
 
 /// What [`AnalyticSolution::setup`] needs of a model: the terms of D, K_b,

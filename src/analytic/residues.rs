@@ -978,7 +978,58 @@ fn scalar_product<T: Real>(
 
 const RESCALE: f64 = 3.273390607896142e150; // 2^500
 
+/// Round-offs (units of the working precision, relative to |Q_0 e^{ct}|)
+/// that [`GroupPoly::eval_simple_from`] adds to [`GroupPoly::eval`]'s
+/// bound: a second e^z (about 3: e^x, sin, cos and their product), the
+/// product anchor x step (3, sqrt 5 rounded up) and the correction factor
+/// and its product (4).
+pub(crate) const CHAINED_ROUNDOFFS: f64 = 10.0;
+
 impl<T: Real> GroupPoly<T> {
+    /// Whether the group is one simple pole (its value Q_0 e^{ct} w).
+    pub fn is_simple(&self) -> bool {
+        self.q.len() == 1 && self.e2 == 0
+    }
+
+    /// e^{ct} (t in the working precision, 1/s x s) and its modulus, as
+    /// [`GroupPoly::eval`] forms it.
+    pub fn exponential(&self, tt: T) -> (Cx<T>, f64) {
+        let base = Cx::new(self.centre.re * tt, self.centre.im * tt).exp();
+        (base, base.abs_f64())
+    }
+
+    /// A simple pole's contribution at t = t_a + tau + d (`tt`, s) from
+    /// `anchor` = e^{c t_a} and `step` = e^{c tau} (each with its modulus,
+    /// [`GroupPoly::exponential`]) and the small remainder `d` (s):
+    /// e^{ct} = e^{c t_a} e^{c tau} (1 + w + w^2 / 2), w = c d, with
+    /// [`GroupPoly::eval`]'s bound at t plus [`CHAINED_ROUNDOFFS`] and the
+    /// truncation |w|^3 (|w| <= 1: |w|^3 / 6 e^{|w|} < |w|^3).
+    ///
+    /// The arguments' round-offs add: c t_a and c tau round by u |c| t_a
+    /// and u |c| tau, t_a by 2 u t_a, so together as the 4 u |c| t of
+    /// `eval` (t_a + tau = t to the rounding of the tiny d).
+    pub fn eval_simple_from(
+        &self,
+        anchor: (Cx<T>, f64),
+        step: (Cx<T>, f64),
+        d: T,
+        tt: T,
+    ) -> (T, f64) {
+        let t = tt.to_f64();
+        let w = Cx::new(self.centre.re * d, self.centre.im * d);
+        let correction = Cx::real(T::of(1.0)) + w + (w * w).scale(T::of(0.5));
+        let base = anchor.0 * step.0 * correction;
+        let val = (base * self.q[0]).re * T::of(self.weight);
+        let wa = w.abs_f64();
+        let mag = anchor.1 * step.1 * (1.0 + wa + wa * wa);
+        let round = self.q_err[0]
+            + T::UNIT_ROUNDOFF
+                * (self.kappa + 4.0 * self.centre_abs * t + CHAINED_ROUNDOFFS)
+                * self.q_abs[0];
+        let truncation = wa * wa * wa * self.q_abs[0];
+        (val, (round + self.tail[0] + truncation) * mag * self.weight)
+    }
+
     /// The group's (weighted) contribution to z(t), t >= 0, and its error
     /// bound: (value, round-off estimate + truncation estimate).
     pub fn eval(&self, tt: T) -> (T, f64) {

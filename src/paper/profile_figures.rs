@@ -247,7 +247,7 @@ fn analytic_checkpoints(
                 reason: format!("analytic solution for {init:?}, std {std}, {k} passes: {e}"),
             };
             let sol = AnalyticSolution::new(model, &speeds[..k], *init).map_err(context)?;
-            let prof = sol.profile_at(x).map_err(context)?;
+            let prof = sol.profile_at_uniform(x).map_err(context)?;
             let zmax = prof.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
             Ok((k, prof.z, prof.error_estimate / zmax))
         })

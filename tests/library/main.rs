@@ -9,6 +9,7 @@ mod analytic_inverse;
 mod analytic_paper_speeds;
 mod analytic_reference;
 mod analytic_sections;
+mod analytic_uniform;
 mod analytic_vs_simulator;
 mod fit;
 mod fitmodel;
