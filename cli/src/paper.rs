@@ -8,6 +8,7 @@ use anyhow::{Result, anyhow};
 use clap::Args as ClapArgs;
 use corrugation::paper::{self, PaperRun, PaperSettings};
 use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::common::write_atomic;
@@ -72,8 +73,18 @@ pub fn run(args: Args) -> Result<()> {
     bar.set_message("rendering figures and report");
     let mut outputs = Outputs::new();
     let mut svgs = Vec::new();
-    for fig in &run.figures {
-        svgs.extend(render(&Chart(fig), &args.out, &fig.stem, &mut outputs)?);
+    // Each figure drawn on its own (in parallel), declared in order.
+    let drawn: Vec<Drawn> = run
+        .figures
+        .par_iter()
+        .map(|fig| draw(&Chart(fig), &fig.stem))
+        .collect::<Result<_>>()?;
+    for d in drawn {
+        for (name, bytes) in d.files {
+            let slot = outputs.file("--out", &args.out.join(name))?;
+            outputs.set(slot, bytes);
+        }
+        svgs.extend(d.svgs);
     }
     run.settings.push((
         "time: total".into(),
@@ -90,16 +101,17 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
+/// The files of one drawn figure, (file name, bytes), and each of its
+/// charts' (file stem, SVG), the figure's own first.
+struct Drawn {
+    files: Vec<(String, Vec<u8>)>,
+    svgs: Vec<(String, String)>,
+}
+
 /// The files of one chart, as `Chart::save` writes them (`<stem>.png`,
-/// `.svg`, `.csv`, and the log companion's `<stem>_log.png`, `.svg`),
-/// declared in `outputs` to be written at the commit; returns each drawn
-/// figure's (file stem, SVG), the figure's own first.
-fn render(
-    chart: &Chart,
-    dir: &std::path::Path,
-    stem: &str,
-    outputs: &mut Outputs,
-) -> Result<Vec<(String, String)>> {
+/// `.svg`, `.csv`, and the log companion's `<stem>_log.png`, `.svg`), to
+/// be declared to the outputs and written at the commit.
+fn draw(chart: &Chart, stem: &str) -> Result<Drawn> {
     let svg = chart.svg()?;
     let mut files = vec![
         (format!("{stem}.png"), chart.png()?),
@@ -115,11 +127,7 @@ fn render(
         files.push((format!("{log_stem}.svg"), log_svg.clone().into_bytes()));
         svgs.push((log_stem, log_svg));
     }
-    for (name, bytes) in files {
-        let slot = outputs.file("--out", &dir.join(name))?;
-        outputs.set(slot, bytes);
-    }
-    Ok(svgs)
+    Ok(Drawn { files, svgs })
 }
 
 /// A progress bar on a terminal, a hidden one otherwise (stages are then

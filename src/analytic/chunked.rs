@@ -108,16 +108,24 @@ fn chunk_response<T: Real>(
     let mut mag = [0.0f64; CHUNK];
     let mut e = [0.0f64; CHUNK];
     // Group after group, as the direct sum adds them at each point.
+    let mut add = |m: usize, (gv, ge): (T, f64)| {
+        sum[m] = sum[m] + gv;
+        mag[m] += gv.to_f64().abs();
+        e[m] += ge;
+    };
     for (g, table) in polys.iter().zip(tables) {
-        let anchor = table.as_ref().map(|_| g.exponential(t[0]));
-        for m in 0..len {
-            let (gv, ge) = match (table, anchor) {
-                (Some(tab), Some(a)) => g.eval_simple_from(a, tab[m], d[m], t[m]),
-                _ => g.eval(t[m]),
-            };
-            sum[m] = sum[m] + gv;
-            mag[m] += gv.to_f64().abs();
-            e[m] += ge;
+        match table {
+            Some(tab) => {
+                let anchor = g.exponential(t[0]);
+                for m in 0..len {
+                    add(m, g.eval_simple_from(anchor, tab[m], d[m], t[m]));
+                }
+            }
+            None => {
+                for (m, &tm) in t.iter().enumerate() {
+                    add(m, g.eval(tm));
+                }
+            }
         }
     }
     (0..len)

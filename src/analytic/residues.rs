@@ -1020,7 +1020,8 @@ impl<T: Real> GroupPoly<T> {
         let correction = Cx::real(T::of(1.0)) + w + (w * w).scale(T::of(0.5));
         let base = anchor.0 * step.0 * correction;
         let val = (base * self.q[0]).re * T::of(self.weight);
-        let wa = w.abs_f64();
+        // |w| <= |c| |d| (no root).
+        let wa = self.centre_abs * d.abs().to_f64();
         let mag = anchor.1 * step.1 * (1.0 + wa + wa * wa);
         let round = self.q_err[0]
             + T::UNIT_ROUNDOFF
