@@ -603,20 +603,44 @@ pub fn long_run(
     };
     run.push(window_record(&mut fft, &z[start..], plan)?);
     // The passes on the wavefront (the bits of one pass after another);
-    // each block's windows measured in parallel.
+    // each block's windows measured by a task of its own while the
+    // wavefront goes on, the records kept in block order.
     let speeds = vec![1.0; plan.passes];
-    pass.run_passes_observed(&speeds, &z, law, start, |block| {
-        let records = block
-            .par_iter()
-            .map_init(|| fft.clone(), |fft, o| window_record(fft, &o.tail, plan))
-            .collect::<Result<Vec<_>>>()?;
-        for (o, r) in block.iter().zip(records) {
-            run.max_force_ratio.push(o.max_force_ratio);
-            run.contact_loss_fraction.push(o.contact_loss_fraction);
-            run.push(r);
-        }
-        Ok(())
-    })?;
+    let blocks = plan.passes.div_ceil(crate::nonlinear::LANES);
+    let slots: Vec<std::sync::Mutex<Option<Result<Vec<WindowRecord>>>>> =
+        (0..blocks).map(|_| std::sync::Mutex::new(None)).collect();
+    let mut summaries = Vec::with_capacity(plan.passes);
+    let passes = rayon::scope(|scope| {
+        let mut k = 0;
+        pass.run_passes_observed(&speeds, &z, law, start, |block| {
+            summaries.extend(
+                block
+                    .iter()
+                    .map(|o| (o.max_force_ratio, o.contact_loss_fraction)),
+            );
+            let (slot, mut fft) = (&slots[k], fft.clone());
+            k += 1;
+            scope.spawn(move |_| {
+                let records = block
+                    .iter()
+                    .map(|o| window_record(&mut fft, &o.tail, plan))
+                    .collect();
+                *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(records);
+            });
+            Ok(())
+        })
+    });
+    passes?;
+    let mut records = Vec::with_capacity(plan.passes);
+    for slot in slots {
+        let done = slot.into_inner().unwrap_or_else(|e| e.into_inner());
+        records.extend(done.ok_or_else(|| Error::refused("a window was not measured"))??);
+    }
+    for ((force, loss), r) in summaries.into_iter().zip(records) {
+        run.max_force_ratio.push(force);
+        run.contact_loss_fraction.push(loss);
+        run.push(r);
+    }
     Ok(run)
 }
 
