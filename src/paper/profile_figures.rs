@@ -273,13 +273,18 @@ pub fn stage_profiles(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun)
         s.seed
     );
     let mut agreement = Vec::new();
-    for (pi, (fig, name, init)) in initial_profiles().iter().enumerate() {
-        // The same speed sequence for a given std across profiles (stream = std index).
-        let cases: Vec<Case> = STDS
-            .par_iter()
-            .enumerate()
-            .map(|(k, &std)| run_case(&acc, p, init, std, s.seed, k as u64))
-            .collect::<Result<_>>()?;
+    // The nine cases are independent: all in parallel, in order. The same
+    // speed sequence for a given std across profiles (stream = std index).
+    let profiles = initial_profiles();
+    let mut all: Vec<Case> = (0..profiles.len() * STDS.len())
+        .into_par_iter()
+        .map(|c| {
+            let (pi, k) = (c / STDS.len(), c % STDS.len());
+            run_case(&acc, p, &profiles[pi].2, STDS[k], s.seed, k as u64)
+        })
+        .collect::<Result<_>>()?;
+    for (pi, (fig, name, _)) in profiles.iter().enumerate() {
+        let cases: Vec<Case> = all.drain(..STDS.len()).collect();
         peak_growth_figure(p, pi, fig, name, &cases, &note, run);
         for c in &cases {
             agreement.push(Agreement {
@@ -592,9 +597,11 @@ pub fn stage_monte_carlo(model: &ModalModel, s: &PaperSettings, run: &mut PaperR
     // obtained for the triangular and uniform ones: all three are run.
     for (fi, (family, name, stem, letter)) in MC_FAMILIES.into_iter().enumerate() {
         let seed = s.seed.wrapping_add(1000 + 100 * fi as u64);
+        // The standard deviations are independent: in parallel (the theory
+        // of one beside the Monte Carlo of another), collected in order.
         let points = plan
             .stds
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(k, &std)| {
                 mc_point(
