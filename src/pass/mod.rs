@@ -12,7 +12,10 @@
 //!   transfer receptance.
 //! * [`time_domain`]: the same pass integrated along the rail (eq 1, eq 4),
 //!   exactly for a piecewise-linear profile.
+//! * [`moving`]: a wheel rolling over a modelled track (the ring of
+//!   [`crate::track::moving`]) in the time domain, on the same mode steps.
 pub mod convolution;
+pub mod moving;
 pub mod receptance;
 pub mod time_domain;
 pub mod train;

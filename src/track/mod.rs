@@ -19,6 +19,7 @@
 //! | continuous support: the closed form from the wavenumbers | `continuous.rs` |
 //! | discrete supports: the exact periodic (Floquet) solution | `discrete.rs` |
 //! | static stiffness, by a separate route (closed form; finite elements) | `statics.rs` |
+//! | the time domain: a ring of beam elements on the supports, its modes | [`moving`] |
 //!
 //! # Example
 //! The example track (60E1-like rail on 0.6 m bays, [`Track::example`]):
@@ -40,6 +41,7 @@ use crate::{Error, Result};
 mod continuous;
 mod discrete;
 pub mod measured;
+pub mod moving;
 pub mod rail;
 pub mod spec;
 mod statics;

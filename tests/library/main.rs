@@ -17,6 +17,7 @@ mod growth;
 mod growth_common;
 mod growth_reference;
 mod messages;
+mod moving;
 mod optimize_lp;
 mod physical;
 mod plausible;

@@ -1,0 +1,679 @@
+//! The track in the time domain: the rail as a ring of Timoshenko beam
+//! elements on the track's supports, reduced to its real modes
+//! (`docs/model.md`, "The moving wheel", eq (MW1)-(MW6)).
+//!
+//! The ring is `bays` identical bays of one sleeper spacing L each
+//! (length N L), `elements_per_bay` elements of the interdependent
+//! interpolation Timoshenko element ([`element`]) per bay. Discrete
+//! supports: at node 0 of every bay (x = 0 above a sleeper) the pad
+//! spring between the rail and the sleeper mass, the ballast spring under
+//! it. Continuous support: the same layers spread uniformly (per metre, a
+//! seat over L), the sleeper layer interpolated linearly between the
+//! nodes (one unknown per node), the consistent foundation of eq (MW3).
+//!
+//! **Modes by Bloch waves.** The ring is periodic with period L, so its
+//! modes are Bloch waves u e^{i kappa_j n} over the bays n, kappa_j = 2 pi
+//! j / N: for each j a Hermitian problem of one bay (13 to 40 unknowns),
+//! not one of the whole ring. j and N - j are complex conjugates; each
+//! pair gives two real modes sqrt(2) Re and sqrt(2) Im of the Bloch wave
+//! (one real mode for j = 0 and j = N / 2). Every mode is M-orthonormal.
+//!
+//! **Damping.** The track's loss factors are hysteretic (k (1 + i eta));
+//! the time domain needs a causal law. Each mode gets the viscous damping
+//! that equals the hysteretic loss at its own natural frequency: the
+//! modal loss factor eta_n = phi_n^T K_I phi_n / w_n^2 (K_I = sum of each
+//! part's eta times its stiffness), damping ratio zeta_n = eta_n / 2
+//! (eq (MW4)). Neglected: the damping's coupling between modes of one
+//! Bloch wavenumber (non-proportional damping) and the frequency
+//! dependence of the loss away from each resonance; [`Ring::receptance`]
+//! against [`Ring::hysteretic_receptance`] (the same elements solved with
+//! the complex stiffness) measures what that costs.
+//!
+//! **Truncation.** Modes up to `cutoff_hz` are kept; those above it enter
+//! by their static flexibility (the residual, eq (MW5)), so the ring's
+//! static deflection is the finite-element one whatever the cutoff.
+
+// Index loops mirror the matrix algebra.
+#![allow(clippy::needless_range_loop)]
+
+use num_complex::Complex64;
+
+use super::{DampingLaw, MIN_LOSS_FACTOR, SupportKind, Track};
+use crate::error::require_positive;
+use crate::{Error, Result};
+
+mod eigen;
+mod element;
+
+use element::Element;
+
+type C = Complex64;
+
+/// How the ring is built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RingOptions {
+    /// N, the bays of the ring (its length is N L); at least 2.
+    pub bays: usize,
+    /// Elements per bay (at least 1; an even count puts midspan on a node).
+    pub elements_per_bay: usize,
+    /// The highest natural frequency kept as a mode, Hz; the modes above
+    /// enter by their static flexibility.
+    pub cutoff_hz: f64,
+}
+
+/// The round-trip decay the ring must give, dB (1 % of a wave's amplitude
+/// comes back after going round: [`RingOptions::for_band`]).
+pub const ROUND_TRIP_DECAY_DB: f64 = 40.0;
+
+/// The cutoff over the band's top, [`RingOptions::for_band`]: modes to
+/// twice the highest frequency of the band are kept.
+pub const CUTOFF_MARGIN: f64 = 2.0;
+
+/// Elements per bending wavelength at the cutoff ([`RingOptions::for_band`]).
+pub const ELEMENTS_PER_WAVELENGTH: f64 = 10.0;
+
+/// The most bays [`RingOptions::for_band`] will give (a ring of a track
+/// whose waves barely decay would be refused rather than built huge).
+pub const MAX_BAYS: usize = 4000;
+
+impl RingOptions {
+    /// The ring that resolves `band_hz` = [f_lo, f_hi] (0 < f_lo < f_hi) on
+    /// `track` (eq (MW6)): the cutoff [`CUTOFF_MARGIN`] f_hi; the element
+    /// no longer than the free rail's bending wavelength at the cutoff over
+    /// [`ELEMENTS_PER_WAVELENGTH`] (at least 4 per bay, an even count); the
+    /// bays enough that the least decaying wave of the band (the track's
+    /// decay rate, [`Track::decay_db_per_m`], on 64 log-spaced frequencies)
+    /// loses [`ROUND_TRIP_DECAY_DB`] going once round, at least 8. Refused
+    /// where that needs more than [`MAX_BAYS`].
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::track::{Track, moving::RingOptions};
+    /// let o = RingOptions::for_band(&Track::example(), [100.0, 2000.0]).unwrap();
+    /// assert_eq!(o.cutoff_hz, 4000.0);
+    /// assert!(o.elements_per_bay >= 4 && o.elements_per_bay % 2 == 0);
+    /// ```
+    pub fn for_band(track: &Track, band_hz: [f64; 2]) -> Result<RingOptions> {
+        let [lo, hi] = band_hz;
+        require_positive("band low (Hz)", lo)?;
+        require_positive("band high (Hz)", hi)?;
+        if hi <= lo {
+            return Err(Error::invalid(
+                "band high (Hz)",
+                hi,
+                "must exceed the low end",
+            ));
+        }
+        let cutoff = CUTOFF_MARGIN * hi;
+        let rail = &track.rail;
+        let w = std::f64::consts::TAU * cutoff;
+        let beam = super::timoshenko::Beam::new(rail, 0.0);
+        let k = beam
+            .wavenumbers(w, Complex64::new(0.0, 0.0))
+            .iter()
+            .map(|k| k.re.abs())
+            .fold(0.0f64, f64::max);
+        let wavelength = std::f64::consts::TAU / k;
+        let per_bay = (ELEMENTS_PER_WAVELENGTH * track.sleeper_spacing / wavelength).ceil();
+        let per_bay = (per_bay as usize).max(4).div_ceil(2) * 2;
+        let mut least = f64::INFINITY;
+        for i in 0..64 {
+            let f = lo * (hi / lo).powf(i as f64 / 63.0);
+            least = least.min(track.decay_db_per_m(f));
+        }
+        let length = ROUND_TRIP_DECAY_DB / least;
+        let bays = (length / track.sleeper_spacing).ceil();
+        if bays.is_nan() || bays > MAX_BAYS as f64 {
+            return Err(Error::invalid(
+                "track",
+                format!("{least:.3e} dB/m"),
+                format!(
+                    "its waves decay too slowly in the band for a ring of at most {MAX_BAYS} bays \
+                     to lose {ROUND_TRIP_DECAY_DB} dB going round"
+                ),
+            ));
+        }
+        Ok(RingOptions {
+            bays: (bays as usize).max(8),
+            elements_per_bay: per_bay,
+            cutoff_hz: cutoff,
+        })
+    }
+}
+
+/// One kept Bloch mode of the ring.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RingMode {
+    /// The natural frequency, Hz.
+    pub frequency_hz: f64,
+    /// The modal loss factor eta_n (eq (MW4)).
+    pub loss_factor: f64,
+    /// The Bloch index j (0 <= j <= N / 2).
+    pub wave: usize,
+    /// Whether it stands for two real modes (0 < j < N / 2).
+    pub paired: bool,
+    /// Per element of the bay, its rail DOFs (w, psi at each end) in the
+    /// bay's own Bloch frame (the far end's phase e^{i kappa} applied),
+    /// times 1 / sqrt(N).
+    shape: Vec<[C; 4]>,
+}
+
+/// The ring (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ring {
+    track: Track,
+    options: RingOptions,
+    element: Element,
+    modes: Vec<RingMode>,
+    /// Per Bloch wave j (0..=N/2) with kept modes: its modes' range in
+    /// `modes` and U^H K_I U among them (the loss stiffness in modal
+    /// coordinates, N/m per unit modal mass: eq (MW4)).
+    groups: Vec<Group>,
+    /// Per element of the bay, the static flexibility of the modes above
+    /// the cutoff on its DOFs (m/N per unit shape).
+    residual: Vec<[[f64; 4]; 4]>,
+}
+
+/// The kept modes of one Bloch wave and their damping coupling.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Group {
+    /// The Bloch index j.
+    pub wave: usize,
+    /// The first kept mode's index in `Ring::modes`.
+    pub first: usize,
+    /// How many.
+    pub count: usize,
+    /// U^H K_I U (count x count, Hermitian), rad^2/s^2.
+    pub loss: Vec<Vec<C>>,
+}
+
+/// The bay's matrices at one Bloch wavenumber: stiffness, its loss part
+/// (sum of eta times stiffness) and mass, Hermitian.
+struct BayMatrices {
+    k: Vec<Vec<C>>,
+    k_loss: Vec<Vec<C>>,
+    m: Vec<Vec<C>>,
+}
+
+impl Ring {
+    /// Builds the ring of `track` (validated; the hysteretic damping law:
+    /// the causal law has no static stiffness and is refused) and its
+    /// modes.
+    ///
+    /// # Example
+    /// The static deflection of the ring above a sleeper is the track's
+    /// ([`Track::static_stiffness`]) to 1e-4.
+    /// ```
+    /// use corrugation::track::{Track, moving::{Ring, RingOptions}};
+    /// let t = Track::example();
+    /// let ring = Ring::new(&t, RingOptions { bays: 16, elements_per_bay: 6, cutoff_hz: 3000.0 }).unwrap();
+    /// let k = 1.0 / ring.receptance(0.0, 0.0).re;
+    /// assert!((k / t.static_stiffness(0.0) - 1.0).abs() < 1e-4, "{k}");
+    /// ```
+    pub fn new(track: &Track, options: RingOptions) -> Result<Ring> {
+        track.validate()?;
+        if track.damping != DampingLaw::Hysteretic {
+            return Err(Error::invalid(
+                "track.damping",
+                track.damping.name(),
+                "the moving wheel's ring takes the hysteretic law only (its modes are damped \
+                 at their own frequencies; the causal law has no static stiffness)",
+            ));
+        }
+        if options.bays < 2 {
+            return Err(Error::invalid("bays", options.bays, "must be at least 2"));
+        }
+        if options.elements_per_bay == 0 {
+            return Err(Error::invalid("elements_per_bay", 0, "must be at least 1"));
+        }
+        require_positive("cutoff_hz", options.cutoff_hz)?;
+        let h = track.sleeper_spacing / options.elements_per_bay as f64;
+        let mut ring = Ring {
+            track: *track,
+            options,
+            element: Element::new(&track.rail, h),
+            modes: Vec::new(),
+            groups: Vec::new(),
+            residual: vec![[[0.0; 4]; 4]; options.elements_per_bay],
+        };
+        let n = options.bays;
+        let scale = 1.0 / (n as f64).sqrt();
+        for j in 0..=n / 2 {
+            let paired = 2 * j != n && j != 0;
+            let bay = ring.bay_matrices(j);
+            let (values, vectors) = if paired {
+                eigen::hermitian(&bay.k, &bay.m)?
+            } else {
+                // kappa = 0 or pi: a real problem, real modes.
+                let re = |a: &[Vec<C>]| -> Vec<Vec<f64>> {
+                    a.iter().map(|r| r.iter().map(|v| v.re).collect()).collect()
+                };
+                let (vals, vecs) = eigen::generalized(&re(&bay.k), &re(&bay.m))?;
+                let vecs = vecs
+                    .into_iter()
+                    .map(|v| v.into_iter().map(|x| C::new(x, 0.0)).collect())
+                    .collect();
+                (vals, vecs)
+            };
+            let first = ring.modes.len();
+            let mut kept_u: Vec<Vec<C>> = Vec::new();
+            for (lambda, u) in values.into_iter().zip(vectors) {
+                let omega = lambda.max(0.0).sqrt();
+                let loss = eigen::m_dot(&bay.k_loss, &u, &u).re / lambda.max(1e-300);
+                let shape = ring.element_shapes(j, &u, scale);
+                let f = omega / std::f64::consts::TAU;
+                if f <= options.cutoff_hz {
+                    kept_u.push(u);
+                    ring.modes.push(RingMode {
+                        frequency_hz: f,
+                        loss_factor: loss,
+                        wave: j,
+                        paired,
+                        shape,
+                    });
+                } else {
+                    let weight = if paired { 2.0 } else { 1.0 } / lambda;
+                    for (r, s) in ring.residual.iter_mut().zip(&shape) {
+                        for a in 0..4 {
+                            for b in 0..4 {
+                                r[a][b] += weight * (s[a] * s[b].conj()).re;
+                            }
+                        }
+                    }
+                }
+            }
+            if !kept_u.is_empty() {
+                let loss = kept_u
+                    .iter()
+                    .map(|a| {
+                        kept_u
+                            .iter()
+                            .map(|b| eigen::m_dot(&bay.k_loss, a, b))
+                            .collect()
+                    })
+                    .collect();
+                ring.groups.push(Group {
+                    wave: j,
+                    first,
+                    count: kept_u.len(),
+                    loss,
+                });
+            }
+        }
+        Ok(ring)
+    }
+
+    /// The options it was built with.
+    pub fn options(&self) -> RingOptions {
+        self.options
+    }
+
+    /// The track.
+    pub fn track(&self) -> &Track {
+        &self.track
+    }
+
+    /// The ring's length N L, m.
+    pub fn length(&self) -> f64 {
+        self.options.bays as f64 * self.track.sleeper_spacing
+    }
+
+    /// The kept Bloch modes.
+    pub fn modes(&self) -> &[RingMode] {
+        &self.modes
+    }
+
+    /// The number of real modes kept (two per paired Bloch mode).
+    pub fn real_mode_count(&self) -> usize {
+        self.modes.iter().map(|m| 1 + m.paired as usize).sum()
+    }
+
+    /// Where `x` (m along the ring, any real) lies: (bay index in 0..N,
+    /// element index in the bay, xi in [0, 1]).
+    pub(crate) fn locate(&self, x: f64) -> (usize, usize, f64) {
+        let spacing = self.track.sleeper_spacing;
+        let length = self.length();
+        let x = x.rem_euclid(length);
+        let bay = ((x / spacing).floor() as usize).min(self.options.bays - 1);
+        let local = x - bay as f64 * spacing;
+        let e = self.options.elements_per_bay;
+        let h = self.element.length;
+        let element = ((local / h).floor() as usize).min(e - 1);
+        let xi = ((local - element as f64 * h) / h).clamp(0.0, 1.0);
+        (bay, element, xi)
+    }
+
+    /// The displacement shape functions at xi (eq (MW1)).
+    pub(crate) fn shape_functions(&self, xi: f64) -> [f64; 4] {
+        self.element.displacement(xi)
+    }
+
+    /// The Bloch value of kept mode `m` at (element, shape functions) in
+    /// bay 0: N_w . shape (times 1 / sqrt(N)); the mode at bay n is this
+    /// times e^{i kappa_j n}.
+    pub(crate) fn local_value(&self, m: usize, element: usize, n: &[f64; 4]) -> C {
+        let s = &self.modes[m].shape[element];
+        s[0] * n[0] + s[1] * n[1] + s[2] * n[2] + s[3] * n[3]
+    }
+
+    /// kappa_j = 2 pi j / N, the Bloch phase per bay.
+    pub(crate) fn wave_phase(&self, j: usize) -> f64 {
+        std::f64::consts::TAU * j as f64 / self.options.bays as f64
+    }
+
+    /// The static flexibility of the modes above the cutoff at `x`
+    /// (m/N): N_w^T R_e N_w (eq (MW5)), plus the element's own under a
+    /// force inside it (eq (MW5b)).
+    pub fn residual(&self, x: f64) -> f64 {
+        let (_, e, xi) = self.locate(x);
+        let n = self.shape_functions(xi);
+        self.residual_at(e, &n, xi)
+    }
+
+    pub(crate) fn residual_at(&self, element: usize, n: &[f64; 4], xi: f64) -> f64 {
+        let r = &self.residual[element];
+        let mut s = self.element.internal_flexibility(&self.track.rail, xi);
+        for a in 0..4 {
+            for b in 0..4 {
+                s += n[a] * r[a][b] * n[b];
+            }
+        }
+        s
+    }
+
+    /// The driving-point receptance of the modal model at `x` (m along the
+    /// ring), m/N, at `frequency_hz` >= 0 (eq (MW5)): the kept modes with
+    /// their viscous damping, sum phi_n(x)^2 / (w_n^2 - w^2 + i eta_n w_n w),
+    /// plus the residual flexibility. It is what the moving pass
+    /// integrates in time.
+    pub fn receptance(&self, x: f64, frequency_hz: f64) -> C {
+        let (_, e, xi) = self.locate(x);
+        let n = self.shape_functions(xi);
+        let w = std::f64::consts::TAU * frequency_hz;
+        let mut g = C::new(self.residual_at(e, &n, xi), 0.0);
+        for (i, mode) in self.modes.iter().enumerate() {
+            let wn = std::f64::consts::TAU * mode.frequency_hz;
+            let a = self.local_value(i, e, &n).norm_sqr() * if mode.paired { 2.0 } else { 1.0 };
+            g += a / C::new(wn * wn - w * w, mode.loss_factor * wn * w);
+        }
+        g
+    }
+
+    /// The driving-point receptance at `x` of the modal model with the
+    /// damping coupled within each Bloch wave (eq (MW4c)): in modal
+    /// coordinates (Lambda - w^2 + i w C) per wave, C_mn = K_I,mn /
+    /// sqrt(w_m w_n) (viscous, equal to the hysteretic K_I where w is the
+    /// geometric mean of the two modes' frequencies), plus the residual.
+    /// With `hysteretic` the loss i K_I itself (not causal: a check).
+    pub fn coupled_receptance(&self, x: f64, frequency_hz: f64, hysteretic: bool) -> C {
+        let (_, e, xi) = self.locate(x);
+        let n = self.shape_functions(xi);
+        let w = std::f64::consts::TAU * frequency_hz;
+        let mut g = C::new(self.residual_at(e, &n, xi), 0.0);
+        for group in &self.groups {
+            let c = group.count;
+            let idx = |i: usize| group.first + i;
+            let omega = |i: usize| std::f64::consts::TAU * self.modes[idx(i)].frequency_hz;
+            let mut d = vec![vec![C::new(0.0, 0.0); c]; c];
+            for r in 0..c {
+                for q in 0..c {
+                    let scale = if hysteretic {
+                        1.0
+                    } else {
+                        w / (omega(r) * omega(q)).sqrt()
+                    };
+                    d[r][q] = C::i() * scale * group.loss[r][q];
+                }
+                d[r][r] += omega(r) * omega(r) - w * w;
+            }
+            // The modes' values at x: the force's projection t = conj(a),
+            // the response a^T.
+            let a: Vec<C> = (0..c).map(|i| self.local_value(idx(i), e, &n)).collect();
+            let t: Vec<C> = a.iter().map(|v| v.conj()).collect();
+            let u = solve(d, t);
+            let weight = if self.modes[group.first].paired {
+                2.0
+            } else {
+                1.0
+            };
+            let value: C = a.iter().zip(&u).map(|(p, q)| p * q).sum();
+            // A paired wave stands for j and N - j: twice the real part of
+            // its own share (the conjugate wave's share is the conjugate
+            // of the response to a conjugate load only without damping;
+            // with it, the j and N - j problems give the same value).
+            g += weight * value;
+        }
+        g
+    }
+
+    /// The driving-point receptance at `x` of the same finite elements
+    /// solved in the frequency domain with the hysteretic stiffness
+    /// K (1 + i eta) of every part (no modes, no truncation), m/N:
+    /// (1/N) sum_j t_j^H (K_j + i K_I,j - w^2 M_j)^-1 t_j over all N Bloch
+    /// waves, plus the element's own flexibility under the force (eq
+    /// (MW5b)). Loss factors below [`MIN_LOSS_FACTOR`] are raised to it.
+    pub fn hysteretic_receptance(&self, x: f64, frequency_hz: f64) -> C {
+        let (_, e, xi) = self.locate(x);
+        let n = self.shape_functions(xi);
+        let w2 = (std::f64::consts::TAU * frequency_hz).powi(2);
+        let bays = self.options.bays;
+        let mut g = C::new(0.0, 0.0);
+        for j in 0..bays {
+            let bay = self.bay_matrices(j);
+            let size = bay.k.len();
+            let mut d = vec![vec![C::new(0.0, 0.0); size]; size];
+            for r in 0..size {
+                for c in 0..size {
+                    d[r][c] = bay.k[r][c] + C::i() * bay.k_loss[r][c] - w2 * bay.m[r][c];
+                }
+            }
+            let t = self.load_vector(j, e, &n);
+            let u = solve(d, t.clone());
+            g += t.iter().zip(&u).map(|(a, b)| a.conj() * b).sum::<C>();
+        }
+        g / bays as f64 + self.element.internal_flexibility(&self.track.rail, xi)
+    }
+
+    /// t = T^H N_w: a unit force at (element `e`, shape values `n`) on the
+    /// bay's DOFs at Bloch wave j.
+    fn load_vector(&self, j: usize, e: usize, n: &[f64; 4]) -> Vec<C> {
+        let mut t = vec![C::new(0.0, 0.0); self.bay_size()];
+        for (a, (dof, f)) in self.element_dofs(j, e).into_iter().enumerate() {
+            t[dof] += f.conj() * n[a];
+        }
+        t
+    }
+
+    /// The unknowns of one bay: 2 per rail node, and the sleepers (one per
+    /// bay on discrete supports, one per node on a continuous one).
+    fn bay_size(&self) -> usize {
+        let e = self.options.elements_per_bay;
+        match self.track.kind {
+            SupportKind::Discrete => 2 * e + 1,
+            SupportKind::Continuous => 3 * e,
+        }
+    }
+
+    /// The bay DOF and Bloch factor of each of element `e`'s four DOFs
+    /// (the far node of the last element is node 0 of the next bay:
+    /// factor e^{i kappa_j}).
+    fn element_dofs(&self, j: usize, e: usize) -> [(usize, C); 4] {
+        let count = self.options.elements_per_bay;
+        let one = C::new(1.0, 0.0);
+        let far = if e + 1 == count {
+            (0, C::from_polar(1.0, self.wave_phase(j)))
+        } else {
+            (e + 1, one)
+        };
+        [
+            (2 * e, one),
+            (2 * e + 1, one),
+            (2 * far.0, far.1),
+            (2 * far.0 + 1, far.1),
+        ]
+    }
+
+    /// The loss factors of the rail, the pad and the ballast, floored at
+    /// [`MIN_LOSS_FACTOR`] (as [`Track::receptance`] does above 0 Hz).
+    fn losses(&self) -> [f64; 3] {
+        let t = &self.track;
+        [
+            t.rail_loss_factor.max(MIN_LOSS_FACTOR),
+            t.support.pad_loss_factor.max(MIN_LOSS_FACTOR),
+            t.support.ballast_loss_factor.max(MIN_LOSS_FACTOR),
+        ]
+    }
+
+    /// The bay's K, K_I and M at Bloch wave j (eq (MW3)).
+    fn bay_matrices(&self, j: usize) -> BayMatrices {
+        let size = self.bay_size();
+        let zero = C::new(0.0, 0.0);
+        let mut bay = BayMatrices {
+            k: vec![vec![zero; size]; size],
+            k_loss: vec![vec![zero; size]; size],
+            m: vec![vec![zero; size]; size],
+        };
+        let [eta_r, _, _] = self.losses();
+        let ke = self.element.stiffness(&self.track.rail);
+        let me = self.element.mass(&self.track.rail);
+        let count = self.options.elements_per_bay;
+        for e in 0..count {
+            let dofs = self.element_dofs(j, e);
+            for (a, &(p, fa)) in dofs.iter().enumerate() {
+                for (b, &(q, fb)) in dofs.iter().enumerate() {
+                    let phase = fa.conj() * fb;
+                    bay.k[p][q] += phase * ke[a][b];
+                    bay.k_loss[p][q] += phase * (eta_r * ke[a][b]);
+                    bay.m[p][q] += phase * me[a][b];
+                }
+            }
+        }
+        match self.track.kind {
+            SupportKind::Discrete => self.add_seat(&mut bay, j),
+            SupportKind::Continuous => {
+                for e in 0..count {
+                    self.add_foundation(&mut bay, j, e);
+                }
+            }
+        }
+        bay
+    }
+
+    /// The seat at node 0 (discrete supports): the pad between the rail
+    /// and the sleeper, the ballast under it, the sleeper's mass.
+    fn add_seat(&self, bay: &mut BayMatrices, _j: usize) {
+        let s = self.track.support;
+        let [_, eta_p, eta_b] = self.losses();
+        let (rail, sleeper) = (0, 2 * self.options.elements_per_bay);
+        let kp = s.pad_stiffness;
+        for (p, q, v) in [
+            (rail, rail, kp),
+            (rail, sleeper, -kp),
+            (sleeper, rail, -kp),
+            (sleeper, sleeper, kp),
+        ] {
+            bay.k[p][q] += v;
+            bay.k_loss[p][q] += eta_p * v;
+        }
+        bay.k[sleeper][sleeper] += s.ballast_stiffness;
+        bay.k_loss[sleeper][sleeper] += eta_b * s.ballast_stiffness;
+        bay.m[sleeper][sleeper] += s.sleeper_mass;
+    }
+
+    /// The continuous foundation over element `e` (eq (MW3)): the sleeper
+    /// layer s(x) linear between the nodes, the pad's energy
+    /// (k_p / L) int (w - s)^2 dx, the ballast's (k_b / L) int s^2 dx and
+    /// the layer's mass (m_s / L) int s^2 dx, by the 4-point Gauss rule
+    /// (exact for these polynomials).
+    fn add_foundation(&self, bay: &mut BayMatrices, j: usize, e: usize) {
+        let s = self.track.support;
+        let [_, eta_p, eta_b] = self.losses();
+        let count = self.options.elements_per_bay;
+        let spacing = self.track.sleeper_spacing;
+        let rail = self.element_dofs(j, e);
+        let one = C::new(1.0, 0.0);
+        let far = if e + 1 == count {
+            (2 * count, C::from_polar(1.0, self.wave_phase(j)))
+        } else {
+            (2 * count + e + 1, one)
+        };
+        let dofs = [
+            rail[0],
+            rail[1],
+            rail[2],
+            rail[3],
+            (2 * count + e, one),
+            far,
+        ];
+        let l = self.element.length;
+        let (kp, kb, ms) = (
+            s.pad_stiffness / spacing,
+            s.ballast_stiffness / spacing,
+            s.sleeper_mass / spacing,
+        );
+        let mut pad = [[0.0; 6]; 6];
+        let mut layer = [[0.0; 6]; 6];
+        for &(xi, w) in &element::GAUSS4 {
+            let n = self.element.displacement(xi);
+            let diff = [n[0], n[1], n[2], n[3], -(1.0 - xi), -xi];
+            let lin = [0.0, 0.0, 0.0, 0.0, 1.0 - xi, xi];
+            for a in 0..6 {
+                for b in 0..6 {
+                    pad[a][b] += w * l * diff[a] * diff[b];
+                    layer[a][b] += w * l * lin[a] * lin[b];
+                }
+            }
+        }
+        for (a, &(p, fa)) in dofs.iter().enumerate() {
+            for (b, &(q, fb)) in dofs.iter().enumerate() {
+                let phase = fa.conj() * fb;
+                let k = kp * pad[a][b] + kb * layer[a][b];
+                bay.k[p][q] += phase * k;
+                bay.k_loss[p][q] += phase * (eta_p * kp * pad[a][b] + eta_b * kb * layer[a][b]);
+                bay.m[p][q] += phase * (ms * layer[a][b]);
+            }
+        }
+    }
+
+    /// Per element, the mode's rail DOFs in the Bloch frame, times `scale`.
+    fn element_shapes(&self, j: usize, u: &[C], scale: f64) -> Vec<[C; 4]> {
+        (0..self.options.elements_per_bay)
+            .map(|e| {
+                let dofs = self.element_dofs(j, e);
+                std::array::from_fn(|a| u[dofs[a].0] * dofs[a].1 * scale)
+            })
+            .collect()
+    }
+}
+
+/// Solves the complex system d u = t by Gaussian elimination with partial
+/// pivoting (the bay's dynamic stiffness, 13 to 40 unknowns).
+fn solve(mut d: Vec<Vec<C>>, mut t: Vec<C>) -> Vec<C> {
+    let n = t.len();
+    for k in 0..n {
+        let p = (k..n)
+            .max_by(|&a, &b| d[a][k].norm().total_cmp(&d[b][k].norm()))
+            .unwrap_or(k);
+        d.swap(k, p);
+        t.swap(k, p);
+        let pivot = d[k][k];
+        for i in k + 1..n {
+            let f = d[i][k] / pivot;
+            if f == C::new(0.0, 0.0) {
+                continue;
+            }
+            for c in k..n {
+                let v = d[k][c];
+                d[i][c] -= f * v;
+            }
+            let v = t[k];
+            t[i] -= f * v;
+        }
+    }
+    let mut u = vec![C::new(0.0, 0.0); n];
+    for k in (0..n).rev() {
+        let s: C = (k + 1..n).map(|c| d[k][c] * u[c]).sum();
+        u[k] = (t[k] - s) / d[k][k];
+    }
+    u
+}

@@ -1,0 +1,257 @@
+//! The moving wheel (issue 23, docs/model.md "The moving wheel"): the
+//! ring's track model against the infinite track's receptance (check 1),
+//! the moving pass against the stationary one on a continuous support
+//! (check 2) and over the sleepers (check 3).
+
+use corrugation::pass::moving::{MovingPass, MovingWheel};
+use corrugation::track::moving::{Ring, RingOptions};
+use corrugation::track::{SupportKind, Track};
+use num_complex::Complex64;
+
+const WHEEL: MovingWheel = MovingWheel {
+    contact_stiffness: 1.25e9,
+    mass: 350.0,
+    load: 6.5e4,
+    wear_gain: 1e-7,
+};
+
+/// The band of these checks and the ring that resolves it.
+const BAND: [f64; 2] = [100.0, 1500.0];
+
+fn ring_of(kind: SupportKind) -> (Track, Ring) {
+    let track = Track {
+        kind,
+        ..Track::example()
+    };
+    let ring = Ring::new(&track, RingOptions::for_band(&track, BAND).unwrap()).unwrap();
+    (track, ring)
+}
+
+fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+/// Check 1: the ring's finite elements with the hysteretic stiffness
+/// against the infinite track's exact receptance (the periodic Floquet
+/// solution, the continuous closed form), at a sleeper, at midspan and
+/// between, over 50 Hz to 2.5 kHz (the band and beyond it): within 7 %
+/// relative everywhere (measured: 6.5 % at the worst, at the anti-resonance
+/// above a sleeper near the pinned-pinned frequency, 1.1 kHz, where |G| is
+/// a tenth of its neighbours' and the finite elements' slightly shifted
+/// pinned-pinned frequency shows) and within 2.5 % of the larger of |G|
+/// and a tenth of the static flexibility; the static stiffness (the modes,
+/// the residual and the elements' own flexibility) against the separate
+/// static route to 1e-4.
+#[test]
+fn ring_matches_the_infinite_track() {
+    for kind in [SupportKind::Discrete, SupportKind::Continuous] {
+        let (track, ring) = ring_of(kind);
+        for x in [0.0, 0.3, 0.15] {
+            let k = 1.0 / ring.receptance(x, 0.0).re;
+            let want = track.static_stiffness(x);
+            assert!((k / want - 1.0).abs() < 1e-4, "{kind:?} x {x}: {k} {want}");
+            let floor = 0.1 / want;
+            let (mut worst, mut at, mut scaled) = (0.0f64, 0.0, 0.0f64);
+            for f in log_grid(50.0, 2500.0, 25) {
+                let g = track.receptance(x, 0.0, f);
+                let h = ring.hysteretic_receptance(x, f);
+                let e = (h - g).norm() / g.norm();
+                if e > worst {
+                    (worst, at) = (e, f);
+                }
+                scaled = scaled.max((h - g).norm() / g.norm().max(floor));
+            }
+            println!(
+                "{kind:?} x {x}: finite elements against the track, worst {worst:.4} at {at:.0} Hz, \
+                 scaled {scaled:.4}"
+            );
+            assert!(worst < 0.07, "{kind:?} x {x}: {worst}");
+            assert!(scaled < 0.025, "{kind:?} x {x}: {scaled}");
+        }
+    }
+}
+
+/// Check 1, the modes: the kept modes (to twice the band's top) with the
+/// residual and the same hysteretic loss coupled within each Bloch wave
+/// against the finite elements solved directly, over the band: within 6 %
+/// (the truncation's error, with the loss coupling between kept and
+/// dropped modes that the residual does not carry; measured 5.3 % at the
+/// worst, above a sleeper near 300 Hz where the ballast's loss factor of
+/// 1 couples them, below 2.5 % above 400 Hz). The causal damping (each
+/// mode viscous at its own frequency) against the hysteretic receptance is
+/// printed: it is the time-domain model's stated departure from the
+/// hysteretic track, not a discretisation error (docs/model.md).
+#[test]
+fn kept_modes_carry_the_band() {
+    for kind in [SupportKind::Discrete, SupportKind::Continuous] {
+        let (_, ring) = ring_of(kind);
+        for x in [0.0, 0.3] {
+            let (mut truncation, mut causal) = (0.0f64, 0.0f64);
+            for f in log_grid(BAND[0], BAND[1], 15) {
+                let h = ring.hysteretic_receptance(x, f);
+                let c = ring.coupled_receptance(x, f, true);
+                let v = ring.receptance(x, f);
+                truncation = truncation.max((c - h).norm() / h.norm());
+                causal = causal.max((v - h).norm() / h.norm());
+            }
+            println!("{kind:?} x {x}: truncation {truncation:.4}, causal damping {causal:.4}");
+            assert!(truncation < 0.06, "{kind:?} x {x}: {truncation}");
+        }
+    }
+}
+
+/// The complex compression per unit profile, (F - P0) / k_c over z, of a
+/// sine profile of frequency f at speed v, projected on e^{ikx} over
+/// [start, start + whole wavelengths] within `length` m, the smooth-rail
+/// pass subtracted (the model is linear in z).
+fn moving_compression(pass: &MovingPass, f: f64, v: f64, length: f64, start: f64) -> Complex64 {
+    let k = std::f64::consts::TAU * f / v;
+    let dx = pass.dx();
+    let n = (length / dx).round() as usize;
+    let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * j as f64 * dx).sin()).collect();
+    let with = pass.run(v, &z).unwrap();
+    let without = pass.run(v, &vec![0.0; n]).unwrap();
+    let periods = ((length - start) * f / v).floor();
+    let a = (start / dx).round() as usize;
+    let b = ((start + periods * v / f) / dx).round() as usize;
+    project(&with.force, &without.force, &z, k, dx, a, b)
+}
+
+fn project(
+    with: &[f64],
+    without: &[f64],
+    z: &[f64],
+    k: f64,
+    dx: f64,
+    a: usize,
+    b: usize,
+) -> Complex64 {
+    let mut num = Complex64::new(0.0, 0.0);
+    let mut den = Complex64::new(0.0, 0.0);
+    for j in a..b {
+        let e = Complex64::from_polar(1.0, -k * j as f64 * dx);
+        num += e * (with[j] - without[j]) / WHEEL.contact_stiffness;
+        den += e * z[j];
+    }
+    num / den
+}
+
+/// 1 / (1 + k_c (G_w + G_r)), G_w = -1 / (m_w w^2): the stationary pass's
+/// compression (A - 1 = K_b times it).
+fn stationary_compression(g: Complex64, f: f64) -> Complex64 {
+    let w = std::f64::consts::TAU * f;
+    let gw = -1.0 / (WHEEL.mass * w * w);
+    1.0 / (1.0 + WHEEL.contact_stiffness * (g + gw))
+}
+
+/// The stationary compression of the ring's own modal receptance averaged
+/// over an element (the moving wheel crosses every point of it; 16-point
+/// midpoint rule), continuous support.
+fn element_average(ring: &Ring, f: f64) -> Complex64 {
+    let h = ring.track().sleeper_spacing / ring.options().elements_per_bay as f64;
+    (0..16)
+        .map(|i| stationary_compression(ring.receptance((i as f64 + 0.5) * h / 16.0, f), f))
+        .sum::<Complex64>()
+        / 16.0
+}
+
+/// Check 2: continuous support, one wheel, slow (2 m/s): the compression
+/// of a sine per pass, so the growth ln|A| = ln|1 + K_b c|, equals the
+/// stationary one of the same track model (its modal receptance) to 0.5 %
+/// (the grid of lambda / 32; measured 0.2 %), at 300 Hz and 800 Hz; and
+/// the growth rates themselves agree to the same relative error.
+#[test]
+fn slow_pass_on_a_continuous_support_is_the_stationary_one() {
+    let (track, ring) = ring_of(SupportKind::Continuous);
+    let v = 2.0;
+    for f in [300.0, 800.0] {
+        let lambda = v / f;
+        let pass = MovingPass::new(ring.clone(), WHEEL, lambda / 32.0).unwrap();
+        let c = moving_compression(&pass, f, v, 0.3 + 60.0 * lambda, 0.3);
+        let own = element_average(&ring, f);
+        let rel = (c - own).norm() / own.norm();
+        let growth = |c: Complex64| (Complex64::new(1.0, 0.0) + WHEEL.wear_gain * c).norm().ln();
+        let infinite = stationary_compression(track.receptance(0.0, 0.0, f), f);
+        println!(
+            "f {f}: moving {c:.5} stationary {own:.5} (rel {rel:.2e}); hysteretic track {infinite:.5}"
+        );
+        assert!(rel < 5e-3, "f {f}: {rel}");
+        // ln|A| ~ K_b Re c: its error against K_b |c|.
+        let scale = WHEEL.wear_gain * own.norm();
+        assert!((growth(c) - growth(own)).abs() < 5e-3 * scale);
+    }
+}
+
+/// Check 2 at speed: the moving-load effect, |c(V) - c_stationary| at
+/// 300 Hz, grows with the speed and vanishes as V -> 0 (below the grid's
+/// 0.5 % at 2 m/s); the values against V are printed for the report.
+#[test]
+fn moving_load_effect_vanishes_as_the_speed_falls() {
+    let (_, ring) = ring_of(SupportKind::Continuous);
+    let f = 300.0;
+    let own = element_average(&ring, f);
+    let mut effect = Vec::new();
+    for v in [2.0, 20.0, 80.0] {
+        let lambda = v / f;
+        let pass = MovingPass::new(ring.clone(), WHEEL, lambda / 32.0).unwrap();
+        let start = (0.3f64).max(10.0 * lambda);
+        let c = moving_compression(&pass, f, v, start + 40.0 * lambda, start);
+        let d = (c - own).norm() / own.norm();
+        println!("V {v} m/s: compression {c:.5}, stationary {own:.5}, moving-load effect {d:.3e}");
+        effect.push(d);
+    }
+    assert!(effect[0] < 5e-3, "{effect:?}");
+    assert!(effect[0] < effect[1] && effect[1] < effect[2], "{effect:?}");
+}
+
+/// Check 3: discrete supports, one wheel, slow (2 m/s, 800 Hz, lambda
+/// 2.5 mm): the local compression (demodulated over 4 wavelengths) at
+/// nine places in a bay against the stationary one of the same model at
+/// that place, within 1.5 % (measured below 0.9 %; the window's own
+/// averaging of a receptance that varies along the bay); over a whole bay
+/// the projection against the bay mean of the stationary compressions
+/// (64 points) to 1 %, and the difference from "average" (the compression
+/// of the bay-averaged receptance) printed.
+#[test]
+fn slow_pass_over_sleepers_follows_the_fixed_position_model() {
+    let (track, ring) = ring_of(SupportKind::Discrete);
+    let (f, v) = (800.0, 2.0);
+    let lambda = v / f;
+    let pass = MovingPass::new(ring.clone(), WHEEL, lambda / 32.0).unwrap();
+    let dx = pass.dx();
+    let k = std::f64::consts::TAU * f / v;
+    let n = (1.25 / dx).round() as usize;
+    let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * j as f64 * dx).sin()).collect();
+    let with = pass.run(v, &z).unwrap();
+    let without = pass.run(v, &vec![0.0; n]).unwrap();
+    let half = (2.0 * lambda / dx).round() as usize;
+    for i in 0..=8 {
+        let offset = 0.075 * i as f64;
+        let c = ((0.6 + offset) / dx).round() as usize;
+        let local = project(&with.force, &without.force, &z, k, dx, c - half, c + half);
+        let own = stationary_compression(ring.receptance(offset, f), f);
+        let rel = (local - own).norm() / own.norm();
+        let infinite = stationary_compression(track.receptance(offset, 0.0, f), f);
+        println!(
+            "x {offset:.3}: moving {local:.4} stationary {own:.4} (rel {rel:.2e}) hysteretic {infinite:.4}"
+        );
+        assert!(rel < 0.015, "x {offset}: {rel}");
+    }
+    let (a, b) = ((0.6 / dx).round() as usize, (1.2 / dx).round() as usize);
+    let bay = project(&with.force, &without.force, &z, k, dx, a, b);
+    let mean = (0..64)
+        .map(|i| stationary_compression(ring.receptance((i as f64 + 0.5) * 0.6 / 64.0, f), f))
+        .sum::<Complex64>()
+        / 64.0;
+    let g_avg = (0..64)
+        .map(|i| ring.receptance((i as f64 + 0.5) * 0.6 / 64.0, f))
+        .sum::<Complex64>()
+        / 64.0;
+    let average = stationary_compression(g_avg, f);
+    println!(
+        "bay: moving {bay:.4}, mean of the stationary {mean:.4}, of the averaged receptance {average:.4}"
+    );
+    assert!((bay - mean).norm() / mean.norm() < 0.01);
+}
