@@ -61,21 +61,12 @@ impl MovingWheel {
     }
 }
 
-/// Which real mode of a Bloch mode: its real part (j = 0 or N / 2), or
-/// sqrt(2) times its real or imaginary part (a paired wave).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Part {
-    Real,
-    Cos,
-    Sin,
-}
-
-/// One real mode: the Bloch mode it comes from, which part, its natural
-/// frequency (rad/s) and damping ratio.
+/// One real mode: its natural frequency (rad/s) and damping ratio. A
+/// Bloch mode of wave j = 0 or N / 2 gives one (its real part); a paired
+/// wave two, in this order: sqrt(2) times its real part, then its
+/// imaginary part.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct RealMode {
-    bloch: usize,
-    part: Part,
     omega: f64,
     zeta: f64,
 }
@@ -88,6 +79,11 @@ pub struct MovingPass {
     wheel: MovingWheel,
     dx: f64,
     modes: Vec<RealMode>,
+    /// Per element of the bay, per Bloch mode (in the order of `modes`):
+    /// its rail DOFs, times 1 / sqrt(N) (contiguous for the step loop).
+    shapes: Vec<Vec<[Complex64; 4]>>,
+    /// Per Bloch mode: its wave j and whether it is paired.
+    waves: Vec<(usize, bool)>,
 }
 
 /// What one pass gives: the contact force at every grid point and the
@@ -125,21 +121,11 @@ impl MovingPass {
         wheel.validate()?;
         require_positive("dx", dx)?;
         let mut modes = Vec::with_capacity(ring.real_mode_count());
-        for (i, m) in ring.modes().iter().enumerate() {
+        for m in ring.modes() {
             let omega = std::f64::consts::TAU * m.frequency_hz;
             let zeta = 0.5 * m.loss_factor;
-            let parts: &[Part] = if m.paired {
-                &[Part::Cos, Part::Sin]
-            } else {
-                &[Part::Real]
-            };
-            for &part in parts {
-                modes.push(RealMode {
-                    bloch: i,
-                    part,
-                    omega,
-                    zeta,
-                });
+            for _ in 0..1 + m.paired as usize {
+                modes.push(RealMode { omega, zeta });
             }
         }
         if modes.iter().any(|m| m.omega.is_nan() || m.omega <= 0.0) {
@@ -149,11 +135,22 @@ impl MovingPass {
                 "the ring has a mode at 0 Hz (no support)",
             ));
         }
+        let elements = ring.options().elements_per_bay;
+        let shapes = (0..elements)
+            .map(|e| {
+                (0..ring.modes().len())
+                    .map(|m| ring.element_shape(m, e))
+                    .collect()
+            })
+            .collect();
+        let waves = ring.modes().iter().map(|m| (m.wave, m.paired)).collect();
         Ok(MovingPass {
             ring,
             wheel,
             dx,
             modes,
+            shapes,
+            waves,
         })
     }
 
@@ -218,26 +215,22 @@ impl MovingPass {
 
     /// The real modes' values phi_n(x) at `x` (m along the ring) into
     /// `out`, and the residual flexibility R(x) (eq (MW5), (MW8)).
-    fn shapes_at(
-        &self,
-        x: f64,
-        phases: &mut Phases,
-        bloch: &mut [Complex64],
-        out: &mut [f64],
-    ) -> f64 {
+    fn shapes_at(&self, x: f64, phases: &mut Phases, out: &mut [f64]) -> f64 {
         let (bay, e, xi) = self.ring.locate(x);
         let n = self.ring.shape_functions(xi);
         phases.at_bay(&self.ring, bay);
-        for (i, m) in self.ring.modes().iter().enumerate() {
-            bloch[i] = self.ring.local_value(i, e, &n) * phases.values[m.wave];
-        }
-        for (k, m) in self.modes.iter().enumerate() {
-            let v = bloch[m.bloch];
-            out[k] = match m.part {
-                Part::Real => v.re,
-                Part::Cos => std::f64::consts::SQRT_2 * v.re,
-                Part::Sin => std::f64::consts::SQRT_2 * v.im,
-            };
+        let mut k = 0;
+        for (s, &(wave, paired)) in self.shapes[e].iter().zip(&self.waves) {
+            let a = s[0] * n[0] + s[1] * n[1] + s[2] * n[2] + s[3] * n[3];
+            let v = a * phases.values[wave];
+            if paired {
+                out[k] = std::f64::consts::SQRT_2 * v.re;
+                out[k + 1] = std::f64::consts::SQRT_2 * v.im;
+                k += 2;
+            } else {
+                out[k] = v.re;
+                k += 1;
+            }
         }
         self.ring.residual_at(e, &n, xi)
     }
@@ -251,10 +244,9 @@ impl MovingPass {
         let w = self.wheel;
         let count = self.modes.len();
         let mut phases = Phases::new(&self.ring);
-        let mut bloch = vec![Complex64::new(0.0, 0.0); self.ring.modes().len()];
         let mut phi_prev = vec![0.0; count];
         let mut phi_cur = vec![0.0; count];
-        let r0 = self.shapes_at(0.0, &mut phases, &mut bloch, &mut phi_prev);
+        let r0 = self.shapes_at(0.0, &mut phases, &mut phi_prev);
         // Static equilibrium under P0 at x = 0.
         let mut y: Vec<f64> = (0..count)
             .map(|k| phi_prev[k] * w.load / (self.modes[k].omega * self.modes[k].omega))
@@ -277,7 +269,7 @@ impl MovingPass {
         let mut free = vec![0.0; count];
         for (j, &z) in profile.iter().enumerate().skip(1) {
             let x = j as f64 * self.dx;
-            let r = self.shapes_at(x, &mut phases, &mut bloch, &mut phi_cur);
+            let r = self.shapes_at(x, &mut phases, &mut phi_cur);
             let mut u_free = 0.0;
             let mut s = r;
             for k in 0..count {

@@ -255,3 +255,27 @@ fn slow_pass_over_sleepers_follows_the_fixed_position_model() {
     );
     assert!((bay - mean).norm() / mean.norm() < 0.01);
 }
+
+/// The size: one wheel over 30 m of discrete track on a 0.2 mm
+/// grid at 22 m/s (150,000 steps), the ring for 100 Hz to 1.5 kHz; prints
+/// the time of building the ring and of one pass (no timing asserted; run
+/// with `--ignored --nocapture`, the bench is `cargo bench --bench moving`).
+#[test]
+#[ignore = "timing, not a check: prints the cost of the issue's case"]
+fn thirty_metres_on_a_fine_grid() {
+    let t0 = std::time::Instant::now();
+    let (_, ring) = ring_of(SupportKind::Discrete);
+    let built = t0.elapsed();
+    let modes = ring.real_mode_count();
+    let pass = MovingPass::new(ring, WHEEL, 2e-4).unwrap();
+    let z: Vec<f64> = (0..150_000)
+        .map(|j| 1e-6 * (0.01 * j as f64).sin())
+        .collect();
+    let t1 = std::time::Instant::now();
+    let r = pass.run(22.0, &z).unwrap();
+    println!(
+        "ring {built:?} ({modes} real modes), pass {:?}",
+        t1.elapsed()
+    );
+    assert_eq!(r.force.len(), z.len());
+}

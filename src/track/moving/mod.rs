@@ -356,6 +356,12 @@ impl Ring {
         s[0] * n[0] + s[1] * n[1] + s[2] * n[2] + s[3] * n[3]
     }
 
+    /// Kept mode `m`'s rail DOFs on element `element` of the bay (in the
+    /// Bloch frame, times 1 / sqrt(N)).
+    pub(crate) fn element_shape(&self, m: usize, element: usize) -> [C; 4] {
+        self.modes[m].shape[element]
+    }
+
     /// kappa_j = 2 pi j / N, the Bloch phase per bay.
     pub(crate) fn wave_phase(&self, j: usize) -> f64 {
         std::f64::consts::TAU * j as f64 / self.options.bays as f64
