@@ -76,7 +76,7 @@ struct RealMode {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MovingPass {
     ring: Ring,
-    wheel: MovingWheel,
+    wheels: Vec<Placed>,
     dx: f64,
     modes: Vec<RealMode>,
     /// Per element of the bay, per Bloch mode (in the order of `modes`):
@@ -118,8 +118,40 @@ impl MovingPass {
     /// assert!(worst < 1e-2, "{worst}");
     /// ```
     pub fn new(ring: Ring, wheel: MovingWheel, dx: f64) -> Result<MovingPass> {
-        wheel.validate()?;
+        MovingPass::with_wheels(ring, &[(0.0, wheel)], dx)
+    }
+
+    /// The pass of a train: `wheels` (offset behind the first wheel, m,
+    /// from 0, strictly increasing; each offset rounded to the grid, so
+    /// within dx / 2 of the given one) over `ring` on a grid of spacing
+    /// `dx` (m).
+    pub fn with_wheels(ring: Ring, wheels: &[(f64, MovingWheel)], dx: f64) -> Result<MovingPass> {
         require_positive("dx", dx)?;
+        if wheels.is_empty() {
+            return Err(Error::invalid(
+                "wheels",
+                0,
+                "a pass needs at least one wheel",
+            ));
+        }
+        let mut placed: Vec<Placed> = Vec::with_capacity(wheels.len());
+        for (i, &(offset, wheel)) in wheels.iter().enumerate() {
+            wheel.validate()?;
+            crate::error::require_finite(&format!("wheel[{i}].offset"), offset)?;
+            let shift = (offset / dx).round();
+            let after = placed.last().map_or(-1.0, |p| p.shift as f64);
+            if offset < 0.0 || shift <= after {
+                return Err(Error::invalid(
+                    format!("wheel[{i}].offset"),
+                    offset,
+                    "must be >= 0 for the first wheel and increase by at least one grid step",
+                ));
+            }
+            placed.push(Placed {
+                wheel,
+                shift: shift as usize,
+            });
+        }
         let mut modes = Vec::with_capacity(ring.real_mode_count());
         for m in ring.modes() {
             let omega = std::f64::consts::TAU * m.frequency_hz;
@@ -146,7 +178,7 @@ impl MovingPass {
         let waves = ring.modes().iter().map(|m| (m.wave, m.paired)).collect();
         Ok(MovingPass {
             ring,
-            wheel,
+            wheels: placed,
             dx,
             modes,
             shapes,
@@ -159,9 +191,14 @@ impl MovingPass {
         &self.ring
     }
 
-    /// The wheel.
+    /// The first wheel.
     pub fn wheel(&self) -> MovingWheel {
-        self.wheel
+        self.wheels[0].wheel
+    }
+
+    /// The number of wheels.
+    pub fn wheel_count(&self) -> usize {
+        self.wheels.len()
     }
 
     /// The grid spacing, m.
@@ -237,77 +274,227 @@ impl MovingPass {
 
     /// One pass at `speed` (m/s) over `profile` (z at x_j = j dx, m; the
     /// wheel starts above a sleeper at x = 0 and runs on round the ring):
-    /// eq (MW7)-(MW10).
+    /// eq (MW7)-(MW10). With several wheels ([`MovingPass::with_wheels`]),
+    /// the first wheel's force and the profile after all of them.
     pub fn run(&self, speed: f64, profile: &[f64]) -> Result<MovingPassResult> {
-        let steps = self.steps(speed)?;
-        let h = self.dx / speed;
-        let w = self.wheel;
-        let count = self.modes.len();
-        let mut phases = Phases::new(&self.ring);
-        let mut phi_prev = vec![0.0; count];
-        let mut phi_cur = vec![0.0; count];
-        let r0 = self.shapes_at(0.0, &mut phases, &mut phi_prev);
-        // Static equilibrium under P0 at x = 0.
-        let mut y: Vec<f64> = (0..count)
-            .map(|k| phi_prev[k] * w.load / (self.modes[k].omega * self.modes[k].omega))
-            .collect();
-        let mut v = vec![0.0; count];
-        let d0: f64 = (0..count).map(|k| phi_prev[k] * y[k]).sum::<f64>() + r0 * w.load;
-        let (mut uw, mut uw_dot) = (0.0, 0.0);
-        let mut force = Vec::with_capacity(profile.len());
-        let mut out = Vec::with_capacity(profile.len());
-        let Some(&z0) = profile.first() else {
-            return Ok(MovingPassResult {
-                force,
-                profile: out,
-            });
-        };
-        let mut f_prev = w.load + w.contact_stiffness * z0;
-        force.push(f_prev);
-        let kc = w.contact_stiffness;
-        let hw = h * h / (6.0 * w.mass);
-        let mut free = vec![0.0; count];
-        for (j, &z) in profile.iter().enumerate().skip(1) {
-            let x = j as f64 * self.dx;
-            let r = self.shapes_at(x, &mut phases, &mut phi_cur);
-            let mut u_free = 0.0;
-            let mut s = r;
-            for k in 0..count {
-                let st = &steps[k];
-                let fp = phi_prev[k] * f_prev;
-                free[k] = st.phi[0][0].mul_add(y[k], st.phi[0][1].mul_add(v[k], st.b_prev[0] * fp));
-                u_free += phi_cur[k] * free[k];
-                s += phi_cur[k] * phi_cur[k] * st.b_cur[0];
-            }
-            let g_prev = f_prev - w.load;
-            let w_free = uw + h * uw_dot + hw * (2.0 * g_prev - w.load);
-            let f = (w.load + kc * (z - u_free + d0 - w_free)) / (1.0 + kc * s + kc * hw);
-            for k in 0..count {
-                let st = &steps[k];
-                let fc = phi_cur[k] * f;
-                let fp = phi_prev[k] * f_prev;
-                let vn = st.phi[1][0].mul_add(
-                    y[k],
-                    st.phi[1][1].mul_add(v[k], st.b_prev[1].mul_add(fp, st.b_cur[1] * fc)),
-                );
-                y[k] = free[k] + st.b_cur[0] * fc;
-                v[k] = vn;
-            }
-            let g = f - w.load;
-            uw = w_free + hw * f;
-            uw_dot += 0.5 * h * (g_prev + g) / w.mass;
-            std::mem::swap(&mut phi_prev, &mut phi_cur);
-            f_prev = f;
-            force.push(f);
-        }
-        for (zj, fj) in profile.iter().zip(&force) {
-            out.push(zj + w.wear_gain * (fj - w.load) / kc);
-        }
+        let mut train = self.run_train(speed, profile)?;
         Ok(MovingPassResult {
-            force,
+            force: train.forces.swap_remove(0),
+            profile: train.profile,
+        })
+    }
+
+    /// One pass of every wheel at `speed` (m/s) over `profile` (z at x_j =
+    /// j dx, m): the front wheel starts above a sleeper at x = 0, each
+    /// other s_w behind it (on the ring), and the pass runs until the last
+    /// wheel has crossed the profile (z = 0 off it). Each wheel lays its
+    /// wear where it is (eq (MW10) per wheel, summed: first order in K_b
+    /// within one pass, as the frequency-domain train pass); its force is
+    /// recorded at the profile's points.
+    pub fn run_train(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
+        let steps = self.steps(speed)?;
+        let n = profile.len();
+        let mut st = TrainState::new(self, speed, profile);
+        let last = n + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
+        let mut forces = vec![vec![0.0; n]; self.wheels.len()];
+        let mut out = profile.to_vec();
+        for j in 0..last {
+            if j > 0 {
+                st.step(self, &steps, profile, j)?;
+            }
+            for (a, w) in self.wheels.iter().enumerate() {
+                if let Some(i) = j.checked_sub(w.shift).filter(|&i| i < n) {
+                    let f = st.force[a];
+                    forces[a][i] = f;
+                    out[i] += w.wheel.wear_gain * (f - w.wheel.load) / w.wheel.contact_stiffness;
+                }
+            }
+        }
+        Ok(MovingTrainResult {
+            forces,
             profile: out,
         })
     }
+}
+
+/// What one pass of several wheels gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MovingTrainResult {
+    /// Per wheel (front first), F at each profile point x_j, N.
+    pub forces: Vec<Vec<f64>>,
+    /// The profile after every wheel, m.
+    pub profile: Vec<f64>,
+}
+
+/// One wheel of a train on the ring: its wheel and how many grid steps it
+/// runs behind the first (its offset over dx, rounded).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Placed {
+    wheel: MovingWheel,
+    shift: usize,
+}
+
+/// The state of a pass: the modes, each wheel's mode values at its place,
+/// its force, its displacement and velocity, and its static deflection
+/// at the start.
+struct TrainState {
+    phases: Phases,
+    y: Vec<f64>,
+    v: Vec<f64>,
+    free: Vec<f64>,
+    phi_prev: Vec<Vec<f64>>,
+    phi_cur: Vec<Vec<f64>>,
+    residual: Vec<f64>,
+    force: Vec<f64>,
+    uw: Vec<f64>,
+    uw_dot: Vec<f64>,
+    d0: Vec<f64>,
+    h: f64,
+}
+
+impl TrainState {
+    /// At rest in the static equilibrium of every wheel's load, the front
+    /// wheel above a sleeper at x = 0 (eq (MW9)'s start).
+    fn new(pass: &MovingPass, speed: f64, profile: &[f64]) -> TrainState {
+        let count = pass.modes.len();
+        let nw = pass.wheels.len();
+        let mut st = TrainState {
+            phases: Phases::new(&pass.ring),
+            y: vec![0.0; count],
+            v: vec![0.0; count],
+            free: vec![0.0; count],
+            phi_prev: vec![vec![0.0; count]; nw],
+            phi_cur: vec![vec![0.0; count]; nw],
+            residual: vec![0.0; nw],
+            force: vec![0.0; nw],
+            uw: vec![0.0; nw],
+            uw_dot: vec![0.0; nw],
+            d0: vec![0.0; nw],
+            h: pass.dx / speed,
+        };
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let x = -(w.shift as f64) * pass.dx;
+            st.residual[a] = pass.shapes_at(x, &mut st.phases, &mut st.phi_prev[a]);
+            for k in 0..count {
+                let w2 = pass.modes[k].omega * pass.modes[k].omega;
+                st.y[k] += st.phi_prev[a][k] * w.wheel.load / w2;
+            }
+        }
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let modal: f64 = (0..count).map(|k| st.phi_prev[a][k] * st.y[k]).sum();
+            st.d0[a] = modal + st.residual[a] * w.wheel.load;
+            let z = if w.shift == 0 {
+                profile.first().copied().unwrap_or(0.0)
+            } else {
+                0.0
+            };
+            st.force[a] = w.wheel.load + w.wheel.contact_stiffness * z;
+        }
+        st
+    }
+
+    /// One step to time index j: the modes' free response, the wheels'
+    /// forces from the contact laws at the step's end (one small linear
+    /// system: S_ab = sum_n phi_n(x_a) b_n phi_n(x_b) + R(x_a) delta_ab),
+    /// then the forces' share (eq (MW7)-(MW9)).
+    fn step(
+        &mut self,
+        pass: &MovingPass,
+        steps: &[ModeStep],
+        profile: &[f64],
+        j: usize,
+    ) -> Result<()> {
+        let count = pass.modes.len();
+        let nw = pass.wheels.len();
+        let h = self.h;
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let x = (j as f64 - w.shift as f64) * pass.dx;
+            self.residual[a] = pass.shapes_at(x, &mut self.phases, &mut self.phi_cur[a]);
+        }
+        for k in 0..count {
+            let fp: f64 = (0..nw).map(|a| self.phi_prev[a][k] * self.force[a]).sum();
+            let s = &steps[k];
+            self.free[k] =
+                s.phi[0][0].mul_add(self.y[k], s.phi[0][1].mul_add(self.v[k], s.b_prev[0] * fp));
+        }
+        let mut m = vec![vec![0.0; nw]; nw];
+        let mut rhs = vec![0.0; nw];
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let (kc, wh) = (w.wheel.contact_stiffness, w.wheel);
+            let u_free: f64 = (0..count).map(|k| self.phi_cur[a][k] * self.free[k]).sum();
+            for b in 0..nw {
+                let s: f64 = (0..count)
+                    .map(|k| self.phi_cur[a][k] * steps[k].b_cur[0] * self.phi_cur[b][k])
+                    .sum();
+                m[a][b] = kc * s;
+            }
+            let hw = h * h / (6.0 * wh.mass);
+            m[a][a] += 1.0 + kc * (self.residual[a] + hw);
+            let z = j
+                .checked_sub(w.shift)
+                .and_then(|i| profile.get(i))
+                .copied()
+                .unwrap_or(0.0);
+            let g_prev = self.force[a] - wh.load;
+            let w_free = self.uw[a] + h * self.uw_dot[a] + hw * (2.0 * g_prev - wh.load);
+            rhs[a] = wh.load + kc * (z - u_free + self.d0[a] - w_free);
+        }
+        let f = solve_small(m, rhs).ok_or_else(|| {
+            Error::invalid(
+                "wheels",
+                nw,
+                "the contact laws of the wheels are singular at a step",
+            )
+        })?;
+        for k in 0..count {
+            let fp: f64 = (0..nw).map(|a| self.phi_prev[a][k] * self.force[a]).sum();
+            let fc: f64 = (0..nw).map(|a| self.phi_cur[a][k] * f[a]).sum();
+            let s = &steps[k];
+            let vn = s.phi[1][0].mul_add(
+                self.y[k],
+                s.phi[1][1].mul_add(self.v[k], s.b_prev[1].mul_add(fp, s.b_cur[1] * fc)),
+            );
+            self.y[k] = self.free[k] + s.b_cur[0] * fc;
+            self.v[k] = vn;
+        }
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let wh = w.wheel;
+            let hw = h * h / (6.0 * wh.mass);
+            let g_prev = self.force[a] - wh.load;
+            self.uw[a] += h * self.uw_dot[a] + hw * (2.0 * g_prev + f[a] - wh.load);
+            self.uw_dot[a] += 0.5 * h * (g_prev + f[a] - wh.load) / wh.mass;
+        }
+        self.force = f;
+        std::mem::swap(&mut self.phi_prev, &mut self.phi_cur);
+        Ok(())
+    }
+}
+
+/// Solves m x = b (a few unknowns) by Gaussian elimination with partial
+/// pivoting; `None` where a pivot vanishes.
+fn solve_small(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for k in 0..n {
+        let p = (k..n).max_by(|&i, &j| m[i][k].abs().total_cmp(&m[j][k].abs()))?;
+        m.swap(k, p);
+        b.swap(k, p);
+        if m[k][k] == 0.0 || !m[k][k].is_finite() {
+            return None;
+        }
+        for i in k + 1..n {
+            let f = m[i][k] / m[k][k];
+            for c in k..n {
+                m[i][c] -= f * m[k][c];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for k in (0..n).rev() {
+        let s: f64 = (k + 1..n).map(|c| m[k][c] * x[c]).sum();
+        x[k] = (b[k] - s) / m[k][k];
+    }
+    Some(x)
 }
 
 /// e^{i kappa_j n} for every Bloch wave j at the current bay n.

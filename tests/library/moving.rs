@@ -279,3 +279,70 @@ fn thirty_metres_on_a_fine_grid() {
     );
     assert_eq!(r.force.len(), z.len());
 }
+
+/// Check 4: two wheels 2.5 m apart on a continuous support at 10 m/s
+/// (slow against the rail's waves: the moving-load effect there is 0.3 %):
+/// the growth of a sine per train pass against the frequency-domain train
+/// pass (docs/model.md "The pass of a train": [diag(1 / k_c + G_w) + G_r]
+/// p = (e^{-i k s_j}), A - 1 = K_b / k_c sum_j p_j e^{i k s_j}) on the same
+/// track model (the ring's transfer receptances, averaged over the front
+/// wheel's place in an element), at 300 Hz (the wheels nearly independent:
+/// twice the one wheel's) and 800 Hz (coupled through the rail: 3.7 times
+/// it): within 2.5 % of |c| (measured 0.5 % and 1.95 %: the grid and,
+/// at 800 Hz, the moving-load effect on the wave that runs between the
+/// wheels, its phase over s shifted by the speed; not separated here). The
+/// profile is long enough that both wheels
+/// stand on it while the window's points are worn (2 s + 0.3 m + the
+/// window), on a grid of lambda / 16.
+#[test]
+fn slow_pair_of_wheels_is_the_frequency_domain_train() {
+    let (_, ring) = ring_of(SupportKind::Continuous);
+    let v = 10.0;
+    let s = 2.5;
+    let h = ring.track().sleeper_spacing / ring.options().elements_per_bay as f64;
+    for f in [300.0, 800.0] {
+        let lambda = v / f;
+        let k = std::f64::consts::TAU * f / v;
+        let dx = lambda / 16.0;
+        let pass = MovingPass::with_wheels(ring.clone(), &[(0.0, WHEEL), (s, WHEEL)], dx).unwrap();
+        let window = 20.0 * lambda;
+        let n = ((2.0 * s + 0.3 + window + lambda) / dx).round() as usize;
+        let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * j as f64 * dx).sin()).collect();
+        let with = pass.run_train(v, &z).unwrap();
+        let without = pass.run_train(v, &vec![0.0; n]).unwrap();
+        let wear: Vec<f64> = (0..n)
+            .map(|j| {
+                (with.profile[j] - z[j] - without.profile[j]) * WHEEL.contact_stiffness
+                    / WHEEL.wear_gain
+            })
+            .collect();
+        let a = ((s + 0.3) / dx).round() as usize;
+        let b = a + 20 * 16;
+        let zero = vec![0.0; n];
+        let moving = project(&wear, &zero, &z, k, dx, a, b);
+        let w = std::f64::consts::TAU * f;
+        let gw = Complex64::new(-1.0 / (WHEEL.mass * w * w), 0.0);
+        let train = (0..8)
+            .map(|i| {
+                let x1 = (i as f64 + 0.5) * h / 8.0;
+                let x = [x1, x1 - s];
+                let g = |r: usize, l: usize| ring.transfer_receptance(x[r], x[l], f);
+                let d = 1.0 / WHEEL.contact_stiffness + gw;
+                let m = [[d + g(0, 0), g(0, 1)], [g(1, 0), d + g(1, 1)]];
+                let rhs = [Complex64::new(1.0, 0.0), Complex64::from_polar(1.0, -k * s)];
+                let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+                let p0 = (rhs[0] * m[1][1] - m[0][1] * rhs[1]) / det;
+                let p1 = (m[0][0] * rhs[1] - m[1][0] * rhs[0]) / det;
+                (p0 + p1 * Complex64::from_polar(1.0, k * s)) / WHEEL.contact_stiffness
+            })
+            .sum::<Complex64>()
+            / 8.0;
+        let single = element_average(&ring, f);
+        let rel = (moving - train).norm() / train.norm();
+        println!(
+            "f {f}: two wheels moving {moving:.5}, frequency-domain train {train:.5} (rel {rel:.2e}); one wheel {single:.5}"
+        );
+        assert!(rel < 0.025, "f {f}: {rel}");
+        assert!((train - single).norm() > 5.0 * (moving - train).norm());
+    }
+}

@@ -405,6 +405,41 @@ impl Ring {
         g
     }
 
+    /// The transfer receptance of the modal model (m/N): the displacement
+    /// at `x` per unit force at `load` (m along the ring) at
+    /// `frequency_hz`, sum_n phi_n(x) phi_n(load) / (w_n^2 - w^2 + i eta_n
+    /// w_n w) over the kept modes (a paired Bloch mode's two real modes:
+    /// 2 Re(Psi(x) conj(Psi(load))), Psi with its bay's phase), plus the
+    /// residual where the two points are one (the dropped modes' static
+    /// transfer between distinct points is left out, as in the moving
+    /// pass: between wheels a metre and more apart it is negligible).
+    pub fn transfer_receptance(&self, x: f64, load: f64, frequency_hz: f64) -> C {
+        let value = |p: f64| {
+            let (bay, e, xi) = self.locate(p);
+            (bay, e, xi, self.shape_functions(xi))
+        };
+        let (bx, ex, xix, nx) = value(x);
+        let (bl, el, _, nl) = value(load);
+        let w = std::f64::consts::TAU * frequency_hz;
+        let mut g = C::new(0.0, 0.0);
+        if (bx, ex) == (bl, el) && (x - load).abs() < 1e-12 * self.length() {
+            g += self.residual_at(ex, &nx, xix);
+        }
+        for (i, mode) in self.modes.iter().enumerate() {
+            let kappa = self.wave_phase(mode.wave);
+            let a = self.local_value(i, ex, &nx) * C::from_polar(1.0, kappa * bx as f64);
+            let b = self.local_value(i, el, &nl) * C::from_polar(1.0, kappa * bl as f64);
+            let share = if mode.paired {
+                2.0 * (a * b.conj()).re
+            } else {
+                a.re * b.re
+            };
+            let wn = std::f64::consts::TAU * mode.frequency_hz;
+            g += share / C::new(wn * wn - w * w, mode.loss_factor * wn * w);
+        }
+        g
+    }
+
     /// The driving-point receptance at `x` of the modal model with the
     /// damping coupled within each Bloch wave (eq (MW4c)): in modal
     /// coordinates (Lambda - w^2 + i w C) per wave, C_mn = K_I,mn /
