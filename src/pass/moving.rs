@@ -292,7 +292,7 @@ impl MovingPass {
     /// within one pass, as the frequency-domain train pass); its force is
     /// recorded at the profile's points.
     pub fn run_train(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
-        let steps = self.steps(speed)?;
+        let columns = Columns::new(&self.steps(speed)?);
         let n = profile.len();
         let mut st = TrainState::new(self, speed, profile);
         let last = n + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
@@ -300,7 +300,7 @@ impl MovingPass {
         let mut out = profile.to_vec();
         for j in 0..last {
             if j > 0 {
-                st.step(self, &steps, profile, j)?;
+                st.step(self, &columns, profile, j)?;
             }
             for (a, w) in self.wheels.iter().enumerate() {
                 if let Some(i) = j.checked_sub(w.shift).filter(|&i| i < n) {
@@ -338,10 +338,14 @@ struct Placed {
 /// its force, its displacement and velocity, and its static deflection
 /// at the start.
 struct TrainState {
-    phases: Phases,
+    /// Per wheel, the Bloch phases of its bay.
+    phases: Vec<Phases>,
     y: Vec<f64>,
     v: Vec<f64>,
     free: Vec<f64>,
+    fp: Vec<f64>,
+    fc: Vec<f64>,
+    weighted: Vec<f64>,
     phi_prev: Vec<Vec<f64>>,
     phi_cur: Vec<Vec<f64>>,
     residual: Vec<f64>,
@@ -359,10 +363,13 @@ impl TrainState {
         let count = pass.modes.len();
         let nw = pass.wheels.len();
         let mut st = TrainState {
-            phases: Phases::new(&pass.ring),
+            phases: (0..nw).map(|_| Phases::new(&pass.ring)).collect(),
             y: vec![0.0; count],
             v: vec![0.0; count],
             free: vec![0.0; count],
+            fp: vec![0.0; count],
+            fc: vec![0.0; count],
+            weighted: vec![0.0; count],
             phi_prev: vec![vec![0.0; count]; nw],
             phi_cur: vec![vec![0.0; count]; nw],
             residual: vec![0.0; nw],
@@ -374,7 +381,7 @@ impl TrainState {
         };
         for (a, w) in pass.wheels.iter().enumerate() {
             let x = -(w.shift as f64) * pass.dx;
-            st.residual[a] = pass.shapes_at(x, &mut st.phases, &mut st.phi_prev[a]);
+            st.residual[a] = pass.shapes_at(x, &mut st.phases[a], &mut st.phi_prev[a]);
             for k in 0..count {
                 let w2 = pass.modes[k].omega * pass.modes[k].omega;
                 st.y[k] += st.phi_prev[a][k] * w.wheel.load / w2;
@@ -396,37 +403,37 @@ impl TrainState {
     /// One step to time index j: the modes' free response, the wheels'
     /// forces from the contact laws at the step's end (one small linear
     /// system: S_ab = sum_n phi_n(x_a) b_n phi_n(x_b) + R(x_a) delta_ab),
-    /// then the forces' share (eq (MW7)-(MW9)).
-    fn step(
-        &mut self,
-        pass: &MovingPass,
-        steps: &[ModeStep],
-        profile: &[f64],
-        j: usize,
-    ) -> Result<()> {
-        let count = pass.modes.len();
+    /// then the forces' share (eq (MW7)-(MW9)). The mode loops run on the
+    /// steps' columns ([`Columns`]) so that they vectorise.
+    fn step(&mut self, pass: &MovingPass, c: &Columns, profile: &[f64], j: usize) -> Result<()> {
         let nw = pass.wheels.len();
         let h = self.h;
         for (a, w) in pass.wheels.iter().enumerate() {
             let x = (j as f64 - w.shift as f64) * pass.dx;
-            self.residual[a] = pass.shapes_at(x, &mut self.phases, &mut self.phi_cur[a]);
+            self.residual[a] = pass.shapes_at(x, &mut self.phases[a], &mut self.phi_cur[a]);
         }
-        for k in 0..count {
-            let fp: f64 = (0..nw).map(|a| self.phi_prev[a][k] * self.force[a]).sum();
-            let s = &steps[k];
-            self.free[k] =
-                s.phi[0][0].mul_add(self.y[k], s.phi[0][1].mul_add(self.v[k], s.b_prev[0] * fp));
+        combine(&self.phi_prev, &self.force, &mut self.fp);
+        let n = self.y.len();
+        let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
+        let (p00, p01, bp0) = (&c.p00[..n], &c.p01[..n], &c.bp0[..n]);
+        for (k, out) in self.free[..n].iter_mut().enumerate() {
+            *out = p00[k] * y[k] + p01[k] * v[k] + bp0[k] * fp[k];
         }
         let mut m = vec![vec![0.0; nw]; nw];
         let mut rhs = vec![0.0; nw];
         for (a, w) in pass.wheels.iter().enumerate() {
+            for ((g, &p), &b) in self.weighted.iter_mut().zip(&self.phi_cur[a]).zip(&c.bc0) {
+                *g = p * b;
+            }
             let (kc, wh) = (w.wheel.contact_stiffness, w.wheel);
-            let u_free: f64 = (0..count).map(|k| self.phi_cur[a][k] * self.free[k]).sum();
-            for b in 0..nw {
-                let s: f64 = (0..count)
-                    .map(|k| self.phi_cur[a][k] * steps[k].b_cur[0] * self.phi_cur[b][k])
-                    .sum();
+            let u_free = dot(&self.phi_cur[a], &self.free);
+            for b in a..nw {
+                let s = dot(&self.weighted, &self.phi_cur[b]);
                 m[a][b] = kc * s;
+                if b > a {
+                    // S is symmetric: row b's k_c times it.
+                    m[b][a] = pass.wheels[b].wheel.contact_stiffness * s;
+                }
             }
             let hw = h * h / (6.0 * wh.mass);
             m[a][a] += 1.0 + kc * (self.residual[a] + hw);
@@ -446,16 +453,15 @@ impl TrainState {
                 "the contact laws of the wheels are singular at a step",
             )
         })?;
-        for k in 0..count {
-            let fp: f64 = (0..nw).map(|a| self.phi_prev[a][k] * self.force[a]).sum();
-            let fc: f64 = (0..nw).map(|a| self.phi_cur[a][k] * f[a]).sum();
-            let s = &steps[k];
-            let vn = s.phi[1][0].mul_add(
-                self.y[k],
-                s.phi[1][1].mul_add(self.v[k], s.b_prev[1].mul_add(fp, s.b_cur[1] * fc)),
-            );
-            self.y[k] = self.free[k] + s.b_cur[0] * fc;
-            self.v[k] = vn;
+        combine(&self.phi_cur, &f, &mut self.fc);
+        let (fp, fc, free) = (&self.fp[..n], &self.fc[..n], &self.free[..n]);
+        let (p10, p11, bp1) = (&c.p10[..n], &c.p11[..n], &c.bp1[..n]);
+        let (bc0, bc1) = (&c.bc0[..n], &c.bc1[..n]);
+        let (y, v) = (&mut self.y[..n], &mut self.v[..n]);
+        for k in 0..n {
+            let vn = p10[k] * y[k] + p11[k] * v[k] + bp1[k] * fp[k] + bc1[k] * fc[k];
+            y[k] = free[k] + bc0[k] * fc[k];
+            v[k] = vn;
         }
         for (a, w) in pass.wheels.iter().enumerate() {
             let wh = w.wheel;
@@ -468,6 +474,60 @@ impl TrainState {
         std::mem::swap(&mut self.phi_prev, &mut self.phi_cur);
         Ok(())
     }
+}
+
+/// The modes' exact steps ([`ModeStep`]) as columns, one vector per
+/// coefficient (the step loops read them in order and vectorise).
+struct Columns {
+    p00: Vec<f64>,
+    p01: Vec<f64>,
+    p10: Vec<f64>,
+    p11: Vec<f64>,
+    bp0: Vec<f64>,
+    bp1: Vec<f64>,
+    bc0: Vec<f64>,
+    bc1: Vec<f64>,
+}
+
+impl Columns {
+    fn new(steps: &[ModeStep]) -> Columns {
+        let col = |f: fn(&ModeStep) -> f64| steps.iter().map(f).collect();
+        Columns {
+            p00: col(|s| s.phi[0][0]),
+            p01: col(|s| s.phi[0][1]),
+            p10: col(|s| s.phi[1][0]),
+            p11: col(|s| s.phi[1][1]),
+            bp0: col(|s| s.b_prev[0]),
+            bp1: col(|s| s.b_prev[1]),
+            bc0: col(|s| s.b_cur[0]),
+            bc1: col(|s| s.b_cur[1]),
+        }
+    }
+}
+
+/// out = sum_a rows[a] * weights[a] (the modes' force from the wheels').
+fn combine(rows: &[Vec<f64>], weights: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    for (row, &w) in rows.iter().zip(weights) {
+        for (o, &r) in out.iter_mut().zip(row) {
+            *o += r * w;
+        }
+    }
+}
+
+/// The dot product in four interleaved partial sums (so that it
+/// vectorises; the order of the sum is fixed, the result deterministic).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Solves m x = b (a few unknowns) by Gaussian elimination with partial

@@ -273,11 +273,18 @@ fn thirty_metres_on_a_fine_grid() {
         .collect();
     let t1 = std::time::Instant::now();
     let r = pass.run(22.0, &z).unwrap();
+    let one = t1.elapsed();
+    let (_, ring) = ring_of(SupportKind::Discrete);
+    let wheels = [(0.0, WHEEL), (2.5, WHEEL), (15.7, WHEEL), (18.2, WHEEL)];
+    let train = MovingPass::with_wheels(ring, &wheels, 2e-4).unwrap();
+    let t2 = std::time::Instant::now();
+    let four = train.run_train(22.0, &z).unwrap();
     println!(
-        "ring {built:?} ({modes} real modes), pass {:?}",
-        t1.elapsed()
+        "ring {built:?} ({modes} real modes), one wheel {one:?}, four wheels {:?}",
+        t2.elapsed()
     );
     assert_eq!(r.force.len(), z.len());
+    assert_eq!(four.forces.len(), 4);
 }
 
 /// Check 4: two wheels 2.5 m apart on a continuous support at 10 m/s

@@ -4,7 +4,7 @@
 //!
 //! The ring is `bays` identical bays of one sleeper spacing L each
 //! (length N L), `elements_per_bay` elements of the interdependent
-//! interpolation Timoshenko element ([`element`]) per bay. Discrete
+//! interpolation Timoshenko element (`element.rs`) per bay. Discrete
 //! supports: at node 0 of every bay (x = 0 above a sleeper) the pad
 //! spring between the rail and the sleeper mass, the ballast spring under
 //! it. Continuous support: the same layers spread uniformly (per metre, a

@@ -1,0 +1,73 @@
+//! Cost of the moving wheel (issue 23's target: one wheel over 30 m of
+//! discrete track on a 0.2 mm grid, one pass, well under a second; a
+//! four-wheel train within 3 times one wheel), with the ring's build and
+//! the fixed-contact pass of the same length as the baseline, all in the
+//! same run. The example track, the ring for 100 Hz - 1.5 kHz (81 bays,
+//! 12 elements per bay, 246 real modes), 22 m/s.
+
+use corrugation::ModalModel;
+use corrugation::pass::moving::{MovingPass, MovingWheel};
+use corrugation::pass::time_domain::TimeDomainPass;
+use corrugation::track::Track;
+use corrugation::track::moving::{Ring, RingOptions};
+
+fn main() {
+    divan::main();
+}
+
+const WHEEL: MovingWheel = MovingWheel {
+    contact_stiffness: 1.25e9,
+    mass: 350.0,
+    load: 6.5e4,
+    wear_gain: 1e-7,
+};
+
+const POINTS: usize = 150_000;
+
+fn ring() -> Ring {
+    let track = Track::example();
+    Ring::new(
+        &track,
+        RingOptions::for_band(&track, [100.0, 1500.0]).unwrap(),
+    )
+    .unwrap()
+}
+
+fn profile() -> Vec<f64> {
+    (0..POINTS)
+        .map(|j| 1e-6 * (0.01 * j as f64).sin())
+        .collect()
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn ring_build() -> Ring {
+    ring()
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn one_wheel_30_m(b: divan::Bencher) {
+    let pass = MovingPass::new(ring(), WHEEL, 2e-4).unwrap();
+    let z = profile();
+    b.bench(|| pass.run(22.0, divan::black_box(&z)).unwrap());
+}
+
+/// Four wheels (two bogies of 2.5 m, 15.7 m apart): the issue's "within
+/// 3 times one wheel".
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn four_wheels_30_m(b: divan::Bencher) {
+    let wheels = [(0.0, WHEEL), (2.5, WHEEL), (15.7, WHEEL), (18.2, WHEEL)];
+    let pass = MovingPass::with_wheels(ring(), &wheels, 2e-4).unwrap();
+    let z = profile();
+    b.bench(|| pass.run_train(22.0, divan::black_box(&z)).unwrap());
+}
+
+/// The baseline: the fixed-contact pass of the example modal model over
+/// the same 150,000 points.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn baseline_fixed_contact_30_m(b: divan::Bencher) {
+    let model = ModalModel::example(1e-4);
+    let pass = TimeDomainPass::new(&model, 2e-4).unwrap();
+    let z = profile();
+    let mut out = vec![0.0; POINTS];
+    b.bench_local(|| pass.run_pass(1.0, divan::black_box(&z), &mut out).unwrap());
+}
