@@ -353,3 +353,66 @@ fn slow_pair_of_wheels_is_the_frequency_domain_train() {
         assert!((train - single).norm() > 5.0 * (moving - train).norm());
     }
 }
+
+/// Refusals, each naming the field and the reason: the causal damping
+/// law (no static stiffness), a ring of one bay, no elements, a train
+/// whose offsets do not increase by a grid step, an empty train, a wheel
+/// without mass, a band upside down.
+#[test]
+fn bad_inputs_are_refused_with_the_reason() {
+    use corrugation::track::DampingLaw;
+    let options = RingOptions {
+        bays: 8,
+        elements_per_bay: 4,
+        cutoff_hz: 3000.0,
+    };
+    let causal = Track {
+        damping: DampingLaw::Causal {
+            reference_hz: 100.0,
+        },
+        ..Track::example()
+    };
+    let e = Ring::new(&causal, options).unwrap_err().to_string();
+    assert!(
+        e.contains("track.damping") && e.contains("hysteretic"),
+        "{e}"
+    );
+    let e = Ring::new(&Track::example(), RingOptions { bays: 1, ..options })
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("bays = 1"), "{e}");
+    let e = Ring::new(
+        &Track::example(),
+        RingOptions {
+            elements_per_bay: 0,
+            ..options
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.starts_with("elements_per_bay = 0"), "{e}");
+    let e = RingOptions::for_band(&Track::example(), [1500.0, 100.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("band high") && e.contains("exceed"), "{e}");
+    let ring = Ring::new(&Track::example(), options).unwrap();
+    let e = MovingPass::with_wheels(ring.clone(), &[(0.0, WHEEL), (0.0, WHEEL)], 1e-3)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("wheel[1].offset = 0") && e.contains("increase"),
+        "{e}"
+    );
+    let e = MovingPass::with_wheels(ring.clone(), &[], 1e-3)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at least one wheel"), "{e}");
+    let massless = MovingWheel { mass: 0.0, ..WHEEL };
+    let e = MovingPass::new(ring.clone(), massless, 1e-3)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("wheel_mass = 0"), "{e}");
+    let pass = MovingPass::new(ring, WHEEL, 1e-3).unwrap();
+    let e = pass.run(-1.0, &[0.0; 4]).unwrap_err().to_string();
+    assert!(e.starts_with("speed = -1"), "{e}");
+}
