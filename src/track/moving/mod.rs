@@ -236,71 +236,79 @@ impl Ring {
             groups: Vec::new(),
             residual: vec![[[0.0; 4]; 4]; options.elements_per_bay],
         };
-        let n = options.bays;
+        for j in 0..=options.bays / 2 {
+            ring.add_wave(j)?;
+        }
+        Ok(ring)
+    }
+
+    /// The modes of Bloch wave j (eq (MW3)-(MW5)): those up to the cutoff
+    /// kept with their loss factors and the wave's loss coupling, those
+    /// above added to the residual flexibility.
+    fn add_wave(&mut self, j: usize) -> Result<()> {
+        let n = self.options.bays;
         let scale = 1.0 / (n as f64).sqrt();
-        for j in 0..=n / 2 {
-            let paired = 2 * j != n && j != 0;
-            let bay = ring.bay_matrices(j);
-            let (values, vectors) = if paired {
-                eigen::hermitian(&bay.k, &bay.m)?
-            } else {
-                // kappa = 0 or pi: a real problem, real modes.
-                let re = |a: &[Vec<C>]| -> Vec<Vec<f64>> {
-                    a.iter().map(|r| r.iter().map(|v| v.re).collect()).collect()
-                };
-                let (vals, vecs) = eigen::generalized(&re(&bay.k), &re(&bay.m))?;
-                let vecs = vecs
-                    .into_iter()
-                    .map(|v| v.into_iter().map(|x| C::new(x, 0.0)).collect())
-                    .collect();
-                (vals, vecs)
+        let paired = 2 * j != n && j != 0;
+        let bay = self.bay_matrices(j);
+        let (values, vectors) = if paired {
+            eigen::hermitian(&bay.k, &bay.m)?
+        } else {
+            // kappa = 0 or pi: a real problem, real modes.
+            let re = |a: &[Vec<C>]| -> Vec<Vec<f64>> {
+                a.iter().map(|r| r.iter().map(|v| v.re).collect()).collect()
             };
-            let first = ring.modes.len();
-            let mut kept_u: Vec<Vec<C>> = Vec::new();
-            for (lambda, u) in values.into_iter().zip(vectors) {
-                let omega = lambda.max(0.0).sqrt();
-                let loss = eigen::m_dot(&bay.k_loss, &u, &u).re / lambda.max(1e-300);
-                let shape = ring.element_shapes(j, &u, scale);
-                let f = omega / std::f64::consts::TAU;
-                if f <= options.cutoff_hz {
-                    kept_u.push(u);
-                    ring.modes.push(RingMode {
-                        frequency_hz: f,
-                        loss_factor: loss,
-                        wave: j,
-                        paired,
-                        shape,
-                    });
-                } else {
-                    let weight = if paired { 2.0 } else { 1.0 } / lambda;
-                    for (r, s) in ring.residual.iter_mut().zip(&shape) {
-                        for a in 0..4 {
-                            for b in 0..4 {
-                                r[a][b] += weight * (s[a] * s[b].conj()).re;
-                            }
+            let (vals, vecs) = eigen::generalized(&re(&bay.k), &re(&bay.m))?;
+            let vecs = vecs
+                .into_iter()
+                .map(|v| v.into_iter().map(|x| C::new(x, 0.0)).collect())
+                .collect();
+            (vals, vecs)
+        };
+        let first = self.modes.len();
+        let mut kept_u: Vec<Vec<C>> = Vec::new();
+        for (lambda, u) in values.into_iter().zip(vectors) {
+            let omega = lambda.max(0.0).sqrt();
+            let loss = eigen::m_dot(&bay.k_loss, &u, &u).re / lambda.max(1e-300);
+            let shape = self.element_shapes(j, &u, scale);
+            let f = omega / std::f64::consts::TAU;
+            if f <= self.options.cutoff_hz {
+                kept_u.push(u);
+                self.modes.push(RingMode {
+                    frequency_hz: f,
+                    loss_factor: loss,
+                    wave: j,
+                    paired,
+                    shape,
+                });
+            } else {
+                let weight = if paired { 2.0 } else { 1.0 } / lambda;
+                for (r, s) in self.residual.iter_mut().zip(&shape) {
+                    for a in 0..4 {
+                        for b in 0..4 {
+                            r[a][b] += weight * (s[a] * s[b].conj()).re;
                         }
                     }
                 }
             }
-            if !kept_u.is_empty() {
-                let loss = kept_u
-                    .iter()
-                    .map(|a| {
-                        kept_u
-                            .iter()
-                            .map(|b| eigen::m_dot(&bay.k_loss, a, b))
-                            .collect()
-                    })
-                    .collect();
-                ring.groups.push(Group {
-                    wave: j,
-                    first,
-                    count: kept_u.len(),
-                    loss,
-                });
-            }
         }
-        Ok(ring)
+        if !kept_u.is_empty() {
+            let loss = kept_u
+                .iter()
+                .map(|a| {
+                    kept_u
+                        .iter()
+                        .map(|b| eigen::m_dot(&bay.k_loss, a, b))
+                        .collect()
+                })
+                .collect();
+            self.groups.push(Group {
+                wave: j,
+                first,
+                count: kept_u.len(),
+                loss,
+            });
+        }
+        Ok(())
     }
 
     /// The options it was built with.
