@@ -1,0 +1,584 @@
+//! One pass of a wheel rolling over a modelled track in the time domain
+//! (`docs/model.md`, "The moving wheel", eq (MW7)-(MW10)): the ring of
+//! [`crate::track::moving`], its real modes stepped by the same exact
+//! first-order hold as the fixed-contact pass ([`ModeStep`],
+//! [`foh_integrals`]), the wheel a rigid mass on the linear contact spring,
+//! the wheel at x(t) = x_j = j dx at t_j = x_j / (a V).
+//!
+//! Per mode n (M-orthonormal, natural frequency w_n, damping ratio zeta_n)
+//! and for the wheel (mass m_w, up positive; the rail's displacement and
+//! the force down positive):
+//!
+//! ```text
+//! q_n'' + 2 zeta_n w_n q_n' + w_n^2 q_n = phi_n(x(t)) F(t)              (MW7)
+//! u_r(t) = sum_n phi_n(x(t)) q_n(t) + R(x(t)) F(t)                        (MW8)
+//! m_w u_w'' = F - P0,   F = P0 + k_c (z(x) - (u_r - d0) - u_w)            (MW9)
+//! z'(x) = z(x) + K_b (F(x) - P0) / k_c                                     (MW10)
+//! ```
+//!
+//! R the residual flexibility of the modes above the cutoff, d0 the static
+//! deflection at x = 0 (the pass starts at rest in static equilibrium
+//! above a sleeper: q_n = phi_n(0) P0 / w_n^2, u_w = u_w' = 0, so a
+//! non-zero z(0) acts as a step, as in the fixed-contact pass). The force
+//! on each mode, phi_n(x(t)) F(t), is taken linear over each step (the
+//! first-order hold: exact for a fixed contact, second order in the step
+//! for a moving one); the wheel's step is exact for a linear force. F at
+//! each step solves the linear contact law at the step's end: one scalar
+//! equation. Eq (MW10) is the wear law of the fixed-contact pass (eq 4 of
+//! the time domain, eq 6 of the paper): the wear per pass is K_b times the
+//! contact's compression change, (F - P0) / k_c; with a stationary contact
+//! it gives A = 1 + K_b / (1 + k_c (G_w + G_r)) (docs/model.md, "The pass
+//! transfer on receptances").
+
+// Index loops mirror the equations.
+#![allow(clippy::needless_range_loop)]
+
+use num_complex::Complex64;
+
+use super::time_domain::{ModeStep, foh_integrals};
+use crate::error::{Error, Result, require_positive};
+use crate::track::moving::Ring;
+
+/// The wheel of a moving pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MovingWheel {
+    /// The linearised contact stiffness k_c, N/m.
+    pub contact_stiffness: f64,
+    /// The rigid wheel's (unsprung) mass m_w, kg.
+    pub mass: f64,
+    /// The static wheel load P0, N.
+    pub load: f64,
+    /// The wear gain per pass K_b (dimensionless).
+    pub wear_gain: f64,
+}
+
+impl MovingWheel {
+    fn validate(&self) -> Result<()> {
+        require_positive("contact_stiffness", self.contact_stiffness)?;
+        require_positive("wheel_mass", self.mass)?;
+        require_positive("wheel_load", self.load)?;
+        crate::error::require_finite("wear_gain", self.wear_gain)
+    }
+}
+
+/// One real mode: its natural frequency (rad/s) and damping ratio. A
+/// Bloch mode of wave j = 0 or N / 2 gives one (its real part); a paired
+/// wave two, in this order: sqrt(2) times its real part, then its
+/// imaginary part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RealMode {
+    omega: f64,
+    zeta: f64,
+}
+
+/// The moving pass on one ring with one wheel, on a profile grid of
+/// spacing `dx`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MovingPass {
+    ring: Ring,
+    wheels: Vec<Placed>,
+    dx: f64,
+    modes: Vec<RealMode>,
+    /// Per element of the bay, per Bloch mode (in the order of `modes`):
+    /// its rail DOFs, times 1 / sqrt(N) (contiguous for the step loop).
+    shapes: Vec<Vec<[Complex64; 4]>>,
+    /// Per Bloch mode: its wave j and whether it is paired.
+    waves: Vec<(usize, bool)>,
+}
+
+/// What one pass gives: the contact force at every grid point and the
+/// profile after the pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MovingPassResult {
+    /// F(x_j), N (P0 at rest).
+    pub force: Vec<f64>,
+    /// z'(x_j) of eq (MW10), m.
+    pub profile: Vec<f64>,
+}
+
+impl MovingPass {
+    /// The pass of `wheel` over `ring` on a grid of spacing `dx` (m).
+    ///
+    /// # Example
+    /// A smooth rail on a continuous support: the force stays at P0 to
+    /// 1 % on this short, coarse ring (what remains: the wheel set down at
+    /// rest in the static equilibrium, which at 20 m/s is not quite the
+    /// moving one, and the elements' own ripple at the element-passing
+    /// frequency: within an element on a continuous foundation the rail's
+    /// stiffness varies slightly).
+    /// ```
+    /// use corrugation::pass::moving::{MovingPass, MovingWheel};
+    /// use corrugation::track::{SupportKind, Track, moving::{Ring, RingOptions}};
+    /// let track = Track { kind: SupportKind::Continuous, ..Track::example() };
+    /// let ring = Ring::new(&track, RingOptions { bays: 8, elements_per_bay: 8, cutoff_hz: 3000.0 }).unwrap();
+    /// let wheel = MovingWheel { contact_stiffness: 1.25e9, mass: 350.0, load: 6.5e4, wear_gain: 1e-7 };
+    /// let pass = MovingPass::new(ring, wheel, 1e-3).unwrap();
+    /// let r = pass.run(20.0, &vec![0.0; 500]).unwrap();
+    /// let worst = r.force.iter().fold(0.0f64, |w, f| w.max((f / 6.5e4 - 1.0).abs()));
+    /// assert!(worst < 1e-2, "{worst}");
+    /// ```
+    pub fn new(ring: Ring, wheel: MovingWheel, dx: f64) -> Result<MovingPass> {
+        MovingPass::with_wheels(ring, &[(0.0, wheel)], dx)
+    }
+
+    /// The pass of a train: `wheels` (offset behind the first wheel, m,
+    /// from 0, strictly increasing; each offset rounded to the grid, so
+    /// within dx / 2 of the given one) over `ring` on a grid of spacing
+    /// `dx` (m).
+    pub fn with_wheels(ring: Ring, wheels: &[(f64, MovingWheel)], dx: f64) -> Result<MovingPass> {
+        require_positive("dx", dx)?;
+        if wheels.is_empty() {
+            return Err(Error::invalid(
+                "wheels",
+                0,
+                "a pass needs at least one wheel",
+            ));
+        }
+        let mut placed: Vec<Placed> = Vec::with_capacity(wheels.len());
+        for (i, &(offset, wheel)) in wheels.iter().enumerate() {
+            wheel.validate()?;
+            crate::error::require_finite(&format!("wheel[{i}].offset"), offset)?;
+            let shift = (offset / dx).round();
+            let after = placed.last().map_or(-1.0, |p| p.shift as f64);
+            if offset < 0.0 || shift <= after {
+                return Err(Error::invalid(
+                    format!("wheel[{i}].offset"),
+                    offset,
+                    "must be >= 0 for the first wheel and increase by at least one grid step",
+                ));
+            }
+            placed.push(Placed {
+                wheel,
+                shift: shift as usize,
+            });
+        }
+        let mut modes = Vec::with_capacity(ring.real_mode_count());
+        for m in ring.modes() {
+            let omega = std::f64::consts::TAU * m.frequency_hz;
+            let zeta = 0.5 * m.loss_factor;
+            for _ in 0..1 + m.paired as usize {
+                modes.push(RealMode { omega, zeta });
+            }
+        }
+        if modes.iter().any(|m| m.omega.is_nan() || m.omega <= 0.0) {
+            return Err(Error::invalid(
+                "track",
+                0.0,
+                "the ring has a mode at 0 Hz (no support)",
+            ));
+        }
+        let elements = ring.options().elements_per_bay;
+        let shapes = (0..elements)
+            .map(|e| {
+                (0..ring.modes().len())
+                    .map(|m| ring.element_shape(m, e))
+                    .collect()
+            })
+            .collect();
+        let waves = ring.modes().iter().map(|m| (m.wave, m.paired)).collect();
+        Ok(MovingPass {
+            ring,
+            wheels: placed,
+            dx,
+            modes,
+            shapes,
+            waves,
+        })
+    }
+
+    /// The ring.
+    pub fn ring(&self) -> &Ring {
+        &self.ring
+    }
+
+    /// The first wheel.
+    pub fn wheel(&self) -> MovingWheel {
+        self.wheels[0].wheel
+    }
+
+    /// The number of wheels.
+    pub fn wheel_count(&self) -> usize {
+        self.wheels.len()
+    }
+
+    /// The grid spacing, m.
+    pub fn dx(&self) -> f64 {
+        self.dx
+    }
+
+    /// The number of real modes integrated.
+    pub fn mode_count(&self) -> usize {
+        self.modes.len()
+    }
+
+    /// The exact hold steps of the modes at the time step h = dx / V
+    /// (`speed` V in m/s), for a unit modal force: y'' + 2 zeta w y' + w^2 y
+    /// = f in the scaled state (y, y' / w), so the input weights are the
+    /// unit-input ones over w^2.
+    fn steps(&self, speed: f64) -> Result<Vec<ModeStep>> {
+        require_positive("speed", speed)?;
+        let h = self.dx / speed;
+        let steps: Vec<ModeStep> = self
+            .modes
+            .iter()
+            .map(|m| {
+                let theta = m.omega * h;
+                let (e, j, l) = foh_integrals(m.zeta, theta);
+                let s = 1.0 / (theta * m.omega * m.omega);
+                ModeStep {
+                    phi: [[1.0 + e[0][0], e[0][1]], [e[1][0], 1.0 + e[1][1]]],
+                    b_prev: [s * j[0], s * j[1]],
+                    b_cur: [s * l[0], s * l[1]],
+                }
+            })
+            .collect();
+        let finite = steps.iter().all(|m| {
+            m.phi
+                .iter()
+                .flatten()
+                .chain(&m.b_prev)
+                .chain(&m.b_cur)
+                .all(|v| v.is_finite())
+        });
+        if !finite {
+            return Err(Error::invalid(
+                "speed",
+                speed,
+                "the exact step coefficients of the ring's modes are not finite at this step",
+            ));
+        }
+        Ok(steps)
+    }
+
+    /// The real modes' values phi_n(x) at `x` (m along the ring) into
+    /// `out`, and the residual flexibility R(x) (eq (MW5), (MW8)).
+    fn shapes_at(&self, x: f64, phases: &mut Phases, out: &mut [f64]) -> f64 {
+        let (bay, e, xi) = self.ring.locate(x);
+        let n = self.ring.shape_functions(xi);
+        phases.at_bay(&self.ring, bay);
+        let mut k = 0;
+        for (s, &(wave, paired)) in self.shapes[e].iter().zip(&self.waves) {
+            let a = s[0] * n[0] + s[1] * n[1] + s[2] * n[2] + s[3] * n[3];
+            let v = a * phases.values[wave];
+            if paired {
+                out[k] = std::f64::consts::SQRT_2 * v.re;
+                out[k + 1] = std::f64::consts::SQRT_2 * v.im;
+                k += 2;
+            } else {
+                out[k] = v.re;
+                k += 1;
+            }
+        }
+        self.ring.residual_at(e, &n, xi)
+    }
+
+    /// One pass at `speed` (m/s) over `profile` (z at x_j = j dx, m; the
+    /// wheel starts above a sleeper at x = 0 and runs on round the ring):
+    /// eq (MW7)-(MW10). With several wheels ([`MovingPass::with_wheels`]),
+    /// the first wheel's force and the profile after all of them.
+    pub fn run(&self, speed: f64, profile: &[f64]) -> Result<MovingPassResult> {
+        let mut train = self.run_train(speed, profile)?;
+        Ok(MovingPassResult {
+            force: train.forces.swap_remove(0),
+            profile: train.profile,
+        })
+    }
+
+    /// One pass of every wheel at `speed` (m/s) over `profile` (z at x_j =
+    /// j dx, m): the front wheel starts above a sleeper at x = 0, each
+    /// other s_w behind it (on the ring), and the pass runs until the last
+    /// wheel has crossed the profile (z = 0 off it). Each wheel lays its
+    /// wear where it is (eq (MW10) per wheel, summed: first order in K_b
+    /// within one pass, as the frequency-domain train pass); its force is
+    /// recorded at the profile's points.
+    pub fn run_train(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
+        let columns = Columns::new(&self.steps(speed)?);
+        let n = profile.len();
+        let mut st = TrainState::new(self, speed, profile);
+        let last = n + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
+        let mut forces = vec![vec![0.0; n]; self.wheels.len()];
+        let mut out = profile.to_vec();
+        for j in 0..last {
+            if j > 0 {
+                st.step(self, &columns, profile, j)?;
+            }
+            for (a, w) in self.wheels.iter().enumerate() {
+                if let Some(i) = j.checked_sub(w.shift).filter(|&i| i < n) {
+                    let f = st.force[a];
+                    forces[a][i] = f;
+                    out[i] += w.wheel.wear_gain * (f - w.wheel.load) / w.wheel.contact_stiffness;
+                }
+            }
+        }
+        Ok(MovingTrainResult {
+            forces,
+            profile: out,
+        })
+    }
+}
+
+/// What one pass of several wheels gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MovingTrainResult {
+    /// Per wheel (front first), F at each profile point x_j, N.
+    pub forces: Vec<Vec<f64>>,
+    /// The profile after every wheel, m.
+    pub profile: Vec<f64>,
+}
+
+/// One wheel of a train on the ring: its wheel and how many grid steps it
+/// runs behind the first (its offset over dx, rounded).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Placed {
+    wheel: MovingWheel,
+    shift: usize,
+}
+
+/// The state of a pass: the modes, each wheel's mode values at its place,
+/// its force, its displacement and velocity, and its static deflection
+/// at the start.
+struct TrainState {
+    /// Per wheel, the Bloch phases of its bay.
+    phases: Vec<Phases>,
+    y: Vec<f64>,
+    v: Vec<f64>,
+    free: Vec<f64>,
+    fp: Vec<f64>,
+    fc: Vec<f64>,
+    weighted: Vec<f64>,
+    phi_prev: Vec<Vec<f64>>,
+    phi_cur: Vec<Vec<f64>>,
+    residual: Vec<f64>,
+    force: Vec<f64>,
+    uw: Vec<f64>,
+    uw_dot: Vec<f64>,
+    d0: Vec<f64>,
+    h: f64,
+}
+
+impl TrainState {
+    /// At rest in the static equilibrium of every wheel's load, the front
+    /// wheel above a sleeper at x = 0 (eq (MW9)'s start).
+    fn new(pass: &MovingPass, speed: f64, profile: &[f64]) -> TrainState {
+        let count = pass.modes.len();
+        let nw = pass.wheels.len();
+        let mut st = TrainState {
+            phases: (0..nw).map(|_| Phases::new(&pass.ring)).collect(),
+            y: vec![0.0; count],
+            v: vec![0.0; count],
+            free: vec![0.0; count],
+            fp: vec![0.0; count],
+            fc: vec![0.0; count],
+            weighted: vec![0.0; count],
+            phi_prev: vec![vec![0.0; count]; nw],
+            phi_cur: vec![vec![0.0; count]; nw],
+            residual: vec![0.0; nw],
+            force: vec![0.0; nw],
+            uw: vec![0.0; nw],
+            uw_dot: vec![0.0; nw],
+            d0: vec![0.0; nw],
+            h: pass.dx / speed,
+        };
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let x = -(w.shift as f64) * pass.dx;
+            st.residual[a] = pass.shapes_at(x, &mut st.phases[a], &mut st.phi_prev[a]);
+            for k in 0..count {
+                let w2 = pass.modes[k].omega * pass.modes[k].omega;
+                st.y[k] += st.phi_prev[a][k] * w.wheel.load / w2;
+            }
+        }
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let modal: f64 = (0..count).map(|k| st.phi_prev[a][k] * st.y[k]).sum();
+            st.d0[a] = modal + st.residual[a] * w.wheel.load;
+            let z = if w.shift == 0 {
+                profile.first().copied().unwrap_or(0.0)
+            } else {
+                0.0
+            };
+            st.force[a] = w.wheel.load + w.wheel.contact_stiffness * z;
+        }
+        st
+    }
+
+    /// One step to time index j: the modes' free response, the wheels'
+    /// forces from the contact laws at the step's end (one small linear
+    /// system: S_ab = sum_n phi_n(x_a) b_n phi_n(x_b) + R(x_a) delta_ab),
+    /// then the forces' share (eq (MW7)-(MW9)). The mode loops run on the
+    /// steps' columns ([`Columns`]) so that they vectorise.
+    fn step(&mut self, pass: &MovingPass, c: &Columns, profile: &[f64], j: usize) -> Result<()> {
+        let nw = pass.wheels.len();
+        let h = self.h;
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let x = (j as f64 - w.shift as f64) * pass.dx;
+            self.residual[a] = pass.shapes_at(x, &mut self.phases[a], &mut self.phi_cur[a]);
+        }
+        combine(&self.phi_prev, &self.force, &mut self.fp);
+        let n = self.y.len();
+        let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
+        let (p00, p01, bp0) = (&c.p00[..n], &c.p01[..n], &c.bp0[..n]);
+        for (k, out) in self.free[..n].iter_mut().enumerate() {
+            *out = p00[k] * y[k] + p01[k] * v[k] + bp0[k] * fp[k];
+        }
+        let mut m = vec![vec![0.0; nw]; nw];
+        let mut rhs = vec![0.0; nw];
+        for (a, w) in pass.wheels.iter().enumerate() {
+            for ((g, &p), &b) in self.weighted.iter_mut().zip(&self.phi_cur[a]).zip(&c.bc0) {
+                *g = p * b;
+            }
+            let (kc, wh) = (w.wheel.contact_stiffness, w.wheel);
+            let u_free = dot(&self.phi_cur[a], &self.free);
+            for b in a..nw {
+                let s = dot(&self.weighted, &self.phi_cur[b]);
+                m[a][b] = kc * s;
+                if b > a {
+                    // S is symmetric: row b's k_c times it.
+                    m[b][a] = pass.wheels[b].wheel.contact_stiffness * s;
+                }
+            }
+            let hw = h * h / (6.0 * wh.mass);
+            m[a][a] += 1.0 + kc * (self.residual[a] + hw);
+            let z = j
+                .checked_sub(w.shift)
+                .and_then(|i| profile.get(i))
+                .copied()
+                .unwrap_or(0.0);
+            let g_prev = self.force[a] - wh.load;
+            let w_free = self.uw[a] + h * self.uw_dot[a] + hw * (2.0 * g_prev - wh.load);
+            rhs[a] = wh.load + kc * (z - u_free + self.d0[a] - w_free);
+        }
+        let f = solve_small(m, rhs).ok_or_else(|| {
+            Error::invalid(
+                "wheels",
+                nw,
+                "the contact laws of the wheels are singular at a step",
+            )
+        })?;
+        combine(&self.phi_cur, &f, &mut self.fc);
+        let (fp, fc, free) = (&self.fp[..n], &self.fc[..n], &self.free[..n]);
+        let (p10, p11, bp1) = (&c.p10[..n], &c.p11[..n], &c.bp1[..n]);
+        let (bc0, bc1) = (&c.bc0[..n], &c.bc1[..n]);
+        let (y, v) = (&mut self.y[..n], &mut self.v[..n]);
+        for k in 0..n {
+            let vn = p10[k] * y[k] + p11[k] * v[k] + bp1[k] * fp[k] + bc1[k] * fc[k];
+            y[k] = free[k] + bc0[k] * fc[k];
+            v[k] = vn;
+        }
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let wh = w.wheel;
+            let hw = h * h / (6.0 * wh.mass);
+            let g_prev = self.force[a] - wh.load;
+            self.uw[a] += h * self.uw_dot[a] + hw * (2.0 * g_prev + f[a] - wh.load);
+            self.uw_dot[a] += 0.5 * h * (g_prev + f[a] - wh.load) / wh.mass;
+        }
+        self.force = f;
+        std::mem::swap(&mut self.phi_prev, &mut self.phi_cur);
+        Ok(())
+    }
+}
+
+/// The modes' exact steps ([`ModeStep`]) as columns, one vector per
+/// coefficient (the step loops read them in order and vectorise).
+struct Columns {
+    p00: Vec<f64>,
+    p01: Vec<f64>,
+    p10: Vec<f64>,
+    p11: Vec<f64>,
+    bp0: Vec<f64>,
+    bp1: Vec<f64>,
+    bc0: Vec<f64>,
+    bc1: Vec<f64>,
+}
+
+impl Columns {
+    fn new(steps: &[ModeStep]) -> Columns {
+        let col = |f: fn(&ModeStep) -> f64| steps.iter().map(f).collect();
+        Columns {
+            p00: col(|s| s.phi[0][0]),
+            p01: col(|s| s.phi[0][1]),
+            p10: col(|s| s.phi[1][0]),
+            p11: col(|s| s.phi[1][1]),
+            bp0: col(|s| s.b_prev[0]),
+            bp1: col(|s| s.b_prev[1]),
+            bc0: col(|s| s.b_cur[0]),
+            bc1: col(|s| s.b_cur[1]),
+        }
+    }
+}
+
+/// out = sum_a rows[a] * weights[a] (the modes' force from the wheels').
+fn combine(rows: &[Vec<f64>], weights: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    for (row, &w) in rows.iter().zip(weights) {
+        for (o, &r) in out.iter_mut().zip(row) {
+            *o += r * w;
+        }
+    }
+}
+
+/// The dot product in four interleaved partial sums (so that it
+/// vectorises; the order of the sum is fixed, the result deterministic).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// Solves m x = b (a few unknowns) by Gaussian elimination with partial
+/// pivoting; `None` where a pivot vanishes.
+fn solve_small(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for k in 0..n {
+        let p = (k..n).max_by(|&i, &j| m[i][k].abs().total_cmp(&m[j][k].abs()))?;
+        m.swap(k, p);
+        b.swap(k, p);
+        if m[k][k] == 0.0 || !m[k][k].is_finite() {
+            return None;
+        }
+        for i in k + 1..n {
+            let f = m[i][k] / m[k][k];
+            for c in k..n {
+                m[i][c] -= f * m[k][c];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for k in (0..n).rev() {
+        let s: f64 = (k + 1..n).map(|c| m[k][c] * x[c]).sum();
+        x[k] = (b[k] - s) / m[k][k];
+    }
+    Some(x)
+}
+
+/// e^{i kappa_j n} for every Bloch wave j at the current bay n.
+struct Phases {
+    bay: usize,
+    values: Vec<Complex64>,
+}
+
+impl Phases {
+    fn new(ring: &Ring) -> Phases {
+        let waves = ring.options().bays / 2 + 1;
+        Phases {
+            bay: usize::MAX,
+            values: vec![Complex64::new(1.0, 0.0); waves],
+        }
+    }
+
+    fn at_bay(&mut self, ring: &Ring, bay: usize) {
+        if bay == self.bay {
+            return;
+        }
+        self.bay = bay;
+        for (j, v) in self.values.iter_mut().enumerate() {
+            *v = Complex64::from_polar(1.0, ring.wave_phase(j) * bay as f64);
+        }
+    }
+}
