@@ -488,28 +488,8 @@ pub fn growth_rate_on<T: LogGain>(
         let edge = if top == 0 { "fmin" } else { "fmax" };
         (grid[top], at, Some(edge))
     } else {
-        let mut failure = None;
-        let max = maximize(
-            |nu| match rule.estimate(tf, dist, nu.exp(), true) {
-                Ok(e) => {
-                    evaluations += e.evaluations;
-                    e.value
-                }
-                Err(e) => {
-                    failure.get_or_insert(e);
-                    f64::NEG_INFINITY
-                }
-            },
-            grid[top - 1],
-            grid[top + 1],
-            super::BRENT_TOLERANCE,
-        );
-        if let Some(e) = failure {
-            return Err(e);
-        }
-        let mut at = rule.estimate(tf, dist, max.x.exp(), false)?;
-        at.error += 2.0 * (at.value - max.value).abs();
-        (max.x, at, None)
+        let (x, at) = refine_peak(tf, &rule, dist, &grid, top, &mut evaluations)?;
+        (x, at, None)
     };
     evaluations += at.evaluations;
     // A fast scan may rank the grid points by up to its bound: the peak
@@ -528,6 +508,96 @@ pub fn growth_rate_on<T: LogGain>(
         search_step: step,
         evaluations,
     })
+}
+
+/// Brackets tried by [`refine_peak`] before it refuses.
+const MAX_BRACKET_SHIFTS: usize = 8;
+
+/// The peak of the speed average refined by Brent's method on the bracket
+/// [grid[top - 1], grid[top + 1]] of the scan's top: (ln w, the estimate
+/// there). Under a density the refinement runs twice: on the scan's fixed
+/// Gauss rule (as the scan ranked the grid), then on the adaptive estimate
+/// itself, whose maximum may lie away from the rule's (in ln w by the
+/// rule's error over the curvature; the value at the rule's maximum may lie
+/// below the average's maximum by more than the two rules' gap there). The
+/// value is the second's; it may lie below the true maximum by the
+/// quadrature errors at both points (twice the one at the refined point),
+/// and the scan may have ranked the grid wrongly by about the gap between
+/// its rule and the estimate: twice the larger gap at the two refined
+/// points is added (a rule that does not resolve the average is then
+/// refused by [`require_decided`]). Where the estimate's maximum lies at an
+/// end of the bracket, the bracket moves one grid point that way, at most
+/// [`MAX_BRACKET_SHIFTS`] times. A constant speed or an empirical log has
+/// one rule (the scan's values are the estimate's): one refinement.
+fn refine_peak<T: LogGain>(
+    tf: &T,
+    rule: &SpeedRule,
+    dist: &SpeedDistribution,
+    grid: &[f64],
+    mut top: usize,
+    evaluations: &mut usize,
+) -> Result<(f64, LogGainEstimate)> {
+    let (a, b) = (grid[top - 1], grid[top + 1]);
+    let on_rule = brent_on(tf, rule, dist, (a, b), true, evaluations)?;
+    let mut at = rule.estimate(tf, dist, on_rule.x.exp(), false)?;
+    let gap = (at.value - on_rule.value).abs();
+    if !matches!(rule, SpeedRule::Density { .. }) {
+        at.error += 2.0 * gap;
+        return Ok((on_rule.x, at));
+    }
+    for _ in 0..MAX_BRACKET_SHIFTS {
+        let (a, b) = (grid[top - 1], grid[top + 1]);
+        let max = brent_on(tf, rule, dist, (a, b), false, evaluations)?;
+        let end = 1e-6 * (b - a);
+        if max.x - a <= end && top > 1 {
+            top -= 1;
+        } else if b - max.x <= end && top + 2 < grid.len() {
+            top += 1;
+        } else {
+            let mut at = rule.estimate(tf, dist, max.x.exp(), false)?;
+            let scanned = rule.estimate(tf, dist, max.x.exp(), true)?.value;
+            at.error = 2.0 * at.error + 2.0 * gap.max((at.value - scanned).abs());
+            return Ok((max.x, at));
+        }
+    }
+    Err(Error::refused(format!(
+        "the growth peak near {:.3} Hz: the speed average's maximum left {MAX_BRACKET_SHIFTS} \\
+         brackets of the search grid in turn (a peak the scan does not resolve)",
+        grid[top].exp() / std::f64::consts::TAU
+    )))
+}
+
+/// Brent's maximum of the speed average on `bracket` (ln w): on the scan's
+/// rule (`scan`) or the adaptive estimate; the first failure of an
+/// estimate is returned.
+fn brent_on<T: LogGain>(
+    tf: &T,
+    rule: &SpeedRule,
+    dist: &SpeedDistribution,
+    bracket: (f64, f64),
+    scan: bool,
+    evaluations: &mut usize,
+) -> Result<crate::numeric::maximize::Maximum> {
+    let mut failure = None;
+    let max = maximize(
+        |nu| match rule.estimate(tf, dist, nu.exp(), scan) {
+            Ok(e) => {
+                *evaluations += e.evaluations;
+                e.value
+            }
+            Err(e) => {
+                failure.get_or_insert(e);
+                f64::NEG_INFINITY
+            }
+        },
+        bracket.0,
+        bracket.1,
+        super::BRENT_TOLERANCE,
+    );
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(max),
+    }
 }
 
 /// The scan of the search grid: the index of its largest value (the last

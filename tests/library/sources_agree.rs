@@ -166,6 +166,16 @@ fn modal_and_sections_agree(scale: f64, std: f64) {
     assert!(rel.abs() < 1e-9, "{scale} {std}: {la:?} vs {lb:?}");
 }
 
+/// A case proptest found: damping scale 1.90, spread 4.76 %. The scan's
+/// fixed Gauss rule put its maximum 1.3e-3 in ln w from the average's, and
+/// the refinement on that rule reported a peak 4.3e-10 below the modal one
+/// with an error estimate of 2.7e-10; the refinement on the average itself
+/// finds the modal peak (to 1e-15 relative).
+#[test]
+fn the_fitted_peak_is_the_average_s_not_the_scan_rule_s() {
+    modal_and_sections_agree(1.8991521037348804, 0.047558528601953726);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(3))]
 
