@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::growth::receptance::{Band, growth_rate_on};
 use crate::growth::source::{GrowthRequest, PassModel};
 use crate::growth::track_report::{
-    TrackModelReport, TrainReport, measured_band, support_of, tabulated, train_measured_band,
+    TrackModelReport, TrainReport, measured_band, tabulated, train_measured_band,
 };
 use crate::growth::train::{TrainPass, train_report};
 use crate::growth::{GrowthOptions, grind_interval_factor, growth_rate};
@@ -28,26 +28,13 @@ use super::dynamics::{SiteDynamics, SiteTraffic, SiteTrain, SiteTransfer};
 use super::en13231::{Lines, Speeds, en13231_bands};
 use super::forecast::{Rates, forecast, report_mm};
 use super::inputs::{SiteInputs, SitePolicy, in_context};
+use super::observed::{SiteProgress, screened_speeds, track_band, within_measured};
 use super::report::{
     ConstantSpeedGrowth, CurveState, En13231Band, Forecast, LimitsFrom, LinearModel,
-    ObservedGrowth, OptimalGrowth, SiteAssessment, SitePolicyReport,
+    ObservedGrowth, OptimalGrowth, SiteAssessment, SitePolicyReport, TrafficGrowth, TrafficReport,
 };
-use super::screen::{Screened, screen};
-use super::traffic::{
-    TrafficGrowth, TrafficReport, TrafficState, as_train, observed_traffic, traffic_policy,
-    traffic_reports,
-};
-
-/// Where [`assess_with_progress`] is (for a progress display).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SiteProgress {
-    /// Growth under the observed speeds.
-    ObservedGrowth,
-    /// The optimal policy and its comparisons.
-    Policy(optimize::Progress),
-    /// The spectrum forecast and the time to the limit.
-    Forecast,
-}
+use super::screen::Screened;
+use super::traffic::{TrafficState, as_train, observed_traffic, traffic_policy, traffic_reports};
 
 /// A growth peak: G_r, ln g, its error bound, frequency and wavelength.
 struct Peak {
@@ -88,106 +75,6 @@ struct Observed {
     log_rows: usize,
     /// A traffic of several types: its types and observed mix pass.
     traffic: Option<Box<TrafficState>>,
-}
-
-/// Checks the speeds (at least 2, each finite and > 0, one row each where
-/// rows are given) and screens them for outliers.
-pub(super) fn screened_speeds(inputs: &SiteInputs) -> Result<Screened> {
-    screened_log(
-        &inputs.speeds,
-        &inputs.speed_rows,
-        &inputs.labels.speeds_log,
-    )
-}
-
-/// [`screened_speeds`] of the log `v` with rows `rows` labelled `label`.
-pub(super) fn screened_log(v: &[f64], rows: &[usize], label: &str) -> Result<Screened> {
-    if v.len() < 2 {
-        return Err(in_context(
-            Error::invalid("speeds", v.len(), "at least 2 observed speeds are needed"),
-            label,
-        ));
-    }
-    if !rows.is_empty() && rows.len() != v.len() {
-        return Err(Error::invalid(
-            "speed_rows",
-            rows.len(),
-            format!("need one row per speed ({}) or none", v.len()),
-        ));
-    }
-    if let Some(k) = v.iter().position(|x| !(x.is_finite() && *x > 0.0)) {
-        return Err(in_context(
-            Error::invalid(
-                format!("speed of row {}", rows.get(k).copied().unwrap_or(k + 1)),
-                v[k],
-                "a pass speed must be a finite number of m/s > 0",
-            ),
-            label,
-        ));
-    }
-    let screened = screen(v, rows);
-    let median = screened.rule.median_kmh / 3.6;
-    if median > MAX_MEDIAN_SPEED {
-        return Err(in_context(
-            Error::invalid(
-                "median speed",
-                format!("{:.1} km/h", median * 3.6),
-                format!(
-                    "faster than any train ({MAX_MEDIAN_SPEED} m/s, {:.0} km/h, is above the rail speed record of 574.8 km/h): check the unit (a column `speed` and bare numbers are read in km/h unless the speed unit says ms; speed_kmh, speed_ms name it)",
-                    MAX_MEDIAN_SPEED * 3.6
-                ),
-            ),
-            label,
-        ));
-    }
-    Ok(screened)
-}
-
-/// Fastest plausible median pass speed of a log, m/s (576 km/h): above
-/// the rail speed record, so a log beyond it is in the wrong unit.
-pub const MAX_MEDIAN_SPEED: f64 = 160.0;
-
-/// `band` checked against the band `measured` (Hz) where the site's
-/// receptances are measured (a track's, [`measured_band`], or a train's
-/// wheels', [`train_measured_band`]): every wheel frequency x f it needs,
-/// for f in `band` and the speed ratios x of `dist`, must have been
-/// measured (a measured receptance is not extrapolated); refused, naming
-/// both bands, before any work.
-pub(super) fn within_measured(
-    band: Band,
-    measured: Option<(f64, f64)>,
-    dist: &SpeedDistribution,
-) -> Result<Band> {
-    let Some((lo, hi)) = measured else {
-        return Ok(band);
-    };
-    let (xlo, xhi) = support_of(std::slice::from_ref(dist));
-    let (need_lo, need_hi) = (band.fmin_hz * xlo, band.fmax_hz * xhi);
-    if need_lo < lo * (1.0 - 1e-12) || need_hi > hi * (1.0 + 1e-12) {
-        return Err(Error::refused(format!(
-            "the site needs the wheel's frequencies {need_lo:.4} to {need_hi:.4} Hz (its band \
-             {:.1} to {:.1} Hz of mean-speed frequencies, up to the profile's shortest wavelength, at \
-             the observed speed ratios {xlo:.4} to {xhi:.4}), and the measured receptance holds \
-             {lo} to {hi} Hz only (it is not extrapolated): measure a wider band",
-            band.fmin_hz, band.fmax_hz
-        )));
-    }
-    Ok(band)
-}
-
-/// The band of mean-speed frequencies searched on a track: the growth
-/// analysis's default (20-3000 Hz), its top raised to the profile's
-/// shortest grown wavelength where that is higher.
-pub(super) fn track_band(inputs: &SiteInputs, mean_speed: f64) -> Band {
-    let d = Band::default();
-    let top = inputs
-        .profile
-        .as_ref()
-        .map_or(0.0, |p| mean_speed / (2.0 * p.spacing));
-    Band {
-        fmin_hz: d.fmin_hz,
-        fmax_hz: d.fmax_hz.max(top),
-    }
 }
 
 /// The model at the mean speed `v` and the growth under `dist`.

@@ -7,8 +7,9 @@
 use crate::error::Result;
 use crate::optimize::{self, WorkEstimate};
 
-use super::assess::{policy_settings, screened_speeds, track_band};
+use super::assess::policy_settings;
 use super::inputs::SiteInputs;
+use super::observed::{screened_speeds, track_band};
 
 /// Evaluations of the time-to-limit search per sample of a line's bin or
 /// per FFT point: about 700 metric evaluations (the geometric scan of

@@ -269,12 +269,14 @@ mod file;
 mod forecast;
 mod inputs;
 pub mod markdown;
+mod observed;
 mod report;
 mod screen;
 mod traffic;
 
-pub use assess::{MAX_MEDIAN_SPEED, SiteProgress, assess, assess_with_progress};
+pub use assess::{assess, assess_with_progress};
 pub use dynamics::{SiteDynamics, SiteTraffic, SiteTrain, TrafficType};
+pub use observed::{MAX_MEDIAN_SPEED, SiteProgress};
 
 pub use estimate::{
     SiteWorkEstimate, TRAIN_EVALUATION_SECONDS, TrainWorkEstimate, estimate_train_work,
@@ -293,7 +295,6 @@ pub use markdown::markdown;
 pub use report::{
     BandForecast, ConstantSpeedGrowth, CrossingReport, DepthCurve, En13231Band, FirstBand,
     Forecast, GrowthCurve, LimitBand, LimitReport, LimitsFrom, ObservedGrowth, OptimalGrowth,
-    ProfileSummary, SiteAssessment, SitePolicyReport, TimeToLimit,
+    ProfileSummary, SiteAssessment, SitePolicyReport, TimeToLimit, TrafficGrowth, TrafficReport,
 };
 pub use screen::{ExcludedRow, LIMIT_TAIL, MIN_IQR_FRACTION, OUTLIER_IQR_MULTIPLE, OutlierRule};
-pub use traffic::{TrafficGrowth, TrafficReport};

@@ -6,8 +6,6 @@
 //! growth the forecast grows the profile by; the policy one of common
 //! speed ratios ([`TrafficPolicyPass`]).
 
-use serde::Serialize;
-
 use crate::error::Result;
 use crate::growth::receptance::{Band, BandGrowth};
 use crate::growth::track_report::train_measured_band;
@@ -16,71 +14,11 @@ use crate::optimize::traffic::{TrafficMember, TrafficPolicyPass, TrafficTransfer
 use crate::optimize::{self, OptimizeSettings, PolicyLimits, SpeedMixture};
 use crate::speed::SpeedDistribution;
 
-use super::SiteProgress;
-use super::assess::{screened_log, track_band, within_measured};
 use super::dynamics::{SiteDynamics, SiteTraffic, SiteTrain};
 use super::inputs::{SiteInputs, in_context};
+use super::observed::{SiteProgress, screened_log, track_band, within_measured};
+use super::report::{TrafficGrowth, TrafficReport};
 use super::screen::{Screened, pooled};
-
-/// One train type of a site's traffic in its report (`traffic[i]`): its
-/// passes, its speeds and its own growth.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrafficReport {
-    /// Its label.
-    pub name: String,
-    /// The train file's label.
-    pub train: String,
-    /// Its train passes a day, n_i.
-    pub passes_per_day: f64,
-    /// n_i / N.
-    pub share_of_passes: f64,
-    /// Its speed log's label.
-    pub speeds_log: String,
-    /// Kept passes of its log.
-    pub passes: usize,
-    /// Rows of its log left out as outliers.
-    pub excluded_rows: usize,
-    /// Its mean speed V_i (of the kept passes), m/s.
-    pub mean_speed_ms: f64,
-    /// The same in km/h.
-    pub mean_speed_kmh: f64,
-    /// Wheels of its train.
-    pub wheels: usize,
-    /// Its own peak growth per train pass under its own speeds, G_r.
-    pub growth_rate: f64,
-    /// The error bound on its ln g there, Np.
-    pub error_estimate: f64,
-    /// Wavelength of its own peak, m.
-    pub peak_wavelength_m: f64,
-    /// Frequency of its own peak at its own mean speed, Hz.
-    pub peak_frequency_hz: f64,
-    /// Its part of the per-day growth at the traffic's peak wavelength
-    /// (`traffic_growth.peak_wavelength_m`): n_i E_i[ln|A_i|] / F, Np a
-    /// day.
-    pub log_growth_per_day_at_peak: f64,
-    /// That part over the traffic's per-day peak growth.
-    pub share_of_peak_growth: f64,
-}
-
-/// The growth of a site's traffic as a whole (`traffic_growth`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrafficGrowth {
-    /// N = sum n_i, train passes a day (the site's `passes_per_day`).
-    pub passes_per_day: f64,
-    /// The reference speed V_ref = sum_i (n_i / N) V_i, m/s: frequencies
-    /// of the site are at it (wavelength = V_ref / f).
-    pub reference_speed_ms: f64,
-    /// Peak growth per day under the observed speeds, N ln g_mix / F, Np
-    /// a day.
-    pub log_growth_per_day: f64,
-    /// The same per mix pass, ln g_mix / F, Np (`observed.growth_rate` is
-    /// its expm1 per model pass).
-    pub log_growth_per_mix_pass: f64,
-    /// Its wavelength, m.
-    pub peak_wavelength_m: f64,
-    /// Peak growth per day under the optimal policy, Np a day.
-    pub optimal_log_growth_per_day: f64,
-}
 
 /// One type of the observed traffic.
 pub(super) struct TypeState {
