@@ -138,9 +138,56 @@ pub struct TrackPolicyPass<'a> {
     derivation: &'a TrackDerivation,
     tf: ReceptanceTransfer,
     table: Option<Tabulation>,
+    band: BandGrid,
+}
+
+/// The band of a policy on receptances (the track's, a train's, a
+/// traffic's) and its verification grid, uniform in ln w at the step
+/// `step` over the band: the part of [`PolicyPass`] they share.
+#[derive(Debug, Clone)]
+pub(crate) struct BandGrid {
     band: Band,
     step: f64,
     grid: Vec<f64>,
+}
+
+impl BandGrid {
+    /// `band` with its grid at `step` in ln w.
+    pub(crate) fn new(band: &Band, step: f64) -> BandGrid {
+        let tau = std::f64::consts::TAU;
+        let grid = log_grid_with_seeds(tau * band.fmin_hz, tau * band.fmax_hz, step.exp_m1(), &[]);
+        BandGrid {
+            band: *band,
+            step,
+            grid,
+        }
+    }
+    /// The band.
+    pub(crate) fn band(&self) -> &Band {
+        &self.band
+    }
+    /// The scales of ln|A| of a receptance of step `atom_step` in ln w:
+    /// atoms 8 steps wide, panels 2, the verification grid's own step.
+    pub(crate) fn resolution(&self, atom_step: f64) -> Resolution {
+        Resolution {
+            atom_zeta: 8.0 * atom_step,
+            panel: 2.0 * atom_step,
+            relative_step: self.step.exp_m1(),
+        }
+    }
+    /// [`PolicyPass::band_hz`].
+    pub(crate) fn band_hz(&self) -> (f64, f64) {
+        (self.band.fmin_hz, self.band.fmax_hz)
+    }
+    /// [`PolicyPass::initial_frequencies`]: a 5 % grid of the band.
+    pub(crate) fn initial_frequencies(&self) -> Vec<f64> {
+        let tau = std::f64::consts::TAU;
+        log_grid_with_seeds(tau * self.band.fmin_hz, tau * self.band.fmax_hz, 0.05, &[])
+    }
+    /// [`PolicyPass::verification_grid`]: the grid.
+    pub(crate) fn verification_grid(&self) -> Cow<'_, [f64]> {
+        Cow::Borrowed(&self.grid)
+    }
 }
 
 impl<'a> TrackPolicyPass<'a> {
@@ -163,15 +210,11 @@ impl<'a> TrackPolicyPass<'a> {
             band.fmax_hz * (hi + smear),
             step,
         )?;
-        let tau = std::f64::consts::TAU;
-        let grid = log_grid_with_seeds(tau * band.fmin_hz, tau * band.fmax_hz, step.exp_m1(), &[]);
         Ok(TrackPolicyPass {
             derivation: d,
             tf,
             table,
-            band: *band,
-            step,
-            grid,
+            band: BandGrid::new(band, step),
         })
     }
 }
@@ -182,22 +225,17 @@ impl PolicyPass for TrackPolicyPass<'_> {
         std::slice::from_ref(&self.tf)
     }
     fn resolution(&self) -> Resolution {
-        Resolution {
-            atom_zeta: 8.0 * self.step,
-            panel: 2.0 * self.step,
-            relative_step: self.step.exp_m1(),
-        }
+        self.band.resolution(self.band.step)
     }
     fn band_hz(&self) -> (f64, f64) {
-        (self.band.fmin_hz, self.band.fmax_hz)
+        self.band.band_hz()
     }
     /// A 5 % grid of the band.
     fn initial_frequencies(&self, _atoms: &[f64]) -> Vec<f64> {
-        let tau = std::f64::consts::TAU;
-        log_grid_with_seeds(tau * self.band.fmin_hz, tau * self.band.fmax_hz, 0.05, &[])
+        self.band.initial_frequencies()
     }
     fn verification_grid(&self, _k: usize, _mixture: &SpeedMixture) -> Cow<'_, [f64]> {
-        Cow::Borrowed(&self.grid)
+        self.band.verification_grid()
     }
 }
 
@@ -207,7 +245,7 @@ impl BandPolicyPass for TrackPolicyPass<'_> {
     }
     fn growth(&self, dist: &SpeedDistribution) -> Result<DistributionGrowth> {
         let tf = &self.tf;
-        let g = growth_rate_on(tf, tf.mean_speed(), dist, &self.band, self.step)?;
+        let g = growth_rate_on(tf, tf.mean_speed(), dist, self.band.band(), self.band.step)?;
         Ok(DistributionGrowth {
             growth_rate: g.growth_rate,
             log_gain_peak: g.log_gain_peak,
@@ -216,10 +254,15 @@ impl BandPolicyPass for TrackPolicyPass<'_> {
     }
     fn linear_limit_over(&self, range: (f64, f64), omega: f64) -> Result<LinearLimit> {
         let load = self.derivation.contact.load;
-        linear_limit_on_track_over(&self.tf, load, range, omega, self.step)
+        linear_limit_on_track_over(&self.tf, load, range, omega, self.band.step)
     }
     fn model_report(&self) -> Option<ModelReport> {
-        let r = TrackModelReport::of(self.derivation, &self.tf, self.table.as_ref(), &self.band);
+        let r = TrackModelReport::of(
+            self.derivation,
+            &self.tf,
+            self.table.as_ref(),
+            self.band.band(),
+        );
         Some(ModelReport::Track(Box::new(r)))
     }
 }

@@ -20,8 +20,8 @@
 
 use std::borrow::Cow;
 
-use super::mixture::log_grid_with_seeds;
 use super::pass::{BandPolicyPass, DistributionGrowth, PolicyPass, Resolution};
+use super::track::BandGrid;
 use super::{OptimizeSettings, PolicyLimits, SpeedMixture};
 use crate::error::{Error, Result};
 use crate::growth::limit::{LinearLimit, central_range};
@@ -318,8 +318,7 @@ pub fn traffic_peak(
 #[derive(Debug, Clone)]
 pub struct TrafficPolicyPass {
     gain: TrafficTransfer,
-    band: Band,
-    grid: Vec<f64>,
+    band: BandGrid,
 }
 
 impl TrafficPolicyPass {
@@ -351,13 +350,10 @@ impl TrafficPolicyPass {
             })
             .collect::<Result<Vec<_>>>()?;
         let gain = TrafficTransfer::new(members, mean_speed)?;
-        let tau = std::f64::consts::TAU;
-        let step = gain.grid_step(tau * band.fmax_hz);
-        let grid = log_grid_with_seeds(tau * band.fmin_hz, tau * band.fmax_hz, step.exp_m1(), &[]);
+        let step = gain.grid_step(std::f64::consts::TAU * band.fmax_hz);
         Ok(TrafficPolicyPass {
             gain,
-            band: *band,
-            grid,
+            band: BandGrid::new(band, step),
         })
     }
 
@@ -373,24 +369,17 @@ impl PolicyPass for TrafficPolicyPass {
         std::slice::from_ref(&self.gain)
     }
     fn resolution(&self) -> Resolution {
-        let step = self.gain.receptance_step();
-        let tau = std::f64::consts::TAU;
-        Resolution {
-            atom_zeta: 8.0 * step,
-            panel: 2.0 * step,
-            relative_step: self.gain.grid_step(tau * self.band.fmax_hz).exp_m1(),
-        }
+        self.band.resolution(self.gain.receptance_step())
     }
     fn band_hz(&self) -> (f64, f64) {
-        (self.band.fmin_hz, self.band.fmax_hz)
+        self.band.band_hz()
     }
     /// A 5 % grid of the band.
     fn initial_frequencies(&self, _atoms: &[f64]) -> Vec<f64> {
-        let tau = std::f64::consts::TAU;
-        log_grid_with_seeds(tau * self.band.fmin_hz, tau * self.band.fmax_hz, 0.05, &[])
+        self.band.initial_frequencies()
     }
     fn verification_grid(&self, _k: usize, _mixture: &SpeedMixture) -> Cow<'_, [f64]> {
-        Cow::Borrowed(&self.grid)
+        self.band.verification_grid()
     }
 }
 
@@ -399,7 +388,7 @@ impl BandPolicyPass for TrafficPolicyPass {
         self.gain.mean_speed()
     }
     fn growth(&self, dist: &SpeedDistribution) -> Result<DistributionGrowth> {
-        let g = traffic_peak(&self.gain, dist, &self.band)?;
+        let g = traffic_peak(&self.gain, dist, self.band.band())?;
         Ok(DistributionGrowth {
             growth_rate: g.growth_rate,
             log_gain_peak: g.log_gain_peak,

@@ -6,8 +6,8 @@
 
 use std::borrow::Cow;
 
-use super::mixture::log_grid_with_seeds;
 use super::pass::{BandPolicyPass, DistributionGrowth, PolicyPass, Resolution};
+use super::track::BandGrid;
 use super::{OptimizeSettings, PolicyLimits, SpeedMixture};
 use crate::error::Result;
 use crate::growth::limit::LinearLimit;
@@ -25,8 +25,7 @@ use crate::speed::SpeedDistribution;
 #[derive(Debug, Clone)]
 pub struct TrainPolicyPass<'a> {
     pass: TrainPass<'a>,
-    band: Band,
-    grid: Vec<f64>,
+    band: BandGrid,
 }
 
 impl<'a> TrainPolicyPass<'a> {
@@ -47,13 +46,12 @@ impl<'a> TrainPolicyPass<'a> {
             upper: limits.max_ratio + smear,
         };
         let pass = TrainPass::new(d, t, band, &widest, &GrowthRequest::named("policy"))?;
-        let tau = std::f64::consts::TAU;
-        let step = pass.transfer().grid_step(tau * band.fmax_hz);
-        let grid = log_grid_with_seeds(tau * band.fmin_hz, tau * band.fmax_hz, step.exp_m1(), &[]);
+        let step = pass
+            .transfer()
+            .grid_step(std::f64::consts::TAU * band.fmax_hz);
         Ok(TrainPolicyPass {
             pass,
-            band: *band,
-            grid,
+            band: BandGrid::new(band, step),
         })
     }
 }
@@ -64,28 +62,17 @@ impl PolicyPass for TrainPolicyPass<'_> {
         std::slice::from_ref(self.pass.transfer())
     }
     fn resolution(&self) -> Resolution {
-        let step = self.pass.transfer().receptance_step();
-        let tau = std::f64::consts::TAU;
-        Resolution {
-            atom_zeta: 8.0 * step,
-            panel: 2.0 * step,
-            relative_step: self
-                .pass
-                .transfer()
-                .grid_step(tau * self.band.fmax_hz)
-                .exp_m1(),
-        }
+        self.band.resolution(self.pass.transfer().receptance_step())
     }
     fn band_hz(&self) -> (f64, f64) {
-        (self.band.fmin_hz, self.band.fmax_hz)
+        self.band.band_hz()
     }
     /// A 5 % grid of the band.
     fn initial_frequencies(&self, _atoms: &[f64]) -> Vec<f64> {
-        let tau = std::f64::consts::TAU;
-        log_grid_with_seeds(tau * self.band.fmin_hz, tau * self.band.fmax_hz, 0.05, &[])
+        self.band.initial_frequencies()
     }
     fn verification_grid(&self, _k: usize, _mixture: &SpeedMixture) -> Cow<'_, [f64]> {
-        Cow::Borrowed(&self.grid)
+        self.band.verification_grid()
     }
 }
 
