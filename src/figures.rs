@@ -23,6 +23,9 @@ pub enum CurveStyle {
     Points,
     /// Markers with vertical error bars (`yerr` set).
     ErrorBars,
+    /// Vertical bars from zero to each y at its x (a distribution's
+    /// probabilities).
+    Bars,
 }
 
 /// One data series of a figure.
@@ -83,6 +86,14 @@ pub struct Figure {
     /// The scale of the y axis.
     #[serde(default)]
     pub y_scale: Scale,
+    /// The scale of the x axis ([`Scale::Log10`]: x > 0 drawn at log10 x,
+    /// other points not drawn).
+    #[serde(default)]
+    pub x_scale: Scale,
+    /// A fixed range of a linear y axis (lo < hi): the curves are held to
+    /// it where they leave it. `None`: the data's range.
+    #[serde(default)]
+    pub y_limits: Option<(f64, f64)>,
     /// A difference of two curves, drawn in a panel under the main one and
     /// written as the last columns of the CSV.
     #[serde(default)]
@@ -112,6 +123,8 @@ impl Figure {
             note: None,
             y_from_zero: false,
             y_scale: Scale::Linear,
+            x_scale: Scale::Linear,
+            y_limits: None,
             difference: None,
             log_companion: None,
         }
@@ -217,6 +230,8 @@ impl Figure {
             }),
             y_from_zero: false,
             y_scale: Scale::Log10(axis),
+            x_scale: self.x_scale,
+            y_limits: None,
             difference: None,
             log_companion: None,
         })
@@ -263,7 +278,7 @@ impl Figure {
     }
 }
 
-/// The scale of a figure's y axis.
+/// The scale of a figure's axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Scale {
     /// A linear axis over the data (and zero, with [`Figure::y_from_zero`]).

@@ -16,16 +16,15 @@ use corrugation::growth::source::{Source, SourceKind};
 use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
 use corrugation::optimize::train::TrainPolicyPass;
 use corrugation::optimize::{
-    Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, SpeedMixture, WorkEstimate,
+    Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, WorkEstimate,
     assess_with_progress, band_from, estimate_work, settings_from,
 };
-use corrugation::pass::PassTransfer;
 use corrugation::physical::track::TrackDerivation;
 
 use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, emit, load_any_model, to_json, with_flags};
 use super::output::{Outputs, parse_count};
-use super::plot::{Panel, PlotFormat, Series};
+use super::plot::{Arrangement, PlotFormat};
 use super::track_growth::{self, FilterArg};
 
 /// `--format` of the commands that write JSON only: `json` is the one
@@ -301,7 +300,10 @@ fn run_modal(
     let a = assess_with_spinner(model, limits, settings)?;
     let text = to_json(&a.to_value())?;
     if let (Some(slot), Some(format)) = (plot, plot_format) {
-        outputs.set(slot, format.render(1400, 560, &policy_panels(&a))?);
+        outputs.set(
+            slot,
+            format.render((1400, 560), &a.plot_figures(), Arrangement::Row)?,
+        );
     }
     match out {
         Some(slot) => {
@@ -384,73 +386,4 @@ fn policy_support(
         .collect();
     let (lo, hi) = track_growth::support_of(&dists);
     Ok((lp.0.min(lo), lp.1.max(hi)))
-}
-
-/// The optimize plot: the policy's probabilities (left) and the log growth
-/// per pass against frequency for the policy, constant speed and the
-/// candidates (right).
-fn policy_panels(a: &Assessment) -> Vec<Panel> {
-    let p = &a.policy;
-    let tf = PassTransfer::new(&p.models[p.peak_model]);
-    let fpk = p.peak_frequency_hz;
-    let (f0, f1) = (0.8 * fpk, 1.25 * fpk);
-    let freqs: Vec<f64> = (0..=1200)
-        .map(|k| f0 * (f1 / f0).powf(k as f64 / 1200.0))
-        .collect();
-    let curve = |m: &SpeedMixture| -> Vec<(f64, f64)> {
-        freqs
-            .iter()
-            .map(|&f| (f, 1e6 * m.expected_log_gain(&tf, std::f64::consts::TAU * f)))
-            .collect()
-    };
-    let mut series = vec![Series {
-        label: format!("optimum (G_r {:.3e})", p.growth_rate),
-        points: curve(&p.realised),
-        color: (200, 30, 30),
-    }];
-    let colors = [
-        (30, 90, 200),
-        (30, 150, 60),
-        (150, 60, 160),
-        (120, 120, 120),
-    ];
-    for (cmp, col) in a.comparisons.iter().zip(colors) {
-        series.push(Series {
-            label: format!(
-                "{} (G_r {:.3e})",
-                cmp.candidate.name,
-                cmp.growth.log_growth.exp_m1()
-            ),
-            points: curve(&cmp.candidate.mixture),
-            color: col,
-        });
-    }
-    let ymax = 1e6 * p.log_growth * 3.0;
-    let bars: Vec<(f64, f64)> = p
-        .speed_ratio
-        .iter()
-        .zip(&p.probability)
-        .map(|(&x, &q)| (x, q))
-        .collect();
-    vec![
-        Panel {
-            title: format!("optimal policy ({} atoms)", bars.len()),
-            x_label: "speed ratio x".into(),
-            y_label: "probability".into(),
-            series: vec![],
-            bars,
-            y_range: None,
-        },
-        Panel {
-            title: format!(
-                "growth per pass (constant speed: G_r {:.3e})",
-                a.baseline.log_growth.exp_m1()
-            ),
-            x_label: "frequency at mean speed, Hz".into(),
-            y_label: "E[ln|A|] per pass x 1e6".into(),
-            series,
-            bars: vec![],
-            y_range: Some((-ymax, ymax)),
-        },
-    ]
 }

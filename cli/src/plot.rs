@@ -50,38 +50,79 @@ const Y_LABEL_AREA: u32 = 84;
 const NOTE_COLOR: RGBColor = RGBColor(90, 90, 90);
 const DIFFERENCE_COLOR: RGBColor = RGBColor(40, 40, 40);
 
-/// The y axis as drawn: linear over a range, or log10 over whole decades
-/// (positions are then log10 of the values).
+/// An axis as drawn: linear over a range, linear over a range the figure
+/// fixes (values held to it), or log10 over whole decades (positions are
+/// then log10 of the values).
 #[derive(Debug, Clone, Copy)]
-enum YAxis {
+enum Axis {
     Linear(f64, f64),
+    Held(f64, f64),
     Log(LogAxis),
 }
 
-impl YAxis {
-    /// Where a data point with ordinate `v` is drawn; NaN where it is not
+impl Axis {
+    /// Where a data point with coordinate `v` is drawn; NaN where it is not
     /// drawn (v <= 0 on a log axis).
     fn point(&self, v: f64) -> f64 {
-        match self {
-            YAxis::Linear(..) => v,
-            YAxis::Log(a) if v > 0.0 => a.position(v),
-            YAxis::Log(_) => f64::NAN,
+        match *self {
+            Axis::Linear(..) => v,
+            Axis::Held(a, b) if !v.is_nan() => v.clamp(a, b),
+            Axis::Held(..) => v,
+            Axis::Log(a) if v > 0.0 => a.position(v),
+            Axis::Log(_) => f64::NAN,
         }
     }
 
-    /// Where the end `v` of an error bar is drawn: held to the axis.
+    /// Where the end `v` of an error bar (or the foot of a bar) is drawn:
+    /// held to the axis.
     fn bar_end(&self, v: f64) -> f64 {
         match self {
-            YAxis::Linear(..) => v,
-            YAxis::Log(a) => a.position(v),
+            Axis::Log(a) => a.position(v),
+            _ => self.point(v),
         }
     }
 
     /// The axis range in drawing positions.
     fn range(&self) -> (f64, f64) {
         match *self {
-            YAxis::Linear(a, b) => (a, b),
-            YAxis::Log(a) => (f64::from(a.lo), f64::from(a.hi)),
+            Axis::Linear(a, b) | Axis::Held(a, b) => (a, b),
+            Axis::Log(a) => (f64::from(a.lo), f64::from(a.hi)),
+        }
+    }
+
+    /// The coordinate plotters maps it with.
+    fn coord(&self) -> AxisCoord {
+        match *self {
+            Axis::Linear(a, b) | Axis::Held(a, b) => AxisCoord::Linear((a..b).into()),
+            Axis::Log(axis) => {
+                let ticks = axis.ticks();
+                let (bold, light): (Vec<&LogTick>, Vec<&LogTick>) =
+                    ticks.iter().partition(|t| t.major || t.label.is_some());
+                AxisCoord::Log(LogCoord {
+                    lo: f64::from(axis.lo),
+                    hi: f64::from(axis.hi),
+                    bold: bold.iter().map(|t| t.log10).collect(),
+                    light: light.iter().map(|t| t.log10).collect(),
+                })
+            }
+        }
+    }
+
+    /// The tick labels: [`tick`] on a linear axis, the labels of
+    /// [`LogAxis::ticks`] (none between them) on a log axis.
+    fn formatter(&self) -> Box<dyn Fn(&f64) -> String> {
+        match *self {
+            Axis::Linear(a, b) | Axis::Held(a, b) => Box::new(move |v: &f64| tick(*v, (a, b))),
+            Axis::Log(axis) => {
+                let ticks = axis.ticks();
+                Box::new(move |v: &f64| {
+                    ticks
+                        .iter()
+                        .find(|t| (t.log10 - v).abs() < 1e-9)
+                        .and_then(|t| t.label.clone())
+                        .unwrap_or_default()
+                })
+            }
         }
     }
 }
@@ -116,9 +157,9 @@ fn padded_range(
     Some((a - frac * w, b + frac * w))
 }
 
-/// The y coordinate of a log axis: positions log10(v) mapped linearly,
-/// with the ticks of [`LogAxis::ticks`] as its key points (labelled ones
-/// bold, the others light).
+/// A log axis's coordinate: positions log10(v) mapped linearly, with the
+/// ticks of [`LogAxis::ticks`] as its key points (labelled ones bold, the
+/// others light).
 struct LogCoord {
     lo: f64,
     hi: f64,
@@ -126,25 +167,40 @@ struct LogCoord {
     light: Vec<f64>,
 }
 
-impl Ranged for LogCoord {
+/// The coordinate of an [`Axis`]: plotters' own on a linear axis, a
+/// [`LogCoord`] on a log axis.
+enum AxisCoord {
+    Linear(RangedCoordf64),
+    Log(LogCoord),
+}
+
+impl Ranged for AxisCoord {
     type FormatOption = DefaultFormatting;
     type ValueType = f64;
 
     fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
-        let frac = (v - self.lo) / (self.hi - self.lo);
-        limit.0 + (f64::from(limit.1 - limit.0) * frac).round() as i32
+        match self {
+            AxisCoord::Linear(r) => r.map(v, limit),
+            AxisCoord::Log(c) => {
+                let frac = (v - c.lo) / (c.hi - c.lo);
+                limit.0 + (f64::from(limit.1 - limit.0) * frac).round() as i32
+            }
+        }
     }
 
     fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
-        if hint.weight().allow_light_points() {
-            self.light.clone()
-        } else {
-            self.bold.clone()
+        match self {
+            AxisCoord::Linear(r) => r.key_points(hint),
+            AxisCoord::Log(c) if hint.weight().allow_light_points() => c.light.clone(),
+            AxisCoord::Log(c) => c.bold.clone(),
         }
     }
 
     fn range(&self) -> std::ops::Range<f64> {
-        self.lo..self.hi
+        match self {
+            AxisCoord::Linear(r) => r.range(),
+            AxisCoord::Log(c) => c.lo..c.hi,
+        }
     }
 }
 
@@ -160,31 +216,43 @@ impl Chart<'_> {
         }
     }
 
-    /// The x range of the drawn points and the y axis.
-    fn axes(&self) -> Result<((f64, f64), YAxis)> {
+    /// The x and y axes of the drawn points: linear over the data (and zero
+    /// in y with `y_from_zero`; widened for bars), the figure's fixed y
+    /// range, or its log10 axes.
+    fn axes(&self) -> Result<(Axis, Axis)> {
         let no_data = || anyhow!("chart '{}' has no finite data", self.0.title);
-        let drawn = |y: f64| match self.0.y_scale {
-            Scale::Linear => y.is_finite(),
-            Scale::Log10(_) => y.is_finite() && y > 0.0,
+        let drawn = |v: f64, scale: Scale| match scale {
+            Scale::Linear => v.is_finite(),
+            Scale::Log10(_) => v.is_finite() && v > 0.0,
         };
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         for s in &self.0.curves {
             for (k, (&x, &y)) in s.x.iter().zip(&s.y).enumerate() {
-                if x.is_finite() && drawn(y) {
+                if drawn(x, self.0.x_scale) && drawn(y, self.0.y_scale) {
                     let e = s.yerr.as_ref().map_or(0.0, |e| e[k]);
                     xs.push(x);
                     ys.extend([y - e, y + e]);
                 }
             }
         }
-        let x = padded_range(xs, false, 0.0).ok_or_else(no_data)?;
-        let y = match self.0.y_scale {
+        let bars = self.0.curves.iter().any(|c| c.style == CurveStyle::Bars);
+        let x = match self.0.x_scale {
             Scale::Linear => {
-                let (a, b) = padded_range(ys, self.0.y_from_zero, 0.06).ok_or_else(no_data)?;
-                YAxis::Linear(a, b)
+                let pad = if bars { 0.03 } else { 0.0 };
+                let (a, b) = padded_range(xs, false, pad).ok_or_else(no_data)?;
+                Axis::Linear(a, b)
             }
-            Scale::Log10(axis) => YAxis::Log(axis),
+            Scale::Log10(axis) if !xs.is_empty() => Axis::Log(axis),
+            Scale::Log10(_) => return Err(no_data()),
+        };
+        let y = match (self.0.y_limits, self.0.y_scale) {
+            (Some((a, b)), Scale::Linear) if a < b => Axis::Held(a, b),
+            (_, Scale::Linear) => {
+                let (a, b) = padded_range(ys, self.0.y_from_zero, 0.06).ok_or_else(no_data)?;
+                Axis::Linear(a, b)
+            }
+            (_, Scale::Log10(axis)) => Axis::Log(axis),
         };
         Ok((x, y))
     }
@@ -257,8 +325,8 @@ impl Chart<'_> {
     fn main_panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
-        (x0, x1): (f64, f64),
-        y: YAxis,
+        x: Axis,
+        y: Axis,
         x_desc: bool,
     ) -> Result<()>
     where
@@ -271,99 +339,67 @@ impl Chart<'_> {
             ("sans-serif", 16).into_font(),
         ))
         .map_err(err)?;
-        let mut builder = ChartBuilder::on(area);
-        builder
-            .margin_left(14)
-            .margin_right(28)
-            .margin_top(26)
-            .margin_bottom(10)
-            .x_label_area_size(if x_desc { 48 } else { 28 })
-            .y_label_area_size(Y_LABEL_AREA);
         let x_label = if x_desc {
             self.0.x_label.clone()
         } else {
             String::new()
         };
-        let xfmt = move |v: &f64| tick(*v, (x0, x1));
-        match y {
-            YAxis::Linear(y0, y1) => {
-                let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
-                chart
-                    .configure_mesh()
-                    .x_desc(x_label)
-                    .label_style(("sans-serif", 14))
-                    .axis_desc_style(("sans-serif", 16))
-                    .x_label_formatter(&xfmt)
-                    .y_label_formatter(&|v| tick(*v, (y0, y1)))
-                    .light_line_style(RGBColor(235, 235, 235))
-                    .draw()
-                    .map_err(err)?;
-                self.curves_and_legend(&mut chart, y)
-            }
-            YAxis::Log(axis) => {
-                let ticks = axis.ticks();
-                let (bold, light): (Vec<&LogTick>, Vec<&LogTick>) =
-                    ticks.iter().partition(|t| t.major || t.label.is_some());
-                let yr = LogCoord {
-                    lo: f64::from(axis.lo),
-                    hi: f64::from(axis.hi),
-                    bold: bold.iter().map(|t| t.log10).collect(),
-                    light: light.iter().map(|t| t.log10).collect(),
-                };
-                let mut chart = builder.build_cartesian_2d(x0..x1, yr).map_err(err)?;
-                let yfmt = |v: &f64| {
-                    ticks
-                        .iter()
-                        .find(|t| (t.log10 - v).abs() < 1e-9)
-                        .and_then(|t| t.label.clone())
-                        .unwrap_or_default()
-                };
-                chart
-                    .configure_mesh()
-                    .x_desc(x_label)
-                    .label_style(("sans-serif", 14))
-                    .axis_desc_style(("sans-serif", 16))
-                    .x_label_formatter(&xfmt)
-                    .y_label_formatter(&yfmt)
-                    .light_line_style(RGBColor(235, 235, 235))
-                    .draw()
-                    .map_err(err)?;
-                self.curves_and_legend(&mut chart, y)
-            }
-        }
+        let mut chart = ChartBuilder::on(area)
+            .margin_left(14)
+            .margin_right(28)
+            .margin_top(26)
+            .margin_bottom(10)
+            .x_label_area_size(if x_desc { 48 } else { 28 })
+            .y_label_area_size(Y_LABEL_AREA)
+            .build_cartesian_2d(x.coord(), y.coord())
+            .map_err(err)?;
+        let (xfmt, yfmt) = (x.formatter(), y.formatter());
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .x_label_formatter(&*xfmt)
+            .y_label_formatter(&*yfmt)
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(err)?;
+        self.curves_and_legend(&mut chart, x, y)
     }
 
-    /// Draws every curve of the figure on `chart` (positions from `y`), then
-    /// the legend.
-    fn curves_and_legend<'a, DB, Y>(
+    /// Draws every curve of the figure on `chart` (positions from `x` and
+    /// `y`), then the legend.
+    fn curves_and_legend<'a, DB>(
         &self,
-        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
-        y: YAxis,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<AxisCoord, AxisCoord>>,
+        x: Axis,
+        y: Axis,
     ) -> Result<()>
     where
         DB: DrawingBackend + 'a,
         DB::ErrorType: 'static,
-        Y: Ranged<ValueType = f64>,
     {
         let err = drawing_error::<DB>(&self.0.title);
-        // Pixels per unit of x and of the y position, for the dash pattern.
+        // Pixels per unit of the x and the y position, for the dash pattern.
         let (px, py) = chart.plotting_area().get_pixel_range();
-        let xr = chart.x_range();
-        let (y0, y1) = y.range();
+        let ((x0, x1), (y0, y1)) = (x.range(), y.range());
         let scale = (
-            f64::from(px.end - px.start) / (xr.end - xr.start),
+            f64::from(px.end - px.start) / (x1 - x0),
             f64::from(py.end - py.start) / (y1 - y0),
         );
         for s in &self.0.curves {
             let color = PALETTE[s.color % PALETTE.len()];
             let style = ShapeStyle::from(&color).stroke_width(2);
-            let anno = self.draw_curve(chart, s, y, scale, color)?;
+            let anno = self.draw_curve(chart, s, (x, y), scale, color)?;
             let kind = s.style;
-            // The legend's mark: a marker, a dash pair or a line.
+            // The legend's mark: a marker, a bar, a dash pair or a line.
             anno.label(s.label.clone())
                 .legend(move |(x, y)| match kind {
                     CurveStyle::Points | CurveStyle::ErrorBars => {
                         Circle::new((x + 9, y), 4, style.filled()).into_dyn()
+                    }
+                    CurveStyle::Bars => {
+                        Rectangle::new([(x + 3, y - 5), (x + 15, y + 5)], style.filled()).into_dyn()
                     }
                     CurveStyle::Dashed => {
                         DashedPathElement::new(vec![(x, y), (x + 18, y)], 7, 4, style).into_dyn()
@@ -385,28 +421,28 @@ impl Chart<'_> {
     }
 
     /// Draws one curve on `chart` in its style and `color` (positions from
-    /// `y`; `scale` the pixels per unit of x and of the y position, for the
-    /// dash pattern): a line, dashes or markers along each finite run, or
-    /// error bars at the finite points; returns its series for the legend.
-    fn draw_curve<'a, 'b, DB, Y>(
+    /// the axes; `scale` the pixels per unit of the x and the y position,
+    /// for the dash pattern): a line, dashes or markers along each finite
+    /// run, error bars at the finite points, or bars from zero; returns its
+    /// series for the legend.
+    fn draw_curve<'a, 'b, DB>(
         &self,
-        chart: &'b mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+        chart: &'b mut ChartContext<'a, DB, Cartesian2d<AxisCoord, AxisCoord>>,
         s: &corrugation::figures::Curve,
-        y: YAxis,
+        (x, y): (Axis, Axis),
         scale: (f64, f64),
         color: RGBColor,
     ) -> Result<&'b mut plotters::chart::SeriesAnno<'a, DB>>
     where
         DB: DrawingBackend + 'a,
         DB::ErrorType: 'static,
-        Y: Ranged<ValueType = f64>,
     {
         let err = drawing_error::<DB>(&self.0.title);
         let style = ShapeStyle::from(&color).stroke_width(2);
         let pts: Vec<(f64, f64)> =
             s.x.iter()
                 .zip(&s.y)
-                .map(|(&x, &v)| (x, y.point(v)))
+                .map(|(&u, &v)| (x.point(u), y.point(v)))
                 .collect();
         let runs = finite_runs(&pts);
         Ok(match s.style {
@@ -428,15 +464,25 @@ impl Chart<'_> {
                         .map(|&p| Circle::new(p, 4, ShapeStyle::from(&color).filled())),
                 )
                 .map_err(err)?,
+            CurveStyle::Bars => {
+                let (w, foot) = (bar_half_width(&pts, x.range()), y.bar_end(0.0));
+                chart
+                    .draw_series(
+                        runs.iter().flatten().map(|&(u, v)| {
+                            Rectangle::new([(u - w, foot), (u + w, v)], color.filled())
+                        }),
+                    )
+                    .map_err(err)?
+            }
             CurveStyle::ErrorBars => {
                 let e = s.yerr.clone().unwrap_or_else(|| vec![0.0; s.y.len()]);
-                let bars = s.x.iter().zip(&s.y).zip(&e).filter(|((x, v), e)| {
-                    x.is_finite() && y.point(**v).is_finite() && e.is_finite()
+                let bars = s.x.iter().zip(&s.y).zip(&e).filter(|((u, v), e)| {
+                    x.point(**u).is_finite() && y.point(**v).is_finite() && e.is_finite()
                 });
                 chart
-                    .draw_series(bars.map(|((&x, &v), &e)| {
+                    .draw_series(bars.map(|((&u, &v), &e)| {
                         ErrorBar::new_vertical(
-                            x,
+                            x.point(u),
                             y.bar_end(v - e),
                             y.point(v),
                             y.bar_end(v + e),
@@ -450,12 +496,12 @@ impl Chart<'_> {
     }
 
     /// The difference panel under the main one: `label` above it, the
-    /// difference as a line against the shared x range, a zero line, and the
+    /// difference as a line against the shared x axis, a zero line, and the
     /// x-axis quantity under it.
     fn difference_panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
-        (x0, x1): (f64, f64),
+        x: Axis,
         diff: &DifferenceSeries,
         label: &str,
     ) -> Result<()>
@@ -466,6 +512,7 @@ impl Chart<'_> {
         let d = diff.drawn();
         let (y0, y1) = padded_range(d.iter().copied(), true, 0.08)
             .ok_or_else(|| anyhow!("chart '{}': no finite difference", self.0.title))?;
+        let y = Axis::Linear(y0, y1);
         area.draw(&Text::new(
             label.to_string(),
             (14, 2),
@@ -479,26 +526,33 @@ impl Chart<'_> {
             .margin_bottom(10)
             .x_label_area_size(48)
             .y_label_area_size(Y_LABEL_AREA)
-            .build_cartesian_2d(x0..x1, y0..y1)
+            .build_cartesian_2d(x.coord(), y.coord())
             .map_err(err)?;
+        let (xfmt, yfmt) = (x.formatter(), y.formatter());
         chart
             .configure_mesh()
             .x_desc(self.0.x_label.clone())
             .label_style(("sans-serif", 14))
             .axis_desc_style(("sans-serif", 16))
-            .x_label_formatter(&|v| tick(*v, (x0, x1)))
-            .y_label_formatter(&|v| tick(*v, (y0, y1)))
+            .x_label_formatter(&*xfmt)
+            .y_label_formatter(&*yfmt)
             .y_labels(6)
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
+        let (x0, x1) = x.range();
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(x0, 0.0), (x1, 0.0)],
                 RGBColor(150, 150, 150),
             )))
             .map_err(err)?;
-        let pts: Vec<(f64, f64)> = diff.x.iter().copied().zip(d.iter().copied()).collect();
+        let pts: Vec<(f64, f64)> = diff
+            .x
+            .iter()
+            .map(|&u| x.point(u))
+            .zip(d.iter().copied())
+            .collect();
         chart
             .draw_series(
                 finite_runs(&pts)
@@ -508,7 +562,6 @@ impl Chart<'_> {
             .map_err(err)?;
         Ok(())
     }
-
     /// Renders the chart as PNG bytes.
     pub fn png(&self) -> Result<Vec<u8>> {
         register_font();
@@ -716,89 +769,47 @@ fn dash(pts: &[(f64, f64)], scale: (f64, f64), on: f64, off: f64) -> Vec<Vec<(f6
 }
 
 // ---------------------------------------------------------------------------
-// Multi-panel PNGs (line and bar panels side by side), used by `optimize` and `site`.
+// Several figures as the panels of one plot (`optimize`, `site`, `receptance`).
 
-/// One line of a plot.
-pub(crate) struct Series {
-    pub label: String,
-    pub points: Vec<(f64, f64)>,
-    pub color: (u8, u8, u8),
+/// The half-width of the bars at the positions `pts` (x, y): 0.4 of the
+/// spacing of the first two, at least 0.2 % of the axis `(x0, x1)`.
+fn bar_half_width(pts: &[(f64, f64)], (x0, x1): (f64, f64)) -> f64 {
+    let floor = 0.002 * (x1 - x0);
+    match pts {
+        [a, b, ..] => (0.4 * (b.0 - a.0).abs()).max(floor),
+        _ => floor,
+    }
 }
 
-/// One panel of a plot: lines and/or bars (x, height).
-pub(crate) struct Panel {
-    pub title: String,
-    pub x_label: String,
-    pub y_label: String,
-    pub series: Vec<Series>,
-    pub bars: Vec<(f64, f64)>,
-    pub y_range: Option<(f64, f64)>,
+/// How the panels of a plot are laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Arrangement {
+    /// Side by side, left to right.
+    Row,
+    /// Stacked, top to bottom.
+    Column,
 }
 
-/// Draws panels side by side on `root` (any backend) and presents it.
-fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>
+/// Draws `figures` as [`Chart`] draws each, in equal areas of `root`, and
+/// presents it.
+fn draw_figures<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    figures: &[Figure],
+    arrangement: Arrangement,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(plot_error)?;
-    let areas = root.split_evenly((1, panels.len().max(1)));
-    for (area, panel) in areas.iter().zip(panels) {
-        draw_panel(area, panel)?;
+    let n = figures.len().max(1);
+    let areas = match arrangement {
+        Arrangement::Row => root.split_evenly((1, n)),
+        Arrangement::Column => root.split_evenly((n, 1)),
+    };
+    for (area, figure) in areas.iter().zip(figures) {
+        Chart(figure).draw(area)?;
     }
     root.present().map_err(plot_error)
-}
-
-/// Renders panels side by side to PNG bytes with the embedded DejaVu Sans.
-pub(crate) fn render_png(width: u32, height: u32, panels: &[Panel]) -> Result<Vec<u8>> {
-    register_font();
-    let mut buf = vec![255u8; (width * height * 3) as usize];
-    {
-        draw_panels(
-            BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area(),
-            panels,
-        )?;
-    }
-    encode_png(&buf, width, height)
-}
-
-/// Renders panels side by side to an SVG document (the same drawing as
-/// [`render_png`]).
-pub(crate) fn render_svg(width: u32, height: u32, panels: &[Panel]) -> Result<String> {
-    register_font();
-    let mut s = String::new();
-    {
-        draw_panels(
-            SVGBackend::with_string(&mut s, (width, height)).into_drawing_area(),
-            panels,
-        )?;
-    }
-    Ok(s)
-}
-
-/// Renders panels side by side with a [`Figure`] as the last, rightmost
-/// panel (drawn as [`Chart`] draws it: its log10 axis, dashes and note), to
-/// PNG bytes. Used by `site` (its depth figure).
-pub(crate) fn render_png_with_figure(
-    width: u32,
-    height: u32,
-    panels: &[Panel],
-    figure: &Figure,
-) -> Result<Vec<u8>> {
-    register_font();
-    let mut buf = vec![255u8; (width * height * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let areas = root.split_evenly((1, panels.len() + 1));
-        for (area, panel) in areas.iter().zip(panels) {
-            draw_panel(area, panel)?;
-        }
-        if let Some(last) = areas.last() {
-            Chart(figure).draw(last)?;
-        }
-        root.present().map_err(plot_error)?;
-    }
-    encode_png(&buf, width, height)
 }
 
 /// The format of a plot file, picked by its extension.
@@ -809,7 +820,6 @@ pub(crate) enum PlotFormat {
     /// `.svg`
     Svg,
 }
-
 impl PlotFormat {
     /// The format named by the extension of `path` (`png` or `svg`, any
     /// case); refuses another or none, naming the flag.
@@ -831,239 +841,40 @@ impl PlotFormat {
         }
     }
 
-    /// Renders `panels` in this format.
-    pub(crate) fn render(self, width: u32, height: u32, panels: &[Panel]) -> Result<Vec<u8>> {
+    /// Renders `figures` in this format, `size` pixels (width, height),
+    /// each drawn as [`Chart`] draws it.
+    pub(crate) fn render(
+        self,
+        (width, height): (u32, u32),
+        figures: &[Figure],
+        arrangement: Arrangement,
+    ) -> Result<Vec<u8>> {
+        register_font();
         match self {
-            PlotFormat::Png => render_png(width, height, panels),
-            PlotFormat::Svg => Ok(render_svg(width, height, panels)?.into_bytes()),
+            PlotFormat::Png => {
+                let mut buf = vec![255u8; (width * height * 3) as usize];
+                draw_figures(
+                    BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area(),
+                    figures,
+                    arrangement,
+                )?;
+                encode_png(&buf, width, height)
+            }
+            PlotFormat::Svg => {
+                let mut s = String::new();
+                draw_figures(
+                    SVGBackend::with_string(&mut s, (width, height)).into_drawing_area(),
+                    figures,
+                    arrangement,
+                )?;
+                Ok(s.into_bytes())
+            }
         }
     }
 }
 
 fn plot_error<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("plot: {e}")
-}
-
-/// The x and y ranges of a panel: its data (and zero in y), x widened by
-/// 3 % each side for bars, y by 5 % unless the panel fixes it.
-fn panel_ranges(panel: &Panel) -> ((f64, f64), (f64, f64)) {
-    let mut xs: Vec<f64> = panel
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.0))
-        .chain(panel.bars.iter().map(|b| b.0))
-        .filter(|v| v.is_finite())
-        .collect();
-    let mut ys: Vec<f64> = panel
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
-        .chain(panel.bars.iter().map(|b| b.1))
-        .chain(std::iter::once(0.0))
-        .filter(|v| v.is_finite())
-        .collect();
-    xs.sort_by(f64::total_cmp);
-    ys.sort_by(f64::total_cmp);
-    let (mut x0, mut x1) = (*xs.first().unwrap_or(&0.0), *xs.last().unwrap_or(&1.0));
-    if x1 <= x0 {
-        x0 -= 0.5;
-        x1 += 0.5;
-    }
-    if !panel.bars.is_empty() {
-        let pad = 0.03 * (x1 - x0);
-        x0 -= pad;
-        x1 += pad;
-    }
-    let y = panel.y_range.unwrap_or_else(|| {
-        let (a, b) = (*ys.first().unwrap_or(&0.0), *ys.last().unwrap_or(&1.0));
-        let pad = 0.05 * (b - a).max(1e-300);
-        (a - pad, b + pad)
-    });
-    ((x0, x1), y)
-}
-
-/// One panel of [`render_png`]: caption, mesh, bars, lines (held to the y
-/// range) and their legend.
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let ((x0, x1), (y0, y1)) = panel_ranges(panel);
-    let font = |size: u32| ("sans-serif", size).into_font();
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, font(18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(panel.x_label.as_str())
-        .y_desc(panel.y_label.as_str())
-        .label_style(font(13))
-        .axis_desc_style(font(14))
-        .draw()
-        .map_err(plot_error)?;
-    let bw = if panel.bars.len() > 1 {
-        0.4 * (panel.bars[1].0 - panel.bars[0].0).abs().max(1e-9)
-    } else {
-        0.002 * (x1 - x0)
-    };
-    let bw = bw.max(0.002 * (x1 - x0));
-    chart
-        .draw_series(panel.bars.iter().map(|&(x, h)| {
-            Rectangle::new([(x - bw, 0.0), (x + bw, h)], RGBColor(200, 30, 30).filled())
-        }))
-        .map_err(plot_error)?;
-    for s in &panel.series {
-        let color = RGBColor(s.color.0, s.color.1, s.color.2);
-        chart
-            .draw_series(LineSeries::new(
-                s.points
-                    .iter()
-                    .map(|&(x, y)| (x, y.clamp(y0, y1)))
-                    .filter(|p| p.0.is_finite() && p.1.is_finite()),
-                color.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label(s.label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
-    }
-    if !panel.series.is_empty() {
-        chart
-            .configure_series_labels()
-            .label_font(font(12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_error)?;
-    }
-    Ok(())
-}
-
-/// Renders panels stacked top to bottom, each with a logarithmic x axis
-/// (points with x <= 0 are not drawn) and its y range (`y_range`, or the
-/// data's widened by 5 %, zero not forced in), in `format`. Used by
-/// `receptance` (magnitude over phase against frequency).
-pub(crate) fn render_log_x(
-    format: PlotFormat,
-    width: u32,
-    height: u32,
-    panels: &[Panel],
-) -> Result<Vec<u8>> {
-    register_font();
-    fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>
-    where
-        DB::ErrorType: 'static,
-    {
-        root.fill(&WHITE).map_err(plot_error)?;
-        for (area, panel) in root
-            .split_evenly((panels.len().max(1), 1))
-            .iter()
-            .zip(panels)
-        {
-            draw_log_x_panel(area, panel)?;
-        }
-        root.present().map_err(plot_error)
-    }
-    match format {
-        PlotFormat::Png => {
-            let mut buf = vec![255u8; (width * height * 3) as usize];
-            draw(
-                BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area(),
-                panels,
-            )?;
-            encode_png(&buf, width, height)
-        }
-        PlotFormat::Svg => {
-            let mut s = String::new();
-            draw(
-                SVGBackend::with_string(&mut s, (width, height)).into_drawing_area(),
-                panels,
-            )?;
-            Ok(s.into_bytes())
-        }
-    }
-}
-
-/// One panel of [`render_log_x`].
-fn draw_log_x_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    use plotters::coord::combinators::IntoLogRange;
-    let drawn = |p: &&(f64, f64)| p.0 > 0.0 && p.0.is_finite() && p.1.is_finite();
-    let pts = || {
-        panel
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().filter(drawn))
-    };
-    let (x0, x1) = pts().fold((f64::INFINITY, 0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    if !(x0.is_finite() && x1 > 0.0) {
-        return Err(anyhow!(
-            "plot '{}': no point with a positive abscissa",
-            panel.title
-        ));
-    }
-    let (x0, x1) = if x1 > x0 {
-        (x0, x1)
-    } else {
-        (x0 / 1.1, x1 * 1.1)
-    };
-    let (y0, y1) = panel.y_range.unwrap_or_else(|| {
-        let (a, b) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p.1), b.max(p.1))
-        });
-        let pad = 0.05 * (b - a).max(1e-9 * a.abs().max(1.0));
-        (a - pad, b + pad)
-    });
-    let font = |size: u32| ("sans-serif", size).into_font();
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, font(18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(panel.x_label.as_str())
-        .y_desc(panel.y_label.as_str())
-        .label_style(font(13))
-        .axis_desc_style(font(14))
-        .x_label_formatter(&|v| tick(*v, (x0, x1)))
-        .draw()
-        .map_err(plot_error)?;
-    for s in &panel.series {
-        let color = RGBColor(s.color.0, s.color.1, s.color.2);
-        chart
-            .draw_series(LineSeries::new(
-                s.points
-                    .iter()
-                    .filter(drawn)
-                    .map(|&(x, y)| (x, y.clamp(y0, y1))),
-                color.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label(s.label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
-    }
-    if !panel.series.is_empty() {
-        chart
-            .configure_series_labels()
-            .label_font(font(12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_error)?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -1217,6 +1028,46 @@ mod tests {
         assert!(Chart(&log).svg().unwrap().contains("1e-7"));
         f.difference = Some(Difference::new("b", "a", "b - a", false));
         let png = Chart(&f).png().unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+    }
+
+    #[test]
+    fn bars_a_log_x_axis_and_held_limits_render() {
+        use corrugation::figures::Curve;
+        let mut bars = Figure::new("p", "policy", "x", "probability");
+        bars.curves.push(Curve::new(
+            "probability",
+            vec![0.9, 1.0, 1.1],
+            vec![0.2, 0.5, 0.3],
+            CurveStyle::Bars,
+            1,
+        ));
+        let mut log = Figure::new("g", "receptance", "frequency, Hz", "dB");
+        log.curves.push(Curve::new(
+            "midspan",
+            vec![20.0, 300.0, 3000.0],
+            vec![-160.0, -175.0, -1e9],
+            CurveStyle::Line,
+            0,
+        ));
+        log.x_scale = Scale::Log10(LogAxis { lo: 1, hi: 4 });
+        log.y_limits = Some((-200.0, -150.0));
+        let (x, y) = Chart(&log).axes().unwrap();
+        // The last point is held to the bottom of the fixed range, the
+        // abscissae drawn at log10 f.
+        assert_eq!(y.point(-1e9), -200.0);
+        assert!((x.point(300.0) - 300f64.log10()).abs() < 1e-12);
+        assert!(x.point(-1.0).is_nan());
+        let svg = PlotFormat::Svg
+            .render((900, 400), &[bars, log.clone()], Arrangement::Row)
+            .unwrap();
+        let svg = String::from_utf8(svg).unwrap();
+        for label in ["probability", "midspan", "1000", "100"] {
+            assert!(svg.contains(label), "{label}");
+        }
+        let png = PlotFormat::Png
+            .render((600, 800), &[log], Arrangement::Column)
+            .unwrap();
         assert_eq!(&png[1..4], b"PNG");
     }
 }

@@ -15,19 +15,11 @@ use serde::Serialize;
 use super::budget::BudgetArgs;
 use super::common::{emit, fmt_f64, read_text, to_json, with_flags};
 use super::output::{Outputs, parse_count};
-use super::plot::{Panel, PlotFormat, Series, render_log_x};
+use super::plot::{Arrangement, PlotFormat};
 use super::response::{TableFormat, deliver};
 
 /// The plot's size, pixels: magnitude over phase.
 const PLOT_SIZE: (u32, u32) = (1000, 900);
-
-/// Colours of the plotted positions, in order.
-const COLORS: [(u8, u8, u8); 4] = [
-    (31, 119, 180),
-    (214, 39, 40),
-    (44, 160, 44),
-    (148, 103, 189),
-];
 
 /// A position as the command line takes it.
 fn parse_position(text: &str) -> std::result::Result<ContactPosition, String> {
@@ -320,40 +312,13 @@ fn plot_bytes(
         let v = spec.receptances(Some(*p), args.distance, freqs)?;
         curves.push((position_label(spec, Some(*p), args.distance), v));
     }
-    let series = |f: &dyn Fn(Complex64) -> f64| -> Vec<Series> {
-        curves
-            .iter()
-            .zip(COLORS.iter().cycle())
-            .map(|((label, v), &color)| Series {
-                label: label.clone(),
-                points: freqs.iter().zip(v).map(|(&x, &g)| (x, f(g))).collect(),
-                color,
-            })
-            .collect()
-    };
-    let panels = [
-        Panel {
-            title: format!(
-                "Rail receptance, {} ({})",
-                spec.support_name(),
-                args.track.display()
-            ),
-            x_label: "frequency, Hz".into(),
-            y_label: "|G|, dB re 1 m/N".into(),
-            series: series(&|g| 20.0 * g.norm().log10()),
-            bars: Vec::new(),
-            y_range: None,
-        },
-        Panel {
-            title: "Phase".into(),
-            x_label: "frequency, Hz".into(),
-            y_label: "phase, degrees".into(),
-            series: series(&|g| g.arg().to_degrees()),
-            bars: Vec::new(),
-            y_range: Some((-180.0, 180.0)),
-        },
-    ];
-    render_log_x(format, PLOT_SIZE.0, PLOT_SIZE.1, &panels)
+    let title = format!(
+        "Rail receptance, {} ({})",
+        spec.support_name(),
+        args.track.display()
+    );
+    let figures = corrugation::track::receptance_figures(&title, freqs, &curves);
+    format.render(PLOT_SIZE, &figures, Arrangement::Column)
 }
 
 /// The summary ([`summarise`]), its reasons naming the flags.

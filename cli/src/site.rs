@@ -15,15 +15,15 @@ use corrugation::formats::SpeedUnit;
 use corrugation::optimize::Progress;
 use corrugation::site::markdown::{limit_sentence, sig3, whole};
 use corrugation::site::{
-    LimitReport, SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, SiteProgress,
-    assess_with_progress, estimate_train_work, estimate_work, markdown,
+    SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, SiteProgress, assess_with_progress,
+    estimate_train_work, estimate_work, markdown,
 };
 
 use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, emit, read_text, to_json, with_flags};
 use super::optimize::{describe, json_only, parse_range, spinner};
 use super::output::Outputs;
-use super::plot::{Panel, Series, render_png, render_png_with_figure};
+use super::plot::{Arrangement, PlotFormat};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
 #[derive(Debug, ClapArgs)]
@@ -354,12 +354,11 @@ pub fn run(args: Args) -> Result<()> {
     };
     outputs.set(json, text);
     outputs.set(report, markdown(&assessment));
-    let panels = plot_panels(&assessment);
-    let plot = match assessment.depth_figure() {
-        Some(fig) => render_png_with_figure(1800, 560, &panels, &fig)?,
-        None => render_png(1800, 560, &panels)?,
-    };
-    outputs.set(png, plot);
+    let figures = assessment.plot_figures();
+    outputs.set(
+        png,
+        PlotFormat::Png.render((1800, 560), &figures, Arrangement::Row)?,
+    );
     outputs.commit()?;
     let dir = args.out_dir.as_deref().unwrap_or(Path::new("."));
     emit(&summary(&assessment, dir), None)
@@ -398,130 +397,6 @@ fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
         );
     }
     args.budget.check(&what, e.bytes, seconds)
-}
-
-const RED: (u8, u8, u8) = (200, 30, 30);
-const BLUE: (u8, u8, u8) = (30, 90, 200);
-const BLACK: (u8, u8, u8) = (0, 0, 0);
-const ORANGE: (u8, u8, u8) = (230, 140, 0);
-const GREEN: (u8, u8, u8) = (40, 150, 40);
-
-/// Growth per 1000 passes against wavelength (20 mm to 200 mm).
-fn growth_panel(a: &SiteAssessment) -> Panel {
-    let lam: Vec<f64> = (0..=600)
-        .map(|k| 0.02 * (10f64).powf(k as f64 / 600.0))
-        .collect();
-    let g = a.growth_db_per_1000_passes(&lam);
-    let points =
-        |v: &[f64]| -> Vec<(f64, f64)> { lam.iter().zip(v).map(|(&l, &y)| (l * 1e3, y)).collect() };
-    let ymax = g.observed_db.iter().copied().fold(0.0, f64::max) * 1.2;
-    Panel {
-        title: "growth per 1000 passes".into(),
-        x_label: "wavelength, mm".into(),
-        y_label: "dB per 1000 passes".into(),
-        series: vec![
-            Series {
-                label: format!("observed (G_r {:.3e})", a.observed.growth_rate),
-                points: points(&g.observed_db),
-                color: RED,
-            },
-            Series {
-                label: format!("optimal (G_r {:.3e})", a.optimal.growth_rate),
-                points: points(&g.optimal_db),
-                color: BLUE,
-            },
-        ],
-        bars: vec![],
-        y_range: Some((-ymax, ymax)),
-    }
-}
-
-/// The band levels of the linear limit under the observed speeds, where the
-/// model has a wheel load: the forecast above this line is outside the
-/// linear model.
-fn limit_series(f: &corrugation::site::Forecast, xs: &[f64]) -> Option<Series> {
-    let points: Vec<(f64, f64)> = xs
-        .iter()
-        .zip(&f.bands)
-        .filter_map(|(&x, b)| b.linear_limit_db.map(|l| (x, l)))
-        .collect();
-    (!points.is_empty()).then(|| Series {
-        label: "linear limit (observed speeds): above it, outside the model".into(),
-        points,
-        color: ORANGE,
-    })
-}
-
-/// A limit spectrum's band levels on the spectrum panel, where it is the
-/// limit.
-fn limit_spectrum_series(
-    a: &SiteAssessment,
-    f: &corrugation::site::Forecast,
-    xs: &[f64],
-) -> Option<Series> {
-    let Some(LimitReport::Spectrum { bands, .. }) = a.time_to_limit.as_ref().map(|t| &t.limit)
-    else {
-        return None;
-    };
-    let points: Vec<(f64, f64)> = xs
-        .iter()
-        .zip(&f.bands)
-        .filter_map(|(&x, b)| {
-            bands
-                .iter()
-                .find(|l| l.nominal_mm == b.nominal_mm)
-                .map(|l| (x, l.level_db))
-        })
-        .collect();
-    (!points.is_empty()).then(|| Series {
-        label: "limit spectrum".into(),
-        points,
-        color: GREEN,
-    })
-}
-
-/// The panels of site.png but the last: growth per pass, and with a profile
-/// the spectrum now and at the last forecast time (with the limit spectrum
-/// and the linear limit); the depth over time is the assessment's
-/// `depth_figure` (log10 axis), drawn beside them.
-fn plot_panels(a: &SiteAssessment) -> Vec<Panel> {
-    let mut panels = vec![growth_panel(a)];
-    let Some(f) = &a.forecast else {
-        return panels;
-    };
-    let xs: Vec<f64> = f.bands.iter().map(|b| (b.centre_m * 1e3).log10()).collect();
-    let t_last = f.times_days.len() - 1;
-    let last_day = f.times_days[t_last];
-    let line = |label: String, v: &[f64], color| Series {
-        label,
-        points: xs.iter().copied().zip(v.iter().copied()).collect(),
-        color,
-    };
-    panels.push(Panel {
-        title: "roughness spectrum, one-third octaves".into(),
-        x_label: "log10 wavelength, mm".into(),
-        y_label: "level, dB re 1 um".into(),
-        series: vec![
-            line("measured now".into(), &f.observed_db[0], BLACK),
-            line(
-                format!("observed speeds, {last_day:.0} days"),
-                &f.observed_db[t_last],
-                RED,
-            ),
-            line(
-                format!("optimal policy, {last_day:.0} days"),
-                &f.optimal_db[t_last],
-                BLUE,
-            ),
-        ]
-        .into_iter()
-        .chain(limit_series(f, &xs))
-        .chain(limit_spectrum_series(a, f, &xs))
-        .collect(),
-        bars: vec![],
-        y_range: None,
-    });
-    panels
 }
 
 /// The summary printed on stdout with --out-dir.

@@ -53,6 +53,7 @@ mod assess;
 mod estimate;
 pub mod mixture;
 pub mod pass;
+mod plot;
 mod report;
 pub mod track;
 pub mod traffic;

@@ -270,6 +270,7 @@ mod forecast;
 mod inputs;
 pub mod markdown;
 mod observed;
+mod plot;
 mod report;
 mod screen;
 mod traffic;

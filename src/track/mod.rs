@@ -40,6 +40,7 @@ use crate::{Error, Result};
 
 mod continuous;
 mod discrete;
+mod figure;
 pub mod measured;
 pub mod moving;
 pub mod rail;
@@ -48,6 +49,7 @@ mod statics;
 pub mod summary;
 pub mod timoshenko;
 
+pub use figure::receptance_figures;
 pub use rail::RAIL_SECTION_NAMES;
 use timoshenko::Beam;
 
