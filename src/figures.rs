@@ -541,6 +541,72 @@ impl DifferenceSeries {
     }
 }
 
+impl Figure {
+    /// The plotted data in long form: `series,x,y,yerr`, then, when the
+    /// figure has a [`Difference`], its absolute (and
+    /// relative) difference at the row's abscissa on the rows of the two
+    /// curves compared (empty on other rows).
+    pub fn csv(&self) -> Result<String> {
+        let diff = self.difference.as_ref();
+        let series = self.difference_series()?;
+        let mut out = format!(
+            "series,{},{},yerr",
+            csv_field(&self.x_label),
+            csv_field(&self.y_label)
+        );
+        if let Some(d) = diff {
+            out.push_str(&format!(",{}", csv_field(&d.label)));
+            if d.relative {
+                out.push_str(&format!(",{}", csv_field(&d.relative_label())));
+            }
+        }
+        out.push('\n');
+        for s in &self.curves {
+            let compared = diff.is_some_and(|d| s.label == d.of || s.label == d.minus);
+            for (k, (&x, &y)) in s.x.iter().zip(&s.y).enumerate() {
+                let e = s.yerr.as_ref().map_or(String::new(), |e| round_trip(e[k]));
+                out.push_str(&format!(
+                    "{},{},{},{}",
+                    csv_field(&s.label),
+                    round_trip(x),
+                    round_trip(y),
+                    e
+                ));
+                if let Some(ds) = &series {
+                    let cell = |v: &[f64]| {
+                        if compared {
+                            round_trip(v[k])
+                        } else {
+                            String::new()
+                        }
+                    };
+                    out.push_str(&format!(",{}", cell(&ds.absolute)));
+                    if let Some(r) = &ds.relative {
+                        out.push_str(&format!(",{}", cell(r)));
+                    }
+                }
+                out.push('\n');
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// A CSV field: quoted (quotes doubled) where it holds a comma, a quote or
+/// a newline.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// A double as the shortest text that reads back to it (Rust's `{:?}`).
+fn round_trip(x: f64) -> String {
+    format!("{x:?}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -651,5 +717,50 @@ mod tests {
         assert!(f.difference_series().is_err());
         f.difference = Some(Difference::new("a", "c", "a - c", false));
         assert!(f.difference_series().is_err());
+    }
+
+    #[test]
+    fn difference_columns_follow_the_old_ones() {
+        let mut f = Figure::new("fig03", "t", "f, Hz", "amplitude, m");
+        f.curves.push(Curve::new(
+            "numerical",
+            vec![1.0, 2.0],
+            vec![4.0, 8.0],
+            CurveStyle::Line,
+            0,
+        ));
+        f.curves.push(Curve::new(
+            "analytic",
+            vec![1.0, 2.0],
+            vec![5.0, 8.0],
+            CurveStyle::Dashed,
+            1,
+        ));
+        let plain = f.csv().unwrap();
+        f.difference = Some(Difference::new(
+            "analytic",
+            "numerical",
+            "analytic - numerical, m",
+            true,
+        ));
+        let csv = f.csv().unwrap();
+        assert_eq!(
+            csv,
+            "series,\"f, Hz\",\"amplitude, m\",yerr,\"analytic - numerical, m\",(analytic - numerical) / numerical\n\
+             numerical,1.0,4.0,,1.0,0.25\nnumerical,2.0,8.0,,0.0,0.0\n\
+             analytic,1.0,5.0,,1.0,0.25\nanalytic,2.0,8.0,,0.0,0.0\n"
+        );
+        // Each line is the old line and two new fields.
+        assert_eq!(csv.lines().count(), plain.lines().count());
+        for (new, old) in csv.lines().zip(plain.lines()) {
+            let rest = new
+                .strip_prefix(old)
+                .unwrap_or_else(|| panic!("{new} / {old}"));
+            assert_eq!(
+                rest.matches(',').count(),
+                2 + usize::from(rest.contains('"')),
+                "{rest}"
+            );
+        }
     }
 }

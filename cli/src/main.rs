@@ -16,7 +16,6 @@ mod nonlinear;
 mod optimize;
 mod output;
 mod paper;
-mod plot;
 mod receptance;
 mod response;
 mod simulate;

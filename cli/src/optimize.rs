@@ -24,8 +24,8 @@ use corrugation::physical::track::TrackDerivation;
 use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, emit, load_any_model, to_json, with_flags};
 use super::output::{Outputs, parse_count};
-use super::plot::{Arrangement, PlotFormat};
 use super::track_growth::{self, FilterArg};
+use corrugation_render::{Arrangement, PlotFormat};
 
 /// `--format` of the commands that write JSON only: `json` is the one
 /// value; another is refused with the reason.

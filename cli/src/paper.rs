@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::write_atomic;
 use super::output::{self, Interrupted, Lock, Outputs, parse_seed};
-use super::plot::Chart;
+use corrugation_render::Chart;
 
 /// Arguments of `corrugation paper`.
 // The field docs are the --help text, verbatim (clap): not Markdown.
@@ -116,7 +116,7 @@ fn draw(chart: &Chart, stem: &str) -> Result<Drawn> {
     let mut files = vec![
         (format!("{stem}.png"), chart.png()?),
         (format!("{stem}.svg"), svg.clone().into_bytes()),
-        (format!("{stem}.csv"), chart.csv()?.into_bytes()),
+        (format!("{stem}.csv"), chart.0.csv()?.into_bytes()),
     ];
     let mut svgs = vec![(stem.to_string(), svg)];
     if let Some(log) = chart.0.log_view() {

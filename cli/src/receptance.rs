@@ -15,8 +15,8 @@ use serde::Serialize;
 use super::budget::BudgetArgs;
 use super::common::{emit, fmt_f64, read_text, to_json, with_flags};
 use super::output::{Outputs, parse_count};
-use super::plot::{Arrangement, PlotFormat};
 use super::response::{TableFormat, deliver};
+use corrugation_render::{Arrangement, PlotFormat};
 
 /// The plot's size, pixels: magnitude over phase.
 const PLOT_SIZE: (u32, u32) = (1000, 900);

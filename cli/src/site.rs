@@ -23,7 +23,7 @@ use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, emit, read_text, to_json, with_flags};
 use super::optimize::{describe, json_only, parse_range, spinner};
 use super::output::Outputs;
-use super::plot::{Arrangement, PlotFormat};
+use corrugation_render::{Arrangement, PlotFormat};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
 #[derive(Debug, ClapArgs)]

@@ -1,5 +1,9 @@
-//! Charts for figures and reports: PNG (embedded DejaVu Sans through
-//! ab_glyph, so no system font is involved), SVG, and the plotted data as CSV.
+//! The charts of `corrugation`: [`corrugation::figures::Figure`]s drawn as
+//! PNG (embedded DejaVu Sans through ab_glyph, so no system font is
+//! involved) and SVG, one figure to a file ([`Chart`]) or several as the
+//! panels of one plot ([`PlotFormat::render`]). The figures' data and
+//! their CSV are the library's; this crate only draws, so that the core
+//! and the Python package build without a plotting dependency.
 //!
 //! The ab_glyph backend cannot rotate text, so the y-axis quantity is written
 //! horizontally above the axis in both formats, the same way.
@@ -14,8 +18,6 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use corrugation::figures::{CurveStyle, DifferenceSeries, Figure, LogAxis, LogTick, Scale};
-
-use super::common::fmt_f64;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -584,55 +586,6 @@ impl Chart<'_> {
         }
         Ok(s)
     }
-
-    /// The plotted data in long form: `series,x,y,yerr`, then, when the
-    /// figure has a [`corrugation::figures::Difference`], its absolute (and
-    /// relative) difference at the row's abscissa on the rows of the two
-    /// curves compared (empty on other rows).
-    pub fn csv(&self) -> Result<String> {
-        let diff = self.0.difference.as_ref();
-        let series = self.0.difference_series()?;
-        let mut out = format!(
-            "series,{},{},yerr",
-            csv_field(&self.0.x_label),
-            csv_field(&self.0.y_label)
-        );
-        if let Some(d) = diff {
-            out.push_str(&format!(",{}", csv_field(&d.label)));
-            if d.relative {
-                out.push_str(&format!(",{}", csv_field(&d.relative_label())));
-            }
-        }
-        out.push('\n');
-        for s in &self.0.curves {
-            let compared = diff.is_some_and(|d| s.label == d.of || s.label == d.minus);
-            for (k, (&x, &y)) in s.x.iter().zip(&s.y).enumerate() {
-                let e = s.yerr.as_ref().map_or(String::new(), |e| fmt_f64(e[k]));
-                out.push_str(&format!(
-                    "{},{},{},{}",
-                    csv_field(&s.label),
-                    fmt_f64(x),
-                    fmt_f64(y),
-                    e
-                ));
-                if let Some(ds) = &series {
-                    let cell = |v: &[f64]| {
-                        if compared {
-                            fmt_f64(v[k])
-                        } else {
-                            String::new()
-                        }
-                    };
-                    out.push_str(&format!(",{}", cell(&ds.absolute)));
-                    if let Some(r) = &ds.relative {
-                        out.push_str(&format!(",{}", cell(r)));
-                    }
-                }
-                out.push('\n');
-            }
-        }
-        Ok(out)
-    }
 }
 
 /// The error mapper of a drawing on backend `DB`, naming the chart.
@@ -680,14 +633,6 @@ fn wrap(text: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
         lines.push(cur);
     }
     lines
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }
 
 /// A tick value that is zero up to the rounding of the tick positions
@@ -783,7 +728,7 @@ fn bar_half_width(pts: &[(f64, f64)], (x0, x1): (f64, f64)) -> f64 {
 
 /// How the panels of a plot are laid out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Arrangement {
+pub enum Arrangement {
     /// Side by side, left to right.
     Row,
     /// Stacked, top to bottom.
@@ -814,7 +759,7 @@ where
 
 /// The format of a plot file, picked by its extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum PlotFormat {
+pub enum PlotFormat {
     /// `.png`
     Png,
     /// `.svg`
@@ -823,7 +768,7 @@ pub(crate) enum PlotFormat {
 impl PlotFormat {
     /// The format named by the extension of `path` (`png` or `svg`, any
     /// case); refuses another or none, naming the flag.
-    pub(crate) fn of(flag: &str, path: &std::path::Path) -> Result<Self> {
+    pub fn of(flag: &str, path: &std::path::Path) -> Result<Self> {
         let ext = path
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase());
@@ -843,7 +788,7 @@ impl PlotFormat {
 
     /// Renders `figures` in this format, `size` pixels (width, height),
     /// each drawn as [`Chart`] draws it.
-    pub(crate) fn render(
+    pub fn render(
         self,
         (width, height): (u32, u32),
         figures: &[Figure],
@@ -957,52 +902,6 @@ mod tests {
         assert_eq!(tick(0.0, (-1e-4, 1.05e-3)), "0");
         assert_eq!(tick(0.25, (0.0, 1.0)), "0.25");
         assert_eq!(tick(1e-12, (0.0, 1.0)), "0");
-    }
-
-    #[test]
-    fn difference_columns_follow_the_old_ones() {
-        use corrugation::figures::{Curve, Difference};
-        let mut f = Figure::new("fig03", "t", "f, Hz", "amplitude, m");
-        f.curves.push(Curve::new(
-            "numerical",
-            vec![1.0, 2.0],
-            vec![4.0, 8.0],
-            CurveStyle::Line,
-            0,
-        ));
-        f.curves.push(Curve::new(
-            "analytic",
-            vec![1.0, 2.0],
-            vec![5.0, 8.0],
-            CurveStyle::Dashed,
-            1,
-        ));
-        let plain = Chart(&f).csv().unwrap();
-        f.difference = Some(Difference::new(
-            "analytic",
-            "numerical",
-            "analytic - numerical, m",
-            true,
-        ));
-        let csv = Chart(&f).csv().unwrap();
-        assert_eq!(
-            csv,
-            "series,\"f, Hz\",\"amplitude, m\",yerr,\"analytic - numerical, m\",(analytic - numerical) / numerical\n\
-             numerical,1.0,4.0,,1.0,0.25\nnumerical,2.0,8.0,,0.0,0.0\n\
-             analytic,1.0,5.0,,1.0,0.25\nanalytic,2.0,8.0,,0.0,0.0\n"
-        );
-        // Each line is the old line and two new fields.
-        assert_eq!(csv.lines().count(), plain.lines().count());
-        for (new, old) in csv.lines().zip(plain.lines()) {
-            let rest = new
-                .strip_prefix(old)
-                .unwrap_or_else(|| panic!("{new} / {old}"));
-            assert_eq!(
-                rest.matches(',').count(),
-                2 + usize::from(rest.contains('"')),
-                "{rest}"
-            );
-        }
     }
 
     #[test]
