@@ -163,6 +163,7 @@ pub mod formats;
 pub mod growth;
 pub mod layers;
 pub mod modal;
+pub mod model_document;
 pub mod multipass;
 pub mod nonlinear;
 mod numeric;

@@ -9,6 +9,7 @@ use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
+use corrugation::growth::damping::damping_scaled;
 use corrugation::growth::report::{
     GrowthReport, GrowthRequest, SweepReport, family_name, report_growth, report_sweep,
     sweep_values,
@@ -28,8 +29,6 @@ use super::common::{FITTED_FLAGS, fmt_f64, load_any_model, read_text, to_json, w
 use super::output::{Outputs, Slot, parse_count};
 use super::response::{TableFormat, deliver};
 use super::track_growth::{self, FilterArg};
-
-pub use corrugation::growth::report::{MAX_DAMPING_RATIO, MIN_DAMPING_RATIO};
 
 /// Distribution families of `sweep --dist`: those with a spread.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -259,101 +258,17 @@ pub struct SweepArgs {
     pub budget: BudgetArgs,
 }
 
-/// The model with every damping ratio multiplied by `k` (`--damping-scale`),
-/// refused where a damping ratio leaves
-/// [[`MIN_DAMPING_RATIO`], [`MAX_DAMPING_RATIO`]].
+/// The model with every damping ratio multiplied by `k` (`--damping-scale`,
+/// [`damping_scaled`]); a fitted model's own refusal of a scale or of
+/// `--independent-modes` ([`corrugation::growth::fitted::require_exact`]).
 fn scaled_model(base: &ModalModel, k: f64, independent: bool, path: &Path) -> Result<ModalModel> {
-    if !(k.is_finite() && k > 0.0) {
-        bail!("--damping-scale = {k:?}: must be a finite number > 0");
-    }
+    let model = damping_scaled(base, k)
+        .map_err(|e| anyhow!(e.message("--damping-scale", &path.display().to_string())))?;
     if base.is_fitted() {
         corrugation::growth::fitted::require_exact(base, k, independent)
             .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(e, FITTED_FLAGS)))?;
-        return Ok(base.clone());
     }
-    let model = base
-        .with_damping_scale(k)
-        .map_err(|e| anyhow!("--damping-scale: {e}"))?;
-    check_scaled_damping(base, &model, k, path)?;
     Ok(model)
-}
-
-/// Refuses a scaled model whose damping ratio leaves the range a model
-/// takes ([`MIN_DAMPING_RATIO`] to the smaller of [`MAX_DAMPING_RATIO`]
-/// and the modal model's own bound), in the user's terms: the file's key
-/// when the scale is 1, else the flag, the mode, the product and the
-/// scales that work (`--damping-scale 1e6 makes mode 1's damping ratio
-/// 2100 (0.0021 x 1e6), above 100 ...: use a scale in [...]`).
-fn check_scaled_damping(base: &ModalModel, model: &ModalModel, k: f64, path: &Path) -> Result<()> {
-    let hi = MAX_DAMPING_RATIO.min(corrugation::modal::MAX_DAMPING_RATIO);
-    let bad = model
-        .modes
-        .iter()
-        .map(|m| m.damping_ratio)
-        .enumerate()
-        .find(|(_, z)| !(MIN_DAMPING_RATIO..=hi).contains(z));
-    let Some((i, z)) = bad else {
-        return Ok(());
-    };
-    let (side, bound, why) = if z < MIN_DAMPING_RATIO {
-        (
-            "below",
-            MIN_DAMPING_RATIO,
-            "the smallest the growth quadrature is verified on",
-        )
-    } else {
-        (
-            "above",
-            hi,
-            "the largest a model takes: track modes have ratios below 1",
-        )
-    };
-    if k == 1.0 {
-        bail!(
-            "{}: mode[{}].damping_ratio = {z:?}: {side} the range [{}, {}] of damping ratios a model takes ({why})",
-            path.display(),
-            i + 1,
-            sig(MIN_DAMPING_RATIO),
-            sig(hi)
-        );
-    }
-    let zetas = base.modes.iter().map(|m| m.damping_ratio);
-    let lo_k = MIN_DAMPING_RATIO / zetas.clone().fold(f64::INFINITY, f64::min);
-    let hi_k = hi / zetas.fold(0.0, f64::max);
-    bail!(
-        "--damping-scale {} makes mode {}'s damping ratio {} ({} x {}), {side} {} ({why}): use a scale in [{}, {}]",
-        sig(k),
-        i + 1,
-        sig(z),
-        sig(base.modes[i].damping_ratio),
-        sig(k),
-        sig(bound),
-        sig(lo_k),
-        sig(hi_k)
-    )
-}
-
-/// `x` to four significant digits, as a person writes it (`2100`,
-/// `0.0021`, `1e6`, `4.762e-4`; whole numbers below 1e5 in full).
-fn sig(x: f64) -> String {
-    let a = x.abs();
-    if a != 0.0 && !(1e-3..1e5).contains(&a) {
-        let t = format!("{x:.3e}");
-        let (m, e) = t.split_once('e').unwrap_or((&t, "0"));
-        let m = m.trim_end_matches('0').trim_end_matches('.');
-        return format!("{m}e{e}");
-    }
-    let decimals = if a == 0.0 {
-        0
-    } else {
-        (3 - a.log10().floor() as i32).max(0) as usize
-    };
-    let t = format!("{x:.decimals$}");
-    if t.contains('.') {
-        t.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        t
-    }
 }
 
 /// Reads observed pass speeds (m/s) from a log ([`parse_speed_log`]);
@@ -805,19 +720,4 @@ fn sweep_csv(s: &SweepReport) -> String {
         ));
     }
     t
-}
-
-#[cfg(test)]
-mod sig_tests {
-    #[test]
-    fn four_significant_digits_as_written() {
-        assert_eq!(super::sig(2100.0), "2100");
-        assert_eq!(super::sig(0.0021), "0.0021");
-        assert_eq!(super::sig(1e6), "1e6");
-        assert_eq!(super::sig(2.0999999999999998e9), "2.1e9");
-        assert_eq!(super::sig(47619.04), "47619");
-        assert_eq!(super::sig(4.7619e-4), "4.762e-4");
-        assert_eq!(super::sig(476.1904), "476.2");
-        assert_eq!(super::sig(0.0), "0");
-    }
 }

@@ -5,10 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use corrugation::ModalModel;
 use corrugation::growth::source::SourceKind;
-use corrugation::physical::{self, Derivation};
-use serde::Serialize;
+use corrugation::model_document::{ModelDocument, fitted_document, model_toml};
+use corrugation::physical;
 
 use super::common::{emit, fmt_f64, load_any_model, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
@@ -89,152 +88,6 @@ impl Args {
     }
 }
 
-#[derive(Serialize)]
-struct ModeJson {
-    frequency_hz: f64,
-    damping_ratio: f64,
-    modal_mass: f64,
-    wheel_participation: f64,
-}
-
-#[derive(Serialize)]
-struct ContactJson {
-    semi_axis_rolling_m: f64,
-    semi_axis_lateral_m: f64,
-    peak_pressure_pa: f64,
-    approach_m: f64,
-    eccentricity: f64,
-    effective_modulus_pa: f64,
-    wheel_load_n: f64,
-}
-
-#[derive(Serialize)]
-struct ModelJson {
-    #[serde(skip_serializing_if = "Option::is_none")]
-    name: Option<String>,
-    mean_speed: f64,
-    contact_stiffness: f64,
-    wear_gain: f64,
-    wear_acceleration: f64,
-    modes: Vec<ModeJson>,
-    /// sum_i K_ci / w_i^2; 1 for a physical model (A(0) = 1).
-    static_force_fraction: f64,
-    /// The derivation's quantities, at the top level.
-    #[serde(flatten)]
-    derivation: Option<DerivationJson>,
-}
-
-#[derive(Serialize)]
-struct DerivationJson {
-    contact: ContactJson,
-    /// 0-based index into `modes` of the wheel-on-contact-spring mode.
-    contact_mode: usize,
-    traction_ratio: f64,
-    traction_force_n: f64,
-    creepage: f64,
-    frictional_work_j_per_m: f64,
-    steady_wear_per_pass_m: f64,
-    load_sensitivity: f64,
-    creep_coefficient: f64,
-    wear_gain_per_real_pass: f64,
-}
-
-fn modes_json(model: &ModalModel) -> Vec<ModeJson> {
-    model
-        .modes
-        .iter()
-        .map(|m| ModeJson {
-            frequency_hz: m.frequency_hz,
-            damping_ratio: m.damping_ratio,
-            modal_mass: m.modal_mass,
-            wheel_participation: m.wheel_participation,
-        })
-        .collect()
-}
-
-/// The JSON document. The derivation's quantities sit at the top level
-/// beside the model keys, so `contact`, `creep_coefficient`,
-/// `steady_wear_per_pass_m`, `traction_ratio` are top-level keys.
-fn json_of(model: &ModalModel, derivation: Option<&Derivation>) -> Result<String> {
-    let doc = ModelJson {
-        name: model.name.clone(),
-        mean_speed: model.mean_speed,
-        contact_stiffness: model.contact_stiffness,
-        wear_gain: model.wear_gain,
-        wear_acceleration: model.wear_acceleration,
-        modes: modes_json(model),
-        static_force_fraction: model.static_force_fraction(),
-        derivation: derivation.map(|d| DerivationJson {
-            contact: ContactJson {
-                semi_axis_rolling_m: d.contact.semi_axis_rolling,
-                semi_axis_lateral_m: d.contact.semi_axis_lateral,
-                peak_pressure_pa: d.contact.peak_pressure,
-                approach_m: d.contact.approach,
-                eccentricity: d.contact.eccentricity,
-                effective_modulus_pa: d.contact.effective_modulus,
-                wheel_load_n: d.contact.load,
-            },
-            contact_mode: d.contact_mode,
-            traction_ratio: d.wear.traction_ratio,
-            traction_force_n: d.wear.traction_force,
-            creepage: d.wear.creepage,
-            frictional_work_j_per_m: d.wear.frictional_work,
-            steady_wear_per_pass_m: d.wear.steady_wear_per_pass,
-            load_sensitivity: d.wear.load_sensitivity,
-            creep_coefficient: d.wear.creep_coefficient,
-            wear_gain_per_real_pass: d.wear.wear_gain,
-        }),
-    };
-    to_json(&doc)
-}
-
-/// The modal-model TOML, with the derivation as leading comments.
-fn toml_of(model: &ModalModel, derivation: Option<&Derivation>, source: &str) -> String {
-    let mut s = String::new();
-    s.push_str(&format!("# Modal model (eq 1-9) from {source}.\n"));
-    if let Some(d) = derivation {
-        let c = &d.contact;
-        let w = &d.wear;
-        let lines = [
-            ("Hertz semi-axis along the rail a, m", c.semi_axis_rolling),
-            ("Hertz semi-axis across the rail b, m", c.semi_axis_lateral),
-            ("peak pressure p0, Pa", c.peak_pressure),
-            ("approach delta, m", c.approach),
-            (
-                "contact stiffness k_c = 3 P0 / (2 delta), N/m",
-                c.contact_stiffness,
-            ),
-            ("traction ratio q = T / (mu P0)", w.traction_ratio),
-            ("traction T, N", w.traction_force),
-            ("Carter creepage xi", w.creepage),
-            ("steady wear per real pass dz0, m", w.steady_wear_per_pass),
-            (
-                "load sensitivity c = d ln dz0 / d ln P at fixed T",
-                w.load_sensitivity,
-            ),
-            ("creep coefficient C_xi = -c", w.creep_coefficient),
-            (
-                "wear gain per real pass K_b = C_xi k_c dz0 / P0",
-                w.wear_gain,
-            ),
-        ];
-        for (what, v) in lines {
-            s.push_str(&format!("# {what}: {}\n", fmt_f64(v)));
-        }
-        s.push_str(&format!(
-            "# mode {} is the wheel on the contact spring (contact damping ratio); the others \
-             take the rail damping ratio.\n",
-            d.contact_mode + 1
-        ));
-    }
-    s.push_str(&format!(
-        "# static force fraction sum_i K_ci / w_i^2 = {} (1 for a physical model: A(0) = 1)\n",
-        fmt_f64(model.static_force_fraction())
-    ));
-    s.push_str(&model.to_toml_string());
-    s
-}
-
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let mut outputs = Outputs::new();
@@ -294,8 +147,8 @@ pub fn run(args: Args) -> Result<()> {
         _ => bail!("give exactly one of --preset, --physical, --model"),
     };
     let text = match args.format {
-        ModelFormat::Toml => toml_of(&model, derivation.as_ref(), &source),
-        ModelFormat::Json => json_of(&model, derivation.as_ref())?,
+        ModelFormat::Toml => model_toml(&model, derivation.as_ref(), &source),
+        ModelFormat::Json => to_json(&ModelDocument::new(&model, derivation.as_ref()))?,
     };
     match out {
         Some(slot) => {
@@ -362,7 +215,7 @@ fn run_fit(
             points,
             model.to_toml_string()
         ),
-        ModelFormat::Json => fit_json(&model, fit.order(), seconds)?,
+        ModelFormat::Json => to_json(&fitted_document(&model, Some(seconds)))?,
     };
     match out {
         Some(slot) => {
@@ -371,38 +224,4 @@ fn run_fit(
         }
         None => emit(&text, None),
     }
-}
-
-/// The JSON document of a fitted model: the TOML keys, `sections` (each
-/// with b1, b0, a1, a0 or r, p), `order`, `fit_seconds` and
-/// `static_force_fraction` (D(0)).
-fn fit_json(model: &ModalModel, order: usize, seconds: f64) -> Result<String> {
-    use corrugation::fit::Section;
-    let sections: Vec<serde_json::Value> = model
-        .fit_sections
-        .iter()
-        .map(|t| match *t {
-            Section::Second { b1, b0, a1, a0 } => {
-                serde_json::json!({"b1": b1, "b0": b0, "a1": a1, "a0": a0})
-            }
-            Section::First { r, p } => serde_json::json!({"r": r, "p": p}),
-        })
-        .collect();
-    let doc = serde_json::json!({
-        "name": model.name,
-        "mean_speed": model.mean_speed,
-        "contact_stiffness": model.contact_stiffness,
-        "wheel_load": model.wheel_load,
-        "wear_gain": model.wear_gain,
-        "wear_acceleration": model.wear_acceleration,
-        "contact_filter": model.filter().name(),
-        "contact_semi_axis": model.contact_semi_axis,
-        "fit_band_hz": model.fit_band_hz,
-        "fit_error": model.fit_error,
-        "order": order,
-        "fit_seconds": seconds,
-        "sections": sections,
-        "static_force_fraction": model.static_force_fraction(),
-    });
-    to_json(&doc)
 }

@@ -5,11 +5,11 @@
 use std::path::PathBuf;
 
 use corrugation::ModalModel;
-use corrugation::fit::Section;
+use corrugation::model_document::{ModelDocument, fitted_document, sections_value};
 use corrugation::physical::{self, PhysicalParameters};
 use corrugation::plausible::Plausibility;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyTuple;
 
 use crate::convert::report_to_py;
 use crate::errors::{py_err, py_err_in, read_text, value_error};
@@ -29,50 +29,6 @@ impl PyModel {
     pub fn new(inner: ModalModel) -> Self {
         PyModel { inner }
     }
-}
-
-/// Sections as the JSON of `corrugation model --physical` writes them.
-fn sections_value(sections: &[Section]) -> PyResult<serde_json::Value> {
-    Ok(serde_json::Value::Array(
-        sections
-            .iter()
-            .map(|t| match *t {
-                Section::Second { b1, b0, a1, a0 } => {
-                    serde_json::json!({"b1": b1, "b0": b0, "a1": a1, "a0": a0})
-                }
-                Section::First { r, p } => serde_json::json!({"r": r, "p": p}),
-            })
-            .collect(),
-    ))
-}
-
-/// A fitted model's document: the keys of `corrugation model --physical
-/// TRACK.toml --format json` but the fit's time (`fit_seconds`).
-fn fitted_dict<'py>(py: Python<'py>, m: &ModalModel) -> PyResult<Bound<'py, PyAny>> {
-    let order: usize = m
-        .fit_sections
-        .iter()
-        .map(|t| match t {
-            Section::Second { .. } => 2,
-            Section::First { .. } => 1,
-        })
-        .sum();
-    let doc = serde_json::json!({
-        "name": m.name,
-        "mean_speed": m.mean_speed,
-        "contact_stiffness": m.contact_stiffness,
-        "wheel_load": m.wheel_load,
-        "wear_gain": m.wear_gain,
-        "wear_acceleration": m.wear_acceleration,
-        "contact_filter": m.filter().name(),
-        "contact_semi_axis": m.contact_semi_axis,
-        "fit_band_hz": m.fit_band_hz,
-        "fit_error": m.fit_error,
-        "order": order,
-        "sections": sections_value(&m.fit_sections)?,
-        "static_force_fraction": m.static_force_fraction(),
-    });
-    crate::convert::to_py(py, &doc)
 }
 
 #[pymethods]
@@ -147,19 +103,9 @@ impl PyModel {
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
         if m.is_fitted() {
-            return fitted_dict(py, m);
+            return crate::convert::to_py(py, &fitted_document(m, None));
         }
-        let d = PyDict::new(py);
-        if let Some(n) = &m.name {
-            d.set_item("name", n)?;
-        }
-        d.set_item("mean_speed", m.mean_speed)?;
-        d.set_item("contact_stiffness", m.contact_stiffness)?;
-        d.set_item("wear_gain", m.wear_gain)?;
-        d.set_item("wear_acceleration", m.wear_acceleration)?;
-        d.set_item("modes", report_to_py(py, &m.modes)?)?;
-        d.set_item("static_force_fraction", m.static_force_fraction())?;
-        Ok(d.into_any())
+        report_to_py(py, &ModelDocument::new(m, None))
     }
 
     /// Whether the model is in the fitted `[[section]]` form
@@ -189,7 +135,7 @@ impl PyModel {
     /// sections (b1 = 0, b0 = K_ci, a1 = 2 zeta_i w_i, a0 = w_i^2).
     #[getter]
     fn sections<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        sections_value(&self.inner.sections()).and_then(|v| crate::convert::to_py(py, &v))
+        crate::convert::to_py(py, &sections_value(&self.inner.sections()))
     }
 
     /// The contact filter: "hertz" or "none".

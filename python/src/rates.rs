@@ -10,9 +10,8 @@ use std::path::PathBuf;
 use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
-use corrugation::growth::report::{
-    MAX_DAMPING_RATIO, MIN_DAMPING_RATIO, damping_out_of_range, growth_report, sweep_report,
-};
+use corrugation::growth::damping::damping_scaled;
+use corrugation::growth::report::{growth_report, sweep_report};
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
 };
@@ -37,37 +36,10 @@ const GROWTH_SECONDS_PER_MODE: f64 = 1e-4;
 /// ([`interruptible`]).
 const SHORT_CALL_SECONDS: f64 = 0.02;
 
-/// `model` with every damping ratio times `k`, refused where a damping
-/// ratio leaves the range the growth quadrature is verified on.
+/// `model` with every damping ratio times `k` (the library's
+/// [`damping_scaled`], its refusal naming the keyword).
 pub fn scaled_model(base: &ModalModel, k: f64) -> PyResult<ModalModel> {
-    if !(k.is_finite() && k > 0.0) {
-        return Err(value_error(format!(
-            "damping_scale = {k:?}: must be a finite number > 0"
-        )));
-    }
-    let model = base
-        .with_damping_scale(k)
-        .map_err(|e| py_err_in("damping_scale", e))?;
-    if let Some((i, z)) = damping_out_of_range(&model) {
-        let side = if z < MIN_DAMPING_RATIO {
-            "below"
-        } else {
-            "above"
-        };
-        let given = if k == 1.0 {
-            format!("model: mode[{}].damping_ratio = {z:?}", i + 1)
-        } else {
-            format!(
-                "damping_scale = {k:?}: mode[{}].damping_ratio {:?} x {k:?} = {z:e}",
-                i + 1,
-                base.modes[i].damping_ratio
-            )
-        };
-        return Err(value_error(format!(
-            "{given}: {side} the range [{MIN_DAMPING_RATIO:e}, {MAX_DAMPING_RATIO:e}] of damping ratios the growth quadrature is verified on"
-        )));
-    }
-    Ok(model)
+    damping_scaled(base, k).map_err(|e| value_error(e.message("damping_scale", "model")))
 }
 
 /// The keyword arguments that choose the distribution of `growth`.

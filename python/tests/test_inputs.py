@@ -38,7 +38,7 @@ def test_bad_growth_inputs(table1):
     refused(lambda: cg.growth(table1, "normal", std=0.1, width95=0.2), "std and width95")
     refused(lambda: cg.growth(table1, "normal", std=0.05, damping_scale=0), "damping_scale")
     refused(lambda: cg.growth(table1, "normal", std=0.05, damping_scale=1e-4),
-            "damping_scale", "below the range")
+            "damping_scale", "below 1e-6", "use a scale in")
     refused(lambda: cg.growth(table1, "uniform", lower=0.8, upper=1.1), "lower", "upper")
     refused(lambda: cg.growth(table1, "constant", std=0.1), "no spread")
     refused(lambda: cg.growth(table1, "truncated-normal", std=0.05), "lower")
