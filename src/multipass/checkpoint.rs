@@ -79,6 +79,19 @@ impl Fingerprint {
             .with_f64s(speed_ratios)
     }
 
+    /// The fingerprint of a run of the moving wheels `model` (its
+    /// [`super::MovingModel::identity`]: track, ring, wheels, grid, V and
+    /// band) from the profile `initial` (m) through `speed_ratios`: never
+    /// that of a fixed-contact run.
+    pub fn of_moving(model: &super::MovingModel, initial: &[f64], speed_ratios: &[f64]) -> Self {
+        Fingerprint(Self::OFFSET)
+            .with_bytes(model.identity().as_bytes())
+            .with_f64s(&[initial.len() as f64])
+            .with_f64s(initial)
+            .with_f64s(&[speed_ratios.len() as f64])
+            .with_f64s(speed_ratios)
+    }
+
     /// The fingerprint extended by further bytes.
     pub fn with_bytes(self, bytes: &[u8]) -> Self {
         let mut h = self.0;

@@ -32,6 +32,9 @@
 //!   [`PreparedSimulation::run`]): a whole run of `simulate` (acceleration,
 //!   band peaks, snapshots, checkpoint cadence, cancellation) for any front
 //!   end, which observes it through a [`SimulationObserver`].
+//! * `engine.rs`: [`PassEngine`], the one abstraction of the passes under
+//!   the executor: the [`Simulator`] of eq (1) + eq (4) and the
+//!   [`MovingEngine`] of the wheels rolling over the track's supports.
 //! * `analysis.rs`: the band-peak history of figs 4-6 and the Monte Carlo of
 //!   fig 7.
 //!
@@ -52,6 +55,7 @@ use crate::sections::Section;
 
 mod analysis;
 mod checkpoint;
+mod engine;
 mod kernel;
 mod pipeline;
 mod request;
@@ -61,9 +65,11 @@ pub use analysis::{
     BandPeak, GrowthSample, MonteCarloSpec, band_peak_history, monte_carlo, sequence_speeds,
 };
 pub use checkpoint::{Checkpoint, CheckpointError, Fingerprint};
+pub use engine::{MOVING_MAX_HZ, MovingEngine, MovingModel, PassEngine};
 pub use kernel::{MAX_SKEW, Simd};
 pub use request::{
-    AccelerationSummary, Ending, OBSERVE_MODE_STEPS, PeakBand, PreparedSimulation, SimulationError,
+    AccelerationSummary, Ending, MovingSummary, OBSERVE_MODE_STEPS, PassModel, PeakBand,
+    PreparedSimulation, SimulationError,
     SimulationObserver, SimulationRequest, SimulationRun, SimulationSummary, SpeedSequence,
     check_finite, exact_true_profile, model_passes, run, true_profile,
 };
@@ -606,9 +612,24 @@ pub fn simulate_observed(
     speed_ratios: &[f64],
     options: &SimulationOptions,
     observe_after: &[usize],
-    mut observer: impl FnMut(&SimulationState) -> ControlFlow<()>,
+    observer: impl FnMut(&SimulationState) -> ControlFlow<()>,
 ) -> Result<bool> {
     let sim = Simulator::new(model, dx, options.clone())?;
+    observe_engine(&sim, state, speed_ratios, observe_after, observer)
+}
+
+/// [`simulate_observed`] on any [`PassEngine`]: continues `state` through
+/// `speed_ratios[state.passes_done..]`, calling `observer` after every
+/// pass number of `observe_after` and after the last pass (`Break` stops
+/// the run; the engine's cancellation stops it with `Ok(false)`). Returns
+/// whether the run reached the end.
+pub fn observe_engine(
+    engine: &dyn PassEngine,
+    state: &mut SimulationState,
+    speed_ratios: &[f64],
+    observe_after: &[usize],
+    mut observer: impl FnMut(&SimulationState) -> ControlFlow<()>,
+) -> Result<bool> {
     if state.passes_done > speed_ratios.len() {
         return Err(Error::invalid(
             "passes_done",
@@ -627,7 +648,7 @@ pub fn simulate_observed(
     for stop in stops {
         if stop > state.passes_done {
             let from = state.passes_done;
-            match sim.advance(state, &speed_ratios[from..stop]) {
+            match engine.advance(state, &speed_ratios[from..stop]) {
                 Err(Error::Cancelled { .. }) => return Ok(false),
                 r => r?,
             }

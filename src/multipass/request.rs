@@ -30,11 +30,12 @@
 //! ```
 
 use std::ops::ControlFlow;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::{
-    BandPeak, Checkpoint, Fingerprint, SimulationOptions, SimulationState, Simulator,
-    check_fit_band, sequence_speeds, simulate_observed,
+    BandPeak, Checkpoint, Fingerprint, MovingEngine, MovingModel, PassEngine, SimulationOptions,
+    SimulationState, Simulator, check_fit_band, observe_engine, sequence_speeds,
 };
 use crate::error::{Error, Result};
 use crate::growth::{AcceleratedWearError, GrowthOptions, accelerated_wear_error};
@@ -129,11 +130,51 @@ pub struct PeakBand {
     pub every: usize,
 }
 
+/// The dynamics of the passes of a request: what [`PassEngine`] runs them.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PassModel {
+    /// The fixed contact on a modal or fitted model (eq (1) + eq (4)).
+    Modal(ModalModel),
+    /// The wheels rolling over the ring of a track (eq (MW7)-(MW10)).
+    Moving(MovingModel),
+}
+
+impl From<ModalModel> for PassModel {
+    fn from(m: ModalModel) -> Self {
+        PassModel::Modal(m)
+    }
+}
+
+impl From<MovingModel> for PassModel {
+    fn from(m: MovingModel) -> Self {
+        PassModel::Moving(m)
+    }
+}
+
+impl PassModel {
+    /// V, m/s.
+    pub fn mean_speed(&self) -> f64 {
+        match self {
+            PassModel::Modal(m) => m.mean_speed,
+            PassModel::Moving(m) => m.mean_speed(),
+        }
+    }
+
+    /// The modal model, if it is one.
+    pub fn modal(&self) -> Option<&ModalModel> {
+        match self {
+            PassModel::Modal(m) => Some(m),
+            PassModel::Moving(_) => None,
+        }
+    }
+}
+
 /// What a simulation is asked to do: the typed inputs of `simulate`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationRequest {
-    /// The real model (its `wear_gain` the real per-pass K_b).
-    pub model: ModalModel,
+    /// The real model (its `wear_gain` the real per-pass K_b): a modal
+    /// model or the moving wheels.
+    pub model: PassModel,
     /// Grid spacing, m.
     pub dx: f64,
     /// The initial profile z_0(x_j), x_j = j dx, m.
@@ -162,9 +203,9 @@ pub struct SimulationRequest {
 impl SimulationRequest {
     /// The plain run of `model` on `dx` from `initial` through `speeds`:
     /// no acceleration, nothing recorded, the default options.
-    pub fn new(model: ModalModel, dx: f64, initial: Vec<f64>, speeds: Vec<f64>) -> Self {
+    pub fn new(model: impl Into<PassModel>, dx: f64, initial: Vec<f64>, speeds: Vec<f64>) -> Self {
         SimulationRequest {
-            model,
+            model: model.into(),
             dx,
             initial,
             speeds,
@@ -196,33 +237,107 @@ impl SimulationRequest {
             return Err(Error::invalid("snapshots", k, format!("beyond the {n} passes")).into());
         }
         let grid = [2.0 * self.dx, self.initial.len() as f64 * self.dx];
-        check_fit_band(&self.model, self.wavelength_m.unwrap_or(grid), &self.speeds)
-            .map_err(SimulationError::FitBand)?;
-        let model = if f > 1.0 {
-            (self.model.accelerated(f)).map_err(SimulationError::Acceleration)?
-        } else {
-            self.model.clone()
+        let wavelengths = self.wavelength_m.unwrap_or(grid);
+        let (model, engine, work) = match &self.model {
+            PassModel::Modal(m) => {
+                check_fit_band(m, wavelengths, &self.speeds).map_err(SimulationError::FitBand)?;
+                let model = if f > 1.0 {
+                    (m.accelerated(f)).map_err(SimulationError::Acceleration)?
+                } else {
+                    m.clone()
+                };
+                let sim = Simulator::new(&model, self.dx, self.options.clone())?;
+                let work = model.sections().len().max(1);
+                (PassModel::Modal(model), Engine::Fixed(Arc::new(sim)), work)
+            }
+            PassModel::Moving(m) => {
+                check_moving_band(m, self.dx, wavelengths, &self.speeds)?;
+                if f > 1.0 {
+                    return Err(SimulationError::Acceleration(Error::invalid(
+                        "acceleration",
+                        f,
+                        "the moving pass runs real passes only (F = 1): the error of the \
+                         accelerated-wear shortcut is estimated on the fixed-contact pass only \
+                         (eq (36))",
+                    )));
+                }
+                let engine = MovingEngine::new(m.clone(), self.options.cancel.clone());
+                let work = engine.work_per_point();
+                (self.model.clone(), Engine::Moving(Arc::new(engine)), work)
+            }
         };
-        let kernel = checked_kernel(&model, self.dx, &self.options, &self.speeds)?;
+        let kernel = checked_kernel(engine.get(), &self.speeds)?;
         Ok(PreparedSimulation {
             request: self,
             model,
+            engine,
+            work,
             kernel,
         })
     }
 }
 
-/// The simulator's kernel name, refusing speed ratios whose pass it cannot
+/// Refuses a moving run whose profile's frequencies at some pass speed
+/// leave the band its ring resolves: the wavelengths [l_min, l_max] (m)
+/// at the speed ratios [a_min, a_max] give a_min V / l_max to a_max V /
+/// l_min (Hz), which must lie in the ring's band (to 1e-9 relative).
+fn check_moving_band(
+    m: &MovingModel,
+    dx: f64,
+    wavelengths: [f64; 2],
+    speeds: &[f64],
+) -> std::result::Result<(), SimulationError> {
+    let (lo_a, hi_a) = speeds
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &a| (l.min(a), h.max(a)));
+    if speeds.is_empty() {
+        return Ok(());
+    }
+    let v = m.mean_speed();
+    let (f_lo, f_hi) = (lo_a * v / wavelengths[1], hi_a * v / wavelengths[0]);
+    let [b_lo, b_hi] = m.band_hz();
+    let tol = 1e-9;
+    if f_lo < b_lo * (1.0 - tol) || f_hi > b_hi * (1.0 + tol) || !(f_lo.is_finite() && f_hi.is_finite()) {
+        return Err(SimulationError::MovingBand(Error::invalid(
+            "band",
+            format!("{f_lo:.6e},{f_hi:.6e} Hz"),
+            format!(
+                "the profile's wavelengths {:.4e} to {:.4e} m at speed ratios {lo_a} to {hi_a} \
+                 (V = {v} m/s, grid dx = {dx} m) span these frequencies, outside the band \
+                 {b_lo:.6e} to {b_hi:.6e} Hz the moving ring resolves",
+                wavelengths[0], wavelengths[1]
+            ),
+        )));
+    }
+    Ok(())
+}
+
+/// The engine of a prepared run: the fixed-contact simulator or the
+/// moving wheels (kept typed, so a front end can read the moving wheels'
+/// last forces).
+#[derive(Debug, Clone)]
+enum Engine {
+    Fixed(Arc<Simulator>),
+    Moving(Arc<MovingEngine>),
+}
+
+impl Engine {
+    fn get(&self) -> &dyn PassEngine {
+        match self {
+            Engine::Fixed(s) => s.as_ref(),
+            Engine::Moving(m) => m.as_ref(),
+        }
+    }
+}
+
+/// The engine's kernel name, refusing speed ratios whose pass it cannot
 /// compute: the exact step coefficients (e^{A theta} and the first-order
 /// hold weights at the step h = dx / (a V)) must be finite at the smallest
 /// and the largest ratio (a ratio of 1e308 makes a V overflow and h = 0).
 fn checked_kernel(
-    model: &ModalModel,
-    dx: f64,
-    options: &SimulationOptions,
+    engine: &dyn PassEngine,
     speeds: &[f64],
 ) -> std::result::Result<String, SimulationError> {
-    let sim = Simulator::new(model, dx, options.clone())?;
     let pick = |better: fn(f64, f64) -> bool| {
         speeds
             .iter()
@@ -236,15 +351,15 @@ fn checked_kernel(
         .into_iter()
         .flatten()
     {
-        if sim.pass().coefficients(a).is_err() {
+        if let Some(time_step) = engine.uncomputable(a) {
             return Err(SimulationError::UncomputablePass {
                 pass: k + 1,
                 speed_ratio: a,
-                time_step: sim.pass().dx() / (a * sim.pass().mean_speed()),
+                time_step,
             });
         }
     }
-    Ok(sim.kernel_name())
+    Ok(engine.kernel_name())
 }
 
 /// Why a simulation request is refused or its run stopped with an error.
@@ -254,8 +369,12 @@ pub enum SimulationError {
     Invalid(Error),
     /// The fitted model is asked outside its band ([`check_fit_band`]).
     FitBand(Error),
-    /// The model cannot be accelerated by F ([`ModalModel::accelerated`]).
+    /// The model cannot be accelerated by F ([`ModalModel::accelerated`];
+    /// the moving pass takes F = 1 only).
     Acceleration(Error),
+    /// The profile's frequencies at some pass speed leave the band the
+    /// moving ring resolves.
+    MovingBand(Error),
     /// The pass (from 1) at this speed ratio cannot be computed: its time
     /// step dx / (a V) (s) gives step coefficients that are not finite.
     UncomputablePass {
@@ -296,6 +415,7 @@ impl std::fmt::Display for SimulationError {
         match self {
             SimulationError::Invalid(e)
             | SimulationError::FitBand(e)
+            | SimulationError::MovingBand(e)
             | SimulationError::Acceleration(e) => write!(f, "{e}"),
             SimulationError::UncomputablePass {
                 pass,
@@ -373,7 +493,10 @@ pub struct SimulationRun {
 pub struct PreparedSimulation {
     request: SimulationRequest,
     /// The model simulated: the real one accelerated by F.
-    model: ModalModel,
+    model: PassModel,
+    engine: Engine,
+    /// Mode-steps per grid point of one pass (the observation cadence).
+    work: usize,
     kernel: String,
 }
 
@@ -394,8 +517,24 @@ impl PreparedSimulation {
     }
 
     /// The model simulated: the real one with K_b -> F K_b.
-    pub fn model(&self) -> &ModalModel {
+    pub fn model(&self) -> &PassModel {
         &self.model
+    }
+
+    /// The pass engine of the run.
+    pub fn engine(&self) -> &dyn PassEngine {
+        self.engine.get()
+    }
+
+    /// With moving wheels: the pass number (from 1) of the last pass this
+    /// run ran and each wheel's contact force over it, N at every profile
+    /// point, front wheel first ([`MovingEngine::last_forces`]); `None`
+    /// for a fixed contact or before any pass.
+    pub fn moving_forces(&self) -> Option<(usize, Vec<Vec<f64>>)> {
+        match &self.engine {
+            Engine::Moving(m) => m.last_forces(),
+            Engine::Fixed(_) => None,
+        }
     }
 
     /// The name of the pass kernel the run takes ([`Simulator::kernel_name`]).
@@ -408,8 +547,11 @@ impl PreparedSimulation {
     /// the recorded band (with its interval).
     pub fn fingerprint(&self) -> Fingerprint {
         let r = &self.request;
-        let fp = Fingerprint::of_simulation(&self.model, r.dx, &r.initial, &r.speeds)
-            .with_f64s(&[r.acceleration]);
+        let fp = match &self.model {
+            PassModel::Modal(m) => Fingerprint::of_simulation(m, r.dx, &r.initial, &r.speeds),
+            PassModel::Moving(m) => Fingerprint::of_moving(m, &r.initial, &r.speeds),
+        }
+        .with_f64s(&[r.acceleration]);
         match r.peak_band {
             Some(b) => fp.with_f64s(&[b.low_hz, b.high_hz, b.every as f64]),
             None => fp,
@@ -435,12 +577,12 @@ impl PreparedSimulation {
     /// ([`accelerated_wear_error`]); `None` at F = 1.
     pub fn acceleration_error(&self) -> Result<Option<AcceleratedWearError>> {
         let r = &self.request;
-        if r.acceleration <= 1.0 {
+        let Some(model) = r.model.modal().filter(|_| r.acceleration > 1.0) else {
             return Ok(None);
-        }
+        };
         let real = ModalModel {
             wear_acceleration: 1.0,
-            ..r.model.clone()
+            ..model.clone()
         };
         let real_passes = r.speeds.len() as f64 * r.acceleration;
         accelerated_wear_error(
@@ -462,7 +604,7 @@ impl PreparedSimulation {
         if let Some(b) = r.peak_band {
             observe.extend((0..=total).step_by(b.every));
         }
-        let steps = (r.initial.len().max(1) * self.model.sections().len().max(1)) as f64;
+        let steps = (r.initial.len().max(1) * self.work) as f64;
         let per_chunk = (OBSERVE_MODE_STEPS / steps).max(1.0) as usize;
         observe.extend((from..=total).step_by(per_chunk.max(1)));
         if let Some(k) = r.stop_after {
@@ -486,7 +628,7 @@ impl PreparedSimulation {
         let mut rec = Recorder {
             prepared: self,
             observer,
-            analyser: SpectrumAnalyser::new(r.initial.len(), r.dx, self.model.mean_speed)?,
+            analyser: SpectrumAnalyser::new(r.initial.len(), r.dx, self.model.mean_speed())?,
             fingerprint: from.fingerprint,
             peaks: from.band_peaks,
             last_snapshot: None,
@@ -495,12 +637,10 @@ impl PreparedSimulation {
         };
         let mut failure = None;
         let (mut stopped, mut aborted) = (false, false);
-        let finished = simulate_observed(
-            &self.model,
-            r.dx,
+        let finished = observe_engine(
+            self.engine.get(),
             &mut state,
             &r.speeds,
-            &r.options,
             &observe,
             |st| {
                 rec.observer.progress(st.passes_done);
@@ -536,7 +676,7 @@ impl PreparedSimulation {
     /// speed (Hz).
     pub fn spectrum(&self, state: &SimulationState) -> Result<Vec<SpectrumBin>> {
         let r = &self.request;
-        let mut analyser = SpectrumAnalyser::new(r.initial.len(), r.dx, self.model.mean_speed)?;
+        let mut analyser = SpectrumAnalyser::new(r.initial.len(), r.dx, self.model.mean_speed())?;
         let scale = state.log_scale().exp();
         Ok(analyser
             .spectrum(&state.profile)?
@@ -755,6 +895,60 @@ pub struct SimulationSummary {
     pub contact_filter: &'static str,
     /// The kernel's name.
     pub kernel: String,
+    /// The moving wheels and their ring (a moving run only; absent
+    /// otherwise, so a fixed-contact summary keeps its keys).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moving: Option<MovingSummary>,
+}
+
+/// The moving wheels of a run and the ring they roll over (`simulate
+/// --moving --summary`'s `moving` object).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MovingSummary {
+    /// Wheels of the train.
+    pub wheels: usize,
+    /// Each wheel's offset behind the first on the grid, m.
+    pub wheel_offsets_m: Vec<f64>,
+    /// Each wheel's wear gain per model pass K_b.
+    pub wheel_wear_gains: Vec<f64>,
+    /// `discrete` or `continuous`.
+    pub support: &'static str,
+    /// The band the ring resolves, Hz.
+    pub band_hz: [f64; 2],
+    /// The ring's bays N.
+    pub ring_bays: usize,
+    /// Its length N L, m.
+    pub ring_length_m: f64,
+    /// Elements per bay.
+    pub elements_per_bay: usize,
+    /// The modes' cutoff, Hz.
+    pub cutoff_hz: f64,
+    /// Real modes integrated.
+    pub real_modes: usize,
+}
+
+impl MovingSummary {
+    /// The summary of `m`.
+    pub fn of(m: &MovingModel) -> Self {
+        let (pass, ring) = (m.pass(), m.pass().ring());
+        let o = ring.options();
+        let wheels = pass.wheels();
+        MovingSummary {
+            wheels: wheels.len(),
+            wheel_offsets_m: wheels.iter().map(|w| w.0).collect(),
+            wheel_wear_gains: wheels.iter().map(|w| w.1.wear_gain).collect(),
+            support: match ring.track().kind {
+                crate::track::SupportKind::Discrete => "discrete",
+                crate::track::SupportKind::Continuous => "continuous",
+            },
+            band_hz: m.band_hz(),
+            ring_bays: o.bays,
+            ring_length_m: ring.length(),
+            elements_per_bay: o.elements_per_bay,
+            cutoff_hz: o.cutoff_hz,
+            real_modes: pass.mode_count(),
+        }
+    }
 }
 
 impl PreparedSimulation {
@@ -767,7 +961,7 @@ impl PreparedSimulation {
         acceleration: Option<&AcceleratedWearError>,
         output_scaled: bool,
     ) -> SimulationSummary {
-        let (r, m, state) = (&self.request, &self.model, &run.state);
+        let (r, state) = (&self.request, &run.state);
         let total = r.speeds.len();
         let mean = r.speeds.iter().sum::<f64>() / total.max(1) as f64;
         let var = r
@@ -784,8 +978,11 @@ impl PreparedSimulation {
             points,
             dx: r.dx,
             track_length: points as f64 * r.dx,
-            mean_speed: m.mean_speed,
-            wear_gain_per_model_pass: m.wear_gain,
+            mean_speed: self.model.mean_speed(),
+            wear_gain_per_model_pass: match &self.model {
+                PassModel::Modal(m) => m.wear_gain,
+                PassModel::Moving(m) => m.pass().wheel().wear_gain,
+            },
             acceleration: acceleration.map(AccelerationSummary::from),
             speed_ratio_mean: mean,
             speed_ratio_std: var.sqrt(),
@@ -793,11 +990,25 @@ impl PreparedSimulation {
             log_max_abs_profile: max_abs.ln() + state.log_scale(),
             output_scaled,
             final_band_peak: run.band_peaks.last().copied().filter(|p| p.pass == total),
-            model_form: if m.is_fitted() { "sections" } else { "modes" },
-            model_terms: m.sections().len(),
-            fit_band_hz: m.fit_band_hz(),
-            contact_filter: m.filter().name(),
+            model_form: match &self.model {
+                PassModel::Modal(m) if m.is_fitted() => "sections",
+                PassModel::Modal(_) => "modes",
+                PassModel::Moving(_) => "moving",
+            },
+            model_terms: match &self.model {
+                PassModel::Modal(m) => m.sections().len(),
+                PassModel::Moving(m) => m.pass().mode_count(),
+            },
+            fit_band_hz: self.model.modal().and_then(|m| m.fit_band_hz()),
+            contact_filter: match &self.model {
+                PassModel::Modal(m) => m.filter().name(),
+                PassModel::Moving(_) => "none",
+            },
             kernel: self.kernel.clone(),
+            moving: match &self.model {
+                PassModel::Moving(m) => Some(MovingSummary::of(m)),
+                PassModel::Modal(_) => None,
+            },
         }
     }
 }

@@ -53,6 +53,30 @@ pub struct MovingWheel {
 }
 
 impl MovingWheel {
+    /// The moving wheel of a train's contact (`c`: its k_c, K_b and a
+    /// rigid wheel's mass) at the static load `load` P0 (N); a measured
+    /// wheel receptance is refused (the moving pass integrates a rigid
+    /// wheel, eq (MW9)).
+    pub fn from_contact(c: &crate::pass::train::TrainContact, load: f64) -> Result<MovingWheel> {
+        let mass = match &c.wheel {
+            crate::pass::receptance::WheelReceptance::Rigid { mass } => *mass,
+            crate::pass::receptance::WheelReceptance::Measured(_) => {
+                return Err(Error::refused(
+                    "the moving pass integrates a rigid wheel (eq (MW9)); a measured wheel \
+                     receptance has no time-domain model here: give wheel_mass instead",
+                ));
+            }
+        };
+        let wheel = MovingWheel {
+            contact_stiffness: c.contact_stiffness,
+            mass,
+            load,
+            wear_gain: c.wear_gain,
+        };
+        wheel.validate()?;
+        Ok(wheel)
+    }
+
     fn validate(&self) -> Result<()> {
         require_positive("contact_stiffness", self.contact_stiffness)?;
         require_positive("wheel_mass", self.mass)?;
@@ -194,6 +218,32 @@ impl MovingPass {
     /// The first wheel.
     pub fn wheel(&self) -> MovingWheel {
         self.wheels[0].wheel
+    }
+
+    /// Every wheel with its offset behind the first as the pass has it
+    /// (rounded to the grid: a whole number of dx), m.
+    pub fn wheels(&self) -> Vec<(f64, MovingWheel)> {
+        self.wheels
+            .iter()
+            .map(|p| (p.shift as f64 * self.dx, p.wheel))
+            .collect()
+    }
+
+    /// The same pass with every wheel's wear gain K_b times `factor` (the
+    /// accelerated wear F K_b of the multi-pass simulation).
+    pub fn with_wear_scaled(&self, factor: f64) -> Result<MovingPass> {
+        crate::error::require_finite("acceleration", factor)?;
+        let mut pass = self.clone();
+        for p in &mut pass.wheels {
+            p.wheel.wear_gain *= factor;
+        }
+        Ok(pass)
+    }
+
+    /// Refuses a speed (m/s) at which the modes' exact step coefficients
+    /// (time step dx / V) are not finite, or that is not a number > 0.
+    pub fn check_speed(&self, speed: f64) -> Result<()> {
+        self.steps(speed).map(|_| ())
     }
 
     /// The number of wheels.

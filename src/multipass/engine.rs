@@ -1,0 +1,245 @@
+//! The one abstraction of a pass under the multi-pass executor: whatever
+//! runs the passes of a profile, one per speed ratio, behind
+//! [`PassEngine`]. The request's executor ([`super::PreparedSimulation::run`],
+//! [`super::simulate_observed`]) drives every kind through the same loop
+//! (observation stops, snapshots, band peaks, checkpoints, cancellation):
+//!
+//! * [`super::Simulator`]: the fixed-contact pass of eq (1) + eq (4) on a
+//!   modal or fitted model (the wavefront kernels or the reference).
+//! * [`MovingEngine`]: the wheels rolling over the ring of the track's
+//!   supports, eq (MW7)-(MW10) ([`crate::pass::moving::MovingPass`]), one
+//!   train pass at a time at the speed a_k V.
+//!
+//! A new kind of pass dynamics is one more implementation of the trait.
+
+use std::sync::Mutex;
+
+use super::{CancelFlag, SimulationState};
+use crate::error::{Error, Result};
+use crate::pass::moving::{MovingPass, MovingWheel};
+use crate::track::Track;
+use crate::track::moving::{Ring, RingOptions};
+
+/// What runs the passes of a simulation.
+pub trait PassEngine: std::fmt::Debug + Send + Sync {
+    /// Runs the passes of `speed_ratios` (one per pass, in order) on
+    /// `state`; with a set cancellation flag it stops with
+    /// [`Error::Cancelled`], `state` holding exactly the passes done.
+    fn advance(&self, state: &mut SimulationState, speed_ratios: &[f64]) -> Result<()>;
+    /// The work of one pass per grid point, in mode-steps (for the
+    /// executor's observation cadence).
+    fn work_per_point(&self) -> usize;
+    /// The name of the pass kernel (`simulate --summary`'s `kernel`).
+    fn kernel_name(&self) -> String;
+    /// The time step (s) of a pass at speed ratio `ratio` on this grid, if
+    /// that pass cannot be computed (its step coefficients not finite);
+    /// `None` where it can.
+    fn uncomputable(&self, ratio: f64) -> Option<f64>;
+}
+
+impl PassEngine for super::Simulator {
+    fn advance(&self, state: &mut SimulationState, speed_ratios: &[f64]) -> Result<()> {
+        super::Simulator::advance(self, state, speed_ratios)
+    }
+
+    fn work_per_point(&self) -> usize {
+        self.pass().mode_count().max(1)
+    }
+
+    fn kernel_name(&self) -> String {
+        super::Simulator::kernel_name(self)
+    }
+
+    fn uncomputable(&self, ratio: f64) -> Option<f64> {
+        let p = self.pass();
+        p.coefficients(ratio)
+            .is_err()
+            .then(|| p.dx() / (ratio * p.mean_speed()))
+    }
+}
+
+/// The highest frequency (Hz, at the pass speed) a moving run may resolve:
+/// the top of the band over which the ring's receptance is checked against
+/// the infinite periodic track (docs/model.md, "The moving wheel", check 1:
+/// within 7 % over 50 Hz - 2.5 kHz; its static stiffness to 1e-4, so the
+/// band reaches down to 0).
+pub const MOVING_MAX_HZ: f64 = 2500.0;
+
+/// The moving wheels on a ring of the track: what a moving simulation
+/// runs (docs/model.md, "The moving wheel in the simulation").
+#[derive(Debug, Clone, PartialEq)]
+pub struct MovingModel {
+    pass: MovingPass,
+    mean_speed: f64,
+    band_hz: [f64; 2],
+}
+
+impl MovingModel {
+    /// The wheels `wheels` (offset behind the first, m; the first at 0) on
+    /// a ring of `track` that resolves `band_hz` = [f_lo, f_hi] (Hz at the
+    /// pass speeds; [`RingOptions::for_band`]: long enough that the least
+    /// decaying wave of the band loses 40 dB going once round, so what a
+    /// wheel sends round does not come back into the result; x = 0 above
+    /// a sleeper), on the grid of spacing `dx` (m), at mean speed
+    /// `mean_speed` V (m/s). Refused where f_hi exceeds [`MOVING_MAX_HZ`]
+    /// or the ring cannot be built.
+    pub fn new(
+        track: &Track,
+        wheels: &[(f64, MovingWheel)],
+        mean_speed: f64,
+        dx: f64,
+        band_hz: [f64; 2],
+    ) -> Result<MovingModel> {
+        crate::error::require_positive("mean_speed", mean_speed)?;
+        let [lo, hi] = band_hz;
+        if !(hi.is_finite() && hi <= MOVING_MAX_HZ) {
+            return Err(Error::invalid(
+                "band high (Hz)",
+                hi,
+                format!(
+                    "the moving ring is checked against the infinite track up to \
+                     {MOVING_MAX_HZ} Hz (docs/model.md, \"The moving wheel\", check 1)"
+                ),
+            ));
+        }
+        let options = RingOptions::for_band(track, [lo, hi])?;
+        let ring = Ring::new(track, options)?;
+        let pass = MovingPass::with_wheels(ring, wheels, dx)?;
+        Ok(MovingModel {
+            pass,
+            mean_speed,
+            band_hz,
+        })
+    }
+
+    /// A moving model of a prepared pass (its ring resolving `band_hz`,
+    /// the caller's statement) at mean speed `mean_speed` (m/s).
+    pub fn of_pass(pass: MovingPass, mean_speed: f64, band_hz: [f64; 2]) -> Result<MovingModel> {
+        crate::error::require_positive("mean_speed", mean_speed)?;
+        Ok(MovingModel {
+            pass,
+            mean_speed,
+            band_hz,
+        })
+    }
+
+    /// The pass.
+    pub fn pass(&self) -> &MovingPass {
+        &self.pass
+    }
+
+    /// V, m/s.
+    pub fn mean_speed(&self) -> f64 {
+        self.mean_speed
+    }
+
+    /// The band the ring resolves, Hz.
+    pub fn band_hz(&self) -> [f64; 2] {
+        self.band_hz
+    }
+
+    /// The same model with every wheel's K_b times `factor`.
+    pub fn accelerated(&self, factor: f64) -> Result<MovingModel> {
+        Ok(MovingModel {
+            pass: self.pass.with_wear_scaled(factor)?,
+            ..self.clone()
+        })
+    }
+
+    /// The text that identifies the model in a checkpoint's fingerprint:
+    /// the track, the ring's options, the wheels, the grid, V and the band
+    /// (every number to its bits: `{:?}` of a double round-trips).
+    pub fn identity(&self) -> String {
+        let ring = self.pass.ring();
+        format!(
+            "moving {:?} {:?} {:?} {:?} {:?} {:?}",
+            ring.track(),
+            ring.options(),
+            self.pass.wheels(),
+            self.pass.dx(),
+            self.mean_speed,
+            self.band_hz
+        )
+    }
+}
+
+/// The moving pass as a [`PassEngine`]: pass k runs [`MovingPass::run_train`]
+/// at the speed a_k V on the true profile (the state's scale stays 2^0:
+/// the pass is affine in z, F - P0 holding the sleeper-passing force of a
+/// smooth rail, so the profile is not renormalised; a profile beyond a
+/// double is refused by the executor's finiteness check). Each pass's
+/// forces are kept for the last one ([`MovingEngine::last_forces`]).
+#[derive(Debug)]
+pub struct MovingEngine {
+    model: MovingModel,
+    cancel: Option<CancelFlag>,
+    last: Mutex<Option<(usize, Vec<Vec<f64>>)>>,
+}
+
+impl MovingEngine {
+    /// The engine of `model`, polling `cancel` between passes.
+    pub fn new(model: MovingModel, cancel: Option<CancelFlag>) -> MovingEngine {
+        MovingEngine {
+            model,
+            cancel,
+            last: Mutex::new(None),
+        }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &MovingModel {
+        &self.model
+    }
+
+    /// The pass number (from 1) of the last pass run by this engine and
+    /// each wheel's contact force over it (N at every profile point, front
+    /// wheel first); `None` before any pass.
+    pub fn last_forces(&self) -> Option<(usize, Vec<Vec<f64>>)> {
+        self.last.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+}
+
+impl PassEngine for MovingEngine {
+    fn advance(&self, state: &mut SimulationState, speed_ratios: &[f64]) -> Result<()> {
+        if state.log2_scale != 0 {
+            return Err(Error::invalid(
+                "log2_scale",
+                state.log2_scale,
+                "the moving pass runs on the true profile (scale 2^0)",
+            ));
+        }
+        for &a in speed_ratios {
+            if let Some(flag) = &self.cancel
+                && flag.is_cancelled()
+            {
+                return Err(Error::Cancelled {
+                    passes_done: state.passes_done,
+                });
+            }
+            let speed = a * self.model.mean_speed;
+            let r = self.model.pass.run_train(speed, &state.profile)?;
+            state.profile = r.profile;
+            state.passes_done += 1;
+            *self.last.lock().unwrap_or_else(|e| e.into_inner()) =
+                Some((state.passes_done, r.forces));
+        }
+        Ok(())
+    }
+
+    fn work_per_point(&self) -> usize {
+        self.model.pass.mode_count().max(1) * self.model.pass.wheel_count()
+    }
+
+    fn kernel_name(&self) -> String {
+        "moving".to_string()
+    }
+
+    fn uncomputable(&self, ratio: f64) -> Option<f64> {
+        let speed = ratio * self.model.mean_speed;
+        self.model
+            .pass
+            .check_speed(speed)
+            .is_err()
+            .then(|| self.model.pass.dx() / speed)
+    }
+}
