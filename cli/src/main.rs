@@ -12,6 +12,7 @@ mod budget;
 mod common;
 mod growth;
 mod model;
+mod moving;
 mod nonlinear;
 mod optimize;
 mod output;

@@ -26,9 +26,9 @@ use corrugation::estimate::{self, SimulationSize};
 use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
 use corrugation::growth::AcceleratedWearError;
 use corrugation::multipass::{
-    BandPeak, CancelFlag, Checkpoint, Ending, PeakBand, PreparedSimulation, Simd, SimulationError,
-    SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun, SimulationState,
-    SpeedSequence, check_finite, exact_true_profile, model_passes,
+    BandPeak, CancelFlag, Checkpoint, Ending, PassModel, PeakBand, PreparedSimulation, Simd,
+    SimulationError, SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun,
+    SimulationState, SpeedSequence, check_finite, exact_true_profile, model_passes,
 };
 use corrugation::profile::{Grid, bump, roughness, sine, step};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
@@ -121,9 +121,26 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = super::nonlinear::ContactArg::Linear)]
     pub contact: super::nonlinear::ContactArg,
     /// With --contact hertz: CSV x,force_n of the contact force of the last
-    /// pass.
+    /// pass. With --moving: CSV x_m,wheel1_n,... (each wheel's contact
+    /// force over the last pass, N).
     #[arg(long, value_name = "FILE")]
     pub force_out: Option<PathBuf>,
+    /// The wheels roll over the track's supports (needs --physical FILE
+    /// with a [track]): the rail a ring of Timoshenko elements on the
+    /// sleepers, x = 0 above a sleeper, each pass at its own speed
+    /// (docs/model.md, "The moving wheel in the simulation"). Linear contact
+    /// without filter (--contact-filter none); no --acceleration.
+    #[arg(long)]
+    pub moving: bool,
+    /// With --moving: the train (docs/formats.md, "Train file"); one wheel
+    /// at the physical file's load and mass without it.
+    #[arg(long, value_name = "FILE")]
+    pub train: Option<PathBuf>,
+    /// With --moving: CSV of the last pass's growth against wavelength and
+    /// position in the bay (docs/model.md, "The bay map"; columns in
+    /// docs/formats.md).
+    #[arg(long, value_name = "FILE")]
+    pub bay_map: Option<PathBuf>,
     /// Contact filter: `none` simulates without the model's filter (the
     /// model's `contact_filter`, applied as a convolution along x, is the
     /// default); `hertz` needs the model's `contact_semi_axis`.
@@ -328,7 +345,7 @@ pub(super) fn model_form(model: &ModalModel) -> &'static str {
 /// The wavelengths (m) a profile of the run holds, for the band check of a
 /// fitted model ([`corrugation::multipass::check_fit_band`]): the one of a
 /// generated sine, else the grid's [2 dx, length].
-fn profile_wavelengths(args: &Args, dx: f64, points: usize) -> [f64; 2] {
+pub(super) fn profile_wavelengths(args: &Args, dx: f64, points: usize) -> [f64; 2] {
     match (args.profile, &args.profile_csv) {
         (Some(ProfileKind::Sine), None) => {
             let l = args.wavelength.unwrap_or(0.074);
@@ -693,6 +710,7 @@ fn refusal(args: &Args, e: SimulationError) -> anyhow::Error {
         SimulationError::NoBinInBand { low_hz, high_hz } => {
             anyhow!("--peak-band {low_hz},{high_hz}: no DFT bin of this grid lies in the band")
         }
+        SimulationError::MovingBand(e) => anyhow!("--moving on {}: {e}", model_source(args)),
         SimulationError::Invalid(e) | SimulationError::Acceleration(e) => anyhow::Error::from(e),
     }
 }
@@ -708,11 +726,17 @@ fn initial_grid(args: &Args, measured: &Option<(f64, Vec<f64>)>) -> Result<Grid>
     })
 }
 
-/// Checks the memory and the time of the run against the budget flags.
-fn check_budget(args: &Args, model: &ModalModel, grid: Grid, passes: usize) -> Result<Simd> {
+/// Refuses a snapshot beyond the passes of the run.
+fn check_snapshots(args: &Args, passes: usize) -> Result<()> {
     if let Some(k) = args.snapshots.iter().find(|&&k| k > passes) {
         bail!("--snapshots: pass {k} is beyond the {passes} passes of the run");
     }
+    Ok(())
+}
+
+/// Checks the memory and the time of the run against the budget flags.
+fn check_budget(args: &Args, model: &ModalModel, grid: Grid, passes: usize) -> Result<Simd> {
+    check_snapshots(args, passes)?;
     let peak_rows = if args.peak_band.is_some() {
         passes / args.peak_every() + 1
     } else {
@@ -740,7 +764,14 @@ impl Run {
     /// before anything large is allocated or any pass runs.
     fn prepare(args: &Args) -> Result<Run> {
         let band = check_scalars(args)?;
-        let model = with_filter(super::nonlinear::source_model(args)?, args.contact_filter)?;
+        let moving = args.moving.then(|| super::moving::load(args)).transpose()?;
+        let modal = match moving {
+            Some(_) => None,
+            None => Some(with_filter(
+                super::nonlinear::source_model(args)?,
+                args.contact_filter,
+            )?),
+        };
         let measured = args
             .profile_csv
             .as_deref()
@@ -748,7 +779,21 @@ impl Run {
             .transpose()?;
         let grid = initial_grid(args, &measured)?;
         let passes = Passes::of(args)?;
-        let simd = check_budget(args, &model, grid, passes.count())?;
+        let (simd, model, speeds) = match (modal, &moving) {
+            (Some(m), _) => {
+                let simd = check_budget(args, &m, grid, passes.count())?;
+                (simd, PassModel::Modal(m), passes.speeds(args)?)
+            }
+            (None, Some(source)) => {
+                check_snapshots(args, passes.count())?;
+                super::moving::check_memory(args, grid, passes.count())?;
+                let speeds = passes.speeds(args)?;
+                let wavelengths = profile_wavelengths(args, grid.dx, grid.points);
+                let m = super::moving::model(args, source, grid, wavelengths, &speeds)?;
+                (Simd::Auto, PassModel::Moving(m), speeds)
+            }
+            (None, None) => bail!("give --model FILE or --physical FILE"),
+        };
         let (dx, initial) = match (measured, args.profile) {
             (Some(m), _) => m,
             (None, Some(kind)) => (grid.dx, generated_profile(args, kind, grid)?),
@@ -756,7 +801,7 @@ impl Run {
         };
         let request = SimulationRequest {
             wavelength_m: Some(profile_wavelengths(args, dx, initial.len())),
-            speeds: passes.speeds(args)?,
+            speeds,
             acceleration: args.acceleration,
             peak_band: band.map(|(low_hz, high_hz)| PeakBand {
                 low_hz,
@@ -910,6 +955,10 @@ struct Slots {
     peaks: Option<Slot>,
     /// (pass, slot) of every snapshot.
     snapshots: Vec<(usize, Slot)>,
+    /// The moving wheels' forces (--force-out with --moving).
+    force: Option<Slot>,
+    /// The bay map (--bay-map, with --moving).
+    bay_map: Option<Slot>,
     /// The checkpoint (--checkpoint, or `<out>.checkpoint` for Ctrl-C): never
     /// set, only declared and locked; saved by the run itself.
     checkpoint: PathBuf,
@@ -941,6 +990,13 @@ fn declare(args: &Args, outputs: &mut Outputs) -> Result<Slots> {
     let out = outputs.file("--out", &args.out)?;
     let spectrum = outputs.optional("--spectrum", args.spectrum.as_deref())?;
     let summary = outputs.optional("--summary", args.summary.as_deref())?;
+    let (force, bay_map) = match args.moving {
+        true => (
+            outputs.optional("--force-out", args.force_out.as_deref())?,
+            outputs.optional("--bay-map", args.bay_map.as_deref())?,
+        ),
+        false => (None, None),
+    };
     let peaks = match &args.peak_band {
         None => None,
         Some(_) => {
@@ -976,6 +1032,8 @@ fn declare(args: &Args, outputs: &mut Outputs) -> Result<Slots> {
         summary,
         peaks,
         snapshots: Vec::new(),
+        force,
+        bay_map,
         checkpoint,
     })
 }
@@ -1106,6 +1164,13 @@ fn set_outputs(
     if let Some(slot) = slots.peaks {
         outputs.set(slot, peaks_csv(&done.band_peaks));
     }
+    if let Some(slot) = slots.force {
+        outputs.set(slot, super::moving::force_csv(&run.sim)?);
+    }
+    if let Some(slot) = slots.bay_map {
+        let map = super::moving::bay_map_csv(args, &run.sim, &done.state.profile)?;
+        outputs.set(slot, map);
+    }
     if let Some(slot) = slots.summary {
         let s = run.sim.summary(done, run.acceleration.as_ref(), scaled);
         outputs.set(slot, to_json(&s)?);
@@ -1118,7 +1183,10 @@ fn set_outputs(
 /// every output at the end. Ctrl-C saves the checkpoint and the snapshots
 /// taken, prints the command that resumes, and exits 130.
 pub fn run(args: Args) -> Result<()> {
-    if args.contact == super::nonlinear::ContactArg::Hertz || args.force_out.is_some() {
+    super::moving::check_flags(&args)?;
+    if !args.moving
+        && (args.contact == super::nonlinear::ContactArg::Hertz || args.force_out.is_some())
+    {
         if args.contact_filter.is_some() {
             bail!(
                 "--contact-filter is for --contact linear (the Hertz pass has no contact filter)"

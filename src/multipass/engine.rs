@@ -65,6 +65,51 @@ impl PassEngine for super::Simulator {
 /// band reaches down to 0).
 pub const MOVING_MAX_HZ: f64 = 2500.0;
 
+/// The band [f_lo, f_hi] (Hz) the ring of a moving run must resolve: a
+/// profile holding the wavelengths `wavelengths` = [l_min, l_max] (m; a
+/// grid's [2 dx, N dx], a sine's [l, l]) passed at the speed ratios
+/// `speeds` a_k at mean speed `mean_speed` V (m/s) holds the frequencies
+/// f_lo = a_min V / l_max to f_hi = a_max V / l_min. The ring is sized on
+/// [min(f_lo, f_hi / 2), f_hi] (a band, not one frequency). Refused where
+/// f_hi exceeds [`MOVING_MAX_HZ`], with what would fit.
+///
+/// # Example
+/// ```
+/// use corrugation::multipass::moving_band;
+/// let b = moving_band(20.0, [0.04, 0.04], &[0.9, 1.1]).unwrap();
+/// assert_eq!(b, [275.0, 550.0]); // [f_hi / 2, 1.1 x 20 / 0.04]
+/// assert!(moving_band(20.0, [2e-4, 6.0], &[1.0]).is_err()); // 50 kHz
+/// ```
+pub fn moving_band(mean_speed: f64, wavelengths: [f64; 2], speeds: &[f64]) -> Result<[f64; 2]> {
+    crate::error::require_positive("mean_speed", mean_speed)?;
+    let (a_lo, a_hi) = speeds
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &a| (l.min(a), h.max(a)));
+    if speeds.is_empty() || !(a_lo > 0.0 && a_hi.is_finite()) {
+        return Err(Error::invalid(
+            "speed_ratio",
+            a_lo,
+            "a moving run needs passes at finite speed ratios > 0",
+        ));
+    }
+    let [l_min, l_max] = wavelengths;
+    let (f_lo, f_hi) = (a_lo * mean_speed / l_max, a_hi * mean_speed / l_min);
+    if !(f_hi.is_finite() && f_hi <= MOVING_MAX_HZ) {
+        return Err(Error::invalid(
+            "band high (Hz)",
+            f_hi,
+            format!(
+                "the profile's shortest wavelength {l_min} m at the fastest pass (speed ratio \
+                 {a_hi}, V = {mean_speed} m/s) is this frequency, above the {MOVING_MAX_HZ} Hz \
+                 to which the moving ring is checked against the infinite track (docs/model.md, \
+                 \"The moving wheel\", check 1): the shortest wavelength must be at least {:.4e} m",
+                a_hi * mean_speed / MOVING_MAX_HZ
+            ),
+        ));
+    }
+    Ok([f_lo.min(0.5 * f_hi), f_hi])
+}
+
 /// The moving wheels on a ring of the track: what a moving simulation
 /// runs (docs/model.md, "The moving wheel in the simulation").
 #[derive(Debug, Clone, PartialEq)]
@@ -79,8 +124,9 @@ impl MovingModel {
     /// a ring of `track` that resolves `band_hz` = [f_lo, f_hi] (Hz at the
     /// pass speeds; [`RingOptions::for_band`]: long enough that the least
     /// decaying wave of the band loses 40 dB going once round, so what a
-    /// wheel sends round does not come back into the result; x = 0 above
-    /// a sleeper), on the grid of spacing `dx` (m), at mean speed
+    /// wheel sends round does not come back into the result, plus the
+    /// train's length in whole bays, so a wave from one wheel reaches
+    /// another the short way only; x = 0 above a sleeper), on the grid of spacing `dx` (m), at mean speed
     /// `mean_speed` V (m/s). Refused where f_hi exceeds [`MOVING_MAX_HZ`]
     /// or the ring cannot be built.
     pub fn new(
@@ -102,7 +148,13 @@ impl MovingModel {
                 ),
             ));
         }
-        let options = RingOptions::for_band(track, [lo, hi])?;
+        let mut options = RingOptions::for_band(track, [lo, hi])?;
+        // The train's length on top: a wave from one wheel reaches another
+        // the short way only, and has decayed 40 dB the long way round.
+        let train = wheels.iter().map(|w| w.0).fold(0.0f64, f64::max);
+        if train.is_finite() && train > 0.0 {
+            options.bays += (train / track.sleeper_spacing).ceil() as usize;
+        }
         let ring = Ring::new(track, options)?;
         let pass = MovingPass::with_wheels(ring, wheels, dx)?;
         Ok(MovingModel {
@@ -167,13 +219,27 @@ impl MovingModel {
 /// at the speed a_k V on the true profile (the state's scale stays 2^0:
 /// the pass is affine in z, F - P0 holding the sleeper-passing force of a
 /// smooth rail, so the profile is not renormalised; a profile beyond a
-/// double is refused by the executor's finiteness check). Each pass's
-/// forces are kept for the last one ([`MovingEngine::last_forces`]).
+/// double is refused by the executor's finiteness check). The last pass's
+/// input and forces are kept ([`MovingEngine::last_pass`]).
 #[derive(Debug)]
 pub struct MovingEngine {
     model: MovingModel,
     cancel: Option<CancelFlag>,
-    last: Mutex<Option<(usize, Vec<Vec<f64>>)>>,
+    last: Mutex<Option<LastPass>>,
+}
+
+/// The last pass a [`MovingEngine`] ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LastPass {
+    /// Its number, from 1.
+    pub pass: usize,
+    /// Its speed ratio.
+    pub speed_ratio: f64,
+    /// The profile before it, m.
+    pub before: Vec<f64>,
+    /// Each wheel's contact force over it, N at every profile point,
+    /// front wheel first.
+    pub forces: Vec<Vec<f64>>,
 }
 
 impl MovingEngine {
@@ -191,10 +257,8 @@ impl MovingEngine {
         &self.model
     }
 
-    /// The pass number (from 1) of the last pass run by this engine and
-    /// each wheel's contact force over it (N at every profile point, front
-    /// wheel first); `None` before any pass.
-    pub fn last_forces(&self) -> Option<(usize, Vec<Vec<f64>>)> {
+    /// The last pass run by this engine (`None` before any pass).
+    pub fn last_pass(&self) -> Option<LastPass> {
         self.last.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 }
@@ -218,10 +282,14 @@ impl PassEngine for MovingEngine {
             }
             let speed = a * self.model.mean_speed;
             let r = self.model.pass.run_train(speed, &state.profile)?;
-            state.profile = r.profile;
+            let before = std::mem::replace(&mut state.profile, r.profile);
             state.passes_done += 1;
-            *self.last.lock().unwrap_or_else(|e| e.into_inner()) =
-                Some((state.passes_done, r.forces));
+            *self.last.lock().unwrap_or_else(|e| e.into_inner()) = Some(LastPass {
+                pass: state.passes_done,
+                speed_ratio: a,
+                before,
+                forces: r.forces,
+            });
         }
         Ok(())
     }

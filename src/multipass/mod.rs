@@ -54,6 +54,7 @@ use crate::pass::time_domain::TimeDomainPass;
 use crate::sections::Section;
 
 mod analysis;
+mod bay_map;
 mod checkpoint;
 mod engine;
 mod kernel;
@@ -64,14 +65,15 @@ mod scale;
 pub use analysis::{
     BandPeak, GrowthSample, MonteCarloSpec, band_peak_history, monte_carlo, sequence_speeds,
 };
+pub use bay_map::{BAY_BINS, BayCell};
 pub use checkpoint::{Checkpoint, CheckpointError, Fingerprint};
-pub use engine::{MOVING_MAX_HZ, MovingEngine, MovingModel, PassEngine};
+pub use engine::{LastPass, MOVING_MAX_HZ, MovingEngine, MovingModel, PassEngine, moving_band};
 pub use kernel::{MAX_SKEW, Simd};
 pub use request::{
     AccelerationSummary, Ending, MovingSummary, OBSERVE_MODE_STEPS, PassModel, PeakBand,
-    PreparedSimulation, SimulationError,
-    SimulationObserver, SimulationRequest, SimulationRun, SimulationSummary, SpeedSequence,
-    check_finite, exact_true_profile, model_passes, run, true_profile,
+    PreparedSimulation, SimulationError, SimulationObserver, SimulationRequest, SimulationRun,
+    SimulationSummary, SpeedSequence, check_finite, exact_true_profile, model_passes, run,
+    true_profile,
 };
 
 use kernel::Isa;

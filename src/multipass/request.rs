@@ -297,7 +297,10 @@ fn check_moving_band(
     let (f_lo, f_hi) = (lo_a * v / wavelengths[1], hi_a * v / wavelengths[0]);
     let [b_lo, b_hi] = m.band_hz();
     let tol = 1e-9;
-    if f_lo < b_lo * (1.0 - tol) || f_hi > b_hi * (1.0 + tol) || !(f_lo.is_finite() && f_hi.is_finite()) {
+    if f_lo < b_lo * (1.0 - tol)
+        || f_hi > b_hi * (1.0 + tol)
+        || !(f_lo.is_finite() && f_hi.is_finite())
+    {
         return Err(SimulationError::MovingBand(Error::invalid(
             "band",
             format!("{f_lo:.6e},{f_hi:.6e} Hz"),
@@ -526,13 +529,12 @@ impl PreparedSimulation {
         self.engine.get()
     }
 
-    /// With moving wheels: the pass number (from 1) of the last pass this
-    /// run ran and each wheel's contact force over it, N at every profile
-    /// point, front wheel first ([`MovingEngine::last_forces`]); `None`
-    /// for a fixed contact or before any pass.
-    pub fn moving_forces(&self) -> Option<(usize, Vec<Vec<f64>>)> {
+    /// With moving wheels: the last pass this run ran, its input profile
+    /// and each wheel's contact force over it ([`MovingEngine::last_pass`]);
+    /// `None` for a fixed contact or before any pass.
+    pub fn moving_last_pass(&self) -> Option<super::LastPass> {
         match &self.engine {
-            Engine::Moving(m) => m.last_forces(),
+            Engine::Moving(m) => m.last_pass(),
             Engine::Fixed(_) => None,
         }
     }
@@ -637,24 +639,18 @@ impl PreparedSimulation {
         };
         let mut failure = None;
         let (mut stopped, mut aborted) = (false, false);
-        let finished = observe_engine(
-            self.engine.get(),
-            &mut state,
-            &r.speeds,
-            &observe,
-            |st| {
-                rec.observer.progress(st.passes_done);
-                match rec.record(st) {
-                    Err(e) => failure = Some(e),
-                    Ok(ControlFlow::Break(())) => aborted = true,
-                    Ok(ControlFlow::Continue(())) if r.stop_after == Some(st.passes_done) => {
-                        stopped = true
-                    }
-                    Ok(ControlFlow::Continue(())) => return ControlFlow::Continue(()),
+        let finished = observe_engine(self.engine.get(), &mut state, &r.speeds, &observe, |st| {
+            rec.observer.progress(st.passes_done);
+            match rec.record(st) {
+                Err(e) => failure = Some(e),
+                Ok(ControlFlow::Break(())) => aborted = true,
+                Ok(ControlFlow::Continue(())) if r.stop_after == Some(st.passes_done) => {
+                    stopped = true
                 }
-                ControlFlow::Break(())
-            },
-        )?;
+                Ok(ControlFlow::Continue(())) => return ControlFlow::Continue(()),
+            }
+            ControlFlow::Break(())
+        })?;
         if let Some(e) = failure {
             return Err(e);
         }

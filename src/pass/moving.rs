@@ -367,6 +367,83 @@ impl MovingPass {
     }
 }
 
+/// The energy of one pass (check 5, docs/model.md "The moving wheel"):
+/// the work of the contact forces on the ring's modes and on the wheels
+/// against the energy they store and the modes dissipate, each integral by
+/// the trapezoid rule on the pass's steps (J).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergyBalance {
+    /// int sum_n f_n q_n' dt: the contact forces' work on the modes
+    /// (f_n = sum_a phi_n(x_a) F_a, down positive).
+    pub work_on_track: f64,
+    /// int sum_a (F_a - P0_a) u_w,a' dt: their work on the wheels (up
+    /// positive), the static loads P0 balancing gravity.
+    pub work_on_wheels: f64,
+    /// The modes' energy at the end less at the start, sum_n (q_n'^2 +
+    /// w_n^2 q_n^2) / 2 (unit modal mass).
+    pub track_energy_change: f64,
+    /// The wheels' kinetic energy at the end, sum_a m_a u_w,a'^2 / 2 (they
+    /// start at rest).
+    pub wheel_energy_change: f64,
+    /// int sum_n 2 zeta_n w_n q_n'^2 dt: what the modes' damping dissipates.
+    pub track_dissipated: f64,
+}
+
+impl MovingPass {
+    /// One pass of every wheel as [`MovingPass::run_train`] with its
+    /// energy balance ([`EnergyBalance`]): each mode is stepped exactly for
+    /// its force taken linear over each step and each wheel exactly for its
+    /// linear force, so the work equals the energy stored and dissipated
+    /// up to the trapezoid rule's error in the integrals, O(h^2) (h = dx /
+    /// V; check 5 measures it).
+    pub fn run_energy(&self, speed: f64, profile: &[f64]) -> Result<EnergyBalance> {
+        let columns = Columns::new(&self.steps(speed)?);
+        let mut st = TrainState::new(self, speed, profile);
+        let last = profile.len() + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
+        let energy = |st: &TrainState| -> f64 {
+            (0..st.y.len())
+                .map(|k| {
+                    let w = self.modes[k].omega;
+                    0.5 * w * w * (st.y[k] * st.y[k] + st.v[k] * st.v[k])
+                })
+                .sum()
+        };
+        // Per step end: sum_n f_n q_n', sum_n 2 zeta w q'^2, sum_a (F - P0) u_w'.
+        let rates = |st: &TrainState| -> [f64; 3] {
+            let mut r = [0.0; 3];
+            for (k, m) in self.modes.iter().enumerate() {
+                let qd = m.omega * st.v[k];
+                r[0] += st.fc[k] * qd;
+                r[1] += 2.0 * m.zeta * m.omega * qd * qd;
+            }
+            for (a, w) in self.wheels.iter().enumerate() {
+                r[2] += (st.force[a] - w.wheel.load) * st.uw_dot[a];
+            }
+            r
+        };
+        let start = energy(&st);
+        let (mut prev, mut sums) = ([0.0; 3], [0.0; 3]);
+        for j in 1..last.max(1) {
+            st.step(self, &columns, profile, j)?;
+            let now = rates(&st);
+            for i in 0..3 {
+                sums[i] += 0.5 * st.h * (prev[i] + now[i]);
+            }
+            prev = now;
+        }
+        let kinetic = (self.wheels.iter().enumerate())
+            .map(|(a, w)| 0.5 * w.wheel.mass * st.uw_dot[a] * st.uw_dot[a])
+            .sum();
+        Ok(EnergyBalance {
+            work_on_track: sums[0],
+            work_on_wheels: sums[2],
+            track_energy_change: energy(&st) - start,
+            wheel_energy_change: kinetic,
+            track_dissipated: sums[1],
+        })
+    }
+}
+
 /// What one pass of several wheels gives.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MovingTrainResult {

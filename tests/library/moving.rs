@@ -1,7 +1,9 @@
 //! The moving wheel (issue 23, docs/model.md "The moving wheel"): the
 //! ring's track model against the infinite track's receptance (check 1),
 //! the moving pass against the stationary one on a continuous support
-//! (check 2) and over the sleepers (check 3).
+//! (check 2) and over the sleepers (check 3), two wheels (check 4), the
+//! bay map against the fixed-position model (check 3's setup) and the
+//! energy of a pass (check 5).
 
 use corrugation::pass::moving::{MovingPass, MovingWheel};
 use corrugation::track::moving::{Ring, RingOptions};
@@ -254,6 +256,113 @@ fn slow_pass_over_sleepers_follows_the_fixed_position_model() {
         "bay: moving {bay:.4}, mean of the stationary {mean:.4}, of the averaged receptance {average:.4}"
     );
     assert!((bay - mean).norm() / mean.norm() < 0.01);
+}
+
+/// The bay map (docs/model.md, "The bay map", eq (BM1)-(BM2)) against
+/// check 3's fixed-position model: discrete supports, one wheel, slow (2
+/// m/s, 800 Hz, lambda 2.5 mm, the grid lambda / 32), 8 bins of 75 mm
+/// over 3 bays (the first left out): each bin's wear per unit profile c
+/// against K_b times the mean of the stationary compressions over the bin
+/// (16 points of `Ring::receptance`, the same track model), within 1.5 %
+/// as check 3; its growth ln|1 + c| to the same share of |c|; each bin
+/// holding whole wavelengths, so the leakage is that of a grid point at
+/// its edges (below 2e-3).
+#[test]
+fn bay_map_follows_the_fixed_position_growth() {
+    use corrugation::multipass::MovingModel;
+    let (_, ring) = ring_of(SupportKind::Discrete);
+    let (f, v) = (800.0, 2.0);
+    let lambda = v / f;
+    let pass = MovingPass::new(ring.clone(), WHEEL, lambda / 32.0).unwrap();
+    let model = MovingModel::of_pass(pass.clone(), v, BAND).unwrap();
+    let dx = pass.dx();
+    let n = (1.8 / dx).round() as usize;
+    let k = std::f64::consts::TAU / lambda;
+    let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * (j as f64 * dx)).sin()).collect();
+    let after = pass.run(v, &z).unwrap().profile;
+    let bins = 8;
+    let cells = model.bay_map(&z, &after, 1.0, &[lambda], bins).unwrap();
+    assert_eq!(cells.len(), bins);
+    let width = 0.6 / bins as f64;
+    let mut worst = 0.0f64;
+    for c in &cells {
+        let lo = c.bay_position_m - 0.5 * width;
+        let mean = (0..16)
+            .map(|i| {
+                let x = lo + (i as f64 + 0.5) * width / 16.0;
+                stationary_compression(ring.receptance(x, f), f)
+            })
+            .sum::<Complex64>()
+            / 16.0;
+        let expected = WHEEL.wear_gain * mean;
+        let rel = (c.wear_per_profile - expected).norm() / expected.norm();
+        let growth = 0.5 * (2.0 * expected.re + expected.norm_sqr()).ln_1p();
+        println!(
+            "x {:.4}: bay map {:.5e} fixed position {expected:.5e} (rel {rel:.2e}); growth {:.4e} \
+             against {growth:.4e} Np/pass",
+            c.bay_position_m, c.wear_per_profile, c.growth_per_pass
+        );
+        assert!(rel < 0.015, "x {}: {rel}", c.bay_position_m);
+        assert!((c.growth_per_pass - growth).abs() < 0.015 * expected.norm());
+        // Whole wavelengths in each bin but for its edge points.
+        assert!(c.leakage < 2e-3, "{}", c.leakage);
+        worst = worst.max(rel);
+    }
+    println!("worst {worst:.2e}");
+    // Too short a profile is refused with the reason.
+    let err = model.bay_map(&z[..1000], &after[..1000], 1.0, &[lambda], bins);
+    assert!(err.unwrap_err().to_string().contains("second bay"));
+}
+
+/// Check 5, energy: over a pass of one wheel over the sleepers (20 m/s, a
+/// sine of 800 Hz on grids of lambda / 32 and lambda / 64, discrete
+/// supports), the work of the
+/// contact forces on the ring's modes equals their energy change plus what
+/// their damping dissipates, and the work on the wheel its kinetic energy,
+/// to the trapezoid rule's error of the integrals (the steps themselves
+/// are exact for the linear force of each step): the mismatch falls as
+/// h^2 (to about a quarter, within 0.1-0.45, when dx halves) and is below
+/// 5e-3 of the work on the finer grid.
+#[test]
+fn contact_work_is_the_energy_stored_and_dissipated() {
+    let (_, ring) = ring_of(SupportKind::Discrete);
+    let (f, v) = (800.0, 20.0);
+    let lambda = v / f;
+    let mut mismatch = Vec::new();
+    for cells in [32.0, 64.0] {
+        let dx = lambda / cells;
+        let pass = MovingPass::new(ring.clone(), WHEEL, dx).unwrap();
+        let n = (1.5 / dx).round() as usize;
+        let k = std::f64::consts::TAU / lambda;
+        let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * (j as f64 * dx)).sin()).collect();
+        let e = pass.run_energy(v, &z).unwrap();
+        let track = e.work_on_track - e.track_energy_change - e.track_dissipated;
+        let wheel = e.work_on_wheels - e.wheel_energy_change;
+        println!(
+            "dx {dx:.3e}: work on track {:.6e} J = change {:.6e} + dissipated {:.6e} (mismatch \
+             {track:.3e}); on the wheel {:.6e} J = {:.6e} (mismatch {wheel:.3e})",
+            e.work_on_track,
+            e.track_energy_change,
+            e.track_dissipated,
+            e.work_on_wheels,
+            e.wheel_energy_change
+        );
+        assert!(e.track_dissipated > 0.0 && e.work_on_track > 0.0);
+        mismatch.push((
+            track / e.work_on_track,
+            wheel / e.wheel_energy_change.abs().max(1e-300),
+        ));
+    }
+    let (coarse, fine) = (mismatch[0], mismatch[1]);
+    println!("relative mismatch {coarse:?} -> {fine:?}");
+    assert!(fine.0.abs() < 5e-3 && fine.1.abs() < 5e-3, "{fine:?}");
+    for (c, f) in [(coarse.0, fine.0), (coarse.1, fine.1)] {
+        let ratio = f / c;
+        assert!(
+            (0.1..0.45).contains(&ratio),
+            "{c:e} -> {f:e}: ratio {ratio}"
+        );
+    }
 }
 
 /// The issue's size: one wheel over 30 m of discrete track on a 0.2 mm

@@ -12,6 +12,7 @@ mod fitted_commands;
 mod fitted_time_domain;
 mod growth_cli;
 mod interrupt_cli;
+mod moving_cli;
 mod nonlinear_cli;
 mod optimize_cli;
 mod output_units;

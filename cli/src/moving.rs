@@ -1,0 +1,280 @@
+//! `corrugation simulate --physical FILE --moving [--train TRAIN.toml]`:
+//! the wheels rolling over the track's supports, pass after pass, on the
+//! library's executor ([`corrugation::multipass::MovingModel`], the same
+//! request, checkpoint and observers as every `simulate`). This file reads
+//! the physical file and the train, refuses what the moving pass does not
+//! take, and writes the contact force of the last pass (`--force-out`).
+
+use anyhow::{Result, anyhow, bail};
+use corrugation::multipass::{
+    BAY_BINS, LastPass, MOVING_MAX_HZ, MovingModel, PassModel, PreparedSimulation, moving_band,
+};
+use corrugation::pass::ContactFilter;
+use corrugation::pass::moving::MovingWheel;
+use corrugation::pass::receptance::RailReceptance;
+use corrugation::physical::train::{TrainDerivation, derive_train};
+use corrugation::profile::Grid;
+use corrugation::track::Track;
+use corrugation::train::Train;
+
+use super::common::fmt_f64;
+use super::simulate::Args;
+use super::track_growth::FilterArg;
+
+/// What the moving pass takes from the files: the track, each wheel with
+/// its offset behind the first (m), and the mean speed V (m/s).
+pub(super) struct MovingSource {
+    track: Track,
+    wheels: Vec<(f64, MovingWheel)>,
+    mean_speed: f64,
+}
+
+/// Refuses the flags the moving pass does not take, before any file is
+/// read: each with the reason.
+pub(super) fn check_flags(args: &Args) -> Result<()> {
+    if !args.moving {
+        if args.train.is_some() {
+            bail!("--train applies to --moving here (the wheels rolling over the track)");
+        }
+        if args.bay_map.is_some() {
+            bail!("--bay-map needs --moving (the position in the bay of a moving wheel)");
+        }
+        return Ok(());
+    }
+    if args.model.is_some() || args.physical.is_none() {
+        bail!(
+            "--moving needs --physical FILE with a [track] table: the wheels roll over the \
+             track's supports, which a modal model (--model) does not have"
+        );
+    }
+    if args.contact == super::nonlinear::ContactArg::Hertz {
+        bail!(
+            "--contact hertz with --moving: the moving pass has the linear contact only \
+             (docs/model.md, \"The moving wheel\"); drop --contact hertz"
+        );
+    }
+    if args.contact_filter == Some(FilterArg::Hertz) {
+        bail!(
+            "--contact-filter hertz with --moving: the moving pass has no contact filter \
+             (H = 1); give --contact-filter none"
+        );
+    }
+    if args.acceleration != 1.0 {
+        bail!(
+            "--acceleration = {} with --moving: the moving pass runs real passes only (the \
+             error of the accelerated-wear shortcut is estimated on the fixed-contact pass)",
+            args.acceleration
+        );
+    }
+    let ignored = [
+        ("--simd", args.simd.is_some()),
+        ("--threads", args.threads != 0),
+    ];
+    if let Some((flag, _)) = ignored.iter().find(|(_, given)| *given) {
+        bail!("{flag} is for the fixed-contact kernels; the moving pass runs on one thread");
+    }
+    Ok(())
+}
+
+/// Reads the physical file (a `[track]`, a rigid wheel) and the train
+/// (`--train`, else one wheel at the file's load and mass).
+pub(super) fn load(args: &Args) -> Result<MovingSource> {
+    let path = args
+        .physical
+        .as_deref()
+        .ok_or_else(|| anyhow!("--moving needs --physical FILE"))?;
+    let d = super::track_growth::load(path, None)?;
+    if d.transfer.filter() != ContactFilter::None && args.contact_filter != Some(FilterArg::None) {
+        bail!(
+            "{}: contact_filter = \"hertz\" (the default with a track): the moving pass has no \
+             contact filter (H = 1); give --contact-filter none to run it without",
+            path.display()
+        );
+    }
+    let track = match d.transfer.rail() {
+        RailReceptance::Track { track, .. } => *track,
+        _ => bail!(
+            "{}: --moving needs the track's parameters in [track] (a modelled continuous or \
+             discrete track), not a measured receptance",
+            path.display()
+        ),
+    };
+    let train: TrainDerivation = match &args.train {
+        Some(t) => super::track_growth::load_train(t, &d)?,
+        None => {
+            derive_train(&d, &Train::single()).map_err(|e| anyhow!("{}: {e}", path.display()))?
+        }
+    };
+    let source = args.train.as_deref().unwrap_or(path);
+    let wheels = train
+        .transfer
+        .wheels()
+        .iter()
+        .zip(&train.contacts)
+        .map(|(c, h)| {
+            MovingWheel::from_contact(c, h.load)
+                .map(|w| (c.offset, w))
+                .map_err(|e| anyhow!("{}: {e}", source.display()))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(MovingSource {
+        track,
+        wheels,
+        mean_speed: d.transfer.mean_speed(),
+    })
+}
+
+/// The memory of a moving run of `points` x `passes` (the profile, the
+/// speeds, each wheel's forces and the snapshots), checked before the
+/// speeds are drawn.
+pub(super) fn check_memory(args: &Args, grid: Grid, passes: usize) -> Result<()> {
+    let bytes = 8.0 * (grid.points as f64 * (4.0 + args.snapshots.len() as f64) + passes as f64);
+    args.budget.check(
+        &format!(
+            "the moving simulation ({} points x {passes} passes)",
+            grid.points
+        ),
+        bytes,
+        0.0,
+    )
+}
+
+/// Mode-steps per second of the moving pass on this machine (docs/model.md,
+/// "The moving wheel", Cost: 150,000 steps of 246 modes in 0.34 s).
+const MODE_STEPS_PER_SECOND: f64 = 1.0e8;
+
+/// The moving model of the run: the ring sized for the band the profile
+/// holds at the pass speeds ([`moving_band`]), its time checked against
+/// the budget.
+pub(super) fn model(
+    args: &Args,
+    source: &MovingSource,
+    grid: Grid,
+    wavelengths: [f64; 2],
+    speeds: &[f64],
+) -> Result<MovingModel> {
+    let path = args
+        .physical
+        .as_deref()
+        .unwrap_or(std::path::Path::new("--physical"));
+    let bay = source.track.sleeper_spacing;
+    if args.bay_map.is_some() && (grid.points as f64) * grid.dx < 2.0 * bay {
+        bail!(
+            "--bay-map: the profile ({} m) must reach past its second bay ({} m; the first, \
+             where the wheel starts at rest, is left out)",
+            grid.points as f64 * grid.dx,
+            2.0 * bay
+        );
+    }
+    let band = moving_band(source.mean_speed, wavelengths, speeds).map_err(|e| {
+        anyhow!(
+            "--moving on {}: {e}; a coarser --dx, a sine profile (--profile sine) of a longer \
+             --wavelength, or slower passes (the ring resolves up to {MOVING_MAX_HZ} Hz)",
+            path.display()
+        )
+    })?;
+    let model = MovingModel::new(
+        &source.track,
+        &source.wheels,
+        source.mean_speed,
+        grid.dx,
+        band,
+    )
+    .map_err(|e| anyhow!("--moving on {}: {e}", path.display()))?;
+    let steps = grid.points as f64 * speeds.len() as f64 * model.pass().mode_count() as f64;
+    let seconds = steps * source.wheels.len() as f64 / MODE_STEPS_PER_SECOND;
+    args.budget.check(
+        &format!(
+            "the moving simulation ({} modes x {} passes)",
+            model.pass().mode_count(),
+            speeds.len()
+        ),
+        0.0,
+        seconds,
+    )?;
+    Ok(model)
+}
+
+/// The last pass of the run, which this command must have run itself
+/// (`flag` names the output that needs it).
+fn last_pass(sim: &PreparedSimulation, flag: &str) -> Result<LastPass> {
+    let total = sim.request().speeds.len();
+    sim.moving_last_pass()
+        .filter(|p| p.pass == total)
+        .ok_or_else(|| {
+            anyhow!(
+                "{flag}: the last pass was not run by this command (the checkpoint holds every \
+                 pass); remove the checkpoint to rerun it"
+            )
+        })
+}
+
+/// The CSV of each wheel's contact force over the last pass:
+/// `x_m,wheel1_n,...` (N at every profile point x_j = j dx).
+pub(super) fn force_csv(sim: &PreparedSimulation) -> Result<String> {
+    let forces = last_pass(sim, "--force-out")?.forces;
+    let dx = sim.request().dx;
+    let mut s = String::from("x_m");
+    for k in 1..=forces.len() {
+        s.push_str(&format!(",wheel{k}_n"));
+    }
+    s.push('\n');
+    for j in 0..forces.first().map_or(0, Vec::len) {
+        s.push_str(&fmt_f64(j as f64 * dx));
+        for f in &forces {
+            s.push(',');
+            s.push_str(&fmt_f64(f[j]));
+        }
+        s.push('\n');
+    }
+    Ok(s)
+}
+
+/// The bay map's wavelengths: a generated sine's, else the one-third
+/// octave centres 10^(n/10) m from 4 dx to an eighth of the profile.
+fn bay_wavelengths(args: &Args, dx: f64, length: f64) -> Vec<f64> {
+    if args.profile == Some(super::simulate::ProfileKind::Sine) {
+        return vec![args.wavelength.unwrap_or(0.074)];
+    }
+    let (lo, hi) = ((4.0 * dx).log10() * 10.0, (length / 8.0).log10() * 10.0);
+    (lo.ceil() as i64..=hi.floor() as i64)
+        .map(|n| 10f64.powf(n as f64 / 10.0))
+        .collect()
+}
+
+/// The CSV of the bay map of the last pass (docs/model.md, "The bay map"):
+/// `wavelength_m,frequency_hz,bay_position_m,growth_per_pass,wear_re,wear_im,leakage,points`.
+pub(super) fn bay_map_csv(args: &Args, sim: &PreparedSimulation, after: &[f64]) -> Result<String> {
+    let last = last_pass(sim, "--bay-map")?;
+    let PassModel::Moving(model) = sim.model() else {
+        bail!("--bay-map needs --moving");
+    };
+    let dx = sim.request().dx;
+    let wavelengths = bay_wavelengths(args, dx, after.len() as f64 * dx);
+    let cells = model
+        .bay_map(
+            &last.before,
+            after,
+            last.speed_ratio,
+            &wavelengths,
+            BAY_BINS,
+        )
+        .map_err(|e| anyhow!("--bay-map: {e}"))?;
+    let mut s = String::from(
+        "wavelength_m,frequency_hz,bay_position_m,growth_per_pass,wear_re,wear_im,leakage,points\n",
+    );
+    for c in cells {
+        let row = [
+            c.wavelength_m,
+            c.frequency_hz,
+            c.bay_position_m,
+            c.growth_per_pass,
+            c.wear_per_profile.re,
+            c.wear_per_profile.im,
+            c.leakage,
+        ];
+        let row: Vec<String> = row.iter().map(|v| fmt_f64(*v)).collect();
+        s.push_str(&format!("{},{}\n", row.join(","), c.points));
+    }
+    Ok(s)
+}
