@@ -126,7 +126,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub force_out: Option<PathBuf>,
     /// The wheels roll over the track's supports (needs --physical FILE
-    /// with a [track]): the rail a ring of Timoshenko elements on the
+    /// with a `[track]`): the rail a ring of Timoshenko elements on the
     /// sleepers, x = 0 above a sleeper, each pass at its own speed
     /// (docs/model.md, "The moving wheel in the simulation"). Linear contact
     /// without filter (--contact-filter none); no --acceleration.
