@@ -53,6 +53,30 @@ pub struct MovingWheel {
 }
 
 impl MovingWheel {
+    /// The moving wheel of a train's contact (`c`: its k_c, K_b and a
+    /// rigid wheel's mass) at the static load `load` P0 (N); a measured
+    /// wheel receptance is refused (the moving pass integrates a rigid
+    /// wheel, eq (MW9)).
+    pub fn from_contact(c: &crate::pass::train::TrainContact, load: f64) -> Result<MovingWheel> {
+        let mass = match &c.wheel {
+            crate::pass::receptance::WheelReceptance::Rigid { mass } => *mass,
+            crate::pass::receptance::WheelReceptance::Measured(_) => {
+                return Err(Error::refused(
+                    "the moving pass integrates a rigid wheel (eq (MW9)); a measured wheel \
+                     receptance has no time-domain model here: give wheel_mass instead",
+                ));
+            }
+        };
+        let wheel = MovingWheel {
+            contact_stiffness: c.contact_stiffness,
+            mass,
+            load,
+            wear_gain: c.wear_gain,
+        };
+        wheel.validate()?;
+        Ok(wheel)
+    }
+
     fn validate(&self) -> Result<()> {
         require_positive("contact_stiffness", self.contact_stiffness)?;
         require_positive("wheel_mass", self.mass)?;
@@ -196,6 +220,32 @@ impl MovingPass {
         self.wheels[0].wheel
     }
 
+    /// Every wheel with its offset behind the first as the pass has it
+    /// (rounded to the grid: a whole number of dx), m.
+    pub fn wheels(&self) -> Vec<(f64, MovingWheel)> {
+        self.wheels
+            .iter()
+            .map(|p| (p.shift as f64 * self.dx, p.wheel))
+            .collect()
+    }
+
+    /// The same pass with every wheel's wear gain K_b times `factor` (the
+    /// accelerated wear F K_b of the multi-pass simulation).
+    pub fn with_wear_scaled(&self, factor: f64) -> Result<MovingPass> {
+        crate::error::require_finite("acceleration", factor)?;
+        let mut pass = self.clone();
+        for p in &mut pass.wheels {
+            p.wheel.wear_gain *= factor;
+        }
+        Ok(pass)
+    }
+
+    /// Refuses a speed (m/s) at which the modes' exact step coefficients
+    /// (time step dx / V) are not finite, or that is not a number > 0.
+    pub fn check_speed(&self, speed: f64) -> Result<()> {
+        self.steps(speed).map(|_| ())
+    }
+
     /// The number of wheels.
     pub fn wheel_count(&self) -> usize {
         self.wheels.len()
@@ -313,6 +363,83 @@ impl MovingPass {
         Ok(MovingTrainResult {
             forces,
             profile: out,
+        })
+    }
+}
+
+/// The energy of one pass (check 5, docs/model.md "The moving wheel"):
+/// the work of the contact forces on the ring's modes and on the wheels
+/// against the energy they store and the modes dissipate, each integral by
+/// the trapezoid rule on the pass's steps (J).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergyBalance {
+    /// int sum_n f_n q_n' dt: the contact forces' work on the modes
+    /// (f_n = sum_a phi_n(x_a) F_a, down positive).
+    pub work_on_track: f64,
+    /// int sum_a (F_a - P0_a) u_w,a' dt: their work on the wheels (up
+    /// positive), the static loads P0 balancing gravity.
+    pub work_on_wheels: f64,
+    /// The modes' energy at the end less at the start, sum_n (q_n'^2 +
+    /// w_n^2 q_n^2) / 2 (unit modal mass).
+    pub track_energy_change: f64,
+    /// The wheels' kinetic energy at the end, sum_a m_a u_w,a'^2 / 2 (they
+    /// start at rest).
+    pub wheel_energy_change: f64,
+    /// int sum_n 2 zeta_n w_n q_n'^2 dt: what the modes' damping dissipates.
+    pub track_dissipated: f64,
+}
+
+impl MovingPass {
+    /// One pass of every wheel as [`MovingPass::run_train`] with its
+    /// energy balance ([`EnergyBalance`]): each mode is stepped exactly for
+    /// its force taken linear over each step and each wheel exactly for its
+    /// linear force, so the work equals the energy stored and dissipated
+    /// up to the trapezoid rule's error in the integrals, O(h^2) (h = dx /
+    /// V; check 5 measures it).
+    pub fn run_energy(&self, speed: f64, profile: &[f64]) -> Result<EnergyBalance> {
+        let columns = Columns::new(&self.steps(speed)?);
+        let mut st = TrainState::new(self, speed, profile);
+        let last = profile.len() + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
+        let energy = |st: &TrainState| -> f64 {
+            (0..st.y.len())
+                .map(|k| {
+                    let w = self.modes[k].omega;
+                    0.5 * w * w * (st.y[k] * st.y[k] + st.v[k] * st.v[k])
+                })
+                .sum()
+        };
+        // Per step end: sum_n f_n q_n', sum_n 2 zeta w q'^2, sum_a (F - P0) u_w'.
+        let rates = |st: &TrainState| -> [f64; 3] {
+            let mut r = [0.0; 3];
+            for (k, m) in self.modes.iter().enumerate() {
+                let qd = m.omega * st.v[k];
+                r[0] += st.fc[k] * qd;
+                r[1] += 2.0 * m.zeta * m.omega * qd * qd;
+            }
+            for (a, w) in self.wheels.iter().enumerate() {
+                r[2] += (st.force[a] - w.wheel.load) * st.uw_dot[a];
+            }
+            r
+        };
+        let start = energy(&st);
+        let (mut prev, mut sums) = ([0.0; 3], [0.0; 3]);
+        for j in 1..last.max(1) {
+            st.step(self, &columns, profile, j)?;
+            let now = rates(&st);
+            for i in 0..3 {
+                sums[i] += 0.5 * st.h * (prev[i] + now[i]);
+            }
+            prev = now;
+        }
+        let kinetic = (self.wheels.iter().enumerate())
+            .map(|(a, w)| 0.5 * w.wheel.mass * st.uw_dot[a] * st.uw_dot[a])
+            .sum();
+        Ok(EnergyBalance {
+            work_on_track: sums[0],
+            work_on_wheels: sums[2],
+            track_energy_change: energy(&st) - start,
+            wheel_energy_change: kinetic,
+            track_dissipated: sums[1],
         })
     }
 }
