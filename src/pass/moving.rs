@@ -251,23 +251,20 @@ impl MovingPass {
     }
 
     /// The real modes' values phi_n(x) at `x` (m along the ring) into
-    /// `out`, and the residual flexibility R(x) (eq (MW5), (MW8)).
-    fn shapes_at(&self, x: f64, phases: &mut Phases, out: &mut [f64]) -> f64 {
+    /// `out`, and the residual flexibility R(x) (eq (MW5), (MW8)): per
+    /// real mode n, phi_n(x) = sum_d c_nd N_d(xi) over the element's four
+    /// DOFs, the coefficients c_nd (the Bloch shapes with their bay's
+    /// phase, [`LocalShapes`]) recomputed only when the wheel enters
+    /// another element.
+    fn shapes_at(&self, x: f64, local: &mut LocalShapes, out: &mut [f64]) -> f64 {
         let (bay, e, xi) = self.ring.locate(x);
         let n = self.ring.shape_functions(xi);
-        phases.at_bay(&self.ring, bay);
-        let mut k = 0;
-        for (s, &(wave, paired)) in self.shapes[e].iter().zip(&self.waves) {
-            let a = s[0] * n[0] + s[1] * n[1] + s[2] * n[2] + s[3] * n[3];
-            let v = a * phases.values[wave];
-            if paired {
-                out[k] = std::f64::consts::SQRT_2 * v.re;
-                out[k + 1] = std::f64::consts::SQRT_2 * v.im;
-                k += 2;
-            } else {
-                out[k] = v.re;
-                k += 1;
-            }
+        local.at(self, bay, e);
+        let [c0, c1, c2, c3] = &local.coefficients;
+        let count = out.len();
+        let (c0, c1, c2, c3) = (&c0[..count], &c1[..count], &c2[..count], &c3[..count]);
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = c0[k] * n[0] + c1[k] * n[1] + c2[k] * n[2] + c3[k] * n[3];
         }
         self.ring.residual_at(e, &n, xi)
     }
@@ -338,8 +335,8 @@ struct Placed {
 /// its force, its displacement and velocity, and its static deflection
 /// at the start.
 struct TrainState {
-    /// Per wheel, the Bloch phases of its bay.
-    phases: Vec<Phases>,
+    /// Per wheel, its modes' coefficients on its element.
+    local: Vec<LocalShapes>,
     y: Vec<f64>,
     v: Vec<f64>,
     free: Vec<f64>,
@@ -353,6 +350,10 @@ struct TrainState {
     uw: Vec<f64>,
     uw_dot: Vec<f64>,
     d0: Vec<f64>,
+    /// The contact laws' system (row-major, wheels x wheels) and its
+    /// right-hand side, then the forces (reused at every step).
+    system: Vec<f64>,
+    rhs: Vec<f64>,
     h: f64,
 }
 
@@ -363,7 +364,7 @@ impl TrainState {
         let count = pass.modes.len();
         let nw = pass.wheels.len();
         let mut st = TrainState {
-            phases: (0..nw).map(|_| Phases::new(&pass.ring)).collect(),
+            local: (0..nw).map(|_| LocalShapes::new(pass)).collect(),
             y: vec![0.0; count],
             v: vec![0.0; count],
             free: vec![0.0; count],
@@ -377,11 +378,13 @@ impl TrainState {
             uw: vec![0.0; nw],
             uw_dot: vec![0.0; nw],
             d0: vec![0.0; nw],
+            system: vec![0.0; nw * nw],
+            rhs: vec![0.0; nw],
             h: pass.dx / speed,
         };
         for (a, w) in pass.wheels.iter().enumerate() {
             let x = -(w.shift as f64) * pass.dx;
-            st.residual[a] = pass.shapes_at(x, &mut st.phases[a], &mut st.phi_prev[a]);
+            st.residual[a] = pass.shapes_at(x, &mut st.local[a], &mut st.phi_prev[a]);
             for k in 0..count {
                 let w2 = pass.modes[k].omega * pass.modes[k].omega;
                 st.y[k] += st.phi_prev[a][k] * w.wheel.load / w2;
@@ -397,6 +400,7 @@ impl TrainState {
             };
             st.force[a] = w.wheel.load + w.wheel.contact_stiffness * z;
         }
+        combine(&st.phi_prev, &st.force, &mut st.fp);
         st
     }
 
@@ -410,17 +414,16 @@ impl TrainState {
         let h = self.h;
         for (a, w) in pass.wheels.iter().enumerate() {
             let x = (j as f64 - w.shift as f64) * pass.dx;
-            self.residual[a] = pass.shapes_at(x, &mut self.phases[a], &mut self.phi_cur[a]);
+            self.residual[a] = pass.shapes_at(x, &mut self.local[a], &mut self.phi_cur[a]);
         }
-        combine(&self.phi_prev, &self.force, &mut self.fp);
+        // fp, the modes' force at the step's start, is the last step's fc.
         let n = self.y.len();
         let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
         let (p00, p01, bp0) = (&c.p00[..n], &c.p01[..n], &c.bp0[..n]);
         for (k, out) in self.free[..n].iter_mut().enumerate() {
             *out = p00[k] * y[k] + p01[k] * v[k] + bp0[k] * fp[k];
         }
-        let mut m = vec![vec![0.0; nw]; nw];
-        let mut rhs = vec![0.0; nw];
+        let (m, rhs) = (&mut self.system, &mut self.rhs);
         for (a, w) in pass.wheels.iter().enumerate() {
             for ((g, &p), &b) in self.weighted.iter_mut().zip(&self.phi_cur[a]).zip(&c.bc0) {
                 *g = p * b;
@@ -429,14 +432,14 @@ impl TrainState {
             let u_free = dot(&self.phi_cur[a], &self.free);
             for b in a..nw {
                 let s = dot(&self.weighted, &self.phi_cur[b]);
-                m[a][b] = kc * s;
+                m[a * nw + b] = kc * s;
                 if b > a {
                     // S is symmetric: row b's k_c times it.
-                    m[b][a] = pass.wheels[b].wheel.contact_stiffness * s;
+                    m[b * nw + a] = pass.wheels[b].wheel.contact_stiffness * s;
                 }
             }
             let hw = h * h / (6.0 * wh.mass);
-            m[a][a] += 1.0 + kc * (self.residual[a] + hw);
+            m[a * nw + a] += 1.0 + kc * (self.residual[a] + hw);
             let z = j
                 .checked_sub(w.shift)
                 .and_then(|i| profile.get(i))
@@ -446,14 +449,15 @@ impl TrainState {
             let w_free = self.uw[a] + h * self.uw_dot[a] + hw * (2.0 * g_prev - wh.load);
             rhs[a] = wh.load + kc * (z - u_free + self.d0[a] - w_free);
         }
-        let f = solve_small(m, rhs).ok_or_else(|| {
-            Error::invalid(
+        if !solve_small(m, rhs) {
+            return Err(Error::invalid(
                 "wheels",
                 nw,
                 "the contact laws of the wheels are singular at a step",
-            )
-        })?;
-        combine(&self.phi_cur, &f, &mut self.fc);
+            ));
+        }
+        let f = &self.rhs;
+        combine(&self.phi_cur, f, &mut self.fc);
         let (fp, fc, free) = (&self.fp[..n], &self.fc[..n], &self.free[..n]);
         let (p10, p11, bp1) = (&c.p10[..n], &c.p11[..n], &c.bp1[..n]);
         let (bc0, bc1) = (&c.bc0[..n], &c.bc1[..n]);
@@ -470,8 +474,9 @@ impl TrainState {
             self.uw[a] += h * self.uw_dot[a] + hw * (2.0 * g_prev + f[a] - wh.load);
             self.uw_dot[a] += 0.5 * h * (g_prev + f[a] - wh.load) / wh.mass;
         }
-        self.force = f;
+        self.force.copy_from_slice(f);
         std::mem::swap(&mut self.phi_prev, &mut self.phi_cur);
+        std::mem::swap(&mut self.fp, &mut self.fc);
         Ok(())
     }
 }
@@ -530,55 +535,91 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// Solves m x = b (a few unknowns) by Gaussian elimination with partial
-/// pivoting; `None` where a pivot vanishes.
-fn solve_small(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+/// Solves m x = b (a few unknowns; m row-major, n x n with n = b's
+/// length) in place by Gaussian elimination with partial pivoting: x in
+/// `b`; `false` where a pivot vanishes.
+fn solve_small(m: &mut [f64], b: &mut [f64]) -> bool {
     let n = b.len();
     for k in 0..n {
-        let p = (k..n).max_by(|&i, &j| m[i][k].abs().total_cmp(&m[j][k].abs()))?;
-        m.swap(k, p);
-        b.swap(k, p);
-        if m[k][k] == 0.0 || !m[k][k].is_finite() {
-            return None;
+        let Some(p) = (k..n).max_by(|&i, &j| m[i * n + k].abs().total_cmp(&m[j * n + k].abs()))
+        else {
+            return false;
+        };
+        if p != k {
+            for c in 0..n {
+                m.swap(k * n + c, p * n + c);
+            }
+            b.swap(k, p);
+        }
+        let pivot = m[k * n + k];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return false;
         }
         for i in k + 1..n {
-            let f = m[i][k] / m[k][k];
+            let f = m[i * n + k] / pivot;
             for c in k..n {
-                m[i][c] -= f * m[k][c];
+                m[i * n + c] -= f * m[k * n + c];
             }
             b[i] -= f * b[k];
         }
     }
-    let mut x = vec![0.0; n];
     for k in (0..n).rev() {
-        let s: f64 = (k + 1..n).map(|c| m[k][c] * x[c]).sum();
-        x[k] = (b[k] - s) / m[k][k];
+        let s: f64 = (k + 1..n).map(|c| m[k * n + c] * b[c]).sum();
+        b[k] = (b[k] - s) / m[k * n + k];
     }
-    Some(x)
+    true
 }
 
-/// e^{i kappa_j n} for every Bloch wave j at the current bay n.
-struct Phases {
+/// One wheel's mode coefficients on its current element: per DOF d of
+/// the element (w, psi at each end) and real mode n, c_nd such that
+/// phi_n(x) = sum_d c_nd N_d(xi) (eq (MW1), (MW8)): the Bloch shape's DOF
+/// times e^{i kappa_j b} at the wheel's bay b, its real part (times
+/// sqrt(2) and then its imaginary part for a paired wave).
+struct LocalShapes {
     bay: usize,
-    values: Vec<Complex64>,
+    element: usize,
+    /// e^{i kappa_j b} for every Bloch wave j at the current bay b.
+    phases: Vec<Complex64>,
+    coefficients: [Vec<f64>; 4],
 }
 
-impl Phases {
-    fn new(ring: &Ring) -> Phases {
-        let waves = ring.options().bays / 2 + 1;
-        Phases {
+impl LocalShapes {
+    fn new(pass: &MovingPass) -> LocalShapes {
+        let waves = pass.ring.options().bays / 2 + 1;
+        let count = pass.modes.len();
+        LocalShapes {
             bay: usize::MAX,
-            values: vec![Complex64::new(1.0, 0.0); waves],
+            element: usize::MAX,
+            phases: vec![Complex64::new(1.0, 0.0); waves],
+            coefficients: std::array::from_fn(|_| vec![0.0; count]),
         }
     }
 
-    fn at_bay(&mut self, ring: &Ring, bay: usize) {
-        if bay == self.bay {
+    /// The coefficients on element `element` of bay `bay` (recomputed only
+    /// where either changed).
+    fn at(&mut self, pass: &MovingPass, bay: usize, element: usize) {
+        if (bay, element) == (self.bay, self.element) {
             return;
         }
-        self.bay = bay;
-        for (j, v) in self.values.iter_mut().enumerate() {
-            *v = Complex64::from_polar(1.0, ring.wave_phase(j) * bay as f64);
+        if bay != self.bay {
+            for (j, v) in self.phases.iter_mut().enumerate() {
+                *v = Complex64::from_polar(1.0, pass.ring.wave_phase(j) * bay as f64);
+            }
+        }
+        (self.bay, self.element) = (bay, element);
+        let mut k = 0;
+        for (s, &(wave, paired)) in pass.shapes[element].iter().zip(&pass.waves) {
+            let phase = self.phases[wave];
+            for (d, c) in self.coefficients.iter_mut().enumerate() {
+                let v = s[d] * phase;
+                if paired {
+                    c[k] = std::f64::consts::SQRT_2 * v.re;
+                    c[k + 1] = std::f64::consts::SQRT_2 * v.im;
+                } else {
+                    c[k] = v.re;
+                }
+            }
+            k += 1 + paired as usize;
         }
     }
 }
