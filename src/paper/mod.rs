@@ -10,6 +10,7 @@
 pub mod distributions;
 pub mod growth_figures;
 pub mod limit_figures;
+pub mod moving_figures;
 pub mod profile_figures;
 pub mod report;
 pub mod track_figures;
@@ -53,22 +54,24 @@ pub struct Claim {
 
 impl PaperRun {
     /// What was added after a run of lengths `since` (see [`PaperRun::lengths`]).
-    pub fn delta(&self, since: [usize; 4]) -> PaperRun {
+    pub fn delta(&self, since: [usize; 5]) -> PaperRun {
         PaperRun {
             figures: self.figures[since[0]..].to_vec(),
             claims: self.claims[since[1]..].to_vec(),
             settings: self.settings[since[2]..].to_vec(),
             notes: self.notes[since[3]..].to_vec(),
+            sections: self.sections[since[4]..].to_vec(),
         }
     }
 
-    /// The lengths of the four lists, to take a [`PaperRun::delta`] later.
-    pub fn lengths(&self) -> [usize; 4] {
+    /// The lengths of the five lists, to take a [`PaperRun::delta`] later.
+    pub fn lengths(&self) -> [usize; 5] {
         [
             self.figures.len(),
             self.claims.len(),
             self.settings.len(),
             self.notes.len(),
+            self.sections.len(),
         ]
     }
 
@@ -78,6 +81,7 @@ impl PaperRun {
         self.claims.extend(other.claims);
         self.settings.extend(other.settings);
         self.notes.extend(other.notes);
+        self.sections.extend(other.sections);
     }
 }
 
@@ -92,6 +96,10 @@ pub struct PaperRun {
     pub settings: Vec<(String, String)>,
     /// Free-text notes (method choices, where and why we differ).
     pub notes: Vec<String>,
+    /// Sections of their own in the report, after the notes: (title,
+    /// Markdown body: paragraphs, `* ` lists and `|` tables).
+    #[serde(default)]
+    pub sections: Vec<(String, String)>,
 }
 
 /// A named stage of the reproduction.
@@ -111,6 +119,10 @@ pub fn steps() -> Vec<Step> {
         ("fig 14: where the linear model ends", limit_figures::stage),
         ("figs 15-17: the study on a real track", track_plots::stage),
         ("fig 18: trains on a real track", train_figures::stage),
+        (
+            "fig 19: the moving wheel on a real track",
+            moving_figures::stage,
+        ),
     ]
 }
 

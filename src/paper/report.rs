@@ -82,6 +82,10 @@ pub fn markdown(run: &PaperRun) -> String {
             s.push_str(&format!("* {n}\n"));
         }
     }
+    for (title, body) in &run.sections {
+        s.push_str(&format!("\n## {title}\n\n{}", body.trim_end()));
+        s.push('\n');
+    }
     s.push_str("\n## Figures\n\n");
     let aids = figure_aids(run);
     if !aids.is_empty() {
@@ -117,6 +121,58 @@ pub fn markdown(run: &PaperRun) -> String {
         }
         s.push_str(&format!("Data: [`{}.csv`]({}.csv)\n\n", f.stem, f.stem));
     }
+    s
+}
+
+/// A section's Markdown body as HTML: `|` lines a table (the first its
+/// header, the `|---|` rule dropped), `* ` lines a list, other lines
+/// paragraphs (blank lines between blocks).
+fn section_html(body: &str) -> String {
+    let cells = |line: &str| -> Vec<String> {
+        line.trim()
+            .trim_matches('|')
+            .split(" | ")
+            .map(|c| html_escape(c.trim()))
+            .collect()
+    };
+    let mut s = String::new();
+    let mut open: Option<&str> = None;
+    let close = |s: &mut String, open: &mut Option<&str>, next: Option<&'static str>| {
+        if *open != next {
+            if let Some(tag) = open.take() {
+                s.push_str(&format!("</{tag}>\n"));
+            }
+            if let Some(tag) = next {
+                s.push_str(&format!("<{tag}>\n"));
+            }
+            *open = next;
+        }
+    };
+    for line in body.lines() {
+        let t = line.trim();
+        if t.starts_with('|') {
+            let header = open != Some("table");
+            close(&mut s, &mut open, Some("table"));
+            if t.starts_with("|---") {
+                continue;
+            }
+            let tag = if header { "th" } else { "td" };
+            let row: String = cells(t)
+                .iter()
+                .map(|c| format!("<{tag}>{c}</{tag}>"))
+                .collect();
+            s.push_str(&format!("<tr>{row}</tr>\n"));
+        } else if let Some(item) = t.strip_prefix("* ") {
+            close(&mut s, &mut open, Some("ul"));
+            s.push_str(&format!("<li>{}</li>\n", html_escape(item)));
+        } else {
+            close(&mut s, &mut open, None);
+            if !t.is_empty() {
+                s.push_str(&format!("<p>{}</p>\n", html_escape(t)));
+            }
+        }
+    }
+    close(&mut s, &mut open, None);
     s
 }
 
@@ -160,6 +216,13 @@ pub fn html(run: &PaperRun, svgs: &[(String, String)]) -> String {
             s.push_str(&format!("<li>{}</li>\n", html_escape(n)));
         }
         s.push_str("</ul>\n");
+    }
+    for (title, body) in &run.sections {
+        s.push_str(&format!(
+            "<h2>{}</h2>\n{}",
+            html_escape(title),
+            section_html(body)
+        ));
     }
     s.push_str("<h2>Figures</h2>\n");
     let aids = figure_aids(run);

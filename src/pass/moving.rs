@@ -257,16 +257,51 @@ impl MovingPass {
     /// phase, [`LocalShapes`]) recomputed only when the wheel enters
     /// another element.
     fn shapes_at(&self, x: f64, local: &mut LocalShapes, out: &mut [f64]) -> f64 {
+        let zero = vec![0.0; out.len()];
+        self.shapes_dot(x, local, out, &zero).0
+    }
+
+    /// [`MovingPass::shapes_at`], and sum_n phi_n(x) u_n with `u` in the
+    /// same pass over the modes (four interleaved partial sums, as
+    /// [`dot`]): (R(x), the sum).
+    fn shapes_dot(
+        &self,
+        x: f64,
+        local: &mut LocalShapes,
+        out: &mut [f64],
+        u: &[f64],
+    ) -> (f64, f64) {
         let (bay, e, xi) = self.ring.locate(x);
         let n = self.ring.shape_functions(xi);
         local.at(self, bay, e);
+        local.n = n;
         let [c0, c1, c2, c3] = &local.coefficients;
         let count = out.len();
-        let (c0, c1, c2, c3) = (&c0[..count], &c1[..count], &c2[..count], &c3[..count]);
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = c0[k] * n[0] + c1[k] * n[1] + c2[k] * n[2] + c3[k] * n[3];
+        let (c0, c1, c2, c3, u) = (
+            &c0[..count],
+            &c1[..count],
+            &c2[..count],
+            &c3[..count],
+            &u[..count],
+        );
+        let mut acc = [0.0f64; 4];
+        let whole = count - count % 4;
+        for k0 in (0..whole).step_by(4) {
+            for i in 0..4 {
+                let k = k0 + i;
+                let v = c0[k] * n[0] + c1[k] * n[1] + c2[k] * n[2] + c3[k] * n[3];
+                out[k] = v;
+                acc[i] += v * u[k];
+            }
         }
-        self.ring.residual_at(e, &n, xi)
+        let mut tail = 0.0;
+        for k in whole..count {
+            let v = c0[k] * n[0] + c1[k] * n[1] + c2[k] * n[2] + c3[k] * n[3];
+            out[k] = v;
+            tail += v * u[k];
+        }
+        let sum = (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail;
+        (self.ring.residual_at(e, &n, xi), sum)
     }
 
     /// One pass at `speed` (m/s) over `profile` (z at x_j = j dx, m; the
@@ -346,6 +381,8 @@ struct TrainState {
     phi_prev: Vec<Vec<f64>>,
     phi_cur: Vec<Vec<f64>>,
     residual: Vec<f64>,
+    /// Per wheel, sum_n phi_n(x) times the modes' free response.
+    u_free: Vec<f64>,
     force: Vec<f64>,
     uw: Vec<f64>,
     uw_dot: Vec<f64>,
@@ -354,6 +391,8 @@ struct TrainState {
     /// right-hand side, then the forces (reused at every step).
     system: Vec<f64>,
     rhs: Vec<f64>,
+    /// Per pair of wheels (row-major), P_ab ([`TrainState::update_pairs`]).
+    pairs: Vec<[[f64; 4]; 4]>,
     h: f64,
 }
 
@@ -374,11 +413,13 @@ impl TrainState {
             phi_prev: vec![vec![0.0; count]; nw],
             phi_cur: vec![vec![0.0; count]; nw],
             residual: vec![0.0; nw],
+            u_free: vec![0.0; nw],
             force: vec![0.0; nw],
             uw: vec![0.0; nw],
             uw_dot: vec![0.0; nw],
             d0: vec![0.0; nw],
             system: vec![0.0; nw * nw],
+            pairs: vec![[[0.0; 4]; 4]; nw * nw],
             rhs: vec![0.0; nw],
             h: pass.dx / speed,
         };
@@ -404,18 +445,46 @@ impl TrainState {
         st
     }
 
+    /// The pair matrices P_ab[d][e] = sum_n c_a,nd b_n c_b,ne (b_n the
+    /// modes' `b_cur` weights on y) of every pair of wheels one of which
+    /// entered another element since they were formed: S_ab of
+    /// [`TrainState::step`] is N_a^T P_ab N_b, 16 products a step instead
+    /// of a sum over the modes.
+    fn update_pairs(&mut self, weights: &[f64]) {
+        let nw = self.local.len();
+        for a in 0..nw {
+            if !self.local[a].moved {
+                continue;
+            }
+            for b in 0..nw {
+                let (ca, cb) = (&self.local[a].coefficients, &self.local[b].coefficients);
+                let mut p = [[0.0; 4]; 4];
+                for d in 0..4 {
+                    for (g, (&x, &w)) in self.weighted.iter_mut().zip(ca[d].iter().zip(weights)) {
+                        *g = x * w;
+                    }
+                    for e in 0..4 {
+                        p[d][e] = dot(&self.weighted, &cb[e]);
+                    }
+                }
+                self.pairs[a * nw + b] = p;
+                self.pairs[b * nw + a] = std::array::from_fn(|d| std::array::from_fn(|e| p[e][d]));
+            }
+        }
+        for l in &mut self.local {
+            l.moved = false;
+        }
+    }
+
     /// One step to time index j: the modes' free response, the wheels'
     /// forces from the contact laws at the step's end (one small linear
-    /// system: S_ab = sum_n phi_n(x_a) b_n phi_n(x_b) + R(x_a) delta_ab),
+    /// system: S_ab = sum_n phi_n(x_a) b_n phi_n(x_b) + R(x_a) delta_ab,
+    /// formed from the pair matrices of [`TrainState::update_pairs`]),
     /// then the forces' share (eq (MW7)-(MW9)). The mode loops run on the
     /// steps' columns ([`Columns`]) so that they vectorise.
     fn step(&mut self, pass: &MovingPass, c: &Columns, profile: &[f64], j: usize) -> Result<()> {
         let nw = pass.wheels.len();
         let h = self.h;
-        for (a, w) in pass.wheels.iter().enumerate() {
-            let x = (j as f64 - w.shift as f64) * pass.dx;
-            self.residual[a] = pass.shapes_at(x, &mut self.local[a], &mut self.phi_cur[a]);
-        }
         // fp, the modes' force at the step's start, is the last step's fc.
         let n = self.y.len();
         let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
@@ -423,15 +492,21 @@ impl TrainState {
         for (k, out) in self.free[..n].iter_mut().enumerate() {
             *out = p00[k] * y[k] + p01[k] * v[k] + bp0[k] * fp[k];
         }
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let x = (j as f64 - w.shift as f64) * pass.dx;
+            let (r, u) = pass.shapes_dot(x, &mut self.local[a], &mut self.phi_cur[a], &self.free);
+            (self.residual[a], self.u_free[a]) = (r, u);
+        }
+        self.update_pairs(&c.bc0);
         let (m, rhs) = (&mut self.system, &mut self.rhs);
         for (a, w) in pass.wheels.iter().enumerate() {
-            for ((g, &p), &b) in self.weighted.iter_mut().zip(&self.phi_cur[a]).zip(&c.bc0) {
-                *g = p * b;
-            }
             let (kc, wh) = (w.wheel.contact_stiffness, w.wheel);
-            let u_free = dot(&self.phi_cur[a], &self.free);
+            let u_free = self.u_free[a];
             for b in a..nw {
-                let s = dot(&self.weighted, &self.phi_cur[b]);
+                let (na, nb, pair) = (&self.local[a].n, &self.local[b].n, &self.pairs[a * nw + b]);
+                let s: f64 = (0..4)
+                    .map(|d| na[d] * (0..4).map(|e| pair[d][e] * nb[e]).sum::<f64>())
+                    .sum();
                 m[a * nw + b] = kc * s;
                 if b > a {
                     // S is symmetric: row b's k_c times it.
@@ -512,8 +587,15 @@ impl Columns {
 
 /// out = sum_a rows[a] * weights[a] (the modes' force from the wheels').
 fn combine(rows: &[Vec<f64>], weights: &[f64], out: &mut [f64]) {
-    out.fill(0.0);
-    for (row, &w) in rows.iter().zip(weights) {
+    let Some((first, rest)) = rows.split_first() else {
+        out.fill(0.0);
+        return;
+    };
+    let w0 = weights[0];
+    for (o, &r) in out.iter_mut().zip(first) {
+        *o = r * w0;
+    }
+    for (row, &w) in rest.iter().zip(&weights[1..]) {
         for (o, &r) in out.iter_mut().zip(row) {
             *o += r * w;
         }
@@ -578,6 +660,11 @@ fn solve_small(m: &mut [f64], b: &mut [f64]) -> bool {
 struct LocalShapes {
     bay: usize,
     element: usize,
+    /// Whether the coefficients changed since the pair matrices were
+    /// formed ([`TrainState::pairs`]).
+    moved: bool,
+    /// The shape functions N_d(xi) at the wheel's place.
+    n: [f64; 4],
     /// e^{i kappa_j b} for every Bloch wave j at the current bay b.
     phases: Vec<Complex64>,
     coefficients: [Vec<f64>; 4],
@@ -590,6 +677,8 @@ impl LocalShapes {
         LocalShapes {
             bay: usize::MAX,
             element: usize::MAX,
+            moved: true,
+            n: [0.0; 4],
             phases: vec![Complex64::new(1.0, 0.0); waves],
             coefficients: std::array::from_fn(|_| vec![0.0; count]),
         }
@@ -607,6 +696,7 @@ impl LocalShapes {
             }
         }
         (self.bay, self.element) = (bay, element);
+        self.moved = true;
         let mut k = 0;
         for (s, &(wave, paired)) in pass.shapes[element].iter().zip(&pass.waves) {
             let phase = self.phases[wave];

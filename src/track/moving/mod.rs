@@ -187,6 +187,9 @@ pub(crate) struct Group {
     pub loss: Vec<Vec<C>>,
 }
 
+/// The eigenvalues (rad^2/s^2) and M-orthonormal eigenvectors of one bay.
+type Eigen = (Vec<f64>, Vec<Vec<C>>);
+
 /// The bay's matrices at one Bloch wavenumber: stiffness, its loss part
 /// (sum of eta times stiffness) and mass, Hermitian.
 struct BayMatrices {
@@ -236,21 +239,25 @@ impl Ring {
             groups: Vec::new(),
             residual: vec![[[0.0; 4]; 4]; options.elements_per_bay],
         };
-        for j in 0..=options.bays / 2 {
-            ring.add_wave(j)?;
+        // The waves' eigenproblems are independent: solved in parallel,
+        // added in order (the same modes and residual as one by one).
+        use rayon::prelude::*;
+        let solved: Vec<(BayMatrices, Eigen)> = (0..=options.bays / 2)
+            .into_par_iter()
+            .map(|j| ring.solve_wave(j))
+            .collect::<Result<_>>()?;
+        for (j, (bay, eigen)) in solved.into_iter().enumerate() {
+            ring.add_wave(j, &bay, eigen);
         }
         Ok(ring)
     }
 
-    /// The modes of Bloch wave j (eq (MW3)-(MW5)): those up to the cutoff
-    /// kept with their loss factors and the wave's loss coupling, those
-    /// above added to the residual flexibility.
-    fn add_wave(&mut self, j: usize) -> Result<()> {
+    /// The bay's matrices of Bloch wave j and its eigenpairs (eq (MW3)).
+    fn solve_wave(&self, j: usize) -> Result<(BayMatrices, Eigen)> {
         let n = self.options.bays;
-        let scale = 1.0 / (n as f64).sqrt();
         let paired = 2 * j != n && j != 0;
         let bay = self.bay_matrices(j);
-        let (values, vectors) = if paired {
+        let eigen = if paired {
             eigen::hermitian(&bay.k, &bay.m)?
         } else {
             // kappa = 0 or pi: a real problem, real modes.
@@ -264,6 +271,16 @@ impl Ring {
                 .collect();
             (vals, vecs)
         };
+        Ok((bay, eigen))
+    }
+
+    /// The modes of Bloch wave j (eq (MW3)-(MW5)) from its eigenpairs:
+    /// those up to the cutoff kept with their loss factors and the wave's
+    /// loss coupling, those above added to the residual flexibility.
+    fn add_wave(&mut self, j: usize, bay: &BayMatrices, (values, vectors): Eigen) {
+        let n = self.options.bays;
+        let scale = 1.0 / (n as f64).sqrt();
+        let paired = 2 * j != n && j != 0;
         let first = self.modes.len();
         let mut kept_u: Vec<Vec<C>> = Vec::new();
         for (lambda, u) in values.into_iter().zip(vectors) {
@@ -308,7 +325,6 @@ impl Ring {
                 loss,
             });
         }
-        Ok(())
     }
 
     /// The options it was built with.
