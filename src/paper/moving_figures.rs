@@ -995,7 +995,7 @@ fn study_section(st: &MovingStudy) -> String {
 /// Thompson-style test track of rolland's tests (pads 300 MN/m, loss
 /// factor 0.25; sleepers 162 kg; ballast 50 MN/m, loss factor 1; L =
 /// 0.6 m; rail loss factor 0.01; /work/shared/research/track.md, tagged
-/// [SOURCE]) on the study's 60E1 rail.
+/// `[SOURCE]`) on the study's 60E1 rail.
 pub fn published_track(study: &Track) -> Track {
     Track {
         sleeper_spacing: 0.6,
