@@ -24,6 +24,9 @@ use std::str::FromStr;
 use crate::error::{Error, Result};
 use crate::pass::time_domain::{ModeStep, PassCoefficients, TimeDomainPass};
 
+#[cfg(target_arch = "x86_64")]
+mod blocked;
+
 /// SIMD chunk width in f64 lanes.
 pub(super) const W: usize = 8;
 type Lanes = [f64; W];
@@ -259,7 +262,9 @@ struct Row([f64; 4 * W]);
 /// step t lane p is at grid point j = t - d p, reading lane p - 1's output of
 /// step t - d (the same j) from a ring of rows; lane 0 reads the block input.
 /// Coefficients are lane-major: for chunk c, mode i, entry k (phi00, phi01,
-/// phi10, phi11, bp0, bp1, bc0, bc1), the 8 lanes.
+/// phi10, phi11, bp0, bp1, bc0, bc1), the 8 lanes (`coef` first, so
+/// that every 8 lanes are cache-line aligned).
+#[repr(C, align(64))]
 struct Wavefront<const M: usize, const C: usize> {
     coef: [[[Lanes; 8]; M]; C],
     weights: [f64; M],
@@ -341,6 +346,83 @@ impl<const M: usize, const C: usize> Wavefront<M, C> {
         self.state = state;
         self.ring = ring;
         self.z0_prev = z0_prev;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<const M: usize, const C: usize> Wavefront<M, C> {
+    /// [`Wavefront::run_steps`] on AVX2: the ramp step by step, then
+    /// blocks of [`blocked::BLOCK`] steps chunk-major ([`blocked`]), the
+    /// same output bits. Past the ramp the chunks after the last active
+    /// lane's (only padding) are left as they are.
+    #[target_feature(enable = "avx2,fma")]
+    fn run_steps_avx2(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        let (n, lag) = (self.n, self.d * self.last);
+        let ramp_end = self.d * (C * W - 1) + 1;
+        let split = ramp_end.clamp(t0, t1);
+        let i0 = t0.min(n);
+        let o0 = t0.saturating_sub(lag).min(n);
+        let (is, os) = (split.min(n) - i0, split.saturating_sub(lag).min(n) - o0);
+        if split > t0 {
+            self.run_steps(t0, split, &input[..is], &mut output[..os]);
+        }
+        let mut t = split;
+        while t < t1 {
+            let te = (t + blocked::BLOCK).min(t1);
+            self.block_avx2(
+                t,
+                te,
+                (&input[is..], split.min(n)),
+                (&mut output[os..], split.saturating_sub(lag).min(n)),
+            );
+            t = te;
+        }
+    }
+
+    /// Steps [t0, t1) (past the ramp, at most [`blocked::BLOCK`]) chunk by
+    /// chunk; `input` starts at point i0, `output` at point o0.
+    #[target_feature(enable = "avx2,fma")]
+    fn block_avx2(
+        &mut self,
+        t0: usize,
+        t1: usize,
+        (input, i0): (&[f64], usize),
+        (output, o0): (&mut [f64], usize),
+    ) {
+        let (d, lag, last) = (self.d, self.d * self.last, self.last);
+        let mut kin = blocked::input_carry(input, i0, self.n, t0, t1, self.z0_prev);
+        self.z0_prev = kin[t1 - t0];
+        let mut output = Some(output);
+        // The chunks past the last active lane's hold only padded lanes
+        // (copies of the last pass, never output): not run.
+        let chunks = last / W + 1;
+        for c in 0..chunks {
+            let mut kout = if c + 1 < chunks {
+                blocked::ring_carry(&self.ring, c * W + W - 1, t0, d)
+            } else {
+                [0.0; blocked::KLEN]
+            };
+            let out = if c + 1 == chunks {
+                output.take().map(|buf| blocked::Out {
+                    buf,
+                    lag,
+                    o0,
+                    lane: last - c * W,
+                })
+            } else {
+                None
+            };
+            let ch = blocked::Chunk {
+                coef: &self.coef[c],
+                state: &mut self.state[c],
+                weights: &self.weights,
+                kb: self.kb,
+                base: c * W,
+                d,
+            };
+            blocked::run_chunk(ch, &mut self.ring, (t0, t1), &kin, &mut kout, out);
+            kin = kout;
+        }
     }
 }
 
@@ -650,6 +732,12 @@ trait Steps: Send {
     /// The loop over steps (see [`WavefrontRun::run`]), inlined into the
     /// copy compiled for each instruction set.
     fn steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]);
+    /// [`Steps::steps`] on AVX2 (inlined into [`run_avx2`]); by default
+    /// the same loop.
+    #[inline(always)]
+    fn steps_avx2(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        self.steps(t0, t1, input, output)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -661,7 +749,7 @@ fn run_avx512<S: Steps>(wf: &mut S, t0: usize, t1: usize, input: &[f64], output:
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn run_avx2<S: Steps>(wf: &mut S, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
-    wf.steps(t0, t1, input, output)
+    wf.steps_avx2(t0, t1, input, output)
 }
 
 impl<S: Steps> WavefrontRun for S {
@@ -702,6 +790,14 @@ impl<const M: usize, const C: usize> Steps for Wavefront<M, C> {
     #[inline(always)]
     fn steps(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
         self.run_steps(t0, t1, input, output)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn steps_avx2(&mut self, t0: usize, t1: usize, input: &[f64], output: &mut [f64]) {
+        // SAFETY: called only from `run_avx2`, reached only with an `Isa`
+        // checked for avx2 and fma.
+        unsafe { self.run_steps_avx2(t0, t1, input, output) }
     }
 }
 

@@ -62,3 +62,31 @@ proptest! {
         }
     }
 }
+
+/// The AVX2 modal kernel past its ramp runs chunk by chunk over blocks of
+/// 256 steps: every mode count 1-4 with sub-blocks of one to four chunks,
+/// three of them active under a four-chunk kernel (17-24 passes), the last
+/// chunk partly filled, tracks longer than a block and than a pipeline
+/// segment (1,024 steps), one and two threads, give the reference's bits.
+#[test]
+fn avx2_blocked_chunks_equal_reference_bitwise() {
+    if !Simd::Avx2.is_available() {
+        return;
+    }
+    for (modes, block, passes) in [
+        (2, 20, 41),
+        (1, 24, 30),
+        (3, 16, 35),
+        (4, 8, 9),
+        (2, 32, 70),
+    ] {
+        for (points, skew, threads) in [(1300, 3, 2), (700, 6, 1), (2500, 1, 2)] {
+            let (r, f) =
+                reference_and_fast_bits(Simd::Avx2, modes, points, passes, block, skew, threads, 7);
+            assert_eq!(
+                r, f,
+                "modes {modes} block {block} passes {passes} points {points} skew {skew} threads {threads}"
+            );
+        }
+    }
+}
