@@ -224,18 +224,98 @@ pub fn parse_profile(text: &str) -> Result<SampledProfile> {
     Ok(p)
 }
 
+/// The data rows of a profile table as borrowed cells: row k's field c is
+/// `cells[k * width + c]`, on line `lines[k]`.
+struct Cells<'a> {
+    width: usize,
+    cells: Vec<&'a str>,
+    lines: Vec<usize>,
+}
+
+impl<'a> Cells<'a> {
+    /// Field `c` of data row `k`.
+    fn at(&self, k: usize, c: usize) -> &'a str {
+        self.cells[k * self.width + c]
+    }
+
+    /// The cells of a table read by [`Table::parse`].
+    fn of(table: &'a Table) -> Self {
+        Cells {
+            width: table.header.len(),
+            cells: table
+                .rows
+                .iter()
+                .flat_map(|(_, f)| f.iter().map(String::as_str))
+                .collect(),
+            lines: table.rows.iter().map(|(l, _)| *l).collect(),
+        }
+    }
+
+    /// [`Table::parse`] without a string per field, for the common file:
+    /// the header and its line as there (its fields may be quoted), the data
+    /// lines split at every `,` and trimmed, which is what `Table::parse`
+    /// gives for a line without `"`. `None` (read it with `Table::parse`,
+    /// which then reports what is wrong) where there is no header, a data
+    /// line holds a `"` or a row's field count differs from the header's.
+    fn quick(text: &'a str) -> Option<(Table, Self)> {
+        let lines = super::content_lines(text);
+        let ((header_line, first), rest) = lines.split_first()?;
+        let header = super::split_fields(WHAT, *header_line, first).ok()?;
+        let width = header.len();
+        let mut cells = Vec::with_capacity(rest.len() * width);
+        let mut numbers = Vec::with_capacity(rest.len());
+        for &(line, l) in rest {
+            if l.contains('"') {
+                return None;
+            }
+            let before = cells.len();
+            cells.extend(l.split(',').map(str::trim));
+            if cells.len() - before != width {
+                return None;
+            }
+            numbers.push(line);
+        }
+        let table = Table {
+            header_line: *header_line,
+            header,
+            rows: Vec::new(),
+        };
+        Some((
+            table,
+            Cells {
+                width,
+                cells,
+                lines: numbers,
+            },
+        ))
+    }
+}
+
 /// The profile and the column its heights came from (no plausibility check).
 fn read_profile(text: &str) -> Result<(SampledProfile, HeightColumn)> {
-    let Some(table) = Table::parse(WHAT, text)? else {
-        return Err(Error::parse(
-            WHAT,
-            "the file is empty (need a header such as x,z and at least 2 rows)",
-        ));
+    let general;
+    let (table, cells) = match Cells::quick(text) {
+        Some(quick) => quick,
+        None => {
+            let Some(t) = Table::parse(WHAT, text)? else {
+                return Err(Error::parse(
+                    WHAT,
+                    "the file is empty (need a header such as x,z and at least 2 rows)",
+                ));
+            };
+            general = t;
+            let head = Table {
+                header_line: general.header_line,
+                header: general.header.clone(),
+                rows: Vec::new(),
+            };
+            (head, Cells::of(&general))
+        }
     };
     let (cx, fx) = column(&table, "position", &X_COLUMNS)?;
     let (cz, fz) = column(&table, "height", &Z_COLUMNS)?;
     let (xn, zn) = (&table.header[cx], &table.header[cz]);
-    let n = table.rows.len();
+    let n = cells.lines.len();
     if n < 2 {
         return Err(Error::parse(
             WHAT,
@@ -244,18 +324,18 @@ fn read_profile(text: &str) -> Result<(SampledProfile, HeightColumn)> {
     }
     let mut x: Vec<f64> = Vec::with_capacity(n);
     let mut z = Vec::with_capacity(n);
-    for (k, (line, fields)) in table.rows.iter().enumerate() {
-        let xv = number(WHAT, *line, cx, xn, &fields[cx])? * fx;
-        let zv = number(WHAT, *line, cz, zn, &fields[cz])? * fz;
+    for (k, &line) in cells.lines.iter().enumerate() {
+        let xv = number(WHAT, line, cx, xn, cells.at(k, cx))? * fx;
+        let zv = number(WHAT, line, cz, zn, cells.at(k, cz))? * fz;
         if k > 0 && xv <= x[k - 1] {
             return Err(Error::at_line(
                 WHAT,
-                *line,
+                line,
                 Some(cx + 1),
                 format!(
                     "{xn} = {}: positions must increase (previous {xn} = {})",
-                    fields[cx],
-                    table.rows[k - 1].1[cx]
+                    cells.at(k, cx),
+                    cells.at(k - 1, cx)
                 ),
             ));
         }
@@ -276,15 +356,14 @@ fn read_profile(text: &str) -> Result<(SampledProfile, HeightColumn)> {
     for k in 1..n {
         let step = x[k] - x[k - 1];
         if (step - dx).abs() > SPACING_TOLERANCE * dx {
-            let (line, fields) = &table.rows[k];
             return Err(Error::at_line(
                 WHAT,
-                *line,
+                cells.lines[k],
                 Some(cx + 1),
                 format!(
                     "{xn} = {}: the positions must be uniformly spaced to {} % (mean spacing \
                      {dx} m, this step {step} m); resample the profile",
-                    fields[cx],
+                    cells.at(k, cx),
                     100.0 * SPACING_TOLERANCE
                 ),
             ));
@@ -293,7 +372,7 @@ fn read_profile(text: &str) -> Result<(SampledProfile, HeightColumn)> {
     let column = HeightColumn {
         name: zn.clone(),
         column: cz,
-        lines: table.rows.iter().map(|(l, _)| *l).collect(),
+        lines: cells.lines,
     };
     Ok((
         SampledProfile {

@@ -692,3 +692,118 @@ mod properties {
         }
     }
 }
+
+/// A profile file is read without a string per field where no data line
+/// holds a quote (the quick path of `parse_profile`); quoting one whole
+/// cell, which the CSV reading unquotes to the same text, sends the file
+/// through the general table reader. Both must give the same profile, or
+/// the same refusal on the same line.
+mod quick_profile_reader {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn cell() -> impl Strategy<Value = String> {
+        prop_oneof![
+            8 => (-1e-3f64..1e-3).prop_map(|v| format!("{v}")),
+            1 => Just("abc".to_string()),
+            1 => Just(String::new()),
+            1 => Just("nan".to_string()),
+            1 => Just(" 1e-6 ".to_string()),
+        ]
+    }
+
+    /// (header, rows of cells, line end, a cell to quote (row, column)).
+    fn file() -> impl Strategy<Value = (String, Vec<Vec<String>>, &'static str, (usize, usize))> {
+        let header = prop_oneof![
+            Just("x,z"),
+            Just("x_mm,z_um"),
+            Just("z,x"),
+            Just(" X , Z ,extra"),
+            Just("t,z")
+        ];
+        let width = prop_oneof![6 => Just(None), 1 => (1usize..4).prop_map(Some)];
+        (
+            header,
+            proptest::collection::vec((cell(), width, 0u8..12), 0..30),
+            prop_oneof![Just("\n"), Just("\r\n")],
+            (0usize..30, 0usize..3),
+        )
+            .prop_map(|(h, rows, end, q)| {
+                let cols = h.split(',').count();
+                let rows = rows
+                    .into_iter()
+                    .enumerate()
+                    .map(|(j, (z, w, gap))| {
+                        // x increasing by 0.001 m (a gap of 0 or 11 breaks it).
+                        let x = format!("{}", (j as f64 + if gap == 0 { 0.5 } else { 0.0 }) * 1e-3);
+                        let mut r: Vec<String> = vec![x, z];
+                        r.extend((2..cols).map(|k| k.to_string()));
+                        r.truncate(w.unwrap_or(cols).max(1));
+                        if gap == 11 {
+                            r.insert(0, "# comment".to_string());
+                            r.truncate(1);
+                        }
+                        r
+                    })
+                    .collect();
+                (h.to_string(), rows, end, q)
+            })
+    }
+
+    fn text(h: &str, rows: &[Vec<String>], end: &str, quote: Option<(usize, usize)>) -> String {
+        let mut s = format!("{h}{end}");
+        for (j, r) in rows.iter().enumerate() {
+            let cells: Vec<String> = r
+                .iter()
+                .enumerate()
+                .map(|(c, v)| {
+                    if quote == Some((j, c)) && !v.starts_with('#') {
+                        format!("\"{}\"", v.trim())
+                    } else {
+                        v.clone()
+                    }
+                })
+                .collect();
+            s.push_str(&cells.join(","));
+            s.push_str(end);
+        }
+        s
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, .. ProptestConfig::default() })]
+        #[test]
+        fn quick_and_general_readers_agree((h, rows, end, (qr, qc)) in file()) {
+            let plain = text(&h, &rows, end, None);
+            let quoted = text(&h, &rows, end, Some((qr % rows.len().max(1), qc)));
+            let show = |t: &str| match parse_profile(t) {
+                Ok(p) => format!("ok {p:?}"),
+                Err(e) => format!("err {e} line {:?}", e.line()),
+            };
+            prop_assert_eq!(show(&plain), show(&quoted), "{:?} / {:?}", plain, quoted);
+        }
+    }
+
+    /// The quick path reads the paper's 30,000-point profile as the
+    /// general one does (one quoted cell forces the latter).
+    #[test]
+    fn a_long_profile_reads_the_same_either_way() {
+        let mut plain = String::from("x,z\n");
+        for j in 0..30_000 {
+            plain.push_str(&format!(
+                "{:?},{:?}\n",
+                j as f64 * 2e-4,
+                1e-6 * (j as f64 * 0.37).sin()
+            ));
+        }
+        let quoted = plain.replacen("x,z\n0.0,", "x,z\n\"0.0\",", 1);
+        assert_ne!(plain, quoted);
+        let (a, b) = (
+            parse_profile(&plain).unwrap(),
+            parse_profile(&quoted).unwrap(),
+        );
+        assert_eq!(a, b);
+        assert_eq!(a.heights.len(), 30_000);
+        assert_eq!(a.heights[1], 1e-6 * 0.37f64.sin());
+    }
+}
