@@ -177,10 +177,10 @@ pub(super) fn run_chunk<const M: usize>(
             _mm256_store_pd(row.as_mut_ptr().add(4), z1);
         }
         kout[t - t0 + 1 + d] = row[W - 1];
-        if let Some(o) = out.as_mut() {
-            if t >= o.lag {
-                o.buf[t - o.lag - o.o0] = row[o.lane];
-            }
+        if let Some(o) = out.as_mut()
+            && t >= o.lag
+        {
+            o.buf[t - o.lag - o.o0] = row[o.lane];
         }
         up = uc;
     }
