@@ -43,7 +43,7 @@ fn fast_paper_case_50000_passes(bencher: divan::Bencher) {
 /// The fast kernel on 2,000 passes: (sub-block passes, skew, threads).
 /// (8, 3, 1) is the shape of fig 7's Monte Carlo (observations every 8
 /// passes: one chunk of 8 lanes) on one core.
-#[divan::bench(sample_count = 5, sample_size = 1, args = [(8, 3, 1), (16, 3, 1), (24, 3, 1), (32, 2, 1), (32, 3, 1), (16, 3, 2), (32, 3, 2)])]
+#[divan::bench(sample_count = 5, sample_size = 1, args = [(8, 3, 1), (8, 6, 1), (16, 3, 1), (16, 6, 1), (24, 3, 1), (32, 2, 1), (32, 3, 1), (16, 3, 2), (32, 3, 2)])]
 fn fast_2000_passes_block_skew_threads(
     bencher: divan::Bencher,
     (block, skew, threads): (usize, usize, usize),
