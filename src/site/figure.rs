@@ -16,11 +16,13 @@ const POINTS: usize = 60;
 /// model (the axis is held there; the figure's data keeps the values).
 const EXTRAPOLATION_SPAN: f64 = 1e3;
 
-/// Colour indices of the figure (the chart's palette).
-const OPTIMAL: usize = 0;
-const OBSERVED: usize = 1;
-const LIMIT: usize = 2;
-const LINEAR_LIMIT: usize = 4;
+/// Colour indices of the site's figures (the chart's palette), shared by
+/// the depth figure and the others of `site.png` (`super::plot`).
+pub(super) const OPTIMAL: usize = 0;
+pub(super) const OBSERVED: usize = 1;
+pub(super) const LIMIT: usize = 2;
+pub(super) const MEASURED: usize = 3;
+pub(super) const LINEAR_LIMIT: usize = 4;
 
 impl SiteAssessment {
     /// The peak-to-peak depth (mm) of the depth band against days of

@@ -10,12 +10,7 @@ use crate::figures::{Curve, CurveStyle, Figure, LogAxis, Scale};
 use super::Forecast;
 use super::report::{LimitReport, SiteAssessment};
 
-/// Colour indices (the chart's palette), as in the depth figure.
-const OPTIMAL: usize = 0;
-const OBSERVED: usize = 1;
-const LIMIT: usize = 2;
-const MEASURED: usize = 3;
-const LINEAR_LIMIT: usize = 4;
+use super::figure::{LIMIT, LINEAR_LIMIT, MEASURED, OBSERVED, OPTIMAL};
 
 /// Points of the growth curve over 20-200 mm (log-spaced).
 const GROWTH_POINTS: usize = 600;
