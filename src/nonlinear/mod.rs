@@ -57,6 +57,7 @@
 
 use crate::error::{Error, Result, require_positive};
 use crate::modal::ModalModel;
+use crate::multipass::Simd;
 use crate::pass::time_domain::{ModeStep, TimeDomainPass};
 use crate::physical::{self, PhysicalParameters};
 
@@ -304,6 +305,9 @@ pub struct NonlinearPass {
     law: HertzLaw,
     wear: WearLaw,
     dx: f64,
+    /// The instruction set of the wavefront ([`NonlinearPass::run_passes`]),
+    /// resolved: never `Auto`.
+    simd: Simd,
 }
 
 impl NonlinearPass {
@@ -337,7 +341,35 @@ impl NonlinearPass {
             law,
             wear,
             dx,
+            simd: Simd::Auto.resolve()?,
         })
+    }
+
+    /// The same pass with its wavefront ([`NonlinearPass::run_passes`]) on
+    /// the instruction set `simd` (default: the best of this CPU). Every
+    /// choice gives the same bits; refuses one this CPU lacks.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::multipass::Simd;
+    /// use corrugation::nonlinear::{ContactLaw, NonlinearPass};
+    /// use corrugation::physical::PhysicalParameters;
+    /// let pass = NonlinearPass::new(&PhysicalParameters::table1(), 2e-4)?;
+    /// let z0: Vec<f64> = (0..500).map(|j| 1e-7 * (0.17 * j as f64).sin()).collect();
+    /// let fast = pass.run_passes(&[1.0; 3], &z0, ContactLaw::Hertz)?;
+    /// let scalar = pass.clone().with_simd(Simd::Scalar)?;
+    /// assert_eq!(scalar.simd(), Simd::Scalar);
+    /// assert_eq!(scalar.run_passes(&[1.0; 3], &z0, ContactLaw::Hertz)?, fast);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn with_simd(mut self, simd: Simd) -> Result<Self> {
+        self.simd = simd.resolve()?;
+        Ok(self)
+    }
+
+    /// The instruction set of the wavefront (resolved: never `Auto`).
+    pub fn simd(&self) -> Simd {
+        self.simd
     }
 
     /// The modal model (the linear model of the same site).
@@ -669,6 +701,7 @@ impl<'a> Stepper<'a> {
 }
 
 mod protocol;
+mod simd;
 mod wavefront;
 pub use protocol::HertzSummary;
 pub use wavefront::{LANES, ObservedPass};

@@ -19,44 +19,50 @@
 //! modal step, then Newton's square roots); side by side, eight
 //! independent chains fill the pipeline that one leaves idle.
 
+#[cfg(target_arch = "x86_64")]
+use super::simd::{Avx2, Avx512};
+use super::simd::{Bools, Pack, Scalar};
 use super::{ContactLaw, MAX_NEWTON, NonlinearPass, PassOutput};
 use crate::error::{Error, Result};
+use crate::multipass::Simd;
 use crate::pass::time_domain::ModeStep;
 
 /// Passes side by side in one wavefront (lanes).
-pub const LANES: usize = 8;
-type Lanes = [f64; LANES];
-type Mask = [bool; LANES];
+pub const LANES: usize = 16;
+pub(super) type Lanes = [f64; LANES];
 
 /// The hold's coefficients of every mode, one lane per pass (speed ratio).
-struct Coefficients {
-    phi00: Vec<Lanes>,
-    phi01: Vec<Lanes>,
-    phi10: Vec<Lanes>,
-    phi11: Vec<Lanes>,
-    bp0: Vec<Lanes>,
-    bp1: Vec<Lanes>,
-    bc0: Vec<Lanes>,
-    bc1: Vec<Lanes>,
+struct Coefficients<P> {
+    phi00: Vec<P>,
+    phi01: Vec<P>,
+    phi10: Vec<P>,
+    phi11: Vec<P>,
+    bp0: Vec<P>,
+    bp1: Vec<P>,
+    bc0: Vec<P>,
+    bc1: Vec<P>,
     /// The output weights 1 - p_i (the same in every lane).
-    weights: Vec<f64>,
+    weights: Vec<P>,
     /// S = sum_i (1 - p_i) b_cur_i[0] per lane (the scalar pass's sum).
-    direct: Lanes,
+    direct: P,
+    /// 2 |S| (the stopping test's factor).
+    two_abs_direct: P,
 }
 
-impl Coefficients {
+impl<P: Pack> Coefficients<P> {
     /// Lane p from `lanes[p]`; lanes past `lanes.len()` repeat lane 0 (they
     /// are never active).
+    #[inline(always)]
     fn new(lanes: &[Vec<ModeStep>], weights: &[f64]) -> Self {
         let m = weights.len();
-        let pick = |f: &dyn Fn(&ModeStep) -> f64| -> Vec<Lanes> {
+        let lane = |p: usize| &lanes[if p < lanes.len() { p } else { 0 }];
+        let pick = |f: &dyn Fn(&ModeStep) -> f64| -> Vec<P> {
             (0..m)
-                .map(|i| std::array::from_fn(|p| f(&lanes[if p < lanes.len() { p } else { 0 }][i])))
+                .map(|i| P::load(&std::array::from_fn(|p| f(&lane(p)[i]))))
                 .collect()
         };
-        let direct = std::array::from_fn(|p| {
-            let steps = &lanes[if p < lanes.len() { p } else { 0 }];
-            steps.iter().zip(weights).map(|(s, w)| w * s.b_cur[0]).sum()
+        let direct: Lanes = std::array::from_fn(|p| {
+            lane(p).iter().zip(weights).map(|(s, w)| w * s.b_cur[0]).sum()
         });
         Coefficients {
             phi00: pick(&|s| s.phi[0][0]),
@@ -67,27 +73,48 @@ impl Coefficients {
             bp1: pick(&|s| s.b_prev[1]),
             bc0: pick(&|s| s.b_cur[0]),
             bc1: pick(&|s| s.b_cur[1]),
-            weights: weights.to_vec(),
-            direct,
+            weights: weights.iter().map(|&w| P::splat(w)).collect(),
+            direct: P::load(&direct),
+            two_abs_direct: P::load(&direct.map(|s| 2.0 * s.abs())),
         }
     }
 }
 
 /// The state of every lane: the modal coordinates, the last input u and
 /// the last two n (as the scalar pass's `Stepper`).
-struct State {
-    y: Vec<Lanes>,
-    v: Vec<Lanes>,
-    u_prev: Lanes,
-    n_prev: Lanes,
-    n_prev2: Lanes,
+struct State<P> {
+    y: Vec<P>,
+    v: Vec<P>,
+    u_prev: P,
+    n_prev: P,
+    n_prev2: P,
+}
+
+/// The constants of the laws, splatted.
+struct Laws<P> {
+    approach: P,
+    inv_approach: P,
+    /// -(2/3) delta0, the remainder where contact is lost (less b).
+    lost_remainder: P,
+    /// delta0 / 3.
+    third_approach: P,
+    load: P,
+    stiffness: P,
+    minus_approach: P,
+    wear_load: P,
+    traction_ratio: P,
+    reference_root: P,
+    gross: P,
+    minus_steady: P,
+    wear_gain: P,
 }
 
 /// One block of passes: the coefficients, the laws and the state.
-struct Block<'a> {
+struct Block<'a, P> {
     pass: &'a NonlinearPass,
-    c: Coefficients,
-    s: State,
+    c: Coefficients<P>,
+    s: State<P>,
+    k: Laws<P>,
     contact: ContactLaw,
     /// The lanes in use (passes of the block), <= [`LANES`].
     used: usize,
@@ -98,7 +125,7 @@ struct Block<'a> {
 /// profile and force and the mask of the lanes at a grid point (lane p at
 /// j = t - p).
 trait Sink {
-    fn put(&mut self, t: usize, out: &Lanes, force: &Lanes, on: &Mask);
+    fn put<P: Pack>(&mut self, t: usize, out: P, force: P, on: &Bools);
 }
 
 /// Keeps nothing more ([`NonlinearPass::run_passes`]).
@@ -106,7 +133,7 @@ struct LastOnly;
 
 impl Sink for LastOnly {
     #[inline(always)]
-    fn put(&mut self, _: usize, _: &Lanes, _: &Lanes, _: &Mask) {}
+    fn put<P: Pack>(&mut self, _: usize, _: P, _: P, _: &Bools) {}
 }
 
 /// Keeps every lane's profile from grid point `from` on, its largest force
@@ -132,7 +159,8 @@ impl Tails {
 
 impl Sink for Tails {
     #[inline(always)]
-    fn put(&mut self, t: usize, out: &Lanes, force: &Lanes, on: &Mask) {
+    fn put<P: Pack>(&mut self, t: usize, out: P, force: P, on: &Bools) {
+        let (out, force) = (out.to_array(), force.to_array());
         for (p, tail) in self.tails.iter_mut().enumerate() {
             if !on[p] {
                 continue;
@@ -147,55 +175,77 @@ impl Sink for Tails {
     }
 }
 
-impl Block<'_> {
+impl<'a, P: Pack> Block<'a, P> {
+    /// The block of the passes of hold coefficients `steps` (one per pass,
+    /// at most [`LANES`]) with the output weights `weights`, at rest.
+    #[inline(always)]
+    fn new(
+        pass: &'a NonlinearPass,
+        steps: &[Vec<ModeStep>],
+        weights: &[f64],
+        contact: ContactLaw,
+    ) -> Self {
+        let m = weights.len();
+        let (law, wear) = (pass.law, pass.wear);
+        let zero = P::splat(0.0);
+        Block {
+            pass,
+            c: Coefficients::new(steps, weights),
+            s: State {
+                y: vec![zero; m],
+                v: vec![zero; m],
+                u_prev: zero,
+                n_prev: zero,
+                n_prev2: zero,
+            },
+            k: Laws {
+                approach: P::splat(law.approach),
+                inv_approach: P::splat(1.0 / law.approach),
+                lost_remainder: P::splat(-(2.0 / 3.0) * law.approach),
+                third_approach: P::splat(law.approach * (1.0 / 3.0)),
+                load: P::splat(law.load),
+                stiffness: P::splat(law.stiffness),
+                minus_approach: P::splat(-law.approach),
+                wear_load: P::splat(wear.load),
+                traction_ratio: P::splat(wear.traction_ratio),
+                reference_root: P::splat(wear.reference_root),
+                gross: P::splat(1.0 / wear.reference),
+                minus_steady: P::splat(-wear.steady_wear),
+                wear_gain: P::splat(pass.model.wear_gain),
+            },
+            contact,
+            used: steps.len(),
+        }
+    }
+
     /// One grid step of every lane (the scalar `Stepper::step`): lanes not
     /// `active` take z = 0 and n = 0 and their Newton iteration is skipped.
     /// Returns b; leaves n in `n_prev`.
     #[inline(always)]
-    fn step(&mut self, z: &Lanes, active: &Mask) -> Result<Lanes> {
-        // Each mode's lanes are copied into locals, computed, and stored
-        // back: with no stores between the loads the lanes vectorise.
+    fn step(&mut self, z: P, active: P::Mask) -> Result<P> {
         let c = &self.c;
         let up = self.s.u_prev;
-        let mut base = *z;
+        let mut base = z;
         for i in 0..c.weights.len() {
-            let w = c.weights[i];
             let (y0, v0) = (self.s.y[i], self.s.v[i]);
-            let (a00, a01, a10, a11) = (c.phi00[i], c.phi01[i], c.phi10[i], c.phi11[i]);
-            let (p0, p1) = (c.bp0[i], c.bp1[i]);
-            let mut y = [0.0; LANES];
-            let mut v = [0.0; LANES];
-            for p in 0..LANES {
-                y[p] = a00[p] * y0[p] + a01[p] * v0[p] + p0[p] * up[p];
-                v[p] = a10[p] * y0[p] + a11[p] * v0[p] + p1[p] * up[p];
-                base[p] += w * y[p];
-            }
+            let y = (c.phi00[i].mul(y0).add(c.phi01[i].mul(v0))).add(c.bp0[i].mul(up));
+            let v = (c.phi10[i].mul(y0).add(c.phi11[i].mul(v0))).add(c.bp1[i].mul(up));
+            base = base.add(c.weights[i].mul(y));
             self.s.y[i] = y;
             self.s.v[i] = v;
         }
-        let direct = c.direct;
-        for p in 0..LANES {
-            base[p] += direct[p] * z[p];
-        }
+        base = base.add(c.direct.mul(z));
         let n = match self.contact {
-            ContactLaw::Linear => [0.0; LANES],
-            ContactLaw::Hertz => self.solve(&base, active)?,
+            ContactLaw::Linear => P::splat(0.0),
+            ContactLaw::Hertz => self.solve(base, active)?,
         };
         let c = &self.c;
-        let mut u = [0.0; LANES];
-        for p in 0..LANES {
-            u[p] = z[p] + n[p];
-        }
-        let mut b = *z;
+        let u = z.add(n);
+        let mut b = z;
         for i in 0..c.weights.len() {
-            let w = c.weights[i];
-            let (mut y, mut v) = (self.s.y[i], self.s.v[i]);
-            let (c0, c1) = (c.bc0[i], c.bc1[i]);
-            for p in 0..LANES {
-                y[p] += c0[p] * u[p];
-                v[p] += c1[p] * u[p];
-                b[p] += w * y[p];
-            }
+            let y = self.s.y[i].add(c.bc0[i].mul(u));
+            let v = self.s.v[i].add(c.bc1[i].mul(u));
+            b = b.add(c.weights[i].mul(y));
             self.s.y[i] = y;
             self.s.v[i] = v;
         }
@@ -211,55 +261,48 @@ impl Block<'_> {
     /// active lane; a lane that has stopped keeps its root. n per lane (0
     /// in lanes not active).
     #[inline(always)]
-    fn solve(&self, base: &Lanes, active: &Mask) -> Result<Lanes> {
-        let law = &self.pass.law;
-        let (d0, inv) = (law.approach, 1.0 / law.approach);
-        let (n1, n2) = (self.s.n_prev, self.s.n_prev2);
-        let sv = self.c.direct;
-        let mut b = [0.0; LANES];
-        let mut done = [false; LANES];
-        for p in 0..LANES {
-            b[p] = base[p] + sv[p] * (2.0 * n1[p] - n2[p]);
-            done[p] = !active[p];
-        }
-        let mut res = [0.0; LANES];
+    fn solve(&self, base: P, active: P::Mask) -> Result<P> {
+        let k = &self.k;
+        let (d0, sv) = (k.approach, self.c.direct);
+        let (one, two) = (P::splat(1.0), P::splat(2.0));
+        let tol_factor = P::splat(4.0 * f64::EPSILON);
+        let guess = two.mul(self.s.n_prev).sub(self.s.n_prev2);
+        let mut b = base.add(sv.mul(guess));
+        let mut done = P::not(active);
+        let mut res = P::splat(0.0);
         for _ in 0..MAX_NEWTON {
-            for p in 0..LANES {
-                let (bl, s) = (b[p], sv[p]);
-                let r = bl * inv;
-                let lost = r <= -1.0;
-                let sq = (1.0 + r).sqrt();
-                let dn = if lost { -1.0 } else { sq - 1.0 };
-                let n = if lost {
-                    -(2.0 / 3.0) * d0 - bl
-                } else {
-                    d0 * (1.0 / 3.0) * dn * dn * (2.0 * sq + 1.0)
-                };
-                let root = if lost { f64::INFINITY } else { sq };
-                let sdn = s * dn;
-                let step = (bl - base[p] - s * n) * (1.0 + sdn);
-                let bn = bl - step;
-                let tol = 4.0 * f64::EPSILON * (bn.abs() + d0);
-                let half_d2 = 0.5 * step * step;
-                let scale = tol * d0 * root;
-                let quasi = step.abs() * sdn * sdn;
-                let stop = (step.abs() <= tol)
-                    | ((half_d2 <= scale) & (2.0 * s.abs() * half_d2 <= scale) & (quasi <= tol));
-                let was = done[p];
-                b[p] = if was { bl } else { bn };
-                res[p] = if !was & stop { n - dn * step } else { res[p] };
-                done[p] = was | stop;
-            }
-            if done.iter().all(|&d| d) {
+            let r = b.mul(k.inv_approach);
+            let lost = r.le(P::splat(-1.0));
+            let sq = one.add(r).sqrt();
+            let dn = P::select(lost, P::splat(-1.0), sq.sub(one));
+            let attached = k.third_approach.mul(dn).mul(dn).mul(two.mul(sq).add(one));
+            let n = P::select(lost, k.lost_remainder.sub(b), attached);
+            let root = P::select(lost, P::splat(f64::INFINITY), sq);
+            let sdn = sv.mul(dn);
+            let step = (b.sub(base).sub(sv.mul(n))).mul(one.add(sdn));
+            let bn = b.sub(step);
+            let tol = tol_factor.mul(bn.abs().add(d0));
+            let half_d2 = P::splat(0.5).mul(step).mul(step);
+            let scale = tol.mul(d0).mul(root);
+            let quasi = step.abs().mul(sdn).mul(sdn);
+            let near = P::and(
+                P::and(half_d2.le(scale), self.c.two_abs_direct.mul(half_d2).le(scale)),
+                quasi.le(tol),
+            );
+            let stop = P::or(step.abs().le(tol), near);
+            res = P::select(P::and(P::not(done), stop), n.sub(dn.mul(step)), res);
+            b = P::select(done, b, bn);
+            done = P::or(done, stop);
+            if P::all(done) {
                 return Ok(res);
             }
         }
-        let p = (0..LANES).find(|&p| !done[p]).unwrap_or(0);
+        let p = (0..LANES).find(|&p| !P::bools(done)[p]).unwrap_or(0);
         Err(Error::Accuracy {
             reason: format!(
                 "the contact compression did not converge in {MAX_NEWTON} Newton steps at \
                  b = {} m (the grid is too coarse for the contact: refine dx)",
-                b[p]
+                b.lane(p)
             ),
         })
     }
@@ -271,49 +314,42 @@ impl Block<'_> {
             ContactLaw::Linear => 0.0,
             ContactLaw::Hertz => self.pass.law.remainder(z).0,
         };
+        let set = |x: &mut P, value: f64| {
+            let mut a = x.to_array();
+            a[p] = value;
+            *x = P::load(&a);
+        };
         let s = &mut self.s;
         for i in 0..s.y.len() {
-            s.y[i][p] = 0.0;
-            s.v[i][p] = 0.0;
+            set(&mut s.y[i], 0.0);
+            set(&mut s.v[i], 0.0);
         }
-        s.u_prev[p] = z + n;
-        s.n_prev[p] = n;
-        s.n_prev2[p] = n;
+        set(&mut s.u_prev, z + n);
+        set(&mut s.n_prev, n);
+        set(&mut s.n_prev2, n);
     }
 
     /// The contact force and the profile after the pass in every lane from
     /// z, b and n (the scalar pass's `run_on`), branches as selects.
     #[inline(always)]
-    fn outputs(&self, z: &Lanes, b: &Lanes) -> (Lanes, Lanes) {
-        let (law, wear) = (self.pass.law, self.pass.wear);
-        let n = self.s.n_prev;
-        let mut force = [0.0; LANES];
-        let mut profile = [0.0; LANES];
-        let gross = 1.0 / wear.reference;
+    fn outputs(&self, z: P, b: P) -> (P, P) {
+        let k = &self.k;
         match self.contact {
-            ContactLaw::Linear => {
-                let kb = self.pass.model.wear_gain;
-                for p in 0..LANES {
-                    force[p] = law.load + law.stiffness * b[p];
-                    profile[p] = z[p] + kb * b[p];
-                }
-            }
+            ContactLaw::Linear => (k.load.add(k.stiffness.mul(b)), z.add(k.wear_gain.mul(b))),
             ContactLaw::Hertz => {
-                for p in 0..LANES {
-                    let f = (law.load + law.stiffness * (b[p] + n[p])).max(0.0);
-                    let f = if b[p] <= -law.approach { 0.0 } else { f };
-                    // WearLaw::ratio, as selects.
-                    let x = wear.load / f;
-                    let q = wear.traction_ratio * x;
-                    let slip = x * wear.reference_root / (1.0 + (1.0 - q).sqrt());
-                    let ratio = if q >= 1.0 { gross } else { slip };
-                    let ratio = if f <= 0.0 { 0.0 } else { ratio };
-                    force[p] = f;
-                    profile[p] = z[p] + -wear.steady_wear * (ratio - 1.0);
-                }
+                let zero = P::splat(0.0);
+                let one = P::splat(1.0);
+                let f = k.load.add(k.stiffness.mul(b.add(self.s.n_prev))).max(zero);
+                let f = P::select(b.le(k.minus_approach), zero, f);
+                // WearLaw::ratio, as selects.
+                let x = k.wear_load.div(f);
+                let q = k.traction_ratio.mul(x);
+                let slip = x.mul(k.reference_root).div(one.add(one.sub(q).sqrt()));
+                let ratio = P::select(q.ge(one), k.gross, slip);
+                let ratio = P::select(f.le(zero), zero, ratio);
+                (f, z.add(k.minus_steady.mul(ratio.sub(one))))
             }
         }
-        (force, profile)
     }
 
     /// Runs the block's passes over `input`: `output` gets the last lane's
@@ -327,98 +363,138 @@ impl Block<'_> {
         sink: &mut S,
     ) -> Result<()> {
         let (n, k) = (input.len(), self.used);
-        let mut prev = [0.0; LANES];
-        let in_use: Mask = std::array::from_fn(|p| p < k);
+        let mut prev = P::splat(0.0);
+        let in_use: Bools = std::array::from_fn(|p| p < k);
+        let use_mask = P::mask(&in_use);
+        let zero = P::splat(0.0);
         for t in 0..n + k - 1 {
-            let mut z = [0.0; LANES];
             if (k..n).contains(&t) {
                 // Every lane in use is past its start and before its end.
-                z[0] = input[t];
-                for p in 1..LANES {
-                    z[p] = if in_use[p] { prev[p - 1] } else { 0.0 };
-                }
-                let b = self.step(&z, &in_use)?;
-                let (f, out) = self.outputs(&z, &b);
-                sink.put(t, &out, &f, &in_use);
+                let z = P::select(use_mask, prev.shift_in(input[t]), zero);
+                let b = self.step(z, use_mask)?;
+                let (f, out) = self.outputs(z, b);
+                sink.put(t, out, f, &in_use);
                 prev = out;
-                output[t + 1 - k] = out[k - 1];
-                force[t + 1 - k] = f[k - 1];
+                output[t + 1 - k] = out.lane(k - 1);
+                force[t + 1 - k] = f.lane(k - 1);
                 continue;
             }
-            let on: Mask = std::array::from_fn(|p| p < k && t >= p && t - p < n);
-            for p in 0..k {
-                if on[p] {
-                    z[p] = if p == 0 { input[t] } else { prev[p - 1] };
-                }
+            self.edge_step(t, input, &mut prev, output, force, sink)?;
+        }
+        Ok(())
+    }
+
+    /// A wavefront step `t` where a lane starts or has ended (`run`).
+    fn edge_step<S: Sink>(
+        &mut self,
+        t: usize,
+        input: &[f64],
+        prev: &mut P,
+        output: &mut [f64],
+        force: &mut [f64],
+        sink: &mut S,
+    ) -> Result<()> {
+        let (n, k) = (input.len(), self.used);
+        let on: Bools = std::array::from_fn(|p| p < k && t >= p && t - p < n);
+        let last = prev.to_array();
+        let mut z = [0.0; LANES];
+        for p in 0..k {
+            if on[p] {
+                z[p] = if p == 0 { input[t] } else { last[p - 1] };
             }
-            let moving: Mask = std::array::from_fn(|p| on[p] && t > p);
-            let zs: Lanes = std::array::from_fn(|p| if moving[p] { z[p] } else { 0.0 });
-            let mut b = self.step(&zs, &moving)?;
-            if t < k {
-                self.start(t, z[t]);
-                b[t] = z[t];
+        }
+        let moving: Bools = std::array::from_fn(|p| on[p] && t > p);
+        let zs: Lanes = std::array::from_fn(|p| if moving[p] { z[p] } else { 0.0 });
+        let mut b = self.step(P::load(&zs), P::mask(&moving))?.to_array();
+        if t < k {
+            self.start(t, z[t]);
+            b[t] = z[t];
+        }
+        let (f, out) = self.outputs(P::load(&z), P::load(&b));
+        sink.put(t, out, f, &on);
+        let (out, f) = (out.to_array(), f.to_array());
+        let mut kept = last;
+        for p in 0..k {
+            if on[p] {
+                kept[p] = out[p];
             }
-            let (f, out) = self.outputs(&z, &b);
-            sink.put(t, &out, &f, &on);
-            for p in 0..k {
-                if on[p] {
-                    prev[p] = out[p];
-                }
-            }
-            if on[k - 1] {
-                output[t + 1 - k] = out[k - 1];
-                force[t + 1 - k] = f[k - 1];
-            }
+        }
+        *prev = P::load(&kept);
+        if on[k - 1] {
+            output[t + 1 - k] = out[k - 1];
+            force[t + 1 - k] = f[k - 1];
         }
         Ok(())
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2")]
-fn run_avx512<S: Sink>(
-    block: &mut Block<'_>,
+/// A block's arguments: the pass, the hold coefficients of its passes, the
+/// output weights and the contact law.
+struct BlockSpec<'a> {
+    pass: &'a NonlinearPass,
+    steps: &'a [Vec<ModeStep>],
+    weights: &'a [f64],
+    contact: ContactLaw,
+}
+
+/// Builds the block on packs `P` and runs it (inlined into the copy of
+/// each instruction set).
+#[inline(always)]
+fn run_on_packs<P: Pack, S: Sink>(
+    spec: &BlockSpec<'_>,
     input: &[f64],
     output: &mut [f64],
     force: &mut [f64],
     sink: &mut S,
 ) -> Result<()> {
+    let mut block = Block::<P>::new(spec.pass, spec.steps, spec.weights, spec.contact);
     block.run(input, output, force, sink)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2")]
+fn run_avx512<S: Sink>(
+    spec: &BlockSpec<'_>,
+    input: &[f64],
+    output: &mut [f64],
+    force: &mut [f64],
+    sink: &mut S,
+) -> Result<()> {
+    run_on_packs::<Avx512, S>(spec, input, output, force, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn run_avx2<S: Sink>(
-    block: &mut Block<'_>,
+    spec: &BlockSpec<'_>,
     input: &[f64],
     output: &mut [f64],
     force: &mut [f64],
     sink: &mut S,
 ) -> Result<()> {
-    block.run(input, output, force, sink)
+    run_on_packs::<Avx2, S>(spec, input, output, force, sink)
 }
 
-/// Runs a block with the widest vectors this CPU has (the same bits on
-/// every one: plain multiplies and adds, no fused ones).
+/// Runs a block on the pass's instruction set ([`NonlinearPass::with_simd`];
+/// the same bits on every one: plain multiplies, adds, divisions and
+/// square roots, no fused ones).
 fn run_block<S: Sink>(
-    block: &mut Block<'_>,
+    spec: &BlockSpec<'_>,
     input: &[f64],
     output: &mut [f64],
     force: &mut [f64],
     sink: &mut S,
 ) -> Result<()> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU was just checked for avx512f (and so avx2).
-            return unsafe { run_avx512(block, input, output, force, sink) };
-        }
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU was just checked for avx2.
-            return unsafe { run_avx2(block, input, output, force, sink) };
-        }
+    match spec.pass.simd {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `simd` is Avx512 only after `Simd::resolve` checked the
+        // CPU for avx512f (`NonlinearPass::new`, `with_simd`).
+        Simd::Avx512 => unsafe { run_avx512(spec, input, output, force, sink) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above, for avx2.
+        Simd::Avx2 => unsafe { run_avx2(spec, input, output, force, sink) },
+        _ => run_on_packs::<Scalar, S>(spec, input, output, force, sink),
     }
-    block.run(input, output, force, sink)
 }
 
 /// One pass of [`NonlinearPass::run_passes_observed`]: the tail of its
@@ -568,22 +644,14 @@ impl NonlinearPass {
                 .iter()
                 .map(|&a| Ok(self.modal.coefficients(a)?.modes))
                 .collect::<Result<Vec<_>>>()?;
-            let m = weights.len();
-            let mut block = Block {
+            let spec = BlockSpec {
                 pass: self,
-                c: Coefficients::new(&steps, &weights),
-                s: State {
-                    y: vec![[0.0; LANES]; m],
-                    v: vec![[0.0; LANES]; m],
-                    u_prev: [0.0; LANES],
-                    n_prev: [0.0; LANES],
-                    n_prev2: [0.0; LANES],
-                },
+                steps: &steps,
+                weights: &weights,
                 contact: law,
-                used: chunk.len(),
             };
             let mut lanes = sink(chunk.len());
-            run_block(&mut block, &z, &mut out, &mut force, &mut lanes)?;
+            run_block(&spec, &z, &mut out, &mut force, &mut lanes)?;
             done(lanes)?;
             std::mem::swap(&mut z, &mut out);
         }
