@@ -52,6 +52,7 @@ use crate::sections::Section;
 
 mod analysis;
 mod checkpoint;
+mod filtered;
 mod kernel;
 mod pipeline;
 mod request;
@@ -328,9 +329,10 @@ impl Simulator {
 
     /// Prepares a simulator of a prepared pass (a modal model's, a section
     /// model's, with or without contact filter). Refuses options out of range
-    /// and an instruction set this CPU lacks. With a contact filter every
-    /// pass runs on the one-pass reference (the filter's window reaches
-    /// ahead of the wavefront's skew), whatever [`SimulationOptions::kernel`].
+    /// and an instruction set this CPU lacks. With a contact filter the
+    /// passes run one after the other (the filter's window reaches ahead of
+    /// the wavefront's skew), the fast kernel's with the bracket vectorised
+    /// (the reference's bits).
     pub fn from_pass(pass: TimeDomainPass, options: SimulationOptions) -> Result<Self> {
         if options.skew == 0 || options.skew > MAX_SKEW {
             return Err(Error::invalid(
@@ -384,7 +386,9 @@ impl Simulator {
     /// SIMD, or a contact filter), else `wavefront-<isa>-modal<N>` (the
     /// wavefront compiled for N = 1..=4 modal modes) or `wavefront-<isa>-sections`
     /// (the one looping over any number of modes and sections), with
-    /// `<isa>` `avx512` or `avx2`.
+    /// `<isa>` `avx512` or `avx2`; with a contact filter `filtered-avx2`
+    /// (the passes one after the other, the bracket vectorised: see
+    /// `multipass/filtered.rs`) where the CPU has AVX2 and FMA.
     ///
     /// # Example
     /// ```
@@ -408,6 +412,9 @@ impl Simulator {
                 } else {
                     format!("wavefront-{}-sections", isa.name())
                 }
+            }
+            Some(_) if self.options.kernel == Kernel::Fast && filtered::available() => {
+                "filtered-avx2".to_string()
             }
             _ => "reference".to_string(),
         }
@@ -468,6 +475,9 @@ impl Simulator {
                 .collect::<Result<Vec<_>>>()?;
             let filtered = self.pass.contact_filter() != ContactFilter::None;
             match self.options.kernel {
+                Kernel::Fast if filtered && self.plan.isa.is_some() => {
+                    filtered::run_filtered(&self.pass, &coefs, &mut state.profile, &mut scratch)
+                }
                 _ if filtered => {
                     run_reference(&self.pass, &coefs, &mut state.profile, &mut scratch)
                 }

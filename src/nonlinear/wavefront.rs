@@ -4,19 +4,24 @@
 //! A pass at grid point j needs the previous pass's output only at points
 //! <= j (the wear does not feed back within a pass, and the hold's step to
 //! x_j needs the input at x_j). So [`LANES`] passes run side by side, lane p
-//! one grid point behind lane p - 1 (skew 1): at wavefront step t lane p is
-//! at j = t - p, and its input z_j is what lane p - 1 wrote at step t - 1.
-//! Every lane does the scalar pass's operations in the scalar pass's order
-//! (the modal step, the Newton iteration of b = base + S n(b) with its
-//! stopping test, the force and the wear of the instantaneous load), the
-//! lanes side by side in SIMD registers: a lane whose Newton iteration has
-//! stopped keeps its root while the others go on. So the wavefront gives
-//! the bits of [`NonlinearPass::run_pass`] pass after pass (tested), and
-//! the step-doubling error estimate of a pass
+//! [`SKEW`] grid points behind lane p - 1: at wavefront step t lane p is at
+//! j = t - SKEW p, and its input z_j is what lane p - 1 wrote at step
+//! t - SKEW. Every lane does the scalar pass's operations in the scalar
+//! pass's order (the modal step, the Newton iteration of b = base + S n(b)
+//! with its stopping test, the force and the wear of the instantaneous
+//! load), the lanes side by side in SIMD registers ([`super::simd`]:
+//! AVX-512F, AVX2 or scalar, chosen at run time, [`NonlinearPass::with_simd`]):
+//! a lane whose Newton iteration has stopped keeps its root (a select on
+//! the lane mask) while the others go on, and a lane where contact is lost
+//! takes the lost branch's values by select. Only IEEE operations that
+//! are correctly rounded in every lane (add, sub, mul, div, sqrt) and no
+//! fused multiply-add: the wavefront gives the bits of
+//! [`NonlinearPass::run_pass`] pass after pass on every instruction set
+//! (tested), and the step-doubling error estimate of a pass
 //! ([`NonlinearPass::run_pass_with_error`]) holds for it unchanged.
 //!
 //! The recursion in x of one pass is a chain of dependent operations (the
-//! modal step, then Newton's square roots); side by side, eight
+//! modal step, then Newton's square roots); side by side, sixteen
 //! independent chains fill the pipeline that one leaves idle.
 
 #[cfg(target_arch = "x86_64")]
@@ -29,6 +34,12 @@ use crate::pass::time_domain::ModeStep;
 
 /// Passes side by side in one wavefront (lanes).
 pub const LANES: usize = 16;
+
+/// Grid points between consecutive lanes: lane p's input at step t is
+/// lane p - 1's output of step t - SKEW, so the wear of a step (a division,
+/// a square root, a division) is off the chain of dependent operations
+/// into the next step's Newton iteration.
+const SKEW: usize = 2;
 pub(super) type Lanes = [f64; LANES];
 
 /// The hold's coefficients of every mode, one lane per pass (speed ratio).
@@ -123,7 +134,7 @@ struct Block<'a, P> {
 /// What a block's run keeps of its lanes beside the last lane's profile
 /// and force: called at every wavefront step `t` with every lane's output
 /// profile and force and the mask of the lanes at a grid point (lane p at
-/// j = t - p).
+/// j = t - [`SKEW`] p).
 trait Sink {
     fn put<P: Pack>(&mut self, t: usize, out: P, force: P, on: &Bools);
 }
@@ -167,7 +178,7 @@ impl Sink for Tails {
             }
             self.max[p] = self.max[p].max(force[p]);
             self.lost[p] += usize::from(force[p] <= 0.0);
-            let j = t - p;
+            let j = t - SKEW * p;
             if j >= self.from {
                 tail[j - self.from] = out[p];
             }
@@ -309,6 +320,7 @@ impl<'a, P: Pack> Block<'a, P> {
 
     /// x = 0 in lane p (the scalar `Stepper::start`): the modes at rest,
     /// b = z.
+    #[inline(always)]
     fn start(&mut self, p: usize, z: f64) {
         let n = match self.contact {
             ContactLaw::Linear => 0.0,
@@ -353,7 +365,9 @@ impl<'a, P: Pack> Block<'a, P> {
     }
 
     /// Runs the block's passes over `input`: `output` gets the last lane's
-    /// profile and `force` its contact force; `sink` sees every lane.
+    /// profile and `force` its contact force; `sink` sees every lane. Lane p
+    /// is at grid point j = t - [`SKEW`] p at step t; its input there is
+    /// what lane p - 1 gave [`SKEW`] steps before.
     #[inline(always)]
     fn run<S: Sink>(
         &mut self,
@@ -363,68 +377,67 @@ impl<'a, P: Pack> Block<'a, P> {
         sink: &mut S,
     ) -> Result<()> {
         let (n, k) = (input.len(), self.used);
-        let mut prev = P::splat(0.0);
+        let lag = SKEW * (k - 1);
+        // The outputs of the last SKEW steps, step t at [t % SKEW].
+        let mut history = [P::splat(0.0); SKEW];
         let in_use: Bools = std::array::from_fn(|p| p < k);
         let use_mask = P::mask(&in_use);
         let zero = P::splat(0.0);
-        for t in 0..n + k - 1 {
-            if (k..n).contains(&t) {
+        for t in 0..n + lag {
+            let back = history[t % SKEW];
+            if t > lag && t < n {
                 // Every lane in use is past its start and before its end.
-                let z = P::select(use_mask, prev.shift_in(input[t]), zero);
+                let z = P::select(use_mask, back.shift_in(input[t]), zero);
                 let b = self.step(z, use_mask)?;
                 let (f, out) = self.outputs(z, b);
                 sink.put(t, out, f, &in_use);
-                prev = out;
-                output[t + 1 - k] = out.lane(k - 1);
-                force[t + 1 - k] = f.lane(k - 1);
+                history[t % SKEW] = out;
+                output[t - lag] = out.lane(k - 1);
+                force[t - lag] = f.lane(k - 1);
                 continue;
             }
-            self.edge_step(t, input, &mut prev, output, force, sink)?;
+            history[t % SKEW] = self.edge_step(t, input, back, output, force, sink)?;
         }
         Ok(())
     }
 
-    /// A wavefront step `t` where a lane starts or has ended (`run`).
+    /// A wavefront step `t` where a lane starts or has ended (`run`), from
+    /// the outputs `back` of step t - [`SKEW`]; returns the outputs of `t`.
+    #[inline(always)]
     fn edge_step<S: Sink>(
         &mut self,
         t: usize,
         input: &[f64],
-        prev: &mut P,
+        back: P,
         output: &mut [f64],
         force: &mut [f64],
         sink: &mut S,
-    ) -> Result<()> {
+    ) -> Result<P> {
         let (n, k) = (input.len(), self.used);
-        let on: Bools = std::array::from_fn(|p| p < k && t >= p && t - p < n);
-        let last = prev.to_array();
+        let on: Bools = std::array::from_fn(|p| p < k && t >= SKEW * p && t - SKEW * p < n);
+        let back = back.to_array();
         let mut z = [0.0; LANES];
         for p in 0..k {
             if on[p] {
-                z[p] = if p == 0 { input[t] } else { last[p - 1] };
+                z[p] = if p == 0 { input[t] } else { back[p - 1] };
             }
         }
-        let moving: Bools = std::array::from_fn(|p| on[p] && t > p);
+        let moving: Bools = std::array::from_fn(|p| on[p] && t > SKEW * p);
         let zs: Lanes = std::array::from_fn(|p| if moving[p] { z[p] } else { 0.0 });
         let mut b = self.step(P::load(&zs), P::mask(&moving))?.to_array();
-        if t < k {
-            self.start(t, z[t]);
-            b[t] = z[t];
+        if t.is_multiple_of(SKEW) && t / SKEW < k {
+            let p = t / SKEW;
+            self.start(p, z[p]);
+            b[p] = z[p];
         }
         let (f, out) = self.outputs(P::load(&z), P::load(&b));
         sink.put(t, out, f, &on);
-        let (out, f) = (out.to_array(), f.to_array());
-        let mut kept = last;
-        for p in 0..k {
-            if on[p] {
-                kept[p] = out[p];
-            }
-        }
-        *prev = P::load(&kept);
         if on[k - 1] {
-            output[t + 1 - k] = out[k - 1];
-            force[t + 1 - k] = f[k - 1];
+            let lag = SKEW * (k - 1);
+            output[t - lag] = out.lane(k - 1);
+            force[t - lag] = f.lane(k - 1);
         }
-        Ok(())
+        Ok(out)
     }
 }
 

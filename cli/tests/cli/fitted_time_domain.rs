@@ -120,7 +120,7 @@ fn the_filtered_pass_grows_a_sine_as_the_frequency_domain_does() {
     let k = std::f64::consts::TAU / wavelength;
     let z0: Vec<f64> = (0..n).map(|j| (k * j as f64 * dx).cos()).collect();
     let sim = Simulator::new(&model, dx, SimulationOptions::default()).unwrap();
-    assert_eq!(sim.kernel_name(), "reference");
+    assert!(["reference", "filtered-avx2"].contains(&sim.kernel_name().as_str()));
     let mut st = SimulationState::initial(&z0);
     sim.advance(&mut st, &[a]).unwrap();
     // z1 - z0 = Re(w e^{ikx}) = Re(w) cos kx - Im(w) sin kx on the window.

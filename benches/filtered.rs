@@ -1,0 +1,62 @@
+//! The contact filter in the time domain against the unfiltered fast
+//! kernel, per mode-step (grid points x passes x sections), in the same
+//! run, one thread each: the fitted track of `benches/simulate.rs` (the
+//! example physical file's track fitted over 20-3000 Hz: 22 sections),
+//! K_b = 1e-7, the paper's 30,000-point profile at 0.2 mm, the Hertz
+//! filter of a = 6 mm (2 x 107 weights per point per pass). Throughput in
+//! mode-steps (items) per second.
+
+use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
+use corrugation::multipass::{SimulationOptions, SimulationState, Simulator};
+use corrugation::pass::ContactFilter;
+use divan::counter::ItemsCount;
+
+#[path = "paper_case.rs"]
+mod paper_case;
+use paper_case::{DX, inputs};
+
+fn main() {
+    divan::main();
+}
+
+/// The fitted sections of the example track's D(s) (as in
+/// `benches/simulate.rs`).
+fn fit_track() -> Vec<Section> {
+    let d = corrugation::physical::track::derive_track(
+        include_str!("../examples/track-60e1-physical.toml"),
+        None,
+        None,
+    )
+    .unwrap();
+    fit_pass_dynamics(&d.transfer, [20.0, 3000.0], 400, &FitOptions::default())
+        .unwrap()
+        .sections
+}
+
+fn run_fitted(bencher: divan::Bencher, passes: usize, filter: ContactFilter) {
+    let (m, z, speeds) = inputs(passes);
+    let sections = fit_track();
+    let options = SimulationOptions {
+        threads: Some(1),
+        ..SimulationOptions::default()
+    };
+    let sim = Simulator::from_sections(&sections, 1e-7, m.mean_speed, DX, filter, options).unwrap();
+    let steps = (z.len() * passes * sections.len()) as u64;
+    bencher.counter(ItemsCount::new(steps)).bench(|| {
+        let mut st = SimulationState::initial(divan::black_box(&z));
+        sim.advance(&mut st, &speeds).unwrap();
+        st
+    });
+}
+
+/// The baseline: the unfiltered fast kernel, 400 passes.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn unfiltered_fast_400_passes(bencher: divan::Bencher) {
+    run_fitted(bencher, 400, ContactFilter::None);
+}
+
+/// The Hertz contact filter (a = 6 mm), 40 passes.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn hertz_filter_40_passes(bencher: divan::Bencher) {
+    run_fitted(bencher, 40, ContactFilter::Hertz { semi_axis: 6e-3 });
+}

@@ -1,0 +1,246 @@
+//! The fast filtered pass: the contact filter in the time domain
+//! ([`TimeDomainPass::with_contact_filter`]) with the dynamics vectorised.
+//!
+//! A filtered pass is
+//!
+//! ```text
+//! u = c * z_{k-1}                  the profile the dynamics see (c the Hertz weights)
+//! s_j = u_j + sum_i (w_i y_i,j + w'_i v_i,j)        the bracket of eq (4), modes by eq (1)
+//! z_k = z_{k-1} + K_b (c * s)      the wear laid through the patch
+//! ```
+//!
+//! The convolutions need the input ahead of x (c reaches M grid points
+//! either way), so the wavefront over passes would need a skew of 2 M + 1
+//! points between lanes and the direct sum of 2 (2 M + 1) multiply-adds per
+//! point (214 for a = 6 mm at 0.2 mm, more than the 22-section dynamics of
+//! a fitted track), where the reference convolves by FFT at a fraction of
+//! that. So the passes run one after the other, as in the reference, with
+//! the reference's own convolutions ([`crate::pass::convolution`], the
+//! same plan, the same bits), and only the bracket, where the reference
+//! spends its time, is recomputed:
+//!
+//! * the modes advance four at a time in AVX2 registers (eq (1): the fused
+//!   multiply-adds of [`crate::pass::time_domain::ModeStep::advance`] in
+//!   its order, lane by lane), over a chunk of [`CHUNK`] grid points, their
+//!   states kept;
+//! * the bracket then sums the chunk's modes in the reference's order (a
+//!   fused multiply-add per term, the velocity term only where its weight
+//!   is not zero), [`ACCUMULATORS`] grid points side by side: the sum does
+//!   not feed back into the recursion, so its chains of dependent
+//!   multiply-adds overlap.
+//!
+//! Every operation is the reference's in the reference's order, so the
+//! result has its bits (tested against [`super::Kernel::Reference`]).
+//! Without AVX2 and FMA the reference runs.
+
+use crate::pass::convolution::Convolver;
+use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
+
+/// Grid points per chunk of the modal recursion (its states, 2 x 8 bytes
+/// per mode and point, stay in the first-level cache for a few groups).
+pub(super) const CHUNK: usize = 128;
+
+/// Grid points summed side by side in the bracket.
+pub(super) const ACCUMULATORS: usize = 8;
+
+/// Whether this CPU runs the fast filtered pass (AVX2 and FMA).
+pub(super) fn available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// The filtered passes `coefs` one after the other on `profile` (m; the
+/// result left in `profile`, `scratch` a buffer of its length): the bits of
+/// [`TimeDomainPass::run_passes`], the bracket vectorised where the CPU has
+/// AVX2 and FMA (module docs), else that reference itself.
+pub(super) fn run_filtered(
+    pass: &TimeDomainPass,
+    coefs: &[PassCoefficients],
+    profile: &mut Vec<f64>,
+    scratch: &mut Vec<f64>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if available() && !profile.is_empty() {
+        // SAFETY: the CPU has avx2 and fma (checked just above).
+        unsafe { x86::run_avx2(pass, coefs, profile, scratch) };
+        return;
+    }
+    pass.run_passes(coefs, profile, scratch);
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{ACCUMULATORS, CHUNK, Convolver, PassCoefficients, TimeDomainPass};
+    use std::arch::x86_64::*;
+
+    /// The coefficients of four modes (one group), lane l for mode 4 g + l
+    /// (zero past the last mode): phi00, phi01, bp0, bc0, phi10, phi11,
+    /// bp1, bc1.
+    type Group = [__m256d; 8];
+
+    /// [`super::run_filtered`] on AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn run_avx2(
+        pass: &TimeDomainPass,
+        coefs: &[PassCoefficients],
+        profile: &mut Vec<f64>,
+        scratch: &mut Vec<f64>,
+    ) {
+        let n = profile.len();
+        scratch.resize(n, 0.0);
+        let mut convolver = Convolver::new(pass.filter_weights(), n);
+        let (ow, vw) = (pass.output_weights(), pass.velocity_weights());
+        let kb = pass.wear_gain();
+        let mut bracket = vec![0.0; n];
+        for c in coefs {
+            let seen = if pass.filter_weights().is_empty() {
+                profile.clone()
+            } else {
+                convolver.apply(profile)
+            };
+            bracket_of(c, &ow, &vw, &seen, &mut bracket);
+            let laid = if pass.filter_weights().is_empty() {
+                bracket.clone()
+            } else {
+                convolver.apply(&bracket)
+            };
+            for j in 0..n {
+                scratch[j] = kb.mul_add(laid[j], profile[j]);
+            }
+            std::mem::swap(profile, scratch);
+        }
+    }
+
+    /// The groups of four modes of the pass coefficients `c`.
+    #[target_feature(enable = "avx2,fma")]
+    fn groups(c: &PassCoefficients) -> Vec<Group> {
+        let m = c.modes.len();
+        (0..m.div_ceil(4))
+            .map(|g| {
+                let pick = |f: &dyn Fn(usize) -> f64| {
+                    let l = |k: usize| if 4 * g + k < m { f(4 * g + k) } else { 0.0 };
+                    _mm256_setr_pd(l(0), l(1), l(2), l(3))
+                };
+                let s = &c.modes;
+                [
+                    pick(&|i| s[i].phi[0][0]),
+                    pick(&|i| s[i].phi[0][1]),
+                    pick(&|i| s[i].b_prev[0]),
+                    pick(&|i| s[i].b_cur[0]),
+                    pick(&|i| s[i].phi[1][0]),
+                    pick(&|i| s[i].phi[1][1]),
+                    pick(&|i| s[i].b_prev[1]),
+                    pick(&|i| s[i].b_cur[1]),
+                ]
+            })
+            .collect()
+    }
+
+    /// The bracket s_j of the reference (`TimeDomainPass::bracket`) over
+    /// `input` = u into `out`: the modes at rest at j = 0, advanced by
+    /// [`ModeStep::advance`](crate::pass::time_domain::ModeStep::advance)'s
+    /// fused multiply-adds four modes at a time, summed in mode order.
+    #[target_feature(enable = "avx2,fma")]
+    fn bracket_of(c: &PassCoefficients, ow: &[f64], vw: &[f64], input: &[f64], out: &mut [f64]) {
+        let groups = groups(c);
+        let g = groups.len();
+        let mut y = vec![_mm256_setzero_pd(); g];
+        let mut v = vec![_mm256_setzero_pd(); g];
+        // The chunk's states: point q, group k at [q * g + k].
+        let mut ys = vec![_mm256_setzero_pd(); CHUNK * g];
+        let mut vs = vec![_mm256_setzero_pd(); CHUNK * g];
+        let n = input.len();
+        let mut j0 = 0;
+        while j0 < n {
+            let len = CHUNK.min(n - j0);
+            for q in 0..len {
+                let j = j0 + q;
+                if j > 0 {
+                    advance_groups(&groups, &mut y, &mut v, input[j - 1], input[j]);
+                }
+                ys[q * g..(q + 1) * g].copy_from_slice(&y);
+                vs[q * g..(q + 1) * g].copy_from_slice(&v);
+            }
+            sum_chunk(ow, vw, &ys, &vs, g, &input[j0..j0 + len], &mut out[j0..j0 + len]);
+            j0 += len;
+        }
+    }
+
+    /// One grid step of every group (eq (1), the reference's operations).
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn advance_groups(groups: &[Group], y: &mut [__m256d], v: &mut [__m256d], up: f64, uc: f64) {
+        let (up, uc) = (_mm256_set1_pd(up), _mm256_set1_pd(uc));
+        for ((c, y), v) in groups.iter().zip(y.iter_mut()).zip(v.iter_mut()) {
+            let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
+            let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
+            let yn = _mm256_fmadd_pd(c[0], *y, _mm256_fmadd_pd(c[1], *v, yi));
+            let vn = _mm256_fmadd_pd(c[4], *y, _mm256_fmadd_pd(c[5], *v, vi));
+            *y = yn;
+            *v = vn;
+        }
+    }
+
+    /// The value of mode i at point q of a chunk's states (`g` groups).
+    #[inline(always)]
+    fn lane(states: &[__m256d], g: usize, q: usize, i: usize) -> f64 {
+        let group: &[f64; 4] = bytemuck_cast(&states[q * g + i / 4]);
+        group[i % 4]
+    }
+
+    /// The four doubles of a register in memory.
+    #[inline(always)]
+    fn bytemuck_cast(v: &__m256d) -> &[f64; 4] {
+        // SAFETY: __m256d is four f64 in memory order, 32-byte aligned
+        // (more than [f64; 4] needs).
+        unsafe { &*(v as *const __m256d).cast::<[f64; 4]>() }
+    }
+
+    /// The bracket over one chunk: s = u, then w_i y_i and w'_i v_i (where
+    /// w'_i != 0) in mode order, each a fused multiply-add, for
+    /// [`ACCUMULATORS`] points side by side.
+    #[target_feature(enable = "avx2,fma")]
+    fn sum_chunk(
+        ow: &[f64],
+        vw: &[f64],
+        ys: &[__m256d],
+        vs: &[__m256d],
+        g: usize,
+        input: &[f64],
+        out: &mut [f64],
+    ) {
+        let len = input.len();
+        let mut q0 = 0;
+        while q0 + ACCUMULATORS <= len {
+            let mut s: [f64; ACCUMULATORS] = std::array::from_fn(|a| input[q0 + a]);
+            for i in 0..ow.len() {
+                let w = ow[i];
+                for (a, s) in s.iter_mut().enumerate() {
+                    *s = w.mul_add(lane(ys, g, q0 + a, i), *s);
+                }
+                let w = vw[i];
+                if w != 0.0 {
+                    for (a, s) in s.iter_mut().enumerate() {
+                        *s = w.mul_add(lane(vs, g, q0 + a, i), *s);
+                    }
+                }
+            }
+            out[q0..q0 + ACCUMULATORS].copy_from_slice(&s);
+            q0 += ACCUMULATORS;
+        }
+        for q in q0..len {
+            let mut s = input[q];
+            for i in 0..ow.len() {
+                s = ow[i].mul_add(lane(ys, g, q, i), s);
+                if vw[i] != 0.0 {
+                    s = vw[i].mul_add(lane(vs, g, q, i), s);
+                }
+            }
+            out[q] = s;
+        }
+    }
+}

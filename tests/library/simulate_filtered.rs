@@ -1,0 +1,134 @@
+//! The fast filtered pass (`multipass/filtered.rs`: the passes one after
+//! the other, the bracket vectorised) against the one-pass reference
+//! (`Kernel::Reference`), bit for bit: modal modes and fitted-style
+//! sections with numerators (velocity weights), several semi-axes (short
+//! windows convolved directly, long ones by FFT), grids shorter than a
+//! chunk and longer, speeds different in every pass, many passes.
+
+use corrugation::fit::Section;
+use corrugation::modal::FilterKind;
+use corrugation::multipass::{Kernel, Simd, SimulationOptions, SimulationState, Simulator};
+use corrugation::pass::ContactFilter;
+
+use crate::simulate_kernel_common::model;
+
+/// Sections with and without an s-term in the numerator and a real pole
+/// (nonzero velocity weights, the reference's skipped terms).
+fn sections(count: usize) -> Vec<Section> {
+    (0..count)
+        .map(|i| {
+            let w = std::f64::consts::TAU * 40.0 * 60f64.powf(i as f64 / count.max(2) as f64);
+            let zeta = 0.02 + 0.05 * (i % 3) as f64;
+            match i % 4 {
+                3 => Section::First {
+                    r: 0.3 * w / count as f64,
+                    p: w,
+                },
+                1 => Section::Second {
+                    b1: 0.0,
+                    b0: w * w / (2.0 * count as f64),
+                    a1: 2.0 * zeta * w,
+                    a0: w * w,
+                },
+                _ => Section::Second {
+                    b1: 0.02 * w,
+                    b0: w * w / (2.0 * count as f64),
+                    a1: 2.0 * zeta * w,
+                    a0: w * w,
+                },
+            }
+        })
+        .collect()
+}
+
+fn profile(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|j| 1e-6 * ((0.013 * j as f64).sin() + 0.3 * (0.21 * j as f64).cos()))
+        .collect()
+}
+
+fn speeds(count: usize) -> Vec<f64> {
+    (0..count)
+        .map(|k| 1.0 + 0.07 * (0.9 * k as f64).sin())
+        .collect()
+}
+
+/// Runs `sim` over the passes from `z0`.
+fn run(sim: &Simulator, z0: &[f64], speeds: &[f64]) -> Vec<f64> {
+    let mut st = SimulationState::initial(z0);
+    sim.advance(&mut st, speeds).unwrap();
+    st.profile
+}
+
+fn options(kernel: Kernel) -> SimulationOptions {
+    SimulationOptions {
+        kernel,
+        ..SimulationOptions::default()
+    }
+}
+
+#[test]
+fn filtered_fast_pass_is_the_reference_bit_for_bit_on_sections() {
+    // 6 mm at 0.2 mm: 107 weights (direct on short grids, FFT on long);
+    // 2 mm at 0.5 mm: a long sinc tail; 20 mm: a wide patch.
+    for (count, dx, semi_axis, n) in [
+        (22, 2e-4, 6e-3, 3000),
+        (5, 2e-4, 6e-3, 40),
+        (1, 5e-4, 2e-3, 1000),
+        (9, 2e-4, 2e-2, 777),
+        (4, 1e-3, 6e-3, 129),
+    ] {
+        let filter = ContactFilter::Hertz { semi_axis };
+        let secs = sections(count);
+        let make = |kernel| {
+            Simulator::from_sections(&secs, 1e-3, 22.22, dx, filter, options(kernel)).unwrap()
+        };
+        let (fast, slow) = (make(Kernel::Fast), make(Kernel::Reference));
+        let (z0, speeds) = (profile(n), speeds(30));
+        let (a, b) = (run(&fast, &z0, &speeds), run(&slow, &z0, &speeds));
+        assert_eq!(a, b, "{count} sections, dx {dx}, a {semi_axis}, {n} points");
+        // The passes moved the profile (the comparison is not of copies).
+        let moved = a.iter().zip(&z0).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(moved > 1e-12, "{moved:e}");
+    }
+}
+
+#[test]
+fn filtered_fast_pass_is_the_reference_bit_for_bit_on_modes() {
+    for modes in [1, 2, 5] {
+        for semi_axis in [3e-3, 6e-3] {
+            let mut m = model(modes, 1e-4);
+            m.contact_filter = Some(FilterKind::Hertz);
+            m.contact_semi_axis = Some(semi_axis);
+            let make = |kernel| Simulator::new(&m, 2e-4, options(kernel)).unwrap();
+            let (fast, slow) = (make(Kernel::Fast), make(Kernel::Reference));
+            let (z0, speeds) = (profile(2500), speeds(60));
+            assert_eq!(
+                run(&fast, &z0, &speeds),
+                run(&slow, &z0, &speeds),
+                "{modes} modes, a {semi_axis}"
+            );
+            let name = fast.kernel_name();
+            assert!(name == "filtered-avx2" || name == "reference", "{name}");
+            assert_eq!(slow.kernel_name(), "reference");
+        }
+    }
+}
+
+/// Without SIMD the filtered pass is the reference's.
+#[test]
+fn filtered_pass_without_simd_is_the_reference() {
+    let secs = sections(6);
+    let filter = ContactFilter::Hertz { semi_axis: 6e-3 };
+    let scalar = SimulationOptions {
+        simd: Simd::Scalar,
+        ..SimulationOptions::default()
+    };
+    let sim = Simulator::from_sections(&secs, 1e-3, 22.22, 2e-4, filter, scalar).unwrap();
+    assert_eq!(sim.kernel_name(), "reference");
+    let slow =
+        Simulator::from_sections(&secs, 1e-3, 22.22, 2e-4, filter, options(Kernel::Reference))
+            .unwrap();
+    let (z0, speeds) = (profile(500), speeds(7));
+    assert_eq!(run(&sim, &z0, &speeds), run(&slow, &z0, &speeds));
+}
