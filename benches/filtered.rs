@@ -7,7 +7,7 @@
 //! mode-steps (items) per second.
 
 use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
-use corrugation::multipass::{SimulationOptions, SimulationState, Simulator};
+use corrugation::multipass::{Kernel, SimulationOptions, SimulationState, Simulator};
 use corrugation::pass::ContactFilter;
 use divan::counter::ItemsCount;
 
@@ -33,11 +33,12 @@ fn fit_track() -> Vec<Section> {
         .sections
 }
 
-fn run_fitted(bencher: divan::Bencher, passes: usize, filter: ContactFilter) {
+fn run_fitted(bencher: divan::Bencher, passes: usize, filter: ContactFilter, kernel: Kernel) {
     let (m, z, speeds) = inputs(passes);
     let sections = fit_track();
     let options = SimulationOptions {
         threads: Some(1),
+        kernel,
         ..SimulationOptions::default()
     };
     let sim = Simulator::from_sections(&sections, 1e-7, m.mean_speed, DX, filter, options).unwrap();
@@ -52,11 +53,21 @@ fn run_fitted(bencher: divan::Bencher, passes: usize, filter: ContactFilter) {
 /// The baseline: the unfiltered fast kernel, 400 passes.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn unfiltered_fast_400_passes(bencher: divan::Bencher) {
-    run_fitted(bencher, 400, ContactFilter::None);
+    run_fitted(bencher, 400, ContactFilter::None, Kernel::Fast);
 }
 
-/// The Hertz contact filter (a = 6 mm), 40 passes.
+/// The Hertz contact filter (a = 6 mm), 40 passes on the fast kernel
+/// (`multipass/filtered.rs`).
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn hertz_filter_40_passes(bencher: divan::Bencher) {
-    run_fitted(bencher, 40, ContactFilter::Hertz { semi_axis: 6e-3 });
+    let filter = ContactFilter::Hertz { semi_axis: 6e-3 };
+    run_fitted(bencher, 40, filter, Kernel::Fast);
+}
+
+/// The same on the one-pass reference (what the fast kernel ran before
+/// `filtered.rs`), 10 passes.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn hertz_filter_reference_10_passes(bencher: divan::Bencher) {
+    let filter = ContactFilter::Hertz { semi_axis: 6e-3 };
+    run_fitted(bencher, 10, filter, Kernel::Reference);
 }

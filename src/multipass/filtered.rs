@@ -159,73 +159,83 @@ mod x86 {
             let len = CHUNK.min(n - j0);
             for q in 0..len {
                 let j = j0 + q;
+                let (yr, vr) = (&mut ys[q * g..(q + 1) * g], &mut vs[q * g..(q + 1) * g]);
                 if j > 0 {
-                    advance_groups(&groups, &mut y, &mut v, input[j - 1], input[j]);
+                    advance_groups(&groups, &mut y, &mut v, input[j - 1], input[j], yr, vr);
+                } else {
+                    yr.fill(_mm256_setzero_pd());
+                    vr.fill(_mm256_setzero_pd());
                 }
-                ys[q * g..(q + 1) * g].copy_from_slice(&y);
-                vs[q * g..(q + 1) * g].copy_from_slice(&v);
             }
-            sum_chunk(ow, vw, &ys, &vs, g, &input[j0..j0 + len], &mut out[j0..j0 + len]);
+            let (ys, vs) = (as_doubles(&ys[..len * g]), as_doubles(&vs[..len * g]));
+            sum_chunk(ow, vw, ys, vs, 4 * g, &input[j0..j0 + len], &mut out[j0..j0 + len]);
             j0 += len;
         }
     }
 
-    /// One grid step of every group (eq (1), the reference's operations).
+    /// One grid step of every group (eq (1), the reference's operations),
+    /// the new states also written to `yr`, `vr`.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    fn advance_groups(groups: &[Group], y: &mut [__m256d], v: &mut [__m256d], up: f64, uc: f64) {
+    fn advance_groups(
+        groups: &[Group],
+        y: &mut [__m256d],
+        v: &mut [__m256d],
+        up: f64,
+        uc: f64,
+        yr: &mut [__m256d],
+        vr: &mut [__m256d],
+    ) {
         let (up, uc) = (_mm256_set1_pd(up), _mm256_set1_pd(uc));
-        for ((c, y), v) in groups.iter().zip(y.iter_mut()).zip(v.iter_mut()) {
+        let rows = yr.iter_mut().zip(vr.iter_mut());
+        for (((c, y), v), (yr, vr)) in groups.iter().zip(y.iter_mut()).zip(v.iter_mut()).zip(rows) {
             let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
             let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
             let yn = _mm256_fmadd_pd(c[0], *y, _mm256_fmadd_pd(c[1], *v, yi));
             let vn = _mm256_fmadd_pd(c[4], *y, _mm256_fmadd_pd(c[5], *v, vi));
-            *y = yn;
-            *v = vn;
+            (*y, *v, *yr, *vr) = (yn, vn, yn, vn);
         }
     }
 
-    /// The value of mode i at point q of a chunk's states (`g` groups).
-    #[inline(always)]
-    fn lane(states: &[__m256d], g: usize, q: usize, i: usize) -> f64 {
-        let group: &[f64; 4] = bytemuck_cast(&states[q * g + i / 4]);
-        group[i % 4]
-    }
-
-    /// The four doubles of a register in memory.
-    #[inline(always)]
-    fn bytemuck_cast(v: &__m256d) -> &[f64; 4] {
-        // SAFETY: __m256d is four f64 in memory order, 32-byte aligned
-        // (more than [f64; 4] needs).
-        unsafe { &*(v as *const __m256d).cast::<[f64; 4]>() }
+    /// The registers as their doubles in memory order (mode i of point q
+    /// at [q * 4 g + i]).
+    fn as_doubles(v: &[__m256d]) -> &[f64] {
+        // SAFETY: __m256d is four f64 in memory order, with no padding; the
+        // slice's alignment (32) is more than f64 needs.
+        unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<f64>(), 4 * v.len()) }
     }
 
     /// The bracket over one chunk: s = u, then w_i y_i and w'_i v_i (where
     /// w'_i != 0) in mode order, each a fused multiply-add, for
-    /// [`ACCUMULATORS`] points side by side.
+    /// [`ACCUMULATORS`] points side by side; point q's states at
+    /// [q * `row`..].
     #[target_feature(enable = "avx2,fma")]
     fn sum_chunk(
         ow: &[f64],
         vw: &[f64],
-        ys: &[__m256d],
-        vs: &[__m256d],
-        g: usize,
+        ys: &[f64],
+        vs: &[f64],
+        row: usize,
         input: &[f64],
         out: &mut [f64],
     ) {
-        let len = input.len();
+        let (len, m) = (input.len(), ow.len());
         let mut q0 = 0;
         while q0 + ACCUMULATORS <= len {
+            let yr: [&[f64]; ACCUMULATORS] =
+                std::array::from_fn(|a| &ys[(q0 + a) * row..][..m]);
+            let vr: [&[f64]; ACCUMULATORS] =
+                std::array::from_fn(|a| &vs[(q0 + a) * row..][..m]);
             let mut s: [f64; ACCUMULATORS] = std::array::from_fn(|a| input[q0 + a]);
-            for i in 0..ow.len() {
+            for i in 0..m {
                 let w = ow[i];
-                for (a, s) in s.iter_mut().enumerate() {
-                    *s = w.mul_add(lane(ys, g, q0 + a, i), *s);
+                for a in 0..ACCUMULATORS {
+                    s[a] = w.mul_add(yr[a][i], s[a]);
                 }
                 let w = vw[i];
                 if w != 0.0 {
-                    for (a, s) in s.iter_mut().enumerate() {
-                        *s = w.mul_add(lane(vs, g, q0 + a, i), *s);
+                    for a in 0..ACCUMULATORS {
+                        s[a] = w.mul_add(vr[a][i], s[a]);
                     }
                 }
             }
@@ -233,11 +243,12 @@ mod x86 {
             q0 += ACCUMULATORS;
         }
         for q in q0..len {
+            let (yr, vr) = (&ys[q * row..][..m], &vs[q * row..][..m]);
             let mut s = input[q];
-            for i in 0..ow.len() {
-                s = ow[i].mul_add(lane(ys, g, q, i), s);
+            for i in 0..m {
+                s = ow[i].mul_add(yr[i], s);
                 if vw[i] != 0.0 {
-                    s = vw[i].mul_add(lane(vs, g, q, i), s);
+                    s = vw[i].mul_add(vr[i], s);
                 }
             }
             out[q] = s;

@@ -26,7 +26,7 @@
 
 #[cfg(target_arch = "x86_64")]
 use super::simd::{Avx2, Avx512};
-use super::simd::{Bools, Pack, Scalar};
+use super::simd::{Pack, Scalar};
 use super::{ContactLaw, MAX_NEWTON, NonlinearPass, PassOutput};
 use crate::error::{Error, Result};
 use crate::multipass::Simd;
@@ -34,15 +34,18 @@ use crate::pass::time_domain::ModeStep;
 
 /// Passes side by side in one wavefront (lanes).
 pub const LANES: usize = 16;
+pub(super) type Lanes = [f64; LANES];
+/// A mask of the lanes of a block.
+type Bools = [bool; LANES];
 
 /// Grid points between consecutive lanes: lane p's input at step t is
 /// lane p - 1's output of step t - SKEW, so the wear of a step (a division,
 /// a square root, a division) is off the chain of dependent operations
 /// into the next step's Newton iteration.
 const SKEW: usize = 2;
-pub(super) type Lanes = [f64; LANES];
 
-/// The hold's coefficients of every mode, one lane per pass (speed ratio).
+/// The hold's coefficients of every mode, one lane per pass (speed ratio),
+/// pack g of mode i at [g m + i].
 struct Coefficients<P> {
     phi00: Vec<P>,
     phi01: Vec<P>,
@@ -52,12 +55,12 @@ struct Coefficients<P> {
     bp1: Vec<P>,
     bc0: Vec<P>,
     bc1: Vec<P>,
-    /// The output weights 1 - p_i (the same in every lane).
+    /// The output weights 1 - p_i (the same in every lane), by mode.
     weights: Vec<P>,
-    /// S = sum_i (1 - p_i) b_cur_i[0] per lane (the scalar pass's sum).
-    direct: P,
-    /// 2 |S| (the stopping test's factor).
-    two_abs_direct: P,
+    /// S = sum_i (1 - p_i) b_cur_i[0] per lane (the scalar pass's sum), by pack.
+    direct: Vec<P>,
+    /// 2 |S| (the stopping test's factor), by pack.
+    two_abs_direct: Vec<P>,
 }
 
 impl<P: Pack> Coefficients<P> {
@@ -67,14 +70,24 @@ impl<P: Pack> Coefficients<P> {
     fn new(lanes: &[Vec<ModeStep>], weights: &[f64]) -> Self {
         let m = weights.len();
         let lane = |p: usize| &lanes[if p < lanes.len() { p } else { 0 }];
+        let packs = LANES / P::WIDTH;
         let pick = |f: &dyn Fn(&ModeStep) -> f64| -> Vec<P> {
-            (0..m)
-                .map(|i| P::load(&std::array::from_fn(|p| f(&lane(p)[i]))))
-                .collect()
+            let mut out = Vec::with_capacity(packs * m);
+            for g in 0..packs {
+                for i in 0..m {
+                    let a: Lanes = std::array::from_fn(|l| f(&lane(g * P::WIDTH + l)[i]));
+                    out.push(P::load(&a));
+                }
+            }
+            out
         };
         let direct: Lanes = std::array::from_fn(|p| {
             lane(p).iter().zip(weights).map(|(s, w)| w * s.b_cur[0]).sum()
         });
+        let two_abs = direct.map(|s| 2.0 * s.abs());
+        let by_pack = |a: &Lanes| -> Vec<P> {
+            a.chunks_exact(P::WIDTH).map(P::load).collect()
+        };
         Coefficients {
             phi00: pick(&|s| s.phi[0][0]),
             phi01: pick(&|s| s.phi[0][1]),
@@ -85,20 +98,21 @@ impl<P: Pack> Coefficients<P> {
             bc0: pick(&|s| s.b_cur[0]),
             bc1: pick(&|s| s.b_cur[1]),
             weights: weights.iter().map(|&w| P::splat(w)).collect(),
-            direct: P::load(&direct),
-            two_abs_direct: P::load(&direct.map(|s| 2.0 * s.abs())),
+            direct: by_pack(&direct),
+            two_abs_direct: by_pack(&two_abs),
         }
     }
 }
 
-/// The state of every lane: the modal coordinates, the last input u and
-/// the last two n (as the scalar pass's `Stepper`).
+/// The state of every lane: the modal coordinates (pack g of mode i at
+/// [g m + i]), the last input u and the last two n by pack (as the scalar
+/// pass's `Stepper`).
 struct State<P> {
     y: Vec<P>,
     v: Vec<P>,
-    u_prev: P,
-    n_prev: P,
-    n_prev2: P,
+    u_prev: Vec<P>,
+    n_prev: Vec<P>,
+    n_prev2: Vec<P>,
 }
 
 /// The constants of the laws, splatted.
@@ -129,6 +143,8 @@ struct Block<'a, P> {
     contact: ContactLaw,
     /// The lanes in use (passes of the block), <= [`LANES`].
     used: usize,
+    /// The packs holding a lane in use.
+    packs: usize,
 }
 
 /// What a block's run keeps of its lanes beside the last lane's profile
@@ -136,7 +152,9 @@ struct Block<'a, P> {
 /// profile and force and the mask of the lanes at a grid point (lane p at
 /// j = t - [`SKEW`] p).
 trait Sink {
-    fn put<P: Pack>(&mut self, t: usize, out: P, force: P, on: &Bools);
+    fn put(&mut self, t: usize, out: &Lanes, force: &Lanes, on: &Bools);
+    /// Whether `put` is to be called.
+    const WANTED: bool;
 }
 
 /// Keeps nothing more ([`NonlinearPass::run_passes`]).
@@ -144,7 +162,8 @@ struct LastOnly;
 
 impl Sink for LastOnly {
     #[inline(always)]
-    fn put<P: Pack>(&mut self, _: usize, _: P, _: P, _: &Bools) {}
+    fn put(&mut self, _: usize, _: &Lanes, _: &Lanes, _: &Bools) {}
+    const WANTED: bool = false;
 }
 
 /// Keeps every lane's profile from grid point `from` on, its largest force
@@ -170,8 +189,7 @@ impl Tails {
 
 impl Sink for Tails {
     #[inline(always)]
-    fn put<P: Pack>(&mut self, t: usize, out: P, force: P, on: &Bools) {
-        let (out, force) = (out.to_array(), force.to_array());
+    fn put(&mut self, t: usize, out: &Lanes, force: &Lanes, on: &Bools) {
         for (p, tail) in self.tails.iter_mut().enumerate() {
             if !on[p] {
                 continue;
@@ -184,6 +202,13 @@ impl Sink for Tails {
             }
         }
     }
+    const WANTED: bool = true;
+}
+
+/// The lanes `b` of pack g as its mask bits.
+#[inline(always)]
+fn bits_of(b: &Bools, g: usize, width: usize) -> u32 {
+    (0..width).fold(0, |m, l| m | u32::from(b[g * width + l]) << l)
 }
 
 impl<'a, P: Pack> Block<'a, P> {
@@ -199,15 +224,16 @@ impl<'a, P: Pack> Block<'a, P> {
         let m = weights.len();
         let (law, wear) = (pass.law, pass.wear);
         let zero = P::splat(0.0);
+        let packs = LANES / P::WIDTH;
         Block {
             pass,
             c: Coefficients::new(steps, weights),
             s: State {
-                y: vec![zero; m],
-                v: vec![zero; m],
-                u_prev: zero,
-                n_prev: zero,
-                n_prev2: zero,
+                y: vec![zero; m * packs],
+                v: vec![zero; m * packs],
+                u_prev: vec![zero; packs],
+                n_prev: vec![zero; packs],
+                n_prev2: vec![zero; packs],
             },
             k: Laws {
                 approach: P::splat(law.approach),
@@ -226,58 +252,62 @@ impl<'a, P: Pack> Block<'a, P> {
             },
             contact,
             used: steps.len(),
+            packs: steps.len().div_ceil(P::WIDTH),
         }
     }
 
-    /// One grid step of every lane (the scalar `Stepper::step`): lanes not
-    /// `active` take z = 0 and n = 0 and their Newton iteration is skipped.
-    /// Returns b; leaves n in `n_prev`.
+    /// One grid step of the lanes of pack g (the scalar `Stepper::step`):
+    /// lanes not `active` take z = 0 and n = 0 and their Newton iteration
+    /// is skipped. Returns b; leaves n in `n_prev`.
     #[inline(always)]
-    fn step(&mut self, z: P, active: P::Mask) -> Result<P> {
+    fn step(&mut self, g: usize, z: P, active: P::Mask) -> Result<P> {
         let c = &self.c;
-        let up = self.s.u_prev;
+        let m = c.weights.len();
+        let up = self.s.u_prev[g];
         let mut base = z;
-        for i in 0..c.weights.len() {
-            let (y0, v0) = (self.s.y[i], self.s.v[i]);
-            let y = (c.phi00[i].mul(y0).add(c.phi01[i].mul(v0))).add(c.bp0[i].mul(up));
-            let v = (c.phi10[i].mul(y0).add(c.phi11[i].mul(v0))).add(c.bp1[i].mul(up));
+        for i in 0..m {
+            let at = g * m + i;
+            let (y0, v0) = (self.s.y[at], self.s.v[at]);
+            let y = (c.phi00[at].mul(y0).add(c.phi01[at].mul(v0))).add(c.bp0[at].mul(up));
+            let v = (c.phi10[at].mul(y0).add(c.phi11[at].mul(v0))).add(c.bp1[at].mul(up));
             base = base.add(c.weights[i].mul(y));
-            self.s.y[i] = y;
-            self.s.v[i] = v;
+            self.s.y[at] = y;
+            self.s.v[at] = v;
         }
-        base = base.add(c.direct.mul(z));
+        base = base.add(c.direct[g].mul(z));
         let n = match self.contact {
             ContactLaw::Linear => P::splat(0.0),
-            ContactLaw::Hertz => self.solve(base, active)?,
+            ContactLaw::Hertz => self.solve(g, base, active)?,
         };
         let c = &self.c;
         let u = z.add(n);
         let mut b = z;
-        for i in 0..c.weights.len() {
-            let y = self.s.y[i].add(c.bc0[i].mul(u));
-            let v = self.s.v[i].add(c.bc1[i].mul(u));
+        for i in 0..m {
+            let at = g * m + i;
+            let y = self.s.y[at].add(c.bc0[at].mul(u));
+            let v = self.s.v[at].add(c.bc1[at].mul(u));
             b = b.add(c.weights[i].mul(y));
-            self.s.y[i] = y;
-            self.s.v[i] = v;
+            self.s.y[at] = y;
+            self.s.v[at] = v;
         }
         let s = &mut self.s;
-        s.u_prev = u;
-        s.n_prev2 = s.n_prev;
-        s.n_prev = n;
+        s.u_prev[g] = u;
+        s.n_prev2[g] = s.n_prev[g];
+        s.n_prev[g] = n;
         Ok(b)
     }
 
     /// The scalar pass's Newton iteration (`Stepper::solve`, its guess, its
     /// steps and its stopping test, with the branches as selects) in every
-    /// active lane; a lane that has stopped keeps its root. n per lane (0
-    /// in lanes not active).
+    /// active lane of pack g; a lane that has stopped keeps its root. n per
+    /// lane (0 in lanes not active).
     #[inline(always)]
-    fn solve(&self, base: P, active: P::Mask) -> Result<P> {
+    fn solve(&self, g: usize, base: P, active: P::Mask) -> Result<P> {
         let k = &self.k;
-        let (d0, sv) = (k.approach, self.c.direct);
+        let (d0, sv) = (k.approach, self.c.direct[g]);
         let (one, two) = (P::splat(1.0), P::splat(2.0));
         let tol_factor = P::splat(4.0 * f64::EPSILON);
-        let guess = two.mul(self.s.n_prev).sub(self.s.n_prev2);
+        let guess = two.mul(self.s.n_prev[g]).sub(self.s.n_prev2[g]);
         let mut b = base.add(sv.mul(guess));
         let mut done = P::not(active);
         let mut res = P::splat(0.0);
@@ -296,10 +326,8 @@ impl<'a, P: Pack> Block<'a, P> {
             let half_d2 = P::splat(0.5).mul(step).mul(step);
             let scale = tol.mul(d0).mul(root);
             let quasi = step.abs().mul(sdn).mul(sdn);
-            let near = P::and(
-                P::and(half_d2.le(scale), self.c.two_abs_direct.mul(half_d2).le(scale)),
-                quasi.le(tol),
-            );
+            let curved = self.c.two_abs_direct[g].mul(half_d2);
+            let near = P::and(P::and(half_d2.le(scale), curved.le(scale)), quasi.le(tol));
             let stop = P::or(step.abs().le(tol), near);
             res = P::select(P::and(P::not(done), stop), n.sub(dn.mul(step)), res);
             b = P::select(done, b, bn);
@@ -308,12 +336,12 @@ impl<'a, P: Pack> Block<'a, P> {
                 return Ok(res);
             }
         }
-        let p = (0..LANES).find(|&p| !P::bools(done)[p]).unwrap_or(0);
+        let l = (0..P::WIDTH).find(|&l| P::bits(done) >> l & 1 == 0).unwrap_or(0);
         Err(Error::Accuracy {
             reason: format!(
                 "the contact compression did not converge in {MAX_NEWTON} Newton steps at \
                  b = {} m (the grid is too coarse for the contact: refine dx)",
-                b.lane(p)
+                b.lane(l)
             ),
         })
     }
@@ -326,32 +354,36 @@ impl<'a, P: Pack> Block<'a, P> {
             ContactLaw::Linear => 0.0,
             ContactLaw::Hertz => self.pass.law.remainder(z).0,
         };
+        let (g, l) = (p / P::WIDTH, p % P::WIDTH);
         let set = |x: &mut P, value: f64| {
-            let mut a = x.to_array();
-            a[p] = value;
+            let mut a = [0.0; 8];
+            x.store(&mut a);
+            a[l] = value;
             *x = P::load(&a);
         };
+        let m = self.c.weights.len();
         let s = &mut self.s;
-        for i in 0..s.y.len() {
-            set(&mut s.y[i], 0.0);
-            set(&mut s.v[i], 0.0);
+        for i in 0..m {
+            set(&mut s.y[g * m + i], 0.0);
+            set(&mut s.v[g * m + i], 0.0);
         }
-        set(&mut s.u_prev, z + n);
-        set(&mut s.n_prev, n);
-        set(&mut s.n_prev2, n);
+        set(&mut s.u_prev[g], z + n);
+        set(&mut s.n_prev[g], n);
+        set(&mut s.n_prev2[g], n);
     }
 
-    /// The contact force and the profile after the pass in every lane from
-    /// z, b and n (the scalar pass's `run_on`), branches as selects.
+    /// The contact force and the profile after the pass in the lanes of
+    /// pack g from z, b and n (the scalar pass's `run_on`), branches as
+    /// selects.
     #[inline(always)]
-    fn outputs(&self, z: P, b: P) -> (P, P) {
+    fn outputs(&self, g: usize, z: P, b: P) -> (P, P) {
         let k = &self.k;
         match self.contact {
             ContactLaw::Linear => (k.load.add(k.stiffness.mul(b)), z.add(k.wear_gain.mul(b))),
             ContactLaw::Hertz => {
                 let zero = P::splat(0.0);
                 let one = P::splat(1.0);
-                let f = k.load.add(k.stiffness.mul(b.add(self.s.n_prev))).max(zero);
+                let f = k.load.add(k.stiffness.mul(b.add(self.s.n_prev[g]))).max(zero);
                 let f = P::select(b.le(k.minus_approach), zero, f);
                 // WearLaw::ratio, as selects.
                 let x = k.wear_load.div(f);
@@ -367,7 +399,8 @@ impl<'a, P: Pack> Block<'a, P> {
     /// Runs the block's passes over `input`: `output` gets the last lane's
     /// profile and `force` its contact force; `sink` sees every lane. Lane p
     /// is at grid point j = t - [`SKEW`] p at step t; its input there is
-    /// what lane p - 1 gave [`SKEW`] steps before.
+    /// what lane p - 1 gave [`SKEW`] steps before. Pack after pack: the
+    /// packs of a step are independent (their chains overlap).
     #[inline(always)]
     fn run<S: Sink>(
         &mut self,
@@ -376,27 +409,40 @@ impl<'a, P: Pack> Block<'a, P> {
         force: &mut [f64],
         sink: &mut S,
     ) -> Result<()> {
-        let (n, k) = (input.len(), self.used);
+        let (n, k, w) = (input.len(), self.used, P::WIDTH);
         let lag = SKEW * (k - 1);
         // The outputs of the last SKEW steps, step t at [t % SKEW].
-        let mut history = [P::splat(0.0); SKEW];
+        let mut history = [[0.0; LANES]; SKEW];
         let in_use: Bools = std::array::from_fn(|p| p < k);
-        let use_mask = P::mask(&in_use);
+        let use_masks: Vec<P::Mask> = (0..self.packs)
+            .map(|g| P::mask(bits_of(&in_use, g, w)))
+            .collect();
         let zero = P::splat(0.0);
+        let (last_pack, last_lane) = ((k - 1) / w, (k - 1) % w);
+        let mut forces = [0.0; LANES];
         for t in 0..n + lag {
             let back = history[t % SKEW];
             if t > lag && t < n {
                 // Every lane in use is past its start and before its end.
-                let z = P::select(use_mask, back.shift_in(input[t]), zero);
-                let b = self.step(z, use_mask)?;
-                let (f, out) = self.outputs(z, b);
-                sink.put(t, out, f, &in_use);
+                let mut out = [0.0; LANES];
+                for g in 0..self.packs {
+                    let first = if g == 0 { input[t] } else { back[g * w - 1] };
+                    let shifted = P::load(&back[g * w..]).shift_in(first);
+                    let z = P::select(use_masks[g], shifted, zero);
+                    let b = self.step(g, z, use_masks[g])?;
+                    let (f, o) = self.outputs(g, z, b);
+                    o.store(&mut out[g * w..]);
+                    if S::WANTED || g == last_pack {
+                        f.store(&mut forces[g * w..]);
+                    }
+                }
+                sink.put(t, &out, &forces, &in_use);
+                output[t - lag] = out[last_pack * w + last_lane];
+                force[t - lag] = forces[last_pack * w + last_lane];
                 history[t % SKEW] = out;
-                output[t - lag] = out.lane(k - 1);
-                force[t - lag] = f.lane(k - 1);
                 continue;
             }
-            history[t % SKEW] = self.edge_step(t, input, back, output, force, sink)?;
+            history[t % SKEW] = self.edge_step(t, input, &back, output, force, sink)?;
         }
         Ok(())
     }
@@ -408,14 +454,13 @@ impl<'a, P: Pack> Block<'a, P> {
         &mut self,
         t: usize,
         input: &[f64],
-        back: P,
+        back: &Lanes,
         output: &mut [f64],
         force: &mut [f64],
         sink: &mut S,
-    ) -> Result<P> {
-        let (n, k) = (input.len(), self.used);
+    ) -> Result<Lanes> {
+        let (n, k, w) = (input.len(), self.used, P::WIDTH);
         let on: Bools = std::array::from_fn(|p| p < k && t >= SKEW * p && t - SKEW * p < n);
-        let back = back.to_array();
         let mut z = [0.0; LANES];
         for p in 0..k {
             if on[p] {
@@ -424,18 +469,28 @@ impl<'a, P: Pack> Block<'a, P> {
         }
         let moving: Bools = std::array::from_fn(|p| on[p] && t > SKEW * p);
         let zs: Lanes = std::array::from_fn(|p| if moving[p] { z[p] } else { 0.0 });
-        let mut b = self.step(P::load(&zs), P::mask(&moving))?.to_array();
+        let mut b = [0.0; LANES];
+        for g in 0..self.packs {
+            let active = P::mask(bits_of(&moving, g, w));
+            let bg = self.step(g, P::load(&zs[g * w..]), active)?;
+            bg.store(&mut b[g * w..]);
+        }
         if t.is_multiple_of(SKEW) && t / SKEW < k {
             let p = t / SKEW;
             self.start(p, z[p]);
             b[p] = z[p];
         }
-        let (f, out) = self.outputs(P::load(&z), P::load(&b));
-        sink.put(t, out, f, &on);
+        let (mut out, mut f) = ([0.0; LANES], [0.0; LANES]);
+        for g in 0..self.packs {
+            let (fg, og) = self.outputs(g, P::load(&z[g * w..]), P::load(&b[g * w..]));
+            fg.store(&mut f[g * w..]);
+            og.store(&mut out[g * w..]);
+        }
+        sink.put(t, &out, &f, &on);
         if on[k - 1] {
             let lag = SKEW * (k - 1);
-            output[t - lag] = out.lane(k - 1);
-            force[t - lag] = f.lane(k - 1);
+            output[t - lag] = out[k - 1];
+            force[t - lag] = f[k - 1];
         }
         Ok(out)
     }

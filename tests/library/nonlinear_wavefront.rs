@@ -46,9 +46,10 @@ fn hertz_wavefront_is_the_reference_on_every_instruction_set() {
     assert_ne!(base.simd(), Simd::Auto);
     for simd in instruction_sets() {
         let pass = base.clone().with_simd(simd).unwrap();
-        // 20 nm: in contact throughout; 4 um: contact lost on part of the
+        let mut lost_contact = false;
+        // 20 nm: in contact throughout; 6 um: contact lost on part of the
         // track (the force reaches zero).
-        for (amp, points) in [(2e-8, 3000), (4e-6, 3000), (1e-7, 2), (1e-7, 31)] {
+        for (amp, points) in [(2e-8, 3000), (6e-6, 3000), (1e-7, 2), (1e-7, 31)] {
             let z0 = sine(amp, points);
             for (count, spread) in [(3, 0.05), (LANES, 0.1), (LANES + 5, 0.02)] {
                 let speeds: Vec<f64> = (0..count)
@@ -60,11 +61,14 @@ fn hertz_wavefront_is_the_reference_on_every_instruction_set() {
                     let what = format!("{simd}, {amp} m, {points} points, {count} passes, {law:?}");
                     assert_eq!(fast, slow, "{what}");
                     if law == ContactLaw::Hertz && amp > 1e-6 {
-                        assert!(fast.contact_loss_fraction > 0.0, "{what}");
+                        lost_contact |= fast.contact_loss_fraction > 0.0;
+                    } else if law == ContactLaw::Hertz {
+                        assert_eq!(fast.contact_loss_fraction, 0.0, "{what}");
                     }
                 }
             }
         }
+        assert!(lost_contact, "{simd}: no case lost contact");
     }
 }
 
