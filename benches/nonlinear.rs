@@ -56,13 +56,28 @@ fn hertz_pass_20_passes(bencher: divan::Bencher) {
 }
 
 /// The Hertz pass, 40 passes in the wavefront over passes
-/// (`NonlinearPass::run_passes`, eight passes side by side; the bits of
-/// 40 single passes).
+/// (`NonlinearPass::run_passes`, sixteen passes side by side: blocks of
+/// 16, 16 and 8; the bits of 40 single passes).
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn hertz_wavefront_40_passes(bencher: divan::Bencher) {
     let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
     let z0 = profile();
     let speeds = vec![1.0; 40];
+    let steps = (z0.len() * speeds.len() * pass.model().modes.len()) as u64;
+    bencher.counter(ItemsCount::new(steps)).bench(|| {
+        pass.run_passes(&speeds, divan::black_box(&z0), ContactLaw::Hertz)
+            .unwrap()
+            .profile
+    });
+}
+
+/// The Hertz pass, 64 passes in the wavefront (four full blocks of
+/// sixteen lanes).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn hertz_wavefront_64_passes(bencher: divan::Bencher) {
+    let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
+    let z0 = profile();
+    let speeds = vec![1.0; 64];
     let steps = (z0.len() * speeds.len() * pass.model().modes.len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         pass.run_passes(&speeds, divan::black_box(&z0), ContactLaw::Hertz)

@@ -168,7 +168,15 @@ mod x86 {
                 }
             }
             let (ys, vs) = (as_doubles(&ys[..len * g]), as_doubles(&vs[..len * g]));
-            sum_chunk(ow, vw, ys, vs, 4 * g, &input[j0..j0 + len], &mut out[j0..j0 + len]);
+            sum_chunk(
+                ow,
+                vw,
+                ys,
+                vs,
+                4 * g,
+                &input[j0..j0 + len],
+                &mut out[j0..j0 + len],
+            );
             j0 += len;
         }
     }
@@ -222,10 +230,8 @@ mod x86 {
         let (len, m) = (input.len(), ow.len());
         let mut q0 = 0;
         while q0 + ACCUMULATORS <= len {
-            let yr: [&[f64]; ACCUMULATORS] =
-                std::array::from_fn(|a| &ys[(q0 + a) * row..][..m]);
-            let vr: [&[f64]; ACCUMULATORS] =
-                std::array::from_fn(|a| &vs[(q0 + a) * row..][..m]);
+            let yr: [&[f64]; ACCUMULATORS] = std::array::from_fn(|a| &ys[(q0 + a) * row..][..m]);
+            let vr: [&[f64]; ACCUMULATORS] = std::array::from_fn(|a| &vs[(q0 + a) * row..][..m]);
             let mut s: [f64; ACCUMULATORS] = std::array::from_fn(|a| input[q0 + a]);
             for i in 0..m {
                 let w = ow[i];

@@ -391,7 +391,9 @@ mod tests {
         let a = [1.5, -0.0, 0.0, -2.0, f64::NAN, 3.0, 1e300, -1.0];
         let b = [1.5, 0.0, -0.0, 7.0, 1.0, f64::INFINITY, 2.0, -1.0];
         for shift in 0..8 {
-            let a: Vec<f64> = (0..w).map(|l| a[(l + shift) % 8] * (1.0 + l as f64)).collect();
+            let a: Vec<f64> = (0..w)
+                .map(|l| a[(l + shift) % 8] * (1.0 + l as f64))
+                .collect();
             let b: Vec<f64> = (0..w).map(|l| b[(l + 3 * shift) % 8]).collect();
             let (x, y) = (P::load(&a), P::load(&b));
             let lanes = |v: P| (0..w).map(|l| v.lane(l).to_bits()).collect::<Vec<_>>();

@@ -22,7 +22,11 @@
 //!
 //! The recursion in x of one pass is a chain of dependent operations (the
 //! modal step, then Newton's square roots); side by side, sixteen
-//! independent chains fill the pipeline that one leaves idle.
+//! independent chains fill the pipeline that one leaves idle. A step runs
+//! pack after pack (a register of lanes each, [`super::simd::Pack`]): the
+//! packs are independent within a step, so the processor overlaps their
+//! chains, each pack's values fit the registers, and each pack's Newton
+//! loop ends when its own lanes have stopped.
 
 #[cfg(target_arch = "x86_64")]
 use super::simd::{Avx2, Avx512};
@@ -82,12 +86,14 @@ impl<P: Pack> Coefficients<P> {
             out
         };
         let direct: Lanes = std::array::from_fn(|p| {
-            lane(p).iter().zip(weights).map(|(s, w)| w * s.b_cur[0]).sum()
+            lane(p)
+                .iter()
+                .zip(weights)
+                .map(|(s, w)| w * s.b_cur[0])
+                .sum()
         });
         let two_abs = direct.map(|s| 2.0 * s.abs());
-        let by_pack = |a: &Lanes| -> Vec<P> {
-            a.chunks_exact(P::WIDTH).map(P::load).collect()
-        };
+        let by_pack = |a: &Lanes| -> Vec<P> { a.chunks_exact(P::WIDTH).map(P::load).collect() };
         Coefficients {
             phi00: pick(&|s| s.phi[0][0]),
             phi01: pick(&|s| s.phi[0][1]),
@@ -261,6 +267,19 @@ impl<'a, P: Pack> Block<'a, P> {
     /// is skipped. Returns b; leaves n in `n_prev`.
     #[inline(always)]
     fn step(&mut self, g: usize, z: P, active: P::Mask) -> Result<P> {
+        let base = self.base(g, z);
+        let n = match self.contact {
+            ContactLaw::Linear => P::splat(0.0),
+            ContactLaw::Hertz => self.solve(g, base, active)?,
+        };
+        Ok(self.finish(g, z, n))
+    }
+
+    /// The first half of a step of pack g to input z: the modes advanced
+    /// by the hold's terms in the last input, and the bracket without the
+    /// unknown n (`base`).
+    #[inline(always)]
+    fn base(&mut self, g: usize, z: P) -> P {
         let c = &self.c;
         let m = c.weights.len();
         let up = self.s.u_prev[g];
@@ -274,12 +293,14 @@ impl<'a, P: Pack> Block<'a, P> {
             self.s.y[at] = y;
             self.s.v[at] = v;
         }
-        base = base.add(c.direct[g].mul(z));
-        let n = match self.contact {
-            ContactLaw::Linear => P::splat(0.0),
-            ContactLaw::Hertz => self.solve(g, base, active)?,
-        };
+        base.add(c.direct[g].mul(z))
+    }
+
+    /// The second half: the input u = z + n of the step taken in, b.
+    #[inline(always)]
+    fn finish(&mut self, g: usize, z: P, n: P) -> P {
         let c = &self.c;
+        let m = c.weights.len();
         let u = z.add(n);
         let mut b = z;
         for i in 0..m {
@@ -294,56 +315,92 @@ impl<'a, P: Pack> Block<'a, P> {
         s.u_prev[g] = u;
         s.n_prev2[g] = s.n_prev[g];
         s.n_prev[g] = n;
-        Ok(b)
+        b
     }
 
-    /// The scalar pass's Newton iteration (`Stepper::solve`, its guess, its
-    /// steps and its stopping test, with the branches as selects) in every
-    /// active lane of pack g; a lane that has stopped keeps its root. n per
-    /// lane (0 in lanes not active).
+    /// The Newton iteration's guess for pack g: base + S (2 n_1 - n_2).
     #[inline(always)]
-    fn solve(&self, g: usize, base: P, active: P::Mask) -> Result<P> {
+    fn guess(&self, g: usize, base: P) -> P {
+        let two = P::splat(2.0);
+        let guess = two.mul(self.s.n_prev[g]).sub(self.s.n_prev2[g]);
+        base.add(self.c.direct[g].mul(guess))
+    }
+
+    /// One Newton step of the scalar pass (`Stepper::solve`: its step and
+    /// its stopping test, the branches as selects) in the lanes of pack g
+    /// not `done`; a lane that stops puts its n into `res`.
+    #[inline(always)]
+    fn newton(&self, g: usize, base: P, b: &mut P, done: &mut P::Mask, res: &mut P) {
         let k = &self.k;
         let (d0, sv) = (k.approach, self.c.direct[g]);
         let (one, two) = (P::splat(1.0), P::splat(2.0));
-        let tol_factor = P::splat(4.0 * f64::EPSILON);
-        let guess = two.mul(self.s.n_prev[g]).sub(self.s.n_prev2[g]);
-        let mut b = base.add(sv.mul(guess));
+        let bl = *b;
+        let r = bl.mul(k.inv_approach);
+        let lost = r.le(P::splat(-1.0));
+        let sq = one.add(r).sqrt();
+        let dn = P::select(lost, P::splat(-1.0), sq.sub(one));
+        let attached = k.third_approach.mul(dn).mul(dn).mul(two.mul(sq).add(one));
+        let n = P::select(lost, k.lost_remainder.sub(bl), attached);
+        let root = P::select(lost, P::splat(f64::INFINITY), sq);
+        let sdn = sv.mul(dn);
+        let step = (bl.sub(base).sub(sv.mul(n))).mul(one.add(sdn));
+        let bn = bl.sub(step);
+        let tol = P::splat(4.0 * f64::EPSILON).mul(bn.abs().add(d0));
+        let half_d2 = P::splat(0.5).mul(step).mul(step);
+        let scale = tol.mul(d0).mul(root);
+        let quasi = step.abs().mul(sdn).mul(sdn);
+        let curved = self.c.two_abs_direct[g].mul(half_d2);
+        let near = P::and(P::and(half_d2.le(scale), curved.le(scale)), quasi.le(tol));
+        let stop = P::or(step.abs().le(tol), near);
+        *res = P::select(P::and(P::not(*done), stop), n.sub(dn.mul(step)), *res);
+        *b = P::select(*done, bl, bn);
+        *done = P::or(*done, stop);
+    }
+
+    /// The scalar pass's Newton iteration in every active lane of pack g; a
+    /// lane that has stopped keeps its root. n per lane (0 in lanes not
+    /// active).
+    #[inline(always)]
+    fn solve(&self, g: usize, base: P, active: P::Mask) -> Result<P> {
+        let mut b = self.guess(g, base);
         let mut done = P::not(active);
         let mut res = P::splat(0.0);
         for _ in 0..MAX_NEWTON {
-            let r = b.mul(k.inv_approach);
-            let lost = r.le(P::splat(-1.0));
-            let sq = one.add(r).sqrt();
-            let dn = P::select(lost, P::splat(-1.0), sq.sub(one));
-            let attached = k.third_approach.mul(dn).mul(dn).mul(two.mul(sq).add(one));
-            let n = P::select(lost, k.lost_remainder.sub(b), attached);
-            let root = P::select(lost, P::splat(f64::INFINITY), sq);
-            let sdn = sv.mul(dn);
-            let step = (b.sub(base).sub(sv.mul(n))).mul(one.add(sdn));
-            let bn = b.sub(step);
-            let tol = tol_factor.mul(bn.abs().add(d0));
-            let half_d2 = P::splat(0.5).mul(step).mul(step);
-            let scale = tol.mul(d0).mul(root);
-            let quasi = step.abs().mul(sdn).mul(sdn);
-            let curved = self.c.two_abs_direct[g].mul(half_d2);
-            let near = P::and(P::and(half_d2.le(scale), curved.le(scale)), quasi.le(tol));
-            let stop = P::or(step.abs().le(tol), near);
-            res = P::select(P::and(P::not(done), stop), n.sub(dn.mul(step)), res);
-            b = P::select(done, b, bn);
-            done = P::or(done, stop);
+            self.newton(g, base, &mut b, &mut done, &mut res);
             if P::all(done) {
                 return Ok(res);
             }
         }
-        let l = (0..P::WIDTH).find(|&l| P::bits(done) >> l & 1 == 0).unwrap_or(0);
-        Err(Error::Accuracy {
-            reason: format!(
-                "the contact compression did not converge in {MAX_NEWTON} Newton steps at \
-                 b = {} m (the grid is too coarse for the contact: refine dx)",
-                b.lane(l)
-            ),
-        })
+        Err(not_converged::<P>(b, done))
+    }
+
+    /// [`Block::solve`] for the first `self.packs` packs at once: each
+    /// iteration steps every pack not yet done, their chains side by side
+    /// (the bits of one pack after the other: the lanes are independent).
+    #[inline(always)]
+    fn solve_packs(&self, bases: &[P; LANES], active: &[P::Mask]) -> Result<[P; LANES]> {
+        let packs = self.packs;
+        let mut b = [P::splat(0.0); LANES];
+        let mut done = [P::not(active[0]); LANES];
+        let mut res = [P::splat(0.0); LANES];
+        for g in 0..packs {
+            b[g] = self.guess(g, bases[g]);
+            done[g] = P::not(active[g]);
+        }
+        for _ in 0..MAX_NEWTON {
+            let mut all = true;
+            for g in 0..packs {
+                if !P::all(done[g]) {
+                    self.newton(g, bases[g], &mut b[g], &mut done[g], &mut res[g]);
+                    all &= P::all(done[g]);
+                }
+            }
+            if all {
+                return Ok(res);
+            }
+        }
+        let g = (0..packs).find(|&g| !P::all(done[g])).unwrap_or(0);
+        Err(not_converged::<P>(b[g], done[g]))
     }
 
     /// x = 0 in lane p (the scalar `Stepper::start`): the modes at rest,
@@ -377,21 +434,43 @@ impl<'a, P: Pack> Block<'a, P> {
     /// selects.
     #[inline(always)]
     fn outputs(&self, g: usize, z: P, b: P) -> (P, P) {
+        let f = self.force(g, b);
+        (f, self.profile(z, b, f))
+    }
+
+    /// The contact force in the lanes of pack g from b and n.
+    #[inline(always)]
+    fn force(&self, g: usize, b: P) -> P {
         let k = &self.k;
         match self.contact {
-            ContactLaw::Linear => (k.load.add(k.stiffness.mul(b)), z.add(k.wear_gain.mul(b))),
+            ContactLaw::Linear => k.load.add(k.stiffness.mul(b)),
+            ContactLaw::Hertz => {
+                let zero = P::splat(0.0);
+                let f = k
+                    .load
+                    .add(k.stiffness.mul(b.add(self.s.n_prev[g])))
+                    .max(zero);
+                P::select(b.le(k.minus_approach), zero, f)
+            }
+        }
+    }
+
+    /// The profile after the pass from z, b and the force f: z + K_b b, or
+    /// z + the wear's variation at f (`WearLaw::ratio` as selects).
+    #[inline(always)]
+    fn profile(&self, z: P, b: P, f: P) -> P {
+        let k = &self.k;
+        match self.contact {
+            ContactLaw::Linear => z.add(k.wear_gain.mul(b)),
             ContactLaw::Hertz => {
                 let zero = P::splat(0.0);
                 let one = P::splat(1.0);
-                let f = k.load.add(k.stiffness.mul(b.add(self.s.n_prev[g]))).max(zero);
-                let f = P::select(b.le(k.minus_approach), zero, f);
-                // WearLaw::ratio, as selects.
                 let x = k.wear_load.div(f);
                 let q = k.traction_ratio.mul(x);
                 let slip = x.mul(k.reference_root).div(one.add(one.sub(q).sqrt()));
                 let ratio = P::select(q.ge(one), k.gross, slip);
                 let ratio = P::select(f.le(zero), zero, ratio);
-                (f, z.add(k.minus_steady.mul(ratio.sub(one))))
+                z.add(k.minus_steady.mul(ratio.sub(one)))
             }
         }
     }
@@ -425,15 +504,28 @@ impl<'a, P: Pack> Block<'a, P> {
             if t > lag && t < n {
                 // Every lane in use is past its start and before its end.
                 let mut out = [0.0; LANES];
+                let (mut zs, mut bs, mut fs) = ([zero; LANES], [zero; LANES], [zero; LANES]);
                 for g in 0..self.packs {
                     let first = if g == 0 { input[t] } else { back[g * w - 1] };
                     let shifted = P::load(&back[g * w..]).shift_in(first);
-                    let z = P::select(use_masks[g], shifted, zero);
-                    let b = self.step(g, z, use_masks[g])?;
-                    let (f, o) = self.outputs(g, z, b);
-                    o.store(&mut out[g * w..]);
+                    zs[g] = P::select(use_masks[g], shifted, zero);
+                    bs[g] = self.base(g, zs[g]);
+                }
+                // The packs' Newton iterations side by side.
+                let ns = match self.contact {
+                    ContactLaw::Linear => [zero; LANES],
+                    ContactLaw::Hertz => self.solve_packs(&bs, &use_masks)?,
+                };
+                for g in 0..self.packs {
+                    bs[g] = self.finish(g, zs[g], ns[g]);
+                    fs[g] = self.force(g, bs[g]);
+                }
+                // The wear of every pack after all the steps: its divisions
+                // and roots side by side.
+                for g in 0..self.packs {
+                    self.profile(zs[g], bs[g], fs[g]).store(&mut out[g * w..]);
                     if S::WANTED || g == last_pack {
-                        f.store(&mut forces[g * w..]);
+                        fs[g].store(&mut forces[g * w..]);
                     }
                 }
                 sink.put(t, &out, &forces, &in_use);
@@ -493,6 +585,22 @@ impl<'a, P: Pack> Block<'a, P> {
             force[t - lag] = f[k - 1];
         }
         Ok(out)
+    }
+}
+
+/// The refusal of a Newton iteration that has not converged, at the b of
+/// its first lane not done.
+#[inline(always)]
+fn not_converged<P: Pack>(b: P, done: P::Mask) -> Error {
+    let l = (0..P::WIDTH)
+        .find(|&l| P::bits(done) >> l & 1 == 0)
+        .unwrap_or(0);
+    Error::Accuracy {
+        reason: format!(
+            "the contact compression did not converge in {MAX_NEWTON} Newton steps at \
+             b = {} m (the grid is too coarse for the contact: refine dx)",
+            b.lane(l)
+        ),
     }
 }
 

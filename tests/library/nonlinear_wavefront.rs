@@ -109,5 +109,8 @@ fn missing_instruction_set_is_refused() {
         let r = pass.clone().with_simd(simd);
         assert_eq!(r.is_ok(), simd.is_available(), "{simd}");
     }
-    assert_eq!(pass.with_simd(Simd::Auto).unwrap().simd(), Simd::Auto.resolve().unwrap());
+    assert_eq!(
+        pass.with_simd(Simd::Auto).unwrap().simd(),
+        Simd::Auto.resolve().unwrap()
+    );
 }

@@ -88,7 +88,11 @@ fn filtered_fast_pass_is_the_reference_bit_for_bit_on_sections() {
         let (a, b) = (run(&fast, &z0, &speeds), run(&slow, &z0, &speeds));
         assert_eq!(a, b, "{count} sections, dx {dx}, a {semi_axis}, {n} points");
         // The passes moved the profile (the comparison is not of copies).
-        let moved = a.iter().zip(&z0).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        let moved = a
+            .iter()
+            .zip(&z0)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
         assert!(moved > 1e-12, "{moved:e}");
     }
 }
