@@ -263,7 +263,10 @@ fn the_command_line_runs_the_fitted_model_file() {
         serde_json::from_str(&std::fs::read_to_string(&s).unwrap()).unwrap();
     assert_eq!(summary["model_form"], "sections");
     assert_eq!(summary["contact_filter"], "hertz");
-    assert_eq!(summary["kernel"], "reference");
+    // The fast filtered pass where the CPU has AVX2 and FMA (the
+    // reference's bits), else the reference.
+    let kernel = summary["kernel"].as_str().unwrap();
+    assert!(["reference", "filtered-avx2"].contains(&kernel), "{kernel}");
     assert_eq!(summary["model_terms"], m.fit_sections.len());
     // The CSV holds the library's profile (round-trip formatting).
     let grid = Grid::from_length(0.6, 2e-4).unwrap();
