@@ -449,14 +449,14 @@ mod x86 {
             // valignq (a, b, 7) = [b7, a0, ..., a6].
             let mut r = self.0;
             let mut below = unsafe { _mm512_set1_pd(first) };
-            for g in 0..G8 {
-                r[g] = unsafe {
+            for (r, &x) in r.iter_mut().zip(&self.0) {
+                *r = unsafe {
                     _mm512_castsi512_pd(_mm512_alignr_epi64::<7>(
-                        _mm512_castpd_si512(self.0[g]),
+                        _mm512_castpd_si512(x),
                         _mm512_castpd_si512(below),
                     ))
                 };
-                below = self.0[g];
+                below = x;
             }
             Avx512(r)
         }
