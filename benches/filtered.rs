@@ -4,7 +4,9 @@
 //! example physical file's track fitted over 20-3000 Hz: 22 sections),
 //! K_b = 1e-7, the paper's 30,000-point profile at 0.2 mm, the Hertz
 //! filter of a = 6 mm (2 x 107 weights per point per pass). Throughput in
-//! mode-steps (items) per second.
+//! mode-steps (items) per second. Measured on a 2-core Zen 3 (AVX2), quiet:
+//! unfiltered 1.49e9, filtered 4.2e8 (3.5x the unfiltered per mode-step),
+//! the reference the filtered pass ran on before 1.6e8 (9.3x).
 
 use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
 use corrugation::multipass::{Kernel, SimulationOptions, SimulationState, Simulator};

@@ -1,7 +1,10 @@
 //! The nonlinear (Hertz) pass against the linear fast kernel, per
 //! mode-step (grid points x passes x modes), in the same run: Table 1's
 //! derived model, 6 m at 0.2 mm (30,000 points), a 0.1 um sine at the
-//! peak wavelength. Throughput in mode-steps (items) per second.
+//! peak wavelength. Throughput in mode-steps (items) per second. Measured
+//! on a 2-core Zen 3 (AVX2), quiet: the linear kernel 1.50e9, the Hertz
+//! wavefront on 64 passes 2.86e8 (5.2x the linear per mode-step; 15x
+//! before the explicit SIMD packs, under load).
 
 use corrugation::multipass::{SimulationOptions, simulate};
 use corrugation::nonlinear::{ContactLaw, NonlinearPass};
