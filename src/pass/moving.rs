@@ -85,6 +85,43 @@ impl MovingWheel {
     }
 }
 
+/// The contact law of a moving pass (docs/model.md, "The moving wheel",
+/// the Hertz moving contact).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MovingContact {
+    /// F = P0 + k_c b (eq (MW9)), b the contact's compression change, m.
+    #[default]
+    Linear,
+    /// F = C_H max(0, delta0 + b)^(3/2) (eq (MW11)), contact loss where
+    /// delta0 + b <= 0: C_H and the static approach delta0 of each wheel
+    /// from its P0 and k_c, the law's tangent at P0 (delta0 = 3 P0 / (2
+    /// k_c), C_H = P0 / delta0^(3/2), as the fixed-contact nonlinear
+    /// pass's law about its static point).
+    Hertz,
+}
+
+/// The Hertz law of one wheel: (C_H in N/m^(3/2), delta0 in m) of
+/// [`MovingContact::Hertz`].
+fn hertz_of(w: &MovingWheel) -> (f64, f64) {
+    let delta0 = 1.5 * w.load / w.contact_stiffness;
+    (w.load / delta0.powf(1.5), delta0)
+}
+
+/// The Hertz force C_H max(0, delta0 + b)^(3/2) (N) and its derivative in
+/// b (N/m), eq (MW11).
+fn hertz_force(law: (f64, f64), b: f64) -> (f64, f64) {
+    let d = (law.1 + b).max(0.0);
+    let r = d.sqrt();
+    (law.0 * d * r, 1.5 * law.0 * r)
+}
+
+/// The tolerance of the Hertz contact's Newton iteration: every wheel's
+/// force step below this times its P0.
+const NEWTON_TOLERANCE: f64 = 1e-12;
+
+/// The most Newton iterations at one step before the pass is refused.
+const NEWTON_ITERATIONS: usize = 60;
+
 /// One real mode: its natural frequency (rad/s) and damping ratio. A
 /// Bloch mode of wave j = 0 or N / 2 gives one (its real part); a paired
 /// wave two, in this order: sqrt(2) times its real part, then its
@@ -108,6 +145,7 @@ pub struct MovingPass {
     shapes: Vec<Vec<[Complex64; 4]>>,
     /// Per Bloch mode: its wave j and whether it is paired.
     waves: Vec<(usize, bool)>,
+    contact: MovingContact,
 }
 
 /// What one pass gives: the contact force at every grid point and the
@@ -207,7 +245,19 @@ impl MovingPass {
             modes,
             shapes,
             waves,
+            contact: MovingContact::Linear,
         })
+    }
+
+    /// The same pass with the contact law `contact` (linear by default).
+    pub fn with_contact(mut self, contact: MovingContact) -> MovingPass {
+        self.contact = contact;
+        self
+    }
+
+    /// The contact law.
+    pub fn contact(&self) -> MovingContact {
+        self.contact
     }
 
     /// The ring.
@@ -518,6 +568,12 @@ struct TrainState {
     /// right-hand side, then the forces (reused at every step).
     system: Vec<f64>,
     rhs: Vec<f64>,
+    /// The Hertz contact's G_ab and c_a ([`TrainState::solve_hertz`]) and
+    /// its Newton system (row-major) and residual.
+    compliance: Vec<f64>,
+    reach: Vec<f64>,
+    jacobian: Vec<f64>,
+    residual_f: Vec<f64>,
     /// Per pair of wheels (row-major), P_ab ([`TrainState::update_pairs`]).
     pairs: Vec<[[f64; 4]; 4]>,
     h: f64,
@@ -548,6 +604,10 @@ impl TrainState {
             system: vec![0.0; nw * nw],
             pairs: vec![[[0.0; 4]; 4]; nw * nw],
             rhs: vec![0.0; nw],
+            compliance: vec![0.0; nw * nw],
+            reach: vec![0.0; nw],
+            jacobian: vec![0.0; nw * nw],
+            residual_f: vec![0.0; nw],
             h: pass.dx / speed,
         };
         for (a, w) in pass.wheels.iter().enumerate() {
@@ -566,7 +626,10 @@ impl TrainState {
             } else {
                 0.0
             };
-            st.force[a] = w.wheel.load + w.wheel.contact_stiffness * z;
+            st.force[a] = match pass.contact {
+                MovingContact::Linear => w.wheel.load + w.wheel.contact_stiffness * z,
+                MovingContact::Hertz => hertz_force(hertz_of(&w.wheel), z).0,
+            };
         }
         combine(&st.phi_prev, &st.force, &mut st.fp);
         st
@@ -601,6 +664,47 @@ impl TrainState {
         for l in &mut self.local {
             l.moved = false;
         }
+    }
+
+    /// The Hertz forces at step j (eq (MW11)): F_a = H_a(b_a), b_a = c_a -
+    /// sum_b G_ab F_b the compression change at the step's end (the linear
+    /// system's rows over k_c), by Newton's method from the linear forces in
+    /// `rhs`: J_ab = delta_ab + H_a'(b_a) G_ab (a wheel out of contact,
+    /// H_a' = 0, gets F_a = 0 exactly). For one wheel the residual F -
+    /// H(c - G F) is increasing and concave, so Newton converges from any
+    /// start; every wheel's step must fall below [`NEWTON_TOLERANCE`] P0
+    /// within [`NEWTON_ITERATIONS`], else the pass is refused.
+    fn solve_hertz(&mut self, pass: &MovingPass, j: usize) -> Result<()> {
+        let nw = pass.wheels.len();
+        for _ in 0..NEWTON_ITERATIONS {
+            let f = &self.rhs;
+            for (a, w) in pass.wheels.iter().enumerate() {
+                let row = &self.compliance[a * nw..(a + 1) * nw];
+                let b = self.reach[a] - row.iter().zip(f).map(|(g, f)| g * f).sum::<f64>();
+                let (h, slope) = hertz_force(hertz_of(&w.wheel), b);
+                self.residual_f[a] = f[a] - h;
+                for c in 0..nw {
+                    let delta = if a == c { 1.0 } else { 0.0 };
+                    self.jacobian[a * nw + c] = delta + slope * row[c];
+                }
+            }
+            if !solve_small(&mut self.jacobian, &mut self.residual_f) {
+                break;
+            }
+            let mut done = true;
+            for (a, w) in pass.wheels.iter().enumerate() {
+                self.rhs[a] -= self.residual_f[a];
+                done &= self.residual_f[a].abs() <= NEWTON_TOLERANCE * w.wheel.load;
+            }
+            if done {
+                return Ok(());
+            }
+        }
+        Err(Error::invalid(
+            "step",
+            j,
+            "the Hertz contact's Newton iteration did not converge at this step",
+        ))
     }
 
     /// One step to time index j: the modes' free response, the wheels'
@@ -651,12 +755,26 @@ impl TrainState {
             let w_free = self.uw[a] + h * self.uw_dot[a] + hw * (2.0 * g_prev - wh.load);
             rhs[a] = wh.load + kc * (z - u_free + self.d0[a] - w_free);
         }
+        if pass.contact == MovingContact::Hertz {
+            // The linear system's rows over k_c: b_a(F) = c_a - sum_b G_ab F_b.
+            for (a, w) in pass.wheels.iter().enumerate() {
+                let kc = w.wheel.contact_stiffness;
+                for b in 0..nw {
+                    let delta = if a == b { 1.0 } else { 0.0 };
+                    self.compliance[a * nw + b] = (m[a * nw + b] - delta) / kc;
+                }
+                self.reach[a] = (rhs[a] - w.wheel.load) / kc;
+            }
+        }
         if !solve_small(m, rhs) {
             return Err(Error::invalid(
                 "wheels",
                 nw,
                 "the contact laws of the wheels are singular at a step",
             ));
+        }
+        if pass.contact == MovingContact::Hertz {
+            self.solve_hertz(pass, j)?;
         }
         let f = &self.rhs;
         combine(&self.phi_cur, f, &mut self.fc);

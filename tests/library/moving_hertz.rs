@@ -1,0 +1,137 @@
+//! The Hertz contact in the moving pass (issue 23, docs/model.md "The
+//! moving wheel", the Hertz moving contact, eq (MW11)): small amplitudes
+//! give the linear moving pass to first order in the amplitude, a large
+//! one loses contact (F = 0, never below), and the contact's work still
+//! balances the energy stored and dissipated.
+
+use corrugation::pass::moving::{MovingContact, MovingPass, MovingWheel};
+use corrugation::track::moving::{Ring, RingOptions};
+use corrugation::track::{SupportKind, Track};
+
+const WHEEL: MovingWheel = MovingWheel {
+    contact_stiffness: 1.25e9,
+    mass: 350.0,
+    load: 6.5e4,
+    wear_gain: 1e-7,
+};
+
+/// The static approach delta0 = 3 P0 / (2 k_c) of WHEEL's Hertz law, m.
+const DELTA0: f64 = 1.5 * 6.5e4 / 1.25e9;
+
+fn ring_of(kind: SupportKind) -> Ring {
+    let track = Track {
+        kind,
+        ..Track::example()
+    };
+    Ring::new(
+        &track,
+        RingOptions::for_band(&track, [100.0, 1500.0]).unwrap(),
+    )
+    .unwrap()
+}
+
+/// A sine of amplitude `a` (m) at `f` Hz for speed `v` on `dx`, 1.5 m.
+fn sine(a: f64, f: f64, v: f64, dx: f64) -> Vec<f64> {
+    let k = std::f64::consts::TAU * f / v;
+    let n = (1.5 / dx).round() as usize;
+    (0..n).map(|j| a * (k * (j as f64 * dx)).sin()).collect()
+}
+
+/// The sine's force less the smooth rail's, max over the pass, and the
+/// Hertz pass's deviation from the linear one in it (N), and each pass's
+/// least force.
+fn deviation(linear: &MovingPass, hertz: &MovingPass, v: f64, z: &[f64]) -> [f64; 4] {
+    let smooth = vec![0.0; z.len()];
+    let (l0, h0) = (
+        linear.run(v, &smooth).unwrap(),
+        hertz.run(v, &smooth).unwrap(),
+    );
+    let (l, h) = (linear.run(v, z).unwrap(), hertz.run(v, z).unwrap());
+    let mut out = [0.0, 0.0, f64::MAX, f64::MAX];
+    for j in 0..z.len() {
+        let (dl, dh) = (l.force[j] - l0.force[j], h.force[j] - h0.force[j]);
+        out[0] = out[0].max(dl.abs());
+        out[1] = out[1].max((dh - dl).abs());
+        out[2] = out[2].min(l.force[j]);
+        out[3] = out[3].min(h.force[j]);
+    }
+    out
+}
+
+/// Small amplitude: the Hertz law C_H (delta0 + b)^(3/2) is its tangent
+/// P0 + k_c b to a relative b / (4 delta0), so the Hertz pass's dynamic
+/// force (less the smooth rail's) is the linear pass's to first order in
+/// the amplitude a: relative deviation below a / (2 delta0) + 1e-3 (the
+/// 1e-3: the cross term with the smooth rail's own ripple, measured
+/// 4.4e-4), below 1e-3 at a = 0.1 um, and growing with a (measured on a
+/// continuous support at 20 m/s, 800 Hz: 4.4e-4, 1.2e-3, 4.2e-3, 2.3e-2
+/// at a = 0.1, 1, 4, 20 um; a / delta0 = 1.3e-3 ... 0.26).
+#[test]
+fn small_amplitude_hertz_is_the_linear_pass() {
+    let ring = ring_of(SupportKind::Continuous);
+    let (f, v) = (800.0, 20.0);
+    let dx = v / f / 32.0;
+    let linear = MovingPass::new(ring, WHEEL, dx).unwrap();
+    let hertz = linear.clone().with_contact(MovingContact::Hertz);
+    assert_eq!(hertz.contact(), MovingContact::Hertz);
+    let mut last = 0.0;
+    for a in [1e-7, 1e-6, 4e-6, 2e-5] {
+        let [lin, dev, ..] = deviation(&linear, &hertz, v, &sine(a, f, v, dx));
+        let rel = dev / lin;
+        println!(
+            "a {a:e}: relative deviation {rel:.4e} (a / delta0 {:.4e})",
+            a / DELTA0
+        );
+        assert!(rel < 0.5 * a / DELTA0 + 1e-3, "a {a}: {rel}");
+        assert!(rel > last, "a {a}: {rel} <= {last}");
+        if a == 1e-7 {
+            assert!(rel < 1e-3, "{rel}");
+        }
+        last = rel;
+    }
+}
+
+/// A large amplitude (100 um, beyond delta0 = 78 um): the linear pass's
+/// force goes below zero (a pull the rail cannot give), the Hertz pass's
+/// stays at or above zero and is exactly zero where the wheel has left
+/// the rail (discrete supports, 20 m/s, 800 Hz); the Hertz pass's work
+/// on the modes and the wheel still balances the energy stored and
+/// dissipated, to an error that falls with the step: first order here
+/// (measured 7.8 %, 4.5 %, 2.4 % of the work on lambda / 32, / 64, / 128;
+/// the linear pass's balance is second order), since each lift-off and
+/// landing, a kink of the force, falls between two steps and the hold
+/// takes the force linear across it.
+#[test]
+fn large_amplitude_loses_contact_and_balances_energy() {
+    let ring = ring_of(SupportKind::Discrete);
+    let (f, v) = (800.0, 20.0);
+    let mut mismatch = Vec::new();
+    for cells in [32.0, 64.0, 128.0] {
+        let dx = v / f / cells;
+        let linear = MovingPass::new(ring.clone(), WHEEL, dx).unwrap();
+        let hertz = linear.clone().with_contact(MovingContact::Hertz);
+        let z = sine(1e-4, f, v, dx);
+        let [.., min_l, min_h] = deviation(&linear, &hertz, v, &z);
+        let h = hertz.run(v, &z).unwrap();
+        let lost = h.force.iter().filter(|&&f| f == 0.0).count();
+        println!(
+            "dx {dx:e}: least force linear {min_l:.4e} N, Hertz {min_h:.4e} N, {lost} points out of contact"
+        );
+        assert!(min_l < 0.0 && min_h == 0.0 && lost > 0);
+        assert!(h.force.iter().all(|&f| f >= 0.0));
+        let e = hertz.run_energy(v, &z).unwrap();
+        let track = e.work_on_track - e.track_energy_change - e.track_dissipated;
+        let wheel = e.work_on_wheels - e.wheel_energy_change;
+        let scale = e.work_on_track.abs().max(e.wheel_energy_change.abs());
+        println!(
+            "energy mismatch: track {:.3e}, wheel {:.3e}",
+            track / scale,
+            wheel / scale
+        );
+        mismatch.push((track / scale).abs().max((wheel / scale).abs()));
+    }
+    assert!(mismatch[2] < 0.03, "{mismatch:?}");
+    for w in mismatch.windows(2) {
+        assert!((0.4..0.7).contains(&(w[1] / w[0])), "{mismatch:?}");
+    }
+}
