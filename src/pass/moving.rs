@@ -490,12 +490,14 @@ impl MovingPass {
                 })
                 .sum()
         };
-        // Per step end: sum_n f_n q_n', sum_n 2 zeta w q'^2, sum_a (F - P0) u_w'.
+        // Per step end: sum_n f_n q_n', sum_n 2 zeta w q'^2, sum_a (F - P0) u_w'
+        // (after a step, `fp` holds the modes' force at its end: the step
+        // swaps it in as the next step's start force).
         let rates = |st: &TrainState| -> [f64; 3] {
             let mut r = [0.0; 3];
             for (k, m) in self.modes.iter().enumerate() {
                 let qd = m.omega * st.v[k];
-                r[0] += st.fc[k] * qd;
+                r[0] += st.fp[k] * qd;
                 r[1] += 2.0 * m.zeta * m.omega * qd * qd;
             }
             for (a, w) in self.wheels.iter().enumerate() {
