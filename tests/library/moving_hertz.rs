@@ -96,11 +96,10 @@ fn small_amplitude_hertz_is_the_linear_pass() {
 /// stays at or above zero and is exactly zero where the wheel has left
 /// the rail (discrete supports, 20 m/s, 800 Hz); the Hertz pass's work
 /// on the modes and the wheel still balances the energy stored and
-/// dissipated, to an error that falls with the step: first order here
-/// (measured 7.8 %, 4.5 %, 2.4 % of the work on lambda / 32, / 64, / 128;
-/// the linear pass's balance is second order), since each lift-off and
-/// landing, a kink of the force, falls between two steps and the hold
-/// takes the force linear across it.
+/// dissipated, to the trapezoid rule's error of the integrals: second
+/// order in the step as for the linear pass (measured 3.5e-3, 8.7e-4,
+/// 2.2e-4 of the work on lambda / 32, / 64, / 128), though the force
+/// has a kink at each lift-off and landing.
 #[test]
 fn large_amplitude_loses_contact_and_balances_energy() {
     let ring = ring_of(SupportKind::Discrete);
@@ -130,8 +129,8 @@ fn large_amplitude_loses_contact_and_balances_energy() {
         );
         mismatch.push((track / scale).abs().max((wheel / scale).abs()));
     }
-    assert!(mismatch[2] < 0.03, "{mismatch:?}");
+    assert!(mismatch[2] < 1e-3, "{mismatch:?}");
     for w in mismatch.windows(2) {
-        assert!((0.4..0.7).contains(&(w[1] / w[0])), "{mismatch:?}");
+        assert!((0.15..0.35).contains(&(w[1] / w[0])), "{mismatch:?}");
     }
 }
