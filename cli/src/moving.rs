@@ -10,7 +10,7 @@ use corrugation::multipass::{
     BAY_BINS, LastPass, MOVING_MAX_HZ, MovingModel, PassModel, PreparedSimulation, moving_band,
 };
 use corrugation::pass::ContactFilter;
-use corrugation::pass::moving::MovingWheel;
+use corrugation::pass::moving::{MovingContact, MovingWheel};
 use corrugation::pass::receptance::RailReceptance;
 use corrugation::physical::train::{TrainDerivation, derive_train};
 use corrugation::profile::Grid;
@@ -45,12 +45,6 @@ pub(super) fn check_flags(args: &Args) -> Result<()> {
         bail!(
             "--moving needs --physical FILE with a [track] table: the wheels roll over the \
              track's supports, which a modal model (--model) does not have"
-        );
-    }
-    if args.contact == super::nonlinear::ContactArg::Hertz {
-        bail!(
-            "--contact hertz with --moving: the moving pass has the linear contact only \
-             (docs/model.md, \"The moving wheel\"); drop --contact hertz"
         );
     }
     if args.contact_filter == Some(FilterArg::Hertz) {
@@ -181,6 +175,10 @@ pub(super) fn model(
         band,
     )
     .map_err(|e| anyhow!("--moving on {}: {e}", path.display()))?;
+    let model = match args.contact {
+        super::nonlinear::ContactArg::Hertz => model.with_contact(MovingContact::Hertz),
+        super::nonlinear::ContactArg::Linear => model,
+    };
     let steps = grid.points as f64 * speeds.len() as f64 * model.pass().mode_count() as f64;
     let seconds = steps * source.wheels.len() as f64 / MODE_STEPS_PER_SECOND;
     args.budget.check(

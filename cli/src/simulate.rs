@@ -128,7 +128,8 @@ pub struct Args {
     /// The wheels roll over the track's supports (needs --physical FILE
     /// with a `[track]`): the rail a ring of Timoshenko elements on the
     /// sleepers, x = 0 above a sleeper, each pass at its own speed
-    /// (docs/model.md, "The moving wheel in the simulation"). Linear contact
+    /// (docs/model.md, "The moving wheel in the simulation"). Linear contact,
+    /// or --contact hertz (the Hertz law with contact loss, eq (MW11));
     /// without filter (--contact-filter none); no --acceleration.
     #[arg(long)]
     pub moving: bool,

@@ -16,7 +16,7 @@ use std::sync::Mutex;
 
 use super::{CancelFlag, SimulationState};
 use crate::error::{Error, Result};
-use crate::pass::moving::{MovingPass, MovingWheel};
+use crate::pass::moving::{MovingContact, MovingPass, MovingWheel};
 use crate::track::Track;
 use crate::track::moving::{Ring, RingOptions};
 
@@ -190,6 +190,14 @@ impl MovingModel {
         self.band_hz
     }
 
+    /// The same model with the contact law `contact` (linear by default;
+    /// [`MovingContact::Hertz`]: eq (MW11), docs/model.md "The moving
+    /// wheel").
+    pub fn with_contact(mut self, contact: MovingContact) -> MovingModel {
+        self.pass = self.pass.with_contact(contact);
+        self
+    }
+
     /// The same model with every wheel's K_b times `factor`.
     pub fn accelerated(&self, factor: f64) -> Result<MovingModel> {
         Ok(MovingModel {
@@ -203,7 +211,7 @@ impl MovingModel {
     /// (every number to its bits: `{:?}` of a double round-trips).
     pub fn identity(&self) -> String {
         let ring = self.pass.ring();
-        format!(
+        let id = format!(
             "moving {:?} {:?} {:?} {:?} {:?} {:?}",
             ring.track(),
             ring.options(),
@@ -211,7 +219,12 @@ impl MovingModel {
             self.pass.dx(),
             self.mean_speed,
             self.band_hz
-        )
+        );
+        // The linear contact's identity as before the Hertz contact came.
+        match self.pass.contact() {
+            MovingContact::Linear => id,
+            MovingContact::Hertz => format!("{id} hertz"),
+        }
     }
 }
 

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use corrugation::multipass::{MovingModel, moving_band};
-use corrugation::pass::moving::{MovingPass, MovingWheel};
+use corrugation::pass::moving::{MovingContact, MovingPass, MovingWheel};
 use corrugation::pass::receptance::RailReceptance;
 use corrugation::physical::track::derive_track;
 use corrugation::physical::train::derive_train;
@@ -44,6 +44,15 @@ fn column(text: &str, k: usize) -> Vec<f64> {
 /// the library's pass directly: its ring sized by the same band rule, the
 /// passes one after the other. The final profile and the last pass's forces.
 fn library_run(train: &Train, z0: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
+    library_run_with(train, z0, MovingContact::Linear)
+}
+
+/// [`library_run`] with the contact law `contact`.
+fn library_run_with(
+    train: &Train,
+    z0: &[f64],
+    contact: MovingContact,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
     let d = derive_track(PHYSICAL, None, None).unwrap();
     let t = derive_train(&d, train).unwrap();
     let RailReceptance::Track { track, .. } = d.transfer.rail() else {
@@ -63,7 +72,9 @@ fn library_run(train: &Train, z0: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
     let train_length = wheels.last().unwrap().0;
     options.bays += (train_length / track.sleeper_spacing).ceil() as usize;
     let ring = Ring::new(track, options).unwrap();
-    let pass = MovingPass::with_wheels(ring, &wheels, DX).unwrap();
+    let pass = MovingPass::with_wheels(ring, &wheels, DX)
+        .unwrap()
+        .with_contact(contact);
     let mut z = z0.to_vec();
     let mut forces = Vec::new();
     for a in SPEEDS {
@@ -159,6 +170,36 @@ fn cli_is_the_library_pass() {
     assert_eq!(s["moving"]["wheels"], 2);
     assert_eq!(s["moving"]["support"], "discrete");
     assert_eq!(s["model_passes"], 3);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// One wheel with the Hertz contact (`--contact hertz`) through the
+/// command line gives the bits of the library's Hertz pass run directly
+/// (the final profile and the last pass's force), which differ from the
+/// linear pass's.
+#[test]
+fn hertz_cli_is_the_library_hertz_pass() {
+    let dir = temp("hertz");
+    let d = dir.to_str().unwrap();
+    let out = format!("{d}/o.csv");
+    let force = format!("{d}/f.csv");
+    let mut args = sine_args(d, &out);
+    args.extend([
+        "--contact".into(),
+        "hertz".into(),
+        "--force-out".into(),
+        force.clone(),
+    ]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run(&refs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (z, forces) = library_run_with(&Train::single(), &sine(), MovingContact::Hertz);
+    let cli = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(column(&cli, 1), z, "the final profile");
+    let f = std::fs::read_to_string(&force).unwrap();
+    assert_eq!(column(&f, 1), forces[0]);
+    let (_, linear) = library_run(&Train::single(), &sine());
+    assert_ne!(linear[0], forces[0]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
