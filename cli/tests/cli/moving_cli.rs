@@ -205,7 +205,8 @@ fn hertz_cli_is_the_library_hertz_pass() {
 
 /// One wheel stopped after pass 1 with a checkpoint and resumed writes the
 /// bytes of the uninterrupted run; the checkpoint of one wheel is refused
-/// for a bogie (the fingerprint holds the moving model).
+/// for a bogie and for the Hertz contact (the fingerprint holds the moving
+/// model).
 #[test]
 fn resumed_moving_run_is_the_uninterrupted_one() {
     let dir = temp("resume");
@@ -239,6 +240,14 @@ fn resumed_moving_run_is_the_uninterrupted_one() {
     let mut other = resumed.clone();
     other.extend(["--train".into(), bogie.to_str().unwrap().into()]);
     let refs: Vec<&str> = other.iter().map(String::as_str).collect();
+    let o = run(&refs);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("different run"), "{err}");
+    // Nor for the Hertz contact: the fingerprint names the contact law.
+    let mut hertz = resumed.clone();
+    hertz.extend(["--contact".into(), "hertz".into()]);
+    let refs: Vec<&str> = hertz.iter().map(String::as_str).collect();
     let o = run(&refs);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
