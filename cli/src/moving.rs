@@ -25,6 +25,8 @@ use super::track_growth::FilterArg;
 /// its offset behind the first (m), and the mean speed V (m/s).
 pub(super) struct MovingSource {
     track: Track,
+    /// The contact filter (the file's, unless --contact-filter none).
+    filter: ContactFilter,
     wheels: Vec<(f64, MovingWheel)>,
     mean_speed: f64,
 }
@@ -45,12 +47,6 @@ pub(super) fn check_flags(args: &Args) -> Result<()> {
         bail!(
             "--moving needs --physical FILE with a [track] table: the wheels roll over the \
              track's supports, which a modal model (--model) does not have"
-        );
-    }
-    if args.contact_filter == Some(FilterArg::Hertz) {
-        bail!(
-            "--contact-filter hertz with --moving: the moving pass has no contact filter \
-             (H = 1); give --contact-filter none"
         );
     }
     if args.acceleration != 1.0 {
@@ -78,10 +74,22 @@ pub(super) fn load(args: &Args) -> Result<MovingSource> {
         .as_deref()
         .ok_or_else(|| anyhow!("--moving needs --physical FILE"))?;
     let d = super::track_growth::load(path, None)?;
-    if d.transfer.filter() != ContactFilter::None && args.contact_filter != Some(FilterArg::None) {
+    let filter = match args.contact_filter {
+        Some(FilterArg::None) => ContactFilter::None,
+        _ => d.transfer.filter(),
+    };
+    if args.contact_filter == Some(FilterArg::Hertz) && filter == ContactFilter::None {
         bail!(
-            "{}: contact_filter = \"hertz\" (the default with a track): the moving pass has no \
-             contact filter (H = 1); give --contact-filter none to run it without",
+            "{}: --contact-filter hertz: the file has no Hertz contact filter \
+             (contact_filter = \"none\")",
+            path.display()
+        );
+    }
+    if filter != ContactFilter::None && args.train.is_some() {
+        bail!(
+            "{}: the contact filter with --train: the moving pass filters with one contact \
+             ellipse, the file's wheel's, and a train's wheels each have their own; give \
+             --contact-filter none",
             path.display()
         );
     }
@@ -113,6 +121,7 @@ pub(super) fn load(args: &Args) -> Result<MovingSource> {
         .collect::<Result<Vec<_>>>()?;
     Ok(MovingSource {
         track,
+        filter,
         wheels,
         mean_speed: d.transfer.mean_speed(),
     })
@@ -178,7 +187,9 @@ pub(super) fn model(
     let model = match args.contact {
         super::nonlinear::ContactArg::Hertz => model.with_contact(MovingContact::Hertz),
         super::nonlinear::ContactArg::Linear => model,
-    };
+    }
+    .with_contact_filter(source.filter)
+    .map_err(|e| anyhow!("--moving on {}: {e}", path.display()))?;
     let steps = grid.points as f64 * speeds.len() as f64 * model.pass().mode_count() as f64;
     let seconds = steps * source.wheels.len() as f64 / MODE_STEPS_PER_SECOND;
     args.budget.check(

@@ -198,6 +198,16 @@ impl MovingModel {
         self
     }
 
+    /// The same model through the contact filter `filter`
+    /// ([`MovingPass::with_contact_filter`]).
+    pub fn with_contact_filter(
+        mut self,
+        filter: crate::pass::ContactFilter,
+    ) -> Result<MovingModel> {
+        self.pass = self.pass.with_contact_filter(filter)?;
+        Ok(self)
+    }
+
     /// The same model with every wheel's K_b times `factor`.
     pub fn accelerated(&self, factor: f64) -> Result<MovingModel> {
         Ok(MovingModel {
@@ -221,9 +231,13 @@ impl MovingModel {
             self.band_hz
         );
         // The linear contact's identity as before the Hertz contact came.
-        match self.pass.contact() {
+        let id = match self.pass.contact() {
             MovingContact::Linear => id,
             MovingContact::Hertz => format!("{id} hertz"),
+        };
+        match self.pass.contact_filter() {
+            crate::pass::ContactFilter::None => id,
+            f => format!("{id} filter {f:?}"),
         }
     }
 }

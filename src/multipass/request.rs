@@ -998,7 +998,7 @@ impl PreparedSimulation {
             fit_band_hz: self.model.modal().and_then(|m| m.fit_band_hz()),
             contact_filter: match &self.model {
                 PassModel::Modal(m) => m.filter().name(),
-                PassModel::Moving(_) => "none",
+                PassModel::Moving(m) => m.pass().contact_filter().name(),
             },
             kernel: self.kernel.clone(),
             moving: match &self.model {

@@ -35,7 +35,9 @@
 
 use num_complex::Complex64;
 
-use super::time_domain::{ModeStep, foh_integrals};
+use super::convolution::Convolver;
+use super::time_domain::{ModeStep, foh_integrals, hertz_weights};
+use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result, require_positive};
 use crate::track::moving::Ring;
 
@@ -146,6 +148,9 @@ pub struct MovingPass {
     /// Per Bloch mode: its wave j and whether it is paired.
     waves: Vec<(usize, bool)>,
     contact: MovingContact,
+    /// The contact filter and its discrete weights ([`hertz_weights`]);
+    /// `None`: H = 1.
+    filter: Option<(ContactFilter, Vec<f64>)>,
 }
 
 /// What one pass gives: the contact force at every grid point and the
@@ -246,7 +251,31 @@ impl MovingPass {
             shapes,
             waves,
             contact: MovingContact::Linear,
+            filter: None,
         })
+    }
+
+    /// The same pass through the contact filter H(k) (docs/model.md, "The
+    /// moving wheel", the filter): the profile the wheels see is the
+    /// profile convolved with the Hertz line filter's weights
+    /// ([`hertz_weights`], the fixed-contact pass's), and the wear they lay
+    /// is convolved with them again before it is added, so a sine's wear
+    /// gains H(k)^2 as in A = 1 + K_b H(k)^2 (1 - D). Refuses a semi-axis
+    /// that is not finite and > 0; `ContactFilter::None` removes a filter.
+    pub fn with_contact_filter(mut self, filter: ContactFilter) -> Result<MovingPass> {
+        self.filter = match filter {
+            ContactFilter::None => None,
+            ContactFilter::Hertz { semi_axis } => {
+                require_positive("contact_semi_axis", semi_axis)?;
+                Some((filter, hertz_weights(semi_axis, self.dx)))
+            }
+        };
+        Ok(self)
+    }
+
+    /// The contact filter of the pass.
+    pub fn contact_filter(&self) -> ContactFilter {
+        self.filter.as_ref().map_or(ContactFilter::None, |f| f.0)
     }
 
     /// The same pass with the contact law `contact` (linear by default).
@@ -424,6 +453,20 @@ impl MovingPass {
     /// within one pass, as the frequency-domain train pass); its force is
     /// recorded at the profile's points.
     pub fn run_train(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
+        let Some((_, weights)) = &self.filter else {
+            return self.run_train_on(speed, profile);
+        };
+        let mut convolver = Convolver::new(weights, profile.len());
+        let seen = convolver.apply(profile);
+        let mut r = self.run_train_on(speed, &seen)?;
+        let wear: Vec<f64> = r.profile.iter().zip(&seen).map(|(a, b)| a - b).collect();
+        let laid = convolver.apply(&wear);
+        r.profile = profile.iter().zip(&laid).map(|(z, w)| z + w).collect();
+        Ok(r)
+    }
+
+    /// [`MovingPass::run_train`] without the contact filter.
+    fn run_train_on(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
         let columns = Columns::new(&self.steps(speed)?);
         let n = profile.len();
         let mut st = TrainState::new(self, speed, profile);

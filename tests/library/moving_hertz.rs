@@ -134,3 +134,61 @@ fn large_amplitude_loses_contact_and_balances_energy() {
         assert!((0.15..0.35).contains(&(w[1] / w[0])), "{mismatch:?}");
     }
 }
+
+/// The sine's complex amplitude in `w` over the middle half, m.
+fn amplitude(w: &[f64], k: f64, dx: f64) -> num_complex::Complex64 {
+    let n = w.len();
+    let range = n / 4..3 * n / 4;
+    let count = range.len() as f64;
+    range
+        .map(|j| w[j] * num_complex::Complex64::from_polar(2.0 / count, -k * j as f64 * dx))
+        .sum()
+}
+
+/// The contact filter (`with_contact_filter`): on a continuous support,
+/// the linear contact, a sine of 25 mm (800 Hz at 20 m/s) under a Hertz
+/// ellipse of semi-axis 6 mm, the wear the sine adds (the filtered pass's
+/// wear on the sine less that on the smooth rail) is H(k)^2 times the
+/// unfiltered pass's, H(k) = 3 (sin u - u cos u) / u^3 at u = k a the
+/// closed form of the Hertz line filter: as the fixed-contact pass's A = 1
+/// + K_b H(k)^2 (1 - D), to 1e-4 (measured: H^2 = 0.624596, the pass
+/// 0.624598 - 3e-6 i; the discrete weights and the ends).
+#[test]
+fn contact_filter_gives_the_wear_h_squared() {
+    use corrugation::pass::ContactFilter;
+    let ring = ring_of(SupportKind::Continuous);
+    let (f, v, a) = (800.0, 20.0, 6e-3);
+    let dx = v / f / 32.0;
+    let k = std::f64::consts::TAU * f / v;
+    let plain = MovingPass::new(ring, WHEEL, dx).unwrap();
+    let filtered = plain
+        .clone()
+        .with_contact_filter(ContactFilter::Hertz { semi_axis: a })
+        .unwrap();
+    assert_eq!(
+        filtered.contact_filter(),
+        ContactFilter::Hertz { semi_axis: a }
+    );
+    let z = sine(1e-6, f, v, dx);
+    let smooth = vec![0.0; z.len()];
+    let wear = |p: &MovingPass| -> Vec<f64> {
+        let (r, r0) = (p.run(v, &z).unwrap(), p.run(v, &smooth).unwrap());
+        (0..z.len())
+            .map(|j| r.profile[j] - z[j] - r0.profile[j])
+            .collect()
+    };
+    let (c, cf) = (
+        amplitude(&wear(&plain), k, dx),
+        amplitude(&wear(&filtered), k, dx),
+    );
+    let h = corrugation::pass::filter::hertz_line_filter(k * a);
+    let ratio = cf / c;
+    println!("H^2 {:.6}, measured {ratio:.6}", h * h);
+    assert!((ratio - h * h).norm() < 1e-4 * h * h, "{ratio} {}", h * h);
+    assert!(h * h < 0.8, "{h}");
+    assert!(
+        filtered
+            .with_contact_filter(ContactFilter::Hertz { semi_axis: -1.0 })
+            .is_err()
+    );
+}

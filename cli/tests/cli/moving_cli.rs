@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use corrugation::multipass::{MovingModel, moving_band};
+use corrugation::pass::ContactFilter;
 use corrugation::pass::moving::{MovingContact, MovingPass, MovingWheel};
 use corrugation::pass::receptance::RailReceptance;
 use corrugation::physical::track::derive_track;
@@ -44,7 +45,7 @@ fn column(text: &str, k: usize) -> Vec<f64> {
 /// the library's pass directly: its ring sized by the same band rule, the
 /// passes one after the other. The final profile and the last pass's forces.
 fn library_run(train: &Train, z0: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
-    library_run_with(train, z0, MovingContact::Linear)
+    library_run_with(train, z0, MovingContact::Linear, false)
 }
 
 /// [`library_run`] with the contact law `contact`.
@@ -52,6 +53,7 @@ fn library_run_with(
     train: &Train,
     z0: &[f64],
     contact: MovingContact,
+    filtered: bool,
 ) -> (Vec<f64>, Vec<Vec<f64>>) {
     let d = derive_track(PHYSICAL, None, None).unwrap();
     let t = derive_train(&d, train).unwrap();
@@ -72,9 +74,15 @@ fn library_run_with(
     let train_length = wheels.last().unwrap().0;
     options.bays += (train_length / track.sleeper_spacing).ceil() as usize;
     let ring = Ring::new(track, options).unwrap();
+    let filter = match filtered {
+        true => d.transfer.filter(),
+        false => ContactFilter::None,
+    };
     let pass = MovingPass::with_wheels(ring, &wheels, DX)
         .unwrap()
-        .with_contact(contact);
+        .with_contact(contact)
+        .with_contact_filter(filter)
+        .unwrap();
     let mut z = z0.to_vec();
     let mut forces = Vec::new();
     for a in SPEEDS {
@@ -193,13 +201,46 @@ fn hertz_cli_is_the_library_hertz_pass() {
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
     let o = run(&refs);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (z, forces) = library_run_with(&Train::single(), &sine(), MovingContact::Hertz);
+    let (z, forces) = library_run_with(&Train::single(), &sine(), MovingContact::Hertz, false);
     let cli = std::fs::read_to_string(&out).unwrap();
     assert_eq!(column(&cli, 1), z, "the final profile");
     let f = std::fs::read_to_string(&force).unwrap();
     assert_eq!(column(&f, 1), forces[0]);
     let (_, linear) = library_run(&Train::single(), &sine());
     assert_ne!(linear[0], forces[0]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The file's Hertz contact filter (the default with a track: no
+/// `--contact-filter none`) with the Hertz contact through the command
+/// line gives the bits of the library's filtered pass, which differ from
+/// the unfiltered one's; the summary names the filter.
+#[test]
+fn filtered_cli_is_the_library_filtered_pass() {
+    let dir = temp("filter");
+    let d = dir.to_str().unwrap();
+    let out = format!("{d}/o.csv");
+    let summary = format!("{d}/s.json");
+    let mut args = sine_args(d, &out);
+    let at = args.iter().position(|a| a == "--contact-filter").unwrap();
+    args.drain(at..at + 2);
+    args.extend([
+        "--contact".into(),
+        "hertz".into(),
+        "--summary".into(),
+        summary.clone(),
+    ]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run(&refs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (z, _) = library_run_with(&Train::single(), &sine(), MovingContact::Hertz, true);
+    let cli = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(column(&cli, 1), z, "the final profile");
+    let (plain, _) = library_run_with(&Train::single(), &sine(), MovingContact::Hertz, false);
+    assert_ne!(plain, z);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(s["contact_filter"], "hertz");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
