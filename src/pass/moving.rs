@@ -149,8 +149,8 @@ pub struct MovingPass {
     waves: Vec<(usize, bool)>,
     contact: MovingContact,
     /// The contact filter and its discrete weights ([`hertz_weights`]);
-    /// `None`: H = 1.
-    filter: Option<(ContactFilter, Vec<f64>)>,
+    /// `None`: H = 1 (boxed: the pass stays small in `PassModel`).
+    filter: Option<Box<(ContactFilter, Vec<f64>)>>,
 }
 
 /// What one pass gives: the contact force at every grid point and the
@@ -267,7 +267,7 @@ impl MovingPass {
             ContactFilter::None => None,
             ContactFilter::Hertz { semi_axis } => {
                 require_positive("contact_semi_axis", semi_axis)?;
-                Some((filter, hertz_weights(semi_axis, self.dx)))
+                Some(Box::new((filter, hertz_weights(semi_axis, self.dx))))
             }
         };
         Ok(self)
@@ -453,10 +453,10 @@ impl MovingPass {
     /// within one pass, as the frequency-domain train pass); its force is
     /// recorded at the profile's points.
     pub fn run_train(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
-        let Some((_, weights)) = &self.filter else {
+        let Some(filter) = &self.filter else {
             return self.run_train_on(speed, profile);
         };
-        let mut convolver = Convolver::new(weights, profile.len());
+        let mut convolver = Convolver::new(&filter.1, profile.len());
         let seen = convolver.apply(profile);
         let mut r = self.run_train_on(speed, &seen)?;
         let wear: Vec<f64> = r.profile.iter().zip(&seen).map(|(a, b)| a - b).collect();

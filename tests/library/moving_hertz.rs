@@ -150,9 +150,9 @@ fn amplitude(w: &[f64], k: f64, dx: f64) -> num_complex::Complex64 {
 /// ellipse of semi-axis 6 mm, the wear the sine adds (the filtered pass's
 /// wear on the sine less that on the smooth rail) is H(k)^2 times the
 /// unfiltered pass's, H(k) = 3 (sin u - u cos u) / u^3 at u = k a the
-/// closed form of the Hertz line filter: as the fixed-contact pass's A = 1
-/// + K_b H(k)^2 (1 - D), to 1e-4 (measured: H^2 = 0.624596, the pass
-/// 0.624598 - 3e-6 i; the discrete weights and the ends).
+/// closed form of the Hertz line filter: as the fixed-contact pass's
+/// A = 1 + K_b H(k)^2 (1 - D), to 1e-4 (measured: H^2 = 0.624596, the
+/// pass 0.624598 - 3e-6 i; the discrete weights and the ends).
 #[test]
 fn contact_filter_gives_the_wear_h_squared() {
     use corrugation::pass::ContactFilter;
