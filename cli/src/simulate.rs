@@ -130,7 +130,8 @@ pub struct Args {
     /// sleepers, x = 0 above a sleeper, each pass at its own speed
     /// (docs/model.md, "The moving wheel in the simulation"). Linear contact,
     /// or --contact hertz (the Hertz law with contact loss, eq (MW11));
-    /// without filter (--contact-filter none); no --acceleration.
+    /// the file's contact filter for one wheel (--contact-filter none with
+    /// --train); no --acceleration.
     #[arg(long)]
     pub moving: bool,
     /// With --moving: the train (docs/formats.md, "Train file"); one wheel

@@ -523,6 +523,12 @@ impl MovingPass {
     /// V; check 5 measures it).
     pub fn run_energy(&self, speed: f64, profile: &[f64]) -> Result<EnergyBalance> {
         let columns = Columns::new(&self.steps(speed)?);
+        // Through the contact filter, the wheels see the filtered profile.
+        let seen = self
+            .filter
+            .as_ref()
+            .map(|f| Convolver::new(&f.1, profile.len()).apply(profile));
+        let profile = seen.as_deref().unwrap_or(profile);
         let mut st = TrainState::new(self, speed, profile);
         let last = profile.len() + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
         let energy = |st: &TrainState| -> f64 {
