@@ -29,6 +29,13 @@
 //! contact's compression change, (F - P0) / k_c; with a stationary contact
 //! it gives A = 1 + K_b / (1 + k_c (G_w + G_r)) (docs/model.md, "The pass
 //! transfer on receptances").
+//!
+//! With [`MovingContact::Hertz`] the contact law of eq (MW9) is the Hertz
+//! law with contact loss, F = C_H max(0, delta0 + b)^(3/2) (MW11), solved
+//! at each step by Newton's method over the wheels' coupled laws; with
+//! [`MovingPass::with_contact_filter`] the profile is filtered through
+//! H(k) before the pass and the wear after (docs/model.md, "The Hertz
+//! moving contact", "The contact filter of the moving pass").
 
 // Index loops mirror the equations.
 #![allow(clippy::needless_range_loop)]
