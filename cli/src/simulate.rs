@@ -128,8 +128,10 @@ pub struct Args {
     /// The wheels roll over the track's supports (needs --physical FILE
     /// with a `[track]`): the rail a ring of Timoshenko elements on the
     /// sleepers, x = 0 above a sleeper, each pass at its own speed
-    /// (docs/model.md, "The moving wheel in the simulation"). Linear contact
-    /// without filter (--contact-filter none); no --acceleration.
+    /// (docs/model.md, "The moving wheel in the simulation"). Linear contact,
+    /// or --contact hertz (the Hertz law with contact loss, eq (MW11));
+    /// the file's contact filter for one wheel (--contact-filter none with
+    /// --train); no --acceleration.
     #[arg(long)]
     pub moving: bool,
     /// With --moving: the train (docs/formats.md, "Train file"); one wheel
