@@ -342,6 +342,27 @@ fn read_profile(text: &str) -> Result<(SampledProfile, HeightColumn)> {
         x.push(xv);
         z.push(zv);
     }
+    let dx = uniform_spacing(&x, &cells, cx, xn)?;
+    let column = HeightColumn {
+        name: zn.clone(),
+        column: cz,
+        lines: cells.lines,
+    };
+    Ok((
+        SampledProfile {
+            x0: x[0],
+            spacing: dx,
+            heights: z,
+        },
+        column,
+    ))
+}
+
+/// The mean spacing of the positions `x` (m), refused where it is not
+/// finite or a step departs from it by more than [`SPACING_TOLERANCE`]
+/// (naming the line and the column `xn`, number `cx`, of `cells`).
+fn uniform_spacing(x: &[f64], cells: &Cells, cx: usize, xn: &str) -> Result<f64> {
+    let n = x.len();
     let dx = (x[n - 1] - x[0]) / (n - 1) as f64;
     if !dx.is_finite() {
         return Err(Error::parse(
@@ -369,19 +390,7 @@ fn read_profile(text: &str) -> Result<(SampledProfile, HeightColumn)> {
             ));
         }
     }
-    let column = HeightColumn {
-        name: zn.clone(),
-        column: cz,
-        lines: cells.lines,
-    };
-    Ok((
-        SampledProfile {
-            x0: x[0],
-            spacing: dx,
-            heights: z,
-        },
-        column,
-    ))
+    Ok(dx)
 }
 
 /// Parses a measured roughness profile for the one-third-octave analysis:

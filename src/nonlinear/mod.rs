@@ -704,7 +704,8 @@ mod protocol;
 mod simd;
 mod wavefront;
 pub use protocol::HertzSummary;
-pub use wavefront::{LANES, ObservedPass};
+pub use simd::LANES;
+pub use wavefront::ObservedPass;
 
 #[cfg(test)]
 mod tests;

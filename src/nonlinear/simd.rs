@@ -13,7 +13,9 @@
 //! (see `wavefront::run_block`); their methods are `#[inline(always)]` so
 //! that they compile into that function.
 
-use super::wavefront::{LANES, Lanes};
+/// Passes side by side in one wavefront (lanes).
+pub const LANES: usize = 16;
+pub(super) type Lanes = [f64; LANES];
 
 /// The lane masks of a pack: `true` where a comparison held.
 pub(super) type Bools = [bool; LANES];

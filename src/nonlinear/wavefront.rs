@@ -30,15 +30,11 @@
 
 #[cfg(target_arch = "x86_64")]
 use super::simd::{Avx2, Avx512};
-use super::simd::{Bools, Pack, Scalar};
+use super::simd::{Bools, LANES, Lanes, Pack, Scalar};
 use super::{ContactLaw, MAX_NEWTON, NonlinearPass, PassOutput};
 use crate::error::{Error, Result};
 use crate::multipass::Simd;
 use crate::pass::time_domain::ModeStep;
-
-/// Passes side by side in one wavefront (lanes).
-pub const LANES: usize = 16;
-pub(super) type Lanes = [f64; LANES];
 
 /// The hold's coefficients of every mode, one lane per pass (speed ratio).
 struct Coefficients<P> {

@@ -814,17 +814,9 @@ impl TrainState {
             rhs[a] = wh.load + kc * (z - u_free + self.d0[a] - w_free);
         }
         if pass.contact == MovingContact::Hertz {
-            // The linear system's rows over k_c: b_a(F) = c_a - sum_b G_ab F_b.
-            for (a, w) in pass.wheels.iter().enumerate() {
-                let kc = w.wheel.contact_stiffness;
-                for b in 0..nw {
-                    let delta = if a == b { 1.0 } else { 0.0 };
-                    self.compliance[a * nw + b] = (m[a * nw + b] - delta) / kc;
-                }
-                self.reach[a] = (rhs[a] - w.wheel.load) / kc;
-            }
+            self.hertz_rows(pass);
         }
-        if !solve_small(m, rhs) {
+        if !solve_small(&mut self.system, &mut self.rhs) {
             return Err(Error::invalid(
                 "wheels",
                 nw,
@@ -834,6 +826,31 @@ impl TrainState {
         if pass.contact == MovingContact::Hertz {
             self.solve_hertz(pass, j)?;
         }
+        self.advance(pass, c);
+        Ok(())
+    }
+
+    /// The linear contact system's rows over k_c, for the Hertz Newton
+    /// iteration: b_a(F) = c_a - sum_b G_ab F_b (`compliance` G, `reach` c).
+    fn hertz_rows(&mut self, pass: &MovingPass) {
+        let nw = pass.wheels.len();
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let kc = w.wheel.contact_stiffness;
+            for b in 0..nw {
+                let delta = if a == b { 1.0 } else { 0.0 };
+                self.compliance[a * nw + b] = (self.system[a * nw + b] - delta) / kc;
+            }
+            self.reach[a] = (self.rhs[a] - w.wheel.load) / kc;
+        }
+    }
+
+    /// The step's end once the contact forces (`rhs`) are known: the modes
+    /// (eq MW7, the hold with the force at both ends) and the wheels (eq
+    /// MW9, exact for a linear force), then the end values become the next
+    /// step's start.
+    fn advance(&mut self, pass: &MovingPass, c: &Columns) {
+        let h = self.h;
+        let n = self.y.len();
         let f = &self.rhs;
         combine(&self.phi_cur, f, &mut self.fc);
         let (fp, fc, free) = (&self.fp[..n], &self.fc[..n], &self.free[..n]);
@@ -855,7 +872,6 @@ impl TrainState {
         self.force.copy_from_slice(f);
         std::mem::swap(&mut self.phi_prev, &mut self.phi_cur);
         std::mem::swap(&mut self.fp, &mut self.fc);
-        Ok(())
     }
 }
 
