@@ -201,15 +201,10 @@ impl<'a> TrackPolicyPass<'a> {
         band: &Band,
     ) -> Result<Self> {
         check_inputs(limits, settings, band)?;
-        let (lo, hi) = (limits.min_ratio, limits.max_ratio);
+        let (lo, hi) = policy_ratio_range(limits, settings);
         let mut tf = d.transfer.clone();
-        let smear = 6.0 * settings.speed_precision;
         let step = tf.grid_step();
-        let table = tf.tabulate(
-            band.fmin_hz * (lo - smear).max(1e-3),
-            band.fmax_hz * (hi + smear),
-            step,
-        )?;
+        let table = tf.tabulate(band.fmin_hz * lo, band.fmax_hz * hi, step)?;
         Ok(TrackPolicyPass {
             derivation: d,
             tf,
@@ -289,6 +284,17 @@ fn compare<P: BandPolicyPass + ?Sized>(
             })
         })
         .collect()
+}
+
+/// The widest speed ratios a policy within `limits` drives: the limits
+/// widened by six speed precisions (the reach of a smeared atom), the
+/// lower at least 1e-3.
+pub(crate) fn policy_ratio_range(limits: &PolicyLimits, settings: &OptimizeSettings) -> (f64, f64) {
+    let smear = 6.0 * settings.speed_precision;
+    (
+        (limits.min_ratio - smear).max(1e-3),
+        limits.max_ratio + smear,
+    )
 }
 
 /// The limits, the settings and the band checked; robust ranges refused.

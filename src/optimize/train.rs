@@ -40,11 +40,8 @@ impl<'a> TrainPolicyPass<'a> {
         band: &Band,
     ) -> Result<Self> {
         super::track::check_inputs(limits, settings, band)?;
-        let smear = 6.0 * settings.speed_precision;
-        let widest = SpeedDistribution::Uniform {
-            lower: (limits.min_ratio - smear).max(1e-3),
-            upper: limits.max_ratio + smear,
-        };
+        let (lower, upper) = super::track::policy_ratio_range(limits, settings);
+        let widest = SpeedDistribution::Uniform { lower, upper };
         let pass = TrainPass::new(d, t, band, &widest, &GrowthRequest::named("policy"))?;
         let step = pass
             .transfer()

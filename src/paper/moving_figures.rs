@@ -760,20 +760,7 @@ fn fig19a(st: &MovingStudy) -> Figure {
         "frequency at mean speed f = V / wavelength, Hz",
         "ln|A|, Np per real pass (per wheel for the bogie)",
     );
-    for (c, (row, spectra)) in st.models.iter().enumerate() {
-        let style = if c < 2 {
-            CurveStyle::Line
-        } else {
-            CurveStyle::Dashed
-        };
-        fig.curves.push(Curve::new(
-            row.label.clone(),
-            st.spectrum_hz.clone(),
-            spectra[0].clone(),
-            style,
-            c,
-        ));
-    }
+    fig.curves = model_curves(st, 0, |row| row.label.clone());
     let setup = &st.setup;
     let at = |r: &[MovingResponse], per: f64| -> Vec<f64> {
         r.iter()
@@ -880,25 +867,14 @@ fn fig19c(st: &MovingStudy) -> Figure {
         "frequency at mean speed f = V / wavelength, Hz",
         "E[ln|A|], Np per real pass",
     );
-    for (c, (row, spectra)) in st.models.iter().enumerate() {
-        let style = if c < 2 {
-            CurveStyle::Line
-        } else {
-            CurveStyle::Dashed
-        };
-        fig.curves.push(Curve::new(
-            format!(
-                "{} (factor {})",
-                row.label,
-                row.factor()
-                    .map_or("unbounded".into(), |f| format!("{f:.2}"))
-            ),
-            st.spectrum_hz.clone(),
-            spectra[1].clone(),
-            style,
-            c,
-        ));
-    }
+    fig.curves = model_curves(st, 1, |row| {
+        format!(
+            "{} (factor {})",
+            row.label,
+            row.factor()
+                .map_or("unbounded".into(), |f| format!("{f:.2}"))
+        )
+    });
     fig.note = Some(format!(
         "standard deviation {} of the speed ratio, truncated at 4 std (eq (MS4)); the moving wheel's compression at each speed from the passes at {:?} V (eq (MS3)); factor = ln(1 + G_r(0)) / ln(1 + G_r(sigma)), the peaks on the {} frequencies of the figure",
         CLAIM_STD,
@@ -906,6 +882,23 @@ fn fig19c(st: &MovingStudy) -> Figure {
         st.spectrum_hz.len()
     ));
     fig
+}
+
+/// The models' curves of figs 19a and 19c: spectrum `which` of each model
+/// (0 at constant speed, 1 under the spread), labelled by `label`, the two
+/// moving-ring rows solid and the fixed-position rows dashed.
+fn model_curves(st: &MovingStudy, which: usize, label: impl Fn(&StudyRow) -> String) -> Vec<Curve> {
+    (st.models.iter().enumerate())
+        .map(|(c, (row, spectra))| {
+            let style = if c < 2 {
+                CurveStyle::Line
+            } else {
+                CurveStyle::Dashed
+            };
+            let y = spectra[which].clone();
+            Curve::new(label(row), st.spectrum_hz.clone(), y, style, c)
+        })
+        .collect()
 }
 
 /// A frequency at mean speed as "f Hz (lambda mm)".
