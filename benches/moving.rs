@@ -61,6 +61,18 @@ fn four_wheels_30_m(b: divan::Bencher) {
     b.bench(|| pass.run_train(22.0, divan::black_box(&z)).unwrap());
 }
 
+/// One wheel over the train's travel (the profile and the train's 18.2
+/// m: 241,000 steps, as many as the four wheels' pass takes): the four
+/// wheels against it are the cost of three more wheels per step.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn one_wheel_48_m(b: divan::Bencher) {
+    let pass = MovingPass::new(ring(), WHEEL, 2e-4).unwrap();
+    let z: Vec<f64> = (0..POINTS + 91_000)
+        .map(|j| 1e-6 * (0.01 * j as f64).sin())
+        .collect();
+    b.bench(|| pass.run(22.0, divan::black_box(&z)).unwrap());
+}
+
 /// The baseline: the fixed-contact pass of the example modal model over
 /// the same 150,000 points.
 #[divan::bench(sample_count = 3, sample_size = 1)]

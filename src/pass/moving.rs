@@ -389,55 +389,28 @@ impl MovingPass {
     /// The real modes' values phi_n(x) at `x` (m along the ring) into
     /// `out`, and the residual flexibility R(x) (eq (MW5), (MW8)): per
     /// real mode n, phi_n(x) = sum_d c_nd N_d(xi) over the element's four
-    /// DOFs, the coefficients c_nd (the Bloch shapes with their bay's
-    /// phase, [`LocalShapes`]) recomputed only when the wheel enters
-    /// another element.
+    /// DOFs ([`MovingPass::place`]).
     fn shapes_at(&self, x: f64, local: &mut LocalShapes, out: &mut [f64]) -> f64 {
-        let zero = vec![0.0; out.len()];
-        self.shapes_dot(x, local, out, &zero).0
+        let r = self.place(x, local);
+        let [c0, c1, c2, c3] = &local.coefficients;
+        let n = local.n;
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = c0[k] * n[0] + c1[k] * n[1] + c2[k] * n[2] + c3[k] * n[3];
+        }
+        r
     }
 
-    /// [`MovingPass::shapes_at`], and sum_n phi_n(x) u_n with `u` in the
-    /// same pass over the modes (four interleaved partial sums, as
-    /// [`dot`]): (R(x), the sum).
-    fn shapes_dot(
-        &self,
-        x: f64,
-        local: &mut LocalShapes,
-        out: &mut [f64],
-        u: &[f64],
-    ) -> (f64, f64) {
+    /// Places a wheel at `x` (m along the ring): its element's mode
+    /// coefficients c_nd (the Bloch shapes with their bay's phase,
+    /// [`LocalShapes`], recomputed only when the wheel enters another
+    /// element) and its shape functions N_d(xi) into `local`; returns the
+    /// residual flexibility R(x) (eq (MW5), (MW8)).
+    fn place(&self, x: f64, local: &mut LocalShapes) -> f64 {
         let (bay, e, xi) = self.ring.locate(x);
         let n = self.ring.shape_functions(xi);
         local.at(self, bay, e);
         local.n = n;
-        let [c0, c1, c2, c3] = &local.coefficients;
-        let count = out.len();
-        let (c0, c1, c2, c3, u) = (
-            &c0[..count],
-            &c1[..count],
-            &c2[..count],
-            &c3[..count],
-            &u[..count],
-        );
-        let mut acc = [0.0f64; 4];
-        let whole = count - count % 4;
-        for k0 in (0..whole).step_by(4) {
-            for i in 0..4 {
-                let k = k0 + i;
-                let v = c0[k] * n[0] + c1[k] * n[1] + c2[k] * n[2] + c3[k] * n[3];
-                out[k] = v;
-                acc[i] += v * u[k];
-            }
-        }
-        let mut tail = 0.0;
-        for k in whole..count {
-            let v = c0[k] * n[0] + c1[k] * n[1] + c2[k] * n[2] + c3[k] * n[3];
-            out[k] = v;
-            tail += v * u[k];
-        }
-        let sum = (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail;
-        (self.ring.residual_at(e, &n, xi), sum)
+        self.ring.residual_at(e, &n, xi)
     }
 
     /// One pass at `speed` (m/s) over `profile` (z at x_j = j dx, m; the
@@ -478,24 +451,61 @@ impl MovingPass {
         let n = profile.len();
         let mut st = TrainState::new(self, speed, profile);
         let last = n + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
-        let mut forces = vec![vec![0.0; n]; self.wheels.len()];
-        let mut out = profile.to_vec();
+        let mut r = MovingTrainResult {
+            forces: vec![vec![0.0; n]; self.wheels.len()],
+            profile: profile.to_vec(),
+        };
+        // The mode sweeps compiled for AVX2 where the CPU has it (the same
+        // operations in the same order, no FMA: the same bits).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has avx2 (checked just above).
+            unsafe { self.sweep_avx2(&columns, &mut st, profile, last, &mut r)? };
+            return Ok(r);
+        }
+        self.sweep(&columns, &mut st, profile, last, &mut r)?;
+        Ok(r)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sweep_avx2(
+        &self,
+        columns: &Columns,
+        st: &mut TrainState,
+        profile: &[f64],
+        last: usize,
+        r: &mut MovingTrainResult,
+    ) -> Result<()> {
+        self.sweep(columns, st, profile, last, r)
+    }
+
+    /// The steps 0..`last` of a pass: each wheel's force recorded and its
+    /// wear laid (eq (MW10)) at the profile's points it is over.
+    #[inline(always)]
+    fn sweep(
+        &self,
+        columns: &Columns,
+        st: &mut TrainState,
+        profile: &[f64],
+        last: usize,
+        r: &mut MovingTrainResult,
+    ) -> Result<()> {
+        let n = profile.len();
         for j in 0..last {
             if j > 0 {
-                st.step(self, &columns, profile, j)?;
+                st.step(self, columns, profile, j)?;
             }
             for (a, w) in self.wheels.iter().enumerate() {
                 if let Some(i) = j.checked_sub(w.shift).filter(|&i| i < n) {
                     let f = st.force[a];
-                    forces[a][i] = f;
-                    out[i] += w.wheel.wear_gain * (f - w.wheel.load) / w.wheel.contact_stiffness;
+                    r.forces[a][i] = f;
+                    r.profile[i] +=
+                        w.wheel.wear_gain * (f - w.wheel.load) / w.wheel.contact_stiffness;
                 }
             }
         }
-        Ok(MovingTrainResult {
-            forces,
-            profile: out,
-        })
+        Ok(())
     }
 }
 
@@ -771,21 +781,15 @@ impl TrainState {
     /// formed from the pair matrices of [`TrainState::update_pairs`]),
     /// then the forces' share (eq (MW7)-(MW9)). The mode loops run on the
     /// steps' columns ([`Columns`]) so that they vectorise.
+    #[inline(always)]
     fn step(&mut self, pass: &MovingPass, c: &Columns, profile: &[f64], j: usize) -> Result<()> {
         let nw = pass.wheels.len();
         let h = self.h;
-        // fp, the modes' force at the step's start, is the last step's fc.
-        let n = self.y.len();
-        let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
-        let (p00, p01, bp0) = (&c.p00[..n], &c.p01[..n], &c.bp0[..n]);
-        for (k, out) in self.free[..n].iter_mut().enumerate() {
-            *out = p00[k] * y[k] + p01[k] * v[k] + bp0[k] * fp[k];
-        }
         for (a, w) in pass.wheels.iter().enumerate() {
             let x = (j as f64 - w.shift as f64) * pass.dx;
-            let (r, u) = pass.shapes_dot(x, &mut self.local[a], &mut self.phi_cur[a], &self.free);
-            (self.residual[a], self.u_free[a]) = (r, u);
+            self.residual[a] = pass.place(x, &mut self.local[a]);
         }
+        self.free_and_shapes(c);
         self.update_pairs(&c.bc0);
         let (m, rhs) = (&mut self.system, &mut self.rhs);
         for (a, w) in pass.wheels.iter().enumerate() {
@@ -830,6 +834,96 @@ impl TrainState {
         Ok(())
     }
 
+    /// The modes' free response at the step's end, free_n = Phi (y, v)_n
+    /// + b_prev,n f_n(start) (eq (MW7) without this step's forces), and
+    /// per wheel a its modes' values phi_n(x_a) = sum_d c_a,nd N_a,d
+    /// (eq (MW8); the wheel placed by [`MovingPass::place`]) with u_free,a
+    /// = sum_n phi_n(x_a) free_n, in one sweep over the modes, four at a
+    /// time (each sum in four interleaved partial sums, as [`dot`], then
+    /// the remainder: the order fixed, the result deterministic).
+    #[inline(always)]
+    fn free_and_shapes(&mut self, c: &Columns) {
+        let n = self.y.len();
+        let whole = n - n % 4;
+        let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
+        let (p00, p01, bp0) = (&c.p00[..n], &c.p01[..n], &c.bp0[..n]);
+        let free = &mut self.free[..n];
+        for k in 0..n {
+            free[k] = p00[k] * y[k] + p01[k] * v[k] + bp0[k] * fp[k];
+        }
+        let free = &self.free[..n];
+        for ((l, phi), u) in (self.local.iter())
+            .zip(&mut self.phi_cur)
+            .zip(&mut self.u_free)
+        {
+            let [c0, c1, c2, c3] = &l.coefficients;
+            let nd = l.n;
+            let mut acc = [0.0; 4];
+            let quads = (c0[..whole].chunks_exact(4))
+                .zip(c1[..whole].chunks_exact(4))
+                .zip(c2[..whole].chunks_exact(4))
+                .zip(c3[..whole].chunks_exact(4))
+                .zip(free[..whole].chunks_exact(4))
+                .zip(phi[..whole].chunks_exact_mut(4));
+            for (((((d0, d1), d2), d3), fk), out) in quads {
+                for i in 0..4 {
+                    let value = d0[i] * nd[0] + d1[i] * nd[1] + d2[i] * nd[2] + d3[i] * nd[3];
+                    out[i] = value;
+                    acc[i] += value * fk[i];
+                }
+            }
+            let mut tail = 0.0;
+            for k in whole..n {
+                let value = c0[k] * nd[0] + c1[k] * nd[1] + c2[k] * nd[2] + c3[k] * nd[3];
+                phi[k] = value;
+                tail += value * free[k];
+            }
+            *u = (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail;
+        }
+    }
+
+    /// The modes at the step's end (eq (MW7), the hold with the force at
+    /// both ends), the end force f_n = sum_a phi_n(x_a) F_a (the wheels'
+    /// forces in `rhs`, summed in the wheels' order, as [`combine`]) into
+    /// `fc`, in one sweep over the modes, four at a time.
+    #[inline(always)]
+    fn modes_end(&mut self, c: &Columns) {
+        let n = self.y.len();
+        let whole = n - n % 4;
+        let f = &self.rhs;
+        let (first, rest) = self.phi_cur.split_first().expect("a pass has a wheel");
+        let fc = &mut self.fc[..n];
+        for k0 in (0..whole).step_by(4) {
+            let mut force = at4(first, k0);
+            for i in 0..4 {
+                force[i] *= f[0];
+            }
+            for (row, &fa) in rest.iter().zip(&f[1..]) {
+                let r = at4(row, k0);
+                for i in 0..4 {
+                    force[i] += r[i] * fa;
+                }
+            }
+            fc[k0..k0 + 4].copy_from_slice(&force);
+        }
+        for k in whole..n {
+            let mut force = first[k] * f[0];
+            for (row, &fa) in rest.iter().zip(&f[1..]) {
+                force += row[k] * fa;
+            }
+            fc[k] = force;
+        }
+        let (fp, free, fc) = (&self.fp[..n], &self.free[..n], &self.fc[..n]);
+        let (p10, p11, bp1) = (&c.p10[..n], &c.p11[..n], &c.bp1[..n]);
+        let (bc0, bc1) = (&c.bc0[..n], &c.bc1[..n]);
+        let (y, v) = (&mut self.y[..n], &mut self.v[..n]);
+        for k in 0..n {
+            let vn = p10[k] * y[k] + p11[k] * v[k] + bp1[k] * fp[k] + bc1[k] * fc[k];
+            y[k] = free[k] + bc0[k] * fc[k];
+            v[k] = vn;
+        }
+    }
+
     /// The linear contact system's rows over k_c, for the Hertz Newton
     /// iteration: b_a(F) = c_a - sum_b G_ab F_b (`compliance` G, `reach` c).
     fn hertz_rows(&mut self, pass: &MovingPass) {
@@ -848,20 +942,11 @@ impl TrainState {
     /// (eq MW7, the hold with the force at both ends) and the wheels (eq
     /// MW9, exact for a linear force), then the end values become the next
     /// step's start.
+    #[inline(always)]
     fn advance(&mut self, pass: &MovingPass, c: &Columns) {
         let h = self.h;
-        let n = self.y.len();
+        self.modes_end(c);
         let f = &self.rhs;
-        combine(&self.phi_cur, f, &mut self.fc);
-        let (fp, fc, free) = (&self.fp[..n], &self.fc[..n], &self.free[..n]);
-        let (p10, p11, bp1) = (&c.p10[..n], &c.p11[..n], &c.bp1[..n]);
-        let (bc0, bc1) = (&c.bc0[..n], &c.bc1[..n]);
-        let (y, v) = (&mut self.y[..n], &mut self.v[..n]);
-        for k in 0..n {
-            let vn = p10[k] * y[k] + p11[k] * v[k] + bp1[k] * fp[k] + bc1[k] * fc[k];
-            y[k] = free[k] + bc0[k] * fc[k];
-            v[k] = vn;
-        }
         for (a, w) in pass.wheels.iter().enumerate() {
             let wh = w.wheel;
             let hw = h * h / (6.0 * wh.mass);
@@ -902,6 +987,14 @@ impl Columns {
             bc1: col(|s| s.b_cur[1]),
         }
     }
+}
+
+/// Four values of `s` from index `k`, as an array (so that the sweeps over
+/// the modes compile to vector operations without bounds checks).
+#[inline(always)]
+fn at4(s: &[f64], k: usize) -> [f64; 4] {
+    let q = &s[k..k + 4];
+    [q[0], q[1], q[2], q[3]]
 }
 
 /// out = sum_a rows[a] * weights[a] (the modes' force from the wheels').
