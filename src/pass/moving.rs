@@ -834,13 +834,13 @@ impl TrainState {
         Ok(())
     }
 
-    /// The modes' free response at the step's end, free_n = Phi (y, v)_n
-    /// + b_prev,n f_n(start) (eq (MW7) without this step's forces), and
-    /// per wheel a its modes' values phi_n(x_a) = sum_d c_a,nd N_a,d
-    /// (eq (MW8); the wheel placed by [`MovingPass::place`]) with u_free,a
-    /// = sum_n phi_n(x_a) free_n, in one sweep over the modes, four at a
-    /// time (each sum in four interleaved partial sums, as [`dot`], then
-    /// the remainder: the order fixed, the result deterministic).
+    /// The modes' free response at the step's end, free_n = Phi (y, v)_n +
+    /// b_prev,n f_n(start) (eq (MW7) without this step's forces); then per
+    /// wheel a its modes' values phi_n(x_a) = sum_d c_a,nd N_a,d (eq
+    /// (MW8); the wheel placed by [`MovingPass::place`]) and u_free,a =
+    /// sum_n phi_n(x_a) free_n in one sweep over the modes, four at a time
+    /// (the sum in four interleaved partial sums, as [`dot`], then the
+    /// remainder: the order fixed, the result deterministic).
     #[inline(always)]
     fn free_and_shapes(&mut self, c: &Columns) {
         let n = self.y.len();
