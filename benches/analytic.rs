@@ -133,13 +133,13 @@ fn sections_step_distinct_speeds_1000_passes_2000_points(b: divan::Bencher) {
     use corrugation::fit::Section;
     let m = model(KB);
     let sections: Vec<Section> = m
-        .modes
+        .modes()
         .iter()
         .map(|mode| {
             let w = mode.angular_frequency();
             Section::Second {
                 b1: 0.0,
-                b0: mode.force_gain(m.contact_stiffness),
+                b0: mode.force_gain(m.contact_stiffness()),
                 a1: 2.0 * mode.damping_ratio * w,
                 a0: w * w,
             }
@@ -147,8 +147,8 @@ fn sections_step_distinct_speeds_1000_passes_2000_points(b: divan::Bencher) {
         .collect();
     let sm = SectionModel {
         sections: &sections,
-        wear_gain: m.wear_gain,
-        mean_speed: m.mean_speed,
+        wear_gain: m.wear_gain(),
+        mean_speed: m.mean_speed(),
         contact_filter: corrugation::pass::ContactFilter::None,
     };
     let speeds = distinct_speeds(1000);

@@ -43,7 +43,8 @@ fn run_fitted(bencher: divan::Bencher, passes: usize, filter: ContactFilter, ker
         kernel,
         ..SimulationOptions::default()
     };
-    let sim = Simulator::from_sections(&sections, 1e-7, m.mean_speed, DX, filter, options).unwrap();
+    let sim =
+        Simulator::from_sections(&sections, 1e-7, m.mean_speed(), DX, filter, options).unwrap();
     let steps = (z.len() * passes * sections.len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         let mut st = SimulationState::initial(divan::black_box(&z));

@@ -34,7 +34,7 @@ fn linear_fast_kernel_2000_passes_1_thread(bencher: divan::Bencher) {
         threads: Some(1),
         ..SimulationOptions::default()
     };
-    let steps = (z.len() * speeds.len() * model.modes.len()) as u64;
+    let steps = (z.len() * speeds.len() * model.modes().len()) as u64;
     bencher
         .counter(ItemsCount::new(steps))
         .bench(|| simulate(&model, DX, divan::black_box(&z), &speeds, &options).unwrap());
@@ -45,7 +45,7 @@ fn linear_fast_kernel_2000_passes_1_thread(bencher: divan::Bencher) {
 fn hertz_pass_20_passes(bencher: divan::Bencher) {
     let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
     let z0 = profile();
-    let steps = (z0.len() * 20 * pass.model().modes.len()) as u64;
+    let steps = (z0.len() * 20 * pass.model().modes().len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         let mut z = z0.clone();
         for _ in 0..20 {
@@ -66,7 +66,7 @@ fn hertz_wavefront_40_passes(bencher: divan::Bencher) {
     let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
     let z0 = profile();
     let speeds = vec![1.0; 40];
-    let steps = (z0.len() * speeds.len() * pass.model().modes.len()) as u64;
+    let steps = (z0.len() * speeds.len() * pass.model().modes().len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         pass.run_passes(&speeds, divan::black_box(&z0), ContactLaw::Hertz)
             .unwrap()
@@ -81,7 +81,7 @@ fn hertz_wavefront_64_passes(bencher: divan::Bencher) {
     let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
     let z0 = profile();
     let speeds = vec![1.0; 64];
-    let steps = (z0.len() * speeds.len() * pass.model().modes.len()) as u64;
+    let steps = (z0.len() * speeds.len() * pass.model().modes().len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         pass.run_passes(&speeds, divan::black_box(&z0), ContactLaw::Hertz)
             .unwrap()
@@ -97,7 +97,7 @@ fn hertz_simulate_40_passes_with_error(bencher: divan::Bencher) {
     let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
     let z0 = profile();
     let speeds = vec![1.0; 39];
-    let steps = (z0.len() * 40 * pass.model().modes.len()) as u64;
+    let steps = (z0.len() * 40 * pass.model().modes().len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         let z = pass
             .run_passes(&speeds, divan::black_box(&z0), ContactLaw::Hertz)
@@ -114,7 +114,7 @@ fn hertz_simulate_40_passes_with_error(bencher: divan::Bencher) {
 fn linear_law_pass_20_passes(bencher: divan::Bencher) {
     let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
     let z0 = profile();
-    let steps = (z0.len() * 20 * pass.model().modes.len()) as u64;
+    let steps = (z0.len() * 20 * pass.model().modes().len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         let mut z = z0.clone();
         for _ in 0..20 {
@@ -133,7 +133,7 @@ fn linear_law_pass_20_passes(bencher: divan::Bencher) {
 fn hertz_pass_with_error_estimate(bencher: divan::Bencher) {
     let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
     let z = profile();
-    let steps = (z.len() * pass.model().modes.len()) as u64;
+    let steps = (z.len() * pass.model().modes().len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         pass.run_pass_with_error(1.0, divan::black_box(&z), ContactLaw::Hertz)
             .unwrap()

@@ -2,7 +2,7 @@
 //! the command line's end-to-end bench: 6 m at 0.2 mm (30,000 points), the
 //! two-mode model, a normal 5 % spread of speeds.
 
-use corrugation::modal::{ModalModel, Mode};
+use corrugation::modal::{ModalModel, ModalModelParts, Mode};
 use corrugation::multipass::sequence_speeds;
 use corrugation::profile::{Grid, bump};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
@@ -11,7 +11,7 @@ pub const LENGTH: f64 = 6.0;
 pub const DX: f64 = 2e-4;
 
 pub fn paper_model() -> ModalModel {
-    ModalModel {
+    ModalModel::from_parts(ModalModelParts {
         name: None,
         mean_speed: 22.22,
         contact_stiffness: 1.254e9,
@@ -37,7 +37,8 @@ pub fn paper_model() -> ModalModel {
                 wheel_participation: -0.003507,
             },
         ],
-    }
+    })
+    .expect("the paper's model is valid")
 }
 
 pub fn inputs(passes: usize) -> (ModalModel, Vec<f64>, Vec<f64>) {

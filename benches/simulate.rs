@@ -28,7 +28,7 @@ use paper_case::{DX, inputs};
 
 fn run(bencher: divan::Bencher, passes: usize, options: SimulationOptions) {
     let (m, z, speeds) = inputs(passes);
-    let steps = (z.len() * passes * m.modes.len()) as u64;
+    let steps = (z.len() * passes * m.modes().len()) as u64;
     bencher
         .counter(ItemsCount::new(steps))
         .bench(|| simulate(&m, DX, divan::black_box(&z), &speeds, &options).unwrap());
@@ -96,7 +96,8 @@ fn run_fitted(
 ) {
     let (m, z, speeds) = inputs(passes);
     let sections = fit_track();
-    let sim = Simulator::from_sections(&sections, 1e-7, m.mean_speed, DX, filter, options).unwrap();
+    let sim =
+        Simulator::from_sections(&sections, 1e-7, m.mean_speed(), DX, filter, options).unwrap();
     let steps = (z.len() * passes * sections.len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         let mut st = SimulationState::initial(divan::black_box(&z));
@@ -144,7 +145,7 @@ fn sections_24_fast_2000_passes(bencher: divan::Bencher) {
     let sim = Simulator::from_sections(
         &sections,
         1e-7,
-        m.mean_speed,
+        m.mean_speed(),
         DX,
         ContactFilter::None,
         SimulationOptions::default(),

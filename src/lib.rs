@@ -41,9 +41,9 @@
 //!
 //! ```
 //! let model = corrugation::physical::table1_model();
-//! assert!((model.modes[0].frequency_hz - 297.572).abs() < 1e-3);
+//! assert!((model.modes()[0].frequency_hz - 297.572).abs() < 1e-3);
 //! assert_eq!(model.min_damping_ratio(), 0.0021);
-//! assert!((model.wear_gain / 1.98497e-7 - 1.0).abs() < 1e-5);
+//! assert!((model.wear_gain() / 1.98497e-7 - 1.0).abs() < 1e-5);
 //! // The same model as the TOML file every command reads:
 //! let text = model.to_toml_string();
 //! assert_eq!(corrugation::ModalModel::from_toml_str(&text).unwrap(), model);
@@ -183,5 +183,5 @@ pub mod track;
 pub mod train;
 
 pub use error::{Error, Result};
-pub use modal::{ModalModel, Mode};
+pub use modal::{ModalModel, ModalModelParts, Mode};
 pub use pass::PassTransfer;

@@ -48,11 +48,25 @@ impl Mode {
     }
 }
 
-/// The complete modal model of the feedback loop: dynamics (eq 1-3), the
-/// linearised contact stiffness and the wear gain of eq (4)-(6).
+/// The parts of a [`ModalModel`] as plain data, every field public and
+/// unchecked: what a model is built from ([`ModalModel::from_parts`], which
+/// validates them) and what [`ModalModel::into_parts`] gives back to change.
+/// It is also the model file's form (the keys of docs/formats.md): a model
+/// read by serde goes through it and is validated.
+///
+/// # Example
+/// ```
+/// use corrugation::ModalModel;
+/// let mut parts = ModalModel::example(1e-5).into_parts();
+/// parts.mean_speed = 30.0;
+/// let faster = ModalModel::from_parts(parts.clone()).unwrap();
+/// assert_eq!(faster.mean_speed(), 30.0);
+/// parts.mean_speed = -1.0;
+/// assert!(ModalModel::from_parts(parts).is_err());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ModalModel {
+pub struct ModalModelParts {
     /// Optional label.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
@@ -96,6 +110,226 @@ pub struct ModalModel {
     /// in the mode form.
     #[serde(rename = "section", default, skip_serializing_if = "Vec::is_empty")]
     pub fit_sections: Vec<Section>,
+}
+
+/// The complete modal model of the feedback loop: dynamics (eq 1-3), the
+/// linearised contact stiffness and the wear gain of eq (4)-(6).
+///
+/// Its fields are private: a `ModalModel` that exists has passed
+/// [`ModalModel::validate`] (built by [`ModalModel::from_parts`], read by
+/// [`ModalModel::from_toml_str`] or serde, or derived from a valid one);
+/// the getters read them, [`ModalModel::into_parts`] gives them back to
+/// change.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ModalModelParts", into = "ModalModelParts")]
+pub struct ModalModel {
+    /// Optional label.
+    pub(crate) name: Option<String>,
+    /// Mean pass speed V, m/s. Frequencies "at mean speed" are V / wavelength.
+    pub(crate) mean_speed: f64,
+    /// Linearised Hertz contact stiffness k_c, N/m.
+    pub(crate) contact_stiffness: f64,
+    /// Optional static wheel load P0, N: the load the contact was
+    /// linearised at. Needed only for the linear limit (the corrugation
+    /// amplitude at which the linearised dynamic contact force reaches P0,
+    /// [`crate::growth::linear_limit_amplitude`]); written only when present.
+    pub(crate) wheel_load: Option<f64>,
+    /// Wear gain K_b per pass of this model (eq 6); alpha = 1 + K_b (eq 5).
+    pub(crate) wear_gain: f64,
+    /// How many real passes one pass of this model stands for (the paper's
+    /// accelerated-wear factor F). 1 for a model of real passes.
+    pub(crate) wear_acceleration: f64,
+    /// The contact filter of the model (`contact_filter = "none" |
+    /// "hertz"`); absent means none. See [`ModalModel::filter`].
+    pub(crate) contact_filter: Option<FilterKind>,
+    /// The Hertz semi-axis along the rail a, m; required with
+    /// `contact_filter = "hertz"`, refused otherwise.
+    pub(crate) contact_semi_axis: Option<f64>,
+    /// The band of the fit, Hz (temporal frequency of the wheel at speed
+    /// ratio 1): required with sections, refused with modes.
+    pub(crate) fit_band_hz: Option<[f64; 2]>,
+    /// The fit error max |D_fit - D| / max |1 - D| over the band
+    /// (optional, with sections only).
+    pub(crate) fit_error: Option<f64>,
+    /// The modes (the mode form): at least one, or none in the section form.
+    pub(crate) modes: Vec<Mode>,
+    /// The fitted sections of D(s) (the section form, [`crate::fit`] eq
+    /// (F1)): D(s) in the wheel's time at speed ratio 1, s in rad/s; empty
+    /// in the mode form.
+    pub(crate) fit_sections: Vec<Section>,
+}
+
+impl From<ModalModel> for ModalModelParts {
+    fn from(m: ModalModel) -> ModalModelParts {
+        ModalModelParts {
+            name: m.name,
+            mean_speed: m.mean_speed,
+            contact_stiffness: m.contact_stiffness,
+            wheel_load: m.wheel_load,
+            wear_gain: m.wear_gain,
+            wear_acceleration: m.wear_acceleration,
+            contact_filter: m.contact_filter,
+            contact_semi_axis: m.contact_semi_axis,
+            fit_band_hz: m.fit_band_hz,
+            fit_error: m.fit_error,
+            modes: m.modes,
+            fit_sections: m.fit_sections,
+        }
+    }
+}
+
+impl TryFrom<ModalModelParts> for ModalModel {
+    type Error = Error;
+
+    /// [`ModalModel::from_parts`].
+    fn try_from(p: ModalModelParts) -> Result<ModalModel> {
+        ModalModel::from_parts(p)
+    }
+}
+
+impl ModalModel {
+    /// The model of `parts`, validated ([`ModalModel::validate`]).
+    pub fn from_parts(parts: ModalModelParts) -> Result<ModalModel> {
+        let m = ModalModel::from_parts_unchecked(parts);
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// The model of `parts` as they are, for the crate's own derivations
+    /// that validate afterwards.
+    pub(crate) fn from_parts_unchecked(p: ModalModelParts) -> ModalModel {
+        ModalModel {
+            name: p.name,
+            mean_speed: p.mean_speed,
+            contact_stiffness: p.contact_stiffness,
+            wheel_load: p.wheel_load,
+            wear_gain: p.wear_gain,
+            wear_acceleration: p.wear_acceleration,
+            contact_filter: p.contact_filter,
+            contact_semi_axis: p.contact_semi_axis,
+            fit_band_hz: p.fit_band_hz,
+            fit_error: p.fit_error,
+            modes: p.modes,
+            fit_sections: p.fit_sections,
+        }
+    }
+
+    /// The same model at mean speed `mean_speed` (m/s), validated.
+    pub fn with_mean_speed(&self, mean_speed: f64) -> Result<ModalModel> {
+        let mut p = self.clone().into_parts();
+        p.mean_speed = mean_speed;
+        ModalModel::from_parts(p)
+    }
+
+    /// The same model with the static wheel load `wheel_load` (N; `None`
+    /// removes it), validated.
+    pub fn with_wheel_load(&self, wheel_load: Option<f64>) -> Result<ModalModel> {
+        let mut p = self.clone().into_parts();
+        p.wheel_load = wheel_load;
+        ModalModel::from_parts(p)
+    }
+
+    /// The same model without its contact filter (nor its semi-axis).
+    pub fn without_contact_filter(&self) -> ModalModel {
+        let mut m = self.clone();
+        (m.contact_filter, m.contact_semi_axis) = (None, None);
+        m
+    }
+
+    /// The same model written as its own sections ([`ModalModel::sections`],
+    /// the section form: no modes) holding on `band_hz` (Hz, at speed ratio
+    /// 1), validated.
+    ///
+    /// ```
+    /// use corrugation::ModalModel;
+    /// // A fitted model holds D(0) = 1: the example's static share is 1 + 2.7e-5.
+    /// let m = ModalModel::example(1e-5);
+    /// assert!(m.in_section_form([20.0, 3000.0]).is_err());
+    /// let f = ModalModel::example_section_form(1e-5);
+    /// assert!(f.is_fitted() && f.modes().is_empty() && f.sections().len() == 2);
+    /// ```
+    pub fn in_section_form(&self, band_hz: [f64; 2]) -> Result<ModalModel> {
+        let mut p = self.clone().into_parts();
+        p.fit_sections = self.sections();
+        p.modes.clear();
+        p.fit_band_hz = Some(band_hz);
+        ModalModel::from_parts(p)
+    }
+
+    /// The example model ([`ModalModel::example`]) as a fitted model: its
+    /// modal masses scaled so that D(0) = 1 (A(0) = 1, what a fitted model
+    /// must hold), written as its own four-pole sections on [20, 3000] Hz
+    /// ([`ModalModel::in_section_form`]). For examples and tests.
+    pub fn example_section_form(wear_gain: f64) -> ModalModel {
+        let example = ModalModel::example(wear_gain);
+        let d0 = example.static_force_fraction();
+        let mut m = example;
+        m.modes.iter_mut().for_each(|mode| mode.modal_mass *= d0);
+        m.in_section_form([20.0, 3000.0])
+            .expect("the scaled example holds D(0) = 1")
+    }
+
+    /// The parts, to change and build again with [`ModalModel::from_parts`].
+    pub fn into_parts(self) -> ModalModelParts {
+        ModalModelParts::from(self)
+    }
+
+    /// The optional label.
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// The mean pass speed V, m/s.
+    pub fn mean_speed(&self) -> f64 {
+        self.mean_speed
+    }
+
+    /// The linearised Hertz contact stiffness k_c, N/m.
+    pub fn contact_stiffness(&self) -> f64 {
+        self.contact_stiffness
+    }
+
+    /// The static wheel load P0 the contact was linearised at, N, if given.
+    pub fn wheel_load(&self) -> Option<f64> {
+        self.wheel_load
+    }
+
+    /// The wear gain K_b per pass of this model (eq 6).
+    pub fn wear_gain(&self) -> f64 {
+        self.wear_gain
+    }
+
+    /// How many real passes one pass of this model stands for (F).
+    pub fn wear_acceleration(&self) -> f64 {
+        self.wear_acceleration
+    }
+
+    /// The contact filter named in the file (`contact_filter`), if any; the
+    /// filter itself is [`ModalModel::filter`].
+    pub fn contact_filter_kind(&self) -> Option<FilterKind> {
+        self.contact_filter
+    }
+
+    /// The Hertz semi-axis along the rail a, m, if given.
+    pub fn contact_semi_axis(&self) -> Option<f64> {
+        self.contact_semi_axis
+    }
+
+    /// The fit error of a fitted model, if given.
+    pub fn fit_error(&self) -> Option<f64> {
+        self.fit_error
+    }
+
+    /// The modes (the mode form; empty in the section form).
+    pub fn modes(&self) -> &[Mode] {
+        &self.modes
+    }
+
+    /// The fitted sections of D(s) (the section form; empty in the mode
+    /// form). [`ModalModel::sections`] gives the sections of either form.
+    pub fn fit_sections(&self) -> &[Section] {
+        &self.fit_sections
+    }
 }
 
 /// The contact filter named in a model file.
@@ -527,7 +761,7 @@ impl ModalModel {
     /// wheel_participation = 40.7228
     /// "#;
     /// let m = ModalModel::from_toml_str(text).unwrap();
-    /// assert_eq!(m.modes.len(), 1);
+    /// assert_eq!(m.modes().len(), 1);
     /// assert!((m.wavelength_of(300.0) - 0.074067).abs() < 1e-6);
     /// let err = ModalModel::from_toml_str(&text.replace("wear_gain", "wear_gian")).unwrap_err();
     /// assert!(err.to_string().contains("wear_gian"), "{err}");
@@ -536,15 +770,14 @@ impl ModalModel {
         if text.trim().is_empty() {
             return Err(Error::parse("model", "the file is empty"));
         }
-        let model: ModalModel = toml::from_str(text).map_err(|e| {
+        let parts: ModalModelParts = toml::from_str(text).map_err(|e| {
             crate::toml_kind::explain(
                 text,
                 &[TomlKind::Model, TomlKind::FittedModel],
                 Error::parse("model TOML", e.to_string()),
             )
         })?;
-        model.validate()?;
-        Ok(model)
+        ModalModel::from_parts(parts)
     }
 
     /// The TOML form, loadable by [`ModalModel::from_toml_str`]; numbers are
@@ -627,11 +860,12 @@ impl ModalModel {
     /// ```
     /// use corrugation::ModalModel;
     /// use corrugation::modal::FilterKind;
-    /// let mut m = ModalModel::example(1e-5);
-    /// assert_eq!(m.filter().name(), "none");
-    /// m.contact_filter = Some(FilterKind::Hertz);
-    /// m.contact_semi_axis = Some(6.2e-3);
-    /// m.validate().unwrap();
+    /// let example = ModalModel::example(1e-5);
+    /// assert_eq!(example.filter().name(), "none");
+    /// let mut parts = example.into_parts();
+    /// parts.contact_filter = Some(FilterKind::Hertz);
+    /// parts.contact_semi_axis = Some(6.2e-3);
+    /// let m = ModalModel::from_parts(parts).unwrap();
     /// // H(k) = 3 j1(u) / u, u = k a: 1 - u^2 / 10 at long wavelengths, and
     /// // its first zero at u = 4.4934.
     /// assert!((m.filter().gain(1.0) - (1.0 - (6.2e-3f64).powi(2) / 10.0)).abs() < 1e-10);
@@ -739,10 +973,7 @@ impl ModalModel {
     /// use corrugation::ModalModel;
     /// let m = ModalModel::example(1e-5);
     /// assert_eq!(m.resonances()[0], (297.53, 0.0021));
-    /// let mut f = m.clone();
-    /// f.fit_sections = m.sections();
-    /// f.modes.clear();
-    /// f.fit_band_hz = Some([20.0, 3000.0]);
+    /// let f = ModalModel::example_section_form(1e-5);
     /// let (fr, z) = f.resonances()[0];
     /// assert!((fr / 297.53 - 1.0).abs() < 1e-12 && (z / 0.0021 - 1.0).abs() < 1e-12);
     /// ```

@@ -68,7 +68,7 @@ impl ModelDocument {
     /// use corrugation::physical::{derive, preset};
     /// let d = derive(&preset("table1").unwrap()).unwrap();
     /// let v = serde_json::to_value(ModelDocument::new(&d.model, Some(&d))).unwrap();
-    /// assert_eq!(v["modes"].as_array().unwrap().len(), d.model.modes.len());
+    /// assert_eq!(v["modes"].as_array().unwrap().len(), d.model.modes().len());
     /// assert!((v["contact"]["semi_axis_rolling_m"].as_f64().unwrap() - 6.2354e-3).abs() < 1e-7);
     /// assert!((v["static_force_fraction"].as_f64().unwrap() - 1.0).abs() < 1e-9);
     /// ```

@@ -24,7 +24,7 @@ fn cli_end_to_end_50000_passes(bencher: divan::Bencher) {
     std::fs::write(dir.join("p.csv"), p).unwrap();
     let s: String = speeds.iter().map(|a| format!("{a:?}\n")).collect();
     std::fs::write(dir.join("s.txt"), s).unwrap();
-    let steps = (z.len() * speeds.len() * m.modes.len()) as u64;
+    let steps = (z.len() * speeds.len() * m.modes().len()) as u64;
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         let st = std::process::Command::new(env!("CARGO_BIN_EXE_corrugation"))
             .args(["simulate", "--model"])

@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::damping::damping_scaled;
@@ -23,6 +22,7 @@ use corrugation::growth::train::TrainPass;
 use corrugation::physical::track::TrackDerivation;
 use corrugation::physical::train::TrainDerivation;
 use corrugation::speed::{Family, SpeedDistribution};
+use corrugation::{ModalModel, ModalModelParts};
 
 use super::budget::BudgetArgs;
 use super::common::{FITTED_FLAGS, fmt_f64, load_any_model, read_text, to_json, with_flags};
@@ -408,7 +408,7 @@ fn refuse_modal_options(damping_scale: f64, independent_modes: bool) -> Result<(
 /// an observed log, a fitted model's band narrowed to `--fmin/--fmax`.
 fn modal_growth(args: &Args, path: &Path, base: &ModalModel) -> Result<GrowthReport> {
     let mut model = scaled_model(base, args.damping_scale, args.independent_modes, path)?;
-    let chosen = choose(args, model.mean_speed)?;
+    let chosen = choose(args, model.mean_speed())?;
     let request = chosen.apply(
         args.dist.dist_name(),
         &mut model,
@@ -502,12 +502,10 @@ fn narrowed_fitted(
     }
     let (x_lo, x_hi) = speed_support(dist);
     let [f_lo, f_hi] = model.fit_band_hz().unwrap_or_default();
-    let narrowed = ModalModel {
+    Ok(ModalModel::from_parts(ModalModelParts {
         fit_band_hz: Some([(lo * x_lo).max(f_lo), (hi * x_hi).min(f_hi)]),
-        ..model.clone()
-    };
-    narrowed.validate()?;
-    Ok(narrowed)
+        ..model.clone().into_parts()
+    })?)
 }
 
 /// Runs `corrugation growth`: the source parsed once, its pass analysed by
@@ -649,10 +647,10 @@ fn sweep_pass<'a>(
 /// Memory and time of a sweep of `points` on a modal or fitted `model`.
 fn modal_sweep_estimate(model: &ModalModel, points: usize) -> (f64, f64) {
     if model.is_fitted() {
-        return super::budget::fitted_sweep_estimate(points, model.fit_sections.len());
+        return super::budget::fitted_sweep_estimate(points, model.fit_sections().len());
     }
     let threads = rayon::current_num_threads();
-    let e = corrugation::estimate::modal_sweep(points, model.modes.len(), threads);
+    let e = corrugation::estimate::modal_sweep(points, model.modes().len(), threads);
     (e.bytes, e.seconds)
 }
 

@@ -139,7 +139,7 @@ pub fn run(args: &Args) -> Result<()> {
     let passes = Passes::of(args)?;
     let (dx, initial) = initial_profile(args)?;
     let pass = NonlinearPass::new(&params, dx).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    let work = hertz_simulation(initial.len(), passes.count(), pass.model().modes.len());
+    let work = hertz_simulation(initial.len(), passes.count(), pass.model().modes().len());
     args.budget.check(
         &format!(
             "the Hertz simulation ({} points x {} passes)",

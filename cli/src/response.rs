@@ -198,7 +198,7 @@ fn check_ranges(args: &Args) -> Result<()> {
 /// `points` frequencies ([`corrugation::estimate::response`]).
 fn estimate(src: &Source, points: usize) -> (f64, f64) {
     let modes = match src {
-        Source::Model(m) => Some(m.modes.len()),
+        Source::Model(m) => Some(m.modes().len()),
         Source::Track(_) => None,
     };
     let e = corrugation::estimate::response(points, modes);

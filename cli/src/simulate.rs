@@ -321,8 +321,7 @@ pub(super) fn with_filter(
     match filter {
         None => {}
         Some(FilterArg::None) => {
-            model.contact_filter = None;
-            model.contact_semi_axis = None;
+            model = model.without_contact_filter();
         }
         Some(FilterArg::Hertz) if model.filter() == corrugation::pass::ContactFilter::None => {
             bail!(

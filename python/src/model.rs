@@ -126,7 +126,7 @@ impl PyModel {
     /// the mode form.
     #[getter]
     fn fit_error(&self) -> Option<f64> {
-        self.inner.fit_error.filter(|_| self.inner.is_fitted())
+        self.inner.fit_error().filter(|_| self.inner.is_fitted())
     }
 
     /// D(s)'s sections (s in rad/s, the wheel's time at speed ratio 1) as
@@ -148,14 +148,14 @@ impl PyModel {
     /// filter; else None.
     #[getter]
     fn contact_semi_axis(&self) -> Option<f64> {
-        self.inner.contact_semi_axis
+        self.inner.contact_semi_axis()
     }
 
     /// The static wheel load P0 (N) the contact was linearised at, if the
     /// model names it.
     #[getter]
     fn wheel_load(&self) -> Option<f64> {
-        self.inner.wheel_load
+        self.inner.wheel_load()
     }
 
     /// The model accelerated by F (eq 36's shortcut): K_b -> F K_b, one
@@ -178,38 +178,38 @@ impl PyModel {
     /// Optional label.
     #[getter]
     fn name(&self) -> Option<String> {
-        self.inner.name.clone()
+        self.inner.name().map(str::to_string)
     }
 
     /// Mean pass speed V, m/s.
     #[getter]
     fn mean_speed(&self) -> f64 {
-        self.inner.mean_speed
+        self.inner.mean_speed()
     }
 
     /// Linearised Hertz contact stiffness k_c, N/m.
     #[getter]
     fn contact_stiffness(&self) -> f64 {
-        self.inner.contact_stiffness
+        self.inner.contact_stiffness()
     }
 
     /// Wear gain K_b per pass of this model (eq 6).
     #[getter]
     fn wear_gain(&self) -> f64 {
-        self.inner.wear_gain
+        self.inner.wear_gain()
     }
 
     /// Real passes per model pass F.
     #[getter]
     fn wear_acceleration(&self) -> f64 {
-        self.inner.wear_acceleration
+        self.inner.wear_acceleration()
     }
 
     /// The modes as dicts (`frequency_hz`, `damping_ratio`, `modal_mass`,
     /// `wheel_participation`).
     #[getter]
     fn modes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        report_to_py(py, &self.inner.modes)
+        report_to_py(py, &self.inner.modes())
     }
 
     /// Corrugation wavelength V / f (m) of a frequency f (Hz) at mean speed.
@@ -226,32 +226,26 @@ impl PyModel {
 
     fn __repr__(&self) -> String {
         let m = &self.inner;
-        if let (true, Some([lo, hi])) = (m.is_fitted(), m.fit_band_hz) {
+        if let (true, Some([lo, hi])) = (m.is_fitted(), m.fit_band_hz()) {
             return format!(
                 "Model({}fitted, sections={}, fit_band_hz=({lo}, {hi}), fit_error={:e}, contact_filter={:?})",
-                m.name
-                    .as_deref()
-                    .map(|n| format!("{n:?}, "))
-                    .unwrap_or_default(),
-                m.fit_sections.len(),
-                m.fit_error.unwrap_or(f64::NAN),
+                m.name().map(|n| format!("{n:?}, ")).unwrap_or_default(),
+                m.fit_sections().len(),
+                m.fit_error().unwrap_or(f64::NAN),
                 m.filter().name()
             );
         }
         let modes: Vec<String> = m
-            .modes
+            .modes()
             .iter()
             .map(|x| format!("{:.2} Hz", x.frequency_hz))
             .collect();
         format!(
             "Model({}mean_speed={} m/s, wear_gain={:e}, wear_acceleration={}, modes=[{}])",
-            m.name
-                .as_deref()
-                .map(|n| format!("{n:?}, "))
-                .unwrap_or_default(),
-            m.mean_speed,
-            m.wear_gain,
-            m.wear_acceleration,
+            m.name().map(|n| format!("{n:?}, ")).unwrap_or_default(),
+            m.mean_speed(),
+            m.wear_gain(),
+            m.wear_acceleration(),
             modes.join(", ")
         )
     }

@@ -251,13 +251,10 @@ impl Grouping {
 /// ```
 /// use corrugation::ModalModel;
 /// use corrugation::analytic::{InitialProfile, check_fit_band};
-/// let mut f = ModalModel::example(1e-3);
-/// f.fit_sections = f.sections();
-/// f.modes.clear();
-/// f.fit_band_hz = Some([20.0, 3000.0]);
+/// let f = ModalModel::example_section_form(1e-3);
 /// let sine = InitialProfile::Sine { amplitude: 1e-6, wavelength: 0.05 };
 /// assert!(check_fit_band(&f, &sine, &[0.9, 1.1]).is_ok());
-/// f.fit_band_hz = Some([500.0, 3000.0]);
+/// let f = f.in_section_form([500.0, 3000.0]).unwrap();
 /// let e = check_fit_band(&f, &sine, &[0.9, 1.1]).unwrap_err().to_string();
 /// assert!(e.contains("[500, 3000] Hz"), "{e}");
 /// ```
@@ -318,19 +315,20 @@ impl AnalyticSolution {
     /// use corrugation::ModalModel;
     /// use corrugation::analytic::{AnalyticSolution, InitialProfile};
     ///
-    /// let mut model = ModalModel::example(2e-4);
-    /// model.modes.truncate(1);
+    /// let mut parts = ModalModel::example(2e-4).into_parts();
+    /// parts.modes.truncate(1);
+    /// let model = ModalModel::from_parts(parts)?;
     /// let (a, h) = (1.05, 1e-6);
     /// let x = [0.001, 0.01, 0.05, 0.2];
     /// let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: h })?;
     /// let z = sol.profile_at(&x)?.z;
     ///
-    /// let m = &model.modes[0];
-    /// let (w, zeta, kb) = (m.angular_frequency(), m.damping_ratio, model.wear_gain);
-    /// let kc = m.force_gain(model.contact_stiffness);
+    /// let m = &model.modes()[0];
+    /// let (w, zeta, kb) = (m.angular_frequency(), m.damping_ratio, model.wear_gain());
+    /// let kc = m.force_gain(model.contact_stiffness());
     /// let wd = w * (1.0 - zeta * zeta).sqrt();
     /// for (xi, zi) in x.iter().zip(&z) {
-    ///     let ta = xi / model.mean_speed / a;
+    ///     let ta = xi / model.mean_speed() / a;
     ///     let ring = (-zeta * w * ta).exp()
     ///         * ((wd * ta).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * ta).sin());
     ///     let closed = h * (1.0 + kb - kb * kc / (w * w) * (1.0 - ring));
@@ -357,15 +355,14 @@ impl AnalyticSolution {
     /// ```
     /// use corrugation::ModalModel;
     /// use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile};
-    /// let mut m = ModalModel::example(1e-3);
+    /// let example = ModalModel::example(1e-3);
     /// // A fitted model has D(0) = 1 (A(0) = 1): scale the example's modal
     /// // masses so that its static share sum K_ci / w_i^2 is 1.
-    /// let d0 = m.static_force_fraction();
-    /// m.modes.iter_mut().for_each(|mode| mode.modal_mass *= d0);
-    /// let mut f = m.clone();
-    /// f.fit_sections = m.sections();
-    /// f.modes.clear();
-    /// f.fit_band_hz = Some([20.0, 3000.0]);
+    /// let d0 = example.static_force_fraction();
+    /// let mut parts = example.into_parts();
+    /// parts.modes.iter_mut().for_each(|mode| mode.modal_mass *= d0);
+    /// let m = ModalModel::from_parts(parts).unwrap();
+    /// let f = m.in_section_form([20.0, 3000.0]).unwrap();
     /// let sine = InitialProfile::Sine { amplitude: 1e-6, wavelength: 0.05 }; // 444 Hz
     /// let speeds = [1.0, 1.05, 0.95];
     /// let x = [0.1, 0.37];

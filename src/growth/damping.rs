@@ -102,9 +102,9 @@ impl DampingScaleError {
 /// use corrugation::ModalModel;
 /// use corrugation::growth::damping::damping_scaled;
 /// let m = ModalModel::example(1e-4);
-/// let z = m.modes[0].damping_ratio;
+/// let z = m.modes()[0].damping_ratio;
 /// let twice = damping_scaled(&m, 2.0).unwrap();
-/// assert_eq!(twice.modes[0].damping_ratio, 2.0 * z);
+/// assert_eq!(twice.modes()[0].damping_ratio, 2.0 * z);
 /// let e = damping_scaled(&m, 1e300).unwrap_err();
 /// assert!(e.message("--damping-scale", "m.toml").starts_with("--damping-scale 1e300 makes mode 1's"));
 /// assert!(damping_scaled(&m, 0.0).is_err());

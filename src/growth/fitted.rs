@@ -74,10 +74,7 @@ impl FittedModelReport {
     /// use corrugation::ModalModel;
     /// use corrugation::growth::fitted::FittedModelReport;
     /// use corrugation::growth::receptance::Band;
-    /// let mut m = ModalModel::example(1e-5);
-    /// m.fit_sections = m.sections();
-    /// m.modes.clear();
-    /// m.fit_band_hz = Some([20.0, 3000.0]);
+    /// let m = ModalModel::example_section_form(1e-5);
     /// let r = FittedModelReport::of(&m, &Band::default()).unwrap();
     /// assert_eq!((r.form, r.order, r.contact_filter), ("fitted", 4, "none"));
     /// assert!(FittedModelReport::of(&ModalModel::example(1e-5), &Band::default()).is_none());
@@ -108,10 +105,7 @@ impl FittedModelReport {
 /// ```
 /// use corrugation::ModalModel;
 /// use corrugation::growth::fitted::require_exact;
-/// let mut m = ModalModel::example(1e-5);
-/// m.fit_sections = m.sections();
-/// m.modes.clear();
-/// m.fit_band_hz = Some([20.0, 3000.0]);
+/// let m = ModalModel::example_section_form(1e-5);
 /// assert!(require_exact(&m, 1.0, false).is_ok());
 /// assert!(require_exact(&m, 2.0, false).unwrap_err().to_string().contains("damping_scale"));
 /// assert!(require_exact(&ModalModel::example(1e-5), 2.0, true).is_ok());
@@ -153,10 +147,7 @@ pub fn require_exact(
 /// use corrugation::ModalModel;
 /// use corrugation::growth::fitted::search_band;
 /// use corrugation::speed::SpeedDistribution;
-/// let mut m = ModalModel::example(1e-5);
-/// m.fit_sections = m.sections();
-/// m.modes.clear();
-/// m.fit_band_hz = Some([20.0, 3000.0]);
+/// let m = ModalModel::example_section_form(1e-5);
 /// let dist = SpeedDistribution::Uniform { lower: 0.9, upper: 1.1 };
 /// let b = search_band(&m, &dist)?.unwrap();
 /// assert!((b.fmin_hz - 20.0 / 0.9).abs() < 1e-12 && (b.fmax_hz - 3000.0 / 1.1).abs() < 1e-9);

@@ -47,7 +47,7 @@ pub struct ResponseReport {
 /// use corrugation::growth::response::log_gains;
 /// use corrugation::growth::source::Source;
 /// let m = corrugation::physical::table1_model();
-/// let kb = m.wear_gain;
+/// let kb = m.wear_gain();
 /// let g = log_gains(&Source::Model(m), &[1e6], 1.0, false)?;
 /// assert!((g[0] / kb.ln_1p() - 1.0).abs() < 1e-3);
 /// # Ok::<(), corrugation::Error>(())

@@ -176,9 +176,10 @@ pub fn sequence_speeds(dist: &SpeedDistribution, seed: u64, index: u64, passes: 
 /// use corrugation::{ModalModel, Mode, PassTransfer};
 /// use corrugation::multipass::{MonteCarloSpec, monte_carlo};
 /// use corrugation::speed::SpeedDistribution;
-/// let mut m = ModalModel::example(1e-3);
-/// m.modes.truncate(1);
-/// m.modes[0].damping_ratio = 0.05; // transients die within 0.3 m
+/// let mut parts = ModalModel::example(1e-3).into_parts();
+/// parts.modes.truncate(1);
+/// parts.modes[0].damping_ratio = 0.05; // transients die within 0.3 m
+/// let m = ModalModel::from_parts(parts).unwrap();
 /// let dx = 2e-4;
 /// let z0: Vec<f64> = (0..20_000).map(|j| if j == 1000 { 1e-6 } else { 0.0 }).collect();
 /// let spec = MonteCarloSpec {

@@ -306,14 +306,14 @@ impl Simulator {
     /// use corrugation::multipass::{SimulationOptions, Simulator, SimulationState, simulate};
     /// use corrugation::pass::ContactFilter;
     /// let m = ModalModel::example(1e-4);
-    /// let sections: Vec<Section> = m.modes.iter().map(|md| {
+    /// let sections: Vec<Section> = m.modes().iter().map(|md| {
     ///     let w = md.angular_frequency();
-    ///     Section::Second { b1: 0.0, b0: md.force_gain(m.contact_stiffness),
+    ///     Section::Second { b1: 0.0, b0: md.force_gain(m.contact_stiffness()),
     ///                       a1: 2.0 * md.damping_ratio * w, a0: w * w }
     /// }).collect();
     /// let z0: Vec<f64> = (0..600).map(|j| 1e-6 * (0.2 * j as f64).sin()).collect();
     /// let speeds = [1.0, 1.05, 0.95];
-    /// let sim = Simulator::from_sections(&sections, m.wear_gain, m.mean_speed, 2e-4,
+    /// let sim = Simulator::from_sections(&sections, m.wear_gain(), m.mean_speed(), 2e-4,
     ///     ContactFilter::None, SimulationOptions::default()).unwrap();
     /// let mut st = SimulationState::initial(&z0);
     /// sim.advance(&mut st, &speeds).unwrap();
@@ -536,9 +536,9 @@ pub struct SimulationResult {
 /// the start the mode sits at its static deflection and eq (4) gives
 /// z = A(0) c, with A(0) = 1 + K_b (1 - K_c / w^2) from eq (8).
 /// ```
-/// use corrugation::{ModalModel, Mode};
+/// use corrugation::{ModalModel, ModalModelParts, Mode};
 /// use corrugation::multipass::{SimulationOptions, simulate};
-/// let m = ModalModel {
+/// let m = ModalModel::from_parts(ModalModelParts {
 ///     name: None,
 ///     mean_speed: 22.22,
 ///     contact_stiffness: 1.254e9,
@@ -556,11 +556,12 @@ pub struct SimulationResult {
 ///         modal_mass: 3000.0,
 ///         wheel_participation: 0.5,
 ///     }],
-/// };
+/// })
+/// .unwrap();
 /// let c = 1e-6;
 /// let r = simulate(&m, 2e-4, &vec![c; 2000], &[1.0], &SimulationOptions::default()).unwrap();
-/// let w = m.modes[0].angular_frequency();
-/// let a0 = 1.0 + m.wear_gain * (1.0 - m.modes[0].force_gain(m.contact_stiffness) / (w * w));
+/// let w = m.modes()[0].angular_frequency();
+/// let a0 = 1.0 + m.wear_gain() * (1.0 - m.modes()[0].force_gain(m.contact_stiffness()) / (w * w));
 /// assert!((r.profile[1999] / c - a0).abs() < 1e-12);
 /// assert!((a0 - 1.0000995864).abs() < 1e-10);
 /// assert_eq!((r.passes, r.log2_scale), (1, 0));

@@ -324,7 +324,7 @@ impl NonlinearPass {
     /// use corrugation::physical::PhysicalParameters;
     /// let pass = NonlinearPass::new(&PhysicalParameters::table1(), 2e-4)?;
     /// assert!((pass.law().stiffness / 1.25432e9 - 1.0).abs() < 5e-6);
-    /// assert!((pass.law().stiffness / pass.model().contact_stiffness - 1.0).abs() < 1e-12);
+    /// assert!((pass.law().stiffness / pass.model().contact_stiffness() - 1.0).abs() < 1e-12);
     /// assert_eq!(pass.dx(), 2e-4);
     /// # Ok::<(), corrugation::Error>(())
     /// ```

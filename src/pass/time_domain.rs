@@ -269,15 +269,14 @@ impl TimeDomainPass {
     /// ```
     /// use corrugation::ModalModel;
     /// use corrugation::pass::time_domain::TimeDomainPass;
-    /// let mut m = ModalModel::example(1e-4);
+    /// let example = ModalModel::example(1e-4);
     /// // A fitted model has D(0) = 1 (A(0) = 1): scale the example's modal
     /// // masses so that its static share sum K_ci / w_i^2 is 1.
-    /// let d0 = m.static_force_fraction();
-    /// m.modes.iter_mut().for_each(|mode| mode.modal_mass *= d0);
-    /// let mut f = m.clone();
-    /// f.fit_sections = m.sections();
-    /// f.modes.clear();
-    /// f.fit_band_hz = Some([20.0, 3000.0]);
+    /// let d0 = example.static_force_fraction();
+    /// let mut parts = example.into_parts();
+    /// parts.modes.iter_mut().for_each(|mode| mode.modal_mass *= d0);
+    /// let m = ModalModel::from_parts(parts).unwrap();
+    /// let f = m.in_section_form([20.0, 3000.0]).unwrap();
     /// let z: Vec<f64> = (0..800).map(|j| 1e-6 * (0.2 * j as f64).sin()).collect();
     /// let (mut a, mut b) = (vec![0.0; 800], vec![0.0; 800]);
     /// TimeDomainPass::new(&m, 2e-4).unwrap().run_pass(1.03, &z, &mut a).unwrap();

@@ -112,10 +112,7 @@ impl PassTransfer {
     /// # Example
     /// ```
     /// use corrugation::{ModalModel, PassTransfer};
-    /// let mut m = ModalModel::example(1e-5);
-    /// m.fit_sections = m.sections();
-    /// m.modes.clear();
-    /// m.fit_band_hz = Some([20.0, 3000.0]);
+    /// let m = ModalModel::example_section_form(1e-5);
     /// let tf = PassTransfer::new(&m);
     /// assert!(tf.check_band([100.0, 2000.0], [0.9, 1.1]).is_ok());
     /// let e = tf.check_band([100.0, 3000.0], [0.9, 1.1]).unwrap_err().to_string();
@@ -256,15 +253,15 @@ impl PassTransfer {
     /// let (omega, a) = (std::f64::consts::TAU * 298.15, 1.0);
     /// let s = Complex64::new(0.0, omega);
     /// let sum: Complex64 = model
-    ///     .modes
+    ///     .modes()
     ///     .iter()
     ///     .map(|m| {
     ///         let w = m.angular_frequency();
     ///         let d = a * a * s * s + 2.0 * m.damping_ratio * w * a * s + w * w;
-    ///         m.force_gain(model.contact_stiffness) / d
+    ///         m.force_gain(model.contact_stiffness()) / d
     ///     })
     ///     .sum();
-    /// let by_hand = (1.0 + model.wear_gain * (1.0 - sum)).norm().ln();
+    /// let by_hand = (1.0 + model.wear_gain() * (1.0 - sum)).norm().ln();
     /// let ln_a = tf.log_gain(omega, a);
     /// assert!((ln_a - by_hand).abs() < 1e-9 * ln_a);
     /// assert!((ln_a / 2.337e-5 - 1.0).abs() < 5e-4);
@@ -369,10 +366,7 @@ impl PassTransfer {
 /// ```
 /// use corrugation::ModalModel;
 /// use corrugation::pass::transfer::check_fit_band;
-/// let mut f = ModalModel::example(1e-3);
-/// f.fit_sections = f.sections();
-/// f.modes.clear();
-/// f.fit_band_hz = Some([20.0, 3000.0]);
+/// let f = ModalModel::example_section_form(1e-3);
 /// let speeds = [0.9, 1.0, 1.1];
 /// assert!(check_fit_band(&f, [2.0 * 5e-3, 0.9], &speeds).is_ok());
 /// let e = check_fit_band(&f, [2.0 * 2e-3, 0.9], &speeds).unwrap_err().to_string();

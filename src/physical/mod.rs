@@ -510,9 +510,9 @@ pub struct Derivation {
 ///
 /// let d = derive(&PhysicalParameters::table1())?;
 /// assert!((d.contact.semi_axis_rolling * 1e3 - 6.2354).abs() < 5e-5);
-/// assert!((d.model.contact_stiffness / 1.25432e9 - 1.0).abs() < 5e-6);
+/// assert!((d.model.contact_stiffness() / 1.25432e9 - 1.0).abs() < 5e-6);
 /// assert!((d.wear.wear_gain / 1.9850e-7 - 1.0).abs() < 5e-5);
-/// let mode = &d.model.modes[d.contact_mode];
+/// let mode = &d.model.modes()[d.contact_mode];
 /// assert!((mode.frequency_hz - 297.572).abs() < 5e-4);
 /// # Ok::<(), corrugation::Error>(())
 /// ```

@@ -102,7 +102,7 @@ impl TrackDerivation {
     /// let options = FitOptions { tolerance: 2.5e-3, ..FitOptions::default() };
     /// let fit = fit_pass_dynamics(&d.transfer, [20.0, 3000.0], 400, &options).unwrap();
     /// let model = d.fitted_model(fit).unwrap();
-    /// assert!(model.is_fitted() && model.fit_error.unwrap() <= 2.5e-3);
+    /// assert!(model.is_fitted() && model.fit_error().unwrap() <= 2.5e-3);
     /// // D(0) = 1: the static force of the pass is the wheel load's.
     /// assert!((model.static_force_fraction() - 1.0).abs() < 1e-9);
     /// ```

@@ -11,10 +11,10 @@ fn two_mode(wear_gain: f64) -> ModalModel {
 }
 
 fn one_mode(wear_gain: f64, zeta: f64) -> ModalModel {
-    let mut m = two_mode(wear_gain);
+    let mut m = two_mode(wear_gain).into_parts();
     m.modes.truncate(1);
     m.modes[0].damping_ratio = zeta;
-    m
+    ModalModel::from_parts(m).unwrap()
 }
 
 fn grid(n: usize, len: f64) -> Vec<f64> {
@@ -39,9 +39,9 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 fn one_pass_one_mode_step_matches_the_closed_form() {
     for (kb, zeta, a) in [(1e-4, 0.0021, 1.0), (0.05, 0.3, 0.93), (-0.2, 0.01, 1.2)] {
         let model = one_mode(kb, zeta);
-        let m = model.modes[0];
+        let m = model.modes()[0];
         let w = m.angular_frequency();
-        let kc = m.force_gain(model.contact_stiffness);
+        let kc = m.force_gain(model.contact_stiffness());
         let h = 1e-7;
         let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: h }).unwrap();
         let x = grid(400, 0.5);
@@ -49,7 +49,7 @@ fn one_pass_one_mode_step_matches_the_closed_form() {
         let exact: Vec<f64> = x
             .iter()
             .map(|&xi| {
-                let t = xi / model.mean_speed;
+                let t = xi / model.mean_speed();
                 let wd = w * (1.0 - zeta * zeta).sqrt();
                 let e = (-zeta * w * t / a).exp();
                 let osc =
@@ -72,14 +72,14 @@ fn one_pass_one_mode_step_matches_the_closed_form() {
 fn critically_damped_mode_is_a_confluent_pole() {
     let (kb, a) = (0.1, 1.1);
     let model = one_mode(kb, 1.0);
-    let m = model.modes[0];
+    let m = model.modes()[0];
     let w = m.angular_frequency();
-    let kc = m.force_gain(model.contact_stiffness);
+    let kc = m.force_gain(model.contact_stiffness());
     let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: 1.0 }).unwrap();
     let x = grid(100, 0.1);
     let p = sol.profile_at(&x).unwrap();
     for (xi, zi) in x.iter().zip(&p.z) {
-        let u = w * xi / model.mean_speed / a;
+        let u = w * xi / model.mean_speed() / a;
         let exact = 1.0 + kb - kb * kc / (w * w) * (1.0 - (-u).exp() * (1.0 + u));
         // 1e-12: a few hundred ulps of the O(1) result.
         assert!((zi - exact).abs() < 1e-12, "{xi}: {zi} vs {exact}");
@@ -392,9 +392,9 @@ fn paper_conditions_are_answered_in_double() {
 fn overdamped_mode_and_the_ends_of_the_profile() {
     let (kb, zeta, a) = (0.03, 2.5, 0.9);
     let model = one_mode(kb, zeta);
-    let m = model.modes[0];
+    let m = model.modes()[0];
     let w = m.angular_frequency();
-    let kc = m.force_gain(model.contact_stiffness);
+    let kc = m.force_gain(model.contact_stiffness());
     let sq = (zeta * zeta - 1.0f64).sqrt();
     let (p1, p2) = (w * (-zeta - sq) / a, w * (-zeta + sq) / a);
     let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: 1.0 }).unwrap();
@@ -405,7 +405,7 @@ fn overdamped_mode_and_the_ends_of_the_profile() {
         let exact = if *xi < 0.0 {
             0.0
         } else {
-            let t = xi / model.mean_speed;
+            let t = xi / model.mean_speed();
             let tr = (p2 * (p1 * t).exp() - p1 * (p2 * t).exp()) / (p2 - p1);
             1.0 + kb - kb * kc / (w * w) * (1.0 - tr)
         };
@@ -447,14 +447,14 @@ fn constant_speed_equals_speeds_split_by_1e_9() {
 fn nearly_critical_damping_groups_the_two_roots() {
     let (kb, a) = (0.1, 1.1);
     let model = one_mode(kb, 1.0 - 1e-13);
-    let m = model.modes[0];
+    let m = model.modes()[0];
     let w = m.angular_frequency();
-    let kc = m.force_gain(model.contact_stiffness);
+    let kc = m.force_gain(model.contact_stiffness());
     let sol = AnalyticSolution::new(&model, &[a], InitialProfile::Step { height: 1.0 }).unwrap();
     let x = grid(60, 0.1);
     let p = sol.profile_at(&x).unwrap();
     for (xi, zi) in x.iter().zip(&p.z) {
-        let u = w * xi / model.mean_speed / a;
+        let u = w * xi / model.mean_speed() / a;
         let exact = 1.0 + kb - kb * kc / (w * w) * (1.0 - (-u).exp() * (1.0 + u));
         assert!((zi - exact).abs() < 1e-11, "{xi}: {zi} vs {exact}");
     }
@@ -468,12 +468,12 @@ fn nearly_critical_damping_groups_the_two_roots() {
 #[test]
 fn profile_pole_grouped_with_pass_poles() {
     let model = one_mode(1e-3, 1e-8);
-    let m = model.modes[0];
+    let m = model.modes()[0];
     let wd = m.angular_frequency() * (1.0 - 1e-16f64).sqrt();
     let speeds = [1.0, 1.0];
     let prof = InitialProfile::Sine {
         amplitude: 1.0,
-        wavelength: std::f64::consts::TAU * model.mean_speed / wd,
+        wavelength: std::f64::consts::TAU * model.mean_speed() / wd,
     };
     let x = grid(40, 0.5);
     let run = |tol: f64| {

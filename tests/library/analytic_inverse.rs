@@ -35,8 +35,8 @@ fn circles(
         (lo.min(a), hi.max(a))
     });
     let mut out = Vec::new();
-    if !speeds.is_empty() && model.wear_gain != 0.0 {
-        for m in &model.modes {
+    if !speeds.is_empty() && model.wear_gain() != 0.0 {
+        for m in model.modes() {
             let w = m.angular_frequency();
             let q = num_complex::Complex64::new(
                 -m.damping_ratio * w,
@@ -63,7 +63,7 @@ fn circles(
         InitialProfile::Sine { wavelength, .. } => out.push(Circle {
             centre: num_complex::Complex64::new(
                 0.0,
-                std::f64::consts::TAU * model.mean_speed / wavelength,
+                std::f64::consts::TAU * model.mean_speed() / wavelength,
             ),
             radius: 300.0,
             points: 128,
@@ -95,7 +95,7 @@ fn reference(
             // (1 / 2 pi i) ds = (1 / 2 pi i) i dz dtheta -> dz / n per node.
             let f = transform(model, speeds, prof, s) * dz.scale(d(1.0) / d(n as f64));
             for (i, &xi) in x.iter().enumerate() {
-                let t = d(xi) / d(model.mean_speed);
+                let t = d(xi) / d(model.mean_speed());
                 let e = C::new(s.re * t, s.im * t).exp();
                 acc[i] = acc[i] + (f * e).re * d(circ.weight);
             }
@@ -174,7 +174,7 @@ fn check(model: &ModalModel, prof: InitialProfile) {
         eprintln!(
             "{name:>12} {:?} K_b {:e}: max diff {:.2e} of max|z| {:.2e} (estimate {:.2e}, {})",
             prof,
-            model.wear_gain,
+            model.wear_gain(),
             worst,
             scale,
             p.error_estimate,

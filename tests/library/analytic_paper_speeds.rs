@@ -173,7 +173,7 @@ fn per_pole_reference(
 ) -> Vec<f64> {
     let mut poles: Vec<num_complex::Complex64> = Vec::new();
     for &a in speeds {
-        for m in &model.modes {
+        for m in model.modes() {
             let w = m.angular_frequency();
             let z = m.damping_ratio;
             let q = num_complex::Complex64::new(-z * w, w * (1.0 - z * z).sqrt());
@@ -184,13 +184,13 @@ fn per_pole_reference(
     match *prof {
         InitialProfile::Step { .. } => poles.push(0.0.into()),
         InitialProfile::Sine { wavelength, .. } => {
-            let b = std::f64::consts::TAU * model.mean_speed / wavelength;
+            let b = std::f64::consts::TAU * model.mean_speed() / wavelength;
             poles.push(num_complex::Complex64::new(0.0, b));
             poles.push(num_complex::Complex64::new(0.0, -b));
         }
         _ => unreachable!(),
     }
-    let t_max = x.iter().fold(0.0f64, |a, &b| a.max(b)) / model.mean_speed;
+    let t_max = x.iter().fold(0.0f64, |a, &b| a.max(b)) / model.mean_speed();
     let mut acc = vec![d(0.0); x.len()];
     for (i, &p) in poles.iter().enumerate() {
         if p.im < 0.0 {
@@ -213,7 +213,7 @@ fn per_pole_reference(
             // (1 / 2 pi i) ds = dz dtheta / 2 pi -> dz / nodes per node.
             let f = transform(model, speeds, prof, s) * dz.scale(d(1.0) / d(nodes as f64));
             for (xi, &xv) in x.iter().enumerate() {
-                let t = d(xv) / d(model.mean_speed);
+                let t = d(xv) / d(model.mean_speed());
                 let e = C::new(s.re * t, s.im * t).exp();
                 acc[xi] = acc[xi] + (f * e).re * d(weight);
             }

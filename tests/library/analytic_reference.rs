@@ -217,16 +217,16 @@ impl Div for C {
 
 /// W(s) Z_0(s) for a unit profile, straight from eq (8).
 pub fn transform(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, s: C) -> C {
-    let kb = d(model.wear_gain);
+    let kb = d(model.wear_gain());
     let alpha = d(1.0) + kb;
     let mut w = C::one();
     for &a in speeds {
         let a = d(a);
         let mut sum = C::zero();
-        for m in &model.modes {
+        for m in model.modes() {
             let om = D::tau() * d(m.frequency_hz);
             let q = d(1.0) - d(m.wheel_participation);
-            let kc = d(model.contact_stiffness) / d(m.modal_mass) * q * q;
+            let kc = d(model.contact_stiffness()) / d(m.modal_mass) * q * q;
             let den = (s * s).scale(a * a)
                 + s.scale(d(2.0) * d(m.damping_ratio) * om * a)
                 + C::real(om * om);
@@ -234,7 +234,7 @@ pub fn transform(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, s: C
         }
         w = w * (C::real(alpha) - sum.scale(kb));
     }
-    let v = d(model.mean_speed);
+    let v = d(model.mean_speed());
     match *prof {
         InitialProfile::Impulse { area } => w.scale(d(area) / v),
         InitialProfile::Step { height } => w.scale(d(height)) / s,

@@ -49,13 +49,13 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 
 /// The sections of a modal model: K_ci / (s^2 + 2 zeta_i w_i s + w_i^2).
 fn modal_sections(m: &ModalModel) -> Vec<Section> {
-    m.modes
+    m.modes()
         .iter()
         .map(|mode| {
             let w = mode.angular_frequency();
             Section::Second {
                 b1: 0.0,
-                b0: mode.force_gain(m.contact_stiffness),
+                b0: mode.force_gain(m.contact_stiffness()),
                 a1: 2.0 * mode.damping_ratio * w,
                 a0: w * w,
             }
@@ -275,8 +275,9 @@ fn a_modal_model_as_sections_gives_the_modal_result_to_rounding() {
     // 0.1). Tolerance: 1e-13 of max |z| (measured: at most 3e-16).
     let speeds_distinct: Vec<f64> = (0..50).map(|k| 0.95 + 0.002 * k as f64).collect();
     let x: Vec<f64> = (0..300).map(|k| 0.002 + 0.01 * k as f64).collect();
-    let mut overdamped = ModalModel::example(0.01);
+    let mut overdamped = ModalModel::example(0.01).into_parts();
     overdamped.modes[0].damping_ratio = 1.7;
+    let overdamped = ModalModel::from_parts(overdamped).unwrap();
     let cases = [
         (ModalModel::example(2e-4), speeds_distinct.clone()),
         (ModalModel::example(2e-3), vec![1.0; 50]),
@@ -294,8 +295,8 @@ fn a_modal_model_as_sections_gives_the_modal_result_to_rounding() {
         let x = &x[..];
         let sections = modal_sections(mm);
         let sm = SectionModel {
-            mean_speed: mm.mean_speed,
-            ..model(&sections, mm.wear_gain)
+            mean_speed: mm.mean_speed(),
+            ..model(&sections, mm.wear_gain())
         };
         for p in profiles {
             let modal = AnalyticSolution::new(mm, speeds, p)

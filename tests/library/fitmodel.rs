@@ -4,7 +4,7 @@
 //! directly, and the section form of the model TOML.
 
 use corrugation::fit::{FitOptions, Section, fit_pass_dynamics, pass_dynamics_samples};
-use corrugation::modal::FilterKind;
+use corrugation::modal::{FilterKind, ModalModelParts};
 use corrugation::pass::ContactFilter;
 use corrugation::physical::track::derive_track;
 use corrugation::{ModalModel, PassTransfer};
@@ -20,7 +20,7 @@ fn fitted() -> (ModalModel, corrugation::physical::track::TrackDerivation) {
     let ContactFilter::Hertz { semi_axis } = d.transfer.filter() else {
         panic!("the example has the filter on");
     };
-    let model = ModalModel {
+    let model = ModalModel::from_parts(ModalModelParts {
         name: d.name.clone(),
         mean_speed: d.transfer.mean_speed(),
         contact_stiffness: d.transfer.contact_stiffness(),
@@ -33,7 +33,8 @@ fn fitted() -> (ModalModel, corrugation::physical::track::TrackDerivation) {
         fit_error: Some(fit.error),
         modes: Vec::new(),
         fit_sections: fit.sections,
-    };
+    })
+    .unwrap();
     model.validate().unwrap();
     (model, d)
 }
@@ -47,11 +48,11 @@ fn fitted() -> (ModalModel, corrugation::physical::track::TrackDerivation) {
 #[test]
 fn the_fitted_transfer_is_within_its_error_of_the_direct_one() {
     let (model, d) = fitted();
-    let error = model.fit_error.unwrap();
+    let error = model.fit_error().unwrap();
     assert!(error <= 1e-3, "{error}");
     let (_, samples) = pass_dynamics_samples(&d.transfer, [20.0, 3000.0], 400).unwrap();
     let scale = samples.iter().map(|v| (1.0 - v).norm()).fold(0.0, f64::max);
-    let bound = model.wear_gain * scale * 1.5 * error;
+    let bound = model.wear_gain() * scale * 1.5 * error;
     let tf = PassTransfer::new(&model);
     let mut worst: f64 = 0.0;
     for k in 0..3000 {
@@ -80,7 +81,7 @@ fn the_section_form_round_trips_and_the_mode_form_is_unchanged() {
     assert!(text.contains("[[section]]") && !text.contains("[[mode]]"));
     let back = ModalModel::from_toml_str(&text).unwrap();
     assert_eq!(back, model);
-    assert_eq!(back.sections(), model.fit_sections);
+    assert_eq!(back.sections(), model.fit_sections());
     // D(0) = 1 to rounding.
     let dc: f64 = model.sections().iter().map(Section::dc).sum();
     assert!((dc - 1.0).abs() < 1e-12, "{dc}");

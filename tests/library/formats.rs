@@ -629,7 +629,7 @@ mod properties {
         fn random_numbers_never_panic_toml(values in proptest::collection::vec(toml_number(), 1..20)) {
             let model = corrugation::physical::table1_model().to_toml_string();
             if let Ok(m) = ModalModel::from_toml_str(&with_numbers(&model, &values)) {
-                prop_assert!(m.mean_speed.is_finite() && m.modes.iter().all(|x| x.modal_mass.is_finite()));
+                prop_assert!(m.mean_speed().is_finite() && m.modes().iter().all(|x| x.modal_mass.is_finite()));
                 prop_assert!(m.static_force_fraction().is_finite());
             }
             let physical = PhysicalParameters::table1().to_toml_string();

@@ -8,7 +8,7 @@ use corrugation::growth::{
 };
 use corrugation::pass::PassTransfer;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
-use corrugation::{ModalModel, Mode};
+use corrugation::{ModalModel, ModalModelParts, Mode};
 use proptest::prelude::*;
 use std::f64::consts::TAU;
 
@@ -21,7 +21,7 @@ fn one_mode(freq_hz: f64, zeta: f64, kb: f64) -> ModalModel {
     let w = TAU * freq_hz;
     let kc = 1.254e9;
     // K_c = (k_c / m)(1 - p)^2 = w^2 with p = 0.
-    ModalModel {
+    ModalModel::from_parts(ModalModelParts {
         name: None,
         mean_speed: 22.22,
         contact_stiffness: kc,
@@ -39,7 +39,8 @@ fn one_mode(freq_hz: f64, zeta: f64, kb: f64) -> ModalModel {
             modal_mass: kc / (w * w),
             wheel_participation: 0.0,
         }],
-    }
+    })
+    .unwrap()
 }
 
 fn g(model: &ModalModel, family: Family, spread: Spread) -> corrugation::growth::GrowthResult {
@@ -254,8 +255,9 @@ fn independent_and_exact_agree_to_first_order_in_the_wear_gain() {
 fn grind_factor_is_null_where_nothing_grows() {
     // K_b < 0, an overdamped non-physical mode (K_c / w^2 = 1/2): every
     // one-pass gain K_b (1 - Re K_c / D) < K_b / 2 < 0, so G_r < 0.
-    let mut m = one_mode(300.0, 1.0, -1e-6);
+    let mut m = one_mode(300.0, 1.0, -1e-6).into_parts();
     m.modes[0].modal_mass *= 2.0;
+    let m = ModalModel::from_parts(m).unwrap();
     let r = growth_rate(&m, &SpeedDistribution::Constant, &GrowthOptions::default()).unwrap();
     assert!(r.growth_rate < 0.0, "{}", r.growth_rate);
     assert!(r.peak_at_search_edge);
@@ -396,7 +398,7 @@ proptest! {
         s in 0.005f64..0.1,
         second in proptest::bool::ANY,
     ) {
-        let mut m = one_mode(f1, zeta, kb);
+        let mut m = one_mode(f1, zeta, kb).into_parts();
         if second {
             // A stiff second mode far above, taking 1 % of the static force.
             m.modes[0].modal_mass /= 0.99;
@@ -408,6 +410,7 @@ proptest! {
                 wheel_participation: 0.0,
             });
         }
+        let m = ModalModel::from_parts(m).unwrap();
         let opts = GrowthOptions::default();
         let c = growth_rate(&m, &SpeedDistribution::Constant, &opts).unwrap();
         let a = growth_rate(&m, &SpeedDistribution::Normal { std: s }, &opts).unwrap();
@@ -423,12 +426,13 @@ proptest! {
     #[test]
     fn frequency_scale_invariance(c in 0.2f64..5.0, v in 5.0f64..80.0, s in 0.0f64..0.08) {
         let m = example(2e-7);
-        let mut scaled = m.clone();
+        let mut scaled = m.clone().into_parts();
         scaled.mean_speed = v;
         for mode in &mut scaled.modes {
             mode.frequency_hz *= c;
             mode.modal_mass /= c * c;
         }
+        let scaled = ModalModel::from_parts(scaled).unwrap();
         let d = SpeedDistribution::symmetric(Family::Triangular, Spread::Std(s)).unwrap();
         let opts = GrowthOptions::default();
         let a = growth_rate(&m, &d, &opts).unwrap();

@@ -82,7 +82,7 @@ fn expected_log_gain_matches_reference_within_its_bound() {
             // stated bound must cover the difference up to that.
             let diff = (est.value - r).abs();
             assert!(
-                diff <= est.error + REF_TOL * model.wear_gain,
+                diff <= est.error + REF_TOL * model.wear_gain(),
                 "{name} at {f} Hz: {} vs {r}: diff {diff:e} > bound {:e}",
                 est.value,
                 est.error
@@ -119,7 +119,7 @@ fn growth_rate_relative_error_below_1e_6_against_reference() {
         // And the stated bound covers the difference, up to the reference's
         // own tolerance (ln g differs from G_r by a factor 1 + G_r ~ 1).
         assert!(
-            (g.growth_rate - gr_ref).abs() <= g.error_estimate + 2.0 * REF_TOL * model.wear_gain,
+            (g.growth_rate - gr_ref).abs() <= g.error_estimate + 2.0 * REF_TOL * model.wear_gain(),
             "{name}: bound {:e}",
             g.error_estimate
         );

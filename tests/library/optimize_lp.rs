@@ -265,7 +265,7 @@ fn robust_policy_minimises_the_worst_case() {
     let r_nom = verify_mixture(&r.models[..1], &r.realised, r.band_hz, r.relative_step);
     assert!(n.log_growth <= r_nom.log_growth * (1.0 + s.tolerance));
     // Least damping is the worst case.
-    assert!(r.models[r.peak_model].modes[0].damping_ratio < 0.0021);
+    assert!(r.models[r.peak_model].modes()[0].damping_ratio < 0.0021);
 }
 
 #[test]

@@ -3,9 +3,9 @@
 //! completeness identities of the lumped modes, and the side of the
 //! resonance on which the wear gain's sign puts the growth peak.
 
-use corrugation::PassTransfer;
 use corrugation::physical::lumped::{Layer, chain_matrices, chain_modes};
 use corrugation::physical::{self, PhysicalParameters, RailLayer, RailParameters};
+use corrugation::{ModalModel, PassTransfer};
 use num_complex::Complex64;
 use proptest::prelude::*;
 
@@ -33,22 +33,23 @@ fn peak_frequency(tf: &PassTransfer, lo: f64, hi: f64, step: f64) -> f64 {
 #[test]
 fn growth_peak_is_above_the_resonance_for_the_derived_sign() {
     let model = physical::table1_model();
-    assert!(model.wear_gain > 0.0);
-    let f_mode = model.modes[0].frequency_hz;
+    assert!(model.wear_gain() > 0.0);
+    let f_mode = model.modes()[0].frequency_hz;
     assert!((f_mode - 297.57).abs() < 0.01);
     let peak = peak_frequency(&PassTransfer::new(&model), 280.0, 320.0, 0.002);
     assert!(
         peak > f_mode && peak < f_mode + 3.0,
         "peak {peak} vs mode {f_mode}"
     );
-    let predicted = f_mode * (1.0 + model.modes[0].damping_ratio);
+    let predicted = f_mode * (1.0 + model.modes()[0].damping_ratio);
     assert!(
         (peak - predicted).abs() < 0.05,
         "peak {peak} vs {predicted}"
     );
 
-    let mut flipped = model.clone();
-    flipped.wear_gain = -model.wear_gain;
+    let mut flipped = model.clone().into_parts();
+    flipped.wear_gain = -model.wear_gain();
+    let flipped = ModalModel::from_parts(flipped).unwrap();
     let peak = peak_frequency(&PassTransfer::new(&flipped), 280.0, 320.0, 0.002);
     assert!(
         peak < f_mode && peak > f_mode - 3.0,
@@ -64,12 +65,12 @@ fn preset_has_unit_static_gain() {
     let tf = PassTransfer::new(&model);
     for a in [0.8, 1.0, 1.3] {
         let w = tf.increment(Complex64::new(0.0, 0.0), a);
-        assert!(w.norm() < 1e-12 * model.wear_gain, "a {a}: {w}");
+        assert!(w.norm() < 1e-12 * model.wear_gain(), "a {a}: {w}");
     }
     // A(s -> inf) = alpha = 1 + K_b: at s = 1e9 i the modal sum is below
     // K_c / (1e9)^2 ~ 1e-11 of K_b.
     let big = tf.eval(Complex64::new(0.0, 1e9), 1.0);
-    assert!((big - (1.0 + model.wear_gain)).norm() < 1e-12);
+    assert!((big - (1.0 + model.wear_gain())).norm() < 1e-12);
 }
 
 /// Log-uniform strategy over [lo, hi].
@@ -147,15 +148,15 @@ proptest! {
         let sum = d.model.static_force_fraction();
         prop_assert!((sum - 1.0).abs() < 1e-10, "sum {sum}");
         // Exactly one contact-damped mode; the wear gain is positive (c < 0).
-        for (i, m) in d.model.modes.iter().enumerate() {
+        for (i, m) in d.model.modes().iter().enumerate() {
             let want = if i == d.contact_mode { p.contact_damping_ratio } else { p.rail.damping_ratio };
             prop_assert_eq!(m.damping_ratio, want);
         }
         let share = |i: usize| d.modes[i].wheel_energy_fraction;
         prop_assert!((0..d.modes.len()).all(|i| share(i) <= share(d.contact_mode)));
-        prop_assert!(d.model.wear_gain > 0.0 && d.wear.creep_coefficient >= 1.0);
+        prop_assert!(d.model.wear_gain() > 0.0 && d.wear.creep_coefficient >= 1.0);
         // Frequencies ascending and positive.
-        for w in d.model.modes.windows(2) {
+        for w in d.model.modes().windows(2) {
             prop_assert!(w[0].frequency_hz <= w[1].frequency_hz);
         }
     }

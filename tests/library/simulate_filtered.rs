@@ -6,7 +6,7 @@
 //! chunk and longer, speeds different in every pass, many passes.
 
 use corrugation::fit::Section;
-use corrugation::modal::FilterKind;
+use corrugation::modal::{FilterKind, ModalModel};
 use corrugation::multipass::{Kernel, Simd, SimulationOptions, SimulationState, Simulator};
 use corrugation::pass::ContactFilter;
 
@@ -101,9 +101,10 @@ fn filtered_fast_pass_is_the_reference_bit_for_bit_on_sections() {
 fn filtered_fast_pass_is_the_reference_bit_for_bit_on_modes() {
     for modes in [1, 2, 5] {
         for semi_axis in [3e-3, 6e-3] {
-            let mut m = model(modes, 1e-4);
+            let mut m = model(modes, 1e-4).into_parts();
             m.contact_filter = Some(FilterKind::Hertz);
             m.contact_semi_axis = Some(semi_axis);
+            let m = ModalModel::from_parts(m).unwrap();
             let make = |kernel| Simulator::new(&m, 2e-4, options(kernel)).unwrap();
             let (fast, slow) = (make(Kernel::Fast), make(Kernel::Reference));
             let (z0, speeds) = (profile(2500), speeds(60));

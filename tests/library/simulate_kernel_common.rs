@@ -1,7 +1,7 @@
 //! Shared by the fast-kernel tests (one file per instruction set of the fast
 //! kernel, `SimulationOptions::simd`): the test models and a case runner.
 
-use corrugation::modal::{ModalModel, Mode};
+use corrugation::modal::{ModalModel, ModalModelParts, Mode};
 use corrugation::multipass::{Kernel, Simd, SimulationOptions, simulate};
 
 pub fn model(modes: usize, wear_gain: f64) -> ModalModel {
@@ -37,7 +37,7 @@ pub fn model(modes: usize, wear_gain: f64) -> ModalModel {
             wheel_participation: -0.2,
         },
     ];
-    ModalModel {
+    ModalModel::from_parts(ModalModelParts {
         name: None,
         mean_speed: 22.22,
         contact_stiffness: 1.254e9,
@@ -50,7 +50,8 @@ pub fn model(modes: usize, wear_gain: f64) -> ModalModel {
         fit_error: None,
         fit_sections: Vec::new(),
         modes: all[..modes].to_vec(),
-    }
+    })
+    .unwrap()
 }
 
 #[allow(clippy::too_many_arguments)]

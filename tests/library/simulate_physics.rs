@@ -6,7 +6,7 @@
 use std::f64::consts::TAU;
 
 use corrugation::growth::{GrowthOptions, growth_rate};
-use corrugation::modal::{ModalModel, Mode};
+use corrugation::modal::{ModalModel, ModalModelParts, Mode};
 use corrugation::multipass::{
     MonteCarloSpec, SimulationOptions, monte_carlo, sequence_speeds, simulate,
 };
@@ -19,7 +19,7 @@ use realfft::RealFftPlanner;
 /// Two modes damped enough (zeta = 0.05) that transients die within a track
 /// of a few metres.
 fn damped(wear_gain: f64) -> ModalModel {
-    ModalModel {
+    ModalModel::from_parts(ModalModelParts {
         name: None,
         mean_speed: 22.22,
         contact_stiffness: 1.254e9,
@@ -45,7 +45,8 @@ fn damped(wear_gain: f64) -> ModalModel {
                 wheel_participation: -0.003507,
             },
         ],
-    }
+    })
+    .unwrap()
 }
 
 /// A raised-cosine bump of `length` (m) starting at `start` (m), height 1e-6.
@@ -81,7 +82,7 @@ fn frequency_domain_change(model: &ModalModel, dx: f64, z0: &[f64], speeds: &[f6
     fwd.process(&mut x, &mut spec).unwrap();
     let tf = PassTransfer::new(model);
     for (m, c) in spec.iter_mut().enumerate() {
-        let w = TAU * m as f64 * model.mean_speed / (nf as f64 * dx);
+        let w = TAU * m as f64 * model.mean_speed() / (nf as f64 * dx);
         let s = Complex64::new(0.0, w);
         let mut prod = Complex64::new(1.0, 0.0);
         for &a in speeds {
@@ -133,10 +134,11 @@ fn one_pass_matches_the_closed_form_steady_sine_response() {
     // One mode, speed ratio 1.1, sine of 74 mm, dx = 10 um: after 0.3 s of
     // wheel time (28 decay times of the zeta = 0.05 mode, e^-28 ~ 1e-12) the
     // response is the steady one, y = Im[c Z e^{i W tau} / (w^2 - W^2 + 2 i zeta w W)].
-    let mut model = damped(2e-3);
+    let mut model = damped(2e-3).into_parts();
     model.modes.truncate(1);
+    let model = ModalModel::from_parts(model).unwrap();
     let (a, lambda, amp, dx) = (1.1, 0.074, 1e-6, 1e-5);
-    let v = a * model.mean_speed;
+    let v = a * model.mean_speed();
     let n = (0.3 * v / dx) as usize;
     let z: Vec<f64> = (0..n)
         .map(|j| amp * (TAU * j as f64 * dx / lambda).sin())
@@ -145,14 +147,14 @@ fn one_pass_matches_the_closed_form_steady_sine_response() {
     let y = &pass.mode_responses(a, &z).unwrap()[0];
     let mut out = vec![0.0; n];
     pass.run_pass(a, &z, &mut out).unwrap();
-    let m = &model.modes[0];
+    let m = &model.modes()[0];
     let w = m.angular_frequency();
-    let c = model.contact_stiffness / m.modal_mass * (m.wheel_participation - 1.0);
+    let c = model.contact_stiffness() / m.modal_mass * (m.wheel_participation - 1.0);
     let big_w = TAU * v / lambda; // frequency in the wheel's time
     let h = c / Complex64::new(w * w - big_w * big_w, 2.0 * m.damping_ratio * w * big_w);
     // And the whole pass against eq (8): z_1 = Im[Z A(i w_t; a) e^{i w_t t}].
     let tf = PassTransfer::new(&model);
-    let a_pass = tf.eval(Complex64::new(0.0, TAU * model.mean_speed / lambda), a);
+    let a_pass = tf.eval(Complex64::new(0.0, TAU * model.mean_speed() / lambda), a);
     let (mut err_y, mut err_z, mut err_dz) = (0.0f64, 0.0f64, 0.0f64);
     for j in (n - 20_000)..n {
         let x = j as f64 * dx;

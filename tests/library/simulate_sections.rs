@@ -19,13 +19,13 @@ use simulate_kernel_common::{model, random_sections};
 
 /// A modal mode as the section K_ci / (s^2 + 2 zeta w s + w^2).
 fn modal_sections(m: &ModalModel) -> Vec<Section> {
-    m.modes
+    m.modes()
         .iter()
         .map(|md| {
             let w = md.angular_frequency();
             Section::Second {
                 b1: 0.0,
-                b0: md.force_gain(m.contact_stiffness),
+                b0: md.force_gain(m.contact_stiffness()),
                 a1: 2.0 * md.damping_ratio * w,
                 a0: w * w,
             }
@@ -58,8 +58,8 @@ fn modal_sections_give_the_modal_simulation() {
         let modal = simulate(&m, 2e-4, &z0, &speeds, &opts).unwrap();
         let sim = Simulator::from_sections(
             &modal_sections(&m),
-            m.wear_gain,
-            m.mean_speed,
+            m.wear_gain(),
+            m.mean_speed(),
             2e-4,
             ContactFilter::None,
             opts,

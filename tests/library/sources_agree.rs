@@ -83,7 +83,7 @@ fn physical_and_fitted_agree(text: &str, std: f64) -> (f64, f64, f64) {
     let fitted = growth_rate(&model, &dist, &GrowthOptions::default()).unwrap();
     assert!(phys.peak_at_edge.is_none() && !fitted.peak_at_search_edge);
 
-    let kb = model.wear_gain.abs();
+    let kb = model.wear_gain().abs();
     let tol = 1.001 * kb * dd + phys.error_estimate + fitted.error_estimate;
     let dg = fitted.log_gain_peak - phys.log_gain_peak;
     assert!(dg.abs() <= tol, "ln g: {dg:e} vs {tol:e}");
@@ -97,7 +97,7 @@ fn physical_and_fitted_agree(text: &str, std: f64) -> (f64, f64, f64) {
     let p0 = d.contact.load;
     let a = linear_limit_on_track(&tf, p0, &dist, omega, tf.grid_step()).unwrap();
     let b = linear_limit_amplitude(&model, &dist, omega).unwrap();
-    let h = model.filter().gain(omega / model.mean_speed).abs();
+    let h = model.filter().gain(omega / model.mean_speed()).abs();
     let dgain = b.compression_gain - a.compression_gain;
     assert!(
         dgain.abs() <= h * dd + 1e-9 * a.compression_gain,
@@ -142,10 +142,11 @@ fn modal_and_sections_agree(scale: f64, std: f64) {
     let model = corrugation::physical::table1_model()
         .with_damping_scale(scale)
         .unwrap();
-    let mut fitted: ModalModel = model.clone();
+    let mut fitted = model.clone().into_parts();
     fitted.fit_sections = model.sections();
     fitted.modes.clear();
     fitted.fit_band_hz = Some([1.0, 20000.0]);
+    let fitted = ModalModel::from_parts(fitted).unwrap();
     let dist = SpeedDistribution::Normal { std };
     let opts = GrowthOptions::default();
     let a = growth_rate(&model, &dist, &opts).unwrap();

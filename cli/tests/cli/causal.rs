@@ -207,10 +207,10 @@ fn simulated_increment(model: &ModalModel, wavelength: f64, a: f64) -> Complex64
 fn the_fitted_causal_track_grows_a_sine_as_the_track_does() {
     let (d, fit, model) = fitted();
     let model = model.accelerated(1000.0).unwrap();
-    let kb = model.wear_gain;
+    let kb = model.wear_gain();
     let gain = kb / d.transfer.wear_gain();
     let tf = PassTransfer::new(&model);
-    let v = model.mean_speed;
+    let v = model.mean_speed();
     let scale = fit_scale(d);
     // 100 mm to 10 mm at speed ratios 0.95 and 1.05: wheel frequencies
     // 211 Hz to 2.3 kHz, inside the fit band (at 5 mm, 25 points a
@@ -278,11 +278,11 @@ fn a_fit_to_120_khz_writes_a_model_its_loader_takes() {
     );
     let m = ModalModel::from_toml_str(&String::from_utf8(out.stdout).unwrap()).unwrap();
     let fastest = m
-        .fit_sections
+        .fit_sections()
         .iter()
         .flat_map(|s| s.poles())
         .map(|p| p.norm() / std::f64::consts::TAU)
         .fold(0.0, f64::max);
     assert!(fastest <= corrugation::modal::MAX_FREQUENCY_HZ, "{fastest}");
-    assert!(m.fit_error.unwrap() <= 1e-3);
+    assert!(m.fit_error().unwrap() <= 1e-3);
 }

@@ -111,8 +111,8 @@ fn delta(model: &Path) -> f64 {
     let d = derive_track(EXAMPLE, None, None).unwrap();
     let (_, samples) = pass_dynamics_samples(&d.transfer, [20.0, 3000.0], 400).unwrap();
     let big_m = samples.iter().map(|v| (1.0 - v).norm()).fold(0.0, f64::max);
-    let kb = m.wear_gain;
-    1.5 * kb * big_m * m.fit_error.unwrap() * (1.0 + 2.0 * kb)
+    let kb = m.wear_gain();
+    1.5 * kb * big_m * m.fit_error().unwrap() * (1.0 + 2.0 * kb)
 }
 
 fn f(v: &Value, key: &str) -> f64 {

@@ -18,7 +18,6 @@
 
 use std::process::Command;
 
-use corrugation::ModalModel;
 use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile};
 use corrugation::fit::Section;
 use corrugation::multipass::{
@@ -28,6 +27,7 @@ use corrugation::multipass::{
 use corrugation::pass::{ContactFilter, PassTransfer};
 use corrugation::profile::{self, Grid};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
+use corrugation::{ModalModel, ModalModelParts};
 
 const BIN: &str = env!("CARGO_BIN_EXE_corrugation");
 const PHYSICAL: &str = concat!(
@@ -62,11 +62,7 @@ fn fitted() -> ModalModel {
 }
 
 fn without_filter(m: &ModalModel) -> ModalModel {
-    ModalModel {
-        contact_filter: None,
-        contact_semi_axis: None,
-        ..m.clone()
-    }
+    m.without_contact_filter()
 }
 
 fn speeds() -> Vec<f64> {
@@ -135,7 +131,7 @@ fn the_filtered_pass_grows_a_sine_as_the_frequency_domain_does() {
     let norm = 2.0 / (j1 - j0) as f64;
     let measured = num_complex::Complex64::new(re * norm, im * norm);
     let tf = PassTransfer::new(&model);
-    let omega = k * model.mean_speed;
+    let omega = k * model.mean_speed();
     let expected = tf.increment_at(omega, a);
     let err = (measured - expected).norm() / expected.norm();
     assert!(err < 1e-3, "{measured} vs {expected}: {err:e}");
@@ -146,12 +142,12 @@ fn the_filtered_pass_grows_a_sine_as_the_frequency_domain_does() {
 
 /// Multiplies the first coefficient of section `i` by 1 + 1e-15.
 fn nudged(m: &ModalModel, i: usize) -> ModalModel {
-    let mut m = m.clone();
-    match &mut m.fit_sections[i] {
+    let mut p = m.clone().into_parts();
+    match &mut p.fit_sections[i] {
         Section::Second { b0, .. } => *b0 *= 1.0 + 1e-15,
         Section::First { r, .. } => *r *= 1.0 + 1e-15,
     }
-    m
+    ModalModel::from_parts(p).unwrap()
 }
 
 #[test]
@@ -164,30 +160,32 @@ fn a_checkpoint_of_one_fitted_model_is_not_resumed_with_another() {
     ck.check(fp(&m)).unwrap();
     let others = [
         nudged(&m, 0),
-        nudged(&m, m.fit_sections.len() - 1),
+        nudged(&m, m.fit_sections().len() - 1),
         without_filter(&m),
-        ModalModel {
-            contact_semi_axis: m.contact_semi_axis.map(|a| a * 1.01),
-            ..m.clone()
-        },
-        ModalModel {
+        ModalModel::from_parts(ModalModelParts {
+            contact_semi_axis: m.contact_semi_axis().map(|a| a * 1.01),
+            ..m.clone().into_parts()
+        })
+        .unwrap(),
+        ModalModel::from_parts(ModalModelParts {
             fit_band_hz: Some([20.0, 2999.0]),
-            ..m.clone()
-        },
+            ..m.clone().into_parts()
+        })
+        .unwrap(),
     ];
     for other in &others {
         other.validate().unwrap();
         let e = ck.check(fp(other)).unwrap_err().to_string();
         assert!(e.contains("different run"), "{e}");
     }
-    // The mode form and its section form are different models as well.
-    let ex = ModalModel::example(1e-4);
-    let sec = ModalModel {
-        fit_sections: ex.sections(),
-        modes: Vec::new(),
-        fit_band_hz: Some([20.0, 3000.0]),
-        ..ex.clone()
-    };
+    // The mode form and its section form are different models as well (the
+    // example's modal masses scaled to D(0) = 1, as a fitted model holds).
+    let example = ModalModel::example(1e-4);
+    let d0 = example.static_force_fraction();
+    let mut parts = example.into_parts();
+    parts.modes.iter_mut().for_each(|m| m.modal_mass *= d0);
+    let ex = ModalModel::from_parts(parts).unwrap();
+    let sec = ex.in_section_form([20.0, 3000.0]).unwrap();
     assert_ne!(fp(&ex), fp(&sec));
 }
 
@@ -202,8 +200,8 @@ fn the_fitted_model_runs_its_sections_bit_for_bit() {
         let a = Simulator::new(&model, dx, opts.clone()).unwrap();
         let b = Simulator::from_sections(
             &model.sections(),
-            model.wear_gain,
-            model.mean_speed,
+            model.wear_gain(),
+            model.mean_speed(),
             dx,
             model.filter(),
             opts,
@@ -214,7 +212,7 @@ fn the_fitted_model_runs_its_sections_bit_for_bit() {
         b.advance(&mut sb, &speeds).unwrap();
         assert_eq!(sa, sb);
         assert_ne!(sa.profile, z0);
-        assert_eq!(a.pass().mode_count(), m.fit_sections.len());
+        assert_eq!(a.pass().mode_count(), m.fit_sections().len());
     }
 }
 
@@ -267,7 +265,7 @@ fn the_command_line_runs_the_fitted_model_file() {
     // reference's bits), else the reference.
     let kernel = summary["kernel"].as_str().unwrap();
     assert!(["reference", "filtered-avx2"].contains(&kernel), "{kernel}");
-    assert_eq!(summary["model_terms"], m.fit_sections.len());
+    assert_eq!(summary["model_terms"], m.fit_sections().len());
     // The CSV holds the library's profile (round-trip formatting).
     let grid = Grid::from_length(0.6, 2e-4).unwrap();
     let z0 = profile::sine(grid, 1e-6, 0.05).unwrap();

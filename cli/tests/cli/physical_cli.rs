@@ -54,12 +54,12 @@ fn preset_json_has_the_contract_keys_and_the_library_numbers() {
     let v: Value = serde_json::from_str(&text).unwrap();
     let d = physical::derive(&PhysicalParameters::table1()).unwrap();
     same(v["mean_speed"].as_f64(), 22.22);
-    same(v["contact_stiffness"].as_f64(), d.model.contact_stiffness);
-    same(v["wear_gain"].as_f64(), d.model.wear_gain);
+    same(v["contact_stiffness"].as_f64(), d.model.contact_stiffness());
+    same(v["wear_gain"].as_f64(), d.model.wear_gain());
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 2);
     for (j, m) in modes.iter().enumerate() {
-        let want = d.model.modes[j];
+        let want = d.model.modes()[j];
         same(m["frequency_hz"].as_f64(), want.frequency_hz);
         same(m["damping_ratio"].as_f64(), want.damping_ratio);
         same(m["modal_mass"].as_f64(), want.modal_mass);
@@ -110,7 +110,7 @@ fn toml_output_loads_with_model_of_other_commands() {
     // And `model --model` validates and echoes it.
     let echo = ok_stdout(&["model", "--model", p, "--format", "json"]);
     let e: Value = serde_json::from_str(&echo).unwrap();
-    same(e["contact_stiffness"].as_f64(), loaded.contact_stiffness);
+    same(e["contact_stiffness"].as_f64(), loaded.contact_stiffness());
     assert_eq!(e["modes"].as_array().unwrap().len(), 2);
     assert!(
         e.get("contact").is_none(),

@@ -76,11 +76,12 @@ fn example_site_end_to_end() {
     // G_r under the observed speeds, recomputed here with the optimizer's
     // own mixture quadrature (an independent code path from growth::
     // growth_rate that the command uses): both claim ~1e-8; allow 1e-6.
-    let mut model = ModalModel::from_toml_str(
+    let model = ModalModel::from_toml_str(
         &std::fs::read_to_string(Path::new(DIR).join("model.toml")).unwrap(),
     )
+    .unwrap()
+    .with_mean_speed(mean)
     .unwrap();
-    model.mean_speed = mean;
     let ratios: Vec<f64> = speeds.iter().map(|s| s / mean).collect();
     let mix = SpeedMixture::from_nodes(ratios.clone(), vec![1.0; ratios.len()]).unwrap();
     let lo = ratios.iter().copied().fold(f64::INFINITY, f64::min);
@@ -405,8 +406,9 @@ fn physical_parameters_give_the_table1_model() {
     let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let s = example_speeds();
     let mean = s.iter().sum::<f64>() / s.len() as f64;
-    let mut model = corrugation::physical::table1_model();
-    model.mean_speed = mean;
+    let model = corrugation::physical::table1_model()
+        .with_mean_speed(mean)
+        .unwrap();
     let ratios: Vec<f64> = s.iter().map(|x| x / mean).collect();
     let mix = SpeedMixture::from_nodes(ratios, vec![1.0; s.len()]).unwrap();
     let (lo, hi) = mix.range();

@@ -31,7 +31,7 @@ fn site_inputs(name: &str) -> SiteInputs {
 fn without_wheel_load(inputs: &SiteInputs) -> SiteInputs {
     let mut plain = inputs.clone();
     match &mut plain.model {
-        SiteDynamics::Modal(m) => m.wheel_load = None,
+        SiteDynamics::Modal(m) => *m = m.with_wheel_load(None).unwrap(),
         _ => panic!("a modal model"),
     }
     plain
@@ -133,8 +133,7 @@ fn sine_site(amplitude: f64, limit: f64, wheel_load: Option<f64>) -> Result<Site
     let z: Vec<f64> = (0..n)
         .map(|j| amplitude * (std::f64::consts::TAU * periods * (j as f64 + 0.5) / n as f64).cos())
         .collect();
-    let mut model = ModalModel::example(2e-7);
-    model.wheel_load = wheel_load;
+    let model = ModalModel::example(2e-7).with_wheel_load(wheel_load)?;
     let mut inputs = SiteInputs::new(model, speeds, 1200.0);
     inputs.profile = Some(Profile::from_samples(&x, &z)?);
     inputs.limit = Some(Limit::Depth(limit));
