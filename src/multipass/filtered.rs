@@ -115,6 +115,143 @@ mod x86 {
         }
     }
 
+    /// The bracket with the modes lagged: mode i runs i grid points behind
+    /// the input, so that one register of four modes also carries the
+    /// partial sums of four points, each a mode further along its chain.
+    ///
+    /// At step t, lane l of group g (mode i = 4 g + l) stands at point
+    /// p = t - i: it advances its state (eq (1), the fused multiply-adds
+    /// of [`ModeStep::advance`](crate::pass::time_domain::ModeStep::advance)
+    /// from u_{p-1}, u_p; at p = 0 the state is (+0, +0), the rest of the
+    /// reference) and adds w_i y_i, then w'_i v_i where w'_i != 0, to the
+    /// partial sum of point p, which lane l - 1 (lane 3 of group g - 1 for
+    /// l = 0, u_p itself for mode 0) held at step t - 1 with the modes
+    /// before i added. Point p's sum leaves the last mode's lane at step
+    /// p + m - 1: the reference's s_p, its terms in its order. Lanes at
+    /// points outside [0, N) see u = 0 and their sums are dropped.
+    mod lagged {
+        use super::Group;
+        use std::arch::x86_64::*;
+
+        /// The per-pass constants of the lagged bracket (G groups).
+        struct Weights<const G: usize> {
+            /// w_i, lane l of group g for mode 4 g + l (0 past the last).
+            w: [__m256d; G],
+            /// w'_i likewise.
+            wv: [__m256d; G],
+            /// All ones where w'_i != 0 (the reference adds that term).
+            vmask: [__m256d; G],
+        }
+
+        /// The reversed input: `rev[k]` = u_{Q-k} for Q = `q`, 0 outside
+        /// [0, N), over k in [0, Q + 4 G], so that the four doubles at
+        /// Q - q are u_q, u_{q-1}, u_{q-2}, u_{q-3} (group 0 to 3 lanes).
+        fn reversed(input: &[f64], q: usize, groups: usize) -> Vec<f64> {
+            (0..q + 4 * groups + 1)
+                .map(|k| {
+                    let x = q as isize - k as isize;
+                    if x >= 0 && (x as usize) < input.len() {
+                        input[x as usize]
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        }
+
+        /// The bracket of `groups` (G of them, m = `ow.len()` modes) over
+        /// `input` into `out` (module docs of `lagged`).
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn bracket<const G: usize>(
+            groups: &[Group],
+            ow: &[f64],
+            vw: &[f64],
+            input: &[f64],
+            out: &mut [f64],
+        ) {
+            let (m, n) = (ow.len(), input.len());
+            let coef: [Group; G] = std::array::from_fn(|g| groups[g]);
+            let lanes = |x: &[f64], g: usize| {
+                let l = |k: usize| if 4 * g + k < m { x[4 * g + k] } else { 0.0 };
+                _mm256_setr_pd(l(0), l(1), l(2), l(3))
+            };
+            let zero = _mm256_setzero_pd();
+            let wv: [__m256d; G] = std::array::from_fn(|g| lanes(vw, g));
+            let k = Weights {
+                w: std::array::from_fn(|g| lanes(ow, g)),
+                wv,
+                vmask: std::array::from_fn(|g| _mm256_cmp_pd::<_CMP_NEQ_UQ>(wv[g], zero)),
+            };
+            let q = n + m;
+            let rev = reversed(input, q, G);
+            let mut st = [[zero; 3]; G];
+            let steps = n + m - 1;
+            let ramp = m.min(steps);
+            for t in 0..ramp {
+                let s = step::<G>(&coef, &k, &rev, q, t, true, &mut st);
+                if t + 1 >= m {
+                    out[t + 1 - m] = s[(m - 1) % 4];
+                }
+            }
+            for t in ramp..steps {
+                let s = step::<G>(&coef, &k, &rev, q, t, false, &mut st);
+                out[t + 1 - m] = s[(m - 1) % 4];
+            }
+        }
+
+        /// One step t of every group: `st[g]` = (y, v, partial sums) of
+        /// group g, from step t - 1 to step t; returns the last group's
+        /// partial sums. `ramp`: some lane stands at a point <= 0 (its
+        /// state is set to +0).
+        #[target_feature(enable = "avx2,fma")]
+        #[inline]
+        fn step<const G: usize>(
+            coef: &[Group; G],
+            k: &Weights<G>,
+            rev: &[f64],
+            q: usize,
+            t: usize,
+            ramp: bool,
+            st: &mut [[__m256d; 3]; G],
+        ) -> [f64; 4] {
+            // Groups from the last: group g reads group g - 1's sums of step t - 1.
+            for g in (0..G).rev() {
+                let at = q - t + 4 * g;
+                let (uc, up) = (&rev[at..at + 4], &rev[at + 1..at + 5]);
+                // SAFETY: both slices hold four doubles.
+                let (uc, up) =
+                    unsafe { (_mm256_loadu_pd(uc.as_ptr()), _mm256_loadu_pd(up.as_ptr())) };
+                let c = &coef[g];
+                let [y, v, a] = st[g];
+                let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
+                let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
+                let mut yn = _mm256_fmadd_pd(c[0], y, _mm256_fmadd_pd(c[1], v, yi));
+                let mut vn = _mm256_fmadd_pd(c[4], y, _mm256_fmadd_pd(c[5], v, vi));
+                if ramp {
+                    // Lane l stands at p = t - 4 g - l: the state is +0 unless p >= 1.
+                    let p = _mm256_set1_pd(t as f64 - 4.0 * g as f64);
+                    let ge1 = _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_setr_pd(1.0, 2.0, 3.0, 4.0));
+                    yn = _mm256_and_pd(yn, ge1);
+                    vn = _mm256_and_pd(vn, ge1);
+                }
+                let rot = _mm256_permute4x64_pd::<0b10_01_00_11>(a);
+                let first = if g == 0 {
+                    uc
+                } else {
+                    _mm256_permute4x64_pd::<0b10_01_00_11>(st[g - 1][2])
+                };
+                let before = _mm256_blend_pd::<0b0001>(rot, first);
+                let s1 = _mm256_fmadd_pd(k.w[g], yn, before);
+                let s2 = _mm256_fmadd_pd(k.wv[g], vn, s1);
+                st[g] = [yn, vn, _mm256_blendv_pd(s1, s2, k.vmask[g])];
+            }
+            let mut s = [0.0; 4];
+            // SAFETY: four doubles.
+            unsafe { _mm256_storeu_pd(s.as_mut_ptr(), st[G - 1][2]) };
+            s
+        }
+    }
+
     /// The groups of four modes of the pass coefficients `c`.
     #[target_feature(enable = "avx2,fma")]
     fn groups(c: &PassCoefficients) -> Vec<Group> {
@@ -147,6 +284,24 @@ mod x86 {
     #[target_feature(enable = "avx2,fma")]
     fn bracket_of(c: &PassCoefficients, ow: &[f64], vw: &[f64], input: &[f64], out: &mut [f64]) {
         let groups = groups(c);
+        match groups.len() {
+            1 => return lagged::bracket::<1>(&groups, ow, vw, input, out),
+            2 => return lagged::bracket::<2>(&groups, ow, vw, input, out),
+            3 => return lagged::bracket::<3>(&groups, ow, vw, input, out),
+            4 => return lagged::bracket::<4>(&groups, ow, vw, input, out),
+            5 => return lagged::bracket::<5>(&groups, ow, vw, input, out),
+            6 => return lagged::bracket::<6>(&groups, ow, vw, input, out),
+            7 => return lagged::bracket::<7>(&groups, ow, vw, input, out),
+            8 => return lagged::bracket::<8>(&groups, ow, vw, input, out),
+            _ => {}
+        }
+        chunked_bracket(&groups, ow, vw, input, out);
+    }
+
+    /// The bracket by chunks of [`CHUNK`] points (any number of modes):
+    /// the groups advanced point by point, then the chunk's sums.
+    #[target_feature(enable = "avx2,fma")]
+    fn chunked_bracket(groups: &[Group], ow: &[f64], vw: &[f64], input: &[f64], out: &mut [f64]) {
         let g = groups.len();
         let mut y = vec![_mm256_setzero_pd(); g];
         let mut v = vec![_mm256_setzero_pd(); g];
@@ -161,7 +316,7 @@ mod x86 {
                 let j = j0 + q;
                 let (yr, vr) = (&mut ys[q * g..(q + 1) * g], &mut vs[q * g..(q + 1) * g]);
                 if j > 0 {
-                    advance_groups(&groups, &mut y, &mut v, input[j - 1], input[j], yr, vr);
+                    advance_groups(groups, &mut y, &mut v, input[j - 1], input[j], yr, vr);
                 } else {
                     yr.fill(_mm256_setzero_pd());
                     vr.fill(_mm256_setzero_pd());
