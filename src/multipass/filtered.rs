@@ -36,13 +36,6 @@
 use crate::pass::convolution::Convolver;
 use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
 
-/// Grid points per chunk of the modal recursion (its states, 2 x 8 bytes
-/// per mode and point, stay in the first-level cache for a few groups).
-pub(super) const CHUNK: usize = 128;
-
-/// Grid points summed side by side in the bracket.
-pub(super) const ACCUMULATORS: usize = 8;
-
 /// Whether this CPU runs the fast filtered pass (AVX2 and FMA).
 pub(super) fn available() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -74,7 +67,7 @@ pub(super) fn run_filtered(
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{ACCUMULATORS, CHUNK, Convolver, PassCoefficients, TimeDomainPass};
+    use super::{Convolver, PassCoefficients, TimeDomainPass};
     use std::arch::x86_64::*;
 
     /// The coefficients of four modes (one group), lane l for mode 4 g + l
@@ -133,14 +126,22 @@ mod x86 {
         use super::Group;
         use std::arch::x86_64::*;
 
-        /// The per-pass constants of the lagged bracket (G groups).
-        struct Weights<const G: usize> {
-            /// w_i, lane l of group g for mode 4 g + l (0 past the last).
-            w: [__m256d; G],
+        /// Groups swept together (their state, 3 registers a group, stays
+        /// in registers over a block of steps).
+        const BAND: usize = 3;
+        /// Steps per block: a band's carry (its last group's partial sums,
+        /// BLOCK + 1 registers) stays in the first-level cache.
+        const BLOCK: usize = 256;
+
+        /// The per-pass constants of one group.
+        #[derive(Clone, Copy)]
+        struct Weights {
+            /// w_i, lane l for mode 4 g + l (0 past the last).
+            w: __m256d,
             /// w'_i likewise.
-            wv: [__m256d; G],
+            wv: __m256d,
             /// All ones where w'_i != 0 (the reference adds that term).
-            vmask: [__m256d; G],
+            vmask: __m256d,
         }
 
         /// The reversed input: `rev[k]` = u_{Q-k} for Q = `q`, 0 outside
@@ -159,96 +160,133 @@ mod x86 {
                 .collect()
         }
 
-        /// The bracket of `groups` (G of them, m = `ow.len()` modes) over
-        /// `input` into `out` (module docs of `lagged`).
+        /// The inputs of the sweeps: the reversed input and its Q.
+        struct Input<'a> {
+            rev: &'a [f64],
+            q: usize,
+            /// Modes (m).
+            m: usize,
+        }
+
+        /// The bracket of `groups` (m = `ow.len()` modes) over `input` into
+        /// `out` (module docs of `lagged`): blocks of [`BLOCK`] steps, in
+        /// each the bands of [`BAND`] groups one after the other, band b
+        /// reading the partial sums band b - 1 left in its carry.
         #[target_feature(enable = "avx2,fma")]
-        pub(super) fn bracket<const G: usize>(
+        pub(super) fn bracket(
             groups: &[Group],
             ow: &[f64],
             vw: &[f64],
             input: &[f64],
             out: &mut [f64],
         ) {
-            let (m, n) = (ow.len(), input.len());
-            let coef: [Group; G] = std::array::from_fn(|g| groups[g]);
+            let (m, n, ng) = (ow.len(), input.len(), groups.len());
             let lanes = |x: &[f64], g: usize| {
                 let l = |k: usize| if 4 * g + k < m { x[4 * g + k] } else { 0.0 };
                 _mm256_setr_pd(l(0), l(1), l(2), l(3))
             };
             let zero = _mm256_setzero_pd();
-            let wv: [__m256d; G] = std::array::from_fn(|g| lanes(vw, g));
-            let k = Weights {
-                w: std::array::from_fn(|g| lanes(ow, g)),
-                wv,
-                vmask: std::array::from_fn(|g| _mm256_cmp_pd::<_CMP_NEQ_UQ>(wv[g], zero)),
-            };
+            let weights: Vec<Weights> = (0..ng)
+                .map(|g| {
+                    let wv = lanes(vw, g);
+                    let vmask = _mm256_cmp_pd::<_CMP_NEQ_UQ>(wv, zero);
+                    Weights { w: lanes(ow, g), wv, vmask }
+                })
+                .collect();
             let q = n + m;
-            let rev = reversed(input, q, G);
-            let mut st = [[zero; 3]; G];
+            let rev = reversed(input, q, ng);
+            let inp = Input { rev: &rev, q, m };
+            let mut st = vec![[zero; 3]; ng];
+            let (mut cin, mut cout) = ([zero; BLOCK + 1], [zero; BLOCK + 1]);
             let steps = n + m - 1;
-            let ramp = m.min(steps);
-            for t in 0..ramp {
-                let s = step::<G>(&coef, &k, &rev, q, t, true, &mut st);
-                if t + 1 >= m {
+            let mut t0 = 0;
+            while t0 < steps {
+                let t1 = (t0 + BLOCK).min(steps);
+                let ramp = t0 < m;
+                for b0 in (0..ng).step_by(BAND) {
+                    let b1 = (b0 + BAND).min(ng);
+                    let band = (&groups[b0..b1], &weights[b0..b1], &mut st[b0..b1]);
+                    match b1 - b0 {
+                        1 => sweep::<1>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
+                        2 => sweep::<2>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
+                        _ => sweep::<3>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
+                    }
+                    std::mem::swap(&mut cin, &mut cout);
+                }
+                // The last band's sums, now in `cin`: point t + 1 - m at step t.
+                for t in t0.max(m - 1)..t1 {
+                    let mut s = [0.0; 4];
+                    // SAFETY: four doubles.
+                    unsafe { _mm256_storeu_pd(s.as_mut_ptr(), cin[t - t0 + 1]) };
                     out[t + 1 - m] = s[(m - 1) % 4];
                 }
-            }
-            for t in ramp..steps {
-                let s = step::<G>(&coef, &k, &rev, q, t, false, &mut st);
-                out[t + 1 - m] = s[(m - 1) % 4];
+                t0 = t1;
             }
         }
 
-        /// One step t of every group: `st[g]` = (y, v, partial sums) of
-        /// group g, from step t - 1 to step t; returns the last group's
-        /// partial sums. `ramp`: some lane stands at a point <= 0 (its
-        /// state is set to +0).
+        /// Steps t0..t1 of the band of groups `g0`..`g0 + B`: `carry_in[i]`
+        /// holds the previous band's last partial sums at step t0 - 1 + i
+        /// (unused for the first band, whose lane 0 starts from u_t), and
+        /// `carry_out[i]` receives the band's own. `ramp`: some lane may
+        /// stand at a point <= 0 (its state is set to +0).
         #[target_feature(enable = "avx2,fma")]
+        #[allow(clippy::too_many_arguments)]
         #[inline]
-        fn step<const G: usize>(
-            coef: &[Group; G],
-            k: &Weights<G>,
-            rev: &[f64],
-            q: usize,
-            t: usize,
+        fn sweep<const B: usize>(
+            (coef, k, st): (&[Group], &[Weights], &mut [[__m256d; 3]]),
+            g0: usize,
+            inp: &Input<'_>,
+            t0: usize,
+            t1: usize,
             ramp: bool,
-            st: &mut [[__m256d; 3]; G],
-        ) -> [f64; 4] {
-            // Groups from the last: group g reads group g - 1's sums of step t - 1.
-            for g in (0..G).rev() {
-                let at = q - t + 4 * g;
-                let (uc, up) = (&rev[at..at + 4], &rev[at + 1..at + 5]);
-                // SAFETY: both slices hold four doubles.
-                let (uc, up) =
-                    unsafe { (_mm256_loadu_pd(uc.as_ptr()), _mm256_loadu_pd(up.as_ptr())) };
-                let c = &coef[g];
-                let [y, v, a] = st[g];
-                let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
-                let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
-                let mut yn = _mm256_fmadd_pd(c[0], y, _mm256_fmadd_pd(c[1], v, yi));
-                let mut vn = _mm256_fmadd_pd(c[4], y, _mm256_fmadd_pd(c[5], v, vi));
-                if ramp {
-                    // Lane l stands at p = t - 4 g - l: the state is +0 unless p >= 1.
-                    let p = _mm256_set1_pd(t as f64 - 4.0 * g as f64);
-                    let ge1 = _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_setr_pd(1.0, 2.0, 3.0, 4.0));
-                    yn = _mm256_and_pd(yn, ge1);
-                    vn = _mm256_and_pd(vn, ge1);
+            carry_in: &[__m256d; BLOCK + 1],
+            carry_out: &mut [__m256d; BLOCK + 1],
+        ) {
+            let coef: [Group; B] = std::array::from_fn(|g| coef[g]);
+            let k: [Weights; B] = std::array::from_fn(|g| k[g]);
+            let mut s: [[__m256d; 3]; B] = std::array::from_fn(|g| st[g]);
+            let rev = inp.rev;
+            // Every load below is at q - t + 4 g (+ 1) + 0..4 <= q + 4 G.
+            assert!(rev.len() > inp.q + 4 * (g0 + B) && t1 <= inp.q);
+            carry_out[0] = s[B - 1][2];
+            for t in t0..t1 {
+                // Groups from the last: group g reads group g - 1's sums of step t - 1.
+                for g in (0..B).rev() {
+                    let gg = g0 + g;
+                    let at = inp.q - t + 4 * gg;
+                    // SAFETY: at + 4 < rev.len() (the assertion above).
+                    let (uc, up) = unsafe {
+                        let p = rev.as_ptr().add(at);
+                        (_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(1)))
+                    };
+                    let c = &coef[g];
+                    let [y, v, a] = s[g];
+                    let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
+                    let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
+                    let mut yn = _mm256_fmadd_pd(c[0], y, _mm256_fmadd_pd(c[1], v, yi));
+                    let mut vn = _mm256_fmadd_pd(c[4], y, _mm256_fmadd_pd(c[5], v, vi));
+                    if ramp && t < inp.m {
+                        // Lane l stands at p = t - 4 g - l: the state is +0 unless p >= 1.
+                        let p = _mm256_set1_pd(t as f64 - 4.0 * gg as f64);
+                        let ge1 =
+                            _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_setr_pd(1.0, 2.0, 3.0, 4.0));
+                        yn = _mm256_and_pd(yn, ge1);
+                        vn = _mm256_and_pd(vn, ge1);
+                    }
+                    let first = match g {
+                        0 if g0 == 0 => uc,
+                        0 => _mm256_permute4x64_pd::<0b10_01_00_11>(carry_in[t - t0]),
+                        _ => _mm256_permute4x64_pd::<0b10_01_00_11>(s[g - 1][2]),
+                    };
+                    let rot = _mm256_permute4x64_pd::<0b10_01_00_11>(a);
+                    let before = _mm256_blend_pd::<0b0001>(rot, first);
+                    let s1 = _mm256_fmadd_pd(k[g].w, yn, before);
+                    let s2 = _mm256_fmadd_pd(k[g].wv, vn, s1);
+                    s[g] = [yn, vn, _mm256_blendv_pd(s1, s2, k[g].vmask)];
                 }
-                let rot = _mm256_permute4x64_pd::<0b10_01_00_11>(a);
-                let first = if g == 0 {
-                    uc
-                } else {
-                    _mm256_permute4x64_pd::<0b10_01_00_11>(st[g - 1][2])
-                };
-                let before = _mm256_blend_pd::<0b0001>(rot, first);
-                let s1 = _mm256_fmadd_pd(k.w[g], yn, before);
-                let s2 = _mm256_fmadd_pd(k.wv[g], vn, s1);
-                st[g] = [yn, vn, _mm256_blendv_pd(s1, s2, k.vmask[g])];
+                carry_out[t - t0 + 1] = s[B - 1][2];
             }
-            let mut s = [0.0; 4];
-            // SAFETY: four doubles.
-            unsafe { _mm256_storeu_pd(s.as_mut_ptr(), st[G - 1][2]) };
-            s
+            st.copy_from_slice(&s);
         }
     }
 
@@ -284,135 +322,11 @@ mod x86 {
     #[target_feature(enable = "avx2,fma")]
     fn bracket_of(c: &PassCoefficients, ow: &[f64], vw: &[f64], input: &[f64], out: &mut [f64]) {
         let groups = groups(c);
-        match groups.len() {
-            1 => return lagged::bracket::<1>(&groups, ow, vw, input, out),
-            2 => return lagged::bracket::<2>(&groups, ow, vw, input, out),
-            3 => return lagged::bracket::<3>(&groups, ow, vw, input, out),
-            4 => return lagged::bracket::<4>(&groups, ow, vw, input, out),
-            5 => return lagged::bracket::<5>(&groups, ow, vw, input, out),
-            6 => return lagged::bracket::<6>(&groups, ow, vw, input, out),
-            7 => return lagged::bracket::<7>(&groups, ow, vw, input, out),
-            8 => return lagged::bracket::<8>(&groups, ow, vw, input, out),
-            _ => {}
+        if groups.is_empty() {
+            // No modes: s = u.
+            out.copy_from_slice(input);
+            return;
         }
-        chunked_bracket(&groups, ow, vw, input, out);
-    }
-
-    /// The bracket by chunks of [`CHUNK`] points (any number of modes):
-    /// the groups advanced point by point, then the chunk's sums.
-    #[target_feature(enable = "avx2,fma")]
-    fn chunked_bracket(groups: &[Group], ow: &[f64], vw: &[f64], input: &[f64], out: &mut [f64]) {
-        let g = groups.len();
-        let mut y = vec![_mm256_setzero_pd(); g];
-        let mut v = vec![_mm256_setzero_pd(); g];
-        // The chunk's states: point q, group k at [q * g + k].
-        let mut ys = vec![_mm256_setzero_pd(); CHUNK * g];
-        let mut vs = vec![_mm256_setzero_pd(); CHUNK * g];
-        let n = input.len();
-        let mut j0 = 0;
-        while j0 < n {
-            let len = CHUNK.min(n - j0);
-            for q in 0..len {
-                let j = j0 + q;
-                let (yr, vr) = (&mut ys[q * g..(q + 1) * g], &mut vs[q * g..(q + 1) * g]);
-                if j > 0 {
-                    advance_groups(groups, &mut y, &mut v, input[j - 1], input[j], yr, vr);
-                } else {
-                    yr.fill(_mm256_setzero_pd());
-                    vr.fill(_mm256_setzero_pd());
-                }
-            }
-            let (ys, vs) = (as_doubles(&ys[..len * g]), as_doubles(&vs[..len * g]));
-            sum_chunk(
-                ow,
-                vw,
-                ys,
-                vs,
-                4 * g,
-                &input[j0..j0 + len],
-                &mut out[j0..j0 + len],
-            );
-            j0 += len;
-        }
-    }
-
-    /// One grid step of every group (eq (1), the reference's operations),
-    /// the new states also written to `yr`, `vr`.
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
-    fn advance_groups(
-        groups: &[Group],
-        y: &mut [__m256d],
-        v: &mut [__m256d],
-        up: f64,
-        uc: f64,
-        yr: &mut [__m256d],
-        vr: &mut [__m256d],
-    ) {
-        let (up, uc) = (_mm256_set1_pd(up), _mm256_set1_pd(uc));
-        let rows = yr.iter_mut().zip(vr.iter_mut());
-        for (((c, y), v), (yr, vr)) in groups.iter().zip(y.iter_mut()).zip(v.iter_mut()).zip(rows) {
-            let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
-            let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
-            let yn = _mm256_fmadd_pd(c[0], *y, _mm256_fmadd_pd(c[1], *v, yi));
-            let vn = _mm256_fmadd_pd(c[4], *y, _mm256_fmadd_pd(c[5], *v, vi));
-            (*y, *v, *yr, *vr) = (yn, vn, yn, vn);
-        }
-    }
-
-    /// The registers as their doubles in memory order (mode i of point q
-    /// at [q * 4 g + i]).
-    fn as_doubles(v: &[__m256d]) -> &[f64] {
-        // SAFETY: __m256d is four f64 in memory order, with no padding; the
-        // slice's alignment (32) is more than f64 needs.
-        unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<f64>(), 4 * v.len()) }
-    }
-
-    /// The bracket over one chunk: s = u, then w_i y_i and w'_i v_i (where
-    /// w'_i != 0) in mode order, each a fused multiply-add, for
-    /// [`ACCUMULATORS`] points side by side; point q's states at
-    /// [q * `row`..].
-    #[target_feature(enable = "avx2,fma")]
-    fn sum_chunk(
-        ow: &[f64],
-        vw: &[f64],
-        ys: &[f64],
-        vs: &[f64],
-        row: usize,
-        input: &[f64],
-        out: &mut [f64],
-    ) {
-        let (len, m) = (input.len(), ow.len());
-        let mut q0 = 0;
-        while q0 + ACCUMULATORS <= len {
-            let yr: [&[f64]; ACCUMULATORS] = std::array::from_fn(|a| &ys[(q0 + a) * row..][..m]);
-            let vr: [&[f64]; ACCUMULATORS] = std::array::from_fn(|a| &vs[(q0 + a) * row..][..m]);
-            let mut s: [f64; ACCUMULATORS] = std::array::from_fn(|a| input[q0 + a]);
-            for i in 0..m {
-                let w = ow[i];
-                for a in 0..ACCUMULATORS {
-                    s[a] = w.mul_add(yr[a][i], s[a]);
-                }
-                let w = vw[i];
-                if w != 0.0 {
-                    for a in 0..ACCUMULATORS {
-                        s[a] = w.mul_add(vr[a][i], s[a]);
-                    }
-                }
-            }
-            out[q0..q0 + ACCUMULATORS].copy_from_slice(&s);
-            q0 += ACCUMULATORS;
-        }
-        for q in q0..len {
-            let (yr, vr) = (&ys[q * row..][..m], &vs[q * row..][..m]);
-            let mut s = input[q];
-            for i in 0..m {
-                s = ow[i].mul_add(yr[i], s);
-                if vw[i] != 0.0 {
-                    s = vw[i].mul_add(vr[i], s);
-                }
-            }
-            out[q] = s;
-        }
+        lagged::bracket(&groups, ow, vw, input, out);
     }
 }

@@ -136,3 +136,40 @@ fn filtered_pass_without_simd_is_the_reference() {
     let (z0, speeds) = (profile(500), speeds(7));
     assert_eq!(run(&sim, &z0, &speeds), run(&slow, &z0, &speeds));
 }
+
+/// The lagged bracket (mode i running i points behind, bands of three
+/// groups of four modes over blocks of 256 steps) against the reference,
+/// bit for bit, sign of zero included: mode counts that fill a band or
+/// leave it short, pad a group or not, more than one band (up to 35 modes,
+/// three bands); grids shorter than the lag of the last mode, one block
+/// and several; a profile with exact zeros and negative zeros (the modes
+/// at rest see +0 and -0, the sums keep the reference's signs).
+#[test]
+fn lagged_bracket_is_the_reference_bit_for_bit_sign_of_zero_included() {
+    let bits = |z: &[f64]| z.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for count in [1, 3, 4, 7, 12, 13, 25, 35] {
+        for n in [1, 2, 5, 30, 257, 700] {
+            // Zero over the first third, -0.0 at every seventh point.
+            let z0: Vec<f64> = profile(n)
+                .iter()
+                .enumerate()
+                .map(|(j, &z)| match j {
+                    j if j % 7 == 3 => -0.0,
+                    j if 3 * j < n => 0.0,
+                    _ => z,
+                })
+                .collect();
+            // 0.2 mm: short windows convolved directly (exact zeros stay).
+            let filter = ContactFilter::Hertz { semi_axis: 1e-3 };
+            let secs = sections(count);
+            let make = |kernel| {
+                Simulator::from_sections(&secs, 1e-3, 22.22, 2e-4, filter, options(kernel))
+                    .unwrap()
+            };
+            let (fast, slow) = (make(Kernel::Fast), make(Kernel::Reference));
+            let speeds = speeds(4);
+            let (a, b) = (run(&fast, &z0, &speeds), run(&slow, &z0, &speeds));
+            assert_eq!(bits(&a), bits(&b), "{count} sections, {n} points");
+        }
+    }
+}
