@@ -148,16 +148,13 @@ mod x86 {
         /// [0, N), over k in [0, Q + 4 G], so that the four doubles at
         /// Q - q are u_q, u_{q-1}, u_{q-2}, u_{q-3} (group 0 to 3 lanes).
         fn reversed(input: &[f64], q: usize, groups: usize) -> Vec<f64> {
-            (0..q + 4 * groups + 1)
-                .map(|k| {
-                    let x = q as isize - k as isize;
-                    if x >= 0 && (x as usize) < input.len() {
-                        input[x as usize]
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
+            let n = input.len();
+            // k = Q - x: zeros for x in [N, Q], then u_{N-1} .. u_0, then zeros.
+            let mut rev = vec![0.0; q + 4 * groups + 1];
+            for (r, &u) in rev[q + 1 - n..=q].iter_mut().zip(input.iter().rev()) {
+                *r = u;
+            }
+            rev
         }
 
         /// The inputs of the sweeps: the reversed input and its Q.
@@ -190,7 +187,11 @@ mod x86 {
                 .map(|g| {
                     let wv = lanes(vw, g);
                     let vmask = _mm256_cmp_pd::<_CMP_NEQ_UQ>(wv, zero);
-                    Weights { w: lanes(ow, g), wv, vmask }
+                    Weights {
+                        w: lanes(ow, g),
+                        wv,
+                        vmask,
+                    }
                 })
                 .collect();
             let q = n + m;
@@ -273,13 +274,16 @@ mod x86 {
                         yn = _mm256_and_pd(yn, ge1);
                         vn = _mm256_and_pd(vn, ge1);
                     }
+                    // Lane 3 of `first`: the sum that enters lane 0 (u_t for mode 0).
                     let first = match g {
-                        0 if g0 == 0 => uc,
-                        0 => _mm256_permute4x64_pd::<0b10_01_00_11>(carry_in[t - t0]),
-                        _ => _mm256_permute4x64_pd::<0b10_01_00_11>(s[g - 1][2]),
+                        // SAFETY: at < rev.len() (the assertion above).
+                        0 if g0 == 0 => unsafe { _mm256_broadcast_sd(&*rev.as_ptr().add(at)) },
+                        0 => carry_in[t - t0],
+                        _ => s[g - 1][2],
                     };
-                    let rot = _mm256_permute4x64_pd::<0b10_01_00_11>(a);
-                    let before = _mm256_blend_pd::<0b0001>(rot, first);
+                    // Lane l + 1 takes lane l's sum; lane 0 the entering one.
+                    let before =
+                        _mm256_permute4x64_pd::<0b10_01_00_11>(_mm256_blend_pd::<0b1000>(a, first));
                     let s1 = _mm256_fmadd_pd(k[g].w, yn, before);
                     let s2 = _mm256_fmadd_pd(k[g].wv, vn, s1);
                     s[g] = [yn, vn, _mm256_blendv_pd(s1, s2, k[g].vmask)];

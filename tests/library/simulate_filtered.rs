@@ -163,8 +163,7 @@ fn lagged_bracket_is_the_reference_bit_for_bit_sign_of_zero_included() {
             let filter = ContactFilter::Hertz { semi_axis: 1e-3 };
             let secs = sections(count);
             let make = |kernel| {
-                Simulator::from_sections(&secs, 1e-3, 22.22, 2e-4, filter, options(kernel))
-                    .unwrap()
+                Simulator::from_sections(&secs, 1e-3, 22.22, 2e-4, filter, options(kernel)).unwrap()
             };
             let (fast, slow) = (make(Kernel::Fast), make(Kernel::Reference));
             let speeds = speeds(4);
