@@ -17,21 +17,28 @@
 //! that. So the passes run one after the other, as in the reference, with
 //! the reference's own convolutions ([`crate::pass::convolution`], the
 //! same plan, the same bits), and only the bracket, where the reference
-//! spends its time, is recomputed:
+//! spends its time, is recomputed, with the modes lagged:
 //!
-//! * the modes advance four at a time in AVX2 registers (eq (1): the fused
-//!   multiply-adds of [`crate::pass::time_domain::ModeStep::advance`] in
-//!   its order, lane by lane), over a chunk of [`CHUNK`] grid points, their
-//!   states kept;
-//! * the bracket then sums the chunk's modes in the reference's order (a
-//!   fused multiply-add per term, the velocity term only where its weight
-//!   is not zero), [`ACCUMULATORS`] grid points side by side: the sum does
-//!   not feed back into the recursion, so its chains of dependent
-//!   multiply-adds overlap.
+//! * mode i runs i grid points behind the input, four modes (a group) to an
+//!   AVX2 register: at step t lane l of group g (mode i = 4 g + l) stands at
+//!   point t - i and advances its state by eq (1), the fused multiply-adds
+//!   of [`crate::pass::time_domain::ModeStep::advance`] in its order;
+//! * the same register position carries the partial sum of that point: it
+//!   adds w_i y_i, then w'_i v_i where w'_i != 0 (a blend elsewhere), to
+//!   the sum lane l - 1 held at step t - 1, so one rotation of the register
+//!   moves every point's sum to its next mode and point p's sum s_p leaves
+//!   the last mode at step p + m - 1 with the reference's terms in the
+//!   reference's order (no transpose of states, no scalar sums);
+//! * the groups run in bands of three over blocks of 256 steps (a band's
+//!   state stays in registers; the next band reads the band's last sums
+//!   from a carry buffer).
 //!
 //! Every operation is the reference's in the reference's order, so the
-//! result has its bits (tested against [`super::Kernel::Reference`]).
-//! Without AVX2 and FMA the reference runs.
+//! result has its bits, signs of zeros included (tested against
+//! [`super::Kernel::Reference`]). Without AVX2 and FMA the reference runs.
+//! Where the time goes (perf, 22 sections, 30,000 points, a = 6 mm): the
+//! bracket half of a pass, the reference's FFT convolutions (four real
+//! FFTs of 31,104 points) a third, their copies a tenth.
 
 use crate::pass::convolution::Convolver;
 use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
