@@ -7,10 +7,11 @@
 //! mode-steps (items) per second. Measured on a 2-core Zen 3 (AVX2), quiet:
 //! unfiltered 1.49e9, filtered 4.2e8 (3.5x the unfiltered per mode-step),
 //! the reference the filtered pass ran on before 1.6e8 (9.3x). With the
-//! lagged bracket (`multipass/filtered.rs`), same runs, loaded machine
-//! (medians, Mitem/s): filtered 355 and 344 against unfiltered 842 and 785
-//! (2.3x), the chunked bracket before it 237.5 and 231 against 858 and 847
-//! (3.6x).
+//! lagged bracket (`multipass/filtered.rs`), two runs beside the chunked
+//! bracket before it, other work on the machine (medians, Mitem/s):
+//! filtered 641.6 and 734.9 against unfiltered 1620 and 1459 (2.5x and
+//! 2.0x the unfiltered per mode-step); the chunked bracket 480.6 and 456.6
+//! against 1729 and 1672 (3.6x and 3.7x).
 
 use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
 use corrugation::multipass::{Kernel, SimulationOptions, SimulationState, Simulator};
