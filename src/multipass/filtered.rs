@@ -17,31 +17,31 @@
 //! that. So the passes run one after the other, as in the reference, with
 //! the reference's own convolutions ([`crate::pass::convolution`], the
 //! same plan, the same bits), and only the bracket, where the reference
-//! spends its time, is recomputed:
+//! spends its time, is recomputed, with the modes lagged:
 //!
-//! * the modes advance four at a time in AVX2 registers (eq (1): the fused
-//!   multiply-adds of [`crate::pass::time_domain::ModeStep::advance`] in
-//!   its order, lane by lane), over a chunk of [`CHUNK`] grid points, their
-//!   states kept;
-//! * the bracket then sums the chunk's modes in the reference's order (a
-//!   fused multiply-add per term, the velocity term only where its weight
-//!   is not zero), [`ACCUMULATORS`] grid points side by side: the sum does
-//!   not feed back into the recursion, so its chains of dependent
-//!   multiply-adds overlap.
+//! * mode i runs i grid points behind the input, four modes (a group) to an
+//!   AVX2 register: at step t lane l of group g (mode i = 4 g + l) stands at
+//!   point t - i and advances its state by eq (1), the fused multiply-adds
+//!   of [`crate::pass::time_domain::ModeStep::advance`] in its order;
+//! * the same register position carries the partial sum of that point: it
+//!   adds w_i y_i, then w'_i v_i where w'_i != 0 (a blend elsewhere), to
+//!   the sum lane l - 1 held at step t - 1, so one rotation of the register
+//!   moves every point's sum to its next mode and point p's sum s_p leaves
+//!   the last mode at step p + m - 1 with the reference's terms in the
+//!   reference's order (no transpose of states, no scalar sums);
+//! * the groups run in bands of three over blocks of 256 steps (a band's
+//!   state stays in registers; the next band reads the band's last sums
+//!   from a carry buffer).
 //!
 //! Every operation is the reference's in the reference's order, so the
-//! result has its bits (tested against [`super::Kernel::Reference`]).
-//! Without AVX2 and FMA the reference runs.
+//! result has its bits, signs of zeros included (tested against
+//! [`super::Kernel::Reference`]). Without AVX2 and FMA the reference runs.
+//! Where the time goes (perf, 22 sections, 30,000 points, a = 6 mm): the
+//! bracket half of a pass, the reference's FFT convolutions (four real
+//! FFTs of 31,104 points) a third, their copies a tenth.
 
 use crate::pass::convolution::Convolver;
 use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
-
-/// Grid points per chunk of the modal recursion (its states, 2 x 8 bytes
-/// per mode and point, stay in the first-level cache for a few groups).
-pub(super) const CHUNK: usize = 128;
-
-/// Grid points summed side by side in the bracket.
-pub(super) const ACCUMULATORS: usize = 8;
 
 /// Whether this CPU runs the fast filtered pass (AVX2 and FMA).
 pub(super) fn available() -> bool {
@@ -74,7 +74,7 @@ pub(super) fn run_filtered(
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{ACCUMULATORS, CHUNK, Convolver, PassCoefficients, TimeDomainPass};
+    use super::{Convolver, PassCoefficients, TimeDomainPass};
     use std::arch::x86_64::*;
 
     /// The coefficients of four modes (one group), lane l for mode 4 g + l
@@ -115,6 +115,192 @@ mod x86 {
         }
     }
 
+    /// The bracket with the modes lagged: mode i runs i grid points behind
+    /// the input, so that one register of four modes also carries the
+    /// partial sums of four points, each a mode further along its chain.
+    ///
+    /// At step t, lane l of group g (mode i = 4 g + l) stands at point
+    /// p = t - i: it advances its state (eq (1), the fused multiply-adds
+    /// of [`ModeStep::advance`](crate::pass::time_domain::ModeStep::advance)
+    /// from u_{p-1}, u_p; at p = 0 the state is (+0, +0), the rest of the
+    /// reference) and adds w_i y_i, then w'_i v_i where w'_i != 0, to the
+    /// partial sum of point p, which lane l - 1 (lane 3 of group g - 1 for
+    /// l = 0, u_p itself for mode 0) held at step t - 1 with the modes
+    /// before i added. Point p's sum leaves the last mode's lane at step
+    /// p + m - 1: the reference's s_p, its terms in its order. Lanes at
+    /// points outside [0, N) see u = 0 and their sums are dropped.
+    mod lagged {
+        use super::Group;
+        use std::arch::x86_64::*;
+
+        /// Groups swept together (their state, 3 registers a group, stays
+        /// in registers over a block of steps).
+        const BAND: usize = 3;
+        /// Steps per block: a band's carry (its last group's partial sums,
+        /// BLOCK + 1 registers) stays in the first-level cache.
+        const BLOCK: usize = 256;
+
+        /// The per-pass constants of one group.
+        #[derive(Clone, Copy)]
+        struct Weights {
+            /// w_i, lane l for mode 4 g + l (0 past the last).
+            w: __m256d,
+            /// w'_i likewise.
+            wv: __m256d,
+            /// All ones where w'_i != 0 (the reference adds that term).
+            vmask: __m256d,
+        }
+
+        /// The reversed input: `rev[k]` = u_{Q-k} for Q = `q`, 0 outside
+        /// [0, N), over k in [0, Q + 4 G], so that the four doubles at
+        /// Q - q are u_q, u_{q-1}, u_{q-2}, u_{q-3} (group 0 to 3 lanes).
+        fn reversed(input: &[f64], q: usize, groups: usize) -> Vec<f64> {
+            let n = input.len();
+            // k = Q - x: zeros for x in [N, Q], then u_{N-1} .. u_0, then zeros.
+            let mut rev = vec![0.0; q + 4 * groups + 1];
+            for (r, &u) in rev[q + 1 - n..=q].iter_mut().zip(input.iter().rev()) {
+                *r = u;
+            }
+            rev
+        }
+
+        /// The inputs of the sweeps: the reversed input and its Q.
+        struct Input<'a> {
+            rev: &'a [f64],
+            q: usize,
+            /// Modes (m).
+            m: usize,
+        }
+
+        /// The bracket of `groups` (m = `ow.len()` modes) over `input` into
+        /// `out` (module docs of `lagged`): blocks of [`BLOCK`] steps, in
+        /// each the bands of [`BAND`] groups one after the other, band b
+        /// reading the partial sums band b - 1 left in its carry.
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn bracket(
+            groups: &[Group],
+            ow: &[f64],
+            vw: &[f64],
+            input: &[f64],
+            out: &mut [f64],
+        ) {
+            let (m, n, ng) = (ow.len(), input.len(), groups.len());
+            let lanes = |x: &[f64], g: usize| {
+                let l = |k: usize| if 4 * g + k < m { x[4 * g + k] } else { 0.0 };
+                _mm256_setr_pd(l(0), l(1), l(2), l(3))
+            };
+            let zero = _mm256_setzero_pd();
+            let weights: Vec<Weights> = (0..ng)
+                .map(|g| {
+                    let wv = lanes(vw, g);
+                    let vmask = _mm256_cmp_pd::<_CMP_NEQ_UQ>(wv, zero);
+                    Weights {
+                        w: lanes(ow, g),
+                        wv,
+                        vmask,
+                    }
+                })
+                .collect();
+            let q = n + m;
+            let rev = reversed(input, q, ng);
+            let inp = Input { rev: &rev, q, m };
+            let mut st = vec![[zero; 3]; ng];
+            let (mut cin, mut cout) = ([zero; BLOCK + 1], [zero; BLOCK + 1]);
+            let steps = n + m - 1;
+            let mut t0 = 0;
+            while t0 < steps {
+                let t1 = (t0 + BLOCK).min(steps);
+                let ramp = t0 < m;
+                for b0 in (0..ng).step_by(BAND) {
+                    let b1 = (b0 + BAND).min(ng);
+                    let band = (&groups[b0..b1], &weights[b0..b1], &mut st[b0..b1]);
+                    match b1 - b0 {
+                        1 => sweep::<1>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
+                        2 => sweep::<2>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
+                        _ => sweep::<3>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
+                    }
+                    std::mem::swap(&mut cin, &mut cout);
+                }
+                // The last band's sums, now in `cin`: point t + 1 - m at step t.
+                for t in t0.max(m - 1)..t1 {
+                    let mut s = [0.0; 4];
+                    // SAFETY: four doubles.
+                    unsafe { _mm256_storeu_pd(s.as_mut_ptr(), cin[t - t0 + 1]) };
+                    out[t + 1 - m] = s[(m - 1) % 4];
+                }
+                t0 = t1;
+            }
+        }
+
+        /// Steps t0..t1 of the band of groups `g0`..`g0 + B`: `carry_in[i]`
+        /// holds the previous band's last partial sums at step t0 - 1 + i
+        /// (unused for the first band, whose lane 0 starts from u_t), and
+        /// `carry_out[i]` receives the band's own. `ramp`: some lane may
+        /// stand at a point <= 0 (its state is set to +0).
+        #[target_feature(enable = "avx2,fma")]
+        #[allow(clippy::too_many_arguments)]
+        #[inline]
+        fn sweep<const B: usize>(
+            (coef, k, st): (&[Group], &[Weights], &mut [[__m256d; 3]]),
+            g0: usize,
+            inp: &Input<'_>,
+            t0: usize,
+            t1: usize,
+            ramp: bool,
+            carry_in: &[__m256d; BLOCK + 1],
+            carry_out: &mut [__m256d; BLOCK + 1],
+        ) {
+            let coef: [Group; B] = std::array::from_fn(|g| coef[g]);
+            let k: [Weights; B] = std::array::from_fn(|g| k[g]);
+            let mut s: [[__m256d; 3]; B] = std::array::from_fn(|g| st[g]);
+            let rev = inp.rev;
+            // Every load below is at q - t + 4 g (+ 1) + 0..4 <= q + 4 G.
+            assert!(rev.len() > inp.q + 4 * (g0 + B) && t1 <= inp.q);
+            carry_out[0] = s[B - 1][2];
+            for t in t0..t1 {
+                // Groups from the last: group g reads group g - 1's sums of step t - 1.
+                for g in (0..B).rev() {
+                    let gg = g0 + g;
+                    let at = inp.q - t + 4 * gg;
+                    // SAFETY: at + 4 < rev.len() (the assertion above).
+                    let (uc, up) = unsafe {
+                        let p = rev.as_ptr().add(at);
+                        (_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(1)))
+                    };
+                    let c = &coef[g];
+                    let [y, v, a] = s[g];
+                    let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
+                    let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
+                    let mut yn = _mm256_fmadd_pd(c[0], y, _mm256_fmadd_pd(c[1], v, yi));
+                    let mut vn = _mm256_fmadd_pd(c[4], y, _mm256_fmadd_pd(c[5], v, vi));
+                    if ramp && t < inp.m {
+                        // Lane l stands at p = t - 4 g - l: the state is +0 unless p >= 1.
+                        let p = _mm256_set1_pd(t as f64 - 4.0 * gg as f64);
+                        let ge1 =
+                            _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_setr_pd(1.0, 2.0, 3.0, 4.0));
+                        yn = _mm256_and_pd(yn, ge1);
+                        vn = _mm256_and_pd(vn, ge1);
+                    }
+                    // Lane 3 of `first`: the sum that enters lane 0 (u_t for mode 0).
+                    let first = match g {
+                        // SAFETY: at < rev.len() (the assertion above).
+                        0 if g0 == 0 => unsafe { _mm256_broadcast_sd(&*rev.as_ptr().add(at)) },
+                        0 => carry_in[t - t0],
+                        _ => s[g - 1][2],
+                    };
+                    // Lane l + 1 takes lane l's sum; lane 0 the entering one.
+                    let before =
+                        _mm256_permute4x64_pd::<0b10_01_00_11>(_mm256_blend_pd::<0b1000>(a, first));
+                    let s1 = _mm256_fmadd_pd(k[g].w, yn, before);
+                    let s2 = _mm256_fmadd_pd(k[g].wv, vn, s1);
+                    s[g] = [yn, vn, _mm256_blendv_pd(s1, s2, k[g].vmask)];
+                }
+                carry_out[t - t0 + 1] = s[B - 1][2];
+            }
+            st.copy_from_slice(&s);
+        }
+    }
+
     /// The groups of four modes of the pass coefficients `c`.
     #[target_feature(enable = "avx2,fma")]
     fn groups(c: &PassCoefficients) -> Vec<Group> {
@@ -147,117 +333,11 @@ mod x86 {
     #[target_feature(enable = "avx2,fma")]
     fn bracket_of(c: &PassCoefficients, ow: &[f64], vw: &[f64], input: &[f64], out: &mut [f64]) {
         let groups = groups(c);
-        let g = groups.len();
-        let mut y = vec![_mm256_setzero_pd(); g];
-        let mut v = vec![_mm256_setzero_pd(); g];
-        // The chunk's states: point q, group k at [q * g + k].
-        let mut ys = vec![_mm256_setzero_pd(); CHUNK * g];
-        let mut vs = vec![_mm256_setzero_pd(); CHUNK * g];
-        let n = input.len();
-        let mut j0 = 0;
-        while j0 < n {
-            let len = CHUNK.min(n - j0);
-            for q in 0..len {
-                let j = j0 + q;
-                let (yr, vr) = (&mut ys[q * g..(q + 1) * g], &mut vs[q * g..(q + 1) * g]);
-                if j > 0 {
-                    advance_groups(&groups, &mut y, &mut v, input[j - 1], input[j], yr, vr);
-                } else {
-                    yr.fill(_mm256_setzero_pd());
-                    vr.fill(_mm256_setzero_pd());
-                }
-            }
-            let (ys, vs) = (as_doubles(&ys[..len * g]), as_doubles(&vs[..len * g]));
-            sum_chunk(
-                ow,
-                vw,
-                ys,
-                vs,
-                4 * g,
-                &input[j0..j0 + len],
-                &mut out[j0..j0 + len],
-            );
-            j0 += len;
+        if groups.is_empty() {
+            // No modes: s = u.
+            out.copy_from_slice(input);
+            return;
         }
-    }
-
-    /// One grid step of every group (eq (1), the reference's operations),
-    /// the new states also written to `yr`, `vr`.
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
-    fn advance_groups(
-        groups: &[Group],
-        y: &mut [__m256d],
-        v: &mut [__m256d],
-        up: f64,
-        uc: f64,
-        yr: &mut [__m256d],
-        vr: &mut [__m256d],
-    ) {
-        let (up, uc) = (_mm256_set1_pd(up), _mm256_set1_pd(uc));
-        let rows = yr.iter_mut().zip(vr.iter_mut());
-        for (((c, y), v), (yr, vr)) in groups.iter().zip(y.iter_mut()).zip(v.iter_mut()).zip(rows) {
-            let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
-            let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
-            let yn = _mm256_fmadd_pd(c[0], *y, _mm256_fmadd_pd(c[1], *v, yi));
-            let vn = _mm256_fmadd_pd(c[4], *y, _mm256_fmadd_pd(c[5], *v, vi));
-            (*y, *v, *yr, *vr) = (yn, vn, yn, vn);
-        }
-    }
-
-    /// The registers as their doubles in memory order (mode i of point q
-    /// at [q * 4 g + i]).
-    fn as_doubles(v: &[__m256d]) -> &[f64] {
-        // SAFETY: __m256d is four f64 in memory order, with no padding; the
-        // slice's alignment (32) is more than f64 needs.
-        unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<f64>(), 4 * v.len()) }
-    }
-
-    /// The bracket over one chunk: s = u, then w_i y_i and w'_i v_i (where
-    /// w'_i != 0) in mode order, each a fused multiply-add, for
-    /// [`ACCUMULATORS`] points side by side; point q's states at
-    /// [q * `row`..].
-    #[target_feature(enable = "avx2,fma")]
-    fn sum_chunk(
-        ow: &[f64],
-        vw: &[f64],
-        ys: &[f64],
-        vs: &[f64],
-        row: usize,
-        input: &[f64],
-        out: &mut [f64],
-    ) {
-        let (len, m) = (input.len(), ow.len());
-        let mut q0 = 0;
-        while q0 + ACCUMULATORS <= len {
-            let yr: [&[f64]; ACCUMULATORS] = std::array::from_fn(|a| &ys[(q0 + a) * row..][..m]);
-            let vr: [&[f64]; ACCUMULATORS] = std::array::from_fn(|a| &vs[(q0 + a) * row..][..m]);
-            let mut s: [f64; ACCUMULATORS] = std::array::from_fn(|a| input[q0 + a]);
-            for i in 0..m {
-                let w = ow[i];
-                for a in 0..ACCUMULATORS {
-                    s[a] = w.mul_add(yr[a][i], s[a]);
-                }
-                let w = vw[i];
-                if w != 0.0 {
-                    for a in 0..ACCUMULATORS {
-                        s[a] = w.mul_add(vr[a][i], s[a]);
-                    }
-                }
-            }
-            out[q0..q0 + ACCUMULATORS].copy_from_slice(&s);
-            q0 += ACCUMULATORS;
-        }
-        for q in q0..len {
-            let (yr, vr) = (&ys[q * row..][..m], &vs[q * row..][..m]);
-            let mut s = input[q];
-            for i in 0..m {
-                s = ow[i].mul_add(yr[i], s);
-                if vw[i] != 0.0 {
-                    s = vw[i].mul_add(vr[i], s);
-                }
-            }
-            out[q] = s;
-        }
+        lagged::bracket(&groups, ow, vw, input, out);
     }
 }
