@@ -91,10 +91,29 @@ impl SpectrumAnalyser {
             .map_err(|e| Error::invalid("profile", "fft", e.to_string()))
     }
 
+    /// The first bin k >= 1 whose frequency satisfies `pred`, false then
+    /// true as k rises (the number of bins where it holds for none).
+    fn first_bin(&self, pred: impl Fn(f64) -> bool) -> usize {
+        let (mut lo, mut hi) = (1, self.output.len());
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if pred(self.frequency_of_bin(mid)) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        lo
+    }
+
+    /// Whether bin k is the mean or the Nyquist bin (counted once).
+    fn is_edge(&self, k: usize) -> bool {
+        k == 0 || (self.points.is_multiple_of(2) && k == self.points / 2)
+    }
+
     fn amplitude_of(&self, k: usize) -> f64 {
         let n = self.points as f64;
-        let edge = k == 0 || (self.points.is_multiple_of(2) && k == self.points / 2);
-        let f = if edge { 1.0 } else { 2.0 };
+        let f = if self.is_edge(k) { 1.0 } else { 2.0 };
         f * self.output[k].norm() / n
     }
 
@@ -149,18 +168,36 @@ impl SpectrumAnalyser {
             .collect())
     }
 
-    /// The peak in [f_low, f_high] of the last transform.
+    /// The peak in [f_low, f_high] of the last transform: the first bin of
+    /// largest amplitude among the bins whose f_k lies in the band.
+    ///
+    /// The same bin and bits as comparing every bin's
+    /// [`SpectrumAnalyser::amplitude_of`] (hypot) in turn, faster: f_k rises
+    /// with k (a product and a quotient by positive constants, each rounded
+    /// monotonically), so the band is one range of bins, found by
+    /// bisection; and a bin whose amplitude from sqrt(re^2 + im^2) (within a
+    /// few units of round-off of the hypot) lies below the best so far by
+    /// more than 1e-9 of it cannot win, so its hypot is not formed.
     fn peak_of_transform(&self, f_low: f64, f_high: f64) -> Option<SpectrumBin> {
+        // Bins below the band, then those not above it (a NaN bound
+        // excludes nothing, as the comparisons do).
+        let lo = self.first_bin(|f| !(f < f_low));
+        let hi = self.first_bin(|f| f > f_high);
+        let n = self.points as f64;
         let mut best: Option<SpectrumBin> = None;
-        for k in 1..self.output.len() {
-            let f = self.frequency_of_bin(k);
-            if f < f_low || f > f_high {
-                continue;
+        for k in lo..hi.max(lo) {
+            if let Some(b) = best {
+                let z = self.output[k];
+                let sq = z.re * z.re + z.im * z.im;
+                let f = if self.is_edge(k) { 1.0 } else { 2.0 };
+                if sq.is_normal() && f * sq.sqrt() / n * (1.0 + 1e-9) < b.amplitude {
+                    continue;
+                }
             }
             let a = self.amplitude_of(k);
             if best.is_none_or(|b| a > b.amplitude) {
                 best = Some(SpectrumBin {
-                    frequency_hz: f,
+                    frequency_hz: self.frequency_of_bin(k),
                     wavelength_m: self.points as f64 * self.dx / k as f64,
                     amplitude: a,
                 });

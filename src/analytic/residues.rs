@@ -309,6 +309,22 @@ impl<T: Real> Series<T> {
     }
 }
 
+/// A simple pole's term Q_0 e^{ct} w by its constants
+/// ([`GroupPoly::simple_term`]): the centre c (1/s), Q_0, the error
+/// bound, modulus and truncation tail of Q_0, the t-sum's round-off
+/// multiplier, |c| (1/s) and the weight w.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SimpleTerm<T> {
+    pub centre: Cx<T>,
+    pub q: Cx<T>,
+    pub q_err: f64,
+    pub q_abs: f64,
+    pub tail: f64,
+    pub kappa: f64,
+    pub centre_abs: f64,
+    pub weight: f64,
+}
+
 /// One group, ready to be evaluated at any t >= 0.
 pub(crate) struct GroupPoly<T> {
     centre: Cx<T>,
@@ -991,6 +1007,23 @@ impl<T: Real> GroupPoly<T> {
         self.q.len() == 1 && self.e2 == 0
     }
 
+    /// The constants of a simple pole's term, as
+    /// [`GroupPoly::eval_simple_from`] uses them (`None` for a group that
+    /// is not one simple pole): for the chunked sums, which evaluate the
+    /// same operations many points at a time.
+    pub fn simple_term(&self) -> Option<SimpleTerm<T>> {
+        self.is_simple().then(|| SimpleTerm {
+            centre: self.centre,
+            q: self.q[0],
+            q_err: self.q_err[0],
+            q_abs: self.q_abs[0],
+            tail: self.tail[0],
+            kappa: self.kappa,
+            centre_abs: self.centre_abs,
+            weight: self.weight,
+        })
+    }
+
     /// e^{ct} (t in the working precision, 1/s x s) and its modulus, as
     /// [`GroupPoly::eval`] forms it.
     pub fn exponential(&self, tt: T) -> (Cx<T>, f64) {
@@ -1008,6 +1041,7 @@ impl<T: Real> GroupPoly<T> {
     /// The arguments' round-offs add: c t_a and c tau round by u |c| t_a
     /// and u |c| tau, t_a by 2 u t_a, so together as the 4 u |c| t of
     /// `eval` (t_a + tau = t to the rounding of the tiny d).
+    #[cfg_attr(not(test), allow(dead_code))]
     pub fn eval_simple_from(
         &self,
         anchor: (Cx<T>, f64),
