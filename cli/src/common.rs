@@ -70,9 +70,12 @@ pub fn emit(text: &str, out: Option<&Path>) -> Result<()> {
 }
 
 /// Formats a float so that it reads back to the same double (Rust's `{}`
-/// for f64 is the shortest round-tripping form).
+/// for f64 is the shortest round-tripping form): the bytes of
+/// `format!("{x:?}")`, faster ([`corrugation::formats::push_f64`]).
 pub fn fmt_f64(x: f64) -> String {
-    format!("{x:?}")
+    let mut s = String::with_capacity(24);
+    corrugation::formats::push_f64(&mut s, x);
+    s
 }
 
 /// Serialises to pretty JSON with a trailing newline. Where values outside

@@ -581,18 +581,8 @@ impl Passes {
 /// (and `true`).
 pub(super) fn profile_csv(dx: f64, z: &[f64], log2_scale: i64) -> (String, bool) {
     let exact = exact_true_profile(z, log2_scale);
-    let mut s = String::with_capacity(z.len() * 48);
-    s.push_str(if exact.is_some() {
-        "x,z\n"
-    } else {
-        "x,z_scaled\n"
-    });
-    for (j, v) in exact.as_deref().unwrap_or(z).iter().enumerate() {
-        s.push_str(&fmt_f64(j as f64 * dx));
-        s.push(',');
-        s.push_str(&fmt_f64(*v));
-        s.push('\n');
-    }
+    let column = if exact.is_some() { "z" } else { "z_scaled" };
+    let s = corrugation::formats::write_profile_csv(dx, exact.as_deref().unwrap_or(z), column);
     (s, exact.is_none())
 }
 

@@ -43,6 +43,7 @@ pub use profile::{
     MAX_PROFILE_HEIGHT, MAX_ROUGHNESS_RANGE, MIN_ROUGHNESS_RANGE, SampledProfile, parse_profile,
     parse_roughness_profile,
 };
+pub use profile::{push_f64, write_profile_csv};
 pub use receptance::{ReceptanceTable, parse_receptance};
 pub use speed_log::{SpeedUnit, parse_speed_log};
 pub use speed_ratios::{parse_speed_ratios, parse_speed_ratios_with};

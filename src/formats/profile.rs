@@ -258,25 +258,36 @@ impl<'a> Cells<'a> {
     /// which then reports what is wrong) where there is no header, a data
     /// line holds a `"` or a row's field count differs from the header's.
     fn quick(text: &'a str) -> Option<(Table, Self)> {
-        let lines = super::content_lines(text);
-        let ((header_line, first), rest) = lines.split_first()?;
-        let header = super::split_fields(WHAT, *header_line, first).ok()?;
+        let mut lines = ContentLines::of(text);
+        let (header_line, first) = lines.next()?;
+        let header = super::split_fields(WHAT, header_line, first).ok()?;
         let width = header.len();
-        let mut cells = Vec::with_capacity(rest.len() * width);
-        let mut numbers = Vec::with_capacity(rest.len());
-        for &(line, l) in rest {
-            if l.contains('"') {
-                return None;
-            }
+        // About 30 bytes a row in a written profile.
+        let rows = text.len() / 30 + 1;
+        let mut cells = Vec::with_capacity(rows * width);
+        let mut numbers = Vec::with_capacity(rows);
+        for (line, l) in lines {
             let before = cells.len();
-            cells.extend(l.split(',').map(str::trim));
+            // The fields at every `,`, trimmed; none in quotes.
+            let mut start = 0;
+            for (i, b) in l.bytes().enumerate() {
+                match b {
+                    b'"' => return None,
+                    b',' => {
+                        cells.push(l[start..i].trim());
+                        start = i + 1;
+                    }
+                    _ => {}
+                }
+            }
+            cells.push(l[start..].trim());
             if cells.len() - before != width {
                 return None;
             }
             numbers.push(line);
         }
         let table = Table {
-            header_line: *header_line,
+            header_line,
             header,
             rows: Vec::new(),
         };
@@ -288,6 +299,145 @@ impl<'a> Cells<'a> {
                 lines: numbers,
             },
         ))
+    }
+}
+
+/// Appends to `out` the shortest decimal that reads back to the double `x`,
+/// in the form of Rust's `{:?}` (the same bytes: `1.0`, `0.0002`,
+/// `-2.5e-9`, `1e16`, `NaN`, `inf`), about four times as fast as
+/// `format!("{x:?}")`.
+///
+/// The digits are ryu's where they are certainly Rust's
+/// ([`ryu_is_debug`]), else the standard formatter writes the number.
+///
+/// # Example
+///
+/// ```
+/// use corrugation::formats::push_f64;
+/// let mut s = String::new();
+/// for x in [1.0, 2e-4, 3.5e-5, -1.25e-9, 1e16, 0.1 + 0.2] {
+///     push_f64(&mut s, x);
+///     s.push(' ');
+/// }
+/// assert_eq!(s, "1.0 0.0002 3.5e-5 -1.25e-9 1e16 0.30000000000000004 ");
+/// ```
+pub fn push_f64(out: &mut String, x: f64) {
+    if ryu_is_debug(x) {
+        out.push_str(ryu::Buffer::new().format_finite(x));
+    } else {
+        use std::fmt::Write;
+        // Writing to a String cannot fail.
+        let _ = write!(out, "{x:?}");
+    }
+}
+
+/// Whether ryu writes the double `x` as `{:?}` does.
+///
+/// Both give the shortest digits that read back to x and among those the
+/// nearest to x (a bound included where x's mantissa is even), and lay
+/// them out alike except for 1e-5 <= |x| < 1e-4 (ryu `0.0000ddd`, `{:?}`
+/// `d.ddde-5`). They differ in a tie: two shortest candidates equally near
+/// x (ryu rounds the tie to even, Rust up: 1711306863379281.25 is `.2` and
+/// `.3`). A tie at n digits needs x's exact decimal to have n + 1 <= 18
+/// significant digits; x = m 2^-k with m odd has those of m 5^k, below
+/// 10^18 < 2^60 only where bits(m) + k log2 5 < 60. So ryu is taken where
+/// that exceeds 66 and |x| < 2^48 (the neighbours' midpoints are long
+/// decimals too), never for zero, for a number that is not finite or in
+/// ryu's other layout.
+fn ryu_is_debug(x: f64) -> bool {
+    if !x.is_finite() || (1e-5..1e-4).contains(&x.abs()) {
+        return false;
+    }
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i64;
+    let fraction = bits & ((1u64 << 52) - 1);
+    // x = m 2^e exactly.
+    let (m, e) = if biased == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | 1u64 << 52, biased - 1075)
+    };
+    if m == 0 || e > -5 {
+        return false;
+    }
+    let zeros = i64::from(m.trailing_zeros());
+    let (odd, k) = (m >> zeros, -(e + zeros));
+    let odd_bits = f64::from(64 - odd.leading_zeros());
+    k > 0 && odd_bits + k as f64 * std::f64::consts::LOG2_10 - k as f64 > 66.0
+}
+
+/// The CSV of a profile on the grid x_j = j dx (dx in m): the header
+/// `x,<height_column>`, then one row `x_j,z_j` per height, each number the
+/// shortest decimal that reads back to its double ([`push_f64`]), lines
+/// ended by `\n`. [`parse_profile`] reads it back to the same doubles
+/// where `height_column` is `z` (metres).
+///
+/// # Example
+///
+/// ```
+/// use corrugation::formats::{parse_profile, write_profile_csv};
+/// let z = [0.0, 1e-6, -2.5e-7];
+/// let text = write_profile_csv(2e-4, &z, "z");
+/// assert_eq!(text, "x,z\n0.0,0.0\n0.0002,1e-6\n0.0004,-2.5e-7\n");
+/// assert_eq!(parse_profile(&text).unwrap().heights, z);
+/// ```
+pub fn write_profile_csv(dx: f64, z: &[f64], height_column: &str) -> String {
+    // x and z take at most 24 bytes each ("-2.2250738585072014e-308").
+    let mut s = String::with_capacity(height_column.len() + 3 + z.len() * 50);
+    s.push_str("x,");
+    s.push_str(height_column);
+    s.push('\n');
+    for (j, v) in z.iter().enumerate() {
+        push_f64(&mut s, j as f64 * dx);
+        s.push(',');
+        push_f64(&mut s, *v);
+        s.push('\n');
+    }
+    s
+}
+
+/// The lines of a text as [`super::content_lines`] gives them (numbered
+/// from 1, trimmed, the blank and comment lines left out; lines end at
+/// `\n`, `\r\n` or `\r`, a leading byte-order mark dropped), one at a
+/// time, without a list of every line first.
+struct ContentLines<'a> {
+    text: &'a str,
+    /// Where the next line starts (bytes).
+    pos: usize,
+    /// The number of the last line read.
+    line: usize,
+}
+
+impl<'a> ContentLines<'a> {
+    fn of(text: &'a str) -> Self {
+        ContentLines {
+            text: text.strip_prefix('\u{feff}').unwrap_or(text),
+            pos: 0,
+            line: 0,
+        }
+    }
+}
+
+impl<'a> Iterator for ContentLines<'a> {
+    type Item = (usize, &'a str);
+
+    fn next(&mut self) -> Option<(usize, &'a str)> {
+        let bytes = self.text.as_bytes();
+        while self.pos < bytes.len() {
+            let start = self.pos;
+            let end = bytes[start..]
+                .iter()
+                .position(|&b| b == b'\n' || b == b'\r')
+                .map_or(bytes.len(), |k| start + k);
+            let crlf = bytes.get(end) == Some(&b'\r') && bytes.get(end + 1) == Some(&b'\n');
+            self.pos = (end + 1 + usize::from(crlf)).min(bytes.len());
+            self.line += 1;
+            let l = self.text[start..end].trim();
+            if !l.is_empty() && !super::is_comment(l) {
+                return Some((self.line, l));
+            }
+        }
+        None
     }
 }
 
@@ -491,4 +641,92 @@ fn check_roughness_range(z: &[f64], column: &HeightColumn) -> Result<()> {
         return Err(column.refuse(worst.0, false, &finding));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Doubles of every kind: any bit pattern, the paper's grid positions,
+    /// heights of nanometres to millimetres, and the band where ryu's
+    /// layout differs from `{:?}`'s (1e-5 <= |x| < 1e-4) and its edges.
+    fn doubles() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            any::<u64>().prop_map(f64::from_bits),
+            (0usize..1_000_000).prop_map(|j| j as f64 * 2e-4),
+            (-12.0f64..-2.0, any::<bool>()).prop_map(|(e, neg)| {
+                let v = 10f64.powf(e);
+                if neg { -v } else { v }
+            }),
+            (-5.2f64..-3.8).prop_map(|e| 10f64.powf(e)),
+            (15.0f64..22.0).prop_map(|e| 10f64.powf(e)),
+            // Short exact decimals m 2^-k (m odd), where ties can fall.
+            (0u64..1 << 53, 0u32..54, -10i32..90)
+                .prop_map(|(m, shift, k)| { ((m >> shift) | 1) as f64 * 2f64.powi(-k) }),
+            prop::sample::select(vec![
+                0.0,
+                -0.0,
+                1e-5,
+                1e-4,
+                1e16,
+                f64::from_bits(1e-5f64.to_bits() - 1),
+                f64::from_bits(1e-4f64.to_bits() - 1),
+                f64::from_bits(1e16f64.to_bits() - 1),
+                f64::MIN_POSITIVE,
+                f64::MAX,
+                f64::EPSILON,
+                5e-324,
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ]),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        /// push_f64 writes the bytes of `format!("{:?}")`.
+        #[test]
+        fn push_f64_writes_the_bytes_of_debug(x in doubles()) {
+            let mut s = String::new();
+            push_f64(&mut s, x);
+            prop_assert_eq!(s, format!("{x:?}"));
+        }
+    }
+
+    proptest! {
+        /// The line scanner gives the lines of `content_lines`.
+        #[test]
+        fn content_lines_one_at_a_time_are_content_lines(
+            parts in prop::collection::vec(
+                prop::sample::select(vec!["\n", "\r", "\r\n", " ", "\t", "#", ",", "a", "1", "\u{feff}", "\u{a0}", "\"", "é"]),
+                0..60,
+            )
+        ) {
+            let text: String = parts.concat();
+            let ours: Vec<(usize, &str)> = ContentLines::of(&text).collect();
+            prop_assert_eq!(ours, crate::formats::content_lines(&text));
+        }
+
+        /// A written profile reads back to the same doubles, and the
+        /// writer's bytes are those of a `format!("{:?}")` per number.
+        #[test]
+        fn a_written_profile_reads_back_bit_for_bit(
+            z in prop::collection::vec(-1e-3f64..1e-3, 2..200),
+            dx in 1e-5f64..1e-2,
+        ) {
+            let text = write_profile_csv(dx, &z, "z");
+            let mut old = String::from("x,z\n");
+            for (j, v) in z.iter().enumerate() {
+                old.push_str(&format!("{:?},{v:?}\n", j as f64 * dx));
+            }
+            prop_assert_eq!(&text, &old);
+            let p = parse_profile(&text).unwrap();
+            prop_assert_eq!(p.heights.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                z.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+            prop_assert_eq!(p.x0, 0.0);
+        }
+    }
 }
