@@ -69,16 +69,17 @@ pub fn run(args: Args) -> Result<()> {
     let steps: Vec<Step> = paper::steps();
     let bar = progress_bar(steps.len() as u64 + 1)?;
     let started = Instant::now();
-    let mut run = run_stages(&args, &settings, steps, &bar, started)?;
-    bar.set_message("rendering figures and report");
+    let done = run_stages(&args, &settings, steps, &bar, started)?;
+    bar.set_message("writing figures and report");
     let mut outputs = Outputs::new();
     let mut svgs = Vec::new();
-    // Each figure drawn on its own (in parallel), declared in order.
-    let drawn: Vec<Drawn> = run
-        .figures
-        .par_iter()
-        .map(|fig| draw(&Chart(fig), &fig.stem))
-        .collect::<Result<_>>()?;
+    let mut run = PaperRun::default();
+    // Each stage's figures were drawn as it finished; declared in order.
+    let mut drawn = Vec::new();
+    for d in done {
+        run.extend(d.run);
+        drawn.extend(d.drawn);
+    }
     for d in drawn {
         for (name, bytes) in d.files {
             let slot = outputs.file("--out", &args.out.join(name))?;
@@ -145,74 +146,159 @@ fn progress_bar(len: u64) -> Result<ProgressBar> {
     Ok(b)
 }
 
-/// Runs the stages in order. Finished stages are kept in DIR/.partial/ so
-/// that an interrupted run resumes where it stopped; the caller removes the
-/// folder once the run completes.
+/// A finished stage: what it added to the run, and its figures drawn.
+struct Done {
+    run: PaperRun,
+    drawn: Vec<Drawn>,
+}
+
+/// Each figure of `run` drawn on its own (in parallel), in order.
+fn draw_all(run: PaperRun) -> Result<Done> {
+    let drawn = run
+        .figures
+        .par_iter()
+        .map(|fig| draw(&Chart(fig), &fig.stem))
+        .collect::<Result<_>>()?;
+    Ok(Done { run, drawn })
+}
+
+/// What every stage needs: the arguments, the settings, the bar, the
+/// start of the run and the resume cache's stamp.
+struct Context<'a> {
+    args: &'a Args,
+    settings: &'a PaperSettings,
+    bar: &'a ProgressBar,
+    started: Instant,
+    stamp: String,
+}
+
+impl Context<'_> {
+    /// The cache file of stage `index`.
+    fn cache(&self, index: usize) -> PathBuf {
+        self.args
+            .out
+            .join(".partial")
+            .join(format!("step{index:02}.json"))
+    }
+
+    /// Stage `index` resumed from its cache, or run and cached (with its
+    /// time in the settings); not drawn.
+    fn stage(&self, index: usize, (name, step): Step) -> Result<PaperRun> {
+        let cache = self.cache(index);
+        let hidden = self.bar.is_hidden();
+        let at = self.started.elapsed().as_secs_f64();
+        if let Some(done) = load_stage(&cache, &self.stamp) {
+            if hidden {
+                eprintln!("[{at:6.1} s] {name} (resumed from {})", cache.display());
+            }
+            self.bar.inc(1);
+            return Ok(done);
+        }
+        if hidden {
+            eprintln!("[{at:6.1} s] {name}");
+        }
+        self.bar.set_message(name);
+        let t = Instant::now();
+        let mut run = PaperRun::default();
+        step(self.settings, &mut run).map_err(|e| anyhow!("{name}: {e}"))?;
+        run.settings.push((
+            format!("time: {name}"),
+            format!("{:.2} s", t.elapsed().as_secs_f64()),
+        ));
+        let stage = Stage {
+            stamp: self.stamp.clone(),
+            run,
+        };
+        write_atomic(&cache, serde_json::to_string(&stage)?.as_bytes())?;
+        self.bar.inc(1);
+        Ok(stage.run)
+    }
+}
+
+/// Runs the stages, each figure drawn as its stage finishes. Finished
+/// stages are kept in DIR/.partial/ so that an interrupted run resumes
+/// where it stopped; the caller removes the folder once the run completes.
+///
+/// The stages run side by side on the thread pool, longest first
+/// ([`paper::longest_first`]), their own parallel loops sharing the cores,
+/// so that both cores stay busy to the end; the results are put together
+/// in the stages' order (the same report and files as one after the
+/// other). After Ctrl-C no further stage starts; those running finish and
+/// are kept.
 fn run_stages(
     args: &Args,
     settings: &PaperSettings,
     steps: Vec<Step>,
     bar: &ProgressBar,
     started: Instant,
-) -> Result<PaperRun> {
-    let partial = args.out.join(".partial");
-    let stamp = format!("{} {settings:?}", env!("CARGO_PKG_VERSION"));
-    let mut run = PaperRun::default();
+) -> Result<Vec<Done>> {
+    let cx = Context {
+        args,
+        settings,
+        bar,
+        started,
+        stamp: format!("{} {settings:?}", env!("CARGO_PKG_VERSION")),
+    };
+    // Test hook: stop as if killed after this many stages (in order).
+    if let Some(n) = std::env::var("CORRUGATION_PAPER_STOP_AFTER")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+    {
+        for (index, &step) in steps.iter().enumerate().take(n) {
+            cx.stage(index, step)?;
+        }
+        anyhow::bail!("stopped after stage {n} (CORRUGATION_PAPER_STOP_AFTER)");
+    }
+    let slots: Vec<std::sync::Mutex<Option<Result<Done>>>> =
+        steps.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let order = paper::longest_first();
+    rayon::scope_fifo(|scope| {
+        for &index in &order {
+            let (cx, slot, step) = (&cx, &slots[index], steps[index]);
+            scope.spawn_fifo(move |_| {
+                if output::interrupted() {
+                    return;
+                }
+                let done = cx.stage(index, step).and_then(draw_all);
+                *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(done);
+            });
+        }
+    });
+    collect_stages(slots, &steps, &cx)
+}
+
+/// The stages' results in order: the first failure in the stages' order,
+/// or after Ctrl-C the stages finished and kept, or every stage.
+fn collect_stages(
+    slots: Vec<std::sync::Mutex<Option<Result<Done>>>>,
+    steps: &[Step],
+    cx: &Context,
+) -> Result<Vec<Done>> {
     let total = steps.len();
-    for (index, (name, step)) in steps.into_iter().enumerate() {
-        bar.set_message(name);
-        let cache = partial.join(format!("step{index:02}.json"));
-        if let Some(done) = load_stage(&cache, &stamp) {
-            if bar.is_hidden() {
-                eprintln!(
-                    "[{:6.1} s] {name} (resumed from {})",
-                    started.elapsed().as_secs_f64(),
-                    cache.display()
-                );
-            }
-            run.extend(done);
-            bar.inc(1);
-            continue;
-        }
-        if bar.is_hidden() {
-            eprintln!("[{:6.1} s] {name}", started.elapsed().as_secs_f64());
-        }
-        let t = Instant::now();
-        let before = run.lengths();
-        step(settings, &mut run).map_err(|e| anyhow!("{name}: {e}"))?;
-        run.settings.push((
-            format!("time: {name}"),
-            format!("{:.2} s", t.elapsed().as_secs_f64()),
-        ));
-        let stage = Stage {
-            stamp: stamp.clone(),
-            run: run.delta(before),
-        };
-        write_atomic(&cache, serde_json::to_string(&stage)?.as_bytes())?;
-        bar.inc(1);
-        if output::interrupted() {
-            bar.finish_and_clear();
-            return Err(Interrupted(format!(
-                "stopped after stage {} of {total} ({name}); the finished stages are kept in \
-                 {}: run the same command again to resume from there",
-                index + 1,
-                partial.display()
-            ))
-            .into());
-        }
-        // Test hook: stop as if killed after this many stages.
-        if std::env::var("CORRUGATION_PAPER_STOP_AFTER")
-            .ok()
-            .and_then(|v| v.parse::<usize>().ok())
-            == Some(index + 1)
-        {
-            anyhow::bail!(
-                "stopped after stage {} (CORRUGATION_PAPER_STOP_AFTER)",
-                index + 1
-            );
+    let mut done = Vec::with_capacity(total);
+    let mut missing = Vec::new();
+    for (slot, (name, _)) in slots.into_iter().zip(steps) {
+        match slot.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            Some(d) => done.push(d?),
+            None => missing.push(*name),
         }
     }
-    Ok(run)
+    if !missing.is_empty() || output::interrupted() {
+        cx.bar.finish_and_clear();
+        return Err(Interrupted(format!(
+            "stopped with {} of {total} stages finished (not run: {}); the finished stages are \
+             kept in {}: run the same command again to resume from there",
+            done.len(),
+            if missing.is_empty() {
+                "none".to_string()
+            } else {
+                missing.join(", ")
+            },
+            cx.args.out.join(".partial").display()
+        ))
+        .into());
+    }
+    Ok(done)
 }
 
 /// The closing lines on stderr: what was written, and every claim that

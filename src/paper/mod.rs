@@ -126,6 +126,27 @@ pub fn steps() -> Vec<Step> {
     ]
 }
 
+/// The CPU seconds each stage of [`steps`] took, in its order (release
+/// build on the 2-core Zen 3 machine, 2026-12-24; fig 7 3.4 s, fig 14
+/// 2.9 s, figs 2-6 1.7 s, figs 15-17 1.4 s, fig 19 0.74 s, fig 18 0.51 s):
+/// the work's shares for [`longest_first`], not a promise of times.
+pub const STEP_CPU_SECONDS: [f64; 9] = [0.001, 0.001, 0.05, 1.7, 3.4, 2.9, 1.4, 0.51, 0.74];
+
+/// The indices of [`steps`], longest first by [`STEP_CPU_SECONDS`]: the
+/// order to start them in when they run side by side, so that the last
+/// to start are the short ones and both cores stay busy to the end.
+///
+/// ```
+/// let order = corrugation::paper::longest_first();
+/// assert_eq!(order.len(), corrugation::paper::steps().len());
+/// assert_eq!(order[0], 4); // fig 7
+/// ```
+pub fn longest_first() -> Vec<usize> {
+    let mut order: Vec<usize> = (0..STEP_CPU_SECONDS.len()).collect();
+    order.sort_by(|&a, &b| STEP_CPU_SECONDS[b].total_cmp(&STEP_CPU_SECONDS[a]));
+    order
+}
+
 fn distributions_step(_s: &PaperSettings, run: &mut PaperRun) -> crate::Result<()> {
     run.figures.push(distributions::fig08(0.05)?);
     run.figures.push(distributions::fig10(0.2)?);
