@@ -181,7 +181,7 @@ impl SpectrumAnalyser {
     fn peak_of_transform(&self, f_low: f64, f_high: f64) -> Option<SpectrumBin> {
         // Bins below the band, then those not above it (a NaN bound
         // excludes nothing, as the comparisons do).
-        let lo = self.first_bin(|f| !(f < f_low));
+        let lo = self.first_bin(|f| f >= f_low || f_low.is_nan());
         let hi = self.first_bin(|f| f > f_high);
         let n = self.points as f64;
         let mut best: Option<SpectrumBin> = None;
@@ -337,5 +337,59 @@ mod tests {
         let y: Vec<f64> = x.iter().map(|k| 0.25 * k - 3.0).collect();
         assert!((fit_growth_rate(&x, &y).unwrap() - 0.25).abs() < 1e-14);
         assert!(fit_growth_rate(&x[..1], &y[..1]).is_err());
+    }
+
+    /// The peak of a band as every bin's hypot compared in turn finds it
+    /// (the method `peak_of_transform` replaced).
+    fn peak_by_every_bin(a: &SpectrumAnalyser, f_low: f64, f_high: f64) -> Option<SpectrumBin> {
+        let mut best: Option<SpectrumBin> = None;
+        for k in 1..a.output.len() {
+            let f = a.frequency_of_bin(k);
+            if f < f_low || f > f_high {
+                continue;
+            }
+            let amp = a.amplitude_of(k);
+            if best.is_none_or(|b| amp > b.amplitude) {
+                best = Some(SpectrumBin {
+                    frequency_hz: f,
+                    wavelength_m: a.points as f64 * a.dx / k as f64,
+                    amplitude: amp,
+                });
+            }
+        }
+        best
+    }
+
+    proptest::proptest! {
+        /// The bisected band and the skipped hypots give the bin and bits
+        /// of every bin compared in turn, on profiles with equal lines
+        /// (ties), a dominant line and noise, on bands of every kind.
+        #[test]
+        fn the_band_peak_is_every_bins_peak(
+            n in 2usize..600,
+            lines in proptest::collection::vec((1usize..300, -1e-6f64..1e-6), 0..4),
+            noise in proptest::collection::vec(-1e-9f64..1e-9, 600),
+            band in (0.0f64..12_000.0, 0.0f64..12_000.0),
+            special in 0usize..4,
+        ) {
+            let z: Vec<f64> = (0..n)
+                .map(|j| {
+                    noise[j] + lines.iter().map(|&(k, a)| a * (TAU * (k * j) as f64 / n as f64).cos()).sum::<f64>()
+                })
+                .collect();
+            let mut a = SpectrumAnalyser::new(n, 2e-4, 22.22).unwrap();
+            let (lo, hi) = match special {
+                0 => band,
+                1 => (band.0, f64::INFINITY),
+                2 => (f64::NAN, band.1),
+                _ => (band.0, f64::NAN),
+            };
+            let ours = a.peak_in_band(&z, lo, hi).unwrap();
+            let every = peak_by_every_bin(&a, lo, hi);
+            proptest::prop_assert_eq!(
+                ours.map(|b| (b.frequency_hz.to_bits(), b.wavelength_m.to_bits(), b.amplitude.to_bits())),
+                every.map(|b| (b.frequency_hz.to_bits(), b.wavelength_m.to_bits(), b.amplitude.to_bits()))
+            );
+        }
     }
 }
