@@ -308,7 +308,8 @@ impl<'a> Cells<'a> {
 /// `format!("{x:?}")`.
 ///
 /// The digits are ryu's where they are certainly Rust's
-/// ([`ryu_is_debug`]), else the standard formatter writes the number.
+/// (see docs/formats.md, "Numbers written"), else the standard formatter
+/// writes the number.
 ///
 /// # Example
 ///
