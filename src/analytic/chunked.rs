@@ -232,3 +232,102 @@ fn add_simple<T: Real>(
         acc.e[m] += (round + k.tail + truncation) * mag * k.weight;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ModalModel;
+    use crate::analytic::precision::DoubleDouble;
+    use crate::analytic::{AnalyticSolution, InitialProfile};
+    use proptest::prelude::*;
+
+    /// The polynomials of a 12-pass step solution on the example model.
+    fn polys<T: Real>() -> Vec<GroupPoly<T>> {
+        let speeds: Vec<f64> = (0..12).map(|k| 1.0 + 0.02 * (k as f64).sin()).collect();
+        let sol = AnalyticSolution::new(
+            &ModalModel::example(2e-4),
+            &speeds,
+            InitialProfile::Step { height: 1e-6 },
+        )
+        .unwrap();
+        sol.build::<T>(&sol.groupings[0].groups).unwrap()
+    }
+
+    /// [`add_simple`] over a chunk against [`GroupPoly::eval_simple_from`]
+    /// point by point: the same bits of value and bound (the points'
+    /// sums, the moduli and the bounds), built as the build has it and with
+    /// AVX2 (where the CPU has it).
+    fn same_bits<T: Real>(t0: f64, h: f64, remainders: &[f64]) {
+        let polys = polys::<T>();
+        let (h, zero) = (T::of(h), T::of(0.0));
+        let mut simple = 0;
+        for g in &polys {
+            let Some(st) = steps(g, h) else { continue };
+            simple += 1;
+            let mut t = [zero; CHUNK];
+            let mut d = [zero; CHUNK];
+            for m in 0..CHUNK {
+                d[m] = T::of(remainders[m]);
+                t[m] = T::of(t0) + T::of(m as f64) * h + d[m];
+            }
+            let anchor = g.exponential(t[0]);
+            let fresh = || Sums {
+                sum: [zero; CHUNK],
+                mag: [0.0; CHUNK],
+                e: [0.0; CHUNK],
+            };
+            let mut plain = fresh();
+            add_simple(&st, anchor, &d, &t, CHUNK, &mut plain);
+            let mut wide = fresh();
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has avx2 (checked just above).
+                unsafe { add_simple_avx2(&st, anchor, &d, &t, &mut wide) };
+            } else {
+                add_simple(&st, anchor, &d, &t, CHUNK, &mut wide);
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            add_simple(&st, anchor, &d, &t, CHUNK, &mut wide);
+            for m in 0..CHUNK {
+                let step = (Cx::new(st.re[m], st.im[m]), st.abs[m]);
+                let (v, e) = g.eval_simple_from(anchor, step, d[m], t[m]);
+                for acc in [&plain, &wide] {
+                    assert!(
+                        acc.sum[m] == zero + v,
+                        "{m}: {:?} against {v:?}",
+                        acc.sum[m]
+                    );
+                    assert_eq!(acc.mag[m].to_bits(), (0.0 + v.to_f64().abs()).to_bits());
+                    assert_eq!(acc.e[m].to_bits(), (0.0 + e).to_bits());
+                }
+            }
+        }
+        assert!(simple > 10, "only {simple} simple groups");
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn add_simple_avx2<T: Real>(
+        st: &Steps<T>,
+        anchor: (Cx<T>, f64),
+        d: &[T; CHUNK],
+        t: &[T; CHUNK],
+        acc: &mut Sums<T>,
+    ) {
+        add_simple(st, anchor, d, t, CHUNK, acc);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        #[test]
+        fn add_simple_has_the_bits_of_eval_simple_from(
+            t0 in 0.0f64..0.3,
+            h in 1e-6f64..1e-4,
+            remainders in prop::collection::vec(-1e-15f64..1e-15, CHUNK),
+        ) {
+            same_bits::<f64>(t0, h, &remainders);
+            same_bits::<DoubleDouble>(t0, h, &remainders);
+        }
+    }
+}
