@@ -3,8 +3,292 @@
 //! Every variant carries what a user needs to fix the input: the field (as a
 //! path such as `mode[2].modal_mass`), the offending value and the reason.
 //! File names are added at the command-line edge, where files are read.
+//!
+//! The field is typed ([`Field`]), and a message that names fields in its
+//! text ([`Message`]) keeps them as pieces of their own: a front end names
+//! them its way ([`Error::render`]: the command line's flags, Python's
+//! keywords) without rewriting text; the library's own text (`Display`)
+//! names them by their library names.
+
+use std::borrow::Cow;
 
 use thiserror::Error;
+
+/// The path of an input field an error names: a static name (`min_ratio`)
+/// or a path built at run time (`mode[2].modal_mass`,
+/// `policy.min_ratio`). Compared with a `&str` by its whole path.
+///
+/// # Example
+///
+/// ```
+/// use corrugation::error::Field;
+///
+/// const MIN_RATIO: Field = Field::named("min_ratio");
+/// assert_eq!(MIN_RATIO, "min_ratio");
+/// assert_eq!(Field::from("mode").index(2).child("modal_mass"), "mode[2].modal_mass");
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Field(Cow<'static, str>);
+
+impl Field {
+    /// A field of a static name (usable in a `const`).
+    pub const fn named(name: &'static str) -> Self {
+        Field(Cow::Borrowed(name))
+    }
+
+    /// The whole path as text (`mode[2].modal_mass`).
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+
+    /// The member `name` of this field (`policy` -> `policy.min_ratio`).
+    pub fn child(&self, name: &str) -> Self {
+        Field(Cow::Owned(format!("{}.{name}", self.0)))
+    }
+
+    /// The element `i` of this field (`mode` -> `mode[2]`).
+    pub fn index(&self, i: usize) -> Self {
+        Field(Cow::Owned(format!("{}[{i}]", self.0)))
+    }
+}
+
+impl std::ops::Deref for Field {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for Field {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl From<&str> for Field {
+    fn from(s: &str) -> Self {
+        Field(Cow::Owned(s.to_string()))
+    }
+}
+
+impl From<String> for Field {
+    fn from(s: String) -> Self {
+        Field(Cow::Owned(s))
+    }
+}
+
+impl From<&String> for Field {
+    fn from(s: &String) -> Self {
+        Field(Cow::Owned(s.clone()))
+    }
+}
+
+impl From<&Field> for Field {
+    fn from(f: &Field) -> Self {
+        f.clone()
+    }
+}
+
+impl PartialEq<str> for Field {
+    fn eq(&self, other: &str) -> bool {
+        self.as_str() == other
+    }
+}
+
+impl PartialEq<&str> for Field {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+impl PartialEq<String> for Field {
+    fn eq(&self, other: &String) -> bool {
+        self.as_str() == other
+    }
+}
+
+/// One piece of a [`Message`]: text, or a field named in it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Piece {
+    /// Text as written.
+    Text(String),
+    /// A field, written by the name a front end gives it.
+    Field(Field),
+}
+
+impl From<&str> for Piece {
+    fn from(s: &str) -> Self {
+        Piece::Text(s.to_string())
+    }
+}
+
+impl From<String> for Piece {
+    fn from(s: String) -> Self {
+        Piece::Text(s)
+    }
+}
+
+impl From<Field> for Piece {
+    fn from(f: Field) -> Self {
+        Piece::Field(f)
+    }
+}
+
+impl From<&Field> for Piece {
+    fn from(f: &Field) -> Self {
+        Piece::Field(f.clone())
+    }
+}
+
+/// A message whose fields are pieces of their own ([`Piece::Field`]), so a
+/// front end can name them by its flags or keywords ([`Message::render`]);
+/// its text with the library's names is kept beside (`Display`, and
+/// `Deref` to `str`, so it reads as the text it was).
+///
+/// # Example
+///
+/// ```
+/// use corrugation::error::{Field, Message};
+/// use corrugation::message;
+///
+/// const STD: Field = Field::named("std");
+/// const WIDTH95: Field = Field::named("width95");
+/// let m: Message = message!["give one of ", STD, " and ", WIDTH95];
+/// assert_eq!(m.to_string(), "give one of std and width95");
+/// let flag = |f: &Field| Some(format!("--{f}"));
+/// assert_eq!(m.render(&flag), "give one of --std and --width95");
+/// assert_eq!(m.fields().count(), 2);
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Message {
+    pieces: Vec<Piece>,
+    text: String,
+}
+
+impl Message {
+    /// The message of `pieces` in order.
+    pub fn from_pieces(pieces: Vec<Piece>) -> Self {
+        let text = render_pieces(&pieces, &|_| None);
+        Message { pieces, text }
+    }
+
+    /// The fields the message names, in order.
+    pub fn fields(&self) -> impl Iterator<Item = &Field> {
+        self.pieces.iter().filter_map(|p| match p {
+            Piece::Field(f) => Some(f),
+            Piece::Text(_) => None,
+        })
+    }
+
+    /// The pieces, in order.
+    pub fn pieces(&self) -> &[Piece] {
+        &self.pieces
+    }
+
+    /// The text with each field written as `name` gives it (its library
+    /// name where `name` gives `None`).
+    pub fn render(&self, name: &dyn Fn(&Field) -> Option<String>) -> String {
+        render_pieces(&self.pieces, name)
+    }
+
+    /// `text` in front of the message (`context: ` before it).
+    pub fn prefixed(self, text: &str) -> Self {
+        let mut pieces = vec![Piece::Text(text.to_string())];
+        pieces.extend(self.pieces);
+        Message::from_pieces(pieces)
+    }
+
+    /// `text` after the message.
+    pub fn appended(mut self, text: &str) -> Self {
+        self.pieces.push(Piece::Text(text.to_string()));
+        Message::from_pieces(self.pieces)
+    }
+}
+
+fn render_pieces(pieces: &[Piece], name: &dyn Fn(&Field) -> Option<String>) -> String {
+    let mut out = String::new();
+    for p in pieces {
+        match p {
+            Piece::Text(t) => out.push_str(t),
+            Piece::Field(f) => match name(f) {
+                Some(n) => out.push_str(&n),
+                None => out.push_str(f.as_str()),
+            },
+        }
+    }
+    out
+}
+
+/// A [`Message`] of pieces: text (`&str`, `String`) and fields ([`Field`]),
+/// in order.
+#[macro_export]
+macro_rules! message {
+    ($($piece:expr),* $(,)?) => {
+        $crate::error::Message::from_pieces(vec![$($crate::error::Piece::from($piece)),*])
+    };
+}
+
+impl std::ops::Deref for Message {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.text
+    }
+}
+
+impl std::fmt::Display for Message {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+impl From<&str> for Message {
+    fn from(s: &str) -> Self {
+        Message::from_pieces(vec![Piece::from(s)])
+    }
+}
+
+impl From<String> for Message {
+    fn from(s: String) -> Self {
+        Message::from_pieces(vec![Piece::from(s)])
+    }
+}
+
+impl From<&String> for Message {
+    fn from(s: &String) -> Self {
+        Message::from(s.as_str())
+    }
+}
+
+/// A message serialises as its text (the library's names).
+impl serde::Serialize for Message {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(&self.text)
+    }
+}
+
+impl PartialEq<Field> for str {
+    fn eq(&self, other: &Field) -> bool {
+        self == other.as_str()
+    }
+}
+
+impl PartialEq<Field> for &str {
+    fn eq(&self, other: &Field) -> bool {
+        *self == other.as_str()
+    }
+}
+
+impl PartialEq<str> for Message {
+    fn eq(&self, other: &str) -> bool {
+        self.text == other
+    }
+}
+
+impl PartialEq<&str> for Message {
+    fn eq(&self, other: &&str) -> bool {
+        self.text == *other
+    }
+}
 
 /// Errors raised by the library. All of them mean "bad input or a request the
 /// numerics cannot honour"; none is a bug report.
@@ -15,11 +299,11 @@ pub enum Error {
     #[error("{field} = {value}: {reason}")]
     InvalidParameter {
         /// Path of the field, e.g. `mode[2].modal_mass`.
-        field: String,
+        field: Field,
         /// The value as the user wrote it (or as parsed).
         value: String,
-        /// Why it is refused.
-        reason: String,
+        /// Why it is refused (other fields it names are pieces of it).
+        reason: Message,
     },
     /// The input could not be parsed (TOML, CSV, number).
     #[error("{what}: {reason}")]
@@ -58,8 +342,8 @@ pub enum Error {
     /// command line maps them to its flags).
     #[error("{message}")]
     Refused {
-        /// The whole message, naming the fields.
-        message: String,
+        /// The whole message, naming the fields (as pieces of it).
+        message: Message,
     },
     /// The caller's cancellation flag was set (e.g. Ctrl-C in a front end);
     /// the work stopped at a consistent point.
@@ -73,9 +357,9 @@ pub enum Error {
 impl Error {
     /// Shorthand for [`Error::InvalidParameter`].
     pub fn invalid(
-        field: impl Into<String>,
+        field: impl Into<Field>,
         value: impl ToString,
-        reason: impl Into<String>,
+        reason: impl Into<Message>,
     ) -> Self {
         Error::InvalidParameter {
             field: field.into(),
@@ -84,8 +368,39 @@ impl Error {
         }
     }
 
+    /// Two fields refused together (`min_ratio = 0.9, max_ratio = 0.95:
+    /// need ...`): an [`Error::Refused`] whose message carries both fields.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::Error;
+    ///
+    /// let e = Error::invalid_pair("fmin", 10, "fmax", 5, "need fmin < fmax");
+    /// assert_eq!(e.to_string(), "fmin = 10, fmax = 5: need fmin < fmax");
+    /// assert_eq!(e.fields(), ["fmin", "fmax"]);
+    /// ```
+    pub fn invalid_pair(
+        first: impl Into<Field>,
+        first_value: impl ToString,
+        second: impl Into<Field>,
+        second_value: impl ToString,
+        reason: impl Into<Message>,
+    ) -> Self {
+        let mut pieces = vec![
+            Piece::Field(first.into()),
+            Piece::Text(format!(" = {}, ", first_value.to_string())),
+            Piece::Field(second.into()),
+            Piece::Text(format!(" = {}: ", second_value.to_string())),
+        ];
+        pieces.extend(reason.into().pieces);
+        Error::Refused {
+            message: Message::from_pieces(pieces),
+        }
+    }
+
     /// Shorthand for [`Error::Refused`].
-    pub fn refused(message: impl Into<String>) -> Self {
+    pub fn refused(message: impl Into<Message>) -> Self {
         Error::Refused {
             message: message.into(),
         }
@@ -101,6 +416,49 @@ impl Error {
 }
 
 impl Error {
+    /// The message with each field written as `name` gives it (its library
+    /// name where `name` gives `None`): the field of an
+    /// [`Error::InvalidParameter`] and those its reason or an
+    /// [`Error::Refused`] names. With `|_| None` it is the `Display` text.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::Error;
+    /// use corrugation::error::Field;
+    ///
+    /// let e = Error::invalid("min_ratio", 0.9, "must be < 1");
+    /// let flag = |f: &Field| (*f == "min_ratio").then(|| "--min-ratio".to_string());
+    /// assert_eq!(e.render(&flag), "--min-ratio = 0.9: must be < 1");
+    /// assert_eq!(e.render(&|_| None), e.to_string());
+    /// ```
+    pub fn render(&self, name: &dyn Fn(&Field) -> Option<String>) -> String {
+        match self {
+            Error::InvalidParameter {
+                field,
+                value,
+                reason,
+            } => {
+                let field = name(field).unwrap_or_else(|| field.to_string());
+                format!("{field} = {value}: {}", reason.render(name))
+            }
+            Error::Refused { message } => message.render(name),
+            e => e.to_string(),
+        }
+    }
+
+    /// The fields the error names: an [`Error::InvalidParameter`]'s field
+    /// first, then those of its reason (or of an [`Error::Refused`]).
+    pub fn fields(&self) -> Vec<&Field> {
+        match self {
+            Error::InvalidParameter { field, reason, .. } => {
+                std::iter::once(field).chain(reason.fields()).collect()
+            }
+            Error::Refused { message } => message.fields().collect(),
+            _ => Vec::new(),
+        }
+    }
+
     /// Shorthand for [`Error::Line`].
     ///
     /// # Example

@@ -430,7 +430,11 @@ impl Plausibility {
                 field,
                 value,
                 reason,
-            } => Error::invalid(field, value, allow(reason)),
+            } => Error::invalid(
+                field,
+                value,
+                reason.appended(" (if meant: --allow-implausible)"),
+            ),
             Error::Line {
                 what,
                 line,

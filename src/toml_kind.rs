@@ -404,7 +404,12 @@ fn append(err: Error, more: &str) -> Error {
             reason: joined(&reason, more),
         },
         Error::Refused { message } => Error::Refused {
-            message: joined(&message, more),
+            message: if message.fields().next().is_none() {
+                joined(&message, more).into()
+            } else {
+                let sep = if message.contains('\n') { "\n" } else { " " };
+                message.appended(&format!("{sep}{more}"))
+            },
         },
         other => other,
     }

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, anyhow};
 use corrugation::ModalModel;
+use corrugation::error::{Field, Message};
 use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::plausible::Plausibility;
 
@@ -169,42 +170,59 @@ pub const FITTED_FLAGS: &[(&str, &str)] = &[
     ("independent_modes", "--independent-modes"),
 ];
 
-/// `e` with every whole-word field name of `names` replaced by its flag
-/// (`min_ratio = 0.1: ...` -> `--min-ratio = 0.1: ...`).
-pub fn with_flags(e: impl std::fmt::Display, names: &[(&str, &str)]) -> anyhow::Error {
-    anyhow!(replace_words(&e.to_string(), names))
+/// The flag of the library's `field` in `table` (a lookup on the typed
+/// field's whole path; `None` where the table has no flag for it).
+pub fn flag_of(table: &[(&str, &str)], field: &Field) -> Option<String> {
+    table
+        .iter()
+        .find(|(name, _)| *field == *name)
+        .map(|(_, flag)| flag.to_string())
 }
 
-fn replace_words(text: &str, names: &[(&str, &str)]) -> String {
-    let word = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
-    let mut out = String::with_capacity(text.len() + 16);
-    let mut rest = text;
-    while let Some(start) = rest.find(|c: char| word(c)) {
-        out.push_str(&rest[..start]);
-        let tail = &rest[start..];
-        let end = tail.find(|c: char| !word(c)).unwrap_or(tail.len());
-        let token = &tail[..end];
-        match names.iter().find(|(field, _)| *field == token) {
-            Some((_, flag)) => out.push_str(flag),
-            None => out.push_str(token),
-        }
-        rest = &tail[end..];
-    }
-    out.push_str(rest);
-    out
+/// The library's error `e` in the command line's words: each field it
+/// names written as its flag in `table` ([`flag_of`],
+/// [`corrugation::Error::render`]), the rest of its text as it is.
+pub fn with_flags(e: &corrugation::Error, table: &[(&str, &str)]) -> anyhow::Error {
+    anyhow!(e.render(&|f| flag_of(table, f)))
+}
+
+/// A message of the library (a reason in an output) with each field it
+/// names written as its flag in `table`.
+pub fn message_with_flags(m: &Message, table: &[(&str, &str)]) -> String {
+    m.render(&|f| flag_of(table, f))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use corrugation::message;
 
     #[test]
-    fn field_names_become_flags_as_whole_words_only() {
-        let e =
-            "min_ratio = 0.9, max_ratio = 0.95: need min < 1 < max; given without fmax (fmax_hz)";
+    fn typed_fields_become_flags_by_the_table() {
+        let e = corrugation::Error::refused(message![
+            Field::named("min_ratio"),
+            " = 0.9, ",
+            Field::named("max_ratio"),
+            " = 0.95: need min < 1 < max; given without ",
+            Field::named("fmax"),
+            " (fmax_hz)"
+        ]);
         assert_eq!(
-            replace_words(e, POLICY_FLAGS),
+            with_flags(&e, POLICY_FLAGS).to_string(),
             "--min-ratio = 0.9, --max-ratio = 0.95: need min < 1 < max; given without --fmax (fmax_hz)"
         );
+        // The library's text names the fields by their library names, and
+        // a field the table lacks keeps its name.
+        assert_eq!(
+            e.to_string(),
+            "min_ratio = 0.9, max_ratio = 0.95: need min < 1 < max; given without fmax (fmax_hz)"
+        );
+        assert_eq!(with_flags(&e, FITTED_FLAGS).to_string(), e.to_string());
+        let one = corrugation::Error::invalid("tolerance", 2, "must be < 1 (tolerance of the LP)");
+        assert_eq!(
+            with_flags(&one, POLICY_FLAGS).to_string(),
+            "--tolerance = 2: must be < 1 (tolerance of the LP)"
+        );
+        assert_eq!(flag_of(POLICY_FLAGS, &Field::named("policy.atoms")), None);
     }
 }

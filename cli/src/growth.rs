@@ -100,7 +100,7 @@ const DIST_FLAGS: &[(&str, &str)] = &[
 /// The command line's message of a refused request: the fields as flags.
 fn dist_error(e: DistributionError) -> anyhow::Error {
     match e {
-        DistributionError::Request(e) => with_flags(e, DIST_FLAGS),
+        DistributionError::Request(e) => with_flags(&e, DIST_FLAGS),
         // `std = 0.6: a uniform of std 0.6 ...`: the field in front only
         DistributionError::Value(e) => anyhow!("--{e}"),
         DistributionError::Mean { dist, given, error } => {
@@ -266,7 +266,7 @@ fn scaled_model(base: &ModalModel, k: f64, independent: bool, path: &Path) -> Re
         .map_err(|e| anyhow!(e.message("--damping-scale", &path.display().to_string())))?;
     if base.is_fitted() {
         corrugation::growth::fitted::require_exact(base, k, independent)
-            .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(e, FITTED_FLAGS)))?;
+            .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(&e, FITTED_FLAGS)))?;
     }
     Ok(model)
 }

@@ -9,7 +9,7 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::growth::source::{Source, SourceKind};
@@ -266,10 +266,10 @@ pub fn run(args: Args) -> Result<()> {
     // either alone on a track (the other end its default).
     let mut fl = flags(&args)?;
     let (fmin, fmax) = (fl.fmin.take(), fl.fmax.take());
-    let (limits, mut settings) = settings_from(&fl).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+    let (limits, mut settings) = settings_from(&fl).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
     match &source {
         Source::Model(model) => {
-            settings.band_hz = band_from(fmin, fmax).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+            settings.band_hz = band_from(fmin, fmax).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
             run_modal(&args, (flag, path), model, &limits, &settings, plot_format)
         }
         Source::Track(d) => run_track(&args, path, d, &limits, &settings, (fmin, fmax)),
@@ -357,7 +357,7 @@ fn run_track(
         None => TrackPolicyPass::new(d, limits, settings, &band)
             .and_then(|pass| policy_on_band(&pass, limits, settings, tick)),
     }
-    .map_err(|e| with_flags(format!("{}: {e}", path.display()), POLICY_FLAGS));
+    .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(&e, POLICY_FLAGS)));
     bar.finish_and_clear();
     let text = to_json(&report?)?;
     super::response::deliver(outputs, out, text)
@@ -380,7 +380,7 @@ fn policy_support(
     );
     let panel = 2.0 * d.transfer.grid_step() * limits.min_ratio;
     let dists: Vec<_> = corrugation::optimize::candidates(limits, panel)
-        .map_err(|e| with_flags(e, POLICY_FLAGS))?
+        .map_err(|e| with_flags(&e, POLICY_FLAGS))?
         .iter()
         .map(|c| c.as_driven())
         .collect();

@@ -13,7 +13,7 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use super::budget::BudgetArgs;
-use super::common::{emit, fmt_f64, read_text, to_json, with_flags};
+use super::common::{emit, fmt_f64, message_with_flags, read_text, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::response::{TableFormat, deliver};
 use corrugation_render::{Arrangement, PlotFormat};
@@ -106,7 +106,7 @@ const GRID_FLAGS: &[(&str, &str)] = &[
 /// Refuses flags that cannot mean a frequency grid.
 fn check_flags(args: &Args) -> Result<()> {
     check_grid(args.fmin, args.fmax, args.points, args.log)
-        .map_err(|e| with_flags(e, GRID_FLAGS))?;
+        .map_err(|e| with_flags(&e, GRID_FLAGS))?;
     if !args.distance.is_finite() {
         bail!(
             "--distance = {}: must be a finite number of metres",
@@ -326,9 +326,9 @@ fn summary_of(args: &Args, spec: &TrackSpec, freqs: &[f64]) -> Result<TrackSumma
     let mut s = summarise(spec, args.position, args.distance, freqs, args.decay)?;
     s.track_resonance_reason = s
         .track_resonance_reason
-        .map(|r| with_flags(r, GRID_FLAGS).to_string());
+        .map(|r| message_with_flags(&r, GRID_FLAGS).into());
     s.pinned_pinned_reason = s
         .pinned_pinned_reason
-        .map(|r| with_flags(r, GRID_FLAGS).to_string());
+        .map(|r| message_with_flags(&r, GRID_FLAGS).into());
     Ok(s)
 }

@@ -11,7 +11,9 @@ use corrugation::growth::source::Source;
 use corrugation::pass::transfer::{PassTransfer, linear_grid};
 
 use super::budget::BudgetArgs;
-use super::common::{FITTED_FLAGS, emit, fmt_f64, load_any_model, to_json, with_flags};
+use super::common::{
+    FITTED_FLAGS, emit, fmt_f64, load_any_model, message_with_flags, to_json, with_flags,
+};
 use super::output::{Outputs, Slot, parse_count};
 use super::track_growth::{self, FilterArg};
 
@@ -133,7 +135,7 @@ fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
 /// times the speed ratio must lie in it; it has no independent-mode form.
 fn check_fitted(args: &Args, m: &Path, model: &ModalModel) -> Result<()> {
     corrugation::growth::fitted::require_exact(model, 1.0, args.independent_modes)
-        .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(e, FITTED_FLAGS)))?;
+        .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(&e, FITTED_FLAGS)))?;
     PassTransfer::new(model)
         .check_band([args.fmin, args.fmax], [args.speed_ratio; 2])
         .map_err(|e| {
@@ -144,7 +146,7 @@ fn check_fitted(args: &Args, m: &Path, model: &ModalModel) -> Result<()> {
                 args.fmin,
                 args.fmax,
                 args.speed_ratio,
-                with_flags(band_reason(&e), &band)
+                band_reason(&e, &band)
             )
         })
 }
@@ -267,10 +269,11 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 /// The reason of a library error (its text after `field = value: `, where
-/// the command line states the flags and values itself).
-fn band_reason(e: &corrugation::Error) -> String {
+/// the command line states the flags and values itself), the fields it
+/// names written as their flags in `table`.
+fn band_reason(e: &corrugation::Error, table: &[(&str, &str)]) -> String {
     match e {
-        corrugation::Error::InvalidParameter { reason, .. } => reason.clone(),
-        other => other.to_string(),
+        corrugation::Error::InvalidParameter { reason, .. } => message_with_flags(reason, table),
+        other => with_flags(other, table).to_string(),
     }
 }

@@ -404,20 +404,7 @@ fn kind_name(k: ProfileKind) -> String {
 /// The library's error of a generated profile with its field named by the
 /// flag that set it (`length` of a bump is `--bump-length`).
 fn flag_error(e: corrugation::Error, flags: &[(&str, &str)]) -> anyhow::Error {
-    match e {
-        corrugation::Error::InvalidParameter {
-            field,
-            value,
-            reason,
-        } => {
-            let flag = flags
-                .iter()
-                .find(|(f, _)| *f == field)
-                .map_or(field.clone(), |(_, flag)| flag.to_string());
-            anyhow!("{flag} = {value}: {reason}")
-        }
-        e => anyhow!("{e}"),
-    }
+    super::common::with_flags(&e, flags)
 }
 
 /// The grid of a generated profile from --length / --dx, refused with the

@@ -199,7 +199,7 @@ fn site_error(args: &Args, e: SiteError<anyhow::Error>) -> anyhow::Error {
         SiteError::Input(e) if is_traffic_message(&e.to_string()) => {
             in_site_file(args, anyhow!("{e}"))
         }
-        SiteError::Input(e) => with_flags(e, SITE_FLAGS),
+        SiteError::Input(e) => with_flags(&e, SITE_FLAGS),
         e @ SiteError::File { .. } => anyhow!("{e}"),
     }
 }
@@ -333,7 +333,7 @@ pub fn run(args: Args) -> Result<()> {
     // A track has no modes to size the work by: its assessment is not
     // estimated (the track's G_r is tens of ms; see docs/formats.md).
     if !inputs.model.is_track() {
-        let e = estimate_work(&inputs).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+        let e = estimate_work(&inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
         args.budget.check(
             &format!("the site assessment, with {}", describe(&e.policy)),
             e.bytes,
@@ -374,7 +374,7 @@ const TRAIN_SITE_SECONDS: f64 = 300.0;
 /// estimate and what to change; the memory and the announcement as every
 /// sized run.
 fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
-    let e = estimate_train_work(inputs).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+    let e = estimate_train_work(inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let seconds = e.seconds_one_thread / threads as f64;
     let of = match &inputs.model {

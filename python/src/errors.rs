@@ -2,12 +2,15 @@
 //! (`InvalidParameter`, `Parse`, `Line`, `Accuracy`) is a `ValueError`, a
 //! missing file `FileNotFoundError`, another unreadable file `OSError`,
 //! a cancelled run `KeyboardInterrupt`. Messages name the Python keywords:
-//! a command-line flag `--min-ratio` in a library message reads
+//! a typed field of the library's error is written as its keyword by a
+//! table lookup ([`keyword_of`], [`corrugation::Error::render`]), and a
+//! command-line flag `--min-ratio` in a library message's text reads
 //! `min_ratio`.
 
 use std::path::Path;
 
 use corrugation::Error;
+use corrugation::error::Field;
 use pyo3::PyErr;
 use pyo3::exceptions::{
     PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError,
@@ -36,11 +39,33 @@ pub fn keywords(text: &str) -> String {
     out
 }
 
+/// The Python keywords of the library's fields where they differ from the
+/// field's name. None differs today: the keywords of `optimize`,
+/// `track_summary`, `growth`'s distribution and `assess_site`'s file are
+/// the fields of the library's requests; a keyword that is renamed goes
+/// here, never into the message text.
+const KEYWORDS: &[(&str, &str)] = &[];
+
+/// The keyword of the library's `field` ([`KEYWORDS`]; `None`: its own
+/// name).
+pub fn keyword_of(field: &Field) -> Option<String> {
+    KEYWORDS
+        .iter()
+        .find(|(name, _)| *field == *name)
+        .map(|(_, keyword)| keyword.to_string())
+}
+
+/// The message of a library error in Python's words: its fields as their
+/// keywords ([`keyword_of`]), flags in its text as keywords ([`keywords`]).
+pub fn message_of(e: &Error) -> String {
+    keywords(&e.render(&keyword_of))
+}
+
 /// The Python exception of a library error.
 pub fn py_err(e: Error) -> PyErr {
     match e {
         Error::Cancelled { .. } => PyKeyboardInterrupt::new_err(e.to_string()),
-        e => PyValueError::new_err(keywords(&e.to_string())),
+        e => PyValueError::new_err(message_of(&e)),
     }
 }
 
@@ -49,7 +74,7 @@ pub fn py_err(e: Error) -> PyErr {
 pub fn py_err_in(what: &str, e: Error) -> PyErr {
     match e {
         Error::Cancelled { .. } => py_err(e),
-        e => PyValueError::new_err(format!("{what}: {}", keywords(&e.to_string()))),
+        e => PyValueError::new_err(format!("{what}: {}", message_of(&e))),
     }
 }
 

@@ -6,11 +6,30 @@
 //! front end.
 //!
 //! Messages name the request's fields (`std`, `width95`, `lower`, `mode`,
-//! `upper`, `dist`, `speeds_log`, `speed_unit`); the command line maps them
-//! to its flags. Speed ratios are pass speed / mean speed (mean 1).
+//! `upper`, `dist`, `speeds_log`, `speed_unit`) as typed fields
+//! ([`crate::error::Field`], the constants below); the command line maps
+//! them to its flags. Speed ratios are pass speed / mean speed (mean 1).
 
+use crate::error::{Field, Message};
 use crate::speed::{EmpiricalSpeeds, Family, SpeedDistribution, Spread};
-use crate::{Error, ModalModel};
+use crate::{Error, ModalModel, message};
+
+/// The request's field of the family ([`DistributionRequest::dist`]).
+pub const DIST: Field = Field::named("dist");
+/// The field of the standard deviation ([`DistributionRequest::std`]).
+pub const STD: Field = Field::named("std");
+/// The field of the 95 % width ([`DistributionRequest::width95`]).
+pub const WIDTH95: Field = Field::named("width95");
+/// The field of the lower bound ([`DistributionRequest::lower`]).
+pub const LOWER: Field = Field::named("lower");
+/// The field of a triangle's mode ([`DistributionRequest::mode`]).
+pub const MODE: Field = Field::named("mode");
+/// The field of the upper bound ([`DistributionRequest::upper`]).
+pub const UPPER: Field = Field::named("upper");
+/// The field of the observed speeds' log.
+pub const SPEEDS_LOG: Field = Field::named("speeds_log");
+/// The field of the observed speeds' unit.
+pub const SPEED_UNIT: Field = Field::named("speed_unit");
 
 use super::report::GrowthRequest;
 
@@ -81,7 +100,7 @@ impl std::str::FromStr for DistName {
             .ok_or_else(|| {
                 let names: Vec<&str> = DistName::ALL.iter().map(|d| d.name()).collect();
                 Error::invalid(
-                    "dist",
+                    DIST,
                     format!("{s:?}"),
                     format!("must be one of {}", names.join(", ")),
                 )
@@ -157,7 +176,7 @@ impl From<DistributionError> for Error {
     }
 }
 
-fn refuse(message: String) -> DistributionError {
+fn refuse(message: Message) -> DistributionError {
     DistributionError::Request(Error::refused(message))
 }
 
@@ -228,21 +247,41 @@ impl DistributionRequest {
     pub fn check(&self) -> Result<(), DistributionError> {
         let name = self.dist.name();
         if self.dist != DistName::Empirical && self.observed {
-            return Err(refuse(format!(
-                "speeds_log / speed_unit apply to dist empirical only, not dist {name}"
-            )));
+            return Err(refuse(message![
+                SPEEDS_LOG,
+                " / ",
+                SPEED_UNIT,
+                " apply to ",
+                DIST,
+                " empirical only, not ",
+                DIST,
+                format!(" {name}")
+            ]));
         }
         if self.dist == DistName::Empirical {
             if self.std.is_some() || self.width95.is_some() {
-                return Err(refuse(
-                    "dist empirical takes its spread from speeds_log; drop std / width95".into(),
-                ));
+                return Err(refuse(message![
+                    DIST,
+                    " empirical takes its spread from ",
+                    SPEEDS_LOG,
+                    "; drop ",
+                    STD,
+                    " / ",
+                    WIDTH95
+                ]));
             }
             if self.bounded() {
-                return Err(refuse(
-                    "dist empirical takes its speeds from speeds_log; drop lower / mode / upper"
-                        .into(),
-                ));
+                return Err(refuse(message![
+                    DIST,
+                    " empirical takes its speeds from ",
+                    SPEEDS_LOG,
+                    "; drop ",
+                    LOWER,
+                    " / ",
+                    MODE,
+                    " / ",
+                    UPPER
+                ]));
             }
         }
         Ok(())
@@ -266,13 +305,22 @@ impl DistributionRequest {
     pub fn distribution(&self) -> Result<SpeedDistribution, DistributionError> {
         self.check()?;
         match self.dist {
-            DistName::Empirical => Err(refuse(
-                "dist empirical needs the observed speeds (speeds_log)".into(),
-            )),
+            DistName::Empirical => Err(refuse(message![
+                DIST,
+                " empirical needs the observed speeds (",
+                SPEEDS_LOG,
+                ")"
+            ])),
             d if self.bounded() => self.bounded_distribution(d),
-            DistName::TruncatedNormal => Err(refuse(
-                "dist truncated-normal needs std, lower and upper".into(),
-            )),
+            DistName::TruncatedNormal => Err(refuse(message![
+                DIST,
+                " truncated-normal needs ",
+                STD,
+                ", ",
+                LOWER,
+                " and ",
+                UPPER
+            ])),
             d => self.symmetric(d),
         }
     }
@@ -296,19 +344,37 @@ impl DistributionRequest {
     fn symmetric(&self, d: DistName) -> Result<SpeedDistribution, DistributionError> {
         let name = d.name();
         let Some(family) = d.family() else {
-            return Err(refuse(format!("dist {name}: not a symmetric family")));
+            return Err(refuse(message![
+                DIST,
+                format!(" {name}: not a symmetric family")
+            ]));
         };
         let spread = match (self.std, self.width95) {
             (Some(s), None) => Spread::Std(s),
             (None, Some(w)) => Spread::Width95(w),
             (None, None) if d == DistName::Constant => Spread::Std(0.0),
-            (None, None) => return Err(refuse(format!("dist {name}: give std S or width95 W"))),
-            (Some(_), Some(_)) => return Err(refuse("give one of std and width95".into())),
+            (None, None) => {
+                return Err(refuse(message![
+                    DIST,
+                    format!(" {name}: give "),
+                    STD,
+                    " S or ",
+                    WIDTH95,
+                    " W"
+                ]));
+            }
+            (Some(_), Some(_)) => {
+                return Err(refuse(message!["give one of ", STD, " and ", WIDTH95]));
+            }
         };
         if d == DistName::Constant && !matches!(spread, Spread::Std(0.0) | Spread::Width95(0.0)) {
-            return Err(refuse(
-                "dist constant has no spread; drop std / width95".into(),
-            ));
+            return Err(refuse(message![
+                DIST,
+                " constant has no spread; drop ",
+                STD,
+                " / ",
+                WIDTH95
+            ]));
         }
         SpeedDistribution::symmetric(family, spread).map_err(DistributionError::Value)
     }
@@ -319,52 +385,75 @@ impl DistributionRequest {
     /// ([`SpeedDistribution::check_unit_mean`]).
     fn bounded_distribution(&self, d: DistName) -> Result<SpeedDistribution, DistributionError> {
         let name = d.name();
-        let need = |v: Option<f64>, key: &str| {
-            v.ok_or_else(|| refuse(format!("dist {name} with bounds needs {key}")))
+        let need = |v: Option<f64>, key: Field| {
+            v.ok_or_else(|| refuse(message![DIST, format!(" {name} with bounds needs "), key]))
         };
         let spread = self.std.is_some() || self.width95.is_some();
         let dist = match d {
             DistName::Uniform => {
                 if self.mode.is_some() || spread {
-                    return Err(refuse(
-                        "dist uniform with bounds takes only lower and upper".into(),
-                    ));
+                    return Err(refuse(message![
+                        DIST,
+                        " uniform with bounds takes only ",
+                        LOWER,
+                        " and ",
+                        UPPER
+                    ]));
                 }
                 SpeedDistribution::Uniform {
-                    lower: need(self.lower, "lower")?,
-                    upper: need(self.upper, "upper")?,
+                    lower: need(self.lower, LOWER)?,
+                    upper: need(self.upper, UPPER)?,
                 }
             }
             DistName::Triangular => {
                 if spread {
-                    return Err(refuse(
-                        "dist triangular with bounds takes lower, mode and upper, not a spread"
-                            .into(),
-                    ));
+                    return Err(refuse(message![
+                        DIST,
+                        " triangular with bounds takes ",
+                        LOWER,
+                        ", ",
+                        MODE,
+                        " and ",
+                        UPPER,
+                        ", not a spread"
+                    ]));
                 }
                 SpeedDistribution::Triangular {
-                    lower: need(self.lower, "lower")?,
-                    mode: need(self.mode, "mode")?,
-                    upper: need(self.upper, "upper")?,
+                    lower: need(self.lower, LOWER)?,
+                    mode: need(self.mode, MODE)?,
+                    upper: need(self.upper, UPPER)?,
                 }
             }
             DistName::TruncatedNormal => {
                 if self.mode.is_some() || self.width95.is_some() {
-                    return Err(refuse(
-                        "dist truncated-normal takes std, lower and upper".into(),
-                    ));
+                    return Err(refuse(message![
+                        DIST,
+                        " truncated-normal takes ",
+                        STD,
+                        ", ",
+                        LOWER,
+                        " and ",
+                        UPPER
+                    ]));
                 }
                 SpeedDistribution::TruncatedNormal {
                     center: 1.0,
-                    std: need(self.std, "std")?,
-                    lower: need(self.lower, "lower")?,
-                    upper: need(self.upper, "upper")?,
+                    std: need(self.std, STD)?,
+                    lower: need(self.lower, LOWER)?,
+                    upper: need(self.upper, UPPER)?,
                 }
             }
             _ => {
-                return Err(refuse(format!(
-                    "lower / mode / upper apply to dist uniform, triangular or truncated-normal, not {name}"
-                )));
+                return Err(refuse(message![
+                    LOWER,
+                    " / ",
+                    MODE,
+                    " / ",
+                    UPPER,
+                    " apply to ",
+                    DIST,
+                    format!(" uniform, triangular or truncated-normal, not {name}")
+                ]));
             }
         };
         dist.validate().map_err(DistributionError::Value)?;

@@ -86,7 +86,8 @@ fn finite(out: Vec<f64>, frequency_hz: &[f64], speed_ratio: f64) -> Result<Vec<f
             message: format!(
                 "ln|A| at {} Hz (speed ratio {speed_ratio}) is not a finite number; this is outside what the model evaluates",
                 frequency_hz[k]
-            ),
+            )
+            .into(),
         });
     }
     Ok(out)

@@ -366,7 +366,8 @@ fn band_within(
                  band or narrow the speeds",
                 lo / xlo,
                 hi / xhi
-            ),
+            )
+            .into(),
         });
     }
     let (flo, fhi) = (lo / xlo, hi / xhi);

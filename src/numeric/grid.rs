@@ -6,7 +6,19 @@
 //! `pass::transfer::linear_grid`, `track::summary::frequency_grid` and
 //! `track::summary::check_grid`.
 
-use crate::{Error, Result};
+use crate::error::Field;
+use crate::{Error, Result, message};
+
+/// The arguments of a frequency grid as messages name them
+/// ([`check_grid`], the track summary's reasons): the lowest frequency
+/// (Hz).
+pub const FMIN: Field = Field::named("fmin");
+/// The highest frequency (Hz).
+pub const FMAX: Field = Field::named("fmax");
+/// The number of frequencies.
+pub const POINTS: Field = Field::named("points");
+/// Log spacing.
+pub const LOG: Field = Field::named("log");
 
 /// `points` values from `start` to `end`, both included, linearly spaced.
 /// `points == 1` gives `[start]`.
@@ -76,39 +88,66 @@ pub fn frequency_grid(fmin: f64, fmax: f64, points: usize, log: bool) -> Vec<f64
 pub fn check_grid(fmin: f64, fmax: f64, points: usize, log: bool) -> Result<()> {
     if !(fmin.is_finite() && fmin >= 0.0) {
         return Err(Error::invalid(
-            "fmin",
+            FMIN,
             fmin,
             "must be a finite number >= 0 (Hz)",
         ));
     }
     if !fmax.is_finite() {
-        return Err(Error::invalid("fmax", fmax, "must be a finite number (Hz)"));
+        return Err(Error::invalid(FMAX, fmax, "must be a finite number (Hz)"));
     }
     if points == 0 {
         return Err(Error::invalid(
-            "points",
+            POINTS,
             0,
             "at least one frequency is needed",
         ));
     }
     if points == 1 && fmax != fmin {
-        return Err(Error::refused(format!(
-            "points 1 with fmin {fmin} and fmax {fmax}: one point is fmin only; give points >= 2, or fmax equal to fmin"
-        )));
+        return Err(Error::refused(message![
+            POINTS,
+            " 1 with ",
+            FMIN,
+            format!(" {fmin} and "),
+            FMAX,
+            format!(" {fmax}: one point is "),
+            FMIN,
+            " only; give ",
+            POINTS,
+            " >= 2, or ",
+            FMAX,
+            " equal to ",
+            FMIN
+        ]));
     }
     if points > 1 && fmax <= fmin {
         return Err(Error::invalid(
-            "fmax",
+            FMAX,
             fmax,
-            format!(
-                "must be > fmin ({fmin}) with points {points} (or give points 1 and fmax = fmin)"
-            ),
+            message![
+                "must be > ",
+                FMIN,
+                format!(" ({fmin}) with "),
+                POINTS,
+                format!(" {points} (or give "),
+                POINTS,
+                " 1 and ",
+                FMAX,
+                " = ",
+                FMIN,
+                ")"
+            ],
         ));
     }
     if log && fmin <= 0.0 {
-        return Err(Error::refused(format!(
-            "log with fmin = {fmin}: log-spaced frequencies need fmin > 0"
-        )));
+        return Err(Error::refused(message![
+            LOG,
+            " with ",
+            FMIN,
+            format!(" = {fmin}: log-spaced frequencies need "),
+            FMIN,
+            " > 0"
+        ]));
     }
     Ok(())
 }

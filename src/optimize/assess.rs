@@ -5,9 +5,38 @@
 //! ([`super::candidates`]) by the growth analysis and, as a cross-check, by
 //! this module's mixture quadrature.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
+use crate::message;
+
+/// The fields of [`PolicyFlags`] as messages name them (the front ends map
+/// them to their flags and keywords).
+pub mod fields {
+    use crate::error::Field;
+
+    /// [`super::PolicyFlags::min_ratio`].
+    pub const MIN_RATIO: Field = Field::named("min_ratio");
+    /// [`super::PolicyFlags::max_ratio`].
+    pub const MAX_RATIO: Field = Field::named("max_ratio");
+    /// [`super::PolicyFlags::max_std`].
+    pub const MAX_STD: Field = Field::named("max_std");
+    /// [`super::PolicyFlags::speed_precision`].
+    pub const SPEED_PRECISION: Field = Field::named("speed_precision");
+    /// [`super::PolicyFlags::robust_damping`].
+    pub const ROBUST_DAMPING: Field = Field::named("robust_damping");
+    /// [`super::PolicyFlags::robust_frequency`].
+    pub const ROBUST_FREQUENCY: Field = Field::named("robust_frequency");
+    /// [`super::PolicyFlags::tolerance`].
+    pub const TOLERANCE: Field = Field::named("tolerance");
+    /// [`super::PolicyFlags::atoms`].
+    pub const ATOMS: Field = Field::named("atoms");
+    /// [`super::PolicyFlags::fmin`].
+    pub const FMIN: Field = Field::named("fmin");
+    /// [`super::PolicyFlags::fmax`].
+    pub const FMAX: Field = Field::named("fmax");
+}
 use crate::modal::ModalModel;
 use crate::speed::SpeedDistribution;
+use fields::*;
 
 use super::{
     Candidate, MAX_ATOMS, MeanConstraint, OptimalPolicy, OptimizeSettings, PolicyLimits,
@@ -265,21 +294,23 @@ pub const MAX_PLAUSIBLE_RATIO: f64 = 5.0;
 pub const MAX_BAND_HZ: f64 = 1e6;
 
 fn check_ratios(min_ratio: f64, max_ratio: f64) -> Result<()> {
-    for (flag, v) in [("min_ratio", min_ratio), ("max_ratio", max_ratio)] {
+    for (flag, v) in [(MIN_RATIO, min_ratio), (MAX_RATIO, max_ratio)] {
         if !v.is_finite() || v <= 0.0 {
             return Err(Error::invalid(flag, v, "must be a finite number > 0"));
         }
     }
     if min_ratio >= 1.0 || max_ratio <= 1.0 {
-        return Err(Error::invalid(
-            format!("min_ratio = {min_ratio}, max_ratio"),
+        return Err(Error::invalid_pair(
+            MIN_RATIO,
+            min_ratio,
+            MAX_RATIO,
             max_ratio,
             "need min < 1 < max so that the mean ratio 1 can be kept",
         ));
     }
     if min_ratio < MIN_PLAUSIBLE_RATIO {
         return Err(Error::invalid(
-            "min_ratio",
+            MIN_RATIO,
             min_ratio,
             format!(
                 "below {MIN_PLAUSIBLE_RATIO}: a pass at less than a fifth of the mean speed is outside what the model describes (its parameters hold near the mean speed; docs/hardening-site.md); give a ratio in [{MIN_PLAUSIBLE_RATIO}, 1)"
@@ -288,7 +319,7 @@ fn check_ratios(min_ratio: f64, max_ratio: f64) -> Result<()> {
     }
     if max_ratio > MAX_PLAUSIBLE_RATIO {
         return Err(Error::invalid(
-            "max_ratio",
+            MAX_RATIO,
             max_ratio,
             format!(
                 "above {MAX_PLAUSIBLE_RATIO}: a pass at more than five times the mean speed is outside what the model describes (its parameters hold near the mean speed; docs/hardening-site.md); give a ratio in (1, {MAX_PLAUSIBLE_RATIO}]"
@@ -298,7 +329,7 @@ fn check_ratios(min_ratio: f64, max_ratio: f64) -> Result<()> {
     Ok(())
 }
 
-fn check_range(flag: &str, range: Option<(f64, f64)>) -> Result<()> {
+fn check_range(flag: Field, range: Option<(f64, f64)>) -> Result<()> {
     match range {
         Some((lo, hi)) if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) => Err(
             Error::invalid(flag, format!("{lo},{hi}"), "need 0 < LO <= HI, both finite"),
@@ -306,6 +337,10 @@ fn check_range(flag: &str, range: Option<(f64, f64)>) -> Result<()> {
         _ => Ok(()),
     }
 }
+
+/// The end of the message of a band given by one end only.
+const BOTH_ENDS: &str =
+    ": give both ends of the search band (Hz), or neither for the automatic band";
 
 /// The search band of `fmin`/`fmax` (Hz) as [`settings_from`] checks it:
 /// both or neither (the automatic band), 0 < fmin < fmax <=
@@ -330,36 +365,34 @@ fn search_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<Option<(f64, f64)
         (Some(a), Some(b)) => (a, b),
         (Some(a), None) => {
             return Err(Error::invalid(
-                "fmin",
+                FMIN,
                 a,
-                "given without fmax: give both ends of the search band (Hz), or neither for the automatic band",
+                message!["given without ", FMAX, BOTH_ENDS],
             ));
         }
         (None, Some(b)) => {
             return Err(Error::invalid(
-                "fmax",
+                FMAX,
                 b,
-                "given without fmin: give both ends of the search band (Hz), or neither for the automatic band",
+                message!["given without ", FMIN, BOTH_ENDS],
             ));
         }
     };
     if !(a.is_finite() && a > 0.0) {
-        return Err(Error::invalid(
-            "fmin",
-            a,
-            "must be a finite number of Hz > 0",
-        ));
+        return Err(Error::invalid(FMIN, a, "must be a finite number of Hz > 0"));
     }
     if !(b.is_finite() && b > a) {
-        return Err(Error::invalid(
-            format!("fmin = {a}, fmax"),
+        return Err(Error::invalid_pair(
+            FMIN,
+            a,
+            FMAX,
             b,
             "need 0 < low end < high end (both finite, Hz)",
         ));
     }
     if b > MAX_BAND_HZ {
         return Err(Error::invalid(
-            "fmax",
+            FMAX,
             b,
             format!(
                 "above {MAX_BAND_HZ} Hz: shorter than any wavelength the contact patch lets through (0.3 mm at 300 m/s)"
@@ -394,18 +427,18 @@ pub fn settings_from(flags: &PolicyFlags) -> Result<(PolicyLimits, OptimizeSetti
     if let Some(s) = f.max_std
         && !(s.is_finite() && s > 0.0)
     {
-        return Err(Error::invalid("max_std", s, "must be a finite number > 0"));
+        return Err(Error::invalid(MAX_STD, s, "must be a finite number > 0"));
     }
     if !(f.speed_precision.is_finite() && f.speed_precision >= 0.0) {
         return Err(Error::invalid(
-            "speed_precision",
+            SPEED_PRECISION,
             f.speed_precision,
             "must be a finite number >= 0",
         ));
     }
     if !(f.tolerance.is_finite() && f.tolerance > 0.0 && f.tolerance < 0.1) {
         return Err(Error::invalid(
-            "tolerance",
+            TOLERANCE,
             f.tolerance,
             "must be in (0, 0.1)",
         ));
@@ -414,13 +447,13 @@ pub fn settings_from(flags: &PolicyFlags) -> Result<(PolicyLimits, OptimizeSetti
         && !(3..=MAX_ATOMS).contains(&n)
     {
         return Err(Error::invalid(
-            "atoms",
+            ATOMS,
             n,
             format!("must be 0 (automatic) or between 3 and {MAX_ATOMS}"),
         ));
     }
-    check_range("robust_damping", f.robust_damping)?;
-    check_range("robust_frequency", f.robust_frequency)?;
+    check_range(ROBUST_DAMPING, f.robust_damping)?;
+    check_range(ROBUST_FREQUENCY, f.robust_frequency)?;
     let band_hz = search_band(f.fmin, f.fmax)?;
     let limits = PolicyLimits {
         min_ratio: f.min_ratio,

@@ -50,6 +50,8 @@
 //! implements the trait.
 
 mod assess;
+/// The fields of a policy request as messages name them.
+pub use assess::fields as policy_fields;
 mod estimate;
 pub mod mixture;
 pub mod pass;
@@ -788,7 +790,11 @@ fn search_band(
             require_positive("fmin", a)?;
             require_finite("fmax", b)?;
             if b <= a {
-                return Err(Error::invalid("fmax", b, "must be > fmin"));
+                return Err(Error::invalid(
+                    assess::fields::FMAX,
+                    b,
+                    crate::message!["must be > ", assess::fields::FMIN],
+                ));
             }
             for m in models.iter().filter(|m| m.is_fitted()) {
                 PassTransfer::new(m).check_band([a, b], [lo, hi])?;

@@ -307,11 +307,12 @@ pub(crate) fn check_inputs(
     check_settings(settings)?;
     band.validate()?;
     if settings.robust != RobustRange::default() {
-        return Err(Error::invalid(
-            "robust_damping, robust_frequency",
-            "given",
-            "robust ranges scale a modal model's damping ratios and mode frequencies; a track has no modes (vary its loss factors in the [track] table instead)",
-        ));
+        return Err(Error::refused(crate::message![
+            super::assess::fields::ROBUST_DAMPING,
+            ", ",
+            super::assess::fields::ROBUST_FREQUENCY,
+            " = given: robust ranges scale a modal model's damping ratios and mode frequencies; a track has no modes (vary its loss factors in the [track] table instead)"
+        ]));
     }
     Ok(())
 }

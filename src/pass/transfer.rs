@@ -137,15 +137,18 @@ impl PassTransfer {
                     "{} to {} Hz at speed ratios {} to {}",
                     frequency_hz[0], frequency_hz[1], speed_ratio[0], speed_ratio[1]
                 ),
-                format!(
-                    "the fitted model holds on fit_band_hz = [{lo}, {hi}] Hz only, and this \
-                     evaluates it at {} to {} Hz (speed ratio times frequency): at these speed \
-                     ratios the band that works is fmin >= {} and fmax <= {} Hz",
-                    need[0],
-                    need[1],
-                    lo / speed_ratio[0],
-                    hi / speed_ratio[1]
-                ),
+                crate::message![
+                    format!(
+                        "the fitted model holds on fit_band_hz = [{lo}, {hi}] Hz only, and this \
+                         evaluates it at {} to {} Hz (speed ratio times frequency): at these speed \
+                         ratios the band that works is ",
+                        need[0], need[1],
+                    ),
+                    crate::numeric::grid::FMIN,
+                    format!(" >= {} and ", lo / speed_ratio[0]),
+                    crate::numeric::grid::FMAX,
+                    format!(" <= {} Hz", hi / speed_ratio[1])
+                ],
             ));
         }
         Ok(())

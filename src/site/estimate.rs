@@ -69,7 +69,7 @@ pub fn estimate_work(inputs: &SiteInputs) -> Result<SiteWorkEstimate> {
     let mean = screened.kept.iter().sum::<f64>() / screened.kept.len() as f64;
     let super::SiteDynamics::Modal(m) = &inputs.model else {
         return Err(crate::Error::Refused {
-            message: "the work estimate is a modal model's (its modes set the grids); a track's assessment is not estimated".to_string(),
+            message: "the work estimate is a modal model's (its modes set the grids); a track's assessment is not estimated".into(),
         });
     };
     let mut model = m.clone();

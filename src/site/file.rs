@@ -23,6 +23,7 @@ use super::inputs::check_en13231_limits;
 use super::{
     Limit, MAX_HORIZON_YEARS, MAX_PASSES_PER_DAY, SiteDynamics, SiteInputs, SiteLabels, SitePolicy,
 };
+use crate::error::Message;
 use crate::formats::{
     SpeedUnit, parse_limit_spectrum, parse_roughness_profile, parse_speed_log_rows,
 };
@@ -31,7 +32,7 @@ use crate::physical::track::TrackDerivation;
 use crate::physical::train::{TrainDerivation, derive_train};
 use crate::plausible::Plausibility;
 use crate::train::Train;
-use crate::{Error, ModalModel};
+use crate::{Error, ModalModel, message};
 
 /// Default depth band of the peak-to-peak depth, mm.
 pub const DEFAULT_DEPTH_BAND_MM: [f64; 2] = [10.0, 100.0];
@@ -232,8 +233,21 @@ fn parse_file<T, E>(
     })
 }
 
-fn refused<E>(message: &str) -> SiteError<E> {
+fn refused<E>(message: impl Into<Message>) -> SiteError<E> {
     SiteError::Input(Error::refused(message))
+}
+
+/// The site file's keys that messages name in their text (a front end
+/// names them its way: the command line by its flags).
+pub mod keys {
+    use crate::error::Field;
+
+    /// The depth limit, mm.
+    pub const LIMIT_DEPTH_MM: Field = Field::named("limit_depth_mm");
+    /// The spectrum limit's file.
+    pub const LIMIT_SPECTRUM: Field = Field::named("limit_spectrum");
+    /// The measured roughness profile's file.
+    pub const ROUGHNESS: Field = Field::named("roughness");
 }
 
 impl SiteFile {
@@ -449,16 +463,24 @@ impl SiteFile {
             None => None,
         };
         if limit.is_some() && profile.is_none() {
-            return Err(refused(
-                "a limit (limit_depth_mm or limit_spectrum) needs a measured profile (roughness) to start from",
-            ));
+            return Err(refused(message![
+                "a limit (",
+                keys::LIMIT_DEPTH_MM,
+                " or ",
+                keys::LIMIT_SPECTRUM,
+                ") needs a measured profile (",
+                keys::ROUGHNESS,
+                ") to start from"
+            ]));
         }
         if let Some(l) = &self.en13231_limits_mm {
             check_en13231_limits(l, 1.0, "en13231_limits_mm").map_err(SiteError::Input)?;
             if profile.is_none() {
-                return Err(refused(
-                    "en13231_limits_mm: the EN 13231-3 band limits need a measured profile (roughness) to start from",
-                ));
+                return Err(refused(message![
+                    "en13231_limits_mm: the EN 13231-3 band limits need a measured profile (",
+                    keys::ROUGHNESS,
+                    ") to start from"
+                ]));
             }
         }
         let speeds_label = match (&speeds_path, &model.model) {
@@ -675,9 +697,12 @@ impl SiteFile {
     ) -> Result<Option<Limit>, SiteError<E>> {
         Ok(match (self.limit_depth_mm, &self.limit_spectrum) {
             (Some(_), Some(_)) => {
-                return Err(refused(
-                    "limit_depth_mm and limit_spectrum: give one limit, not both",
-                ));
+                return Err(refused(message![
+                    keys::LIMIT_DEPTH_MM,
+                    " and ",
+                    keys::LIMIT_SPECTRUM,
+                    ": give one limit, not both"
+                ]));
             }
             (Some(d), None) => Some(Limit::Depth(
                 positive("limit_depth_mm", d).map_err(SiteError::Input)? * 1e-3,

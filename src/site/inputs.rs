@@ -3,7 +3,7 @@
 //! checks, and the context an error is set in. Read by the assessment
 //! (`assess.rs`) and the forecast (`forecast.rs`) alike.
 
-use crate::error::{Error, Result, require_positive};
+use crate::error::{Error, Message, Piece, Result, require_positive};
 use crate::roughness::{Profile, ThirdOctaveBand};
 
 use super::dynamics::SiteDynamics;
@@ -236,15 +236,22 @@ pub(super) fn in_context(e: Error, context: &str) -> Error {
         return e;
     }
     match e {
+        // The field stays a piece of its own (a front end names it).
         Error::InvalidParameter {
             field,
             value,
             reason,
-        } => Error::InvalidParameter {
-            field: format!("{context}: {field}"),
-            value,
-            reason,
-        },
+        } => {
+            let mut pieces = vec![
+                Piece::Text(format!("{context}: ")),
+                Piece::Field(field),
+                Piece::Text(format!(" = {value}: ")),
+            ];
+            pieces.extend(reason.pieces().iter().cloned());
+            Error::Refused {
+                message: Message::from_pieces(pieces),
+            }
+        }
         Error::Parse { what, reason } => Error::Parse {
             what: format!("{context}: {what}"),
             reason,
@@ -253,7 +260,7 @@ pub(super) fn in_context(e: Error, context: &str) -> Error {
             reason: format!("{context}: {reason}"),
         },
         Error::Refused { message } => Error::Refused {
-            message: format!("{context}: {message}"),
+            message: message.prefixed(&format!("{context}: ")),
         },
         e @ Error::Cancelled { .. } => e,
         Error::Line {

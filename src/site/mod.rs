@@ -266,6 +266,8 @@ mod en13231;
 mod estimate;
 mod figure;
 mod file;
+/// The site file's keys as messages name them.
+pub use file::keys as file_keys;
 mod forecast;
 mod inputs;
 pub mod markdown;

@@ -40,9 +40,11 @@ use serde::Serialize;
 
 use super::spec::{ContactPosition, RailDynamics, TrackSpec};
 use super::{SupportKind, Track};
+use crate::error::Message;
+use crate::numeric::grid::{FMAX, FMIN};
 pub use crate::numeric::grid::{check_grid, frequency_grid};
 use crate::numeric::maximize::maximize;
-use crate::{Error, Result};
+use crate::{Error, Result, message};
 
 /// Relative frequency tolerance of the refinement of a peak (Brent's
 /// maximiser works in ln f, where an absolute tolerance is relative).
@@ -196,7 +198,7 @@ pub fn pinned_pinned(
     expected_hz: f64,
     midspan: impl Fn(f64) -> Complex64,
     sleeper: impl Fn(f64) -> Complex64,
-) -> std::result::Result<Peak, String> {
+) -> std::result::Result<Peak, Message> {
     let (lo, hi) = (
         expected_hz / PINNED_PINNED_WINDOW,
         expected_hz * PINNED_PINNED_WINDOW,
@@ -222,13 +224,17 @@ pub fn pinned_pinned(
                 "no bay resonance found: no peak of the midspan receptance from {window} stands \
                  {PINNED_PINNED_MIN_RATIO} times above the above-sleeper receptance (heavily \
                  damped bays, or too coarse a grid: {inside} of its frequencies there)"
-            ))
+            )
+            .into())
         }
-        (Some(f0), Some(f1)) => Err(format!(
-            "the band {f0} to {f1} Hz does not cover {window}: give fmin <= {lo:.0} and fmax >= \
-             {hi:.0}"
-        )),
-        _ => Err("no frequencies".to_string()),
+        (Some(f0), Some(f1)) => Err(message![
+            format!("the band {f0} to {f1} Hz does not cover {window}: give "),
+            FMIN,
+            format!(" <= {lo:.0} and "),
+            FMAX,
+            format!(" >= {hi:.0}")
+        ]),
+        _ => Err("no frequencies".into()),
     }
 }
 
@@ -276,14 +282,15 @@ pub struct TrackSummary {
     pub track_resonance_hz: Option<f64>,
     /// |G| at it, m/N.
     pub track_resonance_magnitude: Option<f64>,
-    /// Why none was found.
-    pub track_resonance_reason: Option<String>,
+    /// Why none was found (naming the grid's arguments as fields).
+    pub track_resonance_reason: Option<Message>,
     /// The pinned-pinned resonance ([`pinned_pinned`]), Hz.
     pub pinned_pinned_hz: Option<f64>,
     /// |G_midspan| at it, m/N.
     pub pinned_pinned_magnitude: Option<f64>,
-    /// Why none was found (or none can be).
-    pub pinned_pinned_reason: Option<String>,
+    /// Why none was found (or none can be; naming the grid's arguments
+    /// as fields).
+    pub pinned_pinned_reason: Option<Message>,
     /// The bay's Timoshenko pinned-pinned frequency f_pp (eq (T15),
     /// [`super::RailSection::pinned_pinned_frequency_hz`]) near which the
     /// peak is looked for, Hz; discrete modelled tracks only.
@@ -301,7 +308,7 @@ pub struct TrackSummary {
 fn pinned_pinned_of(
     spec: &TrackSpec,
     freqs: &[f64],
-) -> (Option<Peak>, Option<String>, Option<f64>) {
+) -> (Option<Peak>, Option<Message>, Option<f64>) {
     match &spec.dynamics {
         RailDynamics::Modelled(t) if t.kind == SupportKind::Discrete => {
             let on = |p: ContactPosition| {
@@ -318,12 +325,12 @@ fn pinned_pinned_of(
         }
         RailDynamics::Modelled(_) => (
             None,
-            Some("continuous support: no bays, no pinned-pinned resonance".to_string()),
+            Some("continuous support: no bays, no pinned-pinned resonance".into()),
             None,
         ),
         RailDynamics::Measured(_) => (
             None,
-            Some("a measured receptance: one position only, so the midspan and above-sleeper receptances cannot be compared".to_string()),
+            Some("a measured receptance: one position only, so the midspan and above-sleeper receptances cannot be compared".into()),
             None,
         ),
     }
@@ -380,7 +387,13 @@ pub fn summarise(
         track_resonance_hz: tr.map(|p| p.frequency_hz),
         track_resonance_magnitude: tr.map(|p| p.magnitude),
         track_resonance_reason: tr.is_none().then(|| {
-            "no low-frequency peak of |G| in the band (it only falls, or rises to its end): start fmin lower or end fmax higher".to_string()
+            message![
+                "no low-frequency peak of |G| in the band (it only falls, or rises to its end): start ",
+                FMIN,
+                " lower or end ",
+                FMAX,
+                " higher"
+            ]
         }),
         pinned_pinned_hz: pp.map(|p| p.frequency_hz),
         pinned_pinned_magnitude: pp.map(|p| p.magnitude),
