@@ -11,8 +11,7 @@ use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::damping::damping_scaled;
 use corrugation::growth::report::{
-    GrowthReport, GrowthRequest, SweepReport, family_name, report_growth, report_sweep,
-    sweep_values,
+    GrowthReport, GrowthRequest, family_name, report_growth, report_sweep, sweep_values,
 };
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
@@ -25,7 +24,7 @@ use corrugation::physical::train::TrainDerivation;
 use corrugation::speed::{Family, SpeedDistribution};
 
 use super::budget::BudgetArgs;
-use super::common::{FITTED_FLAGS, fmt_f64, load_any_model, read_text, to_json, with_flags};
+use super::common::{FITTED_FLAGS, load_any_model, read_text, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::response::{TableFormat, deliver};
 use super::track_growth::{self, FilterArg};
@@ -525,30 +524,10 @@ pub fn run(args: Args) -> Result<()> {
         Source::Track(d) => track_growth(&args, &path, *d)?,
     };
     let text = match args.format {
-        TableFormat::Csv => growth_csv(&out),
+        TableFormat::Csv => corrugation::formats::growth_csv(&out),
         TableFormat::Json => to_json(&out)?,
     };
     deliver(outputs, slot, text)
-}
-
-fn opt(x: Option<f64>) -> String {
-    x.map(fmt_f64).unwrap_or_default()
-}
-
-fn growth_csv(o: &GrowthReport) -> String {
-    format!(
-        "dist,std,width95,growth_rate,peak_frequency_hz,peak_wavelength_m,grind_interval_factor,log_gain_peak,error_estimate,baseline_growth_rate\n{},{},{},{},{},{},{},{},{},{}\n",
-        o.dist,
-        fmt_f64(o.std),
-        fmt_f64(o.width95),
-        fmt_f64(o.growth_rate),
-        fmt_f64(o.peak_frequency_hz),
-        fmt_f64(o.peak_wavelength_m),
-        opt(o.grind_interval_factor),
-        fmt_f64(o.log_gain_peak),
-        fmt_f64(o.error_estimate),
-        fmt_f64(o.baseline_growth_rate),
-    )
 }
 
 /// The abscissa of a sweep: its measure, its maximum and the flag it came
@@ -695,29 +674,8 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         }
     })?;
     let text = match args.format {
-        TableFormat::Csv => sweep_csv(&s),
+        TableFormat::Csv => corrugation::formats::sweep_csv(&s),
         TableFormat::Json => to_json(&s)?,
     };
     deliver(outputs, slot, text)
-}
-
-fn sweep_csv(s: &SweepReport) -> String {
-    let mut t = String::from(
-        "std,variance,width95,growth_rate,grind_interval_factor,peak_frequency_hz,peak_wavelength_m,log_gain_peak,error_estimate\n",
-    );
-    for k in 0..s.std.len() {
-        t.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
-            fmt_f64(s.std[k]),
-            fmt_f64(s.variance[k]),
-            fmt_f64(s.width95[k]),
-            fmt_f64(s.growth_rate[k]),
-            opt(s.grind_interval_factor[k]),
-            fmt_f64(s.peak_frequency_hz[k]),
-            fmt_f64(s.peak_wavelength_m[k]),
-            fmt_f64(s.log_gain_peak[k]),
-            fmt_f64(s.error_estimate[k]),
-        ));
-    }
-    t
 }

@@ -222,21 +222,10 @@ fn last_pass(sim: &PreparedSimulation, flag: &str) -> Result<LastPass> {
 /// `x_m,wheel1_n,...` (N at every profile point x_j = j dx).
 pub(super) fn force_csv(sim: &PreparedSimulation) -> Result<String> {
     let forces = last_pass(sim, "--force-out")?.forces;
-    let dx = sim.request().dx;
-    let mut s = String::from("x_m");
-    for k in 1..=forces.len() {
-        s.push_str(&format!(",wheel{k}_n"));
-    }
-    s.push('\n');
-    for j in 0..forces.first().map_or(0, Vec::len) {
-        s.push_str(&fmt_f64(j as f64 * dx));
-        for f in &forces {
-            s.push(',');
-            s.push_str(&fmt_f64(f[j]));
-        }
-        s.push('\n');
-    }
-    Ok(s)
+    Ok(corrugation::formats::wheel_forces_csv(
+        &forces,
+        sim.request().dx,
+    ))
 }
 
 /// The bay map's wavelengths: a generated sine's, else the one-third

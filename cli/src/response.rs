@@ -6,14 +6,12 @@ use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::growth::receptance::Band;
-use corrugation::growth::response::{ResponseReport, response_report, train_response_report};
+use corrugation::growth::response::{response_report, train_response_report};
 use corrugation::growth::source::Source;
 use corrugation::pass::transfer::{PassTransfer, linear_grid};
 
 use super::budget::BudgetArgs;
-use super::common::{
-    FITTED_FLAGS, emit, fmt_f64, load_any_model, message_with_flags, to_json, with_flags,
-};
+use super::common::{FITTED_FLAGS, emit, load_any_model, message_with_flags, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::track_growth::{self, FilterArg};
 
@@ -207,20 +205,6 @@ fn estimate(src: &Source, points: usize) -> (f64, f64) {
     (e.bytes, e.seconds)
 }
 
-/// The response's CSV: frequency, wavelength, ln|A| per row.
-fn response_csv(r: &ResponseReport) -> String {
-    let mut s = String::from("frequency_hz,wavelength_m,log_gain\n");
-    for k in 0..r.frequency_hz.len() {
-        s.push_str(&format!(
-            "{},{},{}\n",
-            fmt_f64(r.frequency_hz[k]),
-            fmt_f64(r.wavelength_m[k]),
-            fmt_f64(r.log_gain[k])
-        ));
-    }
-    s
-}
-
 /// Runs the subcommand: the source parsed once, its response the
 /// library's ([`response_report`]).
 pub fn run(args: Args) -> Result<()> {
@@ -262,7 +246,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     .map_err(|e| anyhow!("{e}"))?;
     let text = match args.format {
-        TableFormat::Csv => response_csv(&r),
+        TableFormat::Csv => corrugation::formats::response_csv(&r),
         TableFormat::Json => to_json(&r)?,
     };
     deliver(outputs, slot, text)

@@ -26,9 +26,9 @@ use corrugation::estimate::{self, SimulationSize};
 use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
 use corrugation::growth::AcceleratedWearError;
 use corrugation::multipass::{
-    BandPeak, CancelFlag, Checkpoint, Ending, PassModel, PeakBand, PreparedSimulation, Simd,
-    SimulationError, SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun,
-    SimulationState, SpeedSequence, check_finite, exact_true_profile, model_passes,
+    CancelFlag, Checkpoint, Ending, PassModel, PeakBand, PreparedSimulation, Simd, SimulationError,
+    SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun, SimulationState,
+    SpeedSequence, check_finite, exact_true_profile, model_passes,
 };
 use corrugation::profile::{Grid, bump, roughness, sine, step};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
@@ -919,22 +919,6 @@ fn profile_texts(
     Ok((text, scaled, spectrum))
 }
 
-/// The band peaks' CSV (--peak-out, default `<out stem>.peak.csv`).
-fn peaks_csv(peaks: &[BandPeak]) -> String {
-    let mut s = String::from("pass,frequency_hz,wavelength_m,ln_amplitude,amplitude\n");
-    for r in peaks {
-        s.push_str(&format!(
-            "{},{},{},{},{}\n",
-            r.pass,
-            fmt_f64(r.frequency_hz),
-            fmt_f64(r.wavelength_m),
-            fmt_f64(r.ln_amplitude),
-            fmt_f64(r.ln_amplitude.exp())
-        ));
-    }
-    s
-}
-
 /// The outputs of a run, declared (checked writable, same-file pairs
 /// refused, locked) before the work.
 struct Slots {
@@ -1151,7 +1135,7 @@ fn set_outputs(
         outputs.set(slot, text);
     }
     if let Some(slot) = slots.peaks {
-        outputs.set(slot, peaks_csv(&done.band_peaks));
+        outputs.set(slot, corrugation::formats::band_peaks_csv(&done.band_peaks));
     }
     if let Some(slot) = slots.force {
         outputs.set(slot, super::moving::force_csv(&run.sim)?);

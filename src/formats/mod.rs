@@ -10,6 +10,10 @@
 //! | one-third-octave spectrum: CSV of band wavelengths and levels | [`parse_third_octave_spectrum`], [`parse_limit_spectrum`] | bands with levels, dB re 1 um | `simulate --roughness-spectrum`, `site --limit-spectrum` |
 //! | measured receptance: CSV of frequencies and complex receptances | [`parse_receptance`] | [`ReceptanceTable`], Hz and m/N | `measured` of a track file (`receptance --track`) |
 //!
+//! The writers of the output tables live here too, one per table:
+//! [`growth_csv`], [`sweep_csv`], [`response_csv`], [`band_peaks_csv`],
+//! [`wheel_forces_csv`].
+//!
 //! Rules shared by every format:
 //!
 //! * Lines end at `\n`, `\r\n` or `\r`; a leading UTF-8 byte-order mark is
@@ -37,6 +41,7 @@ mod profile;
 mod receptance;
 mod speed_log;
 mod speed_ratios;
+mod tables;
 mod third_octave;
 
 pub use profile::{
@@ -46,6 +51,7 @@ pub use profile::{
 pub use receptance::{ReceptanceTable, parse_receptance};
 pub use speed_log::{SpeedUnit, parse_speed_log};
 pub use speed_ratios::{parse_speed_ratios, parse_speed_ratios_with};
+pub use tables::{band_peaks_csv, growth_csv, response_csv, sweep_csv, wheel_forces_csv};
 pub use third_octave::{parse_limit_spectrum, parse_third_octave_spectrum};
 // The speeds with their lines (issue 15, `site`'s report of outlier rows).
 pub use speed_log::parse_speed_log_rows;
