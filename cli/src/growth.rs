@@ -9,7 +9,7 @@ use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
-use corrugation::growth::damping::damping_scaled;
+use corrugation::growth::damping::{RequestModelError, scaled_for_request};
 use corrugation::growth::report::{
     GrowthReport, GrowthRequest, family_name, report_growth, report_sweep, sweep_values,
 };
@@ -257,17 +257,18 @@ pub struct SweepArgs {
     pub budget: BudgetArgs,
 }
 
-/// The model with every damping ratio multiplied by `k` (`--damping-scale`,
-/// [`damping_scaled`]); a fitted model's own refusal of a scale or of
-/// `--independent-modes` ([`corrugation::growth::fitted::require_exact`]).
+/// The model of the request ([`scaled_for_request`]: `--damping-scale`,
+/// and a fitted model's refusal of it or of `--independent-modes`), its
+/// refusals naming the flags and the file.
 fn scaled_model(base: &ModalModel, k: f64, independent: bool, path: &Path) -> Result<ModalModel> {
-    let model = damping_scaled(base, k)
-        .map_err(|e| anyhow!(e.message("--damping-scale", &path.display().to_string())))?;
-    if base.is_fitted() {
-        corrugation::growth::fitted::require_exact(base, k, independent)
-            .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(&e, FITTED_FLAGS)))?;
-    }
-    Ok(model)
+    scaled_for_request(base, k, independent).map_err(|e| match e {
+        RequestModelError::Scale(e) => {
+            anyhow!(e.message("--damping-scale", &path.display().to_string()))
+        }
+        RequestModelError::Fitted(e) => {
+            anyhow!("{}: {}", path.display(), with_flags(&e, FITTED_FLAGS))
+        }
+    })
 }
 
 /// Reads observed pass speeds (m/s) from a log ([`parse_speed_log`]);

@@ -147,6 +147,50 @@ pub fn damping_scaled(base: &ModalModel, k: f64) -> Result<ModalModel, DampingSc
     })
 }
 
+/// Why the model of a growth request is refused ([`scaled_for_request`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum RequestModelError {
+    /// The damping scale is refused ([`damping_scaled`]).
+    Scale(DampingScaleError),
+    /// A fitted model refuses the scale or the independent-mode form
+    /// ([`super::fitted::require_exact`]; the error names the field,
+    /// `damping_scale` or `independent_modes`).
+    Fitted(crate::Error),
+}
+
+/// The model a growth request runs on, for every front end: `base` with
+/// every damping ratio times `k` ([`damping_scaled`]), and a fitted
+/// model's refusal of a scale other than 1 or of the independent-mode
+/// form (eq 11; [`super::fitted::require_exact`]), checked before any
+/// work.
+///
+/// # Example
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::growth::damping::{RequestModelError, scaled_for_request};
+///
+/// let m = ModalModel::example(1e-4);
+/// let twice = scaled_for_request(&m, 2.0, true).unwrap();
+/// assert_eq!(twice.modes[0].damping_ratio, 2.0 * m.modes[0].damping_ratio);
+/// let mut fitted = m.clone();
+/// fitted.fit_sections = m.sections();
+/// fitted.modes.clear();
+/// fitted.fit_band_hz = Some([20.0, 3000.0]);
+/// assert_eq!(scaled_for_request(&fitted, 1.0, false).unwrap(), fitted);
+/// let Err(RequestModelError::Fitted(e)) = scaled_for_request(&fitted, 2.0, false) else { panic!() };
+/// assert_eq!(e.fields(), ["damping_scale"]);
+/// ```
+pub fn scaled_for_request(
+    base: &ModalModel,
+    k: f64,
+    independent_modes: bool,
+) -> Result<ModalModel, RequestModelError> {
+    let model = damping_scaled(base, k).map_err(RequestModelError::Scale)?;
+    super::fitted::require_exact(base, k, independent_modes).map_err(RequestModelError::Fitted)?;
+    Ok(model)
+}
+
 /// `x` to four significant digits, as a person writes it (`2100`,
 /// `0.0021`, `1e6`, `4.762e-4`; whole numbers below 1e5 in full).
 fn sig(x: f64) -> String {
