@@ -233,7 +233,12 @@ fn parse_file<T, E>(
     })
 }
 
-fn refused<E>(message: impl Into<Message>) -> SiteError<E> {
+fn refused<E>(message: &str) -> SiteError<E> {
+    SiteError::Input(Error::refused(message))
+}
+
+/// A refusal whose message names the site's keys as fields ([`keys`]).
+fn refused_naming<E>(message: Message) -> SiteError<E> {
     SiteError::Input(Error::refused(message))
 }
 
@@ -463,7 +468,7 @@ impl SiteFile {
             None => None,
         };
         if limit.is_some() && profile.is_none() {
-            return Err(refused(message![
+            return Err(refused_naming(message![
                 "a limit (",
                 keys::LIMIT_DEPTH_MM,
                 " or ",
@@ -476,7 +481,7 @@ impl SiteFile {
         if let Some(l) = &self.en13231_limits_mm {
             check_en13231_limits(l, 1.0, "en13231_limits_mm").map_err(SiteError::Input)?;
             if profile.is_none() {
-                return Err(refused(message![
+                return Err(refused_naming(message![
                     "en13231_limits_mm: the EN 13231-3 band limits need a measured profile (",
                     keys::ROUGHNESS,
                     ") to start from"
@@ -697,7 +702,7 @@ impl SiteFile {
     ) -> Result<Option<Limit>, SiteError<E>> {
         Ok(match (self.limit_depth_mm, &self.limit_spectrum) {
             (Some(_), Some(_)) => {
-                return Err(refused(message![
+                return Err(refused_naming(message![
                     keys::LIMIT_DEPTH_MM,
                     " and ",
                     keys::LIMIT_SPECTRUM,
