@@ -363,27 +363,14 @@ fn run_track(
     super::response::deliver(outputs, out, text)
 }
 
-/// The speed ratios the policy on a track needs receptances at: the range
-/// widened by the atoms' smearing (6 speed precisions, as the LP's table
-/// in `corrugation::optimize::track`), and the support of every
-/// conventional candidate it is compared with (the normal's reaches
-/// furthest).
+/// The speed ratios the policy on a track needs receptances at
+/// ([`corrugation::optimize::track::policy_support`]), a refusal naming
+/// the flags.
 fn policy_support(
     d: &TrackDerivation,
     limits: &PolicyLimits,
     settings: &OptimizeSettings,
 ) -> Result<(f64, f64)> {
-    let smear = 6.0 * settings.speed_precision;
-    let lp = (
-        (limits.min_ratio - smear).max(1e-3),
-        limits.max_ratio + smear,
-    );
-    let panel = 2.0 * d.transfer.grid_step() * limits.min_ratio;
-    let dists: Vec<_> = corrugation::optimize::candidates(limits, panel)
-        .map_err(|e| with_flags(&e, POLICY_FLAGS))?
-        .iter()
-        .map(|c| c.as_driven())
-        .collect();
-    let (lo, hi) = track_growth::support_of(&dists);
-    Ok((lp.0.min(lo), lp.1.max(hi)))
+    corrugation::optimize::track::policy_support(d, limits, settings)
+        .map_err(|e| with_flags(&e, POLICY_FLAGS))
 }

@@ -297,6 +297,27 @@ pub(crate) fn policy_ratio_range(limits: &PolicyLimits, settings: &OptimizeSetti
     )
 }
 
+/// The speed ratios a policy on the track `d` needs receptances at: the
+/// range a policy drives (the limits widened by
+/// six speed precisions), and the support of every conventional
+/// candidate it is compared with ([`super::candidates`], on panels of
+/// twice the transfer's grid step times `min_ratio`; the normal's reaches
+/// furthest). The candidates' refusal names the fields of the limits.
+pub fn policy_support(
+    d: &TrackDerivation,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+) -> Result<(f64, f64)> {
+    let lp = policy_ratio_range(limits, settings);
+    let panel = 2.0 * d.transfer.grid_step() * limits.min_ratio;
+    let dists: Vec<SpeedDistribution> = super::candidates(limits, panel)?
+        .iter()
+        .map(|c| c.as_driven())
+        .collect();
+    let (lo, hi) = crate::growth::track_report::support_of(&dists);
+    Ok((lp.0.min(lo), lp.1.max(hi)))
+}
+
 /// The limits, the settings and the band checked; robust ranges refused.
 pub(crate) fn check_inputs(
     limits: &PolicyLimits,
