@@ -8,10 +8,9 @@ use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
-use corrugation::growth::damping::damping_scaled;
+use corrugation::growth::damping::{RequestModelError, scaled_for_request};
 use corrugation::growth::report::{
-    GrowthReport, GrowthRequest, SweepReport, family_name, report_growth, report_sweep,
-    sweep_values,
+    GrowthReport, GrowthRequest, family_name, report_growth, report_sweep, sweep_values,
 };
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
@@ -25,7 +24,7 @@ use corrugation::speed::{Family, SpeedDistribution};
 use corrugation::{ModalModel, ModalModelParts};
 
 use super::budget::BudgetArgs;
-use super::common::{FITTED_FLAGS, fmt_f64, load_any_model, read_text, to_json, with_flags};
+use super::common::{FITTED_FLAGS, load_any_model, read_text, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::response::{TableFormat, deliver};
 use super::track_growth::{self, FilterArg};
@@ -100,7 +99,7 @@ const DIST_FLAGS: &[(&str, &str)] = &[
 /// The command line's message of a refused request: the fields as flags.
 fn dist_error(e: DistributionError) -> anyhow::Error {
     match e {
-        DistributionError::Request(e) => with_flags(e, DIST_FLAGS),
+        DistributionError::Request(e) => with_flags(&e, DIST_FLAGS),
         // `std = 0.6: a uniform of std 0.6 ...`: the field in front only
         DistributionError::Value(e) => anyhow!("--{e}"),
         DistributionError::Mean { dist, given, error } => {
@@ -258,17 +257,18 @@ pub struct SweepArgs {
     pub budget: BudgetArgs,
 }
 
-/// The model with every damping ratio multiplied by `k` (`--damping-scale`,
-/// [`damping_scaled`]); a fitted model's own refusal of a scale or of
-/// `--independent-modes` ([`corrugation::growth::fitted::require_exact`]).
+/// The model of the request ([`scaled_for_request`]: `--damping-scale`,
+/// and a fitted model's refusal of it or of `--independent-modes`), its
+/// refusals naming the flags and the file.
 fn scaled_model(base: &ModalModel, k: f64, independent: bool, path: &Path) -> Result<ModalModel> {
-    let model = damping_scaled(base, k)
-        .map_err(|e| anyhow!(e.message("--damping-scale", &path.display().to_string())))?;
-    if base.is_fitted() {
-        corrugation::growth::fitted::require_exact(base, k, independent)
-            .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(e, FITTED_FLAGS)))?;
-    }
-    Ok(model)
+    scaled_for_request(base, k, independent).map_err(|e| match e {
+        RequestModelError::Scale(e) => {
+            anyhow!(e.message("--damping-scale", &path.display().to_string()))
+        }
+        RequestModelError::Fitted(e) => {
+            anyhow!("{}: {}", path.display(), with_flags(&e, FITTED_FLAGS))
+        }
+    })
 }
 
 /// Reads observed pass speeds (m/s) from a log ([`parse_speed_log`]);
@@ -523,30 +523,10 @@ pub fn run(args: Args) -> Result<()> {
         Source::Track(d) => track_growth(&args, &path, *d)?,
     };
     let text = match args.format {
-        TableFormat::Csv => growth_csv(&out),
+        TableFormat::Csv => corrugation::formats::growth_csv(&out),
         TableFormat::Json => to_json(&out)?,
     };
     deliver(outputs, slot, text)
-}
-
-fn opt(x: Option<f64>) -> String {
-    x.map(fmt_f64).unwrap_or_default()
-}
-
-fn growth_csv(o: &GrowthReport) -> String {
-    format!(
-        "dist,std,width95,growth_rate,peak_frequency_hz,peak_wavelength_m,grind_interval_factor,log_gain_peak,error_estimate,baseline_growth_rate\n{},{},{},{},{},{},{},{},{},{}\n",
-        o.dist,
-        fmt_f64(o.std),
-        fmt_f64(o.width95),
-        fmt_f64(o.growth_rate),
-        fmt_f64(o.peak_frequency_hz),
-        fmt_f64(o.peak_wavelength_m),
-        opt(o.grind_interval_factor),
-        fmt_f64(o.log_gain_peak),
-        fmt_f64(o.error_estimate),
-        fmt_f64(o.baseline_growth_rate),
-    )
 }
 
 /// The abscissa of a sweep: its measure, its maximum and the flag it came
@@ -693,29 +673,8 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         }
     })?;
     let text = match args.format {
-        TableFormat::Csv => sweep_csv(&s),
+        TableFormat::Csv => corrugation::formats::sweep_csv(&s),
         TableFormat::Json => to_json(&s)?,
     };
     deliver(outputs, slot, text)
-}
-
-fn sweep_csv(s: &SweepReport) -> String {
-    let mut t = String::from(
-        "std,variance,width95,growth_rate,grind_interval_factor,peak_frequency_hz,peak_wavelength_m,log_gain_peak,error_estimate\n",
-    );
-    for k in 0..s.std.len() {
-        t.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
-            fmt_f64(s.std[k]),
-            fmt_f64(s.variance[k]),
-            fmt_f64(s.width95[k]),
-            fmt_f64(s.growth_rate[k]),
-            opt(s.grind_interval_factor[k]),
-            fmt_f64(s.peak_frequency_hz[k]),
-            fmt_f64(s.peak_wavelength_m[k]),
-            fmt_f64(s.log_gain_peak[k]),
-            fmt_f64(s.error_estimate[k]),
-        ));
-    }
-    t
 }

@@ -9,7 +9,7 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::growth::source::{Source, SourceKind};
@@ -266,10 +266,10 @@ pub fn run(args: Args) -> Result<()> {
     // either alone on a track (the other end its default).
     let mut fl = flags(&args)?;
     let (fmin, fmax) = (fl.fmin.take(), fl.fmax.take());
-    let (limits, mut settings) = settings_from(&fl).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+    let (limits, mut settings) = settings_from(&fl).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
     match &source {
         Source::Model(model) => {
-            settings.band_hz = band_from(fmin, fmax).map_err(|e| with_flags(e, POLICY_FLAGS))?;
+            settings.band_hz = band_from(fmin, fmax).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
             run_modal(&args, (flag, path), model, &limits, &settings, plot_format)
         }
         Source::Track(d) => run_track(&args, path, d, &limits, &settings, (fmin, fmax)),
@@ -357,33 +357,20 @@ fn run_track(
         None => TrackPolicyPass::new(d, limits, settings, &band)
             .and_then(|pass| policy_on_band(&pass, limits, settings, tick)),
     }
-    .map_err(|e| with_flags(format!("{}: {e}", path.display()), POLICY_FLAGS));
+    .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(&e, POLICY_FLAGS)));
     bar.finish_and_clear();
     let text = to_json(&report?)?;
     super::response::deliver(outputs, out, text)
 }
 
-/// The speed ratios the policy on a track needs receptances at: the range
-/// widened by the atoms' smearing (6 speed precisions, as the LP's table
-/// in `corrugation::optimize::track`), and the support of every
-/// conventional candidate it is compared with (the normal's reaches
-/// furthest).
+/// The speed ratios the policy on a track needs receptances at
+/// ([`corrugation::optimize::track::policy_support`]), a refusal naming
+/// the flags.
 fn policy_support(
     d: &TrackDerivation,
     limits: &PolicyLimits,
     settings: &OptimizeSettings,
 ) -> Result<(f64, f64)> {
-    let smear = 6.0 * settings.speed_precision;
-    let lp = (
-        (limits.min_ratio - smear).max(1e-3),
-        limits.max_ratio + smear,
-    );
-    let panel = 2.0 * d.transfer.grid_step() * limits.min_ratio;
-    let dists: Vec<_> = corrugation::optimize::candidates(limits, panel)
-        .map_err(|e| with_flags(e, POLICY_FLAGS))?
-        .iter()
-        .map(|c| c.as_driven())
-        .collect();
-    let (lo, hi) = track_growth::support_of(&dists);
-    Ok((lp.0.min(lo), lp.1.max(hi)))
+    corrugation::optimize::track::policy_support(d, limits, settings)
+        .map_err(|e| with_flags(&e, POLICY_FLAGS))
 }

@@ -6,12 +6,12 @@ use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::growth::receptance::Band;
-use corrugation::growth::response::{ResponseReport, response_report, train_response_report};
+use corrugation::growth::response::{response_report, train_response_report};
 use corrugation::growth::source::Source;
 use corrugation::pass::transfer::{PassTransfer, linear_grid};
 
 use super::budget::BudgetArgs;
-use super::common::{FITTED_FLAGS, emit, fmt_f64, load_any_model, to_json, with_flags};
+use super::common::{FITTED_FLAGS, emit, load_any_model, message_with_flags, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::track_growth::{self, FilterArg};
 
@@ -133,7 +133,7 @@ fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
 /// times the speed ratio must lie in it; it has no independent-mode form.
 fn check_fitted(args: &Args, m: &Path, model: &ModalModel) -> Result<()> {
     corrugation::growth::fitted::require_exact(model, 1.0, args.independent_modes)
-        .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(e, FITTED_FLAGS)))?;
+        .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(&e, FITTED_FLAGS)))?;
     PassTransfer::new(model)
         .check_band([args.fmin, args.fmax], [args.speed_ratio; 2])
         .map_err(|e| {
@@ -144,7 +144,7 @@ fn check_fitted(args: &Args, m: &Path, model: &ModalModel) -> Result<()> {
                 args.fmin,
                 args.fmax,
                 args.speed_ratio,
-                with_flags(band_reason(&e), &band)
+                band_reason(&e, &band)
             )
         })
 }
@@ -205,20 +205,6 @@ fn estimate(src: &Source, points: usize) -> (f64, f64) {
     (e.bytes, e.seconds)
 }
 
-/// The response's CSV: frequency, wavelength, ln|A| per row.
-fn response_csv(r: &ResponseReport) -> String {
-    let mut s = String::from("frequency_hz,wavelength_m,log_gain\n");
-    for k in 0..r.frequency_hz.len() {
-        s.push_str(&format!(
-            "{},{},{}\n",
-            fmt_f64(r.frequency_hz[k]),
-            fmt_f64(r.wavelength_m[k]),
-            fmt_f64(r.log_gain[k])
-        ));
-    }
-    s
-}
-
 /// Runs the subcommand: the source parsed once, its response the
 /// library's ([`response_report`]).
 pub fn run(args: Args) -> Result<()> {
@@ -260,17 +246,18 @@ pub fn run(args: Args) -> Result<()> {
     }
     .map_err(|e| anyhow!("{e}"))?;
     let text = match args.format {
-        TableFormat::Csv => response_csv(&r),
+        TableFormat::Csv => corrugation::formats::response_csv(&r),
         TableFormat::Json => to_json(&r)?,
     };
     deliver(outputs, slot, text)
 }
 
 /// The reason of a library error (its text after `field = value: `, where
-/// the command line states the flags and values itself).
-fn band_reason(e: &corrugation::Error) -> String {
+/// the command line states the flags and values itself), the fields it
+/// names written as their flags in `table`.
+fn band_reason(e: &corrugation::Error, table: &[(&str, &str)]) -> String {
     match e {
-        corrugation::Error::InvalidParameter { reason, .. } => reason.clone(),
-        other => other.to_string(),
+        corrugation::Error::InvalidParameter { reason, .. } => message_with_flags(reason, table),
+        other => with_flags(other, table).to_string(),
     }
 }

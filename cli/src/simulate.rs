@@ -26,9 +26,9 @@ use corrugation::estimate::{self, SimulationSize};
 use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
 use corrugation::growth::AcceleratedWearError;
 use corrugation::multipass::{
-    BandPeak, CancelFlag, Checkpoint, Ending, PassModel, PeakBand, PreparedSimulation, Simd,
-    SimulationError, SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun,
-    SimulationState, SpeedSequence, check_finite, exact_true_profile, model_passes,
+    CancelFlag, Checkpoint, Ending, PassModel, PeakBand, PreparedSimulation, Simd, SimulationError,
+    SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun, SimulationState,
+    SpeedSequence, check_finite, exact_true_profile, model_passes,
 };
 use corrugation::profile::{Grid, bump, roughness, sine, step};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
@@ -403,20 +403,7 @@ fn kind_name(k: ProfileKind) -> String {
 /// The library's error of a generated profile with its field named by the
 /// flag that set it (`length` of a bump is `--bump-length`).
 fn flag_error(e: corrugation::Error, flags: &[(&str, &str)]) -> anyhow::Error {
-    match e {
-        corrugation::Error::InvalidParameter {
-            field,
-            value,
-            reason,
-        } => {
-            let flag = flags
-                .iter()
-                .find(|(f, _)| *f == field)
-                .map_or(field.clone(), |(_, flag)| flag.to_string());
-            anyhow!("{flag} = {value}: {reason}")
-        }
-        e => anyhow!("{e}"),
-    }
+    super::common::with_flags(&e, flags)
 }
 
 /// The grid of a generated profile from --length / --dx, refused with the
@@ -921,22 +908,6 @@ fn profile_texts(
     Ok((text, scaled, spectrum))
 }
 
-/// The band peaks' CSV (--peak-out, default `<out stem>.peak.csv`).
-fn peaks_csv(peaks: &[BandPeak]) -> String {
-    let mut s = String::from("pass,frequency_hz,wavelength_m,ln_amplitude,amplitude\n");
-    for r in peaks {
-        s.push_str(&format!(
-            "{},{},{},{},{}\n",
-            r.pass,
-            fmt_f64(r.frequency_hz),
-            fmt_f64(r.wavelength_m),
-            fmt_f64(r.ln_amplitude),
-            fmt_f64(r.ln_amplitude.exp())
-        ));
-    }
-    s
-}
-
 /// The outputs of a run, declared (checked writable, same-file pairs
 /// refused, locked) before the work.
 struct Slots {
@@ -1153,7 +1124,7 @@ fn set_outputs(
         outputs.set(slot, text);
     }
     if let Some(slot) = slots.peaks {
-        outputs.set(slot, peaks_csv(&done.band_peaks));
+        outputs.set(slot, corrugation::formats::band_peaks_csv(&done.band_peaks));
     }
     if let Some(slot) = slots.force {
         outputs.set(slot, super::moving::force_csv(&run.sim)?);
