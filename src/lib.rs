@@ -178,6 +178,7 @@ pub mod sections;
 pub mod site;
 pub mod spectrum;
 pub mod speed;
+pub mod tables;
 pub mod toml_kind;
 pub mod track;
 pub mod train;

@@ -523,7 +523,7 @@ pub fn run(args: Args) -> Result<()> {
         Source::Track(d) => track_growth(&args, &path, *d)?,
     };
     let text = match args.format {
-        TableFormat::Csv => corrugation::formats::growth_csv(&out),
+        TableFormat::Csv => corrugation::tables::growth_csv(&out),
         TableFormat::Json => to_json(&out)?,
     };
     deliver(outputs, slot, text)
@@ -673,7 +673,7 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         }
     })?;
     let text = match args.format {
-        TableFormat::Csv => corrugation::formats::sweep_csv(&s),
+        TableFormat::Csv => corrugation::tables::sweep_csv(&s),
         TableFormat::Json => to_json(&s)?,
     };
     deliver(outputs, slot, text)

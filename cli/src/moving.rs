@@ -222,7 +222,7 @@ fn last_pass(sim: &PreparedSimulation, flag: &str) -> Result<LastPass> {
 /// `x_m,wheel1_n,...` (N at every profile point x_j = j dx).
 pub(super) fn force_csv(sim: &PreparedSimulation) -> Result<String> {
     let forces = last_pass(sim, "--force-out")?.forces;
-    Ok(corrugation::formats::wheel_forces_csv(
+    Ok(corrugation::tables::wheel_forces_csv(
         &forces,
         sim.request().dx,
     ))

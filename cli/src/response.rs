@@ -246,7 +246,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     .map_err(|e| anyhow!("{e}"))?;
     let text = match args.format {
-        TableFormat::Csv => corrugation::formats::response_csv(&r),
+        TableFormat::Csv => corrugation::tables::response_csv(&r),
         TableFormat::Json => to_json(&r)?,
     };
     deliver(outputs, slot, text)

@@ -1124,7 +1124,7 @@ fn set_outputs(
         outputs.set(slot, text);
     }
     if let Some(slot) = slots.peaks {
-        outputs.set(slot, corrugation::formats::band_peaks_csv(&done.band_peaks));
+        outputs.set(slot, corrugation::tables::band_peaks_csv(&done.band_peaks));
     }
     if let Some(slot) = slots.force {
         outputs.set(slot, super::moving::force_csv(&run.sim)?);

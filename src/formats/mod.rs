@@ -10,9 +10,8 @@
 //! | one-third-octave spectrum: CSV of band wavelengths and levels | [`parse_third_octave_spectrum`], [`parse_limit_spectrum`] | bands with levels, dB re 1 um | `simulate --roughness-spectrum`, `site --limit-spectrum` |
 //! | measured receptance: CSV of frequencies and complex receptances | [`parse_receptance`] | [`ReceptanceTable`], Hz and m/N | `measured` of a track file (`receptance --track`) |
 //!
-//! The writers of the output tables live here too, one per table:
-//! [`growth_csv`], [`sweep_csv`], [`response_csv`], [`band_peaks_csv`],
-//! [`wheel_forces_csv`].
+//! The writers of the analyses' output tables are in [`crate::tables`]
+//! (above the analyses they write, so that this module stays below them).
 //!
 //! Rules shared by every format:
 //!
@@ -41,7 +40,6 @@ mod profile;
 mod receptance;
 mod speed_log;
 mod speed_ratios;
-mod tables;
 mod third_octave;
 
 pub use profile::{
@@ -52,7 +50,6 @@ pub use profile::{push_f64, write_profile_csv};
 pub use receptance::{ReceptanceTable, parse_receptance};
 pub use speed_log::{SpeedUnit, parse_speed_log};
 pub use speed_ratios::{parse_speed_ratios, parse_speed_ratios_with};
-pub use tables::{band_peaks_csv, growth_csv, response_csv, sweep_csv, wheel_forces_csv};
 pub use third_octave::{parse_limit_spectrum, parse_third_octave_spectrum};
 // The speeds with their lines (issue 15, `site`'s report of outlier rows).
 pub use speed_log::parse_speed_log_rows;
