@@ -456,6 +456,16 @@ impl DistributionRequest {
                 ]));
             }
         };
+        self.checked_bounded(d, dist)
+    }
+
+    /// A bounded distribution `dist` (named `d`) once its values are valid
+    /// and its mean is 1.
+    fn checked_bounded(
+        &self,
+        d: DistName,
+        dist: SpeedDistribution,
+    ) -> Result<SpeedDistribution, DistributionError> {
         dist.validate().map_err(DistributionError::Value)?;
         dist.check_unit_mean()
             .map_err(|error| DistributionError::Mean {

@@ -467,27 +467,7 @@ impl SiteFile {
             Some(rp) => Some(parse_file(&mut read, rp, parse_roughness_profile)?),
             None => None,
         };
-        if limit.is_some() && profile.is_none() {
-            return Err(refused_naming(message![
-                "a limit (",
-                keys::LIMIT_DEPTH_MM,
-                " or ",
-                keys::LIMIT_SPECTRUM,
-                ") needs a measured profile (",
-                keys::ROUGHNESS,
-                ") to start from"
-            ]));
-        }
-        if let Some(l) = &self.en13231_limits_mm {
-            check_en13231_limits(l, 1.0, "en13231_limits_mm").map_err(SiteError::Input)?;
-            if profile.is_none() {
-                return Err(refused_naming(message![
-                    "en13231_limits_mm: the EN 13231-3 band limits need a measured profile (",
-                    keys::ROUGHNESS,
-                    ") to start from"
-                ]));
-            }
-        }
+        self.check_limits_have_a_profile(limit.is_some(), profile.is_some())?;
         let speeds_label = match (&speeds_path, &model.model) {
             (Some(p), _) => p.clone(),
             (None, SiteDynamics::Traffic(t)) => PathBuf::from(&t.types[0].speeds_log),
@@ -513,6 +493,38 @@ impl SiteFile {
             labels,
             en13231_limits_m: self.en13231_limits_mm.map(|l| l.map(|x| x * 1e-3)),
         })
+    }
+
+    /// A limit (`limit_depth_mm`, `limit_spectrum`) and the EN 13231-3
+    /// band limits need a measured profile to start from; the band limits
+    /// are checked.
+    fn check_limits_have_a_profile<E>(
+        &self,
+        limit: bool,
+        profile: bool,
+    ) -> Result<(), SiteError<E>> {
+        if limit && !profile {
+            return Err(refused_naming(message![
+                "a limit (",
+                keys::LIMIT_DEPTH_MM,
+                " or ",
+                keys::LIMIT_SPECTRUM,
+                ") needs a measured profile (",
+                keys::ROUGHNESS,
+                ") to start from"
+            ]));
+        }
+        if let Some(l) = &self.en13231_limits_mm {
+            check_en13231_limits(l, 1.0, "en13231_limits_mm").map_err(SiteError::Input)?;
+            if !profile {
+                return Err(refused_naming(message![
+                    "en13231_limits_mm: the EN 13231-3 band limits need a measured profile (",
+                    keys::ROUGHNESS,
+                    ") to start from"
+                ]));
+            }
+        }
+        Ok(())
     }
 
     /// The site's model with its train (`train`) or its traffic
