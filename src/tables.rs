@@ -4,6 +4,7 @@
 //! reads back to the same double (Rust's `{:?}` for `f64`); an absent
 //! value is an empty field.
 
+use crate::analytic::AnalyticProfile;
 use crate::growth::report::{GrowthReport, SweepReport};
 use crate::growth::response::ResponseReport;
 use crate::multipass::BandPeak;
@@ -56,6 +57,21 @@ pub fn sweep_csv(s: &SweepReport) -> String {
         ));
     }
     t
+}
+
+/// The CSV of `analytic --format csv`: x (m), z_n(x) (m) and the error
+/// estimate at x (m) per row.
+pub fn analytic_profile_csv(r: &AnalyticProfile) -> String {
+    let mut s = String::from("x_m,z_m,error_m\n");
+    for i in 0..r.x.len() {
+        s.push_str(&format!(
+            "{},{},{}\n",
+            num(r.x[i]),
+            num(r.z[i]),
+            num(r.point_error[i])
+        ));
+    }
+    s
 }
 
 /// The CSV of `response --format csv`: frequency (Hz), wavelength (m)

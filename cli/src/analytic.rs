@@ -312,15 +312,7 @@ pub fn run(args: Args) -> Result<()> {
 fn render(args: &Args, model: &ModalModel, result: &AnalyticProfile) -> Result<String> {
     Ok(match args.format {
         AnalyticFormat::Csv => {
-            let mut s = String::from("x_m,z_m,error_m\n");
-            for i in 0..result.x.len() {
-                s.push_str(&format!(
-                    "{},{},{}\n",
-                    fmt_f64(result.x[i]),
-                    fmt_f64(result.z[i]),
-                    fmt_f64(result.point_error[i])
-                ));
-            }
+            let s = corrugation::tables::analytic_profile_csv(result);
             let delta = result
                 .delta_coefficient
                 .map(|d| format!(", delta coefficient {} m^2", fmt_f64(d)))
