@@ -172,11 +172,8 @@ pub enum RequestModelError {
 ///
 /// let m = ModalModel::example(1e-4);
 /// let twice = scaled_for_request(&m, 2.0, true).unwrap();
-/// assert_eq!(twice.modes[0].damping_ratio, 2.0 * m.modes[0].damping_ratio);
-/// let mut fitted = m.clone();
-/// fitted.fit_sections = m.sections();
-/// fitted.modes.clear();
-/// fitted.fit_band_hz = Some([20.0, 3000.0]);
+/// assert_eq!(twice.modes()[0].damping_ratio, 2.0 * m.modes()[0].damping_ratio);
+/// let fitted = ModalModel::example_section_form(1e-4);
 /// assert_eq!(scaled_for_request(&fitted, 1.0, false).unwrap(), fitted);
 /// let Err(RequestModelError::Fitted(e)) = scaled_for_request(&fitted, 2.0, false) else { panic!() };
 /// assert_eq!(e.fields(), ["damping_scale"]);
