@@ -7,7 +7,7 @@
 use crate::analytic::AnalyticProfile;
 use crate::growth::report::{GrowthReport, SweepReport};
 use crate::growth::response::ResponseReport;
-use crate::multipass::BandPeak;
+use crate::multipass::{BandPeak, BayCell};
 
 /// `x` in the shortest form that reads back to the same double.
 fn num(x: f64) -> String {
@@ -57,6 +57,29 @@ pub fn sweep_csv(s: &SweepReport) -> String {
         ));
     }
     t
+}
+
+/// The CSV of `simulate --moving --bay-map` (docs/model.md, "The bay
+/// map"): `wavelength_m,frequency_hz,bay_position_m,growth_per_pass,
+/// wear_re,wear_im,leakage,points`, one row per cell.
+pub fn bay_map_csv(cells: &[BayCell]) -> String {
+    let mut s = String::from(
+        "wavelength_m,frequency_hz,bay_position_m,growth_per_pass,wear_re,wear_im,leakage,points\n",
+    );
+    for c in cells {
+        let row = [
+            c.wavelength_m,
+            c.frequency_hz,
+            c.bay_position_m,
+            c.growth_per_pass,
+            c.wear_per_profile.re,
+            c.wear_per_profile.im,
+            c.leakage,
+        ];
+        let row: Vec<String> = row.iter().map(|v| num(*v)).collect();
+        s.push_str(&format!("{},{}\n", row.join(","), c.points));
+    }
+    s
 }
 
 /// The CSV of `analytic --format csv`: x (m), z_n(x) (m) and the error

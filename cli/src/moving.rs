@@ -7,7 +7,8 @@
 
 use anyhow::{Result, anyhow, bail};
 use corrugation::multipass::{
-    BAY_BINS, LastPass, MOVING_MAX_HZ, MovingModel, PassModel, PreparedSimulation, moving_band,
+    BAY_BINS, LastPass, MOVING_MAX_HZ, MovingModel, PassModel, PreparedSimulation,
+    bay_map_wavelengths, moving_band,
 };
 use corrugation::pass::ContactFilter;
 use corrugation::pass::moving::{MovingContact, MovingWheel};
@@ -17,7 +18,6 @@ use corrugation::profile::Grid;
 use corrugation::track::Track;
 use corrugation::train::Train;
 
-use super::common::fmt_f64;
 use super::simulate::Args;
 use super::track_growth::FilterArg;
 
@@ -228,16 +228,13 @@ pub(super) fn force_csv(sim: &PreparedSimulation) -> Result<String> {
     ))
 }
 
-/// The bay map's wavelengths: a generated sine's, else the one-third
-/// octave centres 10^(n/10) m from 4 dx to an eighth of the profile.
+/// The bay map's wavelengths: a generated sine's, else the library's
+/// one-third-octave centres ([`bay_map_wavelengths`]).
 fn bay_wavelengths(args: &Args, dx: f64, length: f64) -> Vec<f64> {
     if args.profile == Some(super::simulate::ProfileKind::Sine) {
         return vec![args.wavelength.unwrap_or(0.074)];
     }
-    let (lo, hi) = ((4.0 * dx).log10() * 10.0, (length / 8.0).log10() * 10.0);
-    (lo.ceil() as i64..=hi.floor() as i64)
-        .map(|n| 10f64.powf(n as f64 / 10.0))
-        .collect()
+    bay_map_wavelengths(dx, length)
 }
 
 /// The CSV of the bay map of the last pass (docs/model.md, "The bay map"):
@@ -258,21 +255,5 @@ pub(super) fn bay_map_csv(args: &Args, sim: &PreparedSimulation, after: &[f64]) 
             BAY_BINS,
         )
         .map_err(|e| anyhow!("--bay-map: {e}"))?;
-    let mut s = String::from(
-        "wavelength_m,frequency_hz,bay_position_m,growth_per_pass,wear_re,wear_im,leakage,points\n",
-    );
-    for c in cells {
-        let row = [
-            c.wavelength_m,
-            c.frequency_hz,
-            c.bay_position_m,
-            c.growth_per_pass,
-            c.wear_per_profile.re,
-            c.wear_per_profile.im,
-            c.leakage,
-        ];
-        let row: Vec<String> = row.iter().map(|v| fmt_f64(*v)).collect();
-        s.push_str(&format!("{},{}\n", row.join(","), c.points));
-    }
-    Ok(s)
+    Ok(corrugation::tables::bay_map_csv(&cells))
 }

@@ -33,6 +33,24 @@ use crate::error::{Error, Result};
 /// 0.6 m bay.
 pub const BAY_BINS: usize = 12;
 
+/// The bay map's wavelengths for a profile that is not one sine: the
+/// one-third-octave centres 10^(n/10) m from 4 dx (m, the grid) to an
+/// eighth of the profile's `length` (m).
+///
+/// ```
+/// use corrugation::multipass::bay_map_wavelengths;
+/// let w = bay_map_wavelengths(1e-3, 3.0);
+/// // From 4 mm up: 10^(-2.3) = 5.01 mm; to 0.375 m down: 10^(-0.5) = 0.316 m.
+/// assert_eq!(w.len(), 19);
+/// assert_eq!((w[0], w[18]), (10f64.powf(-2.3), 10f64.powf(-0.5)));
+/// ```
+pub fn bay_map_wavelengths(dx: f64, length: f64) -> Vec<f64> {
+    let (lo, hi) = ((4.0 * dx).log10() * 10.0, (length / 8.0).log10() * 10.0);
+    (lo.ceil() as i64..=hi.floor() as i64)
+        .map(|n| 10f64.powf(n as f64 / 10.0))
+        .collect()
+}
+
 /// One cell of the bay map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BayCell {

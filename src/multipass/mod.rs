@@ -66,7 +66,7 @@ mod scale;
 pub use analysis::{
     BandPeak, GrowthSample, MonteCarloSpec, band_peak_history, monte_carlo, sequence_speeds,
 };
-pub use bay_map::{BAY_BINS, BayCell};
+pub use bay_map::{BAY_BINS, BayCell, bay_map_wavelengths};
 pub use checkpoint::{Checkpoint, CheckpointError, Fingerprint};
 pub use engine::{LastPass, MOVING_MAX_HZ, MovingEngine, MovingModel, PassEngine, moving_band};
 pub use kernel::{MAX_SKEW, Simd};
