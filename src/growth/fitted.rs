@@ -249,10 +249,7 @@ mod tests {
     #[test]
     fn sections_of_a_modal_model_give_its_growth() {
         let model = crate::physical::table1_model();
-        let mut fitted = model.clone();
-        fitted.fit_sections = model.sections();
-        fitted.modes.clear();
-        fitted.fit_band_hz = Some([1.0, 20000.0]);
+        let fitted = model.in_section_form([1.0, 20000.0]).unwrap();
         for dist in [
             SpeedDistribution::Constant,
             SpeedDistribution::Normal { std: 0.05 },

@@ -605,10 +605,7 @@ mod tests {
         let mut model = table1_model();
         model.contact_filter = Some(crate::modal::FilterKind::Hertz);
         model.contact_semi_axis = Some(6.2e-3);
-        let mut fitted = model.clone();
-        fitted.fit_sections = model.sections();
-        fitted.modes.clear();
-        fitted.fit_band_hz = Some([1.0, 20000.0]);
+        let fitted = model.in_section_form([1.0, 20000.0]).unwrap();
         let omega = std::f64::consts::TAU * 290.0;
         let dist = SpeedDistribution::Normal { std: 0.02 };
         let modal = linear_limit_amplitude(&model, &dist, omega).unwrap();
@@ -634,8 +631,8 @@ mod tests {
             lim.compression_gain
         );
         // Outside the fit's band: refused, not extrapolated.
-        fitted.fit_band_hz = Some([1.0, 295.0]);
-        let e = linear_limit_amplitude(&fitted, &dist, omega).unwrap_err();
+        let narrow = model.in_section_form([1.0, 295.0]).unwrap();
+        let e = linear_limit_amplitude(&narrow, &dist, omega).unwrap_err();
         assert!(e.to_string().contains("fit_band_hz"), "{e}");
     }
 

@@ -34,7 +34,6 @@
 //!   smoothed by the spread); values within tol move the maximiser by at
 //!   most 2 w sqrt(tol / L), plus 1e-4 for Brent's stop.
 
-use corrugation::ModalModel;
 use corrugation::fit::{FitOptions, fit_pass_dynamics, pass_dynamics_samples};
 use corrugation::growth::fitted::search_band;
 use corrugation::growth::limit::linear_limit_on_track;
@@ -142,11 +141,7 @@ fn modal_and_sections_agree(scale: f64, std: f64) {
     let model = corrugation::physical::table1_model()
         .with_damping_scale(scale)
         .unwrap();
-    let mut fitted = model.clone().into_parts();
-    fitted.fit_sections = model.sections();
-    fitted.modes.clear();
-    fitted.fit_band_hz = Some([1.0, 20000.0]);
-    let fitted = ModalModel::from_parts(fitted).unwrap();
+    let fitted = model.in_section_form([1.0, 20000.0]).unwrap();
     let dist = SpeedDistribution::Normal { std };
     let opts = GrowthOptions::default();
     let a = growth_rate(&model, &dist, &opts).unwrap();
