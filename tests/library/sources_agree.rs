@@ -37,9 +37,11 @@
 use corrugation::fit::{FitOptions, fit_pass_dynamics, pass_dynamics_samples};
 use corrugation::growth::fitted::search_band;
 use corrugation::growth::limit::linear_limit_on_track;
+use corrugation::growth::receptance::Band;
 use corrugation::growth::receptance::growth_rate_on;
 use corrugation::growth::track_report::tabulated;
 use corrugation::growth::{GrowthOptions, growth_rate, linear_limit_amplitude};
+use corrugation::pass::PassTransfer;
 use corrugation::physical::track::derive_track;
 use corrugation::speed::SpeedDistribution;
 use proptest::prelude::*;
@@ -89,7 +91,39 @@ fn physical_and_fitted_agree(text: &str, std: f64) -> (f64, f64, f64) {
     let lg = phys.log_gain_peak;
     let ftol = 2.0 * 0.5 * (tol / lg).sqrt() + 1e-4;
     let df = (fitted.peak_frequency_hz / phys.peak_frequency_hz).ln();
-    assert!(df.abs() <= ftol, "peak: {df:e} vs {ftol:e}");
+    if df.abs() > ftol {
+        // Two separate maxima within tol of each other: which one is the
+        // larger is not decided by the fit, so each route's maximiser must
+        // be a near-maximiser (within tol) of the other route.
+        let fitted_tf = PassTransfer::new(&model);
+        let near = |f: f64| Band {
+            fmin_hz: f * (-ftol).exp(),
+            fmax_hz: f * ftol.exp(),
+        };
+        let step = tf.grid_step();
+        let phys_near = growth_rate_on(
+            &tf,
+            tf.mean_speed(),
+            &dist,
+            &near(fitted.peak_frequency_hz),
+            step,
+        );
+        let fit_near = growth_rate_on(
+            &fitted_tf,
+            model.mean_speed(),
+            &dist,
+            &near(phys.peak_frequency_hz),
+            step,
+        );
+        let a = phys.log_gain_peak - phys_near.unwrap().log_gain_peak;
+        let b = fitted.log_gain_peak - fit_near.unwrap().log_gain_peak;
+        assert!(
+            a <= tol && b <= tol,
+            "peaks {} and {} Hz (df {df:e} > {ftol:e}) are no tie: {a:e}, {b:e} vs {tol:e}",
+            phys.peak_frequency_hz,
+            fitted.peak_frequency_hz
+        );
+    }
 
     // The linear limit at the physical route's peak, on both routes.
     let omega = TAU * phys.peak_frequency_hz;
@@ -192,4 +226,15 @@ proptest! {
     fn a_modal_model_and_its_sections_agree(scale in 0.5f64..4.0, std in 0.005f64..0.05) {
         modal_and_sections_agree(scale, std);
     }
+}
+
+/// A case proptest found in CI: pad 3.14e8 N/m, rail loss 0.0303, spread
+/// 5.75 %. ln g has two maxima, at 277 Hz (the physical route's, 7.92360e-8)
+/// and 1285 Hz (the fitted route's, 7.92913e-8): 5.5e-11 apart against a
+/// tolerance of 1.3e-9 from the fit error, so the fit cannot decide which
+/// is the larger; each must be within the tolerance of the other's.
+#[test]
+fn two_peaks_within_the_fit_error_are_a_tie() {
+    let text = track_text(314140086.6957764, 0.03032621253476398);
+    physical_and_fitted_agree(&text, 0.0575189840878599);
 }
