@@ -414,7 +414,7 @@ fn modal_growth(args: &Args, path: &Path, base: &ModalModel) -> Result<GrowthRep
         &mut model,
         args.damping_scale,
         args.independent_modes,
-    );
+    )?;
     let band_flags = args.source.fmin.is_some() || args.source.fmax.is_some();
     if !band_flags {
         return Ok(report_growth(

@@ -257,35 +257,16 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
     Ok((inputs, files))
 }
 
-/// The speed log's mean against the model's mean speed
-/// ([`corrugation::plausible::check_observed_mean`]: m/s under a
-/// `speed_kmh` header is 1/3.6 of it).
+/// Each speed log's mean against its model's mean speed
+/// ([`SiteInputs::observed_means`], [`corrugation::plausible::check_observed_mean`]:
+/// m/s under a `speed_kmh` header is 1/3.6 of it).
 fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
-    if let corrugation::site::SiteDynamics::Traffic(t) = &inputs.model {
-        for ty in &t.types {
-            let one = SiteInputs {
-                speeds: ty.speeds.clone(),
-                labels: corrugation::site::SiteLabels {
-                    speeds_log: ty.speeds_log.clone(),
-                    ..inputs.labels.clone()
-                },
-                ..SiteInputs::new(t.track.clone(), Vec::new(), 1.0)
-            };
-            observed_mean_plausible(&one)?;
-        }
-        return Ok(());
+    for (log, mean, model_mean) in inputs.observed_means() {
+        let mut p = super::common::plausibility();
+        corrugation::plausible::check_observed_mean(&mut p, mean, model_mean)
+            .map_err(|e| anyhow!("{log}: {e}"))?;
+        super::common::keep_warnings(Path::new(&log), &p);
     }
-    let n = inputs.speeds.len().max(1) as f64;
-    let mean = inputs.speeds.iter().sum::<f64>() / n;
-    if mean.is_nan() || mean > corrugation::modal::MAX_MEAN_SPEED {
-        // Faster than any train: the assessment refuses it by that rule.
-        return Ok(());
-    }
-    let log = &inputs.labels.speeds_log;
-    let mut p = super::common::plausibility();
-    corrugation::plausible::check_observed_mean(&mut p, mean, inputs.model.mean_speed())
-        .map_err(|e| anyhow!("{log}: {e}"))?;
-    super::common::keep_warnings(Path::new(log), &p);
     Ok(())
 }
 

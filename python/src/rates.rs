@@ -175,7 +175,9 @@ pub fn growth_dict(
 ) -> PyResult<Py<PyAny>> {
     let mut m = scaled_model(&model.inner, damping_scale)?;
     let (name, chosen) = args.choose(py, m.mean_speed())?;
-    let request = chosen.apply(name, &mut m, damping_scale, independent_modes);
+    let request = chosen
+        .apply(name, &mut m, damping_scale, independent_modes)
+        .map_err(py_err)?;
     let short = name != DistName::Empirical
         && GROWTH_SECONDS_PER_MODE * m.modes().len() as f64 <= SHORT_CALL_SECONDS;
     let work = move || growth_report(&m, &chosen.dist, &request);

@@ -201,14 +201,15 @@ impl ChosenDistribution {
     }
 
     /// The growth request of this distribution for `model` (named `dist`),
-    /// and the model's mean speed replaced by the observed mean.
+    /// and the model's mean speed replaced by the observed mean (validated:
+    /// an observed mean the model cannot take is refused, `mean_speed`).
     pub fn apply(
         &self,
         dist: DistName,
         model: &mut ModalModel,
         damping_scale: f64,
         independent_modes: bool,
-    ) -> GrowthRequest {
+    ) -> crate::Result<GrowthRequest> {
         let request = GrowthRequest {
             dist_name: dist.name().to_string(),
             damping_scale,
@@ -217,9 +218,9 @@ impl ChosenDistribution {
             speeds_count: self.speeds_count,
         };
         if let Some(mean) = self.observed_mean_speed {
-            model.mean_speed = mean;
+            *model = model.with_mean_speed(mean)?;
         }
-        request
+        Ok(request)
     }
 }
 
@@ -564,7 +565,7 @@ mod tests {
         assert_eq!(c.observed_mean_speed, Some(20.0));
         let mut m = crate::physical::table1_model();
         let before = m.mean_speed;
-        let g = c.apply(DistName::Empirical, &mut m, 1.0, false);
+        let g = c.apply(DistName::Empirical, &mut m, 1.0, false).unwrap();
         assert_eq!((g.model_mean_speed, m.mean_speed), (Some(before), 20.0));
         let e = r.empirical(&[20.0, -3.0]).unwrap_err().to_string();
         assert!(e.starts_with("speeds[2] = -3"), "{e}");

@@ -127,6 +127,44 @@ impl SiteInputs {
         }
     }
 
+    /// Each speed log's mean (m/s) beside the mean speed of the model it
+    /// drives, for the plausibility check of the observed mean
+    /// ([`crate::plausible::check_observed_mean`]): `(log label, observed
+    /// mean, model mean)`, one per traffic type with a traffic
+    /// ([`SiteDynamics::Traffic`]), else the site's log. A mean that is NaN
+    /// or above [`crate::modal::MAX_MEAN_SPEED`] is left out: the
+    /// assessment refuses it by that rule, with its own message.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use corrugation::site::SiteInputs;
+    /// let inputs = SiteInputs::new(corrugation::physical::table1_model(), vec![20.0, 22.0], 100.0);
+    /// let means = inputs.observed_means();
+    /// assert_eq!((means[0].1, means[0].2), (21.0, 22.22));
+    /// ```
+    pub fn observed_means(&self) -> Vec<(String, f64, f64)> {
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let logs: Vec<(String, f64, f64)> = match &self.model {
+            SiteDynamics::Traffic(t) => t
+                .types
+                .iter()
+                .map(|ty| {
+                    let model_mean = t.track.transfer.mean_speed();
+                    (ty.speeds_log.clone(), mean(&ty.speeds), model_mean)
+                })
+                .collect(),
+            m => vec![(
+                self.labels.speeds_log.clone(),
+                mean(&self.speeds),
+                m.mean_speed(),
+            )],
+        };
+        logs.into_iter()
+            .filter(|(_, m, _)| !m.is_nan() && *m <= crate::modal::MAX_MEAN_SPEED)
+            .collect()
+    }
+
     pub(super) fn validate(&self) -> Result<()> {
         require_positive("passes_per_day", self.passes_per_day)?;
         require_positive("contact_length_m", self.contact_length_m)?;
