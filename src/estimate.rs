@@ -256,6 +256,31 @@ pub fn train_factor(wheels: usize, grid_ratio: f64) -> f64 {
     grid_ratio.max(1.0) * (1.0 + n * n * n / 8.0)
 }
 
+/// A sweep of `points` on a modal or fitted `model` with `threads` threads
+/// ([`fitted_sweep`] for a fitted model, else [`modal_sweep`]).
+pub fn model_sweep(model: &ModalModel, points: usize, threads: usize) -> WorkEstimate {
+    if model.is_fitted() {
+        return fitted_sweep(points, model.fit_sections().len());
+    }
+    modal_sweep(points, model.modes().len(), threads)
+}
+
+/// One wheel's estimate `one` of an analysis scaled to the train `tf`
+/// searched over `band` ([`train_factor`]: the grid step of the train at
+/// the band's top frequency against its receptance table's step).
+pub fn train_work(
+    one: WorkEstimate,
+    tf: &crate::pass::train::TrainTransfer,
+    band: &crate::growth::receptance::Band,
+) -> WorkEstimate {
+    let step = tf.grid_step(std::f64::consts::TAU * band.fmax_hz);
+    let factor = train_factor(tf.wheels().len(), tf.receptance_step() / step);
+    WorkEstimate {
+        bytes: one.bytes,
+        seconds: one.seconds * factor,
+    }
+}
+
 /// Time of one point of a sweep on a modal model, seconds per mode on one
 /// core: G_r of a normal spread takes 0.16 ms with 2 modes (release build,
 /// 2-core development machine), uniform 0.09 ms; rounded up.

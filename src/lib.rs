@@ -153,6 +153,7 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod budget;
 pub mod contact_filter;
 pub mod error;
 pub mod estimate;

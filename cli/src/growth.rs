@@ -609,28 +609,25 @@ fn sweep_pass<'a>(
             let (fmin, fmax) = (args.source.fmin, args.source.fmax);
             let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
             let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
-            let estimate = super::budget::track_sweep_estimate(args.points);
+            let estimate = corrugation::estimate::track_sweep(args.points);
             if let Some(tp) = &args.source.train {
                 let t = train.insert(track_growth::load_train(tp, d)?);
                 let band = track_growth::train_band_for(t, fmin, fmax, support)?;
                 let pass = TrainPass::new(d, t, &band, &widest, &request).map_err(named)?;
-                let estimate = super::budget::train_estimate(estimate, &t.transfer, &band);
-                return Ok((Box::new(pass), estimate));
+                let e = corrugation::estimate::train_work(estimate, &t.transfer, &band);
+                return Ok((Box::new(pass), (e.bytes, e.seconds)));
             }
             let band = track_growth::band_for(d, fmin, fmax, support)?;
             let pass = TrackPass::new(d, &band, &widest, &request).map_err(named)?;
-            Ok((Box::new(pass), estimate))
+            Ok((Box::new(pass), (estimate.bytes, estimate.seconds)))
         }
     }
 }
 
-/// Memory and time of a sweep of `points` on a modal or fitted `model`.
+/// Memory and time of a sweep of `points` on a modal or fitted `model`
+/// ([`corrugation::estimate::model_sweep`]).
 fn modal_sweep_estimate(model: &ModalModel, points: usize) -> (f64, f64) {
-    if model.is_fitted() {
-        return super::budget::fitted_sweep_estimate(points, model.fit_sections().len());
-    }
-    let threads = rayon::current_num_threads();
-    let e = corrugation::estimate::modal_sweep(points, model.modes().len(), threads);
+    let e = corrugation::estimate::model_sweep(model, points, rayon::current_num_threads());
     (e.bytes, e.seconds)
 }
 

@@ -176,7 +176,8 @@ fn run_fit(
         max_order: args.max_order.unwrap_or(defaults.max_order),
         ..defaults
     };
-    let (bytes, seconds) = super::budget::fit_estimate(points, options.max_order);
+    let work = corrugation::estimate::fit(points, options.max_order);
+    let (bytes, seconds) = (work.bytes, work.seconds);
     args.budget.check(
         &format!(
             "the fit of D(s) on {points} samples up to order {}",

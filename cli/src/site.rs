@@ -373,8 +373,8 @@ fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
     if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
         anyhow::bail!(
             "{what} is estimated at {} on {threads} threads (more than {}): the wheels' phases need a step of about 1/50 of a wavelength over the train's length, so the work grows with the train's length over the profile's length times the lines; give a shorter roughness profile (or none), round the speed log to fewer distinct speeds, or a shorter train, or --allow-long to run it anyway",
-            super::budget::human_time(seconds),
-            super::budget::human_time(TRAIN_SITE_SECONDS)
+            corrugation::budget::human_time(seconds),
+            corrugation::budget::human_time(TRAIN_SITE_SECONDS)
         );
     }
     args.budget.check(&what, e.bytes, seconds)

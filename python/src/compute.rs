@@ -267,6 +267,18 @@ pub fn analytic(
             )));
         }
     };
+    let work = corrugation::estimate::analytic(
+        model.inner.sections().len(),
+        speed_ratios,
+        x.len(),
+        precision,
+    );
+    let what = format!(
+        "the analytic solution ({} passes, {} positions)",
+        speed_ratios.len(),
+        x.len()
+    );
+    crate::errors::within_memory(&what, work)?;
     let options = AnalyticOptions {
         relative_tolerance: tolerance,
         precision,

@@ -79,6 +79,17 @@ pub fn py_err_in(what: &str, e: Error) -> PyErr {
 }
 
 /// A `ValueError` with `message` (flags in it written as keywords).
+/// Refuses `what`, estimated at `work` ([`corrugation::estimate`]), with a
+/// `MemoryError` before any work where it would need more memory than is
+/// available now ([`corrugation::budget::Budget::available_now`]): an
+/// allocation past it would abort the interpreter.
+pub fn within_memory(what: &str, work: corrugation::estimate::WorkEstimate) -> pyo3::PyResult<()> {
+    corrugation::budget::Budget::available_now()
+        .check(what, work.bytes, work.seconds)
+        .map(|_| ())
+        .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(e.to_string()))
+}
+
 pub fn value_error(message: impl AsRef<str>) -> PyErr {
     PyValueError::new_err(keywords(message.as_ref()))
 }

@@ -38,7 +38,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::convert::report_to_py;
-use crate::errors::{py_err, py_err_in, read_text, value_error};
+use crate::errors::{py_err, py_err_in, read_text, value_error, within_memory};
 use crate::model::PyModel;
 use crate::rates::{DistArgs, sweep_range};
 use crate::run::interruptible;
@@ -371,6 +371,8 @@ pub fn sweep_dict(
         points,
     } = spread;
     let (measure, max, _) = sweep_range(family, std_max, variance_max, width95_max, points)?;
+    let work = corrugation::estimate::track_sweep(points);
+    within_memory(&format!("the sweep of {points} points on the track"), work)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
     let t = train
         .map(|t| derive_train(&d, &t))
@@ -460,6 +462,12 @@ pub fn fit_model(
         ..FitOptions::default()
     };
     let points = args.points;
+    let work = corrugation::estimate::fit(points, options.max_order);
+    let what = format!(
+        "the fit of D(s) on {points} samples up to order {}",
+        options.max_order
+    );
+    within_memory(&what, work)?;
     let tf = d.transfer.clone();
     let fit = interruptible(py, None, move || {
         fit_pass_dynamics(&tf, [band.fmin_hz, band.fmax_hz], points, &options)

@@ -20,7 +20,7 @@ use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 
 use crate::convert::report_to_py;
-use crate::errors::{py_err, py_err_in, read_text, value_error};
+use crate::errors::{py_err, py_err_in, read_text, value_error, within_memory};
 use crate::model::PyModel;
 use crate::run::{interruptible, released};
 
@@ -267,6 +267,9 @@ pub fn sweep_dict(
     };
     let (measure, max, key) = sweep_range(family, std_max, variance_max, width95_max, points)?;
     let m = scaled_model(&model.inner, damping_scale)?;
+    // One thread: the memory does not depend on it (only the memory is checked).
+    let work = corrugation::estimate::model_sweep(&m, points, 1);
+    within_memory(&format!("the sweep of {points} points"), work)?;
     let report = interruptible(py, None, move || {
         sweep_report(
             &m,

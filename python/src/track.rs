@@ -11,14 +11,14 @@ use std::path::{Path, PathBuf};
 
 use corrugation::Error;
 use corrugation::plausible::Plausibility;
-use corrugation::track::spec::{ContactPosition, TrackFile, TrackSpec};
+use corrugation::track::spec::{ContactPosition, RailDynamics, TrackFile, TrackSpec};
 use corrugation::track::summary::{check_grid, frequency_grid, summarise};
 use numpy::{Complex64, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyString, PyTuple};
 
 use crate::convert::report_to_py;
-use crate::errors::{py_err, py_err_in, read_text, value_error};
+use crate::errors::{py_err, py_err_in, read_text, value_error, within_memory};
 
 /// A track: its dynamics (modelled or measured) and the contact position
 /// in the bay. Immutable; pickles bit for bit (through the texts it was
@@ -230,6 +230,9 @@ pub fn track_summary<'py>(
     let position = position_of(position)?;
     check_grid(fmin, fmax, points, log).map_err(py_err)?;
     let spec = &track.spec;
+    let modelled = matches!(spec.dynamics, RailDynamics::Modelled(_));
+    let work = corrugation::estimate::receptance(points, 3 + usize::from(decay), modelled);
+    within_memory(&format!("track_summary at {points} frequencies"), work)?;
     let s = py
         .detach(|| {
             let freqs = frequency_grid(fmin, fmax, points, log);

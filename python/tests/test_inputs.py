@@ -109,6 +109,19 @@ def test_bad_models_and_files(tmp_path):
         cg.growth("table1", "normal", std=0.05)
 
 
+def test_a_size_past_the_memory_is_a_memory_error():
+    """A size whose work would need more memory than is available now is
+    refused before any work (the library's work estimate against the
+    memory available), not an allocation that aborts the interpreter."""
+    track = cg.Track.load(ROOT / "examples/track-60e1-discrete.toml")
+    physical = cg.PhysicalModel.load(ROOT / "examples/track-60e1-physical.toml")
+    refused(lambda: cg.track_summary(track, 10, 1000, points=10**11),
+            "10000000000", "GB of memory", "make it smaller", exc=MemoryError)
+    refused(lambda: cg.fit_model(physical, points=10**10),
+            "GB of memory", "make it smaller", exc=MemoryError)
+    assert cg.track_summary(track, 10, 1000, points=50)["support"] == "discrete"
+
+
 def test_arrays_converted_or_refused(table1):
     f = np.linspace(100.0, 600.0, 11)
     want = cg.response(table1, f)
