@@ -10,7 +10,7 @@ use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::damping::{RequestModelError, scaled_for_request};
 use corrugation::growth::report::{
-    GrowthReport, GrowthRequest, family_name, report_growth, report_sweep, sweep_values,
+    GrowthReport, GrowthRequest, SweepRange, family_name, report_growth, report_sweep, sweep_values,
 };
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
@@ -529,48 +529,34 @@ pub fn run(args: Args) -> Result<()> {
     deliver(outputs, slot, text)
 }
 
-/// The abscissa of a sweep: its measure, its maximum and the flag it came
-/// from; refuses what the points cannot show.
-fn sweep_range(args: &SweepArgs) -> Result<(SpreadMeasure, f64, &'static str)> {
-    let (measure, max, flag) = match (args.std_max, args.variance_max, args.width95_max) {
-        (Some(s), None, None) => (SpreadMeasure::Std, s, "--std-max"),
-        (None, Some(v), None) => (SpreadMeasure::Variance, v, "--variance-max"),
-        (None, None, Some(w)) => (SpreadMeasure::Width95, w, "--width95-max"),
-        _ => bail!("give exactly one of --std-max, --variance-max, --width95-max"),
-    };
-    if !(max.is_finite() && max >= 0.0) {
-        bail!("{flag} = {max}: must be a finite number >= 0");
-    }
-    match args.points {
-        0 => bail!("--points = 0: at least one point is needed"),
-        1 => bail!(
-            "--points 1 with {flag} {max}: one point is the spread 0 (constant speed) only and {flag} would be ignored; give --points >= 2 (or `corrugation growth --dist constant` for the baseline)"
-        ),
-        _ => {}
-    }
-    if max == 0.0 {
-        bail!(
-            "{flag} = 0 with --points {}: every point is the spread 0 (constant speed); give {flag} > 0 (or `corrugation growth --dist constant` for the baseline)",
-            args.points
-        );
-    }
-    Ok((measure, max, flag))
+/// The flags of a sweep's range ([`SweepRange`]).
+const SWEEP_FLAGS: &[(&str, &str)] = &[
+    ("std_max", "--std-max"),
+    ("variance_max", "--variance-max"),
+    ("width95_max", "--width95-max"),
+    ("points", "--points"),
+    ("dist", "--dist"),
+];
+
+/// The abscissa of a sweep ([`SweepRange::new`]) and the flag that gave
+/// its maximum, its errors in flags.
+fn sweep_range(args: &SweepArgs) -> Result<(SweepRange, String)> {
+    let r = SweepRange::new(
+        args.std_max,
+        args.variance_max,
+        args.width95_max,
+        args.points,
+    )
+    .map_err(|e| super::common::with_flags(&e, SWEEP_FLAGS))?;
+    let flag = super::common::flag_of(SWEEP_FLAGS, r.field()).unwrap_or_default();
+    Ok((r, flag))
 }
 
-/// Builds the distributions of the sweep's first point above 0 and of its
-/// last point, so that a spread out of range (too wide for the family, or
-/// a first step too small to resolve) is refused before the work.
-fn check_sweep_ends(args: &SweepArgs, measure: SpreadMeasure, max: f64, flag: &str) -> Result<()> {
-    let step = max / (args.points - 1) as f64;
-    for (which, v) in [("last point", max), ("first point above 0", step)] {
-        if let Err(e) = sweep_distributions(args.dist.family(), measure, &[v]) {
-            bail!(
-                "{flag} = {max:?} with --points {}: the {which} ({v:?}) is refused: {e}",
-                args.points
-            );
-        }
-    }
-    Ok(())
+/// [`SweepRange::check_ends`] for the sweep's family, in flags.
+fn check_sweep_ends(args: &SweepArgs, range: &SweepRange) -> Result<()> {
+    range
+        .check_ends(args.dist.family())
+        .map_err(|e| super::common::with_flags(&e, SWEEP_FLAGS))
 }
 
 /// The pass of `sweep` on `source` (damping scaled for a modal model,
@@ -634,12 +620,13 @@ fn modal_sweep_estimate(model: &ModalModel, points: usize) -> (f64, f64) {
 /// Runs `corrugation sweep`: the source parsed once, its pass analysed by
 /// the one sweep document ([`report_sweep`]).
 pub fn run_sweep(args: SweepArgs) -> Result<()> {
-    let (measure, max, flag) = sweep_range(&args)?;
+    let (range, flag) = sweep_range(&args)?;
+    let (measure, max) = (range.measure(), range.max());
     let (path, source) = load_source(&args.source, false)?;
     let (outputs, slot) = outputs_of(&args.source, &path, None, args.out.as_deref())?;
     let track = matches!(source, Source::Track(_));
     if track {
-        check_sweep_ends(&args, measure, max, flag)?;
+        check_sweep_ends(&args, &range)?;
     }
     let values = sweep_values(args.dist.family(), max, args.points)
         .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
@@ -660,7 +647,7 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     };
     args.budget.check(&what, bytes, seconds)?;
     if !track {
-        check_sweep_ends(&args, measure, max, flag)?;
+        check_sweep_ends(&args, &range)?;
     }
     let s = report_sweep(pass.as_ref(), args.dist.family(), measure, &values).map_err(|e| {
         if track {

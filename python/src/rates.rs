@@ -11,11 +11,11 @@ use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::damping::damping_scaled;
-use corrugation::growth::report::{growth_report, sweep_report};
+use corrugation::growth::report::{SweepRange, growth_report, sweep_report};
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
 };
-use corrugation::speed::{Family, SpeedDistribution, Spread};
+use corrugation::speed::Family;
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 
@@ -190,8 +190,9 @@ pub fn growth_dict(
     Ok(report_to_py(py, &report)?.unbind())
 }
 
-/// The abscissa of a sweep from its keywords; refuses what the points
-/// cannot show, and a first or last point the family refuses.
+/// The abscissa of a sweep from its keywords ([`SweepRange`]: what the
+/// points cannot show, and a first or last point the family refuses, are
+/// refused naming the keywords): its measure, maximum and keyword.
 pub fn sweep_range(
     family: Family,
     std_max: Option<f64>,
@@ -199,49 +200,14 @@ pub fn sweep_range(
     width95_max: Option<f64>,
     points: usize,
 ) -> PyResult<(SpreadMeasure, f64, &'static str)> {
-    let (measure, max, key) = match (std_max, variance_max, width95_max) {
-        (Some(s), None, None) => (SpreadMeasure::Std, s, "std_max"),
-        (None, Some(v), None) => (SpreadMeasure::Variance, v, "variance_max"),
-        (None, None, Some(w)) => (SpreadMeasure::Width95, w, "width95_max"),
-        _ => {
-            return Err(value_error(
-                "give exactly one of std_max, variance_max, width95_max",
-            ));
-        }
+    let range = SweepRange::new(std_max, variance_max, width95_max, points).map_err(py_err)?;
+    range.check_ends(family).map_err(py_err)?;
+    let key = match range.measure() {
+        SpreadMeasure::Std => "std_max",
+        SpreadMeasure::Variance => "variance_max",
+        SpreadMeasure::Width95 => "width95_max",
     };
-    if !(max.is_finite() && max >= 0.0) {
-        return Err(value_error(format!(
-            "{key} = {max}: must be a finite number >= 0"
-        )));
-    }
-    match points {
-        0 => return Err(value_error("points = 0: at least one point is needed")),
-        1 => {
-            return Err(value_error(format!(
-                "points=1 with {key}={max}: one point is the spread 0 (constant speed) only; give points >= 2 (or growth(model, dist='constant') for the baseline)"
-            )));
-        }
-        _ => {}
-    }
-    if max == 0.0 {
-        return Err(value_error(format!(
-            "{key} = 0 with points={points}: every point is the spread 0 (constant speed); give {key} > 0"
-        )));
-    }
-    let step = max / (points - 1) as f64;
-    for (which, v) in [("last point", max), ("first point above 0", step)] {
-        let spread = match measure {
-            SpreadMeasure::Std => Spread::Std(v),
-            SpreadMeasure::Variance => Spread::Std(v.sqrt()),
-            SpreadMeasure::Width95 => Spread::Width95(v),
-        };
-        if let Err(e) = SpeedDistribution::symmetric(family, spread) {
-            return Err(value_error(format!(
-                "{key} = {max:?} with points={points}: the {which} ({v:?}) is refused: {e}"
-            )));
-        }
-    }
-    Ok((measure, max, key))
+    Ok((range.measure(), range.max(), key))
 }
 
 /// The sweep document of `model`.

@@ -270,7 +270,7 @@ def test_fit_missing_its_tolerance_says_so(track):
     (lambda t: cg.sweep(t, "normal", std_max=0.1, independent_modes=True),
      "independent_modes apply"),
     (lambda t: cg.sweep(t, "constant", std_max=0.1), 'dist = "constant"'),
-    (lambda t: cg.sweep(t, "normal", std_max=0.1, points=1), "points=1"),
+    (lambda t: cg.sweep(t, "normal", std_max=0.1, points=1), "points 1 with std_max"),
     (lambda t: cg.response(t, [100.0], speed_ratio=0.0), "speed_ratio = 0"),
     (lambda t: cg.optimize(t, 0.9, 0.95), "max_ratio"),
     (lambda t: cg.fit_model(t, fmin=0.0), "fmin = 0"),
