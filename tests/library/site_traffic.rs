@@ -268,20 +268,41 @@ proptest! {
     /// The mix policy's objective as the policy pass evaluates it (its
     /// rails tabulated) is sum_i w_i ln|A_i(i w V_i / V_ref; a)| of the
     /// types evaluated directly, at sample points over the band and the
-    /// policy's ratios: within 1e-5 of the largest term (the tables' error).
+    /// policy's ratios: within 1e-5 of the largest term or of sum_i |w_i
+    /// K_b,i|, whichever is larger (the tables' error: ln|A_i| is K_b,i
+    /// times a number of order one, and the tables' relative error moves it
+    /// by that much of K_b,i even where a term crosses zero; proptest
+    /// found f = 988.89 Hz, a = 1.0132, every term near 0 and a difference
+    /// of 5.4e-13).
     #[test]
     fn policy_objective_is_the_weighted_sum(f in 100.0f64..2000.0, a in 0.85f64..1.15) {
-        let (pass, direct) = policy_pass();
-        let w = std::f64::consts::TAU * f;
-        let got = pass.gains()[0].log_gain(w, a);
-        let terms: Vec<f64> = direct
-            .iter()
-            .map(|(tf, scale, weight)| weight * tf.log_gain(w * scale, a))
-            .collect();
-        let want: f64 = terms.iter().sum();
-        let scale = terms.iter().fold(0.0f64, |m, t| m.max(t.abs()));
-        prop_assert!((got - want).abs() <= 1e-5 * scale, "{got} vs {want}");
+        policy_objective_matches(f, a);
     }
+}
+
+/// The check of `policy_objective_is_the_weighted_sum` at one f (Hz) and
+/// speed ratio a.
+fn policy_objective_matches(f: f64, a: f64) {
+    let (pass, direct) = policy_pass();
+    let w = std::f64::consts::TAU * f;
+    let got = pass.gains()[0].log_gain(w, a);
+    let terms: Vec<f64> = direct
+        .iter()
+        .map(|(tf, scale, weight)| weight * tf.log_gain(w * scale, a))
+        .collect();
+    let want: f64 = terms.iter().sum();
+    let kb: f64 = direct
+        .iter()
+        .map(|(tf, _, weight)| (weight * tf.wear_gain()).abs())
+        .sum();
+    let scale = terms.iter().fold(kb, |m, t| m.max(t.abs()));
+    assert!((got - want).abs() <= 1e-5 * scale, "{got} vs {want}");
+}
+
+/// A case proptest found (f = 988.89 Hz, a = 1.0132), where every term is near 0.
+#[test]
+fn policy_objective_where_the_terms_cross_zero() {
+    policy_objective_matches(988.89, 1.0132);
 }
 
 /// The work of a traffic is the sum of its types' works, each estimated as
