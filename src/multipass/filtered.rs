@@ -82,7 +82,10 @@ mod x86 {
     /// bp1, bc1.
     type Group = [__m256d; 8];
 
-    /// [`super::run_filtered`] on AVX2 and FMA.
+    /// [`super::run_filtered`] on AVX2 and FMA: per pass one convolution
+    /// into the bracket's reversed input, the bracket into `scratch`, one
+    /// convolution of it added to the profile in place; the buffers (the
+    /// FFT's included) planned once for all the passes.
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn run_avx2(
         pass: &TimeDomainPass,
@@ -92,26 +95,28 @@ mod x86 {
     ) {
         let n = profile.len();
         scratch.resize(n, 0.0);
-        let mut convolver = Convolver::new(pass.filter_weights(), n);
+        let weights = pass.filter_weights();
+        let mut convolver = (!weights.is_empty()).then(|| Convolver::new(weights, n));
         let (ow, vw) = (pass.output_weights(), pass.velocity_weights());
         let kb = pass.wear_gain();
-        let mut bracket = vec![0.0; n];
+        let mut lagged = lagged::Lagged::new(&ow, &vw, n);
         for c in coefs {
-            let seen = if pass.filter_weights().is_empty() {
-                profile.clone()
-            } else {
-                convolver.apply(profile)
-            };
-            bracket_of(c, &ow, &vw, &seen, &mut bracket);
-            let laid = if pass.filter_weights().is_empty() {
-                bracket.clone()
-            } else {
-                convolver.apply(&bracket)
-            };
-            for j in 0..n {
-                scratch[j] = kb.mul_add(laid[j], profile[j]);
+            // u = c * z_{k-1} into the bracket's input; s = the bracket of u.
+            match convolver.as_mut() {
+                Some(conv) => conv.apply_with(profile, |u| lagged.load(u)),
+                None => lagged.load(profile),
             }
-            std::mem::swap(profile, scratch);
+            lagged.bracket(&groups(c), scratch);
+            // z_k = z_{k-1} + K_b (c * s), in place.
+            let mut lay = |laid: &[f64]| {
+                for (z, &l) in profile.iter_mut().zip(laid) {
+                    *z = kb.mul_add(l, *z);
+                }
+            };
+            match convolver.as_mut() {
+                Some(conv) => conv.apply_with(scratch, lay),
+                None => lay(scratch),
+            }
         }
     }
 
@@ -140,7 +145,19 @@ mod x86 {
         /// BLOCK + 1 registers) stays in the first-level cache.
         const BLOCK: usize = 256;
 
-        /// The per-pass constants of one group.
+        /// The velocity terms a group adds, of its modes' (lanes past the
+        /// last mode carry sums that are dropped).
+        #[derive(Clone, Copy, PartialEq, Eq)]
+        enum Velocity {
+            /// No mode has w'_i != 0: the sum is s + w_i y_i.
+            None,
+            /// Every mode has: then + w'_i v_i in every lane.
+            All,
+            /// Some have: + w'_i v_i where the mask is set.
+            Some,
+        }
+
+        /// The constants of one group, the same in every pass.
         #[derive(Clone, Copy)]
         struct Weights {
             /// w_i, lane l for mode 4 g + l (0 past the last).
@@ -149,19 +166,28 @@ mod x86 {
             wv: __m256d,
             /// All ones where w'_i != 0 (the reference adds that term).
             vmask: __m256d,
+            velocity: Velocity,
         }
 
-        /// The reversed input: `rev[k]` = u_{Q-k} for Q = `q`, 0 outside
-        /// [0, N), over k in [0, Q + 4 G], so that the four doubles at
-        /// Q - q are u_q, u_{q-1}, u_{q-2}, u_{q-3} (group 0 to 3 lanes).
-        fn reversed(input: &[f64], q: usize, groups: usize) -> Vec<f64> {
-            let n = input.len();
-            // k = Q - x: zeros for x in [N, Q], then u_{N-1} .. u_0, then zeros.
-            let mut rev = vec![0.0; q + 4 * groups + 1];
-            for (r, &u) in rev[q + 1 - n..=q].iter_mut().zip(input.iter().rev()) {
-                *r = u;
-            }
-            rev
+        /// A band's carry: its last group's partial sums at steps t0 - 1 ..
+        /// t1 of a block.
+        type Carry = [__m256d; BLOCK + 1];
+
+        /// The lagged bracket of a fixed set of modes over grids of N
+        /// points: the weights, the reversed input and the carries, made
+        /// once for all the passes.
+        pub(super) struct Lagged {
+            weights: Vec<Weights>,
+            /// Modes (m).
+            m: usize,
+            /// Grid points (N).
+            n: usize,
+            /// The reversed input: `rev[k]` = u_{Q-k} for Q = N + m, 0
+            /// outside [0, N), over k in [0, Q + 4 G], so that the four
+            /// doubles at Q - q are u_q, u_{q-1}, u_{q-2}, u_{q-3} (group 0
+            /// to 3 lanes).
+            rev: Vec<f64>,
+            carry: Box<[Carry; 2]>,
         }
 
         /// The inputs of the sweeps: the reversed input and its Q.
@@ -172,90 +198,147 @@ mod x86 {
             m: usize,
         }
 
-        /// The bracket of `groups` (m = `ow.len()` modes) over `input` into
-        /// `out` (module docs of `lagged`): blocks of [`BLOCK`] steps, in
-        /// each the bands of [`BAND`] groups one after the other, band b
-        /// reading the partial sums band b - 1 left in its carry.
+        /// A band's place: its first group and the steps of its block.
+        #[derive(Clone, Copy)]
+        struct Span {
+            g0: usize,
+            t0: usize,
+            t1: usize,
+        }
+
+        impl Lagged {
+            /// The bracket's constants for the output weights `ow` and
+            /// velocity weights `vw` (one per mode) over `n` points.
+            #[target_feature(enable = "avx2,fma")]
+            pub(super) fn new(ow: &[f64], vw: &[f64], n: usize) -> Lagged {
+                let (m, zero) = (ow.len(), _mm256_setzero_pd());
+                let ng = m.div_ceil(4);
+                let lanes = |x: &[f64], g: usize| {
+                    let l = |k: usize| if 4 * g + k < m { x[4 * g + k] } else { 0.0 };
+                    _mm256_setr_pd(l(0), l(1), l(2), l(3))
+                };
+                let weights = (0..ng)
+                    .map(|g| {
+                        let wv = lanes(vw, g);
+                        let with = vw[4 * g..m.min(4 * g + 4)].iter().map(|&w| w != 0.0);
+                        let velocity = match with.clone().filter(|&x| x).count() {
+                            0 => Velocity::None,
+                            k if k == with.count() => Velocity::All,
+                            _ => Velocity::Some,
+                        };
+                        Weights {
+                            w: lanes(ow, g),
+                            wv,
+                            vmask: _mm256_cmp_pd::<_CMP_NEQ_UQ>(wv, zero),
+                            velocity,
+                        }
+                    })
+                    .collect();
+                Lagged {
+                    weights,
+                    m,
+                    n,
+                    rev: vec![0.0; n + m + 4 * ng + 1],
+                    carry: Box::new([[zero; BLOCK + 1]; 2]),
+                }
+            }
+
+            /// Takes `u` (N points) as the input of the next bracket.
+            pub(super) fn load(&mut self, u: &[f64]) {
+                let (n, q) = (self.n, self.n + self.m);
+                // k = Q - x: zeros for x in [N, Q], then u_{N-1} .. u_0, then zeros.
+                for (r, &x) in self.rev[q + 1 - n..=q].iter_mut().zip(u.iter().rev()) {
+                    *r = x;
+                }
+            }
+
+            /// The bracket of the loaded input with the pass coefficients
+            /// `groups` into `out` (module docs of `lagged`): blocks of
+            /// [`BLOCK`] steps, in each the bands of [`BAND`] groups one
+            /// after the other, band b reading the partial sums band b - 1
+            /// left in its carry. No modes: s = u.
+            #[target_feature(enable = "avx2,fma")]
+            pub(super) fn bracket(&mut self, groups: &[Group], out: &mut [f64]) {
+                let (m, n, ng) = (self.m, self.n, groups.len());
+                let q = n + m;
+                debug_assert_eq!(ng, m.div_ceil(4));
+                if ng == 0 {
+                    for (p, o) in out.iter_mut().enumerate() {
+                        *o = self.rev[q - p];
+                    }
+                    return;
+                }
+                let inp = Input {
+                    rev: &self.rev,
+                    q,
+                    m,
+                };
+                let mut st = vec![[_mm256_setzero_pd(); 3]; ng];
+                let [a, b] = &mut *self.carry;
+                let (mut cin, mut cout) = (a, b);
+                let (steps, lane) = (n + m - 1, (m - 1) % 4);
+                let mut t0 = 0;
+                while t0 < steps {
+                    let t1 = (t0 + BLOCK).min(steps);
+                    for g0 in (0..ng).step_by(BAND) {
+                        let g1 = (g0 + BAND).min(ng);
+                        let band = (&groups[g0..g1], &self.weights[g0..g1], &mut st[g0..g1]);
+                        sweep_band(band, Span { g0, t0, t1 }, &inp, cin, cout);
+                        std::mem::swap(&mut cin, &mut cout);
+                    }
+                    // The last band's sums, now in `cin`: point t + 1 - m at
+                    // step t, lane (m - 1) mod 4 of `cin[t - t0 + 1]`.
+                    let sums = cin.as_ptr().cast::<f64>();
+                    let from = t0.max(m - 1);
+                    for (t, o) in (from..t1).zip(&mut out[from + 1 - m..t1 + 1 - m]) {
+                        // SAFETY: t - t0 + 1 <= BLOCK: within the carry.
+                        *o = unsafe { *sums.add(4 * (t - t0 + 1) + lane) };
+                    }
+                    t0 = t1;
+                }
+            }
+        }
+
+        /// [`sweep`] for a band of 1 to [`BAND`] groups, with the ramp
+        /// (lanes at points <= 0) where the block starts before step m.
         #[target_feature(enable = "avx2,fma")]
-        pub(super) fn bracket(
-            groups: &[Group],
-            ow: &[f64],
-            vw: &[f64],
-            input: &[f64],
-            out: &mut [f64],
+        fn sweep_band(
+            band: (&[Group], &[Weights], &mut [[__m256d; 3]]),
+            at: Span,
+            inp: &Input<'_>,
+            cin: &Carry,
+            cout: &mut Carry,
         ) {
-            let (m, n, ng) = (ow.len(), input.len(), groups.len());
-            let lanes = |x: &[f64], g: usize| {
-                let l = |k: usize| if 4 * g + k < m { x[4 * g + k] } else { 0.0 };
-                _mm256_setr_pd(l(0), l(1), l(2), l(3))
-            };
-            let zero = _mm256_setzero_pd();
-            let weights: Vec<Weights> = (0..ng)
-                .map(|g| {
-                    let wv = lanes(vw, g);
-                    let vmask = _mm256_cmp_pd::<_CMP_NEQ_UQ>(wv, zero);
-                    Weights {
-                        w: lanes(ow, g),
-                        wv,
-                        vmask,
-                    }
-                })
-                .collect();
-            let q = n + m;
-            let rev = reversed(input, q, ng);
-            let inp = Input { rev: &rev, q, m };
-            let mut st = vec![[zero; 3]; ng];
-            let (mut cin, mut cout) = ([zero; BLOCK + 1], [zero; BLOCK + 1]);
-            let steps = n + m - 1;
-            let mut t0 = 0;
-            while t0 < steps {
-                let t1 = (t0 + BLOCK).min(steps);
-                let ramp = t0 < m;
-                for b0 in (0..ng).step_by(BAND) {
-                    let b1 = (b0 + BAND).min(ng);
-                    let band = (&groups[b0..b1], &weights[b0..b1], &mut st[b0..b1]);
-                    match b1 - b0 {
-                        1 => sweep::<1>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
-                        2 => sweep::<2>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
-                        _ => sweep::<3>(band, b0, &inp, t0, t1, ramp, &cin, &mut cout),
-                    }
-                    std::mem::swap(&mut cin, &mut cout);
-                }
-                // The last band's sums, now in `cin`: point t + 1 - m at step t.
-                for t in t0.max(m - 1)..t1 {
-                    let mut s = [0.0; 4];
-                    // SAFETY: four doubles.
-                    unsafe { _mm256_storeu_pd(s.as_mut_ptr(), cin[t - t0 + 1]) };
-                    out[t + 1 - m] = s[(m - 1) % 4];
-                }
-                t0 = t1;
+            match (band.0.len(), at.t0 < inp.m) {
+                (1, true) => sweep::<1, true>(band, at, inp, cin, cout),
+                (2, true) => sweep::<2, true>(band, at, inp, cin, cout),
+                (_, true) => sweep::<3, true>(band, at, inp, cin, cout),
+                (1, false) => sweep::<1, false>(band, at, inp, cin, cout),
+                (2, false) => sweep::<2, false>(band, at, inp, cin, cout),
+                (_, false) => sweep::<3, false>(band, at, inp, cin, cout),
             }
         }
 
         /// Steps t0..t1 of the band of groups `g0`..`g0 + B`: `carry_in[i]`
         /// holds the previous band's last partial sums at step t0 - 1 + i
         /// (unused for the first band, whose lane 0 starts from u_t), and
-        /// `carry_out[i]` receives the band's own. `ramp`: some lane may
+        /// `carry_out[i]` receives the band's own. `RAMP`: some lane may
         /// stand at a point <= 0 (its state is set to +0).
         #[target_feature(enable = "avx2,fma")]
-        #[allow(clippy::too_many_arguments)]
         #[inline]
-        fn sweep<const B: usize>(
+        fn sweep<const B: usize, const RAMP: bool>(
             (coef, k, st): (&[Group], &[Weights], &mut [[__m256d; 3]]),
-            g0: usize,
+            Span { g0, t0, t1 }: Span,
             inp: &Input<'_>,
-            t0: usize,
-            t1: usize,
-            ramp: bool,
-            carry_in: &[__m256d; BLOCK + 1],
-            carry_out: &mut [__m256d; BLOCK + 1],
+            carry_in: &Carry,
+            carry_out: &mut Carry,
         ) {
             let coef: [Group; B] = std::array::from_fn(|g| coef[g]);
             let k: [Weights; B] = std::array::from_fn(|g| k[g]);
             let mut s: [[__m256d; 3]; B] = std::array::from_fn(|g| st[g]);
             let rev = inp.rev;
             // Every load below is at q - t + 4 g (+ 1) + 0..4 <= q + 4 G.
-            assert!(rev.len() > inp.q + 4 * (g0 + B) && t1 <= inp.q);
+            assert!(rev.len() > inp.q + 4 * (g0 + B) && t1 <= inp.q && t1 - t0 <= BLOCK);
             carry_out[0] = s[B - 1][2];
             for t in t0..t1 {
                 // Groups from the last: group g reads group g - 1's sums of step t - 1.
@@ -273,7 +356,7 @@ mod x86 {
                     let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
                     let mut yn = _mm256_fmadd_pd(c[0], y, _mm256_fmadd_pd(c[1], v, yi));
                     let mut vn = _mm256_fmadd_pd(c[4], y, _mm256_fmadd_pd(c[5], v, vi));
-                    if ramp && t < inp.m {
+                    if RAMP && t < inp.m {
                         // Lane l stands at p = t - 4 g - l: the state is +0 unless p >= 1.
                         let p = _mm256_set1_pd(t as f64 - 4.0 * gg as f64);
                         let ge1 =
@@ -292,8 +375,15 @@ mod x86 {
                     let before =
                         _mm256_permute4x64_pd::<0b10_01_00_11>(_mm256_blend_pd::<0b1000>(a, first));
                     let s1 = _mm256_fmadd_pd(k[g].w, yn, before);
-                    let s2 = _mm256_fmadd_pd(k[g].wv, vn, s1);
-                    s[g] = [yn, vn, _mm256_blendv_pd(s1, s2, k[g].vmask)];
+                    let sum = match k[g].velocity {
+                        Velocity::None => s1,
+                        Velocity::All => _mm256_fmadd_pd(k[g].wv, vn, s1),
+                        Velocity::Some => {
+                            let s2 = _mm256_fmadd_pd(k[g].wv, vn, s1);
+                            _mm256_blendv_pd(s1, s2, k[g].vmask)
+                        }
+                    };
+                    s[g] = [yn, vn, sum];
                 }
                 carry_out[t - t0 + 1] = s[B - 1][2];
             }
@@ -324,20 +414,5 @@ mod x86 {
                 ]
             })
             .collect()
-    }
-
-    /// The bracket s_j of the reference (`TimeDomainPass::bracket`) over
-    /// `input` = u into `out`: the modes at rest at j = 0, advanced by
-    /// [`ModeStep::advance`](crate::pass::time_domain::ModeStep::advance)'s
-    /// fused multiply-adds four modes at a time, summed in mode order.
-    #[target_feature(enable = "avx2,fma")]
-    fn bracket_of(c: &PassCoefficients, ow: &[f64], vw: &[f64], input: &[f64], out: &mut [f64]) {
-        let groups = groups(c);
-        if groups.is_empty() {
-            // No modes: s = u.
-            out.copy_from_slice(input);
-            return;
-        }
-        lagged::bracket(&groups, ow, vw, input, out);
     }
 }

@@ -87,7 +87,8 @@ pub fn convolution_cost(points: usize, weights: usize) -> f64 {
 /// A convolution planned for one grid length: the algorithm of the lower
 /// [`convolution_cost`], with its FFT plans and the weights' spectrum.
 pub(crate) enum Convolver<'a> {
-    Direct(&'a [f64]),
+    /// The weights and the output buffer (reused from pass to pass).
+    Direct(&'a [f64], Vec<f64>),
     Fft(Box<FftConvolver>),
 }
 
@@ -108,16 +109,26 @@ impl<'a> Convolver<'a> {
     pub(crate) fn new(weights: &'a [f64], points: usize) -> Convolver<'a> {
         let direct = convolution_terms(points, weights.len());
         if points < 2 || direct <= fft_convolution_cost(points, weights.len()) {
-            return Convolver::Direct(weights);
+            return Convolver::Direct(weights, Vec::new());
         }
         Convolver::Fft(Box::new(FftConvolver::new(weights, points)))
     }
 
     /// out = c * z (`z` of the planned length).
     pub(crate) fn apply(&mut self, z: &[f64]) -> Vec<f64> {
+        self.apply_with(z, <[f64]>::to_vec)
+    }
+
+    /// `sink(c * z)` (`z` of the planned length), c * z lent from the
+    /// plan's own buffer: no allocation past the first call, the bits of
+    /// [`Convolver::apply`].
+    pub(crate) fn apply_with<R>(&mut self, z: &[f64], sink: impl FnOnce(&[f64]) -> R) -> R {
         match self {
-            Convolver::Direct(w) => convolve_direct(w, z),
-            Convolver::Fft(f) => f.apply(z),
+            Convolver::Direct(w, out) => {
+                convolve_direct_into(w, z, out);
+                sink(out)
+            }
+            Convolver::Fft(f) => sink(f.convolve(z)),
         }
     }
 }
@@ -159,7 +170,13 @@ impl FftConvolver {
         }
     }
 
+    #[cfg(test)]
     fn apply(&mut self, z: &[f64]) -> Vec<f64> {
+        self.convolve(z).to_vec()
+    }
+
+    /// c * z in the first N doubles of the buffer (the rest scratch).
+    fn convolve(&mut self, z: &[f64]) -> &[f64] {
         let n = self.points;
         debug_assert_eq!(z.len(), n);
         self.buffer[..n].copy_from_slice(z);
@@ -182,16 +199,26 @@ impl FftConvolver {
             &mut self.buffer,
             &mut self.scratch,
         );
-        self.buffer[..n].to_vec()
+        &self.buffer[..n]
     }
 }
 
 /// The direct convolution (see the module docs).
+#[cfg(test)]
+fn convolve_direct(weights: &[f64], z: &[f64]) -> Vec<f64> {
+    let mut out = Vec::new();
+    convolve_direct_into(weights, z, &mut out);
+    out
+}
+
+/// [`convolve_direct`] into `out` (resized to the length of `z`): out
+/// zeroed, then each weight's terms added in weight order.
 #[inline(always)]
-pub(crate) fn convolve_direct(weights: &[f64], z: &[f64]) -> Vec<f64> {
+fn convolve_direct_into(weights: &[f64], z: &[f64], out: &mut Vec<f64>) {
     let half = weights.len() / 2;
     let n = z.len();
-    let mut out = vec![0.0; n];
+    out.clear();
+    out.resize(n, 0.0);
     for (idx, &c) in weights.iter().enumerate() {
         // m = idx - half: out[j] += c z[j - m] for 0 <= j, j - m < n.
         if idx >= half {
@@ -210,7 +237,6 @@ pub(crate) fn convolve_direct(weights: &[f64], z: &[f64]) -> Vec<f64> {
             }
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -273,6 +299,37 @@ mod tests {
         }
     }
 
+    /// A plan applied again gives the bits of a fresh plan (its buffers,
+    /// reused, keep nothing of the last profile: the FFT's padding is
+    /// zeroed again), by either algorithm; `apply_with` lends what `apply`
+    /// returns.
+    #[test]
+    fn reused_plans_give_the_bits_of_fresh_ones() {
+        let mut algorithms = (false, false);
+        for (a, dx, n) in [(6e-3, 2e-4, 3001), (6e-3, 4e-3, 37), (1e-3, 2e-4, 500)] {
+            let w = hertz_weights(a, dx);
+            let profile = |seed: usize| -> Vec<f64> {
+                (0..n)
+                    .map(|j| ((j * 7919 + seed) % 1009) as f64 / 1009.0 - 0.5)
+                    .collect()
+            };
+            let (z1, z2) = (profile(1), profile(500));
+            let mut reused = Convolver::new(&w, n);
+            match reused {
+                Convolver::Direct(..) => algorithms.0 = true,
+                Convolver::Fft(_) => algorithms.1 = true,
+            }
+            let first = reused.apply(&z1);
+            let again = reused.apply_with(&z2, |c| c.to_vec());
+            let fresh = Convolver::new(&w, n).apply(&z2);
+            let bits = |z: &[f64]| z.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&again), bits(&fresh), "a {a} dx {dx} n {n}");
+            assert_ne!(bits(&first), bits(&fresh));
+            assert_eq!(bits(&reused.apply(&z1)), bits(&first));
+        }
+        assert_eq!(algorithms, (true, true), "both algorithms tried");
+    }
+
     /// The planner takes the direct sum for short windows on short grids
     /// and the FFT for long ones; the FFT length fits the linear
     /// convolution and is a 2^a 3^b.
@@ -280,7 +337,7 @@ mod tests {
     fn planner_and_lengths() {
         assert!(matches!(
             Convolver::new(&[0.25, 0.5, 0.25], 100),
-            Convolver::Direct(_)
+            Convolver::Direct(..)
         ));
         let w = hertz_weights(6e-3, 5e-3);
         assert!(w.len() > 8000);

@@ -173,3 +173,71 @@ fn lagged_bracket_is_the_reference_bit_for_bit_sign_of_zero_included() {
         }
     }
 }
+
+/// A section with an s-term in the numerator (`with`: w'_i != 0) or a real
+/// pole (w'_i = 0), mode `i` of `count`.
+fn section(i: usize, count: usize, with: bool) -> Section {
+    let w = std::f64::consts::TAU * 40.0 * 60f64.powf(i as f64 / count.max(2) as f64);
+    if with {
+        let zeta = 0.02 + 0.05 * (i % 3) as f64;
+        Section::Second {
+            b1: 0.02 * w,
+            b0: w * w / (2.0 * count as f64),
+            a1: 2.0 * zeta * w,
+            a0: w * w,
+        }
+    } else {
+        Section::First {
+            r: 0.3 * w / count as f64,
+            p: w,
+        }
+    }
+}
+
+/// The lagged bracket's groups of four modes where every mode adds its
+/// velocity term, where none does and where some do (each group's sum
+/// formed its own way), against the reference bit for bit: a model of
+/// only velocity terms, a partial last group, groups of each kind in one
+/// model across bands; the FFT convolution and the direct one.
+#[test]
+fn lagged_bracket_groups_with_all_none_and_some_velocity_terms() {
+    let bits = |z: &[f64]| z.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    // Mode i adds a velocity term where the pattern says so.
+    let patterns: [(&str, fn(usize) -> bool); 4] = [
+        ("all", |_| true),
+        ("all, none, some, all", |i| match i / 4 {
+            0 => true,
+            1 => false,
+            2 => i % 2 == 0,
+            _ => true,
+        }),
+        ("none, all", |i| i >= 4),
+        ("some, none", |i| i == 1),
+    ];
+    for (name, with) in patterns {
+        for count in [2, 5, 8, 14, 22] {
+            let secs: Vec<Section> = (0..count).map(|i| section(i, count, with(i))).collect();
+            for (semi_axis, n) in [(6e-3, 3000), (1e-3, 700)] {
+                let filter = ContactFilter::Hertz { semi_axis };
+                let make = |kernel| {
+                    Simulator::from_sections(&secs, 1e-3, 22.22, 2e-4, filter, options(kernel))
+                        .unwrap()
+                };
+                let (fast, slow) = (make(Kernel::Fast), make(Kernel::Reference));
+                let (z0, speeds) = (profile(n), speeds(5));
+                let (a, b) = (run(&fast, &z0, &speeds), run(&slow, &z0, &speeds));
+                assert_eq!(
+                    bits(&a),
+                    bits(&b),
+                    "{name}: {count} sections, a {semi_axis}"
+                );
+                let moved = a
+                    .iter()
+                    .zip(&z0)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
+                assert!(moved > 1e-12, "{name}: {moved:e}");
+            }
+        }
+    }
+}
