@@ -72,6 +72,15 @@ fn hertz_filter_40_passes(bencher: divan::Bencher) {
     run_fitted(bencher, 40, filter, Kernel::Fast);
 }
 
+/// The Hertz contact filter, 400 passes: the baseline's run length, so
+/// that the once-per-run work (the FFT plans, the weights' spectrum, the
+/// buffers) weighs on both alike.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn hertz_filter_400_passes(bencher: divan::Bencher) {
+    let filter = ContactFilter::Hertz { semi_axis: 6e-3 };
+    run_fitted(bencher, 400, filter, Kernel::Fast);
+}
+
 /// The same on the one-pass reference (what the fast kernel ran before
 /// `filtered.rs`), 10 passes.
 #[divan::bench(sample_count = 3, sample_size = 1)]

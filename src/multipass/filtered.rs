@@ -83,9 +83,10 @@ mod x86 {
     type Group = [__m256d; 8];
 
     /// [`super::run_filtered`] on AVX2 and FMA: per pass one convolution
-    /// into the bracket's reversed input, the bracket into `scratch`, one
-    /// convolution of it added to the profile in place; the buffers (the
-    /// FFT's included) planned once for all the passes.
+    /// into the bracket's reversed input, the bracket into the input of
+    /// the second convolution (`scratch` without a filter), that one added
+    /// to the profile in place; the buffers (the FFT's included) planned
+    /// once for all the passes.
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn run_avx2(
         pass: &TimeDomainPass,
@@ -106,16 +107,20 @@ mod x86 {
                 Some(conv) => conv.apply_with(profile, |u| lagged.load(u)),
                 None => lagged.load(profile),
             }
-            lagged.bracket(&groups(c), scratch);
-            // z_k = z_{k-1} + K_b (c * s), in place.
+            let groups = groups(c);
+            // z_k = z_{k-1} + K_b (c * s), in place, s written straight
+            // into the convolution's input.
             let mut lay = |laid: &[f64]| {
                 for (z, &l) in profile.iter_mut().zip(laid) {
                     *z = kb.mul_add(l, *z);
                 }
             };
             match convolver.as_mut() {
-                Some(conv) => conv.apply_with(scratch, lay),
-                None => lay(scratch),
+                Some(conv) => conv.apply_filled(|s| lagged.bracket(&groups, s), lay),
+                None => {
+                    lagged.bracket(&groups, scratch);
+                    lay(scratch)
+                }
             }
         }
     }

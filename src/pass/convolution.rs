@@ -87,8 +87,9 @@ pub fn convolution_cost(points: usize, weights: usize) -> f64 {
 /// A convolution planned for one grid length: the algorithm of the lower
 /// [`convolution_cost`], with its FFT plans and the weights' spectrum.
 pub(crate) enum Convolver<'a> {
-    /// The weights and the output buffer (reused from pass to pass).
-    Direct(&'a [f64], Vec<f64>),
+    /// The weights, the input and the output buffers (reused from pass to
+    /// pass; the input of the planned length).
+    Direct(&'a [f64], Vec<f64>, Vec<f64>),
     Fft(Box<FftConvolver>),
 }
 
@@ -109,7 +110,7 @@ impl<'a> Convolver<'a> {
     pub(crate) fn new(weights: &'a [f64], points: usize) -> Convolver<'a> {
         let direct = convolution_terms(points, weights.len());
         if points < 2 || direct <= fft_convolution_cost(points, weights.len()) {
-            return Convolver::Direct(weights, Vec::new());
+            return Convolver::Direct(weights, vec![0.0; points], Vec::new());
         }
         Convolver::Fft(Box::new(FftConvolver::new(weights, points)))
     }
@@ -122,13 +123,30 @@ impl<'a> Convolver<'a> {
     /// `sink(c * z)` (`z` of the planned length), c * z lent from the
     /// plan's own buffer: no allocation past the first call, the bits of
     /// [`Convolver::apply`].
+    #[inline]
     pub(crate) fn apply_with<R>(&mut self, z: &[f64], sink: impl FnOnce(&[f64]) -> R) -> R {
+        self.apply_filled(|input| input.copy_from_slice(z), sink)
+    }
+
+    /// `sink(c * z)` where `fill` writes z into the plan's own input
+    /// buffer (the planned length; `fill` must set every element: the
+    /// buffer holds the last convolution's leftovers), so that z needs no
+    /// buffer of its own; the bits of [`Convolver::apply`] of that z.
+    /// Inlined, so that the spectra's products compile for the caller's
+    /// instruction set (plain multiplies and adds, the same bits in any).
+    #[inline]
+    pub(crate) fn apply_filled<R>(
+        &mut self,
+        fill: impl FnOnce(&mut [f64]),
+        sink: impl FnOnce(&[f64]) -> R,
+    ) -> R {
         match self {
-            Convolver::Direct(w, out) => {
-                convolve_direct_into(w, z, out);
+            Convolver::Direct(w, input, out) => {
+                fill(input);
+                convolve_direct_into(w, input, out);
                 sink(out)
             }
-            Convolver::Fft(f) => sink(f.convolve(z)),
+            Convolver::Fft(f) => sink(f.convolve(fill)),
         }
     }
 }
@@ -172,14 +190,15 @@ impl FftConvolver {
 
     #[cfg(test)]
     fn apply(&mut self, z: &[f64]) -> Vec<f64> {
-        self.convolve(z).to_vec()
+        self.convolve(|input| input.copy_from_slice(z)).to_vec()
     }
 
-    /// c * z in the first N doubles of the buffer (the rest scratch).
-    fn convolve(&mut self, z: &[f64]) -> &[f64] {
+    /// c * z in the first N doubles of the buffer (the rest scratch), z
+    /// written there by `fill`.
+    #[inline]
+    fn convolve(&mut self, fill: impl FnOnce(&mut [f64])) -> &[f64] {
         let n = self.points;
-        debug_assert_eq!(z.len(), n);
-        self.buffer[..n].copy_from_slice(z);
+        fill(&mut self.buffer[..n]);
         self.buffer[n..].fill(0.0);
         let _ = self.forward.process_with_scratch(
             &mut self.buffer,
