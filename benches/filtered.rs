@@ -11,7 +11,20 @@
 //! bracket before it, other work on the machine (medians, Mitem/s):
 //! filtered 641.6 and 734.9 against unfiltered 1620 and 1459 (2.5x and
 //! 2.0x the unfiltered per mode-step); the chunked bracket 480.6 and 456.6
-//! against 1729 and 1672 (3.6x and 3.7x).
+//! against 1729 and 1672 (3.6x and 3.7x). Without the per-pass
+//! allocations and copies (the convolutions lending their buffers, the
+//! bracket's input and carries made once per run, the wear added in place)
+//! and with the ramp compiled apart, beside the lagged bracket before it,
+//! same runs, fastest of 5, 40 passes, Mitem/s: filtered 784 and 810
+//! against unfiltered 1617 and 1634 (2.06x and 2.02x); before, 684 and 711
+//! against 1449 and 1572 (2.12x and 2.21x). The thread's CPU time (not
+//! counting time other work took the core), best of 6 runs of 40 passes
+//! each, the two kernels alternating: 1.90-2.10x with the machine lightly
+//! loaded; loaded (the other core compiling), 2.16-2.21x against 2.24-2.32x
+//! before. The bracket is a little over half a pass (the unfiltered
+//! kernel's own cost per mode-step, FMA- and load-bound), the reference's
+//! four real FFTs of 31,104 points 0.38, which the reference's bits keep;
+//! the FFTs' share grows when other work shares the third-level cache.
 
 use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
 use corrugation::multipass::{Kernel, SimulationOptions, SimulationState, Simulator};

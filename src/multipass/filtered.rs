@@ -36,9 +36,17 @@
 //! Every operation is the reference's in the reference's order, so the
 //! result has its bits, signs of zeros included (tested against
 //! [`super::Kernel::Reference`]). Without AVX2 and FMA the reference runs.
-//! Where the time goes (perf, 22 sections, 30,000 points, a = 6 mm): the
-//! bracket half of a pass, the reference's FFT convolutions (four real
-//! FFTs of 31,104 points) a third, their copies a tenth.
+//!
+//! Nothing is allocated per pass: the convolutions lend their own buffers
+//! ([`Convolver::apply_with`], [`Convolver::apply_filled`]), the first one
+//! copied reversed into the bracket's input, the bracket written straight
+//! into the second's input, the wear added to the profile in place; the
+//! FFT plans, the weights' spectrum, the reversed input and the carries
+//! are made once per run. Where the time goes (perf, 22 sections, 30,000
+//! points, a = 6 mm, 400 passes): the bracket 0.54 of a pass (FMA- and
+//! load-bound, about the unfiltered kernel's cost per mode-step), the
+//! reference's FFTs (four real FFTs of 31,104 points) 0.38, the copies,
+//! the spectra's products and the sum into the profile 0.07.
 
 use crate::pass::convolution::Convolver;
 use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
@@ -91,7 +99,7 @@ mod x86 {
     pub(super) fn run_avx2(
         pass: &TimeDomainPass,
         coefs: &[PassCoefficients],
-        profile: &mut Vec<f64>,
+        profile: &mut [f64],
         scratch: &mut Vec<f64>,
     ) {
         let n = profile.len();

@@ -203,7 +203,8 @@ fn section(i: usize, count: usize, with: bool) -> Section {
 fn lagged_bracket_groups_with_all_none_and_some_velocity_terms() {
     let bits = |z: &[f64]| z.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     // Mode i adds a velocity term where the pattern says so.
-    let patterns: [(&str, fn(usize) -> bool); 4] = [
+    type Pattern = (&'static str, fn(usize) -> bool);
+    let patterns: [Pattern; 4] = [
         ("all", |_| true),
         ("all, none, some, all", |i| match i / 4 {
             0 => true,
