@@ -17,11 +17,13 @@
 //! and with the ramp compiled apart, beside the lagged bracket before it,
 //! same runs, fastest of 5, 40 passes, Mitem/s: filtered 784 and 810
 //! against unfiltered 1617 and 1634 (2.06x and 2.02x); before, 684 and 711
-//! against 1449 and 1572 (2.12x and 2.21x). The thread's CPU time (not
-//! counting time other work took the core), best of 6 runs of 40 passes
-//! each, the two kernels alternating: 1.90-2.10x with the machine lightly
-//! loaded; loaded (the other core compiling), 2.16-2.21x against 2.24-2.32x
-//! before. The bracket is a little over half a pass (the unfiltered
+//! against 1449 and 1572 (2.12x and 2.21x); three more runs with other
+//! work on the machine, fastest of 5: 1.94x, 2.09x and 2.09x against
+//! 2.21x, 2.30x and 2.17x. The thread's CPU time (not counting time other
+//! work took the core), best of 6 runs of 40 passes each, the two kernels
+//! alternating, eight runs: 1.90-2.17x; with the other core compiling
+//! 2.16-2.21x against 2.24-2.32x before. So about 2x, not yet clearly
+//! under it. The bracket is a little over half a pass (the unfiltered
 //! kernel's own cost per mode-step, FMA- and load-bound), the reference's
 //! four real FFTs of 31,104 points 0.38, which the reference's bits keep;
 //! the FFTs' share grows when other work shares the third-level cache.
