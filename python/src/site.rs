@@ -11,10 +11,13 @@
 
 use std::path::{Path, PathBuf};
 
-use corrugation::site::{SiteError, SiteFile, SiteInputs, assess, markdown};
+use corrugation::estimate::WorkEstimate;
+use corrugation::site::{
+    SiteError, SiteFile, SiteInputs, assess, estimate_train_work, estimate_work, markdown,
+};
 use pyo3::prelude::*;
 
-use crate::errors::{py_err, py_err_in, read_text, value_error};
+use crate::errors::{py_err, py_err_in, read_text, value_error, within_memory};
 use crate::run::interruptible;
 
 /// The Python exception of a refused site at `site`.
@@ -40,14 +43,35 @@ fn inputs(path: &Path) -> PyResult<SiteInputs> {
 /// The site document of the site TOML at `path`.
 pub fn assess_site(py: Python<'_>, path: PathBuf) -> PyResult<serde_json::Value> {
     let inputs = inputs(&path)?;
+    within_budget(&inputs)?;
     let a = interruptible(py, None, move || assess(&inputs))?.map_err(py_err)?;
     Ok(a.to_value())
+}
+
+/// The site's work against the memory available now (the command line's
+/// estimates, [`estimate_work`] and [`estimate_train_work`]; a track's
+/// assessment is not sized, as on the command line).
+fn within_budget(inputs: &SiteInputs) -> PyResult<()> {
+    let memory = |bytes| WorkEstimate {
+        bytes,
+        seconds: 0.0,
+    };
+    if !inputs.model.is_track() {
+        let e = estimate_work(inputs).map_err(py_err)?;
+        within_memory("the site assessment", memory(e.bytes))?;
+    }
+    if inputs.model.is_train() || inputs.model.is_traffic() {
+        let e = estimate_train_work(inputs).map_err(py_err)?;
+        within_memory("the site assessment of the train", memory(e.bytes))?;
+    }
+    Ok(())
 }
 
 /// The site document of the site TOML at `path` and its Markdown report
 /// (the `site.json` and `report.md` of `corrugation site --out-dir`).
 pub fn assess_site_report(py: Python<'_>, path: PathBuf) -> PyResult<(serde_json::Value, String)> {
     let inputs = inputs(&path)?;
+    within_budget(&inputs)?;
     let a = interruptible(py, None, move || assess(&inputs))?.map_err(py_err)?;
     Ok((a.to_value(), markdown(&a)))
 }
