@@ -85,14 +85,6 @@ pub(super) fn load(args: &Args) -> Result<MovingSource> {
             path.display()
         );
     }
-    if filter != ContactFilter::None && args.train.is_some() {
-        bail!(
-            "{}: the contact filter with --train: the moving pass filters with one contact \
-             ellipse, the file's wheel's, and a train's wheels each have their own; give \
-             --contact-filter none",
-            path.display()
-        );
-    }
     let track = match d.transfer.rail() {
         RailReceptance::Track { track, .. } => *track,
         _ => bail!(
@@ -108,6 +100,7 @@ pub(super) fn load(args: &Args) -> Result<MovingSource> {
         }
     };
     let source = args.train.as_deref().unwrap_or(path);
+    one_ellipse(filter, &train, source)?;
     let wheels = train
         .transfer
         .wheels()
@@ -125,6 +118,35 @@ pub(super) fn load(args: &Args) -> Result<MovingSource> {
         wheels,
         mean_speed: d.transfer.mean_speed(),
     })
+}
+
+/// Refuses the contact filter with a train whose wheels do not all have
+/// the file's contact ellipse: the moving pass filters the profile and the
+/// wear once, with one ellipse (exact where every wheel's is the same, as
+/// for equal loads; docs/model.md, "The contact filter of the moving pass").
+fn one_ellipse(
+    filter: ContactFilter,
+    train: &TrainDerivation,
+    source: &std::path::Path,
+) -> Result<()> {
+    let ContactFilter::Hertz { semi_axis } = filter else {
+        return Ok(());
+    };
+    for (i, c) in train.contacts.iter().enumerate() {
+        if (c.semi_axis_rolling / semi_axis - 1.0).abs() > 1e-12 {
+            bail!(
+                "{}: wheel {} (load {} N) has a contact semi-axis of {:.6e} m, the file's \
+                 wheel {:.6e} m: the moving pass filters with one contact ellipse; give the \
+                 wheels the file's load, or --contact-filter none",
+                source.display(),
+                i + 1,
+                c.load,
+                c.semi_axis_rolling,
+                semi_axis
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The memory of a moving run of `points` x `passes` (the profile, the

@@ -192,3 +192,42 @@ fn contact_filter_gives_the_wear_h_squared() {
             .is_err()
     );
 }
+
+/// The contact filter with a train of wheels of one ellipse (a bogie of
+/// two equal wheels 2.5 m apart): every wheel sees the profile through the
+/// same H(k), and the wear they lay, summed, goes through it once more, so
+/// the wear the sine adds is again H(k)^2 times the unfiltered train's, to
+/// 1e-4 as for one wheel (the test above).
+#[test]
+fn contact_filter_of_a_train_gives_the_wear_h_squared() {
+    use corrugation::pass::ContactFilter;
+    let ring = ring_of(SupportKind::Continuous);
+    let (f, v, a) = (800.0, 20.0, 6e-3);
+    let dx = v / f / 32.0;
+    let k = std::f64::consts::TAU * f / v;
+    let plain = MovingPass::with_wheels(ring, &[(0.0, WHEEL), (2.5, WHEEL)], dx).unwrap();
+    let filtered = plain
+        .clone()
+        .with_contact_filter(ContactFilter::Hertz { semi_axis: a })
+        .unwrap();
+    let z = sine(1e-6, f, v, dx);
+    let smooth = vec![0.0; z.len()];
+    let wear = |p: &MovingPass| -> Vec<f64> {
+        let (r, r0) = (
+            p.run_train(v, &z).unwrap(),
+            p.run_train(v, &smooth).unwrap(),
+        );
+        (0..z.len())
+            .map(|j| r.profile[j] - z[j] - r0.profile[j])
+            .collect()
+    };
+    let (c, cf) = (
+        amplitude(&wear(&plain), k, dx),
+        amplitude(&wear(&filtered), k, dx),
+    );
+    let h = corrugation::pass::filter::hertz_line_filter(k * a);
+    let ratio = cf / c;
+    println!("train: H^2 {:.6}, measured {ratio:.6}", h * h);
+    assert!((ratio - h * h).norm() < 1e-4 * h * h, "{ratio} {}", h * h);
+    assert!(c.norm() > 0.0);
+}

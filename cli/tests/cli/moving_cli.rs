@@ -244,6 +244,31 @@ fn filtered_cli_is_the_library_filtered_pass() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The file's contact filter with a bogie of equal wheels (one contact
+/// ellipse) through the command line gives the bits of the library's
+/// filtered train pass, which differ from the unfiltered one's.
+#[test]
+fn filtered_bogie_cli_is_the_library_filtered_pass() {
+    let dir = temp("filter-bogie");
+    let d = dir.to_str().unwrap();
+    let out = format!("{d}/o.csv");
+    let bogie = examples().join("train-bogie.toml");
+    let mut args = sine_args(d, &out);
+    let at = args.iter().position(|a| a == "--contact-filter").unwrap();
+    args.drain(at..at + 2);
+    args.extend(["--train".into(), bogie.to_str().unwrap().into()]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run(&refs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let train = Train::at_offsets(&[0.0, 2.5]).unwrap();
+    let (z, _) = library_run_with(&train, &sine(), MovingContact::Linear, true);
+    let cli = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(column(&cli, 1), z, "the final profile");
+    let (plain, _) = library_run_with(&train, &sine(), MovingContact::Linear, false);
+    assert_ne!(plain, z);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// One wheel stopped after pass 1 with a checkpoint and resumed writes the
 /// bytes of the uninterrupted run; the checkpoint of one wheel is refused
 /// for a bogie and for the Hertz contact (the fingerprint holds the moving
