@@ -4,7 +4,11 @@
 //! peak wavelength. Throughput in mode-steps (items) per second. Measured
 //! on a 2-core Zen 3 (AVX2), quiet: the linear kernel 1.50e9, the Hertz
 //! wavefront on 64 passes 2.86e8 (5.2x the linear per mode-step; 15x
-//! before the explicit SIMD packs, under load).
+//! before the explicit SIMD packs, under load). Measured again (shared
+//! machine, fastest of 20 samples, 3 runs, all in the same run): the
+//! linear kernel 1.61-1.65e9, the Hertz wavefront 2.63-2.76e8 (5.8-6.0x),
+//! the wavefront with the linear law 6.4-6.8e8 (2.4x: the modal steps and
+//! hand-over alone; docs/architecture.md, "The Hertz wavefront").
 
 use corrugation::multipass::{SimulationOptions, simulate};
 use corrugation::nonlinear::{ContactLaw, NonlinearPass};
@@ -137,5 +141,20 @@ fn hertz_pass_with_error_estimate(bencher: divan::Bencher) {
     bencher.counter(ItemsCount::new(steps)).bench(|| {
         pass.run_pass_with_error(1.0, divan::black_box(&z), ContactLaw::Hertz)
             .unwrap()
+    });
+}
+
+/// The wavefront with the linear law, 64 passes (the modal steps of the
+/// Hertz wavefront without its Newton iteration and wear law).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn linear_law_wavefront_64_passes(bencher: divan::Bencher) {
+    let pass = NonlinearPass::new(&PhysicalParameters::table1(), DX).unwrap();
+    let z0 = profile();
+    let speeds = vec![1.0; 64];
+    let steps = (z0.len() * speeds.len() * pass.model().modes().len()) as u64;
+    bencher.counter(ItemsCount::new(steps)).bench(|| {
+        pass.run_passes(&speeds, divan::black_box(&z0), ContactLaw::Linear)
+            .unwrap()
+            .profile
     });
 }
