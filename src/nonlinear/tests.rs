@@ -199,22 +199,29 @@ fn pass_by_pass(pass: &NonlinearPass, speeds: &[f64], z0: &[f64], law: ContactLa
 
 /// The wavefront over passes gives the bits of the passes one after
 /// another: block sizes below, at and past [`LANES`], profiles shorter
-/// than a block, both laws, with and without contact loss (3 um: the
-/// force touches zero), speed ratios different in every lane.
+/// than a block, shorter than, as long as and just longer than the skew
+/// of a full block (2 (LANES - 1) points: no step with every lane inside
+/// the profile, then one, then two), both laws, with and without contact
+/// loss (3 um: the force touches zero), speed ratios different in every
+/// lane; profiles from 0 and from an offset (a lane's first point is its
+/// start, not a step from rest).
 #[test]
 fn wavefront_is_pass_after_pass_bit_for_bit() {
     let (_, pass) = table1();
-    for (amp, points) in [(2e-8, 4000), (3e-6, 4000), (1e-7, 3), (1e-7, 1)] {
-        let z0 = sine(amp, points, DX);
-        for count in [1, 5, LANES, 13, 2 * LANES + 1] {
-            let speeds: Vec<f64> = (0..count).map(|k| 0.9 + 0.013 * k as f64).collect();
-            for law in [ContactLaw::Hertz, ContactLaw::Linear] {
-                let fast = pass.run_passes(&speeds, &z0, law).unwrap();
-                let slow = pass_by_pass(&pass, &speeds, &z0, law);
-                assert_eq!(
-                    fast, slow,
-                    "{amp} m, {points} points, {count} passes, {law:?}"
-                );
+    let span = 2 * (LANES - 1);
+    let cases = [(2e-8, 4000), (3e-6, 4000), (1e-7, 3), (1e-7, 1)];
+    let short = [(1e-7, span), (1e-7, span + 1), (1e-7, span + 2), (1e-7, 90)];
+    for (amp, points) in cases.into_iter().chain(short) {
+        for offset in [0.0, 0.3 * amp] {
+            let z0: Vec<f64> = sine(amp, points, DX).iter().map(|z| z + offset).collect();
+            for count in [1, 5, LANES, 13, 2 * LANES + 1] {
+                let speeds: Vec<f64> = (0..count).map(|k| 0.9 + 0.013 * k as f64).collect();
+                for law in [ContactLaw::Hertz, ContactLaw::Linear] {
+                    let fast = pass.run_passes(&speeds, &z0, law).unwrap();
+                    let slow = pass_by_pass(&pass, &speeds, &z0, law);
+                    let what = format!("{amp} m + {offset}, {points} points, {count} passes");
+                    assert_eq!(fast, slow, "{what}, {law:?}");
+                }
             }
         }
     }

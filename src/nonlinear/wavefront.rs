@@ -4,8 +4,9 @@
 //! A pass at grid point j needs the previous pass's output only at points
 //! <= j (the wear does not feed back within a pass, and the hold's step to
 //! x_j needs the input at x_j). So [`LANES`] passes run side by side, lane p
-//! one grid point behind lane p - 1 (skew 1): at wavefront step t lane p is
-//! at j = t - p, and its input z_j is what lane p - 1 wrote at step t - 1.
+//! two grid points behind lane p - 1 (skew 2, `SKEW`): at wavefront step t
+//! lane p is at j = t - 2p, and its input z_j is what lane p - 1 wrote at
+//! step t - 2.
 //! Every lane does the scalar pass's operations in the scalar pass's order
 //! (the modal step, the Newton iteration of b = base + S n(b) with its
 //! stopping test, the force and the wear of the instantaneous load), the
@@ -26,7 +27,13 @@
 //! independent chains fill the pipeline that one leaves idle, each
 //! operation issued for all the registers of a pack at once. (Measured on
 //! a 2-core Zen 3: 1.4x faster than a variant stepping one register after
-//! another, each with its own Newton loop, at skew 2.)
+//! another, each with its own Newton loop, at skew 2.) The skew of 2 puts
+//! the input of step t + 1 there before step t ends, so that between two
+//! Newton iterations the modes pass once: the hold's current-point terms
+//! of step t and its previous-point terms of step t + 1 in one loop over
+//! the modes, each mode's coordinates loaded and stored once a step
+//! (`Block::correct_advance`; 8 % faster than the two loops, measured on
+//! the same Zen 3 in CPU time and by llvm-mca: docs/architecture.md).
 
 #[cfg(target_arch = "x86_64")]
 use super::simd::{Avx2, Avx512};
@@ -36,18 +43,30 @@ use crate::error::{Error, Result};
 use crate::multipass::Simd;
 use crate::pass::time_domain::ModeStep;
 
-/// The hold's coefficients of every mode, one lane per pass (speed ratio).
+/// Grid points between a lane and the lane before it: lane p is at
+/// j = t - SKEW p at wavefront step t.
+const SKEW: usize = 2;
+// The interior's next input is there one step early (`Block::interior`).
+const _: () = assert!(SKEW >= 2);
+
+/// The hold's coefficients of one mode, one lane per pass (speed ratio).
+#[derive(Clone, Copy)]
+struct Mode<P> {
+    phi00: P,
+    phi01: P,
+    phi10: P,
+    phi11: P,
+    bp0: P,
+    bp1: P,
+    bc0: P,
+    bc1: P,
+    /// The output weight 1 - p_i (the same in every lane).
+    weight: P,
+}
+
+/// The hold's coefficients of every mode, one lane per pass.
 struct Coefficients<P> {
-    phi00: Vec<P>,
-    phi01: Vec<P>,
-    phi10: Vec<P>,
-    phi11: Vec<P>,
-    bp0: Vec<P>,
-    bp1: Vec<P>,
-    bc0: Vec<P>,
-    bc1: Vec<P>,
-    /// The output weights 1 - p_i (the same in every lane).
-    weights: Vec<P>,
+    modes: Vec<Mode<P>>,
     /// S = sum_i (1 - p_i) b_cur_i[0] per lane (the scalar pass's sum).
     direct: P,
     /// 2 |S| (the stopping test's factor).
@@ -59,12 +78,9 @@ impl<P: Pack> Coefficients<P> {
     /// are never active).
     #[inline(always)]
     fn new(lanes: &[Vec<ModeStep>], weights: &[f64]) -> Self {
-        let m = weights.len();
         let lane = |p: usize| &lanes[if p < lanes.len() { p } else { 0 }];
-        let pick = |f: &dyn Fn(&ModeStep) -> f64| -> Vec<P> {
-            (0..m)
-                .map(|i| P::load(&std::array::from_fn(|p| f(&lane(p)[i]))))
-                .collect()
+        let pick = |i: usize, f: &dyn Fn(&ModeStep) -> f64| -> P {
+            P::load(&std::array::from_fn(|p| f(&lane(p)[i])))
         };
         let direct: Lanes = std::array::from_fn(|p| {
             lane(p)
@@ -73,16 +89,21 @@ impl<P: Pack> Coefficients<P> {
                 .map(|(s, w)| w * s.b_cur[0])
                 .sum()
         });
+        let modes = (weights.iter().enumerate())
+            .map(|(i, &w)| Mode {
+                phi00: pick(i, &|s| s.phi[0][0]),
+                phi01: pick(i, &|s| s.phi[0][1]),
+                phi10: pick(i, &|s| s.phi[1][0]),
+                phi11: pick(i, &|s| s.phi[1][1]),
+                bp0: pick(i, &|s| s.b_prev[0]),
+                bp1: pick(i, &|s| s.b_prev[1]),
+                bc0: pick(i, &|s| s.b_cur[0]),
+                bc1: pick(i, &|s| s.b_cur[1]),
+                weight: P::splat(w),
+            })
+            .collect();
         Coefficients {
-            phi00: pick(&|s| s.phi[0][0]),
-            phi01: pick(&|s| s.phi[0][1]),
-            phi10: pick(&|s| s.phi[1][0]),
-            phi11: pick(&|s| s.phi[1][1]),
-            bp0: pick(&|s| s.b_prev[0]),
-            bp1: pick(&|s| s.b_prev[1]),
-            bc0: pick(&|s| s.b_cur[0]),
-            bc1: pick(&|s| s.b_cur[1]),
-            weights: weights.iter().map(|&w| P::splat(w)).collect(),
+            modes,
             direct: P::load(&direct),
             two_abs_direct: P::load(&direct.map(|s| 2.0 * s.abs())),
         }
@@ -92,8 +113,8 @@ impl<P: Pack> Coefficients<P> {
 /// The state of every lane: the modal coordinates, the last input u and
 /// the last two n (as the scalar pass's `Stepper`).
 struct State<P> {
-    y: Vec<P>,
-    v: Vec<P>,
+    /// (y, v) of every mode.
+    yv: Vec<(P, P)>,
     u_prev: P,
     n_prev: P,
     n_prev2: P,
@@ -118,6 +139,15 @@ struct Laws<P> {
     wear_gain: P,
 }
 
+/// The Newton iteration in every lane: the iterate b, the lanes that have
+/// stopped and their roots n.
+#[derive(Clone, Copy)]
+struct Iterate<P: Pack> {
+    b: P,
+    done: P::Mask,
+    res: P,
+}
+
 /// One block of passes: the coefficients, the laws and the state.
 struct Block<'a, P> {
     pass: &'a NonlinearPass,
@@ -132,7 +162,7 @@ struct Block<'a, P> {
 /// What a block's run keeps of its lanes beside the last lane's profile
 /// and force: called at every wavefront step `t` with every lane's output
 /// profile and force and the mask of the lanes at a grid point (lane p at
-/// j = t - p).
+/// j = t - `SKEW` p).
 trait Sink {
     fn put<P: Pack>(&mut self, t: usize, out: P, force: P, on: &Bools);
 }
@@ -176,7 +206,7 @@ impl Sink for Tails {
             }
             self.max[p] = self.max[p].max(force[p]);
             self.lost[p] += usize::from(force[p] <= 0.0);
-            let j = t - p;
+            let j = t - SKEW * p;
             if j >= self.from {
                 tail[j - self.from] = out[p];
             }
@@ -201,8 +231,7 @@ impl<'a, P: Pack> Block<'a, P> {
             pass,
             c: Coefficients::new(steps, weights),
             s: State {
-                y: vec![zero; m],
-                v: vec![zero; m],
+                yv: vec![(zero, zero); m],
                 u_prev: zero,
                 n_prev: zero,
                 n_prev2: zero,
@@ -232,37 +261,77 @@ impl<'a, P: Pack> Block<'a, P> {
     /// Returns b; leaves n in `n_prev`.
     #[inline(always)]
     fn step(&mut self, z: P, active: P::Mask) -> Result<P> {
-        let c = &self.c;
+        let base = self.advance(z);
+        let n = self.remainder(base, active)?;
+        Ok(self.correct(z, n))
+    }
+
+    /// The first half of a grid step to input z: the modes advanced with
+    /// the last input u (the hold's previous-point terms); returns the base
+    /// of b = base + S n(b).
+    #[inline(always)]
+    fn advance(&mut self, z: P) -> P {
         let up = self.s.u_prev;
         let mut base = z;
-        for i in 0..c.weights.len() {
-            let (y0, v0) = (self.s.y[i], self.s.v[i]);
-            let y = (c.phi00[i].mul(y0).add(c.phi01[i].mul(v0))).add(c.bp0[i].mul(up));
-            let v = (c.phi10[i].mul(y0).add(c.phi11[i].mul(v0))).add(c.bp1[i].mul(up));
-            base = base.add(c.weights[i].mul(y));
-            self.s.y[i] = y;
-            self.s.v[i] = v;
+        for (c, (y, v)) in self.c.modes.iter().zip(self.s.yv.iter_mut()) {
+            let (y0, v0) = (*y, *v);
+            *y = (c.phi00.mul(y0).add(c.phi01.mul(v0))).add(c.bp0.mul(up));
+            *v = (c.phi10.mul(y0).add(c.phi11.mul(v0))).add(c.bp1.mul(up));
+            base = base.add(c.weight.mul(*y));
         }
-        base = base.add(c.direct.mul(z));
-        let n = match self.contact {
-            ContactLaw::Linear => P::splat(0.0),
-            ContactLaw::Hertz => self.solve(base, active)?,
-        };
-        let c = &self.c;
+        base.add(self.c.direct.mul(z))
+    }
+
+    /// n(b) at the root of b = base + S n(b): 0 for the linear law.
+    #[inline(always)]
+    fn remainder(&self, base: P, active: P::Mask) -> Result<P> {
+        match self.contact {
+            ContactLaw::Linear => Ok(P::splat(0.0)),
+            ContactLaw::Hertz => self.solve(base, active),
+        }
+    }
+
+    /// The second half of the grid step: the modes take the current input
+    /// u = z + n (the hold's current-point terms); returns b and leaves n
+    /// in `n_prev`.
+    #[inline(always)]
+    fn correct(&mut self, z: P, n: P) -> P {
         let u = z.add(n);
         let mut b = z;
-        for i in 0..c.weights.len() {
-            let y = self.s.y[i].add(c.bc0[i].mul(u));
-            let v = self.s.v[i].add(c.bc1[i].mul(u));
-            b = b.add(c.weights[i].mul(y));
-            self.s.y[i] = y;
-            self.s.v[i] = v;
+        for (c, (y, v)) in self.c.modes.iter().zip(self.s.yv.iter_mut()) {
+            *y = y.add(c.bc0.mul(u));
+            *v = v.add(c.bc1.mul(u));
+            b = b.add(c.weight.mul(*y));
         }
         let s = &mut self.s;
         s.u_prev = u;
         s.n_prev2 = s.n_prev;
         s.n_prev = n;
-        Ok(b)
+        b
+    }
+
+    /// `correct` of a step to input z with n, then `advance` of the next
+    /// step to input `next` in the same pass over the modes (each mode's
+    /// coordinates loaded and stored once): returns b of the step and the
+    /// base of the next. The operations of `correct` and `advance`, in
+    /// their order.
+    #[inline(always)]
+    fn correct_advance(&mut self, z: P, n: P, next: P) -> (P, P) {
+        let u = z.add(n);
+        let (mut b, mut base) = (z, next);
+        for (c, (y, v)) in self.c.modes.iter().zip(self.s.yv.iter_mut()) {
+            let yc = y.add(c.bc0.mul(u));
+            let vc = v.add(c.bc1.mul(u));
+            b = b.add(c.weight.mul(yc));
+            *y = (c.phi00.mul(yc).add(c.phi01.mul(vc))).add(c.bp0.mul(u));
+            *v = (c.phi10.mul(yc).add(c.phi11.mul(vc))).add(c.bp1.mul(u));
+            base = base.add(c.weight.mul(*y));
+        }
+        let s = &mut self.s;
+        s.u_prev = u;
+        s.n_prev2 = s.n_prev;
+        s.n_prev = n;
+        (b, base.add(self.c.direct.mul(next)))
     }
 
     /// The scalar pass's Newton iteration (`Stepper::solve`, its guess, its
@@ -271,50 +340,93 @@ impl<'a, P: Pack> Block<'a, P> {
     /// in lanes not active).
     #[inline(always)]
     fn solve(&self, base: P, active: P::Mask) -> Result<P> {
+        let mut it = self.guess(base, active);
+        let (lost, sq) = self.newton_root(it.b);
+        let root = self.newton_finish(&mut it, base, lost, sq);
+        if P::all(it.done) {
+            // Every active lane stopped at its first step: `it.res` is
+            // `root` there and 0 elsewhere, taken without the stopping
+            // test's mask (off the latency chain of the recursion).
+            return Ok(P::select(active, root, P::splat(0.0)));
+        }
+        self.finish_solve(it, base, 1)
+    }
+
+    /// The iteration before its first step: b from n extrapolated linearly
+    /// (the scalar guess), the lanes not `active` stopped.
+    #[inline(always)]
+    fn guess(&self, base: P, active: P::Mask) -> Iterate<P> {
+        let guess = P::splat(2.0).mul(self.s.n_prev).sub(self.s.n_prev2);
+        Iterate {
+            b: base.add(self.c.direct.mul(guess)),
+            done: P::not(active),
+            res: P::splat(0.0),
+        }
+    }
+
+    /// The first half of a Newton step at b: where contact is lost
+    /// (b / delta0 <= -1) and s = sqrt(1 + b / delta0).
+    #[inline(always)]
+    fn newton_root(&self, b: P) -> (P::Mask, P) {
+        let r = b.mul(self.k.inv_approach);
+        (r.le(P::splat(-1.0)), P::splat(1.0).add(r).sqrt())
+    }
+
+    /// The second half of the Newton step from `newton_root`'s (lost, s):
+    /// the step, the stopping test and the root of the lanes that stop.
+    #[inline(always)]
+    /// Returns the root n - n' d of the step in every lane (taken where a
+    /// lane stops).
+    fn newton_finish(&self, it: &mut Iterate<P>, base: P, lost: P::Mask, sq: P) -> P {
         let k = &self.k;
-        let (d0, sv) = (k.approach, self.c.direct);
+        let (d0, sv, b) = (k.approach, self.c.direct, it.b);
         let (one, two) = (P::splat(1.0), P::splat(2.0));
-        let tol_factor = P::splat(4.0 * f64::EPSILON);
-        let guess = two.mul(self.s.n_prev).sub(self.s.n_prev2);
-        let mut b = base.add(sv.mul(guess));
-        let mut done = P::not(active);
-        let mut res = P::splat(0.0);
-        for _ in 0..MAX_NEWTON {
-            let r = b.mul(k.inv_approach);
-            let lost = r.le(P::splat(-1.0));
-            let sq = one.add(r).sqrt();
-            let dn = P::select(lost, P::splat(-1.0), sq.sub(one));
-            let attached = k.third_approach.mul(dn).mul(dn).mul(two.mul(sq).add(one));
-            let n = P::select(lost, k.lost_remainder.sub(b), attached);
-            let root = P::select(lost, P::splat(f64::INFINITY), sq);
-            let sdn = sv.mul(dn);
-            let step = (b.sub(base).sub(sv.mul(n))).mul(one.add(sdn));
-            let bn = b.sub(step);
-            let tol = tol_factor.mul(bn.abs().add(d0));
-            let half_d2 = P::splat(0.5).mul(step).mul(step);
-            let scale = tol.mul(d0).mul(root);
-            let quasi = step.abs().mul(sdn).mul(sdn);
-            let near = P::and(
-                P::and(
-                    half_d2.le(scale),
-                    self.c.two_abs_direct.mul(half_d2).le(scale),
-                ),
-                quasi.le(tol),
-            );
-            let stop = P::or(step.abs().le(tol), near);
-            res = P::select(P::and(P::not(done), stop), n.sub(dn.mul(step)), res);
-            b = P::select(done, b, bn);
-            done = P::or(done, stop);
-            if P::all(done) {
-                return Ok(res);
+        let dn = P::select(lost, P::splat(-1.0), sq.sub(one));
+        let attached = k.third_approach.mul(dn).mul(dn).mul(two.mul(sq).add(one));
+        let n = P::select(lost, k.lost_remainder.sub(b), attached);
+        let root = P::select(lost, P::splat(f64::INFINITY), sq);
+        let sdn = sv.mul(dn);
+        let step = (b.sub(base).sub(sv.mul(n))).mul(one.add(sdn));
+        let bn = b.sub(step);
+        let tol = P::splat(4.0 * f64::EPSILON).mul(bn.abs().add(d0));
+        let half_d2 = P::splat(0.5).mul(step).mul(step);
+        let scale = tol.mul(d0).mul(root);
+        let quasi = step.abs().mul(sdn).mul(sdn);
+        let near = P::and(
+            P::and(
+                half_d2.le(scale),
+                self.c.two_abs_direct.mul(half_d2).le(scale),
+            ),
+            quasi.le(tol),
+        );
+        let stop = P::or(step.abs().le(tol), near);
+        let root = n.sub(dn.mul(step));
+        it.res = P::select(P::and(P::not(it.done), stop), root, it.res);
+        it.b = P::select(it.done, b, bn);
+        it.done = P::or(it.done, stop);
+        root
+    }
+
+    /// The Newton steps after the first `taken` ones until every lane has
+    /// stopped: n per lane, or the refusal after [`MAX_NEWTON`] steps.
+    #[inline(always)]
+    fn finish_solve(&self, mut it: Iterate<P>, base: P, taken: usize) -> Result<P> {
+        for _ in taken..MAX_NEWTON {
+            if taken > 0 && P::all(it.done) {
+                return Ok(it.res);
+            }
+            let (lost, sq) = self.newton_root(it.b);
+            let _ = self.newton_finish(&mut it, base, lost, sq);
+            if P::all(it.done) {
+                return Ok(it.res);
             }
         }
-        let p = (0..LANES).find(|&p| !P::bools(done)[p]).unwrap_or(0);
+        let p = (0..LANES).find(|&p| !P::bools(it.done)[p]).unwrap_or(0);
         Err(Error::Accuracy {
             reason: format!(
                 "the contact compression did not converge in {MAX_NEWTON} Newton steps at \
                  b = {} m (the grid is too coarse for the contact: refine dx)",
-                b.lane(p)
+                it.b.lane(p)
             ),
         })
     }
@@ -333,9 +445,9 @@ impl<'a, P: Pack> Block<'a, P> {
             *x = P::load(&a);
         };
         let s = &mut self.s;
-        for i in 0..s.y.len() {
-            set(&mut s.y[i], 0.0);
-            set(&mut s.v[i], 0.0);
+        for (y, v) in s.yv.iter_mut() {
+            set(y, 0.0);
+            set(v, 0.0);
         }
         set(&mut s.u_prev, z + n);
         set(&mut s.n_prev, n);
@@ -345,28 +457,51 @@ impl<'a, P: Pack> Block<'a, P> {
     /// The contact force and the profile after the pass in every lane from
     /// z, b and n (the scalar pass's `run_on`), branches as selects.
     #[inline(always)]
-    fn outputs(&self, z: P, b: P) -> (P, P) {
+    fn outputs(&self, z: P, b: P, n: P) -> (P, P) {
         let k = &self.k;
         match self.contact {
             ContactLaw::Linear => (k.load.add(k.stiffness.mul(b)), z.add(k.wear_gain.mul(b))),
             ContactLaw::Hertz => {
-                let zero = P::splat(0.0);
-                let one = P::splat(1.0);
-                let f = k.load.add(k.stiffness.mul(b.add(self.s.n_prev))).max(zero);
-                let f = P::select(b.le(k.minus_approach), zero, f);
-                // WearLaw::ratio, as selects.
-                let x = k.wear_load.div(f);
-                let q = k.traction_ratio.mul(x);
-                let slip = x.mul(k.reference_root).div(one.add(one.sub(q).sqrt()));
-                let ratio = P::select(q.ge(one), k.gross, slip);
-                let ratio = P::select(f.le(zero), zero, ratio);
-                (f, z.add(k.minus_steady.mul(ratio.sub(one))))
+                let w = self.wear_start(b, n);
+                let (q, rq) = self.wear_root(w.1);
+                (w.0, self.wear_end(z, w, q, rq))
             }
         }
     }
 
+    /// The Hertz force P = max(P0 + k_c (b + n), 0) (0 where b <= -delta0)
+    /// and x = P0 / P (the first division of `WearLaw::ratio`).
+    #[inline(always)]
+    fn wear_start(&self, b: P, n: P) -> (P, P) {
+        let (k, zero) = (&self.k, P::splat(0.0));
+        let f = k.load.add(k.stiffness.mul(b.add(n))).max(zero);
+        let f = P::select(b.le(k.minus_approach), zero, f);
+        (f, k.wear_load.div(f))
+    }
+
+    /// q = q0 x and sqrt(1 - q) (`WearLaw::ratio`'s root).
+    #[inline(always)]
+    fn wear_root(&self, x: P) -> (P, P) {
+        let q = self.k.traction_ratio.mul(x);
+        (q, P::splat(1.0).sub(q).sqrt())
+    }
+
+    /// The profile after the pass, z - F (ratio - 1), from the force and x
+    /// (`wear_start`), q and its root (`wear_root`): `WearLaw::ratio` and
+    /// `WearLaw::variation` as selects.
+    #[inline(always)]
+    fn wear_end(&self, z: P, (f, x): (P, P), q: P, rq: P) -> P {
+        let (k, zero, one) = (&self.k, P::splat(0.0), P::splat(1.0));
+        let slip = x.mul(k.reference_root).div(one.add(rq));
+        let ratio = P::select(q.ge(one), k.gross, slip);
+        let ratio = P::select(f.le(zero), zero, ratio);
+        z.add(k.minus_steady.mul(ratio.sub(one)))
+    }
+
     /// Runs the block's passes over `input`: `output` gets the last lane's
     /// profile and `force` its contact force; `sink` sees every lane.
+    /// Lane p is at j = t - `SKEW` p at wavefront step t; its input is
+    /// what lane p - 1 wrote `SKEW` steps before (`hist[t % SKEW]`).
     #[inline(always)]
     fn run<S: Sink>(
         &mut self,
@@ -376,28 +511,71 @@ impl<'a, P: Pack> Block<'a, P> {
         sink: &mut S,
     ) -> Result<()> {
         let (n, k) = (input.len(), self.used);
-        let mut prev = P::splat(0.0);
-        let in_use: Bools = std::array::from_fn(|p| p < k);
-        let use_mask = P::mask(&in_use);
-        let zero = P::splat(0.0);
-        for t in 0..n + k - 1 {
-            if (k..n).contains(&t) {
-                // Every lane in use is past its start and before its end.
-                let z = P::select(use_mask, prev.shift_in(input[t]), zero);
-                let b = self.step(z, use_mask)?;
-                let (f, out) = self.outputs(z, b);
-                sink.put(t, out, f, &in_use);
-                prev = out;
-                output[t + 1 - k] = out.lane(k - 1);
-                force[t + 1 - k] = f.lane(k - 1);
-                continue;
-            }
-            self.edge_step(t, input, &mut prev, output, force, sink)?;
+        let span = SKEW * (k - 1);
+        let mut hist = [P::splat(0.0); SKEW];
+        // The last lane starts (j = 0) at step `span`: an edge step.
+        for t in 0..=span {
+            self.edge_step(t, input, &mut hist[t % SKEW], output, force, sink)?;
+        }
+        if span + 1 < n {
+            self.interior(span + 1..n, input, &mut hist, output, force, sink)?;
+        }
+        for t in n.max(span + 1)..n + span {
+            self.edge_step(t, input, &mut hist[t % SKEW], output, force, sink)?;
         }
         Ok(())
     }
 
-    /// A wavefront step `t` where a lane starts or has ended (`run`).
+    /// The wavefront steps `steps` where every lane in use is past its
+    /// start and before its end: the Newton iteration of step t, then the
+    /// modes corrected for t and advanced for t + 1 in one pass
+    /// (`correct_advance`, the input of t + 1 being the output of t - 1),
+    /// then the outputs of t.
+    #[inline(always)]
+    fn interior<S: Sink>(
+        &mut self,
+        steps: std::ops::Range<usize>,
+        input: &[f64],
+        hist: &mut [P; SKEW],
+        output: &mut [f64],
+        force: &mut [f64],
+        sink: &mut S,
+    ) -> Result<()> {
+        let k = self.used;
+        let span = SKEW * (k - 1);
+        let in_use: Bools = std::array::from_fn(|p| p < k);
+        let use_mask = P::mask(&in_use);
+        let zero = P::splat(0.0);
+        let end = steps.end;
+        let mut z = P::select(
+            use_mask,
+            hist[steps.start % SKEW].shift_in(input[steps.start]),
+            zero,
+        );
+        let mut base = self.advance(z);
+        for t in steps {
+            let n = self.remainder(base, use_mask)?;
+            let zt = z;
+            let b = if t + 1 < end {
+                // The input of step t + 1 is the output of step t + 1 - SKEW,
+                // there already.
+                z = P::select(use_mask, hist[(t + 1) % SKEW].shift_in(input[t + 1]), zero);
+                let (b, next_base) = self.correct_advance(zt, n, z);
+                base = next_base;
+                b
+            } else {
+                self.correct(zt, n)
+            };
+            let (f, out) = self.outputs(zt, b, n);
+            sink.put(t, out, f, &in_use);
+            hist[t % SKEW] = out;
+            (output[t - span], force[t - span]) = (out.lane(k - 1), f.lane(k - 1));
+        }
+        Ok(())
+    }
+
+    /// A wavefront step `t` where a lane starts or has ended (`run`);
+    /// `prev` holds the lanes' outputs of step t - `SKEW`.
     #[inline(always)]
     fn edge_step<S: Sink>(
         &mut self,
@@ -409,7 +587,8 @@ impl<'a, P: Pack> Block<'a, P> {
         sink: &mut S,
     ) -> Result<()> {
         let (n, k) = (input.len(), self.used);
-        let on: Bools = std::array::from_fn(|p| p < k && t >= p && t - p < n);
+        let at = |p: usize| t.checked_sub(SKEW * p).filter(|&j| j < n);
+        let on: Bools = std::array::from_fn(|p| p < k && at(p).is_some());
         let last = prev.to_array();
         let mut z = [0.0; LANES];
         for p in 0..k {
@@ -417,14 +596,15 @@ impl<'a, P: Pack> Block<'a, P> {
                 z[p] = if p == 0 { input[t] } else { last[p - 1] };
             }
         }
-        let moving: Bools = std::array::from_fn(|p| on[p] && t > p);
+        let moving: Bools = std::array::from_fn(|p| on[p] && at(p) != Some(0));
         let zs: Lanes = std::array::from_fn(|p| if moving[p] { z[p] } else { 0.0 });
         let mut b = self.step(P::load(&zs), P::mask(&moving))?.to_array();
-        if t < k {
-            self.start(t, z[t]);
-            b[t] = z[t];
+        if t % SKEW == 0 && t / SKEW < k {
+            let p = t / SKEW;
+            self.start(p, z[p]);
+            b[p] = z[p];
         }
-        let (f, out) = self.outputs(P::load(&z), P::load(&b));
+        let (f, out) = self.outputs(P::load(&z), P::load(&b), self.s.n_prev);
         sink.put(t, out, f, &on);
         let (out, f) = (out.to_array(), f.to_array());
         let mut kept = last;
@@ -434,9 +614,9 @@ impl<'a, P: Pack> Block<'a, P> {
             }
         }
         *prev = P::load(&kept);
-        if on[k - 1] {
-            output[t + 1 - k] = out[k - 1];
-            force[t + 1 - k] = f[k - 1];
+        if let (true, Some(j)) = (on[k - 1], at(k - 1)) {
+            output[j] = out[k - 1];
+            force[j] = f[k - 1];
         }
         Ok(())
     }
