@@ -6,8 +6,9 @@
 //! wavefront on 64 passes 2.86e8 (5.2x the linear per mode-step; 15x
 //! before the explicit SIMD packs, under load). Measured again (shared
 //! machine, fastest of 20 samples, 3 runs, all in the same run): the
-//! linear kernel 1.61-1.65e9, the Hertz wavefront 2.63-2.76e8 (5.8-6.0x),
-//! the wavefront with the linear law 6.4-6.8e8 (2.4x: the modal steps and
+//! linear kernel 1.72-1.80e9, the Hertz wavefront 3.14-3.34e8 (5.4-5.5x;
+//! 6.1x before its one pass over the modes, `correct_advance`), the
+//! wavefront with the linear law 7.6-8.6e8 (2.1-2.3x: the modal steps and
 //! hand-over alone; docs/architecture.md, "The Hertz wavefront").
 
 use corrugation::multipass::{SimulationOptions, simulate};

@@ -599,7 +599,7 @@ impl<'a, P: Pack> Block<'a, P> {
         let moving: Bools = std::array::from_fn(|p| on[p] && at(p) != Some(0));
         let zs: Lanes = std::array::from_fn(|p| if moving[p] { z[p] } else { 0.0 });
         let mut b = self.step(P::load(&zs), P::mask(&moving))?.to_array();
-        if t % SKEW == 0 && t / SKEW < k {
+        if t.is_multiple_of(SKEW) && t / SKEW < k {
             let p = t / SKEW;
             self.start(p, z[p]);
             b[p] = z[p];
