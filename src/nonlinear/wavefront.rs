@@ -349,7 +349,7 @@ impl<'a, P: Pack> Block<'a, P> {
             // test's mask (off the latency chain of the recursion).
             return Ok(P::select(active, root, P::splat(0.0)));
         }
-        self.finish_solve(it, base, 1)
+        self.finish_solve(it, base)
     }
 
     /// The iteration before its first step: b from n extrapolated linearly
@@ -374,9 +374,9 @@ impl<'a, P: Pack> Block<'a, P> {
 
     /// The second half of the Newton step from `newton_root`'s (lost, s):
     /// the step, the stopping test and the root of the lanes that stop.
-    #[inline(always)]
     /// Returns the root n - n' d of the step in every lane (taken where a
     /// lane stops).
+    #[inline(always)]
     fn newton_finish(&self, it: &mut Iterate<P>, base: P, lost: P::Mask, sq: P) -> P {
         let k = &self.k;
         let (d0, sv, b) = (k.approach, self.c.direct, it.b);
@@ -400,21 +400,18 @@ impl<'a, P: Pack> Block<'a, P> {
             quasi.le(tol),
         );
         let stop = P::or(step.abs().le(tol), near);
-        let root = n.sub(dn.mul(step));
-        it.res = P::select(P::and(P::not(it.done), stop), root, it.res);
+        let value = n.sub(dn.mul(step));
+        it.res = P::select(P::and(P::not(it.done), stop), value, it.res);
         it.b = P::select(it.done, b, bn);
         it.done = P::or(it.done, stop);
-        root
+        value
     }
 
-    /// The Newton steps after the first `taken` ones until every lane has
-    /// stopped: n per lane, or the refusal after [`MAX_NEWTON`] steps.
+    /// The Newton steps after the first until every lane has stopped: n
+    /// per lane, or the refusal after [`MAX_NEWTON`] steps in all.
     #[inline(always)]
-    fn finish_solve(&self, mut it: Iterate<P>, base: P, taken: usize) -> Result<P> {
-        for _ in taken..MAX_NEWTON {
-            if taken > 0 && P::all(it.done) {
-                return Ok(it.res);
-            }
+    fn finish_solve(&self, mut it: Iterate<P>, base: P) -> Result<P> {
+        for _ in 1..MAX_NEWTON {
             let (lost, sq) = self.newton_root(it.b);
             let _ = self.newton_finish(&mut it, base, lost, sq);
             if P::all(it.done) {
