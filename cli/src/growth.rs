@@ -10,10 +10,11 @@ use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::damping::{RequestModelError, scaled_for_request};
 use corrugation::growth::report::{
-    GrowthReport, GrowthRequest, SweepRange, family_name, report_growth, report_sweep, sweep_values,
+    GrowthReport, GrowthRequest, family_name, report_growth, report_sweep, sweep_values,
 };
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
+    SweepRange,
 };
 use corrugation::growth::source::{ModalPass, PassModel, Source, SourceKind, TrackPass};
 use corrugation::growth::sweep::sweep_distributions;

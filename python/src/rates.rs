@@ -11,9 +11,10 @@ use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
 use corrugation::growth::damping::damping_scaled;
-use corrugation::growth::report::{SweepRange, growth_report, sweep_report};
+use corrugation::growth::report::{growth_report, sweep_report};
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
+    SweepRange,
 };
 use corrugation::speed::Family;
 use pyo3::exceptions::PyUserWarning;

@@ -31,6 +31,7 @@ pub const SPEEDS_LOG: Field = Field::named("speeds_log");
 /// The field of the observed speeds' unit.
 pub const SPEED_UNIT: Field = Field::named("speed_unit");
 
+use super::SpreadMeasure;
 use super::report::GrowthRequest;
 
 /// An observed mean speed farther than this (relative) from the model's
@@ -488,6 +489,149 @@ impl DistributionRequest {
         .into_iter()
         .filter_map(|(k, v)| v.map(|v| (k, v)))
         .collect()
+    }
+}
+
+/// The largest standard deviation of a sweep (the command line's `--std-max`).
+pub const STD_MAX: Field = Field::named("std_max");
+/// The largest variance of a sweep.
+pub const VARIANCE_MAX: Field = Field::named("variance_max");
+/// The largest 95 % width of a sweep.
+pub const WIDTH95_MAX: Field = Field::named("width95_max");
+/// The number of points of a sweep (both ends included).
+pub const POINTS: Field = Field::named("points");
+
+/// The abscissa of a sweep as a front end asks for it: one of
+/// [`STD_MAX`], [`VARIANCE_MAX`] and [`WIDTH95_MAX`], and the [`POINTS`]
+/// from 0 to it; what the points cannot show is refused naming the fields
+/// (the one checker of the command line's `sweep` and Python's `sweep`).
+///
+/// # Example
+///
+/// ```
+/// use corrugation::growth::request::SweepRange;
+/// use corrugation::speed::Family;
+/// let r = SweepRange::new(Some(0.1), None, None, 41).unwrap();
+/// assert_eq!((r.field().as_str(), r.max(), r.points()), ("std_max", 0.1, 41));
+/// r.check_ends(Family::Normal).unwrap();
+/// let e = SweepRange::new(Some(0.1), None, None, 1).unwrap_err().to_string();
+/// assert!(e.starts_with("points 1 with std_max 0.1: one point is the spread 0"), "{e}");
+/// let e = SweepRange::new(Some(1e-6), None, None, 1001).unwrap();
+/// let e = e.check_ends(Family::Normal).unwrap_err().to_string();
+/// assert!(e.contains("the first point above 0 (9.999999999999999e-10) is refused"), "{e}");
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRange {
+    measure: SpreadMeasure,
+    max: f64,
+    points: usize,
+    field: Field,
+}
+
+impl SweepRange {
+    /// The range of the one maximum given, over `points` points; refuses
+    /// none or several maxima, a maximum that is not finite and >= 0, 0 or
+    /// 1 point, and a maximum of 0 (every point would be constant speed).
+    pub fn new(
+        std_max: Option<f64>,
+        variance_max: Option<f64>,
+        width95_max: Option<f64>,
+        points: usize,
+    ) -> crate::Result<SweepRange> {
+        let (measure, max, field) = match (std_max, variance_max, width95_max) {
+            (Some(s), None, None) => (SpreadMeasure::Std, s, STD_MAX),
+            (None, Some(v), None) => (SpreadMeasure::Variance, v, VARIANCE_MAX),
+            (None, None, Some(w)) => (SpreadMeasure::Width95, w, WIDTH95_MAX),
+            _ => {
+                return Err(Error::refused(crate::message![
+                    "give exactly one of ",
+                    STD_MAX,
+                    ", ",
+                    VARIANCE_MAX,
+                    ", ",
+                    WIDTH95_MAX
+                ]));
+            }
+        };
+        if !(max.is_finite() && max >= 0.0) {
+            return Err(Error::invalid(field, max, "must be a finite number >= 0"));
+        }
+        let baseline = crate::message![" (the growth with ", DIST, " constant is the baseline)"];
+        let refused = |m: crate::error::Message| {
+            let mut pieces = m.pieces().to_vec();
+            pieces.extend(baseline.pieces().iter().cloned());
+            Err(Error::refused(crate::error::Message::from_pieces(pieces)))
+        };
+        match points {
+            0 => return Err(Error::invalid(POINTS, 0, "at least one point is needed")),
+            1 => {
+                return refused(crate::message![
+                    POINTS,
+                    " 1 with ",
+                    field.clone(),
+                    format!(" {max}: one point is the spread 0 (constant speed) only and "),
+                    field.clone(),
+                    " would be ignored; give ",
+                    POINTS,
+                    " >= 2"
+                ]);
+            }
+            _ => {}
+        }
+        if max == 0.0 {
+            return refused(crate::message![
+                field.clone(),
+                " = 0 with ",
+                POINTS,
+                format!(" {points}: every point is the spread 0 (constant speed); give "),
+                field.clone(),
+                " > 0"
+            ]);
+        }
+        Ok(SweepRange {
+            measure,
+            max,
+            points,
+            field,
+        })
+    }
+
+    /// Refuses the range where `family` refuses its last point or its first
+    /// point above 0 (too wide for the family, or a first step too small to
+    /// resolve), before the work.
+    pub fn check_ends(&self, family: Family) -> crate::Result<()> {
+        let step = self.max / (self.points - 1) as f64;
+        for (which, v) in [("last point", self.max), ("first point above 0", step)] {
+            if let Err(e) = super::sweep::sweep_distributions(family, self.measure, &[v]) {
+                return Err(Error::refused(crate::message![
+                    self.field.clone(),
+                    format!(" = {:?} with ", self.max),
+                    POINTS,
+                    format!(" {}: the {which} ({v:?}) is refused: {e}", self.points)
+                ]));
+            }
+        }
+        Ok(())
+    }
+
+    /// The measure of the abscissa.
+    pub fn measure(&self) -> SpreadMeasure {
+        self.measure
+    }
+
+    /// The largest value, in the measure's unit.
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+
+    /// The number of points, both ends included (at least 2).
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// The field that gave the maximum.
+    pub fn field(&self) -> &Field {
+        &self.field
     }
 }
 
