@@ -156,36 +156,14 @@ fn amplitude(w: &[f64], k: f64, dx: f64) -> num_complex::Complex64 {
 #[test]
 fn contact_filter_gives_the_wear_h_squared() {
     use corrugation::pass::ContactFilter;
-    let ring = ring_of(SupportKind::Continuous);
-    let (f, v, a) = (800.0, 20.0, 6e-3);
-    let dx = v / f / 32.0;
-    let k = std::f64::consts::TAU * f / v;
-    let plain = MovingPass::new(ring, WHEEL, dx).unwrap();
-    let filtered = plain
-        .clone()
-        .with_contact_filter(ContactFilter::Hertz { semi_axis: a })
-        .unwrap();
+    let (ratio, h2, filtered) = filtered_wear_ratio(&[(0.0, WHEEL)]);
+    println!("H^2 {h2:.6}, measured {ratio:.6}");
+    assert!((ratio - h2).norm() < 1e-4 * h2, "{ratio} {h2}");
+    assert!(h2 < 0.8, "{h2}");
     assert_eq!(
         filtered.contact_filter(),
-        ContactFilter::Hertz { semi_axis: a }
+        ContactFilter::Hertz { semi_axis: 6e-3 }
     );
-    let z = sine(1e-6, f, v, dx);
-    let smooth = vec![0.0; z.len()];
-    let wear = |p: &MovingPass| -> Vec<f64> {
-        let (r, r0) = (p.run(v, &z).unwrap(), p.run(v, &smooth).unwrap());
-        (0..z.len())
-            .map(|j| r.profile[j] - z[j] - r0.profile[j])
-            .collect()
-    };
-    let (c, cf) = (
-        amplitude(&wear(&plain), k, dx),
-        amplitude(&wear(&filtered), k, dx),
-    );
-    let h = corrugation::pass::filter::hertz_line_filter(k * a);
-    let ratio = cf / c;
-    println!("H^2 {:.6}, measured {ratio:.6}", h * h);
-    assert!((ratio - h * h).norm() < 1e-4 * h * h, "{ratio} {}", h * h);
-    assert!(h * h < 0.8, "{h}");
     assert!(
         filtered
             .with_contact_filter(ContactFilter::Hertz { semi_axis: -1.0 })
@@ -200,12 +178,22 @@ fn contact_filter_gives_the_wear_h_squared() {
 /// 1e-4 as for one wheel (the test above).
 #[test]
 fn contact_filter_of_a_train_gives_the_wear_h_squared() {
+    let (ratio, h2, _) = filtered_wear_ratio(&[(0.0, WHEEL), (2.5, WHEEL)]);
+    println!("train: H^2 {h2:.6}, measured {ratio:.6}");
+    assert!((ratio - h2).norm() < 1e-4 * h2, "{ratio} {h2}");
+}
+
+/// The setup of the two tests above for the wheels `wheels` (offset m,
+/// wheel): the ratio of the wear a sine of 25 mm adds at 20 m/s with the
+/// Hertz filter of semi-axis 6 mm to that without, the closed form
+/// H(k)^2, and the filtered pass.
+fn filtered_wear_ratio(wheels: &[(f64, MovingWheel)]) -> (num_complex::Complex64, f64, MovingPass) {
     use corrugation::pass::ContactFilter;
     let ring = ring_of(SupportKind::Continuous);
     let (f, v, a) = (800.0, 20.0, 6e-3);
     let dx = v / f / 32.0;
     let k = std::f64::consts::TAU * f / v;
-    let plain = MovingPass::with_wheels(ring, &[(0.0, WHEEL), (2.5, WHEEL)], dx).unwrap();
+    let plain = MovingPass::with_wheels(ring, wheels, dx).unwrap();
     let filtered = plain
         .clone()
         .with_contact_filter(ContactFilter::Hertz { semi_axis: a })
@@ -225,9 +213,7 @@ fn contact_filter_of_a_train_gives_the_wear_h_squared() {
         amplitude(&wear(&plain), k, dx),
         amplitude(&wear(&filtered), k, dx),
     );
-    let h = corrugation::pass::filter::hertz_line_filter(k * a);
-    let ratio = cf / c;
-    println!("train: H^2 {:.6}, measured {ratio:.6}", h * h);
-    assert!((ratio - h * h).norm() < 1e-4 * h * h, "{ratio} {}", h * h);
     assert!(c.norm() > 0.0);
+    let h = corrugation::pass::filter::hertz_line_filter(k * a);
+    (cf / c, h * h, filtered)
 }
