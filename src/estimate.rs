@@ -128,17 +128,27 @@ pub fn simulation(model: &ModalModel, dx: f64, simd: Simd, size: &SimulationSize
 }
 
 /// The work of `passes` Hertz passes over `points` grid points of a model
-/// of `modes` modes: all but the last on the wavefront
-/// ([`HERTZ_WAVEFRONT_MODE_STEPS_PER_SECOND`]), the last three times over
+/// of `modes` modes (or sections): all but the last on the wavefront
+/// ([`HERTZ_WAVEFRONT_MODE_STEPS_PER_SECOND`]) where `wavefront`, else one
+/// after another ([`HERTZ_MODE_STEPS_PER_SECOND`]: a fitted model's
+/// sections with velocity terms), the last three times over
 /// ([`HERTZ_MODE_STEPS_PER_SECOND`]); seven arrays and ~96 bytes of text
 /// per point.
-pub fn hertz_simulation(points: usize, passes: usize, modes: usize) -> WorkEstimate {
+pub fn hertz_simulation(
+    points: usize,
+    passes: usize,
+    modes: usize,
+    wavefront: bool,
+) -> WorkEstimate {
     let (n, p) = (points as f64, passes as f64 + 2.0);
+    let rate = if wavefront {
+        HERTZ_WAVEFRONT_MODE_STEPS_PER_SECOND
+    } else {
+        HERTZ_MODE_STEPS_PER_SECOND
+    };
     WorkEstimate {
         bytes: n * (7.0 * 8.0 + 96.0) + PROGRAM_BYTES,
-        seconds: n
-            * modes as f64
-            * (p / HERTZ_WAVEFRONT_MODE_STEPS_PER_SECOND + 3.0 / HERTZ_MODE_STEPS_PER_SECOND),
+        seconds: n * modes as f64 * (p / rate + 3.0 / HERTZ_MODE_STEPS_PER_SECOND),
     }
 }
 

@@ -159,32 +159,53 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-/// `model --physical FILE` with a `[track]`: the fitted model of D(s)
-/// (docs/model.md, "The fitted model"), in the section form.
-fn run_fit(
-    args: &Args,
+/// What the fit of D(s) is asked for: the band and samples (the defaults
+/// of a track where `None`), the tolerance and the largest order.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct FitRequest {
+    pub fmin: Option<f64>,
+    pub fmax: Option<f64>,
+    pub points: Option<usize>,
+    pub tolerance: Option<f64>,
+    pub max_order: Option<usize>,
+}
+
+/// A fit of D(s) and what came with it.
+pub(super) struct Fitted {
+    pub fit: corrugation::fit::RationalFit,
+    pub model: corrugation::ModalModel,
+    /// The samples fitted.
+    pub points: usize,
+    /// The fit's run time, s.
+    pub seconds: f64,
+}
+
+/// The fitted model of the track `d` read from `path` (docs/model.md, "The
+/// fitted model"): D(s) fitted as `request` asks, after the budget check.
+/// Errors name the file.
+pub(super) fn fit_track(
+    d: &corrugation::physical::track::TrackDerivation,
     path: &std::path::Path,
-    mut outputs: Outputs,
-    out: Option<Slot>,
-) -> Result<()> {
+    request: FitRequest,
+    budget: &super::budget::BudgetArgs,
+) -> Result<Fitted> {
     use corrugation::fit::{FitOptions, fit_pass_dynamics};
-    let d = super::track_growth::load(path, None)?;
-    let (band, points) = super::track_growth::fit_band(&d, args.fmin, args.fmax, args.points)?;
+    let (band, points) =
+        super::track_growth::fit_band(d, request.fmin, request.fmax, request.points)?;
     let defaults = FitOptions::default();
     let options = FitOptions {
-        tolerance: args.tolerance.unwrap_or(defaults.tolerance),
-        max_order: args.max_order.unwrap_or(defaults.max_order),
+        tolerance: request.tolerance.unwrap_or(defaults.tolerance),
+        max_order: request.max_order.unwrap_or(defaults.max_order),
         ..defaults
     };
     let work = corrugation::estimate::fit(points, options.max_order);
-    let (bytes, seconds) = (work.bytes, work.seconds);
-    args.budget.check(
+    budget.check(
         &format!(
             "the fit of D(s) on {points} samples up to order {}",
             options.max_order
         ),
-        bytes,
-        seconds,
+        work.bytes,
+        work.seconds,
     )?;
     let start = std::time::Instant::now();
     let fit = fit_pass_dynamics(&d.transfer, [band.fmin_hz, band.fmax_hz], points, &options)
@@ -200,6 +221,36 @@ fn run_fit(
     let model = d
         .fitted_model(fit.clone())
         .map_err(|e| anyhow!("{}: the fitted model: {e}", path.display()))?;
+    Ok(Fitted {
+        fit,
+        model,
+        points,
+        seconds,
+    })
+}
+
+/// `model --physical FILE` with a `[track]`: the fitted model of D(s)
+/// (docs/model.md, "The fitted model"), in the section form.
+fn run_fit(
+    args: &Args,
+    path: &std::path::Path,
+    mut outputs: Outputs,
+    out: Option<Slot>,
+) -> Result<()> {
+    let d = super::track_growth::load(path, None)?;
+    let request = FitRequest {
+        fmin: args.fmin,
+        fmax: args.fmax,
+        points: args.points,
+        tolerance: args.tolerance,
+        max_order: args.max_order,
+    };
+    let Fitted {
+        fit,
+        model,
+        points,
+        seconds,
+    } = fit_track(&d, path, request, &args.budget)?;
     let file = path
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())

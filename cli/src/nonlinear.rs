@@ -8,9 +8,11 @@ use corrugation::ModalModel;
 use corrugation::estimate::hertz_simulation;
 use corrugation::growth::source::SourceKind;
 use corrugation::nonlinear::{ContactLaw, HertzSummary, NonlinearPass};
+use corrugation::pass::ContactFilter;
 use corrugation::physical::{self, PhysicalParameters};
 
 use super::common::{fmt_f64, load_any_model, read_text, to_json};
+use super::model::{FitRequest, fit_track};
 use super::output::Outputs;
 use super::simulate::{
     Args, Passes, check_profile_flags, generated_grid, generated_profile, measured_profile,
@@ -37,10 +39,17 @@ fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
 }
 
 /// The model of `simulate`: `--model` as given, or derived from
-/// `--physical` (errors name the file).
+/// `--physical`: a lumped file's modes, or with a `[track]` the fitted
+/// model of its D(s) as `model --physical` writes it with its default band
+/// and tolerance (so `simulate --physical` equals `simulate --model` on
+/// that file). Errors name the file.
 pub(super) fn source_model(args: &Args) -> Result<ModalModel> {
     match (&args.model, &args.physical) {
         (Some(m), _) => load_any_model(m),
+        (None, Some(p)) if SourceKind::of_physical(&read_text(p)?) == SourceKind::Track => {
+            let d = super::track_growth::load(p, None)?;
+            Ok(fit_track(&d, p, FitRequest::default(), &args.budget)?.model)
+        }
         (None, Some(p)) => Ok(physical::derive_with(
             &read_physical(p)?,
             &mut super::common::plausibility(),
@@ -103,20 +112,31 @@ fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
     Ok((grid.dx, generated_profile(args, kind, grid)?))
 }
 
-/// Refuses a physical file with a `[track]` table, with the reason.
-fn refuse_track(path: &std::path::Path, text: &str) -> Result<()> {
-    if SourceKind::of_physical(text) == SourceKind::Track {
+/// The Hertz pass of `--physical`: on a lumped file's modes, or on a
+/// track the fitted model of its D(s) (as `model --physical` fits it; the
+/// contact filter off: the Hertz pass has none), with the file's wheel
+/// load P0 (N).
+fn hertz_pass(args: &Args, path: &std::path::Path, dx: f64) -> Result<(NonlinearPass, f64)> {
+    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
+    if SourceKind::of_physical(&read_text(path)?) != SourceKind::Track {
+        let params = read_physical(path)?;
+        return Ok((
+            NonlinearPass::new(&params, dx).map_err(named)?,
+            params.wheel_load,
+        ));
+    }
+    let d = super::track_growth::load(path, args.contact_filter)?;
+    if d.transfer.filter() != ContactFilter::None {
         bail!(
-            "{}: --contact hertz needs lumped [[rail.layer]]s, and this file has a [track] table: \
-             a Hertz pass on a track needs the open-loop receptance G_w + G_r of wheel and rail \
-             as passive sections (the wheel's rigid-body double pole included), which this tool \
-             does not fit; the closed-loop fit of the dynamic term D used for growth on a track \
-             already contains the linear contact spring k_c and is not that object. Use a \
-             physical file with [rail] layers, or --contact linear",
+            "{}: --contact hertz on a track: the Hertz pass has no contact filter, and this \
+             file has it on (contact_filter = \"hertz\", the default with a track): add \
+             --contact-filter none, or set contact_filter = \"none\"",
             path.display()
         );
     }
-    Ok(())
+    let fitted = fit_track(&d, path, FitRequest::default(), &args.budget)?;
+    let pass = NonlinearPass::on_track(&d, fitted.fit, dx).map_err(named)?;
+    Ok((pass, d.contact.load))
 }
 
 /// Runs `simulate --contact hertz`.
@@ -134,12 +154,12 @@ pub fn run(args: &Args) -> Result<()> {
     let summary_slot = outputs.optional("--summary", args.summary.as_deref())?;
     let force_slot = outputs.optional("--force-out", args.force_out.as_deref())?;
     let path = args.physical.as_ref().expect("checked");
-    refuse_track(path, &read_text(path)?)?;
-    let params = read_physical(path)?;
     let passes = Passes::of(args)?;
     let (dx, initial) = initial_profile(args)?;
-    let pass = NonlinearPass::new(&params, dx).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    let work = hertz_simulation(initial.len(), passes.count(), pass.model().modes().len());
+    let (pass, wheel_load) = hertz_pass(args, path, dx)?;
+    let terms = pass.model().sections().len();
+    let wavefront = !pass.has_velocity_terms();
+    let work = hertz_simulation(initial.len(), passes.count(), terms, wavefront);
     args.budget.check(
         &format!(
             "the Hertz simulation ({} points x {} passes)",
@@ -150,6 +170,12 @@ pub fn run(args: &Args) -> Result<()> {
         work.seconds,
     )?;
     let speeds = passes.speeds(args)?;
+    // A fitted model (a track's D(s)) holds on its band only, as for the
+    // linear pass; the harmonics the Hertz law adds are beyond this check
+    // (docs/model.md, "The Hertz pass on a track").
+    let wavelengths = super::simulate::profile_wavelengths(args, dx, initial.len());
+    corrugation::multipass::check_fit_band(pass.model(), wavelengths, &speeds)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let last = pass.run_sequence(&speeds, initial, ContactLaw::Hertz)?;
     outputs.set(out, profile_csv(dx, &last.pass.profile, 0).0);
     if let Some(slot) = force_slot {
@@ -160,7 +186,7 @@ pub fn run(args: &Args) -> Result<()> {
         outputs.set(slot, s);
     }
     if let Some(slot) = summary_slot {
-        let summary = HertzSummary::of(&pass, &last, &speeds, dx, params.wheel_load);
+        let summary = HertzSummary::of(&pass, &last, &speeds, dx, wheel_load);
         outputs.set(slot, to_json(&summary)?);
     }
     outputs.commit()

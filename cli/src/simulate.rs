@@ -1149,9 +1149,10 @@ pub fn run(args: Args) -> Result<()> {
     if !args.moving
         && (args.contact == super::nonlinear::ContactArg::Hertz || args.force_out.is_some())
     {
-        if args.contact_filter.is_some() {
+        if args.contact_filter == Some(super::track_growth::FilterArg::Hertz) {
             bail!(
-                "--contact-filter is for --contact linear (the Hertz pass has no contact filter)"
+                "--contact-filter hertz is for --contact linear (the Hertz pass has no contact \
+                 filter; --contact-filter none turns a track file's filter off)"
             );
         }
         return super::nonlinear::run(&args);

@@ -56,9 +56,12 @@
 //! (as the linear model does) and reports it apart.
 
 use crate::error::{Error, Result, require_positive};
-use crate::modal::ModalModel;
+use crate::fit::RationalFit;
+use crate::modal::{FilterKind, ModalModel};
 use crate::multipass::Simd;
+use crate::pass::ContactFilter;
 use crate::pass::time_domain::{ModeStep, TimeDomainPass};
+use crate::physical::track::TrackDerivation;
 use crate::physical::{self, PhysicalParameters};
 
 /// The contact law of a pass.
@@ -345,6 +348,93 @@ impl NonlinearPass {
         })
     }
 
+    /// The Hertz pass of a linear model `model` of the pass dynamics whose
+    /// contact spring is the tangent of `law` at P0: a physical model's
+    /// modes, or a fitted model of a track's closed-loop D(s) = k_c G / (1 +
+    /// k_c G) ([`NonlinearPass::on_track`]). The remainder trick of the
+    /// module docs needs only that the model's input be the profile seen by
+    /// the linear contact spring, which both are (docs/model.md, "The Hertz
+    /// pass on a track"). Refuses a model with a contact filter (the Hertz
+    /// pass has none), a contact stiffness that is not the law's tangent (to
+    /// 1e-9), and a wear law whose nominal load is not the law's.
+    ///
+    /// # Example
+    ///
+    /// Table 1's own parts give the pass of [`NonlinearPass::new`].
+    ///
+    /// ```
+    /// use corrugation::nonlinear::{ContactLaw, HertzLaw, NonlinearPass, WearLaw};
+    /// use corrugation::physical::{PhysicalParameters, derive};
+    /// let p = PhysicalParameters::table1();
+    /// let d = derive(&p)?;
+    /// let law = HertzLaw::new(p.wheel_load, d.contact.approach)?;
+    /// let wear = WearLaw::of(&p, d.wear.steady_wear_per_pass);
+    /// let pass = NonlinearPass::from_model(d.model, law, wear, 2e-4)?;
+    /// let z: Vec<f64> = (0..800).map(|j| 1e-6 * (0.17 * j as f64).sin()).collect();
+    /// let own = NonlinearPass::new(&p, 2e-4)?;
+    /// assert_eq!(pass.run_pass(1.0, &z, ContactLaw::Hertz)?, own.run_pass(1.0, &z, ContactLaw::Hertz)?);
+    /// # Ok::<(), corrugation::Error>(())
+    /// ```
+    pub fn from_model(model: ModalModel, law: HertzLaw, wear: WearLaw, dx: f64) -> Result<Self> {
+        if !matches!(model.contact_filter_kind(), None | Some(FilterKind::None)) {
+            return Err(Error::refused(
+                "the Hertz pass has no contact filter: give a model without one (contact_filter                  = \"none\")",
+            ));
+        }
+        let k = model.contact_stiffness();
+        if (k / law.stiffness - 1.0).abs() > 1e-9 {
+            return Err(Error::invalid(
+                "contact_stiffness",
+                k,
+                format!(
+                    "is not the Hertz law's tangent 3 P0 / (2 delta0) = {} N/m",
+                    law.stiffness
+                ),
+            ));
+        }
+        if wear.load != law.load {
+            return Err(Error::invalid(
+                "wheel_load",
+                wear.load,
+                format!(
+                    "the wear law's load is not the Hertz law's P0 = {} N",
+                    law.load
+                ),
+            ));
+        }
+        let modal = TimeDomainPass::new(&model, dx)?;
+        let half = TimeDomainPass::new(&model, 0.5 * dx)?;
+        let simd = Simd::Auto.resolve()?;
+        Ok(NonlinearPass {
+            model,
+            modal,
+            half,
+            law,
+            wear,
+            dx,
+            simd,
+        })
+    }
+
+    /// The Hertz pass on a track (`d`, a physical file with a `[track]`):
+    /// the fitted model of its pass dynamics `fit`
+    /// ([`TrackDerivation::fitted_model`], the closed-loop D(s) with the
+    /// linear contact spring in it), the Hertz law of its nominal contact
+    /// and the wear law of its wheel, contact and wear keys. Refuses a file
+    /// with the contact filter on (the Hertz pass has none: give
+    /// `contact_filter = "none"`).
+    pub fn on_track(d: &TrackDerivation, fit: RationalFit, dx: f64) -> Result<Self> {
+        if d.transfer.filter() != ContactFilter::None {
+            return Err(Error::refused(
+                "the Hertz pass has no contact filter: set contact_filter = \"none\" in the \
+                 physical file",
+            ));
+        }
+        let law = HertzLaw::new(d.contact.load, d.contact.approach)?;
+        let wear = WearLaw::of(&d.parameters, d.wear.steady_wear_per_pass);
+        NonlinearPass::from_model(d.fitted_model(fit)?, law, wear, dx)
+    }
+
     /// The same pass with its wavefront ([`NonlinearPass::run_passes`]) on
     /// the instruction set `simd` (default: the best of this CPU). Every
     /// choice gives the same bits; refuses one this CPU lacks.
@@ -479,7 +569,8 @@ impl NonlinearPass {
         }
         let c = modal.coefficients(speed_ratio)?;
         let weights = modal.output_weights();
-        let mut stepper = Stepper::new(&c.modes, &weights, &self.law, law);
+        let velocity = modal.velocity_weights();
+        let mut stepper = Stepper::new(&c.modes, [&weights, &velocity], &self.law, law);
         let mut profile = Vec::with_capacity(input.len());
         let mut force = Vec::with_capacity(input.len());
         for (j, &z) in input.iter().enumerate() {
@@ -551,6 +642,9 @@ fn refine(z: &[f64]) -> Vec<f64> {
 struct Stepper<'a> {
     steps: &'a [ModeStep],
     weights: &'a [f64],
+    /// The weights w'_i of v_i in the bracket (a fitted model's sections;
+    /// zero for modes, whose terms are then left out, not added as 0).
+    velocity: &'a [f64],
     law: &'a HertzLaw,
     contact: ContactLaw,
     /// S = sum_i (1 - p_i) b_cur_i[0].
@@ -568,14 +662,22 @@ struct Stepper<'a> {
 impl<'a> Stepper<'a> {
     fn new(
         steps: &'a [ModeStep],
-        weights: &'a [f64],
+        [weights, velocity]: [&'a [f64]; 2],
         law: &'a HertzLaw,
         contact: ContactLaw,
     ) -> Self {
-        let direct = steps.iter().zip(weights).map(|(s, w)| w * s.b_cur[0]).sum();
+        let mut direct: f64 = steps.iter().zip(weights).map(|(s, w)| w * s.b_cur[0]).sum();
+        if velocity.iter().any(|&w| w != 0.0) {
+            direct += steps
+                .iter()
+                .zip(velocity)
+                .map(|(s, w)| w * s.b_cur[1])
+                .sum::<f64>();
+        }
         Stepper {
             steps,
             weights,
+            velocity,
             law,
             contact,
             direct,
@@ -610,32 +712,40 @@ impl<'a> Stepper<'a> {
     fn step(&mut self, z: f64) -> Result<f64> {
         let up = self.u_prev;
         let mut base = z;
-        for (((s, y), v), w) in self
+        for ((((s, y), v), w), wv) in self
             .steps
             .iter()
             .zip(self.y.iter_mut())
             .zip(self.v.iter_mut())
             .zip(self.weights)
+            .zip(self.velocity)
         {
             let (y0, v0) = (*y, *v);
             *y = s.phi[0][0] * y0 + s.phi[0][1] * v0 + s.b_prev[0] * up;
             *v = s.phi[1][0] * y0 + s.phi[1][1] * v0 + s.b_prev[1] * up;
             base += w * *y;
+            if *wv != 0.0 {
+                base += wv * *v;
+            }
         }
         base += self.direct * z;
         let n = self.solve(base)?;
         let u = z + n;
         let mut b = z;
-        for (((s, y), v), w) in self
+        for ((((s, y), v), w), wv) in self
             .steps
             .iter()
             .zip(self.y.iter_mut())
             .zip(self.v.iter_mut())
             .zip(self.weights)
+            .zip(self.velocity)
         {
             *y += s.b_cur[0] * u;
             *v += s.b_cur[1] * u;
             b += w * *y;
+            if *wv != 0.0 {
+                b += wv * *v;
+            }
         }
         self.u_prev = u;
         self.n_prev2 = self.n_prev;

@@ -732,7 +732,70 @@ impl NonlinearPass {
     /// # Ok::<(), corrugation::Error>(())
     /// ```
     pub fn run_passes(&self, speeds: &[f64], input: &[f64], law: ContactLaw) -> Result<PassOutput> {
+        if self.has_velocity_terms() {
+            return self.run_one_by_one(speeds, input, law, |_| Ok(()));
+        }
         self.run_blocks(speeds, input, law, |_| LastOnly, |_| Ok(()))
+    }
+
+    /// Whether the bracket has velocity terms w'_i v_i (a fitted model's
+    /// sections with an s-term in the numerator), which the wavefront does
+    /// not carry: then [`NonlinearPass::run_passes`] and
+    /// [`NonlinearPass::run_passes_observed`] run the passes one after
+    /// another through [`NonlinearPass::run_pass`].
+    pub fn has_velocity_terms(&self) -> bool {
+        self.modal.velocity_weights().iter().any(|&w| w != 0.0)
+    }
+
+    /// The passes one after another through [`NonlinearPass::run_pass`],
+    /// each handed to `each`; the last one returned.
+    fn run_one_by_one(
+        &self,
+        speeds: &[f64],
+        input: &[f64],
+        law: ContactLaw,
+        mut each: impl FnMut(&PassOutput) -> Result<()>,
+    ) -> Result<PassOutput> {
+        let (&last, rest) = speeds
+            .split_last()
+            .ok_or_else(|| Error::invalid("speeds", "[]", "at least one pass is needed"))?;
+        let mut z = input.to_vec();
+        for &a in rest {
+            let o = self.run_pass(a, &z, law)?;
+            each(&o)?;
+            z = o.profile;
+        }
+        let o = self.run_pass(last, &z, law)?;
+        each(&o)?;
+        Ok(o)
+    }
+
+    /// [`NonlinearPass::run_passes_observed`] one pass after another, in
+    /// blocks of [`LANES`] passes as the wavefront hands them over.
+    fn observed_one_by_one(
+        &self,
+        speeds: &[f64],
+        input: &[f64],
+        law: ContactLaw,
+        tail_from: usize,
+        mut observe: impl FnMut(Vec<ObservedPass>) -> Result<()>,
+    ) -> Result<PassOutput> {
+        let mut block = Vec::with_capacity(LANES);
+        let out = self.run_one_by_one(speeds, input, law, |o| {
+            block.push(ObservedPass {
+                tail: o.profile[tail_from..].to_vec(),
+                contact_loss_fraction: o.contact_loss_fraction,
+                max_force_ratio: o.max_force_ratio,
+            });
+            if block.len() == LANES {
+                observe(std::mem::take(&mut block))?;
+            }
+            Ok(())
+        })?;
+        if !block.is_empty() {
+            observe(block)?;
+        }
+        Ok(out)
     }
 
     /// [`NonlinearPass::run_passes`], and every pass observed: after each
@@ -782,6 +845,9 @@ impl NonlinearPass {
                 tail_from,
                 format!("past the last of the {} grid points", input.len()),
             ));
+        }
+        if self.has_velocity_terms() {
+            return self.observed_one_by_one(speeds, input, law, tail_from, observe);
         }
         let (n, load) = (input.len() as f64, self.law.load);
         self.run_blocks(

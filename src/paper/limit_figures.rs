@@ -24,9 +24,10 @@
 //! **14c, on a realistic track.** The sweep of 14a on [`lumped_track`]
 //! (the example 60E1 track's rail, pads, sleepers and ballast lumped
 //! under the wheel) beside Table 1's, each growth over its closed form, and
-//! each site's 10 % amplitude beside its own linear limit. (A track given
-//! by a `[track]` table cannot be run: a Hertz pass needs the open-loop
-//! receptance as passive sections, which this tool does not fit.)
+//! each site's 10 % amplitude beside its own linear limit. (The Hertz pass
+//! also runs on the fitted D(s) of a `[track]` table now,
+//! [`NonlinearPass::on_track`]; this figure keeps the lumped stand-in,
+//! whose CSVs are unchanged, until it is redone on the track.)
 //!
 //! **14b, a long run.** A random one-third-octave roughness of ~0.03 um
 //! rms, many accelerated passes (F = 1000, as figs 2-7) at constant speed,

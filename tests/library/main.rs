@@ -21,6 +21,7 @@ mod messages;
 mod moving;
 mod moving_hertz;
 mod moving_study;
+mod nonlinear_track;
 mod nonlinear_wavefront;
 mod optimize_lp;
 mod physical;

@@ -138,30 +138,99 @@ fn simulate_hertz_is_the_library() {
 }
 
 /// `--physical` with the default `--contact linear` is today's simulation
-/// of the derived model: byte-identical to `--model` of its TOML.
+/// of the derived model: byte-identical to `--model` of its TOML, for a
+/// lumped file (its modes) and for a track (the fitted model of its D(s),
+/// the contact filter on, as `model --physical` writes it).
 #[test]
 fn simulate_physical_linear_is_the_modal_simulation() {
     let dir = tempfile::tempdir().unwrap();
     let model = dir.path().join("t1.toml");
-    let phys = example();
-    ok(&[
-        "model",
-        "--physical",
-        s(&phys),
-        "--format",
-        "toml",
-        "--out",
-        s(&model),
-    ]);
+    let track = example().with_file_name("track-60e1-physical.toml");
+    // The fitted model holds on 20-3000 Hz: a sine of 25 mm at 22 m/s.
+    let sine: &[&str] = &["--profile", "sine", "--wavelength", "0.025"];
+    for (phys, profile) in [(example(), &["--profile", "bump"][..]), (track, sine)] {
+        ok(&[
+            "model",
+            "--physical",
+            s(&phys),
+            "--format",
+            "toml",
+            "--out",
+            s(&model),
+        ]);
+        let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+        let mut common = profile.to_vec();
+        common.extend(["--length", "0.5", "--passes", "20"]);
+        let mut args = vec!["simulate", "--physical", s(&phys), "--out", s(&a)];
+        args.extend(&common);
+        ok(&args);
+        let mut args = vec!["simulate", "--model", s(&model), "--out", s(&b)];
+        args.extend(&common);
+        ok(&args);
+        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    }
+}
+
+/// The Hertz pass on a track (docs/model.md, "The Hertz pass on a
+/// track"): `simulate --physical TRACK --contact hertz --contact-filter
+/// none` is the library's pass on the fitted D(s) of the file
+/// (`NonlinearPass::on_track`, the default band and tolerance of `model
+/// --physical`), pass after pass, bit for bit; the file with
+/// `contact_filter = "none"` gives the same bytes.
+#[test]
+fn simulate_hertz_on_a_track_is_the_library() {
+    use corrugation::fit::{FitOptions, fit_pass_dynamics};
+    use corrugation::growth::track_report::fit_band;
+    use corrugation::physical::track::derive_track;
+    let dir = tempfile::tempdir().unwrap();
+    let track = example().with_file_name("track-60e1-physical.toml");
+    let text = std::fs::read_to_string(&track)
+        .unwrap()
+        .replace("contact_filter = \"hertz\"", "contact_filter = \"none\"");
+    let off = dir.path().join("off.toml");
+    std::fs::write(&off, &text).unwrap();
+    let run = |file: &Path, extra: &[&str], out: &Path| {
+        let mut args = vec!["simulate", "--physical", s(file), "--contact", "hertz"];
+        args.extend(extra);
+        args.extend([
+            "--profile",
+            "sine",
+            "--amplitude",
+            "6e-5",
+            "--wavelength",
+            "0.025",
+        ]);
+        args.extend(["--length", "0.6", "--passes", "3", "--out", s(out)]);
+        ok(&args);
+        std::fs::read_to_string(out).unwrap()
+    };
     let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
-    let common = ["--profile", "bump", "--length", "0.5", "--passes", "20"];
-    let mut args = vec!["simulate", "--physical", s(&phys), "--out", s(&a)];
-    args.extend(common);
-    ok(&args);
-    let mut args = vec!["simulate", "--model", s(&model), "--out", s(&b)];
-    args.extend(common);
-    ok(&args);
-    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let flagged = run(&track, &["--contact-filter", "none"], &a);
+    assert_eq!(flagged, run(&off, &[], &b));
+    let d = derive_track(&text, None, None).unwrap();
+    let (band, points) = fit_band(&d, None, None, None).unwrap();
+    let fit = fit_pass_dynamics(
+        &d.transfer,
+        [band.fmin_hz, band.fmax_hz],
+        points,
+        &FitOptions::default(),
+    )
+    .unwrap();
+    let pass = NonlinearPass::on_track(&d, fit, 2e-4).unwrap();
+    assert!(pass.has_velocity_terms());
+    let mut z = sine(Grid::from_length(0.6, 2e-4).unwrap(), 6e-5, 0.025).unwrap();
+    let mut last = None;
+    for _ in 0..3 {
+        let o = pass.run_pass(1.0, &z, ContactLaw::Hertz).unwrap();
+        z = o.profile.clone();
+        last = Some(o);
+    }
+    let got: Vec<f64> = (flagged.lines().skip(1))
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(got, z);
+    // The 60 um sine at 25 mm loads the wheel well beyond the linear range.
+    assert!(last.unwrap().max_force_ratio > 1.3);
 }
 
 /// Eleven passes: the command line runs the first ten in the wavefront
