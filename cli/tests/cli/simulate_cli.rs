@@ -501,7 +501,7 @@ fn interrupt_run_args(dir: &Path, tag: &str, model: &Path) -> Vec<String> {
         "--profile",
         "bump",
         "--length",
-        "1.2",
+        "0.6",
         "--dist",
         "normal",
         "--std",
