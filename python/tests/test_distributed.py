@@ -69,7 +69,10 @@ def test_growth_map_equals_serial(client, table1):
 
 
 def test_assess_sites_equals_serial_in_order(client, network, tmp_path):
-    _, paths = network
+    # Six of the network's sites, two failures among them: the order and
+    # the failures' places are what is checked (the 20 sites run in the
+    # network example's test below).
+    paths = network[1][:6]
     broken = tmp_path / "broken.toml"
     broken.write_text('model = "nope.toml"\nspeeds_log = "nope.csv"\npasses_per_day = 100\n')
     missing = str(tmp_path / "missing" / "site.toml")
