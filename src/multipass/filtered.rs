@@ -170,6 +170,15 @@ mod x86 {
             Some,
         }
 
+        /// A band's velocity terms, as [`sweep`] adds them: every group
+        /// `Velocity::All` (+ w'_i v_i in every lane), every group
+        /// `Velocity::None` (no term), or the term blended in by each
+        /// group's mask (all ones for `All`, none for `None`: the same bits
+        /// as the group's own kind).
+        const ALL: u8 = 0;
+        const NONE: u8 = 1;
+        const BLEND: u8 = 2;
+
         /// The constants of one group, the same in every pass.
         #[derive(Clone, Copy)]
         struct Weights {
@@ -312,8 +321,12 @@ mod x86 {
             }
         }
 
-        /// [`sweep`] for a band of 1 to [`BAND`] groups, with the ramp
-        /// (lanes at points <= 0) where the block starts before step m.
+        /// [`sweep`] for a band of 1 to [`BAND`] groups, compiled apart for
+        /// the ramp (lanes at points <= 0, where the block starts before
+        /// step m), the first band (lane 0 of its first group starts from
+        /// u_t) and the band's velocity terms (every group's [`Velocity`]
+        /// `All`, every one `None`, or a blend in each group), so that no
+        /// branch but the loop's is left in the steps.
         #[target_feature(enable = "avx2,fma")]
         fn sweep_band(
             band: (&[Group], &[Weights], &mut [[__m256d; 3]]),
@@ -322,13 +335,41 @@ mod x86 {
             cin: &Carry,
             cout: &mut Carry,
         ) {
+            let kinds = band.1.iter().map(|k| k.velocity);
+            let v = if at.t0 < inp.m {
+                BLEND
+            } else if kinds.clone().all(|v| v == Velocity::All) {
+                ALL
+            } else if kinds.clone().all(|v| v == Velocity::None) {
+                NONE
+            } else {
+                BLEND
+            };
+            macro_rules! by_velocity {
+                ($b:literal, $ramp:literal, $first:literal) => {
+                    match v {
+                        ALL => sweep::<$b, $ramp, $first, ALL>(band, at, inp, cin, cout),
+                        NONE => sweep::<$b, $ramp, $first, NONE>(band, at, inp, cin, cout),
+                        _ => sweep::<$b, $ramp, $first, BLEND>(band, at, inp, cin, cout),
+                    }
+                };
+            }
+            macro_rules! by_first {
+                ($b:literal, $ramp:literal) => {
+                    if at.g0 == 0 {
+                        by_velocity!($b, $ramp, true)
+                    } else {
+                        by_velocity!($b, $ramp, false)
+                    }
+                };
+            }
             match (band.0.len(), at.t0 < inp.m) {
-                (1, true) => sweep::<1, true>(band, at, inp, cin, cout),
-                (2, true) => sweep::<2, true>(band, at, inp, cin, cout),
-                (_, true) => sweep::<3, true>(band, at, inp, cin, cout),
-                (1, false) => sweep::<1, false>(band, at, inp, cin, cout),
-                (2, false) => sweep::<2, false>(band, at, inp, cin, cout),
-                (_, false) => sweep::<3, false>(band, at, inp, cin, cout),
+                (1, true) => by_first!(1, true),
+                (2, true) => by_first!(2, true),
+                (_, true) => by_first!(3, true),
+                (1, false) => by_first!(1, false),
+                (2, false) => by_first!(2, false),
+                (_, false) => by_first!(3, false),
             }
         }
 
@@ -336,10 +377,12 @@ mod x86 {
         /// holds the previous band's last partial sums at step t0 - 1 + i
         /// (unused for the first band, whose lane 0 starts from u_t), and
         /// `carry_out[i]` receives the band's own. `RAMP`: some lane may
-        /// stand at a point <= 0 (its state is set to +0).
+        /// stand at a point <= 0 (its state is set to +0). `FIRST`: the
+        /// band of group 0 (`g0` = 0). `V`: the band's velocity terms
+        /// ([`ALL`], [`NONE`] or [`BLEND`], see [`sweep_band`]).
         #[target_feature(enable = "avx2,fma")]
         #[inline]
-        fn sweep<const B: usize, const RAMP: bool>(
+        fn sweep<const B: usize, const RAMP: bool, const FIRST: bool, const V: u8>(
             (coef, k, st): (&[Group], &[Weights], &mut [[__m256d; 3]]),
             Span { g0, t0, t1 }: Span,
             inp: &Input<'_>,
@@ -352,8 +395,10 @@ mod x86 {
             let rev = inp.rev;
             // Every load below is at q - t + 4 g (+ 1) + 0..4 <= q + 4 G.
             assert!(rev.len() > inp.q + 4 * (g0 + B) && t1 <= inp.q && t1 - t0 <= BLOCK);
+            assert!(FIRST == (g0 == 0));
             carry_out[0] = s[B - 1][2];
-            for t in t0..t1 {
+            let (cin, cout) = (&carry_in[..t1 - t0], &mut carry_out[1..=t1 - t0]);
+            for ((t, &ci), co) in (t0..t1).zip(cin).zip(cout) {
                 // Groups from the last: group g reads group g - 1's sums of step t - 1.
                 for g in (0..B).rev() {
                     let gg = g0 + g;
@@ -380,25 +425,25 @@ mod x86 {
                     // Lane 3 of `first`: the sum that enters lane 0 (u_t for mode 0).
                     let first = match g {
                         // SAFETY: at < rev.len() (the assertion above).
-                        0 if g0 == 0 => unsafe { _mm256_broadcast_sd(&*rev.as_ptr().add(at)) },
-                        0 => carry_in[t - t0],
+                        0 if FIRST => unsafe { _mm256_broadcast_sd(&*rev.as_ptr().add(at)) },
+                        0 => ci,
                         _ => s[g - 1][2],
                     };
                     // Lane l + 1 takes lane l's sum; lane 0 the entering one.
                     let before =
                         _mm256_permute4x64_pd::<0b10_01_00_11>(_mm256_blend_pd::<0b1000>(a, first));
                     let s1 = _mm256_fmadd_pd(k[g].w, yn, before);
-                    let sum = match k[g].velocity {
-                        Velocity::None => s1,
-                        Velocity::All => _mm256_fmadd_pd(k[g].wv, vn, s1),
-                        Velocity::Some => {
+                    let sum = match V {
+                        NONE => s1,
+                        ALL => _mm256_fmadd_pd(k[g].wv, vn, s1),
+                        _ => {
                             let s2 = _mm256_fmadd_pd(k[g].wv, vn, s1);
                             _mm256_blendv_pd(s1, s2, k[g].vmask)
                         }
                     };
                     s[g] = [yn, vn, sum];
                 }
-                carry_out[t - t0 + 1] = s[B - 1][2];
+                *co = s[B - 1][2];
             }
             st.copy_from_slice(&s);
         }
