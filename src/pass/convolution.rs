@@ -21,7 +21,7 @@
 use std::sync::Arc;
 
 use num_complex::Complex64;
-use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use rustfft::{Fft, FftPlanner};
 
 /// The multiply-adds of one direct convolution of `weights` (odd, centred)
 /// weights over `points` grid points, the profile zero outside: weight m
@@ -93,17 +93,6 @@ pub(crate) enum Convolver<'a> {
     Fft(Box<FftConvolver>),
 }
 
-pub(crate) struct FftConvolver {
-    points: usize,
-    forward: Arc<dyn RealToComplex<f64>>,
-    inverse: Arc<dyn ComplexToReal<f64>>,
-    /// The weights' spectrum, divided by L (the inverse FFT's scale).
-    kernel: Vec<Complex64>,
-    buffer: Vec<f64>,
-    spectrum: Vec<Complex64>,
-    scratch: Vec<Complex64>,
-}
-
 impl<'a> Convolver<'a> {
     /// Plans the convolution of `weights` (odd length, centred) over
     /// `points` grid points.
@@ -151,40 +140,116 @@ impl<'a> Convolver<'a> {
     }
 }
 
+/// The convolution by FFT: the linear convolution as a circular one of
+/// length L (even), each real FFT of L done as realfft 3.5 does it (a
+/// complex FFT of L / 2 with rustfft's plan, then realfft's twiddles), with
+/// the same operations in the same order, so the same bits (tested against
+/// realfft itself); between the forward and the inverse FFT one pass over
+/// the spectrum does realfft's post-processing, the product with the
+/// weights' spectrum and realfft's pre-processing of the inverse, pair of
+/// bins by pair of bins (see [`fused_pair`]).
+pub(crate) struct FftConvolver {
+    points: usize,
+    /// The complex FFTs of L / 2 (the plans realfft makes inside).
+    forward: Arc<dyn Fft<f64>>,
+    inverse: Arc<dyn Fft<f64>>,
+    /// realfft's twiddles of the forward transform, e^(-2 pi i k / L) / 2,
+    /// k = 1, 2, ..., and of the inverse, e^(2 pi i k / L).
+    twiddles: Vec<Complex64>,
+    inverse_twiddles: Vec<Complex64>,
+    /// The weights' spectrum, divided by L (the inverse FFT's scale).
+    kernel: Vec<Complex64>,
+    buffer: Vec<f64>,
+    spectrum: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+    /// Two pairs of bins at a time with AVX (the same bits one at a time).
+    simd: bool,
+}
+
+/// realfft's twiddle k of a real FFT of `len` points: e^(-2 pi i k / L),
+/// its cosine and sine of the same angle, rounded the same way.
+fn realfft_twiddle(k: usize, len: usize) -> Complex64 {
+    let constant = -2f64 * std::f64::consts::PI / len as f64;
+    let angle = constant * k as f64;
+    Complex64::new(angle.cos(), angle.sin())
+}
+
 impl FftConvolver {
     fn new(weights: &[f64], points: usize) -> FftConvolver {
         let l = fft_length(points, weights.len());
-        let mut planner = RealFftPlanner::<f64>::new();
-        let forward = planner.plan_fft_forward(l);
-        let inverse = planner.plan_fft_inverse(l);
+        let mut planner = FftPlanner::<f64>::new();
+        let forward = planner.plan_fft_forward(l / 2);
+        let inverse = planner.plan_fft_inverse(l / 2);
+        // realfft's count: L / 4 - 1 pairs of bins (k, L / 2 - k) when 4 | L,
+        // else (L - 2) / 4.
+        let count = if l.is_multiple_of(4) {
+            l / 4
+        } else {
+            l / 4 + 1
+        };
+        let twiddles = (1..count).map(|k| realfft_twiddle(k, l) * 0.5).collect();
+        let inverse_twiddles = (1..count).map(|k| realfft_twiddle(k, l).conj()).collect();
+        let zero = Complex64::new(0.0, 0.0);
+        let scratch_len = forward
+            .get_outofplace_scratch_len()
+            .max(inverse.get_outofplace_scratch_len());
+        let mut conv = FftConvolver {
+            points,
+            forward,
+            inverse,
+            twiddles,
+            inverse_twiddles,
+            kernel: Vec::new(),
+            buffer: vec![0.0; l],
+            spectrum: vec![zero; l / 2 + 1],
+            scratch: vec![zero; scratch_len],
+            simd: simd_available(),
+        };
         let half = weights.len() / 2;
         let reach = half.min(points - 1);
         // c_m at index m mod L for |m| <= min(h, N - 1): farther weights
         // meet no grid point.
-        let mut buffer = forward.make_input_vec();
         for m in -(reach as isize)..=(reach as isize) {
-            buffer[m.rem_euclid(l as isize) as usize] = weights[(half as isize + m) as usize];
+            conv.buffer[m.rem_euclid(l as isize) as usize] = weights[(half as isize + m) as usize];
         }
-        let mut kernel = forward.make_output_vec();
-        let mut scratch = forward.make_scratch_vec();
-        if scratch.len() < inverse.get_scratch_len() {
-            scratch.resize(inverse.get_scratch_len(), Complex64::new(0.0, 0.0));
-        }
-        // The lengths are the plan's own, so the transform cannot fail.
-        let _ = forward.process_with_scratch(&mut buffer, &mut kernel, &mut scratch);
+        conv.forward_real();
         let scale = 1.0 / l as f64;
-        for k in &mut kernel {
-            *k *= scale;
+        conv.kernel = conv.spectrum.iter().map(|&k| k * scale).collect();
+        conv
+    }
+
+    /// The buffer as L / 2 complex numbers (realfft's view of a real
+    /// sequence: z_2j + i z_2j+1).
+    fn buffer_complex(buffer: &mut [f64]) -> &mut [Complex64] {
+        // SAFETY: Complex64 is repr(C) {re, im} of two f64 (alignment that of
+        // f64); the buffer's length is even (L), so L / 2 complex numbers
+        // cover it exactly, and the borrow is the buffer's.
+        unsafe { std::slice::from_raw_parts_mut(buffer.as_mut_ptr().cast(), buffer.len() / 2) }
+    }
+
+    /// The spectrum (L / 2 + 1 bins) of the buffer, as realfft's
+    /// `RealToComplexEven::process_with_scratch` forms it (the buffer
+    /// overwritten).
+    fn forward_real(&mut self) {
+        let h = self.spectrum.len() - 1;
+        let input = Self::buffer_complex(&mut self.buffer);
+        self.forward.process_outofplace_with_scratch(
+            input,
+            &mut self.spectrum[..h],
+            &mut self.scratch,
+        );
+        let s = &mut self.spectrum;
+        let first = s[0];
+        s[0] = Complex64::new(first.re + first.im, 0.0);
+        s[h] = Complex64::new(first.re - first.im, 0.0);
+        for (k, tw) in self.twiddles.iter().enumerate() {
+            let (a, b) = forward_pair(s[k + 1], s[h - k - 1], *tw);
+            s[k + 1] = a;
+            s[h - k - 1] = b;
         }
-        let spectrum = forward.make_output_vec();
-        FftConvolver {
-            points,
-            forward,
-            inverse,
-            kernel,
-            buffer,
-            spectrum,
-            scratch,
+        if s.len() % 2 == 1 {
+            let c = s.len() / 2;
+            s[c].im = -s[c].im;
         }
     }
 
@@ -194,31 +259,249 @@ impl FftConvolver {
     }
 
     /// c * z in the first N doubles of the buffer (the rest scratch), z
-    /// written there by `fill`.
+    /// written there by `fill`: realfft's forward FFT, the product with
+    /// the weights' spectrum (num-complex's `*=`), the DC and Nyquist bins
+    /// made real, realfft's inverse FFT, the bins' passes fused.
     #[inline]
     fn convolve(&mut self, fill: impl FnOnce(&mut [f64])) -> &[f64] {
         let n = self.points;
         fill(&mut self.buffer[..n]);
         self.buffer[n..].fill(0.0);
-        let _ = self.forward.process_with_scratch(
-            &mut self.buffer,
-            &mut self.spectrum,
+        let h = self.spectrum.len() - 1;
+        let input = Self::buffer_complex(&mut self.buffer);
+        self.forward.process_outofplace_with_scratch(
+            input,
+            &mut self.spectrum[..h],
             &mut self.scratch,
         );
-        for (s, k) in self.spectrum.iter_mut().zip(&self.kernel) {
-            *s *= k;
-        }
-        // The spectrum of a real sequence: its DC and Nyquist bins are real
-        // (the inverse ignores, and reports, any imaginary part there).
-        let last = self.spectrum.len() - 1;
-        self.spectrum[0].im = 0.0;
-        self.spectrum[last].im = 0.0;
-        let _ = self.inverse.process_with_scratch(
-            &mut self.spectrum,
-            &mut self.buffer,
+        self.fused_spectrum();
+        let output = Self::buffer_complex(&mut self.buffer);
+        self.inverse.process_outofplace_with_scratch(
+            &mut self.spectrum[..h],
+            output,
             &mut self.scratch,
         );
         &self.buffer[..n]
+    }
+
+    /// Between the two complex FFTs: realfft's post-processing of the
+    /// forward transform, the product with the weights' spectrum, the
+    /// imaginary parts of the DC and Nyquist bins set to +0, realfft's
+    /// pre-processing of the inverse, in one pass over the bins (two pairs
+    /// of bins at a time on AVX, the same operations: plain multiplies,
+    /// adds and subtractions, no fused multiply-add).
+    fn fused_spectrum(&mut self) {
+        let s = &mut self.spectrum;
+        let h = s.len() - 1;
+        let k = &self.kernel;
+        // The DC and Nyquist bins, from bin 0 of the complex FFT.
+        let first = s[0];
+        let mut dc = Complex64::new(first.re + first.im, 0.0);
+        let mut ny = Complex64::new(first.re - first.im, 0.0);
+        dc *= k[0];
+        ny *= k[h];
+        dc.im = 0.0;
+        ny.im = 0.0;
+        let (sum, diff) = (dc + ny, dc - ny);
+        s[0] = Complex64::new(sum.re - sum.im, diff.re - diff.im);
+        s[h] = ny;
+        let done = match self.simd {
+            true => fused_pairs_simd(s, k, &self.twiddles, &self.inverse_twiddles),
+            false => 0,
+        };
+        for j in done..self.twiddles.len() {
+            let (a, b) = forward_pair(s[j + 1], s[h - j - 1], self.twiddles[j]);
+            let (a, b) = (times(a, k[j + 1]), times(b, k[h - j - 1]));
+            let (a, b) = inverse_pair(a, b, self.inverse_twiddles[j]);
+            s[j + 1] = a;
+            s[h - j - 1] = b;
+        }
+        if s.len() % 2 == 1 {
+            let c = s.len() / 2;
+            let mut x = Complex64::new(s[c].re, -s[c].im);
+            x *= k[c];
+            s[c] = (x + x).conj();
+        }
+    }
+}
+
+/// num-complex's `a *= b`: (a.re b.re - a.im b.im, a.im b.re + a.re b.im).
+#[inline(always)]
+fn times(mut a: Complex64, b: Complex64) -> Complex64 {
+    a *= b;
+    a
+}
+
+/// realfft's post-processing of the bins k and L / 2 - k (`a`, `b`) of
+/// the forward transform with its twiddle `tw` (halved).
+#[inline(always)]
+fn forward_pair(a: Complex64, b: Complex64, tw: Complex64) -> (Complex64, Complex64) {
+    let sum = a + b;
+    let diff = a - b;
+    let half = 0.5;
+    let twiddled_re_sum = sum * tw.re;
+    let twiddled_im_sum = sum * tw.im;
+    let twiddled_re_diff = diff * tw.re;
+    let twiddled_im_diff = diff * tw.im;
+    let half_sum_re = half * sum.re;
+    let half_diff_im = half * diff.im;
+    let output_twiddled_real = twiddled_re_sum.im + twiddled_im_diff.re;
+    let output_twiddled_im = twiddled_im_sum.im - twiddled_re_diff.re;
+    (
+        Complex64::new(
+            half_sum_re + output_twiddled_real,
+            half_diff_im + output_twiddled_im,
+        ),
+        Complex64::new(
+            half_sum_re - output_twiddled_real,
+            output_twiddled_im - half_diff_im,
+        ),
+    )
+}
+
+/// realfft's pre-processing of the bins k and L / 2 - k (`a`, `b`) for the
+/// inverse transform with its twiddle `tw`.
+#[inline(always)]
+fn inverse_pair(a: Complex64, b: Complex64, tw: Complex64) -> (Complex64, Complex64) {
+    let sum = a + b;
+    let diff = a - b;
+    let twiddled_re_sum = sum * tw.re;
+    let twiddled_im_sum = sum * tw.im;
+    let twiddled_re_diff = diff * tw.re;
+    let twiddled_im_diff = diff * tw.im;
+    let output_twiddled_real = twiddled_re_sum.im + twiddled_im_diff.re;
+    let output_twiddled_im = twiddled_im_sum.im - twiddled_re_diff.re;
+    (
+        Complex64::new(sum.re - output_twiddled_real, diff.im - output_twiddled_im),
+        Complex64::new(sum.re + output_twiddled_real, -output_twiddled_im - diff.im),
+    )
+}
+
+/// Whether the CPU runs [`fused_pairs_simd`] two pairs at a time (AVX).
+fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// The pairs of bins (j + 1, L / 2 - j - 1) for j = 0, 2, 4, ... fused
+/// (forward post-processing, product, inverse pre-processing) two pairs
+/// at a time where the CPU has AVX; returns the first j left undone (the
+/// caller does the rest one pair at a time).
+fn fused_pairs_simd(
+    s: &mut [Complex64],
+    k: &[Complex64],
+    tw: &[Complex64],
+    itw: &[Complex64],
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if simd_available() {
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe { x86::fused_pairs_avx(s, k, tw, itw) };
+    }
+    let _ = (s, k, tw, itw);
+    0
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use num_complex::Complex64;
+    use std::arch::x86_64::*;
+
+    /// Two complex numbers (re, im, re, im) from `p`.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    unsafe fn load(p: *const Complex64) -> __m256d {
+        // SAFETY: the caller's: p points at two complex numbers.
+        unsafe { _mm256_loadu_pd(p.cast()) }
+    }
+
+    /// The two complex numbers of `x` swapped.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn swap(x: __m256d) -> __m256d {
+        _mm256_permute2f128_pd::<0x01>(x, x)
+    }
+
+    /// [`super::forward_pair`] and [`super::inverse_pair`] of lanes (re,
+    /// im) per half: (x.im * t.re + y.re * t.im, x.im * t.im - y.re *
+    /// t.re), from `t` and `tn` = (-t.im, -t.re) (a negated factor
+    /// negates the product exactly, and x - (-p) = x + p, x + (-p) = x - p).
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn twiddled(sum: __m256d, diff: __m256d, t: __m256d, tn: __m256d) -> __m256d {
+        let p1 = _mm256_mul_pd(_mm256_permute_pd::<0b1111>(sum), t);
+        let p2 = _mm256_mul_pd(_mm256_movedup_pd(diff), tn);
+        _mm256_addsub_pd(p1, p2)
+    }
+
+    /// num-complex's a *= b per half.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn times(a: __m256d, b: __m256d) -> __m256d {
+        let m1 = _mm256_mul_pd(a, _mm256_movedup_pd(b));
+        let m2 = _mm256_mul_pd(
+            _mm256_permute_pd::<0b0101>(a),
+            _mm256_permute_pd::<0b1111>(b),
+        );
+        _mm256_addsub_pd(m1, m2)
+    }
+
+    /// [`super::fused_pairs_simd`] on AVX: pairs j and j + 1 in one
+    /// register each side, the bins of the right side loaded from
+    /// L / 2 - j - 2 and swapped.
+    #[target_feature(enable = "avx")]
+    pub(super) fn fused_pairs_avx(
+        s: &mut [Complex64],
+        k: &[Complex64],
+        tw: &[Complex64],
+        itw: &[Complex64],
+    ) -> usize {
+        let h = s.len() - 1;
+        let pairs = tw.len();
+        assert!(itw.len() == pairs && k.len() == s.len() && 2 * pairs < h);
+        let sign = _mm256_set1_pd(-0.0);
+        let im_sign = _mm256_setr_pd(0.0, -0.0, 0.0, -0.0);
+        let mut j = 0;
+        let sp = s.as_mut_ptr();
+        while j + 2 <= pairs {
+            // SAFETY: j + 1 <= pairs and h - j - 2 >= h - pairs > pairs: the
+            // loads and stores are within s, k, tw and itw (asserted above).
+            unsafe {
+                let a = load(sp.add(j + 1));
+                let b = swap(load(sp.add(h - j - 2)));
+                let t = load(tw.as_ptr().add(j));
+                let tn = _mm256_xor_pd(_mm256_permute_pd::<0b0101>(t), sign);
+                // Forward post-processing.
+                let (sum, diff) = (_mm256_add_pd(a, b), _mm256_sub_pd(a, b));
+                let o = twiddled(sum, diff, t, tn);
+                let half = _mm256_mul_pd(_mm256_set1_pd(0.5), _mm256_blend_pd::<0b1010>(sum, diff));
+                let fa = _mm256_add_pd(half, o);
+                let fb = _mm256_sub_pd(
+                    _mm256_blend_pd::<0b1010>(half, o),
+                    _mm256_blend_pd::<0b1010>(o, half),
+                );
+                // The product with the weights' spectrum.
+                let pa = times(fa, load(k.as_ptr().add(j + 1)));
+                let pb = times(fb, swap(load(k.as_ptr().add(h - j - 2))));
+                // The inverse's pre-processing.
+                let t = load(itw.as_ptr().add(j));
+                let tn = _mm256_xor_pd(_mm256_permute_pd::<0b0101>(t), sign);
+                let (sum, diff) = (_mm256_add_pd(pa, pb), _mm256_sub_pd(pa, pb));
+                let o = twiddled(sum, diff, t, tn);
+                let x = _mm256_blend_pd::<0b1010>(sum, diff);
+                let ia = _mm256_sub_pd(x, o);
+                // (sum.re + otr, -oti - diff.im) = (z0 - (-x0), z1 + (-x1)).
+                let ib = _mm256_addsub_pd(_mm256_xor_pd(o, im_sign), _mm256_xor_pd(x, sign));
+                _mm256_storeu_pd(sp.add(j + 1).cast(), ia);
+                _mm256_storeu_pd(sp.add(h - j - 2).cast(), swap(ib));
+            }
+            j += 2;
+        }
+        j
     }
 }
 
@@ -316,6 +599,114 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The convolution by FFT as it was done with realfft's real FFTs
+    /// (the plans, the weights' spectrum, the product and the DC and
+    /// Nyquist bins as `FftConvolver` made them before its passes over the
+    /// bins were fused): the reference the fused one must equal bit for bit.
+    fn realfft_convolve(weights: &[f64], z: &[f64]) -> Vec<f64> {
+        use realfft::RealFftPlanner;
+        let (points, l) = (z.len(), fft_length(z.len(), weights.len()));
+        let mut planner = RealFftPlanner::<f64>::new();
+        let (forward, inverse) = (planner.plan_fft_forward(l), planner.plan_fft_inverse(l));
+        let (half, reach) = (weights.len() / 2, (weights.len() / 2).min(points - 1));
+        let mut buffer = forward.make_input_vec();
+        for m in -(reach as isize)..=(reach as isize) {
+            buffer[m.rem_euclid(l as isize) as usize] = weights[(half as isize + m) as usize];
+        }
+        let mut kernel = forward.make_output_vec();
+        let mut scratch = forward.make_scratch_vec();
+        scratch.resize(
+            scratch.len().max(inverse.get_scratch_len()),
+            Complex64::new(0.0, 0.0),
+        );
+        forward
+            .process_with_scratch(&mut buffer, &mut kernel, &mut scratch)
+            .unwrap();
+        let scale = 1.0 / l as f64;
+        for k in &mut kernel {
+            *k *= scale;
+        }
+        let mut buffer = forward.make_input_vec();
+        buffer[..points].copy_from_slice(z);
+        let mut spectrum = forward.make_output_vec();
+        forward
+            .process_with_scratch(&mut buffer, &mut spectrum, &mut scratch)
+            .unwrap();
+        for (s, k) in spectrum.iter_mut().zip(&kernel) {
+            *s *= k;
+        }
+        let last = spectrum.len() - 1;
+        spectrum[0].im = 0.0;
+        spectrum[last].im = 0.0;
+        inverse
+            .process_with_scratch(&mut spectrum, &mut buffer, &mut scratch)
+            .unwrap();
+        buffer.truncate(points);
+        buffer
+    }
+
+    /// The fused passes over the bins (realfft's post-processing, the
+    /// product, realfft's pre-processing, two pairs of bins at a time with
+    /// AVX and one at a time without) give realfft's bits, sign of zero
+    /// included: FFT lengths 4 k and 4 k + 2 (a centre bin or none, an odd
+    /// number of pairs or an even one), from 2 points to the paper's
+    /// 31,104; profiles with exact zeros, negative zeros and a wide range
+    /// of magnitudes; a plan reused.
+    #[test]
+    fn fused_bins_give_the_bits_of_realfft() {
+        let bits = |z: &[f64]| z.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut residues = [0usize; 4];
+        let mut centre = [false; 2];
+        for (nw, n) in [
+            (3, 2),
+            (3, 3),
+            (5, 4),
+            (5, 5),
+            (7, 9),
+            (9, 16),
+            (13, 12),
+            (21, 40),
+            (41, 101),
+            (101, 100),
+            (161, 400),
+            (101, 500),
+            (301, 1000),
+            (107, 30_000),
+        ] {
+            let h = nw / 2;
+            let w: Vec<f64> = (0..nw)
+                .map(|i| 1.0 / (1.0 + (i as f64 - h as f64).powi(2)))
+                .collect();
+            let l = fft_length(n, nw);
+            residues[l % 4] += 1;
+            centre[usize::from(l.is_multiple_of(4))] = true;
+            let profile = |seed: usize| -> Vec<f64> {
+                (0..n)
+                    .map(|j| match (j * 7919 + seed) % 1009 {
+                        r if r % 11 == 0 => 0.0,
+                        r if r % 13 == 0 => -0.0,
+                        r => (r as f64 / 1009.0 - 0.5) * 10f64.powi((r % 9) as i32 - 6),
+                    })
+                    .collect()
+            };
+            for simd in [true, false] {
+                let mut conv = FftConvolver::new(&w, n);
+                conv.simd = simd && conv.simd;
+                for seed in [1, 500] {
+                    let z = profile(seed);
+                    let want = realfft_convolve(&w, &z);
+                    assert_eq!(
+                        bits(&conv.apply(&z)),
+                        bits(&want),
+                        "{nw} weights, {n} points, L {l}, simd {simd}"
+                    );
+                }
+            }
+        }
+        assert!(residues[0] > 2 && residues[2] > 2, "{residues:?}");
+        assert_eq!(centre, [true, true]);
     }
 
     /// A plan applied again gives the bits of a fresh plan (its buffers,
