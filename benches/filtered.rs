@@ -27,6 +27,21 @@
 //! kernel's own cost per mode-step, FMA- and load-bound), the reference's
 //! four real FFTs of 31,104 points 0.38, which the reference's bits keep;
 //! the FFTs' share grows when other work shares the third-level cache.
+//! With the bracket's sweeps compiled apart for their velocity terms and
+//! the first band (no branch in the steps) and realfft's passes over the
+//! bins fused with the spectra's product (`pass/convolution.rs`, realfft's
+//! bits), CPU time from perf's cpu-clock samples of the 400-pass benches
+//! (the kernels' own samples, so time other work took the core is not
+//! counted), the three builds in the same session, other work on the
+//! machine: before 2.02x, 2.10x and 2.10x the unfiltered kernel per
+//! mode-step; the branchless bracket alone 1.79x and 1.86x; both 1.68x,
+//! 1.68x, 1.69x and 1.69x. The bracket is now 0.91 of the unfiltered
+//! kernel's time for the same mode-steps, the FFTs 0.57, the fused pass
+//! over the bins 0.14, the copies and the sum into the profile 0.06.
+//! Divan's wall-clock ratios in the same runs scatter with the load the
+//! other work put on the machine between the two benches (fastest of 5:
+//! 1.33-2.06x after, 2.03-3.21x before), so the CPU-time ratio is the one
+//! to compare.
 
 use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
 use corrugation::multipass::{Kernel, SimulationOptions, SimulationState, Simulator};

@@ -31,7 +31,10 @@
 //!   reference's order (no transpose of states, no scalar sums);
 //! * the groups run in bands of three over blocks of 256 steps (a band's
 //!   state stays in registers; the next band reads the band's last sums
-//!   from a carry buffer).
+//!   from a carry buffer), each band's sweep compiled apart for the ramp,
+//!   the first band and the band's velocity terms (all its groups with
+//!   them, none, or blended per group), so that the steps hold no branch
+//!   but the loop's.
 //!
 //! Every operation is the reference's in the reference's order, so the
 //! result has its bits, signs of zeros included (tested against
@@ -42,11 +45,15 @@
 //! copied reversed into the bracket's input, the bracket written straight
 //! into the second's input, the wear added to the profile in place; the
 //! FFT plans, the weights' spectrum, the reversed input and the carries
-//! are made once per run. Where the time goes (perf, 22 sections, 30,000
-//! points, a = 6 mm, 400 passes): the bracket 0.54 of a pass (FMA- and
-//! load-bound, about the unfiltered kernel's cost per mode-step), the
-//! reference's FFTs (four real FFTs of 31,104 points) 0.38, the copies,
-//! the spectra's products and the sum into the profile 0.07.
+//! are made once per run. Where the time goes (perf cpu-clock samples, 22
+//! sections, 30,000 points, a = 6 mm, 400 passes, `benches/filtered.rs`):
+//! the bracket 0.54 of a pass (0.91 of the unfiltered kernel's time for
+//! the same mode-steps), the four real FFTs of 31,104 points 0.34 (0.57),
+//! the pass over the bins between each FFT pair (realfft's post- and
+//! pre-processing and the spectra's product, fused in
+//! [`crate::pass::convolution`]) 0.08 (0.14), the copies and the sum into
+//! the profile 0.04 (0.06): 1.68-1.69x the unfiltered kernel per
+//! mode-step in CPU time, 2.02-2.10x before these two changes.
 
 use crate::pass::convolution::Convolver;
 use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};

@@ -11,7 +11,13 @@
 //!   min(M, N - 1) (no wrapped term reaches [0, N)), two real FFTs of L per
 //!   profile after one for the weights. Its rounding error is that of the
 //!   FFT, a few 1e-16 times log2 L times max |z| sum |c_m|, beside the
-//!   window's truncation error of 1e-5 in H(k) (see `hertz_weights`).
+//!   window's truncation error of 1e-5 in H(k) (see `hertz_weights`). The
+//!   real FFTs are realfft's (a complex FFT of L / 2 by rustfft and a pass
+//!   of twiddles over the bins), done here with realfft's own operations
+//!   so that the pass after the forward FFT, the product with the weights'
+//!   spectrum and the pass before the inverse are one pass over the bins
+//!   (two pairs of bins to an AVX register): realfft's bits, tested
+//!   against realfft itself.
 //!
 //! The direct sum wins only for short windows on short grids (the
 //! contact patch spans few points); a coarse grid, where the weights'
@@ -147,7 +153,7 @@ impl<'a> Convolver<'a> {
 /// realfft itself); between the forward and the inverse FFT one pass over
 /// the spectrum does realfft's post-processing, the product with the
 /// weights' spectrum and realfft's pre-processing of the inverse, pair of
-/// bins by pair of bins (see [`fused_pair`]).
+/// bins by pair of bins (see `FftConvolver::fused_spectrum`).
 pub(crate) struct FftConvolver {
     points: usize,
     /// The complex FFTs of L / 2 (the plans realfft makes inside).
