@@ -715,6 +715,43 @@ mod tests {
         assert_eq!(centre, [true, true]);
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+        /// Any grid, any window, any profile (zeros and negative zeros
+        /// among the values): the fused passes over the bins give
+        /// realfft's bits, with AVX and without.
+        #[test]
+        fn fused_bins_give_the_bits_of_realfft_on_any_input(
+            n in 2usize..700,
+            h in 0usize..200,
+            seed in 0u64..u64::MAX,
+        ) {
+            let mut state = seed | 1;
+            let mut next = move || {
+                // xorshift64*: values in [-1, 1), every 17th an exact
+                // zero of either sign.
+                state ^= state >> 12;
+                state ^= state << 25;
+                state ^= state >> 27;
+                let r = state.wrapping_mul(0x2545_f491_4f6c_dd1d);
+                match r % 17 {
+                    0 => if r & 64 == 0 { 0.0 } else { -0.0 },
+                    _ => (r >> 11) as f64 / (1u64 << 52) as f64 - 1.0,
+                }
+            };
+            let w: Vec<f64> = (0..2 * h + 1).map(|_| next()).collect();
+            let z: Vec<f64> = (0..n).map(|_| next() * 1e-6).collect();
+            let want = realfft_convolve(&w, &z);
+            let bits = |z: &[f64]| z.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            for simd in [true, false] {
+                let mut conv = FftConvolver::new(&w, n);
+                conv.simd = simd && conv.simd;
+                proptest::prop_assert_eq!(bits(&conv.apply(&z)), bits(&want));
+            }
+        }
+    }
+
     /// A plan applied again gives the bits of a fresh plan (its buffers,
     /// reused, keep nothing of the last profile: the FFT's padding is
     /// zeroed again), by either algorithm; `apply_with` lends what `apply`
