@@ -35,7 +35,10 @@
 //! counted), the three builds in the same session, other work on the
 //! machine: before 2.02x, 2.10x and 2.10x the unfiltered kernel per
 //! mode-step; the branchless bracket alone 1.79x and 1.86x; both 1.68x,
-//! 1.68x, 1.69x and 1.69x. The bracket is now 0.91 of the unfiltered
+//! 1.68x, 1.69x and 1.69x. Later, the machine busier (load 3-7 on its 2
+//! cores), seven runs of the new build: median 1.72x (1.68-2.12x: the two
+//! over 2x had the bracket itself 40 % slower, its core's sibling busy),
+//! six of the old: median 2.03x (1.87-2.10x). The bracket is now 0.91 of the unfiltered
 //! kernel's time for the same mode-steps, the FFTs 0.57, the fused pass
 //! over the bins 0.14, the copies and the sum into the profile 0.06.
 //! Divan's wall-clock ratios in the same runs scatter with the load the
