@@ -33,14 +33,16 @@
 //! bits), CPU time from perf's cpu-clock samples of the 400-pass benches
 //! (the kernels' own samples, so time other work took the core is not
 //! counted), the three builds in the same session, other work on the
-//! machine: before 2.02x, 2.10x and 2.10x the unfiltered kernel per
-//! mode-step; the branchless bracket alone 1.79x and 1.86x; both 1.68x,
-//! 1.68x, 1.69x and 1.69x. Later, the machine busier (load 3-7 on its 2
-//! cores), seven runs of the new build: median 1.72x (1.68-2.12x: the two
-//! over 2x had the bracket itself 40 % slower, its core's sibling busy),
-//! six of the old: median 2.03x (1.87-2.10x). The bracket is now 0.91 of the unfiltered
-//! kernel's time for the same mode-steps, the FFTs 0.57, the fused pass
-//! over the bins 0.14, the copies and the sum into the profile 0.06.
+//! machine: before 2.10x and 2.02x the unfiltered kernel per mode-step;
+//! the branchless bracket alone 1.86x and 1.79x; both 1.69x, 1.69x and
+//! 1.68x. Later, the machine busier (load 3-7 on its 2 cores), four more
+//! runs of each: the new build 1.74x, 1.72x, 2.11x and 2.12x (in the two
+//! over 2x the bracket itself took 40 % longer, presumably other work on
+//! the same core), the old 2.08x, 2.03x, 2.01x and 1.87x; the medians of
+//! all the runs 1.72x against 2.03x. The bracket is now 0.91 of the
+//! unfiltered kernel's time for the same mode-steps, the FFTs 0.57, the
+//! fused pass over the bins 0.14, the copies and the sum into the profile
+//! 0.06.
 //! Divan's wall-clock ratios in the same runs scatter with the load the
 //! other work put on the machine between the two benches (fastest of 5:
 //! 1.33-2.06x after, 2.03-3.21x before), so the CPU-time ratio is the one

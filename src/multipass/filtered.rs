@@ -53,7 +53,8 @@
 //! pre-processing and the spectra's product, fused in
 //! [`crate::pass::convolution`]) 0.08 (0.14), the copies and the sum into
 //! the profile 0.04 (0.06): 1.68-1.69x the unfiltered kernel per
-//! mode-step in CPU time, 2.02-2.10x before these two changes.
+//! mode-step in CPU time, 2.02-2.10x before these two changes (medians
+//! of seven and six runs, some on a busier machine: 1.72x and 2.03x).
 
 use crate::pass::convolution::Convolver;
 use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
