@@ -89,9 +89,9 @@ fn the_linear_law_on_a_fitted_track_is_the_linear_time_domain_pass() {
 /// evenly spaced in ln f over 15-3200 Hz: the fixed-contact route on the
 /// moving pass's own track dynamics, so that the two routes differ only by
 /// the fit and the moving load's effect. (The ring's time-domain damping
-/// puts its receptance up to about 10 % from the infinite track's here,
-/// beyond check 1's 7 % for the hysteretic one: the routes are compared on
-/// one track model.)
+/// puts its contact force per unit profile about 10 % from the infinite
+/// track's at 200 and 800 Hz here, more than check 1's 7 % for the
+/// hysteretic ring: the routes are compared on one track model.)
 fn ring_and_its_track() -> (Ring, TrackDerivation) {
     let d = continuous();
     let track: Track = match d.transfer.rail() {
