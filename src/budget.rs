@@ -6,8 +6,8 @@
 //! would need instead of aborting on an allocation, and a run past a day
 //! only starts when asked for.
 //!
-//! Besides [`crate::files`], this is the one place where the library asks
-//! the machine something: the memory available now (`MemAvailable` of
+//! This is the one place where the library asks the machine something
+//! (it reads and writes no files: those are the I/O crate's): the memory available now (`MemAvailable` of
 //! /proc/meminfo) and the room under the address-space limit (`ulimit -v`,
 //! /proc/self/limits and /proc/self/status).
 //!

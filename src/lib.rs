@@ -21,7 +21,6 @@
 //! | one-third-octave roughness levels (EN 15610 convention) | [`roughness`] |
 //! | site assessment: observed speeds, spectrum forecast, time to a limit | [`site`] |
 //! | rational fits of a frequency response (vector fitting), for the time domain | [`fit`] |
-//! | atomic file writes (checkpoints, outputs) | [`files`] |
 //! | input files: speed ratios, speed logs, profiles, one-third-octave spectra (docs/formats.md) | [`formats`] |
 //! | the data of the dynamics, below everything that computes with them: rational sections, the contact filter, lumped layers | [`sections`], [`contact_filter`], [`layers`] |
 //!
@@ -158,7 +157,6 @@ pub mod contact_filter;
 pub mod error;
 pub mod estimate;
 pub mod figures;
-pub mod files;
 pub mod fit;
 pub mod formats;
 pub mod growth;

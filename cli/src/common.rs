@@ -1,14 +1,16 @@
-//! Helpers shared by the subcommands: loading inputs with the file named in
-//! every error, and writing outputs atomically.
+//! Helpers shared by the subcommands: the output formats, the JSON with
+//! its warnings, `--allow-implausible`, and the tables of flags the
+//! library's fields are named by. Loading inputs with the file named in
+//! every error, and writing outputs atomically, are the I/O crate's
+//! ([`corrugation_io::text`], re-exported here).
 
-use std::io::Write;
 use std::path::Path;
 
-use anyhow::{Context, Result, anyhow};
-use corrugation::ModalModel;
+use anyhow::{Result, anyhow};
 use corrugation::error::{Field, Message};
 use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::plausible::Plausibility;
+pub use corrugation_io::text::{emit, load_any_model, read_text, write_atomic};
 
 /// Output formats a subcommand may offer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -19,55 +21,6 @@ pub enum Format {
     Csv,
     /// TOML (models only).
     Toml,
-}
-
-/// Reads a whole text file, naming it in the error: the one reader of every
-/// input of every command ([`corrugation::files::read_input`]: regular
-/// files only, at most [`corrugation::files::MAX_INPUT_BYTES`]).
-pub fn read_text(path: &Path) -> Result<String> {
-    let bytes = corrugation::files::read_input(path)
-        .with_context(|| format!("{}: cannot read file", path.display()))?;
-    String::from_utf8(bytes).map_err(|e| {
-        anyhow!(
-            "{}: cannot read file: not UTF-8 text (byte {})",
-            path.display(),
-            e.utf8_error().valid_up_to()
-        )
-    })
-}
-
-/// Loads and validates a model TOML of either form (`[[mode]]` or the
-/// fitted `[[section]]` form).
-pub fn load_any_model(path: &Path) -> Result<ModalModel> {
-    let text = read_text(path)?;
-    ModalModel::from_toml_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))
-}
-
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder,
-/// flushed and synced, then renamed over the target. A killed run leaves
-/// either the old file or the new one, never half of one.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    corrugation::files::write_atomic(path, bytes)
-        .with_context(|| format!("{}: cannot write file", path.display()))
-}
-
-/// Prints `text` to stdout, or writes it atomically to `out` when given.
-pub fn emit(text: &str, out: Option<&Path>) -> Result<()> {
-    match out {
-        Some(p) => write_atomic(p, text.as_bytes()),
-        None => {
-            let mut stdout = std::io::stdout().lock();
-            match stdout
-                .write_all(text.as_bytes())
-                .and_then(|_| stdout.flush())
-            {
-                Ok(()) => Ok(()),
-                // A closed pipe (`| head`) is not an error.
-                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-                Err(e) => Err(e.into()),
-            }
-        }
-    }
 }
 
 /// Formats a float so that it reads back to the same double (Rust's `{}`

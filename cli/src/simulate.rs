@@ -32,6 +32,7 @@ use corrugation::multipass::{
 };
 use corrugation::profile::{Grid, bump, roughness, sine, step};
 use corrugation::speed::{Family, SpeedDistribution, Spread};
+use corrugation_io::checkpoint::CheckpointFile;
 
 use super::budget::BudgetArgs;
 use super::common::{fmt_f64, read_text, to_json};

@@ -103,9 +103,9 @@ pub fn internal(message: &str) -> PyErr {
 
 /// Reads a text file: `FileNotFoundError` naming it if it is missing,
 /// `OSError` if it cannot be read (the command line's reader,
-/// `corrugation::files::read_input`: regular files only, with a size cap).
+/// `corrugation_io::files::read_input`: regular files only, with a size cap).
 pub fn read_text(path: &Path) -> Result<String, PyErr> {
-    corrugation::files::read_input(path)
+    corrugation_io::files::read_input(path)
         .and_then(|b| {
             String::from_utf8(b)
                 .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()))

@@ -1,6 +1,6 @@
 //! Checkpoints: the simulation state with the fingerprint of the inputs that
-//! produced it, saved to and loaded from bytes or a file, so that any front
-//! end can stop a run and resume it with identical results.
+//! produced it, encoded as bytes (which the I/O crate writes to files), so
+//! that any front end can stop a run and resume it with identical results.
 //!
 //! A checkpoint holds [`SimulationState`] exactly (the scaled profile z_j,
 //! m, as f64 bits, and the exponent e of the scale factor 2^e of
@@ -15,8 +15,10 @@
 //!
 //! The bytes are a small JSON object (`version` 3) with every f64 stored as
 //! its bit pattern and a `checksum` of its content (FNV-1a 64 over the
-//! fields in order); files are written atomically (a temporary
-//! file in the same folder, synced, then renamed over the target).
+//! fields in order). The library reads and writes no files: the I/O crate
+//! (`corrugation_io::checkpoint`) saves them atomically (a temporary file in
+//! the same folder, synced, then renamed over the target), loads and
+//! removes them.
 //!
 //! Loading refuses a checkpoint whose checksum does not match its content
 //! ([`CheckpointError::Damaged`]: edited or damaged) and one whose values
@@ -27,8 +29,6 @@
 //! checkpoint is never written that its loader refuses. A checkpoint of
 //! the previous format (`version` 2, written before the checksum) is read
 //! when its values pass the same checks: it has no checksum to verify.
-
-use std::path::Path;
 
 use super::{BandPeak, SimulationState};
 use crate::modal::ModalModel;
@@ -450,40 +450,17 @@ impl Checkpoint {
         }
     }
 
-    /// Writes the checkpoint to `path` atomically: to a temporary file in
-    /// the same folder (created if missing), synced, then renamed over
-    /// `path`, so `path` always holds a complete checkpoint.
-    /// Values no run reaches are refused and nothing is written
-    /// ([`Checkpoint::check_values`]).
-    pub fn save(&self, path: &Path) -> Result<(), CheckpointError> {
-        self.check_values()?;
-        crate::files::write_atomic(path, &self.to_bytes()).map_err(|error| CheckpointError::Io {
-            action: "write",
-            error,
-        })
-    }
-
-    /// Reads the checkpoint at `path`; `None` where there is no file.
-    pub fn load(path: &Path) -> Result<Option<Self>, CheckpointError> {
-        match crate::files::read_input(path) {
-            Ok(bytes) => Self::from_bytes(&bytes).map(Some),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(error) => Err(CheckpointError::Io {
-                action: "read",
-                error,
-            }),
-        }
-    }
-
-    /// The checkpoint at `path` if there is one (refused if it belongs to
-    /// another run, or does not hold `initial.len()` points), else the
-    /// start of the run [`Checkpoint::start`].
-    pub fn resume_or_start(
-        path: &Path,
+    /// The checkpoint a run resumes from: `loaded` (the one a front end
+    /// read, `None` where there was none) if it belongs to the run
+    /// `fingerprint` and holds `initial.len()` points (refused otherwise),
+    /// else the start of the run [`Checkpoint::start`]. The file part (read,
+    /// save, remove) is the I/O crate's (`corrugation_io::checkpoint`).
+    pub fn resume_from(
+        loaded: Option<Self>,
         fingerprint: Fingerprint,
         initial: &[f64],
     ) -> Result<Self, CheckpointError> {
-        let Some(ck) = Self::load(path)? else {
+        let Some(ck) = loaded else {
             return Ok(Self::start(fingerprint, initial));
         };
         ck.check(fingerprint)?;
@@ -497,18 +474,6 @@ impl Checkpoint {
             });
         }
         Ok(ck)
-    }
-
-    /// Removes the checkpoint file at `path` (a finished run's); no file is
-    /// not an error.
-    pub fn remove(path: &Path) -> Result<(), CheckpointError> {
-        match std::fs::remove_file(path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(CheckpointError::Io {
-                action: "remove",
-                error: e,
-            }),
-            _ => Ok(()),
-        }
     }
 }
 
@@ -535,27 +500,15 @@ mod tests {
     }
 
     #[test]
-    fn bytes_and_files_round_trip_exactly() {
+    fn bytes_round_trip_exactly_and_a_run_resumes_from_its_own() {
         let ck = sample();
         let back = Checkpoint::from_bytes(&ck.to_bytes()).unwrap();
         assert_eq!(back, ck);
         // -0.0 keeps its sign bit.
         assert_eq!(back.state.profile[1].to_bits(), (-0.0f64).to_bits());
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("sub").join("ck.json");
-        assert_eq!(Checkpoint::load(&path).unwrap(), None);
-        ck.save(&path).unwrap();
-        assert_eq!(Checkpoint::load(&path).unwrap(), Some(ck.clone()));
-        // No temporary file is left beside it.
-        assert_eq!(
-            std::fs::read_dir(path.parent().unwrap()).unwrap().count(),
-            1
-        );
-        let again = Checkpoint::resume_or_start(&path, ck.fingerprint, &[0.0; 4]).unwrap();
+        let again = Checkpoint::resume_from(Some(back), ck.fingerprint, &[0.0; 4]).unwrap();
         assert_eq!(again, ck);
-        Checkpoint::remove(&path).unwrap();
-        Checkpoint::remove(&path).unwrap(); // no file: not an error
-        let fresh = Checkpoint::resume_or_start(&path, ck.fingerprint, &[2.0; 3]).unwrap();
+        let fresh = Checkpoint::resume_from(None, ck.fingerprint, &[2.0; 3]).unwrap();
         assert_eq!(fresh.state, SimulationState::initial(&[2.0; 3]));
     }
 
@@ -574,12 +527,9 @@ mod tests {
         assert!(e.to_string().contains("version 1"), "{e}");
         let e = Checkpoint::from_bytes(b"{\"version\":2").unwrap_err();
         assert!(e.to_string().contains("not a simulate checkpoint"), "{e}");
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("ck.json");
-        ck.save(&path).unwrap();
-        let e = Checkpoint::resume_or_start(&path, ck.fingerprint, &[0.0; 5]).unwrap_err();
+        let e = Checkpoint::resume_from(Some(ck.clone()), ck.fingerprint, &[0.0; 5]).unwrap_err();
         assert!(e.to_string().contains("4 points"), "{e}");
-        let e = Checkpoint::resume_or_start(&path, other, &[0.0; 4]).unwrap_err();
+        let e = Checkpoint::resume_from(Some(ck.clone()), other, &[0.0; 4]).unwrap_err();
         assert!(e.to_string().contains("different run"), "{e}");
     }
 }

@@ -11,6 +11,7 @@ use corrugation::multipass::{Checkpoint, CheckpointError, Fingerprint, Simulatio
 use corrugation::track::spec::{ContactPosition, RailDynamics, TrackFile, TrackSpec};
 use corrugation::track::summary::{TrackSummary, frequency_grid, summarise};
 use corrugation::track::{RailSection, SupportKind, Track};
+use corrugation_io::checkpoint::CheckpointFile;
 use proptest::prelude::*;
 
 /// How close the pinned-pinned peak found on the receptance lies to the

@@ -218,7 +218,8 @@ fn inputs_that_are_not_regular_files_are_refused_by_name() {
     // A file above the cap: refused on its size, the cap in the message.
     let big = dir.path().join("big.csv");
     let f = std::fs::File::create(&big).unwrap();
-    f.set_len(corrugation::files::MAX_INPUT_BYTES + 1).unwrap();
+    f.set_len(corrugation_io::files::MAX_INPUT_BYTES + 1)
+        .unwrap();
     let mut c = bin();
     c.args(["growth", "--dist", "constant", "--model"])
         .arg(&big);

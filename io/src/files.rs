@@ -1,5 +1,5 @@
 //! Atomic file writes, the one implementation used by the checkpoint
-//! ([`crate::multipass::Checkpoint::save`]) and by every output of the
+//! ([`crate::checkpoint::CheckpointFile::save`]) and by every output of the
 //! command line: the bytes go to a temporary file `.NAME.PID.tmp` beside the
 //! target, synced, then renamed over it; a killed run leaves the old file or
 //! the new one, never half of one.
@@ -64,7 +64,7 @@ fn invalid(message: String) -> std::io::Error {
 /// # Example
 ///
 /// ```
-/// use corrugation::files::read_input;
+/// use corrugation_io::files::read_input;
 /// let dir = tempfile::tempdir().unwrap();
 /// let e = read_input(dir.path()).unwrap_err().to_string();
 /// assert!(e.contains("is a folder"), "{e}");
@@ -107,7 +107,7 @@ pub fn read_input(path: &Path) -> std::io::Result<Vec<u8>> {
 /// # Example
 ///
 /// ```
-/// use corrugation::files::output_target;
+/// use corrugation_io::files::output_target;
 /// let e = output_target(std::path::Path::new("/dev/null")).unwrap_err().to_string();
 /// assert!(e.contains("a character device"), "{e}");
 /// let dir = tempfile::tempdir().unwrap();
@@ -200,8 +200,8 @@ pub fn write_temporary(path: &Path, bytes: &[u8]) -> std::io::Result<PathBuf> {
 /// ```
 /// let dir = tempfile::tempdir().unwrap();
 /// let p = dir.path().join("out.txt");
-/// corrugation::files::write_atomic(&p, b"one").unwrap();
-/// corrugation::files::write_atomic(&p, b"two").unwrap();
+/// corrugation_io::files::write_atomic(&p, b"one").unwrap();
+/// corrugation_io::files::write_atomic(&p, b"two").unwrap();
 /// assert_eq!(std::fs::read(&p).unwrap(), b"two");
 /// assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
 /// ```

@@ -1,0 +1,21 @@
+//! # corrugation-io
+//!
+//! The files of the `corrugation` library, between the core (which reads
+//! and writes none: typed inputs in, typed results out, bytes for a
+//! checkpoint) and its front ends (the command line, the Python extension):
+//!
+//! | what | module |
+//! |---|---|
+//! | the rules of the files a run touches: the checked reader (regular files, 256 MiB cap), outputs to regular files only, atomic writes | [`files`] |
+//! | a text read, a model loaded, an output written or printed, with the file named in every error | [`text`] |
+//! | the file part of a simulation checkpoint (save, load, resume, remove) | [`checkpoint`] |
+//! | the declared outputs of a run, their same-file checks, locks and commit | [`outputs`] |
+//!
+//! It has no command-line dependency (no clap, indicatif, ctrlc or
+//! plotters): interrupts and progress bars are the command line's, so the
+//! Python extension builds without them.
+
+pub mod checkpoint;
+pub mod files;
+pub mod outputs;
+pub mod text;
