@@ -6,20 +6,24 @@
 //! would need instead of aborting on an allocation, and a run past a day
 //! only starts when asked for.
 //!
-//! This is the one place where the library asks the machine something
-//! (it reads and writes no files: those are the I/O crate's): the memory available now (`MemAvailable` of
-//! /proc/meminfo) and the room under the address-space limit (`ulimit -v`,
-//! /proc/self/limits and /proc/self/status).
+//! What the machine says of its memory is given to the check
+//! ([`MachineMemory`]: the memory available now, `MemAvailable` of
+//! /proc/meminfo, and the room under the address-space limit, `ulimit -v`,
+//! of /proc/self/limits and /proc/self/status): the I/O crate reads those
+//! files (`corrugation_io::machine::memory`), the library only reads their
+//! text ([`MachineMemory::from_proc`]) and does the arithmetic. It reads no
+//! file.
 //!
 //! # Example
 //!
 //! ```
-//! use corrugation::budget::Budget;
+//! use corrugation::budget::{Budget, MachineMemory};
+//! let machine = MachineMemory { available_bytes: Some(16e9), address_space_room: None };
 //! let budget = Budget::new(Some(1.0), false).unwrap(); // 1 GB, a day at most
-//! assert!(budget.check("a small run", 1e6, 1.0).unwrap().is_none());
-//! let e = budget.check("a big run", 8e12, 1.0).unwrap_err().to_string();
+//! assert!(budget.check(&machine, "a small run", 1e6, 1.0).unwrap().is_none());
+//! let e = budget.check(&machine, "a big run", 8e12, 1.0).unwrap_err().to_string();
 //! assert!(e.contains("8000.000 GB") && e.contains("max_memory"), "{e}");
-//! let e = budget.check("a long run", 1e6, 1e6).unwrap_err().to_string();
+//! let e = budget.check(&machine, "a long run", 1e6, 1e6).unwrap_err().to_string();
 //! assert!(e.contains("11.6 days") && e.contains("allow_long"), "{e}");
 //! ```
 
@@ -49,6 +53,67 @@ pub enum MemorySource {
     Available,
     /// The room under the process's address-space limit (`ulimit -v`).
     AddressSpace,
+}
+
+/// What the operating system says of this process's memory, bytes (the
+/// I/O crate asks it, `corrugation_io::machine::memory`; a front end gives
+/// it to [`Budget::check`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MachineMemory {
+    /// The memory available now (`MemAvailable` of /proc/meminfo), bytes;
+    /// `None` where the system does not say
+    /// ([`MachineMemory::ASSUMED_AVAILABLE`] is then assumed).
+    pub available_bytes: Option<f64>,
+    /// The room left under the process's address-space limit (`ulimit -v`,
+    /// RLIMIT_AS), bytes; `None` where there is no limit or no /proc.
+    pub address_space_room: Option<f64>,
+}
+
+impl MachineMemory {
+    /// The memory assumed available where the system does not say, bytes
+    /// (4 GiB).
+    pub const ASSUMED_AVAILABLE: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+    /// The memory available now, bytes: [`MachineMemory::available_bytes`],
+    /// else [`MachineMemory::ASSUMED_AVAILABLE`].
+    pub fn available(&self) -> f64 {
+        self.available_bytes.unwrap_or(Self::ASSUMED_AVAILABLE)
+    }
+
+    /// The machine's memory from the texts of /proc/meminfo, /proc/self/limits
+    /// and /proc/self/status (`None` for a file that could not be read): the
+    /// available memory is `MemAvailable` (kB); the room under the
+    /// address-space limit is the soft limit of "Max address space" (bytes;
+    /// none where "unlimited" or absent) less the address space in use,
+    /// `VmSize` (kB; 0 where unknown), and never below 0.
+    ///
+    /// ```
+    /// use corrugation::budget::MachineMemory;
+    /// let meminfo = "MemTotal: 16000000 kB\nMemAvailable: 8000000 kB\n";
+    /// let limits = "Limit  Soft Limit  Hard Limit  Units\n\
+    ///               Max address space  4000000000  unlimited  bytes\n";
+    /// let status = "Name:\tcorrugation\nVmSize:\t 1000000 kB\n";
+    /// let m = MachineMemory::from_proc(Some(meminfo), Some(limits), Some(status));
+    /// assert_eq!(m.available_bytes, Some(8000000.0 * 1024.0));
+    /// assert_eq!(m.address_space_room, Some(4e9 - 1024e6));
+    /// let none = MachineMemory::from_proc(None, Some("Max address space unlimited unlimited bytes\n"), None);
+    /// assert_eq!(none, MachineMemory::default());
+    /// assert_eq!(none.available(), 4.0 * 1024f64.powi(3));
+    /// ```
+    pub fn from_proc(meminfo: Option<&str>, limits: Option<&str>, status: Option<&str>) -> Self {
+        let address_space_room = limits.and_then(parse_address_space_limit).map(|soft| {
+            let used = status
+                .and_then(|t| proc_kib(t, "VmSize:"))
+                .map_or(0.0, |kb| kb * 1024.0);
+            (soft - used).max(0.0)
+        });
+        MachineMemory {
+            available_bytes: meminfo
+                .and_then(|t| proc_kib(t, "MemAvailable:"))
+                .map(|kb| kb * 1024.0),
+            address_space_room,
+        }
+    }
 }
 
 /// The limits a run is checked against: the memory it may use and whether
@@ -93,30 +158,38 @@ impl Budget {
         }
     }
 
-    /// The memory a run may use now, bytes, and where the limit comes from:
-    /// the budget's own or the memory available now, and never above the
-    /// room under the address-space limit ([`address_space_room`]), past
-    /// which an allocation would abort.
-    pub fn memory_limit(&self) -> (f64, MemorySource) {
+    /// The memory a run may use now on `machine`, bytes, and where the
+    /// limit comes from: the budget's own or the memory available now, and
+    /// never above the room under the address-space limit
+    /// ([`MachineMemory::address_space_room`]), past which an allocation
+    /// would abort.
+    pub fn memory_limit(&self, machine: &MachineMemory) -> (f64, MemorySource) {
         let (limit, source) = match self.max_memory_bytes {
             Some(b) => (b, MemorySource::Given),
-            None => (available_memory(), MemorySource::Available),
+            None => (machine.available(), MemorySource::Available),
         };
-        match address_space_room() {
+        match machine.address_space_room {
             Some(room) if room < limit => (room, MemorySource::AddressSpace),
             _ => (limit, source),
         }
     }
 
     /// Checks `what` (e.g. "the simulation (30000 points x 1e9 passes)"),
-    /// estimated at `bytes` of memory and `seconds` of time: refuses what
-    /// exceeds the memory limit ([`Budget::memory_limit`]), or a day unless
+    /// estimated at `bytes` of memory and `seconds` of time on `machine`:
+    /// refuses what exceeds the memory limit ([`Budget::memory_limit`]), or
+    /// a day unless
     /// long runs are allowed, naming the figure and what would let it run.
     /// Gives the announcement of a run estimated past
     /// [`ANNOUNCE_SECONDS`] (for a front end to print), else `None`.
-    pub fn check(&self, what: &str, bytes: f64, seconds: f64) -> Result<Option<String>> {
+    pub fn check(
+        &self,
+        machine: &MachineMemory,
+        what: &str,
+        bytes: f64,
+        seconds: f64,
+    ) -> Result<Option<String>> {
         let gb = 1e9;
-        let (limit, source) = self.memory_limit();
+        let (limit, source) = self.memory_limit(machine);
         if !(bytes.is_finite() && bytes <= limit) {
             let need = format!(
                 "{what} would need about {:.3} GB of memory, more than ",
@@ -179,29 +252,6 @@ pub fn human_time(seconds: f64) -> String {
     }
 }
 
-/// The memory available now, bytes: `MemAvailable` of /proc/meminfo where
-/// there is one, else 4 GiB.
-pub fn available_memory() -> f64 {
-    std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|t| proc_kib(&t, "MemAvailable:"))
-        .map_or(4.0 * 1024f64.powi(3), |kb| kb * 1024.0)
-}
-
-/// The room left under the process's address-space limit (`ulimit -v`,
-/// RLIMIT_AS), bytes: the soft limit of /proc/self/limits ("Max address
-/// space") less the address space in use now (`VmSize` of
-/// /proc/self/status); `None` where there is no limit or no /proc.
-pub fn address_space_room() -> Option<f64> {
-    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
-    let soft = parse_address_space_limit(&limits)?;
-    let used = std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|t| proc_kib(&t, "VmSize:"))
-        .map_or(0.0, |kb| kb * 1024.0);
-    Some((soft - used).max(0.0))
-}
-
 /// The number (kB) of the line of a /proc text that starts with `key`.
 fn proc_kib(text: &str, key: &str) -> Option<f64> {
     text.lines()
@@ -229,33 +279,46 @@ mod tests {
 
     #[test]
     fn too_much_memory_or_time_is_refused_with_the_figure() {
+        // A machine with 16 GB available and no address-space limit.
+        let m = &MachineMemory {
+            available_bytes: Some(16e9),
+            address_space_room: None,
+        };
         let b = Budget::new(Some(1.0), false).unwrap();
-        assert_eq!(b.check("small", 1e6, 1.0).unwrap(), None);
-        let e = b.check("big", 8e12, 1.0).unwrap_err();
+        assert_eq!(b.check(m, "small", 1e6, 1.0).unwrap(), None);
+        let e = b.check(m, "big", 8e12, 1.0).unwrap_err();
         let flags = e.render(&|f| Some(format!("--{}", f.as_str().replace('_', "-"))));
         assert!(
             flags.contains("8000.000 GB") && flags.contains("--max-memory"),
             "{flags}"
         );
-        let e = b.check("long", 1e6, 1e6).unwrap_err().to_string();
+        let e = b.check(m, "long", 1e6, 1e6).unwrap_err().to_string();
         assert!(e.contains("11.6 days") && e.contains("allow_long"), "{e}");
         let long = Budget::new(Some(1.0), true).unwrap();
-        let said = long.check("long", 1e6, 1e6).unwrap().unwrap();
+        let said = long.check(m, "long", 1e6, 1e6).unwrap().unwrap();
         assert!(said.contains("11.6 days"), "{said}");
         for bad in [-1.0, 0.0, f64::NAN, f64::INFINITY] {
             let e = Budget::new(Some(bad), false).unwrap_err().to_string();
             assert!(e.starts_with("max_memory = "), "{e}");
         }
-        let free = Budget::default().check("big", 1e30, 1.0).unwrap_err();
+        let free = Budget::default().check(m, "big", 1e30, 1.0).unwrap_err();
         assert!(free.to_string().contains("make it smaller"), "{free}");
         let now = Budget::available_now();
-        assert!(now.check("long", 1e6, 1e9).unwrap().is_some());
-        let e = now.check("big", 1e30, 1.0).unwrap_err().to_string();
+        assert!(now.check(m, "long", 1e6, 1e9).unwrap().is_some());
+        let e = now.check(m, "big", 1e30, 1.0).unwrap_err().to_string();
         assert!(
-            e.ends_with("make it smaller") || e.contains("ulimit"),
+            e.ends_with("the memory available now (16.000 GB); make it smaller"),
             "{e}"
         );
-        assert!(Budget::default().check("nan", f64::NAN, 1.0).is_err());
+        // Under an address-space limit, the room there bounds every limit.
+        let tight = &MachineMemory {
+            available_bytes: Some(16e9),
+            address_space_room: Some(2e9),
+        };
+        assert_eq!(b.memory_limit(tight), (1e9, MemorySource::Given));
+        let e = now.check(tight, "mid", 3e9, 1.0).unwrap_err().to_string();
+        assert!(e.contains("(2.000 GB)") && e.contains("ulimit -v"), "{e}");
+        assert!(Budget::default().check(m, "nan", f64::NAN, 1.0).is_err());
     }
 
     #[test]
@@ -266,14 +329,9 @@ mod tests {
         assert_eq!(parse_address_space_limit(limited), Some(8589934592.0));
         let free = limited.replace("8589934592          ", "unlimited           ");
         assert_eq!(parse_address_space_limit(&free), None);
-        if let Some(room) = address_space_room() {
-            assert!(room >= 0.0);
-            assert!(Budget::default().memory_limit().0 <= room);
-        }
-    }
-
-    #[test]
-    fn available_memory_is_positive() {
-        assert!(available_memory() > 0.0);
+        // More in use than the limit: no room, never a negative one.
+        let m = MachineMemory::from_proc(None, Some(limited), Some("VmSize:\t9000000 kB\n"));
+        assert_eq!(m.address_space_room, Some(0.0));
+        assert_eq!(m.available(), MachineMemory::ASSUMED_AVAILABLE);
     }
 }

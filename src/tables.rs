@@ -8,6 +8,7 @@ use crate::analytic::AnalyticProfile;
 use crate::growth::report::{GrowthReport, SweepReport};
 use crate::growth::response::ResponseReport;
 use crate::multipass::{BandPeak, BayCell};
+use crate::spectrum::SpectrumBin;
 
 /// `x` in the shortest form that reads back to the same double.
 fn num(x: f64) -> String {
@@ -107,6 +108,31 @@ pub fn response_csv(r: &ResponseReport) -> String {
             num(r.frequency_hz[k]),
             num(r.wavelength_m[k]),
             num(r.log_gain[k])
+        ));
+    }
+    s
+}
+
+/// The CSV of a profile's amplitude spectrum (`simulate --spectrum`): the
+/// frequency at mean speed (Hz), the wavelength (m) and the single-sided
+/// amplitude (m) of every bin ([`crate::spectrum::amplitude_spectrum`]).
+///
+/// ```
+/// use corrugation::spectrum::SpectrumBin;
+/// let bin = SpectrumBin { frequency_hz: 300.0, wavelength_m: 0.1, amplitude: 1e-6 };
+/// assert_eq!(
+///     corrugation::tables::spectrum_csv(&[bin]),
+///     "frequency_hz,wavelength_m,amplitude\n300.0,0.1,1e-6\n"
+/// );
+/// ```
+pub fn spectrum_csv(bins: &[SpectrumBin]) -> String {
+    let mut s = String::from("frequency_hz,wavelength_m,amplitude\n");
+    for b in bins {
+        s.push_str(&format!(
+            "{},{},{}\n",
+            num(b.frequency_hz),
+            num(b.wavelength_m),
+            num(b.amplitude)
         ));
     }
     s

@@ -32,7 +32,11 @@ impl BudgetArgs {
     pub fn check(&self, what: &str, bytes: f64, seconds: f64) -> Result<()> {
         let flags = |e| super::common::with_flags(&e, BUDGET_FLAGS);
         let budget = Budget::new(self.max_memory, self.allow_long).map_err(flags)?;
-        if let Some(said) = budget.check(what, bytes, seconds).map_err(flags)? {
+        let machine = corrugation_io::machine::memory();
+        if let Some(said) = budget
+            .check(&machine, what, bytes, seconds)
+            .map_err(flags)?
+        {
             eprintln!("{said}");
         }
         Ok(())

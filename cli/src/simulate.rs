@@ -893,18 +893,7 @@ fn profile_texts(
     }
     let spectrum = match &args.spectrum {
         None => None,
-        Some(_) => {
-            let mut s = String::from("frequency_hz,wavelength_m,amplitude\n");
-            for b in run.sim.spectrum(state)? {
-                s.push_str(&format!(
-                    "{},{},{}\n",
-                    fmt_f64(b.frequency_hz),
-                    fmt_f64(b.wavelength_m),
-                    fmt_f64(b.amplitude)
-                ));
-            }
-            Some(s)
-        }
+        Some(_) => Some(corrugation::tables::spectrum_csv(&run.sim.spectrum(state)?)),
     };
     Ok((text, scaled, spectrum))
 }

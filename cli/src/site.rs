@@ -13,7 +13,6 @@ use anyhow::{Result, anyhow};
 use clap::Args as ClapArgs;
 use corrugation::formats::SpeedUnit;
 use corrugation::optimize::Progress;
-use corrugation::site::markdown::{limit_sentence, sig3, whole};
 use corrugation::site::{
     SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, SiteProgress, assess_with_progress,
     estimate_train_work, estimate_work, markdown,
@@ -342,7 +341,10 @@ pub fn run(args: Args) -> Result<()> {
     );
     outputs.commit()?;
     let dir = args.out_dir.as_deref().unwrap_or(Path::new("."));
-    emit(&summary(&assessment, dir), None)
+    emit(
+        &corrugation_io::report::site_summary(&assessment, dir),
+        None,
+    )
 }
 
 /// The longest a site assessment of a train runs without --allow-long,
@@ -378,68 +380,4 @@ fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
         );
     }
     args.budget.check(&what, e.bytes, seconds)
-}
-
-/// The summary printed on stdout with --out-dir.
-fn summary(a: &SiteAssessment, dir: &Path) -> String {
-    let o = &a.observed;
-    let l = &o.limits_from;
-    let mut s = format!(
-        "site assessment: {} passes kept of {} rows",
-        whole(Some(o.passes as f64)),
-        whole(Some(o.log_rows as f64))
-    );
-    if !o.excluded_rows.is_empty() {
-        let rows: Vec<String> = o
-            .excluded_rows
-            .iter()
-            .take(10)
-            .map(|e| e.row.to_string())
-            .collect();
-        s.push_str(&format!(
-            " ({} left out as outliers: row{} {}{})",
-            o.excluded_rows.len(),
-            if o.excluded_rows.len() == 1 { "" } else { "s" },
-            rows.join(", "),
-            if o.excluded_rows.len() > 10 {
-                ", ..."
-            } else {
-                ""
-            }
-        ));
-    }
-    s.push_str(&format!(
-        ", mean {:.1} km/h, {} passes a day\n",
-        o.mean_speed_kmh,
-        whole(Some(a.passes_per_day))
-    ));
-    s.push_str(&format!(
-        "growth rate G_r per pass: constant speed {}, observed {}, optimal policy {} (speed ratios {} to {})\n",
-        sig3(Some(a.constant_speed.growth_rate)),
-        sig3(Some(o.growth_rate)),
-        sig3(Some(a.optimal.growth_rate)),
-        sig3(Some(l.min_ratio)),
-        sig3(Some(l.max_ratio))
-    ));
-    if let Some(t) = &a.time_to_limit {
-        let when = |c: &corrugation::site::CrossingReport| match (c.days, &c.note) {
-            (Some(d), None) => format!("{} days ({} passes)", whole(Some(d)), whole(c.passes)),
-            (_, Some(n)) => n.clone(),
-            (None, None) => "n/a".into(),
-        };
-        s.push_str(&format!(
-            "time to the limit ({}): observed speeds {}, optimal policy {}\n",
-            limit_sentence(&t.limit),
-            when(&t.observed),
-            when(&t.optimal)
-        ));
-    }
-    let f = |name: &str| dir.join(name).display().to_string();
-    s.push_str(&format!(
-        "written: {}, {}, {}\n",
-        f("site.json"),
-        f("report.md"),
-        f("site.png")
-    ));
-    s
 }

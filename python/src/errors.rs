@@ -85,7 +85,12 @@ pub fn py_err_in(what: &str, e: Error) -> PyErr {
 /// allocation past it would abort the interpreter.
 pub fn within_memory(what: &str, work: corrugation::estimate::WorkEstimate) -> pyo3::PyResult<()> {
     corrugation::budget::Budget::available_now()
-        .check(what, work.bytes, work.seconds)
+        .check(
+            &corrugation_io::machine::memory(),
+            what,
+            work.bytes,
+            work.seconds,
+        )
         .map(|_| ())
         .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(e.to_string()))
 }
