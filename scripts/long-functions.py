@@ -10,10 +10,10 @@ without a body (trait methods, `extern` items) are not functions here.
 
 Usage: scripts/long-functions.py [--max N] [--tests] [ROOT]
 
-Searches src/, io/src/, cli/src/ and python/src/ under ROOT (default: the repository
-holding this script); with --tests also tests/ and cli/tests/. Prints one
-line per long function, `path:line: name (lines)`, longest first, and exits
-1 if there is any, 0 if none.
+Searches src/, io/src/, cli/src/ and python/src/ under ROOT (default: the
+repository holding this script); with --tests also tests/ and cli/tests/.
+Prints one line per long function, `path:line: name (lines)`, longest
+first, and exits 1 if there is any, 0 if none.
 """
 
 import argparse

@@ -10,7 +10,7 @@ use anyhow::{Result, anyhow};
 use corrugation::error::{Field, Message};
 use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::plausible::Plausibility;
-pub use corrugation_io::text::{emit, load_any_model, read_text, write_atomic};
+pub use corrugation_io::text::{emit, load_any_model, read_text};
 
 /// Output formats a subcommand may offer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

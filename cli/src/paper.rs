@@ -9,10 +9,10 @@ use clap::Args as ClapArgs;
 use corrugation::paper::{self, PaperRun, PaperSettings};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
-use super::common::write_atomic;
 use super::output::{self, Interrupted, Lock, Outputs, parse_seed};
+use corrugation_io::report::paper_summary;
+use corrugation_io::stage::{load_stage, save_stage};
 use corrugation_render::Chart;
 
 /// Arguments of `corrugation paper`.
@@ -40,20 +40,6 @@ pub struct Args {
 }
 
 use corrugation::paper::Step;
-
-/// A finished stage, saved for resuming.
-#[derive(Serialize, Deserialize)]
-struct Stage {
-    stamp: String,
-    run: PaperRun,
-}
-
-/// A stage saved by an interrupted run with the same version and settings.
-fn load_stage(path: &std::path::Path, stamp: &str) -> Option<PaperRun> {
-    let text = super::common::read_text(path).ok()?;
-    let stage: Stage = serde_json::from_str(&text).ok()?;
-    (stage.stamp == stamp).then_some(stage.run)
-}
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
@@ -98,7 +84,10 @@ pub fn run(args: Args) -> Result<()> {
     outputs.commit()?;
     bar.finish_and_clear();
     std::fs::remove_dir_all(args.out.join(".partial")).ok();
-    summarise(&run, &args, started);
+    // The closing lines on stderr: what was written, and every claim that
+    // does not hold.
+    let seconds = started.elapsed().as_secs_f64();
+    eprint!("{}", paper_summary(&run, &args.out, seconds));
     Ok(())
 }
 
@@ -187,7 +176,7 @@ impl Context<'_> {
         let cache = self.cache(index);
         let hidden = self.bar.is_hidden();
         let at = self.started.elapsed().as_secs_f64();
-        if let Some(done) = load_stage(&cache, &self.stamp) {
+        if let Some(done) = load_stage::<PaperRun>(&cache, &self.stamp) {
             if hidden {
                 eprintln!("[{at:6.1} s] {name} (resumed from {})", cache.display());
             }
@@ -205,13 +194,9 @@ impl Context<'_> {
             format!("time: {name}"),
             format!("{:.2} s", t.elapsed().as_secs_f64()),
         ));
-        let stage = Stage {
-            stamp: self.stamp.clone(),
-            run,
-        };
-        write_atomic(&cache, serde_json::to_string(&stage)?.as_bytes())?;
+        save_stage(&cache, &self.stamp, &run)?;
         self.bar.inc(1);
-        Ok(stage.run)
+        Ok(run)
     }
 }
 
@@ -299,24 +284,4 @@ fn collect_stages(
         .into());
     }
     Ok(done)
-}
-
-/// The closing lines on stderr: what was written, and every claim that
-/// does not hold.
-fn summarise(run: &PaperRun, args: &Args, started: Instant) {
-    let failed: Vec<_> = run.claims.iter().filter(|c| !c.holds).collect();
-    eprintln!(
-        "wrote {} figures and report.md/report.html to {} in {:.1} s; {} of {} claims hold",
-        run.figures.len(),
-        args.out.display(),
-        started.elapsed().as_secs_f64(),
-        run.claims.len() - failed.len(),
-        run.claims.len()
-    );
-    for c in failed {
-        eprintln!(
-            "  claim not reproduced ({}): {} — we find {}",
-            c.figure, c.paper_says, c.we_find
-        );
-    }
 }

@@ -10,7 +10,8 @@
 //! | a text read, a model loaded, an output written or printed, with the file named in every error | [`text`] |
 //! | the file part of a simulation checkpoint (save, load, resume, remove) | [`checkpoint`] |
 //! | the declared outputs of a run, their same-file checks, locks and commit | [`outputs`] |
-//! | the summary of a site assessment printed beside its files | [`report`] |
+//! | the summaries a front end prints beside the files it wrote (a site assessment, the paper) | [`report`] |
+//! | the finished stages of a long run kept in files for resuming | [`stage`] |
 //! | the memory of this process as the operating system says it (/proc), for the budget | [`machine`] |
 //!
 //! It has no command-line dependency (no clap, indicatif, ctrlc or
@@ -22,4 +23,5 @@ pub mod files;
 pub mod machine;
 pub mod outputs;
 pub mod report;
+pub mod stage;
 pub mod text;

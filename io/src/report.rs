@@ -1,10 +1,12 @@
 //! The reports a front end prints beside the files it writes: the short
-//! summary of a site assessment ([`site_summary`]). Pure text of the
-//! results (the numbers as the site's report.md writes them,
-//! [`corrugation::site::markdown`]).
+//! summary of a site assessment ([`site_summary`], the numbers as the
+//! site's report.md writes them, [`corrugation::site::markdown`]) and the
+//! closing lines of the paper's reproduction ([`paper_summary`]). Pure text
+//! of the results.
 
 use std::path::Path;
 
+use corrugation::paper::PaperRun;
 use corrugation::site::markdown::{limit_sentence, sig3, whole};
 use corrugation::site::{CrossingReport, SiteAssessment};
 
@@ -76,4 +78,51 @@ pub fn site_summary(a: &SiteAssessment, dir: &Path) -> String {
         f("site.png")
     ));
     s
+}
+
+/// The closing lines of the paper's reproduction, each ending in a newline:
+/// how many figures and the report were written to `out` in `seconds`, how
+/// many of the claims hold, and every claim that does not (its figure,
+/// what the paper says, what we find).
+pub fn paper_summary(run: &PaperRun, out: &Path, seconds: f64) -> String {
+    let failed: Vec<_> = run.claims.iter().filter(|c| !c.holds).collect();
+    let mut s = format!(
+        "wrote {} figures and report.md/report.html to {} in {seconds:.1} s; {} of {} claims hold\n",
+        run.figures.len(),
+        out.display(),
+        run.claims.len() - failed.len(),
+        run.claims.len()
+    );
+    for c in failed {
+        s.push_str(&format!(
+            "  claim not reproduced ({}): {} — we find {}\n",
+            c.figure, c.paper_says, c.we_find
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use corrugation::paper::Claim;
+
+    #[test]
+    fn the_paper_summary_names_every_claim_that_does_not_hold() {
+        let claim = |figure: &str, holds| Claim {
+            figure: figure.into(),
+            paper_says: format!("{figure} peaks at 300 Hz"),
+            we_find: "297.6 Hz".into(),
+            holds,
+        };
+        let run = PaperRun {
+            claims: vec![claim("fig 3", true), claim("fig 9", false)],
+            ..PaperRun::default()
+        };
+        assert_eq!(
+            paper_summary(&run, Path::new("out/paper"), 12.345),
+            "wrote 0 figures and report.md/report.html to out/paper in 12.3 s; 1 of 2 claims hold\n  \
+             claim not reproduced (fig 9): fig 9 peaks at 300 Hz — we find 297.6 Hz\n"
+        );
+    }
 }
