@@ -1,8 +1,9 @@
 //! The reports a front end prints beside the files it writes: the short
 //! summary of a site assessment ([`site_summary`], the numbers as the
-//! site's report.md writes them, [`corrugation::site::markdown`]) and the
-//! closing lines of the paper's reproduction ([`paper_summary`]). Pure text
-//! of the results.
+//! site's report.md writes them,
+//! [`corrugation::site::markdown`](mod@corrugation::site::markdown)) and
+//! the closing lines of the paper's reproduction ([`paper_summary`]). Pure
+//! text of the results.
 
 use std::path::Path;
 
