@@ -13,7 +13,7 @@ use corrugation::{Error, ModalModel};
 use serde::Serialize;
 
 use super::budget::BudgetArgs;
-use super::common::{emit, fmt_f64, load_any_model, read_text, to_json};
+use super::common::{fmt_f64, load_any_model, read_text, to_json};
 use super::output::Outputs;
 
 /// The initial profiles offered.
@@ -299,13 +299,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     .map_err(refusal)?;
     let text = render(&args, &model, &result)?;
-    match out {
-        Some(slot) => {
-            outputs.set(slot, text);
-            outputs.commit()
-        }
-        None => emit(&text, None),
-    }
+    outputs.deliver(out, text)
 }
 
 /// The output text (and, for csv, the summary line on stderr).

@@ -27,7 +27,7 @@ use corrugation::{ModalModel, ModalModelParts};
 use super::budget::BudgetArgs;
 use super::common::{FITTED_FLAGS, load_any_model, read_text, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
-use super::response::{TableFormat, deliver};
+use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
 
 /// Distribution families of `sweep --dist`: those with a spread.
@@ -527,7 +527,7 @@ pub fn run(args: Args) -> Result<()> {
         TableFormat::Csv => corrugation::tables::growth_csv(&out),
         TableFormat::Json => to_json(&out)?,
     };
-    deliver(outputs, slot, text)
+    outputs.deliver(slot, text)
 }
 
 /// The flags of a sweep's range ([`SweepRange`]).
@@ -661,5 +661,5 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         TableFormat::Csv => corrugation::tables::sweep_csv(&s),
         TableFormat::Json => to_json(&s)?,
     };
-    deliver(outputs, slot, text)
+    outputs.deliver(slot, text)
 }

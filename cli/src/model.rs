@@ -9,7 +9,7 @@ use corrugation::growth::source::SourceKind;
 use corrugation::model_document::{ModelDocument, fitted_document, model_toml};
 use corrugation::physical;
 
-use super::common::{emit, fmt_f64, load_any_model, read_text, to_json};
+use super::common::{fmt_f64, load_any_model, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
 
 /// Output formats of `corrugation model`.
@@ -150,23 +150,12 @@ pub fn run(args: Args) -> Result<()> {
         ModelFormat::Toml => model_toml(&model, derivation.as_ref(), &source),
         ModelFormat::Json => to_json(&ModelDocument::new(&model, derivation.as_ref()))?,
     };
-    match out {
-        Some(slot) => {
-            outputs.set(slot, text);
-            outputs.commit()
-        }
-        None => emit(&text, None),
-    }
+    outputs.deliver(out, text)
 }
 
 /// `model --physical FILE` with a `[track]`: the fitted model of D(s)
 /// (docs/model.md, "The fitted model"), in the section form.
-fn run_fit(
-    args: &Args,
-    path: &std::path::Path,
-    mut outputs: Outputs,
-    out: Option<Slot>,
-) -> Result<()> {
+fn run_fit(args: &Args, path: &std::path::Path, outputs: Outputs, out: Option<Slot>) -> Result<()> {
     use corrugation::fit::{FitOptions, fit_pass_dynamics};
     let d = super::track_growth::load(path, None)?;
     let (band, points) = super::track_growth::fit_band(&d, args.fmin, args.fmax, args.points)?;
@@ -218,11 +207,5 @@ fn run_fit(
         ),
         ModelFormat::Json => to_json(&fitted_document(&model, Some(seconds)))?,
     };
-    match out {
-        Some(slot) => {
-            outputs.set(slot, text);
-            outputs.commit()
-        }
-        None => emit(&text, None),
-    }
+    outputs.deliver(out, text)
 }

@@ -22,7 +22,7 @@ use corrugation::optimize::{
 use corrugation::physical::track::TrackDerivation;
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, emit, load_any_model, to_json, with_flags};
+use super::common::{Format, POLICY_FLAGS, load_any_model, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 use corrugation_render::{Arrangement, PlotFormat};
@@ -305,16 +305,7 @@ fn run_modal(
             format.render((1400, 560), &a.plot_figures(), Arrangement::Row)?,
         );
     }
-    match out {
-        Some(slot) => {
-            outputs.set(slot, text);
-            outputs.commit()
-        }
-        None => {
-            outputs.commit()?;
-            emit(&text, None)
-        }
-    }
+    outputs.deliver(out, text)
 }
 
 /// `optimize --physical FILE` with a `[track]`: the band document of the
@@ -360,7 +351,7 @@ fn run_track(
     .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(&e, POLICY_FLAGS)));
     bar.finish_and_clear();
     let text = to_json(&report?)?;
-    super::response::deliver(outputs, out, text)
+    outputs.deliver(out, text)
 }
 
 /// The speed ratios the policy on a track needs receptances at

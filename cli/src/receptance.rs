@@ -13,9 +13,9 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use super::budget::BudgetArgs;
-use super::common::{emit, fmt_f64, message_with_flags, read_text, to_json, with_flags};
+use super::common::{fmt_f64, message_with_flags, read_text, to_json, with_flags};
 use super::output::{Outputs, parse_count};
-use super::response::{TableFormat, deliver};
+use super::response::TableFormat;
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// The plot's size, pixels: magnitude over phase.
@@ -267,14 +267,8 @@ pub fn run(args: Args) -> Result<()> {
             imag: g.iter().map(|g| g.im).collect(),
         })?,
     };
-    match out {
-        Some(slot) => deliver(outputs, Some(slot), text),
-        None => {
-            // The files first, then stdout (a closed pipe loses no file).
-            outputs.commit()?;
-            emit(&text, None)
-        }
-    }
+    // The files first, then stdout (a closed pipe loses no file).
+    outputs.deliver(out, text)
 }
 
 /// The label of a plotted position.

@@ -11,8 +11,8 @@ use corrugation::growth::source::Source;
 use corrugation::pass::transfer::{PassTransfer, linear_grid};
 
 use super::budget::BudgetArgs;
-use super::common::{FITTED_FLAGS, emit, load_any_model, message_with_flags, to_json, with_flags};
-use super::output::{Outputs, Slot, parse_count};
+use super::common::{FITTED_FLAGS, load_any_model, message_with_flags, to_json, with_flags};
+use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 
 /// The output formats of `response`, `growth` and `sweep` (what they take;
@@ -23,18 +23,6 @@ pub enum TableFormat {
     Json,
     /// CSV with a header row.
     Csv,
-}
-
-/// Hands the text of a run to its `--out` (declared in `outputs`, written
-/// atomically with the other outputs) or to stdout.
-pub fn deliver(mut outputs: Outputs, slot: Option<Slot>, text: String) -> Result<()> {
-    match slot {
-        Some(s) => {
-            outputs.set(s, text);
-            outputs.commit()
-        }
-        None => emit(&text, None),
-    }
 }
 
 /// Arguments of `corrugation response`.
@@ -249,7 +237,7 @@ pub fn run(args: Args) -> Result<()> {
         TableFormat::Csv => corrugation::tables::response_csv(&r),
         TableFormat::Json => to_json(&r)?,
     };
-    deliver(outputs, slot, text)
+    outputs.deliver(slot, text)
 }
 
 /// The reason of a library error (its text after `field = value: `, where

@@ -327,6 +327,23 @@ impl Outputs {
         self.files[slot.0].bytes = Some(bytes.into());
     }
 
+    /// Hands the text of a run to its declared output `slot` and writes it
+    /// with every other output set ([`Outputs::commit`]); without a slot,
+    /// writes the other outputs first (a closed pipe then loses no file)
+    /// and prints the text on stdout ([`crate::text::emit`]).
+    pub fn deliver(mut self, slot: Option<Slot>, text: String) -> Result<()> {
+        match slot {
+            Some(s) => {
+                self.set(s, text);
+                self.commit()
+            }
+            None => {
+                self.commit()?;
+                crate::text::emit(&text, None)
+            }
+        }
+    }
+
     /// Writes every output whose content was set: all to temporary files
     /// first (a failure there removes them and leaves no output), then all
     /// renamed into place.
@@ -407,6 +424,28 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "A");
         assert_eq!(std::fs::read_to_string(&b).unwrap(), "B");
         assert!(!Lock::path_of(&a).exists(), "the lock is released");
+    }
+
+    #[test]
+    fn a_delivered_text_is_written_with_the_other_outputs() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (d.path().join("a.json"), d.path().join("b.png"));
+        let mut o = Outputs::new();
+        let sa = o.file("--out", &a).unwrap();
+        let sb = o.file("--plot", &b).unwrap();
+        o.set(sb, "B");
+        o.deliver(Some(sa), "A".into()).unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "A");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "B");
+        // Without a slot the other outputs are written (the text, empty
+        // here, goes to stdout) and their locks released.
+        let c = d.path().join("c.png");
+        let mut o = Outputs::new();
+        let sc = o.file("--plot", &c).unwrap();
+        o.set(sc, "C");
+        o.deliver(None, String::new()).unwrap();
+        assert_eq!(std::fs::read_to_string(&c).unwrap(), "C");
+        assert!(!Lock::path_of(&c).exists());
     }
 
     #[test]
