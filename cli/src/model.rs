@@ -9,7 +9,7 @@ use corrugation::growth::source::SourceKind;
 use corrugation::model_document::{ModelDocument, fitted_document, model_toml};
 use corrugation::physical;
 
-use super::common::{emit, fmt_f64, load_any_model, read_text, to_json};
+use super::common::{fmt_f64, load_any_model, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
 
 /// Output formats of `corrugation model`.
@@ -150,13 +150,7 @@ pub fn run(args: Args) -> Result<()> {
         ModelFormat::Toml => model_toml(&model, derivation.as_ref(), &source),
         ModelFormat::Json => to_json(&ModelDocument::new(&model, derivation.as_ref()))?,
     };
-    match out {
-        Some(slot) => {
-            outputs.set(slot, text);
-            outputs.commit()
-        }
-        None => emit(&text, None),
-    }
+    outputs.deliver(out, text)
 }
 
 /// What the fit of D(s) is asked for: the band and samples (the defaults
@@ -231,12 +225,7 @@ pub(super) fn fit_track(
 
 /// `model --physical FILE` with a `[track]`: the fitted model of D(s)
 /// (docs/model.md, "The fitted model"), in the section form.
-fn run_fit(
-    args: &Args,
-    path: &std::path::Path,
-    mut outputs: Outputs,
-    out: Option<Slot>,
-) -> Result<()> {
+fn run_fit(args: &Args, path: &std::path::Path, outputs: Outputs, out: Option<Slot>) -> Result<()> {
     let d = super::track_growth::load(path, None)?;
     let request = FitRequest {
         fmin: args.fmin,
@@ -269,11 +258,5 @@ fn run_fit(
         ),
         ModelFormat::Json => to_json(&fitted_document(&model, Some(seconds)))?,
     };
-    match out {
-        Some(slot) => {
-            outputs.set(slot, text);
-            outputs.commit()
-        }
-        None => emit(&text, None),
-    }
+    outputs.deliver(out, text)
 }

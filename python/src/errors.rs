@@ -85,7 +85,12 @@ pub fn py_err_in(what: &str, e: Error) -> PyErr {
 /// allocation past it would abort the interpreter.
 pub fn within_memory(what: &str, work: corrugation::estimate::WorkEstimate) -> pyo3::PyResult<()> {
     corrugation::budget::Budget::available_now()
-        .check(what, work.bytes, work.seconds)
+        .check(
+            &corrugation_io::machine::memory(),
+            what,
+            work.bytes,
+            work.seconds,
+        )
         .map(|_| ())
         .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(e.to_string()))
 }
@@ -103,9 +108,9 @@ pub fn internal(message: &str) -> PyErr {
 
 /// Reads a text file: `FileNotFoundError` naming it if it is missing,
 /// `OSError` if it cannot be read (the command line's reader,
-/// `corrugation::files::read_input`: regular files only, with a size cap).
+/// `corrugation_io::files::read_input`: regular files only, with a size cap).
 pub fn read_text(path: &Path) -> Result<String, PyErr> {
-    corrugation::files::read_input(path)
+    corrugation_io::files::read_input(path)
         .and_then(|b| {
             String::from_utf8(b)
                 .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()))

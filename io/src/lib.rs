@@ -1,0 +1,27 @@
+//! # corrugation-io
+//!
+//! The files of the `corrugation` library, between the core (which reads
+//! and writes none: typed inputs in, typed results out, bytes for a
+//! checkpoint) and its front ends (the command line, the Python extension):
+//!
+//! | what | module |
+//! |---|---|
+//! | the rules of the files a run touches: the checked reader (regular files, 256 MiB cap), outputs to regular files only, atomic writes | [`files`] |
+//! | a text read, a model loaded, an output written or printed, with the file named in every error | [`text`] |
+//! | the file part of a simulation checkpoint (save, load, resume, remove) | [`checkpoint`] |
+//! | the declared outputs of a run, their same-file checks, locks and commit | [`outputs`] |
+//! | the summaries a front end prints beside the files it wrote (a site assessment, the paper) | [`report`] |
+//! | the finished stages of a long run kept in files for resuming | [`stage`] |
+//! | the memory of this process as the operating system says it (/proc), for the budget | [`machine`] |
+//!
+//! It has no command-line dependency (no clap, indicatif, ctrlc or
+//! plotters): interrupts and progress bars are the command line's, so the
+//! Python extension builds without them.
+
+pub mod checkpoint;
+pub mod files;
+pub mod machine;
+pub mod outputs;
+pub mod report;
+pub mod stage;
+pub mod text;

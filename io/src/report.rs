@@ -1,0 +1,129 @@
+//! The reports a front end prints beside the files it writes: the short
+//! summary of a site assessment ([`site_summary`], the numbers as the
+//! site's report.md writes them,
+//! [`corrugation::site::markdown`](mod@corrugation::site::markdown)) and
+//! the closing lines of the paper's reproduction ([`paper_summary`]). Pure
+//! text of the results.
+
+use std::path::Path;
+
+use corrugation::paper::PaperRun;
+use corrugation::site::markdown::{limit_sentence, sig3, whole};
+use corrugation::site::{CrossingReport, SiteAssessment};
+
+/// The summary of a site assessment a front end prints once it has written
+/// the assessment's files to `dir` (the command line's `site --out-dir`):
+/// the passes kept (and the rows left out as outliers, the first ten), the
+/// mean speed and passes a day, G_r per pass at constant speed, under the
+/// observed speeds and under the optimal policy with its speed ratios, the
+/// time to the limit where there is one, and the files written
+/// (`site.json`, `report.md`, `site.png`).
+pub fn site_summary(a: &SiteAssessment, dir: &Path) -> String {
+    let o = &a.observed;
+    let l = &o.limits_from;
+    let mut s = format!(
+        "site assessment: {} passes kept of {} rows",
+        whole(Some(o.passes as f64)),
+        whole(Some(o.log_rows as f64))
+    );
+    if !o.excluded_rows.is_empty() {
+        let rows: Vec<String> = o
+            .excluded_rows
+            .iter()
+            .take(10)
+            .map(|e| e.row.to_string())
+            .collect();
+        s.push_str(&format!(
+            " ({} left out as outliers: row{} {}{})",
+            o.excluded_rows.len(),
+            if o.excluded_rows.len() == 1 { "" } else { "s" },
+            rows.join(", "),
+            if o.excluded_rows.len() > 10 {
+                ", ..."
+            } else {
+                ""
+            }
+        ));
+    }
+    s.push_str(&format!(
+        ", mean {:.1} km/h, {} passes a day\n",
+        o.mean_speed_kmh,
+        whole(Some(a.passes_per_day))
+    ));
+    s.push_str(&format!(
+        "growth rate G_r per pass: constant speed {}, observed {}, optimal policy {} (speed ratios {} to {})\n",
+        sig3(Some(a.constant_speed.growth_rate)),
+        sig3(Some(o.growth_rate)),
+        sig3(Some(a.optimal.growth_rate)),
+        sig3(Some(l.min_ratio)),
+        sig3(Some(l.max_ratio))
+    ));
+    if let Some(t) = &a.time_to_limit {
+        let when = |c: &CrossingReport| match (c.days, &c.note) {
+            (Some(d), None) => format!("{} days ({} passes)", whole(Some(d)), whole(c.passes)),
+            (_, Some(n)) => n.clone(),
+            (None, None) => "n/a".into(),
+        };
+        s.push_str(&format!(
+            "time to the limit ({}): observed speeds {}, optimal policy {}\n",
+            limit_sentence(&t.limit),
+            when(&t.observed),
+            when(&t.optimal)
+        ));
+    }
+    let f = |name: &str| dir.join(name).display().to_string();
+    s.push_str(&format!(
+        "written: {}, {}, {}\n",
+        f("site.json"),
+        f("report.md"),
+        f("site.png")
+    ));
+    s
+}
+
+/// The closing lines of the paper's reproduction, each ending in a newline:
+/// how many figures and the report were written to `out` in `seconds`, how
+/// many of the claims hold, and every claim that does not (its figure,
+/// what the paper says, what we find).
+pub fn paper_summary(run: &PaperRun, out: &Path, seconds: f64) -> String {
+    let failed: Vec<_> = run.claims.iter().filter(|c| !c.holds).collect();
+    let mut s = format!(
+        "wrote {} figures and report.md/report.html to {} in {seconds:.1} s; {} of {} claims hold\n",
+        run.figures.len(),
+        out.display(),
+        run.claims.len() - failed.len(),
+        run.claims.len()
+    );
+    for c in failed {
+        s.push_str(&format!(
+            "  claim not reproduced ({}): {} — we find {}\n",
+            c.figure, c.paper_says, c.we_find
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use corrugation::paper::Claim;
+
+    #[test]
+    fn the_paper_summary_names_every_claim_that_does_not_hold() {
+        let claim = |figure: &str, holds| Claim {
+            figure: figure.into(),
+            paper_says: format!("{figure} peaks at 300 Hz"),
+            we_find: "297.6 Hz".into(),
+            holds,
+        };
+        let run = PaperRun {
+            claims: vec![claim("fig 3", true), claim("fig 9", false)],
+            ..PaperRun::default()
+        };
+        assert_eq!(
+            paper_summary(&run, Path::new("out/paper"), 12.345),
+            "wrote 0 figures and report.md/report.html to out/paper in 12.3 s; 1 of 2 claims hold\n  \
+             claim not reproduced (fig 9): fig 9 peaks at 300 Hz — we find 297.6 Hz\n"
+        );
+    }
+}
