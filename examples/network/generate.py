@@ -26,6 +26,8 @@ import os
 import random
 from typing import Any, Dict, List
 
+import numpy as np
+
 import corrugation as cg
 
 SYNTHETIC = "# SYNTHETIC (made-up data for the network example, not measured)\n"
@@ -89,12 +91,15 @@ def roughness(rng: random.Random, wavelength_m: float) -> str:
         lines.append((k, amp, rng.uniform(0, 2 * math.pi)))
     kc = max(1, round(length / wavelength_m))
     rms = rng.uniform(0.5, 3.0)
+    # The sum over the lines at every point at once (numpy: a 2000 x 996
+    # table of cosines, about 50 ms; the same sum as term by term to
+    # rounding, far below the 1e-4 um written).
+    k, a, p = (np.array(c) for c in zip(*lines))
+    x = np.arange(n) * dx
+    z = np.cos(2 * math.pi * np.outer(x, k) / length + p) @ a
+    z += rms * math.sqrt(2) * np.sin(2 * math.pi * kc * x / length)
     rows = [SYNTHETIC, "x_m,z_um\n"]
-    for j in range(n):
-        x = j * dx
-        z = sum(a * math.cos(2 * math.pi * k * x / length + p) for k, a, p in lines)
-        z += rms * math.sqrt(2) * math.sin(2 * math.pi * kc * x / length)
-        rows.append(f"{x:.3f},{z:.4f}\n")
+    rows.extend(f"{xj:.3f},{zj:.4f}\n" for xj, zj in zip(x.tolist(), z.tolist()))
     return "".join(rows)
 
 
