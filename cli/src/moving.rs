@@ -25,8 +25,9 @@ use super::track_growth::FilterArg;
 /// its offset behind the first (m), and the mean speed V (m/s).
 pub(super) struct MovingSource {
     track: Track,
-    /// The contact filter (the file's, unless --contact-filter none).
-    filter: ContactFilter,
+    /// Each wheel's contact filter (the file's, unless --contact-filter
+    /// none, at each wheel's load).
+    filters: Vec<ContactFilter>,
     wheels: Vec<(f64, MovingWheel)>,
     mean_speed: f64,
 }
@@ -100,7 +101,7 @@ pub(super) fn load(args: &Args) -> Result<MovingSource> {
         }
     };
     let source = args.train.as_deref().unwrap_or(path);
-    one_ellipse(filter, &train, source)?;
+    let filters = wheel_filters(filter, &train);
     let wheels = train
         .transfer
         .wheels()
@@ -114,39 +115,32 @@ pub(super) fn load(args: &Args) -> Result<MovingSource> {
         .collect::<Result<Vec<_>>>()?;
     Ok(MovingSource {
         track,
-        filter,
+        filters,
         wheels,
         mean_speed: d.transfer.mean_speed(),
     })
 }
 
-/// Refuses the contact filter with a train whose wheels do not all have
-/// the file's contact ellipse: the moving pass filters the profile and the
-/// wear once, with one ellipse (exact where every wheel's is the same, as
-/// for equal loads; docs/model.md, "The contact filter of the moving pass").
-fn one_ellipse(
-    filter: ContactFilter,
-    train: &TrainDerivation,
-    source: &std::path::Path,
-) -> Result<()> {
+/// Each wheel's contact filter: the file's `filter` (none, or the Hertz
+/// filter of the file's load) at each wheel's own contact ellipse, whose
+/// semi-axis grows with the load as P^(1/3); a wheel at the file's load
+/// (to 1e-12) keeps the file's filter exactly, so that equal loads run the
+/// one filter of the pass (docs/model.md, "The contact filter of the
+/// moving pass").
+fn wheel_filters(filter: ContactFilter, train: &TrainDerivation) -> Vec<ContactFilter> {
     let ContactFilter::Hertz { semi_axis } = filter else {
-        return Ok(());
+        return vec![filter; train.contacts.len()];
     };
-    for (i, c) in train.contacts.iter().enumerate() {
-        if (c.semi_axis_rolling / semi_axis - 1.0).abs() > 1e-12 {
-            bail!(
-                "{}: wheel {} (load {} N) has a contact semi-axis of {:.6e} m, the file's \
-                 wheel {:.6e} m: the moving pass filters with one contact ellipse; give the \
-                 wheels the file's load, or --contact-filter none",
-                source.display(),
-                i + 1,
-                c.load,
-                c.semi_axis_rolling,
-                semi_axis
-            );
-        }
-    }
-    Ok(())
+    (train.contacts.iter())
+        .map(|c| {
+            let own = c.semi_axis_rolling;
+            if (own / semi_axis - 1.0).abs() <= 1e-12 {
+                filter
+            } else {
+                ContactFilter::Hertz { semi_axis: own }
+            }
+        })
+        .collect()
 }
 
 /// The memory of a moving run of `points` x `passes` (the profile, the
@@ -210,7 +204,7 @@ pub(super) fn model(
         super::nonlinear::ContactArg::Hertz => model.with_contact(MovingContact::Hertz),
         super::nonlinear::ContactArg::Linear => model,
     }
-    .with_contact_filter(source.filter)
+    .with_wheel_filters(&source.filters)
     .map_err(|e| anyhow!("--moving on {}: {e}", path.display()))?;
     let steps = grid.points as f64 * speeds.len() as f64 * model.pass().mode_count() as f64;
     let seconds = steps * source.wheels.len() as f64 / MODE_STEPS_PER_SECOND;

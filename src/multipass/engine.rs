@@ -208,6 +208,16 @@ impl MovingModel {
         Ok(self)
     }
 
+    /// The same model with each wheel's own contact filter
+    /// ([`MovingPass::with_wheel_filters`]).
+    pub fn with_wheel_filters(
+        mut self,
+        filters: &[crate::pass::ContactFilter],
+    ) -> Result<MovingModel> {
+        self.pass = self.pass.with_wheel_filters(filters)?;
+        Ok(self)
+    }
+
     /// The same model with every wheel's K_b times `factor`.
     pub fn accelerated(&self, factor: f64) -> Result<MovingModel> {
         Ok(MovingModel {
@@ -235,6 +245,10 @@ impl MovingModel {
             MovingContact::Linear => id,
             MovingContact::Hertz => format!("{id} hertz"),
         };
+        let filters = self.pass.wheel_filters();
+        if filters.iter().any(|f| *f != filters[0]) {
+            return format!("{id} filters {filters:?}");
+        }
         match self.pass.contact_filter() {
             crate::pass::ContactFilter::None => id,
             f => format!("{id} filter {f:?}"),

@@ -158,6 +158,17 @@ pub struct MovingPass {
     /// The contact filter and its discrete weights ([`hertz_weights`]);
     /// `None`: H = 1 (boxed: the pass stays small in `PassModel`).
     filter: Option<Box<(ContactFilter, Vec<f64>)>>,
+    /// Wheels with filters of their own ([`MovingPass::with_wheel_filters`],
+    /// two or more different ones; `filter` is then `None`).
+    wheel_filters: Option<Box<WheelFilters>>,
+}
+
+/// The contact filters of wheels with different contact patches: each
+/// different filter with its weights, and each wheel's (an index).
+#[derive(Debug, Clone, PartialEq)]
+struct WheelFilters {
+    kinds: Vec<(ContactFilter, Vec<f64>)>,
+    of_wheel: Vec<usize>,
 }
 
 /// What one pass gives: the contact force at every grid point and the
@@ -259,6 +270,7 @@ impl MovingPass {
             waves,
             contact: MovingContact::Linear,
             filter: None,
+            wheel_filters: None,
         })
     }
 
@@ -270,6 +282,7 @@ impl MovingPass {
     /// gains H(k)^2 as in A = 1 + K_b H(k)^2 (1 - D). Refuses a semi-axis
     /// that is not finite and > 0; `ContactFilter::None` removes a filter.
     pub fn with_contact_filter(mut self, filter: ContactFilter) -> Result<MovingPass> {
+        self.wheel_filters = None;
         self.filter = match filter {
             ContactFilter::None => None,
             ContactFilter::Hertz { semi_axis } => {
@@ -280,9 +293,63 @@ impl MovingPass {
         Ok(self)
     }
 
-    /// The contact filter of the pass.
+    /// The contact filter of the pass (the front wheel's where the wheels
+    /// have their own, [`MovingPass::wheel_filters`]).
     pub fn contact_filter(&self) -> ContactFilter {
-        self.filter.as_ref().map_or(ContactFilter::None, |f| f.0)
+        match &self.wheel_filters {
+            Some(w) => w.kinds[w.of_wheel[0]].0,
+            None => self.filter.as_ref().map_or(ContactFilter::None, |f| f.0),
+        }
+    }
+
+    /// The same pass with each wheel's own contact filter (`filters`, one
+    /// per wheel, front first: the Hertz filter of each wheel's contact
+    /// patch, whose semi-axis grows with its load as P^(1/3)): wheel a sees
+    /// H_a * z and lays its wear through H_a (docs/model.md, "The contact
+    /// filter of the moving pass"). Equal filters are the one filter of
+    /// [`MovingPass::with_contact_filter`], bit for bit. Refuses a count
+    /// that is not the wheels', a semi-axis that is not finite and > 0, and
+    /// a mix of wheels with and without a filter.
+    pub fn with_wheel_filters(self, filters: &[ContactFilter]) -> Result<MovingPass> {
+        if filters.len() != self.wheels.len() {
+            return Err(Error::invalid(
+                "filters",
+                filters.len(),
+                format!("give one per wheel ({})", self.wheels.len()),
+            ));
+        }
+        if filters.iter().all(|f| *f == filters[0]) {
+            return self.with_contact_filter(filters[0]);
+        }
+        let mut kinds: Vec<(ContactFilter, Vec<f64>)> = Vec::new();
+        let mut of_wheel = Vec::with_capacity(filters.len());
+        for f in filters {
+            let ContactFilter::Hertz { semi_axis } = *f else {
+                return Err(Error::refused(
+                    "every wheel's contact filter is on or every one is off",
+                ));
+            };
+            require_positive("contact_semi_axis", semi_axis)?;
+            let k = match kinds.iter().position(|(g, _)| g == f) {
+                Some(k) => k,
+                None => {
+                    kinds.push((*f, hertz_weights(semi_axis, self.dx)));
+                    kinds.len() - 1
+                }
+            };
+            of_wheel.push(k);
+        }
+        let mut pass = self.with_contact_filter(ContactFilter::None)?;
+        pass.wheel_filters = Some(Box::new(WheelFilters { kinds, of_wheel }));
+        Ok(pass)
+    }
+
+    /// Each wheel's contact filter, front first.
+    pub fn wheel_filters(&self) -> Vec<ContactFilter> {
+        match &self.wheel_filters {
+            Some(w) => w.of_wheel.iter().map(|&k| w.kinds[k].0).collect(),
+            None => vec![self.contact_filter(); self.wheels.len()],
+        }
     }
 
     /// The same pass with the contact law `contact` (linear by default).
@@ -433,6 +500,9 @@ impl MovingPass {
     /// within one pass, as the frequency-domain train pass); its force is
     /// recorded at the profile's points.
     pub fn run_train(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
+        if let Some(w) = &self.wheel_filters {
+            return self.run_wheel_filters(w, speed, profile);
+        }
         let Some(filter) = &self.filter else {
             return self.run_train_on(speed, profile);
         };
@@ -445,26 +515,77 @@ impl MovingPass {
         Ok(r)
     }
 
+    /// [`MovingPass::run_train`] with each wheel's own filter: wheel a sees
+    /// H_a * z, the wear of the wheels of each filter is summed apart and
+    /// laid through it (H_a * w_a), and the profile gains the sum.
+    fn run_wheel_filters(
+        &self,
+        w: &WheelFilters,
+        speed: f64,
+        profile: &[f64],
+    ) -> Result<MovingTrainResult> {
+        let mut convolvers: Vec<Convolver> = (w.kinds.iter())
+            .map(|(_, weights)| Convolver::new(weights, profile.len()))
+            .collect();
+        let seen: Vec<Vec<f64>> = convolvers.iter_mut().map(|c| c.apply(profile)).collect();
+        let of_wheel: Vec<&[f64]> = w.of_wheel.iter().map(|&k| seen[k].as_slice()).collect();
+        let (forces, outs) = self.run_seen(speed, &of_wheel, &w.of_wheel, seen.clone())?;
+        let mut after = profile.to_vec();
+        for ((c, out), seen) in convolvers.iter_mut().zip(&outs).zip(&seen) {
+            let wear: Vec<f64> = out.iter().zip(seen).map(|(a, b)| a - b).collect();
+            for (z, laid) in after.iter_mut().zip(c.apply(&wear)) {
+                *z += laid;
+            }
+        }
+        Ok(MovingTrainResult {
+            forces,
+            profile: after,
+        })
+    }
+
     /// [`MovingPass::run_train`] without the contact filter.
     fn run_train_on(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
+        let nw = self.wheels.len();
+        let (forces, mut outs) = self.run_seen(
+            speed,
+            &vec![profile; nw],
+            &vec![0; nw],
+            vec![profile.to_vec()],
+        )?;
+        Ok(MovingTrainResult {
+            forces,
+            profile: outs.swap_remove(0),
+        })
+    }
+
+    /// A pass in which wheel a sees `seen[a]` and adds its wear to
+    /// `outs[group[a]]`: each wheel's forces and the `outs`.
+    fn run_seen(
+        &self,
+        speed: f64,
+        seen: &[&[f64]],
+        group: &[usize],
+        outs: Vec<Vec<f64>>,
+    ) -> Result<ForcesAndOuts> {
         let columns = Columns::new(&self.steps(speed)?);
-        let n = profile.len();
-        let mut st = TrainState::new(self, speed, profile);
+        let n = seen[0].len();
+        let mut st = TrainState::new(self, speed, seen);
         let last = n + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
-        let mut r = MovingTrainResult {
+        let mut r = Laid {
             forces: vec![vec![0.0; n]; self.wheels.len()],
-            profile: profile.to_vec(),
+            outs,
+            group,
         };
         // The mode sweeps compiled for AVX2 where the CPU has it (the same
         // operations in the same order, no FMA: the same bits).
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has avx2 (checked just above).
-            unsafe { self.sweep_avx2(&columns, &mut st, profile, last, &mut r)? };
-            return Ok(r);
+            unsafe { self.sweep_avx2(&columns, &mut st, seen, last, &mut r)? };
+            return Ok((r.forces, r.outs));
         }
-        self.sweep(&columns, &mut st, profile, last, &mut r)?;
-        Ok(r)
+        self.sweep(&columns, &mut st, seen, last, &mut r)?;
+        Ok((r.forces, r.outs))
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -473,11 +594,11 @@ impl MovingPass {
         &self,
         columns: &Columns,
         st: &mut TrainState,
-        profile: &[f64],
+        seen: &[&[f64]],
         last: usize,
-        r: &mut MovingTrainResult,
+        r: &mut Laid,
     ) -> Result<()> {
-        self.sweep(columns, st, profile, last, r)
+        self.sweep(columns, st, seen, last, r)
     }
 
     /// The steps 0..`last` of a pass: each wheel's force recorded and its
@@ -487,26 +608,37 @@ impl MovingPass {
         &self,
         columns: &Columns,
         st: &mut TrainState,
-        profile: &[f64],
+        seen: &[&[f64]],
         last: usize,
-        r: &mut MovingTrainResult,
+        r: &mut Laid,
     ) -> Result<()> {
-        let n = profile.len();
+        let n = seen[0].len();
         for j in 0..last {
             if j > 0 {
-                st.step(self, columns, profile, j)?;
+                st.step(self, columns, seen, j)?;
             }
             for (a, w) in self.wheels.iter().enumerate() {
                 if let Some(i) = j.checked_sub(w.shift).filter(|&i| i < n) {
                     let f = st.force[a];
                     r.forces[a][i] = f;
-                    r.profile[i] +=
+                    r.outs[r.group[a]][i] +=
                         w.wheel.wear_gain * (f - w.wheel.load) / w.wheel.contact_stiffness;
                 }
             }
         }
         Ok(())
     }
+}
+
+/// Each wheel's forces and the profiles the wheels added their wear to.
+type ForcesAndOuts = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
+/// What a sweep writes: each wheel's force, and the profiles the wheels
+/// add their wear to (wheel a to `outs[group[a]]`).
+struct Laid<'a> {
+    forces: Vec<Vec<f64>>,
+    outs: Vec<Vec<f64>>,
+    group: &'a [usize],
 }
 
 /// The energy of one pass (check 5, docs/model.md "The moving wheel"):
@@ -540,14 +672,28 @@ impl MovingPass {
     /// V; check 5 measures it).
     pub fn run_energy(&self, speed: f64, profile: &[f64]) -> Result<EnergyBalance> {
         let columns = Columns::new(&self.steps(speed)?);
-        // Through the contact filter, the wheels see the filtered profile.
-        let seen = self
-            .filter
-            .as_ref()
-            .map(|f| Convolver::new(&f.1, profile.len()).apply(profile));
-        let profile = seen.as_deref().unwrap_or(profile);
+        // Through the contact filters, each wheel sees its filtered profile.
+        let filters = self.wheel_filters();
+        let mut seen: Vec<(ContactFilter, Vec<f64>)> = Vec::new();
+        for f in &filters {
+            if !seen.iter().any(|(g, _)| g == f) {
+                let z = match *f {
+                    ContactFilter::None => profile.to_vec(),
+                    ContactFilter::Hertz { semi_axis } => {
+                        Convolver::new(&hertz_weights(semi_axis, self.dx), profile.len())
+                            .apply(profile)
+                    }
+                };
+                seen.push((*f, z));
+            }
+        }
+        let of_wheel: Vec<&[f64]> = (filters.iter())
+            .map(|f| seen.iter().find(|(g, _)| g == f).map(|(_, z)| z.as_slice()))
+            .collect::<Option<_>>()
+            .expect("every wheel's filter is in `seen`");
+        let profile = &of_wheel[..];
         let mut st = TrainState::new(self, speed, profile);
-        let last = profile.len() + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
+        let last = profile[0].len() + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
         let energy = |st: &TrainState| -> f64 {
             (0..st.y.len())
                 .map(|k| {
@@ -650,7 +796,7 @@ struct TrainState {
 impl TrainState {
     /// At rest in the static equilibrium of every wheel's load, the front
     /// wheel above a sleeper at x = 0 (eq (MW9)'s start).
-    fn new(pass: &MovingPass, speed: f64, profile: &[f64]) -> TrainState {
+    fn new(pass: &MovingPass, speed: f64, seen: &[&[f64]]) -> TrainState {
         let count = pass.modes.len();
         let nw = pass.wheels.len();
         let mut st = TrainState {
@@ -690,7 +836,7 @@ impl TrainState {
             let modal: f64 = (0..count).map(|k| st.phi_prev[a][k] * st.y[k]).sum();
             st.d0[a] = modal + st.residual[a] * w.wheel.load;
             let z = if w.shift == 0 {
-                profile.first().copied().unwrap_or(0.0)
+                seen[a].first().copied().unwrap_or(0.0)
             } else {
                 0.0
             };
@@ -782,7 +928,7 @@ impl TrainState {
     /// then the forces' share (eq (MW7)-(MW9)). The mode loops run on the
     /// steps' columns ([`Columns`]) so that they vectorise.
     #[inline(always)]
-    fn step(&mut self, pass: &MovingPass, c: &Columns, profile: &[f64], j: usize) -> Result<()> {
+    fn step(&mut self, pass: &MovingPass, c: &Columns, seen: &[&[f64]], j: usize) -> Result<()> {
         let nw = pass.wheels.len();
         let h = self.h;
         for (a, w) in pass.wheels.iter().enumerate() {
@@ -810,7 +956,7 @@ impl TrainState {
             m[a * nw + a] += 1.0 + kc * (self.residual[a] + hw);
             let z = j
                 .checked_sub(w.shift)
-                .and_then(|i| profile.get(i))
+                .and_then(|i| seen[a].get(i))
                 .copied()
                 .unwrap_or(0.0);
             let g_prev = self.force[a] - wh.load;

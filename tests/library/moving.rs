@@ -413,46 +413,8 @@ fn thirty_metres_on_a_fine_grid() {
 #[test]
 fn slow_pair_of_wheels_is_the_frequency_domain_train() {
     let (_, ring) = ring_of(SupportKind::Continuous);
-    let v = 10.0;
-    let s = 2.5;
-    let h = ring.track().sleeper_spacing / ring.options().elements_per_bay as f64;
     for f in [300.0, 800.0] {
-        let lambda = v / f;
-        let k = std::f64::consts::TAU * f / v;
-        let dx = lambda / 16.0;
-        let pass = MovingPass::with_wheels(ring.clone(), &[(0.0, WHEEL), (s, WHEEL)], dx).unwrap();
-        let window = 20.0 * lambda;
-        let n = ((2.0 * s + 0.3 + window + lambda) / dx).round() as usize;
-        let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * j as f64 * dx).sin()).collect();
-        let with = pass.run_train(v, &z).unwrap();
-        let without = pass.run_train(v, &vec![0.0; n]).unwrap();
-        let wear: Vec<f64> = (0..n)
-            .map(|j| {
-                (with.profile[j] - z[j] - without.profile[j]) * WHEEL.contact_stiffness
-                    / WHEEL.wear_gain
-            })
-            .collect();
-        let a = ((s + 0.3) / dx).round() as usize;
-        let b = a + 20 * 16;
-        let zero = vec![0.0; n];
-        let moving = project(&wear, &zero, &z, k, dx, a, b);
-        let w = std::f64::consts::TAU * f;
-        let gw = Complex64::new(-1.0 / (WHEEL.mass * w * w), 0.0);
-        let train = (0..8)
-            .map(|i| {
-                let x1 = (i as f64 + 0.5) * h / 8.0;
-                let x = [x1, x1 - s];
-                let g = |r: usize, l: usize| ring.transfer_receptance(x[r], x[l], f);
-                let d = 1.0 / WHEEL.contact_stiffness + gw;
-                let m = [[d + g(0, 0), g(0, 1)], [g(1, 0), d + g(1, 1)]];
-                let rhs = [Complex64::new(1.0, 0.0), Complex64::from_polar(1.0, -k * s)];
-                let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-                let p0 = (rhs[0] * m[1][1] - m[0][1] * rhs[1]) / det;
-                let p1 = (m[0][0] * rhs[1] - m[1][0] * rhs[0]) / det;
-                (p0 + p1 * Complex64::from_polar(1.0, k * s)) / WHEEL.contact_stiffness
-            })
-            .sum::<Complex64>()
-            / 8.0;
+        let (moving, train) = pair_against_train(&ring, f, None);
         let single = element_average(&ring, f);
         let rel = (moving - train).norm() / train.norm();
         println!(
@@ -461,6 +423,90 @@ fn slow_pair_of_wheels_is_the_frequency_domain_train() {
         assert!(rel < 0.025, "f {f}: {rel}");
         assert!((train - single).norm() > 5.0 * (moving - train).norm());
     }
+}
+
+/// Each wheel with its own contact filter (`with_wheel_filters`: the
+/// front wheel's Hertz ellipse of semi-axis 5 mm, the rear's 7 mm, as for
+/// two loads about 2.7 times apart): check 4's pair against the
+/// frequency-domain train with wheel b seeing H_b z and wheel a laying its
+/// wear through H_a (the right side H_b e^{-i k s_b}, A - 1 = K_b / k_c
+/// sum_a H_a p_a e^{i k s_a}, H the closed form of the Hertz line filter),
+/// within check 4's 2.5 % of |c|; and apart from both wheels with the
+/// front wheel's filter by more than ten times that difference.
+#[test]
+fn slow_pair_with_their_own_filters_is_the_frequency_domain_train() {
+    let (_, ring) = ring_of(SupportKind::Continuous);
+    for f in [300.0, 800.0] {
+        let (moving, train) = pair_against_train(&ring, f, Some([5e-3, 7e-3]));
+        let (_, same) = pair_against_train(&ring, f, Some([5e-3, 5e-3]));
+        let rel = (moving - train).norm() / train.norm();
+        println!(
+            "f {f}: own filters moving {moving:.5}, frequency-domain train {train:.5} (rel {rel:.2e}); both with the front's {same:.5}"
+        );
+        assert!(rel < 0.025, "f {f}: {rel}");
+        assert!((same - train).norm() > 10.0 * (moving - train).norm());
+    }
+}
+
+/// Check 4's setup: two wheels 2.5 m apart at 10 m/s on `ring`, a sine at
+/// `f` Hz; with `semi_axes` each wheel's Hertz filter. The growth per
+/// train pass of the moving pass and of the frequency-domain train on the
+/// ring's transfer receptances (averaged over the front wheel's place in
+/// an element), both per unit K_b / k_c.
+fn pair_against_train(ring: &Ring, f: f64, semi_axes: Option<[f64; 2]>) -> (Complex64, Complex64) {
+    use corrugation::pass::ContactFilter;
+    let (v, s) = (10.0, 2.5);
+    let h = ring.track().sleeper_spacing / ring.options().elements_per_bay as f64;
+    let lambda = v / f;
+    let k = std::f64::consts::TAU * f / v;
+    let dx = lambda / 16.0;
+    let mut pass = MovingPass::with_wheels(ring.clone(), &[(0.0, WHEEL), (s, WHEEL)], dx).unwrap();
+    let gains = match semi_axes {
+        None => [1.0; 2],
+        Some(a) => {
+            let filters = a.map(|semi_axis| ContactFilter::Hertz { semi_axis });
+            pass = pass.with_wheel_filters(&filters).unwrap();
+            assert_eq!(pass.wheel_filters(), filters);
+            a.map(|a| corrugation::pass::filter::hertz_line_filter(k * a))
+        }
+    };
+    let window = 20.0 * lambda;
+    let n = ((2.0 * s + 0.3 + window + lambda) / dx).round() as usize;
+    let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * j as f64 * dx).sin()).collect();
+    let with = pass.run_train(v, &z).unwrap();
+    let without = pass.run_train(v, &vec![0.0; n]).unwrap();
+    let wear: Vec<f64> = (0..n)
+        .map(|j| {
+            (with.profile[j] - z[j] - without.profile[j]) * WHEEL.contact_stiffness
+                / WHEEL.wear_gain
+        })
+        .collect();
+    let a = ((s + 0.3) / dx).round() as usize;
+    let b = a + 20 * 16;
+    let zero = vec![0.0; n];
+    let moving = project(&wear, &zero, &z, k, dx, a, b);
+    let w = std::f64::consts::TAU * f;
+    let gw = Complex64::new(-1.0 / (WHEEL.mass * w * w), 0.0);
+    let train = (0..8)
+        .map(|i| {
+            let x1 = (i as f64 + 0.5) * h / 8.0;
+            let x = [x1, x1 - s];
+            let g = |r: usize, l: usize| ring.transfer_receptance(x[r], x[l], f);
+            let d = 1.0 / WHEEL.contact_stiffness + gw;
+            let m = [[d + g(0, 0), g(0, 1)], [g(1, 0), d + g(1, 1)]];
+            let rhs = [
+                Complex64::new(gains[0], 0.0),
+                Complex64::from_polar(gains[1], -k * s),
+            ];
+            let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+            let p0 = (rhs[0] * m[1][1] - m[0][1] * rhs[1]) / det;
+            let p1 = (m[0][0] * rhs[1] - m[1][0] * rhs[0]) / det;
+            (gains[0] * p0 + gains[1] * p1 * Complex64::from_polar(1.0, k * s))
+                / WHEEL.contact_stiffness
+        })
+        .sum::<Complex64>()
+        / 8.0;
+    (moving, train)
 }
 
 /// Refusals, each naming the field and the reason: the causal damping

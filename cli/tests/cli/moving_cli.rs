@@ -74,14 +74,26 @@ fn library_run_with(
     let train_length = wheels.last().unwrap().0;
     options.bays += (train_length / track.sleeper_spacing).ceil() as usize;
     let ring = Ring::new(track, options).unwrap();
-    let filter = match filtered {
-        true => d.transfer.filter(),
-        false => ContactFilter::None,
-    };
+    // Each wheel's filter: the file's at the file's load, else its own
+    // ellipse's (as the command line forms them).
+    let filters: Vec<ContactFilter> = (t.contacts.iter())
+        .map(|h| match (filtered, d.transfer.filter()) {
+            (true, ContactFilter::Hertz { semi_axis }) => {
+                if (h.semi_axis_rolling / semi_axis - 1.0).abs() <= 1e-12 {
+                    ContactFilter::Hertz { semi_axis }
+                } else {
+                    ContactFilter::Hertz {
+                        semi_axis: h.semi_axis_rolling,
+                    }
+                }
+            }
+            _ => ContactFilter::None,
+        })
+        .collect();
     let pass = MovingPass::with_wheels(ring, &wheels, DX)
         .unwrap()
         .with_contact(contact)
-        .with_contact_filter(filter)
+        .with_wheel_filters(&filters)
         .unwrap();
     let mut z = z0.to_vec();
     let mut forces = Vec::new();
@@ -261,6 +273,38 @@ fn filtered_bogie_cli_is_the_library_filtered_pass() {
     let o = run(&refs);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let train = Train::at_offsets(&[0.0, 2.5]).unwrap();
+    let (z, _) = library_run_with(&train, &sine(), MovingContact::Linear, true);
+    let cli = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(column(&cli, 1), z, "the final profile");
+    let (plain, _) = library_run_with(&train, &sine(), MovingContact::Linear, false);
+    assert_ne!(plain, z);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The file's contact filter with a train whose wheels carry other loads
+/// (66 kN and 50 kN: two contact ellipses): each wheel runs with its own
+/// filter (the rear wheel's ellipse smaller), and the command line gives
+/// the bits of the library's pass with each wheel's filter, which differ
+/// from the unfiltered pass's (tests/library/moving.rs checks the physics
+/// against the frequency-domain train).
+#[test]
+fn filtered_train_of_unequal_wheels_cli_is_the_library_pass() {
+    let dir = temp("filter-unequal");
+    let d = dir.to_str().unwrap();
+    let out = format!("{d}/o.csv");
+    let text =
+        "name = \"unequal\"\n[[wheel]]\noffset = 0.0\n[[wheel]]\noffset = 2.5\nload = 50000.0\n";
+    let file = format!("{d}/t.toml");
+    std::fs::write(&file, text).unwrap();
+    let mut args = sine_args(d, &out);
+    let at = args.iter().position(|a| a == "--contact-filter").unwrap();
+    args.drain(at..at + 2);
+    args.extend(["--train".into(), file]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run(&refs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut p = corrugation::plausible::Plausibility::strict();
+    let train = Train::from_toml_str(text, &mut p).unwrap();
     let (z, _) = library_run_with(&train, &sine(), MovingContact::Linear, true);
     let cli = std::fs::read_to_string(&out).unwrap();
     assert_eq!(column(&cli, 1), z, "the final profile");
