@@ -335,17 +335,7 @@ impl NonlinearPass {
         let d = physical::derive(params)?;
         let law = HertzLaw::new(params.wheel_load, d.contact.approach)?;
         let wear = WearLaw::of(params, d.wear.steady_wear_per_pass);
-        let modal = TimeDomainPass::new(&d.model, dx)?;
-        let half = TimeDomainPass::new(&d.model, 0.5 * dx)?;
-        Ok(NonlinearPass {
-            model: d.model,
-            modal,
-            half,
-            law,
-            wear,
-            dx,
-            simd: Simd::Auto.resolve()?,
-        })
+        NonlinearPass::from_model(d.model, law, wear, dx)
     }
 
     /// The Hertz pass of a linear model `model` of the pass dynamics whose
@@ -360,7 +350,8 @@ impl NonlinearPass {
     ///
     /// # Example
     ///
-    /// Table 1's own parts give the pass of [`NonlinearPass::new`].
+    /// Table 1's own parts ([`NonlinearPass::new`] builds its pass so): a
+    /// 1 um sine stays in contact, its largest force a little above P0.
     ///
     /// ```
     /// use corrugation::nonlinear::{ContactLaw, HertzLaw, NonlinearPass, WearLaw};
@@ -371,8 +362,12 @@ impl NonlinearPass {
     /// let wear = WearLaw::of(&p, d.wear.steady_wear_per_pass);
     /// let pass = NonlinearPass::from_model(d.model, law, wear, 2e-4)?;
     /// let z: Vec<f64> = (0..800).map(|j| 1e-6 * (0.17 * j as f64).sin()).collect();
-    /// let own = NonlinearPass::new(&p, 2e-4)?;
-    /// assert_eq!(pass.run_pass(1.0, &z, ContactLaw::Hertz)?, own.run_pass(1.0, &z, ContactLaw::Hertz)?);
+    /// let out = pass.run_pass(1.0, &z, ContactLaw::Hertz)?;
+    /// assert_eq!(out.contact_loss_fraction, 0.0);
+    /// assert!(out.max_force_ratio > 1.0 && out.max_force_ratio < 1.1, "{}", out.max_force_ratio);
+    /// // A contact stiffness that is not the law's tangent is refused.
+    /// let off = HertzLaw::new(p.wheel_load, 1.1 * d.contact.approach)?;
+    /// assert!(NonlinearPass::from_model(pass.model().clone(), off, wear, 2e-4).is_err());
     /// # Ok::<(), corrugation::Error>(())
     /// ```
     pub fn from_model(model: ModalModel, law: HertzLaw, wear: WearLaw, dx: f64) -> Result<Self> {
@@ -645,6 +640,8 @@ struct Stepper<'a> {
     /// The weights w'_i of v_i in the bracket (a fitted model's sections;
     /// zero for modes, whose terms are then left out, not added as 0).
     velocity: &'a [f64],
+    /// Whether any w'_i is not zero.
+    has_velocity: bool,
     law: &'a HertzLaw,
     contact: ContactLaw,
     /// S = sum_i (1 - p_i) b_cur_i[0].
@@ -667,7 +664,8 @@ impl<'a> Stepper<'a> {
         contact: ContactLaw,
     ) -> Self {
         let mut direct: f64 = steps.iter().zip(weights).map(|(s, w)| w * s.b_cur[0]).sum();
-        if velocity.iter().any(|&w| w != 0.0) {
+        let has_velocity = velocity.iter().any(|&w| w != 0.0);
+        if has_velocity {
             direct += steps
                 .iter()
                 .zip(velocity)
@@ -678,6 +676,7 @@ impl<'a> Stepper<'a> {
             steps,
             weights,
             velocity,
+            has_velocity,
             law,
             contact,
             direct,
@@ -708,44 +707,62 @@ impl<'a> Stepper<'a> {
     }
 
     /// One grid step to input z: solves b = base + S n(b), advances the
-    /// modes with u = z + n(b), returns b.
+    /// modes with u = z + n(b), returns b. The velocity terms are compiled
+    /// in only where the model has them (a fitted model's sections), so
+    /// that the modes' step has no branch per mode.
     fn step(&mut self, z: f64) -> Result<f64> {
+        if self.has_velocity {
+            self.step_with::<true>(z)
+        } else {
+            self.step_with::<false>(z)
+        }
+    }
+
+    /// sum_i w'_i v_i over the sections with a velocity term.
+    fn velocity_sum(&self) -> f64 {
+        (self.v.iter().zip(self.velocity))
+            .filter(|(_, w)| **w != 0.0)
+            .map(|(v, w)| w * v)
+            .sum()
+    }
+
+    /// [`Stepper::step`], with the velocity terms where `VELOCITY`.
+    #[inline(always)]
+    fn step_with<const VELOCITY: bool>(&mut self, z: f64) -> Result<f64> {
         let up = self.u_prev;
         let mut base = z;
-        for ((((s, y), v), w), wv) in self
+        for (((s, y), v), w) in self
             .steps
             .iter()
             .zip(self.y.iter_mut())
             .zip(self.v.iter_mut())
             .zip(self.weights)
-            .zip(self.velocity)
         {
             let (y0, v0) = (*y, *v);
             *y = s.phi[0][0] * y0 + s.phi[0][1] * v0 + s.b_prev[0] * up;
             *v = s.phi[1][0] * y0 + s.phi[1][1] * v0 + s.b_prev[1] * up;
             base += w * *y;
-            if *wv != 0.0 {
-                base += wv * *v;
-            }
+        }
+        if VELOCITY {
+            base += self.velocity_sum();
         }
         base += self.direct * z;
         let n = self.solve(base)?;
         let u = z + n;
         let mut b = z;
-        for ((((s, y), v), w), wv) in self
+        for (((s, y), v), w) in self
             .steps
             .iter()
             .zip(self.y.iter_mut())
             .zip(self.v.iter_mut())
             .zip(self.weights)
-            .zip(self.velocity)
         {
             *y += s.b_cur[0] * u;
             *v += s.b_cur[1] * u;
             b += w * *y;
-            if *wv != 0.0 {
-                b += wv * *v;
-            }
+        }
+        if VELOCITY {
+            b += self.velocity_sum();
         }
         self.u_prev = u;
         self.n_prev2 = self.n_prev;

@@ -543,6 +543,22 @@ impl MovingPass {
         })
     }
 
+    /// The profiles the wheels see: one per different filter (the profile
+    /// itself without one; through the pass's own weights), and each
+    /// wheel's (an index into them).
+    fn seen_profiles(&self, profile: &[f64]) -> (Vec<Vec<f64>>, Vec<usize>) {
+        let nw = self.wheels.len();
+        let apply = |w: &[f64]| Convolver::new(w, profile.len()).apply(profile);
+        match (&self.wheel_filters, &self.filter) {
+            (Some(w), _) => (
+                w.kinds.iter().map(|(_, k)| apply(k)).collect(),
+                w.of_wheel.clone(),
+            ),
+            (None, Some(f)) => (vec![apply(&f.1)], vec![0; nw]),
+            (None, None) => (vec![profile.to_vec()], vec![0; nw]),
+        }
+    }
+
     /// [`MovingPass::run_train`] without the contact filter.
     fn run_train_on(&self, speed: f64, profile: &[f64]) -> Result<MovingTrainResult> {
         let nw = self.wheels.len();
@@ -673,24 +689,8 @@ impl MovingPass {
     pub fn run_energy(&self, speed: f64, profile: &[f64]) -> Result<EnergyBalance> {
         let columns = Columns::new(&self.steps(speed)?);
         // Through the contact filters, each wheel sees its filtered profile.
-        let filters = self.wheel_filters();
-        let mut seen: Vec<(ContactFilter, Vec<f64>)> = Vec::new();
-        for f in &filters {
-            if !seen.iter().any(|(g, _)| g == f) {
-                let z = match *f {
-                    ContactFilter::None => profile.to_vec(),
-                    ContactFilter::Hertz { semi_axis } => {
-                        Convolver::new(&hertz_weights(semi_axis, self.dx), profile.len())
-                            .apply(profile)
-                    }
-                };
-                seen.push((*f, z));
-            }
-        }
-        let of_wheel: Vec<&[f64]> = (filters.iter())
-            .map(|f| seen.iter().find(|(g, _)| g == f).map(|(_, z)| z.as_slice()))
-            .collect::<Option<_>>()
-            .expect("every wheel's filter is in `seen`");
+        let (seen, of_wheel) = self.seen_profiles(profile);
+        let of_wheel: Vec<&[f64]> = of_wheel.iter().map(|&k| seen[k].as_slice()).collect();
         let profile = &of_wheel[..];
         let mut st = TrainState::new(self, speed, profile);
         let last = profile[0].len() + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
