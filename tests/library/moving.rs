@@ -85,21 +85,38 @@ fn ring_matches_the_infinite_track() {
 /// mode viscous at its own frequency) against the hysteretic receptance is
 /// printed: it is the time-domain model's stated departure from the
 /// hysteretic track, not a discretisation error (docs/model.md).
+///
+/// Where that departure comes from: the same kept modes with the
+/// hysteretic loss of each mode's own strain energy, uncoupled
+/// ([`Ring::uncoupled_hysteretic_receptance`]), are still 16-30 % from the
+/// hysteretic receptance (measured 0.295 above a sleeper, 0.156 at
+/// midspan, 0.202 on the continuous support), against at most 5.3 % with
+/// the loss coupled: the coupling of the modes by the non-proportional
+/// loss, not the viscous law's frequency dependence, carries it. Asserted:
+/// the uncoupled loss departs by more than 10 % and by over 2.5 times the
+/// coupled one.
 #[test]
 fn kept_modes_carry_the_band() {
     for kind in [SupportKind::Discrete, SupportKind::Continuous] {
         let (_, ring) = ring_of(kind);
         for x in [0.0, 0.3] {
-            let (mut truncation, mut causal) = (0.0f64, 0.0f64);
+            let (mut truncation, mut causal, mut uncoupled) = (0.0f64, 0.0f64, 0.0f64);
             for f in log_grid(BAND[0], BAND[1], 15) {
                 let h = ring.hysteretic_receptance(x, f);
-                let c = ring.coupled_receptance(x, f, true);
-                let v = ring.receptance(x, f);
-                truncation = truncation.max((c - h).norm() / h.norm());
-                causal = causal.max((v - h).norm() / h.norm());
+                let off = |g: Complex64| (g - h).norm() / h.norm();
+                truncation = truncation.max(off(ring.coupled_receptance(x, f, true)));
+                causal = causal.max(off(ring.receptance(x, f)));
+                uncoupled = uncoupled.max(off(ring.uncoupled_hysteretic_receptance(x, f)));
             }
-            println!("{kind:?} x {x}: truncation {truncation:.4}, causal damping {causal:.4}");
+            println!(
+                "{kind:?} x {x}: truncation {truncation:.4}, causal damping {causal:.4}, \
+                 uncoupled hysteretic {uncoupled:.4}"
+            );
             assert!(truncation < 0.06, "{kind:?} x {x}: {truncation}");
+            assert!(
+                uncoupled > 0.1 && uncoupled > 2.5 * truncation,
+                "{kind:?} x {x}: uncoupled {uncoupled}, coupled {truncation}"
+            );
         }
     }
 }

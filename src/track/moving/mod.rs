@@ -417,6 +417,25 @@ impl Ring {
     /// plus the residual flexibility. It is what the moving pass
     /// integrates in time.
     pub fn receptance(&self, x: f64, frequency_hz: f64) -> C {
+        self.modal_sum(x, frequency_hz, |wn, w| wn * w)
+    }
+
+    /// The driving-point receptance at `x` of the kept modes, each with
+    /// the hysteretic loss of its own strain energy at every frequency,
+    /// sum phi_n(x)^2 / (w_n^2 - w^2 + i eta_n w_n^2), plus the residual
+    /// (m/N). Not causal, and not a model of the pass: a check that
+    /// separates the two neglects of eq (MW4). Against
+    /// [`Ring::hysteretic_receptance`] it keeps the modes' damping
+    /// uncoupled but drops the viscous law's frequency dependence; against
+    /// [`Ring::coupled_receptance`] with `hysteretic` it drops only the
+    /// coupling (docs/model.md, "Damping in the time domain").
+    pub fn uncoupled_hysteretic_receptance(&self, x: f64, frequency_hz: f64) -> C {
+        self.modal_sum(x, frequency_hz, |wn, _| wn * wn)
+    }
+
+    /// sum phi_n(x)^2 / (w_n^2 - w^2 + i eta_n d(w_n, w)) over the kept
+    /// modes, plus the residual flexibility at `x` (m/N).
+    fn modal_sum(&self, x: f64, frequency_hz: f64, d: impl Fn(f64, f64) -> f64) -> C {
         let (_, e, xi) = self.locate(x);
         let n = self.shape_functions(xi);
         let w = std::f64::consts::TAU * frequency_hz;
@@ -424,7 +443,7 @@ impl Ring {
         for (i, mode) in self.modes.iter().enumerate() {
             let wn = std::f64::consts::TAU * mode.frequency_hz;
             let a = self.local_value(i, e, &n).norm_sqr() * if mode.paired { 2.0 } else { 1.0 };
-            g += a / C::new(wn * wn - w * w, mode.loss_factor * wn * w);
+            g += a / C::new(wn * wn - w * w, mode.loss_factor * d(wn, w));
         }
         g
     }
