@@ -9,7 +9,12 @@
 //! linear kernel 1.72-1.80e9, the Hertz wavefront 3.14-3.34e8 (5.4-5.5x;
 //! 6.1x before its one pass over the modes, `correct_advance`), the
 //! wavefront with the linear law 7.6-8.6e8 (2.1-2.3x: the modal steps and
-//! hand-over alone; docs/architecture.md, "The Hertz wavefront").
+//! hand-over alone; docs/architecture.md, "The Hertz wavefront"). Again
+//! for issue 25 (shared machine, fastest of 30 samples, main's build
+//! alternating with the new one, three rounds): the Hertz wavefront
+//! 295-316 Mitem/s against the linear kernel's 1463-1658 (5.25x from the
+//! fastest of each; 5.36x with `n + n` for `2 n`), the divider alone 2.0x
+//! the linear kernel per mode-step.
 
 use corrugation::multipass::{SimulationOptions, simulate};
 use corrugation::nonlinear::{ContactLaw, NonlinearPass};

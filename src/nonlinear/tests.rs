@@ -200,17 +200,25 @@ fn pass_by_pass(pass: &NonlinearPass, speeds: &[f64], z0: &[f64], law: ContactLa
 /// The wavefront over passes gives the bits of the passes one after
 /// another: block sizes below, at and past [`LANES`], profiles shorter
 /// than a block, shorter than, as long as and just longer than the skew
-/// of a full block (2 (LANES - 1) points: no step with every lane inside
-/// the profile, then one, then two), both laws, with and without contact
+/// of a full block (`SKEW` (LANES - 1) points: no step with every lane
+/// inside the profile, then one, two, three, four: the interior's
+/// software pipeline over none to three steps), both laws, with and without contact
 /// loss (3 um: the force touches zero), speed ratios different in every
 /// lane; profiles from 0 and from an offset (a lane's first point is its
 /// start, not a step from rest).
 #[test]
 fn wavefront_is_pass_after_pass_bit_for_bit() {
     let (_, pass) = table1();
-    let span = 2 * (LANES - 1);
+    let span = super::wavefront::SKEW * (LANES - 1);
     let cases = [(2e-8, 4000), (3e-6, 4000), (1e-7, 3), (1e-7, 1)];
-    let short = [(1e-7, span), (1e-7, span + 1), (1e-7, span + 2), (1e-7, 90)];
+    let short = [
+        (1e-7, span),
+        (1e-7, span + 1),
+        (1e-7, span + 2),
+        (1e-7, span + 3),
+        (1e-7, span + 4),
+        (1e-7, 90),
+    ];
     for (amp, points) in cases.into_iter().chain(short) {
         for offset in [0.0, 0.3 * amp] {
             let z0: Vec<f64> = sine(amp, points, DX).iter().map(|z| z + offset).collect();

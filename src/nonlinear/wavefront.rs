@@ -27,7 +27,9 @@
 //! independent chains fill the pipeline that one leaves idle, each
 //! operation issued for all the registers of a pack at once. (Measured on
 //! a 2-core Zen 3: 1.4x faster than a variant stepping one register after
-//! another, each with its own Newton loop, at skew 2.) The skew of 2 puts
+//! another, each with its own Newton loop, at skew 2; and 1.3-2x faster
+//! than the Newton step's chain register after register under one Newton
+//! loop: docs/architecture.md.) The skew of 2 puts
 //! the input of step t + 1 there before step t ends, so that between two
 //! Newton iterations the modes pass once: the hold's current-point terms
 //! of step t and its previous-point terms of step t + 1 in one loop over
@@ -45,7 +47,7 @@ use crate::pass::time_domain::ModeStep;
 
 /// Grid points between a lane and the lane before it: lane p is at
 /// j = t - SKEW p at wavefront step t.
-const SKEW: usize = 2;
+pub(super) const SKEW: usize = 2;
 // The interior's next input is there one step early (`Block::interior`).
 const _: () = assert!(SKEW >= 2);
 
@@ -356,7 +358,9 @@ impl<'a, P: Pack> Block<'a, P> {
     /// (the scalar guess), the lanes not `active` stopped.
     #[inline(always)]
     fn guess(&self, base: P, active: P::Mask) -> Iterate<P> {
-        let guess = P::splat(2.0).mul(self.s.n_prev).sub(self.s.n_prev2);
+        // 2 n_1 formed as n_1 + n_1 (the same bits, on the adders).
+        let n1 = self.s.n_prev;
+        let guess = n1.add(n1).sub(self.s.n_prev2);
         Iterate {
             b: base.add(self.c.direct.mul(guess)),
             done: P::not(active),
@@ -380,9 +384,10 @@ impl<'a, P: Pack> Block<'a, P> {
     fn newton_finish(&self, it: &mut Iterate<P>, base: P, lost: P::Mask, sq: P) -> P {
         let k = &self.k;
         let (d0, sv, b) = (k.approach, self.c.direct, it.b);
-        let (one, two) = (P::splat(1.0), P::splat(2.0));
+        let one = P::splat(1.0);
         let dn = P::select(lost, P::splat(-1.0), sq.sub(one));
-        let attached = k.third_approach.mul(dn).mul(dn).mul(two.mul(sq).add(one));
+        // 2 s formed as s + s (the same bits).
+        let attached = k.third_approach.mul(dn).mul(dn).mul(sq.add(sq).add(one));
         let n = P::select(lost, k.lost_remainder.sub(b), attached);
         let root = P::select(lost, P::splat(f64::INFINITY), sq);
         let sdn = sv.mul(dn);
