@@ -12,9 +12,8 @@
 //! hand-over alone; docs/architecture.md, "The Hertz wavefront"). Again
 //! for issue 25 (shared machine, fastest of 30 samples, main's build
 //! alternating with the new one, three rounds): the Hertz wavefront
-//! 295-316 Mitem/s against the linear kernel's 1463-1658 (5.25x from the
-//! fastest of each; 5.36x with `n + n` for `2 n`), the divider alone 2.0x
-//! the linear kernel per mode-step.
+//! 316-325 Mitem/s against the linear kernel's 1710-1763 (5.26-5.58x a
+//! round), the divider alone 2.0x the linear kernel per mode-step.
 
 use corrugation::multipass::{SimulationOptions, simulate};
 use corrugation::nonlinear::{ContactLaw, NonlinearPass};

@@ -358,9 +358,7 @@ impl<'a, P: Pack> Block<'a, P> {
     /// (the scalar guess), the lanes not `active` stopped.
     #[inline(always)]
     fn guess(&self, base: P, active: P::Mask) -> Iterate<P> {
-        // 2 n_1 formed as n_1 + n_1 (the same bits, on the adders).
-        let n1 = self.s.n_prev;
-        let guess = n1.add(n1).sub(self.s.n_prev2);
+        let guess = P::splat(2.0).mul(self.s.n_prev).sub(self.s.n_prev2);
         Iterate {
             b: base.add(self.c.direct.mul(guess)),
             done: P::not(active),
@@ -384,10 +382,9 @@ impl<'a, P: Pack> Block<'a, P> {
     fn newton_finish(&self, it: &mut Iterate<P>, base: P, lost: P::Mask, sq: P) -> P {
         let k = &self.k;
         let (d0, sv, b) = (k.approach, self.c.direct, it.b);
-        let one = P::splat(1.0);
+        let (one, two) = (P::splat(1.0), P::splat(2.0));
         let dn = P::select(lost, P::splat(-1.0), sq.sub(one));
-        // 2 s formed as s + s (the same bits).
-        let attached = k.third_approach.mul(dn).mul(dn).mul(sq.add(sq).add(one));
+        let attached = k.third_approach.mul(dn).mul(dn).mul(two.mul(sq).add(one));
         let n = P::select(lost, k.lost_remainder.sub(b), attached);
         let root = P::select(lost, P::splat(f64::INFINITY), sq);
         let sdn = sv.mul(dn);
