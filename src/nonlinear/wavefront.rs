@@ -27,7 +27,9 @@
 //! independent chains fill the pipeline that one leaves idle, each
 //! operation issued for all the registers of a pack at once. (Measured on
 //! a 2-core Zen 3: 1.4x faster than a variant stepping one register after
-//! another, each with its own Newton loop, at skew 2.) The skew of 2 puts
+//! another, each with its own Newton loop, at skew 2; and 1.3-2x faster
+//! than the Newton step's chain register after register under one Newton
+//! loop: docs/architecture.md.) The skew of 2 puts
 //! the input of step t + 1 there before step t ends, so that between two
 //! Newton iterations the modes pass once: the hold's current-point terms
 //! of step t and its previous-point terms of step t + 1 in one loop over
@@ -45,7 +47,7 @@ use crate::pass::time_domain::ModeStep;
 
 /// Grid points between a lane and the lane before it: lane p is at
 /// j = t - SKEW p at wavefront step t.
-const SKEW: usize = 2;
+pub(super) const SKEW: usize = 2;
 // The interior's next input is there one step early (`Block::interior`).
 const _: () = assert!(SKEW >= 2);
 
