@@ -275,6 +275,24 @@ pub fn model_sweep(model: &ModalModel, points: usize, threads: usize) -> WorkEst
     modal_sweep(points, model.modes().len(), threads)
 }
 
+/// The work of a sweep of `points` on the pass `prepared` (the one sweep of
+/// every source): [`model_sweep`] on a modal or fitted model, else
+/// [`track_sweep`], scaled to a train ([`train_work`]).
+pub fn sweep_of(
+    prepared: &crate::growth::build::PreparedPass,
+    points: usize,
+    threads: usize,
+) -> WorkEstimate {
+    if let Some(model) = prepared.model() {
+        return model_sweep(model, points, threads);
+    }
+    let one = track_sweep(points);
+    match prepared.train() {
+        Some((t, band)) => train_work(one, &t.transfer, band),
+        None => one,
+    }
+}
+
 /// One wheel's estimate `one` of an analysis scaled to the train `tf`
 /// searched over `band` ([`train_factor`]: the grid step of the train at
 /// the band's top frequency against its receptance table's step).

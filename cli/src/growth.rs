@@ -7,25 +7,17 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
-use corrugation::growth::SpreadMeasure;
-use corrugation::growth::damping::{RequestModelError, scaled_for_request};
-use corrugation::growth::report::{
-    GrowthReport, GrowthRequest, family_name, report_growth, report_sweep, sweep_values,
-};
+use corrugation::growth::build::{PassError, PassInput, PassOptions, prepare};
+use corrugation::growth::report::sweep_values;
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
     SweepRange,
 };
-use corrugation::growth::source::{ModalPass, PassModel, Source, SourceKind, TrackPass};
-use corrugation::growth::sweep::sweep_distributions;
-use corrugation::growth::train::TrainPass;
-use corrugation::physical::track::TrackDerivation;
-use corrugation::physical::train::TrainDerivation;
-use corrugation::speed::{Family, SpeedDistribution};
-use corrugation::{ModalModel, ModalModelParts};
+use corrugation::growth::source::{Source, SourceKind};
+use corrugation::speed::Family;
 
 use super::budget::BudgetArgs;
-use super::common::{FITTED_FLAGS, load_any_model, read_text, to_json, with_flags};
+use super::common::{flag_of, load_any_model, read_text, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
@@ -258,20 +250,6 @@ pub struct SweepArgs {
     pub budget: BudgetArgs,
 }
 
-/// The model of the request ([`scaled_for_request`]: `--damping-scale`,
-/// and a fitted model's refusal of it or of `--independent-modes`), its
-/// refusals naming the flags and the file.
-fn scaled_model(base: &ModalModel, k: f64, independent: bool, path: &Path) -> Result<ModalModel> {
-    scaled_for_request(base, k, independent).map_err(|e| match e {
-        RequestModelError::Scale(e) => {
-            anyhow!(e.message("--damping-scale", &path.display().to_string()))
-        }
-        RequestModelError::Fitted(e) => {
-            anyhow!("{}: {}", path.display(), with_flags(&e, FITTED_FLAGS))
-        }
-    })
-}
-
 /// Reads observed pass speeds (m/s) from a log ([`parse_speed_log`]);
 /// errors name the file, the line, the value and the reason.
 fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
@@ -395,122 +373,65 @@ fn outputs_of(
     Ok((outputs, slot))
 }
 
-/// The refusal of the modal options on a track.
-fn refuse_modal_options(damping_scale: f64, independent_modes: bool) -> Result<()> {
-    if damping_scale != 1.0 || independent_modes {
-        bail!(
-            "--damping-scale and --independent-modes apply to modal models; a track's damping is its loss factors (edit them in the [track] table)"
-        );
-    }
-    Ok(())
-}
+/// The command line's flags for the fields of a request
+/// ([`corrugation::growth::build::PassOptions`]), which the library's
+/// messages name.
+const PASS_FLAGS: &[(&str, &str)] = &[
+    ("damping_scale", "--damping-scale"),
+    ("independent_modes", "--independent-modes"),
+    ("fmin", "--fmin"),
+    ("fmax", "--fmax"),
+];
 
-/// `growth` on a modal or fitted model: damping scaled, the mean speed of
-/// an observed log, a fitted model's band narrowed to `--fmin/--fmax`.
-fn modal_growth(args: &Args, path: &Path, base: &ModalModel) -> Result<GrowthReport> {
-    let mut model = scaled_model(base, args.damping_scale, args.independent_modes, path)?;
-    let chosen = choose(args, model.mean_speed())?;
-    let request = chosen.apply(
-        args.dist.dist_name(),
-        &mut model,
-        args.damping_scale,
-        args.independent_modes,
-    )?;
-    let band_flags = args.source.fmin.is_some() || args.source.fmax.is_some();
-    if !band_flags {
-        return Ok(report_growth(
-            &ModalPass::new(&model, &request)?,
-            &chosen.dist,
-            &request,
-        )?);
-    }
-    let narrowed = narrowed_fitted(&model, &chosen.dist, args.source.fmin, args.source.fmax)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    let mut pass = ModalPass::new(&narrowed, &request)?;
-    // The report names the band the model was fitted on.
-    if let Some(band) = model.fit_band_hz() {
-        pass = pass.reporting_fit_band(band);
-    }
-    Ok(report_growth(&pass, &chosen.dist, &request)?)
-}
-
-/// `growth` on a track: every distribution of a modal model; `--dist
-/// empirical` replaces the file's mean speed by the log's mean (as for a
-/// modal model).
-fn track_growth(args: &Args, path: &Path, mut d: TrackDerivation) -> Result<GrowthReport> {
-    refuse_modal_options(args.damping_scale, args.independent_modes)?;
-    let file_speed = d.transfer.mean_speed();
-    let chosen = choose(args, file_speed)?;
-    let support = track_growth::support_of(std::slice::from_ref(&chosen.dist));
-    let (fmin, fmax) = (args.source.fmin, args.source.fmax);
-    let mut request = GrowthRequest::named(args.dist.dist_name().name());
-    if let Some(mean) = chosen.observed_mean_speed {
-        d.transfer = d
-            .transfer
-            .clone()
-            .with_mean_speed(mean)
-            .map_err(|e| anyhow!("--speeds-log: {e}"))?;
-        request.model_mean_speed = Some(file_speed);
-        request.speeds_count = chosen.speeds_count;
-    }
-    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
-    if let Some(tp) = &args.source.train {
-        let t = track_growth::load_train(tp, &d)?;
-        let band = track_growth::train_band_for(&t, fmin, fmax, support)?;
-        let pass = TrainPass::new(&d, &t, &band, &chosen.dist, &request).map_err(named)?;
-        return report_growth(&pass, &chosen.dist, &request).map_err(named);
-    }
-    let band = track_growth::band_for(&d, fmin, fmax, support)?;
-    let pass = TrackPass::new(&d, &band, &chosen.dist, &request).map_err(named)?;
-    report_growth(&pass, &chosen.dist, &request).map_err(named)
-}
-
-/// `growth --model FITTED --fmin/--fmax`: the fitted `model` searched on
-/// the mean-speed band [fmin, fmax] (each defaulting to the end of the
-/// band the fit allows under `dist`,
-/// [`corrugation::growth::fitted::search_band`]), which must lie
-/// inside that band: the model with its fit band narrowed to
-/// [fmin x_lo, fmax x_hi] (x_lo, x_hi the speed ratios of the
-/// quadrature), inside the band it was fitted on, so its search band is
-/// [fmin, fmax] exactly. Refused, naming the band that works, outside it.
-fn narrowed_fitted(
-    model: &ModalModel,
-    dist: &SpeedDistribution,
-    fmin: Option<f64>,
-    fmax: Option<f64>,
-) -> Result<ModalModel> {
-    use corrugation::growth::fitted::search_band;
-    use corrugation::growth::receptance::speed_support;
-    let allowed = search_band(model, dist)?.ok_or_else(|| anyhow!("not a fitted model"))?;
-    let (lo, hi) = (
-        fmin.unwrap_or(allowed.fmin_hz),
-        fmax.unwrap_or(allowed.fmax_hz),
-    );
-    for (flag, v) in [("--fmin", lo), ("--fmax", hi)] {
-        if !(v.is_finite() && v >= allowed.fmin_hz && v <= allowed.fmax_hz) {
-            bail!(
-                "{flag} = {v:?}: a fitted model holds on fit_band_hz = {:?} Hz only; under this \
-                 speed distribution its search band (mean-speed frequencies) is [{}, {}] Hz: \
-                 give --fmin and --fmax inside it",
-                model.fit_band_hz().unwrap_or_default(),
-                allowed.fmin_hz,
-                allowed.fmax_hz
-            );
+/// A refusal of the library's pass builder in the command line's words:
+/// the fields as flags, the input it is about named (the source's `path`,
+/// `--speeds-log`, the train's file; `request` in front of a refusal of
+/// the request itself, where a sweep names its maximum).
+fn pass_error(e: PassError, src: &SourceArgs, path: &Path, request: Option<&str>) -> anyhow::Error {
+    let (input, error) = match e {
+        PassError::DampingScale(e) => {
+            return anyhow!(e.message("--damping-scale", &path.display().to_string()));
         }
+        PassError::At { input, error } => (input, error),
+    };
+    let text = error.render(&|f| flag_of(PASS_FLAGS, f));
+    match (input, request) {
+        (PassInput::Source, _) => anyhow!("{}: {text}", path.display()),
+        (PassInput::Request, Some(r)) => anyhow!("{r}: {text}"),
+        (PassInput::Request, None) => anyhow!("{text}"),
+        (PassInput::Observed, _) => anyhow!("--speeds-log: {text}"),
+        (PassInput::Train, _) => match &src.train {
+            Some(t) => anyhow!("{}: {text}", t.display()),
+            None => anyhow!("--train: {text}"),
+        },
     }
-    if lo >= hi {
-        bail!("--fmin = {lo:?} and --fmax = {hi:?}: --fmin must be below --fmax");
-    }
-    let (x_lo, x_hi) = speed_support(dist);
-    let [f_lo, f_hi] = model.fit_band_hz().unwrap_or_default();
-    Ok(ModalModel::from_parts(ModalModelParts {
-        fit_band_hz: Some([(lo * x_lo).max(f_lo), (hi * x_hi).min(f_hi)]),
-        ..model.clone().into_parts()
-    })?)
 }
 
-/// Runs `corrugation growth`: the source parsed once, its pass analysed by
-/// the one growth document ([`report_growth`]).
+/// The library's options of the request ([`PassOptions`]): the modal
+/// options, the band and the train of `--train` (read, its wheels derived
+/// by the library on the source's track).
+fn pass_options(
+    src: &SourceArgs,
+    damping_scale: f64,
+    independent_modes: bool,
+) -> Result<PassOptions> {
+    Ok(PassOptions {
+        damping_scale,
+        independent_modes,
+        fmin: src.fmin,
+        fmax: src.fmax,
+        train: src
+            .train
+            .as_deref()
+            .map(track_growth::read_train)
+            .transpose()?,
+    })
+}
+
+/// Runs `corrugation growth`: the source parsed once, its pass prepared by
+/// the library ([`prepare`]: the damping scaled, the mean speed of an
+/// observed log, a fitted model's band or a track's, a train) and analysed
+/// by the one growth document ([`corrugation::growth::report::report_growth`]).
 pub fn run(args: Args) -> Result<()> {
     let (path, source) = load_source(&args.source, true)?;
     let (outputs, slot) = outputs_of(
@@ -519,10 +440,14 @@ pub fn run(args: Args) -> Result<()> {
         args.speeds_log.as_deref(),
         args.out.as_deref(),
     )?;
-    let out = match source {
-        Source::Model(base) => modal_growth(&args, &path, &base)?,
-        Source::Track(d) => track_growth(&args, &path, *d)?,
-    };
+    let named = |e| pass_error(e, &args.source, &path, None);
+    let options = pass_options(&args.source, args.damping_scale, args.independent_modes)?;
+    let builder = prepare(source, options).map_err(named)?;
+    let chosen = choose(&args, builder.mean_speed())?;
+    let prepared = builder
+        .growth(args.dist.dist_name(), &chosen)
+        .map_err(named)?;
+    let out = prepared.growth_report(&chosen.dist).map_err(named)?;
     let text = match args.format {
         TableFormat::Csv => corrugation::tables::growth_csv(&out),
         TableFormat::Json => to_json(&out)?,
@@ -560,103 +485,40 @@ fn check_sweep_ends(args: &SweepArgs, range: &SweepRange) -> Result<()> {
         .map_err(|e| super::common::with_flags(&e, SWEEP_FLAGS))
 }
 
-/// The pass of `sweep` on `source` (damping scaled for a modal model,
-/// the table of a track for the widest point) and the budget's estimate
-/// of its work (bytes, seconds), for `values` of `measure`.
-fn sweep_pass<'a>(
-    args: &SweepArgs,
-    path: &Path,
-    source: &'a Source,
-    scaled: &'a mut Option<ModalModel>,
-    train: &'a mut Option<TrainDerivation>,
-    values: &[f64],
-    measure: SpreadMeasure,
-) -> Result<(Box<dyn PassModel + 'a>, (f64, f64))> {
-    let request = GrowthRequest {
-        damping_scale: args.damping_scale,
-        independent_modes: args.independent_modes,
-        ..GrowthRequest::named(family_name(args.dist.family()))
-    };
-    match source {
-        Source::Model(base) => {
-            let model = scaled.insert(scaled_model(
-                base,
-                args.damping_scale,
-                args.independent_modes,
-                path,
-            )?);
-            let estimate = modal_sweep_estimate(model, args.points);
-            Ok((Box::new(ModalPass::new(model, &request)?), estimate))
-        }
-        Source::Track(d) => {
-            refuse_modal_options(args.damping_scale, args.independent_modes)?;
-            let dists = sweep_distributions(args.dist.family(), measure, values)
-                .map_err(|e| anyhow!("--{e}"))?;
-            let support = track_growth::support_of(&dists);
-            let (fmin, fmax) = (args.source.fmin, args.source.fmax);
-            let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
-            let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
-            let estimate = corrugation::estimate::track_sweep(args.points);
-            if let Some(tp) = &args.source.train {
-                let t = train.insert(track_growth::load_train(tp, d)?);
-                let band = track_growth::train_band_for(t, fmin, fmax, support)?;
-                let pass = TrainPass::new(d, t, &band, &widest, &request).map_err(named)?;
-                let e = corrugation::estimate::train_work(estimate, &t.transfer, &band);
-                return Ok((Box::new(pass), (e.bytes, e.seconds)));
-            }
-            let band = track_growth::band_for(d, fmin, fmax, support)?;
-            let pass = TrackPass::new(d, &band, &widest, &request).map_err(named)?;
-            Ok((Box::new(pass), (estimate.bytes, estimate.seconds)))
-        }
-    }
-}
-
-/// Memory and time of a sweep of `points` on a modal or fitted `model`
-/// ([`corrugation::estimate::model_sweep`]).
-fn modal_sweep_estimate(model: &ModalModel, points: usize) -> (f64, f64) {
-    let e = corrugation::estimate::model_sweep(model, points, rayon::current_num_threads());
-    (e.bytes, e.seconds)
-}
-
-/// Runs `corrugation sweep`: the source parsed once, its pass analysed by
-/// the one sweep document ([`report_sweep`]).
+/// Runs `corrugation sweep`: the source parsed once, its pass prepared by
+/// the library for the widest spread ([`prepare`]) and analysed by the one
+/// sweep document ([`corrugation::growth::report::report_sweep`]), its work
+/// estimated for the budget first ([`corrugation::estimate::sweep_of`]).
 pub fn run_sweep(args: SweepArgs) -> Result<()> {
     let (range, flag) = sweep_range(&args)?;
     let (measure, max) = (range.measure(), range.max());
     let (path, source) = load_source(&args.source, false)?;
     let (outputs, slot) = outputs_of(&args.source, &path, None, args.out.as_deref())?;
-    let track = matches!(source, Source::Track(_));
+    // A track's ends are checked before its band is chosen, a model's
+    // after the budget (where the quadrature would refuse them).
+    let track = source.kind() == SourceKind::Track;
     if track {
         check_sweep_ends(&args, &range)?;
     }
     let values = sweep_values(args.dist.family(), max, args.points)
         .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
-    let (mut scaled, mut train) = (None, None);
-    let (pass, (bytes, seconds)) = sweep_pass(
-        &args,
-        &path,
-        &source,
-        &mut scaled,
-        &mut train,
-        &values,
-        measure,
-    )?;
-    let what = if track {
-        format!("the sweep of {} points on the track", args.points)
-    } else {
-        format!("the sweep of {} points", args.points)
-    };
-    args.budget.check(&what, bytes, seconds)?;
+    let at_max = format!("{flag} = {max:?}");
+    let named = |e| pass_error(e, &args.source, &path, Some(&at_max));
+    let options = pass_options(&args.source, args.damping_scale, args.independent_modes)?;
+    let prepared = prepare(source, options)
+        .and_then(|b| b.sweep(args.dist.family(), measure, &values))
+        .map_err(named)?;
+    let pass = prepared.pass().map_err(named)?;
+    let e = corrugation::estimate::sweep_of(&prepared, args.points, rayon::current_num_threads());
+    let on = if track { " on the track" } else { "" };
+    let what = format!("the sweep of {} points{on}", args.points);
+    args.budget.check(&what, e.bytes, e.seconds)?;
     if !track {
         check_sweep_ends(&args, &range)?;
     }
-    let s = report_sweep(pass.as_ref(), args.dist.family(), measure, &values).map_err(|e| {
-        if track {
-            anyhow!("{}: {e}", path.display())
-        } else {
-            anyhow!("{flag} = {max:?}: {e}")
-        }
-    })?;
+    let s = prepared
+        .report_sweep(pass.as_ref(), args.dist.family(), measure, &values)
+        .map_err(named)?;
     let text = match args.format {
         TableFormat::Csv => corrugation::tables::sweep_csv(&s),
         TableFormat::Json => to_json(&s)?,

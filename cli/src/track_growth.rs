@@ -89,11 +89,6 @@ pub fn band_for(
     track_report::search_band(d, fmin, fmax, support).map_err(flagged)
 }
 
-/// The speed ratios the analyses of `dists` integrate over together.
-pub fn support_of(dists: &[corrugation::speed::SpeedDistribution]) -> (f64, f64) {
-    track_report::support_of(dists)
-}
-
 /// The band and the sample count of the fit of D(s) (`model --physical`
 /// on a track, [`track_report::fit_band`]).
 pub fn fit_band(
@@ -105,15 +100,11 @@ pub fn fit_band(
     track_report::fit_band(d, fmin, fmax, points).map_err(flagged)
 }
 
-/// The train of `--train FILE` on the track of `d` (its mean speed and
-/// filter as `d.transfer` has them now): the file parsed with the plausible
-/// ranges (`--allow-implausible` keeps values with a warning), each wheel's
-/// contact derived; errors name the file, the field, the value and the
-/// reason.
-pub fn load_train(
-    path: &Path,
-    d: &TrackDerivation,
-) -> Result<corrugation::physical::train::TrainDerivation> {
+/// The train of `--train FILE`, parsed with the plausible ranges
+/// (`--allow-implausible` keeps values with a warning) and its wheels'
+/// measured receptances read relative to its folder; errors name the file,
+/// the field, the value and the reason.
+pub fn read_train(path: &Path) -> Result<corrugation::train::Train> {
     let text = read_text(path)?;
     let mut p = super::common::plausibility();
     let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
@@ -128,7 +119,19 @@ pub fn load_train(
         .with_wheel_receptances(&texts, &mut p)
         .map_err(named)?;
     super::common::keep_warnings(path, &p);
-    corrugation::physical::train::derive_train(d, &train).map_err(named)
+    Ok(train)
+}
+
+/// The train of `--train FILE` ([`read_train`]) on the track of `d` (its
+/// mean speed and filter as `d.transfer` has them now), each wheel's
+/// contact derived; errors name the file.
+pub fn load_train(
+    path: &Path,
+    d: &TrackDerivation,
+) -> Result<corrugation::physical::train::TrainDerivation> {
+    let train = read_train(path)?;
+    corrugation::physical::train::derive_train(d, &train)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
 /// The band of `--fmin/--fmax` for an analysis of the train `t` whose

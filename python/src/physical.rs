@@ -11,8 +11,6 @@
 //! --physical FILE`'s fit (`corrugation::fit::fit_pass_dynamics`), a
 //! `Model` in the fitted `[[section]]` form.
 
-use corrugation::growth::report::report_growth;
-use corrugation::growth::train::TrainPass;
 use corrugation::optimize::train::TrainPolicyPass;
 use corrugation::physical::train::derive_train;
 use corrugation::train::Train;
@@ -21,26 +19,22 @@ use std::path::{Path, PathBuf};
 use corrugation::fit::{FitOptions, fit_pass_dynamics};
 use corrugation::growth::receptance::Band;
 
-use corrugation::growth::report::{
-    GrowthRequest, family_name, report_sweep, sweep_values, track_growth_report,
-};
+use corrugation::growth::build::PassOptions;
 use corrugation::growth::request::DistName;
-use corrugation::growth::source::{Source, TrackPass};
-use corrugation::growth::sweep::sweep_distributions;
-use corrugation::growth::track_report::{search_band, support_of, train_search_band};
+use corrugation::growth::source::Source;
 use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
 use corrugation::physical::track::TrackDerivation;
 use corrugation::plausible::Plausibility;
-use corrugation::speed::{Family, SpeedDistribution};
+use corrugation::speed::Family;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::convert::report_to_py;
 use crate::errors::{py_err, py_err_in, read_text, value_error, within_memory};
 use crate::model::PyModel;
-use crate::rates::{DistArgs, sweep_range};
+use crate::rates::{DistArgs, growth_of, sweep_of, sweep_range};
 use crate::run::interruptible;
 
 /// The texts a physical model was read from: the file and the CSVs it
@@ -302,47 +296,34 @@ pub fn response(
     Ok(out)
 }
 
-/// The growth document of `growth --physical` on the model.
+/// The options of a request on the model: its band and its train (the
+/// modal options do not apply to a track).
+fn track_options((fmin, fmax): (Option<f64>, Option<f64>), train: Option<Train>) -> PassOptions {
+    PassOptions {
+        fmin,
+        fmax,
+        train,
+        ..PassOptions::default()
+    }
+}
+
+/// The growth document of `growth --physical` on the model (the one
+/// growth path, [`growth_of`]).
 pub fn growth_dict(
     py: Python<'_>,
     pm: &PyPhysical,
     args: &DistArgs,
     contact_filter: Option<&str>,
-    (fmin, fmax): (Option<f64>, Option<f64>),
+    band: (Option<f64>, Option<f64>),
     train: Option<Train>,
 ) -> PyResult<Py<PyAny>> {
-    let mut d = with_filter(&pm.derivation, contact_filter)?;
-    let file_speed = d.transfer.mean_speed();
-    let (name, chosen) = args.choose(py, file_speed)?;
-    let support = support_of(std::slice::from_ref(&chosen.dist));
-    let mut request = GrowthRequest::named(name.name());
-    if let Some(mean) = chosen.observed_mean_speed {
-        d.transfer = d
-            .transfer
-            .clone()
-            .with_mean_speed(mean)
-            .map_err(|e| py_err_in("speeds", e))?;
-        request.model_mean_speed = Some(file_speed);
-        request.speeds_count = chosen.speeds_count;
-    }
-    let t = train
-        .map(|t| derive_train(&d, &t))
-        .transpose()
-        .map_err(|e| py_err_in("train", e))?;
-    let band = match &t {
-        Some(t) => train_search_band(t, fmin, fmax, support),
-        None => search_band(&d, fmin, fmax, support),
-    }
-    .map_err(py_err)?;
-    let report = interruptible(py, None, move || match &t {
-        Some(t) => {
-            let pass = TrainPass::new(&d, t, &band, &chosen.dist, &request)?;
-            report_growth(&pass, &chosen.dist, &request)
-        }
-        None => track_growth_report(&d, &chosen.dist, &request, &band),
-    })?
-    .map_err(py_err)?;
-    Ok(report_to_py(py, &report)?.unbind())
+    let d = with_filter(&pm.derivation, contact_filter)?;
+    growth_of(
+        py,
+        Source::Track(Box::new(d)),
+        args,
+        track_options(band, train),
+    )
 }
 
 /// The spread of `sweep`: one of its three maxima and the points.
@@ -353,15 +334,15 @@ pub struct SweepSpread {
     pub points: usize,
 }
 
-/// The sweep document of `sweep --physical` on the model.
-#[allow(clippy::too_many_arguments)]
+/// The sweep document of `sweep --physical` on the model (the one sweep
+/// path, [`sweep_of`]).
 pub fn sweep_dict(
     py: Python<'_>,
     pm: &PyPhysical,
     family: Family,
     spread: SweepSpread,
     contact_filter: Option<&str>,
-    (fmin, fmax): (Option<f64>, Option<f64>),
+    band: (Option<f64>, Option<f64>),
     train: Option<Train>,
 ) -> PyResult<Py<PyAny>> {
     let SweepSpread {
@@ -370,37 +351,17 @@ pub fn sweep_dict(
         width95_max,
         points,
     } = spread;
-    let (measure, max, _) = sweep_range(family, std_max, variance_max, width95_max, points)?;
-    let work = corrugation::estimate::track_sweep(points);
-    within_memory(&format!("the sweep of {points} points on the track"), work)?;
+    let range = sweep_range(family, std_max, variance_max, width95_max, points)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
-    let t = train
-        .map(|t| derive_train(&d, &t))
-        .transpose()
-        .map_err(|e| py_err_in("train", e))?;
-    let values = sweep_values(family, max, points).map_err(py_err)?;
-    let dists = sweep_distributions(family, measure, &values).map_err(py_err)?;
-    let band = match &t {
-        Some(t) => train_search_band(t, fmin, fmax, support_of(&dists)),
-        None => search_band(&d, fmin, fmax, support_of(&dists)),
-    }
-    .map_err(py_err)?;
-    let widest = dists.last().cloned().unwrap_or(SpeedDistribution::Constant);
-    let report = interruptible(py, None, move || {
-        let request = GrowthRequest::named(family_name(family));
-        match &t {
-            Some(t) => {
-                let pass = TrainPass::new(&d, t, &band, &widest, &request)?;
-                report_sweep(&pass, family, measure, &values)
-            }
-            None => {
-                let pass = TrackPass::new(&d, &band, &widest, &request)?;
-                report_sweep(&pass, family, measure, &values)
-            }
-        }
-    })?
-    .map_err(py_err)?;
-    Ok(report_to_py(py, &report)?.unbind())
+    let source = Source::Track(Box::new(d));
+    sweep_of(
+        py,
+        source,
+        family,
+        range,
+        points,
+        track_options(band, train),
+    )
 }
 
 /// The policy document of `optimize --physical` on the model: `flags`'

@@ -7,15 +7,15 @@
 
 use std::path::PathBuf;
 
-use corrugation::ModalModel;
 use corrugation::formats::{SpeedUnit, parse_speed_log};
 use corrugation::growth::SpreadMeasure;
-use corrugation::growth::damping::damping_scaled;
-use corrugation::growth::report::{growth_report, sweep_report};
+use corrugation::growth::build::{PassError, PassInput, PassOptions, prepare};
+use corrugation::growth::report::sweep_values;
 use corrugation::growth::request::{
     ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
     SweepRange,
 };
+use corrugation::growth::source::{Source, SourceKind};
 use corrugation::speed::Family;
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
@@ -37,10 +37,21 @@ const GROWTH_SECONDS_PER_MODE: f64 = 1e-4;
 /// ([`interruptible`]).
 const SHORT_CALL_SECONDS: f64 = 0.02;
 
-/// `model` with every damping ratio times `k` (the library's
-/// [`damping_scaled`], its refusal naming the keyword).
-pub fn scaled_model(base: &ModalModel, k: f64) -> PyResult<ModalModel> {
-    damping_scaled(base, k).map_err(|e| value_error(e.message("damping_scale", "model")))
+/// A refusal of the library's pass builder ([`prepare`]) as a Python
+/// exception: the fields as keywords, the input it is about named where a
+/// keyword names it (`speeds`, `train`; `request` in front of a refusal of
+/// the request itself, where a sweep names its maximum).
+pub fn pass_err(e: PassError, request: Option<&str>) -> PyErr {
+    let (input, error) = match e {
+        PassError::DampingScale(e) => return value_error(e.message("damping_scale", "model")),
+        PassError::At { input, error } => (input, error),
+    };
+    match (input, request) {
+        (PassInput::Observed, _) => py_err_in("speeds", error),
+        (PassInput::Train, _) => py_err_in("train", error),
+        (PassInput::Request, Some(r)) => py_err_in(r, error),
+        (PassInput::Request, None) | (PassInput::Source, _) => py_err(error),
+    }
 }
 
 /// The keyword arguments that choose the distribution of `growth`.
@@ -166,6 +177,33 @@ impl DistArgs {
     }
 }
 
+/// The growth document of `source` under the distribution of `args` with
+/// the options of the request, prepared by the library ([`prepare`]): the
+/// one path of `growth` on a `Model` and on a `PhysicalModel`.
+pub fn growth_of(
+    py: Python<'_>,
+    source: Source,
+    args: &DistArgs,
+    options: PassOptions,
+) -> PyResult<Py<PyAny>> {
+    let builder = prepare(source, options).map_err(|e| pass_err(e, None))?;
+    let (name, chosen) = args.choose(py, builder.mean_speed())?;
+    let prepared = builder
+        .growth(name, &chosen)
+        .map_err(|e| pass_err(e, None))?;
+    let modes = prepared.model().map(|m| m.modes().len());
+    let short = name != DistName::Empirical
+        && modes.is_some_and(|n| GROWTH_SECONDS_PER_MODE * n as f64 <= SHORT_CALL_SECONDS);
+    let work = move || prepared.growth_report(&chosen.dist);
+    let report = if short {
+        released(py, work)
+    } else {
+        interruptible(py, None, work)
+    }?
+    .map_err(|e| pass_err(e, None))?;
+    Ok(report_to_py(py, &report)?.unbind())
+}
+
 /// The growth document of `model` under the distribution of `args`.
 pub fn growth_dict(
     py: Python<'_>,
@@ -174,21 +212,12 @@ pub fn growth_dict(
     damping_scale: f64,
     independent_modes: bool,
 ) -> PyResult<Py<PyAny>> {
-    let mut m = scaled_model(&model.inner, damping_scale)?;
-    let (name, chosen) = args.choose(py, m.mean_speed())?;
-    let request = chosen
-        .apply(name, &mut m, damping_scale, independent_modes)
-        .map_err(py_err)?;
-    let short = name != DistName::Empirical
-        && GROWTH_SECONDS_PER_MODE * m.modes().len() as f64 <= SHORT_CALL_SECONDS;
-    let work = move || growth_report(&m, &chosen.dist, &request);
-    let report = if short {
-        released(py, work)
-    } else {
-        interruptible(py, None, work)
-    }?
-    .map_err(py_err)?;
-    Ok(report_to_py(py, &report)?.unbind())
+    let options = PassOptions {
+        damping_scale,
+        independent_modes,
+        ..PassOptions::default()
+    };
+    growth_of(py, Source::Model(model.inner.clone()), args, options)
 }
 
 /// The abscissa of a sweep from its keywords ([`SweepRange`]: what the
@@ -209,6 +238,39 @@ pub fn sweep_range(
         SpreadMeasure::Width95 => "width95_max",
     };
     Ok((range.measure(), range.max(), key))
+}
+
+/// The sweep of `family` on `source` with the options of the request,
+/// prepared by the library for the widest spread ([`prepare`]): the one
+/// path of `sweep` on a `Model` and on a `PhysicalModel`.
+pub fn sweep_of(
+    py: Python<'_>,
+    source: Source,
+    family: Family,
+    (measure, max, key): (SpreadMeasure, f64, &'static str),
+    points: usize,
+    options: PassOptions,
+) -> PyResult<Py<PyAny>> {
+    let at_max = format!("{key} = {max:?}");
+    let values = sweep_values(family, max, points).map_err(|e| py_err_in(&at_max, e))?;
+    let named = move |e| pass_err(e, Some(&format!("{key} = {max:?}")));
+    let prepared = prepare(source, options)
+        .and_then(|b| b.sweep(family, measure, &values))
+        .map_err(named)?;
+    // One thread: the memory does not depend on it (only the memory is checked).
+    let work = corrugation::estimate::sweep_of(&prepared, points, 1);
+    let on = if prepared.kind() == SourceKind::Track {
+        " on the track"
+    } else {
+        ""
+    };
+    within_memory(&format!("the sweep of {points} points{on}"), work)?;
+    let report = interruptible(py, None, move || {
+        let pass = prepared.pass()?;
+        prepared.report_sweep(pass.as_ref(), family, measure, &values)
+    })?
+    .map_err(named)?;
+    Ok(report_to_py(py, &report)?.unbind())
 }
 
 /// The sweep document of `model`.
@@ -232,22 +294,18 @@ pub fn sweep_dict(
             )));
         }
     };
-    let (measure, max, key) = sweep_range(family, std_max, variance_max, width95_max, points)?;
-    let m = scaled_model(&model.inner, damping_scale)?;
-    // One thread: the memory does not depend on it (only the memory is checked).
-    let work = corrugation::estimate::model_sweep(&m, points, 1);
-    within_memory(&format!("the sweep of {points} points"), work)?;
-    let report = interruptible(py, None, move || {
-        sweep_report(
-            &m,
-            family,
-            measure,
-            max,
-            points,
-            damping_scale,
-            independent_modes,
-        )
-    })?
-    .map_err(|e| py_err_in(&format!("{key} = {max:?}"), e))?;
-    Ok(report_to_py(py, &report)?.unbind())
+    let range = sweep_range(family, std_max, variance_max, width95_max, points)?;
+    let options = PassOptions {
+        damping_scale,
+        independent_modes,
+        ..PassOptions::default()
+    };
+    sweep_of(
+        py,
+        Source::Model(model.inner.clone()),
+        family,
+        range,
+        points,
+        options,
+    )
 }

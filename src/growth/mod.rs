@@ -38,6 +38,7 @@
 //! 100 times the smallest damping ratio. A result that cannot meet its
 //! tolerance is refused with [`Error::Accuracy`].
 
+pub mod build;
 pub mod damping;
 pub mod fitted;
 pub mod limit;
