@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
+use corrugation::growth::build::{PassError, PassInput};
 use corrugation::growth::source::{Source, SourceKind};
-use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
-use corrugation::optimize::train::TrainPolicyPass;
+use corrugation::optimize::on_track::policy_on_track;
 use corrugation::optimize::{
     Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, WorkEstimate,
     assess_with_progress, band_from, estimate_work, settings_from,
@@ -22,7 +22,7 @@ use corrugation::optimize::{
 use corrugation::physical::track::TrackDerivation;
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, load_any_model, to_json, with_flags};
+use super::common::{Format, POLICY_FLAGS, flag_of, load_any_model, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 use corrugation_render::{Arrangement, PlotFormat};
@@ -309,16 +309,16 @@ fn run_modal(
 }
 
 /// `optimize --physical FILE` with a `[track]`: the band document of the
-/// policy on the pass transfer on receptances
-/// ([`corrugation::optimize::track::policy_on_band`] on a
-/// [`TrackPolicyPass`]); JSON only.
+/// policy on the pass transfer on receptances, alone or under `--train`
+/// ([`corrugation::optimize::on_track::policy_on_track`]: the band, the
+/// train and the pass chosen by the library); JSON only.
 fn run_track(
     args: &Args,
     path: &Path,
     d: &TrackDerivation,
     limits: &PolicyLimits,
     settings: &OptimizeSettings,
-    (fmin, fmax): (Option<f64>, Option<f64>),
+    band: (Option<f64>, Option<f64>),
 ) -> Result<()> {
     if args.plot.is_some() {
         bail!(
@@ -331,37 +331,29 @@ fn run_track(
         outputs.input("--train", t);
     }
     let out = outputs.optional("--out", args.out.as_deref())?;
-    let support = policy_support(d, limits, settings)?;
-    let train = match &args.train {
-        Some(t) => Some(track_growth::load_train(t, d)?),
-        None => None,
-    };
-    let band = match &train {
-        Some(t) => track_growth::train_band_for(t, fmin, fmax, support)?,
-        None => track_growth::band_for(d, fmin, fmax, support)?,
-    };
+    let train = args
+        .train
+        .as_deref()
+        .map(track_growth::read_train)
+        .transpose()?;
     let bar = spinner("optimising the speed policy on the track");
     let tick = &mut |_, _| bar.tick();
-    let report = match &train {
-        Some(t) => TrainPolicyPass::new(d, t, limits, settings, &band)
-            .and_then(|pass| policy_on_band(&pass, limits, settings, tick)),
-        None => TrackPolicyPass::new(d, limits, settings, &band)
-            .and_then(|pass| policy_on_band(&pass, limits, settings, tick)),
-    }
-    .map_err(|e| anyhow!("{}: {}", path.display(), with_flags(&e, POLICY_FLAGS)));
+    let report = policy_on_track(d, train.as_ref(), limits, settings, band, tick);
     bar.finish_and_clear();
-    let text = to_json(&report?)?;
+    let text = to_json(&report.map_err(|e| policy_error(e, args, path))?)?;
     outputs.deliver(out, text)
 }
 
-/// The speed ratios the policy on a track needs receptances at
-/// ([`corrugation::optimize::track::policy_support`]), a refusal naming
-/// the flags.
-fn policy_support(
-    d: &TrackDerivation,
-    limits: &PolicyLimits,
-    settings: &OptimizeSettings,
-) -> Result<(f64, f64)> {
-    corrugation::optimize::track::policy_support(d, limits, settings)
-        .map_err(|e| with_flags(&e, POLICY_FLAGS))
+/// A refusal of the policy on a track in the command line's words: the
+/// fields as flags, the file it is about named.
+fn policy_error(e: PassError, args: &Args, path: &Path) -> anyhow::Error {
+    let PassError::At { input, error } = e else {
+        return anyhow!("{e}");
+    };
+    let text = error.render(&|f| flag_of(POLICY_FLAGS, f));
+    match (input, &args.train) {
+        (PassInput::Source, _) => anyhow!("{}: {text}", path.display()),
+        (PassInput::Train, Some(t)) => anyhow!("{}: {text}", t.display()),
+        _ => anyhow!("{text}"),
+    }
 }

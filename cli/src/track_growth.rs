@@ -77,18 +77,6 @@ fn flagged(e: corrugation::Error) -> anyhow::Error {
     }
 }
 
-/// The band of `--fmin/--fmax` for an analysis of `d` whose speed ratios
-/// span `support` ([`track_report::search_band`]: a measured receptance's
-/// band by default).
-pub fn band_for(
-    d: &TrackDerivation,
-    fmin: Option<f64>,
-    fmax: Option<f64>,
-    support: (f64, f64),
-) -> Result<Band> {
-    track_report::search_band(d, fmin, fmax, support).map_err(flagged)
-}
-
 /// The band and the sample count of the fit of D(s) (`model --physical`
 /// on a track, [`track_report::fit_band`]).
 pub fn fit_band(
@@ -132,18 +120,6 @@ pub fn load_train(
     let train = read_train(path)?;
     corrugation::physical::train::derive_train(d, &train)
         .map_err(|e| anyhow!("{}: {e}", path.display()))
-}
-
-/// The band of `--fmin/--fmax` for an analysis of the train `t` whose
-/// speed ratios span `support` ([`track_report::train_search_band`]: the
-/// band its wheels' measured receptances share by default).
-pub fn train_band_for(
-    t: &corrugation::physical::train::TrainDerivation,
-    fmin: Option<f64>,
-    fmax: Option<f64>,
-    support: (f64, f64),
-) -> Result<Band> {
-    track_report::train_search_band(t, fmin, fmax, support).map_err(flagged)
 }
 
 /// What `--train` needs: a physical file with a `[track]` (the refusal

@@ -11,7 +11,6 @@
 //! --physical FILE`'s fit (`corrugation::fit::fit_pass_dynamics`), a
 //! `Model` in the fitted `[[section]]` form.
 
-use corrugation::optimize::train::TrainPolicyPass;
 use corrugation::physical::train::derive_train;
 use corrugation::train::Train;
 use std::path::{Path, PathBuf};
@@ -22,7 +21,7 @@ use corrugation::growth::receptance::Band;
 use corrugation::growth::build::PassOptions;
 use corrugation::growth::request::DistName;
 use corrugation::growth::source::Source;
-use corrugation::optimize::track::{TrackPolicyPass, policy_on_band};
+use corrugation::optimize::on_track::policy_on_track;
 use corrugation::optimize::{PolicyFlags, settings_from};
 use corrugation::pass::ContactFilter;
 use corrugation::physical::track::TrackDerivation;
@@ -34,7 +33,7 @@ use pyo3::types::PyTuple;
 use crate::convert::report_to_py;
 use crate::errors::{py_err, py_err_in, read_text, value_error, within_memory};
 use crate::model::PyModel;
-use crate::rates::{DistArgs, growth_of, sweep_of, sweep_range};
+use crate::rates::{DistArgs, growth_of, pass_err, sweep_of, sweep_range};
 use crate::run::interruptible;
 
 /// The texts a physical model was read from: the file and the CSVs it
@@ -365,7 +364,10 @@ pub fn sweep_dict(
 }
 
 /// The policy document of `optimize --physical` on the model: `flags`'
-/// `fmin`/`fmax` are the searched band (defaults 20, 3000 Hz).
+/// `fmin`/`fmax` are the searched band (defaults 20, 3000 Hz, or a
+/// measured receptance's band over the policy's speed ratios), the track
+/// or the train on it prepared by the library
+/// ([`corrugation::optimize::on_track::policy_on_track`]).
 pub fn optimize<'py>(
     py: Python<'py>,
     pm: &PyPhysical,
@@ -373,25 +375,13 @@ pub fn optimize<'py>(
     contact_filter: Option<&str>,
     train: Option<Train>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (fmin, fmax) = (flags.fmin.take(), flags.fmax.take());
+    let band = (flags.fmin.take(), flags.fmax.take());
     let (limits, settings) = settings_from(&flags).map_err(py_err)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
-    let band = band(fmin, fmax)?;
-    let t = train
-        .map(|t| derive_train(&d, &t))
-        .transpose()
-        .map_err(|e| py_err_in("train", e))?;
-    let report = interruptible(py, None, move || match &t {
-        Some(t) => {
-            let pass = TrainPolicyPass::new(&d, t, &limits, &settings, &band)?;
-            policy_on_band(&pass, &limits, &settings, &mut |_, _| {})
-        }
-        None => {
-            let pass = TrackPolicyPass::new(&d, &limits, &settings, &band)?;
-            policy_on_band(&pass, &limits, &settings, &mut |_, _| {})
-        }
+    let report = interruptible(py, None, move || {
+        policy_on_track(&d, train.as_ref(), &limits, &settings, band, &mut |_, _| {})
     })?
-    .map_err(py_err)?;
+    .map_err(|e| pass_err(e, None))?;
     report_to_py(py, &report)
 }
 

@@ -78,7 +78,8 @@ pub enum PassError {
 }
 
 impl PassError {
-    fn at(input: PassInput) -> impl Fn(Error) -> PassError {
+    /// The error `error` about `input` (for `map_err`).
+    pub fn at(input: PassInput) -> impl Fn(Error) -> PassError + Copy {
         move |error| PassError::At { input, error }
     }
 }

@@ -54,6 +54,7 @@ mod assess;
 pub use assess::fields as policy_fields;
 mod estimate;
 pub mod mixture;
+pub mod on_track;
 pub mod pass;
 mod plot;
 mod report;
