@@ -369,8 +369,10 @@ def optimize(
 
     On a ``PhysicalModel`` (a track): the policy on the pass transfer on
     receptances over [``fmin``, ``fmax``] (mean-speed Hz, default 20 and
-    3000), with the file's contact filter or ``contact_filter``; the
-    document of ``corrugation optimize --physical FILE``.
+    3000; with a measured receptance, its band over the policy's speed
+    ratios, as the command line), with the file's contact filter or
+    ``contact_filter``; the document of ``corrugation optimize --physical
+    FILE``.
 
     Returns the document of ``corrugation optimize --format json``.
     """
