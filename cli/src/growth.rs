@@ -385,9 +385,9 @@ const PASS_FLAGS: &[(&str, &str)] = &[
 
 /// A refusal of the library's pass builder in the command line's words:
 /// the fields as flags, the input it is about named (the source's `path`,
-/// `--speeds-log`, the train's file; `request` in front of a refusal of
-/// the request itself, where a sweep names its maximum).
-fn pass_error(e: PassError, src: &SourceArgs, path: &Path, request: Option<&str>) -> anyhow::Error {
+/// `--speeds-log`, the train's file; `spread` in front of a refusal under
+/// the distribution, where a sweep names its maximum).
+fn pass_error(e: PassError, src: &SourceArgs, path: &Path, spread: Option<&str>) -> anyhow::Error {
     let (input, error) = match e {
         PassError::DampingScale(e) => {
             return anyhow!(e.message("--damping-scale", &path.display().to_string()));
@@ -395,10 +395,10 @@ fn pass_error(e: PassError, src: &SourceArgs, path: &Path, request: Option<&str>
         PassError::At { input, error } => (input, error),
     };
     let text = error.render(&|f| flag_of(PASS_FLAGS, f));
-    match (input, request) {
+    match (input, spread) {
         (PassInput::Source, _) => anyhow!("{}: {text}", path.display()),
-        (PassInput::Request, Some(r)) => anyhow!("{r}: {text}"),
-        (PassInput::Request, None) => anyhow!("{text}"),
+        (PassInput::Distribution, Some(r)) => anyhow!("{r}: {text}"),
+        (PassInput::Request | PassInput::Distribution, _) => anyhow!("{text}"),
         (PassInput::Observed, _) => anyhow!("--speeds-log: {text}"),
         (PassInput::Train, _) => match &src.train {
             Some(t) => anyhow!("{}: {text}", t.display()),
@@ -494,12 +494,7 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     let (measure, max) = (range.measure(), range.max());
     let (path, source) = load_source(&args.source, false)?;
     let (outputs, slot) = outputs_of(&args.source, &path, None, args.out.as_deref())?;
-    // A track's ends are checked before its band is chosen, a model's
-    // after the budget (where the quadrature would refuse them).
-    let track = source.kind() == SourceKind::Track;
-    if track {
-        check_sweep_ends(&args, &range)?;
-    }
+    check_sweep_ends(&args, &range)?;
     let values = sweep_values(args.dist.family(), max, args.points)
         .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
     let at_max = format!("{flag} = {max:?}");
@@ -510,12 +505,13 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         .map_err(named)?;
     let pass = prepared.pass().map_err(named)?;
     let e = corrugation::estimate::sweep_of(&prepared, args.points, rayon::current_num_threads());
-    let on = if track { " on the track" } else { "" };
+    let on = if prepared.kind() == SourceKind::Track {
+        " on the track"
+    } else {
+        ""
+    };
     let what = format!("the sweep of {} points{on}", args.points);
     args.budget.check(&what, e.bytes, e.seconds)?;
-    if !track {
-        check_sweep_ends(&args, &range)?;
-    }
     let s = prepared
         .report_sweep(pass.as_ref(), args.dist.family(), measure, &values)
         .map_err(named)?;

@@ -39,18 +39,18 @@ const SHORT_CALL_SECONDS: f64 = 0.02;
 
 /// A refusal of the library's pass builder ([`prepare`]) as a Python
 /// exception: the fields as keywords, the input it is about named where a
-/// keyword names it (`speeds`, `train`; `request` in front of a refusal of
-/// the request itself, where a sweep names its maximum).
-pub fn pass_err(e: PassError, request: Option<&str>) -> PyErr {
+/// keyword names it (`speeds`, `train`; `spread` in front of a refusal
+/// under the distribution, where a sweep names its maximum).
+pub fn pass_err(e: PassError, spread: Option<&str>) -> PyErr {
     let (input, error) = match e {
         PassError::DampingScale(e) => return value_error(e.message("damping_scale", "model")),
         PassError::At { input, error } => (input, error),
     };
-    match (input, request) {
+    match (input, spread) {
         (PassInput::Observed, _) => py_err_in("speeds", error),
         (PassInput::Train, _) => py_err_in("train", error),
-        (PassInput::Request, Some(r)) => py_err_in(r, error),
-        (PassInput::Request, None) | (PassInput::Source, _) => py_err(error),
+        (PassInput::Distribution, Some(r)) => py_err_in(r, error),
+        (PassInput::Request | PassInput::Distribution | PassInput::Source, _) => py_err(error),
     }
 }
 

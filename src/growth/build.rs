@@ -53,9 +53,12 @@ pub enum PassInput {
     /// receptance or an analysis refused on it.
     Source,
     /// The request's own fields (`damping_scale`, `independent_modes`,
-    /// `fmin`, `fmax`), named in the error; and an analysis of a modal
-    /// model refused under the requested distribution.
+    /// `fmin`, `fmax`), named in the error.
     Request,
+    /// The requested distribution (a sweep: its spreads): an analysis of a
+    /// modal or fitted model refused under it (a front end may name the
+    /// spread, `std_max = 0.7`).
+    Distribution,
     /// The observed speeds, whose mean replaces the source's mean speed.
     Observed,
     /// The train ([`PassOptions::train`]).
@@ -285,7 +288,7 @@ impl PassBuilder {
             ..GrowthRequest::named(family_name(family))
         };
         let dists = sweep_distributions(family, measure, values)
-            .map_err(PassError::at(PassInput::Request))?;
+            .map_err(PassError::at(PassInput::Distribution))?;
         self.finish(request, &dists, None, false)
     }
 
@@ -453,12 +456,12 @@ impl PreparedPass {
         })
     }
 
-    /// The input an analysis's refusal is about: the request (its
-    /// distribution) on a modal or fitted model, the source on a track.
+    /// The input an analysis's refusal is about: the distribution on a
+    /// modal or fitted model, the source (its receptance) on a track.
     fn analysis(&self) -> impl Fn(Error) -> PassError {
         PassError::at(match self.kind() {
             SourceKind::Track => PassInput::Source,
-            _ => PassInput::Request,
+            _ => PassInput::Distribution,
         })
     }
 

@@ -5,6 +5,7 @@
 
 use std::collections::BTreeSet;
 
+use corrugation::ModalModel;
 use corrugation::error::Field;
 use corrugation::growth::build::{PassError, PassInput, PassOptions, prepare};
 use corrugation::growth::receptance::Band;
@@ -14,7 +15,6 @@ use corrugation::growth::source::{ModalPass, Source, SourceKind, TrackPass};
 use corrugation::physical::track::derive_track;
 use corrugation::plausible::Plausibility;
 use corrugation::speed::SpeedDistribution;
-use corrugation::ModalModel;
 
 const TRACK: &str = include_str!("../../examples/track-60e1-physical.toml");
 const LUMPED: &str = include_str!("../../examples/table1-physical.toml");
@@ -44,7 +44,8 @@ fn growth_keys(source: Source) -> BTreeSet<String> {
 fn sources() -> [Source; 3] {
     let toml = corrugation::physical::table1_model().to_toml_string();
     let modal = Source::Model(ModalModel::from_toml_str(&toml).unwrap());
-    let parse = |t: &str| Source::from_physical(t, None, None, &mut Plausibility::strict()).unwrap();
+    let parse =
+        |t: &str| Source::from_physical(t, None, None, &mut Plausibility::strict()).unwrap();
     [modal, parse(LUMPED), parse(TRACK)]
 }
 
@@ -61,13 +62,23 @@ fn one_schema_whatever_the_source() {
     assert_eq!(track.kind(), SourceKind::Track);
     let (m, l, t) = (growth_keys(modal), growth_keys(lumped), growth_keys(track));
     assert_eq!(m, l, "a modal file and a lumped physical file");
-    let band_only: BTreeSet<String> = ["model", "peak_at_edge", "baseline_peak_at_edge", "search_points"]
-        .map(String::from)
-        .into();
+    let band_only: BTreeSet<String> = [
+        "model",
+        "peak_at_edge",
+        "baseline_peak_at_edge",
+        "search_points",
+    ]
+    .map(String::from)
+    .into();
     let extra: BTreeSet<String> = t.difference(&m).cloned().collect();
     assert_eq!(extra, band_only, "the track's keys beyond the modal ones");
     assert!(m.is_subset(&t));
-    for k in ["mean_speed", "damping_scale", "independent_modes", "linear_limit_amplitude_m"] {
+    for k in [
+        "mean_speed",
+        "damping_scale",
+        "independent_modes",
+        "linear_limit_amplitude_m",
+    ] {
         assert!(t.contains(k), "{k} missing from the track's document");
     }
 }
@@ -93,7 +104,11 @@ fn the_builder_builds_the_pass_a_front_end_built_by_hand() {
         damping_scale: 2.0,
         ..GrowthRequest::named("uniform")
     };
-    let by_hand = report_growth(&ModalPass::new(&doubled, &request).unwrap(), &dist, &request);
+    let by_hand = report_growth(
+        &ModalPass::new(&doubled, &request).unwrap(),
+        &dist,
+        &request,
+    );
     let options = PassOptions {
         damping_scale: 2.0,
         ..PassOptions::default()
@@ -158,7 +173,10 @@ fn refusals_name_their_input_and_fields() {
     let (input, e) = at(prepare(Source::Track(Box::new(d)), options).unwrap_err());
     assert_eq!(input, PassInput::Request);
     assert_eq!(e.fields(), ["damping_scale", "independent_modes"]);
-    assert!(e.render(&flag).starts_with("--damping-scale and --independent-modes apply"));
+    assert!(
+        e.render(&flag)
+            .starts_with("--damping-scale and --independent-modes apply")
+    );
     // A damping scale out of range is worded by the front end.
     let base = corrugation::physical::table1_model();
     let options = PassOptions {
@@ -168,7 +186,10 @@ fn refusals_name_their_input_and_fields() {
     let Err(PassError::DampingScale(e)) = prepare(Source::Model(base.clone()), options) else {
         panic!("a scale of 1e9 accepted");
     };
-    assert!(e.message("--damping-scale", "m.toml").starts_with("--damping-scale 1e9 makes"));
+    assert!(
+        e.message("--damping-scale", "m.toml")
+            .starts_with("--damping-scale 1e9 makes")
+    );
     // A band on a fitted model outside the band its fit allows is about
     // the model, and names the band's fields.
     let fitted = ModalModel::example_section_form(1e-5);
@@ -195,10 +216,16 @@ fn refusals_name_their_input_and_fields() {
     assert_eq!(p.kind(), SourceKind::Fitted);
     let r = p.growth_report(&c.dist).unwrap();
     let v = serde_json::to_value(&r).unwrap();
-    let band = [v["model"]["search_fmin_hz"].as_f64(), v["model"]["search_fmax_hz"].as_f64()];
+    let band = [
+        v["model"]["search_fmin_hz"].as_f64(),
+        v["model"]["search_fmax_hz"].as_f64(),
+    ];
     assert!((band[0].unwrap() / 100.0 - 1.0).abs() < 1e-12, "{band:?}");
     assert!((band[1].unwrap() / 1500.0 - 1.0).abs() < 1e-12, "{band:?}");
-    assert_eq!(v["model"]["fit_band_hz"], serde_json::json!(fitted.fit_band_hz().unwrap()));
+    assert_eq!(
+        v["model"]["fit_band_hz"],
+        serde_json::json!(fitted.fit_band_hz().unwrap())
+    );
     // A train on a modal model is about the train.
     let options = PassOptions {
         train: Some(corrugation::train::Train::at_offsets(&[0.0, 2.5]).unwrap()),
