@@ -494,7 +494,12 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     let (measure, max) = (range.measure(), range.max());
     let (path, source) = load_source(&args.source, false)?;
     let (outputs, slot) = outputs_of(&args.source, &path, None, args.out.as_deref())?;
-    check_sweep_ends(&args, &range)?;
+    // A track's ends are checked before its band is chosen for the widest
+    // spread, a model's after the budget (its analysis checks each spread).
+    let track = source.kind() == SourceKind::Track;
+    if track {
+        check_sweep_ends(&args, &range)?;
+    }
     let values = sweep_values(args.dist.family(), max, args.points)
         .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
     let at_max = format!("{flag} = {max:?}");
@@ -505,13 +510,12 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
         .map_err(named)?;
     let pass = prepared.pass().map_err(named)?;
     let e = corrugation::estimate::sweep_of(&prepared, args.points, rayon::current_num_threads());
-    let on = if prepared.kind() == SourceKind::Track {
-        " on the track"
-    } else {
-        ""
-    };
+    let on = if track { " on the track" } else { "" };
     let what = format!("the sweep of {} points{on}", args.points);
     args.budget.check(&what, e.bytes, e.seconds)?;
+    if !track {
+        check_sweep_ends(&args, &range)?;
+    }
     let s = prepared
         .report_sweep(pass.as_ref(), args.dist.family(), measure, &values)
         .map_err(named)?;

@@ -287,8 +287,13 @@ impl PassBuilder {
             independent_modes: self.options.independent_modes,
             ..GrowthRequest::named(family_name(family))
         };
-        let dists = sweep_distributions(family, measure, values)
-            .map_err(PassError::at(PassInput::Distribution))?;
+        // A modal pass needs no table: each spread is checked by its
+        // analysis; a track's table and band are for the widest.
+        let dists = match self.source {
+            Source::Model(_) => Vec::new(),
+            Source::Track(_) => sweep_distributions(family, measure, values)
+                .map_err(PassError::at(PassInput::Distribution))?,
+        };
         self.finish(request, &dists, None, false)
     }
 
