@@ -194,7 +194,7 @@ fn refuse_modal_options(options: &PassOptions) -> std::result::Result<(), PassEr
 /// let track = Source::Track(Box::new(d));
 /// let p = prepare(track, PassOptions::default())?.growth(DistName::Normal, &chosen)?;
 /// assert!((p.growth_report(&chosen.dist)?.growth_rate / 8.8708e-8 - 1.0).abs() < 1e-4);
-/// # Ok::<(), corrugation::growth::build::PassError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn prepare(
     source: Source,

@@ -39,7 +39,7 @@ use crate::train::Train;
 /// let band = (Some(100.0), Some(1500.0));
 /// let p = policy_on_track(&d, None, &limits, &OptimizeSettings::default(), band, &mut |_, _| {})?;
 /// assert!(p.growth_rate <= p.baseline_growth_rate * (1.0 + 1e-6));
-/// # Ok::<(), corrugation::growth::build::PassError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn policy_on_track(
     d: &TrackDerivation,
