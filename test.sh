@@ -44,6 +44,9 @@ if [ "$python" = 1 ]; then
     # builds the release profile (pyproject.toml).
     MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/python" -m pip install --quiet ".[test]"
     echo "test.sh: the virtual environment and the extension took $(( $(date +%s) - start )) s"
-    CORRUGATION_BIN="$PWD/target/debug/corrugation" "$venv/bin/python" -m pytest -q python/tests
+    # Two workers at most (pytest-xdist): the tests are single-threaded
+    # mostly, and a worker per core halves their time on 2 cores; more
+    # workers would each start dask and numpy for little.
+    CORRUGATION_BIN="$PWD/target/debug/corrugation" "$venv/bin/python" -m pytest -q -n auto --maxprocesses=2 python/tests
     echo "test.sh: the Python part took $(( $(date +%s) - start )) s"
 fi

@@ -190,7 +190,7 @@ fn refuse_modal_options(options: &PassOptions) -> std::result::Result<(), PassEr
 /// let p = prepare(modal, options)?.growth(DistName::Normal, &chosen)?;
 /// let r = p.growth_report(&chosen.dist)?;
 /// assert_eq!(r.damping_scale, 2.0);
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
 /// let track = Source::Track(Box::new(d));
 /// let p = prepare(track, PassOptions::default())?.growth(DistName::Normal, &chosen)?;
 /// assert!((p.growth_report(&chosen.dist)?.growth_rate / 8.8708e-8 - 1.0).abs() < 1e-4);

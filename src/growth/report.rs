@@ -168,7 +168,7 @@ pub fn growth_report(
 /// use corrugation::growth::source::TrackPass;
 /// use corrugation::physical::track::derive_track;
 /// use corrugation::speed::SpeedDistribution;
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
 /// let dist = SpeedDistribution::Normal { std: 0.05 };
 /// let request = GrowthRequest::named("normal");
 /// let pass = TrackPass::new(&d, &Band::default(), &dist, &request)?;
@@ -386,7 +386,7 @@ pub fn sweep_values(family: Family, max_spread: f64, points: usize) -> Result<Ve
 /// use corrugation::growth::source::TrackPass;
 /// use corrugation::physical::track::derive_track;
 /// use corrugation::speed::{Family, SpeedDistribution};
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
 /// let widest = SpeedDistribution::Normal { std: 0.05 };
 /// let pass = TrackPass::new(&d, &Band::default(), &widest, &GrowthRequest::named("normal"))?;
 /// let s = report_sweep(&pass, Family::Normal, SpreadMeasure::Std, &[0.0, 0.05])?;

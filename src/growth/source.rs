@@ -151,10 +151,10 @@ impl Source {
     /// ```
     /// use corrugation::growth::source::{Source, SourceKind};
     /// use corrugation::plausible::Plausibility;
-    /// let text = include_str!("../../examples/track-60e1-physical.toml");
+    /// let text = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml"));
     /// let s = Source::from_physical(text, None, None, &mut Plausibility::strict())?;
     /// assert_eq!(s.kind(), SourceKind::Track);
-    /// let text = include_str!("../../examples/table1-physical.toml");
+    /// let text = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/table1-physical.toml"));
     /// let s = Source::from_physical(text, None, None, &mut Plausibility::strict())?;
     /// assert_eq!(s.kind(), SourceKind::Modal);
     /// # Ok::<(), corrugation::Error>(())
@@ -505,7 +505,7 @@ impl PhysicalSource {
     /// ```
     /// use corrugation::growth::source::{PhysicalSource, SourceKind};
     /// use corrugation::plausible::Plausibility;
-    /// let text = include_str!("../../examples/table1-physical.toml");
+    /// let text = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/table1-physical.toml"));
     /// let s = PhysicalSource::parse(text, None, None, &mut Plausibility::strict())?;
     /// assert_eq!(s.kind(), SourceKind::Modal);
     /// assert!((s.contact().semi_axis_rolling / 6.24e-3 - 1.0).abs() < 1e-2);
@@ -561,9 +561,9 @@ impl SourceKind {
     /// # Example
     /// ```
     /// use corrugation::growth::source::SourceKind;
-    /// let track = include_str!("../../examples/track-60e1-physical.toml");
+    /// let track = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml"));
     /// assert_eq!(SourceKind::of_physical(track), SourceKind::Track);
-    /// let layers = include_str!("../../examples/table1-physical.toml");
+    /// let layers = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/table1-physical.toml"));
     /// assert_eq!(SourceKind::of_physical(layers), SourceKind::Modal);
     /// ```
     pub fn of_physical(text: &str) -> SourceKind {

@@ -114,7 +114,7 @@ impl TrackModelReport {
     /// use corrugation::growth::receptance::Band;
     /// use corrugation::growth::track_report::TrackModelReport;
     /// use corrugation::physical::track::derive_track;
-    /// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+    /// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
     /// let r = TrackModelReport::of(&d, &d.transfer, None, &Band::default());
     /// assert_eq!((r.kind, r.contact_position.as_str(), r.wheel), ("receptance", "midspan", "rigid"));
     /// assert!((r.contact_stiffness / 1.25432e9 - 1.0).abs() < 5e-6);
@@ -180,7 +180,7 @@ impl TrackModelReport {
 /// use corrugation::growth::track_report::tabulated;
 /// use corrugation::physical::track::derive_track;
 /// use corrugation::speed::SpeedDistribution;
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
 /// let (_, tab) = tabulated(&d.transfer, &Band::default(), &SpeedDistribution::Constant)?;
 /// let tab = tab.unwrap();
 /// assert!((tab.step - 1.0 / 800.0).abs() < 1e-15);

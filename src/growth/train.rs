@@ -108,7 +108,7 @@ impl<'a> TrainPass<'a> {
     /// use corrugation::physical::{track::derive_track, train::derive_train};
     /// use corrugation::speed::SpeedDistribution;
     /// use corrugation::train::Train;
-    /// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+    /// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
     /// let t = derive_train(&d, &Train::at_offsets(&[0.0, 2.5])?)?;
     /// let dist = SpeedDistribution::Constant;
     /// let band = Band { fmin_hz: 100.0, fmax_hz: 1500.0 };

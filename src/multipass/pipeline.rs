@@ -22,6 +22,8 @@ use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
 const SUB_BLOCK: usize = 4 * W;
 /// Steps per pipeline segment between progress hand-offs.
 const SEGMENT: usize = 1024;
+/// How long a waiting pipeline thread spins before it parks (`wait_for`).
+const SPIN: std::time::Duration = std::time::Duration::from_micros(50);
 
 /// How the fast kernel runs a block of passes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -109,7 +111,9 @@ fn pipelined(
         SharedBuf(scratch.as_mut_ptr()),
     ];
     let progress: Vec<AtomicUsize> = blocks.iter().map(|_| AtomicUsize::new(0)).collect();
-    let worker = |parity: usize| {
+    // Each worker wakes the other after publishing: `partner` is the thread
+    // that runs the next sub-block, parked in `wait_for` if it got ahead.
+    let worker = |parity: usize, partner: &std::thread::Thread| {
         for k in (parity..blocks.len()).step_by(2) {
             let mut wf = make_wavefront(pass, blocks[k], skew, n, isa);
             let (t_end, lag) = (wf.t_end(), wf.lag());
@@ -136,13 +140,15 @@ fn pipelined(
                 };
                 wf.run(t, t1, input, output);
                 progress[k].store(o1, Ordering::Release);
+                partner.unpark();
                 t = t1;
             }
         }
     };
+    let first = std::thread::current();
     std::thread::scope(|s| {
-        let h = s.spawn(|| worker(1));
-        worker(0);
+        let h = s.spawn(|| worker(1, &first));
+        worker(0, h.thread());
         h.join().expect("pipeline thread panicked");
     });
     if blocks.len() % 2 == 1 {
@@ -150,15 +156,27 @@ fn pipelined(
     }
 }
 
-/// Spins, then yields, until `published` (Acquire) reaches `need` points.
+/// Spins for up to [`SPIN`], then parks, until `published` (Acquire)
+/// reaches `need` points. The publishing thread unparks this one after
+/// every store, and a park after that unpark returns at once (its token),
+/// so no wake-up is lost. Parking rather than yielding matters where the
+/// machine is busier than its cores: with `sched_yield` the waiting thread
+/// stayed runnable, and beside three busy processes on 2 cores a 2-thread
+/// run took 14 s for 0.7 s of CPU (parking: 1.4-3.3 s). The spin covers
+/// the waits of an idle machine, shorter than a segment's 40 us, without
+/// a wake-up's latency.
 fn wait_for(published: &std::sync::atomic::AtomicUsize, need: usize) {
-    let mut spins = 0u32;
-    while published.load(std::sync::atomic::Ordering::Acquire) < need {
-        spins += 1;
-        if spins < 128 {
+    let ready = || published.load(std::sync::atomic::Ordering::Acquire) >= need;
+    let start = std::time::Instant::now();
+    while !ready() {
+        for _ in 0..64 {
             std::hint::spin_loop();
-        } else {
-            std::thread::yield_now();
+        }
+        if start.elapsed() > SPIN {
+            while !ready() {
+                std::thread::park();
+            }
+            return;
         }
     }
 }

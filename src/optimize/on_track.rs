@@ -34,7 +34,7 @@ use crate::train::Train;
 /// use corrugation::optimize::on_track::policy_on_track;
 /// use corrugation::optimize::{MeanConstraint, OptimizeSettings, PolicyLimits};
 /// use corrugation::physical::track::derive_track;
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
 /// let limits = PolicyLimits { min_ratio: 0.9, max_ratio: 1.1, max_std: None, mean: MeanConstraint::MeanSpeed };
 /// let band = (Some(100.0), Some(1500.0));
 /// let p = policy_on_track(&d, None, &limits, &OptimizeSettings::default(), band, &mut |_, _| {})?;

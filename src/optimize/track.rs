@@ -353,7 +353,7 @@ pub(crate) fn check_inputs(
 /// use corrugation::optimize::track::optimal_track_policy;
 /// use corrugation::optimize::{MeanConstraint, OptimizeSettings, PolicyLimits};
 /// use corrugation::physical::track::derive_track;
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
 /// let limits = PolicyLimits { min_ratio: 0.8, max_ratio: 1.2, max_std: None, mean: MeanConstraint::MeanSpeed };
 /// let p = optimal_track_policy(&d, &limits, &OptimizeSettings::default(), &Band::default())?;
 /// assert!(p.growth_rate < p.baseline_growth_rate);

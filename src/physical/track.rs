@@ -97,7 +97,7 @@ impl TrackDerivation {
     /// ```
     /// use corrugation::fit::{FitOptions, fit_pass_dynamics};
     /// use corrugation::physical::track::derive_track;
-    /// let text = include_str!("../../examples/track-60e1-physical.toml");
+    /// let text = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml"));
     /// let d = derive_track(text, None, None).unwrap();
     /// let options = FitOptions { tolerance: 2.5e-3, ..FitOptions::default() };
     /// let fit = fit_pass_dynamics(&d.transfer, [20.0, 3000.0], 400, &options).unwrap();
@@ -184,7 +184,7 @@ fn without_average(mut table: toml::Table) -> (toml::Table, bool) {
 /// `table1`, the filter on by default, the position midspan.
 /// ```
 /// use corrugation::physical::track::derive_track;
-/// let text = include_str!("../../examples/track-60e1-physical.toml");
+/// let text = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml"));
 /// let d = derive_track(text, None, None)?;
 /// assert!((d.transfer.contact_stiffness() / 1.25432e9 - 1.0).abs() < 5e-6);
 /// assert!((d.contact.semi_axis_rolling * 1e3 - 6.2354).abs() < 5e-5);

@@ -41,7 +41,7 @@ pub struct TrainDerivation {
 /// use corrugation::physical::track::derive_track;
 /// use corrugation::physical::train::derive_train;
 /// use corrugation::train::Train;
-/// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
 /// let t = derive_train(&d, &Train::at_offsets(&[0.0, 2.5])?)?;
 /// let w = &t.transfer.wheels()[1];
 /// assert_eq!((w.offset, w.contact_stiffness), (2.5, d.transfer.contact_stiffness()));

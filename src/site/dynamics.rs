@@ -105,7 +105,7 @@ impl SiteDynamics {
     /// ```
     /// use corrugation::site::SiteDynamics;
     /// use corrugation::physical::track::derive_track;
-    /// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+    /// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
     /// assert_eq!(SiteDynamics::from(d).filter().name(), "hertz");
     /// let m = SiteDynamics::from(corrugation::ModalModel::example(2e-7));
     /// assert_eq!(m.filter().name(), "none");

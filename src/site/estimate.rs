@@ -163,7 +163,7 @@ pub struct TrainWorkEstimate {
 /// use corrugation::physical::{track::derive_track, train::derive_train};
 /// use corrugation::site::{SiteDynamics, SiteInputs, SiteTrain, estimate_train_work};
 /// use corrugation::train::Train;
-/// let track = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+/// let track = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
 /// let train = derive_train(&track, &Train::at_offsets(&[0.0, 2.5])?)?;
 /// let model = SiteDynamics::Train(Box::new(SiteTrain { track, train, file: String::new() }));
 /// let speeds: Vec<f64> = [78.0, 79.0, 80.0, 81.0, 82.0].iter().map(|v| v / 3.6).collect();

@@ -22,6 +22,7 @@ mod parsers_cli;
 mod physical_cli;
 mod receptance_cli;
 mod robust;
+mod shared;
 mod simulate_cli;
 mod site_cli;
 mod site_limit;

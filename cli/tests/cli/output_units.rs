@@ -308,27 +308,15 @@ fn optimize_keys_are_documented() {
 
 #[test]
 fn site_keys_are_documented() {
-    let dir = setup();
-    let d = dir.path();
-    let site = format!("{EXAMPLES}/site/site.toml");
-    let limit = format!("{EXAMPLES}/site/limit.csv");
-    run(d, &["site", "--site", &site, "--out-dir", "depth"]);
-    run(
-        d,
-        &[
-            "site",
-            "--site",
-            &site,
-            "--limit-spectrum",
-            &limit,
-            "--out-dir",
-            "spectrum",
-        ],
-    );
-    for f in ["depth/site.json", "spectrum/site.json"] {
+    // The example site with its depth limit (site.json of --out-dir) and
+    // with the example limit spectrum (the same JSON on stdout).
+    let depth = read(&crate::shared::example_site().dir, "site.json");
+    let spectrum = &crate::shared::example_site_with_limit_spectrum().output;
+    let spectrum = String::from_utf8(spectrum.stdout.clone()).unwrap();
+    for json in [depth, spectrum] {
         assert_documented(
             "`site` JSON",
-            &json_keys(&read(d, f)),
+            &json_keys(&json),
             &[("optimal.policy.", "`optimize` JSON")],
         );
     }

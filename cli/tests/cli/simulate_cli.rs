@@ -491,6 +491,11 @@ fn roughness_profile_from_a_third_octave_file() {
     );
 }
 
+/// The run that `ctrl_c_saves...` interrupts: 3e5 passes of a 0.6 m
+/// profile (about 4.5 s of CPU in the test profile here), long enough to be
+/// running when the signal comes (lock, 0.4 s, a refused second run) on a
+/// machine several times faster, short enough that the uninterrupted
+/// reference and the cut + resumed run stay a small part of the suite.
 fn interrupt_run_args(dir: &Path, tag: &str, model: &Path) -> Vec<String> {
     let d = dir.join(tag);
     std::fs::create_dir_all(&d).unwrap();
@@ -509,7 +514,7 @@ fn interrupt_run_args(dir: &Path, tag: &str, model: &Path) -> Vec<String> {
         "--seed",
         "4",
         "--passes",
-        "6e5",
+        "3e5",
         "--snapshots",
         "50",
         "--peak-band",

@@ -26,23 +26,13 @@ fn example_speeds() -> Vec<f64> {
 
 #[test]
 fn example_site_end_to_end() {
-    let out = tempfile::tempdir().unwrap();
-    let run = bin()
-        .args(["site", "--site", SITE, "--out-dir"])
-        .arg(out.path())
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let shared = crate::shared::example_site();
+    let (out, run) = (&shared.dir, &shared.output);
     for f in ["report.md", "site.json", "site.png"] {
-        assert!(out.path().join(f).exists(), "{f}");
+        assert!(out.join(f).exists(), "{f}");
     }
     let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.path().join("site.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("site.json")).unwrap()).unwrap();
     // With --out-dir stdout carries a short summary (issue 15: not the
     // 41 KB JSON): the files written and the time to the limit. The
     // example's model has Table 1's wheel load, and its profile is already
@@ -56,7 +46,7 @@ fn example_site_end_to_end() {
     );
     assert!(v["time_to_limit"]["observed"]["days"].is_null());
     assert!(summary.contains("outside the linear model"), "{summary}");
-    let report = std::fs::read_to_string(out.path().join("report.md")).unwrap();
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         report.contains("| observed | outside the model | outside the model |"),
         "{report}"
@@ -145,7 +135,7 @@ fn example_site_end_to_end() {
     assert_eq!(b10["contact_filter_warning"], true);
     assert_eq!(b63["contact_filter_warning"], false);
     assert!(
-        std::fs::read_to_string(out.path().join("report.md"))
+        std::fs::read_to_string(out.join("report.md"))
             .unwrap()
             .contains("no contact filter")
     );
@@ -182,7 +172,7 @@ fn example_site_end_to_end() {
         assert_eq!(t[speeds]["status"], "beyond_linear_limit");
         assert_eq!(t[speeds]["linear_model_passes"], 0.0);
     }
-    let png = std::fs::read(out.path().join("site.png")).unwrap();
+    let png = std::fs::read(out.join("site.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }
 
@@ -200,16 +190,7 @@ fn limit_spectrum_and_flags_override_the_site_file() {
     let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(v["time_to_limit"]["limit"]["peak_to_peak_mm"], 0.1);
     // A limit spectrum by flag replaces the file's depth limit.
-    let run = bin()
-        .args(["site", "--site", SITE, "--limit-spectrum"])
-        .arg(Path::new(DIR).join("limit.csv"))
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let run = &crate::shared::example_site_with_limit_spectrum().output;
     let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(v["time_to_limit"]["limit"]["kind"], "spectrum");
     // Everything by flags (no site file), with the synthetic limit spectrum

@@ -6,7 +6,6 @@
 //! the linear limit.
 
 use std::path::Path;
-use std::process::Command;
 
 use corrugation::figures::{CurveStyle, Scale};
 use corrugation::roughness::Profile;
@@ -59,20 +58,10 @@ fn first_band_end(a: &SiteAssessment, optimal: bool) -> Option<(f64, f64)> {
 fn the_readme_example_gives_no_days_past_the_linear_limit() {
     // The README's command, on the shipped example (its model has Table 1's
     // 66 kN wheel load).
-    let out = tempfile::tempdir().unwrap();
-    let run = Command::new(env!("CARGO_BIN_EXE_corrugation"))
-        .args(["site", "--site", &format!("{DIR}/site.toml"), "--out-dir"])
-        .arg(out.path())
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let shared = crate::shared::example_site();
+    let (out, run) = (&shared.dir, &shared.output);
     let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.path().join("site.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("site.json")).unwrap()).unwrap();
     // The 80 mm band (which holds the 70 mm corrugation's line, 2 um rms)
     // is beyond its linear limit now: a sine of 0.227 um amplitude at
     // 80 mm touches zero contact force at a speed of the observed 99 %.
@@ -105,7 +94,7 @@ fn the_readme_example_gives_no_days_past_the_linear_limit() {
     assert!(!flags.is_empty() && flags.iter().all(|f| f == true));
     // The report's table says so in the days column, and no number of days
     // stands in a row of the time to the limit; so does the summary.
-    let report = std::fs::read_to_string(out.path().join("report.md")).unwrap();
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     let section = report.split("## Time to the limit").nth(1).unwrap();
     let table = section.split("\n\n").nth(1).unwrap();
     for row in table.lines().skip(2) {
@@ -116,7 +105,7 @@ fn the_readme_example_gives_no_days_past_the_linear_limit() {
     let summary = String::from_utf8_lossy(&run.stdout);
     assert!(!summary.contains(" days ("), "{summary}");
     assert!(summary.contains("outside the linear model"), "{summary}");
-    let png = std::fs::read(out.path().join("site.png")).unwrap();
+    let png = std::fs::read(out.join("site.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }
 
