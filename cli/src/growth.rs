@@ -398,7 +398,9 @@ fn pass_error(e: PassError, src: &SourceArgs, path: &Path, spread: Option<&str>)
     match (input, spread) {
         (PassInput::Source, _) => anyhow!("{}: {text}", path.display()),
         (PassInput::Distribution, Some(r)) => anyhow!("{r}: {text}"),
-        (PassInput::Request | PassInput::Distribution, _) => anyhow!("{text}"),
+        (PassInput::Request | PassInput::Distribution | PassInput::Analysis, _) => {
+            anyhow!("{text}")
+        }
         (PassInput::Observed, _) => anyhow!("--speeds-log: {text}"),
         (PassInput::Train, _) => match &src.train {
             Some(t) => anyhow!("{}: {text}", t.display()),

@@ -11,18 +11,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use corrugation::ModalModel;
 use corrugation::growth::build::{PassError, PassInput};
 use corrugation::growth::source::{Source, SourceKind};
-use corrugation::optimize::on_track::policy_on_track;
-use corrugation::optimize::{
-    Assessment, OptimizeSettings, PolicyFlags, PolicyLimits, Progress, WorkEstimate,
-    assess_with_progress, band_from, estimate_work, settings_from,
-};
-use corrugation::physical::track::TrackDerivation;
+use corrugation::optimize::request::{PolicyDocument, PolicyRequest};
+use corrugation::optimize::{PolicyFlags, Progress, WorkEstimate};
+use corrugation::train::Train;
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, flag_of, load_any_model, to_json, with_flags};
+use super::common::{Format, POLICY_FLAGS, flag_of, load_any_model, to_json};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 use corrugation_render::{Arrangement, PlotFormat};
@@ -166,29 +162,6 @@ pub(crate) fn spinner(message: &str) -> indicatif::ProgressBar {
     bar
 }
 
-/// Runs [`corrugation::optimize::assess_with_progress`] behind a spinner.
-fn assess_with_spinner(
-    model: &ModalModel,
-    limits: &PolicyLimits,
-    settings: &OptimizeSettings,
-) -> Result<Assessment> {
-    let bar = spinner("optimising the speed policy");
-    let a = assess_with_progress(model, limits, settings, &mut |p| {
-        match p {
-            Progress::LpSolve {
-                iteration,
-                relative_gap,
-            } => bar.set_message(format!(
-                "LP solve {iteration}: relative gap {relative_gap:.2e}"
-            )),
-            Progress::Comparing => bar.set_message("comparing with the conventional distributions"),
-        }
-        bar.tick();
-    });
-    bar.finish_and_clear();
-    Ok(a?)
-}
-
 /// The policy flags of the command line.
 fn flags(args: &Args) -> Result<PolicyFlags> {
     Ok(PolicyFlags {
@@ -243,12 +216,10 @@ fn load_source(args: &Args) -> Result<(&'static str, &Path, Source)> {
 }
 
 /// Runs the subcommand: the source parsed once and every input and output
-/// checked before the optimisation, which is the library's one cutting-plane
-/// loop ([`corrugation::optimize::cutting_planes`]) on the source's pass:
-/// the modal document ([`assess_with_progress`], with the work estimated
-/// first) for a modal or fitted model, the band document
-/// ([`corrugation::optimize::track::policy_on_band`]) for a track; the JSON
-/// and the plot written together at the end.
+/// checked before the optimisation, which the library chooses for the
+/// source ([`PolicyRequest`]: a modal or fitted model's assessment, its
+/// work estimated first; a track's band document, alone or under a train);
+/// the JSON and the plot written together at the end.
 pub fn run(args: Args) -> Result<()> {
     let plot_format = args
         .plot
@@ -262,96 +233,82 @@ pub fn run(args: Args) -> Result<()> {
             path.display()
         )));
     }
-    // The band is --fmin/--fmax: both or neither on a model (its settings),
-    // either alone on a track (the other end its default).
-    let mut fl = flags(&args)?;
-    let (fmin, fmax) = (fl.fmin.take(), fl.fmax.take());
-    let (limits, mut settings) = settings_from(&fl).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
-    match &source {
-        Source::Model(model) => {
-            settings.band_hz = band_from(fmin, fmax).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
-            run_modal(&args, (flag, path), model, &limits, &settings, plot_format)
-        }
-        Source::Track(d) => run_track(&args, path, d, &limits, &settings, (fmin, fmax)),
-    }
-}
-
-/// `optimize` on a modal or fitted model: the work estimated and checked
-/// against the budget, then [`assess_with_progress`]; the JSON and the
-/// plot.
-fn run_modal(
-    args: &Args,
-    (flag, path): (&str, &Path),
-    model: &ModalModel,
-    limits: &PolicyLimits,
-    settings: &OptimizeSettings,
-    plot_format: Option<PlotFormat>,
-) -> Result<()> {
-    let mut outputs = Outputs::new();
-    outputs.input(flag, path);
-    let out = outputs.optional("--out", args.out.as_deref())?;
-    let plot = outputs.optional("--plot", args.plot.as_deref())?;
-    let e = estimate_work(model, limits, settings)?;
-    args.budget.check(
-        &describe(&e),
-        e.bytes,
-        estimated_seconds(e.log_gain_evaluations, e.simplex_work),
-    )?;
-    let a = assess_with_spinner(model, limits, settings)?;
-    let text = to_json(&a.to_value())?;
-    if let (Some(slot), Some(format)) = (plot, plot_format) {
-        outputs.set(
-            slot,
-            format.render((1400, 560), &a.plot_figures(), Arrangement::Row)?,
-        );
-    }
-    outputs.deliver(out, text)
-}
-
-/// `optimize --physical FILE` with a `[track]`: the band document of the
-/// policy on the pass transfer on receptances, alone or under `--train`
-/// ([`corrugation::optimize::on_track::policy_on_track`]: the band, the
-/// train and the pass chosen by the library); JSON only.
-fn run_track(
-    args: &Args,
-    path: &Path,
-    d: &TrackDerivation,
-    limits: &PolicyLimits,
-    settings: &OptimizeSettings,
-    band: (Option<f64>, Option<f64>),
-) -> Result<()> {
-    if args.plot.is_some() {
+    let named = |e| policy_error(e, &args, path);
+    let request = PolicyRequest::new(source, &flags(&args)?).map_err(named)?;
+    if args.plot.is_some() && !request.plots() {
         bail!(
             "--plot with a [track]: not offered (the plot draws a modal model's spectrum); the JSON holds the policy and its growth"
         );
     }
     let mut outputs = Outputs::new();
-    outputs.input("--physical", path);
+    outputs.input(flag, path);
     if let Some(t) = &args.train {
         outputs.input("--train", t);
     }
     let out = outputs.optional("--out", args.out.as_deref())?;
+    let plot = outputs.optional("--plot", args.plot.as_deref())?;
     let train = args
         .train
         .as_deref()
         .map(track_growth::read_train)
         .transpose()?;
-    let bar = spinner("optimising the speed policy on the track");
-    let tick = &mut |_, _| bar.tick();
-    let report = policy_on_track(d, train.as_ref(), limits, settings, band, tick);
-    bar.finish_and_clear();
-    let text = to_json(&report.map_err(|e| policy_error(e, args, path))?)?;
+    if let Some(e) = request.estimate().map_err(named)? {
+        args.budget.check(
+            &describe(&e),
+            e.bytes,
+            estimated_seconds(e.log_gain_evaluations, e.simplex_work),
+        )?;
+    }
+    let doc = run_with_spinner(&request, train.as_ref()).map_err(named)?;
+    let text = to_json(&doc)?;
+    if let (Some(slot), Some(format), Some(figures)) = (plot, plot_format, doc.plot_figures()) {
+        outputs.set(
+            slot,
+            format.render((1400, 560), &figures, Arrangement::Row)?,
+        );
+    }
     outputs.deliver(out, text)
 }
 
-/// A refusal of the policy on a track in the command line's words: the
-/// fields as flags, the file it is about named.
+/// Runs [`PolicyRequest::run`] behind a spinner: each LP solve's gap on a
+/// model, a tick on a track.
+fn run_with_spinner(
+    request: &PolicyRequest,
+    train: Option<&Train>,
+) -> std::result::Result<PolicyDocument, PassError> {
+    let track = request.kind() == SourceKind::Track;
+    let bar = spinner(if track {
+        "optimising the speed policy on the track"
+    } else {
+        "optimising the speed policy"
+    });
+    let doc = request.run(train, &mut |p| {
+        match p {
+            _ if track => {}
+            Progress::LpSolve {
+                iteration,
+                relative_gap,
+            } => bar.set_message(format!(
+                "LP solve {iteration}: relative gap {relative_gap:.2e}"
+            )),
+            Progress::Comparing => bar.set_message("comparing with the conventional distributions"),
+        }
+        bar.tick();
+    });
+    bar.finish_and_clear();
+    doc
+}
+
+/// A refusal of the policy in the command line's words: the fields as
+/// flags, the file it is about named; a modal or fitted model's analysis
+/// in the library's words.
 fn policy_error(e: PassError, args: &Args, path: &Path) -> anyhow::Error {
     let PassError::At { input, error } = e else {
         return anyhow!("{e}");
     };
     let text = error.render(&|f| flag_of(POLICY_FLAGS, f));
     match (input, &args.train) {
+        (PassInput::Analysis, _) => anyhow!("{error}"),
         (PassInput::Source, _) => anyhow!("{}: {text}", path.display()),
         (PassInput::Train, Some(t)) => anyhow!("{}: {text}", t.display()),
         _ => anyhow!("{text}"),

@@ -50,7 +50,10 @@ pub fn pass_err(e: PassError, spread: Option<&str>) -> PyErr {
         (PassInput::Observed, _) => py_err_in("speeds", error),
         (PassInput::Train, _) => py_err_in("train", error),
         (PassInput::Distribution, Some(r)) => py_err_in(r, error),
-        (PassInput::Request | PassInput::Distribution | PassInput::Source, _) => py_err(error),
+        (
+            PassInput::Request | PassInput::Distribution | PassInput::Source | PassInput::Analysis,
+            _,
+        ) => py_err(error),
     }
 }
 

@@ -63,6 +63,12 @@ pub enum PassInput {
     Observed,
     /// The train ([`PassOptions::train`]).
     Train,
+    /// None of the inputs alone: the analysis of a modal or fitted model
+    /// refused as a whole (a policy's limits infeasible on its atom grid, a
+    /// speed precision too fine for its range,
+    /// [`crate::optimize::request::PolicyRequest::run`]); a front end shows
+    /// the library's text as it is.
+    Analysis,
 }
 
 /// Why a request cannot be prepared or analysed ([`prepare`]).

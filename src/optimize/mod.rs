@@ -58,6 +58,7 @@ pub mod on_track;
 pub mod pass;
 mod plot;
 mod report;
+pub mod request;
 pub mod track;
 pub mod traffic;
 pub mod train;
