@@ -400,3 +400,32 @@ pub fn response(points: usize, modes: Option<usize>) -> WorkEstimate {
         seconds: n * per_point,
     }
 }
+
+/// The work of `response` at `points` frequencies on `source`, alone or
+/// with the train `train` derived on its track: [`response`] on the
+/// model's modes (or on the track), the time scaled by [`train_factor`] of
+/// the train's wheels (one grid).
+///
+/// # Example
+/// ```
+/// use corrugation::estimate::{response, response_of};
+/// use corrugation::growth::source::Source;
+/// let m = corrugation::physical::table1_model();
+/// let modes = m.modes().len();
+/// assert_eq!(response_of(&Source::Model(m), None, 400), response(400, Some(modes)));
+/// ```
+pub fn response_of(
+    source: &crate::growth::source::Source,
+    train: Option<&crate::physical::train::TrainDerivation>,
+    points: usize,
+) -> WorkEstimate {
+    let modes = match source {
+        crate::growth::source::Source::Model(m) => Some(m.modes().len()),
+        crate::growth::source::Source::Track(_) => None,
+    };
+    let mut e = response(points, modes);
+    if let Some(t) = train {
+        e.seconds *= train_factor(t.transfer.wheels().len(), 1.0);
+    }
+    e
+}

@@ -119,13 +119,6 @@ pub const POLICY_FLAGS: &[(&str, &str)] = &[
     ("fmax", "--fmax"),
 ];
 
-/// The command line's flags for the options a fitted model refuses
-/// ([`corrugation::growth::fitted::require_exact`]).
-pub const FITTED_FLAGS: &[(&str, &str)] = &[
-    ("damping_scale", "--damping-scale"),
-    ("independent_modes", "--independent-modes"),
-];
-
 /// The flag of the library's `field` in `table` (a lookup on the typed
 /// field's whole path; `None` where the table has no flag for it).
 pub fn flag_of(table: &[(&str, &str)], field: &Field) -> Option<String> {
@@ -173,7 +166,8 @@ mod tests {
             e.to_string(),
             "min_ratio = 0.9, max_ratio = 0.95: need min < 1 < max; given without fmax (fmax_hz)"
         );
-        assert_eq!(with_flags(&e, FITTED_FLAGS).to_string(), e.to_string());
+        let fitted = [("damping_scale", "--damping-scale")];
+        assert_eq!(with_flags(&e, &fitted).to_string(), e.to_string());
         let one = corrugation::Error::invalid("tolerance", 2, "must be < 1 (tolerance of the LP)");
         assert_eq!(
             with_flags(&one, POLICY_FLAGS).to_string(),

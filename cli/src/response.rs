@@ -1,17 +1,14 @@
 //! `corrugation response`: the one-pass frequency response ln|A(i w; a)|.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use corrugation::ModalModel;
-use corrugation::growth::receptance::Band;
-use corrugation::growth::response::{response_report, train_response_report};
+use corrugation::growth::response::ResponseRequest;
 use corrugation::growth::source::Source;
-use corrugation::pass::transfer::{PassTransfer, linear_grid};
 
 use super::budget::BudgetArgs;
-use super::common::{FITTED_FLAGS, load_any_model, message_with_flags, to_json, with_flags};
+use super::common::{load_any_model, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 
@@ -78,8 +75,9 @@ pub struct Args {
 
 /// The source of `--model` or `--physical`, parsed once (a `[track]`, or
 /// `[rail]` layers derived to their modal model); `--contact-filter` only
-/// with a track, `--independent-modes` only with modes.
-fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
+/// with a track; what the source cannot take refused by the library
+/// ([`ResponseRequest::check_source`]).
+fn source(args: &Args, request: &ResponseRequest) -> Result<(&'static str, PathBuf, Source)> {
     match (&args.model, &args.physical) {
         (Some(m), None) => {
             if args.train.is_some() {
@@ -93,111 +91,63 @@ fn source(args: &Args) -> Result<(&'static str, PathBuf, Source)> {
                     "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
                 );
             }
-            let model = load_any_model(m)?;
-            check_fitted(args, m, &model)?;
-            Ok(("--model", m.clone(), Source::Model(model)))
+            let source = Source::Model(load_any_model(m)?);
+            request
+                .check_source(&source)
+                .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(&e, RESPONSE_FLAGS)))?;
+            Ok(("--model", m.clone(), source))
         }
         (None, Some(p)) => {
             let source = track_growth::load_physical(p, args.contact_filter)?;
             match &source {
-                Source::Track(_) if args.independent_modes => {
-                    bail!("--independent-modes applies to modal models; a track has no modes")
+                Source::Track(_) => request
+                    .check_source(&source)
+                    .map_err(|e| with_flags(&e, RESPONSE_FLAGS))?,
+                Source::Model(_) if args.train.is_some() => {
+                    return Err(track_growth::refuse_train_on(&format!(
+                        "--physical {} (with [rail] layers)",
+                        p.display()
+                    )));
                 }
-                Source::Model(_) if args.train.is_some() => Err(track_growth::refuse_train_on(
-                    &format!("--physical {} (with [rail] layers)", p.display()),
-                )),
                 Source::Model(_) if args.contact_filter.is_some() => bail!(
                     "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
                     p.display()
                 ),
-                _ => Ok(("--physical", p.clone(), source)),
+                Source::Model(_) => {}
             }
+            Ok(("--physical", p.clone(), source))
         }
         _ => bail!("give exactly one of --model FILE and --physical FILE"),
     }
 }
 
-/// A fitted `model` (file `m`) holds on its band only: every frequency
-/// times the speed ratio must lie in it; it has no independent-mode form.
-fn check_fitted(args: &Args, m: &Path, model: &ModalModel) -> Result<()> {
-    corrugation::growth::fitted::require_exact(model, 1.0, args.independent_modes)
-        .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(&e, FITTED_FLAGS)))?;
-    PassTransfer::new(model)
-        .check_band([args.fmin, args.fmax], [args.speed_ratio; 2])
-        .map_err(|e| {
-            let band = [("fmin", "--fmin"), ("fmax", "--fmax")];
-            anyhow!(
-                "{}: --fmin {} to --fmax {} Hz at --speed-ratio {}: {}",
-                m.display(),
-                args.fmin,
-                args.fmax,
-                args.speed_ratio,
-                band_reason(&e, &band)
-            )
-        })
-}
+/// The command line's flags for the fields of a [`ResponseRequest`]
+/// (and of the options a fitted model refuses), which the library's
+/// messages name.
+const RESPONSE_FLAGS: &[(&str, &str)] = &[
+    ("speed_ratio", "--speed-ratio"),
+    ("fmin", "--fmin"),
+    ("fmax", "--fmax"),
+    ("points", "--points"),
+    ("independent_modes", "--independent-modes"),
+    ("damping_scale", "--damping-scale"),
+];
 
-/// Refuses what `--points` with `--fmin` and `--fmax` cannot mean: one
-/// point of two different frequencies, or many copies of one.
-fn check_grid(args: &Args) -> Result<()> {
-    if args.points == 0 {
-        bail!("--points = 0: at least one frequency is needed");
-    }
-    if args.points == 1 && args.fmax != args.fmin {
-        bail!(
-            "--points 1 with --fmin {} and --fmax {}: one point is --fmin only and --fmax would be ignored; give --points >= 2, or --fmax equal to --fmin",
-            args.fmin,
-            args.fmax
-        );
-    }
-    if args.points > 1 && args.fmax == args.fmin {
-        bail!(
-            "--fmin = --fmax = {} with --points {}: the same frequency {} times; give --points 1, or --fmax > --fmin",
-            args.fmin,
-            args.points,
-            args.points
-        );
-    }
-    Ok(())
-}
-
-/// Refuses a speed ratio or a band `response` cannot take.
-fn check_ranges(args: &Args) -> Result<()> {
-    if !(args.speed_ratio.is_finite() && args.speed_ratio > 0.0) {
-        bail!(
-            "--speed-ratio = {}: must be a finite number > 0",
-            args.speed_ratio
-        );
-    }
-    if !(args.fmin.is_finite() && args.fmin >= 0.0) {
-        bail!("--fmin = {}: must be a finite number >= 0", args.fmin);
-    }
-    if !(args.fmax.is_finite() && args.fmax >= args.fmin) {
-        bail!(
-            "--fmax = {}: must be finite and >= --fmin ({})",
-            args.fmax,
-            args.fmin
-        );
-    }
-    check_grid(args)
-}
-
-/// Memory (bytes) and time (seconds) of the response of `src` at
-/// `points` frequencies ([`corrugation::estimate::response`]).
-fn estimate(src: &Source, points: usize) -> (f64, f64) {
-    let modes = match src {
-        Source::Model(m) => Some(m.modes().len()),
-        Source::Track(_) => None,
-    };
-    let e = corrugation::estimate::response(points, modes);
-    (e.bytes, e.seconds)
-}
-
-/// Runs the subcommand: the source parsed once, its response the
-/// library's ([`response_report`]).
+/// Runs the subcommand: the request checked, the source parsed once, its
+/// response the library's ([`ResponseRequest::report`]: alone or with the
+/// train on the track), its work estimated for the budget first.
 pub fn run(args: Args) -> Result<()> {
-    check_ranges(&args)?;
-    let (flag, path, src) = source(&args)?;
+    let request = ResponseRequest {
+        speed_ratio: args.speed_ratio,
+        fmin: args.fmin,
+        fmax: args.fmax,
+        points: args.points,
+        independent_modes: args.independent_modes,
+    };
+    request
+        .check()
+        .map_err(|e| with_flags(&e, RESPONSE_FLAGS))?;
+    let (flag, path, src) = source(&args, &request)?;
     let mut outputs = Outputs::new();
     outputs.input(flag, &path);
     if let Some(t) = &args.train {
@@ -208,44 +158,18 @@ pub fn run(args: Args) -> Result<()> {
         (Source::Track(d), Some(t)) => Some(track_growth::load_train(t, d)?),
         _ => None,
     };
-    let (bytes, mut seconds) = estimate(&src, args.points);
-    if let Some(t) = &train {
-        seconds *= corrugation::estimate::train_factor(t.transfer.wheels().len(), 1.0);
-    }
+    let e = corrugation::estimate::response_of(&src, train.as_ref(), args.points);
     args.budget.check(
         &format!("the response at {} frequencies", args.points),
-        bytes,
-        seconds,
+        e.bytes,
+        e.seconds,
     )?;
-    let freqs = linear_grid(args.fmin, args.fmax, args.points);
-    let band = Band {
-        fmin_hz: args.fmin,
-        fmax_hz: args.fmax,
-    };
-    let r = match (&src, &train) {
-        (Source::Track(d), Some(t)) => train_response_report(d, t, &freqs, &band, args.speed_ratio),
-        _ => response_report(
-            &src,
-            &freqs,
-            &band,
-            args.speed_ratio,
-            args.independent_modes,
-        ),
-    }
-    .map_err(|e| anyhow!("{e}"))?;
+    let r = request
+        .report(&src, train.as_ref())
+        .map_err(|e| anyhow!("{e}"))?;
     let text = match args.format {
         TableFormat::Csv => corrugation::tables::response_csv(&r),
         TableFormat::Json => to_json(&r)?,
     };
     outputs.deliver(slot, text)
-}
-
-/// The reason of a library error (its text after `field = value: `, where
-/// the command line states the flags and values itself), the fields it
-/// names written as their flags in `table`.
-fn band_reason(e: &corrugation::Error, table: &[(&str, &str)]) -> String {
-    match e {
-        corrugation::Error::InvalidParameter { reason, .. } => message_with_flags(reason, table),
-        other => with_flags(other, table).to_string(),
-    }
 }

@@ -173,3 +173,225 @@ pub fn train_response_report(
         }))),
     })
 }
+
+/// The fields of a [`ResponseRequest`] as messages name them (the front
+/// ends map them to their flags and keywords).
+pub mod fields {
+    use crate::error::Field;
+
+    /// [`super::ResponseRequest::speed_ratio`].
+    pub const SPEED_RATIO: Field = Field::named("speed_ratio");
+    /// [`super::ResponseRequest::fmin`].
+    pub const FMIN: Field = crate::numeric::grid::FMIN;
+    /// [`super::ResponseRequest::fmax`].
+    pub const FMAX: Field = crate::numeric::grid::FMAX;
+    /// [`super::ResponseRequest::points`].
+    pub const POINTS: Field = crate::numeric::grid::POINTS;
+    /// [`super::ResponseRequest::independent_modes`].
+    pub const INDEPENDENT_MODES: Field = Field::named("independent_modes");
+}
+
+use fields::{FMAX, FMIN, INDEPENDENT_MODES, POINTS, SPEED_RATIO};
+
+/// What `response` is asked for: ln|A(i w; a)| at `points` linearly spaced
+/// mean-speed frequencies from `fmin` to `fmax` (Hz, both included), speed
+/// ratio a = `speed_ratio`, in the independent-mode form (eq 11) where
+/// `independent_modes`. [`ResponseRequest::check`] refuses what the grid
+/// cannot mean, [`ResponseRequest::check_source`] what the source cannot
+/// take, and [`ResponseRequest::report`] is the document of any source,
+/// alone or with a train.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResponseRequest {
+    /// The speed ratio a of the pass (pass speed / mean speed), > 0.
+    pub speed_ratio: f64,
+    /// Lowest frequency at mean speed, Hz, >= 0.
+    pub fmin: f64,
+    /// Highest frequency at mean speed, Hz, >= `fmin`.
+    pub fmax: f64,
+    /// Number of frequencies, >= 1 (1 needs `fmin` = `fmax`).
+    pub points: usize,
+    /// The paper's independent-mode form, eq (11), instead of eq (8).
+    pub independent_modes: bool,
+}
+
+impl ResponseRequest {
+    /// Refuses a speed ratio that is not a finite number > 0, a band that
+    /// is not 0 <= `fmin` <= `fmax` (finite), no points, one point of two
+    /// different frequencies, or many copies of one. Errors name the
+    /// fields (`speed_ratio`, `fmin`, `fmax`, `points`).
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::growth::response::ResponseRequest;
+    /// let r = ResponseRequest { speed_ratio: 1.0, fmin: 10.0, fmax: 2000.0, points: 400, independent_modes: false };
+    /// assert!(r.check().is_ok());
+    /// let one = ResponseRequest { points: 1, ..r };
+    /// assert!(one.check().unwrap_err().to_string().starts_with("points 1 with fmin 10 and fmax 2000"));
+    /// let bad = ResponseRequest { fmax: 5.0, ..r };
+    /// assert_eq!(bad.check().unwrap_err().to_string(), "fmax = 5: must be finite and >= fmin (10)");
+    /// ```
+    pub fn check(&self) -> Result<()> {
+        let (a, lo, hi, n) = (self.speed_ratio, self.fmin, self.fmax, self.points);
+        if !(a.is_finite() && a > 0.0) {
+            return Err(Error::invalid(
+                SPEED_RATIO,
+                a,
+                "must be a finite number > 0",
+            ));
+        }
+        if !(lo.is_finite() && lo >= 0.0) {
+            return Err(Error::invalid(FMIN, lo, "must be a finite number >= 0"));
+        }
+        if !(hi.is_finite() && hi >= lo) {
+            let reason = crate::message!["must be finite and >= ", FMIN, format!(" ({lo})")];
+            return Err(Error::invalid(FMAX, hi, reason));
+        }
+        if n == 0 {
+            return Err(Error::invalid(
+                POINTS,
+                n,
+                "at least one frequency is needed",
+            ));
+        }
+        if n == 1 && hi != lo {
+            return Err(Error::refused(crate::message![
+                POINTS,
+                " 1 with ",
+                FMIN,
+                format!(" {lo} and "),
+                FMAX,
+                format!(" {hi}: one point is "),
+                FMIN,
+                " only and ",
+                FMAX,
+                " would be ignored; give ",
+                POINTS,
+                " >= 2, or ",
+                FMAX,
+                " equal to ",
+                FMIN
+            ]));
+        }
+        if n > 1 && hi == lo {
+            return Err(Error::refused(crate::message![
+                FMIN,
+                " = ",
+                FMAX,
+                format!(" = {lo} with "),
+                POINTS,
+                format!(" {n}: the same frequency {n} times; give "),
+                POINTS,
+                " 1, or ",
+                FMAX,
+                " > ",
+                FMIN
+            ]));
+        }
+        Ok(())
+    }
+
+    /// Refuses what `source` cannot take: the independent-mode form on a
+    /// track (no modes) or on a fitted model (its sections are not modes),
+    /// and a fitted model evaluated outside its band (every frequency
+    /// times the speed ratio must lie in `fit_band_hz`; the message states
+    /// the band and the ratio, and the band that works).
+    ///
+    /// # Example
+    /// The example fitted model holds on [20, 3000] Hz: 10 Hz is below it.
+    /// ```
+    /// use corrugation::ModalModel;
+    /// use corrugation::growth::response::ResponseRequest;
+    /// use corrugation::growth::source::Source;
+    /// let fitted = Source::Model(ModalModel::example_section_form(1e-5));
+    /// let r = ResponseRequest { speed_ratio: 1.0, fmin: 100.0, fmax: 2000.0, points: 400, independent_modes: false };
+    /// assert!(r.check_source(&fitted).is_ok());
+    /// let low = ResponseRequest { fmin: 10.0, ..r };
+    /// let e = low.check_source(&fitted).unwrap_err().to_string();
+    /// assert!(e.starts_with("fmin 10 to fmax 2000 Hz at speed_ratio 1: the fitted model holds on"), "{e}");
+    /// ```
+    pub fn check_source(&self, source: &Source) -> Result<()> {
+        let model = match source {
+            Source::Track(_) if self.independent_modes => {
+                return Err(Error::refused(crate::message![
+                    INDEPENDENT_MODES,
+                    " applies to modal models; a track has no modes"
+                ]));
+            }
+            Source::Track(_) => return Ok(()),
+            Source::Model(m) => m,
+        };
+        super::fitted::require_exact(model, 1.0, self.independent_modes)?;
+        let band =
+            PassTransfer::new(model).check_band([self.fmin, self.fmax], [self.speed_ratio; 2]);
+        band.map_err(|e| {
+            let reason = match e {
+                Error::InvalidParameter { reason, .. } => reason,
+                Error::Refused { message } => message,
+                other => other.to_string().into(),
+            };
+            let pieces = crate::message![
+                FMIN,
+                format!(" {} to ", self.fmin),
+                FMAX,
+                format!(" {} Hz at ", self.fmax),
+                SPEED_RATIO,
+                format!(" {}: ", self.speed_ratio)
+            ];
+            let mut all = pieces.pieces().to_vec();
+            all.extend(reason.pieces().iter().cloned());
+            Error::refused(crate::error::Message::from_pieces(all))
+        })
+    }
+
+    /// The frequencies of the request, Hz (linearly spaced, both ends
+    /// included).
+    pub fn frequencies(&self) -> Vec<f64> {
+        crate::numeric::grid::linear_grid(self.fmin, self.fmax, self.points)
+    }
+
+    /// The document of `response` on `source`, alone or with the train `t`
+    /// derived on its track: [`train_response_report`] with a train, else
+    /// [`response_report`] (the library chooses; a train on a model is
+    /// refused).
+    ///
+    /// # Example
+    /// The example track at 50-500 Hz: the one document of its source.
+    /// ```
+    /// use corrugation::growth::receptance::Band;
+    /// use corrugation::growth::response::{ResponseRequest, response_report};
+    /// use corrugation::growth::source::Source;
+    /// use corrugation::physical::track::derive_track;
+    /// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+    /// let s = Source::Track(Box::new(d));
+    /// let r = ResponseRequest { speed_ratio: 1.0, fmin: 50.0, fmax: 500.0, points: 10, independent_modes: false };
+    /// let band = Band { fmin_hz: 50.0, fmax_hz: 500.0 };
+    /// assert_eq!(r.report(&s, None)?, response_report(&s, &r.frequencies(), &band, 1.0, false)?);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn report(
+        &self,
+        source: &Source,
+        train: Option<&TrainDerivation>,
+    ) -> Result<ResponseReport> {
+        let freqs = self.frequencies();
+        let band = Band {
+            fmin_hz: self.fmin,
+            fmax_hz: self.fmax,
+        };
+        match (source, train) {
+            (Source::Track(d), Some(t)) => {
+                train_response_report(d, t, &freqs, &band, self.speed_ratio)
+            }
+            (Source::Model(_), Some(_)) => {
+                Err(super::source::refuse_train_on("train", "a modal model"))
+            }
+            (_, None) => response_report(
+                source,
+                &freqs,
+                &band,
+                self.speed_ratio,
+                self.independent_modes,
+            ),
+        }
+    }
+}
