@@ -27,6 +27,7 @@ mod optimize_lp;
 mod pass_build;
 mod physical;
 mod plausible;
+mod requests;
 mod simulate_filtered;
 mod simulate_kernel;
 mod simulate_kernel_avx2;
