@@ -17,7 +17,6 @@
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
@@ -26,12 +25,12 @@ use corrugation::estimate::{self, SimulationSize};
 use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
 use corrugation::growth::AcceleratedWearError;
 use corrugation::multipass::{
-    CancelFlag, Checkpoint, Ending, PassModel, PeakBand, PreparedSimulation, Simd, SimulationError,
-    SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun, SimulationState,
-    SpeedSequence, check_finite, exact_true_profile, model_passes,
+    CancelFlag, Checkpoint, Ending, PassModel, PeakBand, PreparedSimulation, RunFlags, Simd,
+    SimulationError, SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun,
+    SimulationState, SpeedSequence, check_finite, exact_true_profile,
 };
 use corrugation::profile::{Grid, bump, roughness, sine, step};
-use corrugation::speed::{Family, SpeedDistribution, Spread};
+use corrugation::speed::Family;
 use corrugation_io::checkpoint::CheckpointFile;
 
 use super::budget::BudgetArgs;
@@ -88,6 +87,17 @@ pub enum DistKind {
     Uniform,
     /// Symmetric triangle.
     Triangular,
+}
+
+impl DistKind {
+    /// The library's family.
+    fn family(self) -> Family {
+        match self {
+            DistKind::Normal => Family::Normal,
+            DistKind::Uniform => Family::Uniform,
+            DistKind::Triangular => Family::Triangular,
+        }
+    }
 }
 
 /// Arguments of `corrugation simulate`.
@@ -303,12 +313,45 @@ impl Args {
     fn dx(&self) -> f64 {
         self.dx.unwrap_or(2e-4)
     }
-    fn peak_every(&self) -> usize {
-        self.peak_every.unwrap_or(1)
+
+    /// The library's request of the run's passes and observations
+    /// ([`RunFlags`]), as the flags give it.
+    fn run_flags(&self) -> RunFlags {
+        RunFlags {
+            passes: self.passes,
+            acceleration: self.acceleration,
+            speed_ratio: self.speed_ratio,
+            dist: self.dist.map(DistKind::family),
+            std: self.std,
+            width95: self.width95,
+            seed: self.seed,
+            peak_band: self.peak_band.clone(),
+            peak_every: self.peak_every,
+            checkpoint_seconds: self.checkpoint_seconds,
+            snapshots: self.snapshots.clone(),
+        }
     }
-    fn checkpoint_seconds(&self) -> f64 {
-        self.checkpoint_seconds.unwrap_or(5.0)
-    }
+}
+
+/// The command line's flags for the fields of [`RunFlags`], which the
+/// library's messages name.
+const RUN_FLAGS: &[(&str, &str)] = &[
+    ("passes", "--passes"),
+    ("acceleration", "--acceleration"),
+    ("speed_ratio", "--speed-ratio"),
+    ("dist", "--dist"),
+    ("std", "--std"),
+    ("width95", "--width95"),
+    ("speeds_file", "--speeds-file"),
+    ("peak_band", "--peak-band"),
+    ("peak_every", "--peak-every"),
+    ("checkpoint_seconds", "--checkpoint-seconds"),
+    ("snapshots", "--snapshots"),
+];
+
+/// A refusal of [`RunFlags`] in the command line's words.
+fn run_error(e: corrugation::Error) -> anyhow::Error {
+    super::common::with_flags(&e, RUN_FLAGS)
 }
 
 /// `model` with its contact filter overridden by `--contact-filter`:
@@ -476,13 +519,6 @@ pub(super) fn generated_profile(args: &Args, kind: ProfileKind, grid: Grid) -> R
     z.map_err(|e| flag_error(e, &flags))
 }
 
-/// Model passes from real passes and F ([`model_passes`]).
-fn passes_of(real: usize, factor: f64) -> Result<usize> {
-    model_passes(real, factor).map_err(|_| {
-        anyhow!("--passes = {real} is not a positive multiple of --acceleration = {factor}")
-    })
-}
-
 /// The speed ratios of a speeds file, or the number of model passes to
 /// generate (the speeds are generated after the budget check).
 pub(super) enum Passes {
@@ -500,18 +536,8 @@ impl Passes {
             super::common::keep_warnings(p, &plausibility);
             return Ok(Passes::File(v));
         }
-        let real = args.passes.ok_or_else(|| {
-            anyhow!("give --speeds-file FILE, or --passes N (with --speed-ratio A or --dist)")
-        })?;
-        if let Some(a) = args.speed_ratio
-            && !(a.is_finite() && a > 0.0)
-        {
-            bail!("--speed-ratio = {a}: must be a finite number > 0");
-        }
-        if args.dist.is_some() && args.std.is_none() && args.width95.is_none() {
-            bail!("--dist needs one of --std S or --width95 W");
-        }
-        Ok(Passes::Generated(passes_of(real, args.acceleration)?))
+        let passes = args.run_flags().model_passes().map_err(run_error)?;
+        Ok(Passes::Generated(passes))
     }
 
     pub(super) fn count(&self) -> usize {
@@ -521,41 +547,12 @@ impl Passes {
         }
     }
 
-    /// The library's sequence of the speed flags.
+    /// The library's sequence of the speed flags ([`RunFlags::sequence`]).
     fn sequence(self, args: &Args) -> Result<SpeedSequence> {
-        let passes = match self {
-            Passes::File(v) => return Ok(SpeedSequence::Given(v)),
-            Passes::Generated(n) => n,
-        };
-        if let Some(ratio) = args.speed_ratio {
-            return Ok(SpeedSequence::Constant { ratio, passes });
+        match self {
+            Passes::File(v) => Ok(SpeedSequence::Given(v)),
+            Passes::Generated(n) => args.run_flags().sequence(n).map_err(run_error),
         }
-        let Some(dist) = args.dist else {
-            return Ok(SpeedSequence::Constant { ratio: 1.0, passes });
-        };
-        let family = match dist {
-            DistKind::Normal => Family::Normal,
-            DistKind::Uniform => Family::Uniform,
-            DistKind::Triangular => Family::Triangular,
-        };
-        let spread = match (args.std, args.width95) {
-            (Some(s), None) => Spread::Std(s),
-            (None, Some(w)) => Spread::Width95(w),
-            _ => bail!("--dist needs exactly one of --std S or --width95 W"),
-        };
-        let distribution = SpeedDistribution::symmetric(family, spread).map_err(|e| {
-            let flag = if args.std.is_some() {
-                "--std"
-            } else {
-                "--width95"
-            };
-            anyhow!("{flag}: {e}")
-        })?;
-        Ok(SpeedSequence::Drawn {
-            distribution,
-            seed: args.seed.unwrap_or(0),
-            passes,
-        })
     }
 
     pub(super) fn speeds(self, args: &Args) -> Result<Vec<f64>> {
@@ -633,27 +630,13 @@ fn model_source(args: &Args) -> String {
     }
 }
 
-/// Checks the flags that need no file: the band, the intervals.
-fn check_scalars(args: &Args) -> Result<Option<(f64, f64)>> {
-    let factor = args.acceleration;
-    if !(factor.is_finite() && factor >= 1.0) {
-        bail!("--acceleration = {factor}: must be a finite number >= 1");
-    }
-    if args.peak_every() == 0 {
-        bail!("--peak-every = 0: must be >= 1");
-    }
-    let cs = args.checkpoint_seconds();
-    if !(cs.is_finite() && cs > 0.0) {
-        bail!("--checkpoint-seconds = {cs}: must be > 0");
-    }
+/// Checks the flags that need no file ([`RunFlags::check_cadence`], the
+/// profile's flags) and gives the band whose peak is recorded.
+fn check_scalars(args: &Args) -> Result<Option<PeakBand>> {
+    let flags = args.run_flags();
+    flags.check_cadence().map_err(run_error)?;
     check_profile_flags(args)?;
-    Ok(match &args.peak_band {
-        None => None,
-        Some(v) if v.len() == 2 && v[0].is_finite() && v[1].is_finite() && v[1] > v[0] => {
-            Some((v[0], v[1]))
-        }
-        Some(v) => bail!("--peak-band = {v:?}: give two frequencies F1,F2 (Hz) with F1 < F2"),
-    })
+    flags.peak_band().map_err(run_error)
 }
 
 /// Where the speed ratios of a run come from, for messages.
@@ -707,20 +690,13 @@ fn initial_grid(args: &Args, measured: &Option<(f64, Vec<f64>)>) -> Result<Grid>
 
 /// Refuses a snapshot beyond the passes of the run.
 fn check_snapshots(args: &Args, passes: usize) -> Result<()> {
-    if let Some(k) = args.snapshots.iter().find(|&&k| k > passes) {
-        bail!("--snapshots: pass {k} is beyond the {passes} passes of the run");
-    }
-    Ok(())
+    args.run_flags().check_snapshots(passes).map_err(run_error)
 }
 
 /// Checks the memory and the time of the run against the budget flags.
 fn check_budget(args: &Args, model: &ModalModel, grid: Grid, passes: usize) -> Result<Simd> {
     check_snapshots(args, passes)?;
-    let peak_rows = if args.peak_band.is_some() {
-        passes / args.peak_every() + 1
-    } else {
-        0
-    };
+    let peak_rows = args.run_flags().peak_rows(passes);
     let simd = simd_choice(args.simd)?;
     let size = SimulationSize {
         points: grid.points,
@@ -782,14 +758,10 @@ impl Run {
             wavelength_m: Some(profile_wavelengths(args, dx, initial.len())),
             speeds,
             acceleration: args.acceleration,
-            peak_band: band.map(|(low_hz, high_hz)| PeakBand {
-                low_hz,
-                high_hz,
-                every: args.peak_every(),
-            }),
+            peak_band: band,
             snapshots: args.snapshots.clone(),
             checkpoint_every: (args.checkpoint.as_ref())
-                .map(|_| Duration::from_secs_f64(args.checkpoint_seconds())),
+                .map(|_| args.run_flags().checkpoint_every()),
             stop_after: args.stop_after,
             options: SimulationOptions {
                 threads: (args.threads > 0).then_some(args.threads),

@@ -61,6 +61,7 @@ mod filtered;
 mod kernel;
 mod pipeline;
 mod request;
+pub mod run_flags;
 mod scale;
 
 pub use analysis::{
@@ -76,6 +77,7 @@ pub use request::{
     SimulationSummary, SpeedSequence, check_finite, exact_true_profile, model_passes, run,
     true_profile,
 };
+pub use run_flags::RunFlags;
 
 use kernel::Isa;
 use pipeline::{Plan, run_block, run_reference};
