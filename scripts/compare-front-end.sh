@@ -77,6 +77,11 @@ c simulate --model table1.toml --profile sine --amplitude 1e-6 --passes 10 --acc
 c simulate --physical $T --contact hertz --contact-filter none --profile bump --length 0.2 --dx 1e-3 --passes 10001 --out x.csv
 c simulate --physical $T --contact hertz --contact-filter none --profile bump --length 0.2 --dx 1e-3 --out x.csv
 c simulate $P --passes 100000000 --max-memory 0.0001 --out x.csv
+MV="--physical $T --moving --contact-filter none --profile sine --wavelength 0.05 --amplitude 1e-6 --length 0.9 --dx 0.001"
+c simulate $MV --passes 3 --dist normal --std 0.03 --seed 2 --out m1.csv --summary m1.json
+c simulate $MV --passes 3 --dist normal --std 0.03 --out m2.csv --max-memory 0.0000001
+c simulate $MV --passes 30000 --out m3.csv --max-memory 0.1
+c simulate $MV --passes 3 --acceleration 10 --out m4.csv
 # optimize
 c optimize --model table1.toml --min-ratio 0.9 --max-ratio 0.95
 c optimize --model table1.toml --min-ratio 0.9 --max-ratio 1.1 --fmax 250

@@ -152,6 +152,44 @@ pub fn hertz_simulation(
     }
 }
 
+/// Mode-steps per second of the moving pass on this machine (docs/model.md,
+/// "The moving wheel", Cost: 150,000 steps of 246 modes in 0.34 s).
+pub const MOVING_MODE_STEPS_PER_SECOND: f64 = 1.0e8;
+
+/// The memory of a moving run of `points` x `passes` with `snapshots`
+/// snapshots: the profile, each wheel's forces and the snapshots (8 bytes a
+/// point, four arrays and one a snapshot) and the speeds (8 bytes a pass),
+/// checked before the speeds are drawn.
+///
+/// # Example
+/// ```
+/// let e = corrugation::estimate::moving_memory(1000, 2, 50);
+/// assert_eq!(e.bytes, 8.0 * (1000.0 * 6.0 + 50.0));
+/// ```
+pub fn moving_memory(points: usize, snapshots: usize, passes: usize) -> WorkEstimate {
+    WorkEstimate {
+        bytes: 8.0 * (points as f64 * (4.0 + snapshots as f64) + passes as f64),
+        seconds: 0.0,
+    }
+}
+
+/// The time of a moving run: `points` x `passes` x `modes` mode-steps for
+/// each of `wheels` wheels at [`MOVING_MODE_STEPS_PER_SECOND`].
+///
+/// # Example
+/// The cost of docs/model.md: 150,000 steps of 246 modes, one wheel.
+/// ```
+/// let e = corrugation::estimate::moving_time(1500, 100, 246, 1);
+/// assert!((e.seconds - 0.369).abs() < 1e-12);
+/// ```
+pub fn moving_time(points: usize, passes: usize, modes: usize, wheels: usize) -> WorkEstimate {
+    let steps = points as f64 * passes as f64 * modes as f64;
+    WorkEstimate {
+        bytes: 0.0,
+        seconds: steps * wheels as f64 / MOVING_MODE_STEPS_PER_SECOND,
+    }
+}
+
 /// Seconds per (2 M n_d) x (n_d M) residue-product step of the analytic
 /// solution, double precision (table1 model, 2 modes: 3,000 distinct speeds
 /// built in 1.9 s).

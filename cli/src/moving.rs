@@ -147,20 +147,16 @@ fn wheel_filters(filter: ContactFilter, train: &TrainDerivation) -> Vec<ContactF
 /// speeds, each wheel's forces and the snapshots), checked before the
 /// speeds are drawn.
 pub(super) fn check_memory(args: &Args, grid: Grid, passes: usize) -> Result<()> {
-    let bytes = 8.0 * (grid.points as f64 * (4.0 + args.snapshots.len() as f64) + passes as f64);
+    let e = corrugation::estimate::moving_memory(grid.points, args.snapshots.len(), passes);
     args.budget.check(
         &format!(
             "the moving simulation ({} points x {passes} passes)",
             grid.points
         ),
-        bytes,
+        e.bytes,
         0.0,
     )
 }
-
-/// Mode-steps per second of the moving pass on this machine (docs/model.md,
-/// "The moving wheel", Cost: 150,000 steps of 246 modes in 0.34 s).
-const MODE_STEPS_PER_SECOND: f64 = 1.0e8;
 
 /// The moving model of the run: the ring sized for the band the profile
 /// holds at the pass speeds ([`moving_band`]), its time checked against
@@ -206,8 +202,9 @@ pub(super) fn model(
     }
     .with_wheel_filters(&source.filters)
     .map_err(|e| anyhow!("--moving on {}: {e}", path.display()))?;
-    let steps = grid.points as f64 * speeds.len() as f64 * model.pass().mode_count() as f64;
-    let seconds = steps * source.wheels.len() as f64 / MODE_STEPS_PER_SECOND;
+    let modes = model.pass().mode_count();
+    let e =
+        corrugation::estimate::moving_time(grid.points, speeds.len(), modes, source.wheels.len());
     args.budget.check(
         &format!(
             "the moving simulation ({} modes x {} passes)",
@@ -215,7 +212,7 @@ pub(super) fn model(
             speeds.len()
         ),
         0.0,
-        seconds,
+        e.seconds,
     )?;
     Ok(model)
 }
