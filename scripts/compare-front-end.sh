@@ -82,6 +82,22 @@ c simulate $MV --passes 3 --dist normal --std 0.03 --seed 2 --out m1.csv --summa
 c simulate $MV --passes 3 --dist normal --std 0.03 --out m2.csv --max-memory 0.0000001
 c simulate $MV --passes 30000 --out m3.csv --max-memory 0.1
 c simulate $MV --passes 3 --acceleration 10 --out m4.csv
+# analytic
+printf '1.0\n1.05\n0.95\n' > speeds.txt
+A="analytic --model table1.toml --speeds-file speeds.txt"
+c $A --profile bump --length 0.05 --dx 0.001
+c $A --profile sine --wavelength 0.04 --amplitude 2e-9 --x 0.01,0.02,0.03 --format csv
+c $A --profile impulse --x 0.01,0.02
+c $A --profile step --length 0.02 --dx 0.001 --bump-length 0.01
+c $A --profile bump --length 0.02 --dx 0.001 --wavelength 0.01
+c $A --profile sine --length 0.02 --dx 0.001 --position 0.01
+c $A --profile step --length 0.02 --dx 0.001 --amplitude inf
+c $A --profile sine --length 0.02 --dx 0.001 --wavelength 0
+c $A --profile bump --length 0.02 --dx 0.001 --bump-length -1
+c $A --profile bump --length 0.02 --dx 0.001 --position nan
+c $A --profile bump --length -1 --dx 0.001
+c $A --profile bump --length 1 --dx 0
+c $A --profile bump --length 1e3 --dx 1e-6
 # optimize
 c optimize --model table1.toml --min-ratio 0.9 --max-ratio 0.95
 c optimize --model table1.toml --min-ratio 0.9 --max-ratio 1.1 --fmax 250

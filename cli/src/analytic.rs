@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
+use corrugation::analytic::request::{ProfileRequest, ProfileShape, position_count};
 use corrugation::analytic::{
     AnalyticOptions, AnalyticProfile, AnalyticSolution, InitialProfile, Precision,
 };
@@ -13,7 +14,7 @@ use corrugation::{Error, ModalModel};
 use serde::Serialize;
 
 use super::budget::BudgetArgs;
-use super::common::{fmt_f64, load_any_model, read_text, to_json};
+use super::common::{fmt_f64, load_any_model, read_text, to_json, with_flags};
 use super::output::Outputs;
 
 /// The initial profiles offered.
@@ -145,96 +146,47 @@ struct Output<'a> {
     contact_filter: &'static str,
 }
 
-fn profile_name(p: ProfileKind) -> &'static str {
-    match p {
-        ProfileKind::Impulse => "impulse",
-        ProfileKind::Step => "step",
-        ProfileKind::Sine => "sine",
-        ProfileKind::Bump => "bump",
-    }
-}
-
-/// Refuses a profile parameter that the chosen profile would ignore.
-fn check_profile_flags(args: &Args) -> Result<()> {
-    let name = profile_name(args.profile);
-    let flags = [
-        ("--wavelength", args.wavelength.is_some(), ProfileKind::Sine),
-        (
-            "--bump-length",
-            args.bump_length.is_some(),
-            ProfileKind::Bump,
-        ),
-        ("--position", args.position.is_some(), ProfileKind::Bump),
-    ];
-    for (flag, given, kind) in flags {
-        if given && args.profile != kind {
-            bail!(
-                "{flag} applies to --profile {} only, not to --profile {name}",
-                profile_name(kind)
-            );
+impl ProfileKind {
+    /// The library's shape.
+    fn shape(self) -> ProfileShape {
+        match self {
+            ProfileKind::Impulse => ProfileShape::Impulse,
+            ProfileKind::Step => ProfileShape::Step,
+            ProfileKind::Sine => ProfileShape::Sine,
+            ProfileKind::Bump => ProfileShape::Bump,
         }
     }
-    Ok(())
 }
 
-/// The initial profile from the flags.
-fn initial_profile(args: &Args) -> Result<InitialProfile> {
-    let amp = args.amplitude;
-    if let Some(a) = amp
-        && !a.is_finite()
-    {
-        bail!("--amplitude = {a}: must be a finite number");
-    }
-    let wavelength = args.wavelength.unwrap_or(0.025);
-    if !(wavelength.is_finite() && wavelength > 0.0) {
-        bail!("--wavelength = {wavelength}: must be a finite number of metres > 0");
-    }
-    let length = args.bump_length.unwrap_or(1e-3);
-    if !(length.is_finite() && length > 0.0) {
-        bail!("--bump-length = {length}: must be a finite number of metres > 0");
-    }
-    let position = args.position.unwrap_or(0.0);
-    if !position.is_finite() {
-        bail!("--position = {position}: must be a finite number of metres");
-    }
-    Ok(match args.profile {
-        ProfileKind::Impulse => InitialProfile::Impulse {
-            area: amp.unwrap_or(1.0),
-        },
-        ProfileKind::Step => InitialProfile::Step {
-            height: amp.unwrap_or(1e-7),
-        },
-        ProfileKind::Sine => InitialProfile::Sine {
-            amplitude: amp.unwrap_or(1e-9),
-            wavelength,
-        },
-        ProfileKind::Bump => InitialProfile::Bump {
-            length,
-            height: amp.unwrap_or(1e-6),
-            position,
-        },
-    })
-}
+/// The command line's flags for the fields of a [`ProfileRequest`] and of
+/// [`position_count`], which the library's messages name.
+const PROFILE_FLAGS: &[(&str, &str)] = &[
+    ("profile", "--profile"),
+    ("amplitude", "--amplitude"),
+    ("wavelength", "--wavelength"),
+    ("bump_length", "--bump-length"),
+    ("position", "--position"),
+    ("x", "--x"),
+    ("length", "--length"),
+    ("dx", "--dx"),
+];
 
-/// The positions asked for: --x, or the grid 0, dx, ... <= --length.
-fn positions(args: &Args) -> Result<usize> {
-    match (&args.x, args.length, args.dx) {
-        (Some(x), _, _) => Ok(x.len()),
-        (None, Some(len), Some(dx)) => {
-            if !(len.is_finite() && len > 0.0) {
-                bail!("--length = {len}: must be a finite number of metres > 0");
-            }
-            if !(dx.is_finite() && dx > 0.0) {
-                bail!("--dx = {dx}: must be a finite number of metres > 0");
-            }
-            let n = (len / dx).floor() + 1.0;
-            if n > 5e7 {
-                bail!("--length {len} / --dx {dx} = {n:e} positions: more than 5e7");
-            }
-            Ok(n as usize)
-        }
-        _ => bail!("give --x or both --length and --dx"),
-    }
+/// The initial profile of the flags ([`ProfileRequest`]: a parameter the
+/// profile would ignore refused, the defaults applied) and the number of
+/// positions asked for ([`position_count`]), refusals in flags.
+fn profile_and_positions(args: &Args) -> Result<(InitialProfile, usize)> {
+    let request = ProfileRequest {
+        shape: args.profile.shape(),
+        amplitude: args.amplitude,
+        wavelength: args.wavelength,
+        bump_length: args.bump_length,
+        position: args.position,
+    };
+    let flagged = |e| with_flags(&e, PROFILE_FLAGS);
+    request.check_flags().map_err(flagged)?;
+    let profile = request.initial_profile().map_err(flagged)?;
+    let points = position_count(args.x.as_deref(), args.length, args.dx).map_err(flagged)?;
+    Ok((profile, points))
 }
 
 /// The library's arithmetic of a `--precision` choice (`None`: auto).
@@ -264,9 +216,7 @@ pub fn run(args: Args) -> Result<()> {
     outputs.input("--model", &args.model);
     outputs.input("--speeds-file", &args.speeds_file);
     let out = outputs.optional("--out", args.out.as_deref())?;
-    check_profile_flags(&args)?;
-    let profile = initial_profile(&args)?;
-    let points = positions(&args)?;
+    let (profile, points) = profile_and_positions(&args)?;
     let model = super::simulate::with_filter(load_any_model(&args.model)?, args.contact_filter)?;
     let speeds = read_speed_ratios(&args.speeds_file)?;
     let named = |e: Error| anyhow!("{}: {e}", args.model.display());
@@ -320,7 +270,7 @@ fn render(args: &Args, model: &ModalModel, result: &AnalyticProfile) -> Result<S
             s
         }
         AnalyticFormat::Json => to_json(&Output {
-            profile: profile_name(args.profile),
+            profile: args.profile.shape().name(),
             passes: result.passes,
             precision: result.precision_used.name(),
             x: &result.x,

@@ -38,6 +38,7 @@ mod chunked;
 mod dynamics;
 mod poles;
 mod precision;
+pub mod request;
 mod residues;
 mod sections;
 
