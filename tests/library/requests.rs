@@ -208,3 +208,112 @@ fn response_refusals_name_the_fields() {
     let named: Vec<String> = e.fields().iter().map(|f| f.to_string()).collect();
     assert_eq!(named[..3], ["fmin", "fmax", "speed_ratio"]);
 }
+
+/// The speeds of a run as the front ends ask for them
+/// (`multipass::RunFlags`): N / F model passes; a drawn normal sequence
+/// has the requested mean 1 and spread (to the sampling error of 20,000
+/// draws: 4 standard errors); the refusals name the fields.
+#[test]
+fn run_flags_give_the_model_passes_and_the_drawn_spread() {
+    use corrugation::multipass::{RunFlags, SpeedSequence};
+    use corrugation::speed::Family;
+    let f = RunFlags {
+        passes: Some(20_000_000),
+        acceleration: 1000.0,
+        dist: Some(Family::Normal),
+        std: Some(0.05),
+        seed: Some(7),
+        ..RunFlags::default()
+    };
+    f.check_cadence().unwrap();
+    let n = f.model_passes().unwrap();
+    assert_eq!(n, 20_000);
+    let s = f.sequence(n).unwrap();
+    assert_eq!(s.passes(), n);
+    let r = s.ratios();
+    let mean = r.iter().sum::<f64>() / n as f64;
+    let var = r.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    let se_mean = 0.05 / (n as f64).sqrt();
+    assert!((mean - 1.0).abs() < 4.0 * se_mean, "{mean}");
+    // The standard error of a sample std is about std / sqrt(2 n).
+    let se_std = 0.05 / (2.0 * n as f64).sqrt();
+    assert!((var.sqrt() - 0.05).abs() < 4.0 * se_std, "{}", var.sqrt());
+    let constant = RunFlags {
+        speed_ratio: Some(1.1),
+        dist: None,
+        ..f.clone()
+    };
+    assert_eq!(
+        constant.sequence(3).unwrap(),
+        SpeedSequence::Constant {
+            ratio: 1.1,
+            passes: 3
+        }
+    );
+    let named = |e: corrugation::Error| -> Vec<String> {
+        e.fields().iter().map(|f| f.to_string()).collect()
+    };
+    let odd = RunFlags {
+        passes: Some(20_000_001),
+        ..f.clone()
+    };
+    assert_eq!(
+        named(odd.model_passes().unwrap_err()),
+        ["passes", "acceleration"]
+    );
+    let none = RunFlags {
+        passes: None,
+        ..f.clone()
+    };
+    assert_eq!(
+        named(none.model_passes().unwrap_err())[..2],
+        ["speeds_file", "passes"]
+    );
+    let snap = RunFlags {
+        snapshots: vec![0, 20_001],
+        ..f.clone()
+    };
+    assert!(snap.check_snapshots(20_001).is_ok());
+    assert_eq!(named(snap.check_snapshots(n).unwrap_err()), ["snapshots"]);
+    let slow = RunFlags {
+        checkpoint_seconds: Some(0.0),
+        ..f
+    };
+    assert_eq!(
+        named(slow.check_cadence().unwrap_err()),
+        ["checkpoint_seconds"]
+    );
+}
+
+/// The analytic solution's initial profile as the front ends ask for it:
+/// z_0(x) of the defaults is the closed form of each shape (a sine of
+/// 1e-9 m and 25 mm, a bump of 1e-6 m over [0, 1 mm)).
+#[test]
+fn the_profile_request_applies_the_documented_defaults() {
+    use corrugation::analytic::request::{ProfileRequest, ProfileShape, position_count};
+    let sine = ProfileRequest {
+        shape: ProfileShape::Sine,
+        amplitude: None,
+        wavelength: None,
+        bump_length: None,
+        position: None,
+    };
+    let z0 = sine.initial_profile().unwrap();
+    for x in [0.003, 0.01, 0.02] {
+        let want = 1e-9 * (std::f64::consts::TAU * x / 0.025).sin();
+        assert!((z0.value_at(x) - want).abs() < 1e-24, "{x}");
+    }
+    let bump = ProfileRequest {
+        shape: ProfileShape::Bump,
+        ..sine
+    }
+    .initial_profile()
+    .unwrap();
+    assert_eq!(bump.value_at(5e-4), 1e-6);
+    assert_eq!(bump.value_at(2e-3), 0.0);
+    // 0, dx, ..., <= length: floor(length / dx) + 1 positions.
+    assert_eq!(position_count(None, Some(0.1), Some(0.003)).unwrap(), 34);
+    let e = position_count(None, Some(1e3), Some(1e-6)).unwrap_err();
+    let named: Vec<String> = e.fields().iter().map(|f| f.to_string()).collect();
+    assert_eq!(named, ["length", "dx"]);
+}
