@@ -2,9 +2,10 @@
 //! LP, see `corrugation::optimize`), compared with the conventional
 //! distributions of the same limits; optional PNG plot.
 //!
-//! The optimisation and its report are the library's
-//! ([`corrugation::optimize::assess`]); this file reads the flags, drives
-//! the spinner and writes the JSON and the plot.
+//! The optimisation, which analysis a source gets and its report are the
+//! library's ([`corrugation::optimize::request::PolicyRequest`]); this file
+//! reads the flags and the files, drives the spinner and writes the JSON
+//! and the plot.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

@@ -9,9 +9,11 @@
 //!     --dist normal --std 0.05 --seed 1 --passes 50000 --acceleration 1000 --out OUT.csv
 //! ```
 //!
-//! The simulation, its checkpoint ([`corrugation::multipass::Checkpoint`]) and
+//! The simulation, its checkpoint ([`corrugation::multipass::Checkpoint`]),
 //! the accelerated-wear error ([`corrugation::growth::accelerated_wear_error`])
-//! are the library's; this file reads the inputs, chooses the paths and
+//! and the checks of the passes, the speed sequence, the peak band, the
+//! snapshots and the checkpoint cadence ([`corrugation::multipass::RunFlags`])
+//! are the library's; this file reads the inputs, states the request and
 //! writes the outputs.
 
 use std::io::IsTerminal;
