@@ -77,6 +77,15 @@ c simulate --model table1.toml --profile sine --amplitude 1e-6 --passes 10 --acc
 c simulate --physical $T --contact hertz --contact-filter none --profile bump --length 0.2 --dx 1e-3 --passes 10001 --out x.csv
 c simulate --physical $T --contact hertz --contact-filter none --profile bump --length 0.2 --dx 1e-3 --out x.csv
 c simulate $P --passes 100000000 --max-memory 0.0001 --out x.csv
+c simulate $P --passes 10 --amplitude 1e-6 --out x.csv
+c simulate --model table1.toml --profile sine --height 1e-6 --passes 10 --out x.csv
+c simulate --model table1.toml --profile step --roughness-seed 3 --passes 10 --out x.csv
+c simulate --model table1.toml --profile roughness --bump-length 1e-3 --passes 10 --out x.csv
+c simulate --model table1.toml --profile roughness --passes 10 --out x.csv
+c simulate --model table1.toml --passes 10 --out x.csv
+c simulate --model track-fit.toml --profile bump --length 0.2 --dx 1e-3 --passes 10 --out x.csv
+c simulate --model track-fit.toml --profile sine --wavelength 0.05 --length 0.2 --dx 1e-3 --passes 10 --out f1.csv
+c simulate --model track-fit.toml --profile sine --length 0.2 --dx 1e-3 --passes 10 --out f2.csv --summary f2.json
 MV="--physical $T --moving --contact-filter none --profile sine --wavelength 0.05 --amplitude 1e-6 --length 0.9 --dx 0.001"
 c simulate $MV --passes 3 --dist normal --std 0.03 --seed 2 --out m1.csv --summary m1.json
 c simulate $MV --passes 3 --dist normal --std 0.03 --out m2.csv --max-memory 0.0000001

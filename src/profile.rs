@@ -14,7 +14,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use realfft::RealFftPlanner;
 
-use crate::error::{Error, Result, require_finite, require_positive};
+use crate::error::{Error, Field, Result, require_finite, require_positive};
 use crate::plausible::{PROFILE_LENGTH, Plausibility};
 
 /// A uniform grid x_j = j dx, j = 0..points-1.
@@ -226,6 +226,170 @@ pub fn roughness(grid: Grid, bands: &[RoughnessBand], seed: u64) -> Result<Vec<f
     ifft.process(&mut spectrum, &mut out)
         .map_err(|e| Error::invalid("roughness", "ifft", e.to_string()))?;
     Ok(out)
+}
+
+/// The kinds of a generated initial profile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProfileKind {
+    /// amplitude sin(2 pi x / wavelength) ([`sine`]).
+    Sine,
+    /// height for x >= position ([`step`]).
+    Step,
+    /// height on [position, position + length) ([`bump`]).
+    Bump,
+    /// Random roughness of a one-third-octave spectrum ([`roughness`]).
+    Roughness,
+}
+
+impl ProfileKind {
+    /// The kind's name (`sine`, `step`, `bump`, `roughness`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ProfileKind::Sine => "sine",
+            ProfileKind::Step => "step",
+            ProfileKind::Bump => "bump",
+            ProfileKind::Roughness => "roughness",
+        }
+    }
+}
+
+/// The fields of [`ProfileFlags`] as messages name them.
+pub mod fields {
+    use crate::error::Field;
+
+    /// [`super::ProfileFlags::kind`].
+    pub const PROFILE: Field = Field::named("profile");
+    /// [`super::ProfileFlags::measured`]: a measured profile's file.
+    pub const PROFILE_CSV: Field = Field::named("profile_csv");
+    /// [`super::ProfileFlags::amplitude`].
+    pub const AMPLITUDE: Field = Field::named("amplitude");
+    /// [`super::ProfileFlags::wavelength`].
+    pub const WAVELENGTH: Field = Field::named("wavelength");
+    /// [`super::ProfileFlags::height`].
+    pub const HEIGHT: Field = Field::named("height");
+    /// [`super::ProfileFlags::position`].
+    pub const POSITION: Field = Field::named("position");
+    /// [`super::ProfileFlags::bump_length`].
+    pub const BUMP_LENGTH: Field = Field::named("bump_length");
+    /// [`super::ProfileFlags::roughness_spectrum`].
+    pub const ROUGHNESS_SPECTRUM: Field = Field::named("roughness_spectrum");
+    /// [`super::ProfileFlags::roughness_seed`].
+    pub const ROUGHNESS_SEED: Field = Field::named("roughness_seed");
+}
+
+/// Default wavelength of a generated sine, m.
+pub const DEFAULT_SINE_WAVELENGTH: f64 = 0.074;
+
+/// The initial profile of a run as a front end takes it: a measured one,
+/// or a generated kind with the parameters given for it (`None`, `false`:
+/// not given).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ProfileFlags {
+    /// The generated kind, where one is asked for.
+    pub kind: Option<ProfileKind>,
+    /// A measured profile is given (a file).
+    pub measured: bool,
+    /// A sine's amplitude, m.
+    pub amplitude: Option<f64>,
+    /// A sine's wavelength, m (default [`DEFAULT_SINE_WAVELENGTH`]).
+    pub wavelength: Option<f64>,
+    /// A step's or a bump's height, m.
+    pub height: Option<f64>,
+    /// A step's or a bump's position, m.
+    pub position: Option<f64>,
+    /// A bump's length, m.
+    pub bump_length: Option<f64>,
+    /// A roughness spectrum is given (a file).
+    pub roughness_spectrum: bool,
+    /// The seed of the roughness's phases.
+    pub roughness_seed: Option<u64>,
+}
+
+impl ProfileFlags {
+    /// Refuses a run without an initial profile, and a parameter the kind
+    /// would ignore (an amplitude but for a sine, a height but for a step
+    /// or a bump, ...); a measured profile takes none of them.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::profile::{ProfileFlags, ProfileKind};
+    /// let bump = ProfileFlags { kind: Some(ProfileKind::Bump), height: Some(1e-6), ..ProfileFlags::default() };
+    /// assert!(bump.check().is_ok());
+    /// let sine = ProfileFlags { kind: Some(ProfileKind::Sine), ..bump };
+    /// assert_eq!(
+    ///     sine.check().unwrap_err().to_string(),
+    ///     "height applies to profile step or bump only, not to profile sine"
+    /// );
+    /// ```
+    pub fn check(&self) -> Result<()> {
+        use ProfileKind::{Bump, Roughness, Sine, Step};
+        let kind = match (self.kind, self.measured) {
+            (Some(k), _) => k,
+            (None, true) => return Ok(()),
+            (None, false) => {
+                return Err(Error::refused(crate::message![
+                    "give an initial profile: ",
+                    fields::PROFILE_CSV,
+                    " FILE or ",
+                    fields::PROFILE,
+                    " KIND"
+                ]));
+            }
+        };
+        let given: [(Field, bool, &[ProfileKind]); 7] = [
+            (fields::AMPLITUDE, self.amplitude.is_some(), &[Sine]),
+            (fields::WAVELENGTH, self.wavelength.is_some(), &[Sine]),
+            (fields::HEIGHT, self.height.is_some(), &[Step, Bump]),
+            (fields::POSITION, self.position.is_some(), &[Step, Bump]),
+            (fields::BUMP_LENGTH, self.bump_length.is_some(), &[Bump]),
+            (
+                fields::ROUGHNESS_SPECTRUM,
+                self.roughness_spectrum,
+                &[Roughness],
+            ),
+            (
+                fields::ROUGHNESS_SEED,
+                self.roughness_seed.is_some(),
+                &[Roughness],
+            ),
+        ];
+        for (field, given, kinds) in given {
+            if given && !kinds.contains(&kind) {
+                let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
+                return Err(Error::refused(crate::message![
+                    field,
+                    " applies to ",
+                    fields::PROFILE,
+                    format!(" {} only, not to ", names.join(" or ")),
+                    fields::PROFILE,
+                    format!(" {}", kind.name())
+                ]));
+            }
+        }
+        Ok(())
+    }
+
+    /// The wavelengths (m) the profile holds, for the band checks of a
+    /// fitted model and of the moving pass: a generated sine's own, else
+    /// those of a grid of `points` at `dx`, [2 dx, points dx].
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::profile::{ProfileFlags, ProfileKind};
+    /// let sine = ProfileFlags { kind: Some(ProfileKind::Sine), ..ProfileFlags::default() };
+    /// assert_eq!(sine.wavelengths(1e-3, 500), [0.074, 0.074]);
+    /// let bump = ProfileFlags { kind: Some(ProfileKind::Bump), ..sine };
+    /// assert_eq!(bump.wavelengths(1e-3, 500), [2e-3, 0.5]);
+    /// ```
+    pub fn wavelengths(&self, dx: f64, points: usize) -> [f64; 2] {
+        match (self.kind, self.measured) {
+            (Some(ProfileKind::Sine), false) => {
+                let l = self.wavelength.unwrap_or(DEFAULT_SINE_WAVELENGTH);
+                [l, l]
+            }
+            _ => [2.0 * dx, points as f64 * dx],
+        }
+    }
 }
 
 #[cfg(test)]

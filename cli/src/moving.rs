@@ -245,7 +245,10 @@ pub(super) fn force_csv(sim: &PreparedSimulation) -> Result<String> {
 /// one-third-octave centres ([`bay_map_wavelengths`]).
 fn bay_wavelengths(args: &Args, dx: f64, length: f64) -> Vec<f64> {
     if args.profile == Some(super::simulate::ProfileKind::Sine) {
-        return vec![args.wavelength.unwrap_or(0.074)];
+        return vec![
+            args.wavelength
+                .unwrap_or(corrugation::profile::DEFAULT_SINE_WAVELENGTH),
+        ];
     }
     bay_map_wavelengths(dx, length)
 }

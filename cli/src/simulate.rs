@@ -31,7 +31,7 @@ use corrugation::multipass::{
     SimulationError, SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun,
     SimulationState, SpeedSequence, check_finite, exact_true_profile,
 };
-use corrugation::profile::{Grid, bump, roughness, sine, step};
+use corrugation::profile::{Grid, ProfileFlags, bump, roughness, sine, step};
 use corrugation::speed::Family;
 use corrugation_io::checkpoint::CheckpointFile;
 
@@ -50,6 +50,19 @@ pub enum ProfileKind {
     Bump,
     /// Random roughness from a one-third-octave spectrum (--roughness-spectrum).
     Roughness,
+}
+
+impl ProfileKind {
+    /// The library's kind.
+    fn library(self) -> corrugation::profile::ProfileKind {
+        use corrugation::profile::ProfileKind as Kind;
+        match self {
+            ProfileKind::Sine => Kind::Sine,
+            ProfileKind::Step => Kind::Step,
+            ProfileKind::Bump => Kind::Bump,
+            ProfileKind::Roughness => Kind::Roughness,
+        }
+    }
 }
 
 /// Instruction sets of the fast kernel (same bits with each).
@@ -316,6 +329,21 @@ impl Args {
         self.dx.unwrap_or(2e-4)
     }
 
+    /// The library's initial profile of the flags ([`ProfileFlags`]).
+    fn profile_flags(&self) -> ProfileFlags {
+        ProfileFlags {
+            kind: self.profile.map(ProfileKind::library),
+            measured: self.profile_csv.is_some(),
+            amplitude: self.amplitude,
+            wavelength: self.wavelength,
+            height: self.height,
+            position: self.position,
+            bump_length: self.bump_length,
+            roughness_spectrum: self.roughness_spectrum.is_some(),
+            roughness_seed: self.roughness_seed,
+        }
+    }
+
     /// The library's request of the run's passes and observations
     /// ([`RunFlags`]), as the flags give it.
     fn run_flags(&self) -> RunFlags {
@@ -390,60 +418,30 @@ pub(super) fn model_form(model: &ModalModel) -> &'static str {
 }
 
 /// The wavelengths (m) a profile of the run holds, for the band check of a
-/// fitted model ([`corrugation::multipass::check_fit_band`]): the one of a
-/// generated sine, else the grid's [2 dx, length].
+/// fitted model ([`corrugation::multipass::check_fit_band`]):
+/// [`ProfileFlags::wavelengths`].
 pub(super) fn profile_wavelengths(args: &Args, dx: f64, points: usize) -> [f64; 2] {
-    match (args.profile, &args.profile_csv) {
-        (Some(ProfileKind::Sine), None) => {
-            let l = args.wavelength.unwrap_or(0.074);
-            [l, l]
-        }
-        _ => [2.0 * dx, points as f64 * dx],
-    }
+    args.profile_flags().wavelengths(dx, points)
 }
 
-/// Refuses a generated-profile parameter that the chosen kind would ignore.
+/// The command line's flags for the fields of [`ProfileFlags`], which the
+/// library's messages name.
+const PROFILE_FLAGS: &[(&str, &str)] = &[
+    ("profile", "--profile"),
+    ("profile_csv", "--profile-csv"),
+    ("amplitude", "--amplitude"),
+    ("wavelength", "--wavelength"),
+    ("height", "--height"),
+    ("position", "--position"),
+    ("bump_length", "--bump-length"),
+    ("roughness_spectrum", "--roughness-spectrum"),
+    ("roughness_seed", "--roughness-seed"),
+];
+
+/// Refuses a run without an initial profile and a generated-profile
+/// parameter that the chosen kind would ignore ([`ProfileFlags::check`]).
 pub(super) fn check_profile_flags(args: &Args) -> Result<()> {
-    use ProfileKind::{Bump, Roughness, Sine, Step};
-    let kind = match (args.profile, &args.profile_csv) {
-        (Some(k), _) => k,
-        (None, Some(_)) => return Ok(()),
-        (None, None) => bail!("give an initial profile: --profile-csv FILE or --profile KIND"),
-    };
-    let flags: [(&str, bool, &[ProfileKind]); 7] = [
-        ("--amplitude", args.amplitude.is_some(), &[Sine]),
-        ("--wavelength", args.wavelength.is_some(), &[Sine]),
-        ("--height", args.height.is_some(), &[Step, Bump]),
-        ("--position", args.position.is_some(), &[Step, Bump]),
-        ("--bump-length", args.bump_length.is_some(), &[Bump]),
-        (
-            "--roughness-spectrum",
-            args.roughness_spectrum.is_some(),
-            &[Roughness],
-        ),
-        (
-            "--roughness-seed",
-            args.roughness_seed.is_some(),
-            &[Roughness],
-        ),
-    ];
-    for (flag, given, kinds) in flags {
-        if given && !kinds.contains(&kind) {
-            let names: Vec<String> = kinds.iter().map(|k| kind_name(*k)).collect();
-            bail!(
-                "{flag} applies to --profile {} only, not to --profile {}",
-                names.join(" or "),
-                kind_name(kind)
-            );
-        }
-    }
-    Ok(())
-}
-
-fn kind_name(k: ProfileKind) -> String {
-    use clap::ValueEnum;
-    k.to_possible_value()
-        .map_or_else(String::new, |v| v.get_name().to_string())
+    (args.profile_flags().check()).map_err(|e| super::common::with_flags(&e, PROFILE_FLAGS))
 }
 
 /// The library's error of a generated profile with its field named by the
@@ -503,7 +501,8 @@ pub(super) fn generated_profile(args: &Args, kind: ProfileKind, grid: Grid) -> R
         ProfileKind::Sine => sine(
             grid,
             args.amplitude.unwrap_or(1e-6),
-            args.wavelength.unwrap_or(0.074),
+            args.wavelength
+                .unwrap_or(corrugation::profile::DEFAULT_SINE_WAVELENGTH),
         ),
         ProfileKind::Step => step(grid, height, position),
         ProfileKind::Bump => bump(grid, height, args.bump_length.unwrap_or(1e-3), position),
