@@ -317,3 +317,69 @@ fn the_profile_request_applies_the_documented_defaults() {
     let named: Vec<String> = e.fields().iter().map(|f| f.to_string()).collect();
     assert_eq!(named, ["length", "dx"]);
 }
+
+/// A generated profile takes its own parameters only (the table of
+/// `simulate --help`: amplitude and wavelength a sine's, height and
+/// position a step's and a bump's, the length a bump's, the spectrum and
+/// seed a roughness's), each refusal naming the parameter; a measured
+/// profile takes none and needs no kind.
+#[test]
+fn profile_flags_take_each_kinds_own_parameters() {
+    use corrugation::profile::{ProfileFlags, ProfileKind};
+    let kinds = [
+        ProfileKind::Sine,
+        ProfileKind::Step,
+        ProfileKind::Bump,
+        ProfileKind::Roughness,
+    ];
+    let own: [(&str, &[&str]); 4] = [
+        ("sine", &["amplitude", "wavelength"]),
+        ("step", &["height", "position"]),
+        ("bump", &["height", "position", "bump_length"]),
+        ("roughness", &["roughness_spectrum", "roughness_seed"]),
+    ];
+    let with = |kind: ProfileKind, p: &str| {
+        let mut f = ProfileFlags {
+            kind: Some(kind),
+            ..ProfileFlags::default()
+        };
+        match p {
+            "amplitude" => f.amplitude = Some(1e-6),
+            "wavelength" => f.wavelength = Some(0.05),
+            "height" => f.height = Some(1e-6),
+            "position" => f.position = Some(0.1),
+            "bump_length" => f.bump_length = Some(1e-3),
+            "roughness_spectrum" => f.roughness_spectrum = true,
+            _ => f.roughness_seed = Some(3),
+        }
+        f
+    };
+    let all = [
+        "amplitude",
+        "wavelength",
+        "height",
+        "position",
+        "bump_length",
+        "roughness_spectrum",
+        "roughness_seed",
+    ];
+    for (kind, (name, params)) in kinds.into_iter().zip(own) {
+        assert_eq!(kind.name(), name);
+        for p in all {
+            let r = with(kind, p).check();
+            if params.contains(&p) {
+                assert!(r.is_ok(), "{name} {p}");
+            } else {
+                let e = r.unwrap_err();
+                assert_eq!(e.fields()[0].as_str(), p, "{name}");
+            }
+        }
+    }
+    let measured = ProfileFlags {
+        measured: true,
+        ..ProfileFlags::default()
+    };
+    assert!(measured.check().is_ok());
+    let none = ProfileFlags::default().check().unwrap_err();
+    assert_eq!(none.fields()[0].as_str(), "profile_csv");
+}
