@@ -361,7 +361,7 @@ impl ResponseRequest {
     /// use corrugation::growth::response::{ResponseRequest, response_report};
     /// use corrugation::growth::source::Source;
     /// use corrugation::physical::track::derive_track;
-    /// let d = derive_track(include_str!("../../examples/track-60e1-physical.toml"), None, None)?;
+    /// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
     /// let s = Source::Track(Box::new(d));
     /// let r = ResponseRequest { speed_ratio: 1.0, fmin: 50.0, fmax: 500.0, points: 10, independent_modes: false };
     /// let band = Band { fmin_hz: 50.0, fmax_hz: 500.0 };
