@@ -2,21 +2,29 @@
 //! functions behind the commands of the same names, with the command
 //! line's rules on their keywords.
 
-use corrugation::analytic::{AnalyticOptions, AnalyticSolution, InitialProfile, Precision};
+use corrugation::analytic::request::{ProfileRequest, ProfileShape};
+use corrugation::analytic::{AnalyticOptions, AnalyticSolution, Precision};
+use corrugation::growth::response::log_gains;
+use corrugation::growth::source::Source;
 use corrugation::multipass::{
     self, CancelFlag, Ending, SimulationError, SimulationOptions, SimulationRequest, true_profile,
 };
-use corrugation::optimize::{PolicyFlags, assess, settings_from};
+use corrugation::optimize::PolicyFlags;
+use corrugation::optimize::request::PolicyRequest;
 use corrugation::pass::PassTransfer;
+use corrugation::train::Train;
 use pyo3::prelude::*;
 
+use crate::convert::report_to_py;
 use crate::errors::{py_err, py_err_in, value_error};
 use crate::model::PyModel;
+use crate::rates::pass_err;
 use crate::run::interruptible;
 
 /// ln|A(i w; a)| of eq (8) at each frequency (Hz, at mean speed) for a
 /// pass at speed ratio `a`: exact in all modes, or the paper's
-/// independent-mode form, eq (11).
+/// independent-mode form, eq (11); the library's response of any source
+/// ([`log_gains`], which refuses a value that is not finite).
 pub fn response(
     py: Python<'_>,
     model: &PyModel,
@@ -34,21 +42,9 @@ pub fn response(
         tf.check_band([lo, hi], [speed_ratio, speed_ratio])
             .map_err(|e| py_err_in("frequency_hz", e))?;
     }
-    let out: Vec<f64> = py.detach(|| {
-        frequency_hz
-            .iter()
-            .map(|&f| {
-                let w = std::f64::consts::TAU * f;
-                if independent_modes {
-                    tf.log_gain_independent(w, speed_ratio)
-                } else {
-                    tf.log_gain(w, speed_ratio)
-                }
-            })
-            .collect()
-    });
-    check_finite_response(&out, frequency_hz, speed_ratio)?;
-    Ok(out)
+    let source = Source::Model(model.inner.clone());
+    py.detach(|| log_gains(&source, frequency_hz, speed_ratio, independent_modes))
+        .map_err(py_err)
 }
 
 /// Refuses a speed ratio or a frequency `response` cannot take.
@@ -94,11 +90,6 @@ pub fn simulate(
     acceleration: f64,
     threads: Option<usize>,
 ) -> PyResult<Vec<f64>> {
-    if !(acceleration.is_finite() && acceleration >= 1.0) {
-        return Err(value_error(format!(
-            "acceleration = {acceleration}: must be a finite number >= 1"
-        )));
-    }
     if threads == Some(0) {
         return Err(value_error("threads = 0: give None (all cores) or >= 1"));
     }
@@ -116,9 +107,9 @@ pub fn simulate(
             "z0[{k}] = {z}: must be a finite number"
         )));
     }
-    // A fitted model is the model only inside its band: every wavelength
-    // the grid carries, [2 dx, N dx], at every speed ratio must stay there
-    // (the request's check).
+    // The request checks F (finite, >= 1) and that a fitted model is the
+    // model inside its band: every wavelength the grid carries, [2 dx,
+    // N dx], at every speed ratio must stay there.
     let cancel = CancelFlag::new();
     let request = SimulationRequest {
         acceleration,
@@ -144,87 +135,37 @@ pub fn simulate(
     Ok(true_profile(done.state.profile, done.state.log2_scale))
 }
 
-/// The keywords of `analytic`'s initial profile.
-pub struct ProfileArgs {
-    pub kind: String,
-    pub amplitude: Option<f64>,
-    pub wavelength: Option<f64>,
-    pub bump_length: Option<f64>,
-    pub position: Option<f64>,
-}
-
-impl ProfileArgs {
-    /// The initial profile, with the command line's defaults and rules.
-    pub fn profile(&self) -> PyResult<InitialProfile> {
-        let kind = self.kind.trim().to_ascii_lowercase();
-        let kinds = ["impulse", "step", "sine", "bump"];
-        if !kinds.contains(&kind.as_str()) {
-            return Err(value_error(format!(
-                "profile = {:?}: must be one of {}",
-                self.kind,
-                kinds.join(", ")
-            )));
-        }
-        for (key, given, only) in [
-            ("wavelength", self.wavelength.is_some(), "sine"),
-            ("bump_length", self.bump_length.is_some(), "bump"),
-            ("position", self.position.is_some(), "bump"),
-        ] {
-            if given && kind != only {
-                return Err(value_error(format!(
-                    "{key} applies to profile={only:?} only, not to profile={kind:?}"
-                )));
-            }
-        }
-        let amp = self.amplitude;
-        if let Some(a) = amp
-            && !a.is_finite()
-        {
-            return Err(value_error(format!(
-                "amplitude = {a}: must be a finite number"
-            )));
-        }
-        let wavelength = self.wavelength.unwrap_or(0.025);
-        if !(wavelength.is_finite() && wavelength > 0.0) {
-            return Err(value_error(format!(
-                "wavelength = {wavelength}: must be a finite number of metres > 0"
-            )));
-        }
-        let length = self.bump_length.unwrap_or(1e-3);
-        if !(length.is_finite() && length > 0.0) {
-            return Err(value_error(format!(
-                "bump_length = {length}: must be a finite number of metres > 0"
-            )));
-        }
-        let position = self.position.unwrap_or(0.0);
-        if !position.is_finite() {
-            return Err(value_error(format!(
-                "position = {position}: must be a finite number of metres"
-            )));
-        }
-        Ok(match kind.as_str() {
-            "impulse" => InitialProfile::Impulse {
-                area: amp.unwrap_or(1.0),
-            },
-            "step" => InitialProfile::Step {
-                height: amp.unwrap_or(1e-7),
-            },
-            "sine" => InitialProfile::Sine {
-                amplitude: amp.unwrap_or(1e-9),
-                wavelength,
-            },
-            _ => InitialProfile::Bump {
-                length,
-                height: amp.unwrap_or(1e-6),
-                position,
-            },
-        })
-    }
-
-    /// The profile's name as the document gives it.
-    pub fn name(&self) -> String {
-        self.kind.trim().to_ascii_lowercase()
-    }
+/// The initial profile of `analytic`'s keywords, as a library request
+/// ([`ProfileRequest`]: the defaults, the rules and the refusals are the
+/// library's, its fields the keywords): `profile` names the shape (any
+/// case, spaces around it ignored).
+pub fn profile_request(
+    profile: &str,
+    amplitude: Option<f64>,
+    wavelength: Option<f64>,
+    bump_length: Option<f64>,
+    position: Option<f64>,
+) -> PyResult<ProfileRequest> {
+    let shapes = [
+        ProfileShape::Impulse,
+        ProfileShape::Step,
+        ProfileShape::Sine,
+        ProfileShape::Bump,
+    ];
+    let name = profile.trim().to_ascii_lowercase();
+    let Some(shape) = shapes.into_iter().find(|s| s.name() == name) else {
+        return Err(value_error(format!(
+            "profile = {profile:?}: must be one of {}",
+            shapes.map(ProfileShape::name).join(", ")
+        )));
+    };
+    Ok(ProfileRequest {
+        shape,
+        amplitude,
+        wavelength,
+        bump_length,
+        position,
+    })
 }
 
 /// The analytic solution at `x`: z, the point errors, the error estimate,
@@ -245,13 +186,14 @@ pub struct Analytic {
 pub fn analytic(
     py: Python<'_>,
     model: &PyModel,
-    profile: &ProfileArgs,
+    profile: &ProfileRequest,
     speed_ratios: &[f64],
     x: &[f64],
     tolerance: f64,
     precision: &str,
 ) -> PyResult<Analytic> {
-    let initial = profile.profile()?;
+    profile.check_flags().map_err(py_err)?;
+    let initial = profile.initial_profile().map_err(py_err)?;
     let precision = match precision
         .trim()
         .to_ascii_lowercase()
@@ -300,16 +242,21 @@ pub fn analytic(
     })
 }
 
-/// The speed policy with the least peak growth within the limits (a
-/// minimax linear program, verified on a fine grid), compared with the
-/// conventional distributions: the document of `optimize --format json`.
-pub fn optimize(
-    py: Python<'_>,
-    model: &PyModel,
-    flags: PolicyFlags,
-) -> PyResult<serde_json::Value> {
-    let (limits, settings) = settings_from(&flags).map_err(py_err)?;
-    let m = model.inner.clone();
-    let a = interruptible(py, None, move || assess(&m, &limits, &settings))?.map_err(py_err)?;
-    Ok(a.to_value())
+/// The speed policy with the least peak growth within the limits of
+/// `flags` on `source`, alone or under `train` (a track only): the one
+/// path of every front end ([`PolicyRequest`]: a modal or fitted model's
+/// minimax linear program, verified on a fine grid and compared with the
+/// conventional distributions; a track's cutting-plane loop on its pass
+/// transfer), the document of `optimize --format json` with its keys in
+/// the command line's order.
+pub fn optimize<'py>(
+    py: Python<'py>,
+    source: Source,
+    flags: &PolicyFlags,
+    train: Option<Train>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let request = PolicyRequest::new(source, flags).map_err(|e| pass_err(e, None))?;
+    let doc = interruptible(py, None, move || request.run(train.as_ref(), &mut |_| {}))?
+        .map_err(|e| pass_err(e, None))?;
+    report_to_py(py, &doc)
 }

@@ -41,9 +41,11 @@ pub fn keywords(text: &str) -> String {
 
 /// The Python keywords of the library's fields where they differ from the
 /// field's name. None differs today: the keywords of `optimize`,
-/// `track_summary`, `growth`'s distribution and `assess_site`'s file are
-/// the fields of the library's requests; a keyword that is renamed goes
-/// here, never into the message text.
+/// `track_summary`, `growth`'s distribution, `analytic`'s initial profile
+/// (`profile`, `amplitude`, `wavelength`, `bump_length`, `position`),
+/// `simulate`'s `acceleration` and `assess_site`'s file are the fields of
+/// the library's requests; a keyword that is renamed goes here, never into
+/// the message text.
 const KEYWORDS: &[(&str, &str)] = &[];
 
 /// The keyword of the library's `field` ([`KEYWORDS`]; `None`: its own

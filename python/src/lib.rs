@@ -152,18 +152,12 @@ fn analytic<'py>(
     tolerance: f64,
     precision: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let args = compute::ProfileArgs {
-        kind: profile,
-        amplitude,
-        wavelength,
-        bump_length,
-        position,
-    };
     let s = slice(&speed_ratios, "speed_ratios")?;
     let xs = slice(&x, "x")?;
-    let r = compute::analytic(py, model, &args, s, xs, tolerance, precision)?;
+    let request = compute::profile_request(&profile, amplitude, wavelength, bump_length, position)?;
+    let r = compute::analytic(py, model, &request, s, xs, tolerance, precision)?;
     let d = PyDict::new(py);
-    d.set_item("profile", args.name())?;
+    d.set_item("profile", request.shape.name())?;
     d.set_item("passes", r.passes)?;
     d.set_item("precision", r.precision)?;
     d.set_item("x", array(py, r.x))?;
@@ -219,8 +213,8 @@ fn optimize<'py>(
         fmin,
         fmax,
     };
-    let v = compute::optimize(py, model, flags)?;
-    to_py(py, &v)
+    let source = corrugation::growth::source::Source::Model(model.inner.clone());
+    compute::optimize(py, source, &flags, None)
 }
 
 /// The site assessment of a site TOML: the document of `corrugation site

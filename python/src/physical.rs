@@ -20,9 +20,9 @@ use corrugation::growth::receptance::Band;
 
 use corrugation::growth::build::PassOptions;
 use corrugation::growth::request::DistName;
+use corrugation::growth::response::log_gains;
 use corrugation::growth::source::Source;
-use corrugation::optimize::on_track::policy_on_track;
-use corrugation::optimize::{PolicyFlags, settings_from};
+use corrugation::optimize::PolicyFlags;
 use corrugation::pass::ContactFilter;
 use corrugation::physical::track::TrackDerivation;
 use corrugation::plausible::Plausibility;
@@ -279,17 +279,19 @@ pub fn response(
         .map(|t| derive_train(&d, t))
         .transpose()
         .map_err(|e| py_err_in("train", e))?;
-    let tf = &d.transfer;
+    let Some(t) = t else {
+        // the track alone: the library's response of a source
+        let source = Source::Track(Box::new(d));
+        return py
+            .detach(|| log_gains(&source, frequency_hz, speed_ratio, false))
+            .map_err(py_err);
+    };
     let w = |f: f64| std::f64::consts::TAU * f;
-    let out: Vec<f64> = py.detach(|| match &t {
-        Some(t) => frequency_hz
+    let out: Vec<f64> = py.detach(|| {
+        frequency_hz
             .iter()
             .map(|&f| t.transfer.log_gain(w(f), speed_ratio))
-            .collect(),
-        None => frequency_hz
-            .iter()
-            .map(|&f| tf.log_gain(w(f), speed_ratio))
-            .collect(),
+            .collect()
     });
     crate::compute::check_finite_response(&out, frequency_hz, speed_ratio)?;
     Ok(out)
@@ -363,26 +365,19 @@ pub fn sweep_dict(
     )
 }
 
-/// The policy document of `optimize --physical` on the model: `flags`'
-/// `fmin`/`fmax` are the searched band (defaults 20, 3000 Hz, or a
-/// measured receptance's band over the policy's speed ratios), the track
-/// or the train on it prepared by the library
-/// ([`corrugation::optimize::on_track::policy_on_track`]).
+/// The policy document of `optimize --physical` on the model with the
+/// file's contact filter or `contact_filter` ([`crate::compute::optimize`]):
+/// `flags`' `fmin`/`fmax` are the searched band (defaults 20, 3000 Hz, or
+/// a measured receptance's band over the policy's speed ratios).
 pub fn optimize<'py>(
     py: Python<'py>,
     pm: &PyPhysical,
-    mut flags: PolicyFlags,
+    flags: PolicyFlags,
     contact_filter: Option<&str>,
     train: Option<Train>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let band = (flags.fmin.take(), flags.fmax.take());
-    let (limits, settings) = settings_from(&flags).map_err(py_err)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
-    let report = interruptible(py, None, move || {
-        policy_on_track(&d, train.as_ref(), &limits, &settings, band, &mut |_, _| {})
-    })?
-    .map_err(|e| pass_err(e, None))?;
-    report_to_py(py, &report)
+    crate::compute::optimize(py, Source::Track(Box::new(d)), &flags, train)
 }
 
 /// The keywords of `fit_model`.
