@@ -30,10 +30,9 @@ use corrugation::speed::Family;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::convert::report_to_py;
 use crate::errors::{py_err, py_err_in, read_text, value_error, within_memory};
 use crate::model::PyModel;
-use crate::rates::{DistArgs, growth_of, pass_err, sweep_of, sweep_range};
+use crate::rates::{DistArgs, growth_of, sweep_of, sweep_range};
 use crate::run::interruptible;
 
 /// The texts a physical model was read from: the file and the CSVs it
