@@ -1,6 +1,8 @@
 //! `response`, `simulate`, `analytic` and `optimize`: the library's
-//! functions behind the commands of the same names, with the command
-//! line's rules on their keywords.
+//! requests and functions behind the commands of the same names
+//! (`analytic::request::ProfileRequest`, `multipass::SimulationRequest`,
+//! `optimize::request::PolicyRequest`, `growth::response::log_gains`); what
+//! is left here is the refusal of an array element by its index.
 
 use corrugation::analytic::request::{ProfileRequest, ProfileShape};
 use corrugation::analytic::{AnalyticOptions, AnalyticSolution, Precision};

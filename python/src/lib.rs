@@ -1,9 +1,9 @@
 //! Python bindings of the `corrugation` library: the module
 //! `corrugation._corrugation`, wrapped by the package `corrugation`
-//! (python/corrugation). Every function calls the library function the
-//! command of the same name calls, with the command line's rules on its
-//! keywords, the GIL released while it computes, and Ctrl-C honoured
-//! (see [`run`]).
+//! (python/corrugation). Every function states the library's request the
+//! command of the same name states (its rules and refusals the library's,
+//! their typed fields the keywords) and calls the same library function,
+//! the GIL released while it computes, and Ctrl-C honoured (see [`run`]).
 
 mod compute;
 mod convert;
