@@ -68,17 +68,6 @@ pub fn check_response_inputs(frequency_hz: &[f64], speed_ratio: f64) -> PyResult
     Ok(())
 }
 
-/// Refuses a response with a value that is not finite.
-pub fn check_finite_response(out: &[f64], frequency_hz: &[f64], speed_ratio: f64) -> PyResult<()> {
-    if let Some(k) = out.iter().position(|g| !g.is_finite()) {
-        return Err(value_error(format!(
-            "ln|A| at {} Hz (speed ratio {speed_ratio}) is not a finite number; this is outside what the model evaluates",
-            frequency_hz[k]
-        )));
-    }
-    Ok(())
-}
-
 /// The profile (m) after one pass at each speed ratio of `speed_ratios`
 /// over `z0` (z(x_j) at x_j = j dx), by the time-domain simulation (eq 1
 /// and eq 4 per pass); with `acceleration` F > 1 the model's wear is

@@ -20,7 +20,7 @@ use corrugation::growth::receptance::Band;
 
 use corrugation::growth::build::PassOptions;
 use corrugation::growth::request::DistName;
-use corrugation::growth::response::log_gains;
+use corrugation::growth::response::{log_gains, train_log_gains};
 use corrugation::growth::source::Source;
 use corrugation::optimize::PolicyFlags;
 use corrugation::pass::ContactFilter;
@@ -263,7 +263,8 @@ pub fn band(fmin: Option<f64>, fmax: Option<f64>) -> PyResult<Band> {
 }
 
 /// ln|A(i w; a)| on the receptances at each frequency (Hz at mean speed),
-/// as `response --physical` computes it.
+/// as `response --physical` computes it: the library's response of the
+/// track ([`log_gains`]) or of the train on it ([`train_log_gains`]).
 pub fn response(
     py: Python<'_>,
     pm: &PyPhysical,
@@ -278,22 +279,16 @@ pub fn response(
         .map(|t| derive_train(&d, t))
         .transpose()
         .map_err(|e| py_err_in("train", e))?;
-    let Some(t) = t else {
-        // the track alone: the library's response of a source
-        let source = Source::Track(Box::new(d));
-        return py
-            .detach(|| log_gains(&source, frequency_hz, speed_ratio, false))
-            .map_err(py_err);
-    };
-    let w = |f: f64| std::f64::consts::TAU * f;
-    let out: Vec<f64> = py.detach(|| {
-        frequency_hz
-            .iter()
-            .map(|&f| t.transfer.log_gain(w(f), speed_ratio))
-            .collect()
+    let out = py.detach(|| match t {
+        Some(t) => train_log_gains(&t, frequency_hz, speed_ratio),
+        None => log_gains(
+            &Source::Track(Box::new(d)),
+            frequency_hz,
+            speed_ratio,
+            false,
+        ),
     });
-    crate::compute::check_finite_response(&out, frequency_hz, speed_ratio)?;
-    Ok(out)
+    out.map_err(py_err)
 }
 
 /// The options of a request on the model: its band and its train (the

@@ -79,6 +79,45 @@ pub fn log_gains(
     finite(out, frequency_hz, speed_ratio)
 }
 
+/// ln|A_train(i w; a)| (eq 8 for the wheels of a train: the log of the
+/// profile's gain through one pass of all of them,
+/// [`crate::pass::train::TrainTransfer::log_gain`]) of the train `t` on
+/// its track at each of `frequency_hz` (mean-speed Hz; w = 2 pi f) and
+/// speed ratio `speed_ratio`, the receptances evaluated directly. Refuses
+/// a value that is not finite, naming its frequency (as [`log_gains`]).
+///
+/// # Example
+/// A train of one wheel is the wheel alone on the track ([`log_gains`] of
+/// the track), to rounding.
+/// ```
+/// use corrugation::growth::response::{log_gains, train_log_gains};
+/// use corrugation::growth::source::Source;
+/// use corrugation::physical::track::derive_track;
+/// use corrugation::physical::train::derive_train;
+/// use corrugation::train::Train;
+/// let d = derive_track(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/track-60e1-physical.toml")), None, None)?;
+/// let f = [100.0, 400.0, 1000.0, 2500.0];
+/// let one = train_log_gains(&derive_train(&d, &Train::at_offsets(&[0.0])?)?, &f, 1.02)?;
+/// let alone = log_gains(&Source::Track(Box::new(d)), &f, 1.02, false)?;
+/// for (a, b) in one.iter().zip(&alone) {
+///     assert!((a - b).abs() <= 1e-9 * b.abs().max(1e-12), "{a} {b}");
+/// }
+/// # Ok::<(), corrugation::Error>(())
+/// ```
+pub fn train_log_gains(
+    t: &TrainDerivation,
+    frequency_hz: &[f64],
+    speed_ratio: f64,
+) -> Result<Vec<f64>> {
+    use rayon::prelude::*;
+    let tf = &t.transfer;
+    let out: Vec<f64> = frequency_hz
+        .par_iter()
+        .map(|&f| tf.log_gain(std::f64::consts::TAU * f, speed_ratio))
+        .collect();
+    finite(out, frequency_hz, speed_ratio)
+}
+
 /// `out` (ln|A| at `frequency_hz`), refused where a value is not finite.
 fn finite(out: Vec<f64>, frequency_hz: &[f64], speed_ratio: f64) -> Result<Vec<f64>> {
     if let Some(k) = out.iter().position(|g| !g.is_finite()) {
@@ -149,13 +188,8 @@ pub fn train_response_report(
     band: &Band,
     speed_ratio: f64,
 ) -> Result<ResponseReport> {
-    use rayon::prelude::*;
     let tf = &t.transfer;
-    let out: Vec<f64> = frequency_hz
-        .par_iter()
-        .map(|&f| tf.log_gain(std::f64::consts::TAU * f, speed_ratio))
-        .collect();
-    let log_gain = finite(out, frequency_hz, speed_ratio)?;
+    let log_gain = train_log_gains(t, frequency_hz, speed_ratio)?;
     let mut track = TrackModelReport::of(d, &d.transfer, None, band);
     track.mean_speed = tf.mean_speed();
     let train = super::train::train_report(t, tf, band);
