@@ -20,9 +20,9 @@ use corrugation::growth::receptance::Band;
 
 use corrugation::growth::build::PassOptions;
 use corrugation::growth::request::DistName;
+use corrugation::growth::response::{log_gains, train_log_gains};
 use corrugation::growth::source::Source;
-use corrugation::optimize::on_track::policy_on_track;
-use corrugation::optimize::{PolicyFlags, settings_from};
+use corrugation::optimize::PolicyFlags;
 use corrugation::pass::ContactFilter;
 use corrugation::physical::track::TrackDerivation;
 use corrugation::plausible::Plausibility;
@@ -30,10 +30,9 @@ use corrugation::speed::Family;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::convert::report_to_py;
 use crate::errors::{py_err, py_err_in, read_text, value_error, within_memory};
 use crate::model::PyModel;
-use crate::rates::{DistArgs, growth_of, pass_err, sweep_of, sweep_range};
+use crate::rates::{DistArgs, growth_of, sweep_of, sweep_range};
 use crate::run::interruptible;
 
 /// The texts a physical model was read from: the file and the CSVs it
@@ -264,7 +263,8 @@ pub fn band(fmin: Option<f64>, fmax: Option<f64>) -> PyResult<Band> {
 }
 
 /// ln|A(i w; a)| on the receptances at each frequency (Hz at mean speed),
-/// as `response --physical` computes it.
+/// as `response --physical` computes it: the library's response of the
+/// track ([`log_gains`]) or of the train on it ([`train_log_gains`]).
 pub fn response(
     py: Python<'_>,
     pm: &PyPhysical,
@@ -279,20 +279,16 @@ pub fn response(
         .map(|t| derive_train(&d, t))
         .transpose()
         .map_err(|e| py_err_in("train", e))?;
-    let tf = &d.transfer;
-    let w = |f: f64| std::f64::consts::TAU * f;
-    let out: Vec<f64> = py.detach(|| match &t {
-        Some(t) => frequency_hz
-            .iter()
-            .map(|&f| t.transfer.log_gain(w(f), speed_ratio))
-            .collect(),
-        None => frequency_hz
-            .iter()
-            .map(|&f| tf.log_gain(w(f), speed_ratio))
-            .collect(),
+    let out = py.detach(|| match t {
+        Some(t) => train_log_gains(&t, frequency_hz, speed_ratio),
+        None => log_gains(
+            &Source::Track(Box::new(d)),
+            frequency_hz,
+            speed_ratio,
+            false,
+        ),
     });
-    crate::compute::check_finite_response(&out, frequency_hz, speed_ratio)?;
-    Ok(out)
+    out.map_err(py_err)
 }
 
 /// The options of a request on the model: its band and its train (the
@@ -363,26 +359,19 @@ pub fn sweep_dict(
     )
 }
 
-/// The policy document of `optimize --physical` on the model: `flags`'
-/// `fmin`/`fmax` are the searched band (defaults 20, 3000 Hz, or a
-/// measured receptance's band over the policy's speed ratios), the track
-/// or the train on it prepared by the library
-/// ([`corrugation::optimize::on_track::policy_on_track`]).
+/// The policy document of `optimize --physical` on the model with the
+/// file's contact filter or `contact_filter` ([`crate::compute::optimize`]):
+/// `flags`' `fmin`/`fmax` are the searched band (defaults 20, 3000 Hz, or
+/// a measured receptance's band over the policy's speed ratios).
 pub fn optimize<'py>(
     py: Python<'py>,
     pm: &PyPhysical,
-    mut flags: PolicyFlags,
+    flags: PolicyFlags,
     contact_filter: Option<&str>,
     train: Option<Train>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let band = (flags.fmin.take(), flags.fmax.take());
-    let (limits, settings) = settings_from(&flags).map_err(py_err)?;
     let d = with_filter(&pm.derivation, contact_filter)?;
-    let report = interruptible(py, None, move || {
-        policy_on_track(&d, train.as_ref(), &limits, &settings, band, &mut |_, _| {})
-    })?
-    .map_err(|e| pass_err(e, None))?;
-    report_to_py(py, &report)
+    crate::compute::optimize(py, Source::Track(Box::new(d)), &flags, train)
 }
 
 /// The keywords of `fit_model`.
