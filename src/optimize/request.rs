@@ -56,11 +56,12 @@ pub enum PolicyDocument {
 }
 
 impl PolicyDocument {
-    /// The JSON document.
-    pub fn to_value(&self) -> serde_json::Value {
+    /// The JSON document (an error only if serde_json refuses a value;
+    /// never replaced by an empty document).
+    pub fn to_value(&self) -> serde_json::Result<serde_json::Value> {
         match self {
-            PolicyDocument::Modal(a) => a.to_value(),
-            PolicyDocument::Track(r) => serde_json::to_value(r).unwrap_or_default(),
+            PolicyDocument::Modal(a) => Ok(a.to_value()),
+            PolicyDocument::Track(r) => serde_json::to_value(r),
         }
     }
 
@@ -111,7 +112,7 @@ impl PolicyRequest {
     /// let request = PolicyRequest::new(Source::Model(model.clone()), &flags)?;
     /// let doc = request.run(None, &mut |_| {})?;
     /// let (limits, settings) = settings_from(&flags)?;
-    /// assert_eq!(doc.to_value(), assess(&model, &limits, &settings)?.to_value());
+    /// assert_eq!(doc.to_value()?, assess(&model, &limits, &settings)?.to_value());
     /// let one_end = PolicyFlags { fmax: None, ..flags };
     /// let e = PolicyRequest::new(Source::Model(model), &one_end).unwrap_err();
     /// let corrugation::growth::build::PassError::At { input, error } = e else { panic!() };

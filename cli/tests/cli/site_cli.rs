@@ -7,7 +7,8 @@ use std::process::Command;
 use corrugation::ModalModel;
 use corrugation::optimize::{SpeedMixture, verify_mixture};
 
-const SITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/site/site.toml");
+use crate::shared::SITE;
+
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/site");
 
 fn bin() -> Command {
