@@ -101,10 +101,12 @@ fn growth_rate_relative_error_below_1e_6_against_reference() {
     let opts = GrowthOptions::default();
     for (name, d) in dists() {
         let g = growth_rate(&model, &d, &opts).unwrap();
-        // The peak is the 300 Hz mode's; search 250-700 Hz on a 0.05 Hz
-        // grid (the narrowest peak, at constant speed, is ~1.2 Hz wide; the
-        // 30 % uniform's sits at its lower edge, 297.53 / 0.48 = 620 Hz).
-        let (f_ref, lg_ref) = reference.peak(&tf, &d, 250.0, 700.0, 9001);
+        // The peak is the 300 Hz mode's; search 250-700 Hz on a 0.15 Hz
+        // grid (the narrowest peak, at constant speed, is ~1.2 Hz wide: 8
+        // points across it, so the best grid point's two cells bracket the
+        // top; the 30 % uniform's sits at its lower edge, 297.53 / 0.48 =
+        // 620 Hz). The golden-section search then closes in to 1e-9.
+        let (f_ref, lg_ref) = reference.peak(&tf, &d, 250.0, 700.0, 3001);
         let gr_ref = lg_ref.exp_m1();
         let rel = (g.growth_rate - gr_ref).abs() / gr_ref;
         println!(
