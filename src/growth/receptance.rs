@@ -106,6 +106,24 @@ pub trait LogGain: Sync {
                 .map(|top| (top, bound))
         }))
     }
+    /// sum_k v_k ln|A(i w; x_k)| over the speed-ratio nodes `ratios` (x_k)
+    /// with masses `weights` (v_k) at each mean-speed angular frequency of
+    /// `omegas` (rad/s), each value with a bound on its distance (Np per
+    /// pass) from the same sum of [`LogGain::log_gain`] formed in node
+    /// order (`SpeedMixture::expected_log_gain`). Narrower than
+    /// [`LogGain::fast_scan`] (a bound against that exact sum, no
+    /// smoothing): it only ranks the speed policy's verification grid
+    /// (`optimize::mixture::scanned_maxima`), which evaluates every value it
+    /// reports by `log_gain` itself. `None` (the default): no such scan.
+    fn mixture_scan(
+        &self,
+        ratios: &[f64],
+        weights: &[f64],
+        omegas: &[f64],
+    ) -> Option<Vec<(f64, f64)>> {
+        let _ = (ratios, weights, omegas);
+        None
+    }
     /// [`LogGain::fast_scan_top`] told the distribution `dist` whose scan
     /// rule `nodes` are: a transfer may average a smooth density its own
     /// way, its bound then against the scan at `nodes` still. The default
@@ -134,6 +152,15 @@ impl LogGain for PassTransfer {
     }
     fn wear_gain(&self) -> f64 {
         PassTransfer::wear_gain(self)
+    }
+    /// The modes' scan ([`PassTransfer::mixture_scan`]).
+    fn mixture_scan(
+        &self,
+        ratios: &[f64],
+        weights: &[f64],
+        omegas: &[f64],
+    ) -> Option<Vec<(f64, f64)>> {
+        PassTransfer::mixture_scan(self, ratios, weights, omegas)
     }
 }
 

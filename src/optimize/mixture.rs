@@ -304,24 +304,205 @@ pub fn refined_maxima_of(
         .filter(|&(rank, &i)| rank < always || values[i] >= refine_above)
         .map(|(_, &i)| i)
         .collect();
-    let mut out: Vec<LocalMax> = chosen
+    let out = chosen
         .par_iter()
-        .map(|&i| {
-            let start = LocalMax {
-                omega: grid[i],
-                value: f(grid[i]),
-            };
-            let a = grid[i.saturating_sub(1)];
-            let b = grid[(i + 1).min(n - 1)];
-            if b > a {
-                refine_max(f, a, b, start)
-            } else {
-                start
-            }
-        })
+        .map(|&i| refine_at(f, grid, i, f(grid[i])))
         .collect();
-    out.sort_by(|a, b| b.value.total_cmp(&a.value));
-    (out, n)
+    (sorted_by_value(out), n)
+}
+
+/// The maximum of `f` between the neighbours of `grid[i]`, starting from
+/// `grid[i]` with its value `start` (`f`'s).
+fn refine_at(f: &(dyn Fn(f64) -> f64 + Sync), grid: &[f64], i: usize, start: f64) -> LocalMax {
+    let n = grid.len();
+    let start = LocalMax {
+        omega: grid[i],
+        value: start,
+    };
+    let a = grid[i.saturating_sub(1)];
+    let b = grid[(i + 1).min(n - 1)];
+    if b > a {
+        refine_max(f, a, b, start)
+    } else {
+        start
+    }
+}
+
+/// `maxima` sorted by value, largest first (a stable sort).
+fn sorted_by_value(mut maxima: Vec<LocalMax>) -> Vec<LocalMax> {
+    maxima.sort_by(|a, b| b.value.total_cmp(&a.value));
+    maxima
+}
+
+/// [`refined_maxima`] with the grid ranked by a bounded scan: `scan[i]` is
+/// (s_i, b_i) with |s_i - f(grid[i])| <= b_i (a transfer's
+/// [`LogGain::mixture_scan`]). The result is [`refined_maxima`]'s, bit
+/// for bit, with `f` evaluated on the grid only where the scan cannot
+/// decide what the exact values would: which points are local maxima,
+/// which reach `refine_above`, and which is the largest (`always` is 0 or
+/// 1; larger, or a NaN in the scan or in `refine_above`, takes
+/// [`refined_maxima`] itself). A comparison of two values is decided by
+/// the scan where they are more than b_i + b_j apart, a threshold where
+/// s_i is more than b_i from it; else both are evaluated by `f`. Points
+/// whose s_i + b_i is below both `refine_above` and max_j (s_j - b_j) (a
+/// lower bound of the largest local maximum) cannot be chosen. Every
+/// maximum chosen is then evaluated, ordered and refined as in
+/// [`refined_maxima`], so every value returned is `f`'s.
+///
+/// # Example
+/// ```
+/// use corrugation::optimize::mixture::{log_grid_with_seeds, refined_maxima, scanned_maxima};
+/// let f = |w: f64| (3.0 * w).sin() / w;
+/// let grid = log_grid_with_seeds(1.0, 20.0, 0.01, &[]);
+/// // A scan within its bound 2e-9 of f (here f itself, shifted by 1e-9).
+/// let scan: Vec<(f64, f64)> = grid.iter().map(|&w| (f(w) + 1e-9, 2e-9)).collect();
+/// let exact = refined_maxima(&f, &grid, 0.0, 1);
+/// assert_eq!(scanned_maxima(&scan, &f, &grid, 0.0, 1), exact);
+/// ```
+pub fn scanned_maxima(
+    scan: &[(f64, f64)],
+    f: &(dyn Fn(f64) -> f64 + Sync),
+    grid: &[f64],
+    refine_above: f64,
+    always: usize,
+) -> (Vec<LocalMax>, usize) {
+    let n = grid.len();
+    let bad = |&(s, b): &(f64, f64)| s.is_nan() || b.is_nan() || b < 0.0;
+    if always > 1 || scan.len() != n || refine_above.is_nan() || scan.iter().any(bad) {
+        return refined_maxima(f, grid, refine_above, always);
+    }
+    let mut ranks = Ranking::new(scan);
+    let lowest_top = scan
+        .iter()
+        .map(|&(s, b)| s - b)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let floor = refine_above.min(lowest_top);
+    let relevant: Vec<usize> = (0..n).filter(|&i| scan[i].0 + scan[i].1 >= floor).collect();
+    // What the scan leaves undecided, evaluated by f at once.
+    let mut undecided = Vec::new();
+    for &i in &relevant {
+        for j in [i.wrapping_sub(1), i + 1] {
+            if j < n && ranks.at_least(i, j).is_none() {
+                undecided.extend([i, j]);
+            }
+        }
+        if ranks.reaches(i, refine_above).is_none() {
+            undecided.push(i);
+        }
+    }
+    ranks.evaluate(&undecided, f, grid);
+    let is_max = |r: &Ranking, i: usize| {
+        let left = i == 0 || r.at_least(i, i - 1).expect("decided");
+        left && (i + 1 == n || r.at_least(i, i + 1).expect("decided"))
+    };
+    let maxima: Vec<usize> = relevant
+        .into_iter()
+        .filter(|&i| is_max(&ranks, i))
+        .collect();
+    let mut chosen: Vec<usize> = maxima
+        .iter()
+        .copied()
+        .filter(|&i| ranks.reaches(i, refine_above).expect("decided"))
+        .collect();
+    if always == 1
+        && let Some(top) = ranks.largest(&maxima, f, grid)
+        && !chosen.contains(&top)
+    {
+        chosen.push(top);
+    }
+    // The order of refined_maxima: by f's value at the grid point, largest
+    // first, equal values in grid order.
+    chosen.sort_unstable();
+    let mut starts: Vec<(usize, f64)> = chosen.par_iter().map(|&i| (i, f(grid[i]))).collect();
+    starts.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let out = starts
+        .par_iter()
+        .map(|&(i, v)| refine_at(f, grid, i, v))
+        .collect();
+    (sorted_by_value(out), n)
+}
+
+/// The grid's values as [`scanned_maxima`] knows them: the scan's with
+/// their bounds, or `f`'s (bound 0) where evaluated.
+struct Ranking {
+    value: Vec<f64>,
+    bound: Vec<f64>,
+    exact: Vec<bool>,
+}
+
+impl Ranking {
+    fn new(scan: &[(f64, f64)]) -> Self {
+        Ranking {
+            value: scan.iter().map(|s| s.0).collect(),
+            bound: scan.iter().map(|s| s.1).collect(),
+            exact: vec![false; scan.len()],
+        }
+    }
+
+    /// Evaluates `f` at the grid points `at` not yet evaluated.
+    fn evaluate(&mut self, at: &[usize], f: &(dyn Fn(f64) -> f64 + Sync), grid: &[f64]) {
+        let mut todo: Vec<usize> = at.iter().copied().filter(|&i| !self.exact[i]).collect();
+        todo.sort_unstable();
+        todo.dedup();
+        let values: Vec<f64> = todo.par_iter().map(|&i| f(grid[i])).collect();
+        for (i, v) in todo.into_iter().zip(values) {
+            self.value[i] = v;
+            self.bound[i] = 0.0;
+            self.exact[i] = true;
+        }
+    }
+
+    /// Whether f(grid[i]) >= f(grid[j]), where decided.
+    fn at_least(&self, i: usize, j: usize) -> Option<bool> {
+        if self.exact[i] && self.exact[j] {
+            return Some(self.value[i] >= self.value[j]);
+        }
+        let gap = self.value[i] - self.value[j];
+        let bound = self.bound[i] + self.bound[j];
+        if gap > bound {
+            Some(true)
+        } else if gap < -bound {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    /// Whether f(grid[i]) >= `level`, where decided.
+    fn reaches(&self, i: usize, level: f64) -> Option<bool> {
+        if self.exact[i] {
+            Some(self.value[i] >= level)
+        } else if self.value[i] - self.bound[i] >= level {
+            Some(true)
+        } else if self.value[i] + self.bound[i] < level {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    /// The largest of the local maxima `maxima` by `f`'s values (the first
+    /// in grid order of equal ones), evaluating every one that may be it.
+    fn largest(
+        &mut self,
+        maxima: &[usize],
+        f: &(dyn Fn(f64) -> f64 + Sync),
+        grid: &[f64],
+    ) -> Option<usize> {
+        let low = maxima
+            .iter()
+            .map(|&i| self.value[i] - self.bound[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let may: Vec<usize> = maxima
+            .iter()
+            .copied()
+            .filter(|&i| self.value[i] + self.bound[i] >= low)
+            .collect();
+        self.evaluate(&may, f, grid);
+        may.into_iter()
+            .rev()
+            .max_by(|&a, &b| self.value[a].total_cmp(&self.value[b]))
+    }
 }
 
 #[cfg(test)]

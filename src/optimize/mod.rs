@@ -80,7 +80,7 @@ pub use assess::{
 pub(crate) use estimate::grid_points;
 pub use estimate::{ASSUMED_LP_SOLVES, WorkEstimate, estimate_work};
 pub use mixture::{LocalMax, SpeedMixture};
-use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
+use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima, scanned_maxima};
 pub use pass::{
     BandPolicyPass, DistributionGrowth, PolicyOutcome, PolicyPass, Resolution, cutting_planes,
 };
@@ -301,13 +301,20 @@ pub fn verify_mixture(
         let tf = PassTransfer::new(m);
         let grid = model_grid(m, mixture, band_hz, relative_step);
         let f = |w: f64| mixture.expected_log_gain(&tf, w);
+        // The grid ranked by the modes' bounded scan where there is one
+        // (the exact scan's maxima, bit for bit; `scanned_maxima`).
+        let scan = tf.mixture_scan(&mixture.ratios, &mixture.weights, &grid);
+        let maxima = |above: f64| match &scan {
+            Some(scan) => scanned_maxima(scan, &f, &grid, above, 1),
+            None => refined_maxima(&f, &grid, above, 1),
+        };
         // Refine every local maximum whose grid value is within 2 % of the
         // largest: at a relative step of zeta / 8 a sampled resonance peak
         // falls short of its top by at most ~(1/16)^2 = 0.4 %.
-        let (max, n) = refined_maxima(&f, &grid, f64::INFINITY, 1);
+        let (max, n) = maxima(f64::INFINITY);
         let top = max.first().map_or(f64::INFINITY, |m| m.value);
         let (max, n) = if top.is_finite() {
-            refined_maxima(&f, &grid, top - 0.02 * top.abs(), 1)
+            maxima(top - 0.02 * top.abs())
         } else {
             (max, n)
         };

@@ -21,7 +21,7 @@
 
 use std::borrow::Cow;
 
-use super::mixture::{refined_maxima, refined_maxima_of};
+use super::mixture::{refined_maxima, refined_maxima_of, scanned_maxima};
 use super::{
     Columns, LocalMax, MeanConstraint, OptimizeSettings, PolicyLimits, SpeedMixture, atom_count,
     check_settings, row_scale, solve_lp,
@@ -147,7 +147,10 @@ type Verification = (Option<(usize, LocalMax)>, usize, Vec<Vec<f64>>);
 /// The policy's realised mixture verified on every variant of `pass`
 /// against the LP's bound `t`, each local maximum within 2 % of it refined;
 /// the cuts are rows of `cols` at up to 40 local maxima per variant above
-/// `threshold`.
+/// `threshold`. The grid is ranked by the transfer's bounded scan where it
+/// has one ([`LogGain::mixture_scan`], [`scanned_maxima`]: the maxima of
+/// the exact scan, bit for bit), else by its fast scan ([`fast_values`]),
+/// else by the exact E[ln|A|] at every point.
 fn verify<P: PolicyPass + ?Sized>(
     pass: &P,
     cols: &Columns,
@@ -164,9 +167,11 @@ fn verify<P: PolicyPass + ?Sized>(
         // Refine down to 2 % below t: at a relative step of an eighth of a
         // feature's width a sampled peak falls short of its top by ~0.4 %.
         let above = t - 0.02 * t.abs();
-        let (maxima, n) = match fast_values(tf, realised, &grid, pass.resolution()) {
-            Some(values) => refined_maxima_of(values?, &f, &grid, above, 1),
-            None => refined_maxima(&f, &grid, above, 1),
+        let scan = tf.mixture_scan(&realised.ratios, &realised.weights, &grid);
+        let (maxima, n) = match (scan, fast_values(tf, realised, &grid, pass.resolution())) {
+            (Some(scan), _) => scanned_maxima(&scan, &f, &grid, above, 1),
+            (None, Some(values)) => refined_maxima_of(values?, &f, &grid, above, 1),
+            (None, None) => refined_maxima(&f, &grid, above, 1),
         };
         points = n;
         if let Some(top) = maxima.first()

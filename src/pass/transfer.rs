@@ -346,6 +346,201 @@ impl PassTransfer {
     pub fn mode_count(&self) -> usize {
         self.modes.len()
     }
+
+    /// E[ln|A(i w; x)|] = sum_k v_k ln|A(i w; x_k)| over the speed-ratio
+    /// nodes `ratios` (x_k) with masses `weights` (v_k >= 0) at every
+    /// mean-speed angular frequency of `omegas` (rad/s), each value with a
+    /// bound on its distance (Np per pass) from the same sum formed pass by
+    /// pass with [`PassTransfer::log_gain`] in node order
+    /// (`SpeedMixture::expected_log_gain`): a fast scan that ranks a
+    /// verification grid (`optimize::mixture::scanned_maxima`). `None` for
+    /// a fitted model (sections) or `ratios` and `weights` of unequal
+    /// length.
+    ///
+    /// The modes' sum D(i w; x) and u = 2 Re z + |z|^2 with
+    /// z = K_b H^2 (1 - D) are formed as [`PassTransfer::log_gain`] forms
+    /// them, bit for bit, for a block of frequencies at a time (loops that
+    /// vectorise; AVX2 where the CPU has it, the same bits). Only
+    /// ln|1 + z| = 0.5 log1p(u) differs: for |u| <= [`SCAN_SERIES_LIMIT`] it
+    /// is the series u (1 - u/2 + u^2/3 - u^3/4 + u^4/5 - u^5/6), whose
+    /// truncation is below u^7/7 < 1e-3 eps |u| there, and whose rounding
+    /// with that of `ln_1p` itself (1 ulp) is below [`SCAN_SERIES_ERROR`]
+    /// (4 eps) of the value; elsewhere (and where a mode's |D_i|^2
+    /// overflows) the exact `log_gain`. The bound of a value adds, to
+    /// sum_k v_k |delta_k| (delta_k the series' bound), the rounding of two
+    /// sums of n terms in the same order, 2 (n + 1) eps (sum_k |v_k g_k| +
+    /// sum_k v_k |delta_k|) (g_k the scan's ln|A|), times 1.01.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::{ModalModel, PassTransfer};
+    /// let tf = PassTransfer::new(&ModalModel::example(2e-7));
+    /// let (ratios, weights) = ([0.95, 1.0, 1.04], [0.25, 0.5, 0.25]);
+    /// let omegas = [1800.0, 1870.0, 1900.0];
+    /// let scan = tf.mixture_scan(&ratios, &weights, &omegas).unwrap();
+    /// for (&w, &(value, bound)) in omegas.iter().zip(&scan) {
+    ///     let exact: f64 = ratios.iter().zip(&weights).map(|(&x, &v)| v * tf.log_gain(w, x)).sum();
+    ///     assert!((value - exact).abs() <= bound && bound < 1e-12 * exact.abs());
+    /// }
+    /// ```
+    pub fn mixture_scan(
+        &self,
+        ratios: &[f64],
+        weights: &[f64],
+        omegas: &[f64],
+    ) -> Option<Vec<(f64, f64)>> {
+        use rayon::prelude::*;
+        if !self.sections.is_empty() || ratios.len() != weights.len() {
+            return None;
+        }
+        let mut out = vec![(0.0, 0.0); omegas.len()];
+        out.par_chunks_mut(SCAN_BLOCK)
+            .zip(omegas.par_chunks(SCAN_BLOCK))
+            .for_each(|(out, omegas)| scan_block_dispatch(self, ratios, weights, omegas, out));
+        Some(out)
+    }
+
+    /// One block of [`PassTransfer::mixture_scan`] (at most [`SCAN_BLOCK`]
+    /// frequencies): the nodes in order, each over the whole block.
+    #[inline(always)]
+    fn scan_block(&self, ratios: &[f64], weights: &[f64], omegas: &[f64], out: &mut [(f64, f64)]) {
+        let n = omegas.len().min(SCAN_BLOCK);
+        let (omegas, out) = (&omegas[..n], &mut out[..n]);
+        let mut h2 = [1.0; SCAN_BLOCK];
+        for (h, &w) in h2.iter_mut().zip(omegas) {
+            *h = self.filter_squared(w);
+        }
+        let filtered = self.filter != ContactFilter::None;
+        // The neutral element of f64's `Sum`, as `expected_log_gain` starts.
+        let zero: f64 = std::iter::empty::<f64>().sum();
+        let mut sum = [zero; SCAN_BLOCK];
+        let mut magnitude = [0.0; SCAN_BLOCK];
+        let mut deviation = [0.0; SCAN_BLOCK];
+        let mut size = [0.0; SCAN_BLOCK];
+        let mut g = [0.0; SCAN_BLOCK];
+        for (&x, &v) in ratios.iter().zip(weights) {
+            self.scan_node(x, omegas, &h2[..n], filtered, &mut size[..n], &mut g[..n]);
+            for j in 0..n {
+                let series = size[j] <= SCAN_SERIES_LIMIT;
+                if !series {
+                    g[j] = self.log_gain(omegas[j], x);
+                }
+                let term = v * g[j];
+                sum[j] += term;
+                magnitude[j] += term.abs();
+                if series {
+                    deviation[j] += SCAN_SERIES_ERROR * term.abs();
+                }
+            }
+        }
+        let rounding = 2.0 * (ratios.len() as f64 + 1.0) * f64::EPSILON;
+        for j in 0..n {
+            let bound = deviation[j] + rounding * (magnitude[j] + deviation[j]);
+            out[j] = (sum[j], 1.01 * bound);
+        }
+    }
+
+    /// |u|, u = 2 Re z + |z|^2 (z = K_b H^2 (1 - D(i w; x)), as
+    /// [`PassTransfer::increment_at`] forms it), into `size` and the series
+    /// of 0.5 log1p(u) into `g`, at speed ratio `x` over the block `omegas`
+    /// (rad/s); `size` is NaN where a mode's |D_i|^2 is not finite (the
+    /// exact path's rescaled term, [`ModeTerm::scaled_term`], is then
+    /// taken).
+    #[inline(always)]
+    fn scan_node(
+        &self,
+        x: f64,
+        omegas: &[f64],
+        h2: &[f64],
+        filtered: bool,
+        size: &mut [f64],
+        g: &mut [f64],
+    ) {
+        let n = omegas.len();
+        let mut aw = [0.0; SCAN_BLOCK];
+        let mut re_sum = [0.0; SCAN_BLOCK];
+        let mut im_sum = [0.0; SCAN_BLOCK];
+        let mut finite = [0.0; SCAN_BLOCK];
+        for j in 0..n {
+            aw[j] = x * omegas[j];
+        }
+        for m in &self.modes {
+            for j in 0..n {
+                let re = (m.omega - aw[j]) * (m.omega + aw[j]);
+                let im = m.two_zeta_omega * aw[j];
+                let norm = re * re + im * im;
+                let scale = m.force_gain / norm;
+                re_sum[j] += re * scale;
+                im_sum[j] += -im * scale;
+                // 0 where finite, NaN where not (inf - inf).
+                finite[j] += norm - norm;
+            }
+        }
+        let kb = self.wear_gain;
+        for j in 0..n {
+            let (mut zr, mut zi) = (kb * (1.0 - re_sum[j]), kb * (0.0 - im_sum[j]));
+            if filtered {
+                zr *= h2[j];
+                zi *= h2[j];
+            }
+            let uj = 2.0 * zr + (zr * zr + zi * zi);
+            size[j] = uj.abs() + finite[j];
+            let p = -1.0 / 6.0;
+            let p = 0.2 + uj * p;
+            let p = -0.25 + uj * p;
+            let p = 1.0 / 3.0 + uj * p;
+            let p = -0.5 + uj * p;
+            let p = 1.0 + uj * p;
+            g[j] = 0.5 * (uj * p);
+        }
+    }
+}
+
+/// Frequencies per block of [`PassTransfer::mixture_scan`].
+const SCAN_BLOCK: usize = 128;
+
+/// The largest |u| at which [`PassTransfer::mixture_scan`] takes the series
+/// of log1p(u) (2^-10): six terms leave a truncation error below
+/// |u|^7 / 7 <= 2^-60 / 7 |u|, a thousandth of an ulp of the value.
+pub const SCAN_SERIES_LIMIT: f64 = 1.0 / 1024.0;
+
+/// The bound, relative to |0.5 log1p(u)|, on the series' distance from
+/// `ln_1p` in [`PassTransfer::mixture_scan`]: 4 eps, twice the sum of
+/// the Horner evaluation's rounding (about 1.01 eps for |u| <= 2^-10, the
+/// product by u included), `ln_1p`'s own error (1 ulp) and the truncation
+/// (1e-3 eps).
+pub const SCAN_SERIES_ERROR: f64 = 4.0 * f64::EPSILON;
+
+/// [`PassTransfer::scan_block`] compiled for AVX2 where the CPU has it (the
+/// same operations in the same order, so the same bits), else as built.
+fn scan_block_dispatch(
+    tf: &PassTransfer,
+    ratios: &[f64],
+    weights: &[f64],
+    omegas: &[f64],
+    out: &mut [(f64, f64)],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        unsafe { scan_block_avx2(tf, ratios, weights, omegas, out) };
+        return;
+    }
+    tf.scan_block(ratios, weights, omegas, out);
+}
+
+/// [`PassTransfer::scan_block`] with AVX2 enabled (no FMA: the products
+/// and sums stay rounded one by one, as in the exact path).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn scan_block_avx2(
+    tf: &PassTransfer,
+    ratios: &[f64],
+    weights: &[f64],
+    omegas: &[f64],
+    out: &mut [(f64, f64)],
+) {
+    tf.scan_block(ratios, weights, omegas, out);
 }
 
 /// Checks that a simulation of `model` evaluates a fitted model only inside

@@ -24,6 +24,7 @@ mod moving_study;
 mod nonlinear_track;
 mod nonlinear_wavefront;
 mod optimize_lp;
+mod optimize_scan;
 mod pass_build;
 mod physical;
 mod plausible;
