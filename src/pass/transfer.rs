@@ -402,6 +402,8 @@ impl PassTransfer {
 
     /// One block of [`PassTransfer::mixture_scan`] (at most [`SCAN_BLOCK`]
     /// frequencies): the nodes in order, each over the whole block.
+    // Index loops over the block's parallel arrays: the form LLVM vectorises.
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn scan_block(&self, ratios: &[f64], weights: &[f64], omegas: &[f64], out: &mut [(f64, f64)]) {
         let n = omegas.len().min(SCAN_BLOCK);
@@ -446,6 +448,7 @@ impl PassTransfer {
     /// (rad/s); `size` is NaN where a mode's |D_i|^2 is not finite (the
     /// exact path's rescaled term, [`ModeTerm::scaled_term`], is then
     /// taken).
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn scan_node(
         &self,
