@@ -475,8 +475,7 @@ impl PassTransfer {
                 let scale = m.force_gain / norm;
                 re_sum[j] += re * scale;
                 im_sum[j] += -im * scale;
-                // 0 where finite, NaN where not (inf - inf).
-                finite[j] += norm - norm;
+                finite[j] += if norm.is_finite() { 0.0 } else { f64::NAN };
             }
         }
         let kb = self.wear_gain;
