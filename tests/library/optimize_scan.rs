@@ -169,13 +169,12 @@ fn verification_grid(m: &ModalModel, mix: &SpeedMixture) -> Vec<f64> {
     log_grid_with_seeds(TAU * 100.0, TAU * 700.0, zeta / 8.0, &seeds)
 }
 
+/// Local maxima with the grid's size, as `refined_maxima` gives them.
+type Maxima = (Vec<LocalMax>, usize);
+
 /// The maxima of the exact scan and of the ranked one, with the exact
 /// evaluations of each.
-fn both(
-    m: &ModalModel,
-    mix: &SpeedMixture,
-    above: f64,
-) -> ((Vec<LocalMax>, usize), (Vec<LocalMax>, usize), usize, usize) {
+fn both(m: &ModalModel, mix: &SpeedMixture, above: f64) -> (Maxima, Maxima, usize, usize) {
     let tf = PassTransfer::new(m);
     let grid = verification_grid(m, mix);
     let (plain, ranked) = (AtomicUsize::new(0), AtomicUsize::new(0));
