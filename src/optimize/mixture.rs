@@ -335,7 +335,7 @@ fn sorted_by_value(mut maxima: Vec<LocalMax>) -> Vec<LocalMax> {
 }
 
 /// [`refined_maxima`] with the grid ranked by a bounded scan: `scan[i]` is
-/// (s_i, b_i) with |s_i - f(grid[i])| <= b_i (a transfer's
+/// (s_i, b_i) with |s_i - f(w_i)| <= b_i (w_i = `grid[i]`) (a transfer's
 /// [`LogGain::mixture_scan`]). The result is [`refined_maxima`]'s, bit
 /// for bit, with `f` evaluated on the grid only where the scan cannot
 /// decide what the exact values would: which points are local maxima,
