@@ -53,6 +53,7 @@ mod assess;
 /// The fields of a policy request as messages name them.
 pub use assess::fields as policy_fields;
 mod estimate;
+mod lp;
 pub mod mixture;
 pub mod on_track;
 pub mod pass;
@@ -82,7 +83,8 @@ pub use estimate::{ASSUMED_LP_SOLVES, WorkEstimate, estimate_work};
 pub use mixture::{LocalMax, SpeedMixture};
 use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
 pub use pass::{
-    BandPolicyPass, DistributionGrowth, PolicyOutcome, PolicyPass, Resolution, cutting_planes,
+    BandPolicyPass, DistributionGrowth, LpPath, PolicyOutcome, PolicyPass, Resolution, cutting_planes,
+    cutting_planes_with,
 };
 pub use report::{
     ComparisonReport, DistributionReport, LimitsReport, PolicyReport, RealisedReport, RobustReport,

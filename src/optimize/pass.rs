@@ -26,6 +26,7 @@ use super::{
     Columns, LocalMax, MeanConstraint, OptimizeSettings, PolicyLimits, SpeedMixture, atom_count,
     check_settings, row_scale, solve_lp,
 };
+use super::lp::WarmLp;
 use crate::error::{Error, Result};
 use crate::growth::limit::LinearLimit;
 use crate::growth::receptance::LogGain;
@@ -205,6 +206,55 @@ fn fast_values<T: LogGain>(
     Some(fast.map(|v| v.into_iter().map(|(value, _)| value).collect()))
 }
 
+/// How the cutting-plane loop solves its LP after the first solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LpPath {
+    /// One solver kept across the loop on a working set of the rows, the
+    /// rows its optimum violates added one by one, each by the dual
+    /// simplex from the last basis; rebuilt on the rows near binding when
+    /// they are under half of those it holds (`optimize::lp`).
+    #[default]
+    Warm,
+    /// The whole LP built and solved from scratch at every solve (the
+    /// reference the warm path is checked against).
+    FromScratch,
+}
+
+/// The LP of the loop: its rows (unscaled) and, on the warm path, the
+/// solver of the last solve, which saw the first `seen` of them.
+struct LoopLp<'a> {
+    path: LpPath,
+    rows: Vec<Vec<f64>>,
+    scale: f64,
+    mean_coef: &'a [f64],
+    spread: Option<(&'a [f64], f64)>,
+    warm: Option<WarmLp>,
+    seen: usize,
+}
+
+impl LoopLp<'_> {
+    /// The optimum (t, q) of the LP on every row so far.
+    fn solve(&mut self) -> Result<(f64, Vec<f64>)> {
+        match self.path {
+            LpPath::FromScratch => solve_lp(&self.rows, self.scale, self.mean_coef, self.spread),
+            LpPath::Warm => {
+                let lp = WarmLp::solve(
+                    &self.rows,
+                    self.seen,
+                    self.warm.take(),
+                    self.scale,
+                    self.mean_coef,
+                    self.spread,
+                )?;
+                self.seen = self.rows.len();
+                let o = lp.optimum();
+                self.warm = Some(lp);
+                Ok(o)
+            }
+        }
+    }
+}
+
 /// The best speed policy within `limits` on `pass` by cutting planes
 /// (module documentation of [`super`]): the first rows at
 /// [`PolicyPass::initial_frequencies`], each LP's policy verified on every
@@ -212,7 +262,8 @@ fn fast_values<T: LogGain>(
 /// the bound refined), cuts at up to 40 verified maxima per variant above
 /// t (1 + tolerance); done when none is left or the relative gap
 /// (peak - t) / |t| is within `settings.tolerance`. `progress` is told
-/// `(solve, relative gap)` after every solve.
+/// `(solve, relative gap)` after every solve. The LP is kept warm across
+/// the loop ([`LpPath::Warm`]; [`cutting_planes_with`] chooses).
 ///
 /// Errors: invalid limits or settings; `Error::Accuracy` where no
 /// verification finds a maximum, or after `settings.max_iterations` solves
@@ -221,6 +272,20 @@ pub fn cutting_planes<P: PolicyPass + ?Sized>(
     pass: &P,
     limits: &PolicyLimits,
     settings: &OptimizeSettings,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<PolicyOutcome> {
+    cutting_planes_with(pass, limits, settings, LpPath::Warm, progress)
+}
+
+/// [`cutting_planes`] with the LP solved on `path`: the optimum is the
+/// same LP's on either, so the policies agree to the loop's tolerance
+/// (the simplex's path, and so the last bits and maybe the number of
+/// solves, differ).
+pub fn cutting_planes_with<P: PolicyPass + ?Sized>(
+    pass: &P,
+    limits: &PolicyLimits,
+    settings: &OptimizeSettings,
+    path: LpPath,
     progress: &mut dyn FnMut(usize, f64),
 ) -> Result<PolicyOutcome> {
     limits.validate()?;
@@ -237,17 +302,24 @@ pub fn cutting_planes<P: PolicyPass + ?Sized>(
     let nominal = pass.gains().first().ok_or_else(|| Error::Accuracy {
         reason: "the pass gives no dynamics to optimise on".to_string(),
     })?;
-    let mut rows: Vec<Vec<f64>> = pass
+    let rows: Vec<Vec<f64>> = pass
         .initial_frequencies(&cols.atoms)
         .iter()
         .map(|&w| cols.row(nominal, w))
         .collect::<Result<_>>()?;
-    let scale = row_scale(&rows)?;
-    let spread = limits.max_std.map(|s| (second.as_slice(), s * s));
+    let mut lp = LoopLp {
+        path,
+        scale: row_scale(&rows)?,
+        rows,
+        mean_coef: &mean_coef,
+        spread: limits.max_std.map(|s| (second.as_slice(), s * s)),
+        warm: None,
+        seen: 0,
+    };
     let mut iterations = 0;
     loop {
         iterations += 1;
-        let (t, q) = solve_lp(&rows, scale, &mean_coef, spread)?;
+        let (t, q) = lp.solve()?;
         let realised = cols.realised(&q)?;
         let threshold = t + settings.tolerance * t.abs();
         let (worst, points, cuts) = verify(pass, &cols, &realised, t, threshold)?;
@@ -255,7 +327,7 @@ pub fn cutting_planes<P: PolicyPass + ?Sized>(
             reason: "the verification found no maximum".to_string(),
         })?;
         let new_rows = cuts.len();
-        rows.extend(cuts);
+        lp.rows.extend(cuts);
         let gap = (top.value - t) / t.abs();
         progress(iterations, gap);
         if new_rows == 0 || gap <= settings.tolerance {
@@ -268,7 +340,7 @@ pub fn cutting_planes<P: PolicyPass + ?Sized>(
                 peak_model,
                 grid_points: points,
                 iterations,
-                lp_rows: rows.len(),
+                lp_rows: lp.rows.len(),
             });
         }
         if iterations >= settings.max_iterations {
