@@ -218,3 +218,64 @@ impl WarmLp {
         (self.solution.var_value(self.t) * self.scale, qv)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optimize::solve_lp;
+
+    /// Rows of a minimax LP like the loop's: over atoms x_j on [0.9, 1.1],
+    /// row i is a resonance peak of height 1 + a_i at the ratio c_i,
+    /// ln(1 + 1 / (((x - c_i) / 0.01)^2 + 0.1)) (a_i, c_i from a fixed
+    /// linear congruential sequence).
+    fn rows(n: usize, count: usize, seed: &mut u64) -> Vec<Vec<f64>> {
+        let mut next = || {
+            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (*seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..count)
+            .map(|_| {
+                let (a, c) = (next(), 0.88 + 0.24 * next());
+                (0..n)
+                    .map(|j| {
+                        let x = 0.9 + 0.2 * j as f64 / (n - 1) as f64;
+                        (1.0 + a) * (1.0 + 1.0 / (((x - c) / 0.01).powi(2) + 0.1)).ln()
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The working-set LP, kept from solve to solve with rows added as a
+    /// cutting-plane loop adds them, has at every solve the optimum t of
+    /// the LP built and solved from scratch on all the rows (good_lp), to
+    /// 1e-9 relative (two simplex paths to one optimum; t is unique even
+    /// where q is not), with and without a spread cap; its solver holds
+    /// fewer rows than the LP once it has been rebuilt.
+    #[test]
+    fn the_working_set_gives_the_optimum_of_all_rows() {
+        let n = 41;
+        let atoms: Vec<f64> = (0..n).map(|j| 0.9 + 0.2 * j as f64 / 40.0).collect();
+        let m2: Vec<f64> = atoms.iter().map(|x| (x - 1.0) * (x - 1.0)).collect();
+        for spread in [None, Some((m2.as_slice(), 0.05f64 * 0.05))] {
+            let mut seed = 7u64;
+            let mut all = rows(n, 60, &mut seed);
+            let mut lp: Option<WarmLp> = None;
+            let mut seen = 0;
+            let mut rebuilt = false;
+            for _ in 0..6 {
+                let warm = WarmLp::solve(&all, seen, lp.take(), 1.0, &atoms, spread).unwrap();
+                let (t, q) = warm.optimum();
+                let (t_ref, _) = solve_lp(&all, 1.0, &atoms, spread).unwrap();
+                assert!((t - t_ref).abs() <= 1e-9 * t_ref.abs(), "{t} vs {t_ref}");
+                let mean: f64 = q.iter().zip(&atoms).map(|(q, x)| q * x).sum();
+                assert!((mean - 1.0).abs() < 1e-9, "{mean}");
+                rebuilt |= warm.in_solver.len() < all.len();
+                seen = all.len();
+                lp = Some(warm);
+                all.extend(rows(n, 15, &mut seed));
+            }
+            assert!(rebuilt, "the solver was never rebuilt on a working set");
+        }
+    }
+}

@@ -330,3 +330,86 @@ fn candidate_growth_agrees_with_the_growth_analysis() {
         }
     }
 }
+
+/// The cutting-plane loop on the warm LP path (`optimal_policy`) and on
+/// the from-scratch path (`LpPath::FromScratch`, the LP rebuilt and solved
+/// anew at every solve) give one optimum within the loop's tolerance. Each
+/// closes its gap, (peak - t) / |t| <= tolerance (the loop's exit), so
+/// both verified peaks lie between the LP bound, at most the optimum over
+/// the atoms, and that bound times 1 + tolerance: the two peaks, re-
+/// verified by `verify_mixture` on the same models and grid, differ by at
+/// most tolerance x |t| (t the larger bound). The constraints hold on both.
+fn lp_paths_agree(l: &PolicyLimits, s: &OptimizeSettings) {
+    let m = model();
+    let warm = optimal_policy(&m, l, s).unwrap();
+    let pass = ModalPolicyPass::new(&m, l, s).unwrap();
+    let f = cutting_planes_with(&pass, l, s, LpPath::FromScratch, &mut |_, _| {}).unwrap();
+    let tol = s.tolerance;
+    let gap_w = (warm.log_growth - warm.lp_log_growth) / warm.lp_log_growth.abs();
+    let gap_f = (f.top.value - f.lp_log_growth) / f.lp_log_growth.abs();
+    assert!(gap_w <= tol && gap_f <= tol, "gaps {gap_w:e} {gap_f:e}");
+    let check = |mix: &SpeedMixture| verify_mixture(&warm.models, mix, warm.band_hz, warm.relative_step);
+    let (vw, vf) = (check(&warm.realised), check(&f.realised));
+    let t = warm.lp_log_growth.abs().max(f.lp_log_growth.abs());
+    assert!(
+        (vw.log_growth - vf.log_growth).abs() <= tol * t,
+        "warm {} vs from scratch {} (t {t})",
+        vw.log_growth,
+        vf.log_growth
+    );
+    let g_f = f.top.value.exp_m1();
+    assert!((warm.growth_rate / g_f - 1.0).abs() <= 2.0 * tol, "{} vs {g_f}", warm.growth_rate);
+    for (x, q) in [(warm.speed_ratio.clone(), warm.probability.clone()), f.support()] {
+        let sum: f64 = q.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-12, "{sum}");
+        let mean: f64 = match l.mean {
+            MeanConstraint::MeanSpeed => x.iter().zip(&q).map(|(x, q)| x * q).sum(),
+            MeanConstraint::RunningTime => x.iter().zip(&q).map(|(x, q)| q / x).sum(),
+        };
+        assert!((mean - 1.0).abs() < 1e-9, "{mean}");
+        if let Some(cap) = l.max_std {
+            let var: f64 = x.iter().zip(&q).map(|(x, q)| q * (x - 1.0) * (x - 1.0)).sum();
+            assert!(var <= cap * cap * (1.0 + 1e-9), "{} > {cap}", var.sqrt());
+        }
+    }
+}
+
+#[test]
+fn warm_and_from_scratch_lp_agree_exact_atoms() {
+    lp_paths_agree(&limits(0.9, 1.1), &OptimizeSettings::default());
+}
+
+#[test]
+fn warm_and_from_scratch_lp_agree_smeared() {
+    let s = OptimizeSettings {
+        speed_precision: 0.01,
+        ..OptimizeSettings::default()
+    };
+    lp_paths_agree(&limits(0.9, 1.1), &s);
+}
+
+#[test]
+fn warm_and_from_scratch_lp_agree_spread_cap_and_timetable() {
+    let capped = PolicyLimits {
+        max_std: Some(0.03),
+        ..limits(0.9, 1.1)
+    };
+    lp_paths_agree(&capped, &OptimizeSettings::default());
+    let timetable = PolicyLimits {
+        mean: MeanConstraint::RunningTime,
+        ..limits(0.9, 1.1)
+    };
+    lp_paths_agree(&timetable, &OptimizeSettings::default());
+}
+
+#[test]
+fn warm_and_from_scratch_lp_agree_robust() {
+    let s = OptimizeSettings {
+        robust: RobustRange {
+            damping_scale: Some((0.5, 2.0)),
+            frequency_scale: None,
+        },
+        ..OptimizeSettings::default()
+    };
+    lp_paths_agree(&limits(0.92, 1.08), &s);
+}
