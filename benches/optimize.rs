@@ -4,7 +4,10 @@
 
 use corrugation::ModalModel;
 use corrugation::growth::{GrowthOptions, growth_rate};
-use corrugation::optimize::{MeanConstraint, OptimizeSettings, PolicyLimits, optimal_policy};
+use corrugation::optimize::{
+    LpPath, MeanConstraint, ModalPolicyPass, OptimizeSettings, PolicyLimits, cutting_planes_with,
+    optimal_policy,
+};
 use corrugation::speed::SpeedDistribution;
 
 fn main() {
@@ -47,4 +50,27 @@ fn optimal_policy_smeared_0_01() -> f64 {
         ..OptimizeSettings::default()
     };
     optimal_policy(&model(), &LIMITS, &s).unwrap().growth_rate
+}
+
+/// The cutting-plane loop on the exact-atom example with its LP on `path`.
+fn loop_on(path: LpPath) -> f64 {
+    let s = OptimizeSettings::default();
+    let pass = ModalPolicyPass::new(&model(), &LIMITS, &s).unwrap();
+    cutting_planes_with(&pass, &LIMITS, &s, path, &mut |_, _| {})
+        .unwrap()
+        .top
+        .value
+}
+
+/// The loop with its LP kept warm (the default path).
+#[divan::bench(sample_count = 5)]
+fn cutting_planes_warm_lp() -> f64 {
+    loop_on(LpPath::Warm)
+}
+
+/// The same loop with its LP rebuilt and solved from scratch at every
+/// solve (the reference path), same run.
+#[divan::bench(sample_count = 5)]
+fn cutting_planes_from_scratch_lp() -> f64 {
+    loop_on(LpPath::FromScratch)
 }

@@ -230,7 +230,9 @@ mod tests {
     /// linear congruential sequence).
     fn rows(n: usize, count: usize, seed: &mut u64) -> Vec<Vec<f64>> {
         let mut next = || {
-            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            *seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (*seed >> 11) as f64 / (1u64 << 53) as f64
         };
         (0..count)

@@ -83,8 +83,8 @@ pub use estimate::{ASSUMED_LP_SOLVES, WorkEstimate, estimate_work};
 pub use mixture::{LocalMax, SpeedMixture};
 use mixture::{log_grid_with_seeds, push_composite_gl, refined_maxima};
 pub use pass::{
-    BandPolicyPass, DistributionGrowth, LpPath, PolicyOutcome, PolicyPass, Resolution, cutting_planes,
-    cutting_planes_with,
+    BandPolicyPass, DistributionGrowth, LpPath, PolicyOutcome, PolicyPass, Resolution,
+    cutting_planes, cutting_planes_with,
 };
 pub use report::{
     ComparisonReport, DistributionReport, LimitsReport, PolicyReport, RealisedReport, RobustReport,

@@ -21,12 +21,12 @@
 
 use std::borrow::Cow;
 
+use super::lp::WarmLp;
 use super::mixture::{refined_maxima, refined_maxima_of};
 use super::{
     Columns, LocalMax, MeanConstraint, OptimizeSettings, PolicyLimits, SpeedMixture, atom_count,
     check_settings, row_scale, solve_lp,
 };
-use super::lp::WarmLp;
 use crate::error::{Error, Result};
 use crate::growth::limit::LinearLimit;
 use crate::growth::receptance::LogGain;
@@ -281,6 +281,42 @@ pub fn cutting_planes<P: PolicyPass + ?Sized>(
 /// same LP's on either, so the policies agree to the loop's tolerance
 /// (the simplex's path, and so the last bits and maybe the number of
 /// solves, differ).
+///
+/// # Example
+///
+/// The example model between ratios 0.9 and 1.1 (41 atoms, the band fixed
+/// to 200-400 Hz to keep the example fast) on both paths: each verified
+/// peak is within the tolerance of its LP bound, and the two peaks agree
+/// within the tolerance of the bound.
+///
+/// ```
+/// use corrugation::ModalModel;
+/// use corrugation::optimize::{
+///     LpPath, MeanConstraint, ModalPolicyPass, OptimizeSettings, PolicyLimits,
+///     cutting_planes_with,
+/// };
+/// let model = ModalModel::example(2e-7);
+/// let limits = PolicyLimits {
+///     min_ratio: 0.9,
+///     max_ratio: 1.1,
+///     max_std: None,
+///     mean: MeanConstraint::MeanSpeed,
+/// };
+/// let settings = OptimizeSettings {
+///     atoms: Some(41),
+///     band_hz: Some((200.0, 400.0)),
+///     ..OptimizeSettings::default()
+/// };
+/// let pass = ModalPolicyPass::new(&model, &limits, &settings)?;
+/// let mut run = |path| cutting_planes_with(&pass, &limits, &settings, path, &mut |_, _| {});
+/// let (warm, scratch) = (run(LpPath::Warm)?, run(LpPath::FromScratch)?);
+/// let tol = settings.tolerance;
+/// for o in [&warm, &scratch] {
+///     assert!(o.top.value - o.lp_log_growth <= tol * o.lp_log_growth.abs());
+/// }
+/// assert!((warm.top.value - scratch.top.value).abs() <= tol * warm.lp_log_growth.abs());
+/// # Ok::<(), corrugation::Error>(())
+/// ```
 pub fn cutting_planes_with<P: PolicyPass + ?Sized>(
     pass: &P,
     limits: &PolicyLimits,

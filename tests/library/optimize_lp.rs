@@ -348,7 +348,8 @@ fn lp_paths_agree(l: &PolicyLimits, s: &OptimizeSettings) {
     let gap_w = (warm.log_growth - warm.lp_log_growth) / warm.lp_log_growth.abs();
     let gap_f = (f.top.value - f.lp_log_growth) / f.lp_log_growth.abs();
     assert!(gap_w <= tol && gap_f <= tol, "gaps {gap_w:e} {gap_f:e}");
-    let check = |mix: &SpeedMixture| verify_mixture(&warm.models, mix, warm.band_hz, warm.relative_step);
+    let check =
+        |mix: &SpeedMixture| verify_mixture(&warm.models, mix, warm.band_hz, warm.relative_step);
     let (vw, vf) = (check(&warm.realised), check(&f.realised));
     let t = warm.lp_log_growth.abs().max(f.lp_log_growth.abs());
     assert!(
@@ -358,17 +359,28 @@ fn lp_paths_agree(l: &PolicyLimits, s: &OptimizeSettings) {
         vf.log_growth
     );
     let g_f = f.top.value.exp_m1();
-    assert!((warm.growth_rate / g_f - 1.0).abs() <= 2.0 * tol, "{} vs {g_f}", warm.growth_rate);
-    for (x, q) in [(warm.speed_ratio.clone(), warm.probability.clone()), f.support()] {
+    assert!(
+        (warm.growth_rate / g_f - 1.0).abs() <= 2.0 * tol,
+        "{} vs {g_f}",
+        warm.growth_rate
+    );
+    // The constraints on the speeds as driven (the smeared atoms' nodes
+    // and weights; the atoms themselves for exact speeds).
+    for mix in [&warm.realised, &f.realised] {
+        let (x, q) = (&mix.ratios, &mix.weights);
         let sum: f64 = q.iter().sum();
-        assert!((sum - 1.0).abs() < 1e-12, "{sum}");
+        assert!((sum - 1.0).abs() < 1e-9, "{sum}");
         let mean: f64 = match l.mean {
-            MeanConstraint::MeanSpeed => x.iter().zip(&q).map(|(x, q)| x * q).sum(),
-            MeanConstraint::RunningTime => x.iter().zip(&q).map(|(x, q)| q / x).sum(),
+            MeanConstraint::MeanSpeed => x.iter().zip(q).map(|(x, q)| x * q).sum(),
+            MeanConstraint::RunningTime => x.iter().zip(q).map(|(x, q)| q / x).sum(),
         };
         assert!((mean - 1.0).abs() < 1e-9, "{mean}");
         if let Some(cap) = l.max_std {
-            let var: f64 = x.iter().zip(&q).map(|(x, q)| q * (x - 1.0) * (x - 1.0)).sum();
+            let var: f64 = x
+                .iter()
+                .zip(&q)
+                .map(|(x, q)| q * (x - 1.0) * (x - 1.0))
+                .sum();
             assert!(var <= cap * cap * (1.0 + 1e-9), "{} > {cap}", var.sqrt());
         }
     }
