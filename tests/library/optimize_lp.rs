@@ -367,7 +367,7 @@ fn lp_paths_agree(l: &PolicyLimits, s: &OptimizeSettings) {
     // The constraints on the speeds as driven (the smeared atoms' nodes
     // and weights; the atoms themselves for exact speeds).
     for mix in [&warm.realised, &f.realised] {
-        let (x, q) = (&mix.ratios, &mix.weights);
+        let (x, q) = (&mix.ratios, mix.weights.as_slice());
         let sum: f64 = q.iter().sum();
         assert!((sum - 1.0).abs() < 1e-9, "{sum}");
         let mean: f64 = match l.mean {
@@ -378,7 +378,7 @@ fn lp_paths_agree(l: &PolicyLimits, s: &OptimizeSettings) {
         if let Some(cap) = l.max_std {
             let var: f64 = x
                 .iter()
-                .zip(&q)
+                .zip(q)
                 .map(|(x, q)| q * (x - 1.0) * (x - 1.0))
                 .sum();
             assert!(var <= cap * cap * (1.0 + 1e-9), "{} > {cap}", var.sqrt());
