@@ -7,7 +7,8 @@
 use corrugation::growth::{GrowthOptions, growth_rate};
 use corrugation::optimize::mixture::{log_grid_with_seeds, refined_maxima, scanned_maxima};
 use corrugation::optimize::{
-    MeanConstraint, OptimizeSettings, PolicyLimits, SpeedMixture, optimal_policy, verify_mixture,
+    LpPath, MeanConstraint, ModalPolicyPass, OptimizeSettings, PolicyLimits, SpeedMixture,
+    cutting_planes_with, optimal_policy, verify_mixture,
 };
 use corrugation::speed::SpeedDistribution;
 use corrugation::{ModalModel, PassTransfer};
@@ -116,4 +117,25 @@ fn ranked_maxima(b: divan::Bencher) {
             .0
             .len()
     });
+/// The cutting-plane loop on the exact-atom example with its LP on `path`.
+fn loop_on(path: LpPath) -> f64 {
+    let s = OptimizeSettings::default();
+    let pass = ModalPolicyPass::new(&model(), &LIMITS, &s).unwrap();
+    cutting_planes_with(&pass, &LIMITS, &s, path, &mut |_, _| {})
+        .unwrap()
+        .top
+        .value
+}
+
+/// The loop with its LP kept warm (the default path).
+#[divan::bench(sample_count = 5)]
+fn cutting_planes_warm_lp() -> f64 {
+    loop_on(LpPath::Warm)
+}
+
+/// The same loop with its LP rebuilt and solved from scratch at every
+/// solve (the reference path), same run.
+#[divan::bench(sample_count = 5)]
+fn cutting_planes_from_scratch_lp() -> f64 {
+    loop_on(LpPath::FromScratch)
 }
