@@ -117,6 +117,8 @@ fn ranked_maxima(b: divan::Bencher) {
             .0
             .len()
     });
+}
+
 /// The cutting-plane loop on the exact-atom example with its LP on `path`.
 fn loop_on(path: LpPath) -> f64 {
     let s = OptimizeSettings::default();
