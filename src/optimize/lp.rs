@@ -20,7 +20,7 @@
 
 use microlp::{ComparisonOp, LinearExpr, OptimizationDirection, Problem, Solution, Variable};
 
-use super::first_non_finite;
+use super::{check_finite, infeasible_limits, lp_failed, mean_row_scale, normalised};
 use crate::error::{Error, Result};
 
 /// The minimax LP solved on a working set of its frequency rows
@@ -42,14 +42,8 @@ const BINDING: f64 = 1e-3;
 /// where it is infeasible.
 fn lp_error(e: microlp::Error) -> Error {
     match e {
-        microlp::Error::Infeasible => Error::invalid(
-            "limits",
-            "infeasible",
-            "no speed distribution on the atom grid meets the limits (mean, range and spread cap together)",
-        ),
-        other => Error::Accuracy {
-            reason: format!("the LP solver failed: {other}"),
-        },
+        microlp::Error::Infeasible => infeasible_limits(),
+        other => lp_failed(other),
     }
 }
 
@@ -71,24 +65,6 @@ fn growth_row(r: &[f64], scale: f64, q: &[Variable], t: Variable) -> LinearExpr 
     }
     e.add(t, -1.0);
     e
-}
-
-/// Every coefficient of `rows` finite, or the refusal naming the first
-/// that is not ([`first_non_finite`]).
-fn check_finite(
-    rows: &[Vec<f64>],
-    scale: f64,
-    mean_coef: &[f64],
-    spread: Option<(&[f64], f64)>,
-) -> Result<()> {
-    match first_non_finite(rows, scale, mean_coef, spread) {
-        Some((what, v)) => Err(Error::Accuracy {
-            reason: format!(
-                "a coefficient of the LP ({what}) is {v}, not finite; the solver is not run"
-            ),
-        }),
-        None => Ok(()),
-    }
 }
 
 impl WarmLp {
@@ -141,9 +117,7 @@ impl WarmLp {
         for &i in &which {
             p.add_constraint(growth_row(&rows[i], scale, &q, t), ComparisonOp::Le, 0.0);
         }
-        let dev_scale = mean_coef
-            .iter()
-            .fold(0.0f64, |a, &c| a.max((c - 1.0).abs()));
+        let dev_scale = mean_row_scale(mean_coef);
         let mut sum = LinearExpr::empty();
         let mut mean = LinearExpr::empty();
         for (j, &v) in q.iter().enumerate() {
@@ -206,15 +180,7 @@ impl WarmLp {
     /// The optimum (t, q): t unscaled, q clipped at 0 and normalised to
     /// sum 1, as [`super::solve_lp`] gives them.
     pub(crate) fn optimum(&self) -> (f64, Vec<f64>) {
-        let mut qv: Vec<f64> = self
-            .q
-            .iter()
-            .map(|&v| self.solution.var_value(v).max(0.0))
-            .collect();
-        let total: f64 = qv.iter().sum();
-        for v in &mut qv {
-            *v /= total;
-        }
+        let qv = normalised(self.q.iter().map(|&v| self.solution.var_value(v)));
         (self.solution.var_value(self.t) * self.scale, qv)
     }
 }

@@ -413,7 +413,12 @@ pub fn scanned_maxima(
     // The order of refined_maxima: by f's value at the grid point, largest
     // first, equal values in grid order.
     chosen.sort_unstable();
-    let mut starts: Vec<(usize, f64)> = chosen.par_iter().map(|&i| (i, f(grid[i]))).collect();
+    // A start already evaluated by f is taken as it is, not evaluated again.
+    let start = |i: usize| match ranks.exact[i] {
+        true => ranks.value[i],
+        false => f(grid[i]),
+    };
+    let mut starts: Vec<(usize, f64)> = chosen.par_iter().map(|&i| (i, start(i))).collect();
     starts.sort_by(|a, b| b.1.total_cmp(&a.1));
     let out = starts
         .par_iter()

@@ -631,13 +631,7 @@ fn solve_lp(
     mean_coef: &[f64],
     spread: Option<(&[f64], f64)>,
 ) -> Result<(f64, Vec<f64>)> {
-    if let Some((what, v)) = first_non_finite(rows, scale, mean_coef, spread) {
-        return Err(Error::Accuracy {
-            reason: format!(
-                "a coefficient of the LP ({what}) is {v}, not finite; the solver is not run"
-            ),
-        });
-    }
+    check_finite(rows, scale, mean_coef, spread)?;
     let n = mean_coef.len();
     let mut vars = ProblemVariables::new();
     let q: Vec<Variable> = (0..n)
@@ -655,9 +649,7 @@ fn solve_lp(
     }
     let mut sum = Expression::with_capacity(n);
     let mut mean = Expression::with_capacity(n);
-    let dev_scale = mean_coef
-        .iter()
-        .fold(0.0f64, |a, &c| a.max((c - 1.0).abs()));
+    let dev_scale = mean_row_scale(mean_coef);
     for j in 0..n {
         sum.add_mul(1.0, q[j]);
         mean.add_mul((mean_coef[j] - 1.0) / dev_scale, q[j]);
@@ -672,21 +664,63 @@ fn solve_lp(
         problem.add_constraint(e.leq(1.0));
     }
     let sol = problem.solve().map_err(|e| match e {
-        good_lp::ResolutionError::Infeasible => Error::invalid(
-            "limits",
-            "infeasible",
-            "no speed distribution on the atom grid meets the limits (mean, range and spread cap together)",
-        ),
-        other => Error::Accuracy {
-            reason: format!("the LP solver failed: {other}"),
-        },
+        good_lp::ResolutionError::Infeasible => infeasible_limits(),
+        other => lp_failed(other),
     })?;
-    let mut qv: Vec<f64> = q.iter().map(|&v| sol.value(v).max(0.0)).collect();
+    let qv = normalised(q.iter().map(|&v| sol.value(v)));
+    Ok((sol.value(t) * scale, qv))
+}
+
+/// Every coefficient of the LP finite, or the refusal naming the first
+/// that is not ([`first_non_finite`]).
+fn check_finite(
+    rows: &[Vec<f64>],
+    scale: f64,
+    mean_coef: &[f64],
+    spread: Option<(&[f64], f64)>,
+) -> Result<()> {
+    match first_non_finite(rows, scale, mean_coef, spread) {
+        Some((what, v)) => Err(Error::Accuracy {
+            reason: format!(
+                "a coefficient of the LP ({what}) is {v}, not finite; the solver is not run"
+            ),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The scale d of the mean constraint's row sum_j q_j (m_j - 1) / d = 0:
+/// the largest |m_j - 1| of the atoms' moments.
+fn mean_row_scale(mean_coef: &[f64]) -> f64 {
+    mean_coef
+        .iter()
+        .fold(0.0f64, |a, &c| a.max((c - 1.0).abs()))
+}
+
+/// The refusal of an infeasible LP: no distribution meets the limits.
+fn infeasible_limits() -> Error {
+    Error::invalid(
+        "limits",
+        "infeasible",
+        "no speed distribution on the atom grid meets the limits (mean, range and spread cap together)",
+    )
+}
+
+/// The refusal of an LP the solver failed on for another reason.
+fn lp_failed(e: impl std::fmt::Display) -> Error {
+    Error::Accuracy {
+        reason: format!("the LP solver failed: {e}"),
+    }
+}
+
+/// The LP's probabilities clipped at 0 and normalised to sum 1.
+fn normalised(q: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut qv: Vec<f64> = q.map(|v| v.max(0.0)).collect();
     let total: f64 = qv.iter().sum();
     for v in &mut qv {
         *v /= total;
     }
-    Ok((sol.value(t) * scale, qv))
+    qv
 }
 
 /// Finds the speed policy with the least verified growth peak within

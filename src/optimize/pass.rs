@@ -168,11 +168,13 @@ fn verify<P: PolicyPass + ?Sized>(
         // Refine down to 2 % below t: at a relative step of an eighth of a
         // feature's width a sampled peak falls short of its top by ~0.4 %.
         let above = t - 0.02 * t.abs();
-        let scan = tf.mixture_scan(&realised.ratios, &realised.weights, &grid);
-        let (maxima, n) = match (scan, fast_values(tf, realised, &grid, pass.resolution())) {
-            (Some(scan), _) => scanned_maxima(&scan, &f, &grid, above, 1),
-            (None, Some(values)) => refined_maxima_of(values?, &f, &grid, above, 1),
-            (None, None) => refined_maxima(&f, &grid, above, 1),
+        // The fast scan is formed only where there is no bounded scan.
+        let (maxima, n) = match tf.mixture_scan(&realised.ratios, &realised.weights, &grid) {
+            Some(scan) => scanned_maxima(&scan, &f, &grid, above, 1),
+            None => match fast_values(tf, realised, &grid, pass.resolution()) {
+                Some(values) => refined_maxima_of(values?, &f, &grid, above, 1),
+                None => refined_maxima(&f, &grid, above, 1),
+            },
         };
         points = n;
         if let Some(top) = maxima.first()
