@@ -502,19 +502,23 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     if track {
         check_sweep_ends(&args, &range)?;
     }
-    let values = sweep_values(args.dist.family(), max, args.points)
-        .map_err(|e| anyhow!("{flag} = {max:?}: {e}"))?;
+    // The spreads' checks before the budget, their values after it (1e9
+    // of them are 8 GB).
+    let spreads =
+        |n| sweep_values(args.dist.family(), max, n).map_err(|e| anyhow!("{flag} = {max:?}: {e}"));
+    spreads(2)?;
     let at_max = format!("{flag} = {max:?}");
     let named = |e| pass_error(e, &args.source, &path, Some(&at_max));
     let options = pass_options(&args.source, args.damping_scale, args.independent_modes)?;
     let prepared = prepare(source, options)
-        .and_then(|b| b.sweep(args.dist.family(), measure, &values))
+        .and_then(|b| b.sweep(args.dist.family(), measure, max))
         .map_err(named)?;
     let e = corrugation::estimate::sweep_of(&prepared, args.points, rayon::current_num_threads());
     let on = if track { " on the track" } else { "" };
     let what = format!("the sweep of {} points{on}", args.points);
     args.budget.check(&what, e.bytes, e.seconds)?;
     // The pass (a track's receptance tabulated) only once the budget holds.
+    let values = spreads(args.points)?;
     let pass = prepared.pass().map_err(named)?;
     if !track {
         check_sweep_ends(&args, &range)?;

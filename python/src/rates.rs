@@ -255,10 +255,11 @@ pub fn sweep_of(
     options: PassOptions,
 ) -> PyResult<Py<PyAny>> {
     let at_max = format!("{key} = {max:?}");
-    let values = sweep_values(family, max, points).map_err(|e| py_err_in(&at_max, e))?;
+    // The spreads' checks before the memory check, their values after it.
+    sweep_values(family, max, 2).map_err(|e| py_err_in(&at_max, e))?;
     let named = move |e| pass_err(e, Some(&format!("{key} = {max:?}")));
     let prepared = prepare(source, options)
-        .and_then(|b| b.sweep(family, measure, &values))
+        .and_then(|b| b.sweep(family, measure, max))
         .map_err(named)?;
     // One thread: the memory does not depend on it (only the memory is checked).
     let work = corrugation::estimate::sweep_of(&prepared, points, 1);
@@ -268,6 +269,7 @@ pub fn sweep_of(
         ""
     };
     within_memory(&format!("the sweep of {points} points{on}"), work)?;
+    let values = sweep_values(family, max, points).map_err(|e| py_err_in(&at_max, e))?;
     let report = interruptible(py, None, move || {
         let pass = prepared.pass()?;
         prepared.report_sweep(pass.as_ref(), family, measure, &values)

@@ -278,15 +278,18 @@ impl PassBuilder {
         self.finish(request, dists, chosen.observed_mean_speed, true)
     }
 
-    /// The pass of `sweep` of `family` at the spreads `values` of
-    /// `measure`: a track's band and table for the widest of them. A band
-    /// is not offered for a fitted model's sweep (its search band follows
-    /// each spread).
+    /// The pass of `sweep` of `family` at the spreads from 0 to
+    /// `max_spread` of `measure` ([`super::report::sweep_values`]): a
+    /// track's band and table for the widest, `max_spread` (the support of
+    /// a symmetric distribution grows with its spread, so the widest holds
+    /// every other's). Only the maximum is needed, so the work of a sweep
+    /// can be estimated before its values are made. A band is not offered
+    /// for a fitted model's sweep (its search band follows each spread).
     pub fn sweep(
         self,
         family: Family,
         measure: SpreadMeasure,
-        values: &[f64],
+        max_spread: f64,
     ) -> std::result::Result<PreparedPass, PassError> {
         let request = GrowthRequest {
             damping_scale: self.options.damping_scale,
@@ -297,7 +300,7 @@ impl PassBuilder {
         // analysis; a track's table and band are for the widest.
         let dists = match self.source {
             Source::Model(_) => Vec::new(),
-            Source::Track(_) => sweep_distributions(family, measure, values)
+            Source::Track(_) => sweep_distributions(family, measure, &[max_spread])
                 .map_err(PassError::at(PassInput::Distribution))?,
         };
         self.finish(request, &dists, None, false)
