@@ -15,7 +15,7 @@ use corrugation::optimize::{MeanConstraint, OptimizeSettings, PolicyLimits, Poli
 use corrugation::pass::train::TrainTransfer;
 use corrugation::physical::{track::derive_track, train::derive_train};
 use corrugation::site::{
-    SiteDynamics, SiteFile, SiteInputs, SiteTrain, assess, estimate_train_work,
+    SiteAssessment, SiteDynamics, SiteFile, SiteInputs, SiteTrain, assess, estimate_train_work,
 };
 use corrugation::speed::SpeedDistribution;
 use corrugation::train::Train;
@@ -55,12 +55,22 @@ fn close(a: f64, b: f64, rel: f64, what: &str) {
     );
 }
 
+/// The site with one `[[traffic]]` entry, the bogie at 120 passes a day
+/// (assessed once for the two tests that read it).
+fn one_bogie_entry() -> &'static SiteAssessment {
+    static ONE: OnceLock<SiteAssessment> = OnceLock::new();
+    ONE.get_or_init(|| {
+        let bogie = format!("{EX}/train-bogie.toml");
+        assess(&inputs(&entry(&bogie, 120.0, None))).unwrap()
+    })
+}
+
 /// One `[[traffic]]` entry is `train =` with the same passes a day: the
 /// same JSON, number for number, `traffic` (one entry, share 1) included.
 #[test]
 fn one_entry_is_the_train() {
     let bogie = format!("{EX}/train-bogie.toml");
-    let one = assess(&inputs(&entry(&bogie, 120.0, None))).unwrap();
+    let one = one_bogie_entry();
     let train = assess(&inputs(&format!(
         "train = \"{bogie}\"\npasses_per_day = 120\n"
     )))
@@ -94,7 +104,7 @@ fn two_entries_of_one_type_are_one_with_the_sum() {
         &(entry(&bogie, 80.0, None) + &entry(&bogie, 40.0, None)),
     ))
     .unwrap();
-    let one = assess(&inputs(&entry(&bogie, 120.0, None))).unwrap();
+    let one = one_bogie_entry();
     assert_eq!(two.passes_per_day, 120.0);
     let pairs = [
         (

@@ -20,14 +20,8 @@ fn read_series(path: &Path) -> BTreeMap<String, Vec<(f64, f64)>> {
 
 #[test]
 fn quick_paper_run_reproduces_the_trends() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("paper");
-    let status = Command::new(env!("CARGO_BIN_EXE_corrugation"))
-        .args(["paper", "--quick", "--out"])
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    // The harness's one default quick run (shared with the two tests below).
+    let out = &super::shared::quick_paper().dir;
     for f in ["report.md", "report.html"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -281,18 +275,17 @@ fn check_log_companions(out: &Path, stems: &[String]) {
 
 #[test]
 fn quick_paper_run_is_deterministic() {
+    // Two runs with one seed: the harness's default run and one with the
+    // default seed (2007) given by flag.
     let dir = tempfile::tempdir().unwrap();
-    let run = |name: &str| {
-        let out = dir.path().join(name);
-        let status = Command::new(env!("CARGO_BIN_EXE_corrugation"))
-            .args(["paper", "--quick", "--seed", "11", "--out"])
-            .arg(&out)
-            .status()
-            .unwrap();
-        assert!(status.success());
-        out
-    };
-    let (a, b) = (run("a"), run("b"));
+    let a = super::shared::quick_paper().dir.clone();
+    let b = dir.path().join("b");
+    let status = Command::new(env!("CARGO_BIN_EXE_corrugation"))
+        .args(["paper", "--quick", "--seed", "2007", "--out"])
+        .arg(&b)
+        .status()
+        .unwrap();
+    assert!(status.success());
     let mut compared = 0;
     for e in std::fs::read_dir(&a).unwrap() {
         let name = e.unwrap().file_name();
@@ -338,16 +331,8 @@ fn interrupted_paper_run_resumes_finished_stages() {
         !out.join(".partial").exists(),
         "the resume cache is removed at the end"
     );
-    // The resumed run's figures equal a straight run's.
-    let straight = dir.path().join("s");
-    assert!(
-        Command::new(env!("CARGO_BIN_EXE_corrugation"))
-            .args(["paper", "--quick", "--out"])
-            .arg(&straight)
-            .status()
-            .unwrap()
-            .success()
-    );
+    // The resumed run's figures equal a straight run's (the harness's).
+    let straight = &super::shared::quick_paper().dir;
     for e in std::fs::read_dir(&straight).unwrap() {
         let name = e.unwrap().file_name();
         if name.to_string_lossy().starts_with("fig") {

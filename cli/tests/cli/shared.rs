@@ -80,3 +80,16 @@ pub fn example_site_with_limit_spectrum() -> &'static Run {
         )
     })
 }
+
+/// The README's paper command on the quick grids, default seed: `paper
+/// --quick --out DIR` (every figure's CSV, PNG and SVG and the report in
+/// `dir`).
+pub fn quick_paper() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = run_dir("quick-paper");
+        let d = dir.join("paper");
+        let out = d.to_str().unwrap().to_string();
+        run_once(&["paper", "--quick", "--out", &out], d)
+    })
+}

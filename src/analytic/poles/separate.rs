@@ -387,16 +387,23 @@ mod tests {
                 groups[r].push(i);
             }
             let groups: Vec<Vec<usize>> = groups.into_iter().filter(|g| !g.is_empty()).collect();
+            // Each atom's group at the round's start (`g.contains(i)` in O(1)).
+            let mut group_of = vec![0; n];
+            for (k, g) in groups.iter().enumerate() {
+                for &i in g {
+                    group_of[i] = k;
+                }
+            }
             let mut merged = false;
             let mut out = Vec::new();
-            for g in &groups {
+            for (k, g) in groups.iter().enumerate() {
                 let c = centre(atoms, g);
                 let spread = g
                     .iter()
                     .map(|&i| (atoms[i].value - c).norm())
                     .fold(0.0, f64::max);
                 let near = (0..n)
-                    .filter(|i| !g.contains(i))
+                    .filter(|&i| group_of[i] != k)
                     .map(|i| ((atoms[i].value - c).norm(), i))
                     .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 if let Some((d, i)) = near
