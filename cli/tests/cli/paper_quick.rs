@@ -25,7 +25,7 @@ fn quick_paper_run_reproduces_the_trends() {
     for f in ["report.md", "report.html"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    let stems: Vec<String> = std::fs::read_dir(&out)
+    let stems: Vec<String> = std::fs::read_dir(out)
         .unwrap()
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
@@ -116,9 +116,9 @@ fn quick_paper_run_reproduces_the_trends() {
             .1;
         assert!((y - t).abs() < 0.5 * t, "fig07 at {x}: MC {y} theory {t}");
     }
-    check_difference_columns(&out, &stems);
-    check_log_companions(&out, &stems);
-    check_track_figures(&out);
+    check_difference_columns(out, &stems);
+    check_log_companions(out, &stems);
+    check_track_figures(out);
     // Every claim of the report holds.
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
@@ -333,7 +333,7 @@ fn interrupted_paper_run_resumes_finished_stages() {
     );
     // The resumed run's figures equal a straight run's (the harness's).
     let straight = &super::shared::quick_paper().dir;
-    for e in std::fs::read_dir(&straight).unwrap() {
+    for e in std::fs::read_dir(straight).unwrap() {
         let name = e.unwrap().file_name();
         if name.to_string_lossy().starts_with("fig") {
             assert!(
