@@ -425,3 +425,53 @@ fn warm_and_from_scratch_lp_agree_robust() {
     };
     lp_paths_agree(&limits(0.92, 1.08), &s);
 }
+
+/// The warm LP and the from-scratch LP on a track's policy pass
+/// (`TrackPolicyPass`: the example track's receptance tabulated, 100-1500
+/// Hz, within 0.9-1.1): each loop closes its gap, so each verified peak
+/// lies between the optimum over the atoms (which no feasible policy beats
+/// and no LP bound exceeds) and its bound times 1 + tolerance: the two
+/// peaks differ by at most tolerance x the larger. The constraints hold on
+/// both (probabilities sum to 1, mean speed ratio 1).
+#[test]
+fn warm_and_from_scratch_lp_agree_on_a_track() {
+    use corrugation::growth::track_report::search_band;
+    use corrugation::optimize::track::{TrackPolicyPass, policy_support};
+    let d = corrugation::physical::track::derive_track(
+        include_str!("../../examples/track-60e1-physical.toml"),
+        None,
+        None,
+    )
+    .unwrap();
+    let (l, s) = (limits(0.9, 1.1), OptimizeSettings::default());
+    let support = policy_support(&d, &l, &s).unwrap();
+    let band = search_band(&d, Some(100.0), Some(1500.0), support).unwrap();
+    let pass = TrackPolicyPass::new(&d, &l, &s, &band).unwrap();
+    let run = |path| cutting_planes_with(&pass, &l, &s, path, &mut |_, _| {}).unwrap();
+    let (w, f) = (run(LpPath::Warm), run(LpPath::FromScratch));
+    let tol = s.tolerance;
+    for o in [&w, &f] {
+        let gap = (o.top.value - o.lp_log_growth) / o.lp_log_growth.abs();
+        assert!(gap <= tol, "gap {gap:e}");
+        let (x, q) = (&o.realised.ratios, o.realised.weights.as_slice());
+        let sum: f64 = q.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-9, "{sum}");
+        let mean: f64 = x.iter().zip(q).map(|(x, q)| x * q).sum();
+        assert!((mean - 1.0).abs() < 1e-9, "{mean}");
+    }
+    // More than one solve: the warm path added cuts to a kept solver (on
+    // this track 4 solves of 43 atoms; the peaks agree to about 1e-13).
+    assert!(
+        w.iterations > 1 && f.iterations > 1,
+        "{} {}",
+        w.iterations,
+        f.iterations
+    );
+    let top = w.top.value.abs().max(f.top.value.abs());
+    assert!(
+        (w.top.value - f.top.value).abs() <= tol * top,
+        "warm {} vs from scratch {}",
+        w.top.value,
+        f.top.value
+    );
+}
