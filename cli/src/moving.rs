@@ -2,14 +2,12 @@
 //! the wheels rolling over the track's supports, pass after pass, on the
 //! library's executor ([`corrugation::multipass::MovingModel`], the same
 //! request, checkpoint and observers as every `simulate`). This file reads
-//! the physical file and the train, refuses what the moving pass does not
-//! take, and writes the contact force of the last pass (`--force-out`).
+//! the physical file and the train and refuses what the moving pass does
+//! not take; the contact force of the last pass (`--force-out`) and the bay
+//! map are written by the I/O crate ([`corrugation_io::simulation`]).
 
 use anyhow::{Result, anyhow, bail};
-use corrugation::multipass::{
-    BAY_BINS, LastPass, MOVING_MAX_HZ, MovingModel, PassModel, PreparedSimulation,
-    bay_map_wavelengths, moving_band,
-};
+use corrugation::multipass::{MOVING_MAX_HZ, MovingModel, moving_band};
 use corrugation::pass::ContactFilter;
 use corrugation::pass::moving::{MovingContact, MovingWheel};
 use corrugation::pass::receptance::RailReceptance;
@@ -215,61 +213,4 @@ pub(super) fn model(
         e.seconds,
     )?;
     Ok(model)
-}
-
-/// The last pass of the run, which this command must have run itself
-/// (`flag` names the output that needs it).
-fn last_pass(sim: &PreparedSimulation, flag: &str) -> Result<LastPass> {
-    let total = sim.request().speeds.len();
-    sim.moving_last_pass()
-        .filter(|p| p.pass == total)
-        .ok_or_else(|| {
-            anyhow!(
-                "{flag}: the last pass was not run by this command (the checkpoint holds every \
-                 pass); remove the checkpoint to rerun it"
-            )
-        })
-}
-
-/// The CSV of each wheel's contact force over the last pass:
-/// `x_m,wheel1_n,...` (N at every profile point x_j = j dx).
-pub(super) fn force_csv(sim: &PreparedSimulation) -> Result<String> {
-    let forces = last_pass(sim, "--force-out")?.forces;
-    Ok(corrugation::tables::wheel_forces_csv(
-        &forces,
-        sim.request().dx,
-    ))
-}
-
-/// The bay map's wavelengths: a generated sine's, else the library's
-/// one-third-octave centres ([`bay_map_wavelengths`]).
-fn bay_wavelengths(args: &Args, dx: f64, length: f64) -> Vec<f64> {
-    if args.profile == Some(super::simulate::ProfileKind::Sine) {
-        return vec![
-            args.wavelength
-                .unwrap_or(corrugation::profile::DEFAULT_SINE_WAVELENGTH),
-        ];
-    }
-    bay_map_wavelengths(dx, length)
-}
-
-/// The CSV of the bay map of the last pass (docs/model.md, "The bay map"):
-/// `wavelength_m,frequency_hz,bay_position_m,growth_per_pass,wear_re,wear_im,leakage,points`.
-pub(super) fn bay_map_csv(args: &Args, sim: &PreparedSimulation, after: &[f64]) -> Result<String> {
-    let last = last_pass(sim, "--bay-map")?;
-    let PassModel::Moving(model) = sim.model() else {
-        bail!("--bay-map needs --moving");
-    };
-    let dx = sim.request().dx;
-    let wavelengths = bay_wavelengths(args, dx, after.len() as f64 * dx);
-    let cells = model
-        .bay_map(
-            &last.before,
-            after,
-            last.speed_ratio,
-            &wavelengths,
-            BAY_BINS,
-        )
-        .map_err(|e| anyhow!("--bay-map: {e}"))?;
-    Ok(corrugation::tables::bay_map_csv(&cells))
 }

@@ -3,20 +3,23 @@
 //! ([`corrugation::nonlinear`]); and the model source of `simulate`
 //! (`--model` or `--physical`).
 
+use std::path::PathBuf;
+
 use anyhow::{Result, anyhow, bail};
 use corrugation::ModalModel;
 use corrugation::estimate::hertz_simulation;
 use corrugation::growth::source::SourceKind;
-use corrugation::nonlinear::{ContactLaw, HertzSummary, NonlinearPass};
+use corrugation::nonlinear::NonlinearPass;
 use corrugation::pass::ContactFilter;
 use corrugation::physical::{self, PhysicalParameters};
 
-use super::common::{fmt_f64, load_any_model, read_text, to_json};
+use corrugation_io::simulation::{HertzFiles, Named, SimulationFront};
+
+use super::common::{load_any_model, read_text, to_json};
 use super::model::{FitRequest, fit_track};
 use super::output::Outputs;
 use super::simulate::{
     Args, Passes, check_profile_flags, generated_grid, generated_profile, measured_profile,
-    profile_csv,
 };
 
 /// The contact law of `simulate --contact`.
@@ -57,16 +60,6 @@ pub(super) fn source_model(args: &Args) -> Result<ModalModel> {
         .map_err(|e| anyhow!("{}: {e}", p.display()))?
         .model),
         (None, None) => bail!("give --model FILE or --physical FILE"),
-    }
-}
-
-/// Declares the model's input file.
-pub(super) fn declare_source(args: &Args, outputs: &mut Outputs) {
-    if let Some(m) = &args.model {
-        outputs.input("--model", m);
-    }
-    if let Some(p) = &args.physical {
-        outputs.input("--physical", p);
     }
 }
 
@@ -139,20 +132,27 @@ fn hertz_pass(args: &Args, path: &std::path::Path, dx: f64) -> Result<(Nonlinear
     Ok((pass, d.contact.load))
 }
 
+/// The files of a Hertz run, each named by its flag.
+fn files(args: &Args) -> HertzFiles {
+    let named = |flag: &str, p: &Option<PathBuf>| p.as_ref().map(|p| Named::new(flag, p));
+    let inputs = [
+        ("--model", &args.model),
+        ("--physical", &args.physical),
+        ("--profile-csv", &args.profile_csv),
+        ("--speeds-file", &args.speeds_file),
+    ];
+    HertzFiles {
+        inputs: inputs.iter().filter_map(|(f, p)| named(f, p)).collect(),
+        out: Named::new("--out", &args.out),
+        summary: named("--summary", &args.summary),
+        force: named("--force-out", &args.force_out),
+    }
+}
+
 /// Runs `simulate --contact hertz`.
 pub fn run(args: &Args) -> Result<()> {
     check_flags(args)?;
-    let mut outputs = Outputs::new();
-    declare_source(args, &mut outputs);
-    if let Some(p) = &args.profile_csv {
-        outputs.input("--profile-csv", p);
-    }
-    if let Some(p) = &args.speeds_file {
-        outputs.input("--speeds-file", p);
-    }
-    let out = outputs.file("--out", &args.out)?;
-    let summary_slot = outputs.optional("--summary", args.summary.as_deref())?;
-    let force_slot = outputs.optional("--force-out", args.force_out.as_deref())?;
+    let declared = files(args).declare(Outputs::new())?;
     let path = args.physical.as_ref().expect("checked");
     let passes = Passes::of(args)?;
     let (dx, initial) = initial_profile(args)?;
@@ -176,18 +176,15 @@ pub fn run(args: &Args) -> Result<()> {
     let wavelengths = super::simulate::profile_wavelengths(args, dx, initial.len());
     corrugation::multipass::check_fit_band(pass.model(), wavelengths, &speeds)
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    let last = pass.run_sequence(&speeds, initial, ContactLaw::Hertz)?;
-    outputs.set(out, profile_csv(dx, &last.pass.profile, 0).0);
-    if let Some(slot) = force_slot {
-        let mut s = String::from("x,force_n\n");
-        for (j, f) in last.pass.force.iter().enumerate() {
-            s.push_str(&format!("{},{}\n", fmt_f64(j as f64 * dx), fmt_f64(*f)));
-        }
-        outputs.set(slot, s);
+    declared.run(&pass, &speeds, (dx, initial), wheel_load, &Json)
+}
+
+/// The summary's JSON as the command line writes it ([`to_json`]: with
+/// the warnings of values kept by --allow-implausible).
+struct Json;
+
+impl SimulationFront for Json {
+    fn json<T: serde::Serialize>(&self, value: &T) -> Result<String> {
+        to_json(value)
     }
-    if let Some(slot) = summary_slot {
-        let summary = HertzSummary::of(&pass, &last, &speeds, dx, wheel_load);
-        outputs.set(slot, to_json(&summary)?);
-    }
-    outputs.commit()
 }

@@ -17,27 +17,28 @@
 //! writes the outputs.
 
 use std::io::IsTerminal;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::estimate::{self, SimulationSize};
-use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
 use corrugation::growth::AcceleratedWearError;
 use corrugation::multipass::{
-    CancelFlag, Checkpoint, Ending, PassModel, PeakBand, PreparedSimulation, RunFlags, Simd,
-    SimulationError, SimulationObserver, SimulationOptions, SimulationRequest, SimulationRun,
-    SimulationState, SpeedSequence, check_finite, exact_true_profile,
+    CancelFlag, PassModel, PeakBand, PreparedSimulation, RunFlags, Simd, SimulationError,
+    SimulationOptions, SimulationRequest, SpeedSequence,
 };
-use corrugation::profile::{Grid, ProfileFlags, bump, roughness, sine, step};
+use corrugation::profile::{Grid, ProfileFlags, bump, sine, step};
 use corrugation::speed::Family;
-use corrugation_io::checkpoint::CheckpointFile;
+pub(super) use corrugation_io::simulation::measured_profile;
+use corrugation_io::simulation::{
+    Named, Outcome, SimulationFiles, SimulationFront, Slots, default_checkpoint, roughness_profile,
+    sibling, speed_ratios,
+};
 
 use super::budget::BudgetArgs;
-use super::common::{fmt_f64, read_text, to_json};
-use super::output::{self, Outputs, Slot, parse_count, parse_seed};
+use super::common::{fmt_f64, to_json};
+use super::output::{self, Outputs, parse_count, parse_seed};
 
 /// Generated initial profiles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -477,15 +478,6 @@ pub(super) fn generated_grid(args: &Args) -> Result<Grid> {
     Grid::from_length(length, dx).map_err(|e| flag_error(e, &[("length", "--length")]))
 }
 
-/// The measured profile of --profile-csv (spacing, heights).
-pub(super) fn measured_profile(path: &Path) -> Result<(f64, Vec<f64>)> {
-    let text = read_text(path)?;
-    let profile = parse_profile(&text)
-        .and_then(|p| p.from_origin())
-        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    Ok((profile.spacing, profile.heights))
-}
-
 /// The generated initial profile on `grid`, m.
 pub(super) fn generated_profile(args: &Args, kind: ProfileKind, grid: Grid) -> Result<Vec<f64>> {
     let flags = [
@@ -511,10 +503,7 @@ pub(super) fn generated_profile(args: &Args, kind: ProfileKind, grid: Grid) -> R
                 .roughness_spectrum
                 .as_ref()
                 .ok_or_else(|| anyhow!("--profile roughness needs --roughness-spectrum FILE"))?;
-            let bands = parse_third_octave_spectrum(&read_text(p)?)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
-            return roughness(grid, &bands, args.roughness_seed.unwrap_or(0))
-                .map_err(|e| anyhow!("{}: {e}", p.display()));
+            return roughness_profile(p, grid, args.roughness_seed.unwrap_or(0));
         }
     };
     z.map_err(|e| flag_error(e, &flags))
@@ -530,10 +519,8 @@ pub(super) enum Passes {
 impl Passes {
     pub(super) fn of(args: &Args) -> Result<Passes> {
         if let Some(p) = &args.speeds_file {
-            let text = read_text(p)?;
             let mut plausibility = super::common::plausibility();
-            let v = corrugation::formats::parse_speed_ratios_with(&text, &mut plausibility)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
+            let v = speed_ratios(p, &mut plausibility)?;
             super::common::keep_warnings(p, &plausibility);
             return Ok(Passes::File(v));
         }
@@ -559,23 +546,6 @@ impl Passes {
     pub(super) fn speeds(self, args: &Args) -> Result<Vec<f64>> {
         Ok(self.sequence(args)?.ratios())
     }
-}
-
-/// The CSV x,z of a profile scaled by 2^`log2_scale`: the true profile
-/// where it is exactly representable ([`exact_true_profile`]), else x,z_scaled
-/// (and `true`).
-pub(super) fn profile_csv(dx: f64, z: &[f64], log2_scale: i64) -> (String, bool) {
-    let exact = exact_true_profile(z, log2_scale);
-    let column = if exact.is_some() { "z" } else { "z_scaled" };
-    let s = corrugation::formats::write_profile_csv(dx, exact.as_deref().unwrap_or(z), column);
-    (s, exact.is_none())
-}
-
-pub(super) fn sibling(out: &Path, suffix: &str) -> PathBuf {
-    let stem = out
-        .file_stem()
-        .map_or_else(|| "out".to_string(), |s| s.to_string_lossy().into_owned());
-    out.with_file_name(format!("{stem}{suffix}"))
 }
 
 /// The instruction set: `--simd` if given, else the environment variable
@@ -781,202 +751,6 @@ impl Run {
     }
 }
 
-/// What the command line does with what a run records: the progress bar,
-/// the snapshots' CSV (held until the commit) and the checkpoints saved.
-struct Recorder<'a> {
-    args: &'a Args,
-    dx: f64,
-    bar: indicatif::ProgressBar,
-    /// Snapshots taken: (pass, CSV text).
-    snapshots: Vec<(usize, String)>,
-    /// A checkpoint that could not be saved.
-    failure: Option<anyhow::Error>,
-}
-
-impl SimulationObserver for Recorder<'_> {
-    fn progress(&mut self, passes_done: usize) {
-        self.bar.set_position(passes_done as u64);
-    }
-
-    fn snapshot(&mut self, st: &SimulationState) -> ControlFlow<()> {
-        let (text, _) = profile_csv(self.dx, &st.profile, st.log2_scale);
-        self.snapshots.push((st.passes_done, text));
-        ControlFlow::Continue(())
-    }
-
-    fn checkpoint(&mut self, ck: &Checkpoint) -> ControlFlow<()> {
-        let Some(c) = &self.args.checkpoint else {
-            return ControlFlow::Continue(());
-        };
-        match ck.save(c) {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(e) => {
-                self.failure = Some(anyhow!("{}: {e}", c.display()));
-                ControlFlow::Break(())
-            }
-        }
-    }
-}
-
-/// Runs the passes from the checkpoint `ck` (or the start) to the end,
-/// recording as it goes; the run and the recorder.
-fn run_passes<'a>(
-    args: &'a Args,
-    run: &Run,
-    ck: Checkpoint,
-) -> Result<(SimulationRun, Recorder<'a>)> {
-    let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(run.sim.request().speeds.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_position(ck.state.passes_done as u64);
-    let mut rec = Recorder {
-        args,
-        dx: run.sim.request().dx,
-        bar,
-        snapshots: Vec::new(),
-        failure: None,
-    };
-    let result = run.sim.run(ck, &mut rec);
-    if result.is_ok() {
-        rec.bar.finish_and_clear();
-    }
-    if let Some(e) = rec.failure.take() {
-        return Err(e);
-    }
-    Ok((result.map_err(|e| refusal(args, e))?, rec))
-}
-
-/// The final profile's CSV (and says so where it had to be written
-/// scaled), whether it was scaled, and its spectrum's CSV.
-fn profile_texts(
-    args: &Args,
-    run: &Run,
-    state: &SimulationState,
-) -> Result<(String, bool, Option<String>)> {
-    let (text, scaled) = profile_csv(run.sim.request().dx, &state.profile, state.log2_scale);
-    if scaled {
-        eprintln!(
-            "the final profile does not fit a double: {} holds z_scaled, the true profile is \
-             z_scaled * exp({}) (see --summary)",
-            args.out.display(),
-            fmt_f64(state.log_scale())
-        );
-    }
-    let spectrum = match &args.spectrum {
-        None => None,
-        Some(_) => Some(corrugation::tables::spectrum_csv(&run.sim.spectrum(state)?)),
-    };
-    Ok((text, scaled, spectrum))
-}
-
-/// The outputs of a run, declared (checked writable, same-file pairs
-/// refused, locked) before the work.
-struct Slots {
-    out: Slot,
-    spectrum: Option<Slot>,
-    summary: Option<Slot>,
-    peaks: Option<Slot>,
-    /// (pass, slot) of every snapshot.
-    snapshots: Vec<(usize, Slot)>,
-    /// The moving wheels' forces (--force-out with --moving).
-    force: Option<Slot>,
-    /// The bay map (--bay-map, with --moving).
-    bay_map: Option<Slot>,
-    /// The checkpoint (--checkpoint, or `<out>.checkpoint` for Ctrl-C): never
-    /// set, only declared and locked; saved by the run itself.
-    checkpoint: PathBuf,
-}
-
-/// The checkpoint Ctrl-C saves when no --checkpoint is given: `<out>.checkpoint`.
-fn default_checkpoint(out: &Path) -> PathBuf {
-    let mut name = out
-        .file_name()
-        .map_or_else(Default::default, |n| n.to_os_string());
-    name.push(".checkpoint");
-    out.with_file_name(name)
-}
-
-/// Declares the inputs and the outputs except the snapshots (whose number
-/// is checked against the budget first).
-fn declare(args: &Args, outputs: &mut Outputs) -> Result<Slots> {
-    super::nonlinear::declare_source(args, outputs);
-    let inputs = [
-        ("--profile-csv", &args.profile_csv),
-        ("--speeds-file", &args.speeds_file),
-        ("--roughness-spectrum", &args.roughness_spectrum),
-    ];
-    for (flag, p) in inputs {
-        if let Some(p) = p {
-            outputs.input(flag, p);
-        }
-    }
-    let out = outputs.file("--out", &args.out)?;
-    let spectrum = outputs.optional("--spectrum", args.spectrum.as_deref())?;
-    let summary = outputs.optional("--summary", args.summary.as_deref())?;
-    let (force, bay_map) = match args.moving {
-        true => (
-            outputs.optional("--force-out", args.force_out.as_deref())?,
-            outputs.optional("--bay-map", args.bay_map.as_deref())?,
-        ),
-        false => (None, None),
-    };
-    let peaks = match &args.peak_band {
-        None => None,
-        Some(_) => {
-            let path = args
-                .peak_out
-                .clone()
-                .unwrap_or_else(|| sibling(&args.out, ".peak.csv"));
-            Some(outputs.file("--peak-out", &path)?)
-        }
-    };
-    let checkpoint = match &args.checkpoint {
-        Some(c) => {
-            outputs.file("--checkpoint", c)?;
-            c.clone()
-        }
-        None => {
-            let c = default_checkpoint(&args.out);
-            outputs.file("the Ctrl-C checkpoint (beside --out)", &c)?;
-            if c.exists() {
-                eprintln!(
-                    "note: {} exists (an interrupted run?); this run starts afresh: add \
-                     --checkpoint {} to resume from it",
-                    c.display(),
-                    c.display()
-                );
-            }
-            c
-        }
-    };
-    Ok(Slots {
-        out,
-        spectrum,
-        summary,
-        peaks,
-        snapshots: Vec::new(),
-        force,
-        bay_map,
-        checkpoint,
-    })
-}
-
-/// Declares the snapshot files `<out stem>.pass<k>.csv`.
-fn declare_snapshots(args: &Args, outputs: &mut Outputs, slots: &mut Slots) -> Result<()> {
-    let mut passes = args.snapshots.clone();
-    passes.sort_unstable();
-    passes.dedup();
-    for k in passes {
-        let path = sibling(&args.out, &format!(".pass{k}.csv"));
-        slots
-            .snapshots
-            .push((k, outputs.file(&format!("--snapshots {k}"), &path)?));
-    }
-    Ok(())
-}
-
 /// The command that resumes this run: the same arguments, with
 /// `--checkpoint PATH` added where it was not given.
 fn resume_command(checkpoint: &Path) -> String {
@@ -1004,103 +778,126 @@ fn resume_command(checkpoint: &Path) -> String {
     words.iter().map(quote).collect::<Vec<_>>().join(" ")
 }
 
-/// Sets the snapshot files taken so far (written at the commit).
-fn set_snapshots(outputs: &mut Outputs, slots: &Slots, rec: &mut Recorder) {
-    for (k, text) in rec.snapshots.drain(..) {
-        if let Some((_, slot)) = slots.snapshots.iter().find(|(p, _)| *p == k) {
-            outputs.set(*slot, text);
-        }
-    }
+/// The command line's side of a run ([`SimulationFront`]): the progress
+/// bar on a terminal, the notes on stderr, the refusals in its words.
+struct Front<'a> {
+    args: &'a Args,
+    bar: indicatif::ProgressBar,
 }
 
-/// The checkpoint the run starts from: the one of --checkpoint if it
-/// holds this run, else the start.
-fn first_checkpoint(args: &Args, run: &Run) -> Result<Checkpoint> {
-    let ck = match &args.checkpoint {
-        Some(c) => {
-            Checkpoint::resume_or_start(c, run.sim.fingerprint(), &run.sim.request().initial)
-                .map_err(|e| anyhow!("{}: {e}", c.display()))?
+impl SimulationFront for Front<'_> {
+    fn started(&mut self, total: usize, from: usize) {
+        if from > 0 {
+            eprintln!("resuming from the checkpoint after pass {from}");
         }
-        None => run.sim.start(),
-    };
-    if ck.state.passes_done > 0 {
+        if std::io::stderr().is_terminal() {
+            self.bar = indicatif::ProgressBar::new(total as u64);
+        }
+        self.bar.set_position(from as u64);
+    }
+
+    fn progress(&mut self, passes_done: usize) {
+        self.bar.set_position(passes_done as u64);
+    }
+
+    fn finished(&mut self) {
+        self.bar.finish_and_clear();
+    }
+
+    fn scaled(&mut self, log_scale: f64) {
         eprintln!(
-            "resuming from the checkpoint after pass {}",
-            ck.state.passes_done
+            "the final profile does not fit a double: {} holds z_scaled, the true profile is \
+             z_scaled * exp({}) (see --summary)",
+            self.args.out.display(),
+            fmt_f64(log_scale)
         );
     }
-    Ok(ck)
+
+    fn refusal(&self, e: SimulationError) -> anyhow::Error {
+        refusal(self.args, e)
+    }
+
+    fn json<T: serde::Serialize>(&self, value: &T) -> Result<String> {
+        to_json(value)
+    }
 }
 
-/// Commits what a run stopped early holds (the snapshots taken, the
-/// checkpoint) and says why it stopped.
-fn stopped_early(
-    args: &Args,
-    run: &Run,
-    done: &SimulationRun,
-    slots: &Slots,
-    outputs: Outputs,
-) -> Result<()> {
-    let passes_done = done.state.passes_done;
-    match done.ending {
-        Ending::Finished => Ok(()),
-        Ending::Stopped => {
-            outputs.commit()?;
-            let saved = if args.checkpoint.is_some() {
-                " (checkpoint saved)"
-            } else {
-                ""
+/// The files of the run, each named by its flag: the inputs, the outputs
+/// and the checkpoint (--checkpoint, or `<out>.checkpoint` for Ctrl-C).
+fn files(args: &Args) -> SimulationFiles {
+    let named = |flag: &str, p: &Option<PathBuf>| p.as_ref().map(|p| Named::new(flag, p));
+    let inputs = [
+        ("--model", &args.model),
+        ("--physical", &args.physical),
+        ("--profile-csv", &args.profile_csv),
+        ("--speeds-file", &args.speeds_file),
+        ("--roughness-spectrum", &args.roughness_spectrum),
+    ];
+    let peak_out = (args.peak_band.as_ref())
+        .map(|_| (args.peak_out.clone()).unwrap_or_else(|| sibling(&args.out, ".peak.csv")));
+    let checkpoint = match &args.checkpoint {
+        Some(c) => Named::new("--checkpoint", c),
+        None => Named::new(
+            "the Ctrl-C checkpoint (beside --out)",
+            default_checkpoint(&args.out),
+        ),
+    };
+    let bay_wavelength = (args.profile == Some(ProfileKind::Sine))
+        .then(|| (args.wavelength).unwrap_or(corrugation::profile::DEFAULT_SINE_WAVELENGTH));
+    SimulationFiles {
+        inputs: inputs.iter().filter_map(|(f, p)| named(f, p)).collect(),
+        out: Named::new("--out", &args.out),
+        spectrum: named("--spectrum", &args.spectrum),
+        summary: named("--summary", &args.summary),
+        peaks: named("--peak-out", &peak_out),
+        snapshots: ("--snapshots".to_string(), args.snapshots.clone()),
+        force: named("--force-out", &args.force_out).filter(|_| args.moving),
+        bay_map: named("--bay-map", &args.bay_map).filter(|_| args.moving),
+        bay_wavelength,
+        checkpoint,
+        resumable: args.checkpoint.is_some(),
+    }
+}
+
+/// Declares the files of the run ([`files`]); notes a Ctrl-C checkpoint
+/// left by an interrupted run, which this run does not resume.
+fn declare(args: &Args, outputs: &mut Outputs) -> Result<(SimulationFiles, Slots)> {
+    let files = files(args);
+    let slots = files.declare(outputs)?;
+    let c = &files.checkpoint.path;
+    if !files.resumable && c.exists() {
+        eprintln!(
+            "note: {} exists (an interrupted run?); this run starts afresh: add \
+             --checkpoint {} to resume from it",
+            c.display(),
+            c.display()
+        );
+    }
+    Ok((files, slots))
+}
+
+/// What a run that did not finish says: a stop asked by --stop-after, or
+/// Ctrl-C with the checkpoint saved and the command that resumes.
+fn stopped_early(args: &Args, files: &SimulationFiles, outcome: Outcome) -> Result<()> {
+    match outcome {
+        Outcome::Finished => Ok(()),
+        Outcome::Stopped { passes_done } => {
+            let saved = match args.checkpoint {
+                Some(_) => " (checkpoint saved)",
+                None => "",
             };
             bail!("stopped after pass {passes_done} as asked by --stop-after{saved}");
         }
-        Ending::Cancelled => {
-            let c = &slots.checkpoint;
-            run.sim
-                .checkpoint(done)
-                .save(c)
-                .map_err(|e| anyhow!("{}: {e}", c.display()))?;
-            outputs.commit()?;
+        Outcome::Cancelled { passes_done, total } => {
+            let c = &files.checkpoint.path;
             Err(output::Interrupted(format!(
-                "saved the checkpoint after pass {passes_done} of {} to {}; resume with:\n  {}",
-                run.sim.request().speeds.len(),
+                "saved the checkpoint after pass {passes_done} of {total} to {}; resume with:\n  {}",
                 c.display(),
                 resume_command(c)
             ))
             .into())
         }
-        Ending::Aborted => bail!("the run stopped after pass {passes_done}"),
     }
-}
-
-/// Sets the outputs of a finished run.
-fn set_outputs(
-    args: &Args,
-    run: &Run,
-    done: &SimulationRun,
-    slots: &Slots,
-    outputs: &mut Outputs,
-) -> Result<()> {
-    check_finite(&done.state).map_err(|e| refusal(args, e))?;
-    let (text, scaled, spectrum) = profile_texts(args, run, &done.state)?;
-    outputs.set(slots.out, text);
-    if let (Some(slot), Some(text)) = (slots.spectrum, spectrum) {
-        outputs.set(slot, text);
-    }
-    if let Some(slot) = slots.peaks {
-        outputs.set(slot, corrugation::tables::band_peaks_csv(&done.band_peaks));
-    }
-    if let Some(slot) = slots.force {
-        outputs.set(slot, super::moving::force_csv(&run.sim)?);
-    }
-    if let Some(slot) = slots.bay_map {
-        let map = super::moving::bay_map_csv(args, &run.sim, &done.state.profile)?;
-        outputs.set(slot, map);
-    }
-    if let Some(slot) = slots.summary {
-        let s = run.sim.summary(done, run.acceleration.as_ref(), scaled);
-        outputs.set(slot, to_json(&s)?);
-    }
-    Ok(())
 }
 
 /// Runs the subcommand: declares the outputs, checks the inputs and the
@@ -1123,19 +920,14 @@ pub fn run(args: Args) -> Result<()> {
     // Its passes poll Ctrl-C and save the checkpoint.
     output::poll_interrupts();
     let mut outputs = Outputs::new();
-    let mut slots = declare(&args, &mut outputs)?;
+    let (files, mut slots) = declare(&args, &mut outputs)?;
     let run = Run::prepare(&args)?;
-    declare_snapshots(&args, &mut outputs, &mut slots)?;
-    let ck = first_checkpoint(&args, &run)?;
-    let (done, mut rec) = run_passes(&args, &run, ck)?;
-    set_snapshots(&mut outputs, &slots, &mut rec);
-    if done.ending != Ending::Finished {
-        return stopped_early(&args, &run, &done, &slots, outputs);
-    }
-    set_outputs(&args, &run, &done, &slots, &mut outputs)?;
-    outputs.commit()?;
-    if let Some(c) = &args.checkpoint {
-        Checkpoint::remove(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
-    }
-    Ok(())
+    files.declare_snapshots(&mut outputs, &mut slots)?;
+    let mut front = Front {
+        args: &args,
+        bar: indicatif::ProgressBar::hidden(),
+    };
+    let acceleration = run.acceleration.as_ref();
+    let outcome = files.run(&run.sim, acceleration, slots, outputs, &mut front)?;
+    stopped_early(&args, &files, outcome)
 }

@@ -11,6 +11,7 @@
 //! | the file part of a simulation checkpoint (save, load, resume, remove) | [`checkpoint`] |
 //! | the declared outputs of a run, their same-file checks, locks and commit | [`outputs`] |
 //! | the summaries a front end prints beside the files it wrote (a site assessment, the paper) | [`report`] |
+//! | a simulation's files: its inputs read, its outputs declared, its checkpoint resumed, its run committed | [`simulation`] |
 //! | the finished stages of a long run kept in files for resuming | [`stage`] |
 //! | the memory of this process as the operating system says it (/proc), for the budget | [`machine`] |
 //!
@@ -23,5 +24,6 @@ pub mod files;
 pub mod machine;
 pub mod outputs;
 pub mod report;
+pub mod simulation;
 pub mod stage;
 pub mod text;

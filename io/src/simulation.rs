@@ -1,0 +1,615 @@
+//! The files of a simulation (`simulate`): the inputs it reads (a measured
+//! profile, a speeds file, a roughness spectrum), the outputs it declares
+//! before the work (the final profile, the snapshots, the spectrum, the band
+//! peaks, the summary, a moving run's forces and bay map, the checkpoint),
+//! the checkpoint it starts from, and the run of a
+//! [`PreparedSimulation`] against them: snapshots kept, checkpoints saved,
+//! what a run stopped early commits, and the finished run's outputs.
+//!
+//! Every path comes with the label a front end names it by in messages
+//! ([`Named`]: the command line passes `--out`, `--checkpoint`, ...), so the
+//! messages are the front end's words; what the front end prints (a
+//! progress bar, a note that a run resumes, a scaled profile) and how it
+//! words a refusal of the library are its [`SimulationFront`].
+//!
+//! ```
+//! use corrugation::multipass::SimulationRequest;
+//! use corrugation::profile::{Grid, bump};
+//! use corrugation_io::outputs::Outputs;
+//! use corrugation_io::simulation::{Named, Outcome, SimulationFiles};
+//!
+//! let dir = tempfile::tempdir().unwrap();
+//! let grid = Grid { dx: 2e-3, points: 400 };
+//! let initial = bump(grid, 1e-6, 1e-3, 0.1).unwrap();
+//! let model = corrugation::physical::table1_model();
+//! let sim = SimulationRequest::new(model, grid.dx, initial, vec![1.0; 20])
+//!     .prepare()
+//!     .unwrap();
+//! let files = SimulationFiles::new(Named::new("--out", dir.path().join("out.csv")));
+//! let mut outputs = Outputs::new();
+//! let slots = files.declare(&mut outputs).unwrap();
+//! let outcome = files.run(&sim, None, slots, outputs, &mut ()).unwrap();
+//! assert_eq!(outcome, Outcome::Finished);
+//! let text = std::fs::read_to_string(dir.path().join("out.csv")).unwrap();
+//! assert!(text.starts_with("x,z\n"));
+//! assert_eq!(text.lines().count(), 401);
+//! ```
+
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, anyhow, bail};
+use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
+use corrugation::growth::AcceleratedWearError;
+use corrugation::multipass::{
+    BAY_BINS, Checkpoint, Ending, LastPass, PassModel, PreparedSimulation, SimulationError,
+    SimulationObserver, SimulationRun, SimulationState, bay_map_wavelengths, check_finite,
+    exact_true_profile,
+};
+use corrugation::nonlinear::{ContactLaw, HertzSummary, NonlinearPass};
+use corrugation::plausible::Plausibility;
+use corrugation::profile::Grid;
+
+use crate::checkpoint::CheckpointFile;
+use crate::outputs::{Outputs, Slot};
+use crate::text::read_text;
+
+/// A path with the label a front end names it by in messages (`--out`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Named {
+    /// The label, e.g. the flag that gave the path.
+    pub label: String,
+    /// The path.
+    pub path: PathBuf,
+}
+
+impl Named {
+    /// `path` labelled `label`.
+    pub fn new(label: impl Into<String>, path: impl Into<PathBuf>) -> Named {
+        Named {
+            label: label.into(),
+            path: path.into(),
+        }
+    }
+}
+
+/// The files of one simulation: its inputs (which no output may
+/// overwrite) and its outputs, each with its label.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationFiles {
+    /// The input files, in the order they are declared.
+    pub inputs: Vec<Named>,
+    /// The final profile: CSV `x,z` (m), or `x,z_scaled` where it does not
+    /// fit a double ([`profile_csv`]).
+    pub out: Named,
+    /// The amplitude spectrum of the final profile (CSV
+    /// `frequency_hz,wavelength_m,amplitude`).
+    pub spectrum: Option<Named>,
+    /// The JSON summary of the run.
+    pub summary: Option<Named>,
+    /// The band peaks against pass number (CSV), where the run records a band.
+    pub peaks: Option<Named>,
+    /// The label of the snapshot files (each named `LABEL k`) and the
+    /// passes k whose profile is kept, in `<out stem>.pass<k>.csv` beside
+    /// [`SimulationFiles::out`].
+    pub snapshots: (String, Vec<usize>),
+    /// A moving run's forces of the last pass (CSV `x_m,wheel1_n,...`, N).
+    pub force: Option<Named>,
+    /// A moving run's bay map of the last pass.
+    pub bay_map: Option<Named>,
+    /// The one wavelength (m) of the bay map (a generated sine's); `None`:
+    /// the library's one-third-octave centres ([`bay_map_wavelengths`]).
+    pub bay_wavelength: Option<f64>,
+    /// The checkpoint file, declared and locked for the run.
+    pub checkpoint: Named,
+    /// Whether the checkpoint is the run's own: resumed from, saved every
+    /// [`corrugation::multipass::SimulationRequest::checkpoint_every`] and
+    /// removed when the run finishes; else it is saved only when the run is
+    /// cancelled ([`default_checkpoint`]).
+    pub resumable: bool,
+}
+
+impl SimulationFiles {
+    /// Only the final profile `out`, with the checkpoint a cancelled run
+    /// saves beside it ([`default_checkpoint`], labelled "the checkpoint").
+    pub fn new(out: Named) -> SimulationFiles {
+        let checkpoint = Named::new("the checkpoint", default_checkpoint(&out.path));
+        SimulationFiles {
+            inputs: Vec::new(),
+            out,
+            spectrum: None,
+            summary: None,
+            peaks: None,
+            snapshots: (String::from("the snapshot"), Vec::new()),
+            force: None,
+            bay_map: None,
+            bay_wavelength: None,
+            checkpoint,
+            resumable: false,
+        }
+    }
+}
+
+/// The outputs of a simulation, declared ([`SimulationFiles::declare`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slots {
+    out: Slot,
+    spectrum: Option<Slot>,
+    summary: Option<Slot>,
+    peaks: Option<Slot>,
+    /// (pass, slot) of every snapshot.
+    snapshots: Vec<(usize, Slot)>,
+    force: Option<Slot>,
+    bay_map: Option<Slot>,
+}
+
+/// What a front end hears of a simulation and how it words it. Every
+/// method has a default (silent, the library's words); `()` is the front
+/// end that prints nothing.
+pub trait SimulationFront {
+    /// Before the first pass: `total` passes, `from` of them done by the
+    /// checkpoint resumed (0 for a fresh start).
+    fn started(&mut self, _total: usize, _from: usize) {}
+    /// After each observed pass: the passes done so far.
+    fn progress(&mut self, _passes_done: usize) {}
+    /// The passes ran without a refusal.
+    fn finished(&mut self) {}
+    /// The final profile did not fit a double and was written scaled: the
+    /// true profile is z_scaled * exp(`log_scale`).
+    fn scaled(&mut self, _log_scale: f64) {}
+    /// A refusal of the library in the front end's words.
+    fn refusal(&self, e: SimulationError) -> anyhow::Error {
+        anyhow::Error::from(e)
+    }
+    /// The JSON text of the summary (pretty, with a final newline).
+    fn json<T: serde::Serialize>(&self, value: &T) -> Result<String> {
+        let mut s = serde_json::to_string_pretty(value)?;
+        s.push('\n');
+        Ok(s)
+    }
+}
+
+impl SimulationFront for () {}
+
+/// How a simulation that did not fail ended ([`SimulationFiles::run`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Every pass ran; every output is written (and the run's own
+    /// checkpoint removed).
+    Finished,
+    /// Stopped after the request's `stop_after` pass: the snapshots taken
+    /// are written (and the run's own checkpoint saved).
+    Stopped {
+        /// Passes done.
+        passes_done: usize,
+    },
+    /// Stopped by the cancellation flag: the checkpoint is saved and the
+    /// snapshots taken are written.
+    Cancelled {
+        /// Passes done.
+        passes_done: usize,
+        /// Passes of the whole run.
+        total: usize,
+    },
+}
+
+/// The checkpoint a cancelled run saves beside `out` where no checkpoint
+/// is given: `<out>.checkpoint`.
+pub fn default_checkpoint(out: &Path) -> PathBuf {
+    let mut name = out
+        .file_name()
+        .map_or_else(Default::default, |n| n.to_os_string());
+    name.push(".checkpoint");
+    out.with_file_name(name)
+}
+
+/// `<out stem><suffix>` beside `out` (`out.csv`, `.peak.csv` ->
+/// `out.peak.csv`).
+pub fn sibling(out: &Path, suffix: &str) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map_or_else(|| "out".to_string(), |s| s.to_string_lossy().into_owned());
+    out.with_file_name(format!("{stem}{suffix}"))
+}
+
+/// The CSV x,z (m, x_j = j dx) of a profile `z` scaled by 2^`log2_scale`:
+/// the true profile where it is exactly representable
+/// ([`exact_true_profile`]), else x,z_scaled (and `true`).
+pub fn profile_csv(dx: f64, z: &[f64], log2_scale: i64) -> (String, bool) {
+    let exact = exact_true_profile(z, log2_scale);
+    let column = if exact.is_some() { "z" } else { "z_scaled" };
+    let s = corrugation::formats::write_profile_csv(dx, exact.as_deref().unwrap_or(z), column);
+    (s, exact.is_none())
+}
+
+/// The measured profile of a CSV `x,z` (m, x uniform from 0): its spacing
+/// dx (m) and its heights (m); errors name the file.
+pub fn measured_profile(path: &Path) -> Result<(f64, Vec<f64>)> {
+    let text = read_text(path)?;
+    let profile = parse_profile(&text)
+        .and_then(|p| p.from_origin())
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    Ok((profile.spacing, profile.heights))
+}
+
+/// The speed ratios of a speeds file (one per line, one line per pass),
+/// their values checked against `plausibility`; errors name the file.
+pub fn speed_ratios(path: &Path, plausibility: &mut Plausibility) -> Result<Vec<f64>> {
+    let text = read_text(path)?;
+    corrugation::formats::parse_speed_ratios_with(&text, plausibility)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// A random roughness profile (m) on `grid` from the one-third-octave
+/// spectrum of `path` (CSV wavelength_m,level_db, dB re 1 um), its phases
+/// drawn from `seed` ([`corrugation::profile::roughness`]); errors name the
+/// file.
+pub fn roughness_profile(path: &Path, grid: Grid, seed: u64) -> Result<Vec<f64>> {
+    let bands = parse_third_octave_spectrum(&read_text(path)?)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    corrugation::profile::roughness(grid, &bands, seed)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// The last pass of a moving run, which this run must have run itself
+/// (`label` names the output that needs it).
+fn last_pass(sim: &PreparedSimulation, label: &str) -> Result<LastPass> {
+    let total = sim.request().speeds.len();
+    sim.moving_last_pass()
+        .filter(|p| p.pass == total)
+        .ok_or_else(|| {
+            anyhow!(
+                "{label}: the last pass was not run by this command (the checkpoint holds every \
+                 pass); remove the checkpoint to rerun it"
+            )
+        })
+}
+
+/// The CSV of each moving wheel's contact force over the last pass:
+/// `x_m,wheel1_n,...` (N at every profile point x_j = j dx); `label` names
+/// the output in the refusal of a run that did not run the last pass.
+pub fn force_csv(sim: &PreparedSimulation, label: &str) -> Result<String> {
+    let forces = last_pass(sim, label)?.forces;
+    Ok(corrugation::tables::wheel_forces_csv(
+        &forces,
+        sim.request().dx,
+    ))
+}
+
+/// The CSV of the bay map of a moving run's last pass, `after` its final
+/// profile (m), at `wavelength` (m) or the library's one-third-octave
+/// centres: `wavelength_m,frequency_hz,bay_position_m,growth_per_pass,
+/// wear_re,wear_im,leakage,points` (docs/model.md, "The bay map").
+pub fn bay_map_csv(
+    sim: &PreparedSimulation,
+    after: &[f64],
+    wavelength: Option<f64>,
+    label: &str,
+) -> Result<String> {
+    let last = last_pass(sim, label)?;
+    let PassModel::Moving(model) = sim.model() else {
+        bail!("{label}: the run has no moving wheels");
+    };
+    let dx = sim.request().dx;
+    let wavelengths = match wavelength {
+        Some(w) => vec![w],
+        None => bay_map_wavelengths(dx, after.len() as f64 * dx),
+    };
+    let cells = (model.bay_map(
+        &last.before,
+        after,
+        last.speed_ratio,
+        &wavelengths,
+        BAY_BINS,
+    ))
+    .map_err(|e| anyhow!("{label}: {e}"))?;
+    Ok(corrugation::tables::bay_map_csv(&cells))
+}
+
+/// The observer of [`SimulationFiles::run`]: the snapshots' CSV (held until
+/// the commit) and the checkpoints saved, the progress passed on.
+struct Recorder<'a, F> {
+    front: &'a mut F,
+    dx: f64,
+    /// Where the run's own checkpoint is saved (none: not saved on the way).
+    checkpoint: Option<&'a Path>,
+    /// Snapshots taken: (pass, CSV text).
+    snapshots: Vec<(usize, String)>,
+    /// A checkpoint that could not be saved.
+    failure: Option<anyhow::Error>,
+}
+
+impl<F: SimulationFront> SimulationObserver for Recorder<'_, F> {
+    fn progress(&mut self, passes_done: usize) {
+        self.front.progress(passes_done);
+    }
+
+    fn snapshot(&mut self, st: &SimulationState) -> ControlFlow<()> {
+        let (text, _) = profile_csv(self.dx, &st.profile, st.log2_scale);
+        self.snapshots.push((st.passes_done, text));
+        ControlFlow::Continue(())
+    }
+
+    fn checkpoint(&mut self, ck: &Checkpoint) -> ControlFlow<()> {
+        let Some(c) = self.checkpoint else {
+            return ControlFlow::Continue(());
+        };
+        match ck.save(c) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                self.failure = Some(anyhow!("{}: {e}", c.display()));
+                ControlFlow::Break(())
+            }
+        }
+    }
+}
+
+impl SimulationFiles {
+    /// Declares the inputs and the outputs except the snapshots (whose
+    /// number a front end checks against its budget first,
+    /// [`SimulationFiles::declare_snapshots`]): each checked writable, the
+    /// same file twice refused, locked for the run.
+    pub fn declare(&self, outputs: &mut Outputs) -> Result<Slots> {
+        for input in &self.inputs {
+            outputs.input(&input.label, &input.path);
+        }
+        let optional = |outputs: &mut Outputs, n: &Option<Named>| {
+            (n.as_ref())
+                .map(|n| outputs.file(&n.label, &n.path))
+                .transpose()
+        };
+        let out = outputs.file(&self.out.label, &self.out.path)?;
+        let spectrum = optional(outputs, &self.spectrum)?;
+        let summary = optional(outputs, &self.summary)?;
+        let force = optional(outputs, &self.force)?;
+        let bay_map = optional(outputs, &self.bay_map)?;
+        let peaks = optional(outputs, &self.peaks)?;
+        outputs.file(&self.checkpoint.label, &self.checkpoint.path)?;
+        Ok(Slots {
+            out,
+            spectrum,
+            summary,
+            peaks,
+            snapshots: Vec::new(),
+            force,
+            bay_map,
+        })
+    }
+
+    /// Declares the snapshot files `<out stem>.pass<k>.csv`, each labelled
+    /// `LABEL k`.
+    pub fn declare_snapshots(&self, outputs: &mut Outputs, slots: &mut Slots) -> Result<()> {
+        let (label, passes) = &self.snapshots;
+        let mut passes = passes.clone();
+        passes.sort_unstable();
+        passes.dedup();
+        for k in passes {
+            let path = sibling(&self.out.path, &format!(".pass{k}.csv"));
+            let slot = outputs.file(&format!("{label} {k}"), &path)?;
+            slots.snapshots.push((k, slot));
+        }
+        Ok(())
+    }
+
+    /// The checkpoint the run starts from: the run's own checkpoint file if
+    /// it holds this run ([`CheckpointFile::resume_or_start`]), else the
+    /// start.
+    pub fn first_checkpoint(&self, sim: &PreparedSimulation) -> Result<Checkpoint> {
+        if !self.resumable {
+            return Ok(sim.start());
+        }
+        let c = &self.checkpoint.path;
+        Checkpoint::resume_or_start(c, sim.fingerprint(), &sim.request().initial)
+            .map_err(|e| anyhow!("{}: {e}", c.display()))
+    }
+
+    /// Runs `sim` against the files: from the first checkpoint
+    /// ([`SimulationFiles::first_checkpoint`]) to the end, keeping the
+    /// snapshots and saving the checkpoints on the way, then commits what
+    /// the ending leaves ([`Outcome`]). `acceleration` is the error of the
+    /// accelerated-wear shortcut the summary reports
+    /// ([`PreparedSimulation::acceleration_error`]). A run that fails
+    /// writes nothing.
+    pub fn run<F: SimulationFront>(
+        &self,
+        sim: &PreparedSimulation,
+        acceleration: Option<&AcceleratedWearError>,
+        slots: Slots,
+        mut outputs: Outputs,
+        front: &mut F,
+    ) -> Result<Outcome> {
+        let ck = self.first_checkpoint(sim)?;
+        let total = sim.request().speeds.len();
+        front.started(total, ck.state.passes_done);
+        let mut rec = Recorder {
+            front: &mut *front,
+            dx: sim.request().dx,
+            checkpoint: self.resumable.then_some(self.checkpoint.path.as_path()),
+            snapshots: Vec::new(),
+            failure: None,
+        };
+        let result = sim.run(ck, &mut rec);
+        if result.is_ok() {
+            rec.front.finished();
+        }
+        if let Some(e) = rec.failure.take() {
+            return Err(e);
+        }
+        let snapshots = std::mem::take(&mut rec.snapshots);
+        let done = result.map_err(|e| front.refusal(e))?;
+        for (k, text) in snapshots {
+            if let Some((_, slot)) = slots.snapshots.iter().find(|(p, _)| *p == k) {
+                outputs.set(*slot, text);
+            }
+        }
+        self.commit(sim, acceleration, &done, &slots, outputs, front)
+    }
+
+    /// Commits what the run `done` leaves: a finished run's outputs, a
+    /// stopped run's snapshots, a cancelled run's snapshots and checkpoint.
+    fn commit<F: SimulationFront>(
+        &self,
+        sim: &PreparedSimulation,
+        acceleration: Option<&AcceleratedWearError>,
+        done: &SimulationRun,
+        slots: &Slots,
+        mut outputs: Outputs,
+        front: &mut F,
+    ) -> Result<Outcome> {
+        let passes_done = done.state.passes_done;
+        let total = sim.request().speeds.len();
+        match done.ending {
+            Ending::Finished => {
+                self.set_outputs(sim, acceleration, done, slots, &mut outputs, front)?;
+                outputs.commit()?;
+                if self.resumable {
+                    let c = &self.checkpoint.path;
+                    Checkpoint::remove(c).map_err(|e| anyhow!("{}: {e}", c.display()))?;
+                }
+                Ok(Outcome::Finished)
+            }
+            Ending::Stopped => {
+                outputs.commit()?;
+                Ok(Outcome::Stopped { passes_done })
+            }
+            Ending::Cancelled => {
+                let c = &self.checkpoint.path;
+                (sim.checkpoint(done).save(c)).map_err(|e| anyhow!("{}: {e}", c.display()))?;
+                outputs.commit()?;
+                Ok(Outcome::Cancelled { passes_done, total })
+            }
+            Ending::Aborted => bail!("the run stopped after pass {passes_done}"),
+        }
+    }
+
+    /// Sets the outputs of a finished run (its state checked finite).
+    fn set_outputs<F: SimulationFront>(
+        &self,
+        sim: &PreparedSimulation,
+        acceleration: Option<&AcceleratedWearError>,
+        done: &SimulationRun,
+        slots: &Slots,
+        outputs: &mut Outputs,
+        front: &mut F,
+    ) -> Result<()> {
+        check_finite(&done.state).map_err(|e| front.refusal(e))?;
+        let state = &done.state;
+        let (text, scaled) = profile_csv(sim.request().dx, &state.profile, state.log2_scale);
+        if scaled {
+            front.scaled(state.log_scale());
+        }
+        if let Some(slot) = slots.spectrum {
+            outputs.set(
+                slot,
+                corrugation::tables::spectrum_csv(&sim.spectrum(state)?),
+            );
+        }
+        outputs.set(slots.out, text);
+        if let Some(slot) = slots.peaks {
+            outputs.set(slot, corrugation::tables::band_peaks_csv(&done.band_peaks));
+        }
+        if let (Some(slot), Some(n)) = (slots.force, &self.force) {
+            outputs.set(slot, force_csv(sim, &n.label)?);
+        }
+        if let (Some(slot), Some(n)) = (slots.bay_map, &self.bay_map) {
+            let map = bay_map_csv(sim, &state.profile, self.bay_wavelength, &n.label)?;
+            outputs.set(slot, map);
+        }
+        if let Some(slot) = slots.summary {
+            let s = sim.summary(done, acceleration, scaled);
+            outputs.set(slot, front.json(&s)?);
+        }
+        Ok(())
+    }
+}
+
+/// The files of a run of Hertz passes (`simulate --contact hertz`): its
+/// inputs, the final profile, the summary and the contact force of the
+/// last pass, each with its label.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HertzFiles {
+    /// The input files, in the order they are declared.
+    pub inputs: Vec<Named>,
+    /// The final profile: CSV `x,z` (m).
+    pub out: Named,
+    /// The JSON summary ([`HertzSummary`]).
+    pub summary: Option<Named>,
+    /// The contact force of the last pass: CSV `x,force_n` ([`hertz_force_csv`]).
+    pub force: Option<Named>,
+}
+
+/// The outputs of a Hertz run, declared ([`HertzFiles::declare`]).
+#[derive(Debug)]
+pub struct HertzOutputs {
+    outputs: Outputs,
+    out: Slot,
+    summary: Option<Slot>,
+    force: Option<Slot>,
+}
+
+/// The CSV `x,force_n` of a contact force `force` (N) at x_j = j `dx` (m),
+/// each number in its shortest round-tripping form.
+pub fn hertz_force_csv(dx: f64, force: &[f64]) -> String {
+    let mut s = String::from("x,force_n\n");
+    for (j, f) in force.iter().enumerate() {
+        corrugation::formats::push_f64(&mut s, j as f64 * dx);
+        s.push(',');
+        corrugation::formats::push_f64(&mut s, *f);
+        s.push('\n');
+    }
+    s
+}
+
+impl HertzFiles {
+    /// Declares the inputs and the outputs in `outputs` (checked writable,
+    /// the same file twice refused, locked for the run).
+    pub fn declare(&self, mut outputs: Outputs) -> Result<HertzOutputs> {
+        for input in &self.inputs {
+            outputs.input(&input.label, &input.path);
+        }
+        let out = outputs.file(&self.out.label, &self.out.path)?;
+        let mut optional = |n: &Option<Named>| {
+            (n.as_ref())
+                .map(|n| outputs.file(&n.label, &n.path))
+                .transpose()
+        };
+        let summary = optional(&self.summary)?;
+        let force = optional(&self.force)?;
+        Ok(HertzOutputs {
+            outputs,
+            out,
+            summary,
+            force,
+        })
+    }
+}
+
+impl HertzOutputs {
+    /// Runs the Hertz passes of `pass` at the speed ratios `speeds` from
+    /// the profile `initial` (m, spacing `dx` m) under the static wheel
+    /// load `wheel_load` (N) ([`NonlinearPass::run_sequence`]), and writes
+    /// the final profile, the force of the last pass and the summary
+    /// ([`HertzSummary::of`], as `front` writes JSON). A refused run writes
+    /// nothing.
+    pub fn run<F: SimulationFront>(
+        mut self,
+        pass: &NonlinearPass,
+        speeds: &[f64],
+        (dx, initial): (f64, Vec<f64>),
+        wheel_load: f64,
+        front: &F,
+    ) -> Result<()> {
+        let last = pass.run_sequence(speeds, initial, ContactLaw::Hertz)?;
+        let profile = profile_csv(dx, &last.pass.profile, 0).0;
+        self.outputs.set(self.out, profile);
+        if let Some(slot) = self.force {
+            self.outputs
+                .set(slot, hertz_force_csv(dx, &last.pass.force));
+        }
+        if let Some(slot) = self.summary {
+            let summary = HertzSummary::of(pass, &last, speeds, dx, wheel_load);
+            self.outputs.set(slot, front.json(&summary)?);
+        }
+        self.outputs.commit()
+    }
+}
