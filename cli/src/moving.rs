@@ -7,28 +7,19 @@
 //! map are written by the I/O crate ([`corrugation_io::simulation`]).
 
 use anyhow::{Result, anyhow, bail};
-use corrugation::multipass::{MOVING_MAX_HZ, MovingModel, moving_band};
+use corrugation::multipass::{MOVING_MAX_HZ, MovingModel};
 use corrugation::pass::ContactFilter;
-use corrugation::pass::moving::{MovingContact, MovingWheel};
+use corrugation::pass::moving::MovingContact;
 use corrugation::pass::receptance::RailReceptance;
 use corrugation::physical::train::{TrainDerivation, derive_train};
 use corrugation::profile::Grid;
-use corrugation::track::Track;
 use corrugation::train::Train;
+
+use corrugation_io::simulation::MovingModelError;
+pub(super) use corrugation_io::simulation::MovingSource;
 
 use super::simulate::Args;
 use super::track_growth::FilterArg;
-
-/// What the moving pass takes from the files: the track, each wheel with
-/// its offset behind the first (m), and the mean speed V (m/s).
-pub(super) struct MovingSource {
-    track: Track,
-    /// Each wheel's contact filter (the file's, unless --contact-filter
-    /// none, at each wheel's load).
-    filters: Vec<ContactFilter>,
-    wheels: Vec<(f64, MovingWheel)>,
-    mean_speed: f64,
-}
 
 /// Refuses the flags the moving pass does not take, before any file is
 /// read: each with the reason.
@@ -99,46 +90,7 @@ pub(super) fn load(args: &Args) -> Result<MovingSource> {
         }
     };
     let source = args.train.as_deref().unwrap_or(path);
-    let filters = wheel_filters(filter, &train);
-    let wheels = train
-        .transfer
-        .wheels()
-        .iter()
-        .zip(&train.contacts)
-        .map(|(c, h)| {
-            MovingWheel::from_contact(c, h.load)
-                .map(|w| (c.offset, w))
-                .map_err(|e| anyhow!("{}: {e}", source.display()))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(MovingSource {
-        track,
-        filters,
-        wheels,
-        mean_speed: d.transfer.mean_speed(),
-    })
-}
-
-/// Each wheel's contact filter: the file's `filter` (none, or the Hertz
-/// filter of the file's load) at each wheel's own contact ellipse, whose
-/// semi-axis grows with the load as P^(1/3); a wheel at the file's load
-/// (to 1e-12) keeps the file's filter exactly, so that equal loads run the
-/// one filter of the pass (docs/model.md, "The contact filter of the
-/// moving pass").
-fn wheel_filters(filter: ContactFilter, train: &TrainDerivation) -> Vec<ContactFilter> {
-    let ContactFilter::Hertz { semi_axis } = filter else {
-        return vec![filter; train.contacts.len()];
-    };
-    (train.contacts.iter())
-        .map(|c| {
-            let own = c.semi_axis_rolling;
-            if (own / semi_axis - 1.0).abs() <= 1e-12 {
-                filter
-            } else {
-                ContactFilter::Hertz { semi_axis: own }
-            }
-        })
-        .collect()
+    MovingSource::new(track, filter, &train, d.transfer.mean_speed(), source)
 }
 
 /// The memory of a moving run of `points` x `passes` (the profile, the
@@ -157,7 +109,7 @@ pub(super) fn check_memory(args: &Args, grid: Grid, passes: usize) -> Result<()>
 }
 
 /// The moving model of the run: the ring sized for the band the profile
-/// holds at the pass speeds ([`moving_band`]), its time checked against
+/// holds at the pass speeds ([`MovingSource::model`]), its time checked against
 /// the budget.
 pub(super) fn model(
     args: &Args,
@@ -179,27 +131,18 @@ pub(super) fn model(
             2.0 * bay
         );
     }
-    let band = moving_band(source.mean_speed, wavelengths, speeds).map_err(|e| {
-        anyhow!(
+    let contact = match args.contact {
+        super::nonlinear::ContactArg::Hertz => MovingContact::Hertz,
+        super::nonlinear::ContactArg::Linear => MovingContact::Linear,
+    };
+    let model = (source.model(grid.dx, wavelengths, speeds, contact)).map_err(|e| match e {
+        MovingModelError::Band(e) => anyhow!(
             "--moving on {}: {e}; a coarser --dx, a sine profile (--profile sine) of a longer \
              --wavelength, or slower passes (the ring resolves up to {MOVING_MAX_HZ} Hz)",
             path.display()
-        )
+        ),
+        MovingModelError::Model(e) => anyhow!("--moving on {}: {e}", path.display()),
     })?;
-    let model = MovingModel::new(
-        &source.track,
-        &source.wheels,
-        source.mean_speed,
-        grid.dx,
-        band,
-    )
-    .map_err(|e| anyhow!("--moving on {}: {e}", path.display()))?;
-    let model = match args.contact {
-        super::nonlinear::ContactArg::Hertz => model.with_contact(MovingContact::Hertz),
-        super::nonlinear::ContactArg::Linear => model,
-    }
-    .with_wheel_filters(&source.filters)
-    .map_err(|e| anyhow!("--moving on {}: {e}", path.display()))?;
     let modes = model.pass().mode_count();
     let e =
         corrugation::estimate::moving_time(grid.points, speeds.len(), modes, source.wheels.len());

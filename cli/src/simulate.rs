@@ -33,7 +33,7 @@ use corrugation::speed::Family;
 pub(super) use corrugation_io::simulation::measured_profile;
 use corrugation_io::simulation::{
     Named, Outcome, SimulationFiles, SimulationFront, Slots, default_checkpoint, roughness_profile,
-    sibling, speed_ratios,
+    sibling, simd_choice, speed_ratios,
 };
 
 use super::budget::BudgetArgs;
@@ -548,29 +548,6 @@ impl Passes {
     }
 }
 
-/// The instruction set: `--simd` if given, else the environment variable
-/// [`SIMD_ENV`] if set, else auto; refused (naming where it came from) if
-/// this CPU lacks it.
-fn simd_choice(flag: Option<SimdKind>) -> Result<Simd> {
-    let (simd, from) = match flag {
-        Some(k) => (Simd::from(k), format!("--simd {}", Simd::from(k))),
-        None => match std::env::var(SIMD_ENV) {
-            Ok(v) if !v.trim().is_empty() => (
-                v.parse::<Simd>().map_err(|_| {
-                    anyhow!("{SIMD_ENV} = {v:?}: must be auto, avx512, avx2 or scalar")
-                })?,
-                format!("{SIMD_ENV} = {v}"),
-            ),
-            _ => (Simd::Auto, "auto".to_string()),
-        },
-    };
-    match simd.resolve() {
-        Ok(_) => Ok(simd),
-        Err(corrugation::Error::InvalidParameter { reason, .. }) => bail!("{from}: {reason}"),
-        Err(e) => bail!("{from}: {e}"),
-    }
-}
-
 /// Prints the error of the accelerated-wear shortcut (the real model's
 /// wear_gain read as the real per-pass K_b, at constant speed) on stderr.
 fn announce_acceleration(e: &AcceleratedWearError) {
@@ -668,7 +645,7 @@ fn check_snapshots(args: &Args, passes: usize) -> Result<()> {
 fn check_budget(args: &Args, model: &ModalModel, grid: Grid, passes: usize) -> Result<Simd> {
     check_snapshots(args, passes)?;
     let peak_rows = args.run_flags().peak_rows(passes);
-    let simd = simd_choice(args.simd)?;
+    let simd = simd_choice(args.simd.map(Simd::from), "--simd", SIMD_ENV)?;
     let size = SimulationSize {
         points: grid.points,
         passes,

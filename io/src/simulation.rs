@@ -42,13 +42,17 @@ use anyhow::{Result, anyhow, bail};
 use corrugation::formats::{parse_profile, parse_third_octave_spectrum};
 use corrugation::growth::AcceleratedWearError;
 use corrugation::multipass::{
-    BAY_BINS, Checkpoint, Ending, LastPass, PassModel, PreparedSimulation, SimulationError,
-    SimulationObserver, SimulationRun, SimulationState, bay_map_wavelengths, check_finite,
-    exact_true_profile,
+    BAY_BINS, Checkpoint, Ending, LastPass, MovingModel, PassModel, PreparedSimulation, Simd,
+    SimulationError, SimulationObserver, SimulationRun, SimulationState, bay_map_wavelengths,
+    check_finite, exact_true_profile, moving_band,
 };
 use corrugation::nonlinear::{ContactLaw, HertzSummary, NonlinearPass};
+use corrugation::pass::ContactFilter;
+use corrugation::pass::moving::{MovingContact, MovingWheel};
+use corrugation::physical::train::TrainDerivation;
 use corrugation::plausible::Plausibility;
 use corrugation::profile::Grid;
+use corrugation::track::Track;
 
 use crate::checkpoint::CheckpointFile;
 use crate::outputs::{Outputs, Slot};
@@ -249,6 +253,30 @@ pub fn roughness_profile(path: &Path, grid: Grid, seed: u64) -> Result<Vec<f64>>
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     corrugation::profile::roughness(grid, &bands, seed)
         .map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// The instruction set of the fast kernel: `flag` if given (labelled
+/// `label` in messages, e.g. `--simd avx2`), else the environment variable
+/// `env` if set (`auto`, `avx512`, `avx2`, `scalar` or `none`), else auto;
+/// refused, naming where it came from, if this CPU lacks it
+/// ([`Simd::resolve`]).
+pub fn simd_choice(flag: Option<Simd>, label: &str, env: &str) -> Result<Simd> {
+    let (simd, from) = match flag {
+        Some(k) => (k, format!("{label} {k}")),
+        None => match std::env::var(env) {
+            Ok(v) if !v.trim().is_empty() => (
+                (v.parse::<Simd>())
+                    .map_err(|_| anyhow!("{env} = {v:?}: must be auto, avx512, avx2 or scalar"))?,
+                format!("{env} = {v}"),
+            ),
+            _ => (Simd::Auto, "auto".to_string()),
+        },
+    };
+    match simd.resolve() {
+        Ok(_) => Ok(simd),
+        Err(corrugation::Error::InvalidParameter { reason, .. }) => bail!("{from}: {reason}"),
+        Err(e) => bail!("{from}: {e}"),
+    }
 }
 
 /// The last pass of a moving run, which this run must have run itself
@@ -611,5 +639,101 @@ impl HertzOutputs {
             self.outputs.set(slot, front.json(&summary)?);
         }
         self.outputs.commit()
+    }
+}
+
+/// What a moving run takes from its files: the track, each wheel's contact
+/// filter, each wheel with its offset behind the first (m), and the mean
+/// speed V (m/s).
+#[derive(Debug, Clone)]
+pub struct MovingSource {
+    /// The track the wheels roll over (its sleeper spacing is the bay, m).
+    pub track: Track,
+    /// Each wheel's contact filter ([`wheel_filters`]).
+    pub filters: Vec<ContactFilter>,
+    /// Each wheel with its offset behind the first, m.
+    pub wheels: Vec<(f64, MovingWheel)>,
+    /// The mean speed V, m/s.
+    pub mean_speed: f64,
+}
+
+/// Why the moving model of a run could not be built
+/// ([`MovingSource::model`]).
+#[derive(Debug)]
+pub enum MovingModelError {
+    /// The band the profile holds at the pass speeds is beyond the ring
+    /// ([`moving_band`]).
+    Band(corrugation::Error),
+    /// The ring or the wheels on it are refused ([`MovingModel::new`]).
+    Model(corrugation::Error),
+}
+
+/// Each wheel's contact filter: the file's `filter` (none, or the Hertz
+/// filter of the file's load) at each wheel's own contact ellipse, whose
+/// semi-axis grows with the load as P^(1/3); a wheel at the file's load
+/// (to 1e-12) keeps the file's filter exactly, so that equal loads run the
+/// one filter of the pass (docs/model.md, "The contact filter of the
+/// moving pass").
+pub fn wheel_filters(filter: ContactFilter, train: &TrainDerivation) -> Vec<ContactFilter> {
+    let ContactFilter::Hertz { semi_axis } = filter else {
+        return vec![filter; train.contacts.len()];
+    };
+    (train.contacts.iter())
+        .map(|c| {
+            let own = c.semi_axis_rolling;
+            if (own / semi_axis - 1.0).abs() <= 1e-12 {
+                filter
+            } else {
+                ContactFilter::Hertz { semi_axis: own }
+            }
+        })
+        .collect()
+}
+
+impl MovingSource {
+    /// The wheels of `train` (each at its load, its filter the file's
+    /// `filter` at its own ellipse, [`wheel_filters`]) rolling over `track`
+    /// at the mean speed `mean_speed` (m/s); errors name `source`, the file
+    /// the train came from.
+    pub fn new(
+        track: Track,
+        filter: ContactFilter,
+        train: &TrainDerivation,
+        mean_speed: f64,
+        source: &Path,
+    ) -> Result<MovingSource> {
+        let wheels = (train.transfer.wheels().iter())
+            .zip(&train.contacts)
+            .map(|(c, h)| {
+                MovingWheel::from_contact(c, h.load)
+                    .map(|w| (c.offset, w))
+                    .map_err(|e| anyhow!("{}: {e}", source.display()))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(MovingSource {
+            track,
+            filters: wheel_filters(filter, train),
+            wheels,
+            mean_speed,
+        })
+    }
+
+    /// The moving model of a run on a grid of spacing `dx` (m) whose
+    /// profile holds the wavelengths `wavelengths` (m) at the speed ratios
+    /// `speeds`: the ring sized for that band ([`moving_band`], Hz), the
+    /// wheels on it with their filters and the contact law `contact`.
+    pub fn model(
+        &self,
+        dx: f64,
+        wavelengths: [f64; 2],
+        speeds: &[f64],
+        contact: MovingContact,
+    ) -> std::result::Result<MovingModel, MovingModelError> {
+        let band =
+            moving_band(self.mean_speed, wavelengths, speeds).map_err(MovingModelError::Band)?;
+        MovingModel::new(&self.track, &self.wheels, self.mean_speed, dx, band)
+            .map(|m| m.with_contact(contact))
+            .and_then(|m| m.with_wheel_filters(&self.filters))
+            .map_err(MovingModelError::Model)
     }
 }
