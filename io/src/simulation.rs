@@ -107,8 +107,9 @@ pub struct SimulationFiles {
     /// The checkpoint file, declared and locked for the run.
     pub checkpoint: Named,
     /// Whether the checkpoint is the run's own: resumed from, saved every
-    /// [`corrugation::multipass::SimulationRequest::checkpoint_every`] and
-    /// removed when the run finishes; else it is saved only when the run is
+    /// [`corrugation::multipass::SimulationRequest::checkpoint_every`] (and
+    /// at its `stop_after`, where that is set) and removed when the run
+    /// finishes; else it is saved only when the run is
     /// cancelled ([`default_checkpoint`]).
     pub resumable: bool,
 }
@@ -735,5 +736,231 @@ impl MovingSource {
             .map(|m| m.with_contact(contact))
             .and_then(|m| m.with_wheel_filters(&self.filters))
             .map_err(MovingModelError::Model)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use corrugation::multipass::{CancelFlag, SimulationOptions, SimulationRequest};
+    use corrugation::profile::bump;
+
+    /// A small run of the paper's model: a bump on 300 points, 30 passes at
+    /// speed ratios around 1, with snapshots after passes 0 and 10.
+    fn request() -> SimulationRequest {
+        let grid = Grid {
+            dx: 2e-3,
+            points: 300,
+        };
+        let initial = bump(grid, 1e-6, 4e-3, 0.1).unwrap();
+        let speeds = (0..30)
+            .map(|k| 1.0 + 0.01 * ((k % 5) as f64 - 2.0))
+            .collect();
+        let model = corrugation::physical::table1_model();
+        SimulationRequest {
+            snapshots: vec![0, 10],
+            ..SimulationRequest::new(model, grid.dx, initial, speeds)
+        }
+    }
+
+    /// The files of `request()` in `dir`, the checkpoint the run's own
+    /// where `resumable`.
+    fn files(dir: &Path, resumable: bool) -> SimulationFiles {
+        let mut files = SimulationFiles::new(Named::new("--out", dir.join("out.csv")));
+        files.summary = Some(Named::new("--summary", dir.join("s.json")));
+        files.spectrum = Some(Named::new("--spectrum", dir.join("spec.csv")));
+        files.snapshots = ("--snapshots".into(), vec![10, 0, 10]);
+        if resumable {
+            files.checkpoint = Named::new("--checkpoint", dir.join("run.ck"));
+            files.resumable = true;
+        }
+        files
+    }
+
+    /// Declares and runs `sim` against `files`.
+    fn run(files: &SimulationFiles, sim: &PreparedSimulation) -> Result<Outcome> {
+        let mut outputs = Outputs::new();
+        let mut slots = files.declare(&mut outputs)?;
+        files.declare_snapshots(&mut outputs, &mut slots)?;
+        files.run(sim, None, slots, outputs, &mut ())
+    }
+
+    fn read(p: PathBuf) -> String {
+        std::fs::read_to_string(p).unwrap()
+    }
+
+    #[test]
+    fn a_resumed_run_writes_the_bytes_of_an_uninterrupted_one() {
+        let whole = tempfile::tempdir().unwrap();
+        let sim = request().prepare().unwrap();
+        assert_eq!(
+            run(&files(whole.path(), false), &sim).unwrap(),
+            Outcome::Finished
+        );
+        // The snapshot of pass 0 is the initial profile (the library's CSV
+        // of it, written independently here).
+        let r = request();
+        let initial = corrugation::formats::write_profile_csv(r.dx, &r.initial, "z");
+        assert_eq!(read(whole.path().join("out.pass0.csv")), initial);
+        let parts = tempfile::tempdir().unwrap();
+        let files = files(parts.path(), true);
+        // Saved at the stop pass (and every hour of work, never here).
+        let stopped = SimulationRequest {
+            stop_after: Some(12),
+            checkpoint_every: Some(std::time::Duration::from_secs(3600)),
+            ..request()
+        };
+        let first = run(&files, &stopped.prepare().unwrap()).unwrap();
+        assert_eq!(first, Outcome::Stopped { passes_done: 12 });
+        // Stopped: the snapshots taken are written, the final outputs not.
+        assert_eq!(
+            read(parts.path().join("out.pass10.csv")),
+            read(whole.path().join("out.pass10.csv"))
+        );
+        assert!(!parts.path().join("out.csv").exists());
+        let ck = Checkpoint::load(&parts.path().join("run.ck"))
+            .unwrap()
+            .unwrap();
+        assert_eq!(ck.state.passes_done, 12);
+        assert_eq!(run(&files, &sim).unwrap(), Outcome::Finished);
+        for name in [
+            "out.csv",
+            "s.json",
+            "spec.csv",
+            "out.pass0.csv",
+            "out.pass10.csv",
+        ] {
+            assert_eq!(
+                read(parts.path().join(name)),
+                read(whole.path().join(name)),
+                "{name}"
+            );
+        }
+        // A finished run removes its own checkpoint.
+        assert!(!parts.path().join("run.ck").exists());
+    }
+
+    #[test]
+    fn a_cancelled_run_saves_a_checkpoint_that_resumes_to_the_same_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let flag = CancelFlag::new();
+        flag.cancel();
+        let cancelled = SimulationRequest {
+            options: SimulationOptions {
+                cancel: Some(flag),
+                ..SimulationOptions::default()
+            },
+            ..request()
+        };
+        let files = files(dir.path(), false);
+        let outcome = run(&files, &cancelled.prepare().unwrap()).unwrap();
+        let Outcome::Cancelled { passes_done, total } = outcome else {
+            panic!("{outcome:?}");
+        };
+        assert_eq!(total, 30);
+        assert!(passes_done < 30);
+        // Saved beside --out, as `<out>.checkpoint`; the final profile not written.
+        let saved = dir.path().join("out.csv.checkpoint");
+        assert_eq!(files.checkpoint.path, saved);
+        assert!(!dir.path().join("out.csv").exists());
+        let resumed = SimulationFiles {
+            checkpoint: Named::new("--checkpoint", &saved),
+            resumable: true,
+            ..files.clone()
+        };
+        let sim = request().prepare().unwrap();
+        assert_eq!(
+            resumed.first_checkpoint(&sim).unwrap().state.passes_done,
+            passes_done
+        );
+        assert_eq!(run(&resumed, &sim).unwrap(), Outcome::Finished);
+        let whole = tempfile::tempdir().unwrap();
+        run(&self::files(whole.path(), false), &sim).unwrap();
+        assert_eq!(
+            read(dir.path().join("out.csv")),
+            read(whole.path().join("out.csv"))
+        );
+    }
+
+    #[test]
+    fn an_output_named_twice_or_over_an_input_is_refused_by_its_labels() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut files = files(dir.path(), false);
+        files.summary = Some(Named::new("--summary", dir.path().join("out.csv")));
+        let e = files.declare(&mut Outputs::new()).unwrap_err().to_string();
+        assert!(
+            e.starts_with("--summary ") && e.contains("and --out "),
+            "{e}"
+        );
+        assert!(e.contains("the same file"), "{e}");
+        let mut files = self::files(dir.path(), false);
+        files.inputs = vec![Named::new("--speeds-file", dir.path().join("spec.csv"))];
+        let e = files.declare(&mut Outputs::new()).unwrap_err().to_string();
+        assert!(e.contains("is the input --speeds-file"), "{e}");
+        // Nothing was written by the refused declarations.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn file_names_beside_the_output() {
+        let out = Path::new("/a/b/run.csv");
+        assert_eq!(
+            default_checkpoint(out),
+            Path::new("/a/b/run.csv.checkpoint")
+        );
+        assert_eq!(sibling(out, ".pass7.csv"), Path::new("/a/b/run.pass7.csv"));
+        assert_eq!(
+            sibling(Path::new("/"), ".peak.csv"),
+            Path::new("/out.peak.csv")
+        );
+    }
+
+    #[test]
+    fn a_profile_out_of_double_range_is_written_scaled() {
+        let z = [1.0, -0.5, 0.25];
+        let csv = |column: &str, v: &[f64]| {
+            let rows: String = (v.iter().enumerate())
+                .map(|(j, z)| format!("{:?},{z:?}\n", j as f64 * 0.5))
+                .collect();
+            format!("x,{column}\n{rows}")
+        };
+        // 2^3 z: exact in a double.
+        let (exact, scaled) = profile_csv(0.5, &z, 3);
+        assert!(!scaled);
+        assert_eq!(exact, csv("z", &[8.0, -4.0, 2.0]));
+        // 2^5000 z: beyond a double, written as held, scaled.
+        let (text, scaled) = profile_csv(0.5, &z, 5000);
+        assert!(scaled);
+        assert_eq!(text, csv("z_scaled", &z));
+    }
+
+    #[test]
+    fn the_hertz_force_csv_holds_each_double_exactly() {
+        let f = [1.0e5, 0.1 + 0.2, 0.0];
+        let s = hertz_force_csv(1e-3, &f);
+        let expect: String = (f.iter().enumerate())
+            .map(|(j, f)| format!("{:?},{f:?}\n", j as f64 * 1e-3))
+            .collect();
+        assert_eq!(s, format!("x,force_n\n{expect}"));
+    }
+
+    #[test]
+    fn the_instruction_set_names_where_it_came_from() {
+        assert_eq!(
+            simd_choice(Some(Simd::Scalar), "--simd", "UNSET_X").unwrap(),
+            Simd::Scalar
+        );
+        let env = "CORRUGATION_IO_TEST_SIMD";
+        // SAFETY: this variable is read by this test only.
+        unsafe { std::env::set_var(env, "sse9") };
+        let e = simd_choice(None, "--simd", env).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!("{env} = \"sse9\": must be auto, avx512, avx2 or scalar")
+        );
+        unsafe { std::env::set_var(env, "none") };
+        assert_eq!(simd_choice(None, "--simd", env).unwrap(), Simd::Scalar);
+        unsafe { std::env::remove_var(env) };
+        assert_eq!(simd_choice(None, "--simd", env).unwrap(), Simd::Auto);
     }
 }
