@@ -963,4 +963,59 @@ mod tests {
         unsafe { std::env::remove_var(env) };
         assert_eq!(simd_choice(None, "--simd", env).unwrap(), Simd::Auto);
     }
+
+    /// The example track file's derivation, values outside the plausible
+    /// ranges allowed (a heavy test wheel).
+    fn track() -> corrugation::physical::track::TrackDerivation {
+        let text = include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/track-60e1-physical.toml"
+        ));
+        let mut p = Plausibility::new(true);
+        match corrugation::growth::source::Source::from_physical(text, None, None, &mut p) {
+            Ok(corrugation::growth::source::Source::Track(d)) => *d,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn each_wheel_filters_at_its_own_ellipse() {
+        let d = track();
+        let filter = d.transfer.filter();
+        let ContactFilter::Hertz { semi_axis } = filter else {
+            panic!("{filter:?}");
+        };
+        // The second wheel at 1.331 P0: Hertz's a grows as P^(1/3), by 1.1.
+        let text = format!(
+            "name = \"t\"\n[[wheel]]\noffset = 0.0\n[[wheel]]\noffset = 2.5\nload = {}\n",
+            1.331 * d.contact.load
+        );
+        let train =
+            corrugation::train::Train::from_toml_str(&text, &mut Plausibility::new(true)).unwrap();
+        let t = corrugation::physical::train::derive_train(&d, &train).unwrap();
+        let filters = wheel_filters(filter, &t);
+        assert_eq!(
+            filters[0], filter,
+            "the file's load keeps the file's filter exactly"
+        );
+        let ContactFilter::Hertz { semi_axis: own } = filters[1] else {
+            panic!("{:?}", filters[1]);
+        };
+        assert!((own / semi_axis - 1.1).abs() < 1e-9, "{own} / {semi_axis}");
+        let none = wheel_filters(ContactFilter::None, &t);
+        assert_eq!(none, vec![ContactFilter::None; 2]);
+        // The source: both wheels, 2.5 m apart, at the file's mean speed.
+        let corrugation::pass::receptance::RailReceptance::Track { track, .. } = d.transfer.rail()
+        else {
+            panic!("not a modelled track");
+        };
+        let v = d.transfer.mean_speed();
+        let source = MovingSource::new(*track, filter, &t, v, Path::new("t.toml")).unwrap();
+        let offsets: Vec<f64> = source.wheels.iter().map(|w| w.0).collect();
+        assert_eq!(offsets, [0.0, 2.5]);
+        assert_eq!(source.filters, filters);
+        // A wavelength of 0.2 mm at V is far above the ring's band.
+        let band = source.model(1e-4, [2e-4, 1.0], &[1.0], MovingContact::Linear);
+        assert!(matches!(band, Err(MovingModelError::Band(_))), "{band:?}");
+    }
 }
