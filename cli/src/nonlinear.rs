@@ -1,7 +1,8 @@
 //! `corrugation simulate --physical FILE --contact hertz`: passes with the
 //! Hertz contact law and the wear of the instantaneous load
-//! ([`corrugation::nonlinear`]); and the model source of `simulate`
-//! (`--model` or `--physical`).
+//! ([`corrugation::nonlinear`], its files written by
+//! [`corrugation_io::simulation::HertzFiles`]); and the model source of
+//! `simulate` (`--model` or `--physical`).
 
 use std::path::PathBuf;
 

@@ -13,8 +13,12 @@
 //! the accelerated-wear error ([`corrugation::growth::accelerated_wear_error`])
 //! and the checks of the passes, the speed sequence, the peak band, the
 //! snapshots and the checkpoint cadence ([`corrugation::multipass::RunFlags`])
-//! are the library's; this file reads the inputs, states the request and
-//! writes the outputs.
+//! are the library's; the run's files (the inputs read, the outputs
+//! declared, the checkpoint resumed or saved, what a stopped run commits)
+//! are the I/O crate's ([`corrugation_io::simulation`]). This file maps the
+//! flags to the request and the files, words the refusals in the flags'
+//! terms, checks the budget, and keeps the terminal: the progress bar,
+//! Ctrl-C and the command that resumes.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
