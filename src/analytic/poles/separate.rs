@@ -420,11 +420,13 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_fast_separation_gives_the_groups_of_the_plain_definition() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    /// The fast separation against the plain definition on the random
+    /// cases `cases` (case c: 20 + 7 c atoms, its own seed); the size of
+    /// the largest group found.
+    fn fast_equals_plain(cases: impl Iterator<Item = usize>) -> usize {
         let mut biggest = 0;
-        for case in 0..60 {
+        for case in cases {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7 + case as u64);
             // Chains of nearly equal poles (a speed spread on a few rays),
             // some denser than others, plus scattered ones.
             let n = 20 + case * 7;
@@ -456,7 +458,22 @@ mod tests {
                 assert!(same, "case {case}: {} vs {outer_ref}", g.outer_distance);
             }
         }
+        biggest
+    }
+
+    /// The even cases of 60 (two tests, so that the harness runs the two
+    /// halves at once).
+    #[test]
+    fn the_fast_separation_gives_the_groups_of_the_plain_definition() {
+        let biggest = fast_equals_plain((0..60).step_by(2));
         // The cases reach groups whose centre is carried along the merges.
+        assert!(biggest >= EXACT_BELOW, "largest group {biggest}");
+    }
+
+    /// The odd cases of 60.
+    #[test]
+    fn the_fast_separation_gives_the_groups_of_the_plain_definition_odd_cases() {
+        let biggest = fast_equals_plain((1..60).step_by(2));
         assert!(biggest >= EXACT_BELOW, "largest group {biggest}");
     }
 }
