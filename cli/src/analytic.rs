@@ -1,7 +1,7 @@
 //! `corrugation analytic`: the analytic (residue) solution for the profile
 //! after the passes listed in a speeds file.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
@@ -9,12 +9,12 @@ use corrugation::analytic::request::{ProfileRequest, ProfileShape, position_coun
 use corrugation::analytic::{
     AnalyticOptions, AnalyticProfile, AnalyticSolution, InitialProfile, Precision,
 };
-use corrugation::formats::parse_speed_ratios_with;
 use corrugation::{Error, ModalModel};
-use serde::Serialize;
+use corrugation_io::documents::AnalyticDocument;
+use corrugation_io::sources;
 
 use super::budget::BudgetArgs;
-use super::common::{fmt_f64, load_any_model, read_text, to_json, with_flags};
+use super::common::{checked, fmt_f64, load_any_model, to_json, with_flags};
 use super::output::Outputs;
 
 /// The initial profiles offered.
@@ -119,33 +119,6 @@ pub enum AnalyticFormat {
     Csv,
 }
 
-/// Reads a speed-ratio file ([`corrugation::formats::parse_speed_ratios`]); a refused line is
-/// reported as `path:line: reason`.
-fn read_speed_ratios(path: &Path) -> Result<Vec<f64>> {
-    let mut plausibility = super::common::plausibility();
-    let v = parse_speed_ratios_with(&read_text(path)?, &mut plausibility).map_err(|e| match e {
-        Error::Line { line, reason, .. } => anyhow!("{}:{line}: {reason}", path.display()),
-        e => anyhow!("{}: {e}", path.display()),
-    })?;
-    super::common::keep_warnings(path, &plausibility);
-    Ok(v)
-}
-
-#[derive(Serialize)]
-struct Output<'a> {
-    profile: &'static str,
-    passes: usize,
-    precision: &'static str,
-    x: &'a [f64],
-    z: &'a [f64],
-    error_estimate: f64,
-    point_error: &'a [f64],
-    #[serde(skip_serializing_if = "Option::is_none")]
-    delta_coefficient: Option<f64>,
-    model_form: &'static str,
-    contact_filter: &'static str,
-}
-
 impl ProfileKind {
     /// The library's shape.
     fn shape(self) -> ProfileShape {
@@ -218,7 +191,8 @@ pub fn run(args: Args) -> Result<()> {
     let out = outputs.optional("--out", args.out.as_deref())?;
     let (profile, points) = profile_and_positions(&args)?;
     let model = super::simulate::with_filter(load_any_model(&args.model)?, args.contact_filter)?;
-    let speeds = read_speed_ratios(&args.speeds_file)?;
+    let ratios = &args.speeds_file;
+    let speeds = checked(ratios, |p| sources::read_speed_ratios(ratios, p))?;
     let named = |e: Error| anyhow!("{}: {e}", args.model.display());
     corrugation::analytic::require_rational_filter(&model.filter()).map_err(named)?;
     corrugation::analytic::check_fit_band(&model, &profile, &speeds).map_err(named)?;
@@ -269,17 +243,11 @@ fn render(args: &Args, model: &ModalModel, result: &AnalyticProfile) -> Result<S
             );
             s
         }
-        AnalyticFormat::Json => to_json(&Output {
-            profile: args.profile.shape().name(),
-            passes: result.passes,
-            precision: result.precision_used.name(),
-            x: &result.x,
-            z: &result.z,
-            error_estimate: result.error_estimate,
-            point_error: &result.point_error,
-            delta_coefficient: result.delta_coefficient,
-            model_form: super::simulate::model_form(model),
-            contact_filter: model.filter().name(),
-        })?,
+        AnalyticFormat::Json => to_json(&AnalyticDocument::new(
+            args.profile.shape().name(),
+            result,
+            model,
+            super::simulate::model_form(model),
+        ))?,
     })
 }

@@ -75,6 +75,15 @@ pub fn plausibility() -> Plausibility {
     Plausibility::new(ALLOW_IMPLAUSIBLE.load(std::sync::atomic::Ordering::Relaxed))
 }
 
+/// `read` run with a fresh plausibility check ([`plausibility`]), its
+/// warnings kept naming `path` ([`keep_warnings`]) where it succeeds.
+pub fn checked<T>(path: &Path, read: impl FnOnce(&mut Plausibility) -> Result<T>) -> Result<T> {
+    let mut p = plausibility();
+    let value = read(&mut p)?;
+    keep_warnings(path, &p);
+    Ok(value)
+}
+
 /// Prints the warnings of `p` on stderr, naming `path`, and keeps them for
 /// the JSON output ([`to_json`]).
 pub fn keep_warnings(path: &Path, p: &Plausibility) {

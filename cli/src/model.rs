@@ -9,7 +9,7 @@ use corrugation::growth::source::SourceKind;
 use corrugation::model_document::{ModelDocument, fitted_document, model_toml};
 use corrugation::physical;
 
-use super::common::{fmt_f64, load_any_model, read_text, to_json};
+use super::common::{load_any_model, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
 
 /// Output formats of `corrugation model`.
@@ -124,25 +124,16 @@ pub fn run(args: Args) -> Result<()> {
                 return run_fit(&args, path, outputs, out);
             }
             let d = super::common::derive_physical(path, &text)?;
-            // Name the file by its file name only, so that the output does
-            // not depend on where the file was found.
-            let file = path
-                .file_name()
-                .map(|f| f.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            (
-                d.model.clone(),
-                Some(d),
-                format!("physical parameters {file}"),
-            )
+            let source = format!("physical parameters {}", file_name(path));
+            (d.model.clone(), Some(d), source)
         }
         (None, None, Some(path)) => {
             let m = load_any_model(path)?;
-            let file = path
-                .file_name()
-                .map(|f| f.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            (m, None, format!("modal model {file} (validated)"))
+            (
+                m,
+                None,
+                format!("modal model {} (validated)", file_name(path)),
+            )
         }
         _ => bail!("give exactly one of --preset, --physical, --model"),
     };
@@ -153,45 +144,21 @@ pub fn run(args: Args) -> Result<()> {
     outputs.deliver(out, text)
 }
 
-/// What the fit of D(s) is asked for: the band and samples (the defaults
-/// of a track where `None`), the tolerance and the largest order.
-#[derive(Debug, Clone, Copy, Default)]
-pub(super) struct FitRequest {
-    pub fmin: Option<f64>,
-    pub fmax: Option<f64>,
-    pub points: Option<usize>,
-    pub tolerance: Option<f64>,
-    pub max_order: Option<usize>,
-}
-
-/// A fit of D(s) and what came with it.
-pub(super) struct Fitted {
-    pub fit: corrugation::fit::RationalFit,
-    pub model: corrugation::ModalModel,
-    /// The samples fitted.
-    pub points: usize,
-    /// The fit's run time, s.
-    pub seconds: f64,
-}
+pub(super) use corrugation_io::fit::{FitRequest, Fitted};
 
 /// The fitted model of the track `d` read from `path` (docs/model.md, "The
-/// fitted model"): D(s) fitted as `request` asks, after the budget check.
-/// Errors name the file.
+/// fitted model"): D(s) fitted as `request` asks
+/// ([`corrugation_io::fit::fit_track`]), after the budget check. Errors
+/// name the file.
 pub(super) fn fit_track(
     d: &corrugation::physical::track::TrackDerivation,
     path: &std::path::Path,
     request: FitRequest,
     budget: &super::budget::BudgetArgs,
 ) -> Result<Fitted> {
-    use corrugation::fit::{FitOptions, fit_pass_dynamics};
     let (band, points) =
         super::track_growth::fit_band(d, request.fmin, request.fmax, request.points)?;
-    let defaults = FitOptions::default();
-    let options = FitOptions {
-        tolerance: request.tolerance.unwrap_or(defaults.tolerance),
-        max_order: request.max_order.unwrap_or(defaults.max_order),
-        ..defaults
-    };
+    let options = request.options();
     let work = corrugation::estimate::fit(points, options.max_order);
     budget.check(
         &format!(
@@ -201,26 +168,7 @@ pub(super) fn fit_track(
         work.bytes,
         work.seconds,
     )?;
-    let start = std::time::Instant::now();
-    let fit = fit_pass_dynamics(&d.transfer, [band.fmin_hz, band.fmax_hz], points, &options)
-        .map_err(|e| {
-            anyhow!(
-                "{}: the fit of D(s) over {} to {} Hz: {e}",
-                path.display(),
-                band.fmin_hz,
-                band.fmax_hz
-            )
-        })?;
-    let seconds = start.elapsed().as_secs_f64();
-    let model = d
-        .fitted_model(fit.clone())
-        .map_err(|e| anyhow!("{}: the fitted model: {e}", path.display()))?;
-    Ok(Fitted {
-        fit,
-        model,
-        points,
-        seconds,
-    })
+    corrugation_io::fit::fit_track(d, path, band, points, &options)
 }
 
 /// `model --physical FILE` with a `[track]`: the fitted model of D(s)
@@ -234,29 +182,18 @@ fn run_fit(args: &Args, path: &std::path::Path, outputs: Outputs, out: Option<Sl
         tolerance: args.tolerance,
         max_order: args.max_order,
     };
-    let Fitted {
-        fit,
-        model,
-        points,
-        seconds,
-    } = fit_track(&d, path, request, &args.budget)?;
-    let file = path
-        .file_name()
-        .map(|f| f.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let fitted = fit_track(&d, path, request, &args.budget)?;
     let text = match args.format {
-        ModelFormat::Toml => format!(
-            "# Fitted model of D(s) = k_c G / (1 + k_c G) (docs/model.md, \"The fitted model\")\n\
-             # from physical parameters {file} (track at {}), by vector fitting with D(0) = 1:\n\
-             # order {}, fit error max |D_fit - D| / max |1 - D| = {} on {} samples over \n\
-             # fit_band_hz. A(s; a) = 1 + K_b H(k)^2 (1 - D(a s)).\n{}",
-            d.contact_position,
-            fit.order(),
-            fmt_f64(fit.error),
-            points,
-            model.to_toml_string()
-        ),
-        ModelFormat::Json => to_json(&fitted_document(&model, Some(seconds)))?,
+        ModelFormat::Toml => corrugation_io::fit::fitted_toml(&file_name(path), &d, &fitted),
+        ModelFormat::Json => to_json(&fitted_document(&fitted.model, Some(fitted.seconds)))?,
     };
     outputs.deliver(out, text)
+}
+
+/// The file name of `path` alone, so that an output does not depend on
+/// where the file was found.
+fn file_name(path: &std::path::Path) -> String {
+    path.file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }

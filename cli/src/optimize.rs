@@ -22,6 +22,7 @@ use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, flag_of, load_any_model, to_json};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
+use corrugation_io::parse::parse_range;
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// `--format` of the commands that write JSON only: `json` is the one
@@ -131,25 +132,6 @@ pub struct Args {
     pub plot: Option<PathBuf>,
     #[command(flatten)]
     pub budget: BudgetArgs,
-}
-
-/// Parses `LO,HI` for the flag `flag`.
-pub(crate) fn parse_range(flag: &str, text: &str) -> Result<(f64, f64)> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != 2 {
-        bail!("{flag} = {text:?}: expected LO,HI (two numbers separated by a comma)");
-    }
-    let num = |s: &str| -> Result<f64> {
-        match s.parse::<f64>() {
-            Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-            _ => bail!("{flag} = {text:?}: {s:?} is not a finite number > 0"),
-        }
-    };
-    let (lo, hi) = (num(parts[0])?, num(parts[1])?);
-    if hi < lo {
-        bail!("{flag} = {text:?}: need LO <= HI");
-    }
-    Ok((lo, hi))
 }
 
 /// A progress spinner on stderr, hidden unless stderr is a terminal.

@@ -1,7 +1,8 @@
-//! The command line's edge of a run: its interrupts, and the parsers of
-//! the counts and negative numbers users write. The outputs of a run
-//! (declared, checked, locked, written together at the end) are the I/O
-//! crate's ([`corrugation_io::outputs`], re-exported here).
+//! The command line's edge of a run: its interrupts. The outputs of a run
+//! (declared, checked, locked, written together at the end) and the
+//! parsers of counts, seeds and negative numbers are the I/O crate's
+//! ([`corrugation_io::outputs`], [`corrugation_io::parse`], re-exported
+//! here).
 //!
 //! * [`interrupt`]: Ctrl-C (SIGINT) and SIGTERM set a flag the long commands
 //!   poll; they save what can be resumed and exit with [`INTERRUPTED_EXIT`].
@@ -11,6 +12,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 pub use corrugation_io::outputs::{Lock, Outputs, Slot, check_writable};
+pub use corrugation_io::parse::{join_negative_numbers, parse_count, parse_seed};
 
 /// The exit status of an interrupted run (128 + SIGINT).
 pub const INTERRUPTED_EXIT: u8 = 130;
@@ -125,130 +127,4 @@ fn exit_interrupted(message: &str) -> ! {
     eprintln!("{message}");
     corrugation_io::outputs::remove_held_locks();
     std::process::exit(i32::from(INTERRUPTED_EXIT));
-}
-
-/// Parses a count as users write it: `1000`, `1_000`, `1e6`, `2.5e3`
-/// (a whole number, at least `min`); for clap's `value_parser`.
-pub fn parse_count(text: &str) -> std::result::Result<usize, String> {
-    let t = text.trim().replace('_', "");
-    let bad = || format!("{text:?} is not a whole number (write 1000, 1_000 or 1e3)");
-    if let Ok(n) = t.parse::<usize>() {
-        return Ok(n);
-    }
-    let v: f64 = t.parse().map_err(|_| bad())?;
-    if !v.is_finite() || v < 0.0 {
-        return Err(format!("{text:?}: a count must be a whole number >= 0"));
-    }
-    if v.fract() != 0.0 {
-        return Err(format!("{text:?} = {v}: not a whole number"));
-    }
-    if v > 9.007e15 {
-        return Err(format!("{text:?} = {v:e}: too large a count"));
-    }
-    Ok(v as usize)
-}
-
-/// The command line with every negative number, or comma-separated list of
-/// numbers that starts with one (`--peak-band -1,2`), that follows a long
-/// flag joined to it (`--amplitude -1e-7` -> `--amplitude=-1e-7`), so that clap
-/// reads it as the flag's value, whatever its form (clap's own test for a
-/// negative number refuses a negative exponent): the value then meets the
-/// flag's own check. A token that is not a number, or follows `--flag=x`,
-/// `-x` or a bare `--`, is left as it is.
-pub fn join_negative_numbers<I: IntoIterator<Item = std::ffi::OsString>>(
-    args: I,
-) -> Vec<std::ffi::OsString> {
-    let mut out: Vec<std::ffi::OsString> = Vec::new();
-    let mut done = false;
-    for a in args {
-        let text = a.to_str().map(str::to_string);
-        let prev = out.last().and_then(|p| p.to_str()).map(str::to_string);
-        if let (false, Some(t), Some(p)) = (done, &text, &prev)
-            && t.starts_with('-')
-            && t.split(',')
-                .all(|x| x.replace('_', "").parse::<f64>().is_ok())
-            && p.starts_with("--")
-            && p.len() > 2
-            && !p.contains('=')
-        {
-            let last = out.len() - 1;
-            out[last] = format!("{p}={t}").into();
-            continue;
-        }
-        done |= text.as_deref() == Some("--");
-        out.push(a);
-    }
-    out
-}
-
-/// Parses a random seed by the rules of [`parse_count`] (`7`, `1_000`,
-/// `1e3`; whole and >= 0); for clap's `value_parser`.
-pub fn parse_seed(text: &str) -> std::result::Result<u64, String> {
-    parse_count(text)
-        .map(|n| n as u64)
-        .map_err(|e| e.replace("a count", "a seed"))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn negative_numbers_join_their_flag() {
-        let v = |a: &[&str]| -> Vec<String> {
-            join_negative_numbers(a.iter().map(std::ffi::OsString::from))
-                .into_iter()
-                .map(|s| s.into_string().unwrap())
-                .collect()
-        };
-        assert_eq!(
-            v(&[
-                "c",
-                "simulate",
-                "--amplitude",
-                "-1e-7",
-                "--dx",
-                "-1",
-                "--x",
-                "-1_000",
-                "--peak-band",
-                "-1,2"
-            ]),
-            [
-                "c",
-                "simulate",
-                "--amplitude=-1e-7",
-                "--dx=-1",
-                "--x=-1_000",
-                "--peak-band=-1,2"
-            ]
-        );
-        assert_eq!(
-            v(&["c", "--std", "--format", "json"]),
-            ["c", "--std", "--format", "json"]
-        );
-        assert_eq!(v(&["c", "--a=1", "-2"]), ["c", "--a=1", "-2"]);
-        assert_eq!(v(&["c", "--", "--a", "-2"]), ["c", "--", "--a", "-2"]);
-        assert_eq!(v(&["c", "--a", "-inf"]), ["c", "--a=-inf"]);
-    }
-
-    #[test]
-    fn counts_in_the_forms_users_write() {
-        assert_eq!(parse_count("1000"), Ok(1000));
-        assert_eq!(parse_count("1_000_000"), Ok(1_000_000));
-        assert_eq!(parse_count("1e6"), Ok(1_000_000));
-        assert_eq!(parse_count("2.5e3"), Ok(2500));
-        assert!(
-            parse_count("1.5")
-                .unwrap_err()
-                .contains("not a whole number")
-        );
-        assert!(parse_count("-3").is_err());
-        assert!(parse_count("1e300").unwrap_err().contains("too large"));
-        assert!(
-            parse_count("ten")
-                .unwrap_err()
-                .contains("not a whole number")
-        );
-    }
 }

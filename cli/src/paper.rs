@@ -1,19 +1,17 @@
 //! `corrugation paper`: every figure of the paper reproduced, with a report.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Result, anyhow};
 use clap::Args as ClapArgs;
-use corrugation::paper::{self, PaperRun, PaperSettings};
+use corrugation::paper::{self, PaperSettings, Step};
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 
 use super::output::{self, Interrupted, Lock, Outputs, parse_seed};
 use corrugation_io::report::paper_summary;
-use corrugation_io::stage::{load_stage, save_stage};
-use corrugation_render::Chart;
+use corrugation_render::paper::{StageObserver, Stages, Stopped, paper_files};
 
 /// Arguments of `corrugation paper`.
 // The field docs are the --help text, verbatim (clap): not Markdown.
@@ -39,9 +37,9 @@ pub struct Args {
     pub seed: u64,
 }
 
-use corrugation::paper::Step;
-
-/// Runs the subcommand.
+/// Runs the subcommand: the stages run, kept and drawn by
+/// [`corrugation_render::paper::Stages`] behind the progress bar (Ctrl-C
+/// stops it between stages), every file written together at the end.
 pub fn run(args: Args) -> Result<()> {
     // Its stages poll Ctrl-C and keep what is finished.
     output::poll_interrupts();
@@ -55,32 +53,35 @@ pub fn run(args: Args) -> Result<()> {
     let steps: Vec<Step> = paper::steps();
     let bar = progress_bar(steps.len() as u64 + 1)?;
     let started = Instant::now();
-    let done = run_stages(&args, &settings, steps, &bar, started)?;
+    let told = Told { bar: &bar, started };
+    let stages = Stages::new(&args.out, &settings, env!("CARGO_PKG_VERSION"), &told);
+    // Test hook: stop as if killed after this many stages (in order).
+    if let Some(n) = std::env::var("CORRUGATION_PAPER_STOP_AFTER")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+    {
+        for (index, &step) in steps.iter().enumerate().take(n) {
+            stages.stage(index, step)?;
+        }
+        anyhow::bail!("stopped after stage {n} (CORRUGATION_PAPER_STOP_AFTER)");
+    }
+    let done =
+        stages
+            .run(&steps, &paper::longest_first())
+            .map_err(|e| match e.downcast::<Stopped>() {
+                Ok(stopped) => {
+                    bar.finish_and_clear();
+                    Interrupted(stopped.to_string()).into()
+                }
+                Err(e) => e,
+            })?;
     bar.set_message("writing figures and report");
     let mut outputs = Outputs::new();
-    let mut svgs = Vec::new();
-    let mut run = PaperRun::default();
-    // Each stage's figures were drawn as it finished; declared in order.
-    let mut drawn = Vec::new();
-    for d in done {
-        run.extend(d.run);
-        drawn.extend(d.drawn);
+    let (run, files) = paper_files(done, started.elapsed().as_secs_f64());
+    for (name, bytes) in files {
+        let slot = outputs.file("--out", &args.out.join(name))?;
+        outputs.set(slot, bytes);
     }
-    for d in drawn {
-        for (name, bytes) in d.files {
-            let slot = outputs.file("--out", &args.out.join(name))?;
-            outputs.set(slot, bytes);
-        }
-        svgs.extend(d.svgs);
-    }
-    run.settings.push((
-        "time: total".into(),
-        format!("{:.2} s", started.elapsed().as_secs_f64()),
-    ));
-    let md = outputs.file("--out", &args.out.join("report.md"))?;
-    outputs.set(md, paper::report::markdown(&run));
-    let html = outputs.file("--out", &args.out.join("report.html"))?;
-    outputs.set(html, paper::report::html(&run, &svgs));
     outputs.commit()?;
     bar.finish_and_clear();
     std::fs::remove_dir_all(args.out.join(".partial")).ok();
@@ -89,35 +90,6 @@ pub fn run(args: Args) -> Result<()> {
     let seconds = started.elapsed().as_secs_f64();
     eprint!("{}", paper_summary(&run, &args.out, seconds));
     Ok(())
-}
-
-/// The files of one drawn figure, (file name, bytes), and each of its
-/// charts' (file stem, SVG), the figure's own first.
-struct Drawn {
-    files: Vec<(String, Vec<u8>)>,
-    svgs: Vec<(String, String)>,
-}
-
-/// The files of one chart, as `Chart::save` writes them (`<stem>.png`,
-/// `.svg`, `.csv`, and the log companion's `<stem>_log.png`, `.svg`), to
-/// be declared to the outputs and written at the commit.
-fn draw(chart: &Chart, stem: &str) -> Result<Drawn> {
-    let svg = chart.svg()?;
-    let mut files = vec![
-        (format!("{stem}.png"), chart.png()?),
-        (format!("{stem}.svg"), svg.clone().into_bytes()),
-        (format!("{stem}.csv"), chart.0.csv()?.into_bytes()),
-    ];
-    let mut svgs = vec![(stem.to_string(), svg)];
-    if let Some(log) = chart.0.log_view() {
-        let log_chart = Chart(&log);
-        let log_stem = format!("{stem}_log");
-        let log_svg = log_chart.svg()?;
-        files.push((format!("{log_stem}.png"), log_chart.png()?));
-        files.push((format!("{log_stem}.svg"), log_svg.clone().into_bytes()));
-        svgs.push((log_stem, log_svg));
-    }
-    Ok(Drawn { files, svgs })
 }
 
 /// A progress bar on a terminal, a hidden one otherwise (stages are then
@@ -135,153 +107,36 @@ fn progress_bar(len: u64) -> Result<ProgressBar> {
     Ok(b)
 }
 
-/// A finished stage: what it added to the run, and its figures drawn.
-struct Done {
-    run: PaperRun,
-    drawn: Vec<Drawn>,
-}
-
-/// Each figure of `run` drawn on its own (in parallel), in order.
-fn draw_all(run: PaperRun) -> Result<Done> {
-    let drawn = run
-        .figures
-        .par_iter()
-        .map(|fig| draw(&Chart(fig), &fig.stem))
-        .collect::<Result<_>>()?;
-    Ok(Done { run, drawn })
-}
-
-/// What every stage needs: the arguments, the settings, the bar, the
-/// start of the run and the resume cache's stamp.
-struct Context<'a> {
-    args: &'a Args,
-    settings: &'a PaperSettings,
+/// The terminal's side of the stages: the bar (or, hidden, a line per
+/// stage with the time since the start), and Ctrl-C.
+struct Told<'a> {
     bar: &'a ProgressBar,
     started: Instant,
-    stamp: String,
 }
 
-impl Context<'_> {
-    /// The cache file of stage `index`.
-    fn cache(&self, index: usize) -> PathBuf {
-        self.args
-            .out
-            .join(".partial")
-            .join(format!("step{index:02}.json"))
-    }
-
-    /// Stage `index` resumed from its cache, or run and cached (with its
-    /// time in the settings); not drawn.
-    fn stage(&self, index: usize, (name, step): Step) -> Result<PaperRun> {
-        let cache = self.cache(index);
+impl StageObserver for Told<'_> {
+    fn started(&self, name: &str, resumed: Option<&Path>) {
         let hidden = self.bar.is_hidden();
         let at = self.started.elapsed().as_secs_f64();
-        if let Some(done) = load_stage::<PaperRun>(&cache, &self.stamp) {
-            if hidden {
-                eprintln!("[{at:6.1} s] {name} (resumed from {})", cache.display());
+        match resumed {
+            Some(cache) if hidden => {
+                eprintln!("[{at:6.1} s] {name} (resumed from {})", cache.display())
             }
-            self.bar.inc(1);
-            return Ok(done);
-        }
-        if hidden {
-            eprintln!("[{at:6.1} s] {name}");
-        }
-        self.bar.set_message(name);
-        let t = Instant::now();
-        let mut run = PaperRun::default();
-        step(self.settings, &mut run).map_err(|e| anyhow!("{name}: {e}"))?;
-        run.settings.push((
-            format!("time: {name}"),
-            format!("{:.2} s", t.elapsed().as_secs_f64()),
-        ));
-        save_stage(&cache, &self.stamp, &run)?;
-        self.bar.inc(1);
-        Ok(run)
-    }
-}
-
-/// Runs the stages, each figure drawn as its stage finishes. Finished
-/// stages are kept in DIR/.partial/ so that an interrupted run resumes
-/// where it stopped; the caller removes the folder once the run completes.
-///
-/// The stages run side by side on the thread pool, longest first
-/// ([`paper::longest_first`]), their own parallel loops sharing the cores,
-/// so that both cores stay busy to the end; the results are put together
-/// in the stages' order (the same report and files as one after the
-/// other). After Ctrl-C no further stage starts; those running finish and
-/// are kept.
-fn run_stages(
-    args: &Args,
-    settings: &PaperSettings,
-    steps: Vec<Step>,
-    bar: &ProgressBar,
-    started: Instant,
-) -> Result<Vec<Done>> {
-    let cx = Context {
-        args,
-        settings,
-        bar,
-        started,
-        stamp: format!("{} {settings:?}", env!("CARGO_PKG_VERSION")),
-    };
-    // Test hook: stop as if killed after this many stages (in order).
-    if let Some(n) = std::env::var("CORRUGATION_PAPER_STOP_AFTER")
-        .ok()
-        .and_then(|v| v.parse::<usize>().ok())
-    {
-        for (index, &step) in steps.iter().enumerate().take(n) {
-            cx.stage(index, step)?;
-        }
-        anyhow::bail!("stopped after stage {n} (CORRUGATION_PAPER_STOP_AFTER)");
-    }
-    let slots: Vec<std::sync::Mutex<Option<Result<Done>>>> =
-        steps.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    let order = paper::longest_first();
-    rayon::scope_fifo(|scope| {
-        for &index in &order {
-            let (cx, slot, step) = (&cx, &slots[index], steps[index]);
-            scope.spawn_fifo(move |_| {
-                if output::interrupted() {
-                    return;
+            Some(_) => {}
+            None => {
+                if hidden {
+                    eprintln!("[{at:6.1} s] {name}");
                 }
-                let done = cx.stage(index, step).and_then(draw_all);
-                *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(done);
-            });
+                self.bar.set_message(name.to_string());
+            }
         }
-    });
-    collect_stages(slots, &steps, &cx)
-}
+    }
 
-/// The stages' results in order: the first failure in the stages' order,
-/// or after Ctrl-C the stages finished and kept, or every stage.
-fn collect_stages(
-    slots: Vec<std::sync::Mutex<Option<Result<Done>>>>,
-    steps: &[Step],
-    cx: &Context,
-) -> Result<Vec<Done>> {
-    let total = steps.len();
-    let mut done = Vec::with_capacity(total);
-    let mut missing = Vec::new();
-    for (slot, (name, _)) in slots.into_iter().zip(steps) {
-        match slot.into_inner().unwrap_or_else(|e| e.into_inner()) {
-            Some(d) => done.push(d?),
-            None => missing.push(*name),
-        }
+    fn finished(&self) {
+        self.bar.inc(1);
     }
-    if !missing.is_empty() || output::interrupted() {
-        cx.bar.finish_and_clear();
-        return Err(Interrupted(format!(
-            "stopped with {} of {total} stages finished (not run: {}); the finished stages are \
-             kept in {}: run the same command again to resume from there",
-            done.len(),
-            if missing.is_empty() {
-                "none".to_string()
-            } else {
-                missing.join(", ")
-            },
-            cx.args.out.join(".partial").display()
-        ))
-        .into());
+
+    fn stopping(&self) -> bool {
+        output::interrupted()
     }
-    Ok(done)
 }

@@ -7,19 +7,17 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::track::SupportKind;
-use corrugation::track::spec::{ContactPosition, RailDynamics, TrackFile, TrackSpec};
+use corrugation::track::spec::{ContactPosition, RailDynamics, TrackSpec};
 use corrugation::track::summary::{TrackSummary, check_grid, frequency_grid, summarise};
-use num_complex::Complex64;
-use serde::Serialize;
+use corrugation_io::documents::ReceptanceTable;
+use corrugation_io::sources;
 
 use super::budget::BudgetArgs;
-use super::common::{fmt_f64, message_with_flags, read_text, to_json, with_flags};
+use super::common::{checked, message_with_flags, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::response::TableFormat;
-use corrugation_render::{Arrangement, PlotFormat};
-
-/// The plot's size, pixels: magnitude over phase.
-const PLOT_SIZE: (u32, u32) = (1000, 900);
+use corrugation_render::PlotFormat;
+use corrugation_render::receptance::receptance_plot;
 
 /// A position as the command line takes it.
 fn parse_position(text: &str) -> std::result::Result<ContactPosition, String> {
@@ -83,17 +81,6 @@ pub struct Args {
     pub budget: BudgetArgs,
 }
 
-#[derive(Serialize)]
-struct ReceptanceOut {
-    support: &'static str,
-    position_m: Option<f64>,
-    distance_m: f64,
-    spacing: &'static str,
-    frequency_hz: Vec<f64>,
-    real: Vec<f64>,
-    imag: Vec<f64>,
-}
-
 /// The command line's flags for the arguments of
 /// [`corrugation::track::summary::check_grid`] and the summary's reasons.
 const GRID_FLAGS: &[(&str, &str)] = &[
@@ -120,46 +107,6 @@ fn check_flags(args: &Args) -> Result<()> {
         bail!("--compare: the compared positions are drawn on the plot; give --plot FILE.png");
     }
     Ok(())
-}
-
-/// Loads the track file, and the measured CSV it names (relative to the
-/// track file's folder); errors name the file.
-fn load_track(path: &Path, outputs: &mut Outputs) -> Result<(TrackSpec, Option<PathBuf>)> {
-    let text = read_text(path)?;
-    let file = TrackFile::from_toml_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    let csv_path = match (file.support.as_str(), file.measured_path()) {
-        ("measured", Some(p)) => {
-            let folder = path.parent().unwrap_or(Path::new(""));
-            Some(folder.join(p))
-        }
-        _ => None,
-    };
-    let csv = match &csv_path {
-        Some(p) => {
-            outputs.input("measured", p);
-            let raw = file.measured_path().unwrap_or_default();
-            let text = read_text(p)
-                .map_err(|e| anyhow!("{}: measured = {raw:?}: {e:#}", path.display()))?;
-            Some(text)
-        }
-        None => None,
-    };
-    let mut plausibility = super::common::plausibility();
-    let spec = file
-        .into_spec_with(csv.as_deref(), &mut plausibility)
-        .map_err(|e| match &csv_path {
-            Some(p)
-                if matches!(
-                    e,
-                    corrugation::Error::Line { .. } | corrugation::Error::Parse { .. }
-                ) =>
-            {
-                anyhow!("{}: {e}", p.display())
-            }
-            _ => anyhow!("{}: {e}", path.display()),
-        })?;
-    super::common::keep_warnings(path, &plausibility);
-    Ok((spec, csv_path))
 }
 
 /// Checks the run's flags against the track: positions, distance, band.
@@ -210,7 +157,9 @@ pub fn run(args: Args) -> Result<()> {
     check_flags(&args)?;
     let mut outputs = Outputs::new();
     outputs.input("--track", &args.track);
-    let (spec, _) = load_track(&args.track, &mut outputs)?;
+    // The track and the measured CSV it names ([`sources::load_track`]).
+    let path = &args.track;
+    let (spec, _) = checked(path, |p| sources::load_track(path, &mut outputs, p))?;
     check_against_track(&args, &spec, &args.track)?;
     let out = outputs.optional("--out", args.out.as_deref())?;
     let plot = match &args.plot {
@@ -237,82 +186,22 @@ pub fn run(args: Args) -> Result<()> {
     }
     let position_m = spec.load_position(args.position)?;
     if let Some((format, slot)) = plot {
-        let bytes = plot_bytes(format, &args, &spec, &freqs, &g)?;
-        outputs.set(slot, bytes);
+        let first = (args.position, g.as_slice());
+        let (track, distance) = (&args.track, args.distance);
+        let plot = receptance_plot(format, &spec, track, distance, &freqs, first, &args.compare)?;
+        outputs.set(slot, plot);
     }
     if let Some(slot) = summary {
         let s = summary_of(&args, &spec, &freqs)?;
         outputs.set(slot, to_json(&s)?);
     }
+    let table = ReceptanceTable::new(&spec, position_m, args.distance, args.log, &freqs, &g);
     let text = match args.format {
-        TableFormat::Csv => {
-            let mut s = String::from("frequency_hz,real,imag\n");
-            for (f, g) in freqs.iter().zip(&g) {
-                s.push_str(&format!(
-                    "{},{},{}\n",
-                    fmt_f64(*f),
-                    fmt_f64(g.re),
-                    fmt_f64(g.im)
-                ));
-            }
-            s
-        }
-        TableFormat::Json => to_json(&ReceptanceOut {
-            support: spec.support_name(),
-            position_m,
-            distance_m: args.distance,
-            spacing: if args.log { "log" } else { "linear" },
-            frequency_hz: freqs.clone(),
-            real: g.iter().map(|g| g.re).collect(),
-            imag: g.iter().map(|g| g.im).collect(),
-        })?,
+        TableFormat::Csv => table.csv(),
+        TableFormat::Json => to_json(&table)?,
     };
     // The files first, then stdout (a closed pipe loses no file).
     outputs.deliver(out, text)
-}
-
-/// The label of a plotted position.
-fn position_label(spec: &TrackSpec, p: Option<ContactPosition>, distance: f64) -> String {
-    let at = match (&spec.dynamics, p.unwrap_or(spec.contact_position)) {
-        (RailDynamics::Measured(_), _) => "measured".to_string(),
-        (RailDynamics::Modelled(t), _) if t.kind == SupportKind::Continuous => {
-            "continuous support".to_string()
-        }
-        (_, ContactPosition::Sleeper) => "above a sleeper".to_string(),
-        (_, ContactPosition::Midspan) => "midspan".to_string(),
-        (_, ContactPosition::Offset(x)) => format!("{x} m past a sleeper"),
-    };
-    if distance == 0.0 {
-        at
-    } else {
-        format!("{at}, response {distance} m along")
-    }
-}
-
-/// The plot: magnitude in dB re 1 m/N over the phase in degrees, against
-/// frequency on a log axis; --position and each --compare position.
-fn plot_bytes(
-    format: PlotFormat,
-    args: &Args,
-    spec: &TrackSpec,
-    freqs: &[f64],
-    g: &[Complex64],
-) -> Result<Vec<u8>> {
-    let mut curves = vec![(
-        position_label(spec, args.position, args.distance),
-        g.to_vec(),
-    )];
-    for p in &args.compare {
-        let v = spec.receptances(Some(*p), args.distance, freqs)?;
-        curves.push((position_label(spec, Some(*p), args.distance), v));
-    }
-    let title = format!(
-        "Rail receptance, {} ({})",
-        spec.support_name(),
-        args.track.display()
-    );
-    let figures = corrugation::track::receptance_figures(&title, freqs, &curves);
-    format.render(PLOT_SIZE, &figures, Arrangement::Column)
 }
 
 /// The summary ([`summarise`]), its reasons naming the flags.

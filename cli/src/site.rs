@@ -20,8 +20,9 @@ use corrugation::site::{
 
 use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, emit, read_text, to_json, with_flags};
-use super::optimize::{describe, json_only, parse_range, spinner};
+use super::optimize::{describe, json_only, spinner};
 use super::output::Outputs;
+use corrugation_io::parse::parse_range;
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).

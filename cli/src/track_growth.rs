@@ -10,10 +10,11 @@ use anyhow::{Result, anyhow, bail};
 use corrugation::growth::receptance::Band;
 use corrugation::growth::source::Source;
 use corrugation::growth::track_report;
-use corrugation::pass::ContactFilter;
+use corrugation::modal::FilterKind;
 use corrugation::physical::track::TrackDerivation;
+use corrugation_io::sources;
 
-use super::common::read_text;
+use super::common::checked;
 
 /// `--contact-filter`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -24,36 +25,23 @@ pub enum FilterArg {
     Hertz,
 }
 
-/// A physical file parsed once ([`Source::from_physical`]): its track, the
-/// CSVs it names read relative to its folder and the filter overridden by
-/// `--contact-filter`, or its derived modal model (`[rail]` layers, where the
-/// filter does not apply). Errors and warnings name the file.
+impl FilterArg {
+    /// The library's name of the filter.
+    fn kind(self) -> FilterKind {
+        match self {
+            FilterArg::None => FilterKind::None,
+            FilterArg::Hertz => FilterKind::Hertz,
+        }
+    }
+}
+
+/// A physical file parsed once ([`sources::load_physical`]): its track
+/// (the filter overridden by `--contact-filter`) or its derived modal
+/// model; errors and warnings name the file.
 pub fn load_physical(path: &Path, filter: Option<FilterArg>) -> Result<Source> {
-    let text = read_text(path)?;
-    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
-    let files = Source::files_named(&text).map_err(named)?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let read = |p: &Option<String>| -> Result<Option<String>> {
-        p.as_ref().map(|p| read_text(&dir.join(p))).transpose()
-    };
-    let track_csv = read(&files.track_measured)?;
-    let wheel_csv = read(&files.wheel_receptance)?;
-    let mut p = super::common::plausibility();
-    let source = Source::from_physical(&text, track_csv.as_deref(), wheel_csv.as_deref(), &mut p)
-        .map_err(named)?;
-    super::common::keep_warnings(path, &p);
-    let (mut d, f) = match (source, filter) {
-        (Source::Track(d), Some(f)) => (d, f),
-        (source, _) => return Ok(source),
-    };
-    let filter = match f {
-        FilterArg::None => ContactFilter::None,
-        FilterArg::Hertz => ContactFilter::Hertz {
-            semi_axis: d.contact.semi_axis_rolling,
-        },
-    };
-    d.transfer = d.transfer.clone().with_filter(filter);
-    Ok(Source::Track(d))
+    checked(path, |p| {
+        sources::load_physical(path, filter.map(FilterArg::kind), p)
+    })
 }
 
 /// A physical file with a track ([`load_physical`]); a file with `[rail]`
@@ -88,26 +76,10 @@ pub fn fit_band(
     track_report::fit_band(d, fmin, fmax, points).map_err(flagged)
 }
 
-/// The train of `--train FILE`, parsed with the plausible ranges
-/// (`--allow-implausible` keeps values with a warning) and its wheels'
-/// measured receptances read relative to its folder; errors name the file,
-/// the field, the value and the reason.
+/// The train of `--train FILE` ([`sources::read_train`]), with the
+/// plausible ranges (`--allow-implausible` keeps values with a warning).
 pub fn read_train(path: &Path) -> Result<corrugation::train::Train> {
-    let text = read_text(path)?;
-    let mut p = super::common::plausibility();
-    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
-    let train = corrugation::train::Train::from_toml_str(&text, &mut p).map_err(named)?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let texts = train
-        .files_named()
-        .into_iter()
-        .map(|f| Ok((f.clone(), read_text(&dir.join(&f))?)))
-        .collect::<Result<Vec<_>>>()?;
-    let train = train
-        .with_wheel_receptances(&texts, &mut p)
-        .map_err(named)?;
-    super::common::keep_warnings(path, &p);
-    Ok(train)
+    checked(path, |p| sources::read_train(path, p))
 }
 
 /// The train of `--train FILE` ([`read_train`]) on the track of `d` (its

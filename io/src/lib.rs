@@ -13,15 +13,23 @@
 //! | the summaries a front end prints beside the files it wrote (a site assessment, the paper) | [`report`] |
 //! | the finished stages of a long run kept in files for resuming | [`stage`] |
 //! | the memory of this process as the operating system says it (/proc), for the budget | [`machine`] |
+//! | the sources of an analysis read from their files (a physical file, a train, a track file, speeds logs), the files they name read beside them | [`sources`] |
+//! | the forms users write counts, seeds and ranges in | [`parse`] |
+//! | the documents of a receptance and an analytic profile (JSON values, CSV) | [`documents`] |
+//! | the fitted model of a real track and its TOML | [`fit`] |
 //!
 //! It has no command-line dependency (no clap, indicatif, ctrlc or
 //! plotters): interrupts and progress bars are the command line's, so the
 //! Python extension builds without them.
 
 pub mod checkpoint;
+pub mod documents;
 pub mod files;
+pub mod fit;
 pub mod machine;
 pub mod outputs;
+pub mod parse;
 pub mod report;
+pub mod sources;
 pub mod stage;
 pub mod text;

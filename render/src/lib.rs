@@ -10,6 +10,9 @@
 
 use std::sync::Once;
 
+pub mod paper;
+pub mod receptance;
+
 use anyhow::{Context, Result, anyhow};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};

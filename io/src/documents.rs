@@ -1,0 +1,200 @@
+//! The documents a front end writes of a receptance and of an analytic
+//! profile, as serialisable values (the JSON keys are a contract) and
+//! their CSV text: [`ReceptanceTable`] (the rail receptance G, m/N, of a
+//! track against frequency, Hz) and [`AnalyticDocument`] (the profile
+//! z_n(x), m, after n passes, eq 14-29).
+//!
+//! # Example
+//!
+//! ```
+//! use corrugation::track::spec::TrackSpec;
+//! use corrugation_io::documents::ReceptanceTable;
+//! use num_complex::Complex64;
+//! let csv = "frequency_hz,real,imag\n10,1e-8,-1e-9\n1000,-1e-11,-1e-10\n";
+//! let toml = "support = \"measured\"\nmeasured = \"r.csv\"\n";
+//! let spec = TrackSpec::from_toml_str(toml, |_| Ok(csv.into())).unwrap();
+//! let g = [Complex64::new(1e-8, -1e-9)];
+//! let t = ReceptanceTable::new(&spec, None, 0.0, false, &[10.0], &g);
+//! assert_eq!(t.csv(), "frequency_hz,real,imag\n10.0,1e-8,-1e-9\n");
+//! assert!(serde_json::to_string(&t).unwrap().starts_with(r#"{"support":"measured""#));
+//! ```
+
+use corrugation::ModalModel;
+use corrugation::analytic::AnalyticProfile;
+use corrugation::formats::push_f64;
+use corrugation::track::spec::TrackSpec;
+use num_complex::Complex64;
+use serde::Serialize;
+
+/// The rail receptance of a track against frequency (the command line's
+/// `receptance --format json`): the support, the load position (m past a
+/// sleeper; none for a measured receptance), the distance to the response
+/// (m), the spacing of the frequencies, and G = real + i imag, m/N, at
+/// each frequency, Hz.
+#[derive(Debug, Serialize)]
+pub struct ReceptanceTable<'a> {
+    /// "continuous", "discrete" or "measured".
+    pub support: &'static str,
+    /// The load position, m past a sleeper.
+    pub position_m: Option<f64>,
+    /// The distance along the rail from the load to the response, m.
+    pub distance_m: f64,
+    /// "log" or "linear".
+    pub spacing: &'static str,
+    /// The frequencies, Hz.
+    pub frequency_hz: &'a [f64],
+    /// Re G, m/N.
+    pub real: Vec<f64>,
+    /// Im G, m/N.
+    pub imag: Vec<f64>,
+}
+
+impl<'a> ReceptanceTable<'a> {
+    /// The table of the receptances `g` (m/N) of `spec` at `freqs_hz`, the
+    /// load at `position_m`, the response `distance_m` along, the
+    /// frequencies log-spaced where `log`.
+    pub fn new(
+        spec: &TrackSpec,
+        position_m: Option<f64>,
+        distance_m: f64,
+        log: bool,
+        freqs_hz: &'a [f64],
+        g: &[Complex64],
+    ) -> Self {
+        ReceptanceTable {
+            support: spec.support_name(),
+            position_m,
+            distance_m,
+            spacing: if log { "log" } else { "linear" },
+            frequency_hz: freqs_hz,
+            real: g.iter().map(|g| g.re).collect(),
+            imag: g.iter().map(|g| g.im).collect(),
+        }
+    }
+
+    /// The CSV `frequency_hz,real,imag` with a header row, each number in
+    /// its shortest round-tripping form ([`push_f64`]).
+    pub fn csv(&self) -> String {
+        let mut s = String::from("frequency_hz,real,imag\n");
+        for ((f, re), im) in self.frequency_hz.iter().zip(&self.real).zip(&self.imag) {
+            for (x, end) in [(f, ','), (re, ','), (im, '\n')] {
+                push_f64(&mut s, *x);
+                s.push(end);
+            }
+        }
+        s
+    }
+}
+
+/// The analytic profile after the passes (the command line's `analytic
+/// --format json`): the initial profile's name, the passes n, the
+/// arithmetic used, the positions x (m), z_n(x) (m), the error estimate
+/// (m) overall and at each point, the delta term's coefficient (m^2, an
+/// impulse only), and the model's form and contact filter.
+#[derive(Debug, Serialize)]
+pub struct AnalyticDocument<'a> {
+    /// "impulse", "step", "sine" or "bump".
+    pub profile: &'static str,
+    /// The number of passes n.
+    pub passes: usize,
+    /// "double" or "double-double".
+    pub precision: &'static str,
+    /// Positions, m.
+    pub x: &'a [f64],
+    /// z_n(x), m.
+    pub z: &'a [f64],
+    /// The largest point error, m.
+    pub error_estimate: f64,
+    /// The error estimate at each x, m.
+    pub point_error: &'a [f64],
+    /// alpha^n A, m^2, of an impulse's delta(x) term (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delta_coefficient: Option<f64>,
+    /// "modes" or "sections" (the fitted form).
+    pub model_form: &'static str,
+    /// The model's contact filter, "none" or "hertz".
+    pub contact_filter: &'static str,
+}
+
+impl<'a> AnalyticDocument<'a> {
+    /// The document of `result`, the profile named `profile`, on `model`
+    /// of the form `model_form` ("modes" or "sections").
+    pub fn new(
+        profile: &'static str,
+        result: &'a AnalyticProfile,
+        model: &ModalModel,
+        model_form: &'static str,
+    ) -> Self {
+        AnalyticDocument {
+            profile,
+            passes: result.passes,
+            precision: result.precision_used.name(),
+            x: &result.x,
+            z: &result.z,
+            error_estimate: result.error_estimate,
+            point_error: &result.point_error,
+            delta_coefficient: result.delta_coefficient,
+            model_form,
+            contact_filter: model.filter().name(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use corrugation::analytic::{AnalyticSolution, InitialProfile};
+
+    #[test]
+    fn the_receptance_csv_reads_back_to_the_same_numbers() {
+        let csv = "frequency_hz,real,imag\n10,1e-8,-1e-9\n1000,-1e-11,-1e-10\n";
+        let toml = "support = \"measured\"\nmeasured = \"r.csv\"\n";
+        let spec = TrackSpec::from_toml_str(toml, |_| Ok(csv.into())).unwrap();
+        let freqs = [10.0, 123.456, 1000.0];
+        let g = spec.receptances(None, 0.0, &freqs).unwrap();
+        let t = ReceptanceTable::new(&spec, None, 0.0, true, &freqs, &g);
+        let rows: Vec<Vec<f64>> = t
+            .csv()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 3);
+        for (row, (f, g)) in rows.iter().zip(freqs.iter().zip(&g)) {
+            assert_eq!(row, &[*f, g.re, g.im]);
+        }
+        let v = serde_json::to_value(&t).unwrap();
+        assert_eq!(v["spacing"], "log");
+        assert_eq!(v["position_m"], serde_json::Value::Null);
+    }
+
+    #[test]
+    fn the_analytic_document_has_its_keys_in_order() {
+        let model = ModalModel::example(1e-4);
+        let profile = InitialProfile::Step { amplitude: 1e-7 };
+        let sol = AnalyticSolution::new(&model, &[1.0, 1.0], profile).unwrap();
+        let r = sol.profile_at(&[0.01, 0.02]).unwrap();
+        let doc = AnalyticDocument::new("step", &r, &model, "modes");
+        let text = serde_json::to_string(&doc).unwrap();
+        let keys = [
+            "profile",
+            "passes",
+            "precision",
+            "x",
+            "z",
+            "error_estimate",
+            "point_error",
+            "model_form",
+            "contact_filter",
+        ];
+        let at: Vec<usize> = keys
+            .iter()
+            .map(|k| text.find(&format!("\"{k}\"")).unwrap())
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{text}");
+        // No delta term but for an impulse.
+        assert!(!text.contains("delta_coefficient"));
+        assert_eq!(doc.passes, 2);
+        assert_eq!(doc.contact_filter, model.filter().name());
+    }
+}

@@ -1,0 +1,208 @@
+//! The sources of an analysis read from their files, with the files they
+//! name read relative to their folder, and the file named in every error:
+//! a physical file ([`load_physical`]: its `[track]` with a measured
+//! receptance's CSV and a wheel's, or its `[rail]` layers derived to a
+//! modal model), a train ([`read_train`]), a track file
+//! with its measured receptance ([`load_track`]), a speeds log
+//! ([`read_speeds_log`], m/s) and a speed-ratio file
+//! ([`read_speed_ratios`]).
+//!
+//! Each reader checks the values against their plausible ranges with the
+//! [`Plausibility`] given; the front end shows and keeps its warnings.
+//!
+//! # Example
+//!
+//! ```
+//! use corrugation::plausible::Plausibility;
+//! use corrugation_io::sources::load_physical;
+//! let dir = env!("CARGO_MANIFEST_DIR");
+//! let path = std::path::Path::new(dir).join("../examples/track-60e1-physical.toml");
+//! let source = load_physical(&path, None, &mut Plausibility::strict()).unwrap();
+//! assert!(matches!(source, corrugation::growth::source::Source::Track(_)));
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, anyhow};
+use corrugation::Error;
+use corrugation::formats::{SpeedUnit, parse_speed_log, parse_speed_ratios_with};
+use corrugation::growth::source::Source;
+use corrugation::modal::FilterKind;
+use corrugation::pass::ContactFilter;
+use corrugation::plausible::Plausibility;
+use corrugation::track::spec::{TrackFile, TrackSpec};
+use corrugation::train::Train;
+
+use crate::outputs::Outputs;
+use crate::text::read_text;
+
+/// The folder of `path`, against which the files it names are read.
+fn folder(path: &Path) -> &Path {
+    path.parent().unwrap_or(Path::new("."))
+}
+
+/// A physical file parsed once ([`Source::from_physical`]): its track, the
+/// CSVs it names read relative to its folder and the contact filter
+/// overridden by `filter` (`Hertz`: the Hertz line load of the contact's
+/// semi-axis along the rail, m; `None`: H = 1), or its derived modal model
+/// (`[rail]` layers, where the filter does not apply). Errors name the
+/// file.
+pub fn load_physical(
+    path: &Path,
+    filter: Option<FilterKind>,
+    plausibility: &mut Plausibility,
+) -> Result<Source> {
+    let text = read_text(path)?;
+    let named = |e: Error| anyhow!("{}: {e}", path.display());
+    let files = Source::files_named(&text).map_err(named)?;
+    let read = |p: &Option<String>| -> Result<Option<String>> {
+        p.as_ref()
+            .map(|p| read_text(&folder(path).join(p)))
+            .transpose()
+    };
+    let track_csv = read(&files.track_measured)?;
+    let wheel_csv = read(&files.wheel_receptance)?;
+    let source = Source::from_physical(
+        &text,
+        track_csv.as_deref(),
+        wheel_csv.as_deref(),
+        plausibility,
+    )
+    .map_err(named)?;
+    let (mut d, kind) = match (source, filter) {
+        (Source::Track(d), Some(kind)) => (d, kind),
+        (source, _) => return Ok(source),
+    };
+    let filter = match kind {
+        FilterKind::None => ContactFilter::None,
+        FilterKind::Hertz => ContactFilter::Hertz {
+            semi_axis: d.contact.semi_axis_rolling,
+        },
+    };
+    d.transfer = d.transfer.clone().with_filter(filter);
+    Ok(Source::Track(d))
+}
+
+/// The train of the file `path` ([`Train::from_toml_str`]), its wheels'
+/// measured receptances read relative to its folder; errors name the file,
+/// the field, the value and the reason.
+pub fn read_train(path: &Path, plausibility: &mut Plausibility) -> Result<Train> {
+    let text = read_text(path)?;
+    let named = |e: Error| anyhow!("{}: {e}", path.display());
+    let train = Train::from_toml_str(&text, plausibility).map_err(named)?;
+    let texts = train
+        .files_named()
+        .into_iter()
+        .map(|f| Ok((f.clone(), read_text(&folder(path).join(&f))?)))
+        .collect::<Result<Vec<_>>>()?;
+    train
+        .with_wheel_receptances(&texts, plausibility)
+        .map_err(named)
+}
+
+/// A track file (docs/formats.md, "Track file") and the measured CSV it
+/// names (relative to its folder; declared to `outputs` as the input
+/// `measured`, so that no output overwrites it): the track and the CSV's
+/// path. Errors name the file they are about (a bad line or number of the
+/// CSV names the CSV).
+pub fn load_track(
+    path: &Path,
+    outputs: &mut Outputs,
+    plausibility: &mut Plausibility,
+) -> Result<(TrackSpec, Option<PathBuf>)> {
+    let text = read_text(path)?;
+    let file = TrackFile::from_toml_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let csv_path = match (file.support.as_str(), file.measured_path()) {
+        ("measured", Some(p)) => Some(path.parent().unwrap_or(Path::new("")).join(p)),
+        _ => None,
+    };
+    let csv = match &csv_path {
+        Some(p) => {
+            outputs.input("measured", p);
+            let raw = file.measured_path().unwrap_or_default();
+            let text = read_text(p)
+                .map_err(|e| anyhow!("{}: measured = {raw:?}: {e:#}", path.display()))?;
+            Some(text)
+        }
+        None => None,
+    };
+    let spec = file
+        .into_spec_with(csv.as_deref(), plausibility)
+        .map_err(|e| match &csv_path {
+            Some(p) if matches!(e, Error::Line { .. } | Error::Parse { .. }) => {
+                anyhow!("{}: {e}", p.display())
+            }
+            _ => anyhow!("{}: {e}", path.display()),
+        })?;
+    Ok((spec, csv_path))
+}
+
+/// Observed pass speeds, m/s, from a speeds log ([`parse_speed_log`]: a
+/// CSV column `speed_kmh`, `speed_ms` or `speed` in `unit`, or one number
+/// a line); errors name the file, the line, the value and the reason.
+pub fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
+    parse_speed_log(&read_text(path)?, unit).map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// Pass speed ratios (pass speed / mean speed) from a text file of one a
+/// line ([`parse_speed_ratios_with`]); a refused line is reported as
+/// `path:line: reason`.
+pub fn read_speed_ratios(path: &Path, plausibility: &mut Plausibility) -> Result<Vec<f64>> {
+    parse_speed_ratios_with(&read_text(path)?, plausibility).map_err(|e| match e {
+        Error::Line { line, reason, .. } => anyhow!("{}:{line}: {reason}", path.display()),
+        e => anyhow!("{}: {e}", path.display()),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn example(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../examples")
+            .join(name)
+    }
+
+    #[test]
+    fn a_filter_override_is_the_hertz_line_load_or_none() {
+        let path = example("track-60e1-physical.toml");
+        let strict = &mut Plausibility::strict();
+        let track = |f| match load_physical(&path, f, strict).unwrap() {
+            Source::Track(d) => *d,
+            Source::Model(_) => panic!("a track file"),
+        };
+        let none = track(Some(FilterKind::None));
+        assert_eq!(none.transfer.filter(), ContactFilter::None);
+        let hertz = track(Some(FilterKind::Hertz));
+        assert_eq!(
+            hertz.transfer.filter(),
+            ContactFilter::Hertz {
+                semi_axis: hertz.contact.semi_axis_rolling
+            }
+        );
+        // A [rail] layers file is its modal model, whatever the filter.
+        let layers = example("table1-physical.toml");
+        let m = load_physical(&layers, Some(FilterKind::None), strict).unwrap();
+        assert!(matches!(m, Source::Model(_)));
+    }
+
+    #[test]
+    fn logs_and_ratio_files_name_the_line_they_refuse() {
+        let d = tempfile::tempdir().unwrap();
+        let log = d.path().join("log.csv");
+        std::fs::write(&log, "speed_kmh\n36\n72\n").unwrap();
+        // km/h to m/s: 36 km/h = 10 m/s exactly.
+        assert_eq!(read_speeds_log(&log, None).unwrap(), [10.0, 20.0]);
+        let ratios = d.path().join("r.txt");
+        std::fs::write(&ratios, "1.0\n0.9\nfast\n").unwrap();
+        let e = read_speed_ratios(&ratios, &mut Plausibility::strict()).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with(&format!("{}:3: ", ratios.display())),
+            "{e}"
+        );
+        let e = read_train(&d.path().join("none.toml"), &mut Plausibility::strict());
+        assert!(e.unwrap_err().to_string().contains("none.toml"));
+    }
+}
