@@ -14,7 +14,7 @@ use corrugation_io::documents::AnalyticDocument;
 use corrugation_io::sources;
 
 use super::budget::BudgetArgs;
-use super::common::{checked, fmt_f64, load_any_model, to_json, with_flags};
+use super::common::{checked, load_any_model, to_json, with_flags};
 use super::output::Outputs;
 
 /// The initial profiles offered.
@@ -231,16 +231,7 @@ fn render(args: &Args, model: &ModalModel, result: &AnalyticProfile) -> Result<S
     Ok(match args.format {
         AnalyticFormat::Csv => {
             let s = corrugation::tables::analytic_profile_csv(result);
-            let delta = result
-                .delta_coefficient
-                .map(|d| format!(", delta coefficient {} m^2", fmt_f64(d)))
-                .unwrap_or_default();
-            eprintln!(
-                "analytic: {} passes, {} precision, error estimate {} m{delta}",
-                result.passes,
-                result.precision_used.name(),
-                fmt_f64(result.error_estimate)
-            );
+            eprintln!("{}", corrugation_io::documents::analytic_summary(result));
             s
         }
         AnalyticFormat::Json => to_json(&AnalyticDocument::new(

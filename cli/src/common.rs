@@ -7,9 +7,9 @@
 use std::path::Path;
 
 use anyhow::{Result, anyhow};
-use corrugation::error::{Field, Message};
 use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::plausible::Plausibility;
+use corrugation_io::fields;
 pub use corrugation_io::text::{emit, load_any_model, read_text};
 
 /// Output formats a subcommand may offer.
@@ -32,22 +32,11 @@ pub fn fmt_f64(x: f64) -> String {
     s
 }
 
-/// Serialises to pretty JSON with a trailing newline. Where values outside
-/// their plausible range were kept (`--allow-implausible`), an object gets
-/// the key `"warnings"` (a list of strings), additive.
+/// Serialises to pretty JSON with a trailing newline, with the key
+/// `"warnings"` where values outside their plausible range were kept
+/// (`--allow-implausible`; [`corrugation_io::text::to_json_with`]).
 pub fn to_json<T: serde::Serialize>(value: &T) -> Result<String> {
-    let warnings = implausible_warnings();
-    let mut s = if warnings.is_empty() {
-        serde_json::to_string_pretty(value)?
-    } else {
-        let mut v = serde_json::to_value(value)?;
-        if let Some(map) = v.as_object_mut() {
-            map.insert("warnings".into(), serde_json::json!(warnings));
-        }
-        serde_json::to_string_pretty(&v)?
-    };
-    s.push('\n');
-    Ok(s)
+    corrugation_io::text::to_json_with(value, &implausible_warnings())
 }
 
 /// `--allow-implausible`: one flag, global to every command (a value
@@ -128,60 +117,16 @@ pub const POLICY_FLAGS: &[(&str, &str)] = &[
     ("fmax", "--fmax"),
 ];
 
-/// The flag of the library's `field` in `table` (a lookup on the typed
-/// field's whole path; `None` where the table has no flag for it).
-pub fn flag_of(table: &[(&str, &str)], field: &Field) -> Option<String> {
-    table
-        .iter()
-        .find(|(name, _)| *field == *name)
-        .map(|(_, flag)| flag.to_string())
-}
+/// The flag of the library's `field` in `table`
+/// ([`corrugation_io::fields::name_of`]).
+pub use corrugation_io::fields::name_of as flag_of;
 
 /// The library's error `e` in the command line's words: each field it
-/// names written as its flag in `table` ([`flag_of`],
-/// [`corrugation::Error::render`]), the rest of its text as it is.
+/// names written as its flag in `table` ([`fields::render_error`]).
 pub fn with_flags(e: &corrugation::Error, table: &[(&str, &str)]) -> anyhow::Error {
-    anyhow!(e.render(&|f| flag_of(table, f)))
+    anyhow!(fields::render_error(e, table))
 }
 
 /// A message of the library (a reason in an output) with each field it
 /// names written as its flag in `table`.
-pub fn message_with_flags(m: &Message, table: &[(&str, &str)]) -> String {
-    m.render(&|f| flag_of(table, f))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use corrugation::message;
-
-    #[test]
-    fn typed_fields_become_flags_by_the_table() {
-        let e = corrugation::Error::refused(message![
-            Field::named("min_ratio"),
-            " = 0.9, ",
-            Field::named("max_ratio"),
-            " = 0.95: need min < 1 < max; given without ",
-            Field::named("fmax"),
-            " (fmax_hz)"
-        ]);
-        assert_eq!(
-            with_flags(&e, POLICY_FLAGS).to_string(),
-            "--min-ratio = 0.9, --max-ratio = 0.95: need min < 1 < max; given without --fmax (fmax_hz)"
-        );
-        // The library's text names the fields by their library names, and
-        // a field the table lacks keeps its name.
-        assert_eq!(
-            e.to_string(),
-            "min_ratio = 0.9, max_ratio = 0.95: need min < 1 < max; given without fmax (fmax_hz)"
-        );
-        let fitted = [("damping_scale", "--damping-scale")];
-        assert_eq!(with_flags(&e, &fitted).to_string(), e.to_string());
-        let one = corrugation::Error::invalid("tolerance", 2, "must be < 1 (tolerance of the LP)");
-        assert_eq!(
-            with_flags(&one, POLICY_FLAGS).to_string(),
-            "--tolerance = 2: must be < 1 (tolerance of the LP)"
-        );
-        assert_eq!(flag_of(POLICY_FLAGS, &Field::named("policy.atoms")), None);
-    }
-}
+pub use corrugation_io::fields::render_message as message_with_flags;

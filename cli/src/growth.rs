@@ -6,21 +6,21 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use corrugation::formats::{SpeedUnit, parse_speed_log};
+use corrugation::formats::SpeedUnit;
 use corrugation::growth::build::{PassError, PassInput, PassOptions, prepare};
 use corrugation::growth::report::sweep_values;
 use corrugation::growth::request::{
-    ChosenDistribution, DistName, DistributionError, DistributionRequest, MEAN_SPEED_WARNING,
-    SweepRange,
+    ChosenDistribution, DistName, DistributionError, DistributionRequest, SweepRange,
 };
 use corrugation::growth::source::{Source, SourceKind};
 use corrugation::speed::Family;
 
 use super::budget::BudgetArgs;
-use super::common::{flag_of, load_any_model, read_text, to_json, with_flags};
+use super::common::{checked, flag_of, load_any_model, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
+use corrugation_io::sources;
 
 /// Distribution families of `sweep --dist`: those with a spread.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -250,12 +250,6 @@ pub struct SweepArgs {
     pub budget: BudgetArgs,
 }
 
-/// Reads observed pass speeds (m/s) from a log ([`parse_speed_log`]);
-/// errors name the file, the line, the value and the reason.
-fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
-    parse_speed_log(&read_text(path)?, unit).map_err(|e| anyhow!("{}: {e}", path.display()))
-}
-
 /// The distribution `growth` was asked for (the library's rules,
 /// [`DistributionRequest`]); `--dist empirical` reads `--speeds-log`.
 fn choose(args: &Args, model_mean_speed: f64) -> Result<ChosenDistribution> {
@@ -280,25 +274,12 @@ fn choose(args: &Args, model_mean_speed: f64) -> Result<ChosenDistribution> {
     let Some(log) = &args.speeds_log else {
         bail!("--dist empirical needs --speeds-log FILE");
     };
-    let speeds = read_speeds_log(log, args.speed_unit)?;
-    let chosen = request
-        .empirical(&speeds)
-        .map_err(|e| anyhow!("{}: {e}", log.display()))?;
-    if let Some(mean) = chosen.observed_mean_speed {
-        let mut p = super::common::plausibility();
-        corrugation::plausible::check_observed_mean(&mut p, mean, model_mean_speed)
-            .map_err(|e| anyhow!("{}: {e}", log.display()))?;
-        super::common::keep_warnings(log, &p);
-        let rel = mean / model_mean_speed - 1.0;
-        if rel.abs() > MEAN_SPEED_WARNING {
-            eprintln!(
-                "warning: {}: mean observed speed {:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the log's mean",
-                log.display(),
-                mean,
-                100.0 * rel,
-                model_mean_speed
-            );
-        }
+    let (unit, model_mean) = (args.speed_unit, model_mean_speed);
+    let chosen = checked(log, |p| {
+        sources::empirical(&request, log, unit, model_mean, p)
+    })?;
+    if let Some(w) = sources::mean_speed_warning(log, &chosen, model_mean_speed) {
+        eprintln!("warning: {w}");
     }
     Ok(chosen)
 }

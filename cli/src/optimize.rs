@@ -15,7 +15,7 @@ use clap::Args as ClapArgs;
 use corrugation::growth::build::{PassError, PassInput};
 use corrugation::growth::source::{Source, SourceKind};
 use corrugation::optimize::request::{PolicyDocument, PolicyRequest};
-use corrugation::optimize::{PolicyFlags, Progress, WorkEstimate};
+use corrugation::optimize::{PolicyFlags, Progress};
 use corrugation::train::Train;
 
 use super::budget::BudgetArgs;
@@ -23,6 +23,7 @@ use super::common::{Format, POLICY_FLAGS, flag_of, load_any_model, to_json};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 use corrugation_io::parse::parse_range;
+use corrugation_io::report::describe_policy_work;
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// `--format` of the commands that write JSON only: `json` is the one
@@ -41,19 +42,6 @@ pub(crate) fn json_only(text: &str) -> std::result::Result<Format, String> {
 pub(crate) fn estimated_seconds(evaluations: f64, simplex: f64) -> f64 {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     corrugation::estimate::evaluation_seconds(evaluations, simplex, threads)
-}
-
-/// What an optimisation is, for the budget's messages.
-pub(crate) fn describe(e: &WorkEstimate) -> String {
-    format!(
-        "the optimisation ({} atoms, {} model{}, about {} LP rows, {} verification points, {} candidate nodes)",
-        e.atoms,
-        e.models,
-        if e.models == 1 { "" } else { "s" },
-        e.lp_rows,
-        e.grid_points,
-        e.candidate_nodes
-    )
 }
 
 /// Arguments of `corrugation optimize`.
@@ -237,7 +225,7 @@ pub fn run(args: Args) -> Result<()> {
         .transpose()?;
     if let Some(e) = request.estimate().map_err(named)? {
         args.budget.check(
-            &describe(&e),
+            &describe_policy_work(&e),
             e.bytes,
             estimated_seconds(e.log_gain_evaluations, e.simplex_work),
         )?;

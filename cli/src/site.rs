@@ -20,9 +20,10 @@ use corrugation::site::{
 
 use super::budget::BudgetArgs;
 use super::common::{Format, POLICY_FLAGS, emit, read_text, to_json, with_flags};
-use super::optimize::{describe, json_only, spinner};
+use super::optimize::{json_only, spinner};
 use super::output::Outputs;
 use corrugation_io::parse::parse_range;
+use corrugation_io::report::describe_policy_work;
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
@@ -151,16 +152,13 @@ fn flags_file(args: &Args) -> Result<SiteFile> {
     })
 }
 
-/// The site TOML (or an empty one), its paths relative to its folder.
+/// The site TOML (or an empty one), its paths relative to its folder
+/// ([`corrugation_io::sources::read_site_file`]).
 fn site_file(args: &Args) -> Result<SiteFile> {
-    match &args.site {
-        Some(p) => {
-            let f = SiteFile::from_toml_str(&read_text(p)?)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
-            Ok(f.relative_to(p.parent().unwrap_or(Path::new(""))))
-        }
-        None => Ok(SiteFile::default()),
-    }
+    args.site.as_deref().map_or(
+        Ok(SiteFile::default()),
+        corrugation_io::sources::read_site_file,
+    )
 }
 
 /// `e` prefixed with the site TOML where one was given (the key it lacks,
@@ -316,7 +314,10 @@ pub fn run(args: Args) -> Result<()> {
     if !inputs.model.is_track() {
         let e = estimate_work(&inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
         args.budget.check(
-            &format!("the site assessment, with {}", describe(&e.policy)),
+            &format!(
+                "the site assessment, with {}",
+                describe_policy_work(&e.policy)
+            ),
             e.bytes,
             corrugation::estimate::evaluation_seconds(
                 e.log_gain_evaluations,
@@ -361,18 +362,7 @@ fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
     let e = estimate_train_work(inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let seconds = e.seconds_one_thread / threads as f64;
-    let of = match &inputs.model {
-        corrugation::site::SiteDynamics::Traffic(t) => format!(
-            "a traffic of {} train types (the longest of {} wheels)",
-            t.types.len(),
-            e.wheels
-        ),
-        _ => format!("a train of {} wheels", e.wheels),
-    };
-    let what = format!(
-        "the site assessment of {of} ({} distinct speeds, {} search points, {} samples over the profile's lines)",
-        e.observed_nodes, e.search_points, e.line_samples
-    );
+    let what = corrugation_io::report::site_train_work(inputs, &e);
     if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
         anyhow::bail!(
             "{what} is estimated at {} on {threads} threads (more than {}): the wheels' phases need a step of about 1/50 of a wavelength over the train's length, so the work grows with the train's length over the profile's length times the lines; give a shorter roughness profile (or none), round the speed log to fewer distinct speeds, or a shorter train, or --allow-long to run it anyway",

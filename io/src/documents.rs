@@ -2,7 +2,8 @@
 //! profile, as serialisable values (the JSON keys are a contract) and
 //! their CSV text: [`ReceptanceTable`] (the rail receptance G, m/N, of a
 //! track against frequency, Hz) and [`AnalyticDocument`] (the profile
-//! z_n(x), m, after n passes, eq 14-29).
+//! z_n(x), m, after n passes, eq 14-29, and its summary line,
+//! [`analytic_summary`]).
 //!
 //! # Example
 //!
@@ -140,6 +141,25 @@ impl<'a> AnalyticDocument<'a> {
     }
 }
 
+/// The line that sums up an analytic profile beside its CSV: the passes,
+/// the arithmetic, the error estimate (m) and an impulse's delta
+/// coefficient (m^2), each number in its shortest round-tripping form.
+pub fn analytic_summary(result: &AnalyticProfile) -> String {
+    let mut s = format!(
+        "analytic: {} passes, {} precision, error estimate ",
+        result.passes,
+        result.precision_used.name()
+    );
+    push_f64(&mut s, result.error_estimate);
+    s.push_str(" m");
+    if let Some(d) = result.delta_coefficient {
+        s.push_str(", delta coefficient ");
+        push_f64(&mut s, d);
+        s.push_str(" m^2");
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -171,7 +191,7 @@ mod tests {
     #[test]
     fn the_analytic_document_has_its_keys_in_order() {
         let model = ModalModel::example(1e-4);
-        let profile = InitialProfile::Step { amplitude: 1e-7 };
+        let profile = InitialProfile::Step { height: 1e-7 };
         let sol = AnalyticSolution::new(&model, &[1.0, 1.0], profile).unwrap();
         let r = sol.profile_at(&[0.01, 0.02]).unwrap();
         let doc = AnalyticDocument::new("step", &r, &model, "modes");
@@ -195,6 +215,11 @@ mod tests {
         // No delta term but for an impulse.
         assert!(!text.contains("delta_coefficient"));
         assert_eq!(doc.passes, 2);
+        let line = analytic_summary(&r);
+        let at = line.find("error estimate ").unwrap() + "error estimate ".len();
+        let said: f64 = line[at..line.len() - 2].parse().unwrap();
+        assert_eq!(said, r.error_estimate);
+        assert!(line.starts_with("analytic: 2 passes, "), "{line}");
         assert_eq!(doc.contact_filter, model.filter().name());
     }
 }

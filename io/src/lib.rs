@@ -17,6 +17,7 @@
 //! | the forms users write counts, seeds and ranges in | [`parse`] |
 //! | the documents of a receptance and an analytic profile (JSON values, CSV) | [`documents`] |
 //! | the fitted model of a real track and its TOML | [`fit`] |
+//! | the library's typed fields named as a front end names them (flags, keywords) | [`fields`] |
 //!
 //! It has no command-line dependency (no clap, indicatif, ctrlc or
 //! plotters): interrupts and progress bars are the command line's, so the
@@ -24,6 +25,7 @@
 
 pub mod checkpoint;
 pub mod documents;
+pub mod fields;
 pub mod files;
 pub mod fit;
 pub mod machine;

@@ -2,14 +2,19 @@
 //! summary of a site assessment ([`site_summary`], the numbers as the
 //! site's report.md writes them,
 //! [`corrugation::site::markdown`](mod@corrugation::site::markdown)) and
-//! the closing lines of the paper's reproduction ([`paper_summary`]). Pure
-//! text of the results.
+//! the closing lines of the paper's reproduction ([`paper_summary`]), and
+//! what a sized run is, for the budget's messages
+//! ([`describe_policy_work`], [`site_train_work`]). Pure text of the
+//! results and estimates.
 
 use std::path::Path;
 
+use corrugation::optimize::WorkEstimate;
 use corrugation::paper::PaperRun;
 use corrugation::site::markdown::{limit_sentence, sig3, whole};
-use corrugation::site::{CrossingReport, SiteAssessment};
+use corrugation::site::{
+    CrossingReport, SiteAssessment, SiteDynamics, SiteInputs, TrainWorkEstimate,
+};
 
 /// The summary of a site assessment a front end prints once it has written
 /// the assessment's files to `dir` (the command line's `site --out-dir`):
@@ -103,10 +108,64 @@ pub fn paper_summary(run: &PaperRun, out: &Path, seconds: f64) -> String {
     s
 }
 
+/// What an optimisation is, for the budget's messages: its atoms, models,
+/// LP rows, verification points and candidate nodes ([`WorkEstimate`]).
+pub fn describe_policy_work(e: &WorkEstimate) -> String {
+    format!(
+        "the optimisation ({} atoms, {} model{}, about {} LP rows, {} verification points, {} candidate nodes)",
+        e.atoms,
+        e.models,
+        if e.models == 1 { "" } else { "s" },
+        e.lp_rows,
+        e.grid_points,
+        e.candidate_nodes
+    )
+}
+
+/// What the site assessment of a train (or a traffic of train types) of
+/// `inputs` is, for the budget's messages: its wheels, distinct speeds,
+/// search points and samples over the profile's lines
+/// ([`TrainWorkEstimate`]).
+pub fn site_train_work(inputs: &SiteInputs, e: &TrainWorkEstimate) -> String {
+    let of = match &inputs.model {
+        SiteDynamics::Traffic(t) => format!(
+            "a traffic of {} train types (the longest of {} wheels)",
+            t.types.len(),
+            e.wheels
+        ),
+        _ => format!("a train of {} wheels", e.wheels),
+    };
+    format!(
+        "the site assessment of {of} ({} distinct speeds, {} search points, {} samples over the profile's lines)",
+        e.observed_nodes, e.search_points, e.line_samples
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use corrugation::paper::Claim;
+
+    #[test]
+    fn a_policy_work_counts_its_models() {
+        let mut e = WorkEstimate {
+            models: 1,
+            atoms: 41,
+            column_nodes: 0,
+            lp_rows: 900,
+            grid_points: 2000,
+            candidate_nodes: 12,
+            log_gain_evaluations: 0.0,
+            simplex_work: 0.0,
+            bytes: 0.0,
+        };
+        assert_eq!(
+            describe_policy_work(&e),
+            "the optimisation (41 atoms, 1 model, about 900 LP rows, 2000 verification points, 12 candidate nodes)"
+        );
+        e.models = 9;
+        assert!(describe_policy_work(&e).contains("9 models"));
+    }
 
     #[test]
     fn the_paper_summary_names_every_claim_that_does_not_hold() {

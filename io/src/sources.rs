@@ -3,9 +3,10 @@
 //! a physical file ([`load_physical`]: its `[track]` with a measured
 //! receptance's CSV and a wheel's, or its `[rail]` layers derived to a
 //! modal model), a train ([`read_train`]), a track file
-//! with its measured receptance ([`load_track`]), a speeds log
-//! ([`read_speeds_log`], m/s) and a speed-ratio file
-//! ([`read_speed_ratios`]).
+//! with its measured receptance ([`load_track`]), a site file
+//! ([`read_site_file`]), a speeds log
+//! ([`read_speeds_log`], m/s, and its distribution, [`empirical`]) and a
+//! speed-ratio file ([`read_speed_ratios`]).
 //!
 //! Each reader checks the values against their plausible ranges with the
 //! [`Plausibility`] given; the front end shows and keeps its warnings.
@@ -13,7 +14,7 @@
 //! # Example
 //!
 //! ```
-//! use corrugation::plausible::Plausibility;
+//! use corrugation::plausible::{Plausibility, check_observed_mean};
 //! use corrugation_io::sources::load_physical;
 //! let dir = env!("CARGO_MANIFEST_DIR");
 //! let path = std::path::Path::new(dir).join("../examples/track-60e1-physical.toml");
@@ -26,10 +27,12 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, anyhow};
 use corrugation::Error;
 use corrugation::formats::{SpeedUnit, parse_speed_log, parse_speed_ratios_with};
+use corrugation::growth::request::{ChosenDistribution, DistributionRequest, MEAN_SPEED_WARNING};
 use corrugation::growth::source::Source;
 use corrugation::modal::FilterKind;
 use corrugation::pass::ContactFilter;
-use corrugation::plausible::Plausibility;
+use corrugation::plausible::{Plausibility, check_observed_mean};
+use corrugation::site::SiteFile;
 use corrugation::track::spec::{TrackFile, TrackSpec};
 use corrugation::train::Train;
 
@@ -137,11 +140,63 @@ pub fn load_track(
     Ok((spec, csv_path))
 }
 
+/// A site TOML (docs/formats.md, "Site file"), the paths it names made
+/// relative to its folder ([`SiteFile::relative_to`]); errors name the
+/// file.
+pub fn read_site_file(path: &Path) -> Result<SiteFile> {
+    let f = SiteFile::from_toml_str(&read_text(path)?)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    Ok(f.relative_to(path.parent().unwrap_or(Path::new(""))))
+}
+
 /// Observed pass speeds, m/s, from a speeds log ([`parse_speed_log`]: a
 /// CSV column `speed_kmh`, `speed_ms` or `speed` in `unit`, or one number
 /// a line); errors name the file, the line, the value and the reason.
 pub fn read_speeds_log(path: &Path, unit: Option<SpeedUnit>) -> Result<Vec<f64>> {
     parse_speed_log(&read_text(path)?, unit).map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// The empirical distribution of the observed speeds of the log `log`
+/// ([`read_speeds_log`], [`DistributionRequest::empirical`]), its mean
+/// speed (m/s) checked against the model's `model_mean_speed`
+/// ([`check_observed_mean`]: a log in the wrong unit); errors name the log.
+pub fn empirical(
+    request: &DistributionRequest,
+    log: &Path,
+    unit: Option<SpeedUnit>,
+    model_mean_speed: f64,
+    plausibility: &mut Plausibility,
+) -> Result<ChosenDistribution> {
+    let named = |e: Error| anyhow!("{}: {e}", log.display());
+    let speeds = read_speeds_log(log, unit)?;
+    let chosen = request
+        .empirical(&speeds)
+        .map_err(|e| anyhow!("{}: {e}", log.display()))?;
+    if let Some(mean) = chosen.observed_mean_speed {
+        check_observed_mean(plausibility, mean, model_mean_speed).map_err(named)?;
+    }
+    Ok(chosen)
+}
+
+/// The warning where the mean observed speed of `chosen` (from the log
+/// `log`) differs from the model's `model_mean_speed` (m/s) by more than
+/// [`MEAN_SPEED_WARNING`] (relative): the log's mean is used.
+pub fn mean_speed_warning(
+    log: &Path,
+    chosen: &ChosenDistribution,
+    model_mean_speed: f64,
+) -> Option<String> {
+    let mean = chosen.observed_mean_speed?;
+    let rel = mean / model_mean_speed - 1.0;
+    (rel.abs() > MEAN_SPEED_WARNING).then(|| {
+        format!(
+            "{}: mean observed speed {:.3} m/s differs by {:+.1} % from the model's mean_speed {:.3} m/s; using the log's mean",
+            log.display(),
+            mean,
+            100.0 * rel,
+            model_mean_speed
+        )
+    })
 }
 
 /// Pass speed ratios (pass speed / mean speed) from a text file of one a
@@ -168,7 +223,7 @@ mod tests {
     fn a_filter_override_is_the_hertz_line_load_or_none() {
         let path = example("track-60e1-physical.toml");
         let strict = &mut Plausibility::strict();
-        let track = |f| match load_physical(&path, f, strict).unwrap() {
+        let mut track = |f| match load_physical(&path, f, strict).unwrap() {
             Source::Track(d) => *d,
             Source::Model(_) => panic!("a track file"),
         };
@@ -194,6 +249,21 @@ mod tests {
         std::fs::write(&log, "speed_kmh\n36\n72\n").unwrap();
         // km/h to m/s: 36 km/h = 10 m/s exactly.
         assert_eq!(read_speeds_log(&log, None).unwrap(), [10.0, 20.0]);
+        let request = DistributionRequest {
+            dist: corrugation::growth::request::DistName::Empirical,
+            std: None,
+            width95: None,
+            lower: None,
+            mode: None,
+            upper: None,
+            observed: true,
+        };
+        let chosen = empirical(&request, &log, None, 15.0, &mut Plausibility::strict()).unwrap();
+        assert_eq!(chosen.observed_mean_speed, Some(15.0));
+        assert_eq!(mean_speed_warning(&log, &chosen, 15.0), None);
+        // 15 m/s against 12.5: +20 %, beyond the 10 % of the warning.
+        let w = mean_speed_warning(&log, &chosen, 12.5).unwrap();
+        assert!(w.contains("differs by +20.0 %"), "{w}");
         let ratios = d.path().join("r.txt");
         std::fs::write(&ratios, "1.0\n0.9\nfast\n").unwrap();
         let e = read_speed_ratios(&ratios, &mut Plausibility::strict()).unwrap_err();

@@ -54,6 +54,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .with_context(|| format!("{}: cannot write file", path.display()))
 }
 
+/// Serialises `value` to pretty JSON with a trailing newline; where
+/// `warnings` is not empty (values outside their plausible range kept) an
+/// object gets the key `"warnings"`, a list of strings, after its own.
+pub fn to_json_with(value: &impl serde::Serialize, warnings: &[String]) -> Result<String> {
+    let mut s = if warnings.is_empty() {
+        serde_json::to_string_pretty(value)?
+    } else {
+        let mut v = serde_json::to_value(value)?;
+        if let Some(map) = v.as_object_mut() {
+            map.insert("warnings".into(), serde_json::json!(warnings));
+        }
+        serde_json::to_string_pretty(&v)?
+    };
+    s.push('\n');
+    Ok(s)
+}
+
 /// Prints `text` to stdout, or writes it atomically to `out` when given
 /// ([`write_atomic`]). A closed pipe (`| head`) is not an error.
 pub fn emit(text: &str, out: Option<&Path>) -> Result<()> {
@@ -96,5 +113,26 @@ mod tests {
         assert!(e.starts_with(&format!("{}: ", model.display())), "{e}");
         let e = write_atomic(d.path(), b"x").unwrap_err();
         assert!(format!("{e:#}").contains("cannot write file"), "{e:#}");
+    }
+
+    #[test]
+    fn warnings_are_added_to_an_object_only() {
+        #[derive(serde::Serialize)]
+        struct Doc {
+            z: f64,
+            a: u8,
+        }
+        let doc = Doc { z: 0.5, a: 1 };
+        assert_eq!(
+            to_json_with(&doc, &[]).unwrap(),
+            "{\n  \"z\": 0.5,\n  \"a\": 1\n}\n"
+        );
+        let w = ["f.toml: implausible value kept".to_string()];
+        let text = to_json_with(&doc, &w).unwrap();
+        let back: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(back["warnings"][0], "f.toml: implausible value kept");
+        assert_eq!(back["z"], 0.5);
+        // A list has no key to add: it stays as it is.
+        assert_eq!(to_json_with(&[1, 2], &w).unwrap(), "[\n  1,\n  2\n]\n");
     }
 }

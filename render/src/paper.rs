@@ -368,7 +368,8 @@ mod tests {
         };
         let e = Stages::new(dir.path(), &other, "0.1.0", &count)
             .run(&again, &[0, 1])
-            .unwrap_err();
+            .err()
+            .expect("a failing stage");
         assert_eq!(e.to_string(), "line: quick = 1: a stage that fails");
     }
 
@@ -379,7 +380,7 @@ mod tests {
         count.stop.store(true, Ordering::SeqCst);
         let stages = Stages::new(dir.path(), &SETTINGS, "0.1.0", &count);
         let steps: Vec<Step> = vec![("line", line), ("note", note)];
-        let e = stages.run(&steps, &[0, 1]).unwrap_err();
+        let e = stages.run(&steps, &[0, 1]).err().expect("stopped");
         let s = e.downcast_ref::<Stopped>().unwrap();
         assert_eq!((s.finished, s.total), (0, 2));
         assert_eq!(s.missing, ["line", "note"]);
