@@ -2,14 +2,13 @@
 //! (modelled or measured) against frequency, with its plot and the track's
 //! characteristic frequencies.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
-use corrugation::track::SupportKind;
 use corrugation::track::spec::{ContactPosition, RailDynamics, TrackSpec};
 use corrugation::track::summary::{TrackSummary, check_grid, frequency_grid, summarise};
-use corrugation_io::documents::ReceptanceTable;
+use corrugation_io::documents::{ReceptanceRequest, ReceptanceTable};
 use corrugation_io::sources;
 
 use super::budget::BudgetArgs;
@@ -90,6 +89,16 @@ const GRID_FLAGS: &[(&str, &str)] = &[
     ("log", "--log"),
 ];
 
+/// The command line's flags for the fields of a [`ReceptanceRequest`].
+const TRACK_FLAGS: &[(&str, &str)] = &[
+    ("position", "--position"),
+    ("compare", "--compare"),
+    ("distance", "--distance"),
+    ("fmin", "--fmin"),
+    ("fmax", "--fmax"),
+    ("decay", "--decay"),
+];
+
 /// Refuses flags that cannot mean a frequency grid.
 fn check_flags(args: &Args) -> Result<()> {
     check_grid(args.fmin, args.fmax, args.points, args.log)
@@ -109,49 +118,6 @@ fn check_flags(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Checks the run's flags against the track: positions, distance, band.
-fn check_against_track(args: &Args, spec: &TrackSpec, path: &Path) -> Result<()> {
-    let flag = |e: corrugation::Error| anyhow!("--{e}");
-    spec.load_position(args.position).map_err(flag)?;
-    for p in &args.compare {
-        spec.load_position(Some(*p))
-            .map_err(|e| anyhow!("--compare: {e}"))?;
-    }
-    match &spec.dynamics {
-        RailDynamics::Measured(m) => {
-            let (lo, hi) = m.band();
-            if args.fmin < lo || args.fmax > hi {
-                bail!(
-                    "--fmin {} to --fmax {} Hz: outside the band of the measured receptance of {}, {lo} to {hi} Hz (a measured receptance is not extrapolated)",
-                    args.fmin,
-                    args.fmax,
-                    path.display()
-                );
-            }
-            if args.distance != 0.0 {
-                bail!(
-                    "--distance = {}: a measured receptance is a driving-point receptance (distance 0); a transfer receptance needs a modelled track",
-                    args.distance
-                );
-            }
-            if args.decay {
-                bail!(
-                    "--decay: the decay rate of rail waves needs a modelled track ({} holds a measured receptance)",
-                    path.display()
-                );
-            }
-        }
-        RailDynamics::Modelled(t) => {
-            if !args.compare.is_empty() && t.kind != SupportKind::Discrete {
-                bail!(
-                    "--compare: a continuous support is the same at every position; compare positions on a discrete track"
-                );
-            }
-        }
-    }
-    Ok(())
-}
-
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     check_flags(&args)?;
@@ -160,7 +126,18 @@ pub fn run(args: Args) -> Result<()> {
     // The track and the measured CSV it names ([`sources::load_track`]).
     let path = &args.track;
     let (spec, _) = checked(path, |p| sources::load_track(path, &mut outputs, p))?;
-    check_against_track(&args, &spec, &args.track)?;
+    // The run's flags against the track: positions, distance, band.
+    let request = ReceptanceRequest {
+        position: args.position,
+        compare: &args.compare,
+        distance: args.distance,
+        fmin: args.fmin,
+        fmax: args.fmax,
+        decay: args.decay,
+    };
+    request
+        .check(&spec, path)
+        .map_err(|e| with_flags(&e, TRACK_FLAGS))?;
     let out = outputs.optional("--out", args.out.as_deref())?;
     let plot = match &args.plot {
         Some(p) => Some((PlotFormat::of("--plot", p)?, outputs.file("--plot", p)?)),

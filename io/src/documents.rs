@@ -1,7 +1,8 @@
 //! The documents a front end writes of a receptance and of an analytic
 //! profile, as serialisable values (the JSON keys are a contract) and
 //! their CSV text: [`ReceptanceTable`] (the rail receptance G, m/N, of a
-//! track against frequency, Hz) and [`AnalyticDocument`] (the profile
+//! track against frequency, Hz, with the check of what is asked of the
+//! track, [`ReceptanceRequest`]) and [`AnalyticDocument`] (the profile
 //! z_n(x), m, after n passes, eq 14-29, and its summary line,
 //! [`analytic_summary`]).
 //!
@@ -20,10 +21,14 @@
 //! assert!(serde_json::to_string(&t).unwrap().starts_with(r#"{"support":"measured""#));
 //! ```
 
-use corrugation::ModalModel;
+use std::path::Path;
+
 use corrugation::analytic::AnalyticProfile;
+use corrugation::error::Field;
 use corrugation::formats::push_f64;
-use corrugation::track::spec::TrackSpec;
+use corrugation::track::SupportKind;
+use corrugation::track::spec::{ContactPosition, RailDynamics, TrackSpec};
+use corrugation::{Error, ModalModel, message};
 use num_complex::Complex64;
 use serde::Serialize;
 
@@ -84,6 +89,85 @@ impl<'a> ReceptanceTable<'a> {
             }
         }
         s
+    }
+}
+
+/// What a receptance run asks of a track (the command line's `receptance`
+/// flags): the load position (default: the track's contact position) and
+/// the positions compared with it, the distance to the response (m) and
+/// the band (Hz), and whether the decay rates of rail waves are wanted.
+#[derive(Debug, Clone, Copy)]
+pub struct ReceptanceRequest<'a> {
+    /// The load position.
+    pub position: Option<ContactPosition>,
+    /// The positions drawn beside it.
+    pub compare: &'a [ContactPosition],
+    /// The distance along the rail from the load to the response, m.
+    pub distance: f64,
+    /// The lowest frequency, Hz.
+    pub fmin: f64,
+    /// The highest frequency, Hz.
+    pub fmax: f64,
+    /// Whether the decay rates of rail waves are asked for.
+    pub decay: bool,
+}
+
+impl ReceptanceRequest<'_> {
+    /// Checks the request against the track `spec` of the file `path`:
+    /// each position in the bay (a measured receptance takes none), a
+    /// measured receptance's band holding [fmin, fmax] (it is not
+    /// extrapolated), its distance 0 (a driving-point receptance) and no
+    /// decay rates; compared positions on a discrete track only. The
+    /// errors name the request's fields (`position`, `compare`, `fmin`,
+    /// `fmax`, `distance`, `decay`) as typed fields.
+    pub fn check(&self, spec: &TrackSpec, path: &Path) -> corrugation::Result<()> {
+        spec.load_position(self.position)?;
+        for p in self.compare {
+            spec.load_position(Some(*p))
+                .map_err(|e| Error::refused(message![Field::named("compare"), format!(": {e}")]))?;
+        }
+        match &spec.dynamics {
+            RailDynamics::Measured(m) => {
+                let (lo, hi) = m.band();
+                if self.fmin < lo || self.fmax > hi {
+                    return Err(Error::refused(message![
+                        Field::named("fmin"),
+                        format!(" {} to ", self.fmin),
+                        Field::named("fmax"),
+                        format!(
+                            " {} Hz: outside the band of the measured receptance of {}, {lo} to {hi} Hz (a measured receptance is not extrapolated)",
+                            self.fmax,
+                            path.display()
+                        )
+                    ]));
+                }
+                if self.distance != 0.0 {
+                    return Err(Error::invalid(
+                        "distance",
+                        self.distance,
+                        "a measured receptance is a driving-point receptance (distance 0); a transfer receptance needs a modelled track",
+                    ));
+                }
+                if self.decay {
+                    return Err(Error::refused(message![
+                        Field::named("decay"),
+                        format!(
+                            ": the decay rate of rail waves needs a modelled track ({} holds a measured receptance)",
+                            path.display()
+                        )
+                    ]));
+                }
+            }
+            RailDynamics::Modelled(t) => {
+                if !self.compare.is_empty() && t.kind != SupportKind::Discrete {
+                    return Err(Error::refused(message![
+                        Field::named("compare"),
+                        ": a continuous support is the same at every position; compare positions on a discrete track"
+                    ]));
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -186,6 +270,36 @@ mod tests {
         let v = serde_json::to_value(&t).unwrap();
         assert_eq!(v["spacing"], "log");
         assert_eq!(v["position_m"], serde_json::Value::Null);
+    }
+
+    #[test]
+    fn a_measured_receptance_refuses_what_it_does_not_hold() {
+        let csv = "frequency_hz,real,imag\n10,1e-8,-1e-9\n1000,-1e-11,-1e-10\n";
+        let toml = "support = \"measured\"\nmeasured = \"r.csv\"\n";
+        let spec = TrackSpec::from_toml_str(toml, |_| Ok(csv.into())).unwrap();
+        let ok = ReceptanceRequest {
+            position: None,
+            compare: &[],
+            distance: 0.0,
+            fmin: 10.0,
+            fmax: 1000.0,
+            decay: false,
+        };
+        let path = Path::new("m.toml");
+        assert!(ok.check(&spec, path).is_ok());
+        let flags = [("fmin", "--fmin"), ("fmax", "--fmax"), ("distance", "--distance")];
+        let e = |r: ReceptanceRequest| crate::fields::render_error(&r.check(&spec, path).unwrap_err(), &flags);
+        // Just outside the measured band, on either side.
+        let wide = ReceptanceRequest { fmin: 9.99, ..ok };
+        assert!(e(wide).starts_with("--fmin 9.99 to --fmax 1000 Hz: outside the band"), "{}", e(wide));
+        assert!(e(wide).contains("m.toml, 10 to 1000 Hz"));
+        assert!(ReceptanceRequest { fmax: 1000.5, ..ok }.check(&spec, path).is_err());
+        let far = ReceptanceRequest { distance: 0.5, ..ok };
+        assert!(e(far).starts_with("--distance = 0.5: a measured receptance is a driving-point"));
+        let decay = ReceptanceRequest { decay: true, ..ok };
+        assert!(e(decay).starts_with("decay: the decay rate of rail waves needs a modelled track"));
+        let moved = ReceptanceRequest { position: Some(ContactPosition::Midspan), ..ok };
+        assert!(e(moved).starts_with("position = midspan: "), "{}", e(moved));
     }
 
     #[test]
