@@ -1,5 +1,4 @@
-//! Helpers shared by the subcommands: the output formats, the JSON with
-//! its warnings, `--allow-implausible`, and the tables of flags the
+//! Helpers shared by the subcommands: the JSON with its warnings, `--allow-implausible`, and the tables of flags the
 //! library's fields are named by. Loading inputs with the file named in
 //! every error, and writing outputs atomically, are the I/O crate's
 //! ([`corrugation_io::text`], re-exported here).
@@ -11,17 +10,6 @@ use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::plausible::Plausibility;
 use corrugation_io::fields;
 pub use corrugation_io::text::{emit, load_any_model, read_text};
-
-/// Output formats a subcommand may offer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    /// JSON on stdout (or in the output file).
-    Json,
-    /// CSV with a header row.
-    Csv,
-    /// TOML (models only).
-    Toml,
-}
 
 /// Formats a float so that it reads back to the same double (Rust's `{}`
 /// for f64 is the shortest round-tripping form): the bytes of
@@ -36,7 +24,8 @@ pub fn fmt_f64(x: f64) -> String {
 /// `"warnings"` where values outside their plausible range were kept
 /// (`--allow-implausible`; [`corrugation_io::text::to_json_with`]).
 pub fn to_json<T: serde::Serialize>(value: &T) -> Result<String> {
-    corrugation_io::text::to_json_with(value, &implausible_warnings())
+    let warnings = WARNINGS.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    corrugation_io::text::to_json_with(value, &warnings)
 }
 
 /// `--allow-implausible`: one flag, global to every command (a value
@@ -84,11 +73,6 @@ pub fn keep_warnings(path: &Path, p: &Plausibility) {
             all.push(w);
         }
     }
-}
-
-/// The warnings kept so far.
-pub fn implausible_warnings() -> Vec<String> {
-    WARNINGS.lock().unwrap_or_else(|e| e.into_inner()).clone()
 }
 
 /// Reads a physical file with `[rail]` layers and derives its modal model,

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::growth::source::SourceKind;
+use corrugation::growth::track_report;
 use corrugation::model_document::{ModelDocument, fitted_document, model_toml};
 use corrugation::physical;
 
@@ -156,8 +157,12 @@ pub(super) fn fit_track(
     request: FitRequest,
     budget: &super::budget::BudgetArgs,
 ) -> Result<Fitted> {
-    let (band, points) =
-        super::track_growth::fit_band(d, request.fmin, request.fmax, request.points)?;
+    // The band and samples of a track's fit, a band's field named as its flag.
+    let (band, points) = track_report::fit_band(d, request.fmin, request.fmax, request.points)
+        .map_err(|e| match e {
+            corrugation::Error::InvalidParameter { .. } => anyhow!("--{e}"),
+            other => anyhow!("{other}"),
+        })?;
     let options = request.options();
     let work = corrugation::estimate::fit(points, options.max_order);
     budget.check(

@@ -14,23 +14,24 @@ use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::growth::build::{PassError, PassInput};
 use corrugation::growth::source::{Source, SourceKind};
+use corrugation::optimize::PolicyFlags;
 use corrugation::optimize::request::{PolicyDocument, PolicyRequest};
-use corrugation::optimize::{PolicyFlags, Progress};
 use corrugation::train::Train;
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, flag_of, load_any_model, to_json};
+use super::common::{POLICY_FLAGS, flag_of, load_any_model, to_json};
 use super::output::{Outputs, parse_count};
+use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
 use corrugation_io::parse::parse_range;
-use corrugation_io::report::describe_policy_work;
+use corrugation_io::report::{describe_policy_work, policy_progress};
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// `--format` of the commands that write JSON only: `json` is the one
 /// value; another is refused with the reason.
-pub(crate) fn json_only(text: &str) -> std::result::Result<Format, String> {
+pub(crate) fn json_only(text: &str) -> std::result::Result<TableFormat, String> {
     if text.trim().eq_ignore_ascii_case("json") {
-        Ok(Format::Json)
+        Ok(TableFormat::Json)
     } else {
         Err("this command writes json only (the one value of --format)".to_string())
     }
@@ -107,7 +108,7 @@ pub struct Args {
     pub tolerance: f64,
     /// Output format: json (the only one).
     #[arg(long, default_value = "json", value_parser = json_only)]
-    pub format: Format,
+    pub format: TableFormat,
     /// Write the JSON to this file (atomically) instead of stdout.
     /// A missing folder on the path is created.
     #[arg(long)]
@@ -254,15 +255,8 @@ fn run_with_spinner(
         "optimising the speed policy"
     });
     let doc = request.run(train, &mut |p| {
-        match p {
-            _ if track => {}
-            Progress::LpSolve {
-                iteration,
-                relative_gap,
-            } => bar.set_message(format!(
-                "LP solve {iteration}: relative gap {relative_gap:.2e}"
-            )),
-            Progress::Comparing => bar.set_message("comparing with the conventional distributions"),
+        if !track {
+            bar.set_message(policy_progress(p));
         }
         bar.tick();
     });

@@ -12,8 +12,9 @@ use super::common::{load_any_model, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 
-/// The output formats of `response`, `growth` and `sweep` (what they take;
-/// the models' TOML is `corrugation model`'s).
+/// The output formats of `response`, `growth`, `sweep` and `receptance`
+/// (what they take; the models' TOML is `corrugation model`'s), and of
+/// `optimize` and `site`, which take json only.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TableFormat {
     /// JSON on stdout (or in the output file).

@@ -12,18 +12,18 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, anyhow};
 use clap::Args as ClapArgs;
 use corrugation::formats::SpeedUnit;
-use corrugation::optimize::Progress;
 use corrugation::site::{
-    SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, SiteProgress, assess_with_progress,
+    SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, assess_with_progress,
     estimate_train_work, estimate_work, markdown,
 };
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, emit, read_text, to_json, with_flags};
-use super::optimize::{json_only, spinner};
+use super::common::{POLICY_FLAGS, emit, read_text, to_json, with_flags};
+use super::optimize::{estimated_seconds, json_only, spinner};
 use super::output::Outputs;
+use super::response::TableFormat;
 use corrugation_io::parse::parse_range;
-use corrugation_io::report::describe_policy_work;
+use corrugation_io::report::{describe_policy_work, site_progress};
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
@@ -104,7 +104,7 @@ pub struct Args {
     pub out_dir: Option<PathBuf>,
     /// Output format on stdout: json (the only one).
     #[arg(long, default_value = "json", value_parser = json_only)]
-    pub format: Format,
+    pub format: TableFormat,
     #[command(flatten)]
     pub budget: BudgetArgs,
 }
@@ -260,10 +260,10 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
 /// m/s under a `speed_kmh` header is 1/3.6 of it).
 fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
     for (log, mean, model_mean) in inputs.observed_means() {
-        let mut p = super::common::plausibility();
-        corrugation::plausible::check_observed_mean(&mut p, mean, model_mean)
-            .map_err(|e| anyhow!("{log}: {e}"))?;
-        super::common::keep_warnings(Path::new(&log), &p);
+        super::common::checked(Path::new(&log), |p| {
+            corrugation::plausible::check_observed_mean(p, mean, model_mean)
+                .map_err(|e| anyhow!("{log}: {e}"))
+        })?;
     }
     Ok(())
 }
@@ -272,19 +272,7 @@ fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
 fn assess_with_spinner(inputs: &SiteInputs) -> Result<SiteAssessment> {
     let bar = spinner("growth under the observed speeds");
     let assessment = assess_with_progress(inputs, &mut |stage| {
-        match stage {
-            SiteProgress::ObservedGrowth => bar.set_message("growth under the observed speeds"),
-            SiteProgress::Policy(Progress::LpSolve {
-                iteration,
-                relative_gap,
-            }) => bar.set_message(format!(
-                "optimal policy, LP solve {iteration}: relative gap {relative_gap:.2e}"
-            )),
-            SiteProgress::Policy(Progress::Comparing) => {
-                bar.set_message("comparing with the conventional distributions")
-            }
-            SiteProgress::Forecast => bar.set_message("forecasting the roughness spectrum"),
-        }
+        bar.set_message(site_progress(stage));
         bar.tick();
     });
     bar.finish_and_clear();
@@ -319,11 +307,7 @@ pub fn run(args: Args) -> Result<()> {
                 describe_policy_work(&e.policy)
             ),
             e.bytes,
-            corrugation::estimate::evaluation_seconds(
-                e.log_gain_evaluations,
-                e.simplex_work,
-                std::thread::available_parallelism().map_or(1, |n| n.get()),
-            ),
+            estimated_seconds(e.log_gain_evaluations, e.simplex_work),
         )?;
     }
     if inputs.model.is_train() || inputs.model.is_traffic() {

@@ -7,9 +7,7 @@
 use std::path::Path;
 
 use anyhow::{Result, anyhow, bail};
-use corrugation::growth::receptance::Band;
 use corrugation::growth::source::Source;
-use corrugation::growth::track_report;
 use corrugation::modal::FilterKind;
 use corrugation::physical::track::TrackDerivation;
 use corrugation_io::sources;
@@ -54,26 +52,6 @@ pub fn load(path: &Path, filter: Option<FilterArg>) -> Result<TrackDerivation> {
             path.display()
         ),
     }
-}
-
-/// A library error in the command line's terms: a band's field named as
-/// its flag (`--fmin = ...`).
-fn flagged(e: corrugation::Error) -> anyhow::Error {
-    match e {
-        corrugation::Error::InvalidParameter { .. } => anyhow!("--{e}"),
-        other => anyhow!("{other}"),
-    }
-}
-
-/// The band and the sample count of the fit of D(s) (`model --physical`
-/// on a track, [`track_report::fit_band`]).
-pub fn fit_band(
-    d: &TrackDerivation,
-    fmin: Option<f64>,
-    fmax: Option<f64>,
-    points: Option<usize>,
-) -> Result<(Band, usize)> {
-    track_report::fit_band(d, fmin, fmax, points).map_err(flagged)
 }
 
 /// The train of `--train FILE` ([`sources::read_train`]), with the

@@ -287,18 +287,38 @@ mod tests {
         };
         let path = Path::new("m.toml");
         assert!(ok.check(&spec, path).is_ok());
-        let flags = [("fmin", "--fmin"), ("fmax", "--fmax"), ("distance", "--distance")];
-        let e = |r: ReceptanceRequest| crate::fields::render_error(&r.check(&spec, path).unwrap_err(), &flags);
+        let flags = [
+            ("fmin", "--fmin"),
+            ("fmax", "--fmax"),
+            ("distance", "--distance"),
+        ];
+        let e = |r: ReceptanceRequest| {
+            crate::fields::render_error(&r.check(&spec, path).unwrap_err(), &flags)
+        };
         // Just outside the measured band, on either side.
         let wide = ReceptanceRequest { fmin: 9.99, ..ok };
-        assert!(e(wide).starts_with("--fmin 9.99 to --fmax 1000 Hz: outside the band"), "{}", e(wide));
+        assert!(
+            e(wide).starts_with("--fmin 9.99 to --fmax 1000 Hz: outside the band"),
+            "{}",
+            e(wide)
+        );
         assert!(e(wide).contains("m.toml, 10 to 1000 Hz"));
-        assert!(ReceptanceRequest { fmax: 1000.5, ..ok }.check(&spec, path).is_err());
-        let far = ReceptanceRequest { distance: 0.5, ..ok };
+        assert!(
+            ReceptanceRequest { fmax: 1000.5, ..ok }
+                .check(&spec, path)
+                .is_err()
+        );
+        let far = ReceptanceRequest {
+            distance: 0.5,
+            ..ok
+        };
         assert!(e(far).starts_with("--distance = 0.5: a measured receptance is a driving-point"));
         let decay = ReceptanceRequest { decay: true, ..ok };
         assert!(e(decay).starts_with("decay: the decay rate of rail waves needs a modelled track"));
-        let moved = ReceptanceRequest { position: Some(ContactPosition::Midspan), ..ok };
+        let moved = ReceptanceRequest {
+            position: Some(ContactPosition::Midspan),
+            ..ok
+        };
         assert!(e(moved).starts_with("position = midspan: "), "{}", e(moved));
     }
 

@@ -4,16 +4,17 @@
 //! [`corrugation::site::markdown`](mod@corrugation::site::markdown)) and
 //! the closing lines of the paper's reproduction ([`paper_summary`]), and
 //! what a sized run is, for the budget's messages
-//! ([`describe_policy_work`], [`site_train_work`]). Pure text of the
+//! ([`describe_policy_work`], [`site_train_work`]), and where it is, for a
+//! progress display ([`policy_progress`], [`site_progress`]). Pure text of the
 //! results and estimates.
 
 use std::path::Path;
 
-use corrugation::optimize::WorkEstimate;
+use corrugation::optimize::{Progress, WorkEstimate};
 use corrugation::paper::PaperRun;
 use corrugation::site::markdown::{limit_sentence, sig3, whole};
 use corrugation::site::{
-    CrossingReport, SiteAssessment, SiteDynamics, SiteInputs, TrainWorkEstimate,
+    CrossingReport, SiteAssessment, SiteDynamics, SiteInputs, SiteProgress, TrainWorkEstimate,
 };
 
 /// The summary of a site assessment a front end prints once it has written
@@ -108,6 +109,33 @@ pub fn paper_summary(run: &PaperRun, out: &Path, seconds: f64) -> String {
     s
 }
 
+/// Where an optimisation is, for a progress display: the relative gap
+/// (verified peak - LP bound) / |LP bound| after each LP solve, then the
+/// comparison with the conventional distributions.
+pub fn policy_progress(p: Progress) -> String {
+    match p {
+        Progress::LpSolve {
+            iteration,
+            relative_gap,
+        } => format!("LP solve {iteration}: relative gap {relative_gap:.2e}"),
+        Progress::Comparing => "comparing with the conventional distributions".into(),
+    }
+}
+
+/// Where a site assessment is, for a progress display: its stages, the
+/// optimal policy's as [`policy_progress`] says (its LP solves "optimal
+/// policy, LP solve ...").
+pub fn site_progress(p: SiteProgress) -> String {
+    match p {
+        SiteProgress::ObservedGrowth => "growth under the observed speeds".into(),
+        SiteProgress::Policy(p @ Progress::LpSolve { .. }) => {
+            format!("optimal policy, {}", policy_progress(p))
+        }
+        SiteProgress::Policy(p) => policy_progress(p),
+        SiteProgress::Forecast => "forecasting the roughness spectrum".into(),
+    }
+}
+
 /// What an optimisation is, for the budget's messages: its atoms, models,
 /// LP rows, verification points and candidate nodes ([`WorkEstimate`]).
 pub fn describe_policy_work(e: &WorkEstimate) -> String {
@@ -165,6 +193,23 @@ mod tests {
         );
         e.models = 9;
         assert!(describe_policy_work(&e).contains("9 models"));
+    }
+
+    #[test]
+    fn a_site_tells_its_policy_solves_as_the_policy_does() {
+        let solve = Progress::LpSolve {
+            iteration: 3,
+            relative_gap: 1.25e-3,
+        };
+        assert_eq!(policy_progress(solve), "LP solve 3: relative gap 1.25e-3");
+        assert_eq!(
+            site_progress(SiteProgress::Policy(solve)),
+            format!("optimal policy, {}", policy_progress(solve))
+        );
+        assert_eq!(
+            site_progress(SiteProgress::Policy(Progress::Comparing)),
+            policy_progress(Progress::Comparing)
+        );
     }
 
     #[test]
