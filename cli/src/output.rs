@@ -13,23 +13,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 pub use corrugation_io::outputs::{Lock, Outputs, Slot, check_writable};
 pub use corrugation_io::parse::{join_negative_numbers, parse_count, parse_seed};
+pub use corrugation_io::stage::Interrupted;
 
-/// The exit status of an interrupted run (128 + SIGINT).
+/// The exit status of an interrupted run (128 + SIGINT), of an
+/// [`Interrupted`] error.
 pub const INTERRUPTED_EXIT: u8 = 130;
-
-/// A run stopped by Ctrl-C or SIGTERM after saving what it could: the
-/// message says what was saved and how to resume. `main` exits with
-/// [`INTERRUPTED_EXIT`] on it.
-#[derive(Debug)]
-pub struct Interrupted(pub String);
-
-impl std::fmt::Display for Interrupted {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "interrupted: {}", self.0)
-    }
-}
-
-impl std::error::Error for Interrupted {}
 
 static INTERRUPT: AtomicBool = AtomicBool::new(false);
 

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
+use corrugation::error::Message;
 use corrugation::track::spec::{ContactPosition, RailDynamics, TrackSpec};
 use corrugation::track::summary::{TrackSummary, check_grid, frequency_grid, summarise};
 use corrugation_io::documents::{ReceptanceRequest, ReceptanceTable};
@@ -184,11 +185,8 @@ pub fn run(args: Args) -> Result<()> {
 /// The summary ([`summarise`]), its reasons naming the flags.
 fn summary_of(args: &Args, spec: &TrackSpec, freqs: &[f64]) -> Result<TrackSummary> {
     let mut s = summarise(spec, args.position, args.distance, freqs, args.decay)?;
-    s.track_resonance_reason = s
-        .track_resonance_reason
-        .map(|r| message_with_flags(&r, GRID_FLAGS).into());
-    s.pinned_pinned_reason = s
-        .pinned_pinned_reason
-        .map(|r| message_with_flags(&r, GRID_FLAGS).into());
+    let flagged = |r: Option<Message>| r.map(|r| message_with_flags(&r, GRID_FLAGS).into());
+    s.track_resonance_reason = flagged(s.track_resonance_reason);
+    s.pinned_pinned_reason = flagged(s.pinned_pinned_reason);
     Ok(s)
 }

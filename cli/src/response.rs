@@ -13,8 +13,7 @@ use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 
 /// The output formats of `response`, `growth`, `sweep` and `receptance`
-/// (what they take; the models' TOML is `corrugation model`'s), and of
-/// `optimize` and `site`, which take json only.
+/// (`optimize` and `site`: json only; a model's TOML is `model`'s).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TableFormat {
     /// JSON on stdout (or in the output file).

@@ -147,8 +147,7 @@ fn flags_file(args: &Args) -> Result<SiteFile> {
         max_std: args.max_std,
         speed_precision: args.speed_precision,
         train: args.train.clone(),
-        en13231_limits_mm: None,
-        traffic: None,
+        ..SiteFile::default()
     })
 }
 
