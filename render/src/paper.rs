@@ -44,9 +44,10 @@ pub struct Drawn {
     pub svgs: Vec<(String, String)>,
 }
 
-/// The files of one chart, as [`Chart::save`] writes them (`<stem>.png`,
-/// `.svg`, `.csv`, and the log companion's `<stem>_log.png`, `.svg`), to
-/// be declared to a run's outputs and written at its commit.
+/// The files of one chart ([`Chart::png`], [`Chart::svg`] and the
+/// figure's CSV: `<stem>.png`, `.svg`, `.csv`, and the log companion's
+/// `<stem>_log.png`, `.svg`), to be declared to a run's outputs and
+/// written at its commit.
 pub fn draw(chart: &Chart, stem: &str) -> Result<Drawn> {
     let svg = chart.svg()?;
     let mut files = vec![
