@@ -14,21 +14,24 @@ use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::growth::build::{PassError, PassInput};
 use corrugation::growth::source::{Source, SourceKind};
+use corrugation::optimize::PolicyFlags;
 use corrugation::optimize::request::{PolicyDocument, PolicyRequest};
-use corrugation::optimize::{PolicyFlags, Progress, WorkEstimate};
 use corrugation::train::Train;
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, flag_of, load_any_model, to_json};
+use super::common::{POLICY_FLAGS, flag_of, load_any_model, to_json};
 use super::output::{Outputs, parse_count};
+use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
+use corrugation_io::parse::parse_range;
+use corrugation_io::report::{describe_policy_work, policy_progress};
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// `--format` of the commands that write JSON only: `json` is the one
 /// value; another is refused with the reason.
-pub(crate) fn json_only(text: &str) -> std::result::Result<Format, String> {
+pub(crate) fn json_only(text: &str) -> std::result::Result<TableFormat, String> {
     if text.trim().eq_ignore_ascii_case("json") {
-        Ok(Format::Json)
+        Ok(TableFormat::Json)
     } else {
         Err("this command writes json only (the one value of --format)".to_string())
     }
@@ -40,19 +43,6 @@ pub(crate) fn json_only(text: &str) -> std::result::Result<Format, String> {
 pub(crate) fn estimated_seconds(evaluations: f64, simplex: f64) -> f64 {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     corrugation::estimate::evaluation_seconds(evaluations, simplex, threads)
-}
-
-/// What an optimisation is, for the budget's messages.
-pub(crate) fn describe(e: &WorkEstimate) -> String {
-    format!(
-        "the optimisation ({} atoms, {} model{}, about {} LP rows, {} verification points, {} candidate nodes)",
-        e.atoms,
-        e.models,
-        if e.models == 1 { "" } else { "s" },
-        e.lp_rows,
-        e.grid_points,
-        e.candidate_nodes
-    )
 }
 
 /// Arguments of `corrugation optimize`.
@@ -118,7 +108,7 @@ pub struct Args {
     pub tolerance: f64,
     /// Output format: json (the only one).
     #[arg(long, default_value = "json", value_parser = json_only)]
-    pub format: Format,
+    pub format: TableFormat,
     /// Write the JSON to this file (atomically) instead of stdout.
     /// A missing folder on the path is created.
     #[arg(long)]
@@ -131,25 +121,6 @@ pub struct Args {
     pub plot: Option<PathBuf>,
     #[command(flatten)]
     pub budget: BudgetArgs,
-}
-
-/// Parses `LO,HI` for the flag `flag`.
-pub(crate) fn parse_range(flag: &str, text: &str) -> Result<(f64, f64)> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != 2 {
-        bail!("{flag} = {text:?}: expected LO,HI (two numbers separated by a comma)");
-    }
-    let num = |s: &str| -> Result<f64> {
-        match s.parse::<f64>() {
-            Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-            _ => bail!("{flag} = {text:?}: {s:?} is not a finite number > 0"),
-        }
-    };
-    let (lo, hi) = (num(parts[0])?, num(parts[1])?);
-    if hi < lo {
-        bail!("{flag} = {text:?}: need LO <= HI");
-    }
-    Ok((lo, hi))
 }
 
 /// A progress spinner on stderr, hidden unless stderr is a terminal.
@@ -255,7 +226,7 @@ pub fn run(args: Args) -> Result<()> {
         .transpose()?;
     if let Some(e) = request.estimate().map_err(named)? {
         args.budget.check(
-            &describe(&e),
+            &describe_policy_work(&e),
             e.bytes,
             estimated_seconds(e.log_gain_evaluations, e.simplex_work),
         )?;
@@ -284,15 +255,8 @@ fn run_with_spinner(
         "optimising the speed policy"
     });
     let doc = request.run(train, &mut |p| {
-        match p {
-            _ if track => {}
-            Progress::LpSolve {
-                iteration,
-                relative_gap,
-            } => bar.set_message(format!(
-                "LP solve {iteration}: relative gap {relative_gap:.2e}"
-            )),
-            Progress::Comparing => bar.set_message("comparing with the conventional distributions"),
+        if !track {
+            bar.set_message(policy_progress(p));
         }
         bar.tick();
     });

@@ -2,24 +2,22 @@
 //! (modelled or measured) against frequency, with its plot and the track's
 //! characteristic frequencies.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
-use corrugation::track::SupportKind;
-use corrugation::track::spec::{ContactPosition, RailDynamics, TrackFile, TrackSpec};
+use corrugation::error::Message;
+use corrugation::track::spec::{ContactPosition, RailDynamics, TrackSpec};
 use corrugation::track::summary::{TrackSummary, check_grid, frequency_grid, summarise};
-use num_complex::Complex64;
-use serde::Serialize;
+use corrugation_io::documents::{ReceptanceRequest, ReceptanceTable};
+use corrugation_io::sources;
 
 use super::budget::BudgetArgs;
-use super::common::{fmt_f64, message_with_flags, read_text, to_json, with_flags};
+use super::common::{checked, message_with_flags, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::response::TableFormat;
-use corrugation_render::{Arrangement, PlotFormat};
-
-/// The plot's size, pixels: magnitude over phase.
-const PLOT_SIZE: (u32, u32) = (1000, 900);
+use corrugation_render::PlotFormat;
+use corrugation_render::receptance::receptance_plot;
 
 /// A position as the command line takes it.
 fn parse_position(text: &str) -> std::result::Result<ContactPosition, String> {
@@ -83,17 +81,6 @@ pub struct Args {
     pub budget: BudgetArgs,
 }
 
-#[derive(Serialize)]
-struct ReceptanceOut {
-    support: &'static str,
-    position_m: Option<f64>,
-    distance_m: f64,
-    spacing: &'static str,
-    frequency_hz: Vec<f64>,
-    real: Vec<f64>,
-    imag: Vec<f64>,
-}
-
 /// The command line's flags for the arguments of
 /// [`corrugation::track::summary::check_grid`] and the summary's reasons.
 const GRID_FLAGS: &[(&str, &str)] = &[
@@ -101,6 +88,16 @@ const GRID_FLAGS: &[(&str, &str)] = &[
     ("fmax", "--fmax"),
     ("points", "--points"),
     ("log", "--log"),
+];
+
+/// The command line's flags for the fields of a [`ReceptanceRequest`].
+const TRACK_FLAGS: &[(&str, &str)] = &[
+    ("position", "--position"),
+    ("compare", "--compare"),
+    ("distance", "--distance"),
+    ("fmin", "--fmin"),
+    ("fmax", "--fmax"),
+    ("decay", "--decay"),
 ];
 
 /// Refuses flags that cannot mean a frequency grid.
@@ -122,96 +119,26 @@ fn check_flags(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Loads the track file, and the measured CSV it names (relative to the
-/// track file's folder); errors name the file.
-fn load_track(path: &Path, outputs: &mut Outputs) -> Result<(TrackSpec, Option<PathBuf>)> {
-    let text = read_text(path)?;
-    let file = TrackFile::from_toml_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    let csv_path = match (file.support.as_str(), file.measured_path()) {
-        ("measured", Some(p)) => {
-            let folder = path.parent().unwrap_or(Path::new(""));
-            Some(folder.join(p))
-        }
-        _ => None,
-    };
-    let csv = match &csv_path {
-        Some(p) => {
-            outputs.input("measured", p);
-            let raw = file.measured_path().unwrap_or_default();
-            let text = read_text(p)
-                .map_err(|e| anyhow!("{}: measured = {raw:?}: {e:#}", path.display()))?;
-            Some(text)
-        }
-        None => None,
-    };
-    let mut plausibility = super::common::plausibility();
-    let spec = file
-        .into_spec_with(csv.as_deref(), &mut plausibility)
-        .map_err(|e| match &csv_path {
-            Some(p)
-                if matches!(
-                    e,
-                    corrugation::Error::Line { .. } | corrugation::Error::Parse { .. }
-                ) =>
-            {
-                anyhow!("{}: {e}", p.display())
-            }
-            _ => anyhow!("{}: {e}", path.display()),
-        })?;
-    super::common::keep_warnings(path, &plausibility);
-    Ok((spec, csv_path))
-}
-
-/// Checks the run's flags against the track: positions, distance, band.
-fn check_against_track(args: &Args, spec: &TrackSpec, path: &Path) -> Result<()> {
-    let flag = |e: corrugation::Error| anyhow!("--{e}");
-    spec.load_position(args.position).map_err(flag)?;
-    for p in &args.compare {
-        spec.load_position(Some(*p))
-            .map_err(|e| anyhow!("--compare: {e}"))?;
-    }
-    match &spec.dynamics {
-        RailDynamics::Measured(m) => {
-            let (lo, hi) = m.band();
-            if args.fmin < lo || args.fmax > hi {
-                bail!(
-                    "--fmin {} to --fmax {} Hz: outside the band of the measured receptance of {}, {lo} to {hi} Hz (a measured receptance is not extrapolated)",
-                    args.fmin,
-                    args.fmax,
-                    path.display()
-                );
-            }
-            if args.distance != 0.0 {
-                bail!(
-                    "--distance = {}: a measured receptance is a driving-point receptance (distance 0); a transfer receptance needs a modelled track",
-                    args.distance
-                );
-            }
-            if args.decay {
-                bail!(
-                    "--decay: the decay rate of rail waves needs a modelled track ({} holds a measured receptance)",
-                    path.display()
-                );
-            }
-        }
-        RailDynamics::Modelled(t) => {
-            if !args.compare.is_empty() && t.kind != SupportKind::Discrete {
-                bail!(
-                    "--compare: a continuous support is the same at every position; compare positions on a discrete track"
-                );
-            }
-        }
-    }
-    Ok(())
-}
-
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     check_flags(&args)?;
     let mut outputs = Outputs::new();
     outputs.input("--track", &args.track);
-    let (spec, _) = load_track(&args.track, &mut outputs)?;
-    check_against_track(&args, &spec, &args.track)?;
+    // The track and the measured CSV it names ([`sources::load_track`]).
+    let path = &args.track;
+    let (spec, _) = checked(path, |p| sources::load_track(path, &mut outputs, p))?;
+    // The run's flags against the track: positions, distance, band.
+    let request = ReceptanceRequest {
+        position: args.position,
+        compare: &args.compare,
+        distance: args.distance,
+        fmin: args.fmin,
+        fmax: args.fmax,
+        decay: args.decay,
+    };
+    request
+        .check(&spec, path)
+        .map_err(|e| with_flags(&e, TRACK_FLAGS))?;
     let out = outputs.optional("--out", args.out.as_deref())?;
     let plot = match &args.plot {
         Some(p) => Some((PlotFormat::of("--plot", p)?, outputs.file("--plot", p)?)),
@@ -237,92 +164,29 @@ pub fn run(args: Args) -> Result<()> {
     }
     let position_m = spec.load_position(args.position)?;
     if let Some((format, slot)) = plot {
-        let bytes = plot_bytes(format, &args, &spec, &freqs, &g)?;
-        outputs.set(slot, bytes);
+        let first = (args.position, g.as_slice());
+        let (track, distance) = (&args.track, args.distance);
+        let plot = receptance_plot(format, &spec, track, distance, &freqs, first, &args.compare)?;
+        outputs.set(slot, plot);
     }
     if let Some(slot) = summary {
         let s = summary_of(&args, &spec, &freqs)?;
         outputs.set(slot, to_json(&s)?);
     }
+    let table = ReceptanceTable::new(&spec, position_m, args.distance, args.log, &freqs, &g);
     let text = match args.format {
-        TableFormat::Csv => {
-            let mut s = String::from("frequency_hz,real,imag\n");
-            for (f, g) in freqs.iter().zip(&g) {
-                s.push_str(&format!(
-                    "{},{},{}\n",
-                    fmt_f64(*f),
-                    fmt_f64(g.re),
-                    fmt_f64(g.im)
-                ));
-            }
-            s
-        }
-        TableFormat::Json => to_json(&ReceptanceOut {
-            support: spec.support_name(),
-            position_m,
-            distance_m: args.distance,
-            spacing: if args.log { "log" } else { "linear" },
-            frequency_hz: freqs.clone(),
-            real: g.iter().map(|g| g.re).collect(),
-            imag: g.iter().map(|g| g.im).collect(),
-        })?,
+        TableFormat::Csv => table.csv(),
+        TableFormat::Json => to_json(&table)?,
     };
     // The files first, then stdout (a closed pipe loses no file).
     outputs.deliver(out, text)
 }
 
-/// The label of a plotted position.
-fn position_label(spec: &TrackSpec, p: Option<ContactPosition>, distance: f64) -> String {
-    let at = match (&spec.dynamics, p.unwrap_or(spec.contact_position)) {
-        (RailDynamics::Measured(_), _) => "measured".to_string(),
-        (RailDynamics::Modelled(t), _) if t.kind == SupportKind::Continuous => {
-            "continuous support".to_string()
-        }
-        (_, ContactPosition::Sleeper) => "above a sleeper".to_string(),
-        (_, ContactPosition::Midspan) => "midspan".to_string(),
-        (_, ContactPosition::Offset(x)) => format!("{x} m past a sleeper"),
-    };
-    if distance == 0.0 {
-        at
-    } else {
-        format!("{at}, response {distance} m along")
-    }
-}
-
-/// The plot: magnitude in dB re 1 m/N over the phase in degrees, against
-/// frequency on a log axis; --position and each --compare position.
-fn plot_bytes(
-    format: PlotFormat,
-    args: &Args,
-    spec: &TrackSpec,
-    freqs: &[f64],
-    g: &[Complex64],
-) -> Result<Vec<u8>> {
-    let mut curves = vec![(
-        position_label(spec, args.position, args.distance),
-        g.to_vec(),
-    )];
-    for p in &args.compare {
-        let v = spec.receptances(Some(*p), args.distance, freqs)?;
-        curves.push((position_label(spec, Some(*p), args.distance), v));
-    }
-    let title = format!(
-        "Rail receptance, {} ({})",
-        spec.support_name(),
-        args.track.display()
-    );
-    let figures = corrugation::track::receptance_figures(&title, freqs, &curves);
-    format.render(PLOT_SIZE, &figures, Arrangement::Column)
-}
-
 /// The summary ([`summarise`]), its reasons naming the flags.
 fn summary_of(args: &Args, spec: &TrackSpec, freqs: &[f64]) -> Result<TrackSummary> {
     let mut s = summarise(spec, args.position, args.distance, freqs, args.decay)?;
-    s.track_resonance_reason = s
-        .track_resonance_reason
-        .map(|r| message_with_flags(&r, GRID_FLAGS).into());
-    s.pinned_pinned_reason = s
-        .pinned_pinned_reason
-        .map(|r| message_with_flags(&r, GRID_FLAGS).into());
+    let flagged = |r: Option<Message>| r.map(|r| message_with_flags(&r, GRID_FLAGS).into());
+    s.track_resonance_reason = flagged(s.track_resonance_reason);
+    s.pinned_pinned_reason = flagged(s.pinned_pinned_reason);
     Ok(s)
 }

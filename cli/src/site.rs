@@ -12,16 +12,18 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, anyhow};
 use clap::Args as ClapArgs;
 use corrugation::formats::SpeedUnit;
-use corrugation::optimize::Progress;
 use corrugation::site::{
-    SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, SiteProgress, assess_with_progress,
+    SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, assess_with_progress,
     estimate_train_work, estimate_work, markdown,
 };
 
 use super::budget::BudgetArgs;
-use super::common::{Format, POLICY_FLAGS, emit, read_text, to_json, with_flags};
-use super::optimize::{describe, json_only, parse_range, spinner};
+use super::common::{POLICY_FLAGS, emit, read_text, to_json, with_flags};
+use super::optimize::{estimated_seconds, json_only, spinner};
 use super::output::Outputs;
+use super::response::TableFormat;
+use corrugation_io::parse::parse_range;
+use corrugation_io::report::{describe_policy_work, site_progress};
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
@@ -102,7 +104,7 @@ pub struct Args {
     pub out_dir: Option<PathBuf>,
     /// Output format on stdout: json (the only one).
     #[arg(long, default_value = "json", value_parser = json_only)]
-    pub format: Format,
+    pub format: TableFormat,
     #[command(flatten)]
     pub budget: BudgetArgs,
 }
@@ -145,21 +147,17 @@ fn flags_file(args: &Args) -> Result<SiteFile> {
         max_std: args.max_std,
         speed_precision: args.speed_precision,
         train: args.train.clone(),
-        en13231_limits_mm: None,
-        traffic: None,
+        ..SiteFile::default()
     })
 }
 
-/// The site TOML (or an empty one), its paths relative to its folder.
+/// The site TOML (or an empty one), its paths relative to its folder
+/// ([`corrugation_io::sources::read_site_file`]).
 fn site_file(args: &Args) -> Result<SiteFile> {
-    match &args.site {
-        Some(p) => {
-            let f = SiteFile::from_toml_str(&read_text(p)?)
-                .map_err(|e| anyhow!("{}: {e}", p.display()))?;
-            Ok(f.relative_to(p.parent().unwrap_or(Path::new(""))))
-        }
-        None => Ok(SiteFile::default()),
-    }
+    args.site.as_deref().map_or(
+        Ok(SiteFile::default()),
+        corrugation_io::sources::read_site_file,
+    )
 }
 
 /// `e` prefixed with the site TOML where one was given (the key it lacks,
@@ -261,10 +259,10 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
 /// m/s under a `speed_kmh` header is 1/3.6 of it).
 fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
     for (log, mean, model_mean) in inputs.observed_means() {
-        let mut p = super::common::plausibility();
-        corrugation::plausible::check_observed_mean(&mut p, mean, model_mean)
-            .map_err(|e| anyhow!("{log}: {e}"))?;
-        super::common::keep_warnings(Path::new(&log), &p);
+        super::common::checked(Path::new(&log), |p| {
+            corrugation::plausible::check_observed_mean(p, mean, model_mean)
+                .map_err(|e| anyhow!("{log}: {e}"))
+        })?;
     }
     Ok(())
 }
@@ -273,19 +271,7 @@ fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
 fn assess_with_spinner(inputs: &SiteInputs) -> Result<SiteAssessment> {
     let bar = spinner("growth under the observed speeds");
     let assessment = assess_with_progress(inputs, &mut |stage| {
-        match stage {
-            SiteProgress::ObservedGrowth => bar.set_message("growth under the observed speeds"),
-            SiteProgress::Policy(Progress::LpSolve {
-                iteration,
-                relative_gap,
-            }) => bar.set_message(format!(
-                "optimal policy, LP solve {iteration}: relative gap {relative_gap:.2e}"
-            )),
-            SiteProgress::Policy(Progress::Comparing) => {
-                bar.set_message("comparing with the conventional distributions")
-            }
-            SiteProgress::Forecast => bar.set_message("forecasting the roughness spectrum"),
-        }
+        bar.set_message(site_progress(stage));
         bar.tick();
     });
     bar.finish_and_clear();
@@ -315,13 +301,12 @@ pub fn run(args: Args) -> Result<()> {
     if !inputs.model.is_track() {
         let e = estimate_work(&inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
         args.budget.check(
-            &format!("the site assessment, with {}", describe(&e.policy)),
-            e.bytes,
-            corrugation::estimate::evaluation_seconds(
-                e.log_gain_evaluations,
-                e.simplex_work,
-                std::thread::available_parallelism().map_or(1, |n| n.get()),
+            &format!(
+                "the site assessment, with {}",
+                describe_policy_work(&e.policy)
             ),
+            e.bytes,
+            estimated_seconds(e.log_gain_evaluations, e.simplex_work),
         )?;
     }
     if inputs.model.is_train() || inputs.model.is_traffic() {
@@ -360,18 +345,7 @@ fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
     let e = estimate_train_work(inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let seconds = e.seconds_one_thread / threads as f64;
-    let of = match &inputs.model {
-        corrugation::site::SiteDynamics::Traffic(t) => format!(
-            "a traffic of {} train types (the longest of {} wheels)",
-            t.types.len(),
-            e.wheels
-        ),
-        _ => format!("a train of {} wheels", e.wheels),
-    };
-    let what = format!(
-        "the site assessment of {of} ({} distinct speeds, {} search points, {} samples over the profile's lines)",
-        e.observed_nodes, e.search_points, e.line_samples
-    );
+    let what = corrugation_io::report::site_train_work(inputs, &e);
     if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
         anyhow::bail!(
             "{what} is estimated at {} on {threads} threads (more than {}): the wheels' phases need a step of about 1/50 of a wavelength over the train's length, so the work grows with the train's length over the profile's length times the lines; give a shorter roughness profile (or none), round the speed log to fewer distinct speeds, or a shorter train, or --allow-long to run it anyway",

@@ -2,14 +2,20 @@
 //! summary of a site assessment ([`site_summary`], the numbers as the
 //! site's report.md writes them,
 //! [`corrugation::site::markdown`](mod@corrugation::site::markdown)) and
-//! the closing lines of the paper's reproduction ([`paper_summary`]). Pure
-//! text of the results.
+//! the closing lines of the paper's reproduction ([`paper_summary`]), and
+//! what a sized run is, for the budget's messages
+//! ([`describe_policy_work`], [`site_train_work`]), and where it is, for a
+//! progress display ([`policy_progress`], [`site_progress`]). Pure text of the
+//! results and estimates.
 
 use std::path::Path;
 
+use corrugation::optimize::{Progress, WorkEstimate};
 use corrugation::paper::PaperRun;
 use corrugation::site::markdown::{limit_sentence, sig3, whole};
-use corrugation::site::{CrossingReport, SiteAssessment};
+use corrugation::site::{
+    CrossingReport, SiteAssessment, SiteDynamics, SiteInputs, SiteProgress, TrainWorkEstimate,
+};
 
 /// The summary of a site assessment a front end prints once it has written
 /// the assessment's files to `dir` (the command line's `site --out-dir`):
@@ -103,10 +109,108 @@ pub fn paper_summary(run: &PaperRun, out: &Path, seconds: f64) -> String {
     s
 }
 
+/// Where an optimisation is, for a progress display: the relative gap
+/// (verified peak - LP bound) / |LP bound| after each LP solve, then the
+/// comparison with the conventional distributions.
+pub fn policy_progress(p: Progress) -> String {
+    match p {
+        Progress::LpSolve {
+            iteration,
+            relative_gap,
+        } => format!("LP solve {iteration}: relative gap {relative_gap:.2e}"),
+        Progress::Comparing => "comparing with the conventional distributions".into(),
+    }
+}
+
+/// Where a site assessment is, for a progress display: its stages, the
+/// optimal policy's as [`policy_progress`] says (its LP solves "optimal
+/// policy, LP solve ...").
+pub fn site_progress(p: SiteProgress) -> String {
+    match p {
+        SiteProgress::ObservedGrowth => "growth under the observed speeds".into(),
+        SiteProgress::Policy(p @ Progress::LpSolve { .. }) => {
+            format!("optimal policy, {}", policy_progress(p))
+        }
+        SiteProgress::Policy(p) => policy_progress(p),
+        SiteProgress::Forecast => "forecasting the roughness spectrum".into(),
+    }
+}
+
+/// What an optimisation is, for the budget's messages: its atoms, models,
+/// LP rows, verification points and candidate nodes ([`WorkEstimate`]).
+pub fn describe_policy_work(e: &WorkEstimate) -> String {
+    format!(
+        "the optimisation ({} atoms, {} model{}, about {} LP rows, {} verification points, {} candidate nodes)",
+        e.atoms,
+        e.models,
+        if e.models == 1 { "" } else { "s" },
+        e.lp_rows,
+        e.grid_points,
+        e.candidate_nodes
+    )
+}
+
+/// What the site assessment of a train (or a traffic of train types) of
+/// `inputs` is, for the budget's messages: its wheels, distinct speeds,
+/// search points and samples over the profile's lines
+/// ([`TrainWorkEstimate`]).
+pub fn site_train_work(inputs: &SiteInputs, e: &TrainWorkEstimate) -> String {
+    let of = match &inputs.model {
+        SiteDynamics::Traffic(t) => format!(
+            "a traffic of {} train types (the longest of {} wheels)",
+            t.types.len(),
+            e.wheels
+        ),
+        _ => format!("a train of {} wheels", e.wheels),
+    };
+    format!(
+        "the site assessment of {of} ({} distinct speeds, {} search points, {} samples over the profile's lines)",
+        e.observed_nodes, e.search_points, e.line_samples
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use corrugation::paper::Claim;
+
+    #[test]
+    fn a_policy_work_counts_its_models() {
+        let mut e = WorkEstimate {
+            models: 1,
+            atoms: 41,
+            column_nodes: 0,
+            lp_rows: 900,
+            grid_points: 2000,
+            candidate_nodes: 12,
+            log_gain_evaluations: 0.0,
+            simplex_work: 0.0,
+            bytes: 0.0,
+        };
+        assert_eq!(
+            describe_policy_work(&e),
+            "the optimisation (41 atoms, 1 model, about 900 LP rows, 2000 verification points, 12 candidate nodes)"
+        );
+        e.models = 9;
+        assert!(describe_policy_work(&e).contains("9 models"));
+    }
+
+    #[test]
+    fn a_site_tells_its_policy_solves_as_the_policy_does() {
+        let solve = Progress::LpSolve {
+            iteration: 3,
+            relative_gap: 1.25e-3,
+        };
+        assert_eq!(policy_progress(solve), "LP solve 3: relative gap 1.25e-3");
+        assert_eq!(
+            site_progress(SiteProgress::Policy(solve)),
+            format!("optimal policy, {}", policy_progress(solve))
+        );
+        assert_eq!(
+            site_progress(SiteProgress::Policy(Progress::Comparing)),
+            policy_progress(Progress::Comparing)
+        );
+    }
 
     #[test]
     fn the_paper_summary_names_every_claim_that_does_not_hold() {
