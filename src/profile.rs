@@ -275,7 +275,17 @@ pub mod fields {
     pub const ROUGHNESS_SPECTRUM: Field = Field::named("roughness_spectrum");
     /// [`super::ProfileFlags::roughness_seed`].
     pub const ROUGHNESS_SEED: Field = Field::named("roughness_seed");
+    /// [`super::ProfileFlags::length`]: the generated track's length.
+    pub const LENGTH: Field = Field::named("length");
+    /// [`super::ProfileFlags::dx`]: the generated grid's spacing.
+    pub const DX: Field = Field::named("dx");
 }
+
+/// Default [`ProfileFlags::length`] of a generated profile, m (the paper's track).
+pub const DEFAULT_LENGTH: f64 = 6.0;
+
+/// Default [`ProfileFlags::dx`] of a generated profile, m.
+pub const DEFAULT_DX: f64 = 2e-4;
 
 /// Default wavelength of a generated sine, m.
 pub const DEFAULT_SINE_WAVELENGTH: f64 = 0.074;
@@ -303,6 +313,10 @@ pub struct ProfileFlags {
     pub roughness_spectrum: bool,
     /// The seed of the roughness's phases.
     pub roughness_seed: Option<u64>,
+    /// A generated profile's track length, m (default [`DEFAULT_LENGTH`]).
+    pub length: Option<f64>,
+    /// A generated profile's grid spacing, m (default [`DEFAULT_DX`]).
+    pub dx: Option<f64>,
 }
 
 impl ProfileFlags {
@@ -369,6 +383,101 @@ impl ProfileFlags {
         Ok(())
     }
 
+    /// The grid of a generated profile, N = round(length / dx) points
+    /// ([`Grid::from_length`]), refused with its fields named: a length or
+    /// a dx (m) not finite and > 0, fewer than 2 or more than 1e9 points,
+    /// and a length outside [`PROFILE_LENGTH`] (0.01 to 1e7 m; checked by
+    /// `plausibility` under the name `length_name`, the front end's, which
+    /// a kept warning quotes) after the count's lower bound and before its
+    /// upper one.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::plausible::Plausibility;
+    /// use corrugation::profile::ProfileFlags;
+    /// let mut p = Plausibility::strict();
+    /// let f = ProfileFlags { length: Some(0.5), dx: Some(1e-3), ..ProfileFlags::default() };
+    /// assert_eq!(f.grid(&mut p, "length").unwrap().points, 500);
+    /// assert_eq!(ProfileFlags::default().grid(&mut p, "length").unwrap().points, 30_000);
+    /// let short = ProfileFlags { length: Some(1e-3), dx: Some(1e-3), ..f };
+    /// assert_eq!(
+    ///     short.grid(&mut p, "length").unwrap_err().to_string(),
+    ///     "length 0.001 / dx 0.001 = 1e0 grid points: need 2 to 1e9"
+    /// );
+    /// ```
+    pub fn grid(&self, plausibility: &mut Plausibility, length_name: &str) -> Result<Grid> {
+        let length = self.length.unwrap_or(DEFAULT_LENGTH);
+        let dx = self.dx.unwrap_or(DEFAULT_DX);
+        let metres = "must be a finite number of metres > 0";
+        if !(length.is_finite() && length > 0.0) {
+            return Err(Error::invalid(fields::LENGTH, length, metres));
+        }
+        if !(dx.is_finite() && dx > 0.0) {
+            return Err(Error::invalid(fields::DX, dx, metres));
+        }
+        let n = (length / dx).round();
+        let points = || {
+            Error::refused(crate::message![
+                fields::LENGTH,
+                format!(" {length} / "),
+                fields::DX,
+                format!(" {dx} = {n:e} grid points: need 2 to 1e9")
+            ])
+        };
+        if n < 2.0 {
+            return Err(points());
+        }
+        plausibility.check(&PROFILE_LENGTH, length_name, length)?;
+        if !(2.0..=1e9).contains(&n) {
+            return Err(points());
+        }
+        Grid::from_length(length, dx)
+    }
+
+    /// The generated profile of the kind on `grid`, m: [`sine`] (amplitude
+    /// default 1e-6 m, wavelength [`DEFAULT_SINE_WAVELENGTH`]), [`step`]
+    /// and [`bump`] (height 1e-6 m at position 0.1 m, a bump 1e-3 m long),
+    /// or [`roughness`] of `bands` (seed default 0). The generators'
+    /// refusals name their own fields (`length` is the bump's); no kind, a
+    /// measured profile, or roughness without `bands` is refused.
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::profile::{Grid, ProfileFlags, ProfileKind, bump};
+    /// let grid = Grid::from_length(0.5, 1e-3).unwrap();
+    /// let f = ProfileFlags { kind: Some(ProfileKind::Bump), ..ProfileFlags::default() };
+    /// assert_eq!(f.generate(grid, None).unwrap(), bump(grid, 1e-6, 1e-3, 0.1).unwrap());
+    /// ```
+    pub fn generate(&self, grid: Grid, bands: Option<&[RoughnessBand]>) -> Result<Vec<f64>> {
+        let height = self.height.unwrap_or(1e-6);
+        let position = self.position.unwrap_or(0.1);
+        match (self.kind, self.measured) {
+            (Some(ProfileKind::Sine), false) => sine(
+                grid,
+                self.amplitude.unwrap_or(1e-6),
+                self.wavelength.unwrap_or(DEFAULT_SINE_WAVELENGTH),
+            ),
+            (Some(ProfileKind::Step), false) => step(grid, height, position),
+            (Some(ProfileKind::Bump), false) => {
+                bump(grid, height, self.bump_length.unwrap_or(1e-3), position)
+            }
+            (Some(ProfileKind::Roughness), false) => match bands {
+                Some(b) => roughness(grid, b, self.roughness_seed.unwrap_or(0)),
+                None => Err(Error::refused(crate::message![
+                    fields::PROFILE,
+                    " roughness needs ",
+                    fields::ROUGHNESS_SPECTRUM,
+                    " FILE"
+                ])),
+            },
+            _ => Err(Error::refused(crate::message![
+                "a generated profile needs ",
+                fields::PROFILE,
+                " KIND (a measured one is read, not generated)"
+            ])),
+        }
+    }
+
     /// The wavelengths (m) the profile holds, for the band checks of a
     /// fitted model and of the moving pass: a generated sine's own, else
     /// those of a grid of `points` at `dx`, [2 dx, points dx].
@@ -395,6 +504,65 @@ impl ProfileFlags {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_flags_grid_and_profile_are_the_generators() {
+        let mut p = Plausibility::strict();
+        for (length, dx) in [(0.5, 1e-3), (6.0, 2e-4), (1.5, 2e-3)] {
+            let f = ProfileFlags {
+                length: Some(length),
+                dx: Some(dx),
+                ..ProfileFlags::default()
+            };
+            let grid = f.grid(&mut p, "length").unwrap();
+            assert_eq!(grid, Grid::from_length(length, dx).unwrap());
+            let sine_flags = ProfileFlags {
+                kind: Some(ProfileKind::Sine),
+                wavelength: Some(0.05),
+                ..f
+            };
+            let z = sine_flags.generate(grid, None).unwrap();
+            assert_eq!(z, sine(grid, 1e-6, 0.05).unwrap());
+            let stepped = ProfileFlags {
+                kind: Some(ProfileKind::Step),
+                height: Some(2e-6),
+                position: Some(0.2),
+                ..f
+            };
+            assert_eq!(
+                stepped.generate(grid, None).unwrap(),
+                step(grid, 2e-6, 0.2).unwrap()
+            );
+        }
+        // Out of range: each bound, the field named.
+        let bad = |length: f64, dx: f64| {
+            let f = ProfileFlags {
+                length: Some(length),
+                dx: Some(dx),
+                ..ProfileFlags::default()
+            };
+            f.grid(&mut Plausibility::strict(), "length").unwrap_err()
+        };
+        assert_eq!(bad(-1.0, 1e-3).fields()[0].as_str(), "length");
+        assert_eq!(bad(1.0, f64::NAN).fields()[0].as_str(), "dx");
+        assert!(bad(1e6, 1e-4).to_string().contains("1e10 grid points"));
+        assert!(bad(1e9, 1e-3).to_string().contains("plausible range"));
+        // A kept implausible length is a warning under the front end's name.
+        let mut allow = Plausibility::new(true);
+        let f = ProfileFlags {
+            length: Some(2e7),
+            dx: Some(1e2),
+            ..ProfileFlags::default()
+        };
+        assert_eq!(f.grid(&mut allow, "--length").unwrap().points, 200_000);
+        assert!(allow.warnings()[0].contains("--length"));
+        let rough = ProfileFlags {
+            kind: Some(ProfileKind::Roughness),
+            ..ProfileFlags::default()
+        };
+        let grid = Grid::from_length(0.5, 1e-3).unwrap();
+        assert_eq!(rough.generate(grid, None).unwrap_err().fields()[0].as_str(), "profile");
+    }
 
     #[test]
     fn roughness_has_the_band_rms() {

@@ -276,4 +276,74 @@ impl RunFlags {
             passes,
         })
     }
+    /// The passes of the run before any speed is drawn: the ratios of a
+    /// speeds file where `given`, else [`RunFlags::model_passes`].
+    ///
+    /// # Example
+    /// ```
+    /// use corrugation::multipass::RunFlags;
+    /// use corrugation::multipass::run_flags::Passes;
+    /// let f = RunFlags { passes: Some(100), acceleration: 10.0, ..RunFlags::default() };
+    /// assert_eq!(f.passes(None).unwrap(), Passes::Generated(10));
+    /// assert_eq!(f.passes(Some(vec![1.0, 0.9])).unwrap().count(), 2);
+    /// ```
+    pub fn passes(&self, given: Option<Vec<f64>>) -> Result<Passes> {
+        match given {
+            Some(ratios) => Ok(Passes::Given(ratios)),
+            None => self.model_passes().map(Passes::Generated),
+        }
+    }
+}
+
+/// The model passes of a run before their speeds are drawn (so that the
+/// budget is checked on the count first): one ratio per pass as given
+/// (a speeds file), or a count whose speeds [`RunFlags::sequence`] makes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Passes {
+    /// The speed ratios, one per model pass.
+    Given(Vec<f64>),
+    /// The number of model passes to generate.
+    Generated(usize),
+}
+
+impl Passes {
+    /// The number of model passes.
+    pub fn count(&self) -> usize {
+        match self {
+            Passes::Given(v) => v.len(),
+            Passes::Generated(n) => *n,
+        }
+    }
+
+    /// The speed sequence: the given ratios, or `flags`'s
+    /// ([`RunFlags::sequence`]) of the count.
+    pub fn sequence(self, flags: &RunFlags) -> Result<SpeedSequence> {
+        match self {
+            Passes::Given(v) => Ok(SpeedSequence::Given(v)),
+            Passes::Generated(n) => flags.sequence(n),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn passes_are_the_file_or_the_model_passes() {
+        let f = RunFlags {
+            passes: Some(5000),
+            acceleration: 100.0,
+            speed_ratio: Some(0.9),
+            ..RunFlags::default()
+        };
+        let generated = f.passes(None).unwrap();
+        assert_eq!(generated.count(), f.model_passes().unwrap());
+        assert_eq!(generated.sequence(&f).unwrap(), f.sequence(50).unwrap());
+        let given = f.passes(Some(vec![1.0, 1.1, 0.9])).unwrap();
+        assert_eq!(given.count(), 3);
+        let s = given.sequence(&f).unwrap();
+        assert_eq!(s, SpeedSequence::Given(vec![1.0, 1.1, 0.9]));
+        assert!(RunFlags::default().passes(None).is_err());
+    }
 }
