@@ -18,7 +18,7 @@ use corrugation::train::Train;
 use corrugation_io::simulation::MovingModelError;
 pub(super) use corrugation_io::simulation::MovingSource;
 
-use super::simulate::Args;
+use super::simulate::{Args, ContactArg};
 use super::track_growth::FilterArg;
 
 /// Refuses the flags the moving pass does not take, before any file is
@@ -132,8 +132,8 @@ pub(super) fn model(
         );
     }
     let contact = match args.contact {
-        super::nonlinear::ContactArg::Hertz => MovingContact::Hertz,
-        super::nonlinear::ContactArg::Linear => MovingContact::Linear,
+        ContactArg::Hertz => MovingContact::Hertz,
+        ContactArg::Linear => MovingContact::Linear,
     };
     let model = (source.model(grid.dx, wavelengths, speeds, contact)).map_err(|e| match e {
         MovingModelError::Band(e) => anyhow!(

@@ -19,19 +19,7 @@ use corrugation_io::simulation::{HertzFiles, Named, SimulationFront};
 use super::common::{load_any_model, read_text, to_json};
 use super::model::{FitRequest, fit_track};
 use super::output::Outputs;
-use super::simulate::{
-    Args, Passes, check_profile_flags, generated_grid, generated_profile, measured_profile,
-};
-
-/// The contact law of `simulate --contact`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ContactArg {
-    /// The linearised contact spring and wear (the modal model).
-    Linear,
-    /// The Hertz law, contact loss and the wear of the instantaneous load
-    /// (needs --physical).
-    Hertz,
-}
+use super::simulate::{Args, ContactArg};
 
 /// Reads the physical parameters of `--physical`.
 fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
@@ -91,19 +79,7 @@ fn check_flags(args: &Args) -> Result<()> {
              time; set the wear acceleration in the physical file's wear_acceleration)"
         );
     }
-    check_profile_flags(args)
-}
-
-/// The initial profile and its spacing.
-fn initial_profile(args: &Args) -> Result<(f64, Vec<f64>)> {
-    if let Some(p) = &args.profile_csv {
-        return measured_profile(p);
-    }
-    let grid = generated_grid(args)?;
-    let kind = args
-        .profile
-        .ok_or_else(|| anyhow!("give an initial profile: --profile-csv FILE or --profile KIND"))?;
-    Ok((grid.dx, generated_profile(args, kind, grid)?))
+    args.check_profile()
 }
 
 /// The Hertz pass of `--physical`: on a lumped file's modes, or on a
@@ -155,8 +131,8 @@ pub fn run(args: &Args) -> Result<()> {
     check_flags(args)?;
     let declared = files(args).declare(Outputs::new())?;
     let path = args.physical.as_ref().expect("checked");
-    let passes = Passes::of(args)?;
-    let (dx, initial) = initial_profile(args)?;
+    let passes = args.passes()?;
+    let (dx, initial) = args.initial_profile()?;
     let (pass, wheel_load) = hertz_pass(args, path, dx)?;
     let terms = pass.model().sections().len();
     let wavefront = !pass.has_velocity_terms();
@@ -170,11 +146,11 @@ pub fn run(args: &Args) -> Result<()> {
         work.bytes,
         work.seconds,
     )?;
-    let speeds = passes.speeds(args)?;
+    let speeds = args.speeds(passes)?;
     // A fitted model (a track's D(s)) holds on its band only, as for the
     // linear pass; the harmonics the Hertz law adds are beyond this check
     // (docs/model.md, "The Hertz pass on a track").
-    let wavelengths = super::simulate::profile_wavelengths(args, dx, initial.len());
+    let wavelengths = args.wavelengths(dx, initial.len());
     corrugation::multipass::check_fit_band(pass.model(), wavelengths, &speeds)
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     declared.run(&pass, &speeds, (dx, initial), wheel_load, &Json)

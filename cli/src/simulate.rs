@@ -28,20 +28,20 @@ use clap::Args as ClapArgs;
 use corrugation::ModalModel;
 use corrugation::estimate::{self, SimulationSize};
 use corrugation::growth::AcceleratedWearError;
+use corrugation::multipass::run_flags::Passes;
 use corrugation::multipass::{
     CancelFlag, PassModel, PeakBand, PreparedSimulation, RunFlags, Simd, SimulationError,
-    SimulationOptions, SimulationRequest, SpeedSequence,
+    SimulationOptions, SimulationRequest,
 };
-use corrugation::profile::{Grid, ProfileFlags, bump, sine, step};
+use corrugation::profile::{Grid, ProfileFlags};
 use corrugation::speed::Family;
-pub(super) use corrugation_io::simulation::measured_profile;
 use corrugation_io::simulation::{
-    Named, Outcome, SimulationFiles, SimulationFront, Slots, default_checkpoint, roughness_profile,
-    sibling, simd_choice, speed_ratios,
+    Named, Outcome, SimulationFiles, SimulationFront, Slots, default_checkpoint, measured_profile,
+    roughness_profile, sibling, simd_choice, speed_ratios,
 };
 
 use super::budget::BudgetArgs;
-use super::common::{fmt_f64, to_json};
+use super::common::{fmt_f64, keep_warnings, to_json, with_flags};
 use super::output::{self, Outputs, parse_count, parse_seed};
 
 /// Generated initial profiles.
@@ -68,6 +68,16 @@ impl ProfileKind {
             ProfileKind::Roughness => Kind::Roughness,
         }
     }
+}
+
+/// The contact law of `simulate --contact`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ContactArg {
+    /// The linearised contact spring and wear (the modal model).
+    Linear,
+    /// The Hertz law, contact loss and the wear of the instantaneous load
+    /// (needs --physical).
+    Hertz,
 }
 
 /// Instruction sets of the fast kernel (same bits with each).
@@ -149,8 +159,8 @@ pub struct Args {
     /// pass runs one pass at a time and does not take --checkpoint,
     /// --snapshots, --spectrum, --peak-band, --simd, --threads or
     /// --acceleration (set the physical file's wear_acceleration instead).
-    #[arg(long, value_enum, default_value_t = super::nonlinear::ContactArg::Linear)]
-    pub contact: super::nonlinear::ContactArg,
+    #[arg(long, value_enum, default_value_t = ContactArg::Linear)]
+    pub contact: ContactArg,
     /// With --contact hertz: CSV x,force_n of the contact force of the last
     /// pass. With --moving: CSV x_m,wheel1_n,... (each wheel's contact
     /// force over the last pass, N).
@@ -327,13 +337,6 @@ pub struct Args {
 }
 
 impl Args {
-    fn length(&self) -> f64 {
-        self.length.unwrap_or(6.0)
-    }
-    fn dx(&self) -> f64 {
-        self.dx.unwrap_or(2e-4)
-    }
-
     /// The library's initial profile of the flags ([`ProfileFlags`]).
     fn profile_flags(&self) -> ProfileFlags {
         ProfileFlags {
@@ -346,7 +349,64 @@ impl Args {
             bump_length: self.bump_length,
             roughness_spectrum: self.roughness_spectrum.is_some(),
             roughness_seed: self.roughness_seed,
+            length: self.length,
+            dx: self.dx,
         }
+    }
+
+    /// Refuses a run without an initial profile and a generated-profile
+    /// parameter that the chosen kind would ignore ([`ProfileFlags::check`]).
+    pub(super) fn check_profile(&self) -> Result<()> {
+        (self.profile_flags().check()).map_err(|e| with_flags(&e, PROFILE_FLAGS))
+    }
+
+    /// The wavelengths (m) a profile of the run holds, for the band check
+    /// of a fitted model ([`ProfileFlags::wavelengths`]).
+    pub(super) fn wavelengths(&self, dx: f64, points: usize) -> [f64; 2] {
+        self.profile_flags().wavelengths(dx, points)
+    }
+
+    /// The grid of a generated profile from --length / --dx
+    /// ([`ProfileFlags::grid`]), a kept implausible length noted.
+    fn grid(&self) -> Result<Grid> {
+        let mut plausibility = super::common::plausibility();
+        let grid = self.profile_flags().grid(&mut plausibility, "--length");
+        super::common::keep_warnings(Path::new("--length"), &plausibility);
+        grid.map_err(|e| with_flags(&e, &[("length", "--length"), ("dx", "--dx")]))
+    }
+
+    /// The generated initial profile on `grid`, m ([`ProfileFlags::generate`];
+    /// the roughness of the --roughness-spectrum file, its errors naming it).
+    fn generated(&self, grid: Grid) -> Result<Vec<f64>> {
+        if let (Some(ProfileKind::Roughness), Some(p)) = (self.profile, &self.roughness_spectrum) {
+            return roughness_profile(p, grid, self.roughness_seed.unwrap_or(0));
+        }
+        (self.profile_flags().generate(grid, None)).map_err(|e| with_flags(&e, GENERATED_FLAGS))
+    }
+
+    /// The initial profile and its spacing (m): the measured one, or the
+    /// generated one on --length / --dx.
+    pub(super) fn initial_profile(&self) -> Result<(f64, Vec<f64>)> {
+        if let Some(p) = &self.profile_csv {
+            return measured_profile(p);
+        }
+        let grid = self.grid()?;
+        Ok((grid.dx, self.generated(grid)?))
+    }
+
+    /// The passes of the run: the --speeds-file's ratios (read), or the
+    /// model passes of the flags ([`RunFlags::passes`]).
+    pub(super) fn passes(&self) -> Result<Passes> {
+        let mut plausibility = super::common::plausibility();
+        let given = (self.speeds_file.as_deref())
+            .map(|p| speed_ratios(p, &mut plausibility).inspect(|_| keep_warnings(p, &plausibility)))
+            .transpose()?;
+        self.run_flags().passes(given).map_err(run_error)
+    }
+
+    /// The speed ratios of `passes` ([`Passes::sequence`]).
+    pub(super) fn speeds(&self, passes: Passes) -> Result<Vec<f64>> {
+        Ok(passes.sequence(&self.run_flags()).map_err(run_error)?.ratios())
     }
 
     /// The library's request of the run's passes and observations
@@ -386,7 +446,7 @@ const RUN_FLAGS: &[(&str, &str)] = &[
 
 /// A refusal of [`RunFlags`] in the command line's words.
 fn run_error(e: corrugation::Error) -> anyhow::Error {
-    super::common::with_flags(&e, RUN_FLAGS)
+    with_flags(&e, RUN_FLAGS)
 }
 
 /// `model` with its contact filter overridden by `--contact-filter`:
@@ -422,13 +482,6 @@ pub(super) fn model_form(model: &ModalModel) -> &'static str {
     }
 }
 
-/// The wavelengths (m) a profile of the run holds, for the band check of a
-/// fitted model ([`corrugation::multipass::check_fit_band`]):
-/// [`ProfileFlags::wavelengths`].
-pub(super) fn profile_wavelengths(args: &Args, dx: f64, points: usize) -> [f64; 2] {
-    args.profile_flags().wavelengths(dx, points)
-}
-
 /// The command line's flags for the fields of [`ProfileFlags`], which the
 /// library's messages name.
 const PROFILE_FLAGS: &[(&str, &str)] = &[
@@ -443,114 +496,17 @@ const PROFILE_FLAGS: &[(&str, &str)] = &[
     ("roughness_seed", "--roughness-seed"),
 ];
 
-/// Refuses a run without an initial profile and a generated-profile
-/// parameter that the chosen kind would ignore ([`ProfileFlags::check`]).
-pub(super) fn check_profile_flags(args: &Args) -> Result<()> {
-    (args.profile_flags().check()).map_err(|e| super::common::with_flags(&e, PROFILE_FLAGS))
-}
-
-/// The library's error of a generated profile with its field named by the
-/// flag that set it (`length` of a bump is `--bump-length`).
-fn flag_error(e: corrugation::Error, flags: &[(&str, &str)]) -> anyhow::Error {
-    super::common::with_flags(&e, flags)
-}
-
-/// The grid of a generated profile from --length / --dx, refused with the
-/// flags named (2 to 1e9 points).
-pub(super) fn generated_grid(args: &Args) -> Result<Grid> {
-    let (length, dx) = (args.length(), args.dx());
-    if !(length.is_finite() && length > 0.0) {
-        bail!("--length = {length}: must be a finite number of metres > 0");
-    }
-    if !(dx.is_finite() && dx > 0.0) {
-        bail!("--dx = {dx}: must be a finite number of metres > 0");
-    }
-    let n = (length / dx).round();
-    let points =
-        |n: f64| format!("--length {length} / --dx {dx} = {n:e} grid points: need 2 to 1e9");
-    if n < 2.0 {
-        bail!(points(n));
-    }
-    let mut plausibility = super::common::plausibility();
-    plausibility
-        .check(&corrugation::plausible::PROFILE_LENGTH, "--length", length)
-        .map_err(|e| anyhow!("{e}"))?;
-    super::common::keep_warnings(Path::new("--length"), &plausibility);
-    if !(2.0..=1e9).contains(&n) {
-        bail!(points(n));
-    }
-    Grid::from_length(length, dx).map_err(|e| flag_error(e, &[("length", "--length")]))
-}
-
-/// The generated initial profile on `grid`, m.
-pub(super) fn generated_profile(args: &Args, kind: ProfileKind, grid: Grid) -> Result<Vec<f64>> {
-    let flags = [
-        ("height", "--height"),
-        ("position", "--position"),
-        ("length", "--bump-length"),
-        ("amplitude", "--amplitude"),
-        ("wavelength", "--wavelength"),
-    ];
-    let height = args.height.unwrap_or(1e-6);
-    let position = args.position.unwrap_or(0.1);
-    let z = match kind {
-        ProfileKind::Sine => sine(
-            grid,
-            args.amplitude.unwrap_or(1e-6),
-            args.wavelength
-                .unwrap_or(corrugation::profile::DEFAULT_SINE_WAVELENGTH),
-        ),
-        ProfileKind::Step => step(grid, height, position),
-        ProfileKind::Bump => bump(grid, height, args.bump_length.unwrap_or(1e-3), position),
-        ProfileKind::Roughness => {
-            let p = args
-                .roughness_spectrum
-                .as_ref()
-                .ok_or_else(|| anyhow!("--profile roughness needs --roughness-spectrum FILE"))?;
-            return roughness_profile(p, grid, args.roughness_seed.unwrap_or(0));
-        }
-    };
-    z.map_err(|e| flag_error(e, &flags))
-}
-
-/// The speed ratios of a speeds file, or the number of model passes to
-/// generate (the speeds are generated after the budget check).
-pub(super) enum Passes {
-    File(Vec<f64>),
-    Generated(usize),
-}
-
-impl Passes {
-    pub(super) fn of(args: &Args) -> Result<Passes> {
-        if let Some(p) = &args.speeds_file {
-            let mut plausibility = super::common::plausibility();
-            let v = speed_ratios(p, &mut plausibility)?;
-            super::common::keep_warnings(p, &plausibility);
-            return Ok(Passes::File(v));
-        }
-        let passes = args.run_flags().model_passes().map_err(run_error)?;
-        Ok(Passes::Generated(passes))
-    }
-
-    pub(super) fn count(&self) -> usize {
-        match self {
-            Passes::File(v) => v.len(),
-            Passes::Generated(n) => *n,
-        }
-    }
-
-    /// The library's sequence of the speed flags ([`RunFlags::sequence`]).
-    fn sequence(self, args: &Args) -> Result<SpeedSequence> {
-        match self {
-            Passes::File(v) => Ok(SpeedSequence::Given(v)),
-            Passes::Generated(n) => args.run_flags().sequence(n).map_err(run_error),
-        }
-    }
-
-    pub(super) fn speeds(self, args: &Args) -> Result<Vec<f64>> {
-        Ok(self.sequence(args)?.ratios())
-    }
-}
+/// The flags of the generators' fields ([`ProfileFlags::generate`]; a
+/// bump's `length` is `--bump-length`).
+const GENERATED_FLAGS: &[(&str, &str)] = &[
+    ("profile", "--profile"),
+    ("roughness_spectrum", "--roughness-spectrum"),
+    ("height", "--height"),
+    ("position", "--position"),
+    ("length", "--bump-length"),
+    ("amplitude", "--amplitude"),
+    ("wavelength", "--wavelength"),
+];
 
 /// Prints the error of the accelerated-wear shortcut (the real model's
 /// wear_gain read as the real per-pass K_b, at constant speed) on stderr.
@@ -587,7 +543,7 @@ fn model_source(args: &Args) -> String {
 fn check_scalars(args: &Args) -> Result<Option<PeakBand>> {
     let flags = args.run_flags();
     flags.check_cadence().map_err(run_error)?;
-    check_profile_flags(args)?;
+    args.check_profile()?;
     flags.peak_band().map_err(run_error)
 }
 
@@ -636,7 +592,7 @@ fn initial_grid(args: &Args, measured: &Option<(f64, Vec<f64>)>) -> Result<Grid>
             dx: *dx,
             points: z.len(),
         },
-        None => generated_grid(args)?,
+        None => args.grid()?,
     })
 }
 
@@ -685,29 +641,28 @@ impl Run {
             .map(measured_profile)
             .transpose()?;
         let grid = initial_grid(args, &measured)?;
-        let passes = Passes::of(args)?;
+        let passes = args.passes()?;
         let (simd, model, speeds) = match (modal, &moving) {
             (Some(m), _) => {
                 let simd = check_budget(args, &m, grid, passes.count())?;
-                (simd, PassModel::Modal(m), passes.speeds(args)?)
+                (simd, PassModel::Modal(m), args.speeds(passes)?)
             }
             (None, Some(source)) => {
                 check_snapshots(args, passes.count())?;
                 super::moving::check_memory(args, grid, passes.count())?;
-                let speeds = passes.speeds(args)?;
-                let wavelengths = profile_wavelengths(args, grid.dx, grid.points);
+                let speeds = args.speeds(passes)?;
+                let wavelengths = args.wavelengths(grid.dx, grid.points);
                 let m = super::moving::model(args, source, grid, wavelengths, &speeds)?;
                 (Simd::Auto, PassModel::Moving(m), speeds)
             }
             (None, None) => bail!("give --model FILE or --physical FILE"),
         };
-        let (dx, initial) = match (measured, args.profile) {
-            (Some(m), _) => m,
-            (None, Some(kind)) => (grid.dx, generated_profile(args, kind, grid)?),
-            (None, None) => bail!("give an initial profile: --profile-csv FILE or --profile KIND"),
+        let (dx, initial) = match measured {
+            Some(m) => m,
+            None => (grid.dx, args.generated(grid)?),
         };
         let request = SimulationRequest {
-            wavelength_m: Some(profile_wavelengths(args, dx, initial.len())),
+            wavelength_m: Some(args.wavelengths(dx, initial.len())),
             speeds,
             acceleration: args.acceleration,
             peak_band: band,
@@ -888,7 +843,7 @@ fn stopped_early(args: &Args, files: &SimulationFiles, outcome: Outcome) -> Resu
 pub fn run(args: Args) -> Result<()> {
     super::moving::check_flags(&args)?;
     if !args.moving
-        && (args.contact == super::nonlinear::ContactArg::Hertz || args.force_out.is_some())
+        && (args.contact == ContactArg::Hertz || args.force_out.is_some())
     {
         if args.contact_filter == Some(super::track_growth::FilterArg::Hertz) {
             bail!(
