@@ -561,7 +561,10 @@ mod tests {
             ..ProfileFlags::default()
         };
         let grid = Grid::from_length(0.5, 1e-3).unwrap();
-        assert_eq!(rough.generate(grid, None).unwrap_err().fields()[0].as_str(), "profile");
+        assert_eq!(
+            rough.generate(grid, None).unwrap_err().fields()[0].as_str(),
+            "profile"
+        );
     }
 
     #[test]

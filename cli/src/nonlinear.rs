@@ -12,7 +12,7 @@ use corrugation::estimate::hertz_simulation;
 use corrugation::growth::source::SourceKind;
 use corrugation::nonlinear::NonlinearPass;
 use corrugation::pass::ContactFilter;
-use corrugation::physical::{self, PhysicalParameters};
+use corrugation::physical::PhysicalParameters;
 
 use corrugation_io::simulation::{HertzFiles, Named, SimulationFront};
 
@@ -42,12 +42,7 @@ pub(super) fn source_model(args: &Args) -> Result<ModalModel> {
             let d = super::track_growth::load(p, None)?;
             Ok(fit_track(&d, p, FitRequest::default(), &args.budget)?.model)
         }
-        (None, Some(p)) => Ok(physical::derive_with(
-            &read_physical(p)?,
-            &mut super::common::plausibility(),
-        )
-        .map_err(|e| anyhow!("{}: {e}", p.display()))?
-        .model),
+        (None, Some(p)) => Ok(super::common::derive_physical(p, &read_text(p)?)?.model),
         (None, None) => bail!("give --model FILE or --physical FILE"),
     }
 }

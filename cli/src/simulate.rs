@@ -399,14 +399,19 @@ impl Args {
     pub(super) fn passes(&self) -> Result<Passes> {
         let mut plausibility = super::common::plausibility();
         let given = (self.speeds_file.as_deref())
-            .map(|p| speed_ratios(p, &mut plausibility).inspect(|_| keep_warnings(p, &plausibility)))
+            .map(|p| {
+                speed_ratios(p, &mut plausibility).inspect(|_| keep_warnings(p, &plausibility))
+            })
             .transpose()?;
         self.run_flags().passes(given).map_err(run_error)
     }
 
     /// The speed ratios of `passes` ([`Passes::sequence`]).
     pub(super) fn speeds(&self, passes: Passes) -> Result<Vec<f64>> {
-        Ok(passes.sequence(&self.run_flags()).map_err(run_error)?.ratios())
+        Ok(passes
+            .sequence(&self.run_flags())
+            .map_err(run_error)?
+            .ratios())
     }
 
     /// The library's request of the run's passes and observations
@@ -842,9 +847,7 @@ fn stopped_early(args: &Args, files: &SimulationFiles, outcome: Outcome) -> Resu
 /// taken, prints the command that resumes, and exits 130.
 pub fn run(args: Args) -> Result<()> {
     super::moving::check_flags(&args)?;
-    if !args.moving
-        && (args.contact == ContactArg::Hertz || args.force_out.is_some())
-    {
+    if !args.moving && (args.contact == ContactArg::Hertz || args.force_out.is_some()) {
         if args.contact_filter == Some(super::track_growth::FilterArg::Hertz) {
             bail!(
                 "--contact-filter hertz is for --contact linear (the Hertz pass has no contact \
