@@ -371,7 +371,7 @@ impl Args {
     fn grid(&self) -> Result<Grid> {
         let mut plausibility = super::common::plausibility();
         let grid = self.profile_flags().grid(&mut plausibility, "--length");
-        super::common::keep_warnings(Path::new("--length"), &plausibility);
+        keep_warnings(Path::new("--length"), &plausibility);
         grid.map_err(|e| with_flags(&e, &[("length", "--length"), ("dx", "--dx")]))
     }
 
