@@ -4,8 +4,6 @@
 //! [`corrugation_io::simulation::HertzFiles`]); and the model source of
 //! `simulate` (`--model` or `--physical`).
 
-use std::path::PathBuf;
-
 use anyhow::{Result, anyhow, bail};
 use corrugation::ModalModel;
 use corrugation::estimate::hertz_simulation;
@@ -106,15 +104,9 @@ fn hertz_pass(args: &Args, path: &std::path::Path, dx: f64) -> Result<(Nonlinear
 
 /// The files of a Hertz run, each named by its flag.
 fn files(args: &Args) -> HertzFiles {
-    let named = |flag: &str, p: &Option<PathBuf>| p.as_ref().map(|p| Named::new(flag, p));
-    let inputs = [
-        ("--model", &args.model),
-        ("--physical", &args.physical),
-        ("--profile-csv", &args.profile_csv),
-        ("--speeds-file", &args.speeds_file),
-    ];
+    use super::simulate::named;
     HertzFiles {
-        inputs: inputs.iter().filter_map(|(f, p)| named(f, p)).collect(),
+        inputs: args.input_files(false),
         out: Named::new("--out", &args.out),
         summary: named("--summary", &args.summary),
         force: named("--force-out", &args.force_out),

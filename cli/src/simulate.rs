@@ -763,17 +763,32 @@ impl SimulationFront for Front<'_> {
     }
 }
 
+/// `p`, where given, named by `flag`.
+pub(super) fn named(flag: &str, p: &Option<PathBuf>) -> Option<Named> {
+    p.as_ref().map(|p| Named::new(flag, p))
+}
+
+impl Args {
+    /// The input files given, each named by its flag: the model or the
+    /// physical file, the measured profile, the speeds file, and with
+    /// `roughness` the roughness spectrum.
+    pub(super) fn input_files(&self, roughness: bool) -> Vec<Named> {
+        let mut inputs = vec![
+            ("--model", &self.model),
+            ("--physical", &self.physical),
+            ("--profile-csv", &self.profile_csv),
+            ("--speeds-file", &self.speeds_file),
+        ];
+        if roughness {
+            inputs.push(("--roughness-spectrum", &self.roughness_spectrum));
+        }
+        inputs.iter().filter_map(|(f, p)| named(f, p)).collect()
+    }
+}
+
 /// The files of the run, each named by its flag: the inputs, the outputs
 /// and the checkpoint (--checkpoint, or `<out>.checkpoint` for Ctrl-C).
 fn files(args: &Args) -> SimulationFiles {
-    let named = |flag: &str, p: &Option<PathBuf>| p.as_ref().map(|p| Named::new(flag, p));
-    let inputs = [
-        ("--model", &args.model),
-        ("--physical", &args.physical),
-        ("--profile-csv", &args.profile_csv),
-        ("--speeds-file", &args.speeds_file),
-        ("--roughness-spectrum", &args.roughness_spectrum),
-    ];
     let peak_out = (args.peak_band.as_ref())
         .map(|_| (args.peak_out.clone()).unwrap_or_else(|| sibling(&args.out, ".peak.csv")));
     let checkpoint = match &args.checkpoint {
@@ -786,7 +801,7 @@ fn files(args: &Args) -> SimulationFiles {
     let bay_wavelength = (args.profile == Some(ProfileKind::Sine))
         .then(|| (args.wavelength).unwrap_or(corrugation::profile::DEFAULT_SINE_WAVELENGTH));
     SimulationFiles {
-        inputs: inputs.iter().filter_map(|(f, p)| named(f, p)).collect(),
+        inputs: args.input_files(true),
         out: Named::new("--out", &args.out),
         spectrum: named("--spectrum", &args.spectrum),
         summary: named("--summary", &args.summary),
