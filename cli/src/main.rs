@@ -20,6 +20,7 @@ mod paper;
 mod receptance;
 mod response;
 mod simulate;
+mod simulate_args;
 mod site;
 mod track_growth;
 
@@ -55,7 +56,7 @@ enum Command {
     /// The rail's vertical receptance of a track (modelled or measured), m/N.
     Receptance(receptance::Args),
     /// Time-domain multi-pass simulation of the profile (eq 1 + eq 4 per pass).
-    Simulate(Box<simulate::Args>),
+    Simulate(Box<simulate_args::Args>),
 }
 
 fn main() -> ExitCode {

@@ -18,7 +18,7 @@ use corrugation::train::Train;
 use corrugation_io::simulation::MovingModelError;
 pub(super) use corrugation_io::simulation::MovingSource;
 
-use super::simulate::{Args, ContactArg};
+use super::simulate_args::{Args, ContactArg};
 use super::track_growth::FilterArg;
 
 /// Refuses the flags the moving pass does not take, before any file is

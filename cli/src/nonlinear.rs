@@ -17,7 +17,7 @@ use corrugation_io::simulation::{HertzFiles, Named, SimulationFront};
 use super::common::{load_any_model, read_text, to_json};
 use super::model::{FitRequest, fit_track};
 use super::output::Outputs;
-use super::simulate::{Args, ContactArg};
+use super::simulate_args::{Args, ContactArg};
 
 /// Reads the physical parameters of `--physical`.
 fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
@@ -104,7 +104,7 @@ fn hertz_pass(args: &Args, path: &std::path::Path, dx: f64) -> Result<(Nonlinear
 
 /// The files of a Hertz run, each named by its flag.
 fn files(args: &Args) -> HertzFiles {
-    use super::simulate::named;
+    use super::simulate_args::named;
     HertzFiles {
         inputs: args.input_files(false),
         out: Named::new("--out", &args.out),
