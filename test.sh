@@ -29,6 +29,7 @@ p = tomllib.load(open("pyproject.toml", "rb"))
 print("\n".join(p["build-system"]["requires"] + p["project"]["dependencies"]
                 + p["project"]["optional-dependencies"]["test"]))' 2>/dev/null || true
 }
+mapfile -t reqs < <(requirements)
 # The virtual environment with the requirements installed: made fresh with
 # --fresh or where there is none.
 prepare_venv() {
@@ -37,8 +38,6 @@ prepare_venv() {
         python3 -m venv "$venv"
     fi
     "$venv/bin/python" -m pip install --quiet --upgrade pip
-    local reqs
-    mapfile -t reqs < <(requirements)
     if [ "${#reqs[@]}" -gt 0 ]; then
         "$venv/bin/python" -m pip install --quiet "${reqs[@]}"
     fi
@@ -52,6 +51,7 @@ if [ "$rust" = 1 ] && [ "$python" = 1 ]; then
     mkdir -p target
     prepare_venv > target/python-venv.log 2>&1 &
     venv_pid=$!
+    beside=" (beside cargo test)"
     trap '[ -z "$venv_pid" ] || kill "$venv_pid" 2>/dev/null || true' EXIT
 fi
 if [ "$rust" = 1 ]; then
@@ -77,7 +77,7 @@ if [ "$python" = 1 ]; then
         start=$(date +%s)
         prepare_venv
     fi
-    echo "test.sh: the virtual environment took $(( $(date +%s) - start )) s (beside cargo test where both ran)"
+    echo "test.sh: the virtual environment took $(( $(date +%s) - start )) s${beside:-}"
     start=$(date +%s)
     # The extension in the dev profile, the test profile's twin (Cargo.toml):
     # only pyo3, numpy and the bindings are compiled here, the core and the
@@ -85,7 +85,7 @@ if [ "$python" = 1 ]; then
     # builds the release profile (pyproject.toml). Without build isolation
     # where the requirements are installed: maturin is the environment's.
     isolation=
-    [ -z "$(requirements)" ] || isolation=--no-build-isolation
+    [ "${#reqs[@]}" -eq 0 ] || isolation=--no-build-isolation
     # (maturin's build hook runs the `maturin` program: the environment's
     # bin/ on PATH.)
     PATH="$(cd "$venv/bin" && pwd):$PATH" MATURIN_PEP517_ARGS="--profile dev" \
