@@ -238,7 +238,6 @@ fn render(args: &Args, model: &ModalModel, result: &AnalyticProfile) -> Result<S
             args.profile.shape().name(),
             result,
             model,
-            super::simulate::model_form(model),
         ))?,
     })
 }

@@ -43,6 +43,13 @@ impl BudgetArgs {
     }
 }
 
+/// The budget flags as the I/O crate's budget of sized work.
+impl corrugation_io::checks::WorkBudget for BudgetArgs {
+    fn check_work(&self, what: &str, bytes: f64, seconds: f64) -> Result<()> {
+        self.check(what, bytes, seconds)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

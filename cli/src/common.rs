@@ -6,8 +6,8 @@
 use std::path::Path;
 
 use anyhow::{Result, anyhow};
-use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::plausible::Plausibility;
+use corrugation_io::checks::Warnings;
 use corrugation_io::fields;
 pub use corrugation_io::text::{emit, load_any_model, read_text};
 
@@ -54,12 +54,25 @@ pub fn plausibility() -> Plausibility {
 }
 
 /// `read` run with a fresh plausibility check ([`plausibility`]), its
-/// warnings kept naming `path` ([`keep_warnings`]) where it succeeds.
+/// warnings kept naming `path` ([`keep_warnings`]) where it succeeds
+/// ([`corrugation_io::checks::checked`]).
 pub fn checked<T>(path: &Path, read: impl FnOnce(&mut Plausibility) -> Result<T>) -> Result<T> {
-    let mut p = plausibility();
-    let value = read(&mut p)?;
-    keep_warnings(path, &p);
-    Ok(value)
+    corrugation_io::checks::checked(&Cli, path, read)
+}
+
+/// The command line's plausibility checks for the I/O crate's readers
+/// ([`Warnings`]): `--allow-implausible`, the warnings shown and kept
+/// ([`keep_warnings`]).
+pub struct Cli;
+
+impl Warnings for Cli {
+    fn allows(&self) -> bool {
+        ALLOW_IMPLAUSIBLE.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    fn keep(&self, path: &Path, p: &Plausibility) {
+        keep_warnings(path, p);
+    }
 }
 
 /// Prints the warnings of `p` on stderr, naming `path`, and keeps them for
@@ -73,17 +86,6 @@ pub fn keep_warnings(path: &Path, p: &Plausibility) {
             all.push(w);
         }
     }
-}
-
-/// Reads a physical file with `[rail]` layers and derives its modal model,
-/// its values checked against their plausible ranges (errors and warnings
-/// name the file).
-pub fn derive_physical(path: &Path, text: &str) -> Result<Derivation> {
-    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
-    let mut p = plausibility();
-    let params = PhysicalParameters::from_toml_str_with(text, &mut p).map_err(named)?;
-    keep_warnings(path, &p);
-    corrugation::physical::derive_with(&params, &mut plausibility()).map_err(named)
 }
 
 /// The command line's flags for the fields of

@@ -6,11 +6,11 @@ use std::path::PathBuf;
 use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::growth::source::SourceKind;
-use corrugation::growth::track_report;
 use corrugation::model_document::{ModelDocument, fitted_document, model_toml};
 use corrugation::physical;
+use corrugation_io::fit::{FitRequest, fit_within};
 
-use super::common::{load_any_model, read_text, to_json};
+use super::common::{Cli, load_any_model, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
 
 /// Output formats of `corrugation model`.
@@ -124,7 +124,7 @@ pub fn run(args: Args) -> Result<()> {
             if SourceKind::of_physical(&text) == SourceKind::Track {
                 return run_fit(&args, path, outputs, out);
             }
-            let d = super::common::derive_physical(path, &text)?;
+            let d = corrugation_io::sources::derive_physical(path, &text, &Cli)?;
             let source = format!("physical parameters {}", file_name(path));
             (d.model.clone(), Some(d), source)
         }
@@ -145,41 +145,10 @@ pub fn run(args: Args) -> Result<()> {
     outputs.deliver(out, text)
 }
 
-pub(super) use corrugation_io::fit::{FitRequest, Fitted};
-
-/// The fitted model of the track `d` read from `path` (docs/model.md, "The
-/// fitted model"): D(s) fitted as `request` asks
-/// ([`corrugation_io::fit::fit_track`]), after the budget check. Errors
-/// name the file.
-pub(super) fn fit_track(
-    d: &corrugation::physical::track::TrackDerivation,
-    path: &std::path::Path,
-    request: FitRequest,
-    budget: &super::budget::BudgetArgs,
-) -> Result<Fitted> {
-    // The band and samples of a track's fit, a band's field named as its flag.
-    let (band, points) = track_report::fit_band(d, request.fmin, request.fmax, request.points)
-        .map_err(|e| match e {
-            corrugation::Error::InvalidParameter { .. } => anyhow!("--{e}"),
-            other => anyhow!("{other}"),
-        })?;
-    let options = request.options();
-    let work = corrugation::estimate::fit(points, options.max_order);
-    budget.check(
-        &format!(
-            "the fit of D(s) on {points} samples up to order {}",
-            options.max_order
-        ),
-        work.bytes,
-        work.seconds,
-    )?;
-    corrugation_io::fit::fit_track(d, path, band, points, &options)
-}
-
 /// `model --physical FILE` with a `[track]`: the fitted model of D(s)
 /// (docs/model.md, "The fitted model"), in the section form.
 fn run_fit(args: &Args, path: &std::path::Path, outputs: Outputs, out: Option<Slot>) -> Result<()> {
-    let d = super::track_growth::load(path, None)?;
+    let d = corrugation_io::sources::track(path, None, &Cli)?;
     let request = FitRequest {
         fmin: args.fmin,
         fmax: args.fmax,
@@ -187,7 +156,8 @@ fn run_fit(args: &Args, path: &std::path::Path, outputs: Outputs, out: Option<Sl
         tolerance: args.tolerance,
         max_order: args.max_order,
     };
-    let fitted = fit_track(&d, path, request, &args.budget)?;
+    // The band and samples of the fit, a band's field named as its flag.
+    let fitted = fit_within(&d, path, request, &args.budget, "--")?;
     let text = match args.format {
         ModelFormat::Toml => corrugation_io::fit::fitted_toml(&file_name(path), &d, &fitted),
         ModelFormat::Json => to_json(&fitted_document(&fitted.model, Some(fitted.seconds)))?,

@@ -3,20 +3,21 @@
 //! library's executor ([`corrugation::multipass::MovingModel`], the same
 //! request, checkpoint and observers as every `simulate`). This file reads
 //! the physical file and the train and refuses what the moving pass does
-//! not take; the contact force of the last pass (`--force-out`) and the bay
-//! map are written by the I/O crate ([`corrugation_io::simulation`]).
+//! not take, and words the refusals of its source and model
+//! ([`corrugation_io::pass_source`]) in the flags' terms; the contact force
+//! of the last pass (`--force-out`) and the bay map are written by the I/O
+//! crate ([`corrugation_io::simulation`]).
 
 use anyhow::{Result, anyhow, bail};
 use corrugation::multipass::{MOVING_MAX_HZ, MovingModel};
-use corrugation::pass::ContactFilter;
 use corrugation::pass::moving::MovingContact;
-use corrugation::pass::receptance::RailReceptance;
-use corrugation::physical::train::{TrainDerivation, derive_train};
 use corrugation::profile::Grid;
-use corrugation::train::Train;
 
+use corrugation_io::pass_source::{MovingRefusal, check_moving_memory};
 use corrugation_io::simulation::MovingModelError;
 pub(super) use corrugation_io::simulation::MovingSource;
+
+use super::common::Cli;
 
 use super::simulate_args::{Args, ContactArg};
 use super::track_growth::FilterArg;
@@ -57,60 +58,26 @@ pub(super) fn check_flags(args: &Args) -> Result<()> {
 }
 
 /// Reads the physical file (a `[track]`, a rigid wheel) and the train
-/// (`--train`, else one wheel at the file's load and mass).
+/// (`--train`, else one wheel at the file's load and mass;
+/// [`MovingSource::read`]).
 pub(super) fn load(args: &Args) -> Result<MovingSource> {
     let path = args
         .physical
         .as_deref()
         .ok_or_else(|| anyhow!("--moving needs --physical FILE"))?;
-    let d = super::track_growth::load(path, None)?;
-    let filter = match args.contact_filter {
-        Some(FilterArg::None) => ContactFilter::None,
-        _ => d.transfer.filter(),
-    };
-    if args.contact_filter == Some(FilterArg::Hertz) && filter == ContactFilter::None {
-        bail!(
-            "{}: --contact-filter hertz: the file has no Hertz contact filter \
-             (contact_filter = \"none\")",
-            path.display()
-        );
-    }
-    let track = match d.transfer.rail() {
-        RailReceptance::Track { track, .. } => *track,
-        _ => bail!(
-            "{}: --moving needs the track's parameters in [track] (a modelled continuous or \
-             discrete track), not a measured receptance",
-            path.display()
-        ),
-    };
-    let train: TrainDerivation = match &args.train {
-        Some(t) => super::track_growth::load_train(t, &d)?,
-        None => {
-            derive_train(&d, &Train::single()).map_err(|e| anyhow!("{}: {e}", path.display()))?
-        }
-    };
-    let source = args.train.as_deref().unwrap_or(path);
-    MovingSource::new(track, filter, &train, d.transfer.mean_speed(), source)
+    let filter = args.contact_filter.map(FilterArg::kind);
+    MovingSource::read(path, filter, args.train.as_deref(), &Cli).map_err(|e| refusal(path, e))
 }
 
-/// The memory of a moving run of `points` x `passes` (the profile, the
-/// speeds, each wheel's forces and the snapshots), checked before the
-/// speeds are drawn.
+/// The memory of a moving run of `points` x `passes`, checked before the
+/// speeds are drawn ([`check_moving_memory`]).
 pub(super) fn check_memory(args: &Args, grid: Grid, passes: usize) -> Result<()> {
-    let e = corrugation::estimate::moving_memory(grid.points, args.snapshots.len(), passes);
-    args.budget.check(
-        &format!(
-            "the moving simulation ({} points x {passes} passes)",
-            grid.points
-        ),
-        e.bytes,
-        0.0,
-    )
+    check_moving_memory(grid, args.snapshots.len(), passes, &args.budget)
 }
 
 /// The moving model of the run: the ring sized for the band the profile
-/// holds at the pass speeds ([`MovingSource::model`]), its time checked against
-/// the budget.
+/// holds at the pass speeds, its time checked against the budget
+/// ([`MovingSource::checked_model`]).
 pub(super) fn model(
     args: &Args,
     source: &MovingSource,
@@ -122,38 +89,39 @@ pub(super) fn model(
         .physical
         .as_deref()
         .unwrap_or(std::path::Path::new("--physical"));
-    let bay = source.track.sleeper_spacing;
-    if args.bay_map.is_some() && (grid.points as f64) * grid.dx < 2.0 * bay {
-        bail!(
-            "--bay-map: the profile ({} m) must reach past its second bay ({} m; the first, \
-             where the wheel starts at rest, is left out)",
-            grid.points as f64 * grid.dx,
-            2.0 * bay
-        );
-    }
     let contact = match args.contact {
         ContactArg::Hertz => MovingContact::Hertz,
         ContactArg::Linear => MovingContact::Linear,
     };
-    let model = (source.model(grid.dx, wavelengths, speeds, contact)).map_err(|e| match e {
-        MovingModelError::Band(e) => anyhow!(
-            "--moving on {}: {e}; a coarser --dx, a sine profile (--profile sine) of a longer \
-             --wavelength, or slower passes (the ring resolves up to {MOVING_MAX_HZ} Hz)",
-            path.display()
+    let bay_map = args.bay_map.is_some();
+    (source.checked_model(grid, wavelengths, speeds, contact, bay_map, &args.budget))
+        .map_err(|e| refusal(path, e))
+}
+
+/// A refusal of the moving source or model of `path` in the flags' words.
+fn refusal(path: &std::path::Path, e: MovingRefusal) -> anyhow::Error {
+    let path = path.display();
+    match e {
+        MovingRefusal::NoHertzFilter => anyhow!(
+            "{path}: --contact-filter hertz: the file has no Hertz contact filter \
+             (contact_filter = \"none\")"
         ),
-        MovingModelError::Model(e) => anyhow!("--moving on {}: {e}", path.display()),
-    })?;
-    let modes = model.pass().mode_count();
-    let e =
-        corrugation::estimate::moving_time(grid.points, speeds.len(), modes, source.wheels.len());
-    args.budget.check(
-        &format!(
-            "the moving simulation ({} modes x {} passes)",
-            model.pass().mode_count(),
-            speeds.len()
+        MovingRefusal::MeasuredTrack => anyhow!(
+            "{path}: --moving needs the track's parameters in [track] (a modelled continuous or \
+             discrete track), not a measured receptance"
         ),
-        0.0,
-        e.seconds,
-    )?;
-    Ok(model)
+        MovingRefusal::ShortForBayMap {
+            length_m,
+            two_bays_m,
+        } => anyhow!(
+            "--bay-map: the profile ({length_m} m) must reach past its second bay ({two_bays_m} \
+             m; the first, where the wheel starts at rest, is left out)"
+        ),
+        MovingRefusal::Model(MovingModelError::Band(e)) => anyhow!(
+            "--moving on {path}: {e}; a coarser --dx, a sine profile (--profile sine) of a longer \
+             --wavelength, or slower passes (the ring resolves up to {MOVING_MAX_HZ} Hz)"
+        ),
+        MovingRefusal::Model(MovingModelError::Model(e)) => anyhow!("--moving on {path}: {e}"),
+        MovingRefusal::Other(e) => e,
+    }
 }

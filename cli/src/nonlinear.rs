@@ -1,48 +1,35 @@
 //! `corrugation simulate --physical FILE --contact hertz`: passes with the
 //! Hertz contact law and the wear of the instantaneous load
 //! ([`corrugation::nonlinear`], its files written by
-//! [`corrugation_io::simulation::HertzFiles`]); and the model source of
-//! `simulate` (`--model` or `--physical`).
+//! [`corrugation_io::simulation::HertzFiles`], its pass read by
+//! [`corrugation_io::pass_source`]); and the model source of `simulate`
+//! (`--model` or `--physical`).
 
 use anyhow::{Result, anyhow, bail};
 use corrugation::ModalModel;
-use corrugation::estimate::hertz_simulation;
-use corrugation::growth::source::SourceKind;
 use corrugation::nonlinear::NonlinearPass;
 use corrugation::pass::ContactFilter;
-use corrugation::physical::PhysicalParameters;
 
+use corrugation_io::pass_source::{self, HertzSource, PassFile, check_hertz_work};
 use corrugation_io::simulation::{HertzFiles, Named, SimulationFront};
 
-use super::common::{load_any_model, read_text, to_json};
-use super::model::{FitRequest, fit_track};
+use super::common::{Cli, to_json};
 use super::output::Outputs;
 use super::simulate_args::{Args, ContactArg};
-
-/// Reads the physical parameters of `--physical`.
-fn read_physical(path: &std::path::Path) -> Result<PhysicalParameters> {
-    let mut p = super::common::plausibility();
-    let params = PhysicalParameters::from_toml_str_with(&read_text(path)?, &mut p)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    super::common::keep_warnings(path, &p);
-    Ok(params)
-}
+use super::track_growth::FilterArg;
 
 /// The model of `simulate`: `--model` as given, or derived from
-/// `--physical`: a lumped file's modes, or with a `[track]` the fitted
-/// model of its D(s) as `model --physical` writes it with its default band
-/// and tolerance (so `simulate --physical` equals `simulate --model` on
-/// that file). Errors name the file.
+/// `--physical` ([`pass_source::modal_model`]: a lumped file's modes, or a
+/// track's D(s) fitted as `model --physical` fits it, so that `simulate
+/// --physical` equals `simulate --model` on that file). Errors name the
+/// file.
 pub(super) fn source_model(args: &Args) -> Result<ModalModel> {
-    match (&args.model, &args.physical) {
-        (Some(m), _) => load_any_model(m),
-        (None, Some(p)) if SourceKind::of_physical(&read_text(p)?) == SourceKind::Track => {
-            let d = super::track_growth::load(p, None)?;
-            Ok(fit_track(&d, p, FitRequest::default(), &args.budget)?.model)
-        }
-        (None, Some(p)) => Ok(super::common::derive_physical(p, &read_text(p)?)?.model),
+    let file = match (&args.model, &args.physical) {
+        (Some(m), _) => PassFile::Model(m),
+        (None, Some(p)) => PassFile::Physical(p),
         (None, None) => bail!("give --model FILE or --physical FILE"),
-    }
+    };
+    pass_source::modal_model(file, &Cli, &args.budget)
 }
 
 /// Refuses what the Hertz path does not take, naming the flag.
@@ -75,21 +62,13 @@ fn check_flags(args: &Args) -> Result<()> {
     args.check_profile()
 }
 
-/// The Hertz pass of `--physical`: on a lumped file's modes, or on a
-/// track the fitted model of its D(s) (as `model --physical` fits it; the
-/// contact filter off: the Hertz pass has none), with the file's wheel
-/// load P0 (N).
+/// The Hertz pass of `--physical` and its wheel load P0 (N)
+/// ([`HertzSource`]: a lumped file's modes, or a track's fitted D(s)); a
+/// track whose contact filter is on is refused (the Hertz pass has none).
 fn hertz_pass(args: &Args, path: &std::path::Path, dx: f64) -> Result<(NonlinearPass, f64)> {
-    let named = |e: corrugation::Error| anyhow!("{}: {e}", path.display());
-    if SourceKind::of_physical(&read_text(path)?) != SourceKind::Track {
-        let params = read_physical(path)?;
-        return Ok((
-            NonlinearPass::new(&params, dx).map_err(named)?,
-            params.wheel_load,
-        ));
-    }
-    let d = super::track_growth::load(path, args.contact_filter)?;
-    if d.transfer.filter() != ContactFilter::None {
+    let filter = args.contact_filter.map(FilterArg::kind);
+    let source = HertzSource::read(path, filter, &Cli)?;
+    if source.filter().is_some_and(|f| f != ContactFilter::None) {
         bail!(
             "{}: --contact hertz on a track: the Hertz pass has no contact filter, and this \
              file has it on (contact_filter = \"hertz\", the default with a track): add \
@@ -97,9 +76,7 @@ fn hertz_pass(args: &Args, path: &std::path::Path, dx: f64) -> Result<(Nonlinear
             path.display()
         );
     }
-    let fitted = fit_track(&d, path, FitRequest::default(), &args.budget)?;
-    let pass = NonlinearPass::on_track(&d, fitted.fit, dx).map_err(named)?;
-    Ok((pass, d.contact.load))
+    source.pass(path, dx, &args.budget)
 }
 
 /// The files of a Hertz run, each named by its flag.
@@ -121,18 +98,7 @@ pub fn run(args: &Args) -> Result<()> {
     let passes = args.passes()?;
     let (dx, initial) = args.initial_profile()?;
     let (pass, wheel_load) = hertz_pass(args, path, dx)?;
-    let terms = pass.model().sections().len();
-    let wavefront = !pass.has_velocity_terms();
-    let work = hertz_simulation(initial.len(), passes.count(), terms, wavefront);
-    args.budget.check(
-        &format!(
-            "the Hertz simulation ({} points x {} passes)",
-            initial.len(),
-            passes.count()
-        ),
-        work.bytes,
-        work.seconds,
-    )?;
+    check_hertz_work(&pass, initial.len(), passes.count(), &args.budget)?;
     let speeds = args.speeds(passes)?;
     // A fitted model (a track's D(s)) holds on its band only, as for the
     // linear pass; the harmonics the Hertz law adds are beyond this check

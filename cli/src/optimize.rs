@@ -23,6 +23,7 @@ use super::common::{POLICY_FLAGS, flag_of, load_any_model, to_json};
 use super::output::{Outputs, parse_count};
 use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
+use corrugation_io::checks::evaluation_seconds;
 use corrugation_io::parse::parse_range;
 use corrugation_io::report::{describe_policy_work, policy_progress};
 use corrugation_render::{Arrangement, PlotFormat};
@@ -35,14 +36,6 @@ pub(crate) fn json_only(text: &str) -> std::result::Result<TableFormat, String> 
     } else {
         Err("this command writes json only (the one value of --format)".to_string())
     }
-}
-
-/// The estimated seconds of a run of `evaluations` ln|A| evaluations and
-/// `simplex` simplex work on this machine's threads
-/// ([`corrugation::estimate::evaluation_seconds`]).
-pub(crate) fn estimated_seconds(evaluations: f64, simplex: f64) -> f64 {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    corrugation::estimate::evaluation_seconds(evaluations, simplex, threads)
 }
 
 /// Arguments of `corrugation optimize`.
@@ -228,7 +221,7 @@ pub fn run(args: Args) -> Result<()> {
         args.budget.check(
             &describe_policy_work(&e),
             e.bytes,
-            estimated_seconds(e.log_gain_evaluations, e.simplex_work),
+            evaluation_seconds(e.log_gain_evaluations, e.simplex_work),
         )?;
     }
     let doc = run_with_spinner(&request, train.as_ref()).map_err(named)?;

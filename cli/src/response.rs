@@ -6,9 +6,10 @@ use anyhow::{Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use corrugation::growth::response::ResponseRequest;
 use corrugation::growth::source::Source;
+use corrugation_io::sources;
 
 use super::budget::BudgetArgs;
-use super::common::{load_any_model, to_json, with_flags};
+use super::common::{Cli, load_any_model, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 
@@ -155,7 +156,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let slot = outputs.optional("--out", args.out.as_deref())?;
     let train = match (&src, &args.train) {
-        (Source::Track(d), Some(t)) => Some(track_growth::load_train(t, d)?),
+        (Source::Track(d), Some(t)) => Some(sources::train_on(t, d, &Cli)?),
         _ => None,
     };
     let e = corrugation::estimate::response_of(&src, train.as_ref(), args.points);

@@ -33,6 +33,7 @@ use corrugation::multipass::{
     SimulationRequest,
 };
 use corrugation::profile::Grid;
+use corrugation_io::pass_source;
 use corrugation_io::simulation::{
     Named, Outcome, SimulationFiles, SimulationFront, Slots, default_checkpoint, measured_profile,
     sibling, simd_choice,
@@ -41,38 +42,13 @@ use corrugation_io::simulation::{
 use super::common::{fmt_f64, to_json};
 use super::output::{self, Outputs};
 use super::simulate_args::{Args, ContactArg, ProfileKind, SIMD_ENV, named, run_error};
+use super::track_growth::FilterArg;
 
-/// `model` with its contact filter overridden by `--contact-filter`:
-/// `none` clears it, `hertz` keeps a Hertz filter the model has (a model
-/// without `contact_semi_axis` cannot take one).
-pub(super) fn with_filter(
-    mut model: ModalModel,
-    filter: Option<super::track_growth::FilterArg>,
-) -> Result<ModalModel> {
-    use super::track_growth::FilterArg;
-    match filter {
-        None => {}
-        Some(FilterArg::None) => {
-            model = model.without_contact_filter();
-        }
-        Some(FilterArg::Hertz) if model.filter() == corrugation::pass::ContactFilter::None => {
-            bail!(
-                "--contact-filter hertz: the model has no Hertz filter (contact_filter = \
-                     \"hertz\" with contact_semi_axis); fit it with the filter on"
-            );
-        }
-        Some(FilterArg::Hertz) => {}
-    }
-    Ok(model)
-}
-
-/// "modes" or "sections" (the fitted form).
-pub(super) fn model_form(model: &ModalModel) -> &'static str {
-    if model.is_fitted() {
-        "sections"
-    } else {
-        "modes"
-    }
+/// `model` with its contact filter overridden by `--contact-filter`
+/// ([`pass_source::with_filter`]: `none` clears it, `hertz` keeps a Hertz
+/// filter the model has).
+pub(super) fn with_filter(model: ModalModel, filter: Option<FilterArg>) -> Result<ModalModel> {
+    pass_source::with_filter(model, filter.map(FilterArg::kind), "--contact-filter")
 }
 
 /// Prints the error of the accelerated-wear shortcut (the real model's
@@ -402,7 +378,7 @@ fn stopped_early(args: &Args, files: &SimulationFiles, outcome: Outcome) -> Resu
 pub fn run(args: Args) -> Result<()> {
     super::moving::check_flags(&args)?;
     if !args.moving && (args.contact == ContactArg::Hertz || args.force_out.is_some()) {
-        if args.contact_filter == Some(super::track_growth::FilterArg::Hertz) {
+        if args.contact_filter == Some(FilterArg::Hertz) {
             bail!(
                 "--contact-filter hertz is for --contact linear (the Hertz pass has no contact \
                  filter; --contact-filter none turns a track file's filter off)"

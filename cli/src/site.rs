@@ -19,9 +19,10 @@ use corrugation::site::{
 
 use super::budget::BudgetArgs;
 use super::common::{POLICY_FLAGS, emit, read_text, to_json, with_flags};
-use super::optimize::{estimated_seconds, json_only, spinner};
+use super::optimize::{json_only, spinner};
 use super::output::Outputs;
 use super::response::TableFormat;
+use corrugation_io::checks::{evaluation_seconds, threads};
 use corrugation_io::parse::parse_range;
 use corrugation_io::report::{describe_policy_work, site_progress};
 use corrugation_render::{Arrangement, PlotFormat};
@@ -306,7 +307,7 @@ pub fn run(args: Args) -> Result<()> {
                 describe_policy_work(&e.policy)
             ),
             e.bytes,
-            estimated_seconds(e.log_gain_evaluations, e.simplex_work),
+            evaluation_seconds(e.log_gain_evaluations, e.simplex_work),
         )?;
     }
     if inputs.model.is_train() || inputs.model.is_traffic() {
@@ -343,7 +344,7 @@ const TRAIN_SITE_SECONDS: f64 = 300.0;
 /// sized run.
 fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
     let e = estimate_train_work(inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = threads();
     let seconds = e.seconds_one_thread / threads as f64;
     let what = corrugation_io::report::site_train_work(inputs, &e);
     if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {

@@ -203,13 +203,13 @@ pub struct AnalyticDocument<'a> {
 
 impl<'a> AnalyticDocument<'a> {
     /// The document of `result`, the profile named `profile`, on `model`
-    /// of the form `model_form` ("modes" or "sections").
-    pub fn new(
-        profile: &'static str,
-        result: &'a AnalyticProfile,
-        model: &ModalModel,
-        model_form: &'static str,
-    ) -> Self {
+    /// (its form "sections" where fitted, else "modes").
+    pub fn new(profile: &'static str, result: &'a AnalyticProfile, model: &ModalModel) -> Self {
+        let model_form = if model.is_fitted() {
+            "sections"
+        } else {
+            "modes"
+        };
         AnalyticDocument {
             profile,
             passes: result.passes,
@@ -328,7 +328,7 @@ mod tests {
         let profile = InitialProfile::Step { height: 1e-7 };
         let sol = AnalyticSolution::new(&model, &[1.0, 1.0], profile).unwrap();
         let r = sol.profile_at(&[0.01, 0.02]).unwrap();
-        let doc = AnalyticDocument::new("step", &r, &model, "modes");
+        let doc = AnalyticDocument::new("step", &r, &model);
         let text = serde_json::to_string(&doc).unwrap();
         let keys = [
             "profile",
@@ -355,5 +355,10 @@ mod tests {
         assert_eq!(said, r.error_estimate);
         assert!(line.starts_with("analytic: 2 passes, "), "{line}");
         assert_eq!(doc.contact_filter, model.filter().name());
+        // The form is the model's: modes, or the sections of a fitted one.
+        assert_eq!(doc.model_form, "modes");
+        let fitted = ModalModel::example_section_form(1e-4);
+        assert!(fitted.is_fitted());
+        assert_eq!(AnalyticDocument::new("step", &r, &fitted).model_form, "sections");
     }
 }

@@ -22,7 +22,10 @@ use corrugation::ModalModel;
 use corrugation::fit::{FitOptions, RationalFit, fit_pass_dynamics};
 use corrugation::formats::push_f64;
 use corrugation::growth::receptance::Band;
+use corrugation::growth::track_report;
 use corrugation::physical::track::TrackDerivation;
+
+use crate::checks::WorkBudget;
 
 /// What the fit of D(s) is asked for: the band (Hz) and samples (the
 /// defaults of a track where `None`), the tolerance (max |D_fit - D| /
@@ -99,6 +102,38 @@ pub fn fit_track(
     })
 }
 
+/// The fitted model of the track `d` read from `path` as `request` asks:
+/// its band (Hz) and samples, or the track's defaults
+/// ([`track_report::fit_band`]; a refused band's field written as the
+/// front end names it, `prefix` before the field's name: `--` for the
+/// command line's `--fmin`), the fit's memory and time checked against
+/// `budget` ([`corrugation::estimate::fit`]) before it runs, then
+/// [`fit_track`]. Errors name the file.
+pub fn fit_within(
+    d: &TrackDerivation,
+    path: &Path,
+    request: FitRequest,
+    budget: &dyn WorkBudget,
+    prefix: &str,
+) -> Result<Fitted> {
+    let (band, points) = track_report::fit_band(d, request.fmin, request.fmax, request.points)
+        .map_err(|e| match e {
+            corrugation::Error::InvalidParameter { .. } => anyhow!("{prefix}{e}"),
+            other => anyhow!("{other}"),
+        })?;
+    let options = request.options();
+    let work = corrugation::estimate::fit(points, options.max_order);
+    budget.check_work(
+        &format!(
+            "the fit of D(s) on {points} samples up to order {}",
+            options.max_order
+        ),
+        work.bytes,
+        work.seconds,
+    )?;
+    fit_track(d, path, band, points, &options)
+}
+
 /// The fitted model's TOML (the form every `--model` loads) under comments
 /// that say what it is: D(s) of the physical parameters `file` with the
 /// track at `d`'s contact position, the order and the fit error on the
@@ -155,5 +190,46 @@ mod tests {
         let e = fit_track(&d, &path, bad, 1, &request.options());
         let e = e.err().expect("one sample is too few").to_string();
         assert!(e.contains("the fit of D(s) over 50 to 2000 Hz"), "{e}");
+    }
+
+    #[test]
+    fn a_fit_within_the_budget_is_the_fit_of_its_band_and_a_refused_one_runs_none() {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/track-60e1-physical.toml");
+        let front = crate::checks::tests::Recording::new(false);
+        let d = crate::sources::track(&path, None, &front).unwrap();
+        let request = FitRequest {
+            fmin: Some(50.0),
+            fmax: Some(2000.0),
+            points: Some(120),
+            tolerance: Some(1e-2),
+            max_order: None,
+        };
+        let fitted = fit_within(&d, &path, request, &front, "--").unwrap();
+        let band = Band {
+            fmin_hz: 50.0,
+            fmax_hz: 2000.0,
+        };
+        let direct = fit_track(&d, &path, band, 120, &request.options()).unwrap();
+        assert_eq!(fitted.model, direct.model);
+        assert_eq!(
+            front.work.borrow().as_slice(),
+            ["the fit of D(s) on 120 samples up to order 40"]
+        );
+        // A budget that refuses: the refusal is the error.
+        let tight = crate::checks::tests::Recording {
+            max_seconds: 0.0,
+            ..crate::checks::tests::Recording::new(false)
+        };
+        let e = fit_within(&d, &path, request, &tight, "--").err().unwrap();
+        assert!(e.to_string().ends_with(": too long"), "{e}");
+        // A refused band names the field with the front end's prefix.
+        let inverted = FitRequest {
+            fmin: Some(3000.0),
+            fmax: Some(100.0),
+            ..request
+        };
+        let e = fit_within(&d, &path, inverted, &front, "--").err().unwrap();
+        assert!(e.to_string().starts_with("--fm"), "{e}");
     }
 }

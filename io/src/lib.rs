@@ -17,7 +17,9 @@
 //! | the sources of an analysis read from their files (a physical file, a train, a track file, speeds logs), the files they name read beside them | [`sources`] |
 //! | the forms users write counts, seeds and ranges in | [`parse`] |
 //! | the documents of a receptance and an analytic profile (JSON values, CSV) | [`documents`] |
-//! | the fitted model of a real track and its TOML | [`fit`] |
+//! | the fitted model of a real track and its TOML, its work checked against the budget | [`fit`] |
+//! | what a front end does around a reader and sized work: plausibility warnings, the budget | [`checks`] |
+//! | the pass model of a simulation read from its files (modal, Hertz, moving) | [`pass_source`] |
 //! | the library's typed fields named as a front end names them (flags, keywords) | [`fields`] |
 //!
 //! It has no command-line dependency (no clap, indicatif, ctrlc or
@@ -25,6 +27,7 @@
 //! Python extension builds without them.
 
 pub mod checkpoint;
+pub mod checks;
 pub mod documents;
 pub mod fields;
 pub mod files;
@@ -32,6 +35,7 @@ pub mod fit;
 pub mod machine;
 pub mod outputs;
 pub mod parse;
+pub mod pass_source;
 pub mod report;
 pub mod simulation;
 pub mod sources;

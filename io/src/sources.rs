@@ -2,7 +2,9 @@
 //! name read relative to their folder, and the file named in every error:
 //! a physical file ([`load_physical`]: its `[track]` with a measured
 //! receptance's CSV and a wheel's, or its `[rail]` layers derived to a
-//! modal model), a train ([`read_train`]), a track file
+//! modal model; its track alone, [`track`], or its derived model,
+//! [`derive_physical`]; its parameters, [`physical_parameters`]), a train
+//! ([`read_train`], and on a track [`train_on`]), a track file
 //! with its measured receptance ([`load_track`]), a site file
 //! ([`read_site_file`]), a speeds log
 //! ([`read_speeds_log`], m/s, and its distribution, [`empirical`]) and a
@@ -31,11 +33,15 @@ use corrugation::growth::request::{ChosenDistribution, DistributionRequest, MEAN
 use corrugation::growth::source::Source;
 use corrugation::modal::FilterKind;
 use corrugation::pass::ContactFilter;
+use corrugation::physical::track::TrackDerivation;
+use corrugation::physical::train::{TrainDerivation, derive_train};
+use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::plausible::{Plausibility, check_observed_mean};
 use corrugation::site::SiteFile;
 use corrugation::track::spec::{TrackFile, TrackSpec};
 use corrugation::train::Train;
 
+use crate::checks::{Warnings, checked};
 use crate::outputs::Outputs;
 use crate::text::read_text;
 
@@ -84,6 +90,63 @@ pub fn load_physical(
     };
     d.transfer = d.transfer.clone().with_filter(filter);
     Ok(Source::Track(d))
+}
+
+/// The physical parameters of the file `path`
+/// ([`PhysicalParameters::from_toml_str_with`]), checked against their
+/// plausible ranges as `warnings` allows, its warnings kept naming the
+/// file; errors name the file.
+pub fn physical_parameters(path: &Path, warnings: &dyn Warnings) -> Result<PhysicalParameters> {
+    let text = read_text(path)?;
+    checked(warnings, path, |p| {
+        PhysicalParameters::from_toml_str_with(&text, p)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))
+    })
+}
+
+/// The modal model of a physical file with `[rail]` layers (`text`, read
+/// from `path`): its parameters ([`physical_parameters`]' checks) derived
+/// by [`corrugation::physical::derive_with`] (the Hertz contact, the
+/// lumped modes, the wear gain), whose own range checks follow
+/// `warnings` but keep no warning (the parameters' warnings are the
+/// file's). Errors name the file.
+pub fn derive_physical(path: &Path, text: &str, warnings: &dyn Warnings) -> Result<Derivation> {
+    let named = |e: Error| anyhow!("{}: {e}", path.display());
+    let params = checked(warnings, path, |p| {
+        PhysicalParameters::from_toml_str_with(text, p).map_err(named)
+    })?;
+    corrugation::physical::derive_with(&params, &mut Plausibility::new(warnings.allows()))
+        .map_err(named)
+}
+
+/// The track of a physical file with a `[track]` table ([`load_physical`],
+/// the contact filter overridden by `filter`, its warnings kept as
+/// `warnings` says); a file with `[rail]` layers is refused, naming it.
+pub fn track(
+    path: &Path,
+    filter: Option<FilterKind>,
+    warnings: &dyn Warnings,
+) -> Result<TrackDerivation> {
+    match checked(warnings, path, |p| load_physical(path, filter, p))? {
+        Source::Track(d) => Ok(*d),
+        Source::Model(_) => Err(anyhow!(
+            "{}: no [track] table (a physical file with [rail] layers is a modal model)",
+            path.display()
+        )),
+    }
+}
+
+/// The train of the file `path` ([`read_train`], its warnings kept as
+/// `warnings` says) on the track of `d` (its mean speed and filter as
+/// `d.transfer` has them now), each wheel's contact derived
+/// ([`derive_train`]); errors name the file.
+pub fn train_on(
+    path: &Path,
+    d: &TrackDerivation,
+    warnings: &dyn Warnings,
+) -> Result<TrainDerivation> {
+    let train = checked(warnings, path, |p| read_train(path, p))?;
+    derive_train(d, &train).map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
 /// The train of the file `path` ([`Train::from_toml_str`]), its wheels'
