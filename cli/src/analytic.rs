@@ -11,7 +11,7 @@ use corrugation::analytic::{
 };
 use corrugation::{Error, ModalModel};
 use corrugation_io::documents::AnalyticDocument;
-use corrugation_io::sources;
+use corrugation_io::{sources, work};
 
 use super::budget::BudgetArgs;
 use super::common::{checked, load_any_model, to_json, with_flags};
@@ -196,20 +196,7 @@ pub fn run(args: Args) -> Result<()> {
     let named = |e: Error| anyhow!("{}: {e}", args.model.display());
     corrugation::analytic::require_rational_filter(&model.filter()).map_err(named)?;
     corrugation::analytic::check_fit_band(&model, &profile, &speeds).map_err(named)?;
-    let work = corrugation::estimate::analytic(
-        model.sections().len(),
-        &speeds,
-        points,
-        precision(args.precision),
-    );
-    args.budget.check(
-        &format!(
-            "the analytic solution ({} passes, {points} positions)",
-            speeds.len()
-        ),
-        work.bytes,
-        work.seconds,
-    )?;
+    work::analytic(&model, &speeds, points, precision(args.precision), &args.budget)?;
     let options = AnalyticOptions {
         relative_tolerance: args.tolerance,
         precision: precision(args.precision),

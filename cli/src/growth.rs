@@ -494,10 +494,8 @@ pub fn run_sweep(args: SweepArgs) -> Result<()> {
     let prepared = prepare(source, options)
         .and_then(|b| b.sweep(args.dist.family(), measure, max))
         .map_err(named)?;
-    let e = corrugation::estimate::sweep_of(&prepared, args.points, rayon::current_num_threads());
-    let on = if track { " on the track" } else { "" };
-    let what = format!("the sweep of {} points{on}", args.points);
-    args.budget.check(&what, e.bytes, e.seconds)?;
+    let threads = rayon::current_num_threads();
+    corrugation_io::work::sweep(&prepared, args.points, threads, track, &args.budget)?;
     // The pass (a track's receptance tabulated) only once the budget holds.
     let values = spreads(args.points)?;
     let pass = prepared.pass().map_err(named)?;

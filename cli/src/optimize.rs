@@ -23,9 +23,8 @@ use super::common::{POLICY_FLAGS, flag_of, load_any_model, to_json};
 use super::output::{Outputs, parse_count};
 use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
-use corrugation_io::checks::evaluation_seconds;
 use corrugation_io::parse::parse_range;
-use corrugation_io::report::{describe_policy_work, policy_progress};
+use corrugation_io::report::policy_progress;
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// `--format` of the commands that write JSON only: `json` is the one
@@ -218,11 +217,7 @@ pub fn run(args: Args) -> Result<()> {
         .map(track_growth::read_train)
         .transpose()?;
     if let Some(e) = request.estimate().map_err(named)? {
-        args.budget.check(
-            &describe_policy_work(&e),
-            e.bytes,
-            evaluation_seconds(e.log_gain_evaluations, e.simplex_work),
-        )?;
+        corrugation_io::work::policy(&e, &args.budget)?;
     }
     let doc = run_with_spinner(&request, train.as_ref()).map_err(named)?;
     let text = to_json(&doc)?;

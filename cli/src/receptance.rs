@@ -148,12 +148,7 @@ pub fn run(args: Args) -> Result<()> {
     let curves =
         1 + args.compare.len() + if summary.is_some() { 2 } else { 0 } + usize::from(args.decay);
     let modelled = matches!(spec.dynamics, RailDynamics::Modelled(_));
-    let work = corrugation::estimate::receptance(args.points, curves, modelled);
-    args.budget.check(
-        &format!("the receptance at {} frequencies", args.points),
-        work.bytes,
-        work.seconds,
-    )?;
+    corrugation_io::work::receptance(args.points, curves, modelled, &args.budget)?;
     let freqs = frequency_grid(args.fmin, args.fmax, args.points, args.log);
     let g = spec.receptances(args.position, args.distance, &freqs)?;
     if let Some(k) = g

@@ -159,12 +159,7 @@ pub fn run(args: Args) -> Result<()> {
         (Source::Track(d), Some(t)) => Some(sources::train_on(t, d, &Cli)?),
         _ => None,
     };
-    let e = corrugation::estimate::response_of(&src, train.as_ref(), args.points);
-    args.budget.check(
-        &format!("the response at {} frequencies", args.points),
-        e.bytes,
-        e.seconds,
-    )?;
+    corrugation_io::work::response(&src, train.as_ref(), args.points, &args.budget)?;
     let r = request
         .report(&src, train.as_ref())
         .map_err(|e| anyhow!("{e}"))?;

@@ -26,7 +26,7 @@ use std::path::Path;
 
 use anyhow::{Result, anyhow, bail};
 use corrugation::ModalModel;
-use corrugation::estimate::{self, SimulationSize};
+use corrugation::estimate::SimulationSize;
 use corrugation::growth::AcceleratedWearError;
 use corrugation::multipass::{
     CancelFlag, PassModel, PeakBand, PreparedSimulation, Simd, SimulationError, SimulationOptions,
@@ -156,12 +156,7 @@ fn check_budget(args: &Args, model: &ModalModel, grid: Grid, passes: usize) -> R
         peak_rows,
         threads: args.threads,
     };
-    let work = estimate::simulation(model, grid.dx, simd, &size);
-    args.budget.check(
-        &format!("the simulation ({} points x {passes} passes)", grid.points),
-        work.bytes,
-        work.seconds,
-    )?;
+    corrugation_io::work::simulation(model, grid.dx, simd, &size, &args.budget)?;
     Ok(simd)
 }
 

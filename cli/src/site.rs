@@ -22,9 +22,9 @@ use super::common::{POLICY_FLAGS, emit, read_text, to_json, with_flags};
 use super::optimize::{json_only, spinner};
 use super::output::Outputs;
 use super::response::TableFormat;
-use corrugation_io::checks::{evaluation_seconds, threads};
+use corrugation_io::checks::threads;
 use corrugation_io::parse::parse_range;
-use corrugation_io::report::{describe_policy_work, site_progress};
+use corrugation_io::report::site_progress;
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
@@ -301,14 +301,7 @@ pub fn run(args: Args) -> Result<()> {
     // estimated (the track's G_r is tens of ms; see docs/formats.md).
     if !inputs.model.is_track() {
         let e = estimate_work(&inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
-        args.budget.check(
-            &format!(
-                "the site assessment, with {}",
-                describe_policy_work(&e.policy)
-            ),
-            e.bytes,
-            evaluation_seconds(e.log_gain_evaluations, e.simplex_work),
-        )?;
+        corrugation_io::work::site(&e, &args.budget)?;
     }
     if inputs.model.is_train() || inputs.model.is_traffic() {
         train_budget(&args, &inputs)?;

@@ -20,6 +20,7 @@
 //! | the fitted model of a real track and its TOML, its work checked against the budget | [`fit`] |
 //! | what a front end does around a reader and sized work: plausibility warnings, the budget | [`checks`] |
 //! | the pass model of a simulation read from its files (modal, Hertz, moving) | [`pass_source`] |
+//! | the work of each command estimated, said in words and checked against the budget | [`work`] |
 //! | the library's typed fields named as a front end names them (flags, keywords) | [`fields`] |
 //!
 //! It has no command-line dependency (no clap, indicatif, ctrlc or
@@ -41,3 +42,4 @@ pub mod simulation;
 pub mod sources;
 pub mod stage;
 pub mod text;
+pub mod work;
