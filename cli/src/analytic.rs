@@ -196,7 +196,13 @@ pub fn run(args: Args) -> Result<()> {
     let named = |e: Error| anyhow!("{}: {e}", args.model.display());
     corrugation::analytic::require_rational_filter(&model.filter()).map_err(named)?;
     corrugation::analytic::check_fit_band(&model, &profile, &speeds).map_err(named)?;
-    work::analytic(&model, &speeds, points, precision(args.precision), &args.budget)?;
+    work::analytic(
+        &model,
+        &speeds,
+        points,
+        precision(args.precision),
+        &args.budget,
+    )?;
     let options = AnalyticOptions {
         relative_tolerance: args.tolerance,
         precision: precision(args.precision),

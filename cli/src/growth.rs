@@ -337,19 +337,18 @@ fn outputs_of(
     log: Option<&Path>,
     out: Option<&Path>,
 ) -> Result<(Outputs, Option<Slot>)> {
-    let mut outputs = Outputs::new();
     let flag = if src.model.is_some() {
         "--model"
     } else {
         "--physical"
     };
-    outputs.input(flag, path);
-    if let Some(log) = log {
-        outputs.input("--speeds-log", log);
-    }
-    if let Some(train) = &src.train {
-        outputs.input("--train", train);
-    }
+    let mut outputs = Outputs::new();
+    let train = src.train.as_deref();
+    outputs.inputs([
+        (flag, Some(path)),
+        ("--speeds-log", log),
+        ("--train", train),
+    ]);
     let slot = outputs.optional("--out", out)?;
     Ok((outputs, slot))
 }

@@ -92,11 +92,10 @@ impl Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let mut outputs = Outputs::new();
-    for (flag, p) in [("--physical", &args.physical), ("--model", &args.model)] {
-        if let Some(p) = p {
-            outputs.input(flag, p);
-        }
-    }
+    outputs.inputs([
+        ("--physical", args.physical.as_deref()),
+        ("--model", args.model.as_deref()),
+    ]);
     let out = outputs.optional("--out", args.out.as_deref())?;
     let with_track = match &args.physical {
         Some(p) => SourceKind::of_physical(&read_text(p)?) == SourceKind::Track,

@@ -19,7 +19,7 @@ use corrugation::optimize::request::{PolicyDocument, PolicyRequest};
 use corrugation::train::Train;
 
 use super::budget::BudgetArgs;
-use super::common::{POLICY_FLAGS, flag_of, load_any_model, to_json};
+use super::common::{POLICY_FLAGS, flag_of, to_json};
 use super::output::{Outputs, parse_count};
 use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
@@ -152,33 +152,6 @@ fn flags(args: &Args) -> Result<PolicyFlags> {
     })
 }
 
-/// The source of the policy: `--model FILE` or `--physical FILE`, parsed
-/// once ([`track_growth::load_physical`]: a track, or the modal model of
-/// `[rail]` layers); `--contact-filter` refused where there is no track.
-fn load_source(args: &Args) -> Result<(&'static str, &Path, Source)> {
-    match (&args.model, &args.physical) {
-        (Some(m), None) => {
-            if args.contact_filter.is_some() {
-                bail!(
-                    "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
-                );
-            }
-            Ok(("--model", m, Source::Model(load_any_model(m)?)))
-        }
-        (None, Some(p)) => {
-            let source = track_growth::load_physical(p, args.contact_filter)?;
-            if args.contact_filter.is_some() && source.kind() != SourceKind::Track {
-                bail!(
-                    "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
-                    p.display()
-                );
-            }
-            Ok(("--physical", p, source))
-        }
-        _ => bail!("give exactly one of --model FILE and --physical FILE"),
-    }
-}
-
 /// Runs the subcommand: the source parsed once and every input and output
 /// checked before the optimisation, which the library chooses for the
 /// source ([`PolicyRequest`]: a modal or fitted model's assessment, its
@@ -190,7 +163,11 @@ pub fn run(args: Args) -> Result<()> {
         .as_deref()
         .map(|p| PlotFormat::of("--plot", p))
         .transpose()?;
-    let (flag, path, source) = load_source(&args)?;
+    // --train is refused below, once the source is known.
+    let (model, physical) = (args.model.as_deref(), args.physical.as_deref());
+    let (flag, path, source) =
+        track_growth::source_of(model, physical, args.contact_filter, false)?;
+    let path = path.as_path();
     if args.train.is_some() && !matches!(source, Source::Track(_)) {
         return Err(track_growth::refuse_train_on(&format!(
             "{flag} {}",
@@ -205,10 +182,7 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let mut outputs = Outputs::new();
-    outputs.input(flag, path);
-    if let Some(t) = &args.train {
-        outputs.input("--train", t);
-    }
+    outputs.inputs([(flag, Some(path)), ("--train", args.train.as_deref())]);
     let out = outputs.optional("--out", args.out.as_deref())?;
     let plot = outputs.optional("--plot", args.plot.as_deref())?;
     let train = args

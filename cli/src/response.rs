@@ -2,14 +2,14 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, anyhow};
 use clap::Args as ClapArgs;
 use corrugation::growth::response::ResponseRequest;
 use corrugation::growth::source::Source;
 use corrugation_io::sources;
 
 use super::budget::BudgetArgs;
-use super::common::{Cli, load_any_model, to_json, with_flags};
+use super::common::{Cli, to_json, with_flags};
 use super::output::{Outputs, parse_count};
 use super::track_growth::{self, FilterArg};
 
@@ -79,47 +79,17 @@ pub struct Args {
 /// with a track; what the source cannot take refused by the library
 /// ([`ResponseRequest::check_source`]).
 fn source(args: &Args, request: &ResponseRequest) -> Result<(&'static str, PathBuf, Source)> {
-    match (&args.model, &args.physical) {
-        (Some(m), None) => {
-            if args.train.is_some() {
-                return Err(track_growth::refuse_train_on(&format!(
-                    "--model {}",
-                    m.display()
-                )));
-            }
-            if args.contact_filter.is_some() {
-                bail!(
-                    "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
-                );
-            }
-            let source = Source::Model(load_any_model(m)?);
-            request
-                .check_source(&source)
-                .map_err(|e| anyhow!("{}: {}", m.display(), with_flags(&e, RESPONSE_FLAGS)))?;
-            Ok(("--model", m.clone(), source))
-        }
-        (None, Some(p)) => {
-            let source = track_growth::load_physical(p, args.contact_filter)?;
-            match &source {
-                Source::Track(_) => request
-                    .check_source(&source)
-                    .map_err(|e| with_flags(&e, RESPONSE_FLAGS))?,
-                Source::Model(_) if args.train.is_some() => {
-                    return Err(track_growth::refuse_train_on(&format!(
-                        "--physical {} (with [rail] layers)",
-                        p.display()
-                    )));
-                }
-                Source::Model(_) if args.contact_filter.is_some() => bail!(
-                    "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
-                    p.display()
-                ),
-                Source::Model(_) => {}
-            }
-            Ok(("--physical", p.clone(), source))
-        }
-        _ => bail!("give exactly one of --model FILE and --physical FILE"),
+    let (model, physical) = (args.model.as_deref(), args.physical.as_deref());
+    let given = track_growth::source_of(model, physical, args.contact_filter, args.train.is_some());
+    let (flag, path, source) = given?;
+    let flagged = |e| with_flags(&e, RESPONSE_FLAGS);
+    match &source {
+        Source::Track(_) => request.check_source(&source).map_err(flagged)?,
+        Source::Model(_) if flag == "--model" => (request.check_source(&source))
+            .map_err(|e| anyhow!("{}: {}", path.display(), flagged(e)))?,
+        Source::Model(_) => {}
     }
+    Ok((flag, path, source))
 }
 
 /// The command line's flags for the fields of a [`ResponseRequest`]
@@ -150,10 +120,10 @@ pub fn run(args: Args) -> Result<()> {
         .map_err(|e| with_flags(&e, RESPONSE_FLAGS))?;
     let (flag, path, src) = source(&args, &request)?;
     let mut outputs = Outputs::new();
-    outputs.input(flag, &path);
-    if let Some(t) = &args.train {
-        outputs.input("--train", t);
-    }
+    outputs.inputs([
+        (flag, Some(path.as_path())),
+        ("--train", args.train.as_deref()),
+    ]);
     let slot = outputs.optional("--out", args.out.as_deref())?;
     let train = match (&src, &args.train) {
         (Source::Track(d), Some(t)) => Some(sources::train_on(t, d, &Cli)?),

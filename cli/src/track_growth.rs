@@ -4,14 +4,14 @@
 //! --physical`. The documents are the library's
 //! ([`corrugation::growth::track_report`]).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Result, anyhow};
-use corrugation::growth::source::Source;
+use anyhow::{Result, anyhow, bail};
+use corrugation::growth::source::{Source, SourceKind};
 use corrugation::modal::FilterKind;
 use corrugation_io::sources;
 
-use super::common::checked;
+use super::common::{checked, load_any_model};
 
 /// `--contact-filter`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -39,6 +39,53 @@ pub fn load_physical(path: &Path, filter: Option<FilterArg>) -> Result<Source> {
     checked(path, |p| {
         sources::load_physical(path, filter.map(FilterArg::kind), p)
     })
+}
+
+/// The source of `--model` or `--physical`, parsed once, with the flag
+/// and the file it came from: a modal or fitted model, or a physical
+/// file's track or derived modal model ([`load_physical`], the filter
+/// overridden by `--contact-filter`). `--train` (where `train`) and
+/// `--contact-filter` are refused without a track.
+pub fn source_of(
+    model: Option<&Path>,
+    physical: Option<&Path>,
+    filter: Option<FilterArg>,
+    train: bool,
+) -> Result<(&'static str, PathBuf, Source)> {
+    match (model, physical) {
+        (Some(m), None) => {
+            if train {
+                return Err(refuse_train_on(&format!("--model {}", m.display())));
+            }
+            if filter.is_some() {
+                bail!(
+                    "--contact-filter applies to --physical FILE with a [track] table, not to --model (a modal model has no contact filter)"
+                );
+            }
+            Ok((
+                "--model",
+                m.to_path_buf(),
+                Source::Model(load_any_model(m)?),
+            ))
+        }
+        (None, Some(p)) => {
+            let source = load_physical(p, filter)?;
+            if train && source.kind() != SourceKind::Track {
+                return Err(refuse_train_on(&format!(
+                    "--physical {} (with [rail] layers)",
+                    p.display()
+                )));
+            }
+            if filter.is_some() && source.kind() != SourceKind::Track {
+                bail!(
+                    "{}: --contact-filter needs a [track] table in the physical file (this one has [rail] layers: its modal model is analysed, without a filter)",
+                    p.display()
+                );
+            }
+            Ok(("--physical", p.to_path_buf(), source))
+        }
+        _ => bail!("give exactly one of --model FILE and --physical FILE"),
+    }
 }
 
 /// The train of `--train FILE` ([`sources::read_train`]), with the

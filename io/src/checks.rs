@@ -119,7 +119,11 @@ pub(crate) mod tests {
         }
         fn keep(&self, path: &Path, p: &Plausibility) {
             let mut all = self.warnings.borrow_mut();
-            all.extend(p.warnings().iter().map(|w| format!("{}: {w}", path.display())));
+            all.extend(
+                p.warnings()
+                    .iter()
+                    .map(|w| format!("{}: {w}", path.display())),
+            );
         }
     }
 

@@ -359,6 +359,9 @@ mod tests {
         assert_eq!(doc.model_form, "modes");
         let fitted = ModalModel::example_section_form(1e-4);
         assert!(fitted.is_fitted());
-        assert_eq!(AnalyticDocument::new("step", &r, &fitted).model_form, "sections");
+        assert_eq!(
+            AnalyticDocument::new("step", &r, &fitted).model_form,
+            "sections"
+        );
     }
 }

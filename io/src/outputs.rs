@@ -284,6 +284,16 @@ impl Outputs {
             .push((flag.to_string(), path.to_path_buf(), identity(path)));
     }
 
+    /// Names each input given (flag and path; `None`: not given), as
+    /// [`Outputs::input`] does one.
+    pub fn inputs<'p>(&mut self, given: impl IntoIterator<Item = (&'p str, Option<&'p Path>)>) {
+        for (flag, path) in given {
+            if let Some(path) = path {
+                self.input(flag, path);
+            }
+        }
+    }
+
     /// Declares an output: refuses a path already named by another output
     /// or an input, a folder or an unwritable place, and locks it.
     pub fn file(&mut self, flag: &str, path: &Path) -> Result<Slot> {
@@ -407,6 +417,16 @@ mod tests {
         let e = o.file("--out", &input).unwrap_err().to_string();
         assert!(e.contains("may not overwrite an input"), "{e}");
         assert!(!p.exists());
+        // Inputs named together: those given are inputs, a missing one none.
+        let mut o = Outputs::new();
+        let other = d.path().join("other.csv");
+        o.inputs([("--model", Some(input.as_path())), ("--train", None)]);
+        assert!(o.file("--out", &other).is_ok());
+        let e = o.file("--plot", &input).unwrap_err().to_string();
+        assert!(
+            e.contains("--model") && e.contains("may not overwrite an input"),
+            "{e}"
+        );
     }
 
     #[test]

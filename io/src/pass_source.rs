@@ -305,8 +305,8 @@ impl MovingSource {
                 two_bays_m: 2.0 * bay,
             });
         }
-        let model = (self.model(grid.dx, wavelengths, speeds, contact))
-            .map_err(MovingRefusal::Model)?;
+        let model =
+            (self.model(grid.dx, wavelengths, speeds, contact)).map_err(MovingRefusal::Model)?;
         let modes = model.pass().mode_count();
         let e =
             corrugation::estimate::moving_time(grid.points, speeds.len(), modes, self.wheels.len());
@@ -372,7 +372,10 @@ mod tests {
         assert_eq!(m.filter(), ContactFilter::None);
         let e = with_filter(m.clone(), Some(FilterKind::Hertz), "--contact-filter");
         let e = e.unwrap_err().to_string();
-        assert!(e.starts_with("--contact-filter hertz: the model has no"), "{e}");
+        assert!(
+            e.starts_with("--contact-filter hertz: the model has no"),
+            "{e}"
+        );
         assert_eq!(with_filter(m.clone(), None, "x").unwrap(), m);
         let front = Recording::new(false);
         let track = example("track-60e1-physical.toml");
@@ -417,7 +420,14 @@ mod tests {
             dx: bay / points as f64,
             points,
         };
-        let e = s.checked_model(grid, [0.05, 0.5], &[1.0], MovingContact::Linear, true, &front);
+        let e = s.checked_model(
+            grid,
+            [0.05, 0.5],
+            &[1.0],
+            MovingContact::Linear,
+            true,
+            &front,
+        );
         match e {
             Err(MovingRefusal::ShortForBayMap {
                 length_m,
