@@ -9,7 +9,7 @@ use clap::Args as ClapArgs;
 use corrugation::error::Message;
 use corrugation::track::spec::{ContactPosition, RailDynamics, TrackSpec};
 use corrugation::track::summary::{TrackSummary, check_grid, frequency_grid, summarise};
-use corrugation_io::documents::{ReceptanceRequest, ReceptanceTable};
+use corrugation_io::documents::{ReceptanceRequest, ReceptanceTable, finite_receptances};
 use corrugation_io::sources;
 
 use super::budget::BudgetArgs;
@@ -150,13 +150,7 @@ pub fn run(args: Args) -> Result<()> {
     let modelled = matches!(spec.dynamics, RailDynamics::Modelled(_));
     corrugation_io::work::receptance(args.points, curves, modelled, &args.budget)?;
     let freqs = frequency_grid(args.fmin, args.fmax, args.points, args.log);
-    let g = spec.receptances(args.position, args.distance, &freqs)?;
-    if let Some(k) = g
-        .iter()
-        .position(|g| !(g.re.is_finite() && g.im.is_finite()))
-    {
-        bail!("the receptance at {} Hz is not a finite number", freqs[k]);
-    }
+    let g = finite_receptances(&spec, args.position, args.distance, &freqs)?;
     let position_m = spec.load_position(args.position)?;
     if let Some((format, slot)) = plot {
         let first = (args.position, g.as_slice());

@@ -51,20 +51,6 @@ pub(super) fn with_filter(model: ModalModel, filter: Option<FilterArg>) -> Resul
     pass_source::with_filter(model, filter.map(FilterArg::kind), "--contact-filter")
 }
 
-/// Prints the error of the accelerated-wear shortcut (the real model's
-/// wear_gain read as the real per-pass K_b, at constant speed) on stderr.
-fn announce_acceleration(e: &AcceleratedWearError) {
-    eprintln!(
-        "accelerated wear F = {}: exact error of the shortcut at the growth peak \
-         ({:.2} Hz) = {:.4e} in ln amplitude ({:.4e} %); eq (36) estimate {:.4e} %",
-        e.factor,
-        e.peak_frequency_hz,
-        e.exact_log_error_at_real_peak,
-        100.0 * e.exact_log_error_at_real_peak.exp_m1(),
-        e.paper_estimate_percent
-    );
-}
-
 /// The checked run: the library's prepared simulation and the
 /// accelerated-wear error (F > 1).
 struct Run {
@@ -218,8 +204,9 @@ impl Run {
         };
         let sim = request.prepare().map_err(|e| refusal(args, e))?;
         let acceleration = sim.acceleration_error()?;
+        // The error of the accelerated-wear shortcut, on stderr.
         if let Some(e) = &acceleration {
-            announce_acceleration(e);
+            eprintln!("{}", corrugation_io::report::acceleration_note(e));
         }
         Ok(Run { sim, acceleration })
     }

@@ -241,7 +241,8 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
     let inputs = site
         .inputs_with(model, args.site.as_deref(), read)
         .map_err(|e| site_error(args, e))?;
-    observed_mean_plausible(&inputs)?;
+    // Each log's mean against its model's (a log in the wrong unit).
+    corrugation_io::sources::check_observed_means(&inputs, &super::common::Cli)?;
     files.extend(site.train.clone().map(|p| ("--train", p)));
     // A [[traffic]] entry's train file and speed log, named by the site file.
     for e in site.traffic.iter().flatten() {
@@ -253,19 +254,6 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
     files.extend(site.roughness.clone().map(|p| ("--roughness", p)));
     files.extend(site.limit_spectrum.clone().map(|p| ("--limit-spectrum", p)));
     Ok((inputs, files))
-}
-
-/// Each speed log's mean against its model's mean speed
-/// ([`SiteInputs::observed_means`], [`corrugation::plausible::check_observed_mean`]:
-/// m/s under a `speed_kmh` header is 1/3.6 of it).
-fn observed_mean_plausible(inputs: &SiteInputs) -> Result<()> {
-    for (log, mean, model_mean) in inputs.observed_means() {
-        super::common::checked(Path::new(&log), |p| {
-            corrugation::plausible::check_observed_mean(p, mean, model_mean)
-                .map_err(|e| anyhow!("{log}: {e}"))
-        })?;
-    }
-    Ok(())
 }
 
 /// Runs [`assess_with_progress`] behind a spinner.

@@ -225,6 +225,23 @@ impl<'a> AnalyticDocument<'a> {
     }
 }
 
+/// The receptances G (m/N) of the track `spec` at the frequencies
+/// `freqs` (Hz), the load at `position` and the response `distance` (m)
+/// along the rail ([`TrackSpec::receptances`]); one that is not a finite
+/// number is refused, naming its frequency.
+pub fn finite_receptances(
+    spec: &TrackSpec,
+    position: Option<ContactPosition>,
+    distance: f64,
+    freqs: &[f64],
+) -> anyhow::Result<Vec<Complex64>> {
+    let g = spec.receptances(position, distance, freqs)?;
+    match g.iter().position(|g| !(g.re.is_finite() && g.im.is_finite())) {
+        Some(k) => anyhow::bail!("the receptance at {} Hz is not a finite number", freqs[k]),
+        None => Ok(g),
+    }
+}
+
 /// The line that sums up an analytic profile beside its CSV: the passes,
 /// the arithmetic, the error estimate (m) and an impulse's delta
 /// coefficient (m^2), each number in its shortest round-tripping form.

@@ -10,6 +10,7 @@
 
 use std::path::Path;
 
+use corrugation::growth::AcceleratedWearError;
 use corrugation::optimize::{Progress, WorkEstimate};
 use corrugation::paper::PaperRun;
 use corrugation::site::markdown::{limit_sentence, sig3, whole};
@@ -136,6 +137,23 @@ pub fn site_progress(p: SiteProgress) -> String {
     }
 }
 
+/// The error of the accelerated-wear shortcut `e` (the real model's
+/// wear gain read as the real per-pass K_b, at constant speed), as a front
+/// end says it before the run: the factor F, the growth peak (Hz), the
+/// exact error there in ln amplitude and in % (exp(error) - 1), and the
+/// estimate of eq (36) in %.
+pub fn acceleration_note(e: &AcceleratedWearError) -> String {
+    format!(
+        "accelerated wear F = {}: exact error of the shortcut at the growth peak \
+         ({:.2} Hz) = {:.4e} in ln amplitude ({:.4e} %); eq (36) estimate {:.4e} %",
+        e.factor,
+        e.peak_frequency_hz,
+        e.exact_log_error_at_real_peak,
+        100.0 * e.exact_log_error_at_real_peak.exp_m1(),
+        e.paper_estimate_percent
+    )
+}
+
 /// What an optimisation is, for the budget's messages: its atoms, models,
 /// LP rows, verification points and candidate nodes ([`WorkEstimate`]).
 pub fn describe_policy_work(e: &WorkEstimate) -> String {
@@ -173,6 +191,28 @@ pub fn site_train_work(inputs: &SiteInputs, e: &TrainWorkEstimate) -> String {
 mod tests {
     use super::*;
     use corrugation::paper::Claim;
+
+    #[test]
+    fn the_acceleration_note_gives_the_error_in_ln_amplitude_and_in_percent() {
+        let model = corrugation::physical::table1_model();
+        let dist = corrugation::speed::SpeedDistribution::Constant;
+        let opts = corrugation::growth::GrowthOptions::default();
+        let e = corrugation::growth::accelerated_wear_error(&model, &dist, 100.0, 1e4, &opts)
+            .unwrap();
+        let note = acceleration_note(&e);
+        assert!(note.starts_with("accelerated wear F = 100: "), "{note}");
+        // The two forms of the error agree: % = 100 (exp(ln error) - 1).
+        let number_before = |tail: &str| -> f64 {
+            let end = note.find(tail).unwrap();
+            let start = note[..end].rfind(' ').unwrap() + 1;
+            note[start..end].parse().unwrap()
+        };
+        let log_error = number_before(" in ln amplitude");
+        let percent = number_before(" %);");
+        let expected = 100.0 * log_error.exp_m1();
+        assert!((percent - expected).abs() <= 1e-3 * expected.abs().max(1e-300), "{note}");
+        assert!(note.contains(&format!("({:.2} Hz)", e.peak_frequency_hz)));
+    }
 
     #[test]
     fn a_policy_work_counts_its_models() {

@@ -37,7 +37,7 @@ use corrugation::physical::track::TrackDerivation;
 use corrugation::physical::train::{TrainDerivation, derive_train};
 use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::plausible::{Plausibility, check_observed_mean};
-use corrugation::site::SiteFile;
+use corrugation::site::{SiteFile, SiteInputs};
 use corrugation::track::spec::{TrackFile, TrackSpec};
 use corrugation::train::Train;
 
@@ -260,6 +260,19 @@ pub fn mean_speed_warning(
             model_mean_speed
         )
     })
+}
+
+/// Each speed log's mean speed (m/s) against its model's mean speed
+/// ([`SiteInputs::observed_means`], [`check_observed_mean`]: a log in
+/// m/s under a `speed_kmh` header is 1/3.6 of it), each under its own
+/// plausibility check as `warnings` allows; a refusal names the log.
+pub fn check_observed_means(inputs: &SiteInputs, warnings: &dyn Warnings) -> Result<()> {
+    for (log, mean, model_mean) in inputs.observed_means() {
+        checked(warnings, Path::new(&log), |p| {
+            check_observed_mean(p, mean, model_mean).map_err(|e| anyhow!("{log}: {e}"))
+        })?;
+    }
+    Ok(())
 }
 
 /// Pass speed ratios (pass speed / mean speed) from a text file of one a
