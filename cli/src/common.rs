@@ -65,6 +65,14 @@ pub fn checked<T>(path: &Path, read: impl FnOnce(&mut Plausibility) -> Result<T>
 /// ([`keep_warnings`]).
 pub struct Cli;
 
+/// The summary's JSON of a run as the command line writes it ([`to_json`]:
+/// with the warnings of values kept by --allow-implausible).
+impl corrugation_io::simulation::SimulationFront for Cli {
+    fn json<T: serde::Serialize>(&self, value: &T) -> Result<String> {
+        to_json(value)
+    }
+}
+
 impl Warnings for Cli {
     fn allows(&self) -> bool {
         ALLOW_IMPLAUSIBLE.load(std::sync::atomic::Ordering::Relaxed)

@@ -12,6 +12,7 @@ use corrugation_io::fit::{FitRequest, fit_within};
 
 use super::common::{Cli, load_any_model, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
+use corrugation_io::text::file_name;
 
 /// Output formats of `corrugation model`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -162,12 +163,4 @@ fn run_fit(args: &Args, path: &std::path::Path, outputs: Outputs, out: Option<Sl
         ModelFormat::Json => to_json(&fitted_document(&fitted.model, Some(fitted.seconds)))?,
     };
     outputs.deliver(out, text)
-}
-
-/// The file name of `path` alone, so that an output does not depend on
-/// where the file was found.
-fn file_name(path: &std::path::Path) -> String {
-    path.file_name()
-        .map(|f| f.to_string_lossy().into_owned())
-        .unwrap_or_default()
 }

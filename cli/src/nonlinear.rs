@@ -11,9 +11,9 @@ use corrugation::nonlinear::NonlinearPass;
 use corrugation::pass::ContactFilter;
 
 use corrugation_io::pass_source::{self, HertzSource, PassFile, check_hertz_work};
-use corrugation_io::simulation::{HertzFiles, Named, SimulationFront};
+use corrugation_io::simulation::{HertzFiles, Named};
 
-use super::common::{Cli, to_json};
+use super::common::Cli;
 use super::output::Outputs;
 use super::simulate_args::{Args, ContactArg};
 use super::track_growth::FilterArg;
@@ -106,15 +106,5 @@ pub fn run(args: &Args) -> Result<()> {
     let wavelengths = args.wavelengths(dx, initial.len());
     corrugation::multipass::check_fit_band(pass.model(), wavelengths, &speeds)
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    declared.run(&pass, &speeds, (dx, initial), wheel_load, &Json)
-}
-
-/// The summary's JSON as the command line writes it ([`to_json`]: with
-/// the warnings of values kept by --allow-implausible).
-struct Json;
-
-impl SimulationFront for Json {
-    fn json<T: serde::Serialize>(&self, value: &T) -> Result<String> {
-        to_json(value)
-    }
+    declared.run(&pass, &speeds, (dx, initial), wheel_load, &Cli)
 }

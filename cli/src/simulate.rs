@@ -35,8 +35,8 @@ use corrugation::multipass::{
 use corrugation::profile::Grid;
 use corrugation_io::pass_source;
 use corrugation_io::simulation::{
-    Named, Outcome, SimulationFiles, SimulationFront, Slots, default_checkpoint, measured_profile,
-    sibling, simd_choice,
+    Named, Outcome, SimulationFiles, SimulationFront, Slots, default_checkpoint, grid_of,
+    measured_profile, sibling, simd_choice,
 };
 
 use super::common::{fmt_f64, to_json};
@@ -114,17 +114,6 @@ fn refusal(args: &Args, e: SimulationError) -> anyhow::Error {
     }
 }
 
-/// The initial grid: the measured profile's, or --length / --dx.
-fn initial_grid(args: &Args, measured: &Option<(f64, Vec<f64>)>) -> Result<Grid> {
-    Ok(match measured {
-        Some((dx, z)) => Grid {
-            dx: *dx,
-            points: z.len(),
-        },
-        None => args.grid()?,
-    })
-}
-
 /// Refuses a snapshot beyond the passes of the run.
 fn check_snapshots(args: &Args, passes: usize) -> Result<()> {
     args.run_flags().check_snapshots(passes).map_err(run_error)
@@ -164,7 +153,10 @@ impl Run {
             .as_deref()
             .map(measured_profile)
             .transpose()?;
-        let grid = initial_grid(args, &measured)?;
+        // The initial grid: the measured profile's, or --length / --dx.
+        let grid = measured
+            .as_ref()
+            .map_or_else(|| args.grid(), |m| Ok(grid_of(m)))?;
         let passes = args.passes()?;
         let (simd, model, speeds) = match (modal, &moving) {
             (Some(m), _) => {

@@ -13,8 +13,8 @@ use anyhow::{Result, anyhow};
 use clap::Args as ClapArgs;
 use corrugation::formats::SpeedUnit;
 use corrugation::site::{
-    SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, assess_with_progress,
-    estimate_train_work, estimate_work, markdown,
+    SiteAssessment, SiteError, SiteFile, SiteInputs, SiteKey, assess_with_progress, estimate_work,
+    markdown,
 };
 
 use super::budget::BudgetArgs;
@@ -22,9 +22,9 @@ use super::common::{POLICY_FLAGS, emit, read_text, to_json, with_flags};
 use super::optimize::{json_only, spinner};
 use super::output::Outputs;
 use super::response::TableFormat;
-use corrugation_io::checks::threads;
 use corrugation_io::parse::parse_range;
 use corrugation_io::report::site_progress;
+use corrugation_io::work::{self, TRAIN_SITE_SECONDS};
 use corrugation_render::{Arrangement, PlotFormat};
 
 /// Arguments of `corrugation site` (each may instead come from `--site`).
@@ -289,7 +289,7 @@ pub fn run(args: Args) -> Result<()> {
     // estimated (the track's G_r is tens of ms; see docs/formats.md).
     if !inputs.model.is_track() {
         let e = estimate_work(&inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
-        corrugation_io::work::site(&e, &args.budget)?;
+        work::site(&e, &args.budget)?;
     }
     if inputs.model.is_train() || inputs.model.is_traffic() {
         train_budget(&args, &inputs)?;
@@ -314,26 +314,20 @@ pub fn run(args: Args) -> Result<()> {
     )
 }
 
-/// The longest a site assessment of a train runs without --allow-long,
-/// seconds (a few minutes: the work grows with the train's length, the
-/// profile's lines and the distinct speeds).
-const TRAIN_SITE_SECONDS: f64 = 300.0;
-
-/// The work of the assessment of a train ([`estimate_train_work`]):
+/// The work of the assessment of a train ([`work::site_train`]):
 /// refused above [`TRAIN_SITE_SECONDS`] without --allow-long, with the
 /// estimate and what to change; the memory and the announcement as every
 /// sized run.
 fn train_budget(args: &Args, inputs: &SiteInputs) -> Result<()> {
-    let e = estimate_train_work(inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
-    let threads = threads();
-    let seconds = e.seconds_one_thread / threads as f64;
-    let what = corrugation_io::report::site_train_work(inputs, &e);
-    if seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
+    let w = work::site_train(inputs).map_err(|e| with_flags(&e, POLICY_FLAGS))?;
+    if w.seconds > TRAIN_SITE_SECONDS && !args.budget.allow_long {
         anyhow::bail!(
-            "{what} is estimated at {} on {threads} threads (more than {}): the wheels' phases need a step of about 1/50 of a wavelength over the train's length, so the work grows with the train's length over the profile's length times the lines; give a shorter roughness profile (or none), round the speed log to fewer distinct speeds, or a shorter train, or --allow-long to run it anyway",
-            corrugation::budget::human_time(seconds),
+            "{} is estimated at {} on {} threads (more than {}): the wheels' phases need a step of about 1/50 of a wavelength over the train's length, so the work grows with the train's length over the profile's length times the lines; give a shorter roughness profile (or none), round the speed log to fewer distinct speeds, or a shorter train, or --allow-long to run it anyway",
+            w.what,
+            corrugation::budget::human_time(w.seconds),
+            w.threads,
             corrugation::budget::human_time(TRAIN_SITE_SECONDS)
         );
     }
-    args.budget.check(&what, e.bytes, seconds)
+    args.budget.check(&w.what, w.bytes, w.seconds)
 }

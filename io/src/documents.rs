@@ -236,7 +236,10 @@ pub fn finite_receptances(
     freqs: &[f64],
 ) -> anyhow::Result<Vec<Complex64>> {
     let g = spec.receptances(position, distance, freqs)?;
-    match g.iter().position(|g| !(g.re.is_finite() && g.im.is_finite())) {
+    match g
+        .iter()
+        .position(|g| !(g.re.is_finite() && g.im.is_finite()))
+    {
         Some(k) => anyhow::bail!("the receptance at {} Hz is not a finite number", freqs[k]),
         None => Ok(g),
     }

@@ -197,8 +197,8 @@ mod tests {
         let model = corrugation::physical::table1_model();
         let dist = corrugation::speed::SpeedDistribution::Constant;
         let opts = corrugation::growth::GrowthOptions::default();
-        let e = corrugation::growth::accelerated_wear_error(&model, &dist, 100.0, 1e4, &opts)
-            .unwrap();
+        let e =
+            corrugation::growth::accelerated_wear_error(&model, &dist, 100.0, 1e4, &opts).unwrap();
         let note = acceleration_note(&e);
         assert!(note.starts_with("accelerated wear F = 100: "), "{note}");
         // The two forms of the error agree: % = 100 (exp(ln error) - 1).
@@ -210,7 +210,10 @@ mod tests {
         let log_error = number_before(" in ln amplitude");
         let percent = number_before(" %);");
         let expected = 100.0 * log_error.exp_m1();
-        assert!((percent - expected).abs() <= 1e-3 * expected.abs().max(1e-300), "{note}");
+        assert!(
+            (percent - expected).abs() <= 1e-3 * expected.abs().max(1e-300),
+            "{note}"
+        );
         assert!(note.contains(&format!("({:.2} Hz)", e.peak_frequency_hz)));
     }
 

@@ -237,6 +237,15 @@ pub fn measured_profile(path: &Path) -> Result<(f64, Vec<f64>)> {
     Ok((profile.spacing, profile.heights))
 }
 
+/// The grid of a profile of spacing `dx` (m) and heights `z` (m): its
+/// spacing and its points.
+pub fn grid_of((dx, z): &(f64, Vec<f64>)) -> Grid {
+    Grid {
+        dx: *dx,
+        points: z.len(),
+    }
+}
+
 /// The speed ratios of a speeds file (one per line, one line per pass),
 /// their values checked against `plausibility`; errors name the file.
 pub fn speed_ratios(path: &Path, plausibility: &mut Plausibility) -> Result<Vec<f64>> {

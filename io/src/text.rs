@@ -23,6 +23,14 @@ use std::path::Path;
 use anyhow::{Context, Result, anyhow};
 use corrugation::ModalModel;
 
+/// The file name of `path` alone (empty where it has none), so that an
+/// output does not depend on where the file was found.
+pub fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
 /// Reads a whole text file, naming it in the error (`PATH: cannot read
 /// file: ...`, also for text that is not UTF-8, with the byte where it
 /// stops being so).

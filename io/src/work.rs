@@ -32,10 +32,10 @@ use corrugation::growth::build::PreparedPass;
 use corrugation::growth::source::Source;
 use corrugation::multipass::Simd;
 use corrugation::physical::train::TrainDerivation;
-use corrugation::site::SiteWorkEstimate;
+use corrugation::site::{SiteInputs, SiteWorkEstimate, estimate_train_work};
 
-use crate::checks::{WorkBudget, evaluation_seconds};
-use crate::report::describe_policy_work;
+use crate::checks::{WorkBudget, evaluation_seconds, threads};
+use crate::report::{describe_policy_work, site_train_work};
 
 /// The time-domain simulation of `model` on a grid of spacing `dx` (m) of
 /// `size` ([`estimate::simulation`]: its points, passes, snapshots, peak
@@ -131,6 +131,41 @@ pub fn site(e: &SiteWorkEstimate, budget: &dyn WorkBudget) -> Result<()> {
     );
     let seconds = evaluation_seconds(e.log_gain_evaluations, e.simplex_work);
     budget.check_work(&what, e.bytes, seconds)
+}
+
+/// The longest a site assessment of a train runs without the front end's
+/// leave for long runs, seconds (a few minutes: the work grows with the
+/// train's length, the profile's lines and the distinct speeds).
+pub const TRAIN_SITE_SECONDS: f64 = 300.0;
+
+/// The work of the site assessment of a train (or a traffic of train
+/// types): what it is in words ([`site_train_work`]), its memory (bytes),
+/// and its time (s) over this machine's threads ([`threads`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainSiteWork {
+    /// What the assessment is, for the budget's messages.
+    pub what: String,
+    /// Memory, bytes, about.
+    pub bytes: f64,
+    /// Time on `threads` threads, s.
+    pub seconds: f64,
+    /// The threads it runs on.
+    pub threads: usize,
+}
+
+/// The work of the site assessment of the train of `inputs`
+/// ([`estimate_train_work`]: its time on one thread, spread over this
+/// machine's threads); a front end refuses one above
+/// [`TRAIN_SITE_SECONDS`] unless long runs are allowed.
+pub fn site_train(inputs: &SiteInputs) -> corrugation::Result<TrainSiteWork> {
+    let e = estimate_train_work(inputs)?;
+    let threads = threads();
+    Ok(TrainSiteWork {
+        what: site_train_work(inputs, &e),
+        bytes: e.bytes,
+        seconds: e.seconds_one_thread / threads as f64,
+        threads,
+    })
 }
 
 #[cfg(test)]
