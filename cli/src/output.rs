@@ -6,13 +6,14 @@
 //!
 //! * [`interrupt`]: Ctrl-C (SIGINT) and SIGTERM set a flag the long commands
 //!   poll; they save what can be resumed and exit with [`INTERRUPTED_EXIT`].
-//!   Signals within [`COALESCE_SECONDS`] of the last one counted are one;
+//!   Signals within [`COALESCE_SECONDS`](corrugation_io::signals::COALESCE_SECONDS) of the last one counted are one;
 //!   a signal during [`Outputs::commit`] waits for it.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
 pub use corrugation_io::outputs::{Lock, Outputs, Slot, check_writable};
 pub use corrugation_io::parse::{join_negative_numbers, parse_count, parse_seed};
+use corrugation_io::signals::{Coalescer, start_clock};
 pub use corrugation_io::stage::Interrupted;
 
 /// The exit status of an interrupted run (128 + SIGINT), of an
@@ -48,13 +49,13 @@ pub fn poll_interrupts() {
 /// polls) and a second one ends the process at once; any other run ends at
 /// once on the first, with [`INTERRUPTED_EXIT`] and nothing written. During
 /// the final commit of the outputs the signal is held until it is done.
-/// Signals within [`COALESCE_SECONDS`] of the last one counted are one.
+/// Signals within [`COALESCE_SECONDS`](corrugation_io::signals::COALESCE_SECONDS) of the last one counted are one.
 pub fn install_interrupt_handler() {
-    clock_start();
+    start_clock();
     // A handler can be installed once per process; a second call (tests
     // running several commands in one process) keeps the first.
     let _ = ctrlc::set_handler(|| {
-        if coalesced() {
+        if SIGNALS.repeats() {
             return;
         }
         let again = INTERRUPT.swap(true, Ordering::SeqCst);
@@ -77,36 +78,9 @@ pub fn install_interrupt_handler() {
     });
 }
 
-/// Signals that arrive within this many seconds of the last one counted are
-/// one interrupt: `timeout -s INT` and a terminal's Ctrl-C signal the
-/// process and its group, so that one keypress can arrive twice within
-/// microseconds.
-pub const COALESCE_SECONDS: f64 = 0.5;
-
-/// The time of the last signal counted, nanoseconds since [`clock_start`]
-/// plus one (0: none yet).
-static LAST_SIGNAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-
-/// The origin of the handler's monotonic clock.
-fn clock_start() -> std::time::Instant {
-    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
-    *START.get_or_init(std::time::Instant::now)
-}
-
-/// Whether a signal arriving now repeats the last one counted (within
-/// [`COALESCE_SECONDS`]): such a signal is ignored. A signal counted is
-/// recorded as the last one.
-fn coalesced() -> bool {
-    let now = u64::try_from(clock_start().elapsed().as_nanos())
-        .unwrap_or(u64::MAX - 1)
-        .saturating_add(1);
-    let last = LAST_SIGNAL.load(Ordering::SeqCst);
-    if last != 0 && now.saturating_sub(last) < (COALESCE_SECONDS * 1e9) as u64 {
-        return true;
-    }
-    LAST_SIGNAL.store(now, Ordering::SeqCst);
-    false
-}
+/// The signals counted ([`Coalescer`]: those within [`COALESCE_SECONDS`](corrugation_io::signals::COALESCE_SECONDS)
+/// of the last one counted are one).
+static SIGNALS: Coalescer = Coalescer::new();
 
 /// Ends the process at once with [`INTERRUPTED_EXIT`], removing the lock
 /// files it holds (outputs are only written at the commit, which a signal

@@ -13,6 +13,7 @@
 //! | the summaries a front end prints beside the files it wrote (a site assessment, the paper) | [`report`] |
 //! | a simulation's files: its inputs read, its outputs declared, its checkpoint resumed, its run committed | [`simulation`] |
 //! | the finished stages of a long run kept in files for resuming | [`stage`] |
+//! | interrupt signals counted, those in quick succession as one | [`signals`] |
 //! | the memory of this process as the operating system says it (/proc), for the budget | [`machine`] |
 //! | the sources of an analysis read from their files (a physical file, a train, a track file, speeds logs), the files they name read beside them | [`sources`] |
 //! | the forms users write counts, seeds and ranges in | [`parse`] |
@@ -38,6 +39,7 @@ pub mod outputs;
 pub mod parse;
 pub mod pass_source;
 pub mod report;
+pub mod signals;
 pub mod simulation;
 pub mod sources;
 pub mod stage;

@@ -205,7 +205,7 @@ mod tests {
         let number_before = |tail: &str| -> f64 {
             let end = note.find(tail).unwrap();
             let start = note[..end].rfind(' ').unwrap() + 1;
-            note[start..end].parse().unwrap()
+            note[start..end].trim_start_matches('(').parse().unwrap()
         };
         let log_error = number_before(" in ln amplitude");
         let percent = number_before(" %);");
