@@ -296,10 +296,7 @@ fn load_source(src: &SourceArgs, fitted_band: bool) -> Result<(PathBuf, Source)>
     match (&src.model, &src.physical) {
         (Some(m), None) => {
             if src.train.is_some() {
-                return Err(track_growth::refuse_train_on(&format!(
-                    "--model {}",
-                    m.display()
-                )));
+                return Err(track_growth::refuse_train_on("--model", m, false));
             }
             let model = load_any_model(m)?;
             if src.contact_filter.is_some() || (band_flags && !(fitted_band && model.is_fitted())) {
@@ -312,10 +309,7 @@ fn load_source(src: &SourceArgs, fitted_band: bool) -> Result<(PathBuf, Source)>
         (None, Some(p)) => {
             let source = track_growth::load_physical(p, src.contact_filter)?;
             if src.train.is_some() && source.kind() != SourceKind::Track {
-                return Err(track_growth::refuse_train_on(&format!(
-                    "--physical {} (with [rail] layers)",
-                    p.display()
-                )));
+                return Err(track_growth::refuse_train_on("--physical", p, true));
             }
             if track_flags && source.kind() != SourceKind::Track {
                 bail!(

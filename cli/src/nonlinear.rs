@@ -81,12 +81,11 @@ fn hertz_pass(args: &Args, path: &std::path::Path, dx: f64) -> Result<(Nonlinear
 
 /// The files of a Hertz run, each named by its flag.
 fn files(args: &Args) -> HertzFiles {
-    use super::simulate_args::named;
     HertzFiles {
         inputs: args.input_files(false),
         out: Named::new("--out", &args.out),
-        summary: named("--summary", &args.summary),
-        force: named("--force-out", &args.force_out),
+        summary: Named::given("--summary", &args.summary),
+        force: Named::given("--force-out", &args.force_out),
     }
 }
 

@@ -169,10 +169,7 @@ pub fn run(args: Args) -> Result<()> {
         track_growth::source_of(model, physical, args.contact_filter, false)?;
     let path = path.as_path();
     if args.train.is_some() && !matches!(source, Source::Track(_)) {
-        return Err(track_growth::refuse_train_on(&format!(
-            "{flag} {}",
-            path.display()
-        )));
+        return Err(track_growth::refuse_train_on(flag, path, false));
     }
     let named = |e| policy_error(e, &args, path);
     let request = PolicyRequest::new(source, &flags(&args)?).map_err(named)?;

@@ -41,7 +41,7 @@ use corrugation_io::simulation::{
 
 use super::common::{fmt_f64, to_json};
 use super::output::{self, Outputs};
-use super::simulate_args::{Args, ContactArg, ProfileKind, SIMD_ENV, named, run_error};
+use super::simulate_args::{Args, ContactArg, ProfileKind, SIMD_ENV, run_error};
 use super::track_growth::FilterArg;
 
 /// `model` with its contact filter overridden by `--contact-filter`
@@ -292,12 +292,12 @@ fn files(args: &Args) -> SimulationFiles {
     SimulationFiles {
         inputs: args.input_files(true),
         out: Named::new("--out", &args.out),
-        spectrum: named("--spectrum", &args.spectrum),
-        summary: named("--summary", &args.summary),
-        peaks: named("--peak-out", &peak_out),
+        spectrum: Named::given("--spectrum", &args.spectrum),
+        summary: Named::given("--summary", &args.summary),
+        peaks: Named::given("--peak-out", &peak_out),
         snapshots: ("--snapshots".to_string(), args.snapshots.clone()),
-        force: named("--force-out", &args.force_out).filter(|_| args.moving),
-        bay_map: named("--bay-map", &args.bay_map).filter(|_| args.moving),
+        force: Named::given("--force-out", &args.force_out).filter(|_| args.moving),
+        bay_map: Named::given("--bay-map", &args.bay_map).filter(|_| args.moving),
         bay_wavelength,
         checkpoint,
         resumable: args.checkpoint.is_some(),

@@ -455,11 +455,6 @@ const GENERATED_FLAGS: &[(&str, &str)] = &[
     ("wavelength", "--wavelength"),
 ];
 
-/// `p`, where given, named by `flag`.
-pub(super) fn named(flag: &str, p: &Option<PathBuf>) -> Option<Named> {
-    p.as_ref().map(|p| Named::new(flag, p))
-}
-
 impl Args {
     /// The input files given, each named by its flag: the model or the
     /// physical file, the measured profile, the speeds file, and with
@@ -474,6 +469,9 @@ impl Args {
         if roughness {
             inputs.push(("--roughness-spectrum", &self.roughness_spectrum));
         }
-        inputs.iter().filter_map(|(f, p)| named(f, p)).collect()
+        inputs
+            .iter()
+            .filter_map(|(f, p)| Named::given(f, p))
+            .collect()
     }
 }

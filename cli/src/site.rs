@@ -227,15 +227,8 @@ fn inputs(args: &Args) -> Result<(SiteInputs, Vec<(&'static str, PathBuf)>)> {
         "--model"
     };
     if args.train.is_some() && !model.model.is_track() {
-        let rail = if model.physical {
-            " (with [rail] layers)"
-        } else {
-            ""
-        };
-        return Err(super::track_growth::refuse_train_on(&format!(
-            "{model_flag} {}{rail}",
-            model.path.display()
-        )));
+        let refused = super::track_growth::refuse_train_on(model_flag, &model.path, model.physical);
+        return Err(refused);
     }
     let mut files = vec![(model_flag, model.path.clone())];
     let inputs = site

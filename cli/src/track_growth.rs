@@ -55,7 +55,7 @@ pub fn source_of(
     match (model, physical) {
         (Some(m), None) => {
             if train {
-                return Err(refuse_train_on(&format!("--model {}", m.display())));
+                return Err(refuse_train_on("--model", m, false));
             }
             if filter.is_some() {
                 bail!(
@@ -71,10 +71,7 @@ pub fn source_of(
         (None, Some(p)) => {
             let source = load_physical(p, filter)?;
             if train && source.kind() != SourceKind::Track {
-                return Err(refuse_train_on(&format!(
-                    "--physical {} (with [rail] layers)",
-                    p.display()
-                )));
+                return Err(refuse_train_on("--physical", p, true));
             }
             if filter.is_some() && source.kind() != SourceKind::Track {
                 bail!(
@@ -96,9 +93,13 @@ pub fn read_train(path: &Path) -> Result<corrugation::train::Train> {
 
 /// What `--train` needs: a physical file with a `[track]` (the refusal
 /// names what was given and what would work).
-pub fn refuse_train_on(given: &str) -> anyhow::Error {
+/// The source is the file `path` of the flag `flag`, with `[rail]` layers
+/// where `rail`.
+pub fn refuse_train_on(flag: &str, path: &Path, rail: bool) -> anyhow::Error {
+    let layers = if rail { " (with [rail] layers)" } else { "" };
+    let given = format!("{flag} {}{layers}", path.display());
     anyhow!(
         "{}",
-        corrugation::growth::source::refuse_train_on("--train", given)
+        corrugation::growth::source::refuse_train_on("--train", &given)
     )
 }

@@ -68,6 +68,11 @@ pub struct Named {
 }
 
 impl Named {
+    /// `path`, where given, named `label`.
+    pub fn given(label: &str, path: &Option<PathBuf>) -> Option<Named> {
+        path.as_ref().map(|p| Named::new(label, p))
+    }
+
     /// `path` labelled `label`.
     pub fn new(label: impl Into<String>, path: impl Into<PathBuf>) -> Named {
         Named {
