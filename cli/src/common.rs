@@ -11,15 +11,6 @@ use corrugation_io::checks::Warnings;
 use corrugation_io::fields;
 pub use corrugation_io::text::{emit, load_any_model, read_text};
 
-/// Formats a float so that it reads back to the same double (Rust's `{}`
-/// for f64 is the shortest round-tripping form): the bytes of
-/// `format!("{x:?}")`, faster ([`corrugation::formats::push_f64`]).
-pub fn fmt_f64(x: f64) -> String {
-    let mut s = String::with_capacity(24);
-    corrugation::formats::push_f64(&mut s, x);
-    s
-}
-
 /// Serialises to pretty JSON with a trailing newline, with the key
 /// `"warnings"` where values outside their plausible range were kept
 /// (`--allow-implausible`; [`corrugation_io::text::to_json_with`]).

@@ -10,7 +10,7 @@ use corrugation::ModalModel;
 use corrugation::nonlinear::NonlinearPass;
 use corrugation::pass::ContactFilter;
 
-use corrugation_io::pass_source::{self, HertzSource, PassFile, check_hertz_work};
+use corrugation_io::pass_source::{self, HertzSource, check_hertz_work};
 use corrugation_io::simulation::{HertzFiles, Named};
 
 use super::common::Cli;
@@ -24,10 +24,8 @@ use super::track_growth::FilterArg;
 /// --physical` equals `simulate --model` on that file). Errors name the
 /// file.
 pub(super) fn source_model(args: &Args) -> Result<ModalModel> {
-    let file = match (&args.model, &args.physical) {
-        (Some(m), _) => PassFile::Model(m),
-        (None, Some(p)) => PassFile::Physical(p),
-        (None, None) => bail!("give --model FILE or --physical FILE"),
+    let Some(file) = args.pass_file() else {
+        bail!("give --model FILE or --physical FILE");
     };
     pass_source::modal_model(file, &Cli, &args.budget)
 }

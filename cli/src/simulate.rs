@@ -39,7 +39,7 @@ use corrugation_io::simulation::{
     measured_profile, sibling, simd_choice,
 };
 
-use super::common::{fmt_f64, to_json};
+use super::common::to_json;
 use super::output::{self, Outputs};
 use super::simulate_args::{Args, ContactArg, ProfileKind, SIMD_ENV, run_error};
 use super::track_growth::FilterArg;
@@ -60,11 +60,8 @@ struct Run {
 
 /// The model's file, for messages.
 fn model_source(args: &Args) -> String {
-    match (&args.model, &args.physical) {
-        (Some(m), _) => m.display().to_string(),
-        (None, Some(p)) => p.display().to_string(),
-        (None, None) => String::from("the model"),
-    }
+    let path = args.pass_file().map(|f| f.path().display().to_string());
+    path.unwrap_or_else(|| String::from("the model"))
 }
 
 /// Checks the flags that need no file ([`RunFlags::check_cadence`], the
@@ -260,9 +257,8 @@ impl SimulationFront for Front<'_> {
     fn scaled(&mut self, log_scale: f64) {
         eprintln!(
             "the final profile does not fit a double: {} holds z_scaled, the true profile is \
-             z_scaled * exp({}) (see --summary)",
-            self.args.out.display(),
-            fmt_f64(log_scale)
+             z_scaled * exp({log_scale:?}) (see --summary)",
+            self.args.out.display()
         );
     }
 

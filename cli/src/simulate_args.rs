@@ -13,6 +13,7 @@ use corrugation::multipass::run_flags::Passes;
 use corrugation::multipass::{RunFlags, Simd};
 use corrugation::profile::{Grid, ProfileFlags};
 use corrugation::speed::Family;
+use corrugation_io::pass_source::PassFile;
 use corrugation_io::simulation::{Named, measured_profile, roughness_profile, speed_ratios};
 
 use super::budget::BudgetArgs;
@@ -456,6 +457,14 @@ const GENERATED_FLAGS: &[(&str, &str)] = &[
 ];
 
 impl Args {
+    /// The file of the run's pass model: `--model`, else `--physical`.
+    pub(super) fn pass_file(&self) -> Option<PassFile<'_>> {
+        match (&self.model, &self.physical) {
+            (Some(m), _) => Some(PassFile::Model(m)),
+            (None, p) => p.as_deref().map(PassFile::Physical),
+        }
+    }
+
     /// The input files given, each named by its flag: the model or the
     /// physical file, the measured profile, the speeds file, and with
     /// `roughness` the roughness spectrum.

@@ -73,6 +73,15 @@ pub enum PassFile<'a> {
     Physical(&'a Path),
 }
 
+impl PassFile<'_> {
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        match self {
+            PassFile::Model(p) | PassFile::Physical(p) => p,
+        }
+    }
+}
+
 /// The fitted model of the track `d` read from `path` with the default
 /// band, samples and tolerance ([`FitRequest::default`], [`fit_within`]),
 /// as `model --physical FILE` writes it.
