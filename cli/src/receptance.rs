@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 use corrugation::error::Message;
-use corrugation::track::spec::{ContactPosition, RailDynamics, TrackSpec};
+use corrugation::track::spec::{ContactPosition, TrackSpec};
 use corrugation::track::summary::{TrackSummary, check_grid, frequency_grid, summarise};
 use corrugation_io::documents::{ReceptanceRequest, ReceptanceTable, finite_receptances};
 use corrugation_io::sources;
@@ -145,10 +145,9 @@ pub fn run(args: Args) -> Result<()> {
         None => None,
     };
     let summary = outputs.optional("--summary", args.summary.as_deref())?;
-    let curves =
-        1 + args.compare.len() + if summary.is_some() { 2 } else { 0 } + usize::from(args.decay);
-    let modelled = matches!(spec.dynamics, RailDynamics::Modelled(_));
-    corrugation_io::work::receptance(args.points, curves, modelled, &args.budget)?;
+    let curves = (summary.is_some(), args.decay);
+    let compared = args.compare.len();
+    corrugation_io::work::receptance(&spec, args.points, compared, curves, &args.budget)?;
     let freqs = frequency_grid(args.fmin, args.fmax, args.points, args.log);
     let g = finite_receptances(&spec, args.position, args.distance, &freqs)?;
     let position_m = spec.load_position(args.position)?;

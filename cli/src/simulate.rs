@@ -51,13 +51,6 @@ pub(super) fn with_filter(model: ModalModel, filter: Option<FilterArg>) -> Resul
     pass_source::with_filter(model, filter.map(FilterArg::kind), "--contact-filter")
 }
 
-/// The checked run: the library's prepared simulation and the
-/// accelerated-wear error (F > 1).
-struct Run {
-    sim: PreparedSimulation,
-    acceleration: Option<AcceleratedWearError>,
-}
-
 /// The model's file, for messages.
 fn model_source(args: &Args) -> String {
     let path = args.pass_file().map(|f| f.path().display().to_string());
@@ -111,14 +104,12 @@ fn refusal(args: &Args, e: SimulationError) -> anyhow::Error {
     }
 }
 
-/// Refuses a snapshot beyond the passes of the run.
-fn check_snapshots(args: &Args, passes: usize) -> Result<()> {
-    args.run_flags().check_snapshots(passes).map_err(run_error)
-}
-
 /// Checks the memory and the time of the run against the budget flags.
 fn check_budget(args: &Args, model: &ModalModel, grid: Grid, passes: usize) -> Result<Simd> {
-    check_snapshots(args, passes)?;
+    // A snapshot beyond the passes of the run is refused.
+    args.run_flags()
+        .check_snapshots(passes)
+        .map_err(run_error)?;
     let peak_rows = args.run_flags().peak_rows(passes);
     let simd = simd_choice(args.simd.map(Simd::from), "--simd", SIMD_ENV)?;
     let size = SimulationSize {
@@ -132,73 +123,72 @@ fn check_budget(args: &Args, model: &ModalModel, grid: Grid, passes: usize) -> R
     Ok(simd)
 }
 
-impl Run {
-    /// Reads and checks every input, and the memory and time of the run,
-    /// before anything large is allocated or any pass runs.
-    fn prepare(args: &Args) -> Result<Run> {
-        let band = check_scalars(args)?;
-        let moving = args.moving.then(|| super::moving::load(args)).transpose()?;
-        let modal = match moving {
-            Some(_) => None,
-            None => Some(with_filter(
-                super::nonlinear::source_model(args)?,
-                args.contact_filter,
-            )?),
-        };
-        let measured = args
-            .profile_csv
-            .as_deref()
-            .map(measured_profile)
-            .transpose()?;
-        // The initial grid: the measured profile's, or --length / --dx.
-        let grid = measured
-            .as_ref()
-            .map_or_else(|| args.grid(), |m| Ok(grid_of(m)))?;
-        let passes = args.passes()?;
-        let (simd, model, speeds) = match (modal, &moving) {
-            (Some(m), _) => {
-                let simd = check_budget(args, &m, grid, passes.count())?;
-                (simd, PassModel::Modal(m), args.speeds(passes)?)
-            }
-            (None, Some(source)) => {
-                check_snapshots(args, passes.count())?;
-                super::moving::check_memory(args, grid, passes.count())?;
-                let speeds = args.speeds(passes)?;
-                let wavelengths = args.wavelengths(grid.dx, grid.points);
-                let m = super::moving::model(args, source, grid, wavelengths, &speeds)?;
-                (Simd::Auto, PassModel::Moving(m), speeds)
-            }
-            (None, None) => bail!("give --model FILE or --physical FILE"),
-        };
-        let (dx, initial) = match measured {
-            Some(m) => m,
-            None => (grid.dx, args.generated(grid)?),
-        };
-        let request = SimulationRequest {
-            wavelength_m: Some(args.wavelengths(dx, initial.len())),
-            speeds,
-            acceleration: args.acceleration,
-            peak_band: band,
-            snapshots: args.snapshots.clone(),
-            checkpoint_every: (args.checkpoint.as_ref())
-                .map(|_| args.run_flags().checkpoint_every()),
-            stop_after: args.stop_after,
-            options: SimulationOptions {
-                threads: (args.threads > 0).then_some(args.threads),
-                simd,
-                cancel: Some(CancelFlag::from_static(output::interrupt())),
-                ..SimulationOptions::default()
-            },
-            ..SimulationRequest::new(model, dx, initial, Vec::new())
-        };
-        let sim = request.prepare().map_err(|e| refusal(args, e))?;
-        let acceleration = sim.acceleration_error()?;
-        // The error of the accelerated-wear shortcut, on stderr.
-        if let Some(e) = &acceleration {
-            eprintln!("{}", corrugation_io::report::acceleration_note(e));
+/// The checked run: the library's prepared simulation and the
+/// accelerated-wear error (F > 1). Reads and checks every input, and the
+/// memory and time of the run, before anything large is allocated or any
+/// pass runs.
+fn prepare(args: &Args) -> Result<(PreparedSimulation, Option<AcceleratedWearError>)> {
+    let band = check_scalars(args)?;
+    let moving = args.moving.then(|| super::moving::load(args)).transpose()?;
+    let modal = match moving {
+        Some(_) => None,
+        None => Some(with_filter(
+            super::nonlinear::source_model(args)?,
+            args.contact_filter,
+        )?),
+    };
+    let measured = args
+        .profile_csv
+        .as_deref()
+        .map(measured_profile)
+        .transpose()?;
+    // The initial grid: the measured profile's, or --length / --dx.
+    let grid = measured
+        .as_ref()
+        .map_or_else(|| args.grid(), |m| Ok(grid_of(m)))?;
+    let passes = args.passes()?;
+    let (simd, model, speeds) = match (modal, &moving) {
+        (Some(m), _) => {
+            let simd = check_budget(args, &m, grid, passes.count())?;
+            (simd, PassModel::Modal(m), args.speeds(passes)?)
         }
-        Ok(Run { sim, acceleration })
+        (None, Some(source)) => {
+            (args.run_flags().check_snapshots(passes.count())).map_err(run_error)?;
+            super::moving::check_memory(args, grid, passes.count())?;
+            let speeds = args.speeds(passes)?;
+            let wavelengths = args.wavelengths(grid.dx, grid.points);
+            let m = super::moving::model(args, source, grid, wavelengths, &speeds)?;
+            (Simd::Auto, PassModel::Moving(m), speeds)
+        }
+        (None, None) => bail!("give --model FILE or --physical FILE"),
+    };
+    let (dx, initial) = match measured {
+        Some(m) => m,
+        None => (grid.dx, args.generated(grid)?),
+    };
+    let request = SimulationRequest {
+        wavelength_m: Some(args.wavelengths(dx, initial.len())),
+        speeds,
+        acceleration: args.acceleration,
+        peak_band: band,
+        snapshots: args.snapshots.clone(),
+        checkpoint_every: (args.checkpoint.as_ref()).map(|_| args.run_flags().checkpoint_every()),
+        stop_after: args.stop_after,
+        options: SimulationOptions {
+            threads: (args.threads > 0).then_some(args.threads),
+            simd,
+            cancel: Some(CancelFlag::from_static(output::interrupt())),
+            ..SimulationOptions::default()
+        },
+        ..SimulationRequest::new(model, dx, initial, Vec::new())
+    };
+    let sim = request.prepare().map_err(|e| refusal(args, e))?;
+    let acceleration = sim.acceleration_error()?;
+    // The error of the accelerated-wear shortcut, on stderr.
+    if let Some(e) = &acceleration {
+        eprintln!("{}", corrugation_io::report::acceleration_note(e));
     }
+    Ok((sim, acceleration))
 }
 
 /// The command that resumes this run: the same arguments, with
@@ -360,13 +350,12 @@ pub fn run(args: Args) -> Result<()> {
     output::poll_interrupts();
     let mut outputs = Outputs::new();
     let (files, mut slots) = declare(&args, &mut outputs)?;
-    let run = Run::prepare(&args)?;
+    let (sim, acceleration) = prepare(&args)?;
     files.declare_snapshots(&mut outputs, &mut slots)?;
     let mut front = Front {
         args: &args,
         bar: indicatif::ProgressBar::hidden(),
     };
-    let acceleration = run.acceleration.as_ref();
-    let outcome = files.run(&run.sim, acceleration, slots, outputs, &mut front)?;
+    let outcome = files.run(&sim, acceleration.as_ref(), slots, outputs, &mut front)?;
     stopped_early(&args, &files, outcome)
 }

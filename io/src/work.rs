@@ -20,8 +20,9 @@
 //!     }
 //! }
 //! let budget = Gigabyte(Default::default());
-//! corrugation_io::work::receptance(400, 1, true, &budget).unwrap();
-//! assert_eq!(budget.0.borrow()[0], "the receptance at 400 frequencies");
+//! let model = corrugation::physical::table1_model();
+//! corrugation_io::work::analytic(&model, &[1.0; 10], 400, None, &budget).unwrap();
+//! assert_eq!(budget.0.borrow()[0], "the analytic solution (10 passes, 400 positions)");
 //! ```
 
 use anyhow::Result;
@@ -33,6 +34,7 @@ use corrugation::growth::source::Source;
 use corrugation::multipass::Simd;
 use corrugation::physical::train::TrainDerivation;
 use corrugation::site::{SiteInputs, SiteWorkEstimate, estimate_train_work};
+use corrugation::track::spec::{RailDynamics, TrackSpec};
 
 use crate::checks::{WorkBudget, evaluation_seconds, threads};
 use crate::report::{describe_policy_work, site_train_work};
@@ -72,15 +74,19 @@ pub fn analytic(
     budget.check_work(&what, work.bytes, work.seconds)
 }
 
-/// A receptance of a track at `points` frequencies for `curves` curves
-/// (the position asked, those compared, a summary's two and the decay
-/// rate), `modelled` or measured ([`estimate::receptance`]).
+/// The receptances of the track `spec` (modelled or measured) at
+/// `points` frequencies: the position asked, `compared` positions beside
+/// it, with a `summary` its two characteristic curves and with `decay`
+/// the decay rate ([`estimate::receptance`]).
 pub fn receptance(
+    spec: &TrackSpec,
     points: usize,
-    curves: usize,
-    modelled: bool,
+    compared: usize,
+    (summary, decay): (bool, bool),
     budget: &dyn WorkBudget,
 ) -> Result<()> {
+    let curves = 1 + compared + if summary { 2 } else { 0 } + usize::from(decay);
+    let modelled = matches!(spec.dynamics, RailDynamics::Modelled(_));
     let work = estimate::receptance(points, curves, modelled);
     let what = format!("the receptance at {points} frequencies");
     budget.check_work(&what, work.bytes, work.seconds)
@@ -201,7 +207,15 @@ mod tests {
         let seconds = estimate::simulation(&model, 1e-3, Simd::Scalar, &size).seconds;
         assert!(seconds > 0.0);
         assert!(simulation(&model, 1e-3, Simd::Scalar, &size, &none).is_err());
-        let r = estimate::receptance(400, 3, true);
-        assert_eq!(receptance(400, 3, true, &none).is_err(), r.seconds > 0.0);
+        // A receptance's curves: the position, 2 compared, no summary, decay.
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/track-60e1-discrete.toml"
+        );
+        let text = std::fs::read_to_string(path).unwrap();
+        let track = TrackSpec::from_toml_str(&text, |_| unreachable!("modelled")).unwrap();
+        let r = estimate::receptance(400, 4, true);
+        let refused = receptance(&track, 400, 2, (false, true), &none).is_err();
+        assert_eq!(refused, r.seconds > 0.0);
     }
 }
