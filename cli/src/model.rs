@@ -10,8 +10,9 @@ use corrugation::model_document::{ModelDocument, fitted_document, model_toml};
 use corrugation::physical;
 use corrugation_io::fit::{FitRequest, fit_within};
 
-use super::common::{Cli, load_any_model, read_text, to_json};
+use super::common::{Cli, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
+use corrugation_io::pass_source::{PassFile, described_model};
 use corrugation_io::text::file_name;
 
 /// Output formats of `corrugation model`.
@@ -119,23 +120,9 @@ pub fn run(args: Args) -> Result<()> {
             let d = physical::derive(&params).map_err(|e| anyhow!("preset {name}: {e}"))?;
             (d.model.clone(), Some(d), format!("preset {name}"))
         }
-        (None, Some(path), None) => {
-            let text = read_text(path)?;
-            if SourceKind::of_physical(&text) == SourceKind::Track {
-                return run_fit(&args, path, outputs, out);
-            }
-            let d = corrugation_io::sources::derive_physical(path, &text, &Cli)?;
-            let source = format!("physical parameters {}", file_name(path));
-            (d.model.clone(), Some(d), source)
-        }
-        (None, None, Some(path)) => {
-            let m = load_any_model(path)?;
-            (
-                m,
-                None,
-                format!("modal model {} (validated)", file_name(path)),
-            )
-        }
+        (None, Some(path), None) if with_track => return run_fit(&args, path, outputs, out),
+        (None, Some(path), None) => described_model(PassFile::Physical(path), &Cli)?,
+        (None, None, Some(path)) => described_model(PassFile::Model(path), &Cli)?,
         _ => bail!("give exactly one of --preset, --physical, --model"),
     };
     let text = match args.format {

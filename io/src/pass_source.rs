@@ -52,9 +52,9 @@ use corrugation::nonlinear::NonlinearPass;
 use corrugation::pass::ContactFilter;
 use corrugation::pass::moving::MovingContact;
 use corrugation::pass::receptance::RailReceptance;
-use corrugation::physical::PhysicalParameters;
 use corrugation::physical::track::TrackDerivation;
 use corrugation::physical::train::derive_train;
+use corrugation::physical::{Derivation, PhysicalParameters};
 use corrugation::profile::Grid;
 use corrugation::train::Train;
 
@@ -62,7 +62,7 @@ use crate::checks::{Warnings, WorkBudget};
 use crate::fit::{FitRequest, fit_within};
 use crate::simulation::{MovingModelError, MovingSource};
 use crate::sources;
-use crate::text::{load_any_model, read_text};
+use crate::text::{file_name, load_any_model, read_text};
 
 /// The file a run's pass model comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -114,6 +114,28 @@ pub fn modal_model(
             } else {
                 Ok(sources::derive_physical(p, &text, warnings)?.model)
             }
+        }
+    }
+}
+
+/// A model file, or a physical file with `[rail]` layers, as the `model`
+/// command writes it: its modal model, the derivation of a physical file
+/// ([`sources::derive_physical`]), and what it came from in words, by the
+/// file's name alone ("physical parameters NAME", "modal model NAME
+/// (validated)"). Errors name the file.
+pub fn described_model(
+    file: PassFile<'_>,
+    warnings: &dyn Warnings,
+) -> Result<(ModalModel, Option<Derivation>, String)> {
+    match file {
+        PassFile::Physical(path) => {
+            let d = sources::derive_physical(path, &read_text(path)?, warnings)?;
+            let source = format!("physical parameters {}", file_name(path));
+            Ok((d.model.clone(), Some(d), source))
+        }
+        PassFile::Model(path) => {
+            let source = format!("modal model {} (validated)", file_name(path));
+            Ok((load_any_model(path)?, None, source))
         }
     }
 }
@@ -373,6 +395,22 @@ mod tests {
         let text = read_text(&lumped).unwrap();
         let params = PhysicalParameters::from_toml_str(&text).unwrap();
         assert_eq!(m, corrugation::physical::derive(&params).unwrap().model);
+    }
+
+    #[test]
+    fn a_described_model_names_its_file_alone_and_keeps_a_derivation() {
+        let front = Recording::new(false);
+        let lumped = example("table1-physical.toml");
+        let (m, d, source) = described_model(PassFile::Physical(&lumped), &front).unwrap();
+        assert_eq!(source, "physical parameters table1-physical.toml");
+        assert_eq!(Some(m), d.map(|d| d.model));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.toml");
+        let table1 = corrugation::physical::table1_model();
+        std::fs::write(&path, table1.to_toml_string()).unwrap();
+        let (m, d, source) = described_model(PassFile::Model(&path), &front).unwrap();
+        assert_eq!((m, d.is_none()), (table1, true));
+        assert_eq!(source, "modal model m.toml (validated)");
     }
 
     #[test]
