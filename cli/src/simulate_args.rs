@@ -17,7 +17,7 @@ use corrugation_io::pass_source::PassFile;
 use corrugation_io::simulation::{Named, measured_profile, roughness_profile, speed_ratios};
 
 use super::budget::BudgetArgs;
-use super::common::{keep_warnings, with_flags};
+use super::common::{checked, keep_warnings, with_flags};
 use super::output::{parse_count, parse_seed};
 
 /// Generated initial profiles.
@@ -373,12 +373,8 @@ impl Args {
     /// The passes of the run: the --speeds-file's ratios (read), or the
     /// model passes of the flags ([`RunFlags::passes`]).
     pub(super) fn passes(&self) -> Result<Passes> {
-        let mut plausibility = super::common::plausibility();
-        let given = (self.speeds_file.as_deref())
-            .map(|p| {
-                speed_ratios(p, &mut plausibility).inspect(|_| keep_warnings(p, &plausibility))
-            })
-            .transpose()?;
+        let read = |p: &Path| checked(p, |plausibility| speed_ratios(p, plausibility));
+        let given = self.speeds_file.as_deref().map(read).transpose()?;
         self.run_flags().passes(given).map_err(run_error)
     }
 
