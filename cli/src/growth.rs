@@ -16,7 +16,7 @@ use corrugation::growth::source::{Source, SourceKind};
 use corrugation::speed::Family;
 
 use super::budget::BudgetArgs;
-use super::common::{checked, flag_of, load_any_model, to_json, with_flags};
+use super::common::{Cli, flag_of, load_any_model, to_json, with_flags};
 use super::output::{Outputs, Slot, parse_count};
 use super::response::TableFormat;
 use super::track_growth::{self, FilterArg};
@@ -274,11 +274,9 @@ fn choose(args: &Args, model_mean_speed: f64) -> Result<ChosenDistribution> {
     let Some(log) = &args.speeds_log else {
         bail!("--dist empirical needs --speeds-log FILE");
     };
-    let (unit, model_mean) = (args.speed_unit, model_mean_speed);
-    let chosen = checked(log, |p| {
-        sources::empirical(&request, log, unit, model_mean, p)
-    })?;
-    if let Some(w) = sources::mean_speed_warning(log, &chosen, model_mean_speed) {
+    let (chosen, warning) =
+        sources::observed(&request, log, args.speed_unit, model_mean_speed, &Cli)?;
+    if let Some(w) = warning {
         eprintln!("warning: {w}");
     }
     Ok(chosen)

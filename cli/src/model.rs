@@ -12,7 +12,7 @@ use corrugation_io::fit::{FitRequest, fit_within};
 
 use super::common::{Cli, read_text, to_json};
 use super::output::{Outputs, Slot, parse_count};
-use corrugation_io::pass_source::{PassFile, described_model};
+use corrugation_io::pass_source::{PassFile, described_model, described_preset};
 use corrugation_io::text::file_name;
 
 /// Output formats of `corrugation model`.
@@ -110,16 +110,10 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let (model, derivation, source) = match (&args.preset, &args.physical, &args.model) {
-        (Some(name), None, None) => {
-            let params = physical::preset(name).ok_or_else(|| {
-                anyhow!(
-                    "--preset {name}: unknown preset (known: {})",
-                    physical::PRESET_NAMES.join(", ")
-                )
-            })?;
-            let d = physical::derive(&params).map_err(|e| anyhow!("preset {name}: {e}"))?;
-            (d.model.clone(), Some(d), format!("preset {name}"))
-        }
+        (Some(name), None, None) => described_preset(name).ok_or_else(|| {
+            let known = physical::PRESET_NAMES.join(", ");
+            anyhow!("--preset {name}: unknown preset (known: {known})")
+        })??,
         (None, Some(path), None) if with_track => return run_fit(&args, path, outputs, out),
         (None, Some(path), None) => described_model(PassFile::Physical(path), &Cli)?,
         (None, None, Some(path)) => described_model(PassFile::Model(path), &Cli)?,

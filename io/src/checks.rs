@@ -37,6 +37,7 @@
 use std::path::Path;
 
 use anyhow::Result;
+use corrugation::budget::Budget;
 use corrugation::plausible::Plausibility;
 
 /// The front end's handling of plausibility checks: whether an
@@ -71,6 +72,25 @@ pub fn checked<T>(
     let value = read(&mut p)?;
     warnings.keep(path, &p);
     Ok(value)
+}
+
+/// Checks `what`, estimated at `bytes` of memory and `seconds` of time,
+/// against a front end's budget: `max_memory` GB (`None`: the memory
+/// available now) and `allow_long` (a run estimated past a day), by the
+/// library's [`Budget::check`] against this machine's memory
+/// ([`crate::machine::memory`]); the budget's fields named in a refusal
+/// as `names` says (the front end's flags or keywords,
+/// [`crate::fields::render_error`]). Gives what to announce of a long run.
+pub fn check_budget(
+    (max_memory, allow_long): (Option<f64>, bool),
+    names: &[(&str, &str)],
+    what: &str,
+    (bytes, seconds): (f64, f64),
+) -> Result<Option<String>> {
+    let named = |e| anyhow::anyhow!(crate::fields::render_error(&e, names));
+    let budget = Budget::new(max_memory, allow_long).map_err(named)?;
+    let machine = crate::machine::memory();
+    budget.check(&machine, what, bytes, seconds).map_err(named)
 }
 
 /// The threads this process may run on (at least 1), for the estimates of
@@ -154,6 +174,35 @@ pub(crate) mod tests {
         let strict = Recording::new(false);
         assert!(checked(&strict, Path::new("a.toml"), read(false)).is_err());
         assert!(strict.warnings.borrow().is_empty());
+    }
+
+    #[test]
+    fn the_budget_names_its_fields_as_the_front_end_does() {
+        let flags = [
+            ("max_memory", "--max-memory"),
+            ("allow_long", "--allow-long"),
+        ];
+        let check = |limits, bytes, seconds| check_budget(limits, &flags, "x", (bytes, seconds));
+        assert!(check((Some(1.0), false), 1e6, 1.0).unwrap().is_none());
+        // 8e12 bytes is 8000 GB, above 1 GB.
+        let e = check((Some(1.0), false), 8e12, 1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("8000.000 GB") && e.contains("--max-memory"),
+            "{e}"
+        );
+        // 1e6 s is 11.6 days, past a day.
+        let e = check((Some(1.0), false), 1e6, 1e6).unwrap_err().to_string();
+        assert!(e.contains("11.6 days") && e.contains("--allow-long"), "{e}");
+        assert!(check((Some(1.0), true), 1e6, 1e6).unwrap().is_some());
+        let e = check((Some(-1.0), false), 1.0, 1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--max-memory = -1: must be a finite number of GB > 0"),
+            "{e}"
+        );
     }
 
     #[test]

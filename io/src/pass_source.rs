@@ -140,6 +140,16 @@ pub fn described_model(
     }
 }
 
+/// The preset `name`'s parameters derived to its modal model
+/// ([`corrugation::physical::preset`], [`corrugation::physical::derive`]),
+/// as [`described_model`] gives a file's ("preset NAME"); `None` for a name
+/// that is no preset ([`corrugation::physical::PRESET_NAMES`]).
+pub fn described_preset(name: &str) -> Option<Result<(ModalModel, Option<Derivation>, String)>> {
+    let params = corrugation::physical::preset(name)?;
+    let derived = corrugation::physical::derive(&params).map_err(|e| anyhow!("preset {name}: {e}"));
+    Some(derived.map(|d| (d.model.clone(), Some(d), format!("preset {name}"))))
+}
+
 /// `model` with its contact filter overridden by `filter`: `None` keeps
 /// it, [`FilterKind::None`] clears it (H = 1), [`FilterKind::Hertz`] keeps
 /// the Hertz filter the model has (a model without one is refused, the
@@ -411,6 +421,11 @@ mod tests {
         let (m, d, source) = described_model(PassFile::Model(&path), &front).unwrap();
         assert_eq!((m, d.is_none()), (table1, true));
         assert_eq!(source, "modal model m.toml (validated)");
+        // Table 1's preset is the paper's model.
+        let (m, d, source) = described_preset("table1").unwrap().unwrap();
+        assert_eq!((m, source), (table1, "preset table1".to_string()));
+        assert!(d.is_some());
+        assert!(described_preset("no-such-preset").is_none());
     }
 
     #[test]

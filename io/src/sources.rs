@@ -241,6 +241,23 @@ pub fn empirical(
     Ok(chosen)
 }
 
+/// [`empirical`] under a plausibility check as `warnings` allows (its
+/// warnings kept naming the log), with [`mean_speed_warning`]: the
+/// distribution and the warning to show, if any.
+pub fn observed(
+    request: &DistributionRequest,
+    log: &Path,
+    unit: Option<SpeedUnit>,
+    model_mean_speed: f64,
+    warnings: &dyn Warnings,
+) -> Result<(ChosenDistribution, Option<String>)> {
+    let chosen = checked(warnings, log, |p| {
+        empirical(request, log, unit, model_mean_speed, p)
+    })?;
+    let warning = mean_speed_warning(log, &chosen, model_mean_speed);
+    Ok((chosen, warning))
+}
+
 /// The warning where the mean observed speed of `chosen` (from the log
 /// `log`) differs from the model's `model_mean_speed` (m/s) by more than
 /// [`MEAN_SPEED_WARNING`] (relative): the log's mean is used.
