@@ -419,7 +419,7 @@ mod tests {
         let table1 = corrugation::physical::table1_model();
         std::fs::write(&path, table1.to_toml_string()).unwrap();
         let (m, d, source) = described_model(PassFile::Model(&path), &front).unwrap();
-        assert_eq!((m, d.is_none()), (table1, true));
+        assert_eq!((&m, d.is_none()), (&table1, true));
         assert_eq!(source, "modal model m.toml (validated)");
         // Table 1's preset is the paper's model.
         let (m, d, source) = described_preset("table1").unwrap().unwrap();
