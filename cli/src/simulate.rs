@@ -57,7 +57,8 @@ fn model_source(args: &Args) -> String {
     path.unwrap_or_else(|| String::from("the model"))
 }
 
-/// Checks the flags that need no file ([`RunFlags::check_cadence`], the
+/// Checks the flags that need no file
+/// ([`corrugation::multipass::RunFlags::check_cadence`], the
 /// profile's flags) and gives the band whose peak is recorded.
 fn check_scalars(args: &Args) -> Result<Option<PeakBand>> {
     let flags = args.run_flags();
