@@ -343,6 +343,23 @@ mod tests {
     }
 
     #[test]
+    fn the_finite_receptances_are_the_tracks() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/track-60e1-discrete.toml"
+        );
+        let text = std::fs::read_to_string(path).unwrap();
+        let spec = TrackSpec::from_toml_str(&text, |_| unreachable!("modelled")).unwrap();
+        let freqs = [50.0, 500.0, 1000.0];
+        let g = finite_receptances(&spec, None, 0.0, &freqs).unwrap();
+        for (f, g) in freqs.iter().zip(&g) {
+            assert_eq!(*g, spec.receptance(None, 0.0, *f).unwrap());
+        }
+        // The track's own refusal passes through.
+        assert!(finite_receptances(&spec, None, f64::NAN, &freqs).is_err());
+    }
+
+    #[test]
     fn the_analytic_document_has_its_keys_in_order() {
         let model = ModalModel::example(1e-4);
         let profile = InitialProfile::Step { height: 1e-7 };

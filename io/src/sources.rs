@@ -336,6 +336,29 @@ mod tests {
     }
 
     #[test]
+    fn a_trains_wheels_stand_on_the_track_and_a_rail_file_has_no_track() {
+        let front = crate::checks::tests::Recording::new(false);
+        let d = track(&example("track-60e1-physical.toml"), None, &front).unwrap();
+        let t = train_on(&example("train-bogie.toml"), &d, &front).unwrap();
+        // The bogie's two wheels, each with its contact on this track.
+        assert_eq!((t.contacts.len(), t.transfer.wheels().len()), (2, 2));
+        let e = track(&example("table1-physical.toml"), None, &front).unwrap_err();
+        assert!(
+            e.to_string().ends_with(
+                "no [track] table (a physical file with [rail] layers is a modal model)"
+            )
+        );
+        // A [rail] file's parameters derive to the paper's Table 1 model.
+        let rail = example("table1-physical.toml");
+        let derived = derive_physical(&rail, &read_text(&rail).unwrap(), &front).unwrap();
+        let params = physical_parameters(&rail, &front).unwrap();
+        assert_eq!(
+            derived.model,
+            corrugation::physical::derive(&params).unwrap().model
+        );
+    }
+
+    #[test]
     fn logs_and_ratio_files_name_the_line_they_refuse() {
         let d = tempfile::tempdir().unwrap();
         let log = d.path().join("log.csv");
@@ -357,6 +380,10 @@ mod tests {
         // 15 m/s against 12.5: +20 %, beyond the 10 % of the warning.
         let w = mean_speed_warning(&log, &chosen, 12.5).unwrap();
         assert!(w.contains("differs by +20.0 %"), "{w}");
+        // The same under a front end's checks, with the warning to show.
+        let front = crate::checks::tests::Recording::new(false);
+        let (again, warning) = observed(&request, &log, None, 12.5, &front).unwrap();
+        assert_eq!((again.observed_mean_speed, warning), (Some(15.0), Some(w)));
         let ratios = d.path().join("r.txt");
         std::fs::write(&ratios, "1.0\n0.9\nfast\n").unwrap();
         let e = read_speed_ratios(&ratios, &mut Plausibility::strict()).unwrap_err();
