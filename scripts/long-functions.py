@@ -10,7 +10,7 @@ without a body (trait methods, `extern` items) are not functions here.
 
 Usage: scripts/long-functions.py [--max N] [--tests] [ROOT]
 
-Searches src/, io/src/, cli/src/ and python/src/ under ROOT (default: the
+Searches src/, fft/src/, io/src/, render/src/, cli/src/ and python/src/ under ROOT (default: the
 repository holding this script); with --tests also tests/ and cli/tests/.
 Prints one line per long function, `path:line: name (lines)`, longest
 first, and exits 1 if there is any, 0 if none.
@@ -20,7 +20,7 @@ import argparse
 import os
 import sys
 
-SOURCE_DIRS = ["src", "io/src", "cli/src", "python/src"]
+SOURCE_DIRS = ["src", "fft/src", "io/src", "render/src", "cli/src", "python/src"]
 TEST_DIRS = ["tests", "cli/tests"]
 
 

@@ -12,7 +12,6 @@
 use num_complex::Complex64;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use realfft::RealFftPlanner;
 
 use crate::error::{Error, Field, Result, require_finite, require_positive};
 use crate::plausible::{PROFILE_LENGTH, Plausibility};
@@ -221,7 +220,7 @@ pub fn roughness(grid: Grid, bands: &[RoughnessBand], seed: u64) -> Result<Vec<f
             spectrum[k] += Complex64::from_polar(amp / 2.0, phase);
         }
     }
-    let ifft = RealFftPlanner::<f64>::new().plan_fft_inverse(n);
+    let ifft = corrugation_fft::real_inverse(n);
     let mut out = ifft.make_output_vec();
     ifft.process(&mut spectrum, &mut out)
         .map_err(|e| Error::invalid("roughness", "ifft", e.to_string()))?;

@@ -18,7 +18,6 @@
 //! mean square is the sum over its lines. No window is applied.
 
 use num_complex::Complex64;
-use realfft::RealFftPlanner;
 
 use crate::error::{Error, Result};
 
@@ -199,8 +198,7 @@ impl LineSpectrum {
         for x in &mut v {
             *x -= mean;
         }
-        let mut planner = RealFftPlanner::<f64>::new();
-        let r2c = planner.plan_fft_forward(n);
+        let r2c = corrugation_fft::real_forward(n);
         let mut out = r2c.make_output_vec();
         r2c.process(&mut v, &mut out)
             .expect("buffer sizes come from the plan");
@@ -294,8 +292,7 @@ impl LineSpectrum {
             let last = spec.len() - 1;
             spec[last].im = 0.0;
         }
-        let mut planner = RealFftPlanner::<f64>::new();
-        let c2r = planner.plan_fft_inverse(n);
+        let c2r = corrugation_fft::real_inverse(n);
         let mut out = c2r.make_output_vec();
         c2r.process(&mut spec, &mut out)
             .expect("buffer sizes come from the plan");

@@ -9,8 +9,8 @@
 
 use std::sync::Arc;
 
+use corrugation_fft::RealToComplex;
 use num_complex::Complex64;
-use realfft::{RealFftPlanner, RealToComplex};
 
 use crate::error::{Error, Result, require_positive};
 
@@ -57,7 +57,7 @@ impl SpectrumAnalyser {
         if points < 2 {
             return Err(Error::invalid("points", points, "need at least 2 samples"));
         }
-        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(points);
+        let fft = corrugation_fft::real_forward(points);
         let input = fft.make_input_vec();
         let output = fft.make_output_vec();
         let scratch = fft.make_scratch_vec();

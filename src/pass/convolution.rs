@@ -26,8 +26,8 @@
 
 use std::sync::Arc;
 
+use corrugation_fft::Fft;
 use num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
 
 /// The multiply-adds of one direct convolution of `weights` (odd, centred)
 /// weights over `points` grid points, the profile zero outside: weight m
@@ -183,9 +183,7 @@ fn realfft_twiddle(k: usize, len: usize) -> Complex64 {
 impl FftConvolver {
     fn new(weights: &[f64], points: usize) -> FftConvolver {
         let l = fft_length(points, weights.len());
-        let mut planner = FftPlanner::<f64>::new();
-        let forward = planner.plan_fft_forward(l / 2);
-        let inverse = planner.plan_fft_inverse(l / 2);
+        let (forward, inverse) = corrugation_fft::complex_pair(l / 2);
         // realfft's count: L / 4 - 1 pairs of bins (k, L / 2 - k) when 4 | L,
         // else (L - 2) / 4.
         let count = if l.is_multiple_of(4) {
@@ -612,10 +610,8 @@ mod tests {
     /// Nyquist bins as `FftConvolver` made them before its passes over the
     /// bins were fused): the reference the fused one must equal bit for bit.
     fn realfft_convolve(weights: &[f64], z: &[f64]) -> Vec<f64> {
-        use realfft::RealFftPlanner;
         let (points, l) = (z.len(), fft_length(z.len(), weights.len()));
-        let mut planner = RealFftPlanner::<f64>::new();
-        let (forward, inverse) = (planner.plan_fft_forward(l), planner.plan_fft_inverse(l));
+        let (forward, inverse) = corrugation_fft::real_pair(l);
         let (half, reach) = (weights.len() / 2, (weights.len() / 2).min(points - 1));
         let mut buffer = forward.make_input_vec();
         for m in -(reach as isize)..=(reach as isize) {

@@ -14,7 +14,6 @@ use corrugation::pass::PassTransfer;
 use corrugation::pass::time_domain::TimeDomainPass;
 use corrugation::speed::{Family, SpeedDistribution, Spread};
 use num_complex::Complex64;
-use realfft::RealFftPlanner;
 
 /// Two modes damped enough (zeta = 0.05) that transients die within a track
 /// of a few metres.
@@ -73,9 +72,7 @@ fn max_abs(v: &[f64]) -> f64 {
 fn frequency_domain_change(model: &ModalModel, dx: f64, z0: &[f64], speeds: &[f64]) -> Vec<f64> {
     let n = z0.len();
     let nf = 8 * n;
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(nf);
-    let inv = planner.plan_fft_inverse(nf);
+    let (fwd, inv) = corrugation_fft::real_pair(nf);
     let mut x = vec![0.0; nf];
     x[..n].copy_from_slice(z0);
     let mut spec = fwd.make_output_vec();
