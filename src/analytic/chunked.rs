@@ -19,7 +19,7 @@
 //! ([`GroupPoly::eval_simple_from`]). A chunk whose positions are not
 //! uniform (|d_m| > 1e-9 h) or that reaches t < 0 is summed directly.
 
-use rayon::prelude::*;
+use crate::numeric::par;
 
 use super::precision::{Cx, Real};
 use super::residues::{CHAINED_ROUNDOFFS, GroupPoly, SimpleTerm};
@@ -77,10 +77,11 @@ pub(super) fn unit_response<T: Real>(
     }
     let h = T::of(dx) / v;
     let tables: Tables<T> = polys.iter().map(|g| steps(g, h)).collect();
-    x.par_chunks(CHUNK)
-        .with_min_len(4)
-        .flat_map_iter(|c| chunk_sums(polys, &tables, c, shift, scale, v, h))
-        .collect()
+    par::map_min(n.div_ceil(CHUNK), 4, &|k| {
+        let c = &x[k * CHUNK..((k + 1) * CHUNK).min(n)];
+        chunk_sums(polys, &tables, c, shift, scale, v, h)
+    })
+    .concat()
 }
 
 /// [`chunk_response`] compiled for AVX2 where the CPU has it (four points

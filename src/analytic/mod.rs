@@ -44,7 +44,7 @@ mod sections;
 
 use std::sync::OnceLock;
 
-use rayon::prelude::*;
+use crate::numeric::par;
 
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::modal::ModalModel;
@@ -734,10 +734,9 @@ impl AnalyticSolution {
 
     fn build<T: Real>(&self, groups: &[poles::Group]) -> Result<Vec<GroupPoly<T>>> {
         let k = Consts::<T>::new(&self.problem);
-        groups
-            .par_iter()
-            .map(|g| build_group(&self.problem, &k, g))
-            .collect()
+        par::try_map(groups.len(), &|i| {
+            build_group(&self.problem, &k, &groups[i])
+        })
     }
 
     /// scale z_unit(t) at t = (x - shift) / V, t and the scaling formed in
@@ -751,10 +750,9 @@ impl AnalyticSolution {
         speed: f64,
     ) -> Vec<(f64, f64)> {
         let v = T::of(speed);
-        x.par_iter()
-            .with_min_len(16)
-            .map(|&xi| point_response(polys, xi, shift, scale, v))
-            .collect()
+        par::map_min(x.len(), 16, &|i| {
+            point_response(polys, x[i], shift, scale, v)
+        })
     }
 
     fn assemble<T: Real>(

@@ -53,8 +53,8 @@ pub mod sweep;
 pub mod track_report;
 pub mod train;
 
+use crate::numeric::par;
 use num_complex::Complex64;
-use rayon::prelude::*;
 
 use crate::error::{Error, Result, require_finite, require_positive};
 use crate::modal::ModalModel;
@@ -504,10 +504,8 @@ fn scan_pruned(
         if best > 0.0 && bounds[chunk[0]] < 0.9 * best {
             break;
         }
-        let vals: Vec<LogGainEstimate> = chunk
-            .par_iter()
-            .map(|&k| avg.scan(grid[k].exp()))
-            .collect::<Result<_>>()?;
+        let vals: Vec<LogGainEstimate> =
+            par::try_map(chunk.len(), &|j| avg.scan(grid[chunk[j]].exp()))?;
         for (&k, v) in chunk.iter().zip(vals) {
             best = best.max(v.value);
             out[k] = Some(v);

@@ -638,16 +638,15 @@ fn scan<T: LogGain>(
     grid: &[f64],
     smooth_step: f64,
 ) -> Result<(usize, f64, usize)> {
-    use rayon::prelude::*;
+    use crate::numeric::par;
     let nodes = rule.scan_nodes();
     if let Some(fast) = tf.fast_scan_top_on(dist, &nodes, grid, smooth_step) {
         let (top, bound) = fast?.ok_or_else(|| Error::refused("an empty search grid"))?;
         return Ok((top, bound, 0));
     }
-    let scanned: Vec<LogGainEstimate> = grid
-        .par_iter()
-        .map(|&nu| rule.estimate(tf, dist, nu.exp(), true))
-        .collect::<Result<_>>()?;
+    let scanned: Vec<LogGainEstimate> = par::try_map(grid.len(), &|i| {
+        rule.estimate(tf, dist, grid[i].exp(), true)
+    })?;
     let evaluations = scanned.iter().map(|v| v.evaluations).sum();
     let top = (0..grid.len())
         .max_by(|&a, &b| scanned[a].value.total_cmp(&scanned[b].value))

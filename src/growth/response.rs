@@ -58,7 +58,7 @@ pub fn log_gains(
     speed_ratio: f64,
     independent_modes: bool,
 ) -> Result<Vec<f64>> {
-    use rayon::prelude::*;
+    use crate::numeric::par;
     let omega = |f: f64| std::f64::consts::TAU * f;
     let out: Vec<f64> = match source {
         Source::Model(model) => {
@@ -71,10 +71,9 @@ pub fn log_gains(
                 })
                 .collect()
         }
-        Source::Track(d) => frequency_hz
-            .par_iter()
-            .map(|&f| d.transfer.log_gain(omega(f), speed_ratio))
-            .collect(),
+        Source::Track(d) => par::map(frequency_hz.len(), &|i| {
+            d.transfer.log_gain(omega(frequency_hz[i]), speed_ratio)
+        }),
     };
     finite(out, frequency_hz, speed_ratio)
 }
@@ -109,12 +108,11 @@ pub fn train_log_gains(
     frequency_hz: &[f64],
     speed_ratio: f64,
 ) -> Result<Vec<f64>> {
-    use rayon::prelude::*;
+    use crate::numeric::par;
     let tf = &t.transfer;
-    let out: Vec<f64> = frequency_hz
-        .par_iter()
-        .map(|&f| tf.log_gain(std::f64::consts::TAU * f, speed_ratio))
-        .collect();
+    let out: Vec<f64> = par::map(frequency_hz.len(), &|i| {
+        tf.log_gain(std::f64::consts::TAU * frequency_hz[i], speed_ratio)
+    });
     finite(out, frequency_hz, speed_ratio)
 }
 

@@ -6,7 +6,7 @@
 //! pure function of its spread, collected in order, so the result does not
 //! depend on the number of threads.
 
-use rayon::prelude::*;
+use crate::numeric::par;
 
 use super::source::{ModalPass, PassModel, Peak};
 use super::{GrowthOptions, grind_interval_factor};
@@ -194,16 +194,13 @@ pub fn sweep_on(
         pass.check(d)?;
     }
     let baseline = pass.constant_peak()?;
-    let results: Vec<Peak> = dists
-        .par_iter()
-        .map(|d| {
-            if matches!(d, SpeedDistribution::Constant) {
-                Ok(baseline.clone())
-            } else {
-                pass.peak(d)
-            }
-        })
-        .collect::<Result<_>>()?;
+    let results: Vec<Peak> = par::try_map(dists.len(), &|i| {
+        if matches!(dists[i], SpeedDistribution::Constant) {
+            Ok(baseline.clone())
+        } else {
+            pass.peak(&dists[i])
+        }
+    })?;
     let exact = |m: SpreadMeasure, computed: Vec<f64>| {
         if m == measure {
             values.to_vec()

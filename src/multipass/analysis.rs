@@ -9,9 +9,9 @@
 
 use std::ops::ControlFlow;
 
+use crate::numeric::par;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 
 use super::{SimulationOptions, SimulationState, simulate_observed};
 use crate::error::{Error, Result};
@@ -235,22 +235,20 @@ pub fn monte_carlo(
             "leaves fewer than two observations to fit a slope",
         ));
     }
-    (0..spec.sequences as u64)
-        .into_par_iter()
-        .map(|s| {
-            let speeds = sequence_speeds(dist, spec.seed, s, spec.passes);
-            let mut state = SimulationState::initial(initial);
-            let mut logs = Vec::with_capacity(observe.len());
-            simulate_observed(model, dx, &mut state, &speeds, &options, &observe, |st| {
-                logs.push(probe.log_amplitude(&st.profile) + st.log_scale());
-                ControlFlow::Continue(())
-            })?;
-            let passes: Vec<f64> = observe.iter().map(|&k| k as f64).collect();
-            let slope = fit_growth_rate(&passes, &logs)?;
-            Ok(GrowthSample {
-                log_growth_per_pass: slope,
-                log_growth_per_real_pass: slope / factor,
-            })
+    par::try_map(spec.sequences, &|i| {
+        let s = i as u64;
+        let speeds = sequence_speeds(dist, spec.seed, s, spec.passes);
+        let mut state = SimulationState::initial(initial);
+        let mut logs = Vec::with_capacity(observe.len());
+        simulate_observed(model, dx, &mut state, &speeds, &options, &observe, |st| {
+            logs.push(probe.log_amplitude(&st.profile) + st.log_scale());
+            ControlFlow::Continue(())
+        })?;
+        let passes: Vec<f64> = observe.iter().map(|&k| k as f64).collect();
+        let slope = fit_growth_rate(&passes, &logs)?;
+        Ok(GrowthSample {
+            log_growth_per_pass: slope,
+            log_growth_per_real_pass: slope / factor,
         })
-        .collect()
+    })
 }

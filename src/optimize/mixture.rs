@@ -8,7 +8,7 @@
 //! (zeta_i * x, see [`SpeedMixture::from_distribution`]), so the sharp
 //! feature of ln|A| at x = w_i / w is resolved.
 
-use rayon::prelude::*;
+use crate::numeric::par;
 
 use crate::error::{Error, Result};
 use crate::growth::receptance::LogGain;
@@ -274,7 +274,7 @@ pub fn refined_maxima(
     refine_above: f64,
     always: usize,
 ) -> (Vec<LocalMax>, usize) {
-    let values: Vec<f64> = grid.par_iter().map(|&w| f(w)).collect();
+    let values: Vec<f64> = par::map(grid.len(), &|i| f(grid[i]));
     refined_maxima_of(values, f, grid, refine_above, always)
 }
 
@@ -304,10 +304,10 @@ pub fn refined_maxima_of(
         .filter(|&(rank, &i)| rank < always || values[i] >= refine_above)
         .map(|(_, &i)| i)
         .collect();
-    let out = chosen
-        .par_iter()
-        .map(|&i| refine_at(f, grid, i, f(grid[i])))
-        .collect();
+    let out = par::map(chosen.len(), &|k| {
+        let i = chosen[k];
+        refine_at(f, grid, i, f(grid[i]))
+    });
     (sorted_by_value(out), n)
 }
 
@@ -418,12 +418,11 @@ pub fn scanned_maxima(
         true => ranks.value[i],
         false => f(grid[i]),
     };
-    let mut starts: Vec<(usize, f64)> = chosen.par_iter().map(|&i| (i, start(i))).collect();
+    let mut starts: Vec<(usize, f64)> = par::map(chosen.len(), &|k| (chosen[k], start(chosen[k])));
     starts.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let out = starts
-        .par_iter()
-        .map(|&(i, v)| refine_at(f, grid, i, v))
-        .collect();
+    let out = par::map(starts.len(), &|k| {
+        refine_at(f, grid, starts[k].0, starts[k].1)
+    });
     (sorted_by_value(out), n)
 }
 
@@ -449,7 +448,7 @@ impl Ranking {
         let mut todo: Vec<usize> = at.iter().copied().filter(|&i| !self.exact[i]).collect();
         todo.sort_unstable();
         todo.dedup();
-        let values: Vec<f64> = todo.par_iter().map(|&i| f(grid[i])).collect();
+        let values: Vec<f64> = par::map(todo.len(), &|k| f(grid[todo[k]]));
         for (i, v) in todo.into_iter().zip(values) {
             self.value[i] = v;
             self.bound[i] = 0.0;

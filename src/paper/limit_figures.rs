@@ -34,8 +34,8 @@
 //! by both laws: the amplitude of the largest spectral line in the window
 //! (250-350 Hz at mean speed, and over the whole band) after each pass.
 
+use crate::numeric::par;
 use num_complex::Complex64;
-use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::figures::{Curve, CurveStyle, Figure, LogAxis, Scale};
@@ -286,15 +286,14 @@ pub fn amplitude_sweep(
         .map(|k| (lo + (hi - lo) * k as f64 / (count - 1) as f64).exp())
         .collect();
     // Every amplitude's two passes are independent: in parallel.
-    let (linear, hertz): (Vec<SineGrowth>, Vec<SineGrowth>) = amplitudes
-        .par_iter()
-        .map(|&a| {
+    let (linear, hertz): (Vec<SineGrowth>, Vec<SineGrowth>) =
+        par::try_map::<_, Error>(amplitudes.len(), &|i| {
+            let a = amplitudes[i];
             Ok((
                 passes.growth(a, ContactLaw::Linear)?,
                 passes.growth(a, ContactLaw::Hertz)?,
             ))
-        })
-        .collect::<Result<Vec<_>>>()?
+        })?
         .into_iter()
         .unzip();
     let rel = |h: f64, l: f64| (h / l - 1.0).abs();
@@ -1044,11 +1043,11 @@ pub fn stage(s: &PaperSettings, run: &mut PaperRun) -> Result<()> {
     let plan = LongRunPlan::of(s);
     // Table 1's sweep and long runs beside the lumped track's sweep, the
     // two long runs beside each other: independent computations.
-    let (table1, track) = rayon::join(
+    let (table1, track) = par::join(
         || {
             let sw = amplitude_sweep(&params, SinePlan::of(s), count)?;
             let w = sw.wavelength_m;
-            let (lin, hz) = rayon::join(
+            let (lin, hz) = par::join(
                 || long_run(&params, w, plan, ContactLaw::Linear, s.seed),
                 || long_run(&params, w, plan, ContactLaw::Hertz, s.seed),
             );

@@ -29,8 +29,8 @@
 //!   (eq (MS4)), moving against fixed-position, and the grind-interval
 //!   factors.
 
+use crate::numeric::par;
 use num_complex::Complex64;
-use rayon::prelude::*;
 
 use crate::contact_filter::ContactFilter;
 use crate::error::{Error, Result};
@@ -359,21 +359,19 @@ pub fn moving_responses(
             }
         }
     }
-    let smooth: Vec<Vec<f64>> = keys
-        .par_iter()
-        .map(|&(s, p)| smooth_pass(setup, wheels, speeds[s], p, bays))
-        .collect::<Result<_>>()?;
+    let smooth: Vec<Vec<f64>> = par::try_map(keys.len(), &|i| {
+        let (s, p) = keys[i];
+        smooth_pass(setup, wheels, speeds[s], p, bays)
+    })?;
     let jobs: Vec<(usize, f64)> = (0..speeds.len())
         .flat_map(|s| frequency_hz.iter().map(move |&f| (s, f)))
         .collect();
-    let flat: Vec<MovingResponse> = jobs
-        .par_iter()
-        .map(|&(s, f)| {
-            let key = keys.iter().position(|&k| k == (s, per(speeds[s], f)));
-            let own = key.map(|i| smooth[i].as_slice());
-            moving_response(setup, wheels, speeds[s], f, window, own)
-        })
-        .collect::<Result<_>>()?;
+    let flat: Vec<MovingResponse> = par::try_map(jobs.len(), &|j| {
+        let (s, f) = jobs[j];
+        let key = keys.iter().position(|&k| k == (s, per(speeds[s], f)));
+        let own = key.map(|i| smooth[i].as_slice());
+        moving_response(setup, wheels, speeds[s], f, window, own)
+    })?;
     let mut out: Vec<Vec<MovingResponse>> = Vec::new();
     for chunk in flat.chunks(frequency_hz.len().max(1)) {
         out.push(chunk.to_vec());
@@ -417,7 +415,7 @@ impl CompressionTable {
     pub fn stationary(frequency_hz: &[f64], c: impl Fn(f64) -> Complex64 + Sync) -> Self {
         CompressionTable {
             ln_f: frequency_hz.iter().map(|f| f.ln()).collect(),
-            stationary: frequency_hz.par_iter().map(|&f| c(f)).collect(),
+            stationary: par::map(frequency_hz.len(), &|i| c(frequency_hz[i])),
             correction: None,
         }
     }
@@ -541,10 +539,9 @@ pub fn spectra(
     std: f64,
 ) -> (StudyRow, [Vec<f64>; 2]) {
     let run = |s: f64| -> Vec<f64> {
-        frequency_hz
-            .par_iter()
-            .map(|&f| expected_log_gain(setup, table, f, s))
-            .collect()
+        par::map(frequency_hz.len(), &|i| {
+            expected_log_gain(setup, table, frequency_hz[i], s)
+        })
     };
     let (constant, spread) = (run(0.0), run(std));
     let (p0, g0) = peak(frequency_hz, &constant);
@@ -1036,10 +1033,7 @@ pub const GRASSIE_BANDS_HZ: [[f64; 2]; 2] = [[50.0, 100.0], [400.0, 1200.0]];
 /// The compression's scan for [`Observed`]: (the P2 resonance, the
 /// largest |c| in 30-600 Hz), 1 Hz steps.
 pub fn compression_scan(c: impl Fn(f64) -> Complex64 + Sync) -> (Option<f64>, f64) {
-    let m: Vec<f64> = (30..=600)
-        .into_par_iter()
-        .map(|h| c(f64::from(h)).norm())
-        .collect();
+    let m: Vec<f64> = par::map(571, &|k| c((30 + k) as f64).norm());
     let largest = |hi: usize| {
         (0..=hi - 30)
             .max_by(|&a, &b| m[a].total_cmp(&m[b]))
@@ -1118,7 +1112,7 @@ fn observations(st: &MovingStudy) -> Result<Vec<Observed>> {
         ("midspan", BayPosition::At(0.5 * l)),
     ] {
         let tf = setup.fixed_on(published, position)?;
-        let y: Vec<f64> = f.par_iter().map(|&h| tf.log_gain(tau * h, 1.0)).collect();
+        let y: Vec<f64> = par::map(f.len(), &|i| tf.log_gain(tau * f[i], 1.0));
         let label = format!("fixed position, {name}, published track");
         out.push(observe(&label, &published, f, &y, scan));
     }

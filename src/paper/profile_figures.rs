@@ -11,7 +11,7 @@
 
 use std::ops::ControlFlow;
 
-use rayon::prelude::*;
+use crate::numeric::par;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
 use crate::analytic::{AnalyticSolution, InitialProfile};
@@ -240,18 +240,16 @@ fn analytic_checkpoints(
     let checkpoints: Vec<usize> = (1..=p.passes)
         .filter(|k| k % p.analytic_every == 0 || *k == p.passes)
         .collect();
-    checkpoints
-        .par_iter()
-        .map(|&k| {
-            let context = |e: Error| Error::Accuracy {
-                reason: format!("analytic solution for {init:?}, std {std}, {k} passes: {e}"),
-            };
-            let sol = AnalyticSolution::new(model, &speeds[..k], *init).map_err(context)?;
-            let prof = sol.profile_at_uniform(x).map_err(context)?;
-            let zmax = prof.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
-            Ok((k, prof.z, prof.error_estimate / zmax))
-        })
-        .collect::<Result<_>>()
+    par::try_map(checkpoints.len(), &|i| {
+        let k = checkpoints[i];
+        let context = |e: Error| Error::Accuracy {
+            reason: format!("analytic solution for {init:?}, std {std}, {k} passes: {e}"),
+        };
+        let sol = AnalyticSolution::new(model, &speeds[..k], *init).map_err(context)?;
+        let prof = sol.profile_at_uniform(x).map_err(context)?;
+        let zmax = prof.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+        Ok((k, prof.z, prof.error_estimate / zmax))
+    })
 }
 
 fn pct(std: f64) -> String {
@@ -276,13 +274,10 @@ pub fn stage_profiles(model: &ModalModel, s: &PaperSettings, run: &mut PaperRun)
     // The nine cases are independent: all in parallel, in order. The same
     // speed sequence for a given std across profiles (stream = std index).
     let profiles = initial_profiles();
-    let mut all: Vec<Case> = (0..profiles.len() * STDS.len())
-        .into_par_iter()
-        .map(|c| {
-            let (pi, k) = (c / STDS.len(), c % STDS.len());
-            run_case(&acc, p, &profiles[pi].2, STDS[k], s.seed, k as u64)
-        })
-        .collect::<Result<_>>()?;
+    let mut all: Vec<Case> = par::try_map(profiles.len() * STDS.len(), &|c| {
+        let (pi, k) = (c / STDS.len(), c % STDS.len());
+        run_case(&acc, p, &profiles[pi].2, STDS[k], s.seed, k as u64)
+    })?;
     for (pi, (fig, name, _)) in profiles.iter().enumerate() {
         let cases: Vec<Case> = all.drain(..STDS.len()).collect();
         peak_growth_figure(p, pi, fig, name, &cases, &note, run);
@@ -599,22 +594,18 @@ pub fn stage_monte_carlo(model: &ModalModel, s: &PaperSettings, run: &mut PaperR
         let seed = s.seed.wrapping_add(1000 + 100 * fi as u64);
         // The standard deviations are independent: in parallel (the theory
         // of one beside the Monte Carlo of another), collected in order.
-        let points = plan
-            .stds
-            .par_iter()
-            .enumerate()
-            .map(|(k, &std)| {
-                mc_point(
-                    model,
-                    &acc,
-                    &plan,
-                    &z0,
-                    family,
-                    std,
-                    seed.wrapping_add(k as u64),
-                )
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let points = par::try_map(plan.stds.len(), &|k| {
+            let std = plan.stds[k];
+            mc_point(
+                model,
+                &acc,
+                &plan,
+                &z0,
+                family,
+                std,
+                seed.wrapping_add(k as u64),
+            )
+        })?;
         let theory_x = crate::pass::transfer::linear_grid(0.0, 0.1, plan.theory_points);
         let theory = sweep_at(
             model,

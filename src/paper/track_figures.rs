@@ -238,14 +238,12 @@ pub fn growth_spectrum(
     std: f64,
     frequency_hz: &[f64],
 ) -> Result<Vec<f64>> {
-    use rayon::prelude::*;
+    use crate::numeric::par;
     let dist = normal(std)?;
-    frequency_hz
-        .par_iter()
-        .map(|&f| {
-            expected_log_gain_on(tf, &dist, std::f64::consts::TAU * f, false).map(|e| e.value)
-        })
-        .collect()
+    par::try_map(frequency_hz.len(), &|i| {
+        let omega = std::f64::consts::TAU * frequency_hz[i];
+        expected_log_gain_on(tf, &dist, omega, false).map(|e| e.value)
+    })
 }
 
 /// G_r against the standard deviation on one transfer (fig 17).
@@ -315,7 +313,7 @@ impl SpreadSweep {
 /// # Ok::<(), corrugation::Error>(())
 /// ```
 pub fn spread_sweep(label: &str, tf: &ReceptanceTransfer, stds: &[f64]) -> Result<SpreadSweep> {
-    use rayon::prelude::*;
+    use crate::numeric::par;
     if stds.first() != Some(&0.0) {
         return Err(Error::invalid(
             "stds",
@@ -325,10 +323,9 @@ pub fn spread_sweep(label: &str, tf: &ReceptanceTransfer, stds: &[f64]) -> Resul
     }
     let step = tf.grid_step();
     let v = tf.mean_speed();
-    let g: Vec<BandGrowth> = stds
-        .par_iter()
-        .map(|&s| growth_rate_on(tf, v, &normal(s)?, &band(), step))
-        .collect::<Result<_>>()?;
+    let g: Vec<BandGrowth> = par::try_map(stds.len(), &|i| {
+        growth_rate_on(tf, v, &normal(stds[i])?, &band(), step)
+    })?;
     Ok(SpreadSweep::from_points(label.into(), stds.to_vec(), &g))
 }
 

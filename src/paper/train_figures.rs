@@ -70,21 +70,19 @@ impl TrainSweep {
 }
 
 fn sweep_of(d: &TrackDerivation, t: &TrainDerivation, label: String) -> Result<TrainSweep> {
-    use rayon::prelude::*;
+    use crate::numeric::par;
     let widest = SpeedDistribution::Normal { std: STDS[3] };
     let request = GrowthRequest::named("normal");
     let pass = TrainPass::new(d, t, &band(), &widest, &request)?;
-    let peaks = STDS
-        .par_iter()
-        .map(|&std| {
-            let d = if std == 0.0 {
-                SpeedDistribution::Constant
-            } else {
-                SpeedDistribution::Normal { std }
-            };
-            pass.peak(&d)
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let peaks = par::try_map(STDS.len(), &|i| {
+        let std = STDS[i];
+        let d = if std == 0.0 {
+            SpeedDistribution::Constant
+        } else {
+            SpeedDistribution::Normal { std }
+        };
+        pass.peak(&d)
+    })?;
     Ok(TrainSweep {
         label,
         wheels: t.transfer.wheels().len(),

@@ -366,7 +366,7 @@ impl ReceptanceTransfer {
     /// receptances are left direct (cheap). Returns the tabulation's
     /// record (`None` where nothing was tabulated).
     pub fn tabulate(&mut self, f_lo: f64, f_hi: f64, step: f64) -> Result<Option<Tabulation>> {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         if !matches!(self.rail, RailReceptance::Track { .. }) {
             return Ok(None);
         }
@@ -385,10 +385,8 @@ impl ReceptanceTransfer {
         let ln_f0 = f_lo.ln() - step;
         let n = n + 2;
         let rail = &self.rail;
-        let values: Vec<Complex64> = (0..n)
-            .into_par_iter()
-            .map(|j| rail.at((ln_f0 + step * j as f64).exp()))
-            .collect::<Result<_>>()?;
+        let values: Vec<Complex64> =
+            par::try_map(n, &|j| rail.at((ln_f0 + step * j as f64).exp()))?;
         let table = Table {
             ln_f0,
             step,

@@ -257,7 +257,7 @@ impl TrainTransfer {
     /// Tabulates every entry on [f_lo, f_hi] (wheel Hz) at `step` in ln f,
     /// checked at the midpoints of every 8th interval.
     pub fn tabulate(&mut self, f_lo: f64, f_hi: f64, step: f64) -> Result<TrainTabulation> {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         require_positive("f_lo", f_lo)?;
         require_positive("step", step)?;
         if !(f_hi > f_lo && f_hi.is_finite()) {
@@ -276,32 +276,31 @@ impl TrainTransfer {
             this.entries_at(f, &mut out);
             out
         };
-        let values: Vec<Vec<Complex64>> = (0..n).into_par_iter().map(node).collect();
+        let values: Vec<Vec<Complex64>> = par::map(n, &node);
         let table = EntryTable {
             ln_f0,
             step,
             values,
         };
-        let worst = (1..n - 2)
-            .step_by(8)
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|&j| {
-                let f = (ln_f0 + step * (j as f64 + 0.5)).exp();
-                let (k, w) = cubic_weights(ln_f0, step, n, f).expect("inside the table");
-                let v = &table.values[k..k + 4];
-                let mut direct = Vec::with_capacity(this.entries.len());
-                this.entries_at(f, &mut direct);
-                let scale = direct.iter().map(|g| g.norm()).fold(0.0, f64::max);
-                (0..direct.len())
-                    .map(|e| {
-                        let interp =
-                            v[0][e] * w[0] + v[1][e] * w[1] + v[2][e] * w[2] + v[3][e] * w[3];
-                        (interp - direct[e]).norm() / scale
-                    })
-                    .fold(0.0, f64::max)
-            })
-            .reduce(|| 0.0, f64::max);
+        let checked: Vec<usize> = (1..n - 2).step_by(8).collect();
+        // The largest gap, folded in order (max: the same in any order).
+        let worst = par::map(checked.len(), &|i| {
+            let j = checked[i];
+            let f = (ln_f0 + step * (j as f64 + 0.5)).exp();
+            let (k, w) = cubic_weights(ln_f0, step, n, f).expect("inside the table");
+            let v = &table.values[k..k + 4];
+            let mut direct = Vec::with_capacity(this.entries.len());
+            this.entries_at(f, &mut direct);
+            let scale = direct.iter().map(|g| g.norm()).fold(0.0, f64::max);
+            (0..direct.len())
+                .map(|e| {
+                    let interp = v[0][e] * w[0] + v[1][e] * w[1] + v[2][e] * w[2] + v[3][e] * w[3];
+                    (interp - direct[e]).norm() / scale
+                })
+                .fold(0.0, f64::max)
+        })
+        .into_iter()
+        .fold(0.0, f64::max);
         self.table = Some(table);
         Ok(TrainTabulation {
             band_hz: (f_lo, f_hi),
@@ -467,14 +466,11 @@ impl TrainTransfer {
     /// Every scanned value on `grid` with its bound from the coarse
     /// averages `c` ([`TrainTransfer::fast_scan`]).
     fn values_of(&self, c: &scan::Coarse, grid: &[f64]) -> Vec<(f64, f64)> {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         let n = self.wheels.len();
-        grid.par_iter()
-            .map_init(
-                || scan::Point::new(n),
-                |p, &nu| self.scan_point(c, nu, p, true),
-            )
-            .collect()
+        par::map_init(grid.len(), &|| scan::Point::new(n), &|p, i| {
+            self.scan_point(c, grid[i], p, true)
+        })
     }
 
     /// The increment A - 1 of the train's pass (module documentation).

@@ -389,14 +389,15 @@ impl PassTransfer {
         weights: &[f64],
         omegas: &[f64],
     ) -> Option<Vec<(f64, f64)>> {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         if !self.sections.is_empty() || ratios.len() != weights.len() {
             return None;
         }
         let mut out = vec![(0.0, 0.0); omegas.len()];
-        out.par_chunks_mut(SCAN_BLOCK)
-            .zip(omegas.par_chunks(SCAN_BLOCK))
-            .for_each(|(out, omegas)| scan_block_dispatch(self, ratios, weights, omegas, out));
+        par::for_each_chunk_mut(&mut out, SCAN_BLOCK, &|k, out| {
+            let omegas = &omegas[k * SCAN_BLOCK..k * SCAN_BLOCK + out.len()];
+            scan_block_dispatch(self, ratios, weights, omegas, out)
+        });
         Some(out)
     }
 

@@ -42,20 +42,22 @@ pub(super) fn scan_grid(v: f64, lo: f64, hi: f64, step_at: &dyn Fn(f64) -> f64) 
 /// forecast's relative step ([`SiteTransfer::relative_step_at`], which
 /// resolves a train's phases).
 pub(super) fn peak_in(s: &Speeds, v: f64, lo: f64, hi: f64) -> (f64, f64, usize) {
-    use rayon::prelude::*;
+    use crate::numeric::par;
     let grid = scan_grid(v, lo, hi, &|w| s.transfer.relative_step_at(w));
-    let (value, w) = grid
-        .par_iter()
-        .map(|&w| {
-            (
-                s.mixture.expected_log_gain(s.transfer, w) / s.wear_acceleration,
-                w,
-            )
-        })
-        .reduce(
-            || (f64::NEG_INFINITY, 0.0),
-            |a, b| if b.0 > a.0 { b } else { a },
-        );
+    // The first of the largest values, folded in order (rayon's ordered
+    // reduce gave the same: a NaN never replaces the -inf start).
+    let (value, w) = par::map(grid.len(), &|i| {
+        let w = grid[i];
+        (
+            s.mixture.expected_log_gain(s.transfer, w) / s.wear_acceleration,
+            w,
+        )
+    })
+    .into_iter()
+    .fold(
+        (f64::NEG_INFINITY, 0.0),
+        |a, b| if b.0 > a.0 { b } else { a },
+    );
     (value, std::f64::consts::TAU * v / w, grid.len())
 }
 

@@ -92,23 +92,21 @@ impl LineGrowth {
         relative_step_at: &(dyn Fn(f64) -> f64 + Sync),
         log_gain_per_pass: &(dyn Fn(f64) -> f64 + Sync),
     ) -> Self {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         let l = spectrum.length();
         let kmax = line_count(spectrum, shortest_m);
-        let rates: Vec<Vec<f64>> = (1..=kmax)
-            .into_par_iter()
-            .map(|k| {
-                let kappa = std::f64::consts::TAU * k as f64 / l;
-                let dk = std::f64::consts::TAU / l;
-                let m = bin_samples(k, relative_step_at(mean_speed * (kappa + 0.5 * dk)));
-                (0..m)
-                    .map(|j| {
-                        let kk = kappa + dk * ((j as f64 + 0.5) / m as f64 - 0.5);
-                        log_gain_per_pass(mean_speed * kk)
-                    })
-                    .collect()
-            })
-            .collect();
+        let rates: Vec<Vec<f64>> = par::map(kmax, &|i| {
+            let k = i + 1;
+            let kappa = std::f64::consts::TAU * k as f64 / l;
+            let dk = std::f64::consts::TAU / l;
+            let m = bin_samples(k, relative_step_at(mean_speed * (kappa + 0.5 * dk)));
+            (0..m)
+                .map(|j| {
+                    let kk = kappa + dk * ((j as f64 + 0.5) / m as f64 - 0.5);
+                    log_gain_per_pass(mean_speed * kk)
+                })
+                .collect()
+        });
         LineGrowth {
             spectrum: spectrum.clone(),
             rates,

@@ -386,7 +386,7 @@ impl TrainTransfer {
     /// The peak of the scan over `grid` from the coarse averages `c`
     /// ([`TrainTransfer::fast_scan_top`]); `None` for an empty grid.
     pub(super) fn top_of(&self, c: &Coarse, grid: &[f64]) -> Option<(usize, f64)> {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         const BATCH: usize = 8;
         let mut groups = self.groups(c, grid);
         groups.sort_by(|a, b| b.value.total_cmp(&a.value));
@@ -418,7 +418,7 @@ impl TrainTransfer {
                 break;
             }
             let to = (next + BATCH).min(groups.len());
-            let found: Vec<_> = groups[next..to].par_iter().map(eval).collect();
+            let found = par::map(to - next, &|i| eval(&groups[next + i]));
             for (i, v) in found.into_iter().flatten() {
                 if best.is_none_or(|(bi, bv)| v.total_cmp(&bv).then(i.cmp(&bi)).is_gt()) {
                     best = Some((i, v));
@@ -434,7 +434,7 @@ impl TrainTransfer {
             if chunk[0].bound <= bound {
                 break;
             }
-            let found: Vec<f64> = chunk.par_iter().map(&bound_of).collect();
+            let found: Vec<f64> = par::map(chunk.len(), &|i| bound_of(&chunk[i]));
             bound = found.into_iter().fold(bound, f64::max);
         }
         best.map(|(i, _)| (i, bound))
@@ -448,7 +448,7 @@ impl TrainTransfer {
         grid: &[f64],
         smooth_step: f64,
     ) -> Result<Option<Coarse>> {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         let (lo, hi) = match (grid.first(), grid.last()) {
             (Some(&a), Some(&b)) if b >= a => (a, b),
             _ => return Ok(None),
@@ -456,10 +456,9 @@ impl TrainTransfer {
         let step = self.receptance_step.max(smooth_step);
         let nc = ((hi - lo) / step).ceil() as usize + 4;
         let ln0 = lo - step;
-        let coarse: Vec<(Vec<Complex64>, f64)> = (0..nc)
-            .into_par_iter()
-            .map(|j| self.mean_inverse(nodes, (ln0 + step * j as f64).exp()))
-            .collect();
+        let coarse: Vec<(Vec<Complex64>, f64)> = par::map(nc, &|j| {
+            self.mean_inverse(nodes, (ln0 + step * j as f64).exp())
+        });
         self.checked(nodes, ln0, step, coarse).map(Some)
     }
 
@@ -474,19 +473,19 @@ impl TrainTransfer {
         step: f64,
         coarse: Vec<(Vec<Complex64>, f64)>,
     ) -> Result<Coarse> {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         let nc = coarse.len();
-        let eps = (1..nc - 2)
-            .step_by(8)
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|&j| {
-                let omega = (ln0 + step * (j as f64 + 0.5)).exp();
-                let (direct, _) = self.mean_inverse(nodes, omega);
-                let (interp, _) = super::interpolate(&coarse, ln0, step, omega);
-                super::relative_gap(&interp, &direct)
-            })
-            .reduce(|| 0.0, f64::max);
+        let checked: Vec<usize> = (1..nc - 2).step_by(8).collect();
+        // The largest gap, folded in order (max: the same in any order).
+        let eps = par::map(checked.len(), &|i| {
+            let j = checked[i];
+            let omega = (ln0 + step * (j as f64 + 0.5)).exp();
+            let (direct, _) = self.mean_inverse(nodes, omega);
+            let (interp, _) = super::interpolate(&coarse, ln0, step, omega);
+            super::relative_gap(&interp, &direct)
+        })
+        .into_iter()
+        .fold(0.0, f64::max);
         if !eps.is_finite() {
             return Err(not_finite());
         }

@@ -92,7 +92,7 @@ impl TrainTransfer {
         grid: &[f64],
         smooth_step: f64,
     ) -> Result<Option<Coarse>> {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         let (lo, hi) = match (grid.first(), grid.last()) {
             (Some(&a), Some(&b)) if b >= a => (a, b),
             _ => return Ok(None),
@@ -128,26 +128,23 @@ impl TrainTransfer {
         let end = first + (nc as i64 - 1) * stride + m_hi;
         let (f, s) = self.inverses_on(&lattice, start, end);
         let nn = self.wheels.len() * self.wheels.len();
-        let coarse: Vec<(Vec<Complex64>, f64)> = (0..nc)
-            .into_par_iter()
-            .map(|j| {
-                let base = (j as i64 * stride + first + m_lo - start) as usize;
-                let mut acc = vec![0.0; 2 * nn];
-                let mut bound = 0.0;
-                for (k, &(_, c)) in weights.iter().enumerate() {
-                    let row = &f[(base + k) * 2 * nn..(base + k + 1) * 2 * nn];
-                    for (a, v) in acc.iter_mut().zip(row) {
-                        *a += c * v;
-                    }
-                    bound += c * s[base + k];
+        let coarse: Vec<(Vec<Complex64>, f64)> = par::map(nc, &|j| {
+            let base = (j as i64 * stride + first + m_lo - start) as usize;
+            let mut acc = vec![0.0; 2 * nn];
+            let mut bound = 0.0;
+            for (k, &(_, c)) in weights.iter().enumerate() {
+                let row = &f[(base + k) * 2 * nn..(base + k + 1) * 2 * nn];
+                for (a, v) in acc.iter_mut().zip(row) {
+                    *a += c * v;
                 }
-                let mean = acc
-                    .chunks_exact(2)
-                    .map(|p| Complex64::new(p[0], p[1]))
-                    .collect();
-                (mean, bound)
-            })
-            .collect();
+                bound += c * s[base + k];
+            }
+            let mean = acc
+                .chunks_exact(2)
+                .map(|p| Complex64::new(p[0], p[1]))
+                .collect();
+            (mean, bound)
+        });
         let ln0 = ln_tau + lattice.ln_f0 + h * first as f64;
         self.checked(nodes, ln0, step, coarse).map(Some)
     }
@@ -157,51 +154,51 @@ impl TrainTransfer {
     /// lattice's frequencies `start..=end`: the rail's entries the table's
     /// values at its own nodes, evaluated directly beyond it.
     fn inverses_on(&self, lattice: &Lattice, start: i64, end: i64) -> (Vec<f64>, Vec<f64>) {
-        use rayon::prelude::*;
+        use crate::numeric::par;
         let n = self.wheels.len();
         let gain: Vec<f64> = self
             .wheels
             .iter()
             .map(|c| c.wear_gain.abs() / c.contact_stiffness)
             .collect();
-        let rows: Vec<(Vec<f64>, f64)> = (start..=end)
-            .into_par_iter()
-            .map_init(
-                || {
-                    (
-                        Vec::with_capacity(self.entries.len()),
-                        Vec::with_capacity(n * n),
-                        vec![Complex64::new(0.0, 0.0); n * n],
-                    )
-                },
-                |(rail, m, inv), i| {
-                    let f = (lattice.ln_f0 + lattice.step * i as f64).exp();
-                    let tabled = self.table.as_ref().and_then(|t| {
-                        usize::try_from(i)
-                            .ok()
-                            .and_then(|i| t.values.get(i))
-                            .filter(|_| t.ln_f0 == lattice.ln_f0 && t.step == lattice.step)
-                    });
-                    match tabled {
-                        Some(v) => {
-                            rail.clear();
-                            rail.extend_from_slice(v);
-                        }
-                        None => self.entries_at(f, rail),
+        let count = usize::try_from(end - start + 1).unwrap_or(0);
+        let rows: Vec<(Vec<f64>, f64)> = par::map_init(
+            count,
+            &|| {
+                (
+                    Vec::with_capacity(self.entries.len()),
+                    Vec::with_capacity(n * n),
+                    vec![Complex64::new(0.0, 0.0); n * n],
+                )
+            },
+            &|(rail, m, inv), j| {
+                let i = start + j as i64;
+                let f = (lattice.ln_f0 + lattice.step * i as f64).exp();
+                let tabled = self.table.as_ref().and_then(|t| {
+                    usize::try_from(i)
+                        .ok()
+                        .and_then(|i| t.values.get(i))
+                        .filter(|_| t.ln_f0 == lattice.ln_f0 && t.step == lattice.step)
+                });
+                match tabled {
+                    Some(v) => {
+                        rail.clear();
+                        rail.extend_from_slice(v);
                     }
-                    self.fill_matrix(std::f64::consts::TAU * f, f, rail, m);
-                    super::invert_into(m, inv, n);
-                    let mut s = 0.0;
-                    let mut row = Vec::with_capacity(2 * n * n);
-                    for (e, v) in inv.iter().enumerate() {
-                        row.push(v.re);
-                        row.push(v.im);
-                        s += gain[e / n] * v.norm_sqr().sqrt();
-                    }
-                    (row, s * s)
-                },
-            )
-            .collect();
+                    None => self.entries_at(f, rail),
+                }
+                self.fill_matrix(std::f64::consts::TAU * f, f, rail, m);
+                super::invert_into(m, inv, n);
+                let mut s = 0.0;
+                let mut row = Vec::with_capacity(2 * n * n);
+                for (e, v) in inv.iter().enumerate() {
+                    row.push(v.re);
+                    row.push(v.im);
+                    s += gain[e / n] * v.norm_sqr().sqrt();
+                }
+                (row, s * s)
+            },
+        );
         let mut f = Vec::with_capacity(rows.len() * 2 * n * n);
         let mut s = Vec::with_capacity(rows.len());
         for (row, b) in rows {

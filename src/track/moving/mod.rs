@@ -241,11 +241,9 @@ impl Ring {
         };
         // The waves' eigenproblems are independent: solved in parallel,
         // added in order (the same modes and residual as one by one).
-        use rayon::prelude::*;
-        let solved: Vec<(BayMatrices, Eigen)> = (0..=options.bays / 2)
-            .into_par_iter()
-            .map(|j| ring.solve_wave(j))
-            .collect::<Result<_>>()?;
+        use crate::numeric::par;
+        let solved: Vec<(BayMatrices, Eigen)> =
+            par::try_map(options.bays / 2 + 1, &|j| ring.solve_wave(j))?;
         for (j, (bay, eigen)) in solved.into_iter().enumerate() {
             ring.add_wave(j, &bay, eigen);
         }
