@@ -25,11 +25,46 @@ pub fn map<T: Send>(n: usize, f: &(dyn Fn(usize) -> T + Sync)) -> Vec<T> {
 /// [`map`] with each of rayon's tasks given at least `min_len` indices
 /// (`with_min_len`: fewer, longer tasks for cheap items; the same values).
 pub fn map_min<T: Send>(n: usize, min_len: usize, f: &(dyn Fn(usize) -> T + Sync)) -> Vec<T> {
+    let mut out: Vec<T> = Vec::with_capacity(n);
+    let slots = Slots(out.as_mut_ptr());
+    for_each_index(n, min_len, &|i| {
+        let v = f(i);
+        // SAFETY: i < n, the capacity, and `for_each_index` calls this
+        // once for each i, so each slot is written once, by one thread.
+        unsafe { slots.at(i).write(v) }
+    });
+    // SAFETY: the n slots are written (`for_each_index` returned; a panic
+    // in `f` unwinds past this, leaking the values written, never reading
+    // an unwritten slot).
+    unsafe { out.set_len(n) };
+    out
+}
+
+/// `f(i)` for each `i` in `0..n`, once each, in parallel: the one copy of
+/// rayon's iterator machinery behind [`map`], [`try_map`] and
+/// [`for_each_chunk_mut`], whatever their types.
+fn for_each_index(n: usize, min_len: usize, f: &(dyn Fn(usize) + Sync)) {
     (0..n)
         .into_par_iter()
         .with_min_len(min_len.max(1))
-        .map(f)
-        .collect()
+        .for_each(f);
+}
+
+/// The start of an output buffer, shared by the tasks that write its
+/// disjoint elements.
+struct Slots<T>(*mut T);
+
+// SAFETY: the tasks write disjoint elements (each index once), so sharing
+// the pointer is sending each element's value to one thread.
+unsafe impl<T: Send> Sync for Slots<T> {}
+
+impl<T> Slots<T> {
+    /// The pointer to element `i` (a method, so that closures capture the
+    /// whole `Slots`, which is `Sync`, not its raw pointer field).
+    fn at(&self, i: usize) -> *mut T {
+        // SAFETY (for callers): `i` within the buffer's capacity.
+        self.0.wrapping_add(i)
+    }
 }
 
 /// [`map`] with a scratch value per rayon task: `init()` makes one, and
@@ -76,9 +111,17 @@ pub fn for_each_chunk_mut<T: Send>(
     size: usize,
     f: &(dyn Fn(usize, &mut [T]) + Sync),
 ) {
-    out.par_chunks_mut(size.max(1))
-        .enumerate()
-        .for_each(|(k, c)| f(k, c));
+    let (n, size) = (out.len(), size.max(1));
+    let slots = Slots(out.as_mut_ptr());
+    for_each_index(n.div_ceil(size), 1, &|k| {
+        let lo = k * size;
+        let len = size.min(n - lo);
+        // SAFETY: chunk k is out[lo..lo + len], inside `out` (lo < n), and
+        // disjoint from every other chunk; each k is visited once, and
+        // `out` is borrowed mutably for the whole call.
+        let chunk = unsafe { std::slice::from_raw_parts_mut(slots.at(lo), len) };
+        f(k, chunk)
+    });
 }
 
 /// `(a(), b())`, the two run in parallel (rayon's `join`, through one
@@ -135,6 +178,12 @@ mod tests {
                 s[0]
             };
             assert_eq!(bits(&map_init(n, &init, &scratch)), bits(&serial));
+            // Owned values (moved into their slots, dropped once).
+            let owned = map(n, &|i| vec![item(i); i % 3]);
+            assert_eq!(
+                owned,
+                (0..n).map(|i| vec![item(i); i % 3]).collect::<Vec<_>>()
+            );
         }
     }
 
@@ -172,7 +221,7 @@ mod tests {
             if i == 0 {
                 return Err(0);
             }
-            std::thread::sleep(std::time::Duration::from_micros(50));
+            std::thread::sleep(std::time::Duration::from_micros(200));
             Ok(())
         });
         assert_eq!(r, Err(0));
