@@ -166,7 +166,8 @@ pub fn sequence_speeds(dist: &SpeedDistribution, seed: u64, index: u64, passes: 
 /// from `initial`, with the growth rate fitted as the least-squares slope of
 /// ln|Z_k(f)| against pass number k at the fixed frequency `spec.frequency_hz`.
 /// Runs sequences in parallel (rayon); the result, in sequence order, is the
-/// same for any number of threads (no floating-point reduction across threads).
+/// same for any number of threads (no floating-point reduction across threads);
+/// a failure is that of the first failing sequence.
 ///
 /// # Example
 /// At constant speed every pass multiplies Z(f) by A(i w; 1), so the fitted
