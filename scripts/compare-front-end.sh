@@ -11,15 +11,10 @@
 #
 # Exit status 0 when every file is identical, 1 otherwise (the differing
 # files listed).
-set -u
-[ $# -ge 2 ] || { echo "usage: $0 OLD_BIN NEW_BIN [DIR]" >&2; exit 2; }
-OLD=$(realpath "$1"); NEW=$(realpath "$2"); DIR=$(realpath -m "${3:-target/compare-front-end}")
-R=$PWD; E=$R/examples
+. "$(dirname "$0")/compare-lib.sh"
+compare_args target/compare-front-end "$@"
 run() {
-B=$1; O=$2
-rm -rf "$O"; mkdir -p "$O"; cd "$O"
-n=0
-c() { n=$((n+1)); local k=$(printf %02d $n); "$B" "$@" > $k.out 2> $k.err; echo $? > $k.rc; echo "$k: $*" >> cmds.txt; }
+start_run "$1" "$2"
 $B model --preset table1 --format toml > table1.toml
 $B model --physical $E/track-60e1-physical.toml --fmin 20 --fmax 3000 --format toml > track-fit.toml
 T=$E/track-60e1-physical.toml; L=$E/table1-physical.toml; BOGIE=$E/train-bogie.toml
@@ -123,8 +118,4 @@ cd "$R"
 }
 run "$OLD" "$DIR/old"
 run "$NEW" "$DIR/new"
-bad=0
-while read -r f; do cmp -s "$DIR/old/$f" "$DIR/new/$f" || { echo "differs: $f"; bad=1; }; done < <(cd "$DIR/old" && find . -type f | sort)
-[ -z "$(diff -rq "$DIR/old" "$DIR/new" | grep "^Only")" ] || { diff -rq "$DIR/old" "$DIR/new" | grep "^Only"; bad=1; }
-echo "$(cd "$DIR/old" && find . -type f | wc -l) files compared; $( [ $bad = 0 ] && echo identical || echo DIFFERENT )"
-exit $bad
+compare_dirs

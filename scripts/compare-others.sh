@@ -15,15 +15,10 @@
 # Exit status 0 when every file is identical, 1 otherwise (the differing
 # files listed). The paper's report.md/report.html and its summary line
 # hold run times, so they are left out; its CSVs, PNGs and SVGs are not.
-set -u
-[ $# -ge 2 ] || { echo "usage: $0 OLD_BIN NEW_BIN [DIR]" >&2; exit 2; }
-OLD=$(realpath "$1"); NEW=$(realpath "$2"); DIR=$(realpath -m "${3:-target/compare-others}")
-R=$PWD; E=$R/examples
+. "$(dirname "$0")/compare-lib.sh"
+compare_args target/compare-others "$@"
 run() {
-B=$1; O=$2
-rm -rf "$O"; mkdir -p "$O"; cd "$O"
-n=0
-c() { n=$((n+1)); local k=$(printf %02d $n); "$B" "$@" > $k.out 2> $k.err; echo $? > $k.rc; echo "$k: $*" >> cmds.txt; }
+start_run "$1" "$2"
 T=$E/track-60e1-physical.toml; D=$E/track-60e1-discrete.toml; M=$E/track-measured.toml
 L=$E/table1-physical.toml; BOGIE=$E/train-bogie.toml
 for s in "" paper response optimize site model growth sweep analytic receptance simulate; do c $s --help; done
@@ -110,8 +105,4 @@ mkdir -p "$DIR/bin/old" "$DIR/bin/new"
 cp "$OLD" "$DIR/bin/old/corrugation"; cp "$NEW" "$DIR/bin/new/corrugation"
 run "$DIR/bin/old/corrugation" "$DIR/old"
 run "$DIR/bin/new/corrugation" "$DIR/new"
-bad=0
-while read -r f; do cmp -s "$DIR/old/$f" "$DIR/new/$f" || { echo "differs: $f"; bad=1; }; done < <(cd "$DIR/old" && find . -type f | sort)
-[ -z "$(diff -rq "$DIR/old" "$DIR/new" | grep "^Only")" ] || { diff -rq "$DIR/old" "$DIR/new" | grep "^Only"; bad=1; }
-echo "$(cd "$DIR/old" && find . -type f | wc -l) files compared; $( [ $bad = 0 ] && echo identical || echo DIFFERENT )"
-exit $bad
+compare_dirs
