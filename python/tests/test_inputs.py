@@ -174,6 +174,10 @@ def test_gil_is_released_during_a_computation(table1):
 def test_ctrl_c_interrupts_a_long_simulation():
     code = textwrap.dedent("""
         import os, signal, threading, numpy as np, corrugation as cg
+        # Python's own SIGINT handler, whatever this process inherited: a
+        # shell running the tests in the background (`cmd &` without job
+        # control) passes SIGINT on ignored, and Python then keeps it so.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         m = cg.Model.preset("table1")
         z0 = np.zeros(200_000); z0[1000] = 1e-6
         threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
