@@ -60,16 +60,15 @@ pub(crate) fn least_squares(mut a: Matrix, mut b: Vec<f64>) -> Vec<f64> {
     let mut diag: Vec<f64> = vec![0.0; steps];
     let mut rank = 0;
     for k in 0..steps {
-        let pivot = (k..n)
-            .max_by(|&i, &j| norm2(&a.col(i)[k..]).total_cmp(&norm2(&a.col(j)[k..])))
-            .unwrap_or(k);
+        let (pivot, norm) = pivot_column(&a, k);
         if pivot != k {
             for r in 0..m {
                 a.data.swap(k * m + r, pivot * m + r);
             }
             perm.swap(k, pivot);
         }
-        let Some((v, tau, alpha)) = householder(&a.col(k)[k..]) else {
+        // The pivot's norm2 is that of column k's rows k.. after the swap.
+        let Some((v, tau, alpha)) = reflector(&a.col(k)[k..], norm) else {
             break;
         };
         if k > 0 && alpha.abs() <= RANK_TOLERANCE * diag[0].abs() {
@@ -99,6 +98,25 @@ pub(crate) fn least_squares(mut a: Matrix, mut b: Vec<f64>) -> Vec<f64> {
     x
 }
 
+/// The column c in k.. of the largest norm2 of rows k.. (on a tie the last
+/// such column, as `Iterator::max_by` picks with `f64::total_cmp`), each
+/// norm computed once: `(c, norm)`; k itself (norm 0) where no column is
+/// left.
+fn pivot_column(a: &Matrix, k: usize) -> (usize, f64) {
+    let mut best = k;
+    let Some(first) = (k < a.cols).then(|| norm2(&a.col(k)[k..])) else {
+        return (k, 0.0);
+    };
+    let mut largest = first;
+    for c in k + 1..a.cols {
+        let norm = norm2(&a.col(c)[k..]);
+        if largest.total_cmp(&norm) != std::cmp::Ordering::Greater {
+            (best, largest) = (c, norm);
+        }
+    }
+    (best, largest)
+}
+
 fn norm2(v: &[f64]) -> f64 {
     let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if big == 0.0 || !big.is_finite() {
@@ -110,7 +128,11 @@ fn norm2(v: &[f64]) -> f64 {
 /// The Householder reflector P = I - tau v v^T with P x = alpha e_1:
 /// `(v, tau, alpha)`, or `None` where x = 0.
 fn householder(x: &[f64]) -> Option<(Vec<f64>, f64, f64)> {
-    let norm = norm2(x);
+    reflector(x, norm2(x))
+}
+
+/// [`householder`] given `norm` = norm2(x).
+fn reflector(x: &[f64], norm: f64) -> Option<(Vec<f64>, f64, f64)> {
     if norm == 0.0 {
         return None;
     }
@@ -445,6 +467,42 @@ mod tests {
             }
         }
         det
+    }
+
+    /// The pivot is the column `max_by` over the norms picks (the last of
+    /// equal ones), on columns with ties, zeros, signed zeros and a NaN.
+    #[test]
+    fn pivot_column_is_the_last_largest_norm() {
+        let cols: [[f64; 3]; 7] = [
+            [9.0, 1.0, 0.0],
+            [0.0, 3.0, 4.0],
+            [9.0, 0.0, -0.0],
+            [0.0, -4.0, 3.0],
+            [9.0, 2.0, 1.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 2.0, 1.0],
+        ];
+        let mut a = Matrix::zeros(3, cols.len());
+        for (c, v) in cols.iter().enumerate() {
+            a.col_mut(c).copy_from_slice(v);
+        }
+        let by_max = |a: &Matrix, k: usize| {
+            (k..a.cols)
+                .max_by(|&i, &j| norm2(&a.col(i)[k..]).total_cmp(&norm2(&a.col(j)[k..])))
+                .unwrap()
+        };
+        for k in 0..3 {
+            let (c, norm) = pivot_column(&a, k);
+            assert_eq!(c, by_max(&a, k), "k = {k}");
+            assert_eq!(norm.to_bits(), norm2(&a.col(c)[k..]).to_bits());
+        }
+        // Rows 1..: norms 5 at columns 1 and 3 (the last, 3, wins).
+        assert_eq!(pivot_column(&a, 1), (3, 5.0));
+        a.col_mut(2)[2] = f64::NAN;
+        for k in 0..3 {
+            assert_eq!(pivot_column(&a, k).0, by_max(&a, k), "NaN, k = {k}");
+        }
+        assert_eq!(pivot_column(&a, 7), (7, 0.0));
     }
 
     /// An overdetermined consistent system is solved exactly; a rank-deficient

@@ -379,11 +379,18 @@ struct Fitted {
 impl Problem<'_> {
     /// Residues and error for fixed poles.
     fn residues(&self, poles: Vec<Pole>) -> Fitted {
-        let c = vf::residues(&poles, self.s, self.f, self.options.unit_dc, None);
-        let mut scratch = Vec::new();
+        let table = vf::basis_table(&poles, self.s);
+        self.residues_on(poles, &table)
+    }
+
+    /// [`Problem::residues`] given the poles' basis at the samples
+    /// (`vf::basis_table`).
+    fn residues_on(&self, poles: Vec<Pole>, table: &[Complex64]) -> Fitted {
+        let c = vf::residues(&poles, table, self.f, self.options.unit_dc, None);
         let (mut error, mut worst) = (0.0, 0);
-        for (k, (&s, &f)) in self.s.iter().zip(self.f).enumerate() {
-            let e = (vf::evaluate(&poles, &c, s, &mut scratch) - f).norm();
+        let rows = table.chunks_exact(vf::columns(&poles).max(1));
+        for (k, (phi, &f)) in rows.zip(self.f).enumerate() {
+            let e = (vf::evaluate_basis(phi, &c) - f).norm();
             if e > error || e.is_nan() {
                 (error, worst) = (e, k);
             }
@@ -401,12 +408,15 @@ impl Problem<'_> {
     fn iterate(&self, mut poles: Vec<Pole>) -> Result<Fitted> {
         let mut best: Option<Fitted> = None;
         let mut stalled = 0;
+        // The basis of the current poles, relocated from and then fitted on.
+        let mut table = vf::basis_table(&poles, self.s);
         for _ in 0..self.options.max_iterations {
-            poles = vf::relocate(&poles, self.s, self.f)?
+            poles = vf::relocate(&poles, &table, self.f)?
                 .into_iter()
                 .map(|p| self.bounded(p))
                 .collect();
-            let fitted = self.residues(poles.clone());
+            table = vf::basis_table(&poles, self.s);
+            let fitted = self.residues_on(poles.clone(), &table);
             let done = fitted.error <= self.options.tolerance;
             match &best {
                 Some(b) if fitted.error.is_nan() || fitted.error >= 0.99 * b.error => {
@@ -512,9 +522,10 @@ impl Problem<'_> {
         poles.extend(vf::real_comb(comb, self.s[0].im, 0.1 * top));
         let mut weights = vec![1.0; self.s.len()];
         let mut best: Option<Fitted> = None;
+        let table = vf::basis_table(&poles, self.s);
         for _ in 0..=self.options.lawson_iterations {
-            let c = vf::residues(&poles, self.s, self.f, self.options.unit_dc, Some(&weights));
-            let errors = self.errors(&poles, &c);
+            let c = vf::residues(&poles, &table, self.f, self.options.unit_dc, Some(&weights));
+            let errors = self.errors(&table, vf::columns(&poles), &c);
             let (worst, error) =
                 errors
                     .iter()
@@ -548,13 +559,13 @@ impl Problem<'_> {
         best
     }
 
-    /// |F_fit(s_k) - f_k| / scale at every sample.
-    fn errors(&self, poles: &[Pole], c: &[f64]) -> Vec<f64> {
-        let mut scratch = Vec::new();
-        self.s
-            .iter()
+    /// |F_fit(s_k) - f_k| / scale at every sample, from the basis `table`
+    /// of `columns` functions per sample (`vf::basis_table`).
+    fn errors(&self, table: &[Complex64], columns: usize, c: &[f64]) -> Vec<f64> {
+        table
+            .chunks_exact(columns.max(1))
             .zip(self.f)
-            .map(|(&s, &f)| (vf::evaluate(poles, c, s, &mut scratch) - f).norm() / self.scale)
+            .map(|(phi, &f)| (vf::evaluate_basis(phi, c) - f).norm() / self.scale)
             .collect()
     }
 }

@@ -43,8 +43,10 @@ fn basis(poles: &[Pole], s: Complex64, out: &mut Vec<Complex64>) {
     }
 }
 
-/// The basis at every sample: `k * n + j` holds basis function j at s_k.
-fn basis_table(poles: &[Pole], s: &[Complex64]) -> Vec<Complex64> {
+/// The basis at every sample: `k * n + j` holds basis function j at s_k
+/// (n = [`columns`]); what [`relocate`], [`residues`] and
+/// [`evaluate_basis`] take.
+pub(crate) fn basis_table(poles: &[Pole], s: &[Complex64]) -> Vec<Complex64> {
     let mut out = Vec::with_capacity(s.len() * columns(poles));
     for &sk in s {
         basis(poles, sk, &mut out);
@@ -60,11 +62,11 @@ const MIN_SIGMA_CONSTANT: f64 = 1e-8;
 /// sigma f ~ sum c_n phi_n, sigma = sum c~_n phi_n + d~, with the
 /// non-triviality row Re sum_k sigma(s_k) = K (weighted by ||f||_2 / K), and
 /// the new poles as the zeros of sigma, eig(A - b c~^T / d~); unstable ones
-/// are flipped into the left half-plane.
-pub(crate) fn relocate(poles: &[Pole], s: &[Complex64], f: &[Complex64]) -> Result<Vec<Pole>> {
+/// are flipped into the left half-plane. `table` is the poles'
+/// [`basis_table`] at the samples of `f`.
+pub(crate) fn relocate(poles: &[Pole], table: &[Complex64], f: &[Complex64]) -> Result<Vec<Pole>> {
     let n = columns(poles);
-    let k = s.len();
-    let table = basis_table(poles, s);
+    let k = f.len();
     let rows = 2 * k + 1;
     let mut a = Matrix::zeros(rows, 2 * n + 1);
     let weight = f.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt() / k as f64;
@@ -164,17 +166,17 @@ fn stable_part(re: f64, modulus: f64) -> f64 {
 /// squares on the real and imaginary rows, sample k's two rows multiplied
 /// by `weights[k]` (none: all 1). With `unit_dc`, subject to
 /// F(0) = sum_n c_n phi_n(0) = 1 (eq (F6)), by eliminating the unknown with
-/// the largest |phi_n(0)|.
+/// the largest |phi_n(0)|. `table` is the poles' [`basis_table`] at the
+/// samples of `f`.
 pub(crate) fn residues(
     poles: &[Pole],
-    s: &[Complex64],
+    table: &[Complex64],
     f: &[Complex64],
     unit_dc: bool,
     weights: Option<&[f64]>,
 ) -> Vec<f64> {
     let n = columns(poles);
-    let k = s.len();
-    let table = basis_table(poles, s);
+    let k = f.len();
     let mut a = Matrix::zeros(2 * k, n);
     let mut rhs = vec![0.0; 2 * k];
     for (kk, (&fk, phi)) in f.iter().zip(table.chunks_exact(n)).enumerate() {
@@ -224,16 +226,10 @@ pub(crate) fn residues(
     c
 }
 
-/// The normalised fit at `s`: sum_n c_n phi_n(s).
-pub(crate) fn evaluate(
-    poles: &[Pole],
-    c: &[f64],
-    s: Complex64,
-    scratch: &mut Vec<Complex64>,
-) -> Complex64 {
-    scratch.clear();
-    basis(poles, s, scratch);
-    scratch.iter().zip(c).map(|(p, c)| p * c).sum()
+/// The normalised fit sum_n c_n phi_n(s) from the basis `phi` at s (one
+/// sample's row of [`basis_table`]).
+pub(crate) fn evaluate_basis(phi: &[Complex64], c: &[f64]) -> Complex64 {
+    phi.iter().zip(c).map(|(p, c)| p * c).sum()
 }
 
 /// The normalised fit as real sections in s = w0 s' (eq (F1)): for a pair

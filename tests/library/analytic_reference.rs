@@ -9,6 +9,7 @@
 #![allow(dead_code)]
 
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
+use std::sync::LazyLock;
 
 use corrugation::ModalModel;
 use corrugation::analytic::InitialProfile;
@@ -17,6 +18,23 @@ use twofloat::TwoFloat;
 /// Double-double (about 106 significant bits).
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
 pub struct D(TwoFloat);
+
+/// 1 / n for n = 2..=11 (entry n - 2): the divisors of [`D::exp`]'s
+/// Taylor terms, `x / D::of(n)` being `x * D::of(n).recip()`.
+static EXP_RECIPROCALS: LazyLock<[D; 10]> =
+    LazyLock::new(|| std::array::from_fn(|i| D::of((i + 2) as f64).recip()));
+
+/// (1 / (2n (2n + 1)), 1 / ((2n + 1) (2n + 2))) for n = 1..12 (entry n - 1):
+/// the divisors of [`D::sin_cos`]'s Taylor terms.
+static SIN_COS_RECIPROCALS: LazyLock<[(D, D); 11]> = LazyLock::new(|| {
+    std::array::from_fn(|i| {
+        let n = i + 1;
+        let (a, b) = ((2 * n) as f64, (2 * n + 1) as f64);
+        let sin = D::of(a * b).recip();
+        let (a, b) = ((2 * n + 1) as f64, (2 * n + 2) as f64);
+        (sin, D::of(a * b).recip())
+    })
+});
 
 /// A double as double-double.
 pub fn d(x: f64) -> D {
@@ -64,8 +82,9 @@ impl D {
         // |r| <= 0.35 / 1024: 11 terms reach 1e-40.
         let mut term = r;
         let mut sum = r;
-        for n in 2..=11 {
-            term = term * r / D::of(n as f64);
+        // term r / n, with 1 / n from the table.
+        for inv in EXP_RECIPROCALS.iter() {
+            term = term * r * *inv;
             sum = sum + term;
         }
         for _ in 0..10 {
@@ -85,12 +104,12 @@ impl D {
         // |y| <= 0.05: terms to y^25 / 25! reach 1e-58.
         let (mut s, mut c1) = (y, -(y2 * D::of(0.5)));
         let (mut ts, mut tc) = (y, -(y2 * D::of(0.5)));
-        for n in 1..12 {
-            let (a, b) = ((2 * n) as f64, (2 * n + 1) as f64);
-            ts = -(ts * y2 / D::of(a * b));
+        // n = 1..12: ts y^2 / (2n (2n + 1)), tc y^2 / ((2n + 1) (2n + 2)),
+        // with the reciprocals from the table.
+        for &(inv_s, inv_c) in SIN_COS_RECIPROCALS.iter() {
+            ts = -(ts * y2 * inv_s);
             s = s + ts;
-            let (a, b) = ((2 * n + 1) as f64, (2 * n + 2) as f64);
-            tc = -(tc * y2 / D::of(a * b));
+            tc = -(tc * y2 * inv_c);
             c1 = c1 + tc;
         }
         for _ in 0..4 {
@@ -219,17 +238,24 @@ impl Div for C {
 pub fn transform(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, s: C) -> C {
     let kb = d(model.wear_gain());
     let alpha = d(1.0) + kb;
+    // Per mode, the same for every speed: (kc, 2 zeta om, om^2).
+    let modes: Vec<(D, D, D)> = model
+        .modes()
+        .iter()
+        .map(|m| {
+            let om = D::tau() * d(m.frequency_hz);
+            let q = d(1.0) - d(m.wheel_participation);
+            let kc = d(model.contact_stiffness()) / d(m.modal_mass) * q * q;
+            (kc, d(2.0) * d(m.damping_ratio) * om, om * om)
+        })
+        .collect();
+    let s2 = s * s;
     let mut w = C::one();
     for &a in speeds {
         let a = d(a);
         let mut sum = C::zero();
-        for m in model.modes() {
-            let om = D::tau() * d(m.frequency_hz);
-            let q = d(1.0) - d(m.wheel_participation);
-            let kc = d(model.contact_stiffness()) / d(m.modal_mass) * q * q;
-            let den = (s * s).scale(a * a)
-                + s.scale(d(2.0) * d(m.damping_ratio) * om * a)
-                + C::real(om * om);
+        for &(kc, damping, om2) in &modes {
+            let den = s2.scale(a * a) + s.scale(damping * a) + C::real(om2);
             sum += C::real(kc) / den;
         }
         w = w * (C::real(alpha) - sum.scale(kb));
@@ -246,6 +272,22 @@ pub fn transform(model: &ModalModel, speeds: &[f64], prof: &InitialProfile, s: C
             w.scale(d(amplitude) * b) / (s * s + C::real(b * b))
         }
         InitialProfile::Bump { .. } => unreachable!(),
+    }
+}
+
+/// The tables hold exactly the reciprocals the division would compute.
+#[test]
+fn reciprocal_tables_are_the_divisions() {
+    let x = d(0.3) + d(1e-20);
+    for (n, inv) in (2..=11).zip(EXP_RECIPROCALS.iter()) {
+        assert_eq!(x * *inv, x / D::of(n as f64), "exp n = {n}");
+    }
+    for (n, &(inv_s, inv_c)) in (1..12).zip(SIN_COS_RECIPROCALS.iter()) {
+        let (a, b, c) = ((2 * n) as f64, (2 * n + 1) as f64, (2 * n + 2) as f64);
+        assert_eq!(x * inv_s, x / D::of(a * b), "sin n = {n}");
+        assert_eq!(x * inv_c, x / D::of(b * c), "cos n = {n}");
+        // And each is 1 / (its integer) to double-double accuracy.
+        assert!((inv_s * D::of(a * b) - d(1.0)).to_f64().abs() < 1e-30);
     }
 }
 

@@ -21,40 +21,48 @@ pub(super) type Dense = Vec<Vec<f64>>;
 /// (`vectors[m]` the m-th) of K v = lambda M v, K symmetric and M
 /// symmetric positive definite, both n x n.
 pub(super) fn generalized(k: &Dense, m: &Dense) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
-    let n = k.len();
-    let l = cholesky(m)?;
-    // A = L^-1 K L^-T, formed as L^-1 (L^-1 K)^T (K symmetric).
-    let mut b = vec![vec![0.0; n]; n];
-    for j in 0..n {
-        let col: Vec<f64> = (0..n).map(|i| k[i][j]).collect();
-        b[j] = forward(&l, &col);
-    }
-    let mut a = vec![vec![0.0; n]; n];
-    for j in 0..n {
-        // Row j of L^-1 K is column j of (L^-1 K)^T = K L^-T.
-        let row: Vec<f64> = (0..n).map(|i| b[i][j]).collect();
-        let y = forward(&l, &row);
-        for i in 0..n {
-            a[i][j] = y[i];
+    generalized_flat(k.len(), &k.concat(), &m.concat())
+}
+
+/// [`generalized`] on flat row-major n x n matrices (element (i, j) at
+/// `i * n + j`), the storage every step below works on.
+fn generalized_flat(n: usize, k: &[f64], m: &[f64]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let l = cholesky(n, m)?;
+    // A = L^-1 K L^-T, formed as L^-1 (L^-1 K)^T (K symmetric). Row j of
+    // `b` is column j of L^-1 K.
+    let mut b = vec![0.0; n * n];
+    let mut col = vec![0.0; n];
+    for (j, bj) in b.chunks_exact_mut(n.max(1)).enumerate() {
+        for (c, kr) in col.iter_mut().zip(k.chunks_exact(n)) {
+            *c = kr[j];
         }
+        forward(n, &l, &col, bj);
     }
+    // Row j of L^-1 K is column j of (L^-1 K)^T = K L^-T; its L^-1 is
+    // column j of A, stored here as row j (`at` = A^T).
+    let mut at = vec![0.0; n * n];
+    for (j, aj) in at.chunks_exact_mut(n.max(1)).enumerate() {
+        for (c, br) in col.iter_mut().zip(b.chunks_exact(n)) {
+            *c = br[j];
+        }
+        forward(n, &l, &col, aj);
+    }
+    // Symmetrised: A_ij = A_ji = (A_ij + A_ji) / 2 (A_ij = at[j n + i]).
     for i in 0..n {
         for j in 0..i {
-            let s = 0.5 * (a[i][j] + a[j][i]);
-            a[i][j] = s;
-            a[j][i] = s;
+            let s = 0.5 * (at[j * n + i] + at[i * n + j]);
+            at[j * n + i] = s;
+            at[i * n + j] = s;
         }
     }
-    let (values, y) = jacobi(a);
+    let (values, y) = jacobi(n, at);
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&p, &q| values[p].total_cmp(&values[q]));
     let vals = order.iter().map(|&p| values[p]).collect();
+    let lt = transpose(n, &l);
     let vecs = order
         .iter()
-        .map(|&p| {
-            let col: Vec<f64> = (0..n).map(|i| y[i][p]).collect();
-            backward(&l, &col)
-        })
+        .map(|&p| backward(n, &lt, &y[p * n..(p + 1) * n]))
         .collect();
     Ok((vals, vecs))
 }
@@ -72,19 +80,20 @@ pub(super) fn hermitian(
     m: &[Vec<Complex64>],
 ) -> Result<(Vec<f64>, Vec<Vec<Complex64>>)> {
     let n = k.len();
-    let double = |a: &[Vec<Complex64>]| -> Dense {
-        let mut d = vec![vec![0.0; 2 * n]; 2 * n];
+    let w = 2 * n;
+    let double = |a: &[Vec<Complex64>]| -> Vec<f64> {
+        let mut d = vec![0.0; w * w];
         for i in 0..n {
             for j in 0..n {
-                d[i][j] = a[i][j].re;
-                d[i + n][j + n] = a[i][j].re;
-                d[i][j + n] = -a[i][j].im;
-                d[i + n][j] = a[i][j].im;
+                d[i * w + j] = a[i][j].re;
+                d[(i + n) * w + j + n] = a[i][j].re;
+                d[i * w + j + n] = -a[i][j].im;
+                d[(i + n) * w + j] = a[i][j].im;
             }
         }
         d
     };
-    let (values, vectors) = generalized(&double(k), &double(m))?;
+    let (values, vectors) = generalized_flat(w, &double(k), &double(m))?;
     let scale = values
         .iter()
         .fold(0.0f64, |s, v| s.max(v.abs()))
@@ -124,20 +133,33 @@ pub(super) fn hermitian(
 
 /// u^H M v.
 pub(super) fn m_dot(m: &[Vec<Complex64>], u: &[Complex64], v: &[Complex64]) -> Complex64 {
+    conj_dot(u, &m_times(m, v))
+}
+
+/// M v (each row's sum in column order).
+pub(super) fn m_times(m: &[Vec<Complex64>], v: &[Complex64]) -> Vec<Complex64> {
+    m.iter()
+        .take(v.len())
+        .map(|row| row.iter().zip(v).map(|(mij, vj)| mij * vj).sum::<Complex64>())
+        .collect()
+}
+
+/// u^H w (summed in index order): with w = M v, `m_dot(m, u, v)`.
+pub(super) fn conj_dot(u: &[Complex64], w: &[Complex64]) -> Complex64 {
     let mut s = Complex64::new(0.0, 0.0);
-    for i in 0..u.len() {
-        let mv: Complex64 = (0..v.len()).map(|j| m[i][j] * v[j]).sum();
-        s += u[i].conj() * mv;
+    for (ui, wi) in u.iter().zip(w) {
+        s += ui.conj() * wi;
     }
     s
 }
 
-/// The lower Cholesky factor of a symmetric positive-definite matrix.
-fn cholesky(m: &Dense) -> Result<Dense> {
-    let n = m.len();
-    let mut l = vec![vec![0.0; n]; n];
+/// The lower Cholesky factor of a symmetric positive-definite matrix
+/// (flat, row-major, n x n).
+fn cholesky(n: usize, m: &[f64]) -> Result<Vec<f64>> {
+    let mut l = vec![0.0; n * n];
     for j in 0..n {
-        let d = m[j][j] - (0..j).map(|p| l[j][p] * l[j][p]).sum::<f64>();
+        let lj = &l[j * n..j * n + j];
+        let d = m[j * n + j] - lj.iter().map(|x| x * x).sum::<f64>();
         if d.is_nan() || d <= 0.0 {
             return Err(Error::invalid(
                 "track",
@@ -146,89 +168,110 @@ fn cholesky(m: &Dense) -> Result<Dense> {
             ));
         }
         let d = d.sqrt();
-        l[j][j] = d;
-        for i in j + 1..n {
-            let s = m[i][j] - (0..j).map(|p| l[i][p] * l[j][p]).sum::<f64>();
-            l[i][j] = s / d;
+        l[j * n + j] = d;
+        let (top, below) = l.split_at_mut((j + 1) * n);
+        let lj = &top[j * n..j * n + j];
+        for (i, li) in (j + 1..n).zip(below.chunks_exact_mut(n)) {
+            let s = m[i * n + j] - li[..j].iter().zip(lj).map(|(a, b)| a * b).sum::<f64>();
+            li[j] = s / d;
         }
     }
     Ok(l)
 }
 
-/// L^-1 b (L lower triangular).
-fn forward(l: &Dense, b: &[f64]) -> Vec<f64> {
-    let n = b.len();
-    let mut y = vec![0.0; n];
+/// y = L^-1 b (L lower triangular, flat n x n).
+fn forward(n: usize, l: &[f64], b: &[f64], y: &mut [f64]) {
     for i in 0..n {
-        let s: f64 = (0..i).map(|p| l[i][p] * y[p]).sum();
-        y[i] = (b[i] - s) / l[i][i];
+        let li = &l[i * n..i * n + i + 1];
+        let s: f64 = li[..i].iter().zip(&y[..i]).map(|(a, b)| a * b).sum();
+        y[i] = (b[i] - s) / li[i];
     }
-    y
 }
 
-/// L^-T b.
-fn backward(l: &Dense, b: &[f64]) -> Vec<f64> {
-    let n = b.len();
+/// L^-T b, from `lt` = L^T (flat n x n).
+fn backward(n: usize, lt: &[f64], b: &[f64]) -> Vec<f64> {
     let mut x = vec![0.0; n];
     for i in (0..n).rev() {
-        let s: f64 = (i + 1..n).map(|p| l[p][i] * x[p]).sum();
-        x[i] = (b[i] - s) / l[i][i];
+        let ri = &lt[i * n..(i + 1) * n];
+        let s: f64 = ri[i + 1..].iter().zip(&x[i + 1..]).map(|(a, b)| a * b).sum();
+        x[i] = (b[i] - s) / ri[i];
     }
     x
 }
 
-/// The eigenvalues and eigenvectors (columns of the second) of a real
-/// symmetric matrix by cyclic Jacobi rotations, until every off-diagonal
-/// entry is below 1e-15 of the largest diagonal one (at most 60 sweeps).
-fn jacobi(mut a: Dense) -> (Vec<f64>, Dense) {
-    let n = a.len();
-    let mut v = vec![vec![0.0; n]; n];
+/// The transpose of a flat n x n matrix.
+fn transpose(n: usize, a: &[f64]) -> Vec<f64> {
+    let mut t = vec![0.0; n * n];
     for i in 0..n {
-        v[i][i] = 1.0;
+        for j in 0..n {
+            t[j * n + i] = a[i * n + j];
+        }
+    }
+    t
+}
+
+/// The eigenvalues and eigenvectors of a real symmetric matrix (flat n x n)
+/// by cyclic Jacobi rotations, until every off-diagonal entry is below
+/// 1e-15 of the largest diagonal one (at most 60 sweeps). The vectors come
+/// as the rows of the second (V^T, flat).
+fn jacobi(n: usize, mut a: Vec<f64>) -> (Vec<f64>, Vec<f64>) {
+    let mut vt = vec![0.0; n * n];
+    for i in 0..n {
+        vt[i * n + i] = 1.0;
     }
     for _ in 0..60 {
-        let diag = (0..n).fold(0.0f64, |s, i| s.max(a[i][i].abs()));
-        let off = (0..n)
-            .flat_map(|i| (0..i).map(move |j| (i, j)))
-            .fold(0.0f64, |s, (i, j)| s.max(a[i][j].abs()));
+        let diag = (0..n).fold(0.0f64, |s, i| s.max(a[i * n + i].abs()));
+        let off = (0..n).fold(0.0f64, |s, i| {
+            a[i * n..i * n + i].iter().fold(s, |s, x| s.max(x.abs()))
+        });
         if off <= 1e-15 * diag || off == 0.0 {
             break;
         }
         for p in 0..n {
             for q in p + 1..n {
-                if a[p][q].abs() <= 1e-300 {
+                if a[p * n + q].abs() <= 1e-300 {
                     continue;
                 }
-                rotate(&mut a, &mut v, p, q);
+                rotate(n, &mut a, &mut vt, p, q);
             }
         }
     }
-    ((0..n).map(|i| a[i][i]).collect(), v)
+    ((0..n).map(|i| a[i * n + i]).collect(), vt)
+}
+
+/// Rows p and q (p < q) of a flat matrix with rows of n.
+fn two_rows(a: &mut [f64], n: usize, p: usize, q: usize) -> (&mut [f64], &mut [f64]) {
+    let (top, rest) = a.split_at_mut(q * n);
+    (&mut top[p * n..(p + 1) * n], &mut rest[..n])
+}
+
+/// x <- c x - s y, y <- s x + c y, element by element.
+fn turn(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
+    for (xk, yk) in x.iter_mut().zip(y.iter_mut()) {
+        let (u, w) = (*xk, *yk);
+        *xk = c * u - s * w;
+        *yk = s * u + c * w;
+    }
 }
 
 /// One Jacobi rotation zeroing a[p][q] (the stable form of Numerical
-/// Recipes' `jacobi`: t = sgn(theta) / (|theta| + sqrt(theta^2 + 1))).
-fn rotate(a: &mut Dense, v: &mut Dense, p: usize, q: usize) {
-    let n = a.len();
-    let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+/// Recipes' `jacobi`: t = sgn(theta) / (|theta| + sqrt(theta^2 + 1))):
+/// columns p and q of A, then its rows p and q (from the updated columns),
+/// then rows p and q of V^T.
+fn rotate(n: usize, a: &mut [f64], vt: &mut [f64], p: usize, q: usize) {
+    let theta = (a[q * n + q] - a[p * n + p]) / (2.0 * a[p * n + q]);
     let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
     let c = 1.0 / (t * t + 1.0).sqrt();
     let s = t * c;
-    for k in 0..n {
-        let (akp, akq) = (a[k][p], a[k][q]);
-        a[k][p] = c * akp - s * akq;
-        a[k][q] = s * akp + c * akq;
+    for row in a.chunks_exact_mut(n) {
+        let (akp, akq) = (row[p], row[q]);
+        row[p] = c * akp - s * akq;
+        row[q] = s * akp + c * akq;
     }
-    for k in 0..n {
-        let (apk, aqk) = (a[p][k], a[q][k]);
-        a[p][k] = c * apk - s * aqk;
-        a[q][k] = s * apk + c * aqk;
-    }
-    for k in 0..n {
-        let (vkp, vkq) = (v[k][p], v[k][q]);
-        v[k][p] = c * vkp - s * vkq;
-        v[k][q] = s * vkp + c * vkq;
-    }
+    let (ap, aq) = two_rows(a, n, p, q);
+    turn(ap, aq, c, s);
+    let (vp, vq) = two_rows(vt, n, p, q);
+    turn(vp, vq, c, s);
 }
 
 #[cfg(test)]
