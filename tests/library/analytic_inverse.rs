@@ -87,15 +87,18 @@ fn reference(
         let n = circ.points;
         let c = C::new(d(circ.centre.re), d(circ.centre.im));
         let rho = d(circ.radius);
+        // The same at every node: 1 / n (a division is a product with the
+        // reciprocal), and t = x / V at every position.
+        let (inv_n, per_node) = (d(n as f64).recip(), d(1.0) / d(n as f64));
+        let ts: Vec<D> = x.iter().map(|&xi| d(xi) / d(model.mean_speed())).collect();
         for k in 0..n {
-            let th = D::tau() * d(k as f64) / d(n as f64);
+            let th = D::tau() * d(k as f64) * inv_n;
             let (sn, cs) = th.sin_cos();
             let dz = C::new(rho * cs, rho * sn);
             let s = c + dz;
             // (1 / 2 pi i) ds = (1 / 2 pi i) i dz dtheta -> dz / n per node.
-            let f = transform(model, speeds, prof, s) * dz.scale(d(1.0) / d(n as f64));
-            for (i, &xi) in x.iter().enumerate() {
-                let t = d(xi) / d(model.mean_speed());
+            let f = transform(model, speeds, prof, s) * dz.scale(per_node);
+            for (i, &t) in ts.iter().enumerate() {
                 let e = C::new(s.re * t, s.im * t).exp();
                 acc[i] = acc[i] + (f * e).re * d(circ.weight);
             }

@@ -205,15 +205,18 @@ fn per_pole_reference(
             .fold(f64::INFINITY, f64::min);
         let rho = d((0.25 * dist).min(2.0 / t_max));
         let c = C::new(d(p.re), d(p.im));
+        // The same at every node: 1 / nodes (a division is a product with
+        // the reciprocal), and t = x / V at every position.
+        let (inv_n, per_node) = (d(nodes as f64).recip(), d(1.0) / d(nodes as f64));
+        let ts: Vec<D> = x.iter().map(|&xv| d(xv) / d(model.mean_speed())).collect();
         for k in 0..nodes {
-            let th = D::tau() * d(k as f64) / d(nodes as f64);
+            let th = D::tau() * d(k as f64) * inv_n;
             let (sn, cs) = th.sin_cos();
             let dz = C::new(rho * cs, rho * sn);
             let s = c + dz;
             // (1 / 2 pi i) ds = dz dtheta / 2 pi -> dz / nodes per node.
-            let f = transform(model, speeds, prof, s) * dz.scale(d(1.0) / d(nodes as f64));
-            for (xi, &xv) in x.iter().enumerate() {
-                let t = d(xv) / d(model.mean_speed());
+            let f = transform(model, speeds, prof, s) * dz.scale(per_node);
+            for (xi, &t) in ts.iter().enumerate() {
                 let e = C::new(s.re * t, s.im * t).exp();
                 acc[xi] = acc[xi] + (f * e).re * d(weight);
             }

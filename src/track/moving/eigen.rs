@@ -140,7 +140,12 @@ pub(super) fn m_dot(m: &[Vec<Complex64>], u: &[Complex64], v: &[Complex64]) -> C
 pub(super) fn m_times(m: &[Vec<Complex64>], v: &[Complex64]) -> Vec<Complex64> {
     m.iter()
         .take(v.len())
-        .map(|row| row.iter().zip(v).map(|(mij, vj)| mij * vj).sum::<Complex64>())
+        .map(|row| {
+            row.iter()
+                .zip(v)
+                .map(|(mij, vj)| mij * vj)
+                .sum::<Complex64>()
+        })
         .collect()
 }
 
@@ -193,7 +198,11 @@ fn backward(n: usize, lt: &[f64], b: &[f64]) -> Vec<f64> {
     let mut x = vec![0.0; n];
     for i in (0..n).rev() {
         let ri = &lt[i * n..(i + 1) * n];
-        let s: f64 = ri[i + 1..].iter().zip(&x[i + 1..]).map(|(a, b)| a * b).sum();
+        let s: f64 = ri[i + 1..]
+            .iter()
+            .zip(&x[i + 1..])
+            .map(|(a, b)| a * b)
+            .sum();
         x[i] = (b[i] - s) / ri[i];
     }
     x
