@@ -314,6 +314,161 @@ mod tests {
         assert!(vals.windows(2).all(|w| w[0] <= w[1]));
     }
 
+    /// A pseudo-random symmetric n x n matrix (rows), entries in [-0.5, 0.5)
+    /// plus `shift` on the diagonal.
+    fn symmetric(n: usize, seed: u64, shift: f64) -> Dense {
+        let mut state = seed;
+        let mut a = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            for j in 0..=i {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+                let x = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                a[i][j] = x;
+                a[j][i] = x;
+            }
+            a[i][i] += shift;
+        }
+        a
+    }
+
+    /// The flat Jacobi: A v_p = lambda_p v_p and V^T V = I to rounding.
+    #[test]
+    fn jacobi_eigenpairs_are_orthonormal_and_satisfy_the_equation() {
+        let n = 14;
+        let a = symmetric(n, 11, 0.0);
+        let (values, vt) = jacobi(n, a.concat());
+        for p in 0..n {
+            let v = &vt[p * n..(p + 1) * n];
+            for i in 0..n {
+                let av: f64 = (0..n).map(|j| a[i][j] * v[j]).sum();
+                assert!((av - values[p] * v[i]).abs() < 1e-13, "{p} {i}");
+            }
+            for q in 0..n {
+                let dot: f64 = (0..n).map(|k| v[k] * vt[q * n + k]).sum();
+                let want = if p == q { 1.0 } else { 0.0 };
+                assert!((dot - want).abs() < 1e-13, "{p} {q}: {dot}");
+            }
+        }
+    }
+
+    /// The row-of-vectors form the flat code replaced, kept as the oracle:
+    /// Cholesky, L^-1 K L^-T, Jacobi and L^-T on `Vec<Vec<f64>>` with the
+    /// same expressions in the same order.
+    fn generalized_rows(k: &Dense, m: &Dense) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let n = k.len();
+        let mut l = vec![vec![0.0; n]; n];
+        for j in 0..n {
+            let d = m[j][j] - (0..j).map(|p| l[j][p] * l[j][p]).sum::<f64>();
+            let d = d.sqrt();
+            l[j][j] = d;
+            for i in j + 1..n {
+                let s = m[i][j] - (0..j).map(|p| l[i][p] * l[j][p]).sum::<f64>();
+                l[i][j] = s / d;
+            }
+        }
+        let forward = |b: &[f64]| {
+            let mut y = vec![0.0; n];
+            for i in 0..n {
+                let s: f64 = (0..i).map(|p| l[i][p] * y[p]).sum();
+                y[i] = (b[i] - s) / l[i][i];
+            }
+            y
+        };
+        let b: Dense = (0..n)
+            .map(|j| forward(&(0..n).map(|i| k[i][j]).collect::<Vec<_>>()))
+            .collect();
+        let mut a = vec![vec![0.0; n]; n];
+        for j in 0..n {
+            let y = forward(&(0..n).map(|i| b[i][j]).collect::<Vec<_>>());
+            for i in 0..n {
+                a[i][j] = y[i];
+            }
+        }
+        for i in 0..n {
+            for j in 0..i {
+                let s = 0.5 * (a[i][j] + a[j][i]);
+                a[i][j] = s;
+                a[j][i] = s;
+            }
+        }
+        let (values, v) = jacobi_rows(a);
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&p, &q| values[p].total_cmp(&values[q]));
+        let vecs = order
+            .iter()
+            .map(|&p| {
+                let mut x = vec![0.0; n];
+                for i in (0..n).rev() {
+                    let s: f64 = (i + 1..n).map(|r| l[r][i] * x[r]).sum();
+                    x[i] = (v[i][p] - s) / l[i][i];
+                }
+                x
+            })
+            .collect();
+        (order.iter().map(|&p| values[p]).collect(), vecs)
+    }
+
+    /// The oracle's Jacobi on rows: eigenvalues and V (vectors as columns).
+    fn jacobi_rows(mut a: Dense) -> (Vec<f64>, Dense) {
+        let n = a.len();
+        let mut v = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            v[i][i] = 1.0;
+        }
+        for _ in 0..60 {
+            let diag = (0..n).fold(0.0f64, |s, i| s.max(a[i][i].abs()));
+            let off = (0..n)
+                .flat_map(|i| (0..i).map(move |j| (i, j)))
+                .fold(0.0f64, |s, (i, j)| s.max(a[i][j].abs()));
+            if off <= 1e-15 * diag || off == 0.0 {
+                break;
+            }
+            for p in 0..n {
+                for q in p + 1..n {
+                    if a[p][q].abs() <= 1e-300 {
+                        continue;
+                    }
+                    let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                    let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                    let c = 1.0 / (t * t + 1.0).sqrt();
+                    let s = t * c;
+                    for k in 0..n {
+                        let (akp, akq) = (a[k][p], a[k][q]);
+                        a[k][p] = c * akp - s * akq;
+                        a[k][q] = s * akp + c * akq;
+                    }
+                    for k in 0..n {
+                        let (apk, aqk) = (a[p][k], a[q][k]);
+                        a[p][k] = c * apk - s * aqk;
+                        a[q][k] = s * apk + c * aqk;
+                    }
+                    for k in 0..n {
+                        let (vkp, vkq) = (v[k][p], v[k][q]);
+                        v[k][p] = c * vkp - s * vkq;
+                        v[k][q] = s * vkp + c * vkq;
+                    }
+                }
+            }
+        }
+        ((0..n).map(|i| a[i][i]).collect(), v)
+    }
+
+    /// The flat storage changes no bit of any eigenpair.
+    #[test]
+    fn flat_generalized_is_bit_identical_to_the_rows_form() {
+        for (n, seed) in [(3, 1), (13, 2), (26, 3), (40, 4)] {
+            let k = symmetric(n, seed, 0.0);
+            let m = symmetric(n, seed + 100, n as f64);
+            let (vals, vecs) = generalized(&k, &m).unwrap();
+            let (want_vals, want_vecs) = generalized_rows(&k, &m);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&vals), bits(&want_vals), "n = {n}");
+            for (v, w) in vecs.iter().zip(&want_vecs) {
+                assert_eq!(bits(v), bits(w), "n = {n}");
+            }
+        }
+    }
+
     #[test]
     fn hermitian_keeps_each_eigenvalue_once() {
         let c = |re, im| Complex64::new(re, im);
