@@ -76,9 +76,7 @@ pub(crate) fn least_squares(mut a: Matrix, mut b: Vec<f64>) -> Vec<f64> {
         }
         diag[k] = alpha;
         rank = k + 1;
-        for c in k + 1..n {
-            reflect(&v, tau, &mut a.col_mut(c)[k..]);
-        }
+        reflect_columns(&v, tau, &mut a, k);
         reflect(&v, tau, &mut b[k..]);
         // Column k below the diagonal is now zero; R_kk = alpha.
     }
@@ -103,18 +101,63 @@ pub(crate) fn least_squares(mut a: Matrix, mut b: Vec<f64>) -> Vec<f64> {
 /// norm computed once: `(c, norm)`; k itself (norm 0) where no column is
 /// left.
 fn pivot_column(a: &Matrix, k: usize) -> (usize, f64) {
-    let mut best = k;
-    let Some(first) = (k < a.cols).then(|| norm2(&a.col(k)[k..])) else {
+    if k >= a.cols {
         return (k, 0.0);
-    };
-    let mut largest = first;
-    for c in k + 1..a.cols {
-        let norm = norm2(&a.col(c)[k..]);
+    }
+    let norms = column_norms(a, k);
+    let (mut best, mut largest) = (k, norms[0]);
+    for (c, &norm) in (k + 1..).zip(&norms[1..]) {
         if largest.total_cmp(&norm) != std::cmp::Ordering::Greater {
             (best, largest) = (c, norm);
         }
     }
     (best, largest)
+}
+
+/// norm2 of rows k.. of every column from k on, four columns at a time
+/// ([`norm2_4`]).
+fn column_norms(a: &Matrix, k: usize) -> Vec<f64> {
+    let m = a.rows.max(1);
+    let mut out = Vec::with_capacity(a.cols - k);
+    let mut groups = a.data[k * m..].chunks_exact(4 * m);
+    for four in groups.by_ref() {
+        let col = |j: usize| &four[j * m + k..(j + 1) * m];
+        out.extend(norm2_4([col(0), col(1), col(2), col(3)]));
+    }
+    for c in groups.remainder().chunks_exact(m) {
+        out.push(norm2(&c[k..]));
+    }
+    out
+}
+
+/// [`norm2`] of four vectors of one length at once: the same operations
+/// on each, in the same order (four independent sums instead of one chain
+/// of dependent additions).
+fn norm2_4(v: [&[f64]; 4]) -> [f64; 4] {
+    let rows = || v[0].iter().zip(v[1]).zip(v[2]).zip(v[3]);
+    let mut big = [0.0f64; 4];
+    for (((a, b), c), e) in rows() {
+        big[0] = big[0].max(a.abs());
+        big[1] = big[1].max(b.abs());
+        big[2] = big[2].max(c.abs());
+        big[3] = big[3].max(e.abs());
+    }
+    // The start of `Iterator::sum` on f64 (what `norm2` folds from).
+    let zero: f64 = std::iter::empty::<f64>().sum();
+    let mut sum = [zero; 4];
+    for (((a, b), c), e) in rows() {
+        sum[0] += (a / big[0]).powi(2);
+        sum[1] += (b / big[1]).powi(2);
+        sum[2] += (c / big[2]).powi(2);
+        sum[3] += (e / big[3]).powi(2);
+    }
+    std::array::from_fn(|l| {
+        if big[l] == 0.0 || !big[l].is_finite() {
+            big[l]
+        } else {
+            big[l] * sum[l].sqrt()
+        }
+    })
 }
 
 fn norm2(v: &[f64]) -> f64 {
@@ -149,6 +192,56 @@ fn reflect(v: &[f64], tau: f64, y: &mut [f64]) {
     let f = tau * d;
     for (yi, vi) in y.iter_mut().zip(v) {
         *yi -= f * vi;
+    }
+}
+
+/// Rows k.. of every column after k of `a` <- (I - tau v v^T) themselves:
+/// [`reflect`] on each column, four columns at a time with their dot
+/// products interleaved (each still summed in row order from the same
+/// start, so every value is the same to the bit; four independent sums
+/// instead of one chain of dependent additions).
+fn reflect_columns(v: &[f64], tau: f64, a: &mut Matrix, k: usize) {
+    let m = a.rows;
+    let mut rest = &mut a.data[(k + 1) * m..];
+    while rest.len() >= 4 * m {
+        let (four, tail) = rest.split_at_mut(4 * m);
+        let (c0, r) = four.split_at_mut(m);
+        let (c1, r) = r.split_at_mut(m);
+        let (c2, c3) = r.split_at_mut(m);
+        reflect4(
+            v,
+            tau,
+            [&mut c0[k..], &mut c1[k..], &mut c2[k..], &mut c3[k..]],
+        );
+        rest = tail;
+    }
+    for c in rest.chunks_exact_mut(m.max(1)) {
+        reflect(v, tau, &mut c[k..]);
+    }
+}
+
+/// [`reflect`] on four vectors at once, the same operations on each.
+fn reflect4(v: &[f64], tau: f64, [y0, y1, y2, y3]: [&mut [f64]; 4]) {
+    // The start of `Iterator::sum` on f64 (what `reflect` folds from).
+    let zero: f64 = std::iter::empty::<f64>().sum();
+    let mut d = [zero; 4];
+    let rows = v
+        .iter()
+        .zip(y0.iter())
+        .zip(y1.iter())
+        .zip(y2.iter())
+        .zip(y3.iter());
+    for ((((vi, a), b), c), e) in rows {
+        d[0] += vi * a;
+        d[1] += vi * b;
+        d[2] += vi * c;
+        d[3] += vi * e;
+    }
+    for (y, d) in [y0, y1, y2, y3].into_iter().zip(d) {
+        let f = tau * d;
+        for (yi, vi) in y.iter_mut().zip(v) {
+            *yi -= f * vi;
+        }
     }
 }
 
@@ -503,6 +596,44 @@ mod tests {
             assert_eq!(pivot_column(&a, k).0, by_max(&a, k), "NaN, k = {k}");
         }
         assert_eq!(pivot_column(&a, 7), (7, 0.0));
+        // The grouped norms are norm2's, bit for bit (NaN, zeros, a group
+        // of four and a remainder).
+        for k in 0..3 {
+            let got: Vec<u64> = column_norms(&a, k).iter().map(|x| x.to_bits()).collect();
+            let want: Vec<u64> = (k..a.cols)
+                .map(|c| norm2(&a.col(c)[k..]).to_bits())
+                .collect();
+            assert_eq!(got, want, "k = {k}");
+        }
+    }
+
+    /// The grouped reflection gives every bit of the one-by-one
+    /// [`reflect`], signed zeros and column counts not a multiple of 4
+    /// included.
+    #[test]
+    fn reflect_columns_is_reflect_on_each_column() {
+        let (m, n) = (9, 12);
+        let mut state = 3u64;
+        let mut a = Matrix::zeros(m, n);
+        for x in a.data.iter_mut() {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+            *x = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        }
+        // A column of signed zeros: its dot product and update keep their
+        // signs only if the sums start where `reflect`'s do.
+        a.col_mut(6).iter_mut().for_each(|x| *x = -0.0);
+        for k in 0..4 {
+            let (v, tau, _) = householder(&a.col(k)[k..]).unwrap();
+            let mut want = a.clone();
+            for c in k + 1..n {
+                reflect(&v, tau, &mut want.col_mut(c)[k..]);
+            }
+            let mut got = a.clone();
+            reflect_columns(&v, tau, &mut got, k);
+            let bits = |x: &Matrix| x.data.iter().map(|t| t.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "k = {k}");
+            a = want;
+        }
     }
 
     /// An overdetermined consistent system is solved exactly; a rank-deficient
