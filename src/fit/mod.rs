@@ -122,7 +122,7 @@ use num_complex::Complex64;
 use crate::error::require_positive;
 use crate::{Error, Result};
 
-mod linalg;
+pub(crate) mod linalg;
 mod rational;
 mod vf;
 

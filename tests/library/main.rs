@@ -19,6 +19,7 @@ mod growth_common;
 mod growth_reference;
 mod messages;
 mod moving;
+mod moving_causal;
 mod moving_hertz;
 mod moving_study;
 mod nonlinear_track;

@@ -58,7 +58,7 @@ fn ring_matches_the_infinite_track() {
             let (mut worst, mut at, mut scaled) = (0.0f64, 0.0, 0.0f64);
             for f in log_grid(50.0, 2500.0, 25) {
                 let g = track.receptance(x, 0.0, f);
-                let h = ring.hysteretic_receptance(x, f);
+                let h = ring.element_receptance(x, f);
                 let e = (h - g).norm() / g.norm();
                 if e > worst {
                     (worst, at) = (e, f);
@@ -102,7 +102,7 @@ fn kept_modes_carry_the_band() {
         for x in [0.0, 0.3] {
             let (mut truncation, mut causal, mut uncoupled) = (0.0f64, 0.0f64, 0.0f64);
             for f in log_grid(BAND[0], BAND[1], 15) {
-                let h = ring.hysteretic_receptance(x, f);
+                let h = ring.element_receptance(x, f);
                 let off = |g: Complex64| (g - h).norm() / h.norm();
                 truncation = truncation.max(off(ring.coupled_receptance(x, f, true)));
                 causal = causal.max(off(ring.receptance(x, f)));

@@ -26,7 +26,7 @@
 //! (eq (MW4)). Neglected: the damping's coupling between modes of one
 //! Bloch wavenumber (non-proportional damping) and the frequency
 //! dependence of the loss away from each resonance; [`Ring::receptance`]
-//! against [`Ring::hysteretic_receptance`] (the same elements solved with
+//! against [`Ring::element_receptance`] (the same elements solved with
 //! the complex stiffness) measures what that costs.
 //!
 //! **Truncation.** Modes up to `cutoff_hz` are kept; those above it enter
@@ -42,8 +42,13 @@ use super::{DampingLaw, MIN_LOSS_FACTOR, SupportKind, Track};
 use crate::error::require_positive;
 use crate::{Error, Result};
 
+mod causal;
 mod eigen;
 mod element;
+mod relaxation;
+
+pub use causal::{CAUSAL_FIT_TOLERANCE, CausalDamping};
+pub use relaxation::RelaxationLaw;
 
 use element::Element;
 
@@ -172,6 +177,8 @@ pub struct Ring {
     /// Per element of the bay, the static flexibility of the modes above
     /// the cutoff on its DOFs (m/N per unit shape).
     residual: Vec<[[f64; 4]; 4]>,
+    /// A causal track's laws and modes (boxed: the ring stays small).
+    causal: Option<Box<CausalDamping>>,
 }
 
 /// The kept modes of one Bloch wave and their damping coupling.
@@ -185,6 +192,9 @@ pub(crate) struct Group {
     pub count: usize,
     /// U^H K_I U (count x count, Hermitian), rad^2/s^2.
     pub loss: Vec<Vec<C>>,
+    /// A causal ring's U^H K_e U of the rail, the pad and the ballast
+    /// (each count x count, Hermitian), rad^2/s^2; empty otherwise.
+    pub parts: Vec<Vec<Vec<C>>>,
 }
 
 /// The eigenvalues (rad^2/s^2) and M-orthonormal eigenvectors of one bay.
@@ -196,6 +206,9 @@ struct BayMatrices {
     k: Vec<Vec<C>>,
     k_loss: Vec<Vec<C>>,
     m: Vec<Vec<C>>,
+    /// A causal ring's stiffness of each part (rail, pad, ballast); empty
+    /// otherwise.
+    parts: Vec<Vec<Vec<C>>>,
 }
 
 impl Ring {
@@ -214,15 +227,20 @@ impl Ring {
     /// assert!((k / t.static_stiffness(0.0) - 1.0).abs() < 1e-4, "{k}");
     /// ```
     pub fn new(track: &Track, options: RingOptions) -> Result<Ring> {
-        track.validate()?;
         if track.damping != DampingLaw::Hysteretic {
             return Err(Error::invalid(
                 "track.damping",
                 track.damping.name(),
-                "the moving wheel's ring takes the hysteretic law only (its modes are damped \
-                 at their own frequencies; the causal law has no static stiffness)",
+                "a causal track's ring is built with Ring::causal (its law fitted by relaxation \
+                 terms over a band: the causal law has no static stiffness)",
             ));
         }
+        Ring::build(track, options, None)
+    }
+
+    /// [`Ring::new`] with a causal track's damping, `causal`, or none.
+    fn build(track: &Track, options: RingOptions, causal: Option<CausalDamping>) -> Result<Ring> {
+        track.validate()?;
         if options.bays < 2 {
             return Err(Error::invalid("bays", options.bays, "must be at least 2"));
         }
@@ -238,6 +256,7 @@ impl Ring {
             modes: Vec::new(),
             groups: Vec::new(),
             residual: vec![[[0.0; 4]; 4]; options.elements_per_bay],
+            causal: causal.map(Box::new),
         };
         // The waves' eigenproblems are independent: solved in parallel,
         // added in order (the same modes and residual as one by one).
@@ -254,7 +273,10 @@ impl Ring {
     fn solve_wave(&self, j: usize) -> Result<(BayMatrices, Eigen)> {
         let n = self.options.bays;
         let paired = 2 * j != n && j != 0;
-        let bay = self.bay_matrices(j);
+        let mut bay = self.bay_matrices(j);
+        if self.causal.is_some() {
+            bay.parts = causal::PARTS.map(|w| self.stiffness(j, w)).to_vec();
+        }
         let eigen = if paired {
             eigen::hermitian(&bay.k, &bay.m)?
         } else {
@@ -316,11 +338,18 @@ impl Ring {
                         .collect()
                 })
                 .collect();
+            let parts = (bay.parts.iter())
+                .map(|k| {
+                    let row = |a: &Vec<C>| kept_u.iter().map(|b| eigen::m_dot(k, a, b)).collect();
+                    kept_u.iter().map(row).collect()
+                })
+                .collect();
             self.groups.push(Group {
                 wave: j,
                 first,
                 count: kept_u.len(),
                 loss,
+                parts,
             });
         }
     }
@@ -423,7 +452,7 @@ impl Ring {
     /// sum phi_n(x)^2 / (w_n^2 - w^2 + i eta_n w_n^2), plus the residual
     /// (m/N). Not causal, and not a model of the pass: a check that
     /// separates the two neglects of eq (MW4). Against
-    /// [`Ring::hysteretic_receptance`] it keeps the modes' damping
+    /// [`Ring::element_receptance`] it keeps the modes' damping
     /// uncoupled but drops the viscous law's frequency dependence; against
     /// [`Ring::coupled_receptance`] with `hysteretic` it drops only the
     /// coupling (docs/model.md, "Damping in the time domain").
@@ -529,24 +558,34 @@ impl Ring {
     }
 
     /// The driving-point receptance at `x` of the same finite elements
-    /// solved in the frequency domain with the hysteretic stiffness
-    /// K (1 + i eta) of every part (no modes, no truncation), m/N:
-    /// (1/N) sum_j t_j^H (K_j + i K_I,j - w^2 M_j)^-1 t_j over all N Bloch
-    /// waves, plus the element's own flexibility under the force (eq
+    /// solved in the frequency domain with the track's own damping law on
+    /// every part, K_e F_e(w) ([`DampingLaw::factor`]: k (1 + i eta), or
+    /// the causal (D2)), with no modes and no truncation, m/N:
+    /// (1/N) sum_j t_j^H (sum_e K_e,j F_e - w^2 M_j)^-1 t_j over all N
+    /// Bloch waves, plus the element's own flexibility under the force (eq
     /// (MW5b)). Loss factors below [`MIN_LOSS_FACTOR`] are raised to it.
-    pub fn hysteretic_receptance(&self, x: f64, frequency_hz: f64) -> C {
+    /// The reference of the modal models ([`Ring::receptance`],
+    /// [`Ring::coupled_receptance`], [`Ring::causal_receptance`]).
+    pub fn element_receptance(&self, x: f64, frequency_hz: f64) -> C {
         let (_, e, xi) = self.locate(x);
         let n = self.shape_functions(xi);
-        let w2 = (std::f64::consts::TAU * frequency_hz).powi(2);
+        let w = std::f64::consts::TAU * frequency_hz;
+        let law = self.track.damping;
+        let factors = self.losses().map(|eta| law.factor(eta, w));
         let bays = self.options.bays;
         let mut g = C::new(0.0, 0.0);
         for j in 0..bays {
-            let bay = self.bay_matrices(j);
-            let size = bay.k.len();
-            let mut d = vec![vec![C::new(0.0, 0.0); size]; size];
-            for r in 0..size {
-                for c in 0..size {
-                    d[r][c] = bay.k[r][c] + C::i() * bay.k_loss[r][c] - w2 * bay.m[r][c];
+            let mut d = self.mass(j);
+            for row in d.iter_mut() {
+                for v in row.iter_mut() {
+                    *v *= -w * w;
+                }
+            }
+            for (part, f) in causal::PARTS.iter().zip(factors) {
+                for (dr, kr) in d.iter_mut().zip(self.stiffness(j, *part)) {
+                    for (v, k) in dr.iter_mut().zip(kr) {
+                        *v += k * f;
+                    }
                 }
             }
             let t = self.load_vector(j, e, &n);
@@ -598,7 +637,11 @@ impl Ring {
     /// The loss factors of the rail, the pad and the ballast, floored at
     /// [`MIN_LOSS_FACTOR`] (as [`Track::receptance`] does above 0 Hz).
     fn losses(&self) -> [f64; 3] {
-        let t = &self.track;
+        Ring::floored_losses(&self.track)
+    }
+
+    /// [`Ring::losses`] of `track`.
+    fn floored_losses(t: &Track) -> [f64; 3] {
         [
             t.rail_loss_factor.max(MIN_LOSS_FACTOR),
             t.support.pad_loss_factor.max(MIN_LOSS_FACTOR),
@@ -608,44 +651,77 @@ impl Ring {
 
     /// The bay's K, K_I and M at Bloch wave j (eq (MW3)).
     fn bay_matrices(&self, j: usize) -> BayMatrices {
+        BayMatrices {
+            k: self.stiffness(j, [1.0; 3]),
+            k_loss: self.stiffness(j, self.losses()),
+            m: self.mass(j),
+            parts: Vec::new(),
+        }
+    }
+
+    /// The bay's stiffness at Bloch wave j with each part weighted:
+    /// `weights` [rail, pad, ballast] times each part's stiffness (eq
+    /// (MW3); [1, 1, 1] is K, the loss factors K_I, a unit vector one part).
+    fn stiffness(&self, j: usize, weights: [f64; 3]) -> Vec<Vec<C>> {
         let size = self.bay_size();
-        let zero = C::new(0.0, 0.0);
-        let mut bay = BayMatrices {
-            k: vec![vec![zero; size]; size],
-            k_loss: vec![vec![zero; size]; size],
-            m: vec![vec![zero; size]; size],
-        };
-        let [eta_r, _, _] = self.losses();
+        let mut k = vec![vec![C::new(0.0, 0.0); size]; size];
         let ke = self.element.stiffness(&self.track.rail);
+        for e in 0..self.options.elements_per_bay {
+            let dofs = self.element_dofs(j, e);
+            for (a, &(p, fa)) in dofs.iter().enumerate() {
+                for (b, &(q, fb)) in dofs.iter().enumerate() {
+                    k[p][q] += fa.conj() * fb * (weights[0] * ke[a][b]);
+                }
+            }
+        }
+        match self.track.kind {
+            SupportKind::Discrete => self.add_seat(&mut k, weights),
+            SupportKind::Continuous => {
+                for e in 0..self.options.elements_per_bay {
+                    self.add_foundation(&mut k, j, e, weights);
+                }
+            }
+        }
+        k
+    }
+
+    /// The bay's mass at Bloch wave j: the rail's elements and the
+    /// sleepers (eq (MW3)).
+    fn mass(&self, j: usize) -> Vec<Vec<C>> {
+        let size = self.bay_size();
+        let mut m = vec![vec![C::new(0.0, 0.0); size]; size];
         let me = self.element.mass(&self.track.rail);
         let count = self.options.elements_per_bay;
         for e in 0..count {
             let dofs = self.element_dofs(j, e);
             for (a, &(p, fa)) in dofs.iter().enumerate() {
                 for (b, &(q, fb)) in dofs.iter().enumerate() {
-                    let phase = fa.conj() * fb;
-                    bay.k[p][q] += phase * ke[a][b];
-                    bay.k_loss[p][q] += phase * (eta_r * ke[a][b]);
-                    bay.m[p][q] += phase * me[a][b];
+                    m[p][q] += fa.conj() * fb * me[a][b];
                 }
             }
         }
+        let s = self.track.support;
         match self.track.kind {
-            SupportKind::Discrete => self.add_seat(&mut bay, j),
+            SupportKind::Discrete => m[2 * count][2 * count] += s.sleeper_mass,
             SupportKind::Continuous => {
                 for e in 0..count {
-                    self.add_foundation(&mut bay, j, e);
+                    let (dofs, _, layer) = self.foundation(j, e);
+                    let ms = s.sleeper_mass / self.track.sleeper_spacing;
+                    for (a, &(p, fa)) in dofs.iter().enumerate() {
+                        for (b, &(q, fb)) in dofs.iter().enumerate() {
+                            m[p][q] += fa.conj() * fb * (ms * layer[a][b]);
+                        }
+                    }
                 }
             }
         }
-        bay
+        m
     }
 
     /// The seat at node 0 (discrete supports): the pad between the rail
-    /// and the sleeper, the ballast under it, the sleeper's mass.
-    fn add_seat(&self, bay: &mut BayMatrices, _j: usize) {
+    /// and the sleeper, the ballast under it, each times its weight.
+    fn add_seat(&self, k: &mut [Vec<C>], [_, w_pad, w_ballast]: [f64; 3]) {
         let s = self.track.support;
-        let [_, eta_p, eta_b] = self.losses();
         let (rail, sleeper) = (0, 2 * self.options.elements_per_bay);
         let kp = s.pad_stiffness;
         for (p, q, v) in [
@@ -654,24 +730,33 @@ impl Ring {
             (sleeper, rail, -kp),
             (sleeper, sleeper, kp),
         ] {
-            bay.k[p][q] += v;
-            bay.k_loss[p][q] += eta_p * v;
+            k[p][q] += w_pad * v;
         }
-        bay.k[sleeper][sleeper] += s.ballast_stiffness;
-        bay.k_loss[sleeper][sleeper] += eta_b * s.ballast_stiffness;
-        bay.m[sleeper][sleeper] += s.sleeper_mass;
+        k[sleeper][sleeper] += w_ballast * s.ballast_stiffness;
     }
 
-    /// The continuous foundation over element `e` (eq (MW3)): the sleeper
-    /// layer s(x) linear between the nodes, the pad's energy
-    /// (k_p / L) int (w - s)^2 dx, the ballast's (k_b / L) int s^2 dx and
-    /// the layer's mass (m_s / L) int s^2 dx, by the 4-point Gauss rule
-    /// (exact for these polynomials).
-    fn add_foundation(&self, bay: &mut BayMatrices, j: usize, e: usize) {
+    /// The continuous foundation's stiffness over element `e` (eq (MW3)),
+    /// the pad's and the ballast's times their weights.
+    fn add_foundation(&self, k: &mut [Vec<C>], j: usize, e: usize, weights: [f64; 3]) {
         let s = self.track.support;
-        let [_, eta_p, eta_b] = self.losses();
-        let count = self.options.elements_per_bay;
         let spacing = self.track.sleeper_spacing;
+        let (kp, kb) = (s.pad_stiffness / spacing, s.ballast_stiffness / spacing);
+        let (dofs, pad, layer) = self.foundation(j, e);
+        for (a, &(p, fa)) in dofs.iter().enumerate() {
+            for (b, &(q, fb)) in dofs.iter().enumerate() {
+                let v = weights[1] * kp * pad[a][b] + weights[2] * kb * layer[a][b];
+                k[p][q] += fa.conj() * fb * v;
+            }
+        }
+    }
+
+    /// The continuous foundation over element `e` (eq (MW3)): its six DOFs
+    /// (the rail's four, the sleeper layer s(x) linear between the nodes)
+    /// with their Bloch factors, and per unit stiffness the pad's energy
+    /// int (w - s)^2 dx and the layer's int s^2 dx, by the 4-point Gauss
+    /// rule (exact for these polynomials).
+    fn foundation(&self, j: usize, e: usize) -> ([(usize, C); 6], [[f64; 6]; 6], [[f64; 6]; 6]) {
+        let count = self.options.elements_per_bay;
         let rail = self.element_dofs(j, e);
         let one = C::new(1.0, 0.0);
         let far = if e + 1 == count {
@@ -688,11 +773,6 @@ impl Ring {
             far,
         ];
         let l = self.element.length;
-        let (kp, kb, ms) = (
-            s.pad_stiffness / spacing,
-            s.ballast_stiffness / spacing,
-            s.sleeper_mass / spacing,
-        );
         let mut pad = [[0.0; 6]; 6];
         let mut layer = [[0.0; 6]; 6];
         for &(xi, w) in &element::GAUSS4 {
@@ -706,15 +786,7 @@ impl Ring {
                 }
             }
         }
-        for (a, &(p, fa)) in dofs.iter().enumerate() {
-            for (b, &(q, fb)) in dofs.iter().enumerate() {
-                let phase = fa.conj() * fb;
-                let k = kp * pad[a][b] + kb * layer[a][b];
-                bay.k[p][q] += phase * k;
-                bay.k_loss[p][q] += phase * (eta_p * kp * pad[a][b] + eta_b * kb * layer[a][b]);
-                bay.m[p][q] += phase * (ms * layer[a][b]);
-            }
-        }
+        (dofs, pad, layer)
     }
 
     /// Per element, the mode's rail DOFs in the Bloch frame, times `scale`.
@@ -730,7 +802,7 @@ impl Ring {
 
 /// Solves the complex system d u = t by Gaussian elimination with partial
 /// pivoting (the bay's dynamic stiffness, 13 to 40 unknowns).
-fn solve(mut d: Vec<Vec<C>>, mut t: Vec<C>) -> Vec<C> {
+pub(super) fn solve(mut d: Vec<Vec<C>>, mut t: Vec<C>) -> Vec<C> {
     let n = t.len();
     for k in 0..n {
         let p = (k..n)
