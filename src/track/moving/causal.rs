@@ -14,7 +14,7 @@
 use num_complex::Complex64;
 
 use super::relaxation::RelaxationLaw;
-use super::{Ring, RingOptions, solve};
+use super::{Group, Ring, RingOptions, solve};
 use crate::track::{DampingLaw, Track};
 use crate::{Error, Result};
 
@@ -89,6 +89,40 @@ impl Ring {
         Ring::build(track, options, Some(damping))
     }
 
+    /// The dynamic stiffness of a group's kept modes at `w` rad/s (eq
+    /// (MW12)), the inertia left out: sum over the pad and the ballast of
+    /// P_e F_e(i w) with their fitted laws, plus the rail's P_rail with its
+    /// law's departure from 1 on the diagonal, each mode m's at its own
+    /// frequency w_m, P_rail,mm (Re F_r(i w_m) - 1 + i (w / w_m) Im F_r(i
+    /// w_m)) (the rail's loss, eta 0.02, is a spring and a dashpot per
+    /// mode: eq (MW12b)).
+    fn group_stiffness(&self, causal: &CausalDamping, group: &Group, w: f64) -> Vec<Vec<C>> {
+        let c = group.count;
+        let mut d = vec![vec![C::new(0.0, 0.0); c]; c];
+        let pad = causal.laws[1].factor(w);
+        let ballast = causal.laws[2].factor(w);
+        for (p, f) in group.parts.iter().zip([C::new(1.0, 0.0), pad, ballast]) {
+            for (dr, pr) in d.iter_mut().zip(p) {
+                for (v, k) in dr.iter_mut().zip(pr) {
+                    *v += k * f;
+                }
+            }
+        }
+        for m in 0..c {
+            let (shift, loss) = self.rail_departure(group, m);
+            d[m][m] += group.parts[0][m][m] * C::new(shift, loss * w);
+        }
+        d
+    }
+
+    /// The rail's law at kept mode m of `group`'s own frequency w_m (eq
+    /// (MW12b)): Re F_r(i w_m) - 1 and Im F_r(i w_m) / w_m (s/rad).
+    pub(super) fn rail_departure(&self, group: &Group, m: usize) -> (f64, f64) {
+        let wm = std::f64::consts::TAU * self.modes[group.first + m].frequency_hz;
+        let f = self.track.damping.factor(self.losses()[0], wm);
+        (f.re - 1.0, f.im / wm)
+    }
+
     /// A causal ring's damping; `None` for a hysteretic track.
     pub fn causal_damping(&self) -> Option<&CausalDamping> {
         self.causal.as_deref()
@@ -110,18 +144,10 @@ impl Ring {
         let (_, e, xi) = self.locate(x);
         let n = self.shape_functions(xi);
         let w = std::f64::consts::TAU * frequency_hz;
-        let factors = causal.laws.each_ref().map(|l| l.factor(w));
         let mut g = C::new(self.residual_at(e, &n, xi), 0.0);
         for group in &self.groups {
             let c = group.count;
-            let mut d = vec![vec![C::new(0.0, 0.0); c]; c];
-            for (p, f) in group.parts.iter().zip(factors) {
-                for (dr, pr) in d.iter_mut().zip(p) {
-                    for (v, k) in dr.iter_mut().zip(pr) {
-                        *v += k * f;
-                    }
-                }
-            }
+            let mut d = self.group_stiffness(causal, group, w);
             for (r, row) in d.iter_mut().enumerate() {
                 row[r] -= w * w;
             }
@@ -138,4 +164,140 @@ impl Ring {
         }
         Ok(g)
     }
+}
+
+/// One Bloch wave of a causal ring in its complex modes (eq (MW13)): the
+/// state y = (q, v, rho) of the wave's kept modes q, their velocities v
+/// and the relaxation variables rho_e,j of the pad and the ballast (one
+/// per term and per rank of P_e = B_e B_e^H),
+///
+///     q' = v,
+///     v' = f - K_0 q - C_r v - sum_e,j a_e,j B_e rho_e,j,
+///     rho_e,j' = B_e^H v - p_e,j rho_e,j,
+///
+/// K_0 = P_rail (1 + the rail's shift on the diagonal) + sum_e a_e,0 P_e
+/// and C_r the rail's dashpots (eq (MW12b)), written y' = A y + [0; f; 0]
+/// and diagonalised, A = V diag(lambda) W^H. Its transfer from the modal
+/// force f to q is (eq (MW12)) sum_m V_q,m W^H_m,v / (s - lambda_m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WaveModes {
+    /// The Bloch index j.
+    pub wave: usize,
+    /// The kept modes' first index in [`Ring::modes`] and their count c.
+    pub first: usize,
+    /// c.
+    pub count: usize,
+    /// lambda_m, rad/s.
+    pub values: Vec<C>,
+    /// V_q: per kept mode (c rows), its share of each complex mode.
+    pub output: Vec<Vec<C>>,
+    /// W^H restricted to the velocity rows: per complex mode, its weight
+    /// on each kept mode's force (c values).
+    pub input: Vec<Vec<C>>,
+}
+
+/// The relative eigenvalue below which a part's P_e has no rank there.
+const RANK_TOLERANCE: f64 = 1e-12;
+
+impl Ring {
+    /// Each Bloch wave of a causal ring in its complex modes (eq (MW13));
+    /// refused for a hysteretic ring, or where a wave's decomposition is
+    /// not to be trusted (its residuals, [`super::schur::decompose`]).
+    pub fn wave_modes(&self) -> Result<Vec<WaveModes>> {
+        let Some(causal) = self.causal.as_deref() else {
+            return Err(Error::invalid(
+                "ring",
+                "hysteretic",
+                "has no complex modes (built by Ring::new)",
+            ));
+        };
+        use crate::numeric::par;
+        par::try_map(self.groups.len(), &|g| {
+            self.wave_modes_of(causal, &self.groups[g])
+        })
+    }
+
+    /// [`Ring::wave_modes`] of one group.
+    fn wave_modes_of(&self, causal: &CausalDamping, group: &Group) -> Result<WaveModes> {
+        let (a, n) = self.state_matrix(causal, group)?;
+        let d = super::schur::decompose(&a, n)?;
+        let c = group.count;
+        let output = (0..c)
+            .map(|i| d.right.iter().map(|v| v[i]).collect())
+            .collect();
+        let input = (d.left.iter())
+            .map(|w| (0..c).map(|i| w[c + i].conj()).collect())
+            .collect();
+        Ok(WaveModes {
+            wave: group.wave,
+            first: group.first,
+            count: c,
+            values: d.values,
+            output,
+            input,
+        })
+    }
+
+    /// The state matrix A of eq (MW13) (row-major) and its size.
+    fn state_matrix(&self, causal: &CausalDamping, group: &Group) -> Result<(Vec<C>, usize)> {
+        let c = group.count;
+        let zero = C::new(0.0, 0.0);
+        // Per relaxation term: (its part's B_e columns, p, a).
+        let mut terms: Vec<(Vec<Vec<C>>, f64, f64)> = Vec::new();
+        let mut k0 = group.parts[0].clone();
+        for (e, law) in [(1, &causal.laws[1]), (2, &causal.laws[2])] {
+            let p = &group.parts[e];
+            for (r, row) in k0.iter_mut().enumerate() {
+                for (q, v) in row.iter_mut().enumerate() {
+                    *v += law.static_factor() * p[r][q];
+                }
+            }
+            let b = factor(p)?;
+            for &(pole, weight) in law.terms() {
+                terms.push((b.clone(), pole, weight));
+            }
+        }
+        let ranks: usize = terms.iter().map(|t| t.0.len()).sum();
+        let n = 2 * c + ranks;
+        let mut a = vec![zero; n * n];
+        for m in 0..c {
+            a[m * n + c + m] = C::new(1.0, 0.0);
+            let (shift, loss) = self.rail_departure(group, m);
+            k0[m][m] += group.parts[0][m][m] * shift;
+            a[(c + m) * n + c + m] = -group.parts[0][m][m] * loss;
+            for q in 0..c {
+                a[(c + m) * n + q] -= k0[m][q];
+            }
+        }
+        let mut at = 2 * c;
+        for (b, pole, weight) in &terms {
+            for col in b {
+                for m in 0..c {
+                    a[(c + m) * n + at] = -weight * col[m];
+                    a[at * n + c + m] = col[m].conj();
+                }
+                a[at * n + at] = C::new(-pole, 0.0);
+                at += 1;
+            }
+        }
+        Ok((a, n))
+    }
+}
+
+/// B with P = B B^H (P Hermitian positive semi-definite, c x c): the
+/// columns sqrt(mu) u of its eigenpairs with mu above [`RANK_TOLERANCE`]
+/// of the largest.
+fn factor(p: &[Vec<C>]) -> Result<Vec<Vec<C>>> {
+    let c = p.len();
+    let identity: Vec<Vec<C>> = (0..c)
+        .map(|i| (0..c).map(|q| C::new((i == q) as u8 as f64, 0.0)).collect())
+        .collect();
+    let (values, vectors) = super::eigen::hermitian(p, &identity)?;
+    let top = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    Ok(values
+        .iter()
+        .zip(vectors)
+        .filter(|(mu, _)| **mu > RANK_TOLERANCE * top)
+        .map(|(mu, u)| u.into_iter().map(|x| x * mu.sqrt()).collect())
+        .collect())
 }
