@@ -44,6 +44,7 @@ use crate::{Error, Result};
 
 mod eigen;
 mod element;
+mod schur;
 
 use element::Element;
 
