@@ -46,8 +46,9 @@ mod causal;
 mod eigen;
 mod element;
 mod relaxation;
+mod schur;
 
-pub use causal::{CAUSAL_FIT_TOLERANCE, CausalDamping};
+pub use causal::{CAUSAL_FIT_TOLERANCE, CausalDamping, WaveModes};
 pub use relaxation::RelaxationLaw;
 
 use element::Element;
