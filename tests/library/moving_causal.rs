@@ -37,7 +37,17 @@ fn causal_ring_explore() {
             ring.options().bays,
             laws.iter().map(|l| l.terms().len()).collect::<Vec<_>>()
         );
+        let modes = ring.wave_modes().unwrap();
+        let states: Vec<usize> = modes.iter().map(|m| m.values.len()).collect();
+        println!("states per wave {states:?}");
         for x in [0.0, 0.3] {
+            let mut residues = 0.0f64;
+            for f in log_grid(BAND[0], BAND[1], 15) {
+                let a = ring.causal_receptance(x, f).unwrap();
+                let b = ring.complex_mode_receptance(&modes, x, f);
+                residues = residues.max((a - b).norm() / a.norm());
+            }
+            println!("residues {residues:.3e}");
             let (mut fe, mut modal, mut viscous) = (0.0f64, 0.0f64, 0.0f64);
             for f in log_grid(BAND[0], BAND[1], 15) {
                 let h = ring.element_receptance(x, f);

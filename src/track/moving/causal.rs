@@ -301,3 +301,35 @@ fn factor(p: &[Vec<C>]) -> Result<Vec<Vec<C>>> {
         .map(|(mu, u)| u.into_iter().map(|x| x * mu.sqrt()).collect())
         .collect())
 }
+
+impl Ring {
+    /// The driving-point receptance at `x` (m/N) of a causal ring's
+    /// complex modes `modes` ([`Ring::wave_modes`]) at `frequency_hz`: per
+    /// wave a^T (sum_m V_q,m W^H_m,v / (i w - lambda_m)) conj(a) (eq
+    /// (MW13)), plus the residual flexibility. The same model as
+    /// [`Ring::causal_receptance`] by its residues.
+    pub fn complex_mode_receptance(&self, modes: &[WaveModes], x: f64, frequency_hz: f64) -> C {
+        let (_, e, xi) = self.locate(x);
+        let n = self.shape_functions(xi);
+        let s = C::new(0.0, std::f64::consts::TAU * frequency_hz);
+        let mut g = C::new(self.residual_at(e, &n, xi), 0.0);
+        for wave in modes {
+            let a: Vec<C> = (0..wave.count)
+                .map(|i| self.local_value(wave.first + i, e, &n))
+                .collect();
+            let weight = if self.modes[wave.first].paired {
+                2.0
+            } else {
+                1.0
+            };
+            for (m, lambda) in wave.values.iter().enumerate() {
+                let out: C = (0..wave.count).map(|i| a[i] * wave.output[i][m]).sum();
+                let inp: C = (wave.input[m].iter().zip(&a))
+                    .map(|(w, v)| w * v.conj())
+                    .sum();
+                g += weight * out * inp / (s - lambda);
+            }
+        }
+        g
+    }
+}
