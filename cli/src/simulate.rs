@@ -159,7 +159,7 @@ fn prepare(args: &Args) -> Result<(PreparedSimulation, Option<AcceleratedWearErr
             let speeds = args.speeds(passes)?;
             let wavelengths = args.wavelengths(grid.dx, grid.points);
             let m = super::moving::model(args, source, grid, wavelengths, &speeds)?;
-            (Simd::Auto, PassModel::Moving(m), speeds)
+            (Simd::Auto, PassModel::Moving(Box::new(m)), speeds)
         }
         (None, None) => bail!("give --model FILE or --physical FILE"),
     };

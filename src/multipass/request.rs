@@ -135,8 +135,9 @@ pub struct PeakBand {
 pub enum PassModel {
     /// The fixed contact on a modal or fitted model (eq (1) + eq (4)).
     Modal(ModalModel),
-    /// The wheels rolling over the ring of a track (eq (MW7)-(MW10)).
-    Moving(MovingModel),
+    /// The wheels rolling over the ring of a track (eq (MW7)-(MW10));
+    /// boxed, as it is the larger by far.
+    Moving(Box<MovingModel>),
 }
 
 impl From<ModalModel> for PassModel {
@@ -147,7 +148,7 @@ impl From<ModalModel> for PassModel {
 
 impl From<MovingModel> for PassModel {
     fn from(m: MovingModel) -> Self {
-        PassModel::Moving(m)
+        PassModel::Moving(Box::new(m))
     }
 }
 
@@ -261,7 +262,7 @@ impl SimulationRequest {
                          (eq (36))",
                     )));
                 }
-                let engine = MovingEngine::new(m.clone(), self.options.cancel.clone());
+                let engine = MovingEngine::new((**m).clone(), self.options.cancel.clone());
                 let work = engine.work_per_point();
                 (self.model.clone(), Engine::Moving(Arc::new(engine)), work)
             }

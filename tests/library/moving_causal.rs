@@ -4,7 +4,9 @@
 //! (MW12)), against the same finite elements solved with the exact law
 //! and against the infinite causal track.
 
+use corrugation::pass::moving::{MovingPass, MovingWheel};
 use corrugation::track::moving::{Ring, RingOptions};
+use num_complex::Complex64;
 use corrugation::track::{DampingLaw, SupportKind, Track};
 
 const BAND: [f64; 2] = [100.0, 1500.0];
@@ -60,5 +62,62 @@ fn causal_ring_explore() {
             }
             println!("{kind:?} x {x}: fe {fe:.4} modal {modal:.4} viscous {viscous:.4}");
         }
+    }
+}
+
+const WHEEL: MovingWheel = MovingWheel {
+    contact_stiffness: 1.25e9,
+    mass: 350.0,
+    load: 6.5e4,
+    wear_gain: 1e-7,
+};
+
+/// (F - P0) / k_c over z projected on e^{ikx} over grid points [a, b).
+fn project(with: &[f64], without: &[f64], z: &[f64], k: f64, dx: f64, a: usize, b: usize) -> Complex64 {
+    let mut num = Complex64::new(0.0, 0.0);
+    let mut den = Complex64::new(0.0, 0.0);
+    for j in a..b {
+        let e = Complex64::from_polar(1.0, -k * j as f64 * dx);
+        num += e * (with[j] - without[j]) / WHEEL.contact_stiffness;
+        den += e * z[j];
+    }
+    num / den
+}
+
+fn stationary_compression(g: Complex64, f: f64) -> Complex64 {
+    let w = std::f64::consts::TAU * f;
+    let gw = -1.0 / (WHEEL.mass * w * w);
+    1.0 / (1.0 + WHEEL.contact_stiffness * (g + gw))
+}
+
+#[test]
+fn causal_slow_pass_explore() {
+    let (track, ring) = causal_ring(SupportKind::Discrete);
+    for f in [300.0, 800.0] {
+        let v = 2.0;
+        let lambda = v / f;
+        let t0 = std::time::Instant::now();
+        let pass = MovingPass::new(ring.clone(), WHEEL, lambda / 32.0).unwrap();
+        println!("build {:?}", t0.elapsed());
+        let dx = pass.dx();
+        let k = std::f64::consts::TAU * f / v;
+        let n = (1.25 / dx).round() as usize;
+        let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * j as f64 * dx).sin()).collect();
+        let t0 = std::time::Instant::now();
+        let with = pass.run(v, &z).unwrap();
+        println!("pass of {n} steps {:?}", t0.elapsed());
+        let without = pass.run(v, &vec![0.0; n]).unwrap();
+        let half = (2.0 * lambda / dx).round() as usize;
+        for i in 0..=8 {
+            let offset = 0.075 * i as f64;
+            let c = ((0.6 + offset) / dx).round() as usize;
+            let local = project(&with.force, &without.force, &z, k, dx, c - half, c + half);
+            let own = stationary_compression(ring.causal_receptance(offset, f).unwrap(), f);
+            let rel = (local - own).norm() / own.norm();
+            let infinite = stationary_compression(track.receptance(offset, 0.0, f), f);
+            println!("f {f} x {offset:.3}: moving {local:.4} stationary {own:.4} (rel {rel:.2e}) track {infinite:.4}");
+        }
+        let worst = without.force.iter().fold(0.0f64, |w, x| w.max((x / WHEEL.load - 1.0).abs()));
+        println!("smooth rail: force within {worst:.3e} of P0");
     }
 }

@@ -198,6 +198,10 @@ pub(crate) struct Group {
     pub parts: Vec<Vec<Vec<C>>>,
 }
 
+/// A continuous foundation element's DOFs with their Bloch factors and
+/// its pad and layer matrices per unit stiffness ([`Ring::foundation`]).
+type Foundation = ([(usize, C); 6], [[f64; 6]; 6], [[f64; 6]; 6]);
+
 /// The eigenvalues (rad^2/s^2) and M-orthonormal eigenvectors of one bay.
 type Eigen = (Vec<f64>, Vec<Vec<C>>);
 
@@ -756,7 +760,7 @@ impl Ring {
     /// with their Bloch factors, and per unit stiffness the pad's energy
     /// int (w - s)^2 dx and the layer's int s^2 dx, by the 4-point Gauss
     /// rule (exact for these polynomials).
-    fn foundation(&self, j: usize, e: usize) -> ([(usize, C); 6], [[f64; 6]; 6], [[f64; 6]; 6]) {
+    fn foundation(&self, j: usize, e: usize) -> Foundation {
         let count = self.options.elements_per_bay;
         let rail = self.element_dofs(j, e);
         let one = C::new(1.0, 0.0);

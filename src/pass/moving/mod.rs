@@ -42,6 +42,8 @@
 
 use num_complex::Complex64;
 
+mod complex;
+
 use super::convolution::Convolver;
 use super::time_domain::{ModeStep, foh_integrals, hertz_weights};
 use crate::contact_filter::ContactFilter;
@@ -161,6 +163,9 @@ pub struct MovingPass {
     /// Wheels with filters of their own ([`MovingPass::with_wheel_filters`],
     /// two or more different ones; `filter` is then `None`).
     wheel_filters: Option<Box<WheelFilters>>,
+    /// A causal ring's complex modes (eq (MW13)), which the pass steps in
+    /// place of `modes`; `None` on a hysteretic ring.
+    complex: Option<Box<complex::ComplexSet>>,
 }
 
 /// The contact filters of wheels with different contact patches: each
@@ -261,6 +266,10 @@ impl MovingPass {
             })
             .collect();
         let waves = ring.modes().iter().map(|m| (m.wave, m.paired)).collect();
+        let complex = match ring.causal_damping() {
+            Some(_) => Some(Box::new(complex::ComplexSet::new(&ring)?)),
+            None => None,
+        };
         Ok(MovingPass {
             ring,
             wheels: placed,
@@ -271,6 +280,7 @@ impl MovingPass {
             contact: MovingContact::Linear,
             filter: None,
             wheel_filters: None,
+            complex,
         })
     }
 
@@ -583,47 +593,64 @@ impl MovingPass {
         group: &[usize],
         outs: Vec<Vec<f64>>,
     ) -> Result<ForcesAndOuts> {
-        let columns = Columns::new(&self.steps(speed)?);
         let n = seen[0].len();
-        let mut st = TrainState::new(self, speed, seen);
         let last = n + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
         let mut r = Laid {
             forces: vec![vec![0.0; n]; self.wheels.len()],
             outs,
             group,
         };
-        // The mode sweeps compiled for AVX2 where the CPU has it (the same
-        // operations in the same order, no FMA: the same bits).
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has avx2 (checked just above).
-            unsafe { self.sweep_avx2(&columns, &mut st, seen, last, &mut r)? };
-            return Ok((r.forces, r.outs));
+        match &self.complex {
+            None => {
+                let rest = RealModes::at_rest(self, Columns::new(&self.steps(speed)?));
+                let mut st = TrainState::new(self, speed, seen, rest);
+                self.sweep_fast(&mut st, seen, last, &mut r)?;
+            }
+            Some(modes) => {
+                let rest = complex::ComplexModes::at_rest(self, modes, speed)?;
+                let mut st = TrainState::new(self, speed, seen, rest);
+                self.sweep_fast(&mut st, seen, last, &mut r)?;
+            }
         }
-        self.sweep(&columns, &mut st, seen, last, &mut r)?;
         Ok((r.forces, r.outs))
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn sweep_avx2(
+    /// [`MovingPass::sweep`], the mode sweeps compiled for AVX2 where the
+    /// CPU has it (the same operations in the same order, no FMA: the same
+    /// bits).
+    fn sweep_fast<M: ModeSet>(
         &self,
-        columns: &Columns,
-        st: &mut TrainState,
+        st: &mut TrainState<M>,
         seen: &[&[f64]],
         last: usize,
         r: &mut Laid,
     ) -> Result<()> {
-        self.sweep(columns, st, seen, last, r)
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has avx2 (checked just above).
+            return unsafe { self.sweep_avx2(st, seen, last, r) };
+        }
+        self.sweep(st, seen, last, r)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sweep_avx2<M: ModeSet>(
+        &self,
+        st: &mut TrainState<M>,
+        seen: &[&[f64]],
+        last: usize,
+        r: &mut Laid,
+    ) -> Result<()> {
+        self.sweep(st, seen, last, r)
     }
 
     /// The steps 0..`last` of a pass: each wheel's force recorded and its
     /// wear laid (eq (MW10)) at the profile's points it is over.
     #[inline(always)]
-    fn sweep(
+    fn sweep<M: ModeSet>(
         &self,
-        columns: &Columns,
-        st: &mut TrainState,
+        st: &mut TrainState<M>,
         seen: &[&[f64]],
         last: usize,
         r: &mut Laid,
@@ -631,7 +658,7 @@ impl MovingPass {
         let n = seen[0].len();
         for j in 0..last {
             if j > 0 {
-                st.step(self, columns, seen, j)?;
+                st.step(self, seen, j)?;
             }
             for (a, w) in self.wheels.iter().enumerate() {
                 if let Some(i) = j.checked_sub(w.shift).filter(|&i| i < n) {
@@ -687,29 +714,36 @@ impl MovingPass {
     /// up to the trapezoid rule's error in the integrals, O(h^2) (h = dx /
     /// V; check 5 measures it).
     pub fn run_energy(&self, speed: f64, profile: &[f64]) -> Result<EnergyBalance> {
+        if self.complex.is_some() {
+            return Err(Error::refused(
+                "the energy balance of a pass on a causal ring is not built (its relaxation \
+                 terms store and dissipate energy of their own)",
+            ));
+        }
         let columns = Columns::new(&self.steps(speed)?);
         // Through the contact filters, each wheel sees its filtered profile.
         let (seen, of_wheel) = self.seen_profiles(profile);
         let of_wheel: Vec<&[f64]> = of_wheel.iter().map(|&k| seen[k].as_slice()).collect();
         let profile = &of_wheel[..];
-        let mut st = TrainState::new(self, speed, profile);
+        let mut st = TrainState::new(self, speed, profile, RealModes::at_rest(self, columns));
         let last = profile[0].len() + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
-        let energy = |st: &TrainState| -> f64 {
-            (0..st.y.len())
+        let energy = |st: &TrainState<RealModes>| -> f64 {
+            let m = &st.modes;
+            (0..m.y.len())
                 .map(|k| {
                     let w = self.modes[k].omega;
-                    0.5 * w * w * (st.y[k] * st.y[k] + st.v[k] * st.v[k])
+                    0.5 * w * w * (m.y[k] * m.y[k] + m.v[k] * m.v[k])
                 })
                 .sum()
         };
         // Per step end: sum_n f_n q_n', sum_n 2 zeta w q'^2, sum_a (F - P0) u_w'
         // (after a step, `fp` holds the modes' force at its end: the step
         // swaps it in as the next step's start force).
-        let rates = |st: &TrainState| -> [f64; 3] {
+        let rates = |st: &TrainState<RealModes>| -> [f64; 3] {
             let mut r = [0.0; 3];
             for (k, m) in self.modes.iter().enumerate() {
-                let qd = m.omega * st.v[k];
-                r[0] += st.fp[k] * qd;
+                let qd = m.omega * st.modes.v[k];
+                r[0] += st.modes.fp[k] * qd;
                 r[1] += 2.0 * m.zeta * m.omega * qd * qd;
             }
             for (a, w) in self.wheels.iter().enumerate() {
@@ -720,7 +754,7 @@ impl MovingPass {
         let start = energy(&st);
         let (mut prev, mut sums) = ([0.0; 3], [0.0; 3]);
         for j in 1..last.max(1) {
-            st.step(self, &columns, profile, j)?;
+            st.step(self, profile, j)?;
             let now = rates(&st);
             for i in 0..3 {
                 sums[i] += 0.5 * st.h * (prev[i] + now[i]);
@@ -757,10 +791,34 @@ struct Placed {
     shift: usize,
 }
 
-/// The state of a pass: the modes, each wheel's mode values at its place,
-/// its force, its displacement and velocity, and its static deflection
-/// at the start.
-struct TrainState {
+/// What the wheels of a pass see of the track's modes (eq (MW7)-(MW8)):
+/// the real modes of eq (MW4) ([`RealModes`]) or a causal ring's complex
+/// modes ([`complex::ComplexModes`]). A step places the wheels, asks the
+/// modes' free response at the step's end under each wheel, the
+/// compliance of the forces at the step's end between each pair, and
+/// then hands them the forces.
+pub(super) trait ModeSet {
+    /// Places wheel `a` at `x` (m along the ring); returns the residual
+    /// flexibility R(x) (eq (MW5)).
+    fn place(&mut self, pass: &MovingPass, a: usize, x: f64) -> f64;
+    /// The modes' free response at the step's end and its value under
+    /// each wheel (`u_free`).
+    fn free(&mut self, u_free: &mut [f64]);
+    /// Forms what [`ModeSet::compliance`] reads for the wheels placed.
+    fn prepare(&mut self);
+    /// S_ab: the modes' displacement under wheel a at the step's end per
+    /// unit force of wheel b at the step's end.
+    fn compliance(&self, a: usize, b: usize) -> f64;
+    /// The step's end with the wheels' end forces `forces`.
+    fn end(&mut self, forces: &[f64]);
+    /// The wheels' forces at the start (at rest, the wheels placed).
+    fn start(&mut self, forces: &[f64]);
+}
+
+/// The real modes of eq (MW4) in a pass: their exact steps as columns,
+/// their state (y, v) and each wheel's values of them.
+struct RealModes {
+    columns: Columns,
     /// Per wheel, its modes' coefficients on its element.
     local: Vec<LocalShapes>,
     y: Vec<f64>,
@@ -771,8 +829,16 @@ struct TrainState {
     weighted: Vec<f64>,
     phi_prev: Vec<Vec<f64>>,
     phi_cur: Vec<Vec<f64>>,
+    /// Per pair of wheels (row-major), P_ab ([`RealModes::update_pairs`]).
+    pairs: Vec<[[f64; 4]; 4]>,
+}
+
+/// The state of a pass: the modes, each wheel's force, its displacement
+/// and velocity, and its static deflection at the start.
+struct TrainState<M> {
+    modes: M,
     residual: Vec<f64>,
-    /// Per wheel, sum_n phi_n(x) times the modes' free response.
+    /// Per wheel, the modes' free response under it.
     u_free: Vec<f64>,
     force: Vec<f64>,
     uw: Vec<f64>,
@@ -788,18 +854,20 @@ struct TrainState {
     reach: Vec<f64>,
     jacobian: Vec<f64>,
     residual_f: Vec<f64>,
-    /// Per pair of wheels (row-major), P_ab ([`TrainState::update_pairs`]).
-    pairs: Vec<[[f64; 4]; 4]>,
     h: f64,
 }
 
-impl TrainState {
+impl RealModes {
     /// At rest in the static equilibrium of every wheel's load, the front
-    /// wheel above a sleeper at x = 0 (eq (MW9)'s start).
-    fn new(pass: &MovingPass, speed: f64, seen: &[&[f64]]) -> TrainState {
+    /// wheel above a sleeper at x = 0 (eq (MW9)'s start): q_n = sum_a
+    /// phi_n(x_a) P0_a / w_n^2. Returns the modes, each wheel's residual
+    /// flexibility and its static deflection d0 (the loads' own share
+    /// through the residual included).
+    fn at_rest(pass: &MovingPass, columns: Columns) -> (RealModes, Vec<f64>, Vec<f64>) {
         let count = pass.modes.len();
         let nw = pass.wheels.len();
-        let mut st = TrainState {
+        let mut m = RealModes {
+            columns,
             local: (0..nw).map(|_| LocalShapes::new(pass)).collect(),
             y: vec![0.0; count],
             v: vec![0.0; count],
@@ -809,14 +877,49 @@ impl TrainState {
             weighted: vec![0.0; count],
             phi_prev: vec![vec![0.0; count]; nw],
             phi_cur: vec![vec![0.0; count]; nw],
-            residual: vec![0.0; nw],
+            pairs: vec![[[0.0; 4]; 4]; nw * nw],
+        };
+        let mut residual = vec![0.0; nw];
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let x = -(w.shift as f64) * pass.dx;
+            residual[a] = pass.shapes_at(x, &mut m.local[a], &mut m.phi_prev[a]);
+            for k in 0..count {
+                let w2 = pass.modes[k].omega * pass.modes[k].omega;
+                m.y[k] += m.phi_prev[a][k] * w.wheel.load / w2;
+            }
+        }
+        let d0 = (pass.wheels.iter().enumerate())
+            .map(|(a, w)| {
+                let modal: f64 = (0..count).map(|k| m.phi_prev[a][k] * m.y[k]).sum();
+                modal + residual[a] * w.wheel.load
+            })
+            .collect();
+        (m, residual, d0)
+    }
+
+}
+
+impl<M: ModeSet> TrainState<M> {
+    /// The wheels at rest on `modes` (at rest too: [`RealModes::at_rest`]),
+    /// each with its residual flexibility and static deflection d0, the
+    /// front wheel's force from the profile's first point; returns the
+    /// state and the wheels' start forces.
+    fn new(
+        pass: &MovingPass,
+        speed: f64,
+        seen: &[&[f64]],
+        (modes, residual, d0): (M, Vec<f64>, Vec<f64>),
+    ) -> TrainState<M> {
+        let nw = pass.wheels.len();
+        let mut st = TrainState {
+            modes,
+            residual,
             u_free: vec![0.0; nw],
             force: vec![0.0; nw],
             uw: vec![0.0; nw],
             uw_dot: vec![0.0; nw],
-            d0: vec![0.0; nw],
+            d0,
             system: vec![0.0; nw * nw],
-            pairs: vec![[[0.0; 4]; 4]; nw * nw],
             rhs: vec![0.0; nw],
             compliance: vec![0.0; nw * nw],
             reach: vec![0.0; nw],
@@ -825,16 +928,6 @@ impl TrainState {
             h: pass.dx / speed,
         };
         for (a, w) in pass.wheels.iter().enumerate() {
-            let x = -(w.shift as f64) * pass.dx;
-            st.residual[a] = pass.shapes_at(x, &mut st.local[a], &mut st.phi_prev[a]);
-            for k in 0..count {
-                let w2 = pass.modes[k].omega * pass.modes[k].omega;
-                st.y[k] += st.phi_prev[a][k] * w.wheel.load / w2;
-            }
-        }
-        for (a, w) in pass.wheels.iter().enumerate() {
-            let modal: f64 = (0..count).map(|k| st.phi_prev[a][k] * st.y[k]).sum();
-            st.d0[a] = modal + st.residual[a] * w.wheel.load;
             let z = if w.shift == 0 {
                 seen[a].first().copied().unwrap_or(0.0)
             } else {
@@ -845,39 +938,8 @@ impl TrainState {
                 MovingContact::Hertz => hertz_force(hertz_of(&w.wheel), z).0,
             };
         }
-        combine(&st.phi_prev, &st.force, &mut st.fp);
+        st.modes.start(&st.force);
         st
-    }
-
-    /// The pair matrices P_ab[d][e] = sum_n c_a,nd b_n c_b,ne (b_n the
-    /// modes' `b_cur` weights on y) of every pair of wheels one of which
-    /// entered another element since they were formed: S_ab of
-    /// [`TrainState::step`] is N_a^T P_ab N_b, 16 products a step instead
-    /// of a sum over the modes.
-    fn update_pairs(&mut self, weights: &[f64]) {
-        let nw = self.local.len();
-        for a in 0..nw {
-            if !self.local[a].moved {
-                continue;
-            }
-            for b in 0..nw {
-                let (ca, cb) = (&self.local[a].coefficients, &self.local[b].coefficients);
-                let mut p = [[0.0; 4]; 4];
-                for d in 0..4 {
-                    for (g, (&x, &w)) in self.weighted.iter_mut().zip(ca[d].iter().zip(weights)) {
-                        *g = x * w;
-                    }
-                    for e in 0..4 {
-                        p[d][e] = dot(&self.weighted, &cb[e]);
-                    }
-                }
-                self.pairs[a * nw + b] = p;
-                self.pairs[b * nw + a] = std::array::from_fn(|d| std::array::from_fn(|e| p[e][d]));
-            }
-        }
-        for l in &mut self.local {
-            l.moved = false;
-        }
     }
 
     /// The Hertz forces at step j (eq (MW11)): F_a = H_a(b_a), b_a = c_a -
@@ -923,29 +985,24 @@ impl TrainState {
 
     /// One step to time index j: the modes' free response, the wheels'
     /// forces from the contact laws at the step's end (one small linear
-    /// system: S_ab = sum_n phi_n(x_a) b_n phi_n(x_b) + R(x_a) delta_ab,
-    /// formed from the pair matrices of [`TrainState::update_pairs`]),
-    /// then the forces' share (eq (MW7)-(MW9)). The mode loops run on the
-    /// steps' columns ([`Columns`]) so that they vectorise.
+    /// system: S_ab from [`ModeSet::compliance`] plus R(x_a) delta_ab),
+    /// then the forces' share (eq (MW7)-(MW9)).
     #[inline(always)]
-    fn step(&mut self, pass: &MovingPass, c: &Columns, seen: &[&[f64]], j: usize) -> Result<()> {
+    fn step(&mut self, pass: &MovingPass, seen: &[&[f64]], j: usize) -> Result<()> {
         let nw = pass.wheels.len();
         let h = self.h;
         for (a, w) in pass.wheels.iter().enumerate() {
             let x = (j as f64 - w.shift as f64) * pass.dx;
-            self.residual[a] = pass.place(x, &mut self.local[a]);
+            self.residual[a] = self.modes.place(pass, a, x);
         }
-        self.free_and_shapes(c);
-        self.update_pairs(&c.bc0);
+        self.modes.free(&mut self.u_free);
+        self.modes.prepare();
         let (m, rhs) = (&mut self.system, &mut self.rhs);
         for (a, w) in pass.wheels.iter().enumerate() {
             let (kc, wh) = (w.wheel.contact_stiffness, w.wheel);
             let u_free = self.u_free[a];
             for b in a..nw {
-                let (na, nb, pair) = (&self.local[a].n, &self.local[b].n, &self.pairs[a * nw + b]);
-                let s: f64 = (0..4)
-                    .map(|d| na[d] * (0..4).map(|e| pair[d][e] * nb[e]).sum::<f64>())
-                    .sum();
+                let s = self.modes.compliance(a, b);
                 m[a * nw + b] = kc * s;
                 if b > a {
                     // S is symmetric: row b's k_c times it.
@@ -976,8 +1033,113 @@ impl TrainState {
         if pass.contact == MovingContact::Hertz {
             self.solve_hertz(pass, j)?;
         }
-        self.advance(pass, c);
+        self.advance(pass);
         Ok(())
+    }
+
+    /// The linear contact system's rows over k_c, for the Hertz Newton
+    /// iteration: b_a(F) = c_a - sum_b G_ab F_b (`compliance` G, `reach` c).
+    fn hertz_rows(&mut self, pass: &MovingPass) {
+        let nw = pass.wheels.len();
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let kc = w.wheel.contact_stiffness;
+            for b in 0..nw {
+                let delta = if a == b { 1.0 } else { 0.0 };
+                self.compliance[a * nw + b] = (self.system[a * nw + b] - delta) / kc;
+            }
+            self.reach[a] = (self.rhs[a] - w.wheel.load) / kc;
+        }
+    }
+
+    /// The step's end once the contact forces (`rhs`) are known: the modes
+    /// (eq MW7, the hold with the force at both ends) and the wheels (eq
+    /// MW9, exact for a linear force), then the end values become the next
+    /// step's start.
+    #[inline(always)]
+    fn advance(&mut self, pass: &MovingPass) {
+        let h = self.h;
+        self.modes.end(&self.rhs);
+        let f = &self.rhs;
+        for (a, w) in pass.wheels.iter().enumerate() {
+            let wh = w.wheel;
+            let hw = h * h / (6.0 * wh.mass);
+            let g_prev = self.force[a] - wh.load;
+            self.uw[a] += h * self.uw_dot[a] + hw * (2.0 * g_prev + f[a] - wh.load);
+            self.uw_dot[a] += 0.5 * h * (g_prev + f[a] - wh.load) / wh.mass;
+        }
+        self.force.copy_from_slice(f);
+    }
+}
+
+impl ModeSet for RealModes {
+    #[inline(always)]
+    fn place(&mut self, pass: &MovingPass, a: usize, x: f64) -> f64 {
+        pass.place(x, &mut self.local[a])
+    }
+
+    #[inline(always)]
+    fn free(&mut self, u_free: &mut [f64]) {
+        self.free_and_shapes(u_free);
+    }
+
+    #[inline(always)]
+    fn prepare(&mut self) {
+        self.update_pairs();
+    }
+
+    #[inline(always)]
+    fn compliance(&self, a: usize, b: usize) -> f64 {
+        let nw = self.local.len();
+        let (na, nb, pair) = (&self.local[a].n, &self.local[b].n, &self.pairs[a * nw + b]);
+        (0..4)
+            .map(|d| na[d] * (0..4).map(|e| pair[d][e] * nb[e]).sum::<f64>())
+            .sum()
+    }
+
+    #[inline(always)]
+    fn end(&mut self, forces: &[f64]) {
+        self.modes_end(forces);
+        std::mem::swap(&mut self.phi_prev, &mut self.phi_cur);
+        std::mem::swap(&mut self.fp, &mut self.fc);
+    }
+
+    /// The modes' force at the start, f_n = sum_a phi_n(x_a) F_a.
+    fn start(&mut self, forces: &[f64]) {
+        combine(&self.phi_prev, forces, &mut self.fp);
+    }
+}
+
+impl RealModes {
+    /// The pair matrices P_ab[d][e] = sum_n c_a,nd b_n c_b,ne (b_n the
+    /// modes' `b_cur` weights on y) of every pair of wheels one of which
+    /// entered another element since they were formed: S_ab of
+    /// [`ModeSet::compliance`] is N_a^T P_ab N_b, 16 products a step instead
+    /// of a sum over the modes.
+    fn update_pairs(&mut self) {
+        let weights = &self.columns.bc0;
+        let nw = self.local.len();
+        for a in 0..nw {
+            if !self.local[a].moved {
+                continue;
+            }
+            for b in 0..nw {
+                let (ca, cb) = (&self.local[a].coefficients, &self.local[b].coefficients);
+                let mut p = [[0.0; 4]; 4];
+                for d in 0..4 {
+                    for (g, (&x, &w)) in self.weighted.iter_mut().zip(ca[d].iter().zip(weights)) {
+                        *g = x * w;
+                    }
+                    for e in 0..4 {
+                        p[d][e] = dot(&self.weighted, &cb[e]);
+                    }
+                }
+                self.pairs[a * nw + b] = p;
+                self.pairs[b * nw + a] = std::array::from_fn(|d| std::array::from_fn(|e| p[e][d]));
+            }
+        }
+        for l in &mut self.local {
+            l.moved = false;
+        }
     }
 
     /// The modes' free response at the step's end, free_n = Phi (y, v)_n +
@@ -988,7 +1150,8 @@ impl TrainState {
     /// (the sum in four interleaved partial sums, as [`dot`], then the
     /// remainder: the order fixed, the result deterministic).
     #[inline(always)]
-    fn free_and_shapes(&mut self, c: &Columns) {
+    fn free_and_shapes(&mut self, u_free: &mut [f64]) {
+        let c = &self.columns;
         let n = self.y.len();
         let whole = n - n % 4;
         let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
@@ -1000,7 +1163,7 @@ impl TrainState {
         let free = &self.free[..n];
         for ((l, phi), u) in (self.local.iter())
             .zip(&mut self.phi_cur)
-            .zip(&mut self.u_free)
+            .zip(u_free.iter_mut())
         {
             let [c0, c1, c2, c3] = &l.coefficients;
             let nd = l.n;
@@ -1030,13 +1193,13 @@ impl TrainState {
 
     /// The modes at the step's end (eq (MW7), the hold with the force at
     /// both ends), the end force f_n = sum_a phi_n(x_a) F_a (the wheels'
-    /// forces in `rhs`, summed in the wheels' order, as [`combine`]) into
+    /// forces `f`, summed in the wheels' order, as [`combine`]) into
     /// `fc`, in one sweep over the modes, four at a time.
     #[inline(always)]
-    fn modes_end(&mut self, c: &Columns) {
+    fn modes_end(&mut self, f: &[f64]) {
+        let c = &self.columns;
         let n = self.y.len();
         let whole = n - n % 4;
-        let f = &self.rhs;
         let (first, rest) = self.phi_cur.split_first().expect("a pass has a wheel");
         let fc = &mut self.fc[..n];
         for k0 in (0..whole).step_by(4) {
@@ -1070,40 +1233,6 @@ impl TrainState {
         }
     }
 
-    /// The linear contact system's rows over k_c, for the Hertz Newton
-    /// iteration: b_a(F) = c_a - sum_b G_ab F_b (`compliance` G, `reach` c).
-    fn hertz_rows(&mut self, pass: &MovingPass) {
-        let nw = pass.wheels.len();
-        for (a, w) in pass.wheels.iter().enumerate() {
-            let kc = w.wheel.contact_stiffness;
-            for b in 0..nw {
-                let delta = if a == b { 1.0 } else { 0.0 };
-                self.compliance[a * nw + b] = (self.system[a * nw + b] - delta) / kc;
-            }
-            self.reach[a] = (self.rhs[a] - w.wheel.load) / kc;
-        }
-    }
-
-    /// The step's end once the contact forces (`rhs`) are known: the modes
-    /// (eq MW7, the hold with the force at both ends) and the wheels (eq
-    /// MW9, exact for a linear force), then the end values become the next
-    /// step's start.
-    #[inline(always)]
-    fn advance(&mut self, pass: &MovingPass, c: &Columns) {
-        let h = self.h;
-        self.modes_end(c);
-        let f = &self.rhs;
-        for (a, w) in pass.wheels.iter().enumerate() {
-            let wh = w.wheel;
-            let hw = h * h / (6.0 * wh.mass);
-            let g_prev = self.force[a] - wh.load;
-            self.uw[a] += h * self.uw_dot[a] + hw * (2.0 * g_prev + f[a] - wh.load);
-            self.uw_dot[a] += 0.5 * h * (g_prev + f[a] - wh.load) / wh.mass;
-        }
-        self.force.copy_from_slice(f);
-        std::mem::swap(&mut self.phi_prev, &mut self.phi_cur);
-        std::mem::swap(&mut self.fp, &mut self.fc);
-    }
 }
 
 /// The modes' exact steps ([`ModeStep`]) as columns, one vector per

@@ -1,0 +1,391 @@
+//! The modes of a causal ring in the moving pass (eq (MW13)-(MW14),
+//! `docs/model.md`, "Damping in the time domain"): each Bloch wave's
+//! complex first-order modes eta_m' = lambda_m eta_m + u_m(t), the modal
+//! force u_m = sum_a i_m(x_a) F_a taken linear over each step (the
+//! first-order hold of the real modes, exact for it):
+//!
+//! ```text
+//! eta_m(t + h) = E_m eta_m(t) + g0_m u_m(t) + g1_m u_m(t + h),  E_m = e^{z},
+//! g1_m = h (e^z - 1 - z) / z^2,  g0_m = h (e^z - 1) / z - g1_m,  z = lambda_m h   (MW14)
+//! ```
+//!
+//! and the rail under wheel a, u_r = sum_m Re(o_m(x_a) eta_m) + R(x_a) F_a,
+//! with o_m(x) = w_j psi(x)^T V_q,m (w_j = 2 for a paired wave, whose
+//! conjugate wave N - j carries the conjugate state) and i_m(x) =
+//! W^H_m,v conj(psi(x)), psi(x) the wave's kept Bloch modes at x with
+//! their bay's phase. Per wheel, o_m and i_m are four coefficients on the
+//! element's shape functions, formed when the wheel enters an element.
+
+use num_complex::Complex64;
+
+use super::{ModeSet, MovingPass};
+use crate::track::moving::{Ring, WaveModes};
+use crate::{Error, Result};
+
+type C = Complex64;
+
+/// A causal ring's complex modes, whatever the speed.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct ComplexSet {
+    /// Per complex mode: lambda_m (rad/s).
+    values: Vec<C>,
+    /// Per complex mode: its wave's index in `waves`.
+    wave_of: Vec<usize>,
+    /// Per complex mode: w_j V_q,m (its wave's c values) and W^H_m,v (c).
+    output: Vec<Vec<C>>,
+    input: Vec<Vec<C>>,
+    /// Per wave: its Bloch index j, its kept modes' first index in the
+    /// ring's modes and their count.
+    waves: Vec<(usize, usize, usize)>,
+}
+
+impl ComplexSet {
+    /// The complex modes of `ring` ([`Ring::wave_modes`]).
+    pub(super) fn new(ring: &Ring) -> Result<ComplexSet> {
+        let waves: Vec<WaveModes> = ring.wave_modes()?;
+        let mut set = ComplexSet {
+            values: Vec::new(),
+            wave_of: Vec::new(),
+            output: Vec::new(),
+            input: Vec::new(),
+            waves: Vec::new(),
+        };
+        for (g, w) in waves.iter().enumerate() {
+            let weight = if ring.modes()[w.first].paired {
+                2.0
+            } else {
+                1.0
+            };
+            for (m, lambda) in w.values.iter().enumerate() {
+                set.values.push(*lambda);
+                set.wave_of.push(g);
+                set.output
+                    .push((0..w.count).map(|i| weight * w.output[i][m]).collect());
+                set.input.push(w.input[m].clone());
+            }
+            set.waves.push((w.wave, w.first, w.count));
+        }
+        Ok(set)
+    }
+
+    /// The number of complex modes.
+    pub(super) fn len(&self) -> usize {
+        self.values.len()
+    }
+}
+
+/// The hold's coefficients of eq (MW14) at z = lambda h, for the step h:
+/// (E, g0, g1). Below |z| = 1/2 by their Taylor series (e^z - 1) / z =
+/// sum z^k / (k + 1)! and (e^z - 1 - z) / z^2 = sum z^k / (k + 2)!, to
+/// 24 terms (a relative remainder below 1e-17), so that no difference of
+/// nearly equal numbers is taken.
+fn hold(lambda: C, h: f64) -> (C, C, C) {
+    let z = lambda * h;
+    let e = z.exp();
+    let (first, second) = if z.norm() < 0.5 {
+        let (mut a, mut b) = (C::new(0.0, 0.0), C::new(0.0, 0.0));
+        let mut term = C::new(1.0, 0.0);
+        for k in 0..24 {
+            // term = z^k / (k + 1)!
+            term /= (k + 1) as f64;
+            a += term;
+            b += term / (k + 2) as f64;
+            term *= z;
+        }
+        (a, b)
+    } else {
+        ((e - 1.0) / z, (e - 1.0 - z) / (z * z))
+    };
+    let g1 = h * second;
+    (e, h * first - g1, g1)
+}
+
+/// One wheel's coefficients on its element: per complex mode m and DOF d,
+/// o_m,d and i_m,d (real and imaginary parts apart, by DOF).
+struct Local {
+    bay: usize,
+    element: usize,
+    moved: bool,
+    n: [f64; 4],
+    phases: Vec<C>,
+    o_re: [Vec<f64>; 4],
+    o_im: [Vec<f64>; 4],
+    i_re: [Vec<f64>; 4],
+    i_im: [Vec<f64>; 4],
+    /// i_m(x) at the wheel's place (this step's end).
+    iv_re: Vec<f64>,
+    iv_im: Vec<f64>,
+}
+
+impl Local {
+    fn new(modes: usize, waves: usize) -> Local {
+        let zeros = || std::array::from_fn(|_| vec![0.0; modes]);
+        Local {
+            bay: usize::MAX,
+            element: usize::MAX,
+            moved: true,
+            n: [0.0; 4],
+            phases: vec![C::new(1.0, 0.0); waves],
+            o_re: zeros(),
+            o_im: zeros(),
+            i_re: zeros(),
+            i_im: zeros(),
+            iv_re: vec![0.0; modes],
+            iv_im: vec![0.0; modes],
+        }
+    }
+}
+
+/// A causal ring's complex modes in a pass at one speed: the hold's
+/// coefficients, the state eta and the modal force u at the last step's
+/// end, each wheel's coefficients.
+pub(super) struct ComplexModes<'a> {
+    set: &'a ComplexSet,
+    ring: &'a Ring,
+    e_re: Vec<f64>,
+    e_im: Vec<f64>,
+    g0_re: Vec<f64>,
+    g0_im: Vec<f64>,
+    g1: Vec<C>,
+    g1_re: Vec<f64>,
+    g1_im: Vec<f64>,
+    eta_re: Vec<f64>,
+    eta_im: Vec<f64>,
+    free_re: Vec<f64>,
+    free_im: Vec<f64>,
+    u_re: Vec<f64>,
+    u_im: Vec<f64>,
+    local: Vec<Local>,
+    pairs: Vec<[[f64; 4]; 4]>,
+}
+
+impl<'a> ComplexModes<'a> {
+    /// At rest in the static equilibrium of the wheels' loads (eta_m =
+    /// -u_m / lambda_m, u_m = sum_a i_m(x_a) P0_a), the front wheel above a
+    /// sleeper at x = 0: the modes, each wheel's residual flexibility and
+    /// static deflection d0. Refused where a hold coefficient is not finite.
+    pub(super) fn at_rest(
+        pass: &'a MovingPass,
+        set: &'a ComplexSet,
+        speed: f64,
+    ) -> Result<(ComplexModes<'a>, Vec<f64>, Vec<f64>)> {
+        crate::error::require_positive("speed", speed)?;
+        let h = pass.dx / speed;
+        let n = set.len();
+        let coefficients: Vec<(C, C, C)> = set.values.iter().map(|l| hold(*l, h)).collect();
+        let finite = |c: C| c.re.is_finite() && c.im.is_finite();
+        if !coefficients
+            .iter()
+            .all(|(e, a, b)| finite(*e) && finite(*a) && finite(*b))
+        {
+            return Err(Error::invalid(
+                "speed",
+                speed,
+                "the hold coefficients of the causal ring's modes are not finite at this step",
+            ));
+        }
+        let part = |f: fn(&(C, C, C)) -> f64| coefficients.iter().map(f).collect::<Vec<f64>>();
+        let nw = pass.wheels.len();
+        let mut m = ComplexModes {
+            set,
+            ring: &pass.ring,
+            e_re: part(|c| c.0.re),
+            e_im: part(|c| c.0.im),
+            g0_re: part(|c| c.1.re),
+            g0_im: part(|c| c.1.im),
+            g1: coefficients.iter().map(|c| c.2).collect(),
+            g1_re: part(|c| c.2.re),
+            g1_im: part(|c| c.2.im),
+            eta_re: vec![0.0; n],
+            eta_im: vec![0.0; n],
+            free_re: vec![0.0; n],
+            free_im: vec![0.0; n],
+            u_re: vec![0.0; n],
+            u_im: vec![0.0; n],
+            local: (0..nw).map(|_| Local::new(n, set.waves.len())).collect(),
+            pairs: vec![[[0.0; 4]; 4]; nw * nw],
+        };
+        let mut residual = vec![0.0; nw];
+        for (a, w) in pass.wheels.iter().enumerate() {
+            residual[a] = m.place(pass, a, -(w.shift as f64) * pass.dx);
+        }
+        let loads: Vec<f64> = pass.wheels.iter().map(|w| w.wheel.load).collect();
+        m.start(&loads);
+        for k in 0..n {
+            let eta = -C::new(m.u_re[k], m.u_im[k]) / set.values[k];
+            (m.eta_re[k], m.eta_im[k]) = (eta.re, eta.im);
+        }
+        let d0 = (0..nw)
+            .map(|a| m.output_at(a, &m.eta_re, &m.eta_im) + residual[a] * loads[a])
+            .collect();
+        Ok((m, residual, d0))
+    }
+
+    /// sum_m Re(o_m(x_a) s_m), the rail under wheel a for the modes' state s.
+    fn output_at(&self, a: usize, s_re: &[f64], s_im: &[f64]) -> f64 {
+        let l = &self.local[a];
+        let nd = l.n;
+        let mut acc = 0.0;
+        for k in 0..s_re.len() {
+            let mut o_re = 0.0;
+            let mut o_im = 0.0;
+            for d in 0..4 {
+                o_re += l.o_re[d][k] * nd[d];
+                o_im += l.o_im[d][k] * nd[d];
+            }
+            acc += o_re * s_re[k] - o_im * s_im[k];
+        }
+        acc
+    }
+
+    /// Wheel a's coefficients o_m,d and i_m,d on element `element` of bay
+    /// `bay` (eq (MW14)'s o and i).
+    fn coefficients(&mut self, a: usize, bay: usize, element: usize) {
+        let (set, ring) = (self.set, self.ring);
+        let l = &mut self.local[a];
+        if bay != l.bay {
+            for (g, &(j, _, _)) in set.waves.iter().enumerate() {
+                l.phases[g] = C::from_polar(1.0, ring_phase(ring, j) * bay as f64);
+            }
+        }
+        (l.bay, l.element, l.moved) = (bay, element, true);
+        for k in 0..set.len() {
+            let g = set.wave_of[k];
+            let (_, first, count) = set.waves[g];
+            for d in 0..4 {
+                let (mut o, mut i) = (C::new(0.0, 0.0), C::new(0.0, 0.0));
+                for c in 0..count {
+                    let psi = ring_shape(ring, first + c, element)[d] * l.phases[g];
+                    o += psi * set.output[k][c];
+                    i += set.input[k][c] * psi.conj();
+                }
+                (l.o_re[d][k], l.o_im[d][k]) = (o.re, o.im);
+                (l.i_re[d][k], l.i_im[d][k]) = (i.re, i.im);
+            }
+        }
+    }
+}
+
+fn ring_phase(ring: &Ring, j: usize) -> f64 {
+    ring.wave_phase(j)
+}
+
+fn ring_shape(ring: &Ring, mode: usize, element: usize) -> [C; 4] {
+    ring.element_shape(mode, element)
+}
+
+impl ModeSet for ComplexModes<'_> {
+    fn place(&mut self, pass: &MovingPass, a: usize, x: f64) -> f64 {
+        let (bay, e, xi) = pass.ring.locate(x);
+        let n = pass.ring.shape_functions(xi);
+        if (bay, e) != (self.local[a].bay, self.local[a].element) {
+            self.coefficients(a, bay, e);
+        }
+        self.local[a].n = n;
+        pass.ring.residual_at(e, &n, xi)
+    }
+
+    #[inline(always)]
+    fn free(&mut self, u_free: &mut [f64]) {
+        let n = self.eta_re.len();
+        for k in 0..n {
+            let (er, ei, yr, yi) = (self.e_re[k], self.e_im[k], self.eta_re[k], self.eta_im[k]);
+            let (gr, gi, ur, ui) = (self.g0_re[k], self.g0_im[k], self.u_re[k], self.u_im[k]);
+            self.free_re[k] = er * yr - ei * yi + (gr * ur - gi * ui);
+            self.free_im[k] = er * yi + ei * yr + (gr * ui + gi * ur);
+        }
+        for (a, u) in u_free.iter_mut().enumerate() {
+            *u = self.output_at(a, &self.free_re, &self.free_im);
+            let l = &mut self.local[a];
+            let nd = l.n;
+            for k in 0..n {
+                l.iv_re[k] = l.i_re[0][k] * nd[0]
+                    + l.i_re[1][k] * nd[1]
+                    + l.i_re[2][k] * nd[2]
+                    + l.i_re[3][k] * nd[3];
+                l.iv_im[k] = l.i_im[0][k] * nd[0]
+                    + l.i_im[1][k] * nd[1]
+                    + l.i_im[2][k] * nd[2]
+                    + l.i_im[3][k] * nd[3];
+            }
+        }
+    }
+
+    /// P_ab[d][e] = sum_m Re(o_a,m,d g1_m i_b,m,e) for the pairs with a
+    /// wheel that moved: S_ab = N_a^T P_ab N_b.
+    fn prepare(&mut self) {
+        let nw = self.local.len();
+        if self.local.iter().all(|l| !l.moved) {
+            return;
+        }
+        for a in 0..nw {
+            for b in 0..nw {
+                if !(self.local[a].moved || self.local[b].moved) {
+                    continue;
+                }
+                let (la, lb) = (&self.local[a], &self.local[b]);
+                let mut p = [[0.0; 4]; 4];
+                for (d, row) in p.iter_mut().enumerate() {
+                    for (e, v) in row.iter_mut().enumerate() {
+                        let mut s = 0.0;
+                        for k in 0..self.g1.len() {
+                            let o = C::new(la.o_re[d][k], la.o_im[d][k]);
+                            let i = C::new(lb.i_re[e][k], lb.i_im[e][k]);
+                            s += (o * self.g1[k] * i).re;
+                        }
+                        *v = s;
+                    }
+                }
+                self.pairs[a * nw + b] = p;
+            }
+        }
+        for l in &mut self.local {
+            l.moved = false;
+        }
+    }
+
+    fn compliance(&self, a: usize, b: usize) -> f64 {
+        let nw = self.local.len();
+        let (na, nb, pair) = (&self.local[a].n, &self.local[b].n, &self.pairs[a * nw + b]);
+        (0..4)
+            .map(|d| na[d] * (0..4).map(|e| pair[d][e] * nb[e]).sum::<f64>())
+            .sum()
+    }
+
+    #[inline(always)]
+    fn end(&mut self, forces: &[f64]) {
+        self.modal_force(forces);
+        for k in 0..self.eta_re.len() {
+            let (gr, gi, ur, ui) = (self.g1_re[k], self.g1_im[k], self.u_re[k], self.u_im[k]);
+            self.eta_re[k] = self.free_re[k] + (gr * ur - gi * ui);
+            self.eta_im[k] = self.free_im[k] + (gr * ui + gi * ur);
+        }
+    }
+
+    fn start(&mut self, forces: &[f64]) {
+        for (a, l) in self.local.iter_mut().enumerate() {
+            let nd = l.n;
+            let _ = a;
+            for k in 0..l.iv_re.len() {
+                l.iv_re[k] = (0..4).map(|d| l.i_re[d][k] * nd[d]).sum();
+                l.iv_im[k] = (0..4).map(|d| l.i_im[d][k] * nd[d]).sum();
+            }
+        }
+        self.modal_force(forces);
+    }
+}
+
+impl ComplexModes<'_> {
+    /// u_m = sum_a i_m(x_a) F_a at the wheels' places.
+    #[inline(always)]
+    fn modal_force(&mut self, forces: &[f64]) {
+        self.u_re.fill(0.0);
+        self.u_im.fill(0.0);
+        for (l, &f) in self.local.iter().zip(forces) {
+            for k in 0..self.u_re.len() {
+                self.u_re[k] += l.iv_re[k] * f;
+                self.u_im[k] += l.iv_im[k] * f;
+            }
+        }
+    }
+}
