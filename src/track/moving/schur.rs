@@ -166,6 +166,21 @@ fn cabs1(z: C) -> f64 {
     z.re.abs() + z.im.abs()
 }
 
+/// p / q by Smith's method (the ratio of q's smaller part to its larger
+/// first), which neither underflows nor overflows where |q|^2 would
+/// (num-complex divides by |q|^2).
+fn quotient(p: C, q: C) -> C {
+    if q.re.abs() >= q.im.abs() {
+        let r = q.im / q.re;
+        let den = q.re + q.im * r;
+        C::new((p.re + p.im * r) / den, (p.im - p.re * r) / den)
+    } else {
+        let r = q.re / q.im;
+        let den = q.re * r + q.im;
+        C::new((p.re * r + p.im) / den, (p.im * r - p.re) / den)
+    }
+}
+
 /// ||a||_F.
 fn frobenius(a: &[C]) -> f64 {
     a.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt()
@@ -356,7 +371,11 @@ fn wilkinson_shift(t: &[C], n: usize, hi: usize) -> C {
     } else {
         minus
     };
-    if big == ZERO { d } else { d - b * c / big }
+    if big == ZERO {
+        d
+    } else {
+        d - quotient(b * c, big)
+    }
 }
 
 /// The rotation G = [[c, s], [-conj(s), c]] (c real) with G [x, y]^T =
@@ -445,7 +464,7 @@ fn triangular_vector(t: &[C], n: usize, k: usize, smin: f64, x: &mut [C]) {
         if cabs1(pivot) < smin {
             pivot = C::new(smin, 0.0);
         }
-        x[i] = -s / pivot;
+        x[i] = -quotient(s, pivot);
         let size = x[i].norm();
         if size > 1e100 {
             for z in &mut x[i..=k] {
@@ -496,7 +515,7 @@ fn biorthogonal(right: &[Vec<C>], n: usize) -> Result<Vec<Vec<C>>> {
         }
         perm.swap(k, p);
         for i in k + 1..n {
-            let f = lu[i * n + k] / lu[k * n + k];
+            let f = quotient(lu[i * n + k], lu[k * n + k]);
             lu[i * n + k] = f;
             for j in k + 1..n {
                 let u = lu[k * n + j];
@@ -515,7 +534,7 @@ fn biorthogonal(right: &[Vec<C>], n: usize) -> Result<Vec<Vec<C>>> {
         }
         for i in (0..n).rev() {
             let s: C = (i + 1..n).map(|j| lu[i * n + j] * w[j]).sum();
-            w[i] = (w[i] - s) / lu[i * n + i];
+            w[i] = quotient(w[i] - s, lu[i * n + i]);
         }
         w
     };
@@ -1016,5 +1035,48 @@ mod tests {
         assert!(worst_match(&spectrum, &d.values) < 1e-14, "{:?}", d.values);
         let r = measured(&a, n, &d);
         assert!(r[0] < 1e-13 && r[1] < 1e-12, "{r:?}");
+    }
+
+    #[test]
+    fn schur_cyclic_shift_needs_the_exceptional_shifts() {
+        // The cyclic permutation: already Hessenberg and balanced, its
+        // Wilkinson shifts are 0 and the plain iteration only permutes
+        // it; the eigenvalues are the n-th roots of unity.
+        for n in [2, 3, 8, 17] {
+            let mut a = vec![ZERO; n * n];
+            for i in 1..n {
+                a[i * n + i - 1] = ONE;
+            }
+            a[n - 1] = ONE;
+            let roots: Vec<C> = (0..n)
+                .map(|k| C::from_polar(1.0, 2.0 * std::f64::consts::PI * k as f64 / n as f64))
+                .collect();
+            let d = decompose(&a, n).unwrap();
+            assert!(
+                worst_match(&roots, &d.values) < 1e-13,
+                "{n}: {:?}",
+                d.values
+            );
+            let r = measured(&a, n, &d);
+            assert!(r[0] < 1e-13 && r[1] < 1e-13, "{n}: {r:?}");
+        }
+    }
+
+    #[test]
+    fn schur_zero_and_extreme_scales() {
+        let d = decompose(&[ZERO; 9], 3).unwrap();
+        assert_eq!(d.values, [ZERO; 3]);
+        assert!(measured(&[ONE; 9], 3, &d)[1] == 0.0);
+        // A matrix times 1e150 and 1e-150: the eigenvalues scale with it.
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let n = 6;
+        let a = random(&mut rng, n);
+        let base = decompose(&a, n).unwrap().values;
+        for f in [1e150, 1e-150, 1e300] {
+            let scaled: Vec<C> = a.iter().map(|z| z * f).collect();
+            let d = decompose(&scaled, n).unwrap();
+            let back: Vec<C> = d.values.iter().map(|z| z / f).collect();
+            assert!(worst_match(&base, &back) < 1e-13, "{f:e}: {back:?}");
+        }
     }
 }
