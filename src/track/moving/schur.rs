@@ -42,9 +42,12 @@
 //! defective or nearly defective matrix (kappa(V) beyond about 1e6) is
 //! refused, not returned.
 //!
-//! Cost: about 25 n^3 complex multiply-adds (the reduction 10/3 n^3, the
-//! QR iteration some 10 n^3 with Q, the vectors n^3 / 3 and n^3, the
-//! three checks 3 n^3); n = 40 takes about a millisecond.
+//! Cost: O(n^3), some 25 n^3 complex multiply-adds: the reduction 10/3
+//! n^3, the QR iteration about 3 sweeps per eigenvalue of 3 n w rotated
+//! pairs each (w the active window; with Q), the vectors n^3 / 3 and n^3,
+//! the three checks 3 n^3. Measured (the unit tests' profile, opt-level
+//! 2, on a shared machine): 0.3 ms for n = 20, 2 ms for n = 40, more than
+//! half of it in the QR iteration.
 
 // Index loops mirror the matrix algebra.
 #![allow(clippy::needless_range_loop)]
@@ -113,10 +116,10 @@ fn decompose_with(a: &[C], n: usize, balanced: bool) -> Result<Decomposition> {
     } else {
         vec![1.0; n]
     };
-    let mut q = hessenberg(&mut t, n);
-    schur_form(&mut t, &mut q, n)?;
+    let mut qt = hessenberg(&mut t, n);
+    schur_form(&mut t, &mut qt, n)?;
     let lambda: Vec<C> = (0..n).map(|k| t[k * n + k]).collect();
-    let right = right_vectors(&t, &q, &d, n);
+    let right = right_vectors(&t, &qt, &d, n);
     let left = biorthogonal(&right, n)?;
     check(&scaled, n, &lambda, &right, &left)?;
     Ok(Decomposition {
@@ -189,7 +192,7 @@ fn frobenius(a: &[C]) -> f64 {
 /// Balances `t` in place, t <- D^-1 t D, D = diag(d) of powers of two
 /// chosen so that each row's off-diagonal 1-norm r_i and column's c_i come
 /// together (d_i by 2^round(log2(r_i / c_i) / 2), kept where it lowers
-/// c_i + r_i by 5 % at least); gives d.
+/// c_i + r_i by 5 % at least; the moduli as |re| + |im|); gives d.
 fn balance(t: &mut [C], n: usize) -> Vec<f64> {
     let mut exponent = vec![0i32; n];
     for _ in 0..BALANCE_SWEEPS {
@@ -197,8 +200,8 @@ fn balance(t: &mut [C], n: usize) -> Vec<f64> {
         for i in 0..n {
             let (mut c, mut r) = (0.0, 0.0);
             for j in (0..n).filter(|&j| j != i) {
-                c += t[j * n + i].norm();
-                r += t[i * n + j].norm();
+                c += cabs1(t[j * n + i]);
+                r += cabs1(t[i * n + j]);
             }
             if c == 0.0 || r == 0.0 {
                 continue;
@@ -232,12 +235,14 @@ fn balance(t: &mut [C], n: usize) -> Vec<f64> {
 
 /// Reduces `t` in place to upper Hessenberg form by Householder
 /// reflections H_k = I - tau v v^H (tau = 2 / |v|^2), t <- H_k t H_k;
-/// gives Q = H_0 H_1 ... (t_in = Q t_out Q^H).
+/// gives Q^T, Q = H_0 H_1 ... (t_in = Q t_out Q^H), stored transposed
+/// (row j is Q's column j) so that every update of it runs along rows.
 fn hessenberg(t: &mut [C], n: usize) -> Vec<C> {
-    let mut q = vec![ZERO; n * n];
+    let mut qt = vec![ZERO; n * n];
     for i in 0..n {
-        q[i * n + i] = ONE;
+        qt[i * n + i] = ONE;
     }
+    let mut conj = vec![ZERO; n];
     let mut v = vec![ZERO; n];
     for k in 0..n.saturating_sub(2) {
         let v = &mut v[..n - k - 1];
@@ -254,24 +259,40 @@ fn hessenberg(t: &mut [C], n: usize) -> Vec<C> {
         v[0] -= alpha;
         let tau = 2.0 / v.iter().map(|z| z.norm_sqr()).sum::<f64>();
         // Rows k+1.. from the left (columns k..), then columns k+1.. from
-        // the right (every row), and Q's columns k+1...
-        for j in k..n {
-            let s: C = (0..v.len())
-                .map(|i| v[i].conj() * t[(k + 1 + i) * n + j])
-                .sum();
-            let s = s * tau;
-            for i in 0..v.len() {
-                t[(k + 1 + i) * n + j] -= s * v[i];
-            }
-        }
+        // the right (every row); Q <- Q H is Q^T <- conj(H) Q^T, conj(H) =
+        // I - tau conj(v) conj(v)^H.
+        reflect_rows(t, n, k + 1, k, v, tau);
         reflect_columns(t, n, k + 1, v, tau);
-        reflect_columns(&mut q, n, k + 1, v, tau);
+        let conj = &mut conj[..v.len()];
+        for (c, z) in conj.iter_mut().zip(v.iter()) {
+            *c = z.conj();
+        }
+        reflect_rows(&mut qt, n, k + 1, 0, conj, tau);
         t[(k + 1) * n + k] = alpha;
         for i in k + 2..n {
             t[i * n + k] = ZERO;
         }
     }
-    q
+    qt
+}
+
+/// m <- (I - tau u u^H) m on the rows r0..r0 + |u|, columns c0..: with s =
+/// sum_i conj(u_i) row_i, row_i <- row_i - tau u_i s.
+fn reflect_rows(m: &mut [C], n: usize, r0: usize, c0: usize, u: &[C], tau: f64) {
+    let rows = &mut m[r0 * n..(r0 + u.len()) * n];
+    let mut s = vec![ZERO; n - c0];
+    for (row, ui) in rows.chunks_exact(n).zip(u) {
+        let f = ui.conj();
+        for (sj, x) in s.iter_mut().zip(&row[c0..]) {
+            *sj += f * x;
+        }
+    }
+    for (row, ui) in rows.chunks_exact_mut(n).zip(u) {
+        let f = ui * tau;
+        for (x, sj) in row[c0..].iter_mut().zip(&s) {
+            *x -= f * sj;
+        }
+    }
 }
 
 /// m <- m (I - tau v v^H) on the columns c0..c0 + |v| of every row.
@@ -287,8 +308,9 @@ fn reflect_columns(m: &mut [C], n: usize, c0: usize, v: &[C], tau: f64) {
 
 /// The QR iteration: the Hessenberg `t` to its Schur form (upper
 /// triangular) in place, every rotation also applied to `q` from the
-/// right, so that Q T Q^H stays the balanced A.
-fn schur_form(t: &mut [C], q: &mut [C], n: usize) -> Result<()> {
+/// right (`qt` = Q^T, so Q^T <- conj(G) Q^T), so that Q T Q^H stays the
+/// balanced A.
+fn schur_form(t: &mut [C], qt: &mut [C], n: usize) -> Result<()> {
     let norm = frobenius(t);
     let limit = ITERATIONS_PER_ROW * n;
     let (mut hi, mut total, mut stagnant) = (n - 1, 0, 0);
@@ -324,7 +346,7 @@ fn schur_form(t: &mut [C], q: &mut [C], n: usize) -> Result<()> {
         } else {
             wilkinson_shift(t, n, hi)
         };
-        qr_sweep(t, q, n, lo, hi, shift);
+        qr_sweep(t, qt, n, lo, hi, shift);
     }
     Ok(())
 }
@@ -397,8 +419,9 @@ fn givens(x: C, y: C) -> (f64, C, C) {
 /// Hessenberg `t`: the rotation that takes the first column of
 /// t - shift I to a multiple of e_lo, then the rotations that chase its
 /// bulge down the subdiagonal; each applied as t <- G t G^H to the
-/// whole rows and columns (the full Schur form) and as q <- q G^H.
-fn qr_sweep(t: &mut [C], q: &mut [C], n: usize, lo: usize, hi: usize, shift: C) {
+/// whole rows and columns (the full Schur form) and as Q <- Q G^H (`qt`
+/// = Q^T <- conj(G) Q^T).
+fn qr_sweep(t: &mut [C], qt: &mut [C], n: usize, lo: usize, hi: usize, shift: C) {
     for k in lo..hi {
         let (x, y) = if k == lo {
             (t[lo * n + lo] - shift, t[(lo + 1) * n + lo])
@@ -410,13 +433,20 @@ fn qr_sweep(t: &mut [C], q: &mut [C], n: usize, lo: usize, hi: usize, shift: C) 
             t[k * n + k - 1] = r;
             t[(k + 1) * n + k - 1] = ZERO;
         }
-        for j in k..n {
-            let (u, w) = (t[k * n + j], t[(k + 1) * n + j]);
-            t[k * n + j] = c * u + s * w;
-            t[(k + 1) * n + j] = c * w - s.conj() * u;
-        }
+        rotate_rows(t, n, k, c, s, k);
         rotate_columns(t, n, k, c, s, (k + 2).min(hi) + 1);
-        rotate_columns(q, n, k, c, s, n);
+        rotate_rows(qt, n, k, c, s.conj(), 0);
+    }
+}
+
+/// m <- G m on rows k and k + 1, columns c0..: row_k <- c row_k + s
+/// row_k+1, row_k+1 <- c row_k+1 - conj(s) row_k.
+fn rotate_rows(m: &mut [C], n: usize, k: usize, c: f64, s: C, c0: usize) {
+    let (top, bottom) = m[k * n..(k + 2) * n].split_at_mut(n);
+    for (u, w) in top[c0..].iter_mut().zip(&mut bottom[c0..]) {
+        let (x, y) = (*u, *w);
+        *u = c * x + s * y;
+        *w = c * y - s.conj() * x;
     }
 }
 
@@ -430,21 +460,25 @@ fn rotate_columns(m: &mut [C], n: usize, k: usize, c: f64, s: C, rows: usize) {
     }
 }
 
-/// The right eigenvectors v_k = D Q x_k, x_k from (T - t_kk I) x_k = 0
-/// with x_k[k] = 1 and x_k[i] = 0 below k, each normalised.
-fn right_vectors(t: &[C], q: &[C], d: &[f64], n: usize) -> Vec<Vec<C>> {
+/// The right eigenvectors v_k = D Q x_k (`qt` = Q^T), x_k from (T - t_kk
+/// I) x_k = 0 with x_k[k] = 1 and x_k[i] = 0 below k, each normalised.
+fn right_vectors(t: &[C], qt: &[C], d: &[f64], n: usize) -> Vec<Vec<C>> {
     let smin = (EPS * frobenius(t)).max(f64::MIN_POSITIVE);
     let mut x = vec![ZERO; n];
     (0..n)
         .map(|k| {
             triangular_vector(t, n, k, smin, &mut x[..=k]);
             let big = x[..=k].iter().fold(0.0f64, |m, z| m.max(z.norm()));
-            let mut v: Vec<C> = (0..n)
-                .map(|i| {
-                    let qx: C = (0..=k).map(|j| q[i * n + j] * (x[j] / big)).sum();
-                    qx * d[i]
-                })
-                .collect();
+            let mut v = vec![ZERO; n];
+            for (xj, column) in x[..=k].iter().zip(qt.chunks_exact(n)) {
+                let f = xj / big;
+                for (vi, qij) in v.iter_mut().zip(column) {
+                    *vi += f * qij;
+                }
+            }
+            for (vi, di) in v.iter_mut().zip(d) {
+                *vi *= di;
+            }
             normalise(&mut v);
             v
         })
@@ -557,13 +591,18 @@ fn residuals(a: &[C], n: usize, lambda: &[C], right: &[Vec<C>], left: &[Vec<C>])
             bi += (dot - if k == m { ONE } else { ZERO }).norm_sqr();
         }
     }
+    // A - (V Lambda) W^H, row by row: row i of V Lambda W^H is the sum
+    // over m of lambda_m v_m[i] conj(w_m).
+    let mut row = vec![ZERO; n];
     for i in 0..n {
-        for j in 0..n {
-            let sum: C = (0..n)
-                .map(|m| lambda[m] * right[m][i] * left[m][j].conj())
-                .sum();
-            whole += (a[i * n + j] - sum).norm_sqr();
+        row.copy_from_slice(&a[i * n..(i + 1) * n]);
+        for (m, w) in left.iter().enumerate() {
+            let f = lambda[m] * right[m][i];
+            for (x, wj) in row.iter_mut().zip(w) {
+                *x -= f * wj.conj();
+            }
         }
+        whole += row.iter().map(|z| z.norm_sqr()).sum::<f64>();
     }
     [eigen.sqrt() / norm, bi.sqrt(), whole.sqrt() / norm]
 }
@@ -971,10 +1010,13 @@ mod tests {
         }
         assert!(decompose(&[ONE; 3], 2).is_err());
         assert!(decompose(&[], 0).is_err());
-        // The Jordan block: two equal eigenvalues, one eigenvector.
+        // The Jordan block: two equal eigenvalues, one eigenvector. Its
+        // residual (2e-16) and biorthogonality (0) pass; V Lambda W^H = I
+        // != A (the reconstruction 0.58, kappa(V) 5e15) refuses it.
         let jordan = [ONE, ONE, ZERO, ONE];
         match decompose(&jordan, 2) {
             Err(Error::Accuracy { reason }) => {
+                println!("Jordan block: {reason}");
                 assert!(reason.contains("||A - V Lambda W^H||_F"), "{reason}")
             }
             other => panic!("{other:?}"),
