@@ -39,8 +39,12 @@
 //! and the reconstruction ||A - V Lambda W^H||_F / ||A||_F must each be at
 //! most 1e-9 ([`RESIDUAL_BOUND`]). The reconstruction is the one that
 //! sees an ill-conditioned V (its error grows as eps kappa(V)): a
-//! defective or nearly defective matrix (kappa(V) beyond about 1e6) is
-//! refused, not returned.
+//! defective or nearly defective matrix is refused, not returned. The
+//! check measures the error, not kappa(V) itself: two eigenvalues 1e-6
+//! apart in a random 6 x 6 basis (kappa(V) about 1e7) pass, 1e-7 apart
+//! (about 1e8, the reconstruction 8e-9) are refused; an exactly
+//! triangular input, decomposed without rounding, passes however close
+//! its eigenvalues.
 //!
 //! Cost: O(n^3), some 25 n^3 complex multiply-adds: the reduction 10/3
 //! n^3, the QR iteration about 3 sweeps per eigenvalue of 3 n w rotated
