@@ -50,7 +50,8 @@
 //! n^3, the QR iteration about 3 sweeps per eigenvalue of 3 n w rotated
 //! pairs each (w the active window; with Q), the vectors n^3 / 3 and n^3,
 //! the three checks 3 n^3. Measured (the unit tests' profile, opt-level
-//! 2, on a shared machine): 0.3 ms for n = 20, 2 ms for n = 40, more than
+//! 2, a shared 2-core machine under load): 0.3-0.5 ms for n = 20, 1.9-2.8
+//! ms for n = 40 (a single-threaded test, 20 calls each), more than
 //! half of it in the QR iteration.
 
 // Index loops mirror the matrix algebra.
