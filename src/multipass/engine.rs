@@ -155,7 +155,7 @@ impl MovingModel {
         if train.is_finite() && train > 0.0 {
             options.bays += (train / track.sleeper_spacing).ceil() as usize;
         }
-        let ring = Ring::new(track, options)?;
+        let ring = Ring::of_track(track, options, lo.min(hi / 2.0))?;
         let pass = MovingPass::with_wheels(ring, wheels, dx)?;
         Ok(MovingModel {
             pass,

@@ -123,6 +123,16 @@ impl Ring {
         (f.re - 1.0, f.im / wm)
     }
 
+    /// The ring of `track` whatever its damping law: [`Ring::new`] for the
+    /// hysteretic law, [`Ring::causal`] (fitted from `low_hz` to the
+    /// cutoff) for the causal one.
+    pub fn of_track(track: &Track, options: RingOptions, low_hz: f64) -> Result<Ring> {
+        match track.damping {
+            DampingLaw::Hysteretic => Ring::new(track, options),
+            DampingLaw::Causal { .. } => Ring::causal(track, options, low_hz),
+        }
+    }
+
     /// A causal ring's damping; `None` for a hysteretic track.
     pub fn causal_damping(&self) -> Option<&CausalDamping> {
         self.causal.as_deref()
