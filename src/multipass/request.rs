@@ -920,8 +920,20 @@ pub struct MovingSummary {
     pub elements_per_bay: usize,
     /// The modes' cutoff, Hz.
     pub cutoff_hz: f64,
-    /// Real modes integrated.
+    /// Real modes integrated (a causal ring's real modes are the basis of
+    /// its complex ones).
     pub real_modes: usize,
+    /// The track's damping law: `hysteretic` (the modes damped one by one,
+    /// eq (MW4)) or `causal` (the complex modes, eq (MW13)).
+    pub damping: &'static str,
+    /// Complex first-order modes integrated (0 on a hysteretic ring).
+    pub complex_modes: usize,
+    /// The relaxation terms of the pad's and the ballast's fitted laws (eq
+    /// (MW11); empty on a hysteretic ring).
+    pub relaxation_terms: Vec<usize>,
+    /// The largest relative error of the fitted laws over their band
+    /// (`None` on a hysteretic ring).
+    pub relaxation_fit_error: Option<f64>,
 }
 
 impl MovingSummary {
@@ -944,6 +956,14 @@ impl MovingSummary {
             elements_per_bay: o.elements_per_bay,
             cutoff_hz: o.cutoff_hz,
             real_modes: pass.mode_count(),
+            damping: ring.track().damping.name(),
+            complex_modes: pass.complex_mode_count(),
+            relaxation_terms: ring.causal_damping().map_or(Vec::new(), |c| {
+                c.laws()[1..].iter().map(|l| l.terms().len()).collect()
+            }),
+            relaxation_fit_error: ring
+                .causal_damping()
+                .map(|c| c.laws().iter().map(|l| l.error()).fold(0.0, f64::max)),
         }
     }
 }

@@ -526,8 +526,9 @@ fn pair_against_train(ring: &Ring, f: f64, semi_axes: Option<[f64; 2]>) -> (Comp
     (moving, train)
 }
 
-/// Refusals, each naming the field and the reason: the causal damping
-/// law (no static stiffness), a ring of one bay, no elements, a train
+/// Refusals, each naming the field and the reason: a causal track's ring
+/// by `Ring::new` (it is `Ring::causal`'s, with the band its law is
+/// fitted over), a ring of one bay, no elements, a train
 /// whose offsets do not increase by a grid step, an empty train, a wheel
 /// without mass, a band upside down.
 #[test]
@@ -546,7 +547,7 @@ fn bad_inputs_are_refused_with_the_reason() {
     };
     let e = Ring::new(&causal, options).unwrap_err().to_string();
     assert!(
-        e.contains("track.damping") && e.contains("hysteretic"),
+        e.contains("track.damping") && e.contains("Ring::causal"),
         "{e}"
     );
     let e = Ring::new(&Track::example(), RingOptions { bays: 1, ..options })

@@ -419,6 +419,12 @@ impl MovingPass {
         self.dx
     }
 
+    /// The number of complex first-order modes integrated (a causal
+    /// ring's, eq (MW13); 0 on a hysteretic ring, whose real modes are).
+    pub fn complex_mode_count(&self) -> usize {
+        self.complex.as_ref().map_or(0, |c| c.len())
+    }
+
     /// The number of real modes integrated.
     pub fn mode_count(&self) -> usize {
         self.modes.len()
