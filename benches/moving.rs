@@ -51,6 +51,32 @@ fn one_wheel_30_m(b: divan::Bencher) {
     b.bench(|| pass.run(22.0, divan::black_box(&z)).unwrap());
 }
 
+/// The causal ring of the same track (`damping = "causal"`, its laws
+/// fitted from 50 Hz: docs/model.md "The ring of a causal track").
+fn causal_ring() -> Ring {
+    let track = Track {
+        damping: corrugation::track::DampingLaw::Causal {
+            reference_hz: 100.0,
+        },
+        ..Track::example()
+    };
+    let options = RingOptions::for_band(&track, [100.0, 1500.0]).unwrap();
+    Ring::causal(&track, options, 50.0).unwrap()
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn causal_ring_build() -> MovingPass {
+    MovingPass::new(causal_ring(), WHEEL, 2e-4).unwrap()
+}
+
+/// One wheel over 30 m of the causal ring: its complex modes (eq (MW17)).
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn causal_one_wheel_30_m(b: divan::Bencher) {
+    let pass = MovingPass::new(causal_ring(), WHEEL, 2e-4).unwrap();
+    let z = profile();
+    b.bench(|| pass.run(22.0, divan::black_box(&z)).unwrap());
+}
+
 /// Four wheels (two bogies of 2.5 m, 15.7 m apart): the issue's "within
 /// 3 times one wheel".
 #[divan::bench(sample_count = 3, sample_size = 1)]

@@ -924,12 +924,12 @@ pub struct MovingSummary {
     /// its complex ones).
     pub real_modes: usize,
     /// The track's damping law: `hysteretic` (the modes damped one by one,
-    /// eq (MW4)) or `causal` (the complex modes, eq (MW13)).
+    /// eq (MW4)) or `causal` (the complex modes, eq (MW17)).
     pub damping: &'static str,
     /// Complex first-order modes integrated (0 on a hysteretic ring).
     pub complex_modes: usize,
     /// The relaxation terms of the pad's and the ballast's fitted laws (eq
-    /// (MW11); empty on a hysteretic ring).
+    /// (MW15); empty on a hysteretic ring).
     pub relaxation_terms: Vec<usize>,
     /// The largest relative error of the fitted laws over their band
     /// (`None` on a hysteretic ring).

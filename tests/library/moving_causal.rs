@@ -1,7 +1,7 @@
 //! The ring of a causal track (issue 23, docs/model.md "Damping in the time
-//! domain"): each part's law (D2) by relaxation terms (eq (MW11)), the
+//! domain"): each part's law (D2) by relaxation terms (eq (MW15)), the
 //! kept modes of each Bloch wave coupled by the parts' stiffness (eq
-//! (MW12)) and stepped in their complex modes (eq (MW13)-(MW14)), against
+//! (MW16)) and stepped in their complex modes (eq (MW17)-(MW18)), against
 //! the same finite elements solved with the exact law, the infinite
 //! causal track and the stationary contact.
 
@@ -22,7 +22,9 @@ const WHEEL: MovingWheel = MovingWheel {
 fn causal_track(kind: SupportKind) -> Track {
     Track {
         kind,
-        damping: DampingLaw::Causal { reference_hz: 100.0 },
+        damping: DampingLaw::Causal {
+            reference_hz: 100.0,
+        },
         ..Track::example()
     }
 }
@@ -46,7 +48,7 @@ fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 /// above a sleeper and at midspan,
 /// * the ring's finite elements solved with the exact law (D2) against the
 ///   infinite periodic causal track: within 2.5 % (measured 1.6-1.8 %);
-/// * the causal ring's modal model (eq (MW12): the kept modes, the pad's
+/// * the causal ring's modal model (eq (MW16): the kept modes, the pad's
 ///   and the ballast's fitted laws coupling them, the rail's law per mode,
 ///   the residual) against those elements: within 7.5 % above a sleeper
 ///   (measured 6.7 %, near 320 Hz where |G| dips: the truncation's loss
@@ -90,9 +92,9 @@ fn causal_ring_matches_the_causal_track() {
     }
 }
 
-/// The complex modes of each wave (eq (MW13), the decomposition of its
+/// The complex modes of each wave (eq (MW17), the decomposition of its
 /// state matrix) give the modal model's receptance by their residues: the
-/// same numbers as the direct solve of eq (MW12) per frequency, to 1e-12
+/// same numbers as the direct solve of eq (MW16) per frequency, to 1e-12
 /// relative (measured 1.4e-14 above a sleeper, 2.4e-14 at midspan), over
 /// the band and beyond it (50 Hz - 3 kHz).
 #[test]
@@ -240,7 +242,9 @@ fn complex_and_real_modes_agree_on_a_lightly_damped_ring() {
     };
     let real = Ring::new(&light(DampingLaw::Hysteretic), ring_options()).unwrap();
     let causal = Ring::causal(
-        &light(DampingLaw::Causal { reference_hz: 100.0 }),
+        &light(DampingLaw::Causal {
+            reference_hz: 100.0,
+        }),
         ring_options(),
         50.0,
     )
@@ -265,8 +269,13 @@ fn complex_and_real_modes_agree_on_a_lightly_damped_ring() {
                 worst = worst.max((x - y).abs() / WHEEL.load);
             }
         }
-        let swing = a.forces[0].iter().fold(0.0f64, |m, f| m.max((f / WHEEL.load - 1.0).abs()));
-        println!("{} wheels, {contact:?}: forces differ by {worst:.2e} P0 (swing {swing:.2e} P0)", wheels.len());
+        let swing = a.forces[0]
+            .iter()
+            .fold(0.0f64, |m, f| m.max((f / WHEEL.load - 1.0).abs()));
+        println!(
+            "{} wheels, {contact:?}: forces differ by {worst:.2e} P0 (swing {swing:.2e} P0)",
+            wheels.len()
+        );
         assert!(worst < 1e-4, "{worst}");
     }
 }

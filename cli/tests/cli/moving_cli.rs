@@ -48,14 +48,28 @@ fn library_run(train: &Train, z0: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
     library_run_with(train, z0, MovingContact::Linear, false)
 }
 
-/// [`library_run`] with the contact law `contact`.
+/// [`library_run`] with the contact law `contact` (and the file's filter
+/// where `filtered`).
 fn library_run_with(
     train: &Train,
     z0: &[f64],
     contact: MovingContact,
     filtered: bool,
 ) -> (Vec<f64>, Vec<Vec<f64>>) {
-    let d = derive_track(PHYSICAL, None, None).unwrap();
+    library_run_of(PHYSICAL, train, z0, contact, filtered)
+}
+
+/// [`library_run`] of the physical file `text` with the contact law
+/// `contact`; its ring by [`Ring::of_track`] with the law (a causal
+/// track's) fitted from the band's bottom, as `MovingModel::new` does.
+fn library_run_of(
+    text: &str,
+    train: &Train,
+    z0: &[f64],
+    contact: MovingContact,
+    filtered: bool,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let d = derive_track(text, None, None).unwrap();
     let t = derive_train(&d, train).unwrap();
     let RailReceptance::Track { track, .. } = d.transfer.rail() else {
         panic!("the example has a [track]")
@@ -73,7 +87,7 @@ fn library_run_with(
     let mut options = RingOptions::for_band(track, band).unwrap();
     let train_length = wheels.last().unwrap().0;
     options.bays += (train_length / track.sleeper_spacing).ceil() as usize;
-    let ring = Ring::new(track, options).unwrap();
+    let ring = Ring::of_track(track, options, band[0].min(band[1] / 2.0)).unwrap();
     // Each wheel's filter: the file's at the file's load, else its own
     // ellipse's (as the command line forms them).
     let filters: Vec<ContactFilter> = (t.contacts.iter())
@@ -190,6 +204,60 @@ fn cli_is_the_library_pass() {
     assert_eq!(s["moving"]["wheels"], 2);
     assert_eq!(s["moving"]["support"], "discrete");
     assert_eq!(s["model_passes"], 3);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A bogie on the example track with `damping = "causal"` through the
+/// command line gives the bits of the library's pass on the causal ring
+/// (its complex modes, docs/model.md eq (MW13)-(MW14)), which differ from
+/// the hysteretic ring's; the summary says which law and how many complex
+/// modes and relaxation terms ran.
+#[test]
+fn causal_cli_is_the_library_causal_pass() {
+    let dir = temp("causal");
+    let d = dir.to_str().unwrap();
+    let text = PHYSICAL.replace("rail = \"60E1\"", "rail = \"60E1\"\ndamping = \"causal\"");
+    assert_ne!(text, PHYSICAL);
+    let physical = format!("{d}/causal.toml");
+    std::fs::write(&physical, &text).unwrap();
+    let (out, force, summary) = (
+        format!("{d}/o.csv"),
+        format!("{d}/f.csv"),
+        format!("{d}/s.json"),
+    );
+    let mut args = sine_args(d, &out);
+    args[1] = physical;
+    let bogie = examples().join("train-bogie.toml");
+    for extra in [
+        "--train",
+        bogie.to_str().unwrap(),
+        "--force-out",
+        &force,
+        "--summary",
+        &summary,
+    ] {
+        args.push(extra.into());
+    }
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run(&refs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bogie = Train::at_offsets(&[0.0, 2.5]).unwrap();
+    let (z, forces) = library_run_of(&text, &bogie, &sine(), MovingContact::Linear, false);
+    let cli = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(column(&cli, 1), z, "the final profile");
+    let f = std::fs::read_to_string(&force).unwrap();
+    assert_eq!(column(&f, 1), forces[0]);
+    assert_eq!(column(&f, 2), forces[1]);
+    assert_ne!(z, library_run(&bogie, &sine()).0, "the hysteretic ring's");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(s["moving"]["damping"], "causal");
+    assert!(
+        s["moving"]["complex_modes"].as_u64().unwrap()
+            > s["moving"]["real_modes"].as_u64().unwrap()
+    );
+    assert_eq!(s["moving"]["relaxation_terms"].as_array().unwrap().len(), 2);
+    assert!(s["moving"]["relaxation_fit_error"].as_f64().unwrap() <= 5e-3);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

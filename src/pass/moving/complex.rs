@@ -1,4 +1,4 @@
-//! The modes of a causal ring in the moving pass (eq (MW13)-(MW14),
+//! The modes of a causal ring in the moving pass (eq (MW17)-(MW18),
 //! `docs/model.md`, "Damping in the time domain"): each Bloch wave's
 //! complex first-order modes eta_m' = lambda_m eta_m + u_m(t), the modal
 //! force u_m = sum_a i_m(x_a) F_a taken linear over each step (the
@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! eta_m(t + h) = E_m eta_m(t) + g0_m u_m(t) + g1_m u_m(t + h),  E_m = e^{z},
-//! g1_m = h (e^z - 1 - z) / z^2,  g0_m = h (e^z - 1) / z - g1_m,  z = lambda_m h   (MW14)
+//! g1_m = h (e^z - 1 - z) / z^2,  g0_m = h (e^z - 1) / z - g1_m,  z = lambda_m h   (MW18)
 //! ```
 //!
 //! and the rail under wheel a, u_r = sum_m Re(o_m(x_a) eta_m) + R(x_a) F_a,
@@ -74,7 +74,7 @@ impl ComplexSet {
     }
 }
 
-/// The hold's coefficients of eq (MW14) at z = lambda h, for the step h:
+/// The hold's coefficients of eq (MW18) at z = lambda h, for the step h:
 /// (E, g0, g1). Below |z| = 1/2 by their Taylor series (e^z - 1) / z =
 /// sum z^k / (k + 1)! and (e^z - 1 - z) / z^2 = sum z^k / (k + 2)!, to
 /// 24 terms (a relative remainder below 1e-17), so that no difference of
@@ -118,6 +118,45 @@ struct Local {
 }
 
 impl Local {
+    /// In one pass over the modes: i_m(x) of the wheel's place into `iv`,
+    /// and sum_m Re(o_m(x) s_m) returned (in four interleaved partial
+    /// sums, then the remainder: the order fixed).
+    #[inline(always)]
+    fn sweep(&mut self, s_re: &[f64], s_im: &[f64]) -> f64 {
+        let n = s_re.len();
+        let nd = self.n;
+        let [o0, o1, o2, o3] = &self.o_re;
+        let [p0, p1, p2, p3] = &self.o_im;
+        let [i0, i1, i2, i3] = &self.i_re;
+        let [j0, j1, j2, j3] = &self.i_im;
+        let (o0, o1, o2, o3) = (&o0[..n], &o1[..n], &o2[..n], &o3[..n]);
+        let (p0, p1, p2, p3) = (&p0[..n], &p1[..n], &p2[..n], &p3[..n]);
+        let (i0, i1, i2, i3) = (&i0[..n], &i1[..n], &i2[..n], &i3[..n]);
+        let (j0, j1, j2, j3) = (&j0[..n], &j1[..n], &j2[..n], &j3[..n]);
+        let (vr, vi) = (&mut self.iv_re[..n], &mut self.iv_im[..n]);
+        let mut acc = [0.0; 4];
+        let whole = n - n % 4;
+        for k0 in (0..whole).step_by(4) {
+            for q in 0..4 {
+                let k = k0 + q;
+                let or = o0[k] * nd[0] + o1[k] * nd[1] + o2[k] * nd[2] + o3[k] * nd[3];
+                let oi = p0[k] * nd[0] + p1[k] * nd[1] + p2[k] * nd[2] + p3[k] * nd[3];
+                acc[q] += or * s_re[k] - oi * s_im[k];
+                vr[k] = i0[k] * nd[0] + i1[k] * nd[1] + i2[k] * nd[2] + i3[k] * nd[3];
+                vi[k] = j0[k] * nd[0] + j1[k] * nd[1] + j2[k] * nd[2] + j3[k] * nd[3];
+            }
+        }
+        let mut tail = 0.0;
+        for k in whole..n {
+            let or = o0[k] * nd[0] + o1[k] * nd[1] + o2[k] * nd[2] + o3[k] * nd[3];
+            let oi = p0[k] * nd[0] + p1[k] * nd[1] + p2[k] * nd[2] + p3[k] * nd[3];
+            tail += or * s_re[k] - oi * s_im[k];
+            vr[k] = i0[k] * nd[0] + i1[k] * nd[1] + i2[k] * nd[2] + i3[k] * nd[3];
+            vi[k] = j0[k] * nd[0] + j1[k] * nd[1] + j2[k] * nd[2] + j3[k] * nd[3];
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    }
+
     fn new(modes: usize, waves: usize) -> Local {
         let zeros = || std::array::from_fn(|_| vec![0.0; modes]);
         Local {
@@ -239,7 +278,7 @@ impl<'a> ComplexModes<'a> {
     }
 
     /// Wheel a's coefficients o_m,d and i_m,d on element `element` of bay
-    /// `bay` (eq (MW14)'s o and i).
+    /// `bay` (eq (MW18)'s o and i).
     fn coefficients(&mut self, a: usize, bay: usize, element: usize) {
         let (set, ring) = (self.set, self.ring);
         let l = &mut self.local[a];
@@ -288,26 +327,17 @@ impl ModeSet for ComplexModes<'_> {
     #[inline(always)]
     fn free(&mut self, u_free: &mut [f64]) {
         let n = self.eta_re.len();
+        let (er, ei) = (&self.e_re[..n], &self.e_im[..n]);
+        let (gr, gi) = (&self.g0_re[..n], &self.g0_im[..n]);
+        let (yr, yi) = (&self.eta_re[..n], &self.eta_im[..n]);
+        let (ur, ui) = (&self.u_re[..n], &self.u_im[..n]);
+        let (fr, fi) = (&mut self.free_re[..n], &mut self.free_im[..n]);
         for k in 0..n {
-            let (er, ei, yr, yi) = (self.e_re[k], self.e_im[k], self.eta_re[k], self.eta_im[k]);
-            let (gr, gi, ur, ui) = (self.g0_re[k], self.g0_im[k], self.u_re[k], self.u_im[k]);
-            self.free_re[k] = er * yr - ei * yi + (gr * ur - gi * ui);
-            self.free_im[k] = er * yi + ei * yr + (gr * ui + gi * ur);
+            fr[k] = er[k] * yr[k] - ei[k] * yi[k] + (gr[k] * ur[k] - gi[k] * ui[k]);
+            fi[k] = er[k] * yi[k] + ei[k] * yr[k] + (gr[k] * ui[k] + gi[k] * ur[k]);
         }
-        for (a, u) in u_free.iter_mut().enumerate() {
-            *u = self.output_at(a, &self.free_re, &self.free_im);
-            let l = &mut self.local[a];
-            let nd = l.n;
-            for k in 0..n {
-                l.iv_re[k] = l.i_re[0][k] * nd[0]
-                    + l.i_re[1][k] * nd[1]
-                    + l.i_re[2][k] * nd[2]
-                    + l.i_re[3][k] * nd[3];
-                l.iv_im[k] = l.i_im[0][k] * nd[0]
-                    + l.i_im[1][k] * nd[1]
-                    + l.i_im[2][k] * nd[2]
-                    + l.i_im[3][k] * nd[3];
-            }
+        for (l, u) in self.local.iter_mut().zip(u_free.iter_mut()) {
+            *u = l.sweep(&self.free_re[..n], &self.free_im[..n]);
         }
     }
 
@@ -355,10 +385,14 @@ impl ModeSet for ComplexModes<'_> {
     #[inline(always)]
     fn end(&mut self, forces: &[f64]) {
         self.modal_force(forces);
-        for k in 0..self.eta_re.len() {
-            let (gr, gi, ur, ui) = (self.g1_re[k], self.g1_im[k], self.u_re[k], self.u_im[k]);
-            self.eta_re[k] = self.free_re[k] + (gr * ur - gi * ui);
-            self.eta_im[k] = self.free_im[k] + (gr * ui + gi * ur);
+        let n = self.eta_re.len();
+        let (gr, gi) = (&self.g1_re[..n], &self.g1_im[..n]);
+        let (ur, ui) = (&self.u_re[..n], &self.u_im[..n]);
+        let (fr, fi) = (&self.free_re[..n], &self.free_im[..n]);
+        let (yr, yi) = (&mut self.eta_re[..n], &mut self.eta_im[..n]);
+        for k in 0..n {
+            yr[k] = fr[k] + (gr[k] * ur[k] - gi[k] * ui[k]);
+            yi[k] = fi[k] + (gr[k] * ui[k] + gi[k] * ur[k]);
         }
     }
 
@@ -379,12 +413,19 @@ impl ComplexModes<'_> {
     /// u_m = sum_a i_m(x_a) F_a at the wheels' places.
     #[inline(always)]
     fn modal_force(&mut self, forces: &[f64]) {
-        self.u_re.fill(0.0);
-        self.u_im.fill(0.0);
-        for (l, &f) in self.local.iter().zip(forces) {
-            for k in 0..self.u_re.len() {
-                self.u_re[k] += l.iv_re[k] * f;
-                self.u_im[k] += l.iv_im[k] * f;
+        let n = self.u_re.len();
+        let (ur, ui) = (&mut self.u_re[..n], &mut self.u_im[..n]);
+        let (first, rest) = self.local.split_first().expect("a pass has a wheel");
+        let (f0, vr, vi) = (forces[0], &first.iv_re[..n], &first.iv_im[..n]);
+        for k in 0..n {
+            ur[k] = vr[k] * f0;
+            ui[k] = vi[k] * f0;
+        }
+        for (l, &f) in rest.iter().zip(&forces[1..]) {
+            let (vr, vi) = (&l.iv_re[..n], &l.iv_im[..n]);
+            for k in 0..n {
+                ur[k] += vr[k] * f;
+                ui[k] += vi[k] * f;
             }
         }
     }

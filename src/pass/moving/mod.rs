@@ -163,7 +163,7 @@ pub struct MovingPass {
     /// Wheels with filters of their own ([`MovingPass::with_wheel_filters`],
     /// two or more different ones; `filter` is then `None`).
     wheel_filters: Option<Box<WheelFilters>>,
-    /// A causal ring's complex modes (eq (MW13)), which the pass steps in
+    /// A causal ring's complex modes (eq (MW17)), which the pass steps in
     /// place of `modes`; `None` on a hysteretic ring.
     complex: Option<Box<complex::ComplexSet>>,
 }
@@ -420,7 +420,7 @@ impl MovingPass {
     }
 
     /// The number of complex first-order modes integrated (a causal
-    /// ring's, eq (MW13); 0 on a hysteretic ring, whose real modes are).
+    /// ring's, eq (MW17); 0 on a hysteretic ring, whose real modes are).
     pub fn complex_mode_count(&self) -> usize {
         self.complex.as_ref().map_or(0, |c| c.len())
     }
@@ -902,7 +902,6 @@ impl RealModes {
             .collect();
         (m, residual, d0)
     }
-
 }
 
 impl<M: ModeSet> TrainState<M> {
@@ -1238,7 +1237,6 @@ impl RealModes {
             v[k] = vn;
         }
     }
-
 }
 
 /// The modes' exact steps ([`ModeStep`]) as columns, one vector per

@@ -1,7 +1,7 @@
 //! The ring of a causal track (`damping = "causal"`, eq (D2)): each part's
-//! law fitted by relaxation terms over the ring's band (eq (MW11),
+//! law fitted by relaxation terms over the ring's band (eq (MW15),
 //! [`RelaxationLaw`]) and the kept modes of every Bloch wave coupled by
-//! the parts' frequency-dependent stiffness (eq (MW12)):
+//! the parts' frequency-dependent stiffness (eq (MW16)):
 //!
 //!     (sum_e P_e F_e(s) + s^2) q = f,   P_e = U^H K_e U,
 //!
@@ -51,7 +51,7 @@ impl CausalDamping {
 impl Ring {
     /// The ring of a causal `track` (`damping = "causal"`): [`Ring::new`]'s
     /// modes, and each part's law (D2) fitted by relaxation terms (eq
-    /// (MW11)) to [`CAUSAL_FIT_TOLERANCE`] over `low_hz` to the cutoff.
+    /// (MW15)) to [`CAUSAL_FIT_TOLERANCE`] over `low_hz` to the cutoff.
     ///
     /// # Example
     /// ```
@@ -90,12 +90,12 @@ impl Ring {
     }
 
     /// The dynamic stiffness of a group's kept modes at `w` rad/s (eq
-    /// (MW12)), the inertia left out: sum over the pad and the ballast of
+    /// (MW16)), the inertia left out: sum over the pad and the ballast of
     /// P_e F_e(i w) with their fitted laws, plus the rail's P_rail with its
     /// law's departure from 1 on the diagonal, each mode m's at its own
     /// frequency w_m, P_rail,mm (Re F_r(i w_m) - 1 + i (w / w_m) Im F_r(i
     /// w_m)) (the rail's loss, eta 0.02, is a spring and a dashpot per
-    /// mode: eq (MW12b)).
+    /// mode: eq (MW16b)).
     fn group_stiffness(&self, causal: &CausalDamping, group: &Group, w: f64) -> Vec<Vec<C>> {
         let c = group.count;
         let mut d = vec![vec![C::new(0.0, 0.0); c]; c];
@@ -116,7 +116,7 @@ impl Ring {
     }
 
     /// The rail's law at kept mode m of `group`'s own frequency w_m (eq
-    /// (MW12b)): Re F_r(i w_m) - 1 and Im F_r(i w_m) / w_m (s/rad).
+    /// (MW16b)): Re F_r(i w_m) - 1 and Im F_r(i w_m) / w_m (s/rad).
     pub(super) fn rail_departure(&self, group: &Group, m: usize) -> (f64, f64) {
         let wm = std::f64::consts::TAU * self.modes[group.first + m].frequency_hz;
         let f = self.track.damping.factor(self.losses()[0], wm);
@@ -139,7 +139,7 @@ impl Ring {
     }
 
     /// The driving-point receptance at `x` (m/N) of a causal ring's modal
-    /// model at `frequency_hz` (eq (MW12)): per Bloch wave a^T (sum_e P_e
+    /// model at `frequency_hz` (eq (MW16)): per Bloch wave a^T (sum_e P_e
     /// F_e(i w) - w^2)^-1 conj(a), a the kept modes' values at x, with the
     /// fitted laws F_e, plus the residual flexibility. What the causal
     /// ring's time-domain model gives; refused for a hysteretic ring.
@@ -176,7 +176,7 @@ impl Ring {
     }
 }
 
-/// One Bloch wave of a causal ring in its complex modes (eq (MW13)): the
+/// One Bloch wave of a causal ring in its complex modes (eq (MW17)): the
 /// state y = (q, v, rho) of the wave's kept modes q, their velocities v
 /// and the relaxation variables rho_e,j of the pad and the ballast (one
 /// per term and per rank of P_e = B_e B_e^H),
@@ -186,9 +186,9 @@ impl Ring {
 ///     rho_e,j' = B_e^H v - p_e,j rho_e,j,
 ///
 /// K_0 = P_rail (1 + the rail's shift on the diagonal) + sum_e a_e,0 P_e
-/// and C_r the rail's dashpots (eq (MW12b)), written y' = A y + [0; f; 0]
+/// and C_r the rail's dashpots (eq (MW16b)), written y' = A y + [0; f; 0]
 /// and diagonalised, A = V diag(lambda) W^H. Its transfer from the modal
-/// force f to q is (eq (MW12)) sum_m V_q,m W^H_m,v / (s - lambda_m).
+/// force f to q is (eq (MW16)) sum_m V_q,m W^H_m,v / (s - lambda_m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct WaveModes {
     /// The Bloch index j.
@@ -210,7 +210,7 @@ pub struct WaveModes {
 const RANK_TOLERANCE: f64 = 1e-12;
 
 impl Ring {
-    /// Each Bloch wave of a causal ring in its complex modes (eq (MW13));
+    /// Each Bloch wave of a causal ring in its complex modes (eq (MW17));
     /// refused for a hysteretic ring, or where a wave's decomposition is
     /// not to be trusted (its residuals, [`super::schur::decompose`]).
     pub fn wave_modes(&self) -> Result<Vec<WaveModes>> {
@@ -248,7 +248,7 @@ impl Ring {
         })
     }
 
-    /// The state matrix A of eq (MW13) (row-major) and its size.
+    /// The state matrix A of eq (MW17) (row-major) and its size.
     fn state_matrix(&self, causal: &CausalDamping, group: &Group) -> Result<(Vec<C>, usize)> {
         let c = group.count;
         let zero = C::new(0.0, 0.0);
@@ -316,7 +316,7 @@ impl Ring {
     /// The driving-point receptance at `x` (m/N) of a causal ring's
     /// complex modes `modes` ([`Ring::wave_modes`]) at `frequency_hz`: per
     /// wave a^T (sum_m V_q,m W^H_m,v / (i w - lambda_m)) conj(a) (eq
-    /// (MW13)), plus the residual flexibility. The same model as
+    /// (MW17)), plus the residual flexibility. The same model as
     /// [`Ring::causal_receptance`] by its residues.
     pub fn complex_mode_receptance(&self, modes: &[WaveModes], x: f64, frequency_hz: f64) -> C {
         let (_, e, xi) = self.locate(x);

@@ -1,5 +1,5 @@
 //! The causal law (D2) of a track's loss, k (1 + i eta) (w / w_ref)^beta,
-//! as a sum of relaxation (Maxwell) terms over a band, eq (MW11):
+//! as a sum of relaxation (Maxwell) terms over a band, eq (MW15):
 //!
 //!     F(s) ~ a_0 + sum_j a_j s / (s + p_j),   a_j >= 0, p_j > 0,
 //!
@@ -38,7 +38,7 @@ pub const CHECK_POINTS: usize = 600;
 /// The most relaxation terms a fit may take before it is refused.
 pub const MAX_TERMS: usize = 24;
 
-/// A fitted relaxation law F(s) = a_0 + sum_j a_j s / (s + p_j) (eq (MW11)).
+/// A fitted relaxation law F(s) = a_0 + sum_j a_j s / (s + p_j) (eq (MW15)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RelaxationLaw {
     static_factor: f64,
@@ -150,7 +150,7 @@ impl RelaxationLaw {
         fit
     }
 
-    /// F(i w) (eq (MW11)) at `omega` rad/s.
+    /// F(i w) (eq (MW15)) at `omega` rad/s.
     pub fn factor(&self, omega: f64) -> Complex64 {
         let s = Complex64::new(0.0, omega);
         let mut f = Complex64::new(self.static_factor, 0.0);
@@ -261,7 +261,9 @@ mod tests {
     /// every frequency (passivity), far outside the band too.
     #[test]
     fn fits_follow_the_causal_law_and_are_passive() {
-        let law = DampingLaw::Causal { reference_hz: 100.0 };
+        let law = DampingLaw::Causal {
+            reference_hz: 100.0,
+        };
         let band = [TAU * 67.5, TAU * 3256.0];
         for (eta, tol) in [(0.02, 1e-3), (0.25, 5e-3), (1.0, 5e-3)] {
             let fit = RelaxationLaw::fit(law, eta, band, tol).unwrap();
@@ -325,6 +327,9 @@ mod tests {
             }
         }
         assert!(x.iter().all(|v| *v >= 0.0));
-        assert!((residual(&x) - best).abs() <= 1e-12 * best.max(1.0), "{x:?}");
+        assert!(
+            (residual(&x) - best).abs() <= 1e-12 * best.max(1.0),
+            "{x:?}"
+        );
     }
 }
