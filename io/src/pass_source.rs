@@ -329,7 +329,8 @@ impl MovingSource {
     /// contact law `contact` ([`MovingSource::model`]); with `bay_map`, the
     /// profile must reach past its second bay (2 x the sleeper spacing,
     /// m). Its time ([`corrugation::estimate::moving_time`]: the ring's
-    /// modes, the passes, the wheels) is checked against `budget`.
+    /// modes, a causal ring's complex modes at their cost, the passes, the
+    /// wheels) is checked against `budget`.
     pub fn checked_model(
         &self,
         grid: Grid,
@@ -348,13 +349,16 @@ impl MovingSource {
         }
         let model =
             (self.model(grid.dx, wavelengths, speeds, contact)).map_err(MovingRefusal::Model)?;
-        let modes = model.pass().mode_count();
+        let modes = model.pass().step_work();
         let e =
             corrugation::estimate::moving_time(grid.points, speeds.len(), modes, self.wheels.len());
-        let what = format!(
-            "the moving simulation ({modes} modes x {} passes)",
-            speeds.len()
-        );
+        let what = match model.pass().complex_mode_count() {
+            0 => format!("the moving simulation ({modes} modes x {} passes)", speeds.len()),
+            n => format!(
+                "the moving simulation ({n} complex modes x {} passes)",
+                speeds.len()
+            ),
+        };
         budget.check_work(&what, 0.0, e.seconds)?;
         Ok(model)
     }

@@ -425,6 +425,16 @@ impl MovingPass {
         self.complex.as_ref().map_or(0, |c| c.len())
     }
 
+    /// The work of a step in real mode-steps, for the time estimate: the
+    /// real modes, or the complex modes at
+    /// [`crate::estimate::COMPLEX_MODE_STEP_COST`] each.
+    pub fn step_work(&self) -> usize {
+        match &self.complex {
+            None => self.modes.len(),
+            Some(c) => (c.len() as f64 * crate::estimate::COMPLEX_MODE_STEP_COST).ceil() as usize,
+        }
+    }
+
     /// The number of real modes integrated.
     pub fn mode_count(&self) -> usize {
         self.modes.len()
