@@ -353,7 +353,10 @@ impl MovingSource {
         let e =
             corrugation::estimate::moving_time(grid.points, speeds.len(), modes, self.wheels.len());
         let what = match model.pass().complex_mode_count() {
-            0 => format!("the moving simulation ({modes} modes x {} passes)", speeds.len()),
+            0 => format!(
+                "the moving simulation ({modes} modes x {} passes)",
+                speeds.len()
+            ),
             n => format!(
                 "the moving simulation ({n} complex modes x {} passes)",
                 speeds.len()

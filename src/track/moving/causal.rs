@@ -3,7 +3,9 @@
 //! [`RelaxationLaw`]) and the kept modes of every Bloch wave coupled by
 //! the parts' frequency-dependent stiffness (eq (MW16)):
 //!
-//!     (sum_e P_e F_e(s) + s^2) q = f,   P_e = U^H K_e U,
+//! ```text
+//! (sum_e P_e F_e(s) + s^2) q = f,   P_e = U^H K_e U,
+//! ```
 //!
 //! U the wave's kept undamped modes (M-orthonormal), K_e the bay's
 //! stiffness of part e (the rail, the pad, the ballast) and F_e its fitted
@@ -181,9 +183,11 @@ impl Ring {
 /// and the relaxation variables rho_e,j of the pad and the ballast (one
 /// per term and per rank of P_e = B_e B_e^H),
 ///
-///     q' = v,
-///     v' = f - K_0 q - C_r v - sum_e,j a_e,j B_e rho_e,j,
-///     rho_e,j' = B_e^H v - p_e,j rho_e,j,
+/// ```text
+/// q' = v,
+/// v' = f - K_0 q - C_r v - sum_e,j a_e,j B_e rho_e,j,
+/// rho_e,j' = B_e^H v - p_e,j rho_e,j,
+/// ```
 ///
 /// K_0 = P_rail (1 + the rail's shift on the diagonal) + sum_e a_e,0 P_e
 /// and C_r the rail's dashpots (eq (MW16b)), written y' = A y + [0; f; 0]
@@ -212,7 +216,7 @@ const RANK_TOLERANCE: f64 = 1e-12;
 impl Ring {
     /// Each Bloch wave of a causal ring in its complex modes (eq (MW17));
     /// refused for a hysteretic ring, or where a wave's decomposition is
-    /// not to be trusted (its residuals, [`super::schur::decompose`]).
+    /// not to be trusted (its residuals, `schur::decompose`: docs/model.md).
     pub fn wave_modes(&self) -> Result<Vec<WaveModes>> {
         let Some(causal) = self.causal.as_deref() else {
             return Err(Error::invalid(

@@ -1,7 +1,9 @@
 //! The causal law (D2) of a track's loss, k (1 + i eta) (w / w_ref)^beta,
 //! as a sum of relaxation (Maxwell) terms over a band, eq (MW15):
 //!
-//!     F(s) ~ a_0 + sum_j a_j s / (s + p_j),   a_j >= 0, p_j > 0,
+//! ```text
+//! F(s) ~ a_0 + sum_j a_j s / (s + p_j),   a_j >= 0, p_j > 0,
+//! ```
 //!
 //! which a time-domain model carries as one internal variable per term
 //! (`docs/model.md`, "Damping in the time domain"). Every a_j >= 0 makes
@@ -53,7 +55,7 @@ impl RelaxationLaw {
     /// `band` = [w_lo, w_hi] (rad/s, 0 < w_lo < w_hi) to the relative
     /// `tolerance`: the fewest log-spaced poles whose non-negative weights
     /// bring the largest relative error over the band within it. Refused
-    /// where [`MAX_TERMS`] terms do not.
+    /// where 24 terms (`MAX_TERMS`) do not.
     ///
     /// # Example
     /// The ballast's loss factor of 1 under the causal law, 60 Hz - 3 kHz,

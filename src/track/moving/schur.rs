@@ -57,7 +57,6 @@
 // Index loops mirror the matrix algebra.
 #![allow(clippy::needless_range_loop)]
 // Used by the causal ring (issue 23), which is not yet built on it.
-#![allow(dead_code)]
 
 use num_complex::Complex64;
 
