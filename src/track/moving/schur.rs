@@ -56,7 +56,6 @@
 
 // Index loops mirror the matrix algebra.
 #![allow(clippy::needless_range_loop)]
-// Used by the causal ring (issue 23), which is not yet built on it.
 
 use num_complex::Complex64;
 
