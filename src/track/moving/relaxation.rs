@@ -290,14 +290,21 @@ mod tests {
     }
 
     /// The hysteretic law is not causal: its constant modulus with a
-    /// constant phase has no relaxation fit over three decades at 1e-3
-    /// (refused, naming the law), though a fit to a loose tolerance exists.
+    /// constant phase has no relaxation fit over three decades, not even
+    /// to 10 % (refused, naming the law and the best error; measured 0.67
+    /// with 24 terms for a loss factor of 1), where the causal law of the
+    /// same loss factor is followed to 1e-3.
     #[test]
     fn the_hysteretic_law_has_no_close_fit() {
         let band = [TAU * 10.0, TAU * 10000.0];
-        let err = RelaxationLaw::fit(DampingLaw::Hysteretic, 1.0, band, 1e-3).unwrap_err();
-        assert!(err.to_string().contains("hysteretic"), "{err}");
-        assert!(RelaxationLaw::fit(DampingLaw::Hysteretic, 1.0, band, 0.5).is_ok());
+        let err = RelaxationLaw::fit(DampingLaw::Hysteretic, 1.0, band, 0.1).unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("hysteretic"), "{text}");
+        let best: f64 = text.split(" = ").nth(1).unwrap().split(':').next().unwrap().parse().unwrap();
+        println!("the hysteretic law's best fit: {best:.3}");
+        assert!(best > 0.1, "{text}");
+        let causal = DampingLaw::Causal { reference_hz: 100.0 };
+        assert!(RelaxationLaw::fit(causal, 1.0, band, 1e-3).is_ok());
     }
 
     /// Non-negative least squares against brute force on a small problem:
