@@ -38,9 +38,9 @@ use crate::figures::{Curve, CurveStyle, Figure};
 use crate::pass::moving::{MovingPass, MovingWheel};
 use crate::pass::receptance::{BayPosition, RailReceptance, ReceptanceTransfer, WheelReceptance};
 use crate::physical::track::{TrackDerivation, derive_track};
-use crate::track::Track;
 use crate::track::moving::{Ring, RingOptions};
 use crate::track::summary::frequency_grid;
+use crate::track::{DampingLaw, Track};
 
 use super::track_figures::{CLAIM_STD, TRACK_FILE};
 use super::{PaperRun, PaperSettings};
@@ -147,6 +147,13 @@ pub struct MovingSetup {
 impl MovingSetup {
     /// [`TRACK_FILE`] with its ring for `band_hz` (Hz, at the pass speeds).
     pub fn new(band_hz: [f64; 2]) -> Result<MovingSetup> {
+        MovingSetup::with_damping(band_hz, DampingLaw::Hysteretic)
+    }
+
+    /// [`MovingSetup::new`] with the track's damping law `damping` (its
+    /// ring by [`Ring::of_track`], a causal law fitted from the band's
+    /// bottom).
+    pub fn with_damping(band_hz: [f64; 2], damping: DampingLaw) -> Result<MovingSetup> {
         let derivation = derive_track(TRACK_FILE, None, None)?;
         let tf = &derivation.transfer;
         let RailReceptance::Track { track, .. } = tf.rail() else {
@@ -155,8 +162,8 @@ impl MovingSetup {
         let WheelReceptance::Rigid { mass } = tf.wheel() else {
             return Err(Error::refused("the moving study needs a rigid wheel"));
         };
-        let track = *track;
-        let ring = Ring::new(&track, RingOptions::for_band(&track, band_hz)?)?;
+        let track = Track { damping, ..*track };
+        let ring = Ring::of_track(&track, RingOptions::for_band(&track, band_hz)?, band_hz[0])?;
         let wheel = MovingWheel {
             contact_stiffness: tf.contact_stiffness(),
             mass: *mass,
@@ -210,7 +217,7 @@ impl MovingSetup {
     pub fn ring_compression(&self, x: f64, frequency_hz: f64) -> Complex64 {
         let w = std::f64::consts::TAU * frequency_hz;
         let gw = -1.0 / (self.wheel.mass * w * w);
-        let g = self.ring.receptance(x, frequency_hz);
+        let g = self.ring.pass_receptance(x, frequency_hz);
         1.0 / (1.0 + self.wheel.contact_stiffness * (g + gw))
     }
 
@@ -422,12 +429,14 @@ impl CompressionTable {
 
     /// With the moving passes' correction: `responses` per speed ratio of
     /// [`SPEED_RATIOS`], on one frequency grid.
+    /// One list alone is the correction at the mean speed (a = 1) only,
+    /// for the growth at constant speed.
     pub fn with_moving(mut self, responses: &[Vec<MovingResponse>]) -> Result<Self> {
-        if responses.len() != SPEED_RATIOS.len() {
+        if responses.len() != SPEED_RATIOS.len() && responses.len() != 1 {
             return Err(Error::invalid(
                 "responses",
                 responses.len(),
-                "one list per speed ratio of SPEED_RATIOS",
+                "one list per speed ratio of SPEED_RATIOS, or one at the mean speed",
             ));
         }
         let ln_f: Vec<f64> = responses[0].iter().map(|r| r.frequency_hz.ln()).collect();
@@ -456,6 +465,14 @@ impl CompressionTable {
             .iter()
             .map(|r| interpolate(ln_f, r, frequency_hz.ln()))
             .collect();
+        if at.len() == 1 {
+            // The mean speed's alone ([`CompressionTable::with_moving`]).
+            return if speed_ratio == 1.0 {
+                at[0]
+            } else {
+                Complex64::new(f64::NAN, f64::NAN)
+            };
+        }
         let a = speed_ratio.clamp(SPEED_RATIOS[0], SPEED_RATIOS[2]);
         let [x0, x1, x2] = SPEED_RATIOS;
         let l0 = (a - x1) * (a - x2) / ((x0 - x1) * (x0 - x2));
@@ -633,6 +650,19 @@ pub struct MovingStudy {
     pub maps: Vec<BayMap>,
     /// The wall time of the moving passes, s.
     pub pass_seconds: f64,
+    /// The same study on the causal track ([`causal_models`]).
+    pub causal: CausalStudy,
+}
+
+/// The study on the causal track (`damping = "causal"`, [`causal_models`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CausalStudy {
+    /// Per model: its row and its spectra (constant speed only).
+    pub models: Vec<(StudyRow, [Vec<f64>; 2])>,
+    /// The moving passes' frequencies.
+    pub points: usize,
+    /// The wall time of its moving passes, s.
+    pub pass_seconds: f64,
 }
 
 /// The study's models: the moving wheel, its V -> 0 limit on the same
@@ -666,6 +696,58 @@ fn model_tables(
         out.push((label.to_string(), table));
     }
     Ok(out)
+}
+
+/// The study's track with the causal law (D2) at the default reference
+/// frequency (`damping = "causal"`, f_ref 100 Hz), its ring the causal
+/// ring of docs/model.md "The ring of a causal track" (the modes coupled,
+/// stepped in their complex modes): one wheel at the mean speed on the
+/// halved pass grid (the growth at constant speed; the spread's would
+/// take the passes at three speeds), against the same causal track's
+/// fixed-position model (the infinite periodic causal track) and the
+/// ring's own V -> 0 limit. Both sides have one damping law, so the rows
+/// differ by the moving wheel and by the ring's discretisation only.
+fn causal_models(fine: &[f64], spectrum_hz: &[f64]) -> Result<CausalStudy> {
+    let law = DampingLaw::Causal {
+        reference_hz: crate::track::DEFAULT_DAMPING_REFERENCE_HZ,
+    };
+    let setup = MovingSetup::with_damping(RING_BAND_HZ, law)?;
+    let grid_hz = pass_grid(true);
+    let t = std::time::Instant::now();
+    let one = moving_responses(&setup, &[0.0], &[setup.speed], &grid_hz, &Window::STUDY)?;
+    let seconds = t.elapsed().as_secs_f64();
+    let ring = CompressionTable::stationary(fine, |f| setup.ring_mean_compression(f));
+    let mut tables = vec![
+        (
+            "moving wheel, causal ring".to_string(),
+            ring.clone().with_moving(&one)?,
+        ),
+        (
+            "causal ring, stationary bay mean (V -> 0)".to_string(),
+            ring,
+        ),
+    ];
+    let l = setup.track.sleeper_spacing;
+    for (label, position) in [
+        ("fixed position, midspan", BayPosition::At(0.5 * l)),
+        (
+            "fixed position, bay-averaged receptance",
+            BayPosition::Average,
+        ),
+    ] {
+        let tf = setup.fixed(position)?;
+        let table =
+            CompressionTable::stationary(fine, |f| tf.compression(std::f64::consts::TAU * f));
+        tables.push((label.to_string(), table));
+    }
+    let rows = (tables.iter())
+        .map(|(label, table)| spectra(&setup, label, table, spectrum_hz, 0.0))
+        .collect();
+    Ok(CausalStudy {
+        models: rows,
+        points: grid_hz.len(),
+        pass_seconds: seconds,
+    })
 }
 
 /// The fixed-position bogie (fig 18's, midspan, filter on) per wheel at
@@ -713,6 +795,7 @@ pub fn compute(s: &PaperSettings) -> Result<MovingStudy> {
         .iter()
         .map(|(label, table)| spectra(&setup, label, table, &spectrum_hz, CLAIM_STD))
         .collect();
+    let causal = causal_models(&fine, &spectrum_hz)?;
     let at_mean = &one[1];
     let fastest = (0..at_mean.len())
         .max_by(|&a, &b| {
@@ -747,6 +830,7 @@ pub fn compute(s: &PaperSettings) -> Result<MovingStudy> {
         models,
         maps,
         pass_seconds,
+        causal,
     })
 }
 
@@ -936,17 +1020,7 @@ fn study_section(st: &MovingStudy) -> String {
     s.push_str("| model | fastest growth, constant speed | ln(1 + G_r(0)) per pass | fastest growth under the spread | ln(1 + G_r(sigma)) | grind-interval factor | G_r(0) against the moving wheel |\n|---|---|---|---|---|---|---|\n");
     let base = st.models[0].0.peak_log_gain;
     for (row, _) in &st.models {
-        s.push_str(&format!(
-            "| {} | {} | {:.4e} | {} | {:.4e} | {} | {:+.1} % |\n",
-            row.label,
-            at_speed(row.peak_hz, v),
-            row.peak_log_gain,
-            at_speed(row.spread_peak_hz, v),
-            row.spread_log_gain,
-            row.factor()
-                .map_or("unbounded".into(), |f| format!("{f:.2}")),
-            100.0 * (row.peak_log_gain / base - 1.0)
-        ));
+        s.push_str(&row_line(row, v, base));
     }
     let (f1, g1) = grid_peak(st, &st.one[1], 1.0);
     let (fb, gb) = grid_peak(st, &st.bogie, BOGIE.len() as f64);
@@ -977,8 +1051,46 @@ fn study_section(st: &MovingStudy) -> String {
             peak(&m.x, &m.fixed).0,
         ));
     }
-    s.push_str("\nWhat the moving wheel leaves out: the wear of one pass feeds the next only through the wavelength's own bay mean (eq (MS1)); the bay-periodic modulation couples each wavelength to those 2 pi n / L away in wavenumber, and that coupling's many-pass eigen-corrugation is not computed. The ring's damping is viscous per mode (docs/model.md, \"The moving wheel\"): the row \"ring, stationary bay mean\" is the moving model's own V -> 0 limit, so the moving effect is its difference from the first row and the track model's, from the fixed-position bay average.\n");
+    s.push_str(&causal_section(st));
+    s.push_str("\nWhat the moving wheel leaves out: the wear of one pass feeds the next only through the wavelength's own bay mean (eq (MS1)); the bay-periodic modulation couples each wavelength to those 2 pi n / L away in wavenumber, and that coupling's many-pass eigen-corrugation is not computed. On the hysteretic track the ring's damping is viscous per mode (docs/model.md, \"The moving wheel\"; the causal table above has one law on both sides): the row \"ring, stationary bay mean\" is the moving model's own V -> 0 limit, so the moving effect is its difference from the first row and the track model's, from the fixed-position bay average.\n");
     s
+}
+
+/// The study on the causal track ([`causal_models`]): one damping law on
+/// both sides of the comparison.
+fn causal_section(st: &MovingStudy) -> String {
+    let v = st.setup.speed;
+    let (rows, points, seconds) = (&st.causal.models, st.causal.points, st.causal.pass_seconds);
+    let mut s = format!(
+        "\nThe same track with the causal damping law (`damping = \"causal\"`, f_ref 100 Hz; docs/model.md \"The ring of a causal track\"): its ring couples each Bloch wave's modes by the pad's and the ballast's causal laws and steps them in their complex modes, so the moving wheel and the fixed-position model below have one damping law, and their difference is the moving wheel's and the ring's discretisation's (the causal ring's receptance is within 7 % of the causal track's over 100 Hz-1.5 kHz, tests/library/moving_causal.rs). One wheel at the mean speed at {points} frequencies (the moving passes took {seconds:.2} s; the spread's factor would take passes at three speeds):\n\n| model (causal track) | fastest growth, constant speed | ln(1 + G_r(0)) per pass | G_r(0) against the moving wheel |\n|---|---|---|---|\n"
+    );
+    let base = rows.first().map_or(f64::NAN, |r| r.0.peak_log_gain);
+    for (row, _) in rows {
+        s.push_str(&format!(
+            "| {} | {} | {:.4e} | {:+.1} % |\n",
+            row.label,
+            at_speed(row.peak_hz, v),
+            row.peak_log_gain,
+            100.0 * (row.peak_log_gain / base - 1.0)
+        ));
+    }
+    s
+}
+
+/// One row of a study table at mean speed `v` (m/s), its G_r(0) against
+/// `base`.
+fn row_line(row: &StudyRow, v: f64, base: f64) -> String {
+    format!(
+        "| {} | {} | {:.4e} | {} | {:.4e} | {} | {:+.1} % |\n",
+        row.label,
+        at_speed(row.peak_hz, v),
+        row.peak_log_gain,
+        at_speed(row.spread_peak_hz, v),
+        row.spread_log_gain,
+        row.factor()
+            .map_or("unbounded".into(), |f| format!("{f:.2}")),
+        100.0 * (row.peak_log_gain / base - 1.0)
+    )
 }
 
 /// The representative published track of "Against observations": the

@@ -135,6 +135,17 @@ impl Ring {
         }
     }
 
+    /// The driving-point receptance at `x` of the model the moving pass
+    /// integrates (m/N): [`Ring::receptance`] (the modes damped one by one,
+    /// eq (MW4)) on a hysteretic ring, [`Ring::causal_receptance`] (eq
+    /// (MW16)) on a causal one.
+    pub fn pass_receptance(&self, x: f64, frequency_hz: f64) -> C {
+        match self.causal.as_deref() {
+            Some(causal) => self.causal_sum(causal, x, frequency_hz),
+            None => self.receptance(x, frequency_hz),
+        }
+    }
+
     /// A causal ring's damping; `None` for a hysteretic track.
     pub fn causal_damping(&self) -> Option<&CausalDamping> {
         self.causal.as_deref()
@@ -153,6 +164,11 @@ impl Ring {
                 "has no causal model (built by Ring::new)",
             ));
         };
+        Ok(self.causal_sum(causal, x, frequency_hz))
+    }
+
+    /// [`Ring::causal_receptance`] of `causal`, this ring's damping.
+    fn causal_sum(&self, causal: &CausalDamping, x: f64, frequency_hz: f64) -> C {
         let (_, e, xi) = self.locate(x);
         let n = self.shape_functions(xi);
         let w = std::f64::consts::TAU * frequency_hz;
@@ -174,7 +190,7 @@ impl Ring {
             };
             g += weight * a.iter().zip(&u).map(|(p, q)| p * q).sum::<C>();
         }
-        Ok(g)
+        g
     }
 }
 

@@ -300,10 +300,20 @@ mod tests {
         let err = RelaxationLaw::fit(DampingLaw::Hysteretic, 1.0, band, 0.1).unwrap_err();
         let text = err.to_string();
         assert!(text.contains("hysteretic"), "{text}");
-        let best: f64 = text.split(" = ").nth(1).unwrap().split(':').next().unwrap().parse().unwrap();
+        let best: f64 = text
+            .split(" = ")
+            .nth(1)
+            .unwrap()
+            .split(':')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
         println!("the hysteretic law's best fit: {best:.3}");
         assert!(best > 0.1, "{text}");
-        let causal = DampingLaw::Causal { reference_hz: 100.0 };
+        let causal = DampingLaw::Causal {
+            reference_hz: 100.0,
+        };
         assert!(RelaxationLaw::fit(causal, 1.0, band, 1e-3).is_ok());
     }
 
