@@ -650,11 +650,11 @@ pub struct MovingStudy {
     pub maps: Vec<BayMap>,
     /// The wall time of the moving passes, s.
     pub pass_seconds: f64,
-    /// The same study on the causal track ([`causal_models`]).
+    /// The same study on the causal track.
     pub causal: CausalStudy,
 }
 
-/// The study on the causal track (`damping = "causal"`, [`causal_models`]).
+/// The study on the causal track (`damping = "causal"`; docs/model.md, "The study with the moving wheel").
 #[derive(Debug, Clone, PartialEq)]
 pub struct CausalStudy {
     /// Per model: its row and its spectra (constant speed only).
