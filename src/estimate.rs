@@ -156,12 +156,6 @@ pub fn hertz_simulation(
 /// "The moving wheel", Cost: 150,000 steps of 246 modes in 0.34 s).
 pub const MOVING_MODE_STEPS_PER_SECOND: f64 = 1.0e8;
 
-/// What one step of a causal ring's complex mode costs in real
-/// mode-steps of the moving pass (`cargo bench --bench moving`, same run:
-/// one wheel over 30 m, 150,000 steps, 646 complex modes in 0.79 s against
-/// 246 real modes in 0.11 s: 8.1 ns against 2.8 ns a mode-step).
-pub const COMPLEX_MODE_STEP_COST: f64 = 3.0;
-
 /// The memory of a moving run of `points` x `passes` with `snapshots`
 /// snapshots: the profile, each wheel's forces and the snapshots (8 bytes a
 /// point, four arrays and one a snapshot) and the speeds (8 bytes a pass),

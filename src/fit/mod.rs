@@ -68,7 +68,7 @@
 //!
 //! All least-squares problems use Householder QR with column pivoting on
 //! unit-norm columns; the eigenvalues come from balancing, Hessenberg
-//! reduction and Francis double-shift QR (all in `linalg.rs`).
+//! reduction and Francis double-shift QR (all in `numeric/linalg.rs`).
 //!
 //! # The order
 //!
@@ -122,7 +122,6 @@ use num_complex::Complex64;
 use crate::error::require_positive;
 use crate::{Error, Result};
 
-pub(crate) mod linalg;
 mod rational;
 mod vf;
 

@@ -4,7 +4,7 @@
 
 use num_complex::Complex64;
 
-use super::linalg::{Matrix, eigenvalues, least_squares};
+use crate::numeric::linalg::{Matrix, eigenvalues, least_squares};
 use crate::sections::Section;
 use crate::{Error, Result};
 

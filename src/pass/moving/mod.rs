@@ -130,6 +130,12 @@ fn hertz_force(law: (f64, f64), b: f64) -> (f64, f64) {
 /// force step below this times its P0.
 const NEWTON_TOLERANCE: f64 = 1e-12;
 
+/// What one step of a causal ring's complex mode costs in real
+/// mode-steps of the moving pass (`cargo bench --bench moving`, same run:
+/// one wheel over 30 m, 150,000 steps, 646 complex modes in 0.79 s against
+/// 246 real modes in 0.11 s: 8.1 ns against 2.8 ns a mode-step).
+pub const COMPLEX_MODE_STEP_COST: f64 = 3.0;
+
 /// The most Newton iterations at one step before the pass is refused.
 const NEWTON_ITERATIONS: usize = 60;
 
@@ -426,12 +432,11 @@ impl MovingPass {
     }
 
     /// The work of a step in real mode-steps, for the time estimate: the
-    /// real modes, or the complex modes at
-    /// [`crate::estimate::COMPLEX_MODE_STEP_COST`] each.
+    /// real modes, or the complex modes at [`COMPLEX_MODE_STEP_COST`] each.
     pub fn step_work(&self) -> usize {
         match &self.complex {
             None => self.modes.len(),
-            Some(c) => (c.len() as f64 * crate::estimate::COMPLEX_MODE_STEP_COST).ceil() as usize,
+            Some(c) => (c.len() as f64 * COMPLEX_MODE_STEP_COST).ceil() as usize,
         }
     }
 

@@ -23,7 +23,7 @@
 
 use num_complex::Complex64;
 
-use crate::fit::linalg::{Matrix, least_squares};
+use crate::numeric::linalg::{Matrix, least_squares};
 use crate::track::DampingLaw;
 use crate::{Error, Result};
 
