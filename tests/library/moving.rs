@@ -10,7 +10,7 @@ use corrugation::track::moving::{Ring, RingOptions};
 use corrugation::track::{SupportKind, Track};
 use num_complex::Complex64;
 
-const WHEEL: MovingWheel = MovingWheel {
+pub(super) const WHEEL: MovingWheel = MovingWheel {
     contact_stiffness: 1.25e9,
     mass: 350.0,
     load: 6.5e4,
@@ -29,7 +29,7 @@ fn ring_of(kind: SupportKind) -> (Track, Ring) {
     (track, ring)
 }
 
-fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+pub(super) fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n)
         .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
         .collect()
@@ -138,7 +138,7 @@ fn moving_compression(pass: &MovingPass, f: f64, v: f64, length: f64, start: f64
     project(&with.force, &without.force, &z, k, dx, a, b)
 }
 
-fn project(
+pub(super) fn project(
     with: &[f64],
     without: &[f64],
     z: &[f64],
@@ -159,7 +159,7 @@ fn project(
 
 /// 1 / (1 + k_c (G_w + G_r)), G_w = -1 / (m_w w^2): the stationary pass's
 /// compression (A - 1 = K_b times it).
-fn stationary_compression(g: Complex64, f: f64) -> Complex64 {
+pub(super) fn stationary_compression(g: Complex64, f: f64) -> Complex64 {
     let w = std::f64::consts::TAU * f;
     let gw = -1.0 / (WHEEL.mass * w * w);
     1.0 / (1.0 + WHEEL.contact_stiffness * (g + gw))

@@ -5,19 +5,13 @@
 //! the same finite elements solved with the exact law, the infinite
 //! causal track and the stationary contact.
 
-use corrugation::pass::moving::{MovingPass, MovingWheel};
+use super::moving::{WHEEL, log_grid, project, stationary_compression};
+use corrugation::pass::moving::MovingPass;
 use corrugation::track::moving::{CAUSAL_FIT_TOLERANCE, Ring, RingOptions};
 use corrugation::track::{DampingLaw, SupportKind, Track};
 use num_complex::Complex64;
 
 const BAND: [f64; 2] = [100.0, 1500.0];
-
-const WHEEL: MovingWheel = MovingWheel {
-    contact_stiffness: 1.25e9,
-    mass: 350.0,
-    load: 6.5e4,
-    wear_gain: 1e-7,
-};
 
 fn causal_track(kind: SupportKind) -> Track {
     Track {
@@ -36,12 +30,6 @@ fn causal_ring(kind: SupportKind) -> (Track, Ring) {
     let options = RingOptions::for_band(&track, BAND).unwrap();
     let ring = Ring::causal(&track, options, BAND[0] / 2.0).unwrap();
     (track, ring)
-}
-
-fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-        .collect()
 }
 
 /// Check 1 for a causal track: over the band (15 log-spaced frequencies),
@@ -119,32 +107,6 @@ fn complex_modes_are_the_modal_model() {
     }
 }
 
-/// (F - P0) / k_c over z projected on e^{ikx} over grid points [a, b).
-fn project(
-    with: &[f64],
-    without: &[f64],
-    z: &[f64],
-    k: f64,
-    dx: f64,
-    [a, b]: [usize; 2],
-) -> Complex64 {
-    let mut num = Complex64::new(0.0, 0.0);
-    let mut den = Complex64::new(0.0, 0.0);
-    for j in a..b {
-        let e = Complex64::from_polar(1.0, -k * j as f64 * dx);
-        num += e * (with[j] - without[j]) / WHEEL.contact_stiffness;
-        den += e * z[j];
-    }
-    num / den
-}
-
-/// 1 / (1 + k_c (G_w + G_r)), G_w = -1 / (m_w w^2).
-fn stationary_compression(g: Complex64, f: f64) -> Complex64 {
-    let w = std::f64::consts::TAU * f;
-    let gw = -1.0 / (WHEEL.mass * w * w);
-    1.0 / (1.0 + WHEEL.contact_stiffness * (g + gw))
-}
-
 /// Check 3 on the causal ring: one wheel over discrete supports, slow (2
 /// m/s, the grid lambda / 32, 1.25 m): the compression per unit profile
 /// of a sine over four wavelengths about each of 9 places in the bay
@@ -172,7 +134,7 @@ fn slow_causal_pass_over_sleepers_follows_the_stationary_contact() {
         for i in 0..=8 {
             let offset = 0.075 * i as f64;
             let c = ((0.6 + offset) / dx).round() as usize;
-            let local = project(&with.force, &without.force, &z, k, dx, [c - half, c + half]);
+            let local = project(&with.force, &without.force, &z, k, dx, c - half, c + half);
             let own = (0..16)
                 .map(|p| {
                     let x = offset + (p as f64 + 0.5 - 8.0) * 2.0 * half as f64 * dx / 16.0;

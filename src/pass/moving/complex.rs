@@ -376,10 +376,7 @@ impl ModeSet for ComplexModes<'_> {
 
     fn compliance(&self, a: usize, b: usize) -> f64 {
         let nw = self.local.len();
-        let (na, nb, pair) = (&self.local[a].n, &self.local[b].n, &self.pairs[a * nw + b]);
-        (0..4)
-            .map(|d| na[d] * (0..4).map(|e| pair[d][e] * nb[e]).sum::<f64>())
-            .sum()
+        super::pair_compliance(&self.local[a].n, &self.local[b].n, &self.pairs[a * nw + b])
     }
 
     #[inline(always)]

@@ -1110,10 +1110,7 @@ impl ModeSet for RealModes {
     #[inline(always)]
     fn compliance(&self, a: usize, b: usize) -> f64 {
         let nw = self.local.len();
-        let (na, nb, pair) = (&self.local[a].n, &self.local[b].n, &self.pairs[a * nw + b]);
-        (0..4)
-            .map(|d| na[d] * (0..4).map(|e| pair[d][e] * nb[e]).sum::<f64>())
-            .sum()
+        pair_compliance(&self.local[a].n, &self.local[b].n, &self.pairs[a * nw + b])
     }
 
     #[inline(always)]
@@ -1252,6 +1249,16 @@ impl RealModes {
             v[k] = vn;
         }
     }
+}
+
+/// S_ab = N_a^T P_ab N_b: the compliance of a pair of wheels from their
+/// shape functions `na`, `nb` and their pair matrix `pair` (the modes'
+/// share formed when a wheel entered an element: [`ModeSet::prepare`]).
+#[inline(always)]
+fn pair_compliance(na: &[f64; 4], nb: &[f64; 4], pair: &[[f64; 4]; 4]) -> f64 {
+    (0..4)
+        .map(|d| na[d] * (0..4).map(|e| pair[d][e] * nb[e]).sum::<f64>())
+        .sum()
 }
 
 /// The modes' exact steps ([`ModeStep`]) as columns, one vector per
