@@ -149,24 +149,57 @@ fn slow_causal_pass_over_sleepers_follows_the_stationary_contact() {
     }
 }
 
-/// The energy balance (check 5) is built for the modes damped one by one;
-/// on a causal ring it is refused with the reason, not computed wrong.
+/// Check 5 on the causal ring: over a pass of one wheel over the sleepers
+/// (20 m/s, a sine of 800 Hz on grids of lambda / 32 and lambda / 64,
+/// discrete supports), the work of the contact forces on the ring equals
+/// the energy its waves store (their masses, the static springs and the
+/// Maxwell elements' springs of eq (MW17)) plus what the rail's dashpots
+/// and the Maxwell elements' dashpots dissipate, and the work on the
+/// wheel its kinetic energy: the mismatch falls as h^2 (to about a
+/// quarter, within 0.1-0.45, when dx halves) and is below 5e-3 of the
+/// work on the finer grid, as check 5 on the hysteretic ring. And the
+/// refusals: a causal track's ring by `Ring::new`, a hysteretic track's
+/// by `Ring::causal`.
 #[test]
-fn energy_of_a_causal_pass_is_refused() {
-    let track = causal_track(SupportKind::Discrete);
-    let ring = Ring::causal(
-        &track,
-        RingOptions {
-            bays: 8,
-            elements_per_bay: 4,
-            cutoff_hz: 2000.0,
-        },
-        50.0,
-    )
-    .unwrap();
-    let pass = MovingPass::new(ring, WHEEL, 0.005).unwrap();
-    let err = pass.run_energy(20.0, &[0.0; 100]).unwrap_err();
-    assert!(err.to_string().contains("causal ring"), "{err}");
+fn contact_work_on_the_causal_ring_is_stored_and_dissipated() {
+    let (track, ring) = causal_ring(SupportKind::Discrete);
+    let (f, v) = (800.0, 20.0);
+    let lambda = v / f;
+    let mut mismatch = Vec::new();
+    for cells in [32.0, 64.0] {
+        let dx = lambda / cells;
+        let pass = MovingPass::new(ring.clone(), WHEEL, dx).unwrap();
+        let n = (1.5 / dx).round() as usize;
+        let k = std::f64::consts::TAU / lambda;
+        let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * (j as f64 * dx)).sin()).collect();
+        let e = pass.run_energy(v, &z).unwrap();
+        let on_track = e.work_on_track - e.track_energy_change - e.track_dissipated;
+        let on_wheel = e.work_on_wheels - e.wheel_energy_change;
+        println!(
+            "dx {dx:.3e}: work on track {:.6e} J = change {:.6e} + dissipated {:.6e} (mismatch \
+             {on_track:.3e}); on the wheel {:.6e} J = {:.6e} (mismatch {on_wheel:.3e})",
+            e.work_on_track,
+            e.track_energy_change,
+            e.track_dissipated,
+            e.work_on_wheels,
+            e.wheel_energy_change
+        );
+        assert!(e.track_dissipated > 0.0 && e.work_on_track > 0.0);
+        mismatch.push((
+            on_track / e.work_on_track,
+            on_wheel / e.wheel_energy_change.abs().max(1e-300),
+        ));
+    }
+    let (coarse, fine) = (mismatch[0], mismatch[1]);
+    println!("relative mismatch {coarse:?} -> {fine:?}");
+    assert!(fine.0.abs() < 5e-3 && fine.1.abs() < 5e-3, "{fine:?}");
+    for (c, f) in [(coarse.0, fine.0), (coarse.1, fine.1)] {
+        let ratio = f / c;
+        assert!(
+            (0.1..0.45).contains(&ratio),
+            "{c:e} -> {f:e}: ratio {ratio}"
+        );
+    }
     assert!(Ring::new(&track, ring_options()).is_err());
     assert!(Ring::causal(&Track::example(), ring_options(), 50.0).is_err());
 }

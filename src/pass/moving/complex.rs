@@ -37,6 +37,9 @@ pub(super) struct ComplexSet {
     /// Per wave: its Bloch index j, its kept modes' first index in the
     /// ring's modes and their count.
     waves: Vec<(usize, usize, usize)>,
+    /// Per wave: its complex modes ([`WaveModes`], for the energy), their
+    /// first index here and the wave's weight w_j.
+    modes: Vec<(WaveModes, usize, f64)>,
 }
 
 impl ComplexSet {
@@ -49,8 +52,9 @@ impl ComplexSet {
             output: Vec::new(),
             input: Vec::new(),
             waves: Vec::new(),
+            modes: Vec::new(),
         };
-        for (g, w) in waves.iter().enumerate() {
+        for (g, w) in waves.into_iter().enumerate() {
             let weight = if ring.modes()[w.first].paired {
                 2.0
             } else {
@@ -64,6 +68,8 @@ impl ComplexSet {
                 set.input.push(w.input[m].clone());
             }
             set.waves.push((w.wave, w.first, w.count));
+            let first = set.values.len() - w.values.len();
+            set.modes.push((w, first, weight));
         }
         Ok(set)
     }
@@ -394,9 +400,8 @@ impl ModeSet for ComplexModes<'_> {
     }
 
     fn start(&mut self, forces: &[f64]) {
-        for (a, l) in self.local.iter_mut().enumerate() {
+        for l in self.local.iter_mut() {
             let nd = l.n;
-            let _ = a;
             for k in 0..l.iv_re.len() {
                 l.iv_re[k] = (0..4).map(|d| l.i_re[d][k] * nd[d]).sum();
                 l.iv_im[k] = (0..4).map(|d| l.i_im[d][k] * nd[d]).sum();
@@ -404,9 +409,45 @@ impl ModeSet for ComplexModes<'_> {
         }
         self.modal_force(forces);
     }
+
+    /// sum over the waves of w_j times each wave's stored energy
+    /// ([`WaveModes::energy`]; wave N - j, the conjugate state, stores as
+    /// much as wave j).
+    fn energy(&self, _pass: &MovingPass) -> f64 {
+        (self.set.modes.iter())
+            .map(|(w, first, weight)| weight * w.energy(&w.state(&self.eta(*first, w))).0)
+            .sum()
+    }
+
+    /// The forces' power, sum over the waves of w_j Re(f_j^H v_j) with
+    /// f_j = sum_a conj(psi(x_a)) F_a, and the waves' dissipation.
+    fn rates(&self, _pass: &MovingPass, forces: &[f64]) -> [f64; 2] {
+        let mut r = [0.0; 2];
+        for (g, (w, first, weight)) in self.set.modes.iter().enumerate() {
+            let y = w.state(&self.eta(*first, w));
+            let mut power = C::new(0.0, 0.0);
+            for (l, &f) in self.local.iter().zip(forces) {
+                for i in 0..w.count {
+                    let s = ring_shape(self.ring, w.first + i, l.element);
+                    let psi: C = (0..4).map(|d| s[d] * l.n[d]).sum::<C>() * l.phases[g];
+                    power += psi * f * y[w.count + i];
+                }
+            }
+            r[0] += weight * power.re;
+            r[1] += weight * w.energy(&y).1;
+        }
+        r
+    }
 }
 
 impl ComplexModes<'_> {
+    /// The complex coordinates of wave `w`'s modes, from `first`.
+    fn eta(&self, first: usize, w: &WaveModes) -> Vec<C> {
+        (first..first + w.values.len())
+            .map(|k| C::new(self.eta_re[k], self.eta_im[k]))
+            .collect()
+    }
+
     /// u_m = sum_a i_m(x_a) F_a at the wheels' places.
     #[inline(always)]
     fn modal_force(&mut self, forces: &[f64]) {

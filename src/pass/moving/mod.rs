@@ -735,44 +735,39 @@ impl MovingPass {
     /// up to the trapezoid rule's error in the integrals, O(h^2) (h = dx /
     /// V; check 5 measures it).
     pub fn run_energy(&self, speed: f64, profile: &[f64]) -> Result<EnergyBalance> {
-        if self.complex.is_some() {
-            return Err(Error::refused(
-                "the energy balance of a pass on a causal ring is not built (its relaxation \
-                 terms store and dissipate energy of their own)",
-            ));
-        }
-        let columns = Columns::new(&self.steps(speed)?);
         // Through the contact filters, each wheel sees its filtered profile.
         let (seen, of_wheel) = self.seen_profiles(profile);
         let of_wheel: Vec<&[f64]> = of_wheel.iter().map(|&k| seen[k].as_slice()).collect();
         let profile = &of_wheel[..];
-        let mut st = TrainState::new(self, speed, profile, RealModes::at_rest(self, columns));
+        match &self.complex {
+            None => {
+                let rest = RealModes::at_rest(self, Columns::new(&self.steps(speed)?));
+                self.energy_of(TrainState::new(self, speed, profile, rest), profile)
+            }
+            Some(modes) => {
+                let rest = complex::ComplexModes::at_rest(self, modes, speed)?;
+                self.energy_of(TrainState::new(self, speed, profile, rest), profile)
+            }
+        }
+    }
+
+    /// [`MovingPass::run_energy`] from the state `st` at rest.
+    fn energy_of<M: ModeSet>(
+        &self,
+        mut st: TrainState<M>,
+        profile: &[&[f64]],
+    ) -> Result<EnergyBalance> {
         let last = profile[0].len() + self.wheels.iter().map(|w| w.shift).max().unwrap_or(0);
-        let energy = |st: &TrainState<RealModes>| -> f64 {
-            let m = &st.modes;
-            (0..m.y.len())
-                .map(|k| {
-                    let w = self.modes[k].omega;
-                    0.5 * w * w * (m.y[k] * m.y[k] + m.v[k] * m.v[k])
-                })
-                .sum()
+        // Per step end: the forces' power on the modes, the modes'
+        // dissipation, sum_a (F - P0) u_w'.
+        let rates = |st: &TrainState<M>| -> [f64; 3] {
+            let [work, lost] = st.modes.rates(self, &st.force);
+            let wheels = (self.wheels.iter().enumerate())
+                .map(|(a, w)| (st.force[a] - w.wheel.load) * st.uw_dot[a])
+                .sum();
+            [work, lost, wheels]
         };
-        // Per step end: sum_n f_n q_n', sum_n 2 zeta w q'^2, sum_a (F - P0) u_w'
-        // (after a step, `fp` holds the modes' force at its end: the step
-        // swaps it in as the next step's start force).
-        let rates = |st: &TrainState<RealModes>| -> [f64; 3] {
-            let mut r = [0.0; 3];
-            for (k, m) in self.modes.iter().enumerate() {
-                let qd = m.omega * st.modes.v[k];
-                r[0] += st.modes.fp[k] * qd;
-                r[1] += 2.0 * m.zeta * m.omega * qd * qd;
-            }
-            for (a, w) in self.wheels.iter().enumerate() {
-                r[2] += (st.force[a] - w.wheel.load) * st.uw_dot[a];
-            }
-            r
-        };
-        let start = energy(&st);
+        let start = st.modes.energy(self);
         let (mut prev, mut sums) = ([0.0; 3], [0.0; 3]);
         for j in 1..last.max(1) {
             st.step(self, profile, j)?;
@@ -788,7 +783,7 @@ impl MovingPass {
         Ok(EnergyBalance {
             work_on_track: sums[0],
             work_on_wheels: sums[2],
-            track_energy_change: energy(&st) - start,
+            track_energy_change: st.modes.energy(self) - start,
             wheel_energy_change: kinetic,
             track_dissipated: sums[1],
         })
@@ -834,6 +829,12 @@ pub(super) trait ModeSet {
     fn end(&mut self, forces: &[f64]);
     /// The wheels' forces at the start (at rest, the wheels placed).
     fn start(&mut self, forces: &[f64]);
+    /// The energy the modes store, J (unit modal mass: eq (MW4)'s
+    /// oscillators or eq (MW17)'s springs and masses).
+    fn energy(&self, pass: &MovingPass) -> f64;
+    /// At the step's end with the wheels' forces `forces`: the forces'
+    /// power on the modes and what the modes' damping dissipates, W.
+    fn rates(&self, pass: &MovingPass, forces: &[f64]) -> [f64; 2];
 }
 
 /// The real modes of eq (MW4) in a pass: their exact steps as columns,
@@ -1123,6 +1124,29 @@ impl ModeSet for RealModes {
     /// The modes' force at the start, f_n = sum_a phi_n(x_a) F_a.
     fn start(&mut self, forces: &[f64]) {
         combine(&self.phi_prev, forces, &mut self.fp);
+    }
+
+    /// sum_n (q_n'^2 + w_n^2 q_n^2) / 2 in the scaled state (y, y' / w).
+    fn energy(&self, pass: &MovingPass) -> f64 {
+        (0..self.y.len())
+            .map(|k| {
+                let w = pass.modes[k].omega;
+                0.5 * w * w * (self.y[k] * self.y[k] + self.v[k] * self.v[k])
+            })
+            .sum()
+    }
+
+    /// sum_n f_n q_n' and sum_n 2 zeta_n w_n q_n'^2 (after a step, `fp`
+    /// holds the modes' force at its end: the step swaps it in as the next
+    /// step's start force).
+    fn rates(&self, pass: &MovingPass, _forces: &[f64]) -> [f64; 2] {
+        let mut r = [0.0; 2];
+        for (k, m) in pass.modes.iter().enumerate() {
+            let qd = m.omega * self.v[k];
+            r[0] += self.fp[k] * qd;
+            r[1] += 2.0 * m.zeta * m.omega * qd * qd;
+        }
+        r
     }
 }
 

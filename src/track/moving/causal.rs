@@ -224,7 +224,58 @@ pub struct WaveModes {
     /// W^H restricted to the velocity rows: per complex mode, its weight
     /// on each kept mode's force (c values).
     pub input: Vec<Vec<C>>,
+    /// Per complex mode, its whole state vector V_m = (q, v, rho) (for
+    /// the energy of a state, [`WaveModes::energy`]).
+    pub states: Vec<Vec<C>>,
+    /// K_0 of eq (MW17), c x c, rad^2/s^2.
+    pub stiffness: Vec<Vec<C>>,
+    /// The rail's dashpots C_r (diagonal), rad/s.
+    pub dashpots: Vec<f64>,
+    /// Per relaxation variable rho (in the state's order after q and v):
+    /// its term's weight a (rad^2/s^2) and pole p (rad/s).
+    pub relaxation: Vec<(f64, f64)>,
 }
+
+impl WaveModes {
+    /// The state y = sum_m eta_m V_m of the complex modes' coordinates
+    /// `eta`.
+    pub fn state(&self, eta: &[C]) -> Vec<C> {
+        let n = self.values.len();
+        let mut y = vec![C::new(0.0, 0.0); n];
+        for (v, e) in self.states.iter().zip(eta) {
+            for (yi, vi) in y.iter_mut().zip(v) {
+                *yi += vi * e;
+            }
+        }
+        y
+    }
+
+    /// The energy of the wave's state y per unit modal mass (eq (MW17)):
+    /// (|v|^2 + q^H K_0 q + sum a |rho|^2) / 2 (the static springs and
+    /// the Maxwell elements' springs), and what it dissipates per second,
+    /// v^H C_r v + sum a p |rho|^2 (the dashpots).
+    pub fn energy(&self, y: &[C]) -> (f64, f64) {
+        let c = self.count;
+        let (q, v, rho) = (&y[..c], &y[c..2 * c], &y[2 * c..]);
+        let mut stored: f64 = v.iter().map(|x| x.norm_sqr()).sum();
+        for (r, row) in self.stiffness.iter().enumerate() {
+            let kq: C = row.iter().zip(q).map(|(k, x)| k * x).sum();
+            stored += (q[r].conj() * kq).re;
+        }
+        let mut lost: f64 = (self.dashpots.iter().zip(v))
+            .map(|(d, x)| d * x.norm_sqr())
+            .sum();
+        for (&(a, p), x) in self.relaxation.iter().zip(rho) {
+            stored += a * x.norm_sqr();
+            lost += a * p * x.norm_sqr();
+        }
+        (0.5 * stored, lost)
+    }
+}
+
+/// A wave's state matrix (row-major), its size, K_0, the rail's dashpots
+/// and each relaxation variable's (a, p) ([`Ring::state_matrix`]).
+type StateMatrix = (Vec<C>, usize, Vec<Vec<C>>, Vec<f64>, Vec<(f64, f64)>);
 
 /// The relative eigenvalue below which a part's P_e has no rank there.
 const RANK_TOLERANCE: f64 = 1e-12;
@@ -249,7 +300,7 @@ impl Ring {
 
     /// [`Ring::wave_modes`] of one group.
     fn wave_modes_of(&self, causal: &CausalDamping, group: &Group) -> Result<WaveModes> {
-        let (a, n) = self.state_matrix(causal, group)?;
+        let (a, n, stiffness, dashpots, relaxation) = self.state_matrix(causal, group)?;
         let d = super::schur::decompose(&a, n)?;
         let c = group.count;
         let output = (0..c)
@@ -265,11 +316,16 @@ impl Ring {
             values: d.values,
             output,
             input,
+            states: d.right,
+            stiffness,
+            dashpots,
+            relaxation,
         })
     }
 
-    /// The state matrix A of eq (MW17) (row-major) and its size.
-    fn state_matrix(&self, causal: &CausalDamping, group: &Group) -> Result<(Vec<C>, usize)> {
+    /// The state matrix A of eq (MW17) (row-major), its size, K_0, the
+    /// rail's dashpots and each relaxation variable's (a, p).
+    fn state_matrix(&self, causal: &CausalDamping, group: &Group) -> Result<StateMatrix> {
         let c = group.count;
         let zero = C::new(0.0, 0.0);
         // Per relaxation term: (its part's B_e columns, p, a).
@@ -290,18 +346,22 @@ impl Ring {
         let ranks: usize = terms.iter().map(|t| t.0.len()).sum();
         let n = 2 * c + ranks;
         let mut a = vec![zero; n * n];
+        let mut dashpots = vec![0.0; c];
         for m in 0..c {
             a[m * n + c + m] = C::new(1.0, 0.0);
             let (shift, loss) = self.rail_departure(group, m);
             k0[m][m] += group.parts[0][m][m] * shift;
+            dashpots[m] = (group.parts[0][m][m] * loss).re;
             a[(c + m) * n + c + m] = -group.parts[0][m][m] * loss;
             for q in 0..c {
                 a[(c + m) * n + q] -= k0[m][q];
             }
         }
         let mut at = 2 * c;
+        let mut relaxation = Vec::with_capacity(ranks);
         for (b, pole, weight) in &terms {
             for col in b {
+                relaxation.push((*weight, *pole));
                 for m in 0..c {
                     a[(c + m) * n + at] = -weight * col[m];
                     a[at * n + c + m] = col[m].conj();
@@ -310,7 +370,7 @@ impl Ring {
                 at += 1;
             }
         }
-        Ok((a, n))
+        Ok((a, n, k0, dashpots, relaxation))
     }
 }
 
