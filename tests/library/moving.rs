@@ -343,6 +343,15 @@ fn bay_map_follows_the_fixed_position_growth() {
 #[test]
 fn contact_work_is_the_energy_stored_and_dissipated() {
     let (_, ring) = ring_of(SupportKind::Discrete);
+    check_energy_balance(&ring);
+}
+
+/// Check 5 on `ring` (discrete supports): one wheel at 20 m/s over a sine
+/// of 800 Hz on grids of lambda / 32 and lambda / 64, 1.5 m; the work of
+/// the contact forces on the ring against its energy change and its
+/// dissipation, on the wheel against its kinetic energy: below 5e-3 of
+/// the work on the finer grid, falling as h^2 (0.1-0.45 when dx halves).
+pub(super) fn check_energy_balance(ring: &Ring) {
     let (f, v) = (800.0, 20.0);
     let lambda = v / f;
     let mut mismatch = Vec::new();

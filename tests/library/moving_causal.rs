@@ -5,7 +5,7 @@
 //! the same finite elements solved with the exact law, the infinite
 //! causal track and the stationary contact.
 
-use super::moving::{WHEEL, log_grid, project, stationary_compression};
+use super::moving::{WHEEL, check_energy_balance, log_grid, project, stationary_compression};
 use corrugation::pass::moving::MovingPass;
 use corrugation::track::moving::{CAUSAL_FIT_TOLERANCE, Ring, RingOptions};
 use corrugation::track::{DampingLaw, SupportKind, Track};
@@ -163,43 +163,7 @@ fn slow_causal_pass_over_sleepers_follows_the_stationary_contact() {
 #[test]
 fn contact_work_on_the_causal_ring_is_stored_and_dissipated() {
     let (track, ring) = causal_ring(SupportKind::Discrete);
-    let (f, v) = (800.0, 20.0);
-    let lambda = v / f;
-    let mut mismatch = Vec::new();
-    for cells in [32.0, 64.0] {
-        let dx = lambda / cells;
-        let pass = MovingPass::new(ring.clone(), WHEEL, dx).unwrap();
-        let n = (1.5 / dx).round() as usize;
-        let k = std::f64::consts::TAU / lambda;
-        let z: Vec<f64> = (0..n).map(|j| 1e-6 * (k * (j as f64 * dx)).sin()).collect();
-        let e = pass.run_energy(v, &z).unwrap();
-        let on_track = e.work_on_track - e.track_energy_change - e.track_dissipated;
-        let on_wheel = e.work_on_wheels - e.wheel_energy_change;
-        println!(
-            "dx {dx:.3e}: work on track {:.6e} J = change {:.6e} + dissipated {:.6e} (mismatch \
-             {on_track:.3e}); on the wheel {:.6e} J = {:.6e} (mismatch {on_wheel:.3e})",
-            e.work_on_track,
-            e.track_energy_change,
-            e.track_dissipated,
-            e.work_on_wheels,
-            e.wheel_energy_change
-        );
-        assert!(e.track_dissipated > 0.0 && e.work_on_track > 0.0);
-        mismatch.push((
-            on_track / e.work_on_track,
-            on_wheel / e.wheel_energy_change.abs().max(1e-300),
-        ));
-    }
-    let (coarse, fine) = (mismatch[0], mismatch[1]);
-    println!("relative mismatch {coarse:?} -> {fine:?}");
-    assert!(fine.0.abs() < 5e-3 && fine.1.abs() < 5e-3, "{fine:?}");
-    for (c, f) in [(coarse.0, fine.0), (coarse.1, fine.1)] {
-        let ratio = f / c;
-        assert!(
-            (0.1..0.45).contains(&ratio),
-            "{c:e} -> {f:e}: ratio {ratio}"
-        );
-    }
+    check_energy_balance(&ring);
     assert!(Ring::new(&track, ring_options()).is_err());
     assert!(Ring::causal(&Track::example(), ring_options(), 50.0).is_err());
 }
