@@ -261,26 +261,9 @@ impl<'a> ComplexModes<'a> {
             (m.eta_re[k], m.eta_im[k]) = (eta.re, eta.im);
         }
         let d0 = (0..nw)
-            .map(|a| m.output_at(a, &m.eta_re, &m.eta_im) + residual[a] * loads[a])
+            .map(|a| m.local[a].sweep(&m.eta_re, &m.eta_im) + residual[a] * loads[a])
             .collect();
         Ok((m, residual, d0))
-    }
-
-    /// sum_m Re(o_m(x_a) s_m), the rail under wheel a for the modes' state s.
-    fn output_at(&self, a: usize, s_re: &[f64], s_im: &[f64]) -> f64 {
-        let l = &self.local[a];
-        let nd = l.n;
-        let mut acc = 0.0;
-        for k in 0..s_re.len() {
-            let mut o_re = 0.0;
-            let mut o_im = 0.0;
-            for d in 0..4 {
-                o_re += l.o_re[d][k] * nd[d];
-                o_im += l.o_im[d][k] * nd[d];
-            }
-            acc += o_re * s_re[k] - o_im * s_im[k];
-        }
-        acc
     }
 
     /// Wheel a's coefficients o_m,d and i_m,d on element `element` of bay
@@ -290,7 +273,7 @@ impl<'a> ComplexModes<'a> {
         let l = &mut self.local[a];
         if bay != l.bay {
             for (g, &(j, _, _)) in set.waves.iter().enumerate() {
-                l.phases[g] = C::from_polar(1.0, ring_phase(ring, j) * bay as f64);
+                l.phases[g] = C::from_polar(1.0, ring.wave_phase(j) * bay as f64);
             }
         }
         (l.bay, l.element, l.moved) = (bay, element, true);
@@ -300,7 +283,7 @@ impl<'a> ComplexModes<'a> {
             for d in 0..4 {
                 let (mut o, mut i) = (C::new(0.0, 0.0), C::new(0.0, 0.0));
                 for c in 0..count {
-                    let psi = ring_shape(ring, first + c, element)[d] * l.phases[g];
+                    let psi = ring.element_shape(first + c, element)[d] * l.phases[g];
                     o += psi * set.output[k][c];
                     i += set.input[k][c] * psi.conj();
                 }
@@ -309,14 +292,6 @@ impl<'a> ComplexModes<'a> {
             }
         }
     }
-}
-
-fn ring_phase(ring: &Ring, j: usize) -> f64 {
-    ring.wave_phase(j)
-}
-
-fn ring_shape(ring: &Ring, mode: usize, element: usize) -> [C; 4] {
-    ring.element_shape(mode, element)
 }
 
 impl ModeSet for ComplexModes<'_> {
@@ -428,7 +403,7 @@ impl ModeSet for ComplexModes<'_> {
             let mut power = C::new(0.0, 0.0);
             for (l, &f) in self.local.iter().zip(forces) {
                 for i in 0..w.count {
-                    let s = ring_shape(self.ring, w.first + i, l.element);
+                    let s = self.ring.element_shape(w.first + i, l.element);
                     let psi: C = (0..4).map(|d| s[d] * l.n[d]).sum::<C>() * l.phases[g];
                     power += psi * f * y[w.count + i];
                 }
