@@ -238,3 +238,50 @@ fn complex_and_real_modes_agree_on_a_lightly_damped_ring() {
         assert!(worst < 1e-4, "{worst}");
     }
 }
+
+/// The per-wheel sweeps over the modes in AVX2 registers against the same
+/// sweeps as plain loops (`MovingPass::with_vector_sweeps(false)`), bit
+/// for bit: on the example track's hysteretic ring (246 real modes) and
+/// its causal ring (646 complex modes; neither count a multiple of four,
+/// so the remainder's modes run too), three wheels (0, 0.25 and 2.5 m)
+/// with the linear and the Hertz contact, over 2,000 points of a sine of
+/// 50 mm with a second one of 13 mm. Where the CPU lacks AVX2 both are the
+/// plain loops (and the test says so).
+#[test]
+fn vector_sweeps_give_the_plain_loops_bits() {
+    use corrugation::pass::moving::MovingContact;
+    let hysteretic = Track::example();
+    let real = Ring::new(
+        &hysteretic,
+        RingOptions::for_band(&hysteretic, BAND).unwrap(),
+    )
+    .unwrap();
+    let (_, causal) = causal_ring(SupportKind::Discrete);
+    let dx = 1e-3;
+    let z: Vec<f64> = (0..2000)
+        .map(|j| {
+            let x = j as f64 * dx;
+            1e-6 * (std::f64::consts::TAU * x / 0.05).sin()
+                + 3e-7 * (std::f64::consts::TAU * x / 0.013).cos()
+        })
+        .collect();
+    let wheels = [(0.0, WHEEL), (0.25, WHEEL), (2.5, WHEEL)];
+    for ring in [&real, &causal] {
+        for contact in [MovingContact::Linear, MovingContact::Hertz] {
+            let pass = MovingPass::with_wheels(ring.clone(), &wheels, dx)
+                .unwrap()
+                .with_contact(contact);
+            if !pass.vector_sweeps() {
+                println!("this CPU has no AVX2: both runs are the plain loops");
+            }
+            let a = pass.run_train(22.0, &z).unwrap();
+            let b = pass.with_vector_sweeps(false).run_train(22.0, &z).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+            assert_eq!(bits(&a.profile), bits(&b.profile), "{contact:?}");
+            for (fa, fb) in a.forces.iter().zip(&b.forces) {
+                assert_eq!(bits(fa), bits(fb), "{contact:?}");
+            }
+            assert!(a.forces[2].iter().any(|f| (f - WHEEL.load).abs() > 1.0));
+        }
+    }
+}

@@ -18,7 +18,7 @@
 
 use num_complex::Complex64;
 
-use super::{ModeSet, MovingPass};
+use super::{ModeSet, MovingPass, simd};
 use crate::track::moving::{Ring, WaveModes};
 use crate::{Error, Result};
 
@@ -107,17 +107,15 @@ fn hold(lambda: C, h: f64) -> (C, C, C) {
 }
 
 /// One wheel's coefficients on its element: per complex mode m and DOF d,
-/// o_m,d and i_m,d (real and imaginary parts apart, by DOF).
+/// o_m,d and i_m,d (real and imaginary parts apart, in the blocks of four
+/// modes of [`simd::slot`]).
 struct Local {
     bay: usize,
     element: usize,
     moved: bool,
     n: [f64; 4],
     phases: Vec<C>,
-    o_re: [Vec<f64>; 4],
-    o_im: [Vec<f64>; 4],
-    i_re: [Vec<f64>; 4],
-    i_im: [Vec<f64>; 4],
+    coef: Vec<f64>,
     /// i_m(x) at the wheel's place (this step's end).
     iv_re: Vec<f64>,
     iv_im: Vec<f64>,
@@ -125,56 +123,31 @@ struct Local {
 
 impl Local {
     /// In one pass over the modes: i_m(x) of the wheel's place into `iv`,
-    /// and sum_m Re(o_m(x) s_m) returned (in four interleaved partial
-    /// sums, then the remainder: the order fixed).
+    /// and sum_m Re(o_m(x) s_m) returned ([`simd::complex_sweep`]: four
+    /// interleaved partial sums, then the remainder; the order fixed).
     #[inline(always)]
-    fn sweep(&mut self, s_re: &[f64], s_im: &[f64]) -> f64 {
-        let n = s_re.len();
-        let nd = self.n;
-        let [o0, o1, o2, o3] = &self.o_re;
-        let [p0, p1, p2, p3] = &self.o_im;
-        let [i0, i1, i2, i3] = &self.i_re;
-        let [j0, j1, j2, j3] = &self.i_im;
-        let (o0, o1, o2, o3) = (&o0[..n], &o1[..n], &o2[..n], &o3[..n]);
-        let (p0, p1, p2, p3) = (&p0[..n], &p1[..n], &p2[..n], &p3[..n]);
-        let (i0, i1, i2, i3) = (&i0[..n], &i1[..n], &i2[..n], &i3[..n]);
-        let (j0, j1, j2, j3) = (&j0[..n], &j1[..n], &j2[..n], &j3[..n]);
-        let (vr, vi) = (&mut self.iv_re[..n], &mut self.iv_im[..n]);
-        let mut acc = [0.0; 4];
-        let whole = n - n % 4;
-        for k0 in (0..whole).step_by(4) {
-            for q in 0..4 {
-                let k = k0 + q;
-                let or = o0[k] * nd[0] + o1[k] * nd[1] + o2[k] * nd[2] + o3[k] * nd[3];
-                let oi = p0[k] * nd[0] + p1[k] * nd[1] + p2[k] * nd[2] + p3[k] * nd[3];
-                acc[q] += or * s_re[k] - oi * s_im[k];
-                vr[k] = i0[k] * nd[0] + i1[k] * nd[1] + i2[k] * nd[2] + i3[k] * nd[3];
-                vi[k] = j0[k] * nd[0] + j1[k] * nd[1] + j2[k] * nd[2] + j3[k] * nd[3];
-            }
-        }
-        let mut tail = 0.0;
-        for k in whole..n {
-            let or = o0[k] * nd[0] + o1[k] * nd[1] + o2[k] * nd[2] + o3[k] * nd[3];
-            let oi = p0[k] * nd[0] + p1[k] * nd[1] + p2[k] * nd[2] + p3[k] * nd[3];
-            tail += or * s_re[k] - oi * s_im[k];
-            vr[k] = i0[k] * nd[0] + i1[k] * nd[1] + i2[k] * nd[2] + i3[k] * nd[3];
-            vi[k] = j0[k] * nd[0] + j1[k] * nd[1] + j2[k] * nd[2] + j3[k] * nd[3];
-        }
-        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    fn sweep(&mut self, avx2: bool, s_re: &[f64], s_im: &[f64]) -> f64 {
+        let iv = (&mut self.iv_re[..], &mut self.iv_im[..]);
+        simd::complex_sweep(avx2, &self.coef, self.n, (s_re, s_im), iv)
+    }
+
+    /// o_m,d (`field` 0) or i_m,d (`field` 1) of mode m.
+    fn at(&self, field: usize, d: usize, m: usize) -> C {
+        let base = 8 * field + d;
+        C::new(
+            self.coef[simd::slot(base, m)],
+            self.coef[simd::slot(base + 4, m)],
+        )
     }
 
     fn new(modes: usize, waves: usize) -> Local {
-        let zeros = || std::array::from_fn(|_| vec![0.0; modes]);
         Local {
             bay: usize::MAX,
             element: usize::MAX,
             moved: true,
             n: [0.0; 4],
             phases: vec![C::new(1.0, 0.0); waves],
-            o_re: zeros(),
-            o_im: zeros(),
-            i_re: zeros(),
-            i_im: zeros(),
+            coef: vec![0.0; simd::BLOCK * modes.div_ceil(4)],
             iv_re: vec![0.0; modes],
             iv_im: vec![0.0; modes],
         }
@@ -202,6 +175,8 @@ pub(super) struct ComplexModes<'a> {
     u_im: Vec<f64>,
     local: Vec<Local>,
     pairs: Vec<[[f64; 4]; 4]>,
+    /// The wheels' sweeps in AVX2 registers ([`MovingPass::vector_sweeps`]).
+    avx2: bool,
 }
 
 impl<'a> ComplexModes<'a> {
@@ -249,6 +224,7 @@ impl<'a> ComplexModes<'a> {
             u_im: vec![0.0; n],
             local: (0..nw).map(|_| Local::new(n, set.waves.len())).collect(),
             pairs: vec![[[0.0; 4]; 4]; nw * nw],
+            avx2: pass.vector_sweeps(),
         };
         let mut residual = vec![0.0; nw];
         for (a, w) in pass.wheels.iter().enumerate() {
@@ -261,7 +237,7 @@ impl<'a> ComplexModes<'a> {
             (m.eta_re[k], m.eta_im[k]) = (eta.re, eta.im);
         }
         let d0 = (0..nw)
-            .map(|a| m.local[a].sweep(&m.eta_re, &m.eta_im) + residual[a] * loads[a])
+            .map(|a| m.local[a].sweep(m.avx2, &m.eta_re, &m.eta_im) + residual[a] * loads[a])
             .collect();
         Ok((m, residual, d0))
     }
@@ -287,8 +263,10 @@ impl<'a> ComplexModes<'a> {
                     o += psi * set.output[k][c];
                     i += set.input[k][c] * psi.conj();
                 }
-                (l.o_re[d][k], l.o_im[d][k]) = (o.re, o.im);
-                (l.i_re[d][k], l.i_im[d][k]) = (i.re, i.im);
+                l.coef[simd::slot(d, k)] = o.re;
+                l.coef[simd::slot(4 + d, k)] = o.im;
+                l.coef[simd::slot(8 + d, k)] = i.re;
+                l.coef[simd::slot(12 + d, k)] = i.im;
             }
         }
     }
@@ -318,7 +296,7 @@ impl ModeSet for ComplexModes<'_> {
             fi[k] = er[k] * yi[k] + ei[k] * yr[k] + (gr[k] * ui[k] + gi[k] * ur[k]);
         }
         for (l, u) in self.local.iter_mut().zip(u_free.iter_mut()) {
-            *u = l.sweep(&self.free_re[..n], &self.free_im[..n]);
+            *u = l.sweep(self.avx2, &self.free_re[..n], &self.free_im[..n]);
         }
     }
 
@@ -340,9 +318,7 @@ impl ModeSet for ComplexModes<'_> {
                     for (e, v) in row.iter_mut().enumerate() {
                         let mut s = 0.0;
                         for k in 0..self.g1.len() {
-                            let o = C::new(la.o_re[d][k], la.o_im[d][k]);
-                            let i = C::new(lb.i_re[e][k], lb.i_im[e][k]);
-                            s += (o * self.g1[k] * i).re;
+                            s += (la.at(0, d, k) * self.g1[k] * lb.at(1, e, k)).re;
                         }
                         *v = s;
                     }
@@ -378,8 +354,8 @@ impl ModeSet for ComplexModes<'_> {
         for l in self.local.iter_mut() {
             let nd = l.n;
             for k in 0..l.iv_re.len() {
-                l.iv_re[k] = (0..4).map(|d| l.i_re[d][k] * nd[d]).sum();
-                l.iv_im[k] = (0..4).map(|d| l.i_im[d][k] * nd[d]).sum();
+                l.iv_re[k] = (0..4).map(|d| l.at(1, d, k).re * nd[d]).sum();
+                l.iv_im[k] = (0..4).map(|d| l.at(1, d, k).im * nd[d]).sum();
             }
         }
         self.modal_force(forces);

@@ -43,6 +43,7 @@
 use num_complex::Complex64;
 
 mod complex;
+mod simd;
 
 use super::convolution::Convolver;
 use super::time_domain::{ModeStep, foh_integrals, hertz_weights};
@@ -172,6 +173,9 @@ pub struct MovingPass {
     /// A causal ring's complex modes (eq (MW17)), which the pass steps in
     /// place of `modes`; `None` on a hysteretic ring.
     complex: Option<Box<complex::ComplexSet>>,
+    /// Whether the per-wheel sweeps over the modes run in AVX2 registers
+    /// where the CPU has them ([`MovingPass::with_vector_sweeps`]).
+    vector: bool,
 }
 
 /// The contact filters of wheels with different contact patches: each
@@ -287,6 +291,7 @@ impl MovingPass {
             filter: None,
             wheel_filters: None,
             complex,
+            vector: true,
         })
     }
 
@@ -366,6 +371,22 @@ impl MovingPass {
             Some(w) => w.of_wheel.iter().map(|&k| w.kinds[k].0).collect(),
             None => vec![self.contact_filter(); self.wheels.len()],
         }
+    }
+
+    /// The same pass with its per-wheel sweeps over the modes in AVX2
+    /// registers where the CPU has them (`true`, the default) or as plain
+    /// loops (`false`): the same operations in the same order, so the
+    /// same bits (`src/pass/moving/simd.rs`); `false` is the reference
+    /// the tests hold the vector sweeps to.
+    pub fn with_vector_sweeps(mut self, on: bool) -> MovingPass {
+        self.vector = on;
+        self
+    }
+
+    /// Whether the per-wheel sweeps run in AVX2 registers (asked for, and
+    /// the CPU has them).
+    pub fn vector_sweeps(&self) -> bool {
+        self.vector && simd::available()
     }
 
     /// The same pass with the contact law `contact` (linear by default).
@@ -853,6 +874,8 @@ struct RealModes {
     phi_cur: Vec<Vec<f64>>,
     /// Per pair of wheels (row-major), P_ab ([`RealModes::update_pairs`]).
     pairs: Vec<[[f64; 4]; 4]>,
+    /// The per-wheel sweeps in AVX2 registers ([`MovingPass::vector_sweeps`]).
+    avx2: bool,
 }
 
 /// The state of a pass: the modes, each wheel's force, its displacement
@@ -900,6 +923,7 @@ impl RealModes {
             phi_prev: vec![vec![0.0; count]; nw],
             phi_cur: vec![vec![0.0; count]; nw],
             pairs: vec![[[0.0; 4]; 4]; nw * nw],
+            avx2: pass.vector_sweeps(),
         };
         let mut residual = vec![0.0; nw];
         for (a, w) in pass.wheels.iter().enumerate() {
@@ -1123,7 +1147,7 @@ impl ModeSet for RealModes {
 
     /// The modes' force at the start, f_n = sum_a phi_n(x_a) F_a.
     fn start(&mut self, forces: &[f64]) {
-        combine(&self.phi_prev, forces, &mut self.fp);
+        simd::combine(self.avx2, &self.phi_prev, forces, &mut self.fp);
     }
 
     /// sum_n (q_n'^2 + w_n^2 q_n^2) / 2 in the scaled state (y, y' / w).
@@ -1187,14 +1211,13 @@ impl RealModes {
     /// b_prev,n f_n(start) (eq (MW7) without this step's forces); then per
     /// wheel a its modes' values phi_n(x_a) = sum_d c_a,nd N_a,d (eq
     /// (MW8); the wheel placed by [`MovingPass::place`]) and u_free,a =
-    /// sum_n phi_n(x_a) free_n in one sweep over the modes, four at a time
-    /// (the sum in four interleaved partial sums, as [`dot`], then the
-    /// remainder: the order fixed, the result deterministic).
+    /// sum_n phi_n(x_a) free_n in one sweep over the modes
+    /// ([`simd::shapes_dot`]: four interleaved partial sums, then the
+    /// remainder; the order fixed, the result deterministic).
     #[inline(always)]
     fn free_and_shapes(&mut self, u_free: &mut [f64]) {
         let c = &self.columns;
         let n = self.y.len();
-        let whole = n - n % 4;
         let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
         let (p00, p01, bp0) = (&c.p00[..n], &c.p01[..n], &c.bp0[..n]);
         let free = &mut self.free[..n];
@@ -1206,63 +1229,19 @@ impl RealModes {
             .zip(&mut self.phi_cur)
             .zip(u_free.iter_mut())
         {
-            let [c0, c1, c2, c3] = &l.coefficients;
-            let nd = l.n;
-            let mut acc = [0.0; 4];
-            let quads = (c0[..whole].chunks_exact(4))
-                .zip(c1[..whole].chunks_exact(4))
-                .zip(c2[..whole].chunks_exact(4))
-                .zip(c3[..whole].chunks_exact(4))
-                .zip(free[..whole].chunks_exact(4))
-                .zip(phi[..whole].chunks_exact_mut(4));
-            for (((((d0, d1), d2), d3), fk), out) in quads {
-                for i in 0..4 {
-                    let value = d0[i] * nd[0] + d1[i] * nd[1] + d2[i] * nd[2] + d3[i] * nd[3];
-                    out[i] = value;
-                    acc[i] += value * fk[i];
-                }
-            }
-            let mut tail = 0.0;
-            for k in whole..n {
-                let value = c0[k] * nd[0] + c1[k] * nd[1] + c2[k] * nd[2] + c3[k] * nd[3];
-                phi[k] = value;
-                tail += value * free[k];
-            }
-            *u = (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail;
+            *u = simd::shapes_dot(self.avx2, &l.coefficients, l.n, free, phi);
         }
     }
 
     /// The modes at the step's end (eq (MW7), the hold with the force at
     /// both ends), the end force f_n = sum_a phi_n(x_a) F_a (the wheels'
-    /// forces `f`, summed in the wheels' order, as [`combine`]) into
-    /// `fc`, in one sweep over the modes, four at a time.
+    /// forces `f`, summed in the wheels' order: [`simd::combine`]) into
+    /// `fc`, then the modes' state.
     #[inline(always)]
     fn modes_end(&mut self, f: &[f64]) {
         let c = &self.columns;
         let n = self.y.len();
-        let whole = n - n % 4;
-        let (first, rest) = self.phi_cur.split_first().expect("a pass has a wheel");
-        let fc = &mut self.fc[..n];
-        for k0 in (0..whole).step_by(4) {
-            let mut force = at4(first, k0);
-            for i in 0..4 {
-                force[i] *= f[0];
-            }
-            for (row, &fa) in rest.iter().zip(&f[1..]) {
-                let r = at4(row, k0);
-                for i in 0..4 {
-                    force[i] += r[i] * fa;
-                }
-            }
-            fc[k0..k0 + 4].copy_from_slice(&force);
-        }
-        for k in whole..n {
-            let mut force = first[k] * f[0];
-            for (row, &fa) in rest.iter().zip(&f[1..]) {
-                force += row[k] * fa;
-            }
-            fc[k] = force;
-        }
+        simd::combine(self.avx2, &self.phi_cur, f, &mut self.fc[..n]);
         let (fp, free, fc) = (&self.fp[..n], &self.free[..n], &self.fc[..n]);
         let (p10, p11, bp1) = (&c.p10[..n], &c.p11[..n], &c.bp1[..n]);
         let (bc0, bc1) = (&c.bc0[..n], &c.bc1[..n]);
@@ -1310,31 +1289,6 @@ impl Columns {
             bp1: col(|s| s.b_prev[1]),
             bc0: col(|s| s.b_cur[0]),
             bc1: col(|s| s.b_cur[1]),
-        }
-    }
-}
-
-/// Four values of `s` from index `k`, as an array (so that the sweeps over
-/// the modes compile to vector operations without bounds checks).
-#[inline(always)]
-fn at4(s: &[f64], k: usize) -> [f64; 4] {
-    let q = &s[k..k + 4];
-    [q[0], q[1], q[2], q[3]]
-}
-
-/// out = sum_a rows[a] * weights[a] (the modes' force from the wheels').
-fn combine(rows: &[Vec<f64>], weights: &[f64], out: &mut [f64]) {
-    let Some((first, rest)) = rows.split_first() else {
-        out.fill(0.0);
-        return;
-    };
-    let w0 = weights[0];
-    for (o, &r) in out.iter_mut().zip(first) {
-        *o = r * w0;
-    }
-    for (row, &w) in rest.iter().zip(&weights[1..]) {
-        for (o, &r) in out.iter_mut().zip(row) {
-            *o += r * w;
         }
     }
 }

@@ -1,0 +1,370 @@
+//! The moving pass's sweeps over the modes that each wheel adds (eq
+//! (MW8), (MW18)), written twice: in AVX2 registers (x86_64, where the
+//! CPU has it) and as plain loops. Both do the same multiplications and
+//! additions in the same order, with no fused multiply-add, so they give
+//! the same bits. The pass takes the AVX2 form unless told not to
+//! ([`super::MovingPass::with_vector_sweeps`]); the tests run both.
+//!
+//! Each sum over the modes runs in four interleaved partial sums (mode k
+//! into sum k mod 4, in the order of k), then the remainder's modes in
+//! order: ((s0 + s1) + (s2 + s3)) + tail. An AVX2 register holds the four
+//! partial sums.
+
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::*;
+
+/// Whether this CPU has AVX2 (the vector sweeps' instruction set).
+pub(super) fn available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// The real modes' values under one wheel and their free response there
+/// (eq (MW8)): phi[k] = ((c0 N0 + c1 N1) + c2 N2) + c3 N3 for every mode
+/// k (`c` the wheel's element coefficients c_kd, `nd` its shape functions
+/// N_d), and returns sum_k phi[k] free[k]. `avx2`: the AVX2 form (the
+/// caller checked [`available`]). Every slice has at least `free.len()`
+/// values.
+#[inline(always)]
+pub(super) fn shapes_dot(
+    avx2: bool,
+    c: &[Vec<f64>; 4],
+    nd: [f64; 4],
+    free: &[f64],
+    phi: &mut [f64],
+) -> f64 {
+    let n = free.len();
+    let c = [&c[0][..n], &c[1][..n], &c[2][..n], &c[3][..n]];
+    let phi = &mut phi[..n];
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: the caller checked that the CPU has AVX2; every slice
+        // has n values (sliced just above).
+        return unsafe { shapes_dot_avx2(c, nd, free, phi) };
+    }
+    let _ = avx2;
+    let whole = n - n % 4;
+    let value = |k: usize| c[0][k] * nd[0] + c[1][k] * nd[1] + c[2][k] * nd[2] + c[3][k] * nd[3];
+    let mut acc = [0.0; 4];
+    for k0 in (0..whole).step_by(4) {
+        for i in 0..4 {
+            let v = value(k0 + i);
+            phi[k0 + i] = v;
+            acc[i] += v * free[k0 + i];
+        }
+    }
+    finish(acc, shapes_tail(c, nd, free, phi, whole))
+}
+
+/// The remainder of [`shapes_dot`]: modes `whole..`, summed in order.
+#[inline(always)]
+fn shapes_tail(c: [&[f64]; 4], nd: [f64; 4], free: &[f64], phi: &mut [f64], whole: usize) -> f64 {
+    let mut tail = 0.0;
+    for k in whole..free.len() {
+        let v = c[0][k] * nd[0] + c[1][k] * nd[1] + c[2][k] * nd[2] + c[3][k] * nd[3];
+        phi[k] = v;
+        tail += v * free[k];
+    }
+    tail
+}
+
+/// ((s0 + s1) + (s2 + s3)) + tail.
+#[inline(always)]
+fn finish(acc: [f64; 4], tail: f64) -> f64 {
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn shapes_dot_avx2(c: [&[f64]; 4], nd: [f64; 4], free: &[f64], phi: &mut [f64]) -> f64 {
+    let n = free.len();
+    let whole = n - n % 4;
+    let w = nd.map(|v| _mm256_set1_pd(v));
+    let mut acc = _mm256_setzero_pd();
+    for k in (0..whole).step_by(4) {
+        // SAFETY: k + 4 <= whole <= n, the length of every slice.
+        unsafe {
+            let v = _mm256_add_pd(
+                _mm256_add_pd(
+                    _mm256_add_pd(
+                        _mm256_mul_pd(_mm256_loadu_pd(c[0].as_ptr().add(k)), w[0]),
+                        _mm256_mul_pd(_mm256_loadu_pd(c[1].as_ptr().add(k)), w[1]),
+                    ),
+                    _mm256_mul_pd(_mm256_loadu_pd(c[2].as_ptr().add(k)), w[2]),
+                ),
+                _mm256_mul_pd(_mm256_loadu_pd(c[3].as_ptr().add(k)), w[3]),
+            );
+            _mm256_storeu_pd(phi.as_mut_ptr().add(k), v);
+            acc = _mm256_add_pd(acc, _mm256_mul_pd(v, _mm256_loadu_pd(free.as_ptr().add(k))));
+        }
+    }
+    finish(lanes(acc), shapes_tail(c, nd, free, phi, whole))
+}
+
+/// A register's four values.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn lanes(v: __m256d) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    // SAFETY: `out` has four values.
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
+    out
+}
+
+/// out[k] = ((rows[0][k] f[0] + rows[1][k] f[1]) + ...) for every k < out.len():
+/// the modes' force from the wheels' values and forces (eq (MW7)). Every
+/// row has at least `out.len()` values, and there is one per force.
+#[inline(always)]
+pub(super) fn combine(avx2: bool, rows: &[Vec<f64>], f: &[f64], out: &mut [f64]) {
+    let n = out.len();
+    assert!(rows.len() == f.len() && rows.iter().all(|r| r.len() >= n) && !f.is_empty());
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: the caller checked that the CPU has AVX2; every row has
+        // n values (asserted just above).
+        return unsafe { combine_avx2(rows, f, out) };
+    }
+    let _ = avx2;
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = rows[0][k] * f[0];
+    }
+    for (row, &fa) in rows[1..].iter().zip(&f[1..]) {
+        for (o, &r) in out.iter_mut().zip(row) {
+            *o += r * fa;
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn combine_avx2(rows: &[Vec<f64>], f: &[f64], out: &mut [f64]) {
+    let n = out.len();
+    let whole = n - n % 4;
+    for k in (0..whole).step_by(4) {
+        // SAFETY: k + 4 <= n, the least length of every row and of out.
+        unsafe {
+            let mut s = _mm256_mul_pd(
+                _mm256_loadu_pd(rows[0].as_ptr().add(k)),
+                _mm256_set1_pd(f[0]),
+            );
+            for (row, &fa) in rows[1..].iter().zip(&f[1..]) {
+                let r = _mm256_loadu_pd(row.as_ptr().add(k));
+                s = _mm256_add_pd(s, _mm256_mul_pd(r, _mm256_set1_pd(fa)));
+            }
+            _mm256_storeu_pd(out.as_mut_ptr().add(k), s);
+        }
+    }
+    for k in whole..n {
+        let mut s = rows[0][k] * f[0];
+        for (row, &fa) in rows[1..].iter().zip(&f[1..]) {
+            s += row[k] * fa;
+        }
+        out[k] = s;
+    }
+}
+
+/// The values a block of four complex modes holds per lane, in this order
+/// (each four DOFs d = 0..4 of the wheel's element): Re o_d, Im o_d, Re
+/// i_d, Im i_d ([`super::complex`]'s output and input coefficients).
+pub(super) const FIELDS: usize = 16;
+
+/// The doubles of one block: [`FIELDS`] times four lanes.
+pub(super) const BLOCK: usize = 4 * FIELDS;
+
+/// Where field `field` of complex mode `k` lies in a wheel's blocks.
+#[inline(always)]
+pub(super) fn slot(field: usize, k: usize) -> usize {
+    BLOCK * (k / 4) + 4 * field + k % 4
+}
+
+/// One wheel's sweep over a causal ring's complex modes (eq (MW18)):
+/// per mode k, o = sum_d o_kd N_d and i = sum_d i_kd N_d (each sum
+/// ((d0 + d1) + d2) + d3, real and imaginary parts apart, `coef` in the
+/// blocks of [`slot`]), i into (`iv_re`, `iv_im`), and returns sum_k
+/// Re(o_k s_k), each term Re o Re s - Im o Im s.
+#[inline(always)]
+pub(super) fn complex_sweep(
+    avx2: bool,
+    coef: &[f64],
+    nd: [f64; 4],
+    s: (&[f64], &[f64]),
+    iv: (&mut [f64], &mut [f64]),
+) -> f64 {
+    let n = s.0.len();
+    assert!(s.1.len() == n && iv.0.len() >= n && iv.1.len() >= n);
+    assert!(coef.len() >= BLOCK * n.div_ceil(4));
+    let iv = (&mut iv.0[..n], &mut iv.1[..n]);
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: the caller checked that the CPU has AVX2; the lengths
+        // are asserted just above.
+        return unsafe { complex_sweep_avx2(coef, nd, s, iv) };
+    }
+    let _ = avx2;
+    let whole = n - n % 4;
+    let mut acc = [0.0; 4];
+    for k0 in (0..whole).step_by(4) {
+        for q in 0..4 {
+            acc[q] += complex_mode(coef, nd, s, (&mut *iv.0, &mut *iv.1), k0 + q);
+        }
+    }
+    let mut tail = 0.0;
+    for k in whole..n {
+        tail += complex_mode(coef, nd, s, (&mut *iv.0, &mut *iv.1), k);
+    }
+    finish(acc, tail)
+}
+
+/// Mode k of [`complex_sweep`]: its i into `iv`, Re(o_k s_k) returned.
+#[inline(always)]
+fn complex_mode(
+    coef: &[f64],
+    nd: [f64; 4],
+    s: (&[f64], &[f64]),
+    iv: (&mut [f64], &mut [f64]),
+    k: usize,
+) -> f64 {
+    let sum = |field: usize| {
+        let c = |d: usize| coef[slot(field + d, k)];
+        c(0) * nd[0] + c(1) * nd[1] + c(2) * nd[2] + c(3) * nd[3]
+    };
+    let (or, oi) = (sum(0), sum(4));
+    iv.0[k] = sum(8);
+    iv.1[k] = sum(12);
+    or * s.0[k] - oi * s.1[k]
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn complex_sweep_avx2(
+    coef: &[f64],
+    nd: [f64; 4],
+    s: (&[f64], &[f64]),
+    iv: (&mut [f64], &mut [f64]),
+) -> f64 {
+    let n = s.0.len();
+    let whole = n - n % 4;
+    let w = nd.map(|v| _mm256_set1_pd(v));
+    let mut acc = _mm256_setzero_pd();
+    for k in (0..whole).step_by(4) {
+        // SAFETY: block k / 4 lies within `coef` (BLOCK doubles each, the
+        // blocks of all n modes asserted by the caller), k + 4 <= n.
+        unsafe {
+            let b = coef.as_ptr().add(BLOCK * (k / 4));
+            let sum = |field: usize| {
+                let c = |d: usize| _mm256_loadu_pd(b.add(4 * (field + d)));
+                _mm256_add_pd(
+                    _mm256_add_pd(
+                        _mm256_add_pd(_mm256_mul_pd(c(0), w[0]), _mm256_mul_pd(c(1), w[1])),
+                        _mm256_mul_pd(c(2), w[2]),
+                    ),
+                    _mm256_mul_pd(c(3), w[3]),
+                )
+            };
+            let (or, oi) = (sum(0), sum(4));
+            _mm256_storeu_pd(iv.0.as_mut_ptr().add(k), sum(8));
+            _mm256_storeu_pd(iv.1.as_mut_ptr().add(k), sum(12));
+            let sr = _mm256_loadu_pd(s.0.as_ptr().add(k));
+            let si = _mm256_loadu_pd(s.1.as_ptr().add(k));
+            acc = _mm256_add_pd(
+                acc,
+                _mm256_sub_pd(_mm256_mul_pd(or, sr), _mm256_mul_pd(oi, si)),
+            );
+        }
+    }
+    let mut tail = 0.0;
+    for k in whole..n {
+        tail += complex_mode(coef, nd, s, (&mut *iv.0, &mut *iv.1), k);
+    }
+    finish(lanes(acc), tail)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values of every size and sign (a fixed sequence).
+    fn values(n: usize, seed: u64) -> Vec<f64> {
+        let mut x = seed;
+        (0..n)
+            .map(|_| {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                u * 10f64.powi(((x >> 3) % 9) as i32 - 4)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn vector_and_plain_sweeps_give_the_same_bits() {
+        if !available() {
+            return;
+        }
+        let nd = [0.3, -0.7, 0.55, 0.125];
+        for n in [1, 3, 4, 5, 8, 13, 246, 647] {
+            let c: [Vec<f64>; 4] = std::array::from_fn(|d| values(n, 10 + d as u64));
+            let free = values(n, 3);
+            let (mut p1, mut p2) = (vec![0.0; n], vec![0.0; n]);
+            let a = shapes_dot(true, &c, nd, &free, &mut p1);
+            let b = shapes_dot(false, &c, nd, &free, &mut p2);
+            assert_eq!(a.to_bits(), b.to_bits(), "n = {n}");
+            assert!(p1.iter().zip(&p2).all(|(x, y)| x.to_bits() == y.to_bits()));
+            let rows: Vec<Vec<f64>> = (0..3).map(|a| values(n, 20 + a)).collect();
+            let f = [6.5e4, -1.5e3, 2.25e4];
+            let (mut o1, mut o2) = (vec![0.0; n], vec![0.0; n]);
+            combine(true, &rows, &f, &mut o1);
+            combine(false, &rows, &f, &mut o2);
+            assert!(o1.iter().zip(&o2).all(|(x, y)| x.to_bits() == y.to_bits()));
+            let coef = values(BLOCK * n.div_ceil(4), 7);
+            let (sr, si) = (values(n, 8), values(n, 9));
+            let (mut r1, mut i1, mut r2, mut i2) =
+                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let a = complex_sweep(true, &coef, nd, (&sr, &si), (&mut r1, &mut i1));
+            let b = complex_sweep(false, &coef, nd, (&sr, &si), (&mut r2, &mut i2));
+            assert_eq!(a.to_bits(), b.to_bits(), "n = {n}");
+            assert!(r1.iter().zip(&r2).all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(i1.iter().zip(&i2).all(|(x, y)| x.to_bits() == y.to_bits()));
+        }
+    }
+
+    #[test]
+    fn the_sweeps_compute_their_sums() {
+        let nd = [1.0, 2.0, -1.0, 0.5];
+        let n = 6;
+        let c: [Vec<f64>; 4] = std::array::from_fn(|d| (0..n).map(|k| (k + d) as f64).collect());
+        let free: Vec<f64> = (0..n).map(|k| 1.0 + k as f64).collect();
+        let mut phi = vec![0.0; n];
+        let s = shapes_dot(available(), &c, nd, &free, &mut phi);
+        // phi_k = k + 2 (k + 1) - (k + 2) + (k + 3) / 2 = 2.5 k + 1.5.
+        for (k, p) in phi.iter().enumerate() {
+            assert_eq!(*p, 2.5 * k as f64 + 1.5);
+        }
+        let expect: f64 = (0..n)
+            .map(|k| (2.5 * k as f64 + 1.5) * (1.0 + k as f64))
+            .sum();
+        assert_eq!(s, expect);
+        let mut coef = vec![0.0; BLOCK * 2];
+        for k in 0..n {
+            for d in 0..4 {
+                coef[slot(d, k)] = 1.0; // Re o = sum N = 2.5
+                coef[slot(4 + d, k)] = -(d as f64); // Im o = 0 - 2 + 2 - 1.5 = -1.5
+                coef[slot(8 + d, k)] = k as f64; // Re i = 2.5 k
+                coef[slot(12 + d, k)] = 0.0;
+            }
+        }
+        let (sr, si) = (vec![1.0; n], vec![2.0; n]);
+        let (mut vr, mut vi) = (vec![9.0; n], vec![9.0; n]);
+        let r = complex_sweep(available(), &coef, nd, (&sr, &si), (&mut vr, &mut vi));
+        // Re(o s) = 2.5 * 1 - (-1.5) * 2 = 5.5 per mode.
+        assert_eq!(r, 5.5 * n as f64);
+        assert!((0..n).all(|k| vr[k] == 2.5 * k as f64 && vi[k] == 0.0));
+    }
+}
