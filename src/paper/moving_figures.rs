@@ -657,7 +657,7 @@ pub struct MovingStudy {
 /// The study on the causal track (`damping = "causal"`; docs/model.md, "The study with the moving wheel").
 #[derive(Debug, Clone, PartialEq)]
 pub struct CausalStudy {
-    /// Per model: its row and its spectra (constant speed only).
+    /// Per model: its row and its spectra (constant speed, spread).
     pub models: Vec<(StudyRow, [Vec<f64>; 2])>,
     /// The moving passes' frequencies.
     pub points: usize,
@@ -701,20 +701,22 @@ fn model_tables(
 /// The study's track with the causal law (D2) at the default reference
 /// frequency (`damping = "causal"`, f_ref 100 Hz), its ring the causal
 /// ring of docs/model.md "The ring of a causal track" (the modes coupled,
-/// stepped in their complex modes): one wheel at the mean speed on the
-/// halved pass grid (the growth at constant speed; the spread's would
-/// take the passes at three speeds), against the same causal track's
-/// fixed-position model (the infinite periodic causal track) and the
-/// ring's own V -> 0 limit. Both sides have one damping law, so the rows
-/// differ by the moving wheel and by the ring's discretisation only.
-fn causal_models(fine: &[f64], spectrum_hz: &[f64]) -> Result<CausalStudy> {
+/// stepped in their complex modes): one wheel on the halved pass grid at
+/// the speed ratios of [`SPEED_RATIOS`] (eq (MS3)), so the growth at
+/// constant speed and under the spread of `std` (eq (MS4)), against the
+/// same causal track's fixed-position model (the infinite periodic causal
+/// track) and the ring's own V -> 0 limit. Both sides have one damping
+/// law, so the rows differ by the moving wheel and by the ring's
+/// discretisation only.
+fn causal_models(fine: &[f64], spectrum_hz: &[f64], std: f64) -> Result<CausalStudy> {
     let law = DampingLaw::Causal {
         reference_hz: crate::track::DEFAULT_DAMPING_REFERENCE_HZ,
     };
     let setup = MovingSetup::with_damping(RING_BAND_HZ, law)?;
     let grid_hz = pass_grid(true);
+    let speeds: Vec<f64> = SPEED_RATIOS.iter().map(|a| a * setup.speed).collect();
     let t = std::time::Instant::now();
-    let one = moving_responses(&setup, &[0.0], &[setup.speed], &grid_hz, &Window::STUDY)?;
+    let one = moving_responses(&setup, &[0.0], &speeds, &grid_hz, &Window::STUDY)?;
     let seconds = t.elapsed().as_secs_f64();
     let ring = CompressionTable::stationary(fine, |f| setup.ring_mean_compression(f));
     let mut tables = vec![
@@ -741,7 +743,7 @@ fn causal_models(fine: &[f64], spectrum_hz: &[f64]) -> Result<CausalStudy> {
         tables.push((label.to_string(), table));
     }
     let rows = (tables.iter())
-        .map(|(label, table)| spectra(&setup, label, table, spectrum_hz, 0.0))
+        .map(|(label, table)| spectra(&setup, label, table, spectrum_hz, std))
         .collect();
     Ok(CausalStudy {
         models: rows,
@@ -795,7 +797,7 @@ pub fn compute(s: &PaperSettings) -> Result<MovingStudy> {
         .iter()
         .map(|(label, table)| spectra(&setup, label, table, &spectrum_hz, CLAIM_STD))
         .collect();
-    let causal = causal_models(&fine, &spectrum_hz)?;
+    let causal = causal_models(&fine, &spectrum_hz, CLAIM_STD)?;
     let at_mean = &one[1];
     let fastest = (0..at_mean.len())
         .max_by(|&a, &b| {
@@ -1062,17 +1064,13 @@ fn causal_section(st: &MovingStudy) -> String {
     let v = st.setup.speed;
     let (rows, points, seconds) = (&st.causal.models, st.causal.points, st.causal.pass_seconds);
     let mut s = format!(
-        "\nThe same track with the causal damping law (`damping = \"causal\"`, f_ref 100 Hz; docs/model.md \"The ring of a causal track\"): its ring couples each Bloch wave's modes by the pad's and the ballast's causal laws and steps them in their complex modes, so the moving wheel and the fixed-position model below have one damping law, and their difference is the moving wheel's and the ring's discretisation's (the causal ring's receptance is within 7 % of the causal track's over 100 Hz-1.5 kHz, tests/library/moving_causal.rs). One wheel at the mean speed at {points} frequencies (the moving passes took {seconds:.2} s; the spread's factor would take passes at three speeds):\n\n| model (causal track) | fastest growth, constant speed | ln(1 + G_r(0)) per pass | G_r(0) against the moving wheel |\n|---|---|---|---|\n"
+        "\nThe same track with the causal damping law (`damping = \"causal\"`, f_ref 100 Hz; docs/model.md \"The ring of a causal track\"): its ring couples each Bloch wave's modes by the pad's and the ballast's causal laws and steps them in their complex modes, so the moving wheel and the fixed-position model below have one damping law, and their difference is the moving wheel's and the ring's discretisation's (the causal ring's receptance is within 7 % of the causal track's over 100 Hz-1.5 kHz, tests/library/moving_causal.rs). One wheel at {points} frequencies at {ratios:?} times the mean speed (the moving passes took {seconds:.2} s), the spread normal with a standard deviation of {std:.0} %, as in the table above:\n\n| model (causal track) | fastest growth, constant speed | ln(1 + G_r(0)) per pass | fastest growth under the spread | ln(1 + G_r(sigma)) | grind-interval factor | G_r(0) against the moving wheel |\n|---|---|---|---|---|---|---|\n",
+        ratios = SPEED_RATIOS,
+        std = 100.0 * CLAIM_STD,
     );
     let base = rows.first().map_or(f64::NAN, |r| r.0.peak_log_gain);
     for (row, _) in rows {
-        s.push_str(&format!(
-            "| {} | {} | {:.4e} | {:+.1} % |\n",
-            row.label,
-            at_speed(row.peak_hz, v),
-            row.peak_log_gain,
-            100.0 * (row.peak_log_gain / base - 1.0)
-        ));
+        s.push_str(&row_line(row, v, base));
     }
     s
 }

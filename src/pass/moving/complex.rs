@@ -29,8 +29,6 @@ type C = Complex64;
 pub(super) struct ComplexSet {
     /// Per complex mode: lambda_m (rad/s).
     values: Vec<C>,
-    /// Per complex mode: its wave's index in `waves`.
-    wave_of: Vec<usize>,
     /// Per complex mode: w_j V_q,m (its wave's c values) and W^H_m,v (c).
     output: Vec<Vec<C>>,
     input: Vec<Vec<C>>,
@@ -48,13 +46,12 @@ impl ComplexSet {
         let waves: Vec<WaveModes> = ring.wave_modes()?;
         let mut set = ComplexSet {
             values: Vec::new(),
-            wave_of: Vec::new(),
             output: Vec::new(),
             input: Vec::new(),
             waves: Vec::new(),
             modes: Vec::new(),
         };
-        for (g, w) in waves.into_iter().enumerate() {
+        for w in waves {
             let weight = if ring.modes()[w.first].paired {
                 2.0
             } else {
@@ -62,7 +59,6 @@ impl ComplexSet {
             };
             for (m, lambda) in w.values.iter().enumerate() {
                 set.values.push(*lambda);
-                set.wave_of.push(g);
                 set.output
                     .push((0..w.count).map(|i| weight * w.output[i][m]).collect());
                 set.input.push(w.input[m].clone());
@@ -253,20 +249,28 @@ impl<'a> ComplexModes<'a> {
             }
         }
         (l.bay, l.element, l.moved) = (bay, element, true);
-        for k in 0..set.len() {
-            let g = set.wave_of[k];
-            let (_, first, count) = set.waves[g];
-            for d in 0..4 {
-                let (mut o, mut i) = (C::new(0.0, 0.0), C::new(0.0, 0.0));
-                for c in 0..count {
-                    let psi = ring.element_shape(first + c, element)[d] * l.phases[g];
-                    o += psi * set.output[k][c];
-                    i += set.input[k][c] * psi.conj();
+        let mut psi: Vec<[C; 4]> = Vec::new();
+        for (g, &(_, first, count)) in set.waves.iter().enumerate() {
+            // The wave's kept Bloch modes on the element, with the bay's
+            // phase: once per wave, for all of its complex modes.
+            psi.clear();
+            psi.extend((0..count).map(|c| {
+                ring.element_shape(first + c, element)
+                    .map(|v| v * l.phases[g])
+            }));
+            let (w, m0, _) = &set.modes[g];
+            for k in *m0..m0 + w.values.len() {
+                for d in 0..4 {
+                    let (mut o, mut i) = (C::new(0.0, 0.0), C::new(0.0, 0.0));
+                    for (c, p) in psi.iter().enumerate() {
+                        o += p[d] * set.output[k][c];
+                        i += set.input[k][c] * p[d].conj();
+                    }
+                    l.coef[simd::slot(d, k)] = o.re;
+                    l.coef[simd::slot(4 + d, k)] = o.im;
+                    l.coef[simd::slot(8 + d, k)] = i.re;
+                    l.coef[simd::slot(12 + d, k)] = i.im;
                 }
-                l.coef[simd::slot(d, k)] = o.re;
-                l.coef[simd::slot(4 + d, k)] = o.im;
-                l.coef[simd::slot(8 + d, k)] = i.re;
-                l.coef[simd::slot(12 + d, k)] = i.im;
             }
         }
     }

@@ -132,10 +132,11 @@ fn hertz_force(law: (f64, f64), b: f64) -> (f64, f64) {
 const NEWTON_TOLERANCE: f64 = 1e-12;
 
 /// What one step of a causal ring's complex mode costs in real
-/// mode-steps of the moving pass (`cargo bench --bench moving`, same run:
-/// one wheel over 30 m, 150,000 steps, 646 complex modes in 0.79 s against
-/// 246 real modes in 0.11 s: 8.1 ns against 2.8 ns a mode-step).
-pub const COMPLEX_MODE_STEP_COST: f64 = 3.0;
+/// mode-steps of the moving pass, rounded up (`cargo bench --bench
+/// moving`, same run, the sweeps in AVX2 registers: one wheel over 30 m,
+/// 150,000 steps, 646 complex modes in 376-385 ms against 246 real modes
+/// in 77-81 ms: 3.9-4.0 ns against 2.1-2.2 ns a mode-step, 1.85 times).
+pub const COMPLEX_MODE_STEP_COST: f64 = 2.0;
 
 /// The most Newton iterations at one step before the pass is refused.
 const NEWTON_ITERATIONS: usize = 60;
