@@ -152,9 +152,12 @@ pub fn hertz_simulation(
     }
 }
 
-/// Mode-steps per second of the moving pass on this machine (docs/model.md,
-/// "The moving wheel", Cost: 150,000 steps of 246 modes in 0.34 s).
-pub const MOVING_MODE_STEPS_PER_SECOND: f64 = 1.0e8;
+/// Mode-steps per second of the moving pass on this machine, per wheel
+/// (docs/model.md, "The moving wheel", Cost: 150,000 steps of 246 modes in
+/// 77-81 ms on a quiet machine with the sweeps in AVX2 registers, 4.6e8;
+/// halved for a machine shared with other work and for a CPU without
+/// AVX2, whose plain loops take 1.3 times as long).
+pub const MOVING_MODE_STEPS_PER_SECOND: f64 = 2.3e8;
 
 /// The memory of a moving run of `points` x `passes` with `snapshots`
 /// snapshots: the profile, each wheel's forces and the snapshots (8 bytes a
@@ -180,7 +183,7 @@ pub fn moving_memory(points: usize, snapshots: usize, passes: usize) -> WorkEsti
 /// The cost of docs/model.md: 150,000 steps of 246 modes, one wheel.
 /// ```
 /// let e = corrugation::estimate::moving_time(1500, 100, 246, 1);
-/// assert!((e.seconds - 0.369).abs() < 1e-12);
+/// assert!((e.seconds - 0.160_434_782_608_695_65).abs() < 1e-12);
 /// ```
 pub fn moving_time(points: usize, passes: usize, modes: usize, wheels: usize) -> WorkEstimate {
     let steps = points as f64 * passes as f64 * modes as f64;
