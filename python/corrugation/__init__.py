@@ -44,6 +44,7 @@ __all__ = [
     "growth",
     "sweep",
     "simulate",
+    "simulate_moving",
     "analytic",
     "optimize",
     "assess_site",
@@ -311,6 +312,44 @@ def simulate(
     z = _vector("z0", z0)
     s = _vector("speed_ratios", speed_ratios)
     return _corrugation.simulate(model, z, float(dx), s, float(acceleration), threads)
+
+
+def simulate_moving(
+    model: PhysicalModel,
+    z0: Any,
+    dx: float,
+    speed_ratios: Any,
+    *,
+    train: Optional[Train] = None,
+    contact: str = "linear",
+    contact_filter: Optional[str] = None,
+    wavelengths: Optional[Tuple[float, float]] = None,
+) -> np.ndarray:
+    """The rail profile (m) after one pass of the wheels at each speed ratio
+    of ``speed_ratios`` over ``z0`` (z(x_j) at x_j = j ``dx``, m; x = 0 above
+    a sleeper), the wheels rolling over the track's supports in the time
+    domain (docs/model.md, "The moving wheel": the ring of the track's
+    Timoshenko elements, each wheel's contact linear or ``contact="hertz"``
+    with contact loss, each laying its wear where it is). ``model`` is a
+    PhysicalModel with a modelled ``[track]`` (not a measured receptance);
+    ``train`` its wheels (one wheel at the file's load and mass without
+    one); ``wavelengths`` = (shortest, longest) m the profile holds, which
+    sizes the ring (default (2 dx, len(z0) dx)).
+
+    The same numbers as ``corrugation simulate --physical FILE --moving
+    --profile-csv P.csv --speeds-file S.txt [--train T.toml]``. A ring that
+    would need more than the memory available raises ``MemoryError``;
+    Ctrl-C stops the run.
+    """
+    if not isinstance(model, PhysicalModel):
+        raise TypeError(f"model = {model!r}: simulate_moving needs a PhysicalModel with a "
+                        "[track] table (PhysicalModel.load(path))")
+    _track_keywords(model, "simulate_moving", contact_filter=contact_filter, train=train)
+    z = _vector("z0", z0)
+    s = _vector("speed_ratios", speed_ratios)
+    band = None if wavelengths is None else (float(wavelengths[0]), float(wavelengths[1]))
+    return _corrugation._simulate_moving(model, z, float(dx), s, train, contact,
+                                         contact_filter, band)
 
 
 def analytic(

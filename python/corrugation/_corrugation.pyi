@@ -190,6 +190,16 @@ def simulate(
     acceleration: float = 1.0,
     threads: Optional[int] = None,
 ) -> _F64: ...
+def _simulate_moving(
+    model: PhysicalModel,
+    z0: _F64,
+    dx: float,
+    speed_ratios: _F64,
+    train: Optional[Train] = None,
+    contact: str = "linear",
+    contact_filter: Optional[str] = None,
+    wavelengths: Optional[Tuple[float, float]] = None,
+) -> _F64: ...
 def analytic(
     model: Model,
     profile: str,

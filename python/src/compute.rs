@@ -84,20 +84,7 @@ pub fn simulate(
     if threads == Some(0) {
         return Err(value_error("threads = 0: give None (all cores) or >= 1"));
     }
-    if let Some((k, a)) = speed_ratios
-        .iter()
-        .enumerate()
-        .find(|(_, a)| !(a.is_finite() && **a > 0.0))
-    {
-        return Err(value_error(format!(
-            "speed_ratios[{k}] = {a}: must be a finite number > 0"
-        )));
-    }
-    if let Some((k, z)) = z0.iter().enumerate().find(|(_, z)| !z.is_finite()) {
-        return Err(value_error(format!(
-            "z0[{k}] = {z}: must be a finite number"
-        )));
-    }
+    check_run_inputs(z0, speed_ratios)?;
     // The request checks F (finite, >= 1) and that a fitted model is the
     // model inside its band: every wavelength the grid carries, [2 dx,
     // N dx], at every speed ratio must stay there.
@@ -124,6 +111,26 @@ pub fn simulate(
         }));
     }
     Ok(true_profile(done.state.profile, done.state.log2_scale))
+}
+
+/// Refuses a speed ratio that is not a finite number > 0 and a profile
+/// value that is not finite, by index.
+pub fn check_run_inputs(z0: &[f64], speed_ratios: &[f64]) -> PyResult<()> {
+    if let Some((k, a)) = speed_ratios
+        .iter()
+        .enumerate()
+        .find(|(_, a)| !(a.is_finite() && **a > 0.0))
+    {
+        return Err(value_error(format!(
+            "speed_ratios[{k}] = {a}: must be a finite number > 0"
+        )));
+    }
+    if let Some((k, z)) = z0.iter().enumerate().find(|(_, z)| !z.is_finite()) {
+        return Err(value_error(format!(
+            "z0[{k}] = {z}: must be a finite number"
+        )));
+    }
+    Ok(())
 }
 
 /// The initial profile of `analytic`'s keywords, as a library request

@@ -9,6 +9,7 @@ mod compute;
 mod convert;
 mod errors;
 mod model;
+mod moving;
 mod physical;
 mod pyser;
 mod rates;
@@ -345,6 +346,36 @@ fn _track_response<'py>(
     Ok(array(py, v))
 }
 
+/// The profile after the passes of the wheels rolling over the track's
+/// supports (`simulate --physical FILE --moving`), m.
+#[pyfunction]
+#[pyo3(signature = (model, z0, dx, speed_ratios, train = None, contact = "linear",
+    contact_filter = None, wavelengths = None))]
+#[allow(clippy::too_many_arguments)]
+fn _simulate_moving<'py>(
+    py: Python<'py>,
+    model: &PyPhysical,
+    z0: PyReadonlyArray1<'py, f64>,
+    dx: f64,
+    speed_ratios: PyReadonlyArray1<'py, f64>,
+    train: Option<PyRef<'py, train::PyTrain>>,
+    contact: &str,
+    contact_filter: Option<&str>,
+    wavelengths: Option<(f64, f64)>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let z = slice(&z0, "z0")?;
+    let s = slice(&speed_ratios, "speed_ratios")?;
+    let train = train.map(|t| t.train.clone());
+    let args = moving::MovingArgs {
+        train: train.as_ref(),
+        contact,
+        contact_filter,
+        wavelengths,
+    };
+    let v = moving::simulate_moving(py, model, z, dx, s, &args)?;
+    Ok(array(py, v))
+}
+
 /// The document of `growth --physical TRACK.toml --format json`.
 #[pyfunction]
 #[pyo3(signature = (model, dist, std = None, width95 = None, lower = None, mode = None,
@@ -498,6 +529,7 @@ fn _corrugation(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<train::PyTrain>()?;
     m.add_function(wrap_pyfunction!(physical::_physical_from_texts, m)?)?;
     m.add_function(wrap_pyfunction!(_track_response, m)?)?;
+    m.add_function(wrap_pyfunction!(_simulate_moving, m)?)?;
     m.add_function(wrap_pyfunction!(_track_growth, m)?)?;
     m.add_function(wrap_pyfunction!(_track_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(_track_optimize, m)?)?;

@@ -233,7 +233,10 @@ pub fn _physical_from_texts(
 
 /// `d` with the filter of `contact_filter` (None: the file's), as
 /// `--contact-filter` overrides it.
-fn with_filter(d: &TrackDerivation, contact_filter: Option<&str>) -> PyResult<TrackDerivation> {
+pub(crate) fn with_filter(
+    d: &TrackDerivation,
+    contact_filter: Option<&str>,
+) -> PyResult<TrackDerivation> {
     let mut d = d.clone();
     let filter = match contact_filter {
         None => return Ok(d),

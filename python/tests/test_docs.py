@@ -66,6 +66,12 @@ def test_docs_trains_session():
     assert g["wheels"] == 2
 
 
+def test_docs_moving_session():
+    ns = run_block(session("docs/python.md", "### The wheels rolling over the sleepers"))
+    assert ns["growth"] == pytest.approx(7.82e-8, rel=1e-3)
+    assert ns["z"].shape == ns["z0"].shape
+
+
 def test_readme_python_session():
     ns = run_block(session("README.md", "## Python"))
     assert ns["g"]["grind_interval_factor"] == pytest.approx(15.63, abs=0.005)
