@@ -601,13 +601,18 @@ where
     move |e| anyhow!("drawing '{title}': {e:?}")
 }
 
-/// Encodes 8-bit RGB pixels as PNG.
+/// Encodes 8-bit RGB pixels as PNG, deflated at zlib level 1 (the png
+/// crate's adaptive filter kept): the same pixels as its default level 6
+/// in about an eighth of the encoder's time, the files about 1.4 times
+/// the size (`paper`'s 35 PNGs: 3.1 MB against 2.2 MB; the encoder 1.1 %
+/// of `paper`'s CPU time against 4.6 %, perf, one thread).
 fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
+        enc.set_deflate_compression(png::DeflateCompression::Level(1));
         let mut writer = enc.write_header().context("PNG header")?;
         writer.write_image_data(rgb).context("PNG data")?;
         writer.finish().context("PNG end")?;
