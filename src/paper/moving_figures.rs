@@ -133,6 +133,9 @@ pub struct MovingSetup {
     pub track: Track,
     /// The ring resolving `band_hz` of [`MovingSetup::new`].
     pub ring: Ring,
+    /// One wheel's pass on `ring`, whose ring and complex modes the
+    /// study's passes share ([`MovingPass::on_grid`]).
+    pub pass: MovingPass,
     /// The wheel, with a wear gain of 1 (the passes give the compression;
     /// the growth applies K_b).
     pub wheel: MovingWheel,
@@ -170,7 +173,9 @@ impl MovingSetup {
             load: derivation.parameters.wheel_load,
             wear_gain: 1.0,
         };
+        let pass = MovingPass::new(ring.clone(), wheel, track.sleeper_spacing / 12.0)?;
         Ok(MovingSetup {
+            pass,
             wear_gain: tf.wear_gain(),
             speed: tf.mean_speed(),
             filter: ContactFilter::Hertz {
@@ -273,7 +278,7 @@ pub fn smooth_pass(
 fn train_pass(setup: &MovingSetup, wheels: &[f64], per_bay: usize) -> Result<MovingPass> {
     let dx = setup.track.sleeper_spacing / per_bay as f64;
     let placed: Vec<(f64, MovingWheel)> = wheels.iter().map(|&o| (o, setup.wheel)).collect();
-    MovingPass::with_wheels(setup.ring.clone(), &placed, dx)
+    setup.pass.on_grid(&placed, dx)
 }
 
 /// The moving pass of `wheels` (offsets, m) at `speed` (m/s) over the

@@ -172,8 +172,9 @@ pub struct MovingPass {
     /// two or more different ones; `filter` is then `None`).
     wheel_filters: Option<Box<WheelFilters>>,
     /// A causal ring's complex modes (eq (MW17)), which the pass steps in
-    /// place of `modes`; `None` on a hysteretic ring.
-    complex: Option<Box<complex::ComplexSet>>,
+    /// place of `modes`; `None` on a hysteretic ring (shared by the passes
+    /// of [`MovingPass::on_grid`]).
+    complex: Option<std::sync::Arc<complex::ComplexSet>>,
     /// Whether the per-wheel sweeps over the modes run in AVX2 registers
     /// where the CPU has them ([`MovingPass::with_vector_sweeps`]).
     vector: bool,
@@ -227,6 +228,29 @@ impl MovingPass {
     /// within dx / 2 of the given one) over `ring` on a grid of spacing
     /// `dx` (m).
     pub fn with_wheels(ring: Ring, wheels: &[(f64, MovingWheel)], dx: f64) -> Result<MovingPass> {
+        let complex = match ring.causal_damping() {
+            Some(_) => Some(std::sync::Arc::new(complex::ComplexSet::new(&ring)?)),
+            None => None,
+        };
+        MovingPass::with_modes(ring, wheels, dx, complex)
+    }
+
+    /// The pass of `wheels` on this pass's ring on a grid of spacing `dx`
+    /// (m), as [`MovingPass::with_wheels`] makes it (the linear contact, no
+    /// contact filter), sharing this pass's complex modes where the ring is
+    /// causal instead of decomposing each Bloch wave again (eq (MW17)): the
+    /// same pass, bit for bit, for many grids and trains on one ring.
+    pub fn on_grid(&self, wheels: &[(f64, MovingWheel)], dx: f64) -> Result<MovingPass> {
+        MovingPass::with_modes(self.ring.clone(), wheels, dx, self.complex.clone())
+    }
+
+    /// [`MovingPass::with_wheels`] with the ring's complex modes given.
+    fn with_modes(
+        ring: Ring,
+        wheels: &[(f64, MovingWheel)],
+        dx: f64,
+        complex: Option<std::sync::Arc<complex::ComplexSet>>,
+    ) -> Result<MovingPass> {
         require_positive("dx", dx)?;
         if wheels.is_empty() {
             return Err(Error::invalid(
@@ -277,10 +301,6 @@ impl MovingPass {
             })
             .collect();
         let waves = ring.modes().iter().map(|m| (m.wave, m.paired)).collect();
-        let complex = match ring.causal_damping() {
-            Some(_) => Some(Box::new(complex::ComplexSet::new(&ring)?)),
-            None => None,
-        };
         Ok(MovingPass {
             ring,
             wheels: placed,
