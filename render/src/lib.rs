@@ -605,7 +605,8 @@ where
 /// crate's adaptive filter kept): the same pixels as its default level 6
 /// in about an eighth of the encoder's time, the files about 1.4 times
 /// the size (`paper`'s 35 PNGs: 3.1 MB against 2.2 MB; the encoder 1.1 %
-/// of `paper`'s CPU time against 4.6 %, perf, one thread).
+/// of `paper`'s CPU time against 4.6 %, perf, one thread; docs/architecture.md,
+/// "The charts").
 fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     {

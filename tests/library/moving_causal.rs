@@ -285,3 +285,22 @@ fn vector_sweeps_give_the_plain_loops_bits() {
         }
     }
 }
+
+/// A pass made on another grid and train by `on_grid` from a one-wheel
+/// pass on the causal ring shares that pass's complex modes instead of
+/// decomposing the waves again, and is the pass `with_wheels` makes
+/// (every field equal, the complex modes included) and runs to the same
+/// bits.
+#[test]
+fn a_pass_on_another_grid_shares_the_complex_modes() {
+    let (_, ring) = causal_ring(SupportKind::Discrete);
+    let template = MovingPass::new(ring.clone(), WHEEL, 0.05).unwrap();
+    let wheels = [(0.0, WHEEL), (0.5, WHEEL)];
+    let shared = template.on_grid(&wheels, 2e-3).unwrap();
+    let own = MovingPass::with_wheels(ring, &wheels, 2e-3).unwrap();
+    assert!(shared == own);
+    assert_eq!(shared.complex_mode_count(), template.complex_mode_count());
+    let z: Vec<f64> = (0..600).map(|j| 1e-6 * (0.3 * j as f64).sin()).collect();
+    let (a, b) = (shared.run_train(20.0, &z).unwrap(), own.run_train(20.0, &z).unwrap());
+    assert!(a == b);
+}
