@@ -301,6 +301,9 @@ fn a_pass_on_another_grid_shares_the_complex_modes() {
     assert!(shared == own);
     assert_eq!(shared.complex_mode_count(), template.complex_mode_count());
     let z: Vec<f64> = (0..600).map(|j| 1e-6 * (0.3 * j as f64).sin()).collect();
-    let (a, b) = (shared.run_train(20.0, &z).unwrap(), own.run_train(20.0, &z).unwrap());
+    let (a, b) = (
+        shared.run_train(20.0, &z).unwrap(),
+        own.run_train(20.0, &z).unwrap(),
+    );
     assert!(a == b);
 }
