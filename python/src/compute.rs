@@ -98,6 +98,17 @@ pub fn simulate(
         },
         ..SimulationRequest::new(model.inner.clone(), dx, z0.to_vec(), speed_ratios.to_vec())
     };
+    run_to_end(py, request, cancel)
+}
+
+/// Runs `request` to its end, Ctrl-C setting its `cancel` flag: the
+/// profile after the passes (its scale applied), or the refusal naming
+/// the keyword (`model` for a fitted model's band, `acceleration`).
+pub fn run_to_end(
+    py: Python<'_>,
+    request: SimulationRequest,
+    cancel: CancelFlag,
+) -> PyResult<Vec<f64>> {
     let done = interruptible(py, Some(cancel), move || multipass::run(request, &mut ()))?;
     let done = done.map_err(|e| match e {
         SimulationError::FitBand(e) => py_err_in("model", e),

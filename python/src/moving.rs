@@ -6,10 +6,7 @@
 //! request and executor (`corrugation::multipass::SimulationRequest` with
 //! `PassModel::Moving`).
 
-use corrugation::multipass::{
-    self, CancelFlag, Ending, PassModel, SimulationError, SimulationOptions, SimulationRequest,
-    true_profile,
-};
+use corrugation::multipass::{CancelFlag, PassModel, SimulationOptions, SimulationRequest};
 use corrugation::pass::moving::MovingContact;
 use corrugation::pass::receptance::RailReceptance;
 use corrugation::physical::train::derive_train;
@@ -22,7 +19,6 @@ use pyo3::prelude::*;
 
 use crate::errors::{py_err, py_err_in, value_error};
 use crate::physical::PyPhysical;
-use crate::run::interruptible;
 
 /// The memory available now, no time limit (a Python call has none:
 /// Ctrl-C ends it), as every sized computation of the package.
@@ -143,17 +139,7 @@ fn run(
             speeds.to_vec(),
         )
     };
-    let done = interruptible(py, Some(cancel), move || multipass::run(request, &mut ()))?;
-    let done = done.map_err(|e| match e {
-        SimulationError::Invalid(e) => py_err(e),
-        e => value_error(e.to_string()),
-    })?;
-    if done.ending != Ending::Finished {
-        return Err(py_err(corrugation::Error::Cancelled {
-            passes_done: done.state.passes_done,
-        }));
-    }
-    Ok(true_profile(done.state.profile, done.state.log2_scale))
+    crate::compute::run_to_end(py, request, cancel)
 }
 
 /// A refusal of the moving source or model in the keywords' words.
