@@ -265,10 +265,15 @@ fn vector_sweeps_give_the_plain_loops_bits() {
                 + 3e-7 * (std::f64::consts::TAU * x / 0.013).cos()
         })
         .collect();
-    let wheels = [(0.0, WHEEL), (0.25, WHEEL), (2.5, WHEEL)];
-    for ring in [&real, &causal] {
+    // One wheel and three (the fused sweep's registers: one per wheel).
+    let three = [(0.0, WHEEL), (0.25, WHEEL), (2.5, WHEEL)];
+    for (ring, wheels) in [
+        (&real, &three[..1]),
+        (&real, &three[..]),
+        (&causal, &three[..]),
+    ] {
         for contact in [MovingContact::Linear, MovingContact::Hertz] {
-            let pass = MovingPass::with_wheels(ring.clone(), &wheels, dx)
+            let pass = MovingPass::with_wheels(ring.clone(), wheels, dx)
                 .unwrap()
                 .with_contact(contact);
             if !pass.vector_sweeps() {
@@ -281,7 +286,8 @@ fn vector_sweeps_give_the_plain_loops_bits() {
             for (fa, fb) in a.forces.iter().zip(&b.forces) {
                 assert_eq!(bits(fa), bits(fb), "{contact:?}");
             }
-            assert!(a.forces[2].iter().any(|f| (f - WHEEL.load).abs() > 1.0));
+            let last = a.forces.last().unwrap();
+            assert!(last.iter().any(|f| (f - WHEEL.load).abs() > 1.0));
         }
     }
 }

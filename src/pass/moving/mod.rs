@@ -719,9 +719,15 @@ impl MovingPass {
         r: &mut Laid,
     ) -> Result<()> {
         let n = seen[0].len();
+        if last > 1 {
+            st.place_and_free(self, 1);
+        }
         for j in 0..last {
             if j > 0 {
-                st.step(self, seen, j)?;
+                // The step's end and the next step's free response in one
+                // sweep over the modes ([`ModeSet::end_and_free`]).
+                st.contact_forces(self, seen, j)?;
+                st.advance(self, (j + 1 < last).then_some(j + 1));
             }
             for (a, w) in self.wheels.iter().enumerate() {
                 if let Some(i) = j.checked_sub(w.shift).filter(|&i| i < n) {
@@ -869,6 +875,14 @@ pub(super) trait ModeSet {
     fn compliance(&self, a: usize, b: usize) -> f64;
     /// The step's end with the wheels' end forces `forces`.
     fn end(&mut self, forces: &[f64]);
+    /// [`ModeSet::end`], then [`ModeSet::free`] at the next step (the
+    /// wheels placed there): the same operations in the same order, in one
+    /// sweep over the modes where a mode set can.
+    #[inline(always)]
+    fn end_and_free(&mut self, forces: &[f64], u_free: &mut [f64]) {
+        self.end(forces);
+        self.free(u_free);
+    }
     /// The wheels' forces at the start (at rest, the wheels placed).
     fn start(&mut self, forces: &[f64]);
     /// The energy the modes store, J (unit modal mass: eq (MW4)'s
@@ -888,6 +902,9 @@ struct RealModes {
     y: Vec<f64>,
     v: Vec<f64>,
     free: Vec<f64>,
+    /// The share of the start in v at the step's end, (Phi (y, v))_v +
+    /// b_prev,v f_n(start) (eq (MW7) without this step's forces).
+    vpart: Vec<f64>,
     fp: Vec<f64>,
     fc: Vec<f64>,
     weighted: Vec<f64>,
@@ -938,6 +955,7 @@ impl RealModes {
             y: vec![0.0; count],
             v: vec![0.0; count],
             free: vec![0.0; count],
+            vpart: vec![0.0; count],
             fp: vec![0.0; count],
             fc: vec![0.0; count],
             weighted: vec![0.0; count],
@@ -1053,15 +1071,38 @@ impl<M: ModeSet> TrainState<M> {
     /// forces from the contact laws at the step's end (one small linear
     /// system: S_ab from [`ModeSet::compliance`] plus R(x_a) delta_ab),
     /// then the forces' share (eq (MW7)-(MW9)).
-    #[inline(always)]
     fn step(&mut self, pass: &MovingPass, seen: &[&[f64]], j: usize) -> Result<()> {
-        let nw = pass.wheels.len();
-        let h = self.h;
+        self.place_and_free(pass, j);
+        self.contact_forces(pass, seen, j)?;
+        self.advance(pass, None);
+        Ok(())
+    }
+
+    /// The wheels placed at step j's end and the modes' free response
+    /// there under each ([`ModeSet::free`]).
+    #[inline(always)]
+    fn place_and_free(&mut self, pass: &MovingPass, j: usize) {
+        self.place(pass, j);
+        self.modes.free(&mut self.u_free);
+    }
+
+    /// Each wheel placed at step j's end: its residual flexibility R(x_a).
+    #[inline(always)]
+    fn place(&mut self, pass: &MovingPass, j: usize) {
         for (a, w) in pass.wheels.iter().enumerate() {
             let x = (j as f64 - w.shift as f64) * pass.dx;
             self.residual[a] = self.modes.place(pass, a, x);
         }
-        self.modes.free(&mut self.u_free);
+    }
+
+    /// The wheels' forces at step j's end into `rhs`, the wheels placed
+    /// and the free response known ([`TrainState::place_and_free`]): one
+    /// small linear system (S_ab from [`ModeSet::compliance`] plus R(x_a)
+    /// delta_ab), then the Hertz contact's Newton iteration.
+    #[inline(always)]
+    fn contact_forces(&mut self, pass: &MovingPass, seen: &[&[f64]], j: usize) -> Result<()> {
+        let nw = pass.wheels.len();
+        let h = self.h;
         self.modes.prepare();
         let (m, rhs) = (&mut self.system, &mut self.rhs);
         for (a, w) in pass.wheels.iter().enumerate() {
@@ -1099,7 +1140,6 @@ impl<M: ModeSet> TrainState<M> {
         if pass.contact == MovingContact::Hertz {
             self.solve_hertz(pass, j)?;
         }
-        self.advance(pass);
         Ok(())
     }
 
@@ -1120,11 +1160,19 @@ impl<M: ModeSet> TrainState<M> {
     /// The step's end once the contact forces (`rhs`) are known: the modes
     /// (eq MW7, the hold with the force at both ends) and the wheels (eq
     /// MW9, exact for a linear force), then the end values become the next
-    /// step's start.
+    /// step's start. With `next`, the wheels are placed at that step and
+    /// the modes' free response there is formed in the same sweep
+    /// ([`ModeSet::end_and_free`]; the operations of `end` then `free`).
     #[inline(always)]
-    fn advance(&mut self, pass: &MovingPass) {
+    fn advance(&mut self, pass: &MovingPass, next: Option<usize>) {
         let h = self.h;
-        self.modes.end(&self.rhs);
+        match next {
+            Some(j) => {
+                self.place(pass, j);
+                self.modes.end_and_free(&self.rhs, &mut self.u_free);
+            }
+            None => self.modes.end(&self.rhs),
+        }
         let f = &self.rhs;
         for (a, w) in pass.wheels.iter().enumerate() {
             let wh = w.wheel;
@@ -1164,6 +1212,30 @@ impl ModeSet for RealModes {
         self.modes_end(forces);
         std::mem::swap(&mut self.phi_prev, &mut self.phi_cur);
         std::mem::swap(&mut self.fp, &mut self.fc);
+    }
+
+    /// In one sweep over the modes where the CPU has AVX2 and there are at
+    /// most [`simd::FUSED_WHEELS`] wheels ([`simd::end_and_free`]): each
+    /// mode's state, hold and values read once a step. It leaves y, v and
+    /// the start force unformed (`free` and `vpart` carry them), which only
+    /// [`ModeSet::energy`] and [`ModeSet::rates`] read: the energy's steps
+    /// are [`TrainState::step`]'s, one `end` then one `free`.
+    #[inline(always)]
+    fn end_and_free(&mut self, forces: &[f64], u_free: &mut [f64]) {
+        if !(self.avx2 && forces.len() <= simd::FUSED_WHEELS) {
+            self.end(forces);
+            self.free(u_free);
+            return;
+        }
+        let (free, vpart) = (&mut self.free, &mut self.vpart);
+        simd::end_and_free(
+            &self.columns,
+            (free, vpart),
+            &self.local,
+            &mut self.phi_cur,
+            forces,
+            u_free,
+        );
     }
 
     /// The modes' force at the start, f_n = sum_a phi_n(x_a) F_a.
@@ -1229,7 +1301,9 @@ impl RealModes {
     }
 
     /// The modes' free response at the step's end, free_n = Phi (y, v)_n +
-    /// b_prev,n f_n(start) (eq (MW7) without this step's forces); then per
+    /// b_prev,n f_n(start) (eq (MW7) without this step's forces), and the
+    /// start's share in v_n, vpart_n (summed as eq (MW7)'s v row, so that
+    /// the end adds b_cur,v f_n(end) to the same bits); then per
     /// wheel a its modes' values phi_n(x_a) = sum_d c_a,nd N_a,d (eq
     /// (MW8); the wheel placed by [`MovingPass::place`]) and u_free,a =
     /// sum_n phi_n(x_a) free_n in one sweep over the modes
@@ -1241,9 +1315,11 @@ impl RealModes {
         let n = self.y.len();
         let (y, v, fp) = (&self.y[..n], &self.v[..n], &self.fp[..n]);
         let (p00, p01, bp0) = (&c.p00[..n], &c.p01[..n], &c.bp0[..n]);
-        let free = &mut self.free[..n];
+        let (p10, p11, bp1) = (&c.p10[..n], &c.p11[..n], &c.bp1[..n]);
+        let (free, vpart) = (&mut self.free[..n], &mut self.vpart[..n]);
         for k in 0..n {
             free[k] = p00[k] * y[k] + p01[k] * v[k] + bp0[k] * fp[k];
+            vpart[k] = p10[k] * y[k] + p11[k] * v[k] + bp1[k] * fp[k];
         }
         let free = &self.free[..n];
         for ((l, phi), u) in (self.local.iter())
@@ -1263,14 +1339,12 @@ impl RealModes {
         let c = &self.columns;
         let n = self.y.len();
         simd::combine(self.avx2, &self.phi_cur, f, &mut self.fc[..n]);
-        let (fp, free, fc) = (&self.fp[..n], &self.free[..n], &self.fc[..n]);
-        let (p10, p11, bp1) = (&c.p10[..n], &c.p11[..n], &c.bp1[..n]);
+        let (vpart, free, fc) = (&self.vpart[..n], &self.free[..n], &self.fc[..n]);
         let (bc0, bc1) = (&c.bc0[..n], &c.bc1[..n]);
         let (y, v) = (&mut self.y[..n], &mut self.v[..n]);
         for k in 0..n {
-            let vn = p10[k] * y[k] + p11[k] * v[k] + bp1[k] * fp[k] + bc1[k] * fc[k];
             y[k] = free[k] + bc0[k] * fc[k];
-            v[k] = vn;
+            v[k] = vpart[k] + bc1[k] * fc[k];
         }
     }
 }

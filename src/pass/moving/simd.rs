@@ -169,6 +169,152 @@ fn combine_avx2(rows: &[Vec<f64>], f: &[f64], out: &mut [f64]) {
     }
 }
 
+/// The most wheels [`end_and_free`] takes (one register of partial sums
+/// each; a train with more runs `end` then `free`).
+pub(super) const FUSED_WHEELS: usize = 8;
+
+/// The real modes' step end and the next step's free response in one
+/// sweep (eq (MW7), (MW8)), AVX2 only (the caller checked [`available`];
+/// `f` has one force per wheel, at most [`FUSED_WHEELS`]): per mode k,
+/// the end force fc = sum_a phi_a[k] F_a (as [`combine`]), y = free +
+/// bc0 fc and v = vpart + bc1 fc (eq (MW7)'s end, `RealModes::modes_end`),
+/// then the next step's free = (p00 y + p01 v) + bp0 fc and vpart =
+/// (p10 y + p11 v) + bp1 fc (`RealModes::free_and_shapes`), each wheel's
+/// new phi_a[k] and its sum u[a] = sum_k phi_a[k] free[k] (as
+/// [`shapes_dot`]).
+/// The operations and their order are those of the three, so the bits.
+pub(super) fn end_and_free(
+    c: &super::Columns,
+    (free, vpart): (&mut [f64], &mut [f64]),
+    local: &[super::LocalShapes],
+    phi: &mut [Vec<f64>],
+    f: &[f64],
+    u: &mut [f64],
+) {
+    let n = free.len();
+    assert!(vpart.len() == n && c.p00.len() >= n && c.bc1.len() >= n);
+    assert!(local.len() == f.len() && phi.len() == f.len() && u.len() == f.len());
+    assert!(phi.iter().all(|p| p.len() >= n));
+    assert!((local.iter()).all(|l| l.coefficients.iter().all(|c| c.len() >= n)));
+    assert!(available() && (1..=FUSED_WHEELS).contains(&f.len()));
+    #[cfg(target_arch = "x86_64")]
+    {
+        let s = Fused {
+            c,
+            free,
+            vpart,
+            local,
+            phi,
+            f,
+            u,
+        };
+        // SAFETY: the CPU has AVX2 and every slice has n values (asserted
+        // above).
+        unsafe {
+            match f.len() {
+                1 => s.run::<1>(),
+                2 => s.run::<2>(),
+                3 => s.run::<3>(),
+                4 => s.run::<4>(),
+                5 => s.run::<5>(),
+                6 => s.run::<6>(),
+                7 => s.run::<7>(),
+                _ => s.run::<8>(),
+            }
+        }
+    }
+}
+
+/// What [`end_and_free`] reads and writes.
+#[cfg(target_arch = "x86_64")]
+struct Fused<'a> {
+    c: &'a super::Columns,
+    free: &'a mut [f64],
+    vpart: &'a mut [f64],
+    local: &'a [super::LocalShapes],
+    phi: &'a mut [Vec<f64>],
+    f: &'a [f64],
+    u: &'a mut [f64],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Fused<'_> {
+    /// [`end_and_free`] for `W` wheels.
+    #[target_feature(enable = "avx2")]
+    fn run<const W: usize>(mut self) {
+        let n = self.free.len();
+        let whole = n - n % 4;
+        let c = self.c;
+        let nd: [[__m256d; 4]; W] =
+            std::array::from_fn(|a| self.local[a].n.map(|v| _mm256_set1_pd(v)));
+        let fa: [__m256d; W] = std::array::from_fn(|a| _mm256_set1_pd(self.f[a]));
+        let coef: [[*const f64; 4]; W] = std::array::from_fn(|a| {
+            std::array::from_fn(|d| self.local[a].coefficients[d].as_ptr())
+        });
+        let phi: [*mut f64; W] = std::array::from_fn(|a| self.phi[a].as_mut_ptr());
+        let (fr_p, vp_p) = (self.free.as_mut_ptr(), self.vpart.as_mut_ptr());
+        let mut acc = [_mm256_setzero_pd(); W];
+        for k in (0..whole).step_by(4) {
+            // SAFETY: k + 4 <= n, the least length of every slice (asserted
+            // by `end_and_free`); the pointers are to distinct vectors.
+            unsafe {
+                let ld = |v: &[f64]| _mm256_loadu_pd(v.as_ptr().add(k));
+                let mut fc = _mm256_mul_pd(_mm256_loadu_pd(phi[0].add(k)), fa[0]);
+                for a in 1..W {
+                    fc = _mm256_add_pd(fc, _mm256_mul_pd(_mm256_loadu_pd(phi[a].add(k)), fa[a]));
+                }
+                let y = _mm256_add_pd(_mm256_loadu_pd(fr_p.add(k)), _mm256_mul_pd(ld(&c.bc0), fc));
+                let v = _mm256_add_pd(_mm256_loadu_pd(vp_p.add(k)), _mm256_mul_pd(ld(&c.bc1), fc));
+                let row = |a: &[f64], b: &[f64], f: &[f64]| {
+                    _mm256_add_pd(
+                        _mm256_add_pd(_mm256_mul_pd(ld(a), y), _mm256_mul_pd(ld(b), v)),
+                        _mm256_mul_pd(ld(f), fc),
+                    )
+                };
+                let fr = row(&c.p00, &c.p01, &c.bp0);
+                _mm256_storeu_pd(vp_p.add(k), row(&c.p10, &c.p11, &c.bp1));
+                _mm256_storeu_pd(fr_p.add(k), fr);
+                for a in 0..W {
+                    let cd = |d: usize| _mm256_mul_pd(_mm256_loadu_pd(coef[a][d].add(k)), nd[a][d]);
+                    let p = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(cd(0), cd(1)), cd(2)), cd(3));
+                    _mm256_storeu_pd(phi[a].add(k), p);
+                    acc[a] = _mm256_add_pd(acc[a], _mm256_mul_pd(p, fr));
+                }
+            }
+        }
+        let tails = self.tail::<W>(whole);
+        for a in 0..W {
+            self.u[a] = finish(lanes(acc[a]), tails[a]);
+        }
+    }
+
+    /// The modes `whole..` of [`Fused::run`], one at a time, each wheel's
+    /// sum in order.
+    #[inline(always)]
+    fn tail<const W: usize>(&mut self, whole: usize) -> [f64; W] {
+        let c = self.c;
+        let mut tails = [0.0; W];
+        for k in whole..self.free.len() {
+            let mut fc = self.phi[0][k] * self.f[0];
+            for a in 1..W {
+                fc += self.phi[a][k] * self.f[a];
+            }
+            let y = self.free[k] + c.bc0[k] * fc;
+            let v = self.vpart[k] + c.bc1[k] * fc;
+            let fr = c.p00[k] * y + c.p01[k] * v + c.bp0[k] * fc;
+            self.vpart[k] = c.p10[k] * y + c.p11[k] * v + c.bp1[k] * fc;
+            self.free[k] = fr;
+            for (a, tail) in tails.iter_mut().enumerate() {
+                let (cf, nd) = (&self.local[a].coefficients, self.local[a].n);
+                let p = cf[0][k] * nd[0] + cf[1][k] * nd[1] + cf[2][k] * nd[2] + cf[3][k] * nd[3];
+                self.phi[a][k] = p;
+                *tail += p * fr;
+            }
+        }
+        tails
+    }
+}
+
 /// The values a block of four complex modes holds per lane, in this order
 /// (each four DOFs d = 0..4 of the wheel's element): Re o_d, Im o_d, Re
 /// i_d, Im i_d ([`super::complex`]'s output and input coefficients).
