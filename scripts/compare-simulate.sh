@@ -62,6 +62,12 @@ c simulate $MV --length 1.3 --out mh.csv --force-out mhf.csv
 c simulate $MV --length 0.9 --contact-filter none --bay-map x.csv --out y.csv
 c simulate $MV --length 0.9 --contact-filter none --train $BOGIE --out mt.csv --force-out mtf.csv
 c simulate $MV --length 0.9 --contact hertz --contact-filter none --out mc.csv
+# four wheels, and twelve (three cars: more than the fused sweep's eight)
+METRO=$E/train-metro-car.toml
+sed 's/^cars = 1/cars = 3\ncar_length = 18.0/' $METRO > three-cars.toml
+c simulate $MV --length 16 --contact-filter none --train $METRO --out m4.csv --force-out m4f.csv
+c simulate $MV --length 16 --contact hertz --contact-filter none --train $METRO --out m4h.csv
+c simulate $MV --length 4 --contact-filter none --train three-cars.toml --out m12.csv --force-out m12f.csv
 c simulate --physical nofilter.toml --moving --contact-filter hertz --profile sine --wavelength 0.05 --length 0.9 --dx 0.001 --passes 2 --out x.csv
 c simulate --physical measured.toml --moving --profile sine --wavelength 0.05 --length 0.9 --dx 0.001 --passes 2 --out x.csv
 c simulate --physical $T --moving --contact-filter none --profile bump --length 0.9 --dx 0.0001 --passes 2 --out x.csv

@@ -18,7 +18,7 @@
 
 use num_complex::Complex64;
 
-use super::{ModeSet, MovingPass, simd};
+use super::{ModeSet, MovingPass, Placement, simd};
 use crate::track::moving::{Ring, WaveModes};
 use crate::{Error, Result};
 
@@ -224,7 +224,9 @@ impl<'a> ComplexModes<'a> {
         };
         let mut residual = vec![0.0; nw];
         for (a, w) in pass.wheels.iter().enumerate() {
-            residual[a] = m.place(pass, a, -(w.shift as f64) * pass.dx);
+            let at = pass.placement(-(w.shift as f64) * pass.dx);
+            m.place(pass, a, &at);
+            residual[a] = at.residual;
         }
         let loads: Vec<f64> = pass.wheels.iter().map(|w| w.wheel.load).collect();
         m.start(&loads);
@@ -277,14 +279,12 @@ impl<'a> ComplexModes<'a> {
 }
 
 impl ModeSet for ComplexModes<'_> {
-    fn place(&mut self, pass: &MovingPass, a: usize, x: f64) -> f64 {
-        let (bay, e, xi) = pass.ring.locate(x);
-        let n = pass.ring.shape_functions(xi);
+    fn place(&mut self, _: &MovingPass, a: usize, at: &Placement) {
+        let (bay, e) = (at.bay, at.element);
         if (bay, e) != (self.local[a].bay, self.local[a].element) {
             self.coefficients(a, bay, e);
         }
-        self.local[a].n = n;
-        pass.ring.residual_at(e, &n, xi)
+        self.local[a].n = at.n;
     }
 
     #[inline(always)]

@@ -546,11 +546,23 @@ impl MovingPass {
     /// element) and its shape functions N_d(xi) into `local`; returns the
     /// residual flexibility R(x) (eq (MW5), (MW8)).
     fn place(&self, x: f64, local: &mut LocalShapes) -> f64 {
-        let (bay, e, xi) = self.ring.locate(x);
+        let at = self.placement(x);
+        local.place(self, &at);
+        at.residual
+    }
+
+    /// Where `x` (m along the ring) lies and what the modes need there
+    /// (eq (MW5), (MW8)): [`Placement`].
+    #[inline(always)]
+    fn placement(&self, x: f64) -> Placement {
+        let (bay, element, xi) = self.ring.locate(x);
         let n = self.ring.shape_functions(xi);
-        local.at(self, bay, e);
-        local.n = n;
-        self.ring.residual_at(e, &n, xi)
+        Placement {
+            bay,
+            element,
+            n,
+            residual: self.ring.residual_at(element, &n, xi),
+        }
     }
 
     /// One pass at `speed` (m/s) over `profile` (z at x_j = j dx, m; the
@@ -862,9 +874,8 @@ struct Placed {
 /// compliance of the forces at the step's end between each pair, and
 /// then hands them the forces.
 pub(super) trait ModeSet {
-    /// Places wheel `a` at `x` (m along the ring); returns the residual
-    /// flexibility R(x) (eq (MW5)).
-    fn place(&mut self, pass: &MovingPass, a: usize, x: f64) -> f64;
+    /// Places wheel `a` where `at` says (its element and shape functions).
+    fn place(&mut self, pass: &MovingPass, a: usize, at: &Placement);
     /// The modes' free response at the step's end and its value under
     /// each wheel (`u_free`).
     fn free(&mut self, u_free: &mut [f64]);
@@ -907,7 +918,9 @@ struct RealModes {
     vpart: Vec<f64>,
     fp: Vec<f64>,
     fc: Vec<f64>,
-    weighted: Vec<f64>,
+    /// A moving wheel's coefficients times the modes' weights, per DOF
+    /// ([`RealModes::update_pairs`]).
+    weighted: [Vec<f64>; 4],
     phi_prev: Vec<Vec<f64>>,
     phi_cur: Vec<Vec<f64>>,
     /// Per pair of wheels (row-major), P_ab ([`RealModes::update_pairs`]).
@@ -937,6 +950,8 @@ struct TrainState<M> {
     reach: Vec<f64>,
     jacobian: Vec<f64>,
     residual_f: Vec<f64>,
+    /// The places the front wheel passed, for the wheels behind it.
+    placements: Placements,
     h: f64,
 }
 
@@ -958,7 +973,7 @@ impl RealModes {
             vpart: vec![0.0; count],
             fp: vec![0.0; count],
             fc: vec![0.0; count],
-            weighted: vec![0.0; count],
+            weighted: std::array::from_fn(|_| vec![0.0; count]),
             phi_prev: vec![vec![0.0; count]; nw],
             phi_cur: vec![vec![0.0; count]; nw],
             pairs: vec![[[0.0; 4]; 4]; nw * nw],
@@ -1009,6 +1024,7 @@ impl<M: ModeSet> TrainState<M> {
             reach: vec![0.0; nw],
             jacobian: vec![0.0; nw * nw],
             residual_f: vec![0.0; nw],
+            placements: Placements::new(pass),
             h: pass.dx / speed,
         };
         for (a, w) in pass.wheels.iter().enumerate() {
@@ -1090,8 +1106,9 @@ impl<M: ModeSet> TrainState<M> {
     #[inline(always)]
     fn place(&mut self, pass: &MovingPass, j: usize) {
         for (a, w) in pass.wheels.iter().enumerate() {
-            let x = (j as f64 - w.shift as f64) * pass.dx;
-            self.residual[a] = self.modes.place(pass, a, x);
+            let at = self.placements.at(pass, j, w.shift);
+            self.modes.place(pass, a, &at);
+            self.residual[a] = at.residual;
         }
     }
 
@@ -1187,8 +1204,8 @@ impl<M: ModeSet> TrainState<M> {
 
 impl ModeSet for RealModes {
     #[inline(always)]
-    fn place(&mut self, pass: &MovingPass, a: usize, x: f64) -> f64 {
-        pass.place(x, &mut self.local[a])
+    fn place(&mut self, pass: &MovingPass, a: usize, at: &Placement) {
+        self.local[a].place(pass, at);
     }
 
     #[inline(always)]
@@ -1273,24 +1290,25 @@ impl RealModes {
     /// entered another element since they were formed: S_ab of
     /// [`ModeSet::compliance`] is N_a^T P_ab N_b, 16 products a step instead
     /// of a sum over the modes.
+    ///
+    /// Each pair is formed once, from the later of its wheels that moved
+    /// (a, in the wheels' order: P_ab = sum_n (c_a,nd b_n) c_b,ne, P_ba its
+    /// transpose, P_aa transposed too), the weighted coefficients c_a,nd
+    /// b_n of a formed once for all its pairs.
     fn update_pairs(&mut self) {
-        let weights = &self.columns.bc0;
         let nw = self.local.len();
-        for a in 0..nw {
-            if !self.local[a].moved {
-                continue;
-            }
-            for b in 0..nw {
-                let (ca, cb) = (&self.local[a].coefficients, &self.local[b].coefficients);
-                let mut p = [[0.0; 4]; 4];
-                for d in 0..4 {
-                    for (g, (&x, &w)) in self.weighted.iter_mut().zip(ca[d].iter().zip(weights)) {
-                        *g = x * w;
-                    }
-                    for e in 0..4 {
-                        p[d][e] = dot(&self.weighted, &cb[e]);
-                    }
+        for a in (0..nw).filter(|&a| self.local[a].moved) {
+            for (w, c) in self.weighted.iter_mut().zip(&self.local[a].coefficients) {
+                for (g, (&x, &b)) in w.iter_mut().zip(c.iter().zip(&self.columns.bc0)) {
+                    *g = x * b;
                 }
+            }
+            // The pairs of a whose other wheel b is not a later moved one.
+            for b in (0..nw).filter(|&b| b <= a || !self.local[b].moved) {
+                let cb = &self.local[b].coefficients;
+                let p: [[f64; 4]; 4] = std::array::from_fn(|d| {
+                    std::array::from_fn(|e| dot(&self.weighted[d], &cb[e]))
+                });
                 self.pairs[a * nw + b] = p;
                 self.pairs[b * nw + a] = std::array::from_fn(|d| std::array::from_fn(|e| p[e][d]));
             }
@@ -1438,6 +1456,70 @@ fn solve_small(m: &mut [f64], b: &mut [f64]) -> bool {
     true
 }
 
+/// Where a wheel is on the ring ([`Ring::locate`]) and what the modes
+/// need there: its bay and element, the element's shape functions N_d(xi)
+/// and the residual flexibility R(x) (m/N, eq (MW5)).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Placement {
+    bay: usize,
+    element: usize,
+    n: [f64; 4],
+    residual: f64,
+}
+
+/// The places of step i = j - shift: every wheel passes the places the
+/// front wheel passed (x = (j - shift) dx, the same value for the same i),
+/// so a wheel behind it reads what the front wheel's step computed
+/// (`MovingPass::placement`: a remainder, two divisions for the cell, five
+/// for the residual) instead of computing it again. A ring of slots, one
+/// per step of the train's length; none for one wheel or where they would
+/// pass [`PLACEMENT_CACHE_BYTES`].
+struct Placements {
+    slots: Vec<(usize, Placement)>,
+}
+
+/// The most memory the places of [`Placements`] take (32 MB: a train of
+/// 100 m on a 0.2 mm grid).
+const PLACEMENT_CACHE_BYTES: usize = 32 << 20;
+
+impl Placements {
+    fn new(pass: &MovingPass) -> Placements {
+        let span = pass.wheels.iter().map(|w| w.shift).max().unwrap_or(0) + 1;
+        let fits = span * std::mem::size_of::<(usize, Placement)>() <= PLACEMENT_CACHE_BYTES;
+        let empty = Placement {
+            bay: 0,
+            element: 0,
+            n: [0.0; 4],
+            residual: 0.0,
+        };
+        let count = if pass.wheels.len() > 1 && fits {
+            span
+        } else {
+            0
+        };
+        Placements {
+            slots: vec![(usize::MAX, empty); count],
+        }
+    }
+
+    /// The placement at step j of a wheel `shift` steps behind the front
+    /// (x = (j - shift) dx, the pass's formula): from its slot where a
+    /// wheel passed it last, else computed (and kept where x >= 0).
+    #[inline(always)]
+    fn at(&mut self, pass: &MovingPass, j: usize, shift: usize) -> Placement {
+        let x = (j as f64 - shift as f64) * pass.dx;
+        let Some(i) = j.checked_sub(shift).filter(|_| !self.slots.is_empty()) else {
+            return pass.placement(x);
+        };
+        let len = self.slots.len();
+        let slot = &mut self.slots[i % len];
+        if slot.0 != i {
+            *slot = (i, pass.placement(x));
+        }
+        slot.1
+    }
+}
+
 /// One wheel's mode coefficients on its current element: per DOF d of
 /// the element (w, psi at each end) and real mode n, c_nd such that
 /// phi_n(x) = sum_d c_nd N_d(xi) (eq (MW1), (MW8)): the Bloch shape's DOF
@@ -1457,6 +1539,13 @@ struct LocalShapes {
 }
 
 impl LocalShapes {
+    /// The wheel's coefficients and shape functions where `at` says.
+    #[inline(always)]
+    fn place(&mut self, pass: &MovingPass, at: &Placement) {
+        self.at(pass, at.bay, at.element);
+        self.n = at.n;
+    }
+
     fn new(pass: &MovingPass) -> LocalShapes {
         let waves = pass.ring.options().bays / 2 + 1;
         let count = pass.modes.len();

@@ -173,6 +173,11 @@ fn combine_avx2(rows: &[Vec<f64>], f: &[f64], out: &mut [f64]) {
 /// each; a train with more runs `end` then `free`).
 pub(super) const FUSED_WHEELS: usize = 8;
 
+/// The modes of a chunk of [`end_and_free`] (a multiple of four): its
+/// state, coefficients and values stay in the L1 cache between the
+/// chunk's sweeps.
+const CHUNK: usize = 32;
+
 /// The real modes' step end and the next step's free response in one
 /// sweep (eq (MW7), (MW8)), AVX2 only (the caller checked [`available`];
 /// `f` has one force per wheel, at most [`FUSED_WHEELS`]): per mode k,
@@ -239,52 +244,80 @@ struct Fused<'a> {
 
 #[cfg(target_arch = "x86_64")]
 impl Fused<'_> {
-    /// [`end_and_free`] for `W` wheels.
+    /// [`end_and_free`] for `W` wheels. One wheel in one sweep over the
+    /// modes; more in chunks of [`CHUNK`] modes, the modes' state of a
+    /// chunk first, then each wheel's values and sum over it (its shape
+    /// functions in registers across the chunk, which would spill in one
+    /// sweep). Each wheel's partial sums take the modes in the same order
+    /// either way, so the bits.
     #[target_feature(enable = "avx2")]
     fn run<const W: usize>(mut self) {
         let n = self.free.len();
         let whole = n - n % 4;
-        let c = self.c;
-        let nd: [[__m256d; 4]; W] =
-            std::array::from_fn(|a| self.local[a].n.map(|v| _mm256_set1_pd(v)));
-        let fa: [__m256d; W] = std::array::from_fn(|a| _mm256_set1_pd(self.f[a]));
-        let coef: [[*const f64; 4]; W] = std::array::from_fn(|a| {
-            std::array::from_fn(|d| self.local[a].coefficients[d].as_ptr())
-        });
-        let phi: [*mut f64; W] = std::array::from_fn(|a| self.phi[a].as_mut_ptr());
-        let (fr_p, vp_p) = (self.free.as_mut_ptr(), self.vpart.as_mut_ptr());
         let mut acc = [_mm256_setzero_pd(); W];
-        for k in (0..whole).step_by(4) {
-            // SAFETY: k + 4 <= n, the least length of every slice (asserted
-            // by `end_and_free`); the pointers are to distinct vectors.
-            unsafe {
-                let ld = |v: &[f64]| _mm256_loadu_pd(v.as_ptr().add(k));
-                let mut fc = _mm256_mul_pd(_mm256_loadu_pd(phi[0].add(k)), fa[0]);
-                for a in 1..W {
-                    fc = _mm256_add_pd(fc, _mm256_mul_pd(_mm256_loadu_pd(phi[a].add(k)), fa[a]));
+        let fa: [__m256d; W] = std::array::from_fn(|a| _mm256_set1_pd(self.f[a]));
+        let wheels: [Wheel; W] =
+            std::array::from_fn(|a| Wheel::of(&self.local[a], &mut self.phi[a]));
+        if W == 1 {
+            let mut s = acc[0];
+            for k in (0..whole).step_by(4) {
+                // SAFETY: k + 4 <= whole <= n, the least length of every
+                // slice (asserted by `end_and_free`); the wheel's values
+                // and the free response are distinct vectors.
+                unsafe {
+                    self.mode_block(k, &fa);
+                    wheels[0].block(k, self.free.as_ptr(), &mut s);
                 }
-                let y = _mm256_add_pd(_mm256_loadu_pd(fr_p.add(k)), _mm256_mul_pd(ld(&c.bc0), fc));
-                let v = _mm256_add_pd(_mm256_loadu_pd(vp_p.add(k)), _mm256_mul_pd(ld(&c.bc1), fc));
-                let row = |a: &[f64], b: &[f64], f: &[f64]| {
-                    _mm256_add_pd(
-                        _mm256_add_pd(_mm256_mul_pd(ld(a), y), _mm256_mul_pd(ld(b), v)),
-                        _mm256_mul_pd(ld(f), fc),
-                    )
-                };
-                let fr = row(&c.p00, &c.p01, &c.bp0);
-                _mm256_storeu_pd(vp_p.add(k), row(&c.p10, &c.p11, &c.bp1));
-                _mm256_storeu_pd(fr_p.add(k), fr);
-                for a in 0..W {
-                    let cd = |d: usize| _mm256_mul_pd(_mm256_loadu_pd(coef[a][d].add(k)), nd[a][d]);
-                    let p = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(cd(0), cd(1)), cd(2)), cd(3));
-                    _mm256_storeu_pd(phi[a].add(k), p);
-                    acc[a] = _mm256_add_pd(acc[a], _mm256_mul_pd(p, fr));
+            }
+            acc[0] = s;
+        }
+        for k0 in (0..whole).step_by(CHUNK).filter(|_| W > 1) {
+            let k1 = (k0 + CHUNK).min(whole);
+            for k in (k0..k1).step_by(4) {
+                // SAFETY: as above.
+                unsafe { self.mode_block(k, &fa) };
+            }
+            for (w, acc) in wheels.iter().zip(&mut acc) {
+                let mut s = *acc;
+                for k in (k0..k1).step_by(4) {
+                    // SAFETY: as above.
+                    unsafe { w.block(k, self.free.as_ptr(), &mut s) };
                 }
+                *acc = s;
             }
         }
         let tails = self.tail::<W>(whole);
         for a in 0..W {
             self.u[a] = finish(lanes(acc[a]), tails[a]);
+        }
+    }
+
+    /// Modes k..k + 4 at the step's end and their free response and vpart
+    /// at the next step: fc = sum_a phi_a F_a, y = free + bc0 fc, v =
+    /// vpart + bc1 fc, free = (p00 y + p01 v) + bp0 fc, vpart = (p10 y +
+    /// p11 v) + bp1 fc. Safety: k + 4 <= every slice's length.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn mode_block<const W: usize>(&mut self, k: usize, fa: &[__m256d; W]) {
+        let c = self.c;
+        let (fr_p, vp_p) = (self.free.as_mut_ptr(), self.vpart.as_mut_ptr());
+        // SAFETY: the caller's.
+        unsafe {
+            let ld = |v: &[f64]| _mm256_loadu_pd(v.as_ptr().add(k));
+            let mut fc = _mm256_mul_pd(ld(&self.phi[0]), fa[0]);
+            for a in 1..W {
+                fc = _mm256_add_pd(fc, _mm256_mul_pd(ld(&self.phi[a]), fa[a]));
+            }
+            let y = _mm256_add_pd(_mm256_loadu_pd(fr_p.add(k)), _mm256_mul_pd(ld(&c.bc0), fc));
+            let v = _mm256_add_pd(_mm256_loadu_pd(vp_p.add(k)), _mm256_mul_pd(ld(&c.bc1), fc));
+            let row = |a: &[f64], b: &[f64], f: &[f64]| {
+                _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(ld(a), y), _mm256_mul_pd(ld(b), v)),
+                    _mm256_mul_pd(ld(f), fc),
+                )
+            };
+            _mm256_storeu_pd(vp_p.add(k), row(&c.p10, &c.p11, &c.bp1));
+            _mm256_storeu_pd(fr_p.add(k), row(&c.p00, &c.p01, &c.bp0));
         }
     }
 
@@ -312,6 +345,44 @@ impl Fused<'_> {
             }
         }
         tails
+    }
+}
+
+/// One wheel's pointers in [`Fused::run`]: its element's coefficients,
+/// its shape functions (splatted) and its values of the modes.
+#[cfg(target_arch = "x86_64")]
+struct Wheel {
+    coef: [*const f64; 4],
+    nd: [__m256d; 4],
+    phi: *mut f64,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Wheel {
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn of(local: &super::LocalShapes, phi: &mut [f64]) -> Wheel {
+        Wheel {
+            coef: std::array::from_fn(|d| local.coefficients[d].as_ptr()),
+            nd: local.n.map(|v| _mm256_set1_pd(v)),
+            phi: phi.as_mut_ptr(),
+        }
+    }
+
+    /// The wheel's values of modes k..k + 4, phi = ((c0 N0 + c1 N1) + c2
+    /// N2) + c3 N3, stored, and their products with the free response
+    /// `free` added to the partial sums `acc`. Safety: k + 4 <= the
+    /// length of every vector.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn block(&self, k: usize, free: *const f64, acc: &mut __m256d) {
+        // SAFETY: the caller's.
+        unsafe {
+            let cd = |d: usize| _mm256_mul_pd(_mm256_loadu_pd(self.coef[d].add(k)), self.nd[d]);
+            let p = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(cd(0), cd(1)), cd(2)), cd(3));
+            _mm256_storeu_pd(self.phi.add(k), p);
+            *acc = _mm256_add_pd(*acc, _mm256_mul_pd(p, _mm256_loadu_pd(free.add(k))));
+        }
     }
 }
 

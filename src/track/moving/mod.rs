@@ -386,15 +386,29 @@ impl Ring {
 
     /// Where `x` (m along the ring, any real) lies: (bay index in 0..N,
     /// element index in the bay, xi in [0, 1]).
+    ///
+    /// x mod the ring's length is `f64::rem_euclid`'s value, taken without
+    /// its remainder call on the first two turns either side of x = 0
+    /// (where it is x or x + length, exactly), and a cell's index is the
+    /// quotient's truncation (its floor wherever it is not negative, and
+    /// the same saturated index where it is: `as usize` takes a negative
+    /// value to 0).
+    #[inline]
     pub(crate) fn locate(&self, x: f64) -> (usize, usize, f64) {
         let spacing = self.track.sleeper_spacing;
         let length = self.length();
-        let x = x.rem_euclid(length);
-        let bay = ((x / spacing).floor() as usize).min(self.options.bays - 1);
+        let x = if (0.0..length).contains(&x) {
+            x
+        } else if x < 0.0 && x > -length {
+            x + length
+        } else {
+            x.rem_euclid(length)
+        };
+        let bay = ((x / spacing) as usize).min(self.options.bays - 1);
         let local = x - bay as f64 * spacing;
         let e = self.options.elements_per_bay;
         let h = self.element.length;
-        let element = ((local / h).floor() as usize).min(e - 1);
+        let element = ((local / h) as usize).min(e - 1);
         let xi = ((local - element as f64 * h) / h).clamp(0.0, 1.0);
         (bay, element, xi)
     }
@@ -835,4 +849,51 @@ pub(super) fn solve(mut d: Vec<Vec<C>>, mut t: Vec<C>) -> Vec<C> {
         u[k] = (t[k] - s) / d[k][k];
     }
     u
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `locate` without the remainder call and the floors: the cell and
+    /// xi of the formula it replaced (`rem_euclid`, then `floor`), bit for
+    /// bit, on both sides of x = 0, at the ring's ends and far off it.
+    #[test]
+    fn locate_is_the_remainder_and_floor_formula() {
+        let track = Track::example();
+        let ring = Ring::new(
+            &track,
+            RingOptions::for_band(&track, [100.0, 1500.0]).unwrap(),
+        )
+        .unwrap();
+        let (spacing, length, h) = (track.sleeper_spacing, ring.length(), ring.element.length);
+        let (bays, e) = (ring.options.bays, ring.options.elements_per_bay);
+        let old = |x: f64| {
+            let x = x.rem_euclid(length);
+            let bay = ((x / spacing).floor() as usize).min(bays - 1);
+            let local = x - bay as f64 * spacing;
+            let element = ((local / h).floor() as usize).min(e - 1);
+            let xi = ((local - element as f64 * h) / h).clamp(0.0, 1.0);
+            (bay, element, xi.to_bits())
+        };
+        let dx = 2e-4;
+        let mut xs: Vec<f64> = (-300_000..300_000).map(|j| j as f64 * dx).collect();
+        for x in [
+            0.0,
+            -0.0,
+            length,
+            -length,
+            2.0 * length,
+            -2.5 * length,
+            1e-300,
+            -1e-300,
+        ] {
+            xs.extend([x, x.next_up(), x.next_down()]);
+        }
+        xs.extend((0..1000).map(|k| k as f64 * spacing));
+        for x in xs {
+            let (b, el, xi) = ring.locate(x);
+            assert_eq!((b, el, xi.to_bits()), old(x), "x = {x:e}");
+        }
+    }
 }
