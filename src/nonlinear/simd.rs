@@ -436,7 +436,11 @@ mod x86 {
         }
         #[inline(always)]
         fn all(m: Self::Mask) -> bool {
-            m.iter().all(|&k| k == 0xFF)
+            // In the mask registers (kunpck, kortest): a form on the mask
+            // bytes went through a store and a wider load (a failed store
+            // forwarding) and a byte shuffle on the Newton step's path.
+            const { assert!(G8 == 2) };
+            unsafe { _mm512_kortestc(_mm512_kunpackb(m[1].into(), m[0].into()), 0) == 1 }
         }
         #[inline(always)]
         fn mask(b: &Bools) -> Self::Mask {
