@@ -69,22 +69,41 @@ pub(super) fn available() -> bool {
     false
 }
 
+/// Whether the bracket runs in AVX-512 registers (eight modes to one)
+/// when asked to: the CPU has AVX-512F besides AVX2 and FMA.
+pub(super) fn wide_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        available() && std::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
 /// The filtered passes `coefs` one after the other on `profile` (m; the
 /// result left in `profile`, `scratch` a buffer of its length): the bits of
 /// [`TimeDomainPass::run_passes`], the bracket vectorised where the CPU has
-/// AVX2 and FMA (module docs), else that reference itself.
+/// AVX2 and FMA (module docs; in AVX-512 registers with `wide` where it
+/// has AVX-512F too), else that reference itself.
 pub(super) fn run_filtered(
     pass: &TimeDomainPass,
     coefs: &[PassCoefficients],
     profile: &mut Vec<f64>,
     scratch: &mut Vec<f64>,
+    wide: bool,
 ) {
     #[cfg(target_arch = "x86_64")]
     if available() && !profile.is_empty() {
-        // SAFETY: the CPU has avx2 and fma (checked just above).
-        unsafe { x86::run_avx2(pass, coefs, profile, scratch) };
+        if wide && wide_available() {
+            // SAFETY: the CPU has avx512f, avx2 and fma (checked just above).
+            unsafe { x86::run_avx512(pass, coefs, profile, scratch) };
+        } else {
+            // SAFETY: the CPU has avx2 and fma (checked just above).
+            unsafe { x86::run_avx2(pass, coefs, profile, scratch) };
+        }
         return;
     }
+    let _ = wide;
     pass.run_passes(coefs, profile, scratch);
 }
 
@@ -93,18 +112,43 @@ mod x86 {
     use super::{Convolver, PassCoefficients, TimeDomainPass};
     use std::arch::x86_64::*;
 
-    /// The coefficients of four modes (one group), lane l for mode 4 g + l
+    mod reg;
+    use reg::{Reg, Wide};
+
+    /// The coefficients of W modes (one group), lane l for mode W g + l
     /// (zero past the last mode): phi00, phi01, bp0, bc0, phi10, phi11,
     /// bp1, bc1.
-    type Group = [__m256d; 8];
+    type Group<R> = [R; 8];
 
-    /// [`super::run_filtered`] on AVX2 and FMA: per pass one convolution
-    /// into the bracket's reversed input, the bracket into the input of
-    /// the second convolution (`scratch` without a filter), that one added
-    /// to the profile in place; the buffers (the FFT's included) planned
-    /// once for all the passes.
+    /// [`super::run_filtered`] on AVX2 and FMA (four modes to a register).
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn run_avx2(
+        pass: &TimeDomainPass,
+        coefs: &[PassCoefficients],
+        profile: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) {
+        run::<__m256d>(pass, coefs, profile, scratch)
+    }
+
+    /// [`super::run_filtered`] on AVX-512F (eight modes to a register; the
+    /// same fused multiply-adds lane by lane, so the same bits).
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    pub(super) fn run_avx512(
+        pass: &TimeDomainPass,
+        coefs: &[PassCoefficients],
+        profile: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) {
+        run::<Wide>(pass, coefs, profile, scratch)
+    }
+
+    /// Per pass one convolution into the bracket's reversed input, the
+    /// bracket into the input of the second convolution (`scratch`
+    /// without a filter), that one added to the profile in place; the
+    /// buffers (the FFT's included) planned once for all the passes.
+    #[inline(always)]
+    fn run<R: Reg>(
         pass: &TimeDomainPass,
         coefs: &[PassCoefficients],
         profile: &mut [f64],
@@ -116,14 +160,14 @@ mod x86 {
         let mut convolver = (!weights.is_empty()).then(|| Convolver::new(weights, n));
         let (ow, vw) = (pass.output_weights(), pass.velocity_weights());
         let kb = pass.wear_gain();
-        let mut lagged = lagged::Lagged::new(&ow, &vw, n);
+        let mut lagged = lagged::Lagged::<R>::new(&ow, &vw, n);
         for c in coefs {
             // u = c * z_{k-1} into the bracket's input; s = the bracket of u.
             match convolver.as_mut() {
                 Some(conv) => conv.apply_with(profile, |u| lagged.load(u)),
                 None => lagged.load(profile),
             }
-            let groups = groups(c);
+            let groups = groups::<R>(c);
             // z_k = z_{k-1} + K_b (c * s), in place, s written straight
             // into the convolution's input.
             let mut lay = |laid: &[f64]| {
@@ -142,34 +186,35 @@ mod x86 {
     }
 
     /// The bracket with the modes lagged: mode i runs i grid points behind
-    /// the input, so that one register of four modes also carries the
-    /// partial sums of four points, each a mode further along its chain.
+    /// the input, so that one register of W modes (four in AVX2, eight in
+    /// AVX-512) also carries the partial sums of W points, each a mode
+    /// further along its chain.
     ///
-    /// At step t, lane l of group g (mode i = 4 g + l) stands at point
+    /// At step t, lane l of group g (mode i = W g + l) stands at point
     /// p = t - i: it advances its state (eq (1), the fused multiply-adds
     /// of [`ModeStep::advance`](crate::pass::time_domain::ModeStep::advance)
     /// from u_{p-1}, u_p; at p = 0 the state is (+0, +0), the rest of the
     /// reference) and adds w_i y_i, then w'_i v_i where w'_i != 0, to the
-    /// partial sum of point p, which lane l - 1 (lane 3 of group g - 1 for
-    /// l = 0, u_p itself for mode 0) held at step t - 1 with the modes
+    /// partial sum of point p, which lane l - 1 (lane W - 1 of group g - 1
+    /// for l = 0, u_p itself for mode 0) held at step t - 1 with the modes
     /// before i added. Point p's sum leaves the last mode's lane at step
     /// p + m - 1: the reference's s_p, its terms in its order. Lanes at
     /// points outside [0, N) see u = 0 and their sums are dropped.
     mod lagged {
         use super::Group;
-        use std::arch::x86_64::*;
+        use super::reg::Reg;
 
         /// Groups swept together (their state, 3 registers a group, stays
         /// in registers over a block of steps).
         const BAND: usize = 3;
         /// Steps per block: a band's carry (its last group's partial sums,
         /// BLOCK + 1 registers) stays in the first-level cache.
-        const BLOCK: usize = 256;
+        pub(super) const BLOCK: usize = 256;
 
         /// The velocity terms a group adds, of its modes' (lanes past the
         /// last mode carry sums that are dropped).
         #[derive(Clone, Copy, PartialEq, Eq)]
-        enum Velocity {
+        pub(in super::super) enum Velocity {
             /// No mode has w'_i != 0: the sum is s + w_i y_i.
             None,
             /// Every mode has: then + w'_i v_i in every lane.
@@ -189,39 +234,39 @@ mod x86 {
 
         /// The constants of one group, the same in every pass.
         #[derive(Clone, Copy)]
-        struct Weights {
-            /// w_i, lane l for mode 4 g + l (0 past the last).
-            w: __m256d,
+        pub(in super::super) struct Weights<R: Reg> {
+            /// w_i, lane l for mode W g + l (0 past the last).
+            w: R,
             /// w'_i likewise.
-            wv: __m256d,
-            /// All ones where w'_i != 0 (the reference adds that term).
-            vmask: __m256d,
+            wv: R,
+            /// Set where w'_i != 0 (the reference adds that term).
+            vmask: R::Mask,
             velocity: Velocity,
         }
 
         /// A band's carry: its last group's partial sums at steps t0 - 1 ..
         /// t1 of a block.
-        type Carry = [__m256d; BLOCK + 1];
+        pub(in super::super) type Carry<R> = [R; BLOCK + 1];
 
         /// The lagged bracket of a fixed set of modes over grids of N
         /// points: the weights, the reversed input and the carries, made
         /// once for all the passes.
-        pub(super) struct Lagged {
-            weights: Vec<Weights>,
+        pub(super) struct Lagged<R: Reg> {
+            weights: Vec<Weights<R>>,
             /// Modes (m).
             m: usize,
             /// Grid points (N).
             n: usize,
             /// The reversed input: `rev[k]` = u_{Q-k} for Q = N + m, 0
-            /// outside [0, N), over k in [0, Q + 4 G], so that the four
-            /// doubles at Q - q are u_q, u_{q-1}, u_{q-2}, u_{q-3} (group 0
-            /// to 3 lanes).
+            /// outside [0, N), over k in [0, Q + W G], so that the W
+            /// doubles at Q - q are u_q, u_{q-1}, ..., u_{q-W+1} (group 0's
+            /// lanes).
             rev: Vec<f64>,
-            carry: Box<[Carry; 2]>,
+            carry: Box<[Carry<R>; 2]>,
         }
 
         /// The inputs of the sweeps: the reversed input and its Q.
-        struct Input<'a> {
+        pub(in super::super) struct Input<'a> {
             rev: &'a [f64],
             q: usize,
             /// Modes (m).
@@ -230,27 +275,26 @@ mod x86 {
 
         /// A band's place: its first group and the steps of its block.
         #[derive(Clone, Copy)]
-        struct Span {
+        pub(in super::super) struct Span {
             g0: usize,
             t0: usize,
             t1: usize,
         }
 
-        impl Lagged {
+        impl<R: Reg> Lagged<R> {
             /// The bracket's constants for the output weights `ow` and
             /// velocity weights `vw` (one per mode) over `n` points.
-            #[target_feature(enable = "avx2,fma")]
-            pub(super) fn new(ow: &[f64], vw: &[f64], n: usize) -> Lagged {
-                let (m, zero) = (ow.len(), _mm256_setzero_pd());
-                let ng = m.div_ceil(4);
+            #[inline(always)]
+            pub(super) fn new(ow: &[f64], vw: &[f64], n: usize) -> Lagged<R> {
+                let (m, w) = (ow.len(), R::W);
+                let ng = m.div_ceil(w);
                 let lanes = |x: &[f64], g: usize| {
-                    let l = |k: usize| if 4 * g + k < m { x[4 * g + k] } else { 0.0 };
-                    _mm256_setr_pd(l(0), l(1), l(2), l(3))
+                    R::from_fn(|k| if w * g + k < m { x[w * g + k] } else { 0.0 })
                 };
                 let weights = (0..ng)
                     .map(|g| {
                         let wv = lanes(vw, g);
-                        let with = vw[4 * g..m.min(4 * g + 4)].iter().map(|&w| w != 0.0);
+                        let with = vw[w * g..m.min(w * g + w)].iter().map(|&w| w != 0.0);
                         let velocity = match with.clone().filter(|&x| x).count() {
                             0 => Velocity::None,
                             k if k == with.count() => Velocity::All,
@@ -259,7 +303,7 @@ mod x86 {
                         Weights {
                             w: lanes(ow, g),
                             wv,
-                            vmask: _mm256_cmp_pd::<_CMP_NEQ_UQ>(wv, zero),
+                            vmask: R::nonzero(wv),
                             velocity,
                         }
                     })
@@ -268,8 +312,8 @@ mod x86 {
                     weights,
                     m,
                     n,
-                    rev: vec![0.0; n + m + 4 * ng + 1],
-                    carry: Box::new([[zero; BLOCK + 1]; 2]),
+                    rev: vec![0.0; n + m + w * ng + 1],
+                    carry: Box::new([[R::zero(); BLOCK + 1]; 2]),
                 }
             }
 
@@ -287,11 +331,11 @@ mod x86 {
             /// [`BLOCK`] steps, in each the bands of [`BAND`] groups one
             /// after the other, band b reading the partial sums band b - 1
             /// left in its carry. No modes: s = u.
-            #[target_feature(enable = "avx2,fma")]
-            pub(super) fn bracket(&mut self, groups: &[Group], out: &mut [f64]) {
-                let (m, n, ng) = (self.m, self.n, groups.len());
+            #[inline(always)]
+            pub(super) fn bracket(&mut self, groups: &[Group<R>], out: &mut [f64]) {
+                let (m, n, ng, w) = (self.m, self.n, groups.len(), R::W);
                 let q = n + m;
-                debug_assert_eq!(ng, m.div_ceil(4));
+                debug_assert_eq!(ng, m.div_ceil(w));
                 if ng == 0 {
                     for (p, o) in out.iter_mut().enumerate() {
                         *o = self.rev[q - p];
@@ -303,45 +347,53 @@ mod x86 {
                     q,
                     m,
                 };
-                let mut st = vec![[_mm256_setzero_pd(); 3]; ng];
+                let mut st = vec![[R::zero(); 3]; ng];
                 let [a, b] = &mut *self.carry;
                 let (mut cin, mut cout) = (a, b);
-                let (steps, lane) = (n + m - 1, (m - 1) % 4);
+                let (steps, lane) = (n + m - 1, (m - 1) % w);
                 let mut t0 = 0;
                 while t0 < steps {
                     let t1 = (t0 + BLOCK).min(steps);
                     for g0 in (0..ng).step_by(BAND) {
                         let g1 = (g0 + BAND).min(ng);
                         let band = (&groups[g0..g1], &self.weights[g0..g1], &mut st[g0..g1]);
-                        sweep_band(band, Span { g0, t0, t1 }, &inp, cin, cout);
+                        // SAFETY: the CPU has R's instruction set (R's
+                        // values exist only in `run_avx2` / `run_avx512`).
+                        unsafe { R::sweep_band(band, Span { g0, t0, t1 }, &inp, cin, cout) };
                         std::mem::swap(&mut cin, &mut cout);
                     }
                     // The last band's sums, now in `cin`: point t + 1 - m at
-                    // step t, lane (m - 1) mod 4 of `cin[t - t0 + 1]`.
+                    // step t, lane (m - 1) mod W of `cin[t - t0 + 1]`.
                     let sums = cin.as_ptr().cast::<f64>();
                     let from = t0.max(m - 1);
                     for (t, o) in (from..t1).zip(&mut out[from + 1 - m..t1 + 1 - m]) {
                         // SAFETY: t - t0 + 1 <= BLOCK: within the carry.
-                        *o = unsafe { *sums.add(4 * (t - t0 + 1) + lane) };
+                        *o = unsafe { *sums.add(w * (t - t0 + 1) + lane) };
                     }
                     t0 = t1;
                 }
             }
         }
 
+        /// What a band's sweep takes: its groups' coefficients, weights and
+        /// state.
+        pub(in super::super) type Band<'a, R> =
+            (&'a [Group<R>], &'a [Weights<R>], &'a mut [[R; 3]]);
+
         /// [`sweep`] for a band of 1 to [`BAND`] groups, compiled apart for
         /// the ramp (lanes at points <= 0, where the block starts before
         /// step m), the first band (lane 0 of its first group starts from
         /// u_t) and the band's velocity terms (every group's [`Velocity`]
         /// `All`, every one `None`, or a blend in each group), so that no
-        /// branch but the loop's is left in the steps.
-        #[target_feature(enable = "avx2,fma")]
-        fn sweep_band(
-            band: (&[Group], &[Weights], &mut [[__m256d; 3]]),
+        /// branch but the loop's is left in the steps. Inlined into each
+        /// instruction set's `Reg::sweep_band`.
+        #[inline(always)]
+        pub(in super::super) fn sweep_band<R: Reg>(
+            band: Band<'_, R>,
             at: Span,
             inp: &Input<'_>,
-            cin: &Carry,
-            cout: &mut Carry,
+            cin: &Carry<R>,
+            cout: &mut Carry<R>,
         ) {
             let kinds = band.1.iter().map(|k| k.velocity);
             let v = if at.t0 < inp.m {
@@ -356,9 +408,9 @@ mod x86 {
             macro_rules! by_velocity {
                 ($b:literal, $ramp:literal, $first:literal) => {
                     match v {
-                        ALL => sweep::<$b, $ramp, $first, ALL>(band, at, inp, cin, cout),
-                        NONE => sweep::<$b, $ramp, $first, NONE>(band, at, inp, cin, cout),
-                        _ => sweep::<$b, $ramp, $first, BLEND>(band, at, inp, cin, cout),
+                        ALL => sweep::<R, $b, $ramp, $first, ALL>(band, at, inp, cin, cout),
+                        NONE => sweep::<R, $b, $ramp, $first, NONE>(band, at, inp, cin, cout),
+                        _ => sweep::<R, $b, $ramp, $first, BLEND>(band, at, inp, cin, cout),
                     }
                 };
             }
@@ -388,21 +440,21 @@ mod x86 {
         /// stand at a point <= 0 (its state is set to +0). `FIRST`: the
         /// band of group 0 (`g0` = 0). `V`: the band's velocity terms
         /// ([`ALL`], [`NONE`] or [`BLEND`], see [`sweep_band`]).
-        #[target_feature(enable = "avx2,fma")]
-        #[inline]
-        fn sweep<const B: usize, const RAMP: bool, const FIRST: bool, const V: u8>(
-            (coef, k, st): (&[Group], &[Weights], &mut [[__m256d; 3]]),
+        #[inline(always)]
+        fn sweep<R: Reg, const B: usize, const RAMP: bool, const FIRST: bool, const V: u8>(
+            (coef, k, st): Band<'_, R>,
             Span { g0, t0, t1 }: Span,
             inp: &Input<'_>,
-            carry_in: &Carry,
-            carry_out: &mut Carry,
+            carry_in: &Carry<R>,
+            carry_out: &mut Carry<R>,
         ) {
-            let coef: [Group; B] = std::array::from_fn(|g| coef[g]);
-            let k: [Weights; B] = std::array::from_fn(|g| k[g]);
-            let mut s: [[__m256d; 3]; B] = std::array::from_fn(|g| st[g]);
+            let w = R::W;
+            let coef: [Group<R>; B] = std::array::from_fn(|g| coef[g]);
+            let k: [Weights<R>; B] = std::array::from_fn(|g| k[g]);
+            let mut s: [[R; 3]; B] = std::array::from_fn(|g| st[g]);
             let rev = inp.rev;
-            // Every load below is at q - t + 4 g (+ 1) + 0..4 <= q + 4 G.
-            assert!(rev.len() > inp.q + 4 * (g0 + B) && t1 <= inp.q && t1 - t0 <= BLOCK);
+            // Every load below is at q - t + W g (+ 1) + 0..W <= q + W G.
+            assert!(rev.len() > inp.q + w * (g0 + B) && t1 <= inp.q && t1 - t0 <= BLOCK);
             assert!(FIRST == (g0 == 0));
             carry_out[0] = s[B - 1][2];
             let (cin, cout) = (&carry_in[..t1 - t0], &mut carry_out[1..=t1 - t0]);
@@ -410,44 +462,37 @@ mod x86 {
                 // Groups from the last: group g reads group g - 1's sums of step t - 1.
                 for g in (0..B).rev() {
                     let gg = g0 + g;
-                    let at = inp.q - t + 4 * gg;
-                    // SAFETY: at + 4 < rev.len() (the assertion above).
+                    let at = inp.q - t + w * gg;
+                    // SAFETY: at + W < rev.len() (the assertion above).
                     let (uc, up) = unsafe {
                         let p = rev.as_ptr().add(at);
-                        (_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(1)))
+                        (R::load(p), R::load(p.add(1)))
                     };
                     let c = &coef[g];
                     let [y, v, a] = s[g];
-                    let yi = _mm256_fmadd_pd(c[2], up, _mm256_mul_pd(c[3], uc));
-                    let vi = _mm256_fmadd_pd(c[6], up, _mm256_mul_pd(c[7], uc));
-                    let mut yn = _mm256_fmadd_pd(c[0], y, _mm256_fmadd_pd(c[1], v, yi));
-                    let mut vn = _mm256_fmadd_pd(c[4], y, _mm256_fmadd_pd(c[5], v, vi));
+                    let yi = R::fmadd(c[2], up, R::mul(c[3], uc));
+                    let vi = R::fmadd(c[6], up, R::mul(c[7], uc));
+                    let mut yn = R::fmadd(c[0], y, R::fmadd(c[1], v, yi));
+                    let mut vn = R::fmadd(c[4], y, R::fmadd(c[5], v, vi));
                     if RAMP && t < inp.m {
-                        // Lane l stands at p = t - 4 g - l: the state is +0 unless p >= 1.
-                        let p = _mm256_set1_pd(t as f64 - 4.0 * gg as f64);
-                        let ge1 =
-                            _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_setr_pd(1.0, 2.0, 3.0, 4.0));
-                        yn = _mm256_and_pd(yn, ge1);
-                        vn = _mm256_and_pd(vn, ge1);
+                        // Lane l stands at p = t - W g - l: the state is +0 unless p >= 1.
+                        let p = t as f64 - (w * gg) as f64;
+                        (yn, vn) = (R::from_point(yn, p), R::from_point(vn, p));
                     }
-                    // Lane 3 of `first`: the sum that enters lane 0 (u_t for mode 0).
+                    // Lane W - 1 of `first`: the sum that enters lane 0 (u_t for mode 0).
                     let first = match g {
                         // SAFETY: at < rev.len() (the assertion above).
-                        0 if FIRST => unsafe { _mm256_broadcast_sd(&*rev.as_ptr().add(at)) },
+                        0 if FIRST => unsafe { R::broadcast(rev.as_ptr().add(at)) },
                         0 => ci,
                         _ => s[g - 1][2],
                     };
                     // Lane l + 1 takes lane l's sum; lane 0 the entering one.
-                    let before =
-                        _mm256_permute4x64_pd::<0b10_01_00_11>(_mm256_blend_pd::<0b1000>(a, first));
-                    let s1 = _mm256_fmadd_pd(k[g].w, yn, before);
+                    let before = R::shift_in(a, first);
+                    let s1 = R::fmadd(k[g].w, yn, before);
                     let sum = match V {
                         NONE => s1,
-                        ALL => _mm256_fmadd_pd(k[g].wv, vn, s1),
-                        _ => {
-                            let s2 = _mm256_fmadd_pd(k[g].wv, vn, s1);
-                            _mm256_blendv_pd(s1, s2, k[g].vmask)
-                        }
+                        ALL => R::fmadd(k[g].wv, vn, s1),
+                        _ => R::blend(k[g].vmask, s1, R::fmadd(k[g].wv, vn, s1)),
                     };
                     s[g] = [yn, vn, sum];
                 }
@@ -457,15 +502,14 @@ mod x86 {
         }
     }
 
-    /// The groups of four modes of the pass coefficients `c`.
-    #[target_feature(enable = "avx2,fma")]
-    fn groups(c: &PassCoefficients) -> Vec<Group> {
-        let m = c.modes.len();
-        (0..m.div_ceil(4))
+    /// The groups of W modes of the pass coefficients `c`.
+    #[inline(always)]
+    fn groups<R: Reg>(c: &PassCoefficients) -> Vec<Group<R>> {
+        let (m, w) = (c.modes.len(), R::W);
+        (0..m.div_ceil(w))
             .map(|g| {
                 let pick = |f: &dyn Fn(usize) -> f64| {
-                    let l = |k: usize| if 4 * g + k < m { f(4 * g + k) } else { 0.0 };
-                    _mm256_setr_pd(l(0), l(1), l(2), l(3))
+                    R::from_fn(|k| if w * g + k < m { f(w * g + k) } else { 0.0 })
                 };
                 let s = &c.modes;
                 [

@@ -166,6 +166,11 @@ enum IsaKind {
 }
 
 impl Isa {
+    /// Whether it is AVX-512.
+    pub(super) fn is_avx512(self) -> bool {
+        matches!(self.0, IsaKind::Avx512)
+    }
+
     /// `avx512` or `avx2`.
     pub(super) fn name(self) -> &'static str {
         match self.0 {

@@ -396,7 +396,7 @@ impl Simulator {
     /// SIMD, or a contact filter), else `wavefront-<isa>-modal<N>` (the
     /// wavefront compiled for N = 1..=4 modal modes) or `wavefront-<isa>-sections`
     /// (the one looping over any number of modes and sections), with
-    /// `<isa>` `avx512` or `avx2`; with a contact filter `filtered-avx2`
+    /// `<isa>` `avx512` or `avx2`; with a contact filter `filtered-<isa>`
     /// (the passes one after the other, the bracket vectorised: see
     /// `multipass/filtered.rs`) where the CPU has AVX2 and FMA.
     ///
@@ -423,8 +423,9 @@ impl Simulator {
                     format!("wavefront-{}-sections", isa.name())
                 }
             }
-            Some(_) if self.options.kernel == Kernel::Fast && filtered::available() => {
-                "filtered-avx2".to_string()
+            Some(isa) if self.options.kernel == Kernel::Fast && filtered::available() => {
+                let wide = isa.is_avx512() && filtered::wide_available();
+                format!("filtered-{}", if wide { "avx512" } else { "avx2" })
             }
             _ => "reference".to_string(),
         }
@@ -486,7 +487,9 @@ impl Simulator {
             let filtered = self.pass.contact_filter() != ContactFilter::None;
             match self.options.kernel {
                 Kernel::Fast if filtered && self.plan.isa.is_some() => {
-                    filtered::run_filtered(&self.pass, &coefs, &mut state.profile, &mut scratch)
+                    let wide = self.plan.isa.is_some_and(|isa| isa.is_avx512());
+                    let (profile, scratch) = (&mut state.profile, &mut scratch);
+                    filtered::run_filtered(&self.pass, &coefs, profile, scratch, wide)
                 }
                 _ if filtered => {
                     run_reference(&self.pass, &coefs, &mut state.profile, &mut scratch)

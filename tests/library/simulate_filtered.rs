@@ -67,6 +67,26 @@ fn options(kernel: Kernel) -> SimulationOptions {
     }
 }
 
+/// The fast kernel on each instruction set this CPU has (the bracket four
+/// modes to an AVX2 register, eight to an AVX-512 one), and the kernel
+/// name each gives.
+fn fast_options() -> Vec<(SimulationOptions, &'static str)> {
+    [
+        (Simd::Avx512, "filtered-avx512"),
+        (Simd::Avx2, "filtered-avx2"),
+    ]
+    .into_iter()
+    .filter(|(simd, _)| simd.is_available())
+    .map(|(simd, name)| {
+        let o = SimulationOptions {
+            simd,
+            ..options(Kernel::Fast)
+        };
+        (o, name)
+    })
+    .collect()
+}
+
 #[test]
 fn filtered_fast_pass_is_the_reference_bit_for_bit_on_sections() {
     // 6 mm at 0.2 mm: 107 weights (direct on short grids, FFT on long);
@@ -80,15 +100,21 @@ fn filtered_fast_pass_is_the_reference_bit_for_bit_on_sections() {
     ] {
         let filter = ContactFilter::Hertz { semi_axis };
         let secs = sections(count);
-        let make = |kernel| {
-            Simulator::from_sections(&secs, 1e-3, 22.22, dx, filter, options(kernel)).unwrap()
-        };
-        let (fast, slow) = (make(Kernel::Fast), make(Kernel::Reference));
+        let make = |o| Simulator::from_sections(&secs, 1e-3, 22.22, dx, filter, o).unwrap();
+        let slow = make(options(Kernel::Reference));
         let (z0, speeds) = (profile(n), speeds(30));
-        let (a, b) = (run(&fast, &z0, &speeds), run(&slow, &z0, &speeds));
-        assert_eq!(a, b, "{count} sections, dx {dx}, a {semi_axis}, {n} points");
+        let b = run(&slow, &z0, &speeds);
+        for (o, name) in fast_options() {
+            let fast = make(o);
+            assert_eq!(fast.kernel_name(), name);
+            let a = run(&fast, &z0, &speeds);
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{name}: {count} sections, dx {dx}, a {semi_axis}, {n} points"
+            );
+        }
         // The passes moved the profile (the comparison is not of copies).
-        let moved = a
+        let moved = b
             .iter()
             .zip(&z0)
             .map(|(x, y)| (x - y).abs())
@@ -105,16 +131,22 @@ fn filtered_fast_pass_is_the_reference_bit_for_bit_on_modes() {
             m.contact_filter = Some(FilterKind::Hertz);
             m.contact_semi_axis = Some(semi_axis);
             let m = ModalModel::from_parts(m).unwrap();
-            let make = |kernel| Simulator::new(&m, 2e-4, options(kernel)).unwrap();
-            let (fast, slow) = (make(Kernel::Fast), make(Kernel::Reference));
+            let make = |o| Simulator::new(&m, 2e-4, o).unwrap();
+            let slow = make(options(Kernel::Reference));
             let (z0, speeds) = (profile(2500), speeds(60));
-            assert_eq!(
-                run(&fast, &z0, &speeds),
-                run(&slow, &z0, &speeds),
-                "{modes} modes, a {semi_axis}"
+            let b = run(&slow, &z0, &speeds);
+            for (o, name) in fast_options() {
+                let fast = make(o);
+                let a = run(&fast, &z0, &speeds);
+                let same = a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits());
+                assert!(same, "{name}: {modes} modes, a {semi_axis}");
+                assert_eq!(fast.kernel_name(), name);
+            }
+            let name = make(options(Kernel::Fast)).kernel_name();
+            assert!(
+                name.starts_with("filtered-avx") || name == "reference",
+                "{name}"
             );
-            let name = fast.kernel_name();
-            assert!(name == "filtered-avx2" || name == "reference", "{name}");
             assert_eq!(slow.kernel_name(), "reference");
         }
     }

@@ -116,7 +116,9 @@ fn the_filtered_pass_grows_a_sine_as_the_frequency_domain_does() {
     let k = std::f64::consts::TAU / wavelength;
     let z0: Vec<f64> = (0..n).map(|j| (k * j as f64 * dx).cos()).collect();
     let sim = Simulator::new(&model, dx, SimulationOptions::default()).unwrap();
-    assert!(["reference", "filtered-avx2"].contains(&sim.kernel_name().as_str()));
+    assert!(
+        ["reference", "filtered-avx2", "filtered-avx512"].contains(&sim.kernel_name().as_str())
+    );
     let mut st = SimulationState::initial(&z0);
     sim.advance(&mut st, &[a]).unwrap();
     // z1 - z0 = Re(w e^{ikx}) = Re(w) cos kx - Im(w) sin kx on the window.
@@ -264,7 +266,10 @@ fn the_command_line_runs_the_fitted_model_file() {
     // The fast filtered pass where the CPU has AVX2 and FMA (the
     // reference's bits), else the reference.
     let kernel = summary["kernel"].as_str().unwrap();
-    assert!(["reference", "filtered-avx2"].contains(&kernel), "{kernel}");
+    assert!(
+        ["reference", "filtered-avx2", "filtered-avx512"].contains(&kernel),
+        "{kernel}"
+    );
     assert_eq!(summary["model_terms"], m.fit_sections().len());
     // The CSV holds the library's profile (round-trip formatting).
     let grid = Grid::from_length(0.6, 2e-4).unwrap();
