@@ -46,7 +46,11 @@
 //! Divan's wall-clock ratios in the same runs scatter with the load the
 //! other work put on the machine between the two benches (fastest of 5:
 //! 1.33-2.06x after, 2.03-3.21x before), so the CPU-time ratio is the one
-//! to compare.
+//! to compare. On a 2-core Zen 4 with AVX-512 (2026-12-25, fastest of 5,
+//! best of 4 rounds, builds alternating): the unfiltered kernel 3.8-4.9e9
+//! (its AVX-512 wavefront; 1.8e9 on AVX2 there), the filtered pass 0.88-
+//! 0.91e9 with the AVX2 bracket (5.2x), 1.42-1.49e9 with the AVX-512 one
+//! (2.5-3.3x; the FFTs now about half of it).
 
 use corrugation::fit::{FitOptions, Section, fit_pass_dynamics};
 use corrugation::multipass::{Kernel, SimulationOptions, SimulationState, Simulator};

@@ -3,7 +3,11 @@
 //! four-wheel train within 3 times one wheel), with the ring's build and
 //! the fixed-contact pass of the same length as the baseline, all in the
 //! same run. The example track, the ring for 100 Hz - 1.5 kHz (81 bays,
-//! 12 elements per bay, 246 real modes), 22 m/s.
+//! 12 elements per bay, 246 real modes), 22 m/s. Measured (2-core Zen 4,
+//! shared, 2026-12-25, bd8eadf's binary and the new one alternating,
+//! fastest of three, best of 6-8 rounds; docs/model.md "Cost"): one wheel
+//! 30 m 54.0-56.6 ms before, 49.1-49.2 after the fused sweep and the
+//! trailing wheels' places; four wheels 286.9-318.5 against 238.5-270.5.
 
 use corrugation::ModalModel;
 use corrugation::pass::moving::{MovingPass, MovingWheel};

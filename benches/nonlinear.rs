@@ -13,7 +13,11 @@
 //! for issue 25 (shared machine, fastest of 30 samples, main's build
 //! alternating with the new one, three rounds): the Hertz wavefront
 //! 316-325 Mitem/s against the linear kernel's 1710-1763 (5.26-5.58x a
-//! round), the divider alone 2.0x the linear kernel per mode-step.
+//! round), the divider alone 2.0x the linear kernel per mode-step. On a
+//! 2-core Zen 4 with AVX-512 (2026-12-25, fastest of 20 samples, best of
+//! 6 rounds, builds alternating): the linear kernel 3.0-3.6e9, the Hertz
+//! wavefront 639-758 Mitem/s (4.6-5.3x) before the stop test went into
+//! the mask registers, 715-813 after (4.2-4.4x).
 
 use corrugation::multipass::{SimulationOptions, simulate};
 use corrugation::nonlinear::{ContactLaw, NonlinearPass};

@@ -19,10 +19,11 @@
 //! same plan, the same bits), and only the bracket, where the reference
 //! spends its time, is recomputed, with the modes lagged:
 //!
-//! * mode i runs i grid points behind the input, four modes (a group) to an
-//!   AVX2 register: at step t lane l of group g (mode i = 4 g + l) stands at
-//!   point t - i and advances its state by eq (1), the fused multiply-adds
-//!   of [`crate::pass::time_domain::ModeStep::advance`] in its order;
+//! * mode i runs i grid points behind the input, W modes (a group) to a
+//!   register (four in AVX2, eight in AVX-512: `x86/reg.rs`): at step t
+//!   lane l of group g (mode i = W g + l) stands at point t - i and
+//!   advances its state by eq (1), the fused multiply-adds of
+//!   [`crate::pass::time_domain::ModeStep::advance`] in its order;
 //! * the same register position carries the partial sum of that point: it
 //!   adds w_i y_i, then w'_i v_i where w'_i != 0 (a blend elsewhere), to
 //!   the sum lane l - 1 held at step t - 1, so one rotation of the register
@@ -38,7 +39,10 @@
 //!
 //! Every operation is the reference's in the reference's order, so the
 //! result has its bits, signs of zeros included (tested against
-//! [`super::Kernel::Reference`]). Without AVX2 and FMA the reference runs.
+//! [`super::Kernel::Reference`] on both widths). The AVX-512 registers
+//! run where the kernel's instruction set is AVX-512 (the kernel name
+//! `filtered-avx512`, else `filtered-avx2`); without AVX2 and FMA the
+//! reference runs.
 //!
 //! Nothing is allocated per pass: the convolutions lend their own buffers
 //! ([`Convolver::apply_with`], [`Convolver::apply_filled`]), the first one
@@ -55,6 +59,17 @@
 //! the profile 0.04 (0.06): 1.68-1.69x the unfiltered kernel per
 //! mode-step in CPU time, 2.02-2.10x before these two changes (medians
 //! of seven and six runs, some on a busier machine: 1.72x and 2.03x).
+//!
+//! On a 2-core Zen 4 with AVX-512 (2026-12-25, `benches/filtered.rs`,
+//! fastest of 5, best of 4 rounds, the two builds alternating) the
+//! unfiltered kernel runs its AVX-512 wavefront at 4.1-4.9e9 mode-steps/s
+//! (1.8e9 on AVX2 on the same machine), so the AVX2 bracket left the
+//! filtered pass at 0.88-0.90e9, 5.2x the unfiltered kernel. The bracket
+//! in AVX-512 registers (eight modes to one, the rotation one `valignq`)
+//! runs it at 1.42-1.44e9 (1.6x), 2.9-3.3x the unfiltered kernel: the
+//! bracket is now 0.42 of a pass, the FFTs (realfft's AVX2 passes, which
+//! the reference's bits keep) and the fused pass over the bins about
+//! 0.5, so 2x is out of reach here without another convolution.
 
 use crate::pass::convolution::Convolver;
 use crate::pass::time_domain::{PassCoefficients, TimeDomainPass};
