@@ -68,6 +68,12 @@ sed 's/^cars = 1/cars = 3\ncar_length = 18.0/' $METRO > three-cars.toml
 c simulate $MV --length 16 --contact-filter none --train $METRO --out m4.csv --force-out m4f.csv
 c simulate $MV --length 16 --contact hertz --contact-filter none --train $METRO --out m4h.csv
 c simulate $MV --length 4 --contact-filter none --train three-cars.toml --out m12.csv --force-out m12f.csv
+# the causal ring's complex modes: one wheel, the bogie, the Hertz contact
+sed 's/^rail = "60E1"/rail = "60E1"\ndamping = "causal"/' $T > causal.toml
+MC="--physical causal.toml --moving --profile sine --wavelength 0.05 --amplitude 1e-6 --dx 0.001 --passes 2 --length 1.3 --contact-filter none"
+c simulate $MC --out mk.csv --force-out mkf.csv --summary mk.json
+c simulate $MC --train $BOGIE --out mkb.csv --force-out mkbf.csv
+c simulate $MC --contact hertz --out mkh.csv
 c simulate --physical nofilter.toml --moving --contact-filter hertz --profile sine --wavelength 0.05 --length 0.9 --dx 0.001 --passes 2 --out x.csv
 c simulate --physical measured.toml --moving --profile sine --wavelength 0.05 --length 0.9 --dx 0.001 --passes 2 --out x.csv
 c simulate --physical $T --moving --contact-filter none --profile bump --length 0.9 --dx 0.0001 --passes 2 --out x.csv

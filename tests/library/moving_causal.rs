@@ -270,6 +270,7 @@ fn vector_sweeps_give_the_plain_loops_bits() {
     for (ring, wheels) in [
         (&real, &three[..1]),
         (&real, &three[..]),
+        (&causal, &three[..1]),
         (&causal, &three[..]),
     ] {
         for contact in [MovingContact::Linear, MovingContact::Hertz] {

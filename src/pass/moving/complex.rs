@@ -175,6 +175,11 @@ pub(super) struct ComplexModes<'a> {
     avx2: bool,
 }
 
+/// The modes of a chunk of [`ComplexModes::fused`] (a multiple of four):
+/// the chunk's state and coefficients stay in the first-level cache
+/// between its sweeps.
+const FUSED_CHUNK: usize = 32;
+
 impl<'a> ComplexModes<'a> {
     /// At rest in the static equilibrium of the wheels' loads (eta_m =
     /// -u_m / lambda_m, u_m = sum_a i_m(x_a) P0_a), the front wheel above a
@@ -354,6 +359,24 @@ impl ModeSet for ComplexModes<'_> {
         }
     }
 
+    /// In one sweep over the modes where the CPU has AVX2 and there are at
+    /// most [`simd::FUSED_WHEELS`] wheels ([`ComplexModes::fused`]). It
+    /// leaves eta and u unformed (`free` carries the state), which only
+    /// [`ModeSet::energy`] and [`ModeSet::rates`] read: the energy's steps
+    /// are `TrainState::step`'s, one `end` then one `free`.
+    #[inline(always)]
+    fn end_and_free(&mut self, forces: &[f64], u_free: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 && forces.len() <= simd::FUSED_WHEELS {
+            // SAFETY: `avx2` is set only where the CPU has AVX2
+            // (`MovingPass::vector_sweeps`).
+            unsafe { self.fused(forces, u_free) };
+            return;
+        }
+        self.end(forces);
+        self.free(u_free);
+    }
+
     fn start(&mut self, forces: &[f64]) {
         for l in self.local.iter_mut() {
             let nd = l.n;
@@ -401,6 +424,102 @@ impl ComplexModes<'_> {
         (first..first + w.values.len())
             .map(|k| C::new(self.eta_re[k], self.eta_im[k]))
             .collect()
+    }
+
+    /// [`ModeSet::end`] then [`ModeSet::free`] in chunks of
+    /// [`FUSED_CHUNK`] modes (at most [`simd::FUSED_WHEELS`] wheels): per
+    /// mode u = sum_a i_a F_a (as `modal_force`), eta = free + g1 u (as
+    /// `end`) and the next free = e eta + g0 u (as `free`), then each
+    /// wheel's sweep over the chunk ([`simd::complex_blocks`]), its
+    /// partial sums carried from chunk to chunk in the modes' order: the
+    /// operations and their order of the three, so their bits. Safety: the
+    /// CPU has AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fused(&mut self, forces: &[f64], u_free: &mut [f64]) {
+        use std::arch::x86_64::{__m256d, _mm256_setzero_pd};
+        let (n, nw) = (self.free_re.len(), forces.len());
+        let whole = n - n % 4;
+        assert!(nw <= simd::FUSED_WHEELS && u_free.len() == nw && self.local.len() == nw);
+        let mut acc: [__m256d; simd::FUSED_WHEELS] = [_mm256_setzero_pd(); simd::FUSED_WHEELS];
+        for k0 in (0..whole).step_by(FUSED_CHUNK) {
+            let k1 = (k0 + FUSED_CHUNK).min(whole);
+            for k in (k0..k1).step_by(4) {
+                // SAFETY: k + 4 <= whole <= n, every vector's length.
+                unsafe { self.fused_block(k, forces) };
+            }
+            let s = (&self.free_re[..n], &self.free_im[..n]);
+            for (l, acc) in self.local.iter_mut().zip(&mut acc) {
+                let iv = (l.iv_re.as_mut_ptr(), l.iv_im.as_mut_ptr());
+                // SAFETY: the wheel's blocks hold every mode's (`Local`), its
+                // iv and the free response n values; they are distinct.
+                unsafe { simd::complex_blocks(&l.coef, l.n, s, iv, k0..k1, acc) };
+            }
+        }
+        for k in whole..n {
+            self.fused_mode(k, forces);
+        }
+        let s = (&self.free_re[..n], &self.free_im[..n]);
+        for ((l, acc), u) in self.local.iter_mut().zip(&acc).zip(u_free.iter_mut()) {
+            let iv = (&mut l.iv_re[..n], &mut l.iv_im[..n]);
+            let tail = simd::complex_tail(&l.coef, l.n, s, iv, whole);
+            *u = simd::finish(simd::lanes(*acc), tail);
+        }
+    }
+
+    /// Modes k..k + 4 of [`ComplexModes::fused`]: u, eta and the next free
+    /// response, in registers. Safety: the CPU has AVX2; k + 4 <= n.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn fused_block(&mut self, k: usize, forces: &[f64]) {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller's.
+        unsafe {
+            let ld = |v: &[f64]| _mm256_loadu_pd(v.as_ptr().add(k));
+            let (mul, add, sub) = (_mm256_mul_pd, _mm256_add_pd, _mm256_sub_pd);
+            let f0 = _mm256_set1_pd(forces[0]);
+            let (mut ur, mut ui) = (
+                mul(ld(&self.local[0].iv_re), f0),
+                mul(ld(&self.local[0].iv_im), f0),
+            );
+            for (l, &f) in self.local[1..].iter().zip(&forces[1..]) {
+                let f = _mm256_set1_pd(f);
+                ur = add(ur, mul(ld(&l.iv_re), f));
+                ui = add(ui, mul(ld(&l.iv_im), f));
+            }
+            let (g1r, g1i) = (ld(&self.g1_re), ld(&self.g1_im));
+            let yr = add(ld(&self.free_re), sub(mul(g1r, ur), mul(g1i, ui)));
+            let yi = add(ld(&self.free_im), add(mul(g1r, ui), mul(g1i, ur)));
+            let (er, ei, gr, gi) = (
+                ld(&self.e_re),
+                ld(&self.e_im),
+                ld(&self.g0_re),
+                ld(&self.g0_im),
+            );
+            let fr = add(sub(mul(er, yr), mul(ei, yi)), sub(mul(gr, ur), mul(gi, ui)));
+            let fi = add(add(mul(er, yi), mul(ei, yr)), add(mul(gr, ui), mul(gi, ur)));
+            _mm256_storeu_pd(self.free_re.as_mut_ptr().add(k), fr);
+            _mm256_storeu_pd(self.free_im.as_mut_ptr().add(k), fi);
+        }
+    }
+
+    /// Mode k of [`ComplexModes::fused`] (the remainder's), one at a time.
+    fn fused_mode(&mut self, k: usize, forces: &[f64]) {
+        let (mut ur, mut ui) = (
+            self.local[0].iv_re[k] * forces[0],
+            self.local[0].iv_im[k] * forces[0],
+        );
+        for (l, &f) in self.local[1..].iter().zip(&forces[1..]) {
+            ur += l.iv_re[k] * f;
+            ui += l.iv_im[k] * f;
+        }
+        let (g1r, g1i) = (self.g1_re[k], self.g1_im[k]);
+        let yr = self.free_re[k] + (g1r * ur - g1i * ui);
+        let yi = self.free_im[k] + (g1r * ui + g1i * ur);
+        let (er, ei, gr, gi) = (self.e_re[k], self.e_im[k], self.g0_re[k], self.g0_im[k]);
+        self.free_re[k] = er * yr - ei * yi + (gr * ur - gi * ui);
+        self.free_im[k] = er * yi + ei * yr + (gr * ui + gi * ur);
     }
 
     /// u_m = sum_a i_m(x_a) F_a at the wheels' places.

@@ -76,7 +76,7 @@ fn shapes_tail(c: [&[f64]; 4], nd: [f64; 4], free: &[f64], phi: &mut [f64], whol
 
 /// ((s0 + s1) + (s2 + s3)) + tail.
 #[inline(always)]
-fn finish(acc: [f64; 4], tail: f64) -> f64 {
+pub(super) fn finish(acc: [f64; 4], tail: f64) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
@@ -110,7 +110,7 @@ fn shapes_dot_avx2(c: [&[f64]; 4], nd: [f64; 4], free: &[f64], phi: &mut [f64]) 
 /// A register's four values.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn lanes(v: __m256d) -> [f64; 4] {
+pub(super) fn lanes(v: __m256d) -> [f64; 4] {
     let mut out = [0.0; 4];
     // SAFETY: `out` has four values.
     unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
@@ -431,11 +431,7 @@ pub(super) fn complex_sweep(
             acc[q] += complex_mode(coef, nd, s, (&mut *iv.0, &mut *iv.1), k0 + q);
         }
     }
-    let mut tail = 0.0;
-    for k in whole..n {
-        tail += complex_mode(coef, nd, s, (&mut *iv.0, &mut *iv.1), k);
-    }
-    finish(acc, tail)
+    finish(acc, complex_tail(coef, nd, s, iv, whole))
 }
 
 /// Mode k of [`complex_sweep`]: its i into `iv`, Re(o_k s_k) returned.
@@ -467,11 +463,41 @@ fn complex_sweep_avx2(
 ) -> f64 {
     let n = s.0.len();
     let whole = n - n % 4;
-    let w = nd.map(|v| _mm256_set1_pd(v));
     let mut acc = _mm256_setzero_pd();
-    for k in (0..whole).step_by(4) {
-        // SAFETY: block k / 4 lies within `coef` (BLOCK doubles each, the
-        // blocks of all n modes asserted by the caller), k + 4 <= n.
+    // SAFETY: the blocks of all n modes lie within `coef` and every slice
+    // has n values (asserted by `complex_sweep`).
+    unsafe {
+        complex_blocks(
+            coef,
+            nd,
+            s,
+            (iv.0.as_mut_ptr(), iv.1.as_mut_ptr()),
+            0..whole,
+            &mut acc,
+        )
+    };
+    finish(lanes(acc), complex_tail(coef, nd, s, iv, whole))
+}
+
+/// The modes `k` (whole registers: a multiple of four, the blocks of
+/// [`slot`]) of [`complex_sweep`], their products added to the partial
+/// sums `acc`. Safety: the CPU has AVX2; the blocks of the modes lie
+/// within `coef`, and `s` and `iv` hold k.end values.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(super) unsafe fn complex_blocks(
+    coef: &[f64],
+    nd: [f64; 4],
+    s: (&[f64], &[f64]),
+    iv: (*mut f64, *mut f64),
+    k: std::ops::Range<usize>,
+    acc: &mut __m256d,
+) {
+    let w = nd.map(|v| _mm256_set1_pd(v));
+    let mut a = *acc;
+    for k in k.step_by(4) {
+        // SAFETY: the caller's.
         unsafe {
             let b = coef.as_ptr().add(BLOCK * (k / 4));
             let sum = |field: usize| {
@@ -485,21 +511,33 @@ fn complex_sweep_avx2(
                 )
             };
             let (or, oi) = (sum(0), sum(4));
-            _mm256_storeu_pd(iv.0.as_mut_ptr().add(k), sum(8));
-            _mm256_storeu_pd(iv.1.as_mut_ptr().add(k), sum(12));
+            _mm256_storeu_pd(iv.0.add(k), sum(8));
+            _mm256_storeu_pd(iv.1.add(k), sum(12));
             let sr = _mm256_loadu_pd(s.0.as_ptr().add(k));
             let si = _mm256_loadu_pd(s.1.as_ptr().add(k));
-            acc = _mm256_add_pd(
-                acc,
+            a = _mm256_add_pd(
+                a,
                 _mm256_sub_pd(_mm256_mul_pd(or, sr), _mm256_mul_pd(oi, si)),
             );
         }
     }
+    *acc = a;
+}
+
+/// The remainder of [`complex_sweep`]: modes `whole..`, summed in order.
+#[inline(always)]
+pub(super) fn complex_tail(
+    coef: &[f64],
+    nd: [f64; 4],
+    s: (&[f64], &[f64]),
+    iv: (&mut [f64], &mut [f64]),
+    whole: usize,
+) -> f64 {
     let mut tail = 0.0;
-    for k in whole..n {
+    for k in whole..s.0.len() {
         tail += complex_mode(coef, nd, s, (&mut *iv.0, &mut *iv.1), k);
     }
-    finish(lanes(acc), tail)
+    tail
 }
 
 #[cfg(test)]
