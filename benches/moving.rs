@@ -7,7 +7,9 @@
 //! shared, 2026-12-25, bd8eadf's binary and the new one alternating,
 //! fastest of three, best of 6-8 rounds; docs/model.md "Cost"): one wheel
 //! 30 m 54.0-56.6 ms before, 49.1-49.2 after the fused sweep and the
-//! trailing wheels' places; four wheels 286.9-318.5 against 238.5-270.5.
+//! trailing wheels' places; four wheels 286.9-318.5 against 238.5-270.5;
+//! the causal ring's one wheel 270.2-273.3 against 214.2 with its complex
+//! modes' fused sweep.
 
 use corrugation::ModalModel;
 use corrugation::pass::moving::{MovingPass, MovingWheel};
