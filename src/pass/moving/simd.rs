@@ -321,12 +321,11 @@ impl Fused<'_> {
         }
     }
 
-    /// The modes `whole..` of [`Fused::run`], one at a time, each wheel's
-    /// sum in order.
+    /// The modes `whole..` of [`Fused::run`], one at a time, then each
+    /// wheel's sum over them ([`shapes_tail`], in order).
     #[inline(always)]
     fn tail<const W: usize>(&mut self, whole: usize) -> [f64; W] {
         let c = self.c;
-        let mut tails = [0.0; W];
         for k in whole..self.free.len() {
             let mut fc = self.phi[0][k] * self.f[0];
             for a in 1..W {
@@ -334,17 +333,15 @@ impl Fused<'_> {
             }
             let y = self.free[k] + c.bc0[k] * fc;
             let v = self.vpart[k] + c.bc1[k] * fc;
-            let fr = c.p00[k] * y + c.p01[k] * v + c.bp0[k] * fc;
+            self.free[k] = c.p00[k] * y + c.p01[k] * v + c.bp0[k] * fc;
             self.vpart[k] = c.p10[k] * y + c.p11[k] * v + c.bp1[k] * fc;
-            self.free[k] = fr;
-            for (a, tail) in tails.iter_mut().enumerate() {
-                let (cf, nd) = (&self.local[a].coefficients, self.local[a].n);
-                let p = cf[0][k] * nd[0] + cf[1][k] * nd[1] + cf[2][k] * nd[2] + cf[3][k] * nd[3];
-                self.phi[a][k] = p;
-                *tail += p * fr;
-            }
         }
-        tails
+        let n = self.free.len();
+        std::array::from_fn(|a| {
+            let (cf, nd) = (&self.local[a].coefficients, self.local[a].n);
+            let cf = [&cf[0][..n], &cf[1][..n], &cf[2][..n], &cf[3][..n]];
+            shapes_tail(cf, nd, self.free, &mut self.phi[a][..n], whole)
+        })
     }
 }
 
