@@ -1388,12 +1388,33 @@ struct Columns {
     bp1: Vec<f64>,
     bc0: Vec<f64>,
     bc1: Vec<f64>,
+    /// The same coefficients of the whole blocks of four modes
+    /// interleaved for the fused sweep ([`simd::BLOCK_FIELDS`]): block b
+    /// holds bc0, bc1, p00, p01, bp0, p10, p11, bp1 of modes 4 b..4 b + 4,
+    /// four lanes each, so that one pointer reaches them all.
+    blocks: Vec<f64>,
 }
 
 impl Columns {
     fn new(steps: &[ModeStep]) -> Columns {
         let col = |f: fn(&ModeStep) -> f64| steps.iter().map(f).collect();
+        let field = |s: &ModeStep, i: usize| match i {
+            0 => s.b_cur[0],
+            1 => s.b_cur[1],
+            2 => s.phi[0][0],
+            3 => s.phi[0][1],
+            4 => s.b_prev[0],
+            5 => s.phi[1][0],
+            6 => s.phi[1][1],
+            _ => s.b_prev[1],
+        };
+        let blocks = (steps.chunks_exact(4))
+            .flat_map(|b| {
+                (0..simd::BLOCK_FIELDS).flat_map(move |i| b.iter().map(move |s| field(s, i)))
+            })
+            .collect();
         Columns {
+            blocks,
             p00: col(|s| s.phi[0][0]),
             p01: col(|s| s.phi[0][1]),
             p10: col(|s| s.phi[1][0]),
@@ -1536,6 +1557,10 @@ struct LocalShapes {
     /// e^{i kappa_j b} for every Bloch wave j at the current bay b.
     phases: Vec<Complex64>,
     coefficients: [Vec<f64>; 4],
+    /// The same coefficients of the whole blocks of four modes
+    /// interleaved for the fused sweep: block b holds c_nd of modes
+    /// 4 b..4 b + 4 for d = 0..4, four lanes each.
+    blocks: Vec<f64>,
 }
 
 impl LocalShapes {
@@ -1556,6 +1581,7 @@ impl LocalShapes {
             n: [0.0; 4],
             phases: vec![Complex64::new(1.0, 0.0); waves],
             coefficients: std::array::from_fn(|_| vec![0.0; count]),
+            blocks: vec![0.0; 4 * (count - count % 4)],
         }
     }
 
@@ -1585,6 +1611,11 @@ impl LocalShapes {
                 }
             }
             k += 1 + paired as usize;
+        }
+        for (b, block) in self.blocks.chunks_exact_mut(16).enumerate() {
+            for (d, c) in self.coefficients.iter().enumerate() {
+                block[4 * d..4 * d + 4].copy_from_slice(&c[4 * b..4 * b + 4]);
+            }
         }
     }
 }

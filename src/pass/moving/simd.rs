@@ -249,7 +249,9 @@ impl Fused<'_> {
     /// chunk first, then each wheel's values and sum over it (its shape
     /// functions in registers across the chunk, which would spill in one
     /// sweep). Each wheel's partial sums take the modes in the same order
-    /// either way, so the bits.
+    /// either way, so the bits. Every pointer is a local here (none is
+    /// reloaded from memory after the stores, which the compiler could
+    /// not tell apart from them).
     #[target_feature(enable = "avx2")]
     fn run<const W: usize>(mut self) {
         let n = self.free.len();
@@ -258,15 +260,22 @@ impl Fused<'_> {
         let fa: [__m256d; W] = std::array::from_fn(|a| _mm256_set1_pd(self.f[a]));
         let wheels: [Wheel; W] =
             std::array::from_fn(|a| Wheel::of(&self.local[a], &mut self.phi[a]));
+        let m = Modes {
+            cols: self.c.blocks.as_ptr(),
+            free: self.free.as_mut_ptr(),
+            vpart: self.vpart.as_mut_ptr(),
+        };
+        let phi: [*const f64; W] = std::array::from_fn(|a| wheels[a].phi.cast_const());
         if W == 1 {
             let mut s = acc[0];
             for k in (0..whole).step_by(4) {
                 // SAFETY: k + 4 <= whole <= n, the least length of every
-                // slice (asserted by `end_and_free`); the wheel's values
-                // and the free response are distinct vectors.
+                // slice (asserted by `end_and_free`; the blocks hold
+                // whole / 4 blocks); the wheel's values and the free
+                // response are distinct vectors.
                 unsafe {
-                    self.mode_block(k, &fa);
-                    wheels[0].block(k, self.free.as_ptr(), &mut s);
+                    m.block(k, &phi, &fa);
+                    wheels[0].block(k, m.free, &mut s);
                 }
             }
             acc[0] = s;
@@ -275,13 +284,13 @@ impl Fused<'_> {
             let k1 = (k0 + CHUNK).min(whole);
             for k in (k0..k1).step_by(4) {
                 // SAFETY: as above.
-                unsafe { self.mode_block(k, &fa) };
+                unsafe { m.block(k, &phi, &fa) };
             }
             for (w, acc) in wheels.iter().zip(&mut acc) {
                 let mut s = *acc;
                 for k in (k0..k1).step_by(4) {
                     // SAFETY: as above.
-                    unsafe { w.block(k, self.free.as_ptr(), &mut s) };
+                    unsafe { w.block(k, m.free, &mut s) };
                 }
                 *acc = s;
             }
@@ -289,35 +298,6 @@ impl Fused<'_> {
         let tails = self.tail::<W>(whole);
         for a in 0..W {
             self.u[a] = finish(lanes(acc[a]), tails[a]);
-        }
-    }
-
-    /// Modes k..k + 4 at the step's end and their free response and vpart
-    /// at the next step: fc = sum_a phi_a F_a, y = free + bc0 fc, v =
-    /// vpart + bc1 fc, free = (p00 y + p01 v) + bp0 fc, vpart = (p10 y +
-    /// p11 v) + bp1 fc. Safety: k + 4 <= every slice's length.
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    unsafe fn mode_block<const W: usize>(&mut self, k: usize, fa: &[__m256d; W]) {
-        let c = self.c;
-        let (fr_p, vp_p) = (self.free.as_mut_ptr(), self.vpart.as_mut_ptr());
-        // SAFETY: the caller's.
-        unsafe {
-            let ld = |v: &[f64]| _mm256_loadu_pd(v.as_ptr().add(k));
-            let mut fc = _mm256_mul_pd(ld(&self.phi[0]), fa[0]);
-            for a in 1..W {
-                fc = _mm256_add_pd(fc, _mm256_mul_pd(ld(&self.phi[a]), fa[a]));
-            }
-            let y = _mm256_add_pd(_mm256_loadu_pd(fr_p.add(k)), _mm256_mul_pd(ld(&c.bc0), fc));
-            let v = _mm256_add_pd(_mm256_loadu_pd(vp_p.add(k)), _mm256_mul_pd(ld(&c.bc1), fc));
-            let row = |a: &[f64], b: &[f64], f: &[f64]| {
-                _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(ld(a), y), _mm256_mul_pd(ld(b), v)),
-                    _mm256_mul_pd(ld(f), fc),
-                )
-            };
-            _mm256_storeu_pd(vp_p.add(k), row(&c.p10, &c.p11, &c.bp1));
-            _mm256_storeu_pd(fr_p.add(k), row(&c.p00, &c.p01, &c.bp0));
         }
     }
 
@@ -345,11 +325,59 @@ impl Fused<'_> {
     }
 }
 
+/// The doubles a block of four real modes holds in
+/// `Columns::blocks`: eight coefficients, four lanes each.
+pub(super) const BLOCK_FIELDS: usize = 8;
+
+/// The modes' pointers in [`Fused::run`]: their interleaved coefficients
+/// and their free response and vpart.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Modes {
+    cols: *const f64,
+    free: *mut f64,
+    vpart: *mut f64,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Modes {
+    /// Modes k..k + 4 at the step's end and their free response and vpart
+    /// at the next step: fc = sum_a phi_a F_a, y = free + bc0 fc, v =
+    /// vpart + bc1 fc, free = (p00 y + p01 v) + bp0 fc, vpart = (p10 y +
+    /// p11 v) + bp1 fc. Safety: k + 4 <= every slice's length, k a
+    /// multiple of 4 and block k / 4 among the interleaved ones.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn block<const W: usize>(self, k: usize, phi: &[*const f64; W], fa: &[__m256d; W]) {
+        // SAFETY: the caller's.
+        unsafe {
+            let col = |i: usize| _mm256_loadu_pd(self.cols.add(BLOCK_FIELDS * k + 4 * i));
+            let mut fc = _mm256_mul_pd(_mm256_loadu_pd(phi[0].add(k)), fa[0]);
+            for a in 1..W {
+                fc = _mm256_add_pd(fc, _mm256_mul_pd(_mm256_loadu_pd(phi[a].add(k)), fa[a]));
+            }
+            let y = _mm256_add_pd(_mm256_loadu_pd(self.free.add(k)), _mm256_mul_pd(col(0), fc));
+            let v = _mm256_add_pd(
+                _mm256_loadu_pd(self.vpart.add(k)),
+                _mm256_mul_pd(col(1), fc),
+            );
+            let row = |a: __m256d, b: __m256d, f: __m256d| {
+                _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(a, y), _mm256_mul_pd(b, v)),
+                    _mm256_mul_pd(f, fc),
+                )
+            };
+            _mm256_storeu_pd(self.vpart.add(k), row(col(5), col(6), col(7)));
+            _mm256_storeu_pd(self.free.add(k), row(col(2), col(3), col(4)));
+        }
+    }
+}
+
 /// One wheel's pointers in [`Fused::run`]: its element's coefficients,
 /// its shape functions (splatted) and its values of the modes.
 #[cfg(target_arch = "x86_64")]
 struct Wheel {
-    coef: [*const f64; 4],
+    coef: *const f64,
     nd: [__m256d; 4],
     phi: *mut f64,
 }
@@ -360,7 +388,7 @@ impl Wheel {
     #[inline]
     fn of(local: &super::LocalShapes, phi: &mut [f64]) -> Wheel {
         Wheel {
-            coef: std::array::from_fn(|d| local.coefficients[d].as_ptr()),
+            coef: local.blocks.as_ptr(),
             nd: local.n.map(|v| _mm256_set1_pd(v)),
             phi: phi.as_mut_ptr(),
         }
@@ -369,13 +397,15 @@ impl Wheel {
     /// The wheel's values of modes k..k + 4, phi = ((c0 N0 + c1 N1) + c2
     /// N2) + c3 N3, stored, and their products with the free response
     /// `free` added to the partial sums `acc`. Safety: k + 4 <= the
-    /// length of every vector.
+    /// length of every vector, k a multiple of 4 and block k / 4 among
+    /// the interleaved coefficients.
     #[target_feature(enable = "avx2")]
     #[inline]
     unsafe fn block(&self, k: usize, free: *const f64, acc: &mut __m256d) {
         // SAFETY: the caller's.
         unsafe {
-            let cd = |d: usize| _mm256_mul_pd(_mm256_loadu_pd(self.coef[d].add(k)), self.nd[d]);
+            let cd =
+                |d: usize| _mm256_mul_pd(_mm256_loadu_pd(self.coef.add(4 * k + 4 * d)), self.nd[d]);
             let p = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(cd(0), cd(1)), cd(2)), cd(3));
             _mm256_storeu_pd(self.phi.add(k), p);
             *acc = _mm256_add_pd(*acc, _mm256_mul_pd(p, _mm256_loadu_pd(free.add(k))));
