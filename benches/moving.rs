@@ -9,7 +9,11 @@
 //! 30 m 54.0-56.6 ms before, 49.1-49.2 after the fused sweep and the
 //! trailing wheels' places; four wheels 286.9-318.5 against 238.5-270.5;
 //! the causal ring's one wheel 270.2-273.3 against 214.2 with its complex
-//! modes' fused sweep.
+//! modes' fused sweep. With the
+//! coefficients interleaved by blocks of four modes (2-core AVX2, the
+//! binaries of 6ae0638 and the new one alternating, best of 8 rounds):
+//! four wheels 285.4 against 271.5 ms, one wheel over 48 m 105.2 against
+//! 93.7 ms.
 
 use corrugation::ModalModel;
 use corrugation::pass::moving::{MovingPass, MovingWheel};
