@@ -953,6 +953,8 @@ struct TrainState<M> {
     /// The places the front wheel passed, for the wheels behind it.
     placements: Placements,
     h: f64,
+    /// Per wheel h^2 / (6 m_a) (eq (MW9)'s share of the force's change).
+    hw: Vec<f64>,
 }
 
 impl RealModes {
@@ -1026,7 +1028,12 @@ impl<M: ModeSet> TrainState<M> {
             residual_f: vec![0.0; nw],
             placements: Placements::new(pass),
             h: pass.dx / speed,
+            hw: Vec::new(),
         };
+        let h = st.h;
+        st.hw = (pass.wheels.iter())
+            .map(|w| h * h / (6.0 * w.wheel.mass))
+            .collect();
         for (a, w) in pass.wheels.iter().enumerate() {
             let z = if w.shift == 0 {
                 seen[a].first().copied().unwrap_or(0.0)
@@ -1133,7 +1140,7 @@ impl<M: ModeSet> TrainState<M> {
                     m[b * nw + a] = pass.wheels[b].wheel.contact_stiffness * s;
                 }
             }
-            let hw = h * h / (6.0 * wh.mass);
+            let hw = self.hw[a];
             m[a * nw + a] += 1.0 + kc * (self.residual[a] + hw);
             let z = j
                 .checked_sub(w.shift)
@@ -1193,7 +1200,7 @@ impl<M: ModeSet> TrainState<M> {
         let f = &self.rhs;
         for (a, w) in pass.wheels.iter().enumerate() {
             let wh = w.wheel;
-            let hw = h * h / (6.0 * wh.mass);
+            let hw = self.hw[a];
             let g_prev = self.force[a] - wh.load;
             self.uw[a] += h * self.uw_dot[a] + hw * (2.0 * g_prev + f[a] - wh.load);
             self.uw_dot[a] += 0.5 * h * (g_prev + f[a] - wh.load) / wh.mass;
@@ -1444,9 +1451,22 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// Solves m x = b (a few unknowns; m row-major, n x n with n = b's
 /// length) in place by Gaussian elimination with partial pivoting: x in
-/// `b`; `false` where a pivot vanishes.
+/// `b`; `false` where a pivot vanishes. The sizes of a bogie and a car
+/// are compiled apart (the same operations, unrolled).
 fn solve_small(m: &mut [f64], b: &mut [f64]) -> bool {
-    let n = b.len();
+    match b.len() {
+        1 => eliminate(m, b, 1),
+        2 => eliminate(m, b, 2),
+        3 => eliminate(m, b, 3),
+        4 => eliminate(m, b, 4),
+        n => eliminate(m, b, n),
+    }
+}
+
+/// [`solve_small`] for n unknowns.
+#[inline(always)]
+fn eliminate(m: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    let (m, b) = (&mut m[..n * n], &mut b[..n]);
     for k in 0..n {
         let Some(p) = (k..n).max_by(|&i, &j| m[i * n + k].abs().total_cmp(&m[j * n + k].abs()))
         else {
