@@ -13,7 +13,8 @@
 //! coefficients interleaved by blocks of four modes (2-core AVX2, the
 //! binaries of 6ae0638 and the new one alternating, best of 8 rounds):
 //! four wheels 285.4 against 271.5 ms, one wheel over 48 m 105.2 against
-//! 93.7 ms.
+//! 93.7 ms; with h^2 / (6 m) once a pass and the small system unrolled,
+//! four wheels 277.5 against 261.8 ms, one wheel 58.9 against 56.4.
 
 use corrugation::ModalModel;
 use corrugation::pass::moving::{MovingPass, MovingWheel};
