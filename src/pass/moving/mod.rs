@@ -1012,6 +1012,7 @@ impl<M: ModeSet> TrainState<M> {
         (modes, residual, d0): (M, Vec<f64>, Vec<f64>),
     ) -> TrainState<M> {
         let nw = pass.wheels.len();
+        let h = pass.dx / speed;
         let mut st = TrainState {
             modes,
             residual,
@@ -1027,13 +1028,11 @@ impl<M: ModeSet> TrainState<M> {
             jacobian: vec![0.0; nw * nw],
             residual_f: vec![0.0; nw],
             placements: Placements::new(pass),
-            h: pass.dx / speed,
-            hw: Vec::new(),
+            h,
+            hw: (pass.wheels.iter())
+                .map(|w| h * h / (6.0 * w.wheel.mass))
+                .collect(),
         };
-        let h = st.h;
-        st.hw = (pass.wheels.iter())
-            .map(|w| h * h / (6.0 * w.wheel.mass))
-            .collect();
         for (a, w) in pass.wheels.iter().enumerate() {
             let z = if w.shift == 0 {
                 seen[a].first().copied().unwrap_or(0.0)

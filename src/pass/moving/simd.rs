@@ -201,6 +201,10 @@ pub(super) fn end_and_free(
     assert!(local.len() == f.len() && phi.len() == f.len() && u.len() == f.len());
     assert!(phi.iter().all(|p| p.len() >= n));
     assert!((local.iter()).all(|l| l.coefficients.iter().all(|c| c.len() >= n)));
+    // The interleaved blocks of the whole registers' modes (`Fused::run`).
+    let whole = n - n % 4;
+    assert!(c.blocks.len() >= BLOCK_FIELDS * whole);
+    assert!(local.iter().all(|l| l.blocks.len() >= 4 * whole));
     assert!(available() && (1..=FUSED_WHEELS).contains(&f.len()));
     #[cfg(target_arch = "x86_64")]
     {
