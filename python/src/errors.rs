@@ -80,23 +80,29 @@ pub fn py_err_in(what: &str, e: Error) -> PyErr {
     }
 }
 
-/// A `ValueError` with `message` (flags in it written as keywords).
 /// Refuses `what`, estimated at `work` ([`corrugation::estimate`]), with a
 /// `MemoryError` before any work where it would need more memory than is
-/// available now ([`corrugation::budget::Budget::available_now`]): an
-/// allocation past it would abort the interpreter.
+/// available now ([`memory_refusal`]): an allocation past it would abort
+/// the interpreter.
 pub fn within_memory(what: &str, work: corrugation::estimate::WorkEstimate) -> pyo3::PyResult<()> {
-    corrugation::budget::Budget::available_now()
-        .check(
-            &corrugation_io::machine::memory(),
-            what,
-            work.bytes,
-            work.seconds,
-        )
-        .map(|_| ())
-        .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(e.to_string()))
+    match memory_refusal(what, work.bytes, work.seconds) {
+        Some(reason) => Err(pyo3::exceptions::PyMemoryError::new_err(reason)),
+        None => Ok(()),
+    }
 }
 
+/// Why `what` (`bytes` of memory, `seconds` of work) cannot run within
+/// the memory available now
+/// ([`corrugation::budget::Budget::available_now`]; no time limit: a
+/// Python call has none, Ctrl-C ends it), or `None` where it can.
+pub fn memory_refusal(what: &str, bytes: f64, seconds: f64) -> Option<String> {
+    let memory = corrugation_io::machine::memory();
+    (corrugation::budget::Budget::available_now().check(&memory, what, bytes, seconds))
+        .err()
+        .map(|e| e.to_string())
+}
+
+/// A `ValueError` with `message` (flags in it written as keywords).
 pub fn value_error(message: impl AsRef<str>) -> PyErr {
     PyValueError::new_err(keywords(message.as_ref()))
 }

@@ -20,8 +20,8 @@ use pyo3::prelude::*;
 use crate::errors::{py_err, py_err_in, value_error};
 use crate::physical::PyPhysical;
 
-/// The memory available now, no time limit (a Python call has none:
-/// Ctrl-C ends it), as every sized computation of the package.
+/// The memory available now, no time limit, as every sized computation
+/// of the package ([`crate::errors::memory_refusal`]).
 struct Available;
 
 /// A refusal of [`Available`]: Python's `MemoryError`.
@@ -38,10 +38,10 @@ impl std::error::Error for MemoryRefused {}
 
 impl WorkBudget for Available {
     fn check_work(&self, what: &str, bytes: f64, seconds: f64) -> anyhow::Result<()> {
-        let memory = corrugation_io::machine::memory();
-        (corrugation::budget::Budget::available_now().check(&memory, what, bytes, seconds))
-            .map(|_| ())
-            .map_err(|e| anyhow::Error::new(MemoryRefused(e.to_string())))
+        match crate::errors::memory_refusal(what, bytes, seconds) {
+            Some(reason) => Err(anyhow::Error::new(MemoryRefused(reason))),
+            None => Ok(()),
+        }
     }
 }
 
